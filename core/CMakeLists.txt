@@ -1,0 +1,18 @@
+# The estimator library: Eigen and the standard library only. No LCM, spdlog, OpenCV, files or clocks.
+add_library(mocart_core STATIC
+  src/odometry.cpp
+  src/kalman.cpp
+  src/foot_reference.cpp
+  src/estimator.cpp
+  src/metrics.cpp
+  src/sim/path.cpp
+  src/sim/scenario.cpp)
+target_include_directories(mocart_core PUBLIC include)
+target_link_libraries(mocart_core PUBLIC Eigen3::Eigen PRIVATE mocart_warnings)
+set_target_properties(mocart_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The seam is checked by the build: it fails if anything under core/ includes a forbidden library or API.
+add_custom_target(mocart_core_seam ALL
+  COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/../cmake/CheckCoreSeam.cmake
+  COMMENT "Checking that core/ uses only Eigen and the standard library")
+add_dependencies(mocart_core mocart_core_seam)

@@ -1,0 +1,96 @@
+// The whole estimator: time-orders the three input streams and runs the paper's three methods at once.
+// Pure: no bus, no files, no clock. Time comes only from the samples; the same code runs live, offline and in tests.
+#pragma once
+
+#include "mocart/core/foot_reference.hpp"
+#include "mocart/core/odometry.hpp"
+#include "mocart/core/samples.hpp"
+
+#include <array>
+#include <map>
+#include <tuple>
+#include <variant>
+#include <vector>
+
+namespace mocart {
+
+// The order is the processing order at equal instants: a gyro sample ending at t belongs to the encoder
+// interval ending at t, and a mocap frame at t is placed with the pose at t.
+enum class Stream : int { kGyro = 0, kEncoders = 1, kMocap = 2 };
+constexpr int kNumStreams = 3;
+const char* streamName(Stream s);
+
+struct EstimatorConfig {
+  WheelGeometry wheels;
+  GyroBiasConfig gyro_bias;
+  FootConfig foot;
+  double stale_timeout_s = 0.5;    ///< an input with nothing newer than this behind the newest input is stale, s
+  double reorder_window_s = 0.2;   ///< longest wait for a lagging input before processing in time order anyway, s
+  std::array<bool, kNumStreams> expected{true, true, true};  ///< inputs to wait for when time-ordering
+  Method markers_method = Method::kGyro;  ///< pose used to place markers in the world (MARKERS_WORLD)
+};
+
+struct WorldMarkers {
+  int64_t time_us = 0;
+  int64_t frame_number = 0;
+  Method method = Method::kGyro;
+  CartPose cart;                 ///< pose used, at the frame's instant
+  std::vector<Marker> markers;   ///< world frame
+};
+
+/// What one input (or a flush) produced, in processing order.
+struct EstimatorOutputs {
+  std::vector<CartPose> poses;
+  std::vector<WorldMarkers> markers;
+  bool empty() const { return poses.empty() && markers.empty(); }
+};
+
+struct EstimatorCounters {
+  std::array<int64_t, kNumStreams> received{};
+  std::array<int64_t, kNumStreams> processed{};
+  std::array<int64_t, kNumStreams> out_of_order_dropped{};  ///< not newer than the stream's last processed sample
+  std::array<int64_t, kNumStreams> seq_gaps{};              ///< missing sequence numbers
+  std::array<int64_t, kNumStreams> late_processed{};        ///< arrived after the time order had passed it; used anyway
+  int64_t duplicates = 0;
+  int64_t bad_values = 0;  ///< rejected samples (non-finite, invalid flag, device fault)
+  int64_t total_dropped() const;
+};
+
+using EstimatorInput = std::variant<EncoderSample, GyroSample, MocapFrame>;
+
+class Estimator {
+ public:
+  explicit Estimator(EstimatorConfig c);
+  /// Accept one input; returns everything that became processable because of it.
+  EstimatorOutputs push(EstimatorInput in);
+  /// Process everything still held for time ordering (end of a log or shutdown).
+  EstimatorOutputs flush();
+  const EstimatorCounters& counters() const { return counters_; }
+  const FootCounters& footCounters() const { return foot_.counters(); }
+  double gyroBias() const { return gyro_.bias(); }
+  bool gyroBiasReady() const { return gyro_.biasReady(); }
+  const EstimatorConfig& config() const { return cfg_; }
+  size_t held() const { return queue_.size(); }
+
+ private:
+  using Key = std::tuple<int64_t, int, int64_t>;  // (time, stream, seq): the processing order
+  void release(EstimatorOutputs& out, bool all);
+  void process(const EstimatorInput& in, EstimatorOutputs& out);
+  int32_t staleBits(int64_t now_us) const;
+  CartPose poseAt(Method m, int64_t t_us) const;
+
+  EstimatorConfig cfg_;
+  WheelOdometry odom_;
+  GyroOdometry gyro_;
+  FootReferenced foot_;
+  std::map<Key, EstimatorInput> queue_;
+  std::array<int64_t, kNumStreams> newest_seen_us_;
+  std::array<int64_t, kNumStreams> last_processed_us_;
+  std::array<int64_t, kNumStreams> last_seq_;
+  int64_t newest_us_;
+  int64_t released_us_;
+  CartPose last_odom_, last_gyro_, last_foot_, last_foot_raw_;
+  EstimatorCounters counters_;
+};
+
+}  // namespace mocart

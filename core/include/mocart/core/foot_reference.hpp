@@ -1,0 +1,73 @@
+// Foot-referenced ("leap-frog") localization: paper Eq. 1-2, raw and Kalman-filtered.
+// The stance foot is still on the ground, so its markers' motion in the cart frame is minus the cart's motion.
+// Valid on straight paths: the result is a distance along the cart's x axis.
+#pragma once
+
+#include "mocart/core/kalman.hpp"
+#include "mocart/core/samples.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mocart {
+
+struct FootConfig {
+  std::vector<std::string> left_markers{"L_HEEL", "L_INSTEP", "L_TOE"};   ///< labels on the left foot
+  std::vector<std::string> right_markers{"R_HEEL", "R_INSTEP", "R_TOE"};  ///< labels on the right foot
+  double stance_max_height_m = 0.05;  ///< a foot whose lowest marker is higher than this (above the floor) is in swing, m
+  double switch_margin_m = 0.002;     ///< the other foot must be lower by this much to become the stance foot, m
+  double double_support_dz_m = 0.004; ///< both feet grounded and within this height: both are used (KF only), m
+  double max_frame_gap_s = 0.25;      ///< a longer gap between frames restarts differencing, s
+  int max_consecutive_rejects = 15;   ///< after this many gated measurements in a row the filter re-acquires
+  SpeedKalmanConfig kalman;
+};
+
+enum class Foot : int8_t { kNone = 0, kLeft = 1, kRight = 2 };
+
+/// Per-frame outcome, for diagnostics and tests.
+struct FootStep {
+  Foot stance = Foot::kNone;
+  bool measured = false;      ///< a stance-foot displacement was available this frame
+  double raw_speed_mps = kNaN;
+};
+
+struct FootCounters {
+  int64_t frames = 0;
+  int64_t frames_without_stance = 0;  ///< no visible stance-foot marker pair: Eq. 1 has no measurement
+  int64_t gated = 0;                  ///< KF measurements rejected by the innovation gate
+  int64_t reacquired = 0;             ///< KF re-acquisitions after a run of rejections
+  int64_t frame_gaps = 0;             ///< gaps longer than max_frame_gap_s
+};
+
+class FootReferenced {
+ public:
+  explicit FootReferenced(FootConfig c);
+  /// Process one mocap frame (cart frame). Returns the filtered and raw poses after it.
+  FootStep update(const MocapFrame& f);
+  CartPose filteredPose() const;
+  CartPose rawPose() const;
+  const FootCounters& counters() const { return counters_; }
+  bool started() const { return prev_.has_value(); }
+
+ private:
+  struct FootObs {
+    double height_m = kNaN;                 // lowest visible marker z
+    std::vector<Eigen::Vector3d> p;         // per configured label (NaN if not visible)
+  };
+  FootObs observe(const MocapFrame& f, const std::vector<std::string>& labels) const;
+  static std::optional<double> meanForwardVelocity(const FootObs& prev, const FootObs& cur, double dt);
+
+  FootConfig cfg_;
+  SpeedKalman kf_;
+  struct Prev { int64_t time_us; FootObs left, right; };
+  std::optional<Prev> prev_;
+  Foot stance_ = Foot::kNone;
+  double raw_distance_m_ = 0.0;
+  double raw_speed_mps_ = 0.0;
+  int64_t time_us_ = 0;
+  int consecutive_rejects_ = 0;
+  FootCounters counters_;
+};
+
+}  // namespace mocart

@@ -1,0 +1,38 @@
+// A two-state (distance, speed) constant-velocity Kalman filter for the foot-referenced method.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace mocart {
+
+struct SpeedKalmanConfig {
+  double accel_noise_mps2 = 1.5;       ///< s.d. of the white acceleration driving the speed, m/s^2 (process noise)
+  double speed_meas_noise_mps = 0.12;  ///< s.d. of one foot speed measurement, m/s
+  double gate_sigma = 3.0;             ///< reject a measurement whose innovation exceeds this many s.d.
+  double initial_speed_sd_mps = 0.05;  ///< s.d. of the initial speed (the cart starts still), m/s
+};
+
+/// State x = [s, v]: distance along the path (m) and forward speed (m/s).
+class SpeedKalman {
+ public:
+  explicit SpeedKalman(SpeedKalmanConfig c);
+  /// Time update over dt seconds (constant-velocity model, white acceleration noise).
+  void predict(double dt_s);
+  /// Measurement update with a speed measurement (m/s). Returns false if gated out.
+  bool updateSpeed(double v_mps);
+  /// Same, with a caller-given measurement s.d. (m/s).
+  bool updateSpeed(double v_mps, double sd_mps);
+  double distance() const { return x_(0); }
+  double speed() const { return x_(1); }
+  const Eigen::Matrix2d& covariance() const { return P_; }
+  /// Normalised innovation of the last update attempt (in s.d.).
+  double lastInnovationSigma() const { return last_nis_; }
+
+ private:
+  SpeedKalmanConfig cfg_;
+  Eigen::Vector2d x_ = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d P_ = Eigen::Matrix2d::Zero();
+  double last_nis_ = 0.0;
+};
+
+}  // namespace mocart

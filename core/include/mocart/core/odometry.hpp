@@ -1,0 +1,96 @@
+// Wheel odometry (paper Eq. 3-4) and gyro-enhanced odometry (Eq. 5).
+#pragma once
+
+#include "mocart/core/samples.hpp"
+
+#include <optional>
+
+namespace mocart {
+
+/// Cart wheel geometry as configured (the estimator's belief, not the truth).
+struct WheelGeometry {
+  double left_diameter_m = 0.2032;    ///< rear-left wheel diameter, m
+  double right_diameter_m = 0.2032;   ///< rear-right wheel diameter, m
+  double counts_per_rev = 4096.0;     ///< encoder ticks per wheel revolution (after quadrature)
+  double separation_m = 0.60;         ///< distance between the wheels' contact lines, m
+};
+
+/// Eq. 3: distance rolled by each wheel for given count increments.
+struct WheelTravel {
+  double left_m = 0.0;
+  double right_m = 0.0;
+};
+WheelTravel wheelTravel(int64_t d_left_counts, int64_t d_right_counts, const WheelGeometry& g);
+
+/// Eq. 3: forward distance and heading change of the cart centre from the wheel travels.
+struct BodyIncrement {
+  double ds_m = 0.0;     ///< (d_R + d_L) / 2
+  double dyaw_rad = 0.0; ///< (d_R - d_L) / b
+};
+BodyIncrement bodyIncrement(const WheelTravel& w, double separation_m);
+
+/// Eq. 4: dead-reckoning step with the midpoint heading. Returns the new (x, y) for the given heading change.
+struct Planar {
+  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
+};
+Planar deadReckonStep(const Planar& p, double ds_m, double dyaw_rad);
+
+/// Eq. 3-4 over an encoder stream.
+class WheelOdometry {
+ public:
+  explicit WheelOdometry(WheelGeometry g) : geom_(g) {}
+  /// Returns the pose after this sample, or nullopt for the first sample (it sets the origin).
+  std::optional<CartPose> update(const EncoderSample& s);
+  const Planar& state() const { return pose_; }
+  double distance() const { return distance_m_; }
+  /// Forward distance of the most recent increment (shared with the gyro method).
+  double lastDs() const { return last_ds_m_; }
+  bool lastWasStill() const { return last_still_; }
+  const WheelGeometry& geometry() const { return geom_; }
+
+ private:
+  WheelGeometry geom_;
+  std::optional<EncoderSample> prev_;
+  Planar pose_;
+  double distance_m_ = 0.0;
+  double last_ds_m_ = 0.0;
+  bool last_still_ = true;
+};
+
+/// Gyro bias estimated while the cart stands still at the start (zero encoder motion).
+struct GyroBiasConfig {
+  double min_still_s = 1.0;  ///< minimum standstill that gives a usable bias estimate, s
+};
+
+/// Eq. 5: heading from the bias-corrected gyro, distance from the encoders.
+class GyroOdometry {
+ public:
+  GyroOdometry(WheelGeometry g, GyroBiasConfig b) : geom_(g), bias_cfg_(b) {}
+  /// Feed gyro samples in time order. Returns false if the sample was rejected (invalid or non-finite).
+  bool addGyro(const GyroSample& s);
+  /// Feed encoder samples in time order (after every gyro sample up to the same instant).
+  std::optional<CartPose> update(const EncoderSample& s);
+  double bias() const { return bias_radps_; }
+  bool biasReady() const { return bias_ready_; }
+  double stillTime() const { return still_s_; }
+
+ private:
+  WheelGeometry geom_;
+  GyroBiasConfig bias_cfg_;
+  std::optional<EncoderSample> prev_enc_;
+  Planar pose_;
+  double distance_m_ = 0.0;
+  // Bias estimation during the initial standstill.
+  bool moving_seen_ = false;
+  bool bias_ready_ = false;
+  double bias_sum_rad_ = 0.0;  // sum of angle while still
+  double still_s_ = 0.0;       // time accumulated while still
+  double bias_radps_ = 0.0;
+  // Heading integration (bias-corrected) since the last encoder sample.
+  double pending_raw_angle_rad_ = 0.0;
+  double pending_dt_s_ = 0.0;
+  double last_rate_radps_ = 0.0;
+  bool have_gyro_ = false;
+};
+
+}  // namespace mocart

@@ -1,0 +1,42 @@
+#include "mocart/core/kalman.hpp"
+
+#include <cmath>
+
+namespace mocart {
+
+SpeedKalman::SpeedKalman(SpeedKalmanConfig c) : cfg_(c) {
+  P_(1, 1) = c.initial_speed_sd_mps * c.initial_speed_sd_mps;
+}
+
+void SpeedKalman::predict(double dt_s) {
+  if (!(dt_s > 0.0)) return;
+  Eigen::Matrix2d F;
+  F << 1.0, dt_s, 0.0, 1.0;
+  // Discrete white-noise acceleration: Q = q * [dt^3/3, dt^2/2; dt^2/2, dt].
+  const double q = cfg_.accel_noise_mps2 * cfg_.accel_noise_mps2;
+  Eigen::Matrix2d Q;
+  Q << dt_s * dt_s * dt_s / 3.0, dt_s * dt_s / 2.0, dt_s * dt_s / 2.0, dt_s;
+  x_ = F * x_;
+  P_ = F * P_ * F.transpose() + q * Q;
+}
+
+bool SpeedKalman::updateSpeed(double v_mps) { return updateSpeed(v_mps, cfg_.speed_meas_noise_mps); }
+
+bool SpeedKalman::updateSpeed(double v_mps, double sd_mps) {
+  if (!std::isfinite(v_mps) || !(sd_mps > 0.0)) return false;
+  // H = [0 1]
+  const double innovation = v_mps - x_(1);
+  const double S = P_(1, 1) + sd_mps * sd_mps;
+  last_nis_ = std::abs(innovation) / std::sqrt(S);
+  if (last_nis_ > cfg_.gate_sigma) return false;
+  const Eigen::Vector2d K = P_.col(1) / S;
+  x_ += K * innovation;
+  // Joseph form keeps P symmetric and positive.
+  Eigen::Matrix2d IKH = Eigen::Matrix2d::Identity();
+  IKH(0, 1) -= K(0);
+  IKH(1, 1) -= K(1);
+  P_ = IKH * P_ * IKH.transpose() + (sd_mps * sd_mps) * K * K.transpose();
+  return true;
+}
+
+}  // namespace mocart

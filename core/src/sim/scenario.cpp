@@ -1,0 +1,351 @@
+#include "mocart/core/sim/scenario.hpp"
+
+#include "mocart/core/geometry.hpp"
+#include "mocart/core/sim/rng.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace mocart::sim {
+
+namespace {
+// Random streams: one per sensor, so each driver can generate its own alone.
+enum : uint64_t { kStreamEncoders = 1, kStreamGyro = 2, kStreamMocap = 3, kStreamGait = 10 };
+constexpr double kContactLead = 0.1;  // the heel lands this many step lengths ahead of the pelvis
+constexpr double kSwing = 0.8;        // swing lasts this many step lengths of pelvis travel (stance 1.2)
+
+double minJerk(double u) { return u * u * u * (10.0 + u * (-15.0 + 6.0 * u)); }
+
+// Marker layout on a foot (foot frame: x along the foot, z up from the floor), m.
+const Eigen::Vector3d kHeel(-0.06, 0.0, 0.035), kInstep(0.06, 0.0, 0.07), kToe(0.16, 0.0, 0.025);
+}  // namespace
+
+ScenarioConfig namedScenario(const std::string& name) {
+  ScenarioConfig c;
+  c.name = name;
+  if (name == "rectangle_cw" || name == "rectangle_ccw") {
+    c.path_kind = "rectangle";
+    c.clockwise = name == "rectangle_cw";
+  } else if (name.rfind("straight", 0) == 0) {
+    c.path_kind = "straight";
+    if (name.size() > 9 && name[8] == '_' && name.back() == 'm') {
+      try {
+        c.straight_length_m = std::stod(name.substr(9, name.size() - 10));
+      } catch (const std::exception&) {
+        throw std::invalid_argument("bad straight scenario length in '" + name + "' (expected e.g. straight_20m)");
+      }
+      if (!(c.straight_length_m > 0)) throw std::invalid_argument("straight length must be positive: " + name);
+    } else if (name != "straight") {
+      throw std::invalid_argument("bad straight scenario name '" + name + "' (expected e.g. straight_20m)");
+    }
+  } else if (name == "shuttle") {
+    c.path_kind = "straight";
+    c.straight_length_m = 10.0;
+    c.motion.extra_targets_m = {5.0};
+  } else if (name == "file") {
+    c.path_kind = "file";
+  } else {
+    throw std::invalid_argument("unknown scenario '" + name +
+                                "' (expected rectangle_cw, rectangle_ccw, straight_<L>m, shuttle or file)");
+  }
+  return c;
+}
+
+const std::vector<std::string>& Scenario::markerLabels() {
+  static const std::vector<std::string> labels{"L_HEEL", "L_INSTEP", "L_TOE", "R_HEEL", "R_INSTEP", "R_TOE", "PELVIS"};
+  return labels;
+}
+
+Scenario::Scenario(ScenarioConfig cfg, uint64_t seed, int64_t start_us)
+    : cfg_(std::move(cfg)), seed_(seed), start_us_(start_us) {
+  if (cfg_.path_kind == "straight") path_ = Path::straight(cfg_.straight_length_m);
+  else if (cfg_.path_kind == "rectangle")
+    path_ = Path::rectangle(cfg_.rect_long_m, cfg_.rect_short_m, cfg_.corner_radius_m, cfg_.clockwise);
+  else if (cfg_.path_kind == "file") path_ = Path::fromWaypoints(cfg_.waypoints, cfg_.corner_radius_m);
+  else throw std::invalid_argument("unknown path kind '" + cfg_.path_kind + "'");
+  planMotion();
+
+  // Gait: step k (even: left, odd: right) is placed at arc length place_s_[k] of the subject's path.
+  const GaitConfig& g = cfg_.gait;
+  double max_p = 0.0;
+  for (const State& st : grid_) max_p = std::max(max_p, st.s + g.lead_m);
+  const int steps = static_cast<int>((max_p - g.lead_m) / g.step_length_m) + 6;
+  Rng rng(seed_, kStreamGait);
+  for (int k = 0; k < steps; ++k) {
+    place_s_.push_back(k < 2 ? g.lead_m : g.lead_m + (k - 1) * g.step_length_m);
+    slip_.push_back(k < 2 ? 0.0 : std::max(0.0, rng.normal(g.slip_mean_m, g.slip_sd_m)));
+    contact_t_.push_back(kNaN);
+  }
+  // Contact instants (first time the pelvis passes the contact point), for the heel-strike vibration.
+  size_t next = 2;
+  for (const State& st : grid_) {
+    while (next < place_s_.size() && st.s + g.lead_m >= place_s_[next] - kContactLead * g.step_length_m) {
+      contact_t_[next++] = st.t;
+    }
+  }
+}
+
+void Scenario::planMotion() {
+  const MotionConfig& m = cfg_.motion;
+  const double dt = grid_dt_;
+  double t = 0, s = 0, v = 0;
+  auto push = [&](double yaw_rate) {
+    const PathPoint p = path_.at(s);
+    grid_.push_back({t, s, v, p.x_m, p.y_m, p.yaw_rad, yaw_rate});
+  };
+  auto hold = [&](double seconds) {
+    const double end = t + seconds;
+    while (t + 0.5 * dt < end) {
+      t += dt;
+      push(0.0);
+    }
+  };
+  push(0.0);
+  hold(m.still_start_s);
+  std::vector<double> targets{path_.length()};
+  targets.insert(targets.end(), m.extra_targets_m.begin(), m.extra_targets_m.end());
+  for (size_t leg = 0; leg < targets.size(); ++leg) {
+    const double target = targets[leg];
+    const double dir = target >= s ? 1.0 : -1.0;
+    for (int guard = 0; guard < 100000000; ++guard) {
+      const double remaining = dir * (target - s);
+      if (remaining <= 1e-6) break;
+      double vmax = m.cruise_speed_mps * (1.0 + m.speed_ripple * std::sin(2 * kPi * s / cfg_.gait.step_length_m));
+      const double brake = (v * v - m.turn_speed_mps * m.turn_speed_mps) / (2 * m.accel_mps2);
+      const double look = std::max(0.0, brake) + 0.5;
+      if (path_.maxAbsCurvature(s, s + dir * look) > 0.0) vmax = std::min(vmax, m.turn_speed_mps);
+      const double vstop = std::max(0.02, std::sqrt(2 * m.accel_mps2 * remaining));
+      const double vdes = dir * std::min(vmax, vstop);
+      v += std::clamp(vdes - v, -m.accel_mps2 * dt, m.accel_mps2 * dt);
+      double ds = v * dt;
+      if (dir * ds > remaining) ds = dir * remaining;
+      const double yaw0 = path_.at(s).yaw_rad;
+      s += ds;
+      t += dt;
+      push((path_.at(s).yaw_rad - yaw0) / dt);
+    }
+    v = 0.0;
+    grid_.back().v = 0.0;
+    hold(leg + 1 < targets.size() ? m.pause_between_legs_s : m.still_end_s);
+  }
+}
+
+double Scenario::duration_s() const { return grid_.back().t; }
+
+Scenario::State Scenario::stateAt(double t) const {
+  if (t <= 0) return grid_.front();
+  const double f = t / grid_dt_;
+  const size_t i = static_cast<size_t>(f);
+  if (i + 1 >= grid_.size()) return grid_.back();
+  const double u = f - static_cast<double>(i);
+  const State& a = grid_[i];
+  const State& b = grid_[i + 1];
+  auto lerp = [u](double x, double y) { return x + u * (y - x); };
+  return {t, lerp(a.s, b.s), lerp(a.v, b.v), lerp(a.x, b.x), lerp(a.y, b.y), lerp(a.yaw, b.yaw), b.yaw_rate};
+}
+
+std::vector<Eigen::Vector3d> Scenario::markersWorld(double t, int8_t* stance) const {
+  const GaitConfig& g = cfg_.gait;
+  const State st = stateAt(t);
+  const double p = st.s + g.lead_m;  // pelvis arc length
+  const double L = g.step_length_m;
+  auto a_of = [&](size_t k) { return k < 2 ? -1e300 : place_s_[k] - kContactLead * L; };
+  auto b_of = [&](size_t k) { return a_of(k + 2) - kSwing * L; };
+  // Foot reference pose (world x, y, z lift, yaw) at arc position q with lateral side (+1 left, -1 right).
+  auto footAt = [&](double q, double side) {
+    const PathPoint pp = path_.at(q);
+    const double off = 0.5 * g.step_width_m * side;
+    return Eigen::Vector4d(pp.x_m - off * std::sin(pp.yaw_rad), pp.y_m + off * std::cos(pp.yaw_rad), 0.0, pp.yaw_rad);
+  };
+  std::vector<Eigen::Vector3d> out;
+  int8_t stance_bits = 0;
+  for (int side_i = 0; side_i < 2; ++side_i) {
+    const double side = side_i == 0 ? 1.0 : -1.0;
+    // The latest step of this foot whose contact the pelvis has passed.
+    size_t k = static_cast<size_t>(side_i);
+    while (k + 2 < place_s_.size() && a_of(k + 2) <= p) k += 2;
+    Eigen::Vector4d foot;
+    double vib = 0.0;
+    if (p <= b_of(k)) {
+      const double u = std::clamp((p - a_of(k)) / g.slip_travel_m, 0.0, 1.0);
+      foot = footAt(place_s_[k] - slip_[k] * (1.0 - u * (2.0 - u)), side);
+      stance_bits |= static_cast<int8_t>(side_i == 0 ? 1 : 2);
+      if (std::isfinite(contact_t_[k]) && t >= contact_t_[k]) {
+        const double d = t - contact_t_[k];
+        vib = g.strike_vibration_m * std::exp(-d / g.strike_vibration_decay_s) *
+              std::sin(2 * kPi * g.strike_vibration_hz * d);
+      }
+    } else {
+      const double phase = std::clamp((p - b_of(k)) / (a_of(k + 2) - b_of(k)), 0.0, 1.0);
+      const Eigen::Vector4d a = footAt(place_s_[k], side);
+      const Eigen::Vector4d b = footAt(place_s_[k + 2] - slip_[k + 2], side);
+      foot = a + minJerk(phase) * (b - a);
+      foot(2) = g.swing_clearance_m * std::sin(kPi * phase);
+    }
+    const double c = std::cos(foot(3)), s = std::sin(foot(3));
+    for (const Eigen::Vector3d& m : {kHeel, kInstep, kToe}) {
+      const double fx = m.x() + vib;
+      out.emplace_back(foot(0) + c * fx - s * m.y(), foot(1) + s * fx + c * m.y(), m.z() + foot(2) + 0.5 * std::abs(vib));
+    }
+  }
+  const PathPoint pel = path_.at(p);
+  out.emplace_back(pel.x_m, pel.y_m, g.pelvis_height_m + 0.02 * std::cos(2 * kPi * p / L));
+  if (stance) *stance = stance_bits;
+  return out;
+}
+
+std::vector<EncoderSample> Scenario::encoders() const {
+  const EncoderModel& e = cfg_.encoders;
+  Rng rng(seed_, kStreamEncoders);
+  const double dl_true = cfg_.nominal.left_diameter_m * (1.0 + e.left_diameter_error);
+  const double dr_true = cfg_.nominal.right_diameter_m * (1.0 + e.right_diameter_error);
+  const double b_true = cfg_.nominal.separation_m * (1.0 + e.separation_error);
+  const double cpr = cfg_.nominal.counts_per_rev;
+  double ang_l = 0, ang_r = 0;  // wheel rotation, rad
+  double slip = rng.normal(0.0, e.turn_slip_sd);
+  std::vector<EncoderSample> out;
+  const double period = 1.0 / e.rate_hz;
+  int64_t k = 0;
+  double next_t = 0.0;
+  for (size_t i = 0; i < grid_.size(); ++i) {
+    if (i > 0) {
+      const double ds = grid_[i].s - grid_[i - 1].s;
+      const double dyaw = grid_[i].yaw - grid_[i - 1].yaw;
+      if (dyaw != 0.0) {
+        // Scrubbing in turns: a fractional heading error that wanders with the angle turned.
+        const double rho = std::exp(-std::abs(dyaw) / e.turn_slip_corr_rad);
+        slip = rho * slip + std::sqrt(1 - rho * rho) * rng.normal(0.0, e.turn_slip_sd);
+      }
+      if (ds != 0.0) {
+        const double dyaw_eff = dyaw * (1.0 + slip);
+        const double noise = e.roll_noise_m_per_sqrt_m * std::sqrt(std::abs(ds));
+        const double d_left = ds - 0.5 * b_true * dyaw_eff + noise * rng.normal();
+        const double d_right = ds + 0.5 * b_true * dyaw_eff + noise * rng.normal();
+        ang_l += d_left / (0.5 * dl_true);
+        ang_r += d_right / (0.5 * dr_true);
+      }
+    }
+    if (grid_[i].t + 1e-9 >= next_t) {
+      EncoderSample s;
+      s.time_us = toUs(next_t);
+      s.seq = k;
+      s.left_count = static_cast<int64_t>(std::floor(ang_l / (2 * kPi) * cpr));
+      s.right_count = static_cast<int64_t>(std::floor(ang_r / (2 * kPi) * cpr));
+      out.push_back(s);
+      ++k;
+      next_t = tickTime(k, e.rate_hz);
+    }
+  }
+  (void)period;
+  return out;
+}
+
+std::vector<GyroSample> Scenario::gyro() const {
+  const GyroModel& m = cfg_.gyro;
+  Rng rng(seed_, kStreamGyro);
+  const double b0 = rng.normal(m.bias_radps, m.bias_sd_radps);
+  double walk = 0.0;
+  std::vector<GyroSample> out;
+  const double dur = duration_s();
+  for (int64_t k = 1; tickTime(k, m.rate_hz) <= dur + 1e-9; ++k) {
+    const double t0 = tickTime(k - 1, m.rate_hz), t1 = tickTime(k, m.rate_hz);
+    const double dt = t1 - t0;
+    const double dyaw = stateAt(t1).yaw - stateAt(t0).yaw;
+    const double temp = m.temperature_start_c + m.temperature_rise_c * (1.0 - std::exp(-t1 / m.temperature_tau_s));
+    walk += m.bias_walk_radps_per_sqrt_s * std::sqrt(dt) * rng.normal();
+    const double bias = b0 + walk + m.bias_temp_coeff_radps_per_c * (temp - m.temperature_start_c);
+    const double delta = (1.0 + m.scale_error) * dyaw + bias * dt +
+                         m.angle_random_walk_rad_per_sqrt_s * std::sqrt(dt) * rng.normal();
+    GyroSample s;
+    s.time_us = toUs(t1);
+    s.seq = k - 1;
+    s.delta_angle_rad = delta;
+    s.yaw_rate_radps = delta / dt;
+    s.dt_s = dt;
+    s.valid = true;
+    s.temperature_c = temp;
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<MocapFrame> Scenario::mocap() const {
+  const MocapModel& m = cfg_.mocap;
+  Rng rng(seed_, kStreamMocap);
+  const auto& labels = markerLabels();
+  const size_t n = labels.size();
+  Eigen::Vector3d vib = Eigen::Vector3d::Zero();
+  std::vector<bool> marker_lost(n, false);
+  bool foot_hidden[2] = {false, false};
+  std::vector<MocapFrame> out;
+  const double dt = 1.0 / m.rate_hz;
+  const double a = std::exp(-dt / m.vibration_corr_s);
+  const double dur = duration_s();
+  for (int64_t k = 0; tickTime(k, m.rate_hz) <= dur + 1e-9; ++k) {
+    const double t = tickTime(k, m.rate_hz);
+    const State st = stateAt(t);
+    const std::vector<Eigen::Vector3d> world = markersWorld(t, nullptr);
+    for (int i = 0; i < 3; ++i) vib(i) = a * vib(i) + std::sqrt(1 - a * a) * rng.normal();
+    const double amp = m.vibration_sd_m * std::min(1.0, std::abs(st.v) / m.vibration_ref_speed_mps);
+    for (int f = 0; f < 2; ++f) {
+      const double u = rng.uniform();
+      foot_hidden[f] = foot_hidden[f] ? u >= dt / m.foot_occlusion_mean_s : u < m.foot_occlusion_per_s * dt;
+    }
+    MocapFrame fr;
+    fr.time_us = toUs(t);
+    fr.seq = k;
+    fr.frame_number = k + 1;
+    fr.markers.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      const double u = rng.uniform();
+      marker_lost[i] = marker_lost[i] ? u >= dt / m.marker_dropout_mean_s : u < m.marker_dropout_per_s * dt;
+      Eigen::Vector3d noise(rng.normal(), rng.normal(), rng.normal());
+      const double resid = m.residual_m * (1.0 + 0.3 * std::abs(rng.normal()));
+      Marker& mk = fr.markers[i];
+      mk.label = labels[i];
+      mk.id = static_cast<int32_t>(i);
+      const bool hidden = marker_lost[i] || (i < 3 && foot_hidden[0]) || (i >= 3 && i < 6 && foot_hidden[1]);
+      mk.visible = !hidden;
+      if (mk.visible) {
+        mk.p_m = worldToCart(st.x, st.y, st.yaw, world[i]) + amp * vib + m.still_noise_m * noise;
+        mk.residual_m = resid;
+      }
+    }
+    out.push_back(std::move(fr));
+  }
+  return out;
+}
+
+std::vector<TruthSample> Scenario::truth() const {
+  std::vector<TruthSample> out;
+  const auto& labels = markerLabels();
+  const double dur = duration_s();
+  for (int64_t k = 0; tickTime(k, cfg_.truth_rate_hz) <= dur + 1e-9; ++k) {
+    const double t = tickTime(k, cfg_.truth_rate_hz);
+    const State st = stateAt(t);
+    TruthSample s;
+    s.time_us = toUs(t);
+    s.seq = k;
+    s.x_m = st.x;
+    s.y_m = st.y;
+    s.yaw_rad = st.yaw;
+    s.speed_mps = st.v;
+    s.yaw_rate_radps = st.yaw_rate;
+    s.distance_m = st.s;
+    const auto world = markersWorld(t, &s.stance);
+    for (size_t i = 0; i < world.size(); ++i) {
+      Marker mk;
+      mk.label = labels[i];
+      mk.id = static_cast<int32_t>(i);
+      mk.p_m = world[i];
+      mk.visible = true;
+      mk.residual_m = 0.0;
+      s.markers.push_back(mk);
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace mocart::sim
