@@ -1,0 +1,11 @@
+# Process support shared by drivers, the estimator and tools: the LCM conversion layer, channel names, session
+# configuration, event-log reading/writing, STATUS, signals. Everything that touches the bus or files; core does not.
+add_library(mocart_common STATIC
+  src/convert.cpp
+  src/config.cpp
+  src/logio.cpp
+  src/process.cpp
+  src/sim_events.cpp)
+target_include_directories(mocart_common PUBLIC include)
+target_link_libraries(mocart_common PUBLIC mocart_core mocart_lcmtypes spdlog::spdlog yaml-cpp Threads::Threads
+                      PRIVATE mocart_warnings)

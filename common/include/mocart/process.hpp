@@ -1,0 +1,54 @@
+// What every mocart process shares: stop signals, the host clock, the bus URL, 1 Hz STATUS, logging set-up.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+
+namespace mocart {
+
+/// Installs SIGINT/SIGTERM handlers that set a flag (and nothing else).
+void installStopHandler();
+bool stopRequested();
+/// For tests and tools that stop themselves.
+void requestStop();
+
+/// Host clock, us since the Unix epoch.
+int64_t nowUtime();
+/// Sleep until the host clock reaches utime, waking early if a stop is requested. Returns false if stopped.
+bool sleepUntil(int64_t utime);
+
+/// The bus: URL from the option, else $LCM_DEFAULT_URL, else LCM's default. Throws if LCM cannot start.
+std::unique_ptr<lcm::LCM> openBus(const std::string& url);
+
+/// spdlog set-up for a process: name, level from $MOCART_LOG_LEVEL (info by default).
+void setupLogging(const std::string& process_name);
+
+/// Publishes mocart.status_t on STATUS at most once per second.
+class StatusReporter {
+ public:
+  StatusReporter(lcm::LCM* bus, std::string process);
+  /// Named counters appear in the message; the five standard ones are set with the setters.
+  void set(const std::string& name, int64_t value) { counters_[name] = value; }
+  int64_t& in() { return in_; }
+  int64_t& out() { return out_; }
+  int64_t& errors() { return errors_; }
+  int64_t& drops() { return drops_; }
+  int64_t& seqGaps() { return gaps_; }
+  void setState(std::string s) { state_ = std::move(s); }
+  /// Publish if a second has passed since the last one (or if force).
+  void tick(bool force = false);
+  std::string summary() const;
+
+ private:
+  lcm::LCM* bus_;
+  std::string process_, host_, state_ = "starting";
+  int64_t start_us_, last_us_ = 0;
+  int64_t in_ = 0, out_ = 0, errors_ = 0, drops_ = 0, gaps_ = 0;
+  std::map<std::string, int64_t> counters_;
+};
+
+}  // namespace mocart

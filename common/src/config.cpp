@@ -1,0 +1,312 @@
+#include "mocart/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace mocart {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// One mapping of the file, with the keys read from it remembered so unknown keys can be reported.
+class Section {
+ public:
+  Section(std::string file, YAML::Node node, std::string path)
+      : file_(std::move(file)), node_(std::move(node)), path_(std::move(path)) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) fail(path_.empty() ? "(top level)" : path_, "expected a mapping");
+  }
+
+  std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
+  [[noreturn]] void fail(const std::string& k, const std::string& what) const { throw ConfigError(file_, k, what); }
+
+  YAML::Node child(const std::string& k) {
+    seen_.insert(k);
+    if (!node_ || !node_.IsMap()) return YAML::Node();
+    return node_[k];
+  }
+
+  Section sub(const std::string& k) { return Section(file_, child(k), key(k)); }
+
+  /// A number in [lo, hi]; unit is for the message.
+  void num(const std::string& k, double& v, double lo, double hi, const char* unit) {
+    YAML::Node n = child(k);
+    if (!n) return;
+    double x;
+    try {
+      x = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key(k), std::string("expected a number (") + unit + "), got '" + scalarText(n) + "'");
+    }
+    if (!std::isfinite(x) || x < lo || x > hi) {
+      std::ostringstream os;
+      os << "expected a number in [" << lo << ", " << hi << "] " << unit << ", got " << x;
+      fail(key(k), os.str());
+    }
+    v = x;
+  }
+  void positive(const std::string& k, double& v, const char* unit) { num(k, v, 1e-12, kInf, unit); }
+  void nonneg(const std::string& k, double& v, const char* unit) { num(k, v, 0.0, kInf, unit); }
+  void integer(const std::string& k, int& v, int lo, int hi) {
+    double x = v;
+    num(k, x, lo, hi, "(integer)");
+    if (x != std::floor(x)) fail(key(k), "expected an integer");
+    v = static_cast<int>(x);
+  }
+  void flag(const std::string& k, bool& v) {
+    YAML::Node n = child(k);
+    if (!n) return;
+    try {
+      v = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(key(k), "expected true or false, got '" + scalarText(n) + "'");
+    }
+  }
+  void text(const std::string& k, std::string& v) {
+    YAML::Node n = child(k);
+    if (!n) return;
+    if (!n.IsScalar()) fail(key(k), "expected a string");
+    v = n.as<std::string>();
+  }
+  void choice(const std::string& k, std::string& v, const std::vector<std::string>& allowed) {
+    std::string s = v;
+    text(k, s);
+    for (const auto& a : allowed) {
+      if (s == a) {
+        v = s;
+        return;
+      }
+    }
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    fail(key(k), "expected one of " + list + ", got '" + s + "'");
+  }
+  void textList(const std::string& k, std::vector<std::string>& v) {
+    YAML::Node n = child(k);
+    if (!n) return;
+    if (!n.IsSequence() || n.size() == 0) fail(key(k), "expected a non-empty list of strings");
+    std::vector<std::string> out;
+    for (const auto& e : n) {
+      if (!e.IsScalar()) fail(key(k), "expected a list of strings");
+      out.push_back(e.as<std::string>());
+    }
+    v = out;
+  }
+  void numList(const std::string& k, std::vector<double>& v, const char* unit) {
+    YAML::Node n = child(k);
+    if (!n) return;
+    if (!n.IsSequence()) fail(key(k), std::string("expected a list of numbers (") + unit + ")");
+    std::vector<double> out;
+    for (const auto& e : n) {
+      try {
+        out.push_back(e.as<double>());
+      } catch (const YAML::Exception&) {
+        fail(key(k), std::string("expected a list of numbers (") + unit + ")");
+      }
+    }
+    v = out;
+  }
+  /// Every key present must have been read.
+  void finish() const {
+    if (!node_ || !node_.IsMap()) return;
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (!seen_.count(k)) fail(key(k), "unknown key (see docs/config.md for the keys of this section)");
+    }
+  }
+
+ private:
+  static std::string scalarText(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : "(not a scalar)"; }
+  std::string file_;
+  YAML::Node node_;
+  std::string path_;
+  std::set<std::string> seen_;
+};
+
+Method methodFromName(Section& s, const std::string& k, const std::string& name) {
+  if (name == "foot") return Method::kFoot;
+  if (name == "foot_raw") return Method::kFootRaw;
+  if (name == "odom") return Method::kOdom;
+  if (name == "gyro") return Method::kGyro;
+  s.fail(s.key(k), "expected foot, foot_raw, odom or gyro, got '" + name + "'");
+}
+
+void readCart(Section s, WheelGeometry& g) {
+  s.positive("left_wheel_diameter_m", g.left_diameter_m, "m");
+  s.positive("right_wheel_diameter_m", g.right_diameter_m, "m");
+  s.positive("counts_per_rev", g.counts_per_rev, "ticks per revolution");
+  s.positive("wheel_separation_m", g.separation_m, "m");
+  s.finish();
+}
+
+void readEstimator(Section s, EstimatorConfig& e) {
+  std::string m = methodName(e.markers_method);
+  s.text("markers_method", m);
+  e.markers_method = methodFromName(s, "markers_method", m);
+  s.positive("stale_timeout_s", e.stale_timeout_s, "s");
+  s.nonneg("reorder_window_s", e.reorder_window_s, "s");
+  s.nonneg("gyro_min_still_s", e.gyro_bias.min_still_s, "s");
+  std::vector<std::string> inputs{"encoders", "gyro", "mocap"};
+  s.textList("inputs", inputs);
+  e.expected = {false, false, false};
+  for (const auto& in : inputs) {
+    if (in == "gyro") e.expected[static_cast<int>(Stream::kGyro)] = true;
+    else if (in == "encoders") e.expected[static_cast<int>(Stream::kEncoders)] = true;
+    else if (in == "mocap") e.expected[static_cast<int>(Stream::kMocap)] = true;
+    else s.fail(s.key("inputs"), "expected a list of encoders, gyro, mocap; got '" + in + "'");
+  }
+  Section f = s.sub("foot");
+  f.textList("left_markers", e.foot.left_markers);
+  f.textList("right_markers", e.foot.right_markers);
+  f.positive("stance_max_height_m", e.foot.stance_max_height_m, "m");
+  f.nonneg("switch_margin_m", e.foot.switch_margin_m, "m");
+  f.nonneg("double_support_dz_m", e.foot.double_support_dz_m, "m");
+  f.positive("max_frame_gap_s", e.foot.max_frame_gap_s, "s");
+  f.integer("max_consecutive_rejects", e.foot.max_consecutive_rejects, 1, 1000000);
+  Section k = f.sub("kalman");
+  k.positive("accel_noise_mps2", e.foot.kalman.accel_noise_mps2, "m/s^2");
+  k.positive("speed_meas_noise_mps", e.foot.kalman.speed_meas_noise_mps, "m/s");
+  k.positive("gate_sigma", e.foot.kalman.gate_sigma, "standard deviations");
+  k.positive("initial_speed_sd_mps", e.foot.kalman.initial_speed_sd_mps, "m/s");
+  k.finish();
+  f.finish();
+  s.finish();
+}
+
+void readSim(Section s, sim::ScenarioConfig& c) {
+  s.positive("truth_rate_hz", c.truth_rate_hz, "Hz");
+  s.positive("corner_radius_m", c.corner_radius_m, "m");
+  s.positive("rect_long_m", c.rect_long_m, "m");
+  s.positive("rect_short_m", c.rect_short_m, "m");
+  Section m = s.sub("motion");
+  m.positive("cruise_speed_mps", c.motion.cruise_speed_mps, "m/s");
+  m.positive("turn_speed_mps", c.motion.turn_speed_mps, "m/s");
+  m.positive("accel_mps2", c.motion.accel_mps2, "m/s^2");
+  m.nonneg("still_start_s", c.motion.still_start_s, "s");
+  m.nonneg("still_end_s", c.motion.still_end_s, "s");
+  m.num("speed_ripple", c.motion.speed_ripple, 0.0, 0.5, "(fraction)");
+  m.nonneg("pause_between_legs_s", c.motion.pause_between_legs_s, "s");
+  m.finish();
+  Section g = s.sub("gait");
+  g.nonneg("lead_m", c.gait.lead_m, "m");
+  g.positive("step_length_m", c.gait.step_length_m, "m");
+  g.nonneg("step_width_m", c.gait.step_width_m, "m");
+  g.nonneg("swing_clearance_m", c.gait.swing_clearance_m, "m");
+  g.nonneg("slip_mean_m", c.gait.slip_mean_m, "m");
+  g.nonneg("slip_sd_m", c.gait.slip_sd_m, "m");
+  g.positive("slip_travel_m", c.gait.slip_travel_m, "m");
+  g.nonneg("strike_vibration_m", c.gait.strike_vibration_m, "m");
+  g.positive("strike_vibration_hz", c.gait.strike_vibration_hz, "Hz");
+  g.positive("strike_vibration_decay_s", c.gait.strike_vibration_decay_s, "s");
+  g.positive("pelvis_height_m", c.gait.pelvis_height_m, "m");
+  g.finish();
+  Section e = s.sub("encoders");
+  e.num("rate_hz", c.encoders.rate_hz, 1.0, 1000.0, "Hz");
+  e.num("left_diameter_error", c.encoders.left_diameter_error, -0.5, 0.5, "(fraction)");
+  e.num("right_diameter_error", c.encoders.right_diameter_error, -0.5, 0.5, "(fraction)");
+  e.num("separation_error", c.encoders.separation_error, -0.5, 0.5, "(fraction)");
+  e.nonneg("turn_slip_sd", c.encoders.turn_slip_sd, "(fraction)");
+  e.positive("turn_slip_corr_rad", c.encoders.turn_slip_corr_rad, "rad");
+  e.nonneg("roll_noise_m_per_sqrt_m", c.encoders.roll_noise_m_per_sqrt_m, "m/sqrt(m)");
+  e.finish();
+  Section y = s.sub("gyro");
+  y.num("rate_hz", c.gyro.rate_hz, 1.0, 1000.0, "Hz");
+  y.num("bias_radps", c.gyro.bias_radps, -1.0, 1.0, "rad/s");
+  y.nonneg("bias_sd_radps", c.gyro.bias_sd_radps, "rad/s");
+  y.nonneg("bias_walk_radps_per_sqrt_s", c.gyro.bias_walk_radps_per_sqrt_s, "rad/s/sqrt(s)");
+  y.nonneg("angle_random_walk_rad_per_sqrt_s", c.gyro.angle_random_walk_rad_per_sqrt_s, "rad/sqrt(s)");
+  y.num("scale_error", c.gyro.scale_error, -0.5, 0.5, "(fraction)");
+  y.num("temperature_start_c", c.gyro.temperature_start_c, -60, 120, "deg C");
+  y.num("temperature_rise_c", c.gyro.temperature_rise_c, -50, 50, "deg C");
+  y.positive("temperature_tau_s", c.gyro.temperature_tau_s, "s");
+  y.num("bias_temp_coeff_radps_per_c", c.gyro.bias_temp_coeff_radps_per_c, -0.01, 0.01, "rad/s/C");
+  y.finish();
+  Section o = s.sub("mocap");
+  o.num("rate_hz", c.mocap.rate_hz, 1.0, 2000.0, "Hz");
+  o.nonneg("still_noise_m", c.mocap.still_noise_m, "m");
+  o.nonneg("vibration_sd_m", c.mocap.vibration_sd_m, "m");
+  o.positive("vibration_ref_speed_mps", c.mocap.vibration_ref_speed_mps, "m/s");
+  o.positive("vibration_corr_s", c.mocap.vibration_corr_s, "s");
+  o.nonneg("marker_dropout_per_s", c.mocap.marker_dropout_per_s, "1/s");
+  o.positive("marker_dropout_mean_s", c.mocap.marker_dropout_mean_s, "s");
+  o.nonneg("foot_occlusion_per_s", c.mocap.foot_occlusion_per_s, "1/s");
+  o.positive("foot_occlusion_mean_s", c.mocap.foot_occlusion_mean_s, "s");
+  o.nonneg("residual_m", c.mocap.residual_m, "m");
+  o.finish();
+  s.finish();
+}
+
+}  // namespace
+
+SessionConfig loadSessionConfig(const std::string& path) {
+  SessionConfig cfg;
+  cfg.source_file = path;
+  if (path.empty()) {
+    cfg.sim.nominal = cfg.estimator.wheels;
+    return cfg;
+  }
+  YAML::Node root;
+  {
+    std::ifstream probe(path);
+    if (!probe) throw ConfigError(path, "(file)", "cannot open the file");
+  }
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path, "(file)", std::string("not valid YAML: ") + e.what());
+  }
+  Section top(path, root, "");
+  readCart(top.sub("cart"), cfg.estimator.wheels);
+  readEstimator(top.sub("estimator"), cfg.estimator);
+  readSim(top.sub("sim"), cfg.sim);
+  Section l = top.sub("lcm");
+  l.text("url", cfg.lcm_url);
+  l.finish();
+  top.finish();
+  cfg.sim.nominal = cfg.estimator.wheels;
+  return cfg;
+}
+
+sim::ScenarioConfig scenarioFor(const std::string& name, const SessionConfig& session,
+                                const std::string& waypoints_file) {
+  sim::ScenarioConfig named;
+  try {
+    named = sim::namedScenario(name);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError("(command line)", "--sim", e.what());
+  }
+  sim::ScenarioConfig c = session.sim;
+  c.name = named.name;
+  c.path_kind = named.path_kind;
+  c.clockwise = named.clockwise;
+  c.straight_length_m = named.straight_length_m;
+  c.motion.extra_targets_m = named.motion.extra_targets_m;
+  if (c.path_kind == "file") {
+    if (waypoints_file.empty()) throw ConfigError("(command line)", "--path-file", "scenario 'file' needs --path-file");
+    std::ifstream in(waypoints_file);
+    if (!in) throw ConfigError(waypoints_file, "(file)", "cannot open the path file");
+    std::string line;
+    int lineno = 0;
+    while (std::getline(in, line)) {
+      ++lineno;
+      if (line.empty() || line[0] == '#') continue;
+      for (char& ch : line) if (ch == ',') ch = ' ';
+      std::istringstream is(line);
+      double x, y;
+      if (!(is >> x >> y)) {
+        if (lineno == 1) continue;  // a header line
+        throw ConfigError(waypoints_file, "line " + std::to_string(lineno), "expected 'x_m,y_m'");
+      }
+      c.waypoints.emplace_back(x, y);
+    }
+    if (c.waypoints.size() < 2) throw ConfigError(waypoints_file, "(file)", "expected at least two waypoints");
+  }
+  return c;
+}
+
+}  // namespace mocart

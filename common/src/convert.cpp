@@ -1,0 +1,174 @@
+#include "mocart/convert.hpp"
+
+#include "mocart/channels.hpp"
+
+namespace mocart {
+
+namespace {
+Marker markerFromLcm(const marker_t& m) {
+  Marker k;
+  k.label = m.label;
+  k.id = m.id;
+  k.p_m = {m.x_m, m.y_m, m.z_m};
+  k.visible = m.visible;
+  k.residual_m = m.residual_m;
+  return k;
+}
+}  // namespace
+
+marker_t toLcm(const Marker& m) {
+  marker_t k;
+  k.label = m.label;
+  k.id = m.id;
+  k.x_m = m.p_m.x();
+  k.y_m = m.p_m.y();
+  k.z_m = m.p_m.z();
+  k.visible = m.visible;
+  k.residual_m = static_cast<float>(m.residual_m);
+  return k;
+}
+
+EncoderSample fromLcm(const encoders_t& m) {
+  EncoderSample s;
+  s.time_us = m.utime;
+  s.seq = m.seq;
+  s.left_count = m.left_count;
+  s.right_count = m.right_count;
+  s.flags = m.flags;
+  return s;
+}
+
+GyroSample fromLcm(const gyro_t& m) {
+  GyroSample s;
+  s.time_us = m.utime;
+  s.seq = m.seq;
+  s.yaw_rate_radps = m.yaw_rate_radps;
+  s.delta_angle_rad = m.delta_angle_rad;
+  s.dt_s = m.dt_s;
+  s.valid = m.valid;
+  s.temperature_c = m.temperature_c;
+  return s;
+}
+
+MocapFrame fromLcm(const mocap_frame_t& m) {
+  MocapFrame f;
+  f.time_us = m.utime;
+  f.seq = m.seq;
+  f.frame_number = m.frame_number;
+  f.markers.reserve(m.markers.size());
+  for (const marker_t& k : m.markers) f.markers.push_back(markerFromLcm(k));
+  return f;
+}
+
+CartPose fromLcm(const cart_pose_t& m) {
+  CartPose p;
+  p.time_us = m.utime;
+  p.method = static_cast<Method>(m.method);
+  p.x_m = m.x_m;
+  p.y_m = m.y_m;
+  p.yaw_rad = m.yaw_rad;
+  p.forward_speed_mps = m.forward_speed_mps;
+  p.yaw_rate_radps = m.yaw_rate_radps;
+  for (int i = 0; i < 9; ++i) p.covariance[i] = m.covariance[i];
+  p.distance_m = m.distance_m;
+  p.stale_inputs = m.stale_inputs;
+  p.valid = m.valid;
+  return p;
+}
+
+encoders_t toLcm(const EncoderSample& s) {
+  encoders_t m;
+  m.utime = s.time_us;
+  m.seq = s.seq;
+  m.device_utime = s.time_us;
+  m.recv_utime = s.time_us;
+  m.left_count = s.left_count;
+  m.right_count = s.right_count;
+  m.flags = s.flags;
+  return m;
+}
+
+gyro_t toLcm(const GyroSample& s) {
+  gyro_t m;
+  m.utime = s.time_us;
+  m.seq = s.seq;
+  m.device_utime = s.time_us;
+  m.recv_utime = s.time_us;
+  m.yaw_rate_radps = s.yaw_rate_radps;
+  m.delta_angle_rad = s.delta_angle_rad;
+  m.dt_s = s.dt_s;
+  m.valid = s.valid;
+  m.temperature_c = static_cast<float>(s.temperature_c);
+  return m;
+}
+
+mocap_frame_t toLcm(const MocapFrame& f) {
+  mocap_frame_t m;
+  m.utime = f.time_us;
+  m.seq = f.seq;
+  m.frame_number = f.frame_number;
+  m.device_utime = f.time_us;
+  m.recv_utime = f.time_us;
+  m.num_markers = static_cast<int32_t>(f.markers.size());
+  for (const Marker& k : f.markers) m.markers.push_back(toLcm(k));
+  return m;
+}
+
+cart_pose_t toLcm(const CartPose& p, int64_t seq) {
+  cart_pose_t m;
+  m.utime = p.time_us;
+  m.seq = seq;
+  m.method = static_cast<int8_t>(p.method);
+  m.x_m = p.x_m;
+  m.y_m = p.y_m;
+  m.yaw_rad = p.yaw_rad;
+  m.forward_speed_mps = p.forward_speed_mps;
+  m.yaw_rate_radps = p.yaw_rate_radps;
+  for (int i = 0; i < 9; ++i) m.covariance[i] = p.covariance[i];
+  m.distance_m = p.distance_m;
+  m.stale_inputs = p.stale_inputs;
+  m.valid = p.valid;
+  return m;
+}
+
+markers_world_t toLcm(const WorldMarkers& w, int64_t seq) {
+  markers_world_t m;
+  m.utime = w.time_us;
+  m.seq = seq;
+  m.frame_number = w.frame_number;
+  m.method = static_cast<int8_t>(w.method);
+  m.cart_x_m = w.cart.x_m;
+  m.cart_y_m = w.cart.y_m;
+  m.cart_yaw_rad = w.cart.yaw_rad;
+  m.num_markers = static_cast<int32_t>(w.markers.size());
+  for (const Marker& k : w.markers) m.markers.push_back(toLcm(k));
+  return m;
+}
+
+ground_truth_t toLcm(const sim::TruthSample& t) {
+  ground_truth_t m;
+  m.utime = t.time_us;
+  m.seq = t.seq;
+  m.x_m = t.x_m;
+  m.y_m = t.y_m;
+  m.yaw_rad = t.yaw_rad;
+  m.forward_speed_mps = t.speed_mps;
+  m.yaw_rate_radps = t.yaw_rate_radps;
+  m.distance_m = t.distance_m;
+  m.stance = t.stance;
+  m.num_markers = static_cast<int32_t>(t.markers.size());
+  for (const Marker& k : t.markers) m.markers.push_back(toLcm(k));
+  return m;
+}
+
+const char* poseChannel(Method m) {
+  switch (m) {
+    case Method::kFoot: return channels::kCartPoseFoot;
+    case Method::kFootRaw: return channels::kCartPoseFootRaw;
+    case Method::kOdom: return channels::kCartPoseOdom;
+    case Method::kGyro: return channels::kCartPoseGyro;
+  }
+  return channels::kCartPoseOdom;
+}
+
+}  // namespace mocart

@@ -1,0 +1,128 @@
+#include "mocart/logio.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <sys/types.h>
+#include <stdexcept>
+
+namespace mocart {
+
+namespace {
+constexpr uint32_t kSync = 0xEDA1DA01u;
+constexpr int kHeader = 28;
+constexpr int32_t kMaxChannel = 1024;              // LCM itself allows 63; be lenient with foreign logs
+constexpr int32_t kMaxData = 256 * 1024 * 1024;    // LCM's largest message
+
+uint32_t be32(const uint8_t* p) {
+  return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
+}
+int64_t be64(const uint8_t* p) { return static_cast<int64_t>((uint64_t(be32(p)) << 32) | be32(p + 4)); }
+void put32(uint8_t* p, uint32_t v) {
+  p[0] = uint8_t(v >> 24);
+  p[1] = uint8_t(v >> 16);
+  p[2] = uint8_t(v >> 8);
+  p[3] = uint8_t(v);
+}
+void put64(uint8_t* p, int64_t v) {
+  put32(p, uint32_t(uint64_t(v) >> 32));
+  put32(p + 4, uint32_t(uint64_t(v)));
+}
+}  // namespace
+
+LogReader::LogReader(const std::string& path) : path_(path) {
+  f_ = std::fopen(path.c_str(), "rb");
+  if (!f_) throw std::runtime_error("cannot open log '" + path + "': " + std::strerror(errno));
+}
+
+LogReader::~LogReader() {
+  if (f_) std::fclose(f_);
+}
+
+bool LogReader::next(LogEvent& ev) {
+  uint8_t h[kHeader];
+  for (;;) {
+    if (fseeko(f_, static_cast<off_t>(pos_), SEEK_SET) != 0) return false;
+    const size_t got = std::fread(h, 1, kHeader, f_);
+    if (got == 0) return false;  // clean end
+    if (got < kHeader) {
+      stats_.truncated = true;
+      stats_.truncated_at = pos_;
+      return false;
+    }
+    const uint32_t sync = be32(h);
+    const int32_t clen = static_cast<int32_t>(be32(h + 20));
+    const int32_t dlen = static_cast<int32_t>(be32(h + 24));
+    if (sync != kSync || clen <= 0 || clen > kMaxChannel || dlen < 0 || dlen > kMaxData) {
+      // Corrupt: slide one byte and look for the next sync word.
+      ++stats_.resyncs;
+      ++pos_;
+      ++stats_.skipped_bytes;
+      uint8_t b[4];
+      for (;;) {
+        if (fseeko(f_, static_cast<off_t>(pos_), SEEK_SET) != 0 || std::fread(b, 1, 4, f_) < 4) return false;
+        if (be32(b) == kSync) break;
+        ++pos_;
+        ++stats_.skipped_bytes;
+      }
+      continue;
+    }
+    ev.channel.resize(static_cast<size_t>(clen));
+    ev.data.resize(static_cast<size_t>(dlen));
+    if (std::fread(ev.channel.data(), 1, static_cast<size_t>(clen), f_) < static_cast<size_t>(clen) ||
+        std::fread(ev.data.data(), 1, static_cast<size_t>(dlen), f_) < static_cast<size_t>(dlen)) {
+      stats_.truncated = true;
+      stats_.truncated_at = pos_;
+      return false;
+    }
+    ev.event_number = be64(h + 4);
+    ev.timestamp_us = be64(h + 12);
+    ev.offset = pos_;
+    pos_ += kHeader + clen + dlen;
+    ++stats_.events;
+    stats_.bytes = pos_;
+    return true;
+  }
+}
+
+std::string LogReader::damageReport() const {
+  std::string s;
+  if (stats_.resyncs) {
+    s += std::to_string(stats_.skipped_bytes) + " corrupt bytes skipped in " + std::to_string(stats_.resyncs) +
+         " place(s)";
+  }
+  if (stats_.truncated) {
+    if (!s.empty()) s += "; ";
+    s += "truncated: the event at byte " + std::to_string(stats_.truncated_at) + " is incomplete (read " +
+         std::to_string(stats_.events) + " events up to there)";
+  }
+  return s;
+}
+
+LogWriter::LogWriter(const std::string& path) : path_(path) {
+  f_ = std::fopen(path.c_str(), "wb");
+  if (!f_) throw std::runtime_error("cannot create log '" + path + "': " + std::strerror(errno));
+}
+
+LogWriter::~LogWriter() { close(); }
+
+void LogWriter::write(int64_t timestamp_us, const std::string& channel, const void* data, size_t len) {
+  uint8_t h[kHeader];
+  put32(h, kSync);
+  put64(h + 4, next_event_++);
+  put64(h + 12, timestamp_us);
+  put32(h + 20, static_cast<uint32_t>(channel.size()));
+  put32(h + 24, static_cast<uint32_t>(len));
+  if (std::fwrite(h, 1, kHeader, f_) != kHeader || std::fwrite(channel.data(), 1, channel.size(), f_) != channel.size() ||
+      std::fwrite(data, 1, len, f_) != len) {
+    throw std::runtime_error("write to log '" + path_ + "' failed: " + std::strerror(errno));
+  }
+}
+
+void LogWriter::close() {
+  if (f_) {
+    std::fclose(f_);
+    f_ = nullptr;
+  }
+}
+
+}  // namespace mocart

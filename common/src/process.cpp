@@ -1,0 +1,101 @@
+#include "mocart/process.hpp"
+
+#include "mocart/channels.hpp"
+
+#include <mocart/status_t.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <stdexcept>
+#include <thread>
+#include <unistd.h>
+
+namespace mocart {
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void onStopSignal(int) { g_stop = 1; }
+}  // namespace
+
+void installStopHandler() {
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+bool stopRequested() { return g_stop != 0; }
+void requestStop() { g_stop = 1; }
+
+int64_t nowUtime() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+bool sleepUntil(int64_t utime) {
+  for (;;) {
+    if (stopRequested()) return false;
+    const int64_t left = utime - nowUtime();
+    if (left <= 0) return true;
+    std::this_thread::sleep_for(std::chrono::microseconds(std::min<int64_t>(left, 50000)));
+  }
+}
+
+std::unique_ptr<lcm::LCM> openBus(const std::string& url) {
+  auto bus = std::make_unique<lcm::LCM>(url);
+  if (!bus->good()) {
+    throw std::runtime_error("cannot start LCM on '" + (url.empty() ? std::string("(default)") : url) +
+                             "': is there a multicast route? (ip route add 224.0.0.0/4 dev lo)");
+  }
+  return bus;
+}
+
+void setupLogging(const std::string& process_name) {
+  auto logger = spdlog::stderr_color_mt(process_name);
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("[%H:%M:%S.%e] [%n] [%^%l%$] %v");
+  if (const char* lvl = std::getenv("MOCART_LOG_LEVEL")) spdlog::set_level(spdlog::level::from_str(lvl));
+}
+
+StatusReporter::StatusReporter(lcm::LCM* bus, std::string process)
+    : bus_(bus), process_(std::move(process)), start_us_(nowUtime()) {
+  char host[256] = {0};
+  gethostname(host, sizeof(host) - 1);
+  host_ = host;
+}
+
+void StatusReporter::tick(bool force) {
+  const int64_t now = nowUtime();
+  if (!force && now - last_us_ < 1000000) return;
+  last_us_ = now;
+  status_t m;
+  m.utime = now;
+  m.process = process_;
+  m.host = host_;
+  m.pid = static_cast<int32_t>(getpid());
+  m.state = state_;
+  m.messages_in = in_;
+  m.messages_out = out_;
+  m.errors = errors_;
+  m.drops = drops_;
+  m.seq_gaps = gaps_;
+  for (const auto& [k, v] : counters_) {
+    m.counter_names.push_back(k);
+    m.counter_values.push_back(v);
+  }
+  m.num_counters = static_cast<int32_t>(m.counter_names.size());
+  if (bus_) bus_->publish(channels::kStatus, &m);
+}
+
+std::string StatusReporter::summary() const {
+  std::string s = "in=" + std::to_string(in_) + " out=" + std::to_string(out_) + " errors=" + std::to_string(errors_) +
+                  " drops=" + std::to_string(drops_) + " seq_gaps=" + std::to_string(gaps_);
+  for (const auto& [k, v] : counters_) s += " " + k + "=" + std::to_string(v);
+  return s;
+}
+
+}  // namespace mocart

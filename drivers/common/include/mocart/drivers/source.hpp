@@ -1,0 +1,40 @@
+// A driver is transport/source -> (parser) -> publisher. A source yields ready-to-publish messages; the simulated
+// source is the first backend, real device backends (serial, sockets, files) implement the same interface.
+#pragma once
+
+#include "mocart/sim_events.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace mocart::drivers {
+
+using Outgoing = SimEvent;
+
+class Source {
+ public:
+  virtual ~Source() = default;
+  /// Blocks until the next message is due. Returns false when the source is finished or a stop was requested.
+  virtual bool next(Outgoing& out) = 0;
+  virtual std::string describe() const = 0;
+};
+
+/// Replays a simulated scenario in real time times a speed factor: a message measured at utime is published at
+/// start_utime + (utime - start_utime) / speed on the host clock.
+class SimSource : public Source {
+ public:
+  SimSource(std::vector<SimEvent> events, int64_t start_utime, double speed, std::string what);
+  bool next(Outgoing& out) override;
+  std::string describe() const override { return what_; }
+  size_t size() const { return events_.size(); }
+
+ private:
+  std::vector<SimEvent> events_;
+  size_t i_ = 0;
+  int64_t start_utime_;
+  double speed_;
+  std::string what_;
+};
+
+}  // namespace mocart::drivers

@@ -1,0 +1,97 @@
+#include "mocart/drivers/driver_main.hpp"
+
+#include "mocart/config.hpp"
+#include "mocart/drivers/source.hpp"
+#include "mocart/process.hpp"
+#include "mocart/sim_events.hpp"
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <memory>
+
+namespace mocart::drivers {
+
+namespace {
+struct KindInfo {
+  const char* process;
+  const char* what;
+  unsigned sensors;
+};
+KindInfo info(DriverKind k) {
+  switch (k) {
+    case DriverKind::kEncoders: return {"mocart-encoders", "wheel encoders", kSimEncoders};
+    case DriverKind::kGyro: return {"mocart-gyro", "yaw gyro", kSimGyro};
+    case DriverKind::kMocap: return {"mocart-mocap", "motion capture", kSimMocap};
+  }
+  return {"?", "?", 0};
+}
+}  // namespace
+
+int driverMain(DriverKind kind, int argc, char** argv) {
+  const KindInfo ki = info(kind);
+  CLI::App app{std::string("mocart ") + ki.what + " driver: publishes its sensor on the LCM bus"};
+  std::string scenario, config_path, lcm_url, path_file;
+  uint64_t seed = 1;
+  double speed = 1.0;
+  int64_t start_utime = 0;
+  bool truth = kind == DriverKind::kMocap;
+  app.add_option("--sim", scenario, "simulated source: scenario name (rectangle_cw, rectangle_ccw, straight_20m, shuttle, file)");
+  app.add_option("--seed", seed, "simulation seed (same seed, same data bit for bit)");
+  app.add_option("--speed", speed, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
+  app.add_option("--start-utime", start_utime,
+                 "session start on the host clock, us since epoch (the launcher gives all drivers the same; default now + 1 s)");
+  app.add_option("--config", config_path, "session config (YAML), see docs/config.md")->check(CLI::ExistingFile);
+  app.add_option("--path-file", path_file, "waypoints CSV (x_m,y_m) for --sim file")->check(CLI::ExistingFile);
+  app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or LCM's default)");
+  if (kind == DriverKind::kMocap) {
+    app.add_flag("--truth,!--no-truth", truth, "also publish GROUND_TRUTH and SESSION_INFO (simulation only; default on)");
+  }
+  CLI11_PARSE(app, argc, argv);
+
+  setupLogging(ki.process);
+  installStopHandler();
+  try {
+    if (scenario.empty()) {
+      spdlog::error("no source given: use --sim SCENARIO (device backends are configured with --device, see docs/drivers.md)");
+      return 2;
+    }
+    const SessionConfig session = loadSessionConfig(config_path);
+    const sim::ScenarioConfig sc_cfg = scenarioFor(scenario, session, path_file);
+    if (start_utime == 0) start_utime = (nowUtime() / 1000000 + 1) * 1000000;
+    sim::Scenario sc(sc_cfg, seed, start_utime);
+    unsigned sensors = ki.sensors | (truth ? kSimTruth : 0u);
+    SimSource source(simEvents(sc, sensors, speed), start_utime, speed,
+                     "simulated " + std::string(ki.what) + " (" + scenario + ", seed " + std::to_string(seed) + ")");
+    auto bus = openBus(lcm_url.empty() ? session.lcm_url : lcm_url);
+    StatusReporter status(bus.get(), ki.process);
+    spdlog::info("{}: {} messages over {:.1f} s simulated at speed {}", source.describe(), source.size(),
+                 sc.duration_s(), speed);
+    status.setState("running");
+    status.tick(true);
+    Outgoing out;
+    while (source.next(out)) {
+      ++status.in();
+      if (bus->publish(out.channel, out.bytes.data(), static_cast<unsigned>(out.bytes.size())) == 0) {
+        ++status.out();
+      } else {
+        ++status.errors();
+        status.set("publish_failures", status.errors());
+      }
+      status.tick();
+    }
+    status.setState(stopRequested() ? "stopping" : "finished");
+    status.tick(true);
+    spdlog::info("{} ({})", stopRequested() ? "stopped" : "finished", status.summary());
+    return 0;
+  } catch (const ConfigError& e) {
+    spdlog::error("bad configuration: {}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}
+
+}  // namespace mocart::drivers

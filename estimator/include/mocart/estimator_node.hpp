@@ -1,0 +1,47 @@
+// The estimator between bus bytes and core: decode sensor messages, run core's Estimator, encode its outputs.
+// The live process (mocart-estimator) and the offline tool (mocart-offline) both drive exactly this class, so
+// they produce identical poses from identical input sequences.
+#pragma once
+
+#include "mocart/core/estimator.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace mocart {
+
+class EstimatorNode {
+ public:
+  /// Called for every output message, in order: channel, encoded bytes, the message's utime.
+  using Publish = std::function<void(const std::string& channel, const std::vector<uint8_t>& bytes, int64_t utime)>;
+
+  EstimatorNode(EstimatorConfig cfg, Publish publish);
+  /// One bus message. Non-sensor channels are ignored (returns true). Returns false if it could not be decoded.
+  bool handle(const std::string& channel, const void* data, size_t len);
+  /// Process everything still held for time ordering.
+  void flush();
+
+  int64_t handled() const { return handled_; }
+  /// (utime, seq) of the last sensor message decoded, (0, -1) if it could not be decoded.
+  std::pair<int64_t, int64_t> lastInput() const { return last_input_; }
+  int64_t decodeErrors() const { return decode_errors_; }
+  int64_t published() const { return published_; }
+  const Estimator& estimator() const { return est_; }
+  /// Every counter by name, for STATUS and end-of-run reports.
+  std::vector<std::pair<std::string, int64_t>> counters() const;
+
+ private:
+  void emit(const EstimatorOutputs& out);
+
+  Estimator est_;
+  Publish publish_;
+  std::map<std::string, int64_t> seq_;
+  std::pair<int64_t, int64_t> last_input_{0, -1};
+  int64_t handled_ = 0, decode_errors_ = 0, published_ = 0;
+};
+
+}  // namespace mocart

@@ -1,0 +1,1 @@
+# recorder scripts are installed as-is (see logger/README.md)

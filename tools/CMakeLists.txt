@@ -1,0 +1,17 @@
+find_package(nlohmann_json 3 REQUIRED)
+
+add_executable(mocart-simlog src/simlog.cpp)
+add_executable(mocart-offline src/offline.cpp)
+add_executable(mocart-playback src/playback.cpp)
+add_executable(mocart-loginfo src/loginfo.cpp)
+add_executable(mocart-logdiff src/logdiff.cpp)
+foreach(_t mocart-simlog mocart-offline mocart-playback mocart-loginfo mocart-logdiff)
+  target_link_libraries(${_t} PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
+endforeach()
+target_link_libraries(mocart-offline PRIVATE mocart_estimator_node)
+
+add_library(mocart_eval STATIC src/eval/evaluation.cpp src/eval/plots.cpp src/eval/report.cpp)
+target_include_directories(mocart_eval PUBLIC src/eval)
+target_link_libraries(mocart_eval PUBLIC mocart_common mocart_opencv nlohmann_json::nlohmann_json PRIVATE mocart_warnings)
+add_executable(mocart-eval src/eval/main.cpp)
+target_link_libraries(mocart-eval PRIVATE mocart_eval CLI11::CLI11 mocart_warnings)

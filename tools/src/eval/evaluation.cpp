@@ -1,0 +1,182 @@
+#include "evaluation.hpp"
+
+#include "mocart/channels.hpp"
+#include "mocart/convert.hpp"
+#include "mocart/core/geometry.hpp"
+#include "mocart/logio.hpp"
+
+#include <mocart/session_info_t.hpp>
+
+#include <cmath>
+#include <cstring>
+
+namespace mocart::eval {
+
+namespace {
+bool isMocartChannel(const std::string& c) {
+  using namespace channels;
+  for (const char* k : {kEncoders, kGyro, kMocap, kCartPoseFoot, kCartPoseFootRaw, kCartPoseOdom, kCartPoseGyro,
+                        kMarkersWorld, kEstimatorAck, kGroundTruth, kSessionInfo, kStatus}) {
+    if (c == k) return true;
+  }
+  return false;
+}
+}  // namespace
+
+SessionData readSession(const std::string& path) {
+  SessionData d;
+  d.log_path = path;
+  LogReader r(path);
+  LogEvent ev;
+  while (r.next(ev)) {
+    ++d.channel_counts[ev.channel];
+    if (!isMocartChannel(ev.channel)) {
+      ++d.unknown_channels[ev.channel];
+      continue;
+    }
+    const char* c = ev.channel.c_str();
+    if (!std::strncmp(c, "CART_POSE_", 10)) {
+      if (auto m = decode<cart_pose_t>(ev.data.data(), ev.data.size())) {
+        const CartPose p = fromLcm(*m);
+        d.poses[p.method].push_back(p);
+      } else {
+        ++d.undecodable;
+      }
+    } else if (!std::strcmp(c, channels::kGroundTruth)) {
+      if (auto m = decode<ground_truth_t>(ev.data.data(), ev.data.size())) {
+        d.truth.push_back({m->utime, m->x_m, m->y_m, m->yaw_rad, m->distance_m, m->forward_speed_mps});
+      } else {
+        ++d.undecodable;
+      }
+    } else if (!std::strcmp(c, channels::kSessionInfo)) {
+      if (auto m = decode<session_info_t>(ev.data.data(), ev.data.size())) {
+        d.scenario = m->scenario;
+        d.seed = m->seed;
+        d.path_kind = m->path_kind;
+        d.direction = m->direction;
+        d.closed = m->closed;
+        d.path_length_m = m->path_length_m;
+      } else {
+        ++d.undecodable;
+      }
+    }
+  }
+  d.damage = r.damageReport();
+  return d;
+}
+
+SessionResult evaluate(const SessionData& d, const EvalOptions& opt) {
+  SessionResult res;
+  res.log_path = d.log_path;
+  res.scenario = d.scenario;
+  res.seed = d.seed;
+  res.direction = d.direction;
+  res.has_truth = !d.truth.empty();
+  const bool closed = d.closed || opt.force_closed;
+  const bool straight = d.path_kind == "straight" || opt.straight_length_m > 0;
+  res.kind = closed ? "closed" : straight ? "straight" : "open";
+
+  // The reference end state: ground truth where there is one, else what the protocol says (closed: back at the
+  // start with a whole number of turns; straight: the known length straight ahead).
+  Eigen::Vector2d true_end(0, 0);
+  double true_yaw = 0.0, true_dist = kNaN;
+  if (res.has_truth) {
+    const TruthPoint& t = d.truth.back();
+    true_end = {t.x_m, t.y_m};
+    true_yaw = t.yaw_rad;
+    true_dist = t.distance_m;
+  } else if (straight && opt.straight_length_m > 0) {
+    true_end = {opt.straight_length_m, 0.0};
+    true_dist = opt.straight_length_m;
+  } else if (!closed) {
+    res.note = "no ground truth and no known path: nothing to compare against";
+  }
+  res.true_length_m = std::isfinite(true_dist) ? true_dist : d.path_length_m;
+  const double length = std::isfinite(true_dist) && true_dist > 0 ? true_dist : d.path_length_m;
+
+  for (const auto& [method, poses] : d.poses) {
+    MethodResult mr;
+    mr.method = method;
+    const CartPose* last = nullptr;
+    for (auto it = poses.rbegin(); it != poses.rend(); ++it) {
+      if (it->valid) {
+        last = &*it;
+        break;
+      }
+    }
+    if (!last) {
+      res.methods.push_back(mr);
+      continue;
+    }
+    mr.valid = true;
+    mr.end_distance_m = last->distance_m;
+    const bool foot = method == Method::kFoot || method == Method::kFootRaw;
+    if (straight && std::isfinite(true_dist)) {
+      mr.forward_err_pct = forwardErrorPct(last->distance_m, true_dist);  // Eq. 6
+    }
+    if (closed && !foot && length > 0) {
+      mr.end_err_m = Eigen::Vector2d(last->x_m, last->y_m) - true_end;
+      mr.return_err_pct = returnPositionErrorPct({last->x_m, last->y_m}, true_end, length);  // Eq. 7
+      mr.heading_err_deg = absHeadingErrorDeg(last->yaw_rad, true_yaw);                      // Eq. 8
+    }
+    if (std::isfinite(true_dist) && true_dist > 0) mr.distance_err_pct = forwardErrorPct(last->distance_m, true_dist);
+    res.methods.push_back(mr);
+  }
+  return res;
+}
+
+std::vector<GroupStats> aggregate(const std::vector<SessionResult>& results) {
+  std::map<std::string, std::vector<const SessionResult*>> groups;
+  for (const auto& r : results) {
+    if (r.kind == "straight") groups["straight"].push_back(&r);
+    if (r.kind == "closed") {
+      groups["closed"].push_back(&r);
+      if (r.direction > 0) groups["closed_cw"].push_back(&r);
+      if (r.direction < 0) groups["closed_ccw"].push_back(&r);
+    }
+  }
+  std::vector<GroupStats> out;
+  for (const auto& [name, rs] : groups) {
+    GroupStats g;
+    g.group = name;
+    g.sessions = static_cast<int>(rs.size());
+    std::map<Method, std::vector<double>> af, sf, rp, hd, dp;
+    for (const SessionResult* r : rs) {
+      for (const MethodResult& m : r->methods) {
+        if (!m.valid) continue;
+        if (std::isfinite(m.forward_err_pct)) {
+          af[m.method].push_back(std::abs(m.forward_err_pct));
+          sf[m.method].push_back(m.forward_err_pct);
+        }
+        if (std::isfinite(m.return_err_pct)) {
+          rp[m.method].push_back(m.return_err_pct);
+          hd[m.method].push_back(m.heading_err_deg);
+          g.end_errors[m.method].push_back(m.end_err_m);
+        }
+        if (std::isfinite(m.distance_err_pct)) dp[m.method].push_back(m.distance_err_pct);
+      }
+    }
+    for (auto& [m, v] : af) g.abs_forward_pct[m] = stats(v);
+    for (auto& [m, v] : sf) g.signed_forward_pct[m] = stats(v);
+    for (auto& [m, v] : rp) g.return_pct[m] = stats(v);
+    for (auto& [m, v] : hd) g.heading_deg[m] = stats(v);
+    for (auto& [m, v] : dp) g.distance_pct[m] = stats(v);
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+const std::vector<PaperFigure>& paperFigures() {
+  // Ojeda, Rebula, Adamczyk, Kuo, J Biomech 46(13):2316-2319, 2013.
+  static const std::vector<PaperFigure> f{
+      {"Forward error, 20 straight 20 m walks (Eq. 6)", "straight", Method::kFootRaw, 3.8, kNaN, "%"},
+      {"Forward error, 20 straight 20 m walks (Eq. 6)", "straight", Method::kFoot, 2.7, kNaN, "%"},
+      {"Return position error d_e/L, 5 CW + 5 CCW loops (Eq. 7)", "closed", Method::kOdom, 1.7, 0.62, "%"},
+      {"Return position error d_e/L, 5 CW + 5 CCW loops (Eq. 7)", "closed", Method::kGyro, 0.3, 0.16, "%"},
+      {"Absolute heading error at return (Eq. 8)", "closed", Method::kOdom, 10.0, 4.07, "deg"},
+      {"Absolute heading error at return (Eq. 8)", "closed", Method::kGyro, 1.7, 1.19, "deg"},
+  };
+  return f;
+}
+
+}  // namespace mocart::eval

@@ -1,0 +1,87 @@
+// Reading a session log and computing the paper's metrics (Eq. 6-8) per method; grouping over many logs.
+#pragma once
+
+#include "mocart/core/metrics.hpp"
+#include "mocart/core/samples.hpp"
+
+#include <Eigen/Core>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mocart::eval {
+
+struct TruthPoint {
+  int64_t time_us;
+  double x_m, y_m, yaw_rad, distance_m, speed_mps;
+};
+
+/// What a log holds, read once.
+struct SessionData {
+  std::string log_path;
+  std::string scenario = "(unknown)";
+  int64_t seed = -1;
+  std::string path_kind;       ///< straight | rectangle | file | "" (unknown)
+  int direction = 0;           ///< +1 CW, -1 CCW, 0 open
+  bool closed = false;
+  double path_length_m = 0.0;
+  std::vector<TruthPoint> truth;
+  std::map<Method, std::vector<CartPose>> poses;
+  std::map<std::string, int64_t> channel_counts;
+  std::map<std::string, int64_t> unknown_channels;  ///< channels that are not mocart's: skipped, counted
+  int64_t undecodable = 0;
+  std::string damage;          ///< the log reader's damage report
+};
+
+struct EvalOptions {
+  bool force_closed = false;         ///< treat as a closed path even without SESSION_INFO (real data)
+  double straight_length_m = 0.0;    ///< known straight distance when there is no ground truth (0 = none)
+};
+
+/// Reads a log. Throws std::runtime_error if it cannot be opened.
+SessionData readSession(const std::string& path);
+
+struct MethodResult {
+  Method method;
+  bool valid = false;
+  double forward_err_pct = kNaN;      ///< Eq. 6, signed (straight paths)
+  double return_err_pct = kNaN;       ///< Eq. 7 (closed paths)
+  double heading_err_deg = kNaN;      ///< Eq. 8, absolute (closed paths)
+  double distance_err_pct = kNaN;     ///< signed distance-travelled error
+  Eigen::Vector2d end_err_m = Eigen::Vector2d::Constant(kNaN);  ///< estimated minus true end position
+  double end_distance_m = kNaN;
+};
+
+struct SessionResult {
+  std::string log_path, scenario, kind;  ///< kind: straight | closed | open
+  int direction = 0;
+  int64_t seed = -1;
+  double true_length_m = kNaN;
+  bool has_truth = false;
+  std::vector<MethodResult> methods;
+  std::string note;
+};
+
+SessionResult evaluate(const SessionData& d, const EvalOptions& opt);
+
+/// Aggregated over sessions of one group ("straight", "closed_cw", "closed_ccw", "closed").
+struct GroupStats {
+  std::string group;
+  int sessions = 0;
+  std::map<Method, Stats> abs_forward_pct, signed_forward_pct, return_pct, heading_deg, distance_pct;
+  std::map<Method, std::vector<Eigen::Vector2d>> end_errors;
+};
+std::vector<GroupStats> aggregate(const std::vector<SessionResult>& results);
+
+/// The paper's published figures, for the comparison table.
+struct PaperFigure {
+  std::string metric, group;
+  Method method;
+  double mean, sd;  ///< sd NaN where the paper gives none
+  std::string unit;
+};
+const std::vector<PaperFigure>& paperFigures();
+
+}  // namespace mocart::eval

@@ -1,0 +1,185 @@
+#include "report.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace mocart::eval {
+
+namespace {
+
+std::string fmt(double v, int prec = 2) {
+  if (!std::isfinite(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+const GroupStats* findGroup(const std::vector<GroupStats>& gs, const std::string& name) {
+  for (const auto& g : gs) {
+    if (g.group == name) return &g;
+  }
+  return nullptr;
+}
+
+/// The statistic a paper figure is compared with.
+const Stats* ours(const std::vector<GroupStats>& gs, const PaperFigure& f) {
+  const GroupStats* g = findGroup(gs, f.group);
+  if (!g) return nullptr;
+  const std::map<Method, Stats>* m = f.group == "straight" ? &g->abs_forward_pct
+                                     : f.unit == "deg"      ? &g->heading_deg
+                                                            : &g->return_pct;
+  auto it = m->find(f.method);
+  return it == m->end() ? nullptr : &it->second;
+}
+
+std::string sessionRows(const std::vector<SessionResult>& rs) {
+  std::ostringstream os;
+  os << "| log | scenario | seed | method | forward err % (Eq. 6) | return err % (Eq. 7) | heading err deg (Eq. 8) | "
+        "end error x, y (m) |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rs) {
+    for (const auto& m : r.methods) {
+      if (!m.valid) continue;
+      const std::string log = r.log_path.substr(r.log_path.find_last_of('/') + 1);
+      os << "| " << log << " | " << r.scenario << " | " << r.seed << " | " << methodName(m.method) << " | "
+         << fmt(m.forward_err_pct) << " | " << fmt(m.return_err_pct) << " | " << fmt(m.heading_err_deg) << " | "
+         << (m.end_err_m.allFinite() ? fmt(m.end_err_m.x(), 3) + ", " + fmt(m.end_err_m.y(), 3) : "-") << " |\n";
+    }
+  }
+  return os.str();
+}
+
+nlohmann::json statsJson(const Stats& s) { return {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}, {"min", s.min}, {"max", s.max}}; }
+
+nlohmann::json sessionsJson(const std::vector<SessionResult>& rs) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& r : rs) {
+    nlohmann::json j{{"log", r.log_path}, {"scenario", r.scenario}, {"seed", r.seed}, {"kind", r.kind},
+                     {"direction", r.direction}, {"has_truth", r.has_truth}, {"note", r.note}};
+    j["true_length_m"] = std::isfinite(r.true_length_m) ? nlohmann::json(r.true_length_m) : nlohmann::json();
+    for (const auto& m : r.methods) {
+      auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+      j["methods"][methodName(m.method)] = {
+          {"valid", m.valid},
+          {"forward_err_pct", num(m.forward_err_pct)},
+          {"return_err_pct", num(m.return_err_pct)},
+          {"heading_err_deg", num(m.heading_err_deg)},
+          {"distance_err_pct", num(m.distance_err_pct)},
+          {"end_err_x_m", num(m.end_err_m.x())},
+          {"end_err_y_m", num(m.end_err_m.y())},
+          {"end_distance_m", num(m.end_distance_m)}};
+    }
+    a.push_back(j);
+  }
+  return a;
+}
+
+}  // namespace
+
+std::string paperTable(const std::vector<GroupStats>& groups) {
+  std::ostringstream os;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-58s %-9s %-16s %-22s\n", "metric", "method", "paper mean (sd)", "mocart mean (sd) [n]");
+  os << line;
+  for (const auto& f : paperFigures()) {
+    const Stats* s = ours(groups, f);
+    const std::string paper = fmt(f.mean, 1) + (std::isfinite(f.sd) ? " (" + fmt(f.sd) + ")" : "") + " " + f.unit;
+    const std::string mine = s ? fmt(s->mean) + " (" + fmt(s->sd) + ") " + f.unit + " [" + std::to_string(s->n) + "]" : "-";
+    std::snprintf(line, sizeof line, "%-58s %-9s %-16s %-22s\n", f.metric.c_str(), methodName(f.method), paper.c_str(),
+                  mine.c_str());
+    os << line;
+  }
+  return os.str();
+}
+
+void writeMarkdown(const ReportInput& in, const std::string& path) {
+  std::ofstream os(path);
+  if (!os) throw std::runtime_error("cannot write " + path);
+  const auto groups = aggregate(in.protocol);
+  os << "# " << in.title << "\n\n";
+  if (!in.protocol.empty()) {
+    os << "## The paper's figures against mocart's\n\n"
+       << "Paper: Ojeda, Rebula, Adamczyk, Kuo, J Biomech 2013. mocart: the same methods on the paper's protocol in "
+          "simulation (" << in.protocol.size() << " sessions), processed by `mocart-offline`.\n\n"
+       << "| metric | method | paper mean (s.d.) | mocart mean (s.d.) | n |\n|---|---|---|---|---|\n";
+    for (const auto& f : paperFigures()) {
+      const Stats* s = ours(groups, f);
+      os << "| " << f.metric << " | " << methodName(f.method) << " | " << fmt(f.mean, 1)
+         << (std::isfinite(f.sd) ? " (" + fmt(f.sd) + ")" : "") << " " << f.unit << " | "
+         << (s ? fmt(s->mean) + " (" + fmt(s->sd) + ") " + f.unit : "-") << " | " << (s ? s->n : 0) << " |\n";
+    }
+    os << "\nForward errors are absolute values (mean of |Eq. 6|); heading errors are absolute.\n\n";
+    os << "## Every method, by group\n\n"
+       << "| group | sessions | method | abs forward err % | signed forward err % | return err % | heading err deg | "
+          "distance err % |\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& g : groups) {
+      for (Method m : {Method::kFootRaw, Method::kFoot, Method::kOdom, Method::kGyro}) {
+        auto cell = [&](const std::map<Method, Stats>& mp) {
+          auto it = mp.find(m);
+          return it == mp.end() || it->second.n == 0 ? std::string("-")
+                                                    : fmt(it->second.mean) + " (" + fmt(it->second.sd) + ")";
+        };
+        os << "| " << g.group << " | " << g.sessions << " | " << methodName(m) << " | " << cell(g.abs_forward_pct)
+           << " | " << cell(g.signed_forward_pct) << " | " << cell(g.return_pct) << " | " << cell(g.heading_deg)
+           << " | " << cell(g.distance_pct) << " |\n";
+      }
+    }
+    os << "\n";
+  }
+  if (!in.live.empty()) {
+    os << "## Live session (drivers, estimator and lcm-logger as separate processes on the bus)\n\n"
+       << sessionRows(in.live) << "\n";
+  }
+  if (!in.plots.empty()) {
+    os << "## Plots\n\n";
+    for (const auto& p : in.plots) os << "![" << p << "](" << p << ")\n\n";
+  }
+  if (!in.protocol.empty()) os << "## Every protocol session\n\n" << sessionRows(in.protocol) << "\n";
+  if (!in.notes.empty()) {
+    os << "## Notes\n\n";
+    for (const auto& n : in.notes) os << "- " << n << "\n";
+  }
+}
+
+void writeJson(const ReportInput& in, const std::string& path) {
+  nlohmann::json j;
+  j["title"] = in.title;
+  j["live_sessions"] = sessionsJson(in.live);
+  j["protocol_sessions"] = sessionsJson(in.protocol);
+  const auto groups = aggregate(in.protocol);
+  for (const auto& g : groups) {
+    nlohmann::json gj{{"sessions", g.sessions}};
+    auto put = [&](const char* key, const std::map<Method, Stats>& mp) {
+      for (const auto& [m, s] : mp) gj["methods"][methodName(m)][key] = statsJson(s);
+    };
+    put("abs_forward_err_pct", g.abs_forward_pct);
+    put("signed_forward_err_pct", g.signed_forward_pct);
+    put("return_err_pct", g.return_pct);
+    put("heading_err_deg", g.heading_deg);
+    put("distance_err_pct", g.distance_pct);
+    j["groups"][g.group] = gj;
+  }
+  j["paper_comparison"] = nlohmann::json::array();
+  for (const auto& f : paperFigures()) {
+    const Stats* s = ours(groups, f);
+    j["paper_comparison"].push_back({{"metric", f.metric},
+                                     {"group", f.group},
+                                     {"method", methodName(f.method)},
+                                     {"unit", f.unit},
+                                     {"paper_mean", f.mean},
+                                     {"paper_sd", std::isfinite(f.sd) ? nlohmann::json(f.sd) : nlohmann::json()},
+                                     {"mocart_mean", s ? nlohmann::json(s->mean) : nlohmann::json()},
+                                     {"mocart_sd", s ? nlohmann::json(s->sd) : nlohmann::json()},
+                                     {"mocart_n", s ? s->n : 0}});
+  }
+  j["notes"] = in.notes;
+  std::ofstream os(path);
+  if (!os) throw std::runtime_error("cannot write " + path);
+  os << j.dump(2) << "\n";
+}
+
+}  // namespace mocart::eval

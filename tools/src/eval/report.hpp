@@ -1,0 +1,24 @@
+// The human report (markdown), the machine-readable summary (JSON) and the paper-vs-mocart table.
+#pragma once
+
+#include "evaluation.hpp"
+
+#include <string>
+#include <vector>
+
+namespace mocart::eval {
+
+struct ReportInput {
+  std::string title = "mocart evaluation";
+  std::vector<SessionResult> live;      ///< sessions recorded live through the multi-process pipeline
+  std::vector<SessionResult> protocol;  ///< the protocol's sessions (aggregated, compared with the paper)
+  std::vector<std::string> plots;       ///< PNG file names (relative to the report folder) to show
+  std::vector<std::string> notes;       ///< damage reports, skipped channels, ...
+};
+
+/// The paper-vs-mocart table as plain text (for the terminal).
+std::string paperTable(const std::vector<GroupStats>& groups);
+void writeMarkdown(const ReportInput& in, const std::string& path);
+void writeJson(const ReportInput& in, const std::string& path);
+
+}  // namespace mocart::eval
