@@ -1,1 +1,1 @@
-# recorder scripts are installed as-is (see logger/README.md)
+# The recorder is a script around the pinned lcm-logger (logger/mocart-record); see logger/README.md.

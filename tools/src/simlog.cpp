@@ -7,6 +7,8 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
+
 int main(int argc, char** argv) {
   CLI::App app{"mocart-simlog: write a simulated session (all sensors and ground truth) into an LCM event log"};
   std::string scenario = "rectangle_cw", config_path, out, path_file;
@@ -17,12 +19,22 @@ int main(int argc, char** argv) {
   app.add_option("--start-utime", start_utime, "session start, us since epoch (fixed default: logs are reproducible)");
   app.add_option("--config", config_path, "session config (YAML)")->check(CLI::ExistingFile);
   app.add_option("--path-file", path_file, "waypoints CSV for --sim file")->check(CLI::ExistingFile);
-  app.add_option("-o,--out", out, "output log")->required();
+  bool info = false;
+  app.add_option("-o,--out", out, "output log");
+  app.add_flag("--info", info, "print the scenario's duration (s) and path length (m), write nothing");
   CLI11_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-simlog");
   try {
     const auto session = mocart::loadSessionConfig(config_path);
     mocart::sim::Scenario sc(mocart::scenarioFor(scenario, session, path_file), seed, start_utime);
+    if (info) {
+      std::printf("duration_s %.3f\npath_length_m %.3f\n", sc.duration_s(), sc.path().length());
+      return 0;
+    }
+    if (out.empty()) {
+      spdlog::error("--out is required");
+      return 2;
+    }
     const auto events = mocart::simEvents(sc, mocart::kSimAll, 1.0);
     mocart::LogWriter w(out);
     for (const auto& e : events) w.write(e.utime, e.channel, e.bytes);

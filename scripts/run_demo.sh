@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# The main job: a simulated capture session through the real multi-process pipeline, then the paper's whole
+# protocol through the offline tool, then the paper-vs-mocart table and a report folder.
+#   scripts/run_demo.sh [--out DIR] [--real-bus] [--speed X]
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+OUT="$ROOT/report"; SESSION_ARGS=(); SPEED=2
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --out) OUT="$(realpath -m "$2")"; shift 2;;
+    --real-bus) SESSION_ARGS+=(--real-bus); shift;;
+    --speed) SPEED="$2"; shift 2;;
+    -h|--help) sed -n '2,4p' "$0"; exit 0;;
+    *) echo "run_demo: unknown option '$1'" >&2; exit 2;;
+  esac
+done
+t_start=$(date +%s)
+BIN="$ROOT/build/bin"
+
+echo "== 1/4 set-up and build"
+bash scripts/build.sh
+
+echo "== 2/4 live session: the paper's rectangle (clockwise), drivers + estimator + lcm-logger as processes"
+rm -rf "$OUT"; mkdir -p "$OUT/protocol"
+tools/mocart-session --sim rectangle_cw --seed 1 --speed "$SPEED" --out "$OUT/live" "${SESSION_ARGS[@]}"
+LIVE="$OUT/live/session.lcmlog"
+"$BIN/mocart-offline" "$LIVE" -o "$OUT/live/offline.lcmlog" > "$OUT/live/offline.out" 2>&1
+if "$BIN/mocart-logdiff" "$LIVE" "$OUT/live/offline.lcmlog" -c 'CART_POSE_.*|MARKERS_WORLD' > "$OUT/live/logdiff.out" 2>&1; then
+  echo "[check] live estimator poses == offline tool poses on the same log: identical"
+else
+  echo "[check] live and offline poses differ (see $OUT/live/logdiff.out)"
+fi
+
+echo "== 3/4 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"
+jobs_file="$OUT/protocol/jobs.txt"
+: > "$jobs_file"
+for i in $(seq 1 20); do echo "straight_20m $((1000 + i))" >> "$jobs_file"; done
+for i in $(seq 1 5); do echo "rectangle_cw $((2000 + i))" >> "$jobs_file"; echo "rectangle_ccw $((3000 + i))" >> "$jobs_file"; done
+total=$(wc -l < "$jobs_file")
+export BIN OUT
+# shellcheck disable=SC2016
+xargs -P 2 -L 1 bash -c '
+  set -e
+  raw="$OUT/protocol/$0-$1.lcmlog"
+  "$BIN/mocart-simlog" --sim "$0" --seed "$1" -o "$raw" 2>/dev/null
+  "$BIN/mocart-offline" "$raw" -o "${raw%.lcmlog}-est.lcmlog" > "${raw%.lcmlog}.offline.out" 2>&1
+  rm -f "$raw"
+  echo "$0 seed $1"
+' < "$jobs_file" | awk -v n="$total" '{ printf "\r[protocol] %2d/%d sessions done (%s)      ", NR, n, $0 } END { print "" }'
+
+echo "== 4/4 evaluation"
+"$BIN/mocart-eval" --title "mocart: the paper's protocol in simulation, and one live session" \
+  --live "$LIVE" "$OUT"/protocol/*-est.lcmlog --report "$OUT" 2> "$OUT/eval.out"
+echo
+echo "report: $OUT/report.md  summary: $OUT/summary.json  plots: $OUT/*.png"
+echo "main job wall time: $(( $(date +%s) - t_start )) s"
