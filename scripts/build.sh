@@ -10,5 +10,8 @@ if [[ ! -f build/build.ninja ]]; then
   mv build.configure.log build/configure.log
 fi
 echo "[build] building"
-cmake --build build -j"$(nproc)" 2>&1 | grep -vE '^\[[0-9]+/[0-9]+\] ' || true
-test "${PIPESTATUS[0]}" -eq 0
+set +e
+cmake --build build -j"$(nproc)" > build/build.log 2>&1
+rc=$?
+set -e
+if [[ $rc != 0 ]]; then grep -vE '^\[[0-9]+/[0-9]+\] ' build/build.log; echo "[build] FAILED (full log: build/build.log)"; exit "$rc"; fi

@@ -55,11 +55,18 @@ FootStep FootReferenced::update(const MocapFrame& f) {
     return step;
   }
 
-  // Stance foot: the lower one, with hysteresis, and only if it is near the floor.
+  // Stance foot: the lower one, with hysteresis, and only if it is near the floor. An occluded stance foot keeps
+  // its role for occlusion_hold_s: the other foot being the only one seen does not make it the stance foot.
   const double hl = cur.left.height_m, hr = cur.right.height_m;
   const bool l_ok = std::isfinite(hl) && hl < cfg_.stance_max_height_m;
   const bool r_ok = std::isfinite(hr) && hr < cfg_.stance_max_height_m;
-  if (l_ok && r_ok) {
+  const bool stance_visible = (stance_ == Foot::kLeft && std::isfinite(hl)) || (stance_ == Foot::kRight && std::isfinite(hr));
+  if (stance_visible) stance_seen_us_ = f.time_us;
+  const bool hold = stance_ != Foot::kNone && !stance_visible &&
+                    static_cast<double>(f.time_us - stance_seen_us_) * 1e-6 < cfg_.occlusion_hold_s;
+  if (hold) {
+    // keep the occluded stance foot
+  } else if (l_ok && r_ok) {
     if (stance_ == Foot::kNone) stance_ = hl <= hr ? Foot::kLeft : Foot::kRight;
     else if (stance_ == Foot::kLeft && hr < hl - cfg_.switch_margin_m) stance_ = Foot::kRight;
     else if (stance_ == Foot::kRight && hl < hr - cfg_.switch_margin_m) stance_ = Foot::kLeft;
@@ -67,12 +74,16 @@ FootStep FootReferenced::update(const MocapFrame& f) {
     stance_ = Foot::kLeft;
   } else if (r_ok) {
     stance_ = Foot::kRight;
-  }  // neither visible near the floor: keep the last stance foot (it may be occluded)
+  }  // neither visible near the floor: keep the last stance foot
+  if (stance_ != Foot::kNone && !stance_visible && !hold) stance_seen_us_ = f.time_us;
   step.stance = stance_;
 
   const auto vl = meanForwardVelocity(prev_->left, cur.left, dt);
   const auto vr = meanForwardVelocity(prev_->right, cur.right, dt);
-  const std::optional<double> v_stance = stance_ == Foot::kLeft ? vl : stance_ == Foot::kRight ? vr : std::nullopt;
+  // Only a grounded foot is still in the world: a stance foot seen above the floor has lifted into swing.
+  const bool stance_grounded = stance_ == Foot::kLeft ? l_ok : stance_ == Foot::kRight ? r_ok : false;
+  const std::optional<double> v_stance =
+      !stance_grounded ? std::nullopt : stance_ == Foot::kLeft ? vl : vr;
 
   // Raw method, Eq. 2: distance is the sum of stance-foot displacements (nothing is added without one).
   if (v_stance) {
@@ -85,26 +96,38 @@ FootStep FootReferenced::update(const MocapFrame& f) {
   }
 
   // Kalman filter: predict through gaps; update with the stance foot, and in double support with both feet.
+  // A stance-foot measurement the gate rejects while the other grounded foot agrees with the filter means the
+  // stance decision was wrong (the feet were confused during an occlusion): use the other foot and switch.
   kf_.predict(dt);
-  std::vector<double> meas;
-  if (v_stance) meas.push_back(-*v_stance);
+  const auto& v_other_opt = stance_ == Foot::kLeft ? vr : vl;
+  const double zs = v_stance ? -*v_stance : kNaN;     // cart speed from the stance foot
+  const double zo = v_other_opt ? -*v_other_opt : kNaN;  // and from the other foot
+  const bool other_grounded = stance_ == Foot::kLeft ? r_ok : l_ok;
   const bool double_support = l_ok && r_ok && std::abs(hl - hr) < cfg_.double_support_dz_m;
-  if (double_support) {
-    const auto& other = stance_ == Foot::kLeft ? vr : vl;
-    if (other) meas.push_back(-*other);
-  }
-  for (double z : meas) {
-    if (kf_.updateSpeed(z)) {
-      consecutive_rejects_ = 0;
-    } else {
-      ++counters_.gated;
-      if (++consecutive_rejects_ >= cfg_.max_consecutive_rejects) {
-        // A long run of rejections means the filter, not the feet, is wrong: re-acquire with a wide noise.
-        kf_.updateSpeed(z, 1e3);
-        ++counters_.reacquired;
-        consecutive_rejects_ = 0;
-      }
+  const bool have_s = std::isfinite(zs), have_o = std::isfinite(zo);
+  bool accepted = have_s && kf_.updateSpeed(zs);
+  if (have_o && (double_support || (have_s && !accepted && other_grounded))) {
+    const bool ok = kf_.updateSpeed(zo);
+    if (ok && have_s && !accepted && !double_support) {
+      stance_ = stance_ == Foot::kLeft ? Foot::kRight : Foot::kLeft;
+      ++counters_.stance_corrected;
     }
+    accepted = accepted || ok;
+  }
+  const bool had_measurement = have_s || (have_o && other_grounded);
+  if (had_measurement && !accepted) {
+    ++counters_.gated;
+    if (++consecutive_rejects_ >= cfg_.max_consecutive_rejects) {
+      // A long run in which no foot agrees with the filter: the filter, not the feet, is wrong. Re-acquire on the
+      // measurement closer to the filter's belief.
+      double z = have_s ? zs : zo;
+      if (have_s && have_o && std::abs(zo - kf_.speed()) < std::abs(zs - kf_.speed())) z = zo;
+      kf_.updateSpeed(z, 1e3);
+      ++counters_.reacquired;
+      consecutive_rejects_ = 0;
+    }
+  } else if (accepted) {
+    consecutive_rejects_ = 0;
   }
   prev_ = cur;
   time_us_ = f.time_us;

@@ -18,7 +18,9 @@ int main(int argc, char** argv) {
   int max_plots = 2;
   mocart::eval::EvalOptions opt;
   app.add_option("logs", logs, "protocol logs (aggregated and compared with the paper)")->check(CLI::ExistingFile);
-  app.add_option("--live", live, "logs of live sessions (reported apart)")->check(CLI::ExistingFile);
+  app.add_option("--live", live, "a log of a live session (reported apart; repeat for more)")
+      ->check(CLI::ExistingFile)
+      ->allow_extra_args(false);
   app.add_option("--report", report_dir, "write report.md, summary.json and PNG plots into this folder");
   app.add_option("--title", title, "report title");
   app.add_option("--plots", max_plots, "trajectory plots per session kind and direction (protocol logs)");

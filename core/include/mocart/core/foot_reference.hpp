@@ -19,6 +19,7 @@ struct FootConfig {
   double switch_margin_m = 0.002;     ///< the other foot must be lower by this much to become the stance foot, m
   double double_support_dz_m = 0.004; ///< both feet grounded and within this height: both are used (KF only), m
   double max_frame_gap_s = 0.25;      ///< a longer gap between frames restarts differencing, s
+  double occlusion_hold_s = 0.4;      ///< an occluded stance foot stays the stance foot this long, s
   int max_consecutive_rejects = 15;   ///< after this many gated measurements in a row the filter re-acquires
   SpeedKalmanConfig kalman;
 };
@@ -37,6 +38,7 @@ struct FootCounters {
   int64_t frames_without_stance = 0;  ///< no visible stance-foot marker pair: Eq. 1 has no measurement
   int64_t gated = 0;                  ///< KF measurements rejected by the innovation gate
   int64_t reacquired = 0;             ///< KF re-acquisitions after a run of rejections
+  int64_t stance_corrected = 0;       ///< stance foot switched because only the other foot agreed with the KF
   int64_t frame_gaps = 0;             ///< gaps longer than max_frame_gap_s
 };
 
@@ -67,6 +69,7 @@ class FootReferenced {
   double raw_speed_mps_ = 0.0;
   int64_t time_us_ = 0;
   int consecutive_rejects_ = 0;
+  int64_t stance_seen_us_ = 0;  // last frame in which the stance foot was visible
   FootCounters counters_;
 };
 

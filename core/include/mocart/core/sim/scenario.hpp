@@ -34,7 +34,7 @@ struct GaitConfig {
   double step_length_m = 0.70;      ///< distance between successive foot placements, m
   double step_width_m = 0.18;       ///< lateral distance between the feet, m
   double swing_clearance_m = 0.06;  ///< peak lift of the swing foot, m
-  double slip_mean_m = 0.021;       ///< heel-strike slip: the new stance foot still slides forward this far, m
+  double slip_mean_m = 0.025;       ///< heel-strike slip: the new stance foot still slides forward this far, m
   double slip_sd_m = 0.008;         ///< step-to-step s.d. of the slip, m
   double slip_travel_m = 0.40;      ///< pelvis travel over which the slip happens after contact, m
   double strike_vibration_m = 0.0015; ///< amplitude of the heel-strike vibration of the landing foot, m
@@ -46,10 +46,10 @@ struct GaitConfig {
 /// Wheel encoders: systematic geometry errors (truth differs from the configured nominal) and random slip.
 struct EncoderModel {
   double rate_hz = 100.0;                 ///< latch rate, Hz
-  double left_diameter_error = -0.0016;   ///< true/nominal - 1, left wheel
-  double right_diameter_error = -0.0004;  ///< true/nominal - 1, right wheel
+  double left_diameter_error = -0.0015;   ///< true/nominal - 1, left wheel
+  double right_diameter_error = -0.0005;  ///< true/nominal - 1, right wheel
   double separation_error = 0.005;        ///< true/nominal - 1, effective wheel separation
-  double turn_slip_sd = 0.025;            ///< s.d. of the fractional heading error from scrubbing in a turn
+  double turn_slip_sd = 0.015;            ///< s.d. of the fractional heading error from scrubbing in a turn
   double turn_slip_corr_rad = 1.0;        ///< correlation of that error, in radians turned
   double roll_noise_m_per_sqrt_m = 0.0008; ///< random per-wheel rolling error, m per sqrt(m) travelled
 };
@@ -77,7 +77,7 @@ struct MocapModel {
   double vibration_corr_s = 0.02;         ///< correlation time of the vibration, s
   double marker_dropout_per_s = 0.3;      ///< rate at which a single marker is lost, 1/s
   double marker_dropout_mean_s = 0.08;    ///< mean length of a single-marker dropout, s
-  double foot_occlusion_per_s = 0.30;     ///< rate at which a whole foot is hidden, 1/s
+  double foot_occlusion_per_s = 0.17;     ///< rate at which a whole foot is hidden, 1/s
   double foot_occlusion_mean_s = 0.10;    ///< mean length of a whole-foot occlusion, s
   double residual_m = 0.3e-3;             ///< typical reconstruction residual, m
 };
