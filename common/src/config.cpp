@@ -25,10 +25,14 @@ class Section {
   std::string key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
   [[noreturn]] void fail(const std::string& k, const std::string& what) const { throw ConfigError(file_, k, what); }
 
+  /// The value of key k, or an undefined node (tests false) if the key or the whole section is absent.
   YAML::Node child(const std::string& k) {
     seen_.insert(k);
-    if (!node_ || !node_.IsMap()) return YAML::Node();
-    return node_[k];
+    if (!node_ || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node& cn = node_;  // const access never inserts the key
+    YAML::Node n = cn[k];
+    if (n && n.IsNull()) return YAML::Node(YAML::NodeType::Undefined);  // "key:" with no value = not given
+    return n;
   }
 
   Section sub(const std::string& k) { return Section(file_, child(k), key(k)); }

@@ -57,7 +57,7 @@ int64_t EstimatorCounters::total_dropped() const {
 
 Estimator::Estimator(EstimatorConfig c)
     : cfg_(std::move(c)), odom_(cfg_.wheels), gyro_(cfg_.wheels, cfg_.gyro_bias), foot_(cfg_.foot) {
-  newest_seen_us_.fill(kNever);
+  complete_.fill(Completeness{kNever, kNever, {}});
   last_processed_us_.fill(kNever);
   last_seq_.fill(kNever);
   newest_us_ = kNever;
@@ -84,7 +84,7 @@ EstimatorOutputs Estimator::push(EstimatorInput in) {
     ++counters_.duplicates;
     return out;
   }
-  if (t > newest_seen_us_[s]) newest_seen_us_[s] = t;
+  markArrived(s, seqOf(in), t);
   if (t > newest_us_) newest_us_ = t;
   if (t < released_us_) {
     // Behind the time order but newer than its own stream: process now rather than lose it.
@@ -103,18 +103,51 @@ EstimatorOutputs Estimator::flush() {
   return out;
 }
 
+void Estimator::markArrived(int s, int64_t seq, int64_t t) {
+  Completeness& c = complete_[s];
+  if (c.next_seq == kNever || seq == c.next_seq) {
+    c.next_seq = seq + 1;
+    c.complete_us = std::max(c.complete_us, t);
+    for (auto it = c.ahead.find(c.next_seq); it != c.ahead.end(); it = c.ahead.find(c.next_seq)) {
+      c.complete_us = std::max(c.complete_us, it->second);
+      c.ahead.erase(it);
+      ++c.next_seq;
+    }
+  } else if (seq > c.next_seq) {
+    c.ahead[seq] = t;
+  }
+}
+
+void Estimator::skipGapsUpTo(int64_t t) {
+  // The window gave up waiting at instant t: sequence numbers still missing before it are lost.
+  for (Completeness& c : complete_) {
+    while (!c.ahead.empty() && c.ahead.begin()->second <= t) {
+      const auto it = c.ahead.begin();
+      c.next_seq = it->first + 1;
+      c.complete_us = std::max(c.complete_us, it->second);
+      c.ahead.erase(it);
+      for (auto nx = c.ahead.find(c.next_seq); nx != c.ahead.end(); nx = c.ahead.find(c.next_seq)) {
+        c.complete_us = std::max(c.complete_us, nx->second);
+        c.ahead.erase(nx);
+        ++c.next_seq;
+      }
+    }
+  }
+}
+
 void Estimator::release(EstimatorOutputs& out, bool all) {
   const int64_t window_us = static_cast<int64_t>(cfg_.reorder_window_s * 1e6);
   while (!queue_.empty()) {
     auto it = queue_.begin();
     const int64_t t = std::get<0>(it->first);
-    bool ready = all || (newest_us_ - t > window_us);
-    if (!ready) {
-      // In time order once every expected input has reached this instant.
+    // In time order once every expected input is complete up to this instant.
+    bool ready = true;
+    for (int s = 0; s < kNumStreams; ++s) {
+      if (cfg_.expected[s] && complete_[s].complete_us < t) ready = false;
+    }
+    if (!ready && (all || newest_us_ - t > window_us)) {
       ready = true;
-      for (int s = 0; s < kNumStreams; ++s) {
-        if (cfg_.expected[s] && newest_seen_us_[s] < t) ready = false;
-      }
+      skipGapsUpTo(t);
     }
     if (!ready) break;
     EstimatorInput in = std::move(it->second);

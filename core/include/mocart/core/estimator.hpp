@@ -84,7 +84,16 @@ class Estimator {
   GyroOdometry gyro_;
   FootReferenced foot_;
   std::map<Key, EstimatorInput> queue_;
-  std::array<int64_t, kNumStreams> newest_seen_us_;
+  // Per input: how far it is complete. A stream is complete up to the time of the last message before its first
+  // missing sequence number; messages after a gap wait for it (reordering), or for the window (a real loss).
+  struct Completeness {
+    int64_t next_seq;                        // first sequence number not yet received
+    int64_t complete_us;                     // every message up to this instant has arrived
+    std::map<int64_t, int64_t> ahead;        // received beyond a gap: seq -> time
+  };
+  void markArrived(int s, int64_t seq, int64_t t);
+  void skipGapsUpTo(int64_t t);
+  std::array<Completeness, kNumStreams> complete_;
   std::array<int64_t, kNumStreams> last_processed_us_;
   std::array<int64_t, kNumStreams> last_seq_;
   int64_t newest_us_;

@@ -1,0 +1,92 @@
+// Session configuration: values are read, and every mistake names the file, the key and what was expected.
+#include "mocart/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+using namespace mocart;
+
+namespace {
+std::string writeTemp(const std::string& text) {
+  char name[] = "/tmp/mocart_cfg_XXXXXX";
+  const int fd = mkstemp(name);
+  close(fd);
+  std::ofstream(name) << text;
+  return name;
+}
+std::string errorOf(const std::string& text) {
+  const std::string f = writeTemp(text);
+  try {
+    loadSessionConfig(f);
+  } catch (const ConfigError& e) {
+    std::remove(f.c_str());
+    return e.what();
+  }
+  std::remove(f.c_str());
+  return "";
+}
+}  // namespace
+
+TEST(Config, DefaultsWithoutAFile) {
+  const SessionConfig c = loadSessionConfig("");
+  EXPECT_EQ(c.estimator.markers_method, Method::kGyro);
+  EXPECT_DOUBLE_EQ(c.sim.nominal.separation_m, c.estimator.wheels.separation_m);
+}
+
+TEST(Config, ReadsValuesIntoTheStructs) {
+  const std::string f = writeTemp(
+      "cart:\n  wheel_separation_m: 0.55\n  counts_per_rev: 2048\nestimator:\n  markers_method: odom\n"
+      "  foot:\n    kalman:\n      gate_sigma: 4\nsim:\n  gyro:\n    rate_hz: 200\n");
+  const SessionConfig c = loadSessionConfig(f);
+  std::remove(f.c_str());
+  EXPECT_DOUBLE_EQ(c.estimator.wheels.separation_m, 0.55);
+  EXPECT_DOUBLE_EQ(c.estimator.wheels.counts_per_rev, 2048);
+  EXPECT_DOUBLE_EQ(c.sim.nominal.counts_per_rev, 2048);  // the simulated cart is the configured one
+  EXPECT_EQ(c.estimator.markers_method, Method::kOdom);
+  EXPECT_DOUBLE_EQ(c.estimator.foot.kalman.gate_sigma, 4.0);
+  EXPECT_DOUBLE_EQ(c.sim.gyro.rate_hz, 200.0);
+}
+
+TEST(Config, OutOfRangeNamesTheKeyAndTheExpectation) {
+  const std::string e = errorOf("estimator:\n  stale_timeout_s: -1\n");
+  EXPECT_NE(e.find("key 'estimator.stale_timeout_s'"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a number in"), std::string::npos) << e;
+}
+
+TEST(Config, WrongTypeNamesTheKey) {
+  const std::string e = errorOf("cart:\n  left_wheel_diameter_m: big\n");
+  EXPECT_NE(e.find("cart.left_wheel_diameter_m"), std::string::npos) << e;
+  EXPECT_NE(e.find("got 'big'"), std::string::npos) << e;
+}
+
+TEST(Config, UnknownKeysAreErrors) {
+  const std::string e = errorOf("estimator:\n  foot:\n    stance_max_hieght_m: 0.1\n");
+  EXPECT_NE(e.find("estimator.foot.stance_max_hieght_m"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
+TEST(Config, BadChoiceListsTheAllowedValues) {
+  const std::string e = errorOf("estimator:\n  markers_method: lidar\n");
+  EXPECT_NE(e.find("expected foot, foot_raw, odom or gyro"), std::string::npos) << e;
+}
+
+TEST(Config, InvalidYamlAndMissingFileNameTheFile) {
+  EXPECT_NE(errorOf("cart: [1, 2\n").find("not valid YAML"), std::string::npos);
+  try {
+    loadSessionConfig("/nonexistent/session.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), "/nonexistent/session.yaml");
+  }
+}
+
+TEST(Config, UnknownScenarioNamesTheOption) {
+  try {
+    scenarioFor("figure_eight", loadSessionConfig(""));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "--sim");
+  }
+}

@@ -1,0 +1,101 @@
+// The event-log reader and writer: round trip, damage (corrupt bytes, truncation), and a real foreign log.
+#include "mocart/logio.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <map>
+
+using namespace mocart;
+
+namespace {
+std::string tempPath() {
+  char name[] = "/tmp/mocart_log_XXXXXX";
+  close(mkstemp(name));
+  return name;
+}
+std::vector<char> slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+void spit(const std::string& p, const std::vector<char>& b) {
+  std::ofstream(p, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+std::string writeThree() {
+  const std::string p = tempPath();
+  LogWriter w(p);
+  w.write(100, "A", std::vector<uint8_t>{1, 2, 3});
+  w.write(200, "BB", std::vector<uint8_t>(10, 7));
+  w.write(300, "A", std::vector<uint8_t>{9});
+  return p;
+}
+}  // namespace
+
+TEST(LogIo, RoundTrip) {
+  const std::string p = writeThree();
+  LogReader r(p);
+  LogEvent ev;
+  ASSERT_TRUE(r.next(ev));
+  EXPECT_EQ(ev.channel, "A");
+  EXPECT_EQ(ev.timestamp_us, 100);
+  EXPECT_EQ(ev.data, (std::vector<uint8_t>{1, 2, 3}));
+  EXPECT_EQ(ev.event_number, 0);
+  ASSERT_TRUE(r.next(ev));
+  EXPECT_EQ(ev.channel, "BB");
+  ASSERT_TRUE(r.next(ev));
+  EXPECT_EQ(ev.event_number, 2);
+  EXPECT_FALSE(r.next(ev));
+  EXPECT_FALSE(r.stats().truncated);
+  EXPECT_EQ(r.damageReport(), "");
+  // Sizes: each event is 28 + channel + data bytes.
+  EXPECT_EQ(slurp(p).size(), 3 * 28u + 1 + 3 + 2 + 10 + 1 + 1);
+  std::remove(p.c_str());
+}
+
+TEST(LogIo, TruncatedTailReadsUpToTheDamageAndSaysWhere) {
+  const std::string p = writeThree();
+  auto b = slurp(p);
+  b.resize(b.size() - 1);  // cut into the last event
+  spit(p, b);
+  LogReader r(p);
+  LogEvent ev;
+  int n = 0;
+  while (r.next(ev)) ++n;
+  EXPECT_EQ(n, 2);
+  EXPECT_TRUE(r.stats().truncated);
+  EXPECT_EQ(r.stats().truncated_at, 28 + 1 + 3 + 28 + 2 + 10);  // offset of the third event
+  EXPECT_NE(r.damageReport().find("truncated"), std::string::npos);
+  std::remove(p.c_str());
+}
+
+TEST(LogIo, CorruptBytesAreSkippedAndCounted) {
+  const std::string p = writeThree();
+  auto b = slurp(p);
+  const size_t second = 28 + 1 + 3;  // offset of the second event
+  b[second] = 0x00;                  // smash its sync word
+  spit(p, b);
+  LogReader r(p);
+  LogEvent ev;
+  std::vector<int64_t> ts;
+  while (r.next(ev)) ts.push_back(ev.timestamp_us);
+  // The second event is lost at its bad sync word; the reader resynchronises on the third.
+  EXPECT_EQ(ts, (std::vector<int64_t>{100, 300}));
+  EXPECT_EQ(r.stats().resyncs, 1);
+  EXPECT_EQ(r.stats().skipped_bytes, 28 + 2 + 10);
+  std::remove(p.c_str());
+}
+
+TEST(LogIo, ReadsARealLcmLoggerLogFromAnotherProject) {
+  LogReader r(MOCART_TEST_DATA "/maebot2016/convex_tsnowak.log");
+  LogEvent ev;
+  std::map<std::string, int> n;
+  while (r.next(ev)) ++n[ev.channel];
+  // Counts from the data set's manifest (69 s at ~49.6 / 19.9 / 6.6 / 6.6 Hz).
+  EXPECT_EQ(r.stats().events, 5714);
+  EXPECT_EQ(n["MAEBOT_ENCODERS"], 3422);
+  EXPECT_EQ(n["MAEBOT_IMU"], 1376);
+  EXPECT_EQ(n["RPLIDAR_LASER"], 459);
+  EXPECT_EQ(n["SLAM_POSE"], 457);
+  EXPECT_EQ(r.damageReport(), "");
+}
