@@ -54,7 +54,13 @@ class Section {
     }
     v = x;
   }
-  void positive(const std::string& k, double& v, const char* unit) { num(k, v, 1e-12, kInf, unit); }
+  void positive(const std::string& k, double& v, const char* unit) {
+    YAML::Node n = child(k);
+    double x = v;
+    num(k, x, -kInf, kInf, unit);
+    if (n && !(x > 0)) fail(key(k), std::string("expected a positive number (") + unit + "), got " + std::to_string(x));
+    v = x;
+  }
   void nonneg(const std::string& k, double& v, const char* unit) { num(k, v, 0.0, kInf, unit); }
   void integer(const std::string& k, int& v, int lo, int hi) {
     double x = v;

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Bad input gets a clear error and loses nothing: a bad config stops a process at start naming the file and key;
+# a truncated log replays up to the damage and says where; a real foreign log's unknown channels are skipped
+# and counted without a crash.
+source "$(dirname "$0")/lib.sh"
+printf 'cart:\n  wheel_separation_m: -0.6\n' > bad.yaml
+set +e
+"$BIN/mocart-gyro" --sim straight_20m --config bad.yaml > gyro.out 2>&1; rc=$?
+set -e
+[[ $rc == 2 ]] || fail "driver exit code $rc for a bad config (expected 2)"
+grep -q "bad.yaml: key 'cart.wheel_separation_m': expected a positive number (m)" gyro.out || { cat gyro.out; fail "error does not name file and key"; }
+pass "bad config: $(grep -o "bad.yaml.*" gyro.out | head -1)"
+printf 'estimator:\n  stale_timeot_s: 1\n' > typo.yaml
+set +e
+"$BIN/mocart-estimator" --config typo.yaml > est.out 2>&1; rc=$?
+set -e
+[[ $rc == 2 ]] && grep -q "estimator.stale_timeot_s': unknown key" est.out || { cat est.out; fail "typo not reported"; }
+pass "unknown key reported: $(grep -o "typo.yaml.*" est.out | head -1)"
+set +e
+"$BIN/mocart-mocap" --sim figure_eight > mocap.out 2>&1; rc=$?
+set -e
+[[ $rc == 2 ]] && grep -q "unknown scenario 'figure_eight'" mocap.out || { cat mocap.out; fail "bad scenario not reported"; }
+pass "unknown scenario reported"
+
+"$BIN/mocart-simlog" --sim straight_20m --seed 2 -o full.lcmlog 2>/dev/null
+size=$(stat -c %s full.lcmlog)
+head -c $(( size / 2 )) full.lcmlog > cut.lcmlog
+"$BIN/mocart-offline" cut.lcmlog -o cut_est.lcmlog > off.out 2>&1 || { cat off.out; fail "offline failed on a truncated log"; }
+grep -q "truncated: the event at byte" off.out || { cat off.out; fail "truncation not reported"; }
+[[ $(count cut_est.lcmlog CART_POSE_ODOM) -gt 1000 ]] || fail "nothing processed before the damage"
+pass "truncated log: $(grep -o 'truncated: .*' off.out)"
+
+maebot="$ROOT/tests/data/maebot2016/convex_tsnowak.log"
+"$BIN/mocart-loginfo" "$maebot" > info.out
+grep -q "unknown-channel events: 5714" info.out || { cat info.out; fail "maebot channels not counted"; }
+"$BIN/mocart-offline" "$maebot" -o mae_out.lcmlog > mae_off.out 2>&1 || { cat mae_off.out; fail "offline crashed on the maebot log"; }
+grep -q "passed through 3422 messages on MAEBOT_ENCODERS" mae_off.out || { cat mae_off.out; fail "maebot passthrough not counted"; }
+"$BIN/mocart-logdiff" "$maebot" mae_out.lcmlog > mae_diff.out 2>&1 || fail "offline changed the maebot messages"
+"$BIN/mocart-eval" "$maebot" > mae_eval.out 2>&1 || { cat mae_eval.out; fail "eval crashed on the maebot log"; }
+grep -q "3422 messages on unknown channel MAEBOT_ENCODERS skipped" mae_eval.out || { cat mae_eval.out; fail "eval did not count skipped channels"; }
+pass "maebot2016 log: 4 unknown channels, 5714 events skipped and counted by loginfo, offline and eval"

@@ -1,0 +1,29 @@
+"""Decode every mocart message of an LCM log with the generated Python bindings; print counts per channel.
+Usage: PYTHONPATH=build/lcmtypes/gen python decode_log.py LOG"""
+import sys
+from collections import Counter
+
+import lcm
+import mocart
+
+types = {t._get_packed_fingerprint(): t for t in (
+    mocart.encoders_t, mocart.gyro_t, mocart.mocap_frame_t, mocart.cart_pose_t, mocart.markers_world_t,
+    mocart.ground_truth_t, mocart.session_info_t, mocart.status_t, mocart.estimator_ack_t)}
+counts, errors, last = Counter(), 0, {}
+for ev in lcm.EventLog(sys.argv[1], "r"):
+    t = types.get(ev.data[:8])
+    if t is None:
+        continue
+    try:
+        msg = t.decode(ev.data)
+    except Exception:  # noqa: BLE001 - a bad message is counted, not fatal
+        errors += 1
+        continue
+    counts[(ev.channel, t.__name__)] += 1
+    last[ev.channel] = msg
+for (ch, name), n in sorted(counts.items()):
+    print(ch, name, n, "")
+g = last.get("CART_POSE_GYRO")
+if g is not None:
+    print("last gyro pose x=%.3f y=%.3f yaw=%.3f distance=%.2f" % (g.x_m, g.y_m, g.yaw_rad, g.distance_m))
+print("decode errors", errors)

@@ -1,0 +1,24 @@
+# Shared helpers for the integration tests (sourced). Each test runs in its own temporary folder and, when it
+# uses the bus, inside a private network namespace (tools/mocart-netns): no traffic leaves loopback.
+# A test that uses the bus sets NETNS=1 before sourcing: it is then re-run inside its own namespace.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+if [[ "${NETNS:-0}" == 1 && "${MOCART_IN_NETNS:-}" != 1 ]]; then
+  exec "$ROOT/tools/mocart-netns" bash "$(realpath "$0")" "$@"
+fi
+BIN="${MOCART_BIN:-$ROOT/build/bin}"
+SITE="$(ls -d "$ROOT"/.venv/lib/python3*/site-packages | head -1)"
+LCM_LOGGER="$SITE/bin/lcm-logger"
+LCM_LOGPLAYER="$SITE/bin/lcm-logplayer"
+WORK="$(mktemp -d /tmp/mocart-it.XXXXXX)"
+trap 'rm -rf "$WORK"' EXIT
+cd "$WORK"
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+pass() { echo "ok: $*"; }
+if [[ "${NETNS:-0}" == 1 ]]; then
+  ip route | grep -q '^224.0.0.0/4 dev lo' || fail "no multicast route on lo in the namespace"
+  [[ $(ip -o link | wc -l) == 1 ]] || fail "the namespace has interfaces other than lo"
+fi
+# Count of events on a channel in a log (from mocart-loginfo).
+count() { "$BIN/mocart-loginfo" "$1" | awk -v c="$2" '$1 == c { print $2 }'; }
