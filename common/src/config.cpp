@@ -177,6 +177,7 @@ void readEstimator(Section s, EstimatorConfig& e) {
   f.nonneg("switch_margin_m", e.foot.switch_margin_m, "m");
   f.nonneg("double_support_dz_m", e.foot.double_support_dz_m, "m");
   f.positive("max_frame_gap_s", e.foot.max_frame_gap_s, "s");
+  f.nonneg("occlusion_hold_s", e.foot.occlusion_hold_s, "s");
   f.integer("max_consecutive_rejects", e.foot.max_consecutive_rejects, 1, 1000000);
   Section k = f.sub("kalman");
   k.positive("accel_noise_mps2", e.foot.kalman.accel_noise_mps2, "m/s^2");

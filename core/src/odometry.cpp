@@ -37,8 +37,6 @@ std::optional<CartPose> WheelOdometry::update(const EncoderSample& s) {
   const BodyIncrement inc = bodyIncrement(wheelTravel(dl, dr, geom_), geom_.separation_m);
   pose_ = deadReckonStep(pose_, inc.ds_m, inc.dyaw_rad);
   distance_m_ += inc.ds_m;
-  last_ds_m_ = inc.ds_m;
-  last_still_ = (dl == 0 && dr == 0);
   prev_ = s;
 
   CartPose out;

@@ -52,7 +52,7 @@ TEST(Config, ReadsValuesIntoTheStructs) {
 TEST(Config, OutOfRangeNamesTheKeyAndTheExpectation) {
   const std::string e = errorOf("estimator:\n  stale_timeout_s: -1\n");
   EXPECT_NE(e.find("key 'estimator.stale_timeout_s'"), std::string::npos) << e;
-  EXPECT_NE(e.find("expected a number in"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a positive number (s), got -1"), std::string::npos) << e;
 }
 
 TEST(Config, WrongTypeNamesTheKey) {
@@ -89,4 +89,36 @@ TEST(Config, UnknownScenarioNamesTheOption) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.key(), "--sim");
   }
+}
+
+TEST(Config, TheExampleFileStatesTheBuiltInDefaults) {
+  // config/session.yaml lists every key with its default: loading it must change nothing.
+  const SessionConfig file = loadSessionConfig(MOCART_SOURCE_DIR "/config/session.yaml");
+  const SessionConfig def = loadSessionConfig("");
+  const sim::ScenarioConfig a = scenarioFor("rectangle_ccw", file), b = scenarioFor("rectangle_ccw", def);
+  sim::Scenario sa(a, 3, 0), sb(b, 3, 0);
+  const auto ga = sa.gyro(), gb = sb.gyro();
+  const auto ea = sa.encoders(), eb = sb.encoders();
+  const auto ma = sa.mocap(), mb = sb.mocap();
+  ASSERT_EQ(ga.size(), gb.size());
+  ASSERT_EQ(ea.size(), eb.size());
+  ASSERT_EQ(ma.size(), mb.size());
+  Estimator xa(file.estimator), xb(def.estimator);
+  CartPose pa, pb;
+  for (size_t i = 0; i < ea.size(); ++i) {
+    ASSERT_EQ(ga[std::min(i, ga.size() - 1)].delta_angle_rad, gb[std::min(i, gb.size() - 1)].delta_angle_rad);
+    ASSERT_EQ(ea[i].left_count, eb[i].left_count);
+    if (i < ga.size()) {
+      xa.push(ga[i]);
+      xb.push(gb[i]);
+    }
+    xa.push(ea[i]);
+    xb.push(eb[i]);
+    for (const auto& p : xa.push(ma[i]).poses) pa = p;
+    for (const auto& p : xb.push(mb[i]).poses) pb = p;
+    ASSERT_EQ(pa.x_m, pb.x_m);
+  }
+  EXPECT_EQ(file.estimator.markers_method, def.estimator.markers_method);
+  EXPECT_EQ(file.estimator.foot.left_markers, def.estimator.foot.left_markers);
+  EXPECT_EQ(file.lcm_url, def.lcm_url);
 }

@@ -43,9 +43,6 @@ class WheelOdometry {
   std::optional<CartPose> update(const EncoderSample& s);
   const Planar& state() const { return pose_; }
   double distance() const { return distance_m_; }
-  /// Forward distance of the most recent increment (shared with the gyro method).
-  double lastDs() const { return last_ds_m_; }
-  bool lastWasStill() const { return last_still_; }
   const WheelGeometry& geometry() const { return geom_; }
 
  private:
@@ -53,8 +50,6 @@ class WheelOdometry {
   std::optional<EncoderSample> prev_;
   Planar pose_;
   double distance_m_ = 0.0;
-  double last_ds_m_ = 0.0;
-  bool last_still_ = true;
 };
 
 /// Gyro bias estimated while the cart stands still at the start (zero encoder motion).
