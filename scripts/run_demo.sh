@@ -29,7 +29,8 @@ LIVE="$OUT/live/session.lcmlog"
 if "$BIN/mocart-logdiff" "$LIVE" "$OUT/live/offline.lcmlog" -c 'CART_POSE_.*|MARKERS_WORLD' > "$OUT/live/logdiff.out" 2>&1; then
   echo "[check] live estimator poses == offline tool poses on the same log: identical"
 else
-  echo "[check] live and offline poses differ (see $OUT/live/logdiff.out)"
+  echo "[check] live and offline poses differ: $(grep -c error "$OUT/live/logdiff.out") channels (see $OUT/live/logdiff.out;"\
+       "messages lost by lcm-logger: $(awk '/^seq gaps/ {print $NF}' "$OUT/live/loginfo.txt"))"
 fi
 
 echo "== 3/4 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"

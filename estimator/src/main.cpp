@@ -12,8 +12,8 @@ namespace {
 
 class Handler {
  public:
-  Handler(lcm::LCM* bus, mocart::EstimatorNode* node, mocart::StatusReporter* status)
-      : bus_(bus), node_(node), status_(status) {}
+  Handler(lcm::LCM* bus, mocart::EstimatorNode* node, mocart::StatusReporter* status, bool ack)
+      : bus_(bus), node_(node), status_(status), ack_(ack) {}
   void onMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
     // No exception may escape into the LCM C library.
     try {
@@ -22,6 +22,7 @@ class Handler {
         ++status_->errors();
         spdlog::warn("undecodable message on {} ({} bytes) skipped", channel, rbuf->data_size);
       }
+      if (!ack_) return;
       // Lockstep playback waits for this before it sends the next sensor message.
       mocart::estimator_ack_t ack;
       const auto [utime, seq] = node_->lastInput();
@@ -40,6 +41,7 @@ class Handler {
   lcm::LCM* bus_;
   mocart::EstimatorNode* node_;
   mocart::StatusReporter* status_;
+  bool ack_;
 };
 
 }  // namespace
@@ -47,6 +49,8 @@ class Handler {
 int main(int argc, char** argv) {
   CLI::App app{"mocart estimator: the paper's three localization methods at once, live on the bus"};
   std::string config_path, lcm_url;
+  bool ack = false;
+  app.add_flag("--ack", ack, "publish ESTIMATOR_ACK after every input (needed by mocart-playback --lockstep)");
   app.add_option("--config", config_path, "session config (YAML), see docs/config.md")->check(CLI::ExistingFile);
   app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or LCM's default)");
   CLI11_PARSE(app, argc, argv);
@@ -61,7 +65,7 @@ int main(int argc, char** argv) {
       bus->publish(ch, b.data(), static_cast<unsigned>(b.size()));
       ++status.out();
     });
-    Handler handler(bus.get(), &node, &status);
+    Handler handler(bus.get(), &node, &status, ack);
     for (const char* ch : {mocart::channels::kEncoders, mocart::channels::kGyro, mocart::channels::kMocap}) {
       // Unlimited queue: the default (30) silently drops the newest messages when full.
       bus->subscribe(ch, &Handler::onMessage, &handler)->setQueueCapacity(0);

@@ -6,7 +6,7 @@ source "$(dirname "$0")/lib.sh"
 "$BIN/mocart-simlog" --sim shuttle --seed 3 -o sim.lcmlog 2>/dev/null
 "$BIN/mocart-offline" sim.lcmlog -o expected.lcmlog 2>/dev/null
 "$LCM_LOGGER" --quiet --force rec.lcmlog & logger=$!
-"$BIN/mocart-estimator" > est.out 2>&1 & est=$!
+"$BIN/mocart-estimator" --ack > est.out 2>&1 & est=$!
 sleep 0.5
 "$BIN/mocart-playback" --lockstep --fast sim.lcmlog > play.out 2>&1 || { cat play.out; fail "playback reported acknowledgement timeouts"; }
 sleep 0.5

@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
                  "skip channels matching this regex (with --lockstep the default skips the estimator's own outputs)");
   app.add_option("--start", start_s, "start this many seconds after the log's first event");
   app.add_option("--end", end_s, "stop this many seconds after the log's first event (default: the end)");
-  app.add_flag("--lockstep", lockstep, "wait for ESTIMATOR_ACK after each sensor message (deterministic replay)");
+  app.add_flag("--lockstep", lockstep, "wait for ESTIMATOR_ACK after each sensor message (deterministic replay; start mocart-estimator --ack)");
   app.add_option("--ack-timeout", ack_timeout_s, "longest wait for one acknowledgement, s")->check(CLI::PositiveNumber);
   app.add_option("--lcm-url", lcm_url, "LCM URL");
   CLI11_PARSE(app, argc, argv);

@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
     for (const auto& r : in.live) {
       std::cout << "live session " << r.scenario << " (" << r.log_path << "):\n";
       for (const auto& m : r.methods) {
-        if (!m.valid) continue;
+        if (!m.valid || !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct))) continue;
         std::printf("  %-9s forward err %7.2f %%  return err %6.2f %%  heading err %6.2f deg\n",
                     mocart::methodName(m.method), m.forward_err_pct, m.return_err_pct, m.heading_err_deg);
       }

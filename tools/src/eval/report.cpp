@@ -43,7 +43,8 @@ std::string sessionRows(const std::vector<SessionResult>& rs) {
         "end error x, y (m) |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rs) {
     for (const auto& m : r.methods) {
-      if (!m.valid) continue;
+      // Skip methods with nothing to report (the foot methods on closed paths: straight paths only).
+      if (!m.valid || !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct))) continue;
       const std::string log = r.log_path.substr(r.log_path.find_last_of('/') + 1);
       os << "| " << log << " | " << r.scenario << " | " << r.seed << " | " << methodName(m.method) << " | "
          << fmt(m.forward_err_pct) << " | " << fmt(m.return_err_pct) << " | " << fmt(m.heading_err_deg) << " | "
