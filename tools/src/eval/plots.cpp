@@ -207,7 +207,7 @@ void plotReturnErrors(const std::vector<SessionResult>& results, const std::stri
     }
   }
   Chart c(800, 800, -lim, lim, -lim, lim, true);
-  c.axes("Return position error (estimate - truth), filled CW, open CCW, 2-sigma ellipses", "x error (m)", "y error (m)");
+  c.axes("Return error (est - truth): filled CW, open CCW, 2-sigma", "x error (m)", "y error (m)");
   for (const auto& r : results) {
     for (const auto& m : r.methods) {
       if (m.end_err_m.allFinite()) c.dot(m.end_err_m.x(), m.end_err_m.y(), colorOf(m.method), r.direction > 0);
