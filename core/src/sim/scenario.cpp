@@ -205,7 +205,6 @@ std::vector<EncoderSample> Scenario::encoders() const {
   double ang_l = 0, ang_r = 0;  // wheel rotation, rad
   double slip = rng.normal(0.0, e.turn_slip_sd);
   std::vector<EncoderSample> out;
-  const double period = 1.0 / e.rate_hz;
   int64_t k = 0;
   double next_t = 0.0;
   for (size_t i = 0; i < grid_.size(); ++i) {
@@ -237,7 +236,6 @@ std::vector<EncoderSample> Scenario::encoders() const {
       next_t = tickTime(k, e.rate_hz);
     }
   }
-  (void)period;
   return out;
 }
 
