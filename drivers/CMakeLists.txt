@@ -1,8 +1,17 @@
-add_library(mocart_driver_common STATIC common/src/source.cpp common/src/driver_main.cpp)
+add_library(mocart_driver_common STATIC
+  common/src/source.cpp common/src/driver_main.cpp common/src/device.cpp common/src/serial_port.cpp
+  common/src/serial_source.cpp)
 target_include_directories(mocart_driver_common PUBLIC common/include)
 target_link_libraries(mocart_driver_common PUBLIC mocart_common CLI11::CLI11 PRIVATE mocart_warnings)
 
-foreach(_d encoders gyro mocap)
-  add_executable(mocart-${_d} ${_d}/main.cpp)
+# Pure parsers and decoders of each sensor (tested directly), then the process.
+add_library(mocart_gyro_protocols STATIC gyro/kvh_format_a.cpp gyro/dsp3000.cpp gyro/gyro_decoders.cpp)
+target_include_directories(mocart_gyro_protocols PUBLIC gyro)
+target_link_libraries(mocart_gyro_protocols PUBLIC mocart_driver_common PRIVATE mocart_warnings)
+add_executable(mocart-gyro gyro/main.cpp gyro/backend.cpp)
+target_link_libraries(mocart-gyro PRIVATE mocart_gyro_protocols mocart_warnings)
+
+foreach(_d encoders mocap)
+  add_executable(mocart-${_d} ${_d}/main.cpp ${_d}/backend.cpp)
   target_link_libraries(mocart-${_d} PRIVATE mocart_driver_common mocart_warnings)
 endforeach()

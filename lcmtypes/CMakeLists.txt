@@ -10,6 +10,7 @@ set(MOCART_LCM_FILES
   mocart/session_info_t.lcm
   mocart/status_t.lcm
   mocart/estimator_ack_t.lcm
+  mocart/raw_bytes_t.lcm
 )
 list(TRANSFORM MOCART_LCM_FILES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
 

@@ -252,6 +252,58 @@ void readSim(Section s, sim::ScenarioConfig& c) {
   s.finish();
 }
 
+void readDrivers(Section s, DriversConfig& d) {
+  Section g = s.sub("gyro");
+  g.choice("protocol", d.gyro.protocol, {"kvh_format_a", "dsp3000"});
+  g.text("device", d.gyro.device);
+  g.integer("baud", d.gyro.baud, 0, 4000000);
+  g.nonneg("rate_hz", d.gyro.rate_hz, "Hz");
+  g.choice("output", d.gyro.output, {"rate", "delta_angle"});
+  g.choice("units", d.gyro.units, {"rad", "deg"});
+  g.choice("axis", d.gyro.axis, {"x", "y", "z"});
+  g.num("sign", d.gyro.sign, -1, 1, "(+1 or -1)");
+  if (d.gyro.sign != 1 && d.gyro.sign != -1) g.fail(g.key("sign"), "expected +1 or -1");
+  g.choice("dsp3000_mode", d.gyro.dsp3000_mode, {"rate", "incremental", "integrated"});
+  g.flag("zero_on_start", d.gyro.zero_on_start);
+  g.flag("raw_capture", d.gyro.raw_capture);
+  g.finish();
+  Section e = s.sub("encoders");
+  e.choice("source", d.encoders.source, {"serial", "linux_counter"});
+  e.text("device", d.encoders.device);
+  e.integer("baud", d.encoders.baud, 1, 4000000);
+  e.text("counter_dir", d.encoders.counter_dir);
+  e.text("left_count", d.encoders.left_count);
+  e.text("right_count", d.encoders.right_count);
+  e.text("chardev", d.encoders.chardev);
+  e.positive("poll_hz", d.encoders.poll_hz, "Hz");
+  e.integer("left_sign", d.encoders.left_sign, -1, 1);
+  e.integer("right_sign", d.encoders.right_sign, -1, 1);
+  if (d.encoders.left_sign == 0) e.fail(e.key("left_sign"), "expected +1 or -1");
+  if (d.encoders.right_sign == 0) e.fail(e.key("right_sign"), "expected +1 or -1");
+  e.num("max_clock_drift", d.encoders.max_clock_drift, 0, 0.01, "(fraction)");
+  e.flag("raw_capture", d.encoders.raw_capture);
+  e.finish();
+  Section m = s.sub("mocap");
+  m.choice("source", d.mocap.source, {"qtm", "c3d", "trc"});
+  m.text("host", d.mocap.host);
+  m.integer("port", d.mocap.port, 1, 65535);
+  m.choice("component", d.mocap.component, {"3d", "3dres", "3dnolabels"});
+  m.text("file", d.mocap.file);
+  m.nonneg("file_speed", d.mocap.file_speed, "(factor)");
+  m.choice("file_units", d.mocap.file_units, {"auto", "mm", "m"});
+  std::vector<double> rpy(d.mocap.rotation_rpy_deg.begin(), d.mocap.rotation_rpy_deg.end());
+  m.numList("rotation_rpy_deg", rpy, "deg");
+  std::vector<double> tr(d.mocap.translation_m.begin(), d.mocap.translation_m.end());
+  m.numList("translation_m", tr, "m");
+  if (rpy.size() != 3) m.fail(m.key("rotation_rpy_deg"), "expected three numbers [roll, pitch, yaw] in deg");
+  if (tr.size() != 3) m.fail(m.key("translation_m"), "expected three numbers [x, y, z] in m");
+  for (int i = 0; i < 3; ++i) d.mocap.rotation_rpy_deg[i] = rpy[i], d.mocap.translation_m[i] = tr[i];
+  m.num("max_clock_drift", d.mocap.max_clock_drift, 0, 0.01, "(fraction)");
+  m.flag("raw_capture", d.mocap.raw_capture);
+  m.finish();
+  s.finish();
+}
+
 }  // namespace
 
 SessionConfig loadSessionConfig(const std::string& path) {
@@ -275,6 +327,7 @@ SessionConfig loadSessionConfig(const std::string& path) {
   readCart(top.sub("cart"), cfg.estimator.wheels);
   readEstimator(top.sub("estimator"), cfg.estimator);
   readSim(top.sub("sim"), cfg.sim);
+  readDrivers(top.sub("drivers"), cfg.drivers);
   Section l = top.sub("lcm");
   l.text("url", cfg.lcm_url);
   l.finish();

@@ -15,6 +15,9 @@ inline constexpr const char* kEstimatorAck = "ESTIMATOR_ACK";  // mocart.estimat
 inline constexpr const char* kGroundTruth = "GROUND_TRUTH";    // mocart.ground_truth_t, simulation (mocap driver)
 inline constexpr const char* kSessionInfo = "SESSION_INFO";    // mocart.session_info_t, simulation (mocap driver)
 inline constexpr const char* kStatus = "STATUS";               // mocart.status_t, every process
+inline constexpr const char* kRawGyro = "RAW_GYRO";            // mocart.raw_bytes_t, gyro driver (raw capture)
+inline constexpr const char* kRawEncoders = "RAW_ENCODERS";    // mocart.raw_bytes_t, encoder driver (raw capture)
+inline constexpr const char* kRawMocap = "RAW_MOCAP";          // mocart.raw_bytes_t, mocap driver (raw capture)
 
 /// The channels the estimator consumes (lockstep playback waits for an acknowledgement of these).
 inline bool isSensorChannel(const char* c);

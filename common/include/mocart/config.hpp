@@ -5,6 +5,7 @@
 
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/sim/scenario.hpp"
+#include "mocart/device_config.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -26,6 +27,7 @@ class ConfigError : public std::runtime_error {
 struct SessionConfig {
   EstimatorConfig estimator;
   sim::ScenarioConfig sim;      ///< error models and motion (scenario name and path come from the command line)
+  DriversConfig drivers;        ///< real device backends
   std::string lcm_url;          ///< "" = LCM's default (or $LCM_DEFAULT_URL)
   std::string source_file;      ///< where it was read from ("" = defaults)
 };

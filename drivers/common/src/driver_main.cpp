@@ -1,6 +1,7 @@
 #include "mocart/drivers/driver_main.hpp"
 
 #include "mocart/config.hpp"
+#include "mocart/drivers/backend.hpp"
 #include "mocart/drivers/source.hpp"
 #include "mocart/process.hpp"
 #include "mocart/sim_events.hpp"
@@ -45,6 +46,11 @@ int driverMain(DriverKind kind, int argc, char** argv) {
   app.add_option("--config", config_path, "session config (YAML), see docs/config.md")->check(CLI::ExistingFile);
   app.add_option("--path-file", path_file, "waypoints CSV (x_m,y_m) for --sim file")->check(CLI::ExistingFile);
   app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or LCM's default)");
+  DeviceOverrides dev;
+  app.add_option("--device", dev.device,
+                 "device backend (overrides drivers.<sensor> in the config): serial device, file, or host:port");
+  app.add_option("--baud", dev.baud, "serial baud (overrides the config)");
+  app.add_flag("--raw", dev.raw, "raw capture: also publish the received bytes on RAW_<SENSOR>");
   if (kind == DriverKind::kMocap) {
     app.add_flag("--truth,!--no-truth", truth, "also publish GROUND_TRUTH and SESSION_INFO (simulation only; default on)");
   }
@@ -53,11 +59,19 @@ int driverMain(DriverKind kind, int argc, char** argv) {
   setupLogging(ki.process);
   installStopHandler();
   try {
-    if (scenario.empty()) {
-      spdlog::error("no source given: use --sim SCENARIO (device backends are configured with --device, see docs/drivers.md)");
-      return 2;
-    }
     const SessionConfig session = loadSessionConfig(config_path);
+    if (scenario.empty()) {
+      // A real device: the backend of this driver's folder, from drivers.<sensor> in the config.
+      Backend b = makeBackend(session, dev);
+      auto bus = openBus(lcm_url.empty() ? session.lcm_url : lcm_url);
+      StatusReporter status(bus.get(), ki.process);
+      spdlog::info("device {}{}", b.source->describe(), b.raw_channel.empty() ? "" : ", raw capture on " + b.raw_channel);
+      runDevice(*b.source, *b.decoder, *bus, status, b.raw_channel);
+      status.setState("stopping");
+      status.tick(true);
+      spdlog::info("stopped ({})", status.summary());
+      return 0;
+    }
     const sim::ScenarioConfig sc_cfg = scenarioFor(scenario, session, path_file);
     if (start_utime == 0) start_utime = (nowUtime() / 1000000 + 1) * 1000000;
     sim::Scenario sc(sc_cfg, seed, start_utime);

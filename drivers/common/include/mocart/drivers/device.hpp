@@ -1,0 +1,48 @@
+// Device backends: a byte source (serial port, pipe, socket) feeds a protocol decoder (pure parser + conversion
+// to bus messages); the device loop publishes, captures raw bytes on request and reports STATUS.
+#pragma once
+
+#include "mocart/drivers/source.hpp"
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace lcm {
+class LCM;
+}
+
+namespace mocart {
+class StatusReporter;
+}
+
+namespace mocart::drivers {
+
+using Counters = std::vector<std::pair<std::string, int64_t>>;
+
+/// Bytes with their receive time in, bus messages out. Deterministic: the same bytes and receive times give the
+/// same messages (re-parsing a raw capture reproduces the live messages exactly).
+class ByteDecoder {
+ public:
+  virtual ~ByteDecoder() = default;
+  virtual void decode(const uint8_t* data, size_t n, int64_t recv_utime, std::vector<Outgoing>& out) = 0;
+  virtual Counters counters() const = 0;
+  virtual int64_t errors() const = 0;   ///< bad frames (CRC, unparsable)
+  virtual int64_t seqGaps() const = 0;  ///< frames the device's own sequence says are missing
+};
+
+class ByteSource {
+ public:
+  virtual ~ByteSource() = default;
+  /// >0 bytes (recv_utime set), 0 nothing yet, -1 finished for good.
+  virtual long read(uint8_t* buf, size_t n, int timeout_ms, int64_t* recv_utime) = 0;
+  virtual const char* state() const = 0;
+  virtual Counters counters() const = 0;
+  virtual std::string describe() const = 0;
+};
+
+/// Runs until stopped: read, decode, publish; raw_channel "" = no raw capture.
+int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& status, const std::string& raw_channel);
+
+}  // namespace mocart::drivers

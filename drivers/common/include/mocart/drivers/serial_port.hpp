@@ -1,0 +1,64 @@
+// Serial ports with termios: raw 8-N-1 at a configured baud, exclusive open, reads with a timeout, and a
+// transport that reopens a port that disappeared (USB unplugged) with exponential backoff.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <sys/types.h>
+
+namespace mocart::drivers {
+
+/// Baud rates termios can set here (50 ... 4000000). Others are a configuration error.
+bool isSupportedBaud(int baud);
+
+struct SerialSettings {
+  std::string device;  ///< e.g. /dev/mocart-gyro (a udev symlink)
+  int baud = 115200;
+};
+
+class SerialPort {
+ public:
+  SerialPort() = default;
+  ~SerialPort() { close(); }
+  SerialPort(const SerialPort&) = delete;
+  SerialPort& operator=(const SerialPort&) = delete;
+  /// Opens raw 8-N-1, exclusive (TIOCEXCL). Returns false with a reason.
+  bool open(const SerialSettings& s, std::string* why);
+  void close();
+  bool isOpen() const { return fd_ >= 0; }
+  /// >0: bytes read; 0: nothing within the timeout; -1: the port went away (hang-up, error).
+  ssize_t read(uint8_t* buf, size_t n, int timeout_ms);
+  bool writeAll(const void* data, size_t n);
+  int fd() const { return fd_; }
+
+ private:
+  int fd_ = -1;
+};
+
+/// A serial port that is always being kept open: it reopens after the device disappears, waiting 0.1 s, 0.2 s,
+/// ... up to 2 s between attempts.
+class SerialTransport {
+ public:
+  explicit SerialTransport(SerialSettings s) : s_(std::move(s)) {}
+  /// Called after every successful open (e.g. to send the device its mode command).
+  std::function<void(SerialPort&)> on_open;
+  /// Reads what is there (at most timeout_ms); recv_utime is set to the host time of the read.
+  ssize_t read(uint8_t* buf, size_t n, int timeout_ms, int64_t* recv_utime);
+  const char* state() const { return state_; }
+  int64_t reconnects() const { return reconnects_; }
+  int64_t openFailures() const { return open_failures_; }
+  const std::string& lastError() const { return last_error_; }
+  const SerialSettings& settings() const { return s_; }
+
+ private:
+  SerialSettings s_;
+  SerialPort port_;
+  const char* state_ = "opening";
+  int64_t reconnects_ = 0, open_failures_ = 0, next_try_us_ = 0, backoff_us_ = 100000;
+  bool ever_open_ = false;
+  std::string last_error_;
+};
+
+}  // namespace mocart::drivers

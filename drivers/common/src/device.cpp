@@ -1,0 +1,57 @@
+#include "mocart/drivers/device.hpp"
+
+#include "mocart/convert.hpp"
+#include "mocart/process.hpp"
+
+#include <lcm/lcm-cpp.hpp>
+#include <mocart/raw_bytes_t.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cstring>
+
+namespace mocart::drivers {
+
+int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& status, const std::string& raw_channel) {
+  std::vector<uint8_t> buf(65536);
+  std::vector<Outgoing> out;
+  int64_t raw_seq = 0, bytes = 0;
+  std::string last_state;
+  while (!stopRequested()) {
+    int64_t recv = 0;
+    const long n = src.read(buf.data(), buf.size(), 100, &recv);
+    if (n < 0) break;
+    if (src.state() != last_state) {
+      last_state = src.state();
+      spdlog::info("{}: {}", src.describe(), last_state);
+    }
+    if (n > 0) {
+      bytes += n;
+      if (!raw_channel.empty()) {
+        raw_bytes_t raw;
+        raw.utime = recv;
+        raw.seq = raw_seq++;
+        raw.source = src.describe();
+        raw.num_bytes = static_cast<int32_t>(n);
+        raw.data.assign(buf.begin(), buf.begin() + n);
+        bus.publish(raw_channel, &raw);
+      }
+      out.clear();
+      dec.decode(buf.data(), static_cast<size_t>(n), recv, out);
+      for (const Outgoing& o : out) {
+        if (bus.publish(o.channel, o.bytes.data(), static_cast<unsigned>(o.bytes.size())) == 0) ++status.out();
+        else status.set("publish_failures", status.errors()++);
+      }
+      status.in() += static_cast<int64_t>(out.size());
+    }
+    status.setState(src.state());
+    status.set("bytes", bytes);
+    for (const auto& [k, v] : dec.counters()) status.set(k, v);
+    for (const auto& [k, v] : src.counters()) status.set(k, v);
+    status.errors() = dec.errors();
+    status.seqGaps() = dec.seqGaps();
+    status.tick();
+  }
+  return 0;
+}
+
+}  // namespace mocart::drivers

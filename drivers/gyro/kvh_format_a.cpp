@@ -1,0 +1,76 @@
+#include "kvh_format_a.hpp"
+
+#include "mocart/drivers/crc.hpp"
+
+#include <cstring>
+
+namespace mocart::drivers {
+
+namespace {
+uint32_t be32(const uint8_t* p) {
+  return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
+}
+float beFloat(const uint8_t* p) {
+  const uint32_t u = be32(p);
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
+void put32(uint8_t* p, uint32_t v) {
+  p[0] = uint8_t(v >> 24), p[1] = uint8_t(v >> 16), p[2] = uint8_t(v >> 8), p[3] = uint8_t(v);
+}
+}  // namespace
+
+void KvhFormatAParser::feed(const uint8_t* data, size_t n, std::vector<KvhAFrame>& out) {
+  buf_.insert(buf_.end(), data, data + n);
+  size_t pos = 0;
+  while (buf_.size() - pos >= 4) {
+    if (be32(&buf_[pos]) != kHeader) {
+      ++pos;
+      ++c_.skipped_bytes;
+      continue;
+    }
+    if (buf_.size() - pos < kFrameSize) break;  // wait for the rest
+    const uint8_t* f = &buf_[pos];
+    if (crc32Mpeg2(f, 32) != be32(f + 32)) {
+      ++c_.crc_errors;
+      ++pos;  // slide one byte: a real frame may start inside this one
+      continue;
+    }
+    KvhAFrame fr;
+    for (int i = 0; i < 3; ++i) {
+      fr.gyro[i] = beFloat(f + 4 + 4 * i);
+      fr.accel[i] = beFloat(f + 16 + 4 * i);
+    }
+    fr.status = f[28];
+    fr.seq = f[29];
+    fr.temperature_c = static_cast<int16_t>((uint16_t(f[30]) << 8) | f[31]);
+    pos += kFrameSize;
+    fr.bytes_after = buf_.size() - pos;
+    if (last_seq_ >= 0) c_.seq_gaps += (fr.seq - ((last_seq_ + 1) & 127) + 128) & 127;
+    last_seq_ = fr.seq;
+    ++c_.frames;
+    out.push_back(fr);
+  }
+  buf_.erase(buf_.begin(), buf_.begin() + static_cast<long>(pos));
+}
+
+std::array<uint8_t, 36> encodeKvhA(const KvhAFrame& fr) {
+  std::array<uint8_t, 36> b{};
+  put32(b.data(), KvhFormatAParser::kHeader);
+  for (int i = 0; i < 3; ++i) {
+    uint32_t u;
+    std::memcpy(&u, &fr.gyro[i], 4);
+    put32(b.data() + 4 + 4 * i, u);
+    std::memcpy(&u, &fr.accel[i], 4);
+    put32(b.data() + 16 + 4 * i, u);
+  }
+  b[28] = fr.status;
+  b[29] = fr.seq;
+  b[30] = uint8_t(uint16_t(fr.temperature_c) >> 8);
+  b[31] = uint8_t(uint16_t(fr.temperature_c));
+  put32(b.data() + 32, crc32Mpeg2(b.data(), 32));
+  return b;
+}
+
+}  // namespace mocart::drivers
