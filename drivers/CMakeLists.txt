@@ -11,7 +11,12 @@ target_link_libraries(mocart_gyro_protocols PUBLIC mocart_driver_common PRIVATE 
 add_executable(mocart-gyro gyro/main.cpp gyro/backend.cpp)
 target_link_libraries(mocart-gyro PRIVATE mocart_gyro_protocols mocart_warnings)
 
-foreach(_d encoders mocap)
-  add_executable(mocart-${_d} ${_d}/main.cpp ${_d}/backend.cpp)
-  target_link_libraries(mocart-${_d} PRIVATE mocart_driver_common mocart_warnings)
-endforeach()
+add_library(mocart_encoder_protocols STATIC encoders/mcu_protocol.cpp encoders/linux_counter.cpp
+            encoders/encoder_decoders.cpp)
+target_include_directories(mocart_encoder_protocols PUBLIC encoders)
+target_link_libraries(mocart_encoder_protocols PUBLIC mocart_driver_common PRIVATE mocart_warnings)
+add_executable(mocart-encoders encoders/main.cpp encoders/backend.cpp)
+target_link_libraries(mocart-encoders PRIVATE mocart_encoder_protocols mocart_warnings)
+
+add_executable(mocart-mocap mocap/main.cpp mocap/backend.cpp)
+target_link_libraries(mocart-mocap PRIVATE mocart_driver_common mocart_warnings)

@@ -10,6 +10,11 @@ foreach(_t mocart-simlog mocart-offline mocart-playback mocart-loginfo mocart-lo
 endforeach()
 target_link_libraries(mocart-offline PRIVATE mocart_estimator_node)
 
+add_executable(mocart-fake-serial src/fake_serial.cpp)
+target_link_libraries(mocart-fake-serial PRIVATE mocart_gyro_protocols mocart_encoder_protocols CLI11::CLI11 mocart_warnings)
+add_executable(mocart-reparse src/reparse.cpp)
+target_link_libraries(mocart-reparse PRIVATE mocart_gyro_protocols mocart_encoder_protocols CLI11::CLI11 mocart_warnings)
+
 add_library(mocart_eval STATIC src/eval/evaluation.cpp src/eval/plots.cpp src/eval/report.cpp)
 target_include_directories(mocart_eval PUBLIC src/eval)
 target_link_libraries(mocart_eval PUBLIC mocart_common mocart_opencv nlohmann_json::nlohmann_json PRIVATE mocart_warnings)
