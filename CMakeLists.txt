@@ -44,6 +44,18 @@ foreach(_m core imgproc imgcodecs)
 endforeach()
 target_include_directories(mocart_opencv SYSTEM INTERFACE ${MOCART_OPENCV_INCLUDE})
 find_package(Threads REQUIRED)
+
+# ezc3d (C3D files) from the venv's wheel. Its own CMake config points at the wrong include folder, so import
+# the library directly: headers in <venv>/include/ezc3d, the library in site-packages/ezc3d/.
+file(GLOB _ezc3d_libs "${MOCART_VENV}/lib/python3*/site-packages/ezc3d/libezc3d.so")
+find_path(MOCART_EZC3D_INCLUDE ezc3d/ezc3d.h HINTS "${MOCART_VENV}/include" NO_DEFAULT_PATH REQUIRED)
+if(NOT _ezc3d_libs)
+  message(FATAL_ERROR "ezc3d not found in ${MOCART_VENV} (run scripts/setup.sh)")
+endif()
+list(GET _ezc3d_libs 0 MOCART_EZC3D_LIB)
+add_library(mocart_ezc3d SHARED IMPORTED)
+set_target_properties(mocart_ezc3d PROPERTIES IMPORTED_LOCATION "${MOCART_EZC3D_LIB}")
+target_include_directories(mocart_ezc3d SYSTEM INTERFACE "${MOCART_EZC3D_INCLUDE}" "${MOCART_EZC3D_INCLUDE}/ezc3d")
 find_package(Java COMPONENTS Development)
 
 add_subdirectory(lcmtypes)

@@ -18,5 +18,9 @@ target_link_libraries(mocart_encoder_protocols PUBLIC mocart_driver_common PRIVA
 add_executable(mocart-encoders encoders/main.cpp encoders/backend.cpp)
 target_link_libraries(mocart-encoders PRIVATE mocart_encoder_protocols mocart_warnings)
 
-add_executable(mocart-mocap mocap/main.cpp mocap/backend.cpp)
-target_link_libraries(mocart-mocap PRIVATE mocart_driver_common mocart_warnings)
+add_library(mocart_mocap_protocols STATIC mocap/qtm_protocol.cpp mocap/mocap_decoders.cpp mocap/qtm_client.cpp
+            mocap/marker_files.cpp)
+target_include_directories(mocart_mocap_protocols PUBLIC mocap)
+target_link_libraries(mocart_mocap_protocols PUBLIC mocart_driver_common mocart_ezc3d PRIVATE mocart_warnings)
+add_executable(mocart-mocap mocap/main.cpp mocap/backend.cpp mocap/file_source.cpp)
+target_link_libraries(mocart-mocap PRIVATE mocart_mocap_protocols mocart_warnings)

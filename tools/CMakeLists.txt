@@ -12,8 +12,11 @@ target_link_libraries(mocart-offline PRIVATE mocart_estimator_node)
 
 add_executable(mocart-fake-serial src/fake_serial.cpp)
 target_link_libraries(mocart-fake-serial PRIVATE mocart_gyro_protocols mocart_encoder_protocols CLI11::CLI11 mocart_warnings)
+add_executable(mocart-fake-qtm src/fake_qtm.cpp)
+target_link_libraries(mocart-fake-qtm PRIVATE mocart_mocap_protocols CLI11::CLI11 mocart_warnings)
 add_executable(mocart-reparse src/reparse.cpp)
-target_link_libraries(mocart-reparse PRIVATE mocart_gyro_protocols mocart_encoder_protocols CLI11::CLI11 mocart_warnings)
+target_link_libraries(mocart-reparse PRIVATE mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols
+                      CLI11::CLI11 mocart_warnings)
 
 add_library(mocart_eval STATIC src/eval/evaluation.cpp src/eval/plots.cpp src/eval/report.cpp)
 target_include_directories(mocart_eval PUBLIC src/eval)

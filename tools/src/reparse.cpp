@@ -1,8 +1,9 @@
-// mocart-reparse: re-parses raw captures (RAW_GYRO, RAW_ENCODERS) in a log with the drivers' decoders, as
+// mocart-reparse: re-parses raw captures (RAW_GYRO, RAW_ENCODERS, RAW_MOCAP) in a log with the drivers' decoders, as
 // configured, and writes the sensor messages they give. With the configuration of the live run, the result is
 // identical to the live messages (tests/integration/gyro_pty.sh checks this).
 #include "encoder_decoders.hpp"
 #include "gyro_decoders.hpp"
+#include "mocap_decoders.hpp"
 
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
     if (e.source == "serial") enc = std::make_unique<mocart::drivers::McuDecoder>(e);
     else if (!e.chardev.empty()) enc = std::make_unique<mocart::drivers::CounterEventDecoder>(e);
     else enc = std::make_unique<mocart::drivers::SysfsDecoder>(e);
+    auto mocap = std::make_unique<mocart::drivers::QtmDecoder>(cfg.drivers.mocap);
     mocart::LogReader r(in);
     mocart::LogWriter w(out);
     mocart::LogEvent ev;
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
     while (r.next(ev)) {
       mocart::drivers::ByteDecoder* d = ev.channel == mocart::channels::kRawGyro       ? gyro.get()
                                         : ev.channel == mocart::channels::kRawEncoders ? enc.get()
+                                        : ev.channel == mocart::channels::kRawMocap    ? static_cast<mocart::drivers::ByteDecoder*>(mocap.get())
                                                                                        : nullptr;
       if (!d) continue;
       auto raw = mocart::decode<mocart::raw_bytes_t>(ev.data.data(), ev.data.size());
@@ -49,6 +52,10 @@ int main(int argc, char** argv) {
       }
       ++raws;
       msgs.clear();
+      if (raw->num_bytes == 0) {
+        d->streamRestarted();  // the driver's connection started again here
+        continue;
+      }
       d->decode(raw->data.data(), raw->data.size(), raw->utime, msgs);
       for (const auto& m : msgs) w.write(ev.timestamp_us, m.channel, m.bytes), ++written;
     }

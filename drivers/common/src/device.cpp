@@ -16,25 +16,32 @@ int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& 
   std::vector<Outgoing> out;
   int64_t raw_seq = 0, bytes = 0;
   std::string last_state;
+  int64_t generation = src.generation();
+  auto publishRaw = [&](int64_t utime, const uint8_t* data, long n) {
+    raw_bytes_t raw;
+    raw.utime = utime;
+    raw.seq = raw_seq++;
+    raw.source = src.describe();
+    raw.num_bytes = static_cast<int32_t>(n);
+    raw.data.assign(data, data + n);
+    bus.publish(raw_channel, &raw);
+  };
   while (!stopRequested()) {
     int64_t recv = 0;
     const long n = src.read(buf.data(), buf.size(), 100, &recv);
     if (n < 0) break;
+    if (src.generation() != generation) {
+      generation = src.generation();
+      dec.streamRestarted();
+      if (!raw_channel.empty()) publishRaw(recv, buf.data(), 0);
+    }
     if (src.state() != last_state) {
       last_state = src.state();
       spdlog::info("{}: {}", src.describe(), last_state);
     }
     if (n > 0) {
       bytes += n;
-      if (!raw_channel.empty()) {
-        raw_bytes_t raw;
-        raw.utime = recv;
-        raw.seq = raw_seq++;
-        raw.source = src.describe();
-        raw.num_bytes = static_cast<int32_t>(n);
-        raw.data.assign(buf.begin(), buf.begin() + n);
-        bus.publish(raw_channel, &raw);
-      }
+      if (!raw_channel.empty()) publishRaw(recv, buf.data(), n);
       out.clear();
       dec.decode(buf.data(), static_cast<size_t>(n), recv, out);
       for (const Outgoing& o : out) {

@@ -28,6 +28,25 @@ KindInfo info(DriverKind k) {
   }
   return {"?", "?", 0};
 }
+/// Publishes every message of a paced source; STATUS as it goes; "finished" at the end.
+void publishAll(Source& source, lcm::LCM& bus, StatusReporter& status) {
+  status.setState("running");
+  status.tick(true);
+  Outgoing out;
+  while (source.next(out)) {
+    ++status.in();
+    if (bus.publish(out.channel, out.bytes.data(), static_cast<unsigned>(out.bytes.size())) == 0) {
+      ++status.out();
+    } else {
+      ++status.errors();
+      status.set("publish_failures", status.errors());
+    }
+    status.tick();
+  }
+  status.setState(stopRequested() ? "stopping" : "finished");
+  status.tick(true);
+}
+
 }  // namespace
 
 int driverMain(DriverKind kind, int argc, char** argv) {
@@ -65,10 +84,15 @@ int driverMain(DriverKind kind, int argc, char** argv) {
       Backend b = makeBackend(session, dev);
       auto bus = openBus(lcm_url.empty() ? session.lcm_url : lcm_url);
       StatusReporter status(bus.get(), ki.process);
-      spdlog::info("device {}{}", b.source->describe(), b.raw_channel.empty() ? "" : ", raw capture on " + b.raw_channel);
-      runDevice(*b.source, *b.decoder, *bus, status, b.raw_channel);
-      status.setState("stopping");
-      status.tick(true);
+      if (b.messages) {
+        spdlog::info("{}", b.messages->describe());
+        publishAll(*b.messages, *bus, status);
+      } else {
+        spdlog::info("device {}{}", b.source->describe(), b.raw_channel.empty() ? "" : ", raw capture on " + b.raw_channel);
+        runDevice(*b.source, *b.decoder, *bus, status, b.raw_channel);
+        status.setState("stopping");
+        status.tick(true);
+      }
       spdlog::info("stopped ({})", status.summary());
       return 0;
     }
@@ -82,21 +106,7 @@ int driverMain(DriverKind kind, int argc, char** argv) {
     StatusReporter status(bus.get(), ki.process);
     spdlog::info("{}: {} messages over {:.1f} s simulated at speed {}", source.describe(), source.size(),
                  sc.duration_s(), speed);
-    status.setState("running");
-    status.tick(true);
-    Outgoing out;
-    while (source.next(out)) {
-      ++status.in();
-      if (bus->publish(out.channel, out.bytes.data(), static_cast<unsigned>(out.bytes.size())) == 0) {
-        ++status.out();
-      } else {
-        ++status.errors();
-        status.set("publish_failures", status.errors());
-      }
-      status.tick();
-    }
-    status.setState(stopRequested() ? "stopping" : "finished");
-    status.tick(true);
+    publishAll(source, *bus, status);
     spdlog::info("{} ({})", stopRequested() ? "stopped" : "finished", status.summary());
     return 0;
   } catch (const ConfigError& e) {

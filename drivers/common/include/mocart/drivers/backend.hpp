@@ -10,8 +10,9 @@
 namespace mocart::drivers {
 
 struct Backend {
-  std::unique_ptr<ByteSource> source;
-  std::unique_ptr<ByteDecoder> decoder;
+  std::unique_ptr<ByteSource> source;    ///< a byte stream (serial, socket, pipe) ...
+  std::unique_ptr<ByteDecoder> decoder;  ///< ... and its protocol
+  std::unique_ptr<Source> messages;      ///< or ready messages (a file replayed as a live stream)
   std::string raw_channel;  ///< "" = no raw capture
 };
 
@@ -24,6 +25,9 @@ struct DeviceOverrides {
 
 /// Each driver defines this (drivers/<sensor>/backend.cpp). Throws ConfigError naming the key on bad settings.
 Backend makeBackend(const SessionConfig& cfg, const DeviceOverrides& o);
+
+/// Mocap files (C3D, TRC) replayed as a live stream (drivers/mocap).
+Backend makeFileBackend(const MocapDeviceConfig& m, const std::string& config_file);
 
 /// The serial byte source every serial device uses.
 std::unique_ptr<ByteSource> makeSerialSource(const std::string& device, int baud, const std::string& protocol,

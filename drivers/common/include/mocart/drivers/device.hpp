@@ -30,6 +30,8 @@ class ByteDecoder {
   virtual Counters counters() const = 0;
   virtual int64_t errors() const = 0;   ///< bad frames (CRC, unparsable)
   virtual int64_t seqGaps() const = 0;  ///< frames the device's own sequence says are missing
+  /// The byte stream started again (a new connection): drop any partial packet.
+  virtual void streamRestarted() {}
 };
 
 class ByteSource {
@@ -40,9 +42,12 @@ class ByteSource {
   virtual const char* state() const = 0;
   virtual Counters counters() const = 0;
   virtual std::string describe() const = 0;
+  /// Increments with every new connection or reopening (0 for sources that cannot restart).
+  virtual int64_t generation() const { return 0; }
 };
 
-/// Runs until stopped: read, decode, publish; raw_channel "" = no raw capture.
+/// Runs until stopped: read, decode, publish; raw_channel "" = no raw capture. A stream restart is passed to the
+/// decoder and, in the raw capture, marked by an empty raw_bytes_t so that re-parsing restarts at the same place.
 int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& status, const std::string& raw_channel);
 
 }  // namespace mocart::drivers

@@ -1,0 +1,127 @@
+#include "marker_files.hpp"
+
+#include <ezc3d/ezc3d_all.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace mocart::drivers {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::vector<std::string> splitTabs(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == '\t') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur.push_back(c);
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+}  // namespace
+
+double unitScale(const std::string& u) {
+  if (u == "mm") return 1e-3;
+  if (u == "cm") return 1e-2;
+  if (u == "m") return 1.0;
+  throw MarkerFileError("unknown length unit '" + u + "' (expected mm, cm or m)");
+}
+
+MarkerFile readTrc(const std::string& path, const std::string& units_override) {
+  std::ifstream in(path);
+  if (!in) throw MarkerFileError(path + ": cannot open");
+  std::string l1, l2, l3, l4, l5;
+  if (!std::getline(in, l1) || !std::getline(in, l2) || !std::getline(in, l3) || !std::getline(in, l4) ||
+      !std::getline(in, l5)) {
+    throw MarkerFileError(path + ": a TRC file has 5 header lines");
+  }
+  if (l1.rfind("PathFileType", 0) != 0) throw MarkerFileError(path + ": line 1: not a TRC file (no PathFileType)");
+  const auto keys = splitTabs(l2), vals = splitTabs(l3);
+  MarkerFile f;
+  size_t n_markers = 0;
+  for (size_t i = 0; i < keys.size() && i < vals.size(); ++i) {
+    if (keys[i] == "DataRate") f.rate_hz = std::atof(vals[i].c_str());
+    if (keys[i] == "Units") f.units = vals[i];
+    if (keys[i] == "NumMarkers") n_markers = static_cast<size_t>(std::atoi(vals[i].c_str()));
+  }
+  if (!(f.rate_hz > 0)) throw MarkerFileError(path + ": line 3: no positive DataRate");
+  const auto names = splitTabs(l4);  // Frame# Time name "" "" name ...
+  for (size_t i = 2; i < names.size(); i += 3) {
+    if (!names[i].empty()) f.labels.push_back(names[i]);
+  }
+  if (n_markers && f.labels.size() != n_markers) {
+    throw MarkerFileError(path + ": line 4: " + std::to_string(f.labels.size()) + " marker names, NumMarkers says " +
+                          std::to_string(n_markers));
+  }
+  const double scale = unitScale(units_override == "auto" ? f.units : units_override);
+  std::string line;
+  int lineno = 5;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line == "\r") break;  // an empty line ends the data
+    const auto c = splitTabs(line);
+    if (c.size() < 2) throw MarkerFileError(path + ": line " + std::to_string(lineno) + ": too few columns");
+    f.times_s.push_back(std::atof(c[1].c_str()));
+    std::vector<Eigen::Vector3d> pts(f.labels.size(), Eigen::Vector3d::Constant(kNaN));
+    for (size_t m = 0; m < f.labels.size(); ++m) {
+      const size_t k = 2 + 3 * m;
+      if (k + 2 < c.size() && !c[k].empty() && !c[k + 1].empty() && !c[k + 2].empty()) {
+        pts[m] = Eigen::Vector3d(std::atof(c[k].c_str()), std::atof(c[k + 1].c_str()), std::atof(c[k + 2].c_str())) * scale;
+      }
+    }
+    f.frames_m.push_back(std::move(pts));
+    f.residuals_m.emplace_back(f.labels.size(), kNaN);
+  }
+  if (f.frames_m.empty()) throw MarkerFileError(path + ": no data rows");
+  if (!f.times_s.empty()) {
+    const double t0 = f.times_s.front();
+    for (double& t : f.times_s) t -= t0;
+  }
+  return f;
+}
+
+MarkerFile readC3d(const std::string& path, const std::string& units_override) {
+  MarkerFile f;
+  try {
+    ezc3d::c3d c(path);
+    f.rate_hz = c.header().frameRate();
+    const auto& point = c.parameters().group("POINT");
+    f.labels = point.parameter("LABELS").valuesAsString();
+    f.units = point.isParameter("UNITS") ? point.parameter("UNITS").valuesAsString().at(0) : "mm";
+    while (!f.units.empty() && f.units.back() == ' ') f.units.pop_back();
+    const double scale = unitScale(units_override == "auto" ? f.units : units_override);
+    const size_t n = c.data().nbFrames();  // from the data, not the 16-bit header count
+    for (size_t i = 0; i < n; ++i) {
+      const auto& pts = c.data().frame(i).points();
+      std::vector<Eigen::Vector3d> p(f.labels.size(), Eigen::Vector3d::Constant(kNaN));
+      std::vector<double> r(f.labels.size(), kNaN);
+      for (size_t m = 0; m < f.labels.size() && m < pts.nbPoints(); ++m) {
+        const auto& q = pts.point(m);
+        // A negative residual marks an invalid (not seen) point.
+        if (!q.isEmpty() && q.residual() >= 0) {
+          p[m] = Eigen::Vector3d(q.x(), q.y(), q.z()) * scale;
+          r[m] = q.residual() * scale;
+        }
+      }
+      f.times_s.push_back(static_cast<double>(i) / f.rate_hz);
+      f.frames_m.push_back(std::move(p));
+      f.residuals_m.push_back(std::move(r));
+    }
+  } catch (const MarkerFileError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw MarkerFileError(path + ": " + e.what());
+  }
+  if (!(f.rate_hz > 0) || f.frames_m.empty()) throw MarkerFileError(path + ": no point data");
+  return f;
+}
+
+}  // namespace mocart::drivers

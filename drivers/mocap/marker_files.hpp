@@ -1,0 +1,32 @@
+// Marker files recorded by mocap systems, read into frames (metres, the file's own axes): TRC (OpenSim, tab
+// separated text) and C3D (via ezc3d). A mocap driver replays them as a live stream.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mocart::drivers {
+
+struct MarkerFile {
+  double rate_hz = 0;
+  std::string units;                               ///< as the file states (mm, m, cm)
+  std::vector<std::string> labels;
+  std::vector<double> times_s;                     ///< per frame, from 0
+  std::vector<std::vector<Eigen::Vector3d>> frames_m;  ///< per frame, per marker; NaN = not seen
+  std::vector<std::vector<double>> residuals_m;    ///< per frame, per marker; NaN unknown (C3D only)
+};
+
+class MarkerFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// units_override: "auto" (the file's), "mm" or "m". Throws MarkerFileError with the file and line.
+MarkerFile readTrc(const std::string& path, const std::string& units_override = "auto");
+MarkerFile readC3d(const std::string& path, const std::string& units_override = "auto");
+double unitScale(const std::string& units);  ///< to metres; throws MarkerFileError for unknown units
+
+}  // namespace mocart::drivers

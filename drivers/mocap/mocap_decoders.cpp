@@ -1,0 +1,83 @@
+#include "mocap_decoders.hpp"
+
+#include "mocart/channels.hpp"
+#include "mocart/convert.hpp"
+#include "mocart/core/geometry.hpp"
+
+#include <Eigen/Geometry>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
+namespace mocart::drivers {
+
+MocapTransform::MocapTransform(const MocapDeviceConfig& c) {
+  const double r = deg2rad(c.rotation_rpy_deg[0]), p = deg2rad(c.rotation_rpy_deg[1]), y = deg2rad(c.rotation_rpy_deg[2]);
+  R_ = (Eigen::AngleAxisd(y, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(p, Eigen::Vector3d::UnitY()) *
+        Eigen::AngleAxisd(r, Eigen::Vector3d::UnitX()))
+           .toRotationMatrix();
+  t_ = {c.translation_m[0], c.translation_m[1], c.translation_m[2]};
+}
+
+QtmDecoder::QtmDecoder(const MocapDeviceConfig& c) : tf_(c), map_(c.max_clock_drift) {}
+
+void QtmDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector<Outgoing>& out) {
+  packets_.clear();
+  reader_.feed(data, n, packets_);
+  for (const QtmPacket& p : packets_) {
+    if (p.type == static_cast<uint32_t>(QtmPacketType::kXml)) {
+      const auto labels = parseQtm3dLabels(p.text());
+      if (!labels.empty()) labels_ = labels;
+      continue;
+    }
+    if (p.type == static_cast<uint32_t>(QtmPacketType::kError)) {
+      ++error_packets_;
+      continue;
+    }
+    if (p.type != static_cast<uint32_t>(QtmPacketType::kData)) continue;
+    QtmFrame f;
+    if (!parseQtmData(p.payload, f)) {
+      ++malformed_;
+      continue;
+    }
+    skipped_components_ += f.skipped_components;
+    if (!f.has_markers) continue;
+    if (last_frame_ >= 0 && f.frame_number > last_frame_ + 1) frame_gaps_ += f.frame_number - last_frame_ - 1;
+    last_frame_ = f.frame_number;
+    ++frames_;
+    const bool labelled = f.component != QtmComponent::k3dNoLabels;
+    if (labelled && !labels_.empty() && labels_.size() != f.markers.size()) ++label_mismatch_;
+    mocap_frame_t m;
+    const auto dev = static_cast<int64_t>(f.timestamp_us);
+    m.utime = map_.update(dev, recv);
+    m.seq = seq_++;
+    m.frame_number = f.frame_number;
+    m.device_utime = dev;
+    m.recv_utime = recv;
+    for (size_t i = 0; i < f.markers.size(); ++i) {
+      const QtmMarker& q = f.markers[i];
+      marker_t k;
+      k.label = labelled && i < labels_.size() ? labels_[i] : "";
+      k.id = static_cast<int32_t>(q.id);
+      const Eigen::Vector3d mm(q.x_mm, q.y_mm, q.z_mm);
+      k.visible = mm.allFinite();
+      const Eigen::Vector3d c = k.visible ? tf_.apply(mm * 1e-3) : Eigen::Vector3d::Constant(kNaN);
+      k.x_m = c.x();
+      k.y_m = c.y();
+      k.z_m = c.z();
+      k.residual_m = q.residual_mm >= 0 && k.visible ? q.residual_mm * 1e-3f : NAN;
+      m.markers.push_back(k);
+    }
+    m.num_markers = static_cast<int32_t>(m.markers.size());
+    out.push_back({m.utime, channels::kMocap, encode(m)});
+  }
+}
+
+Counters QtmDecoder::counters() const {
+  return {{"frames", frames_},           {"frame_gaps", frame_gaps_},
+          {"malformed_packets", malformed_}, {"error_packets", error_packets_},
+          {"skipped_components", skipped_components_}, {"label_count_mismatch", label_mismatch_},
+          {"labels", static_cast<int64_t>(labels_.size())}};
+}
+
+}  // namespace mocart::drivers
