@@ -23,17 +23,16 @@ FootReferenced::FootObs FootReferenced::observe(const MocapFrame& f, const std::
 }
 
 std::optional<double> FootReferenced::meanForwardVelocity(const FootObs& prev, const FootObs& cur, double dt) {
-  // Eq. 1: the cart's speed is minus the stance-foot markers' forward speed in the cart frame.
-  double sum = 0.0;
-  int n = 0;
+  // Eq. 1: the cart's speed is minus the stance foot's forward speed in the cart frame. A real foot rolls (heel
+  // strike to foot flat to toe-off): the marker nearest the floor is the one at the contact, still in the world.
+  int best = -1;
   for (size_t i = 0; i < cur.p.size() && i < prev.p.size(); ++i) {
-    if (cur.p[i].allFinite() && prev.p[i].allFinite()) {
-      sum += (cur.p[i].x() - prev.p[i].x()) / dt;
-      ++n;
+    if (cur.p[i].allFinite() && prev.p[i].allFinite() && (best < 0 || cur.p[i].z() < cur.p[best].z())) {
+      best = static_cast<int>(i);
     }
   }
-  if (n == 0) return std::nullopt;
-  return sum / n;
+  if (best < 0) return std::nullopt;
+  return (cur.p[best].x() - prev.p[best].x()) / dt;
 }
 
 FootStep FootReferenced::update(const MocapFrame& f) {
@@ -119,10 +118,8 @@ FootStep FootReferenced::update(const MocapFrame& f) {
     ++counters_.gated;
     if (++consecutive_rejects_ >= cfg_.max_consecutive_rejects) {
       // A long run in which no foot agrees with the filter: the filter, not the feet, is wrong. Re-acquire on the
-      // measurement closer to the filter's belief.
-      double z = have_s ? zs : zo;
-      if (have_s && have_o && std::abs(zo - kf_.speed()) < std::abs(zs - kf_.speed())) z = zo;
-      kf_.updateSpeed(z, 1e3);
+      // geometric evidence, the stance foot chosen by height.
+      kf_.updateSpeed(have_s ? zs : zo, 1e3);
       ++counters_.reacquired;
       consecutive_rejects_ = 0;
     }

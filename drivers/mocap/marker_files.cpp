@@ -66,7 +66,10 @@ MarkerFile readTrc(const std::string& path, const std::string& units_override) {
   int lineno = 5;
   while (std::getline(in, line)) {
     ++lineno;
-    if (line.empty() || line == "\r") break;  // an empty line ends the data
+    if (line.empty() || line == "\r") {
+      if (f.frames_m.empty()) continue;  // blank lines between the header and the data
+      break;                             // an empty line after the data ends it
+    }
     const auto c = splitTabs(line);
     if (c.size() < 2) throw MarkerFileError(path + ": line " + std::to_string(lineno) + ": too few columns");
     f.times_s.push_back(std::atof(c[1].c_str()));

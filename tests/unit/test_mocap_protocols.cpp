@@ -1,0 +1,198 @@
+// QTM RT packets and components, and real marker files (C3D, TRC) through the foot-referenced method.
+#include "marker_files.hpp"
+#include "mocap_decoders.hpp"
+#include "qtm_protocol.hpp"
+
+#include "mocart/convert.hpp"
+#include "mocart/core/foot_reference.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+using namespace mocart;
+using namespace mocart::drivers;
+
+namespace {
+QtmFrame frame(uint32_t n, QtmComponent c) {
+  QtmFrame f;
+  f.frame_number = n;
+  f.timestamp_us = 1000000ULL + 10000ULL * n;
+  f.component = c;
+  for (int i = 0; i < 3; ++i) {
+    QtmMarker m;
+    m.x_mm = 100.0f * static_cast<float>(i + 1);
+    m.y_mm = -5.0f;
+    m.z_mm = i == 1 ? std::nanf("") : 30.0f;
+    m.residual_mm = 0.4f;
+    m.id = static_cast<uint32_t>(7 + i);
+    f.markers.push_back(m);
+  }
+  return f;
+}
+std::vector<uint8_t> session(int frames, bool extra) {
+  auto s = encodeQtmString(QtmPacketType::kCommand, "QTM RT Interface connected");
+  const auto x = encodeQtmString(QtmPacketType::kXml, qtm3dParametersXml({"L_HEEL", "L_TOE", "R_HEEL"}, 100));
+  s.insert(s.end(), x.begin(), x.end());
+  for (int k = 1; k <= frames; ++k) {
+    const auto d = encodeQtmData(frame(static_cast<uint32_t>(k), QtmComponent::k3d), extra);
+    s.insert(s.end(), d.begin(), d.end());
+  }
+  return s;
+}
+mocap_frame_t msg(const Outgoing& o) { return *decode<mocap_frame_t>(o.bytes.data(), o.bytes.size()); }
+}  // namespace
+
+TEST(QtmProtocol, DataPacketLayoutAndComponents) {
+  for (QtmComponent c : {QtmComponent::k3d, QtmComponent::k3dRes, QtmComponent::k3dNoLabels}) {
+    const auto b = encodeQtmData(frame(5, c), true);
+    // header 8 + data header 16 + unknown component 20 + 3D component 16 + 3 markers x (12 or 16)
+    const size_t stride = c == QtmComponent::k3d ? 12 : 16;
+    EXPECT_EQ(b.size(), 8 + 16 + 20 + 16 + 3 * stride);
+    QtmPacketReader r;
+    std::vector<QtmPacket> ps;
+    r.feed(b.data(), b.size(), ps);
+    ASSERT_EQ(ps.size(), 1u);
+    QtmFrame f;
+    ASSERT_TRUE(parseQtmData(ps[0].payload, f));
+    EXPECT_EQ(f.frame_number, 5u);
+    EXPECT_EQ(f.skipped_components, 1);  // the unknown one, skipped by its size
+    ASSERT_EQ(f.markers.size(), 3u);
+    EXPECT_FLOAT_EQ(f.markers[2].x_mm, 300.0f);
+    EXPECT_TRUE(std::isnan(f.markers[1].z_mm));
+    if (c == QtmComponent::k3dRes) {
+      EXPECT_FLOAT_EQ(f.markers[0].residual_mm, 0.4f);
+    }
+    if (c == QtmComponent::k3dNoLabels) {
+      EXPECT_EQ(f.markers[2].id, 9u);
+    }
+  }
+}
+
+TEST(QtmProtocol, LabelsFromTheParametersXml) {
+  EXPECT_EQ(parseQtm3dLabels(qtm3dParametersXml({"A", "B_2", "c"}, 200)), (std::vector<std::string>{"A", "B_2", "c"}));
+  EXPECT_TRUE(parseQtm3dLabels("<QTM_Parameters_Ver_1.25><General/></QTM_Parameters_Ver_1.25>").empty());
+}
+
+TEST(QtmDecoder, ASessionInAnyChunkingGivesTheSameFramesInMetresAndCartFrame) {
+  const auto s = session(50, true);
+  MocapDeviceConfig cfg;
+  cfg.rotation_rpy_deg = {0, 0, 180};  // the mocap system looks backward
+  cfg.translation_m = {1.0, 0, 0};
+  for (size_t chunk : {size_t{1}, size_t{13}, s.size()}) {
+    QtmDecoder d(cfg);
+    std::vector<Outgoing> out;
+    for (size_t i = 0; i < s.size(); i += chunk) d.decode(s.data() + i, std::min(chunk, s.size() - i), 5000000, out);
+    ASSERT_EQ(out.size(), 50u);
+    const auto m = msg(out[49]);
+    EXPECT_EQ(m.frame_number, 50);
+    EXPECT_EQ(m.markers[0].label, "L_HEEL");
+    EXPECT_NEAR(m.markers[0].x_m, 1.0 - 0.1, 1e-9);  // rotated 180 deg about z, then shifted 1 m
+    EXPECT_NEAR(m.markers[0].y_m, 0.005, 1e-9);
+    EXPECT_FALSE(m.markers[1].visible);
+    EXPECT_EQ(m.device_utime, 1500000);
+    EXPECT_EQ(d.errors(), 0);
+  }
+}
+
+TEST(QtmDecoder, FrameGapsAndGarbageAreCounted) {
+  MocapDeviceConfig cfg;
+  QtmDecoder d(cfg);
+  std::vector<Outgoing> out;
+  for (uint32_t n : {1u, 2u, 6u}) {
+    const auto b = encodeQtmData(frame(n, QtmComponent::k3d), false);
+    d.decode(b.data(), b.size(), 0, out);
+  }
+  EXPECT_EQ(d.seqGaps(), 3);
+  // A packet whose components claim more bytes than it has is malformed: counted, not parsed.
+  auto bad = encodeQtmData(frame(7, QtmComponent::k3d), false);
+  bad[8 + 16] = 0xFF;  // component size
+  d.decode(bad.data(), bad.size(), 0, out);
+  EXPECT_EQ(out.size(), 3u);
+  EXPECT_EQ(d.errors(), 1);
+  // Flipped bits anywhere: nothing crashes.
+  std::mt19937 rng(1);
+  auto s = session(100, true);
+  for (int j = 0; j < 200; ++j) s[rng() % s.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
+  QtmDecoder d2(cfg);
+  d2.decode(s.data(), s.size(), 0, out);
+  SUCCEED();
+}
+
+TEST(MarkerFiles, QualisysC3dReadsAndAnOvergroundWalkGivesNoCartMotion) {
+  const MarkerFile f = readC3d(MOCART_TEST_DATA "/c3d/Qualisys.c3d");
+  EXPECT_EQ(f.frames_m.size(), 340u);
+  EXPECT_EQ(f.labels.size(), 55u);
+  EXPECT_NEAR(f.rate_hz, 200.0, 1e-9);
+  EXPECT_EQ(f.units, "mm");
+  // Seen from a cart that stands still, the stance foot does not move: the foot-referenced estimate of the
+  // cart's motion stays near zero while the subject walks ~2.5 m.
+  FootConfig fc;
+  fc.left_markers = {"L_FCC", "L_FM1", "L_FM5"};
+  fc.right_markers = {"R_FCC", "R_FM1", "R_FM5"};
+  double floor = 1e9;
+  for (const auto& fr : f.frames_m)
+    for (size_t i = 0; i < f.labels.size(); ++i)
+      if (f.labels[i].find("_F") != std::string::npos && fr[i].allFinite()) floor = std::min(floor, fr[i].z());
+  fc.stance_max_height_m = floor + 0.04;
+  FootReferenced est(fc);
+  for (size_t k = 0; k < f.frames_m.size(); ++k) {
+    MocapFrame m;
+    m.time_us = static_cast<int64_t>(std::llround(f.times_s[k] * 1e6));
+    for (size_t i = 0; i < f.labels.size(); ++i) {
+      Marker mk;
+      mk.label = f.labels[i];
+      mk.visible = f.frames_m[k][i].allFinite();
+      mk.p_m = f.frames_m[k][i];
+      m.markers.push_back(mk);
+    }
+    est.update(m);
+  }
+  // Measured here: 0.146 m of apparent cart motion (foot roll-over and heel-strike sliding of real feet, ~6 % of
+  // the distance walked); a method that followed the swing foot would report metres.
+  EXPECT_LT(std::abs(est.rawPose().distance_m), 0.25);
+}
+
+TEST(MarkerFiles, TreadmillTrcGivesTheBeltSpeed) {
+  const std::string path = MOCART_SOURCE_DIR "/../shared/data/trc/subject01_walk1_treadmill_walk.trc";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "reference-only data not present: " << path;
+  const MarkerFile f = readTrc(path);
+  ASSERT_EQ(f.frames_m.size(), 151u);
+  ASSERT_EQ(f.labels.size(), 41u);
+  EXPECT_NEAR(f.rate_hz, 60.0, 1e-9);
+  // OpenSim is Y up: roll +90 deg turns it into the cart frame's Z up.
+  MocapDeviceConfig tc;
+  tc.rotation_rpy_deg = {90, 0, 0};
+  const MocapTransform tf(tc);
+  FootConfig fc;
+  fc.left_markers = {"L.Heel", "L.Midfoot.Sup", "L.Toe.Tip"};
+  fc.right_markers = {"R.Heel", "R.Midfoot.Sup", "R.Toe.Tip"};
+  double floor = 1e9;
+  for (const auto& fr : f.frames_m)
+    for (size_t i = 0; i < f.labels.size(); ++i)
+      if ((f.labels[i].find("Heel") != std::string::npos || f.labels[i].find("Toe") != std::string::npos) &&
+          fr[i].allFinite())
+        floor = std::min(floor, tf.apply(fr[i]).z());
+  fc.stance_max_height_m = floor + 0.05;
+  FootReferenced est(fc);
+  for (size_t k = 0; k < f.frames_m.size(); ++k) {
+    MocapFrame m;
+    m.time_us = static_cast<int64_t>(std::llround(f.times_s[k] * 1e6));
+    for (size_t i = 0; i < f.labels.size(); ++i) {
+      Marker mk;
+      mk.label = f.labels[i];
+      mk.visible = f.frames_m[k][i].allFinite();
+      mk.p_m = mk.visible ? tf.apply(f.frames_m[k][i]) : f.frames_m[k][i];
+      m.markers.push_back(mk);
+    }
+    est.update(m);
+  }
+  // The stance foot rides the belt backward: the "cart" moves forward at the belt speed, ~1.12 m/s
+  // (interquartile 1.07-1.14 measured from the stance foot). Eq. 1-2 measured here: 0.96 m/s, 14 % low: real feet
+  // roll and the stance switches are not instantaneous. (The Kalman filter, which assumes the cart starts at rest,
+  // does not lock on in a recording that starts mid-stride; see docs/devices.md.)
+  const double speed = est.rawPose().distance_m / f.times_s.back();
+  EXPECT_NEAR(speed, 1.12, 0.20);
+}
