@@ -87,3 +87,42 @@ sim:                               # the simulation (drivers with --sim, mocart-
     foot_occlusion_per_s: 0.17     # 1/s rate of whole-foot occlusions, default 0.17
     foot_occlusion_mean_s: 0.10    # s mean occlusion length, default 0.10
     residual_m: 0.3e-3             # m typical reconstruction residual, default 0.3e-3
+
+drivers:                           # real device backends, used when a driver runs without --sim (docs/devices.md)
+  gyro:
+    protocol: kvh_format_a         # kvh_format_a (DSP-1760/1750/1725 binary) | dsp3000 (ASCII), default kvh_format_a
+    device: /dev/mocart-gyro       # serial device (a udev symlink), default /dev/mocart-gyro
+    baud: 0                        # Bd; 0 = the protocol's default (921600 Format A, 38400 DSP-3000)
+    rate_hz: 0                     # Hz the device outputs; 0 = default (1000 Format A, 100 DSP-3000)
+    output: rate                   # Format A: what the device sends, rate | delta_angle, default rate
+    units: rad                     # Format A: rad | deg, default rad
+    axis: z                        # device axis that is the cart's yaw axis: x | y | z, default z
+    sign: 1                        # +1, or -1 if that axis points down, default 1
+    dsp3000_mode: rate             # DSP-3000 mode sent at start: rate | incremental | integrated, default rate
+    zero_on_start: false           # DSP-3000: send Z at start, default false
+    raw_capture: false             # publish the received bytes on RAW_GYRO, default false
+  encoders:
+    source: serial                 # serial (mocart encoder protocol) | linux_counter, default serial
+    device: /dev/mocart-encoders   # serial device, default /dev/mocart-encoders
+    baud: 115200                   # Bd, default 115200
+    counter_dir: /sys/bus/counter/devices/counter0   # linux_counter: the counter in sysfs
+    left_count: count0             # linux_counter: count of the left wheel, default count0
+    right_count: count1            # linux_counter: count of the right wheel, default count1
+    chardev: ""                    # linux_counter: /dev/counterN for events; "" = poll sysfs, default ""
+    poll_hz: 100                   # linux_counter: sysfs poll rate, Hz, default 100
+    left_sign: 1                   # +1 or -1 so that forward counts up, default 1
+    right_sign: 1                  # default 1
+    max_clock_drift: 1.0e-4        # device clock drift the clock mapping allows (100 ppm), default 1e-4
+    raw_capture: false             # publish the received bytes on RAW_ENCODERS, default false
+  mocap:
+    source: qtm                    # qtm | c3d | trc, default qtm
+    host: 127.0.0.1                # qtm: the QTM computer, default 127.0.0.1
+    port: 22223                    # qtm: little-endian RT port, default 22223
+    component: 3d                  # qtm: 3d | 3dres | 3dnolabels, default 3d
+    file: ""                       # c3d/trc: the file replayed as a live stream
+    file_speed: 1.0                # c3d/trc: replay speed factor, 0 = as fast as possible, default 1
+    file_units: auto               # c3d/trc: auto (the file's) | mm | m, default auto
+    rotation_rpy_deg: [0, 0, 0]    # mocap frame -> cart frame rotation (roll, pitch, yaw), deg; OpenSim Y-up: [90, 0, 0]
+    translation_m: [0, 0, 0]       # mocap origin in the cart frame, m
+    max_clock_drift: 1.0e-4        # QTM clock drift allowed by the clock mapping, default 1e-4
+    raw_capture: false             # qtm: publish the received bytes on RAW_MOCAP, default false

@@ -25,12 +25,16 @@ echo "== 2/4 live session: the paper's rectangle (clockwise), drivers + estimato
 rm -rf "$OUT"; mkdir -p "$OUT/protocol"
 tools/mocart-session --sim rectangle_cw --seed 1 --speed "$SPEED" --out "$OUT/live" "${SESSION_ARGS[@]}"
 LIVE="$OUT/live/session.lcmlog"
-"$BIN/mocart-offline" "$LIVE" -o "$OUT/live/offline.lcmlog" > "$OUT/live/offline.out" 2>&1
-if "$BIN/mocart-logdiff" "$LIVE" "$OUT/live/offline.lcmlog" -c 'CART_POSE_.*|MARKERS_WORLD' > "$OUT/live/logdiff.out" 2>&1; then
-  echo "[check] live estimator poses == offline tool poses on the same log: identical"
+# The reference: the same simulation regenerated in full, through the offline estimator. Every message the
+# recorder kept must equal it; messages the recorder lost are counted.
+"$BIN/mocart-simlog" --like "$LIVE" -o "$OUT/live/simulated.lcmlog" 2> /dev/null
+"$BIN/mocart-offline" "$OUT/live/simulated.lcmlog" -o "$OUT/live/reference.lcmlog" > "$OUT/live/offline.out" 2>&1
+rm -f "$OUT/live/simulated.lcmlog"
+if "$BIN/mocart-logdiff" --by-seq --max-missing 1000000 "$OUT/live/reference.lcmlog" "$LIVE" \
+     -c 'ENCODERS|GYRO|MOCAP|CART_POSE_.*|MARKERS_WORLD' > "$OUT/live/logdiff.out" 2>&1; then
+  echo "[check] live pipeline == offline estimator on the same sensor messages: $(tail -1 "$OUT/live/logdiff.out" | sed 's/.*\] //')"
 else
-  echo "[check] live and offline poses differ: $(grep -c error "$OUT/live/logdiff.out") channels (see $OUT/live/logdiff.out;"\
-       "messages lost by lcm-logger: $(awk '/^seq gaps/ {print $NF}' "$OUT/live/loginfo.txt"))"
+  echo "[check] live and offline differ (see $OUT/live/logdiff.out)"
 fi
 
 echo "== 3/4 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"

@@ -27,7 +27,7 @@ drivers:
 YAML
 "$BIN/mocart-fake-serial" --protocol mcu --link "$WORK/ttyENC" --rate 100 --speed 1.2 > fake.out 2>&1 & fake=$!
 sleep 0.3
-"$LCM_LOGGER" --quiet --force mcu.lcmlog & logger=$!
+"$RECORD" mcu.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
 "$BIN/mocart-encoders" --config mcu.yaml > enc.out 2>&1 & drv=$!
 sleep 2.5
 kill -TERM "$drv"; wait "$drv" || fail "driver exit code"
@@ -48,7 +48,7 @@ drivers:
 YAML
 ( c=0; while true; do c=$((c + 64)); echo $c > sys/counter0/count0/count.tmp; mv sys/counter0/count0/count.tmp sys/counter0/count0/count
   echo $c > sys/counter0/count1/count.tmp; mv sys/counter0/count1/count.tmp sys/counter0/count1/count; sleep 0.01; done ) & writer=$!
-"$LCM_LOGGER" --quiet --force sysfs.lcmlog & logger=$!
+"$RECORD" sysfs.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
 "$BIN/mocart-encoders" --config sysfs.yaml > sysfs.out 2>&1 & drv=$!
 sleep 2
 kill -TERM "$drv"; wait "$drv" || true
@@ -74,7 +74,7 @@ drivers:
     source: linux_counter
     chardev: $WORK/events.fifo
 YAML
-"$LCM_LOGGER" --quiet --force chardev.lcmlog & logger=$!
+"$RECORD" chardev.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
 "$BIN/mocart-encoders" --config chardev.yaml > chardev.out 2>&1 & drv=$!
 "$ROOT/.venv/bin/python" - events.fifo <<'PY'
 import struct, sys, time

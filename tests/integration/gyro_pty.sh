@@ -16,7 +16,7 @@ drivers:
 YAML
 "$BIN/mocart-fake-serial" --protocol kvh_format_a --link "$WORK/ttyGYRO" --rate 200 --yaw-rate 0.1 --replug-delay 1 > fake.out 2>&1 & fake=$!
 sleep 0.3
-"$LCM_LOGGER" --quiet --force rec.lcmlog & logger=$!
+"$RECORD" rec.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
 "$BIN/mocart-gyro" --config gyro.yaml > gyro.out 2>&1 & drv=$!
 sleep 1.5
 kill -USR1 "$fake"   # unplug for 1 s
@@ -50,7 +50,7 @@ drivers:
 YAML
 "$BIN/mocart-fake-serial" --protocol dsp3000 --link "$WORK/ttyDSP" --rate 100 --yaw-rate 0.2 --command-log cmds.bin > fake2.out 2>&1 & fake=$!
 sleep 0.3
-"$LCM_LOGGER" --quiet --force rec2.lcmlog & logger=$!
+"$RECORD" rec2.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
 "$BIN/mocart-gyro" --config dsp.yaml > dsp.out 2>&1 & drv=$!
 sleep 2
 kill -TERM "$drv"; wait "$drv" || true

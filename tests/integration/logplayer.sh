@@ -5,7 +5,7 @@
 NETNS=1
 source "$(dirname "$0")/lib.sh"
 "$BIN/mocart-simlog" --sim straight_20m --seed 9 -o sim.lcmlog 2>/dev/null
-"$LCM_LOGGER" --quiet --force rec.lcmlog & logger=$!
+"$RECORD" rec.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
 sleep 0.5
 "$LCM_LOGPLAYER" -s 10 sim.lcmlog
 sleep 0.5
@@ -13,7 +13,7 @@ kill -INT "$logger"; wait "$logger" || true
 "$BIN/mocart-logdiff" sim.lcmlog rec.lcmlog > diff.out 2>&1 || { cat diff.out; fail "lcm-logplayer replay differs"; }
 pass "lcm-logplayer replayed $(count sim.lcmlog MOCAP) mocap frames and all other channels unchanged"
 
-"$LCM_LOGGER" --quiet --force rec2.lcmlog & logger=$!
+"$RECORD" rec2.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
 sleep 0.5
 # Paced, not --fast: lcm-logger keeps LCM's default 30-message queue and drops bursts beyond it.
 "$BIN/mocart-playback" -s 4 -c 'GYRO' --start 10 --end 12 sim.lcmlog > play.out 2>&1

@@ -41,7 +41,8 @@ drivers:
     component: 3d
     raw_capture: true
 YAML
-"$LCM_LOGGER" --quiet --force rec.lcmlog & logger=$!
+"$RECORD" rec.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
+sleep 0.5   # the recorder subscribes before the stream starts
 "$BIN/mocart-mocap" --config qtm.yaml > mocap.out 2>&1 & drv=$!
 sleep 3.6   # 300 frames at 100 Hz
 kill "$FAKE_PID" 2>/dev/null; wait "$FAKE_PID" 2>/dev/null || true

@@ -121,4 +121,13 @@ TEST(Config, TheExampleFileStatesTheBuiltInDefaults) {
   EXPECT_EQ(file.estimator.markers_method, def.estimator.markers_method);
   EXPECT_EQ(file.estimator.foot.left_markers, def.estimator.foot.left_markers);
   EXPECT_EQ(file.lcm_url, def.lcm_url);
+  EXPECT_EQ(file.drivers.gyro.protocol, def.drivers.gyro.protocol);
+  EXPECT_EQ(file.drivers.gyro.baud, def.drivers.gyro.baud);
+  EXPECT_EQ(file.drivers.gyro.axis, def.drivers.gyro.axis);
+  EXPECT_EQ(file.drivers.encoders.source, def.drivers.encoders.source);
+  EXPECT_EQ(file.drivers.encoders.baud, def.drivers.encoders.baud);
+  EXPECT_EQ(file.drivers.encoders.chardev, def.drivers.encoders.chardev);
+  EXPECT_EQ(file.drivers.mocap.port, def.drivers.mocap.port);
+  EXPECT_EQ(file.drivers.mocap.rotation_rpy_deg, def.drivers.mocap.rotation_rpy_deg);
+  EXPECT_EQ(file.drivers.mocap.file_units, def.drivers.mocap.file_units);
 }

@@ -1,5 +1,8 @@
 // mocart-logdiff: are the messages on the given channels of two logs identical, byte for byte, in order?
 // Exit 0 if they are, 1 if not (the first difference is printed), 2 on bad usage.
+// --by-seq matches messages by their sequence number instead (mocart types that carry one): every message present
+// in both must be identical; messages missing from B (lost on the way to a recorder) are counted and allowed up
+// to --max-missing.
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 
@@ -13,9 +16,13 @@
 int main(int argc, char** argv) {
   CLI::App app{"mocart-logdiff: compare the messages of two logs channel by channel"};
   std::string a, b, channels_re = ".*";
+  bool by_seq = false;
+  int64_t max_missing = 0;
   app.add_option("a", a, "first log")->required()->check(CLI::ExistingFile);
   app.add_option("b", b, "second log")->required()->check(CLI::ExistingFile);
   app.add_option("-c,--channels", channels_re, "compare only channels matching this regex");
+  app.add_flag("--by-seq", by_seq, "match messages by sequence number; count messages missing from B");
+  app.add_option("--max-missing", max_missing, "with --by-seq: messages B may lack in all");
   CLI11_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-logdiff");
   try {
@@ -32,6 +39,42 @@ int main(int argc, char** argv) {
       return m;
     };
     const Msgs ma = load(a), mb = load(b);
+    if (by_seq) {
+      // The sequence number is the int64 after the fingerprint and utime in every mocart type that has one.
+      auto seqOf = [](const std::vector<uint8_t>& d) -> int64_t {
+        if (d.size() < 24) return -1;
+        uint64_t v = 0;
+        for (int i = 16; i < 24; ++i) v = (v << 8) | d[i];
+        return static_cast<int64_t>(v);
+      };
+      int64_t missing = 0, compared = 0, differ = 0, extra = 0;
+      for (const auto& [ch, va] : ma) {
+        std::map<int64_t, const std::vector<uint8_t>*> ia;
+        for (const auto& d : va) ia[seqOf(d)] = &d;
+        const auto it = mb.find(ch);
+        size_t nb = 0;
+        if (it != mb.end()) {
+          nb = it->second.size();
+          for (const auto& d : it->second) {
+            const auto f = ia.find(seqOf(d));
+            if (f == ia.end()) {
+              ++extra;
+              continue;
+            }
+            ++compared;
+            if (*f->second != d) {
+              if (differ++ < 3) spdlog::error("{}: message seq {} differs", ch, f->first);
+            }
+          }
+        }
+        const int64_t miss = static_cast<int64_t>(va.size()) - static_cast<int64_t>(nb);
+        missing += std::max<int64_t>(0, miss);
+        spdlog::info("{}: {} in A, {} in B{}", ch, va.size(), nb, miss > 0 ? " (" + std::to_string(miss) + " missing from B)" : "");
+      }
+      spdlog::info("{} messages compared by sequence number: {} differ; {} missing from B; {} in B only", compared,
+                   differ, missing, extra);
+      return differ == 0 && extra == 0 && missing <= max_missing ? 0 : 1;
+    }
     bool same = true;
     std::map<std::string, bool> names;
     for (const auto& [k, v] : ma) names[k] = true;

@@ -1,10 +1,13 @@
 // mocart-simlog: writes a simulated session straight into an LCM log (no bus): the same bytes the drivers publish.
+#include "mocart/channels.hpp"
 #include "mocart/config.hpp"
+#include "mocart/convert.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 #include "mocart/sim_events.hpp"
 
 #include <CLI/CLI.hpp>
+#include <mocart/session_info_t.hpp>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
@@ -20,11 +23,32 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_path, "session config (YAML)")->check(CLI::ExistingFile);
   app.add_option("--path-file", path_file, "waypoints CSV for --sim file")->check(CLI::ExistingFile);
   bool info = false;
+  std::string like;
+  app.add_option("--like", like, "regenerate the simulation of a recorded session: scenario, seed and start from its SESSION_INFO")
+      ->check(CLI::ExistingFile);
   app.add_option("-o,--out", out, "output log");
   app.add_flag("--info", info, "print the scenario's duration (s) and path length (m), write nothing");
   CLI11_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-simlog");
   try {
+    if (!like.empty()) {
+      mocart::LogReader r(like);
+      mocart::LogEvent ev;
+      bool found = false;
+      while (!found && r.next(ev)) {
+        if (ev.channel != mocart::channels::kSessionInfo) continue;
+        if (auto m = mocart::decode<mocart::session_info_t>(ev.data.data(), ev.data.size())) {
+          scenario = m->scenario;
+          seed = static_cast<uint64_t>(m->seed);
+          start_utime = m->start_utime;
+          found = true;
+        }
+      }
+      if (!found) {
+        spdlog::error("{}: no SESSION_INFO (not a simulated session)", like);
+        return 2;
+      }
+    }
     const auto session = mocart::loadSessionConfig(config_path);
     mocart::sim::Scenario sc(mocart::scenarioFor(scenario, session, path_file), seed, start_utime);
     if (info) {

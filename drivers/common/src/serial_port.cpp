@@ -2,7 +2,12 @@
 
 #include "mocart/process.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cerrno>
+#include <climits>
+#include <cstdlib>
+#include <fstream>
 #include <cstring>
 #include <fcntl.h>
 #include <poll.h>
@@ -30,6 +35,19 @@ speed_t speedOf(int baud) {
 }  // namespace
 
 bool isSupportedBaud(int baud) { return speedOf(baud) != B0; }
+
+void warnIfSlowUsbSerial(const std::string& device) {
+  // FTDI adapters hold bytes for latency_timer ms (16 by default) before sending a USB packet: timestamps and
+  // latency suffer. docs/devices.md has the udev rule that sets it to 1 ms.
+  char real[PATH_MAX];
+  if (!realpath(device.c_str(), real)) return;
+  const std::string name = std::string(real).substr(std::string(real).find_last_of('/') + 1);
+  std::ifstream f("/sys/bus/usb-serial/devices/" + name + "/latency_timer");
+  int ms = 0;
+  if (f >> ms && ms > 1) {
+    spdlog::warn("{}: FTDI latency_timer is {} ms; set it to 1 ms (docs/devices.md)", device, ms);
+  }
+}
 
 bool SerialPort::open(const SerialSettings& s, std::string* why) {
   close();
@@ -68,6 +86,7 @@ bool SerialPort::open(const SerialSettings& s, std::string* why) {
   }
   tcflush(fd, TCIFLUSH);
   fd_ = fd;
+  warnIfSlowUsbSerial(s.device);
   return true;
 }
 

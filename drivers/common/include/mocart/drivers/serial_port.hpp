@@ -12,6 +12,8 @@ namespace mocart::drivers {
 
 /// Baud rates termios can set here (50 ... 4000000). Others are a configuration error.
 bool isSupportedBaud(int baud);
+/// Warns if the device is an FTDI USB adapter whose latency timer is above 1 ms.
+void warnIfSlowUsbSerial(const std::string& device);
 
 struct SerialSettings {
   std::string device;  ///< e.g. /dev/mocart-gyro (a udev symlink)
