@@ -24,6 +24,7 @@ drivers:
     source: serial
     device: $WORK/ttyENC
     baud: 115200
+    raw_capture: true
 YAML
 "$BIN/mocart-fake-serial" --protocol mcu --link "$WORK/ttyENC" --rate 100 --speed 1.2 > fake.out 2>&1 & fake=$!
 sleep 0.3
@@ -36,6 +37,9 @@ kill -INT "$logger"; wait "$logger" || true
 check mcu.lcmlog 1.2 0.02 || { cat enc.out; fail "MCU encoder content"; }
 grep -q "crc_errors=0" enc.out || fail "CRC errors on a clean link"
 pass "encoder microcontroller protocol over a pty at 1.2 m/s"
+"$BIN/mocart-reparse" mcu.lcmlog -o mcu_re.lcmlog --config mcu.yaml > reparse.out 2>&1
+"$BIN/mocart-logdiff" mcu.lcmlog mcu_re.lcmlog -c ENCODERS > diff.out 2>&1 || { cat diff.out reparse.out; fail "re-parsed RAW_ENCODERS differs"; }
+pass "re-parsing RAW_ENCODERS reproduces all $(count mcu.lcmlog ENCODERS) ENCODERS messages byte for byte"
 
 mkdir -p sys/counter0/count0 sys/counter0/count1
 echo 0 > sys/counter0/count0/count; echo 0 > sys/counter0/count1/count
