@@ -1,6 +1,7 @@
 #include "mocart/process.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/config.hpp"
 
 #include <mocart/status_t.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -52,6 +53,18 @@ std::unique_ptr<lcm::LCM> openBus(const std::string& url) {
                              "': is there a multicast route? (ip route add 224.0.0.0/4 dev lo)");
   }
   return bus;
+}
+
+int guardedMain(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const ConfigError& e) {
+    spdlog::error("bad configuration: {}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
 }
 
 void setupLogging(const std::string& process_name) {

@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
 
   mocart::setupLogging("mocart-estimator");
   mocart::installStopHandler();
-  try {
+  return mocart::guardedMain([&] {
     const mocart::SessionConfig cfg = mocart::loadSessionConfig(config_path);
     auto bus = mocart::openBus(lcm_url.empty() ? cfg.lcm_url : lcm_url);
     mocart::StatusReporter status(bus.get(), "mocart-estimator");
@@ -95,11 +95,5 @@ int main(int argc, char** argv) {
     status.tick(true);
     spdlog::info("stopped ({})", status.summary());
     return 0;
-  } catch (const mocart::ConfigError& e) {
-    spdlog::error("bad configuration: {}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  });
 }

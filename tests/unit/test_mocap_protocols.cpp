@@ -43,6 +43,21 @@ std::vector<uint8_t> session(int frames, bool extra) {
   return s;
 }
 mocap_frame_t msg(const Outgoing& o) { return *decode<mocap_frame_t>(o.bytes.data(), o.bytes.size()); }
+// Every frame of a marker file, transformed into the cart frame, through the foot-referenced method.
+void runFootMethod(const MarkerFile& f, const MocapTransform& tf, FootReferenced& est) {
+  for (size_t k = 0; k < f.frames_m.size(); ++k) {
+    MocapFrame m;
+    m.time_us = static_cast<int64_t>(std::llround(f.times_s[k] * 1e6));
+    for (size_t i = 0; i < f.labels.size(); ++i) {
+      Marker mk;
+      mk.label = f.labels[i];
+      mk.visible = f.frames_m[k][i].allFinite();
+      mk.p_m = mk.visible ? tf.apply(f.frames_m[k][i]) : f.frames_m[k][i];
+      m.markers.push_back(mk);
+    }
+    est.update(m);
+  }
+}
 }  // namespace
 
 TEST(QtmProtocol, DataPacketLayoutAndComponents) {
@@ -138,18 +153,7 @@ TEST(MarkerFiles, QualisysC3dReadsAndAnOvergroundWalkGivesNoCartMotion) {
       if (f.labels[i].find("_F") != std::string::npos && fr[i].allFinite()) floor = std::min(floor, fr[i].z());
   fc.stance_max_height_m = floor + 0.04;
   FootReferenced est(fc);
-  for (size_t k = 0; k < f.frames_m.size(); ++k) {
-    MocapFrame m;
-    m.time_us = static_cast<int64_t>(std::llround(f.times_s[k] * 1e6));
-    for (size_t i = 0; i < f.labels.size(); ++i) {
-      Marker mk;
-      mk.label = f.labels[i];
-      mk.visible = f.frames_m[k][i].allFinite();
-      mk.p_m = f.frames_m[k][i];
-      m.markers.push_back(mk);
-    }
-    est.update(m);
-  }
+  runFootMethod(f, MocapTransform(MocapDeviceConfig{}), est);
   // Measured here: 0.146 m of apparent cart motion (foot roll-over and heel-strike sliding of real feet, ~6 % of
   // the distance walked); a method that followed the swing foot would report metres.
   EXPECT_LT(std::abs(est.rawPose().distance_m), 0.25);
@@ -177,18 +181,7 @@ TEST(MarkerFiles, TreadmillTrcGivesTheBeltSpeed) {
         floor = std::min(floor, tf.apply(fr[i]).z());
   fc.stance_max_height_m = floor + 0.05;
   FootReferenced est(fc);
-  for (size_t k = 0; k < f.frames_m.size(); ++k) {
-    MocapFrame m;
-    m.time_us = static_cast<int64_t>(std::llround(f.times_s[k] * 1e6));
-    for (size_t i = 0; i < f.labels.size(); ++i) {
-      Marker mk;
-      mk.label = f.labels[i];
-      mk.visible = f.frames_m[k][i].allFinite();
-      mk.p_m = mk.visible ? tf.apply(f.frames_m[k][i]) : f.frames_m[k][i];
-      m.markers.push_back(mk);
-    }
-    est.update(m);
-  }
+  runFootMethod(f, tf, est);
   // The stance foot rides the belt backward: the "cart" moves forward at the belt speed, ~1.12 m/s
   // (interquartile 1.07-1.14 measured from the stance foot). Eq. 1-2 measured here: 0.96 m/s, 14 % low: real feet
   // roll and the stance switches are not instantaneous. (The Kalman filter, which assumes the cart starts at rest,

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   app.add_flag("--keep-estimator-channels", keep, "keep CART_POSE_*/MARKERS_WORLD/ESTIMATOR_ACK already in the input");
   CLI11_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-offline");
-  try {
+  return mocart::guardedMain([&] {
     const auto cfg = mocart::loadSessionConfig(config_path);
     mocart::LogReader reader(in);
     mocart::LogWriter writer(out);
@@ -63,11 +63,5 @@ int main(int argc, char** argv) {
     spdlog::info("estimator counters:{}", counters);
     if (!reader.damageReport().empty()) spdlog::warn("input log damaged: {}", reader.damageReport());
     return 0;
-  } catch (const mocart::ConfigError& e) {
-    spdlog::error("bad configuration: {}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  });
 }

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_path, "session config of the capture (drivers.* sections)")->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-reparse");
-  try {
+  return mocart::guardedMain([&] {
     const auto cfg = mocart::loadSessionConfig(config_path);
     std::unique_ptr<mocart::drivers::ByteDecoder> gyro = mocart::drivers::makeGyroDecoder(cfg.drivers.gyro);
     std::unique_ptr<mocart::drivers::ByteDecoder> enc;
@@ -63,11 +63,5 @@ int main(int argc, char** argv) {
                  bad ? ", " + std::to_string(bad) + " undecodable raw messages skipped" : std::string());
     if (!r.damageReport().empty()) spdlog::warn("input damaged: {}", r.damageReport());
     return 0;
-  } catch (const mocart::ConfigError& e) {
-    spdlog::error("bad configuration: {}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  });
 }

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   app.add_flag("--info", info, "print the scenario's duration (s) and path length (m), write nothing");
   CLI11_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-simlog");
-  try {
+  return mocart::guardedMain([&] {
     if (!like.empty()) {
       mocart::LogReader r(like);
       mocart::LogEvent ev;
@@ -66,11 +66,5 @@ int main(int argc, char** argv) {
     spdlog::info("{}: {} seed {}: {} events, {:.1f} s, path {:.1f} m", out, scenario, seed, events.size(),
                  sc.duration_s(), sc.path().length());
     return 0;
-  } catch (const mocart::ConfigError& e) {
-    spdlog::error("bad configuration: {}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  });
 }

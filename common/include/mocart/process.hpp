@@ -4,6 +4,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -23,6 +24,10 @@ bool sleepUntil(int64_t utime);
 
 /// The bus: URL from the option, else $LCM_DEFAULT_URL, else LCM's default. Throws if LCM cannot start.
 std::unique_ptr<lcm::LCM> openBus(const std::string& url);
+
+/// Runs a process's body; a ConfigError (bad configuration) is reported and gives exit code 2, any other
+/// exception exit code 1.
+int guardedMain(const std::function<int()>& body);
 
 /// spdlog set-up for a process: name, level from $MOCART_LOG_LEVEL (info by default).
 void setupLogging(const std::string& process_name);

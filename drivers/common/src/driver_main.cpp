@@ -77,7 +77,7 @@ int driverMain(DriverKind kind, int argc, char** argv) {
 
   setupLogging(ki.process);
   installStopHandler();
-  try {
+  return guardedMain([&] {
     const SessionConfig session = loadSessionConfig(config_path);
     if (scenario.empty()) {
       // A real device: the backend of this driver's folder, from drivers.<sensor> in the config.
@@ -109,13 +109,7 @@ int driverMain(DriverKind kind, int argc, char** argv) {
     publishAll(source, *bus, status);
     spdlog::info("{} ({})", stopRequested() ? "stopped" : "finished", status.summary());
     return 0;
-  } catch (const ConfigError& e) {
-    spdlog::error("bad configuration: {}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace mocart::drivers
