@@ -14,7 +14,7 @@ namespace mocart::drivers {
 int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& status, const std::string& raw_channel) {
   std::vector<uint8_t> buf(65536);
   std::vector<Outgoing> out;
-  int64_t raw_seq = 0, bytes = 0;
+  int64_t raw_seq = 0, bytes = 0, publish_failures = 0;
   std::string last_state;
   int64_t generation = src.generation();
   auto publishRaw = [&](int64_t utime, const uint8_t* data, long n) {
@@ -46,7 +46,7 @@ int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& 
       dec.decode(buf.data(), static_cast<size_t>(n), recv, out);
       for (const Outgoing& o : out) {
         if (bus.publish(o.channel, o.bytes.data(), static_cast<unsigned>(o.bytes.size())) == 0) ++status.out();
-        else status.set("publish_failures", status.errors()++);
+        else ++publish_failures;
       }
       status.in() += static_cast<int64_t>(out.size());
     }
@@ -54,7 +54,8 @@ int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& 
     status.set("bytes", bytes);
     for (const auto& [k, v] : dec.counters()) status.set(k, v);
     for (const auto& [k, v] : src.counters()) status.set(k, v);
-    status.errors() = dec.errors();
+    status.set("publish_failures", publish_failures);
+    status.errors() = dec.errors() + publish_failures;
     status.seqGaps() = dec.seqGaps();
     status.tick();
   }
