@@ -23,6 +23,7 @@ estimator:
     max_frame_gap_s: 0.25          # s; a longer gap between frames restarts differencing, default 0.25
     occlusion_hold_s: 0.4          # s an occluded stance foot keeps its role, default 0.4
     max_consecutive_rejects: 15    # gated measurements in a row before the filter re-acquires, default 15
+    trust_after_accepted: 50       # accepted measurements before the filter may overrule the stance foot, default 50
     kalman:
       accel_noise_mps2: 1.5        # m/s^2, s.d. of the white acceleration (process noise), default 1.5
       speed_meas_noise_mps: 0.12   # m/s, s.d. of one foot speed measurement, default 0.12

@@ -179,6 +179,7 @@ void readEstimator(Section s, EstimatorConfig& e) {
   f.positive("max_frame_gap_s", e.foot.max_frame_gap_s, "s");
   f.nonneg("occlusion_hold_s", e.foot.occlusion_hold_s, "s");
   f.integer("max_consecutive_rejects", e.foot.max_consecutive_rejects, 1, 1000000);
+  f.integer("trust_after_accepted", e.foot.trust_after_accepted, 0, 1000000);
   Section k = f.sub("kalman");
   k.positive("accel_noise_mps2", e.foot.kalman.accel_noise_mps2, "m/s^2");
   k.positive("speed_meas_noise_mps", e.foot.kalman.speed_meas_noise_mps, "m/s");

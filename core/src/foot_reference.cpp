@@ -105,7 +105,10 @@ FootStep FootReferenced::update(const MocapFrame& f) {
   const bool double_support = l_ok && r_ok && std::abs(hl - hr) < cfg_.double_support_dz_m;
   const bool have_s = std::isfinite(zs), have_o = std::isfinite(zo);
   bool accepted = have_s && kf_.updateSpeed(zs);
-  if (have_o && (double_support || (have_s && !accepted && other_grounded))) {
+  // Overruling the height-based stance decision needs a filter that has earned trust (it has followed the feet
+  // for a while); a filter that starts wrong (e.g. a recording that begins mid-stride) re-acquires instead.
+  const bool trusted = accepted_total_ >= cfg_.trust_after_accepted;
+  if (have_o && (double_support || (have_s && !accepted && other_grounded && trusted))) {
     const bool ok = kf_.updateSpeed(zo);
     if (ok && have_s && !accepted && !double_support) {
       stance_ = stance_ == Foot::kLeft ? Foot::kRight : Foot::kLeft;
@@ -119,13 +122,14 @@ FootStep FootReferenced::update(const MocapFrame& f) {
     if (++consecutive_rejects_ >= cfg_.max_consecutive_rejects) {
       // A long run in which no foot agrees with the filter: the filter, not the feet, is wrong. Re-acquire on the
       // geometric evidence, the stance foot chosen by height.
-      kf_.updateSpeed(have_s ? zs : zo, 1e3);
+      kf_.resetSpeed(have_s ? zs : zo, cfg_.kalman.speed_meas_noise_mps);
       ++counters_.reacquired;
       consecutive_rejects_ = 0;
     }
   } else if (accepted) {
     consecutive_rejects_ = 0;
   }
+  if (accepted) ++accepted_total_;
   prev_ = cur;
   time_us_ = f.time_us;
   return step;

@@ -20,6 +20,12 @@ void SpeedKalman::predict(double dt_s) {
   P_ = F * P_ * F.transpose() + q * Q;
 }
 
+void SpeedKalman::resetSpeed(double v_mps, double sd_mps) {
+  x_(1) = v_mps;
+  P_(0, 1) = P_(1, 0) = 0.0;
+  P_(1, 1) = sd_mps * sd_mps;
+}
+
 bool SpeedKalman::updateSpeed(double v_mps) { return updateSpeed(v_mps, cfg_.speed_meas_noise_mps); }
 
 bool SpeedKalman::updateSpeed(double v_mps, double sd_mps) {

@@ -21,6 +21,7 @@ struct FootConfig {
   double max_frame_gap_s = 0.25;      ///< a longer gap between frames restarts differencing, s
   double occlusion_hold_s = 0.4;      ///< an occluded stance foot stays the stance foot this long, s
   int max_consecutive_rejects = 15;   ///< after this many gated measurements in a row the filter re-acquires
+  int trust_after_accepted = 50;      ///< accepted measurements before the filter may overrule the stance choice
   SpeedKalmanConfig kalman;
 };
 
@@ -69,6 +70,7 @@ class FootReferenced {
   double raw_speed_mps_ = 0.0;
   int64_t time_us_ = 0;
   int consecutive_rejects_ = 0;
+  int64_t accepted_total_ = 0;
   int64_t stance_seen_us_ = 0;  // last frame in which the stance foot was visible
   FootCounters counters_;
 };

@@ -22,6 +22,8 @@ class SpeedKalman {
   bool updateSpeed(double v_mps);
   /// Same, with a caller-given measurement s.d. (m/s).
   bool updateSpeed(double v_mps, double sd_mps);
+  /// Re-initialise the speed (m/s) with the given s.d., keeping the distance; clears its correlations.
+  void resetSpeed(double v_mps, double sd_mps);
   double distance() const { return x_(0); }
   double speed() const { return x_(1); }
   const Eigen::Matrix2d& covariance() const { return P_; }
