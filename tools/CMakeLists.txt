@@ -10,6 +10,9 @@ foreach(_t mocart-simlog mocart-offline mocart-playback mocart-loginfo mocart-lo
 endforeach()
 target_link_libraries(mocart-offline PRIVATE mocart_estimator_node)
 
+add_executable(mocart-protocol-stats src/protocol_stats.cpp)
+target_link_libraries(mocart-protocol-stats PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
+
 add_executable(mocart-fake-serial src/fake_serial.cpp)
 target_link_libraries(mocart-fake-serial PRIVATE mocart_gyro_protocols mocart_encoder_protocols CLI11::CLI11 mocart_warnings)
 add_executable(mocart-fake-qtm src/fake_qtm.cpp)
