@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -43,6 +44,18 @@ std::vector<uint8_t> session(int frames, bool extra) {
   return s;
 }
 mocap_frame_t msg(const Outgoing& o) { return *decode<mocap_frame_t>(o.bytes.data(), o.bytes.size()); }
+// The lowest height, in the cart frame, that any marker whose label passes isFoot reaches in the file.
+template <class Pred>
+double footFloor(const MarkerFile& f, const MocapTransform& tf, Pred isFoot) {
+  double floor = 1e9;
+  for (const auto& fr : f.frames_m) {
+    for (size_t i = 0; i < f.labels.size(); ++i) {
+      if (isFoot(f.labels[i]) && fr[i].allFinite()) floor = std::min(floor, tf.apply(fr[i]).z());
+    }
+  }
+  return floor;
+}
+
 // Every frame of a marker file, transformed into the cart frame, through the foot-referenced method.
 void runFootMethod(const MarkerFile& f, const MocapTransform& tf, FootReferenced& est) {
   for (size_t k = 0; k < f.frames_m.size(); ++k) {
@@ -147,14 +160,12 @@ TEST(MarkerFiles, QualisysC3dReadsAndAnOvergroundWalkGivesNoCartMotion) {
   FootConfig fc;
   fc.left_markers = {"L_FCC", "L_FM1", "L_FM5"};
   fc.right_markers = {"R_FCC", "R_FM1", "R_FM5"};
-  double floor = 1e9;
-  for (const auto& fr : f.frames_m)
-    for (size_t i = 0; i < f.labels.size(); ++i)
-      if (f.labels[i].find("_F") != std::string::npos && fr[i].allFinite()) floor = std::min(floor, fr[i].z());
-  fc.stance_max_height_m = floor + 0.04;
+  const MocapTransform identity(MocapDeviceConfig{});
+  fc.stance_max_height_m =
+      footFloor(f, identity, [](const std::string& l) { return l.find("_F") != std::string::npos; }) + 0.04;
   FootReferenced est(fc);
-  runFootMethod(f, MocapTransform(MocapDeviceConfig{}), est);
-  // Measured here: 0.146 m of apparent cart motion (foot roll-over and heel-strike sliding of real feet, ~6 % of
+  runFootMethod(f, identity, est);
+  // Measured here: 0.065 m of apparent cart motion (foot roll-over and heel-strike sliding of real feet, ~3 % of
   // the distance walked); a method that followed the swing foot would report metres.
   EXPECT_LT(std::abs(est.rawPose().distance_m), 0.25);
 }
@@ -173,13 +184,9 @@ TEST(MarkerFiles, TreadmillTrcGivesTheBeltSpeed) {
   FootConfig fc;
   fc.left_markers = {"L.Heel", "L.Midfoot.Sup", "L.Toe.Tip"};
   fc.right_markers = {"R.Heel", "R.Midfoot.Sup", "R.Toe.Tip"};
-  double floor = 1e9;
-  for (const auto& fr : f.frames_m)
-    for (size_t i = 0; i < f.labels.size(); ++i)
-      if ((f.labels[i].find("Heel") != std::string::npos || f.labels[i].find("Toe") != std::string::npos) &&
-          fr[i].allFinite())
-        floor = std::min(floor, tf.apply(fr[i]).z());
-  fc.stance_max_height_m = floor + 0.05;
+  fc.stance_max_height_m = footFloor(f, tf, [](const std::string& l) {
+                             return l.find("Heel") != std::string::npos || l.find("Toe") != std::string::npos;
+                           }) + 0.05;
   FootReferenced est(fc);
   runFootMethod(f, tf, est);
   // The stance foot rides the belt backward: the "cart" moves forward at the belt speed, ~1.12 m/s

@@ -49,8 +49,6 @@ class PassiveClockMap {
     last_device_us_ = device_us;
     return device_us + offset_;
   }
-  int64_t map(int64_t device_us) const { return device_us + offset_; }
-  int64_t offset() const { return offset_; }
   bool started() const { return have_; }
 
  private:

@@ -43,7 +43,6 @@ class WheelOdometry {
   std::optional<CartPose> update(const EncoderSample& s);
   const Planar& state() const { return pose_; }
   double distance() const { return distance_m_; }
-  const WheelGeometry& geometry() const { return geom_; }
 
  private:
   WheelGeometry geom_;
