@@ -1,6 +1,7 @@
 #include "mocart/core/estimator.hpp"
 
 #include "mocart/core/geometry.hpp"
+#include "mocart/core/safe_math.hpp"
 
 #include <cmath>
 #include <limits>
@@ -56,7 +57,7 @@ int64_t EstimatorCounters::total_dropped() const {
 }
 
 Estimator::Estimator(EstimatorConfig c)
-    : cfg_(std::move(c)), odom_(cfg_.wheels), gyro_(cfg_.wheels, cfg_.gyro_bias), foot_(cfg_.foot) {
+    : cfg_(std::move(c)), gate_(cfg_.gate), odom_(cfg_.wheels), gyro_(cfg_.wheels, cfg_.gyro_bias), foot_(cfg_.foot) {
   complete_.fill(Completeness{kNever, kNever, {}});
   last_processed_us_.fill(kNever);
   last_seq_.fill(kNever);
@@ -71,34 +72,62 @@ Estimator::Estimator(EstimatorConfig c)
 EstimatorOutputs Estimator::push(EstimatorInput in) {
   EstimatorOutputs out;
   const int s = static_cast<int>(streamOf(in));
-  const int64_t t = timeOf(in);
   ++counters_.received[s];
+  const int64_t t = timeOf(in), seq = seqOf(in);
+  admitted_.clear();
+  gate_.offer(s, t, seq, std::move(in), admitted_);
+  for (auto& a : admitted_) admit(std::move(a.item), a.restart, out);
+  return out;
+}
+
+void Estimator::admit(EstimatorInput in, bool restart, EstimatorOutputs& out) {
+  const int s = static_cast<int>(streamOf(in));
+  const int64_t t = timeOf(in);
+  if (restart) {
+    // A new numbering: completeness and gap counting start over on it.
+    complete_[s].next_seq = kNever;
+    complete_[s].ahead.clear();
+    last_seq_[s] = kNever;
+  }
   if (t <= last_processed_us_[s]) {
     // Not newer than what this stream already gave: a duplicate or an out-of-order sample. Cumulative encoder
     // counts lose nothing by this; a gyro or mocap sample is lost and counted.
     ++counters_.out_of_order_dropped[s];
-    return out;
+    return;
   }
   const Key key{t, s, seqOf(in)};
   if (queue_.count(key)) {
     ++counters_.duplicates;
-    return out;
+    return;
   }
   markArrived(s, seqOf(in), t);
   if (t > newest_us_) newest_us_ = t;
   if (t < released_us_) {
     // Behind the time order but newer than its own stream: process now rather than lose it.
     ++counters_.late_processed[s];
-    process(in, out);
-    return out;
+    process(in, restart, out);
+    return;
   }
+  if (restart) restart_keys_.insert(key);
   queue_.emplace(key, std::move(in));
   release(out, false);
-  return out;
+}
+
+EstimatorCounters Estimator::counters() const {
+  EstimatorCounters c = counters_;
+  const auto& g = gate_.counters();
+  c.quarantined = g.quarantined;
+  c.restarts = g.restarts;
+  c.time_jumps = g.time_jumps;
+  c.duplicates += g.duplicates;
+  return c;
 }
 
 EstimatorOutputs Estimator::flush() {
   EstimatorOutputs out;
+  admitted_.clear();
+  gate_.flush(admitted_);
+  for (auto& a : admitted_) admit(std::move(a.item), a.restart, out);
   release(out, true);
   return out;
 }
@@ -106,7 +135,7 @@ EstimatorOutputs Estimator::flush() {
 void Estimator::markArrived(int s, int64_t seq, int64_t t) {
   Completeness& c = complete_[s];
   if (c.next_seq == kNever || seq == c.next_seq) {
-    c.next_seq = seq + 1;
+    c.next_seq = satAdd(seq, 1);
     c.complete_us = std::max(c.complete_us, t);
     for (auto it = c.ahead.find(c.next_seq); it != c.ahead.end(); it = c.ahead.find(c.next_seq)) {
       c.complete_us = std::max(c.complete_us, it->second);
@@ -123,7 +152,7 @@ void Estimator::skipGapsUpTo(int64_t t) {
   for (Completeness& c : complete_) {
     while (!c.ahead.empty() && c.ahead.begin()->second <= t) {
       const auto it = c.ahead.begin();
-      c.next_seq = it->first + 1;
+      c.next_seq = satAdd(it->first, 1);
       c.complete_us = std::max(c.complete_us, it->second);
       c.ahead.erase(it);
       for (auto nx = c.ahead.find(c.next_seq); nx != c.ahead.end(); nx = c.ahead.find(c.next_seq)) {
@@ -136,7 +165,7 @@ void Estimator::skipGapsUpTo(int64_t t) {
 }
 
 void Estimator::release(EstimatorOutputs& out, bool all) {
-  const int64_t window_us = static_cast<int64_t>(cfg_.reorder_window_s * 1e6);
+  const int64_t window_us = secondsToUs(cfg_.reorder_window_s);
   while (!queue_.empty()) {
     auto it = queue_.begin();
     const int64_t t = std::get<0>(it->first);
@@ -145,25 +174,26 @@ void Estimator::release(EstimatorOutputs& out, bool all) {
     for (int s = 0; s < kNumStreams; ++s) {
       if (cfg_.expected[s] && complete_[s].complete_us < t) ready = false;
     }
-    if (!ready && (all || newest_us_ - t > window_us)) {
+    if (!ready && (all || satSub(newest_us_, t) > window_us)) {
       ready = true;
       skipGapsUpTo(t);
     }
     if (!ready) break;
     EstimatorInput in = std::move(it->second);
+    const bool restart = restart_keys_.erase(it->first) > 0;
     queue_.erase(it);
     released_us_ = std::max(released_us_, t);
-    process(in, out);
+    process(in, restart, out);
   }
 }
 
 int32_t Estimator::staleBits(int64_t now_us) const {
-  const int64_t timeout = static_cast<int64_t>(cfg_.stale_timeout_s * 1e6);
+  const int64_t timeout = secondsToUs(cfg_.stale_timeout_s);
   const int32_t bits[kNumStreams] = {kStaleGyro, kStaleEncoders, kStaleMocap};
   int32_t out = 0;
   for (int s = 0; s < kNumStreams; ++s) {
     if (!cfg_.expected[s]) continue;
-    if (last_processed_us_[s] == kNever || now_us - last_processed_us_[s] > timeout) out |= bits[s];
+    if (last_processed_us_[s] == kNever || satSub(now_us, last_processed_us_[s]) > timeout) out |= bits[s];
   }
   return out;
 }
@@ -173,7 +203,7 @@ CartPose Estimator::poseAt(Method m, int64_t t_us) const {
                       : m == Method::kFoot ? last_foot_ : last_foot_raw_;
   // Carry the last pose to the requested instant with its own speed and yaw rate (at most one input period).
   CartPose q = p;
-  const double dt = static_cast<double>(t_us - p.time_us) * 1e-6;
+  const double dt = usToSeconds(satSub(t_us, p.time_us));
   if (p.valid && dt > 0.0 && dt < cfg_.stale_timeout_s) {
     const double mid = p.yaw_rad + 0.5 * p.yaw_rate_radps * dt;
     q.x_m += p.forward_speed_mps * dt * std::cos(mid);
@@ -185,37 +215,80 @@ CartPose Estimator::poseAt(Method m, int64_t t_us) const {
   return q;
 }
 
-void Estimator::process(const EstimatorInput& in, EstimatorOutputs& out) {
+bool Estimator::plausibleStep(const EncoderSample& a, const EncoderSample& b) const {
+  // Each wheel at most max_speed over the interval, plus one wheel revolution of slack for quantisation and jitter.
+  const double dt = std::max(0.0, usToSeconds(satSub(b.time_us, a.time_us)));
+  const WheelTravel w = wheelTravel(satSub(b.left_count, a.left_count), satSub(b.right_count, a.right_count), cfg_.wheels);
+  const double limit = cfg_.limits.max_speed_mps * dt + kPi * std::max(cfg_.wheels.left_diameter_m, cfg_.wheels.right_diameter_m);
+  return std::abs(w.left_m) <= limit && std::abs(w.right_m) <= limit;
+}
+
+void Estimator::processEncoders(const EncoderSample& e, bool restart, EstimatorOutputs& out) {
+  if (e.flags & 3) {  // a counter fault: its counts cannot be trusted
+    ++counters_.bad_values;
+    return;
+  }
+  bool rebase = restart;
+  if (!rebase && last_enc_ && !plausibleStep(*last_enc_, e)) {
+    // Counts that jump further than the cart can roll: junk, unless the jumps agree with each other (the counter
+    // really was reset without telling), in which case odometry carries on from the new counts.
+    ++counters_.bad_values;
+    rejected_run_ = rejected_enc_ && plausibleStep(*rejected_enc_, e) ? rejected_run_ + 1 : 1;
+    rejected_enc_ = e;
+    if (rejected_run_ < cfg_.limits.rebase_after) return;
+    rebase = true;
+  }
+  rejected_enc_.reset();
+  rejected_run_ = 0;
+  if (rebase && last_enc_) {
+    ++counters_.encoder_rebases;
+    odom_.rebase(e);
+    gyro_.rebase(e);
+  }
+  last_enc_ = e;
+  const int32_t stale = staleBits(e.time_us);
+  if (auto p = odom_.update(e)) {
+    p->stale_inputs = stale;
+    last_odom_ = *p;
+    out.poses.push_back(*p);
+  }
+  if (auto p = gyro_.update(e)) {
+    p->stale_inputs = stale;
+    last_gyro_ = *p;
+    out.poses.push_back(*p);
+  }
+}
+
+void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs& out) {
   const int s = static_cast<int>(streamOf(in));
   const int64_t t = timeOf(in);
   const int64_t seq = seqOf(in);
-  if (last_seq_[s] != kNever && seq > last_seq_[s] + 1) counters_.seq_gaps[s] += seq - last_seq_[s] - 1;
+  // The gate bounds the step of the current numbering, so the difference cannot overflow.
+  if (last_seq_[s] != kNever && seq > last_seq_[s] && seq - last_seq_[s] > 1) counters_.seq_gaps[s] += seq - last_seq_[s] - 1;
   if (seq > last_seq_[s]) last_seq_[s] = seq;
   if (t > last_processed_us_[s]) last_processed_us_[s] = t;
   ++counters_.processed[s];
 
   if (const auto* e = std::get_if<EncoderSample>(&in)) {
-    if (e->flags & 3) {  // a counter fault: its counts cannot be trusted
-      ++counters_.bad_values;
-      return;
-    }
-    const int32_t stale = staleBits(t);
-    if (auto p = odom_.update(*e)) {
-      p->stale_inputs = stale;
-      last_odom_ = *p;
-      out.poses.push_back(*p);
-    }
-    if (auto p = gyro_.update(*e)) {
-      p->stale_inputs = stale;
-      last_gyro_ = *p;
-      out.poses.push_back(*p);
-    }
+    processEncoders(*e, restart, out);
   } else if (const auto* g = std::get_if<GyroSample>(&in)) {
-    if (!gyro_.addGyro(*g)) ++counters_.bad_values;
+    const double max_rate = cfg_.limits.max_yaw_rate_radps;
+    const bool absurd = std::abs(g->yaw_rate_radps) > max_rate ||
+                        (std::isfinite(g->delta_angle_rad) && std::abs(g->delta_angle_rad) > max_rate * g->dt_s);
+    if (absurd || !gyro_.addGyro(*g)) ++counters_.bad_values;
   } else if (const auto* f = std::get_if<MocapFrame>(&in)) {
-    for (const Marker& m : f->markers) {
-      if (m.visible && !m.p_m.allFinite()) ++counters_.bad_values;
+    // Markers with non-finite or absurd positions are counted and treated as not seen.
+    const double range = cfg_.limits.max_marker_range_m;
+    auto bad = [range](const Marker& m) { return m.visible && !(m.p_m.allFinite() && m.p_m.norm() <= range); };
+    std::optional<MocapFrame> cleaned;
+    for (size_t i = 0; i < f->markers.size(); ++i) {
+      if (!bad(f->markers[i])) continue;
+      ++counters_.bad_values;
+      if (!cleaned) cleaned = *f;
+      cleaned->markers[i].visible = false;
+      cleaned->markers[i].p_m = Eigen::Vector3d::Constant(kNaN);
     }
+    if (cleaned) f = &*cleaned;
     foot_.update(*f);
     const int32_t stale = staleBits(t);
     CartPose fp = foot_.filteredPose();

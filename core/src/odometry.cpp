@@ -1,6 +1,7 @@
 #include "mocart/core/odometry.hpp"
 
 #include "mocart/core/geometry.hpp"
+#include "mocart/core/safe_math.hpp"
 
 #include <cmath>
 
@@ -31,9 +32,9 @@ std::optional<CartPose> WheelOdometry::update(const EncoderSample& s) {
     out.valid = true;
     return out;
   }
-  const int64_t dl = s.left_count - prev_->left_count;
-  const int64_t dr = s.right_count - prev_->right_count;
-  const double dt = static_cast<double>(s.time_us - prev_->time_us) * 1e-6;
+  const int64_t dl = satSub(s.left_count, prev_->left_count);
+  const int64_t dr = satSub(s.right_count, prev_->right_count);
+  const double dt = usToSeconds(satSub(s.time_us, prev_->time_us));
   const BodyIncrement inc = bodyIncrement(wheelTravel(dl, dr, geom_), geom_.separation_m);
   pose_ = deadReckonStep(pose_, inc.ds_m, inc.dyaw_rad);
   distance_m_ += inc.ds_m;
@@ -79,9 +80,9 @@ std::optional<CartPose> GyroOdometry::update(const EncoderSample& s) {
     out.valid = false;
     return out;
   }
-  const int64_t dl = s.left_count - prev_enc_->left_count;
-  const int64_t dr = s.right_count - prev_enc_->right_count;
-  const double dt = static_cast<double>(s.time_us - prev_enc_->time_us) * 1e-6;
+  const int64_t dl = satSub(s.left_count, prev_enc_->left_count);
+  const int64_t dr = satSub(s.right_count, prev_enc_->right_count);
+  const double dt = usToSeconds(satSub(s.time_us, prev_enc_->time_us));
   prev_enc_ = s;
   if (!moving_seen_ && (dl != 0 || dr != 0)) {
     moving_seen_ = true;

@@ -52,7 +52,7 @@ void EstimatorNode::emit(const EstimatorOutputs& out) {
 
 std::vector<std::pair<std::string, int64_t>> EstimatorNode::counters() const {
   std::vector<std::pair<std::string, int64_t>> v;
-  const EstimatorCounters& c = est_.counters();
+  const EstimatorCounters c = est_.counters();
   for (int s = 0; s < kNumStreams; ++s) {
     const std::string n = streamName(static_cast<Stream>(s));
     v.emplace_back("received_" + n, c.received[s]);
@@ -60,7 +60,11 @@ std::vector<std::pair<std::string, int64_t>> EstimatorNode::counters() const {
     v.emplace_back("out_of_order_dropped_" + n, c.out_of_order_dropped[s]);
     v.emplace_back("late_processed_" + n, c.late_processed[s]);
     v.emplace_back("seq_gaps_" + n, c.seq_gaps[s]);
+    v.emplace_back("quarantined_" + n, c.quarantined[s]);
+    v.emplace_back("restarts_" + n, c.restarts[s]);
   }
+  v.emplace_back("time_jumps", c.time_jumps);
+  v.emplace_back("encoder_rebases", c.encoder_rebases);
   v.emplace_back("duplicates", c.duplicates);
   v.emplace_back("bad_values", c.bad_values);
   v.emplace_back("decode_errors", decode_errors_);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 
 using namespace mocart;
 
@@ -157,6 +158,170 @@ TEST(Estimator, BadValuesAreCounted) {
   est.push(e);
   est.flush();
   EXPECT_EQ(est.counters().bad_values, 1);
+}
+
+// Hostile inputs: a burst of junk before, or in the middle of, a clean session changes nothing of its poses.
+namespace {
+std::vector<EstimatorInput> junkBurst(int64_t near_us) {
+  std::vector<EstimatorInput> j;
+  EncoderSample e;
+  e.time_us = 1000000000000000000LL;  // 10^18 us
+  e.seq = 6943070277882193460LL;
+  e.left_count = e.right_count = std::numeric_limits<int64_t>::max();
+  j.push_back(e);
+  e.time_us = std::numeric_limits<int64_t>::min();
+  e.seq = std::numeric_limits<int64_t>::min();
+  e.left_count = std::numeric_limits<int64_t>::min();
+  j.push_back(e);
+  e.time_us = std::numeric_limits<int64_t>::max();
+  e.seq = std::numeric_limits<int64_t>::max();
+  j.push_back(e);
+  GyroSample g;
+  g.time_us = near_us;  // a plausible stamp with an absurd sequence number and values
+  g.seq = -1000000;
+  g.yaw_rate_radps = std::numeric_limits<double>::infinity();
+  g.delta_angle_rad = kNaN;
+  g.dt_s = 0.01;
+  j.push_back(g);
+  g.time_us = near_us + 5000;
+  g.seq = 1LL << 60;
+  g.yaw_rate_radps = 1e300;
+  j.push_back(g);
+  MocapFrame f;
+  f.time_us = -near_us;
+  f.seq = 123456789;
+  Marker m;
+  m.label = std::string(6000, 'x');
+  m.visible = true;
+  m.p_m = Eigen::Vector3d(1e308, -1e308, 0);
+  f.markers.assign(40, m);
+  j.push_back(f);
+  f.time_us = near_us + 3600000000LL;  // an hour ahead
+  f.seq = 7;
+  j.push_back(f);
+  return j;
+}
+EstimatorConfig configFor(const sim::ScenarioConfig& cfg) {
+  EstimatorConfig ec;
+  ec.wheels = cfg.nominal;
+  return ec;
+}
+}  // namespace
+
+TEST(HostileInput, JunkBeforeTheSessionChangesNothing) {
+  const auto cfg = sim::namedScenario("straight_20m");
+  sim::Scenario sc(cfg, 5, 1700000000000000);
+  const auto in = inputs(sc);
+  Estimator clean(configFor(cfg)), est(configFor(cfg));
+  const RunResult r0 = runAll(clean, in);
+  std::vector<EstimatorInput> hostile = junkBurst(1700000000000000);
+  hostile.insert(hostile.end(), in.begin(), in.end());
+  const RunResult r = runAll(est, hostile);
+  EXPECT_TRUE(samePoses(r0.all, r.all));
+  EXPECT_EQ(r.all.size(), 4u * 2505u);
+  const EstimatorCounters c = est.counters();
+  // All seven junk samples held and dropped; none counted as a gap, a restart or a jump.
+  EXPECT_EQ(c.quarantined[0] + c.quarantined[1] + c.quarantined[2], 7);
+  EXPECT_EQ(c.seq_gaps[0] + c.seq_gaps[1] + c.seq_gaps[2], 0);
+  EXPECT_EQ(c.restarts[0] + c.restarts[1] + c.restarts[2], 0);
+  EXPECT_EQ(c.time_jumps, 0);
+}
+
+TEST(HostileInput, JunkInTheMiddleChangesNothing) {
+  const auto cfg = sim::namedScenario("rectangle_cw");
+  sim::Scenario sc(cfg, 2001, 1700000000000000);
+  const auto in = inputs(sc);
+  Estimator clean(configFor(cfg)), est(configFor(cfg));
+  const RunResult r0 = runAll(clean, in);
+  std::vector<EstimatorInput> hostile(in.begin(), in.begin() + 20000);
+  const int64_t t_mid = std::visit([](const auto& x) { return x.time_us; }, in[20000]);
+  for (const auto& j : junkBurst(t_mid)) hostile.push_back(j);
+  hostile.insert(hostile.end(), in.begin() + 20000, in.end());
+  const RunResult r = runAll(est, hostile);
+  EXPECT_TRUE(samePoses(r0.all, r.all));
+  const EstimatorCounters c = est.counters();
+  EXPECT_EQ(c.quarantined[0] + c.quarantined[1] + c.quarantined[2], 7);
+  EXPECT_EQ(c.seq_gaps[0] + c.seq_gaps[1] + c.seq_gaps[2], 0);
+  EXPECT_EQ(c.bad_values, 0);  // quarantined before their values were looked at
+}
+
+TEST(HostileInput, ASensorRestartIsResynchronisedNotAGap) {
+  const auto cfg = sim::namedScenario("straight_20m");
+  sim::Scenario sc(cfg, 5, 1700000000000000);
+  const auto in = inputs(sc);
+  Estimator clean(configFor(cfg)), est(configFor(cfg));
+  const RunResult r0 = runAll(clean, in);
+  // From the middle on, the gyro and the mocap number their messages from zero again (a driver restarted).
+  std::vector<EstimatorInput> renumbered = in;
+  int64_t g0 = -1, m0 = -1;
+  for (size_t i = renumbered.size() / 2; i < renumbered.size(); ++i) {
+    if (auto* g = std::get_if<GyroSample>(&renumbered[i])) {
+      if (g0 < 0) g0 = g->seq;
+      g->seq -= g0;
+    }
+    if (auto* f = std::get_if<MocapFrame>(&renumbered[i])) {
+      if (m0 < 0) m0 = f->seq;
+      f->seq = f->seq - m0 + 5000000;  // far ahead: a new numbering too
+    }
+  }
+  const RunResult r = runAll(est, renumbered);
+  EXPECT_TRUE(samePoses(r0.all, r.all));  // held until confirmed, then used: nothing lost
+  const EstimatorCounters c = est.counters();
+  EXPECT_EQ(c.restarts[int(Stream::kGyro)], 1);
+  EXPECT_EQ(c.restarts[int(Stream::kMocap)], 1);
+  EXPECT_EQ(c.seq_gaps[0] + c.seq_gaps[1] + c.seq_gaps[2], 0);
+  EXPECT_EQ(c.quarantined[0] + c.quarantined[1] + c.quarantined[2], 0);
+}
+
+TEST(HostileInput, EveryInputJumpingInTimeTogetherIsFollowed) {
+  // Every input falls silent and comes back 60 s later (a paused recording replayed, a network outage).
+  const auto cfg = sim::namedScenario("straight_20m");
+  sim::Scenario sc(cfg, 5, 1700000000000000);
+  auto in = inputs(sc);
+  const size_t half = in.size() / 2;
+  for (size_t i = half; i < in.size(); ++i) std::visit([](auto& x) { x.time_us += 60000000; }, in[i]);
+  Estimator est(configFor(cfg));
+  const RunResult r = runAll(est, in);
+  const EstimatorCounters c = est.counters();
+  EXPECT_EQ(c.time_jumps, 1);
+  EXPECT_EQ(c.quarantined[0] + c.quarantined[1] + c.quarantined[2], 0);
+  EXPECT_EQ(r.all.size(), 4u * 2505u);  // every input used
+  // The path is the same; only the time stamps of the second half moved.
+  Estimator clean(configFor(cfg));
+  const RunResult r0 = runAll(clean, inputs(sc));
+  EXPECT_NEAR(r.odom.distance_m, r0.odom.distance_m, 1e-9);
+}
+
+TEST(HostileInput, AbsurdValuesAreCountedAndAnUnflaggedCounterResetIsRebased) {
+  const auto cfg = sim::namedScenario("straight_20m");
+  sim::Scenario sc(cfg, 5, 1700000000000000);
+  auto in = inputs(sc);
+  Estimator clean(configFor(cfg));
+  const RunResult r0 = runAll(clean, in);
+  // One encoder sample with wild counts, then the counter resets to zero at 10 s without a flag.
+  int64_t left0 = -1, right0 = -1;
+  bool wild_done = false;
+  for (auto& x : in) {
+    auto* e = std::get_if<EncoderSample>(&x);
+    if (!e) continue;
+    if (!wild_done && e->time_us > 1700000000000000 + 5000000) {
+      e->left_count += 1LL << 40;
+      wild_done = true;
+    } else if (e->time_us > 1700000000000000 + 10000000) {
+      if (left0 < 0) left0 = e->left_count, right0 = e->right_count;
+      e->left_count -= left0;
+      e->right_count -= right0;
+    }
+  }
+  Estimator est(configFor(cfg));
+  const RunResult r = runAll(est, in);
+  const EstimatorCounters c = est.counters();
+  // The wild sample and the first rebase_after (3) after the reset are rejected; the third re-bases.
+  EXPECT_EQ(c.bad_values, 1 + 3);
+  EXPECT_EQ(c.encoder_rebases, 1);
+  // Distance lost across the reset: the three rejected intervals (about 30 ms of walking at ~1.3 m/s), < 0.1 m.
+  EXPECT_GT(r.odom.distance_m, r0.odom.distance_m - 0.1);
+  EXPECT_LE(r.odom.distance_m, r0.odom.distance_m + 1e-9);
 }
 
 // The protocol regression: the paper's protocol on fixed seeds; tolerances bracket the paper's figures.

@@ -3,11 +3,14 @@
 #pragma once
 
 #include "mocart/core/foot_reference.hpp"
+#include "mocart/core/input_gate.hpp"
 #include "mocart/core/odometry.hpp"
 #include "mocart/core/samples.hpp"
 
 #include <array>
 #include <map>
+#include <optional>
+#include <set>
 #include <tuple>
 #include <variant>
 #include <vector>
@@ -20,6 +23,14 @@ enum class Stream : int { kGyro = 0, kEncoders = 1, kMocap = 2 };
 constexpr int kNumStreams = 3;
 const char* streamName(Stream s);
 
+/// Physical limits beyond which a sample's values are absurd (counted as bad values and not used).
+struct InputLimits {
+  double max_speed_mps = 10.0;        ///< fastest plausible wheel speed, m/s (a pushed cart: walking or running)
+  double max_yaw_rate_radps = 20.0;   ///< fastest plausible yaw rate, rad/s (gyros saturate well below)
+  double max_marker_range_m = 100.0;  ///< a marker further than this from the cart origin is not a marker, m
+  int rebase_after = 3;               ///< implausible encoder steps in a row that agree with each other: counts rebased
+};
+
 struct EstimatorConfig {
   WheelGeometry wheels;
   GyroBiasConfig gyro_bias;
@@ -28,6 +39,8 @@ struct EstimatorConfig {
   double reorder_window_s = 0.2;   ///< longest wait for a lagging input before processing in time order anyway, s
   std::array<bool, kNumStreams> expected{true, true, true};  ///< inputs to wait for when time-ordering
   Method markers_method = Method::kGyro;  ///< pose used to place markers in the world (MARKERS_WORLD)
+  InputGateConfig gate;                   ///< which stamps and sequence numbers may enter the time order
+  InputLimits limits;                     ///< which values are physically plausible
 };
 
 struct WorldMarkers {
@@ -51,8 +64,12 @@ struct EstimatorCounters {
   std::array<int64_t, kNumStreams> out_of_order_dropped{};  ///< not newer than the stream's last processed sample
   std::array<int64_t, kNumStreams> seq_gaps{};              ///< missing sequence numbers
   std::array<int64_t, kNumStreams> late_processed{};        ///< arrived after the time order had passed it; used anyway
+  std::array<int64_t, kNumStreams> quarantined{};           ///< implausible stamp or numbering, never confirmed
+  std::array<int64_t, kNumStreams> restarts{};              ///< new sequence numbering confirmed (sensor restart)
+  int64_t time_jumps = 0;       ///< every input went silent and came back at a new time
   int64_t duplicates = 0;
-  int64_t bad_values = 0;  ///< rejected samples (non-finite, invalid flag, device fault)
+  int64_t bad_values = 0;       ///< rejected samples (non-finite, absurd, invalid flag, device fault)
+  int64_t encoder_rebases = 0;  ///< encoder counts re-based after a confirmed jump (distance across it unknown)
   int64_t total_dropped() const;
 };
 
@@ -65,21 +82,31 @@ class Estimator {
   EstimatorOutputs push(EstimatorInput in);
   /// Process everything still held for time ordering (end of a log or shutdown).
   EstimatorOutputs flush();
-  const EstimatorCounters& counters() const { return counters_; }
+  /// Every counter, the gate's included.
+  EstimatorCounters counters() const;
   const FootCounters& footCounters() const { return foot_.counters(); }
   double gyroBias() const { return gyro_.bias(); }
   bool gyroBiasReady() const { return gyro_.biasReady(); }
   const EstimatorConfig& config() const { return cfg_; }
-  size_t held() const { return queue_.size(); }
+  size_t held() const { return queue_.size() + gate_.held(); }
 
  private:
   using Key = std::tuple<int64_t, int, int64_t>;  // (time, stream, seq): the processing order
+  void admit(EstimatorInput in, bool restart, EstimatorOutputs& out);
   void release(EstimatorOutputs& out, bool all);
-  void process(const EstimatorInput& in, EstimatorOutputs& out);
+  void processEncoders(const EncoderSample& e, bool restart, EstimatorOutputs& out);
+  bool plausibleStep(const EncoderSample& a, const EncoderSample& b) const;
+  void process(const EstimatorInput& in, bool restart, EstimatorOutputs& out);
   int32_t staleBits(int64_t now_us) const;
   CartPose poseAt(Method m, int64_t t_us) const;
 
   EstimatorConfig cfg_;
+  InputGate<EstimatorInput, kNumStreams> gate_;
+  std::vector<InputGate<EstimatorInput, kNumStreams>::Admitted> admitted_;
+  std::set<Key> restart_keys_;  // first samples of a new numbering, still in the queue
+  std::optional<EncoderSample> last_enc_;       // last encoder sample used
+  std::optional<EncoderSample> rejected_enc_;   // last implausible one, and how many agreed in a row
+  int rejected_run_ = 0;
   WheelOdometry odom_;
   GyroOdometry gyro_;
   FootReferenced foot_;

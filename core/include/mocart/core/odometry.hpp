@@ -41,6 +41,8 @@ class WheelOdometry {
   explicit WheelOdometry(WheelGeometry g) : geom_(g) {}
   /// Returns the pose after this sample, or nullopt for the first sample (it sets the origin).
   std::optional<CartPose> update(const EncoderSample& s);
+  /// The counts jumped (a device restart): the next increments are taken from s; the pose carries on.
+  void rebase(const EncoderSample& s) { if (prev_) prev_ = s; }
   const Planar& state() const { return pose_; }
   double distance() const { return distance_m_; }
 
@@ -64,6 +66,8 @@ class GyroOdometry {
   bool addGyro(const GyroSample& s);
   /// Feed encoder samples in time order (after every gyro sample up to the same instant).
   std::optional<CartPose> update(const EncoderSample& s);
+  /// As WheelOdometry::rebase; the gyro keeps integrating the heading across the jump.
+  void rebase(const EncoderSample& s) { if (prev_enc_) prev_enc_ = s; }
   double bias() const { return bias_radps_; }
   bool biasReady() const { return bias_ready_; }
   double stillTime() const { return still_s_; }
