@@ -12,7 +12,10 @@ LCM_LOGGER="$SITE/bin/lcm-logger"
 RECORD="$ROOT/logger/mocart-record"   # lcm-logger at real-time priority (docs/processes.md)
 LCM_LOGPLAYER="$SITE/bin/lcm-logplayer"
 WORK="$(mktemp -d /tmp/mocart-it.XXXXXX)"
-trap 'rm -rf "$WORK"' EXIT
+# Processes a test started (register with `started PID`) are killed, by PID, if the test ends early.
+STARTED=()
+started() { STARTED+=("$@"); }
+trap 'for p in "${STARTED[@]}"; do kill -KILL "$p" 2>/dev/null || true; done; rm -rf "$WORK"' EXIT
 cd "$WORK"
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
