@@ -2,6 +2,7 @@
 # configuration, event-log reading/writing, STATUS, signals. Everything that touches the bus or files; core does not.
 add_library(mocart_common STATIC
   src/convert.cpp
+  src/wire.cpp
   src/config.cpp
   src/logio.cpp
   src/process.cpp

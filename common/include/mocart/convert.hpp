@@ -4,6 +4,7 @@
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/samples.hpp"
 #include "mocart/core/sim/scenario.hpp"
+#include "mocart/wire.hpp"
 
 #include <mocart/cart_pose_t.hpp>
 #include <mocart/encoders_t.hpp>
@@ -13,8 +14,10 @@
 #include <mocart/mocap_frame_t.hpp>
 
 #include <cstdint>
+#include <exception>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mocart {
@@ -42,12 +45,27 @@ std::vector<uint8_t> encode(const T& msg) {
   msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
   return buf;
 }
-/// Decode wire bytes; nullopt if they are not a valid message of this type (wrong fingerprint, short).
+/// Decode wire bytes; nullopt if they are not exactly one well-formed message of this type (wire::check: wrong
+/// fingerprint, truncated, a count beyond the type's limit, a bad string length, trailing bytes). The check runs
+/// before the generated decoder, which trusts lengths; nothing the decoder throws escapes. why, if given, receives
+/// the reason.
 template <class T>
-std::optional<T> decode(const void* data, size_t len) {
-  T msg;
-  if (msg.decode(data, 0, static_cast<int>(len)) < 0) return std::nullopt;
-  return msg;
+std::optional<T> decode(const void* data, size_t len, std::string* why = nullptr) {
+  if (auto bad = wire::check<T>(data, len)) {
+    if (why) *why = std::move(*bad);
+    return std::nullopt;
+  }
+  try {
+    T msg;
+    if (msg.decode(data, 0, static_cast<int>(len)) < 0) {
+      if (why) *why = "the generated decoder rejected the message";
+      return std::nullopt;
+    }
+    return msg;
+  } catch (const std::exception& e) {
+    if (why) *why = std::string("the generated decoder threw: ") + e.what();
+    return std::nullopt;
+  }
 }
 
 }  // namespace mocart

@@ -1,0 +1,290 @@
+#include "mocart/wire.hpp"
+
+#include <mocart/cart_pose_t.hpp>
+#include <mocart/encoders_t.hpp>
+#include <mocart/estimator_ack_t.hpp>
+#include <mocart/ground_truth_t.hpp>
+#include <mocart/gyro_t.hpp>
+#include <mocart/marker_t.hpp>
+#include <mocart/markers_world_t.hpp>
+#include <mocart/mocap_frame_t.hpp>
+#include <mocart/raw_bytes_t.hpp>
+#include <mocart/session_info_t.hpp>
+#include <mocart/status_t.hpp>
+
+#include <stdexcept>
+#include <utility>
+
+namespace mocart::wire {
+
+// ---- the layouts, in the order of each .lcm file ------------------------------------------------------------------
+
+namespace {
+
+const Layout& markerL() {
+  static const Layout l = Layout("marker_t").str("label").i32("id").f64("x_m").f64("y_m").f64("z_m")
+                              .boolean("visible").f32("residual_m");
+  return l;
+}
+
+}  // namespace
+
+template <>
+const Layout& layoutOf<::mocart::marker_t>() { return markerL(); }
+
+template <>
+const Layout& layoutOf<::mocart::encoders_t>() {
+  static const Layout l = Layout("encoders_t").i64("utime").i64("seq").i64("device_utime").i64("recv_utime")
+                              .i64("left_count").i64("right_count").i32("flags");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::gyro_t>() {
+  static const Layout l = Layout("gyro_t").i64("utime").i64("seq").i64("device_utime").i64("recv_utime")
+                              .f64("yaw_rate_radps").f64("delta_angle_rad").f64("dt_s").boolean("valid")
+                              .f32("temperature_c");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::mocap_frame_t>() {
+  static const Layout l = Layout("mocap_frame_t").i64("utime").i64("seq").i64("frame_number").i64("device_utime")
+                              .i64("recv_utime").count("num_markers", kMaxMarkers)
+                              .array("markers", "num_markers", markerL());
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::cart_pose_t>() {
+  static const Layout l = Layout("cart_pose_t").i64("utime").i64("seq").i8("method").f64("x_m").f64("y_m")
+                              .f64("yaw_rad").f64("forward_speed_mps").f64("yaw_rate_radps").f64("covariance", 9)
+                              .f64("distance_m").i32("stale_inputs").boolean("valid");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::markers_world_t>() {
+  static const Layout l = Layout("markers_world_t").i64("utime").i64("seq").i64("frame_number").i8("method")
+                              .f64("cart_x_m").f64("cart_y_m").f64("cart_yaw_rad").count("num_markers", kMaxMarkers)
+                              .array("markers", "num_markers", markerL());
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::ground_truth_t>() {
+  static const Layout l = Layout("ground_truth_t").i64("utime").i64("seq").f64("x_m").f64("y_m").f64("yaw_rad")
+                              .f64("forward_speed_mps").f64("yaw_rate_radps").f64("distance_m").i8("stance")
+                              .count("num_markers", kMaxMarkers).array("markers", "num_markers", markerL());
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::session_info_t>() {
+  static const Layout l = Layout("session_info_t").i64("utime").str("scenario").i64("seed").str("path_kind")
+                              .i8("direction").f64("path_length_m").boolean("closed").f64("speed_factor")
+                              .i64("start_utime");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::status_t>() {
+  static const Layout l = Layout("status_t").i64("utime").str("process").str("host").i32("pid").str("state")
+                              .i64("messages_in").i64("messages_out").i64("errors").i64("drops").i64("seq_gaps")
+                              .count("num_counters", kMaxCounters)
+                              .array(Kind::kString, "counter_names", "num_counters")
+                              .array(Kind::kI64, "counter_values", "num_counters");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::estimator_ack_t>() {
+  static const Layout l = Layout("estimator_ack_t").i64("utime").str("channel").i64("seq").i64("handled");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::raw_bytes_t>() {
+  static const Layout l = Layout("raw_bytes_t").i64("utime").i64("seq").str("source").count("num_bytes", kMaxRawBytes)
+                              .array(Kind::kByte, "data", "num_bytes");
+  return l;
+}
+
+std::vector<const Layout*> allLayouts() {
+  std::vector<const Layout*> v;
+#define MOCART_WIRE_LIST(T) v.push_back(&layoutOf<::mocart::T>());
+  MOCART_WIRE_TYPES(MOCART_WIRE_LIST)
+#undef MOCART_WIRE_LIST
+  return v;
+}
+
+const Layout* layoutByName(const std::string& type_name) {
+  for (const Layout* l : allLayouts()) {
+    if (l->name == type_name) return l;
+  }
+  return nullptr;
+}
+
+// ---- the builder --------------------------------------------------------------------------------------------------
+
+Layout& Layout::add(Kind k, const std::string& n, int fixed) {
+  if (fixed < 1) throw std::logic_error("wire layout " + name + "." + n + ": fixed count must be >= 1");
+  Field f{k, n};
+  f.fixed_count = fixed;
+  fields.push_back(f);
+  return *this;
+}
+
+Layout& Layout::nested(const std::string& n, const Layout& l, int fixed) {
+  add(Kind::kStruct, n, fixed);
+  fields.back().nested = &l;
+  return *this;
+}
+
+Layout& Layout::count(const std::string& n, int32_t max) {
+  add(Kind::kI32, n, 1);
+  fields.back().max_count = max;
+  return *this;
+}
+
+Layout& Layout::array(Kind k, const std::string& n, const std::string& count_name) {
+  int idx = -1;
+  for (size_t i = 0; i < fields.size(); ++i) {
+    if (fields[i].name == count_name) idx = static_cast<int>(i);
+  }
+  if (idx < 0 || fields[static_cast<size_t>(idx)].kind != Kind::kI32 || fields[static_cast<size_t>(idx)].max_count <= 0) {
+    throw std::logic_error("wire layout " + name + "." + n + ": '" + count_name +
+                           "' must be an earlier field declared with count()");
+  }
+  add(k, n, 1);
+  fields.back().count_field = idx;
+  return *this;
+}
+
+Layout& Layout::array(const std::string& n, const std::string& count_name, const Layout& l) {
+  array(Kind::kStruct, n, count_name);
+  fields.back().nested = &l;
+  return *this;
+}
+
+// ---- the check ----------------------------------------------------------------------------------------------------
+
+namespace {
+
+size_t fixedSize(Kind k) {
+  switch (k) {
+    case Kind::kI8: case Kind::kBool: case Kind::kByte: return 1;
+    case Kind::kI16: return 2;
+    case Kind::kI32: case Kind::kF32: return 4;
+    case Kind::kI64: case Kind::kF64: return 8;
+    default: return 0;
+  }
+}
+
+int32_t be32(const uint8_t* p) {
+  return static_cast<int32_t>((uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]));
+}
+
+class Walker {
+ public:
+  /// Walks bytes p[start, n).
+  Walker(const uint8_t* p, size_t n, size_t start) : p_(p), n_(n), pos_(start) {}
+  size_t pos() const { return pos_; }
+  size_t left() const { return n_ - pos_; }
+
+  /// Walks one instance of l. Names for the reason are built only on failure (from path_).
+  std::optional<std::string> walk(const Layout& l, int depth) {
+    if (depth > 8) return "nesting deeper than 8 levels in the layout of " + l.name;
+    std::vector<int32_t> values(l.fields.size(), 0);  // int32 fields seen, for counts (size of the layout, not input)
+    for (size_t i = 0; i < l.fields.size(); ++i) {
+      const Field& f = l.fields[i];
+      const int32_t n = f.count_field >= 0 ? values[static_cast<size_t>(f.count_field)] : f.fixed_count;
+      const bool is_array = f.count_field >= 0 || f.fixed_count != 1;
+      if (f.kind == Kind::kString || f.kind == Kind::kStruct) {
+        path_.push_back({&f.name, -1});
+        for (int32_t k = 0; k < n; ++k) {
+          if (is_array) path_.back().second = k;
+          auto r = f.kind == Kind::kString ? string() : walk(*f.nested, depth + 1);
+          if (r) return r;
+        }
+        path_.pop_back();
+        continue;
+      }
+      const size_t need = fixedSize(f.kind) * static_cast<size_t>(n);  // n <= max_count or a small fixed count
+      if (left() < need) {
+        path_.push_back({&f.name, -1});
+        return "truncated: field '" + name() + "' needs " + std::to_string(need) + " bytes at byte " +
+               std::to_string(pos_) + ", " + std::to_string(left()) + " left";
+      }
+      if (f.kind == Kind::kI32 && n == 1) values[i] = be32(p_ + pos_);
+      if (f.max_count > 0 && (values[i] < 0 || values[i] > f.max_count)) {
+        path_.push_back({&f.name, -1});
+        return "count '" + name() + "' = " + std::to_string(values[i]) + " at byte " + std::to_string(pos_) +
+               " outside [0, " + std::to_string(f.max_count) + "]";
+      }
+      pos_ += need;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  std::string name() const {
+    std::string s;
+    for (const auto& [n, k] : path_) {
+      if (!s.empty()) s += '.';
+      s += *n;
+      if (k >= 0) s += "[" + std::to_string(k) + "]";
+    }
+    return s;
+  }
+
+  std::optional<std::string> string() {
+    if (left() < 4) {
+      return "truncated: string '" + name() + "' length needs 4 bytes at byte " + std::to_string(pos_) + ", " +
+             std::to_string(left()) + " left";
+    }
+    const int32_t len = be32(p_ + pos_);
+    if (len < 1) {
+      return "string '" + name() + "' length " + std::to_string(len) + " at byte " + std::to_string(pos_) +
+             " (LCM counts the NUL: at least 1)";
+    }
+    if (len - 1 > kMaxString) {
+      return "string '" + name() + "' length " + std::to_string(len) + " at byte " + std::to_string(pos_) +
+             " above " + std::to_string(kMaxString);
+    }
+    if (static_cast<size_t>(len) > left() - 4) {
+      return "truncated: string '" + name() + "' of " + std::to_string(len) + " bytes at byte " +
+             std::to_string(pos_) + ", " + std::to_string(left() - 4) + " left after its length";
+    }
+    pos_ += 4;
+    if (p_[pos_ + static_cast<size_t>(len) - 1] != 0) {
+      return "string '" + name() + "' at byte " + std::to_string(pos_ - 4) + " is not NUL-terminated";
+    }
+    pos_ += static_cast<size_t>(len);
+    return std::nullopt;
+  }
+
+  const uint8_t* p_;
+  size_t n_;
+  size_t pos_;
+  std::vector<std::pair<const std::string*, int32_t>> path_;
+};
+
+}  // namespace
+
+std::optional<std::string> check(const Layout& l, uint64_t fingerprint, const void* data, size_t len) {
+  const auto* p = static_cast<const uint8_t*>(data);
+  if (len < 8 || !p) return l.name + ": " + std::to_string(len) + " bytes, shorter than the 8-byte fingerprint";
+  uint64_t h = 0;
+  for (int i = 0; i < 8; ++i) h = (h << 8) | p[i];
+  if (h != fingerprint) return l.name + ": wrong fingerprint (another type, or not an LCM message)";
+  Walker w(p, len, 8);
+  if (auto r = w.walk(l, 0)) return l.name + ": " + *r;
+  if (w.left() != 0) {
+    return l.name + ": " + std::to_string(w.left()) + " bytes after the last field (message of " +
+           std::to_string(len) + " bytes, layout ends at byte " + std::to_string(w.pos()) + ")";
+  }
+  return std::nullopt;
+}
+
+}  // namespace mocart::wire
