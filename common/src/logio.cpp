@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <sys/stat.h>
 #include <sys/types.h>
 #include <stdexcept>
 
@@ -65,6 +66,14 @@ bool LogReader::next(LogEvent& ev) {
         ++stats_.skipped_bytes;
       }
       continue;
+    }
+    // Allocate only what the file holds: a length beyond the end is a truncated tail (or a corrupt header that
+    // happens to pass the checks above), never a reason to allocate up to kMaxData.
+    struct stat st {};
+    if (fstat(fileno(f_), &st) != 0 || int64_t(st.st_size) - pos_ - kHeader < int64_t(clen) + int64_t(dlen)) {
+      stats_.truncated = true;
+      stats_.truncated_at = pos_;
+      return false;
     }
     ev.channel.resize(static_cast<size_t>(clen));
     ev.data.resize(static_cast<size_t>(dlen));

@@ -1,4 +1,5 @@
 // The event-log reader and writer: round trip, damage (corrupt bytes, truncation), and a real foreign log.
+#include "alloc_probe.hpp"
 #include "mocart/logio.hpp"
 
 #include <gtest/gtest.h>
@@ -67,6 +68,43 @@ TEST(LogIo, TruncatedTailReadsUpToTheDamageAndSaysWhere) {
   EXPECT_EQ(r.stats().truncated_at, 28 + 1 + 3 + 28 + 2 + 10);  // offset of the third event
   EXPECT_NE(r.damageReport().find("truncated"), std::string::npos);
   std::remove(p.c_str());
+}
+
+// Found by fuzzing: a 29-byte log whose header claims a 256 MiB event made the reader allocate 256 MiB.
+TEST(LogIo, AClaimedEventBeyondTheEndIsATruncatedTailAndAllocatesNothing) {
+  std::vector<char> b = {'\xED', '\xA1', '\xDA', '\x01', 0, 0, 0, 0, 0, 0, 0, 0,   // sync, event number 0
+                         0, 0, 0, 0, 0, 0, 0, 1,                                     // timestamp 1 us
+                         0, 0, 0, 1,                                                 // channel length 1
+                         '\x10', 0, 0, 0,                                            // data length 256 MiB
+                         'A'};
+  ASSERT_EQ(b.size(), 29u);
+  const std::string p = tempPath();
+  spit(p, b);
+  mocart::test::resetLargestAllocation();
+  LogReader r(p);
+  LogEvent ev;
+  EXPECT_FALSE(r.next(ev));
+  EXPECT_LT(mocart::test::largestAllocation(), 64u * 1024);
+  EXPECT_TRUE(r.stats().truncated);
+  EXPECT_EQ(r.stats().truncated_at, 0);
+  EXPECT_EQ(r.stats().events, 0);
+  EXPECT_EQ(r.damageReport(), "truncated: the event at byte 0 is incomplete (read 0 events up to there)");
+  // The same header after a good event: the good event is read, the tail reported at its offset.
+  const std::string q = tempPath();
+  {
+    LogWriter w(q);
+    w.write(5, "GYRO", std::vector<uint8_t>{1, 2});
+  }
+  auto c = slurp(q);
+  c.insert(c.end(), b.begin(), b.end());
+  spit(q, c);
+  LogReader r2(q);
+  ASSERT_TRUE(r2.next(ev));
+  EXPECT_EQ(ev.channel, "GYRO");
+  EXPECT_FALSE(r2.next(ev));
+  EXPECT_EQ(r2.stats().truncated_at, 28 + 4 + 2);
+  std::remove(p.c_str());
+  std::remove(q.c_str());
 }
 
 TEST(LogIo, CorruptBytesAreSkippedAndCounted) {
