@@ -37,35 +37,32 @@ class Section {
 
   Section sub(const std::string& k) { return Section(file_, child(k), key(k)); }
 
-  /// A number in [lo, hi]; unit is for the message.
-  void num(const std::string& k, double& v, double lo, double hi, const char* unit) {
+  /// A finite number in [lo, hi] (lo_open: in (lo, hi]); unit is for the message.
+  void num(const std::string& k, double& v, double lo, double hi, const char* unit, bool lo_open = false) {
     YAML::Node n = child(k);
     if (!n) return;
     double x;
     try {
       x = n.as<double>();
     } catch (const YAML::Exception&) {
-      fail(key(k), std::string("expected a number (") + unit + "), got '" + scalarText(n) + "'");
+      fail(key(k), std::string("expected a number (") + unit + "), got " + describe(n));
     }
-    if (!std::isfinite(x) || x < lo || x > hi) {
+    if (!std::isfinite(x) || x < lo || x > hi || (lo_open && x <= lo)) {
       std::ostringstream os;
-      os << "expected a number in [" << lo << ", " << hi << "] " << unit << ", got " << x;
+      os << "expected a number in " << (lo_open ? "(" : "[") << lo << ", " << hi << "] (" << unit << "), got "
+         << n.Scalar();
       fail(key(k), os.str());
     }
     v = x;
   }
-  void positive(const std::string& k, double& v, const char* unit) {
-    YAML::Node n = child(k);
-    double x = v;
-    num(k, x, -kInf, kInf, unit);
-    if (n && !(x > 0)) fail(key(k), std::string("expected a positive number (") + unit + "), got " + std::to_string(x));
-    v = x;
-  }
-  void nonneg(const std::string& k, double& v, const char* unit) { num(k, v, 0.0, kInf, unit); }
+  /// A number in (0, hi].
+  void positive(const std::string& k, double& v, double hi, const char* unit) { num(k, v, 0.0, hi, unit, true); }
+  /// A number in [0, hi].
+  void nonneg(const std::string& k, double& v, double hi, const char* unit) { num(k, v, 0.0, hi, unit); }
   void integer(const std::string& k, int& v, int lo, int hi) {
     double x = v;
-    num(k, x, lo, hi, "(integer)");
-    if (x != std::floor(x)) fail(key(k), "expected an integer");
+    num(k, x, lo, hi, "integer");
+    if (x != std::floor(x)) fail(key(k), "expected an integer, got " + child(k).Scalar());
     v = static_cast<int>(x);
   }
   void flag(const std::string& k, bool& v) {
@@ -74,13 +71,13 @@ class Section {
     try {
       v = n.as<bool>();
     } catch (const YAML::Exception&) {
-      fail(key(k), "expected true or false, got '" + scalarText(n) + "'");
+      fail(key(k), "expected true or false, got " + describe(n));
     }
   }
   void text(const std::string& k, std::string& v) {
     YAML::Node n = child(k);
     if (!n) return;
-    if (!n.IsScalar()) fail(key(k), "expected a string");
+    if (!n.IsScalar()) fail(key(k), "expected a string, got " + describe(n));
     v = n.as<std::string>();
   }
   void choice(const std::string& k, std::string& v, const std::vector<std::string>& allowed) {
@@ -107,17 +104,25 @@ class Section {
     }
     v = out;
   }
-  void numList(const std::string& k, std::vector<double>& v, const char* unit) {
+  /// A list of finite numbers, each in [lo, hi].
+  void numList(const std::string& k, std::vector<double>& v, double lo, double hi, const char* unit) {
     YAML::Node n = child(k);
     if (!n) return;
-    if (!n.IsSequence()) fail(key(k), std::string("expected a list of numbers (") + unit + ")");
+    if (!n.IsSequence()) fail(key(k), std::string("expected a list of numbers (") + unit + "), got " + describe(n));
     std::vector<double> out;
     for (const auto& e : n) {
+      double x = 0;
       try {
-        out.push_back(e.as<double>());
+        x = e.as<double>();
       } catch (const YAML::Exception&) {
-        fail(key(k), std::string("expected a list of numbers (") + unit + ")");
+        fail(key(k), std::string("expected a list of numbers (") + unit + "), got " + describe(e) + " in it");
       }
+      if (!std::isfinite(x) || x < lo || x > hi) {
+        std::ostringstream os;
+        os << "expected numbers in [" << lo << ", " << hi << "] (" << unit << "), got " << e.Scalar();
+        fail(key(k), os.str());
+      }
+      out.push_back(x);
     }
     v = out;
   }
@@ -125,13 +130,25 @@ class Section {
   void finish() const {
     if (!node_ || !node_.IsMap()) return;
     for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) {
+        fail(path_.empty() ? "(top level)" : path_,
+             "a key that is not a plain name (" + describe(kv.first) + ") at line " +
+                 std::to_string(kv.first.Mark().line + 1));
+      }
+      const std::string k = kv.first.Scalar();
       if (!seen_.count(k)) fail(key(k), "unknown key (see docs/config.md for the keys of this section)");
     }
   }
 
  private:
-  static std::string scalarText(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : "(not a scalar)"; }
+  /// What a node is, for messages: 'text' for a scalar, else its kind and line.
+  static std::string describe(const YAML::Node& n) {
+    if (n.IsScalar()) return "'" + n.Scalar() + "'";
+    const std::string at = " (line " + std::to_string(n.Mark().line + 1) + ")";
+    if (n.IsSequence()) return "a list" + at;
+    if (n.IsMap()) return "a mapping" + at;
+    return "nothing";
+  }
   std::string file_;
   YAML::Node node_;
   std::string path_;
@@ -147,10 +164,10 @@ Method methodFromName(Section& s, const std::string& k, const std::string& name)
 }
 
 void readCart(Section s, WheelGeometry& g) {
-  s.positive("left_wheel_diameter_m", g.left_diameter_m, "m");
-  s.positive("right_wheel_diameter_m", g.right_diameter_m, "m");
-  s.positive("counts_per_rev", g.counts_per_rev, "ticks per revolution");
-  s.positive("wheel_separation_m", g.separation_m, "m");
+  s.positive("left_wheel_diameter_m", g.left_diameter_m, 5, "m");
+  s.positive("right_wheel_diameter_m", g.right_diameter_m, 5, "m");
+  s.positive("counts_per_rev", g.counts_per_rev, 1e8, "ticks per revolution");
+  s.positive("wheel_separation_m", g.separation_m, 10, "m");
   s.finish();
 }
 
@@ -158,9 +175,9 @@ void readEstimator(Section s, EstimatorConfig& e) {
   std::string m = methodName(e.markers_method);
   s.text("markers_method", m);
   e.markers_method = methodFromName(s, "markers_method", m);
-  s.positive("stale_timeout_s", e.stale_timeout_s, "s");
-  s.nonneg("reorder_window_s", e.reorder_window_s, "s");
-  s.nonneg("gyro_min_still_s", e.gyro_bias.min_still_s, "s");
+  s.positive("stale_timeout_s", e.stale_timeout_s, 3600, "s");
+  s.nonneg("reorder_window_s", e.reorder_window_s, 60, "s");
+  s.nonneg("gyro_min_still_s", e.gyro_bias.min_still_s, 3600, "s");
   std::vector<std::string> inputs{"encoders", "gyro", "mocap"};
   s.textList("inputs", inputs);
   e.expected = {false, false, false};
@@ -173,82 +190,82 @@ void readEstimator(Section s, EstimatorConfig& e) {
   Section f = s.sub("foot");
   f.textList("left_markers", e.foot.left_markers);
   f.textList("right_markers", e.foot.right_markers);
-  f.positive("stance_max_height_m", e.foot.stance_max_height_m, "m");
-  f.nonneg("switch_margin_m", e.foot.switch_margin_m, "m");
-  f.nonneg("double_support_dz_m", e.foot.double_support_dz_m, "m");
-  f.positive("max_frame_gap_s", e.foot.max_frame_gap_s, "s");
-  f.nonneg("occlusion_hold_s", e.foot.occlusion_hold_s, "s");
+  f.positive("stance_max_height_m", e.foot.stance_max_height_m, 2, "m");
+  f.nonneg("switch_margin_m", e.foot.switch_margin_m, 1, "m");
+  f.nonneg("double_support_dz_m", e.foot.double_support_dz_m, 1, "m");
+  f.positive("max_frame_gap_s", e.foot.max_frame_gap_s, 3600, "s");
+  f.nonneg("occlusion_hold_s", e.foot.occlusion_hold_s, 3600, "s");
   f.integer("max_consecutive_rejects", e.foot.max_consecutive_rejects, 1, 1000000);
   f.integer("trust_after_accepted", e.foot.trust_after_accepted, 0, 1000000);
   Section k = f.sub("kalman");
-  k.positive("accel_noise_mps2", e.foot.kalman.accel_noise_mps2, "m/s^2");
-  k.positive("speed_meas_noise_mps", e.foot.kalman.speed_meas_noise_mps, "m/s");
-  k.positive("gate_sigma", e.foot.kalman.gate_sigma, "standard deviations");
-  k.positive("initial_speed_sd_mps", e.foot.kalman.initial_speed_sd_mps, "m/s");
+  k.positive("accel_noise_mps2", e.foot.kalman.accel_noise_mps2, 100, "m/s^2");
+  k.positive("speed_meas_noise_mps", e.foot.kalman.speed_meas_noise_mps, 100, "m/s");
+  k.positive("gate_sigma", e.foot.kalman.gate_sigma, 100, "standard deviations");
+  k.positive("initial_speed_sd_mps", e.foot.kalman.initial_speed_sd_mps, 100, "m/s");
   k.finish();
   f.finish();
   s.finish();
 }
 
 void readSim(Section s, sim::ScenarioConfig& c) {
-  s.positive("truth_rate_hz", c.truth_rate_hz, "Hz");
-  s.positive("corner_radius_m", c.corner_radius_m, "m");
-  s.positive("rect_long_m", c.rect_long_m, "m");
-  s.positive("rect_short_m", c.rect_short_m, "m");
+  s.positive("truth_rate_hz", c.truth_rate_hz, 1000, "Hz");
+  s.positive("corner_radius_m", c.corner_radius_m, 100, "m");
+  s.positive("rect_long_m", c.rect_long_m, 10000, "m");
+  s.positive("rect_short_m", c.rect_short_m, 10000, "m");
   Section m = s.sub("motion");
-  m.positive("cruise_speed_mps", c.motion.cruise_speed_mps, "m/s");
-  m.positive("turn_speed_mps", c.motion.turn_speed_mps, "m/s");
-  m.positive("accel_mps2", c.motion.accel_mps2, "m/s^2");
-  m.nonneg("still_start_s", c.motion.still_start_s, "s");
-  m.nonneg("still_end_s", c.motion.still_end_s, "s");
-  m.num("speed_ripple", c.motion.speed_ripple, 0.0, 0.5, "(fraction)");
-  m.nonneg("pause_between_legs_s", c.motion.pause_between_legs_s, "s");
+  m.positive("cruise_speed_mps", c.motion.cruise_speed_mps, 10, "m/s");
+  m.positive("turn_speed_mps", c.motion.turn_speed_mps, 10, "m/s");
+  m.positive("accel_mps2", c.motion.accel_mps2, 100, "m/s^2");
+  m.nonneg("still_start_s", c.motion.still_start_s, 3600, "s");
+  m.nonneg("still_end_s", c.motion.still_end_s, 3600, "s");
+  m.num("speed_ripple", c.motion.speed_ripple, 0.0, 0.5, "fraction");
+  m.nonneg("pause_between_legs_s", c.motion.pause_between_legs_s, 3600, "s");
   m.finish();
   Section g = s.sub("gait");
-  g.nonneg("lead_m", c.gait.lead_m, "m");
-  g.positive("step_length_m", c.gait.step_length_m, "m");
-  g.nonneg("step_width_m", c.gait.step_width_m, "m");
-  g.nonneg("swing_clearance_m", c.gait.swing_clearance_m, "m");
-  g.nonneg("slip_mean_m", c.gait.slip_mean_m, "m");
-  g.nonneg("slip_sd_m", c.gait.slip_sd_m, "m");
-  g.positive("slip_travel_m", c.gait.slip_travel_m, "m");
-  g.nonneg("strike_vibration_m", c.gait.strike_vibration_m, "m");
-  g.positive("strike_vibration_hz", c.gait.strike_vibration_hz, "Hz");
-  g.positive("strike_vibration_decay_s", c.gait.strike_vibration_decay_s, "s");
-  g.positive("pelvis_height_m", c.gait.pelvis_height_m, "m");
+  g.nonneg("lead_m", c.gait.lead_m, 10, "m");
+  g.positive("step_length_m", c.gait.step_length_m, 5, "m");
+  g.nonneg("step_width_m", c.gait.step_width_m, 2, "m");
+  g.nonneg("swing_clearance_m", c.gait.swing_clearance_m, 1, "m");
+  g.nonneg("slip_mean_m", c.gait.slip_mean_m, 1, "m");
+  g.nonneg("slip_sd_m", c.gait.slip_sd_m, 1, "m");
+  g.positive("slip_travel_m", c.gait.slip_travel_m, 5, "m");
+  g.nonneg("strike_vibration_m", c.gait.strike_vibration_m, 0.1, "m");
+  g.positive("strike_vibration_hz", c.gait.strike_vibration_hz, 1000, "Hz");
+  g.positive("strike_vibration_decay_s", c.gait.strike_vibration_decay_s, 10, "s");
+  g.positive("pelvis_height_m", c.gait.pelvis_height_m, 3, "m");
   g.finish();
   Section e = s.sub("encoders");
   e.num("rate_hz", c.encoders.rate_hz, 1.0, 1000.0, "Hz");
-  e.num("left_diameter_error", c.encoders.left_diameter_error, -0.5, 0.5, "(fraction)");
-  e.num("right_diameter_error", c.encoders.right_diameter_error, -0.5, 0.5, "(fraction)");
-  e.num("separation_error", c.encoders.separation_error, -0.5, 0.5, "(fraction)");
-  e.nonneg("turn_slip_sd", c.encoders.turn_slip_sd, "(fraction)");
-  e.positive("turn_slip_corr_rad", c.encoders.turn_slip_corr_rad, "rad");
-  e.nonneg("roll_noise_m_per_sqrt_m", c.encoders.roll_noise_m_per_sqrt_m, "m/sqrt(m)");
+  e.num("left_diameter_error", c.encoders.left_diameter_error, -0.5, 0.5, "fraction");
+  e.num("right_diameter_error", c.encoders.right_diameter_error, -0.5, 0.5, "fraction");
+  e.num("separation_error", c.encoders.separation_error, -0.5, 0.5, "fraction");
+  e.nonneg("turn_slip_sd", c.encoders.turn_slip_sd, 1, "fraction");
+  e.positive("turn_slip_corr_rad", c.encoders.turn_slip_corr_rad, 100, "rad");
+  e.nonneg("roll_noise_m_per_sqrt_m", c.encoders.roll_noise_m_per_sqrt_m, 1, "m/sqrt(m)");
   e.finish();
   Section y = s.sub("gyro");
   y.num("rate_hz", c.gyro.rate_hz, 1.0, 1000.0, "Hz");
   y.num("bias_radps", c.gyro.bias_radps, -1.0, 1.0, "rad/s");
-  y.nonneg("bias_sd_radps", c.gyro.bias_sd_radps, "rad/s");
-  y.nonneg("bias_walk_radps_per_sqrt_s", c.gyro.bias_walk_radps_per_sqrt_s, "rad/s/sqrt(s)");
-  y.nonneg("angle_random_walk_rad_per_sqrt_s", c.gyro.angle_random_walk_rad_per_sqrt_s, "rad/sqrt(s)");
-  y.num("scale_error", c.gyro.scale_error, -0.5, 0.5, "(fraction)");
+  y.nonneg("bias_sd_radps", c.gyro.bias_sd_radps, 1, "rad/s");
+  y.nonneg("bias_walk_radps_per_sqrt_s", c.gyro.bias_walk_radps_per_sqrt_s, 1, "rad/s/sqrt(s)");
+  y.nonneg("angle_random_walk_rad_per_sqrt_s", c.gyro.angle_random_walk_rad_per_sqrt_s, 1, "rad/sqrt(s)");
+  y.num("scale_error", c.gyro.scale_error, -0.5, 0.5, "fraction");
   y.num("temperature_start_c", c.gyro.temperature_start_c, -60, 120, "deg C");
   y.num("temperature_rise_c", c.gyro.temperature_rise_c, -50, 50, "deg C");
-  y.positive("temperature_tau_s", c.gyro.temperature_tau_s, "s");
+  y.positive("temperature_tau_s", c.gyro.temperature_tau_s, 1e6, "s");
   y.num("bias_temp_coeff_radps_per_c", c.gyro.bias_temp_coeff_radps_per_c, -0.01, 0.01, "rad/s/C");
   y.finish();
   Section o = s.sub("mocap");
   o.num("rate_hz", c.mocap.rate_hz, 1.0, 2000.0, "Hz");
-  o.nonneg("still_noise_m", c.mocap.still_noise_m, "m");
-  o.nonneg("vibration_sd_m", c.mocap.vibration_sd_m, "m");
-  o.positive("vibration_ref_speed_mps", c.mocap.vibration_ref_speed_mps, "m/s");
-  o.positive("vibration_corr_s", c.mocap.vibration_corr_s, "s");
-  o.nonneg("marker_dropout_per_s", c.mocap.marker_dropout_per_s, "1/s");
-  o.positive("marker_dropout_mean_s", c.mocap.marker_dropout_mean_s, "s");
-  o.nonneg("foot_occlusion_per_s", c.mocap.foot_occlusion_per_s, "1/s");
-  o.positive("foot_occlusion_mean_s", c.mocap.foot_occlusion_mean_s, "s");
-  o.nonneg("residual_m", c.mocap.residual_m, "m");
+  o.nonneg("still_noise_m", c.mocap.still_noise_m, 1, "m");
+  o.nonneg("vibration_sd_m", c.mocap.vibration_sd_m, 1, "m");
+  o.positive("vibration_ref_speed_mps", c.mocap.vibration_ref_speed_mps, 10, "m/s");
+  o.positive("vibration_corr_s", c.mocap.vibration_corr_s, 10, "s");
+  o.nonneg("marker_dropout_per_s", c.mocap.marker_dropout_per_s, 1000, "1/s");
+  o.positive("marker_dropout_mean_s", c.mocap.marker_dropout_mean_s, 3600, "s");
+  o.nonneg("foot_occlusion_per_s", c.mocap.foot_occlusion_per_s, 1000, "1/s");
+  o.positive("foot_occlusion_mean_s", c.mocap.foot_occlusion_mean_s, 3600, "s");
+  o.nonneg("residual_m", c.mocap.residual_m, 1, "m");
   o.finish();
   s.finish();
 }
@@ -258,11 +275,11 @@ void readDrivers(Section s, DriversConfig& d) {
   g.choice("protocol", d.gyro.protocol, {"kvh_format_a", "dsp3000"});
   g.text("device", d.gyro.device);
   g.integer("baud", d.gyro.baud, 0, 4000000);
-  g.nonneg("rate_hz", d.gyro.rate_hz, "Hz");
+  g.nonneg("rate_hz", d.gyro.rate_hz, 100000, "Hz");
   g.choice("output", d.gyro.output, {"rate", "delta_angle"});
   g.choice("units", d.gyro.units, {"rad", "deg"});
   g.choice("axis", d.gyro.axis, {"x", "y", "z"});
-  g.num("sign", d.gyro.sign, -1, 1, "(+1 or -1)");
+  g.num("sign", d.gyro.sign, -1, 1, "+1 or -1");
   if (d.gyro.sign != 1 && d.gyro.sign != -1) g.fail(g.key("sign"), "expected +1 or -1");
   g.choice("dsp3000_mode", d.gyro.dsp3000_mode, {"rate", "incremental", "integrated"});
   g.flag("zero_on_start", d.gyro.zero_on_start);
@@ -276,12 +293,12 @@ void readDrivers(Section s, DriversConfig& d) {
   e.text("left_count", d.encoders.left_count);
   e.text("right_count", d.encoders.right_count);
   e.text("chardev", d.encoders.chardev);
-  e.positive("poll_hz", d.encoders.poll_hz, "Hz");
+  e.positive("poll_hz", d.encoders.poll_hz, 10000, "Hz");
   e.integer("left_sign", d.encoders.left_sign, -1, 1);
   e.integer("right_sign", d.encoders.right_sign, -1, 1);
   if (d.encoders.left_sign == 0) e.fail(e.key("left_sign"), "expected +1 or -1");
   if (d.encoders.right_sign == 0) e.fail(e.key("right_sign"), "expected +1 or -1");
-  e.num("max_clock_drift", d.encoders.max_clock_drift, 0, 0.01, "(fraction)");
+  e.num("max_clock_drift", d.encoders.max_clock_drift, 0, 0.01, "fraction");
   e.flag("raw_capture", d.encoders.raw_capture);
   e.finish();
   Section m = s.sub("mocap");
@@ -290,16 +307,16 @@ void readDrivers(Section s, DriversConfig& d) {
   m.integer("port", d.mocap.port, 1, 65535);
   m.choice("component", d.mocap.component, {"3d", "3dres", "3dnolabels"});
   m.text("file", d.mocap.file);
-  m.nonneg("file_speed", d.mocap.file_speed, "(factor)");
+  m.nonneg("file_speed", d.mocap.file_speed, 1000, "factor");
   m.choice("file_units", d.mocap.file_units, {"auto", "mm", "m"});
   std::vector<double> rpy(d.mocap.rotation_rpy_deg.begin(), d.mocap.rotation_rpy_deg.end());
-  m.numList("rotation_rpy_deg", rpy, "deg");
+  m.numList("rotation_rpy_deg", rpy, -360, 360, "deg");
   std::vector<double> tr(d.mocap.translation_m.begin(), d.mocap.translation_m.end());
-  m.numList("translation_m", tr, "m");
+  m.numList("translation_m", tr, -1000, 1000, "m");
   if (rpy.size() != 3) m.fail(m.key("rotation_rpy_deg"), "expected three numbers [roll, pitch, yaw] in deg");
   if (tr.size() != 3) m.fail(m.key("translation_m"), "expected three numbers [x, y, z] in m");
   for (int i = 0; i < 3; ++i) d.mocap.rotation_rpy_deg[i] = rpy[i], d.mocap.translation_m[i] = tr[i];
-  m.num("max_clock_drift", d.mocap.max_clock_drift, 0, 0.01, "(fraction)");
+  m.num("max_clock_drift", d.mocap.max_clock_drift, 0, 0.01, "fraction");
   m.flag("raw_capture", d.mocap.raw_capture);
   m.finish();
   s.finish();
@@ -322,7 +339,11 @@ SessionConfig loadSessionConfig(const std::string& path) {
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(path, "(file)", std::string("not valid YAML: ") + e.what());
+    std::string where;
+    if (!e.mark.is_null()) {
+      where = " at line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1);
+    }
+    throw ConfigError(path, "(file)", "not valid YAML" + where + ": " + e.msg);
   }
   Section top(path, root, "");
   readCart(top.sub("cart"), cfg.estimator.wheels);

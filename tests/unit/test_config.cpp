@@ -2,6 +2,7 @@
 #include "mocart/config.hpp"
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cstdio>
 #include <fstream>
@@ -52,7 +53,7 @@ TEST(Config, ReadsValuesIntoTheStructs) {
 TEST(Config, OutOfRangeNamesTheKeyAndTheExpectation) {
   const std::string e = errorOf("estimator:\n  stale_timeout_s: -1\n");
   EXPECT_NE(e.find("key 'estimator.stale_timeout_s'"), std::string::npos) << e;
-  EXPECT_NE(e.find("expected a positive number (s), got -1"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a number in (0, 3600] (s), got -1"), std::string::npos) << e;
 }
 
 TEST(Config, WrongTypeNamesTheKey) {
@@ -130,4 +131,124 @@ TEST(Config, TheExampleFileStatesTheBuiltInDefaults) {
   EXPECT_EQ(file.drivers.mocap.port, def.drivers.mocap.port);
   EXPECT_EQ(file.drivers.mocap.rotation_rpy_deg, def.drivers.mocap.rotation_rpy_deg);
   EXPECT_EQ(file.drivers.mocap.file_units, def.drivers.mocap.file_units);
+}
+
+// Found by fuzzing: 1e300 was accepted and overflowed the conversion to microseconds in the estimator.
+TEST(Config, HugeTimesAreOutOfRange) {
+  const std::string f = writeTemp("estimator:\n  reorder_window_s: 1e300\n");
+  try {
+    loadSessionConfig(f);
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "estimator.reorder_window_s");
+    EXPECT_EQ(std::string(e.what()), f + ": key 'estimator.reorder_window_s': expected a number in [0, 60] (s), got 1e300");
+  }
+  std::remove(f.c_str());
+  EXPECT_NE(errorOf("estimator:\n  stale_timeout_s: 1e300\n")
+                .find("key 'estimator.stale_timeout_s': expected a number in (0, 3600] (s), got 1e300"),
+            std::string::npos);
+  EXPECT_NE(errorOf("estimator:\n  stale_timeout_s: .nan\n").find("got .nan"), std::string::npos);
+  EXPECT_NE(errorOf("estimator:\n  stale_timeout_s: .inf\n").find("got .inf"), std::string::npos);
+  EXPECT_EQ(errorOf("estimator:\n  stale_timeout_s: 3600\n  reorder_window_s: 60\n"), "");
+}
+
+TEST(Config, AnEmptyFileGivesTheDefaults) { EXPECT_EQ(errorOf(""), ""); }
+
+// Found by fuzzing: a key that is a list or a mapping escaped as YAML::TypedBadConversion, naming nothing.
+TEST(Config, ANonScalarKeyNamesTheSectionAndTheLine) {
+  const std::string f = writeTemp("cart:\n  counts_per_rev: 2048\n  ? [a, b]\n  : 1\n");
+  try {
+    loadSessionConfig(f);
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), f);
+    EXPECT_EQ(e.key(), "cart");
+    EXPECT_EQ(std::string(e.what()), f + ": key 'cart': a key that is not a plain name (a list (line 3)) at line 3");
+  }
+  std::remove(f.c_str());
+  EXPECT_NE(errorOf("{a: 1}: 2\n").find("key '(top level)': a key that is not a plain name (a mapping (line 1))"),
+            std::string::npos)
+      << errorOf("{a: 1}: 2\n");
+}
+
+TEST(Config, ANonScalarValueNamesTheKeyAndWhatItGot) {
+  EXPECT_NE(errorOf("cart:\n  counts_per_rev: [1, 2]\n")
+                .find("key 'cart.counts_per_rev': expected a number (ticks per revolution), got a list (line 2)"),
+            std::string::npos);
+  EXPECT_NE(errorOf("drivers:\n  gyro:\n    device: {a: 1}\n")
+                .find("key 'drivers.gyro.device': expected a string, got a mapping (line 3)"),
+            std::string::npos);
+  EXPECT_NE(errorOf("drivers:\n  gyro:\n    raw_capture: [true]\n")
+                .find("key 'drivers.gyro.raw_capture': expected true or false, got a list (line 3)"),
+            std::string::npos);
+  EXPECT_NE(errorOf("drivers:\n  mocap:\n    translation_m: [0, [1], 2]\n")
+                .find("key 'drivers.mocap.translation_m': expected a list of numbers (m), got a list (line 3) in it"),
+            std::string::npos);
+  EXPECT_NE(errorOf("estimator:\n  foot:\n    left_markers: [{a: 1}]\n")
+                .find("key 'estimator.foot.left_markers': expected a list of strings"),
+            std::string::npos);
+  EXPECT_NE(errorOf("estimator: 3\n").find("key 'estimator': expected a mapping"), std::string::npos);
+  EXPECT_NE(errorOf("[1, 2]\n").find("key '(top level)': expected a mapping"), std::string::npos);
+}
+
+TEST(Config, AYamlSyntaxErrorNamesTheFileAndLine) {
+  const std::string f = writeTemp("cart:\n  counts_per_rev: 2048\n  wheel_separation_m: [0.6\n");
+  try {
+    loadSessionConfig(f);
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), f);
+    EXPECT_EQ(e.key(), "(file)");
+    EXPECT_EQ(std::string(e.what()),
+              f + ": key '(file)': not valid YAML at line 4, column 1: end of sequence flow not found");
+  }
+  std::remove(f.c_str());
+}
+
+TEST(Config, AnIntegerKeyRejectsFractionsAndHugeValues) {
+  EXPECT_NE(errorOf("drivers:\n  mocap:\n    port: 22.5\n").find("key 'drivers.mocap.port': expected an integer, got 22.5"),
+            std::string::npos);
+  EXPECT_NE(errorOf("drivers:\n  mocap:\n    port: 1e12\n")
+                .find("key 'drivers.mocap.port': expected a number in [1, 65535] (integer), got 1e12"),
+            std::string::npos);
+}
+
+namespace {
+// Every numeric leaf of config/session.yaml (scalars and lists of numbers), as key paths.
+void numericLeaves(const YAML::Node& n, const std::string& path, std::vector<std::string>& out) {
+  if (n.IsMap()) {
+    for (const auto& kv : n) numericLeaves(kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar(), out);
+    return;
+  }
+  double x;
+  if (n.IsScalar() && YAML::convert<double>::decode(n, x)) out.push_back(path);
+  if (n.IsSequence() && n.size() && n[0].IsScalar() && YAML::convert<double>::decode(n[0], x)) out.push_back(path);
+}
+std::string documentWith(const std::string& path, const std::string& value) {
+  std::string doc, indent;
+  size_t start = 0;
+  for (;;) {
+    const size_t dot = path.find('.', start);
+    const std::string k = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (dot == std::string::npos) return doc + indent + k + ": " + value + "\n";
+    doc += indent + k + ":\n";
+    indent += "  ";
+    start = dot + 1;
+  }
+}
+}  // namespace
+
+// Every numeric key has a valid range (docs/config.md): far outside it, each is rejected, naming that key.
+TEST(Config, EveryNumericKeyIsBounded) {
+  std::vector<std::string> keys;
+  numericLeaves(YAML::LoadFile(MOCART_SOURCE_DIR "/config/session.yaml"), "", keys);
+  ASSERT_GE(keys.size(), 75u);
+  for (const std::string& k : keys) {
+    const bool list = k == "drivers.mocap.rotation_rpy_deg" || k == "drivers.mocap.translation_m";
+    for (const char* v : {"1e300", "-1e300", "1e9", "-1e9"}) {
+      const std::string value = list ? std::string("[0, ") + v + ", 0]" : v;
+      const std::string e = errorOf(documentWith(k, value));
+      EXPECT_NE(e.find("key '" + k + "': expected "), std::string::npos) << k << " = " << value << ": " << e;
+    }
+  }
 }
