@@ -1,2 +1,5 @@
+# Every binary that ctest label "unit" runs (scripts/run_sanitized_unit_tests.sh builds only these).
+add_custom_target(mocart_unit)
 add_subdirectory(unit)
 add_subdirectory(integration)
+add_subdirectory(fuzz)

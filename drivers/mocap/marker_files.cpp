@@ -1,8 +1,12 @@
 #include "marker_files.hpp"
 
+#include "mocart/wire.hpp"
+
 #include <ezc3d/ezc3d_all.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -50,12 +54,19 @@ MarkerFile readTrc(const std::string& path, const std::string& units_override) {
   for (size_t i = 0; i < keys.size() && i < vals.size(); ++i) {
     if (keys[i] == "DataRate") f.rate_hz = std::atof(vals[i].c_str());
     if (keys[i] == "Units") f.units = vals[i];
-    if (keys[i] == "NumMarkers") n_markers = static_cast<size_t>(std::atoi(vals[i].c_str()));
+    if (keys[i] == "NumMarkers") {
+      const long long v = std::strtoll(vals[i].c_str(), nullptr, 10);  // (atoi is undefined when out of range)
+      n_markers = v > 0 ? static_cast<size_t>(std::min<long long>(v, 1LL << 40)) : 0;
+    }
   }
   if (!(f.rate_hz > 0)) throw MarkerFileError(path + ": line 3: no positive DataRate");
   const auto names = splitTabs(l4);  // Frame# Time name "" "" name ...
   for (size_t i = 2; i < names.size(); i += 3) {
     if (!names[i].empty()) f.labels.push_back(names[i]);
+  }
+  if (f.labels.size() > static_cast<size_t>(wire::kMaxMarkers)) {
+    throw MarkerFileError(path + ": line 4: " + std::to_string(f.labels.size()) + " markers; a MOCAP frame holds at most " +
+                          std::to_string(wire::kMaxMarkers));
   }
   if (n_markers && f.labels.size() != n_markers) {
     throw MarkerFileError(path + ": line 4: " + std::to_string(f.labels.size()) + " marker names, NumMarkers says " +
@@ -98,6 +109,10 @@ MarkerFile readC3d(const std::string& path, const std::string& units_override) {
     f.rate_hz = c.header().frameRate();
     const auto& point = c.parameters().group("POINT");
     f.labels = point.parameter("LABELS").valuesAsString();
+    if (f.labels.size() > static_cast<size_t>(wire::kMaxMarkers)) {
+      throw MarkerFileError(path + ": " + std::to_string(f.labels.size()) + " markers; a MOCAP frame holds at most " +
+                            std::to_string(wire::kMaxMarkers));
+    }
     f.units = point.isParameter("UNITS") ? point.parameter("UNITS").valuesAsString().at(0) : "mm";
     while (!f.units.empty() && f.units.back() == ' ') f.units.pop_back();
     const double scale = unitScale(units_override == "auto" ? f.units : units_override);

@@ -42,6 +42,10 @@ void QtmDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
     }
     skipped_components_ += f.skipped_components;
     if (!f.has_markers) continue;
+    if (f.markers.size() > static_cast<size_t>(wire::kMaxMarkers)) {
+      ++too_many_markers_;  // mocap_frame_t's limit: such a frame could not be decoded by any subscriber
+      continue;
+    }
     if (last_frame_ >= 0 && f.frame_number > last_frame_ + 1) frame_gaps_ += f.frame_number - last_frame_ - 1;
     last_frame_ = f.frame_number;
     ++frames_;
@@ -77,7 +81,8 @@ Counters QtmDecoder::counters() const {
   return {{"frames", frames_},           {"frame_gaps", frame_gaps_},
           {"malformed_packets", malformed_}, {"error_packets", error_packets_},
           {"skipped_components", skipped_components_}, {"label_count_mismatch", label_mismatch_},
-          {"labels", static_cast<int64_t>(labels_.size())}};
+          {"labels", static_cast<int64_t>(labels_.size())},
+          {"too_many_markers", too_many_markers_}};
 }
 
 }  // namespace mocart::drivers

@@ -67,7 +67,7 @@ bool parseQtmData(const std::vector<uint8_t>& d, QtmFrame& f) {
     const uint32_t size = le32(&d[pos]);
     const uint32_t type = le32(&d[pos + 4]);
     if (size < 8 || size > d.size() - pos) return false;
-    const uint8_t* body = &d[pos + 8];
+    const uint8_t* body = d.data() + pos + 8;  // may be one past the end when the body is empty
     const size_t body_len = size - 8;
     const bool known = type == 1 || type == 2 || type == 9;
     if (!known || f.has_markers) {

@@ -8,3 +8,4 @@ target_compile_definitions(mocart_unit_tests PRIVATE MOCART_TEST_DATA="${CMAKE_S
                                                    MOCART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 include(GoogleTest)
 gtest_discover_tests(mocart_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+add_dependencies(mocart_unit mocart_unit_tests)

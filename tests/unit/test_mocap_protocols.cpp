@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 using namespace mocart;
@@ -195,4 +196,49 @@ TEST(MarkerFiles, TreadmillTrcGivesTheBeltSpeed) {
   // does not lock on in a recording that starts mid-stride; see docs/devices.md.)
   const double speed = est.rawPose().distance_m / f.times_s.back();
   EXPECT_NEAR(speed, 1.12, 0.20);
+}
+
+// A QTM frame beyond mocap_frame_t's 4096 markers would be published and then rejected by every subscriber's wire
+// check: the decoder counts and skips it instead; 4096 markers still go through.
+TEST(QtmDecoder, AFrameBeyondTheMarkerLimitIsCountedAndSkipped) {
+  QtmDecoder d{MocapDeviceConfig{}};
+  QtmFrame f;
+  f.timestamp_us = 1000;
+  f.frame_number = 1;
+  f.has_markers = true;
+  f.component = QtmComponent::k3d;
+  f.markers.assign(4097, QtmMarker{100.f, 200.f, 30.f, -1.f, 0});
+  auto b = encodeQtmData(f, false);
+  std::vector<Outgoing> out;
+  d.decode(b.data(), b.size(), 5000, out);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(d.errors(), 1);
+  int64_t too_many = -1;
+  for (const auto& [k, v] : d.counters()) {
+    if (k == "too_many_markers") too_many = v;
+  }
+  EXPECT_EQ(too_many, 1);
+  f.markers.resize(4096);
+  f.frame_number = 2;
+  b = encodeQtmData(f, false);
+  d.decode(b.data(), b.size(), 6000, out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(msg(out[0]).num_markers, 4096);
+}
+
+TEST(MarkerFiles, ATrcWithMoreMarkersThanAFrameHoldsIsRefused) {
+  const std::string p = (std::filesystem::temp_directory_path() / "mocart_many_markers.trc").string();
+  {
+    std::ofstream o(p);
+    o << "PathFileType\t4\t(X/Y/Z)\tx.trc\nDataRate\tUnits\n100\tmm\nFrame#\tTime";
+    for (int i = 0; i < 4097; ++i) o << "\tM" << i << "\t\t";
+    o << "\n\n1\t0\t1\t2\t3\n";
+  }
+  try {
+    readTrc(p);
+    FAIL() << "accepted";
+  } catch (const MarkerFileError& e) {
+    EXPECT_EQ(std::string(e.what()), p + ": line 4: 4097 markers; a MOCAP frame holds at most 4096");
+  }
+  std::filesystem::remove(p);
 }

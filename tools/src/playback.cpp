@@ -30,7 +30,12 @@ struct AckWaiter {
   std::string channel;
   int64_t seq = -1;
   bool got = false;
-  void onAck(const lcm::ReceiveBuffer*, const std::string&, const mocart::estimator_ack_t* a) {
+  int64_t bad = 0;
+  // A raw subscription decoded through decode<T>'s wire check: LCM's typed handler would run the generated decoder
+  // on whatever arrives (a string length of 0 throws out of lcm.handle()).
+  void onAck(const lcm::ReceiveBuffer* rb, const std::string&) {
+    const auto a = mocart::decode<mocart::estimator_ack_t>(rb->data, rb->data_size);
+    if (!a) return void(++bad);
     if (a->channel == channel && a->seq == seq) got = true;
   }
 };
@@ -103,6 +108,8 @@ int main(int argc, char** argv) {
       status.out() = published;
       status.set("filtered", filtered);
       status.set("ack_timeouts", ack_timeouts);
+      status.set("bad_acks", waiter.bad);
+      status.errors() = waiter.bad;
       status.tick();
     }
     status.setState("finished");

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# CI's sanitizer step (called by scripts/run_tests.sh): the unit tests (ctest label `unit`: GoogleTest and the
+# replay of every fuzz seed and regression input) built with the debug preset (ASan + UBSan) into build-debug/.
+# Only the test binaries and what they link are built, not the tools.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+start=$(date +%s)
+if [[ ! -f build-debug/build.ninja ]]; then
+  echo "[sanitized] configuring (cmake --preset debug)"
+  cmake --preset debug > /tmp/mocart-debug-configure.log 2>&1 || { cat /tmp/mocart-debug-configure.log; exit 1; }
+fi
+echo "[sanitized] building the unit tests with ASan + UBSan"
+cmake --build build-debug --target mocart_unit -j2 > build-debug/build.log 2>&1 || {
+  grep -vE '^\[[0-9]+/[0-9]+\] ' build-debug/build.log | tail -40; echo "[sanitized] build FAILED (build-debug/build.log)"; exit 1; }
+built=$(date +%s)
+echo "[sanitized] built in $((built - start)) s"
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+ctest --preset debug -j2
+echo "[sanitized] done in $(($(date +%s) - start)) s"

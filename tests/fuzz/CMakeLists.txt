@@ -1,0 +1,66 @@
+# Fuzz targets (docs/fuzzing.md). One .cpp per target, each defining LLVMFuzzerTestOneInput. Two builds use them:
+#  - MOCART_BUILD_FUZZ (preset fuzz, clang-14): libFuzzer binaries fuzz_<target> with ASan+UBSan, and ctest tests
+#    fuzz.<target> (label fuzz) that fuzz each for MOCART_FUZZ_SECONDS from the seed corpus and the regressions;
+#  - MOCART_BUILD_TESTS (any compiler): replay binaries that run every seed and regression input once, as ctest tests
+#    fuzz_replay.<target> (label unit), so a fixed crash stays fixed in every build, sanitized or not.
+set(MOCART_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz.<target> ctest test fuzzes")
+set(MOCART_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+# target name -> libraries
+set(_fuzz_targets
+  kvh_format_a:mocart_gyro_protocols
+  dsp3000:mocart_gyro_protocols
+  gyro_decoders:mocart_gyro_protocols
+  mcu_protocol:mocart_encoder_protocols
+  linux_counter:mocart_encoder_protocols
+  encoder_decoders:mocart_encoder_protocols
+  qtm_protocol:mocart_mocap_protocols
+  mocap_decoders:mocart_mocap_protocols
+  trc:mocart_mocap_protocols
+  c3d:mocart_mocap_protocols
+  wire_decode:mocart_common
+  estimator_node:mocart_estimator_node
+  log_reader:mocart_common
+  config:mocart_common)
+
+set(MOCART_FUZZ_TARGET_NAMES "" CACHE INTERNAL "")
+if(MOCART_BUILD_FUZZ)
+  add_custom_target(mocart_fuzz)
+endif()
+foreach(_entry ${_fuzz_targets})
+  string(REPLACE ":" ";" _pair ${_entry})
+  list(GET _pair 0 _t)
+  list(GET _pair 1 _lib)
+  set(_dirs ${MOCART_FUZZ_DIR}/corpus/${_t})
+  if(EXISTS ${MOCART_FUZZ_DIR}/regressions/${_t})
+    list(APPEND _dirs ${MOCART_FUZZ_DIR}/regressions/${_t})
+  endif()
+  if(MOCART_BUILD_FUZZ)
+    add_executable(fuzz_${_t} fuzz_${_t}.cpp)
+    target_link_libraries(fuzz_${_t} PRIVATE ${_lib})
+    target_link_options(fuzz_${_t} PRIVATE -fsanitize=fuzzer)
+    add_dependencies(mocart_fuzz fuzz_${_t})
+    # The first directory collects what the run finds (in the build tree); seeds and regressions are only read.
+    set(_work ${CMAKE_BINARY_DIR}/fuzz-work/${_t})
+    add_test(NAME fuzz.${_t}
+             COMMAND bash -c "mkdir -p '${_work}/corpus' '${_work}/crashes' && exec \"$0\" \"$@\""
+                     $<TARGET_FILE:fuzz_${_t}> -max_total_time=${MOCART_FUZZ_SECONDS} -print_final_stats=1
+                     -rss_limit_mb=2048 -timeout=10 -artifact_prefix=${_work}/crashes/ ${_work}/corpus ${_dirs})
+    set_tests_properties(fuzz.${_t} PROPERTIES LABELS fuzz TIMEOUT 600)
+  endif()
+  if(MOCART_BUILD_TESTS)
+    add_executable(fuzz_replay_${_t} fuzz_${_t}.cpp replay_main.cpp)
+    target_link_libraries(fuzz_replay_${_t} PRIVATE ${_lib} mocart_warnings)
+    add_test(NAME fuzz_replay.${_t} COMMAND fuzz_replay_${_t} ${_dirs})
+    set_tests_properties(fuzz_replay.${_t} PROPERTIES LABELS unit TIMEOUT 300)
+    add_dependencies(mocart_unit fuzz_replay_${_t})
+  endif()
+endforeach()
+
+# The seed corpus generator (run by hand: build/bin/fuzz_make_seeds tests/fuzz/corpus).
+if(MOCART_BUILD_TESTS)
+  add_executable(fuzz_make_seeds make_seeds.cpp)
+  target_link_libraries(fuzz_make_seeds PRIVATE mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols
+                        mocart_common mocart_warnings)
+  target_compile_definitions(fuzz_make_seeds PRIVATE MOCART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

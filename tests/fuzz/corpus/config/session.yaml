@@ -1,0 +1,129 @@
+# mocart session configuration: every key, with its unit and default. Every key is optional; an unknown key, a
+# value of the wrong type or out of range stops the program at start with the file, the key and what was expected.
+# Use with --config on any process or tool. docs/config.md explains each key.
+
+cart:                              # the cart as the estimator believes it to be (calibrated values go here)
+  left_wheel_diameter_m: 0.2032    # m, default 0.2032 (8 in)
+  right_wheel_diameter_m: 0.2032   # m, default 0.2032
+  counts_per_rev: 4096             # encoder ticks per wheel revolution after quadrature, default 4096
+  wheel_separation_m: 0.60         # m between the rear wheels' contact lines, default 0.60
+
+estimator:
+  markers_method: gyro             # pose used for MARKERS_WORLD: foot | foot_raw | odom | gyro, default gyro
+  stale_timeout_s: 0.5             # s; an input silent this long is flagged stale in every pose, default 0.5
+  reorder_window_s: 0.2            # s; longest wait for a lagging or lost input before processing anyway, default 0.2
+  gyro_min_still_s: 1.0            # s of initial standstill needed for the gyro bias estimate, default 1.0
+  inputs: [encoders, gyro, mocap]  # inputs to wait for when time-ordering, default all three
+  foot:
+    left_markers: [L_HEEL, L_INSTEP, L_TOE]     # marker labels on the left foot
+    right_markers: [R_HEEL, R_INSTEP, R_TOE]    # marker labels on the right foot
+    stance_max_height_m: 0.05      # m above the floor; a foot whose lowest marker is higher is in swing, default 0.05
+    switch_margin_m: 0.002         # m; the other foot must be this much lower to take over stance, default 0.002
+    double_support_dz_m: 0.004     # m; both grounded feet within this height are both used (filter), default 0.004
+    max_frame_gap_s: 0.25          # s; a longer gap between frames restarts differencing, default 0.25
+    occlusion_hold_s: 0.4          # s an occluded stance foot keeps its role, default 0.4
+    max_consecutive_rejects: 15    # gated measurements in a row before the filter re-acquires, default 15
+    trust_after_accepted: 50       # accepted measurements before the filter may overrule the stance foot, default 50
+    kalman:
+      accel_noise_mps2: 1.5        # m/s^2, s.d. of the white acceleration (process noise), default 1.5
+      speed_meas_noise_mps: 0.12   # m/s, s.d. of one foot speed measurement, default 0.12
+      gate_sigma: 3.0              # innovation gate in standard deviations, default 3
+      initial_speed_sd_mps: 0.05   # m/s, s.d. of the initial speed (cart starts still), default 0.05
+
+lcm:
+  url: ""                          # LCM URL; "" = $LCM_DEFAULT_URL or LCM's default. --lcm-url overrides.
+
+sim:                               # the simulation (drivers with --sim, mocart-simlog); see docs/simulation.md
+  truth_rate_hz: 100               # Hz of GROUND_TRUTH, default 100
+  corner_radius_m: 1.0             # m, rounded corners of rectangles and file paths, default 1.0
+  rect_long_m: 36.0                # m, long side of the corridor rectangle, default 36
+  rect_short_m: 20.0               # m, short side, default 20
+  motion:
+    cruise_speed_mps: 1.25         # m/s on straights, default 1.25
+    turn_speed_mps: 0.8            # m/s through corners, default 0.8
+    accel_mps2: 0.6                # m/s^2 largest speed change, default 0.6
+    still_start_s: 5.0             # s standing still before moving, default 5
+    still_end_s: 2.0               # s standing still after stopping, default 2
+    speed_ripple: 0.03             # fraction of speed modulated at the step frequency, default 0.03
+    pause_between_legs_s: 1.0      # s still between legs (shuttle), default 1
+  gait:
+    lead_m: 1.6                    # m the subject's pelvis walks ahead of the cart, default 1.6
+    step_length_m: 0.70            # m between foot placements, default 0.70
+    step_width_m: 0.18             # m between the feet, default 0.18
+    swing_clearance_m: 0.06        # m peak swing-foot lift, default 0.06
+    slip_mean_m: 0.025             # m the landing foot still slides (heel-strike slip, roll-over), default 0.025
+    slip_sd_m: 0.008               # m step-to-step s.d. of that slip, default 0.008
+    slip_travel_m: 0.40            # m of pelvis travel over which it happens, default 0.40
+    strike_vibration_m: 0.0015     # m amplitude of the heel-strike vibration, default 0.0015
+    strike_vibration_hz: 25        # Hz, default 25
+    strike_vibration_decay_s: 0.03 # s decay time constant, default 0.03
+    pelvis_height_m: 1.0           # m, default 1.0
+  encoders:
+    rate_hz: 100                   # Hz latch rate, default 100
+    left_diameter_error: -0.0015   # true/nominal - 1 of the left wheel, default -0.0015
+    right_diameter_error: -0.0005  # true/nominal - 1 of the right wheel, default -0.0005
+    separation_error: 0.005        # true/nominal - 1 of the wheel separation, default 0.005
+    turn_slip_sd: 0.015            # s.d. of the fractional heading error from scrubbing in turns, default 0.015
+    turn_slip_corr_rad: 1.0        # rad turned over which that error decorrelates, default 1.0
+    roll_noise_m_per_sqrt_m: 0.0008  # m per sqrt(m) of random rolling error per wheel, default 0.0008
+  gyro:
+    rate_hz: 100                   # Hz, default 100
+    bias_radps: 0.0005             # rad/s turn-on bias (~100 deg/h), default 0.0005
+    bias_sd_radps: 0.0002          # rad/s session-to-session s.d. of the bias, default 0.0002
+    bias_walk_radps_per_sqrt_s: 2.5e-5   # rad/s/sqrt(s) bias random walk, default 2.5e-5
+    angle_random_walk_rad_per_sqrt_s: 2.0e-4  # rad/sqrt(s), default 2e-4
+    scale_error: 0.004             # output/true rate - 1, default 0.004
+    temperature_start_c: 25        # deg C, default 25
+    temperature_rise_c: 3          # deg C of warm-up, default 3
+    temperature_tau_s: 300         # s warm-up time constant, default 300
+    bias_temp_coeff_radps_per_c: 5.0e-6  # rad/s per deg C, default 5e-6
+  mocap:
+    rate_hz: 100                   # Hz frame rate, default 100
+    still_noise_m: 0.024e-3        # m per-marker noise with the cart still (paper: 0.024 mm), default 0.024e-3
+    vibration_sd_m: 2.27e-3        # m s.d. of cart vibration while moving (paper: 2.27 mm), default 2.27e-3
+    vibration_ref_speed_mps: 1.25  # m/s at which the vibration reaches its s.d., default 1.25
+    vibration_corr_s: 0.02         # s correlation time of the vibration, default 0.02
+    marker_dropout_per_s: 0.3      # 1/s rate of single-marker dropouts, default 0.3
+    marker_dropout_mean_s: 0.08    # s mean dropout length, default 0.08
+    foot_occlusion_per_s: 0.17     # 1/s rate of whole-foot occlusions, default 0.17
+    foot_occlusion_mean_s: 0.10    # s mean occlusion length, default 0.10
+    residual_m: 0.3e-3             # m typical reconstruction residual, default 0.3e-3
+
+drivers:                           # real device backends, used when a driver runs without --sim (docs/devices.md)
+  gyro:
+    protocol: kvh_format_a         # kvh_format_a (DSP-1760/1750/1725 binary) | dsp3000 (ASCII), default kvh_format_a
+    device: /dev/mocart-gyro       # serial device (a udev symlink), default /dev/mocart-gyro
+    baud: 0                        # Bd; 0 = the protocol's default (921600 Format A, 38400 DSP-3000)
+    rate_hz: 0                     # Hz the device outputs; 0 = default (1000 Format A, 100 DSP-3000)
+    output: rate                   # Format A: what the device sends, rate | delta_angle, default rate
+    units: rad                     # Format A: rad | deg, default rad
+    axis: z                        # device axis that is the cart's yaw axis: x | y | z, default z
+    sign: 1                        # +1, or -1 if that axis points down, default 1
+    dsp3000_mode: rate             # DSP-3000 mode sent at start: rate | incremental | integrated, default rate
+    zero_on_start: false           # DSP-3000: send Z at start, default false
+    raw_capture: false             # publish the received bytes on RAW_GYRO, default false
+  encoders:
+    source: serial                 # serial (mocart encoder protocol) | linux_counter, default serial
+    device: /dev/mocart-encoders   # serial device, default /dev/mocart-encoders
+    baud: 115200                   # Bd, default 115200
+    counter_dir: /sys/bus/counter/devices/counter0   # linux_counter: the counter in sysfs
+    left_count: count0             # linux_counter: count of the left wheel, default count0
+    right_count: count1            # linux_counter: count of the right wheel, default count1
+    chardev: ""                    # linux_counter: /dev/counterN for events; "" = poll sysfs, default ""
+    poll_hz: 100                   # linux_counter: sysfs poll rate, Hz, default 100
+    left_sign: 1                   # +1 or -1 so that forward counts up, default 1
+    right_sign: 1                  # default 1
+    max_clock_drift: 1.0e-4        # device clock drift the clock mapping allows (100 ppm), default 1e-4
+    raw_capture: false             # publish the received bytes on RAW_ENCODERS, default false
+  mocap:
+    source: qtm                    # qtm | c3d | trc, default qtm
+    host: 127.0.0.1                # qtm: the QTM computer, default 127.0.0.1
+    port: 22223                    # qtm: little-endian RT port, default 22223
+    component: 3d                  # qtm: 3d | 3dres | 3dnolabels, default 3d
+    file: ""                       # c3d/trc: the file replayed as a live stream
+    file_speed: 1.0                # c3d/trc: replay speed factor, 0 = as fast as possible, default 1
+    file_units: auto               # c3d/trc: auto (the file's) | mm | m, default auto
+    rotation_rpy_deg: [0, 0, 0]    # mocap frame -> cart frame rotation (roll, pitch, yaw), deg; OpenSim Y-up: [90, 0, 0]
+    translation_m: [0, 0, 0]       # mocap origin in the cart frame, m
+    max_clock_drift: 1.0e-4        # QTM clock drift allowed by the clock mapping, default 1e-4
+    raw_capture: false             # qtm: publish the received bytes on RAW_MOCAP, default false

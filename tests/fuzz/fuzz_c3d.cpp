@@ -1,0 +1,15 @@
+// The C3D marker-file reader (mocart-mocap --source c3d, through ezc3d) on an arbitrary file: it reads, or throws
+// MarkerFileError.
+#include "fuzz_input.hpp"
+#include "marker_files.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string path = mocart::fuzz::writeTemp(data, size, ".c3d");
+  try {
+    const auto f = mocart::drivers::readC3d(path, "auto");
+    FUZZ_CHECK(f.frames_m.size() == f.times_s.size());
+    for (const auto& fr : f.frames_m) FUZZ_CHECK(fr.size() == f.labels.size());
+  } catch (const mocart::drivers::MarkerFileError&) {
+  }
+  return 0;
+}

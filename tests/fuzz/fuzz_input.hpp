@@ -1,0 +1,79 @@
+// Helpers shared by the fuzz targets: a reader that takes typed values from the fuzz input (zero when it runs out),
+// chunked feeding, and the check that aborts on a broken invariant (libFuzzer reports an abort as a crash).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <algorithm>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#define FUZZ_CHECK(cond)                                                                  \
+  do {                                                                                    \
+    if (!(cond)) {                                                                        \
+      std::fprintf(stderr, "fuzz invariant broken at %s:%d: %s\n", __FILE__, __LINE__, #cond); \
+      std::abort();                                                                       \
+    }                                                                                     \
+  } while (0)
+
+namespace mocart::fuzz {
+
+class Input {
+ public:
+  Input(const uint8_t* p, size_t n) : p_(p), n_(n) {}
+  size_t left() const { return n_ - pos_; }
+  bool empty() const { return pos_ >= n_; }
+  uint8_t u8() { return pos_ < n_ ? p_[pos_++] : 0; }
+  uint16_t u16() { return static_cast<uint16_t>(u8() | (u8() << 8)); }
+  uint32_t u32() { return static_cast<uint32_t>(u16()) | (static_cast<uint32_t>(u16()) << 16); }
+  uint64_t u64() { return static_cast<uint64_t>(u32()) | (static_cast<uint64_t>(u32()) << 32); }
+  int64_t i64() { return static_cast<int64_t>(u64()); }
+  /// Up to n bytes (fewer at the end).
+  std::vector<uint8_t> bytes(size_t n) {
+    n = std::min(n, left());
+    std::vector<uint8_t> v(p_ + pos_, p_ + pos_ + n);
+    pos_ += n;
+    return v;
+  }
+  /// Everything not yet taken.
+  std::vector<uint8_t> rest() { return bytes(left()); }
+  const uint8_t* data() const { return p_ + pos_; }
+  void skip(size_t n) { pos_ += std::min(n, left()); }
+
+ private:
+  const uint8_t* p_;
+  size_t n_;
+  size_t pos_ = 0;
+};
+
+/// Calls feed(ptr, len) over data in chunks of 1..max_chunk bytes (max_chunk 0: all at once).
+template <class F>
+void chunked(const uint8_t* data, size_t n, size_t max_chunk, F&& feed) {
+  if (max_chunk == 0) {
+    feed(data, n);
+    return;
+  }
+  size_t pos = 0, k = 0;
+  while (pos < n) {
+    const size_t c = std::min(n - pos, 1 + (k++ * 7919) % max_chunk);  // varying chunk sizes, deterministic
+    feed(data + pos, c);
+    pos += c;
+  }
+}
+
+/// Writes data to a file of this process in /tmp (for the targets whose code under test reads a path).
+inline std::string writeTemp(const uint8_t* data, size_t n, const char* suffix) {
+  const std::string path = "/tmp/mocart_fuzz_" + std::to_string(getpid()) + suffix;
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) std::abort();
+  if (n && std::fwrite(data, 1, n, f) != n) std::abort();
+  std::fclose(f);
+  return path;
+}
+
+}  // namespace mocart::fuzz

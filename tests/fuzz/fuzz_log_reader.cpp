@@ -1,0 +1,24 @@
+// LogReader (mocart-offline, mocart-loginfo, every tool that reads a log) on an arbitrary file: it must read, skip
+// or report every byte without allocating more than the file holds.
+#include "fuzz_input.hpp"
+#include "mocart/logio.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string path = mocart::fuzz::writeTemp(data, size, ".lcmlog");
+  mocart::LogReader r(path);
+  mocart::LogEvent ev;
+  int64_t events = 0, bytes = 0, last_offset = -1;
+  while (r.next(ev)) {
+    ++events;
+    FUZZ_CHECK(ev.offset > last_offset);
+    last_offset = ev.offset;
+    bytes += 28 + static_cast<int64_t>(ev.channel.size() + ev.data.size());
+    FUZZ_CHECK(bytes <= static_cast<int64_t>(size));
+  }
+  const auto& s = r.stats();
+  FUZZ_CHECK(s.events == events);
+  FUZZ_CHECK(s.skipped_bytes + bytes <= static_cast<int64_t>(size));
+  FUZZ_CHECK(!s.truncated || (s.truncated_at >= 0 && s.truncated_at < static_cast<int64_t>(size)));
+  (void)r.damageReport();
+  return 0;
+}

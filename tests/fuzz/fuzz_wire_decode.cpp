@@ -1,0 +1,50 @@
+// mocart::decode<T> (wire::check, then lcm-gen's decoder) for every mocart type on arbitrary bytes. Differential:
+// whatever the check accepts, the generated decoder must accept too, and re-encoding gives back the same bytes.
+// Nothing may throw, read out of bounds or allocate more than the bytes describe.
+#include "fuzz_input.hpp"
+#include "mocart/convert.hpp"
+
+#include <mocart/estimator_ack_t.hpp>
+#include <mocart/raw_bytes_t.hpp>
+#include <mocart/session_info_t.hpp>
+#include <mocart/status_t.hpp>
+
+using namespace mocart;
+
+namespace {
+template <class T>
+void one(const uint8_t* data, size_t size) {
+  std::string why;
+  const bool passes = !wire::check<T>(data, size).has_value();
+  const auto m = decode<T>(data, size, &why);
+  if (passes && !m) std::fprintf(stderr, "%s: the check passed but: %s\n", wire::layoutOf<T>().name.c_str(), why.c_str());
+  FUZZ_CHECK(passes == m.has_value());
+  if (m) {
+    const auto again = encode(*m);
+    FUZZ_CHECK(again.size() == size && std::memcmp(again.data(), data, size) == 0);
+  }
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  // The first byte picks a type's fingerprint to put in front, so that the fuzzer reaches the fields of every type
+  // without having to guess 8-byte hashes; a first byte >= 11 leaves the bytes as they are.
+  std::vector<uint8_t> b;
+  if (size >= 1 && data[0] < 11) {
+    static const int64_t hashes[] = {encoders_t::getHash(),      gyro_t::getHash(),          marker_t::getHash(),
+                                     mocap_frame_t::getHash(),   cart_pose_t::getHash(),     markers_world_t::getHash(),
+                                     ground_truth_t::getHash(),  session_info_t::getHash(),  status_t::getHash(),
+                                     estimator_ack_t::getHash(), raw_bytes_t::getHash()};
+    const auto h = static_cast<uint64_t>(hashes[data[0]]);
+    for (int i = 7; i >= 0; --i) b.push_back(static_cast<uint8_t>(h >> (8 * i)));
+    b.insert(b.end(), data + 1, data + size);
+  } else {
+    b.assign(data, data + size);
+  }
+  const uint8_t* p = b.data();
+  const size_t n = b.size();
+#define MOCART_FUZZ_ONE(T) one<T>(p, n);
+  MOCART_WIRE_TYPES(MOCART_FUZZ_ONE)
+#undef MOCART_FUZZ_ONE
+  return 0;
+}
