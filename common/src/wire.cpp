@@ -12,6 +12,7 @@
 #include <mocart/session_info_t.hpp>
 #include <mocart/status_t.hpp>
 
+#include <cstring>
 #include <stdexcept>
 #include <utility>
 
@@ -259,6 +260,10 @@ class Walker {
     pos_ += 4;
     if (p_[pos_ + static_cast<size_t>(len) - 1] != 0) {
       return "string '" + name() + "' at byte " + std::to_string(pos_ - 4) + " is not NUL-terminated";
+    }
+    // LCM writes strings up to their first NUL (strlen): an earlier NUL never comes from an LCM encoder.
+    if (len > 1 && std::memchr(p_ + pos_, 0, static_cast<size_t>(len) - 1)) {
+      return "string '" + name() + "' at byte " + std::to_string(pos_ - 4) + " has a NUL before its end";
     }
     pos_ += static_cast<size_t>(len);
     return std::nullopt;

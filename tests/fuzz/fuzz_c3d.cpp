@@ -1,5 +1,7 @@
 // The C3D marker-file reader (mocart-mocap --source c3d, through ezc3d) on an arbitrary file: it reads, or throws
-// MarkerFileError.
+// MarkerFileError. Built only with -DMOCART_FUZZ_EZC3D=ON: ezc3d itself crashes on hostile files (SEGV in
+// ezc3d::c3d::readParam, 4 GiB allocations; tests/fuzz/findings/c3d), which we cannot fix from here. Its seed is
+// replayed by ctest (fuzz_replay.c3d) like every other target's.
 #include "fuzz_input.hpp"
 #include "marker_files.hpp"
 

@@ -9,10 +9,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   KvhFormatAParser p;
   std::vector<KvhAFrame> out;
+  size_t fed = 0;
   mocart::fuzz::chunked(data + 1, size - 1, data[0] % 48, [&](const uint8_t* b, size_t n) {
     const size_t before = out.size();
+    fed += n;
     p.feed(b, n, out);
-    for (size_t i = before; i < out.size(); ++i) FUZZ_CHECK(out[i].bytes_after < n);
+    // A frame may end in an earlier chunk (found after a failed candidate that was waiting for more bytes).
+    for (size_t i = before; i < out.size(); ++i) FUZZ_CHECK(out[i].bytes_after < fed);
   });
   FUZZ_CHECK(out.size() <= (size - 1) / KvhFormatAParser::kFrameSize);
   FUZZ_CHECK(p.counters().frames == static_cast<int64_t>(out.size()));

@@ -397,3 +397,20 @@ TEST(Wire, EstimatorNodeCountsHostileFramesAsDecodeErrorsAndGoesOn) {
   EXPECT_EQ(node.decodeErrors(), 3);
   EXPECT_EQ(node.handled(), 4);
 }
+
+// Found by fuzzing: lcm-gen sizes a string by size() but writes it with strlen, so a label with a NUL inside made
+// encode() return trailing zero bytes that every subscriber rejected (a QTM label with a NUL lost every frame).
+TEST(Wire, AStringWithANulInsideIsRejectedAndEncodingCutsItThere) {
+  std::vector<uint8_t> b = encode(frame({marker("L_HEEL", 0)}));
+  b[56 + 2] = 0;  // "L_\0EEL"
+  std::string why;
+  EXPECT_FALSE(decode<mocap_frame_t>(b.data(), b.size(), &why));
+  EXPECT_EQ(why, "mocap_frame_t: string 'markers[0].label' at byte 52 has a NUL before its end");
+  const std::vector<uint8_t> e = encode(frame({marker(std::string("L_\0EEL", 6), 0), marker("R_TOE", 1)}));
+  EXPECT_EQ(e.size(), 52u + (4 + 3 + 33) + (4 + 6 + 33));  // header, marker "L_", marker "R_TOE"
+  const auto m = decode<mocap_frame_t>(e.data(), e.size());
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->markers[0].label, "L_");
+  EXPECT_EQ(m->markers[1].label, "R_TOE");
+  EXPECT_EQ(m->markers[1].id, 1);
+}

@@ -38,11 +38,14 @@ marker_t toLcm(const Marker& m);
 /// Channel of a method's pose.
 const char* poseChannel(Method m);
 
-/// Encode any generated LCM type into its wire bytes.
+/// Encode any generated LCM type into its wire bytes. lcm-gen sizes a string by size() but writes it up to its first
+/// NUL (strlen), so a string with an embedded NUL (a device label, say) is cut there: the buffer is trimmed to what
+/// was written, so the bytes are always one well-formed message (with the cut string).
 template <class T>
 std::vector<uint8_t> encode(const T& msg) {
   std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
-  msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  const int n = msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  buf.resize(n > 0 ? static_cast<size_t>(n) : 0);
   return buf;
 }
 /// Decode wire bytes; nullopt if they are not exactly one well-formed message of this type (wire::check: wrong

@@ -5,7 +5,8 @@
 // 3.5 GB). checkWire() walks the bytes with a small description of each type's layout and rejects, with a reason,
 // anything that is not exactly one well-formed message: wrong fingerprint, a fixed field missing, an array count
 // negative or above the type's stated limit, a string whose length (LCM counts the trailing NUL) is < 1, runs past
-// the bytes received or whose last byte is not NUL, or bytes left over after the last field. It allocates nothing
+// the bytes received, whose last byte is not NUL or that has a NUL before it (LCM writes strings with strlen), or
+// bytes left over after the last field. It allocates nothing
 // that depends on the input. mocart::decode<T> (convert.hpp) calls it first, so every user goes through it.
 //
 // LCM wire format: 8-byte big-endian fingerprint, then the fields in declaration order, big-endian: int8/boolean/byte
