@@ -1,6 +1,7 @@
 #include "mocart/logio.hpp"
 
 #include <cerrno>
+#include <algorithm>
 #include <cstring>
 #include <sys/stat.h>
 #include <sys/types.h>
@@ -54,17 +55,10 @@ bool LogReader::next(LogEvent& ev) {
     const int32_t clen = static_cast<int32_t>(be32(h + 20));
     const int32_t dlen = static_cast<int32_t>(be32(h + 24));
     if (sync != kSync || clen <= 0 || clen > kMaxChannel || dlen < 0 || dlen > kMaxData) {
-      // Corrupt: slide one byte and look for the next sync word.
+      // Corrupt: look for the next sync word after this byte, a block at a time (a seek and a read per byte made a
+      // damaged log of a few MB take minutes).
       ++stats_.resyncs;
-      ++pos_;
-      ++stats_.skipped_bytes;
-      uint8_t b[4];
-      for (;;) {
-        if (fseeko(f_, static_cast<off_t>(pos_), SEEK_SET) != 0 || std::fread(b, 1, 4, f_) < 4) return false;
-        if (be32(b) == kSync) break;
-        ++pos_;
-        ++stats_.skipped_bytes;
-      }
+      if (!resync()) return false;
       continue;
     }
     // Allocate only what the file holds: a length beyond the end is a truncated tail (or a corrupt header that
@@ -90,6 +84,30 @@ bool LogReader::next(LogEvent& ev) {
     ++stats_.events;
     stats_.bytes = pos_;
     return true;
+  }
+}
+
+bool LogReader::resync() {
+  static constexpr size_t kBlock = 64 * 1024;
+  std::vector<uint8_t> blk(kBlock);
+  int64_t from = pos_ + 1;  // first candidate position
+  for (;;) {
+    size_t got = 0;
+    if (fseeko(f_, static_cast<off_t>(from), SEEK_SET) == 0) got = std::fread(blk.data(), 1, kBlock, f_);
+    for (size_t i = 0; i + 4 <= got; ++i) {
+      if (blk[i] == 0xED && be32(&blk[i]) == kSync) {
+        stats_.skipped_bytes += from + static_cast<int64_t>(i) - pos_;
+        pos_ = from + static_cast<int64_t>(i);
+        return true;
+      }
+    }
+    if (got < kBlock) {  // the end: no sync word in the last bytes
+      const int64_t stop = std::max(pos_ + 1, from + static_cast<int64_t>(got) - 3);
+      stats_.skipped_bytes += stop - pos_;
+      pos_ = stop;
+      return false;
+    }
+    from += static_cast<int64_t>(got) - 3;  // a sync word may straddle two blocks
   }
 }
 

@@ -107,6 +107,56 @@ TEST(LogIo, AClaimedEventBeyondTheEndIsATruncatedTailAndAllocatesNothing) {
   std::remove(q.c_str());
 }
 
+// Resynchronisation scans a block at a time; a sync word across two blocks, and garbage longer than a block.
+TEST(LogIo, ResyncFindsTheNextEventAcrossBlockBoundaries) {
+  for (size_t garbage : {size_t(65535), size_t(65536), size_t(65537), size_t(3 * 65536 + 17)}) {
+    const std::string p = tempPath();
+    {
+      LogWriter w(p);
+      w.write(1, "A", std::vector<uint8_t>{1});
+    }
+    auto b = slurp(p);
+    b.insert(b.end(), garbage, '\x55');
+    {
+      const std::string q = tempPath();
+      LogWriter w(q);
+      w.write(2, "B", std::vector<uint8_t>{2, 3});
+      w.close();
+      const auto c = slurp(q);
+      b.insert(b.end(), c.begin(), c.end());
+      std::remove(q.c_str());
+    }
+    spit(p, b);
+    LogReader r(p);
+    LogEvent ev;
+    std::vector<std::string> ch;
+    while (r.next(ev)) ch.push_back(ev.channel);
+    EXPECT_EQ(ch, (std::vector<std::string>{"A", "B"})) << garbage;
+    EXPECT_EQ(r.stats().resyncs, 1) << garbage;
+    EXPECT_EQ(r.stats().skipped_bytes, static_cast<int64_t>(garbage)) << garbage;
+    EXPECT_FALSE(r.stats().truncated);
+    std::remove(p.c_str());
+  }
+}
+
+TEST(LogIo, GarbageToTheEndIsSkippedUpToTheLastThreeBytes) {
+  const std::string p = tempPath();
+  {
+    LogWriter w(p);
+    w.write(1, "A", std::vector<uint8_t>{1});
+  }
+  auto b = slurp(p);
+  b.insert(b.end(), 100000, '\x55');
+  spit(p, b);
+  LogReader r(p);
+  LogEvent ev;
+  EXPECT_TRUE(r.next(ev));
+  EXPECT_FALSE(r.next(ev));
+  EXPECT_EQ(r.stats().resyncs, 1);
+  EXPECT_EQ(r.stats().skipped_bytes, 100000 - 3);
+  std::remove(p.c_str());
+}
+
 TEST(LogIo, CorruptBytesAreSkippedAndCounted) {
   const std::string p = writeThree();
   auto b = slurp(p);

@@ -41,6 +41,9 @@ class LogReader {
   std::string damageReport() const;
 
  private:
+  /// After a bad header at pos_: moves pos_ to the next sync word (true) or the end (false), counting skipped bytes.
+  bool resync();
+
   std::string path_;
   FILE* f_ = nullptr;
   int64_t pos_ = 0;
