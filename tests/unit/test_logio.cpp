@@ -1,4 +1,5 @@
 // The event-log reader and writer: round trip, damage (corrupt bytes, truncation), and a real foreign log.
+#include "alloc_probe.hpp"
 #include "mocart/logio.hpp"
 
 #include <gtest/gtest.h>
@@ -66,6 +67,93 @@ TEST(LogIo, TruncatedTailReadsUpToTheDamageAndSaysWhere) {
   EXPECT_TRUE(r.stats().truncated);
   EXPECT_EQ(r.stats().truncated_at, 28 + 1 + 3 + 28 + 2 + 10);  // offset of the third event
   EXPECT_NE(r.damageReport().find("truncated"), std::string::npos);
+  std::remove(p.c_str());
+}
+
+// Found by fuzzing: a 29-byte log whose header claims a 256 MiB event made the reader allocate 256 MiB.
+TEST(LogIo, AClaimedEventBeyondTheEndIsATruncatedTailAndAllocatesNothing) {
+  std::vector<char> b = {'\xED', '\xA1', '\xDA', '\x01', 0, 0, 0, 0, 0, 0, 0, 0,   // sync, event number 0
+                         0, 0, 0, 0, 0, 0, 0, 1,                                     // timestamp 1 us
+                         0, 0, 0, 1,                                                 // channel length 1
+                         '\x10', 0, 0, 0,                                            // data length 256 MiB
+                         'A'};
+  ASSERT_EQ(b.size(), 29u);
+  const std::string p = tempPath();
+  spit(p, b);
+  mocart::test::resetLargestAllocation();
+  LogReader r(p);
+  LogEvent ev;
+  EXPECT_FALSE(r.next(ev));
+  EXPECT_LT(mocart::test::largestAllocation(), 64u * 1024);
+  EXPECT_TRUE(r.stats().truncated);
+  EXPECT_EQ(r.stats().truncated_at, 0);
+  EXPECT_EQ(r.stats().events, 0);
+  EXPECT_EQ(r.damageReport(), "truncated: the event at byte 0 is incomplete (read 0 events up to there)");
+  // The same header after a good event: the good event is read, the tail reported at its offset.
+  const std::string q = tempPath();
+  {
+    LogWriter w(q);
+    w.write(5, "GYRO", std::vector<uint8_t>{1, 2});
+  }
+  auto c = slurp(q);
+  c.insert(c.end(), b.begin(), b.end());
+  spit(q, c);
+  LogReader r2(q);
+  ASSERT_TRUE(r2.next(ev));
+  EXPECT_EQ(ev.channel, "GYRO");
+  EXPECT_FALSE(r2.next(ev));
+  EXPECT_EQ(r2.stats().truncated_at, 28 + 4 + 2);
+  std::remove(p.c_str());
+  std::remove(q.c_str());
+}
+
+// Resynchronisation scans a block at a time; a sync word across two blocks, and garbage longer than a block.
+TEST(LogIo, ResyncFindsTheNextEventAcrossBlockBoundaries) {
+  for (size_t garbage : {size_t(65535), size_t(65536), size_t(65537), size_t(3 * 65536 + 17)}) {
+    const std::string p = tempPath();
+    {
+      LogWriter w(p);
+      w.write(1, "A", std::vector<uint8_t>{1});
+    }
+    auto b = slurp(p);
+    b.insert(b.end(), garbage, '\x55');
+    {
+      const std::string q = tempPath();
+      LogWriter w(q);
+      w.write(2, "B", std::vector<uint8_t>{2, 3});
+      w.close();
+      const auto c = slurp(q);
+      b.insert(b.end(), c.begin(), c.end());
+      std::remove(q.c_str());
+    }
+    spit(p, b);
+    LogReader r(p);
+    LogEvent ev;
+    std::vector<std::string> ch;
+    while (r.next(ev)) ch.push_back(ev.channel);
+    EXPECT_EQ(ch, (std::vector<std::string>{"A", "B"})) << garbage;
+    EXPECT_EQ(r.stats().resyncs, 1) << garbage;
+    EXPECT_EQ(r.stats().skipped_bytes, static_cast<int64_t>(garbage)) << garbage;
+    EXPECT_FALSE(r.stats().truncated);
+    std::remove(p.c_str());
+  }
+}
+
+TEST(LogIo, GarbageToTheEndIsSkippedUpToTheLastThreeBytes) {
+  const std::string p = tempPath();
+  {
+    LogWriter w(p);
+    w.write(1, "A", std::vector<uint8_t>{1});
+  }
+  auto b = slurp(p);
+  b.insert(b.end(), 100000, '\x55');
+  spit(p, b);
+  LogReader r(p);
+  LogEvent ev;
+  EXPECT_TRUE(r.next(ev));
+  EXPECT_FALSE(r.next(ev));
+  EXPECT_EQ(r.stats().resyncs, 1);
+  EXPECT_EQ(r.stats().skipped_bytes, 100000 - 3);
   std::remove(p.c_str());
 }
 

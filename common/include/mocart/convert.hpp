@@ -4,6 +4,7 @@
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/samples.hpp"
 #include "mocart/core/sim/scenario.hpp"
+#include "mocart/wire.hpp"
 
 #include <mocart/cart_pose_t.hpp>
 #include <mocart/encoders_t.hpp>
@@ -13,8 +14,10 @@
 #include <mocart/mocap_frame_t.hpp>
 
 #include <cstdint>
+#include <exception>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mocart {
@@ -35,19 +38,37 @@ marker_t toLcm(const Marker& m);
 /// Channel of a method's pose.
 const char* poseChannel(Method m);
 
-/// Encode any generated LCM type into its wire bytes.
+/// Encode any generated LCM type into its wire bytes. lcm-gen sizes a string by size() but writes it up to its first
+/// NUL (strlen), so a string with an embedded NUL (a device label, say) is cut there: the buffer is trimmed to what
+/// was written, so the bytes are always one well-formed message (with the cut string).
 template <class T>
 std::vector<uint8_t> encode(const T& msg) {
   std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
-  msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  const int n = msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  buf.resize(n > 0 ? static_cast<size_t>(n) : 0);
   return buf;
 }
-/// Decode wire bytes; nullopt if they are not a valid message of this type (wrong fingerprint, short).
+/// Decode wire bytes; nullopt if they are not exactly one well-formed message of this type (wire::check: wrong
+/// fingerprint, truncated, a count beyond the type's limit, a bad string length, trailing bytes). The check runs
+/// before the generated decoder, which trusts lengths; nothing the decoder throws escapes. why, if given, receives
+/// the reason.
 template <class T>
-std::optional<T> decode(const void* data, size_t len) {
-  T msg;
-  if (msg.decode(data, 0, static_cast<int>(len)) < 0) return std::nullopt;
-  return msg;
+std::optional<T> decode(const void* data, size_t len, std::string* why = nullptr) {
+  if (auto bad = wire::check<T>(data, len)) {
+    if (why) *why = std::move(*bad);
+    return std::nullopt;
+  }
+  try {
+    T msg;
+    if (msg.decode(data, 0, static_cast<int>(len)) < 0) {
+      if (why) *why = "the generated decoder rejected the message";
+      return std::nullopt;
+    }
+    return msg;
+  } catch (const std::exception& e) {
+    if (why) *why = std::string("the generated decoder threw: ") + e.what();
+    return std::nullopt;
+  }
 }
 
 }  // namespace mocart
