@@ -85,7 +85,8 @@ class Acks:
     def __init__(self, bus):
         self.bus = bus
         self.handled = None
-        bus.subscribe("ESTIMATOR_ACK", self.on_ack)
+        # Unlimited queue: LCM's default (30) drops the newest acknowledgements while a round is being sent.
+        bus.subscribe("ESTIMATOR_ACK", self.on_ack).set_queue_capacity(0)
 
     def on_ack(self, channel, data):
         self.handled = estimator_ack_t.decode(data).handled
@@ -130,20 +131,24 @@ def main():
         flag = "" if best <= a.stall_ms else "  STALL"
         bad += best > a.stall_ms
         print(f"{name:44s} {len(data):6d} {best:22.2f}{flag}")
-    # A burst: random bodies behind each sensor type's fingerprint, and plain random bytes.
-    sent = 0
-    t0 = time.perf_counter()
-    for _ in range(a.burst):
-        for channel, cls, size in (("ENCODERS", encoders_t, 52), ("GYRO", gyro_t, 61), ("MOCAP", mocap_frame_t, 300)):
-            bus.publish(channel, fingerprint(cls) + random.randbytes(random.randrange(size)))
-            bus.publish(channel, random.randbytes(random.randrange(1, 200)))
-            sent += 2
-    t = acks.roundtrip("GYRO", b"after the burst", timeout_s=10.0, also=sent)
-    t = None if t is None else time.perf_counter() - t0
-    if t is None:
-        print(f"FAIL: no acknowledgement after a burst of {sent} junk messages")
-        return 1
-    print(f"burst of {sent} random messages: all acknowledged {t * 1e3:.1f} ms after the first was sent")
+    # A burst: random bodies behind each sensor type's fingerprint, and plain random bytes, in rounds of 60
+    # (a round fits the socket buffers; the acknowledgement of its last message closes it).
+    sent, slowest_round = 0, 0.0
+    for _ in range(a.burst // 10):
+        t0 = time.perf_counter()
+        n = 0
+        for _ in range(10):
+            for channel, cls, size in (("ENCODERS", encoders_t, 52), ("GYRO", gyro_t, 61), ("MOCAP", mocap_frame_t, 300)):
+                bus.publish(channel, fingerprint(cls) + random.randbytes(random.randrange(size)))
+                bus.publish(channel, random.randbytes(random.randrange(1, 200)))
+                n += 2
+        if acks.roundtrip("GYRO", b"end of round", timeout_s=10.0, also=n) is None:
+            print(f"FAIL: no acknowledgement after a round of {n} junk messages ({sent} before it; "
+                  f"the estimator acknowledged {acks.handled} inputs in all)")
+            return 1
+        sent += n + 1
+        slowest_round = max(slowest_round, time.perf_counter() - t0)
+    print(f"burst of {sent} random messages in rounds of 61: slowest round acknowledged in {slowest_round * 1e3:.1f} ms")
     print(f"slowest case {worst:.2f} ms (limit {a.stall_ms} ms); {bad} case(s) over the limit")
     return 1 if bad else 0
 
