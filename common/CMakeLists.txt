@@ -4,6 +4,7 @@ add_library(mocart_common STATIC
   src/convert.cpp
   src/config.cpp
   src/logio.cpp
+  src/seq.cpp
   src/process.cpp
   src/sim_events.cpp)
 target_include_directories(mocart_common PUBLIC include)

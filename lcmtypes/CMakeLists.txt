@@ -11,6 +11,8 @@ set(MOCART_LCM_FILES
   mocart/status_t.lcm
   mocart/estimator_ack_t.lcm
   mocart/raw_bytes_t.lcm
+  mocart/log_metadata_t.lcm
+  mocart/recorder_status_t.lcm
 )
 list(TRANSFORM MOCART_LCM_FILES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
 

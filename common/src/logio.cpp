@@ -1,6 +1,10 @@
 #include "mocart/logio.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
+#include <fcntl.h>
+#include <unistd.h>
 #include <cstring>
 #include <sys/types.h>
 #include <stdexcept>
@@ -98,30 +102,106 @@ std::string LogReader::damageReport() const {
   return s;
 }
 
-LogWriter::LogWriter(const std::string& path) : path_(path) {
-  f_ = std::fopen(path.c_str(), "wb");
-  if (!f_) throw std::runtime_error("cannot create log '" + path + "': " + std::strerror(errno));
+LogWriter::LogWriter(const std::string& path, const Options& opt) : path_(path), cap_(std::max<size_t>(opt.buffer_bytes, 4096)) {
+  int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (opt.exclusive ? O_EXCL : O_TRUNC);
+  fd_ = ::open(path.c_str(), flags, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot create log '" + path + "': " + std::strerror(errno));
+  buf_.reserve(cap_);
 }
 
 LogWriter::~LogWriter() { close(); }
 
-void LogWriter::write(int64_t timestamp_us, const std::string& channel, const void* data, size_t len) {
+void LogWriter::fail(const std::string& what, int err) {
+  ++write_errors_;
+  last_error_ = what + " '" + path_ + "': " + std::strerror(err);
+}
+
+bool LogWriter::append(int64_t timestamp_us, const std::string& channel, const void* data, size_t len, bool tagged) {
+  const size_t n = kHeader + channel.size() + len;
+  bool ok = true;
+  if (!buf_.empty() && buf_.size() + n > cap_) ok = flush();
   uint8_t h[kHeader];
   put32(h, kSync);
   put64(h + 4, next_event_++);
   put64(h + 12, timestamp_us);
   put32(h + 20, static_cast<uint32_t>(channel.size()));
   put32(h + 24, static_cast<uint32_t>(len));
-  if (std::fwrite(h, 1, kHeader, f_) != kHeader || std::fwrite(channel.data(), 1, channel.size(), f_) != channel.size() ||
-      std::fwrite(data, 1, len, f_) != len) {
-    throw std::runtime_error("write to log '" + path_ + "' failed: " + std::strerror(errno));
+  buf_.insert(buf_.end(), h, h + kHeader);
+  buf_.insert(buf_.end(), channel.begin(), channel.end());
+  const auto* d = static_cast<const uint8_t*>(data);
+  buf_.insert(buf_.end(), d, d + len);
+  ends_.emplace_back(buf_.size(), tagged);
+  if (buf_.size() >= cap_) ok = flush() && ok;
+  return ok;
+}
+
+bool LogWriter::flush() {
+  if (fd_ < 0 || buf_.empty()) return fd_ >= 0;
+  size_t done = 0;
+  int err = 0;
+  while (done < buf_.size()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const ssize_t w = ::write(fd_, buf_.data() + done, buf_.size() - done);
+    const auto us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count();
+    max_call_us_ = std::max<int64_t>(max_call_us_, us);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      err = errno;
+      break;
+    }
+    if (w == 0) {
+      err = ENOSPC;
+      break;
+    }
+    done += static_cast<size_t>(w);
   }
+  if (err == 0) {
+    file_bytes_ += static_cast<int64_t>(buf_.size());
+    buf_.clear();
+    ends_.clear();
+    return true;
+  }
+  // Keep the complete events that made it; cut the partial one off; count the rest as lost.
+  size_t keep = 0, kept_events = 0;
+  while (kept_events < ends_.size() && ends_[kept_events].first <= done) keep = ends_[kept_events++].first;
+  for (size_t i = kept_events; i < ends_.size(); ++i) {
+    ++lost_events_;
+    if (ends_[i].second) ++lost_tagged_;
+  }
+  file_bytes_ += static_cast<int64_t>(keep);
+  if (done > keep) {
+    if (::ftruncate(fd_, static_cast<off_t>(file_bytes_)) != 0) fail("cannot cut back the partial event of", errno);
+  }
+  ::lseek(fd_, static_cast<off_t>(file_bytes_), SEEK_SET);
+  fail("write to log", err);
+  buf_.clear();
+  ends_.clear();
+  return false;
+}
+
+bool LogWriter::sync() {
+  if (!flush()) return false;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = ::fdatasync(fd_);
+  const auto us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count();
+  max_call_us_ = std::max<int64_t>(max_call_us_, us);
+  // Character devices (/dev/full, /dev/null) cannot sync: not an error of the log.
+  if (rc != 0 && errno != EINVAL && errno != EROFS) {
+    fail("cannot sync log", errno);
+    return false;
+  }
+  return true;
+}
+
+void LogWriter::write(int64_t timestamp_us, const std::string& channel, const void* data, size_t len) {
+  if (!append(timestamp_us, channel, data, len)) throw std::runtime_error(last_error_);
 }
 
 void LogWriter::close() {
-  if (f_) {
-    std::fclose(f_);
-    f_ = nullptr;
+  if (fd_ >= 0) {
+    flush();
+    ::close(fd_);
+    fd_ = -1;
   }
 }
 

@@ -18,11 +18,16 @@ inline constexpr const char* kStatus = "STATUS";               // mocart.status_
 inline constexpr const char* kRawGyro = "RAW_GYRO";            // mocart.raw_bytes_t, gyro driver (raw capture)
 inline constexpr const char* kRawEncoders = "RAW_ENCODERS";    // mocart.raw_bytes_t, encoder driver (raw capture)
 inline constexpr const char* kRawMocap = "RAW_MOCAP";          // mocart.raw_bytes_t, mocap driver (raw capture)
+inline constexpr const char* kLogMetadata = "LOG_METADATA";    // mocart.log_metadata_t, mocart-record (in the log only)
+inline constexpr const char* kRecorderStatus = "RECORDER_STATUS";    // mocart.recorder_status_t, mocart-record (log + bus)
+inline constexpr const char* kRecorderSummary = "RECORDER_SUMMARY";  // mocart.recorder_status_t, mocart-record (log only)
 
 /// The channels the estimator consumes (lockstep playback waits for an acknowledgement of these).
 inline bool isSensorChannel(const char* c);
 /// The channels the estimator produces (the offline tool replaces them).
 inline bool isEstimatorChannel(const char* c);
+/// The recorder's own events (LOG_METADATA, RECORDER_STATUS, RECORDER_SUMMARY).
+inline bool isRecorderChannel(const char* c);
 
 }  // namespace mocart::channels
 
@@ -35,5 +40,8 @@ inline bool isSensorChannel(const char* c) {
 inline bool isEstimatorChannel(const char* c) {
   return !std::strcmp(c, kCartPoseFoot) || !std::strcmp(c, kCartPoseFootRaw) || !std::strcmp(c, kCartPoseOdom) ||
          !std::strcmp(c, kCartPoseGyro) || !std::strcmp(c, kMarkersWorld) || !std::strcmp(c, kEstimatorAck);
+}
+inline bool isRecorderChannel(const char* c) {
+  return !std::strcmp(c, kLogMetadata) || !std::strcmp(c, kRecorderStatus) || !std::strcmp(c, kRecorderSummary);
 }
 }  // namespace mocart::channels

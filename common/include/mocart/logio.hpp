@@ -47,10 +47,20 @@ class LogReader {
   LogReadStats stats_;
 };
 
+/// Writes the LCM log format through its own buffer, in whole events. write() throws on a failed write (tools
+/// that must not produce a damaged log); append()/flush()/sync() never throw and are what the recorder uses: a
+/// failed or short write is cut back (ftruncate) to the last complete event, the events that could not be written
+/// are counted, and later writes carry on (event numbers then skip the lost ones), so the file is always a clean
+/// log up to its end.
 class LogWriter {
  public:
+  struct Options {
+    size_t buffer_bytes = 1 << 20;  ///< flushed when full (and by flush()/sync())
+    bool exclusive = false;         ///< fail if the file exists (O_EXCL)
+  };
   /// Throws std::runtime_error if the file cannot be created.
-  explicit LogWriter(const std::string& path);
+  explicit LogWriter(const std::string& path) : LogWriter(path, Options{}) {}
+  LogWriter(const std::string& path, const Options& opt);
   ~LogWriter();
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
@@ -58,13 +68,36 @@ class LogWriter {
   void write(int64_t timestamp_us, const std::string& channel, const std::vector<uint8_t>& data) {
     write(timestamp_us, channel, data.data(), data.size());
   }
+  /// Buffers one event (flushing first if it does not fit). tagged events are counted apart in lostTagged()
+  /// (the recorder tags bus messages). False if a flush failed (see lastError()).
+  bool append(int64_t timestamp_us, const std::string& channel, const void* data, size_t len, bool tagged = false);
+  /// Writes the buffer out. False on a failed or short write: the file is cut back to its last complete event
+  /// and the events not written are counted as lost.
+  bool flush();
+  /// flush() then fdatasync(). False if either failed.
+  bool sync();
   void close();
   int64_t events() const { return next_event_; }
+  /// Bytes in the file (complete events written out) plus bytes buffered.
+  int64_t bytes() const { return file_bytes_ + static_cast<int64_t>(buf_.size()); }
+  int64_t fileBytes() const { return file_bytes_; }
+  int64_t lostEvents() const { return lost_events_; }
+  int64_t lostTagged() const { return lost_tagged_; }
+  int64_t writeErrors() const { return write_errors_; }
+  /// Longest single write(2) or fdatasync(2), us.
+  int64_t maxCallUs() const { return max_call_us_; }
+  const std::string& lastError() const { return last_error_; }
+  const std::string& path() const { return path_; }
 
  private:
+  void fail(const std::string& what, int err);
   std::string path_;
-  FILE* f_ = nullptr;
-  int64_t next_event_ = 0;
+  int fd_ = -1;
+  size_t cap_;
+  std::vector<uint8_t> buf_;
+  std::vector<std::pair<size_t, bool>> ends_;  ///< end offset in buf_ of each buffered event, and its tag
+  int64_t next_event_ = 0, file_bytes_ = 0, lost_events_ = 0, lost_tagged_ = 0, write_errors_ = 0, max_call_us_ = 0;
+  std::string last_error_;
 };
 
 }  // namespace mocart

@@ -1,0 +1,27 @@
+// Sequence numbers of mocart messages, read straight from the encoded bytes: every mocart type that carries a
+// per-channel sequence number encodes (fingerprint, utime, seq) first, so seq is the big-endian int64 at byte
+// offset 16. Used by mocart-record (gaps on arrival) and mocart-loginfo (gaps in a log).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace mocart {
+
+/// True if the LCM fingerprint (the first 8 bytes of an encoded message) is one of the mocart types that carry a
+/// per-channel sequence number at offset 16: encoders_t, gyro_t, mocap_frame_t, cart_pose_t, markers_world_t,
+/// ground_truth_t, raw_bytes_t.
+bool typeCarriesSeq(uint64_t fingerprint);
+/// The big-endian uint64 at p.
+inline uint64_t readBe64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  return v;
+}
+/// The message's sequence number, or -1 if its type carries none (or it is too short).
+inline int64_t messageSeq(const uint8_t* data, size_t size) {
+  if (size < 24 || !typeCarriesSeq(readBe64(data))) return -1;
+  return static_cast<int64_t>(readBe64(data + 16));
+}
+
+}  // namespace mocart

@@ -1,0 +1,671 @@
+#include "mocart/recorder.hpp"
+
+#include "mocart/channels.hpp"
+#include "mocart/logio.hpp"
+#include "mocart/process.hpp"
+#include "mocart/seq.hpp"
+
+#include <lcm/lcm-cpp.hpp>
+#include <lcm/lcm_version.h>
+#include <mocart/log_metadata_t.hpp>
+#include <mocart/recorder_status_t.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <dirent.h>
+#include <fstream>
+#include <memory>
+#include <netinet/in.h>
+#include <pthread.h>
+#include <pwd.h>
+#include <random>
+#include <sched.h>
+#include <sstream>
+#include <stdexcept>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <thread>
+#include <unistd.h>
+
+#ifndef MOCART_SOURCE_DIR
+#define MOCART_SOURCE_DIR ""
+#endif
+#ifndef MOCART_BUILD_REVISION
+#define MOCART_BUILD_REVISION "unknown"
+#endif
+
+namespace mocart::recorder {
+
+// ---------------------------------------------------------------------------------------------------- helpers
+
+std::string splitFileName(const std::string& base, int index) {
+  if (index <= 0) return base;
+  char num[16];
+  std::snprintf(num, sizeof(num), "%05d", index);
+  const std::string ext = ".lcmlog";
+  const size_t slash = base.find_last_of('/');
+  const size_t name_start = slash == std::string::npos ? 0 : slash + 1;
+  if (base.size() - name_start > ext.size() && base.compare(base.size() - ext.size(), ext.size(), ext) == 0) {
+    return base.substr(0, base.size() - ext.size()) + "." + num + ext;
+  }
+  return base + "." + num;
+}
+
+std::string urlWithRecvBuf(const std::string& url_in, int64_t bytes, bool override) {
+  std::string url = url_in.empty() ? "udpm://239.255.76.67:7667" : url_in;
+  if (url.rfind("udpm://", 0) != 0) return url_in;
+  const std::string key = "recv_buf_size=";
+  const size_t q = url.find('?');
+  const std::string value = key + std::to_string(bytes);
+  if (q == std::string::npos) return url + "?" + value;
+  size_t p = url.find(key, q);
+  while (p != std::string::npos && url[p - 1] != '?' && url[p - 1] != '&') p = url.find(key, p + 1);
+  if (p == std::string::npos) return url + "&" + value;
+  if (!override && std::atoll(url.c_str() + p + key.size()) >= bytes) return url;
+  const size_t end = url.find('&', p);
+  return url.substr(0, p) + value + (end == std::string::npos ? "" : url.substr(end));
+}
+
+std::string quoteCommandLine(int argc, char** argv) {
+  std::string s;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i) s += ' ';
+    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                         "0123456789-_./=:,+@%") == std::string::npos;
+    if (plain) {
+      s += a;
+    } else {
+      s += '\'';
+      for (char c : a) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      s += '\'';
+    }
+  }
+  return s;
+}
+
+// ------------------------------------------------------------------------------------------------------ queue
+
+bool MessageQueue::push(QueuedMessage&& m, int64_t seq) {
+  const int64_t cost = m.cost();
+  bool queued = false;
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    ++st_.received;
+    ChannelCounts& c = ch_[m.channel];
+    ++c.received;
+    if (seq >= 0) {
+      if (c.seq_gaps < 0) c.seq_gaps = 0;
+      if (c.last_seq >= 0 && seq > c.last_seq + 1) c.seq_gaps += seq - c.last_seq - 1;
+      if (c.last_seq >= 0 && seq <= c.last_seq) ++c.seq_back;
+      c.last_seq = seq;
+    }
+    if (st_.queued_bytes + cost > cap_) {
+      ++st_.cap_drops;
+      ++c.cap_drops;
+    } else {
+      st_.queued_bytes += cost;
+      ++st_.queued_messages;
+      st_.max_queued_bytes = std::max(st_.max_queued_bytes, st_.queued_bytes);
+      q_.push_back(std::move(m));
+      queued = true;
+    }
+  }
+  if (queued) cv_.notify_one();
+  return queued;
+}
+
+size_t MessageQueue::popAll(std::deque<QueuedMessage>& out, std::chrono::microseconds timeout) {
+  std::unique_lock<std::mutex> lk(mu_);
+  if (q_.empty() && timeout.count() > 0) cv_.wait_for(lk, timeout, [&] { return !q_.empty() || woken_; });
+  woken_ = false;
+  const size_t n = q_.size();
+  if (out.empty()) {
+    out.swap(q_);
+  } else {
+    for (auto& m : q_) out.push_back(std::move(m));
+    q_.clear();
+  }
+  return n;
+}
+
+void MessageQueue::release(int64_t messages, int64_t bytes) {
+  std::lock_guard<std::mutex> lk(mu_);
+  st_.queued_messages -= messages;
+  st_.queued_bytes -= bytes;
+}
+
+void MessageQueue::wake() {
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    woken_ = true;
+  }
+  cv_.notify_all();
+}
+
+MessageQueue::Stats MessageQueue::stats() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  return st_;
+}
+
+std::map<std::string, ChannelCounts> MessageQueue::channels() const {
+  std::lock_guard<std::mutex> lk(mu_);
+  return std::map<std::string, ChannelCounts>(ch_.begin(), ch_.end());
+}
+
+// ----------------------------------------------------------------------------------------------------- socket
+
+namespace {
+bool isDgramSocket(int fd) {
+  int type = 0;
+  socklen_t len = sizeof(type);
+  return fd >= 0 && getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &len) == 0 && type == SOCK_DGRAM;
+}
+int boundPort(int fd) {
+  sockaddr_storage sa{};
+  socklen_t len = sizeof(sa);
+  if (getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len) != 0) return -1;
+  if (sa.ss_family == AF_INET) return ntohs(reinterpret_cast<sockaddr_in*>(&sa)->sin_port);
+  return -1;
+}
+}  // namespace
+
+SocketInfo findSocket(int lcm_fd, int port) {
+  SocketInfo s;
+  int fd = isDgramSocket(lcm_fd) ? lcm_fd : -1;
+  if (fd < 0) {
+    // Not the socket itself (a notification pipe on some providers): look for our UDP socket on the port.
+    if (DIR* d = opendir("/proc/self/fd")) {
+      while (dirent* e = readdir(d)) {
+        const int f = std::atoi(e->d_name);
+        if (f > 2 && isDgramSocket(f) && boundPort(f) == port) {
+          fd = f;
+          break;
+        }
+      }
+      closedir(d);
+    }
+  }
+  if (fd < 0) return s;
+  s.fd = fd;
+  struct stat st {};
+  if (fstat(fd, &st) == 0) s.inode = static_cast<unsigned long>(st.st_ino);
+  int buf = 0;
+  socklen_t len = sizeof(buf);
+  if (getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &buf, &len) == 0) s.recv_buf_bytes = buf;
+  return s;
+}
+
+int64_t kernelDrops(unsigned long inode) {
+  if (inode == 0) return -1;
+  for (const char* path : {"/proc/self/net/udp", "/proc/self/net/udp6"}) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::vector<std::string> f;
+      std::string t;
+      while (ls >> t) f.push_back(t);
+      // sl local rem st tx:rx tr:tm retrnsmt uid timeout inode ref pointer drops
+      if (f.size() >= 13 && std::strtoul(f[9].c_str(), nullptr, 10) == inode) {
+        return std::strtoll(f[12].c_str(), nullptr, 10);
+      }
+    }
+  }
+  return -1;
+}
+
+int64_t rmemMax() {
+  std::ifstream in("/proc/sys/net/core/rmem_max");
+  int64_t v = -1;
+  if (in >> v) return v;
+  return -1;
+}
+
+// --------------------------------------------------------------------------------------------------- recorder
+
+namespace {
+std::string runCommand(const std::string& cmd) {
+  std::string out;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char b[256];
+    while (std::fgets(b, sizeof(b), p)) out += b;
+    pclose(p);
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+int urlPort(const std::string& url) {
+  // udpm://ADDR:PORT?...
+  const size_t scheme = url.find("://");
+  if (scheme == std::string::npos) return 7667;
+  const size_t colon = url.find(':', scheme + 3);
+  if (colon == std::string::npos) return 7667;
+  return std::atoi(url.c_str() + colon + 1);
+}
+std::string mib(int64_t b) {
+  char s[32];
+  std::snprintf(s, sizeof(s), "%.1f MiB", static_cast<double>(b) / (1024.0 * 1024.0));
+  return s;
+}
+}  // namespace
+
+struct Recorder::Impl {
+  Options opt;
+  std::string url;
+  int64_t session_id = 0, session_start = 0;
+  MessageQueue queue;
+  std::unique_ptr<lcm::LCM> rx, pub;
+  std::unique_ptr<StatusReporter> status;
+  std::thread rx_thread, wr_thread;
+  std::atomic<bool> stop_rx{false}, rx_done{false};
+  std::atomic<int64_t> own_echoes{0};
+  std::string priority_note;
+  SocketInfo sock;
+  // Metadata fixed for the run.
+  std::string host, user, revision, lcm_version, options_json;
+  // Writer-thread state (read by stop() after the join).
+  std::unique_ptr<LogWriter> w;
+  int file_index = 0;
+  int64_t file_open_utime = 0, file_bus = 0, bus_before_file = 0;
+  int64_t appended_bus = 0, last_ts = 0, status_seq = 0, fsyncs = 0;
+  int64_t closed_bytes = 0, closed_lost_tagged = 0, closed_errors = 0, max_call_us = 0;
+  int64_t reported_errors = 0, reported_cap_drops = 0, reported_kernel = 0, last_error_log_us = 0;
+  int64_t next_rotate_retry = 0;
+  int64_t kernel_drops = -1;
+  bool in_error = false;
+  std::string last_error;
+  std::vector<std::string> files;
+  int exit_code = 0;
+
+  explicit Impl(Options o) : opt(std::move(o)), queue(static_cast<int64_t>(opt.max_queue_mb * 1024 * 1024)) {}
+
+  int64_t lostTagged() const { return closed_lost_tagged + (w ? w->lostTagged() : 0); }
+  int64_t writeErrors() const { return closed_errors + (w ? w->writeErrors() : 0); }
+  int64_t bytesWritten() const { return closed_bytes + (w ? w->bytes() : 0); }
+  int64_t ownTs() const { return last_ts > 0 ? last_ts : nowUtime(); }
+
+  void onMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    const auto* d = static_cast<const uint8_t*>(rbuf->data);
+    const size_t n = rbuf->data_size;
+    // Our own RECORDER_STATUS, echoed by the bus: it is in the log already (written directly).
+    if (n >= 32 && channel == channels::kRecorderStatus && static_cast<int64_t>(readBe64(d + 24)) == session_id) {
+      own_echoes.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    QueuedMessage m;
+    m.recv_utime = rbuf->recv_utime;
+    m.channel = channel;
+    m.data.assign(d, d + n);
+    queue.push(std::move(m), messageSeq(d, n));
+  }
+
+  void receiveLoop() {
+    if (opt.priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = opt.priority;
+      const int rc = pthread_setschedparam(pthread_self(), SCHED_RR, &sp);
+      priority_note = rc == 0 ? "SCHED_RR " + std::to_string(opt.priority)
+                              : std::string("normal (SCHED_RR refused: ") + std::strerror(rc) + ")";
+    } else {
+      priority_note = "normal (--priority 0)";
+    }
+    while (!stop_rx.load()) rx->handleTimeout(100);
+    // Drain what the kernel still holds (bounded, in case a publisher never stops).
+    const int64_t until = nowUtime() + 2000000;
+    while (rx->handleTimeout(0) > 0 && nowUtime() < until) {
+    }
+    rx_done = true;
+    queue.wake();
+  }
+
+  log_metadata_t metadata() const {
+    log_metadata_t m;
+    m.utime = nowUtime();
+    m.session_id = session_id;
+    m.file_index = file_index;
+    m.session_start_utime = session_start;
+    m.messages_before = bus_before_file;
+    m.recorder = "mocart-record " MOCART_VERSION;
+    m.mocart_revision = revision;
+    m.lcm_version = lcm_version;
+    m.host = host;
+    m.user = user;
+    m.pid = static_cast<int32_t>(getpid());
+    m.lcm_url = url;
+    m.channels = opt.channels;
+    m.command_line = opt.command_line;
+    m.options_json = options_json;
+    return m;
+  }
+
+  recorder_status_t statusMessage(const std::string& state) {
+    recorder_status_t s;
+    s.utime = nowUtime();
+    s.seq = status_seq++;
+    s.session_id = session_id;
+    s.file_index = file_index;
+    s.state = state;
+    const auto q = queue.stats();
+    s.received = q.received;
+    s.written = appended_bus - lostTagged();
+    s.queued_messages = q.queued_messages;
+    s.queued_bytes = q.queued_bytes;
+    s.max_queued_bytes = q.max_queued_bytes;
+    s.queue_cap_bytes = queue.capBytes();
+    s.cap_drops = q.cap_drops;
+    s.unwritten = lostTagged();
+    s.write_errors = writeErrors();
+    s.last_error = last_error;
+    kernel_drops = kernelDrops(sock.inode);
+    s.kernel_drops = kernel_drops;
+    s.recv_buf_bytes = sock.recv_buf_bytes;
+    s.bytes_written = bytesWritten();
+    s.fsyncs = fsyncs;
+    s.max_write_latency_us = std::max(max_call_us, w ? w->maxCallUs() : 0);
+    s.own_echoes = own_echoes.load();
+    for (const auto& [name, c] : queue.channels()) {
+      s.channel.push_back(name);
+      s.channel_received.push_back(c.received);
+      s.channel_cap_drops.push_back(c.cap_drops);
+      s.channel_seq_gaps.push_back(c.seq_gaps);
+      s.channel_last_seq.push_back(c.last_seq);
+    }
+    s.num_channels = static_cast<int32_t>(s.channel.size());
+    return s;
+  }
+
+  template <class T>
+  void writeOwn(const char* channel, const T& msg) {
+    std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
+    msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+    w->append(ownTs(), channel, buf.data(), buf.size(), false);
+    checkErrors();
+  }
+
+  void checkErrors() {
+    const int64_t errs = writeErrors();
+    if (errs > reported_errors) {
+      reported_errors = errs;
+      if (w && !w->lastError().empty()) last_error = w->lastError();
+      in_error = true;
+      const int64_t now = nowUtime();
+      if (now - last_error_log_us > 5000000) {
+        last_error_log_us = now;
+        spdlog::error("{} ({} write errors, {} messages not written so far; still receiving and counting)",
+                      last_error, errs, lostTagged());
+      }
+    }
+  }
+
+  std::unique_ptr<LogWriter> openFile(int index) {
+    LogWriter::Options wo;
+    wo.exclusive = !opt.force;
+    auto nw = std::make_unique<LogWriter>(splitFileName(opt.out, index), wo);
+    return nw;
+  }
+
+  void startFile(std::unique_ptr<LogWriter> nw, int index) {
+    w = std::move(nw);
+    file_index = index;
+    file_open_utime = nowUtime();
+    file_bus = 0;
+    bus_before_file = appended_bus;
+    files.push_back(w->path());
+    writeOwn(channels::kLogMetadata, metadata());
+  }
+
+  void finishFile() {
+    w->sync();
+    checkErrors();
+    ++fsyncs;
+    w->close();
+    checkErrors();
+    closed_bytes += w->fileBytes();
+    closed_lost_tagged += w->lostTagged();
+    closed_errors += w->writeErrors();
+    max_call_us = std::max(max_call_us, w->maxCallUs());
+  }
+
+  void rotate() {
+    const int64_t now = nowUtime();
+    if (now < next_rotate_retry) return;
+    std::unique_ptr<LogWriter> nw;
+    try {
+      nw = openFile(file_index + 1);
+    } catch (const std::exception& e) {
+      ++closed_errors;
+      last_error = e.what();
+      checkErrors();
+      spdlog::error("cannot start the next file ({}); carrying on in {}", e.what(), w->path());
+      next_rotate_retry = now + 1000000;
+      return;
+    }
+    writeOwn(channels::kRecorderStatus, statusMessage(in_error ? "write_error" : "running"));
+    finishFile();
+    startFile(std::move(nw), file_index + 1);
+    spdlog::info("now writing {}", w->path());
+  }
+
+  void writeMessage(const QueuedMessage& m) {
+    if (file_bus > 0) {
+      const bool by_size = opt.split_mb > 0 && w->bytes() + 28 + static_cast<int64_t>(m.channel.size() + m.data.size()) >
+                                                  static_cast<int64_t>(opt.split_mb * 1e6);
+      const bool by_time = opt.split_s > 0 && m.recv_utime - file_open_utime >= static_cast<int64_t>(opt.split_s * 1e6);
+      if (by_size || by_time) rotate();
+    }
+    const bool ok = w->append(m.recv_utime, m.channel, m.data.data(), m.data.size(), true);
+    ++appended_bus;
+    ++file_bus;
+    last_ts = std::max(last_ts, m.recv_utime);
+    if (!ok) checkErrors();
+  }
+
+  void doSync() {
+    const int64_t errs = writeErrors();
+    const bool ok = w->sync();
+    ++fsyncs;
+    checkErrors();
+    if (ok && in_error && writeErrors() == errs) {
+      in_error = false;
+      spdlog::warn("writing again after {} write errors; {} messages were not written", writeErrors(), lostTagged());
+    }
+  }
+
+  void publishStatus(const recorder_status_t& s, bool final) {
+    pub->publish(channels::kRecorderStatus, &s);
+    status->in() = s.received;
+    status->out() = s.written;
+    status->errors() = s.write_errors;
+    status->drops() = s.cap_drops + s.unwritten + std::max<int64_t>(0, s.kernel_drops);
+    int64_t gaps = 0;
+    for (auto g : s.channel_seq_gaps) gaps += std::max<int64_t>(0, g);
+    status->seqGaps() = gaps;
+    status->set("cap_drops", s.cap_drops);
+    status->set("unwritten", s.unwritten);
+    status->set("kernel_drops", s.kernel_drops);
+    status->set("queued_bytes", s.queued_bytes);
+    status->set("max_queued_bytes", s.max_queued_bytes);
+    status->set("recv_buf_bytes", s.recv_buf_bytes);
+    status->set("file_index", s.file_index);
+    status->set("own_echoes", s.own_echoes);
+    status->setState(final ? "finished" : (in_error ? "write_error" : "running"));
+    status->tick(final);
+  }
+
+  void periodicStatus() {
+    auto s = statusMessage(in_error ? "write_error" : "running");
+    writeOwn(channels::kRecorderStatus, s);
+    publishStatus(s, false);
+    if (s.cap_drops > reported_cap_drops) {
+      spdlog::error("{} messages dropped at the memory cap ({}; --max-queue-mb)", s.cap_drops - reported_cap_drops,
+                    mib(queue.capBytes()));
+      reported_cap_drops = s.cap_drops;
+    }
+    if (s.kernel_drops > reported_kernel) {
+      spdlog::error("the kernel dropped {} datagrams on the recorder's socket (receive buffer {} B; raise "
+                    "--recv-buf-mb and net.core.rmem_max)",
+                    s.kernel_drops - reported_kernel, s.recv_buf_bytes);
+      reported_kernel = s.kernel_drops;
+    }
+  }
+
+  void writeLoop() {
+    const int64_t sync_us = std::max<int64_t>(1000, static_cast<int64_t>(opt.fsync_s * 1e6));
+    const int64_t status_us = std::max<int64_t>(10000, static_cast<int64_t>(opt.status_s * 1e6));
+    int64_t next_sync = nowUtime() + sync_us, next_status = nowUtime() + status_us;
+    std::deque<QueuedMessage> batch;
+    for (;;) {
+      const bool last_round = rx_done.load();
+      const int64_t now = nowUtime();
+      const int64_t wait = std::clamp<int64_t>(std::min(next_sync, next_status) - now, 0, 200000);
+      queue.popAll(batch, std::chrono::microseconds(last_round ? 0 : wait));
+      int64_t n = 0, bytes = 0;
+      while (!batch.empty()) {
+        const QueuedMessage& m = batch.front();
+        writeMessage(m);
+        ++n;
+        bytes += m.cost();
+        batch.pop_front();
+        if (n == 512) {
+          queue.release(n, bytes);
+          n = bytes = 0;
+        }
+      }
+      if (n) queue.release(n, bytes);
+      const int64_t t = nowUtime();
+      if (t >= next_sync) {
+        doSync();
+        next_sync = t + sync_us;
+      }
+      if (t >= next_status) {
+        periodicStatus();
+        next_status = t + status_us;
+      }
+      if (last_round && queue.stats().queued_messages == 0) break;
+    }
+    // The closing summary: the last event of the last file.
+    auto s = statusMessage("stopped");
+    writeOwn(channels::kRecorderSummary, s);
+    finishFile();
+    publishStatus(s, true);
+    const int64_t lost = s.cap_drops + s.unwritten + std::max<int64_t>(0, s.kernel_drops);
+    exit_code = lost > 0 ? 1 : 0;
+    if (s.received != s.written + s.cap_drops + s.unwritten) {
+      spdlog::error("accounting mismatch: received {} != written {} + cap drops {} + unwritten {}", s.received,
+                    s.written, s.cap_drops, s.unwritten);
+      exit_code = 1;
+    }
+    final_status = s;
+  }
+
+  recorder_status_t final_status;
+};
+
+Recorder::Recorder(Options opt) : impl_(new Impl(std::move(opt))) {}
+Recorder::~Recorder() {
+  if (impl_->rx_thread.joinable() || impl_->wr_thread.joinable()) stop();
+  delete impl_;
+}
+
+void Recorder::start() {
+  Impl& I = *impl_;
+  const Options& o = I.opt;
+  if (o.out.empty()) throw std::runtime_error("no output file given");
+  if (o.max_queue_mb <= 0 || o.fsync_s <= 0 || o.status_s <= 0 || o.recv_buf_mb <= 0 || o.split_mb < 0 || o.split_s < 0) {
+    throw std::runtime_error("--max-queue-mb, --fsync-s, --status-s and --recv-buf-mb must be > 0, --split-* >= 0");
+  }
+  std::random_device rd;
+  I.session_id = static_cast<int64_t>((uint64_t(rd()) << 32) ^ uint64_t(rd()) ^ uint64_t(nowUtime())) & INT64_MAX;
+  I.session_start = nowUtime();
+  char host[256] = {0};
+  gethostname(host, sizeof(host) - 1);
+  I.host = host;
+  if (const passwd* pw = getpwuid(geteuid())) I.user = pw->pw_name;
+  I.revision = runCommand(std::string("git -C '") + MOCART_SOURCE_DIR + "' describe --always --dirty 2>/dev/null");
+  if (I.revision.empty()) I.revision = MOCART_BUILD_REVISION;
+  I.lcm_version = std::to_string(LCM_VERSION_MAJOR) + "." + std::to_string(LCM_VERSION_MINOR) + "." +
+                  std::to_string(LCM_VERSION_PATCH);
+  std::string base_url = o.lcm_url;
+  if (base_url.empty()) {
+    if (const char* e = std::getenv("LCM_DEFAULT_URL")) base_url = e;
+  }
+  I.url = urlWithRecvBuf(base_url, static_cast<int64_t>(o.recv_buf_mb * 1024 * 1024), o.recv_buf_given);
+  int64_t want = 0;
+  if (const size_t p = I.url.find("recv_buf_size="); p != std::string::npos) want = std::atoll(I.url.c_str() + p + 14);
+  nlohmann::json j = {{"out", o.out},           {"lcm_url", I.url},         {"channels", o.channels},
+                      {"recv_buf_mb", o.recv_buf_mb}, {"max_queue_mb", o.max_queue_mb}, {"fsync_s", o.fsync_s},
+                      {"split_mb", o.split_mb}, {"split_s", o.split_s},     {"priority", o.priority},
+                      {"status_s", o.status_s}, {"force", o.force}};
+  I.options_json = j.dump();
+
+  // The first file before the bus: a recorder that cannot write must not pretend to record.
+  I.startFile(I.openFile(0), 0);
+  if (!I.w->sync()) throw std::runtime_error(I.w->lastError());
+
+  I.pub = openBus(base_url.empty() ? "" : base_url);
+  I.status = std::make_unique<StatusReporter>(I.pub.get(), "mocart-record");
+  I.rx = openBus(I.url);
+  lcm::Subscription* sub = I.rx->subscribe(o.channels, &Impl::onMessage, &I);
+  if (!sub) throw std::runtime_error("cannot subscribe to '" + o.channels + "'");
+  sub->setQueueCapacity(0);  // unlimited: the handler returns at once, LCM must never drop for us
+  I.sock = findSocket(I.rx->getFileno(), urlPort(I.url));
+  if (I.sock.fd < 0) {
+    spdlog::warn("cannot find the recorder's UDP socket: receive buffer and kernel drops unknown");
+  } else {
+    // The kernel reports twice what it grants (the doubling covers its bookkeeping).
+    const int64_t got = I.sock.recv_buf_bytes / 2;
+    if (want > 0 && got < want) {
+      spdlog::warn("the kernel capped the socket receive buffer at {} B ({} asked; net.core.rmem_max = {}): "
+                   "raise it with `sysctl -w net.core.rmem_max={}`",
+                   got, want, rmemMax(), want);
+    }
+  }
+  // Signals go to the main thread only.
+  sigset_t block, old;
+  sigemptyset(&block);
+  sigaddset(&block, SIGINT);
+  sigaddset(&block, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &block, &old);
+  I.rx_thread = std::thread([&I] { I.receiveLoop(); });
+  I.wr_thread = std::thread([&I] { I.writeLoop(); });
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  spdlog::info("recording {} ({}) from {} into {}; receive buffer {} B; receive thread {}; queue cap {}; sync every "
+               "{} s{}",
+               o.channels, I.revision, I.url, o.out, I.sock.recv_buf_bytes, I.priority_note, mib(I.queue.capBytes()),
+               o.fsync_s,
+               o.split_mb > 0 || o.split_s > 0
+                   ? "; split at " + (o.split_mb > 0 ? std::to_string(o.split_mb) + " MB " : std::string()) +
+                         (o.split_s > 0 ? std::to_string(o.split_s) + " s" : std::string())
+                   : std::string());
+}
+
+int Recorder::stop() {
+  Impl& I = *impl_;
+  I.stop_rx = true;
+  if (I.rx_thread.joinable()) I.rx_thread.join();
+  I.rx_done = true;
+  I.queue.wake();
+  if (I.wr_thread.joinable()) I.wr_thread.join();
+  return I.exit_code;
+}
+
+std::string Recorder::summaryLine() const {
+  const recorder_status_t& s = impl_->final_status;
+  std::string files;
+  for (const auto& f : impl_->files) files += (files.empty() ? "" : ", ") + f;
+  return "received " + std::to_string(s.received) + ", written " + std::to_string(s.written) + ", cap drops " +
+         std::to_string(s.cap_drops) + ", unwritten " + std::to_string(s.unwritten) + ", kernel drops " +
+         std::to_string(s.kernel_drops) + ", write errors " + std::to_string(s.write_errors) + ", max queued " +
+         mib(s.max_queued_bytes) + ", own status echoes " + std::to_string(s.own_echoes) + "; " +
+         std::to_string(impl_->files.size()) + " file(s): " + files;
+}
+
+}  // namespace mocart::recorder
