@@ -2,3 +2,8 @@
 find_package(benchmark REQUIRED)
 add_executable(mocart_bench bench_estimator.cpp)
 target_link_libraries(mocart_bench PRIVATE mocart_estimator_node benchmark::benchmark mocart_warnings)
+
+# The recorder benchmark's paced publisher and loss counter (bench/recorder_loss.sh; also used by the recorder's
+# integration tests).
+add_executable(mocart-bench-publisher bench_publisher.cpp)
+target_link_libraries(mocart-bench-publisher PRIVATE mocart_common CLI11::CLI11 mocart_warnings)

@@ -197,7 +197,8 @@ SocketInfo findSocket(int lcm_fd, int port) {
   if (fstat(fd, &st) == 0) s.inode = static_cast<unsigned long>(st.st_ino);
   int buf = 0;
   socklen_t len = sizeof(buf);
-  if (getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &buf, &len) == 0) s.recv_buf_bytes = buf;
+  // The kernel reports twice what was granted (the doubling covers its bookkeeping): keep the granted size.
+  if (getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &buf, &len) == 0) s.recv_buf_bytes = buf / 2;
   return s;
 }
 
@@ -619,8 +620,7 @@ void Recorder::start() {
   if (I.sock.fd < 0) {
     spdlog::warn("cannot find the recorder's UDP socket: receive buffer and kernel drops unknown");
   } else {
-    // The kernel reports twice what it grants (the doubling covers its bookkeeping).
-    const int64_t got = I.sock.recv_buf_bytes / 2;
+    const int64_t got = I.sock.recv_buf_bytes;
     if (want > 0 && got < want) {
       spdlog::warn("the kernel capped the socket receive buffer at {} B ({} asked; net.core.rmem_max = {}): "
                    "raise it with `sysctl -w net.core.rmem_max={}`",

@@ -8,9 +8,12 @@ import mocart
 
 types = {t._get_packed_fingerprint(): t for t in (
     mocart.encoders_t, mocart.gyro_t, mocart.mocap_frame_t, mocart.cart_pose_t, mocart.markers_world_t,
-    mocart.ground_truth_t, mocart.session_info_t, mocart.status_t, mocart.estimator_ack_t)}
-counts, errors, last = Counter(), 0, {}
+    mocart.ground_truth_t, mocart.session_info_t, mocart.status_t, mocart.estimator_ack_t, mocart.raw_bytes_t,
+    mocart.log_metadata_t, mocart.recorder_status_t)}
+counts, errors, last, first = Counter(), 0, {}, None
 for ev in lcm.EventLog(sys.argv[1], "r"):
+    if first is None:
+        first = ev
     t = types.get(ev.data[:8])
     if t is None:
         continue
@@ -26,4 +29,8 @@ for (ch, name), n in sorted(counts.items()):
 g = last.get("CART_POSE_GYRO")
 if g is not None:
     print("last gyro pose x=%.3f y=%.3f yaw=%.3f distance=%.2f" % (g.x_m, g.y_m, g.yaw_rad, g.distance_m))
+if first is not None and first.channel == "LOG_METADATA":
+    m = mocart.log_metadata_t.decode(first.data)
+    print("first event LOG_METADATA file_index %d session %016x host %s revision %s" % (
+        m.file_index, m.session_id, m.host, m.mocart_revision))
 print("decode errors", errors)

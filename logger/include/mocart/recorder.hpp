@@ -102,7 +102,7 @@ class MessageQueue {
 struct SocketInfo {
   int fd = -1;
   unsigned long inode = 0;
-  int64_t recv_buf_bytes = -1;  ///< getsockopt(SO_RCVBUF) (the kernel reports twice the usable size)
+  int64_t recv_buf_bytes = -1;  ///< granted receive buffer: getsockopt(SO_RCVBUF) / 2 (the kernel reports it doubled)
 };
 /// Finds the UDP socket behind an LCM file descriptor (or, if that is not a socket, the process's UDP socket
 /// bound to `port`).

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Given mocart-record on a private bus, when a whole simulated session is replayed at full speed (no pacing:
+# stock lcm-logger's 30-message queue drops such bursts), then the log holds every message unchanged, starts with
+# LOG_METADATA and ends with RECORDER_SUMMARY, the recorder's counts agree with the log; the stock lcm-logplayer
+# replays it and Python's lcm.EventLog decodes every mocart message in it.
+NETNS=1
+source "$(dirname "$0")/lib.sh"
+"$BIN/mocart-simlog" --sim straight_20m --seed 9 -o sim.lcmlog 2>/dev/null
+"$RECORD" rec.lcmlog 2> rec.err & rec=$!; sleep 0.5   # subscribed before anything is published
+"$BIN/mocart-playback" --fast sim.lcmlog > play.out 2>&1
+sleep 0.5
+kill -INT "$rec"; wait "$rec" || { cat rec.err; fail "the recorder reported losses (exit $?)"; }
+"$BIN/mocart-logdiff" --by-seq sim.lcmlog rec.lcmlog -c 'ENCODERS|GYRO|MOCAP|GROUND_TRUTH' > diff.out 2>&1 ||
+  { cat diff.out; fail "recorded messages differ from the simulation or are missing"; }
+n_sim=$(( $(count sim.lcmlog ENCODERS) + $(count sim.lcmlog GYRO) + $(count sim.lcmlog MOCAP) + $(count sim.lcmlog GROUND_TRUTH) ))
+n_rec=$(( $(count rec.lcmlog ENCODERS) + $(count rec.lcmlog GYRO) + $(count rec.lcmlog MOCAP) + $(count rec.lcmlog GROUND_TRUTH) ))
+[[ $n_rec == "$n_sim" ]] || fail "expected $n_sim sensor and truth messages, recorded $n_rec"
+pass "a full-speed replay of $n_sim messages recorded with none missing and none changed"
+
+"$BIN/mocart-loginfo" rec.lcmlog > info.out
+cat info.out
+grep -q "check: the files hold the .* bus messages the recorder wrote" info.out || fail "recorder count and log disagree"
+grep -q "summary .*cap drops 0, unwritten 0, write errors 0, kernel drops 0" info.out || fail "summary not clean"
+grep -q "^seq gaps (messages lost before the log): 0" info.out || fail "seq gaps in the recorded log"
+[[ $(count rec.lcmlog LOG_METADATA) == 1 && $(count rec.lcmlog RECORDER_SUMMARY) == 1 ]] || fail "metadata/summary events"
+grep -q "stopped: received" rec.err || fail "no summary on stderr"
+pass "LOG_METADATA first, RECORDER_SUMMARY last, the recorder's counts equal the log's"
+
+PY="$ROOT/.venv/bin/python"
+PYTHONPATH="$ROOT/build/lcmtypes/gen" "$PY" "$ROOT/tests/integration/decode_log.py" rec.lcmlog > py.out || { cat py.out; fail "python decode failed"; }
+grep -q "^MOCAP mocap_frame_t $(count sim.lcmlog MOCAP) " py.out || { cat py.out; fail "python: MOCAP count"; }
+grep -q "^LOG_METADATA log_metadata_t 1 " py.out || { cat py.out; fail "python: metadata"; }
+grep -q "^RECORDER_SUMMARY recorder_status_t 1 " py.out || { cat py.out; fail "python: summary"; }
+grep -q "^first event LOG_METADATA file_index 0 " py.out || { cat py.out; fail "python: the first event is not the metadata"; }
+grep -q "^decode errors 0" py.out || { cat py.out; fail "python decode errors"; }
+pass "Python lcm.EventLog decodes every mocart message, the metadata first"
+
+"$RECORD" again.lcmlog 2> again.err & logger=$!; sleep 0.5
+"$LCM_LOGPLAYER" -s 4 rec.lcmlog
+sleep 0.5
+kill -INT "$logger"; wait "$logger" || { cat again.err; fail "second recorder lost messages"; }
+"$BIN/mocart-logdiff" --by-seq --max-missing 0 rec.lcmlog again.lcmlog -c 'ENCODERS|GYRO|MOCAP|GROUND_TRUTH' > diff2.out 2>&1 ||
+  { cat diff2.out; fail "lcm-logplayer's replay of the recorder's log differs"; }
+pass "lcm-logplayer replays the recorder's log: $(tail -1 diff2.out | sed 's/.*\] //')"
