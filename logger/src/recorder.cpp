@@ -279,6 +279,7 @@ struct Recorder::Impl {
   int64_t closed_bytes = 0, closed_lost_tagged = 0, closed_errors = 0, max_call_us = 0;
   int64_t reported_errors = 0, reported_cap_drops = 0, reported_kernel = 0, last_error_log_us = 0;
   int64_t next_rotate_retry = 0;
+  int64_t status_event_bytes = 1024;  ///< size of the last RECORDER_STATUS event (room kept for the closing one)
   int64_t kernel_drops = -1;
   bool in_error = false;
   std::string last_error;
@@ -386,6 +387,7 @@ struct Recorder::Impl {
   void writeOwn(const char* channel, const T& msg) {
     std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
     msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+    if (std::strcmp(channel, channels::kRecorderStatus) == 0) status_event_bytes = static_cast<int64_t>(28 + 15 + buf.size());
     w->append(ownTs(), channel, buf.data(), buf.size(), false);
     checkErrors();
   }
@@ -456,8 +458,10 @@ struct Recorder::Impl {
 
   void writeMessage(const QueuedMessage& m) {
     if (file_bus > 0) {
-      const bool by_size = opt.split_mb > 0 && w->bytes() + 28 + static_cast<int64_t>(m.channel.size() + m.data.size()) >
-                                                  static_cast<int64_t>(opt.split_mb * 1e6);
+      // Room is kept for the file's closing RECORDER_STATUS (it grows with the channels: twice the last one).
+      const bool by_size = opt.split_mb > 0 && w->bytes() + 28 + static_cast<int64_t>(m.channel.size() + m.data.size()) +
+                                                       2 * status_event_bytes + 1024 >
+                                                   static_cast<int64_t>(opt.split_mb * 1e6);
       const bool by_time = opt.split_s > 0 && m.recv_utime - file_open_utime >= static_cast<int64_t>(opt.split_s * 1e6);
       if (by_size || by_time) rotate();
     }
@@ -589,8 +593,6 @@ void Recorder::start() {
   gethostname(host, sizeof(host) - 1);
   I.host = host;
   if (const passwd* pw = getpwuid(geteuid())) I.user = pw->pw_name;
-  I.revision = runCommand(std::string("git -C '") + MOCART_SOURCE_DIR + "' describe --always --dirty 2>/dev/null");
-  if (I.revision.empty()) I.revision = MOCART_BUILD_REVISION;
   I.lcm_version = std::to_string(LCM_VERSION_MAJOR) + "." + std::to_string(LCM_VERSION_MINOR) + "." +
                   std::to_string(LCM_VERSION_PATCH);
   std::string base_url = o.lcm_url;
@@ -606,10 +608,9 @@ void Recorder::start() {
                       {"status_s", o.status_s}, {"force", o.force}};
   I.options_json = j.dump();
 
-  // The first file before the bus: a recorder that cannot write must not pretend to record.
-  I.startFile(I.openFile(0), 0);
-  if (!I.w->sync()) throw std::runtime_error(I.w->lastError());
-
+  // The first file before the bus (a recorder that cannot create its log must not pretend to record), then the
+  // bus and the receive thread at once (a restarted recorder loses as little as possible), then the rest.
+  auto first_file = I.openFile(0);
   I.pub = openBus(base_url.empty() ? "" : base_url);
   I.status = std::make_unique<StatusReporter>(I.pub.get(), "mocart-record");
   I.rx = openBus(I.url);
@@ -634,6 +635,16 @@ void Recorder::start() {
   sigaddset(&block, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &block, &old);
   I.rx_thread = std::thread([&I] { I.receiveLoop(); });
+  I.revision = runCommand(std::string("git -C '") + MOCART_SOURCE_DIR + "' describe --always --dirty 2>/dev/null");
+  if (I.revision.empty()) I.revision = MOCART_BUILD_REVISION;
+  I.startFile(std::move(first_file), 0);
+  if (!I.w->sync()) {
+    const std::string err = I.w->lastError();
+    I.stop_rx = true;
+    I.rx_thread.join();
+    pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    throw std::runtime_error(err);
+  }
   I.wr_thread = std::thread([&I] { I.writeLoop(); });
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
