@@ -6,3 +6,10 @@ endforeach()
 # The bus tests each take the namespace's whole loopback; run them one at a time.
 set_tests_properties(integration.pipeline integration.lockstep integration.logplayer integration.gyro_pty
                      integration.encoders_devices integration.qtm_rt integration.mocap_files PROPERTIES RUN_SERIAL TRUE)
+# The recorder's tests use the benchmark's paced publisher (bench/bench_publisher.cpp).
+if(MOCART_BUILD_BENCH)
+  foreach(_t recorder recorder_restart recorder_split recorder_diskfull)
+    add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
+    set_tests_properties(integration.${_t} PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+  endforeach()
+endif()

@@ -199,7 +199,12 @@ int main(int argc, char** argv) {
       }
       const FileInfo& fl = *rf.back();
       int64_t bus = 0;
-      for (const auto* f : rf) bus += f->events - f->own;
+      int64_t own = 0;
+      for (const auto* f : rf) {
+        bus += f->events - f->own;
+        own += f->own;
+      }
+      if (f0.has_meta) std::printf("  events: %" PRId64 " bus messages, %" PRId64 " of the recorder's own\n", bus, own);
       if (fl.has_status) std::printf("  last status %s: %s\n", utc(fl.status.utime).c_str(), counters(fl.status).c_str());
       if (fl.has_summary) {
         std::printf("  summary %s: %s\n", utc(fl.summary.utime).c_str(), counters(fl.summary).c_str());
