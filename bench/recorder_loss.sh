@@ -5,6 +5,7 @@
 # lost messages from its log and prints a table.
 #   bench/recorder_loss.sh [--seconds S] [--rates "2000 10000 ..."] [--out DIR] [--logger-rt]
 #   --logger-rt: run lcm-logger at real-time priority (chrt -r 20), as the old logger/mocart-record did.
+#   RECORD_ARGS="--recv-buf-mb 64": extra mocart-record options.
 # Run by hand (not a test); figures in bench/README.md. Needs root (network namespace).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -49,7 +50,7 @@ rows=()
 for rate in $RATES; do
   ch="BENCH_$rate"
   "${logger_cmd[@]}" "$OUT/lcm-logger-$rate.lcmlog" & lg=$!; pids+=("$lg")
-  "$BIN/mocart-record" "$OUT/mocart-record-$rate.lcmlog" --force 2> "$OUT/mocart-record-$rate.err" & mr=$!; pids+=("$mr")
+  "$BIN/mocart-record" "$OUT/mocart-record-$rate.lcmlog" --force ${RECORD_ARGS:-} 2> "$OUT/mocart-record-$rate.err" & mr=$!; pids+=("$mr")
   sleep 1
   "$BIN/mocart-bench-publisher" --rate "$rate" --seconds "$SECONDS_" --channel "$ch" > "$OUT/pub-$rate.out"
   sleep 2   # let both drain

@@ -21,7 +21,7 @@ BIN="$ROOT/build/bin"
 echo "== 1/4 set-up and build"
 bash scripts/build.sh
 
-echo "== 2/4 live session: the paper's rectangle (clockwise), drivers + estimator + lcm-logger as processes"
+echo "== 2/4 live session: the paper's rectangle (clockwise), drivers + estimator + mocart-record as processes"
 rm -rf "$OUT"; mkdir -p "$OUT/protocol"
 tools/mocart-session --sim rectangle_cw --seed 1 --speed "$SPEED" --out "$OUT/live" "${SESSION_ARGS[@]}"
 LIVE="$OUT/live/session.lcmlog"

@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   app.add_option("--lcm-url", o.lcm_url, "LCM URL (default $LCM_DEFAULT_URL, else LCM's default)");
   app.add_option("--channels", o.channels, "channels to record (regex, default .*)");
   auto* rb = app.add_option("--recv-buf-mb", o.recv_buf_mb,
-                            "socket receive buffer to ask for, MiB (default 8; overrides recv_buf_size in the URL)");
+                            "socket receive buffer to ask for, MiB (default 32; replaces recv_buf_size in the URL)");
   app.add_option("--max-queue-mb", o.max_queue_mb, "memory cap of the queue, MiB (default 256); beyond it messages are dropped and counted");
   app.add_option("--fsync-s", o.fsync_s, "flush + fdatasync interval, s (default 1)");
   app.add_option("--split-mb", o.split_mb, "start a new file beyond this size, MB (default 0: never)");

@@ -116,13 +116,14 @@ bool MessageQueue::push(QueuedMessage&& m, int64_t seq) {
       queued = true;
     }
   }
-  if (queued) cv_.notify_one();
+  // No wake-up per message: the writer takes what accumulated every few milliseconds (kWriterPollUs), so the
+  // receive thread makes no futex call and the writer no context switch per message.
   return queued;
 }
 
 size_t MessageQueue::popAll(std::deque<QueuedMessage>& out, std::chrono::microseconds timeout) {
   std::unique_lock<std::mutex> lk(mu_);
-  if (q_.empty() && timeout.count() > 0) cv_.wait_for(lk, timeout, [&] { return !q_.empty() || woken_; });
+  if (q_.empty() && timeout.count() > 0) cv_.wait_for(lk, timeout, [&] { return woken_; });
   woken_ = false;
   const size_t n = q_.size();
   if (out.empty()) {
@@ -256,6 +257,9 @@ std::string mib(int64_t b) {
   return s;
 }
 }  // namespace
+
+/// How long the writer sleeps when the queue is empty: it is not woken per message (see MessageQueue::push).
+constexpr int64_t kWriterPollUs = 5000;
 
 struct Recorder::Impl {
   Options opt;
@@ -529,7 +533,7 @@ struct Recorder::Impl {
     for (;;) {
       const bool last_round = rx_done.load();
       const int64_t now = nowUtime();
-      const int64_t wait = std::clamp<int64_t>(std::min(next_sync, next_status) - now, 0, 200000);
+      const int64_t wait = std::clamp<int64_t>(std::min(next_sync, next_status) - now, 0, kWriterPollUs);
       queue.popAll(batch, std::chrono::microseconds(last_round ? 0 : wait));
       int64_t n = 0, bytes = 0;
       while (!batch.empty()) {
@@ -621,6 +625,15 @@ void Recorder::start() {
   if (I.sock.fd < 0) {
     spdlog::warn("cannot find the recorder's UDP socket: receive buffer and kernel drops unknown");
   } else {
+    if (want > 0 && I.sock.recv_buf_bytes < want) {
+      // Capped at net.core.rmem_max. With CAP_NET_ADMIN (root) the buffer can be set past it on our socket only.
+      const int v = static_cast<int>(std::min<int64_t>(want, INT32_MAX / 2));
+      if (setsockopt(I.sock.fd, SOL_SOCKET, SO_RCVBUFFORCE, &v, sizeof(v)) == 0) {
+        I.sock = findSocket(I.sock.fd, 0);
+        spdlog::info("receive buffer set to {} B past net.core.rmem_max = {} (SO_RCVBUFFORCE, CAP_NET_ADMIN)",
+                     I.sock.recv_buf_bytes, rmemMax());
+      }
+    }
     const int64_t got = I.sock.recv_buf_bytes;
     if (want > 0 && got < want) {
       spdlog::warn("the kernel capped the socket receive buffer at {} B ({} asked; net.core.rmem_max = {}): "

@@ -9,7 +9,7 @@ fi
 BIN="${MOCART_BIN:-$ROOT/build/bin}"
 SITE="$(ls -d "$ROOT"/.venv/lib/python3*/site-packages | head -1)"
 LCM_LOGGER="$SITE/bin/lcm-logger"
-RECORD="$ROOT/logger/mocart-record"   # lcm-logger at real-time priority (docs/processes.md)
+RECORD="$ROOT/logger/mocart-record"   # the recorder (docs/processes.md)
 LCM_LOGPLAYER="$SITE/bin/lcm-logplayer"
 WORK="$(mktemp -d /tmp/mocart-it.XXXXXX)"
 trap 'rm -rf "$WORK"' EXIT

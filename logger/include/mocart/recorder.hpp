@@ -22,7 +22,7 @@ struct Options {
   std::string out;                  ///< OUT.lcmlog (split files: OUT.00001.lcmlog, ...)
   std::string lcm_url;              ///< "" = $LCM_DEFAULT_URL, else LCM's default
   std::string channels = ".*";      ///< subscription regex
-  double recv_buf_mb = 8;           ///< socket receive buffer asked for (recv_buf_size in the URL)
+  double recv_buf_mb = 32;          ///< socket receive buffer asked for (recv_buf_size in the URL)
   bool recv_buf_given = false;      ///< --recv-buf-mb given: it replaces a recv_buf_size in the URL (else it only raises it)
   double max_queue_mb = 256;        ///< memory cap of the queue between the threads
   double fsync_s = 1.0;             ///< flush + fdatasync interval
@@ -72,7 +72,8 @@ class MessageQueue {
   explicit MessageQueue(int64_t cap_bytes) : cap_(cap_bytes) {}
   /// seq: the message's sequence number or -1 (see mocart/seq.hpp). False if dropped at the cap.
   bool push(QueuedMessage&& m, int64_t seq);
-  /// Moves every queued message to the back of out; waits up to `timeout` if there is none. Returns the count.
+  /// Moves every queued message to the back of out after waiting up to `timeout` if there is none (push() does
+  /// not wake the waiter: the writer polls; wake() does). Returns the count.
   size_t popAll(std::deque<QueuedMessage>& out, std::chrono::microseconds timeout);
   /// The writer has written (or given up on) this many popped messages: they stop counting against the cap.
   void release(int64_t messages, int64_t bytes);

@@ -132,7 +132,7 @@ void writeMarkdown(const ReportInput& in, const std::string& path) {
     os << "\n";
   }
   if (!in.live.empty()) {
-    os << "## Live session (drivers, estimator and lcm-logger as separate processes on the bus)\n\n"
+    os << "## Live session (drivers, estimator and mocart-record as separate processes on the bus)\n\n"
        << sessionRows(in.live) << "\n";
   }
   if (!in.plots.empty()) {
