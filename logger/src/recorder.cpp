@@ -263,7 +263,8 @@ constexpr int64_t kWriterPollUs = 5000;
 
 struct Recorder::Impl {
   Options opt;
-  std::string url;
+  std::string url, base_url;  ///< the URL used (with recv_buf_size), the one given
+  int64_t want_buf = 0;        ///< recv_buf_size asked for
   int64_t session_id = 0, session_start = 0;
   MessageQueue queue;
   std::unique_ptr<lcm::LCM> rx, pub;
@@ -292,6 +293,8 @@ struct Recorder::Impl {
 
   explicit Impl(Options o) : opt(std::move(o)), queue(static_cast<int64_t>(opt.max_queue_mb * 1024 * 1024)) {}
 
+  // The current file's counts plus those of the files closed before it (finishFile() moves them to closed_*;
+  // w is replaced or reset right after).
   int64_t lostTagged() const { return closed_lost_tagged + (w ? w->lostTagged() : 0); }
   int64_t writeErrors() const { return closed_errors + (w ? w->writeErrors() : 0); }
   int64_t bytesWritten() const { return closed_bytes + (w ? w->bytes() : 0); }
@@ -313,15 +316,6 @@ struct Recorder::Impl {
   }
 
   void receiveLoop() {
-    if (opt.priority > 0) {
-      sched_param sp{};
-      sp.sched_priority = opt.priority;
-      const int rc = pthread_setschedparam(pthread_self(), SCHED_RR, &sp);
-      priority_note = rc == 0 ? "SCHED_RR " + std::to_string(opt.priority)
-                              : std::string("normal (SCHED_RR refused: ") + std::strerror(rc) + ")";
-    } else {
-      priority_note = "normal (--priority 0)";
-    }
     while (!stop_rx.load()) rx->handleTimeout(100);
     // Drain what the kernel still holds (bounded, in case a publisher never stops).
     const int64_t until = nowUtime() + 2000000;
@@ -559,10 +553,22 @@ struct Recorder::Impl {
       }
       if (last_round && queue.stats().queued_messages == 0) break;
     }
-    // The closing summary: the last event of the last file.
+    // The closing summary: the last event of the last file. Flushed first, so that its counts are final for
+    // every bus message (only the summary itself can still fail to be written).
+    w->flush();
+    checkErrors();
     auto s = statusMessage("stopped");
     writeOwn(channels::kRecorderSummary, s);
     finishFile();
+    if (closed_errors > s.write_errors) {
+      last_error = w->lastError();
+      spdlog::error("the closing summary or the final sync failed: {}", last_error);
+      s.write_errors = closed_errors;
+      s.last_error = last_error;
+    }
+    s.unwritten = closed_lost_tagged;
+    s.written = appended_bus - closed_lost_tagged;
+    w.reset();  // its counts are in closed_*
     publishStatus(s, true);
     const int64_t lost = s.cap_drops + s.unwritten + std::max<int64_t>(0, s.kernel_drops);
     exit_code = lost > 0 ? 1 : 0;
@@ -599,13 +605,12 @@ void Recorder::start() {
   if (const passwd* pw = getpwuid(geteuid())) I.user = pw->pw_name;
   I.lcm_version = std::to_string(LCM_VERSION_MAJOR) + "." + std::to_string(LCM_VERSION_MINOR) + "." +
                   std::to_string(LCM_VERSION_PATCH);
-  std::string base_url = o.lcm_url;
-  if (base_url.empty()) {
-    if (const char* e = std::getenv("LCM_DEFAULT_URL")) base_url = e;
+  I.base_url = o.lcm_url;
+  if (I.base_url.empty()) {
+    if (const char* e = std::getenv("LCM_DEFAULT_URL")) I.base_url = e;
   }
-  I.url = urlWithRecvBuf(base_url, static_cast<int64_t>(o.recv_buf_mb * 1024 * 1024), o.recv_buf_given);
-  int64_t want = 0;
-  if (const size_t p = I.url.find("recv_buf_size="); p != std::string::npos) want = std::atoll(I.url.c_str() + p + 14);
+  I.url = urlWithRecvBuf(I.base_url, static_cast<int64_t>(o.recv_buf_mb * 1024 * 1024), o.recv_buf_given);
+  if (const size_t p = I.url.find("recv_buf_size="); p != std::string::npos) I.want_buf = std::atoll(I.url.c_str() + p + 14);
   nlohmann::json j = {{"out", o.out},           {"lcm_url", I.url},         {"channels", o.channels},
                       {"recv_buf_mb", o.recv_buf_mb}, {"max_queue_mb", o.max_queue_mb}, {"fsync_s", o.fsync_s},
                       {"split_mb", o.split_mb}, {"split_s", o.split_s},     {"priority", o.priority},
@@ -615,7 +620,24 @@ void Recorder::start() {
   // The first file before the bus (a recorder that cannot create its log must not pretend to record), then the
   // bus and the receive thread at once (a restarted recorder loses as little as possible), then the rest.
   auto first_file = I.openFile(0);
-  I.pub = openBus(base_url.empty() ? "" : base_url);
+  try {
+    startBusAndThreads(first_file);
+  } catch (...) {
+    // Leave no empty file behind that a retry (which refuses to overwrite) would trip over.
+    const std::string path = splitFileName(o.out, 0);
+    first_file.reset();
+    I.w.reset();
+    struct stat st {};
+    if (!o.force && ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode) && st.st_size <= 4096) ::unlink(path.c_str());
+    throw;
+  }
+}
+
+void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
+  Impl& I = *impl_;
+  const Options& o = I.opt;
+  I.pub = openBus(I.base_url);
+  const int64_t want = I.want_buf;
   I.status = std::make_unique<StatusReporter>(I.pub.get(), "mocart-record");
   I.rx = openBus(I.url);
   lcm::Subscription* sub = I.rx->subscribe(o.channels, &Impl::onMessage, &I);
@@ -648,6 +670,15 @@ void Recorder::start() {
   sigaddset(&block, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &block, &old);
   I.rx_thread = std::thread([&I] { I.receiveLoop(); });
+  if (o.priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = o.priority;
+    const int rc = pthread_setschedparam(I.rx_thread.native_handle(), SCHED_RR, &sp);
+    I.priority_note = rc == 0 ? "SCHED_RR " + std::to_string(o.priority)
+                              : std::string("normal (SCHED_RR refused: ") + std::strerror(rc) + ")";
+  } else {
+    I.priority_note = "normal (--priority 0)";
+  }
   I.revision = runCommand(std::string("git -C '") + MOCART_SOURCE_DIR + "' describe --always --dirty 2>/dev/null");
   if (I.revision.empty()) I.revision = MOCART_BUILD_REVISION;
   I.startFile(std::move(first_file), 0);

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Given the three drivers, the estimator and lcm-logger as separate processes on a private bus,
+# Given the three drivers, the estimator and mocart-record as separate processes on a private bus,
 # when a simulated straight walk runs through them,
 # then the logged sensor messages equal the simulation's bytes, the estimator loses nothing, every process reports STATUS,
 # and the logged poses equal the offline tool's output on the same sensor messages.
@@ -9,18 +9,18 @@ source "$(dirname "$0")/lib.sh"
 log="$WORK/live/session.lcmlog"
 [[ -s "$log" ]] || fail "no log"
 # The same scenario regenerated in full: the bus must have carried exactly these bytes, and the live estimator's
-# poses must equal the offline estimator's on them. lcm-logger (LCM's default 30-message queue) may lose a
-# message under load; such losses are counted and must stay below 0.1 %.
+# poses must equal the offline estimator's on them. The recorder (mocart-record) must lose nothing.
 "$BIN/mocart-simlog" --like "$log" -o sim.lcmlog 2>/dev/null
 "$BIN/mocart-offline" sim.lcmlog -o reference.lcmlog 2>/dev/null
-total=$(( $(count "$log" ENCODERS) + $(count "$log" GYRO) + $(count "$log" MOCAP) ))
-"$BIN/mocart-logdiff" --by-seq --max-missing $(( total / 1000 )) reference.lcmlog "$log" \
+"$BIN/mocart-logdiff" --by-seq --max-missing 0 reference.lcmlog "$log" \
   -c 'ENCODERS|GYRO|MOCAP|GROUND_TRUTH|CART_POSE_.*|MARKERS_WORLD' > diff.out 2>&1 || { cat diff.out; fail "live pipeline differs from offline"; }
 pass "bus carried the simulation's messages and the live estimator's poses equal the offline tool's: $(tail -1 diff.out | sed 's/.*\] //')"
 gaps=$("$BIN/mocart-loginfo" "$log" | awk '/^seq gaps/ { print $NF }')
 grep -q "seq_gaps=0" "$WORK/live/estimator.out" || fail "the estimator itself missed messages"
 [[ $(count "$log" STATUS) -ge 8 ]] || fail "too few STATUS messages: $(count "$log" STATUS)"
 [[ $(count "$log" CART_POSE_GYRO) -ge $(( $(count "$log" ENCODERS) - 5 )) ]] || fail "one gyro pose per encoder sample expected"
-pass "estimator received every message (recorder losses: $gaps)"
+[[ $gaps == 0 ]] || fail "the recorded log has $gaps sequence gaps"
+grep -q "no closing summary" <("$BIN/mocart-loginfo" "$log") && fail "the recorder did not stop cleanly"
+pass "estimator received every message, and so did the recorder"
 grep -q "stopped" "$WORK/live/estimator.out" || fail "estimator did not stop cleanly on SIGTERM"
 pass "every process stopped cleanly"

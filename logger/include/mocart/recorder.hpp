@@ -11,10 +11,15 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <unordered_map>
 #include <vector>
+
+namespace mocart {
+class LogWriter;
+}
 
 namespace mocart::recorder {
 
@@ -128,6 +133,7 @@ class Recorder {
   std::string summaryLine() const;
 
  private:
+  void startBusAndThreads(std::unique_ptr<LogWriter>& first_file);
   struct Impl;
   Impl* impl_;
 };
