@@ -5,6 +5,8 @@
 # lost messages from its log and prints a table.
 #   bench/recorder_loss.sh [--seconds S] [--rates "2000 10000 ..."] [--out DIR] [--logger-rt]
 #   --logger-rt: run lcm-logger at real-time priority (chrt -r 20), as the old logger/mocart-record did.
+#   --publisher-rt: run the publisher at chrt -r 10 (below the recorder's 20), so that it reaches the high rates
+#   on two cores whose time the real-time recorder threads, the busy loop and lcm-logger share.
 #   RECORD_ARGS="--recv-buf-mb 64": extra mocart-record options.
 # Run by hand (not a test); figures in bench/README.md. Needs root (network namespace).
 set -euo pipefail
@@ -14,13 +16,14 @@ BIN="${MOCART_BIN:-$ROOT/build/bin}"
 SITE="$(ls -d "$ROOT"/.venv/lib/python3*/site-packages | head -1)"
 LCM_LOGGER="$SITE/bin/lcm-logger"
 PY="$ROOT/.venv/bin/python"
-SECONDS_=8; RATES="2000 10000 20000 50000 100000"; OUT=""; LOGGER_RT=0
+SECONDS_=8; RATES="2000 10000 20000 50000 100000"; OUT=""; LOGGER_RT=0; PUB_RT=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seconds) SECONDS_="$2"; shift 2;;
     --rates) RATES="$2"; shift 2;;
     --out) OUT="$2"; shift 2;;
     --logger-rt) LOGGER_RT=1; shift;;
+    --publisher-rt) PUB_RT=1; shift;;
     *) echo "recorder_loss: unknown option $1" >&2; exit 2;;
   esac
 done
@@ -45,6 +48,9 @@ echo "load: busy loop pid $busy, fsync writer pid $fsyncer; logs in $OUT; $(npro
 echo "URL: $LCM_DEFAULT_URL; net.core.rmem_max = $(cat /proc/sys/net/core/rmem_max)"
 logger_cmd=("$LCM_LOGGER" --quiet --force)
 [[ $LOGGER_RT == 1 ]] && logger_cmd=(chrt -r 20 "${logger_cmd[@]}")
+pub_cmd=("$BIN/mocart-bench-publisher")
+[[ $PUB_RT == 1 ]] && pub_cmd=(chrt -r 10 "${pub_cmd[@]}")
+echo "lcm-logger: ${logger_cmd[*]}; publisher: ${pub_cmd[*]}; mocart-record options: ${RECORD_ARGS:-(defaults)}"
 field() { awk -v k="$2" '{ for (i = 1; i < NF; ++i) if ($i == k) print $(i + 1) }' "$1"; }
 rows=()
 for rate in $RATES; do
@@ -52,7 +58,7 @@ for rate in $RATES; do
   "${logger_cmd[@]}" "$OUT/lcm-logger-$rate.lcmlog" & lg=$!; pids+=("$lg")
   "$BIN/mocart-record" "$OUT/mocart-record-$rate.lcmlog" --force ${RECORD_ARGS:-} 2> "$OUT/mocart-record-$rate.err" & mr=$!; pids+=("$mr")
   sleep 1
-  "$BIN/mocart-bench-publisher" --rate "$rate" --seconds "$SECONDS_" --channel "$ch" > "$OUT/pub-$rate.out"
+  "${pub_cmd[@]}" --rate "$rate" --seconds "$SECONDS_" --channel "$ch" > "$OUT/pub-$rate.out"
   sleep 2   # let both drain
   kill -INT "$lg" "$mr"; wait "$lg" || true; wait "$mr" || true
   n=$(awk '{print $3}' "$OUT/pub-$rate.out"); achieved=$(sed -E 's/.*\(([0-9]+) msg\/s.*/\1/' "$OUT/pub-$rate.out")

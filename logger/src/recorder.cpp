@@ -25,9 +25,12 @@
 #include <pwd.h>
 #include <random>
 #include <sched.h>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+#include <sys/resource.h>
 #include <sys/socket.h>
+#include <sys/syscall.h>
 #include <sys/stat.h>
 #include <thread>
 #include <unistd.h>
@@ -243,6 +246,16 @@ std::string runCommand(const std::string& cmd) {
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
   return out;
 }
+std::set<pid_t> threadIds() {
+  std::set<pid_t> ids;
+  if (DIR* d = opendir("/proc/self/task")) {
+    while (dirent* e = readdir(d)) {
+      if (e->d_name[0] != '.') ids.insert(static_cast<pid_t>(std::atoi(e->d_name)));
+    }
+    closedir(d);
+  }
+  return ids;
+}
 int urlPort(const std::string& url) {
   // udpm://ADDR:PORT?...
   const size_t scheme = url.find("://");
@@ -274,6 +287,8 @@ struct Recorder::Impl {
   std::atomic<int64_t> own_echoes{0};
   std::string priority_note;
   SocketInfo sock;
+  std::vector<pid_t> lcm_threads;  ///< threads LCM started for receiving
+  std::atomic<bool> writer_nice_ok{false};
   // Metadata fixed for the run.
   std::string host, user, revision, lcm_version, options_json;
   // Writer-thread state (read by stop() after the join).
@@ -520,6 +535,9 @@ struct Recorder::Impl {
   }
 
   void writeLoop() {
+    // Ahead of ordinary processes (a busy core would otherwise halve its share), below the real-time receive
+    // threads: nice -10 when permitted.
+    if (opt.priority > 0) writer_nice_ok = setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), -10) == 0;
     const int64_t sync_us = std::max<int64_t>(1000, static_cast<int64_t>(opt.fsync_s * 1e6));
     const int64_t status_us = std::max<int64_t>(10000, static_cast<int64_t>(opt.status_s * 1e6));
     int64_t next_sync = nowUtime() + sync_us, next_status = nowUtime() + status_us;
@@ -639,11 +657,20 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
   I.pub = openBus(I.base_url);
   const int64_t want = I.want_buf;
   I.status = std::make_unique<StatusReporter>(I.pub.get(), "mocart-record");
+  const std::set<pid_t> tasks_before = threadIds();
   I.rx = openBus(I.url);
   lcm::Subscription* sub = I.rx->subscribe(o.channels, &Impl::onMessage, &I);
   if (!sub) throw std::runtime_error("cannot subscribe to '" + o.channels + "'");
   sub->setQueueCapacity(0);  // unlimited: the handler returns at once, LCM must never drop for us
-  I.sock = findSocket(I.rx->getFileno(), urlPort(I.url));
+  const int lcm_fd = I.rx->getFileno();
+  I.sock = findSocket(lcm_fd, urlPort(I.url));
+  // LCM's udpm provider reads the socket in a thread of its own and hands messages over through a pipe (the fd
+  // lcm_get_fileno gives): that thread is the one that must keep up with the kernel buffer, so it gets the
+  // receive thread's priority too.
+  for (pid_t tid : threadIds()) {
+    if (tasks_before.count(tid)) continue;
+    I.lcm_threads.push_back(tid);
+  }
   if (I.sock.fd < 0) {
     spdlog::warn("cannot find the recorder's UDP socket: receive buffer and kernel drops unknown");
   } else {
@@ -674,7 +701,10 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
     sched_param sp{};
     sp.sched_priority = o.priority;
     const int rc = pthread_setschedparam(I.rx_thread.native_handle(), SCHED_RR, &sp);
-    I.priority_note = rc == 0 ? "SCHED_RR " + std::to_string(o.priority)
+    int lcm_ok = 0;
+    for (pid_t tid : I.lcm_threads) lcm_ok += sched_setscheduler(tid, SCHED_RR, &sp) == 0 ? 1 : 0;
+    I.priority_note = rc == 0 ? "SCHED_RR " + std::to_string(o.priority) + " (and " + std::to_string(lcm_ok) +
+                                    " LCM-internal receive thread(s))"
                               : std::string("normal (SCHED_RR refused: ") + std::strerror(rc) + ")";
   } else {
     I.priority_note = "normal (--priority 0)";
