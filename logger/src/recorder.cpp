@@ -423,8 +423,11 @@ struct Recorder::Impl {
   std::unique_ptr<LogWriter> openFile(int index) {
     LogWriter::Options wo;
     wo.exclusive = !opt.force;
-    auto nw = std::make_unique<LogWriter>(splitFileName(opt.out, index), wo);
-    return nw;
+    const std::string path = splitFileName(opt.out, index);
+    if (!opt.force && ::access(path.c_str(), F_OK) == 0) {
+      throw std::runtime_error("'" + path + "' exists: give a new name (or --force to overwrite it)");
+    }
+    return std::make_unique<LogWriter>(path, wo);
   }
 
   void startFile(std::unique_ptr<LogWriter> nw, int index) {
@@ -548,27 +551,32 @@ struct Recorder::Impl {
       const int64_t wait = std::clamp<int64_t>(std::min(next_sync, next_status) - now, 0, kWriterPollUs);
       queue.popAll(batch, std::chrono::microseconds(last_round ? 0 : wait));
       int64_t n = 0, bytes = 0;
+      // Syncs and statuses are due on time even inside a long batch (a writer behind the bus holds seconds).
+      auto periodic = [&] {
+        const int64_t t = nowUtime();
+        if (t >= next_sync) {
+          doSync();
+          next_sync = t + sync_us;
+        }
+        if (t >= next_status) {
+          periodicStatus();
+          next_status = t + status_us;
+        }
+      };
       while (!batch.empty()) {
         const QueuedMessage& m = batch.front();
         writeMessage(m);
         ++n;
         bytes += m.cost();
         batch.pop_front();
-        if (n == 512) {
+        if (n == 256) {
           queue.release(n, bytes);
           n = bytes = 0;
+          periodic();
         }
       }
       if (n) queue.release(n, bytes);
-      const int64_t t = nowUtime();
-      if (t >= next_sync) {
-        doSync();
-        next_sync = t + sync_us;
-      }
-      if (t >= next_status) {
-        periodicStatus();
-        next_status = t + status_us;
-      }
+      periodic();
       if (last_round && queue.stats().queued_messages == 0) break;
     }
     // The closing summary: the last event of the last file. Flushed first, so that its counts are final for
