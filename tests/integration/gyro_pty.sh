@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Given a fake KVH gyro writing real Format A frames on a pseudo-terminal, when mocart-gyro reads it
-# (process -> pty -> parser -> LCM -> lcm-logger), then GYRO carries the device's rate, the driver survives the
+# (process -> pty -> parser -> LCM -> mocart-record), then GYRO carries the device's rate, the driver survives the
 # device being unplugged and plugged back, and re-parsing the raw capture reproduces the GYRO messages exactly.
 # Then a fake DSP-3000 receives the mode command the configuration asks for.
 NETNS=1

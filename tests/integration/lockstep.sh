@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Given a simulated log with backward cart motion (shuttle), when mocart-playback --lockstep --fast feeds it to a
-# live estimator over the bus while lcm-logger records, then the recorded poses equal mocart-offline's exactly.
+# live estimator over the bus while mocart-record records, then the recorded poses equal mocart-offline's exactly.
 NETNS=1
 source "$(dirname "$0")/lib.sh"
 "$BIN/mocart-simlog" --sim shuttle --seed 3 -o sim.lcmlog 2>/dev/null

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Given a mocart log, when the stock lcm-logplayer replays it and lcm-logger records it again, then every
+# Given a mocart log, when the stock lcm-logplayer replays it and mocart-record records it again, then every
 # message arrives unchanged (mocart logs are ordinary LCM logs), and mocart-playback with a channel filter and a
 # time window publishes only what was asked.
 NETNS=1
@@ -15,7 +15,7 @@ pass "lcm-logplayer replayed $(count sim.lcmlog MOCAP) mocap frames and all othe
 
 "$RECORD" rec2.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
 sleep 0.5
-# Paced, not --fast: lcm-logger keeps LCM's default 30-message queue and drops bursts beyond it.
+# Paced (the old recorder, lcm-logger, dropped bursts beyond its 30-message queue; tests/integration/recorder.sh replays --fast).
 "$BIN/mocart-playback" -s 4 -c 'GYRO' --start 10 --end 12 sim.lcmlog > play.out 2>&1
 sleep 0.5
 kill -INT "$logger"; wait "$logger" || true
