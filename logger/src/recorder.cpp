@@ -273,6 +273,8 @@ std::string mib(int64_t b) {
 
 /// How long the writer sleeps when the queue is empty: it is not woken per message (see MessageQueue::push).
 constexpr int64_t kWriterPollUs = 5000;
+/// How often the write buffer is handed to the kernel (between the syncs).
+constexpr int64_t kFlushUs = 100000;
 
 struct Recorder::Impl {
   Options opt;
@@ -543,12 +545,15 @@ struct Recorder::Impl {
     if (opt.priority > 0) writer_nice_ok = setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), -10) == 0;
     const int64_t sync_us = std::max<int64_t>(1000, static_cast<int64_t>(opt.fsync_s * 1e6));
     const int64_t status_us = std::max<int64_t>(10000, static_cast<int64_t>(opt.status_s * 1e6));
-    int64_t next_sync = nowUtime() + sync_us, next_status = nowUtime() + status_us;
+    // The buffer goes to the kernel every kFlushUs (what a killed process loses), to the disk every --fsync-s
+    // (what a power loss loses).
+    const int64_t flush_us = std::min<int64_t>(kFlushUs, sync_us);
+    int64_t next_sync = nowUtime() + sync_us, next_status = nowUtime() + status_us, next_flush = nowUtime() + flush_us;
     std::deque<QueuedMessage> batch;
     for (;;) {
       const bool last_round = rx_done.load();
       const int64_t now = nowUtime();
-      const int64_t wait = std::clamp<int64_t>(std::min(next_sync, next_status) - now, 0, kWriterPollUs);
+      const int64_t wait = std::clamp<int64_t>(std::min({next_sync, next_status, next_flush}) - now, 0, kWriterPollUs);
       queue.popAll(batch, std::chrono::microseconds(last_round ? 0 : wait));
       int64_t n = 0, bytes = 0;
       // Syncs and statuses are due on time even inside a long batch (a writer behind the bus holds seconds).
@@ -557,6 +562,10 @@ struct Recorder::Impl {
         if (t >= next_sync) {
           doSync();
           next_sync = t + sync_us;
+          next_flush = t + flush_us;
+        } else if (t >= next_flush) {
+          if (!w->flush()) checkErrors();
+          next_flush = t + flush_us;
         }
         if (t >= next_status) {
           periodicStatus();

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Given mocart-record recording a paced stream (2000 msg/s, with sequence numbers), when it is killed with
-# SIGKILL mid-stream and a new recorder is started 0.5 s later, then the first log reads cleanly up to within the
-# sync interval (1 s) of the kill, the second log starts with its own metadata, and mocart-loginfo on both logs
+# SIGKILL mid-stream and a new recorder is started 0.5 s later, then the first log reads cleanly up to within
+# 0.5 s of the kill (the buffer goes to the kernel every 0.1 s; the sync interval is 1 s), the second log starts with its own metadata, and mocart-loginfo on both logs
 # accounts for every missing message as lost between the recordings (none inside either).
 NETNS=1
 source "$(dirname "$0")/lib.sh"
@@ -28,9 +28,10 @@ rb_n=$(field cb.out recorded); rb_d=$(field cb.out distinct); rb_dup=$(field cb.
 [[ $ra_n == "$ra_d" && $rb_n == "$rb_d" && $rb_dup == 0 ]] || fail "duplicates inside a log"
 lag_ms=$(( (kill_us - a_last) / 1000 ))
 echo "first log: $ra_n messages, the last $lag_ms ms before the kill; second log: $rb_n messages"
-# Sync interval 1 s, plus 200 ms for scheduling: what was received up to 1.2 s before the kill is in the log.
-[[ $lag_ms -ge 0 && $lag_ms -le 1200 ]] || fail "first log ends $lag_ms ms before the kill (allowed: 1200)"
-pass "after SIGKILL the first log reads up to $lag_ms ms before the kill (sync interval 1 s)"
+# The buffer goes to the kernel every 0.1 s (synced every 1 s): what was received up to 0.1 s before the kill
+# is in the log; 0.4 s more is allowed for scheduling on a shared machine (well inside the 1 s sync interval).
+[[ $lag_ms -ge 0 && $lag_ms -le 500 ]] || fail "first log ends $lag_ms ms before the kill (allowed: 500)"
+pass "after SIGKILL the first log reads up to $lag_ms ms before the kill (hand-over every 0.1 s, sync every 1 s)"
 
 PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" "$ROOT/tests/integration/decode_log.py" b.lcmlog > pyb.out || fail "python decode b"
 grep -q "^first event LOG_METADATA file_index 0 " pyb.out || { cat pyb.out; fail "second log does not start with its metadata"; }
