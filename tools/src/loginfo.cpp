@@ -206,6 +206,16 @@ int main(int argc, char** argv) {
       }
       if (f0.has_meta) std::printf("  events: %" PRId64 " bus messages, %" PRId64 " of the recorder's own\n", bus, own);
       if (fl.has_status) std::printf("  last status %s: %s\n", utc(fl.status.utime).c_str(), counters(fl.status).c_str());
+      const mocart::recorder_status_t* latest = fl.has_summary ? &fl.summary : fl.has_status ? &fl.status : nullptr;
+      if (latest) {
+        for (int i = 0; i < latest->num_channels; ++i) {
+          if (latest->channel_cap_drops[i] > 0 || latest->channel_seq_gaps[i] > 0) {
+            std::printf("  on arrival at the recorder: %s received %" PRId64 ", cap drops %" PRId64 ", seq gaps %" PRId64 "\n",
+                        latest->channel[i].c_str(), latest->channel_received[i], latest->channel_cap_drops[i],
+                        latest->channel_seq_gaps[i]);
+          }
+        }
+      }
       if (fl.has_summary) {
         std::printf("  summary %s: %s\n", utc(fl.summary.utime).c_str(), counters(fl.summary).c_str());
         const int64_t before = f0.has_meta ? f0.meta.messages_before : 0;
