@@ -334,9 +334,10 @@ struct Recorder::Impl {
 
   void receiveLoop() {
     while (!stop_rx.load()) rx->handleTimeout(100);
-    // Drain what the kernel still holds (bounded, in case a publisher never stops).
+    // Drain what the kernel and LCM's own thread still hold: until 50 ms pass without a message (at most 2 s, in
+    // case a publisher never stops).
     const int64_t until = nowUtime() + 2000000;
-    while (rx->handleTimeout(0) > 0 && nowUtime() < until) {
+    while (rx->handleTimeout(50) > 0 && nowUtime() < until) {
     }
     rx_done = true;
     queue.wake();
