@@ -1,5 +1,6 @@
 // mocart-record OUT.lcmlog [options]: record the LCM bus into an event log that cannot fall behind.
 // The logic is in recorder.cpp (mocart::recorder::Recorder); this only parses the options.
+#include "mocart/config.hpp"
 #include "mocart/process.hpp"
 #include "mocart/recorder.hpp"
 
@@ -12,7 +13,9 @@ int main(int argc, char** argv) {
   CLI::App app{"mocart-record: record every LCM message into an event log, losing none (docs/processes.md)"};
   mocart::recorder::Options o;
   app.add_option("out", o.out, "output log (split files: OUT.00001.lcmlog, ...)")->required();
-  app.add_option("--lcm-url", o.lcm_url, "LCM URL (default $LCM_DEFAULT_URL, else LCM's default)");
+  app.add_option("--lcm-url", o.lcm_url, "LCM URL (default lcm.url of --config, else $LCM_DEFAULT_URL, else LCM's default)");
+  app.add_option("--config", o.config_path, "session config (YAML, docs/config.md): lcm.url; the file goes into the metadata")
+      ->check(CLI::ExistingFile);
   app.add_option("--channels", o.channels, "channels to record (regex, default .*)");
   auto* rb = app.add_option("--recv-buf-mb", o.recv_buf_mb,
                             "socket receive buffer to ask for, MiB (default 32; replaces recv_buf_size in the URL)");
@@ -29,6 +32,10 @@ int main(int argc, char** argv) {
   mocart::setupLogging("mocart-record");
   mocart::installStopHandler();
   return mocart::guardedMain([&] {
+    if (!o.config_path.empty()) {
+      const mocart::SessionConfig cfg = mocart::loadSessionConfig(o.config_path);
+      if (o.lcm_url.empty()) o.lcm_url = cfg.lcm_url;
+    }
     mocart::recorder::Recorder rec(o);
     rec.start();
     while (!mocart::stopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(50));

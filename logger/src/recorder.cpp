@@ -651,6 +651,13 @@ void Recorder::start() {
                       {"recv_buf_mb", o.recv_buf_mb}, {"max_queue_mb", o.max_queue_mb}, {"fsync_s", o.fsync_s},
                       {"split_mb", o.split_mb}, {"split_s", o.split_s},     {"priority", o.priority},
                       {"status_s", o.status_s}, {"force", o.force}};
+  if (!o.config_path.empty()) {
+    std::ifstream in(o.config_path);
+    std::stringstream text;
+    text << in.rdbuf();
+    j["config"] = o.config_path;
+    j["config_yaml"] = text.str();
+  }
   I.options_json = j.dump();
 
   // The first file before the bus (a recorder that cannot create its log must not pretend to record), then the

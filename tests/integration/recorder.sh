@@ -6,7 +6,7 @@
 NETNS=1
 source "$(dirname "$0")/lib.sh"
 "$BIN/mocart-simlog" --sim straight_20m --seed 9 -o sim.lcmlog 2>/dev/null
-"$RECORD" rec.lcmlog 2> rec.err & rec=$!; sleep 0.5   # subscribed before anything is published
+"$RECORD" rec.lcmlog --config "$ROOT/config/session.yaml" 2> rec.err & rec=$!; sleep 0.5   # subscribed before anything is published
 # As root: its receive thread and LCM's own receive thread run SCHED_RR 20; main and writer threads do not.
 if [[ $(id -u) == 0 ]]; then
   rr=0; for t in /proc/$rec/task/*; do chrt -p "${t##*/}" | grep -q "policy: SCHED_RR" && rr=$((rr + 1)); done
@@ -39,7 +39,14 @@ grep -q "^LOG_METADATA log_metadata_t 1 " py.out || { cat py.out; fail "python: 
 grep -q "^RECORDER_SUMMARY recorder_status_t 1 " py.out || { cat py.out; fail "python: summary"; }
 grep -q "^first event LOG_METADATA file_index 0 " py.out || { cat py.out; fail "python: the first event is not the metadata"; }
 grep -q "^decode errors 0" py.out || { cat py.out; fail "python decode errors"; }
-pass "Python lcm.EventLog decodes every mocart message, the metadata first"
+PYTHONPATH="$ROOT/build/lcmtypes/gen" "$PY" - rec.lcmlog "$ROOT/config/session.yaml" <<'PY' || fail "the metadata does not carry the config file"
+import json, sys, lcm, mocart
+m = mocart.log_metadata_t.decode(next(iter(lcm.EventLog(sys.argv[1], "r"))).data)
+o = json.loads(m.options_json)
+assert o["config_yaml"] == open(sys.argv[2]).read() and "--config" in m.command_line, o.keys()
+assert m.session_id > 0 and m.file_index == 0 and m.lcm_version == "1.5.3" and m.host and m.user, m
+PY
+pass "Python lcm.EventLog decodes every mocart message, the metadata first (with the config file's text)"
 
 "$RECORD" again.lcmlog 2> again.err & logger=$!; sleep 0.5
 "$LCM_LOGPLAYER" -s 4 rec.lcmlog

@@ -37,6 +37,7 @@ struct Options {
   double status_s = 1.0;            ///< RECORDER_STATUS interval
   bool force = false;               ///< overwrite existing files
   std::string command_line;         ///< for the metadata
+  std::string config_path;          ///< session config given (its text goes into the metadata)
 };
 
 /// File `index` of a split recording: index 0 is `base` itself; then OUT.00001.lcmlog, OUT.00002.lcmlog, ...
