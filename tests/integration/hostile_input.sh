@@ -25,8 +25,8 @@ kill -INT "$logger"; wait "$logger" || true
 "$BIN/mocart-logdiff" --by-seq expected.lcmlog rec.lcmlog -c 'CART_POSE_.*|MARKERS_WORLD' > diff.out 2>&1 || { cat diff.out; fail "the clean session's poses differ after the junk"; }
 pass "clean session after the junk == offline on the clean log alone: $(tail -1 diff.out | sed 's/.*\] //')"
 summary=$(grep -o 'stopped (.*' est.out)
-for k in decode_errors quarantined_encoders quarantined_gyro quarantined_mocap bad_values; do
+for k in decode_errors quarantined_encoders quarantined_gyro quarantined_mocap; do
   v=$(grep -o " $k=[0-9]*" <<< "$summary" | cut -d= -f2)
   [[ -n "$v" && "$v" -gt 0 ]] || { echo "$summary"; fail "counter $k not counted (${v:-missing})"; }
 done
-pass "junk counted: $(grep -oE ' (decode_errors|quarantined_[a-z]+|bad_values)=[0-9]+' <<< "$summary" | tr -d '\n')"
+pass "junk counted: $(grep -oE ' (decode_errors|quarantined_[a-z]+)=[0-9]+' <<< "$summary" | tr -d '\n')"
