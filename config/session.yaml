@@ -101,6 +101,7 @@ drivers:                           # real device backends, used when a driver ru
     sign: 1                        # +1, or -1 if that axis points down, default 1
     dsp3000_mode: rate             # DSP-3000 mode sent at start: rate | incremental | integrated, default rate
     zero_on_start: false           # DSP-3000: send Z at start, default false
+    max_clock_drift: 1.0e-4        # rate error of the output clock (counter x period) the clock mapping allows, default 1e-4
     raw_capture: false             # publish the received bytes on RAW_GYRO, default false
   encoders:
     source: serial                 # serial (mocart encoder protocol) | linux_counter, default serial

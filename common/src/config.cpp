@@ -266,6 +266,7 @@ void readDrivers(Section s, DriversConfig& d) {
   if (d.gyro.sign != 1 && d.gyro.sign != -1) g.fail(g.key("sign"), "expected +1 or -1");
   g.choice("dsp3000_mode", d.gyro.dsp3000_mode, {"rate", "incremental", "integrated"});
   g.flag("zero_on_start", d.gyro.zero_on_start);
+  g.num("max_clock_drift", d.gyro.max_clock_drift, 0, 0.01, "(fraction)");
   g.flag("raw_capture", d.gyro.raw_capture);
   g.finish();
   Section e = s.sub("encoders");

@@ -7,10 +7,13 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <ctime>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
 #include <unistd.h>
@@ -32,15 +35,61 @@ void installStopHandler() {
 bool stopRequested() { return g_stop != 0; }
 void requestStop() { g_stop = 1; }
 
+namespace {
+int64_t readClock(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+// The host clock: CLOCK_MONOTONIC plus an epoch offset taken from the wall clock at the first call, then slewed
+// toward the wall clock at most kSlewPpm (checked every 0.1 s), so a step of the wall clock never reorders
+// stamps and is absorbed slowly (a 1 s step in 2000 s).
+constexpr int64_t kSlewPpm = 500;
+struct HostClock {
+  std::mutex m;
+  bool init = false;
+  int64_t offset = 0, last_check = 0;
+};
+HostClock& hostClock() {
+  static HostClock c;
+  return c;
+}
+}  // namespace
+
+int64_t wallUtime() { return readClock(CLOCK_REALTIME); }
+
+int64_t monotonicUtime() { return readClock(CLOCK_MONOTONIC); }
+
 int64_t nowUtime() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  HostClock& c = hostClock();
+  std::lock_guard<std::mutex> lock(c.m);
+  const int64_t mono = monotonicUtime();
+  if (!c.init) {
+    c.init = true;
+    c.offset = wallUtime() - mono;
+    c.last_check = mono;
+  } else if (mono - c.last_check >= 100000) {
+    const int64_t target = wallUtime() - mono;
+    const int64_t max_step = (mono - c.last_check) * kSlewPpm / 1000000;
+    c.offset += std::clamp(target - c.offset, -max_step, max_step);
+    c.last_check = mono;
+  }
+  return mono + c.offset;
 }
 
 bool sleepUntil(int64_t utime) {
   for (;;) {
     if (stopRequested()) return false;
     const int64_t left = utime - nowUtime();
+    if (left <= 0) return true;
+    std::this_thread::sleep_for(std::chrono::microseconds(std::min<int64_t>(left, 50000)));
+  }
+}
+
+bool sleepUntilWall(int64_t utime) {
+  for (;;) {
+    if (stopRequested()) return false;
+    const int64_t left = utime - wallUtime();
     if (left <= 0) return true;
     std::this_thread::sleep_for(std::chrono::microseconds(std::min<int64_t>(left, 50000)));
   }
@@ -86,7 +135,7 @@ void StatusReporter::tick(bool force) {
   if (!force && now - last_us_ < 1000000) return;
   last_us_ = now;
   status_t m;
-  m.utime = now;
+  m.utime = wallUtime();  // when this report was made, on the wall clock
   m.process = process_;
   m.host = host_;
   m.pid = static_cast<int32_t>(getpid());

@@ -41,6 +41,12 @@ void EncoderMessageBuilder::deviceReset() {
 McuDecoder::McuDecoder(const EncoderDeviceConfig& c)
     : b_(c.left_sign, c.right_sign), map_(c.max_clock_drift), byte_us_(10.0e6 / c.baud) {}
 
+void McuDecoder::streamRestarted() {
+  // A new connection: the board may have been running (or rebooted) meanwhile; start the clock map afresh.
+  // (A wild or jumping board clock on a running connection is rejected and counted by the map itself.)
+  map_.reset();
+}
+
 void McuDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector<Outgoing>& out) {
   frames_.clear();
   p_.feed(data, n, frames_);
@@ -50,7 +56,7 @@ void McuDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
       ++resets_;
       b_.deviceReset();
       clock_ = Unwrap32();
-      map_ = PassiveClockMap();
+      map_.reset();  // keeps the configured max drift
     } else if (last_seq_ >= 0 && f.seq != static_cast<uint32_t>(last_seq_ + 1)) {
       gaps_ += static_cast<uint32_t>(f.seq - static_cast<uint32_t>(last_seq_) - 1);
     }
@@ -60,7 +66,7 @@ void McuDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
     const int64_t dev = clock_.update(f.device_time_us);
     // The latch happened before the frame went out: the earliest host time is the end minus the wire time.
     const int64_t t_sent = t_end - static_cast<int64_t>(std::llround(23 * byte_us_));
-    const int64_t utime = map_.update(dev, t_sent);
+    const int64_t utime = map_.update(dev, t_sent);  // a wild board time: stamped with t_sent, counted
     out.push_back(b_.make(utime, dev, t_end, static_cast<uint32_t>(f.left), static_cast<uint32_t>(f.right),
                           static_cast<int32_t>(f.flags)));
   }
@@ -70,7 +76,7 @@ Counters McuDecoder::counters() const {
   const auto& c = p_.counters();
   return {{"frames", c.frames}, {"crc_errors", c.crc_errors}, {"skipped_bytes", c.skipped_bytes},
           {"unknown_types", c.unknown_types}, {"device_seq_gaps", gaps_}, {"device_resets", resets_},
-          {"counter_faults", faults_}};
+          {"counter_faults", faults_}, {"clock_rejected", map_.rejected()}, {"clock_resyncs", map_.resyncs()}};
 }
 
 CounterEventDecoder::CounterEventDecoder(const EncoderDeviceConfig& c)
@@ -95,7 +101,7 @@ void CounterEventDecoder::decode(const uint8_t* data, size_t n, int64_t recv, st
       continue;
     }
     have_left_ = false;
-    // CLOCK_MONOTONIC ns mapped to the host's realtime clock.
+    // CLOCK_MONOTONIC ns mapped to the host clock (itself CLOCK_MONOTONIC + an epoch offset).
     const int64_t mono_us = static_cast<int64_t>(e.timestamp_ns / 1000);
     const int64_t utime = map_.update(mono_us, recv);
     out.push_back(b_.make(utime, mono_us, recv, static_cast<uint32_t>(pending_.value), static_cast<uint32_t>(e.value), 0));
@@ -103,7 +109,8 @@ void CounterEventDecoder::decode(const uint8_t* data, size_t n, int64_t recv, st
 }
 
 Counters CounterEventDecoder::counters() const {
-  return {{"events", p_.events()}, {"error_events", p_.errorEvents()}, {"unpaired_events", unpaired_}};
+  return {{"events", p_.events()}, {"error_events", p_.errorEvents()}, {"unpaired_events", unpaired_},
+          {"clock_rejected", map_.rejected()}, {"clock_resyncs", map_.resyncs()}};
 }
 
 void SysfsDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector<Outgoing>& out) {

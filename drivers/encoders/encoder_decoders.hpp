@@ -34,6 +34,7 @@ class McuDecoder : public ByteDecoder {
   Counters counters() const override;
   int64_t errors() const override { return p_.counters().crc_errors; }
   int64_t seqGaps() const override { return gaps_; }
+  void streamRestarted() override;
 
  private:
   McuParser p_;
@@ -53,6 +54,7 @@ class CounterEventDecoder : public ByteDecoder {
   Counters counters() const override;
   int64_t errors() const override { return p_.errorEvents() + unpaired_; }
   int64_t seqGaps() const override { return 0; }
+  void streamRestarted() override { map_.reset(); }
 
  private:
   CounterEventParser p_;

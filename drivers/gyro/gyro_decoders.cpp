@@ -15,12 +15,12 @@ int defaultGyroBaud(const GyroDeviceConfig& c) {
 }
 
 namespace {
-Outgoing gyroMessage(int64_t utime, int64_t seq, int64_t recv, double rate, double delta, double dt, bool valid,
-                     double temp) {
+Outgoing gyroMessage(int64_t utime, int64_t seq, int64_t device, int64_t recv, double rate, double delta, double dt,
+                     bool valid, double temp) {
   gyro_t m;
   m.utime = utime;
   m.seq = seq;
-  m.device_utime = 0;
+  m.device_utime = device;
   m.recv_utime = recv;
   m.yaw_rate_radps = rate;
   m.delta_angle_rad = delta;
@@ -29,54 +29,108 @@ Outgoing gyroMessage(int64_t utime, int64_t seq, int64_t recv, double rate, doub
   m.temperature_c = static_cast<float>(temp);
   return {utime, channels::kGyro, encode(m)};
 }
+ClockMapOptions clockOptions(const GyroDeviceConfig& c) {
+  ClockMapOptions o;
+  o.max_drift = c.max_clock_drift;
+  return o;
+}
+int64_t us(double v) { return static_cast<int64_t>(std::llround(v)); }
 }  // namespace
 
 KvhADecoder::KvhADecoder(const GyroDeviceConfig& c)
-    : axis_(c.axis == "x" ? 0 : c.axis == "y" ? 1 : 2),
+    : stamper_(clockOptions(c)),
+      axis_(c.axis == "x" ? 0 : c.axis == "y" ? 1 : 2),
       sign_(c.sign),
       scale_(c.units == "deg" ? kPi / 180.0 : 1.0),
       rate_hz_(c.rate_hz > 0 ? c.rate_hz : 1000.0),
+      period_us_(1e6 / rate_hz_),
       byte_us_(10.0e6 / defaultGyroBaud(c)),
       delta_(c.output == "delta_angle") {}
+
+void KvhADecoder::streamRestarted() {
+  p_.reset();
+  stamper_.reset();
+  last_seq_ = -1;
+}
 
 void KvhADecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector<Outgoing>& out) {
   frames_.clear();
   p_.feed(data, n, frames_);
+  batch_.clear();
   for (const KvhAFrame& f : frames_) {
-    // Frames lost on the way (7-bit sequence) widen this sample's interval in rate mode.
-    const int steps = last_seq_ < 0 ? 1 : std::max(1, (f.seq - last_seq_ + 128) & 127);
+    // The device clock: the 7-bit counter unwrapped. A step > 1 is frames lost on the way (they widen this
+    // sample's interval in rate mode). The bytes consumed since the previous good frame tell how many 36-byte
+    // slots passed on the wire, which resolves whole wraps (128 frames lost to garbage) the counter cannot show.
+    int64_t steps = 1;
+    if (last_seq_ < 0) {
+      ticks_ = f.seq;
+    } else {
+      steps = (f.seq - last_seq_ + 128) & 127;
+      if (steps == 0) steps = 128;
+      const int64_t slots = us(static_cast<double>(f.wire_bytes) / KvhFormatAParser::kFrameSize);
+      if (slots - steps >= 64) {
+        const int64_t wraps = us(static_cast<double>(slots - steps) / 128.0);
+        steps += 128 * wraps;
+        wrap_gaps_ += 128 * wraps;
+        ++wraps_found_;
+      }
+      ticks_ += steps;
+    }
     last_seq_ = f.seq;
-    const double dt = steps / rate_hz_;
+    const int64_t device_us = satFromDouble(std::round(static_cast<double>(ticks_) * period_us_));
     const double v = sign_ * scale_ * static_cast<double>(f.gyro[axis_]);
     const bool valid = f.gyroValid(axis_);
     if (!valid) ++invalid_;
-    const double rate = delta_ ? v * rate_hz_ : v;
-    const double delta = delta_ ? v : kNaN;
-    const int64_t t_end = recv - static_cast<int64_t>(std::llround(static_cast<double>(f.bytes_after) * byte_us_));
-    const int64_t utime = t_end - static_cast<int64_t>(std::llround(KvhFormatAParser::kFrameSize * byte_us_));
-    out.push_back(gyroMessage(utime, seq_++, t_end, rate, delta, dt, valid, f.temperature_c));
+    // Host upper bound of the sample instant: the frame's last byte arrived before the bytes after it in this read
+    // were sent, and the sample was taken before its first byte went out.
+    const int64_t t_end = recv - us(static_cast<double>(f.bytes_after) * byte_us_);
+    const int64_t t_sent = t_end - us(KvhFormatAParser::kFrameSize * byte_us_);
+    stamper_.add(device_us, t_sent);
+    batch_.push_back({device_us, t_end, delta_ ? v * rate_hz_ : v, delta_ ? v : kNaN,
+                      static_cast<double>(steps) / rate_hz_, valid, static_cast<double>(f.temperature_c)});
+  }
+  stamper_.finish(stamps_);
+  for (size_t i = 0; i < batch_.size(); ++i) {
+    const Sample& b = batch_[i];
+    out.push_back(gyroMessage(stamps_[i], seq_++, b.device_us, b.recv_us, b.rate, b.delta, b.dt, b.valid, b.temp));
   }
 }
 
 Counters KvhADecoder::counters() const {
   const auto& c = p_.counters();
+  const auto& m = stamper_.map();
   return {{"frames", c.frames}, {"crc_errors", c.crc_errors}, {"skipped_bytes", c.skipped_bytes},
-          {"device_seq_gaps", c.seq_gaps}, {"invalid_samples", invalid_}};
+          {"device_seq_gaps", c.seq_gaps + wrap_gaps_}, {"counter_wraps_from_bytes", wraps_found_},
+          {"invalid_samples", invalid_}, {"clock_rejected", m.rejected()}, {"clock_resyncs", m.resyncs()},
+          {"stamps_held", stamper_.held()}, {"stamps_slewed", stamper_.slewing()}};
 }
 
 Dsp3000Decoder::Dsp3000Decoder(const GyroDeviceConfig& c)
-    : mode_(c.dsp3000_mode == "incremental"  ? Dsp3000Mode::kIncremental
+    : stamper_(clockOptions(c)),
+      mode_(c.dsp3000_mode == "incremental"  ? Dsp3000Mode::kIncremental
             : c.dsp3000_mode == "integrated" ? Dsp3000Mode::kIntegrated
                                              : Dsp3000Mode::kRate),
       sign_(c.sign),
       rate_hz_(c.rate_hz > 0 ? c.rate_hz : 100.0),
+      period_us_(1e6 / rate_hz_),
       byte_us_(10.0e6 / defaultGyroBaud(c)) {}
+
+void Dsp3000Decoder::streamRestarted() {
+  p_.reset();
+  stamper_.reset();
+  have_ticks_ = false;
+  have_prev_ = false;  // an integrated angle restarts with the connection (the mode command is sent again)
+}
 
 void Dsp3000Decoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector<Outgoing>& out) {
   lines_.clear();
   p_.feed(data, n, lines_);
   const double dt = 1.0 / rate_hz_;
+  batch_.clear();
   for (const Dsp3000Line& l : lines_) {
+    // The device clock: the output slot index (a bad line still took its slot on the wire).
+    ticks_ = have_ticks_ ? ticks_ + l.slots : 0;
+    have_ticks_ = true;
     const double v = sign_ * deg2rad(l.value);
     double rate = 0, delta = kNaN;
     if (mode_ == Dsp3000Mode::kRate) {
@@ -90,21 +144,30 @@ void Dsp3000Decoder::decode(const uint8_t* data, size_t n, int64_t recv, std::ve
       delta = first ? 0.0 : v - prev_integrated_deg_;
       prev_integrated_deg_ = v;
       have_prev_ = true;
-      rate = delta / dt;
+      rate = delta / (dt * static_cast<double>(l.slots));  // lost lines widen the interval
       if (first) continue;
     }
     if (!l.valid) ++invalid_;
-    const int64_t t_end = recv - static_cast<int64_t>(std::llround(static_cast<double>(l.bytes_after) * byte_us_));
+    const int64_t device_us = satFromDouble(std::round(static_cast<double>(ticks_) * period_us_));
+    const int64_t t_end = recv - us(static_cast<double>(l.bytes_after) * byte_us_);
     // A line is ~20 characters; its value was sampled before the first one went out.
-    const int64_t utime = t_end - static_cast<int64_t>(std::llround(20 * byte_us_));
-    out.push_back(gyroMessage(utime, seq_++, t_end, rate, delta, dt, l.valid, kNaN));
+    const int64_t t_sent = t_end - us(20 * byte_us_);
+    stamper_.add(device_us, t_sent);
+    batch_.push_back({device_us, t_end, rate, delta, mode_ == Dsp3000Mode::kIntegrated ? dt * static_cast<double>(l.slots) : dt, l.valid});
+  }
+  stamper_.finish(stamps_);
+  for (size_t i = 0; i < batch_.size(); ++i) {
+    const Sample& b = batch_[i];
+    out.push_back(gyroMessage(stamps_[i], seq_++, b.device_us, b.recv_us, b.rate, b.delta, b.dt, b.valid, kNaN));
   }
 }
 
 Counters Dsp3000Decoder::counters() const {
   const auto& c = p_.counters();
+  const auto& m = stamper_.map();
   return {{"lines", c.lines}, {"bad_lines", c.bad_lines}, {"skipped_bytes", c.skipped_bytes},
-          {"invalid_samples", invalid_}};
+          {"invalid_samples", invalid_}, {"clock_rejected", m.rejected()}, {"clock_resyncs", m.resyncs()},
+          {"stamps_held", stamper_.held()}, {"stamps_slewed", stamper_.slewing()}};
 }
 
 std::unique_ptr<ByteDecoder> makeGyroDecoder(const GyroDeviceConfig& c) {

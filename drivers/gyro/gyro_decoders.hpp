@@ -1,10 +1,14 @@
-// Gyro protocol decoders: device bytes -> mocart.gyro_t on GYRO. Timestamps: the devices have no clock, so
-// utime = receive time of the frame's last byte minus the frame's time on the wire (bytes x 10 / baud).
+// Gyro protocol decoders: device bytes -> mocart.gyro_t on GYRO. Timestamps: the devices output at a fixed rate,
+// so the output slot index times the configured period is a device clock (KVH Format A: the 7-bit sequence counter,
+// unwrapped; DSP-3000: the line index, bad lines included). It is mapped to host time with the passive
+// minimum-latency clock map, whose observations are the receive-time upper bounds (receive time of the read minus
+// the wire time of the frame and of the bytes after it), so bursts, USB latency and garbage never bend the stamps.
 #pragma once
 
 #include "dsp3000.hpp"
 #include "kvh_format_a.hpp"
 
+#include "mocart/core/clock_sync.hpp"
 #include "mocart/device_config.hpp"
 #include "mocart/drivers/device.hpp"
 
@@ -18,16 +22,29 @@ class KvhADecoder : public ByteDecoder {
   void decode(const uint8_t* data, size_t n, int64_t recv_utime, std::vector<Outgoing>& out) override;
   Counters counters() const override;
   int64_t errors() const override { return p_.counters().crc_errors; }
-  int64_t seqGaps() const override { return p_.counters().seq_gaps; }
+  int64_t seqGaps() const override { return p_.counters().seq_gaps + wrap_gaps_; }
+  void streamRestarted() override;
 
  private:
+  struct Sample {
+    int64_t device_us, recv_us;
+    double rate, delta, dt;
+    bool valid;
+    double temp;
+  };
   KvhFormatAParser p_;
+  BatchClockStamper stamper_;
   int axis_;
-  double sign_, scale_, rate_hz_, byte_us_;
+  double sign_, scale_, rate_hz_, period_us_, byte_us_;
   bool delta_;
   int last_seq_ = -1;
+  int64_t ticks_ = 0;         // device clock in output periods: the sequence counter unwrapped
+  int64_t wrap_gaps_ = 0;     // frames lost in whole 128-frame wraps, found from the bytes on the wire
+  int64_t wraps_found_ = 0;   // times that happened
   int64_t seq_ = 0, invalid_ = 0;
   std::vector<KvhAFrame> frames_;
+  std::vector<Sample> batch_;
+  std::vector<int64_t> stamps_;
 };
 
 class Dsp3000Decoder : public ByteDecoder {
@@ -38,15 +55,25 @@ class Dsp3000Decoder : public ByteDecoder {
   int64_t errors() const override { return p_.counters().bad_lines; }
   int64_t seqGaps() const override { return 0; }  // the ASCII output has no sequence number
   Dsp3000Mode mode() const { return mode_; }
+  void streamRestarted() override;
 
  private:
+  struct Sample {
+    int64_t device_us, recv_us;
+    double rate, delta, dt;
+    bool valid;
+  };
   Dsp3000Parser p_;
+  BatchClockStamper stamper_;
   Dsp3000Mode mode_;
-  double sign_, rate_hz_, byte_us_;
-  bool have_prev_ = false;
+  double sign_, rate_hz_, period_us_, byte_us_;
+  bool have_prev_ = false, have_ticks_ = false;
   double prev_integrated_deg_ = 0;
+  int64_t ticks_ = 0;  // device clock in output periods: the line index, bad lines included
   int64_t seq_ = 0, invalid_ = 0;
   std::vector<Dsp3000Line> lines_;
+  std::vector<Sample> batch_;
+  std::vector<int64_t> stamps_;
 };
 
 /// The decoder for a configuration (throws std::invalid_argument for an unknown protocol).

@@ -27,6 +27,7 @@ void KvhFormatAParser::feed(const uint8_t* data, size_t n, std::vector<KvhAFrame
   while (buf_.size() - pos >= 4) {
     if (be32(&buf_[pos]) != kHeader) {
       ++pos;
+      ++wire_bytes_;
       ++c_.skipped_bytes;
       continue;
     }
@@ -35,6 +36,7 @@ void KvhFormatAParser::feed(const uint8_t* data, size_t n, std::vector<KvhAFrame
     if (crc32Mpeg2(f, 32) != be32(f + 32)) {
       ++c_.crc_errors;
       ++pos;  // slide one byte: a real frame may start inside this one
+      ++wire_bytes_;
       continue;
     }
     KvhAFrame fr;
@@ -47,6 +49,8 @@ void KvhFormatAParser::feed(const uint8_t* data, size_t n, std::vector<KvhAFrame
     fr.temperature_c = static_cast<int16_t>((uint16_t(f[30]) << 8) | f[31]);
     pos += kFrameSize;
     fr.bytes_after = buf_.size() - pos;
+    fr.wire_bytes = wire_bytes_ + kFrameSize;
+    wire_bytes_ = 0;
     if (last_seq_ >= 0) c_.seq_gaps += (fr.seq - ((last_seq_ + 1) & 127) + 128) & 127;
     last_seq_ = fr.seq;
     ++c_.frames;

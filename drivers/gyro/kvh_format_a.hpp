@@ -18,6 +18,9 @@ struct KvhAFrame {
   uint8_t seq = 0;               ///< 0..127, wrapping
   int16_t temperature_c = 0;     ///< deg C
   size_t bytes_after = 0;        ///< bytes of the fed chunk after this frame's last byte (for timestamps)
+  /// Bytes consumed from the end of the previous good frame (or the start of the stream) to the end of this one:
+  /// 36 for back-to-back frames; garbage and bad frames still occupied their time on the wire.
+  uint64_t wire_bytes = 0;
   bool gyroValid(int axis) const { return (status >> axis) & 1; }
 };
 
@@ -35,10 +38,17 @@ class KvhFormatAParser {
   /// Appends every complete good frame in the bytes seen so far to out.
   void feed(const uint8_t* data, size_t n, std::vector<KvhAFrame>& out);
   const KvhACounters& counters() const { return c_; }
+  /// A new connection: drop any partial frame and forget the sequence (the counters stay).
+  void reset() {
+    buf_.clear();
+    last_seq_ = -1;
+    wire_bytes_ = 0;
+  }
 
  private:
   std::vector<uint8_t> buf_;
   int last_seq_ = -1;
+  uint64_t wire_bytes_ = 0;  // consumed since the end of the last good frame
   KvhACounters c_;
 };
 

@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <cstdint>
 
 namespace mocart::drivers {
 
@@ -48,8 +49,9 @@ void QtmDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
     const bool labelled = f.component != QtmComponent::k3dNoLabels;
     if (labelled && !labels_.empty() && labels_.size() != f.markers.size()) ++label_mismatch_;
     mocap_frame_t m;
-    const auto dev = static_cast<int64_t>(f.timestamp_us);
-    m.utime = map_.update(dev, recv);
+    // QTM's u64 timestamp; one beyond int64 is wild by definition (saturated, then rejected by the map).
+    const auto dev = f.timestamp_us > static_cast<uint64_t>(INT64_MAX) ? INT64_MAX : static_cast<int64_t>(f.timestamp_us);
+    m.utime = map_.update(dev, recv);  // a wild timestamp: stamped with the receive time, counted
     m.seq = seq_++;
     m.frame_number = f.frame_number;
     m.device_utime = dev;
@@ -77,7 +79,8 @@ Counters QtmDecoder::counters() const {
   return {{"frames", frames_},           {"frame_gaps", frame_gaps_},
           {"malformed_packets", malformed_}, {"error_packets", error_packets_},
           {"skipped_components", skipped_components_}, {"label_count_mismatch", label_mismatch_},
-          {"labels", static_cast<int64_t>(labels_.size())}};
+          {"labels", static_cast<int64_t>(labels_.size())}, {"clock_rejected", map_.rejected()},
+          {"clock_resyncs", map_.resyncs()}};
 }
 
 }  // namespace mocart::drivers

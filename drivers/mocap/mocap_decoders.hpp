@@ -32,7 +32,11 @@ class QtmDecoder : public ByteDecoder {
   int64_t errors() const override { return malformed_ + error_packets_ + (reader_.error() ? 1 : 0); }
   int64_t seqGaps() const override { return frame_gaps_; }
   const std::vector<std::string>& labels() const { return labels_; }
-  void streamRestarted() override { reader_.reset(); }
+  /// A new connection (QTM may have restarted its clock): drop any partial packet and start the clock map afresh.
+  void streamRestarted() override {
+    reader_.reset();
+    map_.reset();
+  }
 
  private:
   QtmPacketReader reader_;

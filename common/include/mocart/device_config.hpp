@@ -17,6 +17,7 @@ struct GyroDeviceConfig {
   double sign = 1.0;                       ///< +1, or -1 if that axis points down
   std::string dsp3000_mode = "rate";       ///< DSP-3000 mode set at start: rate | incremental | integrated
   bool zero_on_start = false;              ///< DSP-3000: send Z (zero the integrated angle) at start
+  double max_clock_drift = 1e-4;           ///< rate error of the device's output clock the clock mapping allows
   bool raw_capture = false;                ///< publish the received bytes on RAW_GYRO
 };
 

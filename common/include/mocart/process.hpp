@@ -17,10 +17,19 @@ bool stopRequested();
 /// For tests and tools that stop themselves.
 void requestStop();
 
-/// Host clock, us since the Unix epoch.
+/// The host clock for stamps, us since the Unix epoch: CLOCK_MONOTONIC plus an epoch offset taken from the wall
+/// clock at the first call and then slewed toward it at most 500 ppm. Never goes backward, whatever the wall clock
+/// does (a step of the wall clock is absorbed at 500 ppm). Receive times, pacing and timeouts use this clock.
 int64_t nowUtime();
-/// Sleep until the host clock reaches utime, waking early if a stop is requested. Returns false if stopped.
+/// The wall clock (CLOCK_REALTIME), us since the Unix epoch: where real wall time is meant (the time of a STATUS
+/// report, a session start time shared by several processes). It can step.
+int64_t wallUtime();
+/// CLOCK_MONOTONIC in us (arbitrary origin).
+int64_t monotonicUtime();
+/// Sleep until the host clock (nowUtime) reaches utime, waking early if a stop is requested. Returns false if stopped.
 bool sleepUntil(int64_t utime);
+/// Sleep until the wall clock (wallUtime) reaches utime (a start time given to several processes).
+bool sleepUntilWall(int64_t utime);
 
 /// The bus: URL from the option, else $LCM_DEFAULT_URL, else LCM's default. Throws if LCM cannot start.
 std::unique_ptr<lcm::LCM> openBus(const std::string& url);

@@ -61,7 +61,7 @@ int driverMain(DriverKind kind, int argc, char** argv) {
   app.add_option("--seed", seed, "simulation seed (same seed, same data bit for bit)");
   app.add_option("--speed", speed, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
   app.add_option("--start-utime", start_utime,
-                 "session start on the host clock, us since epoch (the launcher gives all drivers the same; default now + 1 s)");
+                 "session start on the wall clock, us since epoch (the launcher gives all drivers the same; default the next full second)");
   app.add_option("--config", config_path, "session config (YAML), see docs/config.md")->check(CLI::ExistingFile);
   app.add_option("--path-file", path_file, "waypoints CSV (x_m,y_m) for --sim file")->check(CLI::ExistingFile);
   app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or LCM's default)");
@@ -97,7 +97,7 @@ int driverMain(DriverKind kind, int argc, char** argv) {
       return 0;
     }
     const sim::ScenarioConfig sc_cfg = scenarioFor(scenario, session, path_file);
-    if (start_utime == 0) start_utime = (nowUtime() / 1000000 + 1) * 1000000;
+    if (start_utime == 0) start_utime = (wallUtime() / 1000000 + 1) * 1000000;
     sim::Scenario sc(sc_cfg, seed, start_utime);
     unsigned sensors = ki.sensors | (truth ? kSimTruth : 0u);
     SimSource source(simEvents(sc, sensors, speed), start_utime, speed,

@@ -18,6 +18,8 @@ class SerialSource : public ByteSource {
     return {{"reconnects", t_.reconnects()}, {"open_failures", t_.openFailures()}};
   }
   std::string describe() const override { return what_; }
+  /// Every reopening is a new stream: the decoder drops partial frames and restarts its clock map.
+  int64_t generation() const override { return t_.reconnects(); }
 
  private:
   SerialTransport t_;

@@ -2,6 +2,7 @@
 
 #include "mocart/process.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mocart::drivers {
@@ -11,8 +12,15 @@ SimSource::SimSource(std::vector<SimEvent> events, int64_t start_utime, double s
 
 bool SimSource::next(Outgoing& out) {
   if (i_ >= events_.size()) return false;
+  if (!started_) {
+    // The start time is on the wall clock (the launcher gives the same to every driver); from then on the pace
+    // follows the host clock, so a step of the wall clock mid-session neither stalls nor bursts the simulation.
+    if (!sleepUntilWall(start_utime_)) return false;
+    base_ = nowUtime() - std::max<int64_t>(0, wallUtime() - start_utime_);
+    started_ = true;
+  }
   const SimEvent& ev = events_[i_];
-  const int64_t due = start_utime_ + static_cast<int64_t>(std::llround(static_cast<double>(ev.utime - start_utime_) / speed_));
+  const int64_t due = base_ + static_cast<int64_t>(std::llround(static_cast<double>(ev.utime - start_utime_) / speed_));
   if (!sleepUntil(due)) return false;
   out = std::move(events_[i_++]);
   return true;

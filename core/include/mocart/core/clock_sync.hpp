@@ -1,10 +1,37 @@
-// Device clocks mapped to host time. Pure: times are passed in.
+// Device clocks mapped to host time. Pure: times are passed in. No input, however wild, causes signed overflow:
+// every sum and difference of int64 times is saturating.
 #pragma once
 
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 namespace mocart {
+
+/// Saturating int64 arithmetic (no UB for any input).
+inline int64_t satAdd(int64_t a, int64_t b) {
+  int64_t r;
+  if (__builtin_add_overflow(a, b, &r)) return b > 0 ? std::numeric_limits<int64_t>::max() : std::numeric_limits<int64_t>::min();
+  return r;
+}
+inline int64_t satSub(int64_t a, int64_t b) {
+  int64_t r;
+  if (__builtin_sub_overflow(a, b, &r)) return b < 0 ? std::numeric_limits<int64_t>::max() : std::numeric_limits<int64_t>::min();
+  return r;
+}
+/// |a - b| saturated to INT64_MAX.
+inline int64_t satAbsDiff(int64_t a, int64_t b) {
+  const int64_t d = satSub(a, b);
+  if (d == std::numeric_limits<int64_t>::min()) return std::numeric_limits<int64_t>::max();
+  return d < 0 ? -d : d;
+}
+/// A double rounded toward zero into int64, saturated (converting an out-of-range double is UB otherwise).
+inline int64_t satFromDouble(double v) {
+  if (!(v == v)) return 0;  // NaN
+  if (v >= 9.2233720368547748e18) return std::numeric_limits<int64_t>::max();
+  if (v <= -9.2233720368547758e18) return std::numeric_limits<int64_t>::min();
+  return static_cast<int64_t>(v);
+}
 
 /// Unwraps a wrapping unsigned counter (32-bit counts, 32-bit microsecond clocks) into 64 bits:
 /// each step is the signed difference (int32_t)(new - old), accumulated.
@@ -15,7 +42,7 @@ class Unwrap32 {
       have_ = true;
       acc_ = v;
     } else {
-      acc_ += static_cast<int32_t>(v - last_);
+      acc_ = satAdd(acc_, static_cast<int32_t>(v - last_));
     }
     last_ = v;
     return acc_;
@@ -28,34 +55,225 @@ class Unwrap32 {
   int64_t acc_ = 0;
 };
 
+/// What the clock map did with one observation.
+enum class ClockObservation {
+  kFirst,     ///< the first observation (after construction or reset()): it set the offset
+  kAccepted,  ///< consistent with the map: used for the offset
+  kRejected,  ///< a wild device time (see PassiveClockMap): not used; stamp the sample with its receive time
+  kResynced,  ///< the last resync_after rejected observations agreed: the device clock really jumped; re-synced
+};
+
+struct ClockMapOptions {
+  double max_drift = 1e-4;            ///< the largest relative rate between the clocks (1e-4 = 100 ppm)
+  int64_t tolerance_us = 1000000;     ///< offset change allowed beyond max_drift x elapsed (latency included)
+  int resync_after = 10;              ///< this many consecutive rejected observations that agree = a clock jump
+};
+
 /// Passive minimum-latency clock mapping (Olson, IROS 2010): host = device + offset, where the offset follows the
 /// lowest observed (host receive - device time) and may drift up at a bounded rate, so transport latency spikes
 /// never pull timestamps late and a slowly drifting device clock is followed.
+///
+/// Hardening: an observation is rejected (counted, not used) when it is wild: its implied offset differs from the
+/// map's by more than max_drift x |device elapsed| + tolerance_us (either way: a device time far ahead of the host
+/// is impossible, one far behind is a latency beyond belief or a clock that jumped back), or its device time runs
+/// backward. resync_after consecutive rejected observations that agree with each other (implied offsets within
+/// tolerance_us of each other, device time increasing) mean the device clock really jumped: the map re-synchronises
+/// to them. reset() (a new connection, a device reset) starts the map again at the next observation.
 class PassiveClockMap {
  public:
-  /// max_drift: the largest relative rate between the clocks (e.g. 1e-4 = 100 ppm).
-  explicit PassiveClockMap(double max_drift = 1e-4) : max_drift_(max_drift) {}
-  /// One observation; returns the host time of this device instant.
-  int64_t update(int64_t device_us, int64_t host_recv_us) {
-    const int64_t candidate = host_recv_us - device_us;
+  explicit PassiveClockMap(double max_drift = 1e-4) { o_.max_drift = max_drift; }
+  explicit PassiveClockMap(const ClockMapOptions& o) : o_(o) {}
+
+  /// One observation: the device instant and an upper bound of its host time (the receive time). Updates the
+  /// offset unless rejected.
+  ClockObservation observe(int64_t device_us, int64_t host_recv_us) {
+    const int64_t candidate = satSub(host_recv_us, device_us);
+    const bool overflow = candidate == kMax || candidate == kMin;
     if (!have_) {
-      have_ = true;
-      offset_ = candidate;
-    } else {
-      const double dt = static_cast<double>(device_us - last_device_us_);
-      const int64_t allowed = offset_ + static_cast<int64_t>(max_drift_ * (dt > 0 ? dt : -dt));
-      offset_ = candidate < allowed ? candidate : allowed;
+      if (overflow) {  // no offset can be derived from this: wait for a sane observation
+        ++rejected_;
+        return ClockObservation::kRejected;
+      }
+      start(device_us, candidate);
+      return ClockObservation::kFirst;
     }
-    last_device_us_ = device_us;
-    return device_us + offset_;
+    const int64_t elapsed = satAbsDiff(device_us, last_device_us_);
+    const int64_t window = satAdd(satFromDouble(o_.max_drift * static_cast<double>(elapsed)), o_.tolerance_us);
+    const bool backward = device_us < last_device_us_;
+    if (!overflow && !backward && satAbsDiff(candidate, offset_) <= window) {
+      // The offset may have risen by max_drift x the device time since the last minimum (the anchor): computed
+      // from the anchor, so that a rise of a fraction of a microsecond per sample is not lost to rounding.
+      const int64_t since = satSub(device_us, anchor_device_us_);
+      const int64_t allowed = satAdd(anchor_offset_, satFromDouble(o_.max_drift * static_cast<double>(since)));
+      if (candidate < allowed) {
+        offset_ = candidate;
+        anchor_offset_ = candidate;
+        anchor_device_us_ = device_us;
+      } else {
+        offset_ = allowed;
+      }
+      last_device_us_ = device_us;
+      pending_ = 0;
+      return ClockObservation::kAccepted;
+    }
+    ++rejected_;
+    if (overflow) {
+      pending_ = 0;
+      return ClockObservation::kRejected;
+    }
+    // Does it agree with the rejected run so far?
+    if (pending_ > 0 && device_us > pending_last_device_ && satAbsDiff(candidate, pending_min_) <= o_.tolerance_us) {
+      ++pending_;
+      if (candidate < pending_min_) pending_min_ = candidate;
+    } else {
+      pending_ = 1;
+      pending_min_ = candidate;
+    }
+    pending_last_device_ = device_us;
+    if (pending_ >= o_.resync_after) {
+      ++resyncs_;
+      ++epoch_;
+      offset_ = anchor_offset_ = pending_min_;
+      last_device_us_ = anchor_device_us_ = device_us;
+      pending_ = 0;
+      return ClockObservation::kResynced;
+    }
+    return ClockObservation::kRejected;
+  }
+
+  /// The host time of a device instant with the current offset (saturating).
+  int64_t toHost(int64_t device_us) const { return satAdd(device_us, offset_); }
+
+  /// One observation; returns the host time of this device instant, or host_recv_us if it was rejected.
+  int64_t update(int64_t device_us, int64_t host_recv_us) {
+    return observe(device_us, host_recv_us) == ClockObservation::kRejected ? host_recv_us : toHost(device_us);
+  }
+
+  /// The stream restarted (new connection, device reset): the next observation sets the offset afresh.
+  void reset() {
+    have_ = false;
+    pending_ = 0;
+    ++epoch_;
   }
   bool started() const { return have_; }
+  int64_t offset() const { return offset_; }
+  /// Increments at every start, reset and resync: offsets of different epochs are unrelated.
+  int64_t epoch() const { return epoch_; }
+  int64_t rejected() const { return rejected_; }
+  int64_t resyncs() const { return resyncs_; }
+  const ClockMapOptions& options() const { return o_; }
 
  private:
-  double max_drift_;
+  static constexpr int64_t kMax = std::numeric_limits<int64_t>::max();
+  static constexpr int64_t kMin = std::numeric_limits<int64_t>::min();
+  void start(int64_t device_us, int64_t candidate) {
+    have_ = true;
+    offset_ = anchor_offset_ = candidate;
+    last_device_us_ = anchor_device_us_ = device_us;
+    pending_ = 0;
+    ++epoch_;
+  }
+  ClockMapOptions o_;
   bool have_ = false;
   int64_t offset_ = 0;
   int64_t last_device_us_ = 0;
+  int64_t anchor_offset_ = 0, anchor_device_us_ = 0;  // the last minimum: the offset rises from there
+  int pending_ = 0;
+  int64_t pending_min_ = 0, pending_last_device_ = 0;
+  int64_t epoch_ = 0, rejected_ = 0, resyncs_ = 0;
+};
+
+/// Keeps a stream of stamps strictly increasing: a stamp at or before the previous one becomes previous + 1 us
+/// (counted). The clock map lowers its offset when it sees a lower latency; early in a stream that step can exceed
+/// the sample period.
+class MonotonicStamps {
+ public:
+  int64_t next(int64_t t) {
+    if (have_ && t <= last_) {
+      ++held_;
+      t = satAdd(last_, 1);
+    }
+    have_ = true;
+    last_ = t;
+    return t;
+  }
+  int64_t held() const { return held_; }
+
+ private:
+  bool have_ = false;
+  int64_t last_ = 0, held_ = 0;
+};
+
+struct StamperOptions {
+  /// After the first converge_us of device time of a stream (start, reset, resync), a lower offset found by the
+  /// map is not applied at once but slewed in at this rate, so stamps keep the device's spacing (2000 ppm: at most
+  /// 2 us per ms).
+  double slew = 2e-3;
+  int64_t converge_us = 1000000;
+};
+
+/// Stamps the samples that arrived together (one read) from their device times: every sample of the batch is
+/// observed first, then all are stamped with the offset the whole batch gave (the minimum over it), so the samples
+/// of a burst keep the device's spacing instead of piling up at the read's time. Rejected (wild) samples get their
+/// host upper bound (the receive-time stamp). After the first converge_us of a stream, a lower offset (a lower
+/// latency seen) is slewed in (StamperOptions::slew); the stamps are kept strictly increasing (MonotonicStamps).
+class BatchClockStamper {
+ public:
+  explicit BatchClockStamper(const ClockMapOptions& o, const StamperOptions& s = {}) : map_(o), s_(s) {}
+  /// One sample of the batch: its device instant and the upper bound of its host time (from the receive time).
+  void add(int64_t device_us, int64_t host_upper_us) {
+    const ClockObservation r = map_.observe(device_us, host_upper_us);
+    batch_.push_back({device_us, host_upper_us, r, map_.epoch(), map_.offset()});
+  }
+  /// The stamps of the samples added since the last finish(), in order.
+  void finish(std::vector<int64_t>& stamps) {
+    stamps.clear();
+    for (const Obs& o : batch_) {
+      int64_t t;
+      if (o.r == ClockObservation::kRejected) {
+        t = o.host_upper;
+      } else {
+        // The map's offset for this sample: the batch's final one, unless the map re-synchronised after it.
+        const int64_t target = o.epoch == map_.epoch() ? map_.offset() : o.offset;
+        if (!have_out_ || o.epoch != out_epoch_) {
+          have_out_ = true;
+          out_epoch_ = o.epoch;
+          out_offset_ = target;
+          epoch_start_ = o.device;
+        } else if (target >= out_offset_ || satSub(o.device, epoch_start_) < s_.converge_us) {
+          out_offset_ = target;  // rises are bounded by the map's max_drift already
+        } else {
+          const int64_t step = satFromDouble(s_.slew * static_cast<double>(satAbsDiff(o.device, last_device_)));
+          const int64_t lowered = satSub(out_offset_, step > 0 ? step : 1);
+          out_offset_ = lowered > target ? lowered : target;
+          if (out_offset_ > target) ++slewing_;
+        }
+        last_device_ = o.device;
+        t = satAdd(o.device, out_offset_);
+      }
+      stamps.push_back(mono_.next(t));
+    }
+    batch_.clear();
+  }
+  /// The stream restarted: the next sample sets the offset afresh (stamps stay increasing).
+  void reset() { map_.reset(); }
+  const PassiveClockMap& map() const { return map_; }
+  int64_t held() const { return mono_.held(); }
+  /// Samples stamped while a lower offset was still being slewed in.
+  int64_t slewing() const { return slewing_; }
+
+ private:
+  struct Obs {
+    int64_t device, host_upper;
+    ClockObservation r;
+    int64_t epoch, offset;
+  };
+  PassiveClockMap map_;
+  StamperOptions s_;
+  MonotonicStamps mono_;
+  std::vector<Obs> batch_;
+  bool have_out_ = false;
+  int64_t out_epoch_ = 0, out_offset_ = 0, epoch_start_ = 0, last_device_ = 0, slewing_ = 0;
 };
 
 }  // namespace mocart

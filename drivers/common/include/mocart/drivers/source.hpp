@@ -33,6 +33,8 @@ class SimSource : public Source {
   std::vector<SimEvent> events_;
   size_t i_ = 0;
   int64_t start_utime_;
+  bool started_ = false;
+  int64_t base_ = 0;  ///< host clock (nowUtime) at the start
   double speed_;
   std::string what_;
 };
