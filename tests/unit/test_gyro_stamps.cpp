@@ -9,8 +9,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <random>
 #include <string>
 
@@ -108,7 +106,6 @@ StampStats check(const std::vector<gyro_t>& got, const Truth& truth, double peri
     const double dev = std::abs(static_cast<double>(got[k].utime - got[k - 1].utime) - steps * period_us);
     st.worst_spacing = std::max(st.worst_spacing, dev);
     if (dev > 5) ++st.off_spacing;
-    if (getenv("DBG") && (dev > 5 || static_cast<double>(got[k].utime) - truth.sample_us[k] < 19)) printf("k=%zu sp=%ld err=%.1f recv-ut=%ld lost=%ld\n", k, (long)(got[k].utime - got[k-1].utime), static_cast<double>(got[k].utime) - truth.sample_us[k], (long)(got[k].recv_utime-got[k].utime), (long)truth.lost_before[k]);
     const double err = static_cast<double>(got[k].utime) - truth.sample_us[k];
     st.worst_err = std::max(st.worst_err, err);
     st.min_err = std::min(st.min_err, err);
@@ -152,7 +149,7 @@ TEST(KvhStamps, BurstsOf16msWithGarbageAndBadFramesKeepTheDevicePeriod) {
 TEST(KvhStamps, AFastDeviceClockUnder16msReadsIsSlewedNotStepped) {
   // With a device 50 ppm fast the phase of the 16 ms reads drifts 0.8 us per read; each time it wraps (every
   // ~20 s) a frame ends just before a read and the map finds a latency up to 0.6 ms lower at once. The stamper
-  // slews that in at 2 us per ms, so the spacing stays the device's; meanwhile stamps trail by what is left.
+  // slews that in at 1 us per ms, so the spacing stays the device's; meanwhile stamps trail by what is left.
   GyroDeviceConfig c;
   KvhADecoder d(c);
   Truth truth;
@@ -251,11 +248,11 @@ TEST(Dsp3000Stamps, LinesInBurstsKeepTheOutputPeriodAndBadLinesKeepTheirSlot) {
   for (size_t k = 1; k < got.size(); ++k) {
     ASSERT_GT(got[k].utime, got[k - 1].utime);
     EXPECT_EQ(got[k].device_utime - got[k - 1].device_utime, 10000 * slots[k]) << k;
-    // After 1 s (100 lines): within 21 us of the period: the map's offset creeps up 1 us per line (100 ppm of
+    // After 1 s (100 lines): within 11 us of the period: the map's offset creeps up 1 us per line (100 ppm of
     // 10 ms) between its best observations (every 8 lines here: 16 ms reads, 10 ms lines), and a drop is slewed
-    // at 2000 ppm = 20 us per line.
+    // at 1000 ppm = 10 us per line.
     if (k >= 100) {
-      EXPECT_NEAR(static_cast<double>(got[k].utime - got[k - 1].utime), 10000.0 * slots[k], 21.0) << k;
+      EXPECT_NEAR(static_cast<double>(got[k].utime - got[k - 1].utime), 10000.0 * slots[k], 11.0) << k;
       // Stamp minus truth: the reads' best phase (a read 0.8 ms after a line end) bounds it; never early.
       EXPECT_GE(static_cast<double>(got[k].utime) - truth[k], -2) << k;
       EXPECT_LE(static_cast<double>(got[k].utime) - truth[k], 810) << k;

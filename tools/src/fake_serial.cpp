@@ -1,6 +1,8 @@
 // mocart-fake-serial: a fake serial device on a pseudo-terminal, writing real frames of a device protocol, for
 // testing drivers without hardware. The slave side appears at --link (like a udev symlink). SIGUSR1 "unplugs" the
 // device: the pty is closed, the link removed, and after --replug-delay a new pty appears at the same link.
+// --burst N writes N frames at once every N periods (a USB adapter's latency timer: 16 frames per 16 ms at 1 kHz);
+// --garbage-every and --bad-crc-every mix in random bytes and frames with a wrong CRC (KVH Format A).
 #include "dsp3000.hpp"
 #include "kvh_format_a.hpp"
 #include "mcu_protocol.hpp"
@@ -13,6 +15,9 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
+#include <random>
+#include <vector>
 #include <fcntl.h>
 #include <pty.h>
 #include <termios.h>
@@ -51,6 +56,8 @@ int main(int argc, char** argv) {
   std::string protocol = "kvh_format_a", link, command_log;
   double rate = 100, yaw_rate = 0.1, speed_mps = 1.0, replug_delay = 1.0;
   int64_t count = 0;
+  int burst = 1, garbage_every = 0, bad_crc_every = 0;
+  uint64_t seed = 1;
   app.add_option("--protocol", protocol, "kvh_format_a | dsp3000 | mcu")->check(CLI::IsMember({"kvh_format_a", "dsp3000", "mcu"}));
   app.add_option("--link", link, "path of the symlink to the pty slave (what the driver opens)")->required();
   app.add_option("--rate", rate, "frames per second")->check(CLI::PositiveNumber);
@@ -59,6 +66,12 @@ int main(int argc, char** argv) {
   app.add_option("--speed", speed_mps, "encoders: cart speed, m/s (both wheels, 4096 counts per 0.2032 m wheel)");
   app.add_option("--replug-delay", replug_delay, "seconds unplugged after SIGUSR1");
   app.add_option("--command-log", command_log, "append every byte the driver sends to this file");
+  app.add_option("--burst", burst, "frames per write: N frames written together every N periods (default 1)")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--garbage-every", garbage_every, "kvh_format_a: 1..20 random bytes after every Nth frame (0 = none)");
+  app.add_option("--bad-crc-every", bad_crc_every,
+                 "kvh_format_a: every Nth frame is sent with a wrong CRC (its sequence number is lost; 0 = none)");
+  app.add_option("--seed", seed, "seed of the garbage bytes");
   CLI11_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-fake-serial");
   mocart::installStopHandler();
@@ -68,6 +81,9 @@ int main(int argc, char** argv) {
     spdlog::error("cannot create a pty at {}", link);
     return 1;
   }
+  std::mt19937_64 rng(seed);
+  std::vector<uint8_t> pending;  // frames of the current burst
+  int64_t bad_sent = 0, garbage_sent = 0;
   char mode = 'R';
   double integrated_deg = 0;
   const int64_t period = static_cast<int64_t>(1e6 / rate);
@@ -77,6 +93,7 @@ int main(int argc, char** argv) {
     if (g_unplug) {
       g_unplug = 0;
       pty.close(link);
+      pending.clear();
       spdlog::info("unplugged for {} s", replug_delay);
       mocart::sleepUntil(mocart::nowUtime() + static_cast<int64_t>(replug_delay * 1e6));
       if (!pty.open(link)) return 1;
@@ -107,8 +124,17 @@ int main(int argc, char** argv) {
       f.status = 0x77;
       f.seq = static_cast<uint8_t>(k & 127);
       f.temperature_c = 30;
-      const auto b = mocart::drivers::encodeKvhA(f);
+      auto b = mocart::drivers::encodeKvhA(f);
+      if (bad_crc_every > 0 && k % bad_crc_every == bad_crc_every - 1) {
+        b[12] ^= 0x01;  // a flipped bit in the payload: the CRC no longer matches
+        ++bad_sent;
+      }
       frame.assign(b.begin(), b.end());
+      if (garbage_every > 0 && k % garbage_every == garbage_every - 1) {
+        const size_t n = 1 + rng() % 20;
+        for (size_t i = 0; i < n; ++i) frame.push_back(static_cast<uint8_t>(rng()));
+        ++garbage_sent;
+      }
     } else if (protocol == "dsp3000") {
       const double deg_s = yaw_rate * 180.0 / 3.14159265358979;
       integrated_deg += deg_s / rate;
@@ -126,12 +152,16 @@ int main(int argc, char** argv) {
       const auto b = mocart::drivers::encodeMcuCounts(c);
       frame.assign(b.begin(), b.end());
     }
-    if (write(pty.master, frame.data(), frame.size()) < 0 && errno != EAGAIN) {
-      spdlog::warn("write failed: {}", std::strerror(errno));
-    }
+    pending.insert(pending.end(), frame.begin(), frame.end());
     ++k;
+    if (k % burst == 0) {
+      if (write(pty.master, pending.data(), pending.size()) < 0 && errno != EAGAIN) {
+        spdlog::warn("write failed: {}", std::strerror(errno));
+      }
+      pending.clear();
+    }
   }
   pty.close(link);
-  spdlog::info("wrote {} frames", k);
+  spdlog::info("wrote {} frames ({} with a bad CRC, {} followed by garbage)", k, bad_sent, garbage_sent);
   return 0;
 }

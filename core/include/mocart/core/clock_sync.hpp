@@ -206,9 +206,9 @@ class MonotonicStamps {
 
 struct StamperOptions {
   /// After the first converge_us of device time of a stream (start, reset, resync), a lower offset found by the
-  /// map is not applied at once but slewed in at this rate, so stamps keep the device's spacing (2000 ppm: at most
-  /// 2 us per ms).
-  double slew = 2e-3;
+  /// map is not applied at once but slewed in at this rate, so stamps keep the device's spacing (1000 ppm: at most
+  /// 1 us per ms of device time; a 0.6 ms correction takes 0.6 s).
+  double slew = 1e-3;
   int64_t converge_us = 1000000;
 };
 
