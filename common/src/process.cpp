@@ -2,6 +2,7 @@
 
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
+#include "mocart/core/clock_sync.hpp"
 
 #include <mocart/status_t.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -42,13 +43,10 @@ int64_t readClock(clockid_t id) {
   return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
 }
 // The host clock: CLOCK_MONOTONIC plus an epoch offset taken from the wall clock at the first call, then slewed
-// toward the wall clock at most kSlewPpm (checked every 0.1 s), so a step of the wall clock never reorders
-// stamps and is absorbed slowly (a 1 s step in 2000 s).
-constexpr int64_t kSlewPpm = 500;
+// toward the wall clock at most 500 ppm (core's HostClockSlew), so a step of the wall clock never reorders stamps.
 struct HostClock {
   std::mutex m;
-  bool init = false;
-  int64_t offset = 0, last_check = 0;
+  HostClockSlew slew{5e-4, 100000};
 };
 HostClock& hostClock() {
   static HostClock c;
@@ -63,18 +61,7 @@ int64_t monotonicUtime() { return readClock(CLOCK_MONOTONIC); }
 int64_t nowUtime() {
   HostClock& c = hostClock();
   std::lock_guard<std::mutex> lock(c.m);
-  const int64_t mono = monotonicUtime();
-  if (!c.init) {
-    c.init = true;
-    c.offset = wallUtime() - mono;
-    c.last_check = mono;
-  } else if (mono - c.last_check >= 100000) {
-    const int64_t target = wallUtime() - mono;
-    const int64_t max_step = (mono - c.last_check) * kSlewPpm / 1000000;
-    c.offset += std::clamp(target - c.offset, -max_step, max_step);
-    c.last_check = mono;
-  }
-  return mono + c.offset;
+  return c.slew.now(monotonicUtime(), [] { return wallUtime(); });
 }
 
 bool sleepUntil(int64_t utime) {

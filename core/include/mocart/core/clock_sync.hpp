@@ -276,4 +276,35 @@ class BatchClockStamper {
   int64_t out_epoch_ = 0, out_offset_ = 0, epoch_start_ = 0, last_device_ = 0, slewing_ = 0;
 };
 
+/// The host clock for stamps: a monotonic clock plus an epoch offset taken from the wall clock at the first reading,
+/// then slewed toward the wall clock at most max_slew (checked every check_us of monotonic time). A step of the wall
+/// clock never reorders stamps: it is absorbed at max_slew (500 ppm: a 1 s step in 2000 s). Pure: both clocks'
+/// readings are passed in.
+class HostClockSlew {
+ public:
+  explicit HostClockSlew(double max_slew = 5e-4, int64_t check_us = 100000) : slew_(max_slew), check_us_(check_us) {}
+  /// us since the epoch for a monotonic reading; wall() is called only when the offset is (re)checked.
+  template <class Wall>
+  int64_t now(int64_t mono_us, Wall&& wall) {
+    if (!init_) {
+      init_ = true;
+      offset_ = satSub(wall(), mono_us);
+      last_check_ = mono_us;
+    } else if (satSub(mono_us, last_check_) >= check_us_) {
+      const int64_t target = satSub(wall(), mono_us);
+      const int64_t max_step = satFromDouble(slew_ * static_cast<double>(satSub(mono_us, last_check_)));
+      const int64_t d = satSub(target, offset_);
+      offset_ = satAdd(offset_, d > max_step ? max_step : d < -max_step ? -max_step : d);
+      last_check_ = mono_us;
+    }
+    return satAdd(mono_us, offset_);
+  }
+
+ private:
+  double slew_;
+  int64_t check_us_;
+  bool init_ = false;
+  int64_t offset_ = 0, last_check_ = 0;
+};
+
 }  // namespace mocart
