@@ -90,9 +90,8 @@ TEST(PassiveClockMap, AWildStampBackwardOrAFewSecondsOffIsRejectedToo) {
   EXPECT_NEAR(static_cast<double>(m.toHost(101000)), 101000.0 + off + 200, 1.0);
 }
 
-TEST(PassiveClockMap, AGenuineClockJumpResynchronisesWithinResyncAfterSamples) {
-  ClockMapOptions o;
-  o.resync_after = 10;
+TEST(PassiveClockMap, AGenuineClockJumpResynchronisesAfterTenAgreeingSamplesOverATenthOfASecond) {
+  ClockMapOptions o;  // resync_after 10, resync_span_us 0.1 s, resync_agree_us 20 ms
   PassiveClockMap m(o);
   Stream s;
   for (int k = 0; k < 1000; ++k) m.update(1000LL * k, s.recv(1000LL * k));
@@ -106,9 +105,9 @@ TEST(PassiveClockMap, AGenuineClockJumpResynchronisesWithinResyncAfterSamples) {
     if (r == ClockObservation::kResynced && resynced_at < 0) resynced_at = j;
     if (resynced_at >= 0 && j > resynced_at + 200) worst_after = std::max(worst_after, std::abs(m.toHost(dev) - truth - 300));
   }
-  EXPECT_EQ(resynced_at, 9);  // the 10th agreeing rejected observation
+  EXPECT_EQ(resynced_at, 100);  // at 1 kHz the 0.1 s span decides: the 101st agreeing rejected observation
   EXPECT_EQ(m.resyncs(), 1);
-  EXPECT_EQ(m.rejected(), 10);
+  EXPECT_EQ(m.rejected(), 101);
   EXPECT_LT(worst_after, 100);
 }
 
@@ -192,4 +191,36 @@ TEST(PassiveClockMap, FollowsADriftOfAFractionOfAMicrosecondPerSample) {
     if (k > 16) worst = std::max(worst, std::abs(mapped - host_true - 300));
   }
   EXPECT_LE(worst, 3);  // without the fix: 5000 us behind after 100 s
+}
+
+TEST(BatchClockStamper, AUsbStallOfTwoSecondsIsRecoveredWithinTheFlush) {
+  // 1 kHz; the adapter stalls 2 s and then delivers the 2000 frames it held at once, in reads of 64 frames: their
+  // latencies (up to 2 s) are beyond the map's 1 s tolerance for the first half.
+  BatchClockStamper s(ClockMapOptions{});
+  std::vector<int64_t> st;
+  const int64_t off = 1000000000;
+  int64_t prev = 0, worst_after = 0;
+  int64_t k = 0;
+  auto read = [&](int64_t n, int64_t recv) {
+    for (int64_t i = 0; i < n; ++i, ++k) s.add(1000 * k, recv);
+    s.finish(st);
+    for (int64_t t : st) {
+      EXPECT_GT(t, prev);
+      prev = t;
+    }
+  };
+  for (int j = 0; j < 3000; ++j) read(1, 1000 * k + off + 300);  // 3 s normal
+  const int64_t stall_end = 1000 * (k + 2000) + off + 300;
+  for (int j = 0; j < 2000 / 64; ++j) read(64, stall_end + 10 * j);  // the flush
+  read(2000 % 64, stall_end + 10 * (2000 / 64));
+  for (int j = 0; j < 3000; ++j) {
+    read(1, 1000 * k + off + 300);
+    if (j > 1000) worst_after = std::max(worst_after, std::abs(prev - (1000 * (k - 1) + off + 300)));
+  }
+  EXPECT_LE(worst_after, 2);
+  // The first half of the flush is rejected (stamped with its receive time, the rest held behind it); they do not
+  // agree with each other (their implied offsets fall 1 ms per frame), so the map never re-synchronises to them.
+  EXPECT_NEAR(static_cast<double>(s.map().rejected()), 1000, 2);
+  EXPECT_EQ(s.map().resyncs(), 0);
+  EXPECT_GT(s.held(), 900);
 }

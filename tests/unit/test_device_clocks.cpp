@@ -90,21 +90,21 @@ TEST(QtmClock, ANewConnectionStartsTheMapAfreshAndAJumpWithoutOneResyncs) {
   EXPECT_EQ(feed(2, 10000, 9100010000).utime, 9100010000);
   EXPECT_EQ(counterOf(d.counters(), "clock_rejected"), 0);
   // Its clock jumps 30 s ahead on the same connection: rejected (stamped with receive times), and after 10
-  // agreeing rejected frames the map re-synchronises to the new clock.
+  // agreeing rejected frames over 0.1 s the map re-synchronises to the new clock.
   int64_t resynced_at = -1;
   for (uint32_t n = 3; n < 60; ++n) {
     const int64_t host = 9100000000 + 10000LL * n;
     const auto m = feed(n, 10000ULL * n + (n >= 5 ? 30000000ULL : 0), host);
     if (resynced_at < 0 && counterOf(d.counters(), "clock_resyncs") == 1) resynced_at = n;
-    if (n >= 5 && n < 14) {
+    if (n >= 5 && n < 15) {
       EXPECT_EQ(m.utime, host) << n;  // rejected: receive time
     }
-    if (n > 14) {
+    if (n > 15) {
       EXPECT_EQ(m.utime, host) << n;            // re-synchronised: the new clock maps to the truth
     }
   }
-  EXPECT_EQ(resynced_at, 14);
-  EXPECT_EQ(counterOf(d.counters(), "clock_rejected"), 10);
+  EXPECT_EQ(resynced_at, 15);  // frames 5..15: 11 frames, 0.1 s
+  EXPECT_EQ(counterOf(d.counters(), "clock_rejected"), 11);
 }
 
 TEST(McuClock, AWildBoardTimeIsRejectedAndAResetKeepsTheConfiguredDrift) {

@@ -66,7 +66,11 @@ enum class ClockObservation {
 struct ClockMapOptions {
   double max_drift = 1e-4;            ///< the largest relative rate between the clocks (1e-4 = 100 ppm)
   int64_t tolerance_us = 1000000;     ///< offset change allowed beyond max_drift x elapsed (latency included)
-  int resync_after = 10;              ///< this many consecutive rejected observations that agree = a clock jump
+  /// A clock jump: at least resync_after consecutive rejected observations, covering resync_span_us of device
+  /// time, whose implied offsets agree within resync_agree_us (more than the transport's latency jitter).
+  int resync_after = 10;
+  int64_t resync_span_us = 100000;
+  int64_t resync_agree_us = 20000;
 };
 
 /// Passive minimum-latency clock mapping (Olson, IROS 2010): host = device + offset, where the offset follows the
@@ -76,9 +80,9 @@ struct ClockMapOptions {
 /// Hardening: an observation is rejected (counted, not used) when it is wild: its implied offset differs from the
 /// map's by more than max_drift x |device elapsed| + tolerance_us (either way: a device time far ahead of the host
 /// is impossible, one far behind is a latency beyond belief or a clock that jumped back), or its device time runs
-/// backward. resync_after consecutive rejected observations that agree with each other (implied offsets within
-/// tolerance_us of each other, device time increasing) mean the device clock really jumped: the map re-synchronises
-/// to them. reset() (a new connection, a device reset) starts the map again at the next observation.
+/// backward. Consecutive rejected observations that agree with each other (see ClockMapOptions: 10 of them over
+/// 0.1 s of device time, implied offsets within 20 ms, device time increasing) mean the device clock really
+/// jumped: the map re-synchronises to them. reset() (a new connection, a device reset) starts the map again at the next observation.
 class PassiveClockMap {
  public:
   explicit PassiveClockMap(double max_drift = 1e-4) { o_.max_drift = max_drift; }
@@ -121,16 +125,21 @@ class PassiveClockMap {
       pending_ = 0;
       return ClockObservation::kRejected;
     }
-    // Does it agree with the rejected run so far?
-    if (pending_ > 0 && device_us > pending_last_device_ && satAbsDiff(candidate, pending_min_) <= o_.tolerance_us) {
+    // Does it agree with the rejected run so far? (A stable new offset: implied offsets within resync_agree_us of
+    // each other. A USB stall's flush does not: its implied offsets fall 1 ms per ms of device time.)
+    const int64_t lo = candidate < pending_min_ ? candidate : pending_min_;
+    const int64_t hi = candidate > pending_max_ ? candidate : pending_max_;
+    if (pending_ > 0 && device_us > pending_last_device_ && satSub(hi, lo) <= o_.resync_agree_us) {
       ++pending_;
-      if (candidate < pending_min_) pending_min_ = candidate;
+      pending_min_ = lo;
+      pending_max_ = hi;
     } else {
       pending_ = 1;
-      pending_min_ = candidate;
+      pending_min_ = pending_max_ = candidate;
+      pending_first_device_ = device_us;
     }
     pending_last_device_ = device_us;
-    if (pending_ >= o_.resync_after) {
+    if (pending_ >= o_.resync_after && satSub(device_us, pending_first_device_) >= o_.resync_span_us) {
       ++resyncs_;
       ++epoch_;
       offset_ = anchor_offset_ = pending_min_;
@@ -179,7 +188,7 @@ class PassiveClockMap {
   int64_t last_device_us_ = 0;
   int64_t anchor_offset_ = 0, anchor_device_us_ = 0;  // the last minimum: the offset rises from there
   int pending_ = 0;
-  int64_t pending_min_ = 0, pending_last_device_ = 0;
+  int64_t pending_min_ = 0, pending_max_ = 0, pending_first_device_ = 0, pending_last_device_ = 0;
   int64_t epoch_ = 0, rejected_ = 0, resyncs_ = 0;
 };
 
