@@ -4,6 +4,7 @@
 # when mocart-gyro reads it (pty -> parser -> device clock map -> LCM -> recorder), then every good frame is
 # published, every bad one is counted, and the GYRO stamps are strictly increasing with a spacing within 5 us of
 # the device's 1 ms period (x the frames the counter says were lost) once the map has converged (1 s).
+# (BURST=1 SEED=n for single-frame writes and other garbage, by hand.)
 NETNS=1
 source "$(dirname "$0")/lib.sh"
 cat > gyro.yaml <<YAML
@@ -15,7 +16,7 @@ drivers:
     axis: z
 YAML
 "$BIN/mocart-fake-serial" --protocol kvh_format_a --link "$WORK/ttyGYRO" --rate 1000 --yaw-rate 0.1 \
-  --burst 16 --garbage-every 7 --bad-crc-every 97 --seed 3 > fake.out 2>&1 & fake=$!
+  --burst "${BURST:-16}" --garbage-every 7 --bad-crc-every 97 --seed "${SEED:-3}" > fake.out 2>&1 & fake=$!
 sleep 0.3
 "$RECORD" rec.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
 "$BIN/mocart-gyro" --config gyro.yaml > gyro.out 2>&1 & drv=$!
@@ -23,6 +24,7 @@ sleep 4
 kill -TERM "$drv"; wait "$drv" || fail "driver exit code"
 kill -TERM "$fake"; wait "$fake" || true
 kill -INT "$logger"; wait "$logger" || true
+echo "driver counters: $(grep -o 'stopped (.*' gyro.out | tail -1)"
 grep -q "clock_rejected=0" gyro.out || { cat gyro.out; fail "stamps rejected by the clock map"; }
 crc=$(grep -o "crc_errors=[0-9]*" gyro.out | tail -1 | cut -d= -f2)
 gaps=$(grep -o "device_seq_gaps=[0-9]*" gyro.out | tail -1 | cut -d= -f2)
