@@ -82,7 +82,8 @@ struct ClockMapOptions {
 /// is impossible, one far behind is a latency beyond belief or a clock that jumped back), or its device time runs
 /// backward. Consecutive rejected observations that agree with each other (see ClockMapOptions: 10 of them over
 /// 0.1 s of device time, implied offsets within 20 ms, device time increasing) mean the device clock really
-/// jumped: the map re-synchronises to them. reset() (a new connection, a device reset) starts the map again at the next observation.
+/// jumped: the map re-synchronises to them. reset() (a new connection, a device reset) starts the map again at the
+/// next observation.
 class PassiveClockMap {
  public:
   explicit PassiveClockMap(double max_drift = 1e-4) { o_.max_drift = max_drift; }
