@@ -2,15 +2,19 @@
 
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
+#include "mocart/core/clock_sync.hpp"
 
 #include <mocart/status_t.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <ctime>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
 #include <unistd.h>
@@ -32,15 +36,47 @@ void installStopHandler() {
 bool stopRequested() { return g_stop != 0; }
 void requestStop() { g_stop = 1; }
 
+namespace {
+int64_t readClock(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+// The host clock: CLOCK_MONOTONIC plus an epoch offset taken from the wall clock at the first call, then slewed
+// toward the wall clock at most 500 ppm (core's HostClockSlew), so a step of the wall clock never reorders stamps.
+struct HostClock {
+  std::mutex m;
+  HostClockSlew slew{5e-4, 100000};
+};
+HostClock& hostClock() {
+  static HostClock c;
+  return c;
+}
+}  // namespace
+
+int64_t wallUtime() { return readClock(CLOCK_REALTIME); }
+
+int64_t monotonicUtime() { return readClock(CLOCK_MONOTONIC); }
+
 int64_t nowUtime() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  HostClock& c = hostClock();
+  std::lock_guard<std::mutex> lock(c.m);
+  return c.slew.now(monotonicUtime(), [] { return wallUtime(); });
 }
 
 bool sleepUntil(int64_t utime) {
   for (;;) {
     if (stopRequested()) return false;
     const int64_t left = utime - nowUtime();
+    if (left <= 0) return true;
+    std::this_thread::sleep_for(std::chrono::microseconds(std::min<int64_t>(left, 50000)));
+  }
+}
+
+bool sleepUntilWall(int64_t utime) {
+  for (;;) {
+    if (stopRequested()) return false;
+    const int64_t left = utime - wallUtime();
     if (left <= 0) return true;
     std::this_thread::sleep_for(std::chrono::microseconds(std::min<int64_t>(left, 50000)));
   }
@@ -86,7 +122,7 @@ void StatusReporter::tick(bool force) {
   if (!force && now - last_us_ < 1000000) return;
   last_us_ = now;
   status_t m;
-  m.utime = now;
+  m.utime = wallUtime();  // when this report was made, on the wall clock
   m.process = process_;
   m.host = host_;
   m.pid = static_cast<int32_t>(getpid());

@@ -26,14 +26,23 @@ inline uint64_t absDiff(int64_t a, int64_t b) {
   return a >= b ? static_cast<uint64_t>(a) - static_cast<uint64_t>(b) : static_cast<uint64_t>(b) - static_cast<uint64_t>(a);
 }
 
-/// Seconds to microseconds, clamped to the int64 range (configured windows may be large; NaN gives 0).
-inline int64_t secondsToUs(double s) {
-  const double us = s * 1e6;
-  if (!(us == us)) return 0;
-  if (us >= 9.2e18) return std::numeric_limits<int64_t>::max();
-  if (us <= -9.2e18) return std::numeric_limits<int64_t>::min();
-  return static_cast<int64_t>(us);
+/// |a - b| saturated to INT64_MAX.
+inline int64_t satAbsDiff(int64_t a, int64_t b) {
+  const int64_t d = satSub(a, b);
+  if (d == std::numeric_limits<int64_t>::min()) return std::numeric_limits<int64_t>::max();
+  return d < 0 ? -d : d;
 }
+
+/// A double rounded toward zero into int64, saturated (converting an out-of-range double is UB otherwise); NaN gives 0.
+inline int64_t satFromDouble(double v) {
+  if (!(v == v)) return 0;
+  if (v >= 9.2233720368547748e18) return std::numeric_limits<int64_t>::max();
+  if (v <= -9.2233720368547758e18) return std::numeric_limits<int64_t>::min();
+  return static_cast<int64_t>(v);
+}
+
+/// Seconds to microseconds, saturated (configured windows may be large).
+inline int64_t secondsToUs(double s) { return satFromDouble(s * 1e6); }
 
 /// Microseconds difference a - b in seconds, saturating.
 inline double usToSeconds(int64_t a_minus_b) { return static_cast<double>(a_minus_b) * 1e-6; }
