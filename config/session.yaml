@@ -29,6 +29,16 @@ estimator:
       speed_meas_noise_mps: 0.12   # m/s, s.d. of one foot speed measurement, default 0.12
       gate_sigma: 3.0              # innovation gate in standard deviations, default 3
       initial_speed_sd_mps: 0.05   # m/s, s.d. of the initial speed (cart starts still), default 0.05
+  gate:                            # which stamps and sequence numbers may enter the time order (docs/processes.md)
+    max_lead_s: 2.0                # s; a message further ahead of the newest input is held, default 2
+    max_lag_s: 10.0                # s; a message further behind the newest input is held, default 10
+    max_seq_jump: 1000             # messages; a larger sequence step is a new numbering (restart), default 1000
+    confirm_samples: 3             # consistent messages in a row that (re)establish an input, default 3
+  limits:                          # physically plausible values; beyond them a sample is a bad value
+    max_speed_mps: 10.0            # m/s, fastest wheel speed, default 10
+    max_yaw_rate_radps: 20.0       # rad/s, fastest yaw rate, default 20
+    max_marker_range_m: 100.0      # m from the cart origin, furthest marker, default 100
+    rebase_after: 3                # agreeing implausible encoder steps in a row that re-base the counts, default 3
 
 lcm:
   url: ""                          # LCM URL; "" = $LCM_DEFAULT_URL or LCM's default. --lcm-url overrides.

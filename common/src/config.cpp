@@ -204,6 +204,20 @@ void readEstimator(Section s, EstimatorConfig& e) {
   k.positive("initial_speed_sd_mps", e.foot.kalman.initial_speed_sd_mps, 100, "m/s");
   k.finish();
   f.finish();
+  Section g = s.sub("gate");
+  g.positive("max_lead_s", e.gate.max_lead_s, 3600, "s");
+  g.positive("max_lag_s", e.gate.max_lag_s, 3600, "s");
+  int jump = static_cast<int>(e.gate.max_seq_jump);
+  g.integer("max_seq_jump", jump, 1, 100000000);
+  e.gate.max_seq_jump = jump;
+  g.integer("confirm_samples", e.gate.confirm_samples, 1, 1000);
+  g.finish();
+  Section l = s.sub("limits");
+  l.positive("max_speed_mps", e.limits.max_speed_mps, 1000, "m/s");
+  l.positive("max_yaw_rate_radps", e.limits.max_yaw_rate_radps, 1000, "rad/s");
+  l.positive("max_marker_range_m", e.limits.max_marker_range_m, 1e6, "m");
+  l.integer("rebase_after", e.limits.rebase_after, 1, 1000);
+  l.finish();
   s.finish();
 }
 

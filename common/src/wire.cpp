@@ -5,10 +5,12 @@
 #include <mocart/estimator_ack_t.hpp>
 #include <mocart/ground_truth_t.hpp>
 #include <mocart/gyro_t.hpp>
+#include <mocart/log_metadata_t.hpp>
 #include <mocart/marker_t.hpp>
 #include <mocart/markers_world_t.hpp>
 #include <mocart/mocap_frame_t.hpp>
 #include <mocart/raw_bytes_t.hpp>
+#include <mocart/recorder_status_t.hpp>
 #include <mocart/session_info_t.hpp>
 #include <mocart/status_t.hpp>
 
@@ -108,6 +110,31 @@ template <>
 const Layout& layoutOf<::mocart::raw_bytes_t>() {
   static const Layout l = Layout("raw_bytes_t").i64("utime").i64("seq").str("source").count("num_bytes", kMaxRawBytes)
                               .array(Kind::kByte, "data", "num_bytes");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::log_metadata_t>() {
+  static const Layout l = Layout("log_metadata_t").i64("utime").i64("session_id").i32("file_index")
+                              .i64("session_start_utime").i64("messages_before").str("recorder").str("mocart_revision")
+                              .str("lcm_version").str("host").str("user").i32("pid").str("lcm_url").str("channels")
+                              .str("command_line").str("options_json");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::recorder_status_t>() {
+  static const Layout l = Layout("recorder_status_t").i64("utime").i64("seq").i64("session_id").i32("file_index")
+                              .str("state").i64("received").i64("written").i64("queued_messages").i64("queued_bytes")
+                              .i64("max_queued_bytes").i64("queue_cap_bytes").i64("cap_drops").i64("unwritten")
+                              .i64("write_errors").str("last_error").i64("kernel_drops").i64("recv_buf_bytes")
+                              .i64("bytes_written").i64("fsyncs").i64("max_write_latency_us").i64("own_echoes")
+                              .count("num_channels", kMaxCounters)
+                              .array(Kind::kString, "channel", "num_channels")
+                              .array(Kind::kI64, "channel_received", "num_channels")
+                              .array(Kind::kI64, "channel_cap_drops", "num_channels")
+                              .array(Kind::kI64, "channel_seq_gaps", "num_channels")
+                              .array(Kind::kI64, "channel_last_seq", "num_channels");
   return l;
 }
 

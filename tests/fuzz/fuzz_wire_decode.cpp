@@ -5,7 +5,9 @@
 #include "mocart/convert.hpp"
 
 #include <mocart/estimator_ack_t.hpp>
+#include <mocart/log_metadata_t.hpp>
 #include <mocart/raw_bytes_t.hpp>
+#include <mocart/recorder_status_t.hpp>
 #include <mocart/session_info_t.hpp>
 #include <mocart/status_t.hpp>
 

@@ -4,6 +4,7 @@
 // recordings (a recorder killed and restarted) the messages lost in the gap, per channel, from the sequence numbers.
 // Channels that are not mocart's are listed, counted and otherwise skipped.
 #include "mocart/channels.hpp"
+#include "mocart/convert.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 #include "mocart/seq.hpp"
@@ -71,15 +72,17 @@ FileInfo readFile(const std::string& path) {
   mocart::LogEvent ev;
   while (r.next(ev)) {
     const auto* d = ev.data.data();
-    const int n = static_cast<int>(ev.data.size());
+    // Through the wire check (mocart::decode): a damaged or hostile event is skipped, never trusted.
     if (ev.channel == mocart::channels::kLogMetadata && !f.has_meta) {
-      if (f.meta.decode(d, 0, n) >= 0) {
+      if (auto m = mocart::decode<mocart::log_metadata_t>(ev.data.data(), ev.data.size())) {
+        f.meta = *m;
         f.has_meta = true;
         ++f.own;
       }
     } else if (ev.channel == mocart::channels::kRecorderStatus || ev.channel == mocart::channels::kRecorderSummary) {
-      mocart::recorder_status_t s;
-      if (s.decode(d, 0, n) >= 0 && f.has_meta && s.session_id == f.meta.session_id) {
+      auto m = mocart::decode<mocart::recorder_status_t>(ev.data.data(), ev.data.size());
+      if (m && f.has_meta && m->session_id == f.meta.session_id) {
+        const mocart::recorder_status_t& s = *m;
         ++f.own;
         if (ev.channel == mocart::channels::kRecorderSummary) {
           f.summary = s;

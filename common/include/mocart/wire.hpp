@@ -35,6 +35,8 @@ namespace mocart {
   X(markers_world_t)         \
   X(ground_truth_t)          \
   X(session_info_t)          \
+  X(log_metadata_t)          \
+  X(recorder_status_t)       \
   X(status_t)                \
   X(estimator_ack_t)         \
   X(raw_bytes_t)
