@@ -25,16 +25,19 @@ echo "== 2/4 live session: the paper's rectangle (clockwise), drivers + estimato
 rm -rf "$OUT"; mkdir -p "$OUT/protocol"
 tools/mocart-session --sim rectangle_cw --seed 1 --speed "$SPEED" --out "$OUT/live" "${SESSION_ARGS[@]}"
 LIVE="$OUT/live/session.lcmlog"
-# The reference: the same simulation regenerated in full, through the offline estimator. Every message the
-# recorder kept must equal it; messages the recorder lost are counted.
+# The reference: the same simulation regenerated in full, through the offline estimator. Every message must be in
+# the recorded log and equal it: one lost message fails the main job (after the report is written).
 "$BIN/mocart-simlog" --like "$LIVE" -o "$OUT/live/simulated.lcmlog" 2> /dev/null
 "$BIN/mocart-offline" "$OUT/live/simulated.lcmlog" -o "$OUT/live/reference.lcmlog" > "$OUT/live/offline.out" 2>&1
 rm -f "$OUT/live/simulated.lcmlog"
-if "$BIN/mocart-logdiff" --by-seq --max-missing 1000000 "$OUT/live/reference.lcmlog" "$LIVE" \
+live_ok=1
+if "$BIN/mocart-logdiff" --by-seq --max-missing 0 "$OUT/live/reference.lcmlog" "$LIVE" \
      -c 'ENCODERS|GYRO|MOCAP|CART_POSE_.*|MARKERS_WORLD' > "$OUT/live/logdiff.out" 2>&1; then
-  echo "[check] live pipeline == offline estimator on the same sensor messages: $(tail -1 "$OUT/live/logdiff.out" | sed 's/.*\] //')"
+  echo "[check] live pipeline == offline estimator, no message lost: $(tail -1 "$OUT/live/logdiff.out" | sed 's/.*\] //')"
 else
-  echo "[check] live and offline differ (see $OUT/live/logdiff.out)"
+  live_ok=0
+  echo "[check] FAILED: the live log lacks or differs from the reference ($OUT/live/logdiff.out):"
+  grep -E "missing|differ" "$OUT/live/logdiff.out" | grep -vE " 0 missing from B\)?$| \(0 missing" | sed 's/.*\] /  /' | head -20
 fi
 
 echo "== 3/4 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"
@@ -60,3 +63,4 @@ echo "== 4/4 evaluation"
 echo
 echo "report: $OUT/report.md  summary: $OUT/summary.json  plots: $OUT/*.png"
 echo "main job wall time: $(( $(date +%s) - t_start )) s"
+if [[ $live_ok != 1 ]]; then echo "main job FAILED: messages were lost in the live session (see above)" >&2; exit 1; fi
