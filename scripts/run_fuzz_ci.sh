@@ -2,7 +2,7 @@
 # CI's fuzzing step (called by scripts/run_tests.sh): an incremental build of the fuzz preset (clang-14, libFuzzer,
 # ASan+UBSan) into build-fuzz/, then every fuzz target for MOCART_FUZZ_SECONDS (default 12) through ctest label
 # `fuzz`, two at a time. Each starts from its seed corpus and replays its regression inputs first, so a crash that
-# was fixed once fails CI if it comes back. New findings land in build-fuzz/fuzz-work/<target>/crashes/: copy them to
+# was fixed once fails CI if it comes back. New findings land in build-fuzz/fuzz-ci/<target>/crashes/: copy them to
 # tests/fuzz/regressions/<target>/ and fix the code (docs/fuzzing.md).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -21,6 +21,6 @@ cmake --build --preset fuzz -j2 > build-fuzz/build.log 2>&1 || {
   grep -vE '^\[[0-9]+/[0-9]+\] ' build-fuzz/build.log | tail -40; echo "[fuzz-ci] build FAILED (build-fuzz/build.log)"; exit 1; }
 built=$(date +%s)
 echo "[fuzz-ci] built in $((built - start)) s; fuzzing every target for $secs s"
-rm -rf build-fuzz/fuzz-work
+rm -rf build-fuzz/fuzz-ci
 ctest --preset fuzz -j2
 echo "[fuzz-ci] done in $(($(date +%s) - start)) s (build $((built - start)) s)"

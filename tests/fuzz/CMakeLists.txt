@@ -55,7 +55,7 @@ foreach(_entry ${_fuzz_targets})
     target_link_options(fuzz_${_t} PRIVATE -fsanitize=fuzzer)
     add_dependencies(mocart_fuzz fuzz_${_t})
     # The first directory collects what the run finds (in the build tree); seeds and regressions are only read.
-    set(_work ${CMAKE_BINARY_DIR}/fuzz-work/${_t})
+    set(_work ${CMAKE_BINARY_DIR}/fuzz-ci/${_t})
     add_test(NAME fuzz.${_t}
              COMMAND bash -c "mkdir -p '${_work}/corpus' '${_work}/crashes' && exec \"$0\" \"$@\""
                      $<TARGET_FILE:fuzz_${_t}> -max_total_time=${MOCART_FUZZ_SECONDS} -print_final_stats=1
