@@ -54,6 +54,9 @@ foreach(_entry ${_fuzz_targets})
     target_link_libraries(fuzz_${_t} PRIVATE ${_lib})
     target_link_options(fuzz_${_t} PRIVATE -fsanitize=fuzzer)
     add_dependencies(mocart_fuzz fuzz_${_t})
+    if(MOCART_FUZZ_STRICT)
+      target_compile_definitions(fuzz_${_t} PRIVATE MOCART_FUZZ_STRICT)
+    endif()
     # The first directory collects what the run finds (in the build tree); seeds and regressions are only read.
     set(_work ${CMAKE_BINARY_DIR}/fuzz-ci/${_t})
     add_test(NAME fuzz.${_t}
