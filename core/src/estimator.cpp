@@ -87,7 +87,6 @@ void Estimator::admit(EstimatorInput in, bool restart, EstimatorOutputs& out) {
     // A new numbering: completeness and gap counting start over on it.
     complete_[s].next_seq = kNever;
     complete_[s].ahead.clear();
-    last_seq_[s] = kNever;
   }
   if (t <= last_processed_us_[s]) {
     // Not newer than what this stream already gave: a duplicate or an out-of-order sample. Cumulative encoder
@@ -263,9 +262,14 @@ void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs
   const int s = static_cast<int>(streamOf(in));
   const int64_t t = timeOf(in);
   const int64_t seq = seqOf(in);
-  // The gate bounds the step of the current numbering, so the difference cannot overflow.
-  if (last_seq_[s] != kNever && seq > last_seq_[s] && seq - last_seq_[s] > 1) counters_.seq_gaps[s] += seq - last_seq_[s] - 1;
-  if (seq > last_seq_[s]) last_seq_[s] = seq;
+  // Gaps within one numbering; a step beyond max_seq_jump is a change of numbering (samples of an old numbering
+  // still queued when a restart was admitted), never a gap.
+  if (restart) last_seq_[s] = kNever;
+  if (last_seq_[s] != kNever && seq > last_seq_[s]) {
+    const int64_t step = satSub(seq, last_seq_[s]);
+    if (step > 1 && step <= cfg_.gate.max_seq_jump) counters_.seq_gaps[s] = satAdd(counters_.seq_gaps[s], step - 1);
+  }
+  if (restart || seq > last_seq_[s]) last_seq_[s] = seq;
   if (t > last_processed_us_[s]) last_processed_us_[s] = t;
   ++counters_.processed[s];
 

@@ -27,17 +27,6 @@ set(_fuzz_targets
   log_reader:mocart_common
   config:mocart_common)
 
-# Known signed overflows on extreme stamps, sequence numbers and counts in core/src/estimator.cpp and
-# core/src/odometry.cpp (tests/fuzz/findings/estimator_node, being fixed with the estimator's robustness work) stop
-# the estimator_node target within seconds. Until they are fixed, the fuzz build compiles those two files without
-# the signed-overflow check (every other check, and every other file, keeps it), so the target can explore beyond
-# them. -DMOCART_FUZZ_STRICT=ON keeps the check there too (to verify the fix; then delete this block).
-option(MOCART_FUZZ_STRICT "Keep -fsanitize=signed-integer-overflow in the two files with known findings" OFF)
-if(MOCART_BUILD_FUZZ AND NOT MOCART_FUZZ_STRICT)
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/core/src/estimator.cpp ${CMAKE_SOURCE_DIR}/core/src/odometry.cpp
-                              DIRECTORY ${CMAKE_SOURCE_DIR}/core
-                              PROPERTIES COMPILE_OPTIONS -fno-sanitize=signed-integer-overflow)
-endif()
 if(MOCART_BUILD_FUZZ)
   add_custom_target(mocart_fuzz)
 endif()
@@ -54,9 +43,6 @@ foreach(_entry ${_fuzz_targets})
     target_link_libraries(fuzz_${_t} PRIVATE ${_lib})
     target_link_options(fuzz_${_t} PRIVATE -fsanitize=fuzzer)
     add_dependencies(mocart_fuzz fuzz_${_t})
-    if(MOCART_FUZZ_STRICT)
-      target_compile_definitions(fuzz_${_t} PRIVATE MOCART_FUZZ_STRICT)
-    endif()
     # The first directory collects what the run finds (in the build tree); seeds and regressions are only read.
     set(_work ${CMAKE_BINARY_DIR}/fuzz-ci/${_t})
     add_test(NAME fuzz.${_t}

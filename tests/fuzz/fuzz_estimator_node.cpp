@@ -147,10 +147,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   node.flush();
   FUZZ_CHECK(node.decodeErrors() == bad);
   for (const auto& [name, v] : node.counters()) {
-#ifndef MOCART_FUZZ_STRICT
-    // Known: seq_gaps_* wraps on extreme sequence numbers (core/src/estimator.cpp:192, tests/fuzz/findings).
-    if (name.rfind("seq_gaps_", 0) == 0) continue;
-#endif
     if (v < 0) std::fprintf(stderr, "counter %s = %lld\n", name.c_str(), static_cast<long long>(v));
     FUZZ_CHECK(v >= 0);
   }
