@@ -33,17 +33,8 @@ pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; rm -f "$OUT/fsync-load.bin"; }
 trap cleanup EXIT
 
-# The load: a busy core, and fsync'd 1 MiB writes to a file on the same disk as the logs.
-bash -c 'while :; do :; done' & busy=$!; pids+=("$busy")
-"$PY" - "$OUT/fsync-load.bin" <<'PY' & fsyncer=$!; pids+=("$fsyncer")
-import os, sys
-buf = b"\0" * (1 << 20)
-fd = os.open(sys.argv[1], os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
-n = 0
-while True:
-    os.write(fd, buf); os.fsync(fd); n += 1
-    if n % 256 == 0: os.lseek(fd, 0, os.SEEK_SET)
-PY
+source "$ROOT/bench/load.sh"
+start_load "$OUT"
 echo "load: busy loop pid $busy, fsync writer pid $fsyncer; logs in $OUT; $(nproc) cores; $SECONDS_ s per rate"
 echo "URL: $LCM_DEFAULT_URL; net.core.rmem_max = $(cat /proc/sys/net/core/rmem_max)"
 logger_cmd=("$LCM_LOGGER" --quiet --force)
