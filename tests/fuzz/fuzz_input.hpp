@@ -66,6 +66,23 @@ void chunked(const uint8_t* data, size_t n, size_t max_chunk, F&& feed) {
   }
 }
 
+/// A frame parser (feed(bytes, n, out) appending frames that carry bytes_after) fed the fuzz input in chunks whose
+/// sizes the first byte picks; checks that every frame ends inside the bytes fed so far. Returns the frames.
+template <class Parser, class Frame>
+std::vector<Frame> feedInChunks(Parser& p, const uint8_t* data, size_t size) {
+  std::vector<Frame> out;
+  size_t fed = 0;
+  chunked(data + 1, size - 1, data[0] % 48, [&](const uint8_t* b, size_t n) {
+    const size_t before = out.size();
+    fed += n;
+    p.feed(b, n, out);
+    // A frame may end in an earlier chunk (found after a failed candidate that was waiting for more bytes).
+    for (size_t i = before; i < out.size(); ++i) FUZZ_CHECK(out[i].bytes_after < fed);
+  });
+  return out;
+}
+
+
 /// Writes data to a file of this process in /tmp (for the targets whose code under test reads a path).
 inline std::string writeTemp(const uint8_t* data, size_t n, const char* suffix) {
   const std::string path = "/tmp/mocart_fuzz_" + std::to_string(getpid()) + suffix;

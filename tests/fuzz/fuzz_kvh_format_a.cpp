@@ -8,15 +8,7 @@ using namespace mocart::drivers;
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   KvhFormatAParser p;
-  std::vector<KvhAFrame> out;
-  size_t fed = 0;
-  mocart::fuzz::chunked(data + 1, size - 1, data[0] % 48, [&](const uint8_t* b, size_t n) {
-    const size_t before = out.size();
-    fed += n;
-    p.feed(b, n, out);
-    // A frame may end in an earlier chunk (found after a failed candidate that was waiting for more bytes).
-    for (size_t i = before; i < out.size(); ++i) FUZZ_CHECK(out[i].bytes_after < fed);
-  });
+  const std::vector<KvhAFrame> out = mocart::fuzz::feedInChunks<KvhFormatAParser, KvhAFrame>(p, data, size);
   FUZZ_CHECK(out.size() <= (size - 1) / KvhFormatAParser::kFrameSize);
   FUZZ_CHECK(p.counters().frames == static_cast<int64_t>(out.size()));
   FUZZ_CHECK(p.counters().crc_errors >= 0 && p.counters().skipped_bytes >= 0 && p.counters().seq_gaps >= 0);
