@@ -42,6 +42,12 @@ void QtmDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
     }
     skipped_components_ += f.skipped_components;
     if (!f.has_markers) continue;
+    // QTM counts microseconds from its own start; anything beyond 2^52 us (142 years) is corrupt, and would overflow
+    // the clock mapping's int64 arithmetic (found by fuzzing).
+    if (f.timestamp_us > (uint64_t{1} << 52)) {
+      ++bad_timestamps_;
+      continue;
+    }
     if (f.markers.size() > static_cast<size_t>(wire::kMaxMarkers)) {
       ++too_many_markers_;  // mocap_frame_t's limit: such a frame could not be decoded by any subscriber
       continue;
@@ -82,7 +88,7 @@ Counters QtmDecoder::counters() const {
           {"malformed_packets", malformed_}, {"error_packets", error_packets_},
           {"skipped_components", skipped_components_}, {"label_count_mismatch", label_mismatch_},
           {"labels", static_cast<int64_t>(labels_.size())},
-          {"too_many_markers", too_many_markers_}};
+          {"too_many_markers", too_many_markers_}, {"implausible_timestamps", bad_timestamps_}};
 }
 
 }  // namespace mocart::drivers

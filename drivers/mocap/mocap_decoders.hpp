@@ -29,7 +29,7 @@ class QtmDecoder : public ByteDecoder {
   explicit QtmDecoder(const MocapDeviceConfig& c);
   void decode(const uint8_t* data, size_t n, int64_t recv_utime, std::vector<Outgoing>& out) override;
   Counters counters() const override;
-  int64_t errors() const override { return malformed_ + too_many_markers_ + error_packets_ + (reader_.error() ? 1 : 0); }
+  int64_t errors() const override { return malformed_ + too_many_markers_ + bad_timestamps_ + error_packets_ + (reader_.error() ? 1 : 0); }
   int64_t seqGaps() const override { return frame_gaps_; }
   const std::vector<std::string>& labels() const { return labels_; }
   void streamRestarted() override { reader_.reset(); }
@@ -41,7 +41,8 @@ class QtmDecoder : public ByteDecoder {
   std::vector<std::string> labels_;
   std::vector<QtmPacket> packets_;
   int64_t seq_ = 0, last_frame_ = -1, frames_ = 0, frame_gaps_ = 0, malformed_ = 0, error_packets_ = 0,
-          skipped_components_ = 0, label_mismatch_ = 0, too_many_markers_ = 0;
+          skipped_components_ = 0, label_mismatch_ = 0, too_many_markers_ = 0,
+          bad_timestamps_ = 0;
 };
 
 }  // namespace mocart::drivers

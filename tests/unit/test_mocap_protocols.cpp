@@ -242,3 +242,21 @@ TEST(MarkerFiles, ATrcWithMoreMarkersThanAFrameHoldsIsRefused) {
   }
   std::filesystem::remove(p);
 }
+
+// Found by fuzzing: a QTM timestamp near 2^63 us overflowed the clock mapping. Such a frame is counted and skipped.
+TEST(QtmDecoder, AnImplausibleTimestampIsCountedAndSkipped) {
+  QtmDecoder d{MocapDeviceConfig{}};
+  QtmFrame f = frame(1, QtmComponent::k3d);
+  f.has_markers = true;
+  f.timestamp_us = 9153014442815847573ull;
+  auto b = encodeQtmData(f, false);
+  std::vector<Outgoing> out;
+  d.decode(b.data(), b.size(), 1700000000000000, out);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(d.errors(), 1);
+  f.timestamp_us = uint64_t{1} << 52;  // the largest accepted
+  f.frame_number = 2;
+  b = encodeQtmData(f, false);
+  d.decode(b.data(), b.size(), 1700000000000100, out);
+  EXPECT_EQ(out.size(), 1u);
+}
