@@ -8,7 +8,7 @@ set +e
 "$BIN/mocart-gyro" --sim straight_20m --config bad.yaml > gyro.out 2>&1; rc=$?
 set -e
 [[ $rc == 2 ]] || fail "driver exit code $rc for a bad config (expected 2)"
-grep -q "bad.yaml: key 'cart.wheel_separation_m': expected a positive number (m)" gyro.out || { cat gyro.out; fail "error does not name file and key"; }
+grep -q "bad.yaml: key 'cart.wheel_separation_m': expected a number in (0, 10] (m), got -0.6" gyro.out || { cat gyro.out; fail "error does not name file and key"; }
 pass "bad config: $(grep -o "bad.yaml.*" gyro.out | head -1)"
 printf 'estimator:\n  stale_timeot_s: 1\n' > typo.yaml
 set +e
