@@ -61,6 +61,7 @@ run_one() {
       "$found" "$reg" "$work/log"
     grep -E 'ERROR: |SUMMARY: |fuzz invariant|runtime error' "$work/log" | head -5 | sed 's/^/    /'
   fi
+  rmdir "$reg" 2>/dev/null || true  # keep no empty folder
   if [[ $MERGE == 1 ]]; then
     "build-fuzz/bin/fuzz_$t" -merge=1 "tests/fuzz/corpus/$t" "$work/corpus" > "$work/merge.log" 2>&1 || true
   fi

@@ -45,10 +45,8 @@ foreach(_entry ${_fuzz_targets})
   string(REPLACE ":" ";" _pair ${_entry})
   list(GET _pair 0 _t)
   list(GET _pair 1 _lib)
-  set(_dirs ${MOCART_FUZZ_DIR}/corpus/${_t})
-  if(EXISTS ${MOCART_FUZZ_DIR}/regressions/${_t})
-    list(APPEND _dirs ${MOCART_FUZZ_DIR}/regressions/${_t})
-  endif()
+  set(_reg ${MOCART_FUZZ_DIR}/regressions/${_t})
+  set(_dirs ${MOCART_FUZZ_DIR}/corpus/${_t} ${_reg})
   if(MOCART_BUILD_FUZZ AND (NOT _t STREQUAL "c3d" OR MOCART_FUZZ_EZC3D))
     add_executable(fuzz_${_t} fuzz_${_t}.cpp)
     target_link_libraries(fuzz_${_t} PRIVATE ${_lib})
@@ -60,7 +58,7 @@ foreach(_entry ${_fuzz_targets})
     # The first directory collects what the run finds (in the build tree); seeds and regressions are only read.
     set(_work ${CMAKE_BINARY_DIR}/fuzz-ci/${_t})
     add_test(NAME fuzz.${_t}
-             COMMAND bash -c "mkdir -p '${_work}/corpus' '${_work}/crashes' && exec \"$0\" \"$@\""
+             COMMAND bash -c "mkdir -p '${_work}/corpus' '${_work}/crashes' '${_reg}' && exec \"$0\" \"$@\""
                      $<TARGET_FILE:fuzz_${_t}> -max_total_time=${MOCART_FUZZ_SECONDS} -print_final_stats=1
                      -rss_limit_mb=2048 -timeout=10 -artifact_prefix=${_work}/crashes/ ${_work}/corpus ${_dirs})
     set_tests_properties(fuzz.${_t} PROPERTIES LABELS fuzz TIMEOUT 600)

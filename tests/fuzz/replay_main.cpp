@@ -24,8 +24,8 @@ int main(int argc, char** argv) {
     } else if (fs::is_regular_file(p)) {
       files.push_back(p);
     } else {
-      std::fprintf(stderr, "replay: %s: no such file or directory\n", argv[i]);
-      return 2;
+      // A target's regressions folder exists only once it has one (git keeps no empty folders).
+      std::printf("replay: %s: not there, skipped\n", argv[i]);
     }
   }
   std::sort(files.begin(), files.end());
