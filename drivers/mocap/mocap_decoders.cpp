@@ -84,7 +84,8 @@ Counters QtmDecoder::counters() const {
           {"malformed_packets", malformed_}, {"error_packets", error_packets_},
           {"skipped_components", skipped_components_}, {"label_count_mismatch", label_mismatch_},
           {"labels", static_cast<int64_t>(labels_.size())}, {"too_many_markers", too_many_markers_},
-          {"clock_rejected", map_.rejected()}, {"clock_resyncs", map_.resyncs()}};
+          {"clock_rejected", map_.rejected()},
+          {"clock_resyncs", map_.resyncs()}};
 }
 
 }  // namespace mocart::drivers

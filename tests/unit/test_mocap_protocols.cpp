@@ -242,3 +242,29 @@ TEST(MarkerFiles, ATrcWithMoreMarkersThanAFrameHoldsIsRefused) {
   }
   std::filesystem::remove(p);
 }
+
+// Found by fuzzing: a QTM timestamp near 2^63 us overflowed the clock mapping. The hardened map rejects it (counted
+// in clock_rejected) and the frame is kept, stamped with its receive time; the next frame is mapped as before.
+TEST(QtmDecoder, AnImplausibleTimestampIsRejectedByTheMapAndItsFrameKept) {
+  QtmDecoder d{MocapDeviceConfig{}};
+  QtmFrame f = frame(1, QtmComponent::k3d);
+  f.has_markers = true;
+  f.timestamp_us = 1000000;
+  auto b = encodeQtmData(f, false);
+  std::vector<Outgoing> out;
+  d.decode(b.data(), b.size(), 1700000000000000, out);
+  f.timestamp_us = 9153014442815847573ull;
+  f.frame_number = 2;
+  b = encodeQtmData(f, false);
+  d.decode(b.data(), b.size(), 1700000000010000, out);
+  f.timestamp_us = 1020000;
+  f.frame_number = 3;
+  b = encodeQtmData(f, false);
+  d.decode(b.data(), b.size(), 1700000000020000, out);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[1].utime, 1700000000010000);  // the wild one: its receive time
+  EXPECT_EQ(out[2].utime, 1700000000020000);  // 20 ms after the first on the device clock
+  int64_t rejected = -1;
+  for (const auto& [k, v] : d.counters()) if (k == "clock_rejected") rejected = v;
+  EXPECT_EQ(rejected, 1);
+}
