@@ -228,7 +228,8 @@ void Estimator::processEncoders(const EncoderSample& e, bool restart, EstimatorO
     return;
   }
   bool rebase = restart;
-  if (!rebase && last_enc_ && !plausibleStep(*last_enc_, e)) {
+  const std::optional<EncoderSample>& last = odom_.last();
+  if (!rebase && last && !plausibleStep(*last, e)) {
     // Counts that jump further than the cart can roll: junk, unless the jumps agree with each other (the counter
     // really was reset without telling), in which case odometry carries on from the new counts.
     ++counters_.bad_values;
@@ -239,12 +240,11 @@ void Estimator::processEncoders(const EncoderSample& e, bool restart, EstimatorO
   }
   rejected_enc_.reset();
   rejected_run_ = 0;
-  if (rebase && last_enc_) {
+  if (rebase && last) {
     ++counters_.encoder_rebases;
     odom_.rebase(e);
     gyro_.rebase(e);
   }
-  last_enc_ = e;
   const int32_t stale = staleBits(e.time_us);
   if (auto p = odom_.update(e)) {
     p->stale_inputs = stale;

@@ -5,6 +5,7 @@
 // to --max-missing.
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
+#include "mocart/seq.hpp"
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -40,13 +41,7 @@ int main(int argc, char** argv) {
     };
     const Msgs ma = load(a), mb = load(b);
     if (by_seq) {
-      // The sequence number is the int64 after the fingerprint and utime in every mocart type that has one.
-      auto seqOf = [](const std::vector<uint8_t>& d) -> int64_t {
-        if (d.size() < 24) return -1;
-        uint64_t v = 0;
-        for (int i = 16; i < 24; ++i) v = (v << 8) | d[i];
-        return static_cast<int64_t>(v);
-      };
+      auto seqOf = [](const std::vector<uint8_t>& d) { return mocart::messageSeq(d.data(), d.size()); };
       int64_t missing = 0, compared = 0, differ = 0, extra = 0;
       for (const auto& [ch, va] : ma) {
         std::map<int64_t, const std::vector<uint8_t>*> ia;

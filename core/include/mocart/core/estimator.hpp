@@ -104,7 +104,6 @@ class Estimator {
   InputGate<EstimatorInput, kNumStreams> gate_;
   std::vector<InputGate<EstimatorInput, kNumStreams>::Admitted> admitted_;
   std::set<Key> restart_keys_;  // first samples of a new numbering, still in the queue
-  std::optional<EncoderSample> last_enc_;       // last encoder sample used
   std::optional<EncoderSample> rejected_enc_;   // last implausible one, and how many agreed in a row
   int rejected_run_ = 0;
   WheelOdometry odom_;

@@ -43,6 +43,8 @@ class WheelOdometry {
   std::optional<CartPose> update(const EncoderSample& s);
   /// The counts jumped (a device restart): the next increments are taken from s; the pose carries on.
   void rebase(const EncoderSample& s) { if (prev_) prev_ = s; }
+  /// The last sample used (nullopt before the first).
+  const std::optional<EncoderSample>& last() const { return prev_; }
   const Planar& state() const { return pose_; }
   double distance() const { return distance_m_; }
 
