@@ -80,7 +80,8 @@ int main(int argc, char** argv) {
   int64_t i = 0, bytes = 0;
   for (; i < n && !mocart::stopRequested(); ++i) {
     const auto target = t0 + std::chrono::nanoseconds(static_cast<int64_t>(static_cast<double>(i) * 1e9 / rate));
-    if (target - std::chrono::steady_clock::now() > std::chrono::microseconds(50)) std::this_thread::sleep_until(target);
+    if (target - std::chrono::steady_clock::now() > std::chrono::microseconds(50))
+      std::this_thread::sleep_until(target);
     const int size = static_cast<int>(std::lround(std::exp(u(rng))));
     m.num_bytes = std::max(0, size - overhead);
     m.data.assign(static_cast<size_t>(m.num_bytes), static_cast<uint8_t>(i));

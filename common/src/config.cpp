@@ -131,9 +131,8 @@ class Section {
     if (!node_ || !node_.IsMap()) return;
     for (const auto& kv : node_) {
       if (!kv.first.IsScalar()) {
-        fail(path_.empty() ? "(top level)" : path_,
-             "a key that is not a plain name (" + describe(kv.first) + ") at line " +
-                 std::to_string(kv.first.Mark().line + 1));
+        fail(path_.empty() ? "(top level)" : path_, "a key that is not a plain name (" + describe(kv.first) +
+                                                        ") at line " + std::to_string(kv.first.Mark().line + 1));
       }
       const std::string k = kv.first.Scalar();
       if (!seen_.count(k)) fail(key(k), "unknown key (see docs/config.md for the keys of this section)");
@@ -182,10 +181,14 @@ void readEstimator(Section s, EstimatorConfig& e) {
   s.textList("inputs", inputs);
   e.expected = {false, false, false};
   for (const auto& in : inputs) {
-    if (in == "gyro") e.expected[static_cast<int>(Stream::kGyro)] = true;
-    else if (in == "encoders") e.expected[static_cast<int>(Stream::kEncoders)] = true;
-    else if (in == "mocap") e.expected[static_cast<int>(Stream::kMocap)] = true;
-    else s.fail(s.key("inputs"), "expected a list of encoders, gyro, mocap; got '" + in + "'");
+    if (in == "gyro")
+      e.expected[static_cast<int>(Stream::kGyro)] = true;
+    else if (in == "encoders")
+      e.expected[static_cast<int>(Stream::kEncoders)] = true;
+    else if (in == "mocap")
+      e.expected[static_cast<int>(Stream::kMocap)] = true;
+    else
+      s.fail(s.key("inputs"), "expected a list of encoders, gyro, mocap; got '" + in + "'");
   }
   Section f = s.sub("foot");
   f.textList("left_markers", e.foot.left_markers);
@@ -396,7 +399,8 @@ sim::ScenarioConfig scenarioFor(const std::string& name, const SessionConfig& se
     while (std::getline(in, line)) {
       ++lineno;
       if (line.empty() || line[0] == '#') continue;
-      for (char& ch : line) if (ch == ',') ch = ' ';
+      for (char& ch : line)
+        if (ch == ',') ch = ' ';
       std::istringstream is(line);
       double x, y;
       if (!(is >> x >> y)) {

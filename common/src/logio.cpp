@@ -1,13 +1,13 @@
 #include "mocart/logio.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
-#include <fcntl.h>
-#include <unistd.h>
 #include <cstring>
-#include <sys/stat.h>
-#include <sys/types.h>
 #include <stdexcept>
 
 namespace mocart {
@@ -15,8 +15,8 @@ namespace mocart {
 namespace {
 constexpr uint32_t kSync = 0xEDA1DA01u;
 constexpr int kHeader = 28;
-constexpr int32_t kMaxChannel = 1024;              // LCM itself allows 63; be lenient with foreign logs
-constexpr int32_t kMaxData = 256 * 1024 * 1024;    // LCM's largest message
+constexpr int32_t kMaxChannel = 1024;            // LCM itself allows 63; be lenient with foreign logs
+constexpr int32_t kMaxData = 256 * 1024 * 1024;  // LCM's largest message
 
 uint32_t be32(const uint8_t* p) {
   return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
@@ -128,7 +128,8 @@ std::string LogReader::damageReport() const {
   return s;
 }
 
-LogWriter::LogWriter(const std::string& path, const Options& opt) : path_(path), cap_(std::max<size_t>(opt.buffer_bytes, 4096)) {
+LogWriter::LogWriter(const std::string& path, const Options& opt)
+    : path_(path), cap_(std::max<size_t>(opt.buffer_bytes, 4096)) {
   int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (opt.exclusive ? O_EXCL : O_TRUNC);
   fd_ = ::open(path.c_str(), flags, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot create log '" + path + "': " + std::strerror(errno));
@@ -168,7 +169,8 @@ bool LogWriter::flush() {
   while (done < buf_.size()) {
     const auto t0 = std::chrono::steady_clock::now();
     const ssize_t w = ::write(fd_, buf_.data() + done, buf_.size() - done);
-    const auto us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count();
+    const auto us =
+        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count();
     max_call_us_ = std::max<int64_t>(max_call_us_, us);
     if (w < 0) {
       if (errno == EINTR) continue;

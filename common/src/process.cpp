@@ -4,10 +4,11 @@
 #include "mocart/config.hpp"
 #include "mocart/core/clock_sync.hpp"
 
-#include <mocart/status_t.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <mocart/status_t.hpp>
 
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -17,7 +18,6 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
-#include <unistd.h>
 
 namespace mocart {
 
@@ -96,10 +96,13 @@ int guardedMain(const std::function<int()>& body) {
     return body();
   } catch (const ConfigError& e) {
     spdlog::error("bad configuration: {}", e.what());
-    return 2;
+    return kExitUsage;
+  } catch (const InputError& e) {
+    spdlog::error("bad input: {}", e.what());
+    return kExitInput;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return 1;
+    return kExitFailed;
   }
 }
 

@@ -25,75 +25,137 @@ namespace mocart::wire {
 namespace {
 
 const Layout& markerL() {
-  static const Layout l = Layout("marker_t").str("label").i32("id").f64("x_m").f64("y_m").f64("z_m")
-                              .boolean("visible").f32("residual_m");
+  static const Layout l =
+      Layout("marker_t").str("label").i32("id").f64("x_m").f64("y_m").f64("z_m").boolean("visible").f32("residual_m");
   return l;
 }
 
 }  // namespace
 
 template <>
-const Layout& layoutOf<::mocart::marker_t>() { return markerL(); }
+const Layout& layoutOf<::mocart::marker_t>() {
+  return markerL();
+}
 
 template <>
 const Layout& layoutOf<::mocart::encoders_t>() {
-  static const Layout l = Layout("encoders_t").i64("utime").i64("seq").i64("device_utime").i64("recv_utime")
-                              .i64("left_count").i64("right_count").i32("flags");
+  static const Layout l = Layout("encoders_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .i64("device_utime")
+                              .i64("recv_utime")
+                              .i64("left_count")
+                              .i64("right_count")
+                              .i32("flags");
   return l;
 }
 
 template <>
 const Layout& layoutOf<::mocart::gyro_t>() {
-  static const Layout l = Layout("gyro_t").i64("utime").i64("seq").i64("device_utime").i64("recv_utime")
-                              .f64("yaw_rate_radps").f64("delta_angle_rad").f64("dt_s").boolean("valid")
+  static const Layout l = Layout("gyro_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .i64("device_utime")
+                              .i64("recv_utime")
+                              .f64("yaw_rate_radps")
+                              .f64("delta_angle_rad")
+                              .f64("dt_s")
+                              .boolean("valid")
                               .f32("temperature_c");
   return l;
 }
 
 template <>
 const Layout& layoutOf<::mocart::mocap_frame_t>() {
-  static const Layout l = Layout("mocap_frame_t").i64("utime").i64("seq").i64("frame_number").i64("device_utime")
-                              .i64("recv_utime").count("num_markers", kMaxMarkers)
+  static const Layout l = Layout("mocap_frame_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .i64("frame_number")
+                              .i64("device_utime")
+                              .i64("recv_utime")
+                              .count("num_markers", kMaxMarkers)
                               .array("markers", "num_markers", markerL());
   return l;
 }
 
 template <>
 const Layout& layoutOf<::mocart::cart_pose_t>() {
-  static const Layout l = Layout("cart_pose_t").i64("utime").i64("seq").i8("method").f64("x_m").f64("y_m")
-                              .f64("yaw_rad").f64("forward_speed_mps").f64("yaw_rate_radps").f64("covariance", 9)
-                              .f64("distance_m").i32("stale_inputs").boolean("valid");
+  static const Layout l = Layout("cart_pose_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .i8("method")
+                              .f64("x_m")
+                              .f64("y_m")
+                              .f64("yaw_rad")
+                              .f64("forward_speed_mps")
+                              .f64("yaw_rate_radps")
+                              .f64("covariance", 9)
+                              .f64("distance_m")
+                              .i32("stale_inputs")
+                              .boolean("valid");
   return l;
 }
 
 template <>
 const Layout& layoutOf<::mocart::markers_world_t>() {
-  static const Layout l = Layout("markers_world_t").i64("utime").i64("seq").i64("frame_number").i8("method")
-                              .f64("cart_x_m").f64("cart_y_m").f64("cart_yaw_rad").count("num_markers", kMaxMarkers)
+  static const Layout l = Layout("markers_world_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .i64("frame_number")
+                              .i8("method")
+                              .f64("cart_x_m")
+                              .f64("cart_y_m")
+                              .f64("cart_yaw_rad")
+                              .count("num_markers", kMaxMarkers)
                               .array("markers", "num_markers", markerL());
   return l;
 }
 
 template <>
 const Layout& layoutOf<::mocart::ground_truth_t>() {
-  static const Layout l = Layout("ground_truth_t").i64("utime").i64("seq").f64("x_m").f64("y_m").f64("yaw_rad")
-                              .f64("forward_speed_mps").f64("yaw_rate_radps").f64("distance_m").i8("stance")
-                              .count("num_markers", kMaxMarkers).array("markers", "num_markers", markerL());
+  static const Layout l = Layout("ground_truth_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .f64("x_m")
+                              .f64("y_m")
+                              .f64("yaw_rad")
+                              .f64("forward_speed_mps")
+                              .f64("yaw_rate_radps")
+                              .f64("distance_m")
+                              .i8("stance")
+                              .count("num_markers", kMaxMarkers)
+                              .array("markers", "num_markers", markerL());
   return l;
 }
 
 template <>
 const Layout& layoutOf<::mocart::session_info_t>() {
-  static const Layout l = Layout("session_info_t").i64("utime").str("scenario").i64("seed").str("path_kind")
-                              .i8("direction").f64("path_length_m").boolean("closed").f64("speed_factor")
+  static const Layout l = Layout("session_info_t")
+                              .i64("utime")
+                              .str("scenario")
+                              .i64("seed")
+                              .str("path_kind")
+                              .i8("direction")
+                              .f64("path_length_m")
+                              .boolean("closed")
+                              .f64("speed_factor")
                               .i64("start_utime");
   return l;
 }
 
 template <>
 const Layout& layoutOf<::mocart::status_t>() {
-  static const Layout l = Layout("status_t").i64("utime").str("process").str("host").i32("pid").str("state")
-                              .i64("messages_in").i64("messages_out").i64("errors").i64("drops").i64("seq_gaps")
+  static const Layout l = Layout("status_t")
+                              .i64("utime")
+                              .str("process")
+                              .str("host")
+                              .i32("pid")
+                              .str("state")
+                              .i64("messages_in")
+                              .i64("messages_out")
+                              .i64("errors")
+                              .i64("drops")
+                              .i64("seq_gaps")
                               .count("num_counters", kMaxCounters)
                               .array(Kind::kString, "counter_names", "num_counters")
                               .array(Kind::kI64, "counter_values", "num_counters");
@@ -108,27 +170,60 @@ const Layout& layoutOf<::mocart::estimator_ack_t>() {
 
 template <>
 const Layout& layoutOf<::mocart::raw_bytes_t>() {
-  static const Layout l = Layout("raw_bytes_t").i64("utime").i64("seq").str("source").count("num_bytes", kMaxRawBytes)
+  static const Layout l = Layout("raw_bytes_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .str("source")
+                              .count("num_bytes", kMaxRawBytes)
                               .array(Kind::kByte, "data", "num_bytes");
   return l;
 }
 
 template <>
 const Layout& layoutOf<::mocart::log_metadata_t>() {
-  static const Layout l = Layout("log_metadata_t").i64("utime").i64("session_id").i32("file_index")
-                              .i64("session_start_utime").i64("messages_before").str("recorder").str("mocart_revision")
-                              .str("lcm_version").str("host").str("user").i32("pid").str("lcm_url").str("channels")
-                              .str("command_line").str("options_json");
+  static const Layout l = Layout("log_metadata_t")
+                              .i64("utime")
+                              .i64("session_id")
+                              .i32("file_index")
+                              .i64("session_start_utime")
+                              .i64("messages_before")
+                              .str("recorder")
+                              .str("mocart_revision")
+                              .str("lcm_version")
+                              .str("host")
+                              .str("user")
+                              .i32("pid")
+                              .str("lcm_url")
+                              .str("channels")
+                              .str("command_line")
+                              .str("options_json");
   return l;
 }
 
 template <>
 const Layout& layoutOf<::mocart::recorder_status_t>() {
-  static const Layout l = Layout("recorder_status_t").i64("utime").i64("seq").i64("session_id").i32("file_index")
-                              .str("state").i64("received").i64("written").i64("queued_messages").i64("queued_bytes")
-                              .i64("max_queued_bytes").i64("queue_cap_bytes").i64("cap_drops").i64("unwritten")
-                              .i64("write_errors").str("last_error").i64("kernel_drops").i64("recv_buf_bytes")
-                              .i64("bytes_written").i64("fsyncs").i64("max_write_latency_us").i64("own_echoes")
+  static const Layout l = Layout("recorder_status_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .i64("session_id")
+                              .i32("file_index")
+                              .str("state")
+                              .i64("received")
+                              .i64("written")
+                              .i64("queued_messages")
+                              .i64("queued_bytes")
+                              .i64("max_queued_bytes")
+                              .i64("queue_cap_bytes")
+                              .i64("cap_drops")
+                              .i64("unwritten")
+                              .i64("write_errors")
+                              .str("last_error")
+                              .i64("kernel_drops")
+                              .i64("recv_buf_bytes")
+                              .i64("bytes_written")
+                              .i64("fsyncs")
+                              .i64("max_write_latency_us")
+                              .i64("own_echoes")
                               .count("num_channels", kMaxCounters)
                               .array(Kind::kString, "channel", "num_channels")
                               .array(Kind::kI64, "channel_received", "num_channels")
@@ -180,7 +275,8 @@ Layout& Layout::array(Kind k, const std::string& n, const std::string& count_nam
   for (size_t i = 0; i < fields.size(); ++i) {
     if (fields[i].name == count_name) idx = static_cast<int>(i);
   }
-  if (idx < 0 || fields[static_cast<size_t>(idx)].kind != Kind::kI32 || fields[static_cast<size_t>(idx)].max_count <= 0) {
+  if (idx < 0 || fields[static_cast<size_t>(idx)].kind != Kind::kI32 ||
+      fields[static_cast<size_t>(idx)].max_count <= 0) {
     throw std::logic_error("wire layout " + name + "." + n + ": '" + count_name +
                            "' must be an earlier field declared with count()");
   }
@@ -201,10 +297,14 @@ namespace {
 
 size_t fixedSize(Kind k) {
   switch (k) {
-    case Kind::kI8: case Kind::kBool: case Kind::kByte: return 1;
+    case Kind::kI8:
+    case Kind::kBool:
+    case Kind::kByte: return 1;
     case Kind::kI16: return 2;
-    case Kind::kI32: case Kind::kF32: return 4;
-    case Kind::kI64: case Kind::kF64: return 8;
+    case Kind::kI32:
+    case Kind::kF32: return 4;
+    case Kind::kI64:
+    case Kind::kF64: return 8;
     default: return 0;
   }
 }
@@ -277,12 +377,12 @@ class Walker {
              " (LCM counts the NUL: at least 1)";
     }
     if (len - 1 > kMaxString) {
-      return "string '" + name() + "' length " + std::to_string(len) + " at byte " + std::to_string(pos_) +
-             " above " + std::to_string(kMaxString);
+      return "string '" + name() + "' length " + std::to_string(len) + " at byte " + std::to_string(pos_) + " above " +
+             std::to_string(kMaxString);
     }
     if (static_cast<size_t>(len) > left() - 4) {
-      return "truncated: string '" + name() + "' of " + std::to_string(len) + " bytes at byte " +
-             std::to_string(pos_) + ", " + std::to_string(left() - 4) + " left after its length";
+      return "truncated: string '" + name() + "' of " + std::to_string(len) + " bytes at byte " + std::to_string(pos_) +
+             ", " + std::to_string(left() - 4) + " left after its length";
     }
     pos_ += 4;
     if (p_[pos_ + static_cast<size_t>(len) - 1] != 0) {
@@ -313,8 +413,8 @@ std::optional<std::string> check(const Layout& l, uint64_t fingerprint, const vo
   Walker w(p, len, 8);
   if (auto r = w.walk(l, 0)) return l.name + ": " + *r;
   if (w.left() != 0) {
-    return l.name + ": " + std::to_string(w.left()) + " bytes after the last field (message of " +
-           std::to_string(len) + " bytes, layout ends at byte " + std::to_string(w.pos()) + ")";
+    return l.name + ": " + std::to_string(w.left()) + " bytes after the last field (message of " + std::to_string(len) +
+           " bytes, layout ends at byte " + std::to_string(w.pos()) + ")";
   }
   return std::nullopt;
 }

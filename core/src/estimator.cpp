@@ -14,11 +14,17 @@ constexpr int64_t kNever = std::numeric_limits<int64_t>::min();
 template <class T>
 Stream streamOf(const T&);
 template <>
-Stream streamOf(const EncoderSample&) { return Stream::kEncoders; }
+Stream streamOf(const EncoderSample&) {
+  return Stream::kEncoders;
+}
 template <>
-Stream streamOf(const GyroSample&) { return Stream::kGyro; }
+Stream streamOf(const GyroSample&) {
+  return Stream::kGyro;
+}
 template <>
-Stream streamOf(const MocapFrame&) { return Stream::kMocap; }
+Stream streamOf(const MocapFrame&) {
+  return Stream::kMocap;
+}
 
 Stream streamOf(const EstimatorInput& in) {
   return std::visit([](const auto& s) { return streamOf(s); }, in);
@@ -198,8 +204,10 @@ int32_t Estimator::staleBits(int64_t now_us) const {
 }
 
 CartPose Estimator::poseAt(Method m, int64_t t_us) const {
-  const CartPose& p = m == Method::kOdom ? last_odom_ : m == Method::kGyro ? last_gyro_
-                      : m == Method::kFoot ? last_foot_ : last_foot_raw_;
+  const CartPose& p = m == Method::kOdom   ? last_odom_
+                      : m == Method::kGyro ? last_gyro_
+                      : m == Method::kFoot ? last_foot_
+                                           : last_foot_raw_;
   // Carry the last pose to the requested instant with its own speed and yaw rate (at most one input period).
   CartPose q = p;
   const double dt = usToSeconds(satSub(t_us, p.time_us));
@@ -217,8 +225,10 @@ CartPose Estimator::poseAt(Method m, int64_t t_us) const {
 bool Estimator::plausibleStep(const EncoderSample& a, const EncoderSample& b) const {
   // Each wheel at most max_speed over the interval, plus one wheel revolution of slack for quantisation and jitter.
   const double dt = std::max(0.0, usToSeconds(satSub(b.time_us, a.time_us)));
-  const WheelTravel w = wheelTravel(satSub(b.left_count, a.left_count), satSub(b.right_count, a.right_count), cfg_.wheels);
-  const double limit = cfg_.limits.max_speed_mps * dt + kPi * std::max(cfg_.wheels.left_diameter_m, cfg_.wheels.right_diameter_m);
+  const WheelTravel w =
+      wheelTravel(satSub(b.left_count, a.left_count), satSub(b.right_count, a.right_count), cfg_.wheels);
+  const double limit =
+      cfg_.limits.max_speed_mps * dt + kPi * std::max(cfg_.wheels.left_diameter_m, cfg_.wheels.right_diameter_m);
   return std::abs(w.left_m) <= limit && std::abs(w.right_m) <= limit;
 }
 

@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-
 namespace mocart {
 
 FootReferenced::FootReferenced(FootConfig c) : cfg_(std::move(c)), kf_(cfg_.kalman) {}
@@ -59,16 +58,20 @@ FootStep FootReferenced::update(const MocapFrame& f) {
   const double hl = cur.left.height_m, hr = cur.right.height_m;
   const bool l_ok = std::isfinite(hl) && hl < cfg_.stance_max_height_m;
   const bool r_ok = std::isfinite(hr) && hr < cfg_.stance_max_height_m;
-  const bool stance_visible = (stance_ == Foot::kLeft && std::isfinite(hl)) || (stance_ == Foot::kRight && std::isfinite(hr));
+  const bool stance_visible =
+      (stance_ == Foot::kLeft && std::isfinite(hl)) || (stance_ == Foot::kRight && std::isfinite(hr));
   if (stance_visible) stance_seen_us_ = f.time_us;
   const bool hold = stance_ != Foot::kNone && !stance_visible &&
                     static_cast<double>(f.time_us - stance_seen_us_) * 1e-6 < cfg_.occlusion_hold_s;
   if (hold) {
     // keep the occluded stance foot
   } else if (l_ok && r_ok) {
-    if (stance_ == Foot::kNone) stance_ = hl <= hr ? Foot::kLeft : Foot::kRight;
-    else if (stance_ == Foot::kLeft && hr < hl - cfg_.switch_margin_m) stance_ = Foot::kRight;
-    else if (stance_ == Foot::kRight && hl < hr - cfg_.switch_margin_m) stance_ = Foot::kLeft;
+    if (stance_ == Foot::kNone)
+      stance_ = hl <= hr ? Foot::kLeft : Foot::kRight;
+    else if (stance_ == Foot::kLeft && hr < hl - cfg_.switch_margin_m)
+      stance_ = Foot::kRight;
+    else if (stance_ == Foot::kRight && hl < hr - cfg_.switch_margin_m)
+      stance_ = Foot::kLeft;
   } else if (l_ok) {
     stance_ = Foot::kLeft;
   } else if (r_ok) {
@@ -81,8 +84,7 @@ FootStep FootReferenced::update(const MocapFrame& f) {
   const auto vr = meanForwardVelocity(prev_->right, cur.right, dt);
   // Only a grounded foot is still in the world: a stance foot seen above the floor has lifted into swing.
   const bool stance_grounded = stance_ == Foot::kLeft ? l_ok : stance_ == Foot::kRight ? r_ok : false;
-  const std::optional<double> v_stance =
-      !stance_grounded ? std::nullopt : stance_ == Foot::kLeft ? vl : vr;
+  const std::optional<double> v_stance = !stance_grounded ? std::nullopt : stance_ == Foot::kLeft ? vl : vr;
 
   // Raw method, Eq. 2: distance is the sum of stance-foot displacements (nothing is added without one).
   if (v_stance) {
@@ -99,7 +101,7 @@ FootStep FootReferenced::update(const MocapFrame& f) {
   // stance decision was wrong (the feet were confused during an occlusion): use the other foot and switch.
   kf_.predict(dt);
   const auto& v_other_opt = stance_ == Foot::kLeft ? vr : vl;
-  const double zs = v_stance ? -*v_stance : kNaN;     // cart speed from the stance foot
+  const double zs = v_stance ? -*v_stance : kNaN;        // cart speed from the stance foot
   const double zo = v_other_opt ? -*v_other_opt : kNaN;  // and from the other foot
   const bool other_grounded = stance_ == Foot::kLeft ? r_ok : l_ok;
   const bool double_support = l_ok && r_ok && std::abs(hl - hr) < cfg_.double_support_dz_m;

@@ -4,9 +4,7 @@
 
 namespace mocart {
 
-SpeedKalman::SpeedKalman(SpeedKalmanConfig c) : cfg_(c) {
-  P_(1, 1) = c.initial_speed_sd_mps * c.initial_speed_sd_mps;
-}
+SpeedKalman::SpeedKalman(SpeedKalmanConfig c) : cfg_(c) { P_(1, 1) = c.initial_speed_sd_mps * c.initial_speed_sd_mps; }
 
 void SpeedKalman::predict(double dt_s) {
   if (!(dt_s > 0.0)) return;

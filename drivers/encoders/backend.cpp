@@ -7,14 +7,14 @@
 #include "mocart/drivers/serial_port.hpp"
 #include "mocart/process.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <fcntl.h>
 #include <linux/counter.h>
 #include <poll.h>
 #include <sys/ioctl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <cerrno>
+#include <cstring>
 
 #include <fstream>
 

@@ -74,13 +74,21 @@ void McuDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
 
 Counters McuDecoder::counters() const {
   const auto& c = p_.counters();
-  return {{"frames", c.frames}, {"crc_errors", c.crc_errors}, {"skipped_bytes", c.skipped_bytes},
-          {"unknown_types", c.unknown_types}, {"device_seq_gaps", gaps_}, {"device_resets", resets_},
-          {"counter_faults", faults_}, {"clock_rejected", map_.rejected()}, {"clock_resyncs", map_.resyncs()}};
+  return {{"frames", c.frames},
+          {"crc_errors", c.crc_errors},
+          {"skipped_bytes", c.skipped_bytes},
+          {"unknown_types", c.unknown_types},
+          {"device_seq_gaps", gaps_},
+          {"device_resets", resets_},
+          {"counter_faults", faults_},
+          {"clock_rejected", map_.rejected()},
+          {"clock_resyncs", map_.resyncs()}};
 }
 
 CounterEventDecoder::CounterEventDecoder(const EncoderDeviceConfig& c)
-    : b_(c.left_sign, c.right_sign), map_(c.max_clock_drift), left_id_(countIndex(c.left_count)),
+    : b_(c.left_sign, c.right_sign),
+      map_(c.max_clock_drift),
+      left_id_(countIndex(c.left_count)),
       right_id_(countIndex(c.right_count)) {}
 
 void CounterEventDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector<Outgoing>& out) {
@@ -104,13 +112,17 @@ void CounterEventDecoder::decode(const uint8_t* data, size_t n, int64_t recv, st
     // CLOCK_MONOTONIC ns mapped to the host clock (itself CLOCK_MONOTONIC + an epoch offset).
     const int64_t mono_us = static_cast<int64_t>(e.timestamp_ns / 1000);
     const int64_t utime = map_.update(mono_us, recv);
-    out.push_back(b_.make(utime, mono_us, recv, static_cast<uint32_t>(pending_.value), static_cast<uint32_t>(e.value), 0));
+    out.push_back(
+        b_.make(utime, mono_us, recv, static_cast<uint32_t>(pending_.value), static_cast<uint32_t>(e.value), 0));
   }
 }
 
 Counters CounterEventDecoder::counters() const {
-  return {{"events", p_.events()}, {"error_events", p_.errorEvents()}, {"unpaired_events", unpaired_},
-          {"clock_rejected", map_.rejected()}, {"clock_resyncs", map_.resyncs()}};
+  return {{"events", p_.events()},
+          {"error_events", p_.errorEvents()},
+          {"unpaired_events", unpaired_},
+          {"clock_rejected", map_.rejected()},
+          {"clock_resyncs", map_.resyncs()}};
 }
 
 void SysfsDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector<Outgoing>& out) {

@@ -1,8 +1,8 @@
 #include "linux_counter.hpp"
 
+#include <linux/counter.h>
 #include <cstdlib>
 #include <cstring>
-#include <linux/counter.h>
 
 namespace mocart::drivers {
 

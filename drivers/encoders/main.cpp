@@ -1,4 +1,6 @@
 // mocart-encoders: the encoders driver process (docs/drivers.md).
 #include "mocart/drivers/driver_main.hpp"
 
-int main(int argc, char** argv) { return mocart::drivers::driverMain(mocart::drivers::DriverKind::kEncoders, argc, argv); }
+int main(int argc, char** argv) {
+  return mocart::drivers::driverMain(mocart::drivers::DriverKind::kEncoders, argc, argv);
+}

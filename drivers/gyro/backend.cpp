@@ -17,8 +17,9 @@ Backend makeBackend(const SessionConfig& cfg, const DeviceOverrides& o) {
   const std::string file = cfg.source_file.empty() ? "(command line)" : cfg.source_file;
   const int baud = defaultGyroBaud(g);
   if (!isSupportedBaud(baud)) {
-    throw ConfigError(file, "drivers.gyro.baud", "unsupported baud " + std::to_string(baud) +
-                                                     " (expected a standard rate such as 38400, 115200, 921600)");
+    throw ConfigError(
+        file, "drivers.gyro.baud",
+        "unsupported baud " + std::to_string(baud) + " (expected a standard rate such as 38400, 115200, 921600)");
   }
   Backend b;
   b.decoder = makeGyroDecoder(g);

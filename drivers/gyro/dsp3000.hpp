@@ -27,8 +27,8 @@ struct Dsp3000Line {
 };
 
 struct Dsp3000Counters {
-  int64_t lines = 0;       ///< good lines
-  int64_t bad_lines = 0;   ///< lines that do not parse (counted, skipped)
+  int64_t lines = 0;          ///< good lines
+  int64_t bad_lines = 0;      ///< lines that do not parse (counted, skipped)
   int64_t skipped_bytes = 0;  ///< the partial line at start-up and overlong garbage
 };
 
@@ -52,7 +52,7 @@ class Dsp3000Parser {
   double typical_len_ = 0;  // bytes of a good line with its line end (running mean)
   int64_t lost_slots_ = 0;  // slots of bad lines since the last good line
   size_t lost_bytes_ = 0;   // garbage bytes without a line end since the last good line
-  bool synced_ = false;  // the first (probably partial) line is skipped
+  bool synced_ = false;     // the first (probably partial) line is skipped
   Dsp3000Counters c_;
 };
 

@@ -39,7 +39,9 @@ int64_t us(double v) { return static_cast<int64_t>(std::llround(v)); }
 
 KvhADecoder::KvhADecoder(const GyroDeviceConfig& c)
     : stamper_(clockOptions(c)),
-      axis_(c.axis == "x" ? 0 : c.axis == "y" ? 1 : 2),
+      axis_(c.axis == "x"   ? 0
+            : c.axis == "y" ? 1
+                            : 2),
       sign_(c.sign),
       scale_(c.units == "deg" ? kPi / 180.0 : 1.0),
       rate_hz_(c.rate_hz > 0 ? c.rate_hz : 1000.0),
@@ -99,10 +101,16 @@ void KvhADecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vecto
 Counters KvhADecoder::counters() const {
   const auto& c = p_.counters();
   const auto& m = stamper_.map();
-  return {{"frames", c.frames}, {"crc_errors", c.crc_errors}, {"skipped_bytes", c.skipped_bytes},
-          {"device_seq_gaps", c.seq_gaps + wrap_gaps_}, {"counter_wraps_from_bytes", wraps_found_},
-          {"invalid_samples", invalid_}, {"clock_rejected", m.rejected()}, {"clock_resyncs", m.resyncs()},
-          {"stamps_held", stamper_.held()}, {"stamps_slewed", stamper_.slewing()}};
+  return {{"frames", c.frames},
+          {"crc_errors", c.crc_errors},
+          {"skipped_bytes", c.skipped_bytes},
+          {"device_seq_gaps", c.seq_gaps + wrap_gaps_},
+          {"counter_wraps_from_bytes", wraps_found_},
+          {"invalid_samples", invalid_},
+          {"clock_rejected", m.rejected()},
+          {"clock_resyncs", m.resyncs()},
+          {"stamps_held", stamper_.held()},
+          {"stamps_slewed", stamper_.slewing()}};
 }
 
 Dsp3000Decoder::Dsp3000Decoder(const GyroDeviceConfig& c)
@@ -153,7 +161,8 @@ void Dsp3000Decoder::decode(const uint8_t* data, size_t n, int64_t recv, std::ve
     // A line is ~20 characters; its value was sampled before the first one went out.
     const int64_t t_sent = t_end - us(20 * byte_us_);
     stamper_.add(device_us, t_sent);
-    batch_.push_back({device_us, t_end, rate, delta, mode_ == Dsp3000Mode::kIntegrated ? dt * static_cast<double>(l.slots) : dt, l.valid});
+    batch_.push_back({device_us, t_end, rate, delta,
+                      mode_ == Dsp3000Mode::kIntegrated ? dt * static_cast<double>(l.slots) : dt, l.valid});
   }
   stamper_.finish(stamps_);
   for (size_t i = 0; i < batch_.size(); ++i) {
@@ -165,9 +174,14 @@ void Dsp3000Decoder::decode(const uint8_t* data, size_t n, int64_t recv, std::ve
 Counters Dsp3000Decoder::counters() const {
   const auto& c = p_.counters();
   const auto& m = stamper_.map();
-  return {{"lines", c.lines}, {"bad_lines", c.bad_lines}, {"skipped_bytes", c.skipped_bytes},
-          {"invalid_samples", invalid_}, {"clock_rejected", m.rejected()}, {"clock_resyncs", m.resyncs()},
-          {"stamps_held", stamper_.held()}, {"stamps_slewed", stamper_.slewing()}};
+  return {{"lines", c.lines},
+          {"bad_lines", c.bad_lines},
+          {"skipped_bytes", c.skipped_bytes},
+          {"invalid_samples", invalid_},
+          {"clock_rejected", m.rejected()},
+          {"clock_resyncs", m.resyncs()},
+          {"stamps_held", stamper_.held()},
+          {"stamps_slewed", stamper_.slewing()}};
 }
 
 std::unique_ptr<ByteDecoder> makeGyroDecoder(const GyroDeviceConfig& c) {

@@ -38,9 +38,9 @@ class KvhADecoder : public ByteDecoder {
   double sign_, scale_, rate_hz_, period_us_, byte_us_;
   bool delta_;
   int last_seq_ = -1;
-  int64_t ticks_ = 0;         // device clock in output periods: the sequence counter unwrapped
-  int64_t wrap_gaps_ = 0;     // frames lost in whole 128-frame wraps, found from the bytes on the wire
-  int64_t wraps_found_ = 0;   // times that happened
+  int64_t ticks_ = 0;        // device clock in output periods: the sequence counter unwrapped
+  int64_t wrap_gaps_ = 0;    // frames lost in whole 128-frame wraps, found from the bytes on the wire
+  int64_t wraps_found_ = 0;  // times that happened
   int64_t seq_ = 0, invalid_ = 0;
   std::vector<KvhAFrame> frames_;
   std::vector<Sample> batch_;

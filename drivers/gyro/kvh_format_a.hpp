@@ -15,9 +15,9 @@ struct KvhAFrame {
   std::array<float, 3> gyro{};   ///< rad/s or rad (device setting), device axes
   std::array<float, 3> accel{};  ///< g (reserved on the DSP-1760)
   uint8_t status = 0;
-  uint8_t seq = 0;               ///< 0..127, wrapping
-  int16_t temperature_c = 0;     ///< deg C
-  size_t bytes_after = 0;        ///< bytes of the fed chunk after this frame's last byte (for timestamps)
+  uint8_t seq = 0;            ///< 0..127, wrapping
+  int16_t temperature_c = 0;  ///< deg C
+  size_t bytes_after = 0;     ///< bytes of the fed chunk after this frame's last byte (for timestamps)
   /// Bytes consumed from the end of the previous good frame (or the start of the stream) to the end of this one:
   /// 36 for back-to-back frames; garbage and bad frames still occupied their time on the wire.
   uint64_t wire_bytes = 0;
@@ -25,10 +25,10 @@ struct KvhAFrame {
 };
 
 struct KvhACounters {
-  int64_t frames = 0;        ///< good frames
-  int64_t crc_errors = 0;    ///< candidate frames with the header but a bad CRC
-  int64_t skipped_bytes = 0; ///< bytes dropped while looking for a header
-  int64_t seq_gaps = 0;      ///< frames missing according to the 7-bit sequence
+  int64_t frames = 0;         ///< good frames
+  int64_t crc_errors = 0;     ///< candidate frames with the header but a bad CRC
+  int64_t skipped_bytes = 0;  ///< bytes dropped while looking for a header
+  int64_t seq_gaps = 0;       ///< frames missing according to the 7-bit sequence
 };
 
 class KvhFormatAParser {

@@ -42,10 +42,10 @@ Backend makeFileBackend(const MocapDeviceConfig& m, const std::string& config_fi
   }
   Backend b;
   const double speed = m.file_speed > 0 ? m.file_speed : 1e9;
-  b.messages = std::make_unique<SimSource>(
-      std::move(events), start, speed,
-      m.file + ": " + std::to_string(f.frames_m.size()) + " frames of " + std::to_string(f.labels.size()) +
-          " markers at " + std::to_string(f.rate_hz) + " Hz (" + f.units + ")");
+  b.messages = std::make_unique<SimSource>(std::move(events), start, speed,
+                                           m.file + ": " + std::to_string(f.frames_m.size()) + " frames of " +
+                                               std::to_string(f.labels.size()) + " markers at " +
+                                               std::to_string(f.rate_hz) + " Hz (" + f.units + ")");
   return b;
 }
 

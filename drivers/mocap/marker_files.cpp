@@ -65,8 +65,8 @@ MarkerFile readTrc(const std::string& path, const std::string& units_override) {
     if (!names[i].empty()) f.labels.push_back(names[i]);
   }
   if (f.labels.size() > static_cast<size_t>(wire::kMaxMarkers)) {
-    throw MarkerFileError(path + ": line 4: " + std::to_string(f.labels.size()) + " markers; a MOCAP frame holds at most " +
-                          std::to_string(wire::kMaxMarkers));
+    throw MarkerFileError(path + ": line 4: " + std::to_string(f.labels.size()) +
+                          " markers; a MOCAP frame holds at most " + std::to_string(wire::kMaxMarkers));
   }
   if (n_markers && f.labels.size() != n_markers) {
     throw MarkerFileError(path + ": line 4: " + std::to_string(f.labels.size()) + " marker names, NumMarkers says " +
@@ -88,7 +88,8 @@ MarkerFile readTrc(const std::string& path, const std::string& units_override) {
     for (size_t m = 0; m < f.labels.size(); ++m) {
       const size_t k = 2 + 3 * m;
       if (k + 2 < c.size() && !c[k].empty() && !c[k + 1].empty() && !c[k + 2].empty()) {
-        pts[m] = Eigen::Vector3d(std::atof(c[k].c_str()), std::atof(c[k + 1].c_str()), std::atof(c[k + 2].c_str())) * scale;
+        pts[m] =
+            Eigen::Vector3d(std::atof(c[k].c_str()), std::atof(c[k + 1].c_str()), std::atof(c[k + 2].c_str())) * scale;
       }
     }
     f.frames_m.push_back(std::move(pts));

@@ -12,11 +12,11 @@ namespace mocart::drivers {
 
 struct MarkerFile {
   double rate_hz = 0;
-  std::string units;                               ///< as the file states (mm, m, cm)
+  std::string units;  ///< as the file states (mm, m, cm)
   std::vector<std::string> labels;
-  std::vector<double> times_s;                     ///< per frame, from 0
+  std::vector<double> times_s;                         ///< per frame, from 0
   std::vector<std::vector<Eigen::Vector3d>> frames_m;  ///< per frame, per marker; NaN = not seen
-  std::vector<std::vector<double>> residuals_m;    ///< per frame, per marker; NaN unknown (C3D only)
+  std::vector<std::vector<double>> residuals_m;        ///< per frame, per marker; NaN unknown (C3D only)
 };
 
 class MarkerFileError : public std::runtime_error {

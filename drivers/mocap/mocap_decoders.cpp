@@ -4,8 +4,8 @@
 #include "mocart/convert.hpp"
 #include "mocart/core/geometry.hpp"
 
-#include <Eigen/Geometry>
 #include <spdlog/spdlog.h>
+#include <Eigen/Geometry>
 
 #include <cmath>
 #include <cstdint>
@@ -13,7 +13,8 @@
 namespace mocart::drivers {
 
 MocapTransform::MocapTransform(const MocapDeviceConfig& c) {
-  const double r = deg2rad(c.rotation_rpy_deg[0]), p = deg2rad(c.rotation_rpy_deg[1]), y = deg2rad(c.rotation_rpy_deg[2]);
+  const double r = deg2rad(c.rotation_rpy_deg[0]), p = deg2rad(c.rotation_rpy_deg[1]),
+               y = deg2rad(c.rotation_rpy_deg[2]);
   R_ = (Eigen::AngleAxisd(y, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(p, Eigen::Vector3d::UnitY()) *
         Eigen::AngleAxisd(r, Eigen::Vector3d::UnitX()))
            .toRotationMatrix();
@@ -54,7 +55,8 @@ void QtmDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
     if (labelled && !labels_.empty() && labels_.size() != f.markers.size()) ++label_mismatch_;
     mocap_frame_t m;
     // QTM's u64 timestamp; one beyond int64 is wild by definition (saturated, then rejected by the map).
-    const auto dev = f.timestamp_us > static_cast<uint64_t>(INT64_MAX) ? INT64_MAX : static_cast<int64_t>(f.timestamp_us);
+    const auto dev =
+        f.timestamp_us > static_cast<uint64_t>(INT64_MAX) ? INT64_MAX : static_cast<int64_t>(f.timestamp_us);
     m.utime = map_.update(dev, recv);  // a wild timestamp: stamped with the receive time, counted
     m.seq = seq_++;
     m.frame_number = f.frame_number;
@@ -80,10 +82,14 @@ void QtmDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
 }
 
 Counters QtmDecoder::counters() const {
-  return {{"frames", frames_},           {"frame_gaps", frame_gaps_},
-          {"malformed_packets", malformed_}, {"error_packets", error_packets_},
-          {"skipped_components", skipped_components_}, {"label_count_mismatch", label_mismatch_},
-          {"labels", static_cast<int64_t>(labels_.size())}, {"too_many_markers", too_many_markers_},
+  return {{"frames", frames_},
+          {"frame_gaps", frame_gaps_},
+          {"malformed_packets", malformed_},
+          {"error_packets", error_packets_},
+          {"skipped_components", skipped_components_},
+          {"label_count_mismatch", label_mismatch_},
+          {"labels", static_cast<int64_t>(labels_.size())},
+          {"too_many_markers", too_many_markers_},
           {"clock_rejected", map_.rejected()},
           {"clock_resyncs", map_.resyncs()}};
 }

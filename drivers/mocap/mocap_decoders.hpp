@@ -29,7 +29,9 @@ class QtmDecoder : public ByteDecoder {
   explicit QtmDecoder(const MocapDeviceConfig& c);
   void decode(const uint8_t* data, size_t n, int64_t recv_utime, std::vector<Outgoing>& out) override;
   Counters counters() const override;
-  int64_t errors() const override { return malformed_ + too_many_markers_ + error_packets_ + (reader_.error() ? 1 : 0); }
+  int64_t errors() const override {
+    return malformed_ + too_many_markers_ + error_packets_ + (reader_.error() ? 1 : 0);
+  }
   int64_t seqGaps() const override { return frame_gaps_; }
   const std::vector<std::string>& labels() const { return labels_; }
   /// A new connection (QTM may have restarted its clock): drop any partial packet and start the clock map afresh.

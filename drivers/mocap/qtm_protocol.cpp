@@ -159,7 +159,8 @@ std::vector<uint8_t> encodeQtmData(const QtmFrame& f, bool extra_unknown_compone
 }
 
 std::string qtm3dParametersXml(const std::vector<std::string>& labels, double frequency_hz) {
-  std::string x = "<QTM_Parameters_Ver_1.25>\n<The_3D>\n<AxisUpwards>+Z</AxisUpwards>\n<CalibrationTime></CalibrationTime>\n";
+  std::string x =
+      "<QTM_Parameters_Ver_1.25>\n<The_3D>\n<AxisUpwards>+Z</AxisUpwards>\n<CalibrationTime></CalibrationTime>\n";
   x += "<Labels>" + std::to_string(labels.size()) + "</Labels>\n";
   for (const auto& l : labels) x += "<Label>\n<Name>" + l + "</Name>\n<RGBColor>16711680</RGBColor>\n</Label>\n";
   x += "</The_3D>\n<General><Frequency>" + std::to_string(static_cast<int>(std::lround(frequency_hz))) +

@@ -4,9 +4,9 @@
 #include "mocart/estimator_node.hpp"
 #include "mocart/process.hpp"
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <mocart/estimator_ack_t.hpp>
-#include <spdlog/spdlog.h>
 
 namespace {
 

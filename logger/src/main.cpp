@@ -4,8 +4,8 @@
 #include "mocart/process.hpp"
 #include "mocart/recorder.hpp"
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <thread>
 
@@ -13,13 +13,16 @@ int main(int argc, char** argv) {
   CLI::App app{"mocart-record: record every LCM message into an event log, losing none (docs/processes.md)"};
   mocart::recorder::Options o;
   app.add_option("out", o.out, "output log (split files: OUT.00001.lcmlog, ...)")->required();
-  app.add_option("--lcm-url", o.lcm_url, "LCM URL (default lcm.url of --config, else $LCM_DEFAULT_URL, else LCM's default)");
-  app.add_option("--config", o.config_path, "session config (YAML, docs/config.md): lcm.url; the file goes into the metadata")
+  app.add_option("--lcm-url", o.lcm_url,
+                 "LCM URL (default lcm.url of --config, else $LCM_DEFAULT_URL, else LCM's default)");
+  app.add_option("--config", o.config_path,
+                 "session config (YAML, docs/config.md): lcm.url; the file goes into the metadata")
       ->check(CLI::ExistingFile);
   app.add_option("--channels", o.channels, "channels to record (regex, default .*)");
   auto* rb = app.add_option("--recv-buf-mb", o.recv_buf_mb,
                             "socket receive buffer to ask for, MiB (default 32; replaces recv_buf_size in the URL)");
-  app.add_option("--max-queue-mb", o.max_queue_mb, "memory cap of the queue, MiB (default 256); beyond it messages are dropped and counted");
+  app.add_option("--max-queue-mb", o.max_queue_mb,
+                 "memory cap of the queue, MiB (default 256); beyond it messages are dropped and counted");
   app.add_option("--fsync-s", o.fsync_s, "flush + fdatasync interval, s (default 1)");
   app.add_option("--split-mb", o.split_mb, "start a new file beyond this size, MB (default 0: never)");
   app.add_option("--split-s", o.split_s, "start a new file after this long, s (default 0: never)");
@@ -41,7 +44,8 @@ int main(int argc, char** argv) {
     while (!mocart::stopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     spdlog::info("stopping: draining the queue, writing the summary");
     const int rc = rec.stop();
-    (rc == 0 ? spdlog::info("stopped: {}", rec.summaryLine()) : spdlog::error("stopped with losses: {}", rec.summaryLine()));
+    (rc == 0 ? spdlog::info("stopped: {}", rec.summaryLine())
+             : spdlog::error("stopped with losses: {}", rec.summaryLine()));
     return rc;
   });
 }

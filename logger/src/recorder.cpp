@@ -5,35 +5,35 @@
 #include "mocart/process.hpp"
 #include "mocart/seq.hpp"
 
-#include <lcm/lcm-cpp.hpp>
 #include <lcm/lcm_version.h>
+#include <spdlog/spdlog.h>
+#include <lcm/lcm-cpp.hpp>
 #include <mocart/log_metadata_t.hpp>
 #include <mocart/recorder_status_t.hpp>
 #include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
 
+#include <dirent.h>
+#include <netinet/in.h>
+#include <pthread.h>
+#include <pwd.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
-#include <dirent.h>
 #include <fstream>
 #include <memory>
-#include <netinet/in.h>
-#include <pthread.h>
-#include <pwd.h>
 #include <random>
-#include <sched.h>
 #include <set>
 #include <sstream>
 #include <stdexcept>
-#include <sys/resource.h>
-#include <sys/socket.h>
-#include <sys/syscall.h>
-#include <sys/stat.h>
 #include <thread>
-#include <unistd.h>
 
 #ifndef MOCART_SOURCE_DIR
 #define MOCART_SOURCE_DIR ""
@@ -79,8 +79,9 @@ std::string quoteCommandLine(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     if (i) s += ' ';
-    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                         "0123456789-_./=:,+@%") == std::string::npos;
+    const bool plain = !a.empty() && a.find_first_not_of(
+                                         "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                         "0123456789-_./=:,+@%") == std::string::npos;
     if (plain) {
       s += a;
     } else {
@@ -279,7 +280,7 @@ constexpr int64_t kFlushUs = 100000;
 struct Recorder::Impl {
   Options opt;
   std::string url, base_url;  ///< the URL used (with recv_buf_size), the one given
-  int64_t want_buf = 0;        ///< recv_buf_size asked for
+  int64_t want_buf = 0;       ///< recv_buf_size asked for
   int64_t session_id = 0, session_start = 0;
   MessageQueue queue;
   std::unique_ptr<lcm::LCM> rx, pub;
@@ -337,8 +338,7 @@ struct Recorder::Impl {
     // Drain what the kernel and LCM's own thread still hold: until 50 ms pass without a message (at most 2 s, in
     // case a publisher never stops).
     const int64_t until = nowUtime() + 2000000;
-    while (rx->handleTimeout(50) > 0 && nowUtime() < until) {
-    }
+    while (rx->handleTimeout(50) > 0 && nowUtime() < until) {}
     rx_done = true;
     queue.wake();
   }
@@ -403,7 +403,8 @@ struct Recorder::Impl {
   void writeOwn(const char* channel, const T& msg) {
     std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
     msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
-    if (std::strcmp(channel, channels::kRecorderStatus) == 0) status_event_bytes = static_cast<int64_t>(28 + 15 + buf.size());
+    if (std::strcmp(channel, channels::kRecorderStatus) == 0)
+      status_event_bytes = static_cast<int64_t>(28 + 15 + buf.size());
     w->append(ownTs(), channel, buf.data(), buf.size(), false);
     checkErrors();
   }
@@ -417,8 +418,8 @@ struct Recorder::Impl {
       const int64_t now = nowUtime();
       if (now - last_error_log_us > 5000000) {
         last_error_log_us = now;
-        spdlog::error("{} ({} write errors, {} messages not written so far; still receiving and counting)",
-                      last_error, errs, lostTagged());
+        spdlog::error("{} ({} write errors, {} messages not written so far; still receiving and counting)", last_error,
+                      errs, lostTagged());
       }
     }
   }
@@ -478,9 +479,10 @@ struct Recorder::Impl {
   void writeMessage(const QueuedMessage& m) {
     if (file_bus > 0) {
       // Room is kept for the file's closing RECORDER_STATUS (it grows with the channels: twice the last one).
-      const bool by_size = opt.split_mb > 0 && w->bytes() + 28 + static_cast<int64_t>(m.channel.size() + m.data.size()) +
-                                                       2 * status_event_bytes + 1024 >
-                                                   static_cast<int64_t>(opt.split_mb * 1e6);
+      const bool by_size =
+          opt.split_mb > 0 &&
+          w->bytes() + 28 + static_cast<int64_t>(m.channel.size() + m.data.size()) + 2 * status_event_bytes + 1024 >
+              static_cast<int64_t>(opt.split_mb * 1e6);
       const bool by_time = opt.split_s > 0 && m.recv_utime - file_open_utime >= static_cast<int64_t>(opt.split_s * 1e6);
       if (by_size || by_time) rotate();
     }
@@ -533,9 +535,10 @@ struct Recorder::Impl {
       reported_cap_drops = s.cap_drops;
     }
     if (s.kernel_drops > reported_kernel) {
-      spdlog::error("the kernel dropped {} datagrams on the recorder's socket (receive buffer {} B; raise "
-                    "--recv-buf-mb and net.core.rmem_max)",
-                    s.kernel_drops - reported_kernel, s.recv_buf_bytes);
+      spdlog::error(
+          "the kernel dropped {} datagrams on the recorder's socket (receive buffer {} B; raise "
+          "--recv-buf-mb and net.core.rmem_max)",
+          s.kernel_drops - reported_kernel, s.recv_buf_bytes);
       reported_kernel = s.kernel_drops;
     }
   }
@@ -629,7 +632,8 @@ void Recorder::start() {
   Impl& I = *impl_;
   const Options& o = I.opt;
   if (o.out.empty()) throw std::runtime_error("no output file given");
-  if (o.max_queue_mb <= 0 || o.fsync_s <= 0 || o.status_s <= 0 || o.recv_buf_mb <= 0 || o.split_mb < 0 || o.split_s < 0) {
+  if (o.max_queue_mb <= 0 || o.fsync_s <= 0 || o.status_s <= 0 || o.recv_buf_mb <= 0 || o.split_mb < 0 ||
+      o.split_s < 0) {
     throw std::runtime_error("--max-queue-mb, --fsync-s, --status-s and --recv-buf-mb must be > 0, --split-* >= 0");
   }
   std::random_device rd;
@@ -646,11 +650,19 @@ void Recorder::start() {
     if (const char* e = std::getenv("LCM_DEFAULT_URL")) I.base_url = e;
   }
   I.url = urlWithRecvBuf(I.base_url, static_cast<int64_t>(o.recv_buf_mb * 1024 * 1024), o.recv_buf_given);
-  if (const size_t p = I.url.find("recv_buf_size="); p != std::string::npos) I.want_buf = std::atoll(I.url.c_str() + p + 14);
-  nlohmann::json j = {{"out", o.out},           {"lcm_url", I.url},         {"channels", o.channels},
-                      {"recv_buf_mb", o.recv_buf_mb}, {"max_queue_mb", o.max_queue_mb}, {"fsync_s", o.fsync_s},
-                      {"split_mb", o.split_mb}, {"split_s", o.split_s},     {"priority", o.priority},
-                      {"status_s", o.status_s}, {"force", o.force}};
+  if (const size_t p = I.url.find("recv_buf_size="); p != std::string::npos)
+    I.want_buf = std::atoll(I.url.c_str() + p + 14);
+  nlohmann::json j = {{"out", o.out},
+                      {"lcm_url", I.url},
+                      {"channels", o.channels},
+                      {"recv_buf_mb", o.recv_buf_mb},
+                      {"max_queue_mb", o.max_queue_mb},
+                      {"fsync_s", o.fsync_s},
+                      {"split_mb", o.split_mb},
+                      {"split_s", o.split_s},
+                      {"priority", o.priority},
+                      {"status_s", o.status_s},
+                      {"force", o.force}};
   if (!o.config_path.empty()) {
     std::ifstream in(o.config_path);
     std::stringstream text;
@@ -710,9 +722,10 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
     }
     const int64_t got = I.sock.recv_buf_bytes;
     if (want > 0 && got < want) {
-      spdlog::warn("the kernel capped the socket receive buffer at {} B ({} asked; net.core.rmem_max = {}): "
-                   "raise it with `sysctl -w net.core.rmem_max={}`",
-                   got, want, rmemMax(), want);
+      spdlog::warn(
+          "the kernel capped the socket receive buffer at {} B ({} asked; net.core.rmem_max = {}): "
+          "raise it with `sysctl -w net.core.rmem_max={}`",
+          got, want, rmemMax(), want);
     }
   }
   // Signals go to the main thread only.
@@ -747,14 +760,14 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
   I.wr_thread = std::thread([&I] { I.writeLoop(); });
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  spdlog::info("recording {} ({}) from {} into {}; receive buffer {} B; receive thread {}; queue cap {}; sync every "
-               "{} s{}",
-               o.channels, I.revision, I.url, o.out, I.sock.recv_buf_bytes, I.priority_note, mib(I.queue.capBytes()),
-               o.fsync_s,
-               o.split_mb > 0 || o.split_s > 0
-                   ? "; split at " + (o.split_mb > 0 ? std::to_string(o.split_mb) + " MB " : std::string()) +
-                         (o.split_s > 0 ? std::to_string(o.split_s) + " s" : std::string())
-                   : std::string());
+  spdlog::info(
+      "recording {} ({}) from {} into {}; receive buffer {} B; receive thread {}; queue cap {}; sync every "
+      "{} s{}",
+      o.channels, I.revision, I.url, o.out, I.sock.recv_buf_bytes, I.priority_note, mib(I.queue.capBytes()), o.fsync_s,
+      o.split_mb > 0 || o.split_s > 0
+          ? "; split at " + (o.split_mb > 0 ? std::to_string(o.split_mb) + " MB " : std::string()) +
+                (o.split_s > 0 ? std::to_string(o.split_s) + " s" : std::string())
+          : std::string());
 }
 
 int Recorder::stop() {

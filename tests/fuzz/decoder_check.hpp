@@ -12,10 +12,14 @@ namespace mocart::fuzz {
 inline void requireValidMessage(const drivers::Outgoing& o) {
   std::string why;
   bool ok = false;
-  if (o.channel == channels::kGyro) ok = decode<gyro_t>(o.bytes.data(), o.bytes.size(), &why).has_value();
-  else if (o.channel == channels::kEncoders) ok = decode<encoders_t>(o.bytes.data(), o.bytes.size(), &why).has_value();
-  else if (o.channel == channels::kMocap) ok = decode<mocap_frame_t>(o.bytes.data(), o.bytes.size(), &why).has_value();
-  else why = "unexpected channel " + o.channel;
+  if (o.channel == channels::kGyro)
+    ok = decode<gyro_t>(o.bytes.data(), o.bytes.size(), &why).has_value();
+  else if (o.channel == channels::kEncoders)
+    ok = decode<encoders_t>(o.bytes.data(), o.bytes.size(), &why).has_value();
+  else if (o.channel == channels::kMocap)
+    ok = decode<mocap_frame_t>(o.bytes.data(), o.bytes.size(), &why).has_value();
+  else
+    why = "unexpected channel " + o.channel;
   if (!ok) std::fprintf(stderr, "decoder produced a bad message on %s: %s\n", o.channel.c_str(), why.c_str());
   FUZZ_CHECK(ok);
 }

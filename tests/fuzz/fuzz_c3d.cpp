@@ -11,7 +11,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const auto f = mocart::drivers::readC3d(path, "auto");
     FUZZ_CHECK(f.frames_m.size() == f.times_s.size());
     for (const auto& fr : f.frames_m) FUZZ_CHECK(fr.size() == f.labels.size());
-  } catch (const mocart::drivers::MarkerFileError&) {
-  }
+  } catch (const mocart::drivers::MarkerFileError&) {}
   return 0;
 }

@@ -24,9 +24,12 @@ const char* const kLabels[] = {"L_HEEL", "L_INSTEP", "L_TOE", "R_HEEL", "R_INSTE
 void checkOutput(const std::string& ch, const std::vector<uint8_t>& b) {
   bool ok = false;
   std::string why;
-  if (ch == channels::kMarkersWorld) ok = decode<markers_world_t>(b.data(), b.size(), &why).has_value();
-  else if (ch.rfind("CART_POSE_", 0) == 0) ok = decode<cart_pose_t>(b.data(), b.size(), &why).has_value();
-  else why = "unexpected output channel";
+  if (ch == channels::kMarkersWorld)
+    ok = decode<markers_world_t>(b.data(), b.size(), &why).has_value();
+  else if (ch.rfind("CART_POSE_", 0) == 0)
+    ok = decode<cart_pose_t>(b.data(), b.size(), &why).has_value();
+  else
+    why = "unexpected output channel";
   if (!ok) std::fprintf(stderr, "EstimatorNode published a bad message on %s: %s\n", ch.c_str(), why.c_str());
   FUZZ_CHECK(ok);
 }
@@ -61,7 +64,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const uint8_t mode = in.u8();
   EstimatorConfig cfg;
   cfg.reorder_window_s = (mode & 2) ? 0.0 : (mode & 4) ? 60.0 : 0.2;  // config bounds: [0, 60]
-  cfg.stale_timeout_s = (mode & 8) ? 3600.0 : 0.5;                     // (0, 3600]
+  cfg.stale_timeout_s = (mode & 8) ? 3600.0 : 0.5;                    // (0, 3600]
   cfg.expected = {(mode & 16) == 0, true, (mode & 32) == 0};
   cfg.markers_method = static_cast<Method>(1 + (mode >> 6));
   EstimatorNode node(cfg, [](const std::string& ch, const std::vector<uint8_t>& b, int64_t) { checkOutput(ch, b); });
@@ -140,7 +143,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           break;
         }
       }
-      if (in.u8() % 16 == 0 && !b.empty()) b[in.u8() % b.size()] ^= static_cast<uint8_t>(1 + in.u8());  // a flipped byte
+      if (in.u8() % 16 == 0 && !b.empty())
+        b[in.u8() % b.size()] ^= static_cast<uint8_t>(1 + in.u8());  // a flipped byte
       if (!node.handle(ch, b.data(), b.size())) ++bad;
     }
   }

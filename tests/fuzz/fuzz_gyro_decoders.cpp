@@ -16,8 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   cfg.units = (c & 16) ? "deg" : "rad";
   cfg.output = (c & 32) ? "delta_angle" : "rate";
   cfg.dsp3000_mode = (c >> 6) == 0 ? "rate" : (c >> 6) == 1 ? "incremental" : "integrated";
-  cfg.rate_hz = (c & 4) ? 0 : 100000;   // the default, and the largest the config accepts
-  cfg.baud = (c & 2) ? 0 : 1;           // the default, and the smallest
+  cfg.rate_hz = (c & 4) ? 0 : 100000;  // the default, and the largest the config accepts
+  cfg.baud = (c & 2) ? 0 : 1;          // the default, and the smallest
   auto dec = makeGyroDecoder(cfg);
   fuzz::runDecoder(*dec, data + 1, size - 1);
   return 0;

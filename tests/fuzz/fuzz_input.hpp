@@ -2,23 +2,23 @@
 // chunked feeding, and the check that aborts on a broken invariant (libFuzzer reports an abort as a crash).
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include <unistd.h>
 
-#define FUZZ_CHECK(cond)                                                                  \
-  do {                                                                                    \
-    if (!(cond)) {                                                                        \
+#define FUZZ_CHECK(cond)                                                                       \
+  do {                                                                                         \
+    if (!(cond)) {                                                                             \
       std::fprintf(stderr, "fuzz invariant broken at %s:%d: %s\n", __FILE__, __LINE__, #cond); \
-      std::abort();                                                                       \
-    }                                                                                     \
+      std::abort();                                                                            \
+    }                                                                                          \
   } while (0)
 
 namespace mocart::fuzz {
@@ -81,7 +81,6 @@ std::vector<Frame> feedInChunks(Parser& p, const uint8_t* data, size_t size) {
   });
   return out;
 }
-
 
 /// Writes data to a file of this process in /tmp (for the targets whose code under test reads a path).
 inline std::string writeTemp(const uint8_t* data, size_t n, const char* suffix) {

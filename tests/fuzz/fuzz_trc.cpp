@@ -11,7 +11,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     FUZZ_CHECK(f.frames_m.size() == f.times_s.size() && f.residuals_m.size() == f.times_s.size());
     for (const auto& fr : f.frames_m) FUZZ_CHECK(fr.size() == f.labels.size());
     FUZZ_CHECK(f.rate_hz > 0);
-  } catch (const mocart::drivers::MarkerFileError&) {
-  }
+  } catch (const mocart::drivers::MarkerFileError&) {}
   return 0;
 }

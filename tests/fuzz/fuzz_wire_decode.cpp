@@ -19,7 +19,8 @@ void one(const uint8_t* data, size_t size) {
   std::string why;
   const bool passes = !wire::check<T>(data, size).has_value();
   const auto m = decode<T>(data, size, &why);
-  if (passes && !m) std::fprintf(stderr, "%s: the check passed but: %s\n", wire::layoutOf<T>().name.c_str(), why.c_str());
+  if (passes && !m)
+    std::fprintf(stderr, "%s: the check passed but: %s\n", wire::layoutOf<T>().name.c_str(), why.c_str());
   FUZZ_CHECK(passes == m.has_value());
   if (m) {
     const auto again = encode(*m);
@@ -33,9 +34,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // without having to guess 8-byte hashes; a first byte >= 11 leaves the bytes as they are.
   std::vector<uint8_t> b;
   if (size >= 1 && data[0] < 11) {
-    static const int64_t hashes[] = {encoders_t::getHash(),      gyro_t::getHash(),          marker_t::getHash(),
-                                     mocap_frame_t::getHash(),   cart_pose_t::getHash(),     markers_world_t::getHash(),
-                                     ground_truth_t::getHash(),  session_info_t::getHash(),  status_t::getHash(),
+    static const int64_t hashes[] = {encoders_t::getHash(),      gyro_t::getHash(),         marker_t::getHash(),
+                                     mocap_frame_t::getHash(),   cart_pose_t::getHash(),    markers_world_t::getHash(),
+                                     ground_truth_t::getHash(),  session_info_t::getHash(), status_t::getHash(),
                                      estimator_ack_t::getHash(), raw_bytes_t::getHash()};
     const auto h = static_cast<uint64_t>(hashes[data[0]]);
     for (int i = 7; i >= 0; --i) b.push_back(static_cast<uint8_t>(h >> (8 * i)));

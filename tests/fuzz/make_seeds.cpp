@@ -35,8 +35,8 @@ fs::path g_root;
 
 void put(const std::string& target, const std::string& name, const Bytes& b) {
   fs::create_directories(g_root / target);
-  std::ofstream(g_root / target / name, std::ios::binary).write(reinterpret_cast<const char*>(b.data()),
-                                                                 static_cast<std::streamsize>(b.size()));
+  std::ofstream(g_root / target / name, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 Bytes cat(std::initializer_list<Bytes> parts) {
   Bytes out;
@@ -46,7 +46,8 @@ Bytes cat(std::initializer_list<Bytes> parts) {
 Bytes str(const std::string& s) { return Bytes(s.begin(), s.end()); }
 Bytes hex(const std::string& h) {
   Bytes b;
-  for (size_t i = 0; i + 1 < h.size(); i += 2) b.push_back(static_cast<uint8_t>(std::stoi(h.substr(i, 2), nullptr, 16)));
+  for (size_t i = 0; i + 1 < h.size(); i += 2)
+    b.push_back(static_cast<uint8_t>(std::stoi(h.substr(i, 2), nullptr, 16)));
   return b;
 }
 Bytes slurp(const fs::path& p, size_t max = SIZE_MAX) {
@@ -75,8 +76,9 @@ Bytes kvhStream() {
   return s;
 }
 Bytes dspStream() {
-  return str("733   1\r\n       0.015733   1\r\n      -1.250000   0\r\n   3.5   1\r\nxx garbage\r\n  10.0   1\r\n"
-             "  10.5   1\r\n  11.5   1\r\n");
+  return str(
+      "733   1\r\n       0.015733   1\r\n      -1.250000   0\r\n   3.5   1\r\nxx garbage\r\n  10.0   1\r\n"
+      "  10.5   1\r\n  11.5   1\r\n");
 }
 Bytes mcuStream() {
   Bytes s;
@@ -122,7 +124,8 @@ Bytes qtmStream() {
     f.frame_number = k == 3 ? 7 : k;
     f.has_markers = true;
     f.component = k == 1 ? QtmComponent::k3d : k == 2 ? QtmComponent::k3dRes : QtmComponent::k3dNoLabels;
-    f.markers = {{100.f * static_cast<float>(k), 20.f, 5.f, 0.3f, 11}, {NAN, NAN, NAN, -1.f, 12}, {300.f, -20.f, 3.f, 0.2f, 13}};
+    f.markers = {
+        {100.f * static_cast<float>(k), 20.f, 5.f, 0.3f, 11}, {NAN, NAN, NAN, -1.f, 12}, {300.f, -20.f, 3.f, 0.2f, 13}};
     const auto d = encodeQtmData(f, k == 2);
     s.insert(s.end(), d.begin(), d.end());
   }
@@ -168,15 +171,16 @@ Bytes body(uint8_t type_index, const T& m) {  // fuzz_wire_decode: [type index] 
 }
 
 Bytes trcFile() {
-  return str("PathFileType\t4\t(X/Y/Z)\tseed.trc\n"
-             "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n"
-             "100.00\t100.00\t3\t2\tmm\t100.00\t1\t3\n"
-             "Frame#\tTime\tL_HEEL\t\t\tR_TOE\t\t\n"
-             "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n"
-             "\n"
-             "1\t0.000\t100.0\t200.0\t30.0\t110.0\t-150.0\t25.0\n"
-             "2\t0.010\t101.5\t200.1\t30.2\t\t\t\n"
-             "3\t0.020\t103.0\t200.2\t30.1\t112.0\t-150.2\t24.9\n");
+  return str(
+      "PathFileType\t4\t(X/Y/Z)\tseed.trc\n"
+      "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n"
+      "100.00\t100.00\t3\t2\tmm\t100.00\t1\t3\n"
+      "Frame#\tTime\tL_HEEL\t\t\tR_TOE\t\t\n"
+      "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n"
+      "\n"
+      "1\t0.000\t100.0\t200.0\t30.0\t110.0\t-150.0\t25.0\n"
+      "2\t0.010\t101.5\t200.1\t30.2\t\t\t\n"
+      "3\t0.020\t103.0\t200.2\t30.1\t112.0\t-150.2\t24.9\n");
 }
 
 Bytes c3dFile(const fs::path& tmp) {
@@ -305,16 +309,18 @@ int main(int argc, char** argv) {
   }
   put("log_reader", "sim", slurp(tmp));
   put("log_reader", "maebot_head", slurp(src / "tests/data/maebot2016/convex_tsnowak.log", 3000));
-  put("log_reader", "truncated29", {0xED, 0xA1, 0xDA, 0x01, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1,
-                                    0, 0, 0, 1, 0x10, 0, 0, 0, 'A'});
+  put("log_reader", "truncated29",
+      {0xED, 0xA1, 0xDA, 0x01, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0x10, 0, 0, 0, 'A'});
 
   // Config: the full example file and small pieces.
   put("config", "session.yaml", slurp(src / "config/session.yaml"));
-  put("config", "small.yaml", str("cart:\n  wheel_separation_m: 0.55\nestimator:\n  markers_method: odom\n  inputs: "
-                                  "[encoders, gyro]\n  foot:\n    kalman:\n      gate_sigma: 4\ndrivers:\n  mocap:\n"
-                                  "    rotation_rpy_deg: [90, 0, 0]\n    port: 22223\nlcm:\n  url: \"memq://\"\n"));
-  put("config", "flow.yaml", str("{cart: {counts_per_rev: 2048}, sim: {gyro: {rate_hz: 200}}, drivers: {gyro: "
-                                 "{protocol: dsp3000, sign: -1, raw_capture: true}}}\n"));
+  put("config", "small.yaml",
+      str("cart:\n  wheel_separation_m: 0.55\nestimator:\n  markers_method: odom\n  inputs: "
+          "[encoders, gyro]\n  foot:\n    kalman:\n      gate_sigma: 4\ndrivers:\n  mocap:\n"
+          "    rotation_rpy_deg: [90, 0, 0]\n    port: 22223\nlcm:\n  url: \"memq://\"\n"));
+  put("config", "flow.yaml",
+      str("{cart: {counts_per_rev: 2048}, sim: {gyro: {rate_hz: 200}}, drivers: {gyro: "
+          "{protocol: dsp3000, sign: -1, raw_capture: true}}}\n"));
 
   // Marker files: [units byte] + TRC; C3D as written by ezc3d.
   put("trc", "seed", cat({{0}, trcFile()}));

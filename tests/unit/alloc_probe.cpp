@@ -8,8 +8,7 @@ namespace {
 std::atomic<size_t> g_largest{0};
 void note(size_t n) {
   size_t cur = g_largest.load(std::memory_order_relaxed);
-  while (n > cur && !g_largest.compare_exchange_weak(cur, n, std::memory_order_relaxed)) {
-  }
+  while (n > cur && !g_largest.compare_exchange_weak(cur, n, std::memory_order_relaxed)) {}
 }
 void* allocate(size_t n) {
   note(n);

@@ -10,7 +10,7 @@ using namespace mocart;
 TEST(Unwrap32, SignedDifferencesAccumulateAcrossTheWrap) {
   Unwrap32 u;
   EXPECT_EQ(u.update(0xFFFFFFF0u), 0xFFFFFFF0LL);
-  EXPECT_EQ(u.update(0x00000010u), 0xFFFFFFF0LL + 0x20);  // forward across the wrap
+  EXPECT_EQ(u.update(0x00000010u), 0xFFFFFFF0LL + 0x20);         // forward across the wrap
   EXPECT_EQ(u.update(0xFFFFFFF8u), 0xFFFFFFF0LL + 0x20 - 0x18);  // and back
 }
 
@@ -23,7 +23,7 @@ TEST(PassiveClockMap, FollowsTheMinimumLatencyAndIgnoresSpikes) {
   for (int k = 0; k < 5000; ++k) {
     const int64_t dev = 1000000 + 10000LL * k;
     int64_t l = 300 + static_cast<int64_t>(lat(rng));  // at least 0.3 ms on the wire
-    if (k % 500 == 250) l += 50000;                     // a 50 ms stall
+    if (k % 500 == 250) l += 50000;                    // a 50 ms stall
     const int64_t mapped = m.update(dev, dev + offset + l);
     if (k > 100) worst = std::max(worst, std::abs(mapped - (dev + offset + 300)));
   }
@@ -103,7 +103,8 @@ TEST(PassiveClockMap, AGenuineClockJumpResynchronisesAfterTenAgreeingSamplesOver
     const int64_t dev = 1000LL * j, truth = jump_host + dev + s.offset;
     const ClockObservation r = m.observe(dev, s.recv(jump_host + dev));
     if (r == ClockObservation::kResynced && resynced_at < 0) resynced_at = j;
-    if (resynced_at >= 0 && j > resynced_at + 200) worst_after = std::max(worst_after, std::abs(m.toHost(dev) - truth - 300));
+    if (resynced_at >= 0 && j > resynced_at + 200)
+      worst_after = std::max(worst_after, std::abs(m.toHost(dev) - truth - 300));
   }
   EXPECT_EQ(resynced_at, 100);  // at 1 kHz the 0.1 s span decides: the 101st agreeing rejected observation
   EXPECT_EQ(m.resyncs(), 1);

@@ -141,7 +141,8 @@ TEST(Config, HugeTimesAreOutOfRange) {
     FAIL() << "accepted";
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.key(), "estimator.reorder_window_s");
-    EXPECT_EQ(std::string(e.what()), f + ": key 'estimator.reorder_window_s': expected a number in [0, 60] (s), got 1e300");
+    EXPECT_EQ(std::string(e.what()),
+              f + ": key 'estimator.reorder_window_s': expected a number in [0, 60] (s), got 1e300");
   }
   std::remove(f.c_str());
   EXPECT_NE(errorOf("estimator:\n  stale_timeout_s: 1e300\n")
@@ -206,8 +207,9 @@ TEST(Config, AYamlSyntaxErrorNamesTheFileAndLine) {
 }
 
 TEST(Config, AnIntegerKeyRejectsFractionsAndHugeValues) {
-  EXPECT_NE(errorOf("drivers:\n  mocap:\n    port: 22.5\n").find("key 'drivers.mocap.port': expected an integer, got 22.5"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("drivers:\n  mocap:\n    port: 22.5\n").find("key 'drivers.mocap.port': expected an integer, got 22.5"),
+      std::string::npos);
   EXPECT_NE(errorOf("drivers:\n  mocap:\n    port: 1e12\n")
                 .find("key 'drivers.mocap.port': expected a number in [1, 65535] (integer), got 1e12"),
             std::string::npos);
@@ -217,7 +219,8 @@ namespace {
 // Every numeric leaf of config/session.yaml (scalars and lists of numbers), as key paths.
 void numericLeaves(const YAML::Node& n, const std::string& path, std::vector<std::string>& out) {
   if (n.IsMap()) {
-    for (const auto& kv : n) numericLeaves(kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar(), out);
+    for (const auto& kv : n)
+      numericLeaves(kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar(), out);
     return;
   }
   double x;

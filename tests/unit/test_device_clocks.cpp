@@ -17,7 +17,8 @@ using namespace mocart::drivers;
 
 namespace {
 int64_t counterOf(const Counters& cs, const std::string& k) {
-  for (const auto& [n, v] : cs) if (n == k) return v;
+  for (const auto& [n, v] : cs)
+    if (n == k) return v;
   return -1;
 }
 QtmFrame qtmFrame(uint32_t n, uint64_t ts) {
@@ -48,7 +49,7 @@ TEST(QtmClock, OneWildTimestampIsRejectedAndLaterStampsStayOnTheTruth) {
     const auto m = decode<mocap_frame_t>(out[i].bytes.data(), out[i].bytes.size());
     const int64_t truth = offset + 10000LL * (static_cast<int64_t>(i) + 1) + 400;
     if (i == 199) {
-      EXPECT_EQ(m->utime, m->recv_utime);  // the wild one: stamped with its receive time
+      EXPECT_EQ(m->utime, m->recv_utime);            // the wild one: stamped with its receive time
       EXPECT_EQ(m->device_utime, int64_t(1) << 40);  // the device's own value kept as sent
     } else if (i >= 4) {
       // From the first minimum-latency frame on (n = 5); the offset creeps 100 ppm between minima (up to 10 us
@@ -100,7 +101,7 @@ TEST(QtmClock, ANewConnectionStartsTheMapAfreshAndAJumpWithoutOneResyncs) {
       EXPECT_EQ(m.utime, host) << n;  // rejected: receive time
     }
     if (n > 15) {
-      EXPECT_EQ(m.utime, host) << n;            // re-synchronised: the new clock maps to the truth
+      EXPECT_EQ(m.utime, host) << n;  // re-synchronised: the new clock maps to the truth
     }
   }
   EXPECT_EQ(resynced_at, 15);  // frames 5..15: 11 frames, 0.1 s
@@ -140,7 +141,7 @@ TEST(HostClock, AWallClockStepNeverReordersStampsAndIsAbsorbedAt500ppm) {
   int64_t wall_offset = 1700000000000000;  // wall = mono + this
   int64_t prev = 0;
   for (int64_t mono = 0; mono <= 3000000000; mono += 10000) {  // 3000 s in 10 ms steps
-    if (mono == 1000000000) wall_offset -= 1000000;              // the wall clock steps back 1 s at 1000 s
+    if (mono == 1000000000) wall_offset -= 1000000;            // the wall clock steps back 1 s at 1000 s
     const int64_t t = c.now(mono, [&] { return mono + wall_offset; });
     ASSERT_GT(t, prev) << mono;
     if (mono > 0) {

@@ -42,7 +42,7 @@ TEST(McuProtocol, FrameLayoutIsTheDocumentedOne) {
   EXPECT_EQ(b[1], 0x5A);
   EXPECT_EQ(b[2], 1);
   EXPECT_EQ(b[3], 17);
-  EXPECT_EQ(b[4], 0x04);  // little-endian sequence
+  EXPECT_EQ(b[4], 0x04);   // little-endian sequence
   EXPECT_EQ(b[12], 0xFE);  // -2
   EXPECT_EQ(b[20], 4);
   McuParser p;

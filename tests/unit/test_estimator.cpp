@@ -62,8 +62,8 @@ RunResult runScenario(const std::string& name, uint64_t seed) {
 bool samePoses(const std::vector<CartPose>& a, const std::vector<CartPose>& b) {
   if (a.size() != b.size()) return false;
   for (size_t i = 0; i < a.size(); ++i) {
-    if (a[i].time_us != b[i].time_us || a[i].method != b[i].method || a[i].x_m != b[i].x_m ||
-        a[i].y_m != b[i].y_m || a[i].yaw_rad != b[i].yaw_rad)
+    if (a[i].time_us != b[i].time_us || a[i].method != b[i].method || a[i].x_m != b[i].x_m || a[i].y_m != b[i].y_m ||
+        a[i].yaw_rad != b[i].yaw_rad)
       return false;
   }
   return true;
@@ -82,7 +82,8 @@ TEST(Estimator, ArrivalOrderWithinTheWindowDoesNotChangeTheResult) {
   // Reverse blocks of 6 messages: inputs interleave differently and, within one input, neighbours swap
   // (a few ms late or early), as datagrams from separate processes may arrive.
   // (The first message of each input defines where that input starts, so the first block stays in order.)
-  for (size_t i = 6; i + 6 <= in.size(); i += 6) std::reverse(in.begin() + static_cast<long>(i), in.begin() + static_cast<long>(i + 6));
+  for (size_t i = 6; i + 6 <= in.size(); i += 6)
+    std::reverse(in.begin() + static_cast<long>(i), in.begin() + static_cast<long>(i + 6));
   const RunResult rb = runAll(b, in);
   EXPECT_TRUE(samePoses(ra.all, rb.all));
   EXPECT_EQ(b.counters().total_dropped(), 0);
@@ -101,8 +102,8 @@ TEST(Estimator, DuplicatesAndStaleMessagesAreCountedNotUsed) {
   int64_t extra = 0;
   for (size_t i = 0; i < in.size(); ++i) {
     noisy.push_back(in[i]);
-    if (i % 100 == 0) noisy.push_back(in[i]), ++extra;                       // a duplicate
-    if (i > 200 && i % 100 == 50) noisy.push_back(in[i - 150]), ++extra;     // an old message long after its time
+    if (i % 100 == 0) noisy.push_back(in[i]), ++extra;                    // a duplicate
+    if (i > 200 && i % 100 == 50) noisy.push_back(in[i - 150]), ++extra;  // an old message long after its time
   }
   const RunResult r = runAll(est, noisy);
   EXPECT_EQ(est.counters().total_dropped(), extra);

@@ -17,7 +17,8 @@ using namespace mocart::drivers;
 namespace {
 std::vector<uint8_t> hex(const std::string& h) {
   std::vector<uint8_t> b;
-  for (size_t i = 0; i + 1 < h.size(); i += 2) b.push_back(static_cast<uint8_t>(std::stoi(h.substr(i, 2), nullptr, 16)));
+  for (size_t i = 0; i + 1 < h.size(); i += 2)
+    b.push_back(static_cast<uint8_t>(std::stoi(h.substr(i, 2), nullptr, 16)));
   return b;
 }
 // The public test frames (REFERENCE.md).
@@ -184,7 +185,8 @@ TEST(Dsp3000, TheReferenceStrings) {
 TEST(Dsp3000, InvalidStatusBadLinesAndGarbage) {
   Dsp3000Parser p;
   std::vector<Dsp3000Line> out;
-  const std::string s = "\n      -1.250000   0\r\nxx garbage\r\n   3.5   1\r\n" + std::string(200, 'z') + "\n  2.0   1\r\n";
+  const std::string s =
+      "\n      -1.250000   0\r\nxx garbage\r\n   3.5   1\r\n" + std::string(200, 'z') + "\n  2.0   1\r\n";
   p.feed(reinterpret_cast<const uint8_t*>(s.data()), s.size(), out);
   ASSERT_EQ(out.size(), 3u);
   EXPECT_FALSE(out[0].valid);

@@ -31,7 +31,7 @@ struct Wire {
 };
 
 struct Truth {
-  std::vector<double> sample_us;  // host instant of each good frame's sample, in order
+  std::vector<double> sample_us;     // host instant of each good frame's sample, in order
   std::vector<int64_t> lost_before;  // frames lost just before it
 };
 
@@ -113,13 +113,14 @@ StampStats check(const std::vector<gyro_t>& got, const Truth& truth, double peri
   return st;
 }
 int64_t counterOf(const Counters& cs, const std::string& k) {
-  for (const auto& [n, v] : cs) if (n == k) return v;
+  for (const auto& [n, v] : cs)
+    if (n == k) return v;
   return -1;
 }
 }  // namespace
 
 TEST(KvhStamps, BurstsOf16msWithGarbageAndBadFramesKeepTheDevicePeriod) {
-  GyroDeviceConfig c;  // kvh_format_a, 921600 Bd, 1000 Hz
+  GyroDeviceConfig c;                        // kvh_format_a, 921600 Bd, 1000 Hz
   for (double period : {1000.0, 1000.05}) {  // exact, and a device clock 50 ppm slow
     KvhADecoder d(c);
     Truth truth;
@@ -226,10 +227,11 @@ TEST(Dsp3000Stamps, LinesInBurstsKeepTheOutputPeriodAndBadLinesKeepTheirSlot) {
     const double ts = 1.0e12 + 10000.0 * k;
     std::string line = "      " + std::to_string(0.5 + 0.001 * (k % 7)) + "   1\r\n";
     if (k == 400 || k == 401) line = "   0.5x1   1\r\n", ++lost;  // bad lines: they keep their slot
-    if (k == 700) line.pop_back();                              // a lost line end: lines 700 and 701 merged
+    if (k == 700) line.pop_back();                                // a lost line end: lines 700 and 701 merged
     if (k == 700 || k == 701) ++lost;
     if (!(k == 400 || k == 401 || k == 700 || k == 701)) truth.push_back(ts), slots.push_back(1 + lost), lost = 0;
-    for (size_t i = 0; i < line.size(); ++i) bytes.push_back(static_cast<uint8_t>(line[i])), t.push_back(ts + static_cast<double>(i + 1) * byte_us);
+    for (size_t i = 0; i < line.size(); ++i)
+      bytes.push_back(static_cast<uint8_t>(line[i])), t.push_back(ts + static_cast<double>(i + 1) * byte_us);
   }
   // 16 ms chunks
   std::vector<gyro_t> got;

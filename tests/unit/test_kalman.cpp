@@ -7,8 +7,8 @@ using namespace mocart;
 
 TEST(SpeedKalman, PredictPropagatesCovarianceWithWhiteAcceleration) {
   SpeedKalmanConfig c;
-  c.accel_noise_mps2 = 2.0;     // q = 4
-  c.initial_speed_sd_mps = 0.5; // P_vv = 0.25
+  c.accel_noise_mps2 = 2.0;      // q = 4
+  c.initial_speed_sd_mps = 0.5;  // P_vv = 0.25
   SpeedKalman kf(c);
   kf.predict(0.1);
   // P = F P F' + q [dt^3/3 dt^2/2; dt^2/2 dt], F = [1 dt; 0 1]

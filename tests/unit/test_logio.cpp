@@ -72,10 +72,10 @@ TEST(LogIo, TruncatedTailReadsUpToTheDamageAndSaysWhere) {
 
 // Found by fuzzing: a 29-byte log whose header claims a 256 MiB event made the reader allocate 256 MiB.
 TEST(LogIo, AClaimedEventBeyondTheEndIsATruncatedTailAndAllocatesNothing) {
-  std::vector<char> b = {'\xED', '\xA1', '\xDA', '\x01', 0, 0, 0, 0, 0, 0, 0, 0,   // sync, event number 0
-                         0, 0, 0, 0, 0, 0, 0, 1,                                     // timestamp 1 us
-                         0, 0, 0, 1,                                                 // channel length 1
-                         '\x10', 0, 0, 0,                                            // data length 256 MiB
+  std::vector<char> b = {'\xED', '\xA1', '\xDA', '\x01', 0, 0, 0, 0, 0, 0, 0, 0,  // sync, event number 0
+                         0,      0,      0,      0,      0, 0, 0, 1,              // timestamp 1 us
+                         0,      0,      0,      1,                               // channel length 1
+                         '\x10', 0,      0,      0,                               // data length 256 MiB
                          'A'};
   ASSERT_EQ(b.size(), 29u);
   const std::string p = tempPath();

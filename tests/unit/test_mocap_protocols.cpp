@@ -185,9 +185,11 @@ TEST(MarkerFiles, TreadmillTrcGivesTheBeltSpeed) {
   FootConfig fc;
   fc.left_markers = {"L.Heel", "L.Midfoot.Sup", "L.Toe.Tip"};
   fc.right_markers = {"R.Heel", "R.Midfoot.Sup", "R.Toe.Tip"};
-  fc.stance_max_height_m = footFloor(f, tf, [](const std::string& l) {
-                             return l.find("Heel") != std::string::npos || l.find("Toe") != std::string::npos;
-                           }) + 0.05;
+  fc.stance_max_height_m = footFloor(f, tf,
+                                     [](const std::string& l) {
+                                       return l.find("Heel") != std::string::npos || l.find("Toe") != std::string::npos;
+                                     }) +
+                           0.05;
   FootReferenced est(fc);
   runFootMethod(f, tf, est);
   // The stance foot rides the belt backward: the "cart" moves forward at the belt speed, ~1.12 m/s
@@ -265,6 +267,7 @@ TEST(QtmDecoder, AnImplausibleTimestampIsRejectedByTheMapAndItsFrameKept) {
   EXPECT_EQ(out[1].utime, 1700000000010000);  // the wild one: its receive time
   EXPECT_EQ(out[2].utime, 1700000000020000);  // 20 ms after the first on the device clock
   int64_t rejected = -1;
-  for (const auto& [k, v] : d.counters()) if (k == "clock_rejected") rejected = v;
+  for (const auto& [k, v] : d.counters())
+    if (k == "clock_rejected") rejected = v;
   EXPECT_EQ(rejected, 1);
 }

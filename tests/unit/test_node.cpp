@@ -69,12 +69,10 @@ TEST(EstimatorNode, RunsBehindAnInProcessLcmBus) {
     if (e.utime > 3000000) break;
     bus.publish(e.channel, e.bytes.data(), static_cast<unsigned>(e.bytes.size()));
     ++sent;
-    while (bus.handleTimeout(0) > 0) {
-    }
+    while (bus.handleTimeout(0) > 0) {}
   }
   node.flush();
-  while (bus.handleTimeout(0) > 0) {
-  }
+  while (bus.handleTimeout(0) > 0) {}
   // 3 s at 100 Hz: 301 encoder samples, 300 gyro samples, 301 mocap frames; one pose per encoder sample for
   // odometry and gyro, one per frame for the two foot methods and MARKERS_WORLD.
   EXPECT_EQ(sent, 902);

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <unistd.h>
+#include <cstdio>
 
 using namespace mocart;
 using namespace mocart::recorder;
@@ -74,7 +74,7 @@ TEST(RecorderQueue, SequenceGapsPerChannelOnArrival) {
   EXPECT_EQ(ch.at("GYRO").seq_gaps, 2 + 2);  // 3, 4 and 7, 8
   EXPECT_EQ(ch.at("GYRO").seq_back, 1);      // 6 twice
   EXPECT_EQ(ch.at("GYRO").last_seq, 9);
-  EXPECT_EQ(ch.at("STATUS").seq_gaps, -1);   // no seq in its type
+  EXPECT_EQ(ch.at("STATUS").seq_gaps, -1);  // no seq in its type
 }
 
 TEST(RecorderSeq, ReadsSeqOnlyFromTypesThatCarryIt) {
@@ -95,7 +95,8 @@ TEST(RecorderNames, SplitFilesKeepTheLcmlogExtension) {
 
 TEST(RecorderUrl, AsksForTheReceiveBuffer) {
   EXPECT_EQ(urlWithRecvBuf("", 8388608, false), "udpm://239.255.76.67:7667?recv_buf_size=8388608");
-  EXPECT_EQ(urlWithRecvBuf("udpm://239.255.76.67:7667?ttl=1", 100, false), "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=100");
+  EXPECT_EQ(urlWithRecvBuf("udpm://239.255.76.67:7667?ttl=1", 100, false),
+            "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=100");
   // Without the option a larger value in the URL stays, a smaller one is raised; with it, it is replaced.
   EXPECT_EQ(urlWithRecvBuf("udpm://a:1?recv_buf_size=500&ttl=0", 100, false), "udpm://a:1?recv_buf_size=500&ttl=0");
   EXPECT_EQ(urlWithRecvBuf("udpm://a:1?recv_buf_size=50&ttl=0", 100, false), "udpm://a:1?recv_buf_size=100&ttl=0");

@@ -117,8 +117,8 @@ TEST(Scenario, MocapNoiseMatchesThePapersFigures) {
   }
   ASSERT_GT(still.size(), 300u);
   ASSERT_GT(moving.size(), 300u);
-  EXPECT_NEAR(stats(still).sd, 0.024e-3, 0.004e-3);   // 0.024 mm with the cart still
-  EXPECT_NEAR(stats(moving).sd, 2.27e-3, 0.35e-3);    // ~2.27 mm of vibration while moving
+  EXPECT_NEAR(stats(still).sd, 0.024e-3, 0.004e-3);  // 0.024 mm with the cart still
+  EXPECT_NEAR(stats(moving).sd, 2.27e-3, 0.35e-3);   // ~2.27 mm of vibration while moving
 }
 
 TEST(Scenario, UnknownScenarioNameIsRejected) {

@@ -76,9 +76,13 @@ gyro_t sample() {
   return m;
 }
 template <>
-marker_t sample() { return marker("L_HEEL", 3); }
+marker_t sample() {
+  return marker("L_HEEL", 3);
+}
 template <>
-mocap_frame_t sample() { return frame({marker("L_HEEL", 0), marker("", 1), marker("R_TOE", 2)}); }
+mocap_frame_t sample() {
+  return frame({marker("L_HEEL", 0), marker("", 1), marker("R_TOE", 2)});
+}
 template <>
 cart_pose_t sample() {
   cart_pose_t m{};
@@ -176,7 +180,8 @@ std::map<std::string, std::vector<Decl>> readLcmFiles(const std::string& dir) {
     while (std::getline(in, line)) {
       line = line.substr(0, line.find("//"));
       std::smatch m;
-      if (std::regex_search(line, m, head)) current = m[1];
+      if (std::regex_search(line, m, head))
+        current = m[1];
       else if (!current.empty() && std::regex_search(line, m, field) && m[1] != "const")
         out[current].push_back({m[1], m[2], m[4]});
     }
@@ -257,8 +262,9 @@ TEST(Wire, LabelLengthInt32MinIsRejectedWithoutReadingOrAllocating) {
   resetLargestAllocation();
   std::string why;
   EXPECT_FALSE(decode<mocap_frame_t>(b.data(), b.size(), &why));
-  EXPECT_EQ(why, "mocap_frame_t: string 'markers[0].label' length -2147483648 at byte 52 (LCM counts the NUL: at "
-                 "least 1)");
+  EXPECT_EQ(why,
+            "mocap_frame_t: string 'markers[0].label' length -2147483648 at byte 52 (LCM counts the NUL: at "
+            "least 1)");
   EXPECT_LT(largestAllocation(), kSmallAlloc);
 }
 
@@ -275,7 +281,8 @@ TEST(Wire, LabelRunningPastTheMessageOrWithoutNulIsRejected) {
   put32(b, 52, 41);  // 40 bytes follow the length: one too many
   std::string why;
   EXPECT_FALSE(decode<mocap_frame_t>(b.data(), b.size(), &why));
-  EXPECT_EQ(why, "mocap_frame_t: truncated: string 'markers[0].label' of 41 bytes at byte 52, 40 left after its length");
+  EXPECT_EQ(why,
+            "mocap_frame_t: truncated: string 'markers[0].label' of 41 bytes at byte 52, 40 left after its length");
   b = encode(frame({marker("L_HEEL", 0)}));
   b[56 + 6] = 'X';  // the NUL after "L_HEEL"
   EXPECT_FALSE(decode<mocap_frame_t>(b.data(), b.size(), &why));

@@ -8,17 +8,17 @@
 #include "mocart/core/sim/scenario.hpp"
 #include "mocart/process.hpp"
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <arpa/inet.h>
-#include <cctype>
-#include <cmath>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
+#include <algorithm>
+#include <cctype>
+#include <cmath>
 
 using namespace mocart::drivers;
 
@@ -182,8 +182,8 @@ int main(int argc, char** argv) {
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(static_cast<uint16_t>(port));
-  if (inet_pton(AF_INET, bind_addr.c_str(), &a.sin_addr) != 1 || bind(ls, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
-      listen(ls, 4) != 0) {
+  if (inet_pton(AF_INET, bind_addr.c_str(), &a.sin_addr) != 1 ||
+      bind(ls, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || listen(ls, 4) != 0) {
     spdlog::error("cannot listen on {}:{}: {}", bind_addr, port, std::strerror(errno));
     return 1;
   }
@@ -191,8 +191,8 @@ int main(int argc, char** argv) {
   getsockname(ls, reinterpret_cast<sockaddr*>(&a), &len);
   std::printf("listening %d\n", ntohs(a.sin_port));
   std::fflush(stdout);
-  spdlog::info("{} frames of {} markers at {} Hz on {}:{}", src.frames.size(), src.labels.size(), src.rate_hz, bind_addr,
-               ntohs(a.sin_port));
+  spdlog::info("{} frames of {} markers at {} Hz on {}:{}", src.frames.size(), src.labels.size(), src.rate_hz,
+               bind_addr, ntohs(a.sin_port));
   while (!mocart::stopRequested()) {
     pollfd p{ls, POLLIN, 0};
     if (poll(&p, 1, 200) <= 0) continue;

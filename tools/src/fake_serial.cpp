@@ -9,19 +9,19 @@
 
 #include "mocart/process.hpp"
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
+#include <fcntl.h>
+#include <pty.h>
+#include <termios.h>
+#include <unistd.h>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <random>
 #include <vector>
-#include <fcntl.h>
-#include <pty.h>
-#include <termios.h>
-#include <unistd.h>
 
 namespace {
 volatile std::sig_atomic_t g_unplug = 0;
@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
   int64_t count = 0;
   int burst = 1, garbage_every = 0, bad_crc_every = 0;
   uint64_t seed = 1;
-  app.add_option("--protocol", protocol, "kvh_format_a | dsp3000 | mcu")->check(CLI::IsMember({"kvh_format_a", "dsp3000", "mcu"}));
+  app.add_option("--protocol", protocol, "kvh_format_a | dsp3000 | mcu")
+      ->check(CLI::IsMember({"kvh_format_a", "dsp3000", "mcu"}));
   app.add_option("--link", link, "path of the symlink to the pty slave (what the driver opens)")->required();
   app.add_option("--rate", rate, "frames per second")->check(CLI::PositiveNumber);
   app.add_option("--count", count, "stop after this many frames (0 = until stopped)");

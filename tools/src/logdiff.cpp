@@ -7,8 +7,8 @@
 #include "mocart/process.hpp"
 #include "mocart/seq.hpp"
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <map>
 #include <regex>
@@ -64,7 +64,8 @@ int main(int argc, char** argv) {
         }
         const int64_t miss = static_cast<int64_t>(va.size()) - static_cast<int64_t>(nb);
         missing += std::max<int64_t>(0, miss);
-        spdlog::info("{}: {} in A, {} in B{}", ch, va.size(), nb, miss > 0 ? " (" + std::to_string(miss) + " missing from B)" : "");
+        spdlog::info("{}: {} in A, {} in B{}", ch, va.size(), nb,
+                     miss > 0 ? " (" + std::to_string(miss) + " missing from B)" : "");
       }
       spdlog::info("{} messages compared by sequence number: {} differ; {} missing from B; {} in B only", compared,
                    differ, missing, extra);
@@ -86,7 +87,8 @@ int main(int argc, char** argv) {
       }
       if (na != nb || differing) {
         same = false;
-        spdlog::error("{}: {} vs {} messages, {} differ, first difference at message {}", ch, na, nb, differing, first_diff);
+        spdlog::error("{}: {} vs {} messages, {} differ, first difference at message {}", ch, na, nb, differing,
+                      first_diff);
       } else {
         spdlog::info("{}: {} messages identical", ch, na);
       }

@@ -12,8 +12,8 @@
 #include <mocart/log_metadata_t.hpp>
 #include <mocart/recorder_status_t.hpp>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <cinttypes>
@@ -55,7 +55,8 @@ std::string counters(const mocart::recorder_status_t& s) {
   char b[512];
   std::snprintf(b, sizeof(b),
                 "received %" PRId64 ", written %" PRId64 ", cap drops %" PRId64 ", unwritten %" PRId64
-                ", write errors %" PRId64 ", kernel drops %" PRId64 ", queued %" PRId64 " B (max %.1f of %.0f MiB), "
+                ", write errors %" PRId64 ", kernel drops %" PRId64 ", queued %" PRId64
+                " B (max %.1f of %.0f MiB), "
                 "receive buffer %" PRId64 " B, longest write/sync %.3f s",
                 s.received, s.written, s.cap_drops, s.unwritten, s.write_errors, s.kernel_drops, s.queued_bytes,
                 static_cast<double>(s.max_queued_bytes) / 1048576.0, static_cast<double>(s.queue_cap_bytes) / 1048576.0,
@@ -185,7 +186,8 @@ int main(int argc, char** argv) {
         std::printf("recording %zu: %s: no LOG_METADATA (not written by mocart-record)\n", k + 1, names.c_str());
       } else {
         const auto& m = f0.meta;
-        std::printf("recording %zu: %s session %016" PRIx64 ", %zu file(s) (%s), started %s, %s@%s pid %d, mocart %s, LCM %s\n",
+        std::printf("recording %zu: %s session %016" PRIx64
+                    ", %zu file(s) (%s), started %s, %s@%s pid %d, mocart %s, LCM %s\n",
                     k + 1, m.recorder.c_str(), static_cast<uint64_t>(m.session_id), rf.size(), names.c_str(),
                     utc(m.session_start_utime).c_str(), m.user.c_str(), m.host.c_str(), m.pid,
                     m.mocart_revision.c_str(), m.lcm_version.c_str());
@@ -198,7 +200,8 @@ int main(int argc, char** argv) {
             break;
           }
         }
-        if (f0.meta.file_index != 0) std::printf("  MISSING FILE: the recording's first file(s) are not among the logs given\n");
+        if (f0.meta.file_index != 0)
+          std::printf("  MISSING FILE: the recording's first file(s) are not among the logs given\n");
       }
       const FileInfo& fl = *rf.back();
       int64_t bus = 0;
@@ -208,12 +211,14 @@ int main(int argc, char** argv) {
         own += f->own;
       }
       if (f0.has_meta) std::printf("  events: %" PRId64 " bus messages, %" PRId64 " of the recorder's own\n", bus, own);
-      if (fl.has_status) std::printf("  last status %s: %s\n", utc(fl.status.utime).c_str(), counters(fl.status).c_str());
+      if (fl.has_status)
+        std::printf("  last status %s: %s\n", utc(fl.status.utime).c_str(), counters(fl.status).c_str());
       const mocart::recorder_status_t* latest = fl.has_summary ? &fl.summary : fl.has_status ? &fl.status : nullptr;
       if (latest) {
         for (int i = 0; i < latest->num_channels; ++i) {
           if (latest->channel_cap_drops[i] > 0 || latest->channel_seq_gaps[i] > 0) {
-            std::printf("  on arrival at the recorder: %s received %" PRId64 ", cap drops %" PRId64 ", seq gaps %" PRId64 "\n",
+            std::printf("  on arrival at the recorder: %s received %" PRId64 ", cap drops %" PRId64
+                        ", seq gaps %" PRId64 "\n",
                         latest->channel[i].c_str(), latest->channel_received[i], latest->channel_cap_drops[i],
                         latest->channel_seq_gaps[i]);
           }
@@ -286,7 +291,8 @@ int main(int argc, char** argv) {
         }
       }
     }
-    std::printf("%-22s %9s %9s %10s %9s  %-18s %s\n", "channel", "events", "rate Hz", "bytes", "seq gaps", "fingerprint", "");
+    std::printf("%-22s %9s %9s %10s %9s  %-18s %s\n", "channel", "events", "rate Hz", "bytes", "seq gaps",
+                "fingerprint", "");
     int64_t unknown = 0;
     for (const auto& [name, c] : total) {
       const double s = static_cast<double>(c.last - c.first) * 1e-6;

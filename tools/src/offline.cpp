@@ -6,8 +6,8 @@
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <map>
@@ -27,9 +27,8 @@ int main(int argc, char** argv) {
     mocart::LogReader reader(in);
     mocart::LogWriter writer(out);
     int64_t ts = 0;
-    mocart::EstimatorNode node(cfg.estimator, [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t) {
-      writer.write(ts, ch, b);
-    });
+    mocart::EstimatorNode node(
+        cfg.estimator, [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t) { writer.write(ts, ch, b); });
     std::map<std::string, int64_t> other, replaced;
     int64_t decode_errors = 0;
     const auto t0 = std::chrono::steady_clock::now();
@@ -51,8 +50,8 @@ int main(int argc, char** argv) {
     writer.close();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     spdlog::info("{} -> {}: {} events in {:.2f} s ({:.0f} events/s), {} sensor messages, {} outputs", in, out,
-                 reader.stats().events, secs, static_cast<double>(reader.stats().events) / std::max(secs, 1e-9), node.handled(),
-                 node.published());
+                 reader.stats().events, secs, static_cast<double>(reader.stats().events) / std::max(secs, 1e-9),
+                 node.handled(), node.published());
     for (const auto& [k, v] : replaced) spdlog::info("replaced {} earlier messages on {}", v, k);
     for (const auto& [k, v] : other) spdlog::info("passed through {} messages on {} (not an estimator input)", v, k);
     if (decode_errors) spdlog::warn("{} sensor messages could not be decoded and were skipped", decode_errors);

@@ -5,9 +5,9 @@
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <mocart/estimator_ack_t.hpp>
-#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <regex>
@@ -55,7 +55,8 @@ int main(int argc, char** argv) {
                  "skip channels matching this regex (with --lockstep the default skips the estimator's own outputs)");
   app.add_option("--start", start_s, "start this many seconds after the log's first event");
   app.add_option("--end", end_s, "stop this many seconds after the log's first event (default: the end)");
-  app.add_flag("--lockstep", lockstep, "wait for ESTIMATOR_ACK after each sensor message (deterministic replay; start mocart-estimator --ack)");
+  app.add_flag("--lockstep", lockstep,
+               "wait for ESTIMATOR_ACK after each sensor message (deterministic replay; start mocart-estimator --ack)");
   app.add_option("--ack-timeout", ack_timeout_s, "longest wait for one acknowledgement, s")->check(CLI::PositiveNumber);
   app.add_option("--lcm-url", lcm_url, "LCM URL");
   CLI11_PARSE(app, argc, argv);
@@ -102,7 +103,8 @@ int main(int argc, char** argv) {
         while (!waiter.got && !mocart::stopRequested() && mocart::nowUtime() < deadline) bus->handleTimeout(20);
         if (!waiter.got) {
           ++ack_timeouts;
-          if (ack_timeouts <= 5) spdlog::warn("no acknowledgement for {} seq {} within {} s", ev.channel, waiter.seq, ack_timeout_s);
+          if (ack_timeouts <= 5)
+            spdlog::warn("no acknowledgement for {} seq {} within {} s", ev.channel, waiter.seq, ack_timeout_s);
         }
       }
       status.out() = published;

@@ -7,8 +7,8 @@
 #include "mocart/core/sim/scenario.hpp"
 #include "mocart/process.hpp"
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -74,7 +74,8 @@ int main(int argc, char** argv) {
       const auto cfg = mocart::scenarioFor(name, session);
       const double length = mocart::sim::Scenario(cfg, 0, 0).path().length();
       for (int i = 0; i < loops; ++i) {
-        const uint64_t seed = loop_seed + static_cast<uint64_t>(i) + (std::string(name) == "rectangle_ccw" ? 100000 : 0);
+        const uint64_t seed =
+            loop_seed + static_cast<uint64_t>(i) + (std::string(name) == "rectangle_ccw" ? 100000 : 0);
         const Final f = run(cfg, session.estimator, seed);
         // Closed path: the true end is the start, heading a whole turn.
         ro.push_back(mocart::returnPositionErrorPct({f.odom.x_m, f.odom.y_m}, {0, 0}, length));

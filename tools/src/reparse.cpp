@@ -11,9 +11,9 @@
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <mocart/raw_bytes_t.hpp>
-#include <spdlog/spdlog.h>
 
 #include <memory>
 
@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
   std::string in, out, config_path;
   app.add_option("input", in, "log with RAW_* channels")->required()->check(CLI::ExistingFile);
   app.add_option("-o,--out", out, "output log (the re-parsed sensor messages)")->required();
-  app.add_option("--config", config_path, "session config of the capture (drivers.* sections)")->check(CLI::ExistingFile);
+  app.add_option("--config", config_path, "session config of the capture (drivers.* sections)")
+      ->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-reparse");
   return mocart::guardedMain([&] {
@@ -30,9 +31,12 @@ int main(int argc, char** argv) {
     std::unique_ptr<mocart::drivers::ByteDecoder> gyro = mocart::drivers::makeGyroDecoder(cfg.drivers.gyro);
     std::unique_ptr<mocart::drivers::ByteDecoder> enc;
     const auto& e = cfg.drivers.encoders;
-    if (e.source == "serial") enc = std::make_unique<mocart::drivers::McuDecoder>(e);
-    else if (!e.chardev.empty()) enc = std::make_unique<mocart::drivers::CounterEventDecoder>(e);
-    else enc = std::make_unique<mocart::drivers::SysfsDecoder>(e);
+    if (e.source == "serial")
+      enc = std::make_unique<mocart::drivers::McuDecoder>(e);
+    else if (!e.chardev.empty())
+      enc = std::make_unique<mocart::drivers::CounterEventDecoder>(e);
+    else
+      enc = std::make_unique<mocart::drivers::SysfsDecoder>(e);
     auto mocap = std::make_unique<mocart::drivers::QtmDecoder>(cfg.drivers.mocap);
     mocart::LogReader r(in);
     mocart::LogWriter w(out);
@@ -42,8 +46,9 @@ int main(int argc, char** argv) {
     while (r.next(ev)) {
       mocart::drivers::ByteDecoder* d = ev.channel == mocart::channels::kRawGyro       ? gyro.get()
                                         : ev.channel == mocart::channels::kRawEncoders ? enc.get()
-                                        : ev.channel == mocart::channels::kRawMocap    ? static_cast<mocart::drivers::ByteDecoder*>(mocap.get())
-                                                                                       : nullptr;
+                                        : ev.channel == mocart::channels::kRawMocap
+                                            ? static_cast<mocart::drivers::ByteDecoder*>(mocap.get())
+                                            : nullptr;
       if (!d) continue;
       auto raw = mocart::decode<mocart::raw_bytes_t>(ev.data.data(), ev.data.size());
       if (!raw) {

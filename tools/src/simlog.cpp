@@ -6,9 +6,9 @@
 #include "mocart/process.hpp"
 #include "mocart/sim_events.hpp"
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <mocart/session_info_t.hpp>
-#include <spdlog/spdlog.h>
 
 #include <cstdio>
 
@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
   app.add_option("--path-file", path_file, "waypoints CSV for --sim file")->check(CLI::ExistingFile);
   bool info = false;
   std::string like;
-  app.add_option("--like", like, "regenerate the simulation of a recorded session: scenario, seed and start from its SESSION_INFO")
+  app.add_option("--like", like,
+                 "regenerate the simulation of a recorded session: scenario, seed and start from its SESSION_INFO")
       ->check(CLI::ExistingFile);
   app.add_option("-o,--out", out, "output log");
   app.add_flag("--info", info, "print the scenario's duration (s) and path length (m), write nothing");

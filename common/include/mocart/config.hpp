@@ -26,10 +26,10 @@ class ConfigError : public std::runtime_error {
 /// The whole session file. An empty path gives the built-in defaults.
 struct SessionConfig {
   EstimatorConfig estimator;
-  sim::ScenarioConfig sim;      ///< error models and motion (scenario name and path come from the command line)
-  DriversConfig drivers;        ///< real device backends
-  std::string lcm_url;          ///< "" = LCM's default (or $LCM_DEFAULT_URL)
-  std::string source_file;      ///< where it was read from ("" = defaults)
+  sim::ScenarioConfig sim;  ///< error models and motion (scenario name and path come from the command line)
+  DriversConfig drivers;    ///< real device backends
+  std::string lcm_url;      ///< "" = LCM's default (or $LCM_DEFAULT_URL)
+  std::string source_file;  ///< where it was read from ("" = defaults)
 };
 
 /// Reads and validates a session file. Throws ConfigError.

@@ -11,19 +11,19 @@ namespace mocart {
 
 struct LogEvent {
   int64_t event_number = 0;
-  int64_t timestamp_us = 0;   ///< receive time written by the logger
+  int64_t timestamp_us = 0;  ///< receive time written by the logger
   std::string channel;
   std::vector<uint8_t> data;
-  int64_t offset = 0;         ///< byte offset of the event header in the file
+  int64_t offset = 0;  ///< byte offset of the event header in the file
 };
 
 struct LogReadStats {
   int64_t events = 0;
   int64_t bytes = 0;
-  int64_t resyncs = 0;         ///< times a bad header was skipped
-  int64_t skipped_bytes = 0;   ///< bytes skipped while resynchronising
-  bool truncated = false;      ///< the file ended inside an event
-  int64_t truncated_at = -1;   ///< offset of the damaged event
+  int64_t resyncs = 0;        ///< times a bad header was skipped
+  int64_t skipped_bytes = 0;  ///< bytes skipped while resynchronising
+  bool truncated = false;     ///< the file ended inside an event
+  int64_t truncated_at = -1;  ///< offset of the damaged event
 };
 
 class LogReader {

@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 namespace mocart {
@@ -34,8 +35,22 @@ bool sleepUntilWall(int64_t utime);
 /// The bus: URL from the option, else $LCM_DEFAULT_URL, else LCM's default. Throws if LCM cannot start.
 std::unique_ptr<lcm::LCM> openBus(const std::string& url);
 
-/// Runs a process's body; a ConfigError (bad configuration) is reported and gives exit code 2, any other
-/// exception exit code 1.
+/// Every mocart program's exit codes (docs/tools.md, Exit codes).
+enum ExitCode : int {
+  kExitOk = 0,      ///< done, and the verdict (if the program gives one) is good
+  kExitFailed = 1,  ///< ran, and the verdict is bad (a difference, a lost message, a failed check) or a runtime error
+  kExitUsage = 2,   ///< bad command line or bad configuration: nothing was done
+  kExitInput = 3,   ///< an input is missing, unreadable or not what was expected (InputError)
+};
+
+/// An input (a log, a data file, a device) is missing, unreadable or not what the program needs: exit code 3.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Runs a process's body and maps what it throws to an exit code: ConfigError -> kExitUsage, InputError ->
+/// kExitInput, any other exception -> kExitFailed; each is reported on stderr first.
 int guardedMain(const std::function<int()>& body);
 
 /// spdlog set-up for a process: name, level from $MOCART_LOG_LEVEL (info by default).

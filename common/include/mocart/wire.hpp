@@ -66,7 +66,7 @@ struct Field {
   std::string name;
   int fixed_count = 1;
   int count_field = -1;
-  int32_t max_count = 0;         ///< for an int32 that is some array's count: the largest value accepted
+  int32_t max_count = 0;           ///< for an int32 that is some array's count: the largest value accepted
   const Layout* nested = nullptr;  ///< kStruct
 };
 

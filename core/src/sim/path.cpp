@@ -76,7 +76,8 @@ PathPoint Path::at(double s) const {
   PathPoint out;
   if (seg_.empty()) return out;
   const Segment* g = &seg_.front();
-  if (s >= length_) g = &seg_.back();
+  if (s >= length_)
+    g = &seg_.back();
   else if (s > 0) {
     auto it = std::upper_bound(seg_.begin(), seg_.end(), s, [](double v, const Segment& x) { return v < x.s0; });
     g = &*(it - 1);

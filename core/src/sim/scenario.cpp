@@ -59,11 +59,14 @@ const std::vector<std::string>& Scenario::markerLabels() {
 
 Scenario::Scenario(ScenarioConfig cfg, uint64_t seed, int64_t start_us)
     : cfg_(std::move(cfg)), seed_(seed), start_us_(start_us) {
-  if (cfg_.path_kind == "straight") path_ = Path::straight(cfg_.straight_length_m);
+  if (cfg_.path_kind == "straight")
+    path_ = Path::straight(cfg_.straight_length_m);
   else if (cfg_.path_kind == "rectangle")
     path_ = Path::rectangle(cfg_.rect_long_m, cfg_.rect_short_m, cfg_.corner_radius_m, cfg_.clockwise);
-  else if (cfg_.path_kind == "file") path_ = Path::fromWaypoints(cfg_.waypoints, cfg_.corner_radius_m);
-  else throw std::invalid_argument("unknown path kind '" + cfg_.path_kind + "'");
+  else if (cfg_.path_kind == "file")
+    path_ = Path::fromWaypoints(cfg_.waypoints, cfg_.corner_radius_m);
+  else
+    throw std::invalid_argument("unknown path kind '" + cfg_.path_kind + "'");
   planMotion();
 
   // Gait: step k (even: left, odd: right) is placed at arc length place_s_[k] of the subject's path.
@@ -186,7 +189,8 @@ std::vector<Eigen::Vector3d> Scenario::markersWorld(double t, int8_t* stance) co
     const double c = std::cos(foot(3)), s = std::sin(foot(3));
     for (const Eigen::Vector3d& m : {kHeel, kInstep, kToe}) {
       const double fx = m.x() + vib;
-      out.emplace_back(foot(0) + c * fx - s * m.y(), foot(1) + s * fx + c * m.y(), m.z() + foot(2) + 0.5 * std::abs(vib));
+      out.emplace_back(foot(0) + c * fx - s * m.y(), foot(1) + s * fx + c * m.y(),
+                       m.z() + foot(2) + 0.5 * std::abs(vib));
     }
   }
   const PathPoint pel = path_.at(p);
@@ -253,8 +257,8 @@ std::vector<GyroSample> Scenario::gyro() const {
     const double temp = m.temperature_start_c + m.temperature_rise_c * (1.0 - std::exp(-t1 / m.temperature_tau_s));
     walk += m.bias_walk_radps_per_sqrt_s * std::sqrt(dt) * rng.normal();
     const double bias = b0 + walk + m.bias_temp_coeff_radps_per_c * (temp - m.temperature_start_c);
-    const double delta = (1.0 + m.scale_error) * dyaw + bias * dt +
-                         m.angle_random_walk_rad_per_sqrt_s * std::sqrt(dt) * rng.normal();
+    const double delta =
+        (1.0 + m.scale_error) * dyaw + bias * dt + m.angle_random_walk_rad_per_sqrt_s * std::sqrt(dt) * rng.normal();
     GyroSample s;
     s.time_us = toUs(t1);
     s.seq = k - 1;

@@ -3,15 +3,16 @@
 #include "mocart/convert.hpp"
 #include "mocart/process.hpp"
 
+#include <spdlog/spdlog.h>
 #include <lcm/lcm-cpp.hpp>
 #include <mocart/raw_bytes_t.hpp>
-#include <spdlog/spdlog.h>
 
 #include <cstring>
 
 namespace mocart::drivers {
 
-int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& status, const std::string& raw_channel) {
+int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& status,
+              const std::string& raw_channel) {
   std::vector<uint8_t> buf(65536);
   std::vector<Outgoing> out;
   int64_t raw_seq = 0, bytes = 0, publish_failures = 0;
@@ -45,8 +46,10 @@ int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& 
       out.clear();
       dec.decode(buf.data(), static_cast<size_t>(n), recv, out);
       for (const Outgoing& o : out) {
-        if (bus.publish(o.channel, o.bytes.data(), static_cast<unsigned>(o.bytes.size())) == 0) ++status.out();
-        else ++publish_failures;
+        if (bus.publish(o.channel, o.bytes.data(), static_cast<unsigned>(o.bytes.size())) == 0)
+          ++status.out();
+        else
+          ++publish_failures;
       }
       status.in() += static_cast<int64_t>(out.size());
     }

@@ -6,8 +6,8 @@
 #include "mocart/process.hpp"
 #include "mocart/sim_events.hpp"
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <memory>
@@ -57,11 +57,13 @@ int driverMain(DriverKind kind, int argc, char** argv) {
   double speed = 1.0;
   int64_t start_utime = 0;
   bool truth = kind == DriverKind::kMocap;
-  app.add_option("--sim", scenario, "simulated source: scenario name (rectangle_cw, rectangle_ccw, straight_20m, shuttle, file)");
+  app.add_option("--sim", scenario,
+                 "simulated source: scenario name (rectangle_cw, rectangle_ccw, straight_20m, shuttle, file)");
   app.add_option("--seed", seed, "simulation seed (same seed, same data bit for bit)");
   app.add_option("--speed", speed, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
   app.add_option("--start-utime", start_utime,
-                 "session start on the wall clock, us since epoch (the launcher gives all drivers the same; default the next full second)");
+                 "session start on the wall clock, us since epoch (the launcher gives all drivers the same; default "
+                 "the next full second)");
   app.add_option("--config", config_path, "session config (YAML), see docs/config.md")->check(CLI::ExistingFile);
   app.add_option("--path-file", path_file, "waypoints CSV (x_m,y_m) for --sim file")->check(CLI::ExistingFile);
   app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or LCM's default)");
@@ -71,7 +73,8 @@ int driverMain(DriverKind kind, int argc, char** argv) {
   app.add_option("--baud", dev.baud, "serial baud (overrides the config)");
   app.add_flag("--raw", dev.raw, "raw capture: also publish the received bytes on RAW_<SENSOR>");
   if (kind == DriverKind::kMocap) {
-    app.add_flag("--truth,!--no-truth", truth, "also publish GROUND_TRUTH and SESSION_INFO (simulation only; default on)");
+    app.add_flag("--truth,!--no-truth", truth,
+                 "also publish GROUND_TRUTH and SESSION_INFO (simulation only; default on)");
   }
   CLI11_PARSE(app, argc, argv);
 
@@ -88,7 +91,8 @@ int driverMain(DriverKind kind, int argc, char** argv) {
         spdlog::info("{}", b.messages->describe());
         publishAll(*b.messages, *bus, status);
       } else {
-        spdlog::info("device {}{}", b.source->describe(), b.raw_channel.empty() ? "" : ", raw capture on " + b.raw_channel);
+        spdlog::info("device {}{}", b.source->describe(),
+                     b.raw_channel.empty() ? "" : ", raw capture on " + b.raw_channel);
         runDevice(*b.source, *b.decoder, *bus, status, b.raw_channel);
         status.setState("stopping");
         status.tick(true);

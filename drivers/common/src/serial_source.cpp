@@ -14,9 +14,7 @@ class SerialSource : public ByteSource {
     return static_cast<long>(t_.read(buf, n, timeout_ms, recv));
   }
   const char* state() const override { return t_.state(); }
-  Counters counters() const override {
-    return {{"reconnects", t_.reconnects()}, {"open_failures", t_.openFailures()}};
-  }
+  Counters counters() const override { return {{"reconnects", t_.reconnects()}, {"open_failures", t_.openFailures()}}; }
   std::string describe() const override { return what_; }
   /// Every reopening is a new stream: the decoder drops partial frames and restarts its clock map.
   int64_t generation() const override { return t_.reconnects(); }

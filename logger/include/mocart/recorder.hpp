@@ -24,20 +24,21 @@ class LogWriter;
 namespace mocart::recorder {
 
 struct Options {
-  std::string out;                  ///< OUT.lcmlog (split files: OUT.00001.lcmlog, ...)
-  std::string lcm_url;              ///< "" = $LCM_DEFAULT_URL, else LCM's default
-  std::string channels = ".*";      ///< subscription regex
-  double recv_buf_mb = 32;          ///< socket receive buffer asked for (recv_buf_size in the URL)
-  bool recv_buf_given = false;      ///< --recv-buf-mb given: it replaces a recv_buf_size in the URL (else it only raises it)
-  double max_queue_mb = 256;        ///< memory cap of the queue between the threads
-  double fsync_s = 1.0;             ///< flush + fdatasync interval
-  double split_mb = 0;              ///< start a new file beyond this size (0: never)
-  double split_s = 0;               ///< start a new file after this long (0: never)
-  int priority = 20;                ///< SCHED_RR priority of the receive thread (0: normal scheduling)
-  double status_s = 1.0;            ///< RECORDER_STATUS interval
-  bool force = false;               ///< overwrite existing files
-  std::string command_line;         ///< for the metadata
-  std::string config_path;          ///< session config given (its text goes into the metadata)
+  std::string out;              ///< OUT.lcmlog (split files: OUT.00001.lcmlog, ...)
+  std::string lcm_url;          ///< "" = $LCM_DEFAULT_URL, else LCM's default
+  std::string channels = ".*";  ///< subscription regex
+  double recv_buf_mb = 32;      ///< socket receive buffer asked for (recv_buf_size in the URL)
+  bool recv_buf_given =
+      false;                  ///< --recv-buf-mb given: it replaces a recv_buf_size in the URL (else it only raises it)
+  double max_queue_mb = 256;  ///< memory cap of the queue between the threads
+  double fsync_s = 1.0;       ///< flush + fdatasync interval
+  double split_mb = 0;        ///< start a new file beyond this size (0: never)
+  double split_s = 0;         ///< start a new file after this long (0: never)
+  int priority = 20;          ///< SCHED_RR priority of the receive thread (0: normal scheduling)
+  double status_s = 1.0;      ///< RECORDER_STATUS interval
+  bool force = false;         ///< overwrite existing files
+  std::string command_line;   ///< for the metadata
+  std::string config_path;    ///< session config given (its text goes into the metadata)
 };
 
 /// File `index` of a split recording: index 0 is `base` itself; then OUT.00001.lcmlog, OUT.00002.lcmlog, ...
@@ -64,11 +65,11 @@ struct QueuedMessage {
 
 /// Per-channel arrival accounting.
 struct ChannelCounts {
-  int64_t received = 0;   ///< arrived (queued or dropped at the cap)
+  int64_t received = 0;  ///< arrived (queued or dropped at the cap)
   int64_t cap_drops = 0;
   int64_t seq_gaps = -1;  ///< missing sequence numbers on arrival; -1 if the type carries none
   int64_t last_seq = -1;
-  int64_t seq_back = 0;   ///< sequence numbers that went back (a publisher restarted) or repeated
+  int64_t seq_back = 0;  ///< sequence numbers that went back (a publisher restarted) or repeated
 };
 
 /// The queue between the threads: bounded by memory, never blocking the producer. push() is all the receive

@@ -23,8 +23,8 @@ struct SessionData {
   std::string log_path;
   std::string scenario = "(unknown)";
   int64_t seed = -1;
-  std::string path_kind;       ///< straight | rectangle | file | "" (unknown)
-  int direction = 0;           ///< +1 CW, -1 CCW, 0 open
+  std::string path_kind;  ///< straight | rectangle | file | "" (unknown)
+  int direction = 0;      ///< +1 CW, -1 CCW, 0 open
   bool closed = false;
   double path_length_m = 0.0;
   std::vector<TruthPoint> truth;
@@ -32,12 +32,12 @@ struct SessionData {
   std::map<std::string, int64_t> channel_counts;
   std::map<std::string, int64_t> unknown_channels;  ///< channels that are not mocart's: skipped, counted
   int64_t undecodable = 0;
-  std::string damage;          ///< the log reader's damage report
+  std::string damage;  ///< the log reader's damage report
 };
 
 struct EvalOptions {
-  bool force_closed = false;         ///< treat as a closed path even without SESSION_INFO (real data)
-  double straight_length_m = 0.0;    ///< known straight distance when there is no ground truth (0 = none)
+  bool force_closed = false;       ///< treat as a closed path even without SESSION_INFO (real data)
+  double straight_length_m = 0.0;  ///< known straight distance when there is no ground truth (0 = none)
 };
 
 /// Reads a log. Throws std::runtime_error if it cannot be opened.
@@ -46,10 +46,10 @@ SessionData readSession(const std::string& path);
 struct MethodResult {
   Method method;
   bool valid = false;
-  double forward_err_pct = kNaN;      ///< Eq. 6, signed (straight paths)
-  double return_err_pct = kNaN;       ///< Eq. 7 (closed paths)
-  double heading_err_deg = kNaN;      ///< Eq. 8, absolute (closed paths)
-  double distance_err_pct = kNaN;     ///< signed distance-travelled error
+  double forward_err_pct = kNaN;                                ///< Eq. 6, signed (straight paths)
+  double return_err_pct = kNaN;                                 ///< Eq. 7 (closed paths)
+  double heading_err_deg = kNaN;                                ///< Eq. 8, absolute (closed paths)
+  double distance_err_pct = kNaN;                               ///< signed distance-travelled error
   Eigen::Vector2d end_err_m = Eigen::Vector2d::Constant(kNaN);  ///< estimated minus true end position
   double end_distance_m = kNaN;
 };

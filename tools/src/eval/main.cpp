@@ -5,8 +5,8 @@
 
 #include "mocart/process.hpp"
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <filesystem>
 #include <iostream>
@@ -43,11 +43,15 @@ int main(int argc, char** argv) {
       for (const auto& [ch, n] : d.unknown_channels) {
         in.notes.push_back(path + ": " + std::to_string(n) + " messages on unknown channel " + ch + " skipped");
       }
-      if (d.undecodable) in.notes.push_back(path + ": " + std::to_string(d.undecodable) + " undecodable messages skipped");
+      if (d.undecodable)
+        in.notes.push_back(path + ": " + std::to_string(d.undecodable) + " undecodable messages skipped");
       if (!d.damage.empty()) in.notes.push_back(path + ": " + d.damage);
       if (!r.note.empty()) in.notes.push_back(path + ": " + r.note);
       if (d.poses.empty()) in.notes.push_back(path + ": no CART_POSE_* messages (run mocart-offline on it first?)");
-      const std::string key = (is_live ? "live_" : "") + r.kind + (r.direction > 0 ? "_cw" : r.direction < 0 ? "_ccw" : "");
+      const std::string key = (is_live ? "live_" : "") + r.kind +
+                              (r.direction > 0   ? "_cw"
+                               : r.direction < 0 ? "_ccw"
+                                                 : "");
       if (!report_dir.empty() && plotted[key] < (is_live ? 1 : max_plots)) {
         const std::string stem = key + "_" + std::to_string(plotted[key]++);
         const std::string t = (is_live ? "live: " : "") + r.scenario + " seed " + std::to_string(r.seed);

@@ -31,8 +31,8 @@ const Stats* ours(const std::vector<GroupStats>& gs, const PaperFigure& f) {
   const GroupStats* g = findGroup(gs, f.group);
   if (!g) return nullptr;
   const std::map<Method, Stats>* m = f.group == "straight" ? &g->abs_forward_pct
-                                     : f.unit == "deg"      ? &g->heading_deg
-                                                            : &g->return_pct;
+                                     : f.unit == "deg"     ? &g->heading_deg
+                                                           : &g->return_pct;
   auto it = m->find(f.method);
   return it == m->end() ? nullptr : &it->second;
 }
@@ -54,25 +54,26 @@ std::string sessionRows(const std::vector<SessionResult>& rs) {
   return os.str();
 }
 
-nlohmann::json statsJson(const Stats& s) { return {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}, {"min", s.min}, {"max", s.max}}; }
+nlohmann::json statsJson(const Stats& s) {
+  return {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}, {"min", s.min}, {"max", s.max}};
+}
 
 nlohmann::json sessionsJson(const std::vector<SessionResult>& rs) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& r : rs) {
-    nlohmann::json j{{"log", r.log_path}, {"scenario", r.scenario}, {"seed", r.seed}, {"kind", r.kind},
+    nlohmann::json j{{"log", r.log_path},        {"scenario", r.scenario},   {"seed", r.seed}, {"kind", r.kind},
                      {"direction", r.direction}, {"has_truth", r.has_truth}, {"note", r.note}};
     j["true_length_m"] = std::isfinite(r.true_length_m) ? nlohmann::json(r.true_length_m) : nlohmann::json();
     for (const auto& m : r.methods) {
       auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-      j["methods"][methodName(m.method)] = {
-          {"valid", m.valid},
-          {"forward_err_pct", num(m.forward_err_pct)},
-          {"return_err_pct", num(m.return_err_pct)},
-          {"heading_err_deg", num(m.heading_err_deg)},
-          {"distance_err_pct", num(m.distance_err_pct)},
-          {"end_err_x_m", num(m.end_err_m.x())},
-          {"end_err_y_m", num(m.end_err_m.y())},
-          {"end_distance_m", num(m.end_distance_m)}};
+      j["methods"][methodName(m.method)] = {{"valid", m.valid},
+                                            {"forward_err_pct", num(m.forward_err_pct)},
+                                            {"return_err_pct", num(m.return_err_pct)},
+                                            {"heading_err_deg", num(m.heading_err_deg)},
+                                            {"distance_err_pct", num(m.distance_err_pct)},
+                                            {"end_err_x_m", num(m.end_err_m.x())},
+                                            {"end_err_y_m", num(m.end_err_m.y())},
+                                            {"end_distance_m", num(m.end_distance_m)}};
     }
     a.push_back(j);
   }
@@ -84,12 +85,14 @@ nlohmann::json sessionsJson(const std::vector<SessionResult>& rs) {
 std::string paperTable(const std::vector<GroupStats>& groups) {
   std::ostringstream os;
   char line[256];
-  std::snprintf(line, sizeof line, "%-58s %-9s %-16s %-22s\n", "metric", "method", "paper mean (sd)", "mocart mean (sd) [n]");
+  std::snprintf(line, sizeof line, "%-58s %-9s %-16s %-22s\n", "metric", "method", "paper mean (sd)",
+                "mocart mean (sd) [n]");
   os << line;
   for (const auto& f : paperFigures()) {
     const Stats* s = ours(groups, f);
     const std::string paper = fmt(f.mean, 1) + (std::isfinite(f.sd) ? " (" + fmt(f.sd) + ")" : "") + " " + f.unit;
-    const std::string mine = s ? fmt(s->mean) + " (" + fmt(s->sd) + ") " + f.unit + " [" + std::to_string(s->n) + "]" : "-";
+    const std::string mine =
+        s ? fmt(s->mean) + " (" + fmt(s->sd) + ") " + f.unit + " [" + std::to_string(s->n) + "]" : "-";
     std::snprintf(line, sizeof line, "%-58s %-9s %-16s %-22s\n", f.metric.c_str(), methodName(f.method), paper.c_str(),
                   mine.c_str());
     os << line;
@@ -105,7 +108,8 @@ void writeMarkdown(const ReportInput& in, const std::string& path) {
   if (!in.protocol.empty()) {
     os << "## The paper's figures against mocart's\n\n"
        << "Paper: Ojeda, Rebula, Adamczyk, Kuo, J Biomech 2013. mocart: the same methods on the paper's protocol in "
-          "simulation (" << in.protocol.size() << " sessions), processed by `mocart-offline`.\n\n"
+          "simulation ("
+       << in.protocol.size() << " sessions), processed by `mocart-offline`.\n\n"
        << "| metric | method | paper mean (s.d.) | mocart mean (s.d.) | n |\n|---|---|---|---|---|\n";
     for (const auto& f : paperFigures()) {
       const Stats* s = ours(groups, f);
@@ -122,7 +126,7 @@ void writeMarkdown(const ReportInput& in, const std::string& path) {
         auto cell = [&](const std::map<Method, Stats>& mp) {
           auto it = mp.find(m);
           return it == mp.end() || it->second.n == 0 ? std::string("-")
-                                                    : fmt(it->second.mean) + " (" + fmt(it->second.sd) + ")";
+                                                     : fmt(it->second.mean) + " (" + fmt(it->second.sd) + ")";
         };
         os << "| " << g.group << " | " << g.sessions << " | " << methodName(m) << " | " << cell(g.abs_forward_pct)
            << " | " << cell(g.signed_forward_pct) << " | " << cell(g.return_pct) << " | " << cell(g.heading_deg)

@@ -41,8 +41,8 @@ enum class ClockObservation {
 };
 
 struct ClockMapOptions {
-  double max_drift = 1e-4;            ///< the largest relative rate between the clocks (1e-4 = 100 ppm)
-  int64_t tolerance_us = 1000000;     ///< offset change allowed beyond max_drift x elapsed (latency included)
+  double max_drift = 1e-4;         ///< the largest relative rate between the clocks (1e-4 = 100 ppm)
+  int64_t tolerance_us = 1000000;  ///< offset change allowed beyond max_drift x elapsed (latency included)
   /// A clock jump: at least resync_after consecutive rejected observations, covering resync_span_us of device
   /// time, whose implied offsets agree within resync_agree_us (more than the transport's latency jitter).
   int resync_after = 10;

@@ -35,8 +35,8 @@ struct EstimatorConfig {
   WheelGeometry wheels;
   GyroBiasConfig gyro_bias;
   FootConfig foot;
-  double stale_timeout_s = 0.5;    ///< an input with nothing newer than this behind the newest input is stale, s
-  double reorder_window_s = 0.2;   ///< longest wait for a lagging input before processing in time order anyway, s
+  double stale_timeout_s = 0.5;   ///< an input with nothing newer than this behind the newest input is stale, s
+  double reorder_window_s = 0.2;  ///< longest wait for a lagging input before processing in time order anyway, s
   std::array<bool, kNumStreams> expected{true, true, true};  ///< inputs to wait for when time-ordering
   Method markers_method = Method::kGyro;  ///< pose used to place markers in the world (MARKERS_WORLD)
   InputGateConfig gate;                   ///< which stamps and sequence numbers may enter the time order
@@ -47,8 +47,8 @@ struct WorldMarkers {
   int64_t time_us = 0;
   int64_t frame_number = 0;
   Method method = Method::kGyro;
-  CartPose cart;                 ///< pose used, at the frame's instant
-  std::vector<Marker> markers;   ///< world frame
+  CartPose cart;                ///< pose used, at the frame's instant
+  std::vector<Marker> markers;  ///< world frame
 };
 
 /// What one input (or a flush) produced, in processing order.
@@ -66,7 +66,7 @@ struct EstimatorCounters {
   std::array<int64_t, kNumStreams> late_processed{};        ///< arrived after the time order had passed it; used anyway
   std::array<int64_t, kNumStreams> quarantined{};           ///< implausible stamp or numbering, never confirmed
   std::array<int64_t, kNumStreams> restarts{};              ///< new sequence numbering confirmed (sensor restart)
-  int64_t time_jumps = 0;       ///< every input went silent and came back at a new time
+  int64_t time_jumps = 0;                                   ///< every input went silent and came back at a new time
   int64_t duplicates = 0;
   int64_t bad_values = 0;       ///< rejected samples (non-finite, absurd, invalid flag, device fault)
   int64_t encoder_rebases = 0;  ///< encoder counts re-based after a confirmed jump (distance across it unknown)
@@ -103,8 +103,8 @@ class Estimator {
   EstimatorConfig cfg_;
   InputGate<EstimatorInput, kNumStreams> gate_;
   std::vector<InputGate<EstimatorInput, kNumStreams>::Admitted> admitted_;
-  std::set<Key> restart_keys_;  // first samples of a new numbering, still in the queue
-  std::optional<EncoderSample> rejected_enc_;   // last implausible one, and how many agreed in a row
+  std::set<Key> restart_keys_;                 // first samples of a new numbering, still in the queue
+  std::optional<EncoderSample> rejected_enc_;  // last implausible one, and how many agreed in a row
   int rejected_run_ = 0;
   WheelOdometry odom_;
   GyroOdometry gyro_;
@@ -113,9 +113,9 @@ class Estimator {
   // Per input: how far it is complete. A stream is complete up to the time of the last message before its first
   // missing sequence number; messages after a gap wait for it (reordering), or for the window (a real loss).
   struct Completeness {
-    int64_t next_seq;                        // first sequence number not yet received
-    int64_t complete_us;                     // every message up to this instant has arrived
-    std::map<int64_t, int64_t> ahead;        // received beyond a gap: seq -> time
+    int64_t next_seq;                  // first sequence number not yet received
+    int64_t complete_us;               // every message up to this instant has arrived
+    std::map<int64_t, int64_t> ahead;  // received beyond a gap: seq -> time
   };
   void markArrived(int s, int64_t seq, int64_t t);
   void skipGapsUpTo(int64_t t);

@@ -15,13 +15,14 @@ namespace mocart {
 struct FootConfig {
   std::vector<std::string> left_markers{"L_HEEL", "L_INSTEP", "L_TOE"};   ///< labels on the left foot
   std::vector<std::string> right_markers{"R_HEEL", "R_INSTEP", "R_TOE"};  ///< labels on the right foot
-  double stance_max_height_m = 0.05;  ///< a foot whose lowest marker is higher than this (above the floor) is in swing, m
-  double switch_margin_m = 0.002;     ///< the other foot must be lower by this much to become the stance foot, m
-  double double_support_dz_m = 0.004; ///< both feet grounded and within this height: both are used (KF only), m
-  double max_frame_gap_s = 0.25;      ///< a longer gap between frames restarts differencing, s
-  double occlusion_hold_s = 0.4;      ///< an occluded stance foot stays the stance foot this long, s
-  int max_consecutive_rejects = 15;   ///< after this many gated measurements in a row the filter re-acquires
-  int trust_after_accepted = 50;      ///< accepted measurements before the filter may overrule the stance choice
+  double stance_max_height_m =
+      0.05;                        ///< a foot whose lowest marker is higher than this (above the floor) is in swing, m
+  double switch_margin_m = 0.002;  ///< the other foot must be lower by this much to become the stance foot, m
+  double double_support_dz_m = 0.004;  ///< both feet grounded and within this height: both are used (KF only), m
+  double max_frame_gap_s = 0.25;       ///< a longer gap between frames restarts differencing, s
+  double occlusion_hold_s = 0.4;       ///< an occluded stance foot stays the stance foot this long, s
+  int max_consecutive_rejects = 15;    ///< after this many gated measurements in a row the filter re-acquires
+  int trust_after_accepted = 50;       ///< accepted measurements before the filter may overrule the stance choice
   SpeedKalmanConfig kalman;
 };
 
@@ -30,7 +31,7 @@ enum class Foot : int8_t { kNone = 0, kLeft = 1, kRight = 2 };
 /// Per-frame outcome, for diagnostics and tests.
 struct FootStep {
   Foot stance = Foot::kNone;
-  bool measured = false;      ///< a stance-foot displacement was available this frame
+  bool measured = false;  ///< a stance-foot displacement was available this frame
   double raw_speed_mps = kNaN;
 };
 
@@ -55,15 +56,18 @@ class FootReferenced {
 
  private:
   struct FootObs {
-    double height_m = kNaN;                 // lowest visible marker z
-    std::vector<Eigen::Vector3d> p;         // per configured label (NaN if not visible)
+    double height_m = kNaN;          // lowest visible marker z
+    std::vector<Eigen::Vector3d> p;  // per configured label (NaN if not visible)
   };
   FootObs observe(const MocapFrame& f, const std::vector<std::string>& labels) const;
   static std::optional<double> meanForwardVelocity(const FootObs& prev, const FootObs& cur, double dt);
 
   FootConfig cfg_;
   SpeedKalman kf_;
-  struct Prev { int64_t time_us; FootObs left, right; };
+  struct Prev {
+    int64_t time_us;
+    FootObs left, right;
+  };
   std::optional<Prev> prev_;
   Foot stance_ = Foot::kNone;
   double raw_distance_m_ = 0.0;

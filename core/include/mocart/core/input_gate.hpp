@@ -130,8 +130,8 @@ class InputGate {
   };
   struct Candidate {
     std::vector<Sample> samples;
-    int64_t admitted_at_start;       // admitted_total_ when it began
-    int64_t last_ext = 0;            // ext_clock_ at its last extension
+    int64_t admitted_at_start;  // admitted_total_ when it began
+    int64_t last_ext = 0;       // ext_clock_ at its last extension
     int64_t stream_admitted_at_ext = 0;
   };
   struct Track {
@@ -141,9 +141,7 @@ class InputGate {
     std::vector<Candidate> cands;
   };
 
-  bool timeOk(int64_t t) const {
-    return !have_ref_ || (t <= satAdd(ref_, lead_us_) && t >= satSub(ref_, lag_us_));
-  }
+  bool timeOk(int64_t t) const { return !have_ref_ || (t <= satAdd(ref_, lead_us_) && t >= satSub(ref_, lag_us_)); }
 
   bool follows(const Track& k, int64_t seq, int64_t t) const {
     return absDiff(seq, k.seq) <= static_cast<uint64_t>(cfg_.max_seq_jump) && timeOk(t);

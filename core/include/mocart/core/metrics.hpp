@@ -9,7 +9,8 @@ namespace mocart {
 
 /// Eq. 6: forward (distance) error of a straight walk, percent of the true distance; signed (estimate - truth).
 double forwardErrorPct(double estimated_m, double true_m);
-/// Eq. 7: return position error d_e / L, percent: distance between estimated and true end positions over the path length.
+/// Eq. 7: return position error d_e / L, percent: distance between estimated and true end positions over the path
+/// length.
 double returnPositionErrorPct(const Eigen::Vector2d& est_end_m, const Eigen::Vector2d& true_end_m, double length_m);
 /// Eq. 8: absolute heading error at the end, degrees, wrapped to [0, 180].
 double absHeadingErrorDeg(double est_yaw_rad, double true_yaw_rad);
@@ -17,7 +18,7 @@ double absHeadingErrorDeg(double est_yaw_rad, double true_yaw_rad);
 struct Stats {
   int n = 0;
   double mean = 0.0;
-  double sd = 0.0;   ///< sample standard deviation (n - 1); 0 for n < 2
+  double sd = 0.0;  ///< sample standard deviation (n - 1); 0 for n < 2
   double min = 0.0;
   double max = 0.0;
 };

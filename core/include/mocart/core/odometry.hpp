@@ -9,10 +9,10 @@ namespace mocart {
 
 /// Cart wheel geometry as configured (the estimator's belief, not the truth).
 struct WheelGeometry {
-  double left_diameter_m = 0.2032;    ///< rear-left wheel diameter, m
-  double right_diameter_m = 0.2032;   ///< rear-right wheel diameter, m
-  double counts_per_rev = 4096.0;     ///< encoder ticks per wheel revolution (after quadrature)
-  double separation_m = 0.60;         ///< distance between the wheels' contact lines, m
+  double left_diameter_m = 0.2032;   ///< rear-left wheel diameter, m
+  double right_diameter_m = 0.2032;  ///< rear-right wheel diameter, m
+  double counts_per_rev = 4096.0;    ///< encoder ticks per wheel revolution (after quadrature)
+  double separation_m = 0.60;        ///< distance between the wheels' contact lines, m
 };
 
 /// Eq. 3: distance rolled by each wheel for given count increments.
@@ -24,8 +24,8 @@ WheelTravel wheelTravel(int64_t d_left_counts, int64_t d_right_counts, const Whe
 
 /// Eq. 3: forward distance and heading change of the cart centre from the wheel travels.
 struct BodyIncrement {
-  double ds_m = 0.0;     ///< (d_R + d_L) / 2
-  double dyaw_rad = 0.0; ///< (d_R - d_L) / b
+  double ds_m = 0.0;      ///< (d_R + d_L) / 2
+  double dyaw_rad = 0.0;  ///< (d_R - d_L) / b
 };
 BodyIncrement bodyIncrement(const WheelTravel& w, double separation_m);
 
@@ -42,7 +42,9 @@ class WheelOdometry {
   /// Returns the pose after this sample, or nullopt for the first sample (it sets the origin).
   std::optional<CartPose> update(const EncoderSample& s);
   /// The counts jumped (a device restart): the next increments are taken from s; the pose carries on.
-  void rebase(const EncoderSample& s) { if (prev_) prev_ = s; }
+  void rebase(const EncoderSample& s) {
+    if (prev_) prev_ = s;
+  }
   /// The last sample used (nullopt before the first).
   const std::optional<EncoderSample>& last() const { return prev_; }
   const Planar& state() const { return pose_; }
@@ -69,7 +71,9 @@ class GyroOdometry {
   /// Feed encoder samples in time order (after every gyro sample up to the same instant).
   std::optional<CartPose> update(const EncoderSample& s);
   /// As WheelOdometry::rebase; the gyro keeps integrating the heading across the jump.
-  void rebase(const EncoderSample& s) { if (prev_enc_) prev_enc_ = s; }
+  void rebase(const EncoderSample& s) {
+    if (prev_enc_) prev_enc_ = s;
+  }
   double bias() const { return bias_radps_; }
   bool biasReady() const { return bias_ready_; }
   double stillTime() const { return still_s_; }

@@ -25,11 +25,11 @@ struct EncoderSample {
 
 /// One yaw-rate gyro sample.
 struct GyroSample {
-  int64_t time_us = 0;             ///< end of the integration interval, us
+  int64_t time_us = 0;  ///< end of the integration interval, us
   int64_t seq = 0;
-  double yaw_rate_radps = 0.0;     ///< about cart z (up), counter-clockwise positive
-  double delta_angle_rad = kNaN;   ///< angle since the previous sample, rad; NaN if rate only
-  double dt_s = 0.0;               ///< integration interval, s
+  double yaw_rate_radps = 0.0;    ///< about cart z (up), counter-clockwise positive
+  double delta_angle_rad = kNaN;  ///< angle since the previous sample, rad; NaN if rate only
+  double dt_s = 0.0;              ///< integration interval, s
   bool valid = true;
   double temperature_c = kNaN;
 };
@@ -63,12 +63,12 @@ struct CartPose {
   Method method = Method::kOdom;
   double x_m = 0.0;
   double y_m = 0.0;
-  double yaw_rad = 0.0;          ///< unwrapped
+  double yaw_rad = 0.0;  ///< unwrapped
   double forward_speed_mps = 0.0;
   double yaw_rate_radps = 0.0;
   std::array<double, 9> covariance{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};  ///< (x, y, yaw) row-major
-  double distance_m = 0.0;       ///< signed distance along the path
-  int32_t stale_inputs = 0;      ///< StaleBits
+  double distance_m = 0.0;   ///< signed distance along the path
+  int32_t stale_inputs = 0;  ///< StaleBits
   bool valid = false;
 };
 

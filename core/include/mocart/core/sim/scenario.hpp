@@ -17,12 +17,12 @@ namespace mocart::sim {
 
 /// How the cart is pushed along the path.
 struct MotionConfig {
-  double cruise_speed_mps = 1.25;   ///< walking speed on straights, m/s
-  double turn_speed_mps = 0.8;      ///< speed through corners, m/s
-  double accel_mps2 = 0.6;          ///< speed changes at most this fast, m/s^2
-  double still_start_s = 5.0;       ///< standstill before moving (gyro bias estimation), s
-  double still_end_s = 2.0;         ///< standstill after stopping, s
-  double speed_ripple = 0.03;       ///< speed modulation at the step frequency, fraction of speed
+  double cruise_speed_mps = 1.25;  ///< walking speed on straights, m/s
+  double turn_speed_mps = 0.8;     ///< speed through corners, m/s
+  double accel_mps2 = 0.6;         ///< speed changes at most this fast, m/s^2
+  double still_start_s = 5.0;      ///< standstill before moving (gyro bias estimation), s
+  double still_end_s = 2.0;        ///< standstill after stopping, s
+  double speed_ripple = 0.03;      ///< speed modulation at the step frequency, fraction of speed
   /// Extra legs after the first: drive to these arc lengths in turn (a negative direction is backward motion), m.
   std::vector<double> extra_targets_m;
   double pause_between_legs_s = 1.0;  ///< standstill between legs, s
@@ -30,42 +30,42 @@ struct MotionConfig {
 
 /// The subject walking ahead of the cart (markers: heel, instep, toe on both feet, pelvis).
 struct GaitConfig {
-  double lead_m = 1.6;              ///< subject's pelvis ahead of the cart origin along the path, m
-  double step_length_m = 0.70;      ///< distance between successive foot placements, m
-  double step_width_m = 0.18;       ///< lateral distance between the feet, m
-  double swing_clearance_m = 0.06;  ///< peak lift of the swing foot, m
-  double slip_mean_m = 0.025;       ///< heel-strike slip: the new stance foot still slides forward this far, m
-  double slip_sd_m = 0.008;         ///< step-to-step s.d. of the slip, m
-  double slip_travel_m = 0.40;      ///< pelvis travel over which the slip happens after contact, m
-  double strike_vibration_m = 0.0015; ///< amplitude of the heel-strike vibration of the landing foot, m
-  double strike_vibration_hz = 25.0;  ///< its frequency, Hz
-  double strike_vibration_decay_s = 0.03; ///< its decay time constant, s
-  double pelvis_height_m = 1.0;     ///< m
+  double lead_m = 1.6;                     ///< subject's pelvis ahead of the cart origin along the path, m
+  double step_length_m = 0.70;             ///< distance between successive foot placements, m
+  double step_width_m = 0.18;              ///< lateral distance between the feet, m
+  double swing_clearance_m = 0.06;         ///< peak lift of the swing foot, m
+  double slip_mean_m = 0.025;              ///< heel-strike slip: the new stance foot still slides forward this far, m
+  double slip_sd_m = 0.008;                ///< step-to-step s.d. of the slip, m
+  double slip_travel_m = 0.40;             ///< pelvis travel over which the slip happens after contact, m
+  double strike_vibration_m = 0.0015;      ///< amplitude of the heel-strike vibration of the landing foot, m
+  double strike_vibration_hz = 25.0;       ///< its frequency, Hz
+  double strike_vibration_decay_s = 0.03;  ///< its decay time constant, s
+  double pelvis_height_m = 1.0;            ///< m
 };
 
 /// Wheel encoders: systematic geometry errors (truth differs from the configured nominal) and random slip.
 struct EncoderModel {
-  double rate_hz = 100.0;                 ///< latch rate, Hz
-  double left_diameter_error = -0.0015;   ///< true/nominal - 1, left wheel
-  double right_diameter_error = -0.0005;  ///< true/nominal - 1, right wheel
-  double separation_error = 0.005;        ///< true/nominal - 1, effective wheel separation
-  double turn_slip_sd = 0.015;            ///< s.d. of the fractional heading error from scrubbing in a turn
-  double turn_slip_corr_rad = 1.0;        ///< correlation of that error, in radians turned
-  double roll_noise_m_per_sqrt_m = 0.0008; ///< random per-wheel rolling error, m per sqrt(m) travelled
+  double rate_hz = 100.0;                   ///< latch rate, Hz
+  double left_diameter_error = -0.0015;     ///< true/nominal - 1, left wheel
+  double right_diameter_error = -0.0005;    ///< true/nominal - 1, right wheel
+  double separation_error = 0.005;          ///< true/nominal - 1, effective wheel separation
+  double turn_slip_sd = 0.015;              ///< s.d. of the fractional heading error from scrubbing in a turn
+  double turn_slip_corr_rad = 1.0;          ///< correlation of that error, in radians turned
+  double roll_noise_m_per_sqrt_m = 0.0008;  ///< random per-wheel rolling error, m per sqrt(m) travelled
 };
 
 /// Yaw gyro: fiber-optic-like errors.
 struct GyroModel {
-  double rate_hz = 100.0;                 ///< output rate, Hz
-  double bias_radps = 0.0005;             ///< turn-on bias, rad/s (about 100 deg/h)
-  double bias_sd_radps = 0.0002;          ///< session-to-session s.d. of the turn-on bias, rad/s
-  double bias_walk_radps_per_sqrt_s = 2.5e-5;  ///< bias random walk, rad/s/sqrt(s)
+  double rate_hz = 100.0;                            ///< output rate, Hz
+  double bias_radps = 0.0005;                        ///< turn-on bias, rad/s (about 100 deg/h)
+  double bias_sd_radps = 0.0002;                     ///< session-to-session s.d. of the turn-on bias, rad/s
+  double bias_walk_radps_per_sqrt_s = 2.5e-5;        ///< bias random walk, rad/s/sqrt(s)
   double angle_random_walk_rad_per_sqrt_s = 2.0e-4;  ///< white rate noise as ARW, rad/sqrt(s)
-  double scale_error = 0.004;             ///< true output/true rate - 1
-  double temperature_start_c = 25.0;      ///< deg C
-  double temperature_rise_c = 3.0;        ///< warm-up rise, deg C
-  double temperature_tau_s = 300.0;       ///< warm-up time constant, s
-  double bias_temp_coeff_radps_per_c = 5.0e-6;  ///< bias change per deg C, rad/s/C
+  double scale_error = 0.004;                        ///< true output/true rate - 1
+  double temperature_start_c = 25.0;                 ///< deg C
+  double temperature_rise_c = 3.0;                   ///< warm-up rise, deg C
+  double temperature_tau_s = 300.0;                  ///< warm-up time constant, s
+  double bias_temp_coeff_radps_per_c = 5.0e-6;       ///< bias change per deg C, rad/s/C
 };
 
 /// Motion capture: noise, cart vibration, occlusion.
@@ -83,12 +83,12 @@ struct MocapModel {
 };
 
 struct ScenarioConfig {
-  std::string name = "rectangle_cw";  ///< rectangle_cw, rectangle_ccw, straight_<L>m, file
-  std::string path_kind = "rectangle";///< straight | rectangle | file
-  double straight_length_m = 20.0;    ///< for straight paths, m
-  double rect_long_m = 36.0;          ///< rectangle sides, m (corridor grid 36 x 20 m: ~112 m loop)
+  std::string name = "rectangle_cw";    ///< rectangle_cw, rectangle_ccw, straight_<L>m, file
+  std::string path_kind = "rectangle";  ///< straight | rectangle | file
+  double straight_length_m = 20.0;      ///< for straight paths, m
+  double rect_long_m = 36.0;            ///< rectangle sides, m (corridor grid 36 x 20 m: ~112 m loop)
   double rect_short_m = 20.0;
-  double corner_radius_m = 1.0;       ///< m
+  double corner_radius_m = 1.0;  ///< m
   bool clockwise = true;
   std::vector<Eigen::Vector2d> waypoints;  ///< for path_kind == file, world m
   MotionConfig motion;
@@ -96,8 +96,8 @@ struct ScenarioConfig {
   EncoderModel encoders;
   GyroModel gyro;
   MocapModel mocap;
-  WheelGeometry nominal;              ///< the cart's configured geometry (the truth is this times the errors)
-  double truth_rate_hz = 100.0;       ///< ground-truth publication rate, Hz
+  WheelGeometry nominal;         ///< the cart's configured geometry (the truth is this times the errors)
+  double truth_rate_hz = 100.0;  ///< ground-truth publication rate, Hz
 };
 
 /// A named scenario with protocol defaults: "rectangle_cw", "rectangle_ccw", "straight_<L>m" (e.g. straight_20m),
@@ -108,7 +108,7 @@ struct TruthSample {
   int64_t time_us = 0;
   int64_t seq = 0;
   double x_m = 0, y_m = 0, yaw_rad = 0, speed_mps = 0, yaw_rate_radps = 0, distance_m = 0;
-  int8_t stance = 0;  ///< 0 none, 1 left, 2 right, 3 both
+  int8_t stance = 0;            ///< 0 none, 1 left, 2 right, 3 both
   std::vector<Marker> markers;  ///< world frame, exact
 };
 
@@ -135,7 +135,7 @@ class Scenario {
     double t, s, v, x, y, yaw, yaw_rate;
   };
   void planMotion();
-  State stateAt(double t) const;       // interpolated on the grid
+  State stateAt(double t) const;  // interpolated on the grid
   std::vector<Eigen::Vector3d> markersWorld(double t, int8_t* stance) const;
   double tickTime(int64_t k, double rate) const { return static_cast<double>(k) / rate; }
   int64_t toUs(double t) const { return start_us_ + static_cast<int64_t>(std::llround(t * 1e6)); }

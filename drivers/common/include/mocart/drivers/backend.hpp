@@ -13,7 +13,7 @@ struct Backend {
   std::unique_ptr<ByteSource> source;    ///< a byte stream (serial, socket, pipe) ...
   std::unique_ptr<ByteDecoder> decoder;  ///< ... and its protocol
   std::unique_ptr<Source> messages;      ///< or ready messages (a file replayed as a live stream)
-  std::string raw_channel;  ///< "" = no raw capture
+  std::string raw_channel;               ///< "" = no raw capture
 };
 
 /// Command-line overrides of the session file's `drivers.<sensor>` section.

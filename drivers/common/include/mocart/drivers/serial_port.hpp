@@ -2,11 +2,11 @@
 // transport that reopens a port that disappeared (USB unplugged) with exponential backoff.
 #pragma once
 
+#include <sys/types.h>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <string>
-#include <sys/types.h>
 
 namespace mocart::drivers {
 

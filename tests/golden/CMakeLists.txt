@@ -1,0 +1,12 @@
+# The golden regression: fixed simulated sessions through the estimator, compared exactly with the committed
+# fingerprint (tools/src/golden/golden.hpp). A deliberate change of numbers: build/bin/mocart-golden --write
+# tests/golden/fingerprint.txt, and say in the commit why every changed line changed.
+add_test(NAME regression.golden COMMAND mocart-golden --check ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint.txt)
+set_tests_properties(regression.golden PROPERTIES LABELS regression TIMEOUT 600)
+# The style: every C++ file as .clang-format formats it.
+find_program(MOCART_CLANG_FORMAT clang-format-14)
+if(MOCART_CLANG_FORMAT)
+  add_test(NAME regression.format COMMAND bash -c "cd '${CMAKE_SOURCE_DIR}' && git ls-files -z '*.cpp' '*.hpp' | grep -zv '^tests/fuzz/corpus' | xargs -0 '${MOCART_CLANG_FORMAT}' --dry-run -Werror"
+           )
+  set_tests_properties(regression.format PROPERTIES LABELS regression)
+endif()

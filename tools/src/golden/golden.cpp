@@ -1,0 +1,135 @@
+#include "golden.hpp"
+
+#include "mocart/channels.hpp"
+#include "mocart/convert.hpp"
+#include "mocart/estimator_node.hpp"
+#include "mocart/sim_events.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+namespace mocart::golden {
+
+namespace {
+
+struct Fnv64 {
+  uint64_t h = 1469598103934665603ull;
+  void add(const void* p, size_t n) {
+    const auto* b = static_cast<const uint8_t*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  }
+  void add(int64_t v) { add(&v, sizeof v); }
+};
+
+struct ChannelPrint {
+  int64_t count = 0;
+  Fnv64 hash;
+  void add(const std::string& channel, int64_t utime, const std::vector<uint8_t>& bytes) {
+    ++count;
+    hash.add(channel.data(), channel.size());
+    hash.add(utime);
+    hash.add(bytes.data(), bytes.size());
+  }
+};
+
+std::string g17(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::vector<Session> defaultSessions() {
+  std::vector<Session> v{{"rectangle_cw", 1}};  // the main job's live session
+  for (uint64_t i = 1; i <= 20; ++i) v.push_back({"straight_20m", 1000 + i});
+  for (uint64_t i = 1; i <= 5; ++i) {
+    v.push_back({"rectangle_cw", 2000 + i});
+    v.push_back({"rectangle_ccw", 3000 + i});
+  }
+  v.push_back({"shuttle", 1});
+  v.push_back({"straight_50m", 7});
+  return v;
+}
+
+std::vector<std::string> fingerprint(const Session& s, const SessionConfig& cfg) {
+  const sim::Scenario sc(scenarioFor(s.scenario, cfg), s.seed, 1700000000000000);
+  std::map<std::string, ChannelPrint> prints;
+  std::map<std::string, cart_pose_t> last_pose;
+  int64_t now = 0;
+  EstimatorNode node(cfg.estimator, [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t) {
+    prints[ch].add(ch, now, b);
+    if (ch.rfind("CART_POSE_", 0) == 0) {
+      if (auto m = decode<cart_pose_t>(b.data(), b.size())) last_pose[ch] = *m;
+    }
+  });
+  for (const SimEvent& e : simEvents(sc, kSimAll, 1.0)) {
+    now = e.utime;
+    prints[e.channel].add(e.channel, e.utime, e.bytes);
+    node.handle(e.channel, e.bytes.data(), e.bytes.size());
+  }
+  node.flush();
+
+  const std::string id = s.scenario + " " + std::to_string(s.seed);
+  std::vector<std::string> lines;
+  for (const auto& [ch, p] : prints) {
+    char hex[20];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(p.hash.h));
+    lines.push_back(id + " channel " + ch + " n=" + std::to_string(p.count) + " fnv64=" + hex);
+  }
+  for (const auto& [ch, m] : last_pose) {
+    lines.push_back(id + " final " + ch + " t=" + std::to_string(m.utime) + " x=" + g17(m.x_m) + " y=" + g17(m.y_m) +
+                    " yaw=" + g17(m.yaw_rad) + " d=" + g17(m.distance_m));
+  }
+  std::string counters = id + " counters";
+  for (const auto& [k, v] : node.counters()) {
+    if (v) counters += " " + k + "=" + std::to_string(v);
+  }
+  lines.push_back(counters);
+  return lines;
+}
+
+std::string fingerprintAll(const std::vector<Session>& sessions, const SessionConfig& cfg, int threads) {
+  std::vector<std::vector<std::string>> out(sessions.size());
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i = next++; i < sessions.size(); i = next++) out[i] = fingerprint(sessions[i], cfg);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  std::string text;
+  for (const auto& lines : out) {
+    for (const auto& l : lines) text += l + "\n";
+  }
+  return text;
+}
+
+std::string compare(const std::string& expected, const std::string& actual) {
+  auto lines = [](const std::string& t) {
+    std::vector<std::string> v;
+    std::istringstream in(t);
+    for (std::string l; std::getline(in, l);) {
+      if (!l.empty() && l[0] != '#') v.push_back(l);
+    }
+    return v;
+  };
+  const auto e = lines(expected), a = lines(actual);
+  const std::set<std::string> es(e.begin(), e.end()), as(a.begin(), a.end());
+  std::string diff;
+  for (const auto& l : e) {
+    if (!as.count(l)) diff += "- " + l + "\n";
+  }
+  for (const auto& l : a) {
+    if (!es.count(l)) diff += "+ " + l + "\n";
+  }
+  return diff;
+}
+
+}  // namespace mocart::golden

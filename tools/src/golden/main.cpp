@@ -1,0 +1,46 @@
+// mocart-golden: the golden regression (golden.hpp). --check compares against the committed fingerprint, --write
+// rewrites it (then explain the diff in the commit).
+#include "golden.hpp"
+#include "mocart/cli.hpp"
+
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+int main(int argc, char** argv) {
+  CLI::App app{"mocart-golden: fingerprint fixed simulated sessions and compare with the committed one"};
+  std::string check, write, config_path;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--check", check, "committed fingerprint to compare with (exit 1 on any difference)");
+  app.add_option("--write", write, "write the fingerprint here");
+  app.add_option("--config", config_path, "session config (YAML)")->check(CLI::ExistingFile);
+  app.add_option("-j,--threads", threads, "sessions run in parallel");
+  MOCART_PARSE(app, argc, argv);
+  mocart::setupLogging("mocart-golden");
+  return mocart::guardedMain([&] {
+    const auto cfg = mocart::loadSessionConfig(config_path);
+    const std::string text = "# mocart golden fingerprint: scenario seed, then per channel / final pose / counters\n" +
+                             mocart::golden::fingerprintAll(mocart::golden::defaultSessions(), cfg, threads);
+    if (!write.empty()) std::ofstream(write) << text;
+    if (check.empty()) {
+      if (write.empty()) std::cout << text;
+      return 0;
+    }
+    std::ifstream in(check);
+    if (!in) throw std::runtime_error(check + ": cannot read");
+    std::stringstream expected;
+    expected << in.rdbuf();
+    const std::string diff = mocart::golden::compare(expected.str(), text);
+    if (diff.empty()) {
+      spdlog::info("golden fingerprint equal to {}", check);
+      return 0;
+    }
+    std::cout << diff;
+    spdlog::error("golden fingerprint differs from {} (- committed, + now); explain the change, then --write", check);
+    return 1;
+  });
+}
