@@ -1,6 +1,7 @@
 # Process support shared by drivers, the estimator and tools: the LCM conversion layer, channel names, session
 # configuration, event-log reading/writing, STATUS, signals. Everything that touches the bus or files; core does not.
 add_library(mocart_common STATIC
+  src/channels.cpp
   src/convert.cpp
   src/wire.cpp
   src/config.cpp

@@ -119,14 +119,7 @@ FileInfo readFile(const std::string& path) {
   return f;
 }
 
-bool ours(const std::string& name) {
-  const char* c = name.c_str();
-  return mocart::channels::isSensorChannel(c) || mocart::channels::isEstimatorChannel(c) ||
-         mocart::channels::isRecorderChannel(c) || name == mocart::channels::kGroundTruth ||
-         name == mocart::channels::kSessionInfo || name == mocart::channels::kStatus ||
-         name == mocart::channels::kRawGyro || name == mocart::channels::kRawEncoders ||
-         name == mocart::channels::kRawMocap;
-}
+bool ours(const std::string& name) { return mocart::channels::isMocart(name); }
 
 }  // namespace
 

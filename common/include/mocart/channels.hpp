@@ -1,5 +1,11 @@
-// Every LCM channel name, defined once. UPPER_SNAKE, no regex characters (LCM subscribe() takes a regex).
+// Every LCM channel mocart uses, in one table: name, message type, role, publisher. UPPER_SNAKE names without
+// regex characters (LCM subscribe() takes a regex). The estimator's input and output channels are those of core's
+// registry (mocart/core/registry.hpp); the rest are listed here.
 #pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
 
 namespace mocart::channels {
 
@@ -12,38 +18,49 @@ inline constexpr const char* kCartPoseOdom = "CART_POSE_ODOM";         // mocart
 inline constexpr const char* kCartPoseGyro = "CART_POSE_GYRO";         // mocart.cart_pose_t, estimator
 inline constexpr const char* kMarkersWorld = "MARKERS_WORLD";          // mocart.markers_world_t, estimator
 inline constexpr const char* kEstimatorAck = "ESTIMATOR_ACK";          // mocart.estimator_ack_t, estimator
-inline constexpr const char* kGroundTruth = "GROUND_TRUTH";  // mocart.ground_truth_t, simulation (mocap driver)
-inline constexpr const char* kSessionInfo = "SESSION_INFO";  // mocart.session_info_t, simulation (mocap driver)
-inline constexpr const char* kStatus = "STATUS";             // mocart.status_t, every process
-inline constexpr const char* kRawGyro = "RAW_GYRO";          // mocart.raw_bytes_t, gyro driver (raw capture)
-inline constexpr const char* kRawEncoders = "RAW_ENCODERS";  // mocart.raw_bytes_t, encoder driver (raw capture)
-inline constexpr const char* kRawMocap = "RAW_MOCAP";        // mocart.raw_bytes_t, mocap driver (raw capture)
-inline constexpr const char* kLogMetadata = "LOG_METADATA";  // mocart.log_metadata_t, mocart-record (in the log only)
-inline constexpr const char* kRecorderStatus =
-    "RECORDER_STATUS";  // mocart.recorder_status_t, mocart-record (log + bus)
-inline constexpr const char* kRecorderSummary =
-    "RECORDER_SUMMARY";  // mocart.recorder_status_t, mocart-record (log only)
+inline constexpr const char* kGroundTruth = "GROUND_TRUTH";            // mocart.ground_truth_t, simulation
+inline constexpr const char* kSessionInfo = "SESSION_INFO";            // mocart.session_info_t, simulation
+inline constexpr const char* kStatus = "STATUS";                       // mocart.status_t, every process
+inline constexpr const char* kRawGyro = "RAW_GYRO";                    // mocart.raw_bytes_t, gyro driver
+inline constexpr const char* kRawEncoders = "RAW_ENCODERS";            // mocart.raw_bytes_t, encoder driver
+inline constexpr const char* kRawMocap = "RAW_MOCAP";                  // mocart.raw_bytes_t, mocap driver
+inline constexpr const char* kLogMetadata = "LOG_METADATA";            // mocart.log_metadata_t, mocart-record
+inline constexpr const char* kRecorderStatus = "RECORDER_STATUS";      // mocart.recorder_status_t, mocart-record
+inline constexpr const char* kRecorderSummary = "RECORDER_SUMMARY";    // mocart.recorder_status_t, mocart-record
 
+enum class Role {
+  kSensor,    ///< an estimator input (a driver publishes it)
+  kEstimate,  ///< an estimator output (the offline tool replaces these)
+  kTruth,     ///< the simulation's ground truth and session description
+  kHealth,    ///< process health (STATUS)
+  kRaw,       ///< raw device bytes (raw capture)
+  kRecorder,  ///< the recorder's own events
+};
+
+struct Info {
+  std::string name;
+  std::string type;  ///< LCM type, package-qualified ("mocart.encoders_t")
+  Role role;
+  std::string publisher;  ///< the process that publishes it
+  std::string where;      ///< "bus", "log" (written by the recorder only) or "bus + log"
+};
+
+/// Every mocart channel, estimator inputs first, then its outputs, then the rest.
+const std::vector<Info>& all();
+/// The channel's entry, nullptr if it is not a mocart channel.
+const Info* find(std::string_view name);
+inline bool isMocart(std::string_view name) { return find(name) != nullptr; }
+inline bool hasRole(std::string_view name, Role r) {
+  const Info* i = find(name);
+  return i && i->role == r;
+}
 /// The channels the estimator consumes (lockstep playback waits for an acknowledgement of these).
-inline bool isSensorChannel(const char* c);
+inline bool isSensorChannel(std::string_view c) { return hasRole(c, Role::kSensor); }
 /// The channels the estimator produces (the offline tool replaces them).
-inline bool isEstimatorChannel(const char* c);
+inline bool isEstimatorChannel(std::string_view c) { return hasRole(c, Role::kEstimate); }
 /// The recorder's own events (LOG_METADATA, RECORDER_STATUS, RECORDER_SUMMARY).
-inline bool isRecorderChannel(const char* c);
+inline bool isRecorderChannel(std::string_view c) { return hasRole(c, Role::kRecorder); }
+/// A regex matching exactly the channels of a role (for LCM subscriptions and tools' channel filters).
+std::string regexOf(Role r);
 
-}  // namespace mocart::channels
-
-#include <cstring>
-
-namespace mocart::channels {
-inline bool isSensorChannel(const char* c) {
-  return !std::strcmp(c, kEncoders) || !std::strcmp(c, kGyro) || !std::strcmp(c, kMocap);
-}
-inline bool isEstimatorChannel(const char* c) {
-  return !std::strcmp(c, kCartPoseFoot) || !std::strcmp(c, kCartPoseFootRaw) || !std::strcmp(c, kCartPoseOdom) ||
-         !std::strcmp(c, kCartPoseGyro) || !std::strcmp(c, kMarkersWorld) || !std::strcmp(c, kEstimatorAck);
-}
-inline bool isRecorderChannel(const char* c) {
-  return !std::strcmp(c, kLogMetadata) || !std::strcmp(c, kRecorderStatus) || !std::strcmp(c, kRecorderSummary);
-}
 }  // namespace mocart::channels

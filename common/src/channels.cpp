@@ -1,0 +1,46 @@
+#include "mocart/channels.hpp"
+
+namespace mocart::channels {
+
+const std::vector<Info>& all() {
+  static const std::vector<Info> table = {
+      {kEncoders, "mocart.encoders_t", Role::kSensor, "mocart-encoders", "bus"},
+      {kGyro, "mocart.gyro_t", Role::kSensor, "mocart-gyro", "bus"},
+      {kMocap, "mocart.mocap_frame_t", Role::kSensor, "mocart-mocap", "bus"},
+      {kCartPoseFoot, "mocart.cart_pose_t", Role::kEstimate, "mocart-estimator", "bus"},
+      {kCartPoseFootRaw, "mocart.cart_pose_t", Role::kEstimate, "mocart-estimator", "bus"},
+      {kCartPoseOdom, "mocart.cart_pose_t", Role::kEstimate, "mocart-estimator", "bus"},
+      {kCartPoseGyro, "mocart.cart_pose_t", Role::kEstimate, "mocart-estimator", "bus"},
+      {kMarkersWorld, "mocart.markers_world_t", Role::kEstimate, "mocart-estimator", "bus"},
+      {kEstimatorAck, "mocart.estimator_ack_t", Role::kEstimate, "mocart-estimator", "bus"},
+      {kGroundTruth, "mocart.ground_truth_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
+      {kSessionInfo, "mocart.session_info_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
+      {kStatus, "mocart.status_t", Role::kHealth, "every process", "bus"},
+      {kRawGyro, "mocart.raw_bytes_t", Role::kRaw, "mocart-gyro", "bus"},
+      {kRawEncoders, "mocart.raw_bytes_t", Role::kRaw, "mocart-encoders", "bus"},
+      {kRawMocap, "mocart.raw_bytes_t", Role::kRaw, "mocart-mocap", "bus"},
+      {kLogMetadata, "mocart.log_metadata_t", Role::kRecorder, "mocart-record", "log"},
+      {kRecorderStatus, "mocart.recorder_status_t", Role::kRecorder, "mocart-record", "bus + log"},
+      {kRecorderSummary, "mocart.recorder_status_t", Role::kRecorder, "mocart-record", "log"},
+  };
+  return table;
+}
+
+const Info* find(std::string_view name) {
+  for (const Info& i : all()) {
+    if (i.name == name) return &i;
+  }
+  return nullptr;
+}
+
+std::string regexOf(Role r) {
+  std::string re;
+  for (const Info& i : all()) {
+    if (i.role != r) continue;
+    if (!re.empty()) re += '|';
+    re += i.name;
+  }
+  return re.empty() ? std::string("$^") : re;
+}
+
+}  // namespace mocart::channels
