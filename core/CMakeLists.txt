@@ -4,6 +4,8 @@ add_library(mocart_core STATIC
   src/kalman.cpp
   src/foot_reference.cpp
   src/estimator.cpp
+  src/methods.cpp
+  src/registry.cpp
   src/metrics.cpp
   src/sim/path.cpp
   src/sim/scenario.cpp)

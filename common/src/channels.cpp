@@ -3,26 +3,32 @@
 namespace mocart::channels {
 
 const std::vector<Info>& all() {
-  static const std::vector<Info> table = {
-      {kEncoders, "mocart.encoders_t", Role::kSensor, "mocart-encoders", "bus"},
-      {kGyro, "mocart.gyro_t", Role::kSensor, "mocart-gyro", "bus"},
-      {kMocap, "mocart.mocap_frame_t", Role::kSensor, "mocart-mocap", "bus"},
-      {kCartPoseFoot, "mocart.cart_pose_t", Role::kEstimate, "mocart-estimator", "bus"},
-      {kCartPoseFootRaw, "mocart.cart_pose_t", Role::kEstimate, "mocart-estimator", "bus"},
-      {kCartPoseOdom, "mocart.cart_pose_t", Role::kEstimate, "mocart-estimator", "bus"},
-      {kCartPoseGyro, "mocart.cart_pose_t", Role::kEstimate, "mocart-estimator", "bus"},
-      {kMarkersWorld, "mocart.markers_world_t", Role::kEstimate, "mocart-estimator", "bus"},
-      {kEstimatorAck, "mocart.estimator_ack_t", Role::kEstimate, "mocart-estimator", "bus"},
-      {kGroundTruth, "mocart.ground_truth_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
-      {kSessionInfo, "mocart.session_info_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
-      {kStatus, "mocart.status_t", Role::kHealth, "every process", "bus"},
-      {kRawGyro, "mocart.raw_bytes_t", Role::kRaw, "mocart-gyro", "bus"},
-      {kRawEncoders, "mocart.raw_bytes_t", Role::kRaw, "mocart-encoders", "bus"},
-      {kRawMocap, "mocart.raw_bytes_t", Role::kRaw, "mocart-mocap", "bus"},
-      {kLogMetadata, "mocart.log_metadata_t", Role::kRecorder, "mocart-record", "log"},
-      {kRecorderStatus, "mocart.recorder_status_t", Role::kRecorder, "mocart-record", "bus + log"},
-      {kRecorderSummary, "mocart.recorder_status_t", Role::kRecorder, "mocart-record", "log"},
-  };
+  static std::vector<Info> table;
+  static int generation = -1;
+  if (generation != registryGeneration()) {
+    table.clear();
+    for (const InputInfo& i : kInputs) {
+      table.push_back({i.channel, i.type, Role::kSensor, std::string("mocart-") + i.name, "bus"});
+    }
+    for (const MethodInfo& m : methods()) {
+      table.push_back({m.channel, "mocart.cart_pose_t", Role::kEstimate, "mocart-estimator", "bus"});
+    }
+    const std::vector<Info> rest = {
+        {kMarkersWorld, "mocart.markers_world_t", Role::kEstimate, "mocart-estimator", "bus"},
+        {kEstimatorAck, "mocart.estimator_ack_t", Role::kEstimate, "mocart-estimator", "bus"},
+        {kGroundTruth, "mocart.ground_truth_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
+        {kSessionInfo, "mocart.session_info_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
+        {kStatus, "mocart.status_t", Role::kHealth, "every process", "bus"},
+        {kRawGyro, "mocart.raw_bytes_t", Role::kRaw, "mocart-gyro", "bus"},
+        {kRawEncoders, "mocart.raw_bytes_t", Role::kRaw, "mocart-encoders", "bus"},
+        {kRawMocap, "mocart.raw_bytes_t", Role::kRaw, "mocart-mocap", "bus"},
+        {kLogMetadata, "mocart.log_metadata_t", Role::kRecorder, "mocart-record", "log"},
+        {kRecorderStatus, "mocart.recorder_status_t", Role::kRecorder, "mocart-record", "bus + log"},
+        {kRecorderSummary, "mocart.recorder_status_t", Role::kRecorder, "mocart-record", "log"},
+    };
+    table.insert(table.end(), rest.begin(), rest.end());
+    generation = registryGeneration();
+  }
   return table;
 }
 

@@ -155,11 +155,10 @@ class Section {
 };
 
 Method methodFromName(Section& s, const std::string& k, const std::string& name) {
-  if (name == "foot") return Method::kFoot;
-  if (name == "foot_raw") return Method::kFootRaw;
-  if (name == "odom") return Method::kOdom;
-  if (name == "gyro") return Method::kGyro;
-  s.fail(s.key(k), "expected foot, foot_raw, odom or gyro, got '" + name + "'");
+  if (const MethodInfo* m = methodByName(name)) return m->id;
+  std::string known;
+  for (const MethodInfo& m : methods()) known += (known.empty() ? "" : ", ") + std::string(m.name);
+  s.fail(s.key(k), "expected one of " + known + "; got '" + name + "'");
 }
 
 void readCart(Section s, WheelGeometry& g) {
@@ -177,18 +176,18 @@ void readEstimator(Section s, EstimatorConfig& e) {
   s.positive("stale_timeout_s", e.stale_timeout_s, 3600, "s");
   s.nonneg("reorder_window_s", e.reorder_window_s, 60, "s");
   s.nonneg("gyro_min_still_s", e.gyro_bias.min_still_s, 3600, "s");
-  std::vector<std::string> inputs{"encoders", "gyro", "mocap"};
+  std::vector<std::string> inputs;
+  std::string known;
+  for (const InputInfo& i : kInputs) {
+    inputs.push_back(i.name);
+    known += (known.empty() ? "" : ", ") + std::string(i.name);
+  }
   s.textList("inputs", inputs);
-  e.expected = {false, false, false};
+  e.expected.fill(false);
   for (const auto& in : inputs) {
-    if (in == "gyro")
-      e.expected[static_cast<int>(Stream::kGyro)] = true;
-    else if (in == "encoders")
-      e.expected[static_cast<int>(Stream::kEncoders)] = true;
-    else if (in == "mocap")
-      e.expected[static_cast<int>(Stream::kMocap)] = true;
-    else
-      s.fail(s.key("inputs"), "expected a list of encoders, gyro, mocap; got '" + in + "'");
+    const InputInfo* i = inputByName(in);
+    if (!i) s.fail(s.key("inputs"), "expected a list of " + known + "; got '" + in + "'");
+    e.expected[static_cast<int>(i->stream)] = true;
   }
   Section f = s.sub("foot");
   f.textList("left_markers", e.foot.left_markers);

@@ -162,13 +162,35 @@ ground_truth_t toLcm(const sim::TruthSample& t) {
 }
 
 const char* poseChannel(Method m) {
-  switch (m) {
-    case Method::kFoot: return channels::kCartPoseFoot;
-    case Method::kFootRaw: return channels::kCartPoseFootRaw;
-    case Method::kOdom: return channels::kCartPoseOdom;
-    case Method::kGyro: return channels::kCartPoseGyro;
-  }
-  return channels::kCartPoseOdom;
+  const MethodInfo* i = methodInfo(m);
+  return i ? i->channel : "CART_POSE_UNKNOWN";
 }
+
+namespace {
+template <class Msg>
+std::optional<EstimatorInput> decodeAs(const void* data, size_t len) {
+  if (auto m = decode<Msg>(data, len)) return EstimatorInput{fromLcm(*m)};
+  return std::nullopt;
+}
+}  // namespace
+
+std::optional<EstimatorInput> decodeInput(Stream s, const void* data, size_t len) {
+  switch (s) {
+    case Stream::kEncoders: return decodeAs<encoders_t>(data, len);
+    case Stream::kGyro: return decodeAs<gyro_t>(data, len);
+    case Stream::kMocap: return decodeAs<mocap_frame_t>(data, len);
+  }
+  return std::nullopt;
+}
+
+// The registry's ids and bits are the wire's.
+static_assert(static_cast<int>(Method::kFoot) == cart_pose_t::METHOD_FOOT);
+static_assert(static_cast<int>(Method::kFootRaw) == cart_pose_t::METHOD_FOOT_RAW);
+static_assert(static_cast<int>(Method::kOdom) == cart_pose_t::METHOD_ODOM);
+static_assert(static_cast<int>(Method::kGyro) == cart_pose_t::METHOD_GYRO);
+static_assert(input(Stream::kEncoders).stale_bit == cart_pose_t::STALE_ENCODERS);
+static_assert(input(Stream::kGyro).stale_bit == cart_pose_t::STALE_GYRO);
+static_assert(input(Stream::kMocap).stale_bit == cart_pose_t::STALE_MOCAP);
+static_assert(EncoderSample::kFaultFlags == (encoders_t::FLAG_LEFT_FAULT | encoders_t::FLAG_RIGHT_FAULT));
 
 }  // namespace mocart

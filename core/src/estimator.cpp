@@ -37,42 +37,21 @@ int64_t seqOf(const EstimatorInput& in) {
 }
 }  // namespace
 
-const char* methodName(Method m) {
-  switch (m) {
-    case Method::kFoot: return "foot";
-    case Method::kFootRaw: return "foot_raw";
-    case Method::kOdom: return "odom";
-    case Method::kGyro: return "gyro";
-  }
-  return "unknown";
-}
-
-const char* streamName(Stream s) {
-  switch (s) {
-    case Stream::kEncoders: return "encoders";
-    case Stream::kGyro: return "gyro";
-    case Stream::kMocap: return "mocap";
-  }
-  return "unknown";
-}
-
 int64_t EstimatorCounters::total_dropped() const {
   int64_t n = duplicates;
   for (int64_t v : out_of_order_dropped) n += v;
   return n;
 }
 
-Estimator::Estimator(EstimatorConfig c)
-    : cfg_(std::move(c)), gate_(cfg_.gate), odom_(cfg_.wheels), gyro_(cfg_.wheels, cfg_.gyro_bias), foot_(cfg_.foot) {
+Estimator::Estimator(EstimatorConfig c) : cfg_(std::move(c)), gate_(cfg_.gate) {
+  for (const MethodInfo& m : methods()) {
+    if (m.make) methods_.push_back(m.make(cfg_));
+  }
   complete_.fill(Completeness{kNever, kNever, {}});
   last_processed_us_.fill(kNever);
   last_seq_.fill(kNever);
   newest_us_ = kNever;
   released_us_ = kNever;
-  last_odom_.method = Method::kOdom;
-  last_gyro_.method = Method::kGyro;
-  last_foot_.method = Method::kFoot;
-  last_foot_raw_.method = Method::kFootRaw;
 }
 
 EstimatorOutputs Estimator::push(EstimatorInput in) {
@@ -194,20 +173,19 @@ void Estimator::release(EstimatorOutputs& out, bool all) {
 
 int32_t Estimator::staleBits(int64_t now_us) const {
   const int64_t timeout = secondsToUs(cfg_.stale_timeout_s);
-  const int32_t bits[kNumStreams] = {kStaleGyro, kStaleEncoders, kStaleMocap};
   int32_t out = 0;
   for (int s = 0; s < kNumStreams; ++s) {
     if (!cfg_.expected[s]) continue;
-    if (last_processed_us_[s] == kNever || satSub(now_us, last_processed_us_[s]) > timeout) out |= bits[s];
+    if (last_processed_us_[s] == kNever || satSub(now_us, last_processed_us_[s]) > timeout) out |= kInputs[s].stale_bit;
   }
   return out;
 }
 
 CartPose Estimator::poseAt(Method m, int64_t t_us) const {
-  const CartPose& p = m == Method::kOdom   ? last_odom_
-                      : m == Method::kGyro ? last_gyro_
-                      : m == Method::kFoot ? last_foot_
-                                           : last_foot_raw_;
+  CartPose none;
+  none.method = m;
+  const auto it = last_pose_.find(m);
+  const CartPose& p = it == last_pose_.end() ? none : it->second;
   // Carry the last pose to the requested instant with its own speed and yaw rate (at most one input period).
   CartPose q = p;
   const double dt = usToSeconds(satSub(t_us, p.time_us));
@@ -233,13 +211,12 @@ bool Estimator::plausibleStep(const EncoderSample& a, const EncoderSample& b) co
 }
 
 void Estimator::processEncoders(const EncoderSample& e, bool restart, EstimatorOutputs& out) {
-  if (e.flags & 3) {  // a counter fault: its counts cannot be trusted
+  if (e.flags & EncoderSample::kFaultFlags) {  // a counter fault: its counts cannot be trusted
     ++counters_.bad_values;
     return;
   }
   bool rebase = restart;
-  const std::optional<EncoderSample>& last = odom_.last();
-  if (!rebase && last && !plausibleStep(*last, e)) {
+  if (!rebase && last_enc_ && !plausibleStep(*last_enc_, e)) {
     // Counts that jump further than the cart can roll: junk, unless the jumps agree with each other (the counter
     // really was reset without telling), in which case odometry carries on from the new counts.
     ++counters_.bad_values;
@@ -250,22 +227,26 @@ void Estimator::processEncoders(const EncoderSample& e, bool restart, EstimatorO
   }
   rejected_enc_.reset();
   rejected_run_ = 0;
-  if (rebase && last) {
-    ++counters_.encoder_rebases;
-    odom_.rebase(e);
-    gyro_.rebase(e);
+  rebase = rebase && last_enc_;
+  if (rebase) ++counters_.encoder_rebases;
+  last_enc_ = e;
+  for (auto& m : methods_) m->encoders(e, rebase, produced_);
+  emitPoses(staleBits(e.time_us), out);
+}
+
+void Estimator::emitPoses(int32_t stale, EstimatorOutputs& out) {
+  for (CartPose& p : produced_) {
+    p.stale_inputs = stale;
+    last_pose_[p.method] = p;
+    out.poses.push_back(p);
   }
-  const int32_t stale = staleBits(e.time_us);
-  if (auto p = odom_.update(e)) {
-    p->stale_inputs = stale;
-    last_odom_ = *p;
-    out.poses.push_back(*p);
-  }
-  if (auto p = gyro_.update(e)) {
-    p->stale_inputs = stale;
-    last_gyro_ = *p;
-    out.poses.push_back(*p);
-  }
+  produced_.clear();
+}
+
+NamedCounters Estimator::methodCounters() const {
+  NamedCounters c;
+  for (const auto& m : methods_) m->counters(c);
+  return c;
 }
 
 void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs& out) {
@@ -289,7 +270,11 @@ void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs
     const double max_rate = cfg_.limits.max_yaw_rate_radps;
     const bool absurd = std::abs(g->yaw_rate_radps) > max_rate ||
                         (std::isfinite(g->delta_angle_rad) && std::abs(g->delta_angle_rad) > max_rate * g->dt_s);
-    if (absurd || !gyro_.addGyro(*g)) ++counters_.bad_values;
+    bool used = !absurd;
+    if (!absurd) {
+      for (auto& m : methods_) used = m->gyro(*g) && used;
+    }
+    if (!used) ++counters_.bad_values;
   } else if (const auto* f = std::get_if<MocapFrame>(&in)) {
     // Markers with non-finite or absurd positions are counted and treated as not seen.
     const double range = cfg_.limits.max_marker_range_m;
@@ -303,15 +288,9 @@ void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs
       cleaned->markers[i].p_m = Eigen::Vector3d::Constant(kNaN);
     }
     if (cleaned) f = &*cleaned;
-    foot_.update(*f);
+    for (auto& m : methods_) m->mocap(*f, produced_);
     const int32_t stale = staleBits(t);
-    CartPose fp = foot_.filteredPose();
-    CartPose rp = foot_.rawPose();
-    fp.stale_inputs = rp.stale_inputs = stale;
-    last_foot_ = fp;
-    last_foot_raw_ = rp;
-    out.poses.push_back(fp);
-    out.poses.push_back(rp);
+    emitPoses(stale, out);
 
     WorldMarkers wm;
     wm.time_us = t;

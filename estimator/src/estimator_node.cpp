@@ -3,7 +3,7 @@
 #include "mocart/channels.hpp"
 #include "mocart/convert.hpp"
 
-#include <cstring>
+#include <variant>
 
 namespace mocart {
 
@@ -11,28 +11,14 @@ EstimatorNode::EstimatorNode(EstimatorConfig cfg, Publish publish)
     : est_(std::move(cfg)), publish_(std::move(publish)) {}
 
 bool EstimatorNode::handle(const std::string& channel, const void* data, size_t len) {
-  const char* c = channel.c_str();
-  if (!channels::isSensorChannel(c)) return true;
+  const InputInfo* input = inputByChannel(channel);
+  if (!input) return true;
   ++handled_;
   last_input_ = {0, -1};
-  EstimatorOutputs out;
-  if (!std::strcmp(c, channels::kEncoders)) {
-    auto m = decode<encoders_t>(data, len);
-    if (!m) return ++decode_errors_, false;
-    last_input_ = {m->utime, m->seq};
-    out = est_.push(fromLcm(*m));
-  } else if (!std::strcmp(c, channels::kGyro)) {
-    auto m = decode<gyro_t>(data, len);
-    if (!m) return ++decode_errors_, false;
-    last_input_ = {m->utime, m->seq};
-    out = est_.push(fromLcm(*m));
-  } else {
-    auto m = decode<mocap_frame_t>(data, len);
-    if (!m) return ++decode_errors_, false;
-    last_input_ = {m->utime, m->seq};
-    out = est_.push(fromLcm(*m));
-  }
-  emit(out);
+  auto sample = decodeInput(input->stream, data, len);
+  if (!sample) return ++decode_errors_, false;
+  last_input_ = std::visit([](const auto& x) { return std::pair<int64_t, int64_t>{x.time_us, x.seq}; }, *sample);
+  emit(est_.push(std::move(*sample)));
   return true;
 }
 
@@ -54,7 +40,7 @@ std::vector<std::pair<std::string, int64_t>> EstimatorNode::counters() const {
   std::vector<std::pair<std::string, int64_t>> v;
   const EstimatorCounters c = est_.counters();
   for (int s = 0; s < kNumStreams; ++s) {
-    const std::string n = streamName(static_cast<Stream>(s));
+    const std::string n = kInputs[s].name;
     v.emplace_back("received_" + n, c.received[s]);
     v.emplace_back("processed_" + n, c.processed[s]);
     v.emplace_back("out_of_order_dropped_" + n, c.out_of_order_dropped[s]);
@@ -69,12 +55,7 @@ std::vector<std::pair<std::string, int64_t>> EstimatorNode::counters() const {
   v.emplace_back("bad_values", c.bad_values);
   v.emplace_back("decode_errors", decode_errors_);
   v.emplace_back("held_for_ordering", static_cast<int64_t>(est_.held()));
-  const FootCounters& f = est_.footCounters();
-  v.emplace_back("foot_frames_without_stance", f.frames_without_stance);
-  v.emplace_back("foot_gated", f.gated);
-  v.emplace_back("foot_reacquired", f.reacquired);
-  v.emplace_back("foot_frame_gaps", f.frame_gaps);
-  v.emplace_back("gyro_bias_ready", est_.gyroBiasReady() ? 1 : 0);
+  for (auto& mc : est_.methodCounters()) v.push_back(std::move(mc));
   return v;
 }
 

@@ -145,7 +145,7 @@ TEST(Estimator, ASilentGyroIsFlaggedStale) {
       if (p.method == Method::kOdom) last = p;
     }
   }
-  EXPECT_EQ(last.stale_inputs, kStaleGyro);
+  EXPECT_EQ(last.stale_inputs, input(Stream::kGyro).stale_bit);
   EXPECT_GT(last.x_m, 15.0);  // odometry carries on
 }
 

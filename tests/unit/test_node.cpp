@@ -76,9 +76,9 @@ TEST(EstimatorNode, RunsBehindAnInProcessLcmBus) {
   // 3 s at 100 Hz: 301 encoder samples, 300 gyro samples, 301 mocap frames; one pose per encoder sample for
   // odometry and gyro, one per frame for the two foot methods and MARKERS_WORLD.
   EXPECT_EQ(sent, 902);
-  EXPECT_EQ(out[channels::kCartPoseOdom], 301);
-  EXPECT_EQ(out[channels::kCartPoseGyro], 301);
-  EXPECT_EQ(out[channels::kCartPoseFoot], 301);
-  EXPECT_EQ(out[channels::kCartPoseFootRaw], 301);
+  EXPECT_EQ(out[poseChannel(Method::kOdom)], 301);
+  EXPECT_EQ(out[poseChannel(Method::kGyro)], 301);
+  EXPECT_EQ(out[poseChannel(Method::kFoot)], 301);
+  EXPECT_EQ(out[poseChannel(Method::kFootRaw)], 301);
   EXPECT_EQ(out[channels::kMarkersWorld], 301);
 }

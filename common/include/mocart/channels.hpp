@@ -3,6 +3,8 @@
 // registry (mocart/core/registry.hpp); the rest are listed here.
 #pragma once
 
+#include "mocart/core/registry.hpp"
+
 #include <string>
 #include <string_view>
 #include <vector>
@@ -45,7 +47,8 @@ struct Info {
   std::string where;      ///< "bus", "log" (written by the recorder only) or "bus + log"
 };
 
-/// Every mocart channel, estimator inputs first, then its outputs, then the rest.
+/// Every mocart channel: the registry's inputs, its methods' pose channels, the other estimator outputs, the rest.
+/// Rebuilt when a method is added to the registry.
 const std::vector<Info>& all();
 /// The channel's entry, nullptr if it is not a mocart channel.
 const Info* find(std::string_view name);

@@ -35,7 +35,7 @@ markers_world_t toLcm(const WorldMarkers& w, int64_t seq);
 ground_truth_t toLcm(const sim::TruthSample& t);
 marker_t toLcm(const Marker& m);
 
-/// Channel of a method's pose.
+/// Channel of a method's pose (its registry row).
 const char* poseChannel(Method m);
 
 /// Encode any generated LCM type into its wire bytes. lcm-gen sizes a string by size() but writes it up to its first
@@ -59,7 +59,7 @@ std::optional<T> decode(const void* data, size_t len, std::string* why = nullptr
     return std::nullopt;
   }
   try {
-    T msg;
+    T msg{};
     if (msg.decode(data, 0, static_cast<int>(len)) < 0) {
       if (why) *why = "the generated decoder rejected the message";
       return std::nullopt;
@@ -70,5 +70,9 @@ std::optional<T> decode(const void* data, size_t len, std::string* why = nullptr
     return std::nullopt;
   }
 }
+
+/// A message of an estimator input (registry.hpp's kInputs) decoded into its sample; nullopt if the bytes are not
+/// exactly one well-formed message of the input's type.
+std::optional<EstimatorInput> decodeInput(Stream s, const void* data, size_t len);
 
 }  // namespace mocart

@@ -12,17 +12,6 @@
 
 namespace mocart::eval {
 
-namespace {
-bool isMocartChannel(const std::string& c) {
-  using namespace channels;
-  for (const char* k : {kEncoders, kGyro, kMocap, kCartPoseFoot, kCartPoseFootRaw, kCartPoseOdom, kCartPoseGyro,
-                        kMarkersWorld, kEstimatorAck, kGroundTruth, kSessionInfo, kStatus}) {
-    if (c == k) return true;
-  }
-  return false;
-}
-}  // namespace
-
 SessionData readSession(const std::string& path) {
   SessionData d;
   d.log_path = path;
@@ -30,12 +19,12 @@ SessionData readSession(const std::string& path) {
   LogEvent ev;
   while (r.next(ev)) {
     ++d.channel_counts[ev.channel];
-    if (!isMocartChannel(ev.channel)) {
+    if (!channels::isMocart(ev.channel)) {
       ++d.unknown_channels[ev.channel];
       continue;
     }
     const char* c = ev.channel.c_str();
-    if (!std::strncmp(c, "CART_POSE_", 10)) {
+    if (methodByChannel(ev.channel)) {
       if (auto m = decode<cart_pose_t>(ev.data.data(), ev.data.size())) {
         const CartPose p = fromLcm(*m);
         d.poses[p.method].push_back(p);
@@ -110,11 +99,12 @@ SessionResult evaluate(const SessionData& d, const EvalOptions& opt) {
     }
     mr.valid = true;
     mr.end_distance_m = last->distance_m;
-    const bool foot = method == Method::kFoot || method == Method::kFootRaw;
+    const MethodInfo* info = methodInfo(method);
+    const bool straight_only = info && info->straight_paths_only;
     if (straight && std::isfinite(true_dist)) {
       mr.forward_err_pct = forwardErrorPct(last->distance_m, true_dist);  // Eq. 6
     }
-    if (closed && !foot && length > 0) {
+    if (closed && !straight_only && length > 0) {
       mr.end_err_m = Eigen::Vector2d(last->x_m, last->y_m) - true_end;
       mr.return_err_pct = returnPositionErrorPct({last->x_m, last->y_m}, true_end, length);  // Eq. 7
       mr.heading_err_deg = absHeadingErrorDeg(last->yaw_rad, true_yaw);                      // Eq. 8

@@ -13,17 +13,15 @@ namespace mocart::eval {
 
 namespace {
 
-const cv::Scalar kBlack(0, 0, 0), kGrey(200, 200, 200), kRed(40, 40, 220), kBlue(200, 90, 20), kGreen(40, 160, 40),
-    kOrange(0, 140, 255);
+const cv::Scalar kBlack(0, 0, 0), kGrey(200, 200, 200);
 
 cv::Scalar colorOf(Method m) {
-  switch (m) {
-    case Method::kOdom: return kRed;
-    case Method::kGyro: return kBlue;
-    case Method::kFoot: return kGreen;
-    case Method::kFootRaw: return kOrange;
-  }
-  return kBlack;
+  const MethodInfo* i = methodInfo(m);
+  return i ? cv::Scalar(i->colour.b, i->colour.g, i->colour.r) : kBlack;
+}
+bool straightOnly(Method m) {
+  const MethodInfo* i = methodInfo(m);
+  return i && i->straight_paths_only;
 }
 
 /// A plot area with data limits, axes, ticks and a legend.
@@ -129,7 +127,7 @@ void plotTrajectory(const SessionData& d, const std::string& png, const std::str
   };
   for (const auto& t : d.truth) grow(t.x_m, t.y_m);
   for (const auto& [m, ps] : d.poses) {
-    if (m == Method::kFoot || m == Method::kFootRaw) continue;
+    if (straightOnly(m)) continue;
     for (const auto& p : ps) grow(p.x_m, p.y_m);
   }
   if (x0 > x1) return;
@@ -145,7 +143,7 @@ void plotTrajectory(const SessionData& d, const std::string& png, const std::str
   }
   const bool straight = d.path_kind == "straight";
   for (const auto& [m, ps] : d.poses) {
-    if (!straight && (m == Method::kFoot || m == Method::kFootRaw)) continue;  // straight paths only
+    if (!straight && straightOnly(m)) continue;
     std::vector<cv::Point2d> p;
     for (const auto& q : ps) p.push_back({q.x_m, q.y_m});
     c.line(p, colorOf(m), 2);

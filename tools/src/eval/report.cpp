@@ -122,7 +122,8 @@ void writeMarkdown(const ReportInput& in, const std::string& path) {
        << "| group | sessions | method | abs forward err % | signed forward err % | return err % | heading err deg | "
           "distance err % |\n|---|---|---|---|---|---|---|---|\n";
     for (const auto& g : groups) {
-      for (Method m : {Method::kFootRaw, Method::kFoot, Method::kOdom, Method::kGyro}) {
+      for (const MethodInfo& info : methods()) {
+        const Method m = info.id;
         auto cell = [&](const std::map<Method, Stats>& mp) {
           auto it = mp.find(m);
           return it == mp.end() || it->second.n == 0 ? std::string("-")

@@ -4,11 +4,13 @@
 
 #include "mocart/core/foot_reference.hpp"
 #include "mocart/core/input_gate.hpp"
+#include "mocart/core/method.hpp"
 #include "mocart/core/odometry.hpp"
 #include "mocart/core/samples.hpp"
 
 #include <array>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <tuple>
@@ -16,12 +18,6 @@
 #include <vector>
 
 namespace mocart {
-
-// The order is the processing order at equal instants: a gyro sample ending at t belongs to the encoder
-// interval ending at t, and a mocap frame at t is placed with the pose at t.
-enum class Stream : int { kGyro = 0, kEncoders = 1, kMocap = 2 };
-constexpr int kNumStreams = 3;
-const char* streamName(Stream s);
 
 /// Physical limits beyond which a sample's values are absurd (counted as bad values and not used).
 struct InputLimits {
@@ -84,9 +80,8 @@ class Estimator {
   EstimatorOutputs flush();
   /// Every counter, the gate's included.
   EstimatorCounters counters() const;
-  const FootCounters& footCounters() const { return foot_.counters(); }
-  double gyroBias() const { return gyro_.bias(); }
-  bool gyroBiasReady() const { return gyro_.biasReady(); }
+  /// Every method's own counters, in registry order.
+  NamedCounters methodCounters() const;
   const EstimatorConfig& config() const { return cfg_; }
   size_t held() const { return queue_.size() + gate_.held(); }
 
@@ -98,6 +93,7 @@ class Estimator {
   bool plausibleStep(const EncoderSample& a, const EncoderSample& b) const;
   void process(const EstimatorInput& in, bool restart, EstimatorOutputs& out);
   int32_t staleBits(int64_t now_us) const;
+  void emitPoses(int32_t stale, EstimatorOutputs& out);
   CartPose poseAt(Method m, int64_t t_us) const;
 
   EstimatorConfig cfg_;
@@ -106,9 +102,8 @@ class Estimator {
   std::set<Key> restart_keys_;                 // first samples of a new numbering, still in the queue
   std::optional<EncoderSample> rejected_enc_;  // last implausible one, and how many agreed in a row
   int rejected_run_ = 0;
-  WheelOdometry odom_;
-  GyroOdometry gyro_;
-  FootReferenced foot_;
+  std::optional<EncoderSample> last_enc_;                   // the last encoder sample the methods were given
+  std::vector<std::unique_ptr<EstimationMethod>> methods_;  // one per registry row with a factory
   std::map<Key, EstimatorInput> queue_;
   // Per input: how far it is complete. A stream is complete up to the time of the last message before its first
   // missing sequence number; messages after a gap wait for it (reordering), or for the window (a real loss).
@@ -124,7 +119,8 @@ class Estimator {
   std::array<int64_t, kNumStreams> last_seq_;
   int64_t newest_us_;
   int64_t released_us_;
-  CartPose last_odom_, last_gyro_, last_foot_, last_foot_raw_;
+  std::map<Method, CartPose> last_pose_;  // each method's latest pose
+  std::vector<CartPose> produced_;        // scratch: what the methods produced for one input
   EstimatorCounters counters_;
 };
 

@@ -2,6 +2,8 @@
 // measurement instant in microseconds and a unit on every field; nothing here knows about LCM.
 #pragma once
 
+#include "mocart/core/registry.hpp"
+
 #include <Eigen/Core>
 
 #include <array>
@@ -20,7 +22,9 @@ struct EncoderSample {
   int64_t seq = 0;          ///< per-stream sequence number
   int64_t left_count = 0;   ///< cumulative signed ticks, forward positive
   int64_t right_count = 0;  ///< cumulative signed ticks, forward positive
-  int32_t flags = 0;        ///< device flags (fault bits)
+  int32_t flags = 0;        ///< device flags (encoders_t.FLAG_*)
+  /// A counter fault on either wheel (encoders_t.FLAG_LEFT_FAULT | FLAG_RIGHT_FAULT): the counts cannot be trusted.
+  static constexpr int32_t kFaultFlags = 3;
 };
 
 /// One yaw-rate gyro sample.
@@ -51,12 +55,6 @@ struct MocapFrame {
   std::vector<Marker> markers;
 };
 
-enum class Method : int8_t { kFoot = 1, kFootRaw = 2, kOdom = 3, kGyro = 4 };
-const char* methodName(Method m);
-
-/// Input streams, as a bitmask for "which inputs are stale".
-enum StaleBits : int32_t { kStaleEncoders = 1, kStaleGyro = 2, kStaleMocap = 4 };
-
 /// The cart's planar pose in the world frame (the cart's pose at the session start).
 struct CartPose {
   int64_t time_us = 0;
@@ -68,7 +66,7 @@ struct CartPose {
   double yaw_rate_radps = 0.0;
   std::array<double, 9> covariance{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};  ///< (x, y, yaw) row-major
   double distance_m = 0.0;   ///< signed distance along the path
-  int32_t stale_inputs = 0;  ///< StaleBits
+  int32_t stale_inputs = 0;  ///< InputInfo::stale_bit of each stale input (registry.hpp)
   bool valid = false;
 };
 

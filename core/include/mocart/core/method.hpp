@@ -1,0 +1,33 @@
+// What an estimation method is to the estimator: an object fed the checked inputs in time order that appends the
+// poses it produced. A method's row in the registry (registry.hpp) says how to make it; the estimator makes one
+// object per row that has a factory and knows nothing else about it.
+#pragma once
+
+#include "mocart/core/samples.hpp"
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace mocart {
+
+using NamedCounters = std::vector<std::pair<std::string, int64_t>>;
+
+class EstimationMethod {
+ public:
+  virtual ~EstimationMethod() = default;
+  /// Encoder counts that passed the estimator's checks. rebase: the counts jumped (a restart or an unflagged reset)
+  /// and the method must continue from e without using the increment across the jump.
+  virtual void encoders(const EncoderSample& e, bool rebase, std::vector<CartPose>& poses) {
+    (void)e, (void)rebase, (void)poses;
+  }
+  /// A gyro sample within the physical limits. False if the method could not use it (counted as a bad value).
+  virtual bool gyro(const GyroSample& g) { return (void)g, true; }
+  /// A mocap frame; markers with absurd positions are already marked not visible.
+  virtual void mocap(const MocapFrame& f, std::vector<CartPose>& poses) { (void)f, (void)poses; }
+  /// The method's own counters for STATUS and reports, appended by name.
+  virtual void counters(NamedCounters& out) const { (void)out; }
+};
+
+}  // namespace mocart

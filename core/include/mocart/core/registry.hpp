@@ -1,0 +1,120 @@
+// The one registry of the estimator's inputs and methods: ids, names, channels, plot colours and how each method is
+// made. Everything that needs a name, a bit, a channel or a colour of an input or a method takes it from here: the
+// estimator, EstimatorNode's counters, the config loader, the channel table (common/channels.hpp), playback,
+// loginfo, logdiff, eval and its plots. docs/contributing.md shows how to add a method or a sensor.
+// Plain data: the channel names are strings the bus layer (common/) reads; nothing here knows the bus.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <string_view>
+
+namespace mocart {
+
+class EstimationMethod;
+struct EstimatorConfig;
+
+// ---- Inputs -------------------------------------------------------------------------------------------------------
+
+/// The estimator's input streams. The order is the processing order at equal instants: a gyro sample ending at t
+/// belongs to the encoder interval ending at t, and a mocap frame at t is placed with the pose at t.
+enum class Stream : int { kGyro = 0, kEncoders = 1, kMocap = 2 };
+constexpr int kNumStreams = 3;
+
+struct InputInfo {
+  Stream stream;
+  const char* name;     ///< in counters (received_<name>), config (estimator.expected_inputs) and reports
+  const char* channel;  ///< the bus channel it arrives on
+  const char* type;     ///< its LCM type
+  int32_t stale_bit;    ///< its bit in CartPose::stale_inputs (cart_pose_t.STALE_*)
+};
+
+/// Indexed by Stream.
+inline constexpr InputInfo kInputs[kNumStreams] = {
+    {Stream::kGyro, "gyro", "GYRO", "mocart.gyro_t", 2},
+    {Stream::kEncoders, "encoders", "ENCODERS", "mocart.encoders_t", 1},
+    {Stream::kMocap, "mocap", "MOCAP", "mocart.mocap_frame_t", 4},
+};
+constexpr const InputInfo& input(Stream s) { return kInputs[static_cast<int>(s)]; }
+const char* streamName(Stream s);
+/// The input on this channel, nullptr if none.
+const InputInfo* inputByChannel(std::string_view channel);
+const InputInfo* inputByName(std::string_view name);
+
+// ---- Methods ------------------------------------------------------------------------------------------------------
+
+/// A method's id: cart_pose_t.method on the wire (cart_pose_t.METHOD_*). The paper's four are named here; a
+/// method added later takes the next number (a row below and a METHOD_ constant in lcmtypes/mocart/cart_pose_t.lcm).
+enum class Method : int8_t { kFoot = 1, kFootRaw = 2, kOdom = 3, kGyro = 4 };
+
+struct Rgb {
+  uint8_t r, g, b;
+};
+
+/// Makes the object that computes a method's poses from the estimator's configuration.
+using MethodFactory = std::unique_ptr<EstimationMethod> (*)(const EstimatorConfig&);
+
+struct MethodInfo {
+  Method id;
+  const char* name;          ///< in config (estimator.markers_method), reports, plots, counters
+  const char* channel;       ///< the channel its poses are published on (mocart.cart_pose_t)
+  Rgb colour;                ///< in every plot
+  bool straight_paths_only;  ///< valid on straight paths only (the evaluation skips it on closed paths)
+  const char* summary;       ///< one line for reports and docs
+  /// Makes its object; nullptr if another row's object also produces this method's poses (foot makes foot_raw).
+  MethodFactory make;
+};
+
+std::unique_ptr<EstimationMethod> makeFootMethod(const EstimatorConfig& c);
+std::unique_ptr<EstimationMethod> makeOdomMethod(const EstimatorConfig& c);
+std::unique_ptr<EstimationMethod> makeGyroMethod(const EstimatorConfig& c);
+
+/// The built-in methods, in report order.
+inline const MethodInfo kBuiltinMethods[] = {
+    {Method::kFootRaw,
+     "foot_raw",
+     "CART_POSE_FOOT_RAW",
+     {255, 140, 0},
+     true,
+     "foot-referenced, raw leap-frog (Eq. 1-2)",
+     nullptr},
+    {Method::kFoot,
+     "foot",
+     "CART_POSE_FOOT",
+     {40, 160, 40},
+     true,
+     "foot-referenced with the speed Kalman filter (Eq. 1-2)",
+     makeFootMethod},
+    {Method::kOdom, "odom", "CART_POSE_ODOM", {220, 40, 40}, false, "wheel odometry (Eq. 3-4)", makeOdomMethod},
+    {Method::kGyro, "gyro", "CART_POSE_GYRO", {20, 90, 200}, false, "gyro-enhanced odometry (Eq. 5)", makeGyroMethod},
+};
+
+/// Every method: the built-in ones, then any added with addMethod, in that order.
+const std::deque<MethodInfo>& methods();
+/// The row of a method, nullptr if unknown.
+const MethodInfo* methodInfo(Method m);
+const MethodInfo* methodByName(std::string_view name);
+const MethodInfo* methodByChannel(std::string_view channel);
+/// The method's name, "unknown" if it is not registered.
+const char* methodName(Method m);
+/// Changes whenever methods are added or removed (for tables derived from the registry).
+int registryGeneration();
+
+/// Adds a method at run time (a plug-in or a test); throws std::invalid_argument if its id, name or channel is taken.
+void addMethod(const MethodInfo& m);
+/// Removes a method added with addMethod.
+void removeMethod(Method m);
+/// A method added for the lifetime of this object (tests).
+class ScopedMethod {
+ public:
+  explicit ScopedMethod(const MethodInfo& m) : id_(m.id) { addMethod(m); }
+  ~ScopedMethod() { removeMethod(id_); }
+  ScopedMethod(const ScopedMethod&) = delete;
+  ScopedMethod& operator=(const ScopedMethod&) = delete;
+
+ private:
+  Method id_;
+};
+
+}  // namespace mocart

@@ -1,0 +1,78 @@
+#include "mocart/core/registry.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace mocart {
+
+namespace {
+std::deque<MethodInfo>& table() {
+  static std::deque<MethodInfo> t(std::begin(kBuiltinMethods), std::end(kBuiltinMethods));
+  return t;
+}
+int generation = 0;
+
+template <class Pred>
+const MethodInfo* findMethod(Pred p) {
+  const auto& t = table();
+  const auto it = std::find_if(t.begin(), t.end(), p);
+  return it == t.end() ? nullptr : &*it;
+}
+}  // namespace
+
+const char* streamName(Stream s) {
+  const int i = static_cast<int>(s);
+  return i >= 0 && i < kNumStreams ? kInputs[i].name : "unknown";
+}
+
+const InputInfo* inputByChannel(std::string_view channel) {
+  for (const InputInfo& i : kInputs) {
+    if (channel == i.channel) return &i;
+  }
+  return nullptr;
+}
+
+const InputInfo* inputByName(std::string_view name) {
+  for (const InputInfo& i : kInputs) {
+    if (name == i.name) return &i;
+  }
+  return nullptr;
+}
+
+const std::deque<MethodInfo>& methods() { return table(); }
+const MethodInfo* methodInfo(Method m) {
+  return findMethod([m](const MethodInfo& i) { return i.id == m; });
+}
+const MethodInfo* methodByName(std::string_view name) {
+  return findMethod([name](const MethodInfo& i) { return name == i.name; });
+}
+const MethodInfo* methodByChannel(std::string_view channel) {
+  return findMethod([channel](const MethodInfo& i) { return channel == i.channel; });
+}
+const char* methodName(Method m) {
+  const MethodInfo* i = methodInfo(m);
+  return i ? i->name : "unknown";
+}
+int registryGeneration() { return generation; }
+
+void addMethod(const MethodInfo& m) {
+  if (methodInfo(m.id) || methodByName(m.name) || methodByChannel(m.channel)) {
+    throw std::invalid_argument(std::string("method ") + m.name + ": its id, name or channel is already registered");
+  }
+  table().push_back(m);
+  ++generation;
+}
+
+void removeMethod(Method m) {
+  auto& t = table();
+  const auto builtin = std::size(kBuiltinMethods);
+  const auto it = std::find_if(t.begin() + static_cast<std::ptrdiff_t>(builtin), t.end(),
+                               [m](const MethodInfo& i) { return i.id == m; });
+  if (it != t.end()) {
+    t.erase(it);
+    ++generation;
+  }
+}
+
+}  // namespace mocart
