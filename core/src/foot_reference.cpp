@@ -4,137 +4,189 @@
 
 namespace mocart {
 
+namespace {
+
+Foot otherFoot(Foot stance) { return stance == Foot::kLeft ? Foot::kRight : Foot::kLeft; }
+
+/// CartPose::covariance is (x, y, yaw) row-major: the slot of a diagonal element.
+enum PoseCovarianceSlot : int { kCovXX = 0, kCovYY = 4, kCovYawYaw = 8 };
+
+}  // namespace
+
 FootReferenced::FootReferenced(FootConfig c) : cfg_(std::move(c)), kf_(cfg_.kalman) {}
 
-FootReferenced::FootObs FootReferenced::observe(const MocapFrame& f, const std::vector<std::string>& labels) const {
-  FootObs o;
-  o.p.assign(labels.size(), Eigen::Vector3d::Constant(kNaN));
+FootReferenced::FootObservation FootReferenced::observe(const MocapFrame& f,
+                                                        const std::vector<std::string>& labels) const {
+  FootObservation o;
+  o.markers_m.assign(labels.size(), Eigen::Vector3d::Constant(kNaN));
   for (const Marker& m : f.markers) {
     if (!m.visible || !m.p_m.allFinite()) continue;
     for (size_t i = 0; i < labels.size(); ++i) {
       if (m.label == labels[i]) {
-        o.p[i] = m.p_m;
-        if (!(m.p_m.z() >= o.height_m)) o.height_m = m.p_m.z();  // NaN-safe min
+        o.markers_m[i] = m.p_m;
+        if (!(m.p_m.z() >= o.lowest_z_m)) o.lowest_z_m = m.p_m.z();  // NaN-safe min
       }
     }
   }
   return o;
 }
 
-std::optional<double> FootReferenced::meanForwardVelocity(const FootObs& prev, const FootObs& cur, double dt) {
-  // Eq. 1: the cart's speed is minus the stance foot's forward speed in the cart frame. A real foot rolls (heel
-  // strike to foot flat to toe-off): the marker nearest the floor is the one at the contact, still in the world.
-  int best = -1;
-  for (size_t i = 0; i < cur.p.size() && i < prev.p.size(); ++i) {
-    if (cur.p[i].allFinite() && prev.p[i].allFinite() && (best < 0 || cur.p[i].z() < cur.p[best].z())) {
-      best = static_cast<int>(i);
+std::optional<double> FootReferenced::contactMarkerVelocity(const FootObservation& prev, const FootObservation& cur,
+                                                            double dt_s) {
+  // A real foot rolls (heel strike to foot flat to toe-off): the marker nearest the floor is the one at the contact,
+  // still in the world.
+  int contact = -1;
+  for (size_t i = 0; i < cur.markers_m.size() && i < prev.markers_m.size(); ++i) {
+    if (cur.markers_m[i].allFinite() && prev.markers_m[i].allFinite() &&
+        (contact < 0 || cur.markers_m[i].z() < cur.markers_m[contact].z())) {
+      contact = static_cast<int>(i);
     }
   }
-  if (best < 0) return std::nullopt;
-  return (cur.p[best].x() - prev.p[best].x()) / dt;
+  if (contact < 0) return std::nullopt;
+  return (cur.markers_m[contact].x() - prev.markers_m[contact].x()) / dt_s;
 }
 
 FootStep FootReferenced::update(const MocapFrame& f) {
   FootStep step;
   ++counters_.frames;
-  Prev cur{f.time_us, observe(f, cfg_.left_markers), observe(f, cfg_.right_markers)};
+  const FeetObservation cur{f.time_us, observe(f, cfg_.left_markers), observe(f, cfg_.right_markers)};
   if (!prev_) {
-    prev_ = cur;
-    time_us_ = f.time_us;
+    advance(cur);
     return step;
   }
-  const double dt = static_cast<double>(f.time_us - prev_->time_us) * 1e-6;
-  if (!(dt > 0.0)) return step;  // the caller delivers frames in time order; equal times carry nothing new
-  if (dt > cfg_.max_frame_gap_s) {
+  const double dt_s = static_cast<double>(f.time_us - prev_->time_us) * 1e-6;
+  if (!(dt_s > 0.0)) return step;  // the caller delivers frames in time order; equal times carry nothing new
+  if (dt_s > cfg_.max_frame_gap_s) {
     ++counters_.frame_gaps;
-    kf_.predict(dt);
-    prev_ = cur;
-    time_us_ = f.time_us;
+    kf_.predict(dt_s);
+    advance(cur);
     return step;
   }
+  const Support s = support(cur);
+  chooseStance(s, f.time_us);
+  step.stance = stance_;
+  const CartSpeedMeasurements m = measureCartSpeed(cur, s, dt_s);
+  leapFrogStep(m, dt_s, step);
+  filterStep(m, dt_s);
+  advance(cur);
+  return step;
+}
 
-  // Stance foot: the lower one, with hysteresis, and only if it is near the floor. An occluded stance foot keeps
-  // its role for occlusion_hold_s: the other foot being the only one seen does not make it the stance foot.
-  const double hl = cur.left.height_m, hr = cur.right.height_m;
-  const bool l_ok = std::isfinite(hl) && hl < cfg_.stance_max_height_m;
-  const bool r_ok = std::isfinite(hr) && hr < cfg_.stance_max_height_m;
-  const bool stance_visible =
-      (stance_ == Foot::kLeft && std::isfinite(hl)) || (stance_ == Foot::kRight && std::isfinite(hr));
-  if (stance_visible) stance_seen_us_ = f.time_us;
+FootReferenced::Support FootReferenced::support(const FeetObservation& feet) const {
+  Support s;
+  s.left_z_m = feet.left.lowest_z_m;
+  s.right_z_m = feet.right.lowest_z_m;
+  s.left_grounded = std::isfinite(s.left_z_m) && s.left_z_m < cfg_.stance_max_height_m;
+  s.right_grounded = std::isfinite(s.right_z_m) && s.right_z_m < cfg_.stance_max_height_m;
+  return s;
+}
+
+void FootReferenced::chooseStance(const Support& s, int64_t time_us) {
+  // The lower grounded foot, with hysteresis. An occluded stance foot keeps its role for occlusion_hold_s: the other
+  // foot being the only one seen does not make it the stance foot.
+  const bool stance_visible = s.seen(stance_);
+  if (stance_visible) stance_seen_us_ = time_us;
   const bool hold = stance_ != Foot::kNone && !stance_visible &&
-                    static_cast<double>(f.time_us - stance_seen_us_) * 1e-6 < cfg_.occlusion_hold_s;
-  if (hold) {
-    // keep the occluded stance foot
-  } else if (l_ok && r_ok) {
+                    static_cast<double>(time_us - stance_seen_us_) * 1e-6 < cfg_.occlusion_hold_s;
+  if (hold) return;
+  if (s.left_grounded && s.right_grounded) {
     if (stance_ == Foot::kNone)
-      stance_ = hl <= hr ? Foot::kLeft : Foot::kRight;
-    else if (stance_ == Foot::kLeft && hr < hl - cfg_.switch_margin_m)
+      stance_ = s.left_z_m <= s.right_z_m ? Foot::kLeft : Foot::kRight;
+    else if (stance_ == Foot::kLeft && s.right_z_m < s.left_z_m - cfg_.switch_margin_m)
       stance_ = Foot::kRight;
-    else if (stance_ == Foot::kRight && hl < hr - cfg_.switch_margin_m)
+    else if (stance_ == Foot::kRight && s.left_z_m < s.right_z_m - cfg_.switch_margin_m)
       stance_ = Foot::kLeft;
-  } else if (l_ok) {
+  } else if (s.left_grounded) {
     stance_ = Foot::kLeft;
-  } else if (r_ok) {
+  } else if (s.right_grounded) {
     stance_ = Foot::kRight;
   }  // neither visible near the floor: keep the last stance foot
-  if (stance_ != Foot::kNone && !stance_visible && !hold) stance_seen_us_ = f.time_us;
-  step.stance = stance_;
+  if (stance_ != Foot::kNone && !stance_visible) stance_seen_us_ = time_us;
+}
 
-  const auto vl = meanForwardVelocity(prev_->left, cur.left, dt);
-  const auto vr = meanForwardVelocity(prev_->right, cur.right, dt);
+FootReferenced::CartSpeedMeasurements FootReferenced::measureCartSpeed(const FeetObservation& cur, const Support& s,
+                                                                       double dt_s) const {
+  // Eq. 1: the cart's speed is minus the stance foot's forward speed in the cart frame.
+  auto cartSpeedFrom = [&](Foot foot) -> std::optional<double> {
+    const std::optional<double> v = contactMarkerVelocity(prev_->of(foot), cur.of(foot), dt_s);
+    if (!v) return std::nullopt;
+    return -*v;
+  };
+  CartSpeedMeasurements m;
   // Only a grounded foot is still in the world: a stance foot seen above the floor has lifted into swing.
-  const bool stance_grounded = stance_ == Foot::kLeft ? l_ok : stance_ == Foot::kRight ? r_ok : false;
-  const std::optional<double> v_stance = !stance_grounded ? std::nullopt : stance_ == Foot::kLeft ? vl : vr;
+  if (s.grounded(stance_)) m.from_stance_mps = cartSpeedFrom(stance_);
+  const Foot other = otherFoot(stance_);
+  m.from_other_mps = cartSpeedFrom(other);
+  m.other_grounded = s.grounded(other);
+  m.double_support =
+      s.left_grounded && s.right_grounded && std::abs(s.left_z_m - s.right_z_m) < cfg_.double_support_dz_m;
+  return m;
+}
 
-  // Raw method, Eq. 2: distance is the sum of stance-foot displacements (nothing is added without one).
-  if (v_stance) {
-    raw_speed_mps_ = -*v_stance;
-    raw_distance_m_ += raw_speed_mps_ * dt;
-    step.measured = true;
-    step.raw_speed_mps = raw_speed_mps_;
-  } else {
+void FootReferenced::leapFrogStep(const CartSpeedMeasurements& m, double dt_s, FootStep& step) {
+  // Nothing is added without a stance-foot displacement.
+  if (!m.from_stance_mps) {
     ++counters_.frames_without_stance;
+    return;
   }
+  raw_speed_mps_ = *m.from_stance_mps;
+  raw_distance_m_ += raw_speed_mps_ * dt_s;
+  step.measured = true;
+  step.raw_speed_mps = raw_speed_mps_;
+}
 
-  // Kalman filter: predict through gaps; update with the stance foot, and in double support with both feet.
-  // A stance-foot measurement the gate rejects while the other grounded foot agrees with the filter means the
-  // stance decision was wrong (the feet were confused during an occlusion): use the other foot and switch.
-  kf_.predict(dt);
-  const auto& v_other_opt = stance_ == Foot::kLeft ? vr : vl;
-  const double zs = v_stance ? -*v_stance : kNaN;        // cart speed from the stance foot
-  const double zo = v_other_opt ? -*v_other_opt : kNaN;  // and from the other foot
-  const bool other_grounded = stance_ == Foot::kLeft ? r_ok : l_ok;
-  const bool double_support = l_ok && r_ok && std::abs(hl - hr) < cfg_.double_support_dz_m;
-  const bool have_s = std::isfinite(zs), have_o = std::isfinite(zo);
-  bool accepted = have_s && kf_.updateSpeed(zs);
-  // Overruling the height-based stance decision needs a filter that has earned trust (it has followed the feet
-  // for a while); a filter that starts wrong (e.g. a recording that begins mid-stride) re-acquires instead.
+void FootReferenced::filterStep(const CartSpeedMeasurements& m, double dt_s) {
+  kf_.predict(dt_s);
+  const bool accepted = updateFilterWithFeet(m);
+  trackRejections(m, accepted);
+  if (accepted) ++accepted_total_;
+}
+
+bool FootReferenced::updateFilterWithFeet(const CartSpeedMeasurements& m) {
+  // The stance foot always; in double support both feet. A stance-foot measurement the gate rejects while the other
+  // grounded foot agrees with the filter means the stance decision was wrong (the feet were confused during an
+  // occlusion): use the other foot and switch.
+  const double from_stance_mps = m.from_stance_mps.value_or(kNaN);
+  const double from_other_mps = m.from_other_mps.value_or(kNaN);
+  const bool have_stance = std::isfinite(from_stance_mps), have_other = std::isfinite(from_other_mps);
+  const bool stance_accepted = have_stance && kf_.updateSpeed(from_stance_mps);
+  const bool stance_rejected = have_stance && !stance_accepted;
+  // Overruling the height-based stance decision needs a filter that has earned trust (it has followed the feet for a
+  // while); a filter that starts wrong (e.g. a recording that begins mid-stride) re-acquires instead.
   const bool trusted = accepted_total_ >= cfg_.trust_after_accepted;
-  if (have_o && (double_support || (have_s && !accepted && other_grounded && trusted))) {
-    const bool ok = kf_.updateSpeed(zo);
-    if (ok && have_s && !accepted && !double_support) {
-      stance_ = stance_ == Foot::kLeft ? Foot::kRight : Foot::kLeft;
-      ++counters_.stance_corrected;
-    }
-    accepted = accepted || ok;
+  const bool may_overrule = stance_rejected && m.other_grounded && trusted;
+  if (!have_other || !(m.double_support || may_overrule)) return stance_accepted;
+  const bool other_accepted = kf_.updateSpeed(from_other_mps);
+  if (other_accepted && stance_rejected && !m.double_support) {
+    stance_ = otherFoot(stance_);
+    ++counters_.stance_corrected;
   }
-  const bool had_measurement = have_s || (have_o && other_grounded);
-  if (had_measurement && !accepted) {
-    ++counters_.gated;
-    if (++consecutive_rejects_ >= cfg_.max_consecutive_rejects) {
-      // A long run in which no foot agrees with the filter: the filter, not the feet, is wrong. Re-acquire on the
-      // geometric evidence, the stance foot chosen by height.
-      kf_.resetSpeed(have_s ? zs : zo, cfg_.kalman.speed_meas_noise_mps);
-      ++counters_.reacquired;
-      consecutive_rejects_ = 0;
-    }
-  } else if (accepted) {
+  return stance_accepted || other_accepted;
+}
+
+void FootReferenced::trackRejections(const CartSpeedMeasurements& m, bool accepted) {
+  const double from_stance_mps = m.from_stance_mps.value_or(kNaN);
+  const double from_other_mps = m.from_other_mps.value_or(kNaN);
+  const bool have_stance = std::isfinite(from_stance_mps);
+  const bool had_measurement = have_stance || (std::isfinite(from_other_mps) && m.other_grounded);
+  if (accepted) {
+    consecutive_rejects_ = 0;
+    return;
+  }
+  if (!had_measurement) return;
+  ++counters_.gated;
+  if (++consecutive_rejects_ >= cfg_.max_consecutive_rejects) {
+    // A long run in which no foot agrees with the filter: the filter, not the feet, is wrong. Re-acquire on the
+    // geometric evidence, the stance foot chosen by height.
+    kf_.resetSpeed(have_stance ? from_stance_mps : from_other_mps, cfg_.kalman.speed_meas_noise_mps);
+    ++counters_.reacquired;
     consecutive_rejects_ = 0;
   }
-  if (accepted) ++accepted_total_;
+}
+
+void FootReferenced::advance(const FeetObservation& cur) {
   prev_ = cur;
-  time_us_ = f.time_us;
-  return step;
+  time_us_ = cur.time_us;
 }
 
 CartPose FootReferenced::filteredPose() const {
@@ -144,9 +196,10 @@ CartPose FootReferenced::filteredPose() const {
   p.x_m = kf_.distance();
   p.forward_speed_mps = kf_.speed();
   p.distance_m = kf_.distance();
-  p.covariance[0] = kf_.covariance()(0, 0);
-  p.covariance[4] = 0.0;
-  p.covariance[8] = 0.0;
+  // The method measures only the distance along a straight path: y and yaw stay 0, and so do their variances.
+  p.covariance[kCovXX] = kf_.covariance()(SpeedKalman::kDistance, SpeedKalman::kDistance);
+  p.covariance[kCovYY] = 0.0;
+  p.covariance[kCovYawYaw] = 0.0;
   p.valid = prev_.has_value();
   return p;
 }

@@ -4,7 +4,9 @@
 
 namespace mocart {
 
-SpeedKalman::SpeedKalman(SpeedKalmanConfig c) : cfg_(c) { P_(1, 1) = c.initial_speed_sd_mps * c.initial_speed_sd_mps; }
+SpeedKalman::SpeedKalman(SpeedKalmanConfig c) : cfg_(c) {
+  P_(kSpeed, kSpeed) = c.initial_speed_sd_mps * c.initial_speed_sd_mps;
+}
 
 void SpeedKalman::predict(double dt_s) {
   if (!(dt_s > 0.0)) return;
@@ -19,26 +21,26 @@ void SpeedKalman::predict(double dt_s) {
 }
 
 void SpeedKalman::resetSpeed(double v_mps, double sd_mps) {
-  x_(1) = v_mps;
-  P_(0, 1) = P_(1, 0) = 0.0;
-  P_(1, 1) = sd_mps * sd_mps;
+  x_(kSpeed) = v_mps;
+  P_(kDistance, kSpeed) = P_(kSpeed, kDistance) = 0.0;
+  P_(kSpeed, kSpeed) = sd_mps * sd_mps;
 }
 
 bool SpeedKalman::updateSpeed(double v_mps) { return updateSpeed(v_mps, cfg_.speed_meas_noise_mps); }
 
 bool SpeedKalman::updateSpeed(double v_mps, double sd_mps) {
   if (!std::isfinite(v_mps) || !(sd_mps > 0.0)) return false;
-  // H = [0 1]
-  const double innovation = v_mps - x_(1);
-  const double S = P_(1, 1) + sd_mps * sd_mps;
+  // H = [0 1]: the speed is measured directly.
+  const double innovation = v_mps - x_(kSpeed);
+  const double S = P_(kSpeed, kSpeed) + sd_mps * sd_mps;
   last_nis_ = std::abs(innovation) / std::sqrt(S);
   if (last_nis_ > cfg_.gate_sigma) return false;
-  const Eigen::Vector2d K = P_.col(1) / S;
+  const Eigen::Vector2d K = P_.col(kSpeed) / S;
   x_ += K * innovation;
   // Joseph form keeps P symmetric and positive.
   Eigen::Matrix2d IKH = Eigen::Matrix2d::Identity();
-  IKH(0, 1) -= K(0);
-  IKH(1, 1) -= K(1);
+  IKH(kDistance, kSpeed) -= K(kDistance);
+  IKH(kSpeed, kSpeed) -= K(kSpeed);
   P_ = IKH * P_ * IKH.transpose() + (sd_mps * sd_mps) * K * K.transpose();
   return true;
 }

@@ -76,6 +76,26 @@ TEST(WheelOdometry, FirstSampleSetsOriginAndPureRotationStaysInPlace) {
   EXPECT_NEAR(p->yaw_rate_radps, kPi / 2, 1e-3);
 }
 
+// The headers' promise: update() always returns a pose, the first one at the origin (odometry valid, gyro not yet).
+TEST(Odometry, TheFirstSampleGivesAPoseAtTheOrigin) {
+  WheelOdometry o(geom());
+  const std::optional<CartPose> w = o.update(enc(5000, 123, -45));
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->time_us, 5000);
+  EXPECT_TRUE(w->valid);
+  EXPECT_EQ(w->x_m, 0.0);
+  EXPECT_EQ(w->y_m, 0.0);
+  EXPECT_EQ(w->yaw_rad, 0.0);
+  EXPECT_EQ(w->forward_speed_mps, 0.0);
+  GyroOdometry g(geom(), GyroBiasConfig{1.0});
+  const std::optional<CartPose> h = g.update(enc(5000, 123, -45));
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->time_us, 5000);
+  EXPECT_FALSE(h->valid);  // no heading yet: no gyro data, no bias estimate
+  EXPECT_EQ(h->x_m, 0.0);
+  EXPECT_EQ(h->yaw_rad, 0.0);
+}
+
 TEST(GyroOdometry, BiasFromInitialStandstillIsRemoved) {
   GyroOdometry g(geom(), GyroBiasConfig{1.0});
   const double bias = 0.01;  // rad/s

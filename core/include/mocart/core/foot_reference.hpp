@@ -6,6 +6,7 @@
 #include "mocart/core/kalman.hpp"
 #include "mocart/core/samples.hpp"
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,20 +56,57 @@ class FootReferenced {
   bool started() const { return prev_.has_value(); }
 
  private:
-  struct FootObs {
-    double height_m = kNaN;          // lowest visible marker z
-    std::vector<Eigen::Vector3d> p;  // per configured label (NaN if not visible)
+  /// One foot in one frame (cart frame).
+  struct FootObservation {
+    double lowest_z_m = kNaN;                // height of its lowest visible marker above the floor, m
+    std::vector<Eigen::Vector3d> markers_m;  // one per configured label, NaN where not visible, m
   };
-  FootObs observe(const MocapFrame& f, const std::vector<std::string>& labels) const;
-  static std::optional<double> meanForwardVelocity(const FootObs& prev, const FootObs& cur, double dt);
+  /// Both feet in one frame.
+  struct FeetObservation {
+    int64_t time_us = 0;
+    FootObservation left, right;
+    const FootObservation& of(Foot foot) const { return foot == Foot::kLeft ? left : right; }
+  };
+  /// Which feet are on the floor in this frame (lowest marker seen and below stance_max_height_m).
+  struct Support {
+    double left_z_m = kNaN, right_z_m = kNaN;  // each foot's lowest marker height, m (NaN: foot not seen)
+    bool left_grounded = false, right_grounded = false;
+    bool grounded(Foot foot) const {
+      return foot == Foot::kLeft ? left_grounded : foot == Foot::kRight ? right_grounded : false;
+    }
+    bool seen(Foot foot) const {
+      return std::isfinite(foot == Foot::kLeft ? left_z_m : foot == Foot::kRight ? right_z_m : kNaN);
+    }
+  };
+  /// Eq. 1 over the last frame interval: the cart's forward speed measured by each foot, m/s.
+  struct CartSpeedMeasurements {
+    std::optional<double> from_stance_mps;  // only from a grounded stance foot
+    std::optional<double> from_other_mps;   // from the other foot, grounded or not
+    bool other_grounded = false;
+    bool double_support = false;  // both feet grounded within double_support_dz_m of each other
+  };
+
+  FootObservation observe(const MocapFrame& f, const std::vector<std::string>& labels) const;
+  /// Forward velocity (m/s, cart frame) of the foot's marker nearest the floor among those seen in both frames.
+  static std::optional<double> contactMarkerVelocity(const FootObservation& prev, const FootObservation& cur,
+                                                     double dt_s);
+  Support support(const FeetObservation& feet) const;
+  /// The stance foot by height, with hysteresis and an occlusion hold; updates stance_.
+  void chooseStance(const Support& s, int64_t time_us);
+  CartSpeedMeasurements measureCartSpeed(const FeetObservation& cur, const Support& s, double dt_s) const;
+  /// Eq. 2, the raw (leap-frog) method: the distance is the sum of stance-foot displacements.
+  void leapFrogStep(const CartSpeedMeasurements& m, double dt_s, FootStep& step);
+  /// The Kalman filter over one frame interval: predict, update with the feet, re-acquire when lost.
+  void filterStep(const CartSpeedMeasurements& m, double dt_s);
+  /// The measurement updates; true if any foot's measurement passed the gate. May correct the stance foot.
+  bool updateFilterWithFeet(const CartSpeedMeasurements& m);
+  /// Counts a frame whose measurements the gate all rejected; after a run of them, resets the speed.
+  void trackRejections(const CartSpeedMeasurements& m, bool accepted);
+  void advance(const FeetObservation& cur);
 
   FootConfig cfg_;
   SpeedKalman kf_;
-  struct Prev {
-    int64_t time_us;
-    FootObs left, right;
-  };
-  std::optional<Prev> prev_;
+  std::optional<FeetObservation> prev_;
   Foot stance_ = Foot::kNone;
   double raw_distance_m_ = 0.0;
   double raw_speed_mps_ = 0.0;

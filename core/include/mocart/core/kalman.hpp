@@ -15,6 +15,12 @@ struct SpeedKalmanConfig {
 /// State x = [s, v]: distance along the path (m) and forward speed (m/s).
 class SpeedKalman {
  public:
+  /// Index of each state in x, and of its row and column in the covariance P.
+  enum StateIndex : int {
+    kDistance = 0,  ///< s, m
+    kSpeed = 1,     ///< v, m/s
+  };
+
   explicit SpeedKalman(SpeedKalmanConfig c);
   /// Time update over dt seconds (constant-velocity model, white acceleration noise).
   void predict(double dt_s);
@@ -24,8 +30,9 @@ class SpeedKalman {
   bool updateSpeed(double v_mps, double sd_mps);
   /// Re-initialise the speed (m/s) with the given s.d., keeping the distance; clears its correlations.
   void resetSpeed(double v_mps, double sd_mps);
-  double distance() const { return x_(0); }
-  double speed() const { return x_(1); }
+  double distance() const { return x_(kDistance); }
+  double speed() const { return x_(kSpeed); }
+  /// P, indexed by StateIndex: covariance()(kDistance, kDistance) is the distance variance, m^2.
   const Eigen::Matrix2d& covariance() const { return P_; }
   /// Normalised innovation of the last update attempt (in s.d.).
   double lastInnovationSigma() const { return last_nis_; }

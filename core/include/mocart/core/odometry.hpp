@@ -39,7 +39,8 @@ Planar deadReckonStep(const Planar& p, double ds_m, double dyaw_rad);
 class WheelOdometry {
  public:
   explicit WheelOdometry(WheelGeometry g) : geom_(g) {}
-  /// Returns the pose after this sample, or nullopt for the first sample (it sets the origin).
+  /// Returns the pose after this sample; always a value. The first sample sets the origin: its pose is valid, at
+  /// (0, 0, 0) with zero speed.
   std::optional<CartPose> update(const EncoderSample& s);
   /// The counts jumped (a device restart): the next increments are taken from s; the pose carries on.
   void rebase(const EncoderSample& s) {
@@ -68,7 +69,9 @@ class GyroOdometry {
   GyroOdometry(WheelGeometry g, GyroBiasConfig b) : geom_(g), bias_cfg_(b) {}
   /// Feed gyro samples in time order. Returns false if the sample was rejected (invalid or non-finite).
   bool addGyro(const GyroSample& s);
-  /// Feed encoder samples in time order (after every gyro sample up to the same instant).
+  /// Feed encoder samples in time order (after every gyro sample up to the same instant). Returns the pose after
+  /// this sample; always a value. The first sample sets the origin and gives a pose marked not valid; later poses are
+  /// valid once the heading can be trusted (moving with gyro data, or still for min_still_s).
   std::optional<CartPose> update(const EncoderSample& s);
   /// As WheelOdometry::rebase; the gyro keeps integrating the heading across the jump.
   void rebase(const EncoderSample& s) {
