@@ -2,7 +2,8 @@
 # value of the wrong type or out of range stops the program at start with the file, the key and what was expected.
 # Use with --config on any process or tool. docs/config.md explains each key.
 
-cart:                              # the cart as the estimator believes it to be (calibrated values go here)
+cart:                              # the cart as the estimator believes it to be (calibrated values go here);
+                                   # the simulation's true cart is sim.cart, not this
   left_wheel_diameter_m: 0.2032    # m, default 0.2032 (8 in)
   right_wheel_diameter_m: 0.2032   # m, default 0.2032
   counts_per_rev: 4096             # encoder ticks per wheel revolution after quadrature, default 4096
@@ -44,6 +45,12 @@ lcm:
   url: ""                          # LCM URL; "" = $LCM_DEFAULT_URL or LCM's default. --lcm-url overrides.
 
 sim:                               # the simulation (drivers with --sim, mocart-simlog); see docs/simulation.md
+  cart:                            # the simulated cart as built, independent of `cart:` above (what the estimator
+                                   # believes); its true geometry is this times (1 + sim.encoders.*_error)
+    left_wheel_diameter_m: 0.2032  # m, default 0.2032 (8 in)
+    right_wheel_diameter_m: 0.2032 # m, default 0.2032
+    counts_per_rev: 4096           # encoder ticks per wheel revolution after quadrature, default 4096
+    wheel_separation_m: 0.60       # m between the rear wheels' contact lines, default 0.60
   truth_rate_hz: 100               # Hz of GROUND_TRUTH, default 100
   corner_radius_m: 1.0             # m, rounded corners of rectangles and file paths, default 1.0
   rect_long_m: 36.0                # m, long side of the corridor rectangle, default 36

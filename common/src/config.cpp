@@ -225,6 +225,8 @@ void readEstimator(Section s, EstimatorConfig& e) {
 }
 
 void readSim(Section s, sim::ScenarioConfig& c) {
+  // The simulated cart as built, independent of what `cart:` tells the estimator; the truth adds sim.encoders' errors.
+  readCart(s.sub("cart"), c.nominal);
   s.positive("truth_rate_hz", c.truth_rate_hz, 1000, "Hz");
   s.positive("corner_radius_m", c.corner_radius_m, 100, "m");
   s.positive("rect_long_m", c.rect_long_m, 10000, "m");
@@ -345,10 +347,7 @@ void readDrivers(Section s, DriversConfig& d) {
 SessionConfig loadSessionConfig(const std::string& path) {
   SessionConfig cfg;
   cfg.source_file = path;
-  if (path.empty()) {
-    cfg.sim.nominal = cfg.estimator.wheels;
-    return cfg;
-  }
+  if (path.empty()) return cfg;
   YAML::Node root;
   {
     std::ifstream probe(path);
@@ -372,7 +371,6 @@ SessionConfig loadSessionConfig(const std::string& path) {
   l.text("url", cfg.lcm_url);
   l.finish();
   top.finish();
-  cfg.sim.nominal = cfg.estimator.wheels;
   return cfg;
 }
 

@@ -1,11 +1,20 @@
 // Session configuration: values are read, and every mistake names the file, the key and what was expected.
 #include "mocart/config.hpp"
 
+#include "mocart/channels.hpp"
+#include "mocart/convert.hpp"
+#include "mocart/core/geometry.hpp"
+#include "mocart/estimator_node.hpp"
+#include "mocart/sim_events.hpp"
+
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 
 using namespace mocart;
 
@@ -33,7 +42,9 @@ std::string errorOf(const std::string& text) {
 TEST(Config, DefaultsWithoutAFile) {
   const SessionConfig c = loadSessionConfig("");
   EXPECT_EQ(c.estimator.markers_method, Method::kGyro);
+  // By default the simulated cart is built as the estimator believes it to be (before sim.encoders' errors).
   EXPECT_DOUBLE_EQ(c.sim.nominal.separation_m, c.estimator.wheels.separation_m);
+  EXPECT_DOUBLE_EQ(c.sim.nominal.counts_per_rev, c.estimator.wheels.counts_per_rev);
 }
 
 TEST(Config, ReadsValuesIntoTheStructs) {
@@ -44,10 +55,76 @@ TEST(Config, ReadsValuesIntoTheStructs) {
   std::remove(f.c_str());
   EXPECT_DOUBLE_EQ(c.estimator.wheels.separation_m, 0.55);
   EXPECT_DOUBLE_EQ(c.estimator.wheels.counts_per_rev, 2048);
-  EXPECT_DOUBLE_EQ(c.sim.nominal.counts_per_rev, 2048);  // the simulated cart is the configured one
+  EXPECT_DOUBLE_EQ(c.sim.nominal.counts_per_rev, 4096);  // `cart:` is the estimator's belief, not the simulated cart
   EXPECT_EQ(c.estimator.markers_method, Method::kOdom);
   EXPECT_DOUBLE_EQ(c.estimator.foot.kalman.gate_sigma, 4.0);
   EXPECT_DOUBLE_EQ(c.sim.gyro.rate_hz, 200.0);
+}
+
+TEST(Config, SimCartIsTheSimulatedCartAndCartIsNot) {
+  const std::string f = writeTemp(
+      "cart:\n  wheel_separation_m: 0.55\nsim:\n  cart:\n    left_wheel_diameter_m: 0.2\n"
+      "    right_wheel_diameter_m: 0.21\n    counts_per_rev: 1024\n    wheel_separation_m: 0.62\n");
+  const SessionConfig c = loadSessionConfig(f);
+  std::remove(f.c_str());
+  EXPECT_DOUBLE_EQ(c.sim.nominal.left_diameter_m, 0.2);
+  EXPECT_DOUBLE_EQ(c.sim.nominal.right_diameter_m, 0.21);
+  EXPECT_DOUBLE_EQ(c.sim.nominal.counts_per_rev, 1024);
+  EXPECT_DOUBLE_EQ(c.sim.nominal.separation_m, 0.62);
+  EXPECT_DOUBLE_EQ(scenarioFor("straight_20m", c).nominal.separation_m, 0.62);
+  EXPECT_DOUBLE_EQ(c.estimator.wheels.separation_m, 0.55);
+  EXPECT_DOUBLE_EQ(c.estimator.wheels.counts_per_rev, 4096);
+  EXPECT_DOUBLE_EQ(c.estimator.wheels.left_diameter_m, 0.2032);
+  const std::string e = errorOf("sim:\n  cart:\n    wheel_base_m: 0.6\n");
+  EXPECT_NE(e.find("key 'sim.cart.wheel_base_m': unknown key"), std::string::npos) << e;
+}
+
+namespace {
+// One simulated session (mocart-simlog's messages) through the estimator node, as the golden regression runs it.
+struct SessionRun {
+  std::vector<SimEvent> sensors;
+  std::map<std::string, cart_pose_t> final_pose;  // by channel
+};
+SessionRun runSession(const std::string& yaml) {
+  const std::string f = writeTemp(yaml);
+  const SessionConfig cfg = loadSessionConfig(f);
+  std::remove(f.c_str());
+  const sim::Scenario sc(scenarioFor("rectangle_cw", cfg), 1, 1700000000000000);
+  SessionRun run;
+  run.sensors = simEvents(sc, kSimAll, 1.0);
+  EstimatorNode node(cfg.estimator, [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t) {
+    if (ch.rfind("CART_POSE_", 0) != 0) return;
+    if (auto m = decode<cart_pose_t>(b.data(), b.size())) run.final_pose[ch] = *m;
+  });
+  for (const SimEvent& e : run.sensors) node.handle(e.channel, e.bytes.data(), e.bytes.size());
+  node.flush();
+  return run;
+}
+}  // namespace
+
+// `cart:` is what the estimator believes, `sim:` what is true: a calibrated (here: mistaken) cart section changes the
+// estimate, and the simulated session stays the same message for message, byte for byte.
+TEST(Config, TheEstimatorsCartDoesNotMoveTheSimulatedTruth) {
+  const SessionRun truth = runSession("");
+  const SessionRun believed = runSession("cart:\n  counts_per_rev: 4000\n  wheel_separation_m: 0.62\n");
+  ASSERT_EQ(believed.sensors.size(), truth.sensors.size());
+  ASSERT_GT(truth.sensors.size(), 30000u);  // ~117 s of encoders, gyro and mocap at 100 Hz and the truth
+  for (size_t i = 0; i < truth.sensors.size(); ++i) {
+    ASSERT_EQ(believed.sensors[i].channel, truth.sensors[i].channel) << i;
+    ASSERT_EQ(believed.sensors[i].utime, truth.sensors[i].utime) << i;
+    ASSERT_EQ(believed.sensors[i].bytes, truth.sensors[i].bytes) << i << " " << truth.sensors[i].channel;
+  }
+  // Eq. 3 on the same counts: every wheel travel scales by 4096/4000, the heading change by that times 0.60/0.62.
+  const cart_pose_t& a = truth.final_pose.at(channels::kCartPoseOdom);
+  const cart_pose_t& b = believed.final_pose.at(channels::kCartPoseOdom);
+  const double travel = 4096.0 / 4000.0, turn = travel * 0.60 / 0.62;
+  EXPECT_GT(a.distance_m, 100.0);  // the 110 m loop
+  EXPECT_NEAR(b.distance_m, a.distance_m * travel, 1e-9);
+  EXPECT_NEAR(b.yaw_rad, a.yaw_rad * turn, 1e-9);
+  EXPECT_NEAR(a.yaw_rad, -2 * kPi, 0.3);             // one clockwise loop
+  EXPECT_GT(std::abs(b.yaw_rad - a.yaw_rad), 0.05);  // 2 pi (1 - 0.991): 0.057 rad, far beyond rounding
+  // The foot method does not use the wheels at all.
+  EXPECT_EQ(believed.final_pose.at(channels::kCartPoseFoot).x_m, truth.final_pose.at(channels::kCartPoseFoot).x_m);
 }
 
 TEST(Config, OutOfRangeNamesTheKeyAndTheExpectation) {
@@ -245,7 +322,11 @@ std::string documentWith(const std::string& path, const std::string& value) {
 TEST(Config, EveryNumericKeyIsBounded) {
   std::vector<std::string> keys;
   numericLeaves(YAML::LoadFile(MOCART_SOURCE_DIR "/config/session.yaml"), "", keys);
-  ASSERT_GE(keys.size(), 75u);
+  ASSERT_GE(keys.size(), 79u);
+  for (const char* k : {"sim.cart.left_wheel_diameter_m", "sim.cart.right_wheel_diameter_m", "sim.cart.counts_per_rev",
+                        "sim.cart.wheel_separation_m"}) {
+    EXPECT_NE(std::find(keys.begin(), keys.end(), k), keys.end()) << k << " is not in config/session.yaml";
+  }
   for (const std::string& k : keys) {
     const bool list = k == "drivers.mocap.rotation_rpy_deg" || k == "drivers.mocap.translation_m";
     for (const char* v : {"1e300", "-1e300", "1e9", "-1e9"}) {

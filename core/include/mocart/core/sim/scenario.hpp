@@ -43,7 +43,7 @@ struct GaitConfig {
   double pelvis_height_m = 1.0;            ///< m
 };
 
-/// Wheel encoders: systematic geometry errors (truth differs from the configured nominal) and random slip.
+/// Wheel encoders: systematic geometry errors (the true cart differs from its nominal geometry) and random slip.
 struct EncoderModel {
   double rate_hz = 100.0;                   ///< latch rate, Hz
   double left_diameter_error = -0.0015;     ///< true/nominal - 1, left wheel
@@ -96,7 +96,9 @@ struct ScenarioConfig {
   EncoderModel encoders;
   GyroModel gyro;
   MocapModel mocap;
-  WheelGeometry nominal;         ///< the cart's configured geometry (the truth is this times the errors)
+  /// The simulated cart's nominal geometry (sim.cart); the truth is this times (1 + encoders.*_error). Independent
+  /// of the geometry the estimator is given (EstimatorConfig::wheels, `cart:`), so a calibration can be checked.
+  WheelGeometry nominal;
   double truth_rate_hz = 100.0;  ///< ground-truth publication rate, Hz
 };
 
