@@ -73,6 +73,7 @@ std::vector<std::pair<std::string, int64_t>> EstimatorNode::counters() const {
   v.emplace_back("foot_frames_without_stance", f.frames_without_stance);
   v.emplace_back("foot_gated", f.gated);
   v.emplace_back("foot_reacquired", f.reacquired);
+  v.emplace_back("foot_stance_corrected", f.stance_corrected);
   v.emplace_back("foot_frame_gaps", f.frame_gaps);
   v.emplace_back("gyro_bias_ready", est_.gyroBiasReady() ? 1 : 0);
   return v;
