@@ -26,6 +26,12 @@ std::string writeTemp(const std::string& text) {
   std::ofstream(name) << text;
   return name;
 }
+SessionConfig loadText(const std::string& text) {
+  const std::string f = writeTemp(text);
+  const SessionConfig c = loadSessionConfig(f);
+  std::remove(f.c_str());
+  return c;
+}
 std::string errorOf(const std::string& text) {
   const std::string f = writeTemp(text);
   try {
@@ -48,11 +54,9 @@ TEST(Config, DefaultsWithoutAFile) {
 }
 
 TEST(Config, ReadsValuesIntoTheStructs) {
-  const std::string f = writeTemp(
+  const SessionConfig c = loadText(
       "cart:\n  wheel_separation_m: 0.55\n  counts_per_rev: 2048\nestimator:\n  markers_method: odom\n"
       "  foot:\n    kalman:\n      gate_sigma: 4\nsim:\n  gyro:\n    rate_hz: 200\n");
-  const SessionConfig c = loadSessionConfig(f);
-  std::remove(f.c_str());
   EXPECT_DOUBLE_EQ(c.estimator.wheels.separation_m, 0.55);
   EXPECT_DOUBLE_EQ(c.estimator.wheels.counts_per_rev, 2048);
   EXPECT_DOUBLE_EQ(c.sim.nominal.counts_per_rev, 4096);  // `cart:` is the estimator's belief, not the simulated cart
@@ -62,19 +66,15 @@ TEST(Config, ReadsValuesIntoTheStructs) {
 }
 
 TEST(Config, SimCartIsTheSimulatedCartAndCartIsNot) {
-  const std::string f = writeTemp(
+  const SessionConfig c = loadText(
       "cart:\n  wheel_separation_m: 0.55\nsim:\n  cart:\n    left_wheel_diameter_m: 0.2\n"
       "    right_wheel_diameter_m: 0.21\n    counts_per_rev: 1024\n    wheel_separation_m: 0.62\n");
-  const SessionConfig c = loadSessionConfig(f);
-  std::remove(f.c_str());
-  EXPECT_DOUBLE_EQ(c.sim.nominal.left_diameter_m, 0.2);
-  EXPECT_DOUBLE_EQ(c.sim.nominal.right_diameter_m, 0.21);
-  EXPECT_DOUBLE_EQ(c.sim.nominal.counts_per_rev, 1024);
-  EXPECT_DOUBLE_EQ(c.sim.nominal.separation_m, 0.62);
-  EXPECT_DOUBLE_EQ(scenarioFor("straight_20m", c).nominal.separation_m, 0.62);
-  EXPECT_DOUBLE_EQ(c.estimator.wheels.separation_m, 0.55);
-  EXPECT_DOUBLE_EQ(c.estimator.wheels.counts_per_rev, 4096);
-  EXPECT_DOUBLE_EQ(c.estimator.wheels.left_diameter_m, 0.2032);
+  auto geometry = [](const WheelGeometry& g) {
+    return std::vector<double>{g.left_diameter_m, g.right_diameter_m, g.counts_per_rev, g.separation_m};
+  };
+  EXPECT_EQ(geometry(c.sim.nominal), (std::vector<double>{0.2, 0.21, 1024, 0.62}));
+  EXPECT_EQ(geometry(scenarioFor("straight_20m", c).nominal), geometry(c.sim.nominal));
+  EXPECT_EQ(geometry(c.estimator.wheels), (std::vector<double>{0.2032, 0.2032, 4096, 0.55}));
   const std::string e = errorOf("sim:\n  cart:\n    wheel_base_m: 0.6\n");
   EXPECT_NE(e.find("key 'sim.cart.wheel_base_m': unknown key"), std::string::npos) << e;
 }
@@ -86,9 +86,7 @@ struct SessionRun {
   std::map<std::string, cart_pose_t> final_pose;  // by channel
 };
 SessionRun runSession(const std::string& yaml) {
-  const std::string f = writeTemp(yaml);
-  const SessionConfig cfg = loadSessionConfig(f);
-  std::remove(f.c_str());
+  const SessionConfig cfg = loadText(yaml);
   const sim::Scenario sc(scenarioFor("rectangle_cw", cfg), 1, 1700000000000000);
   SessionRun run;
   run.sensors = simEvents(sc, kSimAll, 1.0);
