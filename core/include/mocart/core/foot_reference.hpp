@@ -48,7 +48,8 @@ struct FootCounters {
 class FootReferenced {
  public:
   explicit FootReferenced(FootConfig c);
-  /// Process one mocap frame (cart frame). Returns the filtered and raw poses after it.
+  /// Process one mocap frame (cart frame): stance choice, Eq. 1-2 (raw) and the filter step. Returns the frame's
+  /// stance foot and raw measurement; filteredPose() and rawPose() give the poses after it.
   FootStep update(const MocapFrame& f);
   CartPose filteredPose() const;
   CartPose rawPose() const;
