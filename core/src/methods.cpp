@@ -48,6 +48,7 @@ class FootMethod : public EstimationMethod {
     out.emplace_back("foot_frames_without_stance", f.frames_without_stance);
     out.emplace_back("foot_gated", f.gated);
     out.emplace_back("foot_reacquired", f.reacquired);
+    out.emplace_back("foot_stance_corrected", f.stance_corrected);
     out.emplace_back("foot_frame_gaps", f.frame_gaps);
   }
 
