@@ -12,7 +12,7 @@ class OdomMethod : public EstimationMethod {
   explicit OdomMethod(const EstimatorConfig& c) : odom_(c.wheels) {}
   void encoders(const EncoderSample& e, bool rebase, std::vector<CartPose>& poses) override {
     if (rebase) odom_.rebase(e);
-    if (auto p = odom_.update(e)) poses.push_back(*p);
+    poses.push_back(odom_.update(e));
   }
 
  private:
@@ -25,7 +25,7 @@ class GyroMethod : public EstimationMethod {
   explicit GyroMethod(const EstimatorConfig& c) : gyro_(c.wheels, c.gyro_bias) {}
   void encoders(const EncoderSample& e, bool rebase, std::vector<CartPose>& poses) override {
     if (rebase) gyro_.rebase(e);
-    if (auto p = gyro_.update(e)) poses.push_back(*p);
+    poses.push_back(gyro_.update(e));
   }
   bool gyro(const GyroSample& g) override { return gyro_.addGyro(g); }
   void counters(NamedCounters& out) const override { out.emplace_back("gyro_bias_ready", gyro_.biasReady() ? 1 : 0); }

@@ -23,7 +23,7 @@ Planar deadReckonStep(const Planar& p, double ds_m, double dyaw_rad) {
   return {p.x_m + ds_m * std::cos(mid), p.y_m + ds_m * std::sin(mid), p.yaw_rad + dyaw_rad};
 }
 
-std::optional<CartPose> WheelOdometry::update(const EncoderSample& s) {
+CartPose WheelOdometry::update(const EncoderSample& s) {
   if (!prev_) {
     prev_ = s;
     CartPose out;
@@ -69,7 +69,7 @@ bool GyroOdometry::addGyro(const GyroSample& s) {
   return true;
 }
 
-std::optional<CartPose> GyroOdometry::update(const EncoderSample& s) {
+CartPose GyroOdometry::update(const EncoderSample& s) {
   CartPose out;
   out.time_us = s.time_us;
   out.method = Method::kGyro;

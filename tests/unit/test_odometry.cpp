@@ -63,37 +63,34 @@ TEST(Eq4, MidpointHeadingOnATurn) {
 
 TEST(WheelOdometry, FirstSampleSetsOriginAndPureRotationStaysInPlace) {
   WheelOdometry o(geom());
-  ASSERT_TRUE(o.update(enc(0, 100, 100)));
+  EXPECT_TRUE(o.update(enc(0, 100, 100)).valid);
   // Wheels in opposite directions by a quarter turn of the cart: each wheel travels b/2 * pi/2.
   const double arc = 0.25 * kPi / 2.0;
   const int64_t counts = static_cast<int64_t>(std::llround(arc / (kPi * 0.2) * 1000.0));  // 625 counts
   EXPECT_EQ(counts, 625);
-  auto p = o.update(enc(1000000, 100 - counts, 100 + counts));
-  ASSERT_TRUE(p);
-  EXPECT_NEAR(p->x_m, 0.0, 1e-12);
-  EXPECT_NEAR(p->y_m, 0.0, 1e-12);
-  EXPECT_NEAR(p->yaw_rad, kPi / 2, 1e-3);  // 625 counts = 0.39270 m of 0.392699 m
-  EXPECT_NEAR(p->yaw_rate_radps, kPi / 2, 1e-3);
+  const CartPose p = o.update(enc(1000000, 100 - counts, 100 + counts));
+  EXPECT_NEAR(p.x_m, 0.0, 1e-12);
+  EXPECT_NEAR(p.y_m, 0.0, 1e-12);
+  EXPECT_NEAR(p.yaw_rad, kPi / 2, 1e-3);  // 625 counts = 0.39270 m of 0.392699 m
+  EXPECT_NEAR(p.yaw_rate_radps, kPi / 2, 1e-3);
 }
 
 // The headers' promise: update() always returns a pose, the first one at the origin (odometry valid, gyro not yet).
 TEST(Odometry, TheFirstSampleGivesAPoseAtTheOrigin) {
   WheelOdometry o(geom());
-  const std::optional<CartPose> w = o.update(enc(5000, 123, -45));
-  ASSERT_TRUE(w);
-  EXPECT_EQ(w->time_us, 5000);
-  EXPECT_TRUE(w->valid);
-  EXPECT_EQ(w->x_m, 0.0);
-  EXPECT_EQ(w->y_m, 0.0);
-  EXPECT_EQ(w->yaw_rad, 0.0);
-  EXPECT_EQ(w->forward_speed_mps, 0.0);
+  const CartPose w = o.update(enc(5000, 123, -45));
+  EXPECT_EQ(w.time_us, 5000);
+  EXPECT_TRUE(w.valid);
+  EXPECT_EQ(w.x_m, 0.0);
+  EXPECT_EQ(w.y_m, 0.0);
+  EXPECT_EQ(w.yaw_rad, 0.0);
+  EXPECT_EQ(w.forward_speed_mps, 0.0);
   GyroOdometry g(geom(), GyroBiasConfig{1.0});
-  const std::optional<CartPose> h = g.update(enc(5000, 123, -45));
-  ASSERT_TRUE(h);
-  EXPECT_EQ(h->time_us, 5000);
-  EXPECT_FALSE(h->valid);  // no heading yet: no gyro data, no bias estimate
-  EXPECT_EQ(h->x_m, 0.0);
-  EXPECT_EQ(h->yaw_rad, 0.0);
+  const CartPose h = g.update(enc(5000, 123, -45));
+  EXPECT_EQ(h.time_us, 5000);
+  EXPECT_FALSE(h.valid);  // no heading yet: no gyro data, no bias estimate
+  EXPECT_EQ(h.x_m, 0.0);
+  EXPECT_EQ(h.yaw_rad, 0.0);
 }
 
 TEST(GyroOdometry, BiasFromInitialStandstillIsRemoved) {
@@ -113,7 +110,7 @@ TEST(GyroOdometry, BiasFromInitialStandstillIsRemoved) {
   }
   EXPECT_NEAR(g.stillTime(), 2.0, 1e-9);
   // Then 1 s straight at 1 m/s (1000/(pi*0.2) = 1591.55 counts per metre) with a true rate of 0.
-  std::optional<CartPose> p;
+  CartPose p;
   for (int i = 1; i <= 100; ++i) {
     t += 10000;
     GyroSample s;
@@ -124,12 +121,11 @@ TEST(GyroOdometry, BiasFromInitialStandstillIsRemoved) {
     const auto c = static_cast<int64_t>(std::llround(i * 0.01 * 1000.0 / (kPi * 0.2)));
     p = g.update(enc(t, c, c));
   }
-  ASSERT_TRUE(p);
   EXPECT_TRUE(g.biasReady());
   EXPECT_NEAR(g.bias(), bias, 1e-12);
-  EXPECT_NEAR(p->yaw_rad, 0.0, 1e-9);  // Eq. 5 with the bias removed
-  EXPECT_NEAR(p->x_m, 1.0, 1e-3);
-  EXPECT_TRUE(p->valid);
+  EXPECT_NEAR(p.yaw_rad, 0.0, 1e-9);  // Eq. 5 with the bias removed
+  EXPECT_NEAR(p.x_m, 1.0, 1e-3);
+  EXPECT_TRUE(p.valid);
 }
 
 TEST(GyroOdometry, InvalidAndNonFiniteSamplesAreRejected) {

@@ -41,15 +41,11 @@ class WheelOdometry {
   explicit WheelOdometry(WheelGeometry g) : geom_(g) {}
   /// Returns the pose after this sample; always a value. The first sample sets the origin: its pose is valid, at
   /// (0, 0, 0) with zero speed.
-  std::optional<CartPose> update(const EncoderSample& s);
+  CartPose update(const EncoderSample& s);
   /// The counts jumped (a device restart): the next increments are taken from s; the pose carries on.
   void rebase(const EncoderSample& s) {
     if (prev_) prev_ = s;
   }
-  /// The last sample used (nullopt before the first).
-  const std::optional<EncoderSample>& last() const { return prev_; }
-  const Planar& state() const { return pose_; }
-  double distance() const { return distance_m_; }
 
  private:
   WheelGeometry geom_;
@@ -72,7 +68,7 @@ class GyroOdometry {
   /// Feed encoder samples in time order (after every gyro sample up to the same instant). Returns the pose after
   /// this sample; always a value. The first sample sets the origin and gives a pose marked not valid; later poses are
   /// valid once the heading can be trusted (moving with gyro data, or still for min_still_s).
-  std::optional<CartPose> update(const EncoderSample& s);
+  CartPose update(const EncoderSample& s);
   /// As WheelOdometry::rebase; the gyro keeps integrating the heading across the jump.
   void rebase(const EncoderSample& s) {
     if (prev_enc_) prev_enc_ = s;
