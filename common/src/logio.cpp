@@ -1,5 +1,7 @@
 #include "mocart/logio.hpp"
 
+#include "mocart/process.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/types.h>
@@ -36,7 +38,7 @@ void put64(uint8_t* p, int64_t v) {
 
 LogReader::LogReader(const std::string& path) : path_(path) {
   f_ = std::fopen(path.c_str(), "rb");
-  if (!f_) throw std::runtime_error("cannot open log '" + path + "': " + std::strerror(errno));
+  if (!f_) throw InputError("cannot open log '" + path + "': " + std::strerror(errno));
 }
 
 LogReader::~LogReader() {

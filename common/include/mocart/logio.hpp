@@ -28,7 +28,7 @@ struct LogReadStats {
 
 class LogReader {
  public:
-  /// Throws std::runtime_error if the file cannot be opened.
+  /// Throws mocart::InputError (process.hpp: exit code 3) if the file cannot be opened.
   explicit LogReader(const std::string& path);
   ~LogReader();
   LogReader(const LogReader&) = delete;

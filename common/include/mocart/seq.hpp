@@ -18,6 +18,8 @@ inline uint64_t readBe64(const uint8_t* p) {
   for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
   return v;
 }
+/// The message's LCM type fingerprint (its first 8 bytes), 0 if it is too short to have one.
+inline uint64_t messageFingerprint(const uint8_t* data, size_t size) { return size >= 8 ? readBe64(data) : 0; }
 /// The message's sequence number, or -1 if its type carries none (or it is too short).
 inline int64_t messageSeq(const uint8_t* data, size_t size) {
   if (size < 24 || !typeCarriesSeq(readBe64(data))) return -1;
