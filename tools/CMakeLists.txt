@@ -1,14 +1,20 @@
 find_package(nlohmann_json 3 REQUIRED)
 
+# The log tools' logic (tools/lib, a header per tool, unit-tested in tests/unit/test_tools_*.cpp); the mains parse
+# the command line, call it in guardedMain and map its verdict to the exit code.
+add_library(mocart_tools STATIC lib/src/regex.cpp lib/src/loginfo.cpp lib/src/logdiff.cpp lib/src/playback.cpp
+                                lib/src/offline.cpp lib/src/simlog.cpp)
+target_include_directories(mocart_tools PUBLIC lib/include)
+target_link_libraries(mocart_tools PUBLIC mocart_common mocart_estimator_node PRIVATE mocart_warnings)
+
 add_executable(mocart-simlog src/simlog.cpp)
 add_executable(mocart-offline src/offline.cpp)
 add_executable(mocart-playback src/playback.cpp)
 add_executable(mocart-loginfo src/loginfo.cpp)
 add_executable(mocart-logdiff src/logdiff.cpp)
 foreach(_t mocart-simlog mocart-offline mocart-playback mocart-loginfo mocart-logdiff)
-  target_link_libraries(${_t} PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
+  target_link_libraries(${_t} PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
 endforeach()
-target_link_libraries(mocart-offline PRIVATE mocart_estimator_node)
 
 add_executable(mocart-protocol-stats src/protocol_stats.cpp)
 target_link_libraries(mocart-protocol-stats PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
@@ -24,8 +30,11 @@ target_link_libraries(mocart-reparse PRIVATE mocart_gyro_protocols mocart_encode
 add_library(mocart_eval STATIC src/eval/evaluation.cpp src/eval/plots.cpp src/eval/report.cpp)
 target_include_directories(mocart_eval PUBLIC src/eval)
 target_link_libraries(mocart_eval PUBLIC mocart_common mocart_opencv nlohmann_json::nlohmann_json PRIVATE mocart_warnings)
+add_library(mocart_eval_run STATIC lib/src/eval_run.cpp)
+target_include_directories(mocart_eval_run PUBLIC lib/include)
+target_link_libraries(mocart_eval_run PUBLIC mocart_eval PRIVATE mocart_warnings)
 add_executable(mocart-eval src/eval/main.cpp)
-target_link_libraries(mocart-eval PRIVATE mocart_eval CLI11::CLI11 mocart_warnings)
+target_link_libraries(mocart-eval PRIVATE mocart_eval_run CLI11::CLI11 mocart_warnings)
 
 add_library(mocart_golden STATIC src/golden/golden.cpp)
 target_include_directories(mocart_golden PUBLIC src/golden)

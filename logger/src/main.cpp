@@ -1,13 +1,7 @@
 // mocart-record OUT.lcmlog [options]: record the LCM bus into an event log that cannot fall behind.
 // The logic is in recorder.cpp (mocart::recorder::Recorder); this only parses the options.
-#include "mocart/config.hpp"
-#include "mocart/process.hpp"
+#include "mocart/cli.hpp"
 #include "mocart/recorder.hpp"
-
-#include <spdlog/spdlog.h>
-#include <CLI/CLI.hpp>
-
-#include <thread>
 
 int main(int argc, char** argv) {
   CLI::App app{"mocart-record: record every LCM message into an event log, losing none (docs/processes.md)"};
@@ -29,23 +23,10 @@ int main(int argc, char** argv) {
   app.add_option("--priority", o.priority, "SCHED_RR priority of the receive thread if permitted (default 20; 0: off)");
   app.add_option("--status-s", o.status_s, "RECORDER_STATUS interval, s (default 1)");
   app.add_flag("-f,--force", o.force, "overwrite existing files (default: refuse)");
-  CLI11_PARSE(app, argc, argv);
+  MOCART_PARSE(app, argc, argv);
   o.recv_buf_given = rb->count() > 0;
   o.command_line = mocart::recorder::quoteCommandLine(argc, argv);
   mocart::setupLogging("mocart-record");
   mocart::installStopHandler();
-  return mocart::guardedMain([&] {
-    if (!o.config_path.empty()) {
-      const mocart::SessionConfig cfg = mocart::loadSessionConfig(o.config_path);
-      if (o.lcm_url.empty()) o.lcm_url = cfg.lcm_url;
-    }
-    mocart::recorder::Recorder rec(o);
-    rec.start();
-    while (!mocart::stopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    spdlog::info("stopping: draining the queue, writing the summary");
-    const int rc = rec.stop();
-    (rc == 0 ? spdlog::info("stopped: {}", rec.summaryLine())
-             : spdlog::error("stopped with losses: {}", rec.summaryLine()));
-    return rc;
-  });
+  return mocart::guardedMain([&] { return mocart::recorder::recordUntilStopped(o); });
 }

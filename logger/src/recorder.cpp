@@ -1,6 +1,7 @@
 #include "mocart/recorder.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/config.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 #include "mocart/seq.hpp"
@@ -789,6 +790,21 @@ std::string Recorder::summaryLine() const {
          std::to_string(s.kernel_drops) + ", write errors " + std::to_string(s.write_errors) + ", max queued " +
          mib(s.max_queued_bytes) + ", own status echoes " + std::to_string(s.own_echoes) + "; " +
          std::to_string(impl_->files.size()) + " file(s): " + files;
+}
+
+int recordUntilStopped(Options o) {
+  if (!o.config_path.empty()) {
+    const SessionConfig cfg = loadSessionConfig(o.config_path);  // a bad config stops the recorder at start
+    if (o.lcm_url.empty()) o.lcm_url = cfg.lcm_url;
+  }
+  Recorder rec(o);
+  rec.start();
+  while (!stopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  spdlog::info("stopping: draining the queue, writing the summary");
+  const int rc = rec.stop();
+  (rc == 0 ? spdlog::info("stopped: {}", rec.summaryLine())
+           : spdlog::error("stopped with losses: {}", rec.summaryLine()));
+  return rc;
 }
 
 }  // namespace mocart::recorder

@@ -39,3 +39,24 @@ grep -q "passed through 3422 messages on MAEBOT_ENCODERS" mae_off.out || { cat m
 "$BIN/mocart-eval" "$maebot" > mae_eval.out 2>&1 || { cat mae_eval.out; fail "eval crashed on the maebot log"; }
 grep -q "3422 messages on unknown channel MAEBOT_ENCODERS skipped" mae_eval.out || { cat mae_eval.out; fail "eval did not count skipped channels"; }
 pass "maebot2016 log: 4 unknown channels, 5714 events skipped and counted by loginfo, offline and eval"
+
+# Exit codes (docs/tools.md): 2 bad command line, 3 an input missing or not what was expected, 1 a bad verdict.
+expect_rc() {
+  local want=$1; shift
+  set +e; "$@" > rc.out 2>&1; local rc=$?; set -e
+  [[ $rc == "$want" ]] || { cat rc.out; fail "$(basename "$1"): exit $rc (expected $want): $*"; }
+}
+expect_rc 3 "$BIN/mocart-loginfo" missing.lcmlog
+expect_rc 3 "$BIN/mocart-logdiff" full.lcmlog missing.lcmlog
+expect_rc 2 "$BIN/mocart-logdiff" -c 'CART_POSE_(' full.lcmlog full.lcmlog
+expect_rc 1 "$BIN/mocart-logdiff" full.lcmlog cut.lcmlog
+expect_rc 0 "$BIN/mocart-logdiff" full.lcmlog full.lcmlog
+expect_rc 3 "$BIN/mocart-simlog" --like "$maebot" -o like.lcmlog
+expect_rc 2 "$BIN/mocart-simlog" --sim straight_20m
+expect_rc 2 "$BIN/mocart-playback" -x '[' full.lcmlog
+expect_rc 3 "$BIN/mocart-playback" missing.lcmlog
+expect_rc 3 "$BIN/mocart-offline" missing.lcmlog -o x.lcmlog
+expect_rc 2 "$BIN/mocart-eval"
+expect_rc 3 "$BIN/mocart-eval" missing.lcmlog
+expect_rc 2 "$BIN/mocart-loginfo" --no-such-option full.lcmlog
+pass "exit codes: 0 same, 1 differ, 2 bad command line, 3 missing or wrong input"

@@ -53,6 +53,11 @@ std::string urlWithRecvBuf(const std::string& url, int64_t bytes, bool override)
 /// Shell-quoted command line.
 std::string quoteCommandLine(int argc, char** argv);
 
+/// mocart-record's run: the URL from the config when --lcm-url is not given, record until a stop is requested,
+/// then drain and summarise. The exit code of Recorder::stop() (0: nothing lost, 1: losses). Throws what
+/// loadSessionConfig and Recorder::start throw.
+int recordUntilStopped(Options o);
+
 /// One message held between the receive and the writer thread.
 struct QueuedMessage {
   int64_t recv_utime = 0;

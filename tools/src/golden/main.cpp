@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     std::ifstream in(check);
-    if (!in) throw std::runtime_error(check + ": cannot read");
+    if (!in) throw mocart::InputError(check + ": cannot read");
     std::stringstream expected;
     expected << in.rdbuf();
     const std::string diff = mocart::golden::compare(expected.str(), text);

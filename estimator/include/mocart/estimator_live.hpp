@@ -1,0 +1,39 @@
+// mocart-estimator's logic: the EstimatorNode on the bus. Subscribes to the sensor channels (unlimited queues),
+// hands every message to the node, publishes its outputs, optionally an ESTIMATOR_ACK per input (for lockstep
+// playback), and keeps STATUS counters. No exception escapes into the LCM C library.
+#pragma once
+
+#include "mocart/estimator_node.hpp"
+#include "mocart/process.hpp"
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <vector>
+
+namespace mocart {
+
+class LiveEstimator {
+ public:
+  /// ack: publish ESTIMATOR_ACK (channel and seq of the input, handled count) after every input.
+  LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack);
+  ~LiveEstimator();
+  LiveEstimator(const LiveEstimator&) = delete;
+  LiveEstimator& operator=(const LiveEstimator&) = delete;
+  /// Handles the bus until a stop is requested, then processes everything still held; STATUS once a second.
+  void runUntilStopped();
+  /// One bus message, as the subscription delivers it.
+  void onMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  /// The node's counters into STATUS (drops, seq gaps and bad values summed).
+  void publishCounters();
+  const EstimatorNode& node() const { return node_; }
+  StatusReporter& status() { return status_; }
+
+ private:
+  lcm::LCM& bus_;
+  StatusReporter status_;
+  EstimatorNode node_;
+  bool ack_;
+  std::vector<lcm::Subscription*> subs_;
+};
+
+}  // namespace mocart

@@ -1,0 +1,80 @@
+#include "mocart/estimator_live.hpp"
+
+#include "mocart/channels.hpp"
+
+#include <spdlog/spdlog.h>
+#include <mocart/estimator_ack_t.hpp>
+
+namespace mocart {
+
+LiveEstimator::LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack)
+    : bus_(bus),
+      status_(&bus, "mocart-estimator"),
+      node_(cfg,
+            [this](const std::string& ch, const std::vector<uint8_t>& b, int64_t) {
+              bus_.publish(ch, b.data(), static_cast<unsigned>(b.size()));
+              ++status_.out();
+            }),
+      ack_(ack) {
+  for (const auto& c : channels::all()) {
+    if (c.role != channels::Role::kSensor) continue;
+    // Unlimited queue: the default (30) silently drops the newest messages when full.
+    subs_.push_back(bus_.subscribe(c.name, &LiveEstimator::onMessage, this));
+    subs_.back()->setQueueCapacity(0);
+  }
+}
+
+LiveEstimator::~LiveEstimator() {
+  for (auto* s : subs_) bus_.unsubscribe(s);
+}
+
+void LiveEstimator::onMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  try {
+    ++status_.in();
+    if (!node_.handle(channel, rbuf->data, rbuf->data_size)) {
+      ++status_.errors();
+      spdlog::warn("undecodable message on {} ({} bytes) skipped", channel, rbuf->data_size);
+    }
+    if (!ack_) return;
+    // Lockstep playback waits for this before it sends the next sensor message.
+    estimator_ack_t ack;
+    const auto [utime, seq] = node_.lastInput();
+    ack.utime = utime;
+    ack.channel = channel;
+    ack.seq = seq;
+    ack.handled = node_.handled();
+    bus_.publish(channels::kEstimatorAck, &ack);
+  } catch (const std::exception& e) {
+    ++status_.errors();
+    spdlog::error("handler error on {}: {}", channel, e.what());
+  }
+}
+
+void LiveEstimator::publishCounters() {
+  int64_t drops = 0, gaps = 0, bad = 0;
+  for (const auto& [k, v] : node_.counters()) {
+    status_.set(k, v);
+    if (k.rfind("out_of_order_dropped_", 0) == 0 || k == "duplicates") drops += v;
+    if (k.rfind("seq_gaps_", 0) == 0) gaps += v;
+    if (k == "bad_values") bad += v;
+  }
+  status_.drops() = drops;
+  status_.seqGaps() = gaps;
+  status_.set("bad_values", bad);
+}
+
+void LiveEstimator::runUntilStopped() {
+  status_.setState("running");
+  while (!stopRequested()) {
+    bus_.handleTimeout(100);
+    publishCounters();
+    status_.tick();
+  }
+  node_.flush();
+  publishCounters();
+  status_.setState("stopping");
+  status_.tick(true);
+  spdlog::info("stopped ({})", status_.summary());
+}
+
+}  // namespace mocart

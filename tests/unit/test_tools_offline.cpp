@@ -1,0 +1,149 @@
+// mocart-offline's, mocart-simlog's and mocart-eval's libraries on a real simulated session: the estimator's
+// channels of the input are replaced, others pass through and are counted; simlog regenerates a session from its
+// SESSION_INFO, byte for byte; eval measures the run and writes its report.
+#include "test_tools_util.hpp"
+
+#include "mocart/channels.hpp"
+#include "mocart/config.hpp"
+#include "mocart/process.hpp"
+#include "mocart/tools/eval_run.hpp"
+#include "mocart/tools/offline.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+using namespace mocart;
+namespace off = mocart::tools::offline;
+namespace sl = mocart::tools::simlog;
+
+namespace {
+std::string slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+std::map<std::string, int64_t> countLog(const std::string& p) {
+  std::map<std::string, int64_t> n;
+  for (const auto& e : test::readLog(p)) ++n[e.channel];
+  return n;
+}
+/// A straight_20m session with stale estimator outputs and a foreign channel in it, then mocart-offline's run.
+struct OfflineRun {
+  static constexpr int64_t kStalePoses = 4, kForeign = 6;
+  test::TempDir dir;
+  std::string in = dir.file("in.lcmlog"), out = dir.file("out.lcmlog");
+  std::map<std::string, int64_t> sim_counts;
+  off::Stats stats;
+  explicit OfflineRun(bool keep) {
+    const auto events = test::simulated("straight_20m", 2);
+    sim_counts = test::countPerChannel(events);
+    LogWriter w(in);
+    for (const auto& e : events) w.write(e.utime, e.channel, e.bytes);
+    for (int i = 0; i < kStalePoses; ++i)
+      w.write(events.back().utime, channels::kCartPoseOdom, std::vector<uint8_t>(9));
+    for (int i = 0; i < kForeign; ++i) w.write(events.back().utime, "FOREIGN", std::vector<uint8_t>(3));
+    w.close();
+    LogReader reader(in);
+    LogWriter writer(out);
+    off::Options opt;
+    opt.keep_estimator_channels = keep;
+    stats = off::run(reader, writer, loadSessionConfig("").estimator, opt);
+  }
+};
+}  // namespace
+
+TEST(ToolsOffline, ReplacesTheEstimatorsChannelsAndPassesTheRestThrough) {
+  OfflineRun r(false);
+  EXPECT_EQ(r.stats.replaced.at(channels::kCartPoseOdom), OfflineRun::kStalePoses);
+  EXPECT_EQ(r.stats.other.at("FOREIGN"), OfflineRun::kForeign);
+  EXPECT_EQ(r.stats.other.at(channels::kGroundTruth), r.sim_counts.at(channels::kGroundTruth));
+  EXPECT_EQ(r.stats.other.count(channels::kGyro), 0u);  // an estimator input
+  EXPECT_EQ(r.stats.decode_errors, 0);
+  const int64_t sensors =
+      r.sim_counts.at(channels::kEncoders) + r.sim_counts.at(channels::kGyro) + r.sim_counts.at(channels::kMocap);
+  EXPECT_EQ(r.stats.handled, sensors);
+  const auto out = countLog(r.out);
+  // One odometry and one gyro pose per encoder sample, foot poses and markers per mocap frame (docs/processes.md).
+  EXPECT_EQ(out.at(channels::kCartPoseOdom), r.sim_counts.at(channels::kEncoders));
+  EXPECT_EQ(out.at(channels::kCartPoseGyro), r.sim_counts.at(channels::kEncoders));
+  EXPECT_EQ(out.at(channels::kCartPoseFoot), r.sim_counts.at(channels::kMocap));
+  EXPECT_EQ(out.at(channels::kMarkersWorld), r.sim_counts.at(channels::kMocap));
+  EXPECT_EQ(out.at("FOREIGN"), OfflineRun::kForeign);
+  int64_t outputs = 0;
+  for (const auto& [ch, n] : out) outputs += channels::isEstimatorChannel(ch) ? n : 0;
+  EXPECT_EQ(outputs, r.stats.published);
+}
+
+TEST(ToolsOffline, KeepsTheInputsEstimatorChannelsWhenAsked) {
+  OfflineRun r(true);
+  EXPECT_TRUE(r.stats.replaced.empty());
+  EXPECT_EQ(countLog(r.out).at(channels::kCartPoseOdom),
+            r.sim_counts.at(channels::kEncoders) + OfflineRun::kStalePoses);
+}
+
+TEST(ToolsSimlog, LikeRegeneratesARecordedSessionByteForByte) {
+  test::TempDir dir;
+  const SessionConfig session = loadSessionConfig("");
+  sl::Request r;
+  r.scenario = "shuttle";
+  r.seed = 7;
+  r.start_utime = 1'800'000'000'000'000;
+  const sl::Written w = sl::write(r, session, dir.file("a.lcmlog"));
+  const sl::Request back = sl::like(dir.file("a.lcmlog"));
+  EXPECT_EQ(back.scenario, "shuttle");
+  EXPECT_EQ(back.seed, 7u);
+  EXPECT_EQ(back.start_utime, r.start_utime);
+  sl::write(back, session, dir.file("b.lcmlog"));
+  EXPECT_EQ(slurp(dir.file("a.lcmlog")), slurp(dir.file("b.lcmlog")));
+  const sl::Written d = sl::describe(r, session);
+  EXPECT_EQ(d.duration_s, w.duration_s);
+  EXPECT_EQ(d.path_length_m, w.path_length_m);
+  EXPECT_NEAR(w.path_length_m, 10.0, 1e-9);  // shuttle: a 10 m straight path, driven to its end and 5 m back
+  EXPECT_EQ(static_cast<int64_t>(w.events), static_cast<int64_t>(test::readLog(dir.file("a.lcmlog")).size()));
+}
+
+TEST(ToolsSimlog, ALogWithoutSessionInfoIsAnInputError) {
+  test::TempDir dir;
+  LogWriter w(dir.file("x.lcmlog"));
+  w.write(1, "FOREIGN", std::vector<uint8_t>(3));
+  w.close();
+  EXPECT_THROW(sl::like(dir.file("x.lcmlog")), InputError);
+  EXPECT_THROW(sl::write(sl::Request{"figure_eight", 1, 0, ""}, loadSessionConfig(""), dir.file("y.lcmlog")),
+               ConfigError);
+}
+
+TEST(ToolsEval, EvaluatesAnOfflineRunAndWritesTheReport) {
+  OfflineRun r(false);
+  tools::eval::Request req;
+  req.logs = {r.out, r.in};
+  req.report_dir = r.dir.file("report");
+  const auto in = tools::eval::run(req);
+  ASSERT_EQ(in.protocol.size(), 2u);
+  EXPECT_EQ(in.protocol[0].kind, "straight");
+  EXPECT_TRUE(in.protocol[0].has_truth);
+  EXPECT_NEAR(in.protocol[0].true_length_m, 20.0, 0.5);  // straight_20m, measured along the simulated truth
+  bool odometry = false;
+  for (const auto& m : in.protocol[0].methods) {
+    if (m.method != Method::kOdom) continue;
+    odometry = true;
+    EXPECT_TRUE(m.valid);
+    EXPECT_LT(std::abs(m.forward_err_pct), 10.0);  // the paper's odometry: a few % (Table 1)
+  }
+  EXPECT_TRUE(odometry);
+  // The input log has no poses (its stale ones are 9 zero bytes): said in the notes, and the foreign channel too.
+  auto noted = [&](const std::string& what) {
+    for (const auto& n : in.notes) {
+      if (n.find(what) != std::string::npos) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(noted("6 messages on unknown channel FOREIGN skipped"));
+  EXPECT_TRUE(std::filesystem::exists(req.report_dir + "/report.md"));
+  EXPECT_TRUE(std::filesystem::exists(req.report_dir + "/summary.json"));
+  EXPECT_FALSE(in.plots.empty());
+  EXPECT_NE(tools::eval::summary(in).find("paper"), std::string::npos);
+}

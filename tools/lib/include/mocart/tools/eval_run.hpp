@@ -1,0 +1,29 @@
+// mocart-eval's flow: every log read and evaluated (evaluation.hpp), its notes collected (skipped channels,
+// damage, no poses), the trajectory plots chosen per session kind and direction, the report written (report.hpp);
+// summary() is what mocart-eval prints.
+#pragma once
+
+#include "evaluation.hpp"
+#include "report.hpp"
+
+#include <string>
+#include <vector>
+
+namespace mocart::tools::eval {
+
+struct Request {
+  std::vector<std::string> logs;  ///< protocol logs (aggregated, compared with the paper)
+  std::vector<std::string> live;  ///< logs of live sessions (reported apart)
+  std::string report_dir;         ///< "" = no report files
+  std::string title = "mocart evaluation";
+  int max_plots = 2;  ///< trajectory plots per session kind and direction (protocol logs; live: 1)
+  mocart::eval::EvalOptions options;
+};
+
+/// Evaluates every log; with report_dir, writes report.md, summary.json and the PNG plots there.
+/// mocart::InputError if a log cannot be read.
+mocart::eval::ReportInput run(const Request& req);
+/// The live sessions' errors per method and the paper-vs-mocart table (protocol logs), as printed on stdout.
+std::string summary(const mocart::eval::ReportInput& in);
+
+}  // namespace mocart::tools::eval

@@ -1,0 +1,41 @@
+// mocart-offline's logic: the estimator (EstimatorNode) over a log, no bus, no clock: every event is copied to the
+// output, sensor messages also go through the estimator, whose outputs are written with the receive time of the
+// input that produced them; the estimator's channels already in the input are replaced (unless kept).
+#pragma once
+
+#include "mocart/core/estimator.hpp"
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace mocart {
+class LogReader;
+class LogWriter;
+}  // namespace mocart
+
+namespace mocart::tools::offline {
+
+struct Options {
+  bool keep_estimator_channels = false;  ///< keep CART_POSE_*/MARKERS_WORLD/ESTIMATOR_ACK found in the input
+};
+
+struct Stats {
+  int64_t events = 0;                                     ///< events read
+  int64_t handled = 0;                                    ///< sensor messages the estimator took
+  int64_t published = 0;                                  ///< estimator outputs written
+  int64_t decode_errors = 0;                              ///< sensor messages that could not be decoded (skipped)
+  std::map<std::string, int64_t> replaced;                ///< estimator channels of the input dropped, per channel
+  std::map<std::string, int64_t> other;                   ///< channels passed through that are not estimator inputs
+  std::vector<std::pair<std::string, int64_t>> counters;  ///< the estimator's counters at the end
+  std::string damage;                                     ///< the input's damage report
+};
+
+/// Runs the estimator over reader's events into writer (which it closes).
+Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg, const Options& opt);
+/// Stats on stderr (spdlog): throughput, what was replaced, passed through and skipped, the counters.
+void report(const Stats& s, const std::string& in, const std::string& out, double seconds);
+
+}  // namespace mocart::tools::offline

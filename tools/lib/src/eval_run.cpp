@@ -1,0 +1,92 @@
+#include "mocart/tools/eval_run.hpp"
+
+#include "plots.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+namespace mocart::tools::eval {
+namespace {
+
+using mocart::eval::SessionData;
+using mocart::eval::SessionResult;
+
+void addNotes(const std::string& path, const SessionData& d, const SessionResult& r, std::vector<std::string>& notes) {
+  for (const auto& [ch, n] : d.unknown_channels)
+    notes.push_back(path + ": " + std::to_string(n) + " messages on unknown channel " + ch + " skipped");
+  if (d.undecodable) notes.push_back(path + ": " + std::to_string(d.undecodable) + " undecodable messages skipped");
+  if (!d.damage.empty()) notes.push_back(path + ": " + d.damage);
+  if (!r.note.empty()) notes.push_back(path + ": " + r.note);
+  if (d.poses.empty()) notes.push_back(path + ": no CART_POSE_* messages (run mocart-offline on it first?)");
+}
+
+/// The plots of one session: named after its kind and direction, at most max per kind.
+void plotSession(const SessionData& d, const SessionResult& r, bool is_live, const Request& req,
+                 std::map<std::string, int>& plotted, std::vector<std::string>& plots) {
+  const std::string dir = r.direction > 0 ? "_cw" : r.direction < 0 ? "_ccw" : "";
+  const std::string key = (is_live ? "live_" : "") + r.kind + dir;
+  if (plotted[key] >= (is_live ? 1 : req.max_plots)) return;
+  const std::string stem = key + "_" + std::to_string(plotted[key]++);
+  const std::string t = (is_live ? "live: " : "") + r.scenario + " seed " + std::to_string(r.seed);
+  mocart::eval::plotTrajectory(d, req.report_dir + "/trajectory_" + stem + ".png", t + ": trajectories");
+  plots.push_back("trajectory_" + stem + ".png");
+  if (d.truth.empty()) return;
+  mocart::eval::plotDistanceError(d, req.report_dir + "/distance_error_" + stem + ".png", t + ": distance error");
+  plots.push_back("distance_error_" + stem + ".png");
+}
+
+void writeReport(mocart::eval::ReportInput& in, const std::string& dir) {
+  std::vector<SessionResult> closed;
+  for (const auto& r : in.protocol) {
+    if (r.kind == "closed") closed.push_back(r);
+  }
+  if (!closed.empty()) {
+    mocart::eval::plotReturnErrors(closed, dir + "/return_errors.png");
+    in.plots.insert(in.plots.begin(), "return_errors.png");
+  }
+  mocart::eval::writeMarkdown(in, dir + "/report.md");
+  mocart::eval::writeJson(in, dir + "/summary.json");
+  spdlog::info("report written to {}/report.md and {}/summary.json", dir, dir);
+}
+
+}  // namespace
+
+mocart::eval::ReportInput run(const Request& req) {
+  mocart::eval::ReportInput in;
+  in.title = req.title;
+  if (!req.report_dir.empty()) std::filesystem::create_directories(req.report_dir);
+  std::map<std::string, int> plotted;
+  auto process = [&](const std::string& path, bool is_live) {
+    const SessionData d = mocart::eval::readSession(path);
+    SessionResult r = mocart::eval::evaluate(d, req.options);
+    addNotes(path, d, r, in.notes);
+    if (!req.report_dir.empty()) plotSession(d, r, is_live, req, plotted, in.plots);
+    (is_live ? in.live : in.protocol).push_back(std::move(r));
+  };
+  for (const auto& l : req.live) process(l, true);
+  for (const auto& l : req.logs) process(l, false);
+  if (!req.report_dir.empty()) writeReport(in, req.report_dir);
+  return in;
+}
+
+std::string summary(const mocart::eval::ReportInput& in) {
+  std::string o;
+  for (const auto& r : in.live) {
+    o += "live session " + r.scenario + " (" + r.log_path + "):\n";
+    for (const auto& m : r.methods) {
+      if (!m.valid || !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct))) continue;
+      char b[256];
+      std::snprintf(b, sizeof(b), "  %-9s forward err %7.2f %%  return err %6.2f %%  heading err %6.2f deg\n",
+                    methodName(m.method), m.forward_err_pct, m.return_err_pct, m.heading_err_deg);
+      o += b;
+    }
+  }
+  if (!in.protocol.empty()) o += "\n" + mocart::eval::paperTable(mocart::eval::aggregate(in.protocol));
+  return o;
+}
+
+}  // namespace mocart::tools::eval
