@@ -95,6 +95,19 @@ void addRecording(Channel& a, const Channel& c) {
   if (a.last_seq < 0) a.last_seq = c.last_seq;
 }
 
+/// Channels of from into into: a new channel is copied, a known one combined with add.
+void merge(std::map<std::string, Channel>& into, const std::map<std::string, Channel>& from,
+           void (*add)(Channel&, const Channel&)) {
+  for (const auto& [name, c] : from) {
+    auto it = into.find(name);
+    if (it == into.end()) {
+      into[name] = c;
+    } else {
+      add(it->second, c);
+    }
+  }
+}
+
 void countEvent(Channel& c, const LogEvent& ev) {
   if (c.events++ == 0) c.first_us = ev.timestamp_us;
   c.last_us = ev.timestamp_us;
@@ -160,14 +173,7 @@ std::vector<Recording> groupRecordings(const std::vector<File>& files) {
       const File& f = files[i];
       rec.bus_events += f.events - f.own;
       rec.own_events += f.own;
-      for (const auto& [name, c] : f.channels) {
-        auto it = rec.channels.find(name);
-        if (it == rec.channels.end()) {
-          rec.channels[name] = c;
-        } else {
-          appendFile(it->second, c);
-        }
-      }
+      merge(rec.channels, f.channels, appendFile);
     }
   }
   return recs;
@@ -231,14 +237,7 @@ Report summarize(const std::vector<std::string>& paths) {
   }
   r.recordings = groupRecordings(r.files);
   for (const Recording& rec : r.recordings) {
-    for (const auto& [name, c] : rec.channels) {
-      auto it = r.channels.find(name);
-      if (it == r.channels.end()) {
-        r.channels[name] = c;
-      } else {
-        addRecording(it->second, c);
-      }
-    }
+    merge(r.channels, rec.channels, addRecording);
   }
   for (const auto& [name, c] : r.channels) {
     if (!channels::isMocart(name)) r.unknown_events += c.events;
