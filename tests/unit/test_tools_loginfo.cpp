@@ -111,3 +111,84 @@ TEST(ToolsLoginfo, AMissingLogIsAnInputError) {
   test::TempDir dir;
   EXPECT_THROW(li::summarize({dir.file("none.lcmlog")}), InputError);
 }
+
+namespace {
+template <typename T>
+std::vector<uint8_t> encoded(const T& m) {
+  std::vector<uint8_t> b(static_cast<size_t>(m.getEncodedSize()));
+  m.encode(b.data(), 0, static_cast<int>(b.size()));
+  return b;
+}
+/// One file of a recorder session as mocart-record writes it: LOG_METADATA first, the bus messages, and (if
+/// written >= 0) a RECORDER_SUMMARY saying the recorder wrote that many bus messages in all.
+void writeRecorderFile(const std::string& path, int file_index, const std::vector<SimEvent>& bus, int64_t before,
+                       int64_t written) {
+  constexpr int64_t kSession = 0x1234;
+  log_metadata_t meta{};
+  meta.session_id = kSession;
+  meta.file_index = file_index;
+  meta.session_start_utime = 1700000000000000;
+  meta.messages_before = before;
+  meta.recorder = "mocart-record test";
+  LogWriter w(path);
+  w.write(bus.front().utime, channels::kLogMetadata, encoded(meta));
+  for (const auto& e : bus) w.write(e.utime, e.channel, e.bytes);
+  if (written >= 0) {
+    recorder_status_t s{};
+    s.session_id = kSession;
+    s.utime = bus.back().utime;
+    s.state = "stopped";
+    s.received = s.written = written;
+    s.num_channels = 0;
+    w.write(bus.back().utime, channels::kRecorderSummary, encoded(s));
+  }
+  w.close();
+}
+}  // namespace
+
+TEST(ToolsLoginfo, ARecordingsFilesAreOneRecordingCheckedAgainstItsSummary) {
+  test::TempDir dir;
+  auto events = test::simulated("straight_20m", 2);
+  const std::vector<SimEvent> part1(events.begin(), events.begin() + 1000), part2(events.begin() + 1000, events.end());
+  const int64_t n1 = 1000, n2 = static_cast<int64_t>(part2.size());
+  writeRecorderFile(dir.file("r.lcmlog"), 0, part1, 0, -1);
+  writeRecorderFile(dir.file("r.00001.lcmlog"), 1, part2, n1, n1 + n2);
+  const li::Report r = li::summarize({dir.file("r.00001.lcmlog"), dir.file("r.lcmlog")});
+  ASSERT_EQ(r.recordings.size(), 1u);
+  const li::Recording& rec = r.recordings[0];
+  EXPECT_EQ(rec.files.size(), 2u);
+  EXPECT_EQ(r.files[rec.files[0]].path, dir.file("r.lcmlog"));  // ordered by file index
+  EXPECT_EQ(rec.bus_events, n1 + n2);
+  EXPECT_EQ(rec.own_events, 3);  // two LOG_METADATA, one RECORDER_SUMMARY
+  EXPECT_EQ(rec.missing_file_index, -1);
+  EXPECT_EQ(r.seq_gaps, 0);  // the split cut no sequence
+  const std::string text = li::render(r);
+  EXPECT_NE(text.find("check: the files hold the " + std::to_string(n1 + n2) + " bus messages the recorder wrote"),
+            std::string::npos)
+      << text;
+
+  // Without its first file: the numbers no longer add up, and the missing file is said.
+  const li::Report only2 = li::summarize({dir.file("r.00001.lcmlog")});
+  EXPECT_EQ(only2.recordings[0].bus_events, n2);
+  const std::string t2 = li::render(only2);
+  EXPECT_NE(t2.find("MISSING FILE: the recording's first file(s) are not among the logs given"), std::string::npos);
+  EXPECT_EQ(t2.find("MISMATCH"), std::string::npos) << t2;  // messages_before accounts for the first file
+}
+
+TEST(ToolsLoginfo, ARecordingWithoutItsMiddleFileAndSummaryIsReported) {
+  test::TempDir dir;
+  auto events = test::simulated("straight_20m", 2);
+  const std::vector<SimEvent> a(events.begin(), events.begin() + 500), c(events.begin() + 1000, events.end());
+  writeRecorderFile(dir.file("r.lcmlog"), 0, a, 0, -1);
+  writeRecorderFile(dir.file("r.00002.lcmlog"), 2, c, 1000, -1);  // index 1 (events 500..999) not given
+  const li::Report r = li::summarize({dir.file("r.lcmlog"), dir.file("r.00002.lcmlog")});
+  ASSERT_EQ(r.recordings.size(), 1u);
+  EXPECT_EQ(r.recordings[0].missing_file_index, 1);
+  int64_t numbered_in_missing_file = 0;  // the messages of file 1 that carry a sequence number
+  for (size_t i = 500; i < 1000; ++i) numbered_in_missing_file += seqOf(events[i]) >= 0 ? 1 : 0;
+  EXPECT_GT(numbered_in_missing_file, 400);
+  EXPECT_EQ(r.seq_gaps, numbered_in_missing_file);  // a gap between two files of one recording is a loss too
+  const std::string text = li::render(r);
+  EXPECT_NE(text.find("MISSING FILE: file index 1 of the recording is not among the logs given"), std::string::npos);
+  EXPECT_NE(text.find("no closing summary: the recorder did not stop cleanly"), std::string::npos);
+}
