@@ -115,6 +115,39 @@ TEST(ToolsPlayback, AckWaiterWaitsForTheSensorMessagesChannelAndSequenceNumber) 
   const auto right = ackBytes(channels::kGyro, 5);
   w.onAck(right.data(), right.size());
   EXPECT_TRUE(w.satisfied());
+  EXPECT_EQ(w.undecodable(), 0);
+  // The estimator's answer to a message it could not decode: the channel with seq -1.
+  ASSERT_TRUE(w.expect(event(0, gyro->channel, gyro->bytes)));
+  const auto undecodable = ackBytes(channels::kGyro, -1);
+  w.onAck(undecodable.data(), undecodable.size());
+  EXPECT_TRUE(w.satisfied());
+  EXPECT_EQ(w.undecodable(), 1);
+}
+
+TEST(ToolsPlayback, LockstepGoesOnPastAMessageTheEstimatorCannotDecode) {
+  // A GYRO message with a valid fingerprint and sequence number but a body cut short: the estimator cannot decode
+  // it and answers seq -1; playback goes on at once instead of waiting out the timeout.
+  test::TempDir dir;
+  auto events = test::simulated("straight_20m", 2);
+  events.resize(100);
+  for (auto& e : events) {
+    if (e.channel == channels::kGyro && messageSeq(e.bytes.data(), e.bytes.size()) == 3) e.bytes.resize(24);
+  }
+  test::writeLog(dir.file("cut.lcmlog"), events);
+  lcm::LCM bus("memq://");
+  LiveEstimator est(bus, loadSessionConfig("").estimator, /*ack=*/true);
+  pb::Options o;
+  o.fast = true;
+  o.lockstep = true;
+  o.ack_timeout_s = 5.0;
+  LogReader reader(dir.file("cut.lcmlog"));
+  pb::Plan plan(o);
+  const auto t0 = nowUtime();
+  const pb::Stats st = pb::run(bus, reader, plan, o);
+  EXPECT_EQ(st.ack_timeouts, 0);
+  EXPECT_EQ(st.undecodable, 1);
+  EXPECT_EQ(est.node().decodeErrors(), 1);
+  EXPECT_LT(nowUtime() - t0, 1'000'000);  // no 5 s wait
 }
 
 TEST(ToolsPlayback, LockstepAgainstTheLiveEstimatorNeverTimesOut) {

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
     const auto st = mocart::tools::playback::run(*bus, reader, plan, o, &status);
     spdlog::info("published {} events ({} filtered out){}", st.published, st.filtered,
                  o.lockstep ? ", " + std::to_string(st.ack_timeouts) + " acknowledgement timeouts" : std::string());
+    if (st.undecodable) spdlog::warn("the estimator could not decode {} sensor messages", st.undecodable);
     if (!st.damage.empty()) spdlog::warn("log damaged: {}", st.damage);
     return st.ack_timeouts ? mocart::kExitFailed : mocart::kExitOk;
   });

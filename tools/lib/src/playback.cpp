@@ -54,7 +54,13 @@ bool AckWaiter::expect(const LogEvent& ev) {
 void AckWaiter::onAck(const uint8_t* data, size_t size) {
   const auto a = decode<estimator_ack_t>(data, size);
   if (!a) return void(++bad_);
-  if (a->channel == channel_ && a->seq == seq_) got_ = true;
+  if (got_ || a->channel != channel_) return;
+  if (a->seq == seq_) {
+    got_ = true;
+  } else if (a->seq < 0) {
+    got_ = true;
+    ++undecodable_;
+  }
 }
 
 namespace {
@@ -103,11 +109,13 @@ Stats run(lcm::LCM& bus, LogReader& reader, Plan& plan, const Options& opt, Stat
     if (wait && !waitForAck(bus, waiter, opt.ack_timeout_s) && ++st.ack_timeouts <= 5)
       spdlog::warn("no acknowledgement for {} seq {} within {} s", ev.channel, waiter.seq(), opt.ack_timeout_s);
     st.bad_acks = waiter.bad();
+    st.undecodable = waiter.undecodable();
     if (!status) continue;
     status->out() = st.published;
     status->set("filtered", st.filtered);
     status->set("ack_timeouts", st.ack_timeouts);
     status->set("bad_acks", st.bad_acks);
+    status->set("undecodable", st.undecodable);
     status->errors() = st.bad_acks;
     status->tick();
   }

@@ -68,10 +68,13 @@ class AckWaiter {
   /// Whether ev needs an acknowledgement (a sensor channel whose message carries a sequence number); if so, waits
   /// for that one from now on.
   bool expect(const LogEvent& ev);
-  /// One ESTIMATOR_ACK's bytes (through the wire check; a damaged one is counted in bad()).
+  /// One ESTIMATOR_ACK's bytes (through the wire check; a damaged one is counted in bad()). The awaited one names
+  /// the channel and the sequence number; the estimator's answer to a message it could not decode names the channel
+  /// and seq -1 (EstimatorNode::lastInput): that one answers too, and is counted in undecodable().
   void onAck(const uint8_t* data, size_t size);
   bool satisfied() const { return got_; }
   int64_t bad() const { return bad_; }
+  int64_t undecodable() const { return undecodable_; }
   const std::string& channel() const { return channel_; }
   int64_t seq() const { return seq_; }
 
@@ -79,12 +82,13 @@ class AckWaiter {
   std::string channel_;
   int64_t seq_ = -1;
   bool got_ = true;
-  int64_t bad_ = 0;
+  int64_t bad_ = 0, undecodable_ = 0;
 };
 
 struct Stats {
   int64_t published = 0, filtered = 0, ack_timeouts = 0, bad_acks = 0;
-  std::string damage;  ///< the log's damage report
+  int64_t undecodable = 0;  ///< sensor messages the estimator acknowledged as undecodable
+  std::string damage;       ///< the log's damage report
 };
 
 /// Publishes the log's events that plan (made from opt) lets through onto bus, paced as opt says, until the end, the
