@@ -11,24 +11,6 @@ namespace mocart {
 namespace {
 constexpr int64_t kNever = std::numeric_limits<int64_t>::min();
 
-template <class T>
-Stream streamOf(const T&);
-template <>
-Stream streamOf(const EncoderSample&) {
-  return Stream::kEncoders;
-}
-template <>
-Stream streamOf(const GyroSample&) {
-  return Stream::kGyro;
-}
-template <>
-Stream streamOf(const MocapFrame&) {
-  return Stream::kMocap;
-}
-
-Stream streamOf(const EstimatorInput& in) {
-  return std::visit([](const auto& s) { return streamOf(s); }, in);
-}
 int64_t timeOf(const EstimatorInput& in) {
   return std::visit([](const auto& s) { return s.time_us; }, in);
 }
@@ -310,6 +292,10 @@ void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs
       wm.markers.push_back(std::move(w));
     }
     out.markers.push_back(std::move(wm));
+  } else {
+    // An input added to the registry beyond the paper's three: its methods know what to do with it.
+    for (auto& m : methods_) m->input(in, produced_);
+    emitPoses(staleBits(t), out);
   }
 }
 

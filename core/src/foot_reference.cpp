@@ -1,4 +1,5 @@
 #include "mocart/core/foot_reference.hpp"
+#include "mocart/core/registry.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,5 @@
 #include "mocart/core/odometry.hpp"
+#include "mocart/core/registry.hpp"
 
 #include "mocart/core/geometry.hpp"
 #include "mocart/core/safe_math.hpp"

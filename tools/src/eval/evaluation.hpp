@@ -2,7 +2,7 @@
 #pragma once
 
 #include "mocart/core/metrics.hpp"
-#include "mocart/core/samples.hpp"
+#include "mocart/core/registry.hpp"
 
 #include <Eigen/Core>
 

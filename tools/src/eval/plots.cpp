@@ -1,6 +1,7 @@
 #include "plots.hpp"
 
 #include "mocart/core/geometry.hpp"
+#include "mocart/core/registry.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>

@@ -27,16 +27,22 @@ struct InputLimits {
   int rebase_after = 3;               ///< implausible encoder steps in a row that agree with each other: counts rebased
 };
 
+constexpr std::array<bool, kNumStreams> everyInput() {
+  std::array<bool, kNumStreams> a{};
+  for (bool& b : a) b = true;
+  return a;
+}
+
 struct EstimatorConfig {
   WheelGeometry wheels;
   GyroBiasConfig gyro_bias;
   FootConfig foot;
   double stale_timeout_s = 0.5;   ///< an input with nothing newer than this behind the newest input is stale, s
   double reorder_window_s = 0.2;  ///< longest wait for a lagging input before processing in time order anyway, s
-  std::array<bool, kNumStreams> expected{true, true, true};  ///< inputs to wait for when time-ordering
-  Method markers_method = Method::kGyro;  ///< pose used to place markers in the world (MARKERS_WORLD)
-  InputGateConfig gate;                   ///< which stamps and sequence numbers may enter the time order
-  InputLimits limits;                     ///< which values are physically plausible
+  std::array<bool, kNumStreams> expected = everyInput();  ///< inputs to wait for when time-ordering
+  Method markers_method = Method::kGyro;                  ///< pose used to place markers in the world (MARKERS_WORLD)
+  InputGateConfig gate;  ///< which stamps and sequence numbers may enter the time order
+  InputLimits limits;    ///< which values are physically plausible
 };
 
 struct WorldMarkers {
@@ -68,8 +74,6 @@ struct EstimatorCounters {
   int64_t encoder_rebases = 0;  ///< encoder counts re-based after a confirmed jump (distance across it unknown)
   int64_t total_dropped() const;
 };
-
-using EstimatorInput = std::variant<EncoderSample, GyroSample, MocapFrame>;
 
 class Estimator {
  public:

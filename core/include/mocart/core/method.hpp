@@ -3,7 +3,7 @@
 // object per row that has a factory and knows nothing else about it.
 #pragma once
 
-#include "mocart/core/samples.hpp"
+#include "mocart/core/registry.hpp"
 
 #include <cstdint>
 #include <string>
@@ -26,6 +26,8 @@ class EstimationMethod {
   virtual bool gyro(const GyroSample& g) { return (void)g, true; }
   /// A mocap frame; markers with absurd positions are already marked not visible.
   virtual void mocap(const MocapFrame& f, std::vector<CartPose>& poses) { (void)f, (void)poses; }
+  /// Any other input (a sensor added to the registry after the paper's three), in time order.
+  virtual void input(const EstimatorInput& in, std::vector<CartPose>& poses) { (void)in, (void)poses; }
   /// The method's own counters for STATUS and reports, appended by name.
   virtual void counters(NamedCounters& out) const { (void)out; }
 };

@@ -5,10 +5,13 @@
 // Plain data: the channel names are strings the bus layer (common/) reads; nothing here knows the bus.
 #pragma once
 
+#include "mocart/core/samples.hpp"
+
 #include <cstdint>
 #include <deque>
 #include <memory>
 #include <string_view>
+#include <variant>
 
 namespace mocart {
 
@@ -21,6 +24,10 @@ struct EstimatorConfig;
 /// belongs to the encoder interval ending at t, and a mocap frame at t is placed with the pose at t.
 enum class Stream : int { kGyro = 0, kEncoders = 1, kMocap = 2 };
 constexpr int kNumStreams = 3;
+
+/// One input of any stream: the alternative's index is its Stream.
+using EstimatorInput = std::variant<GyroSample, EncoderSample, MocapFrame>;
+static_assert(std::variant_size_v<EstimatorInput> == kNumStreams);
 
 struct InputInfo {
   Stream stream;
@@ -37,6 +44,7 @@ inline constexpr InputInfo kInputs[kNumStreams] = {
     {Stream::kMocap, "mocap", "MOCAP", "mocart.mocap_frame_t", 4},
 };
 constexpr const InputInfo& input(Stream s) { return kInputs[static_cast<int>(s)]; }
+inline Stream streamOf(const EstimatorInput& in) { return static_cast<Stream>(in.index()); }
 const char* streamName(Stream s);
 /// The input on this channel, nullptr if none.
 const InputInfo* inputByChannel(std::string_view channel);

@@ -2,8 +2,6 @@
 // measurement instant in microseconds and a unit on every field; nothing here knows about LCM.
 #pragma once
 
-#include "mocart/core/registry.hpp"
-
 #include <Eigen/Core>
 
 #include <array>
@@ -13,6 +11,8 @@
 #include <vector>
 
 namespace mocart {
+
+enum class Method : int8_t;  // registry.hpp
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -58,7 +58,7 @@ struct MocapFrame {
 /// The cart's planar pose in the world frame (the cart's pose at the session start).
 struct CartPose {
   int64_t time_us = 0;
-  Method method = Method::kOdom;
+  Method method{};  ///< the registry id of the method that made it
   double x_m = 0.0;
   double y_m = 0.0;
   double yaw_rad = 0.0;  ///< unwrapped
