@@ -6,6 +6,7 @@
 //   count:   mocart-bench-publisher --count --channel CH --expect N LOG [LOG...]
 //     prints "CH recorded R distinct D duplicates X lost L outside O first_us T0 last_us T1" (lost = N - D, from
 //     the logs' sequence numbers; T0, T1 the first and last receive time).
+#include "mocart/cli.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 #include "mocart/seq.hpp"
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
   app.add_flag("--count", count, "count what the logs hold instead of publishing");
   app.add_option("--expect", expect, "with --count: messages published");
   app.add_option("logs", logs, "with --count: logs");
-  CLI11_PARSE(app, argc, argv);
+  MOCART_PARSE(app, argc, argv);
   if (count) {
     std::vector<uint8_t> seen(static_cast<size_t>(std::max<int64_t>(expect, 0)), 0);
     int64_t recorded = 0, distinct = 0, dup = 0, outside = 0, first_ts = 0, last_ts = 0;
