@@ -180,3 +180,17 @@ TEST(Registry, AMethodAddedThroughTheRegistryAloneRunsEverywhere) {
   EXPECT_EQ(methodByName("straight_line"), nullptr);
   std::filesystem::remove_all(dir);
 }
+
+TEST(Registry, EveryChannelIsDocumentedWithItsType) {
+  std::ifstream in(std::string(MOCART_SOURCE_DIR) + "/lcmtypes/README.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string doc = ss.str();
+  ASSERT_FALSE(doc.empty());
+  for (const channels::Info& c : channels::all()) {
+    const std::string type = c.type.substr(c.type.find('.') + 1);
+    // A row of the channel table: | `NAME`... | `type` |
+    const std::regex row("\\|[^|\\n]*`" + c.name + "`[^|\\n]*\\| `" + type + "` \\|");
+    EXPECT_TRUE(std::regex_search(doc, row)) << c.name << " (" << type << ") has no row in lcmtypes/README.md";
+  }
+}
