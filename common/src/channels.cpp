@@ -8,20 +8,20 @@ const std::vector<Info>& all() {
   if (generation != registryGeneration()) {
     table.clear();
     for (const InputInfo& i : kInputs) {
-      table.push_back({i.channel, i.type, Role::kSensor, std::string("mocart-") + i.name, "bus"});
+      table.push_back({i.channel, i.type, Role::kSensor, std::string("mocart-") + i.name, "bus", true});
     }
     for (const MethodInfo& m : methods()) {
-      table.push_back({m.channel, "mocart.cart_pose_t", Role::kEstimate, "mocart-estimator", "bus"});
+      table.push_back({m.channel, "mocart.cart_pose_t", Role::kEstimate, "mocart-estimator", "bus", true});
     }
     const std::vector<Info> rest = {
-        {kMarkersWorld, "mocart.markers_world_t", Role::kEstimate, "mocart-estimator", "bus"},
+        {kMarkersWorld, "mocart.markers_world_t", Role::kEstimate, "mocart-estimator", "bus", true},
         {kEstimatorAck, "mocart.estimator_ack_t", Role::kEstimate, "mocart-estimator", "bus"},
-        {kGroundTruth, "mocart.ground_truth_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
+        {kGroundTruth, "mocart.ground_truth_t", Role::kTruth, "mocart-mocap (simulation)", "bus", true},
         {kSessionInfo, "mocart.session_info_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
         {kStatus, "mocart.status_t", Role::kHealth, "every process", "bus"},
-        {kRawGyro, "mocart.raw_bytes_t", Role::kRaw, "mocart-gyro", "bus"},
-        {kRawEncoders, "mocart.raw_bytes_t", Role::kRaw, "mocart-encoders", "bus"},
-        {kRawMocap, "mocart.raw_bytes_t", Role::kRaw, "mocart-mocap", "bus"},
+        {kRawGyro, "mocart.raw_bytes_t", Role::kRaw, "mocart-gyro", "bus", true},
+        {kRawEncoders, "mocart.raw_bytes_t", Role::kRaw, "mocart-encoders", "bus", true},
+        {kRawMocap, "mocart.raw_bytes_t", Role::kRaw, "mocart-mocap", "bus", true},
         {kLogMetadata, "mocart.log_metadata_t", Role::kRecorder, "mocart-record", "log"},
         {kRecorderStatus, "mocart.recorder_status_t", Role::kRecorder, "mocart-record", "bus + log"},
         {kRecorderSummary, "mocart.recorder_status_t", Role::kRecorder, "mocart-record", "log"},

@@ -241,6 +241,14 @@ std::vector<const Layout*> allLayouts() {
   return v;
 }
 
+uint64_t fingerprintOf(const std::string& type_name) {
+#define MOCART_WIRE_HASH(T) \
+  if (type_name == #T) return static_cast<uint64_t>(::mocart::T::getHash());
+  MOCART_WIRE_TYPES(MOCART_WIRE_HASH)
+#undef MOCART_WIRE_HASH
+  return 0;
+}
+
 const Layout* layoutByName(const std::string& type_name) {
   for (const Layout* l : allLayouts()) {
     if (l->name == type_name) return l;

@@ -9,7 +9,9 @@
 #include "mocart/core/odometry.hpp"
 #include "mocart/estimator_node.hpp"
 #include "mocart/logio.hpp"
+#include "mocart/seq.hpp"
 #include "mocart/sim_events.hpp"
+#include "mocart/wire.hpp"
 
 #include <gtest/gtest.h>
 
@@ -193,4 +195,24 @@ TEST(Registry, EveryChannelIsDocumentedWithItsType) {
     const std::regex row("\\|[^|\\n]*`" + c.name + "`[^|\\n]*\\| `" + type + "` \\|");
     EXPECT_TRUE(std::regex_search(doc, row)) << c.name << " (" << type << ") has no row in lcmtypes/README.md";
   }
+}
+
+TEST(Registry, NumberedChannelsCarryTheirSequenceNumberAfterUtime) {
+  int numbered = 0;
+  for (const channels::Info& c : channels::all()) {
+    const std::string type = c.type.substr(c.type.find('.') + 1);
+    const wire::Layout* l = wire::layoutByName(type);
+    ASSERT_NE(l, nullptr) << type;
+    EXPECT_NE(wire::fingerprintOf(type), 0u) << type;
+    if (!c.numbered) continue;
+    ++numbered;
+    ASSERT_GE(l->fields.size(), 2u);
+    EXPECT_EQ(l->fields[0].name, "utime") << c.name;
+    EXPECT_EQ(l->fields[1].name, "seq") << c.name;
+    EXPECT_EQ(l->fields[1].kind, wire::Kind::kI64) << c.name;
+    EXPECT_TRUE(typeCarriesSeq(wire::fingerprintOf(type))) << c.name;
+  }
+  EXPECT_EQ(numbered, 12);  // 3 inputs, 4 poses, MARKERS_WORLD, GROUND_TRUTH, 3 RAW_*
+  EXPECT_FALSE(typeCarriesSeq(wire::fingerprintOf("estimator_ack_t")));  // its seq is the input's, not its own
+  EXPECT_FALSE(typeCarriesSeq(wire::fingerprintOf("recorder_status_t")));
 }

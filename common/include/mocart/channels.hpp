@@ -45,6 +45,7 @@ struct Info {
   Role role;
   std::string publisher;  ///< the process that publishes it
   std::string where;      ///< "bus", "log" (written by the recorder only) or "bus + log"
+  bool numbered = false;  ///< carries a per-channel sequence number (+1 per message) as the field after utime
 };
 
 /// Every mocart channel: the registry's inputs, its methods' pose channels, the other estimator outputs, the rest.

@@ -8,9 +8,9 @@
 
 namespace mocart {
 
-/// True if the LCM fingerprint (the first 8 bytes of an encoded message) is one of the mocart types that carry a
-/// per-channel sequence number at offset 16: encoders_t, gyro_t, mocap_frame_t, cart_pose_t, markers_world_t,
-/// ground_truth_t, raw_bytes_t.
+/// True if the LCM fingerprint (the first 8 bytes of an encoded message) is the type of one of the channel table's
+/// numbered channels (channels::Info::numbered: encoders_t, gyro_t, mocap_frame_t, cart_pose_t, markers_world_t,
+/// ground_truth_t, raw_bytes_t), which carry a per-channel sequence number at offset 16.
 bool typeCarriesSeq(uint64_t fingerprint);
 /// The big-endian uint64 at p.
 inline uint64_t readBe64(const uint8_t* p) {

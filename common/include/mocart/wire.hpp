@@ -98,6 +98,8 @@ struct Layout {
   Layout& add(Kind k, const std::string& n, int fixed);
 };
 
+/// The LCM fingerprint (getHash()) of a type by its name ("mocap_frame_t"), 0 if it has no layout.
+uint64_t fingerprintOf(const std::string& type_name);
 /// The layout of a type by its name ("mocap_frame_t"), nullptr if none.
 const Layout* layoutByName(const std::string& type_name);
 /// Every registered layout (for tests).
