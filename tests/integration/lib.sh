@@ -25,4 +25,8 @@ if [[ "${NETNS:-0}" == 1 ]]; then
   [[ $(ip -o link | wc -l) == 1 ]] || fail "the namespace has interfaces other than lo"
 fi
 # Count of events on a channel in a log (from mocart-loginfo).
+# The real data from outside the project (../shared/data, read in place: its MANIFEST.md says which files may not be
+# copied): next to the clone, else the team's shared folder. Empty if neither exists.
+SHARED_DATA=""
+for d in "$ROOT/../shared/data" /work/shared/data; do [[ -f "$d/MANIFEST.md" ]] && { SHARED_DATA="$(cd "$d" && pwd)"; break; }; done
 count() { "$BIN/mocart-loginfo" "$1" | awk -v c="$2" '$1 == c { print $2 }'; }

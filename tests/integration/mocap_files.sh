@@ -22,8 +22,9 @@ read -r n label z < <(frames c3d.lcmlog)
 [[ "$n" == 340 ]] || fail "C3D replay: $n frames, expected 340"
 pass "C3D replayed live: 340 frames at 2x of 55 markers (first label $label, mean marker height $z m)"
 
-TRC="$ROOT/../shared/data/trc/subject01_walk1_treadmill_walk.trc"
-if [[ -f "$TRC" ]]; then
+TRC="$SHARED_DATA/trc/subject01_walk1_treadmill_walk.trc"
+if [[ -n "$SHARED_DATA" ]]; then
+  [[ -f "$TRC" ]] || fail "$SHARED_DATA is present but has no $TRC"
   printf "drivers:\n  mocap:\n    source: trc\n    file: %s\n    file_speed: 2\n    rotation_rpy_deg: [90, 0, 0]\n" "$TRC" > trc.yaml
   "$RECORD" trc.lcmlog & logger=$!
   sleep 0.3
@@ -35,7 +36,7 @@ if [[ -f "$TRC" ]]; then
   awk -v z="$z" 'BEGIN { exit !(z > 0.4 && z < 1.2) }' || fail "TRC axes: mean marker height $z m"
   pass "TRC replayed live: 151 frames, Y-up converted to Z-up by rotation_rpy_deg (mean height $z m)"
 else
-  echo "skip: $TRC not present (reference-only data)"
+  echo "skip: no ../shared/data next to the clone nor /work/shared/data (reference-only data)"
 fi
 
 coproc FAKE { exec "$BIN/mocart-fake-qtm" --c3d "$C3D" --port 0 --speed 2 2> fake.out; }
