@@ -19,8 +19,13 @@ add_executable(mocart-encoders encoders/main.cpp encoders/backend.cpp)
 target_link_libraries(mocart-encoders PRIVATE mocart_encoder_protocols mocart_warnings)
 
 add_library(mocart_mocap_protocols STATIC mocap/qtm_protocol.cpp mocap/mocap_decoders.cpp mocap/qtm_client.cpp
-            mocap/marker_files.cpp)
+            mocap/marker_files.cpp mocap/file_source.cpp)
 target_include_directories(mocart_mocap_protocols PUBLIC mocap)
 target_link_libraries(mocart_mocap_protocols PUBLIC mocart_driver_common mocart_ezc3d PRIVATE mocart_warnings)
-add_executable(mocart-mocap mocap/main.cpp mocap/backend.cpp mocap/file_source.cpp)
+add_executable(mocart-mocap mocap/main.cpp mocap/backend.cpp)
 target_link_libraries(mocart-mocap PRIVATE mocart_mocap_protocols mocart_warnings)
+
+# Every protocol library (the tools and tests that use all three sensors).
+add_library(mocart_driver_protocols INTERFACE)
+target_link_libraries(mocart_driver_protocols INTERFACE mocart_gyro_protocols mocart_encoder_protocols
+                      mocart_mocap_protocols)

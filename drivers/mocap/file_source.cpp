@@ -9,16 +9,7 @@
 
 namespace mocart::drivers {
 
-Backend makeFileBackend(const MocapDeviceConfig& m, const std::string& config_file) {
-  if (m.file.empty()) throw ConfigError(config_file, "drivers.mocap.file", "a file is needed for source " + m.source);
-  MarkerFile f;
-  try {
-    f = m.source == "c3d" ? readC3d(m.file, m.file_units) : readTrc(m.file, m.file_units);
-  } catch (const MarkerFileError& e) {
-    throw ConfigError(config_file, "drivers.mocap.file", e.what());
-  }
-  const MocapTransform tf(m);
-  const int64_t start = (nowUtime() / 1000000 + 1) * 1000000;
+std::vector<SimEvent> markerFileEvents(const MarkerFile& f, const MocapTransform& tf, int64_t start) {
   std::vector<SimEvent> events;
   for (size_t i = 0; i < f.frames_m.size(); ++i) {
     mocap_frame_t msg;
@@ -40,6 +31,19 @@ Backend makeFileBackend(const MocapDeviceConfig& m, const std::string& config_fi
     msg.num_markers = static_cast<int32_t>(msg.markers.size());
     events.push_back({msg.utime, channels::kMocap, encode(msg)});
   }
+  return events;
+}
+
+Backend makeFileBackend(const MocapDeviceConfig& m, const std::string& config_file) {
+  if (m.file.empty()) throw ConfigError(config_file, "drivers.mocap.file", "a file is needed for source " + m.source);
+  MarkerFile f;
+  try {
+    f = m.source == "c3d" ? readC3d(m.file, m.file_units) : readTrc(m.file, m.file_units);
+  } catch (const MarkerFileError& e) {
+    throw ConfigError(config_file, "drivers.mocap.file", e.what());
+  }
+  const int64_t start = (nowUtime() / 1000000 + 1) * 1000000;
+  std::vector<SimEvent> events = markerFileEvents(f, MocapTransform(m), start);
   Backend b;
   const double speed = m.file_speed > 0 ? m.file_speed : 1e9;
   b.messages = std::make_unique<SimSource>(std::move(events), start, speed,

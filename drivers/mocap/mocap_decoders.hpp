@@ -24,6 +24,10 @@ class MocapTransform {
   Eigen::Vector3d t_;
 };
 
+struct MarkerFile;
+/// A marker file's frames as MOCAP messages (file_source.cpp): frame i at start + its file time, in the cart frame.
+std::vector<Outgoing> markerFileEvents(const MarkerFile& f, const MocapTransform& tf, int64_t start);
+
 class QtmDecoder : public ByteDecoder {
  public:
   explicit QtmDecoder(const MocapDeviceConfig& c);

@@ -14,12 +14,12 @@ option(MOCART_FUZZ_EZC3D "Also build the libFuzzer target c3d (finds crashes ins
 set(_fuzz_targets
   kvh_format_a:mocart_gyro_protocols
   dsp3000:mocart_gyro_protocols
-  gyro_decoders:mocart_gyro_protocols
+  gyro_decoders:mocart_driver_protocols
   mcu_protocol:mocart_encoder_protocols
   linux_counter:mocart_encoder_protocols
-  encoder_decoders:mocart_encoder_protocols
+  encoder_decoders:mocart_driver_protocols
   qtm_protocol:mocart_mocap_protocols
-  mocap_decoders:mocart_mocap_protocols
+  mocap_decoders:mocart_driver_protocols
   trc:mocart_mocap_protocols
   c3d:mocart_mocap_protocols
   wire_decode:mocart_common
@@ -61,7 +61,18 @@ endforeach()
 # The seed corpus generator (run by hand: build/bin/fuzz_make_seeds tests/fuzz/corpus).
 if(MOCART_BUILD_TESTS)
   add_executable(fuzz_make_seeds make_seeds.cpp)
-  target_link_libraries(fuzz_make_seeds PRIVATE mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols
-                        mocart_common mocart_warnings)
+  target_link_libraries(fuzz_make_seeds PRIVATE mocart_driver_protocols mocart_common mocart_warnings)
   target_compile_definitions(fuzz_make_seeds PRIVATE MOCART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
+
+# The driver golden: every decoder on the committed seeds, compared exactly with tests/golden/drivers.txt
+# (driver_golden.cpp). A deliberate change: build/bin/mocart-driver-golden --write tests/golden/drivers.txt, and say
+# in the commit why every changed line changed.
+if(MOCART_BUILD_TESTS)
+  add_executable(mocart-driver-golden driver_golden.cpp)
+  target_link_libraries(mocart-driver-golden PRIVATE mocart_driver_protocols mocart_golden CLI11::CLI11 mocart_warnings)
+  target_compile_definitions(mocart-driver-golden PRIVATE MOCART_FUZZ_DIR="${MOCART_FUZZ_DIR}")
+  add_test(NAME regression.driver_golden
+           COMMAND mocart-driver-golden --check ${CMAKE_SOURCE_DIR}/tests/golden/drivers.txt)
+  set_tests_properties(regression.driver_golden PROPERTIES LABELS regression TIMEOUT 300)
 endif()

@@ -25,7 +25,9 @@ inline void requireValidMessage(const drivers::Outgoing& o) {
 }
 
 /// data: byte 0 picks the chunk size (0 = whole), byte 1 the receive-time step; the rest is the device's bytes.
-inline void runDecoder(drivers::ByteDecoder& dec, const uint8_t* data, size_t size) {
+/// Every message goes to sink (after the check). The same schedule drives the driver golden (driver_golden.cpp).
+template <class Sink>
+void runDecoder(drivers::ByteDecoder& dec, const uint8_t* data, size_t size, Sink&& sink) {
   if (size < 2) return;
   const size_t chunk = data[0] % 64;
   const int64_t step_us = 1 + data[1] * 97;
@@ -35,11 +37,17 @@ inline void runDecoder(drivers::ByteDecoder& dec, const uint8_t* data, size_t si
     recv += step_us;
     out.clear();
     dec.decode(b, n, recv, out);
-    for (const auto& o : out) requireValidMessage(o);
+    for (const auto& o : out) {
+      requireValidMessage(o);
+      sink(o);
+    }
     if (chunk && (recv / step_us) % 7 == 0) dec.streamRestarted();
   });
   FUZZ_CHECK(dec.errors() >= 0 && dec.seqGaps() >= 0);
   for (const auto& [name, v] : dec.counters()) FUZZ_CHECK(v >= 0);
+}
+inline void runDecoder(drivers::ByteDecoder& dec, const uint8_t* data, size_t size) {
+  runDecoder(dec, data, size, [](const drivers::Outgoing&) {});
 }
 
 }  // namespace mocart::fuzz

@@ -3,11 +3,16 @@
 #include "mocart/channels.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/estimator_node.hpp"
+#include "mocart/process.hpp"
 #include "mocart/sim_events.hpp"
+
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <fstream>
+#include <iostream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -17,26 +22,6 @@ namespace mocart::golden {
 
 namespace {
 
-struct Fnv64 {
-  uint64_t h = 1469598103934665603ull;
-  void add(const void* p, size_t n) {
-    const auto* b = static_cast<const uint8_t*>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  }
-  void add(int64_t v) { add(&v, sizeof v); }
-};
-
-struct ChannelPrint {
-  int64_t count = 0;
-  Fnv64 hash;
-  void add(const std::string& channel, int64_t utime, const std::vector<uint8_t>& bytes) {
-    ++count;
-    hash.add(channel.data(), channel.size());
-    hash.add(utime);
-    hash.add(bytes.data(), bytes.size());
-  }
-};
-
 std::string g17(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -44,6 +29,12 @@ std::string g17(double v) {
 }
 
 }  // namespace
+
+std::string ChannelPrint::text() const {
+  char hex[20];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash.h));
+  return "n=" + std::to_string(count) + " fnv64=" + hex;
+}
 
 std::vector<Session> defaultSessions() {
   std::vector<Session> v{{"rectangle_cw", 1}};  // the main job's live session
@@ -77,11 +68,7 @@ std::vector<std::string> fingerprint(const Session& s, const SessionConfig& cfg)
 
   const std::string id = s.scenario + " " + std::to_string(s.seed);
   std::vector<std::string> lines;
-  for (const auto& [ch, p] : prints) {
-    char hex[20];
-    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(p.hash.h));
-    lines.push_back(id + " channel " + ch + " n=" + std::to_string(p.count) + " fnv64=" + hex);
-  }
+  for (const auto& [ch, p] : prints) lines.push_back(id + " channel " + ch + " " + p.text());
   for (const auto& [ch, m] : last_pose) {
     lines.push_back(id + " final " + ch + " t=" + std::to_string(m.utime) + " x=" + g17(m.x_m) + " y=" + g17(m.y_m) +
                     " yaw=" + g17(m.yaw_rad) + " d=" + g17(m.distance_m));
@@ -130,6 +117,26 @@ std::string compare(const std::string& expected, const std::string& actual) {
     if (!es.count(l)) diff += "+ " + l + "\n";
   }
   return diff;
+}
+
+int writeOrCheck(const std::string& text, const std::string& check, const std::string& write) {
+  if (!write.empty()) std::ofstream(write) << text;
+  if (check.empty()) {
+    if (write.empty()) std::cout << text;
+    return kExitOk;
+  }
+  std::ifstream in(check);
+  if (!in) throw InputError(check + ": cannot read");
+  std::stringstream expected;
+  expected << in.rdbuf();
+  const std::string diff = compare(expected.str(), text);
+  if (diff.empty()) {
+    spdlog::info("golden fingerprint equal to {}", check);
+    return kExitOk;
+  }
+  std::cout << diff;
+  spdlog::error("golden fingerprint differs from {} (- committed, + now); explain the change, then --write", check);
+  return kExitFailed;
 }
 
 }  // namespace mocart::golden

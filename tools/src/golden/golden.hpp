@@ -6,11 +6,36 @@
 
 #include "mocart/config.hpp"
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace mocart::golden {
+
+/// FNV-1a 64 of bytes.
+struct Fnv64 {
+  uint64_t h = 1469598103934665603ull;
+  void add(const void* p, size_t n) {
+    const auto* b = static_cast<const uint8_t*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  }
+  void add(int64_t v) { add(&v, sizeof v); }
+};
+
+/// One channel's fingerprint: message count and the hash of channel, utime and bytes of every message in order.
+struct ChannelPrint {
+  int64_t count = 0;
+  Fnv64 hash;
+  void add(const std::string& channel, int64_t utime, const std::vector<uint8_t>& bytes) {
+    ++count;
+    hash.add(channel.data(), channel.size());
+    hash.add(utime);
+    hash.add(bytes.data(), bytes.size());
+  }
+  /// "n=<count> fnv64=<16 hex digits>"
+  std::string text() const;
+};
 
 struct Session {
   std::string scenario;
@@ -30,5 +55,10 @@ std::string fingerprintAll(const std::vector<Session>& sessions, const SessionCo
 
 /// The lines of `expected` and `actual` that differ (as a unified-style list of -/+ lines); empty if equal.
 std::string compare(const std::string& expected, const std::string& actual);
+
+/// A golden program's verdict: writes text to `write` (if given); without `check` prints it (if not written) and
+/// returns kExitOk; else compares it with the file `check` and returns kExitOk if equal, kExitFailed (the diff on
+/// stdout) if not. Throws InputError if `check` cannot be read.
+int writeOrCheck(const std::string& text, const std::string& check, const std::string& write);
 
 }  // namespace mocart::golden

@@ -6,9 +6,6 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
-#include <fstream>
-#include <iostream>
-#include <sstream>
 #include <thread>
 
 int main(int argc, char** argv) {
@@ -25,22 +22,6 @@ int main(int argc, char** argv) {
     const auto cfg = mocart::loadSessionConfig(config_path);
     const std::string text = "# mocart golden fingerprint: scenario seed, then per channel / final pose / counters\n" +
                              mocart::golden::fingerprintAll(mocart::golden::defaultSessions(), cfg, threads);
-    if (!write.empty()) std::ofstream(write) << text;
-    if (check.empty()) {
-      if (write.empty()) std::cout << text;
-      return 0;
-    }
-    std::ifstream in(check);
-    if (!in) throw std::runtime_error(check + ": cannot read");
-    std::stringstream expected;
-    expected << in.rdbuf();
-    const std::string diff = mocart::golden::compare(expected.str(), text);
-    if (diff.empty()) {
-      spdlog::info("golden fingerprint equal to {}", check);
-      return 0;
-    }
-    std::cout << diff;
-    spdlog::error("golden fingerprint differs from {} (- committed, + now); explain the change, then --write", check);
-    return 1;
+    return mocart::golden::writeOrCheck(text, check, write);
   });
 }
