@@ -76,24 +76,26 @@ CartPose fromLcm(const cart_pose_t& m) {
   return p;
 }
 
-encoders_t toLcm(const EncoderSample& s) {
+encoders_t toLcm(const StampedEncoders& st) {
+  const EncoderSample& s = st.sample;
   encoders_t m;
   m.utime = s.time_us;
   m.seq = s.seq;
-  m.device_utime = s.time_us;
-  m.recv_utime = s.time_us;
+  m.device_utime = st.device_utime;
+  m.recv_utime = st.recv_utime;
   m.left_count = s.left_count;
   m.right_count = s.right_count;
   m.flags = s.flags;
   return m;
 }
 
-gyro_t toLcm(const GyroSample& s) {
+gyro_t toLcm(const StampedGyro& st) {
+  const GyroSample& s = st.sample;
   gyro_t m;
   m.utime = s.time_us;
   m.seq = s.seq;
-  m.device_utime = s.time_us;
-  m.recv_utime = s.time_us;
+  m.device_utime = st.device_utime;
+  m.recv_utime = st.recv_utime;
   m.yaw_rate_radps = s.yaw_rate_radps;
   m.delta_angle_rad = s.delta_angle_rad;
   m.dt_s = s.dt_s;
@@ -102,17 +104,22 @@ gyro_t toLcm(const GyroSample& s) {
   return m;
 }
 
-mocap_frame_t toLcm(const MocapFrame& f) {
+mocap_frame_t toLcm(const StampedMocap& st) {
+  const MocapFrame& f = st.sample;
   mocap_frame_t m;
   m.utime = f.time_us;
   m.seq = f.seq;
   m.frame_number = f.frame_number;
-  m.device_utime = f.time_us;
-  m.recv_utime = f.time_us;
+  m.device_utime = st.device_utime;
+  m.recv_utime = st.recv_utime;
   m.num_markers = static_cast<int32_t>(f.markers.size());
   for (const Marker& k : f.markers) m.markers.push_back(toLcm(k));
   return m;
 }
+
+encoders_t toLcm(const EncoderSample& s) { return toLcm(unstamped(s)); }
+gyro_t toLcm(const GyroSample& s) { return toLcm(unstamped(s)); }
+mocap_frame_t toLcm(const MocapFrame& f) { return toLcm(unstamped(f)); }
 
 cart_pose_t toLcm(const CartPose& p, int64_t seq) {
   cart_pose_t m;

@@ -1,8 +1,5 @@
 #include "encoder_decoders.hpp"
 
-#include "mocart/channels.hpp"
-#include "mocart/convert.hpp"
-
 #include <cmath>
 
 namespace mocart::drivers {
@@ -20,15 +17,15 @@ Outgoing EncoderMessageBuilder::make(int64_t utime, int64_t device_utime, int64_
                                      uint32_t right, int32_t flags) {
   last_l_ = base_l_ + ul_.update(left);
   last_r_ = base_r_ + ur_.update(right);
-  encoders_t m;
-  m.utime = utime;
-  m.seq = seq_++;
-  m.device_utime = device_utime;
-  m.recv_utime = recv_utime;
-  m.left_count = ls_ * last_l_;
-  m.right_count = rs_ * last_r_;
-  m.flags = flags;
-  return {utime, channels::kEncoders, encode(m)};
+  StampedEncoders s;
+  s.sample.time_us = utime;
+  s.sample.seq = seq_++;
+  s.sample.left_count = ls_ * last_l_;
+  s.sample.right_count = rs_ * last_r_;
+  s.sample.flags = flags;
+  s.device_utime = device_utime;
+  s.recv_utime = recv_utime;
+  return outgoing(s);
 }
 
 void EncoderMessageBuilder::deviceReset() {

@@ -1,29 +1,34 @@
 #include "linux_counter.hpp"
 
-#include <linux/counter.h>
 #include <cstdlib>
 #include <cstring>
 
 namespace mocart::drivers {
 
-static_assert(sizeof(struct counter_event) == CounterEventParser::kRecord, "struct counter_event is 24 bytes");
+namespace {
+uint64_t hostU64(const uint8_t* p) {
+  uint64_t v;
+  std::memcpy(&v, p, 8);  // the kernel writes whole records in host byte order
+  return v;
+}
+void putHostU64(uint8_t* p, uint64_t v) { std::memcpy(p, &v, 8); }
+}  // namespace
 
 void CounterEventParser::feed(const uint8_t* data, size_t n, std::vector<CounterEvent>& out) {
   buf_.insert(buf_.end(), data, data + n);
   size_t pos = 0;
   while (buf_.size() - pos >= kRecord) {
-    struct counter_event raw;
-    std::memcpy(&raw, &buf_[pos], kRecord);  // the kernel writes whole records in host byte order
+    const uint8_t* r = &buf_[pos];
     CounterEvent e;
-    e.timestamp_ns = raw.timestamp;
-    e.value = raw.value;
-    e.component_type = raw.watch.component.type;
-    e.scope = raw.watch.component.scope;
-    e.parent = raw.watch.component.parent;
-    e.id = raw.watch.component.id;
-    e.event = raw.watch.event;
-    e.channel = raw.watch.channel;
-    e.status = raw.status;
+    e.timestamp_ns = hostU64(r + CounterEventLayout::kTimestamp);
+    e.value = hostU64(r + CounterEventLayout::kValue);
+    e.component_type = r[CounterEventLayout::kComponentType];
+    e.scope = r[CounterEventLayout::kComponentScope];
+    e.parent = r[CounterEventLayout::kComponentParent];
+    e.id = r[CounterEventLayout::kComponentId];
+    e.event = r[CounterEventLayout::kEvent];
+    e.channel = r[CounterEventLayout::kChannel];
+    e.status = r[CounterEventLayout::kStatus];
     pos += kRecord;
     e.bytes_after = buf_.size() - pos;
     ++events_;
@@ -37,19 +42,17 @@ void CounterEventParser::feed(const uint8_t* data, size_t n, std::vector<Counter
 }
 
 std::vector<uint8_t> encodeCounterEvent(const CounterEvent& e) {
-  struct counter_event raw;
-  std::memset(&raw, 0, sizeof raw);
-  raw.timestamp = e.timestamp_ns;
-  raw.value = e.value;
-  raw.watch.component.type = e.component_type;
-  raw.watch.component.scope = e.scope;
-  raw.watch.component.parent = e.parent;
-  raw.watch.component.id = e.id;
-  raw.watch.event = e.event;
-  raw.watch.channel = e.channel;
-  raw.status = e.status;
-  const auto* p = reinterpret_cast<const uint8_t*>(&raw);
-  return std::vector<uint8_t>(p, p + sizeof raw);
+  std::vector<uint8_t> b(CounterEventParser::kRecord, 0);
+  putHostU64(&b[CounterEventLayout::kTimestamp], e.timestamp_ns);
+  putHostU64(&b[CounterEventLayout::kValue], e.value);
+  b[CounterEventLayout::kComponentType] = e.component_type;
+  b[CounterEventLayout::kComponentScope] = e.scope;
+  b[CounterEventLayout::kComponentParent] = e.parent;
+  b[CounterEventLayout::kComponentId] = e.id;
+  b[CounterEventLayout::kEvent] = e.event;
+  b[CounterEventLayout::kChannel] = e.channel;
+  b[CounterEventLayout::kStatus] = e.status;
+  return b;
 }
 
 void SysfsLineParser::feed(const uint8_t* data, size_t n, std::vector<SysfsCounts>& out) {

@@ -18,6 +18,13 @@ struct CounterEvent {
   size_t bytes_after = 0;
 };
 
+/// Byte offsets of the fields of struct counter_event (the 24-byte record with its padding); the backend, which
+/// includes <linux/counter.h>, checks them against the kernel's struct at compile time.
+struct CounterEventLayout {
+  static constexpr size_t kTimestamp = 0, kValue = 8, kComponentType = 16, kComponentScope = 17, kComponentParent = 18,
+                          kComponentId = 19, kEvent = 20, kChannel = 21, kStatus = 22;
+};
+
 class CounterEventParser {
  public:
   static constexpr size_t kRecord = 24;

@@ -1,17 +1,9 @@
 #include "mcu_protocol.hpp"
 
+#include "mocart/drivers/bytes.hpp"
 #include "mocart/drivers/crc.hpp"
 
 namespace mocart::drivers {
-
-namespace {
-uint32_t le32(const uint8_t* p) {
-  return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
-}
-void put32(uint8_t* p, uint32_t v) {
-  p[0] = uint8_t(v), p[1] = uint8_t(v >> 8), p[2] = uint8_t(v >> 16), p[3] = uint8_t(v >> 24);
-}
-}  // namespace
 
 void McuParser::feed(const uint8_t* data, size_t n, std::vector<McuCounts>& out) {
   buf_.insert(buf_.end(), data, data + n);
@@ -25,7 +17,7 @@ void McuParser::feed(const uint8_t* data, size_t n, std::vector<McuCounts>& out)
     }
     const size_t total = 4 + f[3] + 2;
     if (buf_.size() - pos < total) break;
-    const uint16_t crc = static_cast<uint16_t>(f[total - 2] | (f[total - 1] << 8));
+    const uint16_t crc = le16(f + total - 2);
     if (crc16CcittFalse(f + 2, total - 4) != crc) {
       ++c_.crc_errors;
       ++pos;
@@ -55,14 +47,12 @@ std::array<uint8_t, 23> encodeMcuCounts(const McuCounts& c) {
   b[1] = McuParser::kSync1;
   b[2] = McuParser::kTypeCounts;
   b[3] = McuParser::kCountsLen;
-  put32(&b[4], c.seq);
-  put32(&b[8], c.device_time_us);
-  put32(&b[12], static_cast<uint32_t>(c.left));
-  put32(&b[16], static_cast<uint32_t>(c.right));
+  putLe32(&b[4], c.seq);
+  putLe32(&b[8], c.device_time_us);
+  putLe32(&b[12], static_cast<uint32_t>(c.left));
+  putLe32(&b[16], static_cast<uint32_t>(c.right));
   b[20] = c.flags;
-  const uint16_t crc = crc16CcittFalse(&b[2], 19);
-  b[21] = uint8_t(crc);
-  b[22] = uint8_t(crc >> 8);
+  putLe16(&b[21], crc16CcittFalse(&b[2], 19));
   return b;
 }
 

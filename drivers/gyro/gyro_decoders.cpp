@@ -1,7 +1,5 @@
 #include "gyro_decoders.hpp"
 
-#include "mocart/channels.hpp"
-#include "mocart/convert.hpp"
 #include "mocart/core/geometry.hpp"
 
 #include <cmath>
@@ -15,24 +13,31 @@ int defaultGyroBaud(const GyroDeviceConfig& c) {
 }
 
 namespace {
-Outgoing gyroMessage(int64_t utime, int64_t seq, int64_t device, int64_t recv, double rate, double delta, double dt,
-                     bool valid, double temp) {
-  gyro_t m;
-  m.utime = utime;
-  m.seq = seq;
-  m.device_utime = device;
-  m.recv_utime = recv;
-  m.yaw_rate_radps = rate;
-  m.delta_angle_rad = delta;
-  m.dt_s = dt;
-  m.valid = valid;
-  m.temperature_c = static_cast<float>(temp);
-  return {utime, channels::kGyro, encode(m)};
+StampedGyro gyroSample(int64_t device, int64_t recv, double rate, double delta, double dt, bool valid, double temp) {
+  StampedGyro s;
+  s.sample.yaw_rate_radps = rate;
+  s.sample.delta_angle_rad = delta;
+  s.sample.dt_s = dt;
+  s.sample.valid = valid;
+  s.sample.temperature_c = temp;
+  s.device_utime = device;
+  s.recv_utime = recv;
+  return s;
 }
 ClockMapOptions clockOptions(const GyroDeviceConfig& c) {
   ClockMapOptions o;
   o.max_drift = c.max_clock_drift;
   return o;
+}
+/// The batch of one read stamped on the host clock (the clock map sees the whole batch first), numbered, sent.
+void emitBatch(BatchClockStamper& stamper, std::vector<StampedGyro>& batch, std::vector<int64_t>& stamps, int64_t& seq,
+               std::vector<Outgoing>& out) {
+  stamper.finish(stamps);
+  for (size_t i = 0; i < batch.size(); ++i) {
+    batch[i].sample.time_us = stamps[i];
+    batch[i].sample.seq = seq++;
+    out.push_back(outgoing(batch[i]));
+  }
 }
 int64_t us(double v) { return static_cast<int64_t>(std::llround(v)); }
 }  // namespace
@@ -88,14 +93,10 @@ void KvhADecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vecto
     const int64_t t_end = recv - us(static_cast<double>(f.bytes_after) * byte_us_);
     const int64_t t_sent = t_end - us(KvhFormatAParser::kFrameSize * byte_us_);
     stamper_.add(device_us, t_sent);
-    batch_.push_back({device_us, t_end, delta_ ? v * rate_hz_ : v, delta_ ? v : kNaN,
-                      static_cast<double>(steps) / rate_hz_, valid, static_cast<double>(f.temperature_c)});
+    batch_.push_back(gyroSample(device_us, t_end, delta_ ? v * rate_hz_ : v, delta_ ? v : kNaN,
+                                static_cast<double>(steps) / rate_hz_, valid, static_cast<double>(f.temperature_c)));
   }
-  stamper_.finish(stamps_);
-  for (size_t i = 0; i < batch_.size(); ++i) {
-    const Sample& b = batch_[i];
-    out.push_back(gyroMessage(stamps_[i], seq_++, b.device_us, b.recv_us, b.rate, b.delta, b.dt, b.valid, b.temp));
-  }
+  emitBatch(stamper_, batch_, stamps_, seq_, out);
 }
 
 Counters KvhADecoder::counters() const {
@@ -149,8 +150,8 @@ void Dsp3000Decoder::decode(const uint8_t* data, size_t n, int64_t recv, std::ve
     } else {
       // Integrated angle: the increment is the difference of successive readings.
       const bool first = !have_prev_;
-      delta = first ? 0.0 : v - prev_integrated_deg_;
-      prev_integrated_deg_ = v;
+      delta = first ? 0.0 : v - prev_integrated_rad_;
+      prev_integrated_rad_ = v;
       have_prev_ = true;
       rate = delta / (dt * static_cast<double>(l.slots));  // lost lines widen the interval
       if (first) continue;
@@ -161,14 +162,11 @@ void Dsp3000Decoder::decode(const uint8_t* data, size_t n, int64_t recv, std::ve
     // A line is ~20 characters; its value was sampled before the first one went out.
     const int64_t t_sent = t_end - us(20 * byte_us_);
     stamper_.add(device_us, t_sent);
-    batch_.push_back({device_us, t_end, rate, delta,
-                      mode_ == Dsp3000Mode::kIntegrated ? dt * static_cast<double>(l.slots) : dt, l.valid});
+    batch_.push_back(gyroSample(device_us, t_end, rate, delta,
+                                mode_ == Dsp3000Mode::kIntegrated ? dt * static_cast<double>(l.slots) : dt, l.valid,
+                                kNaN));
   }
-  stamper_.finish(stamps_);
-  for (size_t i = 0; i < batch_.size(); ++i) {
-    const Sample& b = batch_[i];
-    out.push_back(gyroMessage(stamps_[i], seq_++, b.device_us, b.recv_us, b.rate, b.delta, b.dt, b.valid, kNaN));
-  }
+  emitBatch(stamper_, batch_, stamps_, seq_, out);
 }
 
 Counters Dsp3000Decoder::counters() const {

@@ -26,12 +26,6 @@ class KvhADecoder : public ByteDecoder {
   void streamRestarted() override;
 
  private:
-  struct Sample {
-    int64_t device_us, recv_us;
-    double rate, delta, dt;
-    bool valid;
-    double temp;
-  };
   KvhFormatAParser p_;
   BatchClockStamper stamper_;
   int axis_;
@@ -43,7 +37,7 @@ class KvhADecoder : public ByteDecoder {
   int64_t wraps_found_ = 0;  // times that happened
   int64_t seq_ = 0, invalid_ = 0;
   std::vector<KvhAFrame> frames_;
-  std::vector<Sample> batch_;
+  std::vector<StampedGyro> batch_;  // this read's samples, stamped when the batch is complete
   std::vector<int64_t> stamps_;
 };
 
@@ -58,21 +52,16 @@ class Dsp3000Decoder : public ByteDecoder {
   void streamRestarted() override;
 
  private:
-  struct Sample {
-    int64_t device_us, recv_us;
-    double rate, delta, dt;
-    bool valid;
-  };
   Dsp3000Parser p_;
   BatchClockStamper stamper_;
   Dsp3000Mode mode_;
   double sign_, rate_hz_, period_us_, byte_us_;
   bool have_prev_ = false, have_ticks_ = false;
-  double prev_integrated_deg_ = 0;
-  int64_t ticks_ = 0;  // device clock in output periods: the line index, bad lines included
+  double prev_integrated_rad_ = 0;  // the previous integrated angle (signed, rad)
+  int64_t ticks_ = 0;               // device clock in output periods: the line index, bad lines included
   int64_t seq_ = 0, invalid_ = 0;
   std::vector<Dsp3000Line> lines_;
-  std::vector<Sample> batch_;
+  std::vector<StampedGyro> batch_;  // this read's samples, stamped when the batch is complete
   std::vector<int64_t> stamps_;
 };
 

@@ -1,25 +1,9 @@
 #include "kvh_format_a.hpp"
 
+#include "mocart/drivers/bytes.hpp"
 #include "mocart/drivers/crc.hpp"
 
-#include <cstring>
-
 namespace mocart::drivers {
-
-namespace {
-uint32_t be32(const uint8_t* p) {
-  return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
-}
-float beFloat(const uint8_t* p) {
-  const uint32_t u = be32(p);
-  float f;
-  std::memcpy(&f, &u, 4);
-  return f;
-}
-void put32(uint8_t* p, uint32_t v) {
-  p[0] = uint8_t(v >> 24), p[1] = uint8_t(v >> 16), p[2] = uint8_t(v >> 8), p[3] = uint8_t(v);
-}
-}  // namespace
 
 void KvhFormatAParser::feed(const uint8_t* data, size_t n, std::vector<KvhAFrame>& out) {
   buf_.insert(buf_.end(), data, data + n);
@@ -46,7 +30,7 @@ void KvhFormatAParser::feed(const uint8_t* data, size_t n, std::vector<KvhAFrame
     }
     fr.status = f[28];
     fr.seq = f[29];
-    fr.temperature_c = static_cast<int16_t>((uint16_t(f[30]) << 8) | f[31]);
+    fr.temperature_c = static_cast<int16_t>(be16(f + 30));
     pos += kFrameSize;
     fr.bytes_after = buf_.size() - pos;
     fr.wire_bytes = wire_bytes_ + kFrameSize;
@@ -61,19 +45,15 @@ void KvhFormatAParser::feed(const uint8_t* data, size_t n, std::vector<KvhAFrame
 
 std::array<uint8_t, 36> encodeKvhA(const KvhAFrame& fr) {
   std::array<uint8_t, 36> b{};
-  put32(b.data(), KvhFormatAParser::kHeader);
+  putBe32(b.data(), KvhFormatAParser::kHeader);
   for (int i = 0; i < 3; ++i) {
-    uint32_t u;
-    std::memcpy(&u, &fr.gyro[i], 4);
-    put32(b.data() + 4 + 4 * i, u);
-    std::memcpy(&u, &fr.accel[i], 4);
-    put32(b.data() + 16 + 4 * i, u);
+    putBeFloat(b.data() + 4 + 4 * i, fr.gyro[i]);
+    putBeFloat(b.data() + 16 + 4 * i, fr.accel[i]);
   }
   b[28] = fr.status;
   b[29] = fr.seq;
-  b[30] = uint8_t(uint16_t(fr.temperature_c) >> 8);
-  b[31] = uint8_t(uint16_t(fr.temperature_c));
-  put32(b.data() + 32, crc32Mpeg2(b.data(), 32));
+  putBe16(b.data() + 30, static_cast<uint16_t>(fr.temperature_c));
+  putBe32(b.data() + 32, crc32Mpeg2(b.data(), 32));
   return b;
 }
 

@@ -2,8 +2,6 @@
 #include "marker_files.hpp"
 #include "mocap_decoders.hpp"
 
-#include "mocart/channels.hpp"
-#include "mocart/convert.hpp"
 #include "mocart/drivers/backend.hpp"
 #include "mocart/process.hpp"
 
@@ -12,24 +10,23 @@ namespace mocart::drivers {
 std::vector<SimEvent> markerFileEvents(const MarkerFile& f, const MocapTransform& tf, int64_t start) {
   std::vector<SimEvent> events;
   for (size_t i = 0; i < f.frames_m.size(); ++i) {
-    mocap_frame_t msg;
-    msg.utime = start + static_cast<int64_t>(std::llround(f.times_s[i] * 1e6));
-    msg.seq = static_cast<int64_t>(i);
-    msg.frame_number = static_cast<int64_t>(i + 1);
-    msg.device_utime = static_cast<int64_t>(std::llround(f.times_s[i] * 1e6));
-    msg.recv_utime = msg.utime;
+    StampedMocap s;
+    s.device_utime = static_cast<int64_t>(std::llround(f.times_s[i] * 1e6));
+    s.sample.time_us = start + s.device_utime;
+    s.recv_utime = s.sample.time_us;
+    s.sample.seq = static_cast<int64_t>(i);
+    s.sample.frame_number = static_cast<int64_t>(i + 1);
+    s.sample.markers.reserve(f.labels.size());
     for (size_t k = 0; k < f.labels.size(); ++k) {
-      marker_t mk;
+      Marker mk;
       mk.label = f.labels[k];
       mk.id = static_cast<int32_t>(k);
       mk.visible = f.frames_m[i][k].allFinite();
-      const Eigen::Vector3d p = mk.visible ? tf.apply(f.frames_m[i][k]) : Eigen::Vector3d::Constant(kNaN);
-      mk.x_m = p.x(), mk.y_m = p.y(), mk.z_m = p.z();
-      mk.residual_m = static_cast<float>(f.residuals_m[i][k]);
-      msg.markers.push_back(mk);
+      mk.p_m = mk.visible ? tf.apply(f.frames_m[i][k]) : Eigen::Vector3d::Constant(kNaN);
+      mk.residual_m = f.residuals_m[i][k];
+      s.sample.markers.push_back(std::move(mk));
     }
-    msg.num_markers = static_cast<int32_t>(msg.markers.size());
-    events.push_back({msg.utime, channels::kMocap, encode(msg)});
+    events.push_back(outgoing(s));
   }
   return events;
 }

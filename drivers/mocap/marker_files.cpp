@@ -1,20 +1,31 @@
 #include "marker_files.hpp"
 
-#include "mocart/wire.hpp"
-
-#include <ezc3d/ezc3d_all.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <limits>
-#include <sstream>
 
 namespace mocart::drivers {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// std::getline over a string: lines split at '\n' (a last line without one counts; no empty line after a final one).
+class Lines {
+ public:
+  explicit Lines(const std::string& t) : t_(t) {}
+  bool next(std::string& line) {
+    if (pos_ >= t_.size()) return false;
+    const size_t end = std::min(t_.find('\n', pos_), t_.size());
+    line.assign(t_, pos_, end - pos_);
+    pos_ = end + 1;
+    return true;
+  }
+
+ private:
+  const std::string& t_;
+  size_t pos_ = 0;
+};
 
 std::vector<std::string> splitTabs(const std::string& line) {
   std::vector<std::string> out;
@@ -39,12 +50,11 @@ double unitScale(const std::string& u) {
   throw MarkerFileError("unknown length unit '" + u + "' (expected mm, cm or m)");
 }
 
-MarkerFile readTrc(const std::string& path, const std::string& units_override) {
-  std::ifstream in(path);
-  if (!in) throw MarkerFileError(path + ": cannot open");
+MarkerFile parseTrc(const std::string& text, const std::string& path, const std::string& units_override,
+                    size_t max_markers) {
+  Lines in(text);
   std::string l1, l2, l3, l4, l5;
-  if (!std::getline(in, l1) || !std::getline(in, l2) || !std::getline(in, l3) || !std::getline(in, l4) ||
-      !std::getline(in, l5)) {
+  if (!in.next(l1) || !in.next(l2) || !in.next(l3) || !in.next(l4) || !in.next(l5)) {
     throw MarkerFileError(path + ": a TRC file has 5 header lines");
   }
   if (l1.rfind("PathFileType", 0) != 0) throw MarkerFileError(path + ": line 1: not a TRC file (no PathFileType)");
@@ -64,9 +74,9 @@ MarkerFile readTrc(const std::string& path, const std::string& units_override) {
   for (size_t i = 2; i < names.size(); i += 3) {
     if (!names[i].empty()) f.labels.push_back(names[i]);
   }
-  if (f.labels.size() > static_cast<size_t>(wire::kMaxMarkers)) {
+  if (f.labels.size() > max_markers) {
     throw MarkerFileError(path + ": line 4: " + std::to_string(f.labels.size()) +
-                          " markers; a MOCAP frame holds at most " + std::to_string(wire::kMaxMarkers));
+                          " markers; a MOCAP frame holds at most " + std::to_string(max_markers));
   }
   if (n_markers && f.labels.size() != n_markers) {
     throw MarkerFileError(path + ": line 4: " + std::to_string(f.labels.size()) + " marker names, NumMarkers says " +
@@ -75,7 +85,7 @@ MarkerFile readTrc(const std::string& path, const std::string& units_override) {
   const double scale = unitScale(units_override == "auto" ? f.units : units_override);
   std::string line;
   int lineno = 5;
-  while (std::getline(in, line)) {
+  while (in.next(line)) {
     ++lineno;
     if (line.empty() || line == "\r") {
       if (f.frames_m.empty()) continue;  // blank lines between the header and the data
@@ -100,46 +110,6 @@ MarkerFile readTrc(const std::string& path, const std::string& units_override) {
     const double t0 = f.times_s.front();
     for (double& t : f.times_s) t -= t0;
   }
-  return f;
-}
-
-MarkerFile readC3d(const std::string& path, const std::string& units_override) {
-  MarkerFile f;
-  try {
-    ezc3d::c3d c(path);
-    f.rate_hz = c.header().frameRate();
-    const auto& point = c.parameters().group("POINT");
-    f.labels = point.parameter("LABELS").valuesAsString();
-    if (f.labels.size() > static_cast<size_t>(wire::kMaxMarkers)) {
-      throw MarkerFileError(path + ": " + std::to_string(f.labels.size()) + " markers; a MOCAP frame holds at most " +
-                            std::to_string(wire::kMaxMarkers));
-    }
-    f.units = point.isParameter("UNITS") ? point.parameter("UNITS").valuesAsString().at(0) : "mm";
-    while (!f.units.empty() && f.units.back() == ' ') f.units.pop_back();
-    const double scale = unitScale(units_override == "auto" ? f.units : units_override);
-    const size_t n = c.data().nbFrames();  // from the data, not the 16-bit header count
-    for (size_t i = 0; i < n; ++i) {
-      const auto& pts = c.data().frame(i).points();
-      std::vector<Eigen::Vector3d> p(f.labels.size(), Eigen::Vector3d::Constant(kNaN));
-      std::vector<double> r(f.labels.size(), kNaN);
-      for (size_t m = 0; m < f.labels.size() && m < pts.nbPoints(); ++m) {
-        const auto& q = pts.point(m);
-        // A negative residual marks an invalid (not seen) point.
-        if (!q.isEmpty() && q.residual() >= 0) {
-          p[m] = Eigen::Vector3d(q.x(), q.y(), q.z()) * scale;
-          r[m] = q.residual() * scale;
-        }
-      }
-      f.times_s.push_back(static_cast<double>(i) / f.rate_hz);
-      f.frames_m.push_back(std::move(p));
-      f.residuals_m.push_back(std::move(r));
-    }
-  } catch (const MarkerFileError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw MarkerFileError(path + ": " + e.what());
-  }
-  if (!(f.rate_hz > 0) || f.frames_m.empty()) throw MarkerFileError(path + ": no point data");
   return f;
 }
 

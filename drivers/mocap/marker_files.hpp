@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,7 +25,11 @@ class MarkerFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// units_override: "auto" (the file's), "mm" or "m". Throws MarkerFileError with the file and line.
+/// TRC text (the whole file; path names it in errors); at most max_markers markers. Pure (marker_files.cpp).
+MarkerFile parseTrc(const std::string& text, const std::string& path, const std::string& units_override,
+                    size_t max_markers);
+/// units_override: "auto" (the file's), "mm" or "m". Throws MarkerFileError with the file and line
+/// (marker_file_io.cpp: the file is read, then parseTrc; C3D through ezc3d).
 MarkerFile readTrc(const std::string& path, const std::string& units_override = "auto");
 MarkerFile readC3d(const std::string& path, const std::string& units_override = "auto");
 double unitScale(const std::string& units);  ///< to metres; throws MarkerFileError for unknown units

@@ -1,10 +1,7 @@
 #include "mocap_decoders.hpp"
 
-#include "mocart/channels.hpp"
-#include "mocart/convert.hpp"
 #include "mocart/core/geometry.hpp"
 
-#include <spdlog/spdlog.h>
 #include <Eigen/Geometry>
 
 #include <cmath>
@@ -53,31 +50,29 @@ void QtmDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
     ++frames_;
     const bool labelled = f.component != QtmComponent::k3dNoLabels;
     if (labelled && !labels_.empty() && labels_.size() != f.markers.size()) ++label_mismatch_;
-    mocap_frame_t m;
     // QTM's u64 timestamp; one beyond int64 is wild by definition (saturated, then rejected by the map).
     const auto dev =
         f.timestamp_us > static_cast<uint64_t>(INT64_MAX) ? INT64_MAX : static_cast<int64_t>(f.timestamp_us);
-    m.utime = map_.update(dev, recv);  // a wild timestamp: stamped with the receive time, counted
-    m.seq = seq_++;
-    m.frame_number = f.frame_number;
-    m.device_utime = dev;
-    m.recv_utime = recv;
+    StampedMocap s;
+    s.sample.time_us = map_.update(dev, recv);  // a wild timestamp: stamped with the receive time, counted
+    s.sample.seq = seq_++;
+    s.sample.frame_number = f.frame_number;
+    s.device_utime = dev;
+    s.recv_utime = recv;
+    s.sample.markers.reserve(f.markers.size());
     for (size_t i = 0; i < f.markers.size(); ++i) {
       const QtmMarker& q = f.markers[i];
-      marker_t k;
+      Marker k;
       k.label = labelled && i < labels_.size() ? labels_[i] : "";
       k.id = static_cast<int32_t>(q.id);
       const Eigen::Vector3d mm(q.x_mm, q.y_mm, q.z_mm);
       k.visible = mm.allFinite();
-      const Eigen::Vector3d c = k.visible ? tf_.apply(mm * 1e-3) : Eigen::Vector3d::Constant(kNaN);
-      k.x_m = c.x();
-      k.y_m = c.y();
-      k.z_m = c.z();
-      k.residual_m = q.residual_mm >= 0 && k.visible ? q.residual_mm * 1e-3f : NAN;
-      m.markers.push_back(k);
+      k.p_m = k.visible ? tf_.apply(mm * 1e-3) : Eigen::Vector3d::Constant(kNaN);
+      // (float arithmetic, as the message carries a float)
+      k.residual_m = q.residual_mm >= 0 && k.visible ? q.residual_mm * 1e-3f : kNaN;
+      s.sample.markers.push_back(std::move(k));
     }
-    m.num_markers = static_cast<int32_t>(m.markers.size());
-    out.push_back({m.utime, channels::kMocap, encode(m)});
+    out.push_back(outgoing(s));
   }
 }
 

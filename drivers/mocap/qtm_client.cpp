@@ -15,8 +15,11 @@
 
 namespace mocart::drivers {
 
-QtmClientSource::QtmClientSource(std::string host, int port, std::string component)
-    : host_(std::move(host)), component_(std::move(component)), port_(port) {}
+QtmClientSource::QtmClientSource(std::string host, int port, std::string component, Reconnector::Clock now)
+    : host_(std::move(host)),
+      component_(std::move(component)),
+      port_(port),
+      link_(BackoffPolicy{200000, 5000000, 2.0}, std::move(now)) {}
 
 QtmClientSource::~QtmClientSource() {
   if (fd_ >= 0) {
@@ -28,19 +31,25 @@ QtmClientSource::~QtmClientSource() {
 std::string QtmClientSource::describe() const { return host_ + ":" + std::to_string(port_) + " qtm " + component_; }
 
 Counters QtmClientSource::counters() const {
-  return {{"reconnects", reconnects_}, {"connect_failures", connect_failures_}, {"server_errors", error_packets_}};
+  return {
+      {"reconnects", link_.reconnects()}, {"connect_failures", link_.failures()}, {"server_errors", error_packets_}};
 }
 
-bool QtmClientSource::connectNow() {
+bool QtmClientSource::connectNow(std::string* why) {
   addrinfo hints{}, *res = nullptr;
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
-  if (getaddrinfo(host_.c_str(), std::to_string(port_).c_str(), &hints, &res) != 0 || !res) return false;
+  if (const int rc = getaddrinfo(host_.c_str(), std::to_string(port_).c_str(), &hints, &res); rc != 0 || !res) {
+    *why = describe() + ": " + (rc != 0 ? gai_strerror(rc) : "no address");
+    return false;
+  }
   int fd = socket(res->ai_family, res->ai_socktype | SOCK_CLOEXEC, res->ai_protocol);
   bool ok = fd >= 0 && ::connect(fd, res->ai_addr, res->ai_addrlen) == 0;
+  const int err = errno;
   freeaddrinfo(res);
   if (!ok) {
     if (fd >= 0) ::close(fd);
+    *why = describe() + ": " + std::strerror(err);
     return false;
   }
   const int one = 1;
@@ -50,12 +59,11 @@ bool QtmClientSource::connectNow() {
   return true;
 }
 
-void QtmClientSource::disconnect(const char* why) {
+void QtmClientSource::disconnect(const std::string& why) {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
-  state_ = "reconnecting";
+  link_.lost(why);
   spdlog::warn("QTM {}: {}", describe(), why);
-  next_try_us_ = nowUtime() + backoff_us_;
 }
 
 void QtmClientSource::send(const std::string& cmd) {
@@ -75,7 +83,7 @@ void QtmClientSource::onPacket(const QtmPacket& p) {
     }
   } else if (p.type == static_cast<uint32_t>(QtmPacketType::kXml)) {
     send("StreamFrames AllFrames " + component_);
-    state_ = "running";
+    link_.handshakeDone();
   } else if (p.type == static_cast<uint32_t>(QtmPacketType::kError)) {
     ++error_packets_;
     spdlog::warn("QTM error: {}", t);
@@ -84,22 +92,17 @@ void QtmClientSource::onPacket(const QtmPacket& p) {
 
 long QtmClientSource::read(uint8_t* buf, size_t n, int timeout_ms, int64_t* recv) {
   if (fd_ < 0) {
-    const int64_t now = nowUtime();
-    if (now < next_try_us_) {
-      sleepUntil(std::min(next_try_us_, now + static_cast<int64_t>(timeout_ms) * 1000));
+    if (!link_.due()) {
+      sleepUntil(std::min(link_.nextAttemptUtime(), nowUtime() + static_cast<int64_t>(timeout_ms) * 1000));
       return 0;
     }
-    if (!connectNow()) {
-      ++connect_failures_;
-      next_try_us_ = now + backoff_us_;
-      backoff_us_ = std::min<int64_t>(backoff_us_ * 2, 5000000);
+    std::string why;
+    if (!connectNow(&why)) {
+      if (why != link_.lastError()) spdlog::warn("QTM: cannot connect: {} (retrying)", why);
+      link_.attemptFailed(why);
       return 0;
     }
-    if (ever_connected_) ++reconnects_;
-    ever_connected_ = true;
-    ++connections_;
-    backoff_us_ = 200000;
-    state_ = "handshake";
+    link_.connected(true);  // the handshake first
   }
   pollfd p{fd_, POLLIN, 0};
   if (poll(&p, 1, timeout_ms) <= 0) return 0;

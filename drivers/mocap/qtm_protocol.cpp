@@ -1,33 +1,10 @@
 #include "qtm_protocol.hpp"
 
+#include "mocart/drivers/bytes.hpp"
+
 #include <cmath>
-#include <cstring>
 
 namespace mocart::drivers {
-
-namespace {
-uint32_t le32(const uint8_t* p) {
-  return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
-}
-uint64_t le64(const uint8_t* p) { return uint64_t(le32(p)) | (uint64_t(le32(p + 4)) << 32); }
-float leFloat(const uint8_t* p) {
-  const uint32_t u = le32(p);
-  float f;
-  std::memcpy(&f, &u, 4);
-  return f;
-}
-void put32(std::vector<uint8_t>& b, uint32_t v) {
-  for (int i = 0; i < 4; ++i) b.push_back(uint8_t(v >> (8 * i)));
-}
-void putFloat(std::vector<uint8_t>& b, float f) {
-  uint32_t u;
-  std::memcpy(&u, &f, 4);
-  put32(b, u);
-}
-void set32(std::vector<uint8_t>& b, size_t at, uint32_t v) {
-  for (int i = 0; i < 4; ++i) b[at + i] = uint8_t(v >> (8 * i));
-}
-}  // namespace
 
 std::string QtmPacket::text() const {
   std::string s(payload.begin(), payload.end());
@@ -116,8 +93,8 @@ std::vector<std::string> parseQtm3dLabels(const std::string& xml) {
 
 std::vector<uint8_t> encodeQtmPacket(QtmPacketType type, const std::vector<uint8_t>& payload) {
   std::vector<uint8_t> b;
-  put32(b, static_cast<uint32_t>(8 + payload.size()));
-  put32(b, static_cast<uint32_t>(type));
+  appendLe32(b, static_cast<uint32_t>(8 + payload.size()));
+  appendLe32(b, static_cast<uint32_t>(type));
   b.insert(b.end(), payload.begin(), payload.end());
   return b;
 }
@@ -130,31 +107,30 @@ std::vector<uint8_t> encodeQtmString(QtmPacketType type, const std::string& s) {
 
 std::vector<uint8_t> encodeQtmData(const QtmFrame& f, bool extra_unknown_component) {
   std::vector<uint8_t> d;
-  put32(d, uint32_t(f.timestamp_us));
-  put32(d, uint32_t(f.timestamp_us >> 32));
-  put32(d, f.frame_number);
-  put32(d, extra_unknown_component ? 2 : 1);
+  appendLe64(d, f.timestamp_us);
+  appendLe32(d, f.frame_number);
+  appendLe32(d, extra_unknown_component ? 2 : 1);
   if (extra_unknown_component) {
     // A timecode component (type 17, 12-byte body) first: a client must skip it by its size.
-    put32(d, 20);
-    put32(d, 17);
-    put32(d, 0);
-    put32(d, 0x12345678);
-    put32(d, 0);
+    appendLe32(d, 20);
+    appendLe32(d, 17);
+    appendLe32(d, 0);
+    appendLe32(d, 0x12345678);
+    appendLe32(d, 0);
   }
   const size_t start = d.size();
-  put32(d, 0);  // size, set below
-  put32(d, static_cast<uint32_t>(f.component));
-  put32(d, static_cast<uint32_t>(f.markers.size()));
+  appendLe32(d, 0);  // size, set below
+  appendLe32(d, static_cast<uint32_t>(f.component));
+  appendLe32(d, static_cast<uint32_t>(f.markers.size()));
   d.push_back(0), d.push_back(0), d.push_back(0), d.push_back(0);  // drop rate, out-of-sync rate
   for (const QtmMarker& m : f.markers) {
-    putFloat(d, m.x_mm);
-    putFloat(d, m.y_mm);
-    putFloat(d, m.z_mm);
-    if (f.component == QtmComponent::k3dRes) putFloat(d, m.residual_mm);
-    if (f.component == QtmComponent::k3dNoLabels) put32(d, m.id);
+    appendLeFloat(d, m.x_mm);
+    appendLeFloat(d, m.y_mm);
+    appendLeFloat(d, m.z_mm);
+    if (f.component == QtmComponent::k3dRes) appendLeFloat(d, m.residual_mm);
+    if (f.component == QtmComponent::k3dNoLabels) appendLe32(d, m.id);
   }
-  set32(d, start, static_cast<uint32_t>(d.size() - start));
+  putLe32(&d[start], static_cast<uint32_t>(d.size() - start));
   return encodeQtmPacket(QtmPacketType::kData, d);
 }
 

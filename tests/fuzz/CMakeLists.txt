@@ -12,13 +12,13 @@ option(MOCART_FUZZ_EZC3D "Also build the libFuzzer target c3d (finds crashes ins
 
 # target name -> libraries
 set(_fuzz_targets
-  kvh_format_a:mocart_gyro_protocols
-  dsp3000:mocart_gyro_protocols
+  kvh_format_a:mocart_gyro_parsers
+  dsp3000:mocart_gyro_parsers
   gyro_decoders:mocart_driver_protocols
-  mcu_protocol:mocart_encoder_protocols
-  linux_counter:mocart_encoder_protocols
+  mcu_protocol:mocart_encoder_parsers
+  linux_counter:mocart_encoder_parsers
   encoder_decoders:mocart_driver_protocols
-  qtm_protocol:mocart_mocap_protocols
+  qtm_protocol:mocart_mocap_parsers
   mocap_decoders:mocart_driver_protocols
   trc:mocart_mocap_protocols
   c3d:mocart_mocap_protocols

@@ -64,7 +64,8 @@ void printDecoder(std::vector<std::string>& lines, const std::string& id, ByteDe
   std::vector<Outgoing> msgs;
   fuzz::runDecoder(dec, input.data(), input.size(), [&](const Outgoing& o) { msgs.push_back(o); });
   printMessages(lines, id, msgs);
-  std::string c = id + " counters errors=" + std::to_string(dec.errors()) + " seq_gaps=" + std::to_string(dec.seqGaps());
+  std::string c =
+      id + " counters errors=" + std::to_string(dec.errors()) + " seq_gaps=" + std::to_string(dec.seqGaps());
   for (const auto& [k, v] : dec.counters()) c += " " + k + "=" + std::to_string(v);
   lines.push_back(c);
 }

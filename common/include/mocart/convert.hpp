@@ -22,12 +22,33 @@
 
 namespace mocart {
 
+/// A device sample as a driver decodes it: the core sample (time_us: the measurement instant on the host clock) plus
+/// the device's own clock and the host receive time of the bytes that carried it, both in us. In the messages these
+/// are device_utime and recv_utime; a simulated sample has neither, so both are its time_us.
+template <class Sample>
+struct Stamped {
+  Sample sample;
+  int64_t device_utime = 0;
+  int64_t recv_utime = 0;
+};
+using StampedEncoders = Stamped<EncoderSample>;
+using StampedGyro = Stamped<GyroSample>;
+using StampedMocap = Stamped<MocapFrame>;
+/// A simulated sample: device and receive time are the sample's time.
+template <class Sample>
+Stamped<Sample> unstamped(const Sample& s) {
+  return {s, s.time_us, s.time_us};
+}
+
 EncoderSample fromLcm(const encoders_t& m);
 GyroSample fromLcm(const gyro_t& m);
 MocapFrame fromLcm(const mocap_frame_t& m);
 CartPose fromLcm(const cart_pose_t& m);
 
-encoders_t toLcm(const EncoderSample& s);
+encoders_t toLcm(const StampedEncoders& s);
+gyro_t toLcm(const StampedGyro& s);
+mocap_frame_t toLcm(const StampedMocap& f);
+encoders_t toLcm(const EncoderSample& s);  ///< toLcm(unstamped(s))
 gyro_t toLcm(const GyroSample& s);
 mocap_frame_t toLcm(const MocapFrame& f);
 cart_pose_t toLcm(const CartPose& p, int64_t seq);

@@ -153,31 +153,25 @@ bool SerialPort::writeAll(const void* data, size_t n) {
 
 ssize_t SerialTransport::read(uint8_t* buf, size_t n, int timeout_ms, int64_t* recv_utime) {
   if (!port_.isOpen()) {
-    const int64_t now = nowUtime();
-    if (now < next_try_us_) {
-      sleepUntil(std::min(next_try_us_, now + static_cast<int64_t>(timeout_ms) * 1000));
+    if (!link_.due()) {
+      sleepUntil(std::min(link_.nextAttemptUtime(), nowUtime() + static_cast<int64_t>(timeout_ms) * 1000));
       return 0;
     }
-    if (!port_.open(s_, &last_error_)) {
-      ++open_failures_;
-      next_try_us_ = now + backoff_us_;
-      backoff_us_ = std::min<int64_t>(backoff_us_ * 2, 2000000);
-      state_ = ever_open_ ? "reconnecting" : "opening";
+    std::string why;
+    if (!port_.open(s_, &why)) {
+      if (why != link_.lastError()) spdlog::warn("cannot open {}: {} (retrying)", s_.device, why);
+      link_.attemptFailed(why);
       return 0;
     }
-    if (ever_open_) ++reconnects_;
-    ever_open_ = true;
-    backoff_us_ = 100000;
-    state_ = "running";
+    link_.connected();
     if (on_open) on_open(port_);
   }
   const ssize_t got = port_.read(buf, n, timeout_ms);
   if (recv_utime) *recv_utime = nowUtime();
   if (got < 0) {
     port_.close();
-    state_ = "reconnecting";
-    last_error_ = s_.device + ": the device went away";
-    next_try_us_ = nowUtime() + backoff_us_;
+    link_.lost(s_.device + ": the device went away");
+    spdlog::warn("{}", link_.lastError());
     return 0;
   }
   return got;

@@ -13,11 +13,13 @@ class SerialSource : public ByteSource {
   long read(uint8_t* buf, size_t n, int timeout_ms, int64_t* recv) override {
     return static_cast<long>(t_.read(buf, n, timeout_ms, recv));
   }
-  const char* state() const override { return t_.state(); }
-  Counters counters() const override { return {{"reconnects", t_.reconnects()}, {"open_failures", t_.openFailures()}}; }
+  std::string state() const override { return t_.link().statusState(); }
+  Counters counters() const override {
+    return {{"reconnects", t_.link().reconnects()}, {"open_failures", t_.link().failures()}};
+  }
   std::string describe() const override { return what_; }
   /// Every reopening is a new stream: the decoder drops partial frames and restarts its clock map.
-  int64_t generation() const override { return t_.reconnects(); }
+  int64_t generation() const override { return t_.link().reconnects(); }
 
  private:
   SerialTransport t_;

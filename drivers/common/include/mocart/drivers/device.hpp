@@ -2,6 +2,7 @@
 // to bus messages); the device loop publishes, captures raw bytes on request and reports STATUS.
 #pragma once
 
+#include "mocart/convert.hpp"
 #include "mocart/drivers/source.hpp"
 
 #include <cstdint>
@@ -21,6 +22,11 @@ namespace mocart::drivers {
 
 using Counters = std::vector<std::pair<std::string, int64_t>>;
 
+/// A decoded sample as its bus message (common's toLcm) on its channel (ENCODERS, GYRO, MOCAP), at its time_us.
+Outgoing outgoing(const StampedEncoders& s);
+Outgoing outgoing(const StampedGyro& s);
+Outgoing outgoing(const StampedMocap& s);
+
 /// Bytes with their receive time in, bus messages out. Deterministic: the same bytes and receive times give the
 /// same messages (re-parsing a raw capture reproduces the live messages exactly).
 class ByteDecoder {
@@ -39,7 +45,9 @@ class ByteSource {
   virtual ~ByteSource() = default;
   /// >0 bytes (recv_utime set), 0 nothing yet, -1 finished for good.
   virtual long read(uint8_t* buf, size_t n, int timeout_ms, int64_t* recv_utime) = 0;
-  virtual const char* state() const = 0;
+  /// STATUS state: "opening", "handshake", "running", "reconnecting" (Reconnector::statusState: with the last error
+  /// while not connected).
+  virtual std::string state() const = 0;
   virtual Counters counters() const = 0;
   virtual std::string describe() const = 0;
   /// Increments with every new connection or reopening (0 for sources that cannot restart).

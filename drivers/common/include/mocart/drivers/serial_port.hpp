@@ -2,6 +2,8 @@
 // transport that reopens a port that disappeared (USB unplugged) with exponential backoff.
 #pragma once
 
+#include "mocart/drivers/reconnector.hpp"
+
 #include <sys/types.h>
 #include <cstddef>
 #include <cstdint>
@@ -40,27 +42,22 @@ class SerialPort {
 };
 
 /// A serial port that is always being kept open: it reopens after the device disappears, waiting 0.1 s, 0.2 s,
-/// ... up to 2 s between attempts.
+/// ... up to 2 s between attempts (Reconnector). A failed open is logged (each new reason once) and shown in STATUS.
 class SerialTransport {
  public:
-  explicit SerialTransport(SerialSettings s) : s_(std::move(s)) {}
+  explicit SerialTransport(SerialSettings s, Reconnector::Clock now = {})
+      : s_(std::move(s)), link_(BackoffPolicy{100000, 2000000, 2.0}, std::move(now)) {}
   /// Called after every successful open (e.g. to send the device its mode command).
   std::function<void(SerialPort&)> on_open;
   /// Reads what is there (at most timeout_ms); recv_utime is set to the host time of the read.
   ssize_t read(uint8_t* buf, size_t n, int timeout_ms, int64_t* recv_utime);
-  const char* state() const { return state_; }
-  int64_t reconnects() const { return reconnects_; }
-  int64_t openFailures() const { return open_failures_; }
-  const std::string& lastError() const { return last_error_; }
+  const Reconnector& link() const { return link_; }
   const SerialSettings& settings() const { return s_; }
 
  private:
   SerialSettings s_;
   SerialPort port_;
-  const char* state_ = "opening";
-  int64_t reconnects_ = 0, open_failures_ = 0, next_try_us_ = 0, backoff_us_ = 100000;
-  bool ever_open_ = false;
-  std::string last_error_;
+  Reconnector link_;
 };
 
 }  // namespace mocart::drivers

@@ -1,0 +1,65 @@
+// Marker files from disk: TRC text read whole and parsed (marker_files.cpp), C3D through ezc3d.
+#include "marker_files.hpp"
+
+#include "mocart/wire.hpp"
+
+#include <ezc3d/ezc3d_all.h>
+
+#include <fstream>
+#include <iterator>
+#include <limits>
+
+namespace mocart::drivers {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+MarkerFile readTrc(const std::string& path, const std::string& units_override) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw MarkerFileError(path + ": cannot open");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parseTrc(text, path, units_override, static_cast<size_t>(wire::kMaxMarkers));
+}
+
+MarkerFile readC3d(const std::string& path, const std::string& units_override) {
+  MarkerFile f;
+  try {
+    ezc3d::c3d c(path);
+    f.rate_hz = c.header().frameRate();
+    const auto& point = c.parameters().group("POINT");
+    f.labels = point.parameter("LABELS").valuesAsString();
+    if (f.labels.size() > static_cast<size_t>(wire::kMaxMarkers)) {
+      throw MarkerFileError(path + ": " + std::to_string(f.labels.size()) + " markers; a MOCAP frame holds at most " +
+                            std::to_string(wire::kMaxMarkers));
+    }
+    f.units = point.isParameter("UNITS") ? point.parameter("UNITS").valuesAsString().at(0) : "mm";
+    while (!f.units.empty() && f.units.back() == ' ') f.units.pop_back();
+    const double scale = unitScale(units_override == "auto" ? f.units : units_override);
+    const size_t n = c.data().nbFrames();  // from the data, not the 16-bit header count
+    for (size_t i = 0; i < n; ++i) {
+      const auto& pts = c.data().frame(i).points();
+      std::vector<Eigen::Vector3d> p(f.labels.size(), Eigen::Vector3d::Constant(kNaN));
+      std::vector<double> r(f.labels.size(), kNaN);
+      for (size_t m = 0; m < f.labels.size() && m < pts.nbPoints(); ++m) {
+        const auto& q = pts.point(m);
+        // A negative residual marks an invalid (not seen) point.
+        if (!q.isEmpty() && q.residual() >= 0) {
+          p[m] = Eigen::Vector3d(q.x(), q.y(), q.z()) * scale;
+          r[m] = q.residual() * scale;
+        }
+      }
+      f.times_s.push_back(static_cast<double>(i) / f.rate_hz);
+      f.frames_m.push_back(std::move(p));
+      f.residuals_m.push_back(std::move(r));
+    }
+  } catch (const MarkerFileError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw MarkerFileError(path + ": " + e.what());
+  }
+  if (!(f.rate_hz > 0) || f.frames_m.empty()) throw MarkerFileError(path + ": no point data");
+  return f;
+}
+
+}  // namespace mocart::drivers
