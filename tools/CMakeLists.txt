@@ -10,16 +10,17 @@ foreach(_t mocart-simlog mocart-offline mocart-playback mocart-loginfo mocart-lo
 endforeach()
 target_link_libraries(mocart-offline PRIVATE mocart_estimator_node)
 
-add_executable(mocart-protocol-stats src/protocol_stats.cpp)
-target_link_libraries(mocart-protocol-stats PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
-
-add_executable(mocart-fake-serial src/fake_serial.cpp)
-target_link_libraries(mocart-fake-serial PRIVATE mocart_gyro_protocols mocart_encoder_protocols CLI11::CLI11 mocart_warnings)
-add_executable(mocart-fake-qtm src/fake_qtm.cpp)
-target_link_libraries(mocart-fake-qtm PRIVATE mocart_mocap_protocols CLI11::CLI11 mocart_warnings)
-add_executable(mocart-reparse src/reparse.cpp)
-target_link_libraries(mocart-reparse PRIVATE mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols
-                      CLI11::CLI11 mocart_warnings)
+# The protocol tools: their logic in a library (unit-tested), thin mains.
+add_library(mocart_protocol_tools STATIC src/protocol/fake_serial_device.cpp src/protocol/fake_qtm_server.cpp
+            src/protocol/reparse.cpp src/protocol/protocol_stats.cpp)
+target_include_directories(mocart_protocol_tools PUBLIC src/protocol)
+target_link_libraries(mocart_protocol_tools PUBLIC mocart_driver_protocols mocart_common CLI11::CLI11
+                      PRIVATE mocart_warnings)
+foreach(_t protocol-stats fake-serial fake-qtm reparse)
+  string(REPLACE "-" "_" _src ${_t})
+  add_executable(mocart-${_t} src/${_src}.cpp)
+  target_link_libraries(mocart-${_t} PRIVATE mocart_protocol_tools mocart_warnings)
+endforeach()
 
 add_library(mocart_eval STATIC src/eval/evaluation.cpp src/eval/plots.cpp src/eval/report.cpp)
 target_include_directories(mocart_eval PUBLIC src/eval)

@@ -189,17 +189,17 @@ Backend makeBackend(const SessionConfig& cfg, const DeviceOverrides& o) {
     if (!isSupportedBaud(e.baud)) {
       throw ConfigError(file, "drivers.encoders.baud", "unsupported baud " + std::to_string(e.baud));
     }
-    b.decoder = std::make_unique<McuDecoder>(e);
+    b.decoder = makeEncoderDecoder(e);
     b.source = makeSerialSource(e.device, e.baud, "mocart_encoder_protocol");
   } else {
     const int l = countIndex(e.left_count), r = countIndex(e.right_count);
     if (l < 0) throw ConfigError(file, "drivers.encoders.left_count", "expected countN, got '" + e.left_count + "'");
     if (r < 0) throw ConfigError(file, "drivers.encoders.right_count", "expected countN, got '" + e.right_count + "'");
     if (!e.chardev.empty()) {
-      b.decoder = std::make_unique<CounterEventDecoder>(e);
+      b.decoder = makeEncoderDecoder(e);
       b.source = std::make_unique<CounterEventSource>(e.chardev, l, r);
     } else {
-      b.decoder = std::make_unique<SysfsDecoder>(e);
+      b.decoder = makeEncoderDecoder(e);
       b.source = std::make_unique<SysfsPollSource>(e.counter_dir + "/" + e.left_count + "/count",
                                                    e.counter_dir + "/" + e.right_count + "/count", e.poll_hz);
     }

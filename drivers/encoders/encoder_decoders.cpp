@@ -13,6 +13,12 @@ int countIndex(const std::string& name) {
   }
 }
 
+std::unique_ptr<ByteDecoder> makeEncoderDecoder(const EncoderDeviceConfig& c) {
+  if (c.source == "serial") return std::make_unique<McuDecoder>(c);
+  if (!c.chardev.empty()) return std::make_unique<CounterEventDecoder>(c);
+  return std::make_unique<SysfsDecoder>(c);
+}
+
 Outgoing EncoderMessageBuilder::make(int64_t utime, int64_t device_utime, int64_t recv_utime, uint32_t left,
                                      uint32_t right, int32_t flags) {
   last_l_ = base_l_ + ul_.update(left);

@@ -82,6 +82,10 @@ class SysfsDecoder : public ByteDecoder {
   std::vector<SysfsCounts> c_;
 };
 
+/// The decoder of a configuration: McuDecoder (source serial), CounterEventDecoder (linux_counter with a chardev) or
+/// SysfsDecoder (linux_counter, sysfs polled).
+std::unique_ptr<ByteDecoder> makeEncoderDecoder(const EncoderDeviceConfig& c);
+
 /// "countN" -> N (the count's index: the parent of its component in counter events).
 int countIndex(const std::string& name);
 

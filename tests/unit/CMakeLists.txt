@@ -1,9 +1,9 @@
 find_package(GTest REQUIRED)
 add_executable(mocart_unit_tests
   test_odometry.cpp test_kalman.cpp test_foot.cpp test_metrics.cpp test_sim.cpp test_estimator.cpp
-  test_config.cpp test_logio.cpp test_node.cpp test_gyro_protocols.cpp test_gyro_stamps.cpp test_device_clocks.cpp test_clock_sync.cpp test_encoder_protocols.cpp test_mocap_protocols.cpp test_driver_common.cpp
+  test_config.cpp test_logio.cpp test_node.cpp test_gyro_protocols.cpp test_gyro_stamps.cpp test_device_clocks.cpp test_clock_sync.cpp test_encoder_protocols.cpp test_mocap_protocols.cpp test_driver_common.cpp test_protocol_tools.cpp
   test_wire.cpp alloc_probe.cpp test_recorder.cpp)
-target_link_libraries(mocart_unit_tests PRIVATE mocart_estimator_node mocart_common mocart_recorder mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols GTest::gtest_main mocart_warnings)
+target_link_libraries(mocart_unit_tests PRIVATE mocart_estimator_node mocart_common mocart_recorder mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols mocart_protocol_tools GTest::gtest_main mocart_warnings)
 target_compile_definitions(mocart_unit_tests PRIVATE MOCART_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
                                                    MOCART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 include(GoogleTest)

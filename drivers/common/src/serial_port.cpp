@@ -159,7 +159,7 @@ ssize_t SerialTransport::read(uint8_t* buf, size_t n, int timeout_ms, int64_t* r
     }
     std::string why;
     if (!port_.open(s_, &why)) {
-      if (why != link_.lastError()) spdlog::warn("cannot open {}: {} (retrying)", s_.device, why);
+      if (why != link_.lastError()) spdlog::warn("cannot open {} (retrying)", why);
       link_.attemptFailed(why);
       return 0;
     }
