@@ -70,7 +70,7 @@ endif()
 # in the commit why every changed line changed.
 if(MOCART_BUILD_TESTS)
   add_executable(mocart-driver-golden driver_golden.cpp)
-  target_link_libraries(mocart-driver-golden PRIVATE mocart_driver_protocols mocart_golden CLI11::CLI11 mocart_warnings)
+  target_link_libraries(mocart-driver-golden PRIVATE mocart_protocol_tools mocart_golden CLI11::CLI11 mocart_warnings)
   target_compile_definitions(mocart-driver-golden PRIVATE MOCART_FUZZ_DIR="${MOCART_FUZZ_DIR}")
   add_test(NAME regression.driver_golden
            COMMAND mocart-driver-golden --check ${CMAKE_SOURCE_DIR}/tests/golden/drivers.txt)

@@ -3,9 +3,12 @@
 // DSP-3000, the mocart encoder board, Linux counter events and sysfs lines, QTM) with the fuzz targets' fixed chunk
 // and receive-time schedule (decoder_check.hpp), and the C3D/TRC files through the file source with a fixed start.
 // Per input and decoder: the count and FNV-1a 64 of channel, utime and bytes of every message, and the decoder's
-// counters. --check compares with tests/golden/drivers.txt exactly; --write rewrites it (explain the diff).
+// counters; then the streams of the fake devices the integration tests use. --check compares with
+// tests/golden/drivers.txt exactly; --write rewrites it (explain the diff).
 #include "decoder_check.hpp"
 #include "decoder_configs.hpp"
+#include "fake_qtm_server.hpp"
+#include "fake_serial_device.hpp"
 #include "golden.hpp"
 #include "marker_files.hpp"
 
@@ -170,6 +173,68 @@ void markerFiles(std::vector<std::string>& lines, const fs::path& root) {
   fs::remove(tmp);
 }
 
+void fakeDevices(std::vector<std::string>& lines, const fs::path& root) {
+  // What the pty and QTM integration tests stream (mocart-fake-serial, mocart-fake-qtm), through the decoders, whole
+  // and in chunks (runDecoder's layout: chunk byte, receive-time step byte 10 = 971 us).
+  auto run = [&](const std::string& id, const std::function<std::unique_ptr<ByteDecoder>()>& make,
+                 const std::vector<uint8_t>& stream) {
+    for (uint8_t chunk : {uint8_t(0), uint8_t(17)}) {
+      Bytes input{chunk, 10};
+      input.insert(input.end(), stream.begin(), stream.end());
+      printDecoder(lines, "fake " + id + " chunk" + std::to_string(chunk), std::move(*make()), input);
+    }
+  };
+  auto serial = [](tools::FakeSerialOptions o, int frames, const char* commands) {
+    tools::FakeSerialDevice dev(o);
+    dev.command(reinterpret_cast<const uint8_t*>(commands), std::char_traits<char>::length(commands));
+    Bytes b;
+    for (int k = 0; k < frames; ++k) {
+      const auto f = dev.next();
+      b.insert(b.end(), f.begin(), f.end());
+    }
+    return b;
+  };
+  tools::FakeSerialOptions kvh;
+  kvh.rate = 1000;
+  kvh.garbage_every = 7;
+  kvh.bad_crc_every = 11;
+  kvh.seed = 3;
+  GyroDeviceConfig kvh_cfg = gyro("kvh_format_a", "rate");
+  run(
+      "kvh_format_a", [&] { return makeGyroDecoder(kvh_cfg); }, serial(kvh, 400, ""));
+  for (const char* mode : {"rate", "incremental", "integrated"}) {
+    tools::FakeSerialOptions dsp;
+    dsp.protocol = "dsp3000";
+    dsp.yaw_rate = 0.2;
+    const char* cmd = mode[0] == 'r' ? "R" : mode[0] == 'i' && mode[2] == 'c' ? "A" : "PZ";
+    GyroDeviceConfig c = gyro("dsp3000", mode);
+    run(
+        std::string("dsp3000_") + mode, [&] { return makeGyroDecoder(c); }, serial(dsp, 200, cmd));
+  }
+  tools::FakeSerialOptions mcu;
+  mcu.protocol = "mcu";
+  mcu.speed_mps = 1.2;
+  run(
+      "mcu", [] { return std::make_unique<McuDecoder>(EncoderDeviceConfig{}); }, serial(mcu, 300, ""));
+  // The QTM session of the C3D file in each component (handshake replies included, as the client sees them).
+  const tools::QtmStream src = tools::qtmStreamFromFile(readC3d((root / "../data/c3d/Qualisys.c3d").string()));
+  for (const char* comp : {"3D", "3DRes", "3DNoLabels"}) {
+    tools::FakeQtmSession session(src, std::string(comp) == "3DRes", 120);
+    Bytes b = tools::FakeQtmSession::greeting();
+    for (const std::string& c :
+         std::vector<std::string>{"Version 1.25", "GetParameters 3D", std::string("StreamFrames AllFrames ") + comp}) {
+      const auto cmd = encodeQtmString(QtmPacketType::kCommand, c);
+      session.onBytes(cmd.data(), cmd.size(), b);
+    }
+    while (session.streaming()) {
+      const auto f = session.nextFrame();
+      b.insert(b.end(), f.begin(), f.end());
+    }
+    run(
+        std::string("qtm_") + comp, [] { return std::make_unique<QtmDecoder>(MocapDeviceConfig{}); }, b);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -185,6 +250,7 @@ int main(int argc, char** argv) {
     decoderSeeds(lines, root);
     parserSeeds(lines, root);
     markerFiles(lines, root);
+    fakeDevices(lines, root);
     std::string text = "# mocart driver golden: input decoder, then per channel n= fnv64= / counters\n";
     for (const auto& l : lines) text += l + "\n";
     return golden::writeOrCheck(text, check, write);
