@@ -4,6 +4,11 @@
 
 namespace mocart {
 
+static_assert(EncoderSample::kFlagLeftFault == encoders_t::FLAG_LEFT_FAULT &&
+                  EncoderSample::kFlagRightFault == encoders_t::FLAG_RIGHT_FAULT &&
+                  EncoderSample::kFlagDeviceReset == encoders_t::FLAG_DEVICE_RESET,
+              "core's encoder flags are the message's");
+
 namespace {
 Marker markerFromLcm(const marker_t& m) {
   Marker k;

@@ -233,7 +233,7 @@ bool Estimator::plausibleStep(const EncoderSample& a, const EncoderSample& b) co
 }
 
 void Estimator::processEncoders(const EncoderSample& e, bool restart, EstimatorOutputs& out) {
-  if (e.flags & 3) {  // a counter fault: its counts cannot be trusted
+  if (e.flags & EncoderSample::kFlagFaults) {  // a counter fault: its counts cannot be trusted
     ++counters_.bad_values;
     return;
   }

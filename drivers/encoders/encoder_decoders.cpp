@@ -4,6 +4,12 @@
 
 namespace mocart::drivers {
 
+// The board's flags go into the message unchanged: its bits are the message's.
+static_assert(McuParser::kFlagLeftFault == EncoderSample::kFlagLeftFault &&
+                  McuParser::kFlagRightFault == EncoderSample::kFlagRightFault &&
+                  McuParser::kFlagReset == EncoderSample::kFlagDeviceReset,
+              "the MCU protocol's flags are encoders_t's");
+
 int countIndex(const std::string& name) {
   if (name.rfind("count", 0) != 0 || name.size() == 5) return -1;
   try {
@@ -54,7 +60,8 @@ void McuDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
   frames_.clear();
   p_.feed(data, n, frames_);
   for (const McuCounts& f : frames_) {
-    const bool reset = (f.flags & 4) || (last_seq_ >= 0 && f.seq < static_cast<uint64_t>(last_seq_) && f.seq < 16);
+    const bool reset =
+        (f.flags & McuParser::kFlagReset) || (last_seq_ >= 0 && f.seq < static_cast<uint64_t>(last_seq_) && f.seq < 16);
     if (reset && last_seq_ >= 0) {
       ++resets_;
       b_.deviceReset();
@@ -64,7 +71,7 @@ void McuDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
       gaps_ += static_cast<uint32_t>(f.seq - static_cast<uint32_t>(last_seq_) - 1);
     }
     last_seq_ = f.seq;
-    if (f.flags & 3) ++faults_;
+    if (f.flags & (McuParser::kFlagLeftFault | McuParser::kFlagRightFault)) ++faults_;
     const int64_t t_end = recv - static_cast<int64_t>(std::llround(static_cast<double>(f.bytes_after) * byte_us_));
     const int64_t dev = clock_.update(f.device_time_us);
     // The latch happened before the frame went out: the earliest host time is the end minus the wire time.

@@ -1,4 +1,4 @@
-// mocart-encoders: the encoders driver process (docs/drivers.md).
+// mocart-encoders: the encoders driver process (docs/devices.md, docs/processes.md).
 #include "mocart/drivers/driver_main.hpp"
 
 int main(int argc, char** argv) {

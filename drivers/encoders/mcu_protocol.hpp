@@ -18,7 +18,7 @@ struct McuCounts {
   uint32_t seq = 0;
   uint32_t device_time_us = 0;
   int32_t left = 0, right = 0;
-  uint8_t flags = 0;
+  uint8_t flags = 0;       ///< McuParser::kFlag*
   size_t bytes_after = 0;  ///< bytes of the fed chunk after this frame
 };
 
@@ -33,6 +33,8 @@ class McuParser {
  public:
   static constexpr uint8_t kSync0 = 0xA5, kSync1 = 0x5A, kTypeCounts = 1, kCountsLen = 17;
   static constexpr size_t kMaxPayload = 64;
+  /// Bits of McuCounts::flags.
+  static constexpr uint8_t kFlagLeftFault = 1, kFlagRightFault = 2, kFlagReset = 4;
   void feed(const uint8_t* data, size_t n, std::vector<McuCounts>& out);
   const McuCounters& counters() const { return c_; }
 

@@ -37,7 +37,6 @@ class QtmDecoder : public ByteDecoder {
     return malformed_ + too_many_markers_ + error_packets_ + (reader_.error() ? 1 : 0);
   }
   int64_t seqGaps() const override { return frame_gaps_; }
-  const std::vector<std::string>& labels() const { return labels_; }
   /// A new connection (QTM may have restarted its clock): drop any partial packet and start the clock map afresh.
   void streamRestarted() override {
     reader_.reset();

@@ -88,7 +88,7 @@ Bytes mcuStream() {
     c.device_time_us = 4294960000u + 10000 * i;
     c.left = static_cast<int32_t>(2147483000u + 300u * i);  // wraps to negative: the 32-bit counter overflows
     c.right = -5 - static_cast<int32_t>(i);
-    c.flags = i == 0 ? 4 : i == 4 ? 1 : 0;
+    c.flags = i == 0 ? McuParser::kFlagReset : i == 4 ? McuParser::kFlagLeftFault : 0;
     const auto e = encodeMcuCounts(c);
     s.insert(s.end(), e.begin(), e.end());
   }

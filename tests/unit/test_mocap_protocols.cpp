@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 
 using namespace mocart;
@@ -141,13 +142,29 @@ TEST(QtmDecoder, FrameGapsAndGarbageAreCounted) {
   d.decode(bad.data(), bad.size(), 0, out);
   EXPECT_EQ(out.size(), 3u);
   EXPECT_EQ(d.errors(), 1);
-  // Flipped bits anywhere: nothing crashes.
+  // Flipped bits anywhere (200 in a session of 100 frames, std::mt19937 seed 1: the same bits everywhere): every
+  // damaged packet is counted, every frame that still parses is published, and TCP's lack of resynchronisation
+  // shows as a reader error at the first damaged packet size.
   std::mt19937 rng(1);
   auto s = session(100, true);
   for (int j = 0; j < 200; ++j) s[rng() % s.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
   QtmDecoder d2(cfg);
+  out.clear();
   d2.decode(s.data(), s.size(), 0, out);
-  SUCCEED();
+  const Counters counters = d2.counters();
+  std::map<std::string, int64_t> c(counters.begin(), counters.end());
+  // What these flips hit: the XML (now 2 labels for 3 markers: counted once), the first frame survives (its extra
+  // component skipped), then a packet size stays plausible but wrong: the reader waits for bytes that never come
+  // (TCP cannot resynchronise; the client reconnects when the server closes), so nothing more is published and
+  // nothing is malformed.
+  EXPECT_EQ(c["labels"], 2);
+  EXPECT_EQ(c["label_count_mismatch"], 1);
+  EXPECT_EQ(c["frames"], 1);
+  EXPECT_EQ(c["skipped_components"], 1);
+  EXPECT_EQ(c["malformed_packets"], 0);
+  EXPECT_EQ(c["frame_gaps"], 0);
+  EXPECT_EQ(static_cast<int64_t>(out.size()), c["frames"]);
+  EXPECT_EQ(d2.errors(), 0);
 }
 
 TEST(MarkerFiles, QualisysC3dReadsAndAnOvergroundWalkGivesNoCartMotion) {
@@ -166,14 +183,27 @@ TEST(MarkerFiles, QualisysC3dReadsAndAnOvergroundWalkGivesNoCartMotion) {
       footFloor(f, identity, [](const std::string& l) { return l.find("_F") != std::string::npos; }) + 0.04;
   FootReferenced est(fc);
   runFootMethod(f, identity, est);
-  // Measured here: 0.065 m of apparent cart motion (foot roll-over and heel-strike sliding of real feet, ~3 % of
-  // the distance walked); a method that followed the swing foot would report metres.
-  EXPECT_LT(std::abs(est.rawPose().distance_m), 0.25);
+  // Measured here: 0.0651 m (backward) of apparent cart motion (foot roll-over and heel-strike sliding of real feet, ~3
+  // % of the distance walked); a method that followed the swing foot would report metres. The file, the foot markers
+  // and the method are fixed: the value is deterministic up to floating point, so the tolerance is 1 mm (a change of
+  // the method that moves it more must update this number and say why).
+  EXPECT_NEAR(est.rawPose().distance_m, -0.0651, 0.001);
+}
+
+// The project's shared data folder (../shared/data beside the checkout, or /work/shared/data): reference-only files
+// are read from there, never copied (its MANIFEST.md). "" if neither is there.
+std::string sharedDataDir() {
+  for (const std::string d : {MOCART_SOURCE_DIR "/../shared/data", "/work/shared/data"}) {
+    if (std::filesystem::is_directory(d)) return d;
+  }
+  return "";
 }
 
 TEST(MarkerFiles, TreadmillTrcGivesTheBeltSpeed) {
-  const std::string path = MOCART_SOURCE_DIR "/../shared/data/trc/subject01_walk1_treadmill_walk.trc";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "reference-only data not present: " << path;
+  const std::string dir = sharedDataDir();
+  if (dir.empty()) GTEST_SKIP() << "no shared data folder (../shared/data or /work/shared/data): reference-only data";
+  const std::string path = dir + "/trc/subject01_walk1_treadmill_walk.trc";
+  ASSERT_TRUE(std::filesystem::exists(path)) << "the shared data folder " << dir << " has no " << path;
   const MarkerFile f = readTrc(path);
   ASSERT_EQ(f.frames_m.size(), 151u);
   ASSERT_EQ(f.labels.size(), 41u);
@@ -197,7 +227,8 @@ TEST(MarkerFiles, TreadmillTrcGivesTheBeltSpeed) {
   // roll and the stance switches are not instantaneous. (The Kalman filter, which assumes the cart starts at rest,
   // does not lock on in a recording that starts mid-stride; see docs/devices.md.)
   const double speed = est.rawPose().distance_m / f.times_s.back();
-  EXPECT_NEAR(speed, 1.12, 0.20);
+  EXPECT_NEAR(speed, 0.960, 0.005);  // the measured value (deterministic; 5 mm/s for floating point and platforms)
+  EXPECT_NEAR(speed, 1.12, 0.20);    // and within 0.2 m/s of the belt
 }
 
 // A QTM frame beyond mocap_frame_t's 4096 markers would be published and then rejected by every subscriber's wire

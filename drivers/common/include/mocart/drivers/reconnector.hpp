@@ -50,7 +50,6 @@ class Reconnector {
   int64_t failures() const { return failures_; }                                  ///< failed attempts
   int64_t connections() const { return connections_; }                            ///< successful attempts
   int64_t reconnects() const { return connections_ > 0 ? connections_ - 1 : 0; }  ///< connections after the first
-  int64_t waitUs() const { return wait_us_; }                                     ///< the wait after the next failure
   const std::string& lastError() const { return last_error_; }
 
  private:

@@ -35,7 +35,6 @@ class SerialPort {
   /// >0: bytes read; 0: nothing within the timeout; -1: the port went away (hang-up, error).
   ssize_t read(uint8_t* buf, size_t n, int timeout_ms);
   bool writeAll(const void* data, size_t n);
-  int fd() const { return fd_; }
 
  private:
   int fd_ = -1;
