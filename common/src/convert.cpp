@@ -81,44 +81,42 @@ CartPose fromLcm(const cart_pose_t& m) {
   return p;
 }
 
-encoders_t toLcm(const StampedEncoders& st) {
-  const EncoderSample& s = st.sample;
-  encoders_t m;
-  m.utime = s.time_us;
-  m.seq = s.seq;
+namespace {
+/// A sensor message's common head: utime and seq from the sample, the device and receive times.
+template <class Msg, class Sample>
+Msg stampedMessage(const Stamped<Sample>& st) {
+  Msg m;
+  m.utime = st.sample.time_us;
+  m.seq = st.sample.seq;
   m.device_utime = st.device_utime;
   m.recv_utime = st.recv_utime;
-  m.left_count = s.left_count;
-  m.right_count = s.right_count;
-  m.flags = s.flags;
+  return m;
+}
+}  // namespace
+
+encoders_t toLcm(const StampedEncoders& st) {
+  auto m = stampedMessage<encoders_t>(st);
+  m.left_count = st.sample.left_count;
+  m.right_count = st.sample.right_count;
+  m.flags = st.sample.flags;
   return m;
 }
 
 gyro_t toLcm(const StampedGyro& st) {
-  const GyroSample& s = st.sample;
-  gyro_t m;
-  m.utime = s.time_us;
-  m.seq = s.seq;
-  m.device_utime = st.device_utime;
-  m.recv_utime = st.recv_utime;
-  m.yaw_rate_radps = s.yaw_rate_radps;
-  m.delta_angle_rad = s.delta_angle_rad;
-  m.dt_s = s.dt_s;
-  m.valid = s.valid;
-  m.temperature_c = static_cast<float>(s.temperature_c);
+  auto m = stampedMessage<gyro_t>(st);
+  m.yaw_rate_radps = st.sample.yaw_rate_radps;
+  m.delta_angle_rad = st.sample.delta_angle_rad;
+  m.dt_s = st.sample.dt_s;
+  m.valid = st.sample.valid;
+  m.temperature_c = static_cast<float>(st.sample.temperature_c);
   return m;
 }
 
 mocap_frame_t toLcm(const StampedMocap& st) {
-  const MocapFrame& f = st.sample;
-  mocap_frame_t m;
-  m.utime = f.time_us;
-  m.seq = f.seq;
-  m.frame_number = f.frame_number;
-  m.device_utime = st.device_utime;
-  m.recv_utime = st.recv_utime;
-  m.num_markers = static_cast<int32_t>(f.markers.size());
-  for (const Marker& k : f.markers) m.markers.push_back(toLcm(k));
+  auto m = stampedMessage<mocap_frame_t>(st);
+  m.frame_number = st.sample.frame_number;
+  m.num_markers = static_cast<int32_t>(st.sample.markers.size());
+  for (const Marker& k : st.sample.markers) m.markers.push_back(toLcm(k));
   return m;
 }
 

@@ -109,19 +109,7 @@ class CounterEventSource : public ByteSource {
     if (fd_ >= 0) ::close(fd_);
   }
   long read(uint8_t* buf, size_t n, int timeout_ms, int64_t* recv) override {
-    if (fd_ < 0) {
-      if (!link_.due()) {
-        sleepUntil(std::min(link_.nextAttemptUtime(), nowUtime() + static_cast<int64_t>(timeout_ms) * 1000));
-        return 0;
-      }
-      std::string why;
-      if (!open(&why)) {
-        if (why != link_.lastError()) spdlog::warn("cannot open {} (retrying)", why);
-        link_.attemptFailed(why);
-        return 0;
-      }
-      link_.connected();
-    }
+    if (fd_ < 0 && !connectWhenDue(link_, timeout_ms, [&](std::string* why) { return open(why); })) return 0;
     pollfd p{fd_, POLLIN, 0};
     if (poll(&p, 1, timeout_ms) <= 0) return 0;
     const ssize_t got = ::read(fd_, buf, n);

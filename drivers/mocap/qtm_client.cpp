@@ -91,19 +91,10 @@ void QtmClientSource::onPacket(const QtmPacket& p) {
 }
 
 long QtmClientSource::read(uint8_t* buf, size_t n, int timeout_ms, int64_t* recv) {
-  if (fd_ < 0) {
-    if (!link_.due()) {
-      sleepUntil(std::min(link_.nextAttemptUtime(), nowUtime() + static_cast<int64_t>(timeout_ms) * 1000));
-      return 0;
-    }
-    std::string why;
-    if (!connectNow(&why)) {
-      if (why != link_.lastError()) spdlog::warn("QTM: cannot connect: {} (retrying)", why);
-      link_.attemptFailed(why);
-      return 0;
-    }
-    link_.connected(true);  // the handshake first
-  }
+  // A success starts the handshake.
+  if (fd_ < 0 && !connectWhenDue(
+                     link_, timeout_ms, [&](std::string* why) { return connectNow(why); }, true))
+    return 0;
   pollfd p{fd_, POLLIN, 0};
   if (poll(&p, 1, timeout_ms) <= 0) return 0;
   const ssize_t got = ::recv(fd_, buf, n, 0);

@@ -22,6 +22,17 @@ using namespace mocart;
 using namespace mocart::drivers;
 using namespace mocart::tools;
 
+namespace {
+std::vector<uint8_t> stream(FakeSerialDevice& dev, int frames) {
+  std::vector<uint8_t> b;
+  for (int k = 0; k < frames; ++k) {
+    const auto f = dev.next();
+    b.insert(b.end(), f.begin(), f.end());
+  }
+  return b;
+}
+}  // namespace
+
 TEST(FakeSerial, KvhFramesCarryTheSequenceAndTheConfiguredFaults) {
   FakeSerialOptions o;
   o.yaw_rate = 0.25;
@@ -30,11 +41,7 @@ TEST(FakeSerial, KvhFramesCarryTheSequenceAndTheConfiguredFaults) {
   FakeSerialDevice dev(o);
   KvhFormatAParser p;
   std::vector<KvhAFrame> frames;
-  std::vector<uint8_t> all;
-  for (int k = 0; k < 200; ++k) {
-    const auto b = dev.next();
-    all.insert(all.end(), b.begin(), b.end());
-  }
+  const std::vector<uint8_t> all = stream(dev, 200);
   p.feed(all.data(), all.size(), frames);
   EXPECT_EQ(dev.frames(), 200);
   EXPECT_EQ(dev.badCrcSent(), 50);
@@ -48,12 +55,7 @@ TEST(FakeSerial, KvhFramesCarryTheSequenceAndTheConfiguredFaults) {
   EXPECT_EQ(frames[0].status, 0x77);
   // The same seed, the same bytes.
   FakeSerialDevice again(o);
-  std::vector<uint8_t> all2;
-  for (int k = 0; k < 200; ++k) {
-    const auto b = again.next();
-    all2.insert(all2.end(), b.begin(), b.end());
-  }
-  EXPECT_EQ(all, all2);
+  EXPECT_EQ(stream(again, 200), all);
 }
 
 TEST(FakeSerial, Dsp3000FollowsTheModeCommands) {
@@ -65,10 +67,8 @@ TEST(FakeSerial, Dsp3000FollowsTheModeCommands) {
   Dsp3000Parser p;
   std::vector<Dsp3000Line> lines;
   auto feed = [&](int n) {
-    for (int i = 0; i < n; ++i) {
-      const auto b = dev.next();
-      p.feed(b.data(), b.size(), lines);
-    }
+    const auto b = stream(dev, n);
+    p.feed(b.data(), b.size(), lines);
   };
   feed(3);  // the first (partial) line is skipped by the parser
   ASSERT_EQ(lines.size(), 2u);
@@ -92,10 +92,8 @@ TEST(FakeSerial, McuCountsAtTheConfiguredSpeed) {
   FakeSerialDevice dev(o);
   McuParser p;
   std::vector<McuCounts> c;
-  for (int k = 0; k <= 100; ++k) {
-    const auto b = dev.next();
-    p.feed(b.data(), b.size(), c);
-  }
+  const auto b = stream(dev, 101);
+  p.feed(b.data(), b.size(), c);
   ASSERT_EQ(c.size(), 101u);
   EXPECT_EQ(c[100].seq, 100u);
   EXPECT_EQ(c[100].device_time_us, 1000000u);

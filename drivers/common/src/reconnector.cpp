@@ -2,6 +2,8 @@
 
 #include "mocart/process.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -60,6 +62,23 @@ std::string Reconnector::statusState() const {
   std::string s = connections_ > 0 ? "reconnecting" : "opening";
   if (!last_error_.empty()) s += ": " + last_error_;
   return s;
+}
+
+bool connectWhenDue(Reconnector& link, int timeout_ms, const std::function<bool(std::string* why)>& connect,
+                    bool handshake) {
+  if (link.isConnected()) return true;
+  if (!link.due()) {
+    sleepUntil(std::min(link.nextAttemptUtime(), nowUtime() + static_cast<int64_t>(timeout_ms) * 1000));
+    return false;
+  }
+  std::string why;
+  if (!connect(&why)) {
+    if (why != link.lastError()) spdlog::warn("cannot open {} (retrying)", why);
+    link.attemptFailed(why);
+    return false;
+  }
+  link.connected(handshake);
+  return true;
 }
 
 }  // namespace mocart::drivers

@@ -153,17 +153,7 @@ bool SerialPort::writeAll(const void* data, size_t n) {
 
 ssize_t SerialTransport::read(uint8_t* buf, size_t n, int timeout_ms, int64_t* recv_utime) {
   if (!port_.isOpen()) {
-    if (!link_.due()) {
-      sleepUntil(std::min(link_.nextAttemptUtime(), nowUtime() + static_cast<int64_t>(timeout_ms) * 1000));
-      return 0;
-    }
-    std::string why;
-    if (!port_.open(s_, &why)) {
-      if (why != link_.lastError()) spdlog::warn("cannot open {} (retrying)", why);
-      link_.attemptFailed(why);
-      return 0;
-    }
-    link_.connected();
+    if (!connectWhenDue(link_, timeout_ms, [&](std::string* why) { return port_.open(s_, why); })) return 0;
     if (on_open) on_open(port_);
   }
   const ssize_t got = port_.read(buf, n, timeout_ms);

@@ -61,4 +61,11 @@ class Reconnector {
   std::string last_error_;
 };
 
+/// A device source's connect step (serial ports, QTM, counter devices): if link is connected, true. Else, if an
+/// attempt is due, connect(&why) is called and its outcome recorded (a new reason is logged once, "cannot open
+/// <why> (retrying)"); handshake: a success starts in the handshake. If no attempt is due yet, sleeps until it is (at
+/// most timeout_ms). Returns whether the link is connected now.
+bool connectWhenDue(Reconnector& link, int timeout_ms, const std::function<bool(std::string* why)>& connect,
+                    bool handshake = false);
+
 }  // namespace mocart::drivers
