@@ -29,21 +29,37 @@ ClockMapOptions clockOptions(const GyroDeviceConfig& c) {
   o.max_drift = c.max_clock_drift;
   return o;
 }
-/// The batch of one read stamped on the host clock (the clock map sees the whole batch first), numbered, sent.
-void emitBatch(BatchClockStamper& stamper, std::vector<StampedGyro>& batch, std::vector<int64_t>& stamps, int64_t& seq,
-               std::vector<Outgoing>& out) {
-  stamper.finish(stamps);
-  for (size_t i = 0; i < batch.size(); ++i) {
-    batch[i].sample.time_us = stamps[i];
-    batch[i].sample.seq = seq++;
-    out.push_back(outgoing(batch[i]));
-  }
-}
 int64_t us(double v) { return static_cast<int64_t>(std::llround(v)); }
 }  // namespace
 
+GyroBatchDecoder::GyroBatchDecoder(const GyroDeviceConfig& c) : stamper_(clockOptions(c)) {}
+
+void GyroBatchDecoder::add(StampedGyro s, int64_t t_sent) {
+  stamper_.add(s.device_utime, t_sent);
+  batch_.push_back(std::move(s));
+}
+
+void GyroBatchDecoder::emit(std::vector<Outgoing>& out) {
+  stamper_.finish(stamps_);
+  for (size_t i = 0; i < batch_.size(); ++i) {
+    batch_[i].sample.time_us = stamps_[i];
+    batch_[i].sample.seq = seq_++;
+    out.push_back(outgoing(batch_[i]));
+  }
+  batch_.clear();
+}
+
+void GyroBatchDecoder::appendCounters(Counters& c) const {
+  const auto& m = stamper_.map();
+  c.insert(c.end(), {{"invalid_samples", invalid_},
+                     {"clock_rejected", m.rejected()},
+                     {"clock_resyncs", m.resyncs()},
+                     {"stamps_held", stamper_.held()},
+                     {"stamps_slewed", stamper_.slewing()}});
+}
+
 KvhADecoder::KvhADecoder(const GyroDeviceConfig& c)
-    : stamper_(clockOptions(c)),
+    : GyroBatchDecoder(c),
       axis_(c.axis == "x"   ? 0
             : c.axis == "y" ? 1
                             : 2),
@@ -63,7 +79,6 @@ void KvhADecoder::streamRestarted() {
 void KvhADecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector<Outgoing>& out) {
   frames_.clear();
   p_.feed(data, n, frames_);
-  batch_.clear();
   for (const KvhAFrame& f : frames_) {
     // The device clock: the 7-bit counter unwrapped. A step > 1 is frames lost on the way (they widen this
     // sample's interval in rate mode). The bytes consumed since the previous good frame tell how many 36-byte
@@ -92,30 +107,26 @@ void KvhADecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vecto
     // were sent, and the sample was taken before its first byte went out.
     const int64_t t_end = recv - us(static_cast<double>(f.bytes_after) * byte_us_);
     const int64_t t_sent = t_end - us(KvhFormatAParser::kFrameSize * byte_us_);
-    stamper_.add(device_us, t_sent);
-    batch_.push_back(gyroSample(device_us, t_end, delta_ ? v * rate_hz_ : v, delta_ ? v : kNaN,
-                                static_cast<double>(steps) / rate_hz_, valid, static_cast<double>(f.temperature_c)));
+    add(gyroSample(device_us, t_end, delta_ ? v * rate_hz_ : v, delta_ ? v : kNaN,
+                   static_cast<double>(steps) / rate_hz_, valid, static_cast<double>(f.temperature_c)),
+        t_sent);
   }
-  emitBatch(stamper_, batch_, stamps_, seq_, out);
+  emit(out);
 }
 
 Counters KvhADecoder::counters() const {
   const auto& c = p_.counters();
-  const auto& m = stamper_.map();
-  return {{"frames", c.frames},
-          {"crc_errors", c.crc_errors},
-          {"skipped_bytes", c.skipped_bytes},
-          {"device_seq_gaps", c.seq_gaps + wrap_gaps_},
-          {"counter_wraps_from_bytes", wraps_found_},
-          {"invalid_samples", invalid_},
-          {"clock_rejected", m.rejected()},
-          {"clock_resyncs", m.resyncs()},
-          {"stamps_held", stamper_.held()},
-          {"stamps_slewed", stamper_.slewing()}};
+  Counters out = {{"frames", c.frames},
+                  {"crc_errors", c.crc_errors},
+                  {"skipped_bytes", c.skipped_bytes},
+                  {"device_seq_gaps", c.seq_gaps + wrap_gaps_},
+                  {"counter_wraps_from_bytes", wraps_found_}};
+  appendCounters(out);
+  return out;
 }
 
 Dsp3000Decoder::Dsp3000Decoder(const GyroDeviceConfig& c)
-    : stamper_(clockOptions(c)),
+    : GyroBatchDecoder(c),
       mode_(c.dsp3000_mode == "incremental"  ? Dsp3000Mode::kIncremental
             : c.dsp3000_mode == "integrated" ? Dsp3000Mode::kIntegrated
                                              : Dsp3000Mode::kRate),
@@ -135,7 +146,6 @@ void Dsp3000Decoder::decode(const uint8_t* data, size_t n, int64_t recv, std::ve
   lines_.clear();
   p_.feed(data, n, lines_);
   const double dt = 1.0 / rate_hz_;
-  batch_.clear();
   for (const Dsp3000Line& l : lines_) {
     // The device clock: the output slot index (a bad line still took its slot on the wire).
     ticks_ = have_ticks_ ? ticks_ + l.slots : 0;
@@ -161,25 +171,18 @@ void Dsp3000Decoder::decode(const uint8_t* data, size_t n, int64_t recv, std::ve
     const int64_t t_end = recv - us(static_cast<double>(l.bytes_after) * byte_us_);
     // A line is ~20 characters; its value was sampled before the first one went out.
     const int64_t t_sent = t_end - us(20 * byte_us_);
-    stamper_.add(device_us, t_sent);
-    batch_.push_back(gyroSample(device_us, t_end, rate, delta,
-                                mode_ == Dsp3000Mode::kIntegrated ? dt * static_cast<double>(l.slots) : dt, l.valid,
-                                kNaN));
+    add(gyroSample(device_us, t_end, rate, delta,
+                   mode_ == Dsp3000Mode::kIntegrated ? dt * static_cast<double>(l.slots) : dt, l.valid, kNaN),
+        t_sent);
   }
-  emitBatch(stamper_, batch_, stamps_, seq_, out);
+  emit(out);
 }
 
 Counters Dsp3000Decoder::counters() const {
   const auto& c = p_.counters();
-  const auto& m = stamper_.map();
-  return {{"lines", c.lines},
-          {"bad_lines", c.bad_lines},
-          {"skipped_bytes", c.skipped_bytes},
-          {"invalid_samples", invalid_},
-          {"clock_rejected", m.rejected()},
-          {"clock_resyncs", m.resyncs()},
-          {"stamps_held", stamper_.held()},
-          {"stamps_slewed", stamper_.slewing()}};
+  Counters out = {{"lines", c.lines}, {"bad_lines", c.bad_lines}, {"skipped_bytes", c.skipped_bytes}};
+  appendCounters(out);
+  return out;
 }
 
 std::unique_ptr<ByteDecoder> makeGyroDecoder(const GyroDeviceConfig& c) {

@@ -16,7 +16,27 @@
 
 namespace mocart::drivers {
 
-class KvhADecoder : public ByteDecoder {
+/// What both gyro decoders share: the samples of one read are collected, then stamped together on the host clock
+/// (BatchClockStamper), numbered and sent; the stamping counters.
+class GyroBatchDecoder : public ByteDecoder {
+ protected:
+  explicit GyroBatchDecoder(const GyroDeviceConfig& c);
+  /// Observes a sample taken before t_sent (host upper bound) and keeps it for this read's batch.
+  void add(StampedGyro s, int64_t t_sent);
+  /// Stamps, numbers and sends the batch; clears it.
+  void emit(std::vector<Outgoing>& out);
+  /// invalid_samples and the clock counters (after the protocol's own).
+  void appendCounters(Counters& c) const;
+  BatchClockStamper stamper_;
+  int64_t invalid_ = 0;
+
+ private:
+  int64_t seq_ = 0;
+  std::vector<StampedGyro> batch_;  // this read's samples, stamped when the batch is complete
+  std::vector<int64_t> stamps_;
+};
+
+class KvhADecoder : public GyroBatchDecoder {
  public:
   explicit KvhADecoder(const GyroDeviceConfig& c);
   void decode(const uint8_t* data, size_t n, int64_t recv_utime, std::vector<Outgoing>& out) override;
@@ -27,7 +47,6 @@ class KvhADecoder : public ByteDecoder {
 
  private:
   KvhFormatAParser p_;
-  BatchClockStamper stamper_;
   int axis_;
   double sign_, scale_, rate_hz_, period_us_, byte_us_;
   bool delta_;
@@ -35,13 +54,10 @@ class KvhADecoder : public ByteDecoder {
   int64_t ticks_ = 0;        // device clock in output periods: the sequence counter unwrapped
   int64_t wrap_gaps_ = 0;    // frames lost in whole 128-frame wraps, found from the bytes on the wire
   int64_t wraps_found_ = 0;  // times that happened
-  int64_t seq_ = 0, invalid_ = 0;
   std::vector<KvhAFrame> frames_;
-  std::vector<StampedGyro> batch_;  // this read's samples, stamped when the batch is complete
-  std::vector<int64_t> stamps_;
 };
 
-class Dsp3000Decoder : public ByteDecoder {
+class Dsp3000Decoder : public GyroBatchDecoder {
  public:
   explicit Dsp3000Decoder(const GyroDeviceConfig& c);
   void decode(const uint8_t* data, size_t n, int64_t recv_utime, std::vector<Outgoing>& out) override;
@@ -53,16 +69,12 @@ class Dsp3000Decoder : public ByteDecoder {
 
  private:
   Dsp3000Parser p_;
-  BatchClockStamper stamper_;
   Dsp3000Mode mode_;
   double sign_, rate_hz_, period_us_, byte_us_;
   bool have_prev_ = false, have_ticks_ = false;
   double prev_integrated_rad_ = 0;  // the previous integrated angle (signed, rad)
   int64_t ticks_ = 0;               // device clock in output periods: the line index, bad lines included
-  int64_t seq_ = 0, invalid_ = 0;
   std::vector<Dsp3000Line> lines_;
-  std::vector<StampedGyro> batch_;  // this read's samples, stamped when the batch is complete
-  std::vector<int64_t> stamps_;
 };
 
 /// The decoder for a configuration (throws std::invalid_argument for an unknown protocol).
