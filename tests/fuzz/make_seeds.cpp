@@ -8,6 +8,7 @@
 #include "marker_files.hpp"
 #include "mcu_protocol.hpp"
 #include "mocart/convert.hpp"
+#include "mocart/drivers/bytes.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/sim_events.hpp"
 #include "qtm_protocol.hpp"
@@ -155,8 +156,7 @@ Bytes estimatorRaw(const std::vector<SimEvent>& ev, size_t max_bytes) {
     const uint8_t ch = e.channel == "ENCODERS" ? 0 : e.channel == "GYRO" ? 1 : e.channel == "MOCAP" ? 2 : 3;
     if (s.size() + 3 + e.bytes.size() > max_bytes) break;
     s.push_back(ch);
-    s.push_back(static_cast<uint8_t>(e.bytes.size()));
-    s.push_back(static_cast<uint8_t>(e.bytes.size() >> 8));
+    appendLe16(s, static_cast<uint16_t>(e.bytes.size()));
     s.insert(s.end(), e.bytes.begin(), e.bytes.end());
   }
   return s;

@@ -105,6 +105,9 @@ TEST(Bytes, BigAndLittleEndianRoundTrip) {
   putLeFloat(b, -2.25f);
   EXPECT_EQ(leFloat(b), -2.25f);
   std::vector<uint8_t> v;
+  appendLe16(v, 0x0102);
+  EXPECT_EQ(v[0], 0x02);
+  v.clear();
   appendLe32(v, 7);
   appendLeFloat(v, 0.5f);
   ASSERT_EQ(v.size(), 8u);

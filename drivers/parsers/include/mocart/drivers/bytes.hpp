@@ -44,6 +44,10 @@ inline void putBeFloat(uint8_t* p, float f) { putBe32(p, floatBits(f)); }
 inline void putLeFloat(uint8_t* p, float f) { putLe32(p, floatBits(f)); }
 
 /// Appending to a growing buffer (packets whose size is known at the end).
+inline void appendLe16(std::vector<uint8_t>& b, uint16_t v) {
+  b.resize(b.size() + 2);
+  putLe16(&b[b.size() - 2], v);
+}
 inline void appendLe32(std::vector<uint8_t>& b, uint32_t v) {
   b.resize(b.size() + 4);
   putLe32(&b[b.size() - 4], v);
