@@ -4,6 +4,11 @@
 
 namespace mocart {
 
+static_assert(EncoderSample::kFlagLeftFault == encoders_t::FLAG_LEFT_FAULT &&
+                  EncoderSample::kFlagRightFault == encoders_t::FLAG_RIGHT_FAULT &&
+                  EncoderSample::kFlagDeviceReset == encoders_t::FLAG_DEVICE_RESET,
+              "core's encoder flags are the message's");
+
 namespace {
 Marker markerFromLcm(const marker_t& m) {
   Marker k;
@@ -76,43 +81,48 @@ CartPose fromLcm(const cart_pose_t& m) {
   return p;
 }
 
-encoders_t toLcm(const EncoderSample& s) {
-  encoders_t m;
-  m.utime = s.time_us;
-  m.seq = s.seq;
-  m.device_utime = s.time_us;
-  m.recv_utime = s.time_us;
-  m.left_count = s.left_count;
-  m.right_count = s.right_count;
-  m.flags = s.flags;
+namespace {
+/// A sensor message's common head: utime and seq from the sample, the device and receive times.
+template <class Msg, class Sample>
+Msg stampedMessage(const Stamped<Sample>& st) {
+  Msg m;
+  m.utime = st.sample.time_us;
+  m.seq = st.sample.seq;
+  m.device_utime = st.device_utime;
+  m.recv_utime = st.recv_utime;
+  return m;
+}
+}  // namespace
+
+encoders_t toLcm(const StampedEncoders& st) {
+  auto m = stampedMessage<encoders_t>(st);
+  m.left_count = st.sample.left_count;
+  m.right_count = st.sample.right_count;
+  m.flags = st.sample.flags;
   return m;
 }
 
-gyro_t toLcm(const GyroSample& s) {
-  gyro_t m;
-  m.utime = s.time_us;
-  m.seq = s.seq;
-  m.device_utime = s.time_us;
-  m.recv_utime = s.time_us;
-  m.yaw_rate_radps = s.yaw_rate_radps;
-  m.delta_angle_rad = s.delta_angle_rad;
-  m.dt_s = s.dt_s;
-  m.valid = s.valid;
-  m.temperature_c = static_cast<float>(s.temperature_c);
+gyro_t toLcm(const StampedGyro& st) {
+  auto m = stampedMessage<gyro_t>(st);
+  m.yaw_rate_radps = st.sample.yaw_rate_radps;
+  m.delta_angle_rad = st.sample.delta_angle_rad;
+  m.dt_s = st.sample.dt_s;
+  m.valid = st.sample.valid;
+  m.temperature_c = static_cast<float>(st.sample.temperature_c);
   return m;
 }
 
-mocap_frame_t toLcm(const MocapFrame& f) {
-  mocap_frame_t m;
-  m.utime = f.time_us;
-  m.seq = f.seq;
-  m.frame_number = f.frame_number;
-  m.device_utime = f.time_us;
-  m.recv_utime = f.time_us;
-  m.num_markers = static_cast<int32_t>(f.markers.size());
-  for (const Marker& k : f.markers) m.markers.push_back(toLcm(k));
+mocap_frame_t toLcm(const StampedMocap& st) {
+  auto m = stampedMessage<mocap_frame_t>(st);
+  m.frame_number = st.sample.frame_number;
+  m.num_markers = static_cast<int32_t>(st.sample.markers.size());
+  for (const Marker& k : st.sample.markers) m.markers.push_back(toLcm(k));
   return m;
 }
+
+encoders_t toLcm(const EncoderSample& s) { return toLcm(unstamped(s)); }
+gyro_t toLcm(const GyroSample& s) { return toLcm(unstamped(s)); }
+mocap_frame_t toLcm(const MocapFrame& f) { return toLcm(unstamped(f)); }
 
 cart_pose_t toLcm(const CartPose& p, int64_t seq) {
   cart_pose_t m;
@@ -191,6 +201,6 @@ static_assert(static_cast<int>(Method::kGyro) == cart_pose_t::METHOD_GYRO);
 static_assert(input(Stream::kEncoders).stale_bit == cart_pose_t::STALE_ENCODERS);
 static_assert(input(Stream::kGyro).stale_bit == cart_pose_t::STALE_GYRO);
 static_assert(input(Stream::kMocap).stale_bit == cart_pose_t::STALE_MOCAP);
-static_assert(EncoderSample::kFaultFlags == (encoders_t::FLAG_LEFT_FAULT | encoders_t::FLAG_RIGHT_FAULT));
+
 
 }  // namespace mocart

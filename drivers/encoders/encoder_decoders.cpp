@@ -1,11 +1,14 @@
 #include "encoder_decoders.hpp"
 
-#include "mocart/channels.hpp"
-#include "mocart/convert.hpp"
-
 #include <cmath>
 
 namespace mocart::drivers {
+
+// The board's flags go into the message unchanged: its bits are the message's.
+static_assert(McuParser::kFlagLeftFault == EncoderSample::kFlagLeftFault &&
+                  McuParser::kFlagRightFault == EncoderSample::kFlagRightFault &&
+                  McuParser::kFlagReset == EncoderSample::kFlagDeviceReset,
+              "the MCU protocol's flags are encoders_t's");
 
 int countIndex(const std::string& name) {
   if (name.rfind("count", 0) != 0 || name.size() == 5) return -1;
@@ -16,19 +19,25 @@ int countIndex(const std::string& name) {
   }
 }
 
+std::unique_ptr<ByteDecoder> makeEncoderDecoder(const EncoderDeviceConfig& c) {
+  if (c.source == "serial") return std::make_unique<McuDecoder>(c);
+  if (!c.chardev.empty()) return std::make_unique<CounterEventDecoder>(c);
+  return std::make_unique<SysfsDecoder>(c);
+}
+
 Outgoing EncoderMessageBuilder::make(int64_t utime, int64_t device_utime, int64_t recv_utime, uint32_t left,
                                      uint32_t right, int32_t flags) {
   last_l_ = base_l_ + ul_.update(left);
   last_r_ = base_r_ + ur_.update(right);
-  encoders_t m;
-  m.utime = utime;
-  m.seq = seq_++;
-  m.device_utime = device_utime;
-  m.recv_utime = recv_utime;
-  m.left_count = ls_ * last_l_;
-  m.right_count = rs_ * last_r_;
-  m.flags = flags;
-  return {utime, channels::kEncoders, encode(m)};
+  StampedEncoders s;
+  s.sample.time_us = utime;
+  s.sample.seq = seq_++;
+  s.sample.left_count = ls_ * last_l_;
+  s.sample.right_count = rs_ * last_r_;
+  s.sample.flags = flags;
+  s.device_utime = device_utime;
+  s.recv_utime = recv_utime;
+  return outgoing(s);
 }
 
 void EncoderMessageBuilder::deviceReset() {
@@ -51,7 +60,8 @@ void McuDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
   frames_.clear();
   p_.feed(data, n, frames_);
   for (const McuCounts& f : frames_) {
-    const bool reset = (f.flags & 4) || (last_seq_ >= 0 && f.seq < static_cast<uint64_t>(last_seq_) && f.seq < 16);
+    const bool reset =
+        (f.flags & McuParser::kFlagReset) || (last_seq_ >= 0 && f.seq < static_cast<uint64_t>(last_seq_) && f.seq < 16);
     if (reset && last_seq_ >= 0) {
       ++resets_;
       b_.deviceReset();
@@ -61,7 +71,7 @@ void McuDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
       gaps_ += static_cast<uint32_t>(f.seq - static_cast<uint32_t>(last_seq_) - 1);
     }
     last_seq_ = f.seq;
-    if (f.flags & 3) ++faults_;
+    if (f.flags & (McuParser::kFlagLeftFault | McuParser::kFlagRightFault)) ++faults_;
     const int64_t t_end = recv - static_cast<int64_t>(std::llround(static_cast<double>(f.bytes_after) * byte_us_));
     const int64_t dev = clock_.update(f.device_time_us);
     // The latch happened before the frame went out: the earliest host time is the end minus the wire time.

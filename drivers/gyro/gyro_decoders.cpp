@@ -1,7 +1,5 @@
 #include "gyro_decoders.hpp"
 
-#include "mocart/channels.hpp"
-#include "mocart/convert.hpp"
 #include "mocart/core/geometry.hpp"
 
 #include <cmath>
@@ -15,19 +13,16 @@ int defaultGyroBaud(const GyroDeviceConfig& c) {
 }
 
 namespace {
-Outgoing gyroMessage(int64_t utime, int64_t seq, int64_t device, int64_t recv, double rate, double delta, double dt,
-                     bool valid, double temp) {
-  gyro_t m;
-  m.utime = utime;
-  m.seq = seq;
-  m.device_utime = device;
-  m.recv_utime = recv;
-  m.yaw_rate_radps = rate;
-  m.delta_angle_rad = delta;
-  m.dt_s = dt;
-  m.valid = valid;
-  m.temperature_c = static_cast<float>(temp);
-  return {utime, channels::kGyro, encode(m)};
+StampedGyro gyroSample(int64_t device, int64_t recv, double rate, double delta, double dt, bool valid, double temp) {
+  StampedGyro s;
+  s.sample.yaw_rate_radps = rate;
+  s.sample.delta_angle_rad = delta;
+  s.sample.dt_s = dt;
+  s.sample.valid = valid;
+  s.sample.temperature_c = temp;
+  s.device_utime = device;
+  s.recv_utime = recv;
+  return s;
 }
 ClockMapOptions clockOptions(const GyroDeviceConfig& c) {
   ClockMapOptions o;
@@ -37,8 +32,34 @@ ClockMapOptions clockOptions(const GyroDeviceConfig& c) {
 int64_t us(double v) { return static_cast<int64_t>(std::llround(v)); }
 }  // namespace
 
+GyroBatchDecoder::GyroBatchDecoder(const GyroDeviceConfig& c) : stamper_(clockOptions(c)) {}
+
+void GyroBatchDecoder::add(StampedGyro s, int64_t t_sent) {
+  stamper_.add(s.device_utime, t_sent);
+  batch_.push_back(std::move(s));
+}
+
+void GyroBatchDecoder::emit(std::vector<Outgoing>& out) {
+  stamper_.finish(stamps_);
+  for (size_t i = 0; i < batch_.size(); ++i) {
+    batch_[i].sample.time_us = stamps_[i];
+    batch_[i].sample.seq = seq_++;
+    out.push_back(outgoing(batch_[i]));
+  }
+  batch_.clear();
+}
+
+void GyroBatchDecoder::appendCounters(Counters& c) const {
+  const auto& m = stamper_.map();
+  c.insert(c.end(), {{"invalid_samples", invalid_},
+                     {"clock_rejected", m.rejected()},
+                     {"clock_resyncs", m.resyncs()},
+                     {"stamps_held", stamper_.held()},
+                     {"stamps_slewed", stamper_.slewing()}});
+}
+
 KvhADecoder::KvhADecoder(const GyroDeviceConfig& c)
-    : stamper_(clockOptions(c)),
+    : GyroBatchDecoder(c),
       axis_(c.axis == "x"   ? 0
             : c.axis == "y" ? 1
                             : 2),
@@ -58,7 +79,6 @@ void KvhADecoder::streamRestarted() {
 void KvhADecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector<Outgoing>& out) {
   frames_.clear();
   p_.feed(data, n, frames_);
-  batch_.clear();
   for (const KvhAFrame& f : frames_) {
     // The device clock: the 7-bit counter unwrapped. A step > 1 is frames lost on the way (they widen this
     // sample's interval in rate mode). The bytes consumed since the previous good frame tell how many 36-byte
@@ -87,34 +107,26 @@ void KvhADecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vecto
     // were sent, and the sample was taken before its first byte went out.
     const int64_t t_end = recv - us(static_cast<double>(f.bytes_after) * byte_us_);
     const int64_t t_sent = t_end - us(KvhFormatAParser::kFrameSize * byte_us_);
-    stamper_.add(device_us, t_sent);
-    batch_.push_back({device_us, t_end, delta_ ? v * rate_hz_ : v, delta_ ? v : kNaN,
-                      static_cast<double>(steps) / rate_hz_, valid, static_cast<double>(f.temperature_c)});
+    add(gyroSample(device_us, t_end, delta_ ? v * rate_hz_ : v, delta_ ? v : kNaN,
+                   static_cast<double>(steps) / rate_hz_, valid, static_cast<double>(f.temperature_c)),
+        t_sent);
   }
-  stamper_.finish(stamps_);
-  for (size_t i = 0; i < batch_.size(); ++i) {
-    const Sample& b = batch_[i];
-    out.push_back(gyroMessage(stamps_[i], seq_++, b.device_us, b.recv_us, b.rate, b.delta, b.dt, b.valid, b.temp));
-  }
+  emit(out);
 }
 
 Counters KvhADecoder::counters() const {
   const auto& c = p_.counters();
-  const auto& m = stamper_.map();
-  return {{"frames", c.frames},
-          {"crc_errors", c.crc_errors},
-          {"skipped_bytes", c.skipped_bytes},
-          {"device_seq_gaps", c.seq_gaps + wrap_gaps_},
-          {"counter_wraps_from_bytes", wraps_found_},
-          {"invalid_samples", invalid_},
-          {"clock_rejected", m.rejected()},
-          {"clock_resyncs", m.resyncs()},
-          {"stamps_held", stamper_.held()},
-          {"stamps_slewed", stamper_.slewing()}};
+  Counters out = {{"frames", c.frames},
+                  {"crc_errors", c.crc_errors},
+                  {"skipped_bytes", c.skipped_bytes},
+                  {"device_seq_gaps", c.seq_gaps + wrap_gaps_},
+                  {"counter_wraps_from_bytes", wraps_found_}};
+  appendCounters(out);
+  return out;
 }
 
 Dsp3000Decoder::Dsp3000Decoder(const GyroDeviceConfig& c)
-    : stamper_(clockOptions(c)),
+    : GyroBatchDecoder(c),
       mode_(c.dsp3000_mode == "incremental"  ? Dsp3000Mode::kIncremental
             : c.dsp3000_mode == "integrated" ? Dsp3000Mode::kIntegrated
                                              : Dsp3000Mode::kRate),
@@ -134,7 +146,6 @@ void Dsp3000Decoder::decode(const uint8_t* data, size_t n, int64_t recv, std::ve
   lines_.clear();
   p_.feed(data, n, lines_);
   const double dt = 1.0 / rate_hz_;
-  batch_.clear();
   for (const Dsp3000Line& l : lines_) {
     // The device clock: the output slot index (a bad line still took its slot on the wire).
     ticks_ = have_ticks_ ? ticks_ + l.slots : 0;
@@ -149,8 +160,8 @@ void Dsp3000Decoder::decode(const uint8_t* data, size_t n, int64_t recv, std::ve
     } else {
       // Integrated angle: the increment is the difference of successive readings.
       const bool first = !have_prev_;
-      delta = first ? 0.0 : v - prev_integrated_deg_;
-      prev_integrated_deg_ = v;
+      delta = first ? 0.0 : v - prev_integrated_rad_;
+      prev_integrated_rad_ = v;
       have_prev_ = true;
       rate = delta / (dt * static_cast<double>(l.slots));  // lost lines widen the interval
       if (first) continue;
@@ -160,28 +171,18 @@ void Dsp3000Decoder::decode(const uint8_t* data, size_t n, int64_t recv, std::ve
     const int64_t t_end = recv - us(static_cast<double>(l.bytes_after) * byte_us_);
     // A line is ~20 characters; its value was sampled before the first one went out.
     const int64_t t_sent = t_end - us(20 * byte_us_);
-    stamper_.add(device_us, t_sent);
-    batch_.push_back({device_us, t_end, rate, delta,
-                      mode_ == Dsp3000Mode::kIntegrated ? dt * static_cast<double>(l.slots) : dt, l.valid});
+    add(gyroSample(device_us, t_end, rate, delta,
+                   mode_ == Dsp3000Mode::kIntegrated ? dt * static_cast<double>(l.slots) : dt, l.valid, kNaN),
+        t_sent);
   }
-  stamper_.finish(stamps_);
-  for (size_t i = 0; i < batch_.size(); ++i) {
-    const Sample& b = batch_[i];
-    out.push_back(gyroMessage(stamps_[i], seq_++, b.device_us, b.recv_us, b.rate, b.delta, b.dt, b.valid, kNaN));
-  }
+  emit(out);
 }
 
 Counters Dsp3000Decoder::counters() const {
   const auto& c = p_.counters();
-  const auto& m = stamper_.map();
-  return {{"lines", c.lines},
-          {"bad_lines", c.bad_lines},
-          {"skipped_bytes", c.skipped_bytes},
-          {"invalid_samples", invalid_},
-          {"clock_rejected", m.rejected()},
-          {"clock_resyncs", m.resyncs()},
-          {"stamps_held", stamper_.held()},
-          {"stamps_slewed", stamper_.slewing()}};
+  Counters out = {{"lines", c.lines}, {"bad_lines", c.bad_lines}, {"skipped_bytes", c.skipped_bytes}};
+  appendCounters(out);
+  return out;
 }
 
 std::unique_ptr<ByteDecoder> makeGyroDecoder(const GyroDeviceConfig& c) {

@@ -24,6 +24,10 @@ class MocapTransform {
   Eigen::Vector3d t_;
 };
 
+struct MarkerFile;
+/// A marker file's frames as MOCAP messages (file_source.cpp): frame i at start + its file time, in the cart frame.
+std::vector<Outgoing> markerFileEvents(const MarkerFile& f, const MocapTransform& tf, int64_t start);
+
 class QtmDecoder : public ByteDecoder {
  public:
   explicit QtmDecoder(const MocapDeviceConfig& c);
@@ -33,7 +37,6 @@ class QtmDecoder : public ByteDecoder {
     return malformed_ + too_many_markers_ + error_packets_ + (reader_.error() ? 1 : 0);
   }
   int64_t seqGaps() const override { return frame_gaps_; }
-  const std::vector<std::string>& labels() const { return labels_; }
   /// A new connection (QTM may have restarted its clock): drop any partial packet and start the clock map afresh.
   void streamRestarted() override {
     reader_.reset();

@@ -8,6 +8,7 @@
 #include "marker_files.hpp"
 #include "mcu_protocol.hpp"
 #include "mocart/convert.hpp"
+#include "mocart/drivers/bytes.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/sim_events.hpp"
 #include "qtm_protocol.hpp"
@@ -88,7 +89,7 @@ Bytes mcuStream() {
     c.device_time_us = 4294960000u + 10000 * i;
     c.left = static_cast<int32_t>(2147483000u + 300u * i);  // wraps to negative: the 32-bit counter overflows
     c.right = -5 - static_cast<int32_t>(i);
-    c.flags = i == 0 ? 4 : i == 4 ? 1 : 0;
+    c.flags = i == 0 ? McuParser::kFlagReset : i == 4 ? McuParser::kFlagLeftFault : 0;
     const auto e = encodeMcuCounts(c);
     s.insert(s.end(), e.begin(), e.end());
   }
@@ -155,8 +156,7 @@ Bytes estimatorRaw(const std::vector<SimEvent>& ev, size_t max_bytes) {
     const uint8_t ch = e.channel == "ENCODERS" ? 0 : e.channel == "GYRO" ? 1 : e.channel == "MOCAP" ? 2 : 3;
     if (s.size() + 3 + e.bytes.size() > max_bytes) break;
     s.push_back(ch);
-    s.push_back(static_cast<uint8_t>(e.bytes.size()));
-    s.push_back(static_cast<uint8_t>(e.bytes.size() >> 8));
+    appendLe16(s, static_cast<uint16_t>(e.bytes.size()));
     s.insert(s.end(), e.bytes.begin(), e.bytes.end());
   }
   return s;
