@@ -202,5 +202,4 @@ static_assert(input(Stream::kEncoders).stale_bit == cart_pose_t::STALE_ENCODERS)
 static_assert(input(Stream::kGyro).stale_bit == cart_pose_t::STALE_GYRO);
 static_assert(input(Stream::kMocap).stale_bit == cart_pose_t::STALE_MOCAP);
 
-
 }  // namespace mocart
