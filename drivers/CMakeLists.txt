@@ -9,8 +9,8 @@ target_link_libraries(mocart_driver_common PUBLIC mocart_common mocart_protocol_
 # checked by the seam check like core/ (no LCM, logging, files, clocks or OS). They are separate from the decoders,
 # which turn frames into stamped samples and (through common's toLcm) into bus messages.
 add_library(mocart_protocol_support INTERFACE)  # byte helpers and checksums
-target_include_directories(mocart_protocol_support INTERFACE parsers/include)
-set(_support parsers/include/mocart/drivers/bytes.hpp parsers/include/mocart/drivers/crc.hpp)
+target_include_directories(mocart_protocol_support INTERFACE parsers/include ${CMAKE_SOURCE_DIR}/core/include)  # core/bytes.hpp (header only)
+set(_support parsers/include/mocart/drivers/crc.hpp)  # bytes: core/include/mocart/core/bytes.hpp (under core's seam check)
 
 add_library(mocart_gyro_parsers STATIC gyro/kvh_format_a.cpp gyro/dsp3000.cpp)
 set(_gyro_parser_files gyro/kvh_format_a.hpp gyro/kvh_format_a.cpp gyro/dsp3000.hpp gyro/dsp3000.cpp)

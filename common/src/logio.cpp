@@ -1,5 +1,6 @@
 #include "mocart/logio.hpp"
 
+#include "mocart/core/bytes.hpp"
 #include "mocart/process.hpp"
 
 #include <fcntl.h>
@@ -20,20 +21,7 @@ constexpr int kHeader = 28;
 constexpr int32_t kMaxChannel = 1024;            // LCM itself allows 63; be lenient with foreign logs
 constexpr int32_t kMaxData = 256 * 1024 * 1024;  // LCM's largest message
 
-uint32_t be32(const uint8_t* p) {
-  return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
-}
-int64_t be64(const uint8_t* p) { return static_cast<int64_t>((uint64_t(be32(p)) << 32) | be32(p + 4)); }
-void put32(uint8_t* p, uint32_t v) {
-  p[0] = uint8_t(v >> 24);
-  p[1] = uint8_t(v >> 16);
-  p[2] = uint8_t(v >> 8);
-  p[3] = uint8_t(v);
-}
-void put64(uint8_t* p, int64_t v) {
-  put32(p, uint32_t(uint64_t(v) >> 32));
-  put32(p + 4, uint32_t(uint64_t(v)));
-}
+int64_t be64s(const uint8_t* p) { return static_cast<int64_t>(be64(p)); }
 }  // namespace
 
 LogReader::LogReader(const std::string& path) : path_(path) {
@@ -82,8 +70,8 @@ bool LogReader::next(LogEvent& ev) {
       stats_.truncated_at = pos_;
       return false;
     }
-    ev.event_number = be64(h + 4);
-    ev.timestamp_us = be64(h + 12);
+    ev.event_number = be64s(h + 4);
+    ev.timestamp_us = be64s(h + 12);
     ev.offset = pos_;
     pos_ += kHeader + clen + dlen;
     ++stats_.events;
@@ -150,11 +138,11 @@ bool LogWriter::append(int64_t timestamp_us, const std::string& channel, const v
   bool ok = true;
   if (!buf_.empty() && buf_.size() + n > cap_) ok = flush();
   uint8_t h[kHeader];
-  put32(h, kSync);
-  put64(h + 4, next_event_++);
-  put64(h + 12, timestamp_us);
-  put32(h + 20, static_cast<uint32_t>(channel.size()));
-  put32(h + 24, static_cast<uint32_t>(len));
+  putBe32(h, kSync);
+  putBe64(h + 4, next_event_++);
+  putBe64(h + 12, timestamp_us);
+  putBe32(h + 20, static_cast<uint32_t>(channel.size()));
+  putBe32(h + 24, static_cast<uint32_t>(len));
   buf_.insert(buf_.end(), h, h + kHeader);
   buf_.insert(buf_.end(), channel.begin(), channel.end());
   const auto* d = static_cast<const uint8_t*>(data);

@@ -1,5 +1,7 @@
 #include "mocart/wire.hpp"
 
+#include "mocart/core/bytes.hpp"
+
 #include <mocart/cart_pose_t.hpp>
 #include <mocart/encoders_t.hpp>
 #include <mocart/estimator_ack_t.hpp>
@@ -317,9 +319,7 @@ size_t fixedSize(Kind k) {
   }
 }
 
-int32_t be32(const uint8_t* p) {
-  return static_cast<int32_t>((uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]));
-}
+int32_t signed32(const uint8_t* p) { return static_cast<int32_t>(be32(p)); }
 
 class Walker {
  public:
@@ -352,7 +352,7 @@ class Walker {
         return "truncated: field '" + name() + "' needs " + std::to_string(need) + " bytes at byte " +
                std::to_string(pos_) + ", " + std::to_string(left()) + " left";
       }
-      if (f.kind == Kind::kI32 && n == 1) values[i] = be32(p_ + pos_);
+      if (f.kind == Kind::kI32 && n == 1) values[i] = signed32(p_ + pos_);
       if (f.max_count > 0 && (values[i] < 0 || values[i] > f.max_count)) {
         path_.push_back({&f.name, -1});
         return "count '" + name() + "' = " + std::to_string(values[i]) + " at byte " + std::to_string(pos_) +
@@ -379,7 +379,7 @@ class Walker {
       return "truncated: string '" + name() + "' length needs 4 bytes at byte " + std::to_string(pos_) + ", " +
              std::to_string(left()) + " left";
     }
-    const int32_t len = be32(p_ + pos_);
+    const int32_t len = signed32(p_ + pos_);
     if (len < 1) {
       return "string '" + name() + "' length " + std::to_string(len) + " at byte " + std::to_string(pos_) +
              " (LCM counts the NUL: at least 1)";

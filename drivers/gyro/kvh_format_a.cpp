@@ -1,6 +1,6 @@
 #include "kvh_format_a.hpp"
 
-#include "mocart/drivers/bytes.hpp"
+#include "mocart/core/bytes.hpp"
 #include "mocart/drivers/crc.hpp"
 
 namespace mocart::drivers {

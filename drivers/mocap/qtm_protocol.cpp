@@ -1,6 +1,6 @@
 #include "qtm_protocol.hpp"
 
-#include "mocart/drivers/bytes.hpp"
+#include "mocart/core/bytes.hpp"
 
 #include <cmath>
 

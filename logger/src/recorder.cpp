@@ -323,7 +323,7 @@ struct Recorder::Impl {
     const auto* d = static_cast<const uint8_t*>(rbuf->data);
     const size_t n = rbuf->data_size;
     // Our own RECORDER_STATUS, echoed by the bus: it is in the log already (written directly).
-    if (n >= 32 && channel == channels::kRecorderStatus && static_cast<int64_t>(readBe64(d + 24)) == session_id) {
+    if (n >= 32 && channel == channels::kRecorderStatus && static_cast<int64_t>(be64(d + 24)) == session_id) {
       own_echoes.fetch_add(1, std::memory_order_relaxed);
       return;
     }

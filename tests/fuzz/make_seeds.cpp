@@ -8,7 +8,7 @@
 #include "marker_files.hpp"
 #include "mcu_protocol.hpp"
 #include "mocart/convert.hpp"
-#include "mocart/drivers/bytes.hpp"
+#include "mocart/core/bytes.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/sim_events.hpp"
 #include "qtm_protocol.hpp"

@@ -1,11 +1,12 @@
 // The drivers' shared pieces: the reconnect/backoff component (with a fake clock) and the byte helpers.
-#include "mocart/drivers/bytes.hpp"
+#include "mocart/core/bytes.hpp"
 #include "mocart/drivers/reconnector.hpp"
 
 #include <gtest/gtest.h>
 
 #include <vector>
 
+using namespace mocart;
 using namespace mocart::drivers;
 
 namespace {

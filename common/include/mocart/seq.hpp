@@ -3,6 +3,8 @@
 // offset 16. Used by mocart-record (gaps on arrival) and mocart-loginfo (gaps in a log).
 #pragma once
 
+#include "mocart/core/bytes.hpp"
+
 #include <cstddef>
 #include <cstdint>
 
@@ -12,18 +14,12 @@ namespace mocart {
 /// numbered channels (channels::Info::numbered: encoders_t, gyro_t, mocap_frame_t, cart_pose_t, markers_world_t,
 /// ground_truth_t, raw_bytes_t), which carry a per-channel sequence number at offset 16.
 bool typeCarriesSeq(uint64_t fingerprint);
-/// The big-endian uint64 at p.
-inline uint64_t readBe64(const uint8_t* p) {
-  uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-  return v;
-}
 /// The message's LCM type fingerprint (its first 8 bytes), 0 if it is too short to have one.
-inline uint64_t messageFingerprint(const uint8_t* data, size_t size) { return size >= 8 ? readBe64(data) : 0; }
+inline uint64_t messageFingerprint(const uint8_t* data, size_t size) { return size >= 8 ? be64(data) : 0; }
 /// The message's sequence number, or -1 if its type carries none (or it is too short).
 inline int64_t messageSeq(const uint8_t* data, size_t size) {
-  if (size < 24 || !typeCarriesSeq(readBe64(data))) return -1;
-  return static_cast<int64_t>(readBe64(data + 16));
+  if (size < 24 || !typeCarriesSeq(be64(data))) return -1;
+  return static_cast<int64_t>(be64(data + 16));
 }
 
 }  // namespace mocart
