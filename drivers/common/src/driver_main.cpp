@@ -1,5 +1,6 @@
 #include "mocart/drivers/driver_main.hpp"
 
+#include "mocart/cli.hpp"
 #include "mocart/config.hpp"
 #include "mocart/drivers/backend.hpp"
 #include "mocart/drivers/source.hpp"
@@ -76,7 +77,7 @@ int driverMain(DriverKind kind, int argc, char** argv) {
     app.add_flag("--truth,!--no-truth", truth,
                  "also publish GROUND_TRUTH and SESSION_INFO (simulation only; default on)");
   }
-  CLI11_PARSE(app, argc, argv);
+  MOCART_PARSE(app, argc, argv);
 
   setupLogging(ki.process);
   installStopHandler();
