@@ -16,9 +16,10 @@ set(_forbidden
   # files and streams
   "fstream" "iostream" "istream" "ostream" "sstream" "cstdio" "stdio\\.h" "filesystem"
   # clocks, threads, randomness
-  "chrono" "ctime" "time\\.h" "thread" "mutex" "condition_variable" "future" "random" "csignal" "signal\\.h"
+  "chrono" "ctime" "time\\.h" "thread" "mutex" "shared_mutex" "condition_variable" "future" "atomic" "random"
+  "csignal" "signal\\.h" "pthread\\.h"
   # the operating system
-  "unistd\\.h" "fcntl\\.h" "termios\\.h" "poll\\.h" "pty\\.h" "netdb\\.h" "sys/" "linux/" "arpa/" "netinet/")
+  "unistd\\.h" "fcntl\\.h" "termios\\.h" "poll\\.h" "pty\\.h" "netdb\\.h" "sys/" "linux/" "arpa/" "netinet/" "dlfcn\\.h")
 string(REPLACE ";" "|" _re "${_forbidden}")
 set(_bad "")
 foreach(_f ${_files})

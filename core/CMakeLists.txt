@@ -1,10 +1,13 @@
 # The estimator library: Eigen and the standard library only. No LCM, spdlog, OpenCV, files or clocks.
+# Estimation methods live in src/methods/, one file each (registry.hpp names their factories); a new file there is
+# built without editing this list.
+file(GLOB MOCART_METHOD_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/methods/*.cpp")
 add_library(mocart_core STATIC
+  ${MOCART_METHOD_SOURCES}
   src/odometry.cpp
   src/kalman.cpp
   src/foot_reference.cpp
   src/estimator.cpp
-  src/methods.cpp
   src/registry.cpp
   src/metrics.cpp
   src/sim/path.cpp

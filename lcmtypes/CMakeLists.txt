@@ -1,20 +1,7 @@
-# Bindings are generated into the build tree from this explicit list; nothing generated is committed.
-set(MOCART_LCM_FILES
-  mocart/encoders_t.lcm
-  mocart/gyro_t.lcm
-  mocart/marker_t.lcm
-  mocart/mocap_frame_t.lcm
-  mocart/cart_pose_t.lcm
-  mocart/markers_world_t.lcm
-  mocart/ground_truth_t.lcm
-  mocart/session_info_t.lcm
-  mocart/status_t.lcm
-  mocart/estimator_ack_t.lcm
-  mocart/raw_bytes_t.lcm
-  mocart/log_metadata_t.lcm
-  mocart/recorder_status_t.lcm
-)
-list(TRANSFORM MOCART_LCM_FILES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
+# Bindings are generated into the build tree from every mocart/*.lcm (a new type is picked up without editing this
+# file); nothing generated is committed.
+file(GLOB MOCART_LCM_FILES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/mocart/*.lcm")
+list(SORT MOCART_LCM_FILES)
 
 lcm_wrap_types(
   CPP_HEADERS mocart_cpp_headers

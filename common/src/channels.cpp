@@ -1,10 +1,19 @@
 #include "mocart/channels.hpp"
 
+#include <mutex>
+
 namespace mocart::channels {
 
+namespace {
+std::mutex table_mutex;
+}
+
 const std::vector<Info>& all() {
+  // Rebuilt (under a lock) only when the registry changed: at the first call and after addMethod/removeMethod,
+  // which happen before any thread starts (registry.hpp). References stay valid until the registry changes.
   static std::vector<Info> table;
   static int generation = -1;
+  std::lock_guard<std::mutex> lock(table_mutex);
   if (generation != registryGeneration()) {
     table.clear();
     for (const InputInfo& i : kInputs) {
@@ -46,7 +55,7 @@ std::string regexOf(Role r) {
     if (!re.empty()) re += '|';
     re += i.name;
   }
-  return re.empty() ? std::string("$^") : re;
+  return re.empty() ? std::string("$^") : "(" + re + ")";  // grouped: LCM anchors the whole pattern
 }
 
 }  // namespace mocart::channels

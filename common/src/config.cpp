@@ -179,7 +179,7 @@ void readEstimator(Section s, EstimatorConfig& e) {
   std::vector<std::string> inputs;
   std::string known;
   for (const InputInfo& i : kInputs) {
-    inputs.push_back(i.name);
+    if (i.expected_by_default) inputs.push_back(i.name);
     known += (known.empty() ? "" : ", ") + std::string(i.name);
   }
   s.textList("inputs", inputs);

@@ -13,7 +13,8 @@ bool typeCarriesSeq(uint64_t fp) {
   static const std::vector<uint64_t> types = [] {
     std::vector<uint64_t> v;
     for (const channels::Info& c : channels::all()) {
-      if (c.numbered) v.push_back(wire::fingerprintOf(c.type.substr(c.type.find('.') + 1)));
+      const uint64_t type_fp = c.numbered ? wire::fingerprintOf(c.type.substr(c.type.find('.') + 1)) : 0;
+      if (type_fp && std::find(v.begin(), v.end(), type_fp) == v.end()) v.push_back(type_fp);
     }
     return v;
   }();

@@ -1,17 +1,18 @@
 #include "mocart/core/registry.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 
 namespace mocart {
 
 namespace {
-std::deque<MethodInfo>& table() {
-  static std::deque<MethodInfo> t(std::begin(kBuiltinMethods), std::end(kBuiltinMethods));
+std::list<MethodInfo>& table() {
+  static std::list<MethodInfo> t(std::begin(kBuiltinMethods), std::end(kBuiltinMethods));
   return t;
 }
-int generation = 0;
+int generation = 0;  // the registry is changed before any thread starts (registry.hpp)
 
 template <class Pred>
 const MethodInfo* findMethod(Pred p) {
@@ -20,11 +21,6 @@ const MethodInfo* findMethod(Pred p) {
   return it == t.end() ? nullptr : &*it;
 }
 }  // namespace
-
-const char* streamName(Stream s) {
-  const int i = static_cast<int>(s);
-  return i >= 0 && i < kNumStreams ? kInputs[i].name : "unknown";
-}
 
 const InputInfo* inputByChannel(std::string_view channel) {
   for (const InputInfo& i : kInputs) {
@@ -40,7 +36,7 @@ const InputInfo* inputByName(std::string_view name) {
   return nullptr;
 }
 
-const std::deque<MethodInfo>& methods() { return table(); }
+const std::list<MethodInfo>& methods() { return table(); }
 const MethodInfo* methodInfo(Method m) {
   return findMethod([m](const MethodInfo& i) { return i.id == m; });
 }
@@ -67,7 +63,7 @@ void addMethod(const MethodInfo& m) {
 void removeMethod(Method m) {
   auto& t = table();
   const auto builtin = std::size(kBuiltinMethods);
-  const auto it = std::find_if(t.begin() + static_cast<std::ptrdiff_t>(builtin), t.end(),
+  const auto it = std::find_if(std::next(t.begin(), static_cast<std::ptrdiff_t>(builtin)), t.end(),
                                [m](const MethodInfo& i) { return i.id == m; });
   if (it != t.end()) {
     t.erase(it);

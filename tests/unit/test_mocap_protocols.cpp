@@ -191,10 +191,11 @@ TEST(MarkerFiles, QualisysC3dReadsAndAnOvergroundWalkGivesNoCartMotion) {
 }
 
 // The project's shared data folder (../shared/data beside the checkout, or /work/shared/data): reference-only files
-// are read from there, never copied (its MANIFEST.md). "" if neither is there.
+// are read from there, never copied (its MANIFEST.md). "" if neither is there. The same rule as
+// tests/integration/lib.sh's SHARED_DATA: the folder counts if it has its MANIFEST.md.
 std::string sharedDataDir() {
   for (const std::string d : {MOCART_SOURCE_DIR "/../shared/data", "/work/shared/data"}) {
-    if (std::filesystem::is_directory(d)) return d;
+    if (std::filesystem::exists(d + "/MANIFEST.md")) return d;
   }
   return "";
 }

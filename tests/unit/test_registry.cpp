@@ -127,6 +127,9 @@ TEST(Registry, AMethodAddedThroughTheRegistryAloneRunsEverywhere) {
     ScopedMethod added(kStraightLineRow);
     // The channel table, the config loader and the names know it.
     EXPECT_TRUE(channels::isEstimatorChannel(channel));
+    // Lockstep playback leaves it out by default (it is an estimator output) and sequence numbers are read on it.
+    EXPECT_TRUE(std::regex_match(channel, std::regex(channels::regexOf(channels::Role::kEstimate))));
+    EXPECT_TRUE(channels::find(channel)->numbered);
     EXPECT_STREQ(methodName(StraightLineMethod::kId), "straight_line");
     const std::string cfg_path = (dir / "session.yaml").string();
     std::ofstream(cfg_path) << "estimator:\n  markers_method: straight_line\n";
@@ -212,7 +215,8 @@ TEST(Registry, NumberedChannelsCarryTheirSequenceNumberAfterUtime) {
     EXPECT_EQ(l->fields[1].kind, wire::Kind::kI64) << c.name;
     EXPECT_TRUE(typeCarriesSeq(wire::fingerprintOf(type))) << c.name;
   }
-  EXPECT_EQ(numbered, 12);  // 3 inputs, 4 poses, MARKERS_WORLD, GROUND_TRUTH, 3 RAW_*
+  // Every input and every method's poses, plus MARKERS_WORLD, GROUND_TRUTH and the three RAW_* channels.
+  EXPECT_EQ(numbered, kNumStreams + static_cast<int>(methods().size()) + 5);
   EXPECT_FALSE(typeCarriesSeq(wire::fingerprintOf("estimator_ack_t")));  // its seq is the input's, not its own
   EXPECT_FALSE(typeCarriesSeq(wire::fingerprintOf("recorder_status_t")));
 }

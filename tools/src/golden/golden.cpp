@@ -55,7 +55,7 @@ std::vector<std::string> fingerprint(const Session& s, const SessionConfig& cfg)
   int64_t now = 0;
   EstimatorNode node(cfg.estimator, [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t) {
     prints[ch].add(ch, now, b);
-    if (ch.rfind("CART_POSE_", 0) == 0) {
+    if (methodByChannel(ch)) {
       if (auto m = decode<cart_pose_t>(b.data(), b.size())) last_pose[ch] = *m;
     }
   });

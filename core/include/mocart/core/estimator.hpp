@@ -1,4 +1,5 @@
-// The whole estimator: time-orders the three input streams and runs the paper's three methods at once.
+// The whole estimator: time-orders the registry's input streams and runs every registered method at once
+// (registry.hpp).
 // Pure: no bus, no files, no clock. Time comes only from the samples; the same code runs live, offline and in tests.
 #pragma once
 
@@ -27,9 +28,10 @@ struct InputLimits {
   int rebase_after = 3;               ///< implausible encoder steps in a row that agree with each other: counts rebased
 };
 
-constexpr std::array<bool, kNumStreams> everyInput() {
+/// The inputs the time order waits for by default (InputInfo::expected_by_default).
+constexpr std::array<bool, kNumStreams> defaultInputs() {
   std::array<bool, kNumStreams> a{};
-  for (bool& b : a) b = true;
+  for (int s = 0; s < kNumStreams; ++s) a[s] = kInputs[s].expected_by_default;
   return a;
 }
 
@@ -39,10 +41,10 @@ struct EstimatorConfig {
   FootConfig foot;
   double stale_timeout_s = 0.5;   ///< an input with nothing newer than this behind the newest input is stale, s
   double reorder_window_s = 0.2;  ///< longest wait for a lagging input before processing in time order anyway, s
-  std::array<bool, kNumStreams> expected = everyInput();  ///< inputs to wait for when time-ordering
-  Method markers_method = Method::kGyro;                  ///< pose used to place markers in the world (MARKERS_WORLD)
-  InputGateConfig gate;  ///< which stamps and sequence numbers may enter the time order
-  InputLimits limits;    ///< which values are physically plausible
+  std::array<bool, kNumStreams> expected = defaultInputs();  ///< inputs to wait for when time-ordering
+  Method markers_method = Method::kGyro;  ///< pose used to place markers in the world (MARKERS_WORLD)
+  InputGateConfig gate;                   ///< which stamps and sequence numbers may enter the time order
+  InputLimits limits;                     ///< which values are physically plausible
 };
 
 struct WorldMarkers {

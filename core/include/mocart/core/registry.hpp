@@ -8,7 +8,7 @@
 #include "mocart/core/samples.hpp"
 
 #include <cstdint>
-#include <deque>
+#include <list>
 #include <memory>
 #include <string_view>
 #include <variant>
@@ -31,21 +31,21 @@ static_assert(std::variant_size_v<EstimatorInput> == kNumStreams);
 
 struct InputInfo {
   Stream stream;
-  const char* name;     ///< in counters (received_<name>), config (estimator.expected_inputs) and reports
-  const char* channel;  ///< the bus channel it arrives on
-  const char* type;     ///< its LCM type
-  int32_t stale_bit;    ///< its bit in CartPose::stale_inputs (cart_pose_t.STALE_*)
+  const char* name;          ///< in counters (received_<name>), config (estimator.inputs) and reports
+  const char* channel;       ///< the bus channel it arrives on
+  const char* type;          ///< its LCM type
+  int32_t stale_bit;         ///< its bit in CartPose::stale_inputs (cart_pose_t.STALE_*)
+  bool expected_by_default;  ///< waited for by the time order unless estimator.inputs says otherwise
 };
 
 /// Indexed by Stream.
 inline constexpr InputInfo kInputs[kNumStreams] = {
-    {Stream::kGyro, "gyro", "GYRO", "mocart.gyro_t", 2},
-    {Stream::kEncoders, "encoders", "ENCODERS", "mocart.encoders_t", 1},
-    {Stream::kMocap, "mocap", "MOCAP", "mocart.mocap_frame_t", 4},
+    {Stream::kGyro, "gyro", "GYRO", "mocart.gyro_t", 2, true},
+    {Stream::kEncoders, "encoders", "ENCODERS", "mocart.encoders_t", 1, true},
+    {Stream::kMocap, "mocap", "MOCAP", "mocart.mocap_frame_t", 4, true},
 };
 constexpr const InputInfo& input(Stream s) { return kInputs[static_cast<int>(s)]; }
 inline Stream streamOf(const EstimatorInput& in) { return static_cast<Stream>(in.index()); }
-const char* streamName(Stream s);
 /// The input on this channel, nullptr if none.
 const InputInfo* inputByChannel(std::string_view channel);
 const InputInfo* inputByName(std::string_view name);
@@ -79,7 +79,7 @@ std::unique_ptr<EstimationMethod> makeOdomMethod(const EstimatorConfig& c);
 std::unique_ptr<EstimationMethod> makeGyroMethod(const EstimatorConfig& c);
 
 /// The built-in methods, in report order.
-inline const MethodInfo kBuiltinMethods[] = {
+inline constexpr MethodInfo kBuiltinMethods[] = {
     {Method::kFootRaw,
      "foot_raw",
      "CART_POSE_FOOT_RAW",
@@ -99,7 +99,7 @@ inline const MethodInfo kBuiltinMethods[] = {
 };
 
 /// Every method: the built-in ones, then any added with addMethod, in that order.
-const std::deque<MethodInfo>& methods();
+const std::list<MethodInfo>& methods();
 /// The row of a method, nullptr if unknown.
 const MethodInfo* methodInfo(Method m);
 const MethodInfo* methodByName(std::string_view name);
@@ -109,7 +109,9 @@ const char* methodName(Method m);
 /// Changes whenever methods are added or removed (for tables derived from the registry).
 int registryGeneration();
 
-/// Adds a method at run time (a plug-in or a test); throws std::invalid_argument if its id, name or channel is taken.
+/// Adds a method at run time (a plug-in or a test), before any thread uses the registry; its strings must outlive
+/// the registration (string literals). Throws std::invalid_argument if its id, name or channel is taken. Rows are
+/// never moved: a pointer from methodInfo() stays valid until that row is removed.
 void addMethod(const MethodInfo& m);
 /// Removes a method added with addMethod.
 void removeMethod(Method m);
