@@ -3,7 +3,7 @@ find_package(nlohmann_json 3 REQUIRED)
 # The log tools' logic (tools/lib, a header per tool, unit-tested in tests/unit/test_tools_*.cpp); the mains parse
 # the command line, call it in guardedMain and map its verdict to the exit code.
 add_library(mocart_tools STATIC lib/src/regex.cpp lib/src/loginfo.cpp lib/src/logdiff.cpp lib/src/playback.cpp
-                                lib/src/offline.cpp lib/src/simlog.cpp)
+                                lib/src/offline.cpp lib/src/simlog.cpp lib/src/import.cpp)
 target_include_directories(mocart_tools PUBLIC lib/include)
 target_link_libraries(mocart_tools PUBLIC mocart_common mocart_estimator_node PRIVATE mocart_warnings)
 
@@ -12,7 +12,8 @@ add_executable(mocart-offline src/offline.cpp)
 add_executable(mocart-playback src/playback.cpp)
 add_executable(mocart-loginfo src/loginfo.cpp)
 add_executable(mocart-logdiff src/logdiff.cpp)
-foreach(_t mocart-simlog mocart-offline mocart-playback mocart-loginfo mocart-logdiff)
+add_executable(mocart-import src/import.cpp)
+foreach(_t mocart-simlog mocart-offline mocart-playback mocart-loginfo mocart-logdiff mocart-import)
   target_link_libraries(${_t} PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
 endforeach()
 
