@@ -56,6 +56,10 @@ expect_rc 2 "$BIN/mocart-simlog" --sim straight_20m
 expect_rc 2 "$BIN/mocart-playback" -x '[' full.lcmlog
 expect_rc 3 "$BIN/mocart-playback" missing.lcmlog
 expect_rc 3 "$BIN/mocart-offline" missing.lcmlog -o x.lcmlog
+expect_rc 3 "$BIN/mocart-import" missing.lcmlog -o x.lcmlog
+expect_rc 3 "$BIN/mocart-import" full.lcmlog -o x.lcmlog   # a mocart log: not a known robot's
+expect_rc 2 "$BIN/mocart-import" "$maebot"
+expect_rc 0 "$BIN/mocart-import" "$maebot" -o imported.lcmlog --session imported.yaml
 expect_rc 2 "$BIN/mocart-eval"
 expect_rc 3 "$BIN/mocart-eval" missing.lcmlog
 expect_rc 2 "$BIN/mocart-loginfo" --no-such-option full.lcmlog

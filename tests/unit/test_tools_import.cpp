@@ -10,6 +10,7 @@
 #include "mocart/tools/offline.hpp"
 #include "test_tools_util.hpp"
 
+#include <mocart/cart_pose_t.hpp>
 #include <mocart/encoders_t.hpp>
 #include <mocart/ground_truth_t.hpp>
 #include <mocart/gyro_t.hpp>
@@ -139,6 +140,25 @@ TEST(Import, MaebotSessionCountsStampsAndHeading) {
       static_cast<double>((last->right_count - first->right_count) - (last->left_count - first->left_count)) *
       per_tick / g.separation_m * 180 / kPi;
   EXPECT_NEAR(heading_deg, 921.8, 0.1);
+
+  // Through the estimator with the importer's session file: wheel odometry turns the encoders' 921.8 deg; the
+  // gyro method (bias from the first standstill) 932.4 deg, MANIFEST's bias-removed gyro z being 933.5 deg.
+  std::ofstream(dir.file("mae.yaml")) << import::sessionYaml(*robot, kMaebotLog);
+  {
+    LogReader in(dir.file("mae.log"));
+    LogWriter est(dir.file("est.log"));
+    const auto off = offline::run(in, est, loadSessionConfig(dir.file("mae.yaml")).estimator, {});
+    EXPECT_EQ(off.handled, 3422 + 1376);
+  }
+  std::map<std::string, double> yaw_deg;
+  for (const auto& ev : test::readLog(dir.file("est.log"))) {
+    if (ev.channel != channels::kCartPoseOdom && ev.channel != channels::kCartPoseGyro) continue;
+    const auto p = decode<cart_pose_t>(ev.data.data(), ev.data.size());
+    ASSERT_TRUE(p);
+    yaw_deg[ev.channel] = p->yaw_rad * 180 / kPi;
+  }
+  EXPECT_NEAR(yaw_deg[channels::kCartPoseOdom], 921.8, 0.1);
+  EXPECT_NEAR(yaw_deg[channels::kCartPoseGyro], 932.4, 0.2);
 }
 
 TEST(Import, SessionYamlLoadsWithTheRobotsGeometry) {

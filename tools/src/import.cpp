@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
   CLI::App app{"mocart-import: a foreign robot's LCM log (MBot 2017, Maebot 2016) into a mocart session"};
   std::string in, out, session;
   mocart::tools::import::Options opt;
-  app.add_option("input", in, "foreign LCM log")->required()->check(CLI::ExistingFile);
+  app.add_option("input", in, "foreign LCM log")->required();
   app.add_option("-o,--out", out, "mocart session log to write")->required();
   app.add_option("--session", session, "session file (YAML) to write: the robot's cart geometry and inputs");
   app.add_option("--scenario", opt.scenario, "SESSION_INFO scenario name (default: robot/file name)");
