@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <stdexcept>
 
 int main(int argc, char** argv) {
   CLI::App app{"mocart-import: a foreign robot's LCM log (MBot 2017, Maebot 2016) into a mocart session"};
@@ -25,7 +26,9 @@ int main(int argc, char** argv) {
     mocart::LogWriter writer(out);
     const auto stats = mocart::tools::import::run(reader, writer, *robot, opt);
     if (!session.empty()) {
-      std::ofstream(session) << mocart::tools::import::sessionYaml(*robot, in);
+      std::ofstream f(session);
+      f << mocart::tools::import::sessionYaml(*robot, in);
+      if (!f.flush()) throw std::runtime_error("cannot write the session file " + session);
     }
     std::fputs(mocart::tools::import::report(stats).c_str(), stderr);
     return mocart::kExitOk;
