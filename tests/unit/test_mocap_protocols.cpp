@@ -5,6 +5,7 @@
 
 #include "mocart/convert.hpp"
 #include "mocart/core/foot_reference.hpp"
+#include "test_tools_util.hpp"
 
 #include <gtest/gtest.h>
 
@@ -190,18 +191,8 @@ TEST(MarkerFiles, QualisysC3dReadsAndAnOvergroundWalkGivesNoCartMotion) {
   EXPECT_NEAR(est.rawPose().distance_m, -0.0651, 0.001);
 }
 
-// The project's shared data folder (../shared/data beside the checkout, or /work/shared/data): reference-only files
-// are read from there, never copied (its MANIFEST.md). "" if neither is there. The same rule as
-// tests/integration/lib.sh's SHARED_DATA: the folder counts if it has its MANIFEST.md.
-std::string sharedDataDir() {
-  for (const std::string d : {MOCART_SOURCE_DIR "/../shared/data", "/work/shared/data"}) {
-    if (std::filesystem::exists(d + "/MANIFEST.md")) return d;
-  }
-  return "";
-}
-
 TEST(MarkerFiles, TreadmillTrcGivesTheBeltSpeed) {
-  const std::string dir = sharedDataDir();
+  const std::string dir = test::sharedDataDir();
   if (dir.empty()) GTEST_SKIP() << "no shared data folder (../shared/data or /work/shared/data): reference-only data";
   const std::string path = dir + "/trc/subject01_walk1_treadmill_walk.trc";
   ASSERT_TRUE(std::filesystem::exists(path)) << "the shared data folder " << dir << " has no " << path;

@@ -31,13 +31,6 @@ namespace {
 const std::string kMaebotLog = MOCART_TEST_DATA "/maebot2016/convex_tsnowak.log";
 constexpr double kPi = 3.14159265358979323846;
 
-std::string sharedData() {
-  for (const std::string d : {MOCART_SOURCE_DIR "/../shared/data", "/work/shared/data"}) {
-    if (std::filesystem::exists(d + "/MANIFEST.md")) return d;
-  }
-  return "";
-}
-
 std::vector<uint8_t> withHash(uint64_t hash, size_t payload) {
   std::vector<uint8_t> b(8 + payload, 0);
   putBe64(b.data(), hash);
@@ -179,7 +172,7 @@ TEST(Import, SessionYamlLoadsWithTheRobotsGeometry) {
 // (docs/real_data.md), within stated tolerances; MANIFEST's independent figures are 3.4 % / 9 deg (wheel odometry)
 // and 2.5 % / 2 deg (gyro).
 TEST(Import, MbotSquareAgainstOptiTrack) {
-  const std::string dir = sharedData();
+  const std::string dir = test::sharedDataDir();
   if (dir.empty()) GTEST_SKIP() << "no shared data folder (../shared/data or /work/shared/data): reference-only data";
   const std::string in = dir + "/mbot2017/sweep_drive_square_10mx10m_5cm.log";
   ASSERT_TRUE(std::filesystem::exists(in)) << "the shared data folder " << dir << " has no " << in;

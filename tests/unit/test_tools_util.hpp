@@ -14,6 +14,16 @@
 
 namespace mocart::test {
 
+/// The project's shared data folder (../shared/data beside the checkout, or /work/shared/data): reference-only files
+/// are read from there, never copied (its MANIFEST.md). "" if neither is there. The same rule as
+/// tests/integration/lib.sh's SHARED_DATA: the folder counts if it has its MANIFEST.md.
+inline std::string sharedDataDir() {
+  for (const std::string d : {MOCART_SOURCE_DIR "/../shared/data", "/work/shared/data"}) {
+    if (std::filesystem::exists(d + "/MANIFEST.md")) return d;
+  }
+  return "";
+}
+
 class TempDir {
  public:
   TempDir() {
