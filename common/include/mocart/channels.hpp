@@ -58,8 +58,9 @@ inline bool hasRole(std::string_view name, Role r) {
   const Info* i = find(name);
   return i && i->role == r;
 }
-/// The channels the estimator consumes (lockstep playback waits for an acknowledgement of these).
-inline bool isSensorChannel(std::string_view c) { return hasRole(c, Role::kSensor); }
+/// The channels the estimator consumes (lockstep playback waits for an acknowledgement of these): the registry's
+/// inputs, asked directly (no table lock: it is asked for every event of a log).
+inline bool isSensorChannel(std::string_view c) { return inputByChannel(c) != nullptr; }
 /// The channels the estimator produces (the offline tool replaces them).
 inline bool isEstimatorChannel(std::string_view c) { return hasRole(c, Role::kEstimate); }
 /// The recorder's own events (LOG_METADATA, RECORDER_STATUS, RECORDER_SUMMARY).
