@@ -28,7 +28,10 @@ const std::vector<Info>& all() {
         {kEstimatorAck, "mocart.estimator_ack_t", Role::kEstimate, "mocart-estimator", "bus"},
         {kGroundTruth, "mocart.ground_truth_t", Role::kTruth, "mocart-mocap (simulation)", "bus", true},
         {kSessionInfo, "mocart.session_info_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
-        {kStatus, "mocart.status_t", Role::kHealth, "every process", "bus"},
+        {kStatusPattern, "mocart.status_t", Role::kHealth, "every process", "bus", false, true},
+        {kStatusLegacy, "mocart.status_t", Role::kHealth, "every process (logs before issue 9)", "bus"},
+        {kClockPing, "mocart.clock_ping_t", Role::kHealth, "every process", "bus"},
+        {kClockPong, "mocart.clock_pong_t", Role::kHealth, "mocart-record (the clock reference)", "bus"},
         {kRawGyro, "mocart.raw_bytes_t", Role::kRaw, "mocart-gyro", "bus", true},
         {kRawEncoders, "mocart.raw_bytes_t", Role::kRaw, "mocart-encoders", "bus", true},
         {kRawMocap, "mocart.raw_bytes_t", Role::kRaw, "mocart-mocap", "bus", true},
@@ -42,11 +45,40 @@ const std::vector<Info>& all() {
   return table;
 }
 
+namespace {
+/// PREFIX<NAME> -> PREFIX
+std::string_view patternPrefix(const Info& i) {
+  const std::string_view n = i.name;
+  return n.substr(0, n.find('<'));
+}
+bool matchesPattern(const Info& i, std::string_view name) {
+  const std::string_view p = patternPrefix(i);
+  if (name.size() <= p.size() || name.substr(0, p.size()) != p) return false;
+  for (char c : name.substr(p.size())) {
+    if (!((c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_')) return false;
+  }
+  return true;
+}
+}  // namespace
+
 const Info* find(std::string_view name) {
   for (const Info& i : all()) {
-    if (i.name == name) return &i;
+    if (i.pattern ? matchesPattern(i, name) : i.name == name) return &i;
   }
   return nullptr;
+}
+
+std::string statusChannel(std::string_view name) {
+  std::string c = kStatusPrefix;
+  for (char ch : name) {
+    if (ch >= 'a' && ch <= 'z') ch = static_cast<char>(ch - 'a' + 'A');
+    c += ((ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9')) ? ch : '_';
+  }
+  return c;
+}
+
+bool isStatusChannel(std::string_view c) {
+  return c == kStatusLegacy || (c.size() > 7 && c.substr(0, 7) == kStatusPrefix && hasRole(c, Role::kHealth));
 }
 
 std::string regexOf(Role r) {
@@ -54,7 +86,7 @@ std::string regexOf(Role r) {
   for (const Info& i : all()) {
     if (i.role != r) continue;
     if (!re.empty()) re += '|';
-    re += i.name;
+    re += i.pattern ? std::string(patternPrefix(i)) + "[A-Z0-9_]+" : i.name;
   }
   return re.empty() ? std::string("$^") : "(" + re + ")";  // grouped: LCM anchors the whole pattern
 }

@@ -1,6 +1,7 @@
 #include "mocart/process.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/clock_ping.hpp"
 #include "mocart/config.hpp"
 #include "mocart/core/clock_sync.hpp"
 
@@ -15,6 +16,9 @@
 #include <csignal>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -54,7 +58,18 @@ HostClock& hostClock() {
 }
 }  // namespace
 
-int64_t wallUtime() { return readClock(CLOCK_REALTIME); }
+int64_t clockSkewUs() {
+  static const int64_t skew = [] {
+    const char* v = std::getenv("MOCART_CLOCK_SKEW_US");
+    if (!v || !*v) return int64_t{0};
+    char* end = nullptr;
+    const long long x = std::strtoll(v, &end, 10);
+    return (end && *end == 0) ? static_cast<int64_t>(x) : int64_t{0};
+  }();
+  return skew;
+}
+
+int64_t wallUtime() { return readClock(CLOCK_REALTIME) + clockSkewUs(); }
 
 int64_t monotonicUtime() { return readClock(CLOCK_MONOTONIC); }
 
@@ -82,13 +97,31 @@ bool sleepUntilWall(int64_t utime) {
   }
 }
 
+namespace {
+std::mutex bus_urls_mutex;
+std::map<const lcm::LCM*, std::string>& busUrls() {
+  static std::map<const lcm::LCM*, std::string> m;
+  return m;
+}
+}  // namespace
+
 std::unique_ptr<lcm::LCM> openBus(const std::string& url) {
   auto bus = std::make_unique<lcm::LCM>(url);
   if (!bus->good()) {
     throw std::runtime_error("cannot start LCM on '" + (url.empty() ? std::string("(default)") : url) +
                              "': is there a multicast route? (ip route add 224.0.0.0/4 dev lo)");
   }
+  std::lock_guard<std::mutex> lock(bus_urls_mutex);
+  busUrls()[bus.get()] = url;
   return bus;
+}
+
+bool busUrl(const lcm::LCM* bus, std::string& url) {
+  std::lock_guard<std::mutex> lock(bus_urls_mutex);
+  const auto it = busUrls().find(bus);
+  if (it == busUrls().end()) return false;
+  url = it->second;
+  return true;
 }
 
 int guardedMain(const std::function<int()>& body) {
@@ -113,23 +146,82 @@ void setupLogging(const std::string& process_name) {
   if (const char* lvl = std::getenv("MOCART_LOG_LEVEL")) spdlog::set_level(spdlog::level::from_str(lvl));
 }
 
+std::string processName(const std::string& program) {
+  if (const char* n = std::getenv("MOCART_PROCESS_NAME"); n && *n) return n;
+  return program.rfind("mocart-", 0) == 0 ? program.substr(7) : program;
+}
+
+int64_t countStart(const std::string& name) {
+  const char* dir = std::getenv("MOCART_STATE_DIR");
+  if (!dir || !*dir) return 0;
+  const std::string path = std::string(dir) + "/" + name + ".starts";
+  int64_t starts = 0;
+  {
+    std::ifstream in(path);
+    if (!(in >> starts) || starts < 0) starts = 0;
+  }
+  const std::string tmp = path + ".tmp." + std::to_string(getpid());
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << starts + 1 << "\n";
+    out.flush();
+    if (!out) {
+      spdlog::warn("cannot write {}: restarts are not counted", tmp);
+      return starts;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    spdlog::warn("cannot rename {} to {}: {}", tmp, path, ec.message());
+    std::filesystem::remove(tmp, ec);
+  }
+  return starts;
+}
+
 StatusReporter::StatusReporter(lcm::LCM* bus, std::string process)
-    : bus_(bus), process_(std::move(process)), start_us_(nowUtime()) {
+    : bus_(bus), process_(std::move(process)), start_us_(nowUtime()), started_utime_(wallUtime()) {
   char host[256] = {0};
   gethostname(host, sizeof(host) - 1);
   host_ = host;
+  name_ = processName(process_);
+  channel_ = channels::statusChannel(name_);
+  restarts_ = countStart(name_);
+  if (restarts_ > 0) spdlog::warn("restarted ({} start(s) before this one in this session)", restarts_);
 }
+
+StatusReporter::~StatusReporter() = default;
 
 void StatusReporter::tick(bool force) {
   const int64_t now = nowUtime();
   if (!force && now - last_us_ < 1000000) return;
   last_us_ = now;
+  if (!pinger_tried_ && !clock_reference_ && bus_) {
+    pinger_tried_ = true;
+    std::string url;
+    if (busUrl(bus_, url) && url.rfind("memq", 0) != 0) {
+      try {
+        pinger_ = std::make_unique<ClockPinger>(url, channel_.substr(7), host_);
+      } catch (const std::exception& e) {
+        spdlog::warn("no clock agreement: {}", e.what());
+      }
+    }
+  }
+  ClockEstimate clock;
+  if (pinger_) clock = pinger_->estimate();
+  counters_["restarts"] = restarts_;
+  counters_["started_utime"] = started_utime_;
+  counters_["clock_offset_us"] = clock.offset_us;
+  counters_["clock_rtt_us"] = clock.rtt_us;
+  counters_["clock_samples"] = clock.samples;
+  counters_["clock_pings"] = clock.pings;
+  if (clock_reference_) counters_["clock_reference"] = 1;
   status_t m;
   m.utime = wallUtime();  // when this report was made, on the wall clock
   m.process = process_;
   m.host = host_;
   m.pid = static_cast<int32_t>(getpid());
-  m.state = state_;
+  m.state = (restarts_ > 0 && published_ == 0) ? std::string("restarted") : state_;
   m.messages_in = in_;
   m.messages_out = out_;
   m.errors = errors_;
@@ -140,7 +232,8 @@ void StatusReporter::tick(bool force) {
     m.counter_values.push_back(v);
   }
   m.num_counters = static_cast<int32_t>(m.counter_names.size());
-  if (bus_) bus_->publish(channels::kStatus, &m);
+  if (bus_) bus_->publish(channel_, &m);
+  ++published_;
 }
 
 std::string StatusReporter::summary() const {

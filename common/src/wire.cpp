@@ -3,6 +3,8 @@
 #include "mocart/core/bytes.hpp"
 
 #include <mocart/cart_pose_t.hpp>
+#include <mocart/clock_ping_t.hpp>
+#include <mocart/clock_pong_t.hpp>
 #include <mocart/encoders_t.hpp>
 #include <mocart/estimator_ack_t.hpp>
 #include <mocart/ground_truth_t.hpp>
@@ -167,6 +169,27 @@ const Layout& layoutOf<::mocart::status_t>() {
 template <>
 const Layout& layoutOf<::mocart::estimator_ack_t>() {
   static const Layout l = Layout("estimator_ack_t").i64("utime").str("channel").i64("seq").i64("handled");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::clock_ping_t>() {
+  static const Layout l = Layout("clock_ping_t").i64("utime").i64("nonce").str("process").str("host").i32("pid");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::clock_pong_t>() {
+  static const Layout l = Layout("clock_pong_t")
+                              .i64("utime")
+                              .i64("ping_utime")
+                              .i64("recv_utime")
+                              .i64("nonce")
+                              .str("process")
+                              .str("host")
+                              .i32("pid")
+                              .str("reference_host")
+                              .i32("reference_pid");
   return l;
 }
 

@@ -1,7 +1,9 @@
 #include "mocart/recorder.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/clock_ping.hpp"
 #include "mocart/config.hpp"
+#include "mocart/convert.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 #include "mocart/seq.hpp"
@@ -31,6 +33,7 @@
 #include <fstream>
 #include <memory>
 #include <random>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -327,11 +330,25 @@ struct Recorder::Impl {
       own_echoes.fetch_add(1, std::memory_order_relaxed);
       return;
     }
+    if (channel == channels::kClockPing) answerPing(d, n);
+    if (!record_pings && channel == channels::kClockPing) return;  // answered only: not among --channels
     QueuedMessage m;
     m.recv_utime = rbuf->recv_utime;
     m.channel = channel;
     m.data.assign(d, d + n);
     queue.push(std::move(m), messageSeq(d, n));
+  }
+
+  // The clock reference (docs/processes.md, Health and clocks): every CLOCK_PING is answered at once, from the
+  // receive thread, with t2 = when the handler got it and t3 = just before the answer is published.
+  bool record_pings = true;  ///< CLOCK_PING is among --channels (else it is answered, not recorded)
+  void answerPing(const uint8_t* d, size_t n) {
+    const int64_t t2 = nowUtime();
+    const auto ping = decode<clock_ping_t>(d, n);
+    if (!ping) return;
+    clock_pong_t pong = ::mocart::answerPing(*ping, t2, 0, host, static_cast<int32_t>(getpid()));
+    pong.utime = nowUtime();
+    pub->publish(channels::kClockPong, &pong);
   }
 
   void receiveLoop() {
@@ -695,11 +712,19 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
   I.pub = openBus(I.base_url);
   const int64_t want = I.want_buf;
   I.status = std::make_unique<StatusReporter>(I.pub.get(), "mocart-record");
+  I.status->setClockReference();
   const std::set<pid_t> tasks_before = threadIds();
   I.rx = openBus(I.url);
   lcm::Subscription* sub = I.rx->subscribe(o.channels, &Impl::onMessage, &I);
   if (!sub) throw std::runtime_error("cannot subscribe to '" + o.channels + "'");
   sub->setQueueCapacity(0);  // unlimited: the handler returns at once, LCM must never drop for us
+  // The pings are answered even when --channels leaves them out of the log.
+  try {
+    I.record_pings = std::regex_match(channels::kClockPing, std::regex(o.channels, std::regex::extended));
+  } catch (const std::regex_error&) {
+    I.record_pings = true;  // a POSIX regex std::regex cannot read: LCM's subscription decides
+  }
+  if (!I.record_pings) I.rx->subscribe(channels::kClockPing, &Impl::onMessage, &I)->setQueueCapacity(0);
   const int lcm_fd = I.rx->getFileno();
   I.sock = findSocket(lcm_fd, urlPort(I.url));
   // LCM's udpm provider reads the socket in a thread of its own and hands messages over through a pipe (the fd

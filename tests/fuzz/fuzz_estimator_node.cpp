@@ -70,7 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   EstimatorNode node(cfg, [](const std::string& ch, const std::vector<uint8_t>& b, int64_t) { checkOutput(ch, b); });
   int64_t bad = 0;
   if (mode & 1) {
-    const char* const chans[] = {channels::kEncoders, channels::kGyro, channels::kMocap, "STATUS"};
+    const char* const chans[] = {channels::kEncoders, channels::kGyro, channels::kMocap, "STATUS_GYRO"};
     while (!in.empty()) {
       const char* ch = chans[in.u8() % 4];
       const auto b = in.bytes(in.u16() % 2048);

@@ -14,6 +14,8 @@
 #include "qtm_protocol.hpp"
 
 #include <ezc3d/ezc3d_all.h>
+#include <mocart/clock_ping_t.hpp>
+#include <mocart/clock_pong_t.hpp>
 #include <mocart/estimator_ack_t.hpp>
 #include <mocart/raw_bytes_t.hpp>
 #include <mocart/session_info_t.hpp>
@@ -286,6 +288,13 @@ int main(int argc, char** argv) {
   rb.data = hex(kKvh1);
   rb.num_bytes = static_cast<int32_t>(rb.data.size());
   put("wire_decode", "raw_bytes_t", body(10, rb));
+  clock_ping_t cping{};
+  cping.utime = 1, cping.nonce = 2, cping.process = "ESTIMATOR", cping.host = "cart-b", cping.pid = 7;
+  put("wire_decode", "clock_ping_t", body(11, cping));
+  clock_pong_t cpong{};
+  cpong.utime = 4, cpong.ping_utime = 1, cpong.recv_utime = 3, cpong.nonce = 2, cpong.process = "ESTIMATOR";
+  cpong.host = "cart-b", cpong.pid = 7, cpong.reference_host = "cart-a", cpong.reference_pid = 9;
+  put("wire_decode", "clock_pong_t", body(12, cpong));
 
   // The estimator: a simulated session on the bus (raw mode), and structured operations.
   put("estimator_node", "sim_session", estimatorRaw(ev, 6000));

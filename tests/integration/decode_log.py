@@ -9,7 +9,7 @@ import mocart
 types = {t._get_packed_fingerprint(): t for t in (
     mocart.encoders_t, mocart.gyro_t, mocart.mocap_frame_t, mocart.cart_pose_t, mocart.markers_world_t,
     mocart.ground_truth_t, mocart.session_info_t, mocart.status_t, mocart.estimator_ack_t, mocart.raw_bytes_t,
-    mocart.log_metadata_t, mocart.recorder_status_t)}
+    mocart.log_metadata_t, mocart.recorder_status_t, mocart.clock_ping_t, mocart.clock_pong_t)}
 counts, errors, last, first = Counter(), 0, {}, None
 for ev in lcm.EventLog(sys.argv[1], "r"):
     if first is None:

@@ -29,4 +29,5 @@ fi
 # copied): next to the clone, else the team's shared folder. Empty if neither exists.
 SHARED_DATA=""
 for d in "$ROOT/../shared/data" /work/shared/data; do [[ -f "$d/MANIFEST.md" ]] && { SHARED_DATA="$(cd "$d" && pwd)"; break; }; done
-count() { "$BIN/mocart-loginfo" "$1" | awk -v c="$2" '$1 == c { print $2 }'; }
+# (loginfo's exit code is its verdict on the log, not this count's: it is ignored here.)
+count() { { "$BIN/mocart-loginfo" "$1" || true; } | awk -v c="$2" '$1 == c { print $2 }'; }

@@ -15,9 +15,14 @@ log="$WORK/live/session.lcmlog"
 "$BIN/mocart-logdiff" --by-seq --max-missing 0 reference.lcmlog "$log" \
   -c 'ENCODERS|GYRO|MOCAP|GROUND_TRUTH|CART_POSE_.*|MARKERS_WORLD' > diff.out 2>&1 || { cat diff.out; fail "live pipeline differs from offline"; }
 pass "bus carried the simulation's messages and the live estimator's poses equal the offline tool's: $(tail -1 diff.out | sed 's/.*\] //')"
-gaps=$("$BIN/mocart-loginfo" "$log" | awk '/^seq gaps/ { print $NF }')
+"$BIN/mocart-loginfo" "$log" > info.out || { cat info.out; fail "loginfo finds a fault in a clean session"; }
+grep -q "^verdict: clean" info.out || fail "loginfo's verdict is not clean"
+gaps=$(awk '/^seq gaps/ { print $NF }' info.out)
 grep -q "seq_gaps=0" "$WORK/live/estimator.out" || fail "the estimator itself missed messages"
-[[ $(count "$log" STATUS) -ge 8 ]] || fail "too few STATUS messages: $(count "$log" STATUS)"
+for p in ENCODERS GYRO MOCAP ESTIMATOR RECORD; do   # each process on its own STATUS channel
+  n=$(awk -v c="STATUS_$p" '$1 == c { print $2 }' info.out)
+  [[ ${n:-0} -ge 2 ]] || fail "too few STATUS_$p messages: ${n:-0}"
+done
 [[ $(count "$log" CART_POSE_GYRO) -ge $(( $(count "$log" ENCODERS) - 5 )) ]] || fail "one gyro pose per encoder sample expected"
 [[ $gaps == 0 ]] || fail "the recorded log has $gaps sequence gaps"
 grep -q "no closing summary" <("$BIN/mocart-loginfo" "$log") && fail "the recorder did not stop cleanly"

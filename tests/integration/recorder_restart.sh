@@ -37,8 +37,9 @@ PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" "$ROOT/tests/inte
 grep -q "^first event LOG_METADATA file_index 0 " pyb.out || { cat pyb.out; fail "second log does not start with its metadata"; }
 pass "the restarted recorder's log starts with its own LOG_METADATA"
 
-"$BIN/mocart-loginfo" a.lcmlog b.lcmlog > info.out || fail "loginfo failed on the killed recorder's log"
+rc=0; "$BIN/mocart-loginfo" a.lcmlog b.lcmlog > info.out || rc=$?
 cat info.out
+[[ $rc == 1 ]] || fail "loginfo exit $rc on the killed recorder's logs (1 expected: messages were lost)"
 missing=$(( N - ra_d - rb_d ))
 [[ $missing -gt 0 ]] || fail "nothing was lost between the recordings: the test did not test"
 grep -q "^lost between recordings: $missing$" info.out || fail "loginfo does not account for the $missing messages lost"

@@ -42,6 +42,7 @@ for kind in size time; do
   pass "$kind split: ${#files[@]} files, $N messages each exactly once, every file starts with its metadata, one recording"
 done
 # Leave one file out: loginfo must notice.
-"$BIN/mocart-loginfo" size.lcmlog size.00002.lcmlog > gap.out
+rc=0; "$BIN/mocart-loginfo" size.lcmlog size.00002.lcmlog > gap.out || rc=$?
 grep -q "MISSING FILE: file index 1" gap.out || { cat gap.out; fail "a missing split file is not reported"; }
+[[ $rc == 1 ]] || fail "loginfo exit $rc with a split file left out (1 expected: its messages are lost)"
 pass "a split file left out is reported"

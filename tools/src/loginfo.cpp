@@ -2,7 +2,8 @@
 // and, for logs written by mocart-record, the recording's metadata, its last status and its closing summary.
 // Several logs are accounted for together: the files of one recording (split files) as one, and between two
 // recordings (a recorder killed and restarted) the messages lost in the gap, per channel, from the sequence numbers.
-// Channels that are not mocart's are listed, counted and otherwise skipped. Logic: mocart/tools/loginfo.hpp.
+// Channels that are not mocart's are listed, counted and otherwise skipped. The verdicts (losses, restarts,
+// silences, crashes; clock offsets warned about) give the exit code: 1 if any. Logic: mocart/tools/loginfo.hpp.
 #include "mocart/tools/loginfo.hpp"
 #include "mocart/cli.hpp"
 
@@ -12,10 +13,15 @@ int main(int argc, char** argv) {
   CLI::App app{"mocart-loginfo: summary of LCM event logs (several: the files of one or more recordings)"};
   std::vector<std::string> logs;
   app.add_option("logs", logs, "LCM logs (any order: mocart-record logs are ordered by their metadata)")->required();
+  mocart::tools::loginfo::Options opt;
+  app.add_option("--clock-warn-us", opt.clock_warn_us,
+                 "warn about a process whose clock is further than this from the reference's, us (default 2000)")
+      ->check(CLI::Range(int64_t{0}, int64_t{1000000000}));
   MOCART_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-loginfo");
   return mocart::guardedMain([&] {
-    std::fputs(mocart::tools::loginfo::render(mocart::tools::loginfo::summarize(logs)).c_str(), stdout);
-    return mocart::kExitOk;
+    const auto report = mocart::tools::loginfo::summarize(logs, opt);
+    std::fputs(mocart::tools::loginfo::render(report).c_str(), stdout);
+    return mocart::tools::loginfo::exitCode(report);
   });
 }

@@ -22,13 +22,18 @@ inline constexpr const char* kMarkersWorld = "MARKERS_WORLD";          // mocart
 inline constexpr const char* kEstimatorAck = "ESTIMATOR_ACK";          // mocart.estimator_ack_t, estimator
 inline constexpr const char* kGroundTruth = "GROUND_TRUTH";            // mocart.ground_truth_t, simulation
 inline constexpr const char* kSessionInfo = "SESSION_INFO";            // mocart.session_info_t, simulation
-inline constexpr const char* kStatus = "STATUS";                       // mocart.status_t, every process
-inline constexpr const char* kRawGyro = "RAW_GYRO";                    // mocart.raw_bytes_t, gyro driver
-inline constexpr const char* kRawEncoders = "RAW_ENCODERS";            // mocart.raw_bytes_t, encoder driver
-inline constexpr const char* kRawMocap = "RAW_MOCAP";                  // mocart.raw_bytes_t, mocap driver
-inline constexpr const char* kLogMetadata = "LOG_METADATA";            // mocart.log_metadata_t, mocart-record
-inline constexpr const char* kRecorderStatus = "RECORDER_STATUS";      // mocart.recorder_status_t, mocart-record
-inline constexpr const char* kRecorderSummary = "RECORDER_SUMMARY";    // mocart.recorder_status_t, mocart-record
+// mocart.status_t, every process on its own channel STATUS_<NAME> (statusChannel); "STATUS" alone in older logs
+inline constexpr const char* kStatusPrefix = "STATUS_";
+inline constexpr const char* kStatusPattern = "STATUS_<NAME>";       // the channel table's row for them
+inline constexpr const char* kStatusLegacy = "STATUS";               // mocart.status_t, every process (before issue 9)
+inline constexpr const char* kClockPing = "CLOCK_PING";              // mocart.clock_ping_t, every process
+inline constexpr const char* kClockPong = "CLOCK_PONG";              // mocart.clock_pong_t, mocart-record
+inline constexpr const char* kRawGyro = "RAW_GYRO";                  // mocart.raw_bytes_t, gyro driver
+inline constexpr const char* kRawEncoders = "RAW_ENCODERS";          // mocart.raw_bytes_t, encoder driver
+inline constexpr const char* kRawMocap = "RAW_MOCAP";                // mocart.raw_bytes_t, mocap driver
+inline constexpr const char* kLogMetadata = "LOG_METADATA";          // mocart.log_metadata_t, mocart-record
+inline constexpr const char* kRecorderStatus = "RECORDER_STATUS";    // mocart.recorder_status_t, mocart-record
+inline constexpr const char* kRecorderSummary = "RECORDER_SUMMARY";  // mocart.recorder_status_t, mocart-record
 
 // mocart.markers_world_t, mocart-offline only (placed with the smoothed poses, docs/fused.md)
 inline constexpr const char* kMarkersWorldSmoothed = "MARKERS_WORLD_SMOOTHED";
@@ -37,7 +42,7 @@ enum class Role {
   kSensor,    ///< an estimator input (a driver publishes it)
   kEstimate,  ///< an estimator output (the offline tool replaces these)
   kTruth,     ///< the simulation's ground truth and session description
-  kHealth,    ///< process health (STATUS)
+  kHealth,    ///< process health (STATUS_<NAME>) and clock agreement (CLOCK_PING, CLOCK_PONG)
   kRaw,       ///< raw device bytes (raw capture)
   kRecorder,  ///< the recorder's own events
 };
@@ -49,6 +54,8 @@ struct Info {
   std::string publisher;  ///< the process that publishes it
   std::string where;      ///< "bus", "log" (written by the recorder only) or "bus + log"
   bool numbered = false;  ///< carries a per-channel sequence number (+1 per message) as the field after utime
+  /// A family of channels: name is PREFIX<NAME> (the table's row), each channel is PREFIX followed by [A-Z0-9_]+.
+  bool pattern = false;
 };
 
 /// Every mocart channel: the registry's inputs, its methods' pose channels, the other estimator outputs, the rest.
@@ -61,6 +68,11 @@ inline bool hasRole(std::string_view name, Role r) {
   const Info* i = find(name);
   return i && i->role == r;
 }
+/// A process's STATUS channel: STATUS_ followed by name upper-cased, every character outside [A-Z0-9_] as '_'
+/// ("estimator" -> STATUS_ESTIMATOR).
+std::string statusChannel(std::string_view name);
+/// STATUS_<NAME> (or the legacy shared STATUS): a process's health channel, of type mocart.status_t.
+bool isStatusChannel(std::string_view c);
 /// The channels the estimator consumes (lockstep playback waits for an acknowledgement of these): the registry's
 /// inputs, asked directly (no table lock: it is asked for every event of a log).
 inline bool isSensorChannel(std::string_view c) { return inputByChannel(c) != nullptr; }

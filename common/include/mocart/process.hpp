@@ -24,7 +24,12 @@ void requestStop();
 int64_t nowUtime();
 /// The wall clock (CLOCK_REALTIME), us since the Unix epoch: where real wall time is meant (the time of a STATUS
 /// report, a session start time shared by several processes). It can step.
+/// Test and diagnostic hook: $MOCART_CLOCK_SKEW_US (an integer, read once) is added to it, and so to nowUtime(),
+/// which follows it: the process behaves as if its host's clock were that far ahead
+/// (tests/integration/clock_offset.sh).
 int64_t wallUtime();
+/// $MOCART_CLOCK_SKEW_US, 0 without it.
+int64_t clockSkewUs();
 /// CLOCK_MONOTONIC in us (arbitrary origin).
 int64_t monotonicUtime();
 /// Sleep until the host clock (nowUtime) reaches utime, waking early if a stop is requested. Returns false if stopped.
@@ -33,7 +38,11 @@ bool sleepUntil(int64_t utime);
 bool sleepUntilWall(int64_t utime);
 
 /// The bus: URL from the option, else $LCM_DEFAULT_URL, else LCM's default. Throws if LCM cannot start.
+/// The URL is remembered for the bus (busUrl), so that StatusReporter's clock pinger can open its own on it.
 std::unique_ptr<lcm::LCM> openBus(const std::string& url);
+/// The URL a bus made by openBus was opened with (as given: "" is $LCM_DEFAULT_URL or LCM's default); false for a
+/// bus openBus did not make.
+bool busUrl(const lcm::LCM* bus, std::string& url);
 
 /// Every mocart program's exit codes (docs/tools.md, Exit codes).
 enum ExitCode : int {
@@ -56,10 +65,28 @@ int guardedMain(const std::function<int()>& body);
 /// spdlog set-up for a process: name, level from $MOCART_LOG_LEVEL (info by default).
 void setupLogging(const std::string& process_name);
 
-/// Publishes mocart.status_t on STATUS at most once per second.
+class ClockPinger;
+
+/// $MOCART_PROCESS_NAME if set, else the program name without "mocart-" ("mocart-estimator" -> "estimator").
+std::string processName(const std::string& program);
+/// Counts this start in $MOCART_STATE_DIR/<name>.starts (read, +1, written to a temporary file and renamed) and
+/// returns the starts before this one (the restarts); 0, and nothing written, without $MOCART_STATE_DIR. A file that
+/// cannot be read counts as none; one that cannot be written is reported (spdlog) and the count still returned.
+int64_t countStart(const std::string& name);
+
+/// Publishes mocart.status_t on STATUS_<NAME> (channels::statusChannel(processName(program))) at most once per
+/// second, with the counters every process has: restarts (countStart), started_utime, and the clock agreement
+/// (clock_offset_us, clock_rtt_us, clock_samples, clock_pings) from a ClockPinger started at the first tick on a bus
+/// made by openBus (not on memq://, whose instances never meet). The first STATUS of a restarted process (restarts
+/// > 0) says "restarted", whatever the state set (docs/processes.md, Health and clocks).
 class StatusReporter {
  public:
   StatusReporter(lcm::LCM* bus, std::string process);
+  ~StatusReporter();
+  /// This process is the clock reference (mocart-record): no pinger; clock_reference = 1, offset 0.
+  void setClockReference() { clock_reference_ = true; }
+  const std::string& channel() const { return channel_; }
+  int64_t restarts() const { return restarts_; }
   /// Named counters appear in the message; the five standard ones are set with the setters.
   void set(const std::string& name, int64_t value) { counters_[name] = value; }
   int64_t& in() { return in_; }
@@ -74,8 +101,10 @@ class StatusReporter {
 
  private:
   lcm::LCM* bus_;
-  std::string process_, host_, state_ = "starting";
-  int64_t start_us_, last_us_ = 0;
+  std::string process_, host_, state_ = "starting", name_, channel_;
+  int64_t start_us_, last_us_ = 0, started_utime_ = 0, restarts_ = 0, published_ = 0;
+  bool clock_reference_ = false, pinger_tried_ = false;
+  std::unique_ptr<ClockPinger> pinger_;
   int64_t in_ = 0, out_ = 0, errors_ = 0, drops_ = 0, gaps_ = 0;
   std::map<std::string, int64_t> counters_;
 };

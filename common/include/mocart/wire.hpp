@@ -39,7 +39,9 @@ namespace mocart {
   X(recorder_status_t)       \
   X(status_t)                \
   X(estimator_ack_t)         \
-  X(raw_bytes_t)
+  X(raw_bytes_t)             \
+  X(clock_ping_t)            \
+  X(clock_pong_t)
 
 #define MOCART_WIRE_FORWARD(T) class T;
 MOCART_WIRE_TYPES(MOCART_WIRE_FORWARD)

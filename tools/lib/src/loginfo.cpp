@@ -6,11 +6,17 @@
 #include "mocart/process.hpp"
 #include "mocart/seq.hpp"
 
+#include <mocart/status_t.hpp>
+
 #include <algorithm>
+#include <cctype>
 #include <cinttypes>
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
+#include <tuple>
 #include <utility>
 
 namespace mocart::tools::loginfo {
@@ -146,6 +152,30 @@ void readOwn(File& f, const LogEvent& ev) {
   (summary ? f.has_summary : f.has_status) = true;
 }
 
+/// A STATUS message, through the wire check.
+void readStatus(File& f, const LogEvent& ev) {
+  const auto m = decode<status_t>(ev.data.data(), ev.data.size());
+  if (!m) return;
+  StatusSample s;
+  s.at_us = ev.timestamp_us;
+  s.pid = m->pid;
+  s.process = m->process;
+  s.host = m->host;
+  s.state = m->state;
+  for (int i = 0; i < m->num_counters; ++i) {
+    const std::string& n = m->counter_names[static_cast<size_t>(i)];
+    const int64_t v = m->counter_values[static_cast<size_t>(i)];
+    if (n == "restarts") s.restarts = v;
+    if (n == "clock_offset_us") s.clock_offset_us = v;
+    if (n == "clock_rtt_us") s.clock_rtt_us = v;
+    if (n == "clock_samples") s.clock_samples = v;
+    if (n == "clock_reference") s.clock_reference = v != 0;
+  }
+  const std::string key =
+      ev.channel == channels::kStatusLegacy ? ev.channel + " " + m->process + "@" + m->host : ev.channel;
+  f.statuses[key].push_back(std::move(s));
+}
+
 std::vector<Recording> groupRecordings(const std::vector<File>& files) {
   std::vector<Recording> recs;
   for (size_t i = 0; i < files.size(); ++i) {
@@ -200,6 +230,146 @@ Between lossesBetween(const std::vector<Recording>& recs, size_t k) {
   return b;
 }
 
+int64_t medianInterval(const std::vector<int64_t>& t) {
+  if (t.size() < 3) return 0;
+  std::vector<int64_t> d;
+  d.reserve(t.size() - 1);
+  for (size_t i = 1; i < t.size(); ++i) d.push_back(t[i] - t[i - 1]);
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+/// Events of t in (a, b).
+int64_t countIn(const std::vector<int64_t>& t, int64_t a, int64_t b) {
+  return std::lower_bound(t.begin(), t.end(), b) - std::upper_bound(t.begin(), t.end(), a);
+}
+
+/// A data channel: sensor, estimate, truth or raw (health and the recorder's own events are judged otherwise).
+bool isDataChannel(const std::string& c) {
+  const channels::Info* i = channels::find(c);
+  return i && i->role != channels::Role::kHealth && i->role != channels::Role::kRecorder;
+}
+
+std::string statusName(const std::string& key, const StatusSample& s) {
+  if (key.rfind(channels::kStatusPrefix, 0) == 0) {
+    std::string n = key.substr(std::string(channels::kStatusPrefix).size());
+    for (char& ch : n) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return n;
+  }
+  return s.process;
+}
+
+/// Restarts, silences, crashes and clock offsets over the whole session (the files in recording order).
+void judgeSession(Report& r) {
+  std::map<std::string, std::vector<int64_t>> times;
+  std::map<std::string, std::vector<StatusSample>> statuses;
+  for (const File& f : r.files) {
+    for (const auto& [c, t] : f.times) times[c].insert(times[c].end(), t.begin(), t.end());
+    for (const auto& [k, v] : f.statuses) statuses[k].insert(statuses[k].end(), v.begin(), v.end());
+  }
+  for (auto& [c, t] : times) std::stable_sort(t.begin(), t.end());  // a split's files may overlap by a few us
+  const int64_t log_end = r.last_us;
+
+  // Silences of the data channels.
+  struct Data {
+    const std::vector<int64_t>* t;
+    int64_t median, threshold;
+  };
+  std::map<std::string, Data> data;
+  for (const auto& [c, t] : times) {
+    if (!isDataChannel(c) || t.size() < 3) continue;
+    const int64_t m = medianInterval(t);
+    data[c] = {&t, m, std::max<int64_t>(kSilenceMinUs, kSilenceFactor * m)};
+  }
+  // The channel (other than c) that kept coming the most in (a, b): at least kKeptComingMin messages and half its
+  // own rate over the window.
+  auto keptComing = [&](const std::string& c, int64_t a, int64_t b, std::string& who) {
+    int64_t best = 0;
+    for (const auto& [x, d] : data) {
+      if (x == c) continue;
+      const int64_t n = countIn(*d.t, a, b);
+      const double expected = d.median > 0 ? static_cast<double>(b - a) / static_cast<double>(d.median) : 0.0;
+      if (n >= kKeptComingMin && static_cast<double>(n) >= 0.5 * expected && n > best) {
+        best = n;
+        who = x;
+      }
+    }
+    return best;
+  };
+  for (const auto& [c, d] : data) {
+    const std::vector<int64_t>& t = *d.t;
+    for (size_t i = 1; i < t.size(); ++i) {
+      if (t[i] - t[i - 1] <= d.threshold) continue;
+      Silence s;
+      s.channel = c;
+      s.from_us = t[i - 1];
+      s.to_us = t[i];
+      s.other_count = keptComing(c, s.from_us, s.to_us, s.other);
+      if (s.other_count > 0) r.silences.push_back(s);
+    }
+    // Silent to the end: others kept coming for longer than the threshold and the end-of-session tolerance.
+    if (log_end - t.back() > d.threshold + kEndToleranceUs) {
+      Silence s;
+      s.channel = c;
+      s.from_us = t.back();
+      s.to_us = log_end;
+      s.to_end = true;
+      int64_t others_end = INT64_MIN;
+      for (const auto& [x, dx] : data) {
+        if (x != c) others_end = std::max(others_end, dx.t->back());
+      }
+      if (others_end > t.back() + d.threshold + kEndToleranceUs) {
+        s.other_count = keptComing(c, s.from_us, others_end + 1, s.other);
+        if (s.other_count > 0) r.silences.push_back(s);
+      }
+    }
+  }
+  std::sort(r.silences.begin(), r.silences.end(), [](const Silence& a, const Silence& b) {
+    return std::tie(a.from_us, a.channel) < std::tie(b.from_us, b.channel);
+  });
+
+  // Restarts, crashes and clocks, per process.
+  for (const auto& [key, v] : statuses) {
+    if (v.empty()) continue;
+    for (size_t i = 1; i < v.size(); ++i) {
+      const bool new_pid = v[i].pid != v[i - 1].pid;
+      const bool counted = v[i].restarts > v[i - 1].restarts && v[i - 1].restarts >= 0;
+      if (!new_pid && !counted) continue;
+      Restart x;
+      x.key = key;
+      x.name = statusName(key, v[i]);
+      x.at_us = v[i].at_us;
+      x.down_us = v[i].at_us - v[i - 1].at_us;
+      x.pid_before = v[i - 1].pid;
+      x.pid_after = v[i].pid;
+      x.restarts = v[i].restarts;
+      r.restarts.push_back(x);
+    }
+    const StatusSample& last = v.back();
+    if (last.state != "stopping" && last.state != "finished" && log_end - last.at_us > kStatusEndUs) {
+      r.crashes.push_back({key, statusName(key, last), last.state, last.at_us, last.pid});
+    }
+    for (auto it = v.rbegin(); it != v.rend(); ++it) {
+      if (!it->clock_reference && it->clock_samples <= 0) continue;
+      ClockOffset c;
+      c.key = key;
+      c.name = statusName(key, *it);
+      c.process = it->process;
+      c.host = it->host;
+      c.pid = it->pid;
+      c.reference = it->clock_reference;
+      c.offset_us = it->clock_offset_us;
+      c.rtt_us = it->clock_rtt_us;
+      c.samples = it->clock_samples;
+      c.warn = !c.reference && std::llabs(c.offset_us) > r.options.clock_warn_us;
+      r.clocks.push_back(c);
+      break;
+    }
+  }
+  std::sort(r.restarts.begin(), r.restarts.end(),
+            [](const Restart& a, const Restart& b) { return std::tie(a.at_us, a.key) < std::tie(b.at_us, b.key); });
+}
+
 }  // namespace
 
 File readFile(const std::string& path) {
@@ -207,9 +377,17 @@ File readFile(const std::string& path) {
   f.path = path;
   LogReader r(path);
   LogEvent ev;
+  std::map<std::string, int> kind;  // per channel: 0 not mocart's, 1 a mocart channel, 2 a STATUS channel
   while (r.next(ev)) {
     readOwn(f, ev);
     countEvent(f.channels[ev.channel], ev);
+    auto k = kind.find(ev.channel);
+    if (k == kind.end()) {
+      const int v = channels::isStatusChannel(ev.channel) ? 2 : channels::isMocart(ev.channel) ? 1 : 0;
+      k = kind.emplace(ev.channel, v).first;
+    }
+    if (k->second) f.times[ev.channel].push_back(ev.timestamp_us);
+    if (k->second == 2) readStatus(f, ev);
     f.first_us = std::min(f.first_us, ev.timestamp_us);
     f.last_us = std::max(f.last_us, ev.timestamp_us);
   }
@@ -219,8 +397,9 @@ File readFile(const std::string& path) {
   return f;
 }
 
-Report summarize(const std::vector<std::string>& paths) {
+Report summarize(const std::vector<std::string>& paths, const Options& o) {
   Report r;
+  r.options = o;
   for (const auto& p : paths) r.files.push_back(readFile(p));
   // Recording order: mocart-record's session start and file index; other logs by their first event.
   auto key = [](const File& f) {
@@ -245,10 +424,19 @@ Report summarize(const std::vector<std::string>& paths) {
   }
   for (size_t k = 0; k + 1 < r.recordings.size(); ++k) {
     r.between.push_back(lossesBetween(r.recordings, k));
-    for (const Loss& l : r.between.back().losses) r.lost_between += l.lost;
+    for (const Loss& l : r.between.back().losses) {
+      r.lost_between += l.lost;
+      if (l.restarted) ++r.restarted_between;
+    }
   }
+  for (const Recording& rec : r.recordings) {
+    for (const auto& [name, c] : rec.channels) r.seq_back += c.seq_back;
+  }
+  judgeSession(r);
   return r;
 }
+
+int exitCode(const Report& r) { return r.faulty() ? kExitFailed : kExitOk; }
 
 namespace {
 
@@ -316,6 +504,68 @@ void renderBetween(std::string& o, const Report& r, const Between& b) {
   }
 }
 
+/// Seconds since the session's first event.
+double at(const Report& r, int64_t us) { return static_cast<double>(us - r.first_us) * 1e-6; }
+
+void renderVerdicts(std::string& o, const Report& r) {
+  for (const auto& [name, c] : r.channels) {
+    if (c.seq_back > 0)
+      appendf(o, "SEQ BACK: %s: the sequence number went back %" PRId64 " time(s) (a restarted publisher?)\n",
+              name.c_str(), c.seq_back);
+  }
+  for (const Restart& x : r.restarts) {
+    appendf(o, "RESTART: %s restarted at t=%.1f s (pid %d -> %d; %.1f s since its previous STATUS", x.name.c_str(),
+            at(r, x.at_us), x.pid_before, x.pid_after, static_cast<double>(x.down_us) * 1e-6);
+    if (x.restarts >= 0) appendf(o, "; restarts %" PRId64, x.restarts);
+    o += ")\n";
+  }
+  for (const Silence& s : r.silences) {
+    if (s.to_end) {
+      appendf(o,
+              "SILENT: %s silent from %.1f s to the end of the log at %.1f s (%.1f s) while %s kept coming (%" PRId64
+              " messages)\n",
+              s.channel.c_str(), at(r, s.from_us), at(r, s.to_us), static_cast<double>(s.to_us - s.from_us) * 1e-6,
+              s.other.c_str(), s.other_count);
+    } else {
+      appendf(o, "SILENT: %s silent %.1f-%.1f s (%.1f s) while %s kept coming (%" PRId64 " messages)\n",
+              s.channel.c_str(), at(r, s.from_us), at(r, s.to_us), static_cast<double>(s.to_us - s.from_us) * 1e-6,
+              s.other.c_str(), s.other_count);
+    }
+  }
+  for (const Crash& c : r.crashes) {
+    appendf(o, "CRASHED?: %s (pid %d): last STATUS at %.1f s said %s: crashed? (the log goes on to %.1f s)\n",
+            c.name.c_str(), c.pid, at(r, c.last_us), c.state.c_str(), at(r, r.last_us));
+  }
+  if (!r.clocks.empty()) {
+    appendf(o, "clock offsets to the reference (from STATUS; warned above %" PRId64 " us):\n", r.options.clock_warn_us);
+    for (const ClockOffset& c : r.clocks) {
+      if (c.reference) {
+        appendf(o, "  %-12s %s@%s pid %d: the clock reference\n", c.name.c_str(), c.process.c_str(), c.host.c_str(),
+                c.pid);
+      } else {
+        appendf(o, "  %-12s %s@%s pid %d: %+" PRId64 " us (rtt %" PRId64 " us, %" PRId64 " samples)%s\n",
+                c.name.c_str(), c.process.c_str(), c.host.c_str(), c.pid, c.offset_us, c.rtt_us, c.samples,
+                c.warn ? "  WARNING" : "");
+      }
+    }
+    for (const ClockOffset& c : r.clocks) {
+      if (c.warn)
+        appendf(o, "CLOCK WARNING: %s's clock is %+" PRId64 " us off the reference's (above %" PRId64 " us)\n",
+                c.name.c_str(), c.offset_us, r.options.clock_warn_us);
+    }
+  }
+  if (r.faulty()) {
+    appendf(o,
+            "verdict: FAULTY: %" PRId64 " seq gap(s), %" PRId64 " seq back, %" PRId64
+            " lost between recordings, %zu "
+            "restart(s), %zu silence(s), %zu crash(es)\n",
+            r.seq_gaps, r.seq_back, r.lost_between + r.restarted_between, r.restarts.size(), r.silences.size(),
+            r.crashes.size());
+  } else {
+    o += "verdict: clean (no loss, restart, silence or crash)\n";
+  }
+}
+
 }  // namespace
 
 std::string render(const Report& r) {
@@ -346,6 +596,7 @@ std::string render(const Report& r) {
     for (const Between& b : r.between) renderBetween(o, r, b);
     appendf(o, "lost between recordings: %" PRId64 "\n", r.lost_between);
   }
+  renderVerdicts(o, r);
   for (const File& f : r.files) {
     if (f.damage.empty()) continue;
     const bool many = r.files.size() > 1;

@@ -1,7 +1,13 @@
 // mocart-loginfo's logic: what logs hold (channels, counts, rates, fingerprints, sequence gaps, damage) and, for
 // logs written by mocart-record, the recording's metadata, last status and closing summary; several logs are
 // grouped into recordings (the files of one recorder session) and the messages lost between recordings are counted
-// per channel from the sequence numbers (mocart::messageSeq). summarize() computes, render() writes the text.
+// per channel from the sequence numbers (mocart::messageSeq). The logs given together are one session, in order:
+// its verdicts are the losses (sequence gaps, a sequence going back, messages lost between recordings), the
+// restarts (a STATUS_<NAME> channel whose pid changes or whose restarts counter rises), the silences (a channel
+// that stops, or pauses much longer than its own typical interval, while the session's other data channels keep
+// coming) and the crashes (a process whose last STATUS is not a clean stop and ends well before the log); and each
+// process's clock offset from its STATUS, with a warning above Options::clock_warn_us. summarize() computes,
+// render() writes the text, exitCode() is 1 when any verdict is bad (docs/tools.md, mocart-loginfo).
 #pragma once
 
 #include <mocart/log_metadata_t.hpp>
@@ -26,6 +32,16 @@ struct Channel {
   int64_t seq_back = 0;  ///< times the sequence number did not rise
 };
 
+/// One STATUS message, as loginfo keeps it.
+struct StatusSample {
+  int64_t at_us = 0;  ///< receive time
+  int32_t pid = 0;
+  std::string process, host, state;
+  int64_t restarts = -1;  ///< its restarts counter, -1 if it has none
+  int64_t clock_offset_us = 0, clock_rtt_us = 0, clock_samples = 0;
+  bool clock_reference = false;
+};
+
 struct File {
   std::string path;
   bool has_meta = false, has_status = false, has_summary = false;
@@ -35,6 +51,9 @@ struct File {
   int64_t own = 0;     ///< the recorder's own events (metadata, status, summary of its session)
   std::string damage;  ///< LogReader::damageReport()
   std::map<std::string, Channel> channels;
+  std::map<std::string, std::vector<int64_t>> times;  ///< receive time of every event of every mocart channel
+  /// STATUS messages per process: the channel STATUS_<NAME>, or for the legacy shared STATUS "STATUS process@host"
+  std::map<std::string, std::vector<StatusSample>> statuses;
 };
 
 /// Consecutive files of one recorder session (or one log that is not mocart-record's).
@@ -57,6 +76,56 @@ struct Between {
   std::vector<Loss> losses;
 };
 
+/// A process that started again: its STATUS channel's pid changed (or its restarts counter rose).
+struct Restart {
+  std::string key, name;  ///< the STATUS key (File::statuses) and the process's name ("estimator")
+  int64_t at_us = 0;      ///< the first STATUS of the new process
+  int64_t down_us = 0;    ///< since the last STATUS of the old one
+  int32_t pid_before = 0, pid_after = 0;
+  int64_t restarts = -1;  ///< the new process's restarts counter (-1 none)
+};
+
+/// A data channel that stopped while others kept coming.
+struct Silence {
+  std::string channel;
+  int64_t from_us = 0, to_us = 0;  ///< its last event before the silence, its first after (the log's end if to_end)
+  bool to_end = false;             ///< it never came back
+  std::string other;               ///< the channel that kept coming the most meanwhile
+  int64_t other_count = 0;         ///< its messages during the silence
+};
+
+/// A process whose last STATUS is not a clean stop and that ends well before the log: it probably died.
+struct Crash {
+  std::string key, name, state;
+  int64_t last_us = 0;
+  int32_t pid = 0;
+};
+
+/// A process's clock offset to the reference (mocart-record's host), from its last STATUS that has one.
+struct ClockOffset {
+  std::string key, name, process, host;
+  int32_t pid = 0;
+  bool reference = false;  ///< this process is the reference
+  int64_t offset_us = 0, rtt_us = 0, samples = 0;
+  bool warn = false;  ///< |offset| above Options::clock_warn_us
+};
+
+struct Options {
+  int64_t clock_warn_us = 2000;  ///< a process whose clock is further than this from the reference's is warned about
+};
+
+/// A channel pauses "much longer than its own typical interval" above max(kSilenceMinUs, kSilenceFactor x its
+/// median interval).
+inline constexpr int64_t kSilenceMinUs = 500000;
+inline constexpr int64_t kSilenceFactor = 20;
+/// The end of a normal session: drivers stop first, the estimator a moment later, the recorder last. A channel
+/// that ends within this (beyond its silence threshold) of the others is not silent.
+inline constexpr int64_t kEndToleranceUs = 1000000;
+/// Another channel "kept coming" during a silence with at least this many messages (and half its own rate).
+inline constexpr int64_t kKeptComingMin = 5;
+/// A process's last STATUS (1 Hz) is "before the log's end" when more than this before it.
+inline constexpr int64_t kStatusEndUs = 3000000;
+
 struct Report {
   std::vector<File> files;  ///< in recording order
   std::vector<Recording> recordings;
@@ -66,13 +135,27 @@ struct Report {
   int64_t seq_gaps = 0;        ///< messages lost before the logs (inside recordings)
   int64_t lost_between = 0;    ///< messages lost between recordings
   std::vector<Between> between;
+  int64_t seq_back = 0;           ///< times a sequence number did not rise, over every channel (inside recordings)
+  int64_t restarted_between = 0;  ///< channels whose numbering started again between recordings (losses unknown)
+  std::vector<Restart> restarts;
+  std::vector<Silence> silences;
+  std::vector<Crash> crashes;
+  std::vector<ClockOffset> clocks;
+  Options options;
+  /// Any loss, restart, silence or crash.
+  bool faulty() const {
+    return seq_gaps > 0 || seq_back > 0 || lost_between > 0 || restarted_between > 0 || !restarts.empty() ||
+           !silences.empty() || !crashes.empty();
+  }
 };
 
 /// One log. Throws mocart::InputError if it cannot be read.
 File readFile(const std::string& path);
 /// The logs, in any order: mocart-record logs are ordered by session start and file index, others by first event.
-Report summarize(const std::vector<std::string>& paths);
+Report summarize(const std::vector<std::string>& paths, const Options& o = {});
 /// The text mocart-loginfo prints (docs/tools.md).
 std::string render(const Report& r);
+/// mocart-loginfo's exit code: 1 (kExitFailed) if r.faulty(), else 0.
+int exitCode(const Report& r);
 
 }  // namespace mocart::tools::loginfo
