@@ -34,7 +34,7 @@ echo "received $received written $written unwritten $unwritten cap drops $cap"
 [[ $unwritten -gt 0 ]] || fail "nothing counted as unwritten on a full disk"
 [[ $(( written + unwritten + cap )) == "$received" ]] || fail "received $received != written + unwritten + cap drops"
 [[ $received -ge $N ]] || fail "the recorder stopped receiving: $received of $N"
-"$BIN/mocart-loginfo" full/d.lcmlog > info.out
+"$BIN/mocart-loginfo" full/d.lcmlog > info.out || [[ $? == 1 ]] || fail "loginfo failed"   # 1: the unwritten tail
 grep -q "^DAMAGE" info.out && { cat info.out; fail "the log on the full disk is damaged"; }
 field() { awk -v k="$2" '{ for (i = 1; i < NF; ++i) if ($i == k) print $(i + 1) }' "$1"; }
 "$PUB" --count --channel BENCH --expect $N full/d.lcmlog > c.out

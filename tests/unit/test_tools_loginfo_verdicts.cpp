@@ -249,3 +249,60 @@ TEST(ToolsLoginfoVerdicts, AClockFarFromTheReferenceIsWarnedAboutAlone) {
   wide.clock_warn_us = 6000;
   for (const li::ClockOffset& c : judge(dir, f, wide).clocks) EXPECT_FALSE(c.warn) << c.name;
 }
+
+TEST(ToolsLoginfoVerdicts, AProcessWhosePingsWereNeverAnsweredHasAnUnknownOffset) {
+  test::TempDir dir;
+  const std::string path = dir.file("u.lcmlog");
+  {
+    LogWriter w(path);
+    for (int i = 0; i < 3; ++i) {
+      status_t m = statusMsg("mocart-gyro", kEncodersPid, i == 2 ? "finished" : "running", 0, 0);
+      m.counter_values[3] = 0;  // clock_samples: no answer
+      m.counter_names.push_back("clock_pings");
+      m.counter_values.push_back(i + 1);
+      m.num_counters = static_cast<int32_t>(m.counter_names.size());
+      w.write(kT0 + i * 1000000, "STATUS_GYRO", encode(m));
+    }
+    w.close();
+  }
+  const li::Report r = li::summarize({path});
+  ASSERT_EQ(r.clocks.size(), 1u);
+  EXPECT_EQ(r.clocks[0].samples, 0);
+  EXPECT_FALSE(r.clocks[0].warn);
+  EXPECT_TRUE(has(li::render(r), "gyro         mocart-gyro@cart pid 4141: unknown (its pings were never answered"))
+      << li::render(r);
+}
+
+TEST(ToolsLoginfoVerdicts, TwoProcessesOnOneStatusChannelAreAClashAndASamePidRestartIsFoundByItsStartTime) {
+  test::TempDir dir;
+  const std::string path = dir.file("c.lcmlog");
+  constexpr int32_t kSamePid = 1;  // pid 1 in a container, every start
+  {
+    LogWriter w(path);
+    for (int i = 0; i < 6; ++i) {
+      const int64_t t = kT0 + i * 1000000;
+      const std::string state = i == 5 ? "finished" : "running";
+      // Two recorders, both "record": interleaved.
+      w.write(t, "STATUS_RECORD", encode(statusMsg("mocart-record", 100, state, 0, 0, true)));
+      w.write(t + 10, "STATUS_RECORD", encode(statusMsg("mocart-record", 200, state, 0, 0, true)));
+      // A gyro driver restarted at 3 s with the same pid: a new start time and restarts 1.
+      status_t g = statusMsg("mocart-gyro", kSamePid, state, i < 3 ? 0 : 1, 0);
+      g.counter_names.push_back("started_utime");
+      g.counter_values.push_back(i < 3 ? kT0 : kT0 + 2900000);
+      g.num_counters = static_cast<int32_t>(g.counter_names.size());
+      w.write(t + 20, "STATUS_GYRO", encode(g));
+    }
+    w.close();
+  }
+  const li::Report r = li::summarize({path});
+  const std::string text = li::render(r);
+  ASSERT_EQ(r.clashes.size(), 1u) << text;
+  EXPECT_EQ(r.clashes[0].key, "STATUS_RECORD");
+  EXPECT_TRUE(has(text, "NAME CLASH: record: processes 100 and 200 publish on STATUS_RECORD")) << text;
+  ASSERT_EQ(r.restarts.size(), 1u) << text;
+  EXPECT_EQ(r.restarts[0].name, "gyro");
+  EXPECT_EQ(r.restarts[0].pid_before, kSamePid);
+  EXPECT_EQ(r.restarts[0].pid_after, kSamePid);
+  EXPECT_EQ(r.restarts[0].at_us, kT0 + 3000020);
+  EXPECT_TRUE(r.crashes.empty()) << text;
+}

@@ -169,6 +169,8 @@ void readStatus(File& f, const LogEvent& ev) {
     if (n == "clock_offset_us") s.clock_offset_us = v;
     if (n == "clock_rtt_us") s.clock_rtt_us = v;
     if (n == "clock_samples") s.clock_samples = v;
+    if (n == "clock_pings") s.clock_pings = v;
+    if (n == "started_utime") s.started_utime = v;
     if (n == "clock_reference") s.clock_reference = v != 0;
   }
   const std::string key =
@@ -328,42 +330,73 @@ void judgeSession(Report& r) {
     return std::tie(a.from_us, a.channel) < std::tie(b.from_us, b.channel);
   });
 
-  // Restarts, crashes and clocks, per process.
+  // Restarts, crashes and clocks, per process. An instance of a process is its pid and start time (a restarted
+  // process in a container may get the same pid); instances one after the other are restarts, instances that
+  // overlap are two processes sharing one STATUS channel (a name clash: MOCART_PROCESS_NAME tells them apart).
   for (const auto& [key, v] : statuses) {
-    if (v.empty()) continue;
-    for (size_t i = 1; i < v.size(); ++i) {
-      const bool new_pid = v[i].pid != v[i - 1].pid;
-      const bool counted = v[i].restarts > v[i - 1].restarts && v[i - 1].restarts >= 0;
-      if (!new_pid && !counted) continue;
+    struct Instance {
+      int32_t pid;
+      int64_t started;
+      size_t first, last;  // indices into v
+    };
+    std::vector<Instance> in;
+    for (size_t i = 0; i < v.size(); ++i) {
+      auto it = std::find_if(in.begin(), in.end(),
+                             [&](const Instance& x) { return x.pid == v[i].pid && x.started == v[i].started_utime; });
+      if (it == in.end()) {
+        in.push_back({v[i].pid, v[i].started_utime, i, i});
+      } else {
+        it->last = i;
+      }
+    }
+    std::vector<bool> succeeded(in.size(), false);  // followed by a restart
+    for (size_t k = 1; k < in.size(); ++k) {
+      const StatusSample& before = v[in[k - 1].last];
+      const StatusSample& after = v[in[k].first];
+      if (before.at_us > after.at_us) {
+        r.clashes.push_back({key, statusName(key, after), before.pid, after.pid});
+        continue;
+      }
+      succeeded[k - 1] = true;
       Restart x;
       x.key = key;
-      x.name = statusName(key, v[i]);
-      x.at_us = v[i].at_us;
-      x.down_us = v[i].at_us - v[i - 1].at_us;
-      x.pid_before = v[i - 1].pid;
-      x.pid_after = v[i].pid;
-      x.restarts = v[i].restarts;
+      x.name = statusName(key, after);
+      x.at_us = after.at_us;
+      x.down_us = after.at_us - before.at_us;
+      x.pid_before = before.pid;
+      x.pid_after = after.pid;
+      x.restarts = after.restarts;
       r.restarts.push_back(x);
     }
-    const StatusSample& last = v.back();
-    if (last.state != "stopping" && last.state != "finished" && log_end - last.at_us > kStatusEndUs) {
-      r.crashes.push_back({key, statusName(key, last), last.state, last.at_us, last.pid});
-    }
-    for (auto it = v.rbegin(); it != v.rend(); ++it) {
-      if (!it->clock_reference && it->clock_samples <= 0) continue;
-      ClockOffset c;
-      c.key = key;
-      c.name = statusName(key, *it);
-      c.process = it->process;
-      c.host = it->host;
-      c.pid = it->pid;
-      c.reference = it->clock_reference;
-      c.offset_us = it->clock_offset_us;
-      c.rtt_us = it->clock_rtt_us;
-      c.samples = it->clock_samples;
-      c.warn = !c.reference && std::llabs(c.offset_us) > r.options.clock_warn_us;
-      r.clocks.push_back(c);
-      break;
+    for (size_t k = 0; k < in.size(); ++k) {
+      if (succeeded[k]) continue;
+      const StatusSample& last = v[in[k].last];
+      if (last.state != "stopping" && last.state != "finished" && log_end - last.at_us > kStatusEndUs) {
+        r.crashes.push_back({key, statusName(key, last), last.state, last.at_us, last.pid});
+      }
+      std::vector<const StatusSample*> mine;
+      for (size_t i = in[k].first; i <= in[k].last; ++i) {
+        if (v[i].pid == in[k].pid && v[i].started_utime == in[k].started) mine.push_back(&v[i]);
+      }
+      const bool answered =
+          std::any_of(mine.begin(), mine.end(), [](const StatusSample* x) { return x->clock_samples > 0; });
+      for (auto it = mine.rbegin(); it != mine.rend(); ++it) {
+        const StatusSample& x = **it;
+        if (!x.clock_reference && x.clock_samples <= 0 && (answered || x.clock_pings <= 0)) continue;
+        ClockOffset c;
+        c.key = key;
+        c.name = statusName(key, x);
+        c.process = x.process;
+        c.host = x.host;
+        c.pid = x.pid;
+        c.reference = x.clock_reference;
+        c.offset_us = x.clock_offset_us;
+        c.rtt_us = x.clock_rtt_us;
+        c.samples = x.clock_samples;
+        c.warn = !c.reference && std::llabs(c.offset_us) > r.options.clock_warn_us;
+        r.clocks.push_back(c);
+        break;
+      }
     }
   }
   std::sort(r.restarts.begin(), r.restarts.end(),
@@ -532,6 +565,12 @@ void renderVerdicts(std::string& o, const Report& r) {
               s.other.c_str(), s.other_count);
     }
   }
+  for (const Clash& c : r.clashes) {
+    appendf(o,
+            "NAME CLASH: %s: processes %d and %d publish on %s at the same time (give them distinct "
+            "MOCART_PROCESS_NAME)\n",
+            c.name.c_str(), c.pid_a, c.pid_b, c.key.c_str());
+  }
   for (const Crash& c : r.crashes) {
     appendf(o, "CRASHED?: %s (pid %d): last STATUS at %.1f s said %s: crashed? (the log goes on to %.1f s)\n",
             c.name.c_str(), c.pid, at(r, c.last_us), c.state.c_str(), at(r, r.last_us));
@@ -542,6 +581,9 @@ void renderVerdicts(std::string& o, const Report& r) {
       if (c.reference) {
         appendf(o, "  %-12s %s@%s pid %d: the clock reference\n", c.name.c_str(), c.process.c_str(), c.host.c_str(),
                 c.pid);
+      } else if (c.samples <= 0) {
+        appendf(o, "  %-12s %s@%s pid %d: unknown (its pings were never answered: no mocart-record on the bus?)\n",
+                c.name.c_str(), c.process.c_str(), c.host.c_str(), c.pid);
       } else {
         appendf(o, "  %-12s %s@%s pid %d: %+" PRId64 " us (rtt %" PRId64 " us, %" PRId64 " samples)%s\n",
                 c.name.c_str(), c.process.c_str(), c.host.c_str(), c.pid, c.offset_us, c.rtt_us, c.samples,

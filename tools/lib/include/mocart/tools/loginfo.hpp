@@ -38,7 +38,8 @@ struct StatusSample {
   int32_t pid = 0;
   std::string process, host, state;
   int64_t restarts = -1;  ///< its restarts counter, -1 if it has none
-  int64_t clock_offset_us = 0, clock_rtt_us = 0, clock_samples = 0;
+  int64_t clock_offset_us = 0, clock_rtt_us = 0, clock_samples = 0, clock_pings = 0;
+  int64_t started_utime = 0;  ///< 0 if it has none
   bool clock_reference = false;
 };
 
@@ -85,6 +86,12 @@ struct Restart {
   int64_t restarts = -1;  ///< the new process's restarts counter (-1 none)
 };
 
+/// Two processes publishing on one STATUS channel at the same time (not a fault: a naming problem).
+struct Clash {
+  std::string key, name;
+  int32_t pid_a = 0, pid_b = 0;
+};
+
 /// A data channel that stopped while others kept coming.
 struct Silence {
   std::string channel;
@@ -101,13 +108,14 @@ struct Crash {
   int32_t pid = 0;
 };
 
-/// A process's clock offset to the reference (mocart-record's host), from its last STATUS that has one.
+/// A process's clock offset to the reference (mocart-record's host), from its last STATUS that has one (or, if it
+/// pinged and no answer ever came, its last STATUS with samples = 0).
 struct ClockOffset {
   std::string key, name, process, host;
   int32_t pid = 0;
-  bool reference = false;  ///< this process is the reference
-  int64_t offset_us = 0, rtt_us = 0, samples = 0;
-  bool warn = false;  ///< |offset| above Options::clock_warn_us
+  bool reference = false;                          ///< this process is the reference
+  int64_t offset_us = 0, rtt_us = 0, samples = 0;  ///< samples 0: it pinged and was never answered
+  bool warn = false;                               ///< |offset| above Options::clock_warn_us
 };
 
 struct Options {
@@ -140,6 +148,7 @@ struct Report {
   std::vector<Restart> restarts;
   std::vector<Silence> silences;
   std::vector<Crash> crashes;
+  std::vector<Clash> clashes;
   std::vector<ClockOffset> clocks;
   Options options;
   /// Any loss, restart, silence or crash.
