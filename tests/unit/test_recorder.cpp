@@ -69,12 +69,12 @@ TEST(RecorderQueue, PopWaitsOnlyUntilTimeoutOrWake) {
 TEST(RecorderQueue, SequenceGapsPerChannelOnArrival) {
   MessageQueue q(1 << 20);
   for (int64_t s : {0, 1, 2, 5, 6, 6, 9}) q.push(msg("GYRO", 10), s);
-  q.push(msg("STATUS", 10), -1);
+  q.push(msg("STATUS_ESTIMATOR", 10), -1);
   const auto ch = q.channels();
   EXPECT_EQ(ch.at("GYRO").seq_gaps, 2 + 2);  // 3, 4 and 7, 8
   EXPECT_EQ(ch.at("GYRO").seq_back, 1);      // 6 twice
   EXPECT_EQ(ch.at("GYRO").last_seq, 9);
-  EXPECT_EQ(ch.at("STATUS").seq_gaps, -1);  // no seq in its type
+  EXPECT_EQ(ch.at("STATUS_ESTIMATOR").seq_gaps, -1);  // no seq in its type
 }
 
 TEST(RecorderSeq, ReadsSeqOnlyFromTypesThatCarryIt) {

@@ -164,6 +164,7 @@ TEST(ToolsLoginfoVerdicts, AnEstimatorKilledMidSessionIsSilentToTheEndAndCrashed
   EXPECT_TRUE(s.other == channels::kEncoders || s.other == channels::kGyro) << s.other;
   constexpr int64_t kSensorMessagesAfter = (kSensorsEndUs - kDies) / kSensorPeriodUs;  // 800
   EXPECT_NEAR(static_cast<double>(s.other_count), kSensorMessagesAfter, 2);
+  EXPECT_NEAR(static_cast<double>(s.missing), kSensorMessagesAfter, 2);  // up to the others' last message
   EXPECT_TRUE(has(text, "SILENT: CART_POSE_ODOM silent from 12.0 s to the end of the log")) << text;
   ASSERT_EQ(r.crashes.size(), 1u) << text;
   EXPECT_EQ(r.crashes[0].name, "estimator");
@@ -195,6 +196,9 @@ TEST(ToolsLoginfoVerdicts, ARestartedEstimatorIsARestartAndAGapOfItsPoses) {
   EXPECT_NEAR(static_cast<double>(s.to_us - s.from_us) * 1e-6, 1.1, 0.02);
   EXPECT_NEAR(static_cast<double>(s.other_count), 110, 2);
   EXPECT_TRUE(has(text, "SILENT: CART_POSE_ODOM silent 12.3-13.4 s (1.1 s) while")) << text;
+  constexpr int64_t kPosesNotMade = (kBack - kDies) / kSensorPeriodUs;  // 110 encoder messages without a pose
+  EXPECT_EQ(s.missing, kPosesNotMade);
+  EXPECT_TRUE(has(text, "about 110 of its messages missing")) << text;
   EXPECT_TRUE(r.crashes.empty()) << text;  // the restarted one stopped cleanly
   EXPECT_EQ(li::exitCode(r), kExitFailed);
 }

@@ -241,6 +241,13 @@ int64_t medianInterval(const std::vector<int64_t>& t) {
   return d[d.size() / 2];
 }
 
+/// Messages a channel with this median interval would have sent strictly between a and b (its events at a and b).
+int64_t expectedBetween(int64_t a, int64_t b, int64_t median) {
+  if (median <= 0) return 0;
+  const double n = static_cast<double>(b - a) / static_cast<double>(median);
+  return std::max<int64_t>(0, static_cast<int64_t>(std::llround(n)) - 1);
+}
+
 /// Events of t in (a, b).
 int64_t countIn(const std::vector<int64_t>& t, int64_t a, int64_t b) {
   return std::lower_bound(t.begin(), t.end(), b) - std::upper_bound(t.begin(), t.end(), a);
@@ -307,6 +314,7 @@ void judgeSession(Report& r) {
       s.from_us = t[i - 1];
       s.to_us = t[i];
       s.other_count = keptComing(c, s.from_us, s.to_us, s.other);
+      s.missing = expectedBetween(s.from_us, s.to_us, d.median);
       if (s.other_count > 0) r.silences.push_back(s);
     }
     // Silent to the end: others kept coming for longer than the threshold and the end-of-session tolerance.
@@ -322,6 +330,7 @@ void judgeSession(Report& r) {
       }
       if (others_end > t.back() + d.threshold + kEndToleranceUs) {
         s.other_count = keptComing(c, s.from_us, others_end + 1, s.other);
+        s.missing = expectedBetween(s.from_us, others_end, d.median);
         if (s.other_count > 0) r.silences.push_back(s);
       }
     }
@@ -554,16 +563,14 @@ void renderVerdicts(std::string& o, const Report& r) {
   }
   for (const Silence& s : r.silences) {
     if (s.to_end) {
-      appendf(o,
-              "SILENT: %s silent from %.1f s to the end of the log at %.1f s (%.1f s) while %s kept coming (%" PRId64
-              " messages)\n",
-              s.channel.c_str(), at(r, s.from_us), at(r, s.to_us), static_cast<double>(s.to_us - s.from_us) * 1e-6,
-              s.other.c_str(), s.other_count);
+      appendf(o, "SILENT: %s silent from %.1f s to the end of the log at %.1f s (%.1f s)", s.channel.c_str(),
+              at(r, s.from_us), at(r, s.to_us), static_cast<double>(s.to_us - s.from_us) * 1e-6);
     } else {
-      appendf(o, "SILENT: %s silent %.1f-%.1f s (%.1f s) while %s kept coming (%" PRId64 " messages)\n",
-              s.channel.c_str(), at(r, s.from_us), at(r, s.to_us), static_cast<double>(s.to_us - s.from_us) * 1e-6,
-              s.other.c_str(), s.other_count);
+      appendf(o, "SILENT: %s silent %.1f-%.1f s (%.1f s)", s.channel.c_str(), at(r, s.from_us), at(r, s.to_us),
+              static_cast<double>(s.to_us - s.from_us) * 1e-6);
     }
+    appendf(o, " while %s kept coming (%" PRId64 " messages); about %" PRId64 " of its messages missing\n",
+            s.other.c_str(), s.other_count, s.missing);
   }
   for (const Clash& c : r.clashes) {
     appendf(o,

@@ -99,6 +99,8 @@ struct Silence {
   bool to_end = false;             ///< it never came back
   std::string other;               ///< the channel that kept coming the most meanwhile
   int64_t other_count = 0;         ///< its messages during the silence
+  /// Messages it would have sent meanwhile at its median interval (to_us: the others' last message if to_end).
+  int64_t missing = 0;
 };
 
 /// A process whose last STATUS is not a clean stop and that ends well before the log: it probably died.
