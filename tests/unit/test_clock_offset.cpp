@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 
 using namespace mocart;
 
@@ -112,6 +113,12 @@ TEST(StatusChannels, OnePerProcessMatchedByTheTablesPattern) {
   for (const char* c : {"STATUS_", "STATUS_lower", "STATUS_A.B", "RECORDER_STATUS"}) {
     EXPECT_FALSE(channels::isStatusChannel(c)) << c;
   }
+  // The health regex (a subscription to every process's STATUS and the clock exchange) matches them all.
+  const std::regex health(channels::regexOf(channels::Role::kHealth));
+  for (const char* c : {"STATUS_ESTIMATOR", "STATUS_CART_B_GYRO", "STATUS", "CLOCK_PING", "CLOCK_PONG"}) {
+    EXPECT_TRUE(std::regex_match(c, health)) << c;
+  }
+  for (const char* c : {"STATUS_", "GYRO", "RECORDER_STATUS"}) EXPECT_FALSE(std::regex_match(c, health)) << c;
   EXPECT_TRUE(channels::hasRole(channels::kClockPing, channels::Role::kHealth));
   EXPECT_TRUE(channels::hasRole(channels::kClockPong, channels::Role::kHealth));
 }
