@@ -8,6 +8,7 @@ add_library(mocart_common STATIC
   src/logio.cpp
   src/seq.cpp
   src/process.cpp
+  src/session.cpp
   src/sim_events.cpp)
 target_include_directories(mocart_common PUBLIC include)
 target_link_libraries(mocart_common PUBLIC mocart_core mocart_lcmtypes spdlog::spdlog yaml-cpp Threads::Threads

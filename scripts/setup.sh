@@ -9,6 +9,8 @@ APT_PACKAGES=(build-essential cmake ninja-build pkg-config
   libeigen3-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   default-jdk-headless iproute2 util-linux python3 python3-venv unzip
+  supervisor nftables)  # supervisor: mocart-cart (docs/cart.md); nftables: the cart test's packet loss where tc netem is absent
+APT_PACKAGES+=(
   clang-14 libclang-rt-14-dev clang-format-14)  # clang-14 + libclang_rt.fuzzer: the fuzz preset (docs/fuzzing.md)
 STAMP_APT=".venv/.apt-done"
 STAMP_PIP=".venv/.pip-done"

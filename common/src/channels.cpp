@@ -28,6 +28,7 @@ const std::vector<Info>& all() {
         {kEstimatorAck, "mocart.estimator_ack_t", Role::kEstimate, "mocart-estimator", "bus"},
         {kGroundTruth, "mocart.ground_truth_t", Role::kTruth, "mocart-mocap (simulation)", "bus", true},
         {kSessionInfo, "mocart.session_info_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
+        {kCartSession, "mocart.cart_session_t", Role::kHealth, "mocart-cart", "bus"},
         {kStatus, "mocart.status_t", Role::kHealth, "every process", "bus"},
         {kRawGyro, "mocart.raw_bytes_t", Role::kRaw, "mocart-gyro", "bus", true},
         {kRawEncoders, "mocart.raw_bytes_t", Role::kRaw, "mocart-encoders", "bus", true},

@@ -3,6 +3,7 @@
 #include "mocart/core/bytes.hpp"
 
 #include <mocart/cart_pose_t.hpp>
+#include <mocart/cart_session_t.hpp>
 #include <mocart/encoders_t.hpp>
 #include <mocart/estimator_ack_t.hpp>
 #include <mocart/ground_truth_t.hpp>
@@ -142,6 +143,13 @@ const Layout& layoutOf<::mocart::session_info_t>() {
                               .boolean("closed")
                               .f64("speed_factor")
                               .i64("start_utime");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::cart_session_t>() {
+  static const Layout l =
+      Layout("cart_session_t").i64("utime").str("cart").str("session_id").i64("start_utime").str("state");
   return l;
 }
 

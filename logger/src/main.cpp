@@ -23,8 +23,14 @@ int main(int argc, char** argv) {
   app.add_option("--priority", o.priority, "SCHED_RR priority of the receive thread if permitted (default 20; 0: off)");
   app.add_option("--status-s", o.status_s, "RECORDER_STATUS interval, s (default 1)");
   app.add_flag("-f,--force", o.force, "overwrite existing files (default: refuse)");
+  std::string session;
+  app.add_option("--session", session,
+                 "`bus`: OUT is a folder; record into OUT/<session_id>/session.lcmlog of the cart's session "
+                 "(CART_SESSION, docs/cart.md); restarted in the same session, continue in the next split file")
+      ->check(CLI::IsMember({"bus"}));
   MOCART_PARSE(app, argc, argv);
   o.recv_buf_given = rb->count() > 0;
+  o.join_session = !session.empty();
   o.command_line = mocart::recorder::quoteCommandLine(argc, argv);
   mocart::setupLogging("mocart-record");
   mocart::installStopHandler();

@@ -1,5 +1,7 @@
 #include "mocart/recorder.hpp"
 
+#include "mocart/session.hpp"
+
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/logio.hpp"
@@ -28,6 +30,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <random>
@@ -663,7 +666,8 @@ void Recorder::start() {
                       {"split_s", o.split_s},
                       {"priority", o.priority},
                       {"status_s", o.status_s},
-                      {"force", o.force}};
+                      {"force", o.force},
+                      {"first_index", o.first_index}};
   if (!o.config_path.empty()) {
     std::ifstream in(o.config_path);
     std::stringstream text;
@@ -675,12 +679,12 @@ void Recorder::start() {
 
   // The first file before the bus (a recorder that cannot create its log must not pretend to record), then the
   // bus and the receive thread at once (a restarted recorder loses as little as possible), then the rest.
-  auto first_file = I.openFile(0);
+  auto first_file = I.openFile(o.first_index);
   try {
     startBusAndThreads(first_file);
   } catch (...) {
     // Leave no empty file behind that a retry (which refuses to overwrite) would trip over.
-    const std::string path = splitFileName(o.out, 0);
+    const std::string path = splitFileName(o.out, o.first_index);
     first_file.reset();
     I.w.reset();
     struct stat st {};
@@ -750,7 +754,7 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
   }
   I.revision = runCommand(std::string("git -C '") + MOCART_SOURCE_DIR + "' describe --always --dirty 2>/dev/null");
   if (I.revision.empty()) I.revision = MOCART_BUILD_REVISION;
-  I.startFile(std::move(first_file), 0);
+  I.startFile(std::move(first_file), o.first_index);
   if (!I.w->sync()) {
     const std::string err = I.w->lastError();
     I.stop_rx = true;
@@ -792,10 +796,39 @@ std::string Recorder::summaryLine() const {
          std::to_string(impl_->files.size()) + " file(s): " + files;
 }
 
+int nextFreeIndex(const std::string& base) {
+  // Split files are numbered without holes; a gap of a few would mean files were moved away: look past it.
+  int next = 0;
+  for (int i = 0, missing = 0; missing < 16; ++i) {
+    if (::access(splitFileName(base, i).c_str(), F_OK) == 0) {
+      next = i + 1, missing = 0;
+    } else {
+      ++missing;
+    }
+  }
+  return next;
+}
+
 int recordUntilStopped(Options o) {
   if (!o.config_path.empty()) {
     const SessionConfig cfg = loadSessionConfig(o.config_path);  // a bad config stops the recorder at start
     if (o.lcm_url.empty()) o.lcm_url = cfg.lcm_url;
+  }
+  if (o.join_session) {
+    // The cart's session names the folder; restarted in it, continue in the next file (never overwrite one).
+    const auto bus = openBus(o.lcm_url);
+    const auto session = joinSession(*bus, 30.0);
+    if (!session) return kExitOk;  // stopped while waiting
+    const std::string dir = o.out + "/" + session->session_id;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw InputError(dir + ": cannot create the session folder: " + ec.message());
+    o.out = dir + "/session.lcmlog";
+    o.first_index = nextFreeIndex(o.out);
+    if (o.first_index > 0) {
+      spdlog::warn("restarted in session {}: {} file(s) already there, continuing in {}", session->session_id,
+                   o.first_index, splitFileName(o.out, o.first_index));
+    }
   }
   Recorder rec(o);
   rec.start();

@@ -4,6 +4,7 @@
 #include "fuzz_input.hpp"
 #include "mocart/convert.hpp"
 
+#include <mocart/cart_session_t.hpp>
 #include <mocart/estimator_ack_t.hpp>
 #include <mocart/log_metadata_t.hpp>
 #include <mocart/raw_bytes_t.hpp>
@@ -31,13 +32,13 @@ void one(const uint8_t* data, size_t size) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // The first byte picks a type's fingerprint to put in front, so that the fuzzer reaches the fields of every type
-  // without having to guess 8-byte hashes; a first byte >= 11 leaves the bytes as they are.
+  // without having to guess 8-byte hashes; a first byte >= 12 leaves the bytes as they are.
   std::vector<uint8_t> b;
-  if (size >= 1 && data[0] < 11) {
+  if (size >= 1 && data[0] < 12) {
     static const int64_t hashes[] = {encoders_t::getHash(),      gyro_t::getHash(),         marker_t::getHash(),
                                      mocap_frame_t::getHash(),   cart_pose_t::getHash(),    markers_world_t::getHash(),
                                      ground_truth_t::getHash(),  session_info_t::getHash(), status_t::getHash(),
-                                     estimator_ack_t::getHash(), raw_bytes_t::getHash()};
+                                     estimator_ack_t::getHash(), raw_bytes_t::getHash(),    cart_session_t::getHash()};
     const auto h = static_cast<uint64_t>(hashes[data[0]]);
     for (int i = 7; i >= 0; --i) b.push_back(static_cast<uint8_t>(h >> (8 * i)));
     b.insert(b.end(), data + 1, data + size);

@@ -15,3 +15,13 @@ if(MOCART_BUILD_BENCH)
     set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
   endforeach()
 endif()
+# A cart of two computers: network namespaces joined by a veth pair, one supervisord each (mocart-cart, docs/cart.md).
+foreach(_t cart_crash cart_loss)
+  add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
+  set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE
+                       ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+endforeach()
+# The cart file's checks and the supervisord configuration made from it (Python, tools/cart).
+add_test(NAME unit.cart_file COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_cartfile
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
+set_tests_properties(unit.cart_file PROPERTIES LABELS tools ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/cart")

@@ -7,6 +7,7 @@
 #include "mocart/estimator_node.hpp"
 #include "mocart/wire.hpp"
 
+#include <mocart/cart_session_t.hpp>
 #include <mocart/estimator_ack_t.hpp>
 #include <mocart/log_metadata_t.hpp>
 #include <mocart/raw_bytes_t.hpp>
@@ -112,6 +113,12 @@ session_info_t sample() {
   session_info_t m{};
   m.utime = 1, m.scenario = "rectangle_cw", m.seed = 42, m.path_kind = "rectangle", m.direction = 1;
   m.path_length_m = 110, m.closed = true, m.speed_factor = 2, m.start_utime = 1;
+  return m;
+}
+template <>
+cart_session_t sample() {
+  cart_session_t m{};
+  m.utime = 1, m.cart = "cart", m.session_id = "20261215-031502", m.start_utime = 2, m.state = "running";
   return m;
 }
 template <>
@@ -242,6 +249,7 @@ TEST(Wire, ValidMessagesPassAndEveryTruncationIsRejected) {
   validAndEveryTruncationRejected<markers_world_t>();
   validAndEveryTruncationRejected<ground_truth_t>();
   validAndEveryTruncationRejected<session_info_t>();
+  validAndEveryTruncationRejected<cart_session_t>();
   validAndEveryTruncationRejected<status_t>();
   validAndEveryTruncationRejected<estimator_ack_t>();
   validAndEveryTruncationRejected<raw_bytes_t>();

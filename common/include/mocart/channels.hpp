@@ -22,6 +22,7 @@ inline constexpr const char* kMarkersWorld = "MARKERS_WORLD";          // mocart
 inline constexpr const char* kEstimatorAck = "ESTIMATOR_ACK";          // mocart.estimator_ack_t, estimator
 inline constexpr const char* kGroundTruth = "GROUND_TRUTH";            // mocart.ground_truth_t, simulation
 inline constexpr const char* kSessionInfo = "SESSION_INFO";            // mocart.session_info_t, simulation
+inline constexpr const char* kCartSession = "CART_SESSION";            // mocart.cart_session_t, mocart-cart
 inline constexpr const char* kStatus = "STATUS";                       // mocart.status_t, every process
 inline constexpr const char* kRawGyro = "RAW_GYRO";                    // mocart.raw_bytes_t, gyro driver
 inline constexpr const char* kRawEncoders = "RAW_ENCODERS";            // mocart.raw_bytes_t, encoder driver

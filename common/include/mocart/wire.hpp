@@ -35,6 +35,7 @@ namespace mocart {
   X(markers_world_t)         \
   X(ground_truth_t)          \
   X(session_info_t)          \
+  X(cart_session_t)          \
   X(log_metadata_t)          \
   X(recorder_status_t)       \
   X(status_t)                \

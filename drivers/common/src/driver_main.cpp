@@ -5,6 +5,7 @@
 #include "mocart/drivers/backend.hpp"
 #include "mocart/drivers/source.hpp"
 #include "mocart/process.hpp"
+#include "mocart/session.hpp"
 #include "mocart/sim_events.hpp"
 
 #include <spdlog/spdlog.h>
@@ -30,11 +31,12 @@ KindInfo info(DriverKind k) {
   return {"?", "?", 0};
 }
 /// Publishes every message of a paced source; STATUS as it goes; "finished" at the end.
-void publishAll(Source& source, lcm::LCM& bus, StatusReporter& status) {
+void publishAll(Source& source, lcm::LCM& bus, StatusReporter& status, const SimSource* sim = nullptr) {
   status.setState("running");
   status.tick(true);
   Outgoing out;
   while (source.next(out)) {
+    if (sim && sim->skipped() > 0) status.set("skipped_while_down", sim->skipped());
     ++status.in();
     if (bus.publish(out.channel, out.bytes.data(), static_cast<unsigned>(out.bytes.size())) == 0) {
       ++status.out();
@@ -57,6 +59,7 @@ int driverMain(DriverKind kind, int argc, char** argv) {
   uint64_t seed = 1;
   double speed = 1.0;
   int64_t start_utime = 0;
+  std::string session_source;
   bool truth = kind == DriverKind::kMocap;
   app.add_option("--sim", scenario,
                  "simulated source: scenario name (rectangle_cw, rectangle_ccw, straight_20m, shuttle, file)");
@@ -65,6 +68,11 @@ int driverMain(DriverKind kind, int argc, char** argv) {
   app.add_option("--start-utime", start_utime,
                  "session start on the wall clock, us since epoch (the launcher gives all drivers the same; default "
                  "the next full second)");
+  app.add_option("--session", session_source,
+                 "`bus`: take the start from the cart's session (CART_SESSION, docs/cart.md); restarted mid-session, "
+                 "rejoin it and skip what was due while down")
+      ->check(CLI::IsMember({"bus"}))
+      ->excludes("--start-utime");
   app.add_option("--config", config_path, "session config (YAML), see docs/config.md")->check(CLI::ExistingFile);
   app.add_option("--path-file", path_file, "waypoints CSV (x_m,y_m) for --sim file")->check(CLI::ExistingFile);
   app.add_option("--lcm-url", lcm_url, "LCM URL (default $LCM_DEFAULT_URL or LCM's default)");
@@ -102,16 +110,24 @@ int driverMain(DriverKind kind, int argc, char** argv) {
       return 0;
     }
     const sim::ScenarioConfig sc_cfg = scenarioFor(scenario, session, path_file);
+    auto bus = openBus(lcm_url.empty() ? session.lcm_url : lcm_url);
+    bool rejoined = false;
+    if (!session_source.empty()) {
+      const auto cart_session = joinSession(*bus, 30.0);
+      if (!cart_session) return 0;  // stopped while waiting
+      start_utime = cart_session->start_utime;
+      rejoined = cart_session->rejoined;
+    }
     if (start_utime == 0) start_utime = (wallUtime() / 1000000 + 1) * 1000000;
     sim::Scenario sc(sc_cfg, seed, start_utime);
     unsigned sensors = ki.sensors | (truth ? kSimTruth : 0u);
     SimSource source(simEvents(sc, sensors, speed), start_utime, speed,
-                     "simulated " + std::string(ki.what) + " (" + scenario + ", seed " + std::to_string(seed) + ")");
-    auto bus = openBus(lcm_url.empty() ? session.lcm_url : lcm_url);
+                     "simulated " + std::string(ki.what) + " (" + scenario + ", seed " + std::to_string(seed) + ")",
+                     rejoined);
     StatusReporter status(bus.get(), ki.process);
     spdlog::info("{}: {} messages over {:.1f} s simulated at speed {}", source.describe(), source.size(),
                  sc.duration_s(), speed);
-    publishAll(source, *bus, status);
+    publishAll(source, *bus, status, &source);
     spdlog::info("{} ({})", stopRequested() ? "stopped" : "finished", status.summary());
     return 0;
   });

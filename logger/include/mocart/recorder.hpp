@@ -37,6 +37,8 @@ struct Options {
   int priority = 20;          ///< SCHED_RR priority of the receive thread (0: normal scheduling)
   double status_s = 1.0;      ///< RECORDER_STATUS interval
   bool force = false;         ///< overwrite existing files
+  int first_index = 0;        ///< the first file's split index (a restarted recorder continues after its files)
+  bool join_session = false;  ///< --session bus: `out` is a folder; record into out/<session_id>/session.lcmlog
   std::string command_line;   ///< for the metadata
   std::string config_path;    ///< session config given (its text goes into the metadata)
 };
@@ -45,6 +47,10 @@ struct Options {
 /// (the index goes before the .lcmlog extension so the files stay logs to every tool; a base without that
 /// extension gets the suffix appended: OUT.00001).
 std::string splitFileName(const std::string& base, int index);
+
+/// The first split index after every existing file of `base` (0 if none exists): where a recorder restarted in
+/// the same session continues without overwriting anything.
+int nextFreeIndex(const std::string& base);
 
 /// The URL with recv_buf_size=bytes: with `override` it replaces any value, else it only raises a smaller one (or
 /// adds it). Only for udpm:// URLs ("" means LCM's default udpm URL); other providers are returned unchanged.

@@ -24,8 +24,13 @@ class Source {
 /// start_utime + (utime - start_utime) / speed on the host clock.
 class SimSource : public Source {
  public:
-  SimSource(std::vector<SimEvent> events, int64_t start_utime, double speed, std::string what);
+  /// join_late: a driver restarted mid-session: skip the messages already due (sent by the process that died, or
+  /// lost while none ran, as a real device's samples are while its driver is down; counted in skipped()). Otherwise
+  /// messages due before the (late) start are sent at once.
+  SimSource(std::vector<SimEvent> events, int64_t start_utime, double speed, std::string what, bool join_late = false);
   bool next(Outgoing& out) override;
+  /// Messages skipped because they were due before a late join.
+  int64_t skipped() const { return skipped_; }
   std::string describe() const override { return what_; }
   size_t size() const { return events_.size(); }
 
@@ -37,6 +42,8 @@ class SimSource : public Source {
   int64_t base_ = 0;  ///< host clock (nowUtime) at the start
   double speed_;
   std::string what_;
+  bool join_late_;
+  int64_t skipped_ = 0;
 };
 
 }  // namespace mocart::drivers
