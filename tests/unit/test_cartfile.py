@@ -77,6 +77,15 @@ class CartFile(unittest.TestCase):
         self.bad(lambda d: d["cart"].update(lcm_url="239.255.76.67:7667"), "cart.lcm_url", "an LCM URL")
         self.bad(lambda d: d["cart"].update(clock_warn_us=0), "cart.clock_warn_us", "> 0")
 
+    def test_the_example_cart_file_is_valid(self):
+        root = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+        example = os.path.join(root, "config", "cart.yaml")
+        with open(example) as f:
+            doc = yaml.safe_load(f)
+        doc["cart"]["supervisor"] = {"username": "mocart", "password": "an-example"}  # its password file is not here
+        cart = cartfile.parse(doc, example, root)
+        self.assertEqual([p.name for p in cart.processes()], ["recorder", "estimator", "encoders", "gyro", "mocap"])
+
     def test_not_yaml_is_refused_with_the_file(self):
         with self.assertRaises(cartfile.CartFileError) as c:
             self.load("cart: [unclosed")
