@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: a simulated capture session through the real multi-process pipeline, then the paper's whole
-# protocol through the offline tool, then the paper-vs-mocart table and a report folder.
+# protocol through the offline tool, calibration, a crash drill on a cart of two (simulated) computers, then the
+# paper-vs-mocart table and a report folder.
 #   scripts/run_demo.sh [--out DIR] [--real-bus] [--speed X]
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -18,10 +19,10 @@ done
 t_start=$(date +%s)
 BIN="$ROOT/build/bin"
 
-echo "== 1/5 set-up and build"
+echo "== 1/6 set-up and build"
 bash scripts/build.sh
 
-echo "== 2/5 live session: the paper's rectangle (clockwise), drivers + estimator + mocart-record as processes"
+echo "== 2/6 live session: the paper's rectangle (clockwise), drivers + estimator + mocart-record as processes"
 rm -rf "$OUT"; mkdir -p "$OUT/protocol"
 tools/mocart-session --sim rectangle_cw --seed 1 --speed "$SPEED" --out "$OUT/live" "${SESSION_ARGS[@]}"
 LIVE="$OUT/live/session.lcmlog"
@@ -51,7 +52,7 @@ elif [[ $differ != 0 ]]; then
 else
   echo "[check] live pipeline == offline estimator, no message lost: $verdict"
 fi
-echo "== 3/5 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"
+echo "== 3/6 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"
 jobs_file="$OUT/protocol/jobs.txt"
 : > "$jobs_file"
 for i in $(seq 1 20); do echo "straight_20m $((1000 + i))" >> "$jobs_file"; done
@@ -68,7 +69,7 @@ xargs -P 2 -L 1 bash -c '
   echo "$0 seed $1"
 ' < "$jobs_file" | awk -v n="$total" '{ printf "\r[protocol] %2d/%d sessions done (%s)      ", NR, n, $0 } END { print "" }'
 
-echo "== 4/5 calibration on other seeds (mocart-calibrate), then the protocol's loops again with it"
+echo "== 4/6 calibration on other seeds (mocart-calibrate), then the protocol's loops again with it"
 # Calibration sessions, never the evaluated seeds: 5 CW + 5 CCW rectangles (wheel ratio, wheelbase, gyro scale from
 # the 360 deg turned), 5 straight 20 m runs (distance scale from GROUND_TRUTH), a 600 s standstill (Allan deviation).
 CAL="$OUT/calibration"; mkdir -p "$CAL" "$OUT/calibrated"
@@ -94,7 +95,18 @@ ls "$OUT"/protocol/rectangle_*-[0-9]*.lcmlog | grep -v -- '-est\.lcmlog$' | xarg
     > "$OUT/calibrated/$name.offline.out" 2>&1
   rm -f "$raw"'
 
-echo "== 5/5 evaluation"
+echo "== 5/6 a cart of two computers (network namespaces): every kind of process killed mid-session, restarted"
+# scripts/cart_drill.sh: supervisord on each "computer", configured by mocart-cart from one cart file. Its losses are
+# deliberate (the kills) and must all be accounted for; the drill's figures go into the report (appended below).
+drill_ok=1; drill_rc=0
+bash scripts/cart_drill.sh --out "$OUT/cart" --speed 2 --kill "estimator@0 encoders@1.5 recorder@3 gyro@4.5 mocap@6" || drill_rc=$?
+if [[ $drill_rc == 77 ]]; then
+  echo "[drill] skipped (not root): the report says so"
+elif [[ $drill_rc != 0 ]] || ! grep -q '^run_rc 0$' "$OUT/cart/drill.txt" || ! grep -q '^kill_failures 0$' "$OUT/cart/drill.txt"; then
+  drill_ok=0; echo "[drill] FAILED: see $OUT/cart/run.out and $OUT/cart/kill.out"
+fi
+
+echo "== 6/6 evaluation"
 # Real recordings nobody here made (../shared/data next to the clone, identified by its MANIFEST.md): the report's
 # real-data section. Absent: the section is skipped, and the report says so.
 REAL_DATA=()
@@ -104,7 +116,13 @@ for d in "$ROOT/../shared/data" /work/shared/data; do [[ -f "$d/MANIFEST.md" ]] 
   --live "$LIVE" "$OUT"/protocol/*-est.lcmlog --report "$OUT" \
   --calibration-note "Calibrated on rectangle seeds 4001-4005 (CW) and 5001-5005 (CCW), straight_20m seeds 6001-6005 and still_600s seed 7001; evaluated on the protocol's seeds 2001-2005 and 3001-3005 ([calibration.md](calibration.md), [calibrated.yaml](calibrated.yaml), Allan deviation: ![allan](allan_deviation.png))." \
   --calibrated "$OUT"/calibrated/*-cal.lcmlog 2> "$OUT/eval.out"
+if [[ -f "$OUT/cart/drill.md" ]]; then
+  { echo; cat "$OUT/cart/drill.md"; } >> "$OUT/report.md"
+else
+  printf '\n## A cart of two computers\n\nNot run: scripts/cart_drill.sh needs root (network namespaces).\n' >> "$OUT/report.md"
+fi
 echo
 echo "report: $OUT/report.md  summary: $OUT/summary.json  plots: $OUT/*.png"
 echo "main job wall time: $(( $(date +%s) - t_start )) s"
 if [[ $live_ok != 1 ]]; then echo "main job FAILED: messages were lost in the live session (see above)" >&2; exit 1; fi
+if [[ $drill_ok != 1 ]]; then echo "main job FAILED: the cart drill (step 5) failed (see above)" >&2; exit 1; fi
