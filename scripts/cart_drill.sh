@@ -8,7 +8,8 @@
 #   --loss   drop PCT % of the bus datagrams from cart-a to cart-b (tc netem, else nftables; default 0)
 # Writes into DIR: cart.yaml, run.out (mocart-cart's output), kill.out (each kill and its restart time), check.out
 # (scripts/cart_check.py: every numbered channel's recorded / missing / back / duplicates against the scenario),
-# credentials.out, loginfo.txt, drill.md (a report section) and drill.txt (the figures, KEY VALUE).
+# credentials.out, status.out (`mocart-cart status --once` mid-session), loginfo.txt, drill.md (a report section) and
+# drill.txt (the figures, KEY VALUE).
 # Exit: 0 the drill ran (its verdicts are in drill.txt), 1 it could not run, 77 not root (skipped).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -123,11 +124,12 @@ echo "[drill] cart of 2 computers up; session: straight_20m seed $SEED at speed 
 t0=$(date +%s.%N)
 in_b "$CART" run cart.yaml --interval 5 > run.out 2>&1 & RUN_PID=$!
 : > kill.out
+sleep 7   # 3 s to the session's start, then 4 s into it
 if [[ -n "$KILL" ]]; then
-  sleep 7   # 3 s to the session's start, then 4 s into it
   # shellcheck disable=SC2086
   in_b "$PY" "$ROOT/scripts/cart_kill.py" cart.yaml $KILL > kill.out 2>&1 || true
 fi
+in_b "$CART" status cart.yaml --once > status.out 2>&1 || true   # the live status table, as an operator sees it
 run_rc=0; wait "$RUN_PID" || run_rc=$?; RUN_PID=""
 wall=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b - a}')
 
@@ -147,6 +149,7 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
   echo "files $(awk '/^files/ {print $2}' check.out)"
   echo "up_order $(grep -o "cart-[ab]/[a-z]* running" run.out | awk '{print $1}' | tr '\n' ' ')"
   echo "down_order $(grep -o "stopped cart-[ab]/[a-z]*" run.out | awk '{print $2}' | tr '\n' ' ')"
+  echo "status_rows_running $(grep -cE '^cart-[ab] +[a-z]+ +RUNNING' status.out || true)"
   echo "kills $(grep -c '^killed' kill.out || true)"
   echo "kill_failures $(grep -c '^FAIL' kill.out || true)"
   echo "longest_restart_s $(awk '/^longest restart/ {print $3}' kill.out)"
@@ -170,6 +173,12 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
     sed -nE 's/^killed ([a-z]+) pid [0-9]+ at ([0-9.]+) s; restarted pid [0-9]+ after ([0-9.]+) s/| \1 | \2 | \3 s |/p' kill.out
     echo
   fi
+  echo "\`mocart-cart status --once\` mid-session:"
+  echo
+  echo '```'
+  cat status.out
+  echo '```'
+  echo
   echo "The recording (every file of the session folder; the recorder continued in a new file after each of its"
   echo "restarts) against what the scenario publishes:"
   echo
@@ -178,7 +187,7 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
   awk '$2 == "recorded" {printf "| %s | %s | %s | %s | %s | %s |\n", $1, $3, $5, $7, $9, $11}' check.out
   echo
   echo "Final distance of CART_POSE_ODOM: $(awk '/^final_odom_distance_m/ {print $2}' check.out) m (true: 20 m)."
-  echo "Bring-up: $(awk '/^up_order/ {$1=""; print}' drill.txt); tear-down: $(awk '/^down_order/ {$1=""; print}' drill.txt)."
+  echo "Bring-up: $(sed -n 's/^up_order //p' drill.txt); tear-down: $(sed -n 's/^down_order //p' drill.txt)."
   echo "The control port without the credentials: $( [[ $refused == 1 ]] && echo "refused (HTTP 401), and it listens on 10.77.0.2 only" || echo "NOT refused")."
   echo "\`mocart-loginfo\` on the session's files exits $loginfo_rc ($( [[ $loginfo_rc == 0 ]] && echo "nothing lost" || echo "it reports the losses"))."
 } > drill.md

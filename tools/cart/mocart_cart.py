@@ -7,6 +7,7 @@ shows one status table (supervisor state and the processes' own STATUS_<NAME> fr
 reverse order (recorder last).
 """
 import argparse
+import contextlib
 import datetime
 import os
 import socket
@@ -274,7 +275,13 @@ def table(cart, sups, bus, seen_pids):
     warn = []
     now = time.time()
     status = bus.latest() if bus else {}
-    infos = {h: s.info() for h, s in sups.items()}
+    infos = {}
+    for h, s in sups.items():
+        try:
+            infos[h] = s.info()
+        except (OSError, xmlrpc.client.Error) as e:  # a host that went away: shown, not fatal
+            infos[h] = {}
+            warn.append(f"{h}: its supervisord does not answer ({e})")
     for p in cart.processes():
         i = infos[p.host].get(p.name, {})
         pid = i.get("pid", 0)
@@ -316,9 +323,12 @@ def watch(cart, sups, bus, until_finite, interval_s, once=False):
             if once:
                 return seen
             if until_finite and finite:
-                infos = {h: s.info() for h, s in sups.items()}
-                if all(infos[p.host][p.name]["statename"] == "EXITED" and infos[p.host][p.name]["exitstatus"] == 0
-                       for p in finite):
+                try:
+                    infos = {h: s.info() for h, s in sups.items()}
+                except (OSError, xmlrpc.client.Error):
+                    infos = None  # a host not answering: shown in the table; go on watching
+                if infos and all(infos[p.host][p.name]["statename"] == "EXITED"
+                                 and infos[p.host][p.name]["exitstatus"] == 0 for p in finite):
                     log("every finite process has finished")
                     return seen
             time.sleep(interval_s)
@@ -327,18 +337,29 @@ def watch(cart, sups, bus, until_finite, interval_s, once=False):
         return seen
 
 
-def cmd_up(cart, a):
+@contextlib.contextmanager
+def controlled(cart):
+    """Every host's supervisord, and the bus (closed on the way out)."""
     sups = connect_all(cart)
     bus = Bus(cart)
     try:
-        sid = a.session_id or datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+        yield sups, bus
+    finally:
+        bus.close()
+
+
+def session_id(a):
+    return a.session_id or datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+
+
+def cmd_up(cart, a):
+    with controlled(cart) as (sups, bus):
+        sid = session_id(a)
         up(cart, sups, bus, sid, a.start_in)
         time.sleep(a.announce_s)  # every process has heard the session (and kept it in its state folder)
         print(table(cart, sups, bus, {})[0])
         log(f"up: session {sid}, recording into {cart.recordings}/{sid} on the recorder's host")
         return EXIT_OK
-    finally:
-        bus.close()
 
 
 def cmd_down(cart, a):
@@ -351,38 +372,27 @@ def cmd_down(cart, a):
 
 
 def cmd_status(cart, a):
-    sups = connect_all(cart)
-    bus = Bus(cart)
-    try:
+    with controlled(cart) as (sups, bus):
         time.sleep(1.2 if a.once else 0)  # one STATUS from each process
         watch(cart, sups, bus, False, a.interval, once=a.once)
         return EXIT_OK
-    finally:
-        bus.close()
 
 
 def cmd_run(cart, a):
     """up, watch until the finite processes finish (or Ctrl-C), down."""
-    sups = connect_all(cart)
-    bus = Bus(cart)
-    try:
-        sid = a.session_id or datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    with controlled(cart) as (sups, bus):
+        sid = session_id(a)
         up(cart, sups, bus, sid, a.start_in)
         watch(cart, sups, bus, True, a.interval)
         time.sleep(a.settle_s)  # the estimator's last outputs reach the recorder
         bad = down(cart, sups, bus)
         log(f"session {sid}: recorded into {cart.recordings}/{sid} on the recorder's host")
-        failed = []
-        for h, s in sups.items():
-            for name, i in s.info().items():
-                if name != "mocart-prepare" and i["exitstatus"] not in (0,) and i["statename"] == "EXITED":
-                    failed.append(f"{h}/{name} exit {i['exitstatus']}")
+        failed = [f"{h}/{name} exit {i['exitstatus']}" for h, s in sups.items() for name, i in s.info().items()
+                  if name != "mocart-prepare" and i["statename"] == "EXITED" and i["exitstatus"] != 0]
         if bad or failed:
             log("failed: " + ", ".join(bad + failed))
             return EXIT_FAILED
         return EXIT_OK
-    finally:
-        bus.close()
 
 
 def main(argv=None):
