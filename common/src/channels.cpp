@@ -28,6 +28,7 @@ const std::vector<Info>& all() {
         {kEstimatorAck, "mocart.estimator_ack_t", Role::kEstimate, "mocart-estimator", "bus"},
         {kGroundTruth, "mocart.ground_truth_t", Role::kTruth, "mocart-mocap (simulation)", "bus", true},
         {kSessionInfo, "mocart.session_info_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
+        {kCartSession, "mocart.cart_session_t", Role::kHealth, "mocart-cart", "bus"},
         {kStatusPattern, "mocart.status_t", Role::kHealth, "every process", "bus", false, true},
         {kStatusLegacy, "mocart.status_t", Role::kHealth, "every process (logs before issue 9)", "bus"},
         {kClockPing, "mocart.clock_ping_t", Role::kHealth, "every process", "bus"},

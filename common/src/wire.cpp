@@ -3,6 +3,7 @@
 #include "mocart/core/bytes.hpp"
 
 #include <mocart/cart_pose_t.hpp>
+#include <mocart/cart_session_t.hpp>
 #include <mocart/clock_ping_t.hpp>
 #include <mocart/clock_pong_t.hpp>
 #include <mocart/encoders_t.hpp>
@@ -144,6 +145,13 @@ const Layout& layoutOf<::mocart::session_info_t>() {
                               .boolean("closed")
                               .f64("speed_factor")
                               .i64("start_utime");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::cart_session_t>() {
+  static const Layout l =
+      Layout("cart_session_t").i64("utime").str("cart").str("session_id").i64("start_utime").str("state");
   return l;
 }
 

@@ -290,11 +290,11 @@ int main(int argc, char** argv) {
   put("wire_decode", "raw_bytes_t", body(10, rb));
   clock_ping_t cping{};
   cping.utime = 1, cping.nonce = 2, cping.process = "ESTIMATOR", cping.host = "cart-b", cping.pid = 7;
-  put("wire_decode", "clock_ping_t", body(11, cping));
+  put("wire_decode", "clock_ping_t", body(12, cping));
   clock_pong_t cpong{};
   cpong.utime = 4, cpong.ping_utime = 1, cpong.recv_utime = 3, cpong.nonce = 2, cpong.process = "ESTIMATOR";
   cpong.host = "cart-b", cpong.pid = 7, cpong.reference_host = "cart-a", cpong.reference_pid = 9;
-  put("wire_decode", "clock_pong_t", body(12, cpong));
+  put("wire_decode", "clock_pong_t", body(13, cpong));
 
   // The estimator: a simulated session on the bus (raw mode), and structured operations.
   put("estimator_node", "sim_session", estimatorRaw(ev, 6000));

@@ -22,6 +22,7 @@ inline constexpr const char* kMarkersWorld = "MARKERS_WORLD";          // mocart
 inline constexpr const char* kEstimatorAck = "ESTIMATOR_ACK";          // mocart.estimator_ack_t, estimator
 inline constexpr const char* kGroundTruth = "GROUND_TRUTH";            // mocart.ground_truth_t, simulation
 inline constexpr const char* kSessionInfo = "SESSION_INFO";            // mocart.session_info_t, simulation
+inline constexpr const char* kCartSession = "CART_SESSION";            // mocart.cart_session_t, mocart-cart
 // mocart.status_t, every process on its own channel STATUS_<NAME> (statusChannel); "STATUS" alone in older logs
 inline constexpr const char* kStatusPrefix = "STATUS_";
 inline constexpr const char* kStatusPattern = "STATUS_<NAME>";       // the channel table's row for them
