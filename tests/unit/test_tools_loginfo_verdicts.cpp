@@ -189,6 +189,11 @@ TEST(ToolsLoginfoVerdicts, ARestartedEstimatorIsARestartAndAGapOfItsPoses) {
   EXPECT_EQ(x.restarts, 1);
   EXPECT_EQ(x.at_us, kT0 + 13501000);  // its first STATUS after the restart
   EXPECT_TRUE(has(text, "RESTART: estimator restarted at t=13.5 s (pid 4242 -> 4343")) << text;
+  // Its gap: the poses it did not make while it was down.
+  EXPECT_EQ(x.gap_channel, channels::kCartPoseOdom);
+  EXPECT_EQ(x.gap_to_us - x.gap_from_us, kBack - kDies + kSensorPeriodUs);
+  EXPECT_EQ(x.gap_missing, (kBack - kDies) / kSensorPeriodUs);
+  EXPECT_TRUE(has(text, "its CART_POSE_ODOM paused 12.3-13.4 s (1.110 s, about 110 messages missing)")) << text;
   ASSERT_EQ(r.silences.size(), 1u) << text;
   const li::Silence& s = r.silences[0];
   EXPECT_EQ(s.channel, channels::kCartPoseOdom);

@@ -339,6 +339,27 @@ void judgeSession(Report& r) {
     return std::tie(a.from_us, a.channel) < std::tie(b.from_us, b.channel);
   });
 
+  // The longest pause of the restarted process's own data channels in [a, b].
+  auto restartGap = [&](Restart& x, const std::string& process, int64_t a, int64_t b) {
+    for (const auto& [c, d] : data) {
+      const channels::Info* info = channels::find(c);
+      if (!info || process.empty() || info->publisher.rfind(process, 0) != 0) continue;
+      const std::vector<int64_t>& t = *d.t;
+      auto i = std::lower_bound(t.begin(), t.end(), a);
+      if (i != t.begin()) --i;  // the pause may start before a
+      for (; i + 1 != t.end() && *i <= b; ++i) {
+        // The most messages missing (a 1 Hz channel's normal second is no pause), then the longest.
+        const int64_t gap = *(i + 1) - *i, missing = expectedBetween(*i, *(i + 1), d.median);
+        if (missing > 0 && std::make_pair(missing, gap) > std::make_pair(x.gap_missing, x.gap_to_us - x.gap_from_us)) {
+          x.gap_channel = c;
+          x.gap_from_us = *i;
+          x.gap_to_us = *(i + 1);
+          x.gap_missing = missing;
+        }
+      }
+    }
+  };
+
   // Restarts, crashes and clocks, per process. An instance of a process is its pid and start time (a restarted
   // process in a container may get the same pid); instances one after the other are restarts, instances that
   // overlap are two processes sharing one STATUS channel (a name clash: MOCART_PROCESS_NAME tells them apart).
@@ -375,6 +396,7 @@ void judgeSession(Report& r) {
       x.pid_before = before.pid;
       x.pid_after = after.pid;
       x.restarts = after.restarts;
+      restartGap(x, after.process, before.at_us - kRestartGapBeforeUs, after.at_us + kRestartGapAfterUs);
       r.restarts.push_back(x);
     }
     for (size_t k = 0; k < in.size(); ++k) {
@@ -559,7 +581,13 @@ void renderVerdicts(std::string& o, const Report& r) {
     appendf(o, "RESTART: %s restarted at t=%.1f s (pid %d -> %d; %.1f s since its previous STATUS", x.name.c_str(),
             at(r, x.at_us), x.pid_before, x.pid_after, static_cast<double>(x.down_us) * 1e-6);
     if (x.restarts >= 0) appendf(o, "; restarts %" PRId64, x.restarts);
-    o += ")\n";
+    o += ")";
+    if (!x.gap_channel.empty()) {
+      appendf(o, "; its %s paused %.1f-%.1f s (%.3f s, about %" PRId64 " messages missing)", x.gap_channel.c_str(),
+              at(r, x.gap_from_us), at(r, x.gap_to_us), static_cast<double>(x.gap_to_us - x.gap_from_us) * 1e-6,
+              x.gap_missing);
+    }
+    o += "\n";
   }
   for (const Silence& s : r.silences) {
     if (s.to_end) {

@@ -84,7 +84,17 @@ struct Restart {
   int64_t down_us = 0;    ///< since the last STATUS of the old one
   int32_t pid_before = 0, pid_after = 0;
   int64_t restarts = -1;  ///< the new process's restarts counter (-1 none)
+  /// The restart's gap in what the process publishes (the channel table's publisher): of its data channels' pauses
+  /// between the old instance's last STATUS - kRestartGapBeforeUs and the new one's first STATUS +
+  /// kRestartGapAfterUs, the one with the most messages missing at the channel's median interval (then the
+  /// longest); empty if none is missing any.
+  std::string gap_channel;
+  int64_t gap_from_us = 0, gap_to_us = 0;
+  int64_t gap_missing = 0;  ///< messages that channel would have sent meanwhile at its median interval
 };
+/// Where a restart's gap is looked for (STATUS is 1 Hz: the process died up to a second after its last one).
+inline constexpr int64_t kRestartGapBeforeUs = 1000000;
+inline constexpr int64_t kRestartGapAfterUs = 1000000;
 
 /// Two processes publishing on one STATUS channel at the same time (not a fault: a naming problem).
 struct Clash {
