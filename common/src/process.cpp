@@ -199,7 +199,9 @@ void StatusReporter::tick(bool force) {
   if (!pinger_tried_ && !clock_reference_ && bus_) {
     pinger_tried_ = true;
     std::string url;
-    if (busUrl(bus_, url) && url.rfind("memq", 0) != 0) {
+    const char* ping = std::getenv("MOCART_CLOCK_PING");  // diagnostic: "0" turns the pinger off
+    const bool off = ping && std::string(ping) == "0";
+    if (!off && busUrl(bus_, url) && url.rfind("memq", 0) != 0) {
       try {
         pinger_ = std::make_unique<ClockPinger>(url, channel_.substr(7), host_);
       } catch (const std::exception& e) {

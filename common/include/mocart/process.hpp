@@ -77,8 +77,9 @@ int64_t countStart(const std::string& name);
 /// Publishes mocart.status_t on STATUS_<NAME> (channels::statusChannel(processName(program))) at most once per
 /// second, with the counters every process has: restarts (countStart), started_utime, and the clock agreement
 /// (clock_offset_us, clock_rtt_us, clock_samples, clock_pings) from a ClockPinger started at the first tick on a bus
-/// made by openBus (not on memq://, whose instances never meet). The first STATUS of a restarted process (restarts
-/// > 0) says "restarted", whatever the state set (docs/processes.md, Health and clocks).
+/// made by openBus (not on memq://, whose instances never meet; not with $MOCART_CLOCK_PING=0, a diagnostic switch).
+/// The first STATUS of a restarted process (restarts > 0) says "restarted", whatever the state set (docs/processes.md,
+/// Health and clocks).
 class StatusReporter {
  public:
   StatusReporter(lcm::LCM* bus, std::string process);
