@@ -39,6 +39,9 @@ class ClockPinger {
   ClockPinger(const ClockPinger&) = delete;
   ClockPinger& operator=(const ClockPinger&) = delete;
   ClockEstimate estimate() const;
+  /// Sockets given the kernel filter that passes only CLOCK_PONG (1 normally; 0 if it could not be attached: the
+  /// pinger still works, LCM's receive thread then reads every bus message and drops the others).
+  int filteredSockets() const { return filtered_; }
 
  private:
   void run();
@@ -48,6 +51,7 @@ class ClockPinger {
   int32_t pid_;
   int64_t interval_us_;
   int64_t nonce_ = 0, pings_ = 0;
+  int filtered_ = 0;
   mutable std::mutex m_;
   MinRttClockOffset est_;
   std::atomic<bool> stop_{false};
