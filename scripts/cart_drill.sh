@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # The cart drill: a simulated straight 20 m session on a cart of two computers, with crashes and packet loss.
-#   scripts/cart_drill.sh --out DIR [--kill "NAME@S ..."] [--loss PCT] [--speed X] [--seed N]
+#   scripts/cart_drill.sh --out DIR [--kill "NAME@S ..."] [--loss PCT] [--skew NAME=US] [--speed X] [--seed N]
 # Two network namespaces joined by a veth pair stand in for the computers (cart-a 10.77.0.1: the three drivers;
 # cart-b 10.77.0.2: recorder and estimator); nothing leaves this machine. Each runs supervisord configured by
 # `mocart-cart supervisord` from one cart file; `mocart-cart run` (in cart-b) brings the cart up and down.
 #   --kill   processes to kill with SIGKILL, at S seconds after the session's 4th second (default: none)
 #   --loss   drop PCT % of the bus datagrams from cart-a to cart-b (tc netem, else nftables; default 0)
+#   --skew   run process NAME with its host clock off by US microseconds (MOCART_CLOCK_SKEW_US, docs/processes.md)
 # Writes into DIR: cart.yaml, run.out (mocart-cart's output), kill.out (each kill and its restart time), check.out
 # (scripts/cart_check.py: every numbered channel's recorded / missing / back / duplicates against the scenario),
 # credentials.out, status.out (`mocart-cart status --once` mid-session), loginfo.txt, drill.md (a report section) and
@@ -17,15 +18,16 @@ BIN="${MOCART_BIN:-$ROOT/build/bin}"
 PY="$ROOT/.venv/bin/python"
 CART="$ROOT/tools/mocart-cart"
 export PYTHONPATH="$ROOT/tools/cart:$ROOT/build/lcmtypes/gen"
-OUT=""; KILL=""; LOSS=0; SPEED=1; SEED=1
+OUT=""; KILL=""; LOSS=0; SPEED=1; SEED=1; SKEW_NAME=""; SKEW_US=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) OUT="$(realpath -m "$2")"; shift 2;;
     --kill) KILL="$2"; shift 2;;
     --loss) LOSS="$2"; shift 2;;
+    --skew) SKEW_NAME="${2%%=*}"; SKEW_US="${2#*=}"; shift 2;;
     --speed) SPEED="$2"; shift 2;;
     --seed) SEED="$2"; shift 2;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0;;
     *) echo "cart_drill: unknown option '$1'" >&2; exit 2;;
   esac
 done
@@ -74,6 +76,7 @@ if [[ $LOSS != 0 ]]; then
 fi
 
 SIM="--sim, straight_20m, --seed, $SEED, --speed, $SPEED, --session, bus"
+env_of() { [[ "$1" == "$SKEW_NAME" ]] && echo ", env: {MOCART_CLOCK_SKEW_US: $SKEW_US}"; true; }
 cat > cart.yaml <<YAML
 cart:
   name: drill-cart
@@ -86,14 +89,14 @@ hosts:
   - name: cart-a
     address: 10.77.0.1
     processes:
-      - {name: encoders, program: mocart-encoders, args: [$SIM], finite: true}
-      - {name: gyro, program: mocart-gyro, args: [$SIM], finite: true}
-      - {name: mocap, program: mocart-mocap, args: [$SIM], finite: true}
+      - {name: encoders, program: mocart-encoders, args: [$SIM], finite: true$(env_of encoders)}
+      - {name: gyro, program: mocart-gyro, args: [$SIM], finite: true$(env_of gyro)}
+      - {name: mocap, program: mocart-mocap, args: [$SIM], finite: true$(env_of mocap)}
   - name: cart-b
     address: 10.77.0.2
     processes:
-      - {name: recorder, program: mocart-record, restart: always}
-      - {name: estimator, program: mocart-estimator, restart: always}
+      - {name: recorder, program: mocart-record, restart: always$(env_of recorder)}
+      - {name: estimator, program: mocart-estimator, restart: always$(env_of estimator)}
 YAML
 in_a "$CART" supervisord cart.yaml --host cart-a > supervisord-a.out 2>&1 & SUP_PIDS+=($!)
 in_b "$CART" supervisord cart.yaml --host cart-b > supervisord-b.out 2>&1 & SUP_PIDS+=($!)
@@ -120,7 +123,8 @@ assert s.connect_ex(("127.0.0.1", 9001)) != 0, "listening on 127.0.0.1 too"
 print("127.0.0.1:9001: connection refused (it listens on 10.77.0.2 only)")
 PY
 
-echo "[drill] cart of 2 computers up; session: straight_20m seed $SEED at speed $SPEED${KILL:+; kills: $KILL}; loss: $loss_how"
+skew_note=""; [[ -n "$SKEW_NAME" ]] && skew_note="; the clock of $SKEW_NAME off by $SKEW_US us"
+echo "[drill] cart of 2 computers up; session: straight_20m seed $SEED at speed $SPEED${KILL:+; kills: $KILL}; loss: $loss_how$skew_note"
 t0=$(date +%s.%N)
 in_b "$CART" run cart.yaml --interval 5 > run.out 2>&1 & RUN_PID=$!
 : > kill.out
@@ -146,10 +150,13 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
   echo "wall_s $wall"
   echo "credentials_refused $refused"
   echo "loss $loss_how"
+  echo "skew ${SKEW_NAME:-none} $SKEW_US"
+  echo "status_clock_warnings $(grep -c '^WARNING: .*clock offset' status.out || true)"
   echo "files $(awk '/^files/ {print $2}' check.out)"
   echo "up_order $(grep -o "cart-[ab]/[a-z]* running" run.out | awk '{print $1}' | tr '\n' ' ')"
   echo "down_order $(grep -o "stopped cart-[ab]/[a-z]*" run.out | awk '{print $2}' | tr '\n' ' ')"
   echo "status_rows_running $(grep -cE '^cart-[ab] +[a-z]+ +RUNNING' status.out || true)"
+  echo "status_restarts $(awk '$1 ~ /^cart-/ {printf "%s=%s ", $2, $6}' status.out)"
   echo "kills $(grep -c '^killed' kill.out || true)"
   echo "kill_failures $(grep -c '^FAIL' kill.out || true)"
   echo "longest_restart_s $(awk '/^longest restart/ {print $3}' kill.out)"
@@ -191,4 +198,4 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
   echo "The control port without the credentials: $( [[ $refused == 1 ]] && echo "refused (HTTP 401), and it listens on 10.77.0.2 only" || echo "NOT refused")."
   echo "\`mocart-loginfo\` on the session's files exits $loginfo_rc ($( [[ $loginfo_rc == 0 ]] && echo "nothing lost" || echo "it reports the losses"))."
 } > drill.md
-echo "[drill] done in $wall s: $(awk '/^longest_restart_s/ {print "longest restart " $2 " s;"}' drill.txt) final distance $(awk '/^final_odom_distance_m/ {print $2}' drill.txt) m; $OUT/drill.md"
+echo "[drill] done in $wall s:$(awk '/^longest_restart_s [0-9]/ {print " longest restart " $2 " s;"}' drill.txt) final distance $(awk '/^final_odom_distance_m/ {print $2}' drill.txt) m; $OUT/drill.md"

@@ -38,4 +38,10 @@ dist=$(val final_odom_distance_m)
 awk -v d="$dist" -v t=$DIST_TOL_M 'BEGIN{exit !(d > 20 - t && d < 20 + t)}' || fail "final distance $dist m (20 +- $DIST_TOL_M)"
 pass "the estimator resumed: final distance $dist m"
 [[ $(val loginfo_rc) == 1 ]] || fail "mocart-loginfo did not flag the losses (exit $(val loginfo_rc))"
-pass "mocart-loginfo flags the session's losses and restarts (exit 1)"
+restarts=$(grep -c '^RESTART: ' "$D/loginfo.txt" || true)
+(( restarts == 5 )) || { grep RESTART "$D/loginfo.txt"; fail "mocart-loginfo names $restarts restarts, not 5"; }
+pass "mocart-loginfo flags the session (exit 1) and names each restart: $(grep -o '^RESTART: [a-z]* restarted at t=[0-9.]* s' "$D/loginfo.txt" | cut -d' ' -f2,5 | tr '\n' ',')"
+for p in recorder estimator encoders gyro mocap; do
+  grep -q " $p=1 " <<< " $(val status_restarts) " || { cat "$D/status.out"; fail "the status table does not show $p restarted once"; }
+done
+pass "the status table shows every process restarted once: $(val status_restarts)"

@@ -4,10 +4,12 @@
 # `mocart-cart run` records a straight 20 m session, then the losses are counted by sequence number in the
 # recording (each sensor channel 2-9 % missing, recorded + missing = published), and the estimator keeps producing
 # poses: CART_POSE_ODOM for >= 90 % of the encoder messages that arrived, the final distance within 0.5 m of 20 m
-# (the encoder counts are cumulative: a lost message loses no distance).
+# (the encoder counts are cumulative: a lost message loses no distance); mocart-loginfo flags the losses (exit 1).
+# The gyro's host clock is also set 5 ms off (MOCART_CLOCK_SKEW_US): the status table and mocart-loginfo warn about
+# it, and about no other process.
 source "$(dirname "$0")/lib.sh"
-LOSS_PCT=5; MIN_PCT=2; MAX_PCT=9; MIN_POSE_RATIO=0.9; DIST_TOL_M=0.5
-rc=0; bash "$ROOT/scripts/cart_drill.sh" --out "$WORK/drill" --loss $LOSS_PCT --speed 2 || rc=$?
+LOSS_PCT=5; MIN_PCT=2; MAX_PCT=9; MIN_POSE_RATIO=0.9; DIST_TOL_M=0.5; SKEW_US=5000
+rc=0; bash "$ROOT/scripts/cart_drill.sh" --out "$WORK/drill" --loss $LOSS_PCT --speed 2 --skew gyro=$SKEW_US || rc=$?
 [[ $rc == 77 ]] && { echo "SKIP: $(tail -1 "$WORK/drill/drill.txt" 2>/dev/null || echo "the cart drill needs root")"; exit 0; }
 (( rc == 0 )) || fail "the drill did not run (exit $rc)"
 D="$WORK/drill"; cat "$D/drill.txt"
@@ -28,3 +30,11 @@ awk -v o="$odom" -v e="$enc" -v r=$MIN_POSE_RATIO 'BEGIN{exit !(o >= r * e)}' ||
 dist=$(val final_odom_distance_m)
 awk -v d="$dist" -v t=$DIST_TOL_M 'BEGIN{exit !(d > 20 - t && d < 20 + t)}' || fail "final distance $dist m (20 +- $DIST_TOL_M)"
 pass "the estimator kept producing poses: $odom for $enc encoder messages; final distance $dist m"
+[[ $(val loginfo_rc) == 1 ]] || fail "mocart-loginfo did not flag the losses (exit $(val loginfo_rc))"
+pass "mocart-loginfo flags the losses: $(tail -1 "$D/loginfo.txt")"
+[[ $(val status_clock_warnings) == 1 ]] && grep -q '^WARNING: cart-a/gyro: clock offset' "$D/status.out" ||
+  { cat "$D/status.out"; fail "the status table did not warn (only) about the gyro's clock"; }
+warned=$(grep -c '^CLOCK WARNING' "$D/loginfo.txt" || true)
+[[ $warned == 1 ]] && grep -q "^CLOCK WARNING: gyro's clock" "$D/loginfo.txt" ||
+  { grep -A7 "clock offsets" "$D/loginfo.txt"; fail "mocart-loginfo did not warn (only) about the gyro's clock"; }
+pass "a host clock $SKEW_US us off is warned about: $(grep '^WARNING' "$D/status.out"); $(grep '^CLOCK WARNING' "$D/loginfo.txt")"

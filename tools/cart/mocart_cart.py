@@ -373,7 +373,7 @@ def cmd_down(cart, a):
 
 def cmd_status(cart, a):
     with controlled(cart) as (sups, bus):
-        time.sleep(1.2 if a.once else 0)  # one STATUS from each process
+        time.sleep(2.2 if a.once else 0)  # a STATUS from each process (1 Hz, and the recorder's a little slower)
         watch(cart, sups, bus, False, a.interval, once=a.once)
         return EXIT_OK
 
