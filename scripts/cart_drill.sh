@@ -153,8 +153,8 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
   echo "skew ${SKEW_NAME:-none} $SKEW_US"
   echo "status_clock_warnings $(grep -c '^WARNING: .*clock offset' status.out || true)"
   echo "files $(awk '/^files/ {print $2}' check.out)"
-  echo "up_order $(grep -o "cart-[ab]/[a-z]* running" run.out | awk '{print $1}' | tr '\n' ' ')"
-  echo "down_order $(grep -o "stopped cart-[ab]/[a-z]*" run.out | awk '{print $2}' | tr '\n' ' ')"
+  echo "up_order $(grep -o "cart-[ab]/[a-z]* running" run.out | awk '{print $1}' | paste -sd ' ')"
+  echo "down_order $(grep -o "stopped cart-[ab]/[a-z]*" run.out | awk '{print $2}' | paste -sd ' ')"
   echo "status_rows_running $(grep -cE '^cart-[ab] +[a-z]+ +RUNNING' status.out || true)"
   echo "status_restarts $(awk '$1 ~ /^cart-/ {printf "%s=%s ", $2, $6}' status.out)"
   echo "kills $(grep -c '^killed' kill.out || true)"
@@ -194,8 +194,16 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
   awk '$2 == "recorded" {printf "| %s | %s | %s | %s | %s | %s |\n", $1, $3, $5, $7, $9, $11}' check.out
   echo
   echo "Final distance of CART_POSE_ODOM: $(awk '/^final_odom_distance_m/ {print $2}' check.out) m (true: 20 m)."
+  resumed=$(grep -h "resumed the session" logs/cart-b/estimator.log | sed 's/^\[[^]]*\] \[[^]]*\] \[[^]]*\] //' || true)
+  [[ -n "$resumed" ]] && echo "The estimator after its restart: \"$resumed\"."
+  echo
+  echo "\`mocart-loginfo\` on the session's files (exit $loginfo_rc):"
+  echo
+  echo '```'
+  grep -E '^(RESTART|SILENCE|CRASH|CLOCK WARNING|lost between|seq gaps|verdict)' loginfo.txt || true
+  echo '```'
+  echo
   echo "Bring-up: $(sed -n 's/^up_order //p' drill.txt); tear-down: $(sed -n 's/^down_order //p' drill.txt)."
   echo "The control port without the credentials: $( [[ $refused == 1 ]] && echo "refused (HTTP 401), and it listens on 10.77.0.2 only" || echo "NOT refused")."
-  echo "\`mocart-loginfo\` on the session's files exits $loginfo_rc ($( [[ $loginfo_rc == 0 ]] && echo "nothing lost" || echo "it reports the losses"))."
 } > drill.md
 echo "[drill] done in $wall s:$(awk '/^longest_restart_s [0-9]/ {print " longest restart " $2 " s;"}' drill.txt) final distance $(awk '/^final_odom_distance_m/ {print $2}' drill.txt) m; $OUT/drill.md"
