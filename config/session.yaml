@@ -23,6 +23,8 @@ estimator:
   reorder_window_s: 0.2            # s; longest wait for a lagging or lost input before processing anyway, default 0.2
   gyro_min_still_s: 1.0            # s of initial standstill needed for the gyro bias estimate, default 1.0
   inputs: [encoders, gyro, mocap]  # inputs to wait for when time-ordering, default all three
+  checkpoint_interval_s: 0.2       # s of input time between checkpoints (with --checkpoint), default 0.2
+  resume_max_gap_s: 30.0           # s; a restart resumes the checkpoint only if its first input is this close, default 30.0
   foot:
     left_markers: [L_HEEL, L_INSTEP, L_TOE]     # marker labels on the left foot
     right_markers: [R_HEEL, R_INSTEP, R_TOE]    # marker labels on the right foot

@@ -10,6 +10,7 @@ add_library(mocart_core STATIC
   src/fused.cpp
   src/smoothed_markers.cpp
   src/estimator.cpp
+  src/checkpoint.cpp
   src/registry.cpp
   src/metrics.cpp
   src/sim/path.cpp

@@ -27,9 +27,10 @@ int64_t EstimatorCounters::total_dropped() const {
 
 Estimator::Estimator(EstimatorConfig c) : cfg_(std::move(c)), gate_(cfg_.gate) {
   for (const MethodInfo& m : methods()) {
-    if (m.make) methods_.push_back(m.make(cfg_));
+    if (m.make) methods_.push_back(m.make(cfg_)), method_names_.push_back(m.name);
   }
   complete_.fill(Completeness{kNever, kNever, {}});
+  resume_seq_.fill(kNever);
   last_processed_us_.fill(kNever);
   last_seq_.fill(kNever);
   newest_us_ = kNever;
@@ -222,8 +223,65 @@ void Estimator::processEncoders(const EncoderSample& e, bool restart, EstimatorO
   emitPoses(staleBits(e.time_us), out);
 }
 
+int64_t Estimator::missedSince(int s) const {
+  const int64_t last = resume_seq_[static_cast<size_t>(s)];
+  if (last == kNever || cur_seq_ <= last) return 0;
+  return std::min<int64_t>(satSub(satSub(cur_seq_, last), 1), cfg_.gate.max_seq_jump);
+}
+
+EstimatorState Estimator::checkpoint() const {
+  EstimatorState s;
+  s.newest_us = newest_us_;
+  s.released_us = released_us_;
+  s.last_processed_us = last_processed_us_;
+  s.last_seq = last_seq_;
+  s.last_enc = last_enc_;
+  for (const auto& [m, p] : last_pose_) s.last_poses.push_back(p);
+  for (size_t i = 0; i < methods_.size(); ++i) {
+    StateWriter w;
+    methods_[i]->saveState(w);
+    s.methods.emplace_back(method_names_[i], std::move(w.data()));
+  }
+  return s;
+}
+
+bool Estimator::resume(const EstimatorState& s) {
+  // Into fresh method objects first: a state that does not fit leaves this estimator as it was.
+  std::vector<std::unique_ptr<EstimationMethod>> fresh;
+  for (const MethodInfo& m : methods()) {
+    if (!m.make) continue;
+    fresh.push_back(m.make(cfg_));
+    bool found = false;
+    for (const auto& [name, bytes] : s.methods) {
+      if (name != m.name) continue;
+      StateReader r(bytes);
+      if (!fresh.back()->restoreState(r) || !r.atEnd()) return false;
+      found = true;
+    }
+    if (!found) return false;
+  }
+  methods_ = std::move(fresh);
+  newest_us_ = s.newest_us;
+  released_us_ = s.released_us;
+  last_processed_us_ = s.last_processed_us;
+  last_seq_ = s.last_seq;
+  last_enc_ = s.last_enc;
+  last_pose_.clear();
+  for (const CartPose& p : s.last_poses) last_pose_[p.method] = p;
+  resume_seq_ = s.last_seq;
+  skip_pending_.clear();
+  for (const MethodInfo& m : methods()) {
+    if (!m.offline_only) skip_pending_.insert(m.id);
+  }
+  markers_skip_pending_ = true;
+  return true;
+}
+
 void Estimator::emitPoses(int32_t stale, EstimatorOutputs& out) {
   for (CartPose& p : produced_) {
+    if (!skip_pending_.empty() && skip_pending_.erase(p.method)) {
+      out.seq_skips.emplace_back(p.method, missedSince(cur_stream_));
+    }
     p.stale_inputs = stale;
     last_pose_[p.method] = p;
     out.poses.push_back(p);
@@ -249,6 +307,9 @@ void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs
     if (step > 1 && step <= cfg_.gate.max_seq_jump) counters_.seq_gaps[s] = satAdd(counters_.seq_gaps[s], step - 1);
   }
   if (restart || seq > last_seq_[s]) last_seq_[s] = seq;
+  if (restart) resume_seq_[static_cast<size_t>(s)] = kNever;  // a new numbering: nothing to count missed against
+  cur_stream_ = s;
+  cur_seq_ = seq;
   if (t > last_processed_us_[s]) last_processed_us_[s] = t;
   ++counters_.processed[s];
 
@@ -280,6 +341,10 @@ void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs
     const int32_t stale = staleBits(t);
     emitPoses(stale, out);
 
+    if (markers_skip_pending_) {
+      markers_skip_pending_ = false;
+      out.markers_seq_skip = missedSince(s);
+    }
     WorldMarkers wm;
     wm.time_us = t;
     wm.frame_number = f->frame_number;

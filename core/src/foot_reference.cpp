@@ -351,4 +351,84 @@ CartPose FootReferenced::rawPose() const {
   return p;
 }
 
+namespace {
+void saveObservation(StateWriter& w, const std::vector<Eigen::Vector3d>& markers, double lowest_z_m) {
+  w.f64(lowest_z_m);
+  w.i64(static_cast<int64_t>(markers.size()));
+  for (const Eigen::Vector3d& m : markers) w.mat(Eigen::Matrix<double, 3, 1>(m));
+}
+bool restoreObservation(StateReader& r, std::vector<Eigen::Vector3d>& markers, double& lowest_z_m) {
+  lowest_z_m = r.f64();
+  markers.resize(r.count(24));
+  for (Eigen::Vector3d& m : markers) {
+    Eigen::Matrix<double, 3, 1> v;
+    r.mat(v);
+    m = v;
+  }
+  return r.ok();
+}
+}  // namespace
+
+void FootReferenced::save(StateWriter& w) const {
+  w.mat(Eigen::Matrix<double, 2, 1>(kf_.state()));
+  w.mat(Eigen::Matrix<double, 2, 2>(kf_.covariance()));
+  w.boolean(prev_.has_value());
+  if (prev_) {
+    w.i64(prev_->time_us);
+    saveObservation(w, prev_->left.markers_m, prev_->left.lowest_z_m);
+    saveObservation(w, prev_->right.markers_m, prev_->right.lowest_z_m);
+  }
+  w.u8(static_cast<uint8_t>(stance_));
+  w.f64(raw_distance_m_), w.f64(raw_speed_mps_);
+  w.i64(time_us_), w.i64(first_time_us_), w.i64(consecutive_rejects_), w.i64(accepted_total_), w.i64(stance_seen_us_);
+  for (int i = 0; i < 2; ++i) {
+    w.i64(contact_us_[i]), w.boolean(was_grounded_[i]), w.f64(stance_s_[i]), w.f64(floor_z_[i]);
+  }
+  w.boolean(filter_started_);
+  w.i64(static_cast<int64_t>(init_speeds_.size()));
+  for (double v : init_speeds_) w.f64(v);
+  w.u8(static_cast<uint8_t>(init_foot_));
+  const FootCounters& c = counters_;
+  for (int64_t v : {c.frames, c.frames_without_stance, c.gated, c.reacquired, c.stance_corrected, c.frame_gaps,
+                    c.not_planted, c.history_overflow})
+    w.i64(v);
+}
+
+bool FootReferenced::restore(StateReader& r) {
+  Eigen::Matrix<double, 2, 1> x;
+  Eigen::Matrix<double, 2, 2> P;
+  r.mat(x), r.mat(P);
+  kf_.setState(x, P);
+  prev_.reset();
+  if (r.boolean()) {
+    FeetObservation o;
+    o.time_us = r.i64();
+    restoreObservation(r, o.left.markers_m, o.left.lowest_z_m);
+    restoreObservation(r, o.right.markers_m, o.right.lowest_z_m);
+    prev_ = std::move(o);
+  }
+  const auto foot = [&r] {
+    const uint8_t v = r.u8();
+    return v <= 2 ? static_cast<Foot>(v) : Foot::kNone;
+  };
+  stance_ = foot();
+  raw_distance_m_ = r.f64(), raw_speed_mps_ = r.f64();
+  time_us_ = r.i64(), first_time_us_ = r.i64();
+  consecutive_rejects_ = static_cast<int>(r.i64());
+  accepted_total_ = r.i64(), stance_seen_us_ = r.i64();
+  for (int i = 0; i < 2; ++i) {
+    contact_us_[i] = r.i64(), was_grounded_[i] = r.boolean(), stance_s_[i] = r.f64(), floor_z_[i] = r.f64();
+  }
+  filter_started_ = r.boolean();
+  init_speeds_.resize(r.count(8));
+  for (double& v : init_speeds_) v = r.f64();
+  init_foot_ = foot();
+  FootCounters& c = counters_;
+  for (int64_t* v : {&c.frames, &c.frames_without_stance, &c.gated, &c.reacquired, &c.stance_corrected,
+                     &c.frame_gaps, &c.not_planted, &c.history_overflow})
+    *v = r.i64();
+  history_.clear();  // the smoother's history is offline only: it starts again after a resume
+  return r.ok();
+}
+
 }  // namespace mocart

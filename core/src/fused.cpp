@@ -90,6 +90,9 @@ CartPose FusedFilter::update(const EncoderSample& e, bool rebase) {
   const double enc_dyaw = (w.right_m - w.left_m) / wheels_.separation_m;
   const double A = gyro_angle_rad_, T = gyro_dt_s_;
   gyro_angle_rad_ = gyro_dt_s_ = 0.0;
+  const bool across_gap = across_gap_ && !rebase;  // the first step after a resume
+  across_gap_ = false;
+  if (across_gap) bias_known_ = false;  // decided again below from the inflated bias variance
 
   const bool still = dl == 0 && dr == 0 && !rebase;
   if (still) {
@@ -108,7 +111,34 @@ CartPose FusedFilter::update(const EncoderSample& e, bool rebase) {
   Mat Q = Mat::Zero();
   Q(kFbias, kFbias) = rrw * rrw * std::max(dt, T);
   double ds = 0.0, dyaw = 0.0;
-  if (!zupt) {
+  if (!zupt && across_gap) {
+    // Across the gap the gyro saw only the last part: the heading change is the encoders' (scrubbing and rolling
+    // noise), plus the gyro's random walks over the gap; the bias variance grows by its random walk (Q above).
+    dyaw = enc_dyaw;
+    ds = (1.0 + x_(kFwheelScale)) * ds_enc;
+    const double mid = x_(kFyaw) + 0.5 * dyaw;
+    const double c = std::cos(mid), s = std::sin(mid);
+    F(kFx, kFyaw) = -ds * s;
+    F(kFy, kFyaw) = ds * c;
+    F(kFx, kFwheelScale) = c * ds_enc;
+    F(kFy, kFwheelScale) = s * ds_enc;
+    const double b = wheels_.separation_m;
+    const double roll2 = cfg_.roll_noise_m_per_sqrt_m * cfg_.roll_noise_m_per_sqrt_m;
+    const double var_ds = 0.25 * roll2 * (std::abs(w.left_m) + std::abs(w.right_m));
+    const double var_yaw = roll2 * (std::abs(w.left_m) + std::abs(w.right_m)) / (b * b) +
+                           std::pow(cfg_.scrub_fraction * enc_dyaw, 2) + sf * sf * arw * arw * dt +
+                           sf * sf * rrw * rrw * dt * dt * dt / 3.0;
+    Eigen::Matrix<double, kFusedStates, 2> G = Eigen::Matrix<double, kFusedStates, 2>::Zero();
+    G(kFx, 0) = c;
+    G(kFy, 0) = s;
+    G(kFx, 1) = -0.5 * ds * s;
+    G(kFy, 1) = 0.5 * ds * c;
+    G(kFyaw, 1) = 1.0;
+    Q += G * Eigen::Vector2d(var_ds, var_yaw).asDiagonal() * G.transpose();
+    x_(kFx) += ds * c;
+    x_(kFy) += ds * s;
+    x_(kFyaw) += dyaw;
+  } else if (!zupt) {
     const double g = 1.0 + x_(kFgyroScale);
     const double u = A - x_(kFbias) * T;
     dyaw = sf * g * u;
@@ -169,7 +199,7 @@ CartPose FusedFilter::update(const EncoderSample& e, bool rebase) {
       measured = true;
     }
   }
-  if (still || rebase) {
+  if (still || rebase || across_gap) {
     win_enc_yaw_rad_ = win_gyro_rad_ = win_gyro_dt_s_ = win_abs_travel_m_ = win_dist_m_ = 0.0;
   } else {
     win_enc_yaw_rad_ += enc_dyaw;
@@ -195,8 +225,13 @@ CartPose FusedFilter::update(const EncoderSample& e, bool rebase) {
     }
   }
   // Foot-referenced speed: the mean over the window against the scaled encoder speed.
-  foot_enc_m_ += ds_enc;
-  foot_dt_s_ += dt;
+  if (across_gap) {
+    foot_sum_mps_ = foot_dt_s_ = foot_enc_m_ = 0.0;  // the window does not span the gap
+    foot_n_ = 0;
+  } else {
+    foot_enc_m_ += ds_enc;
+    foot_dt_s_ += dt;
+  }
   if (foot_dt_s_ >= kFootWindowS) {
     if (foot_n_ >= kFootMinFrames && foot_enc_m_ >= kFootMinTravelM) {
       const double v_enc = foot_enc_m_ / foot_dt_s_;
@@ -290,6 +325,45 @@ std::vector<CartPose> FusedFilter::smoothed() const {
     out.push_back(p);
   }
   return out;
+}
+
+void FusedFilter::save(StateWriter& w) const {
+  w.mat(x_), w.mat(P_);
+  w.optEncoder(prev_);
+  w.f64(gyro_angle_rad_), w.f64(gyro_dt_s_), w.f64(last_rate_radps_);
+  w.boolean(have_gyro_), w.boolean(bias_known_);
+  w.f64(distance_m_), w.f64(still_s_), w.boolean(stop_counted_), w.f64(zupt_angle_rad_), w.f64(zupt_dt_s_);
+  for (double v : {win_enc_yaw_rad_, win_gyro_rad_, win_gyro_dt_s_, win_abs_travel_m_, win_dist_m_}) w.f64(v);
+  w.f64(foot_sum_mps_), w.f64(foot_dt_s_), w.f64(foot_enc_m_), w.i64(foot_n_);
+  const FusedCounters& c = counters_;
+  for (int64_t v : {c.zupt_updates, c.stops, c.heading_updates, c.foot_updates}) w.i64(v);
+  StateWriter f;
+  foot_.save(f);
+  w.bytes(f.data());
+}
+
+bool FusedFilter::restore(StateReader& r) {
+  r.mat(x_), r.mat(P_);
+  prev_ = r.optEncoder();
+  gyro_angle_rad_ = r.f64(), gyro_dt_s_ = r.f64(), last_rate_radps_ = r.f64();
+  have_gyro_ = r.boolean(), bias_known_ = r.boolean();
+  distance_m_ = r.f64(), still_s_ = r.f64(), stop_counted_ = r.boolean(), zupt_angle_rad_ = r.f64();
+  zupt_dt_s_ = r.f64();
+  for (double* v : {&win_enc_yaw_rad_, &win_gyro_rad_, &win_gyro_dt_s_, &win_abs_travel_m_, &win_dist_m_}) *v = r.f64();
+  foot_sum_mps_ = r.f64(), foot_dt_s_ = r.f64(), foot_enc_m_ = r.f64();
+  foot_n_ = static_cast<int>(r.i64());
+  FusedCounters& c = counters_;
+  for (int64_t* v : {&c.zupt_updates, &c.stops, &c.heading_updates, &c.foot_updates}) *v = r.i64();
+  const std::vector<uint8_t> fb = r.bytes();
+  StateReader fr(fb);
+  if (!foot_.restore(fr) || !fr.atEnd()) return false;
+  // The smoother's history (offline only) starts again.
+  rts_ = RtsSmoother<kFusedStates>();
+  light_.clear();
+  F_acc_ = Mat::Identity();
+  steps_since_knot_ = 0;
+  across_gap_ = prev_.has_value();
+  return r.ok() && x_.allFinite() && P_.allFinite();
 }
 
 }  // namespace mocart

@@ -99,10 +99,29 @@ CartPose GyroOdometry::update(const EncoderSample& s) {
   const WheelTravel w = wheelTravel(dl, dr, geom_);
   const double ds = 0.5 * (w.left_m + w.right_m);
   double dyaw = 0.0;
-  if (moving_seen_) {
+  if (moving_seen_ && across_gap_) {
+    // The step across a restart's gap: the gyro samples of most of it were never seen; the encoders' cumulative
+    // counts give its heading change (their differential).
+    dyaw = (w.right_m - w.left_m) / geom_.separation_m;
+  } else if (moving_seen_) {
     // Eq. 5: heading change from the bias-corrected (and scale-corrected) gyro over the encoder interval.
     dyaw = cal_.scale_factor * (pending_raw_angle_rad_ - bias_radps_ * pending_dt_s_);
   }
+  if (awaiting_bias_ && !across_gap_) {
+    // After a resume the bias drifted while the estimator was down: re-estimated at the next standstill.
+    if (dl == 0 && dr == 0) {
+      rest_angle_rad_ += pending_raw_angle_rad_;
+      rest_s_ += pending_dt_s_;
+      if (rest_s_ >= bias_cfg_.min_still_s) {
+        bias_radps_ = rest_angle_rad_ / rest_s_;
+        bias_ready_ = true;
+        awaiting_bias_ = false;
+      }
+    } else {
+      rest_angle_rad_ = rest_s_ = 0.0;
+    }
+  }
+  across_gap_ = false;
   pending_raw_angle_rad_ = 0.0;
   pending_dt_s_ = 0.0;
   pose_ = deadReckonStep(pose_, ds, dyaw);
@@ -114,9 +133,43 @@ CartPose GyroOdometry::update(const EncoderSample& s) {
   out.forward_speed_mps = dt > 0 ? ds / dt : 0.0;
   out.yaw_rate_radps = have_gyro_ ? cal_.scale_factor * (last_rate_radps_ - bias_radps_) : 0.0;
   out.distance_m = distance_m_;
-  // Valid once heading can be trusted: moving with gyro data, or still long enough for a bias estimate.
-  out.valid = moving_seen_ ? have_gyro_ : still_s_ >= bias_cfg_.min_still_s;
+  // Valid once the heading can be trusted: the bias estimated at a standstill (and, after a resume, re-estimated at
+  // one since), with gyro data once moving.
+  out.valid = moving_seen_ ? have_gyro_ && biasReady() : still_s_ >= bias_cfg_.min_still_s;
   return out;
+}
+
+void WheelOdometry::save(StateWriter& w) const {
+  w.optEncoder(prev_);
+  w.f64(pose_.x_m), w.f64(pose_.y_m), w.f64(pose_.yaw_rad), w.f64(distance_m_);
+}
+
+bool WheelOdometry::restore(StateReader& r) {
+  prev_ = r.optEncoder();
+  pose_.x_m = r.f64(), pose_.y_m = r.f64(), pose_.yaw_rad = r.f64(), distance_m_ = r.f64();
+  return r.ok();
+}
+
+void GyroOdometry::save(StateWriter& w) const {
+  w.optEncoder(prev_enc_);
+  w.f64(pose_.x_m), w.f64(pose_.y_m), w.f64(pose_.yaw_rad), w.f64(distance_m_);
+  w.boolean(moving_seen_), w.boolean(bias_ready_ && !awaiting_bias_);
+  w.f64(bias_sum_rad_), w.f64(still_s_), w.f64(bias_radps_);
+  w.f64(pending_raw_angle_rad_), w.f64(pending_dt_s_), w.f64(last_rate_radps_), w.boolean(have_gyro_);
+}
+
+bool GyroOdometry::restore(StateReader& r) {
+  prev_enc_ = r.optEncoder();
+  pose_.x_m = r.f64(), pose_.y_m = r.f64(), pose_.yaw_rad = r.f64(), distance_m_ = r.f64();
+  moving_seen_ = r.boolean(), bias_ready_ = r.boolean();
+  bias_sum_rad_ = r.f64(), still_s_ = r.f64(), bias_radps_ = r.f64();
+  pending_raw_angle_rad_ = r.f64(), pending_dt_s_ = r.f64(), last_rate_radps_ = r.f64(), have_gyro_ = r.boolean();
+  // Still at the start: the standstill's bias estimate simply continues. Moving: the gap's heading comes from the
+  // encoders and the bias is re-estimated at the next standstill.
+  across_gap_ = moving_seen_;
+  awaiting_bias_ = moving_seen_;
+  rest_angle_rad_ = rest_s_ = 0.0;
+  return r.ok();
 }
 
 }  // namespace mocart

@@ -1,13 +1,14 @@
 #include "mocart/estimator_live.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/checkpoint_file.hpp"
 
 #include <spdlog/spdlog.h>
 #include <mocart/estimator_ack_t.hpp>
 
 namespace mocart {
 
-LiveEstimator::LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack)
+LiveEstimator::LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack, std::string checkpoint)
     : bus_(bus),
       status_(&bus, "mocart-estimator"),
       node_(cfg,
@@ -15,7 +16,31 @@ LiveEstimator::LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack
               bus_.publish(ch, b.data(), static_cast<unsigned>(b.size()));
               ++status_.out();
             }),
-      ack_(ack) {
+      ack_(ack),
+      checkpoint_(std::move(checkpoint)) {
+  if (!checkpoint_.empty()) {
+    bool missing = false;
+    std::string error;
+    const auto bytes = readCheckpointFile(checkpoint_, &missing, &error);
+    if (missing) {
+      spdlog::info("no checkpoint at {}: a new session", checkpoint_);
+    } else if (!bytes) {
+      node_.countCheckpointError();
+      spdlog::warn("checkpoint {} unreadable ({}): starting fresh", checkpoint_, error);
+    } else {
+      DecodedCheckpoint d = decodeCheckpoint(*bytes);
+      if (!d.checkpoint) {
+        node_.countCheckpointError();
+        spdlog::warn("checkpoint {} rejected ({}): starting fresh", checkpoint_, d.error);
+      } else {
+        spdlog::info("checkpoint {} found ({}): resumed if the first input continues its session", checkpoint_,
+                     d.checkpoint->closed ? "closed" : "open");
+        node_.armResume(std::move(*d.checkpoint));
+        const std::string note = node_.takeResumeNote();
+        if (!note.empty()) spdlog::info("{}", note);
+      }
+    }
+  }
   for (const auto& c : channels::all()) {
     if (c.role != channels::Role::kSensor) continue;
     // Unlimited queue: the default (30) silently drops the newest messages when full.
@@ -35,6 +60,9 @@ void LiveEstimator::onMessage(const lcm::ReceiveBuffer* rbuf, const std::string&
       ++status_.errors();
       spdlog::warn("undecodable message on {} ({} bytes) skipped", channel, rbuf->data_size);
     }
+    const std::string note = node_.takeResumeNote();
+    if (!note.empty()) spdlog::info("{}", note);
+    if (!checkpoint_.empty() && node_.checkpointDue()) writeCheckpoint(false);
     if (!ack_) return;
     // Lockstep playback waits for this before it sends the next sensor message.
     estimator_ack_t ack;
@@ -48,6 +76,20 @@ void LiveEstimator::onMessage(const lcm::ReceiveBuffer* rbuf, const std::string&
     ++status_.errors();
     spdlog::error("handler error on {}: {}", channel, e.what());
   }
+}
+
+bool LiveEstimator::writeCheckpoint(bool closed) {
+  Checkpoint c = node_.checkpoint();
+  c.closed = closed;
+  std::string error;
+  node_.markCheckpointed();
+  if (!writeCheckpointFile(checkpoint_, encodeCheckpoint(c), &error)) {
+    node_.countCheckpointError();
+    spdlog::error("checkpoint not written: {}", error);
+    return false;
+  }
+  node_.countCheckpointWritten();
+  return true;
 }
 
 void LiveEstimator::publishCounters() {
@@ -71,6 +113,7 @@ void LiveEstimator::runUntilStopped() {
     status_.tick();
   }
   node_.flush();
+  if (!checkpoint_.empty() && writeCheckpoint(true)) spdlog::info("checkpoint {} closed (clean stop)", checkpoint_);
   publishCounters();
   status_.setState("stopping");
   status_.tick(true);

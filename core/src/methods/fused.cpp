@@ -27,6 +27,8 @@ class FusedMethod : public EstimationMethod {
     out.emplace_back("fused_foot_updates", c.foot_updates);
     out.emplace_back("fused_bias_known", filter_.biasKnown() ? 1 : 0);
   }
+  void saveState(StateWriter& w) const override { filter_.save(w); }
+  bool restoreState(StateReader& r) override { return filter_.restore(r); }
 
  private:
   FusedFilter filter_;

@@ -14,6 +14,8 @@ class OdomMethod : public EstimationMethod {
     if (rebase) odom_.rebase(e);
     poses.push_back(odom_.update(e));
   }
+  void saveState(StateWriter& w) const override { odom_.save(w); }
+  bool restoreState(StateReader& r) override { return odom_.restore(r); }
 
  private:
   WheelOdometry odom_;
@@ -29,6 +31,8 @@ class GyroMethod : public EstimationMethod {
   }
   bool gyro(const GyroSample& g) override { return gyro_.addGyro(g); }
   void counters(NamedCounters& out) const override { out.emplace_back("gyro_bias_ready", gyro_.biasReady() ? 1 : 0); }
+  void saveState(StateWriter& w) const override { gyro_.save(w); }
+  bool restoreState(StateReader& r) override { return gyro_.restore(r); }
 
  private:
   GyroOdometry gyro_;
@@ -73,6 +77,8 @@ class FootMethod : public EstimationMethod {
     out.emplace_back("foot_not_planted", f.not_planted);
     out.emplace_back("foot_history_overflow", f.history_overflow);
   }
+  void saveState(StateWriter& w) const override { foot_.save(w); }
+  bool restoreState(StateReader& r) override { return foot_.restore(r); }
 
  private:
   FootReferenced foot_;

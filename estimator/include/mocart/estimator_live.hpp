@@ -8,6 +8,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <string>
 #include <vector>
 
 namespace mocart {
@@ -15,7 +16,10 @@ namespace mocart {
 class LiveEstimator {
  public:
   /// ack: publish ESTIMATOR_ACK (channel and seq of the input, handled count) after every input.
-  LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack);
+  /// checkpoint: the checkpoint file (empty: nothing persisted). One found at start is resumed if the first input
+  /// continues its session; the state is written there every estimator.checkpoint_interval_s of input time and,
+  /// marked closed, at a clean stop.
+  LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack, std::string checkpoint = {});
   ~LiveEstimator();
   LiveEstimator(const LiveEstimator&) = delete;
   LiveEstimator& operator=(const LiveEstimator&) = delete;
@@ -26,6 +30,8 @@ class LiveEstimator {
   /// The node's counters into STATUS (drops, seq gaps and bad values summed).
   void publishCounters();
   const EstimatorNode& node() const { return node_; }
+  /// Writes the checkpoint now (closed: the session ended cleanly). False if it could not be written (logged, counted).
+  bool writeCheckpoint(bool closed);
   StatusReporter& status() { return status_; }
 
  private:
@@ -33,6 +39,7 @@ class LiveEstimator {
   StatusReporter status_;
   EstimatorNode node_;
   bool ack_;
+  std::string checkpoint_;
   std::vector<lcm::Subscription*> subs_;
 };
 

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,14 +38,38 @@ class EstimatorNode {
   /// Every counter by name, for STATUS and end-of-run reports.
   std::vector<std::pair<std::string, int64_t>> counters() const;
 
+  // ---- Checkpoint and resume (docs/processes.md, Estimator).
+  /// The session so far: the estimator's state, each output channel's next seq, the resumes counted.
+  Checkpoint checkpoint() const;
+  /// A checkpoint found at start: resumed at the first sensor message if it continues its session (resumeRefusal)
+  /// and is not closed; otherwise the estimator starts fresh and resumeNote() says why.
+  void armResume(Checkpoint c);
+  /// Input time has advanced by estimator.checkpoint_interval_s since the last markCheckpointed() (or the start).
+  bool checkpointDue() const;
+  void markCheckpointed() { checkpointed_us_ = est_.newestProcessedUs(); }
+  void countCheckpointWritten() { ++checkpoints_written_; }
+  void countCheckpointError() { ++checkpoint_errors_; }
+  /// Whether the armed checkpoint was decided on (resumed or refused), and the log line saying which and why.
+  /// Cleared by takeResumeNote().
+  std::string takeResumeNote() { return std::exchange(resume_note_, std::string()); }
+  bool resumed() const { return resumed_; }
+  int64_t resumeGapUs() const { return resume_gap_us_; }
+
  private:
   void emit(const EstimatorOutputs& out);
+  void decideResume(Stream stream, int64_t seq, int64_t time_us);
 
+  EstimatorConfig cfg_;
   Estimator est_;
   Publish publish_;
   std::map<std::string, int64_t> seq_;
   std::pair<int64_t, int64_t> last_input_{0, -1};
   int64_t handled_ = 0, decode_errors_ = 0, published_ = 0;
+  std::optional<Checkpoint> armed_;
+  std::string resume_note_;
+  bool resumed_ = false;
+  int64_t resumes_ = 0, resume_gap_us_ = 0, checkpoints_written_ = 0, checkpoint_errors_ = 0;
+  int64_t checkpointed_us_;
 };
 
 }  // namespace mocart

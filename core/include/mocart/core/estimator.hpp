@@ -3,6 +3,7 @@
 // Pure: no bus, no files, no clock. Time comes only from the samples; the same code runs live, offline and in tests.
 #pragma once
 
+#include "mocart/core/checkpoint.hpp"
 #include "mocart/core/foot_reference.hpp"
 #include "mocart/core/fused.hpp"
 #include "mocart/core/input_gate.hpp"
@@ -48,6 +49,11 @@ struct EstimatorConfig {
   Method markers_method = Method::kFused;  ///< pose used to place markers in the world (MARKERS_WORLD)
   InputGateConfig gate;                    ///< which stamps and sequence numbers may enter the time order
   InputLimits limits;                      ///< which values are physically plausible
+  /// A checkpoint (live estimator with --checkpoint) is written every this much input time, s.
+  double checkpoint_interval_s = 0.2;
+  /// A restarted estimator resumes from its checkpoint only if its first input comes at most this long after the
+  /// checkpoint's newest input, s (resumeRefusal in checkpoint.hpp).
+  double resume_max_gap_s = 30.0;
 };
 
 struct WorldMarkers {
@@ -62,6 +68,11 @@ struct WorldMarkers {
 struct EstimatorOutputs {
   std::vector<CartPose> poses;
   std::vector<WorldMarkers> markers;
+  /// After a resume, with the first output of each method (and of the markers): how many outputs it missed while
+  /// the estimator was down, to be skipped in its channel's sequence numbers before publishing this output's
+  /// messages: the inputs of the stream that drives it missed since the checkpoint.
+  std::vector<std::pair<Method, int64_t>> seq_skips;
+  int64_t markers_seq_skip = 0;
   bool empty() const { return poses.empty() && markers.empty(); }
 };
 
@@ -96,6 +107,15 @@ class Estimator {
   NamedCounters methodCounters() const;
   const EstimatorConfig& config() const { return cfg_; }
   size_t held() const { return queue_.size() + gate_.held(); }
+  /// The state to resume from after a restart (checkpoint.hpp): inputs' last stamps and numbers, the last encoder
+  /// sample, every method's state and last pose. Whatever is held for time ordering is not in it.
+  EstimatorState checkpoint() const;
+  /// Continue from a checkpoint, on a fresh Estimator before its first input (the caller checks resumeRefusal with
+  /// that input). Every method continues from its state; the first output of each after the gap carries seq_skips.
+  /// False (the estimator unchanged) if a method's state does not fit.
+  bool resume(const EstimatorState& s);
+  /// Newest input stamp processed so far (INT64_MIN before the first), us.
+  int64_t newestProcessedUs() const { return released_us_; }
 
  private:
   using Key = std::tuple<int64_t, int, int64_t>;  // (time, stream, seq): the processing order
@@ -116,6 +136,14 @@ class Estimator {
   int rejected_run_ = 0;
   std::optional<EncoderSample> last_enc_;                   // the last encoder sample the methods were given
   std::vector<std::unique_ptr<EstimationMethod>> methods_;  // one per registry row with a factory
+  std::vector<const char*> method_names_;                   // their rows' names
+  // After resume(): the checkpoint's last sequence number per input, and what has not produced output since.
+  std::array<int64_t, kNumStreams> resume_seq_{};
+  std::set<Method> skip_pending_;
+  bool markers_skip_pending_ = false;
+  int cur_stream_ = 0;    // the input being processed
+  int64_t cur_seq_ = 0;   // and its sequence number
+  int64_t missedSince(int s) const;
   std::map<Key, EstimatorInput> queue_;
   // Per input: how far it is complete. A stream is complete up to the time of the last message before its first
   // missing sequence number; messages after a gap wait for it (reordering), or for the window (a real loss).

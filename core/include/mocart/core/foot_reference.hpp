@@ -5,6 +5,7 @@
 
 #include "mocart/core/kalman.hpp"
 #include "mocart/core/samples.hpp"
+#include "mocart/core/state_bytes.hpp"
 
 #include <cmath>
 #include <optional>
@@ -97,6 +98,11 @@ class FootReferenced {
   /// Rauch-Tung-Striebel over the recorded history: each frame's distance and speed from every measurement before
   /// and after it. Empty if nothing was recorded or the history overflowed.
   std::vector<FootSmoothedStep> smoothed() const;
+  /// Resumable state: the filter's (distance, speed) and covariance, the raw distance, the stance tracking and the
+  /// last frame, not the smoother history. The first frame after a restore is a frame gap (max_frame_gap_s): the
+  /// filter predicts across it with its speed and differencing restarts.
+  void save(StateWriter& w) const;
+  bool restore(StateReader& r);
 
  private:
   /// One foot in one frame (cart frame).

@@ -66,6 +66,12 @@ class FusedFilter {
   bool biasKnown() const { return bias_known_; }
   /// Bytes of history kept so far (smoother).
   size_t historyBytes() const;
+  /// Resumable state: x, P, the last encoder sample, the gyro, standstill and measurement windows and the owned foot
+  /// method, not the smoother's history. The first step after a restore spans the gap: its heading change comes from
+  /// the encoder differential (the gyro missed it), the bias and heading variances grow by the gap's random walks,
+  /// and the bias counts as known again only when its s.d. is back under the validity threshold.
+  void save(StateWriter& w) const;
+  bool restore(StateReader& r);
 
  private:
   CartPose pose(int64_t time_us, bool valid) const;
@@ -84,6 +90,7 @@ class FusedFilter {
   double gyro_angle_rad_ = 0.0, gyro_dt_s_ = 0.0, last_rate_radps_ = 0.0;
   bool have_gyro_ = false;
   bool bias_known_ = false;
+  bool across_gap_ = false;  // restored: the next step spans the restart's gap
   double distance_m_ = 0.0;
   // Standstill.
   double still_s_ = 0.0;

@@ -40,6 +40,8 @@ class SpeedKalman {
   double speed() const { return x_(kSpeed); }
   /// P, indexed by StateIndex: covariance()(kDistance, kDistance) is the distance variance, m^2.
   const Eigen::Matrix2d& covariance() const { return P_; }
+  /// Set x and P as state() and covariance() gave them (a resumed checkpoint).
+  void setState(const Eigen::Vector2d& x, const Eigen::Matrix2d& P) { x_ = x, P_ = P; }
   /// Normalised innovation of the last update attempt (in s.d.).
   double lastInnovationSigma() const { return last_nis_; }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "mocart/core/registry.hpp"
+#include "mocart/core/state_bytes.hpp"
 
 #include <cstdint>
 #include <string>
@@ -34,6 +35,12 @@ class EstimationMethod {
   virtual void finish(std::vector<CartPose>& poses) { (void)poses; }
   /// The method's own counters for STATUS and reports, appended by name.
   virtual void counters(NamedCounters& out) const { (void)out; }
+  /// The method's resumable state for a checkpoint (checkpoint.hpp): everything it needs to continue the session
+  /// after the estimator restarts (pose, filter state, last encoder sample), not the offline smoother's history.
+  virtual void saveState(StateWriter& w) const { (void)w; }
+  /// Continue from saveState's bytes after a restart: the next inputs follow a gap (those missed while the estimator
+  /// was down). False if the bytes do not fit; the estimator then starts fresh.
+  virtual bool restoreState(StateReader& r) { return (void)r, true; }
 };
 
 }  // namespace mocart

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "mocart/core/samples.hpp"
+#include "mocart/core/state_bytes.hpp"
 
 #include <optional>
 
@@ -46,6 +47,10 @@ class WheelOdometry {
   void rebase(const EncoderSample& s) {
     if (prev_) prev_ = s;
   }
+  /// Resumable state (the last sample used, the pose, the distance). After restore, the first sample gives the step
+  /// across the gap from the cumulative counts: distance exact, heading from the encoder differential.
+  void save(StateWriter& w) const;
+  bool restore(StateReader& r);
 
  private:
   WheelGeometry geom_;
@@ -83,7 +88,13 @@ class GyroOdometry {
     if (prev_enc_) prev_enc_ = s;
   }
   double bias() const { return bias_radps_; }
-  bool biasReady() const { return bias_ready_; }
+  /// The bias has been estimated at a standstill (and, after a resume, re-estimated at a standstill since).
+  bool biasReady() const { return bias_ready_ && !awaiting_bias_; }
+  /// Resumable state. After restore the first encoder step (across the gap, no gyro data for it) takes its heading
+  /// from the encoder differential; a method that had started moving then waits for the next standstill of
+  /// min_still_s to re-estimate the bias, its poses not valid until then.
+  void save(StateWriter& w) const;
+  bool restore(StateReader& r);
   double stillTime() const { return still_s_; }
 
  private:
@@ -104,6 +115,11 @@ class GyroOdometry {
   double pending_dt_s_ = 0.0;
   double last_rate_radps_ = 0.0;
   bool have_gyro_ = false;
+  // After a resume (restore): the next step spans the gap; the bias waits for a standstill.
+  bool across_gap_ = false;
+  bool awaiting_bias_ = false;
+  double rest_angle_rad_ = 0.0;  // raw angle and time of the current standstill, while awaiting the bias
+  double rest_s_ = 0.0;
 };
 
 }  // namespace mocart
