@@ -128,6 +128,69 @@ TEST(GyroOdometry, BiasFromInitialStandstillIsRemoved) {
   EXPECT_TRUE(p.valid);
 }
 
+TEST(GyroOdometry, ASessionThatStartsMovingNeverHasAValidGyroPose) {
+  // No initial standstill: the bias is never estimated, so the heading cannot be trusted (lcmtypes/README.md),
+  // though gyro data arrives; the pose itself is still computed (with a zero bias).
+  GyroOdometry g(geom(), GyroBiasConfig{1.0});
+  constexpr double kBiasRadps = 0.01;
+  constexpr int kSteps = 300;  // 3 s at 100 Hz, moving throughout
+  int64_t t = 0;
+  EXPECT_FALSE(g.update(enc(t, 0, 0)).valid);
+  CartPose p;
+  for (int i = 1; i <= kSteps; ++i) {
+    t += 10000;
+    GyroSample s;
+    s.time_us = t;
+    s.yaw_rate_radps = kBiasRadps;
+    s.dt_s = 0.01;
+    ASSERT_TRUE(g.addGyro(s));
+    p = g.update(enc(t, 16 * i, 16 * i));
+    ASSERT_FALSE(p.valid) << i;
+  }
+  EXPECT_FALSE(g.biasReady());
+  EXPECT_NEAR(p.yaw_rad, kBiasRadps * (kSteps - 1) * 0.01, 1e-9);  // the uncorrected bias, integrated
+}
+
+TEST(GyroOdometry, AfterARestoreTheBiasIsReestimatedAtTheNextStandstill) {
+  constexpr double kBias0 = 0.01, kBias1 = 0.012;  // rad/s: the bias drifted while the estimator was down
+  constexpr double kCountsPerM = 1000.0 / (kPi * 0.2);
+  GyroOdometry g(geom(), GyroBiasConfig{1.0});
+  int64_t t = 0, lc = 0, rc = 0;
+  auto step = [&](GyroOdometry& o, double rate, int64_t dl, int64_t dr) {
+    t += 10000;
+    GyroSample s;
+    s.time_us = t;
+    s.yaw_rate_radps = rate;
+    s.dt_s = 0.01;
+    o.addGyro(s);
+    lc += dl, rc += dr;
+    return o.update(enc(t, lc, rc));
+  };
+  g.update(enc(t, 0, 0));
+  for (int i = 0; i < 150; ++i) step(g, kBias0, 0, 0);
+  CartPose before;
+  for (int i = 0; i < 50; ++i) before = step(g, kBias0, 16, 16);
+  ASSERT_TRUE(before.valid);
+  StateWriter w;
+  g.save(w);
+  GyroOdometry r(geom(), GyroBiasConfig{1.0});
+  StateReader rd(w.data());
+  ASSERT_TRUE(r.restore(rd));
+  // Across a 1 s gap the encoders turned 0.1 rad to the left; the gyro saw none of it.
+  t += 1000000 - 10000;
+  const int64_t dl = 1000, dr = dl + static_cast<int64_t>(std::llround(0.1 * 0.5 * kCountsPerM));
+  const CartPose gap = step(r, kBias1, dl, dr);
+  EXPECT_NEAR(gap.yaw_rad - before.yaw_rad, static_cast<double>(dr - dl) / kCountsPerM / 0.5, 1e-12);
+  EXPECT_NEAR(gap.distance_m - before.distance_m, 0.5 * static_cast<double>(dl + dr) / kCountsPerM, 1e-12);
+  EXPECT_FALSE(gap.valid);
+  EXPECT_FALSE(r.biasReady());
+  for (int i = 0; i < 100; ++i) ASSERT_FALSE(step(r, kBias1, 16, 16).valid) << "moving, " << i;
+  for (int i = 0; i < 99; ++i) ASSERT_FALSE(step(r, kBias1, 0, 0).valid) << "still for less than 1 s, " << i;
+  EXPECT_TRUE(step(r, kBias1, 0, 0).valid);  // 1 s still: re-estimated
+  EXPECT_TRUE(r.biasReady());
+  EXPECT_NEAR(r.bias(), kBias1, 1e-12);
+}
+
 TEST(GyroOdometry, InvalidAndNonFiniteSamplesAreRejected) {
   GyroOdometry g(geom(), GyroBiasConfig{});
   GyroSample s;
