@@ -1,13 +1,13 @@
 # Integration tests: real processes on a real LCM bus inside private network namespaces, real logs.
 foreach(_t pipeline lockstep logplayer bad_input python_decode spy_types gyro_pty gyro_burst encoders_devices qtm_rt mocap_files
-           hostile_input)
+           hostile_input estimator_resume)
   add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
   set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 300 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 endforeach()
 # The bus tests each take the namespace's whole loopback; run them one at a time.
 set_tests_properties(integration.pipeline integration.lockstep integration.logplayer integration.gyro_pty integration.gyro_burst
                      integration.encoders_devices integration.qtm_rt integration.mocap_files integration.hostile_input
-                     PROPERTIES RUN_SERIAL TRUE)
+                     integration.estimator_resume PROPERTIES RUN_SERIAL TRUE)
 # The recorder's tests use the benchmark's paced publisher (bench/bench_publisher.cpp).
 if(MOCART_BUILD_BENCH)
   foreach(_t recorder recorder_restart recorder_split recorder_diskfull)
