@@ -78,8 +78,8 @@ DecodedCheckpoint decodeCheckpoint(const uint8_t* p, size_t n) {
   if (!std::equal(kMagic, kMagic + 4, p)) return d.error = "not a mocart estimator checkpoint (bad magic)", d;
   const uint32_t version = le32(p + 4);
   if (version != kCheckpointVersion) {
-    d.error = "version " + std::to_string(version) + ", this estimator reads version " +
-              std::to_string(kCheckpointVersion);
+    d.error =
+        "version " + std::to_string(version) + ", this estimator reads version " + std::to_string(kCheckpointVersion);
     return d;
   }
   const uint64_t len = le64(p + 8);

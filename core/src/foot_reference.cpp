@@ -424,8 +424,8 @@ bool FootReferenced::restore(StateReader& r) {
   for (double& v : init_speeds_) v = r.f64();
   init_foot_ = foot();
   FootCounters& c = counters_;
-  for (int64_t* v : {&c.frames, &c.frames_without_stance, &c.gated, &c.reacquired, &c.stance_corrected,
-                     &c.frame_gaps, &c.not_planted, &c.history_overflow})
+  for (int64_t* v : {&c.frames, &c.frames_without_stance, &c.gated, &c.reacquired, &c.stance_corrected, &c.frame_gaps,
+                     &c.not_planted, &c.history_overflow})
     *v = r.i64();
   history_.clear();  // the smoother's history is offline only: it starts again after a resume
   return r.ok();

@@ -1,8 +1,8 @@
 // mocart-estimator: subscribes to ENCODERS, GYRO, MOCAP; publishes CART_POSE_* and MARKERS_WORLD
 // (docs/processes.md, Estimator). Logic: mocart/estimator_live.hpp.
+#include "mocart/checkpoint_file.hpp"
 #include "mocart/cli.hpp"
 #include "mocart/config.hpp"
-#include "mocart/checkpoint_file.hpp"
 #include "mocart/estimator_live.hpp"
 
 #include <spdlog/spdlog.h>

@@ -25,7 +25,7 @@ constexpr uint64_t kSeed = 11;
 constexpr int64_t kStartUs = 1700000000000000;
 constexpr double kGapS = 1.0;               // inputs lost while the estimator is down
 constexpr double kLostAfterCkptS = 0.15;    // inputs processed after the last checkpoint, lost with the crash
-constexpr double kDistanceTolM = 0.05;     // the brief's tolerance on the final distance
+constexpr double kDistanceTolM = 0.05;      // the brief's tolerance on the final distance
 constexpr double kFootDistanceTolM = 0.25;  // foot predicts across the gap with its speed (a 1 s frame gap)
 
 int64_t timeOf(const EstimatorInput& in) {
@@ -296,7 +296,7 @@ TEST(Checkpoint, OutputSequenceNumbersContinueWithAGapOfTheMissedInputs) {
   for (const char* ch : {"CART_POSE_ODOM", "CART_POSE_GYRO", "CART_POSE_FUSED"}) {
     ASSERT_FALSE(after.seq[ch].empty()) << ch;
     EXPECT_EQ(after.seq[ch].front(), next[ch] + missed_encoders) << ch;  // the rule of lcmtypes/README.md
-    EXPECT_GT(after.seq[ch].front(), before.seq[ch].back()) << ch;     // never back, never repeated
+    EXPECT_GT(after.seq[ch].front(), before.seq[ch].back()) << ch;       // never back, never repeated
     for (size_t k = 1; k < after.seq[ch].size(); ++k) ASSERT_EQ(after.seq[ch][k], after.seq[ch][k - 1] + 1) << ch;
   }
   for (const char* ch : {"CART_POSE_FOOT", "CART_POSE_FOOT_RAW", "MARKERS_WORLD"}) {

@@ -21,8 +21,8 @@ constexpr uint32_t kCheckpointVersion = 1;
 
 /// What core's Estimator needs to continue (Estimator::checkpoint / resume).
 struct EstimatorState {
-  int64_t newest_us = 0;    ///< newest input stamp seen, us
-  int64_t released_us = 0;  ///< how far the time order had processed, us
+  int64_t newest_us = 0;                                 ///< newest input stamp seen, us
+  int64_t released_us = 0;                               ///< how far the time order had processed, us
   std::array<int64_t, kNumStreams> last_processed_us{};  ///< per input: stamp of the last processed sample, us
   std::array<int64_t, kNumStreams> last_seq{};           ///< per input: its sequence number (INT64_MIN: none)
   std::optional<EncoderSample> last_enc;                 ///< the last encoder sample the methods were given
@@ -51,7 +51,9 @@ struct DecodedCheckpoint {
   std::string error;  ///< why there is none: truncated, bad magic, wrong version, checksum, malformed
 };
 DecodedCheckpoint decodeCheckpoint(const uint8_t* p, size_t n);
-inline DecodedCheckpoint decodeCheckpoint(const std::vector<uint8_t>& b) { return decodeCheckpoint(b.data(), b.size()); }
+inline DecodedCheckpoint decodeCheckpoint(const std::vector<uint8_t>& b) {
+  return decodeCheckpoint(b.data(), b.size());
+}
 
 /// Does the first input after a restart continue the checkpointed session? It does when its sequence number is
 /// larger than the last one its stream gave before the checkpoint (same numbering: not a restarted sensor) and its

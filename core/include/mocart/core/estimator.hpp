@@ -141,8 +141,8 @@ class Estimator {
   std::array<int64_t, kNumStreams> resume_seq_{};
   std::set<Method> skip_pending_;
   bool markers_skip_pending_ = false;
-  int cur_stream_ = 0;    // the input being processed
-  int64_t cur_seq_ = 0;   // and its sequence number
+  int cur_stream_ = 0;   // the input being processed
+  int64_t cur_seq_ = 0;  // and its sequence number
   int64_t missedSince(int s) const;
   std::map<Key, EstimatorInput> queue_;
   // Per input: how far it is complete. A stream is complete up to the time of the last message before its first

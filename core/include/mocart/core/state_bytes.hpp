@@ -91,8 +91,7 @@ class StateReader {
   /// A count of items each at least min_item_bytes long: fails (0) if they cannot fit in what is left.
   size_t count(size_t min_item_bytes) {
     const int64_t n = i64();
-    if (n < 0 || (min_item_bytes > 0 && static_cast<uint64_t>(n) > remaining() / min_item_bytes))
-      return ok_ = false, 0;
+    if (n < 0 || (min_item_bytes > 0 && static_cast<uint64_t>(n) > remaining() / min_item_bytes)) return ok_ = false, 0;
     return static_cast<size_t>(n);
   }
   template <int R, int C>
