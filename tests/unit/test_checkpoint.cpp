@@ -166,6 +166,39 @@ TEST(Checkpoint, CorruptTruncatedAndWrongVersionBytesAreRefused) {
   EXPECT_FALSE(decodeCheckpoint(magic).checkpoint);
 }
 
+TEST(Checkpoint, DamagedPayloadsWithAValidChecksumNeverCrashTheDecoderOrTheResume) {
+  // What the checksum cannot catch (a bug, a hand-edited file): every byte of the payload changed in turn, the
+  // checksum recomputed. Decoding either fails cleanly or gives a state the estimator resumes from or refuses.
+  const Session s;
+  Estimator est(s.ec());
+  for (size_t i = 0; i < s.in.size() / 2; ++i) est.push(s.in[i]);
+  const std::vector<uint8_t> good = encodeCheckpoint(Checkpoint{false, est.checkpoint(), {{"CART_POSE_ODOM", 7}}, 0});
+  constexpr size_t kHeader = 16, kCrc = 4;
+  constexpr size_t kResumeEvery = 13;  // resuming is slower than decoding: every 13th damaged byte
+  int decoded = 0, refused = 0;
+  for (size_t k = kHeader; k + kCrc < good.size(); ++k) {
+    std::vector<uint8_t> b = good;
+    b[k] ^= 0xA5;
+    const uint32_t crc = crc32(b.data(), b.size() - kCrc);
+    putLe32(&b[b.size() - kCrc], crc);
+    const DecodedCheckpoint d = decodeCheckpoint(b);
+    if (!d.checkpoint) {
+      ++refused;
+      EXPECT_FALSE(d.error.empty());
+      continue;
+    }
+    ++decoded;
+    if (k % kResumeEvery == 0) {
+      Estimator e(s.ec());
+      if (e.resume(d.checkpoint->estimator)) {
+        for (size_t i = s.in.size() / 2 + 300; i < s.in.size() / 2 + 400; ++i) e.push(s.in[i]);
+      }
+    }
+  }
+  EXPECT_GT(decoded, 0);
+  EXPECT_GT(refused, 0);
+}
+
 TEST(Checkpoint, AStateThatDoesNotFitLeavesTheEstimatorFresh) {
   const Session s;
   Estimator est(s.ec());
@@ -275,14 +308,18 @@ TEST(Checkpoint, OutputSequenceNumbersContinueWithAGapOfTheMissedInputs) {
   }
   ASSERT_TRUE(ckpt);
   // Encoder messages the restarted estimator never sees: those after the checkpoint's last one, up to its return.
-  int64_t last_enc_seq = -1, first_enc_seq_after = -1;
-  last_enc_seq = ckpt->estimator.last_seq[static_cast<size_t>(Stream::kEncoders)];
+  const int64_t last_enc_seq = ckpt->estimator.last_seq[static_cast<size_t>(Stream::kEncoders)];
+  const int64_t last_mocap_seq = ckpt->estimator.last_seq[static_cast<size_t>(Stream::kMocap)];
+  int64_t first_enc_seq_after = -1, first_mocap_seq_after = -1;
   while (i < ev.size() && ev[i].utime < back_us) ++i;
   EstimatorNode b(s.ec(), recorder(after));
   b.armResume(*ckpt);
   for (; i < ev.size(); ++i) {
     if (first_enc_seq_after < 0 && ev[i].channel == channels::kEncoders) {
       first_enc_seq_after = decode<encoders_t>(ev[i].bytes.data(), ev[i].bytes.size())->seq;
+    }
+    if (first_mocap_seq_after < 0 && ev[i].channel == channels::kMocap) {
+      first_mocap_seq_after = decode<mocap_frame_t>(ev[i].bytes.data(), ev[i].bytes.size())->seq;
     }
     b.handle(ev[i].channel, ev[i].bytes.data(), ev[i].bytes.size());
   }
@@ -299,10 +336,12 @@ TEST(Checkpoint, OutputSequenceNumbersContinueWithAGapOfTheMissedInputs) {
     EXPECT_GT(after.seq[ch].front(), before.seq[ch].back()) << ch;       // never back, never repeated
     for (size_t k = 1; k < after.seq[ch].size(); ++k) ASSERT_EQ(after.seq[ch][k], after.seq[ch][k - 1] + 1) << ch;
   }
+  const int64_t missed_frames = first_mocap_seq_after - last_mocap_seq - 1;
+  ASSERT_GT(missed_frames, 50);
   for (const char* ch : {"CART_POSE_FOOT", "CART_POSE_FOOT_RAW", "MARKERS_WORLD"}) {
     ASSERT_FALSE(after.seq[ch].empty()) << ch;
+    EXPECT_EQ(after.seq[ch].front(), next[ch] + missed_frames) << ch;
     EXPECT_GT(after.seq[ch].front(), before.seq[ch].back()) << ch;
-    EXPECT_GT(after.seq[ch].front(), next[ch]) << ch;
   }
   int64_t resumes = -1, gap_us = -1;
   for (const auto& [k, v] : b.counters()) {
