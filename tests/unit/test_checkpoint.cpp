@@ -116,6 +116,9 @@ TEST(Checkpoint, BytesRoundTrip) {
   const DecodedCheckpoint d = decodeCheckpoint(bytes);
   ASSERT_TRUE(d.checkpoint) << d.error;
   EXPECT_EQ(encodeCheckpoint(*d.checkpoint), bytes);
+  constexpr size_t kMaxBytes = 16384;  // written every 0.2 s of input time: it must stay small
+  EXPECT_LT(bytes.size(), kMaxBytes);
+  std::printf("checkpoint of a straight_20m session half-way: %zu bytes\n", bytes.size());
   EXPECT_FALSE(d.checkpoint->closed);
   EXPECT_EQ(d.checkpoint->resumes, 2);
   ASSERT_EQ(d.checkpoint->output_seq.size(), 2u);

@@ -3,12 +3,15 @@
 #include "test_tools_util.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/checkpoint_file.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/estimator_live.hpp"
 #include "mocart/seq.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cstdio>
 #include <mocart/estimator_ack_t.hpp>
 
 using namespace mocart;
@@ -60,4 +63,61 @@ TEST(ToolsEstimator, AnUndecodableMessageIsCountedNotThrown) {
   EXPECT_EQ(est.status().in(), 1);
   EXPECT_EQ(est.status().errors(), 1);
   EXPECT_EQ(est.node().decodeErrors(), 1);
+}
+
+namespace {
+int64_t counter(const LiveEstimator& est, const std::string& name) {
+  for (const auto& [k, v] : est.node().counters())
+    if (k == name) return v;
+  return -1;
+}
+}  // namespace
+
+TEST(ToolsEstimator, WritesItsCheckpointEveryIntervalOfInputTimeAndClosesItAtAStop) {
+  const std::string path = ::testing::TempDir() + "mocart_live_ckpt_test.ckpt";
+  std::remove(path.c_str());
+  lcm::LCM bus("memq://");
+  ASSERT_TRUE(bus.good());
+  EstimatorConfig cfg = loadSessionConfig("").estimator;
+  LiveEstimator est(bus, cfg, /*ack=*/false, path);
+  constexpr int kInputs = 1500;  // about 5 s of input time at 300 messages/s
+  int64_t first_us = -1, last_us = -1;
+  int sent = 0;
+  for (const auto& e : test::simulated("straight_20m", 2)) {
+    if (!channels::isSensorChannel(e.channel)) continue;
+    bus.publish(e.channel, e.bytes.data(), static_cast<unsigned>(e.bytes.size()));
+    if (first_us < 0) first_us = e.utime;
+    last_us = e.utime;
+    if (++sent == kInputs) break;
+  }
+  while (bus.handleTimeout(0) > 0) {}
+  // One checkpoint per checkpoint_interval_s of input time processed (the time order holds the newest 0.2 s back).
+  const double span_s = usToSeconds(last_us - first_us);
+  const int64_t expected = static_cast<int64_t>(span_s / cfg.checkpoint_interval_s);
+  EXPECT_NEAR(static_cast<double>(counter(est, "checkpoints_written")), static_cast<double>(expected), 2.0);
+  bool missing = false;
+  std::string error;
+  auto bytes = readCheckpointFile(path, &missing, &error);
+  ASSERT_TRUE(bytes) << error;
+  DecodedCheckpoint d = decodeCheckpoint(*bytes);
+  ASSERT_TRUE(d.checkpoint) << d.error;
+  EXPECT_FALSE(d.checkpoint->closed);
+  ASSERT_TRUE(est.writeCheckpoint(/*closed=*/true));
+  bytes = readCheckpointFile(path, &missing, &error);
+  d = decodeCheckpoint(*bytes);
+  ASSERT_TRUE(d.checkpoint) << d.error;
+  EXPECT_TRUE(d.checkpoint->closed);
+  EXPECT_EQ(counter(est, "checkpoint_errors"), 0);
+  std::remove(path.c_str());
+}
+
+TEST(ToolsEstimator, ACorruptCheckpointIsCountedAndTheEstimatorStartsFresh) {
+  const std::string path = ::testing::TempDir() + "mocart_live_ckpt_corrupt.ckpt";
+  std::string error;
+  ASSERT_TRUE(writeCheckpointFile(path, std::vector<uint8_t>(64, 0x42), &error)) << error;
+  lcm::LCM bus("memq://");
+  LiveEstimator est(bus, loadSessionConfig("").estimator, /*ack=*/false, path);
+  EXPECT_EQ(counter(est, "checkpoint_errors"), 1);
+  EXPECT_EQ(counter(est, "resumes"), 0);
+  std::remove(path.c_str());
 }
