@@ -226,7 +226,8 @@ void Estimator::processEncoders(const EncoderSample& e, bool restart, EstimatorO
 int64_t Estimator::missedSince(int s) const {
   const int64_t last = resume_seq_[static_cast<size_t>(s)];
   if (last == kNever || cur_seq_ <= last) return 0;
-  return std::min<int64_t>(satSub(satSub(cur_seq_, last), 1), cfg_.gate.max_seq_jump);
+  // cur_seq_ passed the input gate (a lone wild number never does), so the difference is the messages missed.
+  return satSub(satSub(cur_seq_, last), 1);
 }
 
 EstimatorState Estimator::checkpoint() const {

@@ -295,12 +295,13 @@ EstimatorNode::Publish recorder(Published& p) {
 }
 }  // namespace
 
-TEST(Checkpoint, OutputSequenceNumbersContinueWithAGapOfTheMissedInputs) {
+namespace {
+void checkSeqContinuity(double crash_s, double gap_s) {
   const Session s;
   const std::vector<SimEvent> ev = simEvents(s.sc, kSimEncoders | kSimGyro | kSimMocap, 1.0);
   const int64_t t0 = ev.front().utime;
-  const int64_t ckpt_us = t0 + secondsToUs(9.85), crash_us = t0 + secondsToUs(10.0);
-  const int64_t back_us = crash_us + secondsToUs(kGapS);
+  const int64_t ckpt_us = t0 + secondsToUs(crash_s - kLostAfterCkptS), crash_us = t0 + secondsToUs(crash_s);
+  const int64_t back_us = crash_us + secondsToUs(gap_s);
   Published before, after;
   EstimatorNode a(s.ec(), recorder(before));
   std::optional<Checkpoint> ckpt;
@@ -330,7 +331,7 @@ TEST(Checkpoint, OutputSequenceNumbersContinueWithAGapOfTheMissedInputs) {
   EXPECT_TRUE(b.resumed());
   EXPECT_NE(b.takeResumeNote().find("resumed"), std::string::npos);
   const int64_t missed_encoders = first_enc_seq_after - last_enc_seq - 1;
-  ASSERT_GT(missed_encoders, 50);  // about 1.15 s at 100 Hz
+  ASSERT_GT(missed_encoders, 50 * gap_s);  // at 100 Hz
   std::map<std::string, int64_t> next;
   for (const auto& [ch, n] : ckpt->output_seq) next[ch] = n;
   for (const char* ch : {"CART_POSE_ODOM", "CART_POSE_GYRO", "CART_POSE_FUSED"}) {
@@ -340,7 +341,7 @@ TEST(Checkpoint, OutputSequenceNumbersContinueWithAGapOfTheMissedInputs) {
     for (size_t k = 1; k < after.seq[ch].size(); ++k) ASSERT_EQ(after.seq[ch][k], after.seq[ch][k - 1] + 1) << ch;
   }
   const int64_t missed_frames = first_mocap_seq_after - last_mocap_seq - 1;
-  ASSERT_GT(missed_frames, 50);
+  ASSERT_GT(missed_frames, 50 * gap_s);
   for (const char* ch : {"CART_POSE_FOOT", "CART_POSE_FOOT_RAW", "MARKERS_WORLD"}) {
     ASSERT_FALSE(after.seq[ch].empty()) << ch;
     EXPECT_EQ(after.seq[ch].front(), next[ch] + missed_frames) << ch;
@@ -352,7 +353,15 @@ TEST(Checkpoint, OutputSequenceNumbersContinueWithAGapOfTheMissedInputs) {
     if (k == "resume_gap_us") gap_us = v;
   }
   EXPECT_EQ(resumes, 1);
-  EXPECT_NEAR(usToSeconds(gap_us), kGapS + 0.15, 0.05);
+  EXPECT_NEAR(usToSeconds(gap_us), gap_s + kLostAfterCkptS, 0.05);
+}
+}  // namespace
+
+TEST(Checkpoint, OutputSequenceNumbersContinueWithAGapOfTheMissedInputs) {
+  checkSeqContinuity(10.0, kGapS);
+  // A gap longer than the input gate's max_seq_jump (1000 messages at 100 Hz): still the exact count.
+  constexpr double kLongGapS = 19.0;
+  checkSeqContinuity(2.0, kLongGapS);
 }
 
 TEST(Checkpoint, AClosedCheckpointOrANewNumberingStartsFresh) {

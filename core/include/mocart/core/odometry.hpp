@@ -81,7 +81,8 @@ class GyroOdometry {
   bool addGyro(const GyroSample& s);
   /// Feed encoder samples in time order (after every gyro sample up to the same instant). Returns the pose after
   /// this sample; always a value. The first sample sets the origin and gives a pose marked not valid; later poses are
-  /// valid once the heading can be trusted (moving with gyro data, or still for min_still_s).
+  /// valid once the heading can be trusted: the bias estimated at the initial standstill (min_still_s; a session
+  /// that starts moving never has one), with gyro data; after a restore, once re-estimated at a standstill.
   CartPose update(const EncoderSample& s);
   /// As WheelOdometry::rebase; the gyro keeps integrating the heading across the jump.
   void rebase(const EncoderSample& s) {
