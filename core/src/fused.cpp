@@ -111,66 +111,54 @@ CartPose FusedFilter::update(const EncoderSample& e, bool rebase) {
   Mat Q = Mat::Zero();
   Q(kFbias, kFbias) = rrw * rrw * std::max(dt, T);
   double ds = 0.0, dyaw = 0.0;
+  // A step of ds along the mean heading with heading change dyaw: the Jacobians both kinds of step share, the noise
+  // var_yaw on the heading change and each wheel's rolling noise on the distance. Returns (cos, sin) of the mean
+  // heading.
+  auto step = [&](double var_yaw) {
+    const double mid = x_(kFyaw) + 0.5 * dyaw;
+    const double c = std::cos(mid), s = std::sin(mid);
+    F(kFx, kFyaw) = -ds * s;
+    F(kFy, kFyaw) = ds * c;
+    F(kFx, kFwheelScale) = c * ds_enc;
+    F(kFy, kFwheelScale) = s * ds_enc;
+    const double roll2 = cfg_.roll_noise_m_per_sqrt_m * cfg_.roll_noise_m_per_sqrt_m;
+    const double var_ds = 0.25 * roll2 * (std::abs(w.left_m) + std::abs(w.right_m));
+    Eigen::Matrix<double, kFusedStates, 2> G = Eigen::Matrix<double, kFusedStates, 2>::Zero();
+    G(kFx, 0) = c;
+    G(kFy, 0) = s;
+    G(kFx, 1) = -0.5 * ds * s;
+    G(kFy, 1) = 0.5 * ds * c;
+    G(kFyaw, 1) = 1.0;
+    Q += G * Eigen::Vector2d(var_ds, var_yaw).asDiagonal() * G.transpose();
+    x_(kFx) += ds * c;
+    x_(kFy) += ds * s;
+    x_(kFyaw) += dyaw;
+    return std::pair<double, double>(c, s);
+  };
   if (!zupt && across_gap) {
     // Across the gap the gyro saw only the last part: the heading change is the encoders' (scrubbing and rolling
     // noise), plus the gyro's random walks over the gap; the bias variance grows by its random walk (Q above).
     dyaw = enc_dyaw;
     ds = (1.0 + x_(kFwheelScale)) * ds_enc;
-    const double mid = x_(kFyaw) + 0.5 * dyaw;
-    const double c = std::cos(mid), s = std::sin(mid);
-    F(kFx, kFyaw) = -ds * s;
-    F(kFy, kFyaw) = ds * c;
-    F(kFx, kFwheelScale) = c * ds_enc;
-    F(kFy, kFwheelScale) = s * ds_enc;
     const double b = wheels_.separation_m;
     const double roll2 = cfg_.roll_noise_m_per_sqrt_m * cfg_.roll_noise_m_per_sqrt_m;
-    const double var_ds = 0.25 * roll2 * (std::abs(w.left_m) + std::abs(w.right_m));
-    const double var_yaw = roll2 * (std::abs(w.left_m) + std::abs(w.right_m)) / (b * b) +
-                           std::pow(cfg_.scrub_fraction * enc_dyaw, 2) + sf * sf * arw * arw * dt +
-                           sf * sf * rrw * rrw * dt * dt * dt / 3.0;
-    Eigen::Matrix<double, kFusedStates, 2> G = Eigen::Matrix<double, kFusedStates, 2>::Zero();
-    G(kFx, 0) = c;
-    G(kFy, 0) = s;
-    G(kFx, 1) = -0.5 * ds * s;
-    G(kFy, 1) = 0.5 * ds * c;
-    G(kFyaw, 1) = 1.0;
-    Q += G * Eigen::Vector2d(var_ds, var_yaw).asDiagonal() * G.transpose();
-    x_(kFx) += ds * c;
-    x_(kFy) += ds * s;
-    x_(kFyaw) += dyaw;
+    step(roll2 * (std::abs(w.left_m) + std::abs(w.right_m)) / (b * b) + std::pow(cfg_.scrub_fraction * enc_dyaw, 2) +
+         sf * sf * arw * arw * dt + sf * sf * rrw * rrw * dt * dt * dt / 3.0);
   } else if (!zupt) {
     const double g = 1.0 + x_(kFgyroScale);
     const double u = A - x_(kFbias) * T;
     dyaw = sf * g * u;
     ds = (1.0 + x_(kFwheelScale)) * ds_enc;
-    const double mid = x_(kFyaw) + 0.5 * dyaw;
-    const double c = std::cos(mid), s = std::sin(mid);
+    // Noise: the gyro's angle random walk on the heading change, each wheel's rolling noise on the distance.
+    const auto [c, s] = step(sf * sf * arw * arw * T);
     // d(dyaw)/d(bias, gyro scale); d(ds)/d(wheel scale).
     const double dyaw_db = -sf * g * T, dyaw_dg = sf * u;
-    F(kFx, kFyaw) = -ds * s;
-    F(kFy, kFyaw) = ds * c;
     F(kFx, kFbias) = -0.5 * ds * s * dyaw_db;
     F(kFy, kFbias) = 0.5 * ds * c * dyaw_db;
     F(kFx, kFgyroScale) = -0.5 * ds * s * dyaw_dg;
     F(kFy, kFgyroScale) = 0.5 * ds * c * dyaw_dg;
-    F(kFx, kFwheelScale) = c * ds_enc;
-    F(kFy, kFwheelScale) = s * ds_enc;
     F(kFyaw, kFbias) = dyaw_db;
     F(kFyaw, kFgyroScale) = dyaw_dg;
-    // Noise: the gyro's angle random walk on the heading change, each wheel's rolling noise on the distance.
-    const double var_yaw = sf * sf * arw * arw * T;
-    const double roll2 = cfg_.roll_noise_m_per_sqrt_m * cfg_.roll_noise_m_per_sqrt_m;
-    const double var_ds = 0.25 * roll2 * (std::abs(w.left_m) + std::abs(w.right_m));
-    Eigen::Matrix<double, kFusedStates, 2> G = Eigen::Matrix<double, kFusedStates, 2>::Zero();
-    G(kFx, 0) = c;
-    G(kFy, 0) = s;
-    G(kFx, 1) = -0.5 * ds * s;
-    G(kFy, 1) = 0.5 * ds * c;
-    G(kFyaw, 1) = 1.0;
-    Q += G * Eigen::Vector2d(var_ds, var_yaw).asDiagonal() * G.transpose();
-    x_(kFx) += ds * c;
-    x_(kFy) += ds * s;
-    x_(kFyaw) += dyaw;
   }
   P_ = F * P_ * F.transpose() + Q;
   distance_m_ += ds;

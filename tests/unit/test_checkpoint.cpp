@@ -10,6 +10,8 @@
 #include "mocart/estimator_node.hpp"
 #include "mocart/sim_events.hpp"
 
+#include "test_sim_inputs.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -32,16 +34,7 @@ int64_t timeOf(const EstimatorInput& in) {
   return std::visit([](const auto& s) { return s.time_us; }, in);
 }
 
-std::vector<EstimatorInput> inputs(const sim::Scenario& sc) {
-  std::vector<std::pair<int64_t, EstimatorInput>> v;
-  for (auto& e : sc.encoders()) v.push_back({e.time_us, e});
-  for (auto& e : sc.gyro()) v.push_back({e.time_us, e});
-  for (auto& e : sc.mocap()) v.push_back({e.time_us, e});
-  std::stable_sort(v.begin(), v.end(), [](auto& a, auto& b) { return a.first < b.first; });
-  std::vector<EstimatorInput> out;
-  for (auto& x : v) out.push_back(std::move(x.second));
-  return out;
-}
+std::vector<EstimatorInput> inputs(const sim::Scenario& sc) { return test::simInputs(sc); }
 
 struct Session {
   sim::ScenarioConfig cfg = sim::namedScenario("straight_20m");

@@ -4,6 +4,8 @@
 #include "mocart/core/metrics.hpp"
 #include "mocart/core/sim/scenario.hpp"
 
+#include "test_sim_inputs.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,16 +22,7 @@ struct RunResult {
   double length = 0;
 };
 
-std::vector<EstimatorInput> inputs(const sim::Scenario& sc) {
-  std::vector<std::pair<int64_t, EstimatorInput>> v;
-  for (auto& e : sc.encoders()) v.push_back({e.time_us, e});
-  for (auto& e : sc.gyro()) v.push_back({e.time_us, e});
-  for (auto& e : sc.mocap()) v.push_back({e.time_us, e});
-  std::stable_sort(v.begin(), v.end(), [](auto& a, auto& b) { return a.first < b.first; });
-  std::vector<EstimatorInput> out;
-  for (auto& x : v) out.push_back(std::move(x.second));
-  return out;
-}
+std::vector<EstimatorInput> inputs(const sim::Scenario& sc) { return test::simInputs(sc); }
 
 RunResult runAll(Estimator& est, const std::vector<EstimatorInput>& in) {
   RunResult r;
