@@ -31,7 +31,7 @@ CartPose readPose(StateReader& r) {
   for (double* v : {&p.x_m, &p.y_m, &p.yaw_rad, &p.forward_speed_mps, &p.yaw_rate_radps}) *v = r.f64();
   for (double& v : p.covariance) v = r.f64();
   p.distance_m = r.f64();
-  p.stale_inputs = static_cast<int32_t>(r.i64());
+  p.stale_inputs = r.i32in64();
   p.valid = r.boolean();
   return p;
 }

@@ -414,7 +414,7 @@ bool FootReferenced::restore(StateReader& r) {
   stance_ = foot();
   raw_distance_m_ = r.f64(), raw_speed_mps_ = r.f64();
   time_us_ = r.i64(), first_time_us_ = r.i64();
-  consecutive_rejects_ = static_cast<int>(r.i64());
+  consecutive_rejects_ = r.i32in64();
   accepted_total_ = r.i64(), stance_seen_us_ = r.i64();
   for (int i = 0; i < 2; ++i) {
     contact_us_[i] = r.i64(), was_grounded_[i] = r.boolean(), stance_s_[i] = r.f64(), floor_z_[i] = r.f64();

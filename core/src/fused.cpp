@@ -339,7 +339,7 @@ bool FusedFilter::restore(StateReader& r) {
   zupt_dt_s_ = r.f64();
   for (double* v : {&win_enc_yaw_rad_, &win_gyro_rad_, &win_gyro_dt_s_, &win_abs_travel_m_, &win_dist_m_}) *v = r.f64();
   foot_sum_mps_ = r.f64(), foot_dt_s_ = r.f64(), foot_enc_m_ = r.f64();
-  foot_n_ = static_cast<int>(r.i64());
+  foot_n_ = r.i32in64();
   FusedCounters& c = counters_;
   for (int64_t* v : {&c.zupt_updates, &c.stops, &c.heading_updates, &c.foot_updates}) *v = r.i64();
   const std::vector<uint8_t> fb = r.bytes();

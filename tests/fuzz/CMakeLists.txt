@@ -25,7 +25,8 @@ set(_fuzz_targets
   wire_decode:mocart_common
   estimator_node:mocart_estimator_node
   log_reader:mocart_common
-  config:mocart_common)
+  config:mocart_common
+  checkpoint:mocart_core)
 
 if(MOCART_BUILD_FUZZ)
   add_custom_target(mocart_fuzz)
@@ -61,7 +62,7 @@ endforeach()
 # The seed corpus generator (run by hand: build/bin/fuzz_make_seeds tests/fuzz/corpus).
 if(MOCART_BUILD_TESTS)
   add_executable(fuzz_make_seeds make_seeds.cpp)
-  target_link_libraries(fuzz_make_seeds PRIVATE mocart_driver_protocols mocart_common mocart_warnings)
+  target_link_libraries(fuzz_make_seeds PRIVATE mocart_driver_protocols mocart_common mocart_core mocart_warnings)
   target_compile_definitions(fuzz_make_seeds PRIVATE MOCART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 

@@ -9,11 +9,14 @@
 #include "mcu_protocol.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/bytes.hpp"
+#include "mocart/core/checkpoint.hpp"
+#include "mocart/core/estimator.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/sim_events.hpp"
 #include "qtm_protocol.hpp"
 
 #include <ezc3d/ezc3d_all.h>
+#include <mocart/cart_session_t.hpp>
 #include <mocart/clock_ping_t.hpp>
 #include <mocart/clock_pong_t.hpp>
 #include <mocart/estimator_ack_t.hpp>
@@ -21,6 +24,7 @@
 #include <mocart/session_info_t.hpp>
 #include <mocart/status_t.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -288,6 +292,9 @@ int main(int argc, char** argv) {
   rb.data = hex(kKvh1);
   rb.num_bytes = static_cast<int32_t>(rb.data.size());
   put("wire_decode", "raw_bytes_t", body(10, rb));
+  cart_session_t cs{};
+  cs.utime = 1, cs.cart = "lab-cart", cs.session_id = "20261215-031502", cs.start_utime = 2, cs.state = "running";
+  put("wire_decode", "cart_session_t", body(11, cs));
   clock_ping_t cping{};
   cping.utime = 1, cping.nonce = 2, cping.process = "ESTIMATOR", cping.host = "cart-b", cping.pid = 7;
   put("wire_decode", "clock_ping_t", body(12, cping));
@@ -295,6 +302,24 @@ int main(int argc, char** argv) {
   cpong.utime = 4, cpong.ping_utime = 1, cpong.recv_utime = 3, cpong.nonce = 2, cpong.process = "ESTIMATOR";
   cpong.host = "cart-b", cpong.pid = 7, cpong.reference_host = "cart-a", cpong.reference_pid = 9;
   put("wire_decode", "clock_pong_t", body(13, cpong));
+
+  // The estimator's checkpoint half-way through a simulated rectangle: as a file, and as a payload to wrap ([0] +).
+  {
+    sim::Scenario sc(sim::namedScenario("rectangle_cw"), 3, 1700000000000000);
+    Estimator est{EstimatorConfig{}};
+    std::vector<std::pair<int64_t, EstimatorInput>> in;
+    for (auto& e : sc.encoders()) in.push_back({e.time_us, e});
+    for (auto& e : sc.gyro()) in.push_back({e.time_us, e});
+    for (auto& e : sc.mocap()) in.push_back({e.time_us, e});
+    std::stable_sort(in.begin(), in.end(), [](auto& a, auto& b) { return a.first < b.first; });
+    for (size_t i = 0; i < in.size() / 2; ++i) est.push(in[i].second);
+    Checkpoint c;
+    c.estimator = est.checkpoint();
+    c.output_seq = {{"CART_POSE_ODOM", 41}, {"MARKERS_WORLD", 40}};
+    const Bytes file = encodeCheckpoint(c);
+    put("checkpoint", "mid_session_file", file);
+    put("checkpoint", "mid_session_payload", cat({{0}, Bytes(file.begin() + 16, file.end() - 4)}));
+  }
 
   // The estimator: a simulated session on the bus (raw mode), and structured operations.
   put("estimator_node", "sim_session", estimatorRaw(ev, 6000));

@@ -98,10 +98,16 @@ class StateReader {
   void mat(Eigen::Matrix<double, R, C>& m) {
     for (int i = 0; i < R * C; ++i) m.data()[i] = f64();
   }
+  /// An int64 that must fit an int32 (else the bytes are malformed: a decoded state re-encodes to the same bytes).
+  int32_t i32in64() {
+    const int64_t v = i64();
+    if (v < INT32_MIN || v > INT32_MAX) ok_ = false;
+    return static_cast<int32_t>(v);
+  }
   EncoderSample encoder() {
     EncoderSample e;
     e.time_us = i64(), e.seq = i64(), e.left_count = i64(), e.right_count = i64();
-    e.flags = static_cast<int32_t>(i64());
+    e.flags = i32in64();
     return e;
   }
   std::optional<EncoderSample> optEncoder() {

@@ -2,18 +2,29 @@
 # value of the wrong type or out of range stops the program at start with the file, the key and what was expected.
 # Use with --config on any process or tool. docs/config.md explains each key.
 
-cart:                              # the cart as the estimator believes it to be (calibrated values go here)
+cart:                              # the cart as the estimator believes it to be (calibrated values go here);
+                                   # the simulation's true cart is sim.cart, not this
   left_wheel_diameter_m: 0.2032    # m, default 0.2032 (8 in)
   right_wheel_diameter_m: 0.2032   # m, default 0.2032
   counts_per_rev: 4096             # encoder ticks per wheel revolution after quadrature, default 4096
   wheel_separation_m: 0.60         # m between the rear wheels' contact lines, default 0.60
 
+gyro:                              # the yaw gyro as the estimator believes it to be (mocart-calibrate writes this);
+                                   # the defaults are the simulated gyro's data sheet, the simulation's is sim.gyro
+  scale_factor: 1.0                # true rate = scale_factor * (measured - bias), in [0.5, 2], default 1.0
+  arw_rad_per_sqrt_s: 2.0e-4       # angle random walk, rad/sqrt(s), default 2.0e-4
+  rate_random_walk_radps_per_sqrt_s: 2.5e-5  # bias random walk, rad/s/sqrt(s), default 2.5e-5
+  turn_on_bias_sd_radps: 1.0e-3    # s.d. of the bias before any standstill, rad/s, default 1.0e-3
+
 estimator:
-  markers_method: gyro             # pose used for MARKERS_WORLD: foot | foot_raw | odom | gyro, default gyro
+  markers_method: fused            # pose for MARKERS_WORLD (and its _smoothed variant for MARKERS_WORLD_SMOOTHED):
+                                   # foot | foot_raw | odom | gyro | fused, default fused
   stale_timeout_s: 0.5             # s; an input silent this long is flagged stale in every pose, default 0.5
   reorder_window_s: 0.2            # s; longest wait for a lagging or lost input before processing anyway, default 0.2
   gyro_min_still_s: 1.0            # s of initial standstill needed for the gyro bias estimate, default 1.0
   inputs: [encoders, gyro, mocap]  # inputs to wait for when time-ordering, default all three
+  checkpoint_interval_s: 0.2       # s of input time between checkpoints (with --checkpoint), default 0.2
+  resume_max_gap_s: 30.0           # s; a restart resumes the checkpoint only if its first input is this close, default 30.0
   foot:
     left_markers: [L_HEEL, L_INSTEP, L_TOE]     # marker labels on the left foot
     right_markers: [R_HEEL, R_INSTEP, R_TOE]    # marker labels on the right foot
@@ -24,16 +35,47 @@ estimator:
     occlusion_hold_s: 0.4          # s an occluded stance foot keeps its role, default 0.4
     max_consecutive_rejects: 15    # gated measurements in a row before the filter re-acquires, default 15
     trust_after_accepted: 50       # accepted measurements before the filter may overrule the stance foot, default 50
+    settle_s: 0.30                 # s after landing before a foot's speed is measured (heel-strike transient), default 0.30
+    settle_stance_fraction: 0.5    # ... or this fraction of the foot's previous stance if shorter (running), default 0.5
+    roll_sd_gain: 1.0              # measurement s.d. added per m/s of spread of a foot's marker speeds, default 1.0
+    roll_max_spread_mps: 0.15      # m/s; a foot whose markers' speeds spread more is rolling: no measurement, default 0.15
+    lift_margin_m: 0.01            # m above its planted height a foot is lifting off: no measurement, default 0.01
+    init_measurements: 6           # agreeing planted measurements that start the filter (no standstill needed), default 6
+    init_spread_mps: 0.25          # m/s; they agree when their s.d. is below this, default 0.25
     kalman:
       accel_noise_mps2: 1.5        # m/s^2, s.d. of the white acceleration (process noise), default 1.5
       speed_meas_noise_mps: 0.12   # m/s, s.d. of one foot speed measurement, default 0.12
       gate_sigma: 3.0              # innovation gate in standard deviations, default 3
       initial_speed_sd_mps: 0.05   # m/s, s.d. of the initial speed (cart starts still), default 0.05
+  fused:                           # the fused filter's own noise figures (docs/fused.md); the gyro's are in gyro:
+    roll_noise_m_per_sqrt_m: 0.0008  # m/sqrt(m), random rolling error of each wheel, default 0.0008
+    scrub_fraction: 0.015          # fraction, s.d. of the encoder heading error in turns (scrubbing), default 0.015
+    foot_speed_noise_mps: 0.1      # m/s, s.d. of a 1 s mean of foot-referenced speeds, default 0.1
+    zupt_still_s: 0.5              # s the encoders must stand still before zero-velocity updates, default 0.5
+    wheel_scale_sd: 0.003          # fraction, prior s.d. of the distance scale error left after cart:, default 0.003
+    gyro_scale_sd: 0.001           # fraction, prior s.d. of the gyro scale error left after gyro:, default 0.001
+    diameter_ratio_sd: 0.002       # fraction, prior s.d. of the wheel diameter ratio error left after cart:, default 0.002
+  gate:                            # which stamps and sequence numbers may enter the time order (docs/processes.md)
+    max_lead_s: 2.0                # s; a message further ahead of the newest input is held, default 2
+    max_lag_s: 10.0                # s; a message further behind the newest input is held, default 10
+    max_seq_jump: 1000             # messages; a larger sequence step is a new numbering (restart), default 1000
+    confirm_samples: 3             # consistent messages in a row that (re)establish an input, default 3
+  limits:                          # physically plausible values; beyond them a sample is a bad value
+    max_speed_mps: 10.0            # m/s, fastest wheel speed, default 10
+    max_yaw_rate_radps: 20.0       # rad/s, fastest yaw rate, default 20
+    max_marker_range_m: 100.0      # m from the cart origin, furthest marker, default 100
+    rebase_after: 3                # agreeing implausible encoder steps in a row that re-base the counts, default 3
 
 lcm:
   url: ""                          # LCM URL; "" = $LCM_DEFAULT_URL or LCM's default. --lcm-url overrides.
 
 sim:                               # the simulation (drivers with --sim, mocart-simlog); see docs/simulation.md
+  cart:                            # the simulated cart as built, independent of `cart:` above (what the estimator
+                                   # believes); its true geometry is this times (1 + sim.encoders.*_error)
+    left_wheel_diameter_m: 0.2032  # m, default 0.2032 (8 in)
+    right_wheel_diameter_m: 0.2032 # m, default 0.2032
+    counts_per_rev: 4096           # encoder ticks per wheel revolution after quadrature, default 4096
+    wheel_separation_m: 0.60       # m between the rear wheels' contact lines, default 0.60
   truth_rate_hz: 100               # Hz of GROUND_TRUTH, default 100
   corner_radius_m: 1.0             # m, rounded corners of rectangles and file paths, default 1.0
   rect_long_m: 36.0                # m, long side of the corridor rectangle, default 36
@@ -58,6 +100,7 @@ sim:                               # the simulation (drivers with --sim, mocart-
     strike_vibration_hz: 25        # Hz, default 25
     strike_vibration_decay_s: 0.03 # s decay time constant, default 0.03
     pelvis_height_m: 1.0           # m, default 1.0
+    swing_steps: 0.8               # step lengths of pelvis travel per swing; stance 2 - this; > 1 runs (flight), default 0.8
   encoders:
     rate_hz: 100                   # Hz latch rate, default 100
     left_diameter_error: -0.0015   # true/nominal - 1 of the left wheel, default -0.0015
@@ -101,6 +144,7 @@ drivers:                           # real device backends, used when a driver ru
     sign: 1                        # +1, or -1 if that axis points down, default 1
     dsp3000_mode: rate             # DSP-3000 mode sent at start: rate | incremental | integrated, default rate
     zero_on_start: false           # DSP-3000: send Z at start, default false
+    max_clock_drift: 1.0e-4        # rate error of the output clock (counter x period) the clock mapping allows, default 1e-4
     raw_capture: false             # publish the received bytes on RAW_GYRO, default false
   encoders:
     source: serial                 # serial (mocart encoder protocol) | linux_counter, default serial
