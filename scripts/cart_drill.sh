@@ -39,9 +39,14 @@ rm -rf "$OUT"; mkdir -p "$OUT"; cd "$OUT"
 NS_A="mocart-drill-$$-a"; NS_B="mocart-drill-$$-b"; SUP_PIDS=(); RUN_PID=""
 cleanup() {
   [[ -n "$RUN_PID" ]] && kill -INT "$RUN_PID" 2>/dev/null && wait "$RUN_PID" 2>/dev/null
-  for p in "${SUP_PIDS[@]}"; do kill -TERM "$p" 2>/dev/null || true; done   # each stops its own children
-  for p in "${SUP_PIDS[@]}"; do for _ in $(seq 100); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done; done
-  for p in "${SUP_PIDS[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  # `ip netns exec` runs supervisord as its child: stop supervisord itself, by the PID in its pidfile (it stops its
+  # own children), then the `ip` processes we started.
+  local pids=() f
+  for f in "$OUT"/logs/cart-*/supervisord.pid; do [[ -f "$f" ]] && pids+=("$(cat "$f")"); done
+  for p in "${SUP_PIDS[@]}"; do pids+=($(pgrep -P "$p" || true) "$p"); done   # before a pidfile exists
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do for _ in $(seq 100); do kill -0 "$p" 2>/dev/null || break; sleep 0.1; done; done
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
   ip netns del "$NS_A" 2>/dev/null || true
   ip netns del "$NS_B" 2>/dev/null || true
 }
