@@ -36,12 +36,12 @@ done
 command -v supervisord > /dev/null || { echo "[drill] supervisord not installed (scripts/setup.sh)" >&2; exit 1; }
 rm -rf "$OUT"; mkdir -p "$OUT"; cd "$OUT"
 
-NS_A="mocart-drill-$$-a"; NS_B="mocart-drill-$$-b"; SUP_PIDS=(); RUN_PID=""
+NS_A="mocart-drill-$$-a"; NS_B="mocart-drill-$$-b"; SUP_PIDS=(); RUN_PID=""; SUPERVISORD_PIDS=""
 cleanup() {
   [[ -n "$RUN_PID" ]] && kill -INT "$RUN_PID" 2>/dev/null && wait "$RUN_PID" 2>/dev/null
   # `ip netns exec` runs supervisord as its child: stop supervisord itself, by the PID in its pidfile (it stops its
   # own children), then the `ip` processes we started.
-  local pids=() f
+  local pids=($SUPERVISORD_PIDS) f
   for f in "$OUT"/logs/cart-*/supervisord.pid; do [[ -f "$f" ]] && pids+=("$(cat "$f")"); done
   for p in "${SUP_PIDS[@]}"; do pids+=($(pgrep -P "$p" || true) "$p"); done   # before a pidfile exists
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
@@ -112,6 +112,7 @@ mocart_cart.connect_all(cartfile.load("cart.yaml", mocart_cart.ROOT))' 2> /dev/n
   sleep 0.1
 done
 [[ $up == 1 ]] || { cat supervisord-*.out >&2; echo "[drill] the supervisors did not come up" >&2; exit 1; }
+SUPERVISORD_PIDS="$(cat logs/cart-a/supervisord.pid logs/cart-b/supervisord.pid | paste -sd ' ')"  # gone at their exit
 
 # The control interface: refused without the credentials or with wrong ones, and only on the host's address.
 in_b "$PY" - > credentials.out 2>&1 <<'PY' && refused=1 || refused=0
@@ -154,6 +155,7 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
   echo "run_rc $run_rc"
   echo "wall_s $wall"
   echo "credentials_refused $refused"
+  echo "supervisord_pids $SUPERVISORD_PIDS"
   echo "loss $loss_how"
   echo "skew ${SKEW_NAME:-none} $SKEW_US"
   echo "status_clock_warnings $(grep -c '^WARNING: .*clock offset' status.out || true)"

@@ -45,7 +45,7 @@ for p in recorder estimator encoders gyro mocap; do
   grep -q " $p=1 " <<< " $(val status_restarts) " || { cat "$D/status.out"; fail "the status table does not show $p restarted once"; }
 done
 pass "the status table shows every process restarted once: $(val status_restarts)"
-for f in "$D"/logs/cart-*/supervisord.pid; do
-  p=$(cat "$f"); ! kill -0 "$p" 2>/dev/null || fail "supervisord (pid $p, $f) still runs after the drill"
-done
-pass "the drill stopped both supervisords (by the PIDs in their pidfiles) and removed its namespaces"
+sup=($(val supervisord_pids))
+(( ${#sup[@]} == 2 )) || fail "the drill did not record its two supervisords' PIDs"
+for p in "${sup[@]}"; do ! kill -0 "$p" 2>/dev/null || fail "supervisord (pid $p) still runs after the drill"; done
+pass "the drill stopped both supervisords (pids ${sup[*]})"

@@ -38,7 +38,7 @@ warned=$(grep -c '^CLOCK WARNING' "$D/loginfo.txt" || true)
 [[ $warned == 1 ]] && grep -q "^CLOCK WARNING: gyro's clock" "$D/loginfo.txt" ||
   { grep -A7 "clock offsets" "$D/loginfo.txt"; fail "mocart-loginfo did not warn (only) about the gyro's clock"; }
 pass "a host clock $SKEW_US us off is warned about: $(grep '^WARNING' "$D/status.out"); $(grep '^CLOCK WARNING' "$D/loginfo.txt")"
-for f in "$D"/logs/cart-*/supervisord.pid; do
-  p=$(cat "$f"); ! kill -0 "$p" 2>/dev/null || fail "supervisord (pid $p, $f) still runs after the drill"
-done
-pass "the drill stopped both supervisords (by the PIDs in their pidfiles) and removed its namespaces"
+sup=($(val supervisord_pids))
+(( ${#sup[@]} == 2 )) || fail "the drill did not record its two supervisords' PIDs"
+for p in "${sup[@]}"; do ! kill -0 "$p" 2>/dev/null || fail "supervisord (pid $p) still runs after the drill"; done
+pass "the drill stopped both supervisords (pids ${sup[*]})"
