@@ -54,7 +54,7 @@ add_executable(mocart-encoders encoders/main.cpp encoders/backend.cpp)
 target_link_libraries(mocart-encoders PRIVATE mocart_encoder_protocols mocart_warnings)
 
 add_library(mocart_mocap_protocols STATIC mocap/mocap_decoders.cpp mocap/qtm_client.cpp mocap/marker_file_io.cpp
-            mocap/file_source.cpp)
+            mocap/file_source.cpp mocap/c3d_processor.cpp)
 target_include_directories(mocart_mocap_protocols PUBLIC mocap)
 target_link_libraries(mocart_mocap_protocols PUBLIC mocart_mocap_parsers mocart_driver_common mocart_ezc3d
                       PRIVATE mocart_warnings)

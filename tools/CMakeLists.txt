@@ -48,3 +48,7 @@ target_include_directories(mocart_golden PUBLIC src/golden)
 target_link_libraries(mocart_golden PUBLIC mocart_common mocart_estimator_node PRIVATE mocart_warnings)
 add_executable(mocart-golden src/golden/main.cpp)
 target_link_libraries(mocart-golden PRIVATE mocart_golden CLI11::CLI11 mocart_warnings)
+
+# mocart-c3d: C3D files of every processor type (Intel, DEC, SGI/MIPS): info, to-intel, dump (mocart/tools/c3d.hpp).
+add_executable(mocart-c3d src/c3d.cpp)
+target_link_libraries(mocart-c3d PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)

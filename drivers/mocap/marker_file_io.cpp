@@ -1,13 +1,20 @@
-// Marker files from disk: TRC text read whole and parsed (marker_files.cpp), C3D through ezc3d.
+// Marker files from disk: TRC text read whole and parsed (marker_files.cpp), C3D through ezc3d (a DEC or SGI/MIPS
+// file rewritten as Intel first: c3d_processor.hpp; ezc3d 1.7.2 refuses MIPS and reads only from a path).
+#include "c3d_processor.hpp"
 #include "marker_files.hpp"
 
 #include "mocart/wire.hpp"
 
 #include <ezc3d/ezc3d_all.h>
 
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <memory>
 
 namespace mocart::drivers {
 
@@ -37,6 +44,43 @@ void readC3dEvents(const ezc3d::c3d& c, MarkerFile& f) {
     f.events.push_back(e);
   }
 }
+
+std::vector<uint8_t> readBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw MarkerFileError(path + ": cannot open");
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// A converted image on disk for ezc3d (which reads only from a path), removed when it goes out of scope.
+class TempC3d {
+ public:
+  explicit TempC3d(const std::vector<uint8_t>& image) {
+    std::string pattern = (std::filesystem::temp_directory_path() / "mocart-c3d-XXXXXX.c3d").string();
+    const int fd = mkstemps(pattern.data(), 4);
+    if (fd < 0) throw MarkerFileError("cannot create a temporary file " + pattern + " for the converted C3D");
+    path_ = pattern;
+    size_t done = 0;
+    while (done < image.size()) {
+      const ssize_t n = ::write(fd, image.data() + done, image.size() - done);
+      if (n <= 0) {
+        ::close(fd);
+        throw MarkerFileError(path_ + ": cannot write the converted C3D");
+      }
+      done += static_cast<size_t>(n);
+    }
+    ::close(fd);
+  }
+  ~TempC3d() {
+    std::error_code ec;
+    std::filesystem::remove(path_, ec);
+  }
+  TempC3d(const TempC3d&) = delete;
+  TempC3d& operator=(const TempC3d&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
 }  // namespace
 
 MarkerFile readTrc(const std::string& path, const std::string& units_override) {
@@ -48,8 +92,20 @@ MarkerFile readTrc(const std::string& path, const std::string& units_override) {
 
 MarkerFile readC3d(const std::string& path, const std::string& units_override) {
   MarkerFile f;
+  // ezc3d reads Intel files itself; a DEC or SGI/MIPS file is rewritten as Intel (in a temporary file) first.
+  std::unique_ptr<TempC3d> converted;
+  {
+    const std::vector<uint8_t> image = readBytes(path);
+    try {
+      if (c3d::detectProcessor(image) != c3d::Processor::kIntel) {
+        converted = std::make_unique<TempC3d>(c3d::toIntel(image));
+      }
+    } catch (const c3d::C3dFormatError& e) {
+      throw MarkerFileError(path + ": " + e.what());
+    }
+  }
   try {
-    ezc3d::c3d c(path);
+    ezc3d::c3d c(converted ? converted->path() : path);
     f.rate_hz = c.header().frameRate();
     const auto& point = c.parameters().group("POINT");
     f.labels = point.parameter("LABELS").valuesAsString();

@@ -22,6 +22,7 @@ set(_fuzz_targets
   mocap_decoders:mocart_driver_protocols
   trc:mocart_mocap_protocols
   c3d:mocart_mocap_protocols
+  c3d_processor:mocart_mocap_protocols
   wire_decode:mocart_common
   estimator_node:mocart_estimator_node
   log_reader:mocart_common

@@ -3,6 +3,8 @@
 // simulated session for the bus messages, the session file. Run by hand after changing a protocol:
 //   build/bin/fuzz_make_seeds tests/fuzz/corpus
 // Each seed is small (a few kB at most) and starts with the bytes its target reads as options (see each target).
+#include "c3d_images.hpp"
+#include "c3d_processor.hpp"
 #include "encoder_decoders.hpp"
 #include "kvh_format_a.hpp"
 #include "marker_files.hpp"
@@ -360,6 +362,18 @@ int main(int argc, char** argv) {
   put("trc", "seed", cat({{0}, trcFile()}));
   put("trc", "seed_m", cat({{2}, trcFile()}));
   put("c3d", "seed", c3dFile(tmp));
+  // The processor converter: [target byte] + image (hand-made int16 and float images, ezc3d's, in every processor).
+  {
+    namespace c3d = mocart::drivers::c3d;
+    const std::vector<std::pair<std::string, Bytes>> images = {{"int16", mocart::fuzz::c3d_images::makeIntel(false)},
+                                                               {"float", mocart::fuzz::c3d_images::makeIntel(true)},
+                                                               {"ezc3d", c3dFile(tmp)}};
+    for (const auto& [name, intel] : images) {
+      put("c3d_processor", name + "_intel_to_mips", cat({{2}, intel}));
+      put("c3d_processor", name + "_mips_to_intel", cat({{0}, c3d::convert(intel, c3d::Processor::kMips)}));
+      put("c3d_processor", name + "_dec_to_intel", cat({{0}, c3d::convert(intel, c3d::Processor::kDec)}));
+    }
+  }
   fs::remove(tmp);
   std::cout << "seeds written under " << g_root << "\n";
   return 0;

@@ -25,3 +25,8 @@ endforeach()
 add_test(NAME unit.cart_file COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_cartfile
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
 set_tests_properties(unit.cart_file PROPERTIES LABELS tools ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/cart")
+# C3D files of every processor type: SGI/MIPS and DEC fixtures made from the Intel Qualisys file by an independent
+# writer, checked by the pure-Python c3d reader, read by mocart exactly as the Intel file (and replayed on the bus).
+add_test(NAME integration.c3d_processors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c3d_processors.sh)
+set_tests_properties(integration.c3d_processors PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")

@@ -1,0 +1,347 @@
+// The C3D processor-type converter (c3d_processor.hpp): one walk over the image in the source's byte order, every
+// field written in the target's.
+#include "c3d_processor.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+
+namespace mocart::drivers::c3d {
+
+namespace {
+constexpr size_t kBlock = 512;
+constexpr uint8_t kKey = 0x50;
+
+std::string at(size_t offset) { return "byte " + std::to_string(offset); }
+
+bool bigEndian(Processor p) { return p == Processor::kMips; }
+
+/// Reads and writes the fields of one image in one processor's encoding.
+class Codec {
+ public:
+  Codec(Processor src, Processor dst, const std::vector<uint8_t>& in, std::vector<uint8_t>& out, ConversionReport& rep)
+      : src_(src), dst_(dst), in_(in), out_(out), rep_(rep) {}
+
+  uint16_t u16(size_t o) const {
+    need(o, 2, "a 16-bit word");
+    return bigEndian(src_) ? static_cast<uint16_t>(in_[o] << 8 | in_[o + 1])
+                           : static_cast<uint16_t>(in_[o] | in_[o + 1] << 8);
+  }
+  int16_t i16(size_t o) const { return static_cast<int16_t>(u16(o)); }
+  uint32_t u32(size_t o) const {
+    need(o, 4, "a 32-bit float");
+    return bigEndian(src_) ? (uint32_t{in_[o]} << 24 | uint32_t{in_[o + 1]} << 16 | uint32_t{in_[o + 2]} << 8 |
+                              uint32_t{in_[o + 3]})
+                           : (uint32_t{in_[o]} | uint32_t{in_[o + 1]} << 8 | uint32_t{in_[o + 2]} << 16 |
+                              uint32_t{in_[o + 3]} << 24);
+  }
+  float f32(size_t o) const {
+    const uint32_t b = u32(o);
+    if (src_ == Processor::kDec) return decToIeee(b);
+    float f;
+    std::memcpy(&f, &b, 4);
+    return f;
+  }
+
+  void word(size_t o) {
+    const uint16_t v = u16(o);
+    if (bigEndian(dst_)) {
+      out_[o] = static_cast<uint8_t>(v >> 8);
+      out_[o + 1] = static_cast<uint8_t>(v);
+    } else {
+      out_[o] = static_cast<uint8_t>(v);
+      out_[o + 1] = static_cast<uint8_t>(v >> 8);
+    }
+  }
+  void words(size_t o, size_t n) {
+    for (size_t i = 0; i < n; ++i) word(o + 2 * i);
+  }
+  void real(size_t o) {
+    uint32_t b = u32(o);
+    if (src_ == Processor::kDec || dst_ == Processor::kDec) {  // through the value; otherwise the bits as they are
+      float f = src_ == Processor::kDec ? decToIeee(b) : 0.0f;
+      if (src_ != Processor::kDec) std::memcpy(&f, &b, 4);
+      if (dst_ == Processor::kDec) {
+        bool flushed = false;
+        try {
+          b = ieeeToDec(f, &flushed);
+        } catch (const C3dFormatError& e) {
+          throw C3dFormatError(at(o) + ": " + e.what());
+        }
+        if (flushed) ++rep_.dec_flushed;
+      } else {
+        std::memcpy(&b, &f, 4);
+      }
+    }
+    if (bigEndian(dst_)) {
+      for (int i = 0; i < 4; ++i) out_[o + static_cast<size_t>(i)] = static_cast<uint8_t>(b >> (24 - 8 * i));
+    } else {
+      for (int i = 0; i < 4; ++i) out_[o + static_cast<size_t>(i)] = static_cast<uint8_t>(b >> (8 * i));
+    }
+  }
+  void reals(size_t o, size_t n) {
+    for (size_t i = 0; i < n; ++i) real(o + 4 * i);
+  }
+
+  void need(size_t o, size_t n, const char* what) const {
+    if (o > in_.size() || in_.size() - o < n) {
+      throw C3dFormatError(at(o) + ": expected " + what + ", the file ends at byte " + std::to_string(in_.size()));
+    }
+  }
+
+ private:
+  Processor src_, dst_;
+  const std::vector<uint8_t>& in_;
+  std::vector<uint8_t>& out_;
+  ConversionReport& rep_;
+};
+
+struct Param {
+  int group = 0;
+  std::string name;
+  int type = 0;
+  size_t values = 0;  ///< offset of the first value
+  size_t count = 0;
+};
+
+std::string upper(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+/// A record's name as printable text (for errors and lookups).
+std::string name(const std::vector<uint8_t>& in, size_t o, size_t n) {
+  std::string s(reinterpret_cast<const char*>(in.data() + o), n);
+  for (auto& c : s)
+    if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
+  return s;
+}
+}  // namespace
+
+const char* processorName(Processor p) {
+  switch (p) {
+    case Processor::kIntel: return "Intel";
+    case Processor::kDec: return "DEC";
+    case Processor::kMips: return "SGI/MIPS";
+  }
+  return "unknown";
+}
+
+Processor detectProcessor(const uint8_t* data, size_t size) {
+  if (size < kBlock) {
+    throw C3dFormatError("byte 0: expected a 512-byte C3D header, the file has " + std::to_string(size) + " bytes");
+  }
+  if (data[1] != kKey) {
+    throw C3dFormatError("byte 1: expected the C3D key 0x50 (80), found " + std::to_string(data[1]) +
+                         ": not a C3D file");
+  }
+  if (data[0] < 2) {
+    throw C3dFormatError("byte 0: expected the parameter section's block (2 or more), found " +
+                         std::to_string(data[0]));
+  }
+  const size_t s = (size_t{data[0]} - 1) * kBlock;
+  if (size < s + 4) {
+    throw C3dFormatError(at(s) + ": expected the parameter section (block " + std::to_string(data[0]) +
+                         "), the file ends at byte " + std::to_string(size));
+  }
+  const uint8_t p = data[s + 3];
+  if (p < 84 || p > 86) {
+    throw C3dFormatError(at(s + 3) + ": expected the processor type 84 (Intel), 85 (DEC) or 86 (SGI/MIPS), found " +
+                         std::to_string(p));
+  }
+  return static_cast<Processor>(p);
+}
+
+Processor detectProcessor(const std::vector<uint8_t>& image) { return detectProcessor(image.data(), image.size()); }
+
+float decToIeee(uint32_t bits) {
+  const uint32_t w0 = bits & 0xFFFFu, w1 = bits >> 16;
+  const bool negative = (w0 & 0x8000u) != 0;
+  const int e = static_cast<int>((w0 >> 7) & 0xFFu);
+  const uint32_t f = (w0 & 0x7Fu) << 16 | w1;
+  if (e == 0) return negative ? std::numeric_limits<float>::quiet_NaN() : 0.0f;   // reserved operand, or zero
+  const double v = std::ldexp(static_cast<double>(f | 0x800000u), e - 128 - 24);  // 0.1f x 2^(e-128)
+  return static_cast<float>(negative ? -v : v);
+}
+
+uint32_t ieeeToDec(float value, bool* flushed) {
+  if (flushed) *flushed = false;
+  if (!std::isfinite(value)) throw C3dFormatError("a NaN or infinite float has no DEC representation");
+  if (value == 0.0f) return 0;
+  int k = 0;
+  const double m = std::frexp(std::fabs(static_cast<double>(value)), &k);  // |value| = m 2^k, m in [0.5, 1)
+  const int e = k + 128;
+  if (e > 255) throw C3dFormatError("the float " + std::to_string(value) + " is beyond DEC's range (2^127)");
+  if (e < 1) {
+    if (flushed) *flushed = true;
+    return 0;
+  }
+  const uint32_t frac = static_cast<uint32_t>(std::ldexp(m, 24)) & 0x7FFFFFu;  // 24 bits, hidden bit dropped
+  const uint32_t w0 = (value < 0 ? 0x8000u : 0u) | static_cast<uint32_t>(e) << 7 | frac >> 16;
+  return w0 | (frac & 0xFFFFu) << 16;
+}
+
+std::vector<uint8_t> convert(const std::vector<uint8_t>& in, Processor target, ConversionReport* report) {
+  ConversionReport local;
+  ConversionReport& rep = report ? *report : local;
+  rep = ConversionReport{};
+  rep.from = detectProcessor(in);
+  rep.to = target;
+  std::vector<uint8_t> out = in;
+  Codec c(rep.from, target, in, out, rep);
+  const size_t size = in.size();
+
+  // The header: bytes 0-1 (parameter block, key) as they are.
+  c.words(2, 5);     // points, analog words per frame, first frame, last frame, max interpolation gap
+  c.real(12);        // scale factor
+  c.words(16, 2);    // data block, analog samples per frame
+  c.real(20);        // frame rate
+  c.words(24, 140);  // reserved (label/range key and block), event-label key, event count, reserved: bytes 24-303
+  c.reals(304, 18);  // event times
+  c.word(394);       // reserved; display flags (376-393) and labels (396-467) are bytes
+  c.words(468, 22);  // reserved
+  const size_t points = c.u16(2), analog = c.u16(4), data_block = c.u16(16);
+  const float header_scale = c.f32(12);
+
+  // The parameter section.
+  const size_t s = (size_t{in[0]} - 1) * kBlock;
+  const size_t nblocks = in[s + 2];
+  if (nblocks == 0) throw C3dFormatError(at(s + 2) + ": expected the number of parameter blocks (1 or more), found 0");
+  const size_t e = s + nblocks * kBlock;
+  if (e > size) {
+    throw C3dFormatError(at(s + 2) + ": the parameter section of " + std::to_string(nblocks) + " blocks ends at byte " +
+                         std::to_string(e) + ", past the end of the file (" + std::to_string(size) + " bytes)");
+  }
+  out[s + 3] = static_cast<uint8_t>(target);
+  std::map<int, std::string> groups;
+  std::vector<Param> params;
+  size_t pos = s + 4;
+  while (pos + 2 <= e) {
+    const int name_len = static_cast<int8_t>(in[pos]);
+    const int id = static_cast<int8_t>(in[pos + 1]);
+    if (name_len == 0 || id == 0) break;  // the end of the parameters
+    const size_t n = static_cast<size_t>(std::abs(name_len));
+    const size_t off_pos = pos + 2 + n;
+    if (off_pos + 2 > e) {
+      throw C3dFormatError(at(pos) + ": a record's name (" + std::to_string(n) +
+                           " bytes) and next-offset run past the parameter section's end (byte " + std::to_string(e) +
+                           ")");
+    }
+    const std::string nm = upper(name(in, pos + 2, n));
+    const size_t off = c.u16(off_pos);
+    c.word(off_pos);
+    const size_t body = off_pos + 2;
+    const size_t body_end = off == 0 ? e : off_pos + off;
+    if (off != 0 && (off < 2 || body_end > e)) {
+      throw C3dFormatError(at(off_pos) + ": record '" + nm + "': expected a next-offset from 2 to " +
+                           std::to_string(e - off_pos) + " (within the parameter section), found " +
+                           std::to_string(off));
+    }
+    if (id < 0) {
+      ++rep.groups;
+      groups[-id] = nm;
+    } else {
+      ++rep.parameters;
+      if (body + 2 > body_end) {
+        throw C3dFormatError(at(body) + ": parameter '" + nm +
+                             "': expected its type and dimension count, the record "
+                             "ends at byte " +
+                             std::to_string(body_end));
+      }
+      const int type = static_cast<int8_t>(in[body]);
+      const size_t ndims = in[body + 1];
+      if (type != -1 && type != 1 && type != 2 && type != 4) {
+        throw C3dFormatError(at(body) + ": parameter '" + nm +
+                             "': expected the type -1 (char), 1 (byte), 2 (int16) "
+                             "or 4 (float), found " +
+                             std::to_string(type));
+      }
+      if (body + 2 + ndims > body_end) {
+        throw C3dFormatError(at(body + 1) + ": parameter '" + nm + "': its " + std::to_string(ndims) +
+                             " dimensions run past the record's end (byte " + std::to_string(body_end) + ")");
+      }
+      const size_t vals = body + 2 + ndims;
+      const size_t room = body_end - vals;
+      const size_t width = static_cast<size_t>(std::abs(type));
+      size_t count = 1;  // grown dimension by dimension while it fits the record (no overflow)
+      const bool empty = std::any_of(in.begin() + static_cast<std::ptrdiff_t>(body + 2),
+                                     in.begin() + static_cast<std::ptrdiff_t>(vals), [](uint8_t x) { return x == 0; });
+      for (size_t k = 0; k < ndims && !empty; ++k) {
+        count *= in[body + 2 + k];
+        if (count * width > room) {
+          throw C3dFormatError(at(vals) + ": parameter '" + nm + "': its dimensions need more than " +
+                               std::to_string(room) + " bytes of values, the record has " + std::to_string(room));
+        }
+      }
+      if (empty) count = 0;
+      if (type == 2) c.words(vals, count);
+      if (type == 4) c.reals(vals, count);
+      if (type == 2 || type == 4) rep.parameter_values += count;
+      params.push_back(Param{id, nm, type, vals, count});
+    }
+    if (off == 0) break;
+    pos = body_end;
+  }
+
+  // What the data section's layout depends on.
+  auto find = [&](const char* group, const char* parameter) -> const Param* {
+    for (const auto& p : params) {
+      const auto g = groups.find(p.group);
+      if (g != groups.end() && g->second == group && p.name == parameter && p.count > 0) return &p;
+    }
+    return nullptr;
+  };
+  double scale = header_scale;
+  if (const Param* p = find("POINT", "SCALE"); p && p->type == 4) {
+    scale = c.f32(p->values);
+  } else if (p && p->type == 2) {
+    scale = c.i16(p->values);
+  }
+  rep.float_data = scale < 0;
+  rep.points_per_frame = points;
+  if (const Param* p = find("POINT", "USED"); p && p->type == 2 && c.u16(p->values) != points) {
+    rep.notes.push_back("POINT:USED is " + std::to_string(c.u16(p->values)) + ", the header's point count " +
+                        std::to_string(points) + ": the data converted by the header's");
+  }
+  if (const Param* p = find("POINT", "DATA_START"); p && p->type == 2 && c.u16(p->values) != data_block) {
+    rep.notes.push_back("POINT:DATA_START is " + std::to_string(c.u16(p->values)) + ", the header's data block " +
+                        std::to_string(data_block) + ": the data converted from the header's");
+  }
+  rep.analog_per_frame = analog;
+
+  // The data section: the header's data block to the end of the image.
+  if (data_block < 2) {
+    throw C3dFormatError("byte 16: expected the data section's block (2 or more), found " + std::to_string(data_block));
+  }
+  const size_t d = (data_block - 1) * kBlock;
+  if (d < e) {
+    throw C3dFormatError("byte 16: the data section (block " + std::to_string(data_block) +
+                         ") starts before the parameter section's end (block " + std::to_string(e / kBlock + 1) + ")");
+  }
+  if (d > size) {
+    throw C3dFormatError("byte 16: the data section (block " + std::to_string(data_block) + ", byte " +
+                         std::to_string(d) + ") starts past the end of the file (" + std::to_string(size) + " bytes)");
+  }
+  const size_t wsize = rep.float_data ? 4 : 2;
+  const size_t frame_words = 4 * points + analog;
+  const size_t total_words = (size - d) / wsize;
+  rep.frames = frame_words == 0 ? 0 : total_words / frame_words;
+  rep.data_words = frame_words == 0 ? 0 : total_words;
+  for (size_t w = 0; w < rep.data_words; ++w) {
+    const size_t o = d + w * wsize;
+    if (rep.float_data) {
+      c.real(o);
+    } else {
+      c.word(o);
+    }
+  }
+  // Everything else as it is: between the header and the parameters, between the parameters and the data, the odd
+  // bytes at the end.
+  rep.bytes_unchanged = (s - kBlock) + (d - e) + (size - d - rep.data_words * wsize);
+  return out;
+}
+
+}  // namespace mocart::drivers::c3d

@@ -1,0 +1,75 @@
+// C3D processor types (the parameter section's 4th byte: 84 Intel, 85 DEC, 86 SGI/MIPS) and a pure converter
+// between them: bytes in, bytes out, no files. ezc3d 1.7.2 refuses MIPS files ("MIPS processor type not supported
+// yet"), so readC3d (marker_file_io.cpp) rewrites every non-Intel image as an Intel one before ezc3d reads it.
+//
+// What is converted (C3D.org, "The C3D file format: a technical user guide"):
+//  - the header (block 1): every 16-bit word swapped or kept, the scale factor, frame rate and the 18 event times as
+//    floats; the parameter-block byte, the 0x50 key, the event display flags and labels as bytes;
+//  - the parameter section (the blocks the header points at, their count from the section's 3rd byte): every
+//    group and parameter record walked by its next-offset: name length, id and names as bytes, the offset word,
+//    the type and dimension bytes, values by type (char and byte as is, int16 swapped, float converted), the
+//    description; the processor byte set to the target's;
+//  - the data section (the header's data block to the end of the image): per frame POINT:USED x 4 words and
+//    the analog words, int16 or float by the sign of POINT:SCALE (the residual/camera word too: an int16 in an
+//    integer file, an integer-valued float in a float file); a partial frame at the end word by word.
+// Bytes outside these (the gap between the sections, an obsolete label/range block) are copied unchanged and
+// counted in the report. MIPS <-> Intel is exact both ways (swaps); DEC -> IEEE is exact for every normal DEC
+// value (value = IEEE reading of the word-swapped bits / 4); IEEE -> DEC throws for values DEC cannot hold (NaN,
+// infinities, |x| >= 2^127) and flushes IEEE denormals below DEC's range to 0 (counted).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mocart::drivers::c3d {
+
+enum class Processor : uint8_t { kIntel = 84, kDec = 85, kMips = 86 };
+
+/// "Intel", "DEC", "SGI/MIPS".
+const char* processorName(Processor p);
+
+/// A malformed image: what was expected, at which byte offset.
+class C3dFormatError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The processor type of a C3D image (the header's parameter block, the section's 4th byte). Throws
+/// C3dFormatError if the image is not a C3D file (too short, no 0x50 key, an unknown processor byte).
+Processor detectProcessor(const uint8_t* data, size_t size);
+Processor detectProcessor(const std::vector<uint8_t>& image);
+
+/// What a conversion did (mocart-c3d to-intel prints it).
+struct ConversionReport {
+  Processor from = Processor::kIntel;
+  Processor to = Processor::kIntel;
+  size_t groups = 0;
+  size_t parameters = 0;
+  size_t parameter_values = 0;     ///< int16 and float values converted in the parameter section
+  bool float_data = false;         ///< POINT:SCALE < 0
+  size_t points_per_frame = 0;     ///< POINT:USED (the header's word 2 if there is none)
+  size_t analog_per_frame = 0;     ///< analog words per frame (the header's word 3)
+  size_t frames = 0;               ///< whole frames in the data section
+  size_t data_words = 0;           ///< data words converted (whole frames and the partial frame at the end)
+  size_t bytes_unchanged = 0;      ///< bytes outside the header, parameter and data sections, copied as they are
+  size_t dec_flushed = 0;          ///< IEEE -> DEC only: denormals too small for DEC, written as 0
+  std::vector<std::string> notes;  ///< disagreements the conversion resolved (header vs parameters), for the user
+};
+
+/// The image rewritten for the target processor (same size, same layout). Identity copy if it already is. Throws
+/// C3dFormatError (offset, what was expected) on a malformed image or a value the target cannot hold.
+std::vector<uint8_t> convert(const std::vector<uint8_t>& image, Processor target, ConversionReport* report = nullptr);
+inline std::vector<uint8_t> toIntel(const std::vector<uint8_t>& image, ConversionReport* report = nullptr) {
+  return convert(image, Processor::kIntel, report);
+}
+
+/// DEC F-float (as the 32 bits a little-endian read gives) to IEEE single and back. decToIeee: exponent 0 is 0
+/// (with the sign bit set, DEC's reserved operand: NaN). ieeeToDec: throws C3dFormatError for NaN, infinities
+/// and |x| >= 2^127; values below DEC's smallest (2^-129) become 0 and set *flushed.
+float decToIeee(uint32_t dec_bits);
+uint32_t ieeeToDec(float value, bool* flushed = nullptr);
+
+}  // namespace mocart::drivers::c3d

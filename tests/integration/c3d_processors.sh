@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Given the real Intel C3D file tests/data/c3d/Qualisys.c3d re-encoded as SGI/MIPS and as DEC by an independent
+# writer (tests/integration/c3d_fixtures.py: Python struct, not mocart's converter; the fixtures are made from an
+# Intel file, not recorded on an SGI or a DEC), which the independent pure-Python `c3d` reader reads exactly as the
+# Intel original, when mocart reads them (readC3d: a DEC or MIPS file rewritten as Intel before ezc3d, which refuses
+# MIPS), then every marker, label, the rate and the events are exactly those of the Intel file; mocart-c3d to-intel
+# gives back the Intel bytes; mocart-mocap replays the MIPS file live; a damaged file is a clear error (exit 3).
+NETNS=1
+source "$(dirname "$0")/lib.sh"
+C3D="$ROOT/tests/data/c3d/Qualisys.c3d"
+PY="$ROOT/.venv/bin/python"
+"$PY" "$ROOT/tests/integration/c3d_fixtures.py" "$C3D" . || fail "the fixtures (c3d_fixtures.py)"
+
+# ezc3d itself (its Python binding, the same 1.7.2 library mocart links): MIPS refused, which is why mocart converts.
+"$PY" - <<'PY' || echo "ezc3d (Python) not checked: cannot import it"
+import numpy as np
+try:
+    import ezc3d
+except ImportError as e:
+    raise SystemExit(1)
+ref = ezc3d.c3d("intel.c3d")["data"]["points"]
+for name in ("mips", "dec"):
+    try:
+        pts = ezc3d.c3d(name + ".c3d")["data"]["points"]
+        print("ezc3d reads %s.c3d itself: points %s the Intel file's" %
+              (name, "equal to" if np.array_equal(pts, ref, equal_nan=True) else "DIFFERENT from"))
+    except Exception as e:
+        print("ezc3d refuses %s.c3d itself: %s" % (name, str(e).strip()))
+PY
+
+# mocart's reading: the same, exactly (9 significant digits print every float exactly).
+"$BIN/mocart-c3d" dump "$C3D" > qualisys.txt || fail "mocart-c3d dump Qualisys.c3d"
+for f in intel mips dec; do
+  "$BIN/mocart-c3d" dump "$f.c3d" > "$f.txt" || fail "mocart-c3d dump $f.c3d"
+  cmp -s qualisys.txt "$f.txt" || { diff qualisys.txt "$f.txt" | head -5; fail "readC3d reads $f.c3d differently from Qualisys.c3d"; }
+done
+frames=$(grep -c '^frame ' qualisys.txt); labels=$(grep -c '^label ' qualisys.txt); events=$(grep -c '^event ' qualisys.txt)
+seen=$(awk '/^[0-9]/ && $2 != "nan"' qualisys.txt | wc -l)
+[[ $frames == 340 && $labels == 55 && $events == 7 ]] || fail "Qualisys.c3d read as $frames frames, $labels labels, $events events"
+pass "readC3d reads the MIPS and DEC fixtures exactly as the Intel file: $frames frames at $(awk '/^rate/ {print $2}' qualisys.txt) Hz, $labels markers ($seen samples seen), $events events, every value equal"
+
+"$BIN/mocart-c3d" info mips.c3d > info.txt || fail "mocart-c3d info mips.c3d"
+grep -q '^processor: SGI/MIPS (86)' info.txt && grep -q '^frames: 340 at 200 Hz' info.txt && grep -q '^events: 7' info.txt ||
+  { cat info.txt; fail "mocart-c3d info mips.c3d"; }
+for f in mips dec; do
+  "$BIN/mocart-c3d" to-intel "$f.c3d" "$f-intel.c3d" > "$f-conv.txt" || fail "mocart-c3d to-intel $f.c3d"
+  cmp -s intel.c3d "$f-intel.c3d" || fail "to-intel $f.c3d: $(cmp -l intel.c3d "$f-intel.c3d" | wc -l) bytes differ from intel.c3d"
+done
+pass "mocart-c3d to-intel gives back intel.c3d byte for byte from both ($(grep '^data' mips-conv.txt))"
+
+# The driver reads it with no change of its own: mocart-mocap replays the MIPS fixture as a live stream.
+printf "drivers:\n  mocap:\n    source: c3d\n    file: %s\n    file_speed: 4\n" "$WORK/mips.c3d" > c3d.yaml
+"$RECORD" mips.lcmlog & logger=$!; started "$logger"; sleep 0.5
+"$BIN/mocart-mocap" --config c3d.yaml > mocap.out 2>&1 || { cat mocap.out; fail "mocart-mocap --source c3d on mips.c3d"; }
+sleep 0.3; kill -INT "$logger"; wait "$logger" || true
+n=$(count mips.lcmlog MOCAP)
+[[ "$n" == 340 ]] || fail "mocart-mocap replayed $n MOCAP frames of mips.c3d, expected 340"
+pass "mocart-mocap --source c3d replays the SGI/MIPS file live: $n frames"
+
+# A damaged file: the file, the offset and what was expected; exit 3.
+head -c 700 mips.c3d > short.c3d
+printf '\x2a' | dd of=short.c3d bs=1 seek=515 conv=notrunc 2> /dev/null   # the processor byte
+rc=0; "$BIN/mocart-c3d" info short.c3d > bad.out 2>&1 || rc=$?
+[[ $rc == 3 ]] && grep -q "short.c3d: byte 515: expected the processor type 84 (Intel), 85 (DEC) or 86 (SGI/MIPS), found 42" bad.out ||
+  { cat bad.out; fail "a bad processor byte: exit $rc"; }
+pass "a bad processor byte: exit 3, $(grep -o 'byte 515.*' bad.out)"

@@ -1,0 +1,270 @@
+// The C3D processor-type converter (drivers/mocap/c3d_processor.hpp) on small hand-made images (an int16-format and
+// a float-format file, Intel, re-encoded as SGI/MIPS and DEC), its DEC float arithmetic and its errors; and readC3d
+// on the Qualisys file converted to MIPS and DEC (by this converter: the independent writer and reader are in
+// tests/integration/c3d_processors.sh).
+#include "../fuzz/c3d_images.hpp"
+#include "c3d_processor.hpp"
+#include "marker_files.hpp"
+
+#include <ezc3d/ezc3d_all.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <string>
+
+namespace {
+using namespace mocart::drivers;
+using c3d::C3dFormatError;
+using c3d::Processor;
+using Bytes = std::vector<uint8_t>;
+using namespace mocart::fuzz::c3d_images;
+constexpr uint32_t kDecOne = 0x00004080;  // 1.0 as a VAX F-float (the 32 bits a little-endian read gives)
+
+std::string tempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("mocart-test-" + std::to_string(::getpid()) + "-" + name)).string();
+}
+std::string writeTemp(const Bytes& b, const std::string& name) {
+  const std::string p = tempPath(name);
+  std::ofstream(p, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  return p;
+}
+Bytes readFile(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  return Bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+template <typename Fn>
+std::string errorOf(Fn&& fn) {
+  try {
+    fn();
+  } catch (const C3dFormatError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+void expectSameReading(const MarkerFile& a, const MarkerFile& b) {
+  EXPECT_EQ(a.rate_hz, b.rate_hz);
+  EXPECT_EQ(a.units, b.units);
+  EXPECT_EQ(a.labels, b.labels);
+  ASSERT_EQ(a.frames_m.size(), b.frames_m.size());
+  size_t differing = 0, seen = 0;
+  for (size_t i = 0; i < a.frames_m.size(); ++i) {
+    for (size_t m = 0; m < a.frames_m[i].size(); ++m) {
+      const auto &p = a.frames_m[i][m], &q = b.frames_m[i][m];
+      const bool same_nan = std::isnan(p.x()) && std::isnan(q.x());
+      if (!same_nan && (p != q || a.residuals_m[i][m] != b.residuals_m[i][m])) ++differing;
+      if (!std::isnan(p.x())) ++seen;
+    }
+  }
+  EXPECT_EQ(differing, 0u) << "of " << seen << " seen samples";
+  ASSERT_EQ(a.events.size(), b.events.size());
+  for (size_t i = 0; i < a.events.size(); ++i) {
+    EXPECT_EQ(a.events[i].time_s, b.events[i].time_s);
+    EXPECT_EQ(a.events[i].label, b.events[i].label);
+    EXPECT_EQ(a.events[i].context, b.events[i].context);
+  }
+}
+}  // namespace
+
+TEST(C3dProcessor, DecFloatsAreIeeeOverFourWithTheirWordsSwapped) {
+  EXPECT_EQ(c3d::ieeeToDec(1.0f), kDecOne);
+  EXPECT_EQ(c3d::decToIeee(kDecOne), 1.0f);
+  EXPECT_EQ(c3d::ieeeToDec(-1.0f), kDecOne | 0x8000u);
+  EXPECT_EQ(c3d::ieeeToDec(0.0f), 0u);
+  EXPECT_EQ(c3d::ieeeToDec(-0.0f), 0u);  // DEC has one zero: the sign bit with exponent 0 is the reserved operand
+  EXPECT_EQ(c3d::decToIeee(0), 0.0f);
+  EXPECT_TRUE(std::isnan(c3d::decToIeee(0x8000u)));
+  // Every normal float DEC can hold goes there and back exactly.
+  for (const float v : {1.5f, -0.07623225f, 200.0f, 1e-30f, 3.0e-38f, 1.7e38f, -123456.789f, 1.0f / 3.0f}) {
+    EXPECT_EQ(c3d::decToIeee(c3d::ieeeToDec(v)), v) << v;
+  }
+  const float dec_max = std::ldexp(1.0f - std::ldexp(1.0f, -24), 127);  // 0.111...1 x 2^127
+  EXPECT_EQ(c3d::decToIeee(0xFFFF7FFFu), dec_max);
+  EXPECT_NE(errorOf([] { c3d::ieeeToDec(std::ldexp(1.0f, 127)); }).find("beyond DEC's range"), std::string::npos);
+  EXPECT_NE(errorOf([] { c3d::ieeeToDec(std::numeric_limits<float>::quiet_NaN()); }).find("NaN"), std::string::npos);
+  bool flushed = false;
+  EXPECT_EQ(c3d::ieeeToDec(std::ldexp(1.0f, -130), &flushed), 0u);  // below DEC's 2^-128
+  EXPECT_TRUE(flushed);
+  EXPECT_EQ(c3d::decToIeee(c3d::ieeeToDec(std::ldexp(1.0f, -128))), std::ldexp(1.0f, -128));
+}
+
+TEST(C3dProcessor, IntFormatImageToMipsSwapsEveryWordAndComesBack) {
+  const Bytes intel = makeIntel(false);
+  EXPECT_EQ(c3d::detectProcessor(intel), Processor::kIntel);
+  c3d::ConversionReport rep;
+  const Bytes mips = c3d::convert(intel, Processor::kMips, &rep);
+  ASSERT_EQ(mips.size(), intel.size());
+  EXPECT_EQ(c3d::detectProcessor(mips), Processor::kMips);
+  EXPECT_EQ(mips[kParams + 3], 86);
+  // Header: the point count word big-endian, the bytes (block, key, labels) as they were, floats reversed.
+  EXPECT_EQ(mips[2], 0);
+  EXPECT_EQ(mips[3], kPoints);
+  EXPECT_EQ(mips[0], 2);
+  EXPECT_EQ(mips[1], 0x50);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(&mips[396]), 4), "LHS ");
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(mips[20 + i], intel[23 - i]) << "frame rate byte " << i;
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(mips[304 + i], intel[307 - i]) << "event time byte " << i;
+  // Data: the first x (100) and the camera/residual word (0x0307) big-endian.
+  EXPECT_EQ(mips[kData], 0);
+  EXPECT_EQ(mips[kData + 1], 100);
+  EXPECT_EQ(mips[kData + 6], 0x03);
+  EXPECT_EQ(mips[kData + 7], 7);
+  EXPECT_FALSE(rep.float_data);
+  EXPECT_EQ(rep.from, Processor::kIntel);
+  EXPECT_EQ(rep.groups, 2u);
+  EXPECT_EQ(rep.parameters, 13u);
+  EXPECT_EQ(rep.points_per_frame, static_cast<size_t>(kPoints));
+  EXPECT_EQ(rep.analog_per_frame, static_cast<size_t>(kAnalogWords));
+  // The data section runs to the end of the image: the 3 frames and the zero padding of the last block.
+  const size_t frame_words = 4 * kPoints + kAnalogWords;
+  EXPECT_EQ(rep.frames, 512 / 2 / frame_words);
+  EXPECT_EQ(rep.data_words, 512u / 2);
+  EXPECT_TRUE(rep.notes.empty());
+  c3d::ConversionReport back_rep;
+  EXPECT_EQ(c3d::toIntel(mips, &back_rep), intel);
+  EXPECT_EQ(back_rep.from, Processor::kMips);
+  EXPECT_EQ(c3d::toIntel(intel), intel);  // Intel stays as it is
+}
+
+TEST(C3dProcessor, FloatFormatImageToDecConvertsEveryFloatAndComesBack) {
+  const Bytes intel = makeIntel(true);
+  c3d::ConversionReport rep;
+  const Bytes dec = c3d::convert(intel, Processor::kDec, &rep);
+  EXPECT_TRUE(rep.float_data);
+  EXPECT_EQ(rep.dec_flushed, 0u);
+  EXPECT_EQ(c3d::detectProcessor(dec), Processor::kDec);
+  auto u32 = [](const Bytes& b, size_t o) {
+    return uint32_t{b[o]} | uint32_t{b[o + 1]} << 8 | uint32_t{b[o + 2]} << 16 | uint32_t{b[o + 3]} << 24;
+  };
+  EXPECT_EQ(c3d::decToIeee(u32(dec, 20)), kRateHz);
+  EXPECT_EQ(c3d::decToIeee(u32(dec, 304)), kEventS);
+  EXPECT_EQ(c3d::decToIeee(u32(dec, kData)), 10.0f);  // the first x, 100 x 0.1
+  // Integers are little-endian on DEC as on Intel: the point count word is unchanged.
+  EXPECT_EQ(dec[2], kPoints);
+  EXPECT_EQ(c3d::toIntel(dec), intel);
+  // Straight from one foreign processor to the other gives the same image as through Intel.
+  const Bytes mips = c3d::convert(intel, Processor::kMips);
+  EXPECT_EQ(c3d::convert(mips, Processor::kDec), dec);
+  EXPECT_EQ(c3d::convert(dec, Processor::kMips), mips);
+}
+
+TEST(C3dProcessor, APartialFrameAtTheEndIsConvertedWordByWord) {
+  Bytes intel = makeIntel(false);
+  intel.resize(kData + 2 * (4 * kPoints + kAnalogWords) + 5);  // one frame, 2 words and an odd byte
+  c3d::ConversionReport rep;
+  const Bytes mips = c3d::convert(intel, Processor::kMips, &rep);
+  EXPECT_EQ(rep.frames, 1u);
+  EXPECT_EQ(rep.data_words, 4 * kPoints + kAnalogWords + 2u);
+  EXPECT_EQ(rep.bytes_unchanged, 1u);
+  EXPECT_EQ(c3d::toIntel(mips), intel);
+}
+
+TEST(C3dProcessor, HeaderAndParameterDisagreementsAreNoted) {
+  Image m{makeIntel(false)};
+  m.i16(2, kPoints + 1);  // the header says 3 points, POINT:USED 2
+  c3d::ConversionReport rep;
+  c3d::convert(m.b, Processor::kMips, &rep);
+  ASSERT_EQ(rep.notes.size(), 1u);
+  EXPECT_NE(rep.notes[0].find("POINT:USED is 2, the header's point count 3"), std::string::npos);
+}
+
+TEST(C3dProcessor, MalformedImagesAreClearErrors) {
+  const Bytes good = makeIntel(false);
+  auto with = [&](size_t o, uint8_t v) {
+    Bytes b = good;
+    b[o] = v;
+    return b;
+  };
+  struct Case {
+    const char* what;
+    Bytes image;
+    const char* expected;
+  };
+  const std::vector<Case> cases = {
+      {"short", Bytes(good.begin(), good.begin() + 100), "byte 0: expected a 512-byte C3D header, the file has 100"},
+      {"no key", with(1, 0x51), "byte 1: expected the C3D key 0x50 (80), found 81"},
+      {"parameter block 1", with(0, 1), "byte 0: expected the parameter section's block (2 or more), found 1"},
+      {"parameters past the end", with(0, 9), "byte 4096: expected the parameter section (block 9)"},
+      {"processor", with(kParams + 3, 99), "byte 515: expected the processor type 84 (Intel), 85 (DEC) or 86"},
+      {"no parameter blocks", with(kParams + 2, 0), "expected the number of parameter blocks (1 or more), found 0"},
+      {"too many parameter blocks", with(kParams + 2, 7), "the parameter section of 7 blocks ends at byte 4096, past"},
+      {"next-offset", with(kParams + 4 + 2 + 5 + 1, 0x7F), "byte 523: record 'POINT': expected a next-offset from 2"},
+      {"type", with(kParams + 4 + 2 + 5 + 3 + 2 + 4 + 2, 3), "parameter 'USED': expected the type -1 (char), 1 (byte)"},
+      {"dimensions", with(kParams + 4 + 2 + 5 + 3 + 2 + 4 + 3, 1), "parameter 'USED': its dimensions need more than"},
+      {"data block", with(16, 2), "byte 16: the data section (block 2) starts before the parameter section's end"},
+      {"data past the end", with(16, 9), "byte 16: the data section (block 9, byte 4096) starts past the end"},
+  };
+  for (const auto& c : cases) {
+    const std::string e = errorOf([&] { c3d::toIntel(c.image); });
+    EXPECT_NE(e.find(c.expected), std::string::npos) << c.what << ": " << e;
+    EXPECT_EQ(errorOf([&] { c3d::convert(c.image, Processor::kMips); }), e) << c.what;
+  }
+}
+
+TEST(C3dProcessor, ReadC3dReadsTheQualisysFileAsMipsAndDecExactlyAsIntel) {
+  const std::string intel_path = MOCART_TEST_DATA "/c3d/Qualisys.c3d";
+  const Bytes intel = readFile(intel_path);
+  const MarkerFile ref = readC3d(intel_path);
+  ASSERT_EQ(ref.labels.size(), 55u);
+  ASSERT_EQ(ref.events.size(), 7u);
+  for (const Processor p : {Processor::kMips, Processor::kDec}) {
+    c3d::ConversionReport rep;
+    const Bytes img = c3d::convert(intel, p, &rep);
+    EXPECT_EQ(rep.frames, 340u);
+    EXPECT_EQ(rep.dec_flushed, 0u);
+    const std::string path = writeTemp(img, p == Processor::kMips ? "mips.c3d" : "dec.c3d");
+    SCOPED_TRACE(c3d::processorName(p));
+    expectSameReading(ref, readC3d(path));
+    if (p == Processor::kMips) {  // why the converter exists: ezc3d refuses the file itself
+      std::string why = "(read)";
+      try {
+        ezc3d::c3d direct(path);
+      } catch (const std::exception& e) {
+        why = e.what();
+      }
+      EXPECT_NE(why.find("MIPS"), std::string::npos) << why;
+    }
+    std::filesystem::remove(path);
+  }
+  // A file that is not a C3D names itself and what was expected.
+  const std::string junk = writeTemp(Bytes(600, 7), "junk.c3d");
+  try {
+    readC3d(junk);
+    ADD_FAILURE() << "junk read";
+  } catch (const MarkerFileError& e) {
+    EXPECT_NE(std::string(e.what()).find(junk + ": byte 1: expected the C3D key 0x50"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(junk);
+}
+
+TEST(C3dProcessor, ReadC3dReadsTheHandMadeImagesOfEveryProcessorAlike) {
+  for (const bool float_data : {false, true}) {
+    const Bytes intel = makeIntel(float_data);
+    const std::string ip = writeTemp(intel, "intel.c3d");
+    MarkerFile ref;
+    try {
+      ref = readC3d(ip);
+    } catch (const MarkerFileError& e) {
+      FAIL() << "ezc3d refuses the hand-made Intel image: " << e.what();
+    }
+    ASSERT_EQ(ref.frames_m.size(), static_cast<size_t>(kFrames));
+    EXPECT_EQ(ref.rate_hz, kRateHz);
+    EXPECT_TRUE(std::isnan(ref.frames_m[1][1].x()));   // the unseen marker
+    EXPECT_NEAR(ref.frames_m[0][0].x(), 0.010, 1e-9);  // 100 x 0.1 mm
+    for (const Processor p : {Processor::kMips, Processor::kDec}) {
+      const std::string path = writeTemp(c3d::convert(intel, p), "other.c3d");
+      SCOPED_TRACE(std::string(c3d::processorName(p)) + (float_data ? " float" : " int16"));
+      expectSameReading(ref, readC3d(path));
+      std::filesystem::remove(path);
+    }
+    std::filesystem::remove(ip);
+  }
+}
