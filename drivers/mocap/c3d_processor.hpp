@@ -13,9 +13,10 @@
 //    the analog words, int16 or float by the sign of POINT:SCALE (the residual/camera word too: an int16 in an
 //    integer file, an integer-valued float in a float file); a partial frame at the end word by word.
 // Bytes outside these (the gap between the sections, an obsolete label/range block) are copied unchanged and
-// counted in the report. MIPS <-> Intel is exact both ways (swaps); DEC -> IEEE is exact for every normal DEC
-// value (value = IEEE reading of the word-swapped bits / 4); IEEE -> DEC throws for values DEC cannot hold (NaN,
-// infinities, |x| >= 2^127) and flushes IEEE denormals below DEC's range to 0 (counted).
+// counted in the report. MIPS <-> Intel is exact both ways (swaps); DEC -> IEEE is exact for every DEC value
+// of magnitude 2^-126 or more (value = IEEE reading of the word-swapped bits / 4; the two smallest DEC exponents
+// become IEEE denormals, rounded); IEEE -> DEC throws for values DEC cannot hold (NaN, infinities, |x| >= 2^127)
+// and flushes values below DEC's smallest (2^-128) to 0 (counted).
 #pragma once
 
 #include <cstddef>
@@ -68,7 +69,7 @@ inline std::vector<uint8_t> toIntel(const std::vector<uint8_t>& image, Conversio
 
 /// DEC F-float (as the 32 bits a little-endian read gives) to IEEE single and back. decToIeee: exponent 0 is 0
 /// (with the sign bit set, DEC's reserved operand: NaN). ieeeToDec: throws C3dFormatError for NaN, infinities
-/// and |x| >= 2^127; values below DEC's smallest (2^-129) become 0 and set *flushed.
+/// and |x| >= 2^127; values below DEC's smallest (2^-128) become 0 and set *flushed.
 float decToIeee(uint32_t dec_bits);
 uint32_t ieeeToDec(float value, bool* flushed = nullptr);
 

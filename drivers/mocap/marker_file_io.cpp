@@ -51,6 +51,21 @@ std::vector<uint8_t> readBytes(const std::string& path) {
   return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
+/// The header and the parameter section's first 4 bytes (what detectProcessor needs), or less if the file is shorter.
+std::vector<uint8_t> readHead(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw MarkerFileError(path + ": cannot open");
+  std::vector<uint8_t> head(512);
+  in.read(reinterpret_cast<char*>(head.data()), 512);
+  head.resize(static_cast<size_t>(in.gcount()));
+  if (head.size() < 512 || head[0] < 2) return head;  // detectProcessor says what is wrong
+  const size_t need = (size_t{head[0]} - 1) * 512 + 4;
+  head.resize(need);
+  in.read(reinterpret_cast<char*>(head.data() + 512), static_cast<std::streamsize>(need - 512));
+  head.resize(512 + static_cast<size_t>(in.gcount()));
+  return head;
+}
+
 /// A converted image on disk for ezc3d (which reads only from a path), removed when it goes out of scope.
 class TempC3d {
  public:
@@ -92,17 +107,15 @@ MarkerFile readTrc(const std::string& path, const std::string& units_override) {
 
 MarkerFile readC3d(const std::string& path, const std::string& units_override) {
   MarkerFile f;
-  // ezc3d reads Intel files itself; a DEC or SGI/MIPS file is rewritten as Intel (in a temporary file) first.
+  // ezc3d reads Intel files itself; a DEC or SGI/MIPS file is rewritten as Intel (in a temporary file) first. The
+  // processor byte is in the parameter section's first block: only that much is read to find it.
   std::unique_ptr<TempC3d> converted;
-  {
-    const std::vector<uint8_t> image = readBytes(path);
-    try {
-      if (c3d::detectProcessor(image) != c3d::Processor::kIntel) {
-        converted = std::make_unique<TempC3d>(c3d::toIntel(image));
-      }
-    } catch (const c3d::C3dFormatError& e) {
-      throw MarkerFileError(path + ": " + e.what());
+  try {
+    if (c3d::detectProcessor(readHead(path)) != c3d::Processor::kIntel) {
+      converted = std::make_unique<TempC3d>(c3d::toIntel(readBytes(path)));
     }
+  } catch (const c3d::C3dFormatError& e) {
+    throw MarkerFileError(path + ": " + e.what());
   }
   try {
     ezc3d::c3d c(converted ? converted->path() : path);

@@ -84,7 +84,9 @@ std::string info(const std::string& path) {
   o << "\n";
   o << "events: " << f.events.size() << "\n";
   for (const auto& e : f.events) {
-    o << "  " << num(e.time_s) << " s  " << (e.context.empty() ? "-" : e.context) << "  " << e.label << "\n";
+    char t[32];
+    std::snprintf(t, sizeof t, "%.4f", e.time_s);
+    o << "  " << t << " s  " << (e.context.empty() ? "-" : e.context) << "  " << e.label << "\n";
   }
   return o.str();
 }
