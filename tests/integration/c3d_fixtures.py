@@ -175,19 +175,19 @@ def main(src_path, out_dir):
               "independent reader (mocart's own checks follow)" % e)
         return 0
     ref = read_all(out_dir + "/intel.c3d")
-    print("c3d %s reads intel.c3d: processor %s, %d frames, %d parameters, %d header events" %
-          (c3d.__version__ if hasattr(c3d, "__version__") else "0.6.0", ref[0], len(ref[4]), len(ref[3]),
+    print("c3d %s reads %s/intel.c3d: processor %s, %d frames, %d parameters, %d header events" %
+          (getattr(c3d, "__version__", "(version unknown)"), out_dir, ref[0], len(ref[4]), len(ref[3]),
            len(ref[2])))
     bad = 0
     for name, proc in (("mips", "MIPS"), ("dec", "DEC")):
         got = read_all("%s/%s.c3d" % (out_dir, name))
         why = same(ref, got) if got[0] == proc else "processor %s, expected %s" % (got[0], proc)
         if why:
-            print("FAIL: the c3d reader reads %s.c3d differently from intel.c3d: %s" % (name, why))
+            print("FAIL: the c3d reader reads %s/%s.c3d differently from intel.c3d: %s" % (out_dir, name, why))
             bad += 1
         else:
-            print("ok: the c3d reader reads %s.c3d (processor %s) exactly as intel.c3d: header, %d header events, "
-                  "%d parameters, %d frames of points and analog" % (name, got[0], len(got[2]), len(got[3]),
+            print("ok: the c3d reader reads %s/%s.c3d (processor %s) exactly as intel.c3d: header, %d header events, "
+                  "%d parameters, %d frames of points and analog" % (out_dir, name, got[0], len(got[2]), len(got[3]),
                                                                    len(got[4])))
     return 1 if bad else 0
 

@@ -39,6 +39,21 @@ seen=$(awk '/^[0-9]/ && $2 != "nan"' qualisys.txt | wc -l)
 [[ $frames == 340 && $labels == 55 && $events == 7 ]] || fail "Qualisys.c3d read as $frames frames, $labels labels, $events events"
 pass "readC3d reads the MIPS and DEC fixtures exactly as the Intel file: $frames frames at $(awk '/^rate/ {print $2}' qualisys.txt) Hz, $labels markers ($seen samples seen), $events events, every value equal"
 
+# The Vicon walk of ../shared/data too (reference only: read in place, unzipped here), when it is present.
+if [[ -n "$SHARED_DATA" && -f "$SHARED_DATA/c3d/walk.c3d.zip" ]]; then
+  mkdir -p walk && unzip -q -o "$SHARED_DATA/c3d/walk.c3d.zip" -d walk
+  "$PY" "$ROOT/tests/integration/c3d_fixtures.py" walk/walk.c3d walk | grep -v '^fixture' || fail "the walk.c3d fixtures"
+  "$BIN/mocart-c3d" dump walk/walk.c3d > walk.txt || fail "mocart-c3d dump walk.c3d"
+  "$BIN/mocart-c3d" dump walk/mips.c3d | cmp -s walk.txt - || fail "readC3d reads walk's MIPS fixture differently"
+  # DEC has no negative zero (its sign bit with a zero exponent is the reserved operand): -0 is written as 0.
+  "$BIN/mocart-c3d" dump walk/dec.c3d > walk-dec.txt || fail "mocart-c3d dump walk's DEC fixture"
+  zeros=$(diff walk.txt walk-dec.txt | grep -c '^<' || true)
+  sed 's/ -0 / 0 /g; s/ -0$/ 0/' walk.txt | cmp -s - walk-dec.txt || fail "readC3d reads walk's DEC fixture differently"
+  pass "walk.c3d (Vicon, $(grep -c '^frame ' walk.txt) frames, $(grep -c '^label ' walk.txt) markers, $(grep -c '^event ' walk.txt) events): MIPS read exactly as Intel; DEC too but for $zeros samples whose -0 coordinate DEC cannot hold (read as 0)"
+else
+  echo "skip: walk.c3d (no ../shared/data next to the clone nor /work/shared/data: reference-only data)"
+fi
+
 "$BIN/mocart-c3d" info mips.c3d > info.txt || fail "mocart-c3d info mips.c3d"
 grep -q '^processor: SGI/MIPS (86)' info.txt && grep -q '^frames: 340 at 200 Hz' info.txt && grep -q '^events: 7' info.txt ||
   { cat info.txt; fail "mocart-c3d info mips.c3d"; }
