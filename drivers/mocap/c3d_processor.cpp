@@ -266,17 +266,18 @@ std::vector<uint8_t> convert(const std::vector<uint8_t>& in, Processor target, C
       const size_t vals = body + 2 + ndims;
       const size_t room = body_end - vals;
       const size_t width = static_cast<size_t>(std::abs(type));
-      size_t count = 1;  // grown dimension by dimension while it fits the record (no overflow)
+      // The values must fit the record, a scalar (no dimensions) too; the count stops growing past the room (no
+      // overflow however many dimensions).
       const bool empty = std::any_of(in.begin() + static_cast<std::ptrdiff_t>(body + 2),
                                      in.begin() + static_cast<std::ptrdiff_t>(vals), [](uint8_t x) { return x == 0; });
-      for (size_t k = 0; k < ndims && !empty; ++k) {
-        count *= in[body + 2 + k];
-        if (count * width > room) {
-          throw C3dFormatError(at(vals) + ": parameter '" + nm + "': its dimensions need more than " +
-                               std::to_string(room) + " bytes of values, the record has " + std::to_string(room));
-        }
+      size_t count = empty ? 0 : 1;
+      size_t k = 0;
+      for (; k < ndims && !empty && count * width <= room; ++k) count *= in[body + 2 + k];
+      if (count * width > room) {
+        throw C3dFormatError(at(vals) + ": parameter '" + nm + "': its dimensions need " +
+                             std::to_string(count * width) + (k < ndims ? " or more" : "") +
+                             " bytes of values, the record has " + std::to_string(room));
       }
-      if (empty) count = 0;
       if (type == 2) c.words(vals, count);
       if (type == 4) c.reals(vals, count);
       if (type == 2 || type == 4) rep.parameter_values += count;

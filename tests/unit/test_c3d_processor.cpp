@@ -198,7 +198,11 @@ TEST(C3dProcessor, MalformedImagesAreClearErrors) {
       {"too many parameter blocks", with(kParams + 2, 7), "the parameter section of 7 blocks ends at byte 4096, past"},
       {"next-offset", with(kParams + 4 + 2 + 5 + 1, 0x7F), "byte 523: record 'POINT': expected a next-offset from 2"},
       {"type", with(kParams + 4 + 2 + 5 + 3 + 2 + 4 + 2, 3), "parameter 'USED': expected the type -1 (char), 1 (byte)"},
-      {"dimensions", with(kParams + 4 + 2 + 5 + 3 + 2 + 4 + 3, 1), "parameter 'USED': its dimensions need more than"},
+      {"dimensions", with(kParams + 4 + 2 + 5 + 3 + 2 + 4 + 3, 1),
+       "parameter 'USED': its dimensions need 4 bytes of values, the record has 2"},
+      // A scalar float whose record is a byte short (found by fuzzing: its value overlapped the next record).
+      {"scalar", with(kParams + 4 + 2 + 5 + 3 + 2 + 4 + 7 + 2 + 5, 7),
+       "parameter 'SCALE': its dimensions need 4 bytes of values, the record has 3"},
       {"data block", with(16, 2), "byte 16: the data section (block 2) starts before the parameter section's end"},
       {"data past the end", with(16, 9), "byte 16: the data section (block 9, byte 4096) starts past the end"},
   };
