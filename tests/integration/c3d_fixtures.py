@@ -7,8 +7,10 @@ POINT:SCALE). Then the independent pure-Python `c3d` reader must read every fixt
 original (header, events, every parameter value, every point and analog sample), so the fixtures are real C3D files
 by another implementation's reading.
 
-    c3d_fixtures.py INTEL OUTDIR   -> OUTDIR/intel.c3d (the original with two header events added),
-                                      OUTDIR/mips.c3d, OUTDIR/dec.c3d; prints what it checked
+    c3d_fixtures.py INTEL OUTDIR [--int16]
+        -> OUTDIR/intel.c3d (the original with two header events added), OUTDIR/intel_mips.c3d, intel_dec.c3d;
+           with --int16 also OUTDIR/int16.c3d (the same, float data rewritten as int16 data) and int16_mips.c3d,
+           int16_dec.c3d. Prints what it checked; exit 1 if the c3d reader reads a fixture differently.
 """
 import struct
 import sys
@@ -157,40 +159,104 @@ def same(a, b):
     return None
 
 
-def main(src_path, out_dir):
-    src = with_header_events(open(src_path, "rb").read())
-    open(out_dir + "/intel.c3d", "wb").write(src)
+def params_of(src):
+    """{GROUP:NAME: (type, offset of the first value)} of an Intel image."""
+    start = (src[0] - 1) * 512
+    end = start + 512 * src[start + 2]
+    groups, params, pos = {}, [], start + 4
+    while pos + 2 <= end:
+        nlen, gid = struct.unpack_from("<bb", src, pos)
+        if nlen == 0 or gid == 0:
+            break
+        name = src[pos + 2:pos + 2 + abs(nlen)].decode("latin-1").upper()
+        op = pos + 2 + abs(nlen)
+        (nxt,) = struct.unpack_from("<H", src, op)
+        if gid < 0:
+            groups[-gid] = name
+        else:
+            params.append((gid, name, struct.unpack_from("<b", src, op + 2)[0], op + 4 + src[op + 3]))
+        if nxt == 0:
+            break
+        pos = op + nxt
+    return {groups.get(g, "?") + ":" + n: (k, v) for g, n, k, v in params}
+
+
+def with_int16_data(src):
+    """The float-format Intel image as an int16-format one: POINT:SCALE (and the header's) made positive, every
+    coordinate divided by it and rounded, the residual/camera word as the integer it holds, the analog words
+    divided by 4 and rounded (to fit int16: a fixture, not a measurement); the file shortened to whole blocks."""
+    out = bytearray(src)
+    kind, at = params_of(src)["POINT:SCALE"]
+    (scale,) = struct.unpack_from("<f", src, at)
+    assert kind == 4 and scale < 0, "the source must hold float data"
+    struct.pack_into("<f", out, at, -scale)
+    struct.pack_into("<f", out, 12, -scale)
+    points, analog, first, last = struct.unpack_from("<HHHH", src, 2)
+    (block,) = struct.unpack_from("<H", src, 16)
+    data = (block - 1) * 512
+    n = (last - first + 1) * (4 * points + analog)
+    vals = struct.unpack_from("<%df" % n, src, data)
+    words = []
+    for i, v in enumerate(vals):
+        k = i % (4 * points + analog)
+        if k >= 4 * points:
+            w = round(v / 4)
+        elif k % 4 == 3:
+            w = int(v)
+        else:
+            w = round(v / -scale)
+        assert -32768 <= w <= 32767, "value %r at word %d does not fit int16" % (v, i)
+        words.append(w)
+    body = struct.pack("<%dh" % n, *words)
+    size = data + len(body)
+    size += -size % 512
+    return bytes(out[:data]) + body + bytes(size - data - len(body))
+
+
+def make_and_check(src, src_name, out_dir, tag):
+    """tag.c3d = src (Intel); tag_mips.c3d, tag_dec.c3d its re-encodings; each checked by the c3d reader."""
+    open("%s/%s.c3d" % (out_dir, tag), "wb").write(src)
     for proc, name in ((MIPS, "mips"), (DEC, "dec")):
         img, frames, points, analog = encode(src, proc)
-        open("%s/%s.c3d" % (out_dir, name), "wb").write(img)
+        open("%s/%s_%s.c3d" % (out_dir, tag, name), "wb").write(img)
         changed = len(img) - sum(x == y for x, y in zip(src, img))
-        print("fixture %s.c3d: made from the Intel file %s (not recorded on a %s machine): %d frames of %d points "
-              "and %d analog words re-encoded, %d of %d bytes changed" %
-              (name, src_path.split("/")[-1], "SGI" if proc == MIPS else "DEC", frames, points, analog, changed,
+        print("fixture %s/%s_%s.c3d: made from the Intel file %s (not recorded on a %s machine): %d frames of %d "
+              "points and %d analog words re-encoded, %d of %d bytes changed" %
+              (out_dir, tag, name, src_name, "SGI" if proc == MIPS else "DEC", frames, points, analog, changed,
                len(img)))
     try:
-        import c3d  # noqa: F401
+        import c3d
     except ImportError as e:
         print("c3d reader: cannot import the pure-Python c3d package (%s): the fixtures are NOT checked by an "
               "independent reader (mocart's own checks follow)" % e)
         return 0
-    ref = read_all(out_dir + "/intel.c3d")
-    print("c3d %s reads %s/intel.c3d: processor %s, %d frames, %d parameters, %d header events" %
-          (getattr(c3d, "__version__", "(version unknown)"), out_dir, ref[0], len(ref[4]), len(ref[3]),
-           len(ref[2])))
+    ref = read_all("%s/%s.c3d" % (out_dir, tag))
+    print("c3d %s reads %s/%s.c3d: processor %s, %s data, %d frames, %d parameters, %d header events" %
+          (getattr(c3d, "__version__", "(version unknown)"), out_dir, tag, ref[0],
+           "float" if ref[1][5] < 0 else "int16", len(ref[4]), len(ref[3]), len(ref[2])))
     bad = 0
     for name, proc in (("mips", "MIPS"), ("dec", "DEC")):
-        got = read_all("%s/%s.c3d" % (out_dir, name))
+        got = read_all("%s/%s_%s.c3d" % (out_dir, tag, name))
         why = same(ref, got) if got[0] == proc else "processor %s, expected %s" % (got[0], proc)
         if why:
-            print("FAIL: the c3d reader reads %s/%s.c3d differently from intel.c3d: %s" % (out_dir, name, why))
+            print("FAIL: the c3d reader reads %s/%s_%s.c3d differently from %s.c3d: %s" % (out_dir, tag, name, tag,
+                                                                                         why))
             bad += 1
         else:
-            print("ok: the c3d reader reads %s/%s.c3d (processor %s) exactly as intel.c3d: header, %d header events, "
-                  "%d parameters, %d frames of points and analog" % (out_dir, name, got[0], len(got[2]), len(got[3]),
-                                                                   len(got[4])))
+            print("ok: the c3d reader reads %s/%s_%s.c3d (processor %s) exactly as %s.c3d: header, %d header events, "
+                  "%d parameters, %d frames of points and analog" % (out_dir, tag, name, got[0], tag, len(got[2]),
+                                                                   len(got[3]), len(got[4])))
+    return bad
+
+
+def main(src_path, out_dir, int16=False):
+    name = src_path.split("/")[-1]
+    src = with_header_events(open(src_path, "rb").read())
+    bad = make_and_check(src, name, out_dir, "intel")
+    if int16:
+        bad += make_and_check(with_int16_data(src), name + " (as int16 data)", out_dir, "int16")
     return 1 if bad else 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    sys.exit(main(sys.argv[1], sys.argv[2], "--int16" in sys.argv[3:]))
