@@ -20,6 +20,7 @@ BIN="$ROOT/build/bin"
 first=${SEEDS%-*}; last=${SEEDS#*-}
 rm -rf "$OUT"; mkdir -p "$OUT"
 export BIN OUT SIM
+source "$ROOT/scripts/progress.sh"
 # shellcheck disable=SC2016
 seq "$first" "$last" | xargs -P 2 -I{} bash -c '
   set -e
@@ -27,7 +28,8 @@ seq "$first" "$last" | xargs -P 2 -I{} bash -c '
   "$BIN/mocart-simlog" --sim "$SIM" --seed {} -o "$raw" 2>/dev/null
   "$BIN/mocart-offline" "$raw" -o "${raw%.lcmlog}-est.lcmlog" '"${CONFIG[*]}"' > "${raw%.lcmlog}.offline.out" 2>&1
   rm -f "$raw"
-'
+  echo "$SIM seed {}"
+' | progress_count measure_foot $((last - first + 1)) >&2  # progress on stderr: stdout is the table
 "$BIN/mocart-eval" "$OUT"/*-est.lcmlog --report "$OUT/report" 2> "$OUT/eval.out"
 # Every method's row (abs and signed forward error) from the report.
 sed -n '/^## Every method, by group/,/^$/p;/^| group |/,/^$/p' "$OUT/report/report.md" | awk '!seen[$0]++'

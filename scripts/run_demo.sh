@@ -18,6 +18,7 @@ while [[ $# -gt 0 ]]; do
 done
 t_start=$(date +%s)
 BIN="$ROOT/build/bin"
+source scripts/progress.sh  # progress lines (docs/tools.md, Progress): MOCART_PROGRESS=0 silences them
 
 echo "== 1/6 set-up and build"
 bash scripts/build.sh
@@ -67,7 +68,7 @@ xargs -P 2 -L 1 bash -c '
   "$BIN/mocart-offline" "$raw" -o "${raw%.lcmlog}-est.lcmlog" > "${raw%.lcmlog}.offline.out" 2>&1
   [[ $0 == rectangle_* ]] || rm -f "$raw"  # the loops are processed again after calibration (step 4)
   echo "$0 seed $1"
-' < "$jobs_file" | awk -v n="$total" '{ printf "\r[protocol] %2d/%d sessions done (%s)      ", NR, n, $0 } END { print "" }'
+' < "$jobs_file" | progress_count protocol "$total"
 
 echo "== 4/6 calibration on other seeds (mocart-calibrate), then the protocol's loops again with it"
 # Calibration sessions, never the evaluated seeds: 5 CW + 5 CCW rectangles (wheel ratio, wheelbase, gyro scale from
@@ -81,7 +82,8 @@ done
 echo "still_600s 7001" >> "$cal_jobs"
 export CAL
 # shellcheck disable=SC2016
-xargs -P 2 -L 1 bash -c '"$BIN/mocart-simlog" --sim "$0" --seed "$1" -o "$CAL/$0-$1.lcmlog" 2>/dev/null' < "$cal_jobs"
+xargs -P 2 -L 1 bash -c '"$BIN/mocart-simlog" --sim "$0" --seed "$1" -o "$CAL/$0-$1.lcmlog" 2>/dev/null; echo "$0 seed $1"' \
+  < "$cal_jobs" | progress_count calibration "$(wc -l < "$cal_jobs")"
 "$BIN/mocart-calibrate" --loop "$CAL"/rectangle_*.lcmlog --turns "$CAL"/rectangle_*.lcmlog \
   --straight "$CAL"/straight_20m-*.lcmlog --still "$CAL/still_600s-7001.lcmlog" \
   --allan-png "$OUT/allan_deviation.png" --allan-csv "$OUT/allan_deviation.csv" \
@@ -93,7 +95,7 @@ ls "$OUT"/protocol/rectangle_*-[0-9]*.lcmlog | grep -v -- '-est\.lcmlog$' | xarg
   raw="{}"; name=$(basename "${raw%.lcmlog}")
   "$BIN/mocart-offline" "$raw" -o "$OUT/calibrated/$name-cal.lcmlog" --config "$OUT/calibrated.yaml" \
     > "$OUT/calibrated/$name.offline.out" 2>&1
-  rm -f "$raw"'
+  rm -f "$raw"; echo "$name"' | progress_count calibrated 10
 
 echo "== 5/6 a cart of two computers (network namespaces): every kind of process killed mid-session, restarted"
 # scripts/cart_drill.sh: supervisord on each "computer", configured by mocart-cart from one cart file. Its losses are
@@ -114,13 +116,17 @@ for d in "$ROOT/../shared/data" /work/shared/data; do [[ -f "$d/MANIFEST.md" ]] 
 [[ ${#REAL_DATA[@]} == 0 ]] && echo "[real data] skipped: no ../shared/data (with its MANIFEST.md) next to the clone"
 "$BIN/mocart-eval" "${REAL_DATA[@]}" --title "mocart: the paper's protocol in simulation, and one live session" \
   --live "$LIVE" "$OUT"/protocol/*-est.lcmlog --report "$OUT" \
-  --calibration-note "Calibrated on rectangle seeds 4001-4005 (CW) and 5001-5005 (CCW), straight_20m seeds 6001-6005 and still_600s seed 7001; evaluated on the protocol's seeds 2001-2005 and 3001-3005 ([calibration.md](calibration.md), [calibrated.yaml](calibrated.yaml), Allan deviation: ![allan](allan_deviation.png))." \
-  --calibrated "$OUT"/calibrated/*-cal.lcmlog 2> "$OUT/eval.out"
+  --calibration-note "Calibrated on rectangle seeds 4001-4005 (CW) and 5001-5005 (CCW), straight_20m seeds 6001-6005 and still_600s seed 7001; evaluated on the protocol's seeds 2001-2005 and 3001-3005 ([calibration.md](calibration.md), [calibrated.yaml](calibrated.yaml), Allan deviation: ![Allan deviation of the yaw gyro over the 600 s standstill, with the fitted ARW, bias instability and RRW](allan_deviation.png))." \
+  --calibrated "$OUT"/calibrated/*-cal.lcmlog 2> >(tee "$OUT/eval.out" | grep --line-buffered '^\[eval\]')
+wait $! 2> /dev/null || true  # the progress filter has printed its last line
 if [[ -f "$OUT/cart/drill.md" ]]; then
   { echo; cat "$OUT/cart/drill.md"; } >> "$OUT/report.md"
 else
   printf '\n## A cart of two computers\n\nNot run: scripts/cart_drill.sh needs root (network namespaces).\n' >> "$OUT/report.md"
 fi
+# Every figure of the folder linked from report.md, the Figures index first (again: the drill's section was added).
+"$BIN/mocart-eval" --index-figures "$OUT" 2>> "$OUT/eval.out"
+.venv/bin/python scripts/check_report_figures.py "$OUT" | sed 's/^/[report] /' || echo "[report] WARNING: not every figure is linked (above)"
 echo
 echo "report: $OUT/report.md  summary: $OUT/summary.json  plots: $OUT/*.png"
 echo "main job wall time: $(( $(date +%s) - t_start )) s"

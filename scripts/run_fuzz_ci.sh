@@ -17,7 +17,8 @@ else
   cmake -S . -B build-fuzz -DMOCART_FUZZ_SECONDS="$secs" > /dev/null
 fi
 echo "[fuzz-ci] building the fuzz targets (clang-14)"
-cmake --build --preset fuzz -j2 > build-fuzz/build.log 2>&1 || {
+source scripts/progress.sh
+progress_build fuzz-ci build-fuzz/build.log cmake --build --preset fuzz -j2 || {
   grep -vE '^\[[0-9]+/[0-9]+\] ' build-fuzz/build.log | tail -40; echo "[fuzz-ci] build FAILED (build-fuzz/build.log)"; exit 1; }
 built=$(date +%s)
 echo "[fuzz-ci] built in $((built - start)) s; fuzzing every target for $secs s"

@@ -11,7 +11,8 @@ if [[ ! -f build-debug/build.ninja ]]; then
   cmake --preset debug > /tmp/mocart-debug-configure.log 2>&1 || { cat /tmp/mocart-debug-configure.log; exit 1; }
 fi
 echo "[sanitized] building the unit tests with ASan + UBSan"
-cmake --build build-debug --target mocart_unit -j2 > build-debug/build.log 2>&1 || {
+source scripts/progress.sh
+progress_build sanitized build-debug/build.log cmake --build build-debug --target mocart_unit -j2 || {
   grep -vE '^\[[0-9]+/[0-9]+\] ' build-debug/build.log | tail -40; echo "[sanitized] build FAILED (build-debug/build.log)"; exit 1; }
 built=$(date +%s)
 echo "[sanitized] built in $((built - start)) s"

@@ -33,6 +33,11 @@ LogReader::~LogReader() {
   if (f_) std::fclose(f_);
 }
 
+int64_t LogReader::fileSize() const {
+  struct stat st {};
+  return fstat(fileno(f_), &st) == 0 ? static_cast<int64_t>(st.st_size) : -1;
+}
+
 bool LogReader::next(LogEvent& ev) {
   uint8_t h[kHeader];
   for (;;) {

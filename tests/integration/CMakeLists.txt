@@ -25,3 +25,8 @@ endforeach()
 add_test(NAME unit.cart_file COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_cartfile
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
 set_tests_properties(unit.cart_file PROPERTIES LABELS tools ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/cart")
+# Progress lines (mocart/progress.hpp, scripts/progress.sh) and the report linking every figure (H-PROG, issue 10).
+foreach(_t progress report_figures)
+  add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
+  set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 120 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+endforeach()

@@ -3,6 +3,7 @@
 #include "mocart/tools/calibrate.hpp"
 #include "mocart/cli.hpp"
 #include "mocart/config.hpp"
+#include "mocart/progress.hpp"
 
 #include <cstdio>
 #include <fstream>
@@ -27,7 +28,13 @@ int main(int argc, char** argv) {
   MOCART_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-calibrate");
   return mocart::guardedMain([&] {
+    mocart::Progress progress("calibrate", 0, "steps");
+    req.on_progress = [&](int done, int total) {
+      progress.setTotal(total);
+      progress.update(done);
+    };
     const auto res = mocart::tools::calibrate::run(req);
+    progress.finish();
     std::string base_text;
     if (!req.base.empty()) {
       std::ifstream b(req.base);

@@ -6,6 +6,7 @@
 // silences, crashes; clock offsets warned about) give the exit code: 1 if any. Logic: mocart/tools/loginfo.hpp.
 #include "mocart/tools/loginfo.hpp"
 #include "mocart/cli.hpp"
+#include "mocart/progress.hpp"
 
 #include <cstdio>
 
@@ -20,7 +21,13 @@ int main(int argc, char** argv) {
   MOCART_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-loginfo");
   return mocart::guardedMain([&] {
+    mocart::Progress progress("loginfo", 0, "MB");
+    opt.on_progress = [&](int64_t done, int64_t total) {
+      progress.setTotal(static_cast<double>(total) / 1e6);
+      progress.update(static_cast<double>(done) / 1e6);
+    };
     const auto report = mocart::tools::loginfo::summarize(logs, opt);
+    progress.finish();
     std::fputs(mocart::tools::loginfo::render(report).c_str(), stdout);
     return mocart::tools::loginfo::exitCode(report);
   });

@@ -5,6 +5,7 @@
 #include "mocart/cli.hpp"
 #include "mocart/config.hpp"
 #include "mocart/logio.hpp"
+#include "mocart/progress.hpp"
 
 #include <chrono>
 
@@ -28,7 +29,13 @@ int main(int argc, char** argv) {
     mocart::LogReader reader(in);
     mocart::LogWriter writer(out);
     const auto t0 = std::chrono::steady_clock::now();
+    mocart::Progress progress("offline", 0, "MB read");
+    opt.on_progress = [&](int64_t done, int64_t total) {
+      progress.setTotal(static_cast<double>(total) / 1e6);
+      progress.update(static_cast<double>(done) / 1e6);
+    };
     const auto stats = mocart::tools::offline::run(reader, writer, cfg.estimator, opt);
+    progress.finish();
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     mocart::tools::offline::report(stats, in, out, secs);
     return mocart::kExitOk;

@@ -2,6 +2,7 @@
 // Logic: mocart/tools/simlog.hpp.
 #include "mocart/tools/simlog.hpp"
 #include "mocart/cli.hpp"
+#include "mocart/progress.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -35,7 +36,12 @@ int main(int argc, char** argv) {
       return mocart::kExitOk;
     }
     if (out.empty()) throw mocart::ConfigError("command line", "--out", "required (or --info)");
-    const auto w = mocart::tools::simlog::write(r, session, out);
+    mocart::Progress progress("simlog", 0, "simulated s");
+    const auto w = mocart::tools::simlog::write(r, session, out, [&](double done_s, double total_s) {
+      progress.setTotal(total_s);
+      progress.update(done_s);
+    });
+    progress.finish();
     spdlog::info("{}: {} seed {}: {} events, {:.1f} s, path {:.1f} m", out, r.scenario, r.seed, w.events, w.duration_s,
                  w.path_length_m);
     return mocart::kExitOk;

@@ -37,6 +37,10 @@ class LogReader {
   bool next(LogEvent& ev);
   const LogReadStats& stats() const { return stats_; }
   const std::string& path() const { return path_; }
+  /// Byte offset of the next event to read (the bytes consumed so far, skipped ones included): for progress.
+  int64_t position() const { return pos_; }
+  /// The file's size in bytes now (-1 if it cannot be stat'ed): with position(), how far the read has got.
+  int64_t fileSize() const;
   /// A one-line summary of any damage ("" if none).
   std::string damageReport() const;
 

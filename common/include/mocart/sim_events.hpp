@@ -5,6 +5,7 @@
 #include "mocart/core/sim/scenario.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,9 @@ struct SimEvent {
 
 /// Every message of the selected sensors in time order. kSimTruth adds GROUND_TRUTH and, every simulated second,
 /// SESSION_INFO. At equal instants the order is SESSION_INFO, GROUND_TRUTH, GYRO, ENCODERS, MOCAP.
-std::vector<SimEvent> simEvents(const sim::Scenario& sc, unsigned sensors, double speed_factor);
+/// on_progress, if given, is called as the work goes on with the fraction done (0..1; each sensor's samples, then
+/// the time ordering, weighted by their typical share of the time): for mocart-simlog's progress line.
+std::vector<SimEvent> simEvents(const sim::Scenario& sc, unsigned sensors, double speed_factor,
+                                const std::function<void(double fraction)>& on_progress = {});
 
 }  // namespace mocart

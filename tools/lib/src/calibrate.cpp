@@ -712,11 +712,32 @@ Result run(const Request& req) {
   res.geometry = res.nominal;
   res.gyro = res.nominal_gyro;
   std::map<std::string, Session> cache;
+  // Progress: the distinct sessions read, the fits, the sessions of the before/after table.
+  int steps_done = 0, steps_total = 0;
+  {
+    std::set<std::string> all, moving;
+    for (const auto* list : {&req.reference, &req.loops, &req.straights, &req.turns, &req.still}) {
+      for (const auto& p : *list) {
+        all.insert(p);
+        if (list != &req.still) moving.insert(p);
+      }
+    }
+    for (const auto* list : {&req.reference, &req.loops, &req.straights, &req.turns, &req.still})
+      steps_total += list->empty() ? 0 : 1;
+    steps_total += static_cast<int>(all.size() + moving.size());
+  }
+  auto step = [&] {
+    ++steps_done;
+    if (req.on_progress) req.on_progress(steps_done, steps_total);
+  };
   auto load = [&](const std::vector<std::string>& paths) {
     std::vector<Session> out;
     for (const auto& p : paths) {
       auto it = cache.find(p);
-      if (it == cache.end()) it = cache.emplace(p, readSession(p)).first;
+      if (it == cache.end()) {
+        it = cache.emplace(p, readSession(p)).first;
+        step();
+      }
       out.push_back(it->second);
     }
     return out;
@@ -729,6 +750,7 @@ Result run(const Request& req) {
   auto& L = res.lines;
   if (!req.reference.empty()) {
     res.reference = fitReference(load(req.reference), res.geometry);
+    step();
     res.has_reference = true;
     res.geometry = res.reference.geometry;
     res.gyro.scale_factor = res.reference.gyro_scale;
@@ -749,6 +771,7 @@ Result run(const Request& req) {
   }
   if (!req.loops.empty()) {
     res.loops = fitLoops(load(req.loops), res.geometry, req.assume_closed);
+    step();
     res.has_loops = true;
     res.geometry = applyRatio(res.geometry, res.loops.ratio, res.loops.wheelbase);
     L.push_back("loops (least-squares closure of " + std::to_string(res.loops.loops) +
@@ -762,6 +785,7 @@ Result run(const Request& req) {
   }
   if (!req.straights.empty()) {
     res.scale = fitDistanceScale(load(req.straights), res.geometry, req.straight_length_m);
+    step();
     res.has_scale = true;
     res.geometry = applyScale(res.geometry, res.scale);
     L.push_back("distance scale " + fmt("%.6f", res.scale) + " (" +
@@ -770,6 +794,7 @@ Result run(const Request& req) {
   }
   if (!req.turns.empty()) {
     res.turns = fitGyroScale(load(req.turns), req.assume_closed);
+    step();
     res.has_turns = true;
     res.gyro.scale_factor = res.turns.scale_factor;
     L.push_back("gyro scale " + fmt("%.6f", res.turns.scale_factor) + " (bias-corrected angle vs 360 deg x n or " +
@@ -779,6 +804,7 @@ Result run(const Request& req) {
   if (!req.still.empty()) {
     auto still = load(req.still);
     res.allan = allanFromStandstill(still.front());
+    step();
     res.has_allan = true;
     res.gyro.arw_rad_per_sqrt_s = res.allan.arw_rad_per_sqrt_s;
     if (res.allan.rrw_radps_per_sqrt_s > 0) res.gyro.rate_random_walk_radps_per_sqrt_s = res.allan.rrw_radps_per_sqrt_s;
@@ -815,6 +841,7 @@ Result run(const Request& req) {
       t << "| " << a.log << " | " << a.kind << " | " << cell(a.odom_pct, a.odom_heading_deg) << " | "
         << cell(b.odom_pct, b.odom_heading_deg) << " | " << cell(a.gyro_pct, a.gyro_heading_deg) << " | "
         << cell(b.gyro_pct, b.gyro_heading_deg) << " |\n";
+      step();
     }
   }
   res.table = t.str();

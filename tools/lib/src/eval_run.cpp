@@ -2,6 +2,7 @@
 
 #include "mocart/tools/real_foot.hpp"
 #include "mocart/tools/real_odom.hpp"
+#include "mocart/tools/report_figures.hpp"
 #include "plots.hpp"
 #include "real_data_report.hpp"
 
@@ -29,7 +30,8 @@ void addNotes(const std::string& path, const SessionData& d, const SessionResult
 
 /// The plots of one session: named after its kind and direction, at most max per kind.
 void plotSession(const SessionData& d, const SessionResult& r, bool is_live, const Request& req,
-                 std::map<std::string, int>& plotted, std::vector<std::string>& plots) {
+                 std::map<std::string, int>& plotted, std::vector<std::string>& plots,
+                 std::map<std::string, std::string>& captions) {
   const std::string dir = r.direction > 0 ? "_cw" : r.direction < 0 ? "_ccw" : "";
   const std::string key = (is_live ? "live_" : "") + r.kind + dir;
   if (plotted[key] >= (is_live ? 1 : req.max_plots)) return;
@@ -37,9 +39,11 @@ void plotSession(const SessionData& d, const SessionResult& r, bool is_live, con
   const std::string t = (is_live ? "live: " : "") + r.scenario + " seed " + std::to_string(r.seed);
   mocart::eval::plotTrajectory(d, req.report_dir + "/trajectory_" + stem + ".png", t + ": trajectories");
   plots.push_back("trajectory_" + stem + ".png");
+  captions[plots.back()] = t + ": every method's trajectory" + (d.truth.empty() ? "" : " against ground truth");
   if (d.truth.empty()) return;
   mocart::eval::plotDistanceError(d, req.report_dir + "/distance_error_" + stem + ".png", t + ": distance error");
   plots.push_back("distance_error_" + stem + ".png");
+  captions[plots.back()] = t + ": distance error of every method over time";
 }
 
 void writeReport(mocart::eval::ReportInput& in, const std::string& dir) {
@@ -51,7 +55,14 @@ void writeReport(mocart::eval::ReportInput& in, const std::string& dir) {
     mocart::eval::plotReturnErrors(closed, dir + "/return_errors.png");
     in.plots.insert(in.plots.begin(), "return_errors.png");
   }
+  for (const auto& p : in.plots) {
+    if (!in.captions.count(p)) in.captions[p] = report_figures::captionFor(p);
+  }
   mocart::eval::writeMarkdown(in, dir + "/report.md");
+  // Every PNG of the folder linked (those the main job put there too, e.g. mocart-calibrate's Allan deviation),
+  // and the "Figures" index at the top.
+  const int figures = report_figures::indexReport(dir, in.captions);
+  spdlog::info("report: {} figures indexed", figures);
   mocart::eval::writeJson(in, dir + "/summary.json");
   spdlog::info("report written to {}/report.md and {}/summary.json", dir, dir);
 }
@@ -63,12 +74,18 @@ mocart::eval::ReportInput run(const Request& req) {
   in.title = req.title;
   if (!req.report_dir.empty()) std::filesystem::create_directories(req.report_dir);
   std::map<std::string, int> plotted;
+  const int total = static_cast<int>(req.live.size() + req.logs.size() + req.calibrated.size());
+  int done = 0;
+  auto step = [&] {
+    if (req.on_progress) req.on_progress(++done, total);
+  };
   auto process = [&](const std::string& path, bool is_live) {
     const SessionData d = mocart::eval::readSession(path);
     SessionResult r = mocart::eval::evaluate(d, req.options);
     addNotes(path, d, r, in.notes);
-    if (!req.report_dir.empty()) plotSession(d, r, is_live, req, plotted, in.plots);
+    if (!req.report_dir.empty()) plotSession(d, r, is_live, req, plotted, in.plots, in.captions);
     (is_live ? in.live : in.protocol).push_back(std::move(r));
+    step();
   };
   for (const auto& l : req.live) process(l, true);
   for (const auto& l : req.logs) process(l, false);
@@ -77,6 +94,7 @@ mocart::eval::ReportInput run(const Request& req) {
     SessionResult r = mocart::eval::evaluate(d, req.options);
     addNotes(l, d, r, in.notes);
     in.calibrated.push_back(std::move(r));
+    step();
   }
   in.calibration = req.calibration;
   if (!req.real_data_dir.empty()) {

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
 #include <tuple>
 #include <utility>
 
@@ -436,13 +437,14 @@ void judgeSession(Report& r) {
 
 }  // namespace
 
-File readFile(const std::string& path) {
+File readFile(const std::string& path, const std::function<void(int64_t bytes_read)>& on_read) {
   File f;
   f.path = path;
   LogReader r(path);
   LogEvent ev;
   std::map<std::string, int> kind;  // per channel: 0 not mocart's, 1 a mocart channel, 2 a STATUS channel
   while (r.next(ev)) {
+    if (on_read) on_read(r.position());
     readOwn(f, ev);
     countEvent(f.channels[ev.channel], ev);
     auto k = kind.find(ev.channel);
@@ -464,7 +466,18 @@ File readFile(const std::string& path) {
 Report summarize(const std::vector<std::string>& paths, const Options& o) {
   Report r;
   r.options = o;
-  for (const auto& p : paths) r.files.push_back(readFile(p));
+  int64_t total = 0, before = 0;
+  for (const auto& p : paths) {
+    std::error_code ec;
+    const auto n = std::filesystem::file_size(p, ec);
+    if (!ec) total += static_cast<int64_t>(n);
+  }
+  for (const auto& p : paths) {
+    std::function<void(int64_t)> on_read;
+    if (o.on_progress) on_read = [&](int64_t b) { o.on_progress(before + b, total); };
+    r.files.push_back(readFile(p, on_read));
+    before += r.files.back().bytes;
+  }
   // Recording order: mocart-record's session start and file index; other logs by their first event.
   auto key = [](const File& f) {
     return std::make_pair(f.has_meta ? f.meta.session_start_utime : f.first_us, f.has_meta ? f.meta.file_index : 0);

@@ -18,7 +18,8 @@ const MethodInfo* smoothedVariant(Method m) {
 }
 
 int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<CartPose>& finished,
-                             const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note) {
+                             const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
+                             const std::function<void(int64_t bytes_read)>& on_read) {
   const MethodInfo* sm = smoothedVariant(cfg.markers_method);
   if (!sm) {
     note = std::string("the markers method ") + methodName(cfg.markers_method) + " has no smoothed variant";
@@ -40,6 +41,7 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
   int64_t seq = 0;
   const char* mocap = input(Stream::kMocap).channel;
   while (reader.next(ev)) {
+    if (on_read) on_read(reader.position());
     if (ev.channel != mocap) continue;
     const auto in = decodeInput(Stream::kMocap, ev.data.data(), ev.data.size());
     if (!in) continue;
@@ -58,7 +60,10 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg, cons
                      [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t) { writer.write(ts, ch, b); });
   Stats s;
   LogEvent ev;
+  const int64_t size = std::max<int64_t>(reader.fileSize(), 0);
+  const int64_t total = opt.smooth ? 2 * size : size;
   while (reader.next(ev)) {
+    if (opt.on_progress) opt.on_progress(reader.position(), total);
     ts = ev.timestamp_us;
     if (!opt.keep_estimator_channels && channels::isEstimatorChannel(ev.channel)) {
       ++s.replaced[ev.channel];
@@ -74,8 +79,12 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg, cons
   node.flush();
   if (opt.smooth) {
     const EstimatorOutputs fin = node.finish();
-    s.smoothed_markers = writeSmoothedMarkers(reader.path(), fin.poses, cfg, writer, ts, s.smoothed_markers_skipped);
+    std::function<void(int64_t)> second;
+    if (opt.on_progress) second = [&](int64_t b) { opt.on_progress(size + b, total); };
+    s.smoothed_markers =
+        writeSmoothedMarkers(reader.path(), fin.poses, cfg, writer, ts, s.smoothed_markers_skipped, second);
   }
+  if (opt.on_progress) opt.on_progress(total, total);
   writer.close();
   s.events = reader.stats().events;
   s.handled = node.handled();

@@ -43,11 +43,24 @@ Written summaryOf(const sim::Scenario& sc, size_t events) {
 
 Written describe(const Request& r, const SessionConfig& session) { return summaryOf(scenarioOf(r, session), 0); }
 
-Written write(const Request& r, const SessionConfig& session, const std::string& out) {
+Written write(const Request& r, const SessionConfig& session, const std::string& out,
+              const std::function<void(double done_s, double total_s)>& on_progress) {
   const sim::Scenario sc = scenarioOf(r, session);
-  const auto events = simEvents(sc, kSimAll, 1.0);
+  // Progress in simulated seconds' worth of work: the simulation and its messages (most of it), then the writing.
+  constexpr double kSimShare = 0.9;
+  const double total_s = sc.duration_s();
+  std::function<void(double)> sim_progress;
+  if (on_progress) sim_progress = [&](double f) { on_progress(kSimShare * f * total_s, total_s); };
+  const auto events = simEvents(sc, kSimAll, 1.0, sim_progress);
   LogWriter w(out);
-  for (const auto& e : events) w.write(e.utime, e.channel, e.bytes);
+  for (size_t i = 0; i < events.size(); ++i) {
+    const auto& e = events[i];
+    w.write(e.utime, e.channel, e.bytes);
+    if (on_progress && (i % 1024 == 0 || i + 1 == events.size()))
+      on_progress(
+          (kSimShare + (1 - kSimShare) * static_cast<double>(i + 1) / static_cast<double>(events.size())) * total_s,
+          total_s);
+  }
   w.close();
   return summaryOf(sc, events.size());
 }

@@ -2,7 +2,9 @@
 // Logic: mocart/tools/eval_run.hpp.
 #include "mocart/cli.hpp"
 #include "mocart/config.hpp"
+#include "mocart/progress.hpp"
 #include "mocart/tools/eval_run.hpp"
+#include "mocart/tools/report_figures.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -26,12 +28,28 @@ int main(int argc, char** argv) {
   app.add_option("--real-data", req.real_data_dir,
                  "a folder laid out as ../shared/data: add the real-data section (treadmill, C3D walks, MBot square)")
       ->check(CLI::ExistingDirectory);
+  std::string index_dir;
+  app.add_option("--index-figures", index_dir,
+                 "only link every PNG under this report folder from its report.md and rewrite its Figures index "
+                 "(after more was added to the folder)")
+      ->check(CLI::ExistingDirectory);
   MOCART_PARSE(app, argc, argv);
   mocart::setupLogging("mocart-eval");
   return mocart::guardedMain([&] {
+    if (!index_dir.empty()) {
+      const int n = mocart::tools::report_figures::indexReport(index_dir);
+      spdlog::info("{}/report.md: {} figures indexed", index_dir, n);
+      return mocart::kExitOk;
+    }
     if (req.logs.empty() && req.live.empty() && req.real_data_dir.empty())
       throw mocart::ConfigError("command line", "logs", "no logs given");
+    mocart::Progress progress("eval", 0, "logs");
+    req.on_progress = [&](int done, int total) {
+      progress.setTotal(total);
+      progress.update(done);
+    };
     const auto in = mocart::tools::eval::run(req);
+    progress.finish();
     std::fputs(mocart::tools::eval::summary(in).c_str(), stdout);
     for (const auto& n : in.notes) spdlog::warn("{}", n);
     return mocart::kExitOk;

@@ -149,6 +149,14 @@ struct TargetRow {
   std::string data, mine, verdict;
 };
 
+/// A figure of the report: the image with its caption below (mocart-eval's runner captions every plot and indexes
+/// every figure of the folder afterwards: mocart/tools/report_figures.hpp).
+std::string figureMarkdown(const ReportInput& in, const std::string& file) {
+  auto it = in.captions.find(file);
+  const std::string c = it != in.captions.end() ? it->second : file;
+  return "![" + c + "](" + file + ")\n\n*" + c + "*\n\n";
+}
+
 std::vector<TargetRow> targetRows(const std::vector<GroupStats>& nominal, const std::vector<GroupStats>& calibrated) {
   std::vector<TargetRow> rows;
   for (const Target& t : targets()) {
@@ -256,7 +264,7 @@ void writeMarkdown(const ReportInput& in, const std::string& path) {
   }
   if (!in.plots.empty()) {
     os << "## Plots\n\n";
-    for (const auto& p : in.plots) os << "![" << p << "](" << p << ")\n\n";
+    for (const auto& p : in.plots) os << figureMarkdown(in, p);
   }
   if (!in.protocol.empty()) os << "## Every protocol session\n\n" << sessionRows(in.protocol) << "\n";
   if (!in.notes.empty()) {

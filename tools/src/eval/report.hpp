@@ -4,6 +4,7 @@
 #include "evaluation.hpp"
 #include "mocart/tools/real_data.hpp"
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -14,7 +15,10 @@ struct ReportInput {
   std::vector<SessionResult> live;      ///< sessions recorded live through the multi-process pipeline
   std::vector<SessionResult> protocol;  ///< the protocol's sessions (aggregated, compared with the paper)
   std::vector<std::string> plots;       ///< PNG file names (relative to the report folder) to show
-  std::vector<std::string> notes;       ///< damage reports, skipped channels, ...
+  /// A caption per PNG file name (plots without one get report_figures::captionFor's); every PNG in the folder is
+  /// linked from the report and listed in its "Figures" index (mocart/tools/report_figures.hpp).
+  std::map<std::string, std::string> captions;
+  std::vector<std::string> notes;  ///< damage reports, skipped channels, ...
   /// The protocol's sessions again, processed with a calibrated session file (mocart-calibrate on other sessions):
   /// a second column beside the paper's table; calibration says what it was calibrated from.
   std::vector<SessionResult> calibrated;

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -81,11 +82,20 @@ std::vector<std::string> fingerprint(const Session& s, const SessionConfig& cfg)
   return lines;
 }
 
-std::string fingerprintAll(const std::vector<Session>& sessions, const SessionConfig& cfg, int threads) {
+std::string fingerprintAll(const std::vector<Session>& sessions, const SessionConfig& cfg, int threads,
+                           const std::function<void(int done, int total)>& on_progress) {
   std::vector<std::vector<std::string>> out(sessions.size());
   std::atomic<size_t> next{0};
+  std::mutex progress_mutex;
+  int done = 0;
   auto work = [&] {
-    for (size_t i = next++; i < sessions.size(); i = next++) out[i] = fingerprint(sessions[i], cfg);
+    for (size_t i = next++; i < sessions.size(); i = next++) {
+      out[i] = fingerprint(sessions[i], cfg);
+      if (on_progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        on_progress(++done, static_cast<int>(sessions.size()));
+      }
+    }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(work);

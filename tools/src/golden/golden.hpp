@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -51,7 +52,8 @@ std::vector<Session> defaultSessions();
 std::vector<std::string> fingerprint(const Session& s, const SessionConfig& cfg);
 
 /// Every session's lines, sessions in parallel on `threads` threads, in session order.
-std::string fingerprintAll(const std::vector<Session>& sessions, const SessionConfig& cfg, int threads);
+std::string fingerprintAll(const std::vector<Session>& sessions, const SessionConfig& cfg, int threads,
+                           const std::function<void(int done, int total)>& on_progress = {});
 
 /// The lines of `expected` and `actual` that differ (as a unified-style list of -/+ lines); empty if equal.
 std::string compare(const std::string& expected, const std::string& actual);

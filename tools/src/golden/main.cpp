@@ -2,6 +2,7 @@
 // rewrites it (then explain the diff in the commit).
 #include "golden.hpp"
 #include "mocart/cli.hpp"
+#include "mocart/progress.hpp"
 
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
@@ -20,8 +21,12 @@ int main(int argc, char** argv) {
   mocart::setupLogging("mocart-golden");
   return mocart::guardedMain([&] {
     const auto cfg = mocart::loadSessionConfig(config_path);
-    const std::string text = "# mocart golden fingerprint: scenario seed, then per channel / final pose / counters\n" +
-                             mocart::golden::fingerprintAll(mocart::golden::defaultSessions(), cfg, threads);
+    const auto sessions = mocart::golden::defaultSessions();
+    mocart::Progress progress("golden", static_cast<double>(sessions.size()), "sessions");
+    const std::string text =
+        "# mocart golden fingerprint: scenario seed, then per channel / final pose / counters\n" +
+        mocart::golden::fingerprintAll(sessions, cfg, threads, [&](int done, int) { progress.update(done); });
+    progress.finish();
     return mocart::golden::writeOrCheck(text, check, write);
   });
 }

@@ -21,6 +21,7 @@
 #include "mocart/core/odometry.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -146,6 +147,9 @@ struct Request {
   bool assume_closed = false;      ///< loops/turns without SESSION_INFO or GROUND_TRUTH are closed
   std::string base;                ///< session file: the nominal parameters and the sections kept
   std::string allan_csv, allan_png;
+  /// Called after each step with the steps done and the steps in all: every distinct session read, every fit,
+  /// every session of the before/after table (for a progress line, mocart/progress.hpp).
+  std::function<void(int done, int total)> on_progress;
 };
 struct Result {
   WheelGeometry nominal, geometry;

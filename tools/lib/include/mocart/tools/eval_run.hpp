@@ -6,6 +6,7 @@
 #include "evaluation.hpp"
 #include "report.hpp"
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct Request {
   std::string title = "mocart evaluation";
   int max_plots = 2;  ///< trajectory plots per session kind and direction (protocol logs; live: 1)
   mocart::eval::EvalOptions options;
+  /// Called after each log is evaluated with the logs done and the logs in all (live + protocol + calibrated):
+  /// for a progress line (mocart/progress.hpp).
+  std::function<void(int done, int total)> on_progress;
 };
 
 /// Evaluates every log; with report_dir, writes report.md, summary.json and the PNG plots there.

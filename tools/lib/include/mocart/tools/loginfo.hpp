@@ -14,6 +14,7 @@
 #include <mocart/recorder_status_t.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -132,6 +133,9 @@ struct ClockOffset {
 
 struct Options {
   int64_t clock_warn_us = 2000;  ///< a process whose clock is further than this from the reference's is warned about
+  /// Called as the logs are read with the bytes read so far and the bytes of every log together: for a progress
+  /// line on long logs (mocart/progress.hpp).
+  std::function<void(int64_t done_bytes, int64_t total_bytes)> on_progress;
 };
 
 /// A channel pauses "much longer than its own typical interval" above max(kSilenceMinUs, kSilenceFactor x its
@@ -170,8 +174,8 @@ struct Report {
   }
 };
 
-/// One log. Throws mocart::InputError if it cannot be read.
-File readFile(const std::string& path);
+/// One log. Throws mocart::InputError if it cannot be read. on_read, if given, gets the bytes read so far.
+File readFile(const std::string& path, const std::function<void(int64_t bytes_read)>& on_read = {});
 /// The logs, in any order: mocart-record logs are ordered by session start and file index, others by first event.
 Report summarize(const std::vector<std::string>& paths, const Options& o = {});
 /// The text mocart-loginfo prints (docs/tools.md).

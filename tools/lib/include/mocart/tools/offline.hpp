@@ -6,6 +6,7 @@
 #include "mocart/core/estimator.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <utility>
@@ -21,6 +22,9 @@ namespace mocart::tools::offline {
 struct Options {
   bool keep_estimator_channels = false;  ///< keep CART_POSE_*/MARKERS_WORLD/ESTIMATOR_ACK found in the input
   bool smooth = true;  ///< at the end, add every method's whole-session (smoothed) poses (EstimatorNode::finish)
+  /// Called after every event read with the bytes read so far and the bytes to read in all (the input once, twice
+  /// with smooth: the second pass places the mocap frames again); for a progress line (mocart/progress.hpp).
+  std::function<void(int64_t done_bytes, int64_t total_bytes)> on_progress;
 };
 
 struct Stats {
@@ -43,7 +47,8 @@ const MethodInfo* smoothedVariant(Method m);
 /// variant of cfg.markers_method (from finished, EstimatorNode::finish's poses), written on MARKERS_WORLD_SMOOTHED
 /// at timestamp_us. Returns the number written; 0 with note set when there is no smoothed variant or no pose.
 int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<CartPose>& finished,
-                             const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note);
+                             const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
+                             const std::function<void(int64_t bytes_read)>& on_read = {});
 
 /// Runs the estimator over reader's events into writer (which it closes). With opt.smooth, after the whole-session
 /// poses, a second pass over the log at reader.path() writes MARKERS_WORLD_SMOOTHED (writeSmoothedMarkers).

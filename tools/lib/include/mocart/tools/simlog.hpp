@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 namespace mocart::tools::simlog {
@@ -29,6 +30,7 @@ struct Written {
 /// The scenario's duration (s) and path length (m); nothing is written.
 Written describe(const Request& r, const SessionConfig& session);
 /// Writes the whole session (every sensor, ground truth, SESSION_INFO) into out.
-Written write(const Request& r, const SessionConfig& session, const std::string& out);
+Written write(const Request& r, const SessionConfig& session, const std::string& out,
+              const std::function<void(double done_s, double total_s)>& on_progress = {});
 
 }  // namespace mocart::tools::simlog
