@@ -25,18 +25,21 @@ awk -v mb="$mb" -v b="$size" 'BEGIN { exit !(mb * 1e6 > 2 * b - 1e5 && mb * 1e6 
 grep -q $'\r' a.err && fail "carriage returns off a terminal"
 pass "off a terminal: '$done_line'; stdout and the output log unchanged; MOCART_PROGRESS=0 silent"
 
-# On a terminal: stderr is the pty, stdout a file. Redraws every 0.5 s: expected when the run took over 1.5 s.
-script -qec "'$BIN/mocart-offline' long.lcmlog -o c.lcmlog > c.out" /dev/null > pty.txt 2>&1 < /dev/null ||
+# On a terminal: stderr is the pty, stdout a file. The final line is redrawn in place (\r); the redraws every 0.5 s
+# are checked when the run took long enough to have one (over 1.5 s; on an idle machine it takes about 1 s).
+script -qec "MOCART_PROGRESS=1 '$BIN/mocart-offline' long.lcmlog -o c.lcmlog > c.out" /dev/null > pty.txt 2>&1 < /dev/null ||
   fail "offline under a pty failed: $(cat pty.txt)"
 ms=$(( ($(date +%s%N) - t1) / 1000000 ))
 grep -q '\[offline\]' c.out && fail "a progress line on stdout under a pty: $(cat c.out)"
 cmp -s c.out b.out || fail "stdout under a pty differs"
+grep -qE $'\r\[offline\] done: [0-9.]+ MB read in ' pty.txt || fail "no redrawn final line on the terminal: $(cat -A pty.txt | head -5)"
 redraws=$(tr '\r' '\n' < pty.txt | grep -cE '^\[offline\] [0-9]+ % \([0-9.]+ of [0-9.]+ MB read, ' || true)
 if (( ms > 1500 )); then
   (( redraws >= 1 )) || fail "a ${ms} ms run on a terminal showed no progress: $(cat -A pty.txt | head -5)"
-  grep -q $'\r\[offline\] done: ' pty.txt || fail "no redrawn final line on the terminal: $(cat -A pty.txt | head -5)"
+  pass "on a terminal: $redraws redrawn line(s) in $ms ms, the final line redrawn; nothing on stdout"
+else
+  pass "on a terminal: the final line redrawn, nothing on stdout (redraws not checked: the run took only $ms ms)"
 fi
-pass "on a terminal: $redraws redrawn line(s) in $ms ms; nothing on stdout"
 
 # The scripts' build progress: ninja's [n/N] lines into the log, the progress line, the exit code kept.
 source "$ROOT/scripts/progress.sh"

@@ -11,7 +11,7 @@ CHECK="$ROOT/scripts/check_report_figures.py"
 "$BIN/mocart-simlog" --sim square_10m_cw --seed 4001 -o q.lcmlog 2> /dev/null
 "$BIN/mocart-offline" q.lcmlog -o q-est.lcmlog 2> /dev/null
 mkdir -p report
-"$BIN/mocart-simlog" --sim still_60s --seed 7001 -o still.lcmlog 2> /dev/null
+"$BIN/mocart-simlog" --sim still_120s --seed 7001 -o still.lcmlog 2> /dev/null
 "$BIN/mocart-calibrate" --still still.lcmlog --allan-png report/allan_deviation.png -o cal.yaml > /dev/null 2> cal.err ||
   fail "mocart-calibrate failed: $(cat cal.err)"
 "$BIN/mocart-eval" s-est.lcmlog q-est.lcmlog --live s-est.lcmlog --report report > eval.out 2> eval.err ||
