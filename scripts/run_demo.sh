@@ -114,11 +114,11 @@ echo "== 6/6 evaluation"
 REAL_DATA=()
 for d in "$ROOT/../shared/data" /work/shared/data; do [[ -f "$d/MANIFEST.md" ]] && { REAL_DATA=(--real-data "$(cd "$d" && pwd)"); break; }; done
 [[ ${#REAL_DATA[@]} == 0 ]] && echo "[real data] skipped: no ../shared/data (with its MANIFEST.md) next to the clone"
-"$BIN/mocart-eval" "${REAL_DATA[@]}" --title "mocart: the paper's protocol in simulation, and one live session" \
+{ "$BIN/mocart-eval" "${REAL_DATA[@]}" --title "mocart: the paper's protocol in simulation, and one live session" \
   --live "$LIVE" "$OUT"/protocol/*-est.lcmlog --report "$OUT" \
   --calibration-note "Calibrated on rectangle seeds 4001-4005 (CW) and 5001-5005 (CCW), straight_20m seeds 6001-6005 and still_600s seed 7001; evaluated on the protocol's seeds 2001-2005 and 3001-3005 ([calibration.md](calibration.md), [calibrated.yaml](calibrated.yaml), Allan deviation: ![Allan deviation of the yaw gyro over the 600 s standstill, with the fitted ARW, bias instability and RRW](allan_deviation.png))." \
-  --calibrated "$OUT"/calibrated/*-cal.lcmlog 2> >(tee "$OUT/eval.out" | grep --line-buffered '^\[eval\]')
-wait $! 2> /dev/null || true  # the progress filter has printed its last line
+  --calibrated "$OUT"/calibrated/*-cal.lcmlog 2>&1 1>&3 3>&- | tee "$OUT/eval.out" | { grep --line-buffered '^\[eval\]' || true; }
+} 3>&1  # its table on stdout; its stderr into eval.out, and its progress lines ([eval]) shown
 if [[ -f "$OUT/cart/drill.md" ]]; then
   { echo; cat "$OUT/cart/drill.md"; } >> "$OUT/report.md"
 else
