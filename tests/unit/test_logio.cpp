@@ -54,6 +54,20 @@ TEST(LogIo, RoundTrip) {
   std::remove(p.c_str());
 }
 
+TEST(LogIo, PositionAndSizeForProgress) {
+  const std::string p = writeThree();
+  LogReader r(p);
+  const int64_t size = 3 * 28 + 1 + 3 + 2 + 10 + 1 + 1;
+  EXPECT_EQ(r.fileSize(), size);
+  EXPECT_EQ(r.position(), 0);
+  LogEvent ev;
+  ASSERT_TRUE(r.next(ev));
+  EXPECT_EQ(r.position(), 28 + 1 + 3);  // just past the first event
+  while (r.next(ev)) {}
+  EXPECT_EQ(r.position(), size);  // everything read
+  std::remove(p.c_str());
+}
+
 TEST(LogIo, TruncatedTailReadsUpToTheDamageAndSaysWhere) {
   const std::string p = writeThree();
   auto b = slurp(p);

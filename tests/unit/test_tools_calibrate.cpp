@@ -238,6 +238,21 @@ TEST(Calibrate, SessionFileHasTheFitAndKeepsTheBaseSections) {
   EXPECT_NE(y.find("#   loops: a b"), std::string::npos);
 }
 
+TEST(Calibrate, ProgressCountsReadsFitsAndTableRows) {
+  test::TempDir dir;
+  const std::string a = dir.file("a.lcmlog"), b = dir.file("b.lcmlog");
+  test::writeLog(a, test::simulated("straight_20m", 6001));
+  test::writeLog(b, test::simulated("straight_20m", 6002));
+  Request req;
+  req.straights = {a, b, a};  // a twice: read once, one row
+  std::vector<std::pair<int, int>> calls;
+  req.on_progress = [&](int done, int total) { calls.emplace_back(done, total); };
+  run(req);
+  // 2 sessions read + 1 fit + 2 rows of the before/after table.
+  const std::vector<std::pair<int, int>> want{{1, 5}, {2, 5}, {3, 5}, {4, 5}, {5, 5}};
+  EXPECT_EQ(calls, want);
+}
+
 TEST(ToolsEval, CalibratedLogsGetTheirOwnColumn) {
   // One rectangle through mocart-offline twice: nominal, and with the simulation's true geometry (a perfect
   // calibration); mocart-eval --calibrated shows both, and the calibrated odometry returns closer.
@@ -259,8 +274,11 @@ TEST(ToolsEval, CalibratedLogsGetTheirOwnColumn) {
   req.calibrated = {cal};
   req.calibration = "the simulation's true geometry";
   req.report_dir = dir.file("report");
+  std::vector<std::pair<int, int>> progress;
+  req.on_progress = [&](int done, int total) { progress.emplace_back(done, total); };
   const auto in = tools::eval::run(req);
   ASSERT_EQ(in.calibrated.size(), 1u);
+  EXPECT_EQ(progress, (std::vector<std::pair<int, int>>{{1, 2}, {2, 2}}));  // the nominal log, the calibrated one
   auto odom = [](const mocart::eval::SessionResult& r) {
     for (const auto& m : r.methods)
       if (m.method == Method::kOdom) return m.return_err_pct;
@@ -272,6 +290,10 @@ TEST(ToolsEval, CalibratedLogsGetTheirOwnColumn) {
   ss << md.rdbuf();
   EXPECT_NE(ss.str().find("## After calibration"), std::string::npos);
   EXPECT_NE(ss.str().find("the simulation's true geometry"), std::string::npos);
+  // Every plot linked with its caption, and the Figures index right after the title.
+  EXPECT_LT(ss.str().find("## Figures"), ss.str().find("## The paper's figures"));
+  EXPECT_NE(ss.str().find("1. [Return position errors"), std::string::npos) << ss.str().substr(0, 600);
+  EXPECT_NE(ss.str().find("](trajectory_closed_cw_0.png)"), std::string::npos);
   std::ifstream js(req.report_dir + "/summary.json");
   std::stringstream sj;
   sj << js.rdbuf();

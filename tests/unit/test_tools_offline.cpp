@@ -211,3 +211,52 @@ TEST(ToolsOffline, SmoothedMarkersNeedAMarkersMethodWithASmoothedVariant) {
   EXPECT_NE(note.find("no fused_smoothed poses"), std::string::npos) << note;
   w.close();
 }
+
+TEST(ToolsOffline, ProgressCountsTheInputReadOnceOrTwice) {
+  test::TempDir dir;
+  const std::string in = dir.file("in.lcmlog");
+  {
+    LogWriter w(in);
+    for (const auto& e : test::simulated("straight_20m", 3)) w.write(e.utime, e.channel, e.bytes);
+  }
+  for (const bool smooth : {false, true}) {
+    LogReader reader(in);
+    const int64_t size = reader.fileSize();
+    LogWriter writer(dir.file(smooth ? "s.lcmlog" : "n.lcmlog"));
+    off::Options opt;
+    opt.smooth = smooth;
+    std::vector<std::pair<int64_t, int64_t>> calls;
+    opt.on_progress = [&](int64_t done, int64_t total) { calls.emplace_back(done, total); };
+    off::run(reader, writer, loadSessionConfig("").estimator, opt);
+    ASSERT_FALSE(calls.empty());
+    const int64_t want_total = smooth ? 2 * size : size;  // the smoother's second pass reads the input again
+    bool rising = true;
+    for (size_t i = 0; i < calls.size(); ++i) {
+      EXPECT_EQ(calls[i].second, want_total);
+      if (i && calls[i].first < calls[i - 1].first) rising = false;
+    }
+    EXPECT_TRUE(rising);
+    EXPECT_EQ(calls.back().first, want_total);  // ends at 100 %
+  }
+}
+
+TEST(ToolsSimlog, ProgressRisesToTheScenariosDurationAndLeavesTheBytesAlone) {
+  test::TempDir dir;
+  const SessionConfig session = loadSessionConfig("");
+  sl::Request r;
+  r.scenario = "straight_20m";
+  r.seed = 3;
+  std::vector<std::pair<double, double>> calls;
+  const sl::Written w =
+      sl::write(r, session, dir.file("p.lcmlog"), [&](double done, double total) { calls.emplace_back(done, total); });
+  sl::write(r, session, dir.file("q.lcmlog"));
+  EXPECT_EQ(slurp(dir.file("p.lcmlog")), slurp(dir.file("q.lcmlog")));  // progress changes nothing written
+  ASSERT_GT(calls.size(), 10u);
+  bool rising = true;
+  for (size_t i = 0; i < calls.size(); ++i) {
+    EXPECT_DOUBLE_EQ(calls[i].second, w.duration_s);
+    if (i && calls[i].first < calls[i - 1].first - 1e-9) rising = false;
+  }
+  EXPECT_TRUE(rising);
+  EXPECT_NEAR(calls.back().first, w.duration_s, 1e-9);
+}
