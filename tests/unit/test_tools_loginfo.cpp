@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 using namespace mocart;
@@ -191,4 +192,26 @@ TEST(ToolsLoginfo, ARecordingWithoutItsMiddleFileAndSummaryIsReported) {
   const std::string text = li::render(r);
   EXPECT_NE(text.find("MISSING FILE: file index 1 of the recording is not among the logs given"), std::string::npos);
   EXPECT_NE(text.find("no closing summary: the recorder did not stop cleanly"), std::string::npos);
+}
+
+TEST(ToolsLoginfo, ProgressCoversEveryLogsBytes) {
+  test::TempDir dir;
+  const std::string a = dir.file("a.lcmlog"), b = dir.file("b.lcmlog");
+  test::writeLog(a, test::simulated("straight_20m", 1));
+  test::writeLog(b, test::simulated("straight_20m", 2));
+  const int64_t total = static_cast<int64_t>(std::filesystem::file_size(a) + std::filesystem::file_size(b));
+  li::Options o;
+  int64_t last = -1, calls = 0;
+  bool rising = true, same_total = true;
+  o.on_progress = [&](int64_t done, int64_t t) {
+    rising = rising && done >= last;
+    same_total = same_total && t == total;
+    last = done;
+    ++calls;
+  };
+  li::summarize({a, b}, o);
+  EXPECT_TRUE(rising);
+  EXPECT_TRUE(same_total);
+  EXPECT_EQ(last, total);  // both logs read to their ends
+  EXPECT_GT(calls, 1000);  // once per event
 }
