@@ -30,3 +30,8 @@ set_tests_properties(unit.cart_file PROPERTIES LABELS tools ENVIRONMENT "PYTHONP
 add_test(NAME integration.c3d_processors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c3d_processors.sh)
 set_tests_properties(integration.c3d_processors PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+# Progress lines (mocart/progress.hpp, scripts/progress.sh) and the report linking every figure (H-PROG, issue 10).
+foreach(_t progress report_figures)
+  add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
+  set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 120 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+endforeach()
