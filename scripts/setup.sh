@@ -12,6 +12,7 @@ APT_PACKAGES=(build-essential cmake ninja-build pkg-config
   supervisor nftables)  # supervisor: mocart-cart (docs/cart.md); nftables: the cart test's packet loss where tc netem is absent
 APT_PACKAGES+=(
   clang-14 libclang-rt-14-dev clang-format-14)  # clang-14 + libclang_rt.fuzzer: the fuzz preset (docs/fuzzing.md)
+APT_PACKAGES+=(tmux)  # tmux: mocart-top's test runs it in a pseudo-terminal (tests/integration/top.sh)
 STAMP_APT=".venv/.apt-done"
 STAMP_PIP=".venv/.pip-done"
 

@@ -296,6 +296,12 @@ NamedCounters Estimator::methodCounters() const {
   return c;
 }
 
+NamedCounters Estimator::methodGauges() const {
+  NamedCounters g;
+  for (const auto& m : methods_) m->gauges(g);
+  return g;
+}
+
 void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs& out) {
   const int s = static_cast<int>(streamOf(in));
   const int64_t t = timeOf(in);

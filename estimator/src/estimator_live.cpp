@@ -100,6 +100,7 @@ void LiveEstimator::publishCounters() {
     if (k.rfind("seq_gaps_", 0) == 0) gaps += v;
     if (k == "bad_values") bad += v;
   }
+  for (const auto& [k, v] : node_.gauges()) status_.set(k, v);
   status_.drops() = drops;
   status_.seqGaps() = gaps;
   status_.set("bad_values", bad);

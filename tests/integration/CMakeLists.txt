@@ -25,3 +25,12 @@ endforeach()
 add_test(NAME unit.cart_file COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_cartfile
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
 set_tests_properties(unit.cart_file PROPERTIES LABELS tools ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/cart")
+# mocart-top (tools/top): its logic fed made-up messages (Python), and the tool in a pseudo-terminal (tmux) against a
+# live simulated session, with a driver killed.
+add_test(NAME unit.top COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_top
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
+set_tests_properties(unit.top PROPERTIES LABELS tools
+                     ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/top:${CMAKE_SOURCE_DIR}/tools/pylib:${CMAKE_BINARY_DIR}/lcmtypes/gen")
+add_test(NAME integration.top COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/top.sh)
+set_tests_properties(integration.top PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")

@@ -12,11 +12,13 @@ import datetime
 import os
 import socket
 import sys
-import threading
 import time
 import xmlrpc.client
 
-import cartfile
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "pylib"))
+import cartfile  # noqa: E402
+import mocart_bus  # noqa: E402  (tools/pylib: the bus and the table, shared with mocart-top)
+from mocart_bus import counters  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 TOOL = os.path.join(ROOT, "tools", "mocart-cart")
@@ -95,42 +97,21 @@ def connect_all(cart, hosts=None):
 
 # ---- The bus: the session announcement and the processes' STATUS -------------------------------------------------
 
-class Bus:
-    """CART_SESSION out, STATUS_<NAME> in. Needs the generated Python types (build/lcmtypes/gen)."""
+class Bus(mocart_bus.Bus):
+    """CART_SESSION out, STATUS_<NAME> of the cart's processes in (mocart_bus.Bus: LCM in a thread)."""
 
     def __init__(self, cart):
-        import lcm  # the pinned wheel in .venv
-        from mocart import cart_session_t, status_t
-        self.lcm = lcm.LCM(cart.lcm_url)
+        from mocart import cart_session_t
         self.cart = cart
-        self.session_t, self.status_t = cart_session_t, status_t
-        self.status = {}  # process name -> (receive time, status_t)
-        self.bad_status = 0
+        self.session_t = cart_session_t
         self.announce = None
-        self.lock = threading.Lock()
-        self.stop = threading.Event()
-        for p in cart.processes():
-            self.lcm.subscribe(p.status_channel, self._on_status)
-        self.rx = threading.Thread(target=self._loop, daemon=True)
-        self.rx.start()
+        self.next_announce = 0.0
+        super().__init__(cart.lcm_url, [p.status_channel for p in cart.processes()])
 
-    def _on_status(self, channel, data):
-        try:
-            m = self.status_t.decode(data)
-        except Exception:  # a malformed STATUS is counted and skipped
-            self.bad_status += 1
-            return
-        with self.lock:
-            self.status[channel[len("STATUS_"):].lower()] = (time.time(), m)
-
-    def _loop(self):
-        next_announce = 0.0
-        while not self.stop.is_set():
-            self.lcm.handle_timeout(50)
-            now = time.time()
-            if self.announce and now >= next_announce:
-                self.lcm.publish("CART_SESSION", self._session_msg(now).encode())
-                next_announce = now + 0.25
+    def on_tick(self, now):
+        if self.announce and now >= self.next_announce:
+            self.lcm.publish("CART_SESSION", self._session_msg(now).encode())
+            self.next_announce = now + 0.25
 
     def _session_msg(self, now):
         m = self.session_t()
@@ -141,18 +122,6 @@ class Bus:
 
     def announce_session(self, session_id, start_utime, state):
         self.announce = (session_id, start_utime, state)
-
-    def latest(self):
-        with self.lock:
-            return dict(self.status)
-
-    def close(self):
-        self.stop.set()
-        self.rx.join(timeout=1)
-
-
-def counters(m):
-    return dict(zip(m.counter_names, m.counter_values))
 
 
 # ---- Commands -----------------------------------------------------------------------------------------------------
@@ -303,9 +272,7 @@ def table(cart, sups, bus, seen_pids):
                      str(st[1].errors) if st else "-", str(st[1].drops) if st else "-",
                      str(st[1].seq_gaps) if st else "-",
                      str(off) if off is not None else "-", f"{now - st[0]:.1f}" if st else "-"))
-    widths = [max(len(r[k]) for r in rows) for k in range(len(rows[0]))]
-    text = "\n".join("  ".join(v.ljust(widths[k]) for k, v in enumerate(r)) for r in rows)
-    return text, warn
+    return "\n".join(mocart_bus.text_table(rows)), warn
 
 
 def watch(cart, sups, bus, until_finite, interval_s, once=False):

@@ -3,6 +3,9 @@
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/method.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace mocart {
 
 namespace {
@@ -26,6 +29,11 @@ class FusedMethod : public EstimationMethod {
     out.emplace_back("fused_heading_updates", c.heading_updates);
     out.emplace_back("fused_foot_updates", c.foot_updates);
     out.emplace_back("fused_bias_known", filter_.biasKnown() ? 1 : 0);
+  }
+  void gauges(NamedCounters& out) const override {
+    const auto nano = [](double v) { return std::isfinite(v) ? static_cast<int64_t>(std::llround(v * 1e9)) : 0; };
+    out.emplace_back("fused_bias_nradps", nano(filter_.state()(kFbias)));
+    out.emplace_back("fused_bias_sd_nradps", nano(std::sqrt(std::max(0.0, filter_.covariance()(kFbias, kFbias)))));
   }
   void saveState(StateWriter& w) const override { filter_.save(w); }
   bool restoreState(StateReader& r) override { return filter_.restore(r); }

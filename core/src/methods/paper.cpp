@@ -2,9 +2,14 @@
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/method.hpp"
 
+#include <cmath>
+
 namespace mocart {
 
 namespace {
+
+/// A value in rad/s as an integer number of nrad/s for STATUS (0 if not finite).
+int64_t nano(double v) { return std::isfinite(v) ? static_cast<int64_t>(std::llround(v * 1e9)) : 0; }
 
 /// Eq. 3-4.
 class OdomMethod : public EstimationMethod {
@@ -31,6 +36,10 @@ class GyroMethod : public EstimationMethod {
   }
   bool gyro(const GyroSample& g) override { return gyro_.addGyro(g); }
   void counters(NamedCounters& out) const override { out.emplace_back("gyro_bias_ready", gyro_.biasReady() ? 1 : 0); }
+  void gauges(NamedCounters& out) const override {
+    out.emplace_back("gyro_bias_state", static_cast<int64_t>(gyro_.biasState()));
+    out.emplace_back("gyro_bias_nradps", nano(gyro_.biasEstimate()));
+  }
   void saveState(StateWriter& w) const override { gyro_.save(w); }
   bool restoreState(StateReader& r) override { return gyro_.restore(r); }
 
@@ -76,6 +85,9 @@ class FootMethod : public EstimationMethod {
     out.emplace_back("foot_frame_gaps", f.frame_gaps);
     out.emplace_back("foot_not_planted", f.not_planted);
     out.emplace_back("foot_history_overflow", f.history_overflow);
+  }
+  void gauges(NamedCounters& out) const override {
+    out.emplace_back("stance_foot", static_cast<int64_t>(foot_.stance()));
   }
   void saveState(StateWriter& w) const override { foot_.save(w); }
   bool restoreState(StateReader& r) override { return foot_.restore(r); }

@@ -37,6 +37,8 @@ class EstimatorNode {
   const Estimator& estimator() const { return est_; }
   /// Every counter by name, for STATUS and end-of-run reports.
   std::vector<std::pair<std::string, int64_t>> counters() const;
+  /// The methods' current state for STATUS (stance foot, gyro bias: EstimationMethod::gauges); not counts.
+  std::vector<std::pair<std::string, int64_t>> gauges() const { return est_.methodGauges(); }
 
   // ---- Checkpoint and resume (docs/processes.md, Estimator).
   /// The session so far: the estimator's state, each output channel's next seq, the resumes counted.

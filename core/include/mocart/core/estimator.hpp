@@ -105,6 +105,8 @@ class Estimator {
   EstimatorCounters counters() const;
   /// Every method's own counters, in registry order.
   NamedCounters methodCounters() const;
+  /// Every method's current state (EstimationMethod::gauges), in registry order.
+  NamedCounters methodGauges() const;
   const EstimatorConfig& config() const { return cfg_; }
   size_t held() const { return queue_.size() + gate_.held(); }
   /// The state to resume from after a restart (checkpoint.hpp): inputs' last stamps and numbers, the last encoder

@@ -89,6 +89,8 @@ class FootReferenced {
   CartPose filteredPose() const;
   CartPose rawPose() const;
   const FootCounters& counters() const { return counters_; }
+  /// The stance foot chosen in the last frame (kNone before the first, or while neither foot is grounded and seen).
+  Foot stance() const { return stance_; }
   bool started() const { return prev_.has_value(); }
   /// The filter has started (a standstill or the first consistent stance-foot measurements). Before, its distance is
   /// the raw one; at the start it becomes the start speed times the time since the first frame.

@@ -35,6 +35,9 @@ class EstimationMethod {
   virtual void finish(std::vector<CartPose>& poses) { (void)poses; }
   /// The method's own counters for STATUS and reports, appended by name.
   virtual void counters(NamedCounters& out) const { (void)out; }
+  /// The method's current state for STATUS (values that go up and down, e.g. the stance foot, the gyro bias), appended
+  /// by name. Live state, not counts: not in reports nor in the golden fingerprint's counters.
+  virtual void gauges(NamedCounters& out) const { (void)out; }
   /// The method's resumable state for a checkpoint (checkpoint.hpp): everything it needs to continue the session
   /// after the estimator restarts (pose, filter state, last encoder sample), not the offline smoother's history.
   virtual void saveState(StateWriter& w) const { (void)w; }

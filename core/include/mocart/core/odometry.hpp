@@ -73,6 +73,13 @@ struct GyroCalibration {
   double turn_on_bias_sd_radps = 1.0e-3;              ///< s.d. of the bias before any standstill, rad/s
 };
 
+/// Where the gyro method's bias estimate stands.
+enum class GyroBiasState : int8_t {
+  kEstimating = 0,  ///< standing still at the start for less than min_still_s, or after a resume until a standstill
+  kKnown = 1,       ///< estimated at a standstill of at least min_still_s
+  kMissed = 2,      ///< the cart moved before a standstill of min_still_s: this session has no bias (poses invalid)
+};
+
 /// Eq. 5: heading from the bias-corrected gyro, distance from the encoders.
 class GyroOdometry {
  public:
@@ -91,6 +98,12 @@ class GyroOdometry {
   double bias() const { return bias_radps_; }
   /// The bias has been estimated at a standstill (and, after a resume, re-estimated at a standstill since).
   bool biasReady() const { return bias_ready_ && !awaiting_bias_; }
+  GyroBiasState biasState() const {
+    if (biasReady() || (!moving_seen_ && still_s_ >= bias_cfg_.min_still_s)) return GyroBiasState::kKnown;
+    return !moving_seen_ || awaiting_bias_ ? GyroBiasState::kEstimating : GyroBiasState::kMissed;
+  }
+  /// The bias in use, rad/s; while still at the start, the mean so far (what it becomes when the cart moves).
+  double biasEstimate() const { return !moving_seen_ && still_s_ > 0.0 ? bias_sum_rad_ / still_s_ : bias_radps_; }
   /// Resumable state. After restore the first encoder step (across the gap, no gyro data for it) takes its heading
   /// from the encoder differential; a method that had started moving then waits for the next standstill of
   /// min_still_s to re-estimate the bias, its poses not valid until then.

@@ -1,0 +1,330 @@
+"""mocart-top's logic (tools/top/mocart_top.py): the channel table it reads, rates, gaps, staleness, silent processes,
+the recorder, poses and the verdict, fed made-up messages with made-up receive times (no bus, no clock)."""
+import math
+import re
+import unittest
+
+import mocart
+import mocart_top as top
+
+SPEED = 2.0         # the simulated session's speed factor (SESSION_INFO)
+SENSOR_HZ = 100.0   # sim.*.rate_hz defaults: on the bus at SPEED times this
+T0 = 1000.0         # the monitor's start, s
+RATE_TOL = 0.02     # measured rate within 2 % of the fed one (the feed is exact; the window edges cost one message)
+
+
+def msg(cls, **fields):
+    m = cls()
+    for k, v in fields.items():
+        setattr(m, k, v)
+    return m
+
+
+def status(name, state="running", **c):
+    c = {"restarts": 0, "clock_offset_us": 0, "clock_samples": 0, **c}
+    return msg(mocart.status_t, process=f"mocart-{name}", host="h", pid=42, state=state, num_counters=len(c),
+               counter_names=list(c), counter_values=list(c.values()))
+
+
+def pose(method, seq, valid=True, distance=1.0, stale=0):
+    cov = [float("nan")] * 9
+    cov[0] = 0.01
+    return msg(mocart.cart_pose_t, seq=seq, method=method, x_m=distance, distance_m=distance, valid=valid,
+               covariance=cov, stale_inputs=stale)
+
+
+def recorder(seq, channels, received):
+    n = len(channels)
+    return msg(mocart.recorder_status_t, seq=seq, state="running", num_channels=n, channel=channels,
+               channel_received=received, channel_cap_drops=[0] * n, channel_seq_gaps=[0] * n,
+               channel_last_seq=[0] * n, kernel_drops=0, recv_buf_bytes=1 << 20, queue_cap_bytes=256 << 20)
+
+
+class Session:
+    """A healthy live session at SPEED: the three inputs and the estimator's outputs at SPEED * 100 Hz, STATUS and
+    RECORDER_STATUS at 1 Hz, SESSION_INFO at SPEED Hz."""
+
+    PROCESSES = ("encoders", "gyro", "mocap", "estimator", "record")
+
+    def __init__(self, mon, skip=()):
+        self.mon, self.skip, self.seq = mon, set(skip), {}
+
+    def send(self, ch, m, t):
+        if ch not in self.skip:
+            self.mon.feed(ch, m.encode(), t)
+
+    def run(self, t_from, t_to):
+        dt = 1.0 / (SPEED * SENSOR_HZ)
+        k0, k1 = int(round(t_from / dt)), int(round(t_to / dt))
+        for k in range(k0, k1):
+            t = k * dt
+            n = self.seq[k] = k - k0 + self.seq.get("base", 0)
+            self.send("ENCODERS", msg(mocart.encoders_t, seq=n), t)
+            self.send("GYRO", msg(mocart.gyro_t, seq=n, valid=True, dt_s=0.01), t)
+            self.send("MOCAP", msg(mocart.mocap_frame_t, seq=n), t)
+            for ch, method in (("CART_POSE_FOOT", 1), ("CART_POSE_FOOT_RAW", 2), ("CART_POSE_ODOM", 3),
+                               ("CART_POSE_GYRO", 4), ("CART_POSE_FUSED", 5)):
+                self.send(ch, pose(method, n), t)
+            self.send("MARKERS_WORLD", msg(mocart.markers_world_t, seq=n), t)
+            if k % int(SPEED * SENSOR_HZ) == 0:
+                for p in self.PROCESSES:
+                    self.send("STATUS_" + p.upper(), status(p), t)
+                self.send("RECORDER_STATUS", recorder(k // int(SPEED * SENSOR_HZ), ["ENCODERS", "STATUS_GYRO"], [k, 3]), t)
+            if k % int(SENSOR_HZ) == 0:
+                self.send("SESSION_INFO", msg(mocart.session_info_t, speed_factor=SPEED), t)
+        self.seq["base"] = self.seq.get("base", 0) + k1 - k0
+
+
+def monitor(**kw):
+    return top.Monitor(top.load_channel_table(), top.generated_types(), start=T0, **kw)
+
+
+def row(snap, section, name):
+    for cells, sev in snap[section]:
+        if cells[0] == name:
+            return cells, sev
+    raise AssertionError(f"no row {name} in {section}: {[c[0] for c, _ in snap[section]]}")
+
+
+def bad(snap):
+    return [t for s, t in snap["issues"] if s == top.BAD]
+
+
+class ChannelTable(unittest.TestCase):
+    def test_the_readme_table_gives_types_rates_and_what_a_live_bus_carries(self):
+        specs = top.load_channel_table()
+        for ch in ("ENCODERS", "GYRO", "MOCAP"):
+            self.assertEqual(specs[ch].hz, SENSOR_HZ)
+            self.assertTrue(specs[ch].sim_time and specs[ch].always, ch)
+        self.assertEqual(specs["CART_POSE_ODOM"].per, "ENCODERS")
+        self.assertEqual(specs["CART_POSE_FOOT"].per, "MOCAP")
+        self.assertTrue(specs["CART_POSE_FUSED"].always)
+        for ch in ("CART_POSE_FUSED_SMOOTHED", "CART_POSE_FOOT_SMOOTHED", "MARKERS_WORLD_SMOOTHED", "LOG_METADATA"):
+            self.assertTrue(specs[ch].log_only and not specs[ch].always, ch)
+        self.assertFalse(specs["GROUND_TRUTH"].always)  # simulation only
+        self.assertEqual(specs["RECORDER_STATUS"].hz, 1.0)
+        self.assertEqual(top.find_spec(specs, "STATUS_ESTIMATOR").type_name, "status_t")
+        self.assertIsNone(top.find_spec(specs, "STATUS_lower"))
+        self.assertIsNone(top.find_spec(specs, "ROS_ODOM"))
+        for s in specs.values():  # every row names a type the build generates
+            self.assertIn(s.type_name, top.generated_types(), s.name)
+
+
+class Channels(unittest.TestCase):
+    def test_a_healthy_session_needs_no_attention_and_rates_follow_the_speed(self):
+        mon = monitor()
+        Session(mon).run(T0, T0 + 12.0)
+        snap = mon.snapshot(T0 + 12.0)
+        self.assertEqual(bad(snap), [])
+        self.assertEqual(snap["speed"], SPEED)
+        cells, _ = row(snap, "channels", "ENCODERS")
+        self.assertAlmostEqual(float(cells[2]), SPEED * SENSOR_HZ, delta=RATE_TOL * SPEED * SENSOR_HZ)
+        self.assertAlmostEqual(float(cells[3]), SPEED * SENSOR_HZ, delta=RATE_TOL * SPEED * SENSOR_HZ)
+        self.assertEqual(cells[4], f"{SPEED * SENSOR_HZ:.0f}")
+        self.assertEqual(row(snap, "channels", "CART_POSE_FOOT")[0][4], f"{SPEED * SENSOR_HZ:.0f}")
+        self.assertEqual(cells[9], "ok")
+        self.assertEqual([c[0] for c, _ in snap["processes"]], sorted(Session.PROCESSES))
+        self.assertEqual({c[0] for c, _ in snap["poses"]}, {"foot", "foot_raw", "odom", "gyro", "fused"})
+        text = "\n".join(top.render(snap, "udpm://x", colour=False))
+        self.assertNotIn("\x1b", text)
+        self.assertIn("verdict: ok", text)
+
+    def test_gaps_duplicates_and_undecodable_messages_are_counted_and_flagged(self):
+        mon = monitor()
+        Session(mon).run(T0, T0 + 3.0)
+        t = T0 + 3.0
+        mon.feed("ENCODERS", msg(mocart.encoders_t, seq=10000).encode(), t)       # a jump: gaps
+        mon.feed("ENCODERS", msg(mocart.encoders_t, seq=10000).encode(), t)       # the same again: back
+        mon.feed("ENCODERS", b"\x00" * 7, t)                                      # truncated: undecodable
+        last = 3 * int(SPEED * SENSOR_HZ) - 1
+        snap = mon.snapshot(t)
+        cells, sev = row(snap, "channels", "ENCODERS")
+        self.assertEqual(int(cells[5]), 10000 - last - 1)
+        self.assertEqual(int(cells[6]), 1)
+        self.assertEqual(int(cells[8]), 1)
+        self.assertEqual(cells[9], "LOSS")
+        self.assertEqual((sev[5], sev[6], sev[8]), (top.BAD, top.BAD, top.BAD))
+        self.assertEqual(len([i for i in bad(snap) if i.startswith("ENCODERS")]), 3)
+        # Ten seconds later the counts stay, the attention goes.
+        Session(mon).run(t, t + top.RECENT_S + 1)
+        snap = mon.snapshot(t + top.RECENT_S + 1)
+        self.assertEqual(int(row(snap, "channels", "ENCODERS")[0][5]), 10000 - last - 1)
+        self.assertEqual([i for i in bad(snap) if i.startswith("ENCODERS")], [])
+
+    def test_gaps_while_this_tools_own_socket_drops_are_only_a_warning(self):
+        mon = monitor()
+        mon.note_own_drops(T0, 0)
+        Session(mon).run(T0, T0 + 2.0)
+        mon.feed("GYRO", msg(mocart.gyro_t, seq=10 ** 6).encode(), T0 + 2.0)
+        mon.note_own_drops(T0 + 2.0, 5)
+        snap = mon.snapshot(T0 + 2.0)
+        cells, sev = row(snap, "channels", "GYRO")
+        self.assertEqual((cells[9], sev[5]), ("LOSS", top.WARN))
+        self.assertTrue(any(s == top.WARN and "own socket dropped 5" in t for s, t in snap["issues"]))
+        self.assertEqual(bad(snap), [])
+
+    def test_seq_is_read_where_every_numbered_type_keeps_it(self):
+        types = top.generated_types()
+        for name in top.SEQ_TYPES:  # the fast path reads bytes 16-24 (after the fingerprint and utime)
+            m = types[name]()
+            m.utime, m.seq = 111, 123456789
+            if hasattr(m, "covariance"):
+                m.covariance = [0.0] * 9
+            self.assertEqual(top.struct.unpack_from(">q", m.encode(), 16)[0], 123456789, name)
+
+    def test_a_truncated_message_with_the_right_fingerprint_is_undecodable_when_shown(self):
+        mon = monitor()
+        good = pose(5, 0).encode()
+        mon.feed("CART_POSE_FUSED", good[:40], T0 + 0.1)
+        snap = mon.snapshot(T0 + 0.1)
+        self.assertEqual(row(snap, "channels", "CART_POSE_FUSED")[0][8], "1")
+        self.assertTrue(any("CART_POSE_FUSED: 1 undecodable" in t for t in bad(snap)))
+
+    def test_a_channel_that_stops_is_stale_and_one_never_heard_is_flagged(self):
+        mon = monitor()
+        Session(mon, skip={"MOCAP"}).run(T0, T0 + 3.0)
+        s = Session(mon, skip={"MOCAP", "GYRO"})
+        s.seq["base"] = 3 * int(SPEED * SENSOR_HZ)
+        s.run(T0 + 3.0, T0 + 5.0)
+        snap = mon.snapshot(T0 + 5.0)
+        self.assertEqual(row(snap, "channels", "GYRO")[0][9], "STALE")
+        self.assertEqual(row(snap, "channels", "MOCAP")[0][9], "STALE")   # never heard, but always expected
+        self.assertEqual(row(snap, "channels", "ENCODERS")[0][9], "ok")
+        self.assertTrue(any(i.startswith("GYRO: stale") for i in bad(snap)))
+        self.assertTrue(any(i.startswith("MOCAP: no message") for i in bad(snap)))
+
+    def test_a_channel_just_older_than_its_periods_is_stale(self):
+        mon = monitor(stale_periods=3.0, stale_min_s=0.5)
+        Session(mon).run(T0, T0 + 3.0)
+        last = T0 + 3.0 - 1.0 / (SPEED * SENSOR_HZ)
+        self.assertEqual(row(mon.snapshot(last + 0.49), "channels", "ENCODERS")[0][9], "ok")
+        self.assertEqual(row(mon.snapshot(last + 0.51), "channels", "ENCODERS")[0][9], "STALE")
+        # RECORDER_STATUS at 1 Hz (the last at T0 + 2 s): stale after 3 periods, not after 0.5 s.
+        self.assertNotEqual(row(mon.snapshot(T0 + 2.0 + 2.9), "channels", "RECORDER_STATUS")[0][9], "STALE")
+        self.assertEqual(row(mon.snapshot(T0 + 2.0 + 3.1), "channels", "RECORDER_STATUS")[0][9], "STALE")
+
+    def test_a_slow_channel_is_a_warning(self):
+        mon = monitor(expect={"GYRO": 2 * SPEED * SENSOR_HZ})  # the gyro ought to run twice as fast
+        Session(mon).run(T0, T0 + 5.0)
+        snap = mon.snapshot(T0 + 5.0)
+        self.assertEqual(row(snap, "channels", "GYRO")[0][9], "rate")
+        self.assertTrue(any(s == top.WARN and t.startswith("GYRO:") for s, t in snap["issues"]))
+        self.assertEqual(bad(snap), [])
+
+    def test_foreign_channels_are_listed_and_counted_not_decoded(self):
+        mon = monitor()
+        Session(mon).run(T0, T0 + 2.0)
+        for _ in range(3):
+            mon.feed("ROS_ODOM", b"anything", T0 + 2.0)
+        snap = mon.snapshot(T0 + 2.0)
+        self.assertEqual(snap["foreign"], [("ROS_ODOM", 3)])
+        self.assertNotIn("ROS_ODOM", [c[0] for c, _ in snap["channels"]])
+        self.assertIn("ROS_ODOM (3)", "\n".join(top.render(snap, "u", False)))
+
+    def test_the_channel_filter_limits_rows_and_judgement(self):
+        mon = monitor(channel_filter="^(ENCODERS|STATUS_ENCODERS)$")
+        Session(mon, skip={"MOCAP"}).run(T0, T0 + 2.0)
+        snap = mon.snapshot(T0 + 2.0)
+        self.assertEqual([c[0] for c, _ in snap["channels"]], ["ENCODERS", "STATUS_ENCODERS"])
+        self.assertEqual([c[0] for c, _ in snap["processes"]], ["encoders"])
+        self.assertEqual(bad(snap), [])  # MOCAP's silence is not looked at
+
+
+class Processes(unittest.TestCase):
+    def test_a_process_whose_status_stops_is_silent_unless_it_finished(self):
+        mon = monitor(silent_s=3.0)
+        Session(mon).run(T0, T0 + 2.0)
+        mon.feed("STATUS_MOCAP", status("mocap", "finished").encode(), T0 + 2.0)
+        s = Session(mon, skip={"STATUS_GYRO", "STATUS_MOCAP"})
+        s.run(T0 + 2.0, T0 + 6.0)
+        snap = mon.snapshot(T0 + 6.0)
+        self.assertEqual(row(snap, "processes", "gyro")[0][2], "silent")
+        self.assertEqual(row(snap, "processes", "gyro")[1][2], top.BAD)
+        self.assertEqual(row(snap, "processes", "mocap")[0][2], "finished (gone)")
+        self.assertEqual(row(snap, "processes", "encoders")[0][2], "running")
+        self.assertEqual([i for i in bad(snap) if i.startswith("process")],
+                         [i for i in bad(snap) if i.startswith("process gyro: silent")])
+
+    def test_a_process_the_recorder_knows_but_never_heard_is_silent(self):
+        mon = monitor()
+        Session(mon, skip={"STATUS_GYRO"}).run(T0, T0 + 2.0)  # the recorder's status lists STATUS_GYRO
+        snap = mon.snapshot(T0 + 2.0)
+        self.assertEqual(row(snap, "processes", "gyro")[0][2], "silent")
+        self.assertTrue(any(i.startswith("process gyro: silent") for i in bad(snap)))
+
+    def test_drops_clock_offset_and_restarts(self):
+        mon = monitor(clock_warn_us=2000)
+        Session(mon, skip={"STATUS_ESTIMATOR", "STATUS_GYRO"}).run(T0, T0 + 2.0)
+        mon.feed("STATUS_ESTIMATOR", status("estimator").encode(), T0)
+        m = status("estimator", restarts=1)
+        m.drops = 4
+        mon.feed("STATUS_ESTIMATOR", m.encode(), T0 + 1.0)
+        mon.feed("STATUS_GYRO", status("gyro", clock_offset_us=-2500, clock_samples=3).encode(), T0 + 1.0)
+        snap = mon.snapshot(T0 + 2.0)
+        cells, sev = row(snap, "processes", "estimator")
+        self.assertEqual((cells[7], sev[7], cells[9], sev[9]), ("4", top.BAD, "1", top.WARN))
+        cells, sev = row(snap, "processes", "gyro")
+        self.assertEqual((cells[10], sev[10]), ("-2500", top.WARN))
+        self.assertTrue(any(s == top.WARN and "clock offset -2500 us" in t for s, t in snap["issues"]))
+        self.assertTrue(any("process estimator: drops +4" in t for t in bad(snap)))
+
+
+class Poses(unittest.TestCase):
+    def test_an_invalid_pose_after_start_needs_attention(self):
+        mon = monitor()
+        Session(mon).run(T0, T0 + 2.0)
+        mon.feed("CART_POSE_GYRO", pose(4, 10 ** 6, valid=False).encode(), T0 + 2.0)
+        snap = mon.snapshot(T0 + 2.0)
+        cells, sev = row(snap, "poses", "gyro")
+        self.assertEqual((cells[7], sev[7]), ("no", top.BAD))
+        self.assertTrue(any("CART_POSE_GYRO: pose not valid" in t for t in bad(snap)))
+        self.assertEqual(cells[6], "0.100/-/-")  # s.d. of x from the covariance; NaN: no model
+
+    def test_an_invalid_pose_at_the_start_is_only_a_warning(self):
+        mon = monitor()
+        mon.feed("CART_POSE_GYRO", pose(4, 0, valid=False, distance=0.0).encode(), T0 + 0.1)
+        snap = mon.snapshot(T0 + 0.1)
+        self.assertEqual(row(snap, "poses", "gyro")[1][7], top.WARN)
+        self.assertFalse(any("CART_POSE_GYRO" in t for t in bad(snap)))
+
+    def test_stale_inputs_and_the_estimators_stance_and_bias(self):
+        mon = monitor()
+        mon.feed("CART_POSE_FUSED", pose(5, 0, stale=2).encode(), T0 + 0.1)
+        mon.feed("STATUS_ESTIMATOR", status("estimator", stance_foot=2, gyro_bias_state=1, gyro_bias_nradps=-1500,
+                                            fused_bias_known=1, fused_bias_nradps=-1400,
+                                            fused_bias_sd_nradps=200).encode(), T0 + 0.1)
+        snap = mon.snapshot(T0 + 0.2)
+        self.assertEqual(row(snap, "poses", "fused")[0][9], "gyro")
+        self.assertTrue(any("CART_POSE_FUSED: made with stale inputs (gyro)" in t for t in bad(snap)))
+        self.assertRegex(snap["estimator"], r"stance foot right.*gyro bias known -1\.5 urad/s.*"
+                                            r"fused bias known -1\.4 \+- 0\.2 urad/s")
+
+
+class Rendering(unittest.TestCase):
+    def test_colour_marks_the_cells_that_need_attention(self):
+        mon = monitor()
+        Session(mon, skip={"MOCAP"}).run(T0, T0 + 2.0)
+        snap = mon.snapshot(T0 + 2.0)
+        plain = top.render(snap, "u", False)
+        coloured = top.render(snap, "u", True)
+        self.assertFalse(any("\x1b" in ln for ln in plain))
+        red = [ln for ln in coloured if top.COLOURS[top.BAD] in ln]
+        self.assertTrue(any(ln.startswith("MOCAP") for ln in red))
+        self.assertFalse(any(ln.startswith("ENCODERS") and top.COLOURS[top.BAD] in ln for ln in coloured))
+        strip = [re.sub(r"\x1b\[[0-9;]*m", "", ln) for ln in coloured]
+        self.assertEqual(strip, plain)  # colour changes nothing else
+        self.assertEqual(top.clip(coloured[2], 10), coloured[2][:0] + top.clip(coloured[2], 10))
+        self.assertEqual(len(re.sub(r"\x1b\[[0-9;]*m", "", top.clip(red[0], 12))), 12)
+
+    def test_expect_option_and_url(self):
+        self.assertEqual(top.parse_expect(["GYRO=1000"]), {"GYRO": 1000.0})
+        with self.assertRaises(Exception):
+            top.parse_expect(["GYRO"])
+        self.assertEqual(top.with_recv_buf("udpm://239.255.76.67:7667?ttl=1"),
+                         "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=8388608")
+        self.assertEqual(top.with_recv_buf("memq://"), "memq://")
+        self.assertTrue(math.isfinite(top.own_socket_drops() or 0))
+
+
+if __name__ == "__main__":
+    unittest.main()
