@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <variant>
 
@@ -65,6 +66,9 @@ TEST(EstimatorGauges, TheGyroBiasIsEstimatingThenKnownAtTheStandstillAndMissedIf
   EXPECT_NEAR(bias_radps, sc.config().gyro.bias_radps, 4 * sc.config().gyro.bias_sd_radps);
   // The fused filter's bias agrees with the standstill estimate within 3 of its s.d., which is below the turn-on s.d.
   const double fused_sd = 1e-9 * static_cast<double>(g.at("fused_bias_sd_nradps"));
+  std::printf("gyro bias %.3g rad/s (simulated turn-on %.3g +- %.3g), fused %.3g +- %.3g rad/s\n", bias_radps,
+              sc.config().gyro.bias_radps, sc.config().gyro.bias_sd_radps,
+              1e-9 * static_cast<double>(g.at("fused_bias_nradps")), fused_sd);
   EXPECT_GT(fused_sd, 0.0);
   EXPECT_LT(fused_sd, cfg.gyro.turn_on_bias_sd_radps);
   EXPECT_NEAR(1e-9 * static_cast<double>(g.at("fused_bias_nradps")), bias_radps, 3 * fused_sd);
@@ -95,6 +99,8 @@ TEST(EstimatorGauges, TheStanceFootFollowsTheSimulatedStance) {
   }
   // Single support is most of a walk's frames; the stance foot is the truth's in at least 95 % of them (it switches
   // by height with a margin, so a few frames after each heel strike lag), and both feet take their turn.
+  std::printf("stance foot = the simulation's in %d of %d single-support frames (left %d, right %d)\n", agree, single,
+              left, right);
   ASSERT_GT(single, 500);
   EXPECT_GE(agree, 0.95 * single) << agree << " of " << single;
   EXPECT_GT(left, single / 4);

@@ -316,6 +316,14 @@ class Rendering(unittest.TestCase):
         self.assertEqual(top.clip(coloured[2], 10), coloured[2][:0] + top.clip(coloured[2], 10))
         self.assertEqual(len(re.sub(r"\x1b\[[0-9;]*m", "", top.clip(red[0], 12))), 12)
 
+    def test_counters_on_request(self):
+        mon = monitor()
+        mon.feed("STATUS_ESTIMATOR", status("estimator", stance_foot=1, late_processed_gyro=0).encode(), T0 + 0.1)
+        snap = mon.snapshot(T0 + 0.2)
+        self.assertNotIn("estimator counters:", "\n".join(top.render(snap, "u", False)))
+        lines = top.render(snap, "u", False, show_counters=True)
+        self.assertIn("estimator counters: stance_foot=1", lines)  # the zero ones left out
+
     def test_expect_option_and_url(self):
         self.assertEqual(top.parse_expect(["GYRO=1000"]), {"GYRO": 1000.0})
         with self.assertRaises(Exception):

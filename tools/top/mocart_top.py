@@ -281,7 +281,9 @@ class Monitor:
             procs.append(self._process_row(name, now, issues))
         foreign = [(ch, n) for ch, n in self.foreign.items() if self.wanted(ch)]
         poses = self._pose_rows(now, issues)
-        return {"channels": rows, "processes": procs, "recorder": self._recorder_lines(now, issues),
+        named = [(n, [(k, v) for k, v in zip(p.last.counter_names, p.last.counter_values) if v])
+                 for n, p in sorted(self.processes.items()) if self.wanted(mocart_bus.STATUS_PREFIX + n.upper())]
+        return {"channels": rows, "processes": procs, "counters": named, "recorder": self._recorder_lines(now, issues),
                 "poses": poses, "estimator": self._estimator_line(now), "foreign": foreign, "issues": issues,
                 "speed": self.speed, "own_drops": self.own_drops, "listened_s": now - self.start}
 
@@ -412,8 +414,8 @@ class Monitor:
             issues.append((BAD, "recorder: sequence gaps on arrival: " + ", ".join(
                 f"{c} {g}" for c, g in zip(m.channel, m.channel_seq_gaps) if g > 0)))
         lines = [(f"recorder  {m.state}  file #{m.file_index}  received {m.received}  written {m.written}  "
-                  f"queued {m.queued_messages} ({m.queued_bytes / 1e6:.1f} of {m.queue_cap_bytes / 1e6:.0f} MB)  "
-                  f"{m.bytes_written / 1e6:.1f} MB written", sev),
+                  f"queued {m.queued_messages} ({m.queued_bytes / 2**20:.1f} of {m.queue_cap_bytes / 2**20:.0f} MiB)  "
+                  f"{m.bytes_written / 2**20:.1f} MiB written", sev),
                  (f"recorder  drops: cap {m.cap_drops}  kernel {m.kernel_drops}  unwritten {m.unwritten}  "
                   f"write errors {m.write_errors}  seq gaps on arrival {gaps}", sev)]
         return lines + ([(f"recorder  last error: {m.last_error}", BAD)] if m.last_error else [])
@@ -503,7 +505,7 @@ def table_lines(header, rows, colour):
     return out
 
 
-def render(snap, url, colour, now_wall=None):
+def render(snap, url, colour, now_wall=None, show_counters=False):
     lines = []
     stamp = time.strftime("%H:%M:%S", time.localtime(now_wall or time.time()))
     speed = f"simulation at speed {snap['speed']:g}" if snap["speed"] else "speed unknown (no SESSION_INFO)"
@@ -520,6 +522,9 @@ def render(snap, url, colour, now_wall=None):
                               "clock us", "age s"], snap["processes"], colour)
     else:
         lines.append("no STATUS_<NAME> heard")
+    if show_counters:
+        for name, cs in snap["counters"]:
+            lines.append(f"{name} counters: " + (" ".join(f"{k}={v}" for k, v in cs) or "all 0"))
     for text, sev in snap["recorder"]:
         lines.append(paint(text, sev, colour))
     lines.append("")
@@ -623,6 +628,8 @@ def main(argv=None):
                          "1 otherwise")
     ap.add_argument("--listen", type=float, default=2.0, help="--once: seconds to listen (default 2)")
     ap.add_argument("--channels", help="only channels (and STATUS_<NAME> of processes) matching this regex")
+    ap.add_argument("--counters", action="store_true",
+                    help="also print each process's non-zero named STATUS counters (one line per process)")
     ap.add_argument("--no-color", "--no-colour", dest="no_color", action="store_true", help="no colour")
     ap.add_argument("--expect", action="append", metavar="CHANNEL=HZ",
                     help="expected rate of a channel, msg/s (repeatable; default: lcmtypes/README.md's rate, the "
@@ -665,7 +672,7 @@ def main(argv=None):
         if a.once:
             time.sleep(a.listen)
             snap = bus.snapshot(time.time())
-            print("\n".join(render(snap, url, False)), flush=True)
+            print("\n".join(render(snap, url, False, show_counters=a.counters)), flush=True)
             return EXIT_ATTENTION if any(s == BAD for s, _ in snap["issues"]) else EXIT_OK
         tty = sys.stdout.isatty()
         if tty:
@@ -673,7 +680,7 @@ def main(argv=None):
         while True:
             time.sleep(a.interval)
             snap = bus.snapshot(time.time())
-            lines = render(snap, url, colour)
+            lines = render(snap, url, colour, show_counters=a.counters)
             if tty:
                 cols, rows = shutil.get_terminal_size((120, 50))
                 lines = [clip(ln, cols) for ln in lines[:rows - 1]]
