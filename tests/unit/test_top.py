@@ -129,6 +129,21 @@ class Channels(unittest.TestCase):
         self.assertNotIn("\x1b", text)
         self.assertIn("verdict: ok", text)
 
+    def test_rates_of_channels_that_start_late_stop_or_tick_slowly(self):
+        mon = monitor()
+        Session(mon).run(T0 + 3.0, T0 + 5.0)  # the session starts 3 s after this tool
+        snap = mon.snapshot(T0 + 5.0)
+        for col in (2, 3):
+            self.assertAlmostEqual(float(row(snap, "channels", "ENCODERS")[0][col]), SPEED * SENSOR_HZ,
+                                   delta=RATE_TOL * SPEED * SENSOR_HZ)
+        # A 1 Hz STATUS heard twice: 1 msg/s, not 2 (its first message came just after this tool started).
+        self.assertAlmostEqual(float(row(snap, "channels", "STATUS_ESTIMATOR")[0][3]), 1.0, delta=0.01)
+        # It stops: 3 s later its 1 s rate is 0 and its 10 s rate the 2 s of messages over the 8 s listened.
+        snap = mon.snapshot(T0 + 8.0)
+        self.assertEqual(float(row(snap, "channels", "ENCODERS")[0][2]), 0.0)
+        self.assertAlmostEqual(float(row(snap, "channels", "ENCODERS")[0][3]), 2 * SPEED * SENSOR_HZ / 8.0,
+                               delta=RATE_TOL * SPEED * SENSOR_HZ)
+
     def test_gaps_duplicates_and_undecodable_messages_are_counted_and_flagged(self):
         mon = monitor()
         Session(mon).run(T0, T0 + 3.0)

@@ -232,12 +232,20 @@ class Monitor:
         return spec.hz
 
     def rate(self, st, window, now):
-        """Messages per second over the last `window` s, or since the channel's first message if that is later (a
-        channel that started after this tool); None over less than 0.2 s."""
-        span = min(window, now - max(self.start, st.first_rx))
-        if span < 0.2:
+        """Messages per second over the last `window` s (at most since this tool started). A channel first heard
+        within that time (it, or this tool, just started) is measured by its messages' spacing, (n - 1) / (last -
+        first), unless it has since been silent for more than two of those periods; None if that cannot be said."""
+        since = max(now - window, self.start)
+        ts = [t for t in st.times if t > since]
+        if st.first_rx > since and len(ts) >= 2 and ts[-1] > ts[0]:
+            r = (len(ts) - 1) / (ts[-1] - ts[0])
+            if now - ts[-1] <= 2.0 / r:
+                return r
+        if now - since < 0.2:
             return None
-        return sum(1 for t in st.times if t > now - window) / span
+        if st.first_rx > since and len(ts) == 1 and now - ts[0] < 2.0:
+            return None  # one message so far: no rate yet
+        return len(ts) / (now - since)
 
     def note_own_drops(self, now, n):
         """The kernel's drop count on this tool's own socket (None: unknown); gaps seen while it grows may be ours."""
