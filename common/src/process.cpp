@@ -194,7 +194,9 @@ StatusReporter::~StatusReporter() = default;
 
 void StatusReporter::tick(bool force) {
   const int64_t now = nowUtime();
-  if (!force && now - last_us_ < 1000000) return;
+  // 1 Hz, with 50 ms of slack: a caller on a 1 s timer of its own (the recorder's --status-s) otherwise skipped every
+  // period that came a little early, and its STATUS ran at ~0.7 Hz (seen by mocart-top).
+  if (!force && now - last_us_ < 950000) return;
   last_us_ = now;
   if (!pinger_tried_ && !clock_reference_ && bus_) {
     pinger_tried_ = true;
