@@ -66,7 +66,7 @@ kill -KILL "${pid[gyro]}"
 sleep 0.5
 rc=0; "$TOP" --once --listen 2 > once2.txt 2> once2.err || rc=$?
 [[ $rc == 1 ]] || { cat once2.txt once2.err; fail "--once exits $rc after the gyro driver was killed, not 1"; }
-grep -qE '^GYRO +gyro_t .* STALE$' once2.txt || { cat once2.txt; fail "--once: GYRO not flagged stale"; }
+grep -qE '^GYRO +STALE ' once2.txt || { cat once2.txt; fail "--once: GYRO not flagged stale"; }
 grep -qE '^gyro +- +silent ' once2.txt || { cat once2.txt; fail "--once: process gyro not flagged silent"; }
 grep -q '^ATTENTION: GYRO: no message' once2.txt || { cat once2.txt; fail "--once: no ATTENTION line for GYRO"; }
 grep -q '^ATTENTION: process gyro: silent' once2.txt || { cat once2.txt; fail "--once: no ATTENTION line for process gyro"; }
@@ -75,7 +75,7 @@ pass "after kill -9 of the gyro driver, --once exits 1: $(grep -E '^ATTENTION: (
 sleep 1.5   # the screen's own view: its last STATUS_GYRO now older than 3 s
 tm capture-pane -p -e -t top > screen2.ansi
 tm capture-pane -p -t top > screen2.txt
-grep -qE '^GYRO .* STALE' screen2.txt || { cat screen2.txt; fail "the screen: GYRO not stale"; }
+grep -qE '^GYRO +STALE ' screen2.txt || { cat screen2.txt; fail "the screen: GYRO not stale"; }
 grep -qE '^gyro +[^ ]+ +silent ' screen2.txt || { cat screen2.txt; fail "the screen: process gyro not silent"; }
 red=$'\x1b\[1m\x1b\[31m|\x1b\[1;31m|\x1b\[31m'
 grep -aE "^gyro " screen2.ansi | grep -qE "$red" || { cat -v screen2.ansi; fail "the screen: the gyro row is not red"; }

@@ -331,6 +331,34 @@ class Rendering(unittest.TestCase):
         self.assertEqual(top.clip(coloured[2], 10), coloured[2][:0] + top.clip(coloured[2], 10))
         self.assertEqual(len(re.sub(r"\x1b\[[0-9;]*m", "", top.clip(red[0], 12))), 12)
 
+    def test_the_live_view_puts_the_verdict_and_a_few_issues_under_the_header(self):
+        mon = monitor()
+        Session(mon, skip={"MOCAP", "GYRO", "STATUS_GYRO", "CART_POSE_FOOT", "CART_POSE_FOOT_RAW", "MARKERS_WORLD",
+                           "CART_POSE_ODOM"}).run(T0, T0 + 2.0)  # 7 issues
+        snap = mon.snapshot(T0 + 2.0)
+        self.assertGreater(len(snap["issues"]), 6)
+        live = top.render(snap, "u", False, live=True)
+        self.assertTrue(live[1].startswith("verdict: attention needed"))
+        self.assertEqual(live[7], f"... and {len(snap['issues']) - 5} more")
+        once = top.render(snap, "u", False)
+        self.assertTrue(once[-1].startswith("verdict: attention needed"))
+        self.assertEqual(len([ln for ln in once if ln.startswith(("ATTENTION", "WARNING"))]), len(snap["issues"]))
+        # Healthy STATUS_<NAME> channels are the process table's rows, not channel rows.
+        self.assertFalse(any(ln.startswith("STATUS_ENCODERS") for ln in once))
+        self.assertTrue(any(ln.startswith("STATUS_GYRO ") or ln.startswith("gyro ") for ln in once))
+
+    def test_compact_folds_the_channels_that_are_ok(self):
+        mon = monitor()
+        Session(mon, skip={"MOCAP"}).run(T0, T0 + 2.0)
+        snap = mon.snapshot(T0 + 2.0)
+        full = top.render(snap, "u", False, live=True)
+        small = top.render(snap, "u", False, live=True, compact=True, width=80)
+        self.assertLess(len(small), len(full))
+        self.assertTrue(all(len(ln) <= 80 for ln in small if ln.startswith(("1", "  "))))
+        self.assertTrue(any(ln.startswith("MOCAP ") for ln in small))        # not ok: still a row
+        self.assertFalse(any(ln.startswith("ENCODERS ") for ln in small))    # ok: on the summary line
+        self.assertRegex(" ".join(small), r"channels ok \(msg/s over 10 s\): ENCODERS 19[0-9.]+, GYRO")
+
     def test_counters_on_request(self):
         mon = monitor()
         mon.feed("STATUS_ESTIMATOR", status("estimator", stance_foot=1, late_processed_gyro=0).encode(), T0 + 0.1)

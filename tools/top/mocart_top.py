@@ -15,6 +15,7 @@ import re
 import shutil
 import struct
 import sys
+import textwrap
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "pylib"))
@@ -513,15 +514,43 @@ def table_lines(header, rows, colour):
     return out
 
 
-def render(snap, url, colour, now_wall=None, show_counters=False):
+CHANNEL_COLUMNS = (0, 9, 2, 3, 4, 5, 6, 7, 8, 1)  # shown order of a channel row's cells: name and state first
+
+
+def issue_lines(snap, colour, limit=None):
+    bad = [t for s, t in snap["issues"] if s == BAD]
+    warn = [t for s, t in snap["issues"] if s == WARN]
+    lines = [paint("ATTENTION: " + t, BAD, colour) for t in bad] + [paint("WARNING: " + t, WARN, colour) for t in warn]
+    if limit is not None and len(lines) > limit:
+        lines = lines[:limit - 1] + [f"... and {len(lines) - limit + 1} more"]
+    verdict = f"verdict: {'attention needed' if bad else 'ok'} ({len(bad)} attention, {len(warn)} warning(s))"
+    return lines, paint(verdict, BAD if bad else OK, colour)
+
+
+def render(snap, url, colour, now_wall=None, show_counters=False, live=False, compact=False, width=80):
+    """The snapshot as lines. --once (live False): the verdict is the last line, after every issue; the live view
+    puts the verdict and at most 6 issue lines under the header, so a small terminal still shows them. compact (the
+    live view, when the whole does not fit the terminal): the channels that are ok on one line, by name and rate."""
     lines = []
     stamp = time.strftime("%H:%M:%S", time.localtime(now_wall or time.time()))
     speed = f"simulation at speed {snap['speed']:g}" if snap["speed"] else "speed unknown (no SESSION_INFO)"
     own = "" if snap["own_drops"] is None else f"  own socket drops {snap['own_drops']}"
     lines.append(f"mocart-top {stamp}  bus {url}  listening {snap['listened_s']:.0f} s  {speed}{own}")
+    issues, verdict = issue_lines(snap, colour, 6 if live else None)
+    if live:
+        lines += [verdict] + issues
     lines.append("")
-    lines += table_lines(["channel", "type", "msg/s 1s", "msg/s 10s", "expect", "gaps", "back", "age s", "undec",
-                          "state"], snap["channels"], colour)
+    # STATUS_<NAME> channels are the process table's rows; a channel row only when something is wrong with it.
+    rows = [([c[k] for k in CHANNEL_COLUMNS], [v[k] for k in CHANNEL_COLUMNS]) for c, v in snap["channels"]
+            if not (c[0].startswith(mocart_bus.STATUS_PREFIX) and c[9] == "ok")]
+    if compact:
+        ok = [r for r in rows if r[0][1] == "ok"]
+        rows = [r for r in rows if r[0][1] != "ok"]
+        lines += textwrap.wrap(f"{len(ok)} channels ok (msg/s over 10 s): " + ", ".join(f"{c[0]} {c[3]}" for c, _ in ok),
+                               width, subsequent_indent="  ")
+    if rows:
+        lines += table_lines(["channel", "state", "msg/s 1s", "10s", "expect", "gaps", "back", "age s", "undec",
+                              "type"], rows, colour)
     if snap["foreign"]:
         lines.append("not mocart's (not decoded): " + ", ".join(f"{c} ({n})" for c, n in snap["foreign"]))
     lines.append("")
@@ -537,18 +566,12 @@ def render(snap, url, colour, now_wall=None, show_counters=False):
         lines.append(paint(text, sev, colour))
     lines.append("")
     if snap["poses"]:
-        lines += table_lines(["method", "x m", "y m", "yaw deg", "speed m/s", "dist m", "sd x/y m, yaw deg", "valid",
-                              "age s", "stale inputs"], snap["poses"], colour)
+        lines += table_lines(["method", "x m", "y m", "yaw deg", "m/s", "dist m", "sd x/y m,yaw deg", "valid",
+                              "age s", "stale"], snap["poses"], colour)
     if snap["estimator"]:
         lines.append(snap["estimator"])
-    lines.append("")
-    bad = [t for s, t in snap["issues"] if s == BAD]
-    warn = [t for s, t in snap["issues"] if s == WARN]
-    for t in bad:
-        lines.append(paint("ATTENTION: " + t, BAD, colour))
-    for t in warn:
-        lines.append(paint("WARNING: " + t, WARN, colour))
-    lines.append(f"verdict: {'attention needed' if bad else 'ok'} ({len(bad)} attention, {len(warn)} warning(s))")
+    if not live:
+        lines += [""] + issues + [verdict]
     return lines
 
 
@@ -688,9 +711,11 @@ def main(argv=None):
         while True:
             time.sleep(a.interval)
             snap = bus.snapshot(time.time())
-            lines = render(snap, url, colour, show_counters=a.counters)
+            lines = render(snap, url, colour, show_counters=a.counters, live=True)
             if tty:
                 cols, rows = shutil.get_terminal_size((120, 50))
+                if len(lines) > rows - 1:  # a small terminal: the channels that are ok on one line
+                    lines = render(snap, url, colour, show_counters=a.counters, live=True, compact=True, width=cols)
                 lines = [clip(ln, cols) for ln in lines[:rows - 1]]
                 sys.stdout.write("\x1b[H" + "".join(ln + "\x1b[K\n" for ln in lines) + "\x1b[J")
             else:
