@@ -69,7 +69,8 @@ class Session:
             if k % int(SPEED * SENSOR_HZ) == 0:
                 for p in self.PROCESSES:
                     self.send("STATUS_" + p.upper(), status(p), t)
-                self.send("RECORDER_STATUS", recorder(k // int(SPEED * SENSOR_HZ), ["ENCODERS", "STATUS_GYRO"], [k, 3]), t)
+                rec = recorder(k // int(SPEED * SENSOR_HZ), ["ENCODERS", "STATUS_GYRO"], [k, 3])
+                self.send("RECORDER_STATUS", rec, t)
             if k % int(SENSOR_HZ) == 0:
                 self.send("SESSION_INFO", msg(mocart.session_info_t, speed_factor=SPEED), t)
         self.seq["base"] = self.seq.get("base", 0) + k1 - k0
@@ -282,6 +283,7 @@ class Processes(unittest.TestCase):
         self.assertEqual((cells[10], sev[10]), ("-2500", top.WARN))
         self.assertTrue(any(s == top.WARN and "clock offset -2500 us" in t for s, t in snap["issues"]))
         self.assertTrue(any("process estimator: drops +4" in t for t in bad(snap)))
+        self.assertTrue(any(s == top.WARN and "process estimator: restarted 1 time(s)" in t for s, t in snap["issues"]))
 
 
 class Poses(unittest.TestCase):

@@ -13,6 +13,7 @@ import math
 import os
 import re
 import shutil
+import signal
 import struct
 import sys
 import textwrap
@@ -387,6 +388,7 @@ class Monitor:
         restarts = c.get("restarts", 0)
         if restarts > 0:
             sev[9] = WARN
+            issues.append((WARN, f"process {name}: restarted {restarts} time(s) in this session"))
         off = c.get("clock_offset_us")
         off_text = "-"
         if off is not None and c.get("clock_samples", 0) > 0 and not c.get("clock_reference"):
@@ -546,8 +548,8 @@ def render(snap, url, colour, now_wall=None, show_counters=False, live=False, co
     if compact:
         ok = [r for r in rows if r[0][1] == "ok"]
         rows = [r for r in rows if r[0][1] != "ok"]
-        lines += textwrap.wrap(f"{len(ok)} channels ok (msg/s over 10 s): " + ", ".join(f"{c[0]} {c[3]}" for c, _ in ok),
-                               width, subsequent_indent="  ")
+        summary = f"{len(ok)} channels ok (msg/s over 10 s): " + ", ".join(f"{c[0]} {c[3]}" for c, _ in ok)
+        lines += textwrap.wrap(summary, width, subsequent_indent="  ")
     if rows:
         lines += table_lines(["channel", "state", "msg/s 1s", "10s", "expect", "gaps", "back", "age s", "undec",
                               "type"], rows, colour)
@@ -706,6 +708,8 @@ def main(argv=None):
             print("\n".join(render(snap, url, False, show_counters=a.counters)), flush=True)
             return EXIT_ATTENTION if any(s == BAD for s, _ in snap["issues"]) else EXIT_OK
         tty = sys.stdout.isatty()
+        for sig in (signal.SIGTERM, signal.SIGHUP):  # leave the terminal as it was (cursor shown) when stopped
+            signal.signal(sig, lambda *_: sys.exit(EXIT_OK))
         if tty:
             sys.stdout.write("\x1b[?25l\x1b[2J")  # hide the cursor, clear once
         while True:
