@@ -304,6 +304,14 @@ class Poses(unittest.TestCase):
         self.assertEqual(row(snap, "poses", "gyro")[1][7], top.WARN)
         self.assertFalse(any("CART_POSE_GYRO" in t for t in bad(snap)))
 
+    def test_an_estimator_under_another_name_gets_its_line(self):
+        mon = monitor()
+        mon.feed("STATUS_ESTIMATOR_0", status("estimator_0", stance_foot=1, gyro_bias_state=0).encode(), T0 + 0.1)
+        mon.feed("STATUS_GYRO", status("gyro").encode(), T0 + 0.1)
+        snap = mon.snapshot(T0 + 0.2)
+        self.assertEqual(len(snap["estimator"]), 1)
+        self.assertRegex(snap["estimator"][0], r"^stance foot left  gyro bias estimating  \(STATUS_ESTIMATOR_0 ")
+
     def test_stale_inputs_and_the_estimators_stance_and_bias(self):
         mon = monitor()
         mon.feed("CART_POSE_FUSED", pose(5, 0, stale=2).encode(), T0 + 0.1)
@@ -313,7 +321,8 @@ class Poses(unittest.TestCase):
         snap = mon.snapshot(T0 + 0.2)
         self.assertEqual(row(snap, "poses", "fused")[0][9], "gyro")
         self.assertTrue(any("CART_POSE_FUSED: made with stale inputs (gyro)" in t for t in bad(snap)))
-        self.assertRegex(snap["estimator"], r"stance foot right.*gyro bias known -1\.5 urad/s.*"
+        self.assertEqual(len(snap["estimator"]), 1)
+        self.assertRegex(snap["estimator"][0], r"stance foot right.*gyro bias known -1\.5 urad/s.*"
                                             r"fused bias known -1\.4 \+- 0\.2 urad/s")
 
 

@@ -294,7 +294,7 @@ class Monitor:
         named = [(n, [(k, v) for k, v in zip(p.last.counter_names, p.last.counter_values) if v])
                  for n, p in sorted(self.processes.items()) if self.wanted(mocart_bus.STATUS_PREFIX + n.upper())]
         return {"channels": rows, "processes": procs, "counters": named, "recorder": self._recorder_lines(now, issues),
-                "poses": poses, "estimator": self._estimator_line(now), "foreign": foreign, "issues": issues,
+                "poses": poses, "estimator": self._estimator_lines(now), "foreign": foreign, "issues": issues,
                 "speed": self.speed, "own_drops": self.own_drops, "listened_s": now - self.start}
 
     def _order(self, ch):
@@ -456,25 +456,31 @@ class Monitor:
                           f"{(now - st.last_rx):.2f}", stale_names(m.stale_inputs) or "-"], sev))
         return rows
 
-    def _estimator_line(self, now):
-        p = self.processes.get("estimator")
-        if p is None:
-            return None
-        c = counters(p.last)
-        parts = []
-        if "stance_foot" in c:
-            parts.append(f"stance foot {STANCE.get(c['stance_foot'], c['stance_foot'])}")
-        if "gyro_bias_state" in c:
-            parts.append(f"gyro bias {BIAS_STATE.get(c['gyro_bias_state'], c['gyro_bias_state'])}"
-                         + (f" {c.get('gyro_bias_nradps', 0) / 1e3:.1f} urad/s" if c['gyro_bias_state'] == 1 else ""))
-        elif "gyro_bias_ready" in c:
-            parts.append(f"gyro bias {'known' if c['gyro_bias_ready'] else 'estimating'}")
-        if "fused_bias_known" in c:
-            txt = f"fused bias {'known' if c['fused_bias_known'] else 'not yet known'}"
-            if "fused_bias_nradps" in c:
-                txt += f" {c['fused_bias_nradps'] / 1e3:.1f} +- {c.get('fused_bias_sd_nradps', 0) / 1e3:.1f} urad/s"
-            parts.append(txt)
-        return "  ".join(parts) + f"  (STATUS_ESTIMATOR {now - p.last_rx:.1f} s ago)" if parts else None
+    def _estimator_lines(self, now):
+        """One line per estimator (a process whose STATUS has the estimator's gauges or its gyro_bias_ready counter,
+        whatever its name on a cart): the stance foot, the gyro method's and the fused filter's bias."""
+        out = []
+        for name, p in sorted(self.processes.items()):
+            c = counters(p.last)
+            if not ({"stance_foot", "gyro_bias_state", "gyro_bias_ready"} & set(c)) or \
+                    not self.wanted(mocart_bus.STATUS_PREFIX + name.upper()):
+                continue
+            parts = []
+            if "stance_foot" in c:
+                parts.append(f"stance foot {STANCE.get(c['stance_foot'], c['stance_foot'])}")
+            if "gyro_bias_state" in c:
+                known = c["gyro_bias_state"] == 1
+                parts.append(f"gyro bias {BIAS_STATE.get(c['gyro_bias_state'], c['gyro_bias_state'])}"
+                             + (f" {c.get('gyro_bias_nradps', 0) / 1e3:.1f} urad/s" if known else ""))
+            elif "gyro_bias_ready" in c:  # an estimator from before the gauges
+                parts.append(f"gyro bias {'known' if c['gyro_bias_ready'] else 'estimating'}")
+            if "fused_bias_known" in c:
+                txt = f"fused bias {'known' if c['fused_bias_known'] else 'not yet known'}"
+                if "fused_bias_nradps" in c:
+                    txt += f" {c['fused_bias_nradps'] / 1e3:.1f} +- {c.get('fused_bias_sd_nradps', 0) / 1e3:.1f} urad/s"
+                parts.append(txt)
+            out.append("  ".join(parts) + f"  (STATUS_{name.upper()} {now - p.last_rx:.1f} s ago)")
+        return out
 
 
 def fmt(v, nd):
@@ -570,8 +576,7 @@ def render(snap, url, colour, now_wall=None, show_counters=False, live=False, co
     if snap["poses"]:
         lines += table_lines(["method", "x m", "y m", "yaw deg", "m/s", "dist m", "sd x/y m,yaw deg", "valid",
                               "age s", "stale"], snap["poses"], colour)
-    if snap["estimator"]:
-        lines.append(snap["estimator"])
+    lines += snap["estimator"]
     if not live:
         lines += [""] + issues + [verdict]
     return lines
