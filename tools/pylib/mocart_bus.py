@@ -34,11 +34,13 @@ class Bus:
     `latest()`: process name -> (receive time, status_t); a malformed one is counted (`bad_status`) and skipped.
     Subclasses override `on_message(channel, data, now)` (subscribed with `subscribe_all`) and `on_tick(now)`."""
 
-    def __init__(self, url, status_channels="STATUS_[A-Z0-9_]+", subscribe_all=False, queue_capacity=None):
+    def __init__(self, url, status_channels="STATUS_[A-Z0-9_]+", subscribe_all=False, queue_capacity=None,
+                 thread=True, clock=time.time):
         import lcm  # the pinned wheel in .venv
         from mocart import status_t
         self.lcm = lcm.LCM(url) if url else lcm.LCM()
         self.status_t = status_t
+        self.clock = clock  # receive times: time.time (mocart-cart), or time.monotonic (never steps: mocart-top)
         self.status = {}  # process name -> (receive time, status_t)
         self.bad_status = 0
         self.lock = threading.Lock()
@@ -52,8 +54,10 @@ class Bus:
         if queue_capacity is not None:  # LCM's default (30 messages) drops whatever arrives while Python is busy
             for sub in subs:
                 sub.set_queue_capacity(queue_capacity)
-        self.rx = threading.Thread(target=self._loop, daemon=True)
-        self.rx.start()
+        self.rx = None
+        if thread:
+            self.rx = threading.Thread(target=self._loop, daemon=True)
+            self.rx.start()
 
     def _decode_status(self, channel, data, now):
         try:
@@ -66,10 +70,10 @@ class Bus:
         return m
 
     def _on_status(self, channel, data):
-        self._decode_status(channel, data, time.time())
+        self._decode_status(channel, data, self.clock())
 
     def _on_any(self, channel, data):
-        self.on_message(channel, data, time.time())
+        self.on_message(channel, data, self.clock())
 
     def on_message(self, channel, data, now):
         """Every message, when subscribed with subscribe_all (the subclass decodes STATUS with _decode_status)."""
@@ -80,7 +84,20 @@ class Bus:
     def _loop(self):
         while not self.stop.is_set():
             self.lcm.handle_timeout(50)
-            self.on_tick(time.time())
+            self.on_tick(self.clock())
+
+    def pump(self, seconds, drain_max_s=1.0):
+        """Without the thread (thread=False): handle messages for `seconds`, then whatever is already waiting (for at
+        most drain_max_s more), so that what the caller looks at next includes everything received until now."""
+        end = time.monotonic() + seconds
+        while True:
+            left = end - time.monotonic()
+            if left <= 0:
+                break
+            self.lcm.handle_timeout(max(1, int(left * 1000)))
+        stop = time.monotonic() + drain_max_s
+        while time.monotonic() < stop and self.lcm.handle_timeout(0) > 0:
+            pass
 
     def latest(self):
         with self.lock:
@@ -88,4 +105,5 @@ class Bus:
 
     def close(self):
         self.stop.set()
-        self.rx.join(timeout=1)
+        if self.rx:
+            self.rx.join(timeout=1)

@@ -630,9 +630,11 @@ def own_socket_drops():
 class TopBus(mocart_bus.Bus):
     def __init__(self, url, monitor):
         self.monitor = monitor
-        super().__init__(url, subscribe_all=True, queue_capacity=QUEUE_CAPACITY)
+        # No receive thread: the main loop handles the bus until each refresh and drains what is waiting before it
+        # looks, so a process descheduled on a loaded computer shows its backlog, never a stale bus.
+        super().__init__(url, subscribe_all=True, queue_capacity=QUEUE_CAPACITY, thread=False, clock=time.monotonic)
         with self.lock:
-            monitor.note_own_drops(time.time(), own_socket_drops())
+            monitor.note_own_drops(time.monotonic(), own_socket_drops())
 
     def on_message(self, channel, data, now):
         with self.lock:
@@ -700,7 +702,7 @@ def main(argv=None):
     url = with_recv_buf(a.url or os.environ.get("LCM_DEFAULT_URL") or "udpm://239.255.76.67:7667?ttl=0")
     colour = not a.no_color and not a.once and sys.stdout.isatty() and os.environ.get("TERM") != "dumb"
     mon = Monitor(specs, types, a.channels, expect, a.stale_periods, a.stale_min_s, a.silent_s, a.clock_warn_us,
-                  start=time.time())
+                  start=time.monotonic())  # ages and rates on the monotonic clock: a wall clock step changes nothing
     try:
         bus = TopBus(url, mon)
     except Exception as e:  # LCM cannot join the bus
@@ -708,8 +710,8 @@ def main(argv=None):
         return EXIT_ATTENTION
     try:
         if a.once:
-            time.sleep(a.listen)
-            snap = bus.snapshot(time.time())
+            bus.pump(a.listen)
+            snap = bus.snapshot(time.monotonic())
             print("\n".join(render(snap, url, False, show_counters=a.counters)), flush=True)
             return EXIT_ATTENTION if any(s == BAD for s, _ in snap["issues"]) else EXIT_OK
         tty = sys.stdout.isatty()
@@ -718,8 +720,8 @@ def main(argv=None):
         if tty:
             sys.stdout.write("\x1b[?25l\x1b[2J")  # hide the cursor, clear once
         while True:
-            time.sleep(a.interval)
-            snap = bus.snapshot(time.time())
+            bus.pump(a.interval)
+            snap = bus.snapshot(time.monotonic())
             lines = render(snap, url, colour, show_counters=a.counters, live=True)
             if tty:
                 cols, rows = shutil.get_terminal_size((120, 50))
