@@ -378,6 +378,15 @@ class Rendering(unittest.TestCase):
         lines = top.render(snap, "u", False, show_counters=True)
         self.assertIn("estimator counters: stance_foot=1", lines)  # the zero ones left out
 
+    def test_a_bad_command_line_is_exit_code_2_before_joining_the_bus(self):
+        import contextlib
+        import io
+        for argv in (["--channels", "("], ["--expect", "GYRO"], ["--interval", "0"]):
+            err = io.StringIO()
+            with contextlib.redirect_stderr(err):
+                self.assertEqual(top.main(argv), top.EXIT_USAGE, argv)
+            self.assertIn("mocart-top: ", err.getvalue())
+
     def test_expect_option_and_url(self):
         self.assertEqual(top.parse_expect(["GYRO=1000"]), {"GYRO": 1000.0})
         with self.assertRaises(Exception):

@@ -684,10 +684,14 @@ def main(argv=None):
     a = ap.parse_args(argv)
     try:
         expect = parse_expect(a.expect)
+    except argparse.ArgumentTypeError as e:
+        print(f"mocart-top: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
         if a.channels:
             re.compile(a.channels)
-    except (argparse.ArgumentTypeError, re.error) as e:
-        print(f"mocart-top: {e}", file=sys.stderr)
+    except re.error as e:
+        print(f"mocart-top: --channels {a.channels!r}: not a regular expression ({e})", file=sys.stderr)
         return EXIT_USAGE
     if a.interval <= 0 or a.listen <= 0:
         print("mocart-top: --interval and --listen must be > 0 s", file=sys.stderr)
