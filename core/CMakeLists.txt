@@ -13,6 +13,7 @@ add_library(mocart_core STATIC
   src/checkpoint.cpp
   src/registry.cpp
   src/metrics.cpp
+  src/gait.cpp
   src/sim/path.cpp
   src/sim/scenario.cpp)
 target_include_directories(mocart_core PUBLIC include)

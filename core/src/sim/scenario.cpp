@@ -264,6 +264,43 @@ std::vector<Eigen::Vector3d> Scenario::markersWorld(double t, int8_t* stance) co
   return out;
 }
 
+std::vector<TrueFootfall> Scenario::footfalls() const {
+  const GaitConfig& g = cfg_.gait;
+  const double L = g.step_length_m;
+  // The same contact and lift-off arc positions as markersWorld (a_of, b_of).
+  auto a_of = [&](size_t k) { return place_s_[k] - kContactLead * L; };
+  auto heelAt = [&](double q, double side) {
+    const PathPoint pp = path_.at(q);
+    const double off = 0.5 * g.step_width_m * side;
+    const double c = std::cos(pp.yaw_rad), s = std::sin(pp.yaw_rad);
+    const double x = pp.x_m - off * s, y = pp.y_m + off * c;
+    return Eigen::Vector2d(x + c * kHeel.x() - s * kHeel.y(), y + s * kHeel.x() + c * kHeel.y());
+  };
+  std::vector<TrueFootfall> out;
+  for (size_t k = 2; k < place_s_.size(); ++k) {
+    if (!std::isfinite(contact_t_[k])) continue;
+    TrueFootfall f;
+    f.side = k % 2 == 0 ? 1 : 2;
+    f.contact_s = contact_t_[k];
+    const double side = k % 2 == 0 ? 1.0 : -1.0;
+    f.heel_m = heelAt(place_s_[k], side);
+    f.contact_heel_m = heelAt(place_s_[k] - slip_[k], side);
+    if (k + 2 < place_s_.size()) {
+      const double lift_p = a_of(k + 2) - g.swing_steps * L;  // b_of(k): the swing of the next step starts
+      for (const State& st : grid_) {
+        if (st.s + g.lead_m > lift_p) {
+          f.lift_s = st.t;
+          break;
+        }
+      }
+    }
+    out.push_back(f);
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const TrueFootfall& a, const TrueFootfall& b) { return a.contact_s < b.contact_s; });
+  return out;
+}
+
 std::vector<EncoderSample> Scenario::encoders() const {
   const EncoderModel& e = cfg_.encoders;
   Rng rng(seed_, kStreamEncoders);

@@ -126,6 +126,16 @@ struct TruthSample {
   std::vector<Marker> markers;  ///< world frame, exact
 };
 
+/// One of the simulated subject's footfalls (a step k of the gait model with a contact inside the session): exact,
+/// from the model itself (read-only: the gait's own placements and contact times, not a detector).
+struct TrueFootfall {
+  int side = 0;                    ///< 1 left, 2 right (mocart::Foot)
+  double contact_s = 0.0;          ///< heel strike: the instant the foot lands, s since the session start
+  double lift_s = -1.0;            ///< toe-off: when it leaves the floor again, s since the start; -1 if it never does
+  Eigen::Vector2d heel_m;          ///< the heel marker where the foot stands once planted (after its slip), world m
+  Eigen::Vector2d contact_heel_m;  ///< the heel marker at the contact (before the slip), world m
+};
+
 class Scenario {
  public:
   /// start_us: the session start (world-frame instant) in us since the epoch.
@@ -141,6 +151,9 @@ class Scenario {
   std::vector<GyroSample> gyro() const;
   std::vector<MocapFrame> mocap() const;
   std::vector<TruthSample> truth() const;
+  /// The subject's footfalls in time order: every step whose contact happens within the session (the two feet
+  /// standing at the start have none). For gait metrics' truth (core/gait.hpp).
+  std::vector<TrueFootfall> footfalls() const;
   /// Marker labels in stream order.
   static const std::vector<std::string>& markerLabels();
 
