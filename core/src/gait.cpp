@@ -92,8 +92,15 @@ std::vector<Swing> swings(const std::vector<GaitFrame>& frames, const std::vecto
   Swing cur{0, 0, 0};
   double best = 0;
   int64_t last_valid_us = 0;
+  // The first and last frames with a velocity: a swing cut by the recording's start or end may be shorter.
+  size_t first_valid = v.size(), last_valid = 0;
+  for (size_t k = 0; k < v.size(); ++k) {
+    if (v[k].allFinite()) first_valid = std::min(first_valid, k), last_valid = k;
+  }
   auto close = [&] {
-    if (in && seconds(frames[cur.last].time_us - frames[cur.first].time_us) >= cfg.min_swing_s) out.push_back(cur);
+    const bool cut = cur.first == first_valid || cur.last == last_valid;
+    if (in && (cut || seconds(frames[cur.last].time_us - frames[cur.first].time_us) >= cfg.min_swing_s))
+      out.push_back(cur);
     in = false;
   };
   for (size_t k = 0; k < frames.size(); ++k) {
@@ -141,8 +148,12 @@ void detectFoot(const std::vector<GaitFrame>& frames, const std::vector<std::str
                 const EventConfig& cfg, std::vector<GaitEvent>& out) {
   if (labels.empty() || frames.size() < 3) return;
   const FootTrack t = trackOf(frames, labels);
-  const std::vector<Eigen::Vector3d> v = centreVelocity(frames, t, cfg);
-  const std::vector<Swing> sw = swings(frames, v, cfg);
+  const std::vector<Eigen::Vector3d> centre = centreVelocity(frames, t, cfg);
+  const std::vector<Swing> sw = swings(frames, centre, cfg);
+  // The forefoot: every marker but the heel (the first label), whose vertical velocity peaks at the foot off and
+  // has its trough at the foot strike (the forefoot still comes down fastest as the heel lands).
+  const std::vector<std::string> fore(labels.size() > 1 ? labels.begin() + 1 : labels.begin(), labels.end());
+  const std::vector<Eigen::Vector3d> v = centreVelocity(frames, trackOf(frames, fore), cfg);
   const int64_t search_us = static_cast<int64_t>(std::llround(cfg.search_s * 1e6));
   for (size_t i = 0; i < sw.size(); ++i) {
     // Foot off: before the fastest frame, after the previous swing's fastest frame, within search_s of the start.

@@ -64,25 +64,34 @@ TEST(RealFoot, TheC3dWalksSeenFromAStillCartStayNearZero) {
   }
 }
 
-// The stance phases the method detects (a foot's lowest marker crossing the stance height) against the heel strikes
-// and toe-offs stored in the files' EVENT groups.
-TEST(RealFoot, TheStancePhasesMatchTheStoredGaitEvents) {
+// The gait events detected (core/gait.hpp, the foot velocity algorithm) and, before it, the stance phases of the
+// foot-referenced method (a foot's lowest marker crossing the stance height) against the foot strikes and foot offs
+// stored in the files' EVENT groups.
+TEST(RealFoot, TheDetectedGaitEventsMatchTheStoredGaitEvents) {
   const std::string dir = test::sharedDataDir();
   if (dir.empty()) GTEST_SKIP() << "no shared data folder";
   const auto sec = real_foot::footOnRealFeet(dir);
+  // The gait detector: within kGaitMeanMs on average, kGaitMaxMs at worst (measured: 3-9 ms and 8-15 ms; two frames at
+  // 100 Hz).
+  constexpr double kGaitMeanMs = 12.0, kGaitMaxMs = 20.0;
+  // The stance logic (before): a tenth of a stride on average, 0.15 s at worst.
+  constexpr double kStanceMeanMs = 120.0, kStanceMaxMs = 150.0;
   for (const std::string dataset : {"c3d/Qualisys.c3d", "c3d/walk.c3d.zip"}) {
-    for (const std::string kind : {"heel strike", "toe-off"}) {
-      const real_data::Figure* mean = find(sec, dataset, kind + " timing, mean |error|");
-      const real_data::Figure* max = find(sec, dataset, kind + " timing, largest |error|");
-      ASSERT_TRUE(mean && max) << dataset << " " << kind;
-      // Every stored event inside the recording is matched by a detection of the same foot within 0.25 s ...
-      const std::string matched = mean->note.substr(0, mean->note.find(" stored"));
-      const int n = std::stoi(matched), of = std::stoi(matched.substr(matched.find("of ") + 3));
-      EXPECT_GE(of, 3) << dataset << " " << kind;
-      EXPECT_EQ(n, of) << dataset << " " << kind << ": " << mean->note;
-      // ... well within a stance (0.6-0.7 s): a tenth of a stride on average, 0.15 s at worst.
-      EXPECT_LT(mean->value, 120.0) << dataset << " " << kind << " (ms)";
-      EXPECT_LT(max->value, 150.0) << dataset << " " << kind << " (ms)";
+    for (const std::string kind : {"foot strike", "foot off"}) {
+      for (const std::string which : {"", ", stance logic"}) {
+        const real_data::Figure* mean = find(sec, dataset, kind + " timing, mean |error|" + which);
+        const real_data::Figure* max = find(sec, dataset, kind + " timing, largest |error|" + which);
+        ASSERT_TRUE(mean && max) << dataset << " " << kind << which;
+        // Every stored event inside the recording is matched by a detection of the same foot within 0.25 s ...
+        const std::string matched = mean->note.substr(0, mean->note.find(" stored"));
+        const int n = std::stoi(matched), of = std::stoi(matched.substr(matched.find("of ") + 3));
+        EXPECT_GE(of, 3) << dataset << " " << kind;
+        EXPECT_EQ(n, of) << dataset << " " << kind << which << ": " << mean->note;
+        std::printf("[real_foot] %s %s%s: mean %.1f ms, largest %.1f ms (%d events)\n", dataset.c_str(), kind.c_str(),
+                    which.c_str(), mean->value, max->value, of);
+        EXPECT_LT(mean->value, which.empty() ? kGaitMeanMs : kStanceMeanMs) << dataset << " " << kind << which;
+        EXPECT_LT(max->value, which.empty() ? kGaitMaxMs : kStanceMaxMs) << dataset << " " << kind << which;
+      }
     }
   }
 }

@@ -181,18 +181,75 @@ EventTiming scoreEvents(const FootRun& r, const std::vector<drivers::MarkerEvent
   return t;
 }
 
+EventTiming scoreGaitEvents(const std::vector<gait::GaitEvent>& detected,
+                            const std::vector<drivers::MarkerEvent>& events, bool heel_strike, double first_s,
+                            double last_s, double window_s) {
+  EventTiming t;
+  double sum = 0;
+  const gait::EventKind kind = heel_strike ? gait::EventKind::kFootStrike : gait::EventKind::kFootOff;
+  for (const drivers::MarkerEvent& e : events) {
+    if (heel_strike ? !isHeelStrike(e) : !isToeOff(e)) continue;
+    if (e.time_s < first_s || e.time_s > last_s) continue;  // only events inside the recording can be detected
+    ++t.events;
+    const Foot foot = isLeft(e) ? Foot::kLeft : Foot::kRight;
+    double best = std::numeric_limits<double>::infinity();
+    for (const gait::GaitEvent& d : detected) {
+      const double dt = static_cast<double>(d.time_us) * 1e-6 - e.time_s;
+      if (d.foot == foot && d.kind == kind && std::abs(dt) < std::abs(best)) best = dt;
+    }
+    if (std::abs(best) > window_s) continue;
+    ++t.matched;
+    sum += std::abs(best);
+    t.max_abs_s = std::max(t.max_abs_s, std::abs(best));
+  }
+  if (t.matched > 0) t.mean_abs_s = sum / t.matched;
+  return t;
+}
+
+std::vector<gait::GaitFrame> gaitFrames(const drivers::MarkerFile& f, const Eigen::Matrix3d& to_world) {
+  std::vector<gait::GaitFrame> out;
+  out.reserve(f.frames_m.size());
+  for (size_t k = 0; k < f.frames_m.size(); ++k) {
+    gait::GaitFrame g{static_cast<int64_t>(std::llround(f.times_s[k] * 1e6)), {}};
+    for (size_t i = 0; i < f.labels.size(); ++i) {
+      Marker mk;
+      mk.label = f.labels[i];
+      mk.id = static_cast<int32_t>(i);
+      mk.visible = f.frames_m[k][i].allFinite();
+      mk.p_m = mk.visible ? Eigen::Vector3d(to_world * f.frames_m[k][i]) : f.frames_m[k][i];
+      g.markers.push_back(mk);
+    }
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
 namespace {
 
+/// Foot strike and foot off timing against the file's stored events: the gait detector (core/gait.hpp, the foot
+/// velocity algorithm) and, before it, the foot-referenced method's stance logic.
 void addEventFigures(real_data::Section& sec, const std::string& dataset, const FootRun& r,
-                     const drivers::MarkerFile& f) {
+                     const drivers::MarkerFile& f, const std::vector<std::string>& left,
+                     const std::vector<std::string>& right) {
+  const std::vector<gait::GaitEvent> detected =
+      gait::detectEvents(gaitFrames(f, Eigen::Matrix3d::Identity()), gait::FootLabels{left, right});
+  const double first = f.times_s.empty() ? 0.0 : f.times_s.front(), last = f.times_s.empty() ? 0.0 : f.times_s.back();
   for (bool hs : {true, false}) {
-    const EventTiming t = scoreEvents(r, f.events, hs);
-    const std::string kind = hs ? "heel strike" : "toe-off";
-    const std::string note = std::to_string(t.matched) + " of " + std::to_string(t.events) +
-                             " stored events matched within 0.25 s; detection: the foot's lowest marker crossing "
-                             "stance_max_height_m (lowest foot marker + 1.5 cm)";
-    sec.figures.push_back({dataset, kind + " timing, mean |error|", "foot", t.mean_abs_s * 1e3, 0.0, "ms", note});
-    sec.figures.push_back({dataset, kind + " timing, largest |error|", "foot", t.max_abs_s * 1e3, 0.0, "ms", note});
+    const std::string kind = hs ? "foot strike" : "foot off";
+    const EventTiming a = scoreGaitEvents(detected, f.events, hs, first, last);
+    const std::string note_a = std::to_string(a.matched) + " of " + std::to_string(a.events) +
+                               " stored events matched within 0.25 s; detection: the foot velocity algorithm "
+                               "(core/gait.hpp, defaults)";
+    sec.figures.push_back({dataset, kind + " timing, mean |error|", "gait", a.mean_abs_s * 1e3, 0.0, "ms", note_a});
+    sec.figures.push_back({dataset, kind + " timing, largest |error|", "gait", a.max_abs_s * 1e3, 0.0, "ms", note_a});
+    const EventTiming b = scoreEvents(r, f.events, hs);
+    const std::string note_b = std::to_string(b.matched) + " of " + std::to_string(b.events) +
+                               " stored events matched within 0.25 s; detection (before the gait detector): the "
+                               "foot's lowest marker crossing stance_max_height_m (lowest foot marker + 1.5 cm)";
+    sec.figures.push_back(
+        {dataset, kind + " timing, mean |error|, stance logic", "foot", b.mean_abs_s * 1e3, 0.0, "ms", note_b});
+    sec.figures.push_back(
+        {dataset, kind + " timing, largest |error|, stance logic", "foot", b.max_abs_s * 1e3, 0.0, "ms", note_b});
   }
 }
 
@@ -212,7 +269,7 @@ void stillCart(real_data::Section& sec, const std::string& dataset, const driver
     sec.figures.push_back(
         {dataset, "apparent cart motion, smoothed", "foot_smoothed", r.smoothed_m.back(), 0.0, "m", note});
   }
-  addEventFigures(sec, dataset, r, f);
+  addEventFigures(sec, dataset, r, f, left, right);
 }
 
 }  // namespace

@@ -1,12 +1,15 @@
 // Gait events and stride metrics from world-frame foot markers (pure: Eigen + std; docs/gait.md).
 //
-// Events: the foot velocity algorithm (FVA, O'Connor, Thorpe, O'Malley & Vaughan 2007, Gait & Posture 25:469-474).
-// Each foot's centre (the mean of its visible markers) is differentiated in the world frame (z up). A swing is a run
-// of frames in which the centre's horizontal speed exceeds EventConfig::swing_speed_mps; its foot off (toe-off) is
-// the peak of the centre's vertical velocity before the swing's fastest frame, its foot strike (heel strike) the
-// trough of the vertical velocity after it. Only horizontal speed norms and vertical velocities are used: the
-// detector does not depend on the direction of walking (paths turn) and works while the cart moves (the markers are
-// in the world frame, not the cart's).
+// Events: the foot velocity algorithm (FVA, O'Connor, Thorpe, O'Malley & Vaughan 2007, Gait & Posture 25:469-474),
+// on the forefoot. A swing is a run of frames in which the foot centre (the mean of its markers) moves faster than
+// EventConfig::swing_speed_mps horizontally; its foot off (toe-off) is the peak of the forefoot's vertical velocity
+// before the swing's fastest frame, its foot strike (heel strike) the trough of the forefoot's vertical velocity
+// after it. The forefoot is every marker of the foot but the heel (the first label): as the heel lands the forefoot
+// still comes down fastest, and it is the last part to leave the floor (on the C3D walks in ../shared/data the
+// forefoot's extrema are 3-10 ms from the stored events, the heel-toe midpoint's of the original FVA up to 60 ms).
+// Velocities are central differences, the mean over the markers seen at both ends (a marker that drops out does not
+// make a jump). Only horizontal speed norms and vertical velocities are used: the detector does not depend on the
+// direction of walking (paths turn) and works while the cart moves (the markers are in the world frame).
 //
 // Metrics (per stride, the standard spatio-temporal definitions of an instrumented walkway such as GAITRite, with
 // the footprint taken as the heel marker's mean position over the stance):
@@ -48,13 +51,13 @@ struct GaitFrame {  // world frame (z up)
   std::vector<Marker> markers;
 };
 
-/// The detector's thresholds (gait: section of the session config; docs/gait.md).
+/// The detector's thresholds (docs/gait.md).
 struct EventConfig {
   /// The foot centre's velocity is a central difference over this span (about), s.
   double velocity_span_s = 0.03;
   /// A foot whose centre moves faster than this horizontally is swinging, m/s.
   double swing_speed_mps = 0.5;
-  /// A shorter run above swing_speed_mps is not a swing (noise, a shuffle), s.
+  /// A shorter run above swing_speed_mps is not a swing (noise, a shuffle), unless the recording cuts it, s.
   double min_swing_s = 0.10;
   /// The foot off is searched this long before the swing's start, the foot strike this long after its end, s.
   double search_s = 0.25;

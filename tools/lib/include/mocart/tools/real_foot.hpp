@@ -5,6 +5,7 @@
 #pragma once
 
 #include "mocart/core/foot_reference.hpp"
+#include "mocart/core/gait.hpp"
 #include "mocart/tools/real_data.hpp"
 
 #include <Eigen/Core>
@@ -51,6 +52,16 @@ struct EventTiming {
 };
 EventTiming scoreEvents(const FootRun& r, const std::vector<drivers::MarkerEvent>& events, bool heel_strike,
                         double window_s = 0.25);
+
+/// The gait detector's events (core/gait.hpp, the foot velocity algorithm: times from the file's first frame) against
+/// the file's stored events of that kind, matched as scoreEvents does.
+EventTiming scoreGaitEvents(const std::vector<gait::GaitEvent>& detected,
+                            const std::vector<drivers::MarkerEvent>& events, bool heel_strike, double first_s,
+                            double last_s, double window_s = 0.25);
+
+/// The file's frames as gait frames (world frame: to_world turns the file's axes to z up), times from its first
+/// frame.
+std::vector<gait::GaitFrame> gaitFrames(const drivers::MarkerFile& f, const Eigen::Matrix3d& to_world);
 
 /// A foot configuration for a file: these marker labels, the stance height set from the file (its lowest foot
 /// marker plus margin_m, as a standing trial would give it).
