@@ -1,8 +1,11 @@
 // Gait events (the foot velocity algorithm) and stride metrics (core/gait.hpp) against the simulation's own truth:
 // its footfalls (placements, contact and lift-off instants) from sim::Scenario::footfalls(), not from a detector.
+#include "mocart/core/estimator.hpp"
 #include "mocart/core/gait.hpp"
 #include "mocart/core/geometry.hpp"
 #include "mocart/core/sim/scenario.hpp"
+#include "mocart/core/smoothed_markers.hpp"
+#include "test_sim_inputs.hpp"
 
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
@@ -125,8 +128,10 @@ TEST(GaitEvents, ExactSimMarkersMatchTheTrueContactsAndLiftOffs) {
   const std::vector<Footfall> truth = trueFootfalls(sc);
   const Timing fs = score(ev, truth, EventKind::kFootStrike);
   const Timing fo = score(ev, truth, EventKind::kFootOff);
-  // Frames every 10 ms: an event is found to within a frame or two.
-  constexpr double kMeanTolS = 0.020, kMaxTolS = 0.050;
+  // The model's foot has a velocity step at contact and lift-off (its swing height is a half sine): the smoothed
+  // velocity's extremum is half a velocity span (25 ms) before the contact and after the lift-off. Real feet slow
+  // down before contact (the C3D walks: 3-9 ms, test_tools_real_foot.cpp).
+  constexpr double kMeanTolS = 0.030, kMaxTolS = 0.050;
   EXPECT_EQ(fs.matched, fs.truths);
   EXPECT_GE(fo.matched, fo.truths - 1);  // the last lift-off may fall after the end of the walk
   EXPECT_LT(fs.mean_abs_s, kMeanTolS) << "foot strike mean error " << fs.mean_s;
@@ -185,4 +190,73 @@ TEST(GaitMetrics, SimWalkStepLengthAndCadenceMatchTheTruthWithinOnePercent) {
   // The model's own figures: 0.70 m steps, so the truth's mean is that (corners shorten the inner foot's steps).
   EXPECT_NEAR(statsOf(tru, &Stride::step_length_m).both.mean, 0.70, 0.01);
   EXPECT_NEAR(statsOf(tru, &Stride::step_width_m).both.mean, 0.18, 0.01);
+}
+
+namespace {
+
+/// The session through the estimator in-process: the live world markers (MARKERS_WORLD) and the markers placed with
+/// the whole-session fused smoothed track (MARKERS_WORLD_SMOOTHED, as mocart-offline writes them).
+struct Estimated {
+  std::vector<GaitFrame> live, smoothed;
+};
+
+Estimated estimate(const sim::Scenario& sc) {
+  EstimatorConfig cfg;
+  Estimator est(cfg);
+  Estimated out;
+  auto take = [&](const EstimatorOutputs& o) {
+    for (const WorldMarkers& w : o.markers) out.live.push_back({w.time_us, w.markers});
+  };
+  for (EstimatorInput& in : test::simInputs(sc)) take(est.push(std::move(in)));
+  take(est.flush());
+  std::vector<CartPose> track;
+  for (const CartPose& p : est.finish().poses) {
+    if (p.method == Method::kFusedSmoothed && p.valid) track.push_back(p);
+  }
+  for (const MocapFrame& f : sc.mocap()) {
+    const auto pose = interpolatePose(track, f.time_us);
+    if (pose) out.smoothed.push_back({f.time_us, placeMarkers(f, *pose, cfg.limits.max_marker_range_m).markers});
+  }
+  return out;
+}
+
+}  // namespace
+
+// The whole chain: the simulated mocap (noise, vibration, dropouts, whole-foot occlusions) placed in the world with
+// the estimated poses. Live and smoothed, the 112 m loop's mean step length, stride length and cadence are within
+// the 1 % of the simulation's truth; the events within a few frames.
+TEST(GaitMetrics, EstimatedWorldMarkersOfASimWalkMatchTheTruth) {
+  const sim::Scenario sc(sim::namedScenario("rectangle_cw"), 1001, 0);
+  const Estimated e = estimate(sc);
+  ASSERT_GT(e.smoothed.size(), 5000u);
+  const std::vector<Footfall> truth_falls = trueFootfalls(sc);
+  const std::vector<Stride> tru = strides(truth_falls);
+  constexpr double kTolPct = 1.0;  // the "mean within 1 %"
+  // The noisy markers' events: the model's flat late-swing vertical velocity (a half-sine lift) lets the 2.3 mm cart
+  // vibration move the extremum along it; measured 45-50 ms on average, some strikes lost to occlusions.
+  constexpr double kEventMeanTolS = 0.060;
+  constexpr double kMatchedFraction = 0.85;
+  for (const auto* frames : {&e.live, &e.smoothed}) {
+    const char* which = frames == &e.live ? "live" : "smoothed";
+    const std::vector<GaitEvent> ev = detectEvents(*frames, kSimFeet);
+    const Timing fs = score(ev, truth_falls, EventKind::kFootStrike), fo = score(ev, truth_falls, EventKind::kFootOff);
+    StrideCounters c;
+    const std::vector<Stride> det = strides(footfalls(ev, *frames, kSimFeet), {}, &c);
+    std::printf(
+        "[gait] %s markers: %d of %d foot strikes (mean |err| %.1f ms, max %.1f), %d of %d foot offs (%.1f, "
+        "%.1f); %lld strides (%lld not alternating, %lld too long)\n",
+        which, fs.matched, fs.truths, fs.mean_abs_s * 1e3, fs.max_abs_s * 1e3, fo.matched, fo.truths,
+        fo.mean_abs_s * 1e3, fo.max_abs_s * 1e3, static_cast<long long>(c.strides),
+        static_cast<long long>(c.not_alternating), static_cast<long long>(c.too_long));
+    EXPECT_GE(fs.matched, kMatchedFraction * fs.truths) << which;
+    EXPECT_GE(fo.matched, kMatchedFraction * fo.truths) << which;
+    EXPECT_LT(fs.mean_abs_s, kEventMeanTolS) << which;
+    EXPECT_LT(fo.mean_abs_s, kEventMeanTolS) << which;
+    EXPECT_GT(det.size(), tru.size() * 9 / 10) << which;
+    for (double Stride::*m : {&Stride::step_length_m, &Stride::stride_length_m, &Stride::cadence_spm}) {
+      const double d = statsOf(det, m).both.mean, t = statsOf(tru, m).both.mean;
+      std::printf("[gait]   %s: detected %.4f truth %.4f diff %+.2f %%\n", which, d, t, 100 * (d - t) / t);
+      EXPECT_LT(std::abs(100 * (d - t) / t), kTolPct) << which;
+    }
+  }
 }

@@ -54,7 +54,7 @@ struct GaitFrame {  // world frame (z up)
 /// The detector's thresholds (docs/gait.md).
 struct EventConfig {
   /// The foot centre's velocity is a central difference over this span (about), s.
-  double velocity_span_s = 0.03;
+  double velocity_span_s = 0.05;
   /// A foot whose centre moves faster than this horizontally is swinging, m/s.
   double swing_speed_mps = 0.5;
   /// A shorter run above swing_speed_mps is not a swing (noise, a shuffle), unless the recording cuts it, s.
