@@ -227,3 +227,42 @@ void plotReturnErrors(const std::vector<SessionResult>& results, const std::stri
 }
 
 }  // namespace mocart::eval
+
+namespace mocart::eval {
+
+void plotGaitVsDistance(const std::vector<gait::Stride>& strides, const std::vector<gait::Stride>& truth,
+                        double gait::Stride::*member, const std::string& ylabel, const std::string& png,
+                        const std::string& title) {
+  const cv::Scalar kLeftFoot(200, 80, 30), kRightFoot(40, 40, 210);  // BGR: blue left, red right
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  std::vector<cv::Point2d> left, right, tl, tr;
+  auto collect = [&](const std::vector<gait::Stride>& v, std::vector<cv::Point2d>& l, std::vector<cv::Point2d>& r) {
+    for (const gait::Stride& s : v) {
+      const double y = s.*member;
+      if (!std::isfinite(y) || !std::isfinite(s.distance_m)) continue;
+      (s.foot == Foot::kLeft ? l : r).push_back({s.distance_m, y});
+      x0 = std::min(x0, s.distance_m), x1 = std::max(x1, s.distance_m), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+  };
+  collect(strides, left, right);
+  collect(truth, tl, tr);
+  if (x0 > x1) return;
+  Chart c(1000, 600, x0, x1, y0, y1, false);
+  c.axes(title, "distance walked at the stride's start (m)", ylabel);
+  std::vector<std::pair<std::string, cv::Scalar>> legend;
+  if (!tl.empty() || !tr.empty()) {
+    c.line(tl, kGrey, 1);
+    c.line(tr, kGrey, 1);
+    legend.push_back({"truth (simulation)", kGrey});
+  }
+  c.line(left, kLeftFoot, 2);
+  c.line(right, kRightFoot, 2);
+  for (const auto& p : left) c.dot(p.x, p.y, kLeftFoot, true);
+  for (const auto& p : right) c.dot(p.x, p.y, kRightFoot, false);
+  legend.push_back({"left", kLeftFoot});
+  legend.push_back({"right", kRightFoot});
+  c.legend(legend);
+  c.save(png);
+}
+
+}  // namespace mocart::eval

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "evaluation.hpp"
+#include "mocart/core/gait.hpp"
 
 #include <string>
 #include <vector>
@@ -15,5 +16,11 @@ void plotTrajectory(const SessionData& d, const std::string& png, const std::str
 void plotDistanceError(const SessionData& d, const std::string& png, const std::string& title);
 /// Return-position errors of the closed loops, per method and direction, with 2-sigma ellipses (paper's figure).
 void plotReturnErrors(const std::vector<SessionResult>& results, const std::string& png);
+
+/// A stride metric (member) of each stride against the distance walked at its start, left and right, the
+/// simulation's truth in grey when given (the gait section: stride length and speed vs distance walked).
+void plotGaitVsDistance(const std::vector<gait::Stride>& strides, const std::vector<gait::Stride>& truth,
+                        double gait::Stride::*member, const std::string& ylabel, const std::string& png,
+                        const std::string& title);
 
 }  // namespace mocart::eval

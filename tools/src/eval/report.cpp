@@ -249,6 +249,7 @@ void writeMarkdown(const ReportInput& in, const std::string& path) {
     }
     os << "\n";
   }
+  if (!in.gait_markdown.empty()) os << in.gait_markdown << "\n";
   if (!in.real_data.empty()) {
     os << "## Real data\n\nRecordings nobody here made, read from `" << in.real_data_dir
        << "` (../shared/data/MANIFEST.md says where each comes from); a dataset that is absent is a skipped line.\n\n"

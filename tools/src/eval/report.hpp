@@ -22,6 +22,9 @@ struct ReportInput {
   /// Figures on real recordings (../shared/data), one section per kind of data; empty = not asked for.
   std::vector<tools::real_data::Section> real_data;
   std::string real_data_dir;  ///< where they were read from
+  /// The gait section (mocart/tools/gait_report.hpp: table, plots, one line per session, CSVs), markdown; "" = none.
+  std::string gait_markdown;
+  std::string gait_text;  ///< one line per session with world markers (printed by mocart-eval), "" = none
 };
 
 /// The paper-vs-mocart table as plain text (for the terminal).

@@ -22,6 +22,8 @@ struct Request {
   std::string title = "mocart evaluation";
   int max_plots = 2;  ///< trajectory plots per session kind and direction (protocol logs; live: 1)
   mocart::eval::EvalOptions options;
+  /// The gait section: every log with world markers is read again for them (gait_report.hpp); false skips it.
+  bool gait = true;
 };
 
 /// Evaluates every log; with report_dir, writes report.md, summary.json and the PNG plots there.
