@@ -26,7 +26,10 @@ int main(int argc, char** argv) {
   app.add_option("--real-data", req.real_data_dir,
                  "a folder laid out as ../shared/data: add the real-data section (treadmill, C3D walks, MBot square)")
       ->check(CLI::ExistingDirectory);
+  bool no_gait = false;
+  app.add_flag("--no-gait", no_gait, "no gait section (it reads every log with world markers a second time)");
   MOCART_PARSE(app, argc, argv);
+  req.gait = !no_gait;
   mocart::setupLogging("mocart-eval");
   return mocart::guardedMain([&] {
     if (req.logs.empty() && req.live.empty() && req.real_data_dir.empty())
