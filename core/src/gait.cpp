@@ -135,12 +135,13 @@ size_t extremum(const std::vector<Eigen::Vector3d>& v, size_t from, size_t to, d
     if (!v[k].allFinite()) continue;
     if (best == kNone || sign * v[k].z() > sign * v[best].z()) best = k;
   }
-  if (best == kNone || best == 0 || best + 1 >= v.size()) return kNone;
-  if (!(sign * v[best].z() > min_vz)) return kNone;
-  const Eigen::Vector3d& prev = v[best - 1];
-  const Eigen::Vector3d& next = v[best + 1];
-  if (!prev.allFinite() || !next.allFinite()) return kNone;
-  if (sign * prev.z() > sign * v[best].z() || sign * next.z() > sign * v[best].z()) return kNone;
+  if (best == kNone || !(sign * v[best].z() > min_vz)) return kNone;
+  // A local extremum: the nearest frames with a velocity on both sides (an occlusion may lie between) do not pass it.
+  size_t prev = best, next = best;
+  while (prev > 0 && !v[--prev].allFinite()) {}
+  while (next + 1 < v.size() && !v[++next].allFinite()) {}
+  if (prev == best || next == best || !v[prev].allFinite() || !v[next].allFinite()) return kNone;
+  if (sign * v[prev].z() > sign * v[best].z() || sign * v[next].z() > sign * v[best].z()) return kNone;
   return best;
 }
 
