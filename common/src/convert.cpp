@@ -65,6 +65,39 @@ MocapFrame fromLcm(const mocap_frame_t& m) {
   return f;
 }
 
+Marker fromLcm(const marker_t& m) { return markerFromLcm(m); }
+
+WorldMarkers fromLcm(const markers_world_t& m) {
+  WorldMarkers w;
+  w.time_us = m.utime;
+  w.frame_number = m.frame_number;
+  w.method = static_cast<Method>(m.method);
+  w.cart.time_us = m.utime;
+  w.cart.method = w.method;
+  w.cart.x_m = m.cart_x_m;
+  w.cart.y_m = m.cart_y_m;
+  w.cart.yaw_rad = m.cart_yaw_rad;
+  w.markers.reserve(m.markers.size());
+  for (const marker_t& k : m.markers) w.markers.push_back(markerFromLcm(k));
+  return w;
+}
+
+sim::TruthSample fromLcm(const ground_truth_t& m) {
+  sim::TruthSample t;
+  t.time_us = m.utime;
+  t.seq = m.seq;
+  t.x_m = m.x_m;
+  t.y_m = m.y_m;
+  t.yaw_rad = m.yaw_rad;
+  t.speed_mps = m.forward_speed_mps;
+  t.yaw_rate_radps = m.yaw_rate_radps;
+  t.distance_m = m.distance_m;
+  t.stance = m.stance;
+  t.markers.reserve(m.markers.size());
+  for (const marker_t& k : m.markers) t.markers.push_back(markerFromLcm(k));
+  return t;
+}
+
 CartPose fromLcm(const cart_pose_t& m) {
   CartPose p;
   p.time_us = m.utime;

@@ -44,6 +44,10 @@ EncoderSample fromLcm(const encoders_t& m);
 GyroSample fromLcm(const gyro_t& m);
 MocapFrame fromLcm(const mocap_frame_t& m);
 CartPose fromLcm(const cart_pose_t& m);
+Marker fromLcm(const marker_t& m);
+/// cart: the pose the markers were placed with (x, y, yaw; method and time_us the message's; the rest default).
+WorldMarkers fromLcm(const markers_world_t& m);
+sim::TruthSample fromLcm(const ground_truth_t& m);
 
 encoders_t toLcm(const StampedEncoders& s);
 gyro_t toLcm(const StampedGyro& s);

@@ -1,0 +1,162 @@
+// The session-log reader (tools/lib session_log.hpp) on a simulated session run through mocart-offline's library:
+// every channel counted, every message of the channels it reads decoded and kept in order, a foreign channel and
+// undecodable messages counted (never silently dropped), the heavy parts left out on request.
+#include "test_tools_util.hpp"
+
+#include "mocart/channels.hpp"
+#include "mocart/config.hpp"
+#include "mocart/convert.hpp"
+#include "mocart/process.hpp"
+#include "mocart/tools/offline.hpp"
+#include "mocart/tools/session_log.hpp"
+
+#include <gtest/gtest.h>
+#include <mocart/markers_world_t.hpp>
+
+#include <cmath>
+
+using namespace mocart;
+namespace slog = mocart::tools::session_log;
+
+namespace {
+constexpr int64_t kForeign = 5;     // FOREIGN events written into the input
+constexpr int64_t kBadPoses = 3;    // CART_POSE_GYRO events of 9 junk bytes
+constexpr int64_t kBadMarkers = 2;  // MARKERS_WORLD events of 7 junk bytes
+
+/// straight_20m through mocart-offline (smoothed), then junk appended: a foreign channel, bad poses, bad markers.
+struct Session {
+  test::TempDir dir;
+  std::string sim = dir.file("sim.lcmlog"), off = dir.file("off.lcmlog"), log = dir.file("log.lcmlog");
+  Session() {
+    test::writeLog(sim, test::simulated("straight_20m", 3));
+    {
+      LogReader reader(sim);
+      LogWriter writer(off);
+      tools::offline::run(reader, writer, loadSessionConfig("").estimator, {});
+    }
+    const auto events = test::readLog(off);
+    LogWriter w(log);
+    for (const auto& e : events) w.write(e.timestamp_us, e.channel, e.data);
+    const int64_t t = events.back().timestamp_us;
+    for (int i = 0; i < kForeign; ++i) w.write(t, "FOREIGN", std::vector<uint8_t>(3, 7));
+    for (int i = 0; i < kBadPoses; ++i) w.write(t, channels::kCartPoseGyro, std::vector<uint8_t>(9, 1));
+    for (int i = 0; i < kBadMarkers; ++i) w.write(t, channels::kMarkersWorld, std::vector<uint8_t>(7, 2));
+    w.close();
+  }
+};
+
+const Session& session() {
+  static const Session s;
+  return s;
+}
+
+std::map<std::string, int64_t> countLog(const std::string& p) {
+  std::map<std::string, int64_t> n;
+  for (const auto& e : test::readLog(p)) ++n[e.channel];
+  return n;
+}
+}  // namespace
+
+TEST(ToolsSessionLog, EveryChannelIsCountedAndEveryReadChannelKeptInOrder) {
+  const Session& s = session();
+  const slog::SessionLog d = slog::read(s.log);
+  const auto counts = countLog(s.log);
+  EXPECT_EQ(d.channel_counts, counts);
+  int64_t events = 0;
+  for (const auto& [c, n] : counts) events += n;
+  EXPECT_EQ(d.events, events);
+  ASSERT_TRUE(d.info.has_value());
+  EXPECT_EQ(d.info->scenario, "straight_20m");
+  EXPECT_EQ(d.info->seed, 3);
+  EXPECT_EQ(d.info->path_kind, "straight");
+  // Every good message of the channels read is kept: the channel's count less what did not decode.
+  EXPECT_EQ(static_cast<int64_t>(d.truth.size()), counts.at(channels::kGroundTruth));
+  EXPECT_EQ(static_cast<int64_t>(d.mocap.size()), counts.at(channels::kMocap));
+  EXPECT_EQ(static_cast<int64_t>(d.markers_world.size()), counts.at(channels::kMarkersWorld) - kBadMarkers);
+  EXPECT_EQ(static_cast<int64_t>(d.markers_world_smoothed.size()), counts.at(channels::kMarkersWorldSmoothed));
+  for (const auto& [m, poses] : d.poses) {
+    const std::string ch = poseChannel(m);
+    const int64_t bad = ch == channels::kCartPoseGyro ? kBadPoses : 0;
+    EXPECT_EQ(static_cast<int64_t>(poses.size()), counts.at(ch) - bad) << ch;
+  }
+  EXPECT_TRUE(d.poses.count(Method::kFusedSmoothed));
+  EXPECT_TRUE(d.poses.count(Method::kFootSmoothed));
+  EXPECT_TRUE(d.encoders.empty());  // inputs are not read by default
+  EXPECT_TRUE(d.gyro.empty());
+  // Ground truth keeps its exact markers and stance.
+  ASSERT_FALSE(d.truth.empty());
+  EXPECT_EQ(d.truth.front().markers.size(), sim::Scenario::markerLabels().size());
+  bool stance_seen = false;
+  for (const auto& t : d.truth) stance_seen = stance_seen || t.stance != 0;
+  EXPECT_TRUE(stance_seen);
+  EXPECT_TRUE(d.damage.empty());
+}
+
+TEST(ToolsSessionLog, MarkersAreTheMessagesValuesWithTheirLabels) {
+  const Session& s = session();
+  const slog::SessionLog d = slog::read(s.log);
+  // The first MARKERS_WORLD message decoded independently.
+  std::optional<markers_world_t> first;
+  for (const auto& e : test::readLog(s.log)) {
+    if (e.channel == channels::kMarkersWorld) {
+      first = decode<markers_world_t>(e.data.data(), e.data.size());
+      break;
+    }
+  }
+  ASSERT_TRUE(first.has_value());
+  ASSERT_FALSE(d.markers_world.empty());
+  const WorldMarkers& w = d.markers_world.front();
+  EXPECT_EQ(w.time_us, first->utime);
+  EXPECT_EQ(w.frame_number, first->frame_number);
+  EXPECT_EQ(static_cast<int>(w.method), first->method);
+  EXPECT_EQ(w.cart.x_m, first->cart_x_m);
+  ASSERT_EQ(w.markers.size(), first->markers.size());
+  for (size_t i = 0; i < w.markers.size(); ++i) {
+    EXPECT_EQ(w.markers[i].label, first->markers[i].label);
+    EXPECT_EQ(w.markers[i].visible, first->markers[i].visible);
+    if (first->markers[i].visible) {
+      EXPECT_EQ(w.markers[i].p_m.z(), first->markers[i].z_m);
+    }
+  }
+  // The labels of the session, in stream order: the simulation's.
+  EXPECT_EQ(slog::markerLabels(d.markers_world), sim::Scenario::markerLabels());
+  EXPECT_EQ(slog::markerLabels(d.markers_world_smoothed), sim::Scenario::markerLabels());
+}
+
+TEST(ToolsSessionLog, ForeignAndUndecodableMessagesAreCountedWithTheReason) {
+  const slog::SessionLog d = slog::read(session().log);
+  EXPECT_EQ(d.unknown_channels.at("FOREIGN"), kForeign);
+  EXPECT_EQ(d.unknownTotal(), kForeign);
+  EXPECT_EQ(d.undecodable.at(channels::kCartPoseGyro), kBadPoses);
+  EXPECT_EQ(d.undecodable.at(channels::kMarkersWorld), kBadMarkers);
+  EXPECT_EQ(d.undecodableTotal(), kBadPoses + kBadMarkers);
+  EXPECT_FALSE(d.first_undecodable_why.at(channels::kCartPoseGyro).empty());
+  const std::string text = slog::skippedReport(d);
+  EXPECT_NE(text.find("channel FOREIGN: 5 events (not a mocart channel: skipped)"), std::string::npos) << text;
+  EXPECT_NE(text.find("channel CART_POSE_GYRO: 3 messages that do not decode, skipped (first: "), std::string::npos)
+      << text;
+}
+
+TEST(ToolsSessionLog, TheHeavyPartsAreLeftOutOnRequestAndInputsReadOnRequest) {
+  const Session& s = session();
+  slog::ReadOptions opt;
+  opt.markers = false;
+  opt.mocap = false;
+  opt.truth_markers = false;
+  opt.inputs = true;
+  const slog::SessionLog d = slog::read(s.log, opt);
+  const auto counts = countLog(s.log);
+  EXPECT_TRUE(d.markers_world.empty());
+  EXPECT_TRUE(d.markers_world_smoothed.empty());
+  EXPECT_TRUE(d.mocap.empty());
+  ASSERT_EQ(static_cast<int64_t>(d.truth.size()), counts.at(channels::kGroundTruth));
+  EXPECT_TRUE(d.truth.front().markers.empty());
+  EXPECT_EQ(static_cast<int64_t>(d.encoders.size()), counts.at(channels::kEncoders));
+  EXPECT_EQ(static_cast<int64_t>(d.gyro.size()), counts.at(channels::kGyro));
+  // Markers not read are not decoded, so their junk is not counted as undecodable; the poses' junk still is.
+  EXPECT_EQ(d.undecodable.count(channels::kMarkersWorld), 0u);
+  EXPECT_EQ(d.undecodable.at(channels::kCartPoseGyro), kBadPoses);
+  EXPECT_EQ(d.channel_counts, counts);
+}
+
+TEST(ToolsSessionLog, AMissingLogIsAnInputError) { EXPECT_THROW(slog::read("/nonexistent/mocart.lcmlog"), InputError); }
