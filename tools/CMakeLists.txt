@@ -36,7 +36,8 @@ endforeach()
 add_library(mocart_eval STATIC src/eval/evaluation.cpp src/eval/plots.cpp src/eval/report.cpp
             src/eval/real_data_report.cpp)
 target_include_directories(mocart_eval PUBLIC src/eval lib/include)
-target_link_libraries(mocart_eval PUBLIC mocart_common mocart_opencv nlohmann_json::nlohmann_json PRIVATE mocart_warnings)
+target_link_libraries(mocart_eval PUBLIC mocart_common mocart_opencv nlohmann_json::nlohmann_json PRIVATE mocart_tools
+                      mocart_warnings)
 add_library(mocart_eval_run STATIC lib/src/eval_run.cpp)
 target_include_directories(mocart_eval_run PUBLIC lib/include)
 target_link_libraries(mocart_eval_run PUBLIC mocart_eval PRIVATE mocart_tools mocart_warnings)
@@ -48,3 +49,8 @@ target_include_directories(mocart_golden PUBLIC src/golden)
 target_link_libraries(mocart_golden PUBLIC mocart_common mocart_estimator_node PRIVATE mocart_warnings)
 add_executable(mocart-golden src/golden/main.cpp)
 target_link_libraries(mocart-golden PRIVATE mocart_golden CLI11::CLI11 mocart_warnings)
+
+# mocart-export (issue 10): a session's world-frame markers as C3D/TRC, its trajectories as CSV/TUM. The C3D writer
+# is ezc3d's, linked into mocart_tools through mocart_mocap_protocols.
+add_executable(mocart-export src/export.cpp)
+target_link_libraries(mocart-export PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)

@@ -25,3 +25,7 @@ endforeach()
 add_test(NAME unit.cart_file COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_cartfile
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
 set_tests_properties(unit.cart_file PROPERTIES LABELS tools ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/cart")
+# mocart-export's files read back by the readers users run (ezc3d, c3d, OpenSim, evo: the venv's pinned packages).
+add_test(NAME integration.export_readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_readers.sh)
+set_tests_properties(integration.export_readers PROPERTIES LABELS integration TIMEOUT 120
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")

@@ -6,6 +6,7 @@
 #include "mocart/core/geometry.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
+#include "mocart/tools/session_log.hpp"
 
 #include <mocart/session_info_t.hpp>
 
@@ -123,33 +124,30 @@ std::string base(const std::string& p) {
 }  // namespace
 
 Session readSession(const std::string& path) {
+  session_log::ReadOptions ro;
+  ro.markers = false;
+  ro.mocap = false;
+  ro.truth_markers = false;
+  ro.inputs = true;
+  session_log::SessionLog log = session_log::read(path, ro);
   Session s;
   s.path = path;
-  LogReader r(path);
-  LogEvent ev;
+  s.encoders = std::move(log.encoders);
+  s.gyro = std::move(log.gyro);
   double yaw_prev = 0, yaw_acc = 0;
-  while (r.next(ev)) {
-    const char* c = ev.channel.c_str();
-    if (!std::strcmp(c, channels::kEncoders)) {
-      if (auto m = decode<encoders_t>(ev.data.data(), ev.data.size())) s.encoders.push_back(fromLcm(*m));
-    } else if (!std::strcmp(c, channels::kGyro)) {
-      if (auto m = decode<gyro_t>(ev.data.data(), ev.data.size())) s.gyro.push_back(fromLcm(*m));
-    } else if (!std::strcmp(c, channels::kGroundTruth)) {
-      if (auto m = decode<ground_truth_t>(ev.data.data(), ev.data.size())) {
-        yaw_acc = s.truth.empty() ? m->yaw_rad : yaw_acc + wrapAngle(m->yaw_rad - yaw_prev);
-        yaw_prev = m->yaw_rad;
-        s.truth.push_back({m->utime, m->x_m, m->y_m, yaw_acc, m->distance_m});
-      }
-    } else if (!std::strcmp(c, channels::kSessionInfo)) {
-      if (auto m = decode<session_info_t>(ev.data.data(), ev.data.size())) {
-        s.scenario = m->scenario;
-        s.path_kind = m->path_kind;
-        s.direction = m->direction;
-        s.closed = m->closed;
-        s.path_length_m = m->path_length_m;
-      }
-    }
+  for (const sim::TruthSample& t : log.truth) {
+    yaw_acc = s.truth.empty() ? t.yaw_rad : yaw_acc + wrapAngle(t.yaw_rad - yaw_prev);
+    yaw_prev = t.yaw_rad;
+    s.truth.push_back({t.time_us, t.x_m, t.y_m, yaw_acc, t.distance_m});
   }
+  if (log.info) {
+    s.scenario = log.info->scenario;
+    s.path_kind = log.info->path_kind;
+    s.direction = log.info->direction;
+    s.closed = log.info->closed;
+    s.path_length_m = log.info->path_length_m;
+  }
+  s.skipped = session_log::skippedReport(log);
   if (s.encoders.size() < 2) throw InputError(path + ": no ENCODERS samples: not a mocart session with wheel data");
   auto by_time = [](const auto& a, const auto& b) { return a.time_us < b.time_us; };
   std::stable_sort(s.encoders.begin(), s.encoders.end(), by_time);
@@ -716,7 +714,11 @@ Result run(const Request& req) {
     std::vector<Session> out;
     for (const auto& p : paths) {
       auto it = cache.find(p);
-      if (it == cache.end()) it = cache.emplace(p, readSession(p)).first;
+      if (it == cache.end()) {
+        it = cache.emplace(p, readSession(p)).first;
+        std::istringstream skipped(it->second.skipped);  // one line each (the session file quotes them as comments)
+        for (std::string l; std::getline(skipped, l);) res.lines.push_back("skipped in " + base(p) + ": " + l);
+      }
       out.push_back(it->second);
     }
     return out;

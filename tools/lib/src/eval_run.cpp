@@ -87,18 +87,31 @@ mocart::eval::ReportInput run(const Request& req) {
   return in;
 }
 
+namespace {
+/// One session's figures per method: Eq. 6-8 and, against GROUND_TRUTH, the position error along the path.
+std::string sessionLines(const std::string& what, const SessionResult& r) {
+  std::string o = what + " " + r.scenario + " (" + r.log_path + "):\n";
+  for (const auto& m : r.methods) {
+    if (!m.valid ||
+        !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct) || std::isfinite(m.rms_position_err_m)))
+      continue;
+    char b[320];
+    std::snprintf(b, sizeof(b),
+                  "  %-14s forward err %7.2f %%  return err %6.2f %%  heading err %6.2f deg  position err RMS %.4f m, "
+                  "end %.4f m (%lld pairs)\n",
+                  methodName(m.method), m.forward_err_pct, m.return_err_pct, m.heading_err_deg, m.rms_position_err_m,
+                  m.end_point_err_m, static_cast<long long>(m.aligned_pairs));
+    o += b;
+  }
+  return o;
+}
+}  // namespace
+
 std::string summary(const mocart::eval::ReportInput& in) {
   std::string o;
-  for (const auto& r : in.live) {
-    o += "live session " + r.scenario + " (" + r.log_path + "):\n";
-    for (const auto& m : r.methods) {
-      if (!m.valid || !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct))) continue;
-      char b[256];
-      std::snprintf(b, sizeof(b), "  %-9s forward err %7.2f %%  return err %6.2f %%  heading err %6.2f deg\n",
-                    methodName(m.method), m.forward_err_pct, m.return_err_pct, m.heading_err_deg);
-      o += b;
-    }
-  }
+  for (const auto& r : in.live) o += sessionLines("live session", r);
+  // One protocol log alone: its own figures too (the tables below aggregate).
+  if (in.protocol.size() == 1) o += sessionLines("session", in.protocol.front());
   if (!in.protocol.empty() && in.calibrated.empty())
     o += "\n" + mocart::eval::paperTable(mocart::eval::aggregate(in.protocol));
   if (!in.protocol.empty() && !in.calibrated.empty())

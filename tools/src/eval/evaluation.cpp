@@ -1,58 +1,92 @@
 #include "evaluation.hpp"
 
-#include "mocart/channels.hpp"
-#include "mocart/convert.hpp"
 #include "mocart/core/geometry.hpp"
-#include "mocart/logio.hpp"
+#include "mocart/tools/session_log.hpp"
 
-#include <mocart/session_info_t.hpp>
-
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 namespace mocart::eval {
 
 SessionData readSession(const std::string& path) {
+  tools::session_log::ReadOptions ro;  // poses, truth's poses and SESSION_INFO only
+  ro.markers = false;
+  ro.mocap = false;
+  ro.truth_markers = false;
+  tools::session_log::SessionLog s = tools::session_log::read(path, ro);
   SessionData d;
   d.log_path = path;
-  LogReader r(path);
-  LogEvent ev;
-  while (r.next(ev)) {
-    ++d.channel_counts[ev.channel];
-    if (!channels::isMocart(ev.channel)) {
-      ++d.unknown_channels[ev.channel];
-      continue;
-    }
-    const char* c = ev.channel.c_str();
-    if (methodByChannel(ev.channel)) {
-      if (auto m = decode<cart_pose_t>(ev.data.data(), ev.data.size())) {
-        const CartPose p = fromLcm(*m);
-        d.poses[p.method].push_back(p);
-      } else {
-        ++d.undecodable;
-      }
-    } else if (!std::strcmp(c, channels::kGroundTruth)) {
-      if (auto m = decode<ground_truth_t>(ev.data.data(), ev.data.size())) {
-        d.truth.push_back({m->utime, m->x_m, m->y_m, m->yaw_rad, m->distance_m, m->forward_speed_mps});
-      } else {
-        ++d.undecodable;
-      }
-    } else if (!std::strcmp(c, channels::kSessionInfo)) {
-      if (auto m = decode<session_info_t>(ev.data.data(), ev.data.size())) {
-        d.scenario = m->scenario;
-        d.seed = m->seed;
-        d.path_kind = m->path_kind;
-        d.direction = m->direction;
-        d.closed = m->closed;
-        d.path_length_m = m->path_length_m;
-      } else {
-        ++d.undecodable;
-      }
-    }
+  if (s.info) {
+    d.scenario = s.info->scenario;
+    d.seed = s.info->seed;
+    d.path_kind = s.info->path_kind;
+    d.direction = s.info->direction;
+    d.closed = s.info->closed;
+    d.path_length_m = s.info->path_length_m;
   }
-  d.damage = r.damageReport();
+  d.truth.reserve(s.truth.size());
+  for (const auto& t : s.truth) d.truth.push_back({t.time_us, t.x_m, t.y_m, t.yaw_rad, t.distance_m, t.speed_mps});
+  d.poses = std::move(s.poses);
+  d.channel_counts = std::move(s.channel_counts);
+  d.unknown_channels = std::move(s.unknown_channels);
+  d.undecodable = s.undecodableTotal();
+  d.damage = s.damage;
   return d;
 }
+
+std::vector<std::pair<size_t, size_t>> associate(const std::vector<int64_t>& a, const std::vector<int64_t>& b,
+                                                 int64_t max_diff_us) {
+  std::vector<std::pair<size_t, size_t>> out;
+  if (a.empty() || b.empty()) return out;
+  const bool b_drives = b.size() <= a.size();
+  const std::vector<int64_t>& s = b_drives ? b : a;  // driving (shorter)
+  const std::vector<int64_t>& l = b_drives ? a : b;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const int64_t t = s[i];
+    if (t < l.front() - max_diff_us || t > l.back() + max_diff_us) continue;
+    size_t j = static_cast<size_t>(std::upper_bound(l.begin(), l.end(), t) - l.begin());
+    if (j >= l.size()) j = l.size() - 1;
+    const int64_t ub = l[j] - t;
+    const int64_t lb = j > 0 ? t - l[j - 1] : INT64_MAX;
+    size_t best;
+    if (ub <= max_diff_us && ub < lb) {
+      best = j;
+    } else if (lb <= max_diff_us && lb <= ub) {
+      best = j - 1;
+    } else {
+      continue;
+    }
+    out.emplace_back(b_drives ? best : i, b_drives ? i : best);
+  }
+  return out;
+}
+
+namespace {
+/// RMS and end-point position error of a method's valid poses against the truth (associate()).
+void positionErrors(const std::vector<CartPose>& poses, const std::vector<TruthPoint>& truth, MethodResult& mr) {
+  std::vector<const CartPose*> valid;
+  std::vector<int64_t> tp, tt;
+  for (const CartPose& p : poses) {
+    if (!p.valid) continue;
+    valid.push_back(&p);
+    tp.push_back(p.time_us);
+  }
+  for (const TruthPoint& t : truth) tt.push_back(t.time_us);
+  if (!std::is_sorted(tp.begin(), tp.end()) || !std::is_sorted(tt.begin(), tt.end())) return;
+  const auto pairs = associate(tt, tp);
+  if (pairs.empty()) return;
+  double sum = 0, last = 0;
+  for (const auto& [i, j] : pairs) {
+    last = std::hypot(valid[j]->x_m - truth[i].x_m, valid[j]->y_m - truth[i].y_m);
+    sum += last * last;
+  }
+  mr.rms_position_err_m = std::sqrt(sum / static_cast<double>(pairs.size()));
+  mr.end_point_err_m = last;
+  mr.aligned_pairs = static_cast<int64_t>(pairs.size());
+}
+}  // namespace
 
 SessionResult evaluate(const SessionData& d, const EvalOptions& opt) {
   SessionResult res;
@@ -110,6 +144,7 @@ SessionResult evaluate(const SessionData& d, const EvalOptions& opt) {
       mr.heading_err_deg = absHeadingErrorDeg(last->yaw_rad, true_yaw);                      // Eq. 8
     }
     if (std::isfinite(true_dist) && true_dist > 0) mr.distance_err_pct = forwardErrorPct(last->distance_m, true_dist);
+    if (res.has_truth) positionErrors(poses, d.truth, mr);
     res.methods.push_back(mr);
   }
   return res;

@@ -9,6 +9,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mocart::eval {
@@ -52,7 +53,19 @@ struct MethodResult {
   double distance_err_pct = kNaN;                               ///< signed distance-travelled error
   Eigen::Vector2d end_err_m = Eigen::Vector2d::Constant(kNaN);  ///< estimated minus true end position
   double end_distance_m = kNaN;
+  /// Position error along the path against GROUND_TRUTH, time-aligned as evo_ape aligns TUM files (associate()):
+  /// RMS over the pairs of the 2-D distance, and that distance at the last pair (m); the number of pairs.
+  double rms_position_err_m = kNaN;
+  double end_point_err_m = kNaN;
+  int64_t aligned_pairs = 0;
 };
+
+/// evo's association of two time series (evo.core.sync.associate_trajectories, nearest time, max_diff 10 ms): the
+/// series with fewer samples drives (on a tie, b: evo_ape's estimate); each of its stamps takes the other's nearest
+/// stamp within max_diff_us (an earlier one on a tie), pairs may share a sample. Returns (index in a, index in b).
+/// Both series sorted by time.
+std::vector<std::pair<size_t, size_t>> associate(const std::vector<int64_t>& a, const std::vector<int64_t>& b,
+                                                 int64_t max_diff_us = 10000);
 
 struct SessionResult {
   std::string log_path, scenario, kind;  ///< kind: straight | closed | open

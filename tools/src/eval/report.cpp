@@ -42,7 +42,7 @@ const Stats* ours(const std::vector<GroupStats>& gs, const PaperFigure& f) {
 std::string sessionRows(const std::vector<SessionResult>& rs) {
   std::ostringstream os;
   os << "| log | scenario | seed | method | forward err % (Eq. 6) | return err % (Eq. 7) | heading err deg (Eq. 8) | "
-        "end error x, y (m) |\n|---|---|---|---|---|---|---|---|\n";
+        "end error x, y (m) | RMS position err (m) | end-point err (m) |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rs) {
     for (const auto& m : r.methods) {
       // Skip methods with nothing to report (the foot methods on closed paths: straight paths only).
@@ -50,7 +50,8 @@ std::string sessionRows(const std::vector<SessionResult>& rs) {
       const std::string log = r.log_path.substr(r.log_path.find_last_of('/') + 1);
       os << "| " << log << " | " << r.scenario << " | " << r.seed << " | " << methodName(m.method) << " | "
          << fmt(m.forward_err_pct) << " | " << fmt(m.return_err_pct) << " | " << fmt(m.heading_err_deg) << " | "
-         << (m.end_err_m.allFinite() ? fmt(m.end_err_m.x(), 3) + ", " + fmt(m.end_err_m.y(), 3) : "-") << " |\n";
+         << (m.end_err_m.allFinite() ? fmt(m.end_err_m.x(), 3) + ", " + fmt(m.end_err_m.y(), 3) : "-") << " | "
+         << fmt(m.rms_position_err_m, 3) << " | " << fmt(m.end_point_err_m, 3) << " |\n";
     }
   }
   return os.str();
@@ -75,7 +76,10 @@ nlohmann::json sessionsJson(const std::vector<SessionResult>& rs) {
                                             {"distance_err_pct", num(m.distance_err_pct)},
                                             {"end_err_x_m", num(m.end_err_m.x())},
                                             {"end_err_y_m", num(m.end_err_m.y())},
-                                            {"end_distance_m", num(m.end_distance_m)}};
+                                            {"end_distance_m", num(m.end_distance_m)},
+                                            {"rms_position_err_m", num(m.rms_position_err_m)},
+                                            {"end_point_err_m", num(m.end_point_err_m)},
+                                            {"aligned_pairs", m.aligned_pairs}};
     }
     a.push_back(j);
   }

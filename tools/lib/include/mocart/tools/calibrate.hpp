@@ -41,6 +41,7 @@ struct Session {
   std::vector<EncoderSample> encoders;
   std::vector<GyroSample> gyro;
   std::vector<TruthPose> truth;  ///< yaw unwrapped
+  std::string skipped;           ///< what the reader skipped (session_log::skippedReport; "" if nothing)
 };
 /// Reads a log; InputError if it cannot be read or has no ENCODERS.
 Session readSession(const std::string& path);

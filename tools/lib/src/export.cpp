@@ -1,0 +1,495 @@
+#include "mocart/tools/export.hpp"
+
+#include "mocart/channels.hpp"
+#include "mocart/config.hpp"
+#include "mocart/process.hpp"
+
+#include <ezc3d/ezc3d_all.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <sstream>
+
+namespace mocart::tools::exporter {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kMmPerM = 1000.0;
+/// A measured rate within this fraction of a whole number of Hz is that number (mocap systems run at whole rates;
+/// the frame times are whole microseconds, so 100 Hz over 25 s measures 100.0000x).
+constexpr double kRateSnap = 1e-3;
+
+struct File {
+  explicit File(const std::string& path) : path_(path), f_(std::fopen(path.c_str(), "wb")) {
+    if (!f_) throw std::runtime_error("cannot create " + path);
+  }
+  ~File() {
+    if (f_) std::fclose(f_);
+  }
+  File(const File&) = delete;
+  File& operator=(const File&) = delete;
+  FILE* get() const { return f_; }
+  void close() {
+    const bool bad = std::ferror(f_) != 0;
+    const int rc = std::fclose(f_);
+    f_ = nullptr;
+    if (bad || rc != 0) throw std::runtime_error("cannot write " + path_);
+  }
+
+ private:
+  std::string path_;
+  FILE* f_;
+};
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::istringstream in(s);
+  while (std::getline(in, cur, sep)) out.push_back(cur);
+  return out;
+}
+
+double sdOf(double var) { return std::isfinite(var) && var >= 0 ? std::sqrt(var) : kNaN; }
+
+bool wants(const Options& o, Format f) { return std::find(o.formats.begin(), o.formats.end(), f) != o.formats.end(); }
+
+}  // namespace
+
+std::vector<Format> parseFormats(const std::string& list) {
+  std::vector<Format> out;
+  for (const std::string& raw : split(list, ',')) {
+    std::string w = raw;
+    w.erase(std::remove(w.begin(), w.end(), ' '), w.end());
+    Format f;
+    if (w == "c3d") {
+      f = Format::kC3d;
+    } else if (w == "trc") {
+      f = Format::kTrc;
+    } else if (w == "csv") {
+      f = Format::kCsv;
+    } else if (w == "tum") {
+      f = Format::kTum;
+    } else {
+      throw ConfigError("command line", "--formats", "'" + raw + "' is not a format (c3d, trc, csv, tum)");
+    }
+    if (std::find(out.begin(), out.end(), f) == out.end()) out.push_back(f);
+  }
+  if (out.empty()) throw ConfigError("command line", "--formats", "no format given (c3d, trc, csv, tum)");
+  return out;
+}
+
+MarkerSource parseMarkerSource(const std::string& s) {
+  if (s == "auto") return MarkerSource::kAuto;
+  if (s == "smoothed") return MarkerSource::kSmoothed;
+  if (s == "live") return MarkerSource::kLive;
+  throw ConfigError("command line", "--markers", "'" + s + "' is not smoothed, live or auto");
+}
+
+Up parseUp(const std::string& s) {
+  if (s == "z") return Up::kZ;
+  if (s == "y") return Up::kY;
+  throw ConfigError("command line", "--up", "'" + s + "' is not z or y");
+}
+
+MarkerTable buildTable(const std::vector<WorldMarkers>& frames, const std::string& channel) {
+  MarkerTable t;
+  t.channel = channel;
+  // Frames in log order whose numbers increase; any other is counted and skipped.
+  std::vector<const WorldMarkers*> keep;
+  for (const WorldMarkers& f : frames) {
+    if (!keep.empty() && f.frame_number <= keep.back()->frame_number) {
+      ++t.out_of_order;
+      continue;
+    }
+    keep.push_back(&f);
+  }
+  if (keep.size() < 2) {
+    throw InputError(channel + ": " + std::to_string(keep.size()) +
+                     " frame(s) with increasing frame numbers: too few to tell the mocap rate");
+  }
+  const WorldMarkers& a = *keep.front();
+  const WorldMarkers& b = *keep.back();
+  if (b.time_us <= a.time_us) {
+    throw InputError(channel + ": the frames' times do not increase (first " + std::to_string(a.time_us) +
+                     " us, last " + std::to_string(b.time_us) + " us): cannot tell the mocap rate");
+  }
+  t.method = a.method;
+  t.labels = session_log::markerLabels(frames);
+  t.measured_rate_hz =
+      static_cast<double>(b.frame_number - a.frame_number) * 1e6 / static_cast<double>(b.time_us - a.time_us);
+  const double whole = std::round(t.measured_rate_hz);
+  t.rate_hz = whole > 0 && std::abs(t.measured_rate_hz - whole) <= kRateSnap * whole ? whole : t.measured_rate_hz;
+  t.first_frame_number = a.frame_number;
+  t.first_utime = a.time_us;
+  const size_t rows = static_cast<size_t>(b.frame_number - a.frame_number + 1);
+  std::map<std::string, size_t> col;
+  for (size_t i = 0; i < t.labels.size(); ++i) col[t.labels[i]] = i;
+  t.utime.resize(rows);
+  t.present.assign(rows, false);
+  t.p.assign(rows, std::vector<Eigen::Vector3d>(t.labels.size(), Eigen::Vector3d::Constant(kNaN)));
+  t.residual.assign(rows, std::vector<double>(t.labels.size(), kNaN));
+  for (size_t r = 0; r < rows; ++r) {
+    t.utime[r] = a.time_us + static_cast<int64_t>(std::llround(static_cast<double>(r) * 1e6 / t.rate_hz));
+  }
+  for (const WorldMarkers* f : keep) {
+    const size_t r = static_cast<size_t>(f->frame_number - a.frame_number);
+    t.present[r] = true;
+    t.utime[r] = f->time_us;
+    for (const Marker& m : f->markers) {
+      if (!m.visible || !m.p_m.allFinite()) continue;
+      const size_t c = col.at(session_log::labelOf(m));
+      t.p[r][c] = m.p_m;
+      t.residual[r][c] = m.residual_m;
+    }
+  }
+  for (size_t r = 0; r < rows; ++r) {
+    if (!t.present[r]) ++t.lost_frames;
+    for (size_t c = 0; c < t.labels.size(); ++c) {
+      if (t.p[r][c].allFinite()) continue;
+      ++t.missing_samples;
+      if (t.present[r]) ++t.occluded_samples;
+    }
+  }
+  return t;
+}
+
+std::vector<Marker> rowMarkers(const MarkerTable& t, size_t row) {
+  std::vector<Marker> out;
+  if (!t.present.at(row)) return out;
+  for (size_t c = 0; c < t.labels.size(); ++c) {
+    if (!t.p[row][c].allFinite()) continue;
+    Marker m;
+    m.label = t.labels[c];
+    m.id = static_cast<int32_t>(c);
+    m.p_m = t.p[row][c];
+    m.visible = true;
+    m.residual_m = t.residual[row][c];
+    out.push_back(m);
+  }
+  return out;
+}
+
+void writeC3d(const std::string& path, const MarkerTable& t, const std::vector<Event>& events) {
+  namespace P = ezc3d::ParametersNS::GroupNS;
+  namespace D = ezc3d::DataNS;
+  try {
+    ezc3d::c3d c;
+    c.point(t.labels);
+    P::Parameter rate("RATE");
+    rate.set(std::vector<double>{t.rate_hz});
+    c.parameter("POINT", rate);
+    P::Parameter units("UNITS");
+    units.set(std::string("mm"));
+    c.parameter("POINT", units);
+    std::vector<D::Frame> frames;
+    frames.reserve(t.p.size());
+    for (size_t r = 0; r < t.p.size(); ++r) {
+      D::Points3dNS::Points pts;
+      for (size_t m = 0; m < t.labels.size(); ++m) {
+        D::Points3dNS::Point q;
+        const Eigen::Vector3d& p = t.p[r][m];
+        if (p.allFinite()) {
+          q.set(p.x() * kMmPerM, p.y() * kMmPerM, p.z() * kMmPerM,
+                std::isfinite(t.residual[r][m]) ? t.residual[r][m] * kMmPerM : 0.0);
+        } else {
+          q.set(0.0, 0.0, 0.0, -1.0);  // C3D's missing point: residual -1
+        }
+        pts.point(q);
+      }
+      D::Frame f;
+      f.add(pts);
+      frames.push_back(std::move(f));
+    }
+    c.frames(frames);
+    // Who wrote it and what the rows are: the source channel, the method, the first frame's time and number.
+    auto text = [&c](const char* name, const std::string& v) {
+      P::Parameter p(name);
+      p.set(v);
+      c.parameter("MOCART", p);
+    };
+    text("SOURCE", t.channel);
+    text("METHOD", methodName(t.method));
+    text("FIRST_UTIME", std::to_string(t.first_utime));
+    text("FIRST_FRAME", std::to_string(t.first_frame_number));
+    if (events.empty()) {
+      P::Parameter used("USED");
+      used.set(0);
+      c.parameter("EVENT", used);
+    } else {
+      std::vector<std::string> labels, contexts, descriptions, subjects;
+      std::vector<int> icons, flags;
+      std::vector<double> times;
+      for (const Event& e : events) {
+        labels.push_back(e.label);
+        contexts.push_back(e.context);
+        descriptions.push_back(e.label == "Foot Strike" ? "The instant the heel strikes the ground"
+                                                        : "The instant the toe leaves the ground");
+        subjects.push_back("");
+        icons.push_back(e.label == "Foot Strike" ? 1 : 2);
+        flags.push_back(0);
+        const double minutes = std::floor(e.time_s / 60.0);
+        times.push_back(minutes);
+        times.push_back(e.time_s - 60.0 * minutes);
+      }
+      P::Parameter used("USED");
+      used.set(static_cast<int>(events.size()));
+      c.parameter("EVENT", used);
+      auto strings = [&c](const char* name, const std::vector<std::string>& v) {
+        P::Parameter p(name);
+        p.set(v);
+        c.parameter("EVENT", p);
+      };
+      strings("CONTEXTS", contexts);
+      strings("LABELS", labels);
+      strings("DESCRIPTIONS", descriptions);
+      strings("SUBJECTS", subjects);
+      P::Parameter tp("TIMES");
+      tp.set(times, {2, events.size()});
+      c.parameter("EVENT", tp);
+      P::Parameter ip("ICON_IDS");
+      ip.set(icons);
+      c.parameter("EVENT", ip);
+      P::Parameter gp("GENERIC_FLAGS");
+      gp.set(flags);
+      c.parameter("EVENT", gp);
+    }
+    c.write(path);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": cannot write the C3D file: " + e.what());
+  }
+}
+
+void writeTrc(const std::string& path, const MarkerTable& t, Up up) {
+  File f(path);
+  FILE* o = f.get();
+  const size_t n = t.p.size(), m = t.labels.size();
+  std::fprintf(o, "PathFileType\t4\t(X/Y/Z)\t%s\n", fs::path(path).filename().c_str());
+  std::fprintf(o,
+               "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n");
+  std::fprintf(o, "%.6g\t%.6g\t%zu\t%zu\tmm\t%.6g\t1\t%zu\n", t.rate_hz, t.rate_hz, n, m, t.rate_hz, n);
+  std::fprintf(o, "Frame#\tTime");
+  for (const std::string& l : t.labels) std::fprintf(o, "\t%s\t\t", l.c_str());
+  std::fprintf(o, "\n\t");
+  for (size_t i = 1; i <= m; ++i) std::fprintf(o, "\tX%zu\tY%zu\tZ%zu", i, i, i);
+  std::fprintf(o, "\n\n");
+  for (size_t r = 0; r < n; ++r) {
+    std::fprintf(o, "%zu\t%.6f", r + 1, static_cast<double>(r) / t.rate_hz);
+    for (size_t c = 0; c < m; ++c) {
+      const Eigen::Vector3d& p = t.p[r][c];
+      if (!p.allFinite()) {
+        std::fputs("\t\t\t", o);
+        continue;
+      }
+      const Eigen::Vector3d q = up == Up::kZ ? p : Eigen::Vector3d(p.x(), p.z(), -p.y());
+      std::fprintf(o, "\t%.5f\t%.5f\t%.5f", q.x() * kMmPerM, q.y() * kMmPerM, q.z() * kMmPerM);
+    }
+    // OpenSim's tokenizer drops a line's last field when it is empty: a row ending in a missing marker gets one more
+    // tab, so it still has 2 + 3 x markers fields there (a row ending in a value is left as it is).
+    if (m > 0 && !t.p[r][m - 1].allFinite()) std::fputc('\t', o);
+    std::fputc('\n', o);
+  }
+  f.close();
+}
+
+void writeEventsCsv(const std::string& path, const MarkerTable& t, const std::vector<Event>& events) {
+  File f(path);
+  std::fprintf(f.get(), "time_s,frame,utime_us,foot,event\n");
+  for (const Event& e : events) {
+    const long long frame = std::llround(e.time_s * t.rate_hz) + 1;  // 1-based, as the C3D's and TRC's rows
+    const long long utime = t.first_utime + std::llround(e.time_s * 1e6);
+    std::fprintf(f.get(), "%.6f,%lld,%lld,%s,%s\n", e.time_s, frame, utime, e.context.c_str(), e.label.c_str());
+  }
+  f.close();
+}
+
+namespace {
+void tumRow(FILE* o, int64_t utime, double x, double y, double yaw) {
+  std::fprintf(o, "%lld.%06lld %.6f %.6f 0 0 0 %.9f %.9f\n", static_cast<long long>(utime / 1000000),
+               static_cast<long long>(utime % 1000000), x, y, std::sin(yaw / 2), std::cos(yaw / 2));
+}
+}  // namespace
+
+int64_t writeTum(const std::string& path, const std::vector<CartPose>& poses) {
+  File f(path);
+  int64_t n = 0;
+  for (const CartPose& p : poses) {
+    if (!p.valid) continue;
+    tumRow(f.get(), p.time_us, p.x_m, p.y_m, p.yaw_rad);
+    ++n;
+  }
+  f.close();
+  return n;
+}
+
+int64_t writeTum(const std::string& path, const std::vector<sim::TruthSample>& truth) {
+  File f(path);
+  for (const auto& t : truth) tumRow(f.get(), t.time_us, t.x_m, t.y_m, t.yaw_rad);
+  f.close();
+  return static_cast<int64_t>(truth.size());
+}
+
+int64_t writePosesCsv(const std::string& path, const std::vector<CartPose>& poses, int64_t t0_us) {
+  File f(path);
+  std::fprintf(f.get(),
+               "utime_us,time_s,x_m,y_m,yaw_rad,forward_speed_mps,yaw_rate_radps,distance_m,sd_x_m,sd_y_m,"
+               "sd_yaw_rad,stale_inputs,valid\n");
+  for (const CartPose& p : poses) {
+    std::fprintf(f.get(), "%lld,%.6f,%.6f,%.6f,%.9f,%.6f,%.9f,%.6f,%.6g,%.6g,%.6g,%d,%d\n",
+                 static_cast<long long>(p.time_us), static_cast<double>(p.time_us - t0_us) * 1e-6, p.x_m, p.y_m,
+                 p.yaw_rad, p.forward_speed_mps, p.yaw_rate_radps, p.distance_m, sdOf(p.covariance[0]),
+                 sdOf(p.covariance[4]), sdOf(p.covariance[8]), p.stale_inputs, p.valid ? 1 : 0);
+  }
+  f.close();
+  return static_cast<int64_t>(poses.size());
+}
+
+int64_t writeTruthCsv(const std::string& path, const std::vector<sim::TruthSample>& truth, int64_t t0_us) {
+  File f(path);
+  std::fprintf(f.get(), "utime_us,time_s,x_m,y_m,yaw_rad,forward_speed_mps,yaw_rate_radps,distance_m,stance\n");
+  for (const auto& t : truth) {
+    std::fprintf(f.get(), "%lld,%.6f,%.6f,%.6f,%.9f,%.6f,%.9f,%.6f,%d\n", static_cast<long long>(t.time_us),
+                 static_cast<double>(t.time_us - t0_us) * 1e-6, t.x_m, t.y_m, t.yaw_rad, t.speed_mps, t.yaw_rate_radps,
+                 t.distance_m, static_cast<int>(t.stance));
+  }
+  f.close();
+  return static_cast<int64_t>(truth.size());
+}
+
+namespace {
+/// Gait events from the table's markers (gait::detectEvents), as C3D events. Empty, with a note, when the feet's
+/// markers are not in the table.
+std::vector<Event> gaitEvents(const MarkerTable& t, const Options& opt, std::vector<std::string>& notes);
+}  // namespace
+
+Summary run(const std::string& log_path, const Options& opt) {
+  const bool marker_formats = wants(opt, Format::kC3d) || wants(opt, Format::kTrc);
+  const bool trajectories = wants(opt, Format::kCsv) || wants(opt, Format::kTum);
+  session_log::ReadOptions ro;
+  ro.markers = marker_formats;
+  ro.mocap = false;
+  ro.truth_markers = false;
+  const session_log::SessionLog log = session_log::read(log_path, ro);
+  Summary s;
+  s.skipped = session_log::skippedReport(log);
+  fs::create_directories(opt.out_dir);
+  auto out = [&opt](const std::string& name) { return (fs::path(opt.out_dir) / name).string(); };
+
+  if (marker_formats) {
+    const std::vector<WorldMarkers>* frames = nullptr;
+    std::string channel;
+    if (opt.markers == MarkerSource::kSmoothed || opt.markers == MarkerSource::kAuto) {
+      if (!log.markers_world_smoothed.empty()) {
+        frames = &log.markers_world_smoothed;
+        channel = channels::kMarkersWorldSmoothed;
+      } else if (opt.markers == MarkerSource::kSmoothed) {
+        throw ConfigError("command line", "--markers",
+                          "smoothed, but " + log_path +
+                              " has no MARKERS_WORLD_SMOOTHED (run mocart-offline on it first, or --markers live)");
+      }
+    }
+    if (!frames && !log.markers_world.empty()) {
+      frames = &log.markers_world;
+      channel = channels::kMarkersWorld;
+    }
+    if (!frames) {
+      throw InputError(log_path +
+                       ": no MARKERS_WORLD or MARKERS_WORLD_SMOOTHED frames: no markers to export (a log with MOCAP "
+                       "frames gets them from mocart-offline)");
+    }
+    const MarkerTable t = buildTable(*frames, channel);
+    s.channel = t.channel;
+    s.method = t.method;
+    s.frames = t.p.size();
+    s.markers = t.labels.size();
+    s.rate_hz = t.rate_hz;
+    s.lost_frames = t.lost_frames;
+    s.missing_samples = t.missing_samples;
+    s.occluded_samples = t.occluded_samples;
+    s.out_of_order = t.out_of_order;
+    std::vector<Event> events;
+    if (opt.events) events = gaitEvents(t, opt, s.notes);
+    for (const Event& e : events) (e.label == "Foot Strike" ? s.foot_strikes : s.foot_offs)++;
+    if (wants(opt, Format::kC3d)) {
+      writeC3d(out("markers.c3d"), t, events);
+      s.files.emplace_back(out("markers.c3d"), static_cast<int64_t>(t.p.size()));
+      if (opt.events) {
+        writeEventsCsv(out("events.csv"), t, events);
+        s.files.emplace_back(out("events.csv"), static_cast<int64_t>(events.size()));
+      }
+    }
+    if (wants(opt, Format::kTrc)) {
+      writeTrc(out("markers.trc"), t, opt.trc_up);
+      s.files.emplace_back(out("markers.trc"), static_cast<int64_t>(t.p.size()));
+    }
+  }
+
+  if (trajectories) {
+    if (log.poses.empty() && log.truth.empty()) {
+      if (!marker_formats) throw InputError(log_path + ": no CART_POSE_* and no GROUND_TRUTH: no trajectory to export");
+      s.notes.push_back("no CART_POSE_* and no GROUND_TRUTH: no trajectory written");
+    }
+    const int64_t t0 = log.info && log.info->start_utime > 0 ? log.info->start_utime : log.first_timestamp_us;
+    for (const auto& [method, poses] : log.poses) {
+      const std::string name = methodName(method);
+      if (wants(opt, Format::kTum)) {
+        const int64_t n = writeTum(out(name + ".tum"), poses);
+        s.files.emplace_back(out(name + ".tum"), n);
+        if (n < static_cast<int64_t>(poses.size())) {
+          s.notes.push_back(name + ".tum: " + std::to_string(static_cast<int64_t>(poses.size()) - n) +
+                            " poses not valid yet (method initialising) left out; the CSV keeps them, valid = 0");
+        }
+      }
+      if (wants(opt, Format::kCsv))
+        s.files.emplace_back(out(name + ".csv"), writePosesCsv(out(name + ".csv"), poses, t0));
+    }
+    if (!log.truth.empty()) {
+      if (wants(opt, Format::kTum))
+        s.files.emplace_back(out("ground_truth.tum"), writeTum(out("ground_truth.tum"), log.truth));
+      if (wants(opt, Format::kCsv)) {
+        s.files.emplace_back(out("ground_truth.csv"), writeTruthCsv(out("ground_truth.csv"), log.truth, t0));
+      }
+    } else {
+      s.notes.push_back("no GROUND_TRUTH in the log: no ground_truth.tum/.csv");
+    }
+  }
+  return s;
+}
+
+std::string render(const Summary& s) {
+  std::ostringstream o;
+  if (!s.channel.empty()) {
+    o << "markers: " << s.channel << " (placed with " << methodName(s.method) << " poses): " << s.frames
+      << " frames at " << fmt("%.6g", s.rate_hz) << " Hz, " << s.markers << " markers, " << s.lost_frames
+      << " lost frames, " << s.missing_samples << " missing samples (" << s.occluded_samples << " occluded)";
+    if (s.out_of_order) o << ", " << s.out_of_order << " frames out of order skipped";
+    o << "\n";
+    o << "gait events: " << s.foot_strikes << " foot strikes, " << s.foot_offs << " foot offs\n";
+  }
+  for (const auto& [path, rows] : s.files) o << "wrote " << path << " (" << rows << " rows)\n";
+  for (const std::string& n : s.notes) o << "note: " << n << "\n";
+  if (!s.skipped.empty()) o << "skipped:\n" << s.skipped;
+  return o.str();
+}
+
+namespace {
+std::vector<Event> gaitEvents(const MarkerTable& t, const Options& opt, std::vector<std::string>& notes) {
+  (void)t;
+  (void)opt;
+  notes.push_back("gait events: not in this build");
+  return {};
+}
+}  // namespace
+
+}  // namespace mocart::tools::exporter
