@@ -267,3 +267,19 @@ TEST(ToolsExport, ASimulatedSessionExportsEveryFormatAndALogWithoutMarkersIsRefu
   opt.markers = ex::MarkerSource::kAuto;
   EXPECT_EQ(ex::run(live, opt).channel, channels::kMarkersWorld);
 }
+
+TEST(ToolsExport, ASessionLongerThanTheHeadersSixteenBitsSaysItsLengthInLongFrames) {
+  constexpr size_t kFrames = 65535 + 465;  // 11 minutes at 100 Hz
+  test::TempDir dir;
+  std::vector<WorldMarkers> f;
+  f.reserve(kFrames);
+  for (size_t k = 0; k < kFrames; ++k)
+    f.push_back(frame(10 + static_cast<int64_t>(k), {marker("A", 0.001 * static_cast<double>(k), 0, 0)}));
+  const ex::MarkerTable t = ex::buildTable(f, channels::kMarkersWorld);
+  ex::writeC3d(dir.file("long.c3d"), t, {});
+  ezc3d::c3d c(dir.file("long.c3d"));
+  ASSERT_EQ(c.data().nbFrames(), kFrames);
+  EXPECT_NEAR(c.data().frame(kFrames - 1).points().point(0).x(), static_cast<double>(kFrames - 1), kFloatMm);
+  EXPECT_DOUBLE_EQ(c.parameters().group("POINT").parameter("LONG_FRAMES").valuesAsDouble().at(0),
+                   static_cast<double>(kFrames));
+}

@@ -213,6 +213,13 @@ void writeC3d(const std::string& path, const MarkerTable& t, const std::vector<E
       frames.push_back(std::move(f));
     }
     c.frames(frames);
+    // The header counts frames in 16 bits: a longer session says how many in POINT:LONG_FRAMES (a float, as Vicon
+    // writes it), which the c3d reader and ezc3d read.
+    if (frames.size() > 65535) {
+      P::Parameter long_frames("LONG_FRAMES");
+      long_frames.set(std::vector<double>{static_cast<double>(frames.size())});
+      c.parameter("POINT", long_frames);
+    }
     // Who wrote it and what the rows are: the source channel, the method, the first frame's time and number.
     auto text = [&c](const char* name, const std::string& v) {
       P::Parameter p(name);
