@@ -3,10 +3,12 @@
 // undecodable messages counted (never silently dropped), the heavy parts left out on request.
 #include "test_tools_util.hpp"
 
+#include "evaluation.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/process.hpp"
+#include "mocart/tools/calibrate.hpp"
 #include "mocart/tools/offline.hpp"
 #include "mocart/tools/session_log.hpp"
 
@@ -160,3 +162,26 @@ TEST(ToolsSessionLog, TheHeavyPartsAreLeftOutOnRequestAndInputsReadOnRequest) {
 }
 
 TEST(ToolsSessionLog, AMissingLogIsAnInputError) { EXPECT_THROW(slog::read("/nonexistent/mocart.lcmlog"), InputError); }
+
+TEST(ToolsSessionLog, EvalAndCalibrateReadThroughItAndSayWhatWasSkipped) {
+  const Session& s = session();
+  const auto counts = countLog(s.log);
+  const eval::SessionData e = eval::readSession(s.log);
+  EXPECT_EQ(e.channel_counts, counts);
+  EXPECT_EQ(e.unknown_channels.at("FOREIGN"), kForeign);
+  EXPECT_EQ(e.undecodable, kBadPoses);  // eval reads no markers: their junk is not decoded
+  EXPECT_EQ(static_cast<int64_t>(e.truth.size()), counts.at(channels::kGroundTruth));
+  EXPECT_EQ(static_cast<int64_t>(e.poses.at(Method::kGyro).size()), counts.at(channels::kCartPoseGyro) - kBadPoses);
+  EXPECT_EQ(e.scenario, "straight_20m");
+  const tools::calibrate::Session c = tools::calibrate::readSession(s.log);
+  EXPECT_EQ(static_cast<int64_t>(c.encoders.size()), counts.at(channels::kEncoders));
+  EXPECT_EQ(static_cast<int64_t>(c.gyro.size()), counts.at(channels::kGyro));
+  EXPECT_EQ(c.path_kind, "straight");
+  tools::calibrate::Request req;
+  req.straights = {s.log};
+  const tools::calibrate::Result r = tools::calibrate::run(req);
+  bool said = false;
+  for (const auto& l : r.lines)
+    said = said || l == "skipped in log.lcmlog: channel FOREIGN: 5 events (not a mocart channel: skipped)";
+  EXPECT_TRUE(said);
+}
