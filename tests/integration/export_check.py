@@ -35,7 +35,17 @@ def check(cond, what):
 # ---- what the log holds: the smoothed world markers, frame by frame ----
 frames = {}        # frame number -> {label: (x, y, z) m or None}
 labels = []
+# GROUND_TRUTH's stance (0 none, 1 left, 2 right, 3 both): its changes are the true events.
+TRUE_EVENT = {(2, 3): ("Foot Strike", "Left"), (3, 2): ("Foot Off", "Left"),
+              (1, 3): ("Foot Strike", "Right"), (3, 1): ("Foot Off", "Right")}
+true_events = []   # (label, context, utime)
+stance = None
 for ev in lcm.EventLog(LOG, "r"):
+    if ev.channel == "GROUND_TRUTH":
+        g = mocart.ground_truth_t.decode(ev.data)
+        if stance is not None and (stance, g.stance) in TRUE_EVENT:
+            true_events.append(TRUE_EVENT[(stance, g.stance)] + (g.utime,))
+        stance = g.stance
     if ev.channel != "MARKERS_WORLD_SMOOTHED":
         continue
     m = mocart.markers_world_t.decode(ev.data)
@@ -58,10 +68,28 @@ print("log: %d frames (%d..%d), %d markers, %d missing samples" % (n_frames, fir
 check(n_frames > 100 and len(labels) >= 6, "the log has a session's worth of markers")
 
 events = []  # (label, context, time_s) from mocart's events.csv
+event_utimes = []
 with open(os.path.join(OUT, "events.csv")) as f:
     for r in csv.DictReader(f):
         events.append((r["event"], r["foot"], float(r["time_s"])))
+        event_utimes.append(int(r["utime_us"]))
 print("events.csv: %d events" % len(events))
+# The detected events against the simulation's true stance changes (a loose check of the time base: the detector's
+# own accuracy is core's test, tests/unit/test_gait.cpp).
+EVENT_MATCH_S, EVENT_MEAN_S, MATCHED_FRACTION = 0.1, 0.06, 0.85
+errs = []
+for (lab, ctx, _), ut in zip(events, event_utimes):
+    cand = [abs(ut - t) * 1e-6 for (l, c, t) in true_events if l == lab and c == ctx]
+    if cand and min(cand) <= EVENT_MATCH_S:
+        errs.append(min(cand))
+if events:
+    print("events vs GROUND_TRUTH stance changes: %d of %d events within %.0f ms of a true one (%d true), "
+          "mean |error| %.1f ms, largest %.1f ms" % (len(errs), len(events), EVENT_MATCH_S * 1e3, len(true_events),
+                                                      1e3 * np.mean(errs) if errs else float("nan"),
+                                                      1e3 * max(errs) if errs else float("nan")))
+    check(len(errs) >= MATCHED_FRACTION * len(events), "events matching a true stance change: %d of %d" % (
+        len(errs), len(events)))
+    check(not errs or np.mean(errs) <= EVENT_MEAN_S, "events' mean error %.1f ms" % (1e3 * np.mean(errs)))
 check(len(events) >= 8, "events.csv has the walk's foot strikes and foot offs")
 for kind in ("Foot Strike", "Foot Off"):
     for foot in ("Left", "Right"):
@@ -114,6 +142,9 @@ else:
         got_ev = [(l.strip(), x.strip(), 60 * t[0, i] + t[1, i])
                   for i, (l, x) in enumerate(zip(ev["LABELS"]["value"], ev["CONTEXTS"]["value"]))]
     compare_events("ezc3d", got_ev)
+    first_utime = int(p["MOCART"]["FIRST_UTIME"]["value"][0])
+    check(all(abs(first_utime + e[2] * 1e6 - u) <= 1 for e, u in zip(events, event_utimes)),
+          "events.csv's utime_us is MOCART:FIRST_UTIME + time_s")
     print("ezc3d: rate %.3f Hz, %d events" % (RATE, len(got_ev)))
     used.append("ezc3d")
 

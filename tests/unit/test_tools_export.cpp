@@ -114,6 +114,8 @@ TEST(ToolsExport, TheRateIsMeasuredAndSnappedToAWholeHzOnlyWhenClose) {
   for (size_t k = 0; k < f.size(); ++k) f[k].time_us = kT0 + static_cast<int64_t>(k) * kOddStep;
   EXPECT_NEAR(ex::buildTable(f, channels::kMarkersWorld).rate_hz, 1e6 / kOddStep, 1e-9);
   EXPECT_THROW(ex::buildTable({f[0]}, channels::kMarkersWorld), InputError);
+  f.back().frame_number = int64_t{1} << 40;  // a jump in the numbering: not a grid of 2^40 rows
+  EXPECT_THROW(ex::buildTable(f, channels::kMarkersWorld), InputError);
 }
 
 TEST(ToolsExport, C3dReadsBackWithEzc3dInMmWithMissingPointsAndEvents) {

@@ -24,6 +24,8 @@ constexpr double kMmPerM = 1000.0;
 /// A measured rate within this fraction of a whole number of Hz is that number (mocap systems run at whole rates;
 /// the frame times are whole microseconds, so 100 Hz over 25 s measures 100.0000x).
 constexpr double kRateSnap = 1e-3;
+/// At most this many frame numbers per frame in the log (the rest lost) before the numbering is not believed.
+constexpr size_t kMaxRowsPerFrame = 10;
 
 struct File {
   explicit File(const std::string& path) : path_(path), f_(std::fopen(path.c_str(), "wb")) {
@@ -134,6 +136,13 @@ MarkerTable buildTable(const std::vector<WorldMarkers>& frames, const std::strin
   t.first_frame_number = a.frame_number;
   t.first_utime = a.time_us;
   const size_t rows = static_cast<size_t>(b.frame_number - a.frame_number + 1);
+  // A row per frame number: numbers far sparser than the frames (a device that numbers in big steps, a jump) would
+  // make a grid of almost nothing but missing rows.
+  if (rows > kMaxRowsPerFrame * keep.size()) {
+    throw InputError(channel + ": frame numbers " + std::to_string(a.frame_number) + " to " +
+                     std::to_string(b.frame_number) + " for " + std::to_string(keep.size()) + " frames: more than " +
+                     std::to_string(kMaxRowsPerFrame) + " frame numbers per frame in the log, not a mocap frame count");
+  }
   std::map<std::string, size_t> col;
   for (size_t i = 0; i < t.labels.size(); ++i) col[t.labels[i]] = i;
   t.utime.resize(rows);
