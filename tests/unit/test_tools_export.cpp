@@ -248,6 +248,15 @@ TEST(ToolsExport, ASimulatedSessionExportsEveryFormatAndALogWithoutMarkersIsRefu
                         "ground_truth.csv", "odom.tum"}) {
     EXPECT_TRUE(std::filesystem::exists(dir.file("out/") + f)) << f;
   }
+  // Gait events (core's detector on the exported markers): straight_20m is 28 steps of 0.7 m.
+  constexpr int64_t kMinEvents = 20;
+  EXPECT_GE(s.foot_strikes, kMinEvents);
+  EXPECT_GE(s.foot_offs, kMinEvents);
+  EXPECT_LE(std::abs(s.foot_strikes - s.foot_offs), 2);
+  {
+    ezc3d::c3d c(dir.file("out/markers.c3d"));
+    EXPECT_EQ(c.parameters().group("EVENT").parameter("USED").valuesAsInt().at(0), s.foot_strikes + s.foot_offs);
+  }
   const std::string text = ex::render(s);
   EXPECT_NE(text.find("markers: MARKERS_WORLD_SMOOTHED (placed with fused_smoothed poses)"), std::string::npos) << text;
   // The simulated log itself has no world markers: a clear error; --markers smoothed on MARKERS_WORLD only, too.
@@ -284,4 +293,26 @@ TEST(ToolsExport, ASessionLongerThanTheHeadersSixteenBitsSaysItsLengthInLongFram
   EXPECT_NEAR(c.data().frame(kFrames - 1).points().point(0).x(), static_cast<double>(kFrames - 1), kFloatMm);
   EXPECT_DOUBLE_EQ(c.parameters().group("POINT").parameter("LONG_FRAMES").valuesAsDouble().at(0),
                    static_cast<double>(kFrames));
+}
+
+TEST(ToolsExport, WithoutTheFeetsMarkersThereAreNoEventsAndTheSummarySaysWhy) {
+  test::TempDir dir;
+  const std::string sim = dir.file("sim.lcmlog"), off = dir.file("off.lcmlog");
+  test::writeLog(sim, test::simulated("straight_20m", 4));
+  {
+    LogReader reader(sim);
+    LogWriter writer(off);
+    tools::offline::run(reader, writer, loadSessionConfig("").estimator, {});
+  }
+  ex::Options opt;
+  opt.out_dir = dir.file("out");
+  opt.formats = {ex::Format::kC3d};
+  opt.left_foot = {"LHEE", "LTOE"};  // a Plug-in Gait session file on this cart's labels
+  const ex::Summary s = ex::run(off, opt);
+  EXPECT_EQ(s.foot_strikes + s.foot_offs, 0);
+  bool said = false;
+  for (const auto& n : s.notes) said = said || n.find("no label of the left foot (LHEE, LTOE)") != std::string::npos;
+  EXPECT_TRUE(said);
+  ezc3d::c3d c(dir.file("out/markers.c3d"));
+  EXPECT_EQ(c.parameters().group("EVENT").parameter("USED").valuesAsInt().at(0), 0);
 }

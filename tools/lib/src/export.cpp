@@ -2,6 +2,7 @@
 
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
+#include "mocart/core/gait.hpp"
 #include "mocart/process.hpp"
 
 #include <ezc3d/ezc3d_all.h>
@@ -61,6 +62,12 @@ std::vector<std::string> split(const std::string& s, char sep) {
   std::istringstream in(s);
   while (std::getline(in, cur, sep)) out.push_back(cur);
   return out;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string o;
+  for (const std::string& s : v) o += (o.empty() ? "" : ", ") + s;
+  return o;
 }
 
 double sdOf(double var) { return std::isfinite(var) && var >= 0 ? std::sqrt(var) : kNaN; }
@@ -501,10 +508,32 @@ std::string render(const Summary& s) {
 
 namespace {
 std::vector<Event> gaitEvents(const MarkerTable& t, const Options& opt, std::vector<std::string>& notes) {
-  (void)t;
-  (void)opt;
-  notes.push_back("gait events: not in this build");
-  return {};
+  // The feet's labels in the table: without a marker of each foot there are no events.
+  auto seen = [&t](const std::vector<std::string>& foot) {
+    std::vector<std::string> out;
+    for (const std::string& l : foot) {
+      if (std::find(t.labels.begin(), t.labels.end(), l) != t.labels.end()) out.push_back(l);
+    }
+    return out;
+  };
+  if (seen(opt.left_foot).empty() || seen(opt.right_foot).empty()) {
+    notes.push_back("gait events: none, the markers have no label of the left foot (" + join(opt.left_foot) +
+                    ") or of the right foot (" + join(opt.right_foot) + "; estimator.foot in the session file)");
+    return {};
+  }
+  std::vector<gait::GaitFrame> frames;
+  frames.reserve(t.p.size());
+  for (size_t r = 0; r < t.p.size(); ++r) {
+    if (t.present[r]) frames.push_back({t.utime[r], rowMarkers(t, r)});
+  }
+  std::vector<Event> out;
+  for (const gait::GaitEvent& e : gait::detectEvents(frames, {opt.left_foot, opt.right_foot})) {
+    if (e.foot != Foot::kLeft && e.foot != Foot::kRight) continue;
+    out.push_back({static_cast<double>(e.time_us - t.first_utime) * 1e-6,
+                   e.kind == gait::EventKind::kFootStrike ? "Foot Strike" : "Foot Off",
+                   e.foot == Foot::kLeft ? "Left" : "Right"});
+  }
+  return out;
 }
 }  // namespace
 
