@@ -16,6 +16,7 @@
 #include <mocart/markers_world_t.hpp>
 
 #include <cmath>
+#include <filesystem>
 
 using namespace mocart;
 namespace slog = mocart::tools::session_log;
@@ -184,4 +185,17 @@ TEST(ToolsSessionLog, EvalAndCalibrateReadThroughItAndSayWhatWasSkipped) {
   for (const auto& l : r.lines)
     said = said || l == "skipped in log.lcmlog: channel FOREIGN: 5 events (not a mocart channel: skipped)";
   EXPECT_TRUE(said);
+}
+
+TEST(ToolsSessionLog, ADamagedLogIsReadUpToTheDamageAndTheReportSaysWhere) {
+  const Session& s = session();
+  const std::string cut = s.dir.file("cut.lcmlog");
+  const auto size = std::filesystem::file_size(s.log);
+  std::filesystem::copy_file(s.log, cut, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::resize_file(cut, size / 2 + 3);  // mid-event
+  const slog::SessionLog d = slog::read(cut);
+  EXPECT_TRUE(d.read_stats.truncated);
+  EXPECT_GT(d.events, 0);
+  EXPECT_LT(d.events, slog::read(s.log).events);
+  EXPECT_NE(slog::skippedReport(d).find("truncated: the event at byte "), std::string::npos) << slog::skippedReport(d);
 }
