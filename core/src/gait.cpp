@@ -33,6 +33,14 @@ FootTrack trackOf(const std::vector<GaitFrame>& frames, const std::vector<std::s
 
 double seconds(int64_t us) { return static_cast<double>(us) * 1e-6; }
 
+double median(std::vector<double> v) {
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  if (v.size() % 2 == 1) return v[mid];
+  const double hi = v[mid];
+  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
+}
+
 /// The foot centre's velocity in each frame (NaN where it cannot be taken): the mean, over the markers seen at both
 /// ends, of the central difference over about cfg.velocity_span_s.
 std::vector<Eigen::Vector3d> centreVelocity(const std::vector<GaitFrame>& frames, const FootTrack& t,
@@ -202,24 +210,25 @@ std::vector<Footfall> footfalls(const std::vector<GaitEvent>& events, const std:
     }
     if (end_us < 0 && !frames.empty()) end_us = frames.back().time_us;
     const FootTrack& t = tracks[e.foot == Foot::kLeft ? 0 : 1];
-    Eigen::Vector2d heel = Eigen::Vector2d::Zero(), centre = Eigen::Vector2d::Zero();
-    int n_heel = 0, n_centre = 0;
+    // The footprint: the per-coordinate median (a foot off missed, the window holds a swing too: the stance's frames
+    // are still most of it) of the heel's positions, else of the foot centre's.
+    std::vector<double> hx, hy, cx, cy;
     const auto first = std::lower_bound(frames.begin(), frames.end(), e.time_us,
                                         [](const GaitFrame& fr, int64_t us) { return fr.time_us < us; });
     for (auto it = first; it != frames.end() && it->time_us <= end_us; ++it) {
       const auto& p = t.p[static_cast<size_t>(it - frames.begin())];
-      if (!p.empty() && p[0].allFinite()) heel += p[0].head<2>(), ++n_heel;
+      if (!p.empty() && p[0].allFinite()) hx.push_back(p[0].x()), hy.push_back(p[0].y());
       Eigen::Vector2d c = Eigen::Vector2d::Zero();
       int m = 0;
       for (const Eigen::Vector3d& q : p) {
         if (q.allFinite()) c += q.head<2>(), ++m;
       }
-      if (m > 0) centre += c / m, ++n_centre;
+      if (m > 0) cx.push_back(c.x() / m), cy.push_back(c.y() / m);
     }
-    if (n_heel > 0)
-      f.heel_m = heel / n_heel;
-    else if (n_centre > 0)
-      f.heel_m = centre / n_centre;
+    if (!hx.empty())
+      f.heel_m = {median(hx), median(hy)};
+    else if (!cx.empty())
+      f.heel_m = {median(cx), median(cy)};
     out.push_back(f);
   }
   return out;

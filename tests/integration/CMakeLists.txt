@@ -29,3 +29,7 @@ set_tests_properties(unit.cart_file PROPERTIES LABELS tools ENVIRONMENT "PYTHONP
 add_test(NAME integration.export_readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_readers.sh)
 set_tests_properties(integration.export_readers PROPERTIES LABELS integration TIMEOUT 120
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+# mocart-eval's gait section on a simulated walk (docs/gait.md).
+add_test(NAME integration.gait_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gait_report.sh)
+set_tests_properties(integration.gait_report PROPERTIES LABELS integration TIMEOUT 120
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")

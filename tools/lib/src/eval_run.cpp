@@ -1,7 +1,9 @@
 #include "mocart/tools/eval_run.hpp"
 
+#include "mocart/tools/gait_report.hpp"
 #include "mocart/tools/real_foot.hpp"
 #include "mocart/tools/real_odom.hpp"
+#include "mocart/tools/session_log.hpp"
 #include "plots.hpp"
 #include "real_data_report.hpp"
 
@@ -11,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 namespace mocart::tools::eval {
 namespace {
@@ -42,6 +45,67 @@ void plotSession(const SessionData& d, const SessionResult& r, bool is_live, con
   plots.push_back("distance_error_" + stem + ".png");
 }
 
+/// The gait of one log (its world markers, GROUND_TRUTH's footfalls); the CSV into the report folder. nullopt if the
+/// log has no world markers.
+std::optional<gait_report::SessionGait> gaitOf(const std::string& path, const Request& req,
+                                               std::vector<std::string>& notes) {
+  session_log::ReadOptions ro;
+  ro.mocap = false;
+  const session_log::SessionLog s = session_log::read(path, ro);
+  if (s.markers_world.empty() && s.markers_world_smoothed.empty()) return std::nullopt;
+  std::string name = std::filesystem::path(path).filename().string();
+  if (name.size() > 7 && name.compare(name.size() - 7, 7, ".lcmlog") == 0) name.resize(name.size() - 7);
+  gait_report::SessionGait g = gait_report::analyse(name, s.markers_world_smoothed, s.markers_world, s.truth);
+  if (g.strides.empty())
+    notes.push_back(path + ": world markers but no strides detected (feet labelled as FootConfig's?)");
+  if (!req.report_dir.empty()) gait_report::writeCsv(g, req.report_dir + "/gait_" + name + ".csv");
+  return g;
+}
+
+/// The gait section: the first protocol session's table and plots (else the first live one's), one line per session
+/// (live and protocol), the CSVs.
+std::string gaitSection(const std::vector<gait_report::SessionGait>& live,
+                        const std::vector<gait_report::SessionGait>& protocol, const std::string& dir,
+                        std::vector<std::string>& plots) {
+  if (live.empty() && protocol.empty()) return "";
+  const gait_report::SessionGait* shown = nullptr;
+  for (const auto* v : {&protocol, &live}) {
+    for (const auto& g : *v) {
+      if (!shown && !g.strides.empty()) shown = &g;
+    }
+  }
+  std::string o =
+      "## Gait\n\nGait events from the world-frame foot markers (MARKERS_WORLD_SMOOTHED, else MARKERS_WORLD) by the "
+      "foot velocity algorithm on the forefoot (docs/gait.md); strides by the standard (walkway) definitions; the "
+      "truth from the simulation's own footfalls (GROUND_TRUTH's stance flags and exact markers) where the log has "
+      "it. The table is one session's (the first protocol session with strides, else the first live one); every "
+      "session has a line below and a CSV.\n\n";
+  if (shown) {
+    o += "### " + shown->session + "\n\n" + gait_report::tableMarkdown(*shown) + "\n";
+    if (!dir.empty()) {
+      const std::string a = "gait_stride_length_" + shown->session + ".png";
+      const std::string b = "gait_speed_" + shown->session + ".png";
+      mocart::eval::plotGaitVsDistance(shown->strides, shown->truth, &gait::Stride::stride_length_m,
+                                       "stride length (m)", dir + "/" + a, shown->session + ": stride length");
+      mocart::eval::plotGaitVsDistance(shown->strides, shown->truth, &gait::Stride::speed_mps, "speed (m/s)",
+                                       dir + "/" + b, shown->session + ": stride speed");
+      o += "![" + a + "](" + a + ")\n\n![" + b + "](" + b + ")\n\n";
+      plots.push_back(a);
+      plots.push_back(b);
+    }
+  }
+  std::vector<gait_report::SessionGait> all = live;
+  all.insert(all.end(), protocol.begin(), protocol.end());
+  o += "### Every session\n\n" + gait_report::sessionsMarkdown(all) + "\n";
+  if (!dir.empty()) {
+    o += "One row per stride, every metric (and the truth's strides, `source` truth): ";
+    for (size_t i = 0; i < all.size(); ++i)
+      o += (i ? ", " : "") + std::string("[gait_") + all[i].session + ".csv](gait_" + all[i].session + ".csv)";
+    o += ".\n";
+  }
+  return o;
+}
+
 void writeReport(mocart::eval::ReportInput& in, const std::string& dir) {
   std::vector<SessionResult> closed;
   for (const auto& r : in.protocol) {
@@ -63,15 +127,24 @@ mocart::eval::ReportInput run(const Request& req) {
   in.title = req.title;
   if (!req.report_dir.empty()) std::filesystem::create_directories(req.report_dir);
   std::map<std::string, int> plotted;
+  std::vector<gait_report::SessionGait> gait_live, gait_protocol;
   auto process = [&](const std::string& path, bool is_live) {
     const SessionData d = mocart::eval::readSession(path);
     SessionResult r = mocart::eval::evaluate(d, req.options);
     addNotes(path, d, r, in.notes);
     if (!req.report_dir.empty()) plotSession(d, r, is_live, req, plotted, in.plots);
     (is_live ? in.live : in.protocol).push_back(std::move(r));
+    if (req.gait) {
+      if (auto g = gaitOf(path, req, in.notes)) (is_live ? gait_live : gait_protocol).push_back(std::move(*g));
+    }
   };
   for (const auto& l : req.live) process(l, true);
   for (const auto& l : req.logs) process(l, false);
+  std::vector<std::string> gait_plots;  // linked in the gait section itself
+  in.gait_markdown = gaitSection(gait_live, gait_protocol, req.report_dir, gait_plots);
+  gait_live.insert(gait_live.end(), gait_protocol.begin(), gait_protocol.end());
+  in.gait_text = gait_report::sessionsText(gait_live);
+
   for (const auto& l : req.calibrated) {
     const SessionData d = mocart::eval::readSession(l);
     SessionResult r = mocart::eval::evaluate(d, req.options);
@@ -120,6 +193,7 @@ std::string summary(const mocart::eval::ReportInput& in) {
   if (!in.protocol.empty())
     o +=
         "\n" + mocart::eval::targetsTable(mocart::eval::aggregate(in.protocol), mocart::eval::aggregate(in.calibrated));
+  if (!in.gait_text.empty()) o += "\ngait (mean of both feet):\n" + in.gait_text;
   if (!in.real_data.empty())
     o += "\nreal data (" + in.real_data_dir + "):\n" + mocart::eval::realDataText(in.real_data);
   return o;

@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include "mocart/core/foot_reference.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -29,6 +30,14 @@ std::string diffPct(double v, double truth) {
   return b;
 }
 
+double median(std::vector<double> v) {
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  if (v.size() % 2 == 1) return v[mid];
+  const double hi = v[mid];
+  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
+}
+
 std::vector<gait::GaitFrame> framesOf(const std::vector<WorldMarkers>& w) {
   std::vector<gait::GaitFrame> out;
   out.reserve(w.size());
@@ -51,11 +60,10 @@ std::vector<gait::Footfall> truthFootfalls(const std::vector<sim::TruthSample>& 
         side == 0 ? (feet.left.empty() ? "" : feet.left[0]) : (feet.right.empty() ? "" : feet.right[0]);
     gait::Footfall cur;
     bool open = false;
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    int n = 0;
+    std::vector<double> xs, ys;  // the heel's positions over the stance: the footprint is their median (gait.hpp)
     auto close = [&](int64_t off_us) {
       cur.off_us = off_us;
-      if (n > 0) cur.heel_m = sum / n;
+      if (!xs.empty()) cur.heel_m = {median(xs), median(ys)};
       out.push_back(cur);
       open = false;
     };
@@ -67,13 +75,13 @@ std::vector<gait::Footfall> truthFootfalls(const std::vector<sim::TruthSample>& 
         cur.foot = side == 0 ? Foot::kLeft : Foot::kRight;
         cur.strike_us = truth[k].time_us;
         open = true;
-        sum.setZero();
-        n = 0;
+        xs.clear();
+        ys.clear();
       }
       if (open && !down) close(truth[k].time_us);
       if (open && down) {
         for (const Marker& m : truth[k].markers) {
-          if (m.label == heel && m.p_m.allFinite()) sum += m.p_m.head<2>(), ++n;
+          if (m.label == heel && m.p_m.allFinite()) xs.push_back(m.p_m.x()), ys.push_back(m.p_m.y());
         }
       }
     }

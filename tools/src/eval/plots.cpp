@@ -250,17 +250,17 @@ void plotGaitVsDistance(const std::vector<gait::Stride>& strides, const std::vec
   Chart c(1000, 600, x0, x1, y0, y1, false);
   c.axes(title, "distance walked at the stride's start (m)", ylabel);
   std::vector<std::pair<std::string, cv::Scalar>> legend;
-  if (!tl.empty() || !tr.empty()) {
-    c.line(tl, kGrey, 1);
-    c.line(tr, kGrey, 1);
-    legend.push_back({"truth (simulation)", kGrey});
-  }
   c.line(left, kLeftFoot, 2);
   c.line(right, kRightFoot, 2);
   for (const auto& p : left) c.dot(p.x, p.y, kLeftFoot, true);
   for (const auto& p : right) c.dot(p.x, p.y, kRightFoot, false);
   legend.push_back({"left", kLeftFoot});
   legend.push_back({"right", kRightFoot});
+  if (!tl.empty() || !tr.empty()) {  // on top, thin: where the detected strides depart from it shows
+    c.line(tl, kBlack, 1);
+    c.line(tr, kBlack, 1);
+    legend.push_back({"truth (simulation)", kBlack});
+  }
   c.legend(legend);
   c.save(png);
 }

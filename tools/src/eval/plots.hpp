@@ -18,7 +18,7 @@ void plotDistanceError(const SessionData& d, const std::string& png, const std::
 void plotReturnErrors(const std::vector<SessionResult>& results, const std::string& png);
 
 /// A stride metric (member) of each stride against the distance walked at its start, left and right, the
-/// simulation's truth in grey when given (the gait section: stride length and speed vs distance walked).
+/// simulation's truth as a thin black line when given (the gait section: stride length and speed vs distance walked).
 void plotGaitVsDistance(const std::vector<gait::Stride>& strides, const std::vector<gait::Stride>& truth,
                         double gait::Stride::*member, const std::string& ylabel, const std::string& png,
                         const std::string& title);

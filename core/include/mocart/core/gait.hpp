@@ -12,7 +12,7 @@
 // direction of walking (paths turn) and works while the cart moves (the markers are in the world frame).
 //
 // Metrics (per stride, the standard spatio-temporal definitions of an instrumented walkway such as GAITRite, with
-// the footprint taken as the heel marker's mean position over the stance):
+// the footprint taken as the heel marker's median position over the stance):
 //   stride   from one foot strike of a foot to its next foot strike;
 //   stride length  distance between the two footprints of that foot, m;
 //   step length    the current footprint's distance from the other foot's preceding footprint along the line of
@@ -77,11 +77,12 @@ struct Footfall {
   Foot foot = Foot::kNone;
   int64_t strike_us = 0;
   int64_t off_us = -1;                                       ///< -1: no foot off seen before the next strike
-  Eigen::Vector2d heel_m = Eigen::Vector2d::Constant(kNaN);  ///< footprint: mean heel position in stance, world m
+  Eigen::Vector2d heel_m = Eigen::Vector2d::Constant(kNaN);  ///< footprint: median heel position in stance, world m
 };
 
 /// The footfalls of the detected events: each foot strike with the same foot's next foot off (before its next foot
-/// strike) and the heel's (first label's; else the foot centre's) mean world position between them.
+/// strike) and the heel's (first label's; else the foot centre's) median world position between them (per
+/// coordinate: a missed foot off leaves a swing in the window, the stance's frames are still most of it).
 std::vector<Footfall> footfalls(const std::vector<GaitEvent>& events, const std::vector<GaitFrame>& frames,
                                 const FootLabels& feet);
 

@@ -30,8 +30,8 @@ struct SessionGait {
 };
 
 /// The true footfalls of a simulated session from GROUND_TRUTH: each foot's contact when its stance flag rises
-/// (not at the first sample), its lift-off when it falls, its footprint the exact heel marker's mean position over
-/// the stance.
+/// (not at the first sample), its lift-off when it falls, its footprint the exact heel marker's median position
+/// over the stance.
 std::vector<gait::Footfall> truthFootfalls(const std::vector<sim::TruthSample>& truth, const gait::FootLabels& feet);
 
 /// The gait of one session: smoothed markers if there are any, else the live ones; truth if GROUND_TRUTH is there.
