@@ -330,7 +330,20 @@ SideStats statsOf(const std::vector<Stride>& s, double Stride::*member) {
     (x.foot == Foot::kLeft ? l : r).push_back(x.*member);
     b.push_back(x.*member);
   }
-  return {statOf(l), statOf(r), statOf(b)};
+  SideStats out{statOf(l), statOf(r), statOf(b)};
+  if (member == &Stride::cadence_spm) {
+    // Steps per minute of walking: 60 / the mean step time (the mean of 60 / step time would grow with the timing
+    // noise of the events, E[1/t] > 1/E[t]); the s.d. is the per-stride values'.
+    const SideStats t = statsOf(s, &Stride::step_time_s);
+    for (auto [c, st] :
+         {std::pair{&out.left, &t.left}, std::pair{&out.right, &t.right}, std::pair{&out.both, &t.both}}) {
+      if (c->n > 0 && st->mean > 0) {
+        c->mean = 60.0 / st->mean;
+        if (std::isfinite(c->sd)) c->cv_pct = 100.0 * c->sd / c->mean;
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace mocart::gait

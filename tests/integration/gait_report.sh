@@ -19,11 +19,11 @@ pass "report: table, plots, per-session line, CSV"
 # The CSV: detected strides and the truth's, every metric; means compared by column name.
 awk -F, -v tol="$TOL_PCT" '
   NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
-  { n[$1]++; s[$1] += $col["step_length_m"]; c[$1] += $col["cadence_spm"] }
+  { n[$1]++; s[$1] += $col["step_length_m"]; c[$1] += $col["step_time_s"] }
   END {
     if (n["detected"] < 20 || n["truth"] < 20) { print "FAIL: too few strides: " n["detected"] " / " n["truth"]; exit 1 }
     ds = s["detected"] / n["detected"]; ts = s["truth"] / n["truth"]
-    dc = c["detected"] / n["detected"]; tc = c["truth"] / n["truth"]
+    dc = 60 * n["detected"] / c["detected"]; tc = 60 * n["truth"] / c["truth"]  # cadence: 60 / mean step time
     es = 100 * (ds - ts) / ts; ec = 100 * (dc - tc) / tc
     printf "strides %d (truth %d); step length %.4f m vs %.4f (%+.2f %%); cadence %.2f vs %.2f steps/min (%+.2f %%)\n",
            n["detected"], n["truth"], ds, ts, es, dc, tc, ec

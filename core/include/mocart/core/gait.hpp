@@ -19,7 +19,7 @@
 //                  progression (the stride's direction: from the foot's previous footprint to the current one), m;
 //   step width     the other foot's preceding footprint's distance from that line (perpendicular), m;
 //   stride time    the stride's duration, s; step time: from the other foot's preceding foot strike, s;
-//   cadence        60 / step time, steps/min;
+//   cadence        60 / step time, steps/min (a session's: 60 / its mean step time, statsOf);
 //   speed          stride length / stride time, m/s;
 //   stance time    foot strike to foot off of the same foot (the stride's first stance), s;
 //   swing time     that foot off to the stride's closing foot strike, s;
@@ -132,6 +132,8 @@ struct MetricInfo {
 const std::vector<MetricInfo>& metrics();
 
 Stat statOf(const std::vector<double>& values);
+/// A metric's statistics per side and both. Cadence's mean is 60 / the mean step time (steps per minute of walking:
+/// the mean of the per-stride 60 / step time would grow with the events' timing noise), its s.d. the per-stride one.
 SideStats statsOf(const std::vector<Stride>& s, double Stride::*member);
 
 }  // namespace mocart::gait
