@@ -43,4 +43,11 @@ set_tests_properties(unit.top PROPERTIES LABELS tools
                      ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/top:${CMAKE_SOURCE_DIR}/tools/pylib:${CMAKE_BINARY_DIR}/lcmtypes/gen")
 add_test(NAME integration.top COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/top.sh)
 set_tests_properties(integration.top PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
+# mocart-export's files read back by the readers users run (ezc3d, c3d, OpenSim, evo: the venv's pinned packages).
+add_test(NAME integration.export_readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_readers.sh)
+set_tests_properties(integration.export_readers PROPERTIES LABELS integration TIMEOUT 120
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+# mocart-eval's gait section on a simulated walk (docs/gait.md).
+add_test(NAME integration.gait_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gait_report.sh)
+set_tests_properties(integration.gait_report PROPERTIES LABELS integration TIMEOUT 120
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")

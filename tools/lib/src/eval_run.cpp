@@ -1,8 +1,10 @@
 #include "mocart/tools/eval_run.hpp"
 
+#include "mocart/tools/gait_report.hpp"
 #include "mocart/tools/real_foot.hpp"
 #include "mocart/tools/real_odom.hpp"
 #include "mocart/tools/report_figures.hpp"
+#include "mocart/tools/session_log.hpp"
 #include "plots.hpp"
 #include "real_data_report.hpp"
 
@@ -12,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 namespace mocart::tools::eval {
 namespace {
@@ -44,6 +47,67 @@ void plotSession(const SessionData& d, const SessionResult& r, bool is_live, con
   mocart::eval::plotDistanceError(d, req.report_dir + "/distance_error_" + stem + ".png", t + ": distance error");
   plots.push_back("distance_error_" + stem + ".png");
   captions[plots.back()] = t + ": distance error of every method over time";
+}
+
+/// The gait of one log (its world markers, GROUND_TRUTH's footfalls); the CSV into the report folder. nullopt if the
+/// log has no world markers.
+std::optional<gait_report::SessionGait> gaitOf(const std::string& path, const Request& req,
+                                               std::vector<std::string>& notes) {
+  session_log::ReadOptions ro;
+  ro.mocap = false;
+  const session_log::SessionLog s = session_log::read(path, ro);
+  if (s.markers_world.empty() && s.markers_world_smoothed.empty()) return std::nullopt;
+  std::string name = std::filesystem::path(path).filename().string();
+  if (name.size() > 7 && name.compare(name.size() - 7, 7, ".lcmlog") == 0) name.resize(name.size() - 7);
+  gait_report::SessionGait g = gait_report::analyse(name, s.markers_world_smoothed, s.markers_world, s.truth);
+  if (g.strides.empty())
+    notes.push_back(path + ": world markers but no strides detected (feet labelled as FootConfig's?)");
+  if (!req.report_dir.empty()) gait_report::writeCsv(g, req.report_dir + "/gait_" + name + ".csv");
+  return g;
+}
+
+/// The gait section: the first protocol session's table and plots (else the first live one's), one line per session
+/// (live and protocol), the CSVs.
+std::string gaitSection(const std::vector<gait_report::SessionGait>& live,
+                        const std::vector<gait_report::SessionGait>& protocol, const std::string& dir,
+                        std::vector<std::string>& plots) {
+  if (live.empty() && protocol.empty()) return "";
+  const gait_report::SessionGait* shown = nullptr;
+  for (const auto* v : {&protocol, &live}) {
+    for (const auto& g : *v) {
+      if (!shown && !g.strides.empty()) shown = &g;
+    }
+  }
+  std::string o =
+      "## Gait\n\nGait events from the world-frame foot markers (MARKERS_WORLD_SMOOTHED, else MARKERS_WORLD) by the "
+      "foot velocity algorithm on the forefoot (docs/gait.md); strides by the standard (walkway) definitions; the "
+      "truth from the simulation's own footfalls (GROUND_TRUTH's stance flags and exact markers) where the log has "
+      "it. The table is one session's (the first protocol session with strides, else the first live one); every "
+      "session has a line below and a CSV.\n\n";
+  if (shown) {
+    o += "### " + shown->session + "\n\n" + gait_report::tableMarkdown(*shown) + "\n";
+    if (!dir.empty()) {
+      const std::string a = "gait_stride_length_" + shown->session + ".png";
+      const std::string b = "gait_speed_" + shown->session + ".png";
+      mocart::eval::plotGaitVsDistance(shown->strides, shown->truth, &gait::Stride::stride_length_m,
+                                       "stride length (m)", dir + "/" + a, shown->session + ": stride length");
+      mocart::eval::plotGaitVsDistance(shown->strides, shown->truth, &gait::Stride::speed_mps, "speed (m/s)",
+                                       dir + "/" + b, shown->session + ": stride speed");
+      o += "![" + a + "](" + a + ")\n\n![" + b + "](" + b + ")\n\n";
+      plots.push_back(a);
+      plots.push_back(b);
+    }
+  }
+  std::vector<gait_report::SessionGait> all = live;
+  all.insert(all.end(), protocol.begin(), protocol.end());
+  o += "### Every session\n\n" + gait_report::sessionsMarkdown(all) + "\n";
+  if (!dir.empty()) {
+    o += "One row per stride, every metric (and the truth's strides, `source` truth): ";
+    for (size_t i = 0; i < all.size(); ++i)
+      o += (i ? ", " : "") + std::string("[gait_") + all[i].session + ".csv](gait_" + all[i].session + ".csv)";
+    o += ".\n";
+  }
+  return o;
 }
 
 void writeReport(mocart::eval::ReportInput& in, const std::string& dir) {
@@ -79,16 +143,25 @@ mocart::eval::ReportInput run(const Request& req) {
   auto step = [&] {
     if (req.on_progress) req.on_progress(++done, total);
   };
+  std::vector<gait_report::SessionGait> gait_live, gait_protocol;
   auto process = [&](const std::string& path, bool is_live) {
     const SessionData d = mocart::eval::readSession(path);
     SessionResult r = mocart::eval::evaluate(d, req.options);
     addNotes(path, d, r, in.notes);
     if (!req.report_dir.empty()) plotSession(d, r, is_live, req, plotted, in.plots, in.captions);
     (is_live ? in.live : in.protocol).push_back(std::move(r));
+    if (req.gait) {
+      if (auto g = gaitOf(path, req, in.notes)) (is_live ? gait_live : gait_protocol).push_back(std::move(*g));
+    }
     step();
   };
   for (const auto& l : req.live) process(l, true);
   for (const auto& l : req.logs) process(l, false);
+  std::vector<std::string> gait_plots;  // linked in the gait section itself
+  in.gait_markdown = gaitSection(gait_live, gait_protocol, req.report_dir, gait_plots);
+  gait_live.insert(gait_live.end(), gait_protocol.begin(), gait_protocol.end());
+  in.gait_text = gait_report::sessionsText(gait_live);
+
   for (const auto& l : req.calibrated) {
     const SessionData d = mocart::eval::readSession(l);
     SessionResult r = mocart::eval::evaluate(d, req.options);
@@ -105,18 +178,31 @@ mocart::eval::ReportInput run(const Request& req) {
   return in;
 }
 
+namespace {
+/// One session's figures per method: Eq. 6-8 and, against GROUND_TRUTH, the position error along the path.
+std::string sessionLines(const std::string& what, const SessionResult& r) {
+  std::string o = what + " " + r.scenario + " (" + r.log_path + "):\n";
+  for (const auto& m : r.methods) {
+    if (!m.valid ||
+        !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct) || std::isfinite(m.rms_position_err_m)))
+      continue;
+    char b[320];
+    std::snprintf(b, sizeof(b),
+                  "  %-14s forward err %7.2f %%  return err %6.2f %%  heading err %6.2f deg  position err RMS %.4f m, "
+                  "end %.4f m (%lld pairs)\n",
+                  methodName(m.method), m.forward_err_pct, m.return_err_pct, m.heading_err_deg, m.rms_position_err_m,
+                  m.end_point_err_m, static_cast<long long>(m.aligned_pairs));
+    o += b;
+  }
+  return o;
+}
+}  // namespace
+
 std::string summary(const mocart::eval::ReportInput& in) {
   std::string o;
-  for (const auto& r : in.live) {
-    o += "live session " + r.scenario + " (" + r.log_path + "):\n";
-    for (const auto& m : r.methods) {
-      if (!m.valid || !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct))) continue;
-      char b[256];
-      std::snprintf(b, sizeof(b), "  %-9s forward err %7.2f %%  return err %6.2f %%  heading err %6.2f deg\n",
-                    methodName(m.method), m.forward_err_pct, m.return_err_pct, m.heading_err_deg);
-      o += b;
-    }
-  }
+  for (const auto& r : in.live) o += sessionLines("live session", r);
+  // One protocol log alone: its own figures too (the tables below aggregate).
+  if (in.protocol.size() == 1) o += sessionLines("session", in.protocol.front());
   if (!in.protocol.empty() && in.calibrated.empty())
     o += "\n" + mocart::eval::paperTable(mocart::eval::aggregate(in.protocol));
   if (!in.protocol.empty() && !in.calibrated.empty())
@@ -125,6 +211,7 @@ std::string summary(const mocart::eval::ReportInput& in) {
   if (!in.protocol.empty())
     o +=
         "\n" + mocart::eval::targetsTable(mocart::eval::aggregate(in.protocol), mocart::eval::aggregate(in.calibrated));
+  if (!in.gait_text.empty()) o += "\ngait (mean of both feet):\n" + in.gait_text;
   if (!in.real_data.empty())
     o += "\nreal data (" + in.real_data_dir + "):\n" + mocart::eval::realDataText(in.real_data);
   return o;

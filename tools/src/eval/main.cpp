@@ -33,7 +33,10 @@ int main(int argc, char** argv) {
                  "only link every PNG under this report folder from its report.md and rewrite its Figures index "
                  "(after more was added to the folder)")
       ->check(CLI::ExistingDirectory);
+  bool no_gait = false;
+  app.add_flag("--no-gait", no_gait, "no gait section (it reads every log with world markers a second time)");
   MOCART_PARSE(app, argc, argv);
+  req.gait = !no_gait;
   mocart::setupLogging("mocart-eval");
   return mocart::guardedMain([&] {
     if (!index_dir.empty()) {

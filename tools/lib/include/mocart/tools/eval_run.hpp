@@ -26,6 +26,8 @@ struct Request {
   /// Called after each log is evaluated with the logs done and the logs in all (live + protocol + calibrated):
   /// for a progress line (mocart/progress.hpp).
   std::function<void(int done, int total)> on_progress;
+  /// The gait section: every log with world markers is read again for them (gait_report.hpp); false skips it.
+  bool gait = true;
 };
 
 /// Evaluates every log; with report_dir, writes report.md, summary.json and the PNG plots there.
