@@ -48,3 +48,9 @@ target_include_directories(mocart_golden PUBLIC src/golden)
 target_link_libraries(mocart_golden PUBLIC mocart_common mocart_estimator_node PRIVATE mocart_warnings)
 add_executable(mocart-golden src/golden/main.cpp)
 target_link_libraries(mocart-golden PRIVATE mocart_golden CLI11::CLI11 mocart_warnings)
+
+# mocart-import (H-FOREIGN): ROS 1 bags are read by a Python script with the rosbags library from the project venv;
+# marker files through the mocap drivers' readers.
+target_compile_definitions(mocart-import PRIVATE MOCART_IMPORT_PYTHON="${MOCART_VENV}/bin/python"
+                           MOCART_ROSBAG_DUMP="${CMAKE_CURRENT_SOURCE_DIR}/lib/python/mocart_rosbag_dump.py")
+target_link_libraries(mocart-import PRIVATE mocart_mocap_protocols)

@@ -99,6 +99,36 @@ std::string summary(const mocart::eval::ReportInput& in) {
       o += b;
     }
   }
+  // Open paths against a reference (GPS, a still cart): end and along-path errors.
+  for (const auto* group : {&in.live, &in.protocol}) {
+    for (const auto& r : *group) {
+      if (!r.has_truth || r.kind != "open") continue;
+      o += "session " + r.scenario + " (" + r.log_path + "), open path against its reference" +
+           (r.truth_has_heading ? "" : " (no heading in it: each path rotated about the start onto it)") + ":\n";
+      for (const auto& m : r.methods) {
+        char b[256];
+        if (!m.valid) {
+          std::snprintf(b, sizeof(b), "  %-14s no valid pose in the session (nothing to score)\n",
+                        methodName(m.method));
+          o += b;
+          continue;
+        }
+        if (!std::isfinite(m.rms_err_m)) continue;
+        std::snprintf(b, sizeof(b), "  %-14s end err %8.3f m  path RMS err %8.3f m  distance %9.3f m",
+                      methodName(m.method), m.end_err_m.norm(), m.rms_err_m, m.end_distance_m);
+        o += b;
+        if (std::isfinite(m.distance_err_pct)) {
+          std::snprintf(b, sizeof(b), " (%+.2f %% of the reference's)", m.distance_err_pct);
+          o += b;
+        }
+        if (std::isfinite(m.rotation_deg)) {
+          std::snprintf(b, sizeof(b), "  rotation %+.2f deg", m.rotation_deg);
+          o += b;
+        }
+        o += "\n";
+      }
+    }
+  }
   if (!in.protocol.empty() && in.calibrated.empty())
     o += "\n" + mocart::eval::paperTable(mocart::eval::aggregate(in.protocol));
   if (!in.protocol.empty() && !in.calibrated.empty())

@@ -326,6 +326,37 @@ std::string sessionYaml(const Robot& robot, const std::string& source_log) {
   return buf;
 }
 
+std::string listUnknownLog(const std::string& log_path) {
+  struct Ch {
+    int64_t n = 0;
+    uint64_t hash = 0;
+    bool mixed = false;
+  };
+  std::map<std::string, Ch> chans;
+  LogReader r(log_path);
+  LogEvent ev;
+  int64_t events = 0;
+  while (r.next(ev)) {
+    ++events;
+    Ch& c = chans[ev.channel];
+    const uint64_t h = ev.data.size() >= 8 ? be64(ev.data.data()) : 0;
+    if (c.n > 0 && h != c.hash) c.mixed = true;
+    c.hash = h;
+    ++c.n;
+  }
+  std::ostringstream o;
+  o << log_path << ": an LCM log of " << events << " events on " << chans.size()
+    << " channels, none of which mocart-import knows (it reads MBOT_ENCODERS / MBOT_IMU / TRUE_POSE of the MBot 2017 "
+       "and MAEBOT_ENCODERS / MAEBOT_IMU of the Maebot 2016; docs/real_data.md):\n";
+  for (const auto& [name, c] : chans) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(c.hash));
+    o << "  " << name << " " << c.n << " messages, fingerprint " << (c.mixed ? "mixed" : b) << "\n";
+  }
+  if (!r.damageReport().empty()) o << "  input damage: " << r.damageReport() << "\n";
+  return o.str();
+}
+
 std::string report(const Stats& s) {
   std::ostringstream o;
   o << "robot " << s.robot << ": " << s.events << " events read\n";

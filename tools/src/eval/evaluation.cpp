@@ -7,6 +7,8 @@
 
 #include <mocart/session_info_t.hpp>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <cstring>
 
@@ -54,6 +56,45 @@ SessionData readSession(const std::string& path) {
   return d;
 }
 
+namespace {
+
+/// Open paths against a reference (see MethodResult::rms_err_m): the method's positions at the reference's times.
+void alongPath(const std::vector<CartPose>& poses, const std::vector<TruthPoint>& truth, bool truth_has_heading,
+               MethodResult& mr) {
+  std::vector<const CartPose*> v;
+  for (const CartPose& p : poses) {
+    if (p.valid) v.push_back(&p);
+  }
+  std::vector<Eigen::Vector2d> est, ref;
+  size_t j = 0;
+  for (const TruthPoint& t : truth) {
+    if (v.empty() || t.time_us < v.front()->time_us || t.time_us > v.back()->time_us) continue;
+    while (j + 1 < v.size() && v[j + 1]->time_us < t.time_us) ++j;
+    const CartPose& a = *v[j];
+    const CartPose& b = j + 1 < v.size() ? *v[j + 1] : a;
+    const double span = static_cast<double>(b.time_us - a.time_us);
+    const double w = span > 0 ? static_cast<double>(t.time_us - a.time_us) / span : 0.0;
+    est.emplace_back(a.x_m + w * (b.x_m - a.x_m), a.y_m + w * (b.y_m - a.y_m));
+    ref.emplace_back(t.x_m, t.y_m);
+  }
+  if (est.empty()) return;
+  double th = 0.0;
+  if (!truth_has_heading) {  // the rotation about the start that best maps est onto ref
+    double sc = 0, ss = 0;
+    for (size_t i = 0; i < est.size(); ++i)
+      sc += est[i].dot(ref[i]), ss += est[i].x() * ref[i].y() - est[i].y() * ref[i].x();
+    th = std::atan2(ss, sc);
+    mr.rotation_deg = th * 180.0 / 3.14159265358979323846;
+  }
+  const Eigen::Matrix2d r = Eigen::Rotation2Dd(th).toRotationMatrix();
+  double sum = 0;
+  for (size_t i = 0; i < est.size(); ++i) sum += (r * est[i] - ref[i]).squaredNorm();
+  mr.rms_err_m = std::sqrt(sum / static_cast<double>(est.size()));
+  mr.end_err_m = r * est.back() - ref.back();
+}
+
+}  // namespace
+
 SessionResult evaluate(const SessionData& d, const EvalOptions& opt) {
   SessionResult res;
   res.log_path = d.log_path;
@@ -61,6 +102,7 @@ SessionResult evaluate(const SessionData& d, const EvalOptions& opt) {
   res.seed = d.seed;
   res.direction = d.direction;
   res.has_truth = !d.truth.empty();
+  res.truth_has_heading = res.has_truth && std::isfinite(d.truth.back().yaw_rad);
   const bool closed = d.closed || opt.force_closed;
   const bool straight = d.path_kind == "straight" || opt.straight_length_m > 0;
   res.kind = closed ? "closed" : straight ? "straight" : "open";
@@ -109,6 +151,7 @@ SessionResult evaluate(const SessionData& d, const EvalOptions& opt) {
       mr.return_err_pct = returnPositionErrorPct({last->x_m, last->y_m}, true_end, length);  // Eq. 7
       mr.heading_err_deg = absHeadingErrorDeg(last->yaw_rad, true_yaw);                      // Eq. 8
     }
+    if (res.has_truth && !closed) alongPath(poses, d.truth, res.truth_has_heading, mr);
     if (std::isfinite(true_dist) && true_dist > 0) mr.distance_err_pct = forwardErrorPct(last->distance_m, true_dist);
     res.methods.push_back(mr);
   }

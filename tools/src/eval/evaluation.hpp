@@ -52,6 +52,12 @@ struct MethodResult {
   double distance_err_pct = kNaN;                               ///< signed distance-travelled error
   Eigen::Vector2d end_err_m = Eigen::Vector2d::Constant(kNaN);  ///< estimated minus true end position
   double end_distance_m = kNaN;
+  /// Open paths with ground truth (a reference such as GPS; a still cart): the position error along the path, at
+  /// the reference's points inside the method's time span (the method's poses interpolated in time), m. With a
+  /// reference without heading (GROUND_TRUTH yaw NaN, e.g. GPS) the method's path is first rotated about the start
+  /// by the angle that best fits it to the reference (least squares): rotation_deg. end_err_m is then also set.
+  double rms_err_m = kNaN;
+  double rotation_deg = kNaN;  ///< the start heading so implied (reference frame from the method's), deg
 };
 
 struct SessionResult {
@@ -60,6 +66,7 @@ struct SessionResult {
   int64_t seed = -1;
   double true_length_m = kNaN;
   bool has_truth = false;
+  bool truth_has_heading = true;  ///< false: GROUND_TRUTH yaw is NaN (no heading in the reference, e.g. GPS)
   std::vector<MethodResult> methods;
   std::string note;
 };

@@ -42,15 +42,18 @@ const Stats* ours(const std::vector<GroupStats>& gs, const PaperFigure& f) {
 std::string sessionRows(const std::vector<SessionResult>& rs) {
   std::ostringstream os;
   os << "| log | scenario | seed | method | forward err % (Eq. 6) | return err % (Eq. 7) | heading err deg (Eq. 8) | "
-        "end error x, y (m) |\n|---|---|---|---|---|---|---|---|\n";
+        "end error x, y (m) | path RMS error (m) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rs) {
     for (const auto& m : r.methods) {
       // Skip methods with nothing to report (the foot methods on closed paths: straight paths only).
-      if (!m.valid || !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct))) continue;
+      if (!m.valid ||
+          !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct) || std::isfinite(m.rms_err_m)))
+        continue;
       const std::string log = r.log_path.substr(r.log_path.find_last_of('/') + 1);
       os << "| " << log << " | " << r.scenario << " | " << r.seed << " | " << methodName(m.method) << " | "
          << fmt(m.forward_err_pct) << " | " << fmt(m.return_err_pct) << " | " << fmt(m.heading_err_deg) << " | "
-         << (m.end_err_m.allFinite() ? fmt(m.end_err_m.x(), 3) + ", " + fmt(m.end_err_m.y(), 3) : "-") << " |\n";
+         << (m.end_err_m.allFinite() ? fmt(m.end_err_m.x(), 3) + ", " + fmt(m.end_err_m.y(), 3) : "-") << " | "
+         << fmt(m.rms_err_m, 3) << " |\n";
     }
   }
   return os.str();
@@ -65,6 +68,7 @@ nlohmann::json sessionsJson(const std::vector<SessionResult>& rs) {
   for (const auto& r : rs) {
     nlohmann::json j{{"log", r.log_path},        {"scenario", r.scenario},   {"seed", r.seed}, {"kind", r.kind},
                      {"direction", r.direction}, {"has_truth", r.has_truth}, {"note", r.note}};
+    j["truth_has_heading"] = r.truth_has_heading;
     j["true_length_m"] = std::isfinite(r.true_length_m) ? nlohmann::json(r.true_length_m) : nlohmann::json();
     for (const auto& m : r.methods) {
       auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
@@ -75,7 +79,9 @@ nlohmann::json sessionsJson(const std::vector<SessionResult>& rs) {
                                             {"distance_err_pct", num(m.distance_err_pct)},
                                             {"end_err_x_m", num(m.end_err_m.x())},
                                             {"end_err_y_m", num(m.end_err_m.y())},
-                                            {"end_distance_m", num(m.end_distance_m)}};
+                                            {"end_distance_m", num(m.end_distance_m)},
+                                            {"rms_err_m", num(m.rms_err_m)},
+                                            {"rotation_deg", num(m.rotation_deg)}};
     }
     a.push_back(j);
   }

@@ -15,11 +15,18 @@
 
 #include "mocart/core/odometry.hpp"
 
+#include <Eigen/Core>
+
 #include <cstdint>
+#include <iosfwd>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
+
+namespace mocart::drivers {
+struct MarkerFile;
+}  // namespace mocart::drivers
 
 namespace mocart {
 class LogReader;
@@ -106,5 +113,100 @@ Stats run(LogReader& reader, LogWriter& writer, const Robot& robot, const Option
 std::string sessionYaml(const Robot& robot, const std::string& source_log);
 /// What was imported, skipped and not decodable (several lines).
 std::string report(const Stats& s);
+
+/// A log the importer knows nothing of: every channel with its count and its messages' LCM fingerprint (the first 8
+/// bytes; "mixed" when they differ), sorted by name, for the refusal message.
+std::string listUnknownLog(const std::string& log_path);
+
+// ---- ROS 1 bags (import_bag.cpp; docs/real_data.md "The Husky bag") -------------------------------------------
+// The bag is read by tools/lib/python/mocart_rosbag_dump.py (the rosbags library, in .venv), which prints the topics
+// wanted as text lines; the conversion below turns those lines into a mocart session.
+
+/// True when the file starts with a ROS 1 bag's magic "#ROSBAG V2.0".
+bool isRosBag(const std::string& path);
+
+struct BagOptions {
+  std::string imu_topic = "/imu/data";                         ///< sensor_msgs/Imu
+  std::string odom_topic = "/husky_velocity_controller/odom";  ///< nav_msgs/Odometry (integrated wheel odometry)
+  std::string fix_topic = "/fix";                              ///< sensor_msgs/NavSatFix (the reference)
+  int imu_yaw_axis = 1;       ///< angular_velocity component that is the yaw rate: 0 x, 1 y (the Husky's), 2 z
+  double imu_yaw_sign = 1.0;  ///< +1: that component is counter-clockwise positive about up
+  std::string scenario;       ///< SESSION_INFO.scenario; "" = "rosbag/" + file name
+  /// The virtual encoder that carries the odometry's increments: 0.1 mm per count (a wheel of 1 m circumference,
+  /// 10000 counts per revolution) and a track of 1 m. Any values would do: the estimator uses the same ones.
+  WheelGeometry virtual_wheels{1.0 / 3.14159265358979323846, 1.0 / 3.14159265358979323846, 10000.0, 1.0};
+  double gps_path_step_s = 2.0;  ///< GPS path length (distance_m) summed over fixes this far apart (noise), s
+};
+
+struct BagStats {
+  std::map<std::string, std::pair<std::string, int64_t>> topics;  ///< every topic: type, messages
+  std::map<std::string, int64_t> written;                         ///< mocart channel -> messages
+  std::map<std::string, int64_t> undecodable;                     ///< topic -> messages rosbags could not read
+  int64_t no_fix = 0;             ///< NavSatFix with status -1 (no fix): not a reference point
+  int64_t stamps_held = 0;        ///< header stamps moved 1 us later to keep a stream increasing
+  double odom_path_m = 0;         ///< the odometry's path length (sum of |position increments|), m
+  double odom_turn_deg = 0;       ///< the odometry's heading change, deg (CCW positive)
+  double odom_lateral_max_m = 0;  ///< largest sideways step of the odometry (0 for a skid-steer model), m
+  double odom_backward_m = 0;     ///< distance the odometry moved backwards (negative forward steps), m
+  double gyro_turn_deg = 0;       ///< the yaw rate as imported, integrated over the bag (bias included), deg
+  double gps_path_m = 0;          ///< GPS path length at gps_path_step_s, m
+  double gps_path_all_m = 0;      ///< GPS path length fix to fix (inflated by its noise), m
+  double gps_gap_m = 0;           ///< GPS end minus the start point, m
+  double stamp_lag_median_ms[3] = {0, 0, 0};  ///< receive - header.stamp, imu / odom / fix, ms
+  bool complete = false;                      ///< the dump ended with its D line
+};
+
+/// Reads the dump's lines (mocart_rosbag_dump.py) and writes the session (ENCODERS from the odometry, GYRO, the GPS
+/// as GROUND_TRUTH with yaw NaN, SESSION_INFO at the start and the end) into writer, which it closes. Throws
+/// InputError when a wanted topic is missing or a line is malformed (with its line number).
+BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& opt, const std::string& source);
+/// Runs `python script bag --imu T --odom T --fix T` and returns its standard output (the dump). Throws InputError
+/// with the script's exit status when it fails (its stderr passes through: the reason, e.g. rosbags not installed).
+std::string dumpBag(const std::string& python, const std::string& script, const std::string& bag,
+                    const BagOptions& opt);
+/// The session file: the virtual wheels in `cart:`, `estimator.inputs: [encoders, gyro]`.
+std::string bagSessionYaml(const BagOptions& opt, const std::string& source);
+std::string bagReport(const BagStats& s, const BagOptions& opt);
+// ---- Marker files as MOCAP sessions (import_markers.cpp; docs/real_data.md "Marker files") ---------------------
+
+/// Frame 0 of a marker file (which carries no date) is written at this utime (2017-07-14), us.
+constexpr int64_t kMarkerFileStartUtime = 1500000000000000LL;
+
+struct MarkerImportOptions {
+  std::string up = "auto";       ///< the file's up axis: x|y|z|-x|-y|-z; auto: z (C3D), y (TRC: OpenSim's Y up)
+  std::string forward = "auto";  ///< the cart's x: an axis, or "walk" (the feet's overall motion, horizontal);
+                                 ///< auto: walk (C3D: overground walks), x (TRC: OpenSim's X = direction of travel)
+  std::vector<std::string> left, right;  ///< foot markers (heel first); empty: a known set found in the file
+  double stance_margin_m = -1;           ///< stance height = lowest foot marker + this; < 0: 0.015 (C3D), 0.05 (TRC)
+  bool still = false;                    ///< the cart stood still: GROUND_TRUTH at rest (0, 0, 0) at every frame
+  std::string scenario;                  ///< SESSION_INFO.scenario; "" = "markers/" + file name
+};
+
+struct MarkerImportStats {
+  std::string format;  ///< c3d | trc
+  double rate_hz = 0;
+  std::string units;
+  int64_t frames = 0, markers = 0, visible = 0, occluded = 0;
+  std::vector<std::string> left, right;  ///< the foot markers used
+  std::string feet_source;               ///< "--left/--right" or the known set's name
+  double stance_max_height_m = 0;
+  double walk_yaw_deg = 0;  ///< the rotation about up applied for forward = walk, deg
+  Eigen::Matrix3d to_cart = Eigen::Matrix3d::Identity();
+  std::map<std::string, int64_t> written;
+  int64_t events = 0;  ///< gait events in the file (not imported: listed)
+};
+
+/// The rotation from the file's axes to the cart frame (x forward, z up) for up and forward axis names ("walk" and
+/// "auto" are resolved before). Throws ConfigError for an unknown name or parallel axes.
+Eigen::Matrix3d axesToCart(const std::string& up, const std::string& forward);
+/// Imports a marker file (already read: drivers::readC3d / readTrc) into writer (closed). format: c3d | trc.
+MarkerImportStats importMarkers(const drivers::MarkerFile& f, const std::string& format, LogWriter& writer,
+                                const MarkerImportOptions& opt, const std::string& source);
+/// The session file: inputs [mocap], the foot markers and stance height (estimator.foot).
+std::string markerSessionYaml(const MarkerImportStats& s, const std::string& source);
+std::string markerReport(const MarkerImportStats& s);
+
+/// WGS84 latitude/longitude (deg) to east/north (m) in the plane tangent at (lat0, lon0) (exact enough over km).
+void toEastNorth(double lat_deg, double lon_deg, double lat0_deg, double lon0_deg, double* east_m, double* north_m);
 
 }  // namespace mocart::tools::import
