@@ -25,3 +25,7 @@ endforeach()
 add_test(NAME unit.cart_file COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_cartfile
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
 set_tests_properties(unit.cart_file PROPERTIES LABELS tools ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/cart")
+# Foreign logs in (H-FOREIGN): a ROS 1 bag, C3D walks and an unknown LCM log through mocart-import, -offline, -eval.
+add_test(NAME integration.foreign_logs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_logs.sh)
+set_tests_properties(integration.foreign_logs PROPERTIES LABELS integration TIMEOUT 120
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# Given logs from outside mocart (the Husky ROS 1 bag copied into tests/data, BSD-3; the Qualisys C3D walk in
+# tests/data, MIT; walk.c3d from ../shared/data when present; an LCM log of channels nobody here knows), when each goes
+# mocart-import -> mocart-offline -> mocart-eval, then the Husky session scores every valid method against the GPS
+# (end and path RMS error, the odometry re-integrated to its own figures), the C3D walks' apparent cart motion equals
+# mocart-eval's in-process real-data figure, and the unknown log is listed and refused (exit 3). No bus: no netns.
+source "$(dirname "$0")/lib.sh"
+PY="$ROOT/.venv/bin/python"
+json() {  # summary.json python-expression -> value
+  "$PY" -c "import json,sys; s=json.load(open(sys.argv[1])); print($2)" "$1"
+}
+near() {  # value expected tolerance what
+  awk -v v="$1" -v e="$2" -v t="$3" 'BEGIN { d = v - e; if (d < 0) d = -d; exit !(d <= t) }' ||
+    fail "$4: $1, expected $2 +- $3"
+}
+
+# 1. The Husky bag (395 s, 16806 messages).
+BAG="$ROOT/tests/data/husky/test1.bag"
+if ! "$PY" -c "import rosbags" 2> /dev/null; then
+  echo "skip: the rosbags library is not installed in .venv (scripts/requirements.txt pins rosbags 0.11.9): no bag test"
+else
+  "$BIN/mocart-import" "$BAG" -o husky.lcmlog --session husky.yaml 2> import.txt || { cat import.txt; fail "bag import"; }
+  for ch in "ENCODERS 3952" "GYRO 11865" "GROUND_TRUTH 989"; do
+    set -- $ch; [[ "$(count husky.lcmlog "$1")" == "$2" ]] || fail "husky: $1 $(count husky.lcmlog "$1"), expected $2"
+  done
+  grep -q "imported /imu/data sensor_msgs/msg/Imu 11865" import.txt || { cat import.txt; fail "topic list"; }
+  "$BIN/mocart-offline" husky.lcmlog -o est.lcmlog --config husky.yaml 2> offline.txt || { cat offline.txt; fail "offline"; }
+  "$BIN/mocart-eval" est.lcmlog --report rep > eval.txt 2>&1 || { cat eval.txt; fail "eval"; }
+  S=rep/summary.json
+  M='s["protocol_sessions"][0]["methods"]'
+  # The odometry method re-integrates the robot's odometry: its path length (358.797 m) and the GPS's.
+  near "$(json $S "$M['odom']['end_distance_m']")" 358.79 0.02 "odom distance (the odometry's path 358.797 m)"
+  near "$(json $S "s['protocol_sessions'][0]['true_length_m']")" 357.0 1.0 "GPS path length (fixes 2 s apart)"
+  [[ "$(json $S "s['protocol_sessions'][0]['truth_has_heading']")" == False ]] || fail "GPS reference has a heading?"
+  # Against the GPS, each path rotated about the start onto it (no heading in the reference).
+  near "$(json $S "$M['odom']['rms_err_m']")" 8.36 0.1 "odom path RMS error vs GPS"
+  near "$(json $S "abs(complex($M['odom']['end_err_x_m'], $M['odom']['end_err_y_m']))")" 17.47 0.1 "odom end error"
+  near "$(json $S "$M['odom']['rotation_deg']")" 116.2 0.5 "odom start heading implied (ENU)"
+  near "$(json $S "$M['fused']['rms_err_m']")" 10.81 0.2 "fused path RMS error vs GPS"
+  near "$(json $S "abs(complex($M['fused']['end_err_x_m'], $M['fused']['end_err_y_m']))")" 18.07 0.2 "fused end error"
+  # The gyro method needs a standstill at the start for its bias; the bag starts moving (0.18 m/s): never valid.
+  [[ "$(json $S "$M['gyro']['valid']")" == False ]] || fail "gyro method valid without a start standstill"
+  grep -q "gyro           no valid pose" eval.txt || { cat eval.txt; fail "eval does not say the gyro method has no pose"; }
+  pass "Husky bag: 3952 odometry, 11865 IMU, 989 GPS imported; odom 358.79 m, vs GPS end $(json $S "round(abs(complex($M['odom']['end_err_x_m'], $M['odom']['end_err_y_m'])),2)") m, RMS $(json $S "round($M['odom']['rms_err_m'],2)") m"
+fi
+
+# 2. C3D walks with the cart still: the log path agrees with mocart-eval's in-process real-data figures.
+c3d_agrees() {  # file dataset-name-in-real-data
+  local f="$1" name="$2" stem; stem="$(basename "$f" .c3d)"
+  "$BIN/mocart-import" "$f" -o "$stem.lcmlog" --session "$stem.yaml" --still 2> "$stem.import" || { cat "$stem.import"; fail "import $f"; }
+  "$BIN/mocart-offline" "$stem.lcmlog" -o "${stem}_est.lcmlog" --config "$stem.yaml" 2> /dev/null || fail "offline $f"
+  "$BIN/mocart-eval" "${stem}_est.lcmlog" --report "rep_$stem" > /dev/null 2>&1 || fail "eval $f"
+  for m in foot_raw foot foot_smoothed; do
+    local logd ref
+    logd="$(json "rep_$stem/summary.json" "s['protocol_sessions'][0]['methods']['$m']['end_distance_m']")"
+    ref="$(json real/summary.json "[f['value'] for sec in s['real_data'] for f in sec['figures'] if f['dataset'] == '$name' and f['method'] == '$m' and 'apparent' in f['metric']][0]")"
+    near "$logd" "$ref" 0.0005 "$name $m apparent motion, log path vs in-process"
+  done
+  pass "$name: apparent cart motion through import/offline/eval = in-process (raw $(json "rep_$stem/summary.json" "round(s['protocol_sessions'][0]['methods']['foot_raw']['end_distance_m'],4)") m, filter $(json "rep_$stem/summary.json" "round(s['protocol_sessions'][0]['methods']['foot']['end_distance_m'],4)") m)"
+}
+DATA="$ROOT/tests/data"
+[[ -n "$SHARED_DATA" ]] && DATA="$SHARED_DATA"
+"$BIN/mocart-eval" --real-data "$DATA" --report real > /dev/null 2>&1 || fail "mocart-eval --real-data $DATA"
+c3d_agrees "$ROOT/tests/data/c3d/Qualisys.c3d" c3d/Qualisys.c3d
+if [[ -n "$SHARED_DATA" ]] && unzip -o -q "$SHARED_DATA/c3d/walk.c3d.zip" walk.c3d -d . 2> /dev/null; then
+  c3d_agrees "$WORK/walk.c3d" c3d/walk.c3d.zip
+else
+  echo "skip: walk.c3d (../shared/data absent or no unzip)"
+fi
+
+# 3. An LCM log of channels mocart-import does not know: listed with counts and fingerprints, refused.
+"$PY" - <<'PY'
+import lcm, struct
+log = lcm.EventLog("unknown.lcmlog", "w", overwrite=True)
+for i in range(5):
+    log.write_event(1000000 + i * 1000, "WEATHER", struct.pack(">Qd", 0x1122334455667788, 20.5 + i))
+for i in range(3):
+    log.write_event(1000500 + i * 1000, "ARM_STATE", struct.pack(">Qi", 0x0102030405060708, i))
+log.close()
+PY
+set +e; "$BIN/mocart-import" unknown.lcmlog -o u.lcmlog 2> unknown.txt; rc=$?; set -e
+[[ $rc == 3 ]] || { cat unknown.txt; fail "unknown log: exit $rc, expected 3 (input not what was expected)"; }
+grep -q "WEATHER 5 messages, fingerprint 1122334455667788" unknown.txt || { cat unknown.txt; fail "WEATHER not listed"; }
+grep -q "ARM_STATE 3 messages, fingerprint 0102030405060708" unknown.txt || { cat unknown.txt; fail "ARM_STATE not listed"; }
+grep -q "none of which mocart-import knows" unknown.txt || fail "no refusal sentence"
+pass "unknown LCM log: 2 channels listed with counts and fingerprints, refused (exit 3)"
