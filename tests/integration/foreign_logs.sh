@@ -41,7 +41,17 @@ else
   # The gyro method needs a standstill at the start for its bias; the bag starts moving (0.18 m/s): never valid.
   [[ "$(json $S "$M['gyro']['valid']")" == False ]] || fail "gyro method valid without a start standstill"
   grep -q "gyro           no valid pose" eval.txt || { cat eval.txt; fail "eval does not say the gyro method has no pose"; }
-  pass "Husky bag: 3952 odometry, 11865 IMU, 989 GPS imported; odom 358.79 m, vs GPS end $(json $S "round(abs(complex($M['odom']['end_err_x_m'], $M['odom']['end_err_y_m'])),2)") m, RMS $(json $S "round($M['odom']['rms_err_m'],2)") m"
+  # From the standstill at 236.6-246.2 s (--from-s 236): the gyro method has its bias and is scored (130 m).
+  "$BIN/mocart-import" "$BAG" -o h2.lcmlog --session h2.yaml --from-s 236 2> import2.txt || { cat import2.txt; fail "--from-s"; }
+  grep -q "before --from-s 236 s: 10034 messages left out" import2.txt || { cat import2.txt; fail "--from-s count"; }
+  "$BIN/mocart-offline" h2.lcmlog -o est2.lcmlog --config h2.yaml 2> /dev/null || fail "offline --from-s"
+  "$BIN/mocart-eval" est2.lcmlog --report rep2 > /dev/null 2>&1 || fail "eval --from-s"
+  S2=rep2/summary.json
+  near "$(json $S2 "$M['odom']['end_distance_m']")" 129.99 0.02 "odom distance from 236 s"
+  near "$(json $S2 "$M['gyro']['rms_err_m']")" 2.29 0.1 "gyro path RMS error vs GPS from 236 s"
+  near "$(json $S2 "abs(complex($M['gyro']['end_err_x_m'], $M['gyro']['end_err_y_m']))")" 6.38 0.1 "gyro end error from 236 s"
+  near "$(json $S2 "$M['odom']['rms_err_m']")" 2.69 0.1 "odom path RMS error vs GPS from 236 s"
+  pass "Husky bag: 3952 odometry, 11865 IMU, 989 GPS imported; odom 358.79 m, vs GPS end $(json $S "round(abs(complex($M['odom']['end_err_x_m'], $M['odom']['end_err_y_m'])),2)") m, RMS $(json $S "round($M['odom']['rms_err_m'],2)") m; from the 236 s standstill gyro RMS $(json $S2 "round($M['gyro']['rms_err_m'],2)") m vs odom $(json $S2 "round($M['odom']['rms_err_m'],2)") m"
 fi
 
 # 2. C3D walks with the cart still: the log path agrees with mocart-eval's in-process real-data figures.

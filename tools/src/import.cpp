@@ -55,6 +55,10 @@ int main(int argc, char** argv) {
   g_bag->add_option("--imu-yaw-sign", bag.imu_yaw_sign, "+1 or -1: sign making that component CCW about up")
       ->check(CLI::IsMember({-1.0, 1.0}))
       ->capture_default_str();
+  g_bag
+      ->add_option("--from-s", bag.from_s,
+                   "import from this many seconds after the bag's start (e.g. a standstill, for the gyro's bias)")
+      ->check(CLI::NonNegativeNumber);
   auto* g_mk = app.add_option_group("marker file");
   g_mk->add_option("--up", mk.up, "the file's up axis: x|y|z|-x|-y|-z (auto: z for C3D, y for TRC)")
       ->capture_default_str();

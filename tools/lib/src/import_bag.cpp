@@ -133,6 +133,18 @@ BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& 
     }
   }
   if (!st.complete) throw InputError(source + ": the bag dump ended early (no D line): the reader failed");
+  if (opt.from_s > 0) {
+    int64_t first = std::numeric_limits<int64_t>::max();
+    for (const auto* v : {&imu, &odom, &fix}) {
+      if (!v->empty()) first = std::min(first, v->front().recv_ns);
+    }
+    const int64_t from = first + static_cast<int64_t>(std::llround(opt.from_s * 1e9));
+    for (auto* v : {&imu, &odom, &fix}) {
+      const auto keep = std::stable_partition(v->begin(), v->end(), [&](const Rec& r) { return r.stamp_ns >= from; });
+      st.before_from += static_cast<int64_t>(v->end() - keep);
+      v->erase(keep, v->end());
+    }
+  }
   if (!st.topics.count(opt.odom_topic) || odom.size() < 2) {
     throw InputError(source + ": topic " + opt.odom_topic +
                      " (nav_msgs/Odometry) is missing or has fewer than 2 messages: nothing to carry the distance");
@@ -320,6 +332,7 @@ std::string bagReport(const BagStats& s, const BagOptions& opt) {
   }
   for (const auto& [c, n] : s.written) o << "  wrote " << c << " " << n << "\n";
   for (const auto& [t, n] : s.undecodable) o << "  undecodable " << t << " " << n << " (rosbags could not read them)\n";
+  if (s.before_from) o << "  before --from-s " << opt.from_s << " s: " << s.before_from << " messages left out\n";
   if (s.no_fix) o << "  GPS without a fix (status -1): " << s.no_fix << " skipped\n";
   std::snprintf(
       b, sizeof b,

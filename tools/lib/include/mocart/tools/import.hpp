@@ -136,6 +136,9 @@ struct BagOptions {
   /// 10000 counts per revolution) and a track of 1 m. Any values would do: the estimator uses the same ones.
   WheelGeometry virtual_wheels{1.0 / 3.14159265358979323846, 1.0 / 3.14159265358979323846, 10000.0, 1.0};
   double gps_path_step_s = 2.0;  ///< GPS path length (distance_m) summed over fixes this far apart (noise), s
+  /// Import only messages whose header.stamp is at least this long after the bag's first receive time, s: to start
+  /// at a standstill (the gyro method measures its bias at the start: the Husky stands still from 236.6 to 246.2 s).
+  double from_s = 0.0;
 };
 
 struct BagStats {
@@ -143,6 +146,7 @@ struct BagStats {
   std::map<std::string, int64_t> written;                         ///< mocart channel -> messages
   std::map<std::string, int64_t> undecodable;                     ///< topic -> messages rosbags could not read
   int64_t no_fix = 0;             ///< NavSatFix with status -1 (no fix): not a reference point
+  int64_t before_from = 0;        ///< messages before BagOptions::from_s: left out
   int64_t stamps_held = 0;        ///< header stamps moved 1 us later to keep a stream increasing
   double odom_path_m = 0;         ///< the odometry's path length (sum of |position increments|), m
   double odom_turn_deg = 0;       ///< the odometry's heading change, deg (CCW positive)
