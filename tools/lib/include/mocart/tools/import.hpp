@@ -1,9 +1,11 @@
-// mocart-import's logic: a foreign robot's LCM log (shared/data/MANIFEST.md: the UMich MBot 2017 with OptiTrack, the
-// Maebot 2016) turned into a mocart session: ENCODERS, GYRO, GROUND_TRUTH (OptiTrack only), SESSION_INFO, and a
-// session file with the robot's nominal geometry. The foreign types are read field by field from their bytes with
-// the checks of mocart's own wire check (fingerprint, exact length: never a length the bytes claim), not with
-// generated code. Every channel not imported is counted, every message that does not decode is counted with its
-// reason; nothing is dropped silently.
+// mocart-import's logic: a log recorded outside mocart turned into a mocart session (docs/real_data.md, "What
+// mocart-import reads"): a foreign robot's LCM log (shared/data/MANIFEST.md: the UMich MBot 2017 with OptiTrack, the
+// Maebot 2016): ENCODERS, GYRO, GROUND_TRUTH (OptiTrack only), SESSION_INFO, and a session file with the robot's
+// nominal geometry; a ROS 1 bag (below: the Husky's odometry as a virtual encoder, IMU, GPS); a C3D or TRC marker file
+// as MOCAP frames (below); any other LCM log is listed (listUnknownLog) and refused. The foreign LCM types are read
+// field by field from their bytes with the checks of mocart's own wire check (fingerprint, exact length: never a
+// length the bytes claim), not with generated code. Every channel not imported is counted, every message that does
+// not decode is counted with its reason; nothing is dropped silently.
 //
 // Stamps (docs/real_data.md): the robots stamp ENCODERS and IMU with their own clock, 100-300 ms off the log's
 // receive time, so a sample's utime is its device time mapped to the log's clock by a PassiveClockMap (the lowest
