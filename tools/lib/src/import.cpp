@@ -11,6 +11,7 @@
 #include <mocart/gyro_t.hpp>
 #include <mocart/session_info_t.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -354,6 +355,9 @@ std::string listUnknownLog(const std::string& log_path) {
     o << "  " << name << " " << c.n << " messages, fingerprint " << (c.mixed ? "mixed" : b) << "\n";
   }
   if (!r.damageReport().empty()) o << "  input damage: " << r.damageReport() << "\n";
+  const bool ours = !chans.empty() &&
+                    std::all_of(chans.begin(), chans.end(), [](const auto& c) { return channels::isMocart(c.first); });
+  if (ours) o << "  every channel is mocart's own: this is already a mocart session log (run mocart-offline on it)\n";
   return o.str();
 }
 
