@@ -97,6 +97,10 @@ TEST(ImportBag, DumpToVirtualEncoderAndGps) {
   EXPECT_EQ(st.no_fix, 1);
   EXPECT_EQ(st.undecodable.at("/fix"), 1);
   EXPECT_EQ(st.topics.at("/cmd_vel").second, 7);  // listed, not imported
+  const std::string rep = import::bagReport(st, import::BagOptions{});
+  EXPECT_NE(rep.find("skipped  /cmd_vel geometry_msgs/msg/Twist 7 (not imported)"), std::string::npos) << rep;
+  EXPECT_NE(rep.find("undecodable /fix 1"), std::string::npos) << rep;
+  EXPECT_NE(rep.find("GPS without a fix (status -1): 1 skipped"), std::string::npos) << rep;
   EXPECT_NEAR(st.odom_turn_deg, 90.0, 1e-9);
   EXPECT_NEAR(st.odom_path_m, 2 * radius * std::sin(kPi / 400) * 100, 1e-9);  // the chords
   EXPECT_LT(st.odom_lateral_max_m, 1e-9);
