@@ -54,6 +54,17 @@ else
   pass "Husky bag: 3952 odometry, 11865 IMU, 989 GPS imported; odom 358.79 m, vs GPS end $(json $S "round(abs(complex($M['odom']['end_err_x_m'], $M['odom']['end_err_y_m'])),2)") m, RMS $(json $S "round($M['odom']['rms_err_m'],2)") m; from the 236 s standstill gyro RMS $(json $S2 "round($M['gyro']['rms_err_m'],2)") m vs odom $(json $S2 "round($M['odom']['rms_err_m'],2)") m"
 fi
 
+# A python without rosbags: the import says so and exits 3 (input not readable here), no guess.
+NOROS="$(command -v python3 || true)"
+if [[ -n "$NOROS" ]] && ! "$NOROS" -c "import rosbags" 2> /dev/null; then
+  set +e; MOCART_PYTHON="$NOROS" "$BIN/mocart-import" "$BAG" -o none.lcmlog 2> noros.txt; rc=$?; set -e
+  [[ $rc == 3 ]] || { cat noros.txt; fail "bag without rosbags: exit $rc, expected 3"; }
+  grep -q "the rosbags library is not installed" noros.txt || { cat noros.txt; fail "no reason given without rosbags"; }
+  pass "bag with a python that lacks rosbags: refused with the reason (exit 3)"
+else
+  echo "skip: no python3 without rosbags on PATH to check the refusal"
+fi
+
 # 2. C3D walks with the cart still: the log path agrees with mocart-eval's in-process real-data figures.
 c3d_agrees() {  # file dataset-name-in-real-data
   local f="$1" name="$2" stem; stem="$(basename "$f" .c3d)"
@@ -76,6 +87,24 @@ if [[ -n "$SHARED_DATA" ]] && unzip -o -q "$SHARED_DATA/c3d/walk.c3d.zip" walk.c
   c3d_agrees "$WORK/walk.c3d" c3d/walk.c3d.zip
 else
   echo "skip: walk.c3d (../shared/data absent or no unzip)"
+fi
+
+# The treadmill TRC (reference only, read in place): OpenSim's Y up / X forward by default; the foot_raw distance over
+# the file's 2.5 s is the in-process raw belt speed (real_foot: (last - first) / duration).
+TRC="${SHARED_DATA:-/nonexistent}/trc/subject01_walk1_treadmill_walk.trc"
+if [[ -f "$TRC" ]]; then
+  "$BIN/mocart-import" "$TRC" -o trc.lcmlog --session trc.yaml 2> trc.import || { cat trc.import; fail "import TRC"; }
+  "$BIN/mocart-offline" trc.lcmlog -o trc_est.lcmlog --config trc.yaml 2> /dev/null || fail "offline TRC"
+  PYTHONPATH="$ROOT/build/lcmtypes/gen" "$PY" - > trc.speed <<'PY'
+import lcm, mocart
+ps = [mocart.cart_pose_t.decode(e.data) for e in lcm.EventLog("trc_est.lcmlog", "r") if e.channel == "CART_POSE_FOOT_RAW"]
+print("%.6f" % ((ps[-1].distance_m - ps[0].distance_m) / ((ps[-1].utime - ps[0].utime) * 1e-6)))
+PY
+  ref="$(json real/summary.json "[f['value'] for sec in s['real_data'] for f in sec['figures'] if f['dataset'].startswith('trc/') and f['method'] == 'foot_raw'][0]")"
+  near "$(cat trc.speed)" "$ref" 0.0005 "TRC raw belt speed, log path vs in-process"
+  pass "treadmill TRC: raw belt speed through import/offline $(cat trc.speed) m/s = in-process"
+else
+  echo "skip: the treadmill TRC (reference only) is not here"
 fi
 
 # 3. An LCM log of channels mocart-import does not know: listed with counts and fingerprints, refused.
