@@ -29,3 +29,7 @@ set_tests_properties(unit.cart_file PROPERTIES LABELS tools ENVIRONMENT "PYTHONP
 add_test(NAME integration.foreign_logs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_logs.sh)
 set_tests_properties(integration.foreign_logs PROPERTIES LABELS integration TIMEOUT 120
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+# mocart-export's files read back by the readers users run (ezc3d, c3d, OpenSim, evo: the venv's pinned packages).
+add_test(NAME integration.export_readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_readers.sh)
+set_tests_properties(integration.export_readers PROPERTIES LABELS integration TIMEOUT 120
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")

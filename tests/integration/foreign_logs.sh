@@ -33,10 +33,10 @@ else
   near "$(json $S "s['protocol_sessions'][0]['true_length_m']")" 357.0 1.0 "GPS path length (fixes 2 s apart)"
   [[ "$(json $S "s['protocol_sessions'][0]['truth_has_heading']")" == False ]] || fail "GPS reference has a heading?"
   # Against the GPS, each path rotated about the start onto it (no heading in the reference).
-  near "$(json $S "$M['odom']['rms_err_m']")" 8.36 0.1 "odom path RMS error vs GPS"
+  near "$(json $S "$M['odom']['rms_position_err_m']")" 8.36 0.1 "odom path RMS error vs GPS"
   near "$(json $S "abs(complex($M['odom']['end_err_x_m'], $M['odom']['end_err_y_m']))")" 17.47 0.1 "odom end error"
   near "$(json $S "$M['odom']['rotation_deg']")" 116.2 0.5 "odom start heading implied (ENU)"
-  near "$(json $S "$M['fused']['rms_err_m']")" 10.81 0.2 "fused path RMS error vs GPS"
+  near "$(json $S "$M['fused']['rms_position_err_m']")" 10.81 0.2 "fused path RMS error vs GPS"
   near "$(json $S "abs(complex($M['fused']['end_err_x_m'], $M['fused']['end_err_y_m']))")" 18.07 0.2 "fused end error"
   # The gyro method needs a standstill at the start for its bias; the bag starts moving (0.18 m/s): never valid.
   [[ "$(json $S "$M['gyro']['valid']")" == False ]] || fail "gyro method valid without a start standstill"
@@ -48,10 +48,10 @@ else
   "$BIN/mocart-eval" est2.lcmlog --report rep2 > /dev/null 2>&1 || fail "eval --from-s"
   S2=rep2/summary.json
   near "$(json $S2 "$M['odom']['end_distance_m']")" 129.99 0.02 "odom distance from 236 s"
-  near "$(json $S2 "$M['gyro']['rms_err_m']")" 2.29 0.1 "gyro path RMS error vs GPS from 236 s"
+  near "$(json $S2 "$M['gyro']['rms_position_err_m']")" 2.29 0.1 "gyro path RMS error vs GPS from 236 s"
   near "$(json $S2 "abs(complex($M['gyro']['end_err_x_m'], $M['gyro']['end_err_y_m']))")" 6.38 0.1 "gyro end error from 236 s"
-  near "$(json $S2 "$M['odom']['rms_err_m']")" 2.69 0.1 "odom path RMS error vs GPS from 236 s"
-  pass "Husky bag: 3952 odometry, 11865 IMU, 989 GPS imported; odom 358.79 m, vs GPS end $(json $S "round(abs(complex($M['odom']['end_err_x_m'], $M['odom']['end_err_y_m'])),2)") m, RMS $(json $S "round($M['odom']['rms_err_m'],2)") m; from the 236 s standstill gyro RMS $(json $S2 "round($M['gyro']['rms_err_m'],2)") m vs odom $(json $S2 "round($M['odom']['rms_err_m'],2)") m"
+  near "$(json $S2 "$M['odom']['rms_position_err_m']")" 2.69 0.1 "odom path RMS error vs GPS from 236 s"
+  pass "Husky bag: 3952 odometry, 11865 IMU, 989 GPS imported; odom 358.79 m, vs GPS end $(json $S "round(abs(complex($M['odom']['end_err_x_m'], $M['odom']['end_err_y_m'])),2)") m, RMS $(json $S "round($M['odom']['rms_position_err_m'],2)") m; from the 236 s standstill gyro RMS $(json $S2 "round($M['gyro']['rms_position_err_m'],2)") m vs odom $(json $S2 "round($M['odom']['rms_position_err_m'],2)") m"
 fi
 
 # A python without rosbags: the import says so and exits 3 (input not readable here), no guess.

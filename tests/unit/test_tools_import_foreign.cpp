@@ -201,7 +201,8 @@ TEST(ImportBag, HuskyBagThroughTheEstimator) {
   EXPECT_FALSE(res.truth_has_heading);
   for (const auto& m : res.methods) {
     if (m.method != Method::kOdom) continue;
-    EXPECT_NEAR(m.rms_err_m, 8.36, 0.05);
+    EXPECT_NEAR(m.rms_position_err_m, 8.36, 0.05);
+    EXPECT_EQ(m.aligned_pairs, 989);  // every fix is inside the odometry method's time span
     EXPECT_NEAR(m.end_err_m.norm(), 17.47, 0.05);
     EXPECT_NEAR(m.rotation_deg, 116.2, 0.2);
   }
@@ -314,8 +315,8 @@ TEST(EvalReference, HeadinglessReferenceIsAlignedAboutTheStart) {
   ASSERT_EQ(res.methods.size(), 1u);
   const auto& m = res.methods[0];
   EXPECT_FALSE(res.truth_has_heading);
-  EXPECT_NEAR(m.rotation_deg, 30.0, 0.5);                 // the last point's 0.3 m error turns the fit a little
-  EXPECT_NEAR(m.end_err_m.norm(), 0.3, 0.05);             // the reference's last point is 0.3 m off the path
-  EXPECT_NEAR(m.rms_err_m, 0.3 / std::sqrt(11.0), 0.03);  // one point in 11 off by 0.3 m
+  EXPECT_NEAR(m.rotation_deg, 30.0, 0.5);      // the last point's 0.3 m error turns the fit a little
+  EXPECT_NEAR(m.end_err_m.norm(), 0.3, 0.05);  // the reference's last point is 0.3 m off the path
+  EXPECT_NEAR(m.rms_position_err_m, 0.3 / std::sqrt(11.0), 0.03);  // one point in 11 off by 0.3 m
   EXPECT_TRUE(std::isnan(m.heading_err_deg));
 }

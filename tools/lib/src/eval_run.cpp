@@ -87,48 +87,44 @@ mocart::eval::ReportInput run(const Request& req) {
   return in;
 }
 
-std::string summary(const mocart::eval::ReportInput& in) {
-  std::string o;
-  for (const auto& r : in.live) {
-    o += "live session " + r.scenario + " (" + r.log_path + "):\n";
-    for (const auto& m : r.methods) {
-      if (!m.valid || !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct))) continue;
-      char b[256];
-      std::snprintf(b, sizeof(b), "  %-9s forward err %7.2f %%  return err %6.2f %%  heading err %6.2f deg\n",
-                    methodName(m.method), m.forward_err_pct, m.return_err_pct, m.heading_err_deg);
+namespace {
+/// One session's figures per method: Eq. 6-8 and, against GROUND_TRUTH, the position error along the path.
+std::string sessionLines(const std::string& what, const SessionResult& r) {
+  std::string o = what + " " + r.scenario + " (" + r.log_path + "):\n";
+  if (r.has_truth && !r.truth_has_heading) {
+    o += "  (the reference has no heading: each path rotated about the start onto it, poses interpolated to it)\n";
+  }
+  for (const auto& m : r.methods) {
+    char b[320];
+    if (!m.valid && r.has_truth) {
+      std::snprintf(b, sizeof(b), "  %-14s no valid pose in the session (nothing to score)\n", methodName(m.method));
+      o += b;
+      continue;
+    }
+    if (!m.valid ||
+        !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct) || std::isfinite(m.rms_position_err_m)))
+      continue;
+    std::snprintf(b, sizeof(b),
+                  "  %-14s forward err %7.2f %%  return err %6.2f %%  heading err %6.2f deg  position err RMS %.4f m, "
+                  "end %.4f m (%lld pairs)",
+                  methodName(m.method), m.forward_err_pct, m.return_err_pct, m.heading_err_deg, m.rms_position_err_m,
+                  m.end_point_err_m, static_cast<long long>(m.aligned_pairs));
+    o += b;
+    if (std::isfinite(m.rotation_deg)) {
+      std::snprintf(b, sizeof(b), ", rotated %+.2f deg", m.rotation_deg);
       o += b;
     }
+    o += "\n";
   }
-  // Open paths against a reference (GPS, a still cart): end and along-path errors.
-  for (const auto* group : {&in.live, &in.protocol}) {
-    for (const auto& r : *group) {
-      if (!r.has_truth || r.kind != "open") continue;
-      o += "session " + r.scenario + " (" + r.log_path + "), open path against its reference" +
-           (r.truth_has_heading ? "" : " (no heading in it: each path rotated about the start onto it)") + ":\n";
-      for (const auto& m : r.methods) {
-        char b[256];
-        if (!m.valid) {
-          std::snprintf(b, sizeof(b), "  %-14s no valid pose in the session (nothing to score)\n",
-                        methodName(m.method));
-          o += b;
-          continue;
-        }
-        if (!std::isfinite(m.rms_err_m)) continue;
-        std::snprintf(b, sizeof(b), "  %-14s end err %8.3f m  path RMS err %8.3f m  distance %9.3f m",
-                      methodName(m.method), m.end_err_m.norm(), m.rms_err_m, m.end_distance_m);
-        o += b;
-        if (std::isfinite(m.distance_err_pct)) {
-          std::snprintf(b, sizeof(b), " (%+.2f %% of the reference's)", m.distance_err_pct);
-          o += b;
-        }
-        if (std::isfinite(m.rotation_deg)) {
-          std::snprintf(b, sizeof(b), "  rotation %+.2f deg", m.rotation_deg);
-          o += b;
-        }
-        o += "\n";
-      }
-    }
-  }
+  return o;
+}
+}  // namespace
+
+std::string summary(const mocart::eval::ReportInput& in) {
+  std::string o;
+  for (const auto& r : in.live) o += sessionLines("live session", r);
+  // One protocol log alone: its own figures too (the tables below aggregate).
+  if (in.protocol.size() == 1) o += sessionLines("session", in.protocol.front());
   if (!in.protocol.empty() && in.calibrated.empty())
     o += "\n" + mocart::eval::paperTable(mocart::eval::aggregate(in.protocol));
   if (!in.protocol.empty() && !in.calibrated.empty())
