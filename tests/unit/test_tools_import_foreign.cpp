@@ -229,6 +229,7 @@ TEST(ImportMarkers, QualisysLogPathEqualsInProcess) {
   std::ofstream(dir.file("q.yaml")) << import::markerSessionYaml(st, kQualisys);
   const SessionConfig cfg = loadSessionConfig(dir.file("q.yaml"));
   EXPECT_DOUBLE_EQ(cfg.estimator.foot.stance_max_height_m, st.stance_max_height_m);
+  EXPECT_EQ(cfg.estimator.markers_method, Method::kFoot);  // MARKERS_WORLD(_SMOOTHED) from the foot method
   {
     LogReader r(dir.file("q.log"));
     LogWriter est(dir.file("est.log"));

@@ -197,6 +197,7 @@ std::string markerSessionYaml(const MarkerImportStats& s, const std::string& sou
     << "# foot markers: " << s.feet_source << "; stance height: the lowest foot marker in the file + margin\n"
     << "estimator:\n"
     << "  inputs: [mocap]  # a marker file has no wheels and no gyro\n"
+    << "  markers_method: foot  # the world-frame markers placed with the foot method (fused needs wheels)\n"
     << "  foot:\n"
     << "    left_markers: " << list(s.left) << "\n"
     << "    right_markers: " << list(s.right) << "\n"
