@@ -35,7 +35,23 @@ void plotSession(const SessionData& d, const SessionResult& r, bool is_live, con
   if (plotted[key] >= (is_live ? 1 : req.max_plots)) return;
   const std::string stem = key + "_" + std::to_string(plotted[key]++);
   const std::string t = (is_live ? "live: " : "") + r.scenario + " seed " + std::to_string(r.seed);
-  mocart::eval::plotTrajectory(d, req.report_dir + "/trajectory_" + stem + ".png", t + ": trajectories");
+  if (r.has_truth && !r.truth_has_heading) {
+    // A reference without heading (GPS): each path drawn as it was scored, rotated about the start onto it.
+    SessionData rotated = d;
+    for (const auto& m : r.methods) {
+      if (!m.valid) rotated.poses.erase(m.method);  // nothing scored: nothing to rotate by
+      if (!std::isfinite(m.rotation_deg) || !rotated.poses.count(m.method)) continue;
+      const double a = m.rotation_deg * 3.14159265358979323846 / 180.0, c = std::cos(a), sn = std::sin(a);
+      for (CartPose& p : rotated.poses[m.method]) {
+        const double x = p.x_m, y = p.y_m;
+        p.x_m = c * x - sn * y, p.y_m = sn * x + c * y, p.yaw_rad += a;
+      }
+    }
+    mocart::eval::plotTrajectory(rotated, req.report_dir + "/trajectory_" + stem + ".png",
+                                 t + ": trajectories, rotated onto the reference");
+  } else {
+    mocart::eval::plotTrajectory(d, req.report_dir + "/trajectory_" + stem + ".png", t + ": trajectories");
+  }
   plots.push_back("trajectory_" + stem + ".png");
   if (d.truth.empty()) return;
   mocart::eval::plotDistanceError(d, req.report_dir + "/distance_error_" + stem + ".png", t + ": distance error");
