@@ -43,6 +43,11 @@ set_tests_properties(unit.top PROPERTIES LABELS tools
                      ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/top:${CMAKE_SOURCE_DIR}/tools/pylib:${CMAKE_BINARY_DIR}/lcmtypes/gen")
 add_test(NAME integration.top COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/top.sh)
 set_tests_properties(integration.top PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+# Foreign logs in (H-FOREIGN): a ROS 1 bag, C3D walks and an unknown LCM log through mocart-import, -offline, -eval.
+add_test(NAME integration.foreign_logs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_logs.sh)
+set_tests_properties(integration.foreign_logs PROPERTIES LABELS integration TIMEOUT 120
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # mocart-export's files read back by the readers users run (ezc3d, c3d, OpenSim, evo: the venv's pinned packages).
 add_test(NAME integration.export_readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_readers.sh)
 set_tests_properties(integration.export_readers PROPERTIES LABELS integration TIMEOUT 120

@@ -40,7 +40,23 @@ void plotSession(const SessionData& d, const SessionResult& r, bool is_live, con
   if (plotted[key] >= (is_live ? 1 : req.max_plots)) return;
   const std::string stem = key + "_" + std::to_string(plotted[key]++);
   const std::string t = (is_live ? "live: " : "") + r.scenario + " seed " + std::to_string(r.seed);
-  mocart::eval::plotTrajectory(d, req.report_dir + "/trajectory_" + stem + ".png", t + ": trajectories");
+  if (r.has_truth && !r.truth_has_heading) {
+    // A reference without heading (GPS): each path drawn as it was scored, rotated about the start onto it.
+    SessionData rotated = d;
+    for (const auto& m : r.methods) {
+      if (!m.valid) rotated.poses.erase(m.method);  // nothing scored: nothing to rotate by
+      if (!std::isfinite(m.rotation_deg) || !rotated.poses.count(m.method)) continue;
+      const double a = m.rotation_deg * 3.14159265358979323846 / 180.0, c = std::cos(a), sn = std::sin(a);
+      for (CartPose& p : rotated.poses[m.method]) {
+        const double x = p.x_m, y = p.y_m;
+        p.x_m = c * x - sn * y, p.y_m = sn * x + c * y, p.yaw_rad += a;
+      }
+    }
+    mocart::eval::plotTrajectory(rotated, req.report_dir + "/trajectory_" + stem + ".png",
+                                 t + ": trajectories, rotated onto the reference");
+  } else {
+    mocart::eval::plotTrajectory(d, req.report_dir + "/trajectory_" + stem + ".png", t + ": trajectories");
+  }
   plots.push_back("trajectory_" + stem + ".png");
   captions[plots.back()] = t + ": every method's trajectory" + (d.truth.empty() ? "" : " against ground truth");
   if (d.truth.empty()) return;
@@ -182,17 +198,30 @@ namespace {
 /// One session's figures per method: Eq. 6-8 and, against GROUND_TRUTH, the position error along the path.
 std::string sessionLines(const std::string& what, const SessionResult& r) {
   std::string o = what + " " + r.scenario + " (" + r.log_path + "):\n";
+  if (r.has_truth && !r.truth_has_heading) {
+    o += "  (the reference has no heading: each path rotated about the start onto it, poses interpolated to it)\n";
+  }
   for (const auto& m : r.methods) {
+    char b[320];
+    if (!m.valid && r.has_truth) {
+      std::snprintf(b, sizeof(b), "  %-14s no valid pose in the session (nothing to score)\n", methodName(m.method));
+      o += b;
+      continue;
+    }
     if (!m.valid ||
         !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct) || std::isfinite(m.rms_position_err_m)))
       continue;
-    char b[320];
     std::snprintf(b, sizeof(b),
                   "  %-14s forward err %7.2f %%  return err %6.2f %%  heading err %6.2f deg  position err RMS %.4f m, "
-                  "end %.4f m (%lld pairs)\n",
+                  "end %.4f m (%lld pairs)",
                   methodName(m.method), m.forward_err_pct, m.return_err_pct, m.heading_err_deg, m.rms_position_err_m,
                   m.end_point_err_m, static_cast<long long>(m.aligned_pairs));
     o += b;
+    if (std::isfinite(m.rotation_deg)) {
+      std::snprintf(b, sizeof(b), ", rotated %+.2f deg", m.rotation_deg);
+      o += b;
+    }
+    o += "\n";
   }
   return o;
 }

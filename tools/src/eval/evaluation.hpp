@@ -58,6 +58,12 @@ struct MethodResult {
   double rms_position_err_m = kNaN;
   double end_point_err_m = kNaN;
   int64_t aligned_pairs = 0;
+  /// A reference without heading (GROUND_TRUTH yaw NaN, e.g. GPS) on an open path: the method's path is first
+  /// rotated about the start by the angle that best fits it to the reference (least squares), and the errors above
+  /// are taken at every reference point inside the method's time span with the method's poses interpolated to it
+  /// (the reference is too sparse for evo's 10 ms association: GPS at 2.5 Hz); end_err_m is then set too. The angle,
+  /// deg: the start heading the method implies (reference frame from the method's).
+  double rotation_deg = kNaN;
 };
 
 /// evo's association of two time series (evo.core.sync.associate_trajectories, nearest time, max_diff 10 ms): the
@@ -73,6 +79,7 @@ struct SessionResult {
   int64_t seed = -1;
   double true_length_m = kNaN;
   bool has_truth = false;
+  bool truth_has_heading = true;  ///< false: GROUND_TRUTH yaw is NaN (no heading in the reference, e.g. GPS)
   std::vector<MethodResult> methods;
   std::string note;
 };

@@ -46,7 +46,9 @@ std::string sessionRows(const std::vector<SessionResult>& rs) {
   for (const auto& r : rs) {
     for (const auto& m : r.methods) {
       // Skip methods with nothing to report (the foot methods on closed paths: straight paths only).
-      if (!m.valid || !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct))) continue;
+      if (!m.valid ||
+          !(std::isfinite(m.forward_err_pct) || std::isfinite(m.return_err_pct) || std::isfinite(m.rms_position_err_m)))
+        continue;
       const std::string log = r.log_path.substr(r.log_path.find_last_of('/') + 1);
       os << "| " << log << " | " << r.scenario << " | " << r.seed << " | " << methodName(m.method) << " | "
          << fmt(m.forward_err_pct) << " | " << fmt(m.return_err_pct) << " | " << fmt(m.heading_err_deg) << " | "
@@ -66,6 +68,7 @@ nlohmann::json sessionsJson(const std::vector<SessionResult>& rs) {
   for (const auto& r : rs) {
     nlohmann::json j{{"log", r.log_path},        {"scenario", r.scenario},   {"seed", r.seed}, {"kind", r.kind},
                      {"direction", r.direction}, {"has_truth", r.has_truth}, {"note", r.note}};
+    j["truth_has_heading"] = r.truth_has_heading;
     j["true_length_m"] = std::isfinite(r.true_length_m) ? nlohmann::json(r.true_length_m) : nlohmann::json();
     for (const auto& m : r.methods) {
       auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
@@ -79,7 +82,8 @@ nlohmann::json sessionsJson(const std::vector<SessionResult>& rs) {
                                             {"end_distance_m", num(m.end_distance_m)},
                                             {"rms_position_err_m", num(m.rms_position_err_m)},
                                             {"end_point_err_m", num(m.end_point_err_m)},
-                                            {"aligned_pairs", m.aligned_pairs}};
+                                            {"aligned_pairs", m.aligned_pairs},
+                                            {"rotation_deg", num(m.rotation_deg)}};
     }
     a.push_back(j);
   }
