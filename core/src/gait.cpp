@@ -192,9 +192,11 @@ std::vector<GaitEvent> detectEvents(const std::vector<GaitFrame>& frames, const 
 }
 
 std::vector<Footfall> footfalls(const std::vector<GaitEvent>& events, const std::vector<GaitFrame>& frames,
-                                const FootLabels& feet) {
+                                const FootLabels& feet, const EventConfig& cfg) {
   std::vector<Footfall> out;
   const FootTrack tracks[2] = {trackOf(frames, feet.left), trackOf(frames, feet.right)};
+  const std::vector<Eigen::Vector3d> vel[2] = {centreVelocity(frames, tracks[0], cfg),
+                                               centreVelocity(frames, tracks[1], cfg)};
   for (size_t i = 0; i < events.size(); ++i) {
     const GaitEvent& e = events[i];
     if (e.kind != EventKind::kFootStrike || (e.foot != Foot::kLeft && e.foot != Foot::kRight)) continue;
@@ -210,13 +212,22 @@ std::vector<Footfall> footfalls(const std::vector<GaitEvent>& events, const std:
     }
     if (end_us < 0 && !frames.empty()) end_us = frames.back().time_us;
     const FootTrack& t = tracks[e.foot == Foot::kLeft ? 0 : 1];
-    // The footprint: the per-coordinate median (a foot off missed, the window holds a swing too: the stance's frames
-    // are still most of it) of the heel's positions, else of the foot centre's.
+    const std::vector<Eigen::Vector3d>& v = vel[e.foot == Foot::kLeft ? 0 : 1];
+    // The footprint: the per-coordinate median of the heel's positions (else of the foot centre's) over the stance:
+    // up to the foot off, and in any case up to the next swing's start (the foot, slowed below swing_speed_mps after
+    // the strike, is faster again: a foot off and more may have been missed). The median keeps out what is left.
     std::vector<double> hx, hy, cx, cy;
     const auto first = std::lower_bound(frames.begin(), frames.end(), e.time_us,
                                         [](const GaitFrame& fr, int64_t us) { return fr.time_us < us; });
+    bool slowed = false;
     for (auto it = first; it != frames.end() && it->time_us <= end_us; ++it) {
-      const auto& p = t.p[static_cast<size_t>(it - frames.begin())];
+      const size_t k = static_cast<size_t>(it - frames.begin());
+      if (v[k].allFinite()) {
+        const bool fast = v[k].head<2>().norm() > cfg.swing_speed_mps;
+        if (slowed && fast) break;
+        slowed = slowed || !fast;
+      }
+      const auto& p = t.p[k];
       if (!p.empty() && p[0].allFinite()) hx.push_back(p[0].x()), hy.push_back(p[0].y());
       Eigen::Vector2d c = Eigen::Vector2d::Zero();
       int m = 0;

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <utility>
 
 namespace mocart::tools::eval {
 namespace {
@@ -62,33 +63,36 @@ std::optional<gait_report::SessionGait> gaitOf(const std::string& path, const Re
   return g;
 }
 
-/// The gait section: the first protocol session's table and plots (else the first live one's), one line per session
-/// (live and protocol), the CSVs.
+/// The gait section: the table and plots of the first live session with strides and of the first protocol one, one
+/// line per session (live and protocol), the CSVs.
 std::string gaitSection(const std::vector<gait_report::SessionGait>& live,
                         const std::vector<gait_report::SessionGait>& protocol, const std::string& dir,
                         std::vector<std::string>& plots) {
   if (live.empty() && protocol.empty()) return "";
-  const gait_report::SessionGait* shown = nullptr;
-  for (const auto* v : {&protocol, &live}) {
+  std::vector<std::pair<std::string, const gait_report::SessionGait*>> shown;
+  for (const auto& [what, v] : {std::pair{"live session", &live}, std::pair{"protocol session", &protocol}}) {
     for (const auto& g : *v) {
-      if (!shown && !g.strides.empty()) shown = &g;
+      if (!g.strides.empty()) {
+        shown.push_back({what, &g});
+        break;
+      }
     }
   }
   std::string o =
       "## Gait\n\nGait events from the world-frame foot markers (MARKERS_WORLD_SMOOTHED, else MARKERS_WORLD) by the "
       "foot velocity algorithm on the forefoot (docs/gait.md); strides by the standard (walkway) definitions; the "
       "truth from the simulation's own footfalls (GROUND_TRUTH's stance flags and exact markers) where the log has "
-      "it. The table is one session's (the first protocol session with strides, else the first live one); every "
-      "session has a line below and a CSV.\n\n";
-  if (shown) {
-    o += "### " + shown->session + "\n\n" + gait_report::tableMarkdown(*shown) + "\n";
+      "it. The tables are the first live session's and the first protocol session's (one 112 m loop of the "
+      "protocol); every session has a line below and a CSV.\n\n";
+  for (const auto& [what, g] : shown) {
+    o += "### " + g->session + " (" + what + ")\n\n" + gait_report::tableMarkdown(*g) + "\n";
     if (!dir.empty()) {
-      const std::string a = "gait_stride_length_" + shown->session + ".png";
-      const std::string b = "gait_speed_" + shown->session + ".png";
-      mocart::eval::plotGaitVsDistance(shown->strides, shown->truth, &gait::Stride::stride_length_m,
-                                       "stride length (m)", dir + "/" + a, shown->session + ": stride length");
-      mocart::eval::plotGaitVsDistance(shown->strides, shown->truth, &gait::Stride::speed_mps, "speed (m/s)",
-                                       dir + "/" + b, shown->session + ": stride speed");
+      const std::string a = "gait_stride_length_" + g->session + ".png";
+      const std::string b = "gait_speed_" + g->session + ".png";
+      mocart::eval::plotGaitVsDistance(g->strides, g->truth, &gait::Stride::stride_length_m, "stride length (m)",
+                                       dir + "/" + a, g->session + ": stride length");
+      mocart::eval::plotGaitVsDistance(g->strides, g->truth, &gait::Stride::speed_mps, "speed (m/s)", dir + "/" + b,
+                                       g->session + ": stride speed");
       o += "![" + a + "](" + a + ")\n\n![" + b + "](" + b + ")\n\n";
       plots.push_back(a);
       plots.push_back(b);

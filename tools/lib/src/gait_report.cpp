@@ -105,7 +105,7 @@ SessionGait analyse(const std::string& session, const std::vector<WorldMarkers>&
     g.frames = static_cast<int64_t>(frames.size());
     g.first_us = frames.front().time_us;
     g.events = gait::detectEvents(frames, feet, cfg);
-    g.strides = gait::strides(gait::footfalls(g.events, frames, feet), {}, &g.counters);
+    g.strides = gait::strides(gait::footfalls(g.events, frames, feet, cfg), {}, &g.counters);
   }
   if (!truth.empty()) {
     g.has_truth = true;

@@ -82,9 +82,9 @@ struct Footfall {
 
 /// The footfalls of the detected events: each foot strike with the same foot's next foot off (before its next foot
 /// strike) and the heel's (first label's; else the foot centre's) median world position between them (per
-/// coordinate: a missed foot off leaves a swing in the window, the stance's frames are still most of it).
+/// coordinate), the window ending at the next swing's start in any case (cfg.swing_speed_mps: a missed foot off).
 std::vector<Footfall> footfalls(const std::vector<GaitEvent>& events, const std::vector<GaitFrame>& frames,
-                                const FootLabels& feet);
+                                const FootLabels& feet, const EventConfig& cfg = {});
 
 struct StrideConfig {
   double max_stride_s = 2.5;  ///< a longer stride is a gap (a missed event or a stop): no stride, s
