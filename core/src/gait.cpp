@@ -220,11 +220,15 @@ std::vector<Footfall> footfalls(const std::vector<GaitEvent>& events, const std:
     const auto first = std::lower_bound(frames.begin(), frames.end(), e.time_us,
                                         [](const GaitFrame& fr, int64_t us) { return fr.time_us < us; });
     bool slowed = false;
+    int64_t swing_us = -1;  // the next swing's start
     for (auto it = first; it != frames.end() && it->time_us <= end_us; ++it) {
       const size_t k = static_cast<size_t>(it - frames.begin());
       if (v[k].allFinite()) {
         const bool fast = v[k].head<2>().norm() > cfg.swing_speed_mps;
-        if (slowed && fast) break;
+        if (slowed && fast) {
+          swing_us = it->time_us;
+          break;
+        }
         slowed = slowed || !fast;
       }
       const auto& p = t.p[k];
@@ -236,6 +240,9 @@ std::vector<Footfall> footfalls(const std::vector<GaitEvent>& events, const std:
       }
       if (m > 0) cx.push_back(c.x() / m), cy.push_back(c.y() / m);
     }
+    // A foot off belongs to this stance only if it is near the next swing's start (not a later swing's).
+    const int64_t search_us = static_cast<int64_t>(std::llround(cfg.search_s * 1e6));
+    if (f.off_us >= 0 && swing_us >= 0 && f.off_us > swing_us + search_us) f.off_us = -1;
     if (!hx.empty())
       f.heel_m = {median(hx), median(hy)};
     else if (!cx.empty())

@@ -260,3 +260,46 @@ TEST(GaitMetrics, EstimatedWorldMarkersOfASimWalkMatchTheTruth) {
     }
   }
 }
+
+// Missed events (an occluded swing): a footfall whose foot off and next foot strike were both missed keeps its
+// footprint where the foot stood (its window ends when the foot swings again), and no stride crosses the gap.
+TEST(GaitStrides, AFootfallWithItsNextEventsMissedKeepsItsFootprint) {
+  const sim::Scenario sc(sim::namedScenario("straight_20m"), 3, 0);
+  const std::vector<GaitFrame> frames = truthFrames(sc);
+  std::vector<GaitEvent> ev = detectEvents(frames, kSimFeet);
+  // The 10th left foot strike's following left foot off and left foot strike are dropped.
+  int left_strikes = 0;
+  size_t at = 0;
+  for (size_t i = 0; i < ev.size(); ++i) {
+    if (ev[i].foot == Foot::kLeft && ev[i].kind == EventKind::kFootStrike && ++left_strikes == 10) at = i;
+  }
+  ASSERT_GT(at, 0u);
+  int dropped = 0;
+  for (size_t i = at + 1; i < ev.size() && dropped < 2;) {
+    if (ev[i].foot == Foot::kLeft) {
+      ev.erase(ev.begin() + static_cast<std::ptrdiff_t>(i));
+      ++dropped;
+    } else {
+      ++i;
+    }
+  }
+  const std::vector<Footfall> falls = footfalls(ev, frames, kSimFeet);
+  const auto it =
+      std::find_if(falls.begin(), falls.end(), [&](const Footfall& f) { return f.strike_us == ev[at].time_us; });
+  ASSERT_NE(it, falls.end());
+  EXPECT_EQ(it->off_us, -1);  // no foot off before the foot's next event
+  // The model's footprint there: the true footfall nearest in time.
+  const std::vector<Footfall> truth = trueFootfalls(sc);
+  const auto near = std::min_element(truth.begin(), truth.end(), [&](const Footfall& a, const Footfall& b) {
+    const auto d = [&](const Footfall& f) {
+      return f.foot == Foot::kLeft ? std::abs(static_cast<double>(f.strike_us - it->strike_us)) : 1e300;
+    };
+    return d(a) < d(b);
+  });
+  constexpr double kFootprintM = 0.02;  // the slip (2.5 cm) is mostly over before the foot plants
+  EXPECT_LT((near->heel_m - it->heel_m).norm(), kFootprintM);
+  StrideCounters c;
+  const std::vector<Stride> s = strides(falls, {}, &c);
+  EXPECT_GE(c.not_alternating, 1);
+  for (const Stride& x : s) EXPECT_NEAR(x.stride_length_m, 1.4, 0.05) << x.start_us;  // 0.7 m steps, straight
+}
