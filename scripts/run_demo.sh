@@ -20,12 +20,22 @@ t_start=$(date +%s)
 BIN="$ROOT/build/bin"
 source scripts/progress.sh  # progress lines (docs/tools.md, Progress): MOCART_PROGRESS=0 silences them
 
-echo "== 1/6 set-up and build"
+echo "== 1/7 set-up and build"
 bash scripts/build.sh
 
-echo "== 2/6 live session: the paper's rectangle (clockwise), drivers + estimator + mocart-record as processes"
+echo "== 2/7 live session: the paper's rectangle (clockwise), drivers + estimator + mocart-record as processes"
 rm -rf "$OUT"; mkdir -p "$OUT/protocol"
-tools/mocart-session --sim rectangle_cw --seed 1 --speed "$SPEED" --out "$OUT/live" "${SESSION_ARGS[@]}"
+if [[ ${#SESSION_ARGS[@]} == 0 ]]; then
+  # In the session's private namespace, mocart-top --once takes one snapshot of the live bus 8 s in (channels,
+  # processes, poses; docs/tools.md, mocart-top) into live/top.txt; its verdict is shown, the session's exit code kept.
+  # shellcheck disable=SC2016
+  tools/mocart-netns bash -c 'tools/mocart-session --sim rectangle_cw --seed 1 --speed "$2" --out "$1/live" & s=$!
+    sleep 8; tools/mocart-top --once --no-color --listen 2 > "$1/top.txt" 2>&1 || true
+    mkdir -p "$1/live"; mv "$1/top.txt" "$1/live/top.txt"; echo "[top] $(tail -1 "$1/live/top.txt") (live/top.txt)"; wait $s' \
+    _ "$OUT" "$SPEED"
+else
+  tools/mocart-session --sim rectangle_cw --seed 1 --speed "$SPEED" --out "$OUT/live" "${SESSION_ARGS[@]}"
+fi
 LIVE="$OUT/live/session.lcmlog"
 # The reference: the same simulation regenerated in full, through the offline estimator. Every message must be in
 # the recorded log and equal it: one lost message fails the main job (after the report is written).
@@ -53,7 +63,7 @@ elif [[ $differ != 0 ]]; then
 else
   echo "[check] live pipeline == offline estimator, no message lost: $verdict"
 fi
-echo "== 3/6 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"
+echo "== 3/7 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"
 jobs_file="$OUT/protocol/jobs.txt"
 : > "$jobs_file"
 for i in $(seq 1 20); do echo "straight_20m $((1000 + i))" >> "$jobs_file"; done
@@ -70,7 +80,7 @@ xargs -P 2 -L 1 bash -c '
   echo "$0 seed $1"
 ' < "$jobs_file" | progress_count protocol "$total"
 
-echo "== 4/6 calibration on other seeds (mocart-calibrate), then the protocol's loops again with it"
+echo "== 4/7 calibration on other seeds (mocart-calibrate), then the protocol's loops again with it"
 # Calibration sessions, never the evaluated seeds: 5 CW + 5 CCW rectangles (wheel ratio, wheelbase, gyro scale from
 # the 360 deg turned), 5 straight 20 m runs (distance scale from GROUND_TRUTH), a 600 s standstill (Allan deviation).
 CAL="$OUT/calibration"; mkdir -p "$CAL" "$OUT/calibrated"
@@ -97,7 +107,7 @@ ls "$OUT"/protocol/rectangle_*-[0-9]*.lcmlog | grep -v -- '-est\.lcmlog$' | xarg
     > "$OUT/calibrated/$name.offline.out" 2>&1
   rm -f "$raw"; echo "$name"' | progress_count calibrated 10
 
-echo "== 5/6 a cart of two computers (network namespaces): every kind of process killed mid-session, restarted"
+echo "== 5/7 a cart of two computers (network namespaces): every kind of process killed mid-session, restarted"
 # scripts/cart_drill.sh: supervisord on each "computer", configured by mocart-cart from one cart file. Its losses are
 # deliberate (the kills) and must all be accounted for; the drill's figures go into the report (appended below).
 drill_ok=1; drill_rc=0
@@ -108,7 +118,33 @@ elif [[ $drill_rc != 0 ]] || ! grep -q '^run_rc 0$' "$OUT/cart/drill.txt" || ! g
   drill_ok=0; echo "[drill] FAILED: see $OUT/cart/run.out and $OUT/cart/kill.out"
 fi
 
-echo "== 6/6 evaluation"
+echo "== 6/7 gait data out (mocart-export) and foreign logs in (mocart-import: a ROS 1 bag, a C3D walk)"
+# The live session, smoothed offline, exported as a gait lab opens it: C3D (gait events in its EVENT group) and TRC of
+# every marker in the world frame, TUM/CSV trajectories of every method and of the truth (docs/tools.md).
+"$BIN/mocart-offline" "$LIVE" -o "$OUT/live/smoothed.lcmlog" > "$OUT/live/smoothed.out" 2>&1
+"$BIN/mocart-export" "$OUT/live/smoothed.lcmlog" -o "$OUT/export" 2> "$OUT/export.out" ||
+  { echo "[export] FAILED ($OUT/export.out)"; tail -5 "$OUT/export.out"; exit 1; }
+"$BIN/mocart-c3d" info "$OUT/export/markers.c3d" > "$OUT/export/markers.c3d.txt"
+grep -E '^\[export\]|written' "$OUT/export.out" | head -3 | sed 's/^\[[^]]*\] *//; s/^/[export] /'
+# The Husky's ROS 1 bag (tests/data/husky, BSD-3): its odometry as an encoder, its IMU's yaw rate, GPS as the
+# reference; and the Qualisys overground walk as a MOCAP session from a still cart (docs/real_data.md).
+FOREIGN="$OUT/foreign"; mkdir -p "$FOREIGN"
+foreign_ok=1
+{
+  "$BIN/mocart-import" tests/data/husky/test1.bag -o "$FOREIGN/husky.lcmlog" --session "$FOREIGN/husky.yaml" &&
+  "$BIN/mocart-offline" "$FOREIGN/husky.lcmlog" -o "$FOREIGN/husky-est.lcmlog" --config "$FOREIGN/husky.yaml" &&
+  "$BIN/mocart-import" tests/data/c3d/Qualisys.c3d -o "$FOREIGN/qualisys.lcmlog" --session "$FOREIGN/qualisys.yaml" --still &&
+  "$BIN/mocart-offline" "$FOREIGN/qualisys.lcmlog" -o "$FOREIGN/qualisys-est.lcmlog" --config "$FOREIGN/qualisys.yaml"
+} > "$FOREIGN/import.out" 2>&1 || { foreign_ok=0; echo "[foreign] FAILED ($FOREIGN/import.out)"; tail -5 "$FOREIGN/import.out"; }
+if [[ $foreign_ok == 1 ]]; then
+  "$BIN/mocart-eval" "$FOREIGN/husky-est.lcmlog" --report "$FOREIGN/husky" > "$FOREIGN/husky.eval.txt" 2> "$FOREIGN/husky.eval.err" ||
+    { foreign_ok=0; echo "[foreign] FAILED: mocart-eval on the Husky bag ($FOREIGN/husky.eval.err)"; }
+  "$BIN/mocart-eval" "$FOREIGN/qualisys-est.lcmlog" > "$FOREIGN/qualisys.eval.txt" 2> "$FOREIGN/qualisys.eval.err" ||
+    { foreign_ok=0; echo "[foreign] FAILED: mocart-eval on the C3D walk ($FOREIGN/qualisys.eval.err)"; }
+  echo "[foreign] Husky bag and Qualisys walk imported, run through mocart-offline and mocart-eval (foreign/)"
+fi
+
+echo "== 7/7 evaluation"
 # Real recordings nobody here made (../shared/data next to the clone, identified by its MANIFEST.md): the report's
 # real-data section. Absent: the section is skipped, and the report says so.
 REAL_DATA=()
@@ -124,6 +160,20 @@ if [[ -f "$OUT/cart/drill.md" ]]; then
 else
   printf '\n## A cart of two computers\n\nNot run: scripts/cart_drill.sh needs root (network namespaces).\n' >> "$OUT/report.md"
 fi
+{
+  printf '\n## Gait data out: the live session exported\n\n'
+  printf 'The live session, smoothed by `mocart-offline`, written by `mocart-export` into [export/](export/) (docs/tools.md, mocart-export):\n\n```\n'
+  grep -v '^\[.*\] *$' "$OUT/export.out" | sed 's/^\[[^]]*\] *//' | head -20
+  printf '```\n\n`mocart-c3d info export/markers.c3d` reads it back:\n\n```\n'; head -12 "$OUT/export/markers.c3d.txt"; printf '```\n'
+  printf '\n## Foreign logs in\n\n'
+  if [[ $foreign_ok == 1 ]]; then
+    printf 'The Husky ROS 1 bag (odometry as an encoder, IMU yaw rate, GPS as the reference without heading; docs/real_data.md) through `mocart-import`, `mocart-offline` and `mocart-eval` ([report](foreign/husky/report.md)):\n\n```\n'
+    cat "$FOREIGN/husky.eval.txt"; printf '```\n\nThe Qualisys overground walk (C3D) as a MOCAP session from a still cart:\n\n```\n'
+    cat "$FOREIGN/qualisys.eval.txt"; printf '```\n'
+  else
+    printf 'FAILED: see foreign/import.out.\n'
+  fi
+} >> "$OUT/report.md"
 # Every figure of the folder linked from report.md, the Figures index first (again: the drill's section was added).
 "$BIN/mocart-eval" --index-figures "$OUT" 2>> "$OUT/eval.out"
 .venv/bin/python scripts/check_report_figures.py "$OUT" | sed 's/^/[report] /' || echo "[report] WARNING: not every figure is linked (above)"
@@ -131,4 +181,5 @@ echo
 echo "report: $OUT/report.md  summary: $OUT/summary.json  plots: $OUT/*.png"
 echo "main job wall time: $(( $(date +%s) - t_start )) s"
 if [[ $live_ok != 1 ]]; then echo "main job FAILED: messages were lost in the live session (see above)" >&2; exit 1; fi
+if [[ $foreign_ok != 1 ]]; then echo "main job FAILED: a foreign log did not import or evaluate (step 6, see above)" >&2; exit 1; fi
 if [[ $drill_ok != 1 ]]; then echo "main job FAILED: the cart drill (step 5) failed (see above)" >&2; exit 1; fi

@@ -292,7 +292,10 @@ TEST(ToolsEval, CalibratedLogsGetTheirOwnColumn) {
   EXPECT_NE(ss.str().find("the simulation's true geometry"), std::string::npos);
   // Every plot linked with its caption, and the Figures index right after the title.
   EXPECT_LT(ss.str().find("## Figures"), ss.str().find("## The paper's figures"));
-  EXPECT_NE(ss.str().find("1. [Return position errors"), std::string::npos) << ss.str().substr(0, 600);
+  const size_t index_end = ss.str().find("<!-- /figures -->");
+  ASSERT_NE(index_end, std::string::npos);
+  EXPECT_LT(ss.str().find(". [Return position errors"), index_end) << ss.str().substr(0, 600);
+  EXPECT_LT(ss.str().find(": stride length against distance walked"), index_end) << ss.str().substr(0, 600);
   EXPECT_NE(ss.str().find("](trajectory_closed_cw_0.png)"), std::string::npos);
   std::ifstream js(req.report_dir + "/summary.json");
   std::stringstream sj;

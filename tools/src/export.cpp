@@ -4,6 +4,7 @@
 #include "mocart/tools/export.hpp"
 #include "mocart/cli.hpp"
 #include "mocart/config.hpp"
+#include "mocart/progress.hpp"
 
 #include <cstdio>
 
@@ -34,7 +35,13 @@ int main(int argc, char** argv) {
     const auto cfg = mocart::loadSessionConfig(config_path);
     opt.left_foot = cfg.estimator.foot.left_markers;
     opt.right_foot = cfg.estimator.foot.right_markers;
+    mocart::Progress progress("export", 0, "stages");
+    opt.on_progress = [&](int done, int total) {
+      progress.setTotal(total);
+      progress.update(done);
+    };
     const ex::Summary s = ex::run(log, opt);
+    progress.finish();
     std::fprintf(stderr, "mocart-export: %s\n%s", log.c_str(), ex::render(s).c_str());
     return mocart::kExitOk;
   });

@@ -113,7 +113,8 @@ std::string gaitSection(const std::vector<gait_report::SessionGait>& live,
                                        dir + "/" + a, g->session + ": stride length");
       mocart::eval::plotGaitVsDistance(g->strides, g->truth, &gait::Stride::speed_mps, "speed (m/s)", dir + "/" + b,
                                        g->session + ": stride speed");
-      o += "![" + a + "](" + a + ")\n\n![" + b + "](" + b + ")\n\n";
+      o += "![" + g->session + ": stride length against distance walked, estimated and true](" + a + ")\n\n![" +
+           g->session + ": stride speed against distance walked, estimated and true](" + b + ")\n\n";
       plots.push_back(a);
       plots.push_back(b);
     }

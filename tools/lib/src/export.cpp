@@ -404,6 +404,14 @@ Summary run(const std::string& log_path, const Options& opt) {
   ro.mocap = false;
   ro.truth_markers = false;
   const session_log::SessionLog log = session_log::read(log_path, ro);
+  // Stages: the read, the marker table and events, then each file (approximately: one per format and method).
+  const int total = 1 + (marker_formats ? 3 : 0) +
+                    (trajectories ? static_cast<int>(log.poses.size() + (log.truth.empty() ? 0 : 1)) : 0);
+  int done = 0;
+  auto step = [&] {
+    if (opt.on_progress) opt.on_progress(std::min(++done, total), total);
+  };
+  step();
   Summary s;
   s.skipped = session_log::skippedReport(log);
   fs::create_directories(opt.out_dir);
@@ -444,6 +452,7 @@ Summary run(const std::string& log_path, const Options& opt) {
     std::vector<Event> events;
     if (opt.events) events = gaitEvents(t, opt, s.notes);
     for (const Event& e : events) (e.label == "Foot Strike" ? s.foot_strikes : s.foot_offs)++;
+    step();
     if (wants(opt, Format::kC3d)) {
       writeC3d(out("markers.c3d"), t, events);
       s.files.emplace_back(out("markers.c3d"), static_cast<int64_t>(t.p.size()));
@@ -452,10 +461,12 @@ Summary run(const std::string& log_path, const Options& opt) {
         s.files.emplace_back(out("events.csv"), static_cast<int64_t>(events.size()));
       }
     }
+    step();
     if (wants(opt, Format::kTrc)) {
       writeTrc(out("markers.trc"), t, opt.trc_up);
       s.files.emplace_back(out("markers.trc"), static_cast<int64_t>(t.p.size()));
     }
+    step();
   }
 
   if (trajectories) {
@@ -476,6 +487,7 @@ Summary run(const std::string& log_path, const Options& opt) {
       }
       if (wants(opt, Format::kCsv))
         s.files.emplace_back(out(name + ".csv"), writePosesCsv(out(name + ".csv"), poses, t0));
+      step();
     }
     if (!log.truth.empty()) {
       if (wants(opt, Format::kTum))
@@ -483,6 +495,7 @@ Summary run(const std::string& log_path, const Options& opt) {
       if (wants(opt, Format::kCsv)) {
         s.files.emplace_back(out("ground_truth.csv"), writeTruthCsv(out("ground_truth.csv"), log.truth, t0));
       }
+      step();
     } else {
       s.notes.push_back("no GROUND_TRUTH in the log: no ground_truth.tum/.csv");
     }

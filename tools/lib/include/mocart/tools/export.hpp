@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -87,6 +88,9 @@ struct Options {
   std::vector<std::string> left_foot{"L_HEEL", "L_INSTEP", "L_TOE"};  ///< the estimator's foot.left_markers
   std::vector<std::string> right_foot{"R_HEEL", "R_INSTEP", "R_TOE"};
   bool events = true;  ///< gait events into the C3D (and events.csv)
+  /// Called after each stage (the log read, the marker table, the events, each file written) with the stages done
+  /// and in all: for a progress line (mocart/progress.hpp).
+  std::function<void(int done, int total)> on_progress;
 };
 
 struct Summary {
