@@ -125,7 +125,7 @@ echo "== 6/7 gait data out (mocart-export) and foreign logs in (mocart-import: a
 "$BIN/mocart-export" "$OUT/live/smoothed.lcmlog" -o "$OUT/export" 2> "$OUT/export.out" ||
   { echo "[export] FAILED ($OUT/export.out)"; tail -5 "$OUT/export.out"; exit 1; }
 "$BIN/mocart-c3d" info "$OUT/export/markers.c3d" > "$OUT/export/markers.c3d.txt"
-grep -E '^\[export\]|written' "$OUT/export.out" | head -3 | sed 's/^\[[^]]*\] *//; s/^/[export] /'
+grep -E '^(markers|gait events):' "$OUT/export.out" | sed 's/^/[export] /' || true
 # The Husky's ROS 1 bag (tests/data/husky, BSD-3): its odometry as an encoder, its IMU's yaw rate, GPS as the
 # reference; and the Qualisys overground walk as a MOCAP session from a still cart (docs/real_data.md).
 FOREIGN="$OUT/foreign"; mkdir -p "$FOREIGN"
@@ -163,13 +163,13 @@ fi
 {
   printf '\n## Gait data out: the live session exported\n\n'
   printf 'The live session, smoothed by `mocart-offline`, written by `mocart-export` into [export/](export/) (docs/tools.md, mocart-export):\n\n```\n'
-  grep -v '^\[.*\] *$' "$OUT/export.out" | sed 's/^\[[^]]*\] *//' | head -20
+  sed "s|$OUT/||g" "$OUT/export.out"
   printf '```\n\n`mocart-c3d info export/markers.c3d` reads it back:\n\n```\n'; head -12 "$OUT/export/markers.c3d.txt"; printf '```\n'
   printf '\n## Foreign logs in\n\n'
   if [[ $foreign_ok == 1 ]]; then
     printf 'The Husky ROS 1 bag (odometry as an encoder, IMU yaw rate, GPS as the reference without heading; docs/real_data.md) through `mocart-import`, `mocart-offline` and `mocart-eval` ([report](foreign/husky/report.md)):\n\n```\n'
-    cat "$FOREIGN/husky.eval.txt"; printf '```\n\nThe Qualisys overground walk (C3D) as a MOCAP session from a still cart:\n\n```\n'
-    cat "$FOREIGN/qualisys.eval.txt"; printf '```\n'
+    sed "/^$/q" "$FOREIGN/husky.eval.txt"; printf '```\n\nThe Qualisys overground walk (C3D) as a MOCAP session from a still cart:\n\n```\n'
+    sed "/^$/q" "$FOREIGN/qualisys.eval.txt"; printf '```\n'
   else
     printf 'FAILED: see foreign/import.out.\n'
   fi

@@ -26,10 +26,11 @@ std::string trimmed(std::string s) {
   return s;
 }
 
-/// EVENT:LABELS, CONTEXTS and TIMES (2 x n: minutes, seconds from the capture's start), if the file has them.
-void readC3dEvents(const ezc3d::c3d& c, MarkerFile& f) {
-  if (!c.parameters().isGroup("EVENT")) return;
-  const auto& ev = c.parameters().group("EVENT");
+/// EVENT:LABELS, CONTEXTS and TIMES (2 x n: minutes, seconds from the capture's start), if the file has them, then
+/// EVENT2, EVENT3, ... (a parameter dimension holds at most 255 events: mocart-export continues there).
+void readC3dEvents(const ezc3d::c3d& c, MarkerFile& f, const std::string& group = "EVENT", int next = 2) {
+  if (!c.parameters().isGroup(group)) return;
+  const auto& ev = c.parameters().group(group);
   if (!ev.isParameter("LABELS") || !ev.isParameter("TIMES")) return;
   const std::vector<std::string> labels = ev.parameter("LABELS").valuesAsString();
   const std::vector<double> times = ev.parameter("TIMES").valuesAsDouble();
@@ -43,6 +44,7 @@ void readC3dEvents(const ezc3d::c3d& c, MarkerFile& f) {
     e.time_s = 60.0 * times[2 * i] + times[2 * i + 1] - start_s;
     f.events.push_back(e);
   }
+  readC3dEvents(c, f, "EVENT" + std::to_string(next), next + 1);
 }
 
 std::vector<uint8_t> readBytes(const std::string& path) {

@@ -3,6 +3,7 @@
 // rows, the option parsers, and a whole run on a simulated session through mocart-offline.
 #include "test_tools_util.hpp"
 
+#include "marker_files.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/process.hpp"
@@ -148,6 +149,28 @@ TEST(ToolsExport, C3dReadsBackWithEzc3dInMmWithMissingPointsAndEvents) {
   EXPECT_NEAR(times[2], 1.0, kFloatS);  // 61.25 s = 1 min 1.25 s
   EXPECT_NEAR(times[3], 1.25, kFloatS);
   EXPECT_EQ(c.parameters().group("MOCART").parameter("SOURCE").valuesAsString().at(0), "MARKERS_WORLD_SMOOTHED");
+}
+
+TEST(ToolsExport, MoreEventsThanAC3dParameterHoldsContinueInEvent2AndAllReadBack) {
+  // A long walk has more than 255 events; a C3D parameter dimension is one byte. 600 events: EVENT 255, EVENT2 255,
+  // EVENT3 90, and mocart's own reader (readC3d) gives back all 600 in order.
+  test::TempDir dir;
+  const ex::MarkerTable t = ex::buildTable(synthetic(), channels::kMarkersWorldSmoothed);
+  std::vector<ex::Event> events;
+  for (int i = 0; i < 600; ++i)
+    events.push_back({0.01 * i, i % 2 ? "Foot Off" : "Foot Strike", i % 4 < 2 ? "Left" : "Right"});
+  ex::writeC3d(dir.file("m.c3d"), t, events);
+  ezc3d::c3d c(dir.file("m.c3d"));
+  EXPECT_EQ(c.parameters().group("EVENT").parameter("USED").valuesAsInt().at(0), 255);
+  EXPECT_EQ(c.parameters().group("EVENT2").parameter("USED").valuesAsInt().at(0), 255);
+  EXPECT_EQ(c.parameters().group("EVENT3").parameter("USED").valuesAsInt().at(0), 90);
+  const drivers::MarkerFile f = drivers::readC3d(dir.file("m.c3d"), "auto");
+  ASSERT_EQ(f.events.size(), 600u);
+  for (size_t i : {0u, 254u, 255u, 599u}) {
+    EXPECT_NEAR(f.events[i].time_s, 0.01 * static_cast<double>(i), 1e-5) << i;
+    EXPECT_EQ(f.events[i].label, events[i].label) << i;
+    EXPECT_EQ(f.events[i].context, events[i].context) << i;
+  }
 }
 
 TEST(ToolsExport, TrcIsOpenSimsLayoutWithEmptyFieldsForMissingAndYUpOnRequest) {

@@ -251,42 +251,49 @@ void writeC3d(const std::string& path, const MarkerTable& t, const std::vector<E
       used.set(0);
       c.parameter("EVENT", used);
     } else {
-      std::vector<std::string> labels, contexts, descriptions, subjects;
-      std::vector<int> icons, flags;
-      std::vector<double> times;
-      for (const Event& e : events) {
-        labels.push_back(e.label);
-        contexts.push_back(e.context);
-        descriptions.push_back(e.label == "Foot Strike" ? "The instant the heel strikes the ground"
-                                                        : "The instant the toe leaves the ground");
-        subjects.push_back("");
-        icons.push_back(e.label == "Foot Strike" ? 1 : 2);
-        flags.push_back(0);
-        const double minutes = std::floor(e.time_s / 60.0);
-        times.push_back(minutes);
-        times.push_back(e.time_s - 60.0 * minutes);
+      // A C3D parameter's dimension is a byte: at most kC3dMaxEvents events per group. EVENT holds the first
+      // ones (every reader reads it); the rest go to EVENT2, EVENT3, ... (events.csv has them all).
+      for (size_t first = 0, chunk = 0; first < events.size(); first += kC3dMaxEvents, ++chunk) {
+        const std::string group = chunk == 0 ? "EVENT" : "EVENT" + std::to_string(chunk + 1);
+        const size_t n = std::min(kC3dMaxEvents, events.size() - first);
+        std::vector<std::string> labels, contexts, descriptions, subjects;
+        std::vector<int> icons, flags;
+        std::vector<double> times;
+        for (size_t i = first; i < first + n; ++i) {
+          const Event& e = events[i];
+          labels.push_back(e.label);
+          contexts.push_back(e.context);
+          descriptions.push_back(e.label == "Foot Strike" ? "The instant the heel strikes the ground"
+                                                          : "The instant the toe leaves the ground");
+          subjects.push_back("");
+          icons.push_back(e.label == "Foot Strike" ? 1 : 2);
+          flags.push_back(0);
+          const double minutes = std::floor(e.time_s / 60.0);
+          times.push_back(minutes);
+          times.push_back(e.time_s - 60.0 * minutes);
+        }
+        P::Parameter used("USED");
+        used.set(static_cast<int>(n));
+        c.parameter(group, used);
+        auto strings = [&c, &group](const char* name, const std::vector<std::string>& v) {
+          P::Parameter p(name);
+          p.set(v);
+          c.parameter(group, p);
+        };
+        strings("CONTEXTS", contexts);
+        strings("LABELS", labels);
+        strings("DESCRIPTIONS", descriptions);
+        strings("SUBJECTS", subjects);
+        P::Parameter tp("TIMES");
+        tp.set(times, {2, n});
+        c.parameter(group, tp);
+        P::Parameter ip("ICON_IDS");
+        ip.set(icons);
+        c.parameter(group, ip);
+        P::Parameter gp("GENERIC_FLAGS");
+        gp.set(flags);
+        c.parameter(group, gp);
       }
-      P::Parameter used("USED");
-      used.set(static_cast<int>(events.size()));
-      c.parameter("EVENT", used);
-      auto strings = [&c](const char* name, const std::vector<std::string>& v) {
-        P::Parameter p(name);
-        p.set(v);
-        c.parameter("EVENT", p);
-      };
-      strings("CONTEXTS", contexts);
-      strings("LABELS", labels);
-      strings("DESCRIPTIONS", descriptions);
-      strings("SUBJECTS", subjects);
-      P::Parameter tp("TIMES");
-      tp.set(times, {2, events.size()});
-      c.parameter("EVENT", tp);
-      P::Parameter ip("ICON_IDS");
-      ip.set(icons);
-      c.parameter("EVENT", ip);
-      P::Parameter gp("GENERIC_FLAGS");
-      gp.set(flags);
-      c.parameter("EVENT", gp);
     }
     c.write(path);
   } catch (const std::exception& e) {
@@ -452,6 +459,12 @@ Summary run(const std::string& log_path, const Options& opt) {
     std::vector<Event> events;
     if (opt.events) events = gaitEvents(t, opt, s.notes);
     for (const Event& e : events) (e.label == "Foot Strike" ? s.foot_strikes : s.foot_offs)++;
+    if (events.size() > kC3dMaxEvents && wants(opt, Format::kC3d)) {
+      s.notes.push_back("markers.c3d: " + std::to_string(events.size()) + " events, the first " +
+                        std::to_string(kC3dMaxEvents) +
+                        " in EVENT (a C3D parameter holds at most 255; the readers show those), the rest in EVENT2, "
+                        "EVENT3, ...; events.csv has every one");
+    }
     step();
     if (wants(opt, Format::kC3d)) {
       writeC3d(out("markers.c3d"), t, events);

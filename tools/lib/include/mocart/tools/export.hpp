@@ -35,6 +35,9 @@ MarkerSource parseMarkerSource(const std::string& s);  ///< smoothed | live | au
 Up parseUp(const std::string& s);                      ///< z | y; ConfigError otherwise
 
 /// One gait event as the C3D EVENT group holds it.
+/// Events per C3D EVENT group: a parameter's dimension is one byte (more go to EVENT2, EVENT3, ...).
+constexpr size_t kC3dMaxEvents = 255;
+
 struct Event {
   double time_s = 0.0;  ///< from the first C3D frame (frame k is at k / rate)
   std::string label;    ///< "Foot Strike" | "Foot Off"
