@@ -1,4 +1,5 @@
 #include "mocart/core/gait.hpp"
+#include "mocart/core/metrics.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -32,14 +33,6 @@ FootTrack trackOf(const std::vector<GaitFrame>& frames, const std::vector<std::s
 }
 
 double seconds(int64_t us) { return static_cast<double>(us) * 1e-6; }
-
-double median(std::vector<double> v) {
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  if (v.size() % 2 == 1) return v[mid];
-  const double hi = v[mid];
-  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
-}
 
 /// The foot centre's velocity in each frame (NaN where it cannot be taken): the mean, over the markers seen at both
 /// ends, of the central difference over about cfg.velocity_span_s.

@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace mocart {
 
@@ -49,6 +50,15 @@ Ellipse twoSigmaEllipse(const std::vector<Eigen::Vector2d>& pts) {
   const Eigen::Vector2d major = es.eigenvectors().col(1);
   e.angle_rad = std::atan2(major.y(), major.x());
   return e;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  if (v.size() % 2 == 1) return v[mid];
+  const double hi = v[mid];
+  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
 }
 
 }  // namespace mocart

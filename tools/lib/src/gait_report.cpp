@@ -1,4 +1,5 @@
 #include "mocart/tools/gait_report.hpp"
+#include "mocart/core/metrics.hpp"
 
 #include <stdexcept>
 #include "mocart/core/foot_reference.hpp"
@@ -28,14 +29,6 @@ std::string diffPct(double v, double truth) {
   char b[32];
   std::snprintf(b, sizeof b, "%+.2f", 100.0 * (v - truth) / truth);
   return b;
-}
-
-double median(std::vector<double> v) {
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  if (v.size() % 2 == 1) return v[mid];
-  const double hi = v[mid];
-  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
 }
 
 std::vector<gait::GaitFrame> framesOf(const std::vector<WorldMarkers>& w) {

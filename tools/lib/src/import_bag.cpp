@@ -4,6 +4,7 @@
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/clock_sync.hpp"
+#include "mocart/core/metrics.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 #include "mocart/tools/import.hpp"
@@ -38,12 +39,6 @@ struct Rec {
 };
 
 int64_t us(int64_t ns) { return ns >= 0 ? ns / 1000 : -((-ns + 999) / 1000); }
-
-double median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
 
 struct Out {
   int64_t log_us, order;

@@ -23,6 +23,8 @@ struct Stats {
   double max = 0.0;
 };
 Stats stats(const std::vector<double>& v);
+/// The median (the mean of the two middle values for an even count); NaN for none.
+double median(std::vector<double> v);
 
 /// The 2-sigma ellipse of a cloud of 2D points (the paper's return-error plots).
 struct Ellipse {
