@@ -18,5 +18,11 @@ built=$(date +%s)
 echo "[sanitized] built in $((built - start)) s"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-ctest --preset debug -j2
+# The statistical figure tests (each simulates tens of whole sessions to check a paper-level figure) are left out
+# here: they run unsanitized in the main ctest run, their code paths run under the sanitizers in the shorter tests,
+# and under ASan they took 3 of this step's 3.7 minutes.
+STATISTICAL='PaperProtocol\.|Fused\.EndErrorOfSimulatedRectangles|Fused\.SmootherIsAtLeastAsAccurateAsTheFilterOnSimulatedRectangles'
+STATISTICAL+='|ProtocolStats\.EveryStatisticHasEverySession|Config\.TheEstimatorsCartDoesNotMoveTheSimulatedTruth'
+STATISTICAL+='|ToolsEval\.CalibratedLogsGetTheirOwnColumn'
+ctest --preset debug -j2 -E "$STATISTICAL"
 echo "[sanitized] done in $(($(date +%s) - start)) s"
