@@ -65,6 +65,29 @@ estimator:
     max_yaw_rate_radps: 20.0       # rad/s, fastest yaw rate, default 20
     max_marker_range_m: 100.0      # m from the cart origin, furthest marker, default 100
     rebase_after: 3                # agreeing implausible encoder steps in a row that re-base the counts, default 3
+  vibration:                       # the cameras' common-mode shake, from stationary markers in view (docs/fiducials.md)
+    enabled: true                  # remove it from the frames, MARKERS_WORLD and MARKERS_WORLD_SMOOTHED, default true
+    stationary_labels: []          # labels of unsurveyed markers that stand still (every fiducial is one too), default []
+    highpass_s: 0.5                # s; live, a reference's motion faster than this is vibration, default 0.5
+    min_references: 1              # reference markers in view needed for an estimate, default 1
+  closed_path:                     # a closed path's end error spread over it (mocart-offline; docs/fiducials.md)
+    mode: auto                     # auto (SESSION_INFO closed, or detected) | closed | open, default auto
+    position_sd_m: 0.02            # m, how exactly the cart is put back on its start mark, default 0.02
+    heading_sd_deg: 1.0            # deg, how exactly it is turned back to its start heading, default 1.0
+    detect_radius_m: 1.0           # m; auto without SESSION_INFO: the end this close to the start ..., default 1.0
+    detect_min_distance_m: 10.0    # m; ... after this much travel, with the cart standing still, default 10
+
+fiducials:                         # markers fixed at surveyed ground positions: absolute fixes (docs/fiducials.md)
+  survey_file: ""                  # CSV label,x_m,y_m,z_m in the world frame (the cart at the start); relative to this file; "" = none
+  position_sd_m: 0.002             # m, s.d. of a surveyed position (survey and placement), default 0.002
+  gate_sigma: 3.0                  # s.d.; a fix with a larger innovation is an outlier (counted, not used), default 3
+  min_interval_s: 0.2              # s; one fix per fiducial marker at most this often, default 0.2
+  use_fixes: true                  # the fused filter and its smoother take them as fixes, default true
+  view_min_x_m: 0.4                # m; the cameras' view in the cart frame: nearest ahead, default 0.4
+  view_max_x_m: 5.0                # m; furthest ahead, default 5.0
+  view_half_width_m: 1.5           # m; |y|, default 1.5
+  view_max_z_m: 2.5                # m; highest, default 2.5
+  view_margin_m: 0.5               # m; a fiducial seen this far outside that view is an outlier, default 0.5
 
 lcm:
   url: ""                          # LCM URL; "" = $LCM_DEFAULT_URL or LCM's default. --lcm-url overrides.
@@ -131,6 +154,12 @@ sim:                               # the simulation (drivers with --sim, mocart-
     foot_occlusion_per_s: 0.17     # 1/s rate of whole-foot occlusions, default 0.17
     foot_occlusion_mean_s: 0.10    # s mean occlusion length, default 0.10
     residual_m: 0.3e-3             # m typical reconstruction residual, default 0.3e-3
+  scene:                           # markers fixed in the world (fiducials, stationary objects; docs/fiducials.md)
+    markers_file: ""               # CSV label,x_m,y_m,z_m of their true positions; relative to this file; "" = none
+    view_min_x_m: 0.4              # m; what the cameras see, in the cart frame: nearest ahead, default 0.4
+    view_max_x_m: 5.0              # m; furthest ahead, default 5.0
+    view_half_width_m: 1.5         # m; |y|, default 1.5
+    view_max_z_m: 2.5              # m; highest, default 2.5
 
 drivers:                           # real device backends, used when a driver runs without --sim (docs/devices.md)
   gyro:

@@ -93,10 +93,12 @@ class Section {
     for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
     fail(key(k), "expected one of " + list + ", got '" + s + "'");
   }
-  void textList(const std::string& k, std::vector<std::string>& v) {
+  void textList(const std::string& k, std::vector<std::string>& v, bool allow_empty = false) {
     YAML::Node n = child(k);
     if (!n) return;
-    if (!n.IsSequence() || n.size() == 0) fail(key(k), "expected a non-empty list of strings");
+    if (!n.IsSequence() || (n.size() == 0 && !allow_empty)) {
+      fail(key(k), allow_empty ? "expected a list of strings" : "expected a non-empty list of strings");
+    }
     std::vector<std::string> out;
     for (const auto& e : n) {
       if (!e.IsScalar()) fail(key(k), "expected a list of strings");
@@ -125,6 +127,26 @@ class Section {
       out.push_back(x);
     }
     v = out;
+  }
+  /// A survey CSV named by key k (relative paths from the session file's folder); empty if the key is absent.
+  std::vector<FixedMarker> surveyFile(const std::string& k) {
+    std::string f;
+    text(k, f);
+    if (f.empty()) return {};
+    std::string path = f;
+    if (path[0] != '/') {
+      const size_t slash = file_.find_last_of('/');
+      if (slash != std::string::npos) path = file_.substr(0, slash + 1) + f;
+    }
+    std::ifstream in(path);
+    if (!in) fail(key(k), "cannot open the survey file '" + path + "'");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    try {
+      return parseSurvey(ss.str());
+    } catch (const std::invalid_argument& e) {
+      fail(key(k), path + ": " + e.what());
+    }
   }
   /// Every key present must have been read.
   void finish() const {
@@ -174,6 +196,42 @@ void readGyroCalibration(Section s, GyroCalibration& g) {
   s.positive("arw_rad_per_sqrt_s", g.arw_rad_per_sqrt_s, 1.0, "rad/sqrt(s)");
   s.positive("rate_random_walk_radps_per_sqrt_s", g.rate_random_walk_radps_per_sqrt_s, 1.0, "rad/s/sqrt(s)");
   s.positive("turn_on_bias_sd_radps", g.turn_on_bias_sd_radps, 1.0, "rad/s");
+  s.finish();
+}
+
+void readView(Section& s, MocapView& v) {
+  s.num("view_min_x_m", v.min_x_m, -100, 100, "m");
+  s.num("view_max_x_m", v.max_x_m, -100, 100, "m");
+  s.positive("view_half_width_m", v.half_width_m, 100, "m");
+  s.num("view_max_z_m", v.max_z_m, -100, 100, "m");
+  if (!(v.max_x_m > v.min_x_m)) s.fail(s.key("view_max_x_m"), "expected more than view_min_x_m");
+}
+
+void readFiducials(Section s, FiducialConfig& f) {
+  f.markers = s.surveyFile("survey_file");
+  s.positive("position_sd_m", f.position_sd_m, 10, "m");
+  s.positive("gate_sigma", f.gate_sigma, 100, "standard deviations");
+  s.nonneg("min_interval_s", f.min_interval_s, 3600, "s");
+  s.flag("use_fixes", f.use_fixes);
+  readView(s, f.view);
+  s.nonneg("view_margin_m", f.view_margin_m, 100, "m");
+  s.finish();
+}
+
+void readVibration(Section s, VibrationConfig& v) {
+  s.flag("enabled", v.enabled);
+  s.textList("stationary_labels", v.stationary_labels, true);
+  s.positive("highpass_s", v.highpass_s, 100, "s");
+  s.integer("min_references", v.min_references, 1, 1000);
+  s.finish();
+}
+
+void readClosedPath(Section s, ClosedPathConfig& c) {
+  s.choice("mode", c.mode, {"auto", "closed", "open"});
+  s.positive("position_sd_m", c.position_sd_m, 100, "m");
+  s.positive("heading_sd_deg", c.heading_sd_deg, 180, "deg");
+  s.positive("detect_radius_m", c.detect_radius_m, 1000, "m");
+  s.nonneg("detect_min_distance_m", c.detect_min_distance_m, 1e6, "m");
   s.finish();
 }
 
@@ -252,6 +310,8 @@ void readEstimator(Section s, EstimatorConfig& e) {
   l.positive("max_marker_range_m", e.limits.max_marker_range_m, 1e6, "m");
   l.integer("rebase_after", e.limits.rebase_after, 1, 1000);
   l.finish();
+  readVibration(s.sub("vibration"), e.vibration);
+  readClosedPath(s.sub("closed_path"), e.closed_path);
   s.finish();
 }
 
@@ -318,6 +378,10 @@ void readSim(Section s, sim::ScenarioConfig& c) {
   o.positive("foot_occlusion_mean_s", c.mocap.foot_occlusion_mean_s, 3600, "s");
   o.nonneg("residual_m", c.mocap.residual_m, 1, "m");
   o.finish();
+  Section sc = s.sub("scene");
+  c.scene.markers = sc.surveyFile("markers_file");
+  readView(sc, c.scene.view);
+  sc.finish();
   s.finish();
 }
 
@@ -398,6 +462,7 @@ SessionConfig loadSessionConfig(const std::string& path) {
   readCart(top.sub("cart"), cfg.estimator.wheels);
   readGyroCalibration(top.sub("gyro"), cfg.estimator.gyro);
   readEstimator(top.sub("estimator"), cfg.estimator);
+  readFiducials(top.sub("fiducials"), cfg.estimator.fiducials);
   readSim(top.sub("sim"), cfg.sim);
   readDrivers(top.sub("drivers"), cfg.drivers);
   Section l = top.sub("lcm");

@@ -5,6 +5,7 @@
 // so a driver can generate only its own sensor.
 #pragma once
 
+#include "mocart/core/fixed_markers.hpp"
 #include "mocart/core/odometry.hpp"
 #include "mocart/core/samples.hpp"
 #include "mocart/core/sim/path.hpp"
@@ -85,6 +86,14 @@ struct MocapModel {
   double residual_m = 0.3e-3;             ///< typical reconstruction residual, m
 };
 
+/// Markers fixed in the world (`sim.scene:`): fiducials and stationary objects, placed where given and seen by the
+/// mocap whenever they are inside the cameras' view. They follow the subject's labels in every frame (visible or
+/// not), draw their noise and dropouts from their own random stream and shake with the same vibration.
+struct SceneConfig {
+  std::vector<FixedMarker> markers;  ///< true positions (sim.scene.markers_file: CSV label,x_m,y_m,z_m), world m
+  MocapView view;                    ///< what the cameras see (sim.scene.view_*)
+};
+
 struct ScenarioConfig {
   std::string name = "rectangle_cw";    ///< rectangle_cw, rectangle_ccw, straight_<L>m, file
   std::string path_kind = "rectangle";  ///< straight | rectangle | file | still
@@ -99,6 +108,7 @@ struct ScenarioConfig {
   EncoderModel encoders;
   GyroModel gyro;
   MocapModel mocap;
+  SceneConfig scene;
   /// The simulated cart's nominal geometry (sim.cart); the truth is this times (1 + encoders.*_error). Independent
   /// of the geometry the estimator is given (EstimatorConfig::wheels, `cart:`), so a calibration can be checked.
   WheelGeometry nominal;
