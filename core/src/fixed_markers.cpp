@@ -1,8 +1,6 @@
 #include "mocart/core/fixed_markers.hpp"
 
-#include <cstdio>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 
 namespace mocart {
@@ -10,21 +8,25 @@ namespace mocart {
 std::vector<FixedMarker> parseSurvey(const std::string& text) {
   std::vector<FixedMarker> out;
   std::set<std::string> seen;
-  std::istringstream in(text);
-  std::string line;
   int lineno = 0;
   bool header_allowed = true;
-  while (std::getline(in, line)) {
+  for (size_t pos = 0; pos < text.size();) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const size_t first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#') continue;
     std::vector<std::string> fields;
-    std::string f;
-    std::istringstream ls(line);
-    while (std::getline(ls, f, ',')) {
+    for (size_t from = 0;;) {
+      const size_t comma = line.find(',', from);
+      const std::string f = line.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
       const size_t a = f.find_first_not_of(" \t"), b = f.find_last_not_of(" \t");
       fields.push_back(a == std::string::npos ? "" : f.substr(a, b - a + 1));
+      if (comma == std::string::npos) break;
+      from = comma + 1;
     }
     const std::string where = "line " + std::to_string(lineno);
     if (fields.size() != 4) throw std::invalid_argument(where + ": expected label,x_m,y_m,z_m");
@@ -57,10 +59,9 @@ std::vector<FixedMarker> parseSurvey(const std::string& text) {
 
 std::string formatSurvey(const std::vector<FixedMarker>& markers) {
   std::string out = "label,x_m,y_m,z_m\n";
-  char buf[128];
-  for (const FixedMarker& m : markers) {
-    std::snprintf(buf, sizeof buf, ",%.6f,%.6f,%.6f\n", m.world_m.x(), m.world_m.y(), m.world_m.z());
-    out += m.label + buf;
+  for (const FixedMarker& m : markers) {  // to_string: fixed, 6 decimals (1 um)
+    out += m.label + "," + std::to_string(m.world_m.x()) + "," + std::to_string(m.world_m.y()) + "," +
+           std::to_string(m.world_m.z()) + "\n";
   }
   return out;
 }

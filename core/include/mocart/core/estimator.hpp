@@ -55,9 +55,9 @@ struct EstimatorConfig {
   /// A restarted estimator resumes from its checkpoint only if its first input comes at most this long after the
   /// checkpoint's newest input, s (resumeRefusal in checkpoint.hpp).
   double resume_max_gap_s = 30.0;
-  FiducialConfig fiducials;     ///< the session file's `fiducials:` (surveyed markers: absolute fixes)
-  VibrationConfig vibration;    ///< `estimator.vibration:` (the cameras' shake removed)
-  ClosedPathConfig closed_path; ///< `estimator.closed_path:` (a closed path's end error spread over it, offline)
+  FiducialConfig fiducials;      ///< the session file's `fiducials:` (surveyed markers: absolute fixes)
+  VibrationConfig vibration;     ///< `estimator.vibration:` (the cameras' shake removed)
+  ClosedPathConfig closed_path;  ///< `estimator.closed_path:` (a closed path's end error spread over it, offline)
 };
 
 struct WorldMarkers {

@@ -52,10 +52,10 @@ struct VibrationConfig {
 
 /// `estimator.closed_path:`: spreading a closed path's end error over the path (offline, at the end of a session).
 struct ClosedPathConfig {
-  std::string mode = "auto";     ///< auto (SESSION_INFO says closed, or detected) | closed | open
-  double position_sd_m = 0.02;   ///< how exactly the cart is put back on its start mark, m
-  double heading_sd_deg = 1.0;   ///< how exactly it is turned back to its start heading, deg
-  double detect_radius_m = 1.0;  ///< auto, no SESSION_INFO: the end is this close to the start ...
+  std::string mode = "auto";            ///< auto (SESSION_INFO says closed, or detected) | closed | open
+  double position_sd_m = 0.02;          ///< how exactly the cart is put back on its start mark, m
+  double heading_sd_deg = 1.0;          ///< how exactly it is turned back to its start heading, deg
+  double detect_radius_m = 1.0;         ///< auto, no SESSION_INFO: the end is this close to the start ...
   double detect_min_distance_m = 10.0;  ///< ... after at least this much travel, and the cart stands still
 };
 
