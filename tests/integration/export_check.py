@@ -4,7 +4,8 @@ marker value against MARKERS_WORLD_SMOOTHED decoded from the log, missing sample
 events.csv), OpenSim's own TRC reader on markers.trc (Z up) and markers_y.trc (Y up), and evo on the TUM files (the
 end-point and RMS position errors mocart-eval wrote in summary.json, within 1 mm).
 
-A reader that cannot be imported prints "SKIP reader X: why" and the others still run.
+A reader that cannot be imported prints "SKIP reader X: why" and the others still run; the check then fails, since
+scripts/setup.sh pins all four into the venv (a missing one is a broken set-up, not a pass).
 Usage: PYTHONPATH=build/lcmtypes/gen python export_check.py LOG OUT_DIR Y_UP_TRC EVAL_SUMMARY_JSON"""
 import csv
 import json
@@ -242,6 +243,7 @@ else:
     used.append("evo")
 
 print("readers used: %s (%d of 4)" % (", ".join(used), len(used)))
+check(len(used) == 4, "only %d of the 4 pinned readers could be imported (scripts/setup.sh installs them all)" % len(used))
 if failures:
     print("%d check(s) failed" % len(failures))
     sys.exit(1)
