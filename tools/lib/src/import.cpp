@@ -1,5 +1,7 @@
 #include "mocart/tools/import.hpp"
 
+#include "import_write.hpp"
+
 #include "mocart/channels.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/bytes.hpp"
@@ -283,7 +285,6 @@ Stats run(LogReader& reader, LogWriter& writer, const Robot& robot, const Option
   size_t next_truth = 0;
   for (auto& o : out) {
     if (o.channel == channels::kGroundTruth) o.bytes = std::move(truth_bytes[next_truth++]);
-    ++st.written[o.channel];
   }
 
   session_info_t info{};
@@ -295,16 +296,7 @@ Stats run(LogReader& reader, LogWriter& writer, const Robot& robot, const Option
   info.direction = !info.closed ? 0 : st.truth_turn_deg < 0 ? 1 : -1;  // +1 clockwise
   info.path_length_m = st.truth_length_m;
   info.speed_factor = 1.0;
-  info.start_utime = out.empty() ? 0 : out.front().log_us;
-  info.utime = info.start_utime;
-  const auto info_bytes = encode(info);
-  // At the start and at the end (mocart-eval takes the last one).
-  if (!out.empty()) {
-    writer.write(out.front().log_us, channels::kSessionInfo, info_bytes);
-    for (const auto& o : out) writer.write(o.log_us, o.channel, o.bytes);
-    writer.write(out.back().log_us, channels::kSessionInfo, info_bytes);
-    st.written[channels::kSessionInfo] = 2;
-  }
+  import_detail::writeSession(writer, info, out, st.written);
   writer.close();
   return st;
 }

@@ -9,6 +9,8 @@
 #include "mocart/process.hpp"
 #include "mocart/tools/import.hpp"
 
+#include "import_write.hpp"
+
 #include <mocart/encoders_t.hpp>
 #include <mocart/ground_truth_t.hpp>
 #include <mocart/gyro_t.hpp>
@@ -282,16 +284,7 @@ BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& 
   info.direction = 0;
   info.path_length_m = st.gps_path_m;
   info.speed_factor = 1.0;
-  info.start_utime = out.front().log_us;
-  info.utime = info.start_utime;
-  const auto info_bytes = encode(info);
-  writer.write(out.front().log_us, channels::kSessionInfo, info_bytes);
-  for (const auto& o : out) {
-    writer.write(o.log_us, o.channel, o.bytes);
-    ++st.written[o.channel];
-  }
-  writer.write(out.back().log_us, channels::kSessionInfo, info_bytes);
-  st.written[channels::kSessionInfo] = 2;
+  import_detail::writeSession(writer, info, out, st.written);
   writer.close();
   return st;
 }

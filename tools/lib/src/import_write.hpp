@@ -1,0 +1,36 @@
+// The one way mocart-import writes a converted session (the LCM-log and ROS-bag importers): SESSION_INFO at the first
+// event, the events in the order given, SESSION_INFO again at the last event (mocart-eval takes the last one), every
+// message counted per channel. Out: any event type with log_us, channel and bytes.
+#pragma once
+
+#include "mocart/channels.hpp"
+#include "mocart/convert.hpp"
+#include "mocart/logio.hpp"
+
+#include <mocart/session_info_t.hpp>
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace mocart::tools::import_detail {
+
+/// Nothing is written for no events. info's start_utime and utime become the first event's time.
+template <class Out>
+void writeSession(LogWriter& writer, session_info_t info, const std::vector<Out>& out,
+                  std::map<std::string, int64_t>& written) {
+  if (out.empty()) return;
+  info.start_utime = out.front().log_us;
+  info.utime = info.start_utime;
+  const auto info_bytes = encode(info);
+  writer.write(out.front().log_us, channels::kSessionInfo, info_bytes);
+  for (const auto& o : out) {
+    writer.write(o.log_us, o.channel, o.bytes);
+    ++written[o.channel];
+  }
+  writer.write(out.back().log_us, channels::kSessionInfo, info_bytes);
+  written[channels::kSessionInfo] = 2;
+}
+
+}  // namespace mocart::tools::import_detail
