@@ -16,6 +16,7 @@ add_library(mocart_core STATIC
   src/gait.cpp
   src/fixed_markers.cpp
   src/sim/path.cpp
+  src/sim/scene.cpp
   src/sim/scenario.cpp)
 target_include_directories(mocart_core PUBLIC include)
 target_link_libraries(mocart_core PUBLIC Eigen3::Eigen PRIVATE mocart_warnings)

@@ -10,8 +10,9 @@
 namespace mocart::sim {
 
 namespace {
-// Random streams: one per sensor, so each driver can generate its own alone.
-enum : uint64_t { kStreamEncoders = 1, kStreamGyro = 2, kStreamMocap = 3, kStreamGait = 10 };
+// Random streams: one per sensor, so each driver can generate its own alone. The scene's markers (sim.scene) have
+// their own, so a scene leaves every draw of the subject's markers as it was.
+enum : uint64_t { kStreamEncoders = 1, kStreamGyro = 2, kStreamMocap = 3, kStreamScene = 4, kStreamGait = 10 };
 constexpr double kContactLead = 0.1;  // the heel lands this many step lengths ahead of the pelvis
 
 double minJerk(double u) { return u * u * u * (10.0 + u * (-15.0 + 6.0 * u)); }
@@ -119,6 +120,21 @@ const std::vector<std::string>& Scenario::markerLabels() {
 
 Scenario::Scenario(ScenarioConfig cfg, uint64_t seed, int64_t start_us)
     : cfg_(std::move(cfg)), seed_(seed), start_us_(start_us) {
+  for (size_t j = 0; j < cfg_.scene.markers.size(); ++j) {
+    const std::string& label = cfg_.scene.markers[j].label;
+    const auto& subject = markerLabels();
+    if (label.empty()) throw std::invalid_argument("scene marker " + std::to_string(j + 1) + " has an empty label");
+    if (std::find(subject.begin(), subject.end(), label) != subject.end()) {
+      throw std::invalid_argument("scene marker '" + label + "' has a subject marker's label");
+    }
+    for (size_t i = 0; i < j; ++i) {
+      if (cfg_.scene.markers[i].label == label)
+        throw std::invalid_argument("scene marker '" + label + "' listed twice");
+    }
+    if (!cfg_.scene.markers[j].world_m.allFinite()) {
+      throw std::invalid_argument("scene marker '" + label + "' has a non-finite position");
+    }
+  }
   if (cfg_.path_kind == "straight")
     path_ = Path::straight(cfg_.straight_length_m);
   else if (cfg_.path_kind == "rectangle")
@@ -379,6 +395,9 @@ std::vector<MocapFrame> Scenario::mocap() const {
   Rng rng(seed_, kStreamMocap);
   const auto& labels = markerLabels();
   const size_t n = labels.size();
+  const std::vector<FixedMarker>& scene = cfg_.scene.markers;
+  Rng scene_rng(seed_, kStreamScene);  // the scene's own draws, after the subject's in every frame
+  std::vector<bool> scene_lost(scene.size(), false);
   Eigen::Vector3d vib = Eigen::Vector3d::Zero();
   std::vector<bool> marker_lost(n, false);
   bool foot_hidden[2] = {false, false};
@@ -400,7 +419,7 @@ std::vector<MocapFrame> Scenario::mocap() const {
     fr.time_us = toUs(t);
     fr.seq = k;
     fr.frame_number = k + 1;
-    fr.markers.resize(n);
+    fr.markers.resize(n + scene.size());
     for (size_t i = 0; i < n; ++i) {
       const double u = rng.uniform();
       marker_lost[i] = marker_lost[i] ? u >= dt / m.marker_dropout_mean_s : u < m.marker_dropout_per_s * dt;
@@ -414,6 +433,21 @@ std::vector<MocapFrame> Scenario::mocap() const {
       if (mk.visible) {
         mk.p_m = worldToCart(st.x, st.y, st.yaw, world[i]) + amp * vib + m.still_noise_m * noise;
         mk.residual_m = resid;
+      }
+    }
+    // The scene: seen when inside the cameras' view and not in a dropout; the cameras' shake is the same as above.
+    for (size_t j = 0; j < scene.size(); ++j) {
+      const double u = scene_rng.uniform();
+      scene_lost[j] = scene_lost[j] ? u >= dt / m.marker_dropout_mean_s : u < m.marker_dropout_per_s * dt;
+      Marker& mk = fr.markers[n + j];
+      mk.label = scene[j].label;
+      mk.id = static_cast<int32_t>(n + j);
+      const Eigen::Vector3d p = worldToCart(st.x, st.y, st.yaw, scene[j].world_m);
+      mk.visible = !scene_lost[j] && cfg_.scene.view.contains(p);
+      if (mk.visible) {
+        const Eigen::Vector3d noise(scene_rng.normal(), scene_rng.normal(), scene_rng.normal());
+        mk.p_m = p + amp * vib + m.still_noise_m * noise;
+        mk.residual_m = m.residual_m * (1.0 + 0.3 * std::abs(scene_rng.normal()));
       }
     }
     out.push_back(std::move(fr));
