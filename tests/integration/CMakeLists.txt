@@ -8,6 +8,10 @@ endforeach()
 set_tests_properties(integration.pipeline integration.lockstep integration.logplayer integration.gyro_pty integration.gyro_burst
                      integration.encoders_devices integration.qtm_rt integration.mocap_files integration.hostile_input
                      integration.clock_offset integration.estimator_resume PROPERTIES RUN_SERIAL TRUE)
+# The simulated scene through the live pipeline (issue 11, docs/scene.md).
+add_test(NAME integration.scene COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scene.sh)
+set_tests_properties(integration.scene PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # The recorder's tests use the benchmark's paced publisher (bench/bench_publisher.cpp).
 if(MOCART_BUILD_BENCH)
   foreach(_t recorder recorder_restart recorder_split recorder_diskfull)
