@@ -72,6 +72,12 @@ TEST(ToolsScene, WritesSceneSurveyAndASessionFileThatLoadsThem) {
   EXPECT_DOUBLE_EQ(bare.sim.gyro.rate_hz, SessionConfig{}.sim.gyro.rate_hz);
   // A bad misplaced label is a command-line error naming the options.
   r.layout.misplaced = {{"FID_99_A", {0.3, 0.0, 0.0}}};
-  EXPECT_THROW(tools::scene::write(r), ConfigError);
+  try {
+    tools::scene::write(r);
+    ADD_FAILURE() << "no error for a misplaced label that is not in the scene";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "--misplace");
+    EXPECT_NE(std::string(e.what()).find("FID_99_A"), std::string::npos) << e.what();
+  }
   fs::remove_all(dir);
 }

@@ -44,7 +44,8 @@ sim::SceneLayout layout(const Request& r) {
   try {
     return sim::layoutScene(sc.path(), r.layout);
   } catch (const std::invalid_argument& e) {
-    throw ConfigError("(command line)", "--every/--offset/--survey-sd/--misplace", e.what());
+    const bool misplaced = std::string(e.what()).rfind("misplaced", 0) == 0;
+    throw ConfigError("(command line)", misplaced ? "--misplace" : "--every/--offset/--survey-sd", e.what());
   }
 }
 
