@@ -70,12 +70,13 @@ estimator:
     stationary_labels: []          # labels of unsurveyed markers that stand still (every fiducial is one too), default []
     highpass_s: 0.5                # s; live, a reference's motion faster than this is vibration, default 0.5
     min_references: 1              # reference markers in view needed for an estimate, default 1
-  closed_path:                     # a closed path's end error spread over it (mocart-offline; docs/fiducials.md)
+  closed_path:                     # a closed path's end error spread over it (mocart-offline; docs/closed_path.md)
     mode: auto                     # auto (SESSION_INFO closed, or detected) | closed | open, default auto
     position_sd_m: 0.02            # m, how exactly the cart is put back on its start mark, default 0.02
     heading_sd_deg: 1.0            # deg, how exactly it is turned back to its start heading, default 1.0
     detect_radius_m: 1.0           # m; auto without SESSION_INFO: the end this close to the start ..., default 1.0
     detect_min_distance_m: 10.0    # m; ... after this much travel, with the cart standing still, default 10
+    detect_still_s: 1.0            # s; ... standing still at least this long at the end, default 1.0
 
 fiducials:                         # markers fixed at surveyed ground positions: absolute fixes (docs/fiducials.md)
   survey_file: ""                  # CSV label,x_m,y_m,z_m in the world frame (the cart at the start); relative to this file; "" = none

@@ -34,7 +34,7 @@ foreach(_t protocol-stats fake-serial fake-qtm reparse)
 endforeach()
 
 add_library(mocart_eval STATIC src/eval/evaluation.cpp src/eval/plots.cpp src/eval/report.cpp
-            src/eval/real_data_report.cpp)
+            src/eval/real_data_report.cpp src/eval/closed_path_report.cpp)
 target_include_directories(mocart_eval PUBLIC src/eval lib/include)
 target_link_libraries(mocart_eval PUBLIC mocart_common mocart_opencv nlohmann_json::nlohmann_json PRIVATE mocart_tools
                       mocart_warnings)

@@ -232,6 +232,7 @@ void readClosedPath(Section s, ClosedPathConfig& c) {
   s.positive("heading_sd_deg", c.heading_sd_deg, 180, "deg");
   s.positive("detect_radius_m", c.detect_radius_m, 1000, "m");
   s.nonneg("detect_min_distance_m", c.detect_min_distance_m, 1e6, "m");
+  s.nonneg("detect_still_s", c.detect_still_s, 3600, "s");
   s.finish();
 }
 

@@ -233,6 +233,8 @@ static_assert(static_cast<int>(Method::kOdom) == cart_pose_t::METHOD_ODOM);
 static_assert(static_cast<int>(Method::kGyro) == cart_pose_t::METHOD_GYRO);
 static_assert(static_cast<int>(Method::kFused) == cart_pose_t::METHOD_FUSED);
 static_assert(static_cast<int>(Method::kFusedSmoothed) == cart_pose_t::METHOD_FUSED_SMOOTHED);
+static_assert(static_cast<int>(Method::kGyroClosed) == cart_pose_t::METHOD_GYRO_CLOSED);
+static_assert(static_cast<int>(Method::kFusedClosed) == cart_pose_t::METHOD_FUSED_CLOSED);
 static_assert(input(Stream::kEncoders).stale_bit == cart_pose_t::STALE_ENCODERS);
 static_assert(input(Stream::kGyro).stale_bit == cart_pose_t::STALE_GYRO);
 static_assert(input(Stream::kMocap).stale_bit == cart_pose_t::STALE_MOCAP);

@@ -1,5 +1,6 @@
 #include "mocart/core/fused.hpp"
 
+#include "mocart/core/loop_closure.hpp"
 #include "mocart/core/registry.hpp"
 #include "mocart/core/safe_math.hpp"
 
@@ -310,6 +311,66 @@ std::vector<CartPose> FusedFilter::smoothed() const {
     p.yaw_rate_radps = l.yaw_rate_radps;
     p.distance_m = l.distance_m * (1.0 + xs(kFwheelScale)) / (1.0 + l.x(kFwheelScale));
     p.valid = valid && j > 0;
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<CartPose> FusedFilter::closedSmoothed(const EndConstraint& c) const {
+  std::vector<CartPose> out;
+  if (light_.empty() || rts_.empty()) return out;
+  // The constraint is one more measurement at the last step: that step becomes a knot (if it is not one) whose
+  // posterior is the constrained state; the backward pass then carries it to every earlier knot.
+  RtsSmoother<kFusedStates> rts = rts_;
+  const size_t last = light_.size() - 1;
+  const bool last_is_knot = last == 0 || light_[last - 1].knot != light_[last].knot;
+  Vec x = x_;
+  Mat P = P_;
+  applyEndConstraint<kFusedStates>(x, P, c, kFx, kFy, kFyaw, nullptr);
+  if (last_is_knot) {
+    rts.updateLast(x, P);
+  } else {
+    rts.push(light_[last].time_us, F_acc_, x_prior_, P_prior_, x, P);
+  }
+  const auto knots = rts.smooth();
+  const auto knotOf = [&](size_t j) {
+    return j == last && !last_is_knot ? knots.size() - 1 : static_cast<size_t>(std::max(light_[j].knot, 0));
+  };
+  std::vector<Vec> delta(knots.size(), Vec::Zero());
+  std::vector<size_t> knot_step(knots.size(), 0);
+  for (size_t j = 0; j < light_.size(); ++j) {
+    const size_t k = knotOf(j);
+    if (j == 0 || knotOf(j - 1) != k) {
+      knot_step[k] = j;
+      delta[k] = knots[k].x - light_[j].x;
+    }
+  }
+  out.reserve(light_.size());
+  for (size_t j = 0; j < light_.size(); ++j) {
+    const Light& l = light_[j];
+    const size_t k = knotOf(j);
+    Vec d = delta[k];
+    if (k + 1 < knots.size()) {
+      // Between two knots only predictions: the correction varies smoothly; interpolated in time (as smoothed()).
+      const double t0 = static_cast<double>(light_[knot_step[k]].time_us);
+      const double t1 = static_cast<double>(light_[knot_step[k + 1]].time_us);
+      const double a = t1 > t0 ? (static_cast<double>(l.time_us) - t0) / (t1 - t0) : 0.0;
+      d = (1.0 - a) * delta[k] + a * delta[k + 1];
+    }
+    const Vec xs = l.x + d;
+    CartPose p;
+    p.time_us = l.time_us;
+    p.method = Method::kFusedClosed;
+    p.x_m = xs(kFx);
+    p.y_m = xs(kFy);
+    p.yaw_rad = xs(kFyaw);
+    for (int r = 0; r < 3; ++r) {
+      for (int q = 0; q < 3; ++q) p.covariance[static_cast<size_t>(3 * r + q)] = knots[k].P(r, q);
+    }
+    p.forward_speed_mps = l.speed_mps;
+    p.yaw_rate_radps = l.yaw_rate_radps;
+    p.distance_m = l.distance_m * (1.0 + xs(kFwheelScale)) / (1.0 + l.x(kFwheelScale));
+    p.valid = bias_known_ && j > 0;
     out.push_back(p);
   }
   return out;

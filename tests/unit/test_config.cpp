@@ -145,7 +145,7 @@ TEST(Config, UnknownKeysAreErrors) {
 
 TEST(Config, AnOfflineOnlyMethodCannotPlaceTheLiveMarkers) {
   // A smoother's poses exist only at the end of a recorded session: live MARKERS_WORLD would stay empty.
-  for (const char* m : {"fused_smoothed", "foot_smoothed"}) {
+  for (const char* m : {"fused_smoothed", "foot_smoothed", "gyro_closed", "fused_closed"}) {
     const std::string e = errorOf(std::string("estimator:\n  markers_method: ") + m + "\n");
     EXPECT_NE(e.find("key 'estimator.markers_method': '" + std::string(m) + "' exists only at the end of a recorded"),
               std::string::npos)
@@ -155,7 +155,8 @@ TEST(Config, AnOfflineOnlyMethodCannotPlaceTheLiveMarkers) {
 
 TEST(Config, BadChoiceListsTheAllowedValues) {
   const std::string e = errorOf("estimator:\n  markers_method: lidar\n");
-  EXPECT_NE(e.find("expected one of foot_raw, foot, foot_smoothed, odom, gyro, fused, fused_smoothed; got 'lidar'"),
+  EXPECT_NE(e.find("expected one of foot_raw, foot, foot_smoothed, odom, gyro, fused, fused_smoothed, gyro_closed, "
+                   "fused_closed; got 'lidar'"),
             std::string::npos)
       << e;
 }

@@ -1,5 +1,6 @@
 // The paper's methods as the estimator drives them (method.hpp); the registry (registry.hpp) names their factories.
 #include "mocart/core/estimator.hpp"
+#include "mocart/core/loop_closure.hpp"
 #include "mocart/core/method.hpp"
 
 #include <cmath>
@@ -26,25 +27,85 @@ class OdomMethod : public EstimationMethod {
   WheelOdometry odom_;
 };
 
-/// Eq. 5.
+/// Steps of the gyro track kept for the closed-path correction: 2 h at 100 Hz (56 bytes a step). A longer session
+/// gets no gyro_closed poses (counter gyro_history_overflow).
+constexpr size_t kGyroHistorySteps = 720000;
+
+/// Eq. 5; at the end of a recording of a closed path, the track with its end constraint spread over it (gyro_closed,
+/// loop_closure.hpp).
 class GyroMethod : public EstimationMethod {
  public:
-  explicit GyroMethod(const EstimatorConfig& c) : gyro_(c.wheels, c.gyro_bias, c.gyro) {}
+  explicit GyroMethod(const EstimatorConfig& c)
+      : gyro_(c.wheels, c.gyro_bias, c.gyro), cal_(c.gyro), fused_(c.fused), closed_cfg_(c.closed_path) {}
   void encoders(const EncoderSample& e, bool rebase, std::vector<CartPose>& poses) override {
     if (rebase) gyro_.rebase(e);
     poses.push_back(gyro_.update(e));
+    keep(poses.back());
+  }
+  void finish(std::vector<CartPose>& poses) override {
+    closed_.finished = true;
+    if (history_overflow_ || resumed_) return;  // the track is not the whole session from its start
+    std::vector<CartPose> track;
+    track.reserve(history_.size());
+    for (const Step& s : history_) {
+      CartPose p;
+      p.time_us = s.time_us;
+      p.method = Method::kGyro;
+      p.x_m = s.x_m, p.y_m = s.y_m, p.yaw_rad = s.yaw_rad, p.distance_m = s.distance_m;
+      p.forward_speed_mps = s.speed_mps, p.yaw_rate_radps = s.yaw_rate_radps, p.valid = s.valid;
+      track.push_back(p);
+    }
+    closed_.end = trackEnd(track);
+    closed_.decision = decideClosedPath(closed_cfg_, closed_.end);
+    if (!closed_.decision.closed) return;
+    const GyroTrackModel model = gyroTrackModel(cal_, fused_, stillAtStartS(track));
+    const std::vector<CartPose> c =
+        closeGyroTrack(track, model, endConstraint(closed_cfg_, track.front(), track.back().yaw_rad));
+    closed_.poses = static_cast<int64_t>(c.size());
+    poses.insert(poses.end(), c.begin(), c.end());
   }
   bool gyro(const GyroSample& g) override { return gyro_.addGyro(g); }
-  void counters(NamedCounters& out) const override { out.emplace_back("gyro_bias_ready", gyro_.biasReady() ? 1 : 0); }
+  void counters(NamedCounters& out) const override {
+    out.emplace_back("gyro_bias_ready", gyro_.biasReady() ? 1 : 0);
+    out.emplace_back("gyro_history_overflow", history_overflow_ ? 1 : 0);
+    appendClosedPathCounters("gyro", closed_, out);
+  }
   void gauges(NamedCounters& out) const override {
     out.emplace_back("gyro_bias_state", static_cast<int64_t>(gyro_.biasState()));
     out.emplace_back("gyro_bias_nradps", nano(gyro_.biasEstimate()));
   }
   void saveState(StateWriter& w) const override { gyro_.save(w); }
-  bool restoreState(StateReader& r) override { return gyro_.restore(r); }
+  bool restoreState(StateReader& r) override {
+    history_.clear();
+    resumed_ = true;
+    return gyro_.restore(r);
+  }
 
  private:
+  struct Step {
+    int64_t time_us;
+    double x_m, y_m, yaw_rad, distance_m;
+    float speed_mps, yaw_rate_radps;
+    bool valid;
+  };
+  void keep(const CartPose& p) {
+    if (history_.size() >= kGyroHistorySteps) {
+      history_overflow_ = true;
+      history_.clear();
+      history_.shrink_to_fit();
+    }
+    if (history_overflow_) return;
+    history_.push_back(Step{p.time_us, p.x_m, p.y_m, p.yaw_rad, p.distance_m, static_cast<float>(p.forward_speed_mps),
+                            static_cast<float>(p.yaw_rate_radps), p.valid});
+  }
   GyroOdometry gyro_;
+  GyroCalibration cal_;
+  FusedConfig fused_;
+  ClosedPathConfig closed_cfg_;
+  std::vector<Step> history_;
+  bool history_overflow_ = false;
+  bool resumed_ = false;
+  ClosedPathOutcome closed_;
 };
 
 /// Frames of the foot filter kept for the smoother: 2 h at 100 Hz (about 170 bytes a frame). A longer session gets

@@ -1,5 +1,7 @@
 #include "mocart/tools/eval_run.hpp"
 
+#include "closed_path_report.hpp"
+#include "mocart/core/loop_closure.hpp"
 #include "mocart/tools/gait_report.hpp"
 #include "mocart/tools/real_foot.hpp"
 #include "mocart/tools/real_odom.hpp"
@@ -165,10 +167,12 @@ mocart::eval::ReportInput run(const Request& req) {
     if (req.on_progress) req.on_progress(++done, total);
   };
   std::vector<gait_report::SessionGait> gait_live, gait_protocol;
+  mocart::eval::ClosedPathReport closed_paths;  // the protocol's and the calibrated closed sessions
   auto process = [&](const std::string& path, bool is_live) {
     const SessionData d = mocart::eval::readSession(path);
     SessionResult r = mocart::eval::evaluate(d, req.options);
     addNotes(path, d, r, in.notes);
+    if (!is_live) closed_paths.add(d, r, false, req.report_dir);
     if (!req.report_dir.empty()) plotSession(d, r, is_live, req, plotted, in.plots, in.captions);
     (is_live ? in.live : in.protocol).push_back(std::move(r));
     if (req.gait) {
@@ -187,10 +191,15 @@ mocart::eval::ReportInput run(const Request& req) {
     const SessionData d = mocart::eval::readSession(l);
     SessionResult r = mocart::eval::evaluate(d, req.options);
     addNotes(l, d, r, in.notes);
+    closed_paths.add(d, r, true, req.report_dir);
     in.calibrated.push_back(std::move(r));
     step();
   }
   in.calibration = req.calibration;
+  in.closed_path_markdown = closed_paths.markdown();
+  in.closed_path_text = closed_paths.text();
+  in.closed_path_json = closed_paths.empty() ? "" : closed_paths.json();
+  for (const auto& [png, caption] : closed_paths.figures()) in.captions[png] = caption;
   if (!req.real_data_dir.empty()) {
     in.real_data_dir = req.real_data_dir;
     in.real_data = {real_foot::footOnRealFeet(req.real_data_dir), real_odom::odometryOnRealRobots(req.real_data_dir)};
@@ -222,6 +231,7 @@ std::string sessionLines(const std::string& what, const SessionResult& r) {
                   methodName(m.method), m.forward_err_pct, m.return_err_pct, m.heading_err_deg, m.rms_position_err_m,
                   m.end_point_err_m, static_cast<long long>(m.aligned_pairs));
     o += b;
+    if (endConstrained(m.method)) o += ", end constrained to the start (Eq. 7-8 not figures)";
     if (std::isfinite(m.rotation_deg)) {
       std::snprintf(b, sizeof(b), ", rotated %+.2f deg", m.rotation_deg);
       o += b;
@@ -245,6 +255,8 @@ std::string summary(const mocart::eval::ReportInput& in) {
   if (!in.protocol.empty())
     o +=
         "\n" + mocart::eval::targetsTable(mocart::eval::aggregate(in.protocol), mocart::eval::aggregate(in.calibrated));
+  if (!in.closed_path_text.empty())
+    o += "\nclosed paths, position error along the path before -> after the end constraint:\n" + in.closed_path_text;
   if (!in.gait_text.empty()) o += "\ngait (mean of both feet):\n" + in.gait_text;
   if (!in.real_data.empty())
     o += "\nreal data (" + in.real_data_dir + "):\n" + mocart::eval::realDataText(in.real_data);

@@ -2,11 +2,13 @@
 
 #include "mocart/channels.hpp"
 #include "mocart/convert.hpp"
+#include "mocart/core/loop_closure.hpp"
 #include "mocart/core/smoothed_markers.hpp"
 #include "mocart/estimator_node.hpp"
 #include "mocart/logio.hpp"
 
 #include <spdlog/spdlog.h>
+#include <mocart/session_info_t.hpp>
 
 #include <algorithm>
 
@@ -54,8 +56,41 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
   return seq;
 }
 
-Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg, const Options& opt) {
+std::optional<bool> sessionSaysClosed(const std::string& log_path) {
+  constexpr int64_t kLookUs = 10'000'000;  // SESSION_INFO comes at the start and every second
+  LogReader reader(log_path);
+  LogEvent ev;
+  int64_t first = INT64_MIN;
+  while (reader.next(ev)) {
+    if (first == INT64_MIN) first = ev.timestamp_us;
+    if (ev.timestamp_us - first > kLookUs) break;
+    if (ev.channel != channels::kSessionInfo) continue;
+    if (auto m = decode<session_info_t>(ev.data.data(), ev.data.size())) return m->closed;
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> closedPathLines(const ClosedPathConfig& c, const NamedCounters& counters) {
+  std::vector<std::string> out;
+  for (const Method m : {Method::kGyroClosed, Method::kFusedClosed}) {
+    const std::string name = methodName(m);
+    const std::string base = name.substr(0, name.size() - 7);  // the method that makes it: gyro, fused
+    const ClosedPathOutcome o = closedPathOutcomeFromCounters(base, counters);
+    if (!o.finished) continue;
+    const ClosedPathDecision d = decideClosedPath(c, o.end);
+    std::string line = name + ": " + describeClosedPath(d, o.end, c);
+    if (o.poses) line += " (" + std::to_string(o.poses) + " poses)";
+    out.push_back(line);
+  }
+  return out;
+}
+
+Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, const Options& opt) {
   int64_t ts = 0;
+  // What the session says about its path (closed_path.mode auto), read before the run: the methods decide in finish().
+  EstimatorConfig cfg = cfg_in;
+  if (opt.smooth && cfg.closed_path.mode == "auto" && !cfg.closed_path.session_closed)
+    cfg.closed_path.session_closed = sessionSaysClosed(reader.path());
   EstimatorNode node(cfg,
                      [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t) { writer.write(ts, ch, b); });
   Stats s;
@@ -90,6 +125,7 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg, cons
   s.handled = node.handled();
   s.published = node.published() + s.smoothed_markers;
   s.counters = node.counters();
+  if (opt.smooth) s.closed_path = closedPathLines(cfg.closed_path, s.counters);
   s.damage = reader.damageReport();
   return s;
 }
@@ -110,6 +146,7 @@ void report(const Stats& s, const std::string& in, const std::string& out, doubl
   } else if (s.smoothed_markers) {
     spdlog::info("{}: {} frames placed with the smoothed poses", channels::kMarkersWorldSmoothed, s.smoothed_markers);
   }
+  for (const auto& l : s.closed_path) spdlog::info("closed path, {}", l);
   if (!s.damage.empty()) spdlog::warn("input log damaged: {}", s.damage);
 }
 

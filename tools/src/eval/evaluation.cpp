@@ -1,6 +1,7 @@
 #include "evaluation.hpp"
 
 #include "mocart/core/geometry.hpp"
+#include "mocart/core/loop_closure.hpp"
 #include "mocart/tools/session_log.hpp"
 
 #include <Eigen/Geometry>
@@ -179,7 +180,8 @@ SessionResult evaluate(const SessionData& d, const EvalOptions& opt) {
     if (straight && std::isfinite(true_dist)) {
       mr.forward_err_pct = forwardErrorPct(last->distance_m, true_dist);  // Eq. 6
     }
-    if (closed && !straight_only && length > 0) {
+    // A closed method's end is constrained to the start: its Eq. 7-8 are ~0 by construction, not figures.
+    if (closed && !straight_only && length > 0 && !endConstrained(method)) {
       mr.end_err_m = Eigen::Vector2d(last->x_m, last->y_m) - true_end;
       mr.return_err_pct = returnPositionErrorPct({last->x_m, last->y_m}, true_end, length);  // Eq. 7
       mr.heading_err_deg = absHeadingErrorDeg(last->yaw_rad, true_yaw);                      // Eq. 8

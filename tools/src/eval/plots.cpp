@@ -265,4 +265,28 @@ void plotGaitVsDistance(const std::vector<gait::Stride>& strides, const std::vec
   c.save(png);
 }
 
+void plotSeries(const std::vector<PlotSeries>& series, const std::string& png, const std::string& title,
+                const std::string& xlabel, const std::string& ylabel, bool equal_aspect, int width, int height) {
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const auto& s : series) {
+    for (const auto& [x, y] : s.points) {
+      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+  }
+  if (x0 > x1) return;
+  Chart c(width, height, x0, x1, y0, y1, equal_aspect);
+  c.axes(title, xlabel, ylabel);
+  std::vector<std::pair<std::string, cv::Scalar>> legend;
+  for (const auto& s : series) {
+    const cv::Scalar col(s.colour.b, s.colour.g, s.colour.r);
+    std::vector<cv::Point2d> p;
+    for (const auto& [x, y] : s.points) p.push_back({x, y});
+    c.line(p, col, s.thickness);
+    legend.push_back({s.name, col});
+  }
+  c.legend(legend);
+  c.save(png);
+}
+
 }  // namespace mocart::eval

@@ -6,6 +6,7 @@
 #include "mocart/core/gait.hpp"
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mocart::eval {
@@ -22,5 +23,17 @@ void plotReturnErrors(const std::vector<SessionResult>& results, const std::stri
 void plotGaitVsDistance(const std::vector<gait::Stride>& strides, const std::vector<gait::Stride>& truth,
                         double gait::Stride::*member, const std::string& ylabel, const std::string& png,
                         const std::string& title);
+
+/// A named polyline in data units (plotSeries).
+struct PlotSeries {
+  std::string name;
+  Rgb colour;
+  std::vector<std::pair<double, double>> points;
+  int thickness = 2;
+};
+/// Polylines on one chart with a legend; equal_aspect for maps (x and y in the same unit).
+void plotSeries(const std::vector<PlotSeries>& series, const std::string& png, const std::string& title,
+                const std::string& xlabel, const std::string& ylabel, bool equal_aspect, int width = 1000,
+                int height = 700);
 
 }  // namespace mocart::eval

@@ -265,6 +265,7 @@ void writeMarkdown(const ReportInput& in, const std::string& path) {
     }
     os << "\n";
   }
+  if (!in.closed_path_markdown.empty()) os << in.closed_path_markdown << "\n";
   if (!in.gait_markdown.empty()) os << in.gait_markdown << "\n";
   if (!in.real_data.empty()) {
     os << "## Real data\n\nRecordings nobody here made, read from `" << in.real_data_dir
@@ -287,6 +288,7 @@ void writeJson(const ReportInput& in, const std::string& path) {
   j["title"] = in.title;
   j["live_sessions"] = sessionsJson(in.live);
   j["protocol_sessions"] = sessionsJson(in.protocol);
+  if (!in.closed_path_json.empty()) j["closed_paths"] = nlohmann::json::parse(in.closed_path_json);
   const auto groups = aggregate(in.protocol);
   for (const auto& g : groups) {
     nlohmann::json gj{{"sessions", g.sessions}};

@@ -29,6 +29,10 @@ struct ReportInput {
   /// The gait section (mocart/tools/gait_report.hpp: table, plots, one line per session, CSVs), markdown; "" = none.
   std::string gait_markdown;
   std::string gait_text;  ///< one line per session with world markers (printed by mocart-eval), "" = none
+  /// The closed-path section (closed_path_report.hpp: before/after the end constraint), markdown; "" = none.
+  std::string closed_path_markdown;
+  std::string closed_path_text;  ///< its table as plain text (printed by mocart-eval), "" = none
+  std::string closed_path_json;  ///< its rows as JSON text (summary.json's "closed_paths"), "" = none
 };
 
 /// The paper-vs-mocart table as plain text (for the terminal).

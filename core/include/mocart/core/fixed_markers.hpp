@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,10 @@ struct ClosedPathConfig {
   double heading_sd_deg = 1.0;          ///< how exactly it is turned back to its start heading, deg
   double detect_radius_m = 1.0;         ///< auto, no SESSION_INFO: the end is this close to the start ...
   double detect_min_distance_m = 10.0;  ///< ... after at least this much travel, and the cart stands still
+  double detect_still_s = 1.0;          ///< ... for at least this long at the end, s
+  /// Not a key: what the session says (SESSION_INFO.closed), set by mocart-offline from the log; nullopt = no
+  /// SESSION_INFO (auto then detects). docs/closed_path.md.
+  std::optional<bool> session_closed;
 };
 
 /// A survey: CSV rows label,x_m,y_m,z_m; a header line, blank lines and # comments are allowed. Throws

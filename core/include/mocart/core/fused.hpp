@@ -19,6 +19,8 @@
 
 namespace mocart {
 
+struct EndConstraint;  // loop_closure.hpp
+
 /// The filter's own noise figures (the session file's `estimator.fused:` section). The gyro's come from `gyro:`.
 struct FusedConfig {
   double roll_noise_m_per_sqrt_m = 8.0e-4;  ///< random rolling error of each wheel, m per sqrt(m) rolled
@@ -59,6 +61,10 @@ class FusedFilter {
   void addMocap(const MocapFrame& f);
   /// The smoothed pose of every step so far (fixed interval, every input before and after each instant).
   std::vector<CartPose> smoothed() const;
+  /// smoothed() with one more measurement at the last step, the end constraint of a closed path
+  /// (loop_closure.hpp: position and heading back at the start within its noise); method kFusedClosed.
+  /// Empty if there is no history.
+  std::vector<CartPose> closedSmoothed(const EndConstraint& c) const;
 
   const Vec& state() const { return x_; }
   const Mat& covariance() const { return P_; }

@@ -62,6 +62,8 @@ enum class Method : int8_t {
   kFused = 5,          ///< the fused filter (fused.hpp)
   kFusedSmoothed = 6,  ///< the fused filter smoothed over the whole recording (offline, finish())
   kFootSmoothed = 7,   ///< foot's speed filter smoothed over the whole recording (offline, FootMethod::finish)
+  kGyroClosed = 8,     ///< gyro with a closed path's end constraint spread over it (offline, docs/closed_path.md)
+  kFusedClosed = 9,    ///< fused smoothed with a closed path's end constraint (offline, docs/closed_path.md)
 };
 
 struct Rgb {
@@ -139,6 +141,22 @@ inline constexpr MethodInfo kBuiltinMethods[] = {
      {230, 100, 170},
      false,
      "fused, Rauch-Tung-Striebel smoothed over the whole session (offline)",
+     nullptr,
+     true},
+    {Method::kGyroClosed,
+     "gyro_closed",
+     "CART_POSE_GYRO_CLOSED",
+     {90, 190, 240},
+     false,
+     "gyro, a closed path's end constraint spread over it by its error model (offline)",
+     nullptr,
+     true},
+    {Method::kFusedClosed,
+     "fused_closed",
+     "CART_POSE_FUSED_CLOSED",
+     {240, 160, 30},
+     false,
+     "fused, smoothed with a closed path's end constraint (offline)",
      nullptr,
      true},
 };

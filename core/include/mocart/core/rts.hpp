@@ -37,6 +37,13 @@ class RtsSmoother {
   }
   /// A step in which nothing was measured: the posterior is the prior.
   void pushPredicted(int64_t time_us, const Mat& F, const Vec& x, const Mat& P) { push(time_us, F, x, P, x, P); }
+  /// One more measurement at the last step (a closed path's end constraint, loop_closure.hpp): its posterior replaced.
+  void updateLast(const Vec& x_post, const Mat& P_post) {
+    if (!steps_.empty()) steps_.back().x_post = x_post, steps_.back().P_post = P_post;
+  }
+  /// The last step's posterior (nullptr if empty).
+  const Vec* lastState() const { return steps_.empty() ? nullptr : &steps_.back().x_post; }
+  const Mat* lastCovariance() const { return steps_.empty() ? nullptr : &steps_.back().P_post; }
   size_t size() const { return steps_.size(); }
   bool empty() const { return steps_.empty(); }
   void clear() { steps_.clear(); }

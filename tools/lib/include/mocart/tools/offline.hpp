@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,7 +39,16 @@ struct Stats {
   std::string damage;                                     ///< the input's damage report
   int64_t smoothed_markers = 0;                           ///< MARKERS_WORLD_SMOOTHED messages written
   std::string smoothed_markers_skipped;                   ///< why none were written ("" if they were)
+  /// Whether and why each closed-path method (gyro_closed, fused_closed) corrected the session, one line each
+  /// (docs/closed_path.md); empty without smoothing.
+  std::vector<std::string> closed_path;
 };
+
+/// The log's first SESSION_INFO's `closed`, looked for in its first 10 s of log time (the simulation publishes it at
+/// the start); nullopt if there is none there.
+std::optional<bool> sessionSaysClosed(const std::string& log_path);
+/// The lines of Stats::closed_path from the estimator's counters after finish (closedPathOutcomeFromCounters).
+std::vector<std::string> closedPathLines(const ClosedPathConfig& c, const NamedCounters& counters);
 
 /// The method whose poses are the whole-session (smoothed) variant of m: the registry row named "<m>_smoothed";
 /// nullptr if there is none.

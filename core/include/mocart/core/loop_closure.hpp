@@ -1,0 +1,132 @@
+// Closed-path error distribution (issue 11; the paper: "for closed paths, a possible compensation is to distribute the
+// error over the entire trajectory so that the start and end points match correctly"). At the end of a session that
+// is closed (the cart is back on its start mark), one more measurement at the last step says so: position = start
+// within closed_path.position_sd_m, heading = start + 2 pi n within heading_sd_deg (n the nearest whole number of
+// turns). A fixed-interval smoother then moves every earlier pose by its cross-covariance with the end:
+//   x_k|N = x_k + C_k,N H^T (H P_N H^T + R)^-1 (z - H x_N)
+// so the correction follows how each method's uncertainty grew along the path (Kelly's laws), not time.
+// - fused_closed: the fused filter's own history (FusedFilter::closedSmoothed, RTS with the constraint at the last
+// knot).
+// - gyro_closed: the gyro method's track (Eq. 5) has no covariance; closeGyroTrack builds an error-state model along
+//   its (ds, dyaw) steps from the session's noise figures and applies the constraint (docs/closed_path.md).
+// Pure: no files, no clock.
+#pragma once
+
+#include "mocart/core/fixed_markers.hpp"
+#include "mocart/core/fused.hpp"
+#include "mocart/core/method.hpp"
+#include "mocart/core/odometry.hpp"
+#include "mocart/core/registry.hpp"
+#include "mocart/core/samples.hpp"
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include <string>
+#include <vector>
+
+namespace mocart {
+
+/// The methods whose end is constrained to the start: their return and heading errors at return (Eq. 7-8) are ~0
+/// by construction, not figures (the evaluation leaves them out); their figure is the error along the path.
+constexpr bool endConstrained(Method m) { return m == Method::kGyroClosed || m == Method::kFusedClosed; }
+
+/// How a method's track ends: what detection (closed_path.mode auto without SESSION_INFO) looks at.
+struct TrackEnd {
+  bool valid = false;        ///< the track has a valid pose after its first
+  double gap_m = kNaN;       ///< the last valid pose's distance from the first pose (the start mark), m
+  double travel_m = 0.0;     ///< distance rolled, |d distance| summed, m
+  double still_end_s = 0.0;  ///< how long the track stands still at its end (speed under 1 mm/s), s
+};
+/// The track in time order; its first pose is the start (the world frame's origin).
+TrackEnd trackEnd(const std::vector<CartPose>& track);
+
+enum class ClosedPathReason : int {
+  kModeOpen = 0,   ///< closed_path.mode open
+  kModeClosed,     ///< closed_path.mode closed
+  kSessionClosed,  ///< auto, SESSION_INFO says closed
+  kSessionOpen,    ///< auto, SESSION_INFO says open
+  kDetected,       ///< auto, no SESSION_INFO: the track returns to its start and stands still
+  kNotDetected,    ///< auto, no SESSION_INFO: it does not
+  kNoValidTrack,   ///< closed, but the method has no valid pose to constrain
+};
+struct ClosedPathDecision {
+  bool closed = false;
+  ClosedPathReason reason = ClosedPathReason::kModeOpen;
+};
+/// Whether a method's track is corrected (closed_path.mode, session_closed, detection on end).
+ClosedPathDecision decideClosedPath(const ClosedPathConfig& c, const TrackEnd& end);
+/// One line: whether and why (for mocart-offline's log).
+std::string describeClosedPath(const ClosedPathDecision& d, const TrackEnd& end, const ClosedPathConfig& c);
+
+/// What a method's finish() did about a closed path, for its counters (appendClosedPathCounters).
+struct ClosedPathOutcome {
+  bool finished = false;  ///< finish() ran (the counters exist only then: offline, never live)
+  TrackEnd end;
+  ClosedPathDecision decision;
+  int64_t poses = 0;  ///< closed poses made
+};
+/// After finish(): <method>_closed_poses (0 if open), and the detection's figures <method>_closed_end_gap_mm (-1 if
+/// no valid pose), _closed_travel_m, _closed_still_end_ms, from which mocart-offline says whether and why
+/// (closedPathOutcomeFromCounters). Nothing before finish().
+void appendClosedPathCounters(const std::string& method, const ClosedPathOutcome& o, NamedCounters& out);
+/// The track end and the closed poses of `method` read back from the counters (nullopt-like: finished false if the
+/// method has none).
+ClosedPathOutcome closedPathOutcomeFromCounters(const std::string& method, const NamedCounters& counters);
+
+/// The end constraint as a measurement of (x, y, yaw) at the last step.
+struct EndConstraint {
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< start x, y (m) and start yaw + 2 pi n (rad)
+  Eigen::Matrix3d R = Eigen::Matrix3d::Zero();       ///< its noise: position_sd_m^2, position_sd_m^2, heading_sd^2
+};
+/// The constraint for a track that started at `start` and ends with heading end_yaw_rad (n = nearest whole turns).
+EndConstraint endConstraint(const ClosedPathConfig& c, const CartPose& start, double end_yaw_rad);
+
+/// A Kalman update of (x, P) by the end constraint on the states (ix, iy, iyaw) (Joseph form). Returns the
+/// innovation's covariance S = H P H^T + R and sets innovation (target - H x).
+template <int N>
+Eigen::Matrix3d applyEndConstraint(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N, N>& P,
+                                   const EndConstraint& c, int ix, int iy, int iyaw, Eigen::Vector3d* innovation) {
+  Eigen::Matrix<double, 3, N> H = Eigen::Matrix<double, 3, N>::Zero();
+  H(0, ix) = H(1, iy) = H(2, iyaw) = 1.0;
+  const Eigen::Vector3d nu = c.target - H * x;
+  const Eigen::Matrix3d S = H * P * H.transpose() + c.R;
+  const Eigen::Matrix<double, N, 3> K = P * H.transpose() * S.inverse();
+  x += K * nu;
+  const Eigen::Matrix<double, N, N> I_KH = Eigen::Matrix<double, N, N>::Identity() - K * H;
+  P = I_KH * P * I_KH.transpose() + K * c.R * K.transpose();
+  P = 0.5 * (P + P.transpose());
+  if (innovation) *innovation = nu;
+  return S;
+}
+
+/// The errors of a gyro-enhanced odometry track (Eq. 5) as an error-state model (docs/closed_path.md): position,
+/// heading, the bias estimate's error, the gyro scale error and the wheels' distance scale error.
+struct GyroTrackModel {
+  double scale_factor = 1.0;                ///< gyro.scale_factor (the heading change per raw radian)
+  double arw_rad_per_sqrt_s = 2.0e-4;       ///< gyro.arw_rad_per_sqrt_s: white noise on every heading change
+  double rrw_radps_per_sqrt_s = 2.5e-5;     ///< gyro.rate_random_walk_radps_per_sqrt_s: the bias's random walk
+  double bias_sd_radps = 1.0e-4;            ///< s.d. of the bias estimate's error when the cart starts, rad/s raw
+  double gyro_scale_sd = 0.001;             ///< prior s.d. of the gyro scale error (estimator.fused.gyro_scale_sd)
+  double wheel_scale_sd = 0.003;            ///< prior s.d. of the distance scale error (estimator.fused.wheel_scale_sd)
+  double roll_noise_m_per_sqrt_m = 8.0e-4;  ///< each wheel's rolling noise (estimator.fused.roll_noise_m_per_sqrt_m)
+};
+/// States of the gyro track's error model (truth minus track).
+enum GyroTrackState : int { kGx = 0, kGy = 1, kGyaw = 2, kGbias = 3, kGgyroScale = 4, kGwheelScale = 5 };
+constexpr int kGyroTrackStates = 6;
+
+/// The model from the session's own figures: the bias's error after a standstill of still_start_s at the start (the
+/// mean of the raw rate over it: ARW / sqrt(T), plus the random walk's RRW^2 T / 3); the turn-on s.d. if there was
+/// none (the gyro method then has no bias and its poses are not valid).
+GyroTrackModel gyroTrackModel(const GyroCalibration& g, const FusedConfig& f, double still_start_s);
+/// How long the track stands still at its start before it first moves, s.
+double stillAtStartS(const std::vector<CartPose>& track);
+
+/// The gyro track corrected by the end constraint: every pose moved by its error's cross-covariance with the end
+/// (exact fixed-interval smoothing of the linear error model: the RTS smoother's result with the constraint the
+/// only measurement), method set to `as`, covariance the smoothed (x, y, yaw) covariance. The heading error starts
+/// when the cart first moves (the gyro method holds its heading at 0 before). Empty if the track has no valid pose.
+std::vector<CartPose> closeGyroTrack(const std::vector<CartPose>& track, const GyroTrackModel& model,
+                                     const EndConstraint& c, Method as = Method::kGyroClosed);
+
+}  // namespace mocart

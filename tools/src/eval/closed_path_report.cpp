@@ -1,0 +1,216 @@
+#include "closed_path_report.hpp"
+
+#include "mocart/core/loop_closure.hpp"
+#include "plots.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace mocart::eval {
+
+namespace {
+
+/// The pairs the section compares: the unconstrained method and its closed variant.
+constexpr std::pair<Method, Method> kPairs[] = {{Method::kGyro, Method::kGyroClosed},
+                                                {Method::kFusedSmoothed, Method::kFusedClosed}};
+
+std::string fmt(double v, int prec) {
+  if (!std::isfinite(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+Rgb colourOf(Method m) {
+  const MethodInfo* i = methodInfo(m);
+  return i ? i->colour : Rgb{0, 0, 0};
+}
+
+double meanOf(const std::vector<double>& v) {
+  if (v.empty()) return kNaN;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+}  // namespace
+
+PathErrors pathErrors(const std::vector<CartPose>& poses, const std::vector<TruthPoint>& truth) {
+  PathErrors e;
+  std::vector<const CartPose*> valid;
+  std::vector<int64_t> tp, tt;
+  for (const CartPose& p : poses) {
+    if (!p.valid) continue;
+    valid.push_back(&p);
+    tp.push_back(p.time_us);
+  }
+  for (const TruthPoint& t : truth) tt.push_back(t.time_us);
+  if (!std::is_sorted(tp.begin(), tp.end()) || !std::is_sorted(tt.begin(), tt.end())) return e;
+  const auto pairs = associate(tt, tp);
+  if (pairs.empty()) return e;
+  double sum = 0, mx = 0;
+  for (const auto& [i, j] : pairs) {
+    const double d = std::hypot(valid[j]->x_m - truth[i].x_m, valid[j]->y_m - truth[i].y_m);
+    sum += d * d;
+    mx = std::max(mx, d);
+    e.along.emplace_back(truth[i].distance_m, d);
+  }
+  e.rms_m = std::sqrt(sum / static_cast<double>(pairs.size()));
+  e.max_m = mx;
+  e.pairs = static_cast<int64_t>(pairs.size());
+  return e;
+}
+
+void ClosedPathReport::add(const SessionData& d, const SessionResult& r, bool calibrated, const std::string& dir) {
+  if (r.kind != "closed" || d.truth.empty() || !r.truth_has_heading) return;
+  if (!d.poses.count(Method::kGyroClosed) && !d.poses.count(Method::kFusedClosed)) return;
+  Session s{r.scenario, r.seed, calibrated, {}};
+  std::map<Method, PathErrors> full;
+  for (const auto& [before, after] : kPairs) {
+    for (const Method m : {before, after}) {
+      auto it = d.poses.find(m);
+      if (it == d.poses.end()) continue;
+      full[m] = pathErrors(it->second, d.truth);
+      s.errors[m] = full[m];
+      s.errors[m].along.clear();
+    }
+  }
+  sessions_.push_back(std::move(s));
+  if (dir.empty() || plotted_[calibrated ? 1 : 0]) return;
+  plotted_[calibrated ? 1 : 0] = true;
+  const std::string what = calibrated ? "calibrated" : "nominal";
+  const std::string t = r.scenario + " seed " + std::to_string(r.seed) + " (" + what + ")";
+  // Both trajectories: the truth and each method before and after.
+  std::vector<PlotSeries> traj;
+  PlotSeries truth{"ground truth", {0, 0, 0}, {}, 3};
+  for (const TruthPoint& p : d.truth) truth.points.emplace_back(p.x_m, p.y_m);
+  traj.push_back(truth);
+  for (const Method m : {Method::kGyro, Method::kGyroClosed, Method::kFused, Method::kFusedClosed}) {
+    auto it = d.poses.find(m);
+    if (it == d.poses.end()) continue;
+    PlotSeries ps{methodName(m), colourOf(m), {}, 2};
+    for (const CartPose& p : it->second) {
+      if (p.valid) ps.points.emplace_back(p.x_m, p.y_m);
+    }
+    traj.push_back(ps);
+  }
+  const std::string a = "closed_path_trajectory_" + what + ".png";
+  plotSeries(traj, dir + "/" + a, t + ": trajectories before and after the end constraint", "x (m)", "y (m)", true);
+  figures_[a] = t + ": ground truth and the gyro and fused trajectories before and after the end constraint";
+  // The error along the path, before and after.
+  std::vector<PlotSeries> err;
+  for (const auto& [before, after] : kPairs) {
+    for (const Method m : {before, after}) {
+      auto it = full.find(m);
+      if (it == full.end()) continue;
+      PlotSeries ps{methodName(m), colourOf(m), {}, 2};
+      for (size_t i = 0; i < it->second.along.size(); i += 5) ps.points.push_back(it->second.along[i]);
+      err.push_back(ps);
+    }
+  }
+  const std::string b = "closed_path_error_" + what + ".png";
+  plotSeries(err, dir + "/" + b, t + ": position error along the path", "distance travelled (m, truth)",
+             "position error (m)", false, 1000, 600);
+  figures_[b] = t + ": position error against ground truth along the path, before and after the end constraint";
+}
+
+std::vector<ClosedPathReport::Row> ClosedPathReport::rows() const {
+  std::vector<Row> out;
+  for (const bool cal : {false, true}) {
+    for (const auto& [before, after] : kPairs) {
+      Row row;
+      row.parameters = cal ? "calibrated" : "nominal";
+      row.before = before;
+      row.after = after;
+      std::vector<double> rb, mb, ra, ma;
+      for (const Session& s : sessions_) {
+        if (s.calibrated != cal) continue;
+        auto b = s.errors.find(before), a = s.errors.find(after);
+        if (b == s.errors.end() || a == s.errors.end() || !std::isfinite(b->second.rms_m) ||
+            !std::isfinite(a->second.rms_m))
+          continue;
+        rb.push_back(b->second.rms_m), mb.push_back(b->second.max_m);
+        ra.push_back(a->second.rms_m), ma.push_back(a->second.max_m);
+      }
+      if (rb.empty()) continue;
+      row.sessions = static_cast<int>(rb.size());
+      row.rms_before_m = meanOf(rb), row.max_before_m = meanOf(mb);
+      row.rms_after_m = meanOf(ra), row.max_after_m = meanOf(ma);
+      row.ratio = row.rms_after_m > 0 ? row.rms_before_m / row.rms_after_m : kNaN;
+      row.goal_met = std::isfinite(row.ratio) && row.ratio >= kClosedPathGoalFactor;
+      out.push_back(row);
+    }
+  }
+  return out;
+}
+
+std::string ClosedPathReport::markdown() const {
+  const auto rs = rows();
+  if (rs.empty()) return "";
+  std::ostringstream os;
+  os << "## Closed paths\n\n"
+     << "A closed path's end error spread over the path (docs/closed_path.md). At the end of a closed session "
+        "(SESSION_INFO says so, or the cart returns to its start and stands still), `mocart-offline` adds one "
+        "measurement at the last step: the cart is back on its start mark within `estimator.closed_path.position_sd_m` "
+        "and at its start heading plus whole turns within `heading_sd_deg`. A fixed-interval smoother then moves every "
+        "pose by its error's cross-covariance with the end, so the correction follows how each method's uncertainty "
+        "grew (a bias error's heading error grows with time, its position error with the lever arm), not time: "
+        "`gyro_closed` from an error-state model along the gyro track (bias, gyro and wheel scale, angle random walk, "
+        "rolling noise), `fused_closed` from the fused filter's own RTS smoother. Their return and heading errors at "
+        "return (Eq. 7-8) are ~0 by construction and are left out of the tables above; their figure is the position "
+        "error along the whole path against ground truth (evo's association, as every RMS in this report). Mean over "
+        "the sessions of each one's RMS and largest error; the goal: RMS down at least "
+     << fmt(kClosedPathGoalFactor, 0) << "x.\n\n"
+     << "| parameters | sessions | before | RMS (m) | largest (m) | after | RMS (m) | largest (m) | RMS before / after "
+        "| goal (>= "
+     << fmt(kClosedPathGoalFactor, 0) << "x) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Row& r : rs) {
+    os << "| " << r.parameters << " | " << r.sessions << " | " << methodName(r.before) << " | "
+       << fmt(r.rms_before_m, 3) << " | " << fmt(r.max_before_m, 3) << " | " << methodName(r.after) << " | "
+       << fmt(r.rms_after_m, 3) << " | " << fmt(r.max_after_m, 3) << " | " << fmt(r.ratio, 1) << "x | "
+       << (r.goal_met ? "met" : "NOT met") << " |\n";
+  }
+  os << "\n";
+  for (const auto& [png, caption] : figures_) os << "![" << caption << "](" << png << ")\n\n";
+  return os.str();
+}
+
+std::string ClosedPathReport::text() const {
+  std::string o;
+  for (const Row& r : rows()) {
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "  %-10s %-14s RMS %.3f m (largest %.3f)  ->  %-12s RMS %.3f m (largest %.3f): %.1fx, goal %.0fx "
+                  "%s [%d sessions]\n",
+                  r.parameters.c_str(), methodName(r.before), r.rms_before_m, r.max_before_m, methodName(r.after),
+                  r.rms_after_m, r.max_after_m, r.ratio, kClosedPathGoalFactor, r.goal_met ? "met" : "NOT met",
+                  r.sessions);
+    o += b;
+  }
+  return o;
+}
+
+std::string ClosedPathReport::json() const {
+  nlohmann::json a = nlohmann::json::array();
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  for (const Row& r : rows()) {
+    a.push_back({{"parameters", r.parameters},
+                 {"sessions", r.sessions},
+                 {"before", methodName(r.before)},
+                 {"after", methodName(r.after)},
+                 {"rms_before_m", num(r.rms_before_m)},
+                 {"max_before_m", num(r.max_before_m)},
+                 {"rms_after_m", num(r.rms_after_m)},
+                 {"max_after_m", num(r.max_after_m)},
+                 {"ratio", num(r.ratio)},
+                 {"goal_factor", kClosedPathGoalFactor},
+                 {"goal_met", r.goal_met}});
+  }
+  return a.dump();
+}
+
+}  // namespace mocart::eval
