@@ -50,7 +50,7 @@ std::map<std::string, int> lcmConstants(const std::string& file, const std::stri
 /// anywhere but the registry.
 class StraightLineMethod : public EstimationMethod {
  public:
-  static constexpr Method kId{9};
+  static constexpr Method kId{42};  // not a built-in id (those run 1-9)
   explicit StraightLineMethod(const EstimatorConfig& c) : wheels_(c.wheels) {}
   void encoders(const EncoderSample& e, bool rebase, std::vector<CartPose>& poses) override {
     if (last_ && !rebase) {

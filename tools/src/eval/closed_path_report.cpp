@@ -15,8 +15,13 @@ namespace mocart::eval {
 namespace {
 
 /// The pairs the section compares: the unconstrained method and its closed variant.
+constexpr double kTrajectoryMagnification = 20.0;  // the trajectory figure's errors, drawn this many times larger
+
+/// The pairs the section compares: the unconstrained method and its closed variant (fused_closed is the smoother
+/// with the constraint: against fused_smoothed, and against the live filter for reference).
 constexpr std::pair<Method, Method> kPairs[] = {{Method::kGyro, Method::kGyroClosed},
-                                                {Method::kFusedSmoothed, Method::kFusedClosed}};
+                                                {Method::kFusedSmoothed, Method::kFusedClosed},
+                                                {Method::kFused, Method::kFusedClosed}};
 
 std::string fmt(double v, int prec) {
   if (!std::isfinite(v)) return "-";
@@ -84,33 +89,46 @@ void ClosedPathReport::add(const SessionData& d, const SessionResult& r, bool ca
   plotted_[calibrated ? 1 : 0] = true;
   const std::string what = calibrated ? "calibrated" : "nominal";
   const std::string t = r.scenario + " seed " + std::to_string(r.seed) + " (" + what + ")";
-  // Both trajectories: the truth and each method before and after.
+  // Both trajectories: the truth and each method before and after, each pose drawn at the truth's position plus its
+  // error magnified (centimetres on a 36 m loop are invisible otherwise).
   std::vector<PlotSeries> traj;
   PlotSeries truth{"ground truth", {0, 0, 0}, {}, 3};
   for (const TruthPoint& p : d.truth) truth.points.emplace_back(p.x_m, p.y_m);
   traj.push_back(truth);
+  std::vector<int64_t> tt;
+  for (const TruthPoint& p : d.truth) tt.push_back(p.time_us);
   for (const Method m : {Method::kGyro, Method::kGyroClosed, Method::kFused, Method::kFusedClosed}) {
     auto it = d.poses.find(m);
     if (it == d.poses.end()) continue;
-    PlotSeries ps{methodName(m), colourOf(m), {}, 2};
+    std::vector<const CartPose*> valid;
+    std::vector<int64_t> tp;
     for (const CartPose& p : it->second) {
-      if (p.valid) ps.points.emplace_back(p.x_m, p.y_m);
+      if (p.valid) valid.push_back(&p), tp.push_back(p.time_us);
+    }
+    if (!std::is_sorted(tp.begin(), tp.end())) continue;
+    PlotSeries ps{methodName(m), colourOf(m), {}, 2};
+    for (const auto& [i, j] : associate(tt, tp)) {
+      const TruthPoint& q = d.truth[i];
+      ps.points.emplace_back(q.x_m + kTrajectoryMagnification * (valid[j]->x_m - q.x_m),
+                             q.y_m + kTrajectoryMagnification * (valid[j]->y_m - q.y_m));
     }
     traj.push_back(ps);
   }
+  const std::string mag = fmt(kTrajectoryMagnification, 0);
   const std::string a = "closed_path_trajectory_" + what + ".png";
-  plotSeries(traj, dir + "/" + a, t + ": trajectories before and after the end constraint", "x (m)", "y (m)", true);
-  figures_[a] = t + ": ground truth and the gyro and fused trajectories before and after the end constraint";
+  plotSeries(traj, dir + "/" + a, t + ": trajectories, errors magnified " + mag + "x", "x (m)", "y (m)", true);
+  figures_[a] = t +
+                ": ground truth and the gyro and fused trajectories before and after the end constraint (each "
+                "position error magnified " +
+                mag + "x)";
   // The error along the path, before and after.
   std::vector<PlotSeries> err;
-  for (const auto& [before, after] : kPairs) {
-    for (const Method m : {before, after}) {
-      auto it = full.find(m);
-      if (it == full.end()) continue;
-      PlotSeries ps{methodName(m), colourOf(m), {}, 2};
-      for (size_t i = 0; i < it->second.along.size(); i += 5) ps.points.push_back(it->second.along[i]);
-      err.push_back(ps);
-    }
+  for (const Method m : {Method::kGyro, Method::kGyroClosed, Method::kFusedSmoothed, Method::kFusedClosed}) {
+    auto it = full.find(m);
+    if (it == full.end()) continue;
+    PlotSeries ps{methodName(m), colourOf(m), {}, 2};
+    for (size_t i = 0; i < it->second.along.size(); i += 5) ps.points.push_back(it->second.along[i]);
+    err.push_back(ps);
   }
   const std::string b = "closed_path_error_" + what + ".png";
   plotSeries(err, dir + "/" + b, t + ": position error along the path", "distance travelled (m, truth)",
