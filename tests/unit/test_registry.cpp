@@ -161,7 +161,7 @@ TEST(Registry, AMethodAddedThroughTheRegistryAloneRunsEverywhere) {
     ASSERT_GT(encoders, 1000);
     EXPECT_EQ(published[channel], encoders);
     ASSERT_TRUE(last.count(channel));
-    EXPECT_EQ(last[channel].method, 9);
+    EXPECT_EQ(last[channel].method, static_cast<int>(StraightLineMethod::kId));
     // Its distance is the mean wheel travel: odometry's distance to rounding (1e-9 m).
     EXPECT_NEAR(last[channel].distance_m, last[channels::find("CART_POSE_ODOM")->name].distance_m, 1e-9);
     // Its own counter reaches STATUS; the world markers were placed with its pose.
