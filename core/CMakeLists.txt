@@ -15,6 +15,7 @@ add_library(mocart_core STATIC
   src/metrics.cpp
   src/gait.cpp
   src/fixed_markers.cpp
+  src/vibration.cpp
   src/sim/path.cpp
   src/sim/scenario.cpp)
 target_include_directories(mocart_core PUBLIC include)

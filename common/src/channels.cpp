@@ -25,6 +25,8 @@ const std::vector<Info>& all() {
     const std::vector<Info> rest = {
         {kMarkersWorld, "mocart.markers_world_t", Role::kEstimate, "mocart-estimator", "bus", true},
         {kMarkersWorldSmoothed, "mocart.markers_world_t", Role::kEstimate, "mocart-offline", "log", true},
+        {kVibration, "mocart.vibration_t", Role::kEstimate, "mocart-estimator", "bus", true},
+        {kVibrationSmoothed, "mocart.vibration_t", Role::kEstimate, "mocart-offline", "log", true},
         {kEstimatorAck, "mocart.estimator_ack_t", Role::kEstimate, "mocart-estimator", "bus"},
         {kGroundTruth, "mocart.ground_truth_t", Role::kTruth, "mocart-mocap (simulation)", "bus", true},
         {kSessionInfo, "mocart.session_info_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},

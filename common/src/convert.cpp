@@ -2,6 +2,8 @@
 
 #include "mocart/channels.hpp"
 
+#include <algorithm>
+
 namespace mocart {
 
 static_assert(EncoderSample::kFlagLeftFault == encoders_t::FLAG_LEFT_FAULT &&
@@ -185,6 +187,19 @@ markers_world_t toLcm(const WorldMarkers& w, int64_t seq) {
   m.cart_yaw_rad = w.cart.yaw_rad;
   m.num_markers = static_cast<int32_t>(w.markers.size());
   for (const Marker& k : w.markers) m.markers.push_back(toLcm(k));
+  return m;
+}
+
+vibration_t toLcm(const VibrationEstimate& v, int64_t seq) {
+  vibration_t m;
+  m.utime = v.time_us;
+  m.seq = seq;
+  m.frame_number = v.frame_number;
+  m.method = static_cast<int8_t>(v.method);
+  m.references = static_cast<int16_t>(std::min(v.references, 32767));
+  m.valid = v.valid;
+  m.applied = v.applied;
+  for (int i = 0; i < 3; ++i) m.offset_m[i] = v.offset_m(i);
   return m;
 }
 

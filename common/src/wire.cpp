@@ -18,6 +18,7 @@
 #include <mocart/recorder_status_t.hpp>
 #include <mocart/session_info_t.hpp>
 #include <mocart/status_t.hpp>
+#include <mocart/vibration_t.hpp>
 
 #include <cstring>
 #include <stdexcept>
@@ -113,6 +114,20 @@ const Layout& layoutOf<::mocart::markers_world_t>() {
                               .f64("cart_yaw_rad")
                               .count("num_markers", kMaxMarkers)
                               .array("markers", "num_markers", markerL());
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::vibration_t>() {
+  static const Layout l = Layout("vibration_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .i64("frame_number")
+                              .i8("method")
+                              .i16("references")
+                              .boolean("valid")
+                              .boolean("applied")
+                              .f64("offset_m", 3);
   return l;
 }
 

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace mocart {
 
@@ -25,7 +26,8 @@ int64_t EstimatorCounters::total_dropped() const {
   return n;
 }
 
-Estimator::Estimator(EstimatorConfig c) : cfg_(std::move(c)), gate_(cfg_.gate) {
+Estimator::Estimator(EstimatorConfig c)
+    : cfg_(std::move(c)), gate_(cfg_.gate), vibration_(cfg_.vibration, cfg_.fiducials) {
   for (const MethodInfo& m : methods()) {
     if (m.make) methods_.push_back(m.make(cfg_)), method_names_.push_back(m.name);
   }
@@ -275,6 +277,8 @@ bool Estimator::resume(const EstimatorState& s) {
     if (!m.offline_only) skip_pending_.insert(m.id);
   }
   markers_skip_pending_ = true;
+  vibration_skip_pending_ = true;
+  vibration_.reset();  // not in the checkpoint: the references' fits warm up again
   return true;
 }
 
@@ -344,6 +348,27 @@ void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs
       cleaned->markers[i].p_m = Eigen::Vector3d::Constant(kNaN);
     }
     if (cleaned) f = &*cleaned;
+    // The cameras' shake, from the reference markers in view placed with the markers method's pose before this
+    // frame: removed from the frame the methods see and MARKERS_WORLD places (docs/vibration_removal.md).
+    if (vibration_skip_pending_) {  // the first mocap frame after a resume: the frames missed since the checkpoint
+      vibration_skip_pending_ = false;
+      vibration_skip_ = missedSince(s);
+    }
+    if (vibration_.configured()) {
+      if (auto v = vibration_.update(*f, poseAt(cfg_.markers_method, t))) {
+        v->applied = v->valid && cfg_.vibration.enabled;
+        ++counters_.vibration_frames;
+        if (v->valid) ++counters_.vibration_estimates;
+        if (v->applied) {
+          ++counters_.vibration_removed;
+          if (!cleaned) cleaned = *f;
+          removeVibration(*cleaned, v->offset_m);
+          f = &*cleaned;
+        }
+        out.vibration_seq_skip = std::exchange(vibration_skip_, 0);
+        out.vibration.push_back(*v);
+      }
+    }
     for (auto& m : methods_) m->mocap(*f, produced_);
     const int32_t stale = staleBits(t);
     emitPoses(stale, out);

@@ -85,6 +85,7 @@ void EstimatorNode::emit(const EstimatorOutputs& out) {
   // After a resume: the outputs missed while the estimator was down show as a gap in each channel's numbering.
   for (const auto& [m, n] : out.seq_skips) seq_[poseChannel(m)] += n;
   if (out.markers_seq_skip) seq_[channels::kMarkersWorld] += out.markers_seq_skip;
+  if (out.vibration_seq_skip) seq_[channels::kVibration] += out.vibration_seq_skip;
   for (const CartPose& p : out.poses) {
     const char* ch = poseChannel(p.method);
     publish_(ch, encode(toLcm(p, seq_[ch]++)), p.time_us);
@@ -92,6 +93,10 @@ void EstimatorNode::emit(const EstimatorOutputs& out) {
   }
   for (const WorldMarkers& w : out.markers) {
     publish_(channels::kMarkersWorld, encode(toLcm(w, seq_[channels::kMarkersWorld]++)), w.time_us);
+    ++published_;
+  }
+  for (const VibrationEstimate& v : out.vibration) {
+    publish_(channels::kVibration, encode(toLcm(v, seq_[channels::kVibration]++)), v.time_us);
     ++published_;
   }
 }
@@ -113,6 +118,9 @@ std::vector<std::pair<std::string, int64_t>> EstimatorNode::counters() const {
   v.emplace_back("encoder_rebases", c.encoder_rebases);
   v.emplace_back("duplicates", c.duplicates);
   v.emplace_back("bad_values", c.bad_values);
+  v.emplace_back("vibration_frames", c.vibration_frames);
+  v.emplace_back("vibration_estimates", c.vibration_estimates);
+  v.emplace_back("vibration_removed", c.vibration_removed);
   v.emplace_back("decode_errors", decode_errors_);
   v.emplace_back("held_for_ordering", static_cast<int64_t>(est_.held()));
   v.emplace_back("resumes", resumes_);

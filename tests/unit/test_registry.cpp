@@ -217,8 +217,8 @@ TEST(Registry, NumberedChannelsCarryTheirSequenceNumberAfterUtime) {
     EXPECT_TRUE(typeCarriesSeq(wire::fingerprintOf(type))) << c.name;
   }
   // Every input and every method's poses, plus MARKERS_WORLD, MARKERS_WORLD_SMOOTHED, GROUND_TRUTH and the three
-  // RAW_* channels.
-  EXPECT_EQ(numbered, kNumStreams + static_cast<int>(methods().size()) + 6);
+  // RAW_* channels, and VIBRATION, VIBRATION_SMOOTHED.
+  EXPECT_EQ(numbered, kNumStreams + static_cast<int>(methods().size()) + 6 + 2);
   EXPECT_FALSE(typeCarriesSeq(wire::fingerprintOf("estimator_ack_t")));  // its seq is the input's, not its own
   EXPECT_FALSE(typeCarriesSeq(wire::fingerprintOf("recorder_status_t")));
 }

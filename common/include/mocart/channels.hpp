@@ -38,6 +38,10 @@ inline constexpr const char* kRecorderSummary = "RECORDER_SUMMARY";  // mocart.r
 
 // mocart.markers_world_t, mocart-offline only (placed with the smoothed poses, docs/fused.md)
 inline constexpr const char* kMarkersWorldSmoothed = "MARKERS_WORLD_SMOOTHED";
+// mocart.vibration_t: the cameras' shake removed from the frames (docs/vibration_removal.md), live (estimator) and
+// two-sided (mocart-offline only)
+inline constexpr const char* kVibration = "VIBRATION";
+inline constexpr const char* kVibrationSmoothed = "VIBRATION_SMOOTHED";
 
 enum class Role {
   kSensor,    ///< an estimator input (a driver publishes it)

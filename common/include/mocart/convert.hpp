@@ -12,6 +12,7 @@
 #include <mocart/gyro_t.hpp>
 #include <mocart/markers_world_t.hpp>
 #include <mocart/mocap_frame_t.hpp>
+#include <mocart/vibration_t.hpp>
 
 #include <cstdint>
 #include <exception>
@@ -57,6 +58,7 @@ gyro_t toLcm(const GyroSample& s);
 mocap_frame_t toLcm(const MocapFrame& f);
 cart_pose_t toLcm(const CartPose& p, int64_t seq);
 markers_world_t toLcm(const WorldMarkers& w, int64_t seq);
+vibration_t toLcm(const VibrationEstimate& v, int64_t seq);
 ground_truth_t toLcm(const sim::TruthSample& t);
 marker_t toLcm(const Marker& m);
 

@@ -33,6 +33,7 @@ namespace mocart {
   X(mocap_frame_t)           \
   X(cart_pose_t)             \
   X(markers_world_t)         \
+  X(vibration_t)             \
   X(ground_truth_t)          \
   X(session_info_t)          \
   X(cart_session_t)          \

@@ -3,6 +3,7 @@
 #include "mocart/channels.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/smoothed_markers.hpp"
+#include "mocart/core/vibration.hpp"
 #include "mocart/estimator_node.hpp"
 #include "mocart/logio.hpp"
 
@@ -19,7 +20,7 @@ const MethodInfo* smoothedVariant(Method m) {
 
 int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<CartPose>& finished,
                              const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
-                             const std::function<void(int64_t bytes_read)>& on_read) {
+                             const std::function<void(int64_t bytes_read)>& on_read, int64_t* vibration_written) {
   const MethodInfo* sm = smoothedVariant(cfg.markers_method);
   if (!sm) {
     note = std::string("the markers method ") + methodName(cfg.markers_method) + " has no smoothed variant";
@@ -35,22 +36,57 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
     note = std::string("no ") + sm->name + " poses";
     return 0;
   }
-  // The second pass: every mocap frame again, placed with the smoothed pose at its instant.
+  // The second pass: every mocap frame again, placed with the smoothed pose at its instant. With vibration
+  // references configured, a pass before it collects the references' world positions for the two-sided shake
+  // estimate, which the placing pass removes from each frame (docs/vibration_removal.md).
+  ReferenceMarkers refs(cfg.vibration, cfg.fiducials);
+  std::vector<VibrationEstimate> shake;  // one per posed frame with a reference in view, in log order
+  std::vector<int64_t> shake_ordinal;    // the posed frame's ordinal each belongs to
+  const char* mocap = input(Stream::kMocap).channel;
+  int64_t offset = 0;  // bytes read in earlier passes (progress)
+  if (refs.any()) {
+    std::vector<VibrationFrame> frames;
+    LogReader reader(log_path);
+    LogEvent ev;
+    int64_t ordinal = 0;
+    while (reader.next(ev)) {
+      if (on_read) on_read(reader.position());
+      if (ev.channel != mocap) continue;
+      const auto in = decodeInput(Stream::kMocap, ev.data.data(), ev.data.size());
+      if (!in) continue;
+      const MocapFrame& f = std::get<MocapFrame>(*in);
+      const auto pose = interpolatePose(track, f.time_us);
+      if (!pose) continue;
+      VibrationFrame v = sightReferences(f, *pose, refs);
+      if (!v.sightings.empty()) frames.push_back(std::move(v)), shake_ordinal.push_back(ordinal);
+      ++ordinal;
+    }
+    offset = reader.position();
+    shake = estimateVibrationTwoSided(frames, cfg.vibration, refs.size());
+  }
   LogReader reader(log_path);
   LogEvent ev;
-  int64_t seq = 0;
-  const char* mocap = input(Stream::kMocap).channel;
+  int64_t seq = 0, vib_seq = 0, ordinal = 0;
+  size_t next = 0;
   while (reader.next(ev)) {
-    if (on_read) on_read(reader.position());
+    if (on_read) on_read(offset + reader.position());
     if (ev.channel != mocap) continue;
-    const auto in = decodeInput(Stream::kMocap, ev.data.data(), ev.data.size());
+    auto in = decodeInput(Stream::kMocap, ev.data.data(), ev.data.size());
     if (!in) continue;
-    const MocapFrame& f = std::get<MocapFrame>(*in);
+    MocapFrame& f = std::get<MocapFrame>(*in);
     const auto pose = interpolatePose(track, f.time_us);
     if (!pose) continue;
+    if (next < shake.size() && shake_ordinal[next] == ordinal) {
+      VibrationEstimate& v = shake[next++];
+      v.applied = v.valid && cfg.vibration.enabled;
+      if (v.applied) removeVibration(f, v.offset_m);
+      writer.write(timestamp_us, channels::kVibrationSmoothed, encode(toLcm(v, vib_seq++)));
+    }
+    ++ordinal;
     const WorldMarkers wm = placeMarkers(f, *pose, cfg.limits.max_marker_range_m);
     writer.write(timestamp_us, channels::kMarkersWorldSmoothed, encode(toLcm(wm, seq++)));
   }
+  if (vibration_written) *vibration_written = vib_seq;
   return seq;
 }
 
@@ -61,7 +97,9 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg, cons
   Stats s;
   LogEvent ev;
   const int64_t size = std::max<int64_t>(reader.fileSize(), 0);
-  const int64_t total = opt.smooth ? 2 * size : size;
+  // With the smoother the input is read again (and once more for the two-sided shake estimate).
+  const int64_t passes = opt.smooth ? (ReferenceMarkers(cfg.vibration, cfg.fiducials).any() ? 3 : 2) : 1;
+  const int64_t total = passes * size;
   while (reader.next(ev)) {
     if (opt.on_progress) opt.on_progress(reader.position(), total);
     ts = ev.timestamp_us;
@@ -81,14 +119,14 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg, cons
     const EstimatorOutputs fin = node.finish();
     std::function<void(int64_t)> second;
     if (opt.on_progress) second = [&](int64_t b) { opt.on_progress(size + b, total); };
-    s.smoothed_markers =
-        writeSmoothedMarkers(reader.path(), fin.poses, cfg, writer, ts, s.smoothed_markers_skipped, second);
+    s.smoothed_markers = writeSmoothedMarkers(reader.path(), fin.poses, cfg, writer, ts, s.smoothed_markers_skipped,
+                                              second, &s.smoothed_vibration);
   }
   if (opt.on_progress) opt.on_progress(total, total);
   writer.close();
   s.events = reader.stats().events;
   s.handled = node.handled();
-  s.published = node.published() + s.smoothed_markers;
+  s.published = node.published() + s.smoothed_markers + s.smoothed_vibration;
   s.counters = node.counters();
   s.damage = reader.damageReport();
   return s;
@@ -109,6 +147,10 @@ void report(const Stats& s, const std::string& in, const std::string& out, doubl
     spdlog::info("{} not written: {}", channels::kMarkersWorldSmoothed, s.smoothed_markers_skipped);
   } else if (s.smoothed_markers) {
     spdlog::info("{}: {} frames placed with the smoothed poses", channels::kMarkersWorldSmoothed, s.smoothed_markers);
+  }
+  if (s.smoothed_vibration) {
+    spdlog::info("{}: {} frames with a vibration reference in view (two-sided estimate)", channels::kVibrationSmoothed,
+                 s.smoothed_vibration);
   }
   if (!s.damage.empty()) spdlog::warn("input log damaged: {}", s.damage);
 }

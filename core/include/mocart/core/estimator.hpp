@@ -11,6 +11,7 @@
 #include "mocart/core/method.hpp"
 #include "mocart/core/odometry.hpp"
 #include "mocart/core/samples.hpp"
+#include "mocart/core/vibration.hpp"
 
 #include <array>
 #include <map>
@@ -77,7 +78,12 @@ struct EstimatorOutputs {
   /// messages: the inputs of the stream that drives it missed since the checkpoint.
   std::vector<std::pair<Method, int64_t>> seq_skips;
   int64_t markers_seq_skip = 0;
-  bool empty() const { return poses.empty() && markers.empty(); }
+  /// One per mocap frame with a reference marker in view (estimator.vibration; docs/vibration_removal.md), valid or
+  /// not; after a resume, the first one's channel skips vibration_seq_skip (the mocap frames missed: at most that
+  /// many VIBRATION messages were).
+  std::vector<VibrationEstimate> vibration;
+  int64_t vibration_seq_skip = 0;
+  bool empty() const { return poses.empty() && markers.empty() && vibration.empty(); }
 };
 
 struct EstimatorCounters {
@@ -90,8 +96,11 @@ struct EstimatorCounters {
   std::array<int64_t, kNumStreams> restarts{};              ///< new sequence numbering confirmed (sensor restart)
   int64_t time_jumps = 0;                                   ///< every input went silent and came back at a new time
   int64_t duplicates = 0;
-  int64_t bad_values = 0;       ///< rejected samples (non-finite, absurd, invalid flag, device fault)
-  int64_t encoder_rebases = 0;  ///< encoder counts re-based after a confirmed jump (distance across it unknown)
+  int64_t bad_values = 0;           ///< rejected samples (non-finite, absurd, invalid flag, device fault)
+  int64_t encoder_rebases = 0;      ///< encoder counts re-based after a confirmed jump (distance across it unknown)
+  int64_t vibration_frames = 0;     ///< mocap frames with a vibration reference marker in view
+  int64_t vibration_estimates = 0;  ///< of them, with a valid shake estimate
+  int64_t vibration_removed = 0;    ///< of them, with the shake removed (estimator.vibration.enabled)
   int64_t total_dropped() const;
 };
 
@@ -147,8 +156,11 @@ class Estimator {
   std::array<int64_t, kNumStreams> resume_seq_{};
   std::set<Method> skip_pending_;
   bool markers_skip_pending_ = false;
-  int cur_stream_ = 0;   // the input being processed
-  int64_t cur_seq_ = 0;  // and its sequence number
+  VibrationEstimator vibration_;  // the cameras' shake, from the reference markers in view (not checkpointed)
+  bool vibration_skip_pending_ = false;
+  int64_t vibration_skip_ = 0;  // VIBRATION's seq skip, held for its first message after a resume
+  int cur_stream_ = 0;          // the input being processed
+  int64_t cur_seq_ = 0;         // and its sequence number
   int64_t missedSince(int s) const;
   std::map<Key, EstimatorInput> queue_;
   // Per input: how far it is complete. A stream is complete up to the time of the last message before its first

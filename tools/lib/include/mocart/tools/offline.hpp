@@ -37,6 +37,7 @@ struct Stats {
   std::vector<std::pair<std::string, int64_t>> counters;  ///< the estimator's counters at the end
   std::string damage;                                     ///< the input's damage report
   int64_t smoothed_markers = 0;                           ///< MARKERS_WORLD_SMOOTHED messages written
+  int64_t smoothed_vibration = 0;                         ///< VIBRATION_SMOOTHED messages written
   std::string smoothed_markers_skipped;                   ///< why none were written ("" if they were)
 };
 
@@ -46,9 +47,14 @@ const MethodInfo* smoothedVariant(Method m);
 /// mocart-offline's second pass: every mocap frame of the log at log_path placed in the world with the smoothed
 /// variant of cfg.markers_method (from finished, EstimatorNode::finish's poses), written on MARKERS_WORLD_SMOOTHED
 /// at timestamp_us. Returns the number written; 0 with note set when there is no smoothed variant or no pose.
+/// With vibration references configured (estimator.vibration, fiducials), a pass before it estimates the cameras'
+/// shake two-sided over the whole session and each frame is placed with it removed (if estimator.vibration.enabled);
+/// every frame with a reference in view also gets a VIBRATION_SMOOTHED message (their number in *vibration_written).
+/// on_read gets the bytes read over all passes.
 int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<CartPose>& finished,
                              const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
-                             const std::function<void(int64_t bytes_read)>& on_read = {});
+                             const std::function<void(int64_t bytes_read)>& on_read = {},
+                             int64_t* vibration_written = nullptr);
 
 /// Runs the estimator over reader's events into writer (which it closes). With opt.smooth, after the whole-session
 /// poses, a second pass over the log at reader.path() writes MARKERS_WORLD_SMOOTHED (writeSmoothedMarkers).

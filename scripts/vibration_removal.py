@@ -1,0 +1,102 @@
+"""The cameras' shake, removed (docs/vibration_removal.md): how still the unsurveyed check markers are and how noisy
+the foot method's speed is, with the removal on and off.
+
+Usage: vibration_removal.py ON.lcmlog OFF.lcmlog
+ON, OFF: mocart-offline's output of one simulated session with estimator.vibration.enabled true and false.
+
+For every check marker STILL_* (never a reference): its world position (MARKERS_WORLD: live; MARKERS_WORLD_SMOOTHED:
+offline) high-pass filtered (2nd-order Butterworth, 1 Hz, forward-backward, per stretch of at least 3 s in view),
+the s.d. per axis, with the cart still (true speed < 0.01 m/s) and moving (> 0.5 m/s); raw = the OFF log's.
+Then the foot method's speed noise: CART_POSE_FOOT_RAW forward speed minus GROUND_TRUTH's, s.d., on frames with a
+reference in view (ON's VIBRATION valid). Output lines: "still_sd_mm STATE SOURCE x y z max n" and
+"foot_speed_sd_mps on|off SD n".
+"""
+import sys
+from collections import defaultdict
+
+import lcm
+import mocart
+import numpy as np
+from scipy.signal import butter, sosfiltfilt
+
+RATE_HZ = 100.0
+CUTOFF_HZ = 1.0
+MIN_STRETCH_S = 3.0
+
+
+def read(path):
+    d = {"live": defaultdict(list), "offline": defaultdict(list), "speed": {}, "foot": {}, "vib": {}, "vib_s": {}}
+    for ev in lcm.EventLog(path, "r"):
+        if ev.channel in ("MARKERS_WORLD", "MARKERS_WORLD_SMOOTHED"):
+            m = mocart.markers_world_t.decode(ev.data)
+            key = "live" if ev.channel == "MARKERS_WORLD" else "offline"
+            for k in m.markers:
+                if k.label.startswith("STILL_") and k.visible:
+                    d[key][k.label].append((m.utime, k.x_m, k.y_m, k.z_m))
+        elif ev.channel == "GROUND_TRUTH":
+            m = mocart.ground_truth_t.decode(ev.data)
+            d["speed"][m.utime] = m.forward_speed_mps
+        elif ev.channel == "CART_POSE_FOOT_RAW":
+            m = mocart.cart_pose_t.decode(ev.data)
+            if m.valid:
+                d["foot"][m.utime] = m.forward_speed_mps
+        elif ev.channel in ("VIBRATION", "VIBRATION_SMOOTHED"):
+            m = mocart.vibration_t.decode(ev.data)
+            d["vib" if ev.channel == "VIBRATION" else "vib_s"][m.utime] = m
+    return d
+
+
+def highpassed(samples, speed):
+    """{state: [N x 3 high-passed positions]} over the stretches of one marker."""
+    out = {"still": [], "moving": []}
+    if not samples:
+        return out
+    a = np.array(samples)
+    t = a[:, 0]
+    breaks = np.where(np.diff(t) > 1.5e6 / RATE_HZ)[0] + 1
+    sos = butter(2, CUTOFF_HZ, btype="highpass", fs=RATE_HZ, output="sos")
+    for seg in np.split(np.arange(len(t)), breaks):
+        if len(seg) < MIN_STRETCH_S * RATE_HZ:
+            continue
+        hp = sosfiltfilt(sos, a[seg, 1:4], axis=0)
+        v = np.array([speed.get(int(u), np.nan) for u in t[seg]])
+        # Leave out a second at each end (the filter's edge effects).
+        edge = int(RATE_HZ)
+        keep = np.zeros(len(seg), bool)
+        keep[edge:len(seg) - edge] = True
+        out["still"].append(hp[keep & (np.abs(v) < 0.01)])
+        out["moving"].append(hp[keep & (np.abs(v) > 0.5)])
+    return out
+
+
+def sds(d, key, speed):
+    res = {"still": [], "moving": []}
+    for label, s in d[key].items():
+        for state, parts in highpassed(s, speed).items():
+            res[state].extend(parts)
+    return {st: (np.concatenate(p) if p else np.zeros((0, 3))) for st, p in res.items()}
+
+
+def main():
+    on, off = read(sys.argv[1]), read(sys.argv[2])
+    speed = on["speed"]
+    for state in ("still", "moving"):
+        for name, d, key in (("raw_live", off, "live"), ("live", on, "live"), ("raw_offline", off, "offline"),
+                             ("offline", on, "offline")):
+            x = sds(d, key, speed)[state]
+            if len(x) < 2:
+                print(f"still_sd_mm {state} {name} - - - - 0")
+                continue
+            s = 1e3 * x.std(axis=0, ddof=1)
+            print(f"still_sd_mm {state} {name} {s[0]:.3f} {s[1]:.3f} {s[2]:.3f} {s.max():.3f} {len(x)}")
+    in_view = {u for u, m in on["vib"].items() if m.valid}
+    for name, d in (("on", on), ("off", off)):
+        e = [v - speed[u] for u, v in d["foot"].items() if u in in_view and u in speed and abs(speed[u]) > 0.5]
+        print(f"foot_speed_sd_mps {name} {np.std(e, ddof=1):.4f} {len(e)}" if len(e) > 1 else f"foot_speed_sd_mps {name} - 0")
+    n_live = sum(1 for m in on["vib"].values() if m.applied)
+    n_off = sum(1 for m in on["vib_s"].values() if m.applied)
+    print(f"vibration_messages live {len(on['vib'])} applied {n_live} offline {len(on['vib_s'])} applied {n_off}")
+
+
+if __name__ == "__main__":
+    main()
