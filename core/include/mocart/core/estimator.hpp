@@ -96,11 +96,11 @@ struct EstimatorCounters {
   std::array<int64_t, kNumStreams> restarts{};              ///< new sequence numbering confirmed (sensor restart)
   int64_t time_jumps = 0;                                   ///< every input went silent and came back at a new time
   int64_t duplicates = 0;
-  int64_t bad_values = 0;           ///< rejected samples (non-finite, absurd, invalid flag, device fault)
-  int64_t encoder_rebases = 0;      ///< encoder counts re-based after a confirmed jump (distance across it unknown)
-  int64_t vibration_frames = 0;     ///< mocap frames with a vibration reference marker in view
-  int64_t vibration_estimates = 0;  ///< of them, with a valid shake estimate
-  int64_t vibration_removed = 0;    ///< of them, with the shake removed (estimator.vibration.enabled)
+  int64_t bad_values = 0;       ///< rejected samples (non-finite, absurd, invalid flag, device fault)
+  int64_t encoder_rebases = 0;  ///< encoder counts re-based after a confirmed jump (distance across it unknown)
+  /// Mocap frames with a vibration reference marker in view; of them, those with a valid shake estimate, and those
+  /// it was removed from (estimator.vibration.enabled).
+  int64_t vibration_frames = 0, vibration_estimates = 0, vibration_removed = 0;
   int64_t total_dropped() const;
 };
 
@@ -156,11 +156,13 @@ class Estimator {
   std::array<int64_t, kNumStreams> resume_seq_{};
   std::set<Method> skip_pending_;
   bool markers_skip_pending_ = false;
-  VibrationEstimator vibration_;  // the cameras' shake, from the reference markers in view (not checkpointed)
+  // The cameras' shake, from the reference markers in view (not checkpointed); VIBRATION's seq skip after a resume,
+  // held for its first message.
+  VibrationEstimator vibration_;
   bool vibration_skip_pending_ = false;
-  int64_t vibration_skip_ = 0;  // VIBRATION's seq skip, held for its first message after a resume
-  int cur_stream_ = 0;          // the input being processed
-  int64_t cur_seq_ = 0;         // and its sequence number
+  int64_t vibration_skip_ = 0;
+  int cur_stream_ = 0;   // the input being processed
+  int64_t cur_seq_ = 0;  // and its sequence number
   int64_t missedSince(int s) const;
   std::map<Key, EstimatorInput> queue_;
   // Per input: how far it is complete. A stream is complete up to the time of the last message before its first
