@@ -6,7 +6,9 @@ ON, OFF: mocart-offline's output of one simulated session with estimator.vibrati
 
 For every check marker STILL_* (never a reference): its world position (MARKERS_WORLD: live; MARKERS_WORLD_SMOOTHED:
 offline) high-pass filtered (2nd-order Butterworth, 1 Hz, forward-backward, per stretch of at least 3 s in view),
-the s.d. per axis, with the cart still (true speed < 0.01 m/s) and moving (> 0.5 m/s); raw = the OFF log's.
+the s.d. per axis, with the cart still (true speed < 0.01 m/s) and moving (> 0.5 m/s); raw = the OFF log's. The
+*_truth_placed rows place the same cart-frame positions with GROUND_TRUTH's pose instead of the estimated one: the
+shake alone (the estimated pose's own motion, e.g. a filter update while the cart stands, left out).
 Then the foot method's speed noise: CART_POSE_FOOT_RAW forward speed minus GROUND_TRUTH's, s.d., on frames with a
 reference in view (ON's VIBRATION valid). Output lines: "still_sd_mm STATE SOURCE x y z max n" and
 "foot_speed_sd_mps on|off SD n".
@@ -25,17 +27,17 @@ MIN_STRETCH_S = 3.0
 
 
 def read(path):
-    d = {"live": defaultdict(list), "offline": defaultdict(list), "speed": {}, "foot": {}, "vib": {}, "vib_s": {}}
+    d = {"speed": {}, "truth": {}, "foot": {}, "vib": {}, "vib_s": {}}
+    for k in ("live", "offline", "live_truth", "offline_truth"):
+        d[k] = defaultdict(list)
+    frames = []
     for ev in lcm.EventLog(path, "r"):
         if ev.channel in ("MARKERS_WORLD", "MARKERS_WORLD_SMOOTHED"):
-            m = mocart.markers_world_t.decode(ev.data)
-            key = "live" if ev.channel == "MARKERS_WORLD" else "offline"
-            for k in m.markers:
-                if k.label.startswith("STILL_") and k.visible:
-                    d[key][k.label].append((m.utime, k.x_m, k.y_m, k.z_m))
+            frames.append((ev.channel, mocart.markers_world_t.decode(ev.data)))
         elif ev.channel == "GROUND_TRUTH":
             m = mocart.ground_truth_t.decode(ev.data)
             d["speed"][m.utime] = m.forward_speed_mps
+            d["truth"][m.utime] = (m.x_m, m.y_m, m.yaw_rad)
         elif ev.channel == "CART_POSE_FOOT_RAW":
             m = mocart.cart_pose_t.decode(ev.data)
             if m.valid:
@@ -43,6 +45,22 @@ def read(path):
         elif ev.channel in ("VIBRATION", "VIBRATION_SMOOTHED"):
             m = mocart.vibration_t.decode(ev.data)
             d["vib" if ev.channel == "VIBRATION" else "vib_s"][m.utime] = m
+    for ch, m in frames:
+        key = "live" if ch == "MARKERS_WORLD" else "offline"
+        truth = d["truth"].get(m.utime)
+        c, s = np.cos(m.cart_yaw_rad), np.sin(m.cart_yaw_rad)
+        for k in m.markers:
+            if not (k.label.startswith("STILL_") and k.visible):
+                continue
+            d[key][k.label].append((m.utime, k.x_m, k.y_m, k.z_m))
+            if truth is None:
+                continue
+            # The same cart-frame position placed with the true pose: the shake (and what removing it left) alone,
+            # without the estimated pose's own error.
+            dx, dy = k.x_m - m.cart_x_m, k.y_m - m.cart_y_m
+            px, py = c * dx + s * dy, -s * dx + c * dy
+            tc, ts = np.cos(truth[2]), np.sin(truth[2])
+            d[key + "_truth"][k.label].append((m.utime, truth[0] + tc * px - ts * py, truth[1] + ts * px + tc * py, k.z_m))
     return d
 
 
@@ -82,7 +100,8 @@ def main():
     speed = on["speed"]
     for state in ("still", "moving"):
         for name, d, key in (("raw_live", off, "live"), ("live", on, "live"), ("raw_offline", off, "offline"),
-                             ("offline", on, "offline")):
+                             ("offline", on, "offline"), ("raw_truth_placed", off, "live_truth"),
+                             ("live_truth_placed", on, "live_truth"), ("offline_truth_placed", on, "offline_truth")):
             x = sds(d, key, speed)[state]
             if len(x) < 2:
                 print(f"still_sd_mm {state} {name} - - - - 0")

@@ -355,7 +355,13 @@ void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs
       vibration_skip_ = missedSince(s);
     }
     if (vibration_.configured()) {
-      if (auto v = vibration_.update(*f, poseAt(cfg_.markers_method, t))) {
+      // The references are placed with the gyro method's pose (encoder distance and gyro heading: it never jumps,
+      // and stands still when the cart does) once it is valid, before that with the markers method's; a change of
+      // source starts the references' fits over.
+      const CartPose gyro = poseAt(Method::kGyro, t);
+      const CartPose vpose = gyro.valid ? gyro : poseAt(cfg_.markers_method, t);
+      if (vpose.valid && vpose.method != vibration_method_) vibration_.reset(), vibration_method_ = vpose.method;
+      if (auto v = vibration_.update(*f, vpose)) {
         v->applied = v->valid && cfg_.vibration.enabled;
         ++counters_.vibration_frames;
         if (v->valid) ++counters_.vibration_estimates;

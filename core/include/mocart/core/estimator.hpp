@@ -161,8 +161,9 @@ class Estimator {
   VibrationEstimator vibration_;
   bool vibration_skip_pending_ = false;
   int64_t vibration_skip_ = 0;
-  int cur_stream_ = 0;   // the input being processed
-  int64_t cur_seq_ = 0;  // and its sequence number
+  Method vibration_method_ = Method::kGyro;  // whose pose placed the references last
+  int cur_stream_ = 0;                       // the input being processed
+  int64_t cur_seq_ = 0;                      // and its sequence number
   int64_t missedSince(int s) const;
   std::map<Key, EstimatorInput> queue_;
   // Per input: how far it is complete. A stream is complete up to the time of the last message before its first
