@@ -72,10 +72,11 @@ struct DriftFit {
   Eigen::Vector3d value(double ridge_s2) const;
 };
 
-/// The live (causal) estimate: one call per mocap frame, in time order, with the pose of estimator.markers_method
-/// at the frame's instant. A reference is used from warmupSeconds() after it came into view (its fit needs that
-/// much history); a reference unseen for longer than highpass_s starts over. The estimate is the mean of the used
-/// references' shake (world position minus their fit), rotated into the cart frame.
+/// The live (causal) estimate: one call per mocap frame, in time order, with a cart pose at the frame's instant
+/// whose error grows slowly and never jumps (the estimator gives the gyro method's once valid, before that the
+/// markers method's: docs/vibration_removal.md). A reference is used from warmupSeconds() after it came into view (its
+/// fit needs that much history); a reference unseen for longer than highpass_s starts over. The estimate is the mean of
+/// the used references' shake (world position minus their fit), rotated into the cart frame.
 class VibrationEstimator {
  public:
   explicit VibrationEstimator(const VibrationConfig& v = {}, const FiducialConfig& f = {});
