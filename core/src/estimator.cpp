@@ -348,8 +348,8 @@ void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs
       cleaned->markers[i].p_m = Eigen::Vector3d::Constant(kNaN);
     }
     if (cleaned) f = &*cleaned;
-    // The cameras' shake, from the reference markers in view placed with the markers method's pose before this
-    // frame: removed from the frame the methods see and MARKERS_WORLD places (docs/vibration_removal.md).
+    // The cameras' shake, from the reference markers in view placed with a pose before this frame: removed from the
+    // frame the methods see and MARKERS_WORLD places (docs/vibration_removal.md).
     if (vibration_skip_pending_) {  // the first mocap frame after a resume: the frames missed since the checkpoint
       vibration_skip_pending_ = false;
       vibration_skip_ = missedSince(s);
