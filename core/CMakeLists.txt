@@ -16,6 +16,7 @@ add_library(mocart_core STATIC
   src/gait.cpp
   src/fixed_markers.cpp
   src/loop_closure.cpp
+  src/vibration.cpp
   src/sim/path.cpp
   src/sim/scene.cpp
   src/sim/scenario.cpp)
