@@ -14,6 +14,7 @@ add_library(mocart_core STATIC
   src/registry.cpp
   src/metrics.cpp
   src/gait.cpp
+  src/signal.cpp
   src/fixed_markers.cpp
   src/sim/path.cpp
   src/sim/scenario.cpp)

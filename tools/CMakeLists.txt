@@ -35,6 +35,7 @@ endforeach()
 
 add_library(mocart_eval STATIC src/eval/evaluation.cpp src/eval/plots.cpp src/eval/report.cpp
             src/eval/real_data_report.cpp)
+target_sources(mocart_eval PRIVATE src/eval/vibration_report.cpp)  # the vibration section (docs/vibration.md)
 target_include_directories(mocart_eval PUBLIC src/eval lib/include)
 target_link_libraries(mocart_eval PUBLIC mocart_common mocart_opencv nlohmann_json::nlohmann_json PRIVATE mocart_tools
                       mocart_warnings)

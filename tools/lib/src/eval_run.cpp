@@ -131,6 +131,15 @@ std::string gaitSection(const std::vector<gait_report::SessionGait>& live,
   return o;
 }
 
+/// The vibration measurement of one log, kept when it has stationary markers (its spectrum PNG is linked in the
+/// section itself).
+void addVibration(const std::string& path, const Request& req, mocart::eval::ReportInput& in) {
+  auto v = mocart::eval::vibration::analyseLog(path, req.vibration_options, req.report_dir);
+  if (v.markers.empty()) return;
+  if (!v.spectrum_png.empty()) in.captions[v.spectrum_png] = v.session + ": stationary markers' position spectrum";
+  in.vibration.push_back(std::move(v));
+}
+
 void writeReport(mocart::eval::ReportInput& in, const std::string& dir) {
   std::vector<SessionResult> closed;
   for (const auto& r : in.protocol) {
@@ -174,6 +183,7 @@ mocart::eval::ReportInput run(const Request& req) {
     if (req.gait) {
       if (auto g = gaitOf(path, req, in.notes)) (is_live ? gait_live : gait_protocol).push_back(std::move(*g));
     }
+    if (req.vibration) addVibration(path, req, in);
     step();
   };
   for (const auto& l : req.live) process(l, true);
@@ -246,6 +256,7 @@ std::string summary(const mocart::eval::ReportInput& in) {
     o +=
         "\n" + mocart::eval::targetsTable(mocart::eval::aggregate(in.protocol), mocart::eval::aggregate(in.calibrated));
   if (!in.gait_text.empty()) o += "\ngait (mean of both feet):\n" + in.gait_text;
+  if (!in.vibration.empty()) o += "\n" + mocart::eval::vibration::text(in.vibration);
   if (!in.real_data.empty())
     o += "\nreal data (" + in.real_data_dir + "):\n" + mocart::eval::realDataText(in.real_data);
   return o;

@@ -35,7 +35,17 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   bool no_gait = false;
   app.add_flag("--no-gait", no_gait, "no gait section (it reads every log with world markers a second time)");
+  bool no_vibration = false;
+  app.add_flag("--no-vibration", no_vibration, "no vibration section (stationary markers' high-passed s.d.)");
+  app.add_option("--stationary", req.vibration_options.stationary,
+                 "regex of the stationary markers' labels for the vibration section (docs/vibration.md)")
+      ->capture_default_str();
+  app.add_option("--vibration-cutoff", req.vibration_options.cutoff_hz, "the vibration high-pass cut-off, Hz")
+      ->capture_default_str();
+  app.add_option("--vibration-order", req.vibration_options.order, "the vibration high-pass order (per pass)")
+      ->capture_default_str();
   MOCART_PARSE(app, argc, argv);
+  req.vibration = !no_vibration;
   req.gait = !no_gait;
   mocart::setupLogging("mocart-eval");
   return mocart::guardedMain([&] {

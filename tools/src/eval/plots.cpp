@@ -266,3 +266,40 @@ void plotGaitVsDistance(const std::vector<gait::Stride>& strides, const std::vec
 }
 
 }  // namespace mocart::eval
+
+namespace mocart::eval {
+
+void plotSpectra(const std::vector<std::pair<std::string, const signal::Spectrum*>>& curves, double cutoff_hz,
+                 const std::string& png, const std::string& title) {
+  const cv::Scalar palette[] = {{40, 40, 210}, {200, 80, 30}, {30, 150, 30}, {160, 60, 160}};  // BGR
+  double x1 = 0, y0 = 1e300, y1 = -1e300;
+  std::vector<std::vector<cv::Point2d>> lines;
+  for (const auto& [name, s] : curves) {
+    std::vector<cv::Point2d> pts;
+    for (size_t k = 1; k < s->f_hz.size() && k < s->density.size(); ++k) {  // bin 0: the removed mean
+      const double d = s->density[k] * 1e6;                                 // mm^2/Hz
+      if (!(d > 0) || !std::isfinite(d)) continue;
+      const double y = std::log10(d);
+      pts.push_back({s->f_hz[k], y});
+      x1 = std::max(x1, s->f_hz[k]), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+    lines.push_back(std::move(pts));
+  }
+  if (y0 > y1) return;
+  Chart c(1000, 600, 0.0, x1, y0, y1, false);
+  c.axes(title, "frequency (Hz)", "log10 PSD (mm^2/Hz)");
+  std::vector<std::pair<std::string, cv::Scalar>> legend;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const cv::Scalar col = palette[i % 4];
+    c.line(lines[i], col, 2);
+    legend.push_back({curves[i].first, col});
+  }
+  c.line({{cutoff_hz, y0}, {cutoff_hz, y1}}, kBlack, 1);
+  char b[64];
+  std::snprintf(b, sizeof b, "high-pass cut-off %g Hz", cutoff_hz);
+  legend.push_back({b, kBlack});
+  c.legend(legend);
+  c.save(png);
+}
+
+}  // namespace mocart::eval

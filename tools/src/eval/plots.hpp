@@ -4,6 +4,7 @@
 
 #include "evaluation.hpp"
 #include "mocart/core/gait.hpp"
+#include "mocart/core/signal.hpp"
 
 #include <string>
 #include <vector>
@@ -22,5 +23,10 @@ void plotReturnErrors(const std::vector<SessionResult>& results, const std::stri
 void plotGaitVsDistance(const std::vector<gait::Stride>& strides, const std::vector<gait::Stride>& truth,
                         double gait::Stride::*member, const std::string& ylabel, const std::string& png,
                         const std::string& title);
+
+/// Power spectral densities (m^2/Hz, drawn as log10 of mm^2/Hz) against frequency, one named curve each, the
+/// high-pass cut-off as a vertical line (the vibration section, docs/vibration.md).
+void plotSpectra(const std::vector<std::pair<std::string, const signal::Spectrum*>>& curves, double cutoff_hz,
+                 const std::string& png, const std::string& title);
 
 }  // namespace mocart::eval

@@ -266,6 +266,7 @@ void writeMarkdown(const ReportInput& in, const std::string& path) {
     os << "\n";
   }
   if (!in.gait_markdown.empty()) os << in.gait_markdown << "\n";
+  os << vibration::markdown(in.vibration);  // "" without stationary markers (vibration_report.hpp)
   if (!in.real_data.empty()) {
     os << "## Real data\n\nRecordings nobody here made, read from `" << in.real_data_dir
        << "` (../shared/data/MANIFEST.md says where each comes from); a dataset that is absent is a skipped line.\n\n"
@@ -335,6 +336,7 @@ void writeJson(const ReportInput& in, const std::string& path) {
                             {"met", r.s && r.s->n > 0 && r.s->mean <= r.t->figure.mean}});
   }
   if (!in.real_data.empty()) j["real_data"] = realDataJson(in.real_data);
+  if (!vibration::json(in.vibration).empty()) j["vibration"] = vibration::json(in.vibration);
   j["notes"] = in.notes;
   std::ofstream os(path);
   if (!os) throw std::runtime_error("cannot write " + path);

@@ -3,6 +3,7 @@
 
 #include "evaluation.hpp"
 #include "mocart/tools/real_data.hpp"
+#include "vibration_report.hpp"
 
 #include <map>
 #include <string>
@@ -29,6 +30,8 @@ struct ReportInput {
   /// The gait section (mocart/tools/gait_report.hpp: table, plots, one line per session, CSVs), markdown; "" = none.
   std::string gait_markdown;
   std::string gait_text;  ///< one line per session with world markers (printed by mocart-eval), "" = none
+  /// The vibration section: every session (live and protocol) with stationary markers (vibration_report.hpp).
+  std::vector<vibration::SessionVibration> vibration;
 };
 
 /// The paper-vs-mocart table as plain text (for the terminal).

@@ -28,6 +28,9 @@ struct Request {
   std::function<void(int done, int total)> on_progress;
   /// The gait section: every log with world markers is read again for them (gait_report.hpp); false skips it.
   bool gait = true;
+  /// The vibration section: every log's stationary markers (vibration_report.hpp); false skips it.
+  bool vibration = true;
+  mocart::eval::vibration::Options vibration_options;
 };
 
 /// Evaluates every log; with report_dir, writes report.md, summary.json and the PNG plots there.
