@@ -149,3 +149,19 @@ TEST(Welch, PooledRecordsWeighTheirSegmentsAndSkipShortOnes) {
   EXPECT_EQ(welchPooled({std::vector<double>(10, 0.0)}, kRate, 256).segments, 0);
   EXPECT_THROW(welch(std::vector<double>(10, 0.0), kRate, 256), std::invalid_argument);
 }
+
+TEST(Welch, MatchesScipyWelchDefaults) {
+  // scipy.signal.welch(x, fs=100, nperseg=64) (Hann, 50 % overlap, constant detrend, one-sided density) of
+  // x[i] = sin(0.3 i) + 0.01 i^1.5 + 0.5 cos(2.1 i), i = 0 .. 599, at bins 0, 1, 5, 10, 32.
+  std::vector<double> x;
+  for (int i = 0; i < 600; ++i) x.push_back(std::sin(0.3 * i) + 0.01 * std::pow(i, 1.5) + 0.5 * std::cos(2.1 * i));
+  const Spectrum s = welch(x, kRate, 64);
+  ASSERT_EQ(s.density.size(), 33u);
+  EXPECT_EQ(s.segments, 17);  // (600 - 64) / 32 + 1
+  const double expected[][2] = {{0, 3.754536851174e-03},
+                                {1, 3.226961489873e+00},
+                                {5, 4.135796847169e-04},
+                                {10, 5.794266955623e-06},
+                                {32, 3.188093351566e-09}};
+  for (const auto& [k, v] : expected) EXPECT_NEAR(s.density[static_cast<size_t>(k)], v, 1e-9 * v) << "bin " << k;
+}
