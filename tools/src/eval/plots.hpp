@@ -4,6 +4,7 @@
 
 #include "evaluation.hpp"
 #include "mocart/core/gait.hpp"
+#include "mocart/core/signal.hpp"
 
 #include <string>
 #include <utility>
@@ -35,5 +36,9 @@ struct PlotSeries {
 void plotSeries(const std::vector<PlotSeries>& series, const std::string& png, const std::string& title,
                 const std::string& xlabel, const std::string& ylabel, bool equal_aspect, int width = 1000,
                 int height = 700);
+/// Power spectral densities (m^2/Hz, drawn as log10 of mm^2/Hz) against frequency, one named curve each, the
+/// high-pass cut-off as a vertical line (the vibration section, docs/vibration.md).
+void plotSpectra(const std::vector<std::pair<std::string, const signal::Spectrum*>>& curves, double cutoff_hz,
+                 const std::string& png, const std::string& title);
 
 }  // namespace mocart::eval

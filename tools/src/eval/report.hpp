@@ -3,6 +3,7 @@
 
 #include "evaluation.hpp"
 #include "mocart/tools/real_data.hpp"
+#include "vibration_report.hpp"
 
 #include <map>
 #include <string>
@@ -33,6 +34,8 @@ struct ReportInput {
   std::string closed_path_markdown;
   std::string closed_path_text;  ///< its table as plain text (printed by mocart-eval), "" = none
   std::string closed_path_json;  ///< its rows as JSON text (summary.json's "closed_paths"), "" = none
+  /// The vibration section: every session (live and protocol) with stationary markers (vibration_report.hpp).
+  std::vector<vibration::SessionVibration> vibration;
 };
 
 /// The paper-vs-mocart table as plain text (for the terminal).
