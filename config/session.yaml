@@ -88,6 +88,7 @@ fiducials:                         # markers fixed at surveyed ground positions:
   view_half_width_m: 1.5           # m; |y|, default 1.5
   view_max_z_m: 2.5                # m; highest, default 2.5
   view_margin_m: 0.5               # m; a fiducial seen this far outside that view is an outlier, default 0.5
+  shake_sd_m: 0.00227              # m; the cameras' shake, common to a frame's markers (0.0005 if removed), default 0.00227
 
 lcm:
   url: ""                          # LCM URL; "" = $LCM_DEFAULT_URL or LCM's default. --lcm-url overrides.

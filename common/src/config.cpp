@@ -215,6 +215,7 @@ void readFiducials(Section s, FiducialConfig& f) {
   s.flag("use_fixes", f.use_fixes);
   readView(s, f.view);
   s.nonneg("view_margin_m", f.view_margin_m, 100, "m");
+  s.nonneg("shake_sd_m", f.shake_sd_m, 10, "m");
   s.finish();
 }
 

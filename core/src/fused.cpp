@@ -3,6 +3,8 @@
 #include "mocart/core/registry.hpp"
 #include "mocart/core/safe_math.hpp"
 
+#include <Eigen/Dense>
+
 #include <cmath>
 #include <utility>
 
@@ -17,6 +19,14 @@ constexpr double kFootMinTravelM = 0.2;     // the cart must roll this far in th
 constexpr double kGateSigma = 3.0;          // foot-speed innovations beyond this many s.d. are rejected
 constexpr double kValidBiasFraction = 0.5;  // the heading is trusted once the bias s.d. is below this x turn-on s.d.
 constexpr int kKnotEvery = 25;              // a full smoother step at least this often (in encoder steps)
+constexpr double kFixMaxLateS = 0.05;       // a fiducial frame this much older than the step before it: not applied
+
+/// The squared 2-D Mahalanobis distance with the same tail probability as |z| > sigma in 1-D (chi-square, 2 degrees
+/// of freedom: P(d^2 > t) = exp(-t / 2)); 11.83 for 3 sigma.
+double gate2d(double sigma) {
+  const double p = std::erfc(sigma / std::sqrt(2.0));
+  return p > 0.0 ? -2.0 * std::log(p) : sigma * sigma;
+}
 }  // namespace
 
 FusedFilter::FusedFilter(WheelGeometry wheels, GyroCalibration gyro, FusedConfig cfg, FootConfig foot,
@@ -46,6 +56,153 @@ void FusedFilter::addMocap(const MocapFrame& f) {
     foot_sum_mps_ += s.raw_speed_mps;
     ++foot_n_;
   }
+  if (!fixes_on_) return;
+  const int64_t interval_us = std::llround(fid_.min_interval_s * 1e6);
+  if (fid_last_round_us_ && satSub(f.time_us, *fid_last_round_us_) < interval_us) return;
+  // Labels to survey indices: again only when the frame's layout changed (one stream keeps its labels).
+  bool same = f.markers.size() == fid_frame_labels_.size();
+  for (size_t i = 0; same && i < f.markers.size(); ++i) same = f.markers[i].label == fid_frame_labels_[i];
+  if (!same) {
+    fid_frame_labels_.resize(f.markers.size());
+    fid_frame_index_.assign(f.markers.size(), -1);
+    for (size_t i = 0; i < f.markers.size(); ++i) {
+      fid_frame_labels_[i] = f.markers[i].label;
+      const auto it = fid_index_.find(f.markers[i].label);
+      if (it != fid_index_.end()) fid_frame_index_[i] = it->second;
+    }
+  }
+  std::vector<FiducialObs> obs;
+  for (size_t i = 0; i < f.markers.size(); ++i) {
+    const Marker& m = f.markers[i];
+    if (fid_frame_index_[i] < 0 || !m.visible || !m.p_m.allFinite()) continue;
+    obs.push_back(FiducialObs{fid_frame_index_[i], m.p_m.head<2>()});
+  }
+  if (obs.empty()) return;
+  counters_.fiducial_late += static_cast<int64_t>(fid_pending_.size());  // a round never applied (no step since)
+  fid_pending_ = std::move(obs);
+  fid_pending_us_ = f.time_us;
+  fid_last_round_us_ = f.time_us;
+}
+
+void FusedFilter::setFiducials(const FiducialConfig& f) {
+  fid_ = f;
+  fixes_on_ = f.use_fixes && !f.markers.empty();
+  fid_index_.clear();
+  for (size_t i = 0; i < f.markers.size(); ++i) fid_index_[f.markers[i].label] = static_cast<int32_t>(i);
+  fid_frame_labels_.clear();
+  fid_frame_index_.clear();
+  fid_pending_.clear();
+  fid_last_round_us_.reset();
+}
+
+bool FusedFilter::applyFixes(int64_t t_us, double ds, double dyaw, double dt) {
+  std::vector<FiducialObs> obs;
+  obs.swap(fid_pending_);
+  // The frame was taken back_s before this step's end: the pose then is this one less that part of the step's
+  // motion (constant speed and turn rate over the step), so its Jacobian is the pose's with a small heading term.
+  const double back_s = usToSeconds(satSub(t_us, fid_pending_us_));
+  if (!(back_s <= dt + kFixMaxLateS) || back_s < -kFixMaxLateS) {
+    counters_.fiducial_late += static_cast<int64_t>(obs.size());
+    return false;
+  }
+  const double v = dt > 0.0 ? ds / dt : 0.0, w = dt > 0.0 ? dyaw / dt : 0.0;
+  const double yaw = x_(kFyaw) - w * back_s, mid = x_(kFyaw) - 0.5 * w * back_s;
+  const double px = x_(kFx) - v * back_s * std::cos(mid), py = x_(kFy) - v * back_s * std::sin(mid);
+  const double dpx_dyaw = v * back_s * std::sin(mid), dpy_dyaw = -v * back_s * std::cos(mid);
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  // Per marker: innovation (seen - predicted, cart frame x, y) and its 2 x 7 Jacobian; unseeable ones dropped.
+  const MocapView& vw = fid_.view;
+  const double mg = fid_.view_margin_m;
+  using H2 = Eigen::Matrix<double, 2, kFusedStates>;
+  std::vector<Eigen::Vector2d> nu;
+  std::vector<H2> H;
+  for (const FiducialObs& o : obs) {
+    const Eigen::Vector3d& sw = fid_.markers[static_cast<size_t>(o.index)].world_m;
+    const double dx = sw.x() - px, dy = sw.y() - py;
+    const Eigen::Vector2d pred(c * dx + s * dy, -s * dx + c * dy);
+    if (!(pred.x() >= vw.min_x_m - mg && pred.x() <= vw.max_x_m + mg && std::abs(pred.y()) <= vw.half_width_m + mg &&
+          sw.z() <= vw.max_z_m + mg)) {
+      ++counters_.fiducial_unseeable;
+      continue;
+    }
+    H2 h = H2::Zero();
+    // d pred / d(px, py, yaw at the frame), then the chain to the state's (x, y, yaw).
+    const double dx_px = -c, dx_py = -s, dy_px = s, dy_py = -c, dx_yaw = pred.y(), dy_yaw = -pred.x();
+    h(0, kFx) = dx_px, h(0, kFy) = dx_py, h(0, kFyaw) = dx_yaw + dx_px * dpx_dyaw + dx_py * dpy_dyaw;
+    h(1, kFx) = dy_px, h(1, kFy) = dy_py, h(1, kFyaw) = dy_yaw + dy_px * dpx_dyaw + dy_py * dpy_dyaw;
+    nu.push_back(o.z - pred);
+    H.push_back(h);
+  }
+  // Noise: the survey (each marker its own) and the cameras' shake (the same on every marker of a frame).
+  const double own2 = fid_.position_sd_m * fid_.position_sd_m, shake2 = fid_.shake_sd_m * fid_.shake_sd_m;
+  const double gate = gate2d(fid_.gate_sigma);
+  // Alone: each against the estimate.
+  for (size_t i = 0; i < nu.size();) {
+    const Eigen::Matrix2d S = H[i] * P_ * H[i].transpose() + (own2 + shake2) * Eigen::Matrix2d::Identity();
+    if (nu[i].dot(S.ldlt().solve(nu[i])) > gate) {
+      ++counters_.fiducial_outliers;
+      nu.erase(nu.begin() + static_cast<std::ptrdiff_t>(i));
+      H.erase(H.begin() + static_cast<std::ptrdiff_t>(i));
+    } else {
+      ++i;
+    }
+  }
+  auto stack = [&](Eigen::MatrixXd& Hs, Eigen::VectorXd& ns, Eigen::MatrixXd& R) {
+    const Eigen::Index n = static_cast<Eigen::Index>(nu.size());
+    Hs.resize(2 * n, kFusedStates), ns.resize(2 * n), R.resize(2 * n, 2 * n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Hs.block(2 * i, 0, 2, kFusedStates) = H[static_cast<size_t>(i)];
+      ns.segment(2 * i, 2) = nu[static_cast<size_t>(i)];
+      for (Eigen::Index j = 0; j < n; ++j) {
+        R.block(2 * i, 2 * j, 2, 2) = (shake2 + (i == j ? own2 : 0.0)) * Eigen::Matrix2d::Identity();
+      }
+    }
+  };
+  Eigen::MatrixXd Hs, R, S;
+  Eigen::VectorXd ns;
+  // Against the others (three or more): the worst marker whose innovation the rest do not predict, one at a time.
+  while (nu.size() >= 3) {
+    stack(Hs, ns, R);
+    S = Hs * P_ * Hs.transpose() + R;
+    const Eigen::Index n = static_cast<Eigen::Index>(nu.size());
+    double worst = -1.0;
+    Eigen::Index worst_i = -1;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      // The others' rows and columns (all but 2i, 2i+1), then the conditional of marker i given them.
+      Eigen::MatrixXd Soo(2 * (n - 1), 2 * (n - 1)), Sio(2, 2 * (n - 1));
+      Eigen::VectorXd no(2 * (n - 1));
+      for (Eigen::Index a = 0, ra = 0; a < n; ++a) {
+        if (a == i) continue;
+        no.segment(2 * ra, 2) = ns.segment(2 * a, 2);
+        Sio.block(0, 2 * ra, 2, 2) = S.block(2 * i, 2 * a, 2, 2);
+        for (Eigen::Index b = 0, rb = 0; b < n; ++b) {
+          if (b == i) continue;
+          Soo.block(2 * ra, 2 * rb, 2, 2) = S.block(2 * a, 2 * b, 2, 2);
+          ++rb;
+        }
+        ++ra;
+      }
+      const auto ldlt = Soo.ldlt();
+      const Eigen::Vector2d r = ns.segment(2 * i, 2) - Sio * ldlt.solve(no);
+      const Eigen::Matrix2d C = S.block(2 * i, 2 * i, 2, 2) - Sio * ldlt.solve(Sio.transpose());
+      const double d2 = r.dot(C.ldlt().solve(r));
+      if (d2 > worst) worst = d2, worst_i = i;
+    }
+    if (!(worst > gate)) break;
+    ++counters_.fiducial_outliers;
+    nu.erase(nu.begin() + worst_i);
+    H.erase(H.begin() + worst_i);
+  }
+  if (nu.empty()) return false;
+  // One joint update with the shared shake.
+  stack(Hs, ns, R);
+  S = Hs * P_ * Hs.transpose() + R;
+  const Eigen::MatrixXd K = P_ * Hs.transpose() * S.ldlt().solve(Eigen::MatrixXd::Identity(S.rows(), S.cols()));
+  x_ += K * ns;
+  const Mat I_KH = Mat::Identity() - K * Hs;
+  P_ = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();
+  counters_.fiducial_fixes += static_cast<int64_t>(nu.size());
+  return true;
 }
 
 void FusedFilter::measure(const Eigen::Matrix<double, 1, kFusedStates>& H, double innovation, double R) {
@@ -77,6 +234,8 @@ CartPose FusedFilter::update(const EncoderSample& e, bool rebase) {
   if (!prev_) {
     prev_ = e;
     gyro_angle_rad_ = gyro_dt_s_ = 0.0;
+    counters_.fiducial_late += static_cast<int64_t>(fid_pending_.size());  // no pose to fix yet
+    fid_pending_.clear();
     CartPose p = pose(e.time_us, false);
     record(e.time_us, true, p);
     return p;
@@ -237,6 +396,8 @@ CartPose FusedFilter::update(const EncoderSample& e, bool rebase) {
     foot_sum_mps_ = foot_dt_s_ = foot_enc_m_ = 0.0;
     foot_n_ = 0;
   }
+  // Fiducials seen since the previous step: absolute fixes of the pose.
+  if (!fid_pending_.empty() && applyFixes(e.time_us, ds, dyaw, dt)) measured = true;
   if (std::sqrt(P_(kFbias, kFbias)) <= kValidBiasFraction * gyro_.turn_on_bias_sd_radps) bias_known_ = true;
 
   CartPose p = pose(e.time_us, bias_known_ && (have_gyro_ || still));
@@ -328,6 +489,13 @@ void FusedFilter::save(StateWriter& w) const {
   StateWriter f;
   foot_.save(f);
   w.bytes(f.data());
+  // Fiducials: counters, the last round and the observations not yet applied.
+  for (int64_t v : {c.fiducial_fixes, c.fiducial_outliers, c.fiducial_unseeable, c.fiducial_late}) w.i64(v);
+  w.boolean(fid_last_round_us_.has_value());
+  w.i64(fid_last_round_us_.value_or(0));
+  w.i64(fid_pending_us_);
+  w.i64(static_cast<int64_t>(fid_pending_.size()));
+  for (const FiducialObs& o : fid_pending_) w.i64(o.index), w.f64(o.z.x()), w.f64(o.z.y());
 }
 
 bool FusedFilter::restore(StateReader& r) {
@@ -345,6 +513,26 @@ bool FusedFilter::restore(StateReader& r) {
   const std::vector<uint8_t> fb = r.bytes();
   StateReader fr(fb);
   if (!foot_.restore(fr) || !fr.atEnd()) return false;
+  for (int64_t* v : {&c.fiducial_fixes, &c.fiducial_outliers, &c.fiducial_unseeable, &c.fiducial_late}) *v = r.i64();
+  const bool have_round = r.boolean();
+  const int64_t round_us = r.i64();
+  fid_last_round_us_ = have_round ? std::optional<int64_t>(round_us) : std::nullopt;
+  fid_pending_us_ = r.i64();
+  const int64_t n_pending = r.i64();
+  if (n_pending < 0 || n_pending > 100000) return false;
+  fid_pending_.clear();
+  for (int64_t i = 0; i < n_pending; ++i) {
+    FiducialObs o;
+    o.index = static_cast<int32_t>(r.i64());
+    o.z.x() = r.f64();
+    o.z.y() = r.f64();
+    // A checkpoint of another survey: its observations are not this survey's.
+    if (o.index < 0 || static_cast<size_t>(o.index) >= fid_.markers.size()) {
+      ++c.fiducial_late;
+      continue;
+    }
+    fid_pending_.push_back(o);
+  }
   // The smoother's history (offline only) starts again.
   rts_ = RtsSmoother<kFusedStates>();
   light_.clear();

@@ -12,7 +12,9 @@ namespace {
 
 class FusedMethod : public EstimationMethod {
  public:
-  explicit FusedMethod(const EstimatorConfig& c) : filter_(c.wheels, c.gyro, c.fused, c.foot) {}
+  explicit FusedMethod(const EstimatorConfig& c) : filter_(c.wheels, c.gyro, c.fused, c.foot) {
+    filter_.setFiducials(c.fiducials);
+  }
   void encoders(const EncoderSample& e, bool rebase, std::vector<CartPose>& poses) override {
     poses.push_back(filter_.update(e, rebase));
   }
@@ -29,6 +31,10 @@ class FusedMethod : public EstimationMethod {
     out.emplace_back("fused_heading_updates", c.heading_updates);
     out.emplace_back("fused_foot_updates", c.foot_updates);
     out.emplace_back("fused_bias_known", filter_.biasKnown() ? 1 : 0);
+    out.emplace_back("fused_fiducial_fixes", c.fiducial_fixes);
+    out.emplace_back("fused_fiducial_outliers", c.fiducial_outliers);
+    out.emplace_back("fused_fiducial_unseeable", c.fiducial_unseeable);
+    out.emplace_back("fused_fiducial_late", c.fiducial_late);
   }
   void gauges(NamedCounters& out) const override {
     const auto nano = [](double v) { return std::isfinite(v) ? static_cast<int64_t>(std::llround(v * 1e9)) : 0; };

@@ -6,6 +6,7 @@
 // fixed-interval (Rauch-Tung-Striebel) smoothed poses (docs/fused.md).
 #pragma once
 
+#include "mocart/core/fixed_markers.hpp"
 #include "mocart/core/foot_reference.hpp"
 #include "mocart/core/odometry.hpp"
 #include "mocart/core/rts.hpp"
@@ -15,6 +16,8 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace mocart {
@@ -42,6 +45,11 @@ struct FusedCounters {
   int64_t heading_updates = 0;  ///< encoder-heading updates
   int64_t foot_updates = 0;     ///< foot-referenced speed updates
   int64_t smoother_knots = 0;   ///< steps the smoother keeps in full (the rest keep only the state)
+  // Fiducials (docs/fiducials.md): counted per marker observation taken for a fix.
+  int64_t fiducial_fixes = 0;      ///< fiducial markers used as absolute fixes
+  int64_t fiducial_outliers = 0;   ///< innovation beyond the gate (alone, or against the frame's other fiducials)
+  int64_t fiducial_unseeable = 0;  ///< seen where the estimate says the cameras cannot see it
+  int64_t fiducial_late = 0;       ///< not applied: before the first encoder sample, or its frame too far from a step
 };
 
 class FusedFilter {
@@ -55,8 +63,11 @@ class FusedFilter {
   bool addGyro(const GyroSample& g);
   /// Encoder samples in time order: one filter step over the interval since the previous one. Returns its pose.
   CartPose update(const EncoderSample& e, bool rebase);
-  /// A mocap frame: the owned foot-referenced method measures the forward speed when a foot is planted.
+  /// A mocap frame: the owned foot-referenced method measures the forward speed when a foot is planted; surveyed
+  /// fiducials in it (setFiducials) are taken as absolute fixes of the pose at the next encoder step.
   void addMocap(const MocapFrame& f);
+  /// The survey and the fix parameters (EstimatorConfig::fiducials). No markers, or use_fixes false: no fixes.
+  void setFiducials(const FiducialConfig& f);
   /// The smoothed pose of every step so far (fixed interval, every input before and after each instant).
   std::vector<CartPose> smoothed() const;
 
@@ -77,6 +88,8 @@ class FusedFilter {
   CartPose pose(int64_t time_us, bool valid) const;
   void measure(const Eigen::Matrix<double, 1, kFusedStates>& H, double innovation, double R);
   void record(int64_t time_us, bool measured, const CartPose& p);
+  /// The pending fiducial observations as one joint fix at the encoder step ending at t_us (ds, dyaw over dt).
+  bool applyFixes(int64_t t_us, double ds, double dyaw, double dt);
 
   WheelGeometry wheels_;
   GyroCalibration gyro_;
@@ -118,6 +131,19 @@ class FusedFilter {
   Mat P_prior_ = Mat::Zero();
   int steps_since_knot_ = 0;
   FusedCounters counters_;
+  // Fiducials: the survey, its labels' indices, the last frame layout's marker -> survey index (-1: none).
+  FiducialConfig fid_;
+  bool fixes_on_ = false;
+  std::unordered_map<std::string, int32_t> fid_index_;
+  std::vector<std::string> fid_frame_labels_;
+  std::vector<int32_t> fid_frame_index_;
+  struct FiducialObs {
+    int32_t index;      // into fid_.markers
+    Eigen::Vector2d z;  // seen position in the cart frame (x, y), m
+  };
+  std::vector<FiducialObs> fid_pending_;  // the last due frame's fiducials, applied at the next encoder step
+  int64_t fid_pending_us_ = 0;
+  std::optional<int64_t> fid_last_round_us_;  // the frame of the last fix round
 };
 
 }  // namespace mocart
