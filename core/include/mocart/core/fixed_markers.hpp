@@ -38,8 +38,9 @@ struct FiducialConfig {
   bool use_fixes = true;             ///< the fused filter (and so its smoother) takes them as absolute fixes
   /// Where a fiducial can be seen at all: one seen where the estimate says it cannot be is an outlier.
   MocapView view;
-  double view_margin_m = 0.5;   ///< slack on every side of that box for the estimate's error, m
-  double shake_sd_m = 2.27e-3;  ///< the cameras' shake, the same on every marker of a frame (paper: moving), m s.d.
+  double view_margin_m = 0.5;  ///< slack on every side of that box for the estimate's error, m
+  /// The cameras' shake, the same vector on every marker of a frame (the paper's moving s.d.), m: in the fixes' noise.
+  double shake_sd_m = 2.27e-3;
 };
 
 /// `estimator.vibration:`: the cameras' common-mode shake, estimated from stationary markers in view and removed.
