@@ -187,7 +187,10 @@ def figure(d, groups, clean, other):
             continue
         xs = [p[0] for p in m["along"]]
         ys = [100 * p[1] for p in m["along"]]
-        a.plot(xs, ys, label=("no fiducials" if l == "none" else (f"every {l[1:]} m" if l in clean else l)))
+        name = "no fiducials" if l == "none" else f"every {l[1:]} m"
+        if l not in clean:
+            name = f"every {l.rpartition('_s')[2]} m, one knocked"
+        a.plot(xs, ys, label=name, ls="-" if l in clean else "--")
     a.set_xlabel("true distance along the path, m")
     a.set_ylabel("fused_smoothed position error, cm")
     a.set_yscale("log")

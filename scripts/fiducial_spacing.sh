@@ -15,7 +15,7 @@ PY="$ROOT/.venv/bin/python"
 [[ -x $PY ]] || PY=python3
 BASE="" OUT="$ROOT/build/fiducial_spacing" SEEDS="2001 2002 2003" SPACINGS="none 40 20 10 5"
 SIMS="rectangle_cw rectangle_ccw" MISPLACE="FID_03_A:0.3,0.0"
-CMD="scripts/fiducial_spacing.sh $*"
+CMD="scripts/fiducial_spacing.sh$(printf " %q" "$@")"
 while (($#)); do
   case "$1" in
     --config) BASE="$(realpath "$2")"; shift 2 ;;
@@ -27,7 +27,7 @@ while (($#)); do
     *) echo "fiducial_spacing.sh: unknown argument '$1' (see the header)" >&2; exit 2 ;;
   esac
 done
-mkdir -p "$OUT"
+mkdir -p "$OUT/scenes"
 OUT="$(realpath "$OUT")"
 TMP="$(mktemp -d)"; trap 'rm -rf "$TMP"' EXIT
 source "$ROOT/scripts/progress.sh"

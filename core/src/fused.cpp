@@ -397,7 +397,8 @@ CartPose FusedFilter::update(const EncoderSample& e, bool rebase) {
     foot_n_ = 0;
   }
   // Fiducials seen since the previous step: absolute fixes of the pose.
-  if (!fid_pending_.empty() && applyFixes(e.time_us, ds, dyaw, dt)) measured = true;
+  fixed_this_step_ = !fid_pending_.empty() && applyFixes(e.time_us, ds, dyaw, dt);
+  if (fixed_this_step_) measured = true;
   if (std::sqrt(P_(kFbias, kFbias)) <= kValidBiasFraction * gyro_.turn_on_bias_sd_radps) bias_known_ = true;
 
   CartPose p = pose(e.time_us, bias_known_ && (have_gyro_ || still));
@@ -416,6 +417,8 @@ void FusedFilter::record(int64_t time_us, bool measured, const CartPose& p) {
     } else {
       rts_.push(time_us, F_acc_, x_prior_, P_prior_, x_, P_);
     }
+    // A fix's jump (posterior - prior): the steps before this knot are on the prior's side of it.
+    if (fixed_this_step_) fix_jumps_.emplace_back(static_cast<int32_t>(rts_.size()) - 1, x_ - x_prior_);
     F_acc_ = Mat::Identity();
     steps_since_knot_ = 0;
     ++counters_.smoother_knots;
@@ -427,7 +430,7 @@ void FusedFilter::record(int64_t time_us, bool measured, const CartPose& p) {
 size_t FusedFilter::historyBytes() const {
   // An RTS step: 3 matrices, 2 vectors and a time.
   const size_t knot = 3 * sizeof(Mat) + 2 * sizeof(Vec) + sizeof(int64_t);
-  return rts_.size() * knot + light_.size() * sizeof(Light);
+  return rts_.size() * knot + light_.size() * sizeof(Light) + fix_jumps_.size() * sizeof(fix_jumps_[0]);
 }
 
 std::vector<CartPose> FusedFilter::smoothed() const {
@@ -444,6 +447,12 @@ std::vector<CartPose> FusedFilter::smoothed() const {
       delta[static_cast<size_t>(k)] = knots[static_cast<size_t>(k)].x - light_[j].x;
     }
   }
+  std::vector<int32_t> jump_at(knots.size(), -1);  // knot -> its index in fix_jumps_
+  for (size_t i = 0; i < fix_jumps_.size(); ++i) {
+    if (fix_jumps_[i].first >= 0 && static_cast<size_t>(fix_jumps_[i].first) < knots.size()) {
+      jump_at[static_cast<size_t>(fix_jumps_[i].first)] = static_cast<int32_t>(i);
+    }
+  }
   const bool valid = bias_known_;
   out.reserve(light_.size());
   for (size_t j = 0; j < light_.size(); ++j) {
@@ -456,6 +465,9 @@ std::vector<CartPose> FusedFilter::smoothed() const {
       const double t1 = static_cast<double>(light_[knot_step[k + 1]].time_us);
       const double a = t1 > t0 ? (static_cast<double>(l.time_us) - t0) / (t1 - t0) : 0.0;
       d = (1.0 - a) * delta[k] + a * delta[k + 1];
+      // Towards a fix the correction ends at the smoothed state less the prior (the filtered state jumped there).
+      if (jump_at[k + 1] >= 0)
+        d = (1.0 - a) * delta[k] + a * (delta[k + 1] + fix_jumps_[static_cast<size_t>(jump_at[k + 1])].second);
     }
     const Vec xs = l.x + d;
     CartPose p;
@@ -536,6 +548,7 @@ bool FusedFilter::restore(StateReader& r) {
   // The smoother's history (offline only) starts again.
   rts_ = RtsSmoother<kFusedStates>();
   light_.clear();
+  fix_jumps_.clear();
   F_acc_ = Mat::Identity();
   steps_since_knot_ = 0;
   across_gap_ = prev_.has_value();

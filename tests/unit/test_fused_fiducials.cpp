@@ -8,11 +8,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace mocart;
@@ -34,9 +36,10 @@ struct Cart {
   int64_t seq = 0;
   FusedFilter filter{g, cal, fc, FootConfig{}, true};
   double true_yaw = 0.0, true_x = 0.0, true_y = 0.0;
-  std::vector<FixedMarker> world;  // markers the cameras see: their true positions
-  double shake_sd_m = 0.0;         // common to every marker of a frame
-  double marker_sd_m = 0.0;        // each marker's own
+  std::vector<FixedMarker> world;                          // markers the cameras see: their true positions
+  double shake_sd_m = 0.0;                                 // common to every marker of a frame
+  std::vector<std::pair<int64_t, Eigen::Vector2d>> truth;  // the true position at every encoder step
+  double marker_sd_m = 0.0;                                // each marker's own
 
   int64_t us() const { return static_cast<int64_t>(std::llround(t * 1e6)); }
   void step(double v, double w, double bias) {
@@ -63,6 +66,7 @@ struct Cart {
     e.left_count = static_cast<int64_t>(std::floor(enc_scale * left_m / per_count));
     e.right_count = static_cast<int64_t>(std::floor(enc_scale * right_m / per_count));
     filter.update(e, false);
+    truth.emplace_back(e.time_us, Eigen::Vector2d(true_x, true_y));
   }
   void run(double seconds, double v, double w, double bias) {
     const int n = static_cast<int>(std::llround(seconds / kDt));
@@ -136,6 +140,35 @@ TEST(FusedFiducials, AFixPullsTheEstimateTowardTheSurveyedTruthAndShrinksTheCova
   // It also told the filter about the wheel scale: the error after 10 m more is well under the dead reckoning's 4 cm.
   c.run(10.0 / 1.25, 1.25, 0.0, 5e-4);
   EXPECT_LT(std::abs(c.errX()), 0.025);
+}
+
+TEST(FusedFiducials, TheSmootherCarriesAFixBackWithoutAJumpBeforeIt) {
+  // 20 m with the wheels 0.4 % long, then a cluster seen every round: the smoothed track before the first fix must
+  // be close to the truth everywhere, including the steps between the knot before the fix and the fix (where the
+  // filtered state is still the prior's), not only at the knots.
+  Cart c;
+  c.enc_scale = 1.0 - 0.004;
+  c.run(5.0, 0.0, 0.0, 5e-4);
+  c.run(20.0 / 1.25, 1.25, 0.0, 5e-4);
+  const double filtered_err = std::hypot(c.errX(), c.errY());
+  ASSERT_GT(filtered_err, 0.06);
+  const int64_t first_fix_us = c.us() + 10000;
+  c.world = cluster("01", c.true_x + 4.5, 0.3);
+  c.filter.setFiducials(surveyOf(c.world));
+  for (int i = 0; i < 10; ++i) c.filter.addMocap(c.frame()), c.run(0.2, 1.25, 0.0, 5e-4);
+  const std::vector<CartPose> sm = c.filter.smoothed();
+  ASSERT_EQ(sm.size(), c.truth.size());  // one pose per encoder step
+  double worst_before = 0.0;
+  for (size_t i = 1; i < sm.size(); ++i) {
+    const auto& [t, p] = c.truth[i];
+    ASSERT_EQ(sm[i].time_us, t);
+    if (t >= first_fix_us - 1000000 && t <= first_fix_us) {
+      worst_before = std::max(worst_before, std::hypot(sm[i].x_m - p.x(), sm[i].y_m - p.y()));
+    }
+  }
+  // Over the last second before the fix the smoothed error is a few mm (the fix's, and the wheel scale it teaches
+  // carried back), far under the filtered 8 cm.
+  EXPECT_LT(worst_before, 0.01);
 }
 
 TEST(FusedFiducials, TheMotionBetweenTheFrameAndTheStepIsAccountedFor) {

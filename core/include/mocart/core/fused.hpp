@@ -18,6 +18,7 @@
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace mocart {
@@ -144,6 +145,8 @@ class FusedFilter {
   std::vector<FiducialObs> fid_pending_;  // the last due frame's fiducials, applied at the next encoder step
   int64_t fid_pending_us_ = 0;
   std::optional<int64_t> fid_last_round_us_;  // the frame of the last fix round
+  bool fixed_this_step_ = false;
+  std::vector<std::pair<int32_t, Vec>> fix_jumps_;  // smoother knots with a fix: (knot, posterior - prior)
 };
 
 }  // namespace mocart
