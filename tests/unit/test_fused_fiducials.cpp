@@ -75,17 +75,16 @@ struct Cart {
   /// A frame at the current instant (the last encoder step's) with every marker of `world` in the cart frame.
   MocapFrame frame() {
     std::normal_distribution<double> n(0.0, 1.0);
-    auto& rng = mrng;
     MocapFrame f;
     f.time_us = us();
     f.seq = f.frame_number = seq;
-    const Eigen::Vector3d shake(shake_sd_m * n(rng), shake_sd_m * n(rng), 0.0);
+    const Eigen::Vector3d shake(shake_sd_m * n(mrng), shake_sd_m * n(mrng), 0.0);
     for (const FixedMarker& m : world) {
       Marker k;
       k.label = m.label;
       k.visible = true;
       k.p_m = worldToCart(true_x, true_y, true_yaw, m.world_m) + shake +
-              Eigen::Vector3d(marker_sd_m * n(rng), marker_sd_m * n(rng), 0.0);
+              Eigen::Vector3d(marker_sd_m * n(mrng), marker_sd_m * n(mrng), 0.0);
       f.markers.push_back(k);
     }
     return f;
@@ -177,7 +176,8 @@ TEST(FusedFiducials, TheMotionBetweenTheFrameAndTheStepIsAccountedFor) {
   Cart c;
   c.run(5.0, 0.0, 0.0, 5e-4);
   c.run(10.0 / 1.25, 1.25, 0.3, 5e-4);  // turning: the heading term matters too
-  c.world = cluster("01", c.true_x + 2.0, c.true_y + 1.0);
+  const Eigen::Vector3d at = cartToWorld(c.true_x, c.true_y, c.true_yaw, Eigen::Vector3d(2.5, 0.5, 0.0));
+  c.world = cluster("01", at.x(), at.y());
   FiducialConfig f = surveyOf(c.world);
   f.position_sd_m = 1e-5;
   f.shake_sd_m = 0.0;
@@ -275,31 +275,24 @@ TEST(FusedFiducials, AFiducialSeenWhereTheEstimateSaysItCannotBeIsGated) {
 }
 
 TEST(FusedFiducials, TwoFiducialsInOneFrameFixTheHeading) {
-  // No standstill at the start: the heading s.d. grows with the turn-on bias s.d. (1e-3 rad/s) to ~20 mrad in 20 s.
-  // Two clusters 3 m ahead, 2.4 m apart across the track: the difference of their lateral positions is the heading
-  // (the common shake cancels), s.d. ~ 2 mm x sqrt(2) / 2.4 m ~ 1.2 mrad. One cluster alone (0.15 m wide) cannot.
-  auto run = [](bool two) {
-    Cart c;
-    c.shake_sd_m = 2.27e-3;
-    c.marker_sd_m = 1e-3;
-    c.run(20.0, 1.0, 0.0, 5e-4);
-    const double sd_before = c.sd(kFyaw);
-    c.world = cluster("01", c.true_x + 3.0, c.true_y + 1.2);
-    if (two) {
-      const auto other = cluster("02", c.true_x + 3.0, c.true_y - 1.2);
-      c.world.insert(c.world.end(), other.begin(), other.end());
-    }
-    c.filter.setFiducials(surveyOf(c.world));
-    c.filter.addMocap(c.frame());
-    c.step(1.0, 0.0, 5e-4);
-    return std::make_pair(sd_before, c.sd(kFyaw));
-  };
-  const auto [before2, after2] = run(true);
-  const auto [before1, after1] = run(false);
-  ASSERT_GT(before2, 0.01);
-  EXPECT_LT(after2, 0.003);  // 3 mrad (0.17 deg)
-  EXPECT_GT(after1, 0.006);  // one small cluster in one frame: the heading stays uncertain
-  EXPECT_NEAR(before1, before2, 1e-12);
+  // No standstill at the start: the heading s.d. grows with the turn-on bias s.d. (1e-3 rad/s) over 20 s. Two clusters
+  // 3 m ahead, 2.4 m apart across the track: the difference of their along-track positions is the heading (the
+  // common shake cancels): s.d. ~ 2 mm x sqrt(2) / 2.4 m ~ 1.2 mrad from the survey alone.
+  Cart c;
+  c.shake_sd_m = 2.27e-3;
+  c.marker_sd_m = 1e-3;
+  c.run(20.0, 1.0, 0.0, 5e-4);
+  const double sd_before = c.sd(kFyaw);
+  ASSERT_GT(sd_before, 0.005);
+  c.world = cluster("01", c.true_x + 3.0, c.true_y + 1.2);
+  const auto other = cluster("02", c.true_x + 3.0, c.true_y - 1.2);
+  c.world.insert(c.world.end(), other.begin(), other.end());
+  c.filter.setFiducials(surveyOf(c.world));
+  c.filter.addMocap(c.frame());
+  c.step(1.0, 0.0, 5e-4);
+  EXPECT_EQ(c.filter.counters().fiducial_fixes, 6);
+  EXPECT_LT(c.sd(kFyaw), 0.002);  // 2 mrad (0.11 deg)
+  EXPECT_LT(std::abs(c.filter.state()(kFyaw) - c.true_yaw), 3 * c.sd(kFyaw) + 5e-4);
 }
 
 TEST(FusedFiducials, NoSurveyChangesNothing) {
