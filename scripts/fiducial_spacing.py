@@ -19,7 +19,8 @@ import re
 import sys
 
 METHODS = ["gyro", "fused", "fused_smoothed"]
-COUNTERS = ["fused_fiducial_fixes", "fused_fiducial_outliers", "fused_fiducial_unseeable", "fused_fiducial_late"]
+COUNTERS = ["fused_fiducial_fixes", "fused_fiducial_outliers", "fused_fiducial_unseeable", "fused_fiducial_recoveries",
+            "fused_fiducial_late"]
 MAX_DT_US = 10000
 
 
@@ -115,7 +116,7 @@ def report(d, command):
     def row(label):
         runs = groups[label]
         cells = [label if label in ("none",) else (label[1:] + " m" if label in clean else label), str(len(runs))]
-        for c in COUNTERS[:3]:
+        for c in COUNTERS[:4]:
             cells.append(f"{mean([r['counters'].get(c, 0) for _, _, r in runs]):.0f}")
         for m in METHODS:
             rms = [r["methods"][m]["rms_m"] for _, _, r in runs if m in r["methods"]]
@@ -134,9 +135,9 @@ def report(d, command):
     )
     out.append("")
     header = [
-        "| spacing | sessions | fixes | outliers | unseeable | gyro RMS / max | fused RMS / max | "
+        "| spacing | sessions | fixes | outliers | unseeable | recoveries | gyro RMS / max | fused RMS / max | "
         "fused_smoothed RMS / max |",
-        "|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     out += header
     for l in clean:

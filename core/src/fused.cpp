@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -20,6 +21,8 @@ constexpr double kGateSigma = 3.0;          // foot-speed innovations beyond thi
 constexpr double kValidBiasFraction = 0.5;  // the heading is trusted once the bias s.d. is below this x turn-on s.d.
 constexpr int kKnotEvery = 25;              // a full smoother step at least this often (in encoder steps)
 constexpr double kFixMaxLateS = 0.05;       // a fiducial frame this much older than the step before it: not applied
+constexpr int kRecoverRounds = 5;           // rounds in a row of a consistent cluster the estimate rejects: it is lost
+constexpr double kRecoverMinRangeM = 1.0;   // lost: the heading variance grows by the innovation over the range
 
 /// The squared 2-D Mahalanobis distance with the same tail probability as |z| > sigma in 1-D (chi-square, 2 degrees
 /// of freedom: P(d^2 > t) = exp(-t / 2)); 11.83 for 3 sigma.
@@ -136,17 +139,6 @@ bool FusedFilter::applyFixes(int64_t t_us, double ds, double dyaw, double dt) {
   // Noise: the survey (each marker its own) and the cameras' shake (the same on every marker of a frame).
   const double own2 = fid_.position_sd_m * fid_.position_sd_m, shake2 = fid_.shake_sd_m * fid_.shake_sd_m;
   const double gate = gate2d(fid_.gate_sigma);
-  // Alone: each against the estimate.
-  for (size_t i = 0; i < nu.size();) {
-    const Eigen::Matrix2d S = H[i] * P_ * H[i].transpose() + (own2 + shake2) * Eigen::Matrix2d::Identity();
-    if (nu[i].dot(S.ldlt().solve(nu[i])) > gate) {
-      ++counters_.fiducial_outliers;
-      nu.erase(nu.begin() + static_cast<std::ptrdiff_t>(i));
-      H.erase(H.begin() + static_cast<std::ptrdiff_t>(i));
-    } else {
-      ++i;
-    }
-  }
   auto stack = [&](Eigen::MatrixXd& Hs, Eigen::VectorXd& ns, Eigen::MatrixXd& R) {
     const Eigen::Index n = static_cast<Eigen::Index>(nu.size());
     Hs.resize(2 * n, kFusedStates), ns.resize(2 * n), R.resize(2 * n, 2 * n);
@@ -160,8 +152,13 @@ bool FusedFilter::applyFixes(int64_t t_us, double ds, double dyaw, double dt) {
   };
   Eigen::MatrixXd Hs, R, S;
   Eigen::VectorXd ns;
-  // Against the others (three or more): the worst marker whose innovation the rest do not predict, one at a time.
-  while (nu.size() >= 3) {
+  // Alone: marker i against the estimate (squared Mahalanobis distance).
+  auto alone = [&](size_t i) {
+    const Eigen::Matrix2d Si = H[i] * P_ * H[i].transpose() + (own2 + shake2) * Eigen::Matrix2d::Identity();
+    return nu[i].dot(Si.ldlt().solve(nu[i]));
+  };
+  // Against the others (three or more): the marker whose innovation the rest predict worst, and its distance.
+  auto worstAgainstOthers = [&]() {
     stack(Hs, ns, R);
     S = Hs * P_ * Hs.transpose() + R;
     const Eigen::Index n = static_cast<Eigen::Index>(nu.size());
@@ -188,6 +185,44 @@ bool FusedFilter::applyFixes(int64_t t_us, double ds, double dyaw, double dt) {
       const double d2 = r.dot(C.ldlt().solve(r));
       if (d2 > worst) worst = d2, worst_i = i;
     }
+    return std::make_pair(worst, worst_i);
+  };
+  // Lost: three or more markers that agree with each other and all disagree with the estimate. For a moment that is
+  // a moved cluster (outliers); for kRecoverRounds rounds in a row it is the estimate: its pose covariance is widened
+  // to the innovations' size and the round is used.
+  bool all_fail = nu.size() >= 3;
+  for (size_t i = 0; all_fail && i < nu.size(); ++i) all_fail = alone(i) > gate;
+  if (all_fail && worstAgainstOthers().first <= gate) {
+    if (++fid_lost_rounds_ < kRecoverRounds) {
+      counters_.fiducial_outliers += static_cast<int64_t>(nu.size());
+      return false;
+    }
+    // The heading's share: the largest innovation over the markers' mean range (the heading column of H), 1 m at
+    // least.
+    double e2 = 0.0, range = 0.0;
+    for (size_t i = 0; i < nu.size(); ++i) {
+      e2 = std::max(e2, nu[i].squaredNorm());
+      range += H[i].col(kFyaw).norm() / static_cast<double>(nu.size());
+    }
+    range = std::max(range, kRecoverMinRangeM);
+    P_(kFx, kFx) += e2;
+    P_(kFy, kFy) += e2;
+    P_(kFyaw, kFyaw) += e2 / (range * range);
+    ++counters_.fiducial_recoveries;
+  } else {
+    for (size_t i = 0; i < nu.size();) {
+      if (alone(i) > gate) {
+        ++counters_.fiducial_outliers;
+        nu.erase(nu.begin() + static_cast<std::ptrdiff_t>(i));
+        H.erase(H.begin() + static_cast<std::ptrdiff_t>(i));
+      } else {
+        ++i;
+      }
+    }
+  }
+  // Against the others, one at a time.
+  while (nu.size() >= 3) {
+    const auto [worst, worst_i] = worstAgainstOthers();
     if (!(worst > gate)) break;
     ++counters_.fiducial_outliers;
     nu.erase(nu.begin() + worst_i);
@@ -202,6 +237,7 @@ bool FusedFilter::applyFixes(int64_t t_us, double ds, double dyaw, double dt) {
   const Mat I_KH = Mat::Identity() - K * Hs;
   P_ = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();
   counters_.fiducial_fixes += static_cast<int64_t>(nu.size());
+  fid_lost_rounds_ = 0;
   return true;
 }
 
@@ -503,6 +539,7 @@ void FusedFilter::save(StateWriter& w) const {
   w.bytes(f.data());
   // Fiducials: counters, the last round and the observations not yet applied.
   for (int64_t v : {c.fiducial_fixes, c.fiducial_outliers, c.fiducial_unseeable, c.fiducial_late}) w.i64(v);
+  w.i64(c.fiducial_recoveries), w.i64(fid_lost_rounds_);
   w.boolean(fid_last_round_us_.has_value());
   w.i64(fid_last_round_us_.value_or(0));
   w.i64(fid_pending_us_);
@@ -526,6 +563,8 @@ bool FusedFilter::restore(StateReader& r) {
   StateReader fr(fb);
   if (!foot_.restore(fr) || !fr.atEnd()) return false;
   for (int64_t* v : {&c.fiducial_fixes, &c.fiducial_outliers, &c.fiducial_unseeable, &c.fiducial_late}) *v = r.i64();
+  c.fiducial_recoveries = r.i64();
+  fid_lost_rounds_ = static_cast<int>(std::clamp<int64_t>(r.i64(), 0, kRecoverRounds));
   const bool have_round = r.boolean();
   const int64_t round_us = r.i64();
   fid_last_round_us_ = have_round ? std::optional<int64_t>(round_us) : std::nullopt;

@@ -257,6 +257,35 @@ TEST(FusedFiducials, AKnockedFiducialTheEstimateCannotTellIsGatedAgainstTheOther
   EXPECT_TRUE(sameState(a->filter, b->filter));
 }
 
+TEST(FusedFiducials, AnEstimateAConsistentClusterDisagreesWithForFiveRoundsIsReset) {
+  // The wheels roll 1.5 % further than the filter believes (five times its wheel_scale_sd): 20 m along, the estimate
+  // is 0.3 m short with an along-track s.d. of ~6 cm, so a correct cluster is beyond the gate. Its three markers agree
+  // with each other: for four rounds they are outliers (a moved cluster?), at the fifth the estimate is taken as lost,
+  // its pose covariance widened and the round used.
+  Cart c;
+  c.enc_scale = 1.0 - 0.015;
+  c.run(5.0, 0.0, 0.0, 5e-4);
+  c.run(20.0 / 1.25, 1.25, 0.0, 5e-4);
+  ASSERT_GT(std::hypot(c.errX(), c.errY()), 0.25);
+  const Eigen::Vector3d at = cartToWorld(c.true_x, c.true_y, c.true_yaw, Eigen::Vector3d(4.5, 0.5, 0.0));
+  c.world = cluster("01", at.x(), at.y());
+  c.filter.setFiducials(surveyOf(c.world));
+  for (int i = 0; i < 4; ++i) c.filter.addMocap(c.frame()), c.run(0.2, 1.25, 0.0, 5e-4);
+  EXPECT_EQ(c.filter.counters().fiducial_outliers, 12);
+  EXPECT_EQ(c.filter.counters().fiducial_fixes, 0);
+  EXPECT_EQ(c.filter.counters().fiducial_recoveries, 0);
+  c.filter.addMocap(c.frame());
+  c.step(1.25, 0.0, 5e-4);
+  EXPECT_EQ(c.filter.counters().fiducial_recoveries, 1);
+  EXPECT_EQ(c.filter.counters().fiducial_fixes, 3);
+  EXPECT_LT(std::hypot(c.errX(), c.errY()), 0.03);
+  // The next rounds are fixes again, not outliers.
+  for (int i = 0; i < 3; ++i) c.run(0.19, 1.25, 0.0, 5e-4), c.filter.addMocap(c.frame()), c.step(1.25, 0.0, 5e-4);
+  EXPECT_EQ(c.filter.counters().fiducial_fixes, 12);
+  EXPECT_EQ(c.filter.counters().fiducial_outliers, 12);
+  EXPECT_LT(std::hypot(c.errX(), c.errY()), 0.01);
+}
+
 TEST(FusedFiducials, AFiducialSeenWhereTheEstimateSaysItCannotBeIsGated) {
   // The survey puts the cluster 3 m behind the cart (outside the view, 0.4..5 m ahead, grown by 0.5 m); the cameras see
   // markers of those labels 3 m ahead (a relabelled or moved cluster): unseeable, counted, not used.

@@ -35,6 +35,7 @@ class FusedMethod : public EstimationMethod {
     out.emplace_back("fused_fiducial_outliers", c.fiducial_outliers);
     out.emplace_back("fused_fiducial_unseeable", c.fiducial_unseeable);
     out.emplace_back("fused_fiducial_late", c.fiducial_late);
+    out.emplace_back("fused_fiducial_recoveries", c.fiducial_recoveries);
   }
   void gauges(NamedCounters& out) const override {
     const auto nano = [](double v) { return std::isfinite(v) ? static_cast<int64_t>(std::llround(v * 1e9)) : 0; };

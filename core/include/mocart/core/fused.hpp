@@ -51,6 +51,8 @@ struct FusedCounters {
   int64_t fiducial_outliers = 0;   ///< innovation beyond the gate (alone, or against the frame's other fiducials)
   int64_t fiducial_unseeable = 0;  ///< seen where the estimate says the cameras cannot see it
   int64_t fiducial_late = 0;       ///< not applied: before the first encoder sample, or its frame too far from a step
+  int64_t fiducial_recoveries =
+      0;  ///< a consistent cluster the estimate rejected 5 rounds in a row: the pose reset to it
 };
 
 class FusedFilter {
@@ -146,6 +148,7 @@ class FusedFilter {
   int64_t fid_pending_us_ = 0;
   std::optional<int64_t> fid_last_round_us_;  // the frame of the last fix round
   bool fixed_this_step_ = false;
+  int fid_lost_rounds_ = 0;                         // rounds in a row of a consistent cluster the estimate rejected
   std::vector<std::pair<int32_t, Vec>> fix_jumps_;  // smoother knots with a fix: (knot, posterior - prior)
 };
 
