@@ -117,7 +117,7 @@ def report(d, command):
         runs = groups[label]
         cells = [label if label in ("none",) else (label[1:] + " m" if label in clean else label), str(len(runs))]
         for c in COUNTERS[:4]:
-            cells.append(f"{mean([r['counters'].get(c, 0) for _, _, r in runs]):.0f}")
+            cells.append(str(sum(r["counters"].get(c, 0) for _, _, r in runs)))
         for m in METHODS:
             rms = [r["methods"][m]["rms_m"] for _, _, r in runs if m in r["methods"]]
             mx = [r["methods"][m]["max_m"] for _, _, r in runs if m in r["methods"]]
@@ -131,7 +131,7 @@ def report(d, command):
         "One fiducial location (a cluster of three surveyed markers) every N metres along the path "
         f"({', '.join(sims)}; seeds {', '.join(seeds)}); the fused filter takes every fiducial it sees as an absolute "
         "fix (docs/fiducials.md). Position error along the whole path against GROUND_TRUTH, cm: the mean over the "
-        "sessions of each session's RMS / the largest error in any session. Counters: per session, mean."
+        "sessions of each session's RMS / the largest error in any session. Counters (fiducial markers): the total over the sessions."
     )
     out.append("")
     header = [
