@@ -20,10 +20,10 @@ t_start=$(date +%s)
 BIN="$ROOT/build/bin"
 source scripts/progress.sh  # progress lines (docs/tools.md, Progress): MOCART_PROGRESS=0 silences them
 
-echo "== 1/7 set-up and build"
+echo "== 1/8 set-up and build"
 bash scripts/build.sh
 
-echo "== 2/7 live session: the paper's rectangle (clockwise), drivers + estimator + mocart-record as processes"
+echo "== 2/8 live session: the paper's rectangle (clockwise), drivers + estimator + mocart-record as processes"
 rm -rf "$OUT"; mkdir -p "$OUT/protocol"
 if [[ ${#SESSION_ARGS[@]} == 0 ]]; then
   # In the session's private namespace, mocart-top --once takes one snapshot of the live bus 8 s in (channels,
@@ -63,7 +63,7 @@ elif [[ $differ != 0 ]]; then
 else
   echo "[check] live pipeline == offline estimator, no message lost: $verdict"
 fi
-echo "== 3/7 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"
+echo "== 3/8 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"
 jobs_file="$OUT/protocol/jobs.txt"
 : > "$jobs_file"
 for i in $(seq 1 20); do echo "straight_20m $((1000 + i))" >> "$jobs_file"; done
@@ -80,7 +80,7 @@ xargs -P 2 -L 1 bash -c '
   echo "$0 seed $1"
 ' < "$jobs_file" | progress_count protocol "$total"
 
-echo "== 4/7 calibration on other seeds (mocart-calibrate), then the protocol's loops again with it"
+echo "== 4/8 calibration on other seeds (mocart-calibrate), then the protocol's loops again with it"
 # Calibration sessions, never the evaluated seeds: 5 CW + 5 CCW rectangles (wheel ratio, wheelbase, gyro scale from
 # the 360 deg turned), 5 straight 20 m runs (distance scale from GROUND_TRUTH), a 600 s standstill (Allan deviation).
 CAL="$OUT/calibration"; mkdir -p "$CAL" "$OUT/calibrated"
@@ -107,7 +107,7 @@ ls "$OUT"/protocol/rectangle_*-[0-9]*.lcmlog | grep -v -- '-est\.lcmlog$' | xarg
     > "$OUT/calibrated/$name.offline.out" 2>&1
   rm -f "$raw"; echo "$name"' | progress_count calibrated 10
 
-echo "== 5/7 a cart of two computers (network namespaces): every kind of process killed mid-session, restarted"
+echo "== 5/8 a cart of two computers (network namespaces): every kind of process killed mid-session, restarted"
 # scripts/cart_drill.sh: supervisord on each "computer", configured by mocart-cart from one cart file. Its losses are
 # deliberate (the kills) and must all be accounted for; the drill's figures go into the report (appended below).
 drill_ok=1; drill_rc=0
@@ -118,7 +118,7 @@ elif [[ $drill_rc != 0 ]] || ! grep -q '^run_rc 0$' "$OUT/cart/drill.txt" || ! g
   drill_ok=0; echo "[drill] FAILED: see $OUT/cart/run.out and $OUT/cart/kill.out"
 fi
 
-echo "== 6/7 gait data out (mocart-export) and foreign logs in (mocart-import: a ROS 1 bag, a C3D walk)"
+echo "== 6/8 gait data out (mocart-export) and foreign logs in (mocart-import: a ROS 1 bag, a C3D walk)"
 # The live session, smoothed offline, exported as a gait lab opens it: C3D (gait events in its EVENT group) and TRC of
 # every marker in the world frame, TUM/CSV trajectories of every method and of the truth (docs/tools.md).
 "$BIN/mocart-offline" "$LIVE" -o "$OUT/live/smoothed.lcmlog" > "$OUT/live/smoothed.out" 2>&1
@@ -144,7 +144,18 @@ if [[ $foreign_ok == 1 ]]; then
   echo "[foreign] Husky bag and Qualisys walk imported, run through mocart-offline and mocart-eval (foreign/)"
 fi
 
-echo "== 7/7 evaluation"
+echo "== 7/8 the paper's proposals: vibration measured and removed, fiducials as absolute fixes (closed paths: step 8)"
+# Stationary check markers seen from the moving cart (scripts/vibration.sh: mocart-scene, simlog, offline, eval;
+# docs/vibration.md, docs/vibration_removal.md), and the error along the path against fiducial spacing on the
+# calibrated model (scripts/fiducial_spacing.sh, docs/fiducials.md). Their sections are appended to report.md.
+props_ok=1
+bash scripts/vibration.sh "$OUT/vibration" > "$OUT/vibration.out" 2> "$OUT/vibration.err" ||
+  { props_ok=0; echo "[vibration] FAILED ($OUT/vibration.err)"; tail -5 "$OUT/vibration.err"; }
+[[ $props_ok == 1 ]] && sed -n '1,/^$/p' "$OUT/vibration.out" | sed 's/^/[vibration] /'
+bash scripts/fiducial_spacing.sh --config "$OUT/calibrated.yaml" --out "$OUT/fiducials" > "$OUT/fiducials.out" 2> "$OUT/fiducials.err" ||
+  { props_ok=0; echo "[fiducials] FAILED ($OUT/fiducials.err)"; tail -5 "$OUT/fiducials.err"; }
+
+echo "== 8/8 evaluation (the paper's table, closed paths, gait, real data, report)"
 # Real recordings nobody here made (../shared/data next to the clone, identified by its MANIFEST.md): the report's
 # real-data section. Absent: the section is skipped, and the report says so.
 REAL_DATA=()
@@ -174,6 +185,17 @@ fi
     printf 'FAILED: see foreign/import.out.\n'
   fi
 } >> "$OUT/report.md"
+{
+  # The proposals' sections (step 7), their figures' links made relative to this folder.
+  if [[ -f "$OUT/vibration/report/report.md" ]]; then
+    printf '\n'; sed -n '/^## Vibration/,/^## [^V]/p' "$OUT/vibration/report/report.md" | sed '$ { /^## /d }' |
+      sed -E 's#\]\(([^)/]+\.png)\)#](vibration/report/\1)#g'
+    printf '\nMade by `bash scripts/vibration.sh report/vibration` ([its report](vibration/report/report.md)).\n'
+  fi
+  if [[ -f "$OUT/fiducials/fiducials.md" ]]; then
+    printf '\n'; sed -E 's#\]\(([^)/]+\.png)\)#](fiducials/\1)#g' "$OUT/fiducials/fiducials.md"
+  fi
+} >> "$OUT/report.md"
 # Every figure of the folder linked from report.md, the Figures index first (again: the drill's section was added).
 "$BIN/mocart-eval" --index-figures "$OUT" 2>> "$OUT/eval.out"
 .venv/bin/python scripts/check_report_figures.py "$OUT" | sed 's/^/[report] /' || echo "[report] WARNING: not every figure is linked (above)"
@@ -182,4 +204,5 @@ echo "report: $OUT/report.md  summary: $OUT/summary.json  plots: $OUT/*.png"
 echo "main job wall time: $(( $(date +%s) - t_start )) s"
 if [[ $live_ok != 1 ]]; then echo "main job FAILED: messages were lost in the live session (see above)" >&2; exit 1; fi
 if [[ $foreign_ok != 1 ]]; then echo "main job FAILED: a foreign log did not import or evaluate (step 6, see above)" >&2; exit 1; fi
+if [[ $props_ok != 1 ]]; then echo "main job FAILED: the vibration or fiducial evaluation (step 7) failed (see above)" >&2; exit 1; fi
 if [[ $drill_ok != 1 ]]; then echo "main job FAILED: the cart drill (step 5) failed (see above)" >&2; exit 1; fi

@@ -53,7 +53,9 @@ class ChannelSpec:
             self.hz = float(m.group(1))
             self.sim_time = "sim." in rate_text or "simulated time" in rate_text
         m = re.match(r"one per ([A-Z_]+) (?:frame|message)", rate_text)
-        if m:
+        # A channel that only some of its source's messages produce ("none without ...": VIBRATION, only for frames
+        # with a reference marker in view) has no expected rate and is not always on the bus.
+        if m and "none without" not in rate_text:
             self.per = m.group(1)
         m = re.search(r"every `--status-s` \((\d+(?:\.\d+)?) s\)", rate_text)
         if m:
