@@ -31,6 +31,25 @@ double gate2d(double sigma) {
   const double p = std::erfc(sigma / std::sqrt(2.0));
   return p > 0.0 ? -2.0 * std::log(p) : sigma * sigma;
 }
+/// One step of a smoothed track (smoothed(), closedSmoothed()): the step's history entry l with its smoothed state xs
+/// and the covariance P of its knot. The distance is rescaled by the smoothed wheel scale.
+template <class Light, class Vec, class Mat>
+CartPose smoothedPose(const Light& l, const Vec& xs, const Mat& P, Method method, bool valid) {
+  CartPose p;
+  p.time_us = l.time_us;
+  p.method = method;
+  p.x_m = xs(kFx);
+  p.y_m = xs(kFy);
+  p.yaw_rad = xs(kFyaw);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) p.covariance[static_cast<size_t>(3 * r + c)] = P(r, c);
+  }
+  p.forward_speed_mps = l.speed_mps;
+  p.yaw_rate_radps = l.yaw_rate_radps;
+  p.distance_m = l.distance_m * (1.0 + xs(kFwheelScale)) / (1.0 + l.x(kFwheelScale));
+  p.valid = valid;
+  return p;
+}
 }  // namespace
 
 FusedFilter::FusedFilter(WheelGeometry wheels, GyroCalibration gyro, FusedConfig cfg, FootConfig foot,
@@ -506,21 +525,7 @@ std::vector<CartPose> FusedFilter::smoothed() const {
       if (jump_at[k + 1] >= 0)
         d = (1.0 - a) * delta[k] + a * (delta[k + 1] + fix_jumps_[static_cast<size_t>(jump_at[k + 1])].second);
     }
-    const Vec xs = l.x + d;
-    CartPose p;
-    p.time_us = l.time_us;
-    p.method = Method::kFusedSmoothed;
-    p.x_m = xs(kFx);
-    p.y_m = xs(kFy);
-    p.yaw_rad = xs(kFyaw);
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) p.covariance[static_cast<size_t>(3 * r + c)] = knots[k].P(r, c);
-    }
-    p.forward_speed_mps = l.speed_mps;
-    p.yaw_rate_radps = l.yaw_rate_radps;
-    p.distance_m = l.distance_m * (1.0 + xs(kFwheelScale)) / (1.0 + l.x(kFwheelScale));
-    p.valid = valid && j > 0;
-    out.push_back(p);
+    out.push_back(smoothedPose(l, l.x + d, knots[k].P, Method::kFusedSmoothed, valid && j > 0));
   }
   return out;
 }
@@ -566,21 +571,7 @@ std::vector<CartPose> FusedFilter::closedSmoothed(const EndConstraint& c) const 
       const double a = t1 > t0 ? (static_cast<double>(l.time_us) - t0) / (t1 - t0) : 0.0;
       d = (1.0 - a) * delta[k] + a * delta[k + 1];
     }
-    const Vec xs = l.x + d;
-    CartPose p;
-    p.time_us = l.time_us;
-    p.method = Method::kFusedClosed;
-    p.x_m = xs(kFx);
-    p.y_m = xs(kFy);
-    p.yaw_rad = xs(kFyaw);
-    for (int r = 0; r < 3; ++r) {
-      for (int q = 0; q < 3; ++q) p.covariance[static_cast<size_t>(3 * r + q)] = knots[k].P(r, q);
-    }
-    p.forward_speed_mps = l.speed_mps;
-    p.yaw_rate_radps = l.yaw_rate_radps;
-    p.distance_m = l.distance_m * (1.0 + xs(kFwheelScale)) / (1.0 + l.x(kFwheelScale));
-    p.valid = bias_known_ && j > 0;
-    out.push_back(p);
+    out.push_back(smoothedPose(l, l.x + d, knots[k].P, Method::kFusedClosed, bias_known_ && j > 0));
   }
   return out;
 }
