@@ -5,7 +5,7 @@ Usage: vibration_removal.py ON.lcmlog OFF.lcmlog
 ON, OFF: mocart-offline's output of one simulated session with estimator.vibration.enabled true and false.
 
 For every check marker STILL_* (never a reference): its world position (MARKERS_WORLD: live; MARKERS_WORLD_SMOOTHED:
-offline) high-pass filtered (2nd-order Butterworth, 1 Hz, forward-backward, per stretch of at least 3 s in view),
+offline) high-pass filtered (4th-order Butterworth, 5 Hz, forward-backward, as mocart-eval, per stretch of at least 3 s in view),
 the s.d. per axis, with the cart still (true speed < 0.01 m/s) and moving (> 0.5 m/s); raw = the OFF log's. The
 *_truth_placed rows place the same cart-frame positions with GROUND_TRUTH's pose instead of the estimated one: the
 shake alone (the estimated pose's own motion, e.g. a filter update while the cart stands, left out).
@@ -22,7 +22,8 @@ import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
 RATE_HZ = 100.0
-CUTOFF_HZ = 1.0
+CUTOFF_HZ = 5.0
+ORDER = 4  # the same filter as mocart-eval's vibration section (docs/vibration.md)
 MIN_STRETCH_S = 3.0
 
 
@@ -72,7 +73,7 @@ def highpassed(samples, speed):
     a = np.array(samples)
     t = a[:, 0]
     breaks = np.where(np.diff(t) > 1.5e6 / RATE_HZ)[0] + 1
-    sos = butter(2, CUTOFF_HZ, btype="highpass", fs=RATE_HZ, output="sos")
+    sos = butter(ORDER, CUTOFF_HZ, btype="highpass", fs=RATE_HZ, output="sos")
     for seg in np.split(np.arange(len(t)), breaks):
         if len(seg) < MIN_STRETCH_S * RATE_HZ:
             continue
