@@ -44,32 +44,6 @@ double meanOf(const std::vector<double>& v) {
 
 }  // namespace
 
-PathErrors pathErrors(const std::vector<CartPose>& poses, const std::vector<TruthPoint>& truth) {
-  PathErrors e;
-  std::vector<const CartPose*> valid;
-  std::vector<int64_t> tp, tt;
-  for (const CartPose& p : poses) {
-    if (!p.valid) continue;
-    valid.push_back(&p);
-    tp.push_back(p.time_us);
-  }
-  for (const TruthPoint& t : truth) tt.push_back(t.time_us);
-  if (!std::is_sorted(tp.begin(), tp.end()) || !std::is_sorted(tt.begin(), tt.end())) return e;
-  const auto pairs = associate(tt, tp);
-  if (pairs.empty()) return e;
-  double sum = 0, mx = 0;
-  for (const auto& [i, j] : pairs) {
-    const double d = std::hypot(valid[j]->x_m - truth[i].x_m, valid[j]->y_m - truth[i].y_m);
-    sum += d * d;
-    mx = std::max(mx, d);
-    e.along.emplace_back(truth[i].distance_m, d);
-  }
-  e.rms_m = std::sqrt(sum / static_cast<double>(pairs.size()));
-  e.max_m = mx;
-  e.pairs = static_cast<int64_t>(pairs.size());
-  return e;
-}
-
 void ClosedPathReport::add(const SessionData& d, const SessionResult& r, bool calibrated, const std::string& dir) {
   if (r.kind != "closed" || d.truth.empty() || !r.truth_has_heading) return;
   if (!d.poses.count(Method::kGyroClosed) && !d.poses.count(Method::kFusedClosed)) return;

@@ -12,17 +12,6 @@
 
 namespace mocart::eval {
 
-/// The position error along the path of a method's valid poses against GROUND_TRUTH, associated as evo_ape does
-/// (associate()): RMS and largest 2-D distance, m; and per pair the truth's distance travelled and the error (for
-/// the figure).
-struct PathErrors {
-  double rms_m = kNaN;
-  double max_m = kNaN;
-  int64_t pairs = 0;
-  std::vector<std::pair<double, double>> along;  ///< (truth distance travelled m, error m)
-};
-PathErrors pathErrors(const std::vector<CartPose>& poses, const std::vector<TruthPoint>& truth);
-
 /// The goal: the closed method's mean RMS at most this fraction of the unconstrained one's.
 constexpr double kClosedPathGoalFactor = 3.0;
 

@@ -66,9 +66,8 @@ std::vector<std::pair<size_t, size_t>> associate(const std::vector<int64_t>& a, 
   return out;
 }
 
-namespace {
-/// RMS and end-point position error of a method's valid poses against the truth (associate()).
-void positionErrors(const std::vector<CartPose>& poses, const std::vector<TruthPoint>& truth, MethodResult& mr) {
+PathErrors pathErrors(const std::vector<CartPose>& poses, const std::vector<TruthPoint>& truth) {
+  PathErrors e;
   std::vector<const CartPose*> valid;
   std::vector<int64_t> tp, tt;
   for (const CartPose& p : poses) {
@@ -77,17 +76,31 @@ void positionErrors(const std::vector<CartPose>& poses, const std::vector<TruthP
     tp.push_back(p.time_us);
   }
   for (const TruthPoint& t : truth) tt.push_back(t.time_us);
-  if (!std::is_sorted(tp.begin(), tp.end()) || !std::is_sorted(tt.begin(), tt.end())) return;
+  if (!std::is_sorted(tp.begin(), tp.end()) || !std::is_sorted(tt.begin(), tt.end())) return e;
   const auto pairs = associate(tt, tp);
-  if (pairs.empty()) return;
-  double sum = 0, last = 0;
+  if (pairs.empty()) return e;
+  double sum = 0, mx = 0;
   for (const auto& [i, j] : pairs) {
-    last = std::hypot(valid[j]->x_m - truth[i].x_m, valid[j]->y_m - truth[i].y_m);
-    sum += last * last;
+    const double d = std::hypot(valid[j]->x_m - truth[i].x_m, valid[j]->y_m - truth[i].y_m);
+    sum += d * d;
+    mx = std::max(mx, d);
+    e.end_m = d;
+    e.along.emplace_back(truth[i].distance_m, d);
   }
-  mr.rms_position_err_m = std::sqrt(sum / static_cast<double>(pairs.size()));
-  mr.end_point_err_m = last;
-  mr.aligned_pairs = static_cast<int64_t>(pairs.size());
+  e.rms_m = std::sqrt(sum / static_cast<double>(pairs.size()));
+  e.max_m = mx;
+  e.pairs = static_cast<int64_t>(pairs.size());
+  return e;
+}
+
+namespace {
+/// RMS and end-point position error of a method's valid poses against the truth (pathErrors()).
+void positionErrors(const std::vector<CartPose>& poses, const std::vector<TruthPoint>& truth, MethodResult& mr) {
+  const PathErrors e = pathErrors(poses, truth);
+  if (e.pairs == 0) return;
+  mr.rms_position_err_m = e.rms_m;
+  mr.end_point_err_m = e.end_m;
+  mr.aligned_pairs = e.pairs;
 }
 
 /// The same errors against a reference without heading (MethodResult::rotation_deg): the method's positions

@@ -73,6 +73,18 @@ struct MethodResult {
 std::vector<std::pair<size_t, size_t>> associate(const std::vector<int64_t>& a, const std::vector<int64_t>& b,
                                                  int64_t max_diff_us = 10000);
 
+/// The position error along the path of a method's valid poses against GROUND_TRUTH, associated as evo_ape does
+/// (associate()): RMS, largest and last (end-point) 2-D distance, m; and per pair the truth's distance travelled and
+/// the error (for the figure).
+struct PathErrors {
+  double rms_m = kNaN;
+  double max_m = kNaN;
+  double end_m = kNaN;  ///< at the last pair
+  int64_t pairs = 0;
+  std::vector<std::pair<double, double>> along;  ///< (truth distance travelled m, error m)
+};
+PathErrors pathErrors(const std::vector<CartPose>& poses, const std::vector<TruthPoint>& truth);
+
 struct SessionResult {
   std::string log_path, scenario, kind;  ///< kind: straight | closed | open
   int direction = 0;
