@@ -20,7 +20,8 @@ estimator:
   markers_method: fused            # pose for MARKERS_WORLD (and its _smoothed variant for MARKERS_WORLD_SMOOTHED):
                                    # foot | foot_raw | odom | gyro | fused, default fused
   stale_timeout_s: 0.5             # s; an input silent this long is flagged stale in every pose, default 0.5
-  reorder_window_s: 0.2            # s; longest wait for a lagging or lost input before processing anyway, default 0.2
+  reorder_window_s: 0.2            # s; longest wait of a method for a lagging or lost input of its own, default 0.2
+  period_margin: 0.05              # fraction; a steady stream is complete up to (1 - this) x its interval after its last message, default 0.05
   gyro_min_still_s: 1.0            # s of initial standstill needed for the gyro bias estimate, default 1.0
   inputs: [encoders, gyro, mocap]  # inputs to wait for when time-ordering, default all three
   checkpoint_interval_s: 0.2       # s of input time between checkpoints (with --checkpoint), default 0.2

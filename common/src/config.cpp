@@ -249,6 +249,7 @@ void readEstimator(Section s, EstimatorConfig& e) {
   }
   s.positive("stale_timeout_s", e.stale_timeout_s, 3600, "s");
   s.nonneg("reorder_window_s", e.reorder_window_s, 60, "s");
+  s.nonneg("period_margin", e.period_margin, 1, "fraction of a stream's shortest recent interval");
   s.nonneg("gyro_min_still_s", e.gyro_bias.min_still_s, 3600, "s");
   s.positive("checkpoint_interval_s", e.checkpoint_interval_s, 3600, "s");
   s.positive("resume_max_gap_s", e.resume_max_gap_s, 86400, "s");

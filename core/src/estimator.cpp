@@ -3,8 +3,10 @@
 #include "mocart/core/geometry.hpp"
 #include "mocart/core/safe_math.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string_view>
 #include <utility>
 
 namespace mocart {
@@ -26,17 +28,76 @@ int64_t EstimatorCounters::total_dropped() const {
   return n;
 }
 
-Estimator::Estimator(EstimatorConfig c)
-    : cfg_(std::move(c)), gate_(cfg_.gate), vibration_(cfg_.vibration, cfg_.fiducials) {
+Estimator::Estimator(EstimatorConfig c) : cfg_(std::move(c)), gate_(cfg_.gate) {
   for (const MethodInfo& m : methods()) {
     if (m.make) methods_.push_back(m.make(cfg_)), method_names_.push_back(m.name);
   }
-  complete_.fill(Completeness{kNever, kNever, {}});
   resume_seq_.fill(kNever);
-  last_processed_us_.fill(kNever);
   last_seq_.fill(kNever);
   newest_us_ = kNever;
-  released_us_ = kNever;
+  buildLanes();
+}
+
+void Estimator::buildLanes() {
+  // Each method gets the inputs its registry row names. With the cameras' shake removed, every mocap frame is first
+  // corrected with the gyro pose at its instant, so whatever uses mocap also waits for encoders and gyro; the markers
+  // method's lane also gets mocap (it places MARKERS_WORLD). Methods with the same inputs share a lane.
+  const bool shake = VibrationEstimator(cfg_.vibration, cfg_.fiducials).configured();
+  const auto widen = [shake](InputSet in) {
+    return static_cast<InputSet>((shake && (in & kMocapIn)) ? in | kEncodersIn | kGyroIn : in);
+  };
+  const MethodInfo* markers_row = methodInfo(cfg_.markers_method);
+  const InputSet markers_in = widen(static_cast<InputSet>((markers_row ? markers_row->inputs : kAllInputs) | kMocapIn));
+  InputSet expected = 0;
+  for (int s = 0; s < kNumStreams; ++s) {
+    if (cfg_.expected[s]) expected |= inputBit(static_cast<Stream>(s));
+  }
+  lanes_.clear();
+  const auto laneFor = [&](InputSet in) -> Lane& {
+    for (Lane& l : lanes_) {
+      if (l.uses == in) return l;
+    }
+    Lane& l = lanes_.emplace_back();
+    l.uses = in;
+    l.waits = in & expected;
+    l.complete.fill(Completeness{kNever, kNever, {}, {}, 0, 0});
+    l.last_processed_us.fill(kNever);
+    l.released_us = kNever;
+    return l;
+  };
+  size_t i = 0;
+  for (const MethodInfo& m : methods()) {
+    if (!m.make) continue;
+    InputSet in = m.inputs;
+    if (m.id == cfg_.markers_method) in |= markers_in;
+    laneFor(widen(in)).methods.push_back(i++);
+  }
+  laneFor(markers_in).markers = true;
+  InputSet counted = 0;
+  for (Lane& l : lanes_) {
+    l.counts = l.uses & ~counted;
+    counted |= l.uses;
+    if (!shake || !(l.uses & kMocapIn)) continue;
+    l.vibration.emplace(cfg_.vibration, cfg_.fiducials);
+    bool has_gyro = false;
+    for (size_t k : l.methods) has_gyro = has_gyro || method_names_[k] == std::string_view("gyro");
+    if (!has_gyro) l.helpers.push_back(makeGyroMethod(cfg_));
+  }
+}
+
+size_t Estimator::held() const {
+  // A message held by several lanes is one message.
+  std::set<Key> keys;
+  for (const Lane& l : lanes_) {
+    for (const auto& [k, in] : l.queue) keys.insert(k);
+  }
+  return gate_.held() + keys.size();
+}
+
+int64_t Estimator::newestProcessedUs() const {
+  int64_t t = kNever;
+  for (const Lane& l : lanes_) t = std::max(t, l.released_us);
+  return t;
 }
 
 EstimatorOutputs Estimator::push(EstimatorInput in) {
@@ -52,34 +113,50 @@ EstimatorOutputs Estimator::push(EstimatorInput in) {
 
 void Estimator::admit(EstimatorInput in, bool restart, EstimatorOutputs& out) {
   const int s = static_cast<int>(streamOf(in));
-  const int64_t t = timeOf(in);
-  if (restart) {
-    // A new numbering: completeness and gap counting start over on it.
-    complete_[s].next_seq = kNever;
-    complete_[s].ahead.clear();
+  const InputSet bit = inputBit(static_cast<Stream>(s));
+  const int64_t t = timeOf(in), seq = seqOf(in);
+  const Key key{t, s, seq};
+  Held held;
+  bool dropped = false, duplicate = false, late = false;
+  for (Lane& l : lanes_) {
+    if (!(l.uses & bit)) continue;
+    if (restart) {
+      // A new numbering: completeness, gap counting and the stream's rate start over on it.
+      l.complete[s] = Completeness{kNever, kNever, {}, {}, 0, 0};
+    }
+    if (t <= l.last_processed_us[s]) {
+      // Not newer than what this stream already gave this lane's methods: a duplicate or an out-of-order sample.
+      // Cumulative encoder counts lose nothing by this; a gyro or mocap sample is lost to these methods, counted.
+      dropped = true;
+      continue;
+    }
+    if (l.queue.count(key)) {
+      duplicate = true;
+      continue;
+    }
+    if (!held) {
+      held = std::make_shared<const EstimatorInput>(std::move(in));
+      if (t > newest_us_) newest_us_ = t;
+    }
+    markArrived(l.complete[s], seq, t);
+    if (t < l.released_us) {
+      // Behind this lane's time order but newer than its own stream: the late-input policy is to use it now rather
+      // than lose it (a gyro increment or a foot speed then counts in the methods' next step).
+      late = true;
+      process(l, *held, restart, out);
+      continue;
+    }
+    if (restart) l.restart_keys.insert(key);
+    l.queue.emplace(key, held);
   }
-  if (t <= last_processed_us_[s]) {
-    // Not newer than what this stream already gave: a duplicate or an out-of-order sample. Cumulative encoder
-    // counts lose nothing by this; a gyro or mocap sample is lost and counted.
-    ++counters_.out_of_order_dropped[s];
-    return;
-  }
-  const Key key{t, s, seqOf(in)};
-  if (queue_.count(key)) {
+  // Counted once, whatever the lanes did: a duplicate if a lane still held the message, else out of order.
+  if (duplicate) {
     ++counters_.duplicates;
-    return;
+  } else if (dropped) {
+    ++counters_.out_of_order_dropped[s];
   }
-  markArrived(s, seqOf(in), t);
-  if (t > newest_us_) newest_us_ = t;
-  if (t < released_us_) {
-    // Behind the time order but newer than its own stream: process now rather than lose it.
-    ++counters_.late_processed[s];
-    process(in, restart, out);
-    return;
-  }
-  if (restart) restart_keys_.insert(key);
-  queue_.emplace(key, std::move(in));
-  release(out, false);
+  if (late) ++counters_.late_processed[s];
+  for (Lane& l : lanes_) release(l, out, false);
 }
 
 EstimatorCounters Estimator::counters() const {
@@ -97,7 +174,7 @@ EstimatorOutputs Estimator::flush() {
   admitted_.clear();
   gate_.flush(admitted_);
   for (auto& a : admitted_) admit(std::move(a.item), a.restart, out);
-  release(out, true);
+  for (Lane& l : lanes_) release(l, out, true);
   return out;
 }
 
@@ -107,9 +184,22 @@ EstimatorOutputs Estimator::finish() {
   return out;
 }
 
-void Estimator::markArrived(int s, int64_t seq, int64_t t) {
-  Completeness& c = complete_[s];
+int64_t Estimator::Completeness::horizon(double margin) const {
+  if (period_us <= 0 || complete_us == kNever) return complete_us;
+  return satAdd(complete_us, static_cast<int64_t>(static_cast<double>(period_us) * (1.0 - margin)));
+}
+
+void Estimator::markArrived(Completeness& c, int64_t seq, int64_t t) {
   if (c.next_seq == kNever || seq == c.next_seq) {
+    if (c.next_seq != kNever && c.ahead.empty() && c.complete_us != kNever && t > c.complete_us) {
+      // The next message in order: one more interval of the stream's rate.
+      c.intervals[static_cast<size_t>(c.n_intervals) % c.intervals.size()] = satSub(t, c.complete_us);
+      ++c.n_intervals;
+      if (c.n_intervals >= 4) {
+        const size_t n = std::min(c.intervals.size(), static_cast<size_t>(c.n_intervals));
+        c.period_us = *std::min_element(c.intervals.begin(), c.intervals.begin() + static_cast<ptrdiff_t>(n));
+      }
+    }
     c.next_seq = satAdd(seq, 1);
     c.complete_us = std::max(c.complete_us, t);
     for (auto it = c.ahead.find(c.next_seq); it != c.ahead.end(); it = c.ahead.find(c.next_seq)) {
@@ -122,9 +212,9 @@ void Estimator::markArrived(int s, int64_t seq, int64_t t) {
   }
 }
 
-void Estimator::skipGapsUpTo(int64_t t) {
+void Estimator::skipGapsUpTo(Lane& l, int64_t t) {
   // The window gave up waiting at instant t: sequence numbers still missing before it are lost.
-  for (Completeness& c : complete_) {
+  for (Completeness& c : l.complete) {
     while (!c.ahead.empty() && c.ahead.begin()->second <= t) {
       const auto it = c.ahead.begin();
       c.next_seq = satAdd(it->first, 1);
@@ -139,44 +229,49 @@ void Estimator::skipGapsUpTo(int64_t t) {
   }
 }
 
-void Estimator::release(EstimatorOutputs& out, bool all) {
+void Estimator::release(Lane& l, EstimatorOutputs& out, bool all) {
   const int64_t window_us = secondsToUs(cfg_.reorder_window_s);
-  while (!queue_.empty()) {
-    auto it = queue_.begin();
+  while (!l.queue.empty()) {
+    auto it = l.queue.begin();
     const int64_t t = std::get<0>(it->first);
-    // In time order once every expected input is complete up to this instant.
+    // In time order once every input this lane waits for is complete up to this instant.
     bool ready = true;
-    for (int s = 0; s < kNumStreams; ++s) {
-      if (cfg_.expected[s] && complete_[s].complete_us < t) ready = false;
+    for (int s = 0; s < kNumStreams && ready; ++s) {
+      if ((l.waits & inputBit(static_cast<Stream>(s))) && l.complete[s].horizon(cfg_.period_margin) < t) ready = false;
     }
     if (!ready && (all || satSub(newest_us_, t) > window_us)) {
       ready = true;
-      skipGapsUpTo(t);
+      skipGapsUpTo(l, t);
     }
     if (!ready) break;
-    EstimatorInput in = std::move(it->second);
-    const bool restart = restart_keys_.erase(it->first) > 0;
-    queue_.erase(it);
-    released_us_ = std::max(released_us_, t);
-    process(in, restart, out);
+    const Held in = std::move(it->second);
+    const bool restart = l.restart_keys.erase(it->first) > 0;
+    l.queue.erase(it);
+    l.released_us = std::max(l.released_us, t);
+    process(l, *in, restart, out);
   }
 }
 
-int32_t Estimator::staleBits(int64_t now_us) const {
+int32_t Estimator::staleBits(const Lane& l, int64_t now_us) const {
+  // Only the inputs this pose's method waits for: a pose never says an input it does not use is stale.
   const int64_t timeout = secondsToUs(cfg_.stale_timeout_s);
   int32_t out = 0;
   for (int s = 0; s < kNumStreams; ++s) {
-    if (!cfg_.expected[s]) continue;
-    if (last_processed_us_[s] == kNever || satSub(now_us, last_processed_us_[s]) > timeout) out |= kInputs[s].stale_bit;
+    if (!(l.waits & inputBit(static_cast<Stream>(s)))) continue;
+    if (l.last_processed_us[s] == kNever || satSub(now_us, l.last_processed_us[s]) > timeout) {
+      out |= kInputs[s].stale_bit;
+    }
   }
   return out;
 }
 
-CartPose Estimator::poseAt(Method m, int64_t t_us) const {
+CartPose Estimator::poseAt(const Lane& l, Method m, int64_t t_us) const {
   CartPose none;
   none.method = m;
-  const auto it = last_pose_.find(m);
-  const CartPose& p = it == last_pose_.end() ? none : it->second;
+  const CartPose* found = nullptr;
+  if (const auto it = l.last_pose.find(m); it != l.last_pose.end()) found = &it->second;
+  if (const auto it = l.helper_pose.find(m); !found && it != l.helper_pose.end()) found = &it->second;
+  const CartPose& p = found ? *found : none;
   // Carry the last pose to the requested instant with its own speed and yaw rate (at most one input period).
   CartPose q = p;
   const double dt = usToSeconds(satSub(t_us, p.time_us));
@@ -201,28 +296,31 @@ bool Estimator::plausibleStep(const EncoderSample& a, const EncoderSample& b) co
   return std::abs(w.left_m) <= limit && std::abs(w.right_m) <= limit;
 }
 
-void Estimator::processEncoders(const EncoderSample& e, bool restart, EstimatorOutputs& out) {
+void Estimator::processEncoders(Lane& l, const EncoderSample& e, bool restart, EstimatorOutputs& out) {
+  // Every lane with encoders makes the same decisions on the same counts; one of them counts them.
+  const bool counts = l.counts & kEncodersIn;
   if (e.flags & EncoderSample::kFlagFaults) {  // a counter fault: its counts cannot be trusted
-    ++counters_.bad_values;
+    if (counts) ++counters_.bad_values;
     return;
   }
   bool rebase = restart;
-  if (!rebase && last_enc_ && !plausibleStep(*last_enc_, e)) {
+  if (!rebase && l.last_enc && !plausibleStep(*l.last_enc, e)) {
     // Counts that jump further than the cart can roll: junk, unless the jumps agree with each other (the counter
     // really was reset without telling), in which case odometry carries on from the new counts.
-    ++counters_.bad_values;
-    rejected_run_ = rejected_enc_ && plausibleStep(*rejected_enc_, e) ? rejected_run_ + 1 : 1;
-    rejected_enc_ = e;
-    if (rejected_run_ < cfg_.limits.rebase_after) return;
+    if (counts) ++counters_.bad_values;
+    l.rejected_run = l.rejected_enc && plausibleStep(*l.rejected_enc, e) ? l.rejected_run + 1 : 1;
+    l.rejected_enc = e;
+    if (l.rejected_run < cfg_.limits.rebase_after) return;
     rebase = true;
   }
-  rejected_enc_.reset();
-  rejected_run_ = 0;
-  rebase = rebase && last_enc_;
-  if (rebase) ++counters_.encoder_rebases;
-  last_enc_ = e;
-  for (auto& m : methods_) m->encoders(e, rebase, produced_);
-  emitPoses(staleBits(e.time_us), out);
+  l.rejected_enc.reset();
+  l.rejected_run = 0;
+  rebase = rebase && l.last_enc;
+  if (rebase && counts) ++counters_.encoder_rebases;
+  l.last_enc = e;
+  for (size_t k : l.methods) methods_[k]->encoders(e, rebase, produced_);
+  for (auto& h : l.helpers) h->encoders(e, rebase, helped_);
+  emitPoses(l, staleBits(l, e.time_us), out);
 }
 
 int64_t Estimator::missedSince(int s) const {
@@ -235,11 +333,20 @@ int64_t Estimator::missedSince(int s) const {
 EstimatorState Estimator::checkpoint() const {
   EstimatorState s;
   s.newest_us = newest_us_;
-  s.released_us = released_us_;
-  s.last_processed_us = last_processed_us_;
+  s.released_us = newestProcessedUs();
+  s.last_processed_us.fill(kNever);
   s.last_seq = last_seq_;
-  s.last_enc = last_enc_;
-  for (const auto& [m, p] : last_pose_) s.last_poses.push_back(p);
+  std::map<Method, CartPose> poses;  // each method's pose from the lane that makes it (the newest copy)
+  for (const Lane& l : lanes_) {
+    for (int i = 0; i < kNumStreams; ++i)
+      s.last_processed_us[i] = std::max(s.last_processed_us[i], l.last_processed_us[i]);
+    if (l.last_enc && (!s.last_enc || l.last_enc->time_us > s.last_enc->time_us)) s.last_enc = l.last_enc;
+    for (const auto& [m, p] : l.last_pose) {
+      const auto it = poses.find(m);
+      if (it == poses.end() || p.time_us > it->second.time_us) poses[m] = p;
+    }
+  }
+  for (const auto& [m, p] : poses) s.last_poses.push_back(p);
   for (size_t i = 0; i < methods_.size(); ++i) {
     StateWriter w;
     methods_[i]->saveState(w);
@@ -249,28 +356,37 @@ EstimatorState Estimator::checkpoint() const {
 }
 
 bool Estimator::resume(const EstimatorState& s) {
+  const auto restore = [&s](const char* name, EstimationMethod& m) {
+    for (const auto& [n, bytes] : s.methods) {
+      if (n != name) continue;
+      StateReader r(bytes);
+      return m.restoreState(r) && r.atEnd();
+    }
+    return false;
+  };
   // Into fresh method objects first: a state that does not fit leaves this estimator as it was.
   std::vector<std::unique_ptr<EstimationMethod>> fresh;
   for (const MethodInfo& m : methods()) {
     if (!m.make) continue;
     fresh.push_back(m.make(cfg_));
-    bool found = false;
-    for (const auto& [name, bytes] : s.methods) {
-      if (name != m.name) continue;
-      StateReader r(bytes);
-      if (!fresh.back()->restoreState(r) || !r.atEnd()) return false;
-      found = true;
-    }
-    if (!found) return false;
+    if (!restore(m.name, *fresh.back())) return false;
   }
   methods_ = std::move(fresh);
+  buildLanes();
   newest_us_ = s.newest_us;
-  released_us_ = s.released_us;
-  last_processed_us_ = s.last_processed_us;
+  for (Lane& l : lanes_) {
+    l.released_us = s.released_us;
+    l.last_processed_us = s.last_processed_us;
+    if (l.uses & kEncodersIn) l.last_enc = s.last_enc;
+    for (const CartPose& p : s.last_poses) l.last_pose[p.method] = p;
+    for (auto& h : l.helpers) {  // the gyro the shake is placed with continues as the gyro method does
+      if (!restore("gyro", *h)) return false;
+      for (const CartPose& p : s.last_poses) {
+        if (p.method == Method::kGyro) l.helper_pose[p.method] = p;
+      }
+    }
+  }
   last_seq_ = s.last_seq;
-  last_enc_ = s.last_enc;
-  last_pose_.clear();
-  for (const CartPose& p : s.last_poses) last_pose_[p.method] = p;
   resume_seq_ = s.last_seq;
   skip_pending_.clear();
   for (const MethodInfo& m : methods()) {
@@ -278,20 +394,21 @@ bool Estimator::resume(const EstimatorState& s) {
   }
   markers_skip_pending_ = true;
   vibration_skip_pending_ = true;
-  vibration_.reset();  // not in the checkpoint: the references' fits warm up again
   return true;
 }
 
-void Estimator::emitPoses(int32_t stale, EstimatorOutputs& out) {
+void Estimator::emitPoses(Lane& l, int32_t stale, EstimatorOutputs& out) {
   for (CartPose& p : produced_) {
     if (!skip_pending_.empty() && skip_pending_.erase(p.method)) {
       out.seq_skips.emplace_back(p.method, missedSince(cur_stream_));
     }
     p.stale_inputs = stale;
-    last_pose_[p.method] = p;
+    l.last_pose[p.method] = p;
     out.poses.push_back(p);
   }
   produced_.clear();
+  for (const CartPose& p : helped_) l.helper_pose[p.method] = p;
+  helped_.clear();
 }
 
 NamedCounters Estimator::methodCounters() const {
@@ -306,106 +423,121 @@ NamedCounters Estimator::methodGauges() const {
   return g;
 }
 
-void Estimator::process(const EstimatorInput& in, bool restart, EstimatorOutputs& out) {
+void Estimator::process(Lane& l, const EstimatorInput& in, bool restart, EstimatorOutputs& out) {
   const int s = static_cast<int>(streamOf(in));
   const int64_t t = timeOf(in);
   const int64_t seq = seqOf(in);
-  // Gaps within one numbering; a step beyond max_seq_jump is a change of numbering (samples of an old numbering
-  // still queued when a restart was admitted), never a gap.
-  if (restart) last_seq_[s] = kNever;
-  if (last_seq_[s] != kNever && seq > last_seq_[s]) {
-    const int64_t step = satSub(seq, last_seq_[s]);
-    if (step > 1 && step <= cfg_.gate.max_seq_jump) counters_.seq_gaps[s] = satAdd(counters_.seq_gaps[s], step - 1);
+  if (l.counts & inputBit(static_cast<Stream>(s))) {
+    // Gaps within one numbering; a step beyond max_seq_jump is a change of numbering (samples of an old numbering
+    // still queued when a restart was admitted), never a gap.
+    if (restart) last_seq_[s] = kNever;
+    if (last_seq_[s] != kNever && seq > last_seq_[s]) {
+      const int64_t step = satSub(seq, last_seq_[s]);
+      if (step > 1 && step <= cfg_.gate.max_seq_jump) counters_.seq_gaps[s] = satAdd(counters_.seq_gaps[s], step - 1);
+    }
+    if (restart || seq > last_seq_[s]) last_seq_[s] = seq;
+    ++counters_.processed[s];
   }
-  if (restart || seq > last_seq_[s]) last_seq_[s] = seq;
   if (restart) resume_seq_[static_cast<size_t>(s)] = kNever;  // a new numbering: nothing to count missed against
   cur_stream_ = s;
   cur_seq_ = seq;
-  if (t > last_processed_us_[s]) last_processed_us_[s] = t;
-  ++counters_.processed[s];
+  if (t > l.last_processed_us[s]) l.last_processed_us[s] = t;
 
   if (const auto* e = std::get_if<EncoderSample>(&in)) {
-    processEncoders(*e, restart, out);
+    processEncoders(l, *e, restart, out);
   } else if (const auto* g = std::get_if<GyroSample>(&in)) {
     const double max_rate = cfg_.limits.max_yaw_rate_radps;
     const bool absurd = std::abs(g->yaw_rate_radps) > max_rate ||
                         (std::isfinite(g->delta_angle_rad) && std::abs(g->delta_angle_rad) > max_rate * g->dt_s);
     bool used = !absurd;
     if (!absurd) {
-      for (auto& m : methods_) used = m->gyro(*g) && used;
+      for (size_t k : l.methods) used = methods_[k]->gyro(*g) && used;
+      for (auto& h : l.helpers) h->gyro(*g);
     }
-    if (!used) ++counters_.bad_values;
+    if (!used && (l.counts & kGyroIn)) ++counters_.bad_values;
   } else if (const auto* f = std::get_if<MocapFrame>(&in)) {
-    // Markers with non-finite or absurd positions are counted and treated as not seen.
-    const double range = cfg_.limits.max_marker_range_m;
-    auto bad = [range](const Marker& m) { return m.visible && !(m.p_m.allFinite() && m.p_m.norm() <= range); };
-    std::optional<MocapFrame> cleaned;
-    for (size_t i = 0; i < f->markers.size(); ++i) {
-      if (!bad(f->markers[i])) continue;
-      ++counters_.bad_values;
-      if (!cleaned) cleaned = *f;
-      cleaned->markers[i].visible = false;
-      cleaned->markers[i].p_m = Eigen::Vector3d::Constant(kNaN);
-    }
-    if (cleaned) f = &*cleaned;
-    // The cameras' shake, from the reference markers in view placed with a pose before this frame: removed from the
-    // frame the methods see and MARKERS_WORLD places (docs/vibration_removal.md).
-    if (vibration_skip_pending_) {  // the first mocap frame after a resume: the frames missed since the checkpoint
-      vibration_skip_pending_ = false;
-      vibration_skip_ = missedSince(s);
-    }
-    if (vibration_.configured()) {
-      // The references are placed with the gyro method's pose (encoder distance and gyro heading: it never jumps,
-      // and stands still when the cart does) once it is valid, before that with the markers method's; a change of
-      // source starts the references' fits over.
-      const CartPose gyro = poseAt(Method::kGyro, t);
-      const CartPose vpose = gyro.valid ? gyro : poseAt(cfg_.markers_method, t);
-      if (vpose.valid && vpose.method != vibration_method_) vibration_.reset(), vibration_method_ = vpose.method;
-      if (auto v = vibration_.update(*f, vpose)) {
-        v->applied = v->valid && cfg_.vibration.enabled;
+    processMocap(l, *f, out);
+  } else {
+    // An input added to the registry beyond the paper's three: its methods know what to do with it.
+    for (size_t k : l.methods) methods_[k]->input(in, produced_);
+    emitPoses(l, staleBits(l, t), out);
+  }
+}
+
+void Estimator::processMocap(Lane& l, const MocapFrame& frame, EstimatorOutputs& out) {
+  const int s = static_cast<int>(Stream::kMocap);
+  const int64_t t = frame.time_us;
+  const bool counts = l.counts & kMocapIn;
+  const MocapFrame* f = &frame;
+  // Markers with non-finite or absurd positions are counted and treated as not seen.
+  const double range = cfg_.limits.max_marker_range_m;
+  auto bad = [range](const Marker& m) { return m.visible && !(m.p_m.allFinite() && m.p_m.norm() <= range); };
+  std::optional<MocapFrame> cleaned;
+  for (size_t i = 0; i < f->markers.size(); ++i) {
+    if (!bad(f->markers[i])) continue;
+    if (counts) ++counters_.bad_values;
+    if (!cleaned) cleaned = *f;
+    cleaned->markers[i].visible = false;
+    cleaned->markers[i].p_m = Eigen::Vector3d::Constant(kNaN);
+  }
+  if (cleaned) f = &*cleaned;
+  // The cameras' shake, from the reference markers in view placed with a pose before this frame: removed from the
+  // frame the methods see and MARKERS_WORLD places (docs/vibration_removal.md). Every lane with mocap does the same
+  // on the same frames; the markers lane reports it.
+  if (l.markers && vibration_skip_pending_) {  // the first mocap frame after a resume: the frames missed since then
+    vibration_skip_pending_ = false;
+    vibration_skip_ = missedSince(s);
+  }
+  if (l.vibration) {
+    // The references are placed with the gyro method's pose (encoder distance and gyro heading: it never jumps,
+    // and stands still when the cart does) once it is valid, before that with the markers method's; a change of
+    // source starts the references' fits over.
+    const CartPose gyro = poseAt(l, Method::kGyro, t);
+    const CartPose vpose = gyro.valid ? gyro : poseAt(l, cfg_.markers_method, t);
+    if (vpose.valid && vpose.method != l.vibration_method) l.vibration->reset(), l.vibration_method = vpose.method;
+    if (auto v = l.vibration->update(*f, vpose)) {
+      v->applied = v->valid && cfg_.vibration.enabled;
+      if (v->applied) {
+        if (!cleaned) cleaned = *f;
+        removeVibration(*cleaned, v->offset_m);
+        f = &*cleaned;
+      }
+      if (l.markers) {
         ++counters_.vibration_frames;
         if (v->valid) ++counters_.vibration_estimates;
-        if (v->applied) {
-          ++counters_.vibration_removed;
-          if (!cleaned) cleaned = *f;
-          removeVibration(*cleaned, v->offset_m);
-          f = &*cleaned;
-        }
+        if (v->applied) ++counters_.vibration_removed;
         out.vibration_seq_skip = std::exchange(vibration_skip_, 0);
         out.vibration.push_back(*v);
       }
     }
-    for (auto& m : methods_) m->mocap(*f, produced_);
-    const int32_t stale = staleBits(t);
-    emitPoses(stale, out);
-
-    if (markers_skip_pending_) {
-      markers_skip_pending_ = false;
-      out.markers_seq_skip = missedSince(s);
-    }
-    WorldMarkers wm;
-    wm.time_us = t;
-    wm.frame_number = f->frame_number;
-    wm.method = cfg_.markers_method;
-    wm.cart = poseAt(cfg_.markers_method, t);
-    wm.cart.stale_inputs = stale;
-    wm.markers.reserve(f->markers.size());
-    for (const Marker& m : f->markers) {
-      Marker w = m;
-      if (m.visible && m.p_m.allFinite()) {
-        w.p_m = cartToWorld(wm.cart.x_m, wm.cart.y_m, wm.cart.yaw_rad, m.p_m);
-      } else {
-        w.visible = false;
-        w.p_m = Eigen::Vector3d::Constant(kNaN);
-      }
-      wm.markers.push_back(std::move(w));
-    }
-    out.markers.push_back(std::move(wm));
-  } else {
-    // An input added to the registry beyond the paper's three: its methods know what to do with it.
-    for (auto& m : methods_) m->input(in, produced_);
-    emitPoses(staleBits(t), out);
   }
+  for (size_t k : l.methods) methods_[k]->mocap(*f, produced_);
+  const int32_t stale = staleBits(l, t);
+  emitPoses(l, stale, out);
+  if (!l.markers) return;
+
+  if (markers_skip_pending_) {
+    markers_skip_pending_ = false;
+    out.markers_seq_skip = missedSince(s);
+  }
+  WorldMarkers wm;
+  wm.time_us = t;
+  wm.frame_number = f->frame_number;
+  wm.method = cfg_.markers_method;
+  wm.cart = poseAt(l, cfg_.markers_method, t);
+  wm.cart.stale_inputs = stale;
+  wm.markers.reserve(f->markers.size());
+  for (const Marker& m : f->markers) {
+    Marker w = m;
+    if (m.visible && m.p_m.allFinite()) {
+      w.p_m = cartToWorld(wm.cart.x_m, wm.cart.y_m, wm.cart.yaw_rad, m.p_m);
+    } else {
+      w.visible = false;
+      w.p_m = Eigen::Vector3d::Constant(kNaN);
+    }
+    wm.markers.push_back(std::move(w));
+  }
+  out.markers.push_back(std::move(wm));
 }
 
 }  // namespace mocart

@@ -52,8 +52,13 @@ RunResult runScenario(const std::string& name, uint64_t seed) {
   return r;
 }
 
-bool samePoses(const std::vector<CartPose>& a, const std::vector<CartPose>& b) {
+/// The same poses for every method, in the same order per method (methods time-ordered over different inputs give
+/// their poses in different interleavings).
+bool samePoses(std::vector<CartPose> a, std::vector<CartPose> b) {
   if (a.size() != b.size()) return false;
+  const auto byMethod = [](const CartPose& p, const CartPose& q) { return p.method < q.method; };
+  std::stable_sort(a.begin(), a.end(), byMethod);
+  std::stable_sort(b.begin(), b.end(), byMethod);
   for (size_t i = 0; i < a.size(); ++i) {
     if (a[i].time_us != b[i].time_us || a[i].method != b[i].method || a[i].x_m != b[i].x_m || a[i].y_m != b[i].y_m ||
         a[i].yaw_rad != b[i].yaw_rad)
@@ -124,22 +129,24 @@ TEST(Estimator, ALostMessageIsCountedAndWaitedForOnlyForTheWindow) {
   EXPECT_LE(max_held, 70);
 }
 
-TEST(Estimator, ASilentGyroIsFlaggedStale) {
+TEST(Estimator, ASilentGyroIsFlaggedStaleByTheMethodsThatUseIt) {
   const auto cfg = sim::namedScenario("straight_20m");
   sim::Scenario sc(cfg, 5, 0);
   EstimatorConfig ec;
   ec.wheels = cfg.nominal;
   Estimator est(ec);
-  CartPose last;
+  CartPose last, odom;
   for (const auto& x : inputs(sc)) {
     const bool gyro = std::holds_alternative<GyroSample>(x);
     if (gyro && std::get<GyroSample>(x).time_us > 10000000) continue;  // the gyro goes silent at 10 s
     for (const auto& p : est.push(x).poses) {
-      if (p.method == Method::kOdom) last = p;
+      if (p.method == Method::kGyro) last = p;
+      if (p.method == Method::kOdom) odom = p;
     }
   }
   EXPECT_EQ(last.stale_inputs, input(Stream::kGyro).stale_bit);
-  EXPECT_GT(last.x_m, 15.0);  // odometry carries on
+  EXPECT_GT(last.x_m, 15.0);        // gyro odometry carries on (a window behind)
+  EXPECT_EQ(odom.stale_inputs, 0);  // odometry does not use the gyro
 }
 
 TEST(Estimator, BadValuesAreCounted) {

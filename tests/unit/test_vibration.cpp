@@ -341,8 +341,15 @@ Outputs runAll(const EstimatorConfig& ec, const std::vector<EstimatorInput>& in)
 
 bool identical(const Outputs& a, const Outputs& b) {
   if (a.poses.size() != b.poses.size() || a.markers.size() != b.markers.size()) return false;
-  for (size_t i = 0; i < a.poses.size(); ++i) {
-    const CartPose &p = a.poses[i], &q = b.poses[i];
+  // Per method (with references configured, foot is time-ordered with the encoders and gyro: its poses interleave
+  // with the others' differently).
+  const auto byMethod = [](std::vector<CartPose> v) {
+    std::stable_sort(v.begin(), v.end(), [](const CartPose& p, const CartPose& q) { return p.method < q.method; });
+    return v;
+  };
+  const std::vector<CartPose> ap = byMethod(a.poses), bp = byMethod(b.poses);
+  for (size_t i = 0; i < ap.size(); ++i) {
+    const CartPose &p = ap[i], &q = bp[i];
     if (p.time_us != q.time_us || p.method != q.method || p.x_m != q.x_m || p.y_m != q.y_m || p.yaw_rad != q.yaw_rad ||
         p.forward_speed_mps != q.forward_speed_mps || p.valid != q.valid)
       return false;

@@ -44,9 +44,14 @@ struct EstimatorConfig {
   GyroBiasConfig gyro_bias;
   GyroCalibration gyro;  ///< the session file's `gyro:` section
   FootConfig foot;
-  FusedConfig fused;              ///< the session file's `estimator.fused:` section
-  double stale_timeout_s = 0.5;   ///< an input with nothing newer than this behind the newest input is stale, s
-  double reorder_window_s = 0.2;  ///< longest wait for a lagging input before processing in time order anyway, s
+  FusedConfig fused;             ///< the session file's `estimator.fused:` section
+  double stale_timeout_s = 0.5;  ///< an input with nothing newer than this behind the newest input is stale, s
+  /// Longest wait of a method for a lagging or lost input of its own before it processes in time order anyway, s;
+  /// an input that arrives after its method has passed its instant is used at once (late_processed).
+  double reorder_window_s = 0.2;
+  /// A stream with a steady rate is taken as complete up to its shortest recent interval after its last message, less
+  /// this fraction of that interval (the timing jitter allowed); 1 waits for the next message instead.
+  double period_margin = 0.05;
   std::array<bool, kNumStreams> expected = defaultInputs();  ///< inputs to wait for when time-ordering
   Method markers_method = Method::kFused;  ///< pose used to place markers in the world (MARKERS_WORLD)
   InputGateConfig gate;                    ///< which stamps and sequence numbers may enter the time order
@@ -89,12 +94,14 @@ struct EstimatorOutputs {
 struct EstimatorCounters {
   std::array<int64_t, kNumStreams> received{};
   std::array<int64_t, kNumStreams> processed{};
-  std::array<int64_t, kNumStreams> out_of_order_dropped{};  ///< not newer than the stream's last processed sample
-  std::array<int64_t, kNumStreams> seq_gaps{};              ///< missing sequence numbers
-  std::array<int64_t, kNumStreams> late_processed{};        ///< arrived after the time order had passed it; used anyway
-  std::array<int64_t, kNumStreams> quarantined{};           ///< implausible stamp or numbering, never confirmed
-  std::array<int64_t, kNumStreams> restarts{};              ///< new sequence numbering confirmed (sensor restart)
-  int64_t time_jumps = 0;                                   ///< every input went silent and came back at a new time
+  /// not newer than the stream's last sample processed by a method using it (lost to that method)
+  std::array<int64_t, kNumStreams> out_of_order_dropped{};
+  std::array<int64_t, kNumStreams> seq_gaps{};  ///< missing sequence numbers
+  /// arrived after a method using it had passed its instant; used by that method then
+  std::array<int64_t, kNumStreams> late_processed{};
+  std::array<int64_t, kNumStreams> quarantined{};  ///< implausible stamp or numbering, never confirmed
+  std::array<int64_t, kNumStreams> restarts{};     ///< new sequence numbering confirmed (sensor restart)
+  int64_t time_jumps = 0;                          ///< every input went silent and came back at a new time
   int64_t duplicates = 0;
   int64_t bad_values = 0;       ///< rejected samples (non-finite, absurd, invalid flag, device fault)
   int64_t encoder_rebases = 0;  ///< encoder counts re-based after a confirmed jump (distance across it unknown)
@@ -121,7 +128,7 @@ class Estimator {
   /// Every method's current state (EstimationMethod::gauges), in registry order.
   NamedCounters methodGauges() const;
   const EstimatorConfig& config() const { return cfg_; }
-  size_t held() const { return queue_.size() + gate_.held(); }
+  size_t held() const;
   /// The state to resume from after a restart (checkpoint.hpp): inputs' last stamps and numbers, the last encoder
   /// sample, every method's state and last pose. Whatever is held for time ordering is not in it.
   EstimatorState checkpoint() const;
@@ -130,58 +137,80 @@ class Estimator {
   /// False (the estimator unchanged) if a method's state does not fit.
   bool resume(const EstimatorState& s);
   /// Newest input stamp processed so far (INT64_MIN before the first), us.
-  int64_t newestProcessedUs() const { return released_us_; }
+  int64_t newestProcessedUs() const;
 
  private:
   using Key = std::tuple<int64_t, int, int64_t>;  // (time, stream, seq): the processing order
-  void admit(EstimatorInput in, bool restart, EstimatorOutputs& out);
-  void release(EstimatorOutputs& out, bool all);
-  void processEncoders(const EncoderSample& e, bool restart, EstimatorOutputs& out);
-  bool plausibleStep(const EncoderSample& a, const EncoderSample& b) const;
-  void process(const EstimatorInput& in, bool restart, EstimatorOutputs& out);
-  int32_t staleBits(int64_t now_us) const;
-  void emitPoses(int32_t stale, EstimatorOutputs& out);
-  CartPose poseAt(Method m, int64_t t_us) const;
-
-  EstimatorConfig cfg_;
-  InputGate<EstimatorInput, kNumStreams> gate_;
-  std::vector<InputGate<EstimatorInput, kNumStreams>::Admitted> admitted_;
-  std::set<Key> restart_keys_;                 // first samples of a new numbering, still in the queue
-  std::optional<EncoderSample> rejected_enc_;  // last implausible one, and how many agreed in a row
-  int rejected_run_ = 0;
-  std::optional<EncoderSample> last_enc_;                   // the last encoder sample the methods were given
-  std::vector<std::unique_ptr<EstimationMethod>> methods_;  // one per registry row with a factory
-  std::vector<const char*> method_names_;                   // their rows' names
-  // After resume(): the checkpoint's last sequence number per input, and what has not produced output since.
-  std::array<int64_t, kNumStreams> resume_seq_{};
-  std::set<Method> skip_pending_;
-  bool markers_skip_pending_ = false;
-  // The cameras' shake, from the reference markers in view (not checkpointed); VIBRATION's seq skip after a resume,
-  // held for its first message.
-  VibrationEstimator vibration_;
-  bool vibration_skip_pending_ = false;
-  int64_t vibration_skip_ = 0;
-  Method vibration_method_ = Method::kGyro;  // whose pose placed the references last
-  int cur_stream_ = 0;                       // the input being processed
-  int64_t cur_seq_ = 0;                      // and its sequence number
-  int64_t missedSince(int s) const;
-  std::map<Key, EstimatorInput> queue_;
+  using Held = std::shared_ptr<const EstimatorInput>;
   // Per input: how far it is complete. A stream is complete up to the time of the last message before its first
-  // missing sequence number; messages after a gap wait for it (reordering), or for the window (a real loss).
+  // missing sequence number; messages after a gap wait for it (reordering), or for the window (a real loss). A
+  // stream with a steady rate is also known complete a little beyond its last message: no next message comes sooner
+  // than its shortest recent interval less estimator.period_margin of it (horizon()).
   struct Completeness {
     int64_t next_seq;                  // first sequence number not yet received
     int64_t complete_us;               // every message up to this instant has arrived
     std::map<int64_t, int64_t> ahead;  // received beyond a gap: seq -> time
+    std::array<int64_t, 8> intervals;  // the last intervals between consecutive messages, us (ring)
+    int n_intervals;
+    int64_t period_us;  // the shortest of them (0 until 4 are known)
+    int64_t horizon(double margin) const;
   };
-  void markArrived(int s, int64_t seq, int64_t t);
-  void skipGapsUpTo(int64_t t);
-  std::array<Completeness, kNumStreams> complete_;
-  std::array<int64_t, kNumStreams> last_processed_us_;
-  std::array<int64_t, kNumStreams> last_seq_;
+  // The methods that use one set of inputs, time-ordered over those inputs alone: a method never waits for an input
+  // it does not use (docs/estimator.md, Time order). Each lane sees its inputs in the same order live and offline.
+  struct Lane {
+    InputSet uses = 0;    // the inputs it is given
+    InputSet waits = 0;   // of them, those it waits for (estimator.inputs)
+    InputSet counts = 0;  // the inputs whose processed / gap / bad-value counters this lane keeps (one per input)
+    std::vector<size_t> methods;  // indices in methods_: their poses are published
+    // Private objects whose poses are never published: the gyro pose the cameras' shake is placed with.
+    std::vector<std::unique_ptr<EstimationMethod>> helpers;
+    bool markers = false;  // places MARKERS_WORLD and publishes VIBRATION (markers_method's lane)
+    std::optional<VibrationEstimator> vibration;  // the cameras' shake, with references configured
+    Method vibration_method = Method::kGyro;      // whose pose placed the references last
+    std::map<Key, Held> queue;
+    std::set<Key> restart_keys;  // first samples of a new numbering, still in the queue
+    std::array<Completeness, kNumStreams> complete;
+    std::array<int64_t, kNumStreams> last_processed_us;
+    int64_t released_us;
+    std::optional<EncoderSample> last_enc;      // the last encoder sample its methods were given
+    std::optional<EncoderSample> rejected_enc;  // last implausible one, and how many agreed in a row
+    int rejected_run = 0;
+    std::map<Method, CartPose> last_pose;    // each of its methods' latest pose
+    std::map<Method, CartPose> helper_pose;  // each helper's
+  };
+  void buildLanes();
+  void admit(EstimatorInput in, bool restart, EstimatorOutputs& out);
+  void release(Lane& l, EstimatorOutputs& out, bool all);
+  void processEncoders(Lane& l, const EncoderSample& e, bool restart, EstimatorOutputs& out);
+  bool plausibleStep(const EncoderSample& a, const EncoderSample& b) const;
+  void process(Lane& l, const EstimatorInput& in, bool restart, EstimatorOutputs& out);
+  void processMocap(Lane& l, const MocapFrame& frame, EstimatorOutputs& out);
+  int32_t staleBits(const Lane& l, int64_t now_us) const;
+  void emitPoses(Lane& l, int32_t stale, EstimatorOutputs& out);
+  CartPose poseAt(const Lane& l, Method m, int64_t t_us) const;
+  static void markArrived(Completeness& c, int64_t seq, int64_t t);
+  static void skipGapsUpTo(Lane& l, int64_t t);
+  int64_t missedSince(int s) const;
+
+  EstimatorConfig cfg_;
+  InputGate<EstimatorInput, kNumStreams> gate_;
+  std::vector<InputGate<EstimatorInput, kNumStreams>::Admitted> admitted_;
+  std::vector<std::unique_ptr<EstimationMethod>> methods_;  // one per registry row with a factory
+  std::vector<const char*> method_names_;                   // their rows' names
+  std::vector<Lane> lanes_;
+  // After resume(): the checkpoint's last sequence number per input, and what has not produced output since.
+  std::array<int64_t, kNumStreams> resume_seq_{};
+  std::set<Method> skip_pending_;
+  bool markers_skip_pending_ = false;
+  // VIBRATION's seq skip after a resume, held for its first message (the shake estimate is not checkpointed).
+  bool vibration_skip_pending_ = false;
+  int64_t vibration_skip_ = 0;
+  int cur_stream_ = 0;                         // the input being processed
+  int64_t cur_seq_ = 0;                        // and its sequence number
+  std::array<int64_t, kNumStreams> last_seq_;  // per input: the last processed sequence number (gap counting)
   int64_t newest_us_;
-  int64_t released_us_;
-  std::map<Method, CartPose> last_pose_;  // each method's latest pose
-  std::vector<CartPose> produced_;        // scratch: what the methods produced for one input
+  std::vector<CartPose> produced_;  // scratch: what the methods produced for one input
+  std::vector<CartPose> helped_;    // scratch: what the helpers produced
   EstimatorCounters counters_;
 };
 

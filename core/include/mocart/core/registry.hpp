@@ -46,6 +46,13 @@ inline constexpr InputInfo kInputs[kNumStreams] = {
 };
 constexpr const InputInfo& input(Stream s) { return kInputs[static_cast<int>(s)]; }
 inline Stream streamOf(const EstimatorInput& in) { return static_cast<Stream>(in.index()); }
+/// A set of inputs: bit i is Stream i (MethodInfo::inputs).
+using InputSet = uint8_t;
+constexpr InputSet inputBit(Stream s) { return static_cast<InputSet>(1u << static_cast<int>(s)); }
+constexpr InputSet kEncodersIn = inputBit(Stream::kEncoders), kGyroIn = inputBit(Stream::kGyro),
+                   kMocapIn = inputBit(Stream::kMocap);
+constexpr InputSet kAllInputs = static_cast<InputSet>((1u << kNumStreams) - 1);
+constexpr InputSet operator|(Stream a, Stream b) { return static_cast<InputSet>(inputBit(a) | inputBit(b)); }
 /// The input on this channel, nullptr if none.
 const InputInfo* inputByChannel(std::string_view channel);
 const InputInfo* inputByName(std::string_view name);
@@ -85,6 +92,9 @@ struct MethodInfo {
   /// Its poses exist only at the end of a recorded session (EstimationMethod::finish, mocart-offline): a smoother.
   /// Such a method cannot place the live markers (estimator.markers_method).
   bool offline_only;
+  /// The inputs its poses are computed from: the estimator time-orders each method over these alone, so a method
+  /// never waits for an input it does not use (docs/estimator.md, Time order). A row added without it uses all.
+  InputSet inputs = kAllInputs;
 };
 
 std::unique_ptr<EstimationMethod> makeFootMethod(const EstimatorConfig& c);
@@ -101,7 +111,8 @@ inline constexpr MethodInfo kBuiltinMethods[] = {
      true,
      "foot-referenced, raw leap-frog (Eq. 1-2)",
      nullptr,
-     false},
+     false,
+     kMocapIn},
     {Method::kFoot,
      "foot",
      "CART_POSE_FOOT",
@@ -109,7 +120,8 @@ inline constexpr MethodInfo kBuiltinMethods[] = {
      true,
      "foot-referenced with the speed Kalman filter (Eq. 1-2)",
      makeFootMethod,
-     false},
+     false,
+     kMocapIn},
     {Method::kFootSmoothed,
      "foot_smoothed",
      "CART_POSE_FOOT_SMOOTHED",
@@ -117,8 +129,17 @@ inline constexpr MethodInfo kBuiltinMethods[] = {
      true,
      "foot-referenced, the speed filter smoothed over the whole recording (RTS, offline)",
      nullptr,
-     true},
-    {Method::kOdom, "odom", "CART_POSE_ODOM", {220, 40, 40}, false, "wheel odometry (Eq. 3-4)", makeOdomMethod, false},
+     true,
+     kMocapIn},
+    {Method::kOdom,
+     "odom",
+     "CART_POSE_ODOM",
+     {220, 40, 40},
+     false,
+     "wheel odometry (Eq. 3-4)",
+     makeOdomMethod,
+     false,
+     kEncodersIn},
     {Method::kGyro,
      "gyro",
      "CART_POSE_GYRO",
@@ -126,7 +147,8 @@ inline constexpr MethodInfo kBuiltinMethods[] = {
      false,
      "gyro-enhanced odometry (Eq. 5)",
      makeGyroMethod,
-     false},
+     false,
+     Stream::kEncoders | Stream::kGyro},
     {Method::kFused,
      "fused",
      "CART_POSE_FUSED",
@@ -134,7 +156,8 @@ inline constexpr MethodInfo kBuiltinMethods[] = {
      false,
      "fused Kalman filter: gyro + encoders + foot speed, ZUPT bias updates at every stop",
      makeFusedMethod,
-     false},
+     false,
+     kAllInputs},
     {Method::kFusedSmoothed,
      "fused_smoothed",
      "CART_POSE_FUSED_SMOOTHED",
@@ -142,7 +165,8 @@ inline constexpr MethodInfo kBuiltinMethods[] = {
      false,
      "fused, Rauch-Tung-Striebel smoothed over the whole session (offline)",
      nullptr,
-     true},
+     true,
+     kAllInputs},
     {Method::kGyroClosed,
      "gyro_closed",
      "CART_POSE_GYRO_CLOSED",
@@ -150,7 +174,8 @@ inline constexpr MethodInfo kBuiltinMethods[] = {
      false,
      "gyro, a closed path's end constraint spread over it by its error model (offline)",
      nullptr,
-     true},
+     true,
+     Stream::kEncoders | Stream::kGyro},
     {Method::kFusedClosed,
      "fused_closed",
      "CART_POSE_FUSED_CLOSED",
@@ -158,7 +183,8 @@ inline constexpr MethodInfo kBuiltinMethods[] = {
      false,
      "fused, smoothed with a closed path's end constraint (offline)",
      nullptr,
-     true},
+     true,
+     kAllInputs},
 };
 
 /// Every method: the built-in ones, then any added with addMethod, in that order.
