@@ -7,6 +7,7 @@ add_library(mocart_core STATIC
   src/odometry.cpp
   src/kalman.cpp
   src/foot_reference.cpp
+  src/marker_labels.cpp
   src/fused.cpp
   src/smoothed_markers.cpp
   src/estimator.cpp

@@ -17,20 +17,18 @@ enum PoseCovarianceSlot : int { kCovXX = 0, kCovYY = 4, kCovYawYaw = 8 };
 
 }  // namespace
 
-FootReferenced::FootReferenced(FootConfig c) : cfg_(std::move(c)), kf_(cfg_.kalman) {}
+FootReferenced::FootReferenced(FootConfig c)
+    : cfg_(std::move(c)), left_labels_(cfg_.left_markers), right_labels_(cfg_.right_markers), kf_(cfg_.kalman) {}
 
-FootReferenced::FootObservation FootReferenced::observe(const MocapFrame& f,
-                                                        const std::vector<std::string>& labels) const {
+FootReferenced::FootObservation FootReferenced::observe(const MocapFrame& f, MarkerLabels& labels) {
   FootObservation o;
   o.markers_m.assign(labels.size(), Eigen::Vector3d::Constant(kNaN));
-  for (const Marker& m : f.markers) {
-    if (!m.visible || !m.p_m.allFinite()) continue;
-    for (size_t i = 0; i < labels.size(); ++i) {
-      if (m.label == labels[i]) {
-        o.markers_m[i] = m.p_m;
-        if (!(m.p_m.z() >= o.lowest_z_m)) o.lowest_z_m = m.p_m.z();  // NaN-safe min
-      }
-    }
+  const std::vector<int>& slot = labels.resolve(f);
+  for (size_t i = 0; i < f.markers.size(); ++i) {
+    const Marker& m = f.markers[i];
+    if (slot[i] < 0 || !m.visible || !m.p_m.allFinite()) continue;
+    o.markers_m[static_cast<size_t>(slot[i])] = m.p_m;
+    if (!(m.p_m.z() >= o.lowest_z_m)) o.lowest_z_m = m.p_m.z();  // NaN-safe min
   }
   return o;
 }
@@ -108,7 +106,7 @@ void FootReferenced::trackFloors(const FeetObservation& cur, const Support& s, d
 FootStep FootReferenced::update(const MocapFrame& f) {
   FootStep step;
   ++counters_.frames;
-  const FeetObservation cur{f.time_us, observe(f, cfg_.left_markers), observe(f, cfg_.right_markers)};
+  const FeetObservation cur{f.time_us, observe(f, left_labels_), observe(f, right_labels_)};
   if (!prev_) {
     time_us_ = first_time_us_ = f.time_us;
     trackContacts(support(cur), f.time_us, true, nullptr);

@@ -24,38 +24,8 @@ Eigen::Vector3d toCart(double yaw, const Eigen::Vector3d& w) {
 }  // namespace
 
 ReferenceMarkers::ReferenceMarkers(const VibrationConfig& v, const FiducialConfig& f) {
-  auto add = [this](const std::string& l) {
-    if (number_.emplace(l, static_cast<int>(labels_.size())).second) labels_.push_back(l);
-  };
   for (const FixedMarker& m : f.markers) add(m.label);
   for (const std::string& l : v.stationary_labels) add(l);
-}
-
-const std::vector<int>& ReferenceMarkers::resolve(const MocapFrame& f) {
-  const size_t n = f.markers.size();
-  if (seen_.size() != n) seen_.resize(n), ref_.resize(n, -1);
-  bool changed = false;
-  for (size_t i = 0; i < n; ++i) {
-    if (f.markers[i].label == seen_[i]) continue;
-    seen_[i] = f.markers[i].label;
-    const auto it = number_.find(seen_[i]);
-    ref_[i] = it == number_.end() ? -1 : it->second;
-    ++resolutions_;
-    changed = true;
-  }
-  if (changed) {
-    // A label at two indices of one frame: only the first is the reference (one position per reference and frame).
-    std::vector<bool> taken(labels_.size(), false);
-    for (size_t i = 0; i < n; ++i) {
-      if (ref_[i] < 0) continue;
-      if (taken[static_cast<size_t>(ref_[i])]) {
-        ref_[i] = -1;
-      } else {
-        taken[static_cast<size_t>(ref_[i])] = true;
-      }
-    }
-  }
-  return ref_;
 }
 
 void DriftFit::advance(double dt_s, double tau_s) {

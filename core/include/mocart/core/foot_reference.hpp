@@ -4,6 +4,7 @@
 #pragma once
 
 #include "mocart/core/kalman.hpp"
+#include "mocart/core/marker_labels.hpp"
 #include "mocart/core/samples.hpp"
 #include "mocart/core/state_bytes.hpp"
 
@@ -143,7 +144,8 @@ class FootReferenced {
     bool double_support = false;  // both feet grounded within double_support_dz_m of each other
   };
 
-  FootObservation observe(const MocapFrame& f, const std::vector<std::string>& labels) const;
+  /// The foot's configured markers in f (labels resolves them once per layout).
+  static FootObservation observe(const MocapFrame& f, MarkerLabels& labels);
   /// Forward velocity (m/s, cart frame) of the foot's marker nearest the floor among those seen in both frames.
   static std::optional<FootMotion> footMotion(const FootObservation& prev, const FootObservation& cur, double dt_s);
   /// Tracks when each foot became grounded (its stance age) and how long its stances last.
@@ -172,6 +174,7 @@ class FootReferenced {
   void advance(const FeetObservation& cur);
 
   FootConfig cfg_;
+  MarkerLabels left_labels_, right_labels_;  // cfg_'s foot markers, resolved once per stream layout
   SpeedKalman kf_;
   std::optional<FeetObservation> prev_;
   Foot stance_ = Foot::kNone;

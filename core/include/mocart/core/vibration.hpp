@@ -9,6 +9,7 @@
 #pragma once
 
 #include "mocart/core/fixed_markers.hpp"
+#include "mocart/core/marker_labels.hpp"
 #include "mocart/core/samples.hpp"
 
 #include <Eigen/Core>
@@ -32,29 +33,12 @@ struct VibrationEstimate {
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  ///< cart frame, observed minus still, m; 0 if not valid
 };
 
-/// Which markers of a mocap stream are references. Labels are resolved to marker indices once; a frame is looked
-/// up by index, and an index is resolved again only when the label at it changes (no string work otherwise but
-/// one comparison per marker).
-class ReferenceMarkers {
+/// Which markers of a mocap stream are references (marker_labels.hpp: resolved once per layout).
+class ReferenceMarkers : public MarkerLabels {
  public:
   ReferenceMarkers() = default;
   /// Every fiducial's label and every stationary label (a label listed in both counts once).
   ReferenceMarkers(const VibrationConfig& v, const FiducialConfig& f);
-  /// Any reference label configured at all.
-  bool any() const { return !labels_.empty(); }
-  size_t size() const { return labels_.size(); }
-  const std::vector<std::string>& labels() const { return labels_; }
-  /// For each marker index of f: the reference's number (into labels()), or -1 if it is not a reference.
-  const std::vector<int>& resolve(const MocapFrame& f);
-  /// Times an index had to be resolved by its label (a new stream layout), for tests.
-  int64_t resolutions() const { return resolutions_; }
-
- private:
-  std::vector<std::string> labels_;
-  std::unordered_map<std::string, int> number_;
-  std::vector<std::string> seen_;  // the label at each index when it was last resolved
-  std::vector<int> ref_;           // and its reference number
-  int64_t resolutions_ = 0;
 };
 
 /// Per-reference fit of its world position over time: an exponentially weighted (time constant tau) least-squares
