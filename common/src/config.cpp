@@ -321,6 +321,7 @@ void readSim(Section s, sim::ScenarioConfig& c) {
   // The simulated cart as built, independent of what `cart:` tells the estimator; the truth adds sim.encoders' errors.
   readCart(s.sub("cart"), c.nominal);
   s.positive("truth_rate_hz", c.truth_rate_hz, 1000, "Hz");
+  s.integer("laps", c.laps, 1, 10000);
   s.positive("corner_radius_m", c.corner_radius_m, 100, "m");
   s.positive("rect_long_m", c.rect_long_m, 10000, "m");
   s.positive("rect_short_m", c.rect_short_m, 10000, "m");
@@ -349,6 +350,13 @@ void readSim(Section s, sim::ScenarioConfig& c) {
   g.finish();
   Section e = s.sub("encoders");
   e.num("rate_hz", c.encoders.rate_hz, 1.0, 1000.0, "Hz");
+  e.num("phase_s", c.encoders.phase_s, 0.0, 1.0, "s");
+  if (!(c.encoders.phase_s < 1.0 / c.encoders.rate_hz)) {
+    std::ostringstream os;
+    os << "expected 0 <= phase_s < 1/rate_hz = " << 1.0 / c.encoders.rate_hz << " s (one period), got "
+       << c.encoders.phase_s;
+    e.fail(e.key("phase_s"), os.str());
+  }
   e.num("left_diameter_error", c.encoders.left_diameter_error, -0.5, 0.5, "fraction");
   e.num("right_diameter_error", c.encoders.right_diameter_error, -0.5, 0.5, "fraction");
   e.num("separation_error", c.encoders.separation_error, -0.5, 0.5, "fraction");
@@ -358,6 +366,12 @@ void readSim(Section s, sim::ScenarioConfig& c) {
   e.finish();
   Section y = s.sub("gyro");
   y.num("rate_hz", c.gyro.rate_hz, 1.0, 1000.0, "Hz");
+  y.num("phase_s", c.gyro.phase_s, 0.0, 1.0, "s");
+  if (!(c.gyro.phase_s < 1.0 / c.gyro.rate_hz)) {
+    std::ostringstream os;
+    os << "expected 0 <= phase_s < 1/rate_hz = " << 1.0 / c.gyro.rate_hz << " s (one period), got " << c.gyro.phase_s;
+    y.fail(y.key("phase_s"), os.str());
+  }
   y.num("bias_radps", c.gyro.bias_radps, -1.0, 1.0, "rad/s");
   y.nonneg("bias_sd_radps", c.gyro.bias_sd_radps, 1, "rad/s");
   y.nonneg("bias_walk_radps_per_sqrt_s", c.gyro.bias_walk_radps_per_sqrt_s, 1, "rad/s/sqrt(s)");
@@ -370,6 +384,13 @@ void readSim(Section s, sim::ScenarioConfig& c) {
   y.finish();
   Section o = s.sub("mocap");
   o.num("rate_hz", c.mocap.rate_hz, 1.0, 2000.0, "Hz");
+  o.num("phase_s", c.mocap.phase_s, 0.0, 1.0, "s");
+  if (!(c.mocap.phase_s < 1.0 / c.mocap.rate_hz)) {
+    std::ostringstream os;
+    os << "expected 0 <= phase_s < 1/rate_hz = " << 1.0 / c.mocap.rate_hz << " s (one period), got " << c.mocap.phase_s;
+    o.fail(o.key("phase_s"), os.str());
+  }
+  o.integer("extra_markers", c.mocap.extra_markers, 0, 500);
   o.nonneg("still_noise_m", c.mocap.still_noise_m, 1, "m");
   o.nonneg("vibration_sd_m", c.mocap.vibration_sd_m, 1, "m");
   o.positive("vibration_ref_speed_mps", c.mocap.vibration_ref_speed_mps, 10, "m/s");
@@ -494,6 +515,12 @@ sim::ScenarioConfig scenarioFor(const std::string& name, const SessionConfig& se
   }
   // A running scenario is a gait and a push speed: they replace the session's walking ones (docs/simulation.md).
   if (name.rfind("running_", 0) == 0) sim::runningGait(c);
+  if (c.laps > 1 && (c.path_kind == "straight" || c.path_kind == "still")) {
+    throw ConfigError(
+        session.source_file.empty() ? "(defaults)" : session.source_file, "sim.laps",
+        "expected 1 for scenario '" + name + "' (" + std::to_string(c.laps) +
+            " laps need a closed path: rectangle_cw, rectangle_ccw, square_<L>m_cw/ccw or a closed file)");
+  }
   if (c.path_kind == "file") {
     if (waypoints_file.empty()) throw ConfigError("(command line)", "--path-file", "scenario 'file' needs --path-file");
     std::ifstream in(waypoints_file);

@@ -347,3 +347,37 @@ TEST(Config, EveryNumericKeyIsBounded) {
     }
   }
 }
+
+TEST(Config, SimPhaseMustBeWithinOnePeriod) {
+  EXPECT_NE(errorOf("sim:\n  mocap:\n    rate_hz: 200\n    phase_s: 0.005\n")
+                .find("key 'sim.mocap.phase_s': expected 0 <= phase_s < 1/rate_hz = 0.005 s"),
+            std::string::npos)
+      << errorOf("sim:\n  mocap:\n    rate_hz: 200\n    phase_s: 0.005\n");
+  EXPECT_NE(errorOf("sim:\n  gyro:\n    phase_s: -0.001\n").find("key 'sim.gyro.phase_s': expected a number in [0, 1]"),
+            std::string::npos);
+  EXPECT_NE(errorOf("sim:\n  encoders:\n    rate_hz: 1000\n    phase_s: 0.002\n").find("sim.encoders.phase_s"),
+            std::string::npos);
+  const SessionConfig c = loadText(
+      "sim:\n  gyro:\n    rate_hz: 1000\n    phase_s: 0.00037\n  mocap:\n"
+      "    extra_markers: 50\n  laps: 36\n");
+  EXPECT_EQ(c.sim.gyro.phase_s, 0.00037);
+  EXPECT_EQ(c.sim.mocap.extra_markers, 50);
+  EXPECT_EQ(c.sim.laps, 36);
+}
+
+TEST(Config, SimExtraMarkersAndLapsAreBounded) {
+  EXPECT_NE(errorOf("sim:\n  mocap:\n    extra_markers: -1\n").find("key 'sim.mocap.extra_markers': expected"),
+            std::string::npos);
+  EXPECT_NE(errorOf("sim:\n  mocap:\n    extra_markers: 2.5\n").find("expected an integer"), std::string::npos);
+  EXPECT_NE(errorOf("sim:\n  laps: 0\n").find("key 'sim.laps': expected"), std::string::npos);
+  // Laps need a closed path: the error names the key and the scenario.
+  const SessionConfig c = loadText("sim:\n  laps: 2\n");
+  try {
+    scenarioFor("straight_20m", c);
+    ADD_FAILURE() << "laps on a straight path were accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("sim.laps"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("straight_20m"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(scenarioFor("rectangle_cw", c).laps, 2);
+}

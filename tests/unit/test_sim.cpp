@@ -126,3 +126,170 @@ TEST(Scenario, UnknownScenarioNameIsRejected) {
   EXPECT_THROW(namedScenario("straight_xm"), std::invalid_argument);
   EXPECT_NEAR(namedScenario("straight_35.5m").straight_length_m, 35.5, 1e-12);
 }
+
+// Real cart rates (issue 12): each sensor on its own rate and phase, samples at their exact instants.
+namespace {
+ScenarioConfig realRates() {
+  ScenarioConfig c = namedScenario("rectangle_cw");
+  c.gyro.rate_hz = 1000.0;
+  c.gyro.phase_s = 0.37e-3;
+  c.mocap.rate_hz = 200.0;
+  c.mocap.phase_s = 1.9e-3;
+  c.encoders.rate_hz = 100.0;
+  c.encoders.phase_s = 4.3e-3;
+  return c;
+}
+template <class T>
+int countIn(const std::vector<T>& v, int64_t from_us, int64_t to_us) {
+  int n = 0;
+  for (const T& s : v) n += s.time_us >= from_us && s.time_us < to_us;
+  return n;
+}
+}  // namespace
+
+TEST(SimRates, EverySampleIsAtPhasePlusKPeriods) {
+  constexpr int64_t kStart = 1700000000000000;
+  const Scenario sc(realRates(), 1, kStart);
+  const auto g = sc.gyro();
+  const auto e = sc.encoders();
+  const auto m = sc.mocap();
+  ASSERT_FALSE(g.empty());
+  for (const auto& s : g) ASSERT_EQ(s.time_us - kStart, 370 + 1000 * (s.seq + 1)) << "gyro " << s.seq;
+  for (const auto& s : e) ASSERT_EQ(s.time_us - kStart, 4300 + 10000 * s.seq) << "encoders " << s.seq;
+  for (const auto& f : m) ASSERT_EQ(f.time_us - kStart, 1900 + 5000 * f.seq) << "mocap " << f.seq;
+  for (const auto& s : g) ASSERT_NEAR(s.dt_s, 1e-3, 1e-12);
+  // Whole seconds hold exactly one second's samples of each.
+  for (int64_t sec : {0, 10, 60}) {
+    const int64_t a = kStart + sec * 1000000, b = a + 1000000;
+    EXPECT_EQ(countIn(g, a, b), 1000) << "gyro, second " << sec;
+    EXPECT_EQ(countIn(e, a, b), 100) << "encoders, second " << sec;
+    EXPECT_EQ(countIn(m, a, b), 200) << "mocap, second " << sec;
+  }
+}
+
+TEST(SimRates, ARateOffTheGridStillLandsOnItsInstants) {
+  ScenarioConfig c = namedScenario("straight_20m");
+  c.encoders.rate_hz = 300.0;  // 3.33 ms: between the 1 ms simulation grid's points
+  c.mocap.rate_hz = 120.0;
+  const Scenario sc(c, 2, 0);
+  for (const auto& s : sc.encoders())
+    ASSERT_EQ(s.time_us, std::llround(static_cast<double>(s.seq) / 300.0 * 1e6)) << s.seq;
+  for (const auto& f : sc.mocap()) ASSERT_EQ(f.time_us, std::llround(static_cast<double>(f.seq) / 120.0 * 1e6));
+}
+
+TEST(SimRates, EncodersLatchTheWheelsAtTheTrueInstant) {
+  // The wheels' random slip is drawn per simulation step whatever the rate, so 100 Hz latches equal every tenth
+  // 1000 Hz latch, and a 0.4 ms phase reads the wheels 40 % of the way from one 1 ms latch to the next (not at the
+  // next grid point: about 8 counts per ms at cruise speed, so 1 count of tolerance tells them apart).
+  ScenarioConfig c100 = namedScenario("straight_20m"), c1000 = c100, cphase = c100;
+  c1000.encoders.rate_hz = 1000.0;
+  cphase.encoders.phase_s = 0.4e-3;
+  const auto e100 = Scenario(c100, 5, 0).encoders();
+  const auto e1000 = Scenario(c1000, 5, 0).encoders();
+  const auto ephase = Scenario(cphase, 5, 0).encoders();
+  ASSERT_GE(e1000.size(), 10 * (e100.size() - 1));
+  for (size_t k = 0; k < e100.size(); ++k) {
+    ASSERT_EQ(e100[k].left_count, e1000[10 * k].left_count) << k;
+    ASSERT_EQ(e100[k].right_count, e1000[10 * k].right_count) << k;
+  }
+  int moving = 0;
+  for (size_t k = 0; k + 1 < ephase.size(); ++k) {
+    const auto& a = e1000[10 * k];
+    const auto& b = e1000[10 * k + 1];
+    const double want = a.left_count + 0.4 * static_cast<double>(b.left_count - a.left_count);
+    ASSERT_NEAR(static_cast<double>(ephase[k].left_count), want, 1.0) << k;
+    moving += b.left_count - a.left_count >= 6;
+  }
+  EXPECT_GT(moving, 500);  // the check ran at cruise speed, not only standing still
+}
+
+TEST(SimRates, APhaseOutsideOnePeriodIsRejected) {
+  ScenarioConfig c = namedScenario("straight_20m");
+  c.mocap.rate_hz = 200.0;
+  c.mocap.phase_s = 5e-3;  // one whole period
+  EXPECT_THROW(Scenario(c, 1, 0), std::invalid_argument);
+  c.mocap.phase_s = -1e-6;
+  EXPECT_THROW(Scenario(c, 1, 0), std::invalid_argument);
+  c.mocap.phase_s = 4.9e-3;
+  EXPECT_NO_THROW(Scenario(c, 1, 0));
+}
+
+TEST(SimMarkers, ExtraBodyMarkersLeaveEveryOtherMessageAsItWas) {
+  constexpr int kExtra = 50;
+  ScenarioConfig plain = namedScenario("straight_20m"), more = plain;
+  more.mocap.extra_markers = kExtra;
+  const Scenario a(plain, 4, 0), b(more, 4, 0);
+  const auto ma = a.mocap(), mb = b.mocap();
+  ASSERT_EQ(ma.size(), mb.size());
+  const size_t n = Scenario::markerLabels().size();
+  const auto labels = Scenario::bodyMarkerLabels(kExtra);
+  EXPECT_EQ(labels.front(), "BODY_01");
+  EXPECT_EQ(labels.back(), "BODY_50");
+  int visible = 0, total = 0;
+  for (size_t i = 0; i < ma.size(); ++i) {
+    ASSERT_EQ(mb[i].markers.size(), n + kExtra);
+    for (size_t j = 0; j < n; ++j) {
+      const Marker &x = ma[i].markers[j], &y = mb[i].markers[j];
+      ASSERT_EQ(x.visible, y.visible);
+      if (x.visible) {
+        ASSERT_TRUE(x.p_m == y.p_m);
+        ASSERT_EQ(x.residual_m, y.residual_m);
+      }
+    }
+    for (int j = 0; j < kExtra; ++j) {
+      const Marker& mk = mb[i].markers[n + j];
+      ASSERT_EQ(mk.label, labels[j]);
+      ASSERT_EQ(mk.id, static_cast<int32_t>(n + j));
+      ++total;
+      if (!mk.visible) continue;
+      ++visible;
+      // On the subject's body: ahead of the cart (pelvis lead 1.6 m; a trailing foot's shank up to 0.8 m behind
+      // it), within the body's width, 5 cm to 1.8 m up.
+      ASSERT_GT(mk.p_m.x(), 0.7);
+      ASSERT_LT(mk.p_m.x(), 2.5);
+      ASSERT_LT(std::abs(mk.p_m.y()), 0.5);
+      ASSERT_GT(mk.p_m.z(), 0.05);
+      ASSERT_LT(mk.p_m.z(), 1.8);
+    }
+  }
+  // Single-marker dropouts as the subject's: 0.3/s lasting 0.08 s, about 2.3 % of the time hidden.
+  EXPECT_NEAR(1.0 - static_cast<double>(visible) / total, 0.3 * 0.08 / (1 + 0.3 * 0.08), 0.01);
+  const auto ea = a.encoders(), eb = b.encoders();
+  const auto ga = a.gyro(), gb = b.gyro();
+  ASSERT_EQ(ea.size(), eb.size());
+  for (size_t i = 0; i < ea.size(); ++i) ASSERT_EQ(ea[i].left_count, eb[i].left_count);
+  ASSERT_EQ(ga.size(), gb.size());
+  for (size_t i = 0; i < ga.size(); ++i) ASSERT_EQ(ga[i].delta_angle_rad, gb[i].delta_angle_rad);
+  const auto ta = a.truth(), tb = b.truth();
+  ASSERT_EQ(ta.size(), tb.size());
+  EXPECT_EQ(tb.front().markers.size(), n);  // the extra markers are not in GROUND_TRUTH
+}
+
+TEST(SimLaps, LapsDriveTheClosedPathRoundAgain) {
+  ScenarioConfig one = namedScenario("rectangle_cw"), three = one;
+  three.laps = 3;
+  const Scenario a(one, 1, 0), b(three, 1, 0);
+  const auto tb = b.truth();
+  const double L = b.path().length();
+  EXPECT_NEAR(tb.back().distance_m, 3 * L, 1e-3);
+  EXPECT_NEAR(tb.back().x_m, 0.0, 1e-3);
+  EXPECT_NEAR(tb.back().y_m, 0.0, 1e-3);
+  EXPECT_NEAR(tb.back().yaw_rad, -6 * kPi, 1e-6);
+  // Each lap after the first takes about as long as the first one's moving part (about 100 s on this loop).
+  const double lap_s = a.duration_s() - one.motion.still_start_s - one.motion.still_end_s;
+  EXPECT_NEAR(b.duration_s() - a.duration_s(), 2 * lap_s, 0.02 * lap_s);
+  // Half-way round the second lap the cart is where it was half-way round the first.
+  const auto ta = a.truth();
+  auto at = [](const std::vector<TruthSample>& v, double s) {
+    for (const auto& t : v)
+      if (t.distance_m >= s) return t;
+    return v.back();
+  };
+  const TruthSample p1 = at(ta, 0.5 * L), p2 = at(tb, 1.5 * L);
+  EXPECT_NEAR(p1.x_m, p2.x_m, 0.01);
+  EXPECT_NEAR(p1.y_m, p2.y_m, 0.01);
+  EXPECT_NEAR(p1.yaw_rad - 2 * kPi, p2.yaw_rad, 1e-3);  // clockwise: one more turn right
+  ScenarioConfig straight = namedScenario("straight_20m");
+  straight.laps = 2;
+  EXPECT_THROW(Scenario(straight, 1, 0), std::invalid_argument);
+}

@@ -26,4 +26,11 @@ struct SimEvent {
 std::vector<SimEvent> simEvents(const sim::Scenario& sc, unsigned sensors, double speed_factor,
                                 const std::function<void(double fraction)>& on_progress = {});
 
+/// The same messages in the same order, one at a time, each made as it is due (a merge of the sensors' streams,
+/// sim::Scenario::*Stream): memory stays flat however long the session (mocart-simlog's hour). The event passed to
+/// `sink` is reused after it returns. on_progress as above (the simulated time done over the duration).
+void forEachSimEvent(const sim::Scenario& sc, unsigned sensors, double speed_factor,
+                     const std::function<void(const SimEvent& event)>& sink,
+                     const std::function<void(double fraction)>& on_progress = {});
+
 }  // namespace mocart

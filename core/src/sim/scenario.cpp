@@ -12,7 +12,15 @@ namespace mocart::sim {
 namespace {
 // Random streams: one per sensor, so each driver can generate its own alone. The scene's markers (sim.scene) have
 // their own, so a scene leaves every draw of the subject's markers as it was.
-enum : uint64_t { kStreamEncoders = 1, kStreamGyro = 2, kStreamMocap = 3, kStreamScene = 4, kStreamGait = 10 };
+// The extra body markers (sim.mocap.extra_markers) have theirs too, drawn after the scene's.
+enum : uint64_t {
+  kStreamEncoders = 1,
+  kStreamGyro = 2,
+  kStreamMocap = 3,
+  kStreamScene = 4,
+  kStreamBody = 5,
+  kStreamGait = 10
+};
 constexpr double kContactLead = 0.1;  // the heel lands this many step lengths ahead of the pelvis
 
 double minJerk(double u) { return u * u * u * (10.0 + u * (-15.0 + 6.0 * u)); }
@@ -118,13 +126,38 @@ const std::vector<std::string>& Scenario::markerLabels() {
   return labels;
 }
 
+std::vector<std::string> Scenario::bodyMarkerLabels(int n) {
+  std::vector<std::string> out;
+  const int width = n > 99 ? 3 : 2;
+  for (int j = 1; j <= n; ++j) {
+    std::string num = std::to_string(j);
+    out.push_back("BODY_" + std::string(static_cast<size_t>(std::max(0, width - static_cast<int>(num.size()))), '0') +
+                  num);
+  }
+  return out;
+}
+
 Scenario::Scenario(ScenarioConfig cfg, uint64_t seed, int64_t start_us)
     : cfg_(std::move(cfg)), seed_(seed), start_us_(start_us) {
+  auto checkRate = [](const char* what, double rate, double phase) {
+    if (!(rate > 0) || !std::isfinite(rate))
+      throw std::invalid_argument(std::string(what) + ".rate_hz must be positive and finite");
+    if (!(phase >= 0) || !(phase < 1.0 / rate))
+      throw std::invalid_argument(std::string(what) + ".phase_s must be in [0, 1/rate_hz) = [0, " +
+                                  std::to_string(1.0 / rate) + ") s");
+  };
+  checkRate("sim.encoders", cfg_.encoders.rate_hz, cfg_.encoders.phase_s);
+  checkRate("sim.gyro", cfg_.gyro.rate_hz, cfg_.gyro.phase_s);
+  checkRate("sim.mocap", cfg_.mocap.rate_hz, cfg_.mocap.phase_s);
+  if (cfg_.mocap.extra_markers < 0) throw std::invalid_argument("sim.mocap.extra_markers must be >= 0");
+  if (cfg_.laps < 1) throw std::invalid_argument("sim.laps must be >= 1");
+  body_labels_ = bodyMarkerLabels(cfg_.mocap.extra_markers);
   for (size_t j = 0; j < cfg_.scene.markers.size(); ++j) {
     const std::string& label = cfg_.scene.markers[j].label;
     const auto& subject = markerLabels();
     if (label.empty()) throw std::invalid_argument("scene marker " + std::to_string(j + 1) + " has an empty label");
-    if (std::find(subject.begin(), subject.end(), label) != subject.end()) {
+    if (std::find(subject.begin(), subject.end(), label) != subject.end() ||
+        std::find(body_labels_.begin(), body_labels_.end(), label) != body_labels_.end()) {
       throw std::invalid_argument("scene marker '" + label + "' has a subject marker's label");
     }
     for (size_t i = 0; i < j; ++i) {
@@ -145,6 +178,11 @@ Scenario::Scenario(ScenarioConfig cfg, uint64_t seed, int64_t start_us)
     path_ = Path::straight(1.0);  // never driven: the cart stands still for motion.still_start_s
   else
     throw std::invalid_argument("unknown path kind '" + cfg_.path_kind + "'");
+  if (cfg_.laps > 1 && !path_.closed()) {
+    throw std::invalid_argument("sim.laps " + std::to_string(cfg_.laps) +
+                                " needs a closed path (rectangle or a closed " + "waypoint file); path '" +
+                                cfg_.path_kind + "' is open");
+  }
   planMotion();
 
   // Gait: step k (even: left, odd: right) is placed at arc length place_s_[k] of the subject's path.
@@ -174,7 +212,7 @@ void Scenario::planMotion() {
   const double dt = grid_dt_;
   double t = 0, s = 0, v = 0;
   auto push = [&](double yaw_rate) {
-    const PathPoint p = path_.at(s);
+    const PathPoint p = pathAt(s);
     grid_.push_back({t, s, v, p.x_m, p.y_m, p.yaw_rad, yaw_rate});
   };
   auto hold = [&](double seconds) {
@@ -187,7 +225,7 @@ void Scenario::planMotion() {
   push(0.0);
   hold(m.still_start_s);
   if (cfg_.path_kind == "still") return;
-  std::vector<double> targets{path_.length()};
+  std::vector<double> targets{cfg_.laps > 1 ? cfg_.laps * path_.length() : path_.length()};
   targets.insert(targets.end(), m.extra_targets_m.begin(), m.extra_targets_m.end());
   for (size_t leg = 0; leg < targets.size(); ++leg) {
     const double target = targets[leg];
@@ -198,16 +236,16 @@ void Scenario::planMotion() {
       double vmax = m.cruise_speed_mps * (1.0 + m.speed_ripple * std::sin(2 * kPi * s / cfg_.gait.step_length_m));
       const double brake = (v * v - m.turn_speed_mps * m.turn_speed_mps) / (2 * m.accel_mps2);
       const double look = std::max(0.0, brake) + 0.5;
-      if (path_.maxAbsCurvature(s, s + dir * look) > 0.0) vmax = std::min(vmax, m.turn_speed_mps);
+      if (maxAbsCurvature(s, s + dir * look) > 0.0) vmax = std::min(vmax, m.turn_speed_mps);
       const double vstop = std::max(0.02, std::sqrt(2 * m.accel_mps2 * remaining));
       const double vdes = dir * std::min(vmax, vstop);
       v += std::clamp(vdes - v, -m.accel_mps2 * dt, m.accel_mps2 * dt);
       double ds = v * dt;
       if (dir * ds > remaining) ds = dir * remaining;
-      const double yaw0 = path_.at(s).yaw_rad;
+      const double yaw0 = pathAt(s).yaw_rad;
       s += ds;
       t += dt;
-      push((path_.at(s).yaw_rad - yaw0) / dt);
+      push((pathAt(s).yaw_rad - yaw0) / dt);
     }
     v = 0.0;
     grid_.back().v = 0.0;
@@ -216,6 +254,31 @@ void Scenario::planMotion() {
 }
 
 double Scenario::duration_s() const { return grid_.back().t; }
+
+PathPoint Scenario::pathAt(double s) const {
+  if (cfg_.laps <= 1) return path_.at(s);
+  const double L = path_.length();
+  const double lap = std::clamp(std::floor(s / L), 0.0, static_cast<double>(cfg_.laps - 1));
+  PathPoint p = path_.at(s - lap * L);
+  p.yaw_rad += lap * (path_.at(L).yaw_rad - path_.at(0.0).yaw_rad);
+  return p;
+}
+
+double Scenario::maxAbsCurvature(double s0, double s1) const {
+  if (cfg_.laps <= 1) return path_.maxAbsCurvature(s0, s1);
+  if (s1 < s0) std::swap(s0, s1);
+  const double L = path_.length();
+  int lap = static_cast<int>(std::clamp(std::floor(s0 / L), 0.0, static_cast<double>(cfg_.laps - 1)));
+  double out = 0.0, a = s0;
+  for (;;) {
+    const double end = lap < cfg_.laps - 1 ? (lap + 1) * L : s1;
+    const double b = std::min(s1, end);
+    out = std::max(out, path_.maxAbsCurvature(a - lap * L, b - lap * L));
+    if (b >= s1) return out;
+    a = b;
+    ++lap;
+  }
+}
 
 Scenario::State Scenario::stateAt(double t) const {
   if (t <= 0) return grid_.front();
@@ -238,7 +301,7 @@ std::vector<Eigen::Vector3d> Scenario::markersWorld(double t, int8_t* stance) co
   auto b_of = [&](size_t k) { return a_of(k + 2) - g.swing_steps * L; };
   // Foot reference pose (world x, y, z lift, yaw) at arc position q with lateral side (+1 left, -1 right).
   auto footAt = [&](double q, double side) {
-    const PathPoint pp = path_.at(q);
+    const PathPoint pp = pathAt(q);
     const double off = 0.5 * g.step_width_m * side;
     return Eigen::Vector4d(pp.x_m - off * std::sin(pp.yaw_rad), pp.y_m + off * std::cos(pp.yaw_rad), 0.0, pp.yaw_rad);
   };
@@ -247,8 +310,18 @@ std::vector<Eigen::Vector3d> Scenario::markersWorld(double t, int8_t* stance) co
   for (int side_i = 0; side_i < 2; ++side_i) {
     const double side = side_i == 0 ? 1.0 : -1.0;
     // The latest step of this foot whose contact the pelvis has passed.
+    // (a_of is nondecreasing along each foot's steps: a binary search, for hour-long sessions' thousands of steps)
     size_t k = static_cast<size_t>(side_i);
-    while (k + 2 < place_s_.size() && a_of(k + 2) <= p) k += 2;
+    size_t hi = place_s_.size() > k ? (place_s_.size() - 1 - k) / 2 : 0;  // the last step index of this foot, in 2s
+    size_t lo = 0;
+    while (lo < hi) {
+      const size_t mid = lo + (hi - lo + 1) / 2;
+      if (a_of(k + 2 * mid) <= p)
+        lo = mid;
+      else
+        hi = mid - 1;
+    }
+    k += 2 * lo;
     Eigen::Vector4d foot;
     double vib = 0.0;
     if (p <= b_of(k)) {
@@ -274,7 +347,7 @@ std::vector<Eigen::Vector3d> Scenario::markersWorld(double t, int8_t* stance) co
                        m.z() + foot(2) + 0.5 * std::abs(vib));
     }
   }
-  const PathPoint pel = path_.at(p);
+  const PathPoint pel = pathAt(p);
   out.emplace_back(pel.x_m, pel.y_m, g.pelvis_height_m + 0.02 * std::cos(2 * kPi * p / L));
   if (stance) *stance = stance_bits;
   return out;
@@ -286,7 +359,7 @@ std::vector<TrueFootfall> Scenario::footfalls() const {
   // The same contact and lift-off arc positions as markersWorld (a_of, b_of).
   auto a_of = [&](size_t k) { return place_s_[k] - kContactLead * L; };
   auto heelAt = [&](double q, double side) {
-    const PathPoint pp = path_.at(q);
+    const PathPoint pp = pathAt(q);
     const double off = 0.5 * g.step_width_m * side;
     const double c = std::cos(pp.yaw_rad), s = std::sin(pp.yaw_rad);
     const double x = pp.x_m - off * s, y = pp.y_m + off * c;
@@ -317,172 +390,276 @@ std::vector<TrueFootfall> Scenario::footfalls() const {
   return out;
 }
 
-std::vector<EncoderSample> Scenario::encoders() const {
-  const EncoderModel& e = cfg_.encoders;
-  Rng rng(seed_, kStreamEncoders);
-  const double dl_true = cfg_.nominal.left_diameter_m * (1.0 + e.left_diameter_error);
-  const double dr_true = cfg_.nominal.right_diameter_m * (1.0 + e.right_diameter_error);
-  const double b_true = cfg_.nominal.separation_m * (1.0 + e.separation_error);
-  const double cpr = cfg_.nominal.counts_per_rev;
-  double ang_l = 0, ang_r = 0;  // wheel rotation, rad
-  double slip = rng.normal(0.0, e.turn_slip_sd);
-  std::vector<EncoderSample> out;
-  int64_t k = 0;
-  double next_t = 0.0;
-  for (size_t i = 0; i < grid_.size(); ++i) {
-    if (i > 0) {
-      const double ds = grid_[i].s - grid_[i - 1].s;
-      const double dyaw = grid_[i].yaw - grid_[i - 1].yaw;
-      if (dyaw != 0.0) {
-        // Scrubbing in turns: a fractional heading error that wanders with the angle turned.
-        const double rho = std::exp(-std::abs(dyaw) / e.turn_slip_corr_rad);
-        slip = rho * slip + std::sqrt(1 - rho * rho) * rng.normal(0.0, e.turn_slip_sd);
-      }
-      if (ds != 0.0) {
-        const double dyaw_eff = dyaw * (1.0 + slip);
-        const double noise = e.roll_noise_m_per_sqrt_m * std::sqrt(std::abs(ds));
-        const double d_left = ds - 0.5 * b_true * dyaw_eff + noise * rng.normal();
-        const double d_right = ds + 0.5 * b_true * dyaw_eff + noise * rng.normal();
-        ang_l += d_left / (0.5 * dl_true);
-        ang_r += d_right / (0.5 * dr_true);
+Scenario::EncoderStream::EncoderStream(const Scenario& sc)
+    : sc_(sc), rng_(sc.seed_, kStreamEncoders), next_t_(sc.cfg_.encoders.phase_s + sc.tickTime(0, 1.0)) {
+  const EncoderModel& e = sc_.cfg_.encoders;
+  dl_true_ = sc_.cfg_.nominal.left_diameter_m * (1.0 + e.left_diameter_error);
+  dr_true_ = sc_.cfg_.nominal.right_diameter_m * (1.0 + e.right_diameter_error);
+  b_true_ = sc_.cfg_.nominal.separation_m * (1.0 + e.separation_error);
+  cpr_ = sc_.cfg_.nominal.counts_per_rev;
+  slip_ = rng_.normal(0.0, e.turn_slip_sd);
+}
+
+bool Scenario::EncoderStream::next(EncoderSample& out) {
+  const EncoderModel& e = sc_.cfg_.encoders;
+  const std::vector<State>& grid = sc_.grid_;
+  while (i_ < grid.size()) {
+    if (!grid_done_) {
+      grid_done_ = true;
+      prev_l_ = ang_l_;
+      prev_r_ = ang_r_;
+      if (i_ > 0) {
+        const double ds = grid[i_].s - grid[i_ - 1].s;
+        const double dyaw = grid[i_].yaw - grid[i_ - 1].yaw;
+        if (dyaw != 0.0) {
+          // Scrubbing in turns: a fractional heading error that wanders with the angle turned.
+          const double rho = std::exp(-std::abs(dyaw) / e.turn_slip_corr_rad);
+          slip_ = rho * slip_ + std::sqrt(1 - rho * rho) * rng_.normal(0.0, e.turn_slip_sd);
+        }
+        if (ds != 0.0) {
+          const double dyaw_eff = dyaw * (1.0 + slip_);
+          const double noise = e.roll_noise_m_per_sqrt_m * std::sqrt(std::abs(ds));
+          const double d_left = ds - 0.5 * b_true_ * dyaw_eff + noise * rng_.normal();
+          const double d_right = ds + 0.5 * b_true_ * dyaw_eff + noise * rng_.normal();
+          ang_l_ += d_left / (0.5 * dl_true_);
+          ang_r_ += d_right / (0.5 * dr_true_);
+        }
       }
     }
-    if (grid_[i].t + 1e-9 >= next_t) {
-      EncoderSample s;
-      s.time_us = toUs(next_t);
-      s.seq = k;
-      s.left_count = static_cast<int64_t>(std::floor(ang_l / (2 * kPi) * cpr));
-      s.right_count = static_cast<int64_t>(std::floor(ang_r / (2 * kPi) * cpr));
-      out.push_back(s);
-      ++k;
-      next_t = tickTime(k, e.rate_hz);
+    if (grid[i_].t + 1e-9 >= next_t_) {
+      // The latch's true instant: on a grid point (within 1 ns), or between the previous grid point and this one.
+      double al = ang_l_, ar = ang_r_;
+      if (i_ > 0 && grid[i_].t - next_t_ > 1e-9) {
+        const double u = (next_t_ - grid[i_ - 1].t) / (grid[i_].t - grid[i_ - 1].t);
+        al = prev_l_ + u * (ang_l_ - prev_l_);
+        ar = prev_r_ + u * (ang_r_ - prev_r_);
+      }
+      out = EncoderSample{};
+      out.time_us = sc_.toUs(next_t_);
+      out.seq = k_;
+      out.left_count = static_cast<int64_t>(std::floor(al / (2 * kPi) * cpr_));
+      out.right_count = static_cast<int64_t>(std::floor(ar / (2 * kPi) * cpr_));
+      ++k_;
+      next_t_ = e.phase_s + sc_.tickTime(k_, e.rate_hz);
+      return true;
     }
+    ++i_;
+    grid_done_ = false;
   }
+  return false;
+}
+
+std::vector<EncoderSample> Scenario::encoders() const {
+  std::vector<EncoderSample> out;
+  EncoderStream st(*this);
+  EncoderSample s;
+  while (st.next(s)) out.push_back(s);
   return out;
+}
+
+Scenario::GyroStream::GyroStream(const Scenario& sc) : sc_(sc), rng_(sc.seed_, kStreamGyro) {
+  b0_ = rng_.normal(sc_.cfg_.gyro.bias_radps, sc_.cfg_.gyro.bias_sd_radps);
+}
+
+bool Scenario::GyroStream::next(GyroSample& out) {
+  const GyroModel& m = sc_.cfg_.gyro;
+  const double t1 = m.phase_s + sc_.tickTime(k_, m.rate_hz);
+  if (!(t1 <= sc_.duration_s() + 1e-9)) return false;
+  const double t0 = m.phase_s + sc_.tickTime(k_ - 1, m.rate_hz);
+  const double dt = t1 - t0;
+  const double dyaw = sc_.stateAt(t1).yaw - sc_.stateAt(t0).yaw;
+  const double temp = m.temperature_start_c + m.temperature_rise_c * (1.0 - std::exp(-t1 / m.temperature_tau_s));
+  walk_ += m.bias_walk_radps_per_sqrt_s * std::sqrt(dt) * rng_.normal();
+  const double bias = b0_ + walk_ + m.bias_temp_coeff_radps_per_c * (temp - m.temperature_start_c);
+  const double delta =
+      (1.0 + m.scale_error) * dyaw + bias * dt + m.angle_random_walk_rad_per_sqrt_s * std::sqrt(dt) * rng_.normal();
+  out = GyroSample{};
+  out.time_us = sc_.toUs(t1);
+  out.seq = k_ - 1;
+  out.delta_angle_rad = delta;
+  out.yaw_rate_radps = delta / dt;
+  out.dt_s = dt;
+  out.valid = true;
+  out.temperature_c = temp;
+  ++k_;
+  return true;
 }
 
 std::vector<GyroSample> Scenario::gyro() const {
-  const GyroModel& m = cfg_.gyro;
-  Rng rng(seed_, kStreamGyro);
-  const double b0 = rng.normal(m.bias_radps, m.bias_sd_radps);
-  double walk = 0.0;
   std::vector<GyroSample> out;
-  const double dur = duration_s();
-  for (int64_t k = 1; tickTime(k, m.rate_hz) <= dur + 1e-9; ++k) {
-    const double t0 = tickTime(k - 1, m.rate_hz), t1 = tickTime(k, m.rate_hz);
-    const double dt = t1 - t0;
-    const double dyaw = stateAt(t1).yaw - stateAt(t0).yaw;
-    const double temp = m.temperature_start_c + m.temperature_rise_c * (1.0 - std::exp(-t1 / m.temperature_tau_s));
-    walk += m.bias_walk_radps_per_sqrt_s * std::sqrt(dt) * rng.normal();
-    const double bias = b0 + walk + m.bias_temp_coeff_radps_per_c * (temp - m.temperature_start_c);
-    const double delta =
-        (1.0 + m.scale_error) * dyaw + bias * dt + m.angle_random_walk_rad_per_sqrt_s * std::sqrt(dt) * rng.normal();
-    GyroSample s;
-    s.time_us = toUs(t1);
-    s.seq = k - 1;
-    s.delta_angle_rad = delta;
-    s.yaw_rate_radps = delta / dt;
-    s.dt_s = dt;
-    s.valid = true;
-    s.temperature_c = temp;
-    out.push_back(s);
-  }
+  GyroStream st(*this);
+  GyroSample s;
+  while (st.next(s)) out.push_back(s);
   return out;
 }
 
-std::vector<MocapFrame> Scenario::mocap() const {
-  const MocapModel& m = cfg_.mocap;
-  Rng rng(seed_, kStreamMocap);
+void Scenario::bodyMarkersWorld(const std::vector<Eigen::Vector3d>& subject, double pelvis_yaw,
+                                std::vector<Eigen::Vector3d>& out) const {
+  // A plausible full-body set from the segments the model has: a third on the trunk (rigid with the pelvis, 5 to
+  // 70 cm above it, round an ellipse 24 x 34 cm), a third on each leg (on the line from the hip to the ankle, 15 to
+  // 85 % of the way down, 6 cm off it). Golden-ratio spacing spreads them without coinciding.
+  const int n = cfg_.mocap.extra_markers;
+  out.resize(static_cast<size_t>(n));
+  const Eigen::Vector3d fwd(std::cos(pelvis_yaw), std::sin(pelvis_yaw), 0.0);
+  const Eigen::Vector3d left(-std::sin(pelvis_yaw), std::cos(pelvis_yaw), 0.0);
+  const Eigen::Vector3d up(0.0, 0.0, 1.0);
+  const Eigen::Vector3d& pelvis = subject[6];
+  const Eigen::Vector3d ankle[2] = {0.5 * (subject[0] + subject[1]), 0.5 * (subject[3] + subject[4])};
+  for (int j = 0; j < n; ++j) {
+    const int seg = j % 3, r = j / 3;
+    const double a = 2.399963 * r;
+    auto frac = [](double x) { return x - std::floor(x); };
+    if (seg == 0) {
+      const double h = 0.05 + 0.65 * frac(0.618034 * r + 0.1);
+      out[static_cast<size_t>(j)] = pelvis + 0.12 * std::cos(a) * fwd + 0.17 * std::sin(a) * left + h * up;
+    } else {
+      const double side = seg == 1 ? 1.0 : -1.0;
+      const Eigen::Vector3d hip = pelvis + side * 0.09 * left - 0.08 * up;
+      const double f = 0.15 + 0.7 * frac(0.618034 * r + 0.35);
+      const double b = a + (seg == 1 ? 0.0 : kPi);
+      out[static_cast<size_t>(j)] =
+          hip + f * (ankle[seg - 1] - hip) + 0.06 * std::cos(b) * fwd + 0.06 * std::sin(b) * side * left;
+    }
+  }
+}
+
+Scenario::MocapStream::MocapStream(const Scenario& sc)
+    : sc_(sc),
+      rng_(sc.seed_, kStreamMocap),
+      scene_rng_(sc.seed_, kStreamScene),
+      body_rng_(sc.seed_, kStreamBody),
+      marker_lost_(markerLabels().size(), false),
+      scene_lost_(sc.cfg_.scene.markers.size(), false),
+      body_lost_(sc.body_labels_.size(), false) {
+  const MocapModel& m = sc_.cfg_.mocap;
+  dt_ = 1.0 / m.rate_hz;
+  a_ = std::exp(-dt_ / m.vibration_corr_s);
+}
+
+bool Scenario::MocapStream::next(MocapFrame& fr) {
+  const MocapModel& m = sc_.cfg_.mocap;
+  const double t = m.phase_s + sc_.tickTime(k_, m.rate_hz);
+  if (!(t <= sc_.duration_s() + 1e-9)) return false;
   const auto& labels = markerLabels();
   const size_t n = labels.size();
-  const std::vector<FixedMarker>& scene = cfg_.scene.markers;
-  Rng scene_rng(seed_, kStreamScene);  // the scene's own draws, after the subject's in every frame
-  std::vector<bool> scene_lost(scene.size(), false);
-  Eigen::Vector3d vib = Eigen::Vector3d::Zero();
-  std::vector<bool> marker_lost(n, false);
-  bool foot_hidden[2] = {false, false};
-  std::vector<MocapFrame> out;
-  const double dt = 1.0 / m.rate_hz;
-  const double a = std::exp(-dt / m.vibration_corr_s);
-  const double dur = duration_s();
-  for (int64_t k = 0; tickTime(k, m.rate_hz) <= dur + 1e-9; ++k) {
-    const double t = tickTime(k, m.rate_hz);
-    const State st = stateAt(t);
-    const std::vector<Eigen::Vector3d> world = markersWorld(t, nullptr);
-    for (int i = 0; i < 3; ++i) vib(i) = a * vib(i) + std::sqrt(1 - a * a) * rng.normal();
-    const double amp = m.vibration_sd_m * std::min(1.0, std::abs(st.v) / m.vibration_ref_speed_mps);
-    for (int f = 0; f < 2; ++f) {
-      const double u = rng.uniform();
-      foot_hidden[f] = foot_hidden[f] ? u >= dt / m.foot_occlusion_mean_s : u < m.foot_occlusion_per_s * dt;
-    }
-    MocapFrame fr;
-    fr.time_us = toUs(t);
-    fr.seq = k;
-    fr.frame_number = k + 1;
-    fr.markers.resize(n + scene.size());
-    for (size_t i = 0; i < n; ++i) {
-      const double u = rng.uniform();
-      marker_lost[i] = marker_lost[i] ? u >= dt / m.marker_dropout_mean_s : u < m.marker_dropout_per_s * dt;
-      Eigen::Vector3d noise(rng.normal(), rng.normal(), rng.normal());
-      const double resid = m.residual_m * (1.0 + 0.3 * std::abs(rng.normal()));
-      Marker& mk = fr.markers[i];
-      mk.label = labels[i];
-      mk.id = static_cast<int32_t>(i);
-      const bool hidden = marker_lost[i] || (i < 3 && foot_hidden[0]) || (i >= 3 && i < 6 && foot_hidden[1]);
-      mk.visible = !hidden;
-      if (mk.visible) {
-        mk.p_m = worldToCart(st.x, st.y, st.yaw, world[i]) + amp * vib + m.still_noise_m * noise;
-        mk.residual_m = resid;
-      }
-    }
-    // The scene: seen when inside the cameras' view and not in a dropout; the cameras' shake is the same as above.
-    for (size_t j = 0; j < scene.size(); ++j) {
-      const double u = scene_rng.uniform();
-      scene_lost[j] = scene_lost[j] ? u >= dt / m.marker_dropout_mean_s : u < m.marker_dropout_per_s * dt;
-      Marker& mk = fr.markers[n + j];
-      mk.label = scene[j].label;
-      mk.id = static_cast<int32_t>(n + j);
-      const Eigen::Vector3d p = worldToCart(st.x, st.y, st.yaw, scene[j].world_m);
-      mk.visible = !scene_lost[j] && cfg_.scene.view.contains(p);
-      if (mk.visible) {
-        const Eigen::Vector3d noise(scene_rng.normal(), scene_rng.normal(), scene_rng.normal());
-        mk.p_m = p + amp * vib + m.still_noise_m * noise;
-        mk.residual_m = m.residual_m * (1.0 + 0.3 * std::abs(scene_rng.normal()));
-      }
-    }
-    out.push_back(std::move(fr));
+  const std::vector<FixedMarker>& scene = sc_.cfg_.scene.markers;
+  const double dt = dt_, a = a_;
+  const State st = sc_.stateAt(t);
+  const std::vector<Eigen::Vector3d> world = sc_.markersWorld(t, nullptr);
+  for (int i = 0; i < 3; ++i) vib_(i) = a * vib_(i) + std::sqrt(1 - a * a) * rng_.normal();
+  const double amp = m.vibration_sd_m * std::min(1.0, std::abs(st.v) / m.vibration_ref_speed_mps);
+  for (int f = 0; f < 2; ++f) {
+    const double u = rng_.uniform();
+    foot_hidden_[f] = foot_hidden_[f] ? u >= dt / m.foot_occlusion_mean_s : u < m.foot_occlusion_per_s * dt;
   }
+  fr.time_us = sc_.toUs(t);
+  fr.seq = k_;
+  fr.frame_number = k_ + 1;
+  const size_t nb = sc_.body_labels_.size();
+  fr.markers.resize(n + scene.size() + nb);
+  auto hide = [](Marker& mk) {
+    mk.p_m = Eigen::Vector3d::Constant(kNaN);
+    mk.residual_m = kNaN;
+  };
+  for (size_t i = 0; i < n; ++i) {
+    const double u = rng_.uniform();
+    marker_lost_[i] = marker_lost_[i] ? u >= dt / m.marker_dropout_mean_s : u < m.marker_dropout_per_s * dt;
+    Eigen::Vector3d noise(rng_.normal(), rng_.normal(), rng_.normal());
+    const double resid = m.residual_m * (1.0 + 0.3 * std::abs(rng_.normal()));
+    Marker& mk = fr.markers[i];
+    mk.label = labels[i];
+    mk.id = static_cast<int32_t>(i);
+    const bool hidden = marker_lost_[i] || (i < 3 && foot_hidden_[0]) || (i >= 3 && i < 6 && foot_hidden_[1]);
+    mk.visible = !hidden;
+    if (mk.visible) {
+      mk.p_m = worldToCart(st.x, st.y, st.yaw, world[i]) + amp * vib_ + m.still_noise_m * noise;
+      mk.residual_m = resid;
+    } else {
+      hide(mk);
+    }
+  }
+  // The scene: seen when inside the cameras' view and not in a dropout; the cameras' shake is the same as above.
+  for (size_t j = 0; j < scene.size(); ++j) {
+    const double u = scene_rng_.uniform();
+    scene_lost_[j] = scene_lost_[j] ? u >= dt / m.marker_dropout_mean_s : u < m.marker_dropout_per_s * dt;
+    Marker& mk = fr.markers[n + j];
+    mk.label = scene[j].label;
+    mk.id = static_cast<int32_t>(n + j);
+    const Eigen::Vector3d p = worldToCart(st.x, st.y, st.yaw, scene[j].world_m);
+    mk.visible = !scene_lost_[j] && sc_.cfg_.scene.view.contains(p);
+    if (mk.visible) {
+      const Eigen::Vector3d noise(scene_rng_.normal(), scene_rng_.normal(), scene_rng_.normal());
+      mk.p_m = p + amp * vib_ + m.still_noise_m * noise;
+      mk.residual_m = m.residual_m * (1.0 + 0.3 * std::abs(scene_rng_.normal()));
+    } else {
+      hide(mk);
+    }
+  }
+  // The extra body markers: single-marker dropouts like the subject's, the same shake, their own draws.
+  if (nb > 0) {
+    sc_.bodyMarkersWorld(world, sc_.pathAt(st.s + sc_.cfg_.gait.lead_m).yaw_rad, body_);
+    for (size_t j = 0; j < nb; ++j) {
+      const double u = body_rng_.uniform();
+      body_lost_[j] = body_lost_[j] ? u >= dt / m.marker_dropout_mean_s : u < m.marker_dropout_per_s * dt;
+      Marker& mk = fr.markers[n + scene.size() + j];
+      mk.label = sc_.body_labels_[j];
+      mk.id = static_cast<int32_t>(n + scene.size() + j);
+      mk.visible = !body_lost_[j];
+      if (mk.visible) {
+        const Eigen::Vector3d noise(body_rng_.normal(), body_rng_.normal(), body_rng_.normal());
+        mk.p_m = worldToCart(st.x, st.y, st.yaw, body_[j]) + amp * vib_ + m.still_noise_m * noise;
+        mk.residual_m = m.residual_m * (1.0 + 0.3 * std::abs(body_rng_.normal()));
+      } else {
+        hide(mk);
+      }
+    }
+  }
+  ++k_;
+  return true;
+}
+
+std::vector<MocapFrame> Scenario::mocap() const {
+  std::vector<MocapFrame> out;
+  MocapStream st(*this);
+  MocapFrame fr;
+  while (st.next(fr)) out.push_back(fr);
   return out;
+}
+
+bool Scenario::TruthStream::next(TruthSample& s) {
+  const double rate = sc_.cfg_.truth_rate_hz;
+  const double t = sc_.tickTime(k_, rate);
+  if (!(t <= sc_.duration_s() + 1e-9)) return false;
+  const auto& labels = markerLabels();
+  const State st = sc_.stateAt(t);
+  s.time_us = sc_.toUs(t);
+  s.seq = k_;
+  s.x_m = st.x;
+  s.y_m = st.y;
+  s.yaw_rad = st.yaw;
+  s.speed_mps = st.v;
+  s.yaw_rate_radps = st.yaw_rate;
+  s.distance_m = st.s;
+  s.stance = 0;
+  const auto world = sc_.markersWorld(t, &s.stance);
+  s.markers.resize(world.size());
+  for (size_t i = 0; i < world.size(); ++i) {
+    Marker& mk = s.markers[i];
+    mk.label = labels[i];
+    mk.id = static_cast<int32_t>(i);
+    mk.p_m = world[i];
+    mk.visible = true;
+    mk.residual_m = 0.0;
+  }
+  ++k_;
+  return true;
 }
 
 std::vector<TruthSample> Scenario::truth() const {
   std::vector<TruthSample> out;
-  const auto& labels = markerLabels();
-  const double dur = duration_s();
-  for (int64_t k = 0; tickTime(k, cfg_.truth_rate_hz) <= dur + 1e-9; ++k) {
-    const double t = tickTime(k, cfg_.truth_rate_hz);
-    const State st = stateAt(t);
-    TruthSample s;
-    s.time_us = toUs(t);
-    s.seq = k;
-    s.x_m = st.x;
-    s.y_m = st.y;
-    s.yaw_rad = st.yaw;
-    s.speed_mps = st.v;
-    s.yaw_rate_radps = st.yaw_rate;
-    s.distance_m = st.s;
-    const auto world = markersWorld(t, &s.stance);
-    for (size_t i = 0; i < world.size(); ++i) {
-      Marker mk;
-      mk.label = labels[i];
-      mk.id = static_cast<int32_t>(i);
-      mk.p_m = world[i];
-      mk.visible = true;
-      mk.residual_m = 0.0;
-      s.markers.push_back(mk);
-    }
-    out.push_back(std::move(s));
-  }
+  TruthStream st(*this);
+  TruthSample s;
+  while (st.next(s)) out.push_back(s);
   return out;
 }
 

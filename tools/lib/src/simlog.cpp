@@ -46,23 +46,22 @@ Written describe(const Request& r, const SessionConfig& session) { return summar
 Written write(const Request& r, const SessionConfig& session, const std::string& out,
               const std::function<void(double done_s, double total_s)>& on_progress) {
   const sim::Scenario sc = scenarioOf(r, session);
-  // Progress in simulated seconds' worth of work: the simulation and its messages (most of it), then the writing.
-  constexpr double kSimShare = 0.9;
+  // Streamed: each message is made and written as it is due (memory flat for an hour-long session); progress in
+  // simulated seconds.
   const double total_s = sc.duration_s();
   std::function<void(double)> sim_progress;
-  if (on_progress) sim_progress = [&](double f) { on_progress(kSimShare * f * total_s, total_s); };
-  const auto events = simEvents(sc, kSimAll, 1.0, sim_progress);
+  if (on_progress) sim_progress = [&](double f) { on_progress(f * total_s, total_s); };
   LogWriter w(out);
-  for (size_t i = 0; i < events.size(); ++i) {
-    const auto& e = events[i];
-    w.write(e.utime, e.channel, e.bytes);
-    if (on_progress && (i % 1024 == 0 || i + 1 == events.size()))
-      on_progress(
-          (kSimShare + (1 - kSimShare) * static_cast<double>(i + 1) / static_cast<double>(events.size())) * total_s,
-          total_s);
-  }
+  size_t events = 0;
+  forEachSimEvent(
+      sc, kSimAll, 1.0,
+      [&](const SimEvent& e) {
+        w.write(e.utime, e.channel, e.bytes);
+        ++events;
+      },
+      sim_progress);
   w.close();
-  return summaryOf(sc, events.size());
+  return summaryOf(sc, events);
 }
 
 }  // namespace mocart::tools::simlog

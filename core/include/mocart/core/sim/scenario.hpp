@@ -9,6 +9,7 @@
 #include "mocart/core/odometry.hpp"
 #include "mocart/core/samples.hpp"
 #include "mocart/core/sim/path.hpp"
+#include "mocart/core/sim/rng.hpp"
 
 #include <cstdint>
 #include <string>
@@ -49,7 +50,10 @@ struct GaitConfig {
 
 /// Wheel encoders: systematic geometry errors (the true cart differs from its nominal geometry) and random slip.
 struct EncoderModel {
-  double rate_hz = 100.0;                   ///< latch rate, Hz
+  double rate_hz = 100.0;  ///< latch rate, Hz
+  /// The first latch's instant after the session start, s (0 <= phase_s < 1/rate_hz): latches at phase + k/rate,
+  /// each the wheels' angles at that exact instant (interpolated within the 1 ms simulation grid).
+  double phase_s = 0.0;
   double left_diameter_error = -0.0015;     ///< true/nominal - 1, left wheel
   double right_diameter_error = -0.0005;    ///< true/nominal - 1, right wheel
   double separation_error = 0.005;          ///< true/nominal - 1, effective wheel separation
@@ -60,7 +64,10 @@ struct EncoderModel {
 
 /// Yaw gyro: fiber-optic-like errors.
 struct GyroModel {
-  double rate_hz = 100.0;                            ///< output rate, Hz
+  double rate_hz = 100.0;  ///< output rate, Hz
+  /// Offset of the output instants, s (0 <= phase_s < 1/rate_hz): sample k (k >= 1) at phase + k/rate, integrating
+  /// the period before it.
+  double phase_s = 0.0;
   double bias_radps = 0.0005;                        ///< turn-on bias, rad/s (about 100 deg/h)
   double bias_sd_radps = 0.0002;                     ///< session-to-session s.d. of the turn-on bias, rad/s
   double bias_walk_radps_per_sqrt_s = 2.5e-5;        ///< bias random walk, rad/s/sqrt(s)
@@ -74,7 +81,12 @@ struct GyroModel {
 
 /// Motion capture: noise, cart vibration, occlusion.
 struct MocapModel {
-  double rate_hz = 100.0;                 ///< frame rate, Hz
+  double rate_hz = 100.0;  ///< frame rate, Hz
+  double phase_s = 0.0;    ///< the first frame's instant after the session start, s (0 <= phase_s < 1/rate_hz)
+  /// More markers on the subject's body (trunk, thighs, shanks: bodyMarkerLabels()), after the scene's in every
+  /// frame; their noise and dropouts come from their own random stream, so every other marker stays as it was.
+  /// Not in GROUND_TRUTH.
+  int extra_markers = 0;
   double still_noise_m = 0.024e-3;        ///< per-marker noise with the cart still, m (paper)
   double vibration_sd_m = 2.27e-3;        ///< cart vibration seen on every marker while moving, m s.d. (paper)
   double vibration_ref_speed_mps = 1.25;  ///< vibration scales with speed up to this, m/s
@@ -113,6 +125,9 @@ struct ScenarioConfig {
   /// of the geometry the estimator is given (EstimatorConfig::wheels, `cart:`), so a calibration can be checked.
   WheelGeometry nominal;
   double truth_rate_hz = 100.0;  ///< ground-truth publication rate, Hz
+  /// Laps of a closed path (rectangle, closed file path): the cart drives round this many times before stopping
+  /// (about 100 s a lap on the default rectangle: 36 laps make an hour). 1 for an open path.
+  int laps = 1;
 };
 
 /// A named scenario with protocol defaults: "rectangle_cw", "rectangle_ccw", "straight_<L>m" (e.g. straight_20m),
@@ -161,11 +176,66 @@ class Scenario {
   std::vector<GyroSample> gyro() const;
   std::vector<MocapFrame> mocap() const;
   std::vector<TruthSample> truth() const;
+
+  /// The same samples one at a time, for sessions too long to hold (an hour of 50 markers at 200 Hz): the vectors
+  /// above are these streams collected. Each holds a reference to its Scenario, which must outlive it.
+  class EncoderStream {
+   public:
+    explicit EncoderStream(const Scenario& sc);
+    bool next(EncoderSample& out);  ///< false at the end
+
+   private:
+    const Scenario& sc_;
+    Rng rng_;
+    double dl_true_, dr_true_, b_true_, cpr_;
+    double ang_l_ = 0, ang_r_ = 0, prev_l_ = 0, prev_r_ = 0, slip_;
+    size_t i_ = 0;
+    bool grid_done_ = false;  ///< grid point i_ integrated
+    int64_t k_ = 0;
+    double next_t_;
+  };
+  class GyroStream {
+   public:
+    explicit GyroStream(const Scenario& sc);
+    bool next(GyroSample& out);
+
+   private:
+    const Scenario& sc_;
+    Rng rng_;
+    double b0_, walk_ = 0.0;
+    int64_t k_ = 1;
+  };
+  class MocapStream {
+   public:
+    explicit MocapStream(const Scenario& sc);
+    bool next(MocapFrame& out);  ///< reuses out's markers (no allocation once sized)
+
+   private:
+    const Scenario& sc_;
+    Rng rng_, scene_rng_, body_rng_;
+    std::vector<bool> marker_lost_, scene_lost_, body_lost_;
+    bool foot_hidden_[2] = {false, false};
+    Eigen::Vector3d vib_ = Eigen::Vector3d::Zero();
+    double dt_, a_;
+    int64_t k_ = 0;
+    std::vector<Eigen::Vector3d> body_;
+  };
+  class TruthStream {
+   public:
+    explicit TruthStream(const Scenario& sc) : sc_(sc) {}
+    bool next(TruthSample& out);
+
+   private:
+    const Scenario& sc_;
+    int64_t k_ = 0;
+  };
   /// The subject's footfalls in time order: every step whose contact happens within the session (the two feet
   /// standing at the start have none). For gait metrics' truth (core/gait.hpp).
   std::vector<TrueFootfall> footfalls() const;
   /// Marker labels in stream order.
   static const std::vector<std::string>& markerLabels();
+  /// The labels of the first n extra body markers (MocapModel::extra_markers): BODY_01, BODY_02, ...
+  static std::vector<std::string> bodyMarkerLabels(int n);
 
  private:
   struct State {
@@ -174,6 +244,12 @@ class Scenario {
   void planMotion();
   State stateAt(double t) const;  // interpolated on the grid
   std::vector<Eigen::Vector3d> markersWorld(double t, int8_t* stance) const;
+  /// The extra body markers at t, world frame, from the subject's markers at t (markersWorld).
+  void bodyMarkersWorld(const std::vector<Eigen::Vector3d>& subject, double pelvis_yaw,
+                        std::vector<Eigen::Vector3d>& out) const;
+  /// The path driven `laps` times (the plain path when laps is 1): arc length over all laps, yaw unwrapped.
+  PathPoint pathAt(double s) const;
+  double maxAbsCurvature(double s0, double s1) const;
   double tickTime(int64_t k, double rate) const { return static_cast<double>(k) / rate; }
   int64_t toUs(double t) const { return start_us_ + static_cast<int64_t>(std::llround(t * 1e6)); }
 
@@ -185,6 +261,7 @@ class Scenario {
   std::vector<State> grid_;
   // Gait: placement arc length, slip and contact time for each step k (even left, odd right).
   std::vector<double> place_s_, slip_, contact_t_;
+  std::vector<std::string> body_labels_;  ///< bodyMarkerLabels(mocap.extra_markers)
 };
 
 }  // namespace mocart::sim
