@@ -102,6 +102,7 @@ sim:                               # the simulation (drivers with --sim, mocart-
     counts_per_rev: 4096           # encoder ticks per wheel revolution after quadrature, default 4096
     wheel_separation_m: 0.60       # m between the rear wheels' contact lines, default 0.60
   truth_rate_hz: 100               # Hz of GROUND_TRUTH, default 100
+  laps: 1                          # times round a closed path (rectangle ~100 s a lap: 36 = an hour), default 1
   corner_radius_m: 1.0             # m, rounded corners of rectangles and file paths, default 1.0
   rect_long_m: 36.0                # m, long side of the corridor rectangle, default 36
   rect_short_m: 20.0               # m, short side, default 20
@@ -128,6 +129,7 @@ sim:                               # the simulation (drivers with --sim, mocart-
     swing_steps: 0.8               # step lengths of pelvis travel per swing; stance 2 - this; > 1 runs (flight), default 0.8
   encoders:
     rate_hz: 100                   # Hz latch rate, default 100
+    phase_s: 0                     # s first latch after the start, 0 <= phase < 1/rate_hz, default 0
     left_diameter_error: -0.0015   # true/nominal - 1 of the left wheel, default -0.0015
     right_diameter_error: -0.0005  # true/nominal - 1 of the right wheel, default -0.0005
     separation_error: 0.005        # true/nominal - 1 of the wheel separation, default 0.005
@@ -136,6 +138,7 @@ sim:                               # the simulation (drivers with --sim, mocart-
     roll_noise_m_per_sqrt_m: 0.0008  # m per sqrt(m) of random rolling error per wheel, default 0.0008
   gyro:
     rate_hz: 100                   # Hz, default 100
+    phase_s: 0                     # s offset of the output instants, 0 <= phase < 1/rate_hz, default 0
     bias_radps: 0.0005             # rad/s turn-on bias (~100 deg/h), default 0.0005
     bias_sd_radps: 0.0002          # rad/s session-to-session s.d. of the bias, default 0.0002
     bias_walk_radps_per_sqrt_s: 2.5e-5   # rad/s/sqrt(s) bias random walk, default 2.5e-5
@@ -147,6 +150,8 @@ sim:                               # the simulation (drivers with --sim, mocart-
     bias_temp_coeff_radps_per_c: 5.0e-6  # rad/s per deg C, default 5e-6
   mocap:
     rate_hz: 100                   # Hz frame rate, default 100
+    phase_s: 0                     # s first frame after the start, 0 <= phase < 1/rate_hz, default 0
+    extra_markers: 0               # more markers on the subject's body (BODY_01...), own random stream, default 0
     still_noise_m: 0.024e-3        # m per-marker noise with the cart still (paper: 0.024 mm), default 0.024e-3
     vibration_sd_m: 2.27e-3        # m s.d. of cart vibration while moving (paper: 2.27 mm), default 2.27e-3
     vibration_ref_speed_mps: 1.25  # m/s at which the vibration reaches its s.d., default 1.25
