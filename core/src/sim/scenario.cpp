@@ -366,6 +366,8 @@ std::vector<TrueFootfall> Scenario::footfalls() const {
     return Eigen::Vector2d(x + c * kHeel.x() - s * kHeel.y(), y + s * kHeel.x() + c * kHeel.y());
   };
   std::vector<TrueFootfall> out;
+  std::vector<double> reach(grid_.size());  // the furthest arc length reached up to each grid point
+  for (size_t i = 0; i < grid_.size(); ++i) reach[i] = i == 0 ? grid_[0].s : std::max(reach[i - 1], grid_[i].s);
   for (size_t k = 2; k < place_s_.size(); ++k) {
     if (!std::isfinite(contact_t_[k])) continue;
     TrueFootfall f;
@@ -376,12 +378,11 @@ std::vector<TrueFootfall> Scenario::footfalls() const {
     f.contact_heel_m = heelAt(place_s_[k] - slip_[k], side);
     if (k + 2 < place_s_.size()) {
       const double lift_p = a_of(k + 2) - g.swing_steps * L;  // b_of(k): the swing of the next step starts
-      for (const State& st : grid_) {
-        if (st.s + g.lead_m > lift_p) {
-          f.lift_s = st.t;
-          break;
-        }
-      }
+      // The first grid point whose pelvis passes lift_p: the first whose furthest arc length so far does (a binary
+      // search, for hour-long sessions).
+      const auto it =
+          std::partition_point(reach.begin(), reach.end(), [&](double r) { return !(r + g.lead_m > lift_p); });
+      if (it != reach.end()) f.lift_s = grid_[static_cast<size_t>(it - reach.begin())].t;
     }
     out.push_back(f);
   }
