@@ -1,7 +1,7 @@
 # The realistic benchmark scenario (issue 12): a real cart's sensor rates, phases that are not aligned, and a
 # full-body marker set. Everything else is the built-in defaults (config/session.yaml).
 #   tools/mocart-session --sim rectangle_cw --seed 1 --speed 1 --config config/real_rates.yaml --out /tmp/rr
-# An hour of it (36 laps of the rectangle): config/real_rates_1h.yaml. Encoders at 1000 Hz: set
+# An hour of it (39 laps of the rectangle): config/real_rates_1h.yaml. Encoders at 1000 Hz: set
 # sim.encoders.rate_hz to 1000 (phase_s must then stay below 0.001 s) and, for a real MCU on a UART, a baud of at
 # least 460800 (23-byte frames: 230 kbit/s at 1000 Hz; 115200 carries at most 500 Hz). docs/simulation.md.
 sim:

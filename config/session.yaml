@@ -102,7 +102,7 @@ sim:                               # the simulation (drivers with --sim, mocart-
     counts_per_rev: 4096           # encoder ticks per wheel revolution after quadrature, default 4096
     wheel_separation_m: 0.60       # m between the rear wheels' contact lines, default 0.60
   truth_rate_hz: 100               # Hz of GROUND_TRUTH, default 100
-  laps: 1                          # times round a closed path (rectangle ~100 s a lap: 36 = an hour), default 1
+  laps: 1                          # times round a closed path (rectangle: 93 s a lap, 39 = an hour), default 1
   corner_radius_m: 1.0             # m, rounded corners of rectangles and file paths, default 1.0
   rect_long_m: 36.0                # m, long side of the corridor rectangle, default 36
   rect_short_m: 20.0               # m, short side, default 20

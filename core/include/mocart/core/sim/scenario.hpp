@@ -126,7 +126,7 @@ struct ScenarioConfig {
   WheelGeometry nominal;
   double truth_rate_hz = 100.0;  ///< ground-truth publication rate, Hz
   /// Laps of a closed path (rectangle, closed file path): the cart drives round this many times before stopping
-  /// (about 100 s a lap on the default rectangle: 36 laps make an hour). 1 for an open path.
+  /// (93 s a lap on the default rectangle: 39 laps make an hour). 1 for an open path.
   int laps = 1;
 };
 
