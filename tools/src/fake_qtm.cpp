@@ -9,12 +9,14 @@
 int main(int argc, char** argv) {
   CLI::App app{"mocart-fake-qtm: a fake QTM real-time server on a local TCP port"};
   mocart::tools::FakeQtmOptions o;
-  std::string scenario = "straight_20m", c3d, trc;
+  std::string scenario = "straight_20m", c3d, trc, config;
   uint64_t seed = 1;
   app.add_option("--port", o.port, "TCP port (0 = any free port, printed)");
   app.add_option("--bind", o.bind, "address to listen on (only local addresses: it is a test server)");
   app.add_option("--sim", scenario, "stream a simulated scenario's markers (cart frame)");
   app.add_option("--seed", seed, "simulation seed");
+  app.add_option("--config", config, "session config for --sim (its sim.mocap rate and extra markers, sim.scene)")
+      ->check(CLI::ExistingFile);
   app.add_option("--c3d", c3d, "stream a C3D file")->check(CLI::ExistingFile);
   app.add_option("--trc", trc, "stream a TRC file")->check(CLI::ExistingFile);
   app.add_option("--frames", o.max_frames, "stream at most this many frames per session (0 = all)");
@@ -29,7 +31,7 @@ int main(int argc, char** argv) {
     try {
       src = !c3d.empty()   ? mocart::tools::qtmStreamFromFile(mocart::drivers::readC3d(c3d))
             : !trc.empty() ? mocart::tools::qtmStreamFromFile(mocart::drivers::readTrc(trc))
-                           : mocart::tools::qtmStreamFromScenario(scenario, seed);
+                           : mocart::tools::qtmStreamFromScenario(scenario, seed, config);
     } catch (const mocart::drivers::MarkerFileError& e) {
       throw mocart::InputError(e.what());
     }

@@ -46,14 +46,20 @@ QtmStream qtmStreamFromFile(const drivers::MarkerFile& f) {
   return src;
 }
 
-QtmStream qtmStreamFromScenario(const std::string& scenario, uint64_t seed) {
-  const auto cfg = scenarioFor(scenario, loadSessionConfig(""));
+QtmStream qtmStreamFromScenario(const std::string& scenario, uint64_t seed, const std::string& config) {
+  const auto cfg = scenarioFor(scenario, loadSessionConfig(config));
   sim::Scenario sc(cfg, seed, 0);
   QtmStream src;
   src.labels = sim::Scenario::markerLabels();
   src.rate_hz = cfg.mocap.rate_hz;
   const float nan = std::nanf("");
-  for (const auto& fr : sc.mocap()) {
+  sim::Scenario::MocapStream frames(sc);
+  MocapFrame fr;
+  while (frames.next(fr)) {
+    if (src.frames.empty()) {  // every frame has the same markers: the subject's, the scene's, the extra ones
+      src.labels.clear();
+      for (const auto& m : fr.markers) src.labels.push_back(m.label);
+    }
     std::vector<QtmMarker> ms;
     for (const auto& m : fr.markers) {
       QtmMarker q;

@@ -19,8 +19,9 @@ struct QtmStream {
 };
 /// A marker file's frames (ids from 1, residual -1 where unknown).
 QtmStream qtmStreamFromFile(const drivers::MarkerFile& f);
-/// A simulated scenario's markers in the cart frame (default session configuration).
-QtmStream qtmStreamFromScenario(const std::string& scenario, uint64_t seed);
+/// A simulated scenario's markers in the cart frame, with the session file's `sim` settings (its mocap rate, extra
+/// body markers and scene; "" = the built-in defaults).
+QtmStream qtmStreamFromScenario(const std::string& scenario, uint64_t seed, const std::string& config = "");
 
 /// One client's session.
 class FakeQtmSession {
