@@ -161,7 +161,8 @@ TEST(SimRates, EverySampleIsAtPhasePlusKPeriods) {
   // Whole seconds hold exactly one second's samples of each.
   for (int64_t sec : {0, 10, 60}) {
     const int64_t a = kStart + sec * 1000000, b = a + 1000000;
-    EXPECT_EQ(countIn(g, a, b), 1000) << "gyro, second " << sec;
+    // (the gyro's first sample ends its first period: 999 in the first second)
+    EXPECT_EQ(countIn(g, a, b), sec == 0 ? 999 : 1000) << "gyro, second " << sec;
     EXPECT_EQ(countIn(e, a, b), 100) << "encoders, second " << sec;
     EXPECT_EQ(countIn(m, a, b), 200) << "mocap, second " << sec;
   }
@@ -275,9 +276,11 @@ TEST(SimLaps, LapsDriveTheClosedPathRoundAgain) {
   EXPECT_NEAR(tb.back().x_m, 0.0, 1e-3);
   EXPECT_NEAR(tb.back().y_m, 0.0, 1e-3);
   EXPECT_NEAR(tb.back().yaw_rad, -6 * kPi, 1e-6);
-  // Each lap after the first takes about as long as the first one's moving part (about 100 s on this loop).
+  // Each lap after the first takes as long as the first one's moving part (95 s on this loop) less the time the
+  // first loses starting and stopping (accelerating to cruise speed and back: cruise / accel, 2.1 s).
   const double lap_s = a.duration_s() - one.motion.still_start_s - one.motion.still_end_s;
-  EXPECT_NEAR(b.duration_s() - a.duration_s(), 2 * lap_s, 0.02 * lap_s);
+  const double more_s = lap_s - one.motion.cruise_speed_mps / one.motion.accel_mps2;
+  EXPECT_NEAR(b.duration_s() - a.duration_s(), 2 * more_s, 2 * 0.2);
   // Half-way round the second lap the cart is where it was half-way round the first.
   const auto ta = a.truth();
   auto at = [](const std::vector<TruthSample>& v, double s) {
