@@ -99,7 +99,7 @@ void forEachSimEvent(const sim::Scenario& sc, unsigned sensors, double speed_fac
     }
     sink(ev);
     pull(best);
-    if (on_progress && ++sent % 4096 == 0)
+    if (on_progress && ++sent % 512 == 0)
       on_progress(std::clamp(static_cast<double>(ev.utime - sc.start_us()) / total_us, 0.0, 1.0));
   }
   if (on_progress) on_progress(1.0);
