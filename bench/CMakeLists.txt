@@ -7,3 +7,7 @@ target_link_libraries(mocart_bench PRIVATE mocart_estimator_node benchmark::benc
 # integration tests).
 add_executable(mocart-bench-publisher bench_publisher.cpp)
 target_link_libraries(mocart-bench-publisher PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
+
+# The offline benchmark's pass-through copy through LogReader/LogWriter (bench/offline.sh).
+add_executable(mocart-bench-logcopy bench_logcopy.cpp)
+target_link_libraries(mocart-bench-logcopy PRIVATE mocart_common CLI11::CLI11 mocart_warnings)

@@ -1,7 +1,9 @@
 // Speed of the estimator against the physical limit: how fast a log can be read at all.
 // Run: build/bin/mocart_bench (not part of the test suite; numbers depend on the machine).
+#include "mocart/convert.hpp"
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/sim/scenario.hpp"
+#include "mocart/core/smoothed_markers.hpp"
 #include "mocart/estimator_node.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/sim_events.hpp"
@@ -42,25 +44,93 @@ void BM_LogReadOnly(benchmark::State& st) {
 }
 BENCHMARK(BM_LogReadOnly)->Unit(benchmark::kMillisecond);
 
-// What mocart-offline does per event: read, decode, estimate, encode.
+// The I/O floor of mocart-offline: every event read and written unchanged (mocart-bench-logcopy; bench/offline.sh).
+void BM_LogCopy(benchmark::State& st) {
+  int64_t n = 0;
+  for (auto _ : st) {
+    mocart::LogReader r(logPath());
+    mocart::LogWriter w("/tmp/mocart_bench_copy.lcmlog");
+    mocart::LogEvent ev;
+    while (r.next(ev)) {
+      w.write(ev.timestamp_us, ev.channel, ev.data);
+      ++n;
+    }
+    w.close();
+  }
+  st.SetItemsProcessed(n);
+  std::remove("/tmp/mocart_bench_copy.lcmlog");
+}
+BENCHMARK(BM_LogCopy)->Unit(benchmark::kMillisecond);
+
+// What mocart-offline --no-smooth does per event: read, copy to the output, decode, estimate, encode, write. Items are
+// the events read, as in BM_LogCopy (compare the two: what the estimation adds to the I/O).
 void BM_OfflinePipeline(benchmark::State& st) {
   int64_t n = 0;
   for (auto _ : st) {
     mocart::LogReader r(logPath());
-    size_t bytes = 0;
-    mocart::EstimatorNode node(mocart::EstimatorConfig{},
-                               [&](const std::string&, const std::vector<uint8_t>& b, int64_t) { bytes += b.size(); });
+    mocart::LogWriter w("/tmp/mocart_bench_offline.lcmlog");
+    int64_t ts = 0;
+    mocart::EstimatorNode node(mocart::EstimatorConfig{}, [&](const std::string& ch, const std::vector<uint8_t>& b,
+                                                              int64_t) { w.write(ts, ch, b); });
     mocart::LogEvent ev;
     while (r.next(ev)) {
+      ts = ev.timestamp_us;
+      w.write(ev.timestamp_us, ev.channel, ev.data);
       node.handle(ev.channel, ev.data.data(), ev.data.size());
       ++n;
     }
     node.flush();
-    benchmark::DoNotOptimize(bytes);
+    w.close();
   }
   st.SetItemsProcessed(n);
+  std::remove("/tmp/mocart_bench_offline.lcmlog");
 }
 BENCHMARK(BM_OfflinePipeline)->Unit(benchmark::kMillisecond);
+
+// One MOCAP message of the simulation (its marker count) checked and decoded, as the estimator's input and into a kept
+// frame (mocart-offline's second pass).
+const std::vector<uint8_t>& mocapBytes() {
+  static const std::vector<uint8_t> b = [] {
+    for (const auto& e : events()) {
+      if (e.channel == mocart::input(mocart::Stream::kMocap).channel) return e.bytes;
+    }
+    return std::vector<uint8_t>{};
+  }();
+  return b;
+}
+void BM_DecodeMocapInput(benchmark::State& st) {
+  const auto& b = mocapBytes();
+  for (auto _ : st) benchmark::DoNotOptimize(mocart::decodeInput(mocart::Stream::kMocap, b.data(), b.size()));
+  st.SetItemsProcessed(st.iterations());
+  st.SetLabel(std::to_string(b.size()) + " B");
+}
+BENCHMARK(BM_DecodeMocapInput);
+void BM_DecodeMocapInto(benchmark::State& st) {
+  const auto& b = mocapBytes();
+  mocart::MocapFrame f;
+  for (auto _ : st) benchmark::DoNotOptimize(mocart::decodeMocapInto(b.data(), b.size(), f));
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_DecodeMocapInto);
+
+// One frame's MARKERS_WORLD message encoded into a kept message and buffer (EstimatorNode's emit).
+void BM_EncodeMarkersWorld(benchmark::State& st) {
+  const auto& b = mocapBytes();
+  mocart::MocapFrame f;
+  mocart::decodeMocapInto(b.data(), b.size(), f);
+  mocart::CartPose p;
+  const mocart::WorldMarkers wm = mocart::placeMarkers(f, p, 10.0);
+  mocart::markers_world_t msg;
+  std::vector<uint8_t> out;
+  int64_t seq = 0;
+  for (auto _ : st) {
+    mocart::toLcm(wm, seq++, msg);
+    mocart::encodeInto(msg, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_EncodeMarkersWorld);
 
 // The core alone: samples in, poses out (no bytes).
 void BM_CoreEstimator(benchmark::State& st) {

@@ -12,26 +12,32 @@ static_assert(EncoderSample::kFlagLeftFault == encoders_t::FLAG_LEFT_FAULT &&
               "core's encoder flags are the message's");
 
 namespace {
-Marker markerFromLcm(const marker_t& m) {
-  Marker k;
-  k.label = m.label;
+void markerFromLcm(const marker_t& m, Marker& k) {
+  k.label.assign(m.label);
   k.id = m.id;
   k.p_m = {m.x_m, m.y_m, m.z_m};
   k.visible = m.visible;
   k.residual_m = m.residual_m;
+}
+Marker markerFromLcm(const marker_t& m) {
+  Marker k;
+  markerFromLcm(m, k);
   return k;
 }
-}  // namespace
-
-marker_t toLcm(const Marker& m) {
-  marker_t k;
-  k.label = m.label;
+void markerToLcm(const Marker& m, marker_t& k) {
+  k.label.assign(m.label);
   k.id = m.id;
   k.x_m = m.p_m.x();
   k.y_m = m.p_m.y();
   k.z_m = m.p_m.z();
   k.visible = m.visible;
   k.residual_m = static_cast<float>(m.residual_m);
+}
+}  // namespace
+
+marker_t toLcm(const Marker& m) {
+  marker_t k;
+  markerToLcm(m, k);
   return k;
 }
 
@@ -176,8 +182,7 @@ cart_pose_t toLcm(const CartPose& p, int64_t seq) {
   return m;
 }
 
-markers_world_t toLcm(const WorldMarkers& w, int64_t seq) {
-  markers_world_t m;
+void toLcm(const WorldMarkers& w, int64_t seq, markers_world_t& m) {
   m.utime = w.time_us;
   m.seq = seq;
   m.frame_number = w.frame_number;
@@ -186,7 +191,13 @@ markers_world_t toLcm(const WorldMarkers& w, int64_t seq) {
   m.cart_y_m = w.cart.y_m;
   m.cart_yaw_rad = w.cart.yaw_rad;
   m.num_markers = static_cast<int32_t>(w.markers.size());
-  for (const Marker& k : w.markers) m.markers.push_back(toLcm(k));
+  m.markers.resize(w.markers.size());
+  for (size_t i = 0; i < w.markers.size(); ++i) markerToLcm(w.markers[i], m.markers[i]);
+}
+
+markers_world_t toLcm(const WorldMarkers& w, int64_t seq) {
+  markers_world_t m;
+  toLcm(w, seq, m);
   return m;
 }
 
@@ -225,12 +236,26 @@ const char* poseChannel(Method m) {
 }
 
 namespace {
+/// Decoded into a message kept per thread: the generated message's arrays and labels are allocated once, not per
+/// message (only the sample handed to the estimator is new).
 template <class Msg>
 std::optional<EstimatorInput> decodeAs(const void* data, size_t len) {
-  if (auto m = decode<Msg>(data, len)) return EstimatorInput{fromLcm(*m)};
+  thread_local Msg scratch{};
+  if (decodeInto(data, len, scratch)) return EstimatorInput{fromLcm(scratch)};
   return std::nullopt;
 }
 }  // namespace
+
+bool decodeMocapInto(const void* data, size_t len, MocapFrame& f) {
+  thread_local mocap_frame_t m{};
+  if (!decodeInto(data, len, m)) return false;
+  f.time_us = m.utime;
+  f.seq = m.seq;
+  f.frame_number = m.frame_number;
+  f.markers.resize(m.markers.size());
+  for (size_t i = 0; i < m.markers.size(); ++i) markerFromLcm(m.markers[i], f.markers[i]);
+  return true;
+}
 
 std::optional<EstimatorInput> decodeInput(Stream s, const void* data, size_t len) {
   switch (s) {

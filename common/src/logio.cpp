@@ -24,31 +24,65 @@ constexpr int32_t kMaxData = 256 * 1024 * 1024;  // LCM's largest message
 int64_t be64s(const uint8_t* p) { return static_cast<int64_t>(be64(p)); }
 }  // namespace
 
+namespace {
+constexpr size_t kReadBuffer = 1 << 20;  // one pread per MiB: a few syscalls per thousand events
+constexpr size_t kMinReadBuffer = 4096;
+}  // namespace
+
 LogReader::LogReader(const std::string& path) : path_(path) {
-  f_ = std::fopen(path.c_str(), "rb");
-  if (!f_) throw InputError("cannot open log '" + path + "': " + std::strerror(errno));
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw InputError("cannot open log '" + path + "': " + std::strerror(errno));
 }
 
 LogReader::~LogReader() {
-  if (f_) std::fclose(f_);
+  if (fd_ >= 0) ::close(fd_);
 }
 
 int64_t LogReader::fileSize() const {
   struct stat st {};
-  return fstat(fileno(f_), &st) == 0 ? static_cast<int64_t>(st.st_size) : -1;
+  return fstat(fd_, &st) == 0 ? static_cast<int64_t>(st.st_size) : -1;
+}
+
+size_t LogReader::fill(size_t n) {
+  const int64_t end = buf_start_ + static_cast<int64_t>(buf_len_);
+  if (pos_ >= buf_start_ && pos_ + static_cast<int64_t>(n) <= end) return n;
+  // Keep the bytes from pos_ on (the start of the event being read), drop the rest.
+  if (pos_ >= buf_start_ && pos_ < end) {
+    const size_t off = static_cast<size_t>(pos_ - buf_start_);
+    std::memmove(buf_.data(), buf_.data() + off, buf_len_ - off);
+    buf_len_ -= off;
+  } else {
+    buf_len_ = 0;
+  }
+  buf_start_ = pos_;
+  if (buf_.size() < std::max(n, kReadBuffer)) {
+    // Never more than the file holds (a corrupt length must not allocate, nor a small log a whole MiB).
+    const int64_t size = fileSize();
+    const int64_t left = std::max<int64_t>(size - pos_, 0);
+    if (static_cast<int64_t>(n) > left) n = static_cast<size_t>(left);
+    const size_t want = std::max({n, kMinReadBuffer, std::min<size_t>(kReadBuffer, static_cast<size_t>(left))});
+    if (buf_.size() < want) buf_.resize(want);
+  }
+  while (buf_len_ < n) {
+    const ssize_t r = ::pread(fd_, buf_.data() + buf_len_, buf_.size() - buf_len_,
+                              static_cast<off_t>(buf_start_ + static_cast<int64_t>(buf_len_)));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) break;
+    buf_len_ += static_cast<size_t>(r);
+  }
+  return std::min(n, buf_len_);
 }
 
 bool LogReader::next(LogEvent& ev) {
-  uint8_t h[kHeader];
   for (;;) {
-    if (fseeko(f_, static_cast<off_t>(pos_), SEEK_SET) != 0) return false;
-    const size_t got = std::fread(h, 1, kHeader, f_);
+    const size_t got = fill(kHeader);
     if (got == 0) return false;  // clean end
     if (got < kHeader) {
       stats_.truncated = true;
       stats_.truncated_at = pos_;
       return false;
     }
+    const uint8_t* h = buf_.data() + (pos_ - buf_start_);
     const uint32_t sync = be32(h);
     const int32_t clen = static_cast<int32_t>(be32(h + 20));
     const int32_t dlen = static_cast<int32_t>(be32(h + 24));
@@ -59,26 +93,21 @@ bool LogReader::next(LogEvent& ev) {
       if (!resync()) return false;
       continue;
     }
-    // Allocate only what the file holds: a length beyond the end is a truncated tail (or a corrupt header that
-    // happens to pass the checks above), never a reason to allocate up to kMaxData.
-    struct stat st {};
-    if (fstat(fileno(f_), &st) != 0 || int64_t(st.st_size) - pos_ - kHeader < int64_t(clen) + int64_t(dlen)) {
+    // fill() allocates only what the file holds: a length beyond the end is a truncated tail (or a corrupt header
+    // that happens to pass the checks above), never a reason to allocate up to kMaxData.
+    const size_t n = kHeader + static_cast<size_t>(clen) + static_cast<size_t>(dlen);
+    if (fill(n) < n) {
       stats_.truncated = true;
       stats_.truncated_at = pos_;
       return false;
     }
-    ev.channel.resize(static_cast<size_t>(clen));
-    ev.data.resize(static_cast<size_t>(dlen));
-    if (std::fread(ev.channel.data(), 1, static_cast<size_t>(clen), f_) < static_cast<size_t>(clen) ||
-        std::fread(ev.data.data(), 1, static_cast<size_t>(dlen), f_) < static_cast<size_t>(dlen)) {
-      stats_.truncated = true;
-      stats_.truncated_at = pos_;
-      return false;
-    }
+    h = buf_.data() + (pos_ - buf_start_);
+    ev.channel.assign(reinterpret_cast<const char*>(h + kHeader), static_cast<size_t>(clen));
+    ev.data.assign(h + kHeader + clen, h + n);
     ev.event_number = be64s(h + 4);
     ev.timestamp_us = be64s(h + 12);
     ev.offset = pos_;
-    pos_ += kHeader + clen + dlen;
+    pos_ += static_cast<int64_t>(n);
     ++stats_.events;
     stats_.bytes = pos_;
     return true;
@@ -91,7 +120,13 @@ bool LogReader::resync() {
   int64_t from = pos_ + 1;  // first candidate position
   for (;;) {
     size_t got = 0;
-    if (fseeko(f_, static_cast<off_t>(from), SEEK_SET) == 0) got = std::fread(blk.data(), 1, kBlock, f_);
+    while (got < kBlock) {
+      const ssize_t r =
+          ::pread(fd_, blk.data() + got, kBlock - got, static_cast<off_t>(from + static_cast<int64_t>(got)));
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) break;
+      got += static_cast<size_t>(r);
+    }
     for (size_t i = 0; i + 4 <= got; ++i) {
       if (blk[i] == 0xED && be32(&blk[i]) == kSync) {
         stats_.skipped_bytes += from + static_cast<int64_t>(i) - pos_;
@@ -138,7 +173,7 @@ void LogWriter::fail(const std::string& what, int err) {
   last_error_ = what + " '" + path_ + "': " + std::strerror(err);
 }
 
-bool LogWriter::append(int64_t timestamp_us, const std::string& channel, const void* data, size_t len, bool tagged) {
+bool LogWriter::append(int64_t timestamp_us, std::string_view channel, const void* data, size_t len, bool tagged) {
   const size_t n = kHeader + channel.size() + len;
   bool ok = true;
   if (!buf_.empty() && buf_.size() + n > cap_) ok = flush();
@@ -216,7 +251,7 @@ bool LogWriter::sync() {
   return true;
 }
 
-void LogWriter::write(int64_t timestamp_us, const std::string& channel, const void* data, size_t len) {
+void LogWriter::write(int64_t timestamp_us, std::string_view channel, const void* data, size_t len) {
   if (!append(timestamp_us, channel, data, len)) throw std::runtime_error(last_error_);
 }
 

@@ -20,6 +20,7 @@
 #include <mocart/status_t.hpp>
 #include <mocart/vibration_t.hpp>
 
+#include <array>
 #include <cstring>
 #include <stdexcept>
 #include <utility>
@@ -377,30 +378,35 @@ class Walker {
   /// Walks one instance of l. Names for the reason are built only on failure (from path_).
   std::optional<std::string> walk(const Layout& l, int depth) {
     if (depth > 8) return "nesting deeper than 8 levels in the layout of " + l.name;
-    std::vector<int32_t> values(l.fields.size(), 0);  // int32 fields seen, for counts (size of the layout, not input)
+    // int32 fields seen, for counts (size of the layout, not input): on the stack for every layout mocart has (a
+    // heap vector here was an allocation per marker of every mocap frame).
+    std::array<int32_t, kStackFields> small{};
+    std::vector<int32_t> large;
+    if (l.fields.size() > kStackFields) large.assign(l.fields.size(), 0);
+    int32_t* values = large.empty() ? small.data() : large.data();
     for (size_t i = 0; i < l.fields.size(); ++i) {
       const Field& f = l.fields[i];
       const int32_t n = f.count_field >= 0 ? values[static_cast<size_t>(f.count_field)] : f.fixed_count;
       const bool is_array = f.count_field >= 0 || f.fixed_count != 1;
       if (f.kind == Kind::kString || f.kind == Kind::kStruct) {
-        path_.push_back({&f.name, -1});
+        push(&f.name);
         for (int32_t k = 0; k < n; ++k) {
-          if (is_array) path_.back().second = k;
+          if (is_array) path_[depth_ - 1].second = k;
           auto r = f.kind == Kind::kString ? string() : walk(*f.nested, depth + 1);
           if (r) return r;
         }
-        path_.pop_back();
+        --depth_;
         continue;
       }
       const size_t need = fixedSize(f.kind) * static_cast<size_t>(n);  // n <= max_count or a small fixed count
       if (left() < need) {
-        path_.push_back({&f.name, -1});
+        push(&f.name);
         return "truncated: field '" + name() + "' needs " + std::to_string(need) + " bytes at byte " +
                std::to_string(pos_) + ", " + std::to_string(left()) + " left";
       }
       if (f.kind == Kind::kI32 && n == 1) values[i] = signed32(p_ + pos_);
       if (f.max_count > 0 && (values[i] < 0 || values[i] > f.max_count)) {
-        path_.push_back({&f.name, -1});
+        push(&f.name);
         return "count '" + name() + "' = " + std::to_string(values[i]) + " at byte " + std::to_string(pos_) +
                " outside [0, " + std::to_string(f.max_count) + "]";
       }
@@ -410,9 +416,15 @@ class Walker {
   }
 
  private:
+  static constexpr size_t kStackFields = 64;
+  /// The field path for the reason: at most one entry per nesting level (walk stops below depth 8), so a fixed array
+  /// (a vector here was an allocation per message).
+  void push(const std::string* n) { path_[depth_++] = {n, -1}; }
+
   std::string name() const {
     std::string s;
-    for (const auto& [n, k] : path_) {
+    for (size_t d = 0; d < depth_; ++d) {
+      const auto& [n, k] = path_[d];
       if (!s.empty()) s += '.';
       s += *n;
       if (k >= 0) s += "[" + std::to_string(k) + "]";
@@ -453,7 +465,8 @@ class Walker {
   const uint8_t* p_;
   size_t n_;
   size_t pos_;
-  std::vector<std::pair<const std::string*, int32_t>> path_;
+  std::array<std::pair<const std::string*, int32_t>, 16> path_{};
+  size_t depth_ = 0;
 };
 
 }  // namespace

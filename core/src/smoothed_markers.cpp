@@ -27,22 +27,27 @@ std::optional<CartPose> interpolatePose(const std::vector<CartPose>& poses, int6
 
 WorldMarkers placeMarkers(const MocapFrame& f, const CartPose& cart, double max_marker_range_m) {
   WorldMarkers wm;
+  placeMarkers(f, cart, max_marker_range_m, wm);
+  return wm;
+}
+
+void placeMarkers(const MocapFrame& f, const CartPose& cart, double max_marker_range_m, WorldMarkers& wm) {
   wm.time_us = f.time_us;
   wm.frame_number = f.frame_number;
   wm.method = cart.method;
   wm.cart = cart;
-  wm.markers.reserve(f.markers.size());
-  for (const Marker& m : f.markers) {
-    Marker w = m;
+  wm.markers.resize(f.markers.size());
+  for (size_t i = 0; i < f.markers.size(); ++i) {
+    const Marker& m = f.markers[i];
+    Marker& w = wm.markers[i];
+    w = m;  // copy-assignment keeps the label's capacity
     if (m.visible && m.p_m.allFinite() && m.p_m.norm() <= max_marker_range_m) {
       w.p_m = cartToWorld(cart.x_m, cart.y_m, cart.yaw_rad, m.p_m);
     } else {
       w.visible = false;
       w.p_m = Eigen::Vector3d::Constant(kNaN);
     }
-    wm.markers.push_back(std::move(w));
   }
-  return wm;
 }
 
 }  // namespace mocart

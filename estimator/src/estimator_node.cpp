@@ -51,6 +51,7 @@ void EstimatorNode::decideResume(Stream stream, int64_t seq, int64_t time_us) {
     return;
   }
   seq_.clear();
+  ++seq_gen_;  // the cached iterators into seq_ are gone
   for (const auto& [ch, n] : c.output_seq) seq_[ch] = n;
   resumed_ = true;
   resumes_ = c.resumes + 1;
@@ -81,23 +82,45 @@ EstimatorOutputs EstimatorNode::finish() {
   return out;
 }
 
+std::map<std::string, int64_t>::iterator EstimatorNode::output(const char* channel) {
+  for (const auto& [name, it] : outputs_) {
+    if (name == channel) return it;
+  }
+  const auto it = seq_.try_emplace(channel, 0).first;
+  outputs_.emplace_back(channel, it);
+  return it;
+}
+
 void EstimatorNode::emit(const EstimatorOutputs& out) {
+  // Each output channel's name and counter are looked up once per channel, by the registry's pointer (a string
+  // built and compared per message was most of emit's time), and every message is encoded into one reused buffer.
+  if (outputs_gen_ != seq_gen_) outputs_.clear(), outputs_gen_ = seq_gen_;
   // After a resume: the outputs missed while the estimator was down show as a gap in each channel's numbering.
-  for (const auto& [m, n] : out.seq_skips) seq_[poseChannel(m)] += n;
-  if (out.markers_seq_skip) seq_[channels::kMarkersWorld] += out.markers_seq_skip;
-  if (out.vibration_seq_skip) seq_[channels::kVibration] += out.vibration_seq_skip;
+  for (const auto& [m, n] : out.seq_skips) output(poseChannel(m))->second += n;
+  if (out.markers_seq_skip) output(channels::kMarkersWorld)->second += out.markers_seq_skip;
+  if (out.vibration_seq_skip) output(channels::kVibration)->second += out.vibration_seq_skip;
   for (const CartPose& p : out.poses) {
-    const char* ch = poseChannel(p.method);
-    publish_(ch, encode(toLcm(p, seq_[ch]++)), p.time_us);
+    const auto it = output(poseChannel(p.method));
+    encodeInto(toLcm(p, it->second++), bytes_);
+    publish_(it->first, bytes_, p.time_us);
     ++published_;
   }
-  for (const WorldMarkers& w : out.markers) {
-    publish_(channels::kMarkersWorld, encode(toLcm(w, seq_[channels::kMarkersWorld]++)), w.time_us);
-    ++published_;
+  if (!out.markers.empty()) {
+    const auto it = output(channels::kMarkersWorld);
+    for (const WorldMarkers& w : out.markers) {
+      toLcm(w, it->second++, markers_msg_);
+      encodeInto(markers_msg_, bytes_);
+      publish_(it->first, bytes_, w.time_us);
+      ++published_;
+    }
   }
-  for (const VibrationEstimate& v : out.vibration) {
-    publish_(channels::kVibration, encode(toLcm(v, seq_[channels::kVibration]++)), v.time_us);
-    ++published_;
+  if (!out.vibration.empty()) {
+    const auto it = output(channels::kVibration);
+    for (const VibrationEstimate& v : out.vibration) {
+      encodeInto(toLcm(v, it->second++), bytes_);
+      publish_(it->first, bytes_, v.time_us);
+      ++published_;
+    }
   }
 }
 

@@ -6,7 +6,9 @@
 
 namespace {
 std::atomic<size_t> g_largest{0};
+std::atomic<size_t> g_count{0};
 void note(size_t n) {
+  g_count.fetch_add(1, std::memory_order_relaxed);
   size_t cur = g_largest.load(std::memory_order_relaxed);
   while (n > cur && !g_largest.compare_exchange_weak(cur, n, std::memory_order_relaxed)) {}
 }
@@ -20,6 +22,7 @@ void* allocate(size_t n) {
 namespace mocart::test {
 void resetLargestAllocation() { g_largest.store(0); }
 size_t largestAllocation() { return g_largest.load(); }
+size_t allocationCount() { return g_count.load(); }
 }  // namespace mocart::test
 
 void* operator new(size_t n) { return allocate(n); }

@@ -7,4 +7,7 @@
 namespace mocart::test {
 void resetLargestAllocation();
 size_t largestAllocation();
+/// How many heap allocations (operator new, every form) the process has made so far: the difference over a loop is
+/// its allocations (tests that check a hot path allocates nothing per message).
+size_t allocationCount();
 }  // namespace mocart::test

@@ -69,37 +69,57 @@ const char* poseChannel(Method m);
 /// NUL (strlen), so a string with an embedded NUL (a device label, say) is cut there: the buffer is trimmed to what
 /// was written, so the bytes are always one well-formed message (with the cut string).
 template <class T>
-std::vector<uint8_t> encode(const T& msg) {
-  std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
+void encodeInto(const T& msg, std::vector<uint8_t>& buf) {
+  buf.resize(static_cast<size_t>(msg.getEncodedSize()));
   const int n = msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
   buf.resize(n > 0 ? static_cast<size_t>(n) : 0);
+}
+/// encode() into a buffer kept by the caller, which keeps its capacity: no allocation per message (the hot paths).
+template <class T>
+std::vector<uint8_t> encode(const T& msg) {
+  std::vector<uint8_t> buf;
+  encodeInto(msg, buf);
   return buf;
 }
 /// Decode wire bytes; nullopt if they are not exactly one well-formed message of this type (wire::check: wrong
 /// fingerprint, truncated, a count beyond the type's limit, a bad string length, trailing bytes). The check runs
 /// before the generated decoder, which trusts lengths; nothing the decoder throws escapes. why, if given, receives
 /// the reason.
+/// decode() into a message kept by the caller, whose arrays and strings keep their capacity (the generated decoder
+/// resizes and assigns every field): no allocation per message once the sizes have been seen. False, msg in an
+/// unspecified state, if the bytes are not one well-formed message.
 template <class T>
-std::optional<T> decode(const void* data, size_t len, std::string* why = nullptr) {
+bool decodeInto(const void* data, size_t len, T& msg, std::string* why = nullptr) {
   if (auto bad = wire::check<T>(data, len)) {
     if (why) *why = std::move(*bad);
-    return std::nullopt;
+    return false;
   }
   try {
-    T msg{};
     if (msg.decode(data, 0, static_cast<int>(len)) < 0) {
       if (why) *why = "the generated decoder rejected the message";
-      return std::nullopt;
+      return false;
     }
-    return msg;
+    return true;
   } catch (const std::exception& e) {
     if (why) *why = std::string("the generated decoder threw: ") + e.what();
-    return std::nullopt;
+    return false;
   }
+}
+template <class T>
+std::optional<T> decode(const void* data, size_t len, std::string* why = nullptr) {
+  T msg{};
+  if (!decodeInto(data, len, msg, why)) return std::nullopt;
+  return msg;
 }
 
 /// A message of an estimator input (registry.hpp's kInputs) decoded into its sample; nullopt if the bytes are not
 /// exactly one well-formed message of the input's type.
 std::optional<EstimatorInput> decodeInput(Stream s, const void* data, size_t len);
+/// A MOCAP message into a frame kept by the caller (its markers and labels keep their capacity); false if the bytes
+/// are not one well-formed mocap_frame_t. The same frame as decodeInput(Stream::kMocap, ...).
+bool decodeMocapInto(const void* data, size_t len, MocapFrame& out);
+
+/// toLcm(w, seq) into a message kept by the caller (its markers and labels keep their capacity).
+void toLcm(const WorldMarkers& w, int64_t seq, markers_world_t& out);
 
 }  // namespace mocart

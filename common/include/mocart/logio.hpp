@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace mocart {
@@ -26,6 +27,9 @@ struct LogReadStats {
   int64_t truncated_at = -1;  ///< offset of the damaged event
 };
 
+/// Reads through its own buffer (pread of up to 1 MiB at a time, no per-event system call or allocation: ev's
+/// channel and data keep their capacity from one event to the next). A file that grows while it is read (a live
+/// log) is read on: the end is looked for again at every next().
 class LogReader {
  public:
   /// Throws mocart::InputError (process.hpp: exit code 3) if the file cannot be opened.
@@ -47,10 +51,16 @@ class LogReader {
  private:
   /// After a bad header at pos_: moves pos_ to the next sync word (true) or the end (false), counting skipped bytes.
   bool resync();
+  /// Makes the file's bytes [pos_, pos_ + n) available at buf_[pos_ - buf_start_]; returns how many are there (< n
+  /// only at the end of the file). Grows the buffer beyond its usual size only for what the file holds.
+  size_t fill(size_t n);
 
   std::string path_;
-  FILE* f_ = nullptr;
+  int fd_ = -1;
   int64_t pos_ = 0;
+  std::vector<uint8_t> buf_;  ///< the file's bytes [buf_start_, buf_start_ + buf_len_)
+  int64_t buf_start_ = 0;
+  size_t buf_len_ = 0;
   LogReadStats stats_;
 };
 
@@ -71,13 +81,13 @@ class LogWriter {
   ~LogWriter();
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
-  void write(int64_t timestamp_us, const std::string& channel, const void* data, size_t len);
-  void write(int64_t timestamp_us, const std::string& channel, const std::vector<uint8_t>& data) {
+  void write(int64_t timestamp_us, std::string_view channel, const void* data, size_t len);
+  void write(int64_t timestamp_us, std::string_view channel, const std::vector<uint8_t>& data) {
     write(timestamp_us, channel, data.data(), data.size());
   }
   /// Buffers one event (flushing first if it does not fit). tagged events are counted apart in lostTagged()
   /// (the recorder tags bus messages). False if a flush failed (see lastError()).
-  bool append(int64_t timestamp_us, const std::string& channel, const void* data, size_t len, bool tagged = false);
+  bool append(int64_t timestamp_us, std::string_view channel, const void* data, size_t len, bool tagged = false);
   /// Writes the buffer out. False on a failed or short write: the file is cut back to its last complete event
   /// and the events not written are counted as lost.
   bool flush();

@@ -5,6 +5,8 @@
 
 #include "mocart/core/estimator.hpp"
 
+#include <mocart/markers_world_t.hpp>
+
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -60,11 +62,18 @@ class EstimatorNode {
  private:
   void emit(const EstimatorOutputs& out);
   void decideResume(Stream stream, int64_t seq, int64_t time_us);
+  /// The channel's entry in seq_ (name, next seq), created at 0 the first time; channel is a registry or channels.hpp
+  /// constant, compared by pointer first.
+  std::map<std::string, int64_t>::iterator output(const char* channel);
 
   EstimatorConfig cfg_;
   Estimator est_;
   Publish publish_;
-  std::map<std::string, int64_t> seq_;
+  std::map<std::string, int64_t> seq_;  ///< every output channel's next seq (the checkpoint's output_seq)
+  std::vector<std::pair<const char*, std::map<std::string, int64_t>::iterator>> outputs_;  ///< cache into seq_
+  int64_t seq_gen_ = 0, outputs_gen_ = 0;  ///< seq_ rebuilt (a resume): outputs_ is stale
+  std::vector<uint8_t> bytes_;             ///< every output message is encoded here (publish_ copies or sends it)
+  markers_world_t markers_msg_;            ///< MARKERS_WORLD's message, reused
   std::pair<int64_t, int64_t> last_input_{0, -1};
   int64_t handled_ = 0, decode_errors_ = 0, published_ = 0;
   std::optional<Checkpoint> armed_;

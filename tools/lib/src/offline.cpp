@@ -51,12 +51,12 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
     LogReader reader(log_path);
     LogEvent ev;
     int64_t ordinal = 0;
+    MocapFrame f;
+    const std::string_view mocap_channel = mocap;
     while (reader.next(ev)) {
       if (on_read) on_read(reader.position());
-      if (ev.channel != mocap) continue;
-      const auto in = decodeInput(Stream::kMocap, ev.data.data(), ev.data.size());
-      if (!in) continue;
-      const MocapFrame& f = std::get<MocapFrame>(*in);
+      if (ev.channel != mocap_channel) continue;
+      if (!decodeMocapInto(ev.data.data(), ev.data.size(), f)) continue;
       const auto pose = interpolatePose(track, f.time_us);
       if (!pose) continue;
       VibrationFrame v = sightReferences(f, *pose, refs);
@@ -70,23 +70,30 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
   LogEvent ev;
   int64_t seq = 0, vib_seq = 0, ordinal = 0;
   size_t next = 0;
+  // One frame, one set of world markers, one message and one buffer for the whole pass: no allocation per frame.
+  MocapFrame f;
+  WorldMarkers wm;
+  markers_world_t msg;
+  std::vector<uint8_t> bytes;
+  const std::string_view mocap_channel = mocap;
   while (reader.next(ev)) {
     if (on_read) on_read(offset + reader.position());
-    if (ev.channel != mocap) continue;
-    auto in = decodeInput(Stream::kMocap, ev.data.data(), ev.data.size());
-    if (!in) continue;
-    MocapFrame& f = std::get<MocapFrame>(*in);
+    if (ev.channel != mocap_channel) continue;
+    if (!decodeMocapInto(ev.data.data(), ev.data.size(), f)) continue;
     const auto pose = interpolatePose(track, f.time_us);
     if (!pose) continue;
     if (next < shake.size() && shake_ordinal[next] == ordinal) {
       VibrationEstimate& v = shake[next++];
       v.applied = v.valid && cfg.vibration.enabled;
       if (v.applied) removeVibration(f, v.offset_m);
-      writer.write(timestamp_us, channels::kVibrationSmoothed, encode(toLcm(v, vib_seq++)));
+      encodeInto(toLcm(v, vib_seq++), bytes);
+      writer.write(timestamp_us, channels::kVibrationSmoothed, bytes);
     }
     ++ordinal;
-    const WorldMarkers wm = placeMarkers(f, *pose, cfg.limits.max_marker_range_m);
-    writer.write(timestamp_us, channels::kMarkersWorldSmoothed, encode(toLcm(wm, seq++)));
+    placeMarkers(f, *pose, cfg.limits.max_marker_range_m, wm);
+    toLcm(wm, seq++, msg);
+    encodeInto(msg, bytes);
+    writer.write(timestamp_us, channels::kMarkersWorldSmoothed, bytes);
   }
   if (vibration_written) *vibration_written = vib_seq;
   return seq;
@@ -135,19 +142,39 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
   // With the smoother the input is read again (and once more for the two-sided shake estimate).
   const int64_t passes = opt.smooth ? (ReferenceMarkers(cfg.vibration, cfg.fiducials).any() ? 3 : 2) : 1;
   const int64_t total = passes * size;
+  // What each channel is, looked up once per channel name (channels::find takes a lock and walks the whole table),
+  // and its counter: a log has a handful of channels and millions of events.
+  enum class Kind { kReplaced, kSensor, kOther };
+  struct Seen {
+    std::string name;
+    Kind kind;
+    int64_t n = 0;
+  };
+  std::vector<Seen> seen;
+  size_t last = 0;
+  auto classify = [&](const std::string& ch) -> Seen& {
+    if (last < seen.size() && seen[last].name == ch) return seen[last];
+    for (last = 0; last < seen.size(); ++last) {
+      if (seen[last].name == ch) return seen[last];
+    }
+    const Kind k = !opt.keep_estimator_channels && channels::isEstimatorChannel(ch) ? Kind::kReplaced
+                   : channels::isSensorChannel(ch)                                  ? Kind::kSensor
+                                                                                    : Kind::kOther;
+    seen.push_back({ch, k});
+    return seen.back();
+  };
   while (reader.next(ev)) {
     if (opt.on_progress) opt.on_progress(reader.position(), total);
     ts = ev.timestamp_us;
-    if (!opt.keep_estimator_channels && channels::isEstimatorChannel(ev.channel)) {
-      ++s.replaced[ev.channel];
-      continue;
-    }
+    Seen& c = classify(ev.channel);
+    ++c.n;
+    if (c.kind == Kind::kReplaced) continue;
     writer.write(ev.timestamp_us, ev.channel, ev.data);
-    if (!channels::isSensorChannel(ev.channel)) {
-      ++s.other[ev.channel];
-    } else if (!node.handle(ev.channel, ev.data.data(), ev.data.size())) {
-      ++s.decode_errors;
-    }
+    if (c.kind == Kind::kSensor && !node.handle(ev.channel, ev.data.data(), ev.data.size())) ++s.decode_errors;
+  }
+  for (const Seen& c : seen) {
+    if (c.kind == Kind::kReplaced) s.replaced[c.name] += c.n;
+    if (c.kind == Kind::kOther) s.other[c.name] += c.n;
   }
   node.flush();
   if (opt.smooth) {

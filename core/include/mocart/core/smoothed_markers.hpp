@@ -16,5 +16,8 @@ std::optional<CartPose> interpolatePose(const std::vector<CartPose>& poses, int6
 /// A frame's markers in the world frame with the given cart pose; markers not visible, non-finite or further than
 /// max_marker_range_m from the cart are marked not visible (as the estimator does for MARKERS_WORLD).
 WorldMarkers placeMarkers(const MocapFrame& f, const CartPose& cart, double max_marker_range_m);
+/// The same into a WorldMarkers kept by the caller (its markers and labels keep their capacity: mocart-offline's
+/// second pass places every frame without allocating).
+void placeMarkers(const MocapFrame& f, const CartPose& cart, double max_marker_range_m, WorldMarkers& out);
 
 }  // namespace mocart
