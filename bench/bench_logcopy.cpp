@@ -31,12 +31,12 @@ int main(int argc, char** argv) {
     mocart::LogReader reader(in);
     std::optional<mocart::LogWriter> writer;
     if (!read_only) writer.emplace(out);
-    mocart::LogEvent ev;
+    mocart::LogEventView ev;  // as mocart-offline reads its input: from the reader's buffer
     int64_t first = 0, last = 0;
     while (reader.next(ev)) {
       if (reader.stats().events == 1) first = ev.timestamp_us;
       last = ev.timestamp_us;
-      if (writer) writer->write(ev.timestamp_us, ev.channel, ev.data);
+      if (writer) writer->write(ev.timestamp_us, ev.channel, ev.data, ev.size);
     }
     if (writer) writer->close();
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

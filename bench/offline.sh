@@ -12,8 +12,10 @@
 # is read once before the timed runs; 24 GiB of memory hold a one-hour session's logs), and `sync` runs before each
 # timed command (outside its time) so that no command pays for another's writeback. The machine's load (uptime) is
 # printed at the start and the end.
-#   --hours H: the session's length in hours (sim.duration_s = 3600 H in a config written beside the logs, on top of
-#     --config); without it the scenario's own length.
+#   --sim: the scenario (default rectangle_cw). --hours H: as many laps of it (sim.laps, a closed path) as make H
+#     hours, in a config written beside the logs on top of --config; without it the config's own laps (one: ~100 s).
+#   The benchmark's session: --config config/real_rates_1h.yaml (50 markers at 200 Hz, KVH 1000 Hz, encoders
+#     100 Hz, 36 laps: ~1 h).
 #   --keep DIR: the logs go to DIR and stay; otherwise to /tmp/offbench/run.XXXXXX, removed at the end.
 # Run by hand (not a test); figures in bench/README.md, "Offline".
 set -euo pipefail
@@ -29,7 +31,7 @@ while [[ $# -gt 0 ]]; do
     --input) INPUT="$2"; shift 2;;
     --runs) RUNS="$2"; shift 2;;
     --keep) KEEP="$2"; shift 2;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0;;
+    -h|--help) sed -n '2,25p' "$0"; exit 0;;
     *) echo "offline.sh: unknown option '$1' (see --help)" >&2; exit 2;;
   esac
 done
@@ -47,28 +49,32 @@ echo "offline.sh: logs in $OUT ($([[ -n "$KEEP" ]] && echo kept || echo removed 
 echo "disk: $(df -h --output=avail "$OUT" | tail -1 | tr -d ' ') free on $(df --output=target "$OUT" | tail -1)"
 
 # ---- the session ------------------------------------------------------------------------------------------------
+SIM="${SIM:-rectangle_cw}"
 if [[ -z "$INPUT" ]]; then
   cfg_args=()
+  [[ -n "$CONFIG" ]] && cfg_args=(--config "$CONFIG")
   if [[ -n "$HOURS" ]]; then
-    # sim.duration_s on top of the given config: a config file that includes the other is not a feature of the
-    # session file, so the keys are merged here (the given file, then the duration).
-    "$ROOT/.venv/bin/python" - "$CONFIG" "$HOURS" "$OUT/session.yaml" <<'PY'
+    # sim.laps on top of the given config (a closed path: rectangle_cw/ccw), as many laps as make H hours: one lap's
+    # length from mocart-simlog --info.
+    merge() {  # merge LAPS OUT: the given config with sim.laps = LAPS
+      "$ROOT/.venv/bin/python" - "$CONFIG" "$1" "$2" <<'PY'
 import sys, yaml
-src, hours, dst = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+src, laps, dst = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 cfg = (yaml.safe_load(open(src)) or {}) if src else {}
-cfg.setdefault("sim", {})["duration_s"] = hours * 3600.0
+cfg.setdefault("sim", {})["laps"] = laps
 yaml.safe_dump(cfg, open(dst, "w"), sort_keys=False)
 PY
+    }
+    merge 1 "$OUT/lap.yaml"
+    lap_s=$("$BIN/mocart-simlog" --sim "$SIM" --seed "$SEED" --config "$OUT/lap.yaml" --info | awk '$1 == "duration_s" { print $2 }')
+    laps=$(awk -v h="$HOURS" -v l="$lap_s" 'BEGIN { n = int(h * 3600 / l + 0.5); print n < 1 ? 1 : n }')
+    merge "$laps" "$OUT/session.yaml"
+    echo "session: $laps laps of $SIM ($lap_s s each) for --hours $HOURS"
     cfg_args=(--config "$OUT/session.yaml")
-  elif [[ -n "$CONFIG" ]]; then
-    cfg_args=(--config "$CONFIG")
   fi
-  sim_args=(--seed "$SEED")
-  [[ -n "$SIM" ]] && sim_args+=(--sim "$SIM")
-  [[ -z "$SIM" && -z "$CONFIG" && -z "$HOURS" ]] && sim_args+=(--sim rectangle_cw)
   INPUT="$OUT/session.lcmlog"
-  echo "session: mocart-simlog ${sim_args[*]} ${cfg_args[*]} -o $INPUT"
-  "$BIN/mocart-simlog" "${sim_args[@]}" "${cfg_args[@]}" -o "$INPUT" 2> "$OUT/simlog.err" || { cat "$OUT/simlog.err" >&2; exit 1; }
+  echo "session: mocart-simlog --sim $SIM --seed $SEED ${cfg_args[*]} -o $INPUT"
+  "$BIN/mocart-simlog" --sim "$SIM" --seed "$SEED" "${cfg_args[@]}" -o "$INPUT" 2> "$OUT/simlog.err" || { cat "$OUT/simlog.err" >&2; exit 1; }
   OFFLINE_CFG=("${cfg_args[@]}")
 else
   OFFLINE_CFG=()

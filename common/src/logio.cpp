@@ -74,6 +74,17 @@ size_t LogReader::fill(size_t n) {
 }
 
 bool LogReader::next(LogEvent& ev) {
+  LogEventView v;
+  if (!next(v)) return false;
+  ev.channel.assign(v.channel);
+  ev.data.assign(v.data, v.data + v.size);
+  ev.event_number = v.event_number;
+  ev.timestamp_us = v.timestamp_us;
+  ev.offset = v.offset;
+  return true;
+}
+
+bool LogReader::next(LogEventView& ev) {
   for (;;) {
     const size_t got = fill(kHeader);
     if (got == 0) return false;  // clean end
@@ -102,8 +113,9 @@ bool LogReader::next(LogEvent& ev) {
       return false;
     }
     h = buf_.data() + (pos_ - buf_start_);
-    ev.channel.assign(reinterpret_cast<const char*>(h + kHeader), static_cast<size_t>(clen));
-    ev.data.assign(h + kHeader + clen, h + n);
+    ev.channel = std::string_view(reinterpret_cast<const char*>(h + kHeader), static_cast<size_t>(clen));
+    ev.data = h + kHeader + clen;
+    ev.size = static_cast<size_t>(dlen);
     ev.event_number = be64s(h + 4);
     ev.timestamp_us = be64s(h + 12);
     ev.offset = pos_;

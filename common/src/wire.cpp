@@ -312,19 +312,19 @@ Layout& Layout::add(Kind k, const std::string& n, int fixed) {
   Field f{k, n};
   f.fixed_count = fixed;
   fields.push_back(f);
-  return *this;
+  return index();
 }
 
 Layout& Layout::nested(const std::string& n, const Layout& l, int fixed) {
   add(Kind::kStruct, n, fixed);
   fields.back().nested = &l;
-  return *this;
+  return index();
 }
 
 Layout& Layout::count(const std::string& n, int32_t max) {
   add(Kind::kI32, n, 1);
   fields.back().max_count = max;
-  return *this;
+  return index();
 }
 
 Layout& Layout::array(Kind k, const std::string& n, const std::string& count_name) {
@@ -339,13 +339,13 @@ Layout& Layout::array(Kind k, const std::string& n, const std::string& count_nam
   }
   add(k, n, 1);
   fields.back().count_field = idx;
-  return *this;
+  return index();
 }
 
 Layout& Layout::array(const std::string& n, const std::string& count_name, const Layout& l) {
   array(Kind::kStruct, n, count_name);
   fields.back().nested = &l;
-  return *this;
+  return index();
 }
 
 // ---- the check ----------------------------------------------------------------------------------------------------
@@ -368,6 +368,25 @@ size_t fixedSize(Kind k) {
 
 int32_t signed32(const uint8_t* p) { return static_cast<int32_t>(be32(p)); }
 
+bool plainField(const Field& f) {
+  return f.kind != Kind::kString && f.kind != Kind::kStruct && f.count_field < 0 && f.max_count == 0;
+}
+
+}  // namespace
+
+Layout& Layout::index() {
+  runs.assign(fields.size(), {0, 0});
+  for (size_t i = fields.size(); i-- > 0;) {
+    if (!plainField(fields[i])) continue;
+    const auto bytes = static_cast<uint32_t>(fixedSize(fields[i].kind) * static_cast<size_t>(fields[i].fixed_count));
+    const auto after = i + 1 < fields.size() ? runs[i + 1] : std::pair<uint32_t, uint32_t>{0, 0};
+    runs[i] = {bytes + after.first, 1 + after.second};
+  }
+  return *this;
+}
+
+namespace {
+
 class Walker {
  public:
   /// Walks bytes p[start, n).
@@ -378,13 +397,21 @@ class Walker {
   /// Walks one instance of l. Names for the reason are built only on failure (from path_).
   std::optional<std::string> walk(const Layout& l, int depth) {
     if (depth > 8) return "nesting deeper than 8 levels in the layout of " + l.name;
-    // int32 fields seen, for counts (size of the layout, not input): on the stack for every layout mocart has (a
-    // heap vector here was an allocation per marker of every mocap frame).
-    std::array<int32_t, kStackFields> small{};
+    // int32 fields seen, for counts (size of the layout, not input): one row per nesting level, in the walker, for
+    // every layout mocart has (a heap vector here was an allocation per marker of every mocap frame). A count is
+    // always read (below) before the array that uses it.
     std::vector<int32_t> large;
     if (l.fields.size() > kStackFields) large.assign(l.fields.size(), 0);
-    int32_t* values = large.empty() ? small.data() : large.data();
+    int32_t* values = large.empty() ? values_[static_cast<size_t>(depth)].data() : large.data();
+    const bool runs = l.runs.size() == l.fields.size();
     for (size_t i = 0; i < l.fields.size(); ++i) {
+      // A run of fixed-size fields that fits: skipped at once. One that does not is walked field by field below,
+      // for the reason naming the field.
+      if (runs && l.runs[i].second > 0 && left() >= l.runs[i].first) {
+        pos_ += l.runs[i].first;
+        i += l.runs[i].second - 1;
+        continue;
+      }
       const Field& f = l.fields[i];
       const int32_t n = f.count_field >= 0 ? values[static_cast<size_t>(f.count_field)] : f.fixed_count;
       const bool is_array = f.count_field >= 0 || f.fixed_count != 1;
@@ -467,6 +494,7 @@ class Walker {
   size_t pos_;
   std::array<std::pair<const std::string*, int32_t>, 16> path_{};
   size_t depth_ = 0;
+  std::array<std::array<int32_t, kStackFields>, 9> values_;  ///< walk's count values per depth (0-8): not cleared
 };
 
 }  // namespace

@@ -61,7 +61,7 @@ void EstimatorNode::decideResume(Stream stream, int64_t seq, int64_t time_us) {
                  " s after its last (resume " + std::to_string(resumes_) + " of this session)";
 }
 
-bool EstimatorNode::handle(const std::string& channel, const void* data, size_t len) {
+bool EstimatorNode::handle(std::string_view channel, const void* data, size_t len) {
   const InputInfo* input = inputByChannel(channel);
   if (!input) return true;
   ++handled_;

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <variant>
@@ -234,4 +235,31 @@ TEST(HotPath, MarkersPlacedAndEncodedIntoKeptBuffersAreTheSameBytesAndAllocateNo
   EXPECT_FALSE(wm.markers[1].visible);
   EXPECT_TRUE(wm.markers[1].p_m.hasNaN());
   EXPECT_TRUE(wm.markers[0].visible);
+}
+
+// The view form of next(): the same events as the copying form, pointing into the reader (no copy).
+TEST(HotPath, TheViewOfAnEventIsTheCopiedEvent) {
+  const std::string p = tempPath();
+  {
+    LogWriter w(p);
+    for (int i = 0; i < 500; ++i) w.write(7 * i, "CH" + std::to_string(i % 3), std::vector<uint8_t>(3000, uint8_t(i)));
+  }
+  LogReader a(p), b(p);
+  LogEvent ev;
+  LogEventView v;
+  int n = 0;
+  while (a.next(ev)) {
+    ASSERT_TRUE(b.next(v));
+    EXPECT_EQ(v.channel, ev.channel);
+    ASSERT_EQ(v.size, ev.data.size());
+    EXPECT_TRUE(std::equal(ev.data.begin(), ev.data.end(), v.data));
+    EXPECT_EQ(v.timestamp_us, ev.timestamp_us);
+    EXPECT_EQ(v.event_number, ev.event_number);
+    EXPECT_EQ(v.offset, ev.offset);
+    ++n;
+  }
+  EXPECT_FALSE(b.next(v));
+  EXPECT_EQ(n, 500);
+  EXPECT_EQ(b.position(), a.position());
+  std::remove(p.c_str());
 }

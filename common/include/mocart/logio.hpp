@@ -18,6 +18,17 @@ struct LogEvent {
   int64_t offset = 0;  ///< byte offset of the event header in the file
 };
 
+/// One event as the reader's buffer holds it: channel and data point into the reader and stay valid until its next
+/// call (no copy: what a tool that only passes bytes on uses).
+struct LogEventView {
+  int64_t event_number = 0;
+  int64_t timestamp_us = 0;
+  std::string_view channel;
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+  int64_t offset = 0;
+};
+
 struct LogReadStats {
   int64_t events = 0;
   int64_t bytes = 0;
@@ -39,6 +50,8 @@ class LogReader {
   LogReader& operator=(const LogReader&) = delete;
   /// Next good event; false at the end of the file or at a truncated tail (see stats()).
   bool next(LogEvent& ev);
+  /// The same without copying the event out of the reader's buffer.
+  bool next(LogEventView& ev);
   const LogReadStats& stats() const { return stats_; }
   const std::string& path() const { return path_; }
   /// Byte offset of the next event to read (the bytes consumed so far, skipped ones included): for progress.

@@ -97,9 +97,14 @@ struct Layout {
 
   std::string name;
   std::vector<Field> fields;
+  /// For each field: the bytes and the number of fields of the run of fixed-size fields starting there (scalars and
+  /// fixed arrays that are no array's count), {0, 0} where none starts; kept by the builder, so the check skips such
+  /// a run in one step (a marker's 33 bytes after its label). Ignored unless it has one entry per field.
+  std::vector<std::pair<uint32_t, uint32_t>> runs;
 
  private:
   Layout& add(Kind k, const std::string& n, int fixed);
+  Layout& index();  ///< recomputes runs
 };
 
 /// The LCM fingerprint (getHash()) of a type by its name ("mocap_frame_t"), 0 if it has no layout.

@@ -12,6 +12,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -24,7 +25,7 @@ class EstimatorNode {
 
   EstimatorNode(EstimatorConfig cfg, Publish publish);
   /// One bus message. Non-sensor channels are ignored (returns true). Returns false if it could not be decoded.
-  bool handle(const std::string& channel, const void* data, size_t len);
+  bool handle(std::string_view channel, const void* data, size_t len);
   /// Process everything still held for time ordering.
   void flush();
   /// After flush() at the end of a recorded session: publish every method's whole-session (smoothed) poses, and

@@ -15,6 +15,12 @@
 
 namespace mocart::tools::offline {
 
+namespace {
+/// Progress is reported every this many bytes read, not per event (a clock read and two std::function calls per
+/// event were a few % of the run); the line itself is redrawn at most every 0.1 s anyway.
+constexpr int64_t kProgressBytes = 1 << 20;
+}  // namespace
+
 const MethodInfo* smoothedVariant(Method m) {
   const MethodInfo* info = methodInfo(m);
   return info ? methodByName(std::string(info->name) + "_smoothed") : nullptr;
@@ -49,14 +55,18 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
   if (refs.any()) {
     std::vector<VibrationFrame> frames;
     LogReader reader(log_path);
-    LogEvent ev;
+    LogEventView ev;
     int64_t ordinal = 0;
     MocapFrame f;
     const std::string_view mocap_channel = mocap;
+    int64_t next_report = 0;
     while (reader.next(ev)) {
-      if (on_read) on_read(reader.position());
+      if (on_read && reader.position() >= next_report) {
+        on_read(reader.position());
+        next_report = reader.position() + kProgressBytes;
+      }
       if (ev.channel != mocap_channel) continue;
-      if (!decodeMocapInto(ev.data.data(), ev.data.size(), f)) continue;
+      if (!decodeMocapInto(ev.data, ev.size, f)) continue;
       const auto pose = interpolatePose(track, f.time_us);
       if (!pose) continue;
       VibrationFrame v = sightReferences(f, *pose, refs);
@@ -67,7 +77,7 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
     shake = estimateVibrationTwoSided(frames, cfg.vibration, refs.size());
   }
   LogReader reader(log_path);
-  LogEvent ev;
+  LogEventView ev;
   int64_t seq = 0, vib_seq = 0, ordinal = 0;
   size_t next = 0;
   // One frame, one set of world markers, one message and one buffer for the whole pass: no allocation per frame.
@@ -76,10 +86,14 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
   markers_world_t msg;
   std::vector<uint8_t> bytes;
   const std::string_view mocap_channel = mocap;
+  int64_t next_report = 0;
   while (reader.next(ev)) {
-    if (on_read) on_read(offset + reader.position());
+    if (on_read && reader.position() >= next_report) {
+      on_read(offset + reader.position());
+      next_report = reader.position() + kProgressBytes;
+    }
     if (ev.channel != mocap_channel) continue;
-    if (!decodeMocapInto(ev.data.data(), ev.data.size(), f)) continue;
+    if (!decodeMocapInto(ev.data, ev.size, f)) continue;
     const auto pose = interpolatePose(track, f.time_us);
     if (!pose) continue;
     if (next < shake.size() && shake_ordinal[next] == ordinal) {
@@ -137,7 +151,7 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
   EstimatorNode node(cfg,
                      [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t) { writer.write(ts, ch, b); });
   Stats s;
-  LogEvent ev;
+  LogEventView ev;  // every input event is passed on from the reader's buffer, not copied out first
   const int64_t size = std::max<int64_t>(reader.fileSize(), 0);
   // With the smoother the input is read again (and once more for the two-sided shake estimate).
   const int64_t passes = opt.smooth ? (ReferenceMarkers(cfg.vibration, cfg.fiducials).any() ? 3 : 2) : 1;
@@ -152,7 +166,7 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
   };
   std::vector<Seen> seen;
   size_t last = 0;
-  auto classify = [&](const std::string& ch) -> Seen& {
+  auto classify = [&](std::string_view ch) -> Seen& {
     if (last < seen.size() && seen[last].name == ch) return seen[last];
     for (last = 0; last < seen.size(); ++last) {
       if (seen[last].name == ch) return seen[last];
@@ -160,17 +174,21 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
     const Kind k = !opt.keep_estimator_channels && channels::isEstimatorChannel(ch) ? Kind::kReplaced
                    : channels::isSensorChannel(ch)                                  ? Kind::kSensor
                                                                                     : Kind::kOther;
-    seen.push_back({ch, k});
+    seen.push_back({std::string(ch), k});
     return seen.back();
   };
+  int64_t next_report = 0;
   while (reader.next(ev)) {
-    if (opt.on_progress) opt.on_progress(reader.position(), total);
+    if (opt.on_progress && reader.position() >= next_report) {
+      opt.on_progress(reader.position(), total);
+      next_report = reader.position() + kProgressBytes;
+    }
     ts = ev.timestamp_us;
     Seen& c = classify(ev.channel);
     ++c.n;
     if (c.kind == Kind::kReplaced) continue;
-    writer.write(ev.timestamp_us, ev.channel, ev.data);
-    if (c.kind == Kind::kSensor && !node.handle(ev.channel, ev.data.data(), ev.data.size())) ++s.decode_errors;
+    writer.write(ev.timestamp_us, ev.channel, ev.data, ev.size);
+    if (c.kind == Kind::kSensor && !node.handle(ev.channel, ev.data, ev.size)) ++s.decode_errors;
   }
   for (const Seen& c : seen) {
     if (c.kind == Kind::kReplaced) s.replaced[c.name] += c.n;

@@ -23,8 +23,9 @@ namespace mocart::tools::offline {
 struct Options {
   bool keep_estimator_channels = false;  ///< keep CART_POSE_*/MARKERS_WORLD/ESTIMATOR_ACK found in the input
   bool smooth = true;  ///< at the end, add every method's whole-session (smoothed) poses (EstimatorNode::finish)
-  /// Called after every event read with the bytes read so far and the bytes to read in all (the input once, twice
-  /// with smooth: the second pass places the mocap frames again); for a progress line (mocart/progress.hpp).
+  /// Called after the first event and then about every MiB read, with the bytes read so far and the bytes to read in
+  /// all (the input once, twice with smooth: the second pass places the mocap frames again), and once at the end
+  /// with both equal; for a progress line (mocart/progress.hpp).
   std::function<void(int64_t done_bytes, int64_t total_bytes)> on_progress;
 };
 
