@@ -152,5 +152,8 @@ printf "%-58s %8s   target %-8s %s\n" "offline (smoothed) / cp of its output" "$
 printf "%-58s %8s   target %-8s %s\n" "offline --no-smooth / cp of its output" "${r2}x" "<= 1.5x" "$(verdict "$r2" 1.5 "<=")"
 printf "%-58s %8s\n" "logcopy / cp (smoothed output)" "${r3}x"
 printf "%-58s %8s\n" "logcopy / cp (--no-smooth output)" "${r4}x"
+cpu() { awk -v a="$(median "$1" U)" -v b="$(median "$2" U)" 'BEGIN { printf "%.2f", (b > 0) ? a / b : 0 }'; }
+printf "%-58s %8s\n" "cpu: offline (smoothed) / cp, user+sys s" "$(cpu offline cp)x"
+printf "%-58s %8s\n" "cpu: logcopy / cp (smoothed output), user+sys s" "$(cpu logcopy cp)x"
 printf "%-58s %8s   target %-8s %s\n" "simulated s / offline s (smoothed)" "${x1}x" ">= 1000x" "$(verdict "$x1" 1000 ">=")"
 printf "%-58s %8s   target %-8s %s\n" "simulated s / offline s (--no-smooth)" "${x2}x" ">= 1000x" "$(verdict "$x2" 1000 ">=")"
