@@ -9,6 +9,7 @@ add_library(mocart_common STATIC
   src/seq.cpp
   src/process.cpp
   src/clock_ping.cpp
+  src/bus_filter.cpp
   src/session.cpp
   src/sim_events.cpp
   src/progress.cpp)

@@ -12,6 +12,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <set>
 
@@ -122,7 +123,8 @@ void ClockPinger::run() {
       next += interval_us_;
       if (next < nowUtime()) next = nowUtime() + interval_us_;  // a stall: no burst of pings after it
     }
-    bus_->handleTimeout(50);
+    // Wait for a pong or the next ping, at most 200 ms (how long a stop waits): not 20 wake-ups a second.
+    bus_->handleTimeout(static_cast<int>(std::clamp<int64_t>((next - nowUtime()) / 1000, 1, 200)));
   }
 }
 

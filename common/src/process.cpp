@@ -9,11 +9,13 @@
 #include <spdlog/spdlog.h>
 #include <mocart/status_t.hpp>
 
+#include <sys/resource.h>
 #include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -139,6 +141,36 @@ int guardedMain(const std::function<int()>& body) {
   }
 }
 
+namespace {
+// The process's start for cpuUsage()'s wall time: taken during static initialisation, before main.
+const int64_t g_process_start_us = monotonicUtime();
+int64_t timevalUs(const timeval& t) { return static_cast<int64_t>(t.tv_sec) * 1000000 + t.tv_usec; }
+}  // namespace
+
+double CpuUsage::percentOfOneCore() const {
+  return wall_us > 0 ? 100.0 * static_cast<double>(user_us + sys_us) / static_cast<double>(wall_us) : 0.0;
+}
+
+CpuUsage cpuUsage() {
+  rusage r{};
+  getrusage(RUSAGE_SELF, &r);
+  CpuUsage u;
+  u.user_us = timevalUs(r.ru_utime);
+  u.sys_us = timevalUs(r.ru_stime);
+  u.wall_us = monotonicUtime() - g_process_start_us;
+  return u;
+}
+
+std::string formatCpuUsage(const CpuUsage& u) {
+  char s[128];
+  std::snprintf(s, sizeof(s), "cpu: user %.3f s, sys %.3f s, wall %.3f s, %.2f %% of one core",
+                static_cast<double>(u.user_us) * 1e-6, static_cast<double>(u.sys_us) * 1e-6,
+                static_cast<double>(u.wall_us) * 1e-6, u.percentOfOneCore());
+  return s;
+}
+
+void logCpuUsage() { spdlog::info("{}", formatCpuUsage(cpuUsage())); }
+
 void setupLogging(const std::string& process_name) {
   auto logger = spdlog::stderr_color_mt(process_name);
   spdlog::set_default_logger(logger);
@@ -192,11 +224,17 @@ StatusReporter::StatusReporter(lcm::LCM* bus, std::string process)
 
 StatusReporter::~StatusReporter() = default;
 
+namespace {
+// 1 Hz, with 50 ms of slack: a caller on a 1 s timer of its own (the recorder's --status-s) otherwise skipped every
+// period that came a little early, and its STATUS ran at ~0.7 Hz (seen by mocart-top).
+constexpr int64_t kStatusPeriodUs = 950000;
+}  // namespace
+
+bool StatusReporter::due() const { return nowUtime() - last_us_ >= kStatusPeriodUs; }
+
 void StatusReporter::tick(bool force) {
   const int64_t now = nowUtime();
-  // 1 Hz, with 50 ms of slack: a caller on a 1 s timer of its own (the recorder's --status-s) otherwise skipped every
-  // period that came a little early, and its STATUS ran at ~0.7 Hz (seen by mocart-top).
-  if (!force && now - last_us_ < 950000) return;
+  if (!force && now - last_us_ < kStatusPeriodUs) return;
   last_us_ = now;
   if (!pinger_tried_ && !clock_reference_ && bus_) {
     pinger_tried_ = true;

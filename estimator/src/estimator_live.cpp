@@ -1,10 +1,15 @@
 #include "mocart/estimator_live.hpp"
 
+#include "mocart/bus_filter.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/checkpoint_file.hpp"
 
 #include <spdlog/spdlog.h>
 #include <mocart/estimator_ack_t.hpp>
+
+#include <set>
+#include <string>
+#include <vector>
 
 namespace mocart {
 
@@ -41,12 +46,21 @@ LiveEstimator::LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack
       }
     }
   }
+  const std::set<int> sockets_before = datagramSocketFds();
+  std::vector<std::string> inputs;
   for (const auto& c : channels::all()) {
     if (c.role != channels::Role::kSensor) continue;
     // Unlimited queue: the default (30) silently drops the newest messages when full.
     subs_.push_back(bus_.subscribe(c.name, &LiveEstimator::onMessage, this));
     subs_.back()->setQueueCapacity(0);
+    inputs.push_back(c.name);
   }
+  // Only the inputs reach this process: the kernel drops the rest of the bus (the estimator's own outputs, the
+  // world markers, STATUS) before LCM's receive thread reads it (mocart/bus_filter.hpp).
+  const int filtered = filterNewBusSockets(sockets_before, inputs);
+  status_.set("bus_filter", filtered);
+  if (filtered > 0)
+    spdlog::info("kernel filter on the bus socket: only the {} input channels reach the estimator", inputs.size());
 }
 
 LiveEstimator::~LiveEstimator() {
@@ -110,8 +124,11 @@ void LiveEstimator::runUntilStopped() {
   status_.setState("running");
   while (!stopRequested()) {
     bus_.handleTimeout(100);
-    publishCounters();
-    status_.tick();
+    // The counters (some 60 named values) are gathered only when STATUS is due, not after every message.
+    if (status_.due()) {
+      publishCounters();
+      status_.tick();
+    }
   }
   node_.flush();
   if (!checkpoint_.empty() && writeCheckpoint(true)) spdlog::info("checkpoint {} closed (clean stop)", checkpoint_);

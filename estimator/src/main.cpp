@@ -4,6 +4,7 @@
 #include "mocart/cli.hpp"
 #include "mocart/config.hpp"
 #include "mocart/estimator_live.hpp"
+#include "mocart/process.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
                               mocart::checkpointPath(checkpoint, std::getenv("MOCART_STATE_DIR")));
     spdlog::info("running (markers placed with the {} method)", mocart::methodName(cfg.estimator.markers_method));
     est.runUntilStopped();
+    mocart::logCpuUsage();
     return mocart::kExitOk;
   });
 }

@@ -2,6 +2,7 @@
 
 #include "mocart/session.hpp"
 
+#include "mocart/bus_filter.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/clock_ping.hpp"
 #include "mocart/config.hpp"
@@ -283,6 +284,8 @@ std::string mib(int64_t b) {
 constexpr int64_t kWriterPollUs = 5000;
 /// How often the write buffer is handed to the kernel (between the syncs).
 constexpr int64_t kFlushUs = 100000;
+/// The receive thread's batch: what arrives this long after a message is handled with it, in one wake-up.
+constexpr int64_t kRxBatchUs = 2000;
 
 struct Recorder::Impl {
   Options opt;
@@ -333,8 +336,10 @@ struct Recorder::Impl {
       own_echoes.fetch_add(1, std::memory_order_relaxed);
       return;
     }
-    if (channel == channels::kClockPing) answerPing(d, n);
-    if (!record_pings && channel == channels::kClockPing) return;  // answered only: not among --channels
+    if (channel == channels::kClockPing) {
+      if (!ping_bus) answerPing(d, n);  // no answerer of its own (see startPingAnswerer): answered here
+      if (!record_pings) return;        // answered only: not among --channels
+    }
     QueuedMessage m;
     m.recv_utime = rbuf->recv_utime;
     m.channel = channel;
@@ -354,8 +359,26 @@ struct Recorder::Impl {
     pub->publish(channels::kClockPong, &pong);
   }
 
+  // Pings are answered at once by a thread of their own, on an LCM instance whose socket only CLOCK_PING reaches (a
+  // kernel filter): the receive loop below takes the bus in batches, which would delay an answer by up to a batch.
+  std::unique_ptr<lcm::LCM> ping_bus;
+  std::thread ping_thread;
+  void onPing(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    answerPing(static_cast<const uint8_t*>(rbuf->data), rbuf->data_size);
+  }
+  void pingLoop() {
+    while (!stop_rx.load()) ping_bus->handleTimeout(100);
+  }
+
   void receiveLoop() {
-    while (!stop_rx.load()) rx->handleTimeout(100);
+    while (!stop_rx.load()) {
+      // One wake-up of this thread per batch, not per message: the first message is handled as it comes (an idle
+      // bus costs nothing), what arrives in the next kRxBatchUs is handled in one go. The stamps are LCM's receive
+      // thread's (the kernel's arrival times), so batching changes none; LCM grows its buffer rather than drop.
+      if (rx->handleTimeout(100) <= 0) continue;
+      std::this_thread::sleep_for(std::chrono::microseconds(kRxBatchUs));
+      while (!stop_rx.load() && rx->handleTimeout(0) > 0) {}
+    }
     // Drain what the kernel and LCM's own thread still hold: until 50 ms pass without a message (at most 2 s, in
     // case a publisher never stops).
     const int64_t until = nowUtime() + 2000000;
@@ -728,12 +751,15 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
   } catch (const std::regex_error&) {
     I.record_pings = true;  // a POSIX regex std::regex cannot read: LCM's subscription decides
   }
-  if (!I.record_pings) I.rx->subscribe(channels::kClockPing, &Impl::onMessage, &I)->setQueueCapacity(0);
   const int lcm_fd = I.rx->getFileno();
   I.sock = findSocket(lcm_fd, urlPort(I.url));
   // LCM's udpm provider reads the socket in a thread of its own and hands messages over through a pipe (the fd
   // lcm_get_fileno gives): that thread is the one that must keep up with the kernel buffer, so it gets the
   // receive thread's priority too.
+  // After the recording socket is found (findSocket looks for a UDP socket on the bus's port: the answerer's is one);
+  // its LCM-internal thread gets the priority too, so that pings are answered as promptly as before.
+  startPingAnswerer();
+  if (!I.record_pings && !I.ping_bus) I.rx->subscribe(channels::kClockPing, &Impl::onMessage, &I)->setQueueCapacity(0);
   for (pid_t tid : threadIds()) {
     if (tasks_before.count(tid)) continue;
     I.lcm_threads.push_back(tid);
@@ -765,10 +791,12 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
   sigaddset(&block, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &block, &old);
   I.rx_thread = std::thread([&I] { I.receiveLoop(); });
+  if (I.ping_bus) I.ping_thread = std::thread([&I] { I.pingLoop(); });
   if (o.priority > 0) {
     sched_param sp{};
     sp.sched_priority = o.priority;
     const int rc = pthread_setschedparam(I.rx_thread.native_handle(), SCHED_RR, &sp);
+    if (I.ping_thread.joinable()) pthread_setschedparam(I.ping_thread.native_handle(), SCHED_RR, &sp);
     int lcm_ok = 0;
     for (pid_t tid : I.lcm_threads) lcm_ok += sched_setscheduler(tid, SCHED_RR, &sp) == 0 ? 1 : 0;
     I.priority_note = rc == 0 ? "SCHED_RR " + std::to_string(o.priority) + " (and " + std::to_string(lcm_ok) +
@@ -784,6 +812,7 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
     const std::string err = I.w->lastError();
     I.stop_rx = true;
     I.rx_thread.join();
+    if (I.ping_thread.joinable()) I.ping_thread.join();
     pthread_sigmask(SIG_SETMASK, &old, nullptr);
     throw std::runtime_error(err);
   }
@@ -800,10 +829,28 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
           : std::string());
 }
 
+void Recorder::startPingAnswerer() {
+  Impl& I = *impl_;
+  // Not on memq:// (its instances never meet) or another provider than udpm: there the receive thread answers.
+  const std::string u = I.base_url.empty() ? std::string("udpm://") : I.base_url;
+  if (u.rfind("udpm://", 0) != 0) return;
+  try {
+    const std::set<int> before = datagramSocketFds();
+    I.ping_bus = openBus(I.base_url);
+    I.ping_bus->subscribe(channels::kClockPing, &Impl::onPing, &I)->setQueueCapacity(0);
+    if (filterNewBusSockets(before, {channels::kClockPing}) == 0)
+      spdlog::debug("ping answerer: no kernel filter on its socket (it reads the whole bus)");
+  } catch (const std::exception& e) {
+    I.ping_bus.reset();
+    spdlog::warn("no ping answerer of its own ({}): the receive thread answers", e.what());
+  }
+}
+
 int Recorder::stop() {
   Impl& I = *impl_;
   I.stop_rx = true;
   if (I.rx_thread.joinable()) I.rx_thread.join();
+  if (I.ping_thread.joinable()) I.ping_thread.join();
   I.rx_done = true;
   I.queue.wake();
   if (I.wr_thread.joinable()) I.wr_thread.join();
@@ -862,6 +909,7 @@ int recordUntilStopped(Options o) {
   const int rc = rec.stop();
   (rc == 0 ? spdlog::info("stopped: {}", rec.summaryLine())
            : spdlog::error("stopped with losses: {}", rec.summaryLine()));
+  logCpuUsage();
   return rc;
 }
 

@@ -62,6 +62,20 @@ class InputError : public std::runtime_error {
 /// kExitInput, any other exception -> kExitFailed; each is reported on stderr first.
 int guardedMain(const std::function<int()>& body);
 
+/// This process's CPU time (getrusage RUSAGE_SELF: every thread, LCM's own included) against the wall time since it
+/// started (the first static initialisation of mocart_common, on CLOCK_MONOTONIC).
+struct CpuUsage {
+  int64_t user_us = 0, sys_us = 0, wall_us = 0;
+  /// (user + sys) / wall in % of one core; 0 for a zero wall time.
+  double percentOfOneCore() const;
+};
+CpuUsage cpuUsage();
+/// The one format of the line every long-running process (drivers, estimator, recorder) logs at a clean exit, which
+/// bench/live_cpu.sh reads: "cpu: user 1.234 s, sys 0.567 s, wall 100.000 s, 1.80 % of one core".
+std::string formatCpuUsage(const CpuUsage& u);
+/// Logs formatCpuUsage(cpuUsage()) at info level (a process's last line).
+void logCpuUsage();
+
 /// spdlog set-up for a process: name, level from $MOCART_LOG_LEVEL (info by default).
 void setupLogging(const std::string& process_name);
 
@@ -96,6 +110,8 @@ class StatusReporter {
   int64_t& drops() { return drops_; }
   int64_t& seqGaps() { return gaps_; }
   void setState(std::string s) { state_ = std::move(s); }
+  /// A second has passed since the last STATUS (tick() would publish): gather costly counters only then.
+  bool due() const;
   /// Publish if a second has passed since the last one (or if force).
   void tick(bool force = false);
   std::string summary() const;

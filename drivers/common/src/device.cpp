@@ -58,15 +58,26 @@ int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& 
       }
       status.in() += static_cast<int64_t>(out.size());
     }
-    status.setState(src.state());
-    status.set("bytes", bytes);
-    for (const auto& [k, v] : dec.counters()) status.set(k, v);
-    for (const auto& [k, v] : src.counters()) status.set(k, v);
-    status.set("publish_failures", publish_failures);
-    status.errors() = dec.errors() + publish_failures;
-    status.seqGaps() = dec.seqGaps();
-    status.tick();
+    // The named counters (strings built by the decoder and the source) only when STATUS is due, not per read.
+    if (status.due()) {
+      status.setState(last_state);
+      status.set("bytes", bytes);
+      for (const auto& [k, v] : dec.counters()) status.set(k, v);
+      for (const auto& [k, v] : src.counters()) status.set(k, v);
+      status.set("publish_failures", publish_failures);
+      status.errors() = dec.errors() + publish_failures;
+      status.seqGaps() = dec.seqGaps();
+      status.tick();
+    }
   }
+  // The final counts, for the caller's last STATUS and summary.
+  status.setState(src.state());
+  status.set("bytes", bytes);
+  for (const auto& [k, v] : dec.counters()) status.set(k, v);
+  for (const auto& [k, v] : src.counters()) status.set(k, v);
+  status.set("publish_failures", publish_failures);
+  status.errors() = dec.errors() + publish_failures;
+  status.seqGaps() = dec.seqGaps();
   return 0;
 }
 

@@ -107,6 +107,7 @@ int driverMain(DriverKind kind, int argc, char** argv) {
         status.tick(true);
       }
       spdlog::info("stopped ({})", status.summary());
+      logCpuUsage();
       return 0;
     }
     const sim::ScenarioConfig sc_cfg = scenarioFor(scenario, session, path_file);
@@ -129,6 +130,7 @@ int driverMain(DriverKind kind, int argc, char** argv) {
                  sc.duration_s(), speed);
     publishAll(source, *bus, status, &source);
     spdlog::info("{} ({})", stopRequested() ? "stopped" : "finished", status.summary());
+    logCpuUsage();
     return 0;
   });
 }

@@ -147,6 +147,7 @@ class Recorder {
 
  private:
   void startBusAndThreads(std::unique_ptr<LogWriter>& first_file);
+  void startPingAnswerer();
   struct Impl;
   Impl* impl_;
 };
