@@ -371,13 +371,17 @@ struct Recorder::Impl {
   }
 
   void receiveLoop() {
+    bool busy = false;
     while (!stop_rx.load()) {
-      // One wake-up of this thread per batch, not per message: the first message is handled as it comes (an idle
-      // bus costs nothing), what arrives in the next kRxBatchUs is handled in one go. The stamps are LCM's receive
-      // thread's (the kernel's arrival times), so batching changes none; LCM grows its buffer rather than drop.
-      if (rx->handleTimeout(100) <= 0) continue;
+      // One wake-up of this thread per batch, not per message: on an idle bus it waits for the first message (and
+      // costs nothing), on a busy one (the last batch was not empty) it sleeps kRxBatchUs and handles what came in
+      // one go. The stamps are LCM's receive thread's (the kernel's arrival times), so batching changes none; LCM
+      // grows its buffer rather than drop.
+      if (!busy && rx->handleTimeout(100) <= 0) continue;
       std::this_thread::sleep_for(std::chrono::microseconds(kRxBatchUs));
-      while (!stop_rx.load() && rx->handleTimeout(0) > 0) {}
+      int handled = 0;
+      while (!stop_rx.load() && rx->handleTimeout(0) > 0) ++handled;
+      busy = handled > 0;
     }
     // Drain what the kernel and LCM's own thread still hold: until 50 ms pass without a message (at most 2 s, in
     // case a publisher never stops).
