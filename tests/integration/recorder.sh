@@ -7,11 +7,12 @@ NETNS=1
 source "$(dirname "$0")/lib.sh"
 "$BIN/mocart-simlog" --sim straight_20m --seed 9 -o sim.lcmlog 2>/dev/null
 "$RECORD" rec.lcmlog --config "$ROOT/config/session.yaml" 2> rec.err & rec=$!; sleep 0.5   # subscribed before anything is published
-# As root: its receive thread and LCM's own receive thread run SCHED_RR 20; main and writer threads do not.
+# As root: its receive thread and LCM's own receive thread run SCHED_RR 20, and so do the ping answerer and its
+# LCM instance's receive thread (docs/processes.md, Health and clocks); main and writer threads do not.
 if [[ $(id -u) == 0 ]]; then
   rr=0; for t in /proc/$rec/task/*; do chrt -p "${t##*/}" | grep -q "policy: SCHED_RR" && rr=$((rr + 1)); done
-  [[ $rr == 2 ]] || fail "expected 2 SCHED_RR threads in the recorder, found $rr"
-  pass "the recorder's receive thread and LCM's receive thread run at real-time priority"
+  [[ $rr == 4 ]] || fail "expected 4 SCHED_RR threads in the recorder, found $rr"
+  pass "the recorder's receive thread, the ping answerer and their LCM receive threads run at real-time priority"
 fi
 "$BIN/mocart-playback" --fast sim.lcmlog > play.out 2>&1
 sleep 0.5
