@@ -7,3 +7,7 @@ target_link_libraries(mocart_bench PRIVATE mocart_estimator_node benchmark::benc
 # integration tests).
 add_executable(mocart-bench-publisher bench_publisher.cpp)
 target_link_libraries(mocart-bench-publisher PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
+
+# The latency benchmark's floor: republishes ENCODERS' bytes on ENCODERS_RELAY, no decode (bench/latency.sh).
+add_executable(mocart-bench-relay bench_relay.cpp)
+target_link_libraries(mocart-bench-relay PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
