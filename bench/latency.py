@@ -212,8 +212,9 @@ def readCpu(path):
     return procs
 
 
-def cpuTable(start, end, hz, out):
-    """Prints each process's share of one core between the two samples; returns the number of targets missed."""
+def cpuTable(start, end, hz, out, result=None):
+    """Prints each process's share of one core between the two samples; returns the number of targets missed.
+    result (a dict), if given, receives the figures."""
     rows = []
     for pid, (role, name, t_a, m_a) in sorted(start.items(), key=lambda kv: (kv[1][0], kv[1][1])):
         if pid not in end:
@@ -235,6 +236,10 @@ def cpuTable(start, end, hz, out):
     ok = total < CPU_TARGET_PCT and n > 0
     out.write("estimator + drivers + recorder ({} processes): {:.2f} % of one core (target < {:.0f} %): {}\n".format(
         n, total, CPU_TARGET_PCT, "PASS" if ok else "MISS"))
+    if result is not None:
+        result["processes"] = [{"role": r, "name": nm, "pid": p, "cpu_pct": c} for r, nm, p, c in rows]
+        result["pipeline_cpu_pct"] = total
+        result["window_s"] = window
     return 0 if ok else 1
 
 
@@ -350,7 +355,8 @@ def main(argv):
                                            for r in rows}}
     if a.cpu_start and a.cpu_end:
         start, end = readCpu(a.cpu_start), readCpu(a.cpu_end)
-        missed += cpuTable(start, end, os.sysconf("SC_CLK_TCK"), sys.stdout)
+        result["cpu"] = {}
+        missed += cpuTable(start, end, os.sysconf("SC_CLK_TCK"), sys.stdout, result["cpu"])
     if a.json:
         with open(a.json, "w") as f:
             json.dump(result, f, indent=1)
