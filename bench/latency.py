@@ -348,6 +348,10 @@ def main(argv):
     except (IOError, OSError, ValueError) as e:
         print("latency.py: cannot read log '{}': {}".format(a.log, e), file=sys.stderr)
         return 3
+    if not hop.lat_us and not any(r.lat_us or r.unmatched for r in rows) and not hop.missing:
+        print("latency.py: '{}' holds no ENCODERS, MOCAP or pose events (not a mocart session log?)".format(a.log),
+              file=sys.stderr)
+        return 3
     if errors:
         print("  note: {} message(s) could not be decoded".format(errors))
     missed = latencyTable(hop, rows, sys.stdout)
