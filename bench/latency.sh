@@ -158,6 +158,8 @@ log="$out/session/session.lcmlog"
 echo "[latency] $(cat "$out/relay.out")"
 "$BIN/mocart-loginfo" "$log" > "$out/loginfo.txt" 2>&1 || true
 sed -n '/^seq gaps/p' "$out/loginfo.txt" | sed 's/^/[latency] log: /'
+# Which channel lost them (ENCODERS_RELAY: messages the relay itself missed; the hop row counts them too).
+grep -E "on arrival at the recorder: .*seq gaps [1-9]" "$out/loginfo.txt" | sed 's/^ */[latency] log: /' || true
 grep -hoE "late_processed_[a-z]+=[0-9]+" "$out/session/estimator.out" 2>/dev/null | tail -3 | tr '\n' ' ' | sed 's/^/[latency] estimator: /;s/$/\n/' || true
 echo "[latency] load during the steady part: $load_during"
 echo
