@@ -196,7 +196,7 @@ TEST(SimRates, EncodersLatchTheWheelsAtTheTrueInstant) {
   for (size_t k = 0; k + 1 < ephase.size(); ++k) {
     const auto& a = e1000[10 * k];
     const auto& b = e1000[10 * k + 1];
-    const double want = a.left_count + 0.4 * static_cast<double>(b.left_count - a.left_count);
+    const double want = static_cast<double>(a.left_count) + 0.4 * static_cast<double>(b.left_count - a.left_count);
     ASSERT_NEAR(static_cast<double>(ephase[k].left_count), want, 1.0) << k;
     moving += b.left_count - a.left_count >= 6;
   }
