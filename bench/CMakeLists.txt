@@ -11,3 +11,6 @@ target_link_libraries(mocart-bench-publisher PRIVATE mocart_common CLI11::CLI11 
 # The offline benchmark's pass-through copy through LogReader/LogWriter (bench/offline.sh).
 add_executable(mocart-bench-logcopy bench_logcopy.cpp)
 target_link_libraries(mocart-bench-logcopy PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
+# The latency benchmark's floor: republishes ENCODERS' bytes on ENCODERS_RELAY, no decode (bench/latency.sh).
+add_executable(mocart-bench-relay bench_relay.cpp)
+target_link_libraries(mocart-bench-relay PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
