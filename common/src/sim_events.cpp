@@ -23,7 +23,7 @@ void forEachSimEvent(const sim::Scenario& sc, unsigned sensors, double speed_fac
     info.seed = static_cast<int64_t>(sc.seed());
     info.path_kind = sc.config().path_kind;
     info.direction = sc.path().closed() ? (sc.config().clockwise ? 1 : -1) : 0;
-    info.path_length_m = sc.path().length();
+    info.path_length_m = sc.path().length() * std::max(1, sc.config().laps);  // every lap driven
     info.closed = sc.path().closed();
     info.speed_factor = speed_factor;
     info.start_utime = sc.start_us();
