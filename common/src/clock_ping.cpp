@@ -1,15 +1,12 @@
 #include "mocart/clock_ping.hpp"
 
+#include "mocart/bus_filter.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/process.hpp"
 
 #include <spdlog/spdlog.h>
 
-#include <dirent.h>
-#include <linux/filter.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -33,43 +30,6 @@ clock_pong_t answerPing(const clock_ping_t& ping, int64_t t2, int64_t t3, const 
   return p;
 }
 
-namespace {
-/// The process's socket file descriptors.
-std::set<int> socketFds() {
-  std::set<int> fds;
-  DIR* d = opendir("/proc/self/fd");
-  if (!d) return fds;
-  while (dirent* e = readdir(d)) {
-    const int fd = std::atoi(e->d_name);
-    if (fd <= 2) continue;
-    int type = 0;
-    socklen_t len = sizeof(type);
-    if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &len) == 0 && type == SOCK_DGRAM) fds.insert(fd);
-  }
-  closedir(d);
-  return fds;
-}
-
-/// A kernel filter for the pinger's own receive socket: only LCM short messages (magic "LC02") on channel
-/// CLOCK_PONG get through; everything else on the bus is dropped by the kernel, not read by LCM's receive thread
-/// (at 3000 msg/s on the bus that thread costs a process about 2 % of a core). On a UDP socket the filter sees the
-/// datagram from its UDP header: the LCM header starts at 8 (magic, then the sequence number), the channel at 16.
-bool filterForPongs(int fd) {
-  // "CLOCK_PONG\0" as big-endian words: "CLOC" "K_PO" "NG" then 0.
-  static sock_filter code[] = {
-      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, 8),  BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, 0x4c433032, 0, 9),
-      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, 16), BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, 0x434c4f43, 0, 7),
-      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, 20), BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, 0x4b5f504f, 0, 5),
-      BPF_STMT(BPF_LD | BPF_H | BPF_ABS, 24), BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, 0x4e47, 0, 3),
-      BPF_STMT(BPF_LD | BPF_B | BPF_ABS, 26), BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, 0, 0, 1),
-      BPF_STMT(BPF_RET | BPF_K, 0xffffffff),  // accept
-      BPF_STMT(BPF_RET | BPF_K, 0),           // drop
-  };
-  sock_fprog prog{static_cast<unsigned short>(sizeof(code) / sizeof(code[0])), code};
-  return setsockopt(fd, SOL_SOCKET, SO_ATTACH_FILTER, &prog, sizeof(prog)) == 0;
-}
-}  // namespace
-
 ClockPinger::ClockPinger(const std::string& url, std::string process, std::string host, int64_t interval_us,
                          size_t window)
     : bus_(openBus(url)),
@@ -80,17 +40,9 @@ ClockPinger::ClockPinger(const std::string& url, std::string process, std::strin
       est_(window) {
   // LCM's udpm provider opens its receive socket at the first subscription: the datagram sockets that appear
   // then are this instance's (the process's other buses subscribed long before).
-  const std::set<int> before = socketFds();
+  const std::set<int> before = datagramSocketFds();
   bus_->subscribe(channels::kClockPong, &ClockPinger::onPong, this);
-  if (!std::getenv("MOCART_CLOCK_PING_NOFILTER")) {
-    for (int fd : socketFds()) {
-      if (before.count(fd)) continue;
-      sockaddr_in a{};
-      socklen_t len = sizeof(a);
-      if (getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0 || a.sin_family != AF_INET) continue;
-      if (filterForPongs(fd)) ++filtered_;
-    }
-  }
+  if (!std::getenv("MOCART_CLOCK_PING_NOFILTER")) filtered_ = filterNewBusSockets(before, {channels::kClockPong});
   if (filtered_ == 0) spdlog::debug("clock pinger: no kernel filter on its socket (it reads the whole bus)");
   thread_ = std::thread([this] { run(); });
 }
