@@ -156,7 +156,8 @@ class Estimator {
     int64_t horizon(double margin) const;
   };
   // The methods that use one set of inputs, time-ordered over those inputs alone: a method never waits for an input
-  // it does not use (docs/estimator.md, Time order). Each lane sees its inputs in the same order live and offline.
+  // it does not use (docs/processes.md, Time order, per method). Each lane sees its inputs in the same order live and
+  // offline.
   struct Lane {
     InputSet uses = 0;    // the inputs it is given
     InputSet waits = 0;   // of them, those it waits for (estimator.inputs)

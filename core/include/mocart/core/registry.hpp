@@ -93,7 +93,8 @@ struct MethodInfo {
   /// Such a method cannot place the live markers (estimator.markers_method).
   bool offline_only;
   /// The inputs its poses are computed from: the estimator time-orders each method over these alone, so a method
-  /// never waits for an input it does not use (docs/estimator.md, Time order). A row added without it uses all.
+  /// never waits for an input it does not use (docs/processes.md, Time order, per method). A row added without it uses
+  /// all.
   InputSet inputs = kAllInputs;
 };
 
