@@ -22,6 +22,17 @@ int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& 
   std::vector<Outgoing> out;
   int64_t raw_seq = 0, bytes = 0, publish_failures = 0;
   std::string last_state;
+  // The counts into STATUS (the decoder's and the source's named counters are strings: gathered when due, not per
+  // read).
+  const auto gather = [&](const std::string& state) {
+    status.setState(state);
+    status.set("bytes", bytes);
+    for (const auto& [k, v] : dec.counters()) status.set(k, v);
+    for (const auto& [k, v] : src.counters()) status.set(k, v);
+    status.set("publish_failures", publish_failures);
+    status.errors() = dec.errors() + publish_failures;
+    status.seqGaps() = dec.seqGaps();
+  };
   int64_t generation = src.generation();
   auto publishRaw = [&](int64_t utime, const uint8_t* data, long n) {
     raw_bytes_t raw;
@@ -60,24 +71,12 @@ int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& 
     }
     // The named counters (strings built by the decoder and the source) only when STATUS is due, not per read.
     if (status.due()) {
-      status.setState(last_state);
-      status.set("bytes", bytes);
-      for (const auto& [k, v] : dec.counters()) status.set(k, v);
-      for (const auto& [k, v] : src.counters()) status.set(k, v);
-      status.set("publish_failures", publish_failures);
-      status.errors() = dec.errors() + publish_failures;
-      status.seqGaps() = dec.seqGaps();
+      gather(last_state);
       status.tick();
     }
   }
   // The final counts, for the caller's last STATUS and summary.
-  status.setState(src.state());
-  status.set("bytes", bytes);
-  for (const auto& [k, v] : dec.counters()) status.set(k, v);
-  for (const auto& [k, v] : src.counters()) status.set(k, v);
-  status.set("publish_failures", publish_failures);
-  status.errors() = dec.errors() + publish_failures;
-  status.seqGaps() = dec.seqGaps();
+  gather(src.state());
   return 0;
 }
 
