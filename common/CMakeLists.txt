@@ -10,6 +10,7 @@ add_library(mocart_common STATIC
   src/process.cpp
   src/clock_ping.cpp
   src/bus_filter.cpp
+  src/udpm_receiver.cpp
   src/session.cpp
   src/sim_events.cpp
   src/progress.cpp)

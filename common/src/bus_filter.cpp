@@ -102,18 +102,22 @@ std::set<int> datagramSocketFds() {
   return fds;
 }
 
-int filterNewBusSockets(const std::set<int>& before, const std::vector<std::string>& channels) {
-  if (const char* off = std::getenv("MOCART_BUS_NOFILTER"); off && std::strcmp(off, "1") == 0) return 0;
+bool attachLcmChannelFilter(int fd, const std::vector<std::string>& channels) {
+  if (const char* off = std::getenv("MOCART_BUS_NOFILTER"); off && std::strcmp(off, "1") == 0) return false;
   std::vector<BpfInstruction> code = lcmChannelFilter(channels);
-  if (code.empty()) return 0;
+  if (code.empty()) return false;
   sock_fprog prog{static_cast<unsigned short>(code.size()), reinterpret_cast<sock_filter*>(code.data())};
+  return setsockopt(fd, SOL_SOCKET, SO_ATTACH_FILTER, &prog, sizeof(prog)) == 0;
+}
+
+int filterNewBusSockets(const std::set<int>& before, const std::vector<std::string>& channels) {
   int attached = 0;
   for (int fd : datagramSocketFds()) {
     if (before.count(fd)) continue;
     sockaddr_in a{};
     socklen_t len = sizeof(a);
     if (getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0 || a.sin_family != AF_INET) continue;
-    if (setsockopt(fd, SOL_SOCKET, SO_ATTACH_FILTER, &prog, sizeof(prog)) == 0) ++attached;
+    if (attachLcmChannelFilter(fd, channels)) ++attached;
   }
   return attached;
 }

@@ -94,6 +94,23 @@ size_t Estimator::held() const {
   return gate_.held() + keys.size();
 }
 
+bool Estimator::waitingFor(Stream s) const {
+  if (gate_.held() > 0) return true;
+  const int si = static_cast<int>(s);
+  for (const Lane& l : lanes_) {
+    if (l.queue.empty() || !(l.waits & inputBit(s))) continue;
+    const int64_t t = std::get<0>(l.queue.begin()->first);
+    if (l.complete[si].horizon(cfg_.period_margin) >= t) continue;  // not this stream's wait
+    bool others = true;
+    for (int o = 0; o < kNumStreams && others; ++o) {
+      if (o != si && (l.waits & inputBit(static_cast<Stream>(o))) && l.complete[o].horizon(cfg_.period_margin) < t)
+        others = false;
+    }
+    if (others) return true;
+  }
+  return false;
+}
+
 int64_t Estimator::newestProcessedUs() const {
   int64_t t = kNever;
   for (const Lane& l : lanes_) t = std::max(t, l.released_us);

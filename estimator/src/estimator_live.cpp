@@ -7,6 +7,9 @@
 #include <spdlog/spdlog.h>
 #include <mocart/estimator_ack_t.hpp>
 
+#include <poll.h>
+#include <algorithm>
+#include <cstdlib>
 #include <set>
 #include <string>
 #include <vector>
@@ -46,21 +49,51 @@ LiveEstimator::LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack
       }
     }
   }
-  const std::set<int> sockets_before = datagramSocketFds();
-  std::vector<std::string> inputs;
   for (const auto& c : channels::all()) {
-    if (c.role != channels::Role::kSensor) continue;
-    // Unlimited queue: the default (30) silently drops the newest messages when full.
-    subs_.push_back(bus_.subscribe(c.name, &LiveEstimator::onMessage, this));
-    subs_.back()->setQueueCapacity(0);
-    inputs.push_back(c.name);
+    if (c.role == channels::Role::kSensor) inputs_.push_back(c.name);
   }
-  // Only the inputs reach this process: the kernel drops the rest of the bus (the estimator's own outputs, the
-  // world markers, STATUS) before LCM's receive thread reads it (mocart/bus_filter.hpp).
-  const int filtered = filterNewBusSockets(sockets_before, inputs);
+  // On udpm the inputs are read from sockets of the estimator's own by this thread: one wake-up per input, where
+  // LCM's receive thread and its pipe take two. Only the inputs reach them (kernel filters: not the estimator's own
+  // outputs, the world markers, STATUS). The gyro has a socket of its own, read lazily: at 1000 Hz it would wake the
+  // estimator ten times per encoder sample, so it is read at every wake-up for another input, and waited for only
+  // while a pose waits for the gyro alone (docs/processes.md, "Reading the bus"). $MOCART_BUS_LCM_RECEIVE=1 (a
+  // diagnostic switch, for the benchmarks' before/after) keeps LCM's receive path.
+  std::string url;
+  const char* lcm_rx = std::getenv("MOCART_BUS_LCM_RECEIVE");
+  const bool forced = lcm_rx && std::string(lcm_rx) == "1";
+  if (const auto addr = !forced && busUrl(&bus_, url) ? udpmAddress(url) : std::nullopt) {
+    std::vector<std::string> triggers;
+    for (const auto& name : inputs_) {
+      if (name != channels::kGyro) triggers.push_back(name);
+    }
+    direct_ = std::make_unique<UdpmReceiver>(*addr, triggers);
+    lazy_ = std::make_unique<UdpmReceiver>(*addr, std::vector<std::string>{channels::kGyro});
+    // Each socket's handler takes only its own inputs: a large message's fragments pass every kernel filter (their
+    // later fragments name no channel), and without its filter (not attached) a socket gets the whole bus.
+    sink_ = [this](const BusMessage& m) {
+      if (m.channel != channels::kGyro && std::find(inputs_.begin(), inputs_.end(), m.channel) != inputs_.end())
+        onInput(m.channel, m.data, m.size);
+    };
+    lazy_sink_ = [this](const BusMessage& m) {
+      if (m.channel == channels::kGyro) onInput(m.channel, m.data, m.size);
+    };
+    status_.set("bus_filter", direct_->filtered() && lazy_->filtered() ? 2 : 0);
+    spdlog::info("reading its inputs from its own sockets on {} (receive buffers {} B{}; the gyro lazily)", addr->text,
+                 direct_->recvBufBytes(), direct_->filtered() ? ", kernel filters" : "");
+    return;
+  }
+  const std::set<int> sockets_before = datagramSocketFds();
+  for (const auto& name : inputs_) {
+    // Unlimited queue: the default (30) silently drops the newest messages when full.
+    subs_.push_back(bus_.subscribe(name, &LiveEstimator::onMessage, this));
+    subs_.back()->setQueueCapacity(0);
+  }
+  // Only the inputs reach this process: the kernel drops the rest of the bus before LCM's receive thread reads it
+  // (mocart/bus_filter.hpp).
+  const int filtered = filterNewBusSockets(sockets_before, inputs_);
   status_.set("bus_filter", filtered);
   if (filtered > 0)
-    spdlog::info("kernel filter on the bus socket: only the {} input channels reach the estimator", inputs.size());
+    spdlog::info("kernel filter on the bus socket: only the {} input channels reach the estimator", inputs_.size());
 }
 
 LiveEstimator::~LiveEstimator() {
@@ -68,11 +101,15 @@ LiveEstimator::~LiveEstimator() {
 }
 
 void LiveEstimator::onMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  onInput(channel, rbuf->data, rbuf->data_size);
+}
+
+void LiveEstimator::onInput(std::string_view channel, const void* data, size_t size) {
   try {
     ++status_.in();
-    if (!node_.handle(channel, rbuf->data, rbuf->data_size)) {
+    if (!node_.handle(channel, data, size)) {
       ++status_.errors();
-      spdlog::warn("undecodable message on {} ({} bytes) skipped", channel, rbuf->data_size);
+      spdlog::warn("undecodable message on {} ({} bytes) skipped", channel, size);
     }
     const std::string note = node_.takeResumeNote();
     if (!note.empty()) spdlog::info("{}", note);
@@ -82,7 +119,7 @@ void LiveEstimator::onMessage(const lcm::ReceiveBuffer* rbuf, const std::string&
     estimator_ack_t ack;
     const auto [utime, seq] = node_.lastInput();
     ack.utime = utime;
-    ack.channel = channel;
+    ack.channel = std::string(channel);
     ack.seq = seq;
     ack.handled = node_.handled();
     bus_.publish(channels::kEstimatorAck, &ack);
@@ -115,15 +152,37 @@ void LiveEstimator::publishCounters() {
     if (k == "bad_values") bad += v;
   }
   for (const auto& [k, v] : node_.gauges()) status_.set(k, v);
+  if (direct_) {
+    // Datagrams the sockets could not use: malformed ones (not LCM's), and large messages that lost a fragment.
+    const int64_t incomplete = direct_->assembler().incomplete() + lazy_->assembler().incomplete();
+    status_.set("bus_malformed", direct_->assembler().malformed() + lazy_->assembler().malformed());
+    status_.set("bus_incomplete", incomplete);
+    drops += incomplete;
+  }
   status_.drops() = drops;
   status_.seqGaps() = gaps;
   status_.set("bad_values", bad);
 }
 
+void LiveEstimator::receiveOnce() {
+  // The gyro's socket is waited on only while a pose waits for the gyro alone; otherwise it is read at every wake-up,
+  // first (what a trigger's instant needs of it is then in), and at least every kLazyPollMs.
+  constexpr int kLazyPollMs = 10;
+  const bool need_gyro = node_.estimator().waitingFor(Stream::kGyro);
+  pollfd fds[2] = {{direct_->fd(), POLLIN, 0}, {lazy_->fd(), POLLIN, 0}};
+  ::poll(fds, need_gyro ? 2 : 1, need_gyro ? 100 : kLazyPollMs);
+  lazy_->drain(lazy_sink_);
+  direct_->drain(sink_);
+}
+
 void LiveEstimator::runUntilStopped() {
   status_.setState("running");
   while (!stopRequested()) {
-    bus_.handleTimeout(100);
+    if (direct_) {
+      receiveOnce();
+    } else {
+      bus_.handleTimeout(100);
+    }
     // The counters (some 60 named values) are gathered only when STATUS is due, not after every message.
     if (status_.due()) {
       publishCounters();

@@ -10,6 +10,7 @@
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 #include "mocart/seq.hpp"
+#include "mocart/udpm_receiver.hpp"
 
 #include <lcm/lcm_version.h>
 #include <spdlog/spdlog.h>
@@ -36,12 +37,15 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <random>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <thread>
+#include <unordered_map>
 
 #ifndef MOCART_SOURCE_DIR
 #define MOCART_SOURCE_DIR ""
@@ -329,8 +333,9 @@ struct Recorder::Impl {
   int64_t ownTs() const { return last_ts > 0 ? last_ts : nowUtime(); }
 
   void onMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
-    const auto* d = static_cast<const uint8_t*>(rbuf->data);
-    const size_t n = rbuf->data_size;
+    onBytes(channel, static_cast<const uint8_t*>(rbuf->data), rbuf->data_size, rbuf->recv_utime);
+  }
+  void onBytes(std::string_view channel, const uint8_t* d, size_t n, int64_t recv_utime) {
     // Our own RECORDER_STATUS, echoed by the bus: it is in the log already (written directly).
     if (n >= 32 && channel == channels::kRecorderStatus && static_cast<int64_t>(be64(d + 24)) == session_id) {
       own_echoes.fetch_add(1, std::memory_order_relaxed);
@@ -341,8 +346,8 @@ struct Recorder::Impl {
       if (!record_pings) return;        // answered only: not among --channels
     }
     QueuedMessage m;
-    m.recv_utime = rbuf->recv_utime;
-    m.channel = channel;
+    m.recv_utime = recv_utime;
+    m.channel = std::string(channel);
     m.data.assign(d, d + n);
     queue.push(std::move(m), messageSeq(d, n));
   }
@@ -370,7 +375,52 @@ struct Recorder::Impl {
     while (!stop_rx.load()) ping_bus->handleTimeout(100);
   }
 
+  // On udpm the bus is read from a socket of the recorder's own (mocart/udpm_receiver.hpp), by the loop below: while
+  // it sleeps between batches nothing wakes it, and a publisher's send wakes nobody here. Elsewhere (another
+  // provider; $MOCART_BUS_LCM_RECEIVE=1) through LCM's subscription and receive thread.
+  std::unique_ptr<UdpmReceiver> direct;
+  std::optional<std::regex> wanted;                    ///< --channels (LCM's subscription anchors it: regex_match)
+  std::unordered_map<std::string, bool> wanted_cache;  ///< per channel name: recorded
+  void onDirect(const BusMessage& m) {
+    if (wanted) {
+      auto it = wanted_cache.find(std::string(m.channel));
+      if (it == wanted_cache.end()) {
+        it = wanted_cache.emplace(std::string(m.channel), std::regex_match(m.channel.begin(), m.channel.end(), *wanted))
+                 .first;
+      }
+      if (!it->second && m.channel != channels::kClockPing) return;
+    }
+    onBytes(m.channel, m.data, m.size, m.recv_utime);
+  }
+  /// The socket's datagrams not recorded (read by the writer thread): malformed (not LCM's), and large messages
+  /// given up with a fragment missing (each a lost message).
+  std::atomic<int64_t> bus_malformed{0}, bus_incomplete{0};
+  void noteBusCounts() {
+    bus_malformed.store(direct->assembler().malformed(), std::memory_order_relaxed);
+    bus_incomplete.store(direct->assembler().incomplete(), std::memory_order_relaxed);
+  }
+  void receiveDirect() {
+    const BusSink sink = [this](const BusMessage& m) { onDirect(m); };
+    bool busy = false;
+    while (!stop_rx.load()) {
+      // As below: on an idle bus wait for the first datagram, on a busy one sleep a batch and read what came.
+      if (!busy && !direct->wait(100)) continue;
+      std::this_thread::sleep_for(std::chrono::microseconds(kRxBatchUs));
+      busy = direct->drain(sink) > 0;
+      noteBusCounts();
+    }
+    const int64_t until = nowUtime() + 2000000;
+    while (direct->wait(50) && nowUtime() < until) direct->drain(sink);
+    noteBusCounts();
+    rx_done = true;
+    queue.wake();
+  }
+
   void receiveLoop() {
+    if (direct) {
+      receiveDirect();
+      return;
+    }
     bool busy = false;
     while (!stop_rx.load()) {
       // One wake-up of this thread per batch, not per message: on an idle bus it waits for the first message (and
@@ -557,7 +607,7 @@ struct Recorder::Impl {
     status->in() = s.received;
     status->out() = s.written;
     status->errors() = s.write_errors;
-    status->drops() = s.cap_drops + s.unwritten + std::max<int64_t>(0, s.kernel_drops);
+    status->drops() = s.cap_drops + s.unwritten + std::max<int64_t>(0, s.kernel_drops) + bus_incomplete.load();
     int64_t gaps = 0;
     for (auto g : s.channel_seq_gaps) gaps += std::max<int64_t>(0, g);
     status->seqGaps() = gaps;
@@ -569,6 +619,8 @@ struct Recorder::Impl {
     status->set("recv_buf_bytes", s.recv_buf_bytes);
     status->set("file_index", s.file_index);
     status->set("own_echoes", s.own_echoes);
+    status->set("bus_malformed", bus_malformed.load());
+    status->set("bus_incomplete", bus_incomplete.load());
     status->setState(final ? "finished" : (in_error ? "write_error" : "running"));
     status->tick(final);
   }
@@ -657,8 +709,12 @@ struct Recorder::Impl {
     s.written = appended_bus - closed_lost_tagged;
     w.reset();  // its counts are in closed_*
     publishStatus(s, true);
-    const int64_t lost = s.cap_drops + s.unwritten + std::max<int64_t>(0, s.kernel_drops);
+    const int64_t lost = s.cap_drops + s.unwritten + std::max<int64_t>(0, s.kernel_drops) + bus_incomplete.load();
     exit_code = lost > 0 ? 1 : 0;
+    if (bus_incomplete.load() > 0)
+      spdlog::error("{} large messages lost a fragment on the bus and were not recorded", bus_incomplete.load());
+    if (bus_malformed.load() > 0)
+      spdlog::warn("{} datagrams on the bus's port were not LCM's and were skipped", bus_malformed.load());
     if (s.received != s.written + s.cap_drops + s.unwritten) {
       spdlog::error("accounting mismatch: received {} != written {} + cap drops {} + unwritten {}", s.received,
                     s.written, s.cap_drops, s.unwritten);
@@ -745,25 +801,36 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
   I.status = std::make_unique<StatusReporter>(I.pub.get(), "mocart-record");
   I.status->setClockReference();
   const std::set<pid_t> tasks_before = threadIds();
-  I.rx = openBus(I.url);
-  lcm::Subscription* sub = I.rx->subscribe(o.channels, &Impl::onMessage, &I);
-  if (!sub) throw std::runtime_error("cannot subscribe to '" + o.channels + "'");
-  sub->setQueueCapacity(0);  // unlimited: the handler returns at once, LCM must never drop for us
   // The pings are answered even when --channels leaves them out of the log.
+  std::optional<std::regex> wanted;
   try {
-    I.record_pings = std::regex_match(channels::kClockPing, std::regex(o.channels, std::regex::extended));
+    wanted.emplace(o.channels, std::regex::extended);
+    I.record_pings = std::regex_match(channels::kClockPing, *wanted);
   } catch (const std::regex_error&) {
     I.record_pings = true;  // a POSIX regex std::regex cannot read: LCM's subscription decides
   }
-  const int lcm_fd = I.rx->getFileno();
-  I.sock = findSocket(lcm_fd, urlPort(I.url));
+  const char* lcm_rx = std::getenv("MOCART_BUS_LCM_RECEIVE");
+  const auto addr = lcm_rx && std::string(lcm_rx) == "1" ? std::nullopt : udpmAddress(I.url);
+  if (addr && wanted) {
+    I.direct = std::make_unique<UdpmReceiver>(*addr);
+    if (o.channels != ".*") I.wanted = std::move(wanted);
+    I.sock = findSocket(I.direct->fd(), 0);
+  } else {
+    I.rx = openBus(I.url);
+    lcm::Subscription* sub = I.rx->subscribe(o.channels, &Impl::onMessage, &I);
+    if (!sub) throw std::runtime_error("cannot subscribe to '" + o.channels + "'");
+    sub->setQueueCapacity(0);  // unlimited: the handler returns at once, LCM must never drop for us
+    const int lcm_fd = I.rx->getFileno();
+    I.sock = findSocket(lcm_fd, urlPort(I.url));
+  }
   // LCM's udpm provider reads the socket in a thread of its own and hands messages over through a pipe (the fd
   // lcm_get_fileno gives): that thread is the one that must keep up with the kernel buffer, so it gets the
   // receive thread's priority too.
   // After the recording socket is found (findSocket looks for a UDP socket on the bus's port: the answerer's is one);
   // its LCM-internal thread gets the priority too, so that pings are answered as promptly as before.
   startPingAnswerer();
-  if (!I.record_pings && !I.ping_bus) I.rx->subscribe(channels::kClockPing, &Impl::onMessage, &I)->setQueueCapacity(0);
+  if (!I.record_pings && !I.ping_bus && I.rx)
+    I.rx->subscribe(channels::kClockPing, &Impl::onMessage, &I)->setQueueCapacity(0);
   for (pid_t tid : threadIds()) {
     if (tasks_before.count(tid)) continue;
     I.lcm_threads.push_back(tid);
@@ -824,9 +891,10 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   spdlog::info(
-      "recording {} ({}) from {} into {}; receive buffer {} B; receive thread {}; queue cap {}; sync every "
+      "recording {} ({}) from {} ({}) into {}; receive buffer {} B; receive thread {}; queue cap {}; sync every "
       "{} s{}",
-      o.channels, I.revision, I.url, o.out, I.sock.recv_buf_bytes, I.priority_note, mib(I.queue.capBytes()), o.fsync_s,
+      o.channels, I.revision, I.url, I.direct ? "its own socket, in batches" : "LCM's receive thread", o.out,
+      I.sock.recv_buf_bytes, I.priority_note, mib(I.queue.capBytes()), o.fsync_s,
       o.split_mb > 0 || o.split_s > 0
           ? "; split at " + (o.split_mb > 0 ? std::to_string(o.split_mb) + " MB " : std::string()) +
                 (o.split_s > 0 ? std::to_string(o.split_s) + " s" : std::string())

@@ -27,7 +27,8 @@ set(_fuzz_targets
   estimator_node:mocart_estimator_node
   log_reader:mocart_common
   config:mocart_common
-  checkpoint:mocart_core)
+  checkpoint:mocart_core
+  lcm_datagram:mocart_common)
 
 if(MOCART_BUILD_FUZZ)
   add_custom_target(mocart_fuzz)

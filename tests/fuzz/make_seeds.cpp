@@ -374,6 +374,29 @@ int main(int argc, char** argv) {
       put("c3d_processor", name + "_dec_to_intel", cat({{0}, c3d::convert(intel, c3d::Processor::kDec)}));
     }
   }
+  // LCM datagrams: records [sender][length, 2 bytes][datagram]. A short message, then one large message in three
+  // fragments (LCM's layout with a small fragment size), the second sender's fragments interleaved, one missing.
+  {
+    auto be = [](uint32_t v, int bytes) {
+      Bytes b;
+      for (int i = bytes - 1; i >= 0; --i) b.push_back(static_cast<uint8_t>(v >> (8 * i)));
+      return b;
+    };
+    auto record = [&](uint8_t sender, const Bytes& d) {
+      return cat({{sender}, be(static_cast<uint32_t>(d.size()), 2), d});
+    };
+    auto frag = [&](uint32_t seq, uint32_t size, uint32_t offset, uint16_t no, uint16_t n, const Bytes& body) {
+      return cat({be(0x4c433033, 4), be(seq, 4), be(size, 4), be(offset, 4), be(no, 2), be(n, 2), body});
+    };
+    const Bytes shortm = cat({be(0x4c433032, 4), be(1, 4), str("GYRO"), {0}, Bytes(24, 0x11)});
+    const Bytes data(200, 0x5a);
+    const Bytes f0 = frag(2, 200, 0, 0, 3, cat({str("MARKERS_WORLD"), {0}, Bytes(data.begin(), data.begin() + 80)}));
+    const Bytes f1 = frag(2, 200, 80, 1, 3, Bytes(data.begin() + 80, data.begin() + 160));
+    const Bytes f2 = frag(2, 200, 160, 2, 3, Bytes(data.begin() + 160, data.end()));
+    put("lcm_datagram", "short_and_large",
+        cat({record(1, shortm), record(2, f0), record(3, f0), record(2, f1), record(2, f2), record(3, f2)}));
+    put("lcm_datagram", "short", record(1, shortm));
+  }
   fs::remove(tmp);
   std::cout << "seeds written under " << g_root << "\n";
   return 0;

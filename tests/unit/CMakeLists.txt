@@ -8,3 +8,7 @@ target_compile_definitions(mocart_unit_tests PRIVATE MOCART_TEST_DATA="${CMAKE_S
 include(GoogleTest)
 gtest_discover_tests(mocart_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 add_dependencies(mocart_unit mocart_unit_tests)
+# The udpm receiver on a real bus: its UdpmBus tests (skipped in the unit run) in a private network namespace.
+add_test(NAME integration.udpm_receiver
+         COMMAND ${CMAKE_SOURCE_DIR}/tools/mocart-netns $<TARGET_FILE:mocart_unit_tests> --gtest_filter=UdpmBus.*)
+set_tests_properties(integration.udpm_receiver PROPERTIES LABELS integration TIMEOUT 60 RUN_SERIAL TRUE)

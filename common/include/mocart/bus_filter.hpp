@@ -32,6 +32,10 @@ std::vector<BpfInstruction> lcmChannelFilter(std::vector<std::string> channels);
 /// instance's first subscription, so the sockets that appear across it are that instance's.
 std::set<int> datagramSocketFds();
 
+/// Attaches lcmChannelFilter(channels) to the socket fd; false if it was not (no program possible, the kernel
+/// refused, or $MOCART_BUS_NOFILTER=1, a diagnostic switch for the CPU benchmark's before/after).
+bool attachLcmChannelFilter(int fd, const std::vector<std::string>& channels);
+
 /// Attaches lcmChannelFilter(channels) to every IPv4 datagram socket not in `before`; returns how many (0 on
 /// memq:// or when the filter cannot be built or attached). $MOCART_BUS_NOFILTER=1 (a diagnostic switch, for the
 /// CPU benchmark's before/after): none.

@@ -1,14 +1,18 @@
-// mocart-estimator's logic: the EstimatorNode on the bus. Subscribes to the sensor channels (unlimited queues),
-// hands every message to the node, publishes its outputs, optionally an ESTIMATOR_ACK per input (for lockstep
-// playback), and keeps STATUS counters. No exception escapes into the LCM C library.
+// mocart-estimator's logic: the EstimatorNode on the bus. Receives the sensor channels (on udpm from a socket of its
+// own, read by the handling thread: mocart/udpm_receiver.hpp; on other providers through LCM's subscriptions, with
+// unlimited queues), hands every message to the node, publishes its outputs, optionally an ESTIMATOR_ACK per input (for
+// lockstep playback), and keeps STATUS counters. No exception escapes into the LCM C library.
 #pragma once
 
 #include "mocart/estimator_node.hpp"
 #include "mocart/process.hpp"
+#include "mocart/udpm_receiver.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace mocart {
@@ -27,6 +31,10 @@ class LiveEstimator {
   void runUntilStopped();
   /// One bus message, as the subscription delivers it.
   void onMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  /// One input message, from whichever receive path.
+  void onInput(std::string_view channel, const void* data, size_t size);
+  /// True if the inputs are read from the estimator's own udpm socket (not LCM's receive thread).
+  bool directReceive() const { return direct_ != nullptr; }
   /// The node's counters into STATUS (drops, seq gaps and bad values summed).
   void publishCounters();
   const EstimatorNode& node() const { return node_; }
@@ -41,6 +49,12 @@ class LiveEstimator {
   bool ack_;
   std::string checkpoint_;
   std::vector<lcm::Subscription*> subs_;
+  /// One wait on the udpm sockets, then what they hold read.
+  void receiveOnce();
+  std::unique_ptr<UdpmReceiver> direct_;  ///< on udpm: the encoders' and mocap's socket (else the subscriptions)
+  std::unique_ptr<UdpmReceiver> lazy_;    ///< on udpm: the gyro's socket, read lazily
+  std::vector<std::string> inputs_;
+  BusSink sink_, lazy_sink_;
 };
 
 }  // namespace mocart

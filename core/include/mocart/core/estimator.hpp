@@ -129,6 +129,10 @@ class Estimator {
   NamedCounters methodGauges() const;
   const EstimatorConfig& config() const { return cfg_; }
   size_t held() const;
+  /// True while an input is held back until stream `s` alone reaches its instant (every other input its lane waits
+  /// for is there), or while the gate is still establishing the streams. The live estimator reads the gyro lazily
+  /// (docs/processes.md, "Reading the bus"): it wakes for a gyro sample only then.
+  bool waitingFor(Stream s) const;
   /// The state to resume from after a restart (checkpoint.hpp): inputs' last stamps and numbers, the last encoder
   /// sample, every method's state and last pose. Whatever is held for time ordering is not in it.
   EstimatorState checkpoint() const;
