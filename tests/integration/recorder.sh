@@ -6,13 +6,14 @@
 NETNS=1
 source "$(dirname "$0")/lib.sh"
 "$BIN/mocart-simlog" --sim straight_20m --seed 9 -o sim.lcmlog 2>/dev/null
-"$RECORD" rec.lcmlog --config "$ROOT/config/session.yaml" 2> rec.err & rec=$!; sleep 0.5   # subscribed before anything is published
-# As root: its receive thread and LCM's own receive thread run SCHED_RR 20, and so do the ping answerer and its
+"$RECORD" rec.lcmlog --config "$ROOT/config/session.yaml" 2> rec.err & rec=$!; started "$rec"; sleep 0.5   # subscribed before anything is published
+grep -q "its own socket, in batches" rec.err || { cat rec.err; fail "the recorder does not read the bus from its own socket"; }
+# As root: its receive thread (which reads its own socket) runs SCHED_RR 20, and so do the ping answerer and its
 # LCM instance's receive thread (docs/processes.md, Health and clocks); main and writer threads do not.
 if [[ $(id -u) == 0 ]]; then
   rr=0; for t in /proc/$rec/task/*; do chrt -p "${t##*/}" | grep -q "policy: SCHED_RR" && rr=$((rr + 1)); done
-  [[ $rr == 4 ]] || fail "expected 4 SCHED_RR threads in the recorder, found $rr"
-  pass "the recorder's receive thread, the ping answerer and their LCM receive threads run at real-time priority"
+  [[ $rr == 3 ]] || fail "expected 3 SCHED_RR threads in the recorder, found $rr"
+  pass "the recorder's receive thread, the ping answerer and its LCM receive thread run at real-time priority"
 fi
 "$BIN/mocart-playback" --fast sim.lcmlog > play.out 2>&1
 sleep 0.5
@@ -49,7 +50,7 @@ assert m.session_id > 0 and m.file_index == 0 and m.lcm_version == "1.5.3" and m
 PY
 pass "Python lcm.EventLog decodes every mocart message, the metadata first (with the config file's text)"
 
-"$RECORD" again.lcmlog 2> again.err & logger=$!; sleep 0.5
+"$RECORD" again.lcmlog 2> again.err & logger=$!; started "$logger"; sleep 0.5
 "$LCM_LOGPLAYER" -s 4 rec.lcmlog
 sleep 0.5
 kill -INT "$logger"; wait "$logger" || { cat again.err; fail "second recorder lost messages"; }
