@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # bench/latency.sh: the latency and CPU benchmark (issue 12; bench/README.md, "Latency and CPU"). Run by hand.
-#   bench/latency.sh [--config FILE] [--seconds N] [--sim SCENARIO] [--seed N] [--warmup S] [--out DIR] [--strict]
+#   bench/latency.sh [--config FILE] [--seconds N] [--sim SCENARIO] [--seed N] [--warmup S] [--out DIR] [--strict] [--before]
 # In one private network namespace (tools/mocart-netns): a bare LCM relay (mocart-bench-relay: ENCODERS' bytes
 # republished on ENCODERS_RELAY, no decode) started beside a live simulated session (tools/mocart-session at
 # speed 1). After --warmup s (default 3) of the drivers' stream, the steady part lasts --seconds s (default 60; less
@@ -8,7 +8,9 @@
 # session is stopped (by PID) if it still runs. bench/latency.py prints, from the recorder's log, the bare hop and
 # each method's latency (p50 / p99 / max, ratios to the hop) for inputs received in the steady part, and each
 # process's CPU share, with the targets. Exit 0 whatever the targets (--strict: 1 when one is missed); 2 bad
-# command line; 3 something missing; otherwise the failing step's code.
+# command line; 3 something missing; otherwise the failing step's code. --before: the receive paths before issue 12's
+# own-socket reading (MOCART_BUS_LCM_RECEIVE=1: the estimator and recorder through LCM's receive thread; the relay
+# with no kernel filter, taking the whole bus), for the before/after in bench/README.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${MOCART_BIN:-$ROOT/build/bin}"
@@ -17,7 +19,7 @@ GEN="${MOCART_PYTHONPATH:-$ROOT/build/lcmtypes/gen}"
 
 usage() { sed -n '3p' "$0" | sed 's/^# *//'; }
 orig=("$@")
-config=""; seconds=60; scenario=rectangle_cw; seed=1; warmup=3; out=""; strict=0; speed=1
+config=""; seconds=60; scenario=rectangle_cw; seed=1; warmup=3; out=""; strict=0; speed=1; before=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --config) config="$(realpath -e "$2" 2>/dev/null)" || { echo "latency.sh: --config '$2': no such file" >&2; exit 2; }; shift 2;;
@@ -27,6 +29,7 @@ while [[ $# -gt 0 ]]; do
     --warmup) warmup="$2"; shift 2;;
     --out) out="$(realpath -m "$2")"; shift 2;;
     --strict) strict=1; shift;;
+    --before) before=1; shift;;
     -h|--help) usage; exit 0;;
     *) echo "latency.sh: unknown option '$1'" >&2; usage >&2; exit 2;;
   esac
@@ -103,7 +106,9 @@ cleanup() {
 trap cleanup EXIT
 trap 'echo "[latency] interrupted"; exit 130' INT TERM
 
-"$BIN/mocart-bench-relay" > "$out/relay.out" 2>&1 & relay=$!
+relay_args=()
+if [[ $before == 1 ]]; then export MOCART_BUS_LCM_RECEIVE=1; relay_args=(--no-filter); echo "[latency] --before: LCM's receive paths"; fi
+"$BIN/mocart-bench-relay" "${relay_args[@]}" > "$out/relay.out" 2>&1 & relay=$!
 MOCART_PROGRESS=0 "$ROOT/tools/mocart-session" --sim "$scenario" --seed "$seed" --speed "$speed" "${cfg_args[@]}" \
   --out "$out/session" > "$out/session.out" 2>&1 & session=$!
 echo "[latency] relay pid $relay, mocart-session pid $session"

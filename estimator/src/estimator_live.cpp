@@ -16,6 +16,10 @@
 
 namespace mocart {
 
+namespace {
+constexpr int kMinRecvBuf = 8 << 20;  ///< bytes asked for the estimator's input sockets
+}  // namespace
+
 LiveEstimator::LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack, std::string checkpoint)
     : bus_(bus),
       status_(&bus, "mocart-estimator"),
@@ -66,8 +70,18 @@ LiveEstimator::LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack
     for (const auto& name : inputs_) {
       if (name != channels::kGyro) triggers.push_back(name);
     }
-    direct_ = std::make_unique<UdpmReceiver>(*addr, triggers);
-    lazy_ = std::make_unique<UdpmReceiver>(*addr, std::vector<std::string>{channels::kGyro});
+    // The kernel buffer holds what comes while the estimator is busy (LCM's receive thread used to read ahead): at
+    // least 8 MiB asked for, some seconds of a real cart's inputs.
+    UdpmAddress a = *addr;
+    a.recv_buf_size = std::max(a.recv_buf_size, kMinRecvBuf);
+    direct_ = std::make_unique<UdpmReceiver>(a, triggers);
+    lazy_ = std::make_unique<UdpmReceiver>(a, std::vector<std::string>{channels::kGyro});
+    if (direct_->recvBufBytes() < a.recv_buf_size) {
+      spdlog::warn(
+          "the kernel capped the input sockets' receive buffer at {} B ({} asked): raise it with `sysctl -w "
+          "net.core.rmem_max={}`",
+          direct_->recvBufBytes(), a.recv_buf_size, a.recv_buf_size);
+    }
     // Each socket's handler takes only its own inputs: a large message's fragments pass every kernel filter (their
     // later fragments name no channel), and without its filter (not attached) a socket gets the whole bus.
     sink_ = [this](const BusMessage& m) {

@@ -199,3 +199,99 @@ TEST(EstimatorLanes, APoseFlagsOnlyItsOwnInputsAsStale) {
   EXPECT_EQ(last.at(Method::kFused).stale_inputs, input(Stream::kMocap).stale_bit);
   EXPECT_GT(last.at(Method::kGyro).x_m, 15.0);  // gyro odometry carries on at once, not after the window
 }
+
+namespace {
+/// The live estimator's lazy gyro (docs/processes.md, Reading the bus): gyro samples are held back and pushed only
+/// before the next other input, or at once while the estimator waits for the gyro alone (Estimator::waitingFor).
+/// Returns the poses and how many gyro samples were pushed because of a wait.
+LaneRun runLazyGyro(const EstimatorConfig& ec, const std::vector<EstimatorInput>& in, int64_t* woken) {
+  Estimator est(ec);
+  LaneRun r;
+  std::vector<EstimatorInput> held;
+  auto take = [&](const EstimatorOutputs& o) {
+    for (const CartPose& p : o.poses) r.poses[p.method].push_back(p);
+    for (const WorldMarkers& w : o.markers) r.markers.push_back(w);
+  };
+  auto flushHeld = [&] {
+    for (const auto& g : held) take(est.push(g));
+    held.clear();
+  };
+  *woken = 0;
+  for (const EstimatorInput& x : in) {
+    if (static_cast<Stream>(x.index()) == Stream::kGyro) {
+      if (est.waitingFor(Stream::kGyro)) {
+        ++*woken;
+        flushHeld();
+        take(est.push(x));
+      } else {
+        held.push_back(x);
+      }
+      continue;
+    }
+    flushHeld();  // the gyro's socket is read first at every wake-up
+    take(est.push(x));
+  }
+  flushHeld();
+  take(est.flush());
+  r.counters = est.counters();
+  return r;
+}
+}  // namespace
+
+TEST(EstimatorLanes, TheGyroReadLazilyGivesTheSamePosesAndWakesOnlyWhenWaitedFor) {
+  // Real rates (gyro 1000 Hz at +0.37 ms, encoders 100 Hz): the gyro's rate says it is complete at each encoder
+  // instant, so no pose ever waits for the gyro alone: the estimator is never woken for a gyro sample once the
+  // streams are established (the gate holds the first samples of each).
+  std::vector<EstimatorInput> in;
+  for (int64_t k = 0; k <= 300; ++k) {
+    for (int64_t j = 0; j < 10; ++j) {
+      GyroSample g;
+      g.time_us = 1'000'000 + k * 10000 - 10000 + 370 + j * 1000;
+      g.seq = k * 10 + j;
+      g.dt_s = 0.001;
+      g.delta_angle_rad = 1e-5 * static_cast<double>(1 + (k % 7));
+      g.yaw_rate_radps = g.delta_angle_rad / g.dt_s;
+      if (g.time_us > 1'000'000) in.emplace_back(g);
+    }
+    EncoderSample e;
+    e.time_us = 1'000'000 + k * 10000;
+    e.seq = k;
+    e.left_count = k * 20;
+    e.right_count = k * 21;
+    in.emplace_back(e);
+  }
+  std::stable_sort(in.begin(), in.end(), [](const auto& a, const auto& b) { return timeOf(a) < timeOf(b); });
+  EstimatorConfig ec;
+  ec.expected = {true, true, false};
+  const LaneRun ordered = runLanes(ec, in);
+  int64_t woken = 0;
+  const LaneRun lazy = runLazyGyro(ec, in, &woken);
+  for (const auto& [m, poses] : ordered.poses) expectSamePoses(poses, lazy.poses.at(m), methodName(m));
+  EXPECT_EQ(lazy.poses.at(Method::kGyro).size(), 301u);
+  EXPECT_LE(woken, 40);  // only while the gate establishes the streams (its first samples), out of 3,000
+  int64_t late = 0;
+  for (int64_t v : lazy.counters.late_processed) late += v;
+  EXPECT_EQ(late, 0);
+  // Without the rate (period_margin 1) each encoder instant waits for the gyro sample after it: one wake-up each.
+  ec.period_margin = 1.0;
+  const LaneRun lazy_waiting = runLazyGyro(ec, in, &woken);
+  EXPECT_GE(woken, 290);
+  EXPECT_LE(woken, 340);
+  expectSamePoses(ordered.poses.at(Method::kGyro), lazy_waiting.poses.at(Method::kGyro), "gyro, period_margin 1");
+
+  // Every sensor at 100 Hz on the same instants (the default simulation), the gyro sample pushed after the encoder
+  // sample of its instant: the gyro pose waits for the gyro alone at every instant, so every gyro sample wakes it,
+  // and the poses are again those of time-ordered processing.
+  const auto cfg = sim::namedScenario("straight_20m");
+  sim::Scenario sc(cfg, 5, 0);
+  const std::vector<EstimatorInput> sim_in = test::simInputs(sc);
+  const EstimatorConfig sec = configFor(cfg);
+  const LaneRun sim_ordered = runLanes(sec, sim_in);
+  const LaneRun sim_lazy = runLazyGyro(sec, sim_in, &woken);
+  for (const auto& [m, poses] : sim_ordered.poses) expectSamePoses(poses, sim_lazy.poses.at(m), methodName(m));
+  ASSERT_EQ(sim_lazy.markers.size(), sim_ordered.markers.size());
+  int64_t gyros = 0;
+  for (const auto& x : sim_in) gyros += static_cast<Stream>(x.index()) == Stream::kGyro ? 1 : 0;
+  EXPECT_GE(woken, gyros * 9 / 10);
+  EXPECT_EQ(sim_lazy.counters.total_dropped(), 0);
+}
