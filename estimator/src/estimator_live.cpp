@@ -182,7 +182,8 @@ void LiveEstimator::receiveOnce() {
   // The gyro's socket is waited on only while a pose waits for the gyro alone; otherwise it is read at every wake-up,
   // first (what a trigger's instant needs of it is then in), and at least every kLazyPollMs.
   constexpr int kLazyPollMs = 10;
-  const bool need_gyro = node_.estimator().waitingFor(Stream::kGyro);
+  // With --ack (lockstep playback waits for each input's acknowledgement) every input is waited for.
+  const bool need_gyro = ack_ || node_.estimator().waitingFor(Stream::kGyro);
   pollfd fds[2] = {{direct_->fd(), POLLIN, 0}, {lazy_->fd(), POLLIN, 0}};
   ::poll(fds, need_gyro ? 2 : 1, need_gyro ? 100 : kLazyPollMs);
   lazy_->drain(lazy_sink_);

@@ -399,44 +399,40 @@ struct Recorder::Impl {
     bus_malformed.store(direct->assembler().malformed(), std::memory_order_relaxed);
     bus_incomplete.store(direct->assembler().incomplete(), std::memory_order_relaxed);
   }
-  void receiveDirect() {
-    const BusSink sink = [this](const BusMessage& m) { onDirect(m); };
-    bool busy = false;
-    while (!stop_rx.load()) {
-      // As below: on an idle bus wait for the first datagram, on a busy one sleep a batch and read what came.
-      if (!busy && !direct->wait(100)) continue;
-      std::this_thread::sleep_for(std::chrono::microseconds(kRxBatchUs));
-      busy = direct->drain(sink) > 0;
-      noteBusCounts();
-    }
-    const int64_t until = nowUtime() + 2000000;
-    while (direct->wait(50) && nowUtime() < until) direct->drain(sink);
-    noteBusCounts();
-    rx_done = true;
-    queue.wake();
-  }
-
   void receiveLoop() {
     if (direct) {
-      receiveDirect();
+      const BusSink sink = [this](const BusMessage& m) { onDirect(m); };
+      batchLoop([this](int ms) { return direct->wait(ms); },
+                [this, &sink] {
+                  const int n = direct->drain(sink);
+                  noteBusCounts();
+                  return n;
+                });
       return;
     }
+    // LCM's receive thread reads ahead into LCM's queue (it grows rather than drop); a wait handles one message.
+    batchLoop([this](int ms) { return rx->handleTimeout(ms) > 0; },
+              [this] {
+                int handled = 0;
+                while (!stop_rx.load() && rx->handleTimeout(0) > 0) ++handled;
+                return handled;
+              });
+  }
+
+  /// One wake-up of the receive thread per batch, not per message: on an idle bus it waits for the first message
+  /// (and costs nothing), on a busy one (the last batch was not empty) it sleeps kRxBatchUs and handles what came in
+  /// one go (`drain`). The stamps are the kernel's arrival times, so batching changes none. At the stop it drains
+  /// what is still held until 50 ms pass without a message (at most 2 s, in case a publisher never stops).
+  template <class Wait, class Drain>
+  void batchLoop(Wait wait, Drain drain) {
     bool busy = false;
     while (!stop_rx.load()) {
-      // One wake-up of this thread per batch, not per message: on an idle bus it waits for the first message (and
-      // costs nothing), on a busy one (the last batch was not empty) it sleeps kRxBatchUs and handles what came in
-      // one go. The stamps are LCM's receive thread's (the kernel's arrival times), so batching changes none; LCM
-      // grows its buffer rather than drop.
-      if (!busy && rx->handleTimeout(100) <= 0) continue;
+      if (!busy && !wait(100)) continue;
       std::this_thread::sleep_for(std::chrono::microseconds(kRxBatchUs));
-      int handled = 0;
-      while (!stop_rx.load() && rx->handleTimeout(0) > 0) ++handled;
-      busy = handled > 0;
+      busy = drain() > 0;
     }
-    // Drain what the kernel and LCM's own thread still hold: until 50 ms pass without a message (at most 2 s, in
-    // case a publisher never stops).
     const int64_t until = nowUtime() + 2000000;
-    while (rx->handleTimeout(50) > 0 && nowUtime() < until) {}
+    while (wait(50) && nowUtime() < until) drain();
     rx_done = true;
     queue.wake();
   }
