@@ -127,29 +127,40 @@ TEST(EstimatorLanes, OdometryAndFootNeverWaitForInputsTheyDoNotUse) {
   }
 }
 
-TEST(EstimatorLanes, AStreamsRateTellsThatNoMessageIsMissingBeforeTheNext) {
-  // Gyro at 1000 Hz, 0.37 ms after each millisecond; encoders at 100 Hz on the 10 ms. When encoder sample k comes,
-  // the last gyro sample is 0.63 ms old and the next is due 0.37 ms after the encoder instant: with the gyro's rate
-  // known (period_margin 0.05: complete up to 0.95 ms after its last sample) the gyro pose leaves with the encoder
-  // sample; with period_margin 1 it waits for that next gyro sample.
+namespace {
+/// A real cart's rates, made by hand: the gyro at 1000 Hz, 0.37 ms after each millisecond, encoders at 100 Hz on the
+/// 10 ms, from 1 s for `instants` + 1 encoder instants, in time order; `turning` varies the gyro's angle and gives
+/// the wheels different counts.
+std::vector<EstimatorInput> gyro1kHzEncoders100Hz(int64_t instants, bool turning) {
   std::vector<EstimatorInput> in;
-  for (int64_t k = 0; k <= 200; ++k) {
+  for (int64_t k = 0; k <= instants; ++k) {
     for (int64_t j = 0; j < 10; ++j) {
       GyroSample g;
       g.time_us = 1'000'000 + k * 10000 - 10000 + 370 + j * 1000;
       g.seq = k * 10 + j;
       g.dt_s = 0.001;
-      g.delta_angle_rad = 1e-5;
-      g.yaw_rate_radps = 0.01;
+      g.delta_angle_rad = turning ? 1e-5 * static_cast<double>(1 + (k % 7)) : 1e-5;
+      g.yaw_rate_radps = g.delta_angle_rad / g.dt_s;
       if (g.time_us > 1'000'000) in.emplace_back(g);
     }
     EncoderSample e;
     e.time_us = 1'000'000 + k * 10000;
     e.seq = k;
-    e.left_count = e.right_count = k * 20;
+    e.left_count = k * 20;
+    e.right_count = turning ? k * 21 : k * 20;
     in.emplace_back(e);
   }
   std::stable_sort(in.begin(), in.end(), [](const auto& a, const auto& b) { return timeOf(a) < timeOf(b); });
+  return in;
+}
+}  // namespace
+
+TEST(EstimatorLanes, AStreamsRateTellsThatNoMessageIsMissingBeforeTheNext) {
+  // Gyro at 1000 Hz, 0.37 ms after each millisecond; encoders at 100 Hz on the 10 ms. When encoder sample k comes,
+  // the last gyro sample is 0.63 ms old and the next is due 0.37 ms after the encoder instant: with the gyro's rate
+  // known (period_margin 0.05: complete up to 0.95 ms after its last sample) the gyro pose leaves with the encoder
+  // sample; with period_margin 1 it waits for that next gyro sample.
+  const std::vector<EstimatorInput> in = gyro1kHzEncoders100Hz(200, false);
   EstimatorConfig ec;
   ec.expected = {true, true, false};  // no mocap in this test: the fused method does not wait for it
   const LaneRun predicted = runLanes(ec, in);
@@ -242,25 +253,7 @@ TEST(EstimatorLanes, TheGyroReadLazilyGivesTheSamePosesAndWakesOnlyWhenWaitedFor
   // Real rates (gyro 1000 Hz at +0.37 ms, encoders 100 Hz): the gyro's rate says it is complete at each encoder
   // instant, so no pose ever waits for the gyro alone: the estimator is never woken for a gyro sample once the
   // streams are established (the gate holds the first samples of each).
-  std::vector<EstimatorInput> in;
-  for (int64_t k = 0; k <= 300; ++k) {
-    for (int64_t j = 0; j < 10; ++j) {
-      GyroSample g;
-      g.time_us = 1'000'000 + k * 10000 - 10000 + 370 + j * 1000;
-      g.seq = k * 10 + j;
-      g.dt_s = 0.001;
-      g.delta_angle_rad = 1e-5 * static_cast<double>(1 + (k % 7));
-      g.yaw_rate_radps = g.delta_angle_rad / g.dt_s;
-      if (g.time_us > 1'000'000) in.emplace_back(g);
-    }
-    EncoderSample e;
-    e.time_us = 1'000'000 + k * 10000;
-    e.seq = k;
-    e.left_count = k * 20;
-    e.right_count = k * 21;
-    in.emplace_back(e);
-  }
-  std::stable_sort(in.begin(), in.end(), [](const auto& a, const auto& b) { return timeOf(a) < timeOf(b); });
+  const std::vector<EstimatorInput> in = gyro1kHzEncoders100Hz(300, true);
   EstimatorConfig ec;
   ec.expected = {true, true, false};
   const LaneRun ordered = runLanes(ec, in);
