@@ -161,9 +161,16 @@ void LcmAssembler::fragment(uint64_t sender, const uint8_t* d, size_t n, int64_t
     it = partial_.end();
   }
   if (it == partial_.end()) {
-    if (partial_.size() >= kMaxOpen) {
+    // Bounded as LCM bounds its own (MAX_NUM_FRAG_BUFS, MAX_FRAG_BUF_TOTAL_SIZE): the oldest are given up first. A
+    // message larger than the byte bound alone is still taken.
+    auto bytes = [this] {
+      size_t b = 0;
+      for (const Partial& p : partial_) b += p.data.size();
+      return b;
+    };
+    while (!partial_.empty() && (partial_.size() >= kMaxOpen || bytes() + size > kMaxOpenBytes)) {
       ++incomplete_;
-      partial_.erase(partial_.begin());  // the oldest
+      partial_.erase(partial_.begin());
     }
     Partial p;
     p.sender = sender;

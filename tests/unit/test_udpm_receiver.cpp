@@ -226,6 +226,16 @@ TEST(LcmAssembler, AMissingFragmentLosesThatMessageOnlyAndIsCounted) {
   for (uint64_t s = 0; s <= LcmAssembler::kMaxOpen; ++s) add(b, 100 + s, f1[0], 1, c);
   EXPECT_EQ(b.open(), LcmAssembler::kMaxOpen);
   EXPECT_EQ(b.incomplete(), 1);
+  // And more bytes than kept (16 MiB): a second 10 MB message in reassembly gives up the first.
+  LcmAssembler huge;
+  const Bytes ten(10u << 20, 1);
+  const auto t1 = fragments("SCENE", ten, 1), t2 = fragments("SCENE", ten, 2);
+  add(huge, 1, t1[0], 1, c);
+  add(huge, 2, t2[0], 1, c);
+  EXPECT_EQ(huge.open(), 1u);
+  EXPECT_EQ(huge.incomplete(), 1);
+  for (size_t i = 1; i < t2.size(); ++i) add(huge, 2, t2[i], 2, c);
+  EXPECT_EQ(c.got.back().data.size(), ten.size());
 }
 
 // ---- On a real bus, in a private network namespace (ctest integration.udpm_receiver runs these there).

@@ -54,15 +54,16 @@ class LcmAssembler {
   /// Datagrams skipped: too short, unknown magic, channel without its NUL or longer than LCM's 63 bytes, a fragment
   /// outside its message or repeated.
   int64_t malformed() const { return malformed_; }
-  /// Large messages given up with fragments missing: a sender started its next one first, or too many were open.
-  /// Each is a lost message.
+  /// Large messages given up with fragments missing: a sender started its next one first, or too many (or too many
+  /// bytes) were open. Each is a lost message.
   int64_t incomplete() const { return incomplete_; }
   /// Large messages still waiting for fragments.
   size_t open() const { return partial_.size(); }
 
-  static constexpr size_t kMaxChannel = 63;          ///< LCM_MAX_CHANNEL_NAME_LENGTH
-  static constexpr uint32_t kMaxMessage = 1u << 28;  ///< LCM_MAX_MESSAGE_SIZE
-  static constexpr size_t kMaxOpen = 16;             ///< large messages in reassembly at once (oldest dropped)
+  static constexpr size_t kMaxChannel = 63;           ///< LCM_MAX_CHANNEL_NAME_LENGTH
+  static constexpr uint32_t kMaxMessage = 1u << 28;   ///< LCM_MAX_MESSAGE_SIZE
+  static constexpr size_t kMaxOpen = 16;              ///< large messages in reassembly at once (oldest dropped)
+  static constexpr size_t kMaxOpenBytes = 16u << 20;  ///< their bytes at most (LCM's MAX_FRAG_BUF_TOTAL_SIZE)
 
  private:
   struct Partial {
