@@ -10,6 +10,41 @@ target_compile_definitions(mocart_unit_tests PRIVATE MOCART_TEST_DATA="${CMAKE_S
 target_precompile_headers(mocart_unit_tests PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <algorithm> <cmath>
                           <filesystem> <fstream> <map> <sstream> <string> <vector>)
 set_source_files_properties(alloc_probe.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+# Unity build (compile time; CI's wall time): the test files in fixed groups of up to 8, one translation unit each,
+# so what they all instantiate (gtest, Eigen, the estimator's templates) is compiled once per group, not once per file.
+# Files in one group must not define the same name at file scope (anonymous namespaces, statics, types): the groups
+# were chosen so, and the build fails if a change breaks that (move the file out of its group). Any file not in a
+# group (a new test file, test_clock_sync.cpp, test_tools_loginfo_verdicts.cpp, test_tools_vibration_report.cpp,
+# test_tools_scene.cpp) is compiled on its own. MOCART_UNITY_TESTS=OFF compiles every file on its own.
+option(MOCART_UNITY_TESTS "Compile the unit test files in unity groups (faster builds)" ON)
+if(MOCART_UNITY_TESTS)
+  set(_unity_group_0
+    test_c3d_processor.cpp test_checkpoint.cpp test_clock_offset.cpp test_device_clocks.cpp
+    test_driver_common.cpp test_encoder_protocols.cpp test_estimator_gauges.cpp test_eval_real_data.cpp)
+  set(_unity_group_1
+    test_config.cpp test_estimator.cpp test_foot.cpp test_foot_gait.cpp test_gait.cpp test_gyro_protocols.cpp
+    test_gyro_stamps.cpp test_kalman.cpp)
+  set(_unity_group_2
+    test_estimator_lanes.cpp test_fused.cpp test_hot_path.cpp test_live_cpu.cpp test_metrics.cpp test_node.cpp
+    test_odometry.cpp test_progress.cpp)
+  set(_unity_group_3
+    test_fused_fiducials.cpp test_logio.cpp test_loop_closure.cpp test_protocol_tools.cpp test_recorder.cpp
+    test_registry.cpp test_rts.cpp test_session.cpp)
+  set(_unity_group_4
+    test_mocap_protocols.cpp test_scene.cpp test_signal.cpp test_sim.cpp test_tools_calibrate.cpp
+    test_tools_estimator.cpp test_tools_eval_position.cpp test_tools_gait_report.cpp)
+  set(_unity_group_5
+    test_tools_export.cpp test_tools_import.cpp test_tools_logdiff.cpp test_tools_playback.cpp
+    test_tools_real_foot.cpp test_tools_report_figures.cpp test_tools_session_log.cpp test_tools_vibration.cpp)
+  set(_unity_group_6
+    test_tools_import_foreign.cpp test_tools_loginfo.cpp test_tools_offline.cpp test_vibration.cpp test_wire.cpp)
+  set_target_properties(mocart_unit_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  foreach(_g RANGE 6)
+    foreach(_f ${_unity_group_${_g}})
+      set_source_files_properties(${_f} PROPERTIES UNITY_GROUP unit_${_g})
+    endforeach()
+  endforeach()
+endif()
 include(GoogleTest)
 gtest_discover_tests(mocart_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 add_dependencies(mocart_unit mocart_unit_tests)
