@@ -204,6 +204,11 @@ void LiveEstimator::runUntilStopped() {
       status_.tick();
     }
   }
+  if (direct_) {
+    // What reached the sockets before the stop is still processed (LCM's path loses what its queue holds).
+    lazy_->drain(lazy_sink_);
+    direct_->drain(sink_);
+  }
   node_.flush();
   if (!checkpoint_.empty() && writeCheckpoint(true)) spdlog::info("checkpoint {} closed (clean stop)", checkpoint_);
   publishCounters();
