@@ -98,38 +98,27 @@ def analyse(events, t0, t1, decoders):
     def inside(t):
         return t0 <= t <= t1
 
-    hop = Row("bare hop (" + RELAY_CHANNEL + ")", "ENCODERS")
-    relayed = set()
-    for data, recv in relay:
-        src = enc_bytes.get(data)
-        if src is None:
-            hop.unmatched += 1
-            continue
-        relayed.add(data)
-        if inside(src):
-            hop.outputs += 1
-            hop.lat_us.append(recv - src)
-            hop.negative += recv < src
-    hop.missing = sum(1 for d, r in enc_bytes.items() if inside(r) and d not in relayed)
-
-    rows = []
-    for name, driver, _ in ROWS:
-        row = Row(name, driver)
+    def match(row, pairs, sources):
+        """Each output (key, recv) against the input with its key (sources: key -> recv); a second output of the same
+        input (not expected) is left out: the first one is the latency."""
         seen = set()
-        for u, recv in outputs[name]:
-            src = inputs[driver].get(u)
+        for key, recv in pairs:
+            src = sources.get(key)
             if src is None:
                 row.unmatched += 1
                 continue
-            if u in seen:  # a second output of the same input (not expected): the first one is the latency
+            if key in seen:
                 continue
-            seen.add(u)
+            seen.add(key)
             if inside(src):
                 row.outputs += 1
                 row.lat_us.append(recv - src)
                 row.negative += recv < src
-        row.missing = sum(1 for u, r in inputs[driver].items() if inside(r) and u not in seen)
-        rows.append(row)
+        row.missing = sum(1 for k, r in sources.items() if inside(r) and k not in seen)
+        return row
+
+    hop = match(Row("bare hop (" + RELAY_CHANNEL + ")", "ENCODERS"), relay, enc_bytes)
+    rows = [match(Row(name, driver), outputs[name], inputs[driver]) for name, driver, _ in ROWS]
     return hop, rows, errors
 
 
