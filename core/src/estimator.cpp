@@ -544,10 +544,11 @@ void Estimator::processMocap(Lane& l, const MocapFrame& frame, EstimatorOutputs&
   wm.cart = poseAt(l, cfg_.markers_method, t);
   wm.cart.stale_inputs = stale;
   wm.markers.reserve(f->markers.size());
+  const CartToWorld to_world(wm.cart.x_m, wm.cart.y_m, wm.cart.yaw_rad);
   for (const Marker& m : f->markers) {
     Marker w = m;
     if (m.visible && m.p_m.allFinite()) {
-      w.p_m = cartToWorld(wm.cart.x_m, wm.cart.y_m, wm.cart.yaw_rad, m.p_m);
+      w.p_m = to_world(m.p_m);
     } else {
       w.visible = false;
       w.p_m = Eigen::Vector3d::Constant(kNaN);

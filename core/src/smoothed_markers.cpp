@@ -37,12 +37,13 @@ void placeMarkers(const MocapFrame& f, const CartPose& cart, double max_marker_r
   wm.method = cart.method;
   wm.cart = cart;
   wm.markers.resize(f.markers.size());
+  const CartToWorld to_world(cart.x_m, cart.y_m, cart.yaw_rad);
   for (size_t i = 0; i < f.markers.size(); ++i) {
     const Marker& m = f.markers[i];
     Marker& w = wm.markers[i];
     w = m;  // copy-assignment keeps the label's capacity
     if (m.visible && m.p_m.allFinite() && m.p_m.norm() <= max_marker_range_m) {
-      w.p_m = cartToWorld(cart.x_m, cart.y_m, cart.yaw_rad, m.p_m);
+      w.p_m = to_world(m.p_m);
     } else {
       w.visible = false;
       w.p_m = Eigen::Vector3d::Constant(kNaN);

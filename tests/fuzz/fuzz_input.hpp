@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -82,9 +83,22 @@ std::vector<Frame> feedInChunks(Parser& p, const uint8_t* data, size_t size) {
   return out;
 }
 
+/// The files writeTemp made, removed when the process exits (a fuzz run or a replay leaves nothing in /tmp).
+struct TempFiles {
+  std::set<std::string> paths;
+  ~TempFiles() {
+    for (const std::string& p : paths) std::remove(p.c_str());
+  }
+};
+inline TempFiles& tempFiles() {
+  static TempFiles files;
+  return files;
+}
+
 /// Writes data to a file of this process in /tmp (for the targets whose code under test reads a path).
 inline std::string writeTemp(const uint8_t* data, size_t n, const char* suffix) {
   const std::string path = "/tmp/mocart_fuzz_" + std::to_string(getpid()) + suffix;
+  tempFiles().paths.insert(path);
   FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) std::abort();
   if (n && std::fwrite(data, 1, n, f) != n) std::abort();
