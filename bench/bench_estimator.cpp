@@ -113,19 +113,17 @@ void BM_DecodeMocapInto(benchmark::State& st) {
 }
 BENCHMARK(BM_DecodeMocapInto);
 
-// One frame's MARKERS_WORLD message encoded into a kept message and buffer (EstimatorNode's emit).
+// One frame's MARKERS_WORLD message encoded into a kept buffer (EstimatorNode's emit).
 void BM_EncodeMarkersWorld(benchmark::State& st) {
   const auto& b = mocapBytes();
   mocart::MocapFrame f;
   mocart::decodeMocapInto(b.data(), b.size(), f);
   mocart::CartPose p;
   const mocart::WorldMarkers wm = mocart::placeMarkers(f, p, 10.0);
-  mocart::markers_world_t msg;
   std::vector<uint8_t> out;
   int64_t seq = 0;
   for (auto _ : st) {
-    mocart::toLcm(wm, seq++, msg);
-    mocart::encodeInto(msg, out);
+    mocart::encodeMarkersWorld(wm, seq++, out);
     benchmark::DoNotOptimize(out.data());
   }
   st.SetItemsProcessed(st.iterations());

@@ -1,8 +1,10 @@
 #include "mocart/convert.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/core/bytes.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 namespace mocart {
 
@@ -246,22 +248,118 @@ std::optional<EstimatorInput> decodeAs(const void* data, size_t len) {
 }
 }  // namespace
 
+// ---- MOCAP in and MARKERS_WORLD out, straight between the wire and core's types ---------------------------------
+// The two hot messages of a session (50 markers at 200 Hz, twice over with the smoother) are read and written here in
+// one pass over their bytes, without lcm-gen's marker_t in between (which took a walk of the wire check, a decode and
+// two copies of every label per marker). The rules are the wire check's and the layout lcm-gen's (both .lcm files):
+// a unit test compares both ways with decodeInto/encodeInto over random and mutated messages, and the wire_decode
+// fuzz target does so on every input.
+namespace {
+
+constexpr size_t kMocapHeader = 8 + 5 * 8 + 4;                     // fingerprint, five int64, num_markers
+constexpr size_t kMarkersWorldHeader = 8 + 3 * 8 + 1 + 3 * 8 + 4;  // fingerprint, three int64, method, pose, count
+constexpr size_t kMarkerFixed = 4 + 3 * 8 + 1 + 4;                 // id, x y z, visible, residual (after the label)
+
+double beDouble(const uint8_t* p) {
+  const uint64_t u = be64(p);
+  double d;
+  std::memcpy(&d, &u, 8);
+  return d;
+}
+void putBeDouble(uint8_t* p, double d) {
+  uint64_t u;
+  std::memcpy(&u, &d, 8);
+  putBe64(p, u);
+}
+
+/// One marker_t at p (end: the message's end) into k; the position after it, or nullptr if it breaks a rule.
+const uint8_t* readMarker(const uint8_t* p, const uint8_t* end, Marker& k) {
+  if (end - p < 4) return nullptr;
+  const int32_t n = static_cast<int32_t>(be32(p));
+  // LCM counts the NUL: at least 1, at most kMaxString characters, NUL-terminated, no NUL before the end.
+  if (n < 1 || n - 1 > wire::kMaxString || static_cast<size_t>(end - p - 4) < static_cast<size_t>(n) + kMarkerFixed)
+    return nullptr;
+  const char* label = reinterpret_cast<const char*>(p + 4);
+  const size_t chars = static_cast<size_t>(n) - 1;
+  if (label[chars] != 0 || (chars && std::memchr(label, 0, chars))) return nullptr;
+  // Frames of one stream repeat their labels: equal bytes are not copied again.
+  if (k.label.size() != chars || std::memcmp(k.label.data(), label, chars) != 0) k.label.assign(label, chars);
+  p += 4 + n;
+  k.id = static_cast<int32_t>(be32(p));
+  k.p_m = {beDouble(p + 4), beDouble(p + 12), beDouble(p + 20)};
+  k.visible = p[28] != 0;
+  k.residual_m = beFloat(p + 29);
+  return p + kMarkerFixed;
+}
+
+uint64_t mocapFingerprint() {
+  static const uint64_t h = static_cast<uint64_t>(mocap_frame_t::getHash());
+  return h;
+}
+uint64_t markersWorldFingerprint() {
+  static const uint64_t h = static_cast<uint64_t>(markers_world_t::getHash());
+  return h;
+}
+
+}  // namespace
+
 bool decodeMocapInto(const void* data, size_t len, MocapFrame& f) {
-  thread_local mocap_frame_t m{};
-  if (!decodeInto(data, len, m)) return false;
-  f.time_us = m.utime;
-  f.seq = m.seq;
-  f.frame_number = m.frame_number;
-  f.markers.resize(m.markers.size());
-  for (size_t i = 0; i < m.markers.size(); ++i) markerFromLcm(m.markers[i], f.markers[i]);
-  return true;
+  const auto* p = static_cast<const uint8_t*>(data);
+  if (!p || len < kMocapHeader || be64(p) != mocapFingerprint()) return false;
+  const uint8_t* end = p + len;
+  f.time_us = static_cast<int64_t>(be64(p + 8));
+  f.seq = static_cast<int64_t>(be64(p + 16));
+  f.frame_number = static_cast<int64_t>(be64(p + 24));
+  const int32_t n = static_cast<int32_t>(be32(p + 48));
+  if (n < 0 || n > wire::kMaxMarkers) return false;
+  f.markers.resize(static_cast<size_t>(n));
+  p += kMocapHeader;
+  for (Marker& k : f.markers) {
+    if (!(p = readMarker(p, end, k))) return false;
+  }
+  return p == end;  // no bytes after the last field
+}
+
+void encodeMarkersWorld(const WorldMarkers& w, int64_t seq, std::vector<uint8_t>& buf) {
+  // Labels as LCM writes them: up to their first NUL.
+  size_t size = kMarkersWorldHeader;
+  for (const Marker& m : w.markers) size += 4 + std::strlen(m.label.c_str()) + 1 + kMarkerFixed;
+  buf.resize(size);
+  uint8_t* p = buf.data();
+  putBe64(p, markersWorldFingerprint());
+  putBe64(p + 8, static_cast<uint64_t>(w.time_us));
+  putBe64(p + 16, static_cast<uint64_t>(seq));
+  putBe64(p + 24, static_cast<uint64_t>(w.frame_number));
+  p[32] = static_cast<uint8_t>(static_cast<int8_t>(w.method));
+  putBeDouble(p + 33, w.cart.x_m);
+  putBeDouble(p + 41, w.cart.y_m);
+  putBeDouble(p + 49, w.cart.yaw_rad);
+  putBe32(p + 57, static_cast<uint32_t>(w.markers.size()));
+  p += kMarkersWorldHeader;
+  for (const Marker& m : w.markers) {
+    const size_t chars = std::strlen(m.label.c_str());
+    putBe32(p, static_cast<uint32_t>(chars + 1));
+    std::memcpy(p + 4, m.label.c_str(), chars + 1);
+    p += 4 + chars + 1;
+    putBe32(p, static_cast<uint32_t>(m.id));
+    putBeDouble(p + 4, m.p_m.x());
+    putBeDouble(p + 12, m.p_m.y());
+    putBeDouble(p + 20, m.p_m.z());
+    p[28] = m.visible ? 1 : 0;
+    putBeFloat(p + 29, static_cast<float>(m.residual_m));
+    p += kMarkerFixed;
+  }
 }
 
 std::optional<EstimatorInput> decodeInput(Stream s, const void* data, size_t len) {
   switch (s) {
     case Stream::kEncoders: return decodeAs<encoders_t>(data, len);
     case Stream::kGyro: return decodeAs<gyro_t>(data, len);
-    case Stream::kMocap: return decodeAs<mocap_frame_t>(data, len);
+    case Stream::kMocap: {
+      MocapFrame f;
+      if (!decodeMocapInto(data, len, f)) return std::nullopt;
+      return f;
+    }
   }
   return std::nullopt;
 }

@@ -108,8 +108,7 @@ void EstimatorNode::emit(const EstimatorOutputs& out) {
   if (!out.markers.empty()) {
     const auto it = output(channels::kMarkersWorld);
     for (const WorldMarkers& w : out.markers) {
-      toLcm(w, it->second++, markers_msg_);
-      encodeInto(markers_msg_, bytes_);
+      encodeMarkersWorld(w, it->second++, bytes_);
       publish_(it->first, bytes_, w.time_us);
       ++published_;
     }

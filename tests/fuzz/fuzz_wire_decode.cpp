@@ -1,6 +1,7 @@
 // mocart::decode<T> (wire::check, then lcm-gen's decoder) for every mocart type on arbitrary bytes. Differential:
 // whatever the check accepts, the generated decoder must accept too, and re-encoding gives back the same bytes.
-// Nothing may throw, read out of bounds or allocate more than the bytes describe.
+// Nothing may throw, read out of bounds or allocate more than the bytes describe. The one-pass MOCAP decoder and
+// MARKERS_WORLD encoder (convert.hpp) are checked against lcm-gen's on the same bytes.
 #include "fuzz_input.hpp"
 #include "mocart/convert.hpp"
 
@@ -30,6 +31,29 @@ void one(const uint8_t* data, size_t size) {
     FUZZ_CHECK(again.size() == size && std::memcmp(again.data(), data, size) == 0);
   }
 }
+// The one-pass codecs of the two hot messages against lcm-gen's: decodeMocapInto accepts what decode accepts and
+// gives fromLcm's frame; encodeMarkersWorld of a decoded message gives back its bytes.
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+void direct(const uint8_t* data, size_t size) {
+  MocapFrame f;
+  const auto m = decode<mocap_frame_t>(data, size);
+  FUZZ_CHECK(decodeMocapInto(data, size, f) == m.has_value());
+  if (m) {
+    const MocapFrame g = fromLcm(*m);
+    FUZZ_CHECK(f.time_us == g.time_us && f.seq == g.seq && f.frame_number == g.frame_number &&
+               f.markers.size() == g.markers.size());
+    for (size_t i = 0; i < f.markers.size(); ++i) {
+      const Marker &a = f.markers[i], &b = g.markers[i];
+      FUZZ_CHECK(a.label == b.label && a.id == b.id && a.visible == b.visible && sameBits(a.residual_m, b.residual_m) &&
+                 sameBits(a.p_m.x(), b.p_m.x()) && sameBits(a.p_m.y(), b.p_m.y()) && sameBits(a.p_m.z(), b.p_m.z()));
+    }
+  }
+  if (const auto w = decode<markers_world_t>(data, size)) {
+    std::vector<uint8_t> again;
+    encodeMarkersWorld(fromLcm(*w), w->seq, again);
+    FUZZ_CHECK(again.size() == size && std::memcmp(again.data(), data, size) == 0);
+  }
+}
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -53,5 +77,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 #define MOCART_FUZZ_ONE(T) one<T>(p, n);
   MOCART_WIRE_TYPES(MOCART_FUZZ_ONE)
 #undef MOCART_FUZZ_ONE
+  direct(p, n);
   return 0;
 }

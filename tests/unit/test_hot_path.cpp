@@ -213,13 +213,11 @@ TEST(HotPath, AMocapFrameDecodedIntoAKeptFrameIsDecodeInputsAndAllocatesNothing)
 // no allocation for a stream of frames of one size.
 TEST(HotPath, MarkersPlacedAndEncodedIntoKeptBuffersAreTheSameBytesAndAllocateNothing) {
   WorldMarkers wm;
-  markers_world_t msg;
   std::vector<uint8_t> bytes;
   const CartPose p = pose(0);
   const MocapFrame warm = frame(50, 0);
   placeMarkers(warm, p, 10.0, wm);
-  toLcm(wm, 0, msg);
-  encodeInto(msg, bytes);
+  encodeMarkersWorld(wm, 0, bytes);
   size_t allocs = 0;
   for (int i = 0; i < 24; ++i) {
     // Sizes changing for the first 12 frames (the bytes must follow), then the steady 50 markers: no allocation there.
@@ -227,8 +225,7 @@ TEST(HotPath, MarkersPlacedAndEncodedIntoKeptBuffersAreTheSameBytesAndAllocateNo
     const int64_t seq = 100 + i;
     const size_t before = allocationCount();
     placeMarkers(f, p, 10.0, wm);
-    toLcm(wm, seq, msg);
-    encodeInto(msg, bytes);
+    encodeMarkersWorld(wm, seq, bytes);
     if (i > 12) allocs += allocationCount() - before;
     EXPECT_EQ(bytes, encode(toLcm(placeMarkers(f, p, 10.0), seq))) << i;
   }

@@ -18,11 +18,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <regex>
 #include <sstream>
+#include <variant>
 
 using namespace mocart;
 using mocart::test::largestAllocation;
@@ -430,4 +433,120 @@ TEST(Wire, AStringWithANulInsideIsRejectedAndEncodingCutsItThere) {
   EXPECT_EQ(m->markers[0].label, "L_");
   EXPECT_EQ(m->markers[1].label, "R_TOE");
   EXPECT_EQ(m->markers[1].id, 1);
+}
+
+// ---- decodeMocapInto and encodeMarkersWorld: straight between the wire and core's types ---------------------------
+namespace {
+
+// Bit for bit (NaNs included).
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameFrame(const MocapFrame& a, const MocapFrame& b) {
+  if (a.time_us != b.time_us || a.seq != b.seq || a.frame_number != b.frame_number ||
+      a.markers.size() != b.markers.size())
+    return false;
+  for (size_t i = 0; i < a.markers.size(); ++i) {
+    const Marker &x = a.markers[i], &y = b.markers[i];
+    if (x.label != y.label || x.id != y.id || x.visible != y.visible || !sameBits(x.residual_m, y.residual_m))
+      return false;
+    for (int k = 0; k < 3; ++k) {
+      if (!sameBits(x.p_m(k), y.p_m(k))) return false;
+    }
+  }
+  return true;
+}
+
+// A frame of n markers with labels of varied lengths (empty, long, repeated), odd values (NaN, -0, infinities,
+// extreme ids), from a seeded generator.
+mocap_frame_t randomFrame(std::mt19937& rng, int n) {
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  std::vector<marker_t> ms;
+  for (int i = 0; i < n; ++i) {
+    const int len = static_cast<int>(rng() % 4 == 0 ? rng() % 300 : rng() % 12);
+    std::string label;
+    for (int c = 0; c < len; ++c) label.push_back(static_cast<char>(1 + rng() % 255));
+    marker_t m = marker(label, static_cast<int32_t>(rng()));
+    m.x_m = u(rng);
+    m.y_m = rng() % 7 == 0 ? std::nan("") : u(rng);
+    m.z_m = rng() % 11 == 0 ? -0.0 : rng() % 13 == 0 ? -INFINITY : u(rng);
+    m.visible = rng() % 5 != 0;
+    m.residual_m = rng() % 3 == 0 ? NAN : static_cast<float>(u(rng));
+    ms.push_back(m);
+  }
+  mocap_frame_t f = frame(ms);
+  f.utime = static_cast<int64_t>(rng()) << 20;
+  f.seq = static_cast<int64_t>(rng()) - (1ll << 31);
+  f.frame_number = -static_cast<int64_t>(rng());
+  return f;
+}
+
+}  // namespace
+
+// The one-pass decoder gives the frame lcm-gen's decoder and fromLcm give, for frames of every size into one kept
+// frame (labels changing, markers growing and shrinking), and rejects exactly what the wire check rejects: every
+// truncation, a byte more, and single bytes changed anywhere.
+TEST(WireDirect, MocapDecodedInOnePassIsTheFrameOfTheGeneratedDecoderAndRejectsWhatTheCheckRejects) {
+  std::mt19937 rng(12);
+  MocapFrame kept;
+  int mutated_rejected = 0, mutated_accepted = 0;
+  for (int round = 0; round < 300; ++round) {
+    const int n = round % 10 == 0 ? 0 : static_cast<int>(rng() % 60);
+    const std::vector<uint8_t> b = encode(randomFrame(rng, n));
+    ASSERT_TRUE(decodeMocapInto(b.data(), b.size(), kept)) << round;
+    const auto ref = decode<mocap_frame_t>(b.data(), b.size());
+    ASSERT_TRUE(ref);
+    EXPECT_TRUE(sameFrame(kept, fromLcm(*ref))) << round;
+    const auto in = decodeInput(Stream::kMocap, b.data(), b.size());
+    ASSERT_TRUE(in && std::holds_alternative<MocapFrame>(*in));
+    EXPECT_TRUE(sameFrame(std::get<MocapFrame>(*in), kept)) << round;
+    if (round % 30 == 0) {
+      for (size_t len = 0; len < b.size(); ++len) EXPECT_FALSE(decodeMocapInto(b.data(), len, kept)) << len;
+    }
+    std::vector<uint8_t> longer = b;
+    longer.push_back(0);
+    EXPECT_FALSE(decodeMocapInto(longer.data(), longer.size(), kept));
+    for (int k = 0; k < 20; ++k) {
+      std::vector<uint8_t> m = b;
+      m[rng() % m.size()] = static_cast<uint8_t>(rng() % 4 == 0 ? 0 : rng());
+      const bool ok = !wire::check<mocap_frame_t>(m.data(), m.size());
+      MocapFrame direct;
+      ASSERT_EQ(decodeMocapInto(m.data(), m.size(), direct), ok) << round << " " << k;
+      if (ok) {
+        EXPECT_TRUE(sameFrame(direct, fromLcm(*decode<mocap_frame_t>(m.data(), m.size()))));
+        ++mutated_accepted;
+      } else {
+        ++mutated_rejected;
+      }
+    }
+  }
+  // Both kinds of mutation were seen: a changed value in a field, and a broken length, NUL or count.
+  EXPECT_GT(mutated_accepted, 1000);
+  EXPECT_GT(mutated_rejected, 300);
+  const std::vector<uint8_t> other = encode(sample<markers_world_t>());
+  EXPECT_FALSE(decodeMocapInto(other.data(), other.size(), kept));  // another type's fingerprint
+  EXPECT_FALSE(decodeMocapInto(nullptr, 0, kept));
+}
+
+// encodeMarkersWorld writes the bytes of toLcm + lcm-gen's encoder, into one kept buffer, for every frame size; a
+// label with a NUL inside is cut there, as LCM's encoder cuts it.
+TEST(WireDirect, MarkersWorldEncodedStraightAreTheBytesOfTheGeneratedEncoder) {
+  std::mt19937 rng(34);
+  std::vector<uint8_t> kept;
+  for (int round = 0; round < 300; ++round) {
+    const int n = round % 10 == 0 ? 0 : static_cast<int>(rng() % 60);
+    WorldMarkers w;
+    w.time_us = static_cast<int64_t>(rng()) << 21;
+    w.frame_number = static_cast<int64_t>(rng());
+    w.method = static_cast<Method>(rng() % 12);
+    w.cart.x_m = std::uniform_real_distribution<double>(-1e4, 1e4)(rng);
+    w.cart.y_m = round % 17 == 0 ? std::nan("") : -0.5;
+    w.cart.yaw_rad = 1e3 * (static_cast<double>(rng()) / rng.max() - 0.5);
+    w.markers = fromLcm(randomFrame(rng, n)).markers;
+    if (n > 2 && round % 7 == 0) w.markers[1].label = std::string("LH", 2) + '\0' + "EE";
+    const int64_t seq = static_cast<int64_t>(rng()) * (round % 2 ? -1 : 1);
+    encodeMarkersWorld(w, seq, kept);
+    EXPECT_EQ(kept, encode(toLcm(w, seq))) << round;
+    if (n > 2 && round % 7 == 0) {
+      EXPECT_EQ(decode<markers_world_t>(kept.data(), kept.size())->markers[1].label, "LH");
+    }
+  }
 }

@@ -115,11 +115,16 @@ std::optional<T> decode(const void* data, size_t len, std::string* why = nullptr
 /// A message of an estimator input (registry.hpp's kInputs) decoded into its sample; nullopt if the bytes are not
 /// exactly one well-formed message of the input's type.
 std::optional<EstimatorInput> decodeInput(Stream s, const void* data, size_t len);
-/// A MOCAP message into a frame kept by the caller (its markers and labels keep their capacity); false if the bytes
-/// are not one well-formed mocap_frame_t. The same frame as decodeInput(Stream::kMocap, ...).
+/// A MOCAP message into a frame kept by the caller (its markers and labels keep their capacity; a label equal to the
+/// one already in its place is not copied); false, out in an unspecified state, if the bytes are not one well-formed
+/// mocap_frame_t (decodeInto's rules). The frame fromLcm(decode<mocap_frame_t>(...)) gives, read straight from the
+/// bytes in one pass; decodeInput(Stream::kMocap, ...) uses it.
 bool decodeMocapInto(const void* data, size_t len, MocapFrame& out);
 
 /// toLcm(w, seq) into a message kept by the caller (its markers and labels keep their capacity).
 void toLcm(const WorldMarkers& w, int64_t seq, markers_world_t& out);
+/// The bytes encodeInto(toLcm(w, seq), buf) gives, written straight from w into buf (kept by the caller): no
+/// markers_world_t and no copy of a label in between. Every MARKERS_WORLD* message is encoded with it.
+void encodeMarkersWorld(const WorldMarkers& w, int64_t seq, std::vector<uint8_t>& buf);
 
 }  // namespace mocart

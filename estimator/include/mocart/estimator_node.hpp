@@ -74,7 +74,6 @@ class EstimatorNode {
   std::vector<std::pair<const char*, std::map<std::string, int64_t>::iterator>> outputs_;  ///< cache into seq_
   int64_t seq_gen_ = 0, outputs_gen_ = 0;  ///< seq_ rebuilt (a resume): outputs_ is stale
   std::vector<uint8_t> bytes_;             ///< every output message is encoded here (publish_ copies or sends it)
-  markers_world_t markers_msg_;            ///< MARKERS_WORLD's message, reused
   std::pair<int64_t, int64_t> last_input_{0, -1};
   int64_t handled_ = 0, decode_errors_ = 0, published_ = 0;
   std::optional<Checkpoint> armed_;

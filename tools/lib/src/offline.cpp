@@ -80,10 +80,9 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
   LogEventView ev;
   int64_t seq = 0, vib_seq = 0, ordinal = 0;
   size_t next = 0;
-  // One frame, one set of world markers, one message and one buffer for the whole pass: no allocation per frame.
+  // One frame, one set of world markers and one buffer for the whole pass: no allocation per frame.
   MocapFrame f;
   WorldMarkers wm;
-  markers_world_t msg;
   std::vector<uint8_t> bytes;
   const std::string_view mocap_channel = mocap;
   int64_t next_report = 0;
@@ -105,8 +104,7 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
     }
     ++ordinal;
     placeMarkers(f, *pose, cfg.limits.max_marker_range_m, wm);
-    toLcm(wm, seq++, msg);
-    encodeInto(msg, bytes);
+    encodeMarkersWorld(wm, seq++, bytes);
     writer.write(timestamp_us, channels::kMarkersWorldSmoothed, bytes);
   }
   if (vibration_written) *vibration_written = vib_seq;
