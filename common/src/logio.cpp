@@ -176,9 +176,42 @@ LogWriter::LogWriter(const std::string& path, const Options& opt)
   fd_ = ::open(path.c_str(), flags, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot create log '" + path + "': " + std::strerror(errno));
   buf_.reserve(cap_);
+  if (opt.background) {
+    out_.reserve(cap_);
+    thread_ = std::thread([this] { backgroundLoop(); });
+  }
 }
 
 LogWriter::~LogWriter() { close(); }
+
+void LogWriter::backgroundLoop() {
+  std::unique_lock<std::mutex> lock(mu_);
+  for (;;) {
+    cv_.wait(lock, [&] { return in_flight_ || stopping_; });
+    if (!in_flight_) return;  // stopping, nothing in flight
+    lock.unlock();
+    const bool ok = writeOut(out_, out_ends_);
+    lock.lock();
+    out_ok_ = out_ok_ && ok;
+    in_flight_ = false;
+    cv_.notify_all();
+  }
+}
+
+void LogWriter::settle() const {
+  if (!thread_.joinable()) return;
+  std::unique_lock<std::mutex> lock(mu_);
+  cv_.wait(lock, [&] { return !in_flight_; });
+}
+
+bool LogWriter::collect() {
+  if (!thread_.joinable()) return true;
+  std::unique_lock<std::mutex> lock(mu_);
+  cv_.wait(lock, [&] { return !in_flight_; });
+  const bool ok = out_ok_;
+  out_ok_ = true;
+  return ok;
+}
 
 void LogWriter::fail(const std::string& what, int err) {
   ++write_errors_;
@@ -205,12 +238,27 @@ bool LogWriter::append(int64_t timestamp_us, std::string_view channel, const voi
 }
 
 bool LogWriter::flush() {
-  if (fd_ < 0 || buf_.empty()) return fd_ >= 0;
+  if (!thread_.joinable()) return fd_ >= 0 && (buf_.empty() || writeOut(buf_, ends_));
+  // Background: the previous buffer's result, then this one handed over (the emptied one comes back to fill).
+  const bool ok = collect();
+  if (fd_ < 0) return false;
+  if (buf_.empty()) return ok;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::swap(buf_, out_);
+    std::swap(ends_, out_ends_);
+    in_flight_ = true;
+  }
+  cv_.notify_all();
+  return ok;
+}
+
+bool LogWriter::writeOut(std::vector<uint8_t>& b, std::vector<std::pair<size_t, bool>>& ends) {
   size_t done = 0;
   int err = 0;
-  while (done < buf_.size()) {
+  while (done < b.size()) {
     const auto t0 = std::chrono::steady_clock::now();
-    const ssize_t w = ::write(fd_, buf_.data() + done, buf_.size() - done);
+    const ssize_t w = ::write(fd_, b.data() + done, b.size() - done);
     const auto us =
         std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count();
     max_call_us_ = std::max<int64_t>(max_call_us_, us);
@@ -226,17 +274,17 @@ bool LogWriter::flush() {
     done += static_cast<size_t>(w);
   }
   if (err == 0) {
-    file_bytes_ += static_cast<int64_t>(buf_.size());
-    buf_.clear();
-    ends_.clear();
+    file_bytes_ += static_cast<int64_t>(b.size());
+    b.clear();
+    ends.clear();
     return true;
   }
   // Keep the complete events that made it; cut the partial one off; count the rest as lost.
   size_t keep = 0, kept_events = 0;
-  while (kept_events < ends_.size() && ends_[kept_events].first <= done) keep = ends_[kept_events++].first;
-  for (size_t i = kept_events; i < ends_.size(); ++i) {
+  while (kept_events < ends.size() && ends[kept_events].first <= done) keep = ends[kept_events++].first;
+  for (size_t i = kept_events; i < ends.size(); ++i) {
     ++lost_events_;
-    if (ends_[i].second) ++lost_tagged_;
+    if (ends[i].second) ++lost_tagged_;
   }
   file_bytes_ += static_cast<int64_t>(keep);
   if (done > keep) {
@@ -244,13 +292,13 @@ bool LogWriter::flush() {
   }
   ::lseek(fd_, static_cast<off_t>(file_bytes_), SEEK_SET);
   fail("write to log", err);
-  buf_.clear();
-  ends_.clear();
+  b.clear();
+  ends.clear();
   return false;
 }
 
 bool LogWriter::sync() {
-  if (!flush()) return false;
+  if (!flush() || !collect()) return false;
   const auto t0 = std::chrono::steady_clock::now();
   const int rc = ::fdatasync(fd_);
   const auto us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count();
@@ -267,12 +315,24 @@ void LogWriter::write(int64_t timestamp_us, std::string_view channel, const void
   if (!append(timestamp_us, channel, data, len)) throw std::runtime_error(last_error_);
 }
 
-void LogWriter::close() {
-  if (fd_ >= 0) {
-    flush();
-    ::close(fd_);
-    fd_ = -1;
+bool LogWriter::close() {
+  if (fd_ < 0) return true;
+  bool ok = flush();
+  ok = collect() && ok;
+  if (thread_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stopping_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
   }
+  if (::close(fd_) != 0 && errno != EINTR) {
+    fail("cannot close log", errno);
+    ok = false;
+  }
+  fd_ = -1;
+  return ok;
 }
 
 }  // namespace mocart

@@ -32,26 +32,36 @@ void one(const uint8_t* data, size_t size) {
   }
 }
 // The one-pass codecs of the two hot messages against lcm-gen's: decodeMocapInto accepts what decode accepts and
-// gives fromLcm's frame; encodeMarkersWorld of a decoded message gives back its bytes.
+// gives fromLcm's frame; encodeMarkersWorld of a decoded message writes the bytes lcm-gen's encoder writes.
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+// lcm-gen's decoder copies a boolean's byte into the bool as it is (0x52 stays 0x52, and its encoder writes it back);
+// the one-pass codecs read any byte but 0 as true and write true as 1. Compared by that meaning.
+bool truth(const bool& b) {
+  unsigned char c;
+  std::memcpy(&c, &b, 1);
+  return c != 0;
+}
 void direct(const uint8_t* data, size_t size) {
   MocapFrame f;
-  const auto m = decode<mocap_frame_t>(data, size);
-  FUZZ_CHECK(decodeMocapInto(data, size, f) == m.has_value());
-  if (m) {
-    const MocapFrame g = fromLcm(*m);
+  const auto mocap = decode<mocap_frame_t>(data, size);
+  FUZZ_CHECK(decodeMocapInto(data, size, f) == mocap.has_value());
+  if (mocap) {
+    const MocapFrame g = fromLcm(*mocap);
     FUZZ_CHECK(f.time_us == g.time_us && f.seq == g.seq && f.frame_number == g.frame_number &&
                f.markers.size() == g.markers.size());
     for (size_t i = 0; i < f.markers.size(); ++i) {
       const Marker &a = f.markers[i], &b = g.markers[i];
-      FUZZ_CHECK(a.label == b.label && a.id == b.id && a.visible == b.visible && sameBits(a.residual_m, b.residual_m) &&
-                 sameBits(a.p_m.x(), b.p_m.x()) && sameBits(a.p_m.y(), b.p_m.y()) && sameBits(a.p_m.z(), b.p_m.z()));
+      FUZZ_CHECK(a.label == b.label && a.id == b.id && truth(a.visible) == truth(b.visible) &&
+                 sameBits(a.residual_m, b.residual_m) && sameBits(a.p_m.x(), b.p_m.x()) &&
+                 sameBits(a.p_m.y(), b.p_m.y()) && sameBits(a.p_m.z(), b.p_m.z()));
     }
   }
-  if (const auto w = decode<markers_world_t>(data, size)) {
+  if (const auto m = decode<markers_world_t>(data, size)) {
+    WorldMarkers w = fromLcm(*m);
+    for (Marker& k : w.markers) k.visible = truth(k.visible);
     std::vector<uint8_t> again;
-    encodeMarkersWorld(fromLcm(*w), w->seq, again);
-    FUZZ_CHECK(again.size() == size && std::memcmp(again.data(), data, size) == 0);
+    encodeMarkersWorld(w, m->seq, again);
+    FUZZ_CHECK(again == encode(toLcm(w, m->seq)));
   }
 }
 }  // namespace

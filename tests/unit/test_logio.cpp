@@ -201,3 +201,69 @@ TEST(LogIo, ReadsARealLcmLoggerLogFromAnotherProject) {
   EXPECT_EQ(n["SLAM_POSE"], 457);
   EXPECT_EQ(r.damageReport(), "");
 }
+
+// Background writing (mocart-offline): the same file, byte for byte, as the caller's own writes, for events smaller
+// and larger than the buffer, with flushes and syncs in between; the counters wait for the write in flight.
+TEST(LogIo, BackgroundWritesGiveTheSameFileAsTheCallersOwn) {
+  const std::string a = tempPath(), b = tempPath();
+  LogWriter::Options bg{4096, false, true};
+  {
+    LogWriter w(a, LogWriter::Options{4096, false});
+    LogWriter v(b, bg);
+    uint32_t x = 1;
+    for (int i = 0; i < 3000; ++i) {
+      x = x * 1103515245u + 12345u;
+      const size_t n = (x >> 8) % (i % 97 == 0 ? 9000 : 700);  // now and then an event larger than the buffer
+      const std::vector<uint8_t> d(n, static_cast<uint8_t>(x >> 24));
+      const std::string ch = i % 3 ? "ENCODERS" : "MOCAP";
+      w.write(i, ch, d);
+      v.write(i, ch, d);
+      if (i % 500 == 499) {
+        ASSERT_TRUE(v.flush());
+      }
+      if (i == 1234) {
+        ASSERT_TRUE(v.sync());
+      }
+      if (i % 250 == 0) {
+        EXPECT_EQ(v.bytes(), w.bytes()) << i;  // what is in flight is counted as written
+      }
+    }
+    EXPECT_TRUE(w.close());
+    EXPECT_TRUE(v.close());
+    EXPECT_EQ(v.fileBytes(), w.fileBytes());
+    EXPECT_EQ(v.lostEvents(), 0);
+    EXPECT_TRUE(v.close());  // a second close does nothing
+  }
+  EXPECT_GT(slurp(a).size(), 1'000'000u);
+  EXPECT_EQ(slurp(a), slurp(b));
+  std::remove(a.c_str());
+  std::remove(b.c_str());
+}
+
+// A background write that fails is returned by the next flush (or close), once, with the events it lost counted; the
+// caller's write() throws there, as it does without the thread.
+TEST(LogIo, AFailedBackgroundWriteIsReturnedOnceAndItsEventsCountedAsLost) {
+  {
+    LogWriter w("/dev/full", LogWriter::Options{4096, false, true});
+    const std::vector<uint8_t> d(1000, 1);
+    EXPECT_TRUE(w.append(1, "A", d.data(), d.size(), true));
+    EXPECT_TRUE(w.append(2, "A", d.data(), d.size(), false));
+    EXPECT_TRUE(w.flush());  // handed to the thread: its result comes with the next flush
+    EXPECT_EQ(w.lostEvents(), 2);
+    EXPECT_EQ(w.lostTagged(), 1);
+    EXPECT_EQ(w.writeErrors(), 1);
+    EXPECT_NE(w.lastError().find("No space left on device"), std::string::npos);
+    EXPECT_FALSE(w.flush());
+    EXPECT_TRUE(w.flush());  // returned once
+    EXPECT_TRUE(w.append(3, "A", d.data(), d.size(), true));
+    EXPECT_FALSE(w.sync());  // the sync waits for its own write
+    EXPECT_EQ(w.lostEvents(), 3);
+    EXPECT_TRUE(w.append(4, "A", d.data(), d.size(), true));
+    EXPECT_FALSE(w.close());
+    EXPECT_EQ(w.lostEvents(), 4);
+    EXPECT_EQ(w.fileBytes(), 0);
+  }
+  LogWriter w("/dev/full", LogWriter::Options{4096, false, true});
+  w.write(1, "A", std::vector<uint8_t>(5000, 1));  // larger than the buffer: handed over at once
+  EXPECT_THROW(w.write(2, "A", std::vector<uint8_t>(5000, 1)), std::runtime_error);
+}

@@ -27,7 +27,10 @@ int main(int argc, char** argv) {
   return mocart::guardedMain([&] {
     const auto cfg = mocart::loadSessionConfig(config_path);
     mocart::LogReader reader(in);
-    mocart::LogWriter writer(out);
+    // The output's writes overlap the estimation (most of a long session's time is the kernel copying it in).
+    mocart::LogWriter::Options wo;
+    wo.background = true;
+    mocart::LogWriter writer(out, wo);
     const auto t0 = std::chrono::steady_clock::now();
     mocart::Progress progress("offline", 0, "MB read");
     opt.on_progress = [&](int64_t done, int64_t total) {

@@ -2,10 +2,13 @@
 // a bad sync word is skipped to the next good event and counted; a truncated tail stops the read and says where.
 #pragma once
 
+#include <condition_variable>
 #include <cstdint>
 #include <cstdio>
+#include <mutex>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 namespace mocart {
@@ -87,6 +90,11 @@ class LogWriter {
   struct Options {
     size_t buffer_bytes = 1 << 20;  ///< flushed when full (and by flush()/sync())
     bool exclusive = false;         ///< fail if the file exists (O_EXCL)
+    /// A full buffer is written out by a thread of the writer's own while the caller fills a second one, so the
+    /// write(2)s (mostly the kernel's page-cache copy) overlap the caller's work: mocart-offline. A failed background
+    /// write is returned by the next flush(), sync() or close(); the counters and lastError() wait for the write in
+    /// flight. Off: every flush is written by the caller (the recorder, which times its writes).
+    bool background = false;
   };
   /// Throws std::runtime_error if the file cannot be created.
   explicit LogWriter(const std::string& path) : LogWriter(path, Options{}) {}
@@ -106,21 +114,34 @@ class LogWriter {
   bool flush();
   /// flush() then fdatasync(). False if either failed.
   bool sync();
-  void close();
+  /// flush(), then closes the file. False if a write failed since the last flush() (nothing was written twice).
+  bool close();
   int64_t events() const { return next_event_; }
   /// Bytes in the file (complete events written out) plus bytes buffered.
-  int64_t bytes() const { return file_bytes_ + static_cast<int64_t>(buf_.size()); }
-  int64_t fileBytes() const { return file_bytes_; }
-  int64_t lostEvents() const { return lost_events_; }
-  int64_t lostTagged() const { return lost_tagged_; }
-  int64_t writeErrors() const { return write_errors_; }
+  int64_t bytes() const { return settled().file_bytes_ + static_cast<int64_t>(buf_.size()); }
+  int64_t fileBytes() const { return settled().file_bytes_; }
+  int64_t lostEvents() const { return settled().lost_events_; }
+  int64_t lostTagged() const { return settled().lost_tagged_; }
+  int64_t writeErrors() const { return settled().write_errors_; }
   /// Longest single write(2) or fdatasync(2), us.
-  int64_t maxCallUs() const { return max_call_us_; }
-  const std::string& lastError() const { return last_error_; }
+  int64_t maxCallUs() const { return settled().max_call_us_; }
+  const std::string& lastError() const { return settled().last_error_; }
   const std::string& path() const { return path_; }
 
  private:
   void fail(const std::string& what, int err);
+  /// Writes out b (whose events end at ends); cuts a partial event off and counts the rest as lost on a failure.
+  /// Clears both. The caller's thread, or the background thread while a write is in flight.
+  bool writeOut(std::vector<uint8_t>& b, std::vector<std::pair<size_t, bool>>& ends);
+  /// Background: waits for the write in flight (at once without one).
+  void settle() const;
+  /// settle(), then the result of the background writes since the last collect() (true in the caller's mode).
+  bool collect();
+  const LogWriter& settled() const {
+    settle();
+    return *this;
+  }
+  void backgroundLoop();
   std::string path_;
   int fd_ = -1;
   size_t cap_;
@@ -128,6 +149,15 @@ class LogWriter {
   std::vector<std::pair<size_t, bool>> ends_;  ///< end offset in buf_ of each buffered event, and its tag
   int64_t next_event_ = 0, file_bytes_ = 0, lost_events_ = 0, lost_tagged_ = 0, write_errors_ = 0, max_call_us_ = 0;
   std::string last_error_;
+  // Background writing (Options::background): the buffer in flight, and the thread that writes it. While in_flight_
+  // the thread owns out_, out_ends_, fd_'s file position and the counters above; the caller owns buf_ and ends_.
+  std::vector<uint8_t> out_;
+  std::vector<std::pair<size_t, bool>> out_ends_;
+  mutable std::mutex mu_;
+  mutable std::condition_variable cv_;
+  bool in_flight_ = false, stopping_ = false;
+  bool out_ok_ = true;  ///< false once a background write failed, until collect() returns it
+  std::thread thread_;
 };
 
 }  // namespace mocart

@@ -12,6 +12,7 @@
 #include <mocart/session_info_t.hpp>
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace mocart::tools::offline {
 
@@ -201,7 +202,7 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
                                               second, &s.smoothed_vibration);
   }
   if (opt.on_progress) opt.on_progress(total, total);
-  writer.close();
+  if (!writer.close()) throw std::runtime_error(writer.lastError());
   s.events = reader.stats().events;
   s.handled = node.handled();
   s.published = node.published() + s.smoothed_markers + s.smoothed_vibration;
