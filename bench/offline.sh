@@ -10,8 +10,9 @@
 # and prints events, bytes, seconds, the ratios (offline / cp, copy / cp, simulated s / offline s) and the targets
 # (offline <= 1.5x cp, >= 1000x real time) with PASS/MISS. No drop_caches: every file is in the page cache (the input
 # is read once before the timed runs; 24 GiB of memory hold a one-hour session's logs), and `sync` runs before each
-# timed command (outside its time) so that no command pays for another's writeback. The machine's load (uptime) is
-# printed at the start and the end.
+# timed command (outside its time) so that no command pays for another's writeback. On a VM that returns free memory
+# to its host (free page reporting), each command also waits for that to go quiet, so that every command starts from
+# the same memory state (settle() below says why). The machine's load (uptime) is printed at the start and the end.
 #   --sim: the scenario (default rectangle_cw). --hours H: as many laps of it (sim.laps, a closed path) as make H
 #     hours, in a config written beside the logs on top of --config; without it the config's own laps (one: ~100 s).
 #   The benchmark's session: --config config/real_rates_1h.yaml (50 markers at 200 Hz, KVH 1000 Hz, encoders
@@ -96,9 +97,31 @@ echo "input: $INPUT: $in_events events, $in_bytes bytes, $sim_s s of session"
 
 # ---- the timed runs -----------------------------------------------------------------------------------------------
 declare -A T U   # wall seconds and user+sys seconds per run, "name run"
-timed() {  # timed NAME CMD...: wall (whole process) and CPU time of one command, after a sync
+# On a VM with free page reporting (virtio-balloon: /sys/module/page_reporting), memory freed by a command (a deleted
+# log's page cache) goes back to the host within seconds, and the next command that writes pays the host's fault on
+# every page it touches afresh: 7-10 s a GB here, against 0.5 s a GB for pages still held. Whichever command runs
+# right after a deletion, and writes fast enough to win the race, gets held pages: the earlier version of this bench
+# gave cp that advantage (7.2x one run, 2.1x the next). So before each command the reporting is let go quiet: every
+# command starts from the state a fresh command finds, with its output's pages to fault in.
+REPORTED=/sys/module/page_reporting/parameters/reported_kib
+settle() {  # until no memory was reported to the host for 3 s (at most 60 s)
+  [[ -r "$REPORTED" ]] || return 0
+  local last now same=0 i
+  last=$(cat "$REPORTED")
+  for ((i = 0; i < 60 && same < 3; ++i)); do
+    sleep 1; now=$(cat "$REPORTED")
+    if [[ "$now" == "$last" ]]; then same=$((same + 1)); else same=0; last="$now"; fi
+  done
+}
+if [[ -r "$REPORTED" ]]; then
+  echo "memory: free page reporting is on (VM): each command starts after the reporting went quiet (see settle())"
+else
+  echo "memory: no free page reporting: freed page cache stays with the machine"
+fi
+timed() {  # timed NAME CMD...: wall (whole process) and CPU time of one command, after a sync and settle
   local name="$1"; shift
   sync
+  settle
   /usr/bin/time -f "%e %U %S" -o "$OUT/time.txt" "$@" > "$OUT/$name.out" 2> "$OUT/$name.err" ||
     { echo "offline.sh: '$*' failed:" >&2; tail -5 "$OUT/$name.err" >&2; exit 1; }
   read -r w u s < "$OUT/time.txt"
@@ -132,7 +155,7 @@ out_bytes=$(stat -c %s "$OUT/smooth.lcmlog")
 ns_events=$(field "$(cat "$OUT/logcopy_ns.out")" events)
 ns_bytes=$(stat -c %s "$OUT/nosmooth.lcmlog")
 echo
-echo "load at end: $(uptime | sed 's/.*load/load/'); page cache warm, no drop_caches; sync before each command; median of $RUNS"
+echo "load at end: $(uptime | sed 's/.*load/load/'); input in the page cache, no drop_caches; sync and settle before each command; median of $RUNS"
 printf "%-44s %12s %15s %10s %10s\n" "what" "events" "bytes" "wall s" "cpu s"
 row() { printf "%-44s %12s %15s %10.3f %10.3f\n" "$1" "$2" "$3" "$(median "$4" T)" "$(median "$4" U)"; }
 row "mocart-offline (smoothed), whole process" "$in_events" "$in_bytes" offline

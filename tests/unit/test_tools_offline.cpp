@@ -260,3 +260,36 @@ TEST(ToolsSimlog, ProgressRisesToTheScenariosDurationAndLeavesTheBytesAlone) {
   EXPECT_TRUE(rising);
   EXPECT_NEAR(calls.back().first, w.duration_s, 1e-9);
 }
+
+// The output written in the background is the same file as written by the caller, and a full disk (/dev/full) stops
+// the run with the writer's error: at the latest when the writer is closed (the last buffer), never silently.
+TEST(ToolsOffline, TheOutputWrittenInTheBackgroundIsTheSameAndAFullDiskStopsTheRun) {
+  test::TempDir dir;
+  const std::string in = dir.file("in.lcmlog");
+  {
+    LogWriter w(in);
+    for (const auto& e : test::simulated("straight_20m", 3)) w.write(e.utime, e.channel, e.bytes);
+  }
+  LogWriter::Options bg;
+  bg.background = true;
+  const auto cfg = loadSessionConfig("").estimator;
+  {
+    LogReader r1(in), r2(in);
+    LogWriter w1(dir.file("fg.lcmlog")), w2(dir.file("bg.lcmlog"), bg);
+    off::run(r1, w1, cfg, off::Options{});
+    off::run(r2, w2, cfg, off::Options{});
+  }
+  EXPECT_GT(slurp(dir.file("bg.lcmlog")).size(), 1'000'000u);
+  EXPECT_EQ(slurp(dir.file("bg.lcmlog")), slurp(dir.file("fg.lcmlog")));
+  for (const size_t buffer : {size_t{1} << 20, size_t{64} << 20}) {  // fails mid-run; fails only at close()
+    LogReader r(in);
+    bg.buffer_bytes = buffer;
+    LogWriter w("/dev/full", bg);
+    try {
+      off::run(r, w, cfg, off::Options{});
+      ADD_FAILURE() << "no error for /dev/full with a " << buffer << "-byte buffer";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
+    }
+  }
+}
