@@ -6,7 +6,7 @@
 #   (a) mocart-offline IN -o OUT, the whole process as a user runs it, with the smoother and with --no-smooth;
 #   (b) mocart-bench-logcopy OUT COPY: every event of mocart-offline's output through mocart's own LogReader and
 #       LogWriter, unchanged (checked byte for byte against OUT once), and --read (LogReader alone);
-#   (c) cp OUT COPY: the physical floor of writing that output.
+#   (c) cp OUT COPY: the physical floor of writing that output (last in odd rounds, first in even ones: below).
 # and prints events, bytes, seconds, the ratios (offline / cp, copy / cp, simulated s / offline s) and the targets
 # (offline <= 1.5x cp, >= 1000x real time) with PASS/MISS. No drop_caches: every file is in the page cache (the input
 # is read once before the timed runs; 24 GiB of memory hold a one-hour session's logs), and `sync` runs before each
@@ -127,7 +127,19 @@ timed() {  # timed NAME CMD...: wall (whole process) and CPU time of one command
   read -r w u s < "$OUT/time.txt"
   T["$name $r"]=$w; U["$name $r"]=$(awk -v u="$u" -v s="$s" 'BEGIN { print u + s }')
 }
+cp_both() {  # the two cp runs, of the outputs there are (the same bytes every round)
+  timed cp cp "$OUT/smooth.lcmlog" "$OUT/cp.lcmlog"
+  rm -f "$OUT/cp.lcmlog"
+  timed cp_ns cp "$OUT/nosmooth.lcmlog" "$OUT/cp.lcmlog"
+  rm -f "$OUT/cp.lcmlog"
+}
+# The order alternates: odd rounds time mocart-offline first, right after the previous round's outputs are deleted,
+# and cp last; even rounds time cp first, of the previous round's outputs (the same bytes: the runs are
+# deterministic), and then delete them. Whichever runs first after a deletion is the likelier to find held memory
+# (settle() above), so each gets that place in turn.
 for ((r = 1; r <= RUNS; ++r)); do
+  order="offline first"
+  if (( r % 2 == 0 )); then order="cp first"; cp_both; fi
   rm -f "$OUT"/smooth.lcmlog "$OUT"/nosmooth.lcmlog "$OUT"/copy.lcmlog "$OUT"/cp.lcmlog
   timed offline "$BIN/mocart-offline" "$INPUT" "${OFFLINE_CFG[@]}" -o "$OUT/smooth.lcmlog"
   timed offline_ns "$BIN/mocart-offline" "$INPUT" "${OFFLINE_CFG[@]}" --no-smooth -o "$OUT/nosmooth.lcmlog"
@@ -137,13 +149,10 @@ for ((r = 1; r <= RUNS; ++r)); do
   fi
   rm -f "$OUT/copy.lcmlog"
   timed logread "$BIN/mocart-bench-logcopy" --read "$OUT/smooth.lcmlog"
-  timed cp cp "$OUT/smooth.lcmlog" "$OUT/cp.lcmlog"
-  rm -f "$OUT/cp.lcmlog"
   timed logcopy_ns "$BIN/mocart-bench-logcopy" "$OUT/nosmooth.lcmlog" "$OUT/copy.lcmlog"
   rm -f "$OUT/copy.lcmlog"
-  timed cp_ns cp "$OUT/nosmooth.lcmlog" "$OUT/cp.lcmlog"
-  rm -f "$OUT/cp.lcmlog"
-  echo "run $r/$RUNS: offline ${T[offline $r]} s, --no-smooth ${T[offline_ns $r]} s, logcopy ${T[logcopy $r]} s, cp ${T[cp $r]} s"
+  if (( r % 2 == 1 )); then cp_both; fi
+  echo "run $r/$RUNS ($order): offline ${T[offline $r]} s, --no-smooth ${T[offline_ns $r]} s, logcopy ${T[logcopy $r]} s, cp ${T[cp $r]} s; cp of the --no-smooth output ${T[cp_ns $r]} s"
 done
 median() {  # median NAME ARRAY: the median over the runs
   local -n a="$2"; local v=()

@@ -311,7 +311,9 @@ bool decodeMocapInto(const void* data, size_t len, MocapFrame& f) {
   f.seq = static_cast<int64_t>(be64(p + 16));
   f.frame_number = static_cast<int64_t>(be64(p + 24));
   const int32_t n = static_cast<int32_t>(be32(p + 48));
-  if (n < 0 || n > wire::kMaxMarkers) return false;
+  // A marker is at least 38 bytes (an empty label): a count the bytes cannot hold allocates nothing.
+  if (n < 0 || n > wire::kMaxMarkers || static_cast<size_t>(n) * (4 + 1 + kMarkerFixed) > len - kMocapHeader)
+    return false;
   f.markers.resize(static_cast<size_t>(n));
   p += kMocapHeader;
   for (Marker& k : f.markers) {

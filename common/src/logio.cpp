@@ -206,8 +206,8 @@ void LogWriter::settle() const {
 
 bool LogWriter::collect() {
   if (!thread_.joinable()) return true;
-  std::unique_lock<std::mutex> lock(mu_);
-  cv_.wait(lock, [&] { return !in_flight_; });
+  settle();
+  std::lock_guard<std::mutex> lock(mu_);
   const bool ok = out_ok_;
   out_ok_ = true;
   return ok;

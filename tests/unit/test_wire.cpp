@@ -524,6 +524,14 @@ TEST(WireDirect, MocapDecodedInOnePassIsTheFrameOfTheGeneratedDecoderAndRejectsW
   const std::vector<uint8_t> other = encode(sample<markers_world_t>());
   EXPECT_FALSE(decodeMocapInto(other.data(), other.size(), kept));  // another type's fingerprint
   EXPECT_FALSE(decodeMocapInto(nullptr, 0, kept));
+  // The largest count the limit allows, in the bytes of two markers: rejected before any marker is made.
+  std::vector<uint8_t> claims = encode(frame({marker("L_HEEL", 0), marker("R_HEEL", 1)}));
+  put32(claims, 48, static_cast<uint32_t>(wire::kMaxMarkers));
+  MocapFrame fresh;
+  resetLargestAllocation();
+  EXPECT_FALSE(decodeMocapInto(claims.data(), claims.size(), fresh));
+  EXPECT_LT(largestAllocation(), 1024u);
+  EXPECT_TRUE(fresh.markers.empty());
 }
 
 // encodeMarkersWorld writes the bytes of toLcm + lcm-gen's encoder, into one kept buffer, for every frame size; a

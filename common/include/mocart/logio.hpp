@@ -114,7 +114,7 @@ class LogWriter {
   bool flush();
   /// flush() then fdatasync(). False if either failed.
   bool sync();
-  /// flush(), then closes the file. False if a write failed since the last flush() (nothing was written twice).
+  /// flush(), then closes the file. False if its write failed, or a background write that no flush() returned yet.
   bool close();
   int64_t events() const { return next_event_; }
   /// Bytes in the file (complete events written out) plus bytes buffered.
