@@ -34,7 +34,12 @@ bool EstimatorNode::checkpointDue() const {
   const int64_t now = est_.newestProcessedUs();
   if (now == std::numeric_limits<int64_t>::min()) return false;
   if (checkpointed_us_ == std::numeric_limits<int64_t>::min()) return true;
-  return satSub(now, checkpointed_us_) >= secondsToUs(cfg_.checkpoint_interval_s);
+  const int64_t since = satSub(now, checkpointed_us_), every = secondsToUs(cfg_.checkpoint_interval_s);
+  if (since < every) return false;
+  // Taken when no lane holds an input: what a lane holds (fused waiting for the gyro sample of an encoder instant odom
+  // already posed) is not in the checkpoint, so after a resume that lane's seq skip would come out short by as many
+  // poses. If no such moment came within a second interval, it is taken anyway.
+  return est_.held() == 0 || since >= satAdd(every, every);
 }
 
 void EstimatorNode::decideResume(Stream stream, int64_t seq, int64_t time_us) {

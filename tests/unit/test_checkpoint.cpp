@@ -289,7 +289,10 @@ EstimatorNode::Publish recorder(Published& p) {
 }  // namespace
 
 namespace {
-void checkSeqContinuity(double crash_s, double gap_s) {
+// The checkpoint is taken at the first event at or after crash_s - kLostAfterCkptS; with after_encoders, from the first
+// ENCODERS event there on (the fused lane then holds that sample until the instant's frame), at the first event
+// after which checkpointDue() says so, as mocart-estimator does.
+void checkSeqContinuity(double crash_s, double gap_s, bool after_encoders = false) {
   const Session s;
   const std::vector<SimEvent> ev = simEvents(s.sc, kSimEncoders | kSimGyro | kSimMocap, 1.0);
   const int64_t t0 = ev.front().utime;
@@ -299,9 +302,20 @@ void checkSeqContinuity(double crash_s, double gap_s) {
   EstimatorNode a(s.ec(), recorder(before));
   std::optional<Checkpoint> ckpt;
   size_t i = 0;
+  bool marked = false, seen_encoders = false;
   for (; i < ev.size() && ev[i].utime < crash_us; ++i) {
     a.handle(ev[i].channel, ev[i].bytes.data(), ev[i].bytes.size());
-    if (!ckpt && ev[i].utime >= ckpt_us) ckpt = decodeCheckpoint(encodeCheckpoint(a.checkpoint())).checkpoint;
+    if (!after_encoders) {
+      if (!ckpt && ev[i].utime >= ckpt_us) ckpt = decodeCheckpoint(encodeCheckpoint(a.checkpoint())).checkpoint;
+      continue;
+    }
+    if (!marked && ev[i].utime >= ckpt_us - secondsToUs(s.ec().checkpoint_interval_s))
+      a.markCheckpointed(), marked = true;
+    seen_encoders = seen_encoders || (ev[i].utime >= ckpt_us && ev[i].channel == channels::kEncoders);
+    if (marked && !ckpt && seen_encoders && a.checkpointDue()) {
+      ckpt = decodeCheckpoint(encodeCheckpoint(a.checkpoint())).checkpoint;
+      EXPECT_NE(ev[i].channel, channels::kEncoders);  // not while the fused lane holds that encoder sample
+    }
   }
   ASSERT_TRUE(ckpt);
   // Encoder messages the restarted estimator never sees: those after the checkpoint's last one, up to its return.
@@ -355,6 +369,16 @@ TEST(Checkpoint, OutputSequenceNumbersContinueWithAGapOfTheMissedInputs) {
   // A gap longer than the input gate's max_seq_jump (1000 messages at 100 Hz): still the exact count.
   constexpr double kLongGapS = 19.0;
   checkSeqContinuity(2.0, kLongGapS);
+}
+
+// A checkpoint due while a lane holds an input (here the fused lane, the encoder sample odom already posed, until the
+// instant's frame) waits until none does: what a lane holds is not in the checkpoint, so the poses it makes of it
+// before a crash would be numbered again after the resume, and that method's gap in the log would come out short of
+// the inputs missed (integration.estimator_resume: 196 for 203). Here: the checkpoint is not taken after the ENCODERS
+// event, and every method's numbering still continues exactly.
+TEST(Checkpoint, ACheckpointWaitsUntilNoLaneHoldsAnInput) {
+  checkSeqContinuity(10.0, kGapS, true);
+  checkSeqContinuity(4.37, kGapS, true);
 }
 
 TEST(Checkpoint, AClosedCheckpointOrANewNumberingStartsFresh) {
