@@ -312,7 +312,7 @@ bool LogWriter::sync() {
 }
 
 void LogWriter::write(int64_t timestamp_us, std::string_view channel, const void* data, size_t len) {
-  if (!append(timestamp_us, channel, data, len)) throw std::runtime_error(last_error_);
+  if (!append(timestamp_us, channel, data, len)) throw std::runtime_error(lastError());  // after the write in flight
 }
 
 bool LogWriter::close() {
