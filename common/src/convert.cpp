@@ -184,7 +184,8 @@ cart_pose_t toLcm(const CartPose& p, int64_t seq) {
   return m;
 }
 
-void toLcm(const WorldMarkers& w, int64_t seq, markers_world_t& m) {
+markers_world_t toLcm(const WorldMarkers& w, int64_t seq) {
+  markers_world_t m;
   m.utime = w.time_us;
   m.seq = seq;
   m.frame_number = w.frame_number;
@@ -195,11 +196,6 @@ void toLcm(const WorldMarkers& w, int64_t seq, markers_world_t& m) {
   m.num_markers = static_cast<int32_t>(w.markers.size());
   m.markers.resize(w.markers.size());
   for (size_t i = 0; i < w.markers.size(); ++i) markerToLcm(w.markers[i], m.markers[i]);
-}
-
-markers_world_t toLcm(const WorldMarkers& w, int64_t seq) {
-  markers_world_t m;
-  toLcm(w, seq, m);
   return m;
 }
 

@@ -121,8 +121,6 @@ std::optional<EstimatorInput> decodeInput(Stream s, const void* data, size_t len
 /// bytes in one pass; decodeInput(Stream::kMocap, ...) uses it.
 bool decodeMocapInto(const void* data, size_t len, MocapFrame& out);
 
-/// toLcm(w, seq) into a message kept by the caller (its markers and labels keep their capacity).
-void toLcm(const WorldMarkers& w, int64_t seq, markers_world_t& out);
 /// The bytes encodeInto(toLcm(w, seq), buf) gives, written straight from w into buf (kept by the caller): no
 /// markers_world_t and no copy of a label in between. Every MARKERS_WORLD* message is encoded with it.
 void encodeMarkersWorld(const WorldMarkers& w, int64_t seq, std::vector<uint8_t>& buf);

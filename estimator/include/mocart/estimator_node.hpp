@@ -5,7 +5,6 @@
 
 #include "mocart/core/estimator.hpp"
 
-#include <mocart/markers_world_t.hpp>
 
 #include <cstdint>
 #include <functional>
