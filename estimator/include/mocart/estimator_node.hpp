@@ -5,7 +5,6 @@
 
 #include "mocart/core/estimator.hpp"
 
-
 #include <cstdint>
 #include <functional>
 #include <map>
