@@ -101,7 +101,7 @@ hosts:
     address: 10.77.0.2
     processes:
       - {name: recorder, program: mocart-record, restart: always$(env_of recorder)}
-      - {name: estimator, program: mocart-estimator, restart: always$(env_of estimator)}
+      - {name: estimator, program: mocart-estimator, args: [--speed, $SPEED], restart: always$(env_of estimator)}
 YAML
 in_a "$CART" supervisord cart.yaml --host cart-a > supervisord-a.out 2>&1 & SUP_PIDS+=($!)
 in_b "$CART" supervisord cart.yaml --host cart-b > supervisord-b.out 2>&1 & SUP_PIDS+=($!)

@@ -8,7 +8,7 @@ NETNS=1
 source "$(dirname "$0")/lib.sh"
 readonly SKEW_US=5000 TOLERANCE_US=500 SPEED=8   # straight_20m: ~30 s simulated, ~4 s at speed 8
 "$RECORD" rec.lcmlog 2> rec.err & rec=$!; started "$rec"; sleep 0.5
-MOCART_CLOCK_SKEW_US=$SKEW_US "$BIN/mocart-estimator" 2> est.err & est=$!; started "$est"
+MOCART_CLOCK_SKEW_US=$SKEW_US "$BIN/mocart-estimator" --speed $SPEED 2> est.err & est=$!; started "$est"
 start=$(( ($(date +%s) + 1) * 1000000 ))
 drivers=()
 for d in encoders gyro; do

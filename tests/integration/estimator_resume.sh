@@ -12,7 +12,7 @@ readonly SEQ_GAP_TOL=2          # seq gap vs ENCODERS missed: 1 pose per encoder
 mkdir -p state
 ckpt="$WORK/state/estimator.ckpt"
 "$RECORD" session.lcmlog --force > recorder.out 2>&1 & rec=$!; started "$rec"
-"$BIN/mocart-estimator" --checkpoint "$ckpt" > estimator1.out 2>&1 & est=$!; started "$est"
+"$BIN/mocart-estimator" --speed "$SPEED" --checkpoint "$ckpt" > estimator1.out 2>&1 & est=$!; started "$est"
 sleep 0.5
 start=$(( ($(date +%s) + 2) * 1000000 ))
 drivers=()
@@ -26,7 +26,7 @@ sleep "$(awk -v s="$start" -v n="$now_us" -v k="$KILL_AFTER_S" 'BEGIN { d = (s -
 kill -KILL "$est"; wait "$est" 2>/dev/null || true
 [[ -s "$ckpt" ]] || fail "no checkpoint written before the kill"
 sleep "$DOWN_S"
-MOCART_STATE_DIR="$WORK/elsewhere" "$BIN/mocart-estimator" --checkpoint "$ckpt" > estimator2.out 2>&1 & est=$!; started "$est"
+MOCART_STATE_DIR="$WORK/elsewhere" "$BIN/mocart-estimator" --speed "$SPEED" --checkpoint "$ckpt" > estimator2.out 2>&1 & est=$!; started "$est"
 for p in "${drivers[@]}"; do wait "$p" || fail "a driver failed"; done
 sleep 1
 kill -TERM "$est"; wait "$est" || fail "the restarted estimator failed"

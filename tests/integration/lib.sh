@@ -15,7 +15,13 @@ WORK="$(mktemp -d /tmp/mocart-it.XXXXXX)"
 # Processes a test started (register with `started PID`) are killed, by PID, if the test ends early.
 STARTED=()
 started() { STARTED+=("$@"); }
-trap 'for p in "${STARTED[@]}"; do kill -KILL "$p" 2>/dev/null || true; done; rm -rf "$WORK"' EXIT
+# MOCART_KEEP_WORK=1 keeps the folder of a failed test (its path is printed) for a look at every process's output.
+on_exit() {
+  local rc=$?
+  for p in "${STARTED[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  if [[ $rc != 0 && "${MOCART_KEEP_WORK:-0}" == 1 ]]; then echo "kept: $WORK" >&2; else rm -rf "$WORK"; fi
+}
+trap on_exit EXIT
 cd "$WORK"
 
 fail() { echo "FAIL: $*" >&2; exit 1; }

@@ -1,11 +1,27 @@
 #!/usr/bin/env bash
 # Given the three drivers, the estimator and mocart-record as separate processes on a private bus,
 # when a simulated straight walk runs through them,
-# then the logged sensor messages equal the simulation's bytes, the estimator loses nothing, every process reports STATUS,
+# then the logged sensor messages equal the simulation's bytes (a driver stalled shorter than the reorder window changes
+# nothing), the estimator loses nothing, every process reports STATUS,
 # and the logged poses equal the offline tool's output on the same sensor messages.
 NETNS=1
 source "$(dirname "$0")/lib.sh"
-"$ROOT/tools/mocart-session" --sim straight_20m --seed 4 --speed 5 --out "$WORK/live" > session.out 2>&1 || { cat session.out; fail "session failed"; }
+"$ROOT/tools/mocart-session" --sim straight_20m --seed 4 --speed 5 --out "$WORK/live" > session.out 2>&1 & session=$!
+started "$session"
+# A driver that stalls for less than estimator.reorder_window_s (0.2 s) on the wall clock changes no pose: the
+# session runs the estimator with --speed 5, so the window is 1 s of input time, not 40 ms of wall time (CI once
+# failed here on a stall of that order). The gyro driver (the session's child, found by its parent's PID) is
+# stopped for 60 ms 1.5 s into the run.
+gyro=""
+for _ in $(seq 50); do
+  for c in $(pgrep -P "$session" || true); do grep -qa mocart-gyro "/proc/$c/cmdline" 2>/dev/null && gyro=$c; done
+  [[ -n "$gyro" ]] && break
+  sleep 0.1
+done
+[[ -n "$gyro" ]] || fail "the session started no gyro driver"
+sleep 3.5
+kill -STOP "$gyro"; sleep 0.06; kill -CONT "$gyro"
+wait "$session" || { cat session.out; fail "session failed"; }
 log="$WORK/live/session.lcmlog"
 [[ -s "$log" ]] || fail "no log"
 # The same scenario regenerated in full: the bus must have carried exactly these bytes, and the live estimator's

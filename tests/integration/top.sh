@@ -17,7 +17,7 @@ TOP="$ROOT/tools/mocart-top"
 export TERM=xterm-256color   # tmux's panes; ctest may run without a terminal
 
 "$RECORD" "$WORK/session.lcmlog" --force > recorder.out 2>&1 & started $!
-"$BIN/mocart-estimator" > estimator.out 2>&1 & started $!
+"$BIN/mocart-estimator" --speed "$SPEED" > estimator.out 2>&1 & started $!
 # A private tmux server (its own socket): the pane's program runs here, in this namespace.
 TMUX_SOCK="$WORK/tmux.sock"
 tm() { tmux -S "$TMUX_SOCK" "$@"; }
