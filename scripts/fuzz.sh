@@ -35,7 +35,11 @@ cmake --build --preset fuzz -j2 > build-fuzz/build.log 2>&1 || {
   grep -vE '^\[[0-9]+/[0-9]+\] ' build-fuzz/build.log | tail -40; echo "[fuzz] build FAILED (build-fuzz/build.log)"; exit 1; }
 
 if ((${#TARGETS[@]} == 0)); then
-  for f in build-fuzz/bin/fuzz_*; do TARGETS+=("$(basename "$f" | sed 's/^fuzz_//')"); done
+  # The libFuzzer binaries only: the build also holds the unit tests' seed replays (fuzz_replay_*) and the seed maker.
+  for f in build-fuzz/bin/fuzz_*; do
+    t="$(basename "$f" | sed 's/^fuzz_//')"
+    [[ $t == replay_* || $t == make_seeds ]] || TARGETS+=("$t")
+  done
 fi
 
 run_one() {

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # CI's fuzzing step (called by scripts/run_tests.sh): an incremental build of the fuzz preset (clang-14, libFuzzer,
-# ASan+UBSan) into build-fuzz/, then every fuzz target for MOCART_FUZZ_SECONDS (default 12) through ctest label
-# `fuzz`, two at a time. Each starts from its seed corpus and replays its regression inputs first, so a crash that
-# was fixed once fails CI if it comes back. New findings land in build-fuzz/fuzz-ci/<target>/crashes/: copy them to
-# tests/fuzz/regressions/<target>/ and fix the code (docs/fuzzing.md).
+# ASan+UBSan) into build-fuzz/ (nothing is left to build after scripts/run_sanitized_unit_tests.sh), then every fuzz
+# target for MOCART_FUZZ_SECONDS (default 12) through ctest label `fuzz`, two at a time. Each starts from its seed
+# corpus and replays its regression inputs first, so a crash that was fixed once fails CI if it comes back. New
+# findings land in build-fuzz/fuzz-ci/<target>/crashes/: copy them to tests/fuzz/regressions/<target>/ and fix the
+# code (docs/fuzzing.md).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"

@@ -372,8 +372,9 @@ void judgeSession(Report& r) {
     };
     std::vector<Instance> in;
     for (size_t i = 0; i < v.size(); ++i) {
+      const auto& s = v[i];  // a lambda may not capture a structured binding before C++20 (clang refuses)
       auto it = std::find_if(in.begin(), in.end(),
-                             [&](const Instance& x) { return x.pid == v[i].pid && x.started == v[i].started_utime; });
+                             [&](const Instance& x) { return x.pid == s.pid && x.started == s.started_utime; });
       if (it == in.end()) {
         in.push_back({v[i].pid, v[i].started_utime, i, i});
       } else {
