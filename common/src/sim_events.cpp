@@ -3,104 +3,107 @@
 #include "mocart/channels.hpp"
 #include "mocart/convert.hpp"
 
-#include <mocart/session_info_t.hpp>
-
 #include <algorithm>
 
 namespace mocart {
 
+SimEventStream::SimEventStream(const sim::Scenario& sc, unsigned sensors, double speed_factor)
+    : sc_(sc),
+      sensors_(sensors),
+      info_last_(static_cast<int64_t>(sc.duration_s())),
+      truth_(sc),
+      gyro_(sc),
+      enc_(sc),
+      mocap_(sc),
+      last_us_(sc.start_us()) {
+  if (sensors & kSimTruth) {
+    info_.scenario = sc.config().name;
+    info_.seed = static_cast<int64_t>(sc.seed());
+    info_.path_kind = sc.config().path_kind;
+    info_.direction = sc.path().closed() ? (sc.config().clockwise ? 1 : -1) : 0;
+    info_.path_length_m = sc.path().length() * std::max(1, sc.config().laps);  // every lap driven
+    info_.closed = sc.path().closed();
+    info_.speed_factor = speed_factor;
+    info_.start_utime = sc.start_us();
+  }
+  for (int r = 0; r < kRanks; ++r) pull(r);
+}
+
+void SimEventStream::pull(int rank) {
+  switch (rank) {
+    case 0:
+      have_[0] = (sensors_ & kSimTruth) && info_s_ <= info_last_;
+      if (have_[0]) due_[0] = sc_.start_us() + info_s_ * 1000000;
+      break;
+    case 1:
+      have_[1] = (sensors_ & kSimTruth) && truth_.next(truth_s_);
+      if (have_[1]) due_[1] = truth_s_.time_us;
+      break;
+    case 2:
+      have_[2] = (sensors_ & kSimGyro) && gyro_.next(gyro_s_);
+      if (have_[2]) due_[2] = gyro_s_.time_us;
+      break;
+    case 3:
+      have_[3] = (sensors_ & kSimEncoders) && enc_.next(enc_s_);
+      if (have_[3]) due_[3] = enc_s_.time_us;
+      break;
+    default:
+      have_[4] = (sensors_ & kSimMocap) && mocap_.next(mocap_f_);
+      if (have_[4]) due_[4] = mocap_f_.time_us;
+      break;
+  }
+}
+
+bool SimEventStream::next(SimEvent& ev) {
+  // Each stream is in time order, so always giving the earliest (then lowest-ranked) pending message is the stable
+  // sort by (time, rank) of all of them.
+  int best = -1;
+  for (int r = 0; r < kRanks; ++r)
+    if (have_[r] && (best < 0 || due_[r] < due_[best])) best = r;
+  if (best < 0) return false;
+  ev.utime = last_us_ = due_[best];
+  switch (best) {
+    case 0:
+      info_.utime = due_[0];
+      ev.channel = channels::kSessionInfo;
+      ev.bytes = encode(info_);
+      ++info_s_;
+      break;
+    case 1:
+      ev.channel = channels::kGroundTruth;
+      ev.bytes = encode(toLcm(truth_s_));
+      break;
+    case 2:
+      ev.channel = channels::kGyro;
+      ev.bytes = encode(toLcm(gyro_s_));
+      break;
+    case 3:
+      ev.channel = channels::kEncoders;
+      ev.bytes = encode(toLcm(enc_s_));
+      break;
+    default:
+      ev.channel = channels::kMocap;
+      ev.bytes = encode(toLcm(mocap_f_));
+      break;
+  }
+  pull(best);
+  return true;
+}
+
+double SimEventStream::fraction() const {
+  const double total_us = std::max(1.0, sc_.duration_s() * 1e6);
+  return std::clamp(static_cast<double>(last_us_ - sc_.start_us()) / total_us, 0.0, 1.0);
+}
+
 void forEachSimEvent(const sim::Scenario& sc, unsigned sensors, double speed_factor,
                      const std::function<void(const SimEvent& event)>& sink,
                      const std::function<void(double fraction)>& on_progress) {
-  // One source per stream, ranked as at equal instants: SESSION_INFO, GROUND_TRUTH, GYRO, ENCODERS, MOCAP. Each
-  // stream is in time order, so always sending the earliest (then lowest-ranked) pending message is the stable sort
-  // by (time, rank) of all of them.
-  session_info_t info;
-  int64_t info_s = 0;
-  const int64_t info_last = static_cast<int64_t>(sc.duration_s());
-  if (sensors & kSimTruth) {
-    info.scenario = sc.config().name;
-    info.seed = static_cast<int64_t>(sc.seed());
-    info.path_kind = sc.config().path_kind;
-    info.direction = sc.path().closed() ? (sc.config().clockwise ? 1 : -1) : 0;
-    info.path_length_m = sc.path().length() * std::max(1, sc.config().laps);  // every lap driven
-    info.closed = sc.path().closed();
-    info.speed_factor = speed_factor;
-    info.start_utime = sc.start_us();
-  }
-  sim::Scenario::TruthStream truth(sc);
-  sim::Scenario::GyroStream gyro(sc);
-  sim::Scenario::EncoderStream enc(sc);
-  sim::Scenario::MocapStream mocap(sc);
-  sim::TruthSample truth_s;
-  GyroSample gyro_s;
-  EncoderSample enc_s;
-  MocapFrame mocap_f;
-  constexpr int kRanks = 5;
-  bool have[kRanks] = {false, false, false, false, false};
-  int64_t due[kRanks] = {0, 0, 0, 0, 0};
-  auto pull = [&](int rank) {
-    switch (rank) {
-      case 0:
-        have[0] = (sensors & kSimTruth) && info_s <= info_last;
-        if (have[0]) due[0] = sc.start_us() + info_s * 1000000;
-        break;
-      case 1:
-        have[1] = (sensors & kSimTruth) && truth.next(truth_s);
-        if (have[1]) due[1] = truth_s.time_us;
-        break;
-      case 2:
-        have[2] = (sensors & kSimGyro) && gyro.next(gyro_s);
-        if (have[2]) due[2] = gyro_s.time_us;
-        break;
-      case 3:
-        have[3] = (sensors & kSimEncoders) && enc.next(enc_s);
-        if (have[3]) due[3] = enc_s.time_us;
-        break;
-      default:
-        have[4] = (sensors & kSimMocap) && mocap.next(mocap_f);
-        if (have[4]) due[4] = mocap_f.time_us;
-        break;
-    }
-  };
-  for (int r = 0; r < kRanks; ++r) pull(r);
+  SimEventStream stream(sc, sensors, speed_factor);
   SimEvent ev;
-  const double total_us = std::max(1.0, sc.duration_s() * 1e6);
   int64_t sent = 0;
-  for (;;) {
-    int best = -1;
-    for (int r = 0; r < kRanks; ++r)
-      if (have[r] && (best < 0 || due[r] < due[best])) best = r;
-    if (best < 0) break;
-    ev.utime = due[best];
-    switch (best) {
-      case 0:
-        info.utime = due[0];
-        ev.channel = channels::kSessionInfo;
-        ev.bytes = encode(info);
-        ++info_s;
-        break;
-      case 1:
-        ev.channel = channels::kGroundTruth;
-        ev.bytes = encode(toLcm(truth_s));
-        break;
-      case 2:
-        ev.channel = channels::kGyro;
-        ev.bytes = encode(toLcm(gyro_s));
-        break;
-      case 3:
-        ev.channel = channels::kEncoders;
-        ev.bytes = encode(toLcm(enc_s));
-        break;
-      default:
-        ev.channel = channels::kMocap;
-        ev.bytes = encode(toLcm(mocap_f));
-        break;
-    }
+  while (stream.next(ev)) {
     sink(ev);
-    pull(best);
-    if (on_progress && ++sent % 512 == 0)
-      on_progress(std::clamp(static_cast<double>(ev.utime - sc.start_us()) / total_us, 0.0, 1.0));
+    if (on_progress && ++sent % 512 == 0) on_progress(stream.fraction());
   }
   if (on_progress) on_progress(1.0);
 }

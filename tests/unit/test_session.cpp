@@ -112,6 +112,27 @@ TEST(Session, ARestartedSimDriverSkipsWhatWasDueWhileItWasDown) {
   EXPECT_EQ(b.utime, start + rejoin.skipped() * 10000);
 }
 
+TEST(Session, ASimulatedSourceMakesEachMessageOneAheadOfItsTurn) {
+  // A session made as it is published: after k messages the source has asked for k + 1 (the one it waits to send),
+  // never the session whole. Messages due in the past (a start 1 s ago) are sent at once, so nothing sleeps.
+  const int64_t start = wallUtime() - 1000000;
+  int made = 0;
+  drivers::SimSource src(
+      [&](SimEvent& ev) {
+        if (made == 1000) return false;
+        ev = SimEvent{start + made * 1000, "X", {}};
+        ++made;
+        return true;
+      },
+      start, 1.0, "x");
+  drivers::Outgoing out;
+  for (int k = 1; k <= 10; ++k) {
+    ASSERT_TRUE(src.next(out));
+    EXPECT_EQ(out.utime, start + (k - 1) * 1000);
+    EXPECT_EQ(made, k + 1);
+  }
+}
+
 TEST(Session, ARestartedRecorderContinuesAfterItsFiles) {
   const std::string dir = tempDir();
   const std::string base = dir + "/session.lcmlog";

@@ -4,6 +4,8 @@
 
 #include "mocart/core/sim/scenario.hpp"
 
+#include <mocart/session_info_t.hpp>
+
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -19,16 +21,50 @@ struct SimEvent {
   std::vector<uint8_t> bytes;
 };
 
-/// Every message of the selected sensors in time order. kSimTruth adds GROUND_TRUTH and, every simulated second,
-/// SESSION_INFO. At equal instants the order is SESSION_INFO, GROUND_TRUTH, GYRO, ENCODERS, MOCAP.
-/// on_progress, if given, is called as the work goes on with the fraction done (0..1; each sensor's samples, then
-/// the time ordering, weighted by their typical share of the time): for mocart-simlog's progress line.
+/// The session's messages one at a time, in time order, each made when it is asked for: a merge of the sensors'
+/// streams (sim::Scenario::*Stream), so memory stays flat however long the session (a driver's hour at real rates,
+/// mocart-simlog's log). At equal instants the order is SESSION_INFO, GROUND_TRUTH, GYRO, ENCODERS, MOCAP. The
+/// scenario must outlive the stream.
+class SimEventStream {
+ public:
+  /// kSimTruth adds GROUND_TRUTH and, every simulated second, SESSION_INFO (which carries speed_factor).
+  SimEventStream(const sim::Scenario& sc, unsigned sensors, double speed_factor);
+  /// The next message into ev (its buffers reused); false after the last.
+  bool next(SimEvent& ev);
+  /// The simulated time of the last message given, over the session's duration (0..1).
+  double fraction() const;
+
+ private:
+  static constexpr int kRanks = 5;  // SESSION_INFO, GROUND_TRUTH, GYRO, ENCODERS, MOCAP
+  void pull(int rank);
+
+  const sim::Scenario& sc_;
+  unsigned sensors_;
+  session_info_t info_;
+  int64_t info_s_ = 0, info_last_ = 0;
+  sim::Scenario::TruthStream truth_;
+  sim::Scenario::GyroStream gyro_;
+  sim::Scenario::EncoderStream enc_;
+  sim::Scenario::MocapStream mocap_;
+  sim::TruthSample truth_s_;
+  GyroSample gyro_s_;
+  EncoderSample enc_s_;
+  MocapFrame mocap_f_;
+  bool have_[kRanks] = {false, false, false, false, false};
+  int64_t due_[kRanks] = {0, 0, 0, 0, 0};
+  int64_t last_us_ = 0;
+};
+
+/// Every message of the selected sensors in time order (SimEventStream's, all at once: for short sessions and tests).
+/// kSimTruth adds GROUND_TRUTH and, every simulated second, SESSION_INFO. At equal instants the order is SESSION_INFO,
+/// GROUND_TRUTH, GYRO, ENCODERS, MOCAP. on_progress, if given, is called as the work goes on with the fraction done
+/// (0..1; each sensor's samples, then the time ordering, weighted by their typical share of the time): for
+/// mocart-simlog's progress line.
 std::vector<SimEvent> simEvents(const sim::Scenario& sc, unsigned sensors, double speed_factor,
                                 const std::function<void(double fraction)>& on_progress = {});
 
-/// The same messages in the same order, one at a time, each made as it is due (a merge of the sensors' streams,
-/// sim::Scenario::*Stream): memory stays flat however long the session (mocart-simlog's hour). The event passed to
-/// `sink` is reused after it returns. on_progress as above (the simulated time done over the duration).
+/// SimEventStream's messages passed to `sink` one at a time (the event is reused after it returns). on_progress as
+/// above (the simulated time done over the duration).
 void forEachSimEvent(const sim::Scenario& sc, unsigned sensors, double speed_factor,
                      const std::function<void(const SimEvent& event)>& sink,
                      const std::function<void(double fraction)>& on_progress = {});

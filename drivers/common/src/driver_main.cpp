@@ -122,12 +122,13 @@ int driverMain(DriverKind kind, int argc, char** argv) {
     if (start_utime == 0) start_utime = (wallUtime() / 1000000 + 1) * 1000000;
     sim::Scenario sc(sc_cfg, seed, start_utime);
     unsigned sensors = ki.sensors | (truth ? kSimTruth : 0u);
-    SimSource source(simEvents(sc, sensors, speed), start_utime, speed,
+    // The session is made as it is published (flat memory, no wait before the start, however long it is).
+    auto stream = std::make_shared<SimEventStream>(sc, sensors, speed);
+    SimSource source([stream](SimEvent& ev) { return stream->next(ev); }, start_utime, speed,
                      "simulated " + std::string(ki.what) + " (" + scenario + ", seed " + std::to_string(seed) + ")",
                      rejoined);
     StatusReporter status(bus.get(), ki.process);
-    spdlog::info("{}: {} messages over {:.1f} s simulated at speed {}", source.describe(), source.size(),
-                 sc.duration_s(), speed);
+    spdlog::info("{}: {:.1f} s simulated at speed {}", source.describe(), sc.duration_s(), speed);
     publishAll(source, *bus, status, &source);
     spdlog::info("{} ({})", stopRequested() ? "stopped" : "finished", status.summary());
     logCpuUsage();
