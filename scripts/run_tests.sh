@@ -1,14 +1,30 @@
 #!/usr/bin/env bash
 # The tests: set-up, incremental build, then every test (unit, integration in private network namespaces,
 # regression, replay of the fuzz seeds and regressions) through ctest; then the unit tests again under ASan+UBSan
-# (scripts/run_sanitized_unit_tests.sh) and a short run of every fuzz target (scripts/run_fuzz_ci.sh).
+# (scripts/run_sanitized_unit_tests.sh, built while ctest runs) and a short run of every fuzz target
+# (scripts/run_fuzz_ci.sh).
 # MOCART_QUICK=1 skips the last two (the ctest run only). Extra arguments go to the first ctest.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 bash scripts/build.sh
-ctest --preset default -j2 "$@"
-if [[ "${MOCART_QUICK:-0}" != 1 ]]; then
-  bash scripts/run_sanitized_unit_tests.sh
-  bash scripts/run_fuzz_ci.sh
+if [[ "${MOCART_QUICK:-0}" == 1 ]]; then
+  ctest --preset default -j2 "$@"
+  exit
 fi
+# The sanitized build runs beside the main ctest at the lowest CPU and I/O priority (CI's wall time): most of the
+# ctest run is the integration tests, one at a time, whose sessions are paced by the clock and leave the cores
+# mostly idle; anything of theirs that wants a core takes it first. Its own process group (setsid), so a failed
+# ctest stops the whole build; its lines are in build/sanitized-build.log.
+setsid nice -n 19 ionice -c 3 bash scripts/run_sanitized_unit_tests.sh --build-only > build/sanitized-build.log 2>&1 &
+san=$!
+trap 'kill -- -"$san" 2>/dev/null || true' EXIT
+ctest --preset default -j2 "$@"
+echo "[sanitized] waiting for the sanitized build (started beside ctest)"
+san_rc=0
+wait "$san" || san_rc=$?
+trap - EXIT
+grep -v '^\[sanitized\] [0-9]*/[0-9]* (' build/sanitized-build.log || true
+[[ $san_rc == 0 ]] || exit "$san_rc"
+bash scripts/run_sanitized_unit_tests.sh --test-only
+bash scripts/run_fuzz_ci.sh
