@@ -58,13 +58,12 @@ class SimEventStream {
 /// Every message of the selected sensors in time order (SimEventStream's, all at once: for short sessions and tests).
 /// kSimTruth adds GROUND_TRUTH and, every simulated second, SESSION_INFO. At equal instants the order is SESSION_INFO,
 /// GROUND_TRUTH, GYRO, ENCODERS, MOCAP. on_progress, if given, is called as the work goes on with the fraction done
-/// (0..1; each sensor's samples, then the time ordering, weighted by their typical share of the time): for
-/// mocart-simlog's progress line.
+/// (0..1: the simulated time done over the duration).
 std::vector<SimEvent> simEvents(const sim::Scenario& sc, unsigned sensors, double speed_factor,
                                 const std::function<void(double fraction)>& on_progress = {});
 
-/// SimEventStream's messages passed to `sink` one at a time (the event is reused after it returns). on_progress as
-/// above (the simulated time done over the duration).
+/// SimEventStream's messages passed to `sink` one at a time (the event is reused after it returns; mocart-simlog's
+/// log). on_progress as above.
 void forEachSimEvent(const sim::Scenario& sc, unsigned sensors, double speed_factor,
                      const std::function<void(const SimEvent& event)>& sink,
                      const std::function<void(double fraction)>& on_progress = {});
