@@ -18,9 +18,12 @@ for _ in $(seq 50); do
   [[ -n "$gyro" ]] && break
   sleep 0.1
 done
-[[ -n "$gyro" ]] || fail "the session started no gyro driver"
+if [[ -z "$gyro" ]]; then
+  kill -TERM "$session"; wait "$session" || true   # the launcher stops what it started
+  fail "the session started no gyro driver"
+fi
 sleep 3.5
-kill -STOP "$gyro"; sleep 0.06; kill -CONT "$gyro"
+kill -STOP "$gyro" 2>/dev/null || true; sleep 0.06; kill -CONT "$gyro" 2>/dev/null || true
 wait "$session" || { cat session.out; fail "session failed"; }
 log="$WORK/live/session.lcmlog"
 [[ -s "$log" ]] || fail "no log"
