@@ -156,11 +156,13 @@ bash scripts/fiducial_spacing.sh --config "$OUT/calibrated.yaml" --out "$OUT/fid
   { props_ok=0; echo "[fiducials] FAILED ($OUT/fiducials.err)"; tail -5 "$OUT/fiducials.err"; }
 
 echo "== 8/8 evaluation (the paper's table, closed paths, gait, real data, report)"
-# Real recordings nobody here made (../shared/data next to the clone, identified by its MANIFEST.md): the report's
-# real-data section. Absent: the section is skipped, and the report says so.
+# Real recordings nobody here made ($MOCART_SHARED_DATA, else ../shared/data next to the clone, identified by its
+# MANIFEST.md; the tests use the same variable): the report's real-data section. Absent: the section is skipped, and
+# the report says so.
 REAL_DATA=()
-for d in "$ROOT/../shared/data" /work/shared/data; do [[ -f "$d/MANIFEST.md" ]] && { REAL_DATA=(--real-data "$(cd "$d" && pwd)"); break; }; done
-[[ ${#REAL_DATA[@]} == 0 ]] && echo "[real data] skipped: no ../shared/data (with its MANIFEST.md) next to the clone"
+SHARED="${MOCART_SHARED_DATA:-$ROOT/../shared/data}"
+if [[ -f "$SHARED/MANIFEST.md" ]]; then REAL_DATA=(--real-data "$(cd "$SHARED" && pwd)"); fi
+[[ ${#REAL_DATA[@]} == 0 ]] && echo "[real data] skipped: no ${MOCART_SHARED_DATA:-../shared/data next to the clone} (with its MANIFEST.md)"
 { "$BIN/mocart-eval" "${REAL_DATA[@]}" --title "mocart: the paper's protocol in simulation, and one live session" \
   --live "$LIVE" "$OUT"/protocol/*-est.lcmlog --report "$OUT" \
   --calibration-note "Calibrated on rectangle seeds 4001-4005 (CW) and 5001-5005 (CCW), straight_20m seeds 6001-6005 and still_600s seed 7001; evaluated on the protocol's seeds 2001-2005 and 3001-3005 ([calibration.md](calibration.md), [calibrated.yaml](calibrated.yaml), Allan deviation: ![Allan deviation of the yaw gyro over the 600 s standstill, with the fitted ARW, bias instability and RRW](allan_deviation.png))." \

@@ -1,4 +1,8 @@
 # Integration tests: real processes on a real LCM bus inside private network namespaces, real logs.
+# A test that cannot run here (not root, ../shared/data or a library absent) exits 77 (tests/integration/lib.sh,
+# `skip`), which ctest shows as Skipped, never Passed: every such test is in MOCART_IT_CAN_SKIP (end of this file). A
+# script whose checks are only partly runnable is split into ctest tests that each run or skip whole: a part name as
+# the script's argument (`foreign_logs.sh bag`; docs/contributing.md, Tests that cannot run).
 foreach(_t pipeline lockstep logplayer bad_input python_decode spy_types gyro_pty gyro_burst encoders_devices qtm_rt mocap_files
            hostile_input clock_offset estimator_resume)
   add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
@@ -18,6 +22,11 @@ if(MOCART_BUILD_BENCH)
     add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
     set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
   endforeach()
+  # The recorder's real-time threads: needs SCHED_RR (root or CAP_SYS_NICE), Skipped without it.
+  add_test(NAME integration.recorder.realtime COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/recorder.sh realtime)
+  set_tests_properties(integration.recorder.realtime PROPERTIES LABELS integration TIMEOUT 60 RUN_SERIAL TRUE
+                       ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+  list(APPEND MOCART_IT_CAN_SKIP integration.recorder_diskfull integration.recorder.realtime)
 endif()
 # A cart of two computers: network namespaces joined by a veth pair, one supervisord each (mocart-cart, docs/cart.md).
 foreach(_t cart_crash cart_loss)
@@ -31,8 +40,14 @@ add_test(NAME unit.cart_file COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m uni
 set_tests_properties(unit.cart_file PROPERTIES LABELS tools ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/cart")
 # C3D files of every processor type: SGI/MIPS and DEC fixtures made from the Intel Qualisys file by an independent
 # writer, checked by the pure-Python c3d reader, read by mocart exactly as the Intel file (and replayed on the bus).
+# The Vicon walk of ../shared/data through the same checks: integration.c3d_processors.walk (Skipped without it).
 add_test(NAME integration.c3d_processors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c3d_processors.sh)
-set_tests_properties(integration.c3d_processors PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE
+add_test(NAME integration.c3d_processors.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c3d_processors.sh walk)
+set_tests_properties(integration.c3d_processors integration.c3d_processors.walk PROPERTIES LABELS integration
+                     TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+# The OpenSim TRC of ../shared/data replayed live (mocap_files.sh's part that needs that folder).
+add_test(NAME integration.mocap_files.trc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mocap_files.sh trc)
+set_tests_properties(integration.mocap_files.trc PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # Progress lines (mocart/progress.hpp, scripts/progress.sh) and the report linking every figure (H-PROG, issue 10).
 foreach(_t progress report_figures)
@@ -49,9 +64,12 @@ add_test(NAME integration.top COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/top.sh)
 set_tests_properties(integration.top PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # Foreign logs in (H-FOREIGN): a ROS 1 bag, C3D walks and an unknown LCM log through mocart-import, -offline, -eval.
+# Three tests: the committed files (always), the Husky bag (needs rosbags in .venv), the files of ../shared/data.
 add_test(NAME integration.foreign_logs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_logs.sh)
-set_tests_properties(integration.foreign_logs PROPERTIES LABELS integration TIMEOUT 120
-                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+add_test(NAME integration.foreign_logs.bag COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_logs.sh bag)
+add_test(NAME integration.foreign_logs.shared COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_logs.sh shared)
+set_tests_properties(integration.foreign_logs integration.foreign_logs.bag integration.foreign_logs.shared PROPERTIES
+                     LABELS integration TIMEOUT 120 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # mocart-export's files read back by the readers users run (ezc3d, c3d, OpenSim, evo: the venv's pinned packages).
 add_test(NAME integration.export_readers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_readers.sh)
 set_tests_properties(integration.export_readers PROPERTIES LABELS integration TIMEOUT 120
@@ -60,3 +78,7 @@ set_tests_properties(integration.export_readers PROPERTIES LABELS integration TI
 add_test(NAME integration.gait_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gait_report.sh)
 set_tests_properties(integration.gait_report PROPERTIES LABELS integration TIMEOUT 120
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+# The tests that can skip (each exits 77 only through lib.sh's `skip`, saying why): Skipped in ctest, not Passed.
+list(APPEND MOCART_IT_CAN_SKIP integration.cart_crash integration.cart_loss integration.c3d_processors.walk
+     integration.mocap_files.trc integration.foreign_logs.bag integration.foreign_logs.shared)
+set_tests_properties(${MOCART_IT_CAN_SKIP} PROPERTIES SKIP_RETURN_CODE 77)

@@ -6,10 +6,33 @@
 # MIPS), then every marker, label, the rate and the events are exactly those of the Intel file; mocart-c3d to-intel
 # gives back the Intel bytes; the same with the data rewritten as int16 (the other data format); mocart-mocap
 # replays the MIPS file live; a damaged file is a clear error (exit 3).
+# Two ctest tests (the Vicon walk of ../shared/data is a second file for the same reading, not the test's point; it
+# alone needs that folder):
+#   c3d_processors.sh       integration.c3d_processors       the committed Qualisys file: every check below
+#   c3d_processors.sh walk  integration.c3d_processors.walk  walk.c3d of ../shared/data (Skipped when it is absent)
 NETNS=1
 source "$(dirname "$0")/lib.sh"
 C3D="$ROOT/tests/data/c3d/Qualisys.c3d"
 PY="$ROOT/.venv/bin/python"
+PART="${1:-qualisys}"
+[[ "$PART" == qualisys || "$PART" == walk ]] || fail "unknown part '$PART' (qualisys or walk)"
+
+# The Vicon walk of ../shared/data (reference only: read in place, unzipped here).
+if [[ "$PART" == walk ]]; then
+  need_shared_data
+  [[ -f "$SHARED_DATA/c3d/walk.c3d.zip" ]] || fail "$SHARED_DATA is present but has no c3d/walk.c3d.zip"
+  mkdir -p walk && unzip -q -o "$SHARED_DATA/c3d/walk.c3d.zip" -d walk || fail "unzip walk.c3d.zip"
+  "$PY" "$ROOT/tests/integration/c3d_fixtures.py" walk/walk.c3d walk | grep -v '^fixture' || fail "the walk.c3d fixtures"
+  "$BIN/mocart-c3d" dump walk/walk.c3d > walk.txt || fail "mocart-c3d dump walk.c3d"
+  "$BIN/mocart-c3d" dump walk/intel_mips.c3d | cmp -s walk.txt - || fail "readC3d reads walk's MIPS fixture differently"
+  # DEC has no negative zero (its sign bit with a zero exponent is the reserved operand): -0 is written as 0.
+  "$BIN/mocart-c3d" dump walk/intel_dec.c3d > walk-dec.txt || fail "mocart-c3d dump walk's DEC fixture"
+  zeros=$(diff walk.txt walk-dec.txt | grep -c '^<' || true)
+  sed 's/ -0 / 0 /g; s/ -0$/ 0/' walk.txt | cmp -s - walk-dec.txt || fail "readC3d reads walk's DEC fixture differently"
+  pass "walk.c3d (Vicon, $(grep -c '^frame ' walk.txt) frames, $(grep -c '^label ' walk.txt) markers, $(grep -c '^event ' walk.txt) events): MIPS read exactly as Intel; DEC too but for $zeros samples whose -0 coordinate DEC cannot hold (read as 0)"
+  exit 0
+fi
+
 "$PY" "$ROOT/tests/integration/c3d_fixtures.py" "$C3D" . --int16 || fail "the fixtures (c3d_fixtures.py)"
 
 # ezc3d itself (its Python binding, the same 1.7.2 library mocart links): MIPS refused, which is why mocart converts.
@@ -39,21 +62,6 @@ frames=$(grep -c '^frame ' qualisys.txt); labels=$(grep -c '^label ' qualisys.tx
 seen=$(awk '/^[0-9]/ && $2 != "nan"' qualisys.txt | wc -l)
 [[ $frames == 340 && $labels == 55 && $events == 7 ]] || fail "Qualisys.c3d read as $frames frames, $labels labels, $events events"
 pass "readC3d reads the MIPS and DEC fixtures exactly as the Intel file: $frames frames at $(awk '/^rate/ {print $2}' qualisys.txt) Hz, $labels markers ($seen samples seen), $events events, every value equal"
-
-# The Vicon walk of ../shared/data too (reference only: read in place, unzipped here), when it is present.
-if [[ -n "$SHARED_DATA" && -f "$SHARED_DATA/c3d/walk.c3d.zip" ]]; then
-  mkdir -p walk && unzip -q -o "$SHARED_DATA/c3d/walk.c3d.zip" -d walk
-  "$PY" "$ROOT/tests/integration/c3d_fixtures.py" walk/walk.c3d walk | grep -v '^fixture' || fail "the walk.c3d fixtures"
-  "$BIN/mocart-c3d" dump walk/walk.c3d > walk.txt || fail "mocart-c3d dump walk.c3d"
-  "$BIN/mocart-c3d" dump walk/intel_mips.c3d | cmp -s walk.txt - || fail "readC3d reads walk's MIPS fixture differently"
-  # DEC has no negative zero (its sign bit with a zero exponent is the reserved operand): -0 is written as 0.
-  "$BIN/mocart-c3d" dump walk/intel_dec.c3d > walk-dec.txt || fail "mocart-c3d dump walk's DEC fixture"
-  zeros=$(diff walk.txt walk-dec.txt | grep -c '^<' || true)
-  sed 's/ -0 / 0 /g; s/ -0$/ 0/' walk.txt | cmp -s - walk-dec.txt || fail "readC3d reads walk's DEC fixture differently"
-  pass "walk.c3d (Vicon, $(grep -c '^frame ' walk.txt) frames, $(grep -c '^label ' walk.txt) markers, $(grep -c '^event ' walk.txt) events): MIPS read exactly as Intel; DEC too but for $zeros samples whose -0 coordinate DEC cannot hold (read as 0)"
-else
-  echo "skip: walk.c3d (no ../shared/data next to the clone nor /work/shared/data: reference-only data)"
-fi
 
 # The int16-data variant (the same trial, coordinates rounded to POINT:SCALE = 0.0762 mm): the three alike, and
 # within half a scale step of the float file.

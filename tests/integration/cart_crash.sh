@@ -12,7 +12,7 @@ MAX_RESTART_S=1.0        # "running again within about 1 s"
 MAX_MISSING_PER_KILL=60  # messages of one 100 Hz channel lost per outage (< 0.6 s down, start-up included)
 DIST_TOL_M=0.5
 rc=0; bash "$ROOT/scripts/cart_drill.sh" --out "$WORK/drill" --kill "estimator@0 encoders@3 recorder@6 gyro@9 mocap@12" || rc=$?
-[[ $rc == 77 ]] && { echo "SKIP: the cart drill needs root"; exit 0; }
+[[ $rc == 77 ]] && skip "the cart drill needs root (named network namespaces, veth pairs)"   # ctest: Skipped
 (( rc == 0 )) || fail "the drill did not run (exit $rc)"
 D="$WORK/drill"; cat "$D/drill.txt"; cat "$D/kill.out"
 val() { awk -v k="$1" '$1 == k { $1 = ""; sub(/^ /, ""); print }' "$D/drill.txt"; }

@@ -10,7 +10,8 @@
 source "$(dirname "$0")/lib.sh"
 LOSS_PCT=5; MIN_PCT=2; MAX_PCT=9; MIN_POSE_RATIO=0.9; DIST_TOL_M=0.5; SKEW_US=5000
 rc=0; bash "$ROOT/scripts/cart_drill.sh" --out "$WORK/drill" --loss $LOSS_PCT --speed 2 --skew gyro=$SKEW_US || rc=$?
-[[ $rc == 77 ]] && { echo "SKIP: $(tail -1 "$WORK/drill/drill.txt" 2>/dev/null || echo "the cart drill needs root")"; exit 0; }
+# 77: not root, or neither tc netem nor nftables to drop packets (the drill's last line says which): ctest Skipped.
+[[ $rc == 77 ]] && skip "$(tail -1 "$WORK/drill/drill.txt" 2>/dev/null || echo "the cart drill needs root")"
 (( rc == 0 )) || fail "the drill did not run (exit $rc)"
 D="$WORK/drill"; cat "$D/drill.txt"
 val() { awk -v k="$1" '$1 == k { $1 = ""; sub(/^ /, ""); print }' "$D/drill.txt"; }

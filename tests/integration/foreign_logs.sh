@@ -4,8 +4,17 @@
 # mocart-import -> mocart-offline -> mocart-eval, then the Husky session scores every valid method against the GPS
 # (end and path RMS error, the odometry re-integrated to its own figures), the C3D walks' apparent cart motion equals
 # mocart-eval's in-process real-data figure, and the unknown log is listed and refused (exit 3). No bus: no netns.
+# Three ctest tests, each run whole or skipped whole (every part is a foreign log of its own; none is the others'
+# point, and each needs something the others do not):
+#   foreign_logs.sh         integration.foreign_logs         the committed Qualisys C3D, a bag refused by a python
+#                                                            without rosbags, the unknown LCM log: always runnable
+#   foreign_logs.sh bag     integration.foreign_logs.bag     the Husky bag: needs rosbags in .venv (else Skipped)
+#   foreign_logs.sh shared  integration.foreign_logs.shared  walk.c3d and the treadmill TRC of ../shared/data
+#                                                            (reference only: Skipped when the folder is absent)
 source "$(dirname "$0")/lib.sh"
 PY="$ROOT/.venv/bin/python"
+PART="${1:-committed}"
+[[ "$PART" == committed || "$PART" == bag || "$PART" == shared ]] || fail "unknown part '$PART' (committed, bag or shared)"
 json() {  # summary.json python-expression -> value
   "$PY" -c "import json,sys; s=json.load(open(sys.argv[1])); print($2)" "$1"
 }
@@ -16,9 +25,9 @@ near() {  # value expected tolerance what
 
 # 1. The Husky bag (395 s, 16806 messages).
 BAG="$ROOT/tests/data/husky/test1.bag"
-if ! "$PY" -c "import rosbags" 2> /dev/null; then
-  echo "skip: the rosbags library is not installed in .venv (scripts/requirements.txt pins rosbags 0.11.9): no bag test"
-else
+if [[ "$PART" == bag ]]; then
+  "$PY" -c "import rosbags" 2> /dev/null ||
+    skip "the rosbags library is not installed in .venv (scripts/requirements.txt pins rosbags 0.11.9): no bag test"
   "$BIN/mocart-import" "$BAG" -o husky.lcmlog --session husky.yaml 2> import.txt || { cat import.txt; fail "bag import"; }
   for ch in "ENCODERS 3952" "GYRO 11865" "GROUND_TRUTH 989"; do
     set -- $ch; [[ "$(count husky.lcmlog "$1")" == "$2" ]] || fail "husky: $1 $(count husky.lcmlog "$1"), expected $2"
@@ -52,17 +61,7 @@ else
   near "$(json $S2 "abs(complex($M['gyro']['end_err_x_m'], $M['gyro']['end_err_y_m']))")" 6.38 0.1 "gyro end error from 236 s"
   near "$(json $S2 "$M['odom']['rms_position_err_m']")" 2.69 0.1 "odom path RMS error vs GPS from 236 s"
   pass "Husky bag: 3952 odometry, 11865 IMU, 989 GPS imported; odom 358.79 m, vs GPS end $(json $S "round(abs(complex($M['odom']['end_err_x_m'], $M['odom']['end_err_y_m'])),2)") m, RMS $(json $S "round($M['odom']['rms_position_err_m'],2)") m; from the 236 s standstill gyro RMS $(json $S2 "round($M['gyro']['rms_position_err_m'],2)") m vs odom $(json $S2 "round($M['odom']['rms_position_err_m'],2)") m"
-fi
-
-# A python without rosbags: the import says so and exits 3 (input not readable here), no guess.
-NOROS="$(command -v python3 || true)"
-if [[ -n "$NOROS" ]] && ! "$NOROS" -c "import rosbags" 2> /dev/null; then
-  set +e; MOCART_PYTHON="$NOROS" "$BIN/mocart-import" "$BAG" -o none.lcmlog 2> noros.txt; rc=$?; set -e
-  [[ $rc == 3 ]] || { cat noros.txt; fail "bag without rosbags: exit $rc, expected 3"; }
-  grep -q "the rosbags library is not installed" noros.txt || { cat noros.txt; fail "no reason given without rosbags"; }
-  pass "bag with a python that lacks rosbags: refused with the reason (exit 3)"
-else
-  echo "skip: no python3 without rosbags on PATH to check the refusal"
+  exit 0
 fi
 
 # 2. C3D walks with the cart still: the log path agrees with mocart-eval's in-process real-data figures.
@@ -79,20 +78,16 @@ c3d_agrees() {  # file dataset-name-in-real-data
   done
   pass "$name: apparent cart motion through import/offline/eval = in-process (raw $(json "rep_$stem/summary.json" "round(s['protocol_sessions'][0]['methods']['foot_raw']['end_distance_m'],4)") m, filter $(json "rep_$stem/summary.json" "round(s['protocol_sessions'][0]['methods']['foot']['end_distance_m'],4)") m)"
 }
-DATA="$ROOT/tests/data"
-[[ -n "$SHARED_DATA" ]] && DATA="$SHARED_DATA"
-"$BIN/mocart-eval" --real-data "$DATA" --report real > /dev/null 2>&1 || fail "mocart-eval --real-data $DATA"
-c3d_agrees "$ROOT/tests/data/c3d/Qualisys.c3d" c3d/Qualisys.c3d
-if [[ -n "$SHARED_DATA" ]] && unzip -o -q "$SHARED_DATA/c3d/walk.c3d.zip" walk.c3d -d . 2> /dev/null; then
+if [[ "$PART" == shared ]]; then
+  need_shared_data
+  "$BIN/mocart-eval" --real-data "$SHARED_DATA" --report real > /dev/null 2>&1 || fail "mocart-eval --real-data $SHARED_DATA"
+  unzip -o -q "$SHARED_DATA/c3d/walk.c3d.zip" walk.c3d -d . || fail "unzip $SHARED_DATA/c3d/walk.c3d.zip"
   c3d_agrees "$WORK/walk.c3d" c3d/walk.c3d.zip
-else
-  echo "skip: walk.c3d (../shared/data absent or no unzip)"
-fi
 
-# The treadmill TRC (reference only, read in place): OpenSim's Y up / X forward by default; the foot_raw distance over
-# the file's 2.5 s is the in-process raw belt speed (real_foot: (last - first) / duration).
-TRC="${SHARED_DATA:-/nonexistent}/trc/subject01_walk1_treadmill_walk.trc"
-if [[ -f "$TRC" ]]; then
+  # The treadmill TRC (reference only, read in place): OpenSim's Y up / X forward by default; the foot_raw distance
+  # over the file's 2.5 s is the in-process raw belt speed (real_foot: (last - first) / duration).
+  TRC="$SHARED_DATA/trc/subject01_walk1_treadmill_walk.trc"
+  [[ -f "$TRC" ]] || fail "$SHARED_DATA is present but has no $TRC"
   "$BIN/mocart-import" "$TRC" -o trc.lcmlog --session trc.yaml 2> trc.import || { cat trc.import; fail "import TRC"; }
   "$BIN/mocart-offline" trc.lcmlog -o trc_est.lcmlog --config trc.yaml 2> /dev/null || fail "offline TRC"
   PYTHONPATH="$ROOT/build/lcmtypes/gen" "$PY" - > trc.speed <<'PY'
@@ -103,9 +98,19 @@ PY
   ref="$(json real/summary.json "[f['value'] for sec in s['real_data'] for f in sec['figures'] if f['dataset'].startswith('trc/') and f['method'] == 'foot_raw'][0]")"
   near "$(cat trc.speed)" "$ref" 0.0005 "TRC raw belt speed, log path vs in-process"
   pass "treadmill TRC: raw belt speed through import/offline $(cat trc.speed) m/s = in-process"
-else
-  echo "skip: the treadmill TRC (reference only) is not here"
+  exit 0
 fi
+"$BIN/mocart-eval" --real-data "$ROOT/tests/data" --report real > /dev/null 2>&1 || fail "mocart-eval --real-data tests/data"
+c3d_agrees "$ROOT/tests/data/c3d/Qualisys.c3d" c3d/Qualisys.c3d
+
+# A python without rosbags: the import says so and exits 3 (input not readable here), no guess. The python is .venv's
+# own without its site-packages (-S), so this runs wherever the venv does, with rosbags installed in it or not.
+printf '#!/bin/sh\nexec "%s" -S "$@"\n' "$PY" > noros-python; chmod +x noros-python
+! ./noros-python -c "import rosbags" 2> /dev/null || fail "python -S still imports rosbags"
+set +e; MOCART_PYTHON="$WORK/noros-python" "$BIN/mocart-import" "$BAG" -o none.lcmlog 2> noros.txt; rc=$?; set -e
+[[ $rc == 3 ]] || { cat noros.txt; fail "bag without rosbags: exit $rc, expected 3"; }
+grep -q "the rosbags library is not installed" noros.txt || { cat noros.txt; fail "no reason given without rosbags"; }
+pass "bag with a python that lacks rosbags: refused with the reason (exit 3)"
 
 # 3. An LCM log of channels mocart-import does not know: listed with counts and fingerprints, refused.
 "$PY" - <<'PY'

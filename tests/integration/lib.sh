@@ -12,6 +12,7 @@ LCM_LOGGER="$SITE/bin/lcm-logger"
 RECORD="$ROOT/logger/mocart-record"   # the recorder (docs/processes.md)
 LCM_LOGPLAYER="$SITE/bin/lcm-logplayer"
 WORK="$(mktemp -d /tmp/mocart-it.XXXXXX)"
+SKIP_CODE=77   # a test that cannot run here (skip, below); also scripts/cart_drill.sh's "not root" exit
 # Processes a test started (register with `started PID`) are killed, by PID, if the test ends early.
 STARTED=()
 started() { STARTED+=("$@"); }
@@ -19,21 +20,34 @@ started() { STARTED+=("$@"); }
 on_exit() {
   local rc=$?
   for p in "${STARTED[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-  if [[ $rc != 0 && "${MOCART_KEEP_WORK:-0}" == 1 ]]; then echo "kept: $WORK" >&2; else rm -rf "$WORK"; fi
+  if [[ $rc != 0 && $rc != "$SKIP_CODE" && "${MOCART_KEEP_WORK:-0}" == 1 ]]; then echo "kept: $WORK" >&2; else rm -rf "$WORK"; fi
 }
 trap on_exit EXIT
 cd "$WORK"
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
 pass() { echo "ok: $*"; }
+# A test that cannot run here (not root, data or a library absent) says why and exits SKIP_CODE, which ctest shows as
+# Skipped (SKIP_RETURN_CODE 77 in CMakeLists.txt), never as Passed; a test whose checks are only partly runnable is
+# split into ctest tests that each run whole or skip whole (docs/contributing.md, "Tests that cannot run").
+skip() { echo "SKIP: $*"; exit "$SKIP_CODE"; }
 if [[ "${NETNS:-0}" == 1 ]]; then
   ip route | grep -q '^224.0.0.0/4 dev lo' || fail "no multicast route on lo in the namespace"
   [[ $(ip -o link | wc -l) == 1 ]] || fail "the namespace has interfaces other than lo"
 fi
-# Count of events on a channel in a log (from mocart-loginfo).
 # The real data from outside the project (../shared/data, read in place: its MANIFEST.md says which files may not be
-# copied): next to the clone, else the team's shared folder. Empty if neither exists.
+# copied): $MOCART_SHARED_DATA when set (then it must hold MANIFEST.md: a wrong path fails, it is not skipped), else
+# ../shared/data beside the clone. Empty if neither: the tests that need it skip (need_shared_data).
 SHARED_DATA=""
-for d in "$ROOT/../shared/data" /work/shared/data; do [[ -f "$d/MANIFEST.md" ]] && { SHARED_DATA="$(cd "$d" && pwd)"; break; }; done
+if [[ -n "${MOCART_SHARED_DATA:-}" ]]; then
+  [[ -f "$MOCART_SHARED_DATA/MANIFEST.md" ]] || fail "MOCART_SHARED_DATA=$MOCART_SHARED_DATA has no MANIFEST.md"
+  SHARED_DATA="$(cd "$MOCART_SHARED_DATA" && pwd)"
+elif [[ -f "$ROOT/../shared/data/MANIFEST.md" ]]; then
+  SHARED_DATA="$(cd "$ROOT/../shared/data" && pwd)"
+fi
+need_shared_data() {  # skip the test unless the shared data folder is here
+  [[ -n "$SHARED_DATA" ]] || skip "no shared data folder (\$MOCART_SHARED_DATA, or ../shared/data beside the clone): reference-only data"
+}
+# Count of events on a channel in a log (from mocart-loginfo).
 # (loginfo's exit code is its verdict on the log, not this count's: it is ignored here.)
 count() { { "$BIN/mocart-loginfo" "$1" || true; } | awk -v c="$2" '$1 == c { print $2 }'; }

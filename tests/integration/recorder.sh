@@ -3,18 +3,29 @@
 # stock lcm-logger's 30-message queue drops such bursts), then the log holds every message unchanged, starts with
 # LOG_METADATA and ends with RECORDER_SUMMARY, the recorder's counts agree with the log; the stock lcm-logplayer
 # replays it and Python's lcm.EventLog decodes every mocart message in it.
+# Two ctest tests (real-time priority is one property of the recorder, not this test's point, and only a process
+# allowed SCHED_RR can check it):
+#   recorder.sh           integration.recorder           the recording: every check but the priority
+#   recorder.sh realtime  integration.recorder.realtime  the recorder's real-time threads (Skipped without SCHED_RR)
 NETNS=1
 source "$(dirname "$0")/lib.sh"
+PART="${1:-record}"
+[[ "$PART" == record || "$PART" == realtime ]] || fail "unknown part '$PART' (record or realtime)"
+# With SCHED_RR allowed (root or CAP_SYS_NICE): its receive thread (which reads its own socket) runs SCHED_RR 20, and
+# so do the ping answerer and its LCM instance's receive thread (docs/processes.md, Health and clocks); main and
+# writer threads do not.
+if [[ "$PART" == realtime ]]; then
+  chrt -r 20 true 2> /dev/null || skip "this process may not use SCHED_RR (needs root or CAP_SYS_NICE)"
+  "$RECORD" rt.lcmlog --config "$ROOT/config/session.yaml" 2> rt.err & rec=$!; started "$rec"; sleep 0.5
+  rr=0; for t in /proc/$rec/task/*; do chrt -p "${t##*/}" | grep -q "policy: SCHED_RR" && rr=$((rr + 1)); done
+  kill -INT "$rec"; wait "$rec" || true
+  [[ $rr == 3 ]] || { cat rt.err; fail "expected 3 SCHED_RR threads in the recorder, found $rr"; }
+  pass "the recorder's receive thread, the ping answerer and its LCM receive thread run at real-time priority"
+  exit 0
+fi
 "$BIN/mocart-simlog" --sim straight_20m --seed 9 -o sim.lcmlog 2>/dev/null
 "$RECORD" rec.lcmlog --config "$ROOT/config/session.yaml" 2> rec.err & rec=$!; started "$rec"; sleep 0.5   # subscribed before anything is published
 grep -q "its own socket, in batches" rec.err || { cat rec.err; fail "the recorder does not read the bus from its own socket"; }
-# As root: its receive thread (which reads its own socket) runs SCHED_RR 20, and so do the ping answerer and its
-# LCM instance's receive thread (docs/processes.md, Health and clocks); main and writer threads do not.
-if [[ $(id -u) == 0 ]]; then
-  rr=0; for t in /proc/$rec/task/*; do chrt -p "${t##*/}" | grep -q "policy: SCHED_RR" && rr=$((rr + 1)); done
-  [[ $rr == 3 ]] || fail "expected 3 SCHED_RR threads in the recorder, found $rr"
-  pass "the recorder's receive thread, the ping answerer and its LCM receive thread run at real-time priority"
-fi
 "$BIN/mocart-playback" --fast sim.lcmlog > play.out 2>&1
 sleep 0.5
 kill -INT "$rec"; wait "$rec" || { cat rec.err; fail "the recorder reported losses (exit $?)"; }

@@ -10,10 +10,11 @@ if [[ "${MOCART_IN_MNTNS:-}" != 1 && $(id -u) == 0 ]]; then
   exec unshare -m env MOCART_IN_MNTNS=1 bash "$(realpath "$0")" "$@"
 fi
 source "$(dirname "$0")/lib.sh"
-[[ $(id -u) == 0 ]] || { echo "skipped: needs root to mount a tmpfs"; exit 0; }
+# Without root (or where a tmpfs cannot be mounted) the whole test cannot run: ctest shows it Skipped.
+[[ $(id -u) == 0 ]] || skip "needs root to mount a tmpfs"
 PUB="$BIN/mocart-bench-publisher"
 mkdir full
-mount -t tmpfs -o size=2m mocart-it-full full
+mount -t tmpfs -o size=2m mocart-it-full full 2> mount.err || skip "cannot mount a tmpfs here: $(cat mount.err)"
 trap 'umount "$WORK/full" 2>/dev/null || true; rm -rf "$WORK"' EXIT
 RATE=2000; SECONDS_=3; N=$(( RATE * SECONDS_ ))
 "$RECORD" full/d.lcmlog --status-s 0.5 2> d.err & rd=$!

@@ -46,9 +46,13 @@ if(MOCART_UNITY_TESTS)
   endforeach()
 endif()
 include(GoogleTest)
+# One ctest test per gtest test; gtest_discover_tests gives each SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]", so a
+# test that calls GTEST_SKIP() << "why" shows as Skipped in ctest, not Passed (docs/contributing.md).
 gtest_discover_tests(mocart_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 add_dependencies(mocart_unit mocart_unit_tests)
 # The udpm receiver on a real bus: its UdpmBus tests (skipped in the unit run) in a private network namespace.
 add_test(NAME integration.udpm_receiver
          COMMAND ${CMAKE_SOURCE_DIR}/tools/mocart-netns $<TARGET_FILE:mocart_unit_tests> --gtest_filter=UdpmBus.*)
-set_tests_properties(integration.udpm_receiver PROPERTIES LABELS integration TIMEOUT 60 RUN_SERIAL TRUE)
+# One ctest test for several gtest tests: they skip together (outside the namespace) or not at all; a skip shows.
+set_tests_properties(integration.udpm_receiver PROPERTIES LABELS integration TIMEOUT 60 RUN_SERIAL TRUE
+                     SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

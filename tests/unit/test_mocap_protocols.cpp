@@ -196,7 +196,7 @@ TEST(MarkerFiles, QualisysC3dReadsAndAnOvergroundWalkGivesNoCartMotion) {
 
 TEST(MarkerFiles, TreadmillTrcGivesTheBeltSpeed) {
   const std::string dir = test::sharedDataDir();
-  if (dir.empty()) GTEST_SKIP() << "no shared data folder (../shared/data or /work/shared/data): reference-only data";
+  if (dir.empty()) GTEST_SKIP() << "no shared data folder ($MOCART_SHARED_DATA or ../shared/data): reference-only data";
   const std::string path = dir + "/trc/subject01_walk1_treadmill_walk.trc";
   ASSERT_TRUE(std::filesystem::exists(path)) << "the shared data folder " << dir << " has no " << path;
   const MarkerFile f = readTrc(path);

@@ -173,7 +173,7 @@ TEST(Import, SessionYamlLoadsWithTheRobotsGeometry) {
 // and 2.5 % / 2 deg (gyro).
 TEST(Import, MbotSquareAgainstOptiTrack) {
   const std::string dir = test::sharedDataDir();
-  if (dir.empty()) GTEST_SKIP() << "no shared data folder (../shared/data or /work/shared/data): reference-only data";
+  if (dir.empty()) GTEST_SKIP() << "no shared data folder ($MOCART_SHARED_DATA or ../shared/data): reference-only data";
   const std::string in = dir + "/mbot2017/sweep_drive_square_10mx10m_5cm.log";
   ASSERT_TRUE(std::filesystem::exists(in)) << "the shared data folder " << dir << " has no " << in;
   test::TempDir tmp;

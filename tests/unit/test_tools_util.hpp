@@ -9,19 +9,24 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace mocart::test {
 
-/// The project's shared data folder (../shared/data beside the checkout, or /work/shared/data): reference-only files
-/// are read from there, never copied (its MANIFEST.md). "" if neither is there. The same rule as
-/// tests/integration/lib.sh's SHARED_DATA: the folder counts if it has its MANIFEST.md.
+/// The project's shared data folder: reference-only files are read from there, never copied (its MANIFEST.md).
+/// $MOCART_SHARED_DATA when set, else ../shared/data beside the checkout; "" if that is absent (the tests that need it
+/// GTEST_SKIP). A MOCART_SHARED_DATA without MANIFEST.md throws (the test fails: a wrong path is not a skip). The same
+/// rule as tests/integration/lib.sh's SHARED_DATA.
 inline std::string sharedDataDir() {
-  for (const std::string d : {MOCART_SOURCE_DIR "/../shared/data", "/work/shared/data"}) {
-    if (std::filesystem::exists(d + "/MANIFEST.md")) return d;
+  if (const char* env = std::getenv("MOCART_SHARED_DATA"); env && *env) {
+    if (!std::filesystem::exists(std::string(env) + "/MANIFEST.md"))
+      throw std::runtime_error(std::string("MOCART_SHARED_DATA=") + env + " has no MANIFEST.md");
+    return env;
   }
-  return "";
+  const std::string beside = MOCART_SOURCE_DIR "/../shared/data";
+  return std::filesystem::exists(beside + "/MANIFEST.md") ? beside : "";
 }
 
 class TempDir {
