@@ -325,8 +325,24 @@ TEST(HostileInput, AbsurdValuesAreCountedAndAnUnflaggedCounterResetIsRebased) {
   EXPECT_LE(r.odom.distance_m, r0.odom.distance_m + 1e-9);
 }
 
-// The protocol regression: the paper's protocol on fixed seeds; tolerances bracket the paper's figures.
-TEST(PaperProtocol, StraightWalksLandNearThePapersRawFootFigureAndTheFilterBeatsIt) {
+// The protocol regression: the paper's protocol on the main job's fixed seeds (docs/simulation.md), asserting the
+// figures this code achieves on them, so that a regression of a few per cent fails.
+//
+// Why a 2 % relative tolerance: the simulation is seeded, so the same seeds give the same figures to the last bit;
+// the spread that could justify a tolerance is how much a figure moves with the seed set. Measured on 20 other
+// disjoint seed sets of the same sizes (straight: 20 walks of seeds k*1000+100001..+100020; loops: 5 CW of seeds
+// k*1000+200001..+200005 and 5 CCW of k*1000+300001..+300005, k = 1..20), three sd of the set mean are 8.5-66 % of
+// each figure (per figure below): a tolerance that wide would let any regression of a few per cent through. So the
+// fixed seeds are what fixes each figure, and it is asserted to 2 % of itself. A change that is meant to move a
+// figure updates it here and says why.
+namespace {
+
+constexpr double kFixedSeedsRelTol = 0.02;
+
+struct StraightFigures {
+  double raw_pct, kf_pct, odom_pct;
+};
+StraightFigures straightFigures() {
   std::vector<double> raw, kf, odom;
   for (uint64_t seed = 1001; seed <= 1020; ++seed) {
     const RunResult r = runScenario("straight_20m", seed);
@@ -334,18 +350,13 @@ TEST(PaperProtocol, StraightWalksLandNearThePapersRawFootFigureAndTheFilterBeats
     kf.push_back(std::abs(forwardErrorPct(r.foot.distance_m, r.truth.distance_m)));
     odom.push_back(forwardErrorPct(r.odom.distance_m, r.truth.distance_m));
   }
-  // Paper: 3.8 % raw, 2.7 % with the Kalman filter (N = 20). Raw Eq. 1-2 is the paper's method on the paper's
-  // error models: it lands near the paper. The filter beats the paper (issue 8: at most 2.0 %): it measures only
-  // planted feet and leaves the sliding early stance out (docs/foot.md); a filter that measured the landing foot
-  // would be back near 2.7 %.
-  EXPECT_NEAR(stats(raw).mean, 3.8, 0.8);
-  EXPECT_LE(stats(kf).mean, 2.0);
-  EXPECT_LT(stats(kf).mean, stats(raw).mean);
-  // The simulated mean wheel diameter is 0.1 % small: odometry overestimates straight distance by ~0.1 %.
-  EXPECT_NEAR(stats(odom).mean, 0.1, 0.03);
+  return {stats(raw).mean, stats(kf).mean, stats(odom).mean};
 }
 
-TEST(PaperProtocol, LoopsLandNearThePapersOdometryFigures) {
+struct LoopFigures {
+  double odom_return_pct, gyro_return_pct, odom_heading_deg, gyro_heading_deg;
+};
+LoopFigures loopFigures() {
   std::vector<double> ro, rg, ho, hg;
   for (uint64_t i = 1; i <= 5; ++i) {
     for (const char* name : {"rectangle_cw", "rectangle_ccw"}) {
@@ -356,10 +367,47 @@ TEST(PaperProtocol, LoopsLandNearThePapersOdometryFigures) {
       hg.push_back(absHeadingErrorDeg(r.gyro.yaw_rad, r.truth.yaw_rad));
     }
   }
-  // Paper (N = 10): 1.7 % (0.62) and 0.3 % (0.16); 10 deg (4.07) and 1.7 deg (1.19).
-  EXPECT_NEAR(stats(ro).mean, 1.7, 0.7);
-  EXPECT_NEAR(stats(rg).mean, 0.3, 0.15);
-  EXPECT_NEAR(stats(ho).mean, 10.0, 4.0);
-  EXPECT_NEAR(stats(hg).mean, 1.7, 0.8);
-  EXPECT_LT(stats(rg).mean * 3, stats(ro).mean);  // the gyro's advantage
+  return {stats(ro).mean, stats(rg).mean, stats(ho).mean, stats(hg).mean};
+}
+
+void expectFigure(double achieved, double figure, const char* what) {
+  EXPECT_NEAR(achieved, figure, kFixedSeedsRelTol * figure) << what << " (the fixed seeds' figure " << figure << ")";
+}
+
+}  // namespace
+
+TEST(PaperProtocol, StraightWalksGiveTheirFiguresOnTheFixedSeeds) {
+  const StraightFigures f = straightFigures();
+  // Paper: 3.8 % raw, 2.7 % with the Kalman filter (N = 20; no sd reported). Raw Eq. 1-2 is the paper's method on the
+  // paper's error models and lands near the paper. The filter beats the paper (issue 8: at most 2.0 %): it measures
+  // only planted feet and leaves the sliding early stance out (docs/foot.md); a filter that measured the landing foot
+  // would be back near 2.7 %. Across seed sets (set mean, sd): raw 3.62 (0.32) %, filter 0.83 (0.089) %.
+  expectFigure(f.raw_pct, 4.087, "foot_raw mean |forward error| %");
+  expectFigure(f.kf_pct, 0.6747, "foot (Kalman filter) mean |forward error| %");
+  EXPECT_LE(f.kf_pct, 2.0);  // issue 8's goal
+  EXPECT_LT(f.kf_pct, f.raw_pct);
+  // The simulated mean wheel diameter is 0.1 % small: odometry overestimates straight distance by ~0.1 %. Across seed
+  // sets: 0.0999 (0.0028) %, the least seed-dependent figure here (3 sd = 8.5 % of it).
+  expectFigure(f.odom_pct, 0.09811, "odom mean forward error %");
+}
+
+TEST(PaperProtocol, LoopsGiveTheirFiguresOnTheFixedSeeds) {
+  const LoopFigures f = loopFigures();
+  // Paper (N = 10): 1.7 % (sd 0.62) and 0.3 % (0.16); 10 deg (4.07) and 1.7 deg (1.19). Across seed sets (set mean,
+  // sd): 1.81 (0.13) %, 0.249 (0.044) %, 10.80 (0.71) deg, 1.47 (0.32) deg.
+  expectFigure(f.odom_return_pct, 1.709, "odom mean return error %");
+  expectFigure(f.gyro_return_pct, 0.2580, "gyro mean return error %");
+  expectFigure(f.odom_heading_deg, 11.06, "odom mean |heading error| deg");
+  expectFigure(f.gyro_heading_deg, 1.458, "gyro mean |heading error| deg");
+  EXPECT_LT(f.gyro_return_pct * 3, f.odom_return_pct);  // the gyro's advantage
+}
+
+// The reproduction of the paper, for a reader: each loop figure within the paper's reported sd of the paper's mean
+// (the figures above are the regression; this says the simulation still stands where the paper did).
+TEST(PaperProtocol, LoopsAreWithinThePapersSdOfThePapersMeans) {
+  const LoopFigures f = loopFigures();
+  EXPECT_NEAR(f.odom_return_pct, 1.7, 0.62);
+  EXPECT_NEAR(f.gyro_return_pct, 0.3, 0.16);
+  EXPECT_NEAR(f.odom_heading_deg, 10.0, 4.07);
+  EXPECT_NEAR(f.gyro_heading_deg, 1.7, 1.19);
 }
