@@ -72,11 +72,21 @@ void FootReferenced::trackContacts(const Support& s, int64_t time_us, bool first
   }
 }
 
+bool FootReferenced::landedFromFlight(Foot foot) const {
+  const int i = foot == Foot::kLeft ? 0 : 1, o = 1 - i;
+  if (was_grounded_[o] || !std::isfinite(stance_s_[o])) return false;  // the other foot stands, or never lifted
+  const int64_t other_lift_off_us = contact_us_[o] + static_cast<int64_t>(std::llround(stance_s_[o] * 1e6));
+  return other_lift_off_us <= contact_us_[i];
+}
+
 bool FootReferenced::settledFlat(Foot foot, const Support& s, const FootMotion& m, int64_t time_us) const {
-  if (!s.grounded(foot) || !(m.spread_mps <= cfg_.roll_max_spread_mps)) return false;
+  const double max_spread_mps =
+      std::max(cfg_.roll_max_spread_mps, cfg_.roll_max_spread_speed_fraction * std::abs(m.cart_speed_mps));
+  if (!s.grounded(foot) || !(m.spread_mps <= max_spread_mps)) return false;
   const int i = foot == Foot::kLeft ? 0 : 1;
   double settle_s = cfg_.settle_s;
-  if (std::isfinite(stance_s_[i])) settle_s = std::min(settle_s, cfg_.settle_stance_fraction * stance_s_[i]);
+  const double fraction = landedFromFlight(foot) ? cfg_.flight_settle_stance_fraction : cfg_.settle_stance_fraction;
+  if (std::isfinite(stance_s_[i])) settle_s = std::min(settle_s, fraction * stance_s_[i]);
   return static_cast<double>(time_us - contact_us_[i]) * 1e-6 >= settle_s;
 }
 

@@ -191,3 +191,97 @@ TEST(FootGait, ARollingFootIsNotAMeasurement) {
   EXPECT_NEAR(filt_max, kCart, 0.005);
   EXPECT_GT(fr.counters().not_planted, 0);
 }
+
+namespace {
+
+// Synthetic treadmill running (a real runner's kind of foot, docs/foot.md): each foot stands 0.20 s of a 0.64 s
+// stride, with flight phases of 0.12 s between stances. A landing foot first slides forward (0.6 m/s for 0.03 s: the
+// impact transient, all markers alike), then stays planted while it turns about its toe marker at kTurnRadps (heel
+// rise, the forefoot loaded): its markers' velocities spread by up to 0.35 m/s, twice the walking limit
+// roll_max_spread_mps, while the toe marker, the contact, stands still. In swing the foot is 10 cm up.
+constexpr double kRunMps = 3.8, kStrideS = 0.64, kStanceS = 0.20, kSlideS = 0.03, kSlideMps = 0.6, kTurnRadps = 1.6;
+
+struct RunningFoot {
+  double toe_x_m = 0, lift_m = 0, pitch_rad = 0;  // toe marker in the world, lift of the foot, heel-up pitch
+  bool sliding = false;                           // in the landing slide
+};
+
+RunningFoot runningFoot(double t, double offset_s) {
+  const double k = std::floor((t - offset_s) / kStrideS), since = t - offset_s - k * kStrideS;
+  const auto landing_x = [](double t_land) { return kRunMps * t_land + 0.5; };
+  const double t_land = offset_s + k * kStrideS;
+  const double stance_end_x = landing_x(t_land) + kSlideMps * kSlideS;
+  RunningFoot f;
+  if (since < kStanceS) {
+    f.toe_x_m = landing_x(t_land) + kSlideMps * std::min(since, kSlideS);
+    f.pitch_rad = kTurnRadps * since;
+    f.sliding = since < kSlideS;
+  } else {
+    const double u = (since - kStanceS) / (kStrideS - kStanceS);
+    f.toe_x_m = stance_end_x + u * (landing_x(t_land + kStrideS) - stance_end_x);
+    f.lift_m = 0.10;
+  }
+  return f;
+}
+
+MocapFrame runningFrame(double t) {
+  MocapFrame f;
+  f.time_us = static_cast<int64_t>(std::llround(t * 1e6));
+  const char* names[2][3] = {{"L_HEEL", "L_INSTEP", "L_TOE"}, {"R_HEEL", "R_INSTEP", "R_TOE"}};
+  const double offs[] = {-0.22, -0.10, 0.0}, zs[] = {0.035, 0.07, 0.025};  // from the toe marker; heights
+  for (int side = 0; side < 2; ++side) {
+    const RunningFoot foot = runningFoot(t, side == 0 ? 0.5 * kStrideS : 0.0);
+    for (int i = 0; i < 3; ++i) {
+      // Turned about the toe marker in the x-z plane, the heel going up.
+      const double dx = offs[i], dz = zs[i] - zs[2], c = std::cos(foot.pitch_rad), s = std::sin(foot.pitch_rad);
+      Marker m;
+      m.label = names[side][i];
+      m.visible = true;
+      m.p_m = {foot.toe_x_m + dx * c + dz * s - kRunMps * t, side == 0 ? 0.1 : -0.1,
+               zs[2] + foot.lift_m + dz * c - dx * s};
+      f.markers.push_back(m);
+    }
+  }
+  return f;
+}
+
+}  // namespace
+
+// Running on real feet: no standstill, flight phases, short stances whose feet turn faster than a walker's. The
+// filter starts in the first strides and measures the belt from the planted feet only; with the walking limits (a
+// fixed spread of 0.15 m/s, half the previous stance to settle) it never started on the real running recording.
+TEST(FootGait, StartsAndTracksOnRunningFeetThatTurnInStance) {
+  FootReferenced fr{FootConfig{}};
+  double started_s = -1, worst = 0;
+  int planted = 0;
+  for (int k = 0; k <= 400; ++k) {
+    const double t = 0.01 * k;
+    const FootStep step = fr.update(runningFrame(t));
+    for (double offset : {0.0, 0.5 * kStrideS}) {
+      const RunningFoot foot = runningFoot(t, offset);
+      // The landing slide is early stance: never a measurement.
+      if (step.planted && foot.sliding && foot.lift_m == 0 && step.stance == (offset == 0 ? Foot::kRight : Foot::kLeft))
+        ADD_FAILURE() << "t " << t << ": the sliding landing foot was measured";
+    }
+    planted += step.planted;
+    if (fr.filterStarted() && started_s < 0) started_s = t;
+    if (started_s >= 0) worst = std::max(worst, std::abs(fr.filteredPose().forward_speed_mps - kRunMps));
+  }
+  ASSERT_GE(started_s, 0.0) << "the filter never started";
+  // The recording starts in the right foot's stance, taken as settled: the filter starts on its first flat frames.
+  // The next stance of each foot has no previous stance to scale its settling by (settle_s, 0.30 s, is longer than a
+  // running stance) and is left out; every later one is measured after 30 % of it.
+  EXPECT_LT(started_s, kStanceS);
+  // Of 400 frames: about 2 x 5 stances x 70 % of 0.20 s at 100 Hz.
+  EXPECT_GT(planted, 150);
+  EXPECT_LT(worst, 0.01 * kRunMps);  // the planted toe stands still: only the slide could bias it
+  EXPECT_NEAR(fr.filteredPose().distance_m, kRunMps * 4.0, 0.01 * kRunMps * 4.0);
+
+  // The walking limits alone: the turning feet are never flat enough, the filter never starts.
+  FootConfig walking;
+  walking.roll_max_spread_speed_fraction = 0.0;
+  walking.flight_settle_stance_fraction = walking.settle_stance_fraction;
+  FootReferenced old(walking);
+  for (int k = 0; k <= 400; ++k) old.update(runningFrame(0.01 * k));
+  EXPECT_FALSE(old.filterStarted());
+}

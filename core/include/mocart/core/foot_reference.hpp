@@ -33,11 +33,21 @@ struct FootConfig {
   double settle_s = 0.30;
   /// ... or for this fraction of the foot's previous stance, if shorter (a running stance is short).
   double settle_stance_fraction = 0.5;
+  /// A foot that lands after a flight phase (the other foot lifted off before it touched down: running) takes the
+  /// body's whole weight at once: its landing (impact, loading to foot flat) is over within about the first third of
+  /// the stance. It is settled after this fraction of its previous stance (or settle_s if shorter); a walking foot,
+  /// loaded gradually through double support, keeps settle_stance_fraction.
+  double flight_settle_stance_fraction = 0.3;
   /// A rolling foot (heel strike, heel rise) is not flat on the floor: the spread of its markers' velocities (the
   /// largest 3-D difference from the contact marker's), times this, is added (in quadrature) to the measurement s.d.
   /// (dimensionless) ...
   double roll_sd_gain = 1.0;
-  double roll_max_spread_mps = 0.15;  ///< ... and a spread above this is no measurement, m/s
+  /// ... and a spread above roll_max_spread_mps or roll_max_spread_speed_fraction times the foot's speed (the
+  /// cart's speed it measures), whichever is larger, is no measurement. The foot turns through about the same angles
+  /// in every stance, in a time that shortens as the gait speeds up, so its markers' spread grows with the speed:
+  /// the fixed floor covers slow walking, the fraction running, m/s and dimensionless.
+  double roll_max_spread_mps = 0.15;
+  double roll_max_spread_speed_fraction = 0.1;
   /// A foot whose lowest marker is this far above where that foot stands (its planted height) is lifting off, m.
   double lift_margin_m = 0.01;
   /// The filter starts on this many successive stance-foot measurements that agree (no standstill needed).
@@ -152,6 +162,9 @@ class FootReferenced {
   void trackContacts(const Support& s, int64_t time_us, bool first, FootStep* step);
   /// Grounded, settled and flat (everything of planted but the lift check).
   bool settledFlat(Foot foot, const Support& s, const FootMotion& m, int64_t time_us) const;
+  /// The foot's current stance began after a flight phase: the other foot had lifted off before it touched down and
+  /// is still in the air.
+  bool landedFromFlight(Foot foot) const;
   /// Follows each settled, flat foot's planted height.
   void trackFloors(const FeetObservation& cur, const Support& s, double dt_s);
   /// Measurement s.d. of a foot's speed, NaN if the foot is not planted (not grounded or in early stance).
