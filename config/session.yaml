@@ -38,8 +38,10 @@ estimator:
     trust_after_accepted: 50       # accepted measurements before the filter may overrule the stance foot, default 50
     settle_s: 0.30                 # s after landing before a foot's speed is measured (heel-strike transient), default 0.30
     settle_stance_fraction: 0.5    # ... or this fraction of the foot's previous stance if shorter (running), default 0.5
+    flight_settle_stance_fraction: 0.3  # ... this fraction instead for a foot landing after a flight phase, default 0.3
     roll_sd_gain: 1.0              # measurement s.d. added per m/s of spread of a foot's marker speeds, default 1.0
     roll_max_spread_mps: 0.15      # m/s; a foot whose markers' speeds spread more is rolling: no measurement, default 0.15
+    roll_max_spread_speed_fraction: 0.1  # ... or more than this fraction of the foot's speed, if larger, default 0.1
     lift_margin_m: 0.01            # m above its planted height a foot is lifting off: no measurement, default 0.01
     init_measurements: 6           # agreeing planted measurements that start the filter (no standstill needed), default 6
     init_spread_mps: 0.25          # m/s; they agree when their s.d. is below this, default 0.25

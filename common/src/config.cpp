@@ -280,8 +280,10 @@ void readEstimator(Section s, EstimatorConfig& e) {
   f.nonneg("settle_stance_fraction", e.foot.settle_stance_fraction, 1, "fraction of the previous stance");
   f.nonneg("roll_sd_gain", e.foot.roll_sd_gain, 100, "s.d. per m/s of marker speed spread");
   f.positive("roll_max_spread_mps", e.foot.roll_max_spread_mps, 100, "m/s");
+  f.nonneg("flight_settle_stance_fraction", e.foot.flight_settle_stance_fraction, 1, "fraction of the previous stance");
   f.positive("lift_margin_m", e.foot.lift_margin_m, 1, "m");
   f.integer("init_measurements", e.foot.init_measurements, 1, 10000);
+  f.nonneg("roll_max_spread_speed_fraction", e.foot.roll_max_spread_speed_fraction, 10, "of the foot's speed");
   f.positive("init_spread_mps", e.foot.init_spread_mps, 100, "m/s");
   Section k = f.sub("kalman");
   k.positive("accel_noise_mps2", e.foot.kalman.accel_noise_mps2, 100, "m/s^2");
