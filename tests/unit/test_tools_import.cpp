@@ -132,10 +132,13 @@ TEST(Import, MaebotSessionCountsStampsAndHeading) {
   const double heading_deg =
       static_cast<double>((last->right_count - first->right_count) - (last->left_count - first->left_count)) *
       per_tick / g.separation_m * 180 / kPi;
-  EXPECT_NEAR(heading_deg, 921.8, 0.1);
+  EXPECT_NEAR(heading_deg, 921.8, 0.1);  // MANIFEST's independent figure, given to 0.1 deg (this code: 921.75 deg)
 
-  // Through the estimator with the importer's session file: wheel odometry turns the encoders' 921.8 deg; the
-  // gyro method (bias from the first standstill) 932.4 deg, MANIFEST's bias-removed gyro z being 933.5 deg.
+  // Through the estimator with the importer's session file: wheel odometry turns exactly the encoders' heading; the
+  // gyro method (bias from the first standstill) 932.36 deg, MANIFEST's bias-removed gyro z being 933.5 deg. The
+  // committed log and the code fix both figures (no seed, no run-to-run spread): the gyro's is asserted to 0.02 deg,
+  // 2 % of its 1.14 deg difference from MANIFEST's integration, so a bias estimate a few per cent off fails (the
+  // former 0.2 deg let an 18 % change of that difference through).
   std::ofstream(dir.file("mae.yaml")) << import::sessionYaml(*robot, kMaebotLog);
   {
     LogReader in(dir.file("mae.log"));
@@ -150,8 +153,8 @@ TEST(Import, MaebotSessionCountsStampsAndHeading) {
     ASSERT_TRUE(p);
     yaw_deg[ev.channel] = p->yaw_rad * 180 / kPi;
   }
-  EXPECT_NEAR(yaw_deg[channels::kCartPoseOdom], 921.8, 0.1);
-  EXPECT_NEAR(yaw_deg[channels::kCartPoseGyro], 932.4, 0.2);
+  EXPECT_NEAR(yaw_deg[channels::kCartPoseOdom], heading_deg, 0.01);
+  EXPECT_NEAR(yaw_deg[channels::kCartPoseGyro], 932.363, 0.02);
 }
 
 TEST(Import, SessionYamlLoadsWithTheRobotsGeometry) {

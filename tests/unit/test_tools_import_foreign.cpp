@@ -183,7 +183,7 @@ TEST(ImportBag, HuskyBagThroughTheEstimator) {
   EXPECT_NEAR(st.odom_turn_deg, -198.40, 0.01);
   EXPECT_NEAR(st.gyro_turn_deg, -206.31, 0.01);  // same sign as the odometry: angular_velocity.y is CCW about up
   EXPECT_NEAR(st.gps_gap_m, 13.45, 0.01);        // MANIFEST: the GPS track ends 13.5 m from its start
-  EXPECT_NEAR(st.gps_path_m, 357.0, 1.0);
+  EXPECT_NEAR(st.gps_path_m, 357.04, 0.01);      // the fixes 2 s apart (the file fixes it: to its printed digits)
   EXPECT_NEAR(st.stamp_lag_median_ms[0], 25.15, 0.05);  // the IMU's header.stamp is 25 ms before its receipt
 
   std::ofstream(dir.file("h.yaml")) << import::bagSessionYaml(opt, kHuskyBag);
@@ -199,6 +199,8 @@ TEST(ImportBag, HuskyBagThroughTheEstimator) {
   const eval::SessionResult res = eval::evaluate(eval::readSession(dir.file("est.log")), {});
   EXPECT_EQ(res.kind, "open");
   EXPECT_FALSE(res.truth_has_heading);
+  // Against the GPS: the bag and the code fix these figures (no seed, no run-to-run spread; achieved 8.356 m, 17.468 m,
+  // 116.218 deg): each tolerance is under 0.6 % of its figure, so a regression of a few per cent fails.
   for (const auto& m : res.methods) {
     if (m.method != Method::kOdom) continue;
     EXPECT_NEAR(m.rms_position_err_m, 8.36, 0.05);
