@@ -383,7 +383,8 @@ TEST(PaperProtocol, StraightWalksGiveTheirFiguresOnTheFixedSeeds) {
   // only planted feet and leaves the sliding early stance out (docs/foot.md); a filter that measured the landing foot
   // would be back near 2.7 %. Across seed sets (set mean, sd): raw 3.62 (0.32) %, filter 0.83 (0.089) %.
   expectFigure(f.raw_pct, 4.087, "foot_raw mean |forward error| %");
-  expectFigure(f.kf_pct, 0.6747, "foot (Kalman filter) mean |forward error| %");
+  // 0.6678 since c4a7c56 (running feet planted: the spread limit grows with the foot's speed), 0.6747 before.
+  expectFigure(f.kf_pct, 0.6678, "foot (Kalman filter) mean |forward error| %");
   EXPECT_LE(f.kf_pct, 2.0);  // issue 8's goal
   EXPECT_LT(f.kf_pct, f.raw_pct);
   // The simulated mean wheel diameter is 0.1 % small: odometry overestimates straight distance by ~0.1 %. Across seed
