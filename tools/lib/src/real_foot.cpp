@@ -253,6 +253,22 @@ void addEventFigures(real_data::Section& sec, const std::string& dataset, const 
   }
 }
 
+/// A treadmill recording (Y up, X the direction of travel, as OpenSim's TRC and the RBDS C3D are): the belt is the
+/// cart's motion, its speed the reference.
+void treadmill(real_data::Section& sec, const std::string& dataset, const drivers::MarkerFile& f,
+               const std::vector<std::string>& left, const std::vector<std::string>& right, double margin_m,
+               double belt_mps, const std::string& belt_note) {
+  // Y up, X the direction of travel: roll +90 deg makes Z up.
+  const Eigen::Matrix3d to_cart = Eigen::AngleAxisd(0.5 * kPiD, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const FootRun r = runFoot(f, to_cart, footConfigFor(f, to_cart, left, right, margin_m));
+  const Speeds s = meanSpeeds(r);
+  const std::string note = belt_note + "; filter and smoothed: distance over time from the filter's start (" +
+                           pct(s.from_s) + " s) to the end (" + pct(s.to_s) + " s), raw: over the whole file";
+  sec.figures.push_back({dataset, "belt speed, raw (Eq. 1-2)", "foot_raw", s.raw_mps, belt_mps, "m/s", note});
+  sec.figures.push_back({dataset, "belt speed, live filter", "foot", s.filtered_mps, belt_mps, "m/s", note});
+  sec.figures.push_back({dataset, "belt speed, smoothed", "foot_smoothed", s.smoothed_mps, belt_mps, "m/s", note});
+}
+
 void stillCart(real_data::Section& sec, const std::string& dataset, const drivers::MarkerFile& f,
                const std::vector<std::string>& left, const std::vector<std::string>& right) {
   std::vector<std::string> all = left;
@@ -278,30 +294,45 @@ real_data::Section footOnRealFeet(const std::string& data_dir) {
   namespace fs = std::filesystem;
   real_data::Section sec;
   sec.title = "Foot-referenced method on real feet";
-  // Treadmill walking (reference only: read from the data folder, never copied).
-  const std::string trc = "trc/subject01_walk1_treadmill_walk.trc";
-  if (!fs::exists(fs::path(data_dir) / trc)) {
-    sec.skipped.push_back(trc + ": absent from " + data_dir);
-  } else {
+  // Treadmill walking and running (the TRCs are reference only: read from the data folder, never copied).
+  struct TreadmillFile {
+    std::string path;
+    std::vector<std::string> left, right;
+    double margin_m, belt_mps;
+    std::string belt_note;
+  };
+  const std::vector<TreadmillFile> treadmills{
+      {"trc/subject01_walk1_treadmill_walk.trc",
+       {"L.Heel", "L.Midfoot.Sup", "L.Midfoot.Lat", "L.Toe.Tip"},
+       {"R.Heel", "R.Midfoot.Sup", "R.Midfoot.Lat", "R.Toe.Tip"},
+       kTrcStanceMarginM,
+       kTreadmillBeltMps,
+       "belt speed measured independently from the stance feet (MANIFEST.md)"},
+      {"trc/rajagopal_run_treadmill.trc",
+       {"LCAL", "LTOE", "LMT5"},
+       {"RCAL", "RTOE", "RMT5"},
+       kTrcStanceMarginM,
+       kRunningBeltMps,
+       "running with flight phases; belt about 3.8 m/s from the stance feet, good to about 2 % (MANIFEST.md)"},
+      {"c3d/fukuchi_RBDS001_run_treadmill_3p5.c3d",
+       {"L.Heel.Bottom", "L.Heel.Lateral", "L.Heel.Top", "L.MT1", "L.MT5"},
+       {"R.Heel.Bottom", "R.Heel.Lateral", "R.Heel.Top", "R.MT1", "R.MT5"},
+       kC3dStanceMarginM,
+       kHeldOutRunningBeltMps,
+       "running at 150 Hz; the belt's nominal 3.5 m/s (RBDS T35), a held-out check nothing was fitted to"},
+  };
+  for (const TreadmillFile& t : treadmills) {
+    const fs::path path = fs::path(data_dir) / t.path;
+    if (!fs::exists(path)) {
+      sec.skipped.push_back(t.path + ": absent from " + data_dir);
+      continue;
+    }
     try {
-      const drivers::MarkerFile f = drivers::readTrc((fs::path(data_dir) / trc).string());
-      // OpenSim is Y up, X the direction of travel: roll +90 deg makes Z up.
-      const Eigen::Matrix3d to_cart = Eigen::AngleAxisd(0.5 * kPiD, Eigen::Vector3d::UnitX()).toRotationMatrix();
-      const FootRun r =
-          runFoot(f, to_cart,
-                  footConfigFor(f, to_cart, {"L.Heel", "L.Midfoot.Sup", "L.Midfoot.Lat", "L.Toe.Tip"},
-                                {"R.Heel", "R.Midfoot.Sup", "R.Midfoot.Lat", "R.Toe.Tip"}, kTrcStanceMarginM));
-      const Speeds s = meanSpeeds(r);
-      const std::string note =
-          "belt speed measured independently from the stance feet (MANIFEST.md); filter and "
-          "smoothed: distance over time from the filter's start (" +
-          pct(s.from_s) + " s) to the end (" + pct(s.to_s) + " s), raw: over the whole file";
-      sec.figures.push_back({trc, "belt speed, raw (Eq. 1-2)", "foot_raw", s.raw_mps, kTreadmillBeltMps, "m/s", note});
-      sec.figures.push_back({trc, "belt speed, live filter", "foot", s.filtered_mps, kTreadmillBeltMps, "m/s", note});
-      sec.figures.push_back(
-          {trc, "belt speed, smoothed", "foot_smoothed", s.smoothed_mps, kTreadmillBeltMps, "m/s", note});
+      const bool trc = path.extension() == ".trc";
+      const drivers::MarkerFile f = trc ? drivers::readTrc(path.string()) : drivers::readC3d(path.string());
+      treadmill(sec, t.path, f, t.left, t.right, t.margin_m, t.belt_mps, t.belt_note);
     } catch (const std::exception& e) {
-      sec.skipped.push_back(trc + ": unreadable (" + e.what() + ")");
+      sec.skipped.push_back(t.path + ": unreadable (" + e.what() + ")");
     }
   }
   // Overground walks (C3D, MIT and Apache-2.0).

@@ -23,6 +23,11 @@ namespace mocart::tools::real_foot {
 /// Belt speed of the treadmill TRC measured independently from the stance feet (MANIFEST.md: 1.12 m/s, interquartile
 /// 1.07-1.14; 1.118 m/s is the figure).
 constexpr double kTreadmillBeltMps = 1.118;
+/// The treadmill running TRC's belt, measured from the stance feet (MANIFEST.md: about 3.8 m/s, 3.73-3.85 depending
+/// on the part of stance used: good to about 2 %).
+constexpr double kRunningBeltMps = 3.8;
+/// The Fukuchi running C3D's belt: the trial's nominal 3.5 m/s (RBDS `T35`). A held-out check: nothing is fitted to it.
+constexpr double kHeldOutRunningBeltMps = 3.5;
 
 /// Every frame of a marker file through FootReferenced, with the smoother at the end.
 struct FootRun {
@@ -72,9 +77,9 @@ FootConfig footConfigFor(const drivers::MarkerFile& f, const Eigen::Matrix3d& to
 Eigen::Matrix3d alignWalkWithX(const drivers::MarkerFile& f, const Eigen::Matrix3d& up_to_z,
                                const std::vector<std::string>& foot_labels);
 
-/// The treadmill belt speed (raw, live filter, smoothed vs kTreadmillBeltMps), each C3D walk's apparent motion with
-/// the cart still (m and % of the distance walked) and the stance phases against the stored gait events. Absent
-/// files are skipped lines.
+/// The treadmill belt speeds (raw, live filter, smoothed): walking vs kTreadmillBeltMps, running vs kRunningBeltMps
+/// and, held out, kHeldOutRunningBeltMps; each C3D walk's apparent motion with the cart still (m and % of the
+/// distance walked) and the stance phases against the stored gait events. Absent files are skipped lines.
 real_data::Section footOnRealFeet(const std::string& data_dir);
 
 }  // namespace mocart::tools::real_foot
