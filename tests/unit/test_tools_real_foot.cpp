@@ -41,6 +41,40 @@ TEST(RealFoot, TheTreadmillBeltSpeedIsWithinTwoPercentLiveAndSmoothed) {
   }
 }
 
+// Running on real feet (no standstill, flight phases, stances of 0.2 s at 100 Hz): the filter starts in the first
+// stance and both it and the smoother measure the belt. Achieved (mocart-eval --real-data): rajagopal 3.788 m/s live
+// and smoothed (-0.3 % of its 3.8 m/s belt, itself good to about 2 %); the held-out RBDS runner at 150 Hz, which
+// nothing was fitted to, 3.507 m/s (+0.2 % of the nominal 3.5). kRunningTolerance: the figures move by up to 0.8 %
+// when the two running thresholds (flight_settle_stance_fraction, roll_max_spread_speed_fraction) change by a
+// sixth to a half, so a regression of a per cent or more fails.
+TEST(RealFoot, TheRunningBeltSpeedsAreMeasuredLiveAndSmoothed) {
+  const std::string dir = test::sharedDataDir();
+  if (dir.empty()) GTEST_SKIP() << "no shared data folder: the running recordings are not in the repository";
+  const auto sec = real_foot::footOnRealFeet(dir);
+  constexpr double kRunningTolerance = 0.01;  // of the achieved figure
+  struct Expected {
+    const char* dataset;
+    double belt_mps, achieved_mps, start_before_s;
+  };
+  for (const Expected e :
+       {Expected{"trc/rajagopal_run_treadmill.trc", real_foot::kRunningBeltMps, 3.788, 0.35},
+        Expected{"c3d/fukuchi_RBDS001_run_treadmill_3p5.c3d", real_foot::kHeldOutRunningBeltMps, 3.507, 0.10}}) {
+    for (const char* metric : {"belt speed, live filter", "belt speed, smoothed"}) {
+      const real_data::Figure* f = find(sec, e.dataset, metric);
+      ASSERT_NE(f, nullptr) << e.dataset << " " << metric;
+      EXPECT_NEAR(f->reference, e.belt_mps, 1e-12);
+      std::printf("[real_foot] %s %s: %.3f m/s (%+.2f %% of %.3f)\n", e.dataset, metric, f->value,
+                  100 * (f->value / f->reference - 1), f->reference);
+      EXPECT_NEAR(f->value / e.achieved_mps, 1.0, kRunningTolerance) << e.dataset << " " << metric;
+      EXPECT_NEAR(f->value / f->reference, 1.0, 0.03) << e.dataset << " " << metric;
+      // The filter's start (in the note): within the first stance, not at the end of the file.
+      const size_t at = f->note.find("filter's start (");
+      ASSERT_NE(at, std::string::npos);
+      EXPECT_LT(std::stod(f->note.substr(at + 16)), e.start_before_s) << e.dataset;
+    }
+  }
+}
+
 TEST(RealFoot, TheC3dWalksSeenFromAStillCartStayNearZero) {
   const std::string dir = test::sharedDataDir();
   if (dir.empty()) GTEST_SKIP() << "no shared data folder";
@@ -100,8 +134,10 @@ TEST(RealFoot, AbsentFilesAreSkippedLines) {
   test::TempDir empty;
   const auto sec = real_foot::footOnRealFeet(empty.file(""));
   EXPECT_TRUE(sec.figures.empty());
-  ASSERT_EQ(sec.skipped.size(), 3u);
+  ASSERT_EQ(sec.skipped.size(), 5u);
   EXPECT_NE(sec.skipped[0].find("subject01_walk1_treadmill_walk.trc"), std::string::npos);
-  EXPECT_NE(sec.skipped[1].find("Qualisys.c3d"), std::string::npos);
-  EXPECT_NE(sec.skipped[2].find("walk.c3d.zip"), std::string::npos);
+  EXPECT_NE(sec.skipped[1].find("rajagopal_run_treadmill.trc"), std::string::npos);
+  EXPECT_NE(sec.skipped[2].find("fukuchi_RBDS001_run_treadmill_3p5.c3d"), std::string::npos);
+  EXPECT_NE(sec.skipped[3].find("Qualisys.c3d"), std::string::npos);
+  EXPECT_NE(sec.skipped[4].find("walk.c3d.zip"), std::string::npos);
 }
