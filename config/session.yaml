@@ -12,8 +12,8 @@ cart:                              # the cart as the estimator believes it to be
 gyro:                              # the yaw gyro as the estimator believes it to be (mocart-calibrate writes this);
                                    # the defaults are the simulated gyro's data sheet, the simulation's is sim.gyro
   scale_factor: 1.0                # true rate = scale_factor * (measured - bias), in [0.5, 2], default 1.0
-  arw_rad_per_sqrt_s: 2.0e-4       # angle random walk, rad/sqrt(s), default 2.0e-4
-  rate_random_walk_radps_per_sqrt_s: 2.5e-5  # bias random walk, rad/s/sqrt(s), default 2.5e-5
+  arw_rad_per_sqrt_s: 5.0e-4       # angle random walk, rad/sqrt(s), default 5.0e-4 (conservative; mocart-calibrate --still fits it)
+  rate_random_walk_radps_per_sqrt_s: 4.0e-5  # bias random walk, rad/s/sqrt(s), default 4.0e-5 (conservative)
   turn_on_bias_sd_radps: 1.0e-3    # s.d. of the bias before any standstill, rad/s, default 1.0e-3
 
 estimator:
@@ -51,13 +51,16 @@ estimator:
       gate_sigma: 3.0              # innovation gate in standard deviations, default 3
       initial_speed_sd_mps: 0.05   # m/s, s.d. of the initial speed (cart starts still), default 0.05
   fused:                           # the fused filter's own noise figures (docs/fused.md); the gyro's are in gyro:
-    roll_noise_m_per_sqrt_m: 0.0008  # m/sqrt(m), random rolling error of each wheel, default 0.0008
-    scrub_fraction: 0.015          # fraction, s.d. of the encoder heading error in turns (scrubbing), default 0.015
-    foot_speed_noise_mps: 0.1      # m/s, s.d. of a 1 s mean of foot-referenced speeds, default 0.1
+    roll_noise_m_per_sqrt_m: 0.002 # m/sqrt(m), random rolling error of each wheel, default 0.002 (conservative; mocart-calibrate fits it)
+    scrub_fraction: 0.05           # fraction, s.d. of the encoder heading error in turns (scrubbing), default 0.05 (conservative)
+    foot_speed_noise_mps: 0.1      # m/s, s.d. of a 1 s mean of foot-referenced speeds about their bias, default 0.1
+    foot_speed_bias: 0.0           # fraction, the foot speed's own scale error (heel slip: < 0), default 0 (mocart-calibrate fits it)
+    foot_speed_bias_sd: 0.05       # fraction, prior s.d. of that scale error, default 0.05 (conservative)
     zupt_still_s: 0.5              # s the encoders must stand still before zero-velocity updates, default 0.5
-    wheel_scale_sd: 0.003          # fraction, prior s.d. of the distance scale error left after cart:, default 0.003
-    gyro_scale_sd: 0.001           # fraction, prior s.d. of the gyro scale error left after gyro:, default 0.001
-    diameter_ratio_sd: 0.002       # fraction, prior s.d. of the wheel diameter ratio error left after cart:, default 0.002
+    wheel_scale_sd: 0.02           # fraction, prior s.d. of the distance scale error left after cart:, default 0.02 (conservative)
+    gyro_scale_sd: 0.01            # fraction, prior s.d. of the gyro scale error left after gyro:, default 0.01 (conservative)
+    diameter_ratio_sd: 0.005       # fraction, prior s.d. of the wheel diameter ratio error left after cart:, default 0.005 (conservative)
+    separation_sd: 0.01            # fraction, prior s.d. of the encoder heading's scale error (the separation's), default 0.01 (conservative)
   gate:                            # which stamps and sequence numbers may enter the time order (docs/processes.md)
     max_lead_s: 2.0                # s; a message further ahead of the newest input is held, default 2
     max_lag_s: 10.0                # s; a message further behind the newest input is held, default 10
@@ -77,6 +80,8 @@ estimator:
     mode: auto                     # auto (SESSION_INFO closed, or detected) | closed | open, default auto
     position_sd_m: 0.02            # m, how exactly the cart is put back on its start mark, default 0.02
     heading_sd_deg: 1.0            # deg, how exactly it is turned back to its start heading, default 1.0
+    heading: auto                  # auto (net turn within heading_gate_sigma of whole turns) | same | free (position only), default auto
+    heading_gate_sigma: 3.0        # s.d.; auto: the net turn this close to whole turns constrains the heading, default 3
     detect_radius_m: 1.0           # m; auto without SESSION_INFO: the end this close to the start ..., default 1.0
     detect_min_distance_m: 10.0    # m; ... after this much travel, with the cart standing still, default 10
     detect_still_s: 1.0            # s; ... standing still at least this long at the end, default 1.0

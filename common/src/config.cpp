@@ -231,6 +231,8 @@ void readClosedPath(Section s, ClosedPathConfig& c) {
   s.choice("mode", c.mode, {"auto", "closed", "open"});
   s.positive("position_sd_m", c.position_sd_m, 100, "m");
   s.positive("heading_sd_deg", c.heading_sd_deg, 180, "deg");
+  s.choice("heading", c.heading, {"auto", "same", "free"});
+  s.positive("heading_gate_sigma", c.heading_gate_sigma, 100, "standard deviations");
   s.positive("detect_radius_m", c.detect_radius_m, 1000, "m");
   s.nonneg("detect_min_distance_m", c.detect_min_distance_m, 1e6, "m");
   s.nonneg("detect_still_s", c.detect_still_s, 3600, "s");
@@ -278,12 +280,12 @@ void readEstimator(Section s, EstimatorConfig& e) {
   f.integer("trust_after_accepted", e.foot.trust_after_accepted, 0, 1000000);
   f.nonneg("settle_s", e.foot.settle_s, 10, "s");
   f.nonneg("settle_stance_fraction", e.foot.settle_stance_fraction, 1, "fraction of the previous stance");
+  f.nonneg("flight_settle_stance_fraction", e.foot.flight_settle_stance_fraction, 1, "fraction of the previous stance");
   f.nonneg("roll_sd_gain", e.foot.roll_sd_gain, 100, "s.d. per m/s of marker speed spread");
   f.positive("roll_max_spread_mps", e.foot.roll_max_spread_mps, 100, "m/s");
-  f.nonneg("flight_settle_stance_fraction", e.foot.flight_settle_stance_fraction, 1, "fraction of the previous stance");
+  f.nonneg("roll_max_spread_speed_fraction", e.foot.roll_max_spread_speed_fraction, 10, "of the foot's speed");
   f.positive("lift_margin_m", e.foot.lift_margin_m, 1, "m");
   f.integer("init_measurements", e.foot.init_measurements, 1, 10000);
-  f.nonneg("roll_max_spread_speed_fraction", e.foot.roll_max_spread_speed_fraction, 10, "of the foot's speed");
   f.positive("init_spread_mps", e.foot.init_spread_mps, 100, "m/s");
   Section k = f.sub("kalman");
   k.positive("accel_noise_mps2", e.foot.kalman.accel_noise_mps2, 100, "m/s^2");
@@ -296,10 +298,13 @@ void readEstimator(Section s, EstimatorConfig& e) {
   fu.nonneg("roll_noise_m_per_sqrt_m", e.fused.roll_noise_m_per_sqrt_m, 1, "m/sqrt(m)");
   fu.nonneg("scrub_fraction", e.fused.scrub_fraction, 1, "fraction");
   fu.positive("foot_speed_noise_mps", e.fused.foot_speed_noise_mps, 100, "m/s");
+  fu.num("foot_speed_bias", e.fused.foot_speed_bias, -0.5, 0.5, "fraction");
+  fu.nonneg("foot_speed_bias_sd", e.fused.foot_speed_bias_sd, 0.5, "fraction");
   fu.positive("zupt_still_s", e.fused.zupt_still_s, 3600, "s");
   fu.nonneg("wheel_scale_sd", e.fused.wheel_scale_sd, 0.5, "fraction");
   fu.nonneg("gyro_scale_sd", e.fused.gyro_scale_sd, 0.5, "fraction");
   fu.nonneg("diameter_ratio_sd", e.fused.diameter_ratio_sd, 0.5, "fraction");
+  fu.nonneg("separation_sd", e.fused.separation_sd, 0.5, "fraction");
   fu.finish();
   Section g = s.sub("gate");
   g.positive("max_lead_s", e.gate.max_lead_s, 3600, "s");

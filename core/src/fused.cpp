@@ -60,6 +60,9 @@ FusedFilter::FusedFilter(WheelGeometry wheels, GyroCalibration gyro, FusedConfig
   P_(kFwheelScale, kFwheelScale) = cfg_.wheel_scale_sd * cfg_.wheel_scale_sd;
   const double drift_sd = cfg_.diameter_ratio_sd / wheels_.separation_m;
   P_(kFencDrift, kFencDrift) = drift_sd * drift_sd;
+  x_(kFfootBias) = cfg_.foot_speed_bias;
+  P_(kFfootBias, kFfootBias) = cfg_.foot_speed_bias_sd * cfg_.foot_speed_bias_sd;
+  P_(kFencScale, kFencScale) = cfg_.separation_sd * cfg_.separation_sd;
 }
 
 bool FusedFilter::addGyro(const GyroSample& s) {
@@ -411,17 +414,19 @@ CartPose FusedFilter::update(const EncoderSample& e, bool rebase) {
     win_abs_travel_m_ += std::abs(w.left_m) + std::abs(w.right_m);
     win_dist_m_ += ds_enc;
     if (std::abs(win_dist_m_) >= kHeadingWindowM && win_gyro_dt_s_ > 0.0) {
-      // The encoder heading change over the window against the corrected gyro's.
-      const double g = 1.0 + x_(kFgyroScale);
+      // The encoder heading change over the window against the corrected gyro's, the encoders' heading scaled by
+      // their own scale error (the separation's) and drifting by the diameter ratio's.
+      const double g = 1.0 + x_(kFgyroScale), es = 1.0 + x_(kFencScale);
       const double u = win_gyro_rad_ - x_(kFbias) * win_gyro_dt_s_;
       Row H = Row::Zero();
-      H(kFbias) = -sf * g * win_gyro_dt_s_;
-      H(kFgyroScale) = sf * u;
+      H(kFbias) = -es * sf * g * win_gyro_dt_s_;
+      H(kFgyroScale) = es * sf * u;
+      H(kFencScale) = sf * g * u;
       H(kFencDrift) = win_dist_m_;
       const double b = wheels_.separation_m;
       const double R = cfg_.roll_noise_m_per_sqrt_m * cfg_.roll_noise_m_per_sqrt_m * win_abs_travel_m_ / (b * b) +
                        std::pow(cfg_.scrub_fraction * win_enc_yaw_rad_, 2) + sf * sf * arw * arw * win_gyro_dt_s_;
-      measure(H, win_enc_yaw_rad_ - sf * g * u - x_(kFencDrift) * win_dist_m_, R);
+      measure(H, win_enc_yaw_rad_ - es * sf * g * u - x_(kFencDrift) * win_dist_m_, R);
       ++counters_.heading_updates;
       measured = true;
       win_enc_yaw_rad_ = win_gyro_rad_ = win_gyro_dt_s_ = win_abs_travel_m_ = win_dist_m_ = 0.0;
@@ -437,10 +442,13 @@ CartPose FusedFilter::update(const EncoderSample& e, bool rebase) {
   }
   if (foot_dt_s_ >= kFootWindowS) {
     if (foot_n_ >= kFootMinFrames && foot_enc_m_ >= kFootMinTravelM) {
+      // The foot measures the true speed (1 + wheel scale) v_enc times its own bias (1 + foot bias).
       const double v_enc = foot_enc_m_ / foot_dt_s_;
+      const double k = 1.0 + x_(kFwheelScale), b = 1.0 + x_(kFfootBias);
       Row H = Row::Zero();
-      H(kFwheelScale) = v_enc;
-      const double innovation = foot_sum_mps_ / foot_n_ - (1.0 + x_(kFwheelScale)) * v_enc;
+      H(kFwheelScale) = b * v_enc;
+      H(kFfootBias) = k * v_enc;
+      const double innovation = foot_sum_mps_ / foot_n_ - k * b * v_enc;
       const double R = cfg_.foot_speed_noise_mps * cfg_.foot_speed_noise_mps;
       const double S = (H * P_ * H.transpose())(0, 0) + R;
       if (innovation * innovation <= kGateSigma * kGateSigma * S) {
@@ -540,7 +548,7 @@ std::vector<CartPose> FusedFilter::closedSmoothed(const EndConstraint& c) const 
   const bool last_is_knot = last == 0 || light_[last - 1].knot != light_[last].knot;
   Vec x = x_;
   Mat P = P_;
-  applyEndConstraint<kFusedStates>(x, P, c, kFx, kFy, kFyaw, nullptr);
+  applyEndConstraint<kFusedStates>(x, P, c, kFx, kFy, kFyaw);
   if (last_is_knot) {
     rts.updateLast(x, P);
   } else {

@@ -89,6 +89,15 @@ void appendClosedPathCounters(const std::string& method, const ClosedPathOutcome
   out.emplace_back(method + "_closed_end_gap_mm", o.end.valid ? std::llround(o.end.gap_m * 1e3) : -1);
   out.emplace_back(method + "_closed_travel_m", std::llround(o.end.travel_m));
   out.emplace_back(method + "_closed_still_end_ms", std::llround(o.end.still_end_s * 1e3));
+  if (!o.poses) return;
+  const auto mdeg = [](double rad) { return std::isfinite(rad) ? std::llround(rad / kDegToRad * 1e3) : int64_t{0}; };
+  out.emplace_back(method + "_closed_heading", o.heading.same ? 1 : 0);
+  out.emplace_back(method + "_closed_heading_reason", static_cast<int64_t>(o.heading.reason));
+  out.emplace_back(method + "_closed_turn_mdeg", mdeg(o.heading.turn_rad));
+  out.emplace_back(method + "_closed_heading_gap_mdeg", mdeg(o.heading.gap_rad));
+  out.emplace_back(method + "_closed_heading_sd_mdeg", mdeg(o.heading.sd_rad));
+  out.emplace_back(method + "_closed_heading_gate_csd",
+                   std::isfinite(o.heading.gate_sigma) ? std::llround(o.heading.gate_sigma * 100) : int64_t{0});
 }
 
 ClosedPathOutcome closedPathOutcomeFromCounters(const std::string& method, const NamedCounters& counters) {
@@ -102,18 +111,63 @@ ClosedPathOutcome closedPathOutcomeFromCounters(const std::string& method, const
     if (f == "end_gap_mm") o.end.valid = v >= 0, o.end.gap_m = 1e-3 * d;
     if (f == "travel_m") o.end.travel_m = d;
     if (f == "still_end_ms") o.end.still_end_s = 1e-3 * d;
+    if (f == "heading") o.heading.same = v == 1;
+    if (f == "heading_reason" && v >= 0 && v <= static_cast<int64_t>(HeadingClosure::kNotDetected))
+      o.heading.reason = static_cast<HeadingClosure>(v);
+    if (f == "turn_mdeg") o.heading.turn_rad = 1e-3 * d * kDegToRad;
+    if (f == "heading_gap_mdeg") o.heading.gap_rad = 1e-3 * d * kDegToRad;
+    if (f == "heading_sd_mdeg") o.heading.sd_rad = 1e-3 * d * kDegToRad;
+    if (f == "heading_gate_csd") o.heading.gate_sigma = 1e-2 * d;
   }
+  o.heading.turns =
+      std::isfinite(o.heading.turn_rad) ? static_cast<int>(std::lround(o.heading.turn_rad / (2.0 * kPi))) : 0;
   if (!o.end.valid) o.end.gap_m = kNaN;
   return o;
 }
 
-EndConstraint endConstraint(const ClosedPathConfig& c, const CartPose& start, double end_yaw_rad) {
+HeadingDecision decideHeading(const ClosedPathConfig& c, double start_yaw_rad, double end_yaw_rad, double end_yaw_var) {
+  HeadingDecision h;
+  h.turn_rad = end_yaw_rad - start_yaw_rad;
+  h.turns = static_cast<int>(std::lround(h.turn_rad / (2.0 * kPi)));
+  h.gap_rad = h.turn_rad - 2.0 * kPi * h.turns;
+  const double hs = c.heading_sd_deg * kDegToRad;
+  h.gate_sigma = c.heading_gate_sigma;
+  h.sd_rad = std::sqrt(std::max(0.0, end_yaw_var) + hs * hs);
+  if (c.heading == "same") {
+    h.same = true, h.reason = HeadingClosure::kSame;
+  } else if (c.heading == "free") {
+    h.same = false, h.reason = HeadingClosure::kFree;
+  } else {
+    h.same = std::abs(h.gap_rad) <= c.heading_gate_sigma * h.sd_rad;
+    h.reason = h.same ? HeadingClosure::kDetected : HeadingClosure::kNotDetected;
+  }
+  return h;
+}
+
+std::string describeHeading(const HeadingDecision& h) {
+  const auto deg = [](double rad, int d) { return fixed(rad / kDegToRad, d); };
+  const std::string turned = "net turn " + deg(h.turn_rad, 1) + " deg, " + deg(std::abs(h.gap_rad), 1) + " deg from " +
+                             std::to_string(h.turns) + " whole turn(s)";
+  const std::string gate = fixed(h.gate_sigma, 1) + " s.d. (" + deg(h.gate_sigma * h.sd_rad, 1) +
+                           " deg: the method's heading s.d. at the end with heading_sd_deg)";
+  switch (h.reason) {
+    case HeadingClosure::kSame: return "heading constrained: estimator.closed_path.heading is same (" + turned + ")";
+    case HeadingClosure::kFree: return "position only: estimator.closed_path.heading is free (" + turned + ")";
+    case HeadingClosure::kDetected: return "heading constrained: " + turned + ", within " + gate;
+    case HeadingClosure::kNotDetected:
+      return "position only: " + turned + ", more than " + gate + ", so the end heading is not known";
+  }
+  return "?";
+}
+
+EndConstraint endConstraint(const ClosedPathConfig& c, const CartPose& start, double end_yaw_rad, double end_yaw_var) {
   EndConstraint e;
-  const double turns = std::round((end_yaw_rad - start.yaw_rad) / (2.0 * kPi));
-  e.target = Eigen::Vector3d(start.x_m, start.y_m, start.yaw_rad + 2.0 * kPi * turns);
+  e.heading = decideHeading(c, start.yaw_rad, end_yaw_rad, end_yaw_var);
+  e.target = Eigen::Vector3d(start.x_m, start.y_m, start.yaw_rad + 2.0 * kPi * e.heading.turns);
   const double p2 = c.position_sd_m * c.position_sd_m;
   const double h = c.heading_sd_deg * kDegToRad;
-  e.R = Eigen::Vector3d(p2, p2, h * h).asDiagonal();
+  // A free heading's row measures nothing (zero row of H, no innovation): unit noise keeps S invertible.
+  e.R = Eigen::Vector3d(p2, p2, e.heading.same ? h * h : 1.0).asDiagonal();
   return e;
 }
 
@@ -150,26 +204,30 @@ double stillAtStartS(const std::vector<CartPose>& track) {
   return 1e-6 * static_cast<double>(track[k - 1].time_us - track.front().time_us);
 }
 
-std::vector<CartPose> closeGyroTrack(const std::vector<CartPose>& track, const GyroTrackModel& m,
-                                     const EndConstraint& c, Method as) {
-  using Vec = Eigen::Matrix<double, kGyroTrackStates, 1>;
-  using Mat = Eigen::Matrix<double, kGyroTrackStates, kGyroTrackStates>;
-  using Mat63 = Eigen::Matrix<double, kGyroTrackStates, 3>;
-  std::vector<CartPose> out;
-  if (track.size() < 2 || !track.back().valid) return out;
-  const size_t n = track.size();
-  const size_t move = firstMove(track);
-  const double sf = m.scale_factor;
-  const double roll2 = m.roll_noise_m_per_sqrt_m * m.roll_noise_m_per_sqrt_m;
+namespace {
+using GVec = Eigen::Matrix<double, kGyroTrackStates, 1>;
+using GMat = Eigen::Matrix<double, kGyroTrackStates, kGyroTrackStates>;
 
-  // The step from pose k-1 to pose k: its transition F and process noise Q (Eq. 5's step linearised about the track;
-  // the error is truth minus track).
-  auto transition = [&](size_t k, Mat& F, Mat& Q) {
+/// The error model's steps along a gyro track: the transition F and process noise Q from pose k-1 to pose k (Eq. 5's
+/// step linearised about the track; the error is truth minus track), and the prior at the start.
+class GyroErrorSteps {
+ public:
+  GyroErrorSteps(const std::vector<CartPose>& track, const GyroTrackModel& m)
+      : track_(track), m_(m), move_(firstMove(track)) {}
+  GMat prior() const {
+    GMat P0 = GMat::Zero();
+    P0(kGbias, kGbias) = m_.bias_sd_radps * m_.bias_sd_radps;
+    P0(kGgyroScale, kGgyroScale) = m_.gyro_scale_sd * m_.gyro_scale_sd;
+    P0(kGwheelScale, kGwheelScale) = m_.wheel_scale_sd * m_.wheel_scale_sd;
+    return P0;
+  }
+  void transition(size_t k, GMat& F, GMat& Q) const {
     F.setIdentity();
     Q.setZero();
-    if (k < move) return;  // still at the start: the heading is held at 0, nothing accumulates
-    const CartPose& a = track[k - 1];
-    const CartPose& b = track[k];
+    if (k < move_) return;  // still at the start: the heading is held at 0, nothing accumulates
+    const double sf = m_.scale_factor;
+    const CartPose& a = track_[k - 1];
+    const CartPose& b = track_[k];
     const double ds = b.distance_m - a.distance_m;
     const double dyaw = b.yaw_rad - a.yaw_rad;
     const double T = std::max(0.0, 1e-6 * static_cast<double>(b.time_us - a.time_us));
@@ -195,27 +253,49 @@ std::vector<CartPose> closeGyroTrack(const std::vector<CartPose>& track, const G
     G(kGx, 1) = -0.5 * ds * sn;
     G(kGy, 1) = 0.5 * ds * cs;
     G(kGyaw, 1) = 1.0;
-    const double var_ds = 0.5 * roll2 * std::abs(ds);
-    const double var_yaw = sf * sf * m.arw_rad_per_sqrt_s * m.arw_rad_per_sqrt_s * T;
+    const double var_ds = 0.5 * m_.roll_noise_m_per_sqrt_m * m_.roll_noise_m_per_sqrt_m * std::abs(ds);
+    const double var_yaw = sf * sf * m_.arw_rad_per_sqrt_s * m_.arw_rad_per_sqrt_s * T;
     Q = G * Eigen::Vector2d(var_ds, var_yaw).asDiagonal() * G.transpose();
-    Q(kGbias, kGbias) += m.rrw_radps_per_sqrt_s * m.rrw_radps_per_sqrt_s * T;
-  };
-  Mat P0 = Mat::Zero();
-  P0(kGbias, kGbias) = m.bias_sd_radps * m.bias_sd_radps;
-  P0(kGgyroScale, kGgyroScale) = m.gyro_scale_sd * m.gyro_scale_sd;
-  P0(kGwheelScale, kGwheelScale) = m.wheel_scale_sd * m.wheel_scale_sd;
+    Q(kGbias, kGbias) += m_.rrw_radps_per_sqrt_s * m_.rrw_radps_per_sqrt_s * T;
+  }
+  /// The error covariance at the end (the forward pass).
+  GMat endCovariance() const {
+    GMat F, Q, P = prior();
+    for (size_t k = 1; k < track_.size(); ++k) {
+      transition(k, F, Q);
+      P = F * P * F.transpose() + Q;
+    }
+    return P;
+  }
+
+ private:
+  const std::vector<CartPose>& track_;
+  GyroTrackModel m_;
+  size_t move_;
+};
+}  // namespace
+
+Eigen::Matrix3d gyroTrackEndCovariance(const std::vector<CartPose>& track, const GyroTrackModel& model) {
+  return GyroErrorSteps(track, model).endCovariance().topLeftCorner<3, 3>();
+}
+
+std::vector<CartPose> closeGyroTrack(const std::vector<CartPose>& track, const GyroTrackModel& m,
+                                     const EndConstraint& c, Method as) {
+  using Mat63 = Eigen::Matrix<double, kGyroTrackStates, 3>;
+  std::vector<CartPose> out;
+  if (track.size() < 2 || !track.back().valid) return out;
+  const size_t n = track.size();
+  const GyroErrorSteps steps(track, m);
 
   // Forward: the error covariance at the end.
-  Mat F, Q, P = P0;
-  for (size_t k = 1; k < n; ++k) {
-    transition(k, F, Q);
-    P = F * P * F.transpose() + Q;
-  }
-  // The end constraint: z = target - track end = H error + noise.
+  GMat F, Q, P = steps.endCovariance();
+  // The end constraint: z = target - track end = H error + noise (a free heading's row measures nothing).
   Eigen::Matrix<double, 3, kGyroTrackStates> H = Eigen::Matrix<double, 3, kGyroTrackStates>::Zero();
-  H(0, kGx) = H(1, kGy) = H(2, kGyaw) = 1.0;
+  H(0, kGx) = H(1, kGy) = 1.0;
+  H(2, kGyaw) = c.headingRow();
   const CartPose& end = track.back();
-  const Eigen::Vector3d nu = c.target - Eigen::Vector3d(end.x_m, end.y_m, end.yaw_rad);
+  Eigen::Vector3d nu = c.target - Eigen::Vector3d(end.x_m, end.y_m, end.yaw_rad);
+  if (!c.heading.same) nu(2) = 0.0;
   const Eigen::Matrix3d S = H * P * H.transpose() + c.R;
   const Eigen::Matrix3d S_inv = S.inverse();
   const Eigen::Vector3d w = S_inv * nu;
@@ -224,20 +304,20 @@ std::vector<CartPose> closeGyroTrack(const std::vector<CartPose>& track, const G
   std::vector<Mat63> M(n);
   M[n - 1] = H.transpose();
   for (size_t k = n - 1; k > 0; --k) {
-    transition(k, F, Q);
+    steps.transition(k, F, Q);
     M[k - 1] = F.transpose() * M[k];
   }
   // Forward again: every pose moved by its error's cross-covariance with the end, x_k|N = P_k M_k S^-1 nu.
   out.reserve(n);
-  P = P0;
+  P = steps.prior();
   for (size_t k = 0; k < n; ++k) {
     if (k > 0) {
-      transition(k, F, Q);
+      steps.transition(k, F, Q);
       P = F * P * F.transpose() + Q;
     }
     const Mat63 C = P * M[k];
-    const Vec d = C * w;
-    Mat Ps = P - C * S_inv * C.transpose();
+    const GVec d = C * w;
+    GMat Ps = P - C * S_inv * C.transpose();
     Ps = 0.5 * (Ps + Ps.transpose());
     CartPose p = track[k];
     p.method = as;

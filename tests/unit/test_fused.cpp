@@ -289,8 +289,9 @@ TEST(Fused, HistoryIsSmallPerStep) {
   s.run(5.0, 0.0, 0.0, 5e-4);
   s.run(60.0, 1.25, 0.1, 5e-4);
   const double per_step = static_cast<double>(s.filter.historyBytes()) / static_cast<double>(s.poses.size());
-  // A full RTS step of a 6-state filter is ~900 bytes; knots every 25 steps keep the average far below.
-  EXPECT_LT(per_step, 200.0);
+  // A full RTS step of the 9-state filter is ~2,000 bytes; knots every 25 steps keep the average far below: 207.8
+  // bytes measured here (153 with 7 states), bounded 10 % above.
+  EXPECT_LT(per_step, 230.0);
 }
 
 TEST(Fused, IsARegisteredMethodWithItsSmoothedVariant) {

@@ -258,11 +258,14 @@ TEST(FusedFiducials, AKnockedFiducialTheEstimateCannotTellIsGatedAgainstTheOther
 }
 
 TEST(FusedFiducials, AnEstimateAConsistentClusterDisagreesWithForFiveRoundsIsReset) {
-  // The wheels roll 1.5 % further than the filter believes (five times its wheel_scale_sd): 20 m along, the estimate
-  // is 0.3 m short with an along-track s.d. of ~6 cm, so a correct cluster is beyond the gate. Its three markers agree
-  // with each other: for four rounds they are outliers (a moved cluster?), at the fifth the estimate is taken as lost,
-  // its pose covariance widened and the round used.
+  // The wheels roll 1.5 % further than the filter believes (five times its wheel_scale_sd, set to a calibrated cart's
+  // 0.3 % here: the shipped default's 2 % would see the error coming): 20 m along, the estimate is 0.3 m short with an
+  // along-track s.d. of ~6 cm, so a correct cluster is beyond the gate. Its three markers agree with each other: for
+  // four rounds they are outliers (a moved cluster?), at the fifth the estimate is taken as lost, its pose covariance
+  // widened and the round used.
   Cart c;
+  c.fc.wheel_scale_sd = 0.003;
+  c.filter = FusedFilter{c.g, c.cal, c.fc, FootConfig{}, true};
   c.enc_scale = 1.0 - 0.015;
   c.run(5.0, 0.0, 0.0, 5e-4);
   c.run(20.0 / 1.25, 1.25, 0.0, 5e-4);

@@ -176,12 +176,63 @@ TEST(LoopClosure, TheConstraintIsBackAtTheStartWithTheNearestWholeNumberOfTurns)
   ClosedPathConfig cfg;
   CartPose start;
   start.x_m = 1.0, start.y_m = 2.0, start.yaw_rad = 0.1;
-  const EndConstraint c = endConstraint(cfg, start, 0.1 - 2 * kPi + 0.05);  // one turn clockwise, 0.05 rad over
+  // One turn clockwise, 0.05 rad over, the method's heading s.d. 0.02 rad: within 3 s.d. of a whole turn.
+  const EndConstraint c = endConstraint(cfg, start, 0.1 - 2 * kPi + 0.05, 0.02 * 0.02);
   EXPECT_NEAR(c.target(0), 1.0, 1e-12);
   EXPECT_NEAR(c.target(1), 2.0, 1e-12);
   EXPECT_NEAR(c.target(2), 0.1 - 2 * kPi, 1e-12);
   EXPECT_NEAR(std::sqrt(c.R(0, 0)), cfg.position_sd_m, 1e-12);
   EXPECT_NEAR(std::sqrt(c.R(2, 2)), cfg.heading_sd_deg * kDegToRad, 1e-12);
+}
+
+TEST(LoopClosure, TheHeadingIsConstrainedOnlyWhenTheNetTurnIsAWholeNumberOfTurns) {
+  // Issue 23: the MBot square turned 262.7 deg and came back to its start; a constraint back to the start heading
+  // plus whole turns pulled its heading by 97 deg. A 2 m x 2 m loop whose last corner is never turned: back at the
+  // start facing 270 deg, with the track ending 0.05 m off.
+  std::vector<CartPose> track = rectangleTrack(2, 2, 0.0, 2.0);
+  size_t last_move = 0;
+  for (size_t i = 0; i < track.size(); ++i) {
+    if (track[i].forward_speed_mps > 0) last_move = i;
+  }
+  for (size_t i = last_move + 1; i < track.size(); ++i) track[i].yaw_rad -= 0.5 * kPi;
+  for (CartPose& p : track) p.x_m += 0.05 * p.distance_m / 8.0;
+  const double turn = track.back().yaw_rad - track.front().yaw_rad;
+  ASSERT_NEAR(turn, 1.5 * kPi, 1e-9);
+  GyroTrackModel m;
+  const double var = gyroTrackEndCovariance(track, m)(2, 2);
+  ASSERT_GT(var, 0.0);
+  ClosedPathConfig cfg;  // heading auto
+  const EndConstraint c = endConstraint(cfg, track.front(), track.back().yaw_rad, var);
+  EXPECT_FALSE(c.heading.same);
+  EXPECT_EQ(c.heading.reason, HeadingClosure::kNotDetected);
+  EXPECT_EQ(c.heading.turns, 1);
+  EXPECT_NEAR(c.heading.gap_rad, -0.5 * kPi, 1e-9);
+  EXPECT_NE(describeHeading(c.heading).find("position only"), std::string::npos);
+  const std::vector<CartPose> closed = closeGyroTrack(track, m, c);
+  ASSERT_EQ(closed.size(), track.size());
+  // The position pulled towards the start (0.035 m from it measured, from the track's 0.05 m: the model's own end
+  // covariance weighs against the constraint's), the heading left nearly where the track says (the position's
+  // correlation with it moves it 1.02 deg), not pulled towards a quarter turn.
+  EXPECT_LT(std::hypot(closed.back().x_m, closed.back().y_m), 0.04);
+  EXPECT_LT(std::abs(closed.back().yaw_rad - track.back().yaw_rad), 1.5 * kDegToRad);
+  // Declared `same`, the constraint does what it is told: the heading pulled towards the whole turn (23 deg measured,
+  // the rest held by the position constraint through the model's correlations): what the MBot suffered.
+  ClosedPathConfig same = cfg;
+  same.heading = "same";
+  const EndConstraint cs = endConstraint(same, track.front(), track.back().yaw_rad, var);
+  EXPECT_TRUE(cs.heading.same);
+  EXPECT_EQ(cs.heading.reason, HeadingClosure::kSame);
+  EXPECT_GT(std::abs(closeGyroTrack(track, m, cs).back().yaw_rad - track.back().yaw_rad), 15.0 * kDegToRad);
+  // A whole loop 2 deg short of its turn, with a heading s.d. of 1.5 deg at the end: detected (2 < 3 x 1.80).
+  const HeadingDecision whole = decideHeading(cfg, 0.0, 2 * kPi - 2.0 * kDegToRad, std::pow(1.5 * kDegToRad, 2));
+  EXPECT_TRUE(whole.same);
+  EXPECT_EQ(whole.reason, HeadingClosure::kDetected);
+  EXPECT_NEAR(whole.sd_rad, std::hypot(1.5, 1.0) * kDegToRad, 1e-12);
+  // The same loop, declared free: position only.
+  ClosedPathConfig free = cfg;
+  free.heading = "free";
+  EXPECT_EQ(decideHeading(free, 0.0, 2 * kPi, 0.0).reason, HeadingClosure::kFree);
+  EXPECT_FALSE(decideHeading(free, 0.0, 2 * kPi, 0.0).same);
 }
 
 TEST(LoopClosure, DetectsALoopThatReturnsAndStopsAndNotOneThatEndsFiveMetresAway) {
@@ -304,7 +355,8 @@ TEST(LoopClosure, FusedClosedEndsAtTheStartAndLeavesTheSmootherAlone) {
   }
   const std::vector<CartPose> before = f.smoothed();
   CartPose start;
-  const EndConstraint c = endConstraint(cfg.closed_path, start, f.state()(kFyaw));
+  const EndConstraint c = endConstraint(cfg.closed_path, start, f.state()(kFyaw), f.covariance()(kFyaw, kFyaw));
+  ASSERT_TRUE(c.heading.same) << describeHeading(c.heading);
   const std::vector<CartPose> closed = f.closedSmoothed(c);
   const std::vector<CartPose> after = f.smoothed();
   ASSERT_EQ(closed.size(), before.size());

@@ -238,6 +238,45 @@ TEST(Calibrate, SessionFileHasTheFitAndKeepsTheBaseSections) {
   EXPECT_NE(y.find("#   loops: a b"), std::string::npos);
 }
 
+TEST(Calibrate, SessionFileCarriesTheFittedNoiseFiguresInTheEstimatorSection) {
+  Result r;
+  r.noise.fused.roll_noise_m_per_sqrt_m = 0.0012;
+  r.noise.fused.scrub_fraction = 0.021;
+  r.noise.fused.foot_speed_noise_mps = 0.047;
+  r.noise.fused.foot_speed_bias = -0.013;
+  r.noise.fused.wheel_scale_sd = 0.0015;
+  r.noise.fused.gyro_scale_sd = 0.0018;
+  r.noise.fused.diameter_ratio_sd = 0.0007;
+  test::TempDir dir;
+  // The base's own fused: block is replaced, its other estimator keys (before and after it) kept; a base without an
+  // estimator: section gets one.
+  for (const std::string& base :
+       {std::string("estimator:\n  markers_method: odom\n  fused:\n    roll_noise_m_per_sqrt_m: 0.5\n    # note\n"
+                    "    scrub_fraction: 0.4\n  stale_timeout_s: 7\nsim:\n  laps: 2\n"),
+        std::string("sim:\n  laps: 2\n")}) {
+    const std::string y = sessionYaml(r, base);
+    {
+      std::ofstream o(dir.file("s.yaml"));
+      o << y;
+    }
+    const SessionConfig c = loadSessionConfig(dir.file("s.yaml"));  // one fused: block, or this throws
+    const FusedConfig& f = c.estimator.fused;
+    EXPECT_DOUBLE_EQ(f.roll_noise_m_per_sqrt_m, 0.0012) << y;
+    EXPECT_DOUBLE_EQ(f.scrub_fraction, 0.021);
+    EXPECT_DOUBLE_EQ(f.foot_speed_noise_mps, 0.047);
+    EXPECT_DOUBLE_EQ(f.foot_speed_bias, -0.013);
+    EXPECT_DOUBLE_EQ(f.wheel_scale_sd, 0.0015);
+    EXPECT_DOUBLE_EQ(f.gyro_scale_sd, 0.0018);
+    EXPECT_DOUBLE_EQ(f.diameter_ratio_sd, 0.0007);
+    EXPECT_EQ(c.sim.laps, 2);
+    if (base.rfind("estimator:", 0) == 0) {
+      EXPECT_EQ(c.estimator.markers_method, Method::kOdom);
+      EXPECT_DOUBLE_EQ(c.estimator.stale_timeout_s, 7.0);
+      EXPECT_EQ(y.find("0.4"), std::string::npos) << y;
+    }
+  }
+}
+
 TEST(Calibrate, ProgressCountsReadsFitsAndTableRows) {
   test::TempDir dir;
   const std::string a = dir.file("a.lcmlog"), b = dir.file("b.lcmlog");

@@ -31,8 +31,10 @@ class FusedMethod : public EstimationMethod {
     closed_.end = trackEnd(s);
     closed_.decision = decideClosedPath(closed_cfg_, closed_.end);
     if (!closed_.decision.closed) return;
-    const std::vector<CartPose> c =
-        filter_.closedSmoothed(endConstraint(closed_cfg_, s.front(), filter_.state()(kFyaw)));
+    const EndConstraint ec =
+        endConstraint(closed_cfg_, s.front(), filter_.state()(kFyaw), filter_.covariance()(kFyaw, kFyaw));
+    closed_.heading = ec.heading;
+    const std::vector<CartPose> c = filter_.closedSmoothed(ec);
     closed_.poses = static_cast<int64_t>(c.size());
     poses.insert(poses.end(), c.begin(), c.end());
   }

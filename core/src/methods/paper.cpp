@@ -59,8 +59,10 @@ class GyroMethod : public EstimationMethod {
     closed_.decision = decideClosedPath(closed_cfg_, closed_.end);
     if (!closed_.decision.closed) return;
     const GyroTrackModel model = gyroTrackModel(cal_, fused_, stillAtStartS(track));
-    const std::vector<CartPose> c =
-        closeGyroTrack(track, model, endConstraint(closed_cfg_, track.front(), track.back().yaw_rad));
+    const EndConstraint ec =
+        endConstraint(closed_cfg_, track.front(), track.back().yaw_rad, gyroTrackEndCovariance(track, model)(2, 2));
+    closed_.heading = ec.heading;
+    const std::vector<CartPose> c = closeGyroTrack(track, model, ec);
     closed_.poses = static_cast<int64_t>(c.size());
     poses.insert(poses.end(), c.begin(), c.end());
   }

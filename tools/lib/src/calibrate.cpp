@@ -123,10 +123,10 @@ std::string base(const std::string& p) {
 
 }  // namespace
 
-Session readSession(const std::string& path) {
+Session readSession(const std::string& path, bool with_mocap) {
   session_log::ReadOptions ro;
   ro.markers = false;
-  ro.mocap = false;
+  ro.mocap = with_mocap;
   ro.truth_markers = false;
   ro.inputs = true;
   session_log::SessionLog log = session_log::read(path, ro);
@@ -147,6 +147,7 @@ Session readSession(const std::string& path) {
     s.closed = log.info->closed;
     s.path_length_m = log.info->path_length_m;
   }
+  s.mocap = std::move(log.mocap);
   s.skipped = session_log::skippedReport(log);
   if (s.encoders.size() < 2) throw InputError(path + ": no ENCODERS samples: not a mocart session with wheel data");
   auto by_time = [](const auto& a, const auto& b) { return a.time_us < b.time_us; };
@@ -269,6 +270,19 @@ LoopFit fitLoops(const std::vector<Session>& loops, const WheelGeometry& g, bool
   f.ratio = std::exp(p(0));
   f.wheelbase = std::exp(p(1));
   f.rms_after_m = std::sqrt(r.squaredNorm() / static_cast<double>(loops.size()));
+  if (loops.size() >= 3) {
+    // 1 sigma of log E_d (a relative s.d.) from the residuals: sigma^2 (J^T J)^-1, 2n residuals, 2 parameters.
+    Eigen::MatrixXd J(r.size(), 2);
+    for (int k = 0; k < 2; ++k) {
+      Eigen::Vector2d dp = p;
+      dp(k) += 1e-6;
+      J.col(k) = (residuals(dp) - r) / 1e-6;
+    }
+    const double s2 = r.squaredNorm() / static_cast<double>(r.size() - 2);
+    const Eigen::Matrix2d cov = s2 * (J.transpose() * J).inverse();
+    f.ratio_sd = std::sqrt(std::max(0.0, cov(0, 0)));
+    f.wheelbase_sd = std::sqrt(std::max(0.0, cov(1, 1)));
+  }
 
   // UMBmark's closed form when every loop is an L x L square (scenario square_<L>m_cw/ccw) in both directions.
   std::vector<double> xcw, xccw;
@@ -292,7 +306,8 @@ LoopFit fitLoops(const std::vector<Session>& loops, const WheelGeometry& g, bool
   return f;
 }
 
-double fitDistanceScale(const std::vector<Session>& straights, const WheelGeometry& g, double length_m) {
+double fitDistanceScale(const std::vector<Session>& straights, const WheelGeometry& g, double length_m,
+                        std::vector<double>* per_run) {
   if (straights.empty()) throw InputError("straight: no sessions given");
   std::vector<double> k;
   for (const Session& s : straights) {
@@ -309,6 +324,7 @@ double fitDistanceScale(const std::vector<Session>& straights, const WheelGeomet
     }
     k.push_back(truth / std::abs(r.distance_m));
   }
+  if (per_run) *per_run = k;
   return meanOf(k);
 }
 
@@ -700,12 +716,210 @@ ErrorRow sessionErrors(const Session& s, const WheelGeometry& g, const GyroCalib
   return row;
 }
 
+namespace {
+
+double sampleSd(const std::vector<double>& v) {
+  if (v.size() < 2) return kNaN;
+  const double m = meanOf(v);
+  double s2 = 0;
+  for (double x : v) s2 += (x - m) * (x - m);
+  return std::sqrt(s2 / static_cast<double>(v.size() - 1));
+}
+
+/// The length a straight run rolled: GROUND_TRUTH's path length, else the length given (0: unknown).
+double rolledLength(const Session& s, double length_m) {
+  if (s.truth.size() >= 2) return std::abs(s.truth.back().distance_m - s.truth.front().distance_m);
+  return length_m;
+}
+
+/// roll^2 from the straights' distance residuals (NoiseFit); NaN with fewer than 3 runs of known length.
+double fitRollNoise(const std::vector<Session>& straights, const WheelGeometry& g, double length_m, int& runs) {
+  std::vector<double> r2_per_m;
+  for (const Session& s : straights) {
+    const double L = rolledLength(s, length_m);
+    if (!(L > 1.0)) continue;
+    const double r = L - std::abs(replayWheels(s, g).distance_m);
+    r2_per_m.push_back(r * r / L);
+  }
+  runs = static_cast<int>(r2_per_m.size());
+  if (runs < 3) return kNaN;
+  const double n = static_cast<double>(runs);
+  return std::sqrt(2.0 * meanOf(r2_per_m) * n / (n - 1.0));
+}
+
+/// scrub_fraction from the loops' wheel-odometry heading residuals (NoiseFit); NaN with fewer than 4 loops.
+double fitScrubFraction(const std::vector<Session>& loops, const WheelGeometry& g, double roll, bool assume_closed) {
+  constexpr double kWindowM = 1.0;  // the fused filter's encoder-heading window (core/src/fused.cpp)
+  double e2 = 0, var_roll = 0, W = 0;
+  int n = 0;
+  for (const Session& s : loops) {
+    double win_d = 0, win_yaw = 0, travel = 0, yaw = 0, w = 0;
+    for (size_t i = 1; i < s.encoders.size(); ++i) {
+      const int64_t dl = s.encoders[i].left_count - s.encoders[i - 1].left_count;
+      const int64_t dr = s.encoders[i].right_count - s.encoders[i - 1].right_count;
+      if (dl == 0 && dr == 0) {
+        win_d = win_yaw = 0;  // the filter's window restarts at every stop
+        continue;
+      }
+      const WheelTravel t = wheelTravel(dl, dr, g);
+      const BodyIncrement inc = bodyIncrement(t, g.separation_m);
+      yaw += inc.dyaw_rad;
+      travel += std::abs(t.left_m) + std::abs(t.right_m);
+      win_d += inc.ds_m;
+      win_yaw += inc.dyaw_rad;
+      if (std::abs(win_d) >= kWindowM) {
+        w += win_yaw * win_yaw;
+        win_d = win_yaw = 0;
+      }
+    }
+    double ref = 0;
+    if (s.truth.size() >= 2) {
+      ref = s.truth.back().yaw_rad - s.truth.front().yaw_rad;
+    } else if (isClosed(s, assume_closed)) {
+      ref = 2 * kPi * std::round(yaw / (2 * kPi));
+    } else {
+      continue;
+    }
+    e2 += (yaw - ref) * (yaw - ref);
+    var_roll += roll * roll * travel / (g.separation_m * g.separation_m);
+    W += w;
+    ++n;
+  }
+  if (n < 4 || !(W > 0)) return kNaN;
+  const double scrub2 = (e2 * n / (n - 2.0) - var_roll) / W;
+  return std::sqrt(std::max(0.0, scrub2));
+}
+
+}  // namespace
+
+std::vector<FootWindow> footSpeedWindows(const Session& walk, const WheelGeometry& g, const FootConfig& foot) {
+  // The fused filter's foot windows (core/src/fused.cpp): 1 s, at least 20 measured frames, 0.2 m rolled.
+  constexpr int64_t kWindowUs = 1'000'000;
+  constexpr int kMinFrames = 20;
+  constexpr double kMinTravelM = 0.2;
+  std::vector<FootWindow> out;
+  if (walk.mocap.empty()) return out;
+  FootReferenced fr(foot);
+  CountsAt counts{walk.encoders};
+  const double per_l = kPi * g.left_diameter_m / g.counts_per_rev, per_r = kPi * g.right_diameter_m / g.counts_per_rev;
+  int64_t t0 = walk.mocap.front().time_us;
+  double sum = 0;
+  int n = 0;
+  for (const MocapFrame& f : walk.mocap) {
+    if (f.time_us >= t0 + kWindowUs) {
+      double l0, r0, l1, r1;
+      if (n >= kMinFrames && counts.at(t0, l0, r0) && counts.at(t0 + kWindowUs, l1, r1)) {
+        const double ds = 0.5 * (per_l * (l1 - l0) + per_r * (r1 - r0));
+        if (ds >= kMinTravelM) out.push_back({sum / n, ds / (1e-6 * kWindowUs), n});
+      }
+      t0 += kWindowUs * ((f.time_us - t0) / kWindowUs);
+      sum = 0;
+      n = 0;
+    }
+    const FootStep st = fr.update(f);
+    if (st.measured && std::isfinite(st.raw_speed_mps)) sum += st.raw_speed_mps, ++n;
+  }
+  return out;
+}
+
+namespace {
+
+/// The fused filter's figures from the sessions the geometry was fitted on (NoiseFit).
+NoiseFit fitNoise(const Result& res, const std::vector<Session>& straights, const std::vector<Session>& loops,
+                  const std::vector<double>& scale_per_run, const Request& req, const FootConfig& foot) {
+  NoiseFit nf;
+  nf.fused = res.nominal_fused;
+  FusedConfig& f = nf.fused;
+  auto& L = nf.lines;
+  const double roll = fitRollNoise(straights, res.geometry, req.straight_length_m, nf.roll_runs);
+  if (std::isfinite(roll)) {
+    nf.roll = true;
+    f.roll_noise_m_per_sqrt_m = roll;
+    L.push_back("noise: rolling " + fmt("%.3g", roll) + " m/sqrt(m) per wheel from " + std::to_string(nf.roll_runs) +
+                " straight runs' distance residuals");
+  } else if (!straights.empty()) {
+    L.push_back("noise: rolling not fitted (needs 3 straight runs of known length; " + std::to_string(nf.roll_runs) +
+                " given): kept " + fmt("%.3g", f.roll_noise_m_per_sqrt_m));
+  }
+  if (!loops.empty()) {
+    const double scrub = fitScrubFraction(loops, res.geometry, f.roll_noise_m_per_sqrt_m, req.assume_closed);
+    if (std::isfinite(scrub)) {
+      nf.scrub = true;
+      nf.scrub_loops = static_cast<int>(loops.size());
+      f.scrub_fraction = std::max(scrub, 0.002);
+      L.push_back("noise: scrubbing " + fmt("%.4f", f.scrub_fraction) + " of the angle turned from " +
+                  std::to_string(loops.size()) + " loops' wheel-odometry heading residuals" +
+                  (scrub < 0.002 ? " (the residuals are all rolling noise: floor 0.002)" : ""));
+    } else {
+      L.push_back("noise: scrubbing not fitted (needs 4 loops): kept " + fmt("%.4f", f.scrub_fraction));
+    }
+  }
+  // The foot speed's scale error per walk (its windows' foot / encoder speed - 1), and the noise about it.
+  std::vector<double> bias_per_walk, foot_res;
+  for (const Session& s : straights) {
+    const std::vector<FootWindow> ws = footSpeedWindows(s, res.geometry, foot);
+    if (ws.empty()) continue;
+    double fs = 0, es = 0;
+    for (const FootWindow& w : ws) fs += w.foot_mps, es += w.encoder_mps;
+    const double b = fs / es - 1.0;
+    bias_per_walk.push_back(b);
+    for (const FootWindow& w : ws) foot_res.push_back(w.foot_mps - (1.0 + b) * w.encoder_mps);
+  }
+  if (foot_res.size() >= 10) {
+    nf.foot = true;
+    nf.foot_windows = static_cast<int>(foot_res.size());
+    double s2 = 0;
+    for (double r : foot_res) s2 += r * r;
+    f.foot_speed_noise_mps = std::sqrt(s2 / static_cast<double>(foot_res.size()));
+    f.foot_speed_bias = meanOf(bias_per_walk);
+    // One walk's scatter of the bias (conservative), a floor of 0.2 %; with one walk, the default's s.d. stays.
+    const double sd = sampleSd(bias_per_walk);
+    if (std::isfinite(sd)) f.foot_speed_bias_sd = std::max(sd, 0.002);
+    L.push_back("noise: foot speed " + fmt("%.4f", f.foot_speed_noise_mps) + " m/s about its scale error " +
+                fmt("%+.4f", f.foot_speed_bias) + " (s.d. " + fmt("%.4f", f.foot_speed_bias_sd) + ", heel slip) from " +
+                std::to_string(foot_res.size()) + " 1 s windows of " + std::to_string(bias_per_walk.size()) +
+                " walks against the calibrated encoders");
+  } else if (!straights.empty()) {
+    L.push_back("noise: foot speed not fitted (" + std::to_string(foot_res.size()) +
+                " 1 s windows with a planted foot in the straights; 10 needed): kept " +
+                fmt("%.3f", f.foot_speed_noise_mps));
+  }
+  // The prior s.d. of what was fitted: one run's scatter (conservative), or the fit's own 1 sigma; with a floor.
+  auto prior = [&](const char* what, double& sd, double v, double floor) {
+    if (!std::isfinite(v)) return;
+    sd = std::max(v, floor);
+    L.push_back(std::string("noise: ") + what + " prior s.d. " + fmt("%.4f", sd));
+  };
+  if (res.has_scale)
+    prior("wheel scale (per-run spread of the straights)", f.wheel_scale_sd, sampleSd(scale_per_run), 0.001);
+  if (res.has_turns)
+    prior("gyro scale (per-run spread of the turns)", f.gyro_scale_sd, sampleSd(res.turns.per_run), 0.0005);
+  if (res.has_loops) {
+    prior("diameter ratio (the loop fit's 1 sigma)", f.diameter_ratio_sd, res.loops.ratio_sd, 0.0005);
+    prior("separation (the loop fit's 1 sigma)", f.separation_sd, res.loops.wheelbase_sd, 0.0005);
+  }
+  if (res.has_reference) {
+    const ReferenceFit& r = res.reference;
+    // The totals fit: the path length of a noisy reference is good to about 1 %, the net turn to about 0.5 %.
+    const double ws = r.totals ? 0.01 : std::max(r.sd_left, r.sd_right);
+    const double gs = r.totals ? 0.005 : r.sd_gyro_scale;
+    if (!res.has_scale) prior("wheel scale (the reference fit's 1 sigma)", f.wheel_scale_sd, ws, 0.001);
+    if (!res.has_turns) prior("gyro scale (the reference fit's 1 sigma)", f.gyro_scale_sd, gs, 0.0005);
+  }
+  return nf;
+}
+
+}  // namespace
+
 Result run(const Request& req) {
   Result res;
+  FootConfig foot;
   if (!req.base.empty()) {
     const SessionConfig c = loadSessionConfig(req.base);
     res.nominal = c.estimator.wheels;
     res.nominal_gyro = c.estimator.gyro;
+    res.nominal_fused = c.estimator.fused;
+    foot = c.estimator.foot;
   }
   res.geometry = res.nominal;
   res.gyro = res.nominal_gyro;
@@ -728,12 +942,14 @@ Result run(const Request& req) {
     ++steps_done;
     if (req.on_progress) req.on_progress(steps_done, steps_total);
   };
-  auto load = [&](const std::vector<std::string>& paths) {
+  auto load = [&](const std::vector<std::string>& paths, bool with_mocap = false) {
     std::vector<Session> out;
     for (const auto& p : paths) {
       auto it = cache.find(p);
-      if (it == cache.end()) {
-        it = cache.emplace(p, readSession(p)).first;
+      if (it != cache.end() && with_mocap && it->second.mocap.empty()) {
+        it->second = readSession(p, true);  // read before without its frames
+      } else if (it == cache.end()) {
+        it = cache.emplace(p, readSession(p, with_mocap)).first;
         step();
         std::istringstream skipped(it->second.skipped);  // one line each (the session file quotes them as comments)
         for (std::string l; std::getline(skipped, l);) res.lines.push_back("skipped in " + base(p) + ": " + l);
@@ -748,6 +964,7 @@ Result run(const Request& req) {
     return o;
   };
   auto& L = res.lines;
+  std::vector<double> scale_per_run;
   if (!req.reference.empty()) {
     res.reference = fitReference(load(req.reference), res.geometry);
     step();
@@ -784,7 +1001,7 @@ Result run(const Request& req) {
                   ", E_b = " + fmt("%.6f", res.loops.umb_wheelbase));
   }
   if (!req.straights.empty()) {
-    res.scale = fitDistanceScale(load(req.straights), res.geometry, req.straight_length_m);
+    res.scale = fitDistanceScale(load(req.straights, true), res.geometry, req.straight_length_m, &scale_per_run);
     step();
     res.has_scale = true;
     res.geometry = applyScale(res.geometry, res.scale);
@@ -820,6 +1037,13 @@ Result run(const Request& req) {
     }
     if (!req.allan_png.empty()) allanPlot(res.allan, req.allan_png);
   }
+  if (!L.empty()) {
+    // The fused filter's figures from the same sessions, with the calibrated geometry.
+    const std::vector<Session> none;
+    res.noise = fitNoise(res, req.straights.empty() ? none : load(req.straights, true),
+                         req.loops.empty() ? none : load(req.loops), scale_per_run, req, foot);
+    L.insert(L.end(), res.noise.lines.begin(), res.noise.lines.end());
+  }
   if (L.empty())
     throw ConfigError("command line", "modes",
                       "nothing to calibrate: give --loop, --straight, --turns, "
@@ -852,7 +1076,7 @@ std::string sessionYaml(const Result& r, const std::string& base_text) {
   std::ostringstream o;
   o << "# Calibrated by mocart-calibrate (docs/tools.md) from:\n";
   for (const auto& l : r.lines) o << "#   " << l << "\n";
-  char buf[256];
+  char buf[512];
   o << "cart:\n";
   std::snprintf(buf, sizeof buf,
                 "  left_wheel_diameter_m: %.9g\n  right_wheel_diameter_m: %.9g\n  counts_per_rev: %.9g\n"
@@ -866,19 +1090,41 @@ std::string sessionYaml(const Result& r, const std::string& base_text) {
                 r.gyro.scale_factor, r.gyro.arw_rad_per_sqrt_s, r.gyro.rate_random_walk_radps_per_sqrt_s,
                 r.gyro.turn_on_bias_sd_radps);
   o << buf;
-  // The base file's other top-level sections, verbatim (its own cart: and gyro: blocks left out).
+  const FusedConfig& f = r.noise.fused;
+  std::snprintf(
+      buf, sizeof buf,
+      "  fused:                           # mocart-calibrate's noise figures (docs/fused.md)\n"
+      "    roll_noise_m_per_sqrt_m: %.6g\n    scrub_fraction: %.6g\n    foot_speed_noise_mps: %.6g\n"
+      "    foot_speed_bias: %.6g\n    foot_speed_bias_sd: %.6g\n    zupt_still_s: %.6g\n"
+      "    wheel_scale_sd: %.6g\n    gyro_scale_sd: %.6g\n    diameter_ratio_sd: %.6g\n    separation_sd: %.6g\n",
+      f.roll_noise_m_per_sqrt_m, f.scrub_fraction, f.foot_speed_noise_mps, f.foot_speed_bias, f.foot_speed_bias_sd,
+      f.zupt_still_s, f.wheel_scale_sd, f.gyro_scale_sd, f.diameter_ratio_sd, f.separation_sd);
+  const std::string fused_block = buf;
+  // The base file's other top-level sections, verbatim (its own cart: and gyro: blocks left out, its estimator's
+  // fused: block replaced by the fitted one).
   std::istringstream in(base_text);
   std::string line;
-  bool skip = false;
+  bool skip = false, in_estimator = false, skip_fused = false, fused_written = false;
   bool any = false;
+  auto indent = [](const std::string& l) { return l.find_first_not_of(' '); };
   while (std::getline(in, line)) {
     const bool top = !line.empty() && line[0] != ' ' && line[0] != '\t' && line[0] != '#';
-    if (top) skip = line.rfind("cart:", 0) == 0 || line.rfind("gyro:", 0) == 0;
+    if (top) {
+      skip = line.rfind("cart:", 0) == 0 || line.rfind("gyro:", 0) == 0;
+      in_estimator = line.rfind("estimator:", 0) == 0;
+      skip_fused = false;
+    }
     if (skip) continue;
     if (!any) o << "\n# The rest of the base session file:\n";
     any = true;
+    const size_t ind = indent(line);
+    const bool content = ind != std::string::npos && line[ind] != '#';
+    if (in_estimator && content && ind <= 2) skip_fused = ind == 2 && line.compare(2, 6, "fused:") == 0;
+    if (skip_fused) continue;
     o << line << "\n";
+    if (in_estimator && top && !fused_written) o << fused_block, fused_written = true;
   }
+  if (!fused_written) o << "estimator:\n" << fused_block;
   return o.str();
 }
 

@@ -265,6 +265,10 @@ std::string summary(const mocart::eval::ReportInput& in) {
   if (!in.protocol.empty())
     o +=
         "\n" + mocart::eval::targetsTable(mocart::eval::aggregate(in.protocol), mocart::eval::aggregate(in.calibrated));
+  const std::string consistency = mocart::eval::consistencyTable(in.protocol, "nominal", false) +
+                                  mocart::eval::consistencyTable(in.calibrated, "calibrated", false) +
+                                  mocart::eval::consistencyTable(in.live, "live", false);
+  if (!consistency.empty()) o += "\nconsistency of the covariances against ground truth:\n" + consistency;
   if (!in.closed_path_text.empty())
     o += "\nclosed paths, position error along the path before -> after the end constraint:\n" + in.closed_path_text;
   if (!in.gait_text.empty()) o += "\ngait (mean of both feet):\n" + in.gait_text;

@@ -135,7 +135,7 @@ std::vector<std::string> closedPathLines(const ClosedPathConfig& c, const NamedC
     if (!o.finished) continue;
     const ClosedPathDecision d = decideClosedPath(c, o.end);
     std::string line = name + ": " + describeClosedPath(d, o.end, c);
-    if (o.poses) line += " (" + std::to_string(o.poses) + " poses)";
+    if (o.poses) line += "; " + describeHeading(o.heading) + " (" + std::to_string(o.poses) + " poses)";
     out.push_back(line);
   }
   return out;

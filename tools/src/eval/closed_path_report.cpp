@@ -118,20 +118,22 @@ std::vector<ClosedPathReport::Row> ClosedPathReport::rows() const {
       row.parameters = cal ? "calibrated" : "nominal";
       row.before = before;
       row.after = after;
-      std::vector<double> rb, mb, ra, ma;
+      std::vector<double> rb, mb, ra, ma, eb, ea;
       for (const Session& s : sessions_) {
         if (s.calibrated != cal) continue;
         auto b = s.errors.find(before), a = s.errors.find(after);
         if (b == s.errors.end() || a == s.errors.end() || !std::isfinite(b->second.rms_m) ||
             !std::isfinite(a->second.rms_m))
           continue;
-        rb.push_back(b->second.rms_m), mb.push_back(b->second.max_m);
-        ra.push_back(a->second.rms_m), ma.push_back(a->second.max_m);
+        rb.push_back(b->second.rms_m), mb.push_back(b->second.max_m), eb.push_back(b->second.end_m);
+        ra.push_back(a->second.rms_m), ma.push_back(a->second.max_m), ea.push_back(a->second.end_m);
+        if (a->second.rms_m > b->second.rms_m) ++row.worse_sessions;
       }
       if (rb.empty()) continue;
       row.sessions = static_cast<int>(rb.size());
       row.rms_before_m = meanOf(rb), row.max_before_m = meanOf(mb);
       row.rms_after_m = meanOf(ra), row.max_after_m = meanOf(ma);
+      row.end_before_m = meanOf(eb), row.end_after_m = meanOf(ea);
       row.ratio = row.rms_after_m > 0 ? row.rms_before_m / row.rms_after_m : kNaN;
       row.goal_met = std::isfinite(row.ratio) && row.ratio >= kClosedPathGoalFactor;
       out.push_back(row);
@@ -148,7 +150,9 @@ std::string ClosedPathReport::markdown() const {
      << "A closed path's end error spread over the path (docs/closed_path.md). At the end of a closed session "
         "(SESSION_INFO says so, or the cart returns to its start and stands still), `mocart-offline` adds one "
         "measurement at the last step: the cart is back on its start mark within `estimator.closed_path.position_sd_m` "
-        "and at its start heading plus whole turns within `heading_sd_deg`. A fixed-interval smoother then moves every "
+        "and, when that is known (`closed_path.heading` same, or auto and the method's net turn within "
+        "`heading_gate_sigma` of whole turns; mocart-offline's log says which), at its start heading plus whole turns "
+        "within `heading_sd_deg`. A fixed-interval smoother then moves every "
         "pose by its error's cross-covariance with the end, so the correction follows how each method's uncertainty "
         "grew (a bias error's heading error grows with time, its position error with the lever arm), not time: "
         "`gyro_closed` from an error-state model along the gyro track (bias, gyro and wheel scale, angle random walk, "
@@ -156,15 +160,21 @@ std::string ClosedPathReport::markdown() const {
         "return (Eq. 7-8) are ~0 by construction and are left out of the tables above; their figure is the position "
         "error along the whole path against ground truth (evo's association, as every RMS in this report). Mean over "
         "the sessions of each one's RMS and largest error; the goal: RMS down at least "
-     << fmt(kClosedPathGoalFactor, 0) << "x.\n\n"
-     << "| parameters | sessions | before | RMS (m) | largest (m) | after | RMS (m) | largest (m) | RMS before / after "
-        "| goal (>= "
-     << fmt(kClosedPathGoalFactor, 0) << "x) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+     << fmt(kClosedPathGoalFactor, 0)
+     << "x; a correction that makes a session's RMS worse than its method's without it is a failure (last column).\n\n"
+     << "| parameters | sessions | before | RMS (m) | largest (m) | at the end (m) | after | RMS (m) | largest (m) | "
+        "at "
+        "the end (m) | RMS before / after | goal (>= "
+     << fmt(kClosedPathGoalFactor, 0) << "x) | made worse |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rs) {
     os << "| " << r.parameters << " | " << r.sessions << " | " << methodName(r.before) << " | "
-       << fmt(r.rms_before_m, 3) << " | " << fmt(r.max_before_m, 3) << " | " << methodName(r.after) << " | "
-       << fmt(r.rms_after_m, 3) << " | " << fmt(r.max_after_m, 3) << " | " << fmt(r.ratio, 1) << "x | "
-       << (r.goal_met ? "met" : "NOT met") << " |\n";
+       << fmt(r.rms_before_m, 3) << " | " << fmt(r.max_before_m, 3) << " | " << fmt(r.end_before_m, 3) << " | "
+       << methodName(r.after) << " | " << fmt(r.rms_after_m, 3) << " | " << fmt(r.max_after_m, 3) << " | "
+       << fmt(r.end_after_m, 3) << " | " << fmt(r.ratio, 2) << "x | " << (r.goal_met ? "met" : "NOT met") << " | "
+       << (r.worse_sessions
+               ? "**FAILED: " + std::to_string(r.worse_sessions) + " of " + std::to_string(r.sessions) + " sessions**"
+               : std::string("none"))
+       << " |\n";
   }
   os << "\n";
   for (const auto& [png, caption] : figures_) os << "![" << caption << "](" << png << ")\n\n";
@@ -174,13 +184,14 @@ std::string ClosedPathReport::markdown() const {
 std::string ClosedPathReport::text() const {
   std::string o;
   for (const Row& r : rows()) {
-    char b[320];
+    char b[480];
     std::snprintf(b, sizeof b,
-                  "  %-10s %-14s RMS %.3f m (largest %.3f)  ->  %-12s RMS %.3f m (largest %.3f): %.1fx, goal %.0fx "
-                  "%s [%d sessions]\n",
-                  r.parameters.c_str(), methodName(r.before), r.rms_before_m, r.max_before_m, methodName(r.after),
-                  r.rms_after_m, r.max_after_m, r.ratio, kClosedPathGoalFactor, r.goal_met ? "met" : "NOT met",
-                  r.sessions);
+                  "  %-10s %-14s RMS %.3f m (largest %.3f, end %.3f)  ->  %-12s RMS %.3f m (largest %.3f, end "
+                  "%.3f): %.2fx, goal %.0fx %s [%d sessions]%s\n",
+                  r.parameters.c_str(), methodName(r.before), r.rms_before_m, r.max_before_m, r.end_before_m,
+                  methodName(r.after), r.rms_after_m, r.max_after_m, r.end_after_m, r.ratio, kClosedPathGoalFactor,
+                  r.goal_met ? "met" : "NOT met", r.sessions,
+                  r.worse_sessions ? (", FAILED: made worse in " + std::to_string(r.worse_sessions)).c_str() : "");
     o += b;
   }
   return o;
@@ -199,6 +210,9 @@ std::string ClosedPathReport::json() const {
                  {"rms_after_m", num(r.rms_after_m)},
                  {"max_after_m", num(r.max_after_m)},
                  {"ratio", num(r.ratio)},
+                 {"end_before_m", num(r.end_before_m)},
+                 {"end_after_m", num(r.end_after_m)},
+                 {"worse_sessions", r.worse_sessions},
                  {"goal_factor", kClosedPathGoalFactor},
                  {"goal_met", r.goal_met}});
   }

@@ -1,6 +1,7 @@
 // mocart-eval's "Closed paths" section (issue 11, docs/closed_path.md): on the closed sessions with ground truth, the
 // position error along the whole path before and after the end constraint (gyro -> gyro_closed, fused_smoothed ->
-// fused_closed), RMS and largest, mean over sessions, the ratio against the goal (RMS down at least 3x); a figure of
+// fused_closed), RMS, largest and at the end, mean over sessions, the ratio against the goal (RMS down at least 3x),
+// and every session the correction made worse flagged as a failure; a figure of
 // one loop's trajectories and of its error along the path, before and after, per configuration (nominal, calibrated).
 #pragma once
 
@@ -35,7 +36,10 @@ class ClosedPathReport {
     Method before, after;
     int sessions = 0;
     double rms_before_m = kNaN, max_before_m = kNaN, rms_after_m = kNaN, max_after_m = kNaN;
-    double ratio = kNaN;  ///< mean RMS before / mean RMS after
+    double ratio = kNaN;                             ///< mean RMS before / mean RMS after
+    double end_before_m = kNaN, end_after_m = kNaN;  ///< mean error at the end (the last pair) against the truth
+    /// Sessions whose RMS the correction made worse: a failure (the constraint assumed what was not so).
+    int worse_sessions = 0;
     bool goal_met = false;
   };
   std::vector<Row> rows() const;

@@ -4,6 +4,7 @@
 #include "mocart/core/loop_closure.hpp"
 #include "mocart/tools/session_log.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -66,6 +67,39 @@ std::vector<std::pair<size_t, size_t>> associate(const std::vector<int64_t>& a, 
   return out;
 }
 
+double referenceTimingSd(const std::vector<TruthPoint>& truth) {
+  const size_t n = truth.size();
+  if (n < 3) return 0.0;
+  // Least squares t = a + b k (in s from the first stamp, for the conditioning).
+  double sk = 0, st = 0, skk = 0, skt = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const double t = 1e-6 * static_cast<double>(truth[k].time_us - truth.front().time_us), kk = static_cast<double>(k);
+    sk += kk, st += t, skk += kk * kk, skt += kk * t;
+  }
+  const double nn = static_cast<double>(n);
+  const double b = (nn * skt - sk * st) / (nn * skk - sk * sk), a = (st - b * sk) / nn;
+  double r2 = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const double t = 1e-6 * static_cast<double>(truth[k].time_us - truth.front().time_us);
+    const double r = t - (a + b * static_cast<double>(k));
+    r2 += r * r;
+  }
+  return std::sqrt(r2 / nn);
+}
+
+namespace {
+/// The reference's velocity at sample i (m/s): its positions over about 0.5 s around i.
+Eigen::Vector2d referenceVelocity(const std::vector<TruthPoint>& truth, size_t i) {
+  constexpr int64_t kHalfUs = 250'000;
+  size_t a = i, b = i;
+  while (a > 0 && truth[i].time_us - truth[a - 1].time_us <= kHalfUs) --a;
+  while (b + 1 < truth.size() && truth[b + 1].time_us - truth[i].time_us <= kHalfUs) ++b;
+  const double dt = 1e-6 * static_cast<double>(truth[b].time_us - truth[a].time_us);
+  if (!(dt > 0)) return Eigen::Vector2d::Zero();
+  return Eigen::Vector2d(truth[b].x_m - truth[a].x_m, truth[b].y_m - truth[a].y_m) / dt;
+}
+}  // namespace
+
 PathErrors pathErrors(const std::vector<CartPose>& poses, const std::vector<TruthPoint>& truth) {
   PathErrors e;
   std::vector<const CartPose*> valid;
@@ -80,16 +114,48 @@ PathErrors pathErrors(const std::vector<CartPose>& poses, const std::vector<Trut
   const auto pairs = associate(tt, tp);
   if (pairs.empty()) return e;
   double sum = 0, mx = 0;
+  std::vector<double> sigmas;
+  int64_t inside = 0, inside_ref = 0, nees_n = 0;
+  const double sd_t = referenceTimingSd(truth);
+  double nees = 0;
   for (const auto& [i, j] : pairs) {
-    const double d = std::hypot(valid[j]->x_m - truth[i].x_m, valid[j]->y_m - truth[i].y_m);
+    const CartPose& p = *valid[j];
+    const TruthPoint& t = truth[i];
+    const double d = std::hypot(p.x_m - t.x_m, p.y_m - t.y_m);
     sum += d * d;
     mx = std::max(mx, d);
     e.end_m = d;
-    e.along.emplace_back(truth[i].distance_m, d);
+    e.along.emplace_back(t.distance_m, d);
+    // Consistency: the error against the pose's own covariance (row-major x, y, yaw).
+    const Eigen::Matrix3d P = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(p.covariance.data());
+    const Eigen::Vector3d err(p.x_m - t.x_m, p.y_m - t.y_m, wrapAngle(p.yaw_rad - t.yaw_rad));
+    const Eigen::LLT<Eigen::Matrix2d> pos(P.topLeftCorner<2, 2>());
+    if (!P.allFinite() || pos.info() != Eigen::Success || P(0, 0) <= 0 || P(1, 1) <= 0) continue;
+    const double m2 = err.head<2>().dot(pos.solve(err.head<2>()));
+    sigmas.push_back(std::sqrt(m2));
+    if (m2 <= 4.0) ++inside;
+    const Eigen::Vector2d v = sd_t > 0 ? referenceVelocity(truth, i) : Eigen::Vector2d::Zero();
+    const Eigen::Matrix2d Pr = P.topLeftCorner<2, 2>() + sd_t * sd_t * v * v.transpose();
+    if (err.head<2>().dot(Pr.ldlt().solve(err.head<2>())) <= 4.0) ++inside_ref;
+    const Eigen::LLT<Eigen::Matrix3d> full(P);
+    if (std::isfinite(err(2)) && full.info() == Eigen::Success && P(2, 2) > 0) {
+      nees += err.dot(full.solve(err)) / 3.0;
+      ++nees_n;
+    }
   }
   e.rms_m = std::sqrt(sum / static_cast<double>(pairs.size()));
   e.max_m = mx;
   e.pairs = static_cast<int64_t>(pairs.size());
+  if (!sigmas.empty()) {
+    Consistency& c = e.consistency;
+    c.pairs = static_cast<int64_t>(sigmas.size());
+    c.inside_2sigma = static_cast<double>(inside) / static_cast<double>(sigmas.size());
+    c.inside_2sigma_ref = static_cast<double>(inside_ref) / static_cast<double>(sigmas.size());
+    c.reference_timing_sd_s = sd_t;
+    std::nth_element(sigmas.begin(), sigmas.begin() + static_cast<std::ptrdiff_t>(sigmas.size() / 2), sigmas.end());
+    c.median_sigma = sigmas[sigmas.size() / 2];
+    if (nees_n) c.nees_per_dim = nees / static_cast<double>(nees_n);
+  }
   return e;
 }
 
@@ -101,6 +167,7 @@ void positionErrors(const std::vector<CartPose>& poses, const std::vector<TruthP
   mr.rms_position_err_m = e.rms_m;
   mr.end_point_err_m = e.end_m;
   mr.aligned_pairs = e.pairs;
+  mr.consistency = e.consistency;
 }
 
 /// The same errors against a reference without heading (MethodResult::rotation_deg): the method's positions

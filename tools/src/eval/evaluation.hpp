@@ -44,6 +44,28 @@ struct EvalOptions {
 /// Reads a log. Throws std::runtime_error if it cannot be opened.
 SessionData readSession(const std::string& path);
 
+/// How well a method's covariance describes its own error, over the associated pairs whose pose carries a
+/// covariance (positive definite; the exact start's zero covariance is skipped): the fraction of them whose position
+/// error lies inside the pose's 2-sigma ellipse (squared Mahalanobis distance <= 4: 86.5 % for a consistent
+/// Gaussian), the median Mahalanobis distance (sigma), and the normalised estimation error squared over (x, y, yaw)
+/// divided by the state dimension (NEES / 3: 1 for a consistent filter; only where the truth has a heading).
+/// A reference whose stamps say only roughly when it measured (stamped on receipt after a bursty link: the MBot's
+/// OptiTrack) shifts its position along its own velocity by the stamp's error: reference_timing_sd_s is how far its
+/// stamps stray from a steady clock fitted to them (RMS; 0 for the simulation's exact truth), and inside_2sigma_ref
+/// the same test with that uncertainty added to the pose's covariance, (v sd_t)(v sd_t)^T for the reference's own
+/// velocity v. Both are reported; the first is the filter against its reference as stamped.
+struct Consistency {
+  int64_t pairs = 0;
+  double inside_2sigma = kNaN;  ///< fraction, 0-1
+  double median_sigma = kNaN;
+  double nees_per_dim = kNaN;
+  double reference_timing_sd_s = kNaN;
+  double inside_2sigma_ref = kNaN;  ///< fraction, 0-1, with the reference's timing uncertainty
+};
+/// How far a reference's stamps stray from a steady clock: the RMS residual of a least-squares line through (index,
+/// stamp), s. 0 for fewer than 3 samples.
+double referenceTimingSd(const std::vector<TruthPoint>& truth);
+
 struct MethodResult {
   Method method;
   bool valid = false;
@@ -58,6 +80,7 @@ struct MethodResult {
   double rms_position_err_m = kNaN;
   double end_point_err_m = kNaN;
   int64_t aligned_pairs = 0;
+  Consistency consistency;  ///< along the path (pathErrors), for a method whose poses carry a covariance
   /// A reference without heading (GROUND_TRUTH yaw NaN, e.g. GPS) on an open path: the method's path is first
   /// rotated about the start by the angle that best fits it to the reference (least squares), and the errors above
   /// are taken at every reference point inside the method's time span with the method's poses interpolated to it
@@ -82,6 +105,7 @@ struct PathErrors {
   double end_m = kNaN;  ///< at the last pair
   int64_t pairs = 0;
   std::vector<std::pair<double, double>> along;  ///< (truth distance travelled m, error m)
+  Consistency consistency;                       ///< of the poses' covariance, where they carry one
 };
 PathErrors pathErrors(const std::vector<CartPose>& poses, const std::vector<TruthPoint>& truth);
 

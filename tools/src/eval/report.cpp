@@ -59,6 +59,48 @@ std::string sessionRows(const std::vector<SessionResult>& rs) {
   return os.str();
 }
 
+/// Per method whose poses carry a covariance: the mean over the sessions of each consistency figure (pairs: the
+/// number of sessions).
+std::map<Method, Consistency> meanConsistency(const std::vector<SessionResult>& rs) {
+  struct Acc {
+    std::vector<double> inside, sigma, nees, inside_ref, sd_t;
+  };
+  std::map<Method, Acc> by;
+  for (const SessionResult& r : rs) {
+    for (const MethodResult& m : r.methods) {
+      const Consistency& c = m.consistency;
+      if (!m.valid || c.pairs == 0) continue;
+      Acc& a = by[m.method];
+      a.inside.push_back(c.inside_2sigma);
+      a.sigma.push_back(c.median_sigma);
+      a.inside_ref.push_back(c.inside_2sigma_ref);
+      a.sd_t.push_back(c.reference_timing_sd_s);
+      if (std::isfinite(c.nees_per_dim)) a.nees.push_back(c.nees_per_dim);
+    }
+  }
+  std::map<Method, Consistency> out;
+  for (const auto& [m, a] : by) {
+    Consistency& c = out[m];
+    c.pairs = static_cast<int64_t>(a.inside.size());
+    c.inside_2sigma = stats(a.inside).mean;
+    c.median_sigma = stats(a.sigma).mean;
+    c.nees_per_dim = a.nees.empty() ? kNaN : stats(a.nees).mean;
+    c.inside_2sigma_ref = stats(a.inside_ref).mean;
+    c.reference_timing_sd_s = stats(a.sd_t).mean;
+  }
+  return out;
+}
+
+nlohmann::json consistencyJson(const Consistency& c) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  return {{"n", c.pairs},
+          {"inside_2sigma", num(c.inside_2sigma)},
+          {"median_sigma", num(c.median_sigma)},
+          {"nees_per_dim", num(c.nees_per_dim)},
+          {"reference_timing_sd_s", num(c.reference_timing_sd_s)},
+          {"inside_2sigma_with_reference_timing", num(c.inside_2sigma_ref)}};
+}
+
 nlohmann::json statsJson(const Stats& s) {
   return {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}, {"min", s.min}, {"max", s.max}};
 }
@@ -84,6 +126,7 @@ nlohmann::json sessionsJson(const std::vector<SessionResult>& rs) {
                                             {"end_point_err_m", num(m.end_point_err_m)},
                                             {"aligned_pairs", m.aligned_pairs},
                                             {"rotation_deg", num(m.rotation_deg)}};
+      if (m.consistency.pairs > 0) j["methods"][methodName(m.method)]["consistency"] = consistencyJson(m.consistency);
     }
     a.push_back(j);
   }
@@ -196,6 +239,27 @@ std::string targetsTable(const std::vector<GroupStats>& nominal, const std::vect
   return os.str();
 }
 
+std::string consistencyTable(const std::vector<SessionResult>& rs, const std::string& parameters, bool as_markdown) {
+  std::ostringstream os;
+  for (const auto& [m, c] : meanConsistency(rs)) {
+    const double inside = 100.0 * c.inside_2sigma;
+    if (as_markdown) {
+      os << "| " << parameters << " | " << methodName(m) << " | " << c.pairs << " | " << fmt(inside, 1) << " % | "
+         << fmt(c.median_sigma) << " | " << fmt(c.nees_per_dim) << " | " << fmt(c.reference_timing_sd_s, 3)
+         << " s: " << fmt(100.0 * c.inside_2sigma_ref, 1) << " % |\n";
+    } else {
+      char b[260];
+      std::snprintf(b, sizeof b,
+                    "  %-10s %-14s inside 2 sigma %5.1f %% of the path, median %.2f sigma, NEES/3 %s; with the "
+                    "reference's timing (%.3f s) %5.1f %% [%lld]\n",
+                    parameters.c_str(), methodName(m), inside, c.median_sigma, fmt(c.nees_per_dim).c_str(),
+                    c.reference_timing_sd_s, 100.0 * c.inside_2sigma_ref, static_cast<long long>(c.pairs));
+      os << b;
+    }
+  }
+  return os.str();
+}
+
 void writeMarkdown(const ReportInput& in, const std::string& path) {
   std::ofstream os(path);
   if (!os) throw std::runtime_error("cannot write " + path);
@@ -265,6 +329,25 @@ void writeMarkdown(const ReportInput& in, const std::string& path) {
     }
     os << "\n";
   }
+  if (!in.protocol.empty()) {
+    const std::string rows = consistencyTable(in.protocol, "nominal", true) +
+                             consistencyTable(in.calibrated, "calibrated", true) +
+                             consistencyTable(in.live, "live session", true);
+    if (!rows.empty()) {
+      os << "## Consistency: does each covariance describe its own error?\n\n"
+         << "For every method whose poses carry an (x, y, yaw) covariance, against ground truth along the whole path "
+            "(evo's association): the fraction of poses whose position error lies inside the pose's 2-sigma ellipse "
+            "(86.5 % for a consistent filter; far less is over-confident, 100 % with a small median is inflated past "
+            "use), the median Mahalanobis distance, and the normalised estimation error squared of (x, y, yaw) over "
+            "the state dimension (NEES / 3: 1 when consistent); last, the reference's own timing uncertainty (how far "
+            "its stamps stray from a steady clock: 0 for the simulation's truth) and the 2-sigma test with it added "
+            "along the reference's velocity. Mean over the sessions.\n\n"
+         << "| parameters | method | sessions | inside 2 sigma | median (sigma) | NEES / 3 | reference timing s.d.: "
+            "inside "
+            "2 sigma with it |\n|---|---|---|---|---|---|---|\n"
+         << rows << "\n";
+    }
+  }
   if (!in.closed_path_markdown.empty()) os << in.closed_path_markdown << "\n";
   if (!in.gait_markdown.empty()) os << in.gait_markdown << "\n";
   os << vibration::markdown(in.vibration);  // "" without stationary markers (vibration_report.hpp)
@@ -291,19 +374,34 @@ void writeJson(const ReportInput& in, const std::string& path) {
   j["protocol_sessions"] = sessionsJson(in.protocol);
   if (!in.closed_path_json.empty()) j["closed_paths"] = nlohmann::json::parse(in.closed_path_json);
   const auto groups = aggregate(in.protocol);
-  for (const auto& g : groups) {
-    nlohmann::json gj{{"sessions", g.sessions}};
-    auto put = [&](const char* key, const std::map<Method, Stats>& mp) {
-      for (const auto& [m, s] : mp) gj["methods"][methodName(m)][key] = statsJson(s);
-    };
-    put("abs_forward_err_pct", g.abs_forward_pct);
-    put("signed_forward_err_pct", g.signed_forward_pct);
-    put("return_err_pct", g.return_pct);
-    put("heading_err_deg", g.heading_deg);
-    put("distance_err_pct", g.distance_pct);
-    j["groups"][g.group] = gj;
-  }
   const auto cal_groups = aggregate(in.calibrated);
+  // Per group (straight, closed, closed_cw, closed_ccw): every figure per method, and the covariances' consistency.
+  auto groupsJson = [](const std::vector<GroupStats>& gs, const std::vector<SessionResult>& rs) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& g : gs) {
+      nlohmann::json gj{{"sessions", g.sessions}};
+      auto put = [&](const char* key, const std::map<Method, Stats>& mp) {
+        for (const auto& [m, s] : mp) gj["methods"][methodName(m)][key] = statsJson(s);
+      };
+      put("abs_forward_err_pct", g.abs_forward_pct);
+      put("signed_forward_err_pct", g.signed_forward_pct);
+      put("return_err_pct", g.return_pct);
+      put("heading_err_deg", g.heading_deg);
+      put("distance_err_pct", g.distance_pct);
+      std::vector<SessionResult> members;
+      for (const SessionResult& r : rs) {
+        const bool member = g.group == r.kind || (g.group == "closed_cw" && r.kind == "closed" && r.direction > 0) ||
+                            (g.group == "closed_ccw" && r.kind == "closed" && r.direction < 0);
+        if (member) members.push_back(r);
+      }
+      for (const auto& [m, c] : meanConsistency(members))
+        gj["methods"][methodName(m)]["consistency"] = consistencyJson(c);
+      out[g.group] = gj;
+    }
+    return out;
+  };
+  j["groups"] = groupsJson(groups, in.protocol);
+  if (!in.calibrated.empty()) j["calibrated_groups"] = groupsJson(cal_groups, in.calibrated);
   if (!in.calibrated.empty()) {
     j["calibrated_sessions"] = sessionsJson(in.calibrated);
     j["calibration"] = in.calibration;

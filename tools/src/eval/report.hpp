@@ -44,6 +44,10 @@ std::string paperTable(const std::vector<GroupStats>& groups);
 std::string calibratedTable(const std::vector<GroupStats>& nominal, const std::vector<GroupStats>& calibrated);
 /// mocart's targets beyond the paper (targets()) against the nominal and calibrated sessions' groups, as plain text.
 std::string targetsTable(const std::vector<GroupStats>& nominal, const std::vector<GroupStats>& calibrated);
+/// Filter consistency of every method whose poses carry a covariance, over a set of sessions (one row per method:
+/// the sessions, the mean fraction of the path inside the pose's 2-sigma ellipse, the median Mahalanobis distance,
+/// the mean NEES / 3). as_markdown: a table with a header; else plain text lines.
+std::string consistencyTable(const std::vector<SessionResult>& rs, const std::string& parameters, bool as_markdown);
 void writeMarkdown(const ReportInput& in, const std::string& path);
 void writeJson(const ReportInput& in, const std::string& path);
 

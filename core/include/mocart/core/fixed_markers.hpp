@@ -55,9 +55,14 @@ struct VibrationConfig {
 
 /// `estimator.closed_path:`: spreading a closed path's end error over the path (offline, at the end of a session).
 struct ClosedPathConfig {
-  std::string mode = "auto";            ///< auto (SESSION_INFO says closed, or detected) | closed | open
-  double position_sd_m = 0.02;          ///< how exactly the cart is put back on its start mark, m
-  double heading_sd_deg = 1.0;          ///< how exactly it is turned back to its start heading, deg
+  std::string mode = "auto";    ///< auto (SESSION_INFO says closed, or detected) | closed | open
+  double position_sd_m = 0.02;  ///< how exactly the cart is put back on its start mark, m
+  double heading_sd_deg = 1.0;  ///< how exactly it is turned back to its start heading, deg
+  /// Whether the end heading is constrained too: same (the cart is turned back to its start heading, plus whole
+  /// turns) | free (position only) | auto: same when the method's net turn is within heading_gate_sigma of a whole
+  /// number of turns (its own heading s.d. at the end and heading_sd_deg), free otherwise.
+  std::string heading = "auto";
+  double heading_gate_sigma = 3.0;      ///< auto: how many s.d. from a whole number of turns still counts as one
   double detect_radius_m = 1.0;         ///< auto, no SESSION_INFO: the end is this close to the start ...
   double detect_min_distance_m = 10.0;  ///< ... after at least this much travel, and the cart stands still
   double detect_still_s = 1.0;          ///< ... for at least this long at the end, s

@@ -26,21 +26,45 @@ namespace mocart {
 struct EndConstraint;  // loop_closure.hpp
 
 /// The filter's own noise figures (the session file's `estimator.fused:` section). The gyro's come from `gyro:`.
+/// The defaults are deliberately conservative, for a cart nobody has calibrated (docs/fused.md, "Noise figures"):
+/// larger than what a cart measured by mocart-calibrate shows, so that the covariance contains the error of an
+/// uncalibrated cart; mocart-calibrate writes the fitted figures into the session file.
 struct FusedConfig {
-  double roll_noise_m_per_sqrt_m = 8.0e-4;  ///< random rolling error of each wheel, m per sqrt(m) rolled
-  double scrub_fraction = 0.015;            ///< s.d. of the encoder heading's fractional error in turns (scrubbing)
-  double foot_speed_noise_mps = 0.1;        ///< s.d. of a 1 s mean of foot-referenced speeds (slip included), m/s
-  double zupt_still_s = 0.5;                ///< encoders still this long: zero-velocity updates until they move, s
-  double wheel_scale_sd = 0.003;            ///< prior s.d. of the distance scale error left after `cart:`, fraction
-  double gyro_scale_sd = 0.001;             ///< prior s.d. of the gyro scale error left after `gyro:`, fraction
+  double roll_noise_m_per_sqrt_m = 2.0e-3;  ///< random rolling error of each wheel, m per sqrt(m) rolled
+  double scrub_fraction = 0.05;             ///< s.d. of the encoder heading's fractional error in turns (scrubbing)
+  double foot_speed_noise_mps = 0.1;        ///< s.d. of a 1 s mean of foot-referenced speeds about their bias, m/s
+  /// The foot-referenced speed's own scale error (heel-strike slip makes the stance foot read the cart slow): the
+  /// prior mean (fraction: foot speed / true speed - 1; mocart-calibrate fits it) and s.d. of state kFfootBias. The
+  /// foot speed measures (1 + wheel scale)(1 + this) times the encoder speed, so a slip the filter is not told about
+  /// cannot pull the wheel scale further than this s.d. allows. The default s.d. is conservative: the paper's raw
+  /// foot-referenced method read 3.8 % short, a bias of that order.
+  double foot_speed_bias = 0.0;
+  double foot_speed_bias_sd = 0.05;
+  double zupt_still_s = 0.5;     ///< encoders still this long: zero-velocity updates until they move, s
+  double wheel_scale_sd = 0.02;  ///< prior s.d. of the distance scale error left after `cart:`, fraction
+  double gyro_scale_sd = 0.01;   ///< prior s.d. of the gyro scale error left after `gyro:`, fraction
   /// Prior s.d. of the wheel diameter ratio error left after `cart:` (right/left - 1): the encoder heading drifts by
   /// it / separation per metre, which the filter estimates (state kFencDrift) instead of blaming the gyro bias.
-  double diameter_ratio_sd = 0.002;
+  double diameter_ratio_sd = 0.005;
+  /// Prior s.d. of the encoder heading's scale error (state kFencScale): the wheel separation's error left after
+  /// `cart:` (the contact lines of real tyres are not where the drawing puts them) turns every encoder heading change
+  /// by that fraction, which must not be taken for a gyro scale error.
+  double separation_sd = 0.01;
 };
 
 /// State indices.
-enum FusedState : int { kFx = 0, kFy = 1, kFyaw = 2, kFbias = 3, kFgyroScale = 4, kFwheelScale = 5, kFencDrift = 6 };
-constexpr int kFusedStates = 7;
+enum FusedState : int {
+  kFx = 0,
+  kFy = 1,
+  kFyaw = 2,
+  kFbias = 3,
+  kFgyroScale = 4,
+  kFwheelScale = 5,
+  kFencDrift = 6,
+  kFfootBias = 7,
+  kFencScale = 8
+};
+constexpr int kFusedStates = 9;
 
 struct FusedCounters {
   int64_t zupt_updates = 0;     ///< zero-velocity (gyro bias) updates applied

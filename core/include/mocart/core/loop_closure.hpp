@@ -2,7 +2,9 @@
 // error over the entire trajectory so that the start and end points match correctly"). At the end of a session that
 // is closed (the cart is back on its start mark), one more measurement at the last step says so: position = start
 // within closed_path.position_sd_m, heading = start + 2 pi n within heading_sd_deg (n the nearest whole number of
-// turns). A fixed-interval smoother then moves every earlier pose by its cross-covariance with the end:
+// turns) when that is known (closed_path.heading same, or auto and the net turn is within a few s.d. of whole turns;
+// otherwise position only). A fixed-interval smoother then moves every earlier pose by its cross-covariance with
+// the end:
 //   x_k|N = x_k + C_k,N H^T (H P_N H^T + R)^-1 (z - H x_N)
 // so the correction follows how each method's uncertainty grew along the path (Kelly's laws), not time.
 // - fused_closed: the fused filter's own history (FusedFilter::closedSmoothed, RTS with the constraint at the last
@@ -59,57 +61,86 @@ ClosedPathDecision decideClosedPath(const ClosedPathConfig& c, const TrackEnd& e
 /// One line: whether and why (for mocart-offline's log).
 std::string describeClosedPath(const ClosedPathDecision& d, const TrackEnd& end, const ClosedPathConfig& c);
 
+/// Why the end heading is, or is not, constrained (closed_path.heading).
+enum class HeadingClosure : int {
+  kSame = 0,     ///< closed_path.heading same
+  kFree,         ///< closed_path.heading free
+  kDetected,     ///< auto: the net turn is within heading_gate_sigma of a whole number of turns
+  kNotDetected,  ///< auto: it is not (the cart did not come back turned as it started): position only
+};
+struct HeadingDecision {
+  bool same = true;  ///< the end heading is constrained to the start heading plus whole turns
+  HeadingClosure reason = HeadingClosure::kSame;
+  double turn_rad = kNaN;    ///< the method's net turn, end heading - start heading
+  int turns = 0;             ///< the nearest whole number of turns
+  double gap_rad = kNaN;     ///< the net turn less those whole turns
+  double sd_rad = kNaN;      ///< s.d. of that gap: the method's own heading s.d. at the end with heading_sd_deg
+  double gate_sigma = kNaN;  ///< closed_path.heading_gate_sigma it was judged with
+};
+/// The heading part of the end constraint for a method whose heading went from start_yaw to end_yaw, with variance
+/// end_yaw_var (rad^2) at the end.
+HeadingDecision decideHeading(const ClosedPathConfig& c, double start_yaw_rad, double end_yaw_rad, double end_yaw_var);
+/// One line: whether the heading is constrained and why.
+std::string describeHeading(const HeadingDecision& h);
+
 /// What a method's finish() did about a closed path, for its counters (appendClosedPathCounters).
 struct ClosedPathOutcome {
   bool finished = false;  ///< finish() ran (the counters exist only then: offline, never live)
   TrackEnd end;
   ClosedPathDecision decision;
-  int64_t poses = 0;  ///< closed poses made
+  HeadingDecision heading;  ///< when closed
+  int64_t poses = 0;        ///< closed poses made
 };
 /// After finish(): <method>_closed_poses (0 if open), and the detection's figures <method>_closed_end_gap_mm (-1 if
-/// no valid pose), _closed_travel_m, _closed_still_end_ms, from which mocart-offline says whether and why
-/// (closedPathOutcomeFromCounters). Nothing before finish().
+/// no valid pose), _closed_travel_m, _closed_still_end_ms; when closed the heading's: _closed_heading (1 same, 0
+/// free), _closed_heading_reason (HeadingClosure), _closed_turn_mdeg, _closed_heading_gap_mdeg,
+/// _closed_heading_sd_mdeg, _closed_heading_gate_csd (hundredths of a s.d.); from which mocart-offline says whether and
+/// why (closedPathOutcomeFromCounters). Nothing before finish().
 void appendClosedPathCounters(const std::string& method, const ClosedPathOutcome& o, NamedCounters& out);
 /// The track end and the closed poses of `method` read back from the counters (nullopt-like: finished false if the
 /// method has none).
 ClosedPathOutcome closedPathOutcomeFromCounters(const std::string& method, const NamedCounters& counters);
 
-/// The end constraint as a measurement of (x, y, yaw) at the last step.
+/// The end constraint as a measurement of (x, y, yaw) at the last step; of (x, y) alone when the heading is free
+/// (its row then measures nothing: a zero row of H, no innovation, unit noise).
 struct EndConstraint {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< start x, y (m) and start yaw + 2 pi n (rad)
   Eigen::Matrix3d R = Eigen::Matrix3d::Zero();       ///< its noise: position_sd_m^2, position_sd_m^2, heading_sd^2
+  HeadingDecision heading;                           ///< whether the heading is constrained (heading.same)
+  /// The rows of H: 1 for x and y, heading.same ? 1 : 0 for yaw.
+  double headingRow() const { return heading.same ? 1.0 : 0.0; }
 };
-/// The constraint for a track that started at `start` and ends with heading end_yaw_rad (n = nearest whole turns).
-EndConstraint endConstraint(const ClosedPathConfig& c, const CartPose& start, double end_yaw_rad);
+/// The constraint for a track that started at `start` and ends with heading end_yaw_rad, its variance end_yaw_var
+/// (decideHeading; n = nearest whole turns).
+EndConstraint endConstraint(const ClosedPathConfig& c, const CartPose& start, double end_yaw_rad, double end_yaw_var);
 
-/// A Kalman update of (x, P) by the end constraint on the states (ix, iy, iyaw) (Joseph form). Returns the
-/// innovation's covariance S = H P H^T + R and sets innovation (target - H x).
+/// A Kalman update of (x, P) by the end constraint on the states (ix, iy, iyaw) (Joseph form).
 template <int N>
-Eigen::Matrix3d applyEndConstraint(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N, N>& P,
-                                   const EndConstraint& c, int ix, int iy, int iyaw, Eigen::Vector3d* innovation) {
+void applyEndConstraint(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N, N>& P, const EndConstraint& c, int ix,
+                        int iy, int iyaw) {
   Eigen::Matrix<double, 3, N> H = Eigen::Matrix<double, 3, N>::Zero();
-  H(0, ix) = H(1, iy) = H(2, iyaw) = 1.0;
-  const Eigen::Vector3d nu = c.target - H * x;
+  H(0, ix) = H(1, iy) = 1.0;
+  H(2, iyaw) = c.headingRow();
+  Eigen::Vector3d nu = c.target - H * x;
+  if (!c.heading.same) nu(2) = 0.0;
   const Eigen::Matrix3d S = H * P * H.transpose() + c.R;
   const Eigen::Matrix<double, N, 3> K = P * H.transpose() * S.inverse();
   x += K * nu;
   const Eigen::Matrix<double, N, N> I_KH = Eigen::Matrix<double, N, N>::Identity() - K * H;
   P = I_KH * P * I_KH.transpose() + K * c.R * K.transpose();
   P = 0.5 * (P + P.transpose());
-  if (innovation) *innovation = nu;
-  return S;
 }
 
 /// The errors of a gyro-enhanced odometry track (Eq. 5) as an error-state model (docs/closed_path.md): position,
 /// heading, the bias estimate's error, the gyro scale error and the wheels' distance scale error.
 struct GyroTrackModel {
   double scale_factor = 1.0;                ///< gyro.scale_factor (the heading change per raw radian)
-  double arw_rad_per_sqrt_s = 2.0e-4;       ///< gyro.arw_rad_per_sqrt_s: white noise on every heading change
-  double rrw_radps_per_sqrt_s = 2.5e-5;     ///< gyro.rate_random_walk_radps_per_sqrt_s: the bias's random walk
+  double arw_rad_per_sqrt_s = 5.0e-4;       ///< gyro.arw_rad_per_sqrt_s: white noise on every heading change
+  double rrw_radps_per_sqrt_s = 4.0e-5;     ///< gyro.rate_random_walk_radps_per_sqrt_s: the bias's random walk
   double bias_sd_radps = 1.0e-4;            ///< s.d. of the bias estimate's error when the cart starts, rad/s raw
-  double gyro_scale_sd = 0.001;             ///< prior s.d. of the gyro scale error (estimator.fused.gyro_scale_sd)
-  double wheel_scale_sd = 0.003;            ///< prior s.d. of the distance scale error (estimator.fused.wheel_scale_sd)
-  double roll_noise_m_per_sqrt_m = 8.0e-4;  ///< each wheel's rolling noise (estimator.fused.roll_noise_m_per_sqrt_m)
+  double gyro_scale_sd = 0.01;              ///< prior s.d. of the gyro scale error (estimator.fused.gyro_scale_sd)
+  double wheel_scale_sd = 0.02;             ///< prior s.d. of the distance scale error (estimator.fused.wheel_scale_sd)
+  double roll_noise_m_per_sqrt_m = 2.0e-3;  ///< each wheel's rolling noise (estimator.fused.roll_noise_m_per_sqrt_m)
 };
 /// States of the gyro track's error model (truth minus track).
 enum GyroTrackState : int { kGx = 0, kGy = 1, kGyaw = 2, kGbias = 3, kGgyroScale = 4, kGwheelScale = 5 };
@@ -121,6 +152,10 @@ constexpr int kGyroTrackStates = 6;
 GyroTrackModel gyroTrackModel(const GyroCalibration& g, const FusedConfig& f, double still_start_s);
 /// How long the track stands still at its start before it first moves, s.
 double stillAtStartS(const std::vector<CartPose>& track);
+
+/// The (x, y, yaw) error covariance of the gyro track's end under the model (before any constraint): what
+/// decideHeading weighs the net turn against.
+Eigen::Matrix3d gyroTrackEndCovariance(const std::vector<CartPose>& track, const GyroTrackModel& model);
 
 /// The gyro track corrected by the end constraint: every pose moved by its error's cross-covariance with the end
 /// (exact fixed-interval smoothing of the linear error model: the RTS smoother's result with the constraint the

@@ -67,9 +67,10 @@ struct GyroBiasConfig {
 /// The yaw gyro as the estimator believes it to be (the session file's `gyro:` section; mocart-calibrate measures
 /// it). The defaults are the simulated gyro's data sheet (docs/simulation.md), not a calibration.
 struct GyroCalibration {
-  double scale_factor = 1.0;                          ///< true rate = scale_factor * (measured rate - bias)
-  double arw_rad_per_sqrt_s = 2.0e-4;                 ///< angle random walk (white rate noise), rad/sqrt(s)
-  double rate_random_walk_radps_per_sqrt_s = 2.5e-5;  ///< bias random walk, rad/s/sqrt(s)
+  double scale_factor = 1.0;  ///< true rate = scale_factor * (measured rate - bias)
+  /// The noise defaults are conservative, for a MEMS gyro nobody has measured (mocart-calibrate --still fits them).
+  double arw_rad_per_sqrt_s = 5.0e-4;                 ///< angle random walk (white rate noise), rad/sqrt(s)
+  double rate_random_walk_radps_per_sqrt_s = 4.0e-5;  ///< bias random walk, rad/s/sqrt(s)
   double turn_on_bias_sd_radps = 1.0e-3;              ///< s.d. of the bias before any standstill, rad/s
 };
 

@@ -13,12 +13,19 @@
 //              bias instability (flat minimum / 0.664), rate random walk (+1/2 line at 3 s)
 //   reference  against a reference trajectory (GROUND_TRUTH, e.g. OptiTrack): per-wheel tick scale, wheelbase and
 //              gyro scale fitted to the truth's increments over the whole run (never to its end point)
+//   noise      the fused filter's own figures (estimator.fused) from the same sessions: each wheel's rolling noise
+//              from the straights' distance residuals, the scrubbing fraction from the loops' heading residuals,
+//              the foot-speed noise from the walks' 1 s foot speeds against the calibrated encoders, and the prior
+//              s.d. of each fitted parameter from the spread of its per-run values (fitNoise)
 //
 // A session of the wrong kind for a mode (no motion, no turns, not closed, a straight run given as a loop) is an
 // InputError (exit code 3), never a silent nonsense calibration.
 #pragma once
 
+#include "mocart/core/foot_reference.hpp"
+#include "mocart/core/fused.hpp"
 #include "mocart/core/odometry.hpp"
+#include "mocart/core/samples.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -41,11 +48,12 @@ struct Session {
   double path_length_m = 0.0;       ///< SESSION_INFO's path length (0 = unknown)
   std::vector<EncoderSample> encoders;
   std::vector<GyroSample> gyro;
-  std::vector<TruthPose> truth;  ///< yaw unwrapped
-  std::string skipped;           ///< what the reader skipped (session_log::skippedReport; "" if nothing)
+  std::vector<TruthPose> truth;   ///< yaw unwrapped
+  std::vector<MocapFrame> mocap;  ///< MOCAP frames (readSession with_mocap only)
+  std::string skipped;            ///< what the reader skipped (session_log::skippedReport; "" if nothing)
 };
-/// Reads a log; InputError if it cannot be read or has no ENCODERS.
-Session readSession(const std::string& path);
+/// Reads a log; InputError if it cannot be read or has no ENCODERS. with_mocap: its MOCAP frames too.
+Session readSession(const std::string& path, bool with_mocap = false);
 
 /// Eq. 3-4 over the whole session with geometry g.
 struct Replay {
@@ -66,6 +74,8 @@ Reference referenceEnd(const Session& s, bool assume_closed);
 
 struct LoopFit {
   double ratio = 1.0;                        ///< E_d = D_R / D_L
+  double ratio_sd = kNaN;                    ///< its 1 sigma, relative (from the residuals; NaN with under 3 loops)
+  double wheelbase_sd = kNaN;                ///< E_b's 1 sigma, relative (the same)
   double wheelbase = 1.0;                    ///< E_b: new separation / old
   double rms_before_m = 0, rms_after_m = 0;  ///< RMS of the loops' end-position residuals
   bool umbmark = false;                      ///< all loops are L x L squares in both directions: closed form below
@@ -83,7 +93,9 @@ WheelGeometry applyRatio(const WheelGeometry& g, double ratio, double wheelbase)
 
 /// Distance scale: known (or GROUND_TRUTH) length / odometry distance, averaged over the runs. length_m = 0: from
 /// GROUND_TRUTH. InputError for a run that does not move (< 1 m), turns more than 20 deg, or has no known length.
-double fitDistanceScale(const std::vector<Session>& straights, const WheelGeometry& g, double length_m);
+/// per_run: each run's scale.
+double fitDistanceScale(const std::vector<Session>& straights, const WheelGeometry& g, double length_m,
+                        std::vector<double>* per_run = nullptr);
 WheelGeometry applyScale(const WheelGeometry& g, double scale);
 
 /// Gyro scale from closed runs (360 deg x the nearest whole number of turns) or GROUND_TRUTH's yaw change.
@@ -141,6 +153,36 @@ struct ReferenceFit {
 double referenceLag(const Session& s);
 ReferenceFit fitReference(const std::vector<Session>& runs, const WheelGeometry& g, double window_s = 0.5);
 
+/// The fused filter's noise figures from the sessions (estimator.fused, docs/fused.md), each from what measures it,
+/// with the calibrated geometry g:
+/// - roll_noise_m_per_sqrt_m from the straights (at least 3): each run's distance residual after the scale fit has
+///   variance roll^2 L / 2 (two wheels averaged), so roll^2 = 2 mean(r^2 / L) n / (n - 1);
+/// - scrub_fraction from the loops (at least 4): each loop's wheel-odometry heading error at its end (against
+///   GROUND_TRUTH or whole turns) has variance scrub^2 W + roll^2 A / b^2, W the sum over 1 m windows of travel of
+///   the encoder turn squared (the filter's own encoder-heading windows), A the wheels' travel; the loop fit's two
+///   parameters are taken out (n / (n - 2));
+/// - foot_speed_bias, foot_speed_bias_sd, foot_speed_noise_mps from the straights with MOCAP: 1 s means of the
+///   foot-referenced speeds (the filter's foot windows: at least 20 frames, 0.2 m rolled) against the calibrated
+///   encoder speed; per walk the scale error (foot / encoder - 1: heel slip), its mean and its s.d. over the walks
+///   (floor 0.2 %), and the RMS residual about it;
+/// - the prior s.d. of a fitted parameter (wheel_scale_sd, gyro_scale_sd, diameter_ratio_sd, separation_sd): the s.d.
+/// of its
+///   per-run values (one run's scatter, not the mean's standard error: conservative) or the fit's own 1 sigma,
+///   never below a floor (0.1 % scale, 0.05 % gyro scale and ratio).
+/// What cannot be fitted keeps the base's value; `lines` says what was fitted from what.
+struct NoiseFit {
+  FusedConfig fused;
+  bool roll = false, scrub = false, foot = false;
+  int roll_runs = 0, scrub_loops = 0, foot_windows = 0;
+  std::vector<std::string> lines;
+};
+/// One 1 s window of foot-referenced speed against the encoders (fitFootSpeedNoise's residuals, for the tests).
+struct FootWindow {
+  double foot_mps = 0, encoder_mps = 0;
+  int frames = 0;
+};
+std::vector<FootWindow> footSpeedWindows(const Session& walk, const WheelGeometry& g, const FootConfig& foot);
+
 /// What a calibration run asks for.
 struct Request {
   std::vector<std::string> loops, straights, turns, still, reference;
@@ -162,11 +204,14 @@ struct Result {
   TurnFit turns;
   AllanFit allan;
   ReferenceFit reference;
+  FusedConfig nominal_fused;  ///< the base's estimator.fused
+  NoiseFit noise;             ///< noise.fused: the fitted figures (the base's where nothing measured them)
   bool has_loops = false, has_scale = false, has_turns = false, has_allan = false, has_reference = false;
 };
 /// Runs every mode asked for, in the order reference, loops, straight, turns, still.
 Result run(const Request& req);
-/// The session file: comment header, `cart:` and `gyro:`, then the base file's other sections verbatim.
+/// The session file: comment header, `cart:` and `gyro:`, then the base file's other sections verbatim, with the
+/// fitted figures in `estimator.fused:` (that block of the base replaced, or added).
 std::string sessionYaml(const Result& r, const std::string& base_text);
 
 /// One session's end errors with the given parameters (closed: Eq. 7 % and heading deg; straight: Eq. 6 %).
