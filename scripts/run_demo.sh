@@ -106,6 +106,11 @@ ls "$OUT"/protocol/rectangle_*-[0-9]*.lcmlog | grep -v -- '-est\.lcmlog$' | xarg
   "$BIN/mocart-offline" "$raw" -o "$OUT/calibrated/$name-cal.lcmlog" --config "$OUT/calibrated.yaml" \
     > "$OUT/calibrated/$name.offline.out" 2>&1
   rm -f "$raw"; echo "$name"' | progress_count calibrated 10
+# The same 10 loops simulated with error models the estimator was not told about (each noise x0.5 and x2, scale errors
+# the calibration did not see), processed with the defaults and with calibrated.yaml (scripts/mismatch.sh).
+mismatch_ok=1
+bash scripts/mismatch.sh --config "$OUT/calibrated.yaml" --out "$OUT/mismatch" > "$OUT/mismatch.out" 2> "$OUT/mismatch.err" ||
+  { mismatch_ok=0; echo "[mismatch] FAILED ($OUT/mismatch.err)"; tail -5 "$OUT/mismatch.err"; }
 
 echo "== 5/8 a cart of two computers (network namespaces): every kind of process killed mid-session, restarted"
 # scripts/cart_drill.sh: supervisord on each "computer", configured by mocart-cart from one cart file. Its losses are
@@ -163,6 +168,14 @@ REAL_DATA=()
 SHARED="${MOCART_SHARED_DATA:-$ROOT/../shared/data}"
 if [[ -f "$SHARED/MANIFEST.md" ]]; then REAL_DATA=(--real-data "$(cd "$SHARED" && pwd)"); fi
 [[ ${#REAL_DATA[@]} == 0 ]] && echo "[real data] skipped: no ${MOCART_SHARED_DATA:-../shared/data next to the clone} (with its MANIFEST.md)"
+# The real closed loop (the MBot square against OptiTrack): closed-path correction and consistency, nominal and
+# calibrated (scripts/real_loop.sh; its section is appended to report.md).
+real_loop_ok=1; real_loop_rc=0
+if [[ ${#REAL_DATA[@]} != 0 ]]; then
+  MOCART_SHARED_DATA="${REAL_DATA[1]}" bash scripts/real_loop.sh --out "$OUT/real_loop" > "$OUT/real_loop.out" 2>&1 || real_loop_rc=$?
+  if [[ $real_loop_rc == 0 ]]; then sed 's/^/[real loop] /' "$OUT/real_loop.out" | grep -E "closed paths|consistency|fused |gyro " | head -12
+  elif [[ $real_loop_rc != 77 ]]; then real_loop_ok=0; echo "[real loop] FAILED ($OUT/real_loop.out)"; tail -5 "$OUT/real_loop.out"; fi
+fi
 { "$BIN/mocart-eval" "${REAL_DATA[@]}" --title "mocart: the paper's protocol in simulation, and one live session" \
   --live "$LIVE" "$OUT"/protocol/*-est.lcmlog --report "$OUT" \
   --calibration-note "Calibrated on rectangle seeds 4001-4005 (CW) and 5001-5005 (CCW), straight_20m seeds 6001-6005 and still_600s seed 7001; evaluated on the protocol's seeds 2001-2005 and 3001-3005 ([calibration.md](calibration.md), [calibrated.yaml](calibrated.yaml), Allan deviation: ![Allan deviation of the yaw gyro over the 600 s standstill, with the fitted ARW, bias instability and RRW](allan_deviation.png))." \
@@ -197,6 +210,20 @@ fi
   if [[ -f "$OUT/fiducials/fiducials.md" ]]; then
     printf '\n'; sed -E 's#\]\(([^)/]+\.png)\)#](fiducials/\1)#g' "$OUT/fiducials/fiducials.md"
   fi
+  if [[ $mismatch_ok == 1 ]]; then
+    # The table again with the protocol's own loops (the default models: this report's summary.json) as its first column.
+    .venv/bin/python scripts/mismatch_table.py "$OUT/mismatch" noise_x0.5 noise_x2 scale --default "$OUT/summary.json" \
+      > "$OUT/mismatch/mismatch.md"
+    printf '\n'; cat "$OUT/mismatch/mismatch.md"
+    printf 'Made by `bash scripts/mismatch.sh --config report/calibrated.yaml --out report/mismatch` (each column'"'"'s report: mismatch/<variant>/report.md).\n'
+  fi
+  if [[ -f "$OUT/real_loop/report/report.md" ]]; then
+    printf '\n## A real closed loop: the MBot square against OptiTrack\n\n'
+    printf 'The robot came back 0.034 m from its start after turning +262.7 deg (OptiTrack): a closed path whose end heading is not its start heading. `bash scripts/real_loop.sh --out report/real_loop` (mocart-import, mocart-calibrate --reference, mocart-offline nominal and calibrated, mocart-eval; docs/real_data.md):\n\n```\n'
+    cat "$OUT/real_loop.out"; printf '```\n\n'
+    sed -n '/^## Consistency/,/^## [^C]/p' "$OUT/real_loop/report/report.md" | sed '$ { /^## /d }' | sed 's/^## /### /'
+    sed -n '/^## Closed paths/,/^!\[/p' "$OUT/real_loop/report/report.md" | sed '$ d' | sed 's/^## /### /'
+  fi
 } >> "$OUT/report.md"
 # Every figure of the folder linked from report.md, the Figures index first (again: the drill's section was added).
 "$BIN/mocart-eval" --index-figures "$OUT" 2>> "$OUT/eval.out"
@@ -208,3 +235,5 @@ if [[ $live_ok != 1 ]]; then echo "main job FAILED: messages were lost in the li
 if [[ $foreign_ok != 1 ]]; then echo "main job FAILED: a foreign log did not import or evaluate (step 6, see above)" >&2; exit 1; fi
 if [[ $props_ok != 1 ]]; then echo "main job FAILED: the vibration or fiducial evaluation (step 7) failed (see above)" >&2; exit 1; fi
 if [[ $drill_ok != 1 ]]; then echo "main job FAILED: the cart drill (step 5) failed (see above)" >&2; exit 1; fi
+if [[ $mismatch_ok != 1 ]]; then echo "main job FAILED: the model-mismatch runs (step 4) failed (see above)" >&2; exit 1; fi
+if [[ $real_loop_ok != 1 ]]; then echo "main job FAILED: the real loop (step 8, scripts/real_loop.sh) failed (see above)" >&2; exit 1; fi

@@ -78,7 +78,11 @@ set_tests_properties(integration.export_readers PROPERTIES LABELS integration TI
 add_test(NAME integration.gait_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gait_report.sh)
 set_tests_properties(integration.gait_report PROPERTIES LABELS integration TIMEOUT 120
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+# The real closed loop (issue 23): the MBot square against OptiTrack, closed path and consistency (../shared/data).
+add_test(NAME integration.real_loop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_loop.sh)
+set_tests_properties(integration.real_loop PROPERTIES LABELS integration TIMEOUT 120
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # The tests that can skip (each exits 77 only through lib.sh's `skip`, saying why): Skipped in ctest, not Passed.
 list(APPEND MOCART_IT_CAN_SKIP integration.cart_crash integration.cart_loss integration.c3d_processors.walk
-     integration.mocap_files.trc integration.foreign_logs.bag integration.foreign_logs.shared)
+     integration.mocap_files.trc integration.foreign_logs.bag integration.foreign_logs.shared integration.real_loop)
 set_tests_properties(${MOCART_IT_CAN_SKIP} PROPERTIES SKIP_RETURN_CODE 77)
