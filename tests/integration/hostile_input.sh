@@ -10,7 +10,9 @@ source "$(dirname "$0")/lib.sh"
 "$BIN/mocart-simlog" --sim straight_20m --seed 2 -o clean.lcmlog 2>/dev/null
 "$BIN/mocart-offline" --no-smooth clean.lcmlog -o expected.lcmlog 2>/dev/null
 "$RECORD" rec.lcmlog & logger=$!
-"$BIN/mocart-estimator" --ack > est.out 2>&1 & est=$!
+# --speed 4: the clean session is replayed at 4x (below); the reorder window is stretched alike, so an input held up
+# by a busy machine gets the wall-clock allowance it has at the real rate (as tools/mocart-session does).
+"$BIN/mocart-estimator" --ack --speed 4 > est.out 2>&1 & est=$!
 started "$logger" "$est"
 sleep 0.7
 PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" "$(dirname "$(realpath "$0")")/hostile_input.py" \
@@ -22,7 +24,7 @@ pass "every malformed message acknowledged within 10 ms; $(tail -2 hostile.out |
 sleep 1
 kill -TERM "$est"; wait "$est" || fail "estimator exit code $?"
 kill -INT "$logger"; wait "$logger" || true
-"$BIN/mocart-logdiff" --by-seq expected.lcmlog rec.lcmlog -c 'CART_POSE_.*|MARKERS_WORLD' > diff.out 2>&1 || { cat diff.out; fail "the clean session's poses differ after the junk"; }
+"$BIN/mocart-logdiff" --by-seq expected.lcmlog rec.lcmlog -c 'CART_POSE_.*|MARKERS_WORLD' > diff.out 2>&1 || { cat diff.out; grep -oE "late_processed_[a-z]+=[0-9]+" est.out | sort | uniq -c; fail "the clean session's poses differ after the junk"; }
 pass "clean session after the junk == offline on the clean log alone: $(tail -1 diff.out | sed 's/.*\] //')"
 summary=$(grep -o 'stopped (.*' est.out)
 for k in decode_errors quarantined_encoders quarantined_gyro quarantined_mocap; do
