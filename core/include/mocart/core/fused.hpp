@@ -1,5 +1,6 @@
 // The fused method: an extended Kalman filter over the cart's planar pose, the gyro bias, the residual gyro scale
-// error and the wheels' distance scale error. The gyro (bias- and scale-corrected, EstimatorConfig::gyro) and the
+// error, the wheels' distance scale error, the encoder heading's drift and scale errors and the foot-referenced
+// speed's own scale error (FusedState). The gyro (bias- and scale-corrected, EstimatorConfig::gyro) and the
 // encoder distance propagate it; the encoder heading (weak: scrubbing and rolling noise), the foot-referenced speed
 // (mocap, when a planted foot is seen) and zero-velocity updates (whenever the encoders stand still) measure it.
 // Every pose carries the (x, y, yaw) covariance. The filter keeps a compact history from which finish() makes the
