@@ -26,23 +26,30 @@ done
 [[ -n "$CFG" && -n "$OUT" ]] || { echo "usage: $0 --config calibrated.yaml --out DIR" >&2; exit 2; }
 source "$ROOT/scripts/progress.sh"
 mkdir -p "$OUT"
-# The simulated models' defaults (config/session.yaml, docs/simulation.md), scaled per variant.
-write_sim() {  # $1 file, $2 noise factor, $3 gyro scale error, $4 wheel diameter offset
-  awk -v k="$2" -v g="$3" -v d="$4" 'BEGIN {
-    printf "sim:\n  encoders:\n"
-    printf "    turn_slip_sd: %g\n    roll_noise_m_per_sqrt_m: %g\n", 0.015 * k, 0.0008 * k
-    printf "    left_diameter_error: %g\n    right_diameter_error: %g\n", -0.0015 + d, -0.0005 + d
-    printf "  gyro:\n    angle_random_walk_rad_per_sqrt_s: %g\n    bias_walk_radps_per_sqrt_s: %g\n", 2.0e-4 * k, 2.5e-5 * k
-    printf "    bias_sd_radps: %g\n    scale_error: %g\n", 0.0002 * k, g
-    printf "  gait:\n    slip_sd_m: %g\n", 0.008 * k
-  }' > "$1"
+# The simulated models' defaults, read from config/session.yaml (every key with its default), scaled per variant.
+write_sim() {  # $1 file, $2 noise factor, $3 gyro scale error (nan: the default's), $4 wheel diameter offset
+  "$ROOT/.venv/bin/python" - "$ROOT/config/session.yaml" "$@" <<'EOF'
+import sys, yaml
+sim = yaml.safe_load(open(sys.argv[1]))["sim"]
+out, k, g, d = sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5])
+e, y, gait = sim["encoders"], sim["gyro"], sim["gait"]
+v = {"encoders": {"turn_slip_sd": k * e["turn_slip_sd"], "roll_noise_m_per_sqrt_m": k * e["roll_noise_m_per_sqrt_m"],
+                  "left_diameter_error": e["left_diameter_error"] + d,
+                  "right_diameter_error": e["right_diameter_error"] + d},
+     "gyro": {"angle_random_walk_rad_per_sqrt_s": k * y["angle_random_walk_rad_per_sqrt_s"],
+              "bias_walk_radps_per_sqrt_s": k * y["bias_walk_radps_per_sqrt_s"],
+              "bias_sd_radps": k * y["bias_sd_radps"], "scale_error": y["scale_error"] if g != g else g},
+     "gait": {"slip_sd_m": k * gait["slip_sd_m"]}}
+v = {s: {key: round(x, 12) for key, x in keys.items()} for s, keys in v.items()}  # 0.0045, not 0.0045000000000000005
+yaml.safe_dump({"sim": v}, open(out, "w"), default_flow_style=False)
+EOF
 }
 VARIANTS=(noise_x0.5 noise_x2 scale)
 for v in "${VARIANTS[@]}"; do
   mkdir -p "$OUT/$v"
   case "$v" in
-    noise_x0.5) write_sim "$OUT/$v/sim.yaml" 0.5 0.004 0 ;;
-    noise_x2) write_sim "$OUT/$v/sim.yaml" 2 0.004 0 ;;
+    noise_x0.5) write_sim "$OUT/$v/sim.yaml" 0.5 nan 0 ;;
+    noise_x2) write_sim "$OUT/$v/sim.yaml" 2 nan 0 ;;
     scale) write_sim "$OUT/$v/sim.yaml" 1 0.010 0.005 ;;
   esac
 done

@@ -273,15 +273,21 @@ SessionResult evaluate(const SessionData& d, const EvalOptions& opt) {
   return res;
 }
 
+std::vector<std::string> groupsOf(const SessionResult& r) {
+  std::vector<std::string> g;
+  if (r.kind == "straight") g.push_back("straight");
+  if (r.kind == "closed") {
+    g.push_back("closed");
+    if (r.direction > 0) g.push_back("closed_cw");
+    if (r.direction < 0) g.push_back("closed_ccw");
+  }
+  return g;
+}
+
 std::vector<GroupStats> aggregate(const std::vector<SessionResult>& results) {
   std::map<std::string, std::vector<const SessionResult*>> groups;
   for (const auto& r : results) {
-    if (r.kind == "straight") groups["straight"].push_back(&r);
-    if (r.kind == "closed") {
-      groups["closed"].push_back(&r);
-      if (r.direction > 0) groups["closed_cw"].push_back(&r);
-      if (r.direction < 0) groups["closed_ccw"].push_back(&r);
-    }
+    for (const std::string& g : groupsOf(r)) groups[g].push_back(&r);
   }
   std::vector<GroupStats> out;
   for (const auto& [name, rs] : groups) {

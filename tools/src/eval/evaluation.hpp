@@ -130,6 +130,8 @@ struct GroupStats {
   std::map<Method, std::vector<Eigen::Vector2d>> end_errors;
 };
 std::vector<GroupStats> aggregate(const std::vector<SessionResult>& results);
+/// The groups a session belongs to (what aggregate() groups by): straight | closed and closed_cw / closed_ccw.
+std::vector<std::string> groupsOf(const SessionResult& r);
 
 /// The paper's published figures, for the comparison table.
 struct PaperFigure {

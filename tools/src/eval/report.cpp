@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -390,9 +391,8 @@ void writeJson(const ReportInput& in, const std::string& path) {
       put("distance_err_pct", g.distance_pct);
       std::vector<SessionResult> members;
       for (const SessionResult& r : rs) {
-        const bool member = g.group == r.kind || (g.group == "closed_cw" && r.kind == "closed" && r.direction > 0) ||
-                            (g.group == "closed_ccw" && r.kind == "closed" && r.direction < 0);
-        if (member) members.push_back(r);
+        const auto in_groups = groupsOf(r);
+        if (std::find(in_groups.begin(), in_groups.end(), g.group) != in_groups.end()) members.push_back(r);
       }
       for (const auto& [m, c] : meanConsistency(members))
         gj["methods"][methodName(m)]["consistency"] = consistencyJson(c);
