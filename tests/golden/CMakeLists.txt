@@ -1,7 +1,9 @@
 # The golden regression: fixed simulated sessions through the estimator, compared exactly with the committed
-# fingerprint (tools/src/golden/golden.hpp). A deliberate change of numbers: build/bin/mocart-golden --write
-# tests/golden/fingerprint.txt, and say in the commit why every changed line changed.
-add_test(NAME regression.golden COMMAND mocart-golden --check ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint.txt)
+# fingerprint and values (tools/src/golden/golden.hpp). A deliberate change of numbers: build/bin/mocart-golden --write
+# tests/golden/fingerprint.txt --values tests/golden/values.csv, and say in the commit why every changed line changed
+# (the values file's diff says by how much).
+add_test(NAME regression.golden COMMAND mocart-golden --check ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint.txt
+                                          --values ${CMAKE_CURRENT_SOURCE_DIR}/values.csv)
 set_tests_properties(regression.golden PROPERTIES LABELS regression TIMEOUT 600)
 # The style: every C++ file as .clang-format formats it.
 find_program(MOCART_CLANG_FORMAT clang-format-14)

@@ -46,14 +46,35 @@ struct Session {
 /// The main job's sessions (the live rectangle, the paper's protocol) and one of every other named scenario.
 std::vector<Session> defaultSessions();
 
-/// One session simulated (mocart-simlog's events) and run through EstimatorNode (mocart-offline's path): its
-/// fingerprint lines, one per channel (count, FNV-1a 64 of channel, utime and bytes in order), one per method's final
-/// pose and one with the non-zero estimator counters.
-std::vector<std::string> fingerprint(const Session& s, const SessionConfig& cfg);
+/// What one session gives: the exact fingerprint lines and the human-readable values.
+struct Print {
+  /// One per channel (count, FNV-1a 64 of channel, utime and bytes in order), one per method's final pose and one
+  /// with the non-zero estimator counters.
+  std::vector<std::string> lines;
+  /// One CSV row per method (kValuesHeader): its valid poses against the simulated truth at the same instants
+  /// (position error; along the path, from distance_m, for a straight-paths-only method), the last pose's error
+  /// and heading error, its distance and the truth's, rounded to what a reader compares. The hashes say that
+  /// something moved; these say by how much.
+  std::vector<std::string> values;
+};
 
-/// Every session's lines, sessions in parallel on `threads` threads, in session order.
-std::string fingerprintAll(const std::vector<Session>& sessions, const SessionConfig& cfg, int threads,
-                           const std::function<void(int done, int total)>& on_progress = {});
+/// The values file's header row.
+inline constexpr const char* kValuesHeader =
+    "scenario,seed,method,poses,valid,rms_m,max_m,end_m,end_heading_deg,distance_m,truth_distance_m";
+
+/// One session simulated (mocart-simlog's events) and run through EstimatorNode (mocart-offline's path).
+Print fingerprint(const Session& s, const SessionConfig& cfg);
+
+/// Every session's lines and values, sessions in parallel on `threads` threads, in session order.
+struct PrintText {
+  std::string lines, values;
+};
+PrintText fingerprintAll(const std::vector<Session>& sessions, const SessionConfig& cfg, int threads,
+                         const std::function<void(int done, int total)>& on_progress = {});
+
+/// The values that differ between two values files, as a table: the row key, the column, committed, now and the
+/// change. Empty if every row is equal.
+std::string compareValues(const std::string& expected, const std::string& actual);
 
 /// The lines of `expected` and `actual` that differ (as a unified-style list of -/+ lines); empty if equal.
 std::string compare(const std::string& expected, const std::string& actual);
@@ -62,5 +83,8 @@ std::string compare(const std::string& expected, const std::string& actual);
 /// returns kExitOk; else compares it with the file `check` and returns kExitOk if equal, kExitFailed (the diff on
 /// stdout) if not. Throws InputError if `check` cannot be read.
 int writeOrCheck(const std::string& text, const std::string& check, const std::string& write);
+
+/// The same for the values file `path`: written when `write`, else compared with it (the changed values on stdout).
+int writeOrCheckValues(const std::string& values, const std::string& path, bool write);
 
 }  // namespace mocart::golden
