@@ -59,8 +59,18 @@ set_target_properties(mocart_ezc3d PROPERTIES IMPORTED_LOCATION "${MOCART_EZC3D_
 target_include_directories(mocart_ezc3d SYSTEM INTERFACE "${MOCART_EZC3D_INCLUDE}" "${MOCART_EZC3D_INCLUDE}/ezc3d")
 find_package(Java COMPONENTS Development)
 
+# The seam check: the build fails if a pure library's folder includes the bus, logging, files, clocks or the OS.
+function(mocart_seam_check target dir)
+  add_custom_target(${target}_seam ALL
+    COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${dir} -P ${CMAKE_SOURCE_DIR}/cmake/CheckCoreSeam.cmake
+    COMMENT "Checking that ${target} uses only Eigen and the standard library")
+  add_dependencies(${target} ${target}_seam)
+endfunction()
+
 add_subdirectory(lcmtypes)
 add_subdirectory(core)
+add_subdirectory(sim)
+add_subdirectory(analysis)
 add_subdirectory(common)
 add_subdirectory(drivers)
 add_subdirectory(estimator)

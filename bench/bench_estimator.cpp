@@ -2,10 +2,10 @@
 // Run: build/bin/mocart_bench (not part of the test suite; numbers depend on the machine).
 #include "mocart/convert.hpp"
 #include "mocart/core/estimator.hpp"
-#include "mocart/core/sim/scenario.hpp"
 #include "mocart/core/smoothed_markers.hpp"
 #include "mocart/estimator_node.hpp"
 #include "mocart/logio.hpp"
+#include "mocart/sim/scenario.hpp"
 #include "mocart/sim_events.hpp"
 
 #include <benchmark/benchmark.h>

@@ -3,7 +3,8 @@
 # (';'-separated; a parser library's sources and the headers it uses), named SEAM_NAME in the message.
 if(DEFINED CORE_DIR)
   file(GLOB_RECURSE _files "${CORE_DIR}/*.hpp" "${CORE_DIR}/*.cpp" "${CORE_DIR}/*.h")
-  set(_name "core/")
+  file(RELATIVE_PATH _name "${CMAKE_CURRENT_LIST_DIR}/.." "${CORE_DIR}")
+  set(_name "${_name}/")
 else()
   string(REPLACE "," ";" _files "${SEAM_FILES}")
   set(_name "${SEAM_NAME}")

@@ -15,5 +15,5 @@ add_library(mocart_common STATIC
   src/sim_events.cpp
   src/progress.cpp)
 target_include_directories(mocart_common PUBLIC include)
-target_link_libraries(mocart_common PUBLIC mocart_core mocart_lcmtypes spdlog::spdlog yaml-cpp Threads::Threads
+target_link_libraries(mocart_common PUBLIC mocart_core mocart_sim mocart_lcmtypes spdlog::spdlog yaml-cpp Threads::Threads
                       PRIVATE mocart_warnings)

@@ -1,4 +1,5 @@
-# The estimator library: Eigen and the standard library only. No LCM, spdlog, OpenCV, files or clocks.
+# The estimation library: the engine, the methods and their filters. Eigen and the standard library only (no LCM,
+# spdlog, OpenCV, files or clocks); the simulator (sim/) and the analysis math (analysis/) are libraries of their own.
 # Estimation methods live in src/methods/, one file each (registry.hpp names their factories); a new file there is
 # built without editing this list.
 file(GLOB MOCART_METHOD_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/methods/*.cpp")
@@ -13,21 +14,11 @@ add_library(mocart_core STATIC
   src/estimator.cpp
   src/checkpoint.cpp
   src/registry.cpp
-  src/metrics.cpp
-  src/gait.cpp
-  src/signal.cpp
   src/fixed_markers.cpp
   src/loop_closure.cpp
-  src/vibration.cpp
-  src/sim/path.cpp
-  src/sim/scene.cpp
-  src/sim/scenario.cpp)
+  src/vibration.cpp)
 target_include_directories(mocart_core PUBLIC include)
 target_link_libraries(mocart_core PUBLIC Eigen3::Eigen PRIVATE mocart_warnings)
 set_target_properties(mocart_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# The seam is checked by the build: it fails if anything under core/ includes a forbidden library or API.
-add_custom_target(mocart_core_seam ALL
-  COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/../cmake/CheckCoreSeam.cmake
-  COMMENT "Checking that core/ uses only Eigen and the standard library")
-add_dependencies(mocart_core mocart_core_seam)
+mocart_seam_check(mocart_core ${CMAKE_CURRENT_SOURCE_DIR})

@@ -7,7 +7,7 @@ file(GLOB MOCART_TOOLS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib
 list(FILTER MOCART_TOOLS_SOURCES EXCLUDE REGEX "/eval_run\\.cpp$")  # mocart_eval_run's (with the evaluation)
 add_library(mocart_tools STATIC ${MOCART_TOOLS_SOURCES})
 target_include_directories(mocart_tools PUBLIC lib/include)
-target_link_libraries(mocart_tools PUBLIC mocart_common mocart_estimator_node PRIVATE mocart_opencv mocart_mocap_protocols
+target_link_libraries(mocart_tools PUBLIC mocart_common mocart_analysis mocart_estimator_node PRIVATE mocart_opencv mocart_mocap_protocols
                       mocart_warnings)
 
 add_executable(mocart-simlog src/simlog.cpp)
@@ -28,7 +28,7 @@ target_link_libraries(mocart-scene PRIVATE mocart_tools CLI11::CLI11 mocart_warn
 add_library(mocart_protocol_tools STATIC src/protocol/fake_serial_device.cpp src/protocol/fake_qtm_server.cpp
             src/protocol/reparse.cpp src/protocol/protocol_stats.cpp)
 target_include_directories(mocart_protocol_tools PUBLIC src/protocol)
-target_link_libraries(mocart_protocol_tools PUBLIC mocart_driver_protocols mocart_common CLI11::CLI11
+target_link_libraries(mocart_protocol_tools PUBLIC mocart_driver_protocols mocart_common mocart_analysis CLI11::CLI11
                       PRIVATE mocart_warnings)
 foreach(_t protocol-stats fake-serial fake-qtm reparse)
   string(REPLACE "-" "_" _src ${_t})
@@ -40,7 +40,7 @@ add_library(mocart_eval STATIC src/eval/evaluation.cpp src/eval/plots.cpp src/ev
             src/eval/real_data_report.cpp src/eval/closed_path_report.cpp)
 target_sources(mocart_eval PRIVATE src/eval/vibration_report.cpp)  # the vibration section (docs/vibration.md)
 target_include_directories(mocart_eval PUBLIC src/eval lib/include)
-target_link_libraries(mocart_eval PUBLIC mocart_common mocart_opencv nlohmann_json::nlohmann_json PRIVATE mocart_tools
+target_link_libraries(mocart_eval PUBLIC mocart_common mocart_analysis mocart_opencv nlohmann_json::nlohmann_json PRIVATE mocart_tools
                       mocart_warnings)
 add_library(mocart_eval_run STATIC lib/src/eval_run.cpp)
 target_include_directories(mocart_eval_run PUBLIC lib/include)

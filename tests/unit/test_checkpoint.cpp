@@ -6,8 +6,8 @@
 #include "mocart/convert.hpp"
 #include "mocart/core/checkpoint.hpp"
 #include "mocart/core/estimator.hpp"
-#include "mocart/core/sim/scenario.hpp"
 #include "mocart/estimator_node.hpp"
+#include "mocart/sim/scenario.hpp"
 #include "mocart/sim_events.hpp"
 
 #include "test_sim_inputs.hpp"

@@ -1,8 +1,8 @@
 // The whole estimator: time ordering, duplicates, late and silent inputs, and the paper's protocol as a
 // regression (the simulation's defaults put the paper's methods where the paper's did).
+#include "mocart/analysis/metrics.hpp"
 #include "mocart/core/estimator.hpp"
-#include "mocart/core/metrics.hpp"
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include "test_sim_inputs.hpp"
 

@@ -3,7 +3,7 @@
 // the bias state the standstill at the start.
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/foot_reference.hpp"
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include "test_sim_inputs.hpp"
 

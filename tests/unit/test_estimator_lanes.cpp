@@ -3,7 +3,7 @@
 // gyro's rate that none is missing), foot never waits for the encoders, and a late input is used and counted. The
 // poses of every method stay those of time-ordered processing whatever the interleaving of the streams.
 #include "mocart/core/estimator.hpp"
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include "test_sim_inputs.hpp"
 

@@ -1,7 +1,7 @@
 // The foot-referenced method on gaits: a recording that starts mid-stride with the swing foot lower, the simulated
 // running gait's flight phases, and the smoother's lag on the simulated walks and runs.
 #include "mocart/core/foot_reference.hpp"
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 #include "mocart/core/fused.hpp"
 #include "mocart/core/geometry.hpp"
 #include "mocart/core/registry.hpp"
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include <gtest/gtest.h>
 

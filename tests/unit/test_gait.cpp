@@ -1,10 +1,10 @@
-// Gait events (the foot velocity algorithm) and stride metrics (core/gait.hpp) against the simulation's own truth:
+// Gait events (the foot velocity algorithm) and stride metrics (analysis/gait.hpp) against the simulation's own truth:
 // its footfalls (placements, contact and lift-off instants) from sim::Scenario::footfalls(), not from a detector.
+#include "mocart/analysis/gait.hpp"
 #include "mocart/core/estimator.hpp"
-#include "mocart/core/gait.hpp"
 #include "mocart/core/geometry.hpp"
-#include "mocart/core/sim/scenario.hpp"
 #include "mocart/core/smoothed_markers.hpp"
+#include "mocart/sim/scenario.hpp"
 #include "test_sim_inputs.hpp"
 
 #include <gtest/gtest.h>

@@ -7,7 +7,7 @@
 #include "mocart/core/geometry.hpp"
 #include "mocart/core/loop_closure.hpp"
 #include "mocart/core/registry.hpp"
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 #include "test_sim_inputs.hpp"
 
 #include <gtest/gtest.h>

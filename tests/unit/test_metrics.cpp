@@ -1,6 +1,6 @@
 // Eq. 6-8 and the statistics behind the paper's table.
+#include "mocart/analysis/metrics.hpp"
 #include "mocart/core/geometry.hpp"
-#include "mocart/core/metrics.hpp"
 
 #include <gtest/gtest.h>
 

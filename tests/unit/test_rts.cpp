@@ -1,7 +1,7 @@
 // The fixed-interval RTS smoother (core/rts.hpp) over a constant-velocity filter: the filter lags a speed ramp, the
 // smoother does not, and the smoother is never less certain than the filter.
 #include "mocart/core/rts.hpp"
-#include "mocart/core/sim/rng.hpp"
+#include "mocart/sim/rng.hpp"
 
 #include <gtest/gtest.h>
 

@@ -4,8 +4,8 @@
 #include "mocart/config.hpp"
 #include "mocart/core/fixed_markers.hpp"
 #include "mocart/core/geometry.hpp"
-#include "mocart/core/sim/scenario.hpp"
-#include "mocart/core/sim/scene.hpp"
+#include "mocart/sim/scenario.hpp"
+#include "mocart/sim/scene.hpp"
 
 #include <gtest/gtest.h>
 

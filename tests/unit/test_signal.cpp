@@ -1,8 +1,8 @@
-// core/signal.hpp: the Butterworth high-pass, zero-phase filtering and Welch's spectrum (docs/vibration.md).
+// analysis/signal.hpp: the Butterworth high-pass, zero-phase filtering and Welch's spectrum (docs/vibration.md).
 // Reference values from scipy 1.17 (scipy.signal.butter(..., 'highpass', fs=100, output='sos'), sosfreqz,
 // sosfiltfilt) where named; the rest are the filters' defining properties.
-#include "mocart/core/signal.hpp"
-#include "mocart/core/sim/rng.hpp"
+#include "mocart/analysis/signal.hpp"
+#include "mocart/sim/rng.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 // The simulation: paths, exact ground truth, determinism, and the error models' documented figures.
+#include "mocart/analysis/metrics.hpp"
 #include "mocart/core/geometry.hpp"
-#include "mocart/core/metrics.hpp"
-#include "mocart/core/sim/path.hpp"
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/path.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include <gtest/gtest.h>
 

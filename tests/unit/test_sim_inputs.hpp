@@ -2,7 +2,7 @@
 #pragma once
 
 #include "mocart/core/registry.hpp"
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include <algorithm>
 #include <utility>

@@ -98,7 +98,7 @@ TEST(RealFoot, TheC3dWalksSeenFromAStillCartStayNearZero) {
   }
 }
 
-// The gait events detected (core/gait.hpp, the foot velocity algorithm) and, before it, the stance phases of the
+// The gait events detected (analysis/gait.hpp, the foot velocity algorithm) and, before it, the stance phases of the
 // foot-referenced method (a foot's lowest marker crossing the stance height) against the foot strikes and foot offs
 // stored in the files' EVENT groups.
 TEST(RealFoot, TheDetectedGaitEventsMatchTheStoredGaitEvents) {

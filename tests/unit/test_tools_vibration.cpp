@@ -6,7 +6,7 @@
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
-#include "mocart/core/sim/scene.hpp"
+#include "mocart/sim/scene.hpp"
 #include "mocart/sim_events.hpp"
 #include "mocart/tools/offline.hpp"
 

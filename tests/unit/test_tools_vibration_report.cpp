@@ -6,7 +6,7 @@
 #include "vibration_report.hpp"
 
 #include "mocart/convert.hpp"
-#include "mocart/core/sim/rng.hpp"
+#include "mocart/sim/rng.hpp"
 
 #include <mocart/markers_world_t.hpp>
 #include <mocart/vibration_t.hpp>

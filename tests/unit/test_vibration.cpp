@@ -3,8 +3,8 @@
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/geometry.hpp"
 #include "mocart/core/registry.hpp"
-#include "mocart/core/sim/scenario.hpp"
 #include "mocart/core/vibration.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include "test_sim_inputs.hpp"
 

@@ -4,8 +4,8 @@
 #pragma once
 
 #include "mocart/core/estimator.hpp"
-#include "mocart/core/sim/scenario.hpp"
 #include "mocart/device_config.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include <stdexcept>
 #include <string>

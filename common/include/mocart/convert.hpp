@@ -3,7 +3,7 @@
 
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/samples.hpp"
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 #include "mocart/wire.hpp"
 
 #include <mocart/cart_pose_t.hpp>

@@ -2,7 +2,7 @@
 // Both use this one function, so a simulated log and a live simulated session carry identical bytes.
 #pragma once
 
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include <mocart/session_info_t.hpp>
 

@@ -1,8 +1,8 @@
 #include "mocart/tools/export.hpp"
 
+#include "mocart/analysis/gait.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
-#include "mocart/core/gait.hpp"
 #include "mocart/process.hpp"
 
 #include <ezc3d/ezc3d_all.h>

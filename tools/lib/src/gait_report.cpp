@@ -1,5 +1,5 @@
 #include "mocart/tools/gait_report.hpp"
-#include "mocart/core/metrics.hpp"
+#include "mocart/analysis/metrics.hpp"
 
 #include <stdexcept>
 #include "mocart/core/foot_reference.hpp"

@@ -1,10 +1,10 @@
 // mocart-import for ROS 1 bags: the dump of mocart_rosbag_dump.py (text lines) into a mocart session. See import.hpp
 // and docs/real_data.md "The Husky bag".
+#include "mocart/analysis/metrics.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/clock_sync.hpp"
-#include "mocart/core/metrics.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 #include "mocart/tools/import.hpp"

@@ -226,7 +226,7 @@ std::vector<gait::GaitFrame> gaitFrames(const drivers::MarkerFile& f, const Eige
 
 namespace {
 
-/// Foot strike and foot off timing against the file's stored events: the gait detector (core/gait.hpp, the foot
+/// Foot strike and foot off timing against the file's stored events: the gait detector (analysis/gait.hpp, the foot
 /// velocity algorithm) and, before it, the foot-referenced method's stance logic.
 void addEventFigures(real_data::Section& sec, const std::string& dataset, const FootRun& r,
                      const drivers::MarkerFile& f, const std::vector<std::string>& left,
@@ -239,7 +239,7 @@ void addEventFigures(real_data::Section& sec, const std::string& dataset, const 
     const EventTiming a = scoreGaitEvents(detected, f.events, hs, first, last);
     const std::string note_a = std::to_string(a.matched) + " of " + std::to_string(a.events) +
                                " stored events matched within 0.25 s; detection: the foot velocity algorithm "
-                               "(core/gait.hpp, defaults)";
+                               "(analysis/gait.hpp, defaults)";
     sec.figures.push_back({dataset, kind + " timing, mean |error|", "gait", a.mean_abs_s * 1e3, 0.0, "ms", note_a});
     sec.figures.push_back({dataset, kind + " timing, largest |error|", "gait", a.max_abs_s * 1e3, 0.0, "ms", note_a});
     const EventTiming b = scoreEvents(r, f.events, hs);

@@ -1,7 +1,7 @@
 // Reading a session log and computing the paper's metrics (Eq. 6-8) per method; grouping over many logs.
 #pragma once
 
-#include "mocart/core/metrics.hpp"
+#include "mocart/analysis/metrics.hpp"
 #include "mocart/core/registry.hpp"
 
 #include <Eigen/Core>

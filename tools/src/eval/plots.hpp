@@ -3,8 +3,8 @@
 #pragma once
 
 #include "evaluation.hpp"
-#include "mocart/core/gait.hpp"
-#include "mocart/core/signal.hpp"
+#include "mocart/analysis/gait.hpp"
+#include "mocart/analysis/signal.hpp"
 
 #include <string>
 #include <utility>

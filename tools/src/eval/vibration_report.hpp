@@ -1,13 +1,13 @@
 // The vibration measured as the paper did (docs/vibration.md): stationary markers (labels matching a regex) seen
-// from the cart in the world frame, each visible run high-pass filtered (zero-phase Butterworth, core/signal.hpp),
+// from the cart in the world frame, each visible run high-pass filtered (zero-phase Butterworth, analysis/signal.hpp),
 // its edges discarded, the rest pooled per world axis with the cart still and moving; the standard deviations for
 // the raw markers (MARKERS_WORLD with VIBRATION's removed offset added back), the live-compensated ones
 // (MARKERS_WORLD as published, when VIBRATION says applied) and the offline ones (MARKERS_WORLD_SMOOTHED, raw or
 // compensated by VIBRATION_SMOOTHED), the paper's row beside them, and the position spectrum (Welch).
 #pragma once
 
+#include "mocart/analysis/signal.hpp"
 #include "mocart/core/estimator.hpp"
-#include "mocart/core/signal.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -1,8 +1,8 @@
 #include "fake_qtm_server.hpp"
 
 #include "mocart/config.hpp"
-#include "mocart/core/sim/scenario.hpp"
 #include "mocart/process.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include <spdlog/spdlog.h>
 

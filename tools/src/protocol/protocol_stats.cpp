@@ -1,7 +1,7 @@
 #include "protocol_stats.hpp"
 
 #include "mocart/core/estimator.hpp"
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -2,8 +2,8 @@
 // sessions in-process (core only: no bus, no logs), and the error statistics of each method.
 #pragma once
 
+#include "mocart/analysis/metrics.hpp"
 #include "mocart/config.hpp"
-#include "mocart/core/metrics.hpp"
 
 #include <cstdint>
 #include <string>

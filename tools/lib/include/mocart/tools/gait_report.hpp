@@ -1,12 +1,12 @@
 // The gait of a session (mocart-eval's gait section): events and strides from its world-frame markers
-// (MARKERS_WORLD_SMOOTHED, else MARKERS_WORLD) with core/gait.hpp, the simulation's truth from GROUND_TRUTH (its
+// (MARKERS_WORLD_SMOOTHED, else MARKERS_WORLD) with analysis/gait.hpp, the simulation's truth from GROUND_TRUTH (its
 // own stance flags and exact markers: the model's contacts, not a detector), the table, the per-session line and the
 // CSV (one row per stride). docs/gait.md.
 #pragma once
 
+#include "mocart/analysis/gait.hpp"
 #include "mocart/core/estimator.hpp"
-#include "mocart/core/gait.hpp"
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include <string>
 #include <vector>

@@ -4,8 +4,8 @@
 // section prints footOnRealFeet(); the tests check the same functions.
 #pragma once
 
+#include "mocart/analysis/gait.hpp"
 #include "mocart/core/foot_reference.hpp"
-#include "mocart/core/gait.hpp"
 #include "mocart/tools/real_data.hpp"
 
 #include <Eigen/Core>
@@ -58,8 +58,8 @@ struct EventTiming {
 EventTiming scoreEvents(const FootRun& r, const std::vector<drivers::MarkerEvent>& events, bool heel_strike,
                         double window_s = 0.25);
 
-/// The gait detector's events (core/gait.hpp, the foot velocity algorithm: times from the file's first frame) against
-/// the file's stored events of that kind, matched as scoreEvents does.
+/// The gait detector's events (analysis/gait.hpp, the foot velocity algorithm: times from the file's first frame)
+/// against the file's stored events of that kind, matched as scoreEvents does.
 EventTiming scoreGaitEvents(const std::vector<gait::GaitEvent>& detected,
                             const std::vector<drivers::MarkerEvent>& events, bool heel_strike, double first_s,
                             double last_s, double window_s = 0.25);

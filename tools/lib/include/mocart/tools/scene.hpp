@@ -1,10 +1,10 @@
 // mocart-scene's logic: the simulated scene's world-fixed markers along a scenario's path (fiducial clusters and
-// unsurveyed check markers, core/sim/scene.hpp) written as scene.csv (true positions), survey.csv (the fiducials as
+// unsurveyed check markers, sim/scene.hpp) written as scene.csv (true positions), survey.csv (the fiducials as
 // surveyed) and session.yaml (a base session file plus the two keys that name them). docs/scene.md.
 #pragma once
 
 #include "mocart/config.hpp"
-#include "mocart/core/sim/scene.hpp"
+#include "mocart/sim/scene.hpp"
 
 #include <string>
 

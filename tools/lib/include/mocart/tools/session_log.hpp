@@ -16,8 +16,8 @@
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/registry.hpp"
 #include "mocart/core/samples.hpp"
-#include "mocart/core/sim/scenario.hpp"
 #include "mocart/logio.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include <cstdint>
 #include <map>

@@ -8,8 +8,8 @@
 #include "mocart/core/fixed_markers.hpp"
 #include "mocart/core/odometry.hpp"
 #include "mocart/core/samples.hpp"
-#include "mocart/core/sim/path.hpp"
-#include "mocart/core/sim/rng.hpp"
+#include "mocart/sim/path.hpp"
+#include "mocart/sim/rng.hpp"
 
 #include <cstdint>
 #include <string>
@@ -230,7 +230,7 @@ class Scenario {
     int64_t k_ = 0;
   };
   /// The subject's footfalls in time order: every step whose contact happens within the session (the two feet
-  /// standing at the start have none). For gait metrics' truth (core/gait.hpp).
+  /// standing at the start have none). For gait metrics' truth (analysis/gait.hpp).
   std::vector<TrueFootfall> footfalls() const;
   /// Marker labels in stream order.
   static const std::vector<std::string>& markerLabels();

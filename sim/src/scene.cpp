@@ -1,6 +1,6 @@
-#include "mocart/core/sim/scene.hpp"
+#include "mocart/sim/scene.hpp"
 
-#include "mocart/core/sim/rng.hpp"
+#include "mocart/sim/rng.hpp"
 
 #include <cmath>
 #include <stdexcept>

@@ -4,7 +4,7 @@
 #pragma once
 
 #include "mocart/core/fixed_markers.hpp"
-#include "mocart/core/sim/path.hpp"
+#include "mocart/sim/path.hpp"
 
 #include <cstdint>
 #include <string>

@@ -1,7 +1,7 @@
-#include "mocart/core/sim/scenario.hpp"
+#include "mocart/sim/scenario.hpp"
 
 #include "mocart/core/geometry.hpp"
-#include "mocart/core/sim/rng.hpp"
+#include "mocart/sim/rng.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
-#include "mocart/core/gait.hpp"
-#include "mocart/core/metrics.hpp"
+#include "mocart/analysis/gait.hpp"
+#include "mocart/analysis/metrics.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "mocart/core/sim/path.hpp"
+#include "mocart/sim/path.hpp"
 
 #include "mocart/core/geometry.hpp"
 

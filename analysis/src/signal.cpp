@@ -1,4 +1,4 @@
-#include "mocart/core/signal.hpp"
+#include "mocart/analysis/signal.hpp"
 
 #include <algorithm>
 #include <cmath>

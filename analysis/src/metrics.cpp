@@ -1,4 +1,4 @@
-#include "mocart/core/metrics.hpp"
+#include "mocart/analysis/metrics.hpp"
 
 #include "mocart/core/geometry.hpp"
 
