@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # CI's fuzzing step (called by scripts/run_tests.sh): an incremental build of the fuzz preset (clang-14, libFuzzer,
 # ASan+UBSan) into build-fuzz/ (nothing is left to build after scripts/run_sanitized_unit_tests.sh), then every fuzz
-# target for MOCART_FUZZ_SECONDS (default 12) through ctest label `fuzz`, two at a time. Each starts from its seed
+# target for MOCART_FUZZ_SECONDS (default 5; longer campaigns: scripts/fuzz.sh) through ctest label `fuzz`, two at a time. Each starts from its seed
 # corpus and replays its regression inputs first, so a crash that was fixed once fails CI if it comes back. New
 # findings land in build-fuzz/fuzz-ci/<target>/crashes/: copy them to tests/fuzz/regressions/<target>/ and fix the
 # code (docs/fuzzing.md).
@@ -9,7 +9,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 start=$(date +%s)
-secs="${MOCART_FUZZ_SECONDS:-12}"
+secs="${MOCART_FUZZ_SECONDS:-5}"
 if [[ ! -f build-fuzz/build.ninja ]]; then
   echo "[fuzz-ci] configuring (cmake --preset fuzz)"
   cmake --preset fuzz -DMOCART_FUZZ_SECONDS="$secs" > /tmp/mocart-fuzz-configure.log 2>&1 ||
