@@ -45,6 +45,7 @@ foreach(_m core imgproc imgcodecs)
 endforeach()
 target_include_directories(mocart_opencv SYSTEM INTERFACE ${MOCART_OPENCV_INCLUDE})
 find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # ezc3d (C3D files) from the venv's wheel. Its own CMake config points at the wrong include folder, so import
 # the library directly: headers in <venv>/include/ezc3d, the library in site-packages/ezc3d/.
@@ -73,6 +74,8 @@ add_subdirectory(sim)
 add_subdirectory(analysis)
 add_subdirectory(common)
 add_subdirectory(drivers)
+add_subdirectory(io)
+add_subdirectory(reporting)
 add_subdirectory(estimator)
 add_subdirectory(logger)
 add_subdirectory(tools)

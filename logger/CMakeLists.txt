@@ -1,6 +1,5 @@
 # mocart-record: the recorder library (logic, unit-tested) and its thin main. logger/mocart-record is the
 # command users and scripts call: it execs build/bin/mocart-record. See logger/README.md.
-find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} describe --always --dirty OUTPUT_VARIABLE _rev
                 OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)

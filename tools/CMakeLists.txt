@@ -1,13 +1,10 @@
-find_package(nlohmann_json 3 REQUIRED)
-
 # The log tools' logic (tools/lib, a header per tool, unit-tested in tests/unit/test_tools_*.cpp); the mains parse
 # the command line, call it in guardedMain and map its verdict to the exit code.
-# Every tool's logic but the evaluation runner (a new tools/lib/src/*.cpp needs no edit here).
+# A new tools/lib/src/*.cpp needs no edit here.
 file(GLOB MOCART_TOOLS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/src/*.cpp)
-list(FILTER MOCART_TOOLS_SOURCES EXCLUDE REGEX "/eval_run\\.cpp$")  # mocart_eval_run's (with the evaluation)
 add_library(mocart_tools STATIC ${MOCART_TOOLS_SOURCES})
 target_include_directories(mocart_tools PUBLIC lib/include)
-target_link_libraries(mocart_tools PUBLIC mocart_common mocart_analysis mocart_estimator_node PRIVATE mocart_opencv mocart_mocap_protocols
+target_link_libraries(mocart_tools PUBLIC mocart_io mocart_analysis mocart_estimator_node PRIVATE mocart_opencv mocart_mocap_protocols
                       mocart_warnings)
 
 add_executable(mocart-simlog src/simlog.cpp)
@@ -36,17 +33,12 @@ foreach(_t protocol-stats fake-serial fake-qtm reparse)
   target_link_libraries(mocart-${_t} PRIVATE mocart_protocol_tools mocart_warnings)
 endforeach()
 
-add_library(mocart_eval STATIC src/eval/evaluation.cpp src/eval/plots.cpp src/eval/report.cpp
-            src/eval/real_data_report.cpp src/eval/closed_path_report.cpp)
-target_sources(mocart_eval PRIVATE src/eval/vibration_report.cpp)  # the vibration section (docs/vibration.md)
-target_include_directories(mocart_eval PUBLIC src/eval lib/include)
-target_link_libraries(mocart_eval PUBLIC mocart_common mocart_analysis mocart_opencv nlohmann_json::nlohmann_json PRIVATE mocart_tools
-                      mocart_warnings)
-add_library(mocart_eval_run STATIC lib/src/eval_run.cpp)
-target_include_directories(mocart_eval_run PUBLIC lib/include)
-target_link_libraries(mocart_eval_run PUBLIC mocart_eval PRIVATE mocart_tools mocart_warnings)
+# mocart-eval: the runner reads the logs, calls the analysis and writes the report (reporting/).
+add_library(mocart_eval STATIC src/eval/eval_run.cpp src/eval/vibration_log.cpp)
+target_include_directories(mocart_eval PUBLIC src/eval)
+target_link_libraries(mocart_eval PUBLIC mocart_reporting mocart_tools PRIVATE mocart_warnings)
 add_executable(mocart-eval src/eval/main.cpp)
-target_link_libraries(mocart-eval PRIVATE mocart_eval_run CLI11::CLI11 mocart_warnings)
+target_link_libraries(mocart-eval PRIVATE mocart_eval CLI11::CLI11 mocart_warnings)
 
 add_library(mocart_golden STATIC src/golden/golden.cpp)
 target_include_directories(mocart_golden PUBLIC src/golden)
@@ -54,7 +46,7 @@ target_link_libraries(mocart_golden PUBLIC mocart_common mocart_estimator_node P
 add_executable(mocart-golden src/golden/main.cpp)
 target_link_libraries(mocart-golden PRIVATE mocart_golden CLI11::CLI11 mocart_warnings)
 
-# mocart-c3d: C3D files of every processor type (Intel, DEC, SGI/MIPS): info, to-intel, dump (mocart/tools/c3d.hpp).
+# mocart-c3d: C3D files of every processor type (Intel, DEC, SGI/MIPS): info, to-intel, dump (mocart/io/c3d.hpp).
 add_executable(mocart-c3d src/c3d.cpp)
 target_link_libraries(mocart-c3d PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
 # mocart-import (H-FOREIGN): ROS 1 bags are read by a Python script with the rosbags library from the project venv;

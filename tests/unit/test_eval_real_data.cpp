@@ -1,5 +1,5 @@
 // The report's real-data sections: every figure with its reference and error, every skipped dataset named.
-#include "real_data_report.hpp"
+#include "mocart/reporting/real_data_report.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The registry of inputs and methods (core/registry.hpp): its ids and bits are the wire's, and a method is added
 // through the registry alone: the estimator runs it, the node publishes its poses on its channel, the config accepts
 // its name, the channel table knows its channel, and eval reads and scores it.
-#include "evaluation.hpp"
+#include "mocart/analysis/evaluation.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
@@ -11,6 +11,7 @@
 #include "mocart/logio.hpp"
 #include "mocart/seq.hpp"
 #include "mocart/sim_events.hpp"
+#include "mocart/tools/eval_session.hpp"
 #include "mocart/wire.hpp"
 
 #include <gtest/gtest.h>

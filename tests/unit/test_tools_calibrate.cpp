@@ -1,10 +1,10 @@
 // mocart-calibrate's logic: each mode recovers the simulated cart's true geometry and gyro (the simulation's error
 // models are known exactly), rejects the wrong kind of session, the Allan deviation follows the theory of white and
 // random-walk noise and equals allantools' oadev; the real-data section (MBot square) when the data are there.
+#include "eval_run.hpp"
 #include "mocart/process.hpp"
 #include "mocart/sim/scenario.hpp"
 #include "mocart/tools/calibrate.hpp"
-#include "mocart/tools/eval_run.hpp"
 #include "mocart/tools/offline.hpp"
 #include "mocart/tools/real_odom.hpp"
 #include "test_tools_util.hpp"

@@ -1,7 +1,7 @@
 // mocart-eval's position error along the path: evo_ape's time association (the sparser series drives, nearest
 // within 10 ms, an earlier sample on a tie), the RMS / end-point error over the pairs, and the consistency of the
 // poses' covariance with their error.
-#include "evaluation.hpp"
+#include "mocart/analysis/evaluation.hpp"
 #include "mocart/core/geometry.hpp"
 
 #include <gtest/gtest.h>

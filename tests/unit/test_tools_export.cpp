@@ -6,8 +6,8 @@
 #include "marker_files.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
+#include "mocart/io/export.hpp"
 #include "mocart/process.hpp"
-#include "mocart/tools/export.hpp"
 #include "mocart/tools/offline.hpp"
 
 #include <ezc3d/ezc3d_all.h>

@@ -1,11 +1,12 @@
 // mocart-import: the foreign decoders on the committed Maebot log (tests/data/maebot2016, MIT) and on hostile bytes,
 // and the MBot 2017 square (../shared/data, reference only: skipped when absent) imported and run through the
 // estimator and the evaluation against OptiTrack.
-#include "evaluation.hpp"
+#include "mocart/analysis/evaluation.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/bytes.hpp"
+#include "mocart/tools/eval_session.hpp"
 #include "mocart/tools/import.hpp"
 #include "mocart/tools/offline.hpp"
 #include "test_tools_util.hpp"

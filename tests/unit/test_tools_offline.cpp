@@ -3,11 +3,11 @@
 // SESSION_INFO, byte for byte; eval measures the run and writes its report.
 #include "test_tools_util.hpp"
 
+#include "eval_run.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/process.hpp"
-#include "mocart/tools/eval_run.hpp"
 #include "mocart/tools/offline.hpp"
 
 #include <gtest/gtest.h>

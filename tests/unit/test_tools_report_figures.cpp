@@ -1,6 +1,6 @@
-// The report links every figure (mocart/tools/report_figures.hpp): links found, unlinked PNGs appended with a
+// The report links every figure (mocart/reporting/report_figures.hpp): links found, unlinked PNGs appended with a
 // caption, the Figures index after the title, idempotent, and the folder scan.
-#include "mocart/tools/report_figures.hpp"
+#include "mocart/reporting/report_figures.hpp"
 
 #include <gtest/gtest.h>
 

@@ -3,14 +3,15 @@
 // undecodable messages counted (never silently dropped), the heavy parts left out on request.
 #include "test_tools_util.hpp"
 
-#include "evaluation.hpp"
+#include "mocart/analysis/evaluation.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
+#include "mocart/io/session_log.hpp"
 #include "mocart/process.hpp"
 #include "mocart/tools/calibrate.hpp"
+#include "mocart/tools/eval_session.hpp"
 #include "mocart/tools/offline.hpp"
-#include "mocart/tools/session_log.hpp"
 
 #include <gtest/gtest.h>
 #include <mocart/markers_world_t.hpp>

@@ -2,8 +2,9 @@
 // markers: a stationary marker with a known AR(1) shake while the cart moves, white noise while it stands, slow
 // drift and a walking rhythm on top. The measured s.d. must be the shake's high-passed s.d., computed from the
 // AR(1) spectrum and the filter's own response.
+#include "mocart/reporting/vibration_report.hpp"
 #include "test_tools_util.hpp"
-#include "vibration_report.hpp"
+#include "vibration_log.hpp"
 
 #include "mocart/convert.hpp"
 #include "mocart/sim/rng.hpp"

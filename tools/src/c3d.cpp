@@ -1,7 +1,7 @@
 // mocart-c3d info FILE | to-intel IN OUT | dump FILE: C3D files of every processor type (Intel, DEC, SGI/MIPS).
 // info: what the file holds as mocart reads it; to-intel: an Intel copy for tools that refuse DEC or MIPS files
-// (ezc3d 1.7.2 refuses MIPS); dump: every frame as mocart reads it. Logic: mocart/tools/c3d.hpp.
-#include "mocart/tools/c3d.hpp"
+// (ezc3d 1.7.2 refuses MIPS); dump: every frame as mocart reads it. Logic: mocart/io/c3d.hpp.
+#include "mocart/io/c3d.hpp"
 #include "mocart/cli.hpp"
 
 #include <cstdio>

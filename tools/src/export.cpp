@@ -1,7 +1,7 @@
 // mocart-export LOG -o DIR: a session log (best: mocart-offline's smoothed output) out as C3D and TRC (every marker
 // in the world frame, gait events in the C3D), and CSV and TUM trajectories of every method and of ground truth.
-// Logic: mocart/tools/export.hpp.
-#include "mocart/tools/export.hpp"
+// Logic: mocart/io/export.hpp.
+#include "mocart/io/export.hpp"
 #include "mocart/cli.hpp"
 #include "mocart/config.hpp"
 #include "mocart/progress.hpp"

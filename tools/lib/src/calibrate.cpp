@@ -4,9 +4,9 @@
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/geometry.hpp"
+#include "mocart/io/session_log.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
-#include "mocart/tools/session_log.hpp"
 
 #include <mocart/session_info_t.hpp>
 

@@ -1,6 +1,6 @@
 #include "mocart/tools/logdiff.hpp"
 
-#include "mocart/tools/regex.hpp"
+#include "mocart/io/regex.hpp"
 
 #include "mocart/logio.hpp"
 #include "mocart/seq.hpp"

@@ -1,6 +1,6 @@
 #include "mocart/tools/playback.hpp"
 
-#include "mocart/tools/regex.hpp"
+#include "mocart/io/regex.hpp"
 
 #include "mocart/channels.hpp"
 #include "mocart/convert.hpp"

@@ -1,10 +1,10 @@
 // mocart-eval: the paper's metrics (Eq. 6-8) from logs; a markdown report, a JSON summary and PNG plots.
-// Logic: mocart/tools/eval_run.hpp.
+// Logic: eval_run.hpp.
+#include "eval_run.hpp"
 #include "mocart/cli.hpp"
 #include "mocart/config.hpp"
 #include "mocart/progress.hpp"
-#include "mocart/tools/eval_run.hpp"
-#include "mocart/tools/report_figures.hpp"
+#include "mocart/reporting/report_figures.hpp"
 
 #include <spdlog/spdlog.h>
 

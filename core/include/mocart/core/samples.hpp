@@ -48,6 +48,9 @@ struct Marker {
   double residual_m = kNaN;
 };
 
+/// A marker's name: its label, or "M<id>" for an unlabelled one.
+inline std::string markerLabel(const Marker& m) { return m.label.empty() ? "M" + std::to_string(m.id) : m.label; }
+
 /// One mocap frame, markers in the cart frame (x forward, y left, z up, origin on the floor).
 struct MocapFrame {
   int64_t time_us = 0;

@@ -5,8 +5,8 @@
 #pragma once
 
 #include "mocart/analysis/gait.hpp"
+#include "mocart/analysis/real_data.hpp"
 #include "mocart/core/foot_reference.hpp"
-#include "mocart/tools/real_data.hpp"
 
 #include <Eigen/Core>
 

@@ -6,7 +6,7 @@
 // not consistently aligned with the robot's (docs/real_data.md).
 #pragma once
 
-#include "mocart/tools/real_data.hpp"
+#include "mocart/analysis/real_data.hpp"
 
 #include <string>
 

@@ -2,7 +2,7 @@
 // straight-walk distance error over time.
 #pragma once
 
-#include "evaluation.hpp"
+#include "mocart/analysis/evaluation.hpp"
 #include "mocart/analysis/gait.hpp"
 #include "mocart/analysis/signal.hpp"
 

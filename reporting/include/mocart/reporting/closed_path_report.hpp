@@ -5,7 +5,7 @@
 // one loop's trajectories and of its error along the path, before and after, per configuration (nominal, calibrated).
 #pragma once
 
-#include "evaluation.hpp"
+#include "mocart/analysis/evaluation.hpp"
 
 #include <map>
 #include <string>

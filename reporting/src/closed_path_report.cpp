@@ -1,7 +1,7 @@
-#include "closed_path_report.hpp"
+#include "mocart/reporting/closed_path_report.hpp"
 
 #include "mocart/core/loop_closure.hpp"
-#include "plots.hpp"
+#include "mocart/reporting/plots.hpp"
 
 #include <nlohmann/json.hpp>
 

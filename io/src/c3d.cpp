@@ -1,5 +1,5 @@
-// mocart-c3d's logic (mocart/tools/c3d.hpp).
-#include "mocart/tools/c3d.hpp"
+// mocart-c3d's logic (mocart/io/c3d.hpp).
+#include "mocart/io/c3d.hpp"
 
 #include "c3d_processor.hpp"
 #include "marker_files.hpp"

@@ -1,4 +1,4 @@
-#include "mocart/tools/export.hpp"
+#include "mocart/io/export.hpp"
 
 #include "mocart/analysis/gait.hpp"
 #include "mocart/channels.hpp"

@@ -1,14 +1,16 @@
-#include "mocart/tools/eval_run.hpp"
+#include "eval_run.hpp"
 
-#include "closed_path_report.hpp"
 #include "mocart/core/loop_closure.hpp"
+#include "mocart/io/session_log.hpp"
+#include "mocart/reporting/closed_path_report.hpp"
+#include "mocart/reporting/plots.hpp"
+#include "mocart/reporting/real_data_report.hpp"
+#include "mocart/reporting/report_figures.hpp"
+#include "mocart/tools/eval_session.hpp"
 #include "mocart/tools/gait_report.hpp"
 #include "mocart/tools/real_foot.hpp"
 #include "mocart/tools/real_odom.hpp"
-#include "mocart/tools/report_figures.hpp"
-#include "mocart/tools/session_log.hpp"
-#include "plots.hpp"
-#include "real_data_report.hpp"
+#include "vibration_log.hpp"
 
 #include <spdlog/spdlog.h>
 

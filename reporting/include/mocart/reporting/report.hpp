@@ -1,9 +1,9 @@
 // The human report (markdown), the machine-readable summary (JSON) and the paper-vs-mocart table.
 #pragma once
 
-#include "evaluation.hpp"
-#include "mocart/tools/real_data.hpp"
-#include "vibration_report.hpp"
+#include "mocart/analysis/evaluation.hpp"
+#include "mocart/analysis/real_data.hpp"
+#include "mocart/reporting/vibration_report.hpp"
 
 #include <map>
 #include <string>
@@ -17,7 +17,7 @@ struct ReportInput {
   std::vector<SessionResult> protocol;  ///< the protocol's sessions (aggregated, compared with the paper)
   std::vector<std::string> plots;       ///< PNG file names (relative to the report folder) to show
   /// A caption per PNG file name (plots without one get report_figures::captionFor's); every PNG in the folder is
-  /// linked from the report and listed in its "Figures" index (mocart/tools/report_figures.hpp).
+  /// linked from the report and listed in its "Figures" index (mocart/reporting/report_figures.hpp).
   std::map<std::string, std::string> captions;
   std::vector<std::string> notes;  ///< damage reports, skipped channels, ...
   /// The protocol's sessions again, processed with a calibrated session file (mocart-calibrate on other sessions):

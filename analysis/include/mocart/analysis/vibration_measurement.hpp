@@ -9,8 +9,6 @@
 #include "mocart/analysis/signal.hpp"
 #include "mocart/core/estimator.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <cstdint>
 #include <map>
 #include <string>
@@ -92,15 +90,11 @@ Source measure(const std::string& name, const std::vector<WorldMarkers>& frames,
 /// The labels of frames matching opt.stationary, in order of first appearance.
 std::vector<std::string> stationaryLabels(const std::vector<WorldMarkers>& frames, const Options& opt);
 
-/// Reads a log's MARKERS_WORLD(_SMOOTHED) and VIBRATION(_SMOOTHED) and measures every column present. nullopt-like:
-/// markers empty when no stationary marker is in the log. With report_dir, draws the spectrum figure there.
-SessionVibration analyseLog(const std::string& path, const Options& opt, const std::string& report_dir);
-
-/// The report section (markdown) of every session with stationary markers; "" if none.
-std::string markdown(const std::vector<SessionVibration>& sessions);
-/// One line per session and column (mocart-eval's stdout); "" if none.
-std::string text(const std::vector<SessionVibration>& sessions);
-/// summary.json's "vibration" array.
-nlohmann::json json(const std::vector<SessionVibration>& sessions);
+/// The stationary markers of a session measured into sv (sv.options): its labels, frame rate and one Source per
+/// column present (raw, live compensated from MARKERS_WORLD and `live`; offline raw and compensated from the
+/// smoothed frames and `offline`). sv.markers stays empty when no stationary marker is in the frames.
+void measureSession(SessionVibration& sv, const std::vector<WorldMarkers>& world,
+                    const std::vector<WorldMarkers>& smoothed, const std::map<int64_t, Offset>& live,
+                    const std::map<int64_t, Offset>& offline);
 
 }  // namespace mocart::eval::vibration

@@ -14,7 +14,7 @@
 
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/registry.hpp"
-#include "mocart/tools/session_log.hpp"
+#include "mocart/io/session_log.hpp"
 
 #include <Eigen/Core>
 

@@ -1,4 +1,4 @@
-#include "mocart/tools/report_figures.hpp"
+#include "mocart/reporting/report_figures.hpp"
 
 #include "mocart/process.hpp"
 

@@ -1,4 +1,4 @@
-#include "plots.hpp"
+#include "mocart/reporting/plots.hpp"
 
 #include "mocart/core/geometry.hpp"
 #include "mocart/core/registry.hpp"

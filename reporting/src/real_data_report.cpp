@@ -1,4 +1,4 @@
-#include "real_data_report.hpp"
+#include "mocart/reporting/real_data_report.hpp"
 
 #include <cmath>
 #include <cstdio>

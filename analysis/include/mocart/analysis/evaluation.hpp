@@ -1,4 +1,6 @@
-// Reading a session log and computing the paper's metrics (Eq. 6-8) per method; grouping over many logs.
+// The paper's metrics (Eq. 6-8) per method of a session against its reference, the filter consistency, the
+// grouping over many sessions and the paper's figures to compare with. Pure: a session comes in as SessionData
+// (mocart/tools/eval_session.hpp reads one from a log).
 #pragma once
 
 #include "mocart/analysis/metrics.hpp"
@@ -40,9 +42,6 @@ struct EvalOptions {
   bool force_closed = false;       ///< treat as a closed path even without SESSION_INFO (real data)
   double straight_length_m = 0.0;  ///< known straight distance when there is no ground truth (0 = none)
 };
-
-/// Reads a log. Throws std::runtime_error if it cannot be opened.
-SessionData readSession(const std::string& path);
 
 /// How well a method's covariance describes its own error, over the associated pairs whose pose carries a
 /// covariance (positive definite; the exact start's zero covariance is skipped): the fraction of them whose position

@@ -1,6 +1,6 @@
-#include "report.hpp"
+#include "mocart/reporting/report.hpp"
 
-#include "real_data_report.hpp"
+#include "mocart/reporting/real_data_report.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -202,7 +202,7 @@ struct TargetRow {
 };
 
 /// A figure of the report: the image with its caption below (mocart-eval's runner captions every plot and indexes
-/// every figure of the folder afterwards: mocart/tools/report_figures.hpp).
+/// every figure of the folder afterwards: mocart/reporting/report_figures.hpp).
 std::string figureMarkdown(const ReportInput& in, const std::string& file) {
   auto it = in.captions.find(file);
   const std::string c = it != in.captions.end() ? it->second : file;

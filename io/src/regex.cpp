@@ -1,4 +1,4 @@
-#include "mocart/tools/regex.hpp"
+#include "mocart/io/regex.hpp"
 
 #include "mocart/config.hpp"
 

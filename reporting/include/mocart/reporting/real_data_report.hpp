@@ -1,8 +1,8 @@
-// The real-data sections of the report (records in mocart/tools/real_data.hpp): a table per section in markdown and
+// The real-data sections of the report (records in mocart/analysis/real_data.hpp): a table per section in markdown and
 // plain text, and the same figures in JSON. A skipped dataset is a line, so an absent file is never a silent gap.
 #pragma once
 
-#include "mocart/tools/real_data.hpp"
+#include "mocart/analysis/real_data.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -3,8 +3,8 @@
 // summary() is what mocart-eval prints.
 #pragma once
 
-#include "evaluation.hpp"
-#include "report.hpp"
+#include "mocart/analysis/evaluation.hpp"
+#include "mocart/reporting/report.hpp"
 
 #include <functional>
 #include <string>

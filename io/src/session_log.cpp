@@ -1,4 +1,4 @@
-#include "mocart/tools/session_log.hpp"
+#include "mocart/io/session_log.hpp"
 
 #include "mocart/channels.hpp"
 #include "mocart/convert.hpp"
@@ -157,7 +157,7 @@ std::string skippedReport(const SessionLog& s) {
   return out;
 }
 
-std::string labelOf(const Marker& m) { return m.label.empty() ? "M" + std::to_string(m.id) : m.label; }
+std::string labelOf(const Marker& m) { return markerLabel(m); }
 
 std::vector<std::string> markerLabels(const std::vector<WorldMarkers>& frames) {
   std::vector<std::string> out;
