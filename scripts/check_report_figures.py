@@ -2,7 +2,7 @@
 """Checks that a report folder links every figure: every PNG under DIR is the target of a relative markdown link
 or image in DIR/report.md with a caption (link text that is not empty and not just the file name), every PNG link
 points at a file that exists, and report.md has a "## Figures" index before its other sections that lists every
-figure. Independent of mocart-eval's own indexer (tools/lib/src/report_figures.cpp). Exit 0 if so, 1 with one line
+figure. Independent of mocart-eval's own indexer (reporting/src/report_figures.cpp). Exit 0 if so, 1 with one line
 per problem otherwise.
 
     scripts/check_report_figures.py DIR
