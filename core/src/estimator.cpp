@@ -77,11 +77,12 @@ void Estimator::buildLanes() {
   for (Lane& l : lanes_) {
     l.counts = l.uses & ~counted;
     counted |= l.uses;
-    if (!shake || !(l.uses & kMocapIn)) continue;
+    const MethodInfo* ref = shakeReference();
+    if (!shake || !(l.uses & kMocapIn) || !ref) continue;
     l.vibration.emplace(cfg_.vibration, cfg_.fiducials);
-    bool has_gyro = false;
-    for (size_t k : l.methods) has_gyro = has_gyro || method_names_[k] == std::string_view("gyro");
-    if (!has_gyro) l.helpers.push_back(makeGyroMethod(cfg_));
+    bool has_ref = false;
+    for (size_t k : l.methods) has_ref = has_ref || method_names_[k] == std::string_view(ref->name);
+    if (!has_ref) l.helpers.push_back(ref->make(cfg_));
   }
 }
 
@@ -396,10 +397,11 @@ bool Estimator::resume(const EstimatorState& s) {
     l.last_processed_us = s.last_processed_us;
     if (l.uses & kEncodersIn) l.last_enc = s.last_enc;
     for (const CartPose& p : s.last_poses) l.last_pose[p.method] = p;
-    for (auto& h : l.helpers) {  // the gyro the shake is placed with continues as the gyro method does
-      if (!restore("gyro", *h)) return false;
+    for (auto& h : l.helpers) {  // the method the shake is placed with continues as that method does
+      const MethodInfo* ref = shakeReference();
+      if (!ref || !restore(ref->name, *h)) return false;
       for (const CartPose& p : s.last_poses) {
-        if (p.method == Method::kGyro) l.helper_pose[p.method] = p;
+        if (p.method == ref->id) l.helper_pose[p.method] = p;
       }
     }
   }
@@ -506,11 +508,11 @@ void Estimator::processMocap(Lane& l, const MocapFrame& frame, EstimatorOutputs&
     vibration_skip_ = missedSince(s);
   }
   if (l.vibration) {
-    // The references are placed with the gyro method's pose (encoder distance and gyro heading: it never jumps,
-    // and stands still when the cart does) once it is valid, before that with the markers method's; a change of
-    // source starts the references' fits over.
-    const CartPose gyro = poseAt(l, Method::kGyro, t);
-    const CartPose vpose = gyro.valid ? gyro : poseAt(l, cfg_.markers_method, t);
+    // The references are placed with the shake reference method's pose (the gyro method's: encoder distance and
+    // gyro heading, it never jumps and stands still when the cart does) once it is valid, before that with the
+    // markers method's; a change of source starts the references' fits over.
+    const CartPose ref = poseAt(l, shakeReference()->id, t);
+    const CartPose vpose = ref.valid ? ref : poseAt(l, cfg_.markers_method, t);
     if (vpose.valid && vpose.method != l.vibration_method) l.vibration->reset(), l.vibration_method = vpose.method;
     if (auto v = l.vibration->update(*f, vpose)) {
       v->applied = v->valid && cfg_.vibration.enabled;

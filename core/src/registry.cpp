@@ -46,6 +46,9 @@ const MethodInfo* methodByName(std::string_view name) {
 const MethodInfo* methodByChannel(std::string_view channel) {
   return findMethod([channel](const MethodInfo& i) { return channel == i.channel; });
 }
+const MethodInfo* shakeReference() {
+  return findMethod([](const MethodInfo& i) { return i.shake_reference && i.make; });
+}
 const char* methodName(Method m) {
   const MethodInfo* i = methodInfo(m);
   return i ? i->name : "unknown";

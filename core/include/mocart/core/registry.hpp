@@ -96,6 +96,9 @@ struct MethodInfo {
   /// never waits for an input it does not use (docs/processes.md, Time order, per method). A row added without it uses
   /// all.
   InputSet inputs = kAllInputs;
+  /// Its poses place the world-fixed references of the shake removal (core/vibration.hpp): a smooth method whose
+  /// pose never jumps at a fix. One row has it; the estimator runs that method beside any lane that removes the shake.
+  bool shake_reference = false;
 };
 
 std::unique_ptr<EstimationMethod> makeFootMethod(const EstimatorConfig& c);
@@ -149,7 +152,8 @@ inline constexpr MethodInfo kBuiltinMethods[] = {
      "gyro-enhanced odometry (Eq. 5)",
      makeGyroMethod,
      false,
-     Stream::kEncoders | Stream::kGyro},
+     Stream::kEncoders | Stream::kGyro,
+     true},
     {Method::kFused,
      "fused",
      "CART_POSE_FUSED",
@@ -194,6 +198,8 @@ const std::list<MethodInfo>& methods();
 const MethodInfo* methodInfo(Method m);
 const MethodInfo* methodByName(std::string_view name);
 const MethodInfo* methodByChannel(std::string_view channel);
+/// The row whose poses place the shake removal's references (MethodInfo::shake_reference), nullptr if none.
+const MethodInfo* shakeReference();
 /// The method's name, "unknown" if it is not registered.
 const char* methodName(Method m);
 /// Changes whenever methods are added or removed (for tables derived from the registry).
