@@ -1,4 +1,5 @@
 #include "mocart/core/fused.hpp"
+#include "mocart/core/fused_models.hpp"
 
 #include "mocart/core/loop_closure.hpp"
 #include "mocart/core/registry.hpp"
@@ -7,6 +8,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
 
@@ -31,6 +33,14 @@ double gate2d(double sigma) {
   const double p = std::erfc(sigma / std::sqrt(2.0));
   return p > 0.0 ? -2.0 * std::log(p) : sigma * sigma;
 }
+/// The (x, y, yaw) block of a state covariance, row-major as CartPose::covariance holds it.
+template <class Mat>
+void copyPoseCovariance(const Mat& P, std::array<double, 9>& cov) {
+  constexpr int kPose[3] = {kFx, kFy, kFyaw};
+  for (size_t r = 0; r < 3; ++r) {
+    for (size_t c = 0; c < 3; ++c) cov[3 * r + c] = P(kPose[r], kPose[c]);
+  }
+}
 /// One step of a smoothed track (smoothed(), closedSmoothed()): the step's history entry l with its smoothed state xs
 /// and the covariance P of its knot. The distance is rescaled by the smoothed wheel scale.
 template <class Light, class Vec, class Mat>
@@ -41,9 +51,7 @@ CartPose smoothedPose(const Light& l, const Vec& xs, const Mat& P, Method method
   p.x_m = xs(kFx);
   p.y_m = xs(kFy);
   p.yaw_rad = xs(kFyaw);
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) p.covariance[static_cast<size_t>(3 * r + c)] = P(r, c);
-  }
+  copyPoseCovariance(P, p.covariance);
   p.forward_speed_mps = l.speed_mps;
   p.yaw_rate_radps = l.yaw_rate_radps;
   p.distance_m = l.distance_m * (1.0 + xs(kFwheelScale)) / (1.0 + l.x(kFwheelScale));
@@ -121,48 +129,21 @@ void FusedFilter::setFiducials(const FiducialConfig& f) {
   fid_last_round_us_.reset();
 }
 
-bool FusedFilter::applyFixes(int64_t t_us, double ds, double dyaw, double dt) {
-  std::vector<FiducialObs> obs;
-  obs.swap(fid_pending_);
-  // The frame was taken back_s before this step's end: the pose then is this one less that part of the step's
-  // motion (constant speed and turn rate over the step), so its Jacobian is the pose's with a small heading term.
-  const double back_s = usToSeconds(satSub(t_us, fid_pending_us_));
-  if (!(back_s <= dt + kFixMaxLateS) || back_s < -kFixMaxLateS) {
-    counters_.fiducial_late += static_cast<int64_t>(obs.size());
-    return false;
-  }
-  const double v = dt > 0.0 ? ds / dt : 0.0, w = dt > 0.0 ? dyaw / dt : 0.0;
-  const double yaw = x_(kFyaw) - w * back_s, mid = x_(kFyaw) - 0.5 * w * back_s;
-  const double px = x_(kFx) - v * back_s * std::cos(mid), py = x_(kFy) - v * back_s * std::sin(mid);
-  const double dpx_dyaw = v * back_s * std::sin(mid), dpy_dyaw = -v * back_s * std::cos(mid);
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  // Per marker: innovation (seen - predicted, cart frame x, y) and its 2 x 7 Jacobian; unseeable ones dropped.
-  const MocapView& vw = fid_.view;
-  const double mg = fid_.view_margin_m;
-  using H2 = Eigen::Matrix<double, 2, kFusedStates>;
+/// One fiducial round's markers: each one's innovation (seen - predicted, cart frame x, y) and Jacobian, and the
+/// noise of their positions: the survey (each marker its own) and the cameras' shake (the same on every marker of a
+/// frame).
+struct FusedFilter::FixRound {
   std::vector<Eigen::Vector2d> nu;
-  std::vector<H2> H;
-  for (const FiducialObs& o : obs) {
-    const Eigen::Vector3d& sw = fid_.markers[static_cast<size_t>(o.index)].world_m;
-    const double dx = sw.x() - px, dy = sw.y() - py;
-    const Eigen::Vector2d pred(c * dx + s * dy, -s * dx + c * dy);
-    if (!(pred.x() >= vw.min_x_m - mg && pred.x() <= vw.max_x_m + mg && std::abs(pred.y()) <= vw.half_width_m + mg &&
-          sw.z() <= vw.max_z_m + mg)) {
-      ++counters_.fiducial_unseeable;
-      continue;
-    }
-    H2 h = H2::Zero();
-    // d pred / d(px, py, yaw at the frame), then the chain to the state's (x, y, yaw).
-    const double dx_px = -c, dx_py = -s, dy_px = s, dy_py = -c, dx_yaw = pred.y(), dy_yaw = -pred.x();
-    h(0, kFx) = dx_px, h(0, kFy) = dx_py, h(0, kFyaw) = dx_yaw + dx_px * dpx_dyaw + dx_py * dpy_dyaw;
-    h(1, kFx) = dy_px, h(1, kFy) = dy_py, h(1, kFyaw) = dy_yaw + dy_px * dpx_dyaw + dy_py * dpy_dyaw;
-    nu.push_back(o.z - pred);
-    H.push_back(h);
+  std::vector<FusedRows2> H;
+  double own2 = 0.0, shake2 = 0.0;
+
+  size_t size() const { return nu.size(); }
+  void erase(size_t i) {
+    nu.erase(nu.begin() + static_cast<std::ptrdiff_t>(i));
+    H.erase(H.begin() + static_cast<std::ptrdiff_t>(i));
   }
-  // Noise: the survey (each marker its own) and the cameras' shake (the same on every marker of a frame).
-  const double own2 = fid_.position_sd_m * fid_.position_sd_m, shake2 = fid_.shake_sd_m * fid_.shake_sd_m;
-  const double gate = gate2d(fid_.gate_sigma);
-  auto stack = [&](Eigen::MatrixXd& Hs, Eigen::VectorXd& ns, Eigen::MatrixXd& R) {
+  /// The round as one measurement: stacked Jacobians and innovations, and the noise with the shared shake.
+  void stack(Eigen::MatrixXd& Hs, Eigen::VectorXd& ns, Eigen::MatrixXd& R) const {
     const Eigen::Index n = static_cast<Eigen::Index>(nu.size());
     Hs.resize(2 * n, kFusedStates), ns.resize(2 * n), R.resize(2 * n, 2 * n);
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -172,96 +153,149 @@ bool FusedFilter::applyFixes(int64_t t_us, double ds, double dyaw, double dt) {
         R.block(2 * i, 2 * j, 2, 2) = (shake2 + (i == j ? own2 : 0.0)) * Eigen::Matrix2d::Identity();
       }
     }
-  };
-  Eigen::MatrixXd Hs, R, S;
-  Eigen::VectorXd ns;
-  // Alone: marker i against the estimate (squared Mahalanobis distance).
-  auto alone = [&](size_t i) {
-    const Eigen::Matrix2d Si = H[i] * P_ * H[i].transpose() + (own2 + shake2) * Eigen::Matrix2d::Identity();
+  }
+  /// Marker i alone against the estimate: its squared Mahalanobis distance.
+  double alone(size_t i, const Mat& P) const {
+    const Eigen::Matrix2d Si = H[i] * P * H[i].transpose() + (own2 + shake2) * Eigen::Matrix2d::Identity();
     return nu[i].dot(Si.ldlt().solve(nu[i]));
-  };
-  // Against the others (three or more): the marker whose innovation the rest predict worst, and its distance.
-  auto worstAgainstOthers = [&]() {
+  }
+  /// Against the others (three or more): the marker whose innovation the rest predict worst, and its distance.
+  std::pair<double, Eigen::Index> worstAgainstOthers(const Mat& P) const {
+    Eigen::MatrixXd Hs, R;
+    Eigen::VectorXd ns;
     stack(Hs, ns, R);
-    S = Hs * P_ * Hs.transpose() + R;
+    const Eigen::MatrixXd S = Hs * P * Hs.transpose() + R;
     const Eigen::Index n = static_cast<Eigen::Index>(nu.size());
     double worst = -1.0;
     Eigen::Index worst_i = -1;
     for (Eigen::Index i = 0; i < n; ++i) {
-      // The others' rows and columns (all but 2i, 2i+1), then the conditional of marker i given them.
-      Eigen::MatrixXd Soo(2 * (n - 1), 2 * (n - 1)), Sio(2, 2 * (n - 1));
-      Eigen::VectorXd no(2 * (n - 1));
-      for (Eigen::Index a = 0, ra = 0; a < n; ++a) {
-        if (a == i) continue;
-        no.segment(2 * ra, 2) = ns.segment(2 * a, 2);
-        Sio.block(0, 2 * ra, 2, 2) = S.block(2 * i, 2 * a, 2, 2);
-        for (Eigen::Index b = 0, rb = 0; b < n; ++b) {
-          if (b == i) continue;
-          Soo.block(2 * ra, 2 * rb, 2, 2) = S.block(2 * a, 2 * b, 2, 2);
-          ++rb;
-        }
-        ++ra;
-      }
-      const auto ldlt = Soo.ldlt();
-      const Eigen::Vector2d r = ns.segment(2 * i, 2) - Sio * ldlt.solve(no);
-      const Eigen::Matrix2d C = S.block(2 * i, 2 * i, 2, 2) - Sio * ldlt.solve(Sio.transpose());
-      const double d2 = r.dot(C.ldlt().solve(r));
+      const double d2 = givenOthers(S, ns, i);
       if (d2 > worst) worst = d2, worst_i = i;
     }
     return std::make_pair(worst, worst_i);
-  };
+  }
+  /// Marker i's squared distance from its conditional given the others' innovations (S, ns: the stacked round).
+  static double givenOthers(const Eigen::MatrixXd& S, const Eigen::VectorXd& ns, Eigen::Index i) {
+    const Eigen::Index n = ns.size() / 2;
+    // The others' rows and columns (all but 2i, 2i+1).
+    Eigen::MatrixXd Soo(2 * (n - 1), 2 * (n - 1)), Sio(2, 2 * (n - 1));
+    Eigen::VectorXd no(2 * (n - 1));
+    for (Eigen::Index a = 0, ra = 0; a < n; ++a) {
+      if (a == i) continue;
+      no.segment(2 * ra, 2) = ns.segment(2 * a, 2);
+      Sio.block(0, 2 * ra, 2, 2) = S.block(2 * i, 2 * a, 2, 2);
+      for (Eigen::Index b = 0, rb = 0; b < n; ++b) {
+        if (b == i) continue;
+        Soo.block(2 * ra, 2 * rb, 2, 2) = S.block(2 * a, 2 * b, 2, 2);
+        ++rb;
+      }
+      ++ra;
+    }
+    const auto ldlt = Soo.ldlt();
+    const Eigen::Vector2d r = ns.segment(2 * i, 2) - Sio * ldlt.solve(no);
+    const Eigen::Matrix2d C = S.block(2 * i, 2 * i, 2, 2) - Sio * ldlt.solve(Sio.transpose());
+    return r.dot(C.ldlt().solve(r));
+  }
+};
+
+bool FusedFilter::applyFixes(int64_t t_us, double ds, double dyaw, double dt) {
+  std::vector<FiducialObs> obs;
+  obs.swap(fid_pending_);
+  // The frame was taken back_s before this step's end: the pose then is this one less that part of the step's
+  // motion (constant speed and turn rate over the step).
+  const double back_s = usToSeconds(satSub(t_us, fid_pending_us_));
+  if (!(back_s <= dt + kFixMaxLateS) || back_s < -kFixMaxLateS) {
+    counters_.fiducial_late += static_cast<int64_t>(obs.size());
+    return false;
+  }
+  const double v = dt > 0.0 ? ds / dt : 0.0, w = dt > 0.0 ? dyaw / dt : 0.0;
+  FixRound round = predictFixes(obs, fiducialFrame(x_, v, w, back_s));
+  if (!gateFixes(round)) return false;
+  applyJointFix(round);
+  return true;
+}
+
+FusedFilter::FixRound FusedFilter::predictFixes(const std::vector<FiducialObs>& obs, const FiducialFrame& frame) {
+  FixRound round;
+  round.own2 = fid_.position_sd_m * fid_.position_sd_m, round.shake2 = fid_.shake_sd_m * fid_.shake_sd_m;
+  // A marker predicted where the cameras cannot see it is not used.
+  const MocapView& vw = fid_.view;
+  const double mg = fid_.view_margin_m;
+  for (const FiducialObs& o : obs) {
+    const Eigen::Vector3d& sw = fid_.markers[static_cast<size_t>(o.index)].world_m;
+    const FiducialFit m = fiducialMeasurement(frame, sw.head<2>());
+    const Eigen::Vector2d& pred = m.predicted;
+    if (!(pred.x() >= vw.min_x_m - mg && pred.x() <= vw.max_x_m + mg && std::abs(pred.y()) <= vw.half_width_m + mg &&
+          sw.z() <= vw.max_z_m + mg)) {
+      ++counters_.fiducial_unseeable;
+      continue;
+    }
+    round.nu.push_back(o.z - pred);
+    round.H.push_back(m.H);
+  }
+  return round;
+}
+
+bool FusedFilter::gateFixes(FixRound& round) {
+  const double gate = gate2d(fid_.gate_sigma);
   // Lost: three or more markers that agree with each other and all disagree with the estimate. For a moment that is
   // a moved cluster (outliers); for kRecoverRounds rounds in a row it is the estimate: its pose covariance is widened
   // to the innovations' size and the round is used.
-  bool all_fail = nu.size() >= 3;
-  for (size_t i = 0; all_fail && i < nu.size(); ++i) all_fail = alone(i) > gate;
-  if (all_fail && worstAgainstOthers().first <= gate) {
+  bool all_fail = round.size() >= 3;
+  for (size_t i = 0; all_fail && i < round.size(); ++i) all_fail = round.alone(i, P_) > gate;
+  if (all_fail && round.worstAgainstOthers(P_).first <= gate) {
     if (++fid_lost_rounds_ < kRecoverRounds) {
-      counters_.fiducial_outliers += static_cast<int64_t>(nu.size());
+      counters_.fiducial_outliers += static_cast<int64_t>(round.size());
       return false;
     }
-    // The heading's share: the largest innovation over the markers' mean range (the heading column of H), 1 m at
-    // least.
-    double e2 = 0.0, range = 0.0;
-    for (size_t i = 0; i < nu.size(); ++i) {
-      e2 = std::max(e2, nu[i].squaredNorm());
-      range += H[i].col(kFyaw).norm() / static_cast<double>(nu.size());
-    }
-    range = std::max(range, kRecoverMinRangeM);
-    P_(kFx, kFx) += e2;
-    P_(kFy, kFy) += e2;
-    P_(kFyaw, kFyaw) += e2 / (range * range);
-    ++counters_.fiducial_recoveries;
+    widenPoseToFixes(round);
   } else {
-    for (size_t i = 0; i < nu.size();) {
-      if (alone(i) > gate) {
+    for (size_t i = 0; i < round.size();) {
+      if (round.alone(i, P_) > gate) {
         ++counters_.fiducial_outliers;
-        nu.erase(nu.begin() + static_cast<std::ptrdiff_t>(i));
-        H.erase(H.begin() + static_cast<std::ptrdiff_t>(i));
+        round.erase(i);
       } else {
         ++i;
       }
     }
   }
   // Against the others, one at a time.
-  while (nu.size() >= 3) {
-    const auto [worst, worst_i] = worstAgainstOthers();
+  while (round.size() >= 3) {
+    const auto [worst, worst_i] = round.worstAgainstOthers(P_);
     if (!(worst > gate)) break;
     ++counters_.fiducial_outliers;
-    nu.erase(nu.begin() + worst_i);
-    H.erase(H.begin() + worst_i);
+    round.erase(static_cast<size_t>(worst_i));
   }
-  if (nu.empty()) return false;
+  return round.size() > 0;
+}
+
+void FusedFilter::widenPoseToFixes(const FixRound& round) {
+  // The heading's share: the largest innovation over the markers' mean range (the heading column of H), 1 m at
+  // least.
+  double e2 = 0.0, range = 0.0;
+  for (size_t i = 0; i < round.size(); ++i) {
+    e2 = std::max(e2, round.nu[i].squaredNorm());
+    range += round.H[i].col(kFyaw).norm() / static_cast<double>(round.size());
+  }
+  range = std::max(range, kRecoverMinRangeM);
+  P_(kFx, kFx) += e2;
+  P_(kFy, kFy) += e2;
+  P_(kFyaw, kFyaw) += e2 / (range * range);
+  ++counters_.fiducial_recoveries;
+}
+
+void FusedFilter::applyJointFix(const FixRound& round) {
   // One joint update with the shared shake.
-  stack(Hs, ns, R);
-  S = Hs * P_ * Hs.transpose() + R;
+  Eigen::MatrixXd Hs, R;
+  Eigen::VectorXd ns;
+  round.stack(Hs, ns, R);
+  const Eigen::MatrixXd S = Hs * P_ * Hs.transpose() + R;
   const Eigen::MatrixXd K = P_ * Hs.transpose() * S.ldlt().solve(Eigen::MatrixXd::Identity(S.rows(), S.cols()));
   x_ += K * ns;
   const Mat I_KH = Mat::Identity() - K * Hs;
   P_ = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();
-  counters_.fiducial_fixes += static_cast<int64_t>(nu.size());
+  counters_.fiducial_fixes += static_cast<int64_t>(round.size());
   fid_lost_rounds_ = 0;
-  return true;
 }
 
 void FusedFilter::measure(const Eigen::Matrix<double, 1, kFusedStates>& H, double innovation, double R) {
@@ -281,194 +315,176 @@ CartPose FusedFilter::pose(int64_t time_us, bool valid) const {
   p.x_m = x_(kFx);
   p.y_m = x_(kFy);
   p.yaw_rad = x_(kFyaw);
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) p.covariance[static_cast<size_t>(3 * r + c)] = P_(r, c);
-  }
+  copyPoseCovariance(P_, p.covariance);
   p.distance_m = distance_m_;
   p.valid = valid;
   return p;
 }
 
 CartPose FusedFilter::update(const EncoderSample& e, bool rebase) {
-  if (!prev_) {
-    prev_ = e;
-    gyro_angle_rad_ = gyro_dt_s_ = 0.0;
-    counters_.fiducial_late += static_cast<int64_t>(fid_pending_.size());  // no pose to fix yet
-    fid_pending_.clear();
-    CartPose p = pose(e.time_us, false);
-    record(e.time_us, true, p);
-    return p;
-  }
+  if (!prev_) return firstStep(e);
+  const StepInputs s = beginStep(e, rebase);
+  const BodyIncrement step = predict(s);
+  bool measured = false;
+  if (zuptUpdate(s)) measured = true;
+  if (headingUpdate(s)) measured = true;
+  if (footSpeedUpdate(s)) measured = true;
+  // Fiducials seen since the previous step: absolute fixes of the pose.
+  fixed_this_step_ = !fid_pending_.empty() && applyFixes(e.time_us, step.ds_m, step.dyaw_rad, s.dt);
+  if (fixed_this_step_) measured = true;
+  return stepPose(e.time_us, s, step, measured);
+}
+
+CartPose FusedFilter::firstStep(const EncoderSample& e) {
+  prev_ = e;
+  gyro_angle_rad_ = gyro_dt_s_ = 0.0;
+  counters_.fiducial_late += static_cast<int64_t>(fid_pending_.size());  // no pose to fix yet
+  fid_pending_.clear();
+  CartPose p = pose(e.time_us, false);
+  record(e.time_us, true, p);
+  return p;
+}
+
+FusedFilter::StepInputs FusedFilter::beginStep(const EncoderSample& e, bool rebase) {
+  StepInputs s;
+  s.rebase = rebase;
   const int64_t dl = rebase ? 0 : satSub(e.left_count, prev_->left_count);
   const int64_t dr = rebase ? 0 : satSub(e.right_count, prev_->right_count);
-  const double dt = usToSeconds(satSub(e.time_us, prev_->time_us));
+  s.dt = usToSeconds(satSub(e.time_us, prev_->time_us));
   prev_ = e;
-  const WheelTravel w = wheelTravel(dl, dr, wheels_);
-  const double ds_enc = 0.5 * (w.left_m + w.right_m);
-  const double enc_dyaw = (w.right_m - w.left_m) / wheels_.separation_m;
-  const double A = gyro_angle_rad_, T = gyro_dt_s_;
+  s.wheels = wheelTravel(dl, dr, wheels_);
+  s.enc = bodyIncrement(s.wheels, wheels_.separation_m);
+  s.gyro_angle_rad = gyro_angle_rad_, s.gyro_dt_s = gyro_dt_s_;
   gyro_angle_rad_ = gyro_dt_s_ = 0.0;
-  const bool across_gap = across_gap_ && !rebase;  // the first step after a resume
+  s.across_gap = across_gap_ && !rebase;  // the first step after a resume
   across_gap_ = false;
-  if (across_gap) bias_known_ = false;  // decided again below from the inflated bias variance
-
-  const bool still = dl == 0 && dr == 0 && !rebase;
-  if (still) {
-    still_s_ += dt;
+  if (s.across_gap) bias_known_ = false;  // decided again at the step's end from the inflated bias variance
+  s.still = dl == 0 && dr == 0 && !rebase;
+  if (s.still) {
+    still_s_ += s.dt;
   } else {
     zupt_angle_rad_ = zupt_dt_s_ = 0.0;  // the leftover of a stop (under one batch) is dropped
     still_s_ = 0.0;
     stop_counted_ = false;
   }
-  const bool zupt = still && still_s_ >= cfg_.zupt_still_s && T > 0.0;
+  s.zupt = s.still && still_s_ >= cfg_.zupt_still_s && s.gyro_dt_s > 0.0;
+  return s;
+}
+
+double FusedFilter::rollHeadingVar(double abs_travel_m) const {
+  const double b = wheels_.separation_m;
+  return cfg_.roll_noise_m_per_sqrt_m * cfg_.roll_noise_m_per_sqrt_m * abs_travel_m / (b * b);
+}
+
+BodyIncrement FusedFilter::predict(const StepInputs& s) {
   const double sf = gyro_.scale_factor;
   const double arw = gyro_.arw_rad_per_sqrt_s, rrw = gyro_.rate_random_walk_radps_per_sqrt_s;
-
-  // ---- Predict.
-  Mat F = Mat::Identity();
+  const double dt = s.dt, T = s.gyro_dt_s;
   Mat Q = Mat::Zero();
   Q(kFbias, kFbias) = rrw * rrw * std::max(dt, T);
-  double ds = 0.0, dyaw = 0.0;
-  // A step of ds along the mean heading with heading change dyaw: the Jacobians both kinds of step share, the noise
-  // var_yaw on the heading change and each wheel's rolling noise on the distance. Returns (cos, sin) of the mean
-  // heading.
-  auto step = [&](double var_yaw) {
-    const double mid = x_(kFyaw) + 0.5 * dyaw;
-    const double c = std::cos(mid), s = std::sin(mid);
-    F(kFx, kFyaw) = -ds * s;
-    F(kFy, kFyaw) = ds * c;
-    F(kFx, kFwheelScale) = c * ds_enc;
-    F(kFy, kFwheelScale) = s * ds_enc;
+  FusedTransition t = fusedStillStep(x_);
+  if (!s.zupt) {
+    double var_yaw = 0.0;
+    if (s.across_gap) {
+      // Across the gap the gyro saw only the last part: the heading change is the encoders' (scrubbing and rolling
+      // noise), plus the gyro's random walks over the gap; the bias variance grows by its random walk (Q above).
+      t = fusedEncoderStep(x_, s.enc);
+      var_yaw = rollHeadingVar(std::abs(s.wheels.left_m) + std::abs(s.wheels.right_m)) +
+                std::pow(cfg_.scrub_fraction * s.enc.dyaw_rad, 2) + sf * sf * arw * arw * dt +
+                sf * sf * rrw * rrw * dt * dt * dt / 3.0;
+    } else {
+      t = fusedGyroStep(x_, s.gyro_angle_rad, T, sf, s.enc.ds_m);
+      var_yaw = sf * sf * arw * arw * T;  // the gyro's angle random walk
+    }
+    // Each wheel's rolling noise on the distance.
     const double roll2 = cfg_.roll_noise_m_per_sqrt_m * cfg_.roll_noise_m_per_sqrt_m;
-    const double var_ds = 0.25 * roll2 * (std::abs(w.left_m) + std::abs(w.right_m));
-    Eigen::Matrix<double, kFusedStates, 2> G = Eigen::Matrix<double, kFusedStates, 2>::Zero();
-    G(kFx, 0) = c;
-    G(kFy, 0) = s;
-    G(kFx, 1) = -0.5 * ds * s;
-    G(kFy, 1) = 0.5 * ds * c;
-    G(kFyaw, 1) = 1.0;
-    Q += G * Eigen::Vector2d(var_ds, var_yaw).asDiagonal() * G.transpose();
-    x_(kFx) += ds * c;
-    x_(kFy) += ds * s;
-    x_(kFyaw) += dyaw;
-    return std::pair<double, double>(c, s);
-  };
-  if (!zupt && across_gap) {
-    // Across the gap the gyro saw only the last part: the heading change is the encoders' (scrubbing and rolling
-    // noise), plus the gyro's random walks over the gap; the bias variance grows by its random walk (Q above).
-    dyaw = enc_dyaw;
-    ds = (1.0 + x_(kFwheelScale)) * ds_enc;
-    const double b = wheels_.separation_m;
-    const double roll2 = cfg_.roll_noise_m_per_sqrt_m * cfg_.roll_noise_m_per_sqrt_m;
-    step(roll2 * (std::abs(w.left_m) + std::abs(w.right_m)) / (b * b) + std::pow(cfg_.scrub_fraction * enc_dyaw, 2) +
-         sf * sf * arw * arw * dt + sf * sf * rrw * rrw * dt * dt * dt / 3.0);
-  } else if (!zupt) {
-    const double g = 1.0 + x_(kFgyroScale);
-    const double u = A - x_(kFbias) * T;
-    dyaw = sf * g * u;
-    ds = (1.0 + x_(kFwheelScale)) * ds_enc;
-    // Noise: the gyro's angle random walk on the heading change, each wheel's rolling noise on the distance.
-    const auto [c, s] = step(sf * sf * arw * arw * T);
-    // d(dyaw)/d(bias, gyro scale); d(ds)/d(wheel scale).
-    const double dyaw_db = -sf * g * T, dyaw_dg = sf * u;
-    F(kFx, kFbias) = -0.5 * ds * s * dyaw_db;
-    F(kFy, kFbias) = 0.5 * ds * c * dyaw_db;
-    F(kFx, kFgyroScale) = -0.5 * ds * s * dyaw_dg;
-    F(kFy, kFgyroScale) = 0.5 * ds * c * dyaw_dg;
-    F(kFyaw, kFbias) = dyaw_db;
-    F(kFyaw, kFgyroScale) = dyaw_dg;
+    const double var_ds = 0.25 * roll2 * (std::abs(s.wheels.left_m) + std::abs(s.wheels.right_m));
+    Q += t.G * Eigen::Vector2d(var_ds, var_yaw).asDiagonal() * t.G.transpose();
   }
-  P_ = F * P_ * F.transpose() + Q;
-  distance_m_ += ds;
+  x_ = t.x;
+  P_ = t.F * P_ * t.F.transpose() + Q;
+  distance_m_ += t.ds_m;
   if (keep_history_) {
-    F_acc_ = F * F_acc_;
+    F_acc_ = t.F * F_acc_;
     x_prior_ = x_;
     P_prior_ = P_;
   }
+  return BodyIncrement{t.ds_m, t.dyaw_rad};
+}
 
-  // ---- Measure.
-  bool measured = false;
-  using Row = Eigen::Matrix<double, 1, kFusedStates>;
-  if (zupt) {
-    // Still: the gyro reads its bias alone (raw units), with its angle random walk.
-    zupt_angle_rad_ += A;
-    zupt_dt_s_ += T;
-    if (zupt_dt_s_ >= kZuptBatchS) {
-      if (!stop_counted_) ++counters_.stops;  // the first update of this stop
-      stop_counted_ = true;
-      Row H = Row::Zero();
-      H(kFbias) = zupt_dt_s_;
-      measure(H, zupt_angle_rad_ - x_(kFbias) * zupt_dt_s_, arw * arw * zupt_dt_s_);
-      zupt_angle_rad_ = zupt_dt_s_ = 0.0;
-      ++counters_.zupt_updates;
-      bias_known_ = true;
-      measured = true;
-    }
-  }
-  if (still || rebase || across_gap) {
+bool FusedFilter::zuptUpdate(const StepInputs& s) {
+  if (!s.zupt) return false;
+  // Still: the gyro reads its bias alone (raw units), with its angle random walk; batched over kZuptBatchS.
+  zupt_angle_rad_ += s.gyro_angle_rad;
+  zupt_dt_s_ += s.gyro_dt_s;
+  if (!(zupt_dt_s_ >= kZuptBatchS)) return false;
+  if (!stop_counted_) ++counters_.stops;  // the first update of this stop
+  stop_counted_ = true;
+  const FusedScalarFit m = zuptMeasurement(x_, zupt_angle_rad_, zupt_dt_s_);
+  const double arw = gyro_.arw_rad_per_sqrt_s;
+  measure(m.H, m.innovation, arw * arw * zupt_dt_s_);
+  zupt_angle_rad_ = zupt_dt_s_ = 0.0;
+  ++counters_.zupt_updates;
+  bias_known_ = true;
+  return true;
+}
+
+bool FusedFilter::headingUpdate(const StepInputs& s) {
+  if (s.still || s.rebase || s.across_gap) {
     win_enc_yaw_rad_ = win_gyro_rad_ = win_gyro_dt_s_ = win_abs_travel_m_ = win_dist_m_ = 0.0;
-  } else {
-    win_enc_yaw_rad_ += enc_dyaw;
-    win_gyro_rad_ += A;
-    win_gyro_dt_s_ += T;
-    win_abs_travel_m_ += std::abs(w.left_m) + std::abs(w.right_m);
-    win_dist_m_ += ds_enc;
-    if (std::abs(win_dist_m_) >= kHeadingWindowM && win_gyro_dt_s_ > 0.0) {
-      // The encoder heading change over the window against the corrected gyro's, the encoders' heading scaled by
-      // their own scale error (the separation's) and drifting by the diameter ratio's.
-      const double g = 1.0 + x_(kFgyroScale), es = 1.0 + x_(kFencScale);
-      const double u = win_gyro_rad_ - x_(kFbias) * win_gyro_dt_s_;
-      Row H = Row::Zero();
-      H(kFbias) = -es * sf * g * win_gyro_dt_s_;
-      H(kFgyroScale) = es * sf * u;
-      H(kFencScale) = sf * g * u;
-      H(kFencDrift) = win_dist_m_;
-      const double b = wheels_.separation_m;
-      const double R = cfg_.roll_noise_m_per_sqrt_m * cfg_.roll_noise_m_per_sqrt_m * win_abs_travel_m_ / (b * b) +
-                       std::pow(cfg_.scrub_fraction * win_enc_yaw_rad_, 2) + sf * sf * arw * arw * win_gyro_dt_s_;
-      measure(H, win_enc_yaw_rad_ - es * sf * g * u - x_(kFencDrift) * win_dist_m_, R);
-      ++counters_.heading_updates;
-      measured = true;
-      win_enc_yaw_rad_ = win_gyro_rad_ = win_gyro_dt_s_ = win_abs_travel_m_ = win_dist_m_ = 0.0;
-    }
+    return false;
   }
-  // Foot-referenced speed: the mean over the window against the scaled encoder speed.
-  if (across_gap) {
+  win_enc_yaw_rad_ += s.enc.dyaw_rad;
+  win_gyro_rad_ += s.gyro_angle_rad;
+  win_gyro_dt_s_ += s.gyro_dt_s;
+  win_abs_travel_m_ += std::abs(s.wheels.left_m) + std::abs(s.wheels.right_m);
+  win_dist_m_ += s.enc.ds_m;
+  if (!(std::abs(win_dist_m_) >= kHeadingWindowM && win_gyro_dt_s_ > 0.0)) return false;
+  // Noise: the rolling over the separation, the scrubbing fraction of the turn and the gyro's angle random walk.
+  const double sf = gyro_.scale_factor, arw = gyro_.arw_rad_per_sqrt_s;
+  const HeadingWindow w{win_enc_yaw_rad_, win_gyro_rad_, win_gyro_dt_s_, win_dist_m_};
+  const FusedScalarFit m = encoderHeadingMeasurement(x_, w, sf);
+  const double R = rollHeadingVar(win_abs_travel_m_) + std::pow(cfg_.scrub_fraction * win_enc_yaw_rad_, 2) +
+                   sf * sf * arw * arw * win_gyro_dt_s_;
+  measure(m.H, m.innovation, R);
+  ++counters_.heading_updates;
+  win_enc_yaw_rad_ = win_gyro_rad_ = win_gyro_dt_s_ = win_abs_travel_m_ = win_dist_m_ = 0.0;
+  return true;
+}
+
+bool FusedFilter::footSpeedUpdate(const StepInputs& s) {
+  if (s.across_gap) {
     foot_sum_mps_ = foot_dt_s_ = foot_enc_m_ = 0.0;  // the window does not span the gap
     foot_n_ = 0;
   } else {
-    foot_enc_m_ += ds_enc;
-    foot_dt_s_ += dt;
+    foot_enc_m_ += s.enc.ds_m;
+    foot_dt_s_ += s.dt;
   }
-  if (foot_dt_s_ >= kFootWindowS) {
-    if (foot_n_ >= kFootMinFrames && foot_enc_m_ >= kFootMinTravelM) {
-      // The foot measures the true speed (1 + wheel scale) v_enc times its own bias (1 + foot bias).
-      const double v_enc = foot_enc_m_ / foot_dt_s_;
-      const double k = 1.0 + x_(kFwheelScale), b = 1.0 + x_(kFfootBias);
-      Row H = Row::Zero();
-      H(kFwheelScale) = b * v_enc;
-      H(kFfootBias) = k * v_enc;
-      const double innovation = foot_sum_mps_ / foot_n_ - k * b * v_enc;
-      const double R = cfg_.foot_speed_noise_mps * cfg_.foot_speed_noise_mps;
-      const double S = (H * P_ * H.transpose())(0, 0) + R;
-      if (innovation * innovation <= kGateSigma * kGateSigma * S) {
-        measure(H, innovation, R);
-        ++counters_.foot_updates;
-        measured = true;
-      }
+  if (!(foot_dt_s_ >= kFootWindowS)) return false;
+  bool measured = false;
+  if (foot_n_ >= kFootMinFrames && foot_enc_m_ >= kFootMinTravelM) {
+    // The mean foot-referenced speed over the window against the encoder speed, gated.
+    const FusedScalarFit m = footSpeedMeasurement(x_, foot_sum_mps_ / foot_n_, foot_enc_m_ / foot_dt_s_);
+    const double R = cfg_.foot_speed_noise_mps * cfg_.foot_speed_noise_mps;
+    const double S = (m.H * P_ * m.H.transpose())(0, 0) + R;
+    if (m.innovation * m.innovation <= kGateSigma * kGateSigma * S) {
+      measure(m.H, m.innovation, R);
+      ++counters_.foot_updates;
+      measured = true;
     }
-    foot_sum_mps_ = foot_dt_s_ = foot_enc_m_ = 0.0;
-    foot_n_ = 0;
   }
-  // Fiducials seen since the previous step: absolute fixes of the pose.
-  fixed_this_step_ = !fid_pending_.empty() && applyFixes(e.time_us, ds, dyaw, dt);
-  if (fixed_this_step_) measured = true;
-  if (std::sqrt(P_(kFbias, kFbias)) <= kValidBiasFraction * gyro_.turn_on_bias_sd_radps) bias_known_ = true;
+  foot_sum_mps_ = foot_dt_s_ = foot_enc_m_ = 0.0;
+  foot_n_ = 0;
+  return measured;
+}
 
-  CartPose p = pose(e.time_us, bias_known_ && (have_gyro_ || still));
-  p.forward_speed_mps = dt > 0 ? ds / dt : 0.0;
-  p.yaw_rate_radps = zupt || !have_gyro_ ? 0.0 : sf * (1.0 + x_(kFgyroScale)) * (last_rate_radps_ - x_(kFbias));
-  record(e.time_us, measured, p);
+CartPose FusedFilter::stepPose(int64_t time_us, const StepInputs& s, const BodyIncrement& step, bool measured) {
+  if (std::sqrt(P_(kFbias, kFbias)) <= kValidBiasFraction * gyro_.turn_on_bias_sd_radps) bias_known_ = true;
+  CartPose p = pose(time_us, bias_known_ && (have_gyro_ || s.still));
+  p.forward_speed_mps = s.dt > 0 ? step.ds_m / s.dt : 0.0;
+  const double sf = gyro_.scale_factor;
+  p.yaw_rate_radps = s.zupt || !have_gyro_ ? 0.0 : sf * (1.0 + x_(kFgyroScale)) * (last_rate_radps_ - x_(kFbias));
+  record(time_us, measured, p);
   return p;
 }
 

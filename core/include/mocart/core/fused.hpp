@@ -25,6 +25,7 @@
 namespace mocart {
 
 struct EndConstraint;  // loop_closure.hpp
+struct FiducialFrame;  // fused_models.hpp
 
 /// The filter's own noise figures (the session file's `estimator.fused:` section). The gyro's come from `gyro:`.
 /// The defaults are deliberately conservative, for a cart nobody has calibrated (docs/fused.md, "Noise figures"):
@@ -119,11 +120,47 @@ class FusedFilter {
   bool restore(StateReader& r);
 
  private:
+  /// One encoder step's inputs: its duration, the wheels' travel and the body increment they make, the raw gyro
+  /// angle and time since the previous step, and what kind of step it is.
+  struct StepInputs {
+    double dt = 0.0;
+    WheelTravel wheels;
+    BodyIncrement enc;
+    double gyro_angle_rad = 0.0, gyro_dt_s = 0.0;
+    bool rebase = false;
+    bool across_gap = false;  // the first step after a resume
+    bool still = false;       // the encoders did not move
+    bool zupt = false;        // still long enough for zero-velocity updates
+  };
+  struct FiducialObs;
+  struct FixRound;  // a fiducial round's innovations and Jacobians (fused.cpp)
+
   CartPose pose(int64_t time_us, bool valid) const;
   void measure(const Eigen::Matrix<double, 1, kFusedStates>& H, double innovation, double R);
   void record(int64_t time_us, bool measured, const CartPose& p);
+  /// The first encoder sample: the origin, nothing to propagate.
+  CartPose firstStep(const EncoderSample& e);
+  /// The step's inputs from the sample and the gyro since the previous one; keeps the standstill time.
+  StepInputs beginStep(const EncoderSample& e, bool rebase);
+  /// The time update over the step (fused_models.hpp's transitions); returns the step's distance and heading change.
+  BodyIncrement predict(const StepInputs& s);
+  /// The measurement updates of a step, each true if it updated the state.
+  bool zuptUpdate(const StepInputs& s);
+  bool headingUpdate(const StepInputs& s);
+  bool footSpeedUpdate(const StepInputs& s);
+  /// The step's output pose, recorded for the smoother.
+  CartPose stepPose(int64_t time_us, const StepInputs& s, const BodyIncrement& step, bool measured);
+  /// The encoder heading's variance from the wheels' rolling noise over abs_travel_m (both wheels' |travel|), rad^2.
+  double rollHeadingVar(double abs_travel_m) const;
   /// The pending fiducial observations as one joint fix at the encoder step ending at t_us (ds, dyaw over dt).
   bool applyFixes(int64_t t_us, double ds, double dyaw, double dt);
+  /// The seeable markers' innovations and Jacobians at the frame's pose.
+  FixRound predictFixes(const std::vector<FiducialObs>& obs, const FiducialFrame& frame);
+  /// Drops the round's outliers (or counts a lost round); false if nothing is left to apply.
+  bool gateFixes(FixRound& round);
+  /// Lost for kRecoverRounds rounds: the pose covariance widened to the round's innovations.
+  void widenPoseToFixes(const FixRound& round);
+  void applyJointFix(const FixRound& round);
 
   WheelGeometry wheels_;
   GyroCalibration gyro_;
