@@ -11,6 +11,8 @@ namespace mocart {
 namespace {
 constexpr double kStillSpeedMps = 1e-3;  // a pose slower than this stands still
 constexpr double kDegToRad = kPi / 180.0;
+/// The columns of a step's noise Jacobian: the noise on the distance and on the heading change.
+enum StepNoise : int { kStepNoiseDs = 0, kStepNoiseDyaw = 1 };
 
 /// v with `decimals` decimals (core has no stdio).
 std::string fixed(double v, int decimals) {
@@ -204,66 +206,81 @@ double stillAtStartS(const std::vector<CartPose>& track) {
   return 1e-6 * static_cast<double>(track[k - 1].time_us - track.front().time_us);
 }
 
-namespace {
-using GVec = Eigen::Matrix<double, kGyroTrackStates, 1>;
-using GMat = Eigen::Matrix<double, kGyroTrackStates, kGyroTrackStates>;
+GyroTrackStep gyroTrackStep(const CartPose& a, const CartPose& b, const GyroTrackModel& m) {
+  GyroTrackStep st;
+  GyroTrackMat& F = st.F;
+  const double sf = m.scale_factor;
+  const double ds = b.distance_m - a.distance_m;
+  const double dyaw = b.yaw_rad - a.yaw_rad;
+  const double T = std::max(0.0, 1e-6 * static_cast<double>(b.time_us - a.time_us));
+  const double mid = a.yaw_rad + 0.5 * dyaw;
+  const double cs = std::cos(mid), sn = std::sin(mid);
+  // Heading change error: dyaw * gyro scale error - scale * T * bias error (+ ARW).
+  const double dd_db = -sf * T, dd_dg = dyaw;
+  F(kGyaw, kGbias) = dd_db;
+  F(kGyaw, kGgyroScale) = dd_dg;
+  // Position: along the mean heading, whose error is the heading error plus half the step's.
+  F(kGx, kGyaw) = -ds * sn;
+  F(kGy, kGyaw) = ds * cs;
+  F(kGx, kGbias) = -0.5 * ds * sn * dd_db;
+  F(kGy, kGbias) = 0.5 * ds * cs * dd_db;
+  F(kGx, kGgyroScale) = -0.5 * ds * sn * dd_dg;
+  F(kGy, kGgyroScale) = 0.5 * ds * cs * dd_dg;
+  F(kGx, kGwheelScale) = cs * ds;
+  F(kGy, kGwheelScale) = sn * ds;
+  // Noise: ARW on the heading change, both wheels' rolling on the distance, the bias's random walk.
+  Eigen::Matrix<double, kGyroTrackStates, 2> G = Eigen::Matrix<double, kGyroTrackStates, 2>::Zero();
+  G(kGx, kStepNoiseDs) = cs;
+  G(kGy, kStepNoiseDs) = sn;
+  G(kGx, kStepNoiseDyaw) = -0.5 * ds * sn;
+  G(kGy, kStepNoiseDyaw) = 0.5 * ds * cs;
+  G(kGyaw, kStepNoiseDyaw) = 1.0;
+  const double var_ds = 0.5 * m.roll_noise_m_per_sqrt_m * m.roll_noise_m_per_sqrt_m * std::abs(ds);
+  const double var_yaw = sf * sf * m.arw_rad_per_sqrt_s * m.arw_rad_per_sqrt_s * T;
+  st.Q = G * Eigen::Vector2d(var_ds, var_yaw).asDiagonal() * G.transpose();
+  st.Q(kGbias, kGbias) += m.rrw_radps_per_sqrt_s * m.rrw_radps_per_sqrt_s * T;
+  return st;
+}
 
+GyroTrackVec gyroTrackErrorStep(const CartPose& a, const CartPose& b, const GyroTrackModel& m,
+                                const GyroTrackVec& e_a) {
+  const double ds = b.distance_m - a.distance_m;
+  const double dyaw = b.yaw_rad - a.yaw_rad;
+  const double T = std::max(0.0, 1e-6 * static_cast<double>(b.time_us - a.time_us));
+  const double true_dyaw = (1.0 + e_a(kGgyroScale)) * (dyaw - m.scale_factor * T * e_a(kGbias));
+  const double true_ds = (1.0 + e_a(kGwheelScale)) * ds;
+  const double true_mid = a.yaw_rad + e_a(kGyaw) + 0.5 * true_dyaw, mid = a.yaw_rad + 0.5 * dyaw;
+  GyroTrackVec e_b = e_a;  // the bias and scale errors carry over
+  e_b(kGx) += true_ds * std::cos(true_mid) - ds * std::cos(mid);
+  e_b(kGy) += true_ds * std::sin(true_mid) - ds * std::sin(mid);
+  e_b(kGyaw) += true_dyaw - dyaw;
+  return e_b;
+}
+
+namespace {
 /// The error model's steps along a gyro track: the transition F and process noise Q from pose k-1 to pose k (Eq. 5's
 /// step linearised about the track; the error is truth minus track), and the prior at the start.
 class GyroErrorSteps {
  public:
   GyroErrorSteps(const std::vector<CartPose>& track, const GyroTrackModel& m)
       : track_(track), m_(m), move_(firstMove(track)) {}
-  GMat prior() const {
-    GMat P0 = GMat::Zero();
+  GyroTrackMat prior() const {
+    GyroTrackMat P0 = GyroTrackMat::Zero();
     P0(kGbias, kGbias) = m_.bias_sd_radps * m_.bias_sd_radps;
     P0(kGgyroScale, kGgyroScale) = m_.gyro_scale_sd * m_.gyro_scale_sd;
     P0(kGwheelScale, kGwheelScale) = m_.wheel_scale_sd * m_.wheel_scale_sd;
     return P0;
   }
-  void transition(size_t k, GMat& F, GMat& Q) const {
-    F.setIdentity();
-    Q.setZero();
-    if (k < move_) return;  // still at the start: the heading is held at 0, nothing accumulates
-    const double sf = m_.scale_factor;
-    const CartPose& a = track_[k - 1];
-    const CartPose& b = track_[k];
-    const double ds = b.distance_m - a.distance_m;
-    const double dyaw = b.yaw_rad - a.yaw_rad;
-    const double T = std::max(0.0, 1e-6 * static_cast<double>(b.time_us - a.time_us));
-    const double mid = a.yaw_rad + 0.5 * dyaw;
-    const double cs = std::cos(mid), sn = std::sin(mid);
-    // Heading change error: dyaw * gyro scale error - scale * T * bias error (+ ARW).
-    const double dd_db = -sf * T, dd_dg = dyaw;
-    F(kGyaw, kGbias) = dd_db;
-    F(kGyaw, kGgyroScale) = dd_dg;
-    // Position: along the mean heading, whose error is the heading error plus half the step's.
-    F(kGx, kGyaw) = -ds * sn;
-    F(kGy, kGyaw) = ds * cs;
-    F(kGx, kGbias) = -0.5 * ds * sn * dd_db;
-    F(kGy, kGbias) = 0.5 * ds * cs * dd_db;
-    F(kGx, kGgyroScale) = -0.5 * ds * sn * dd_dg;
-    F(kGy, kGgyroScale) = 0.5 * ds * cs * dd_dg;
-    F(kGx, kGwheelScale) = cs * ds;
-    F(kGy, kGwheelScale) = sn * ds;
-    // Noise: ARW on the heading change, both wheels' rolling on the distance, the bias's random walk.
-    Eigen::Matrix<double, kGyroTrackStates, 2> G = Eigen::Matrix<double, kGyroTrackStates, 2>::Zero();
-    G(kGx, 0) = cs;
-    G(kGy, 0) = sn;
-    G(kGx, 1) = -0.5 * ds * sn;
-    G(kGy, 1) = 0.5 * ds * cs;
-    G(kGyaw, 1) = 1.0;
-    const double var_ds = 0.5 * m_.roll_noise_m_per_sqrt_m * m_.roll_noise_m_per_sqrt_m * std::abs(ds);
-    const double var_yaw = sf * sf * m_.arw_rad_per_sqrt_s * m_.arw_rad_per_sqrt_s * T;
-    Q = G * Eigen::Vector2d(var_ds, var_yaw).asDiagonal() * G.transpose();
-    Q(kGbias, kGbias) += m_.rrw_radps_per_sqrt_s * m_.rrw_radps_per_sqrt_s * T;
+  /// Still at the start the heading is held at 0: nothing accumulates (F = I, Q = 0).
+  GyroTrackStep transition(size_t k) const {
+    return k < move_ ? GyroTrackStep{} : gyroTrackStep(track_[k - 1], track_[k], m_);
   }
   /// The error covariance at the end (the forward pass).
-  GMat endCovariance() const {
-    GMat F, Q, P = prior();
+  GyroTrackMat endCovariance() const {
+    GyroTrackMat P = prior();
     for (size_t k = 1; k < track_.size(); ++k) {
-      transition(k, F, Q);
-      P = F * P * F.transpose() + Q;
+      const GyroTrackStep st = transition(k);
+      P = st.F * P * st.F.transpose() + st.Q;
     }
     return P;
   }
@@ -273,10 +290,49 @@ class GyroErrorSteps {
   GyroTrackModel m_;
   size_t move_;
 };
+
+/// The end constraint on the track's end error, z = target - track end = H error + noise (a free heading's row
+/// measures nothing): H, S^-1 and S^-1 z, given the end's error covariance P.
+struct EndUpdate {
+  Eigen::Matrix<double, 3, kGyroTrackStates> H;
+  Eigen::Matrix3d S_inv;
+  Eigen::Vector3d w;
+};
+EndUpdate endUpdate(const CartPose& end, const GyroTrackMat& P, const EndConstraint& c) {
+  EndUpdate u;
+  u.H = endConstraintRows<kGyroTrackStates>(c, kGx, kGy, kGyaw);
+  Eigen::Vector3d nu = c.target - Eigen::Vector3d(end.x_m, end.y_m, end.yaw_rad);
+  if (!c.heading.same) nu(kEndYaw) = 0.0;
+  const Eigen::Matrix3d S = u.H * P * u.H.transpose() + c.R;
+  u.S_inv = S.inverse();
+  u.w = u.S_inv * nu;
+  return u;
+}
+
+/// Pose p moved by its error's smoothed mean d, with the smoothed (x, y, yaw) covariance Ps.
+CartPose correctedPose(CartPose p, const GyroTrackVec& d, const GyroTrackMat& Ps, Method as) {
+  p.method = as;
+  p.x_m += d(kGx);
+  p.y_m += d(kGy);
+  p.yaw_rad += d(kGyaw);
+  p.distance_m *= 1.0 + d(kGwheelScale);
+  p.forward_speed_mps *= 1.0 + d(kGwheelScale);
+  constexpr int kPose[3] = {kGx, kGy, kGyaw};
+  for (size_t r = 0; r < 3; ++r) {
+    for (size_t q = 0; q < 3; ++q) p.covariance[3 * r + q] = Ps(kPose[r], kPose[q]);
+  }
+  return p;
+}
 }  // namespace
 
 Eigen::Matrix3d gyroTrackEndCovariance(const std::vector<CartPose>& track, const GyroTrackModel& model) {
-  return GyroErrorSteps(track, model).endCovariance().topLeftCorner<3, 3>();
+  const GyroTrackMat P = GyroErrorSteps(track, model).endCovariance();
+  Eigen::Matrix3d pose;
+  constexpr int kPose[3] = {kGx, kGy, kGyaw};
+  for (int r = 0; r < 3; ++r) {
+    for (int q = 0; q < 3; ++q) pose(r, q) = P(kPose[r], kPose[q]);
+  }
+  return pose;
 }
 
 std::vector<CartPose> closeGyroTrack(const std::vector<CartPose>& track, const GyroTrackModel& m,
@@ -286,50 +342,25 @@ std::vector<CartPose> closeGyroTrack(const std::vector<CartPose>& track, const G
   if (track.size() < 2 || !track.back().valid) return out;
   const size_t n = track.size();
   const GyroErrorSteps steps(track, m);
-
-  // Forward: the error covariance at the end.
-  GMat F, Q, P = steps.endCovariance();
-  // The end constraint: z = target - track end = H error + noise (a free heading's row measures nothing).
-  Eigen::Matrix<double, 3, kGyroTrackStates> H = Eigen::Matrix<double, 3, kGyroTrackStates>::Zero();
-  H(0, kGx) = H(1, kGy) = 1.0;
-  H(2, kGyaw) = c.headingRow();
-  const CartPose& end = track.back();
-  Eigen::Vector3d nu = c.target - Eigen::Vector3d(end.x_m, end.y_m, end.yaw_rad);
-  if (!c.heading.same) nu(2) = 0.0;
-  const Eigen::Matrix3d S = H * P * H.transpose() + c.R;
-  const Eigen::Matrix3d S_inv = S.inverse();
-  const Eigen::Vector3d w = S_inv * nu;
-
+  // Forward: the error covariance at the end, and the constraint on it.
+  const EndUpdate end = endUpdate(track.back(), steps.endCovariance(), c);
   // Backward: M_k = Phi(end, k)^T H^T, so that cov(error_k, z) = P_k M_k.
   std::vector<Mat63> M(n);
-  M[n - 1] = H.transpose();
-  for (size_t k = n - 1; k > 0; --k) {
-    steps.transition(k, F, Q);
-    M[k - 1] = F.transpose() * M[k];
-  }
+  M[n - 1] = end.H.transpose();
+  for (size_t k = n - 1; k > 0; --k) M[k - 1] = steps.transition(k).F.transpose() * M[k];
   // Forward again: every pose moved by its error's cross-covariance with the end, x_k|N = P_k M_k S^-1 nu.
   out.reserve(n);
-  P = steps.prior();
+  GyroTrackMat P = steps.prior();
   for (size_t k = 0; k < n; ++k) {
     if (k > 0) {
-      steps.transition(k, F, Q);
-      P = F * P * F.transpose() + Q;
+      const GyroTrackStep st = steps.transition(k);
+      P = st.F * P * st.F.transpose() + st.Q;
     }
     const Mat63 C = P * M[k];
-    const GVec d = C * w;
-    GMat Ps = P - C * S_inv * C.transpose();
+    const GyroTrackVec d = C * end.w;
+    GyroTrackMat Ps = P - C * end.S_inv * C.transpose();
     Ps = 0.5 * (Ps + Ps.transpose());
-    CartPose p = track[k];
-    p.method = as;
-    p.x_m += d(kGx);
-    p.y_m += d(kGy);
-    p.yaw_rad += d(kGyaw);
-    p.distance_m *= 1.0 + d(kGwheelScale);
-    p.forward_speed_mps *= 1.0 + d(kGwheelScale);
-    for (int r = 0; r < 3; ++r) {
-      for (int q = 0; q < 3; ++q) p.covariance[static_cast<size_t>(3 * r + q)] = Ps(r, q);
-    }
-    out.push_back(p);
+    out.push_back(correctedPose(track[k], d, Ps, as));
   }
   return out;
 }

@@ -1,4 +1,4 @@
-// Closed-path error distribution (issue 11; the paper: "for closed paths, a possible compensation is to distribute the
+// Closed-path error distribution (the paper: "for closed paths, a possible compensation is to distribute the
 // error over the entire trajectory so that the start and end points match correctly"). At the end of a session that
 // is closed (the cart is back on its start mark), one more measurement at the last step says so: position = start
 // within closed_path.position_sd_m, heading = start + 2 pi n within heading_sd_deg (n the nearest whole number of
@@ -114,15 +114,32 @@ struct EndConstraint {
 /// (decideHeading; n = nearest whole turns).
 EndConstraint endConstraint(const ClosedPathConfig& c, const CartPose& start, double end_yaw_rad, double end_yaw_var);
 
+/// The rows of the end constraint's measurement: the position and the heading at the last step.
+enum EndConstraintRow : int { kEndX = 0, kEndY = 1, kEndYaw = 2 };
+
+/// The end constraint's H for a state whose pose is (ix, iy, iyaw): it measures x, y and (heading.same) yaw.
+template <int N>
+Eigen::Matrix<double, 3, N> endConstraintRows(const EndConstraint& c, int ix, int iy, int iyaw) {
+  Eigen::Matrix<double, 3, N> H = Eigen::Matrix<double, 3, N>::Zero();
+  H(kEndX, ix) = H(kEndY, iy) = 1.0;
+  H(kEndYaw, iyaw) = c.headingRow();
+  return H;
+}
+/// The end constraint's innovation at x, target - H x (none on a free heading's row).
+template <int N>
+Eigen::Vector3d endConstraintInnovation(const Eigen::Matrix<double, N, 1>& x, const EndConstraint& c,
+                                        const Eigen::Matrix<double, 3, N>& H) {
+  Eigen::Vector3d nu = c.target - H * x;
+  if (!c.heading.same) nu(kEndYaw) = 0.0;
+  return nu;
+}
+
 /// A Kalman update of (x, P) by the end constraint on the states (ix, iy, iyaw) (Joseph form).
 template <int N>
 void applyEndConstraint(Eigen::Matrix<double, N, 1>& x, Eigen::Matrix<double, N, N>& P, const EndConstraint& c, int ix,
                         int iy, int iyaw) {
-  Eigen::Matrix<double, 3, N> H = Eigen::Matrix<double, 3, N>::Zero();
-  H(0, ix) = H(1, iy) = 1.0;
-  H(2, iyaw) = c.headingRow();
-  Eigen::Vector3d nu = c.target - H * x;
-  if (!c.heading.same) nu(2) = 0.0;
+  const Eigen::Matrix<double, 3, N> H = endConstraintRows<N>(c, ix, iy, iyaw);
+  const Eigen::Vector3d nu = endConstraintInnovation<N>(x, c, H);
   const Eigen::Matrix3d S = H * P * H.transpose() + c.R;
   const Eigen::Matrix<double, N, 3> K = P * H.transpose() * S.inverse();
   x += K * nu;
@@ -145,6 +162,21 @@ struct GyroTrackModel {
 /// States of the gyro track's error model (truth minus track).
 enum GyroTrackState : int { kGx = 0, kGy = 1, kGyaw = 2, kGbias = 3, kGgyroScale = 4, kGwheelScale = 5 };
 constexpr int kGyroTrackStates = 6;
+using GyroTrackVec = Eigen::Matrix<double, kGyroTrackStates, 1>;
+using GyroTrackMat = Eigen::Matrix<double, kGyroTrackStates, kGyroTrackStates>;
+
+/// One moving step of the error model, from track pose a to b: the transition F (the Jacobian of
+/// gyroTrackErrorStep at zero error) and the process noise Q (the gyro's angle random walk on the heading change,
+/// both wheels' rolling on the distance, the bias's random walk).
+struct GyroTrackStep {
+  GyroTrackMat F = GyroTrackMat::Identity();
+  GyroTrackMat Q = GyroTrackMat::Zero();
+};
+GyroTrackStep gyroTrackStep(const CartPose& a, const CartPose& b, const GyroTrackModel& m);
+/// The error at b from the error e_a at a, the step F linearises: the truth starts at a + e_a, turns by
+/// (1 + gyro scale)(dyaw - scale_factor T bias error) and rolls (1 + wheel scale) ds along its mean heading, where
+/// (ds, dyaw) is the track's step over T; the parameter errors carry over.
+GyroTrackVec gyroTrackErrorStep(const CartPose& a, const CartPose& b, const GyroTrackModel& m, const GyroTrackVec& e_a);
 
 /// The model from the session's own figures: the bias's error after a standstill of still_start_s at the start (the
 /// mean of the raw rate over it: ARW / sqrt(T), plus the random walk's RRW^2 T / 3); the turn-on s.d. if there was
