@@ -21,7 +21,7 @@ void SpeedKalman::predict(double dt_s) {
   const double q = cfg_.accel_noise_mps2 * cfg_.accel_noise_mps2;
   Eigen::Matrix2d Q;
   Q << dt_s * dt_s * dt_s / 3.0, dt_s * dt_s / 2.0, dt_s * dt_s / 2.0, dt_s;
-  x_ = F * x_;
+  x_ = predictState(x_, dt_s);
   P_ = F * P_ * F.transpose() + q * Q;
 }
 
@@ -42,8 +42,8 @@ bool SpeedKalman::updateSpeed(double v_mps) { return updateSpeed(v_mps, cfg_.spe
 
 bool SpeedKalman::updateSpeed(double v_mps, double sd_mps) {
   if (!std::isfinite(v_mps) || !(sd_mps > 0.0)) return false;
-  // H = [0 1]: the speed is measured directly.
-  const double innovation = v_mps - x_(kSpeed);
+  // H = speedRow() selects the speed: H P H^T is its variance and P H^T its column.
+  const double innovation = v_mps - predictSpeed(x_);
   const double S = P_(kSpeed, kSpeed) + sd_mps * sd_mps;
   last_nis_ = std::abs(innovation) / std::sqrt(S);
   if (last_nis_ > cfg_.gate_sigma) return false;

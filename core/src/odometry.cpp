@@ -70,6 +70,33 @@ bool GyroOdometry::addGyro(const GyroSample& s) {
   return true;
 }
 
+void GyroOdometry::startMoving() {
+  moving_seen_ = true;
+  if (still_s_ >= bias_cfg_.min_still_s) {
+    bias_radps_ = bias_sum_rad_ / still_s_;
+  }
+  // A standstill shorter than min_still_s leaves the bias at zero; biasReady() tells the caller.
+  bias_ready_ = still_s_ >= bias_cfg_.min_still_s;
+  // Heading starts at zero when motion starts: what was integrated while still was bias.
+  pending_raw_angle_rad_ = 0.0;
+  pending_dt_s_ = 0.0;
+}
+
+void GyroOdometry::reestimateBias(bool still) {
+  // After a resume the bias drifted while the estimator was down: re-estimated at the next standstill.
+  if (!still) {
+    rest_angle_rad_ = rest_s_ = 0.0;
+    return;
+  }
+  rest_angle_rad_ += pending_raw_angle_rad_;
+  rest_s_ += pending_dt_s_;
+  if (rest_s_ >= bias_cfg_.min_still_s) {
+    bias_radps_ = rest_angle_rad_ / rest_s_;
+    bias_ready_ = true;
+    awaiting_bias_ = false;
+  }
+}
+
 CartPose GyroOdometry::update(const EncoderSample& s) {
   CartPose out;
   out.time_us = s.time_us;
@@ -85,42 +112,19 @@ CartPose GyroOdometry::update(const EncoderSample& s) {
   const int64_t dr = satSub(s.right_count, prev_enc_->right_count);
   const double dt = usToSeconds(satSub(s.time_us, prev_enc_->time_us));
   prev_enc_ = s;
-  if (!moving_seen_ && (dl != 0 || dr != 0)) {
-    moving_seen_ = true;
-    if (still_s_ >= bias_cfg_.min_still_s) {
-      bias_radps_ = bias_sum_rad_ / still_s_;
-    }
-    // A standstill shorter than min_still_s leaves the bias at zero; biasReady() tells the caller.
-    bias_ready_ = still_s_ >= bias_cfg_.min_still_s;
-    // Heading starts at zero when motion starts: what was integrated while still was bias.
-    pending_raw_angle_rad_ = 0.0;
-    pending_dt_s_ = 0.0;
-  }
-  const WheelTravel w = wheelTravel(dl, dr, geom_);
-  const double ds = 0.5 * (w.left_m + w.right_m);
+  if (!moving_seen_ && (dl != 0 || dr != 0)) startMoving();
+  const BodyIncrement enc = bodyIncrement(wheelTravel(dl, dr, geom_), geom_.separation_m);
+  const double ds = enc.ds_m;
   double dyaw = 0.0;
   if (moving_seen_ && across_gap_) {
     // The step across a restart's gap: the gyro samples of most of it were never seen; the encoders' cumulative
     // counts give its heading change (their differential).
-    dyaw = (w.right_m - w.left_m) / geom_.separation_m;
+    dyaw = enc.dyaw_rad;
   } else if (moving_seen_) {
     // Eq. 5: heading change from the bias-corrected (and scale-corrected) gyro over the encoder interval.
     dyaw = cal_.scale_factor * (pending_raw_angle_rad_ - bias_radps_ * pending_dt_s_);
   }
-  if (awaiting_bias_ && !across_gap_) {
-    // After a resume the bias drifted while the estimator was down: re-estimated at the next standstill.
-    if (dl == 0 && dr == 0) {
-      rest_angle_rad_ += pending_raw_angle_rad_;
-      rest_s_ += pending_dt_s_;
-      if (rest_s_ >= bias_cfg_.min_still_s) {
-        bias_radps_ = rest_angle_rad_ / rest_s_;
-        bias_ready_ = true;
-        awaiting_bias_ = false;
-      }
-    } else {
-      rest_angle_rad_ = rest_s_ = 0.0;
-    }
-  }
+  if (awaiting_bias_ && !across_gap_) reestimateBias(dl == 0 && dr == 0);
   across_gap_ = false;
   pending_raw_angle_rad_ = 0.0;
   pending_dt_s_ = 0.0;

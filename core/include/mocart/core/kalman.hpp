@@ -24,8 +24,19 @@ class SpeedKalman {
   explicit SpeedKalman(SpeedKalmanConfig c);
   /// Time update over dt seconds (constant-velocity model, white acceleration noise).
   void predict(double dt_s);
-  /// The transition predict(dt_s) applies to the state: [1 dt; 0 1] (identity for dt <= 0).
+  /// The transition predict(dt_s) applies to the state: [1 dt; 0 1] (identity for dt <= 0), the Jacobian of
+  /// predictState.
   static Eigen::Matrix2d transition(double dt_s);
+  /// The state x predicted over dt_s: constant velocity.
+  static Eigen::Vector2d predictState(const Eigen::Vector2d& x, double dt_s) { return transition(dt_s) * x; }
+  /// The speed measurement's prediction h(x) = v ...
+  static double predictSpeed(const Eigen::Vector2d& x) { return x(kSpeed); }
+  /// ... and its Jacobian H = [0 1].
+  static Eigen::RowVector2d speedRow() {
+    Eigen::RowVector2d H = Eigen::RowVector2d::Zero();
+    H(kSpeed) = 1.0;
+    return H;
+  }
   /// Measurement update with a speed measurement (m/s). Returns false if gated out.
   bool updateSpeed(double v_mps);
   /// Same, with a caller-given measurement s.d. (m/s).

@@ -113,6 +113,12 @@ class GyroOdometry {
   double stillTime() const { return still_s_; }
 
  private:
+  /// The first motion: the standstill's mean rate becomes the bias (if it was long enough), the heading starts.
+  void startMoving();
+  /// After a resume: the bias from the current standstill once it lasts min_still_s (still: the encoders did not move
+  /// in this step; a move starts the standstill again).
+  void reestimateBias(bool still);
+
   WheelGeometry geom_;
   GyroBiasConfig bias_cfg_;
   GyroCalibration cal_;
