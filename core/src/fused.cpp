@@ -299,7 +299,7 @@ void FusedFilter::applyJointFix(const FixRound& round) {
 }
 
 void FusedFilter::measure(const Eigen::Matrix<double, 1, kFusedStates>& H, double innovation, double R) {
-  const double S = (H * P_ * H.transpose())(0, 0) + R;
+  const double S = (H * P_ * H.transpose()).value() + R;
   if (!(S > 0.0)) return;
   const Vec K = P_ * H.transpose() / S;
   x_ += K * innovation;
@@ -466,7 +466,7 @@ bool FusedFilter::footSpeedUpdate(const StepInputs& s) {
     // The mean foot-referenced speed over the window against the encoder speed, gated.
     const FusedScalarFit m = footSpeedMeasurement(x_, foot_sum_mps_ / foot_n_, foot_enc_m_ / foot_dt_s_);
     const double R = cfg_.foot_speed_noise_mps * cfg_.foot_speed_noise_mps;
-    const double S = (m.H * P_ * m.H.transpose())(0, 0) + R;
+    const double S = (m.H * P_ * m.H.transpose()).value() + R;
     if (m.innovation * m.innovation <= kGateSigma * kGateSigma * S) {
       measure(m.H, m.innovation, R);
       ++counters_.foot_updates;
