@@ -118,6 +118,36 @@ TEST(FusedJacobians, StepNoise) {
   }
 }
 
+// The filter propagates with exactly these transitions: a moving step with gyro data is the gyro step, the first
+// step after a restore the encoder step.
+TEST(FusedJacobians, FilterPropagatesWithTheModels) {
+  const WheelGeometry wheels;
+  const GyroCalibration gyro;
+  FusedFilter f(wheels, gyro, FusedConfig{}, FootConfig{}, false);
+  EncoderSample e;
+  e.time_us = 1'000'000;
+  f.update(e, false);
+  GyroSample g;
+  g.yaw_rate_radps = 0.2, g.delta_angle_rad = 0.002, g.dt_s = 0.01;
+  ASSERT_TRUE(f.addGyro(g));
+  const FusedVec x0 = f.state();
+  e.time_us += 10'000, e.left_count = 40, e.right_count = 44;
+  f.update(e, false);
+  const BodyIncrement moved = bodyIncrement(wheelTravel(40, 44, wheels), wheels.separation_m);
+  EXPECT_EQ(f.state(), fusedGyroStep(x0, g.delta_angle_rad, g.dt_s, gyro.scale_factor, moved.ds_m).x);
+
+  StateWriter w;
+  f.save(w);
+  FusedFilter resumed(wheels, gyro, FusedConfig{}, FootConfig{}, false);
+  StateReader r(w.data());
+  ASSERT_TRUE(resumed.restore(r));
+  const FusedVec x1 = resumed.state();
+  e.time_us += 2'000'000, e.left_count += 3000, e.right_count += 3100;
+  resumed.update(e, false);
+  const BodyIncrement gap = bodyIncrement(wheelTravel(3000, 3100, wheels), wheels.separation_m);
+  EXPECT_EQ(resumed.state(), fusedEncoderStep(x1, gap).x);
+}
+
 // ---- The fused filter's measurements: the innovation is z - h(x), so its derivative is -H.
 
 TEST(FusedJacobians, ZeroVelocityUpdate) {
@@ -206,9 +236,11 @@ TEST(FusedJacobians, GyroTrackErrorStep) {
     GyroTrackModel mm = m;
     mm.scale_factor = d(0.9, 1.1);
     const GyroTrackVec zero = GyroTrackVec::Zero();
-    expectJacobian("gyroTrackStep", zero, gyroTrackStep(a, b, mm).F, [&](const Eigen::VectorXd& e) -> Eigen::VectorXd {
-      return gyroTrackErrorStep(a, b, mm, GyroTrackVec(e));
-    });
+    expectJacobian("gyroTrackStep (ds " + std::to_string(b.distance_m - a.distance_m) + " m, dyaw " +
+                       std::to_string(b.yaw_rad - a.yaw_rad) + " rad, at yaw " + std::to_string(a.yaw_rad) + ")",
+                   zero, gyroTrackStep(a, b, mm).F, [&](const Eigen::VectorXd& e) -> Eigen::VectorXd {
+                     return gyroTrackErrorStep(a, b, mm, GyroTrackVec(e));
+                   });
     // No error at a and none in the parameters: the truth is the track.
     EXPECT_LT(gyroTrackErrorStep(a, b, mm, zero).norm(), 1e-12);
   }
