@@ -5,6 +5,7 @@ add_library(mocart_common STATIC
   src/convert.cpp
   src/wire.cpp
   src/config.cpp
+  src/config_table.cpp
   src/logio.cpp
   src/seq.cpp
   src/process.cpp

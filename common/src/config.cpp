@@ -1,10 +1,14 @@
 #include "mocart/config.hpp"
 
+#include "mocart/config_table.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -176,297 +180,116 @@ class Section {
   std::set<std::string> seen_;
 };
 
-Method methodFromName(Section& s, const std::string& k, const std::string& name) {
-  if (const MethodInfo* m = methodByName(name)) return m->id;
-  std::string known;
-  for (const MethodInfo& m : methods()) known += (known.empty() ? "" : ", ") + std::string(m.name);
-  s.fail(s.key(k), "expected one of " + known + "; got '" + name + "'");
-}
-
-void readCart(Section s, WheelGeometry& g) {
-  s.positive("left_wheel_diameter_m", g.left_diameter_m, 5, "m");
-  s.positive("right_wheel_diameter_m", g.right_diameter_m, 5, "m");
-  s.positive("counts_per_rev", g.counts_per_rev, 1e8, "ticks per revolution");
-  s.positive("wheel_separation_m", g.separation_m, 10, "m");
-  s.finish();
-}
-
-void readGyroCalibration(Section s, GyroCalibration& g) {
-  s.num("scale_factor", g.scale_factor, 0.5, 2.0, "true rate / (measured rate - bias)");
-  s.positive("arw_rad_per_sqrt_s", g.arw_rad_per_sqrt_s, 1.0, "rad/sqrt(s)");
-  s.positive("rate_random_walk_radps_per_sqrt_s", g.rate_random_walk_radps_per_sqrt_s, 1.0, "rad/s/sqrt(s)");
-  s.positive("turn_on_bias_sd_radps", g.turn_on_bias_sd_radps, 1.0, "rad/s");
-  s.finish();
-}
-
-void readView(Section& s, MocapView& v) {
-  s.num("view_min_x_m", v.min_x_m, -100, 100, "m");
-  s.num("view_max_x_m", v.max_x_m, -100, 100, "m");
-  s.positive("view_half_width_m", v.half_width_m, 100, "m");
-  s.num("view_max_z_m", v.max_z_m, -100, 100, "m");
-  if (!(v.max_x_m > v.min_x_m)) s.fail(s.key("view_max_x_m"), "expected more than view_min_x_m");
-}
-
-void readFiducials(Section s, FiducialConfig& f) {
-  f.markers = s.surveyFile("survey_file");
-  s.positive("position_sd_m", f.position_sd_m, 10, "m");
-  s.positive("gate_sigma", f.gate_sigma, 100, "standard deviations");
-  s.nonneg("min_interval_s", f.min_interval_s, 3600, "s");
-  s.flag("use_fixes", f.use_fixes);
-  readView(s, f.view);
-  s.nonneg("view_margin_m", f.view_margin_m, 100, "m");
-  s.nonneg("shake_sd_m", f.shake_sd_m, 10, "m");
-  s.finish();
-}
-
-void readVibration(Section s, VibrationConfig& v) {
-  s.flag("enabled", v.enabled);
-  s.textList("stationary_labels", v.stationary_labels, true);
-  s.positive("highpass_s", v.highpass_s, 100, "s");
-  s.integer("min_references", v.min_references, 1, 1000);
-  s.finish();
-}
-
-void readClosedPath(Section s, ClosedPathConfig& c) {
-  s.choice("mode", c.mode, {"auto", "closed", "open"});
-  s.positive("position_sd_m", c.position_sd_m, 100, "m");
-  s.positive("heading_sd_deg", c.heading_sd_deg, 180, "deg");
-  s.choice("heading", c.heading, {"auto", "same", "free"});
-  s.positive("heading_gate_sigma", c.heading_gate_sigma, 100, "standard deviations");
-  s.positive("detect_radius_m", c.detect_radius_m, 1000, "m");
-  s.nonneg("detect_min_distance_m", c.detect_min_distance_m, 1e6, "m");
-  s.nonneg("detect_still_s", c.detect_still_s, 3600, "s");
-  s.finish();
-}
-
-void readEstimator(Section s, EstimatorConfig& e) {
-  std::string m = methodName(e.markers_method);
-  s.text("markers_method", m);
-  e.markers_method = methodFromName(s, "markers_method", m);
-  if (methodInfo(e.markers_method)->offline_only) {
-    s.fail(s.key("markers_method"), "'" + m +
-                                        "' exists only at the end of a recorded session (mocart-offline), so it " +
-                                        "cannot place the live markers; choose a live method (mocart-offline places " +
-                                        "MARKERS_WORLD_SMOOTHED with the smoothed variant of this one)");
+/// The value of one table key read into cfg, validated as the table says.
+void readParam(const config::Param& p, Section& s, const std::string& k, SessionConfig& cfg) {
+  using config::Kind;
+  const char* unit = p.unit.c_str();
+  auto ref = [&](auto tag) -> auto& {
+    using F = std::function<decltype(tag)&(SessionConfig&)>;
+    return std::get<F>(p.at)(cfg);
+  };
+  switch (p.kind) {
+    case Kind::kNumber: s.num(k, ref(double{}), p.lo, p.hi, unit, p.lo_open); break;
+    case Kind::kInteger:
+      if (std::holds_alternative<std::function<int64_t&(SessionConfig&)>>(p.at)) {
+        int64_t& v = ref(int64_t{});
+        int x = static_cast<int>(v);
+        s.integer(k, x, static_cast<int>(p.lo), static_cast<int>(p.hi));
+        v = x;
+      } else {
+        s.integer(k, ref(int{}), static_cast<int>(p.lo), static_cast<int>(p.hi));
+      }
+      break;
+    case Kind::kFlag: s.flag(k, ref(bool{})); break;
+    case Kind::kText: s.text(k, ref(std::string{})); break;
+    case Kind::kChoice: s.choice(k, ref(std::string{}), p.choices); break;
+    case Kind::kTextList: s.textList(k, ref(std::vector<std::string>{}), p.allow_empty); break;
+    case Kind::kNumList: {
+      std::array<double, 3>& a = ref(std::array<double, 3>{});
+      std::vector<double> v(a.begin(), a.end());
+      s.numList(k, v, p.lo, p.hi, unit);
+      if (v.size() != p.length) s.fail(s.key(k), "expected three numbers [" + p.element_names + "] in " + p.unit);
+      for (size_t i = 0; i < a.size(); ++i) a[i] = v[i];
+      break;
+    }
+    case Kind::kMethod: {
+      Method& method = ref(Method{});
+      std::string m = methodName(method);
+      s.text(k, m);
+      const MethodInfo* info = methodByName(m);
+      if (!info) {
+        std::string known;
+        for (const MethodInfo& mi : methods()) known += (known.empty() ? "" : ", ") + std::string(mi.name);
+        s.fail(s.key(k), "expected one of " + known + "; got '" + m + "'");
+      }
+      if (info->offline_only) {
+        s.fail(s.key(k), "'" + m + "' exists only at the end of a recorded session (mocart-offline), so it " +
+                             "cannot place the live markers; choose a live method (mocart-offline places " +
+                             "MARKERS_WORLD_SMOOTHED with the smoothed variant of this one)");
+      }
+      method = info->id;
+      break;
+    }
+    case Kind::kInputs: {
+      std::array<bool, kNumStreams>& expected = ref(std::array<bool, kNumStreams>{});
+      std::vector<std::string> inputs;
+      std::string known;
+      for (const InputInfo& i : kInputs) {
+        if (expected[static_cast<int>(i.stream)]) inputs.push_back(i.name);
+        known += (known.empty() ? "" : ", ") + std::string(i.name);
+      }
+      s.textList(k, inputs);
+      expected.fill(false);
+      for (const auto& in : inputs) {
+        const InputInfo* i = inputByName(in);
+        if (!i) s.fail(s.key(k), "expected a list of " + known + "; got '" + in + "'");
+        expected[static_cast<int>(i->stream)] = true;
+      }
+      break;
+    }
+    case Kind::kSurvey: ref(std::vector<FixedMarker>{}) = s.surveyFile(k); break;
   }
-  s.positive("stale_timeout_s", e.stale_timeout_s, 3600, "s");
-  s.nonneg("reorder_window_s", e.reorder_window_s, 60, "s");
-  s.nonneg("period_margin", e.period_margin, 1, "fraction of a stream's shortest recent interval");
-  s.nonneg("gyro_min_still_s", e.gyro_bias.min_still_s, 3600, "s");
-  s.positive("checkpoint_interval_s", e.checkpoint_interval_s, 3600, "s");
-  s.positive("resume_max_gap_s", e.resume_max_gap_s, 86400, "s");
-  std::vector<std::string> inputs;
-  std::string known;
-  for (const InputInfo& i : kInputs) {
-    if (i.expected_by_default) inputs.push_back(i.name);
-    known += (known.empty() ? "" : ", ") + std::string(i.name);
+  if (p.check) {
+    const std::string why = p.check(cfg);
+    if (!why.empty()) s.fail(s.key(k), why);
   }
-  s.textList("inputs", inputs);
-  e.expected.fill(false);
-  for (const auto& in : inputs) {
-    const InputInfo* i = inputByName(in);
-    if (!i) s.fail(s.key("inputs"), "expected a list of " + known + "; got '" + in + "'");
-    e.expected[static_cast<int>(i->stream)] = true;
-  }
-  Section f = s.sub("foot");
-  f.textList("left_markers", e.foot.left_markers);
-  f.textList("right_markers", e.foot.right_markers);
-  f.positive("stance_max_height_m", e.foot.stance_max_height_m, 2, "m");
-  f.nonneg("switch_margin_m", e.foot.switch_margin_m, 1, "m");
-  f.nonneg("double_support_dz_m", e.foot.double_support_dz_m, 1, "m");
-  f.positive("max_frame_gap_s", e.foot.max_frame_gap_s, 3600, "s");
-  f.nonneg("occlusion_hold_s", e.foot.occlusion_hold_s, 3600, "s");
-  f.integer("max_consecutive_rejects", e.foot.max_consecutive_rejects, 1, 1000000);
-  f.integer("trust_after_accepted", e.foot.trust_after_accepted, 0, 1000000);
-  f.nonneg("settle_s", e.foot.settle_s, 10, "s");
-  f.nonneg("settle_stance_fraction", e.foot.settle_stance_fraction, 1, "fraction of the previous stance");
-  f.nonneg("flight_settle_stance_fraction", e.foot.flight_settle_stance_fraction, 1, "fraction of the previous stance");
-  f.nonneg("roll_sd_gain", e.foot.roll_sd_gain, 100, "s.d. per m/s of marker speed spread");
-  f.positive("roll_max_spread_mps", e.foot.roll_max_spread_mps, 100, "m/s");
-  f.nonneg("roll_max_spread_speed_fraction", e.foot.roll_max_spread_speed_fraction, 10, "of the foot's speed");
-  f.positive("lift_margin_m", e.foot.lift_margin_m, 1, "m");
-  f.integer("init_measurements", e.foot.init_measurements, 1, 10000);
-  f.positive("init_spread_mps", e.foot.init_spread_mps, 100, "m/s");
-  Section k = f.sub("kalman");
-  k.positive("accel_noise_mps2", e.foot.kalman.accel_noise_mps2, 100, "m/s^2");
-  k.positive("speed_meas_noise_mps", e.foot.kalman.speed_meas_noise_mps, 100, "m/s");
-  k.positive("gate_sigma", e.foot.kalman.gate_sigma, 100, "standard deviations");
-  k.positive("initial_speed_sd_mps", e.foot.kalman.initial_speed_sd_mps, 100, "m/s");
-  k.finish();
-  f.finish();
-  Section fu = s.sub("fused");
-  fu.nonneg("roll_noise_m_per_sqrt_m", e.fused.roll_noise_m_per_sqrt_m, 1, "m/sqrt(m)");
-  fu.nonneg("scrub_fraction", e.fused.scrub_fraction, 1, "fraction");
-  fu.positive("foot_speed_noise_mps", e.fused.foot_speed_noise_mps, 100, "m/s");
-  fu.num("foot_speed_bias", e.fused.foot_speed_bias, -0.5, 0.5, "fraction");
-  fu.nonneg("foot_speed_bias_sd", e.fused.foot_speed_bias_sd, 0.5, "fraction");
-  fu.positive("zupt_still_s", e.fused.zupt_still_s, 3600, "s");
-  fu.nonneg("wheel_scale_sd", e.fused.wheel_scale_sd, 0.5, "fraction");
-  fu.nonneg("gyro_scale_sd", e.fused.gyro_scale_sd, 0.5, "fraction");
-  fu.nonneg("diameter_ratio_sd", e.fused.diameter_ratio_sd, 0.5, "fraction");
-  fu.nonneg("separation_sd", e.fused.separation_sd, 0.5, "fraction");
-  fu.finish();
-  Section g = s.sub("gate");
-  g.positive("max_lead_s", e.gate.max_lead_s, 3600, "s");
-  g.positive("max_lag_s", e.gate.max_lag_s, 3600, "s");
-  int jump = static_cast<int>(e.gate.max_seq_jump);
-  g.integer("max_seq_jump", jump, 1, 100000000);
-  e.gate.max_seq_jump = jump;
-  g.integer("confirm_samples", e.gate.confirm_samples, 1, 1000);
-  g.finish();
-  Section l = s.sub("limits");
-  l.positive("max_speed_mps", e.limits.max_speed_mps, 1000, "m/s");
-  l.positive("max_yaw_rate_radps", e.limits.max_yaw_rate_radps, 1000, "rad/s");
-  l.positive("max_marker_range_m", e.limits.max_marker_range_m, 1e6, "m");
-  l.integer("rebase_after", e.limits.rebase_after, 1, 1000);
-  l.finish();
-  readVibration(s.sub("vibration"), e.vibration);
-  readClosedPath(s.sub("closed_path"), e.closed_path);
-  s.finish();
 }
 
-void readSim(Section s, sim::ScenarioConfig& c) {
-  // The simulated cart as built, independent of what `cart:` tells the estimator; the truth adds sim.encoders' errors.
-  readCart(s.sub("cart"), c.nominal);
-  s.positive("truth_rate_hz", c.truth_rate_hz, 1000, "Hz");
-  s.integer("laps", c.laps, 1, 10000);
-  s.positive("corner_radius_m", c.corner_radius_m, 100, "m");
-  s.positive("rect_long_m", c.rect_long_m, 10000, "m");
-  s.positive("rect_short_m", c.rect_short_m, 10000, "m");
-  Section m = s.sub("motion");
-  m.positive("cruise_speed_mps", c.motion.cruise_speed_mps, 10, "m/s");
-  m.positive("turn_speed_mps", c.motion.turn_speed_mps, 10, "m/s");
-  m.positive("accel_mps2", c.motion.accel_mps2, 100, "m/s^2");
-  m.nonneg("still_start_s", c.motion.still_start_s, 3600, "s");
-  m.nonneg("still_end_s", c.motion.still_end_s, 3600, "s");
-  m.num("speed_ripple", c.motion.speed_ripple, 0.0, 0.5, "fraction");
-  m.nonneg("pause_between_legs_s", c.motion.pause_between_legs_s, 3600, "s");
-  m.finish();
-  Section g = s.sub("gait");
-  g.nonneg("lead_m", c.gait.lead_m, 10, "m");
-  g.positive("step_length_m", c.gait.step_length_m, 5, "m");
-  g.nonneg("step_width_m", c.gait.step_width_m, 2, "m");
-  g.nonneg("swing_clearance_m", c.gait.swing_clearance_m, 1, "m");
-  g.nonneg("slip_mean_m", c.gait.slip_mean_m, 1, "m");
-  g.nonneg("slip_sd_m", c.gait.slip_sd_m, 1, "m");
-  g.positive("slip_travel_m", c.gait.slip_travel_m, 5, "m");
-  g.nonneg("strike_vibration_m", c.gait.strike_vibration_m, 0.1, "m");
-  g.positive("strike_vibration_hz", c.gait.strike_vibration_hz, 1000, "Hz");
-  g.positive("strike_vibration_decay_s", c.gait.strike_vibration_decay_s, 10, "s");
-  g.positive("pelvis_height_m", c.gait.pelvis_height_m, 3, "m");
-  g.positive("swing_steps", c.gait.swing_steps, 1.9, "step lengths of pelvis travel");
-  g.finish();
-  Section e = s.sub("encoders");
-  e.num("rate_hz", c.encoders.rate_hz, 1.0, 1000.0, "Hz");
-  e.num("phase_s", c.encoders.phase_s, 0.0, 1.0, "s");
-  if (!(c.encoders.phase_s < 1.0 / c.encoders.rate_hz)) {
-    std::ostringstream os;
-    os << "expected 0 <= phase_s < 1/rate_hz = " << 1.0 / c.encoders.rate_hz << " s (one period), got "
-       << c.encoders.phase_s;
-    e.fail(e.key("phase_s"), os.str());
+/// The file's tree read by the table: every key in the table's order, each section checked for unknown keys right
+/// after its last key was read.
+void readAll(const std::string& file, const YAML::Node& root, SessionConfig& cfg) {
+  const auto& table = config::params();
+  std::map<std::string, size_t> last;  // section -> the index of its last key (under it at any depth)
+  for (size_t i = 0; i < table.size(); ++i) {
+    const std::string& key = table[i].key;
+    for (size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', dot + 1))
+      last[key.substr(0, dot)] = i;
   }
-  e.num("left_diameter_error", c.encoders.left_diameter_error, -0.5, 0.5, "fraction");
-  e.num("right_diameter_error", c.encoders.right_diameter_error, -0.5, 0.5, "fraction");
-  e.num("separation_error", c.encoders.separation_error, -0.5, 0.5, "fraction");
-  e.nonneg("turn_slip_sd", c.encoders.turn_slip_sd, 1, "fraction");
-  e.positive("turn_slip_corr_rad", c.encoders.turn_slip_corr_rad, 100, "rad");
-  e.nonneg("roll_noise_m_per_sqrt_m", c.encoders.roll_noise_m_per_sqrt_m, 1, "m/sqrt(m)");
-  e.finish();
-  Section y = s.sub("gyro");
-  y.num("rate_hz", c.gyro.rate_hz, 1.0, 1000.0, "Hz");
-  y.num("phase_s", c.gyro.phase_s, 0.0, 1.0, "s");
-  if (!(c.gyro.phase_s < 1.0 / c.gyro.rate_hz)) {
-    std::ostringstream os;
-    os << "expected 0 <= phase_s < 1/rate_hz = " << 1.0 / c.gyro.rate_hz << " s (one period), got " << c.gyro.phase_s;
-    y.fail(y.key("phase_s"), os.str());
+  Section top(file, root, "");
+  std::map<std::string, Section> open;
+  // The section at a dotted path, opened (from its parent) on first use.
+  std::function<Section&(const std::string&)> section = [&](const std::string& path) -> Section& {
+    if (path.empty()) return top;
+    auto it = open.find(path);
+    if (it != open.end()) return it->second;
+    const size_t dot = path.rfind('.');
+    Section& parent = section(dot == std::string::npos ? "" : path.substr(0, dot));
+    return open.emplace(path, parent.sub(dot == std::string::npos ? path : path.substr(dot + 1))).first->second;
+  };
+  for (size_t i = 0; i < table.size(); ++i) {
+    const config::Param& p = table[i];
+    const size_t dot = p.key.rfind('.');
+    const std::string path = dot == std::string::npos ? "" : p.key.substr(0, dot);
+    readParam(p, section(path), p.key.substr(dot + 1), cfg);
+    // The sections this was the last key of, innermost first.
+    for (std::string sec = path; !sec.empty();) {
+      if (last.at(sec) != i) break;
+      section(sec).finish();
+      const size_t d = sec.rfind('.');
+      sec = d == std::string::npos ? "" : sec.substr(0, d);
+    }
   }
-  y.num("bias_radps", c.gyro.bias_radps, -1.0, 1.0, "rad/s");
-  y.nonneg("bias_sd_radps", c.gyro.bias_sd_radps, 1, "rad/s");
-  y.nonneg("bias_walk_radps_per_sqrt_s", c.gyro.bias_walk_radps_per_sqrt_s, 1, "rad/s/sqrt(s)");
-  y.nonneg("angle_random_walk_rad_per_sqrt_s", c.gyro.angle_random_walk_rad_per_sqrt_s, 1, "rad/sqrt(s)");
-  y.num("scale_error", c.gyro.scale_error, -0.5, 0.5, "fraction");
-  y.num("temperature_start_c", c.gyro.temperature_start_c, -60, 120, "deg C");
-  y.num("temperature_rise_c", c.gyro.temperature_rise_c, -50, 50, "deg C");
-  y.positive("temperature_tau_s", c.gyro.temperature_tau_s, 1e6, "s");
-  y.num("bias_temp_coeff_radps_per_c", c.gyro.bias_temp_coeff_radps_per_c, -0.01, 0.01, "rad/s/C");
-  y.finish();
-  Section o = s.sub("mocap");
-  o.num("rate_hz", c.mocap.rate_hz, 1.0, 2000.0, "Hz");
-  o.num("phase_s", c.mocap.phase_s, 0.0, 1.0, "s");
-  if (!(c.mocap.phase_s < 1.0 / c.mocap.rate_hz)) {
-    std::ostringstream os;
-    os << "expected 0 <= phase_s < 1/rate_hz = " << 1.0 / c.mocap.rate_hz << " s (one period), got " << c.mocap.phase_s;
-    o.fail(o.key("phase_s"), os.str());
-  }
-  o.integer("extra_markers", c.mocap.extra_markers, 0, 500);
-  o.nonneg("still_noise_m", c.mocap.still_noise_m, 1, "m");
-  o.nonneg("vibration_sd_m", c.mocap.vibration_sd_m, 1, "m");
-  o.positive("vibration_ref_speed_mps", c.mocap.vibration_ref_speed_mps, 10, "m/s");
-  o.positive("vibration_corr_s", c.mocap.vibration_corr_s, 10, "s");
-  o.nonneg("marker_dropout_per_s", c.mocap.marker_dropout_per_s, 1000, "1/s");
-  o.positive("marker_dropout_mean_s", c.mocap.marker_dropout_mean_s, 3600, "s");
-  o.nonneg("foot_occlusion_per_s", c.mocap.foot_occlusion_per_s, 1000, "1/s");
-  o.positive("foot_occlusion_mean_s", c.mocap.foot_occlusion_mean_s, 3600, "s");
-  o.nonneg("residual_m", c.mocap.residual_m, 1, "m");
-  o.finish();
-  Section sc = s.sub("scene");
-  c.scene.markers = sc.surveyFile("markers_file");
-  readView(sc, c.scene.view);
-  sc.finish();
-  s.finish();
-}
-
-void readDrivers(Section s, DriversConfig& d) {
-  Section g = s.sub("gyro");
-  g.choice("protocol", d.gyro.protocol, {"kvh_format_a", "dsp3000"});
-  g.text("device", d.gyro.device);
-  g.integer("baud", d.gyro.baud, 0, 4000000);
-  g.nonneg("rate_hz", d.gyro.rate_hz, 100000, "Hz");
-  g.choice("output", d.gyro.output, {"rate", "delta_angle"});
-  g.choice("units", d.gyro.units, {"rad", "deg"});
-  g.choice("axis", d.gyro.axis, {"x", "y", "z"});
-  g.num("sign", d.gyro.sign, -1, 1, "+1 or -1");
-  if (d.gyro.sign != 1 && d.gyro.sign != -1) g.fail(g.key("sign"), "expected +1 or -1");
-  g.choice("dsp3000_mode", d.gyro.dsp3000_mode, {"rate", "incremental", "integrated"});
-  g.flag("zero_on_start", d.gyro.zero_on_start);
-  g.num("max_clock_drift", d.gyro.max_clock_drift, 0, 0.01, "(fraction)");
-  g.flag("raw_capture", d.gyro.raw_capture);
-  g.finish();
-  Section e = s.sub("encoders");
-  e.choice("source", d.encoders.source, {"serial", "linux_counter"});
-  e.text("device", d.encoders.device);
-  e.integer("baud", d.encoders.baud, 1, 4000000);
-  e.text("counter_dir", d.encoders.counter_dir);
-  e.text("left_count", d.encoders.left_count);
-  e.text("right_count", d.encoders.right_count);
-  e.text("chardev", d.encoders.chardev);
-  e.positive("poll_hz", d.encoders.poll_hz, 10000, "Hz");
-  e.integer("left_sign", d.encoders.left_sign, -1, 1);
-  e.integer("right_sign", d.encoders.right_sign, -1, 1);
-  if (d.encoders.left_sign == 0) e.fail(e.key("left_sign"), "expected +1 or -1");
-  if (d.encoders.right_sign == 0) e.fail(e.key("right_sign"), "expected +1 or -1");
-  e.num("max_clock_drift", d.encoders.max_clock_drift, 0, 0.01, "fraction");
-  e.flag("raw_capture", d.encoders.raw_capture);
-  e.finish();
-  Section m = s.sub("mocap");
-  m.choice("source", d.mocap.source, {"qtm", "c3d", "trc"});
-  m.text("host", d.mocap.host);
-  m.integer("port", d.mocap.port, 1, 65535);
-  m.choice("component", d.mocap.component, {"3d", "3dres", "3dnolabels"});
-  m.text("file", d.mocap.file);
-  m.nonneg("file_speed", d.mocap.file_speed, 1000, "factor");
-  m.choice("file_units", d.mocap.file_units, {"auto", "mm", "m"});
-  std::vector<double> rpy(d.mocap.rotation_rpy_deg.begin(), d.mocap.rotation_rpy_deg.end());
-  m.numList("rotation_rpy_deg", rpy, -360, 360, "deg");
-  std::vector<double> tr(d.mocap.translation_m.begin(), d.mocap.translation_m.end());
-  m.numList("translation_m", tr, -1000, 1000, "m");
-  if (rpy.size() != 3) m.fail(m.key("rotation_rpy_deg"), "expected three numbers [roll, pitch, yaw] in deg");
-  if (tr.size() != 3) m.fail(m.key("translation_m"), "expected three numbers [x, y, z] in m");
-  for (int i = 0; i < 3; ++i) d.mocap.rotation_rpy_deg[i] = rpy[i], d.mocap.translation_m[i] = tr[i];
-  m.num("max_clock_drift", d.mocap.max_clock_drift, 0, 0.01, "fraction");
-  m.flag("raw_capture", d.mocap.raw_capture);
-  m.finish();
-  s.finish();
+  top.finish();
 }
 
 }  // namespace
@@ -489,17 +312,7 @@ SessionConfig loadSessionConfig(const std::string& path) {
     }
     throw ConfigError(path, "(file)", "not valid YAML" + where + ": " + e.msg);
   }
-  Section top(path, root, "");
-  readCart(top.sub("cart"), cfg.estimator.wheels);
-  readGyroCalibration(top.sub("gyro"), cfg.estimator.gyro);
-  readEstimator(top.sub("estimator"), cfg.estimator);
-  readFiducials(top.sub("fiducials"), cfg.estimator.fiducials);
-  readSim(top.sub("sim"), cfg.sim);
-  readDrivers(top.sub("drivers"), cfg.drivers);
-  Section l = top.sub("lcm");
-  l.text("url", cfg.lcm_url);
-  l.finish();
-  top.finish();
+  readAll(path, root, cfg);
   return cfg;
 }
 

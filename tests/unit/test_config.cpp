@@ -2,6 +2,7 @@
 #include "mocart/config.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/config_table.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/geometry.hpp"
 #include "mocart/estimator_node.hpp"
@@ -380,4 +381,129 @@ TEST(Config, SimExtraMarkersAndLapsAreBounded) {
     EXPECT_NE(std::string(e.what()).find("straight_20m"), std::string::npos) << e.what();
   }
   EXPECT_EQ(scenarioFor("rectangle_cw", c).laps, 2);
+}
+
+// ---- The table of parameters (config_table.hpp)
+
+namespace {
+// Every leaf of a YAML tree (scalars and lists), as key paths.
+void allLeaves(const YAML::Node& n, const std::string& path, std::vector<std::string>& out) {
+  if (n.IsMap()) {
+    for (const auto& kv : n)
+      allLeaves(kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar(), out);
+    return;
+  }
+  out.push_back(path);
+}
+}  // namespace
+
+TEST(ConfigTable, HasEveryKeyOfTheExampleFileAndNoOther) {
+  std::vector<std::string> file;
+  allLeaves(YAML::LoadFile(MOCART_SOURCE_DIR "/config/session.yaml"), "", file);
+  std::vector<std::string> table;
+  for (const auto& p : config::params()) table.push_back(p.key);
+  std::sort(file.begin(), file.end());
+  std::sort(table.begin(), table.end());
+  EXPECT_EQ(std::adjacent_find(table.begin(), table.end()), table.end()) << "a key twice in the table";
+  EXPECT_EQ(file, table);
+}
+
+TEST(ConfigTable, DefaultsAreTheStructsAndTheExampleFilesValues) {
+  // config/session.yaml states every default: each key of it has the default-constructed struct's value.
+  const SessionConfig file = loadSessionConfig(MOCART_SOURCE_DIR "/config/session.yaml"), def;
+  for (const auto& p : config::params()) {
+    if (p.kind == config::Kind::kSurvey) continue;
+    EXPECT_EQ(YAML::Dump(config::valueOf(file, p.key)), YAML::Dump(config::valueOf(def, p.key))) << p.key;
+  }
+}
+
+namespace {
+// Sets a key of c to a valid value unlike the default, with every digit a double has where it is a number.
+void perturb(const config::Param& p, SessionConfig& c) {
+  std::visit(
+      [&](auto& at) {
+        auto& v = at(c);
+        using T = std::decay_t<decltype(v)>;
+        const double f = 0.3183098861837907;
+        if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int> || std::is_same_v<T, int64_t>) {
+          const T old = v;
+          // The rules across keys (config_table.cpp): a phase within a period, a view's far end beyond its near end,
+          // a sign.
+          for (const double x : {p.lo + (p.hi - p.lo) * f, 0.001 * f, 5.5 + f, -1.0}) {
+            v = std::is_same_v<T, double> ? static_cast<T>(x) : static_cast<T>(std::lround(x));
+            const double d = static_cast<double>(v);
+            const bool in = d >= p.lo && d <= p.hi && (!p.lo_open || d > p.lo);
+            if (in && v != old && (!p.check || p.check(c).empty())) return;
+          }
+          v = old;
+          ADD_FAILURE() << p.key << ": no valid value unlike the default";
+        } else if constexpr (std::is_same_v<T, bool>) {
+          v = !v;
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          v = p.kind == config::Kind::kChoice ? p.choices.back() : "a b: #c";
+        } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+          v = {"L 1", "x:y", "#3", "true"};
+        } else if constexpr (std::is_same_v<T, std::array<double, 3>>) {
+          v = {p.lo * f, 1.0 / 3.0, p.hi * f};
+        } else if constexpr (std::is_same_v<T, Method>) {
+          v = Method::kOdom;
+        } else if constexpr (std::is_same_v<T, std::array<bool, kNumStreams>>) {
+          v = {false, true, true};
+        }
+      },
+      p.at);
+}
+}  // namespace
+
+// Each key moves its own value and no other (no two keys share a place in the structs).
+TEST(ConfigTable, EachKeyMovesItsOwnValueAndNoOther) {
+  const SessionConfig def;
+  for (const auto& p : config::params()) {
+    if (p.kind == config::Kind::kSurvey) continue;
+    SessionConfig c = def;
+    perturb(p, c);
+    YAML::Node root;
+    config::setKey(root, p.key, c);
+    const SessionConfig back = loadText(config::emit(root));
+    for (const auto& q : config::params()) {
+      if (q.kind == config::Kind::kSurvey) continue;
+      EXPECT_EQ(YAML::Dump(config::valueOf(back, q.key)), YAML::Dump(config::valueOf(q.key == p.key ? c : def, q.key)))
+          << "set " << p.key << ", read " << q.key;
+    }
+  }
+}
+
+// Every key the table can write (all but the survey files' names) written from values unlike the defaults, with
+// every digit a double has, and loaded back: the same values.
+TEST(ConfigTable, EveryKeyWrittenLoadsBackTheSame) {
+  SessionConfig c;
+  for (const auto& p : config::params()) perturb(p, c);
+  YAML::Node root;
+  size_t n = 0;
+  for (const auto& p : config::params()) {
+    if (p.kind == config::Kind::kSurvey) continue;
+    config::setKey(root, p.key, c);
+    ++n;
+  }
+  const std::string text = config::emit(root, {"every key"});
+  const std::string f = writeTemp(text);
+  const SessionConfig back = loadSessionConfig(f);
+  std::remove(f.c_str());
+  for (const auto& p : config::params()) {
+    if (p.kind == config::Kind::kSurvey) continue;
+    EXPECT_EQ(YAML::Dump(config::valueOf(back, p.key)), YAML::Dump(config::valueOf(c, p.key))) << p.key << "\n" << text;
+  }
+  EXPECT_GT(n, 150u);
+  EXPECT_EQ(back.estimator.wheels.left_diameter_m, c.estimator.wheels.left_diameter_m);
+  EXPECT_NE(c.estimator.wheels.left_diameter_m, SessionConfig{}.estimator.wheels.left_diameter_m);
+}
+
+TEST(ConfigTable, NumbersAreWrittenShortestAndExact) {
+  EXPECT_EQ(config::numberText(0.2032), "0.2032");
+  EXPECT_EQ(config::numberText(4096), "4096");
+  EXPECT_EQ(config::numberText(4.0e-5), "4e-05");
+  EXPECT_EQ(config::numberText(-0.0015), "-0.0015");
+  const double third = 1.0 / 3.0;
+  EXPECT_EQ(std::stod(config::numberText(third)), third);
+  EXPECT_THROW(config::valueOf(SessionConfig{}, "cart.wheel_base_m"), std::invalid_argument);
 }
