@@ -7,6 +7,7 @@
 #include "mocart/tools/eval_run.hpp"
 #include "mocart/tools/offline.hpp"
 #include "mocart/tools/real_odom.hpp"
+#include "test_config_util.hpp"
 #include "test_tools_util.hpp"
 
 #include <gtest/gtest.h>
@@ -275,6 +276,42 @@ TEST(Calibrate, SessionFileCarriesTheFittedNoiseFiguresInTheEstimatorSection) {
       EXPECT_EQ(y.find("0.4"), std::string::npos) << y;
     }
   }
+}
+
+// The written file loads back to exactly the fitted values (every digit of them) and the base's other keys, key by
+// key.
+TEST(Calibrate, EveryWrittenKeyLoadsBackAsFittedOrAsTheBaseHadIt) {
+  Result r;
+  r.geometry.left_diameter_m = 0.2 * (1 + 1.0 / 3e4);
+  r.geometry.right_diameter_m = 0.2031234567891234;
+  r.geometry.separation_m = 0.6 / 0.99123456789;
+  r.gyro.scale_factor = 1.0 / 1.0037;
+  r.gyro.arw_rad_per_sqrt_s = 1.23456789e-4 / 3;
+  r.noise.fused.roll_noise_m_per_sqrt_m = 0.0012 / 7;
+  r.noise.fused.foot_speed_bias = -0.013 / 3;
+  r.lines = {"loops: a b", "straight: c"};
+  const std::string base =
+      "# base\nestimator:\n  markers_method: odom\n  fused:\n    scrub_fraction: 0.4\n  foot:\n"
+      "    left_markers: [LH, LT]\nsim:\n  laps: 2\n  gyro:\n    rate_hz: 200\ndrivers:\n  mocap:\n"
+      "    rotation_rpy_deg: [90, 0, 0]\nlcm:\n  url: \"\"\ncart:\n  counts_per_rev: 1000\n";
+  test::TempDir dir;
+  {
+    std::ofstream o(dir.file("base.yaml"));
+    o << base;
+  }
+  SessionConfig expected = loadSessionConfig(dir.file("base.yaml"));
+  expected.estimator.wheels = r.geometry;
+  expected.estimator.gyro = r.gyro;
+  expected.estimator.fused = r.noise.fused;
+  const std::string y = sessionYaml(r, base);
+  size_t keys = 0;
+  EXPECT_EQ(test::writtenKeysDiffer(y, dir.file("s.yaml"), expected, &keys), "") << y;
+  EXPECT_EQ(keys, 4u + 4u + 10u + 6u) << y;  // cart, gyro, estimator.fused and the base's six others
+  EXPECT_EQ(loadSessionConfig(dir.file("s.yaml")).estimator.wheels.counts_per_rev, 4096);  // the fit's, not the base's
+  EXPECT_EQ(y.rfind("# Calibrated by mocart-calibrate", 0), 0u) << y;
+  // Without a base: the fit alone.
+  EXPECT_EQ(test::writtenKeysDiffer(sessionYaml(r, ""), dir.file("t.yaml"), expected, &keys), "");
+  EXPECT_EQ(keys, 18u);
 }
 
 TEST(Calibrate, ProgressCountsReadsFitsAndTableRows) {

@@ -8,6 +8,7 @@
 #include "mocart/core/bytes.hpp"
 #include "mocart/tools/import.hpp"
 #include "mocart/tools/offline.hpp"
+#include "test_config_util.hpp"
 #include "test_tools_util.hpp"
 
 #include <mocart/cart_pose_t.hpp>
@@ -167,6 +168,15 @@ TEST(Import, SessionYamlLoadsWithTheRobotsGeometry) {
   EXPECT_TRUE(cfg.estimator.expected[static_cast<size_t>(Stream::kEncoders)]);
   EXPECT_TRUE(cfg.estimator.expected[static_cast<size_t>(Stream::kGyro)]);
   EXPECT_FALSE(cfg.estimator.expected[static_cast<size_t>(Stream::kMocap)]);  // no mocap on a robot
+  // Every written key loads back as the robot's figures, to the last digit.
+  for (const import::Robot* robot : {&import::mbot2017(), &import::maebot2016()}) {
+    SessionConfig expected;
+    expected.estimator.wheels = robot->geometry;
+    expected.estimator.expected = {true, true, false};  // gyro, encoders
+    size_t keys = 0;
+    EXPECT_EQ(test::writtenKeysDiffer(import::sessionYaml(*robot, "x.log"), dir.file("r.yaml"), expected, &keys), "");
+    EXPECT_EQ(keys, 5u);
+  }
 }
 
 // The MBot 2017 square (reference only: read in place from ../shared/data, skipped when absent) imported, run

@@ -12,6 +12,7 @@
 #include "mocart/tools/import.hpp"
 #include "mocart/tools/offline.hpp"
 #include "mocart/tools/real_foot.hpp"
+#include "test_config_util.hpp"
 #include "test_tools_util.hpp"
 
 #include <mocart/cart_pose_t.hpp>
@@ -137,6 +138,35 @@ TEST(ImportBag, DumpToVirtualEncoderAndGps) {
   const SessionConfig cfg = loadSessionConfig(dir.file("b.yaml"));
   EXPECT_NEAR(kPi * cfg.estimator.wheels.left_diameter_m / cfg.estimator.wheels.counts_per_rev, 1e-4, 1e-15);
   EXPECT_DOUBLE_EQ(cfg.estimator.wheels.separation_m, 1.0);
+  SessionConfig expected;
+  expected.estimator.wheels = opt.virtual_wheels;
+  expected.estimator.expected = {true, true, false};  // gyro, encoders
+  size_t keys = 0;
+  EXPECT_EQ(test::writtenKeysDiffer(import::bagSessionYaml(opt, "synthetic.bag"), dir.file("b2.yaml"), expected, &keys),
+            "");
+  EXPECT_EQ(keys, 5u);
+}
+
+// A marker file's session: every written key loads back as imported (labels that need quoting included).
+TEST(ImportMarkers, EveryWrittenKeyLoadsBackAsImported) {
+  import::MarkerImportStats st;
+  st.format = "trc";
+  st.rate_hz = 120;
+  st.feet_source = "labels";
+  st.left = {"L HEEL", "L:TOE", "1"};
+  st.right = {"R_HEEL", "#R", "true"};
+  st.stance_max_height_m = 0.0412345678901234;
+  SessionConfig expected;
+  expected.estimator.expected = {false, false, true};  // mocap
+  expected.estimator.markers_method = Method::kFoot;
+  expected.estimator.foot.left_markers = st.left;
+  expected.estimator.foot.right_markers = st.right;
+  expected.estimator.foot.stance_max_height_m = st.stance_max_height_m;
+  test::TempDir dir;
+  size_t keys = 0;
+  const std::string y = import::markerSessionYaml(st, "walk.trc");
+  EXPECT_EQ(test::writtenKeysDiffer(y, dir.file("m.yaml"), expected, &keys), "") << y;
+  EXPECT_EQ(keys, 5u);
 }
 
 TEST(ImportBag, BadDumpsAreRefusedWithTheLine) {

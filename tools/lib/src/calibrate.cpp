@@ -2,6 +2,7 @@
 
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
+#include "mocart/config_table.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/geometry.hpp"
 #include "mocart/logio.hpp"
@@ -1073,59 +1074,28 @@ Result run(const Request& req) {
 }
 
 std::string sessionYaml(const Result& r, const std::string& base_text) {
-  std::ostringstream o;
-  o << "# Calibrated by mocart-calibrate (docs/tools.md) from:\n";
-  for (const auto& l : r.lines) o << "#   " << l << "\n";
-  char buf[512];
-  o << "cart:\n";
-  std::snprintf(buf, sizeof buf,
-                "  left_wheel_diameter_m: %.9g\n  right_wheel_diameter_m: %.9g\n  counts_per_rev: %.9g\n"
-                "  wheel_separation_m: %.9g\n",
-                r.geometry.left_diameter_m, r.geometry.right_diameter_m, r.geometry.counts_per_rev,
-                r.geometry.separation_m);
-  o << buf << "gyro:\n";
-  std::snprintf(buf, sizeof buf,
-                "  scale_factor: %.9g\n  arw_rad_per_sqrt_s: %.6g\n  rate_random_walk_radps_per_sqrt_s: %.6g\n"
-                "  turn_on_bias_sd_radps: %.6g\n",
-                r.gyro.scale_factor, r.gyro.arw_rad_per_sqrt_s, r.gyro.rate_random_walk_radps_per_sqrt_s,
-                r.gyro.turn_on_bias_sd_radps);
-  o << buf;
-  const FusedConfig& f = r.noise.fused;
-  std::snprintf(
-      buf, sizeof buf,
-      "  fused:                           # mocart-calibrate's noise figures (docs/fused.md)\n"
-      "    roll_noise_m_per_sqrt_m: %.6g\n    scrub_fraction: %.6g\n    foot_speed_noise_mps: %.6g\n"
-      "    foot_speed_bias: %.6g\n    foot_speed_bias_sd: %.6g\n    zupt_still_s: %.6g\n"
-      "    wheel_scale_sd: %.6g\n    gyro_scale_sd: %.6g\n    diameter_ratio_sd: %.6g\n    separation_sd: %.6g\n",
-      f.roll_noise_m_per_sqrt_m, f.scrub_fraction, f.foot_speed_noise_mps, f.foot_speed_bias, f.foot_speed_bias_sd,
-      f.zupt_still_s, f.wheel_scale_sd, f.gyro_scale_sd, f.diameter_ratio_sd, f.separation_sd);
-  const std::string fused_block = buf;
-  // The base file's other top-level sections, verbatim (its own cart: and gyro: blocks left out, its estimator's
-  // fused: block replaced by the fitted one).
-  std::istringstream in(base_text);
-  std::string line;
-  bool skip = false, in_estimator = false, skip_fused = false, fused_written = false;
-  bool any = false;
-  auto indent = [](const std::string& l) { return l.find_first_not_of(' '); };
-  while (std::getline(in, line)) {
-    const bool top = !line.empty() && line[0] != ' ' && line[0] != '\t' && line[0] != '#';
-    if (top) {
-      skip = line.rfind("cart:", 0) == 0 || line.rfind("gyro:", 0) == 0;
-      in_estimator = line.rfind("estimator:", 0) == 0;
-      skip_fused = false;
+  SessionConfig fit;
+  fit.estimator.wheels = r.geometry;
+  fit.estimator.gyro = r.gyro;
+  fit.estimator.fused = r.noise.fused;
+  // The fit's cart: and gyro: first, then the base file's other sections in its order, its estimator's fused: keys
+  // replaced by the fitted ones.
+  YAML::Node root(YAML::NodeType::Map);
+  config::setSection(root, "cart", fit);
+  config::setSection(root, "gyro", fit);
+  const YAML::Node base = YAML::Load(base_text);
+  if (base.IsMap()) {
+    for (const auto& kv : base) {
+      const std::string k = kv.first.Scalar();
+      if (k != "cart" && k != "gyro") root[k] = kv.second;
     }
-    if (skip) continue;
-    if (!any) o << "\n# The rest of the base session file:\n";
-    any = true;
-    const size_t ind = indent(line);
-    const bool content = ind != std::string::npos && line[ind] != '#';
-    if (in_estimator && content && ind <= 2) skip_fused = ind == 2 && line.compare(2, 6, "fused:") == 0;
-    if (skip_fused) continue;
-    o << line << "\n";
-    if (in_estimator && top && !fused_written) o << fused_block, fused_written = true;
   }
-  if (!fused_written) o << "estimator:\n" << fused_block;
-  return o.str();
+  config::setSection(root, "estimator.fused", fit);
+  std::vector<std::string> comments{"Calibrated by mocart-calibrate (docs/tools.md) from:"};
+  for (const auto& l : r.lines) comments.push_back("  " + l);
+  comments.push_back("cart, gyro and estimator.fused are the fit's" +
+                     std::string(base.IsMap() ? "; the other keys are the base session file's" : ""));
+  return config::emit(root, comments);
 }
 
 }  // namespace mocart::tools::calibrate

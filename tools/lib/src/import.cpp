@@ -3,6 +3,7 @@
 #include "import_write.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/config_table.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/bytes.hpp"
 #include "mocart/core/clock_sync.hpp"
@@ -302,21 +303,15 @@ Stats run(LogReader& reader, LogWriter& writer, const Robot& robot, const Option
 }
 
 std::string sessionYaml(const Robot& robot, const std::string& source_log) {
-  const WheelGeometry& g = robot.geometry;
-  char buf[1024];
-  std::snprintf(buf, sizeof buf,
-                "# mocart session for a log imported by mocart-import from %s\n"
-                "# robot: %s; nominal geometry: %s\n"
-                "cart:\n"
-                "  left_wheel_diameter_m: %.9g\n"
-                "  right_wheel_diameter_m: %.9g\n"
-                "  counts_per_rev: %.9g\n"
-                "  wheel_separation_m: %.9g\n"
-                "estimator:\n"
-                "  inputs: [encoders, gyro]  # no mocap on this robot\n",
-                source_log.c_str(), robot.name.c_str(), robot.geometry_note.c_str(), g.left_diameter_m,
-                g.right_diameter_m, g.counts_per_rev, g.separation_m);
-  return buf;
+  SessionConfig cfg;
+  cfg.estimator.wheels = robot.geometry;
+  import_detail::setInputs(cfg, {"encoders", "gyro"});
+  YAML::Node root;
+  config::setSection(root, "cart", cfg);
+  config::setKey(root, "estimator.inputs", cfg);
+  return config::emit(root, {"mocart session for a log imported by mocart-import from " + source_log,
+                             "robot: " + robot.name + "; nominal geometry: " + robot.geometry_note,
+                             "estimator.inputs: no mocap on this robot"});
 }
 
 std::string listUnknownLog(const std::string& log_path) {

@@ -2,6 +2,7 @@
 // and docs/real_data.md "The Husky bag".
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
+#include "mocart/config_table.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/clock_sync.hpp"
 #include "mocart/core/metrics.hpp"
@@ -291,22 +292,23 @@ BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& 
 
 std::string bagSessionYaml(const BagOptions& opt, const std::string& source) {
   const WheelGeometry& g = opt.virtual_wheels;
-  char buf[1400];
-  std::snprintf(buf, sizeof buf,
-                "# mocart session for the ROS 1 bag %s, imported by mocart-import\n"
-                "# ENCODERS are a virtual encoder made from %s (integrated wheel odometry, no raw ticks):\n"
-                "# its cumulative counts carry the odometry's forward steps and heading changes with the geometry\n"
-                "# below (%.3g mm per count), so the odom method re-integrates the robot's own odometry.\n"
-                "cart:\n"
-                "  left_wheel_diameter_m: %.17g\n"
-                "  right_wheel_diameter_m: %.17g\n"
-                "  counts_per_rev: %.9g\n"
-                "  wheel_separation_m: %.9g\n"
-                "estimator:\n"
-                "  inputs: [encoders, gyro]  # no mocap on this robot\n",
-                source.c_str(), opt.odom_topic.c_str(), kPi * g.left_diameter_m / g.counts_per_rev * 1e3,
-                g.left_diameter_m, g.right_diameter_m, g.counts_per_rev, g.separation_m);
-  return buf;
+  SessionConfig cfg;
+  cfg.estimator.wheels = g;
+  import_detail::setInputs(cfg, {"encoders", "gyro"});
+  YAML::Node root;
+  config::setSection(root, "cart", cfg);
+  config::setKey(root, "estimator.inputs", cfg);
+  char mm[40];
+  std::snprintf(mm, sizeof mm, "%.3g", kPi * g.left_diameter_m / g.counts_per_rev * 1e3);
+  return config::emit(root, {"mocart session for the ROS 1 bag " + source + ", imported by mocart-import",
+                             "ENCODERS are a virtual encoder made from " + opt.odom_topic +
+                                 " (integrated wheel odometry, no raw ticks):",
+                             "its cumulative counts carry the odometry's forward steps and heading changes with the "
+                             "geometry",
+                             std::string("below (") + mm +
+                                 " mm per count), so the odom method re-integrates the "
+                                 "robot's own odometry.",
+                             "estimator.inputs: no mocap on this robot"});
 }
 
 std::string bagReport(const BagStats& s, const BagOptions& opt) {

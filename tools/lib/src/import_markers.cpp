@@ -1,8 +1,10 @@
 // mocart-import for marker files (C3D, TRC): the file's frames as MOCAP messages in the cart frame, a session file
 // for the foot method. See import.hpp and docs/real_data.md "Marker files".
+#include "import_write.hpp"
 #include "marker_files.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
+#include "mocart/config_table.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
@@ -184,25 +186,25 @@ MarkerImportStats importMarkers(const drivers::MarkerFile& f, const std::string&
 }
 
 std::string markerSessionYaml(const MarkerImportStats& s, const std::string& source) {
-  auto list = [](const std::vector<std::string>& v) {
-    std::string o = "[";
-    for (size_t i = 0; i < v.size(); ++i) o += (i ? ", \"" : "\"") + v[i] + "\"";
-    return o + "]";
-  };
-  std::ostringstream o;
-  char h[80];
-  std::snprintf(h, sizeof h, "%.17g", s.stance_max_height_m);
-  o << "# mocart session for the marker file " << source << " (" << s.format << ", " << s.rate_hz
-    << " Hz), imported by mocart-import\n"
-    << "# foot markers: " << s.feet_source << "; stance height: the lowest foot marker in the file + margin\n"
-    << "estimator:\n"
-    << "  inputs: [mocap]  # a marker file has no wheels and no gyro\n"
-    << "  markers_method: foot  # the world-frame markers placed with the foot method (fused needs wheels)\n"
-    << "  foot:\n"
-    << "    left_markers: " << list(s.left) << "\n"
-    << "    right_markers: " << list(s.right) << "\n"
-    << "    stance_max_height_m: " << h << "\n";
-  return o.str();
+  SessionConfig cfg;
+  import_detail::setInputs(cfg, {"mocap"});
+  cfg.estimator.markers_method = Method::kFoot;
+  cfg.estimator.foot.left_markers = s.left;
+  cfg.estimator.foot.right_markers = s.right;
+  cfg.estimator.foot.stance_max_height_m = s.stance_max_height_m;
+  YAML::Node root;
+  for (const char* k : {"estimator.inputs", "estimator.markers_method", "estimator.foot.left_markers",
+                        "estimator.foot.right_markers", "estimator.foot.stance_max_height_m"}) {
+    config::setKey(root, k, cfg);
+  }
+  std::ostringstream rate;
+  rate << s.rate_hz;
+  return config::emit(
+      root, {"mocart session for the marker file " + source + " (" + s.format + ", " + rate.str() +
+                 " Hz), imported by mocart-import",
+             "foot markers: " + s.feet_source + "; stance height: the lowest foot marker in the file + margin",
+             "estimator.inputs: a marker file has no wheels and no gyro",
+             "estimator.markers_method: the world-frame markers placed with the foot method (fused needs wheels)"});
 }
 
 std::string markerReport(const MarkerImportStats& s) {

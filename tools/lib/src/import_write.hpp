@@ -1,9 +1,11 @@
 // The one way mocart-import writes a converted session (the LCM-log and ROS-bag importers): SESSION_INFO at the first
 // event, the events in the order given, SESSION_INFO again at the last event (mocart-eval takes the last one), every
-// message counted per channel. Out: any event type with log_us, channel and bytes.
+// message counted per channel. Out: any event type with log_us, channel and bytes. And the one way they say which
+// inputs the estimator waits for in the session file they write (estimator.inputs).
 #pragma once
 
 #include "mocart/channels.hpp"
+#include "mocart/config.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/logio.hpp"
 
@@ -31,6 +33,12 @@ void writeSession(LogWriter& writer, session_info_t info, const std::vector<Out>
   }
   writer.write(out.back().log_us, channels::kSessionInfo, info_bytes);
   written[channels::kSessionInfo] = 2;
+}
+
+/// cfg's estimator.inputs set to these input names (core/registry.hpp).
+inline void setInputs(SessionConfig& cfg, const std::vector<std::string>& names) {
+  cfg.estimator.expected.fill(false);
+  for (const auto& n : names) cfg.estimator.expected[static_cast<int>(inputByName(n)->stream)] = true;
 }
 
 }  // namespace mocart::tools::import_detail
