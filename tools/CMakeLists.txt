@@ -20,6 +20,9 @@ add_executable(mocart-calibrate src/calibrate.cpp)
 foreach(_t mocart-simlog mocart-offline mocart-playback mocart-loginfo mocart-logdiff mocart-import mocart-calibrate)
   target_link_libraries(${_t} PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
 endforeach()
+# mocart-config (issue 24): docs/config.md from the table of parameters (mocart/config_table.hpp).
+add_executable(mocart-config src/config.cpp)
+target_link_libraries(mocart-config PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
 # mocart-scene (issue 11): the simulated scene's fiducials and check markers (docs/scene.md).
 add_executable(mocart-scene src/scene.cpp)
 target_link_libraries(mocart-scene PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
