@@ -7,7 +7,6 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
-#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -15,8 +14,6 @@
 namespace mocart {
 
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// One mapping of the file, with the keys read from it remembered so unknown keys can be reported.
 class Section {
@@ -59,10 +56,6 @@ class Section {
     }
     v = x;
   }
-  /// A number in (0, hi].
-  void positive(const std::string& k, double& v, double hi, const char* unit) { num(k, v, 0.0, hi, unit, true); }
-  /// A number in [0, hi].
-  void nonneg(const std::string& k, double& v, double hi, const char* unit) { num(k, v, 0.0, hi, unit); }
   void integer(const std::string& k, int& v, int lo, int hi) {
     double x = v;
     num(k, x, lo, hi, "integer");

@@ -717,7 +717,12 @@ YAML::Node valueOf(const SessionConfig& cfg, const std::string& key) {
 }
 
 void setKey(YAML::Node& root, const std::string& key, const SessionConfig& cfg) {
-  YAML::Node value = valueOf(cfg, key);
+  setNode(root, key, valueOf(cfg, key));
+}
+
+void setNode(YAML::Node& root, const std::string& key, const YAML::Node& value) {
+  if (!find(key))
+    throw std::invalid_argument("'" + key + "' is not a key of the session file (common/src/config_table.cpp)");
   // Descend by handles: operator[] on a non-const node makes the missing mappings.
   std::vector<std::string> parts;
   for (size_t start = 0;;) {

@@ -82,6 +82,9 @@ std::string numberText(double x);
 YAML::Node valueOf(const SessionConfig& cfg, const std::string& key);
 /// Sets a key of a session file's tree (making the sections it is in) to the value cfg holds (valueOf).
 void setKey(YAML::Node& root, const std::string& key, const SessionConfig& cfg);
+/// Sets a key of a session file's tree (making the sections it is in) to a value given as a node: for a survey
+/// file's name, which SessionConfig does not keep. Throws std::invalid_argument for a name not in the table.
+void setNode(YAML::Node& root, const std::string& key, const YAML::Node& value);
 /// Sets every key of a section (and its subsections) to the values cfg holds.
 void setSection(YAML::Node& root, const std::string& section, const SessionConfig& cfg);
 /// A session file's text: the comment lines (without '#'), then the tree in block style.

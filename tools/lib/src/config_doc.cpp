@@ -31,7 +31,7 @@ const char* const kPreamble =
     "`SpeedKalmanConfig`, `sim::ScenarioConfig`, `DriversConfig`): a key's default below is the value of a\n"
     "default-constructed struct. `common/src/config_table.cpp` is the one table of the keys (name, unit, range,\n"
     "meaning, where the value goes); `common/src/config.cpp` reads and validates by it, and the session files that\n"
-    "mocart-calibrate and mocart-import write name their keys by it.\n"
+    "mocart-calibrate, mocart-import and mocart-scene write name their keys by it.\n"
     "\n"
     "Valid ranges: `(0, x]` excludes 0. Besides the range, a few keys have a rule of their own (shown with the\n"
     "range): `drivers.gyro.sign`, `drivers.encoders.left_sign` and `right_sign` must be +1 or -1; a simulated\n"

@@ -1,5 +1,6 @@
 #include "mocart/tools/scene.hpp"
 
+#include "mocart/config_table.hpp"
 #include "mocart/process.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -61,8 +62,8 @@ sim::SceneLayout write(const Request& r) {
     }
     if (doc.IsNull()) doc = YAML::Node(YAML::NodeType::Map);
   }
-  doc["sim"]["scene"]["markers_file"] = "scene.csv";
-  doc["fiducials"]["survey_file"] = "survey.csv";
+  config::setNode(doc, "sim.scene.markers_file", YAML::Node("scene.csv"));
+  config::setNode(doc, "fiducials.survey_file", YAML::Node("survey.csv"));
   std::error_code ec;
   std::filesystem::create_directories(r.out_dir, ec);
   const std::string dir = r.out_dir + "/";
@@ -73,11 +74,8 @@ sim::SceneLayout write(const Request& r) {
   };
   save("scene.csv", formatSurvey(l.scene));
   save("survey.csv", formatSurvey(l.survey));
-  YAML::Emitter em;
-  em << doc;
-  save("session.yaml", "# Written by mocart-scene --sim " + r.scenario + " (docs/scene.md)" +
-                           (r.base_config.empty() ? std::string() : "; based on " + r.base_config) + "\n" + em.c_str() +
-                           "\n");
+  save("session.yaml", config::emit(doc, {"Written by mocart-scene --sim " + r.scenario + " (docs/scene.md)" +
+                                          (r.base_config.empty() ? std::string() : "; based on " + r.base_config)}));
   loadSessionConfig(dir + "session.yaml");  // the check: it reads back (ConfigError otherwise)
   return l;
 }
