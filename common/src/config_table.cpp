@@ -109,10 +109,12 @@ void viewKeys(std::vector<Param>& t, const std::string& s, std::function<MocapVi
       "the view's highest point (from the floor)."));
 }
 
-std::vector<Param> makeParams() {
-  std::vector<Param> t;
+void cartSectionKeys(std::vector<Param>& t) {
   // ---- cart, gyro
   cartKeys(t, "cart", MOCART_AT(estimator.wheels));
+}
+
+void gyroKeys(std::vector<Param>& t) {
   t.push_back(number("gyro.scale_factor", 0.5, 2.0, "true rate / (measured rate - bias)",
                      MOCART_AT(estimator.gyro.scale_factor),
                      "true rate = `scale_factor` x (measured rate - bias). The gyro-enhanced odometry (Eq. 5) and "
@@ -129,6 +131,9 @@ std::vector<Param> makeParams() {
       "bag, docs/real_data.md: fused RMS 15.7 m against GPS at 1e-4, 10.4 m at 4e-5)."));
   t.push_back(positive("gyro.turn_on_bias_sd_radps", 1.0, "rad/s", MOCART_AT(estimator.gyro.turn_on_bias_sd_radps),
                        "s.d. of the bias before the first standstill has measured it."));
+}
+
+void estimatorTopKeys(std::vector<Param>& t) {
   // ---- estimator
   t.push_back(of(Kind::kMethod, "estimator.markers_method", MOCART_AT(estimator.markers_method),
                  "which pose places the markers on `MARKERS_WORLD`: `fused`, `gyro`, `odom`, `foot`, `foot_raw`; "
@@ -170,6 +175,9 @@ std::vector<Param> makeParams() {
   t.push_back(of(Kind::kInputs, "estimator.inputs", MOCART_AT(estimator.expected),
                  "the inputs to wait for when time-ordering (of encoders, gyro, mocap); drop one the cart does not "
                  "have."));
+}
+
+void estimatorFootKeys(std::vector<Param>& t) {
   // estimator.foot
   t.push_back(textList("estimator.foot.left_markers", MOCART_AT(estimator.foot.left_markers),
                        "labels of the left foot's markers (heel, instep, toe by default)."));
@@ -238,6 +246,9 @@ std::vector<Param> makeParams() {
   t.push_back(positive("estimator.foot.kalman.initial_speed_sd_mps", 100, "m/s",
                        MOCART_AT(estimator.foot.kalman.initial_speed_sd_mps),
                        "s.d. of the initial speed: the cart starts still."));
+}
+
+void estimatorFusedGateLimitsVibrationKeys(std::vector<Param>& t) {
   // estimator.fused
   t.push_back(nonneg("estimator.fused.roll_noise_m_per_sqrt_m", 1, "m/sqrt(m)",
                      MOCART_AT(estimator.fused.roll_noise_m_per_sqrt_m), "random rolling error of each wheel."));
@@ -300,6 +311,9 @@ std::vector<Param> makeParams() {
                        "live, a reference's motion faster than this time constant is shake."));
   t.push_back(integer("estimator.vibration.min_references", 1, 1000, MOCART_AT(estimator.vibration.min_references),
                       "reference markers in view needed for an estimate."));
+}
+
+void estimatorClosedPathKeys(std::vector<Param>& t) {
   // estimator.closed_path
   t.push_back(choice("estimator.closed_path.mode", {"auto", "closed", "open"}, MOCART_AT(estimator.closed_path.mode),
                      "`closed` always, `open` never, `auto` as SESSION_INFO's `closed` says or, without SESSION_INFO, "
@@ -326,6 +340,9 @@ std::vector<Param> makeParams() {
                      MOCART_AT(estimator.closed_path.detect_min_distance_m), "... after this much rolled ..."));
   t.push_back(nonneg("estimator.closed_path.detect_still_s", 3600, "s", MOCART_AT(estimator.closed_path.detect_still_s),
                      "... standing still for this long at the end."));
+}
+
+void fiducialsKeys(std::vector<Param>& t) {
   // ---- fiducials
   t.push_back(of(Kind::kSurvey, "fiducials.survey_file", MOCART_AT(estimator.fiducials.markers),
                  "the surveyed positions (\"\" = none), CSV `label,x_m,y_m,z_m` in the session's world frame (the "
@@ -350,6 +367,9 @@ std::vector<Param> makeParams() {
   t.push_back(nonneg("fiducials.shake_sd_m", 10, "m", MOCART_AT(estimator.fiducials.shake_sd_m),
                      "the cameras' shake shared by every marker of a frame (the fused filter's common fix noise, "
                      "docs/fiducials.md); with `estimator.vibration` removing it, what is left (about 0.0005 m)."));
+}
+
+void simPathMotionGaitKeys(std::vector<Param>& t) {
   // ---- sim
   t.push_back(positive("sim.truth_rate_hz", 1000, "Hz", MOCART_AT(sim.truth_rate_hz), "rate of GROUND_TRUTH."));
   {
@@ -402,6 +422,9 @@ std::vector<Param> makeParams() {
   t.push_back(positive("sim.gait.pelvis_height_m", 3, "m", MOCART_AT(sim.gait.pelvis_height_m), "pelvis height."));
   t.push_back(positive("sim.gait.swing_steps", 1.9, "step lengths of pelvis travel", MOCART_AT(sim.gait.swing_steps),
                        "pelvis travel per swing; stance is 2 - this; more than 1 runs (a flight phase)."));
+}
+
+void simEncodersGyroKeys(std::vector<Param>& t) {
   t.push_back(number("sim.encoders.rate_hz", 1.0, 1000.0, "Hz", MOCART_AT(sim.encoders.rate_hz),
                      "latch rate: the encoders' instants are `phase_s + k / rate_hz` after the session start."));
   t.push_back(checked(
@@ -446,6 +469,9 @@ std::vector<Param> makeParams() {
                        "warm-up time constant."));
   t.push_back(number("sim.gyro.bias_temp_coeff_radps_per_c", -0.01, 0.01, "rad/s/C",
                      MOCART_AT(sim.gyro.bias_temp_coeff_radps_per_c), "bias per deg C."));
+}
+
+void simMocapSceneKeys(std::vector<Param>& t) {
   t.push_back(number("sim.mocap.rate_hz", 1.0, 2000.0, "Hz", MOCART_AT(sim.mocap.rate_hz),
                      "frame rate: the frames are at `phase_s + k / rate_hz` after the session start."));
   t.push_back(checked(
@@ -483,6 +509,9 @@ std::vector<Param> makeParams() {
     const MocapView& v = c.sim.scene.view;
     return v.max_x_m > v.min_x_m ? "" : "expected more than view_min_x_m";
   });
+}
+
+void driversGyroEncodersKeys(std::vector<Param>& t) {
   // ---- drivers
   t.push_back(choice("drivers.gyro.protocol", {"kvh_format_a", "dsp3000"}, MOCART_AT(drivers.gyro.protocol),
                      "`kvh_format_a` (DSP-1760/1750/1725 binary) or `dsp3000` (ASCII)."));
@@ -541,6 +570,9 @@ std::vector<Param> makeParams() {
                      "device clock drift the clock mapping allows (1e-4 = 100 ppm)."));
   t.push_back(of(Kind::kFlag, "drivers.encoders.raw_capture", MOCART_AT(drivers.encoders.raw_capture),
                  "publish the received bytes on RAW_ENCODERS."));
+}
+
+void driversMocapKeys(std::vector<Param>& t) {
   t.push_back(choice("drivers.mocap.source", {"qtm", "c3d", "trc"}, MOCART_AT(drivers.mocap.source),
                      "a QTM server, or a C3D or TRC file replayed as a live stream."));
   t.push_back(of(Kind::kText, "drivers.mocap.host", MOCART_AT(drivers.mocap.host), "qtm: the QTM computer."));
@@ -563,10 +595,30 @@ std::vector<Param> makeParams() {
                      "QTM clock drift allowed by the clock mapping."));
   t.push_back(of(Kind::kFlag, "drivers.mocap.raw_capture", MOCART_AT(drivers.mocap.raw_capture),
                  "qtm: publish the received bytes on RAW_MOCAP."));
+}
+
+void lcmKeys(std::vector<Param>& t) {
   // ---- lcm
   t.push_back(of(Kind::kText, "lcm.url", MOCART_AT(lcm_url),
                  "the LCM URL (\"\" = `$LCM_DEFAULT_URL` or LCM's default `udpm://239.255.76.67:7667?ttl=0`). On a "
                  "cart LAN use `ttl=1`. `--lcm-url` on the command line overrides it."));
+}
+
+std::vector<Param> makeParams() {
+  std::vector<Param> t;
+  cartSectionKeys(t);
+  gyroKeys(t);
+  estimatorTopKeys(t);
+  estimatorFootKeys(t);
+  estimatorFusedGateLimitsVibrationKeys(t);
+  estimatorClosedPathKeys(t);
+  fiducialsKeys(t);
+  simPathMotionGaitKeys(t);
+  simEncodersGyroKeys(t);
+  simMocapSceneKeys(t);
+  driversGyroEncodersKeys(t);
+  driversMocapKeys(t);
+  lcmKeys(t);
   return t;
 }
 

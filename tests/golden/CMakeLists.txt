@@ -12,3 +12,12 @@ if(MOCART_CLANG_FORMAT)
            )
   set_tests_properties(regression.format PROPERTIES LABELS regression)
 endif()
+# No function outside tests grows past 80 lines: the ones still over are listed in tests/long_functions.txt, which
+# may only shrink (scripts/long_functions.py).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME regression.long_functions
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/long_functions.py --root ${CMAKE_SOURCE_DIR}
+                   --check ${CMAKE_SOURCE_DIR}/tests/long_functions.txt)
+  set_tests_properties(regression.long_functions PROPERTIES LABELS regression)
+endif()
