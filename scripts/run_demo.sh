@@ -179,8 +179,11 @@ fi
 { "$BIN/mocart-eval" "${REAL_DATA[@]}" --title "mocart: the paper's protocol in simulation, and one live session" \
   --live "$LIVE" "$OUT"/protocol/*-est.lcmlog --report "$OUT" \
   --calibration-note "Calibrated on rectangle seeds 4001-4005 (CW) and 5001-5005 (CCW), straight_20m seeds 6001-6005 and still_600s seed 7001; evaluated on the protocol's seeds 2001-2005 and 3001-3005 ([calibration.md](calibration.md), [calibrated.yaml](calibrated.yaml), Allan deviation: ![Allan deviation of the yaw gyro over the 600 s standstill, with the fitted ARW, bias instability and RRW](allan_deviation.png))." \
-  --calibrated "$OUT"/calibrated/*-cal.lcmlog 2>&1 1>&3 3>&- | tee "$OUT/eval.out" | { grep --line-buffered '^\[eval\]' || true; }
-} 3>&1  # its table on stdout; its stderr into eval.out, and its progress lines ([eval]) shown
+  --calibrated "$OUT"/calibrated/*-cal.lcmlog 2>&1 1>"$OUT/eval.txt" | tee "$OUT/eval.out" |
+  { grep --line-buffered '^\[eval\]' || true; }
+}  # its table into eval.txt (shown below; README's generated figures come from it), its stderr into eval.out, and
+# its progress lines ([eval]) shown
+cat "$OUT/eval.txt"
 if [[ -f "$OUT/cart/drill.md" ]]; then
   { echo; cat "$OUT/cart/drill.md"; } >> "$OUT/report.md"
 else
@@ -228,6 +231,9 @@ fi
 # Every figure of the folder linked from report.md, the Figures index first (again: the drill's section was added).
 "$BIN/mocart-eval" --index-figures "$OUT" 2>> "$OUT/eval.out"
 .venv/bin/python scripts/check_report_figures.py "$OUT" | sed 's/^/[report] /' || echo "[report] WARNING: not every figure is linked (above)"
+# The figures README and the docs quote from this run (their generated blocks, scripts/figures.py): still this run's?
+.venv/bin/python scripts/figures.py --report "$OUT" README.md docs/*.md | sed 's/^/[figures] /' ||
+  echo "[figures] README's or the docs' generated figures are not this run's: .venv/bin/python scripts/figures.py --report $OUT --write README.md docs/*.md"
 echo
 echo "report: $OUT/report.md  summary: $OUT/summary.json  plots: $OUT/*.png"
 echo "main job wall time: $(( $(date +%s) - t_start )) s"

@@ -250,17 +250,27 @@ std::string compareValues(const std::string& expected, const std::string& actual
   return out;
 }
 
+namespace {
+
+/// The committed file's text. Throws InputError if it cannot be read.
+std::string committed(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read");
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
 int writeOrCheckValues(const std::string& values, const std::string& path, bool write) {
   if (write) {
     std::ofstream(path) << values;
     return kExitOk;
   }
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read");
-  std::stringstream expected;
-  expected << in.rdbuf();
-  const std::string diff = compareValues(expected.str(), values);
-  if (diff.empty() && expected.str() == values) return kExitOk;
+  const std::string expected = committed(path);
+  const std::string diff = compareValues(expected, values);
+  if (diff.empty() && expected == values) return kExitOk;
   std::cout << "values that changed (committed -> now):\n" << (diff.empty() ? "(the header or row order)\n" : diff);
   spdlog::error("golden values differ from {}", path);
   return kExitFailed;
@@ -272,11 +282,7 @@ int writeOrCheck(const std::string& text, const std::string& check, const std::s
     if (write.empty()) std::cout << text;
     return kExitOk;
   }
-  std::ifstream in(check);
-  if (!in) throw InputError(check + ": cannot read");
-  std::stringstream expected;
-  expected << in.rdbuf();
-  const std::string diff = compare(expected.str(), text);
+  const std::string diff = compare(committed(check), text);
   if (diff.empty()) {
     spdlog::info("golden fingerprint equal to {}", check);
     return kExitOk;
