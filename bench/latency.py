@@ -25,7 +25,7 @@ import math
 import os
 import sys
 
-# Targets (issue 12): a method's latency against the bare hop, and the CPU budget of the cart's software.
+# Targets: a method's latency against the bare hop, and the CPU budget of the cart's software.
 P50_RATIO_TARGET = 1.25
 P99_RATIO_TARGET = 1.5
 MAX_TARGET_US = 20000

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# bench/latency.sh: the latency and CPU benchmark (issue 12; bench/README.md, "Latency and CPU"). Run by hand.
+# bench/latency.sh: the latency and CPU benchmark (bench/README.md, "Latency and CPU"). Run by hand.
 #   bench/latency.sh [--config FILE] [--seconds N] [--sim SCENARIO] [--seed N] [--warmup S] [--out DIR] [--strict] [--before]
 # In one private network namespace (tools/mocart-netns): a bare LCM relay (mocart-bench-relay: ENCODERS' bytes
 # republished on ENCODERS_RELAY, no decode) started beside a live simulated session (tools/mocart-session at
@@ -8,8 +8,8 @@
 # session is stopped (by PID) if it still runs. bench/latency.py prints, from the recorder's log, the bare hop and
 # each method's latency (p50 / p99 / max, ratios to the hop) for inputs received in the steady part, and each
 # process's CPU share, with the targets. Exit 0 whatever the targets (--strict: 1 when one is missed); 2 bad
-# command line; 3 something missing; otherwise the failing step's code. --before: the receive paths before issue 12's
-# own-socket reading (MOCART_BUS_LCM_RECEIVE=1: the estimator and recorder through LCM's receive thread; the relay
+# command line; 3 something missing; otherwise the failing step's code. --before: the receive paths before the
+# estimator's own sockets (MOCART_BUS_LCM_RECEIVE=1: the estimator and recorder through LCM's receive thread; the relay
 # with no kernel filter, taking the whole bus), for the before/after in bench/README.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

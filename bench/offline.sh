@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Offline benchmark (issue 12): mocart-offline on a long simulated session against the log I/O floor, in one run.
+# Offline benchmark: mocart-offline on a long simulated session against the log I/O floor, in one run.
 #   bench/offline.sh [--config FILE] [--hours H] [--sim SCENARIO] [--seed N] [--input LOG] [--runs N] [--keep DIR]
 # Writes the session with mocart-simlog (or takes --input LOG), then times, each --runs times (median; default 3),
 # interleaved so that the machine's load falls on all alike:

@@ -158,7 +158,7 @@ def report(d, command):
         rmsf = mean([r["methods"]["fused"]["rms_m"] for _, _, r in goal if "fused" in r["methods"]])
         out.append("")
         out.append(
-            f"Goal (issue 11): one every 20 m, RMS <= 2 cm along the whole loop: fused {fmt_cm(rmsf)} cm, "
+            f"Goal: one every 20 m, RMS <= 2 cm along the whole loop: fused {fmt_cm(rmsf)} cm, "
             f"fused_smoothed {fmt_cm(rms)} cm ({'met' if rms <= 0.02 else 'not met'} by the smoother, "
             f"{'met' if rmsf <= 0.02 else 'not met'} by the live filter)."
         )

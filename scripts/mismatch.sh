@@ -2,7 +2,7 @@
 # The protocol's 10 loops (rectangle_cw 2001-2005, rectangle_ccw 3001-3005) simulated with error models the estimator
 # was not told about, processed with the estimator's shipped defaults (nominal) and with a calibrated session file
 # made on the default models (--config): is the fused filter still at least as good as the gyro method, and is its
-# covariance still consistent? (issue 23; docs/fused.md, "Under model mismatch").
+# covariance still consistent? (docs/fused.md, "Under model mismatch").
 #   scripts/mismatch.sh --config calibrated.yaml --out DIR
 # Variants (the simulated truth only; the estimator keeps its defaults or the calibration):
 #   noise_x0.5, noise_x2  every random error model at half / twice its default s.d.: the wheels' rolling noise and

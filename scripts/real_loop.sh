@@ -2,8 +2,8 @@
 # The real closed loop: the MBot 2017 square against OptiTrack (../shared/data/mbot2017, reference only; MANIFEST.md)
 # through mocart-import, mocart-calibrate --reference, mocart-offline (nominal geometry and calibrated) and
 # mocart-eval: the closed-path correction (RMS along the path and the end error, before and after) and the fused
-# filter's consistency (the fraction of the path inside its 2-sigma ellipse), nominal and calibrated (issue 23;
-# docs/real_data.md, "The MBot square: closed path and consistency").
+# filter's consistency (the fraction of the path inside its 2-sigma ellipse), nominal and calibrated
+# (docs/real_data.md, "The MBot square: closed path and consistency").
 #   scripts/real_loop.sh --data DIR --out DIR
 # --data: a folder laid out as ../shared/data (default: $MOCART_SHARED_DATA, else ../shared/data beside the clone).
 # Exit 77 (skipped) when the log is absent, 1 if a step fails.

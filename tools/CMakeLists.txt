@@ -17,10 +17,10 @@ add_executable(mocart-calibrate src/calibrate.cpp)
 foreach(_t mocart-simlog mocart-offline mocart-playback mocart-loginfo mocart-logdiff mocart-import mocart-calibrate)
   target_link_libraries(${_t} PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
 endforeach()
-# mocart-config (issue 24): docs/config.md from the table of parameters (mocart/config_table.hpp).
+# mocart-config: docs/config.md from the table of parameters (mocart/config_table.hpp).
 add_executable(mocart-config src/config.cpp)
 target_link_libraries(mocart-config PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
-# mocart-scene (issue 11): the simulated scene's fiducials and check markers (docs/scene.md).
+# mocart-scene: the simulated scene's fiducials and check markers (docs/scene.md).
 add_executable(mocart-scene src/scene.cpp)
 target_link_libraries(mocart-scene PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
 
@@ -58,7 +58,7 @@ target_compile_definitions(mocart-import PRIVATE MOCART_IMPORT_PYTHON="${MOCART_
                            MOCART_ROSBAG_DUMP="${CMAKE_CURRENT_SOURCE_DIR}/lib/python/mocart_rosbag_dump.py")
 target_link_libraries(mocart-import PRIVATE mocart_mocap_protocols)
 
-# mocart-export (issue 10): a session's world-frame markers as C3D/TRC, its trajectories as CSV/TUM. The C3D writer
+# mocart-export: a session's world-frame markers as C3D/TRC, its trajectories as CSV/TUM. The C3D writer
 # is ezc3d's, linked into mocart_tools through mocart_mocap_protocols.
 add_executable(mocart-export src/export.cpp)
 target_link_libraries(mocart-export PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)

@@ -32,7 +32,7 @@ const std::vector<Info>& all() {
         {kSessionInfo, "mocart.session_info_t", Role::kTruth, "mocart-mocap (simulation)", "bus"},
         {kCartSession, "mocart.cart_session_t", Role::kHealth, "mocart-cart", "bus"},
         {kStatusPattern, "mocart.status_t", Role::kHealth, "every process", "bus", false, true},
-        {kStatusLegacy, "mocart.status_t", Role::kHealth, "every process (logs before issue 9)", "bus"},
+        {kStatusLegacy, "mocart.status_t", Role::kHealth, "every process (older logs)", "bus"},
         {kClockPing, "mocart.clock_ping_t", Role::kHealth, "every process", "bus"},
         {kClockPong, "mocart.clock_pong_t", Role::kHealth, "mocart-record (the clock reference)", "bus"},
         {kRawGyro, "mocart.raw_bytes_t", Role::kRaw, "mocart-gyro", "bus", true},

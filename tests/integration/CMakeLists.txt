@@ -12,7 +12,7 @@ endforeach()
 set_tests_properties(integration.pipeline integration.lockstep integration.logplayer integration.gyro_pty integration.gyro_burst
                      integration.encoders_devices integration.qtm_rt integration.mocap_files integration.hostile_input
                      integration.clock_offset integration.estimator_resume PROPERTIES RUN_SERIAL TRUE)
-# The simulated scene through the live pipeline (issue 11, docs/scene.md).
+# The simulated scene through the live pipeline (docs/scene.md).
 add_test(NAME integration.scene COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scene.sh)
 set_tests_properties(integration.scene PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
@@ -49,7 +49,7 @@ set_tests_properties(integration.c3d_processors integration.c3d_processors.walk 
 add_test(NAME integration.mocap_files.trc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mocap_files.sh trc)
 set_tests_properties(integration.mocap_files.trc PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
-# Progress lines (mocart/progress.hpp, scripts/progress.sh) and the report linking every figure (H-PROG, issue 10).
+# Progress lines (mocart/progress.hpp, scripts/progress.sh) and the report linking every figure.
 foreach(_t progress report_figures)
   add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
   set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 120 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
@@ -78,7 +78,7 @@ set_tests_properties(integration.export_readers PROPERTIES LABELS integration TI
 add_test(NAME integration.gait_report COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gait_report.sh)
 set_tests_properties(integration.gait_report PROPERTIES LABELS integration TIMEOUT 120
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
-# The real closed loop (issue 23): the MBot square against OptiTrack, closed path and consistency (../shared/data).
+# The real closed loop: the MBot square against OptiTrack, closed path and consistency (../shared/data).
 add_test(NAME integration.real_loop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_loop.sh)
 set_tests_properties(integration.real_loop PROPERTIES LABELS integration TIMEOUT 120
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")

@@ -45,7 +45,7 @@ if [[ "$PART" == bag ]]; then
   near "$(json $S "$M['odom']['rms_position_err_m']")" 8.36 0.1 "odom path RMS error vs GPS"
   near "$(json $S "abs(complex($M['odom']['end_err_x_m'], $M['odom']['end_err_y_m']))")" 17.47 0.1 "odom end error"
   near "$(json $S "$M['odom']['rotation_deg']")" 116.2 0.5 "odom start heading implied (ENU)"
-  # The fused filter after issue 23 (conservative noise figures, encoder heading scale state): 10.81 -> 10.43 m.
+  # The fused filter with its conservative noise figures, encoder heading scale state (10.81 m before them).
   near "$(json $S "$M['fused']['rms_position_err_m']")" 10.43 0.2 "fused path RMS error vs GPS"
   near "$(json $S "abs(complex($M['fused']['end_err_x_m'], $M['fused']['end_err_y_m']))")" 16.93 0.2 "fused end error"
   # The gyro method needs a standstill at the start for its bias; the bag starts moving (0.18 m/s): never valid.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The real closed loop (issue 23): the MBot square against OptiTrack through scripts/real_loop.sh (mocart-import,
+# The real closed loop: the MBot square against OptiTrack through scripts/real_loop.sh (mocart-import,
 # mocart-calibrate --reference, mocart-offline nominal and calibrated, mocart-eval). The robot came back 0.034 m
 # from its start after turning +262.7 deg: the end constraint must take the position only (the heading is not
 # known) and never make the RMS along the path worse. The figures are deterministic (one log, no seeds); each is

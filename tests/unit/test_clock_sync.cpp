@@ -54,7 +54,7 @@ struct Stream {
 }  // namespace
 
 TEST(PassiveClockMap, AWildDeviceTimeIsRejectedAndCountedAndTheStreamStaysOnTruth) {
-  // The finding of issue 6: one QTM frame with timestamp 2^40 us shifted every later stamp by -1.1e12 us.
+  // A finding of fuzzing: one QTM frame with timestamp 2^40 us shifted every later stamp by -1.1e12 us.
   PassiveClockMap m(1e-4);
   Stream s;
   int64_t worst = 0;
@@ -182,7 +182,7 @@ TEST(MonotonicStamps, AStampAtOrBeforeThePreviousIsHeldOneMicrosecondLaterAndCou
 
 TEST(PassiveClockMap, FollowsADriftOfAFractionOfAMicrosecondPerSample) {
   // 1 kHz, device clock 50 ppm slow: the offset rises 0.05 us per sample, less than the 1 us resolution; the
-  // allowance is computed from the last minimum, so it is not rounded away (it was, before issue 6).
+  // allowance is computed from the last minimum, so it is not rounded away (it once was).
   PassiveClockMap m(1e-4);
   int64_t worst = 0;
   for (int k = 0; k < 100000; ++k) {  // 100 s

@@ -1,4 +1,4 @@
-// Device clocks in the drivers (issue 6): a wild QTM timestamp or encoder-board time is rejected and counted and
+// Device clocks in the drivers: a wild QTM timestamp or encoder-board time is rejected and counted and
 // the stream's stamps stay on the truth; a restarted stream re-synchronises; the host clock absorbs a wall step.
 #include "encoder_decoders.hpp"
 #include "mcu_protocol.hpp"

@@ -379,13 +379,13 @@ void expectFigure(double achieved, double figure, const char* what) {
 TEST(PaperProtocol, StraightWalksGiveTheirFiguresOnTheFixedSeeds) {
   const StraightFigures f = straightFigures();
   // Paper: 3.8 % raw, 2.7 % with the Kalman filter (N = 20; no sd reported). Raw Eq. 1-2 is the paper's method on the
-  // paper's error models and lands near the paper. The filter beats the paper (issue 8: at most 2.0 %): it measures
+  // paper's error models and lands near the paper. The filter beats the paper (goal: at most 2.0 %): it measures
   // only planted feet and leaves the sliding early stance out (docs/foot.md); a filter that measured the landing foot
   // would be back near 2.7 %. Across seed sets (set mean, sd): raw 3.62 (0.32) %, filter 0.83 (0.089) %.
   expectFigure(f.raw_pct, 4.087, "foot_raw mean |forward error| %");
   // 0.6678 since c4a7c56 (running feet planted: the spread limit grows with the foot's speed), 0.6747 before.
   expectFigure(f.kf_pct, 0.6678, "foot (Kalman filter) mean |forward error| %");
-  EXPECT_LE(f.kf_pct, 2.0);  // issue 8's goal
+  EXPECT_LE(f.kf_pct, 2.0);  // the goal
   EXPECT_LT(f.kf_pct, f.raw_pct);
   // The simulated mean wheel diameter is 0.1 % small: odometry overestimates straight distance by ~0.1 %. Across seed
   // sets: 0.0999 (0.0028) %, the least seed-dependent figure here (3 sd = 8.5 % of it).

@@ -1,4 +1,4 @@
-// Gyro stamps from the device's output clock (issue 6): frames that arrive in bursts (16 ms USB latency timer),
+// Gyro stamps from the device's output clock: frames that arrive in bursts (16 ms USB latency timer),
 // with garbage, bad-CRC frames and lost frames, are stamped at the device's period, strictly increasing.
 #include "gyro_decoders.hpp"
 #include "kvh_format_a.hpp"

@@ -1,4 +1,4 @@
-// The offline hot path (issue 12): the log reader's own buffer (events across it and larger than it, a log that grows
+// The offline hot path: the log reader's own buffer (events across it and larger than it, a log that grows
 // while read), and no heap allocation per message in the reader, the writer, the wire check, the mocap decode into a
 // kept frame, the markers' encode into a kept message and placing a frame into kept world markers; each of the kept
 // forms gives the same bytes or values as the allocating one.

@@ -186,7 +186,7 @@ TEST(LoopClosure, TheConstraintIsBackAtTheStartWithTheNearestWholeNumberOfTurns)
 }
 
 TEST(LoopClosure, TheHeadingIsConstrainedOnlyWhenTheNetTurnIsAWholeNumberOfTurns) {
-  // Issue 23: the MBot square turned 262.7 deg and came back to its start; a constraint back to the start heading
+  // The MBot square turned 262.7 deg and came back to its start; a constraint back to the start heading
   // plus whole turns pulled its heading by 97 deg. A 2 m x 2 m loop whose last corner is never turned: back at the
   // start facing 270 deg, with the track ending 0.05 m off.
   std::vector<CartPose> track = rectangleTrack(2, 2, 0.0, 2.0);
@@ -308,7 +308,7 @@ TEST(LoopClosure, ClosedMethodsCutTheErrorAlongSimulatedLoops) {
   // Seeds outside the main job's protocol, detected as closed (no SESSION_INFO in-process: auto detects). The
   // nominal gyro has the simulation's bias and its +0.4 % scale error; the calibrated one the bias alone (the
   // bias-error case: a heading error growing linearly in time, the position error with the lever arm).
-  // Issue 11's goal: RMS down at least 3x. Measured on these seeds: nominal gyro 0.357 -> 0.043 m (8.2x),
+  // The goal: RMS down at least 3x. Measured on these seeds: nominal gyro 0.357 -> 0.043 m (8.2x),
   // fused_smoothed 0.363 -> 0.064 m (5.7x); calibrated gyro 0.186 -> 0.034 m (5.5x), fused_smoothed 0.144 -> 0.037 m
   // (3.9x).
   constexpr double kFactor = 3.0;

@@ -186,7 +186,7 @@ TEST(MarkerFiles, QualisysC3dReadsAndAnOvergroundWalkGivesNoCartMotion) {
   runFootMethod(f, identity, est);
   // Measured here: 0.0651 m (backward) of apparent cart motion for raw Eq. 1-2 (foot roll-over and heel-strike
   // sliding of real feet, ~3 % of the distance walked); a method that followed the swing foot would report metres.
-  // Unchanged by issue 8 (raw is the paper's baseline); the filter, which measures only planted feet, stays within
+  // Unchanged (raw is the paper's baseline); the filter, which measures only planted feet, stays within
   // 2 cm (test_tools_real_foot.cpp), and here within the raw method's error. The file, the foot markers
   // and the method are fixed: the value is deterministic up to floating point, so the tolerance is 1 mm (a change of
   // the method that moves it more must update this number and say why).
@@ -220,7 +220,7 @@ TEST(MarkerFiles, TreadmillTrcGivesTheBeltSpeed) {
   // The stance foot rides the belt backward: the "cart" moves forward at the belt speed, ~1.12 m/s
   // (interquartile 1.07-1.14 measured from the stance foot). Eq. 1-2 measured here: 0.96 m/s, 14 % low: real feet
   // roll and the stance switches are not instantaneous. Raw Eq. 1-2 is the paper's baseline and stays as it was
-  // (issue 8 changed the filter, not it: the number is the same). The filter now measures only planted feet and
+  // (the filter changed, not it: the number is the same). The filter now measures only planted feet and
   // starts without a standstill: its belt speed, within 2 %, is asserted in test_tools_real_foot.cpp.
   const double speed = est.rawPose().distance_m / f.times_s.back();
   EXPECT_NEAR(speed, 0.960, 0.005);  // the measured value (deterministic; 5 mm/s for floating point and platforms)

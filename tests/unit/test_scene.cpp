@@ -1,4 +1,4 @@
-// The simulated scene (issue 11): world-fixed markers seen by the mocap inside the cameras' view, shaking with the
+// The simulated scene: world-fixed markers seen by the mocap inside the cameras' view, shaking with the
 // same vibration as the subject's markers, drawn from their own random stream (the subject's data stay bit for bit
 // as without a scene); the survey file's parser; the layout generator (docs/scene.md).
 #include "mocart/config.hpp"

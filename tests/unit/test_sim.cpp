@@ -127,7 +127,7 @@ TEST(Scenario, UnknownScenarioNameIsRejected) {
   EXPECT_NEAR(namedScenario("straight_35.5m").straight_length_m, 35.5, 1e-12);
 }
 
-// Real cart rates (issue 12): each sensor on its own rate and phase, samples at their exact instants.
+// Real cart rates: each sensor on its own rate and phase, samples at their exact instants.
 namespace {
 ScenarioConfig realRates() {
   ScenarioConfig c = namedScenario("rectangle_cw");

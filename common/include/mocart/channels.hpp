@@ -26,7 +26,7 @@ inline constexpr const char* kCartSession = "CART_SESSION";            // mocart
 // mocart.status_t, every process on its own channel STATUS_<NAME> (statusChannel); "STATUS" alone in older logs
 inline constexpr const char* kStatusPrefix = "STATUS_";
 inline constexpr const char* kStatusPattern = "STATUS_<NAME>";       // the channel table's row for them
-inline constexpr const char* kStatusLegacy = "STATUS";               // mocart.status_t, every process (before issue 9)
+inline constexpr const char* kStatusLegacy = "STATUS";               // mocart.status_t, every process (older logs)
 inline constexpr const char* kClockPing = "CLOCK_PING";              // mocart.clock_ping_t, every process
 inline constexpr const char* kClockPong = "CLOCK_PONG";              // mocart.clock_pong_t, mocart-record
 inline constexpr const char* kRawGyro = "RAW_GYRO";                  // mocart.raw_bytes_t, gyro driver

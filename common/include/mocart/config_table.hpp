@@ -1,4 +1,4 @@
-// The one table of the session file's parameters (issue 24): each key once, with its unit, its valid range, a line
+// The one table of the session file's parameters: each key once, with its unit, its valid range, a line
 // of documentation and where its value lives in SessionConfig. The loader (config.cpp) reads and validates by it,
 // docs/config.md is generated from it (mocart-config --doc), and the session-file writers (mocart-calibrate,
 // mocart-import) write keys by its names. Defaults are not in it: a key's default is what a default-constructed

@@ -17,7 +17,7 @@
 namespace mocart {
 
 /// Version of the byte layout; a file of another version is refused (the estimator starts fresh). 2: the fused
-/// filter's 9 states (issue 23: the foot speed's and the encoder heading's scale errors).
+/// filter's 9 states (with the foot speed's and the encoder heading's scale errors).
 constexpr uint32_t kCheckpointVersion = 2;
 
 /// What core's Estimator needs to continue (Estimator::checkpoint / resume).

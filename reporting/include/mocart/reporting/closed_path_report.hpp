@@ -1,4 +1,4 @@
-// mocart-eval's "Closed paths" section (issue 11, docs/closed_path.md): on the closed sessions with ground truth, the
+// mocart-eval's "Closed paths" section (docs/closed_path.md): on the closed sessions with ground truth, the
 // position error along the whole path before and after the end constraint (gyro -> gyro_closed, fused_smoothed ->
 // fused_closed), RMS, largest and at the end, mean over sessions, the ratio against the goal (RMS down at least 3x),
 // and every session the correction made worse flagged as a failure; a figure of
