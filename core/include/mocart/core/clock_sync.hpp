@@ -192,9 +192,10 @@ class MonotonicStamps {
 };
 
 struct StamperOptions {
-  /// After the first converge_us of device time of a stream (start, reset, resync), a lower offset found by the
-  /// map is not applied at once but slewed in at this rate, so stamps keep the device's spacing (1000 ppm: at most
-  /// 1 us per ms of device time; a 0.6 ms correction takes 0.6 s).
+  /// After the first converge_us of device time of a stream (start, reset, resync), a change of the map's offset
+  /// is not applied at once but slewed in at this rate, so stamps keep the device's spacing (1000 ppm: at most
+  /// 1 us per ms of device time; a 0.6 ms correction takes 0.6 s). A rise is at most the map's max_drift, so it is
+  /// followed at once in steady state; a lower offset (a lower latency seen) is what takes time.
   double slew = 1e-3;
   int64_t converge_us = 1000000;
 };
@@ -202,8 +203,8 @@ struct StamperOptions {
 /// Stamps the samples that arrived together (one read) from their device times: every sample of the batch is
 /// observed first, then all are stamped with the offset the whole batch gave (the minimum over it), so the samples
 /// of a burst keep the device's spacing instead of piling up at the read's time. Rejected (wild) samples get their
-/// host upper bound (the receive-time stamp). After the first converge_us of a stream, a lower offset (a lower
-/// latency seen) is slewed in (StamperOptions::slew); the stamps are kept strictly increasing (MonotonicStamps).
+/// host upper bound (the receive-time stamp). After the first converge_us of a stream, a change of the offset is
+/// slewed in (StamperOptions::slew); the stamps are kept strictly increasing (MonotonicStamps).
 class BatchClockStamper {
  public:
   explicit BatchClockStamper(const ClockMapOptions& o, const StamperOptions& s = {}) : map_(o), s_(s) {}
@@ -227,13 +228,21 @@ class BatchClockStamper {
           out_epoch_ = o.epoch;
           out_offset_ = target;
           epoch_start_ = o.device;
-        } else if (target >= out_offset_ || satSub(o.device, epoch_start_) < s_.converge_us) {
-          out_offset_ = target;  // rises are bounded by the map's max_drift already
+        } else if (satSub(o.device, epoch_start_) < s_.converge_us) {
+          out_offset_ = target;
         } else {
+          // Either way at most slew x the device time since the last sample: a batch read late carries the map's
+          // whole rise over its span (max_drift x the batch), which applied at once would open one gap that wide.
           const int64_t step = satFromDouble(s_.slew * static_cast<double>(satAbsDiff(o.device, last_device_)));
-          const int64_t lowered = satSub(out_offset_, step > 0 ? step : 1);
-          out_offset_ = lowered > target ? lowered : target;
-          if (out_offset_ > target) ++slewing_;
+          const int64_t limit = step > 0 ? step : 1;
+          if (target >= out_offset_) {
+            const int64_t raised = satAdd(out_offset_, limit);
+            out_offset_ = raised < target ? raised : target;
+          } else {
+            const int64_t lowered = satSub(out_offset_, limit);
+            out_offset_ = lowered > target ? lowered : target;
+            if (out_offset_ > target) ++slewing_;
+          }
         }
         last_device_ = o.device;
         t = satAdd(o.device, out_offset_);
