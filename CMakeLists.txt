@@ -68,6 +68,19 @@ function(mocart_seam_check target dir)
   add_dependencies(${target} ${target}_seam)
 endfunction()
 
+# A process or tool main only parses its command line and calls its library: compiled without optimisation. At -O2
+# CLI11's inline code made each main cost 15-20 s of the build; no result changes (the work is in the libraries,
+# and without -ffast-math or FMA the optimisation level does not change a floating-point result).
+function(mocart_thin_mains)
+  get_property(_targets DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(_t ${_targets})
+    get_target_property(_type ${_t} TYPE)
+    if(_type STREQUAL "EXECUTABLE")
+      target_compile_options(${_t} PRIVATE -O0)
+    endif()
+  endforeach()
+endfunction()
+
 add_subdirectory(lcmtypes)
 add_subdirectory(core)
 add_subdirectory(sim)

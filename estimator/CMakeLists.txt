@@ -8,3 +8,5 @@ target_include_directories(mocart_estimator_live PUBLIC include)
 target_link_libraries(mocart_estimator_live PUBLIC mocart_estimator_node PRIVATE mocart_warnings)
 add_executable(mocart-estimator src/main.cpp)
 target_link_libraries(mocart-estimator PRIVATE mocart_estimator_live CLI11::CLI11 mocart_warnings)
+
+mocart_thin_mains()  # the mains of this folder (top CMakeLists.txt)

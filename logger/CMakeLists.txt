@@ -13,3 +13,5 @@ target_compile_definitions(mocart_recorder PRIVATE MOCART_SOURCE_DIR="${CMAKE_SO
                            MOCART_BUILD_REVISION="${_rev}" MOCART_VERSION="${PROJECT_VERSION}")
 add_executable(mocart-record src/main.cpp)
 target_link_libraries(mocart-record PRIVATE mocart_recorder CLI11::CLI11 mocart_warnings)
+
+mocart_thin_mains()  # the mains of this folder (top CMakeLists.txt)

@@ -62,3 +62,5 @@ target_link_libraries(mocart-import PRIVATE mocart_mocap_protocols)
 # is ezc3d's, linked into mocart_tools through mocart_mocap_protocols.
 add_executable(mocart-export src/export.cpp)
 target_link_libraries(mocart-export PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
+
+mocart_thin_mains()  # the mains of this folder (top CMakeLists.txt)
