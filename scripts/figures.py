@@ -39,7 +39,8 @@ def generated(report: pathlib.Path, spec: str):
         if not picked:
             return None, f"{path}: no paragraph starts with a line matching '{m.group('par')}'"
         text = "\n\n".join(picked)
-    return "```\n" + text.strip("\n") + "\n```\n", None
+    text = "\n".join(line.rstrip() for line in text.strip("\n").split("\n"))  # no trailing blanks in markdown
+    return "```\n" + text + "\n```\n", None
 
 
 def process(md: pathlib.Path, report: pathlib.Path, write: bool):
