@@ -80,6 +80,7 @@ void Estimator::buildLanes() {
     const MethodInfo* ref = shakeReference();
     if (!shake || !(l.uses & kMocapIn) || !ref) continue;
     l.vibration.emplace(cfg_.vibration, cfg_.fiducials);
+    l.shake_reference = ref->id;
     bool has_ref = false;
     for (size_t k : l.methods) has_ref = has_ref || method_names_[k] == std::string_view(ref->name);
     if (!has_ref) l.helpers.push_back(ref->make(cfg_));
@@ -511,7 +512,7 @@ void Estimator::processMocap(Lane& l, const MocapFrame& frame, EstimatorOutputs&
     // The references are placed with the shake reference method's pose (the gyro method's: encoder distance and
     // gyro heading, it never jumps and stands still when the cart does) once it is valid, before that with the
     // markers method's; a change of source starts the references' fits over.
-    const CartPose ref = poseAt(l, shakeReference()->id, t);
+    const CartPose ref = poseAt(l, l.shake_reference, t);
     const CartPose vpose = ref.valid ? ref : poseAt(l, cfg_.markers_method, t);
     if (vpose.valid && vpose.method != l.vibration_method) l.vibration->reset(), l.vibration_method = vpose.method;
     if (auto v = l.vibration->update(*f, vpose)) {

@@ -172,6 +172,7 @@ class Estimator {
     bool markers = false;  // places MARKERS_WORLD and publishes VIBRATION (markers_method's lane)
     std::optional<VibrationEstimator> vibration;  // the cameras' shake, with references configured
     Method vibration_method = Method::kGyro;      // whose pose placed the references last
+    Method shake_reference = Method::kGyro;       // the method whose pose places them (MethodInfo::shake_reference)
     std::map<Key, Held> queue;
     std::set<Key> restart_keys;  // first samples of a new numbering, still in the queue
     std::array<Completeness, kNumStreams> complete;
