@@ -1,8 +1,8 @@
 # The analysis math: the paper's error metrics (Eq. 6-8) and the evaluation of a session against its reference,
-# gait events, signal processing and the vibration measurement, used by the evaluation, the calibration and the
-# reports. Pure like core: Eigen and the standard library only, checked by the build.
+# gait events, signal processing, the vibration measurement and the calibration's fits, used by the evaluation, the
+# calibration and the reports. Pure like core: Eigen and the standard library only, checked by the build.
 add_library(mocart_analysis STATIC src/metrics.cpp src/gait.cpp src/signal.cpp src/evaluation.cpp
-            src/vibration_measurement.cpp)
+            src/vibration_measurement.cpp src/calibration.cpp)
 target_include_directories(mocart_analysis PUBLIC include)
 target_link_libraries(mocart_analysis PUBLIC mocart_core PRIVATE mocart_warnings)
 set_target_properties(mocart_analysis PROPERTIES POSITION_INDEPENDENT_CODE ON)

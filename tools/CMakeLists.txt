@@ -4,8 +4,8 @@
 file(GLOB MOCART_TOOLS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/src/*.cpp)
 add_library(mocart_tools STATIC ${MOCART_TOOLS_SOURCES})
 target_include_directories(mocart_tools PUBLIC lib/include)
-target_link_libraries(mocart_tools PUBLIC mocart_io mocart_analysis mocart_estimator_node PRIVATE mocart_opencv mocart_mocap_protocols
-                      mocart_warnings)
+target_link_libraries(mocart_tools PUBLIC mocart_io mocart_analysis mocart_estimator_node PRIVATE mocart_reporting
+                      mocart_mocap_protocols mocart_warnings)
 
 add_executable(mocart-simlog src/simlog.cpp)
 add_executable(mocart-offline src/offline.cpp)

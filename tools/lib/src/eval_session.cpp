@@ -15,12 +15,8 @@ SessionData readSession(const std::string& path) {
   SessionData d;
   d.log_path = path;
   if (s.info) {
-    d.scenario = s.info->scenario;
+    tools::session_log::copyPath(*s.info, d);
     d.seed = s.info->seed;
-    d.path_kind = s.info->path_kind;
-    d.direction = s.info->direction;
-    d.closed = s.info->closed;
-    d.path_length_m = s.info->path_length_m;
   }
   d.truth.reserve(s.truth.size());
   for (const auto& t : s.truth) d.truth.push_back({t.time_us, t.x_m, t.y_m, t.yaw_rad, t.distance_m, t.speed_mps});

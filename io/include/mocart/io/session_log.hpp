@@ -78,6 +78,17 @@ SessionLog read(const std::string& path, const ReadOptions& opt = {});
 /// damage. "" when nothing was.
 std::string skippedReport(const SessionLog& s);
 
+/// SESSION_INFO's account of the path into a session of a tool (the calibration's, the evaluation's: any struct with
+/// these fields).
+template <class Session>
+void copyPath(const SessionInfo& info, Session& s) {
+  s.scenario = info.scenario;
+  s.path_kind = info.path_kind;
+  s.direction = info.direction;
+  s.closed = info.closed;
+  s.path_length_m = info.path_length_m;
+}
+
 /// Every marker label of the frames in order of first appearance ("" labels become "M<id>").
 std::vector<std::string> markerLabels(const std::vector<WorldMarkers>& frames);
 /// The label a marker is known by: its label, or "M<id>" when it has none.
