@@ -52,11 +52,10 @@ target_link_libraries(mocart-golden PRIVATE mocart_golden CLI11::CLI11 mocart_wa
 # mocart-c3d: C3D files of every processor type (Intel, DEC, SGI/MIPS): info, to-intel, dump (mocart/io/c3d.hpp).
 add_executable(mocart-c3d src/c3d.cpp)
 target_link_libraries(mocart-c3d PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
-# mocart-import (H-FOREIGN): ROS 1 bags are read by a Python script with the rosbags library from the project venv;
-# marker files through the mocap drivers' readers.
+# mocart-import (H-FOREIGN; its logic in mocart_io): ROS 1 bags are read by a Python script with the rosbags library from the
+# project venv.
 target_compile_definitions(mocart-import PRIVATE MOCART_IMPORT_PYTHON="${MOCART_VENV}/bin/python"
                            MOCART_ROSBAG_DUMP="${CMAKE_CURRENT_SOURCE_DIR}/lib/python/mocart_rosbag_dump.py")
-target_link_libraries(mocart-import PRIVATE mocart_mocap_protocols)
 
 # mocart-export: a session's world-frame markers as C3D/TRC, its trajectories as CSV/TUM. The C3D writer
 # is ezc3d's, linked into mocart_tools through mocart_mocap_protocols.

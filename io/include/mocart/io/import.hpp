@@ -212,6 +212,23 @@ MarkerImportStats importMarkers(const drivers::MarkerFile& f, const std::string&
 std::string markerSessionYaml(const MarkerImportStats& s, const std::string& source);
 std::string markerReport(const MarkerImportStats& s);
 
+// ---- The whole import (mocart-import; import_file.cpp) ---------------------------------------------------------
+
+/// What mocart-import is asked for.
+struct FileImport {
+  std::string in;       ///< the foreign file
+  std::string out;      ///< the mocart session log to write
+  std::string session;  ///< the session file (YAML) to write; "" = none
+  Options lcm;          ///< its scenario serves every kind of input
+  BagOptions bag;
+  MarkerImportOptions markers;
+  std::string python, rosbag_dump;  ///< bags: the Python with the rosbags library, mocart_rosbag_dump.py
+};
+/// Imports the file by its kind: a ROS 1 bag (its magic), a marker file (.c3d, .trc), else a known robot's LCM log.
+/// Returns what was imported (report, bagReport or markerReport). InputError for a file that cannot be opened or
+/// that no importer knows (its channels listed: listUnknownLog).
+std::string importFile(const FileImport& req);
+
 /// WGS84 latitude/longitude (deg) to east/north (m) in the plane tangent at (lat0, lon0) (exact enough over km).
 void toEastNorth(double lat_deg, double lon_deg, double lat0_deg, double lon0_deg, double* east_m, double* north_m);
 

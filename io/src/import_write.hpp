@@ -1,7 +1,8 @@
 // The one way mocart-import writes a converted session (the LCM-log and ROS-bag importers): SESSION_INFO at the first
 // event, the events in the order given, SESSION_INFO again at the last event (mocart-eval takes the last one), every
 // message counted per channel. Out: any event type with log_us, channel and bytes. And the one way they say which
-// inputs the estimator waits for in the session file they write (estimator.inputs).
+// inputs the estimator waits for in the session file they write (estimator.inputs), and what SESSION_INFO says of an
+// imported file.
 #pragma once
 
 #include "mocart/channels.hpp"
@@ -33,6 +34,20 @@ void writeSession(LogWriter& writer, session_info_t info, const std::vector<Out>
   }
   writer.write(out.back().log_us, channels::kSessionInfo, info_bytes);
   written[channels::kSessionInfo] = 2;
+}
+
+/// SESSION_INFO of an imported file: no seed, path kind "file", open, speed factor 1; its scenario as given, else
+/// kind/the file's name.
+inline session_info_t fileSessionInfo(const std::string& scenario, const std::string& kind, const std::string& source) {
+  session_info_t info{};
+  info.scenario = scenario.empty() ? kind + "/" + source.substr(source.rfind('/') + 1) : scenario;
+  info.seed = -1;
+  info.path_kind = "file";
+  info.closed = false;
+  info.direction = 0;
+  info.path_length_m = 0.0;
+  info.speed_factor = 1.0;
+  return info;
 }
 
 /// cfg's estimator.inputs set to these input names (core/registry.hpp).

@@ -6,9 +6,9 @@
 #include "mocart/config_table.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/clock_sync.hpp"
+#include "mocart/io/import.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
-#include "mocart/tools/import.hpp"
 
 #include "import_write.hpp"
 
@@ -91,9 +91,17 @@ std::string dumpBag(const std::string& python, const std::string& script, const 
   return out;
 }
 
-BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& opt, const std::string& source) {
-  BagStats st;
+namespace {
+
+/// The dump's records of the three topics wanted.
+struct BagRecords {
   std::vector<Rec> imu, odom, fix;
+};
+
+/// The dump's lines: T (a topic, its type and count), E (a message rosbags could not read), D (the end), I, O, F
+/// (an IMU, odometry or fix record). InputError for a malformed line or a dump without its D line.
+BagRecords parseDump(std::istream& dump, BagStats& st, const std::string& source) {
+  BagRecords recs;
   std::string line;
   int64_t lineno = 0;
   auto bad = [&](const std::string& what) {
@@ -125,34 +133,40 @@ BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& 
       double x = 0;
       while (in >> x) r.v.push_back(x);
       if (r.v.size() != want) bad("expected " + std::to_string(want) + " numbers after the seq");
-      (kind == "I" ? imu : kind == "O" ? odom : fix).push_back(std::move(r));
+      (kind == "I" ? recs.imu : kind == "O" ? recs.odom : recs.fix).push_back(std::move(r));
     } else {
       bad("unknown record kind");
     }
   }
   if (!st.complete) throw InputError(source + ": the bag dump ended early (no D line): the reader failed");
-  if (opt.from_s > 0) {
-    int64_t first = std::numeric_limits<int64_t>::max();
-    for (const auto* v : {&imu, &odom, &fix}) {
-      if (!v->empty()) first = std::min(first, v->front().recv_ns);
-    }
-    const int64_t from = first + static_cast<int64_t>(std::llround(opt.from_s * 1e9));
-    for (auto* v : {&imu, &odom, &fix}) {
-      const auto keep = std::stable_partition(v->begin(), v->end(), [&](const Rec& r) { return r.stamp_ns >= from; });
-      st.before_from += static_cast<int64_t>(v->end() - keep);
-      v->erase(keep, v->end());
-    }
-  }
-  if (!st.topics.count(opt.odom_topic) || odom.size() < 2) {
-    throw InputError(source + ": topic " + opt.odom_topic +
-                     " (nav_msgs/Odometry) is missing or has fewer than 2 messages: nothing to carry the distance");
-  }
+  return recs;
+}
 
+/// Leaves out the messages stamped before BagOptions::from_s after the bag's first receive time.
+void dropBeforeFrom(BagRecords& recs, const BagOptions& opt, BagStats& st) {
+  if (!(opt.from_s > 0)) return;
+  int64_t first = std::numeric_limits<int64_t>::max();
+  for (const auto* v : {&recs.imu, &recs.odom, &recs.fix}) {
+    if (!v->empty()) first = std::min(first, v->front().recv_ns);
+  }
+  const int64_t from = first + static_cast<int64_t>(std::llround(opt.from_s * 1e9));
+  for (auto* v : {&recs.imu, &recs.odom, &recs.fix}) {
+    const auto keep = std::stable_partition(v->begin(), v->end(), [&](const Rec& r) { return r.stamp_ns >= from; });
+    st.before_from += static_cast<int64_t>(v->end() - keep);
+    v->erase(keep, v->end());
+  }
+}
+
+/// What the conversion writes, and each topic's receive - stamp lags (imu, odom, fix), ms.
+struct BagOut {
   std::vector<Out> out;
   std::vector<double> lag[3];
+  int64_t held = 0;
+};
 
-  // Encoders: a virtual encoder whose cumulative counts are the odometry's increments (forward step along the
-  // midpoint heading, heading change), split over two wheels of the virtual track.
+/// Encoders: a virtual encoder whose cumulative counts are the odometry's increments (forward step along the
+/// midpoint heading, heading change), split over two wheels of the virtual track.
+void odometryToEncoders(const std::vector<Rec>& odom, const BagOptions& opt, BagStats& st, BagOut& o) {
   const WheelGeometry& g = opt.virtual_wheels;
   const double m_per_count = kPi * g.left_diameter_m / g.counts_per_rev;
   MonotonicStamps enc_mono;
@@ -184,12 +198,15 @@ BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& 
     m.left_count = std::llround(left / m_per_count);
     m.right_count = std::llround(right / m_per_count);
     m.flags = 0;
-    out.push_back({m.recv_utime, r.order, channels::kEncoders, encode(m)});
-    lag[1].push_back(static_cast<double>(r.recv_ns - r.stamp_ns) * 1e-6);
+    o.out.push_back({m.recv_utime, r.order, channels::kEncoders, encode(m)});
+    o.lag[1].push_back(static_cast<double>(r.recv_ns - r.stamp_ns) * 1e-6);
   }
   st.odom_turn_deg = (yaw_prev - yaw0) * 180.0 / kPi;
+  o.held += enc_mono.held();
+}
 
-  // Gyro: one component of angular_velocity as the yaw rate; the interval from the header stamps.
+/// Gyro: one component of angular_velocity as the yaw rate; the interval from the header stamps.
+void imuToGyro(const std::vector<Rec>& imu, const BagOptions& opt, BagStats& st, BagOut& o) {
   MonotonicStamps gyro_mono;
   for (size_t k = 0; k < imu.size(); ++k) {
     const Rec& r = imu[k];
@@ -205,12 +222,36 @@ BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& 
     m.valid = std::isfinite(m.yaw_rate_radps);
     m.temperature_c = std::nanf("");
     if (k > 0) st.gyro_turn_deg += m.yaw_rate_radps * m.dt_s * 180.0 / kPi;
-    out.push_back({m.recv_utime, r.order, channels::kGyro, encode(m)});
-    lag[0].push_back(static_cast<double>(r.recv_ns - r.stamp_ns) * 1e-6);
+    o.out.push_back({m.recv_utime, r.order, channels::kGyro, encode(m)});
+    o.lag[0].push_back(static_cast<double>(r.recv_ns - r.stamp_ns) * 1e-6);
   }
+  o.held += gyro_mono.held();
+}
 
-  // GPS: east/north from the first fix, translated so that the origin is the GPS position at the first odometry
-  // stamp (the estimator's start); no heading (yaw NaN): the reference says where, not which way.
+/// The fixes' east/north from the first fix, and the origin: the GPS position at t0_ns (the first odometry stamp,
+/// the estimator's start), interpolated between the fixes around it, else the nearest.
+std::pair<double, double> gpsOrigin(const std::vector<const Rec*>& fixes, int64_t t0_ns,
+                                    std::vector<std::pair<double, double>>& en) {
+  if (fixes.empty()) return {0.0, 0.0};
+  const double lat0 = fixes[0]->v[1], lon0 = fixes[0]->v[2];
+  for (const Rec* r : fixes) {
+    double e = 0, n = 0;
+    toEastNorth(r->v[1], r->v[2], lat0, lon0, &e, &n);
+    en.emplace_back(e, n);
+  }
+  size_t j = 0;
+  while (j + 1 < fixes.size() && fixes[j + 1]->stamp_ns <= t0_ns) ++j;
+  if (j + 1 < fixes.size() && fixes[j]->stamp_ns <= t0_ns) {
+    const double a = static_cast<double>(t0_ns - fixes[j]->stamp_ns) /
+                     static_cast<double>(fixes[j + 1]->stamp_ns - fixes[j]->stamp_ns);
+    return {en[j].first + a * (en[j + 1].first - en[j].first), en[j].second + a * (en[j + 1].second - en[j].second)};
+  }
+  return en[j];  // the stamp is outside the fixes: the nearest one
+}
+
+/// GPS: east/north translated so that the origin is the GPS position at the first odometry stamp; no heading (yaw
+/// NaN): the reference says where, not which way. distance_m is the path summed over fixes gps_path_step_s apart.
+void fixesToTruth(const std::vector<Rec>& fix, int64_t t0_ns, const BagOptions& opt, BagStats& st, BagOut& o) {
   std::vector<const Rec*> fixes;
   for (const Rec& r : fix) {
     if (r.v[0] < 0) {
@@ -218,33 +259,13 @@ BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& 
       continue;
     }
     fixes.push_back(&r);
-    lag[2].push_back(static_cast<double>(r.recv_ns - r.stamp_ns) * 1e-6);
+    o.lag[2].push_back(static_cast<double>(r.recv_ns - r.stamp_ns) * 1e-6);
   }
-  double east0 = 0, north0 = 0;
   std::vector<std::pair<double, double>> en;
-  if (!fixes.empty()) {
-    const double lat0 = fixes[0]->v[1], lon0 = fixes[0]->v[2];
-    for (const Rec* r : fixes) {
-      double e = 0, n = 0;
-      toEastNorth(r->v[1], r->v[2], lat0, lon0, &e, &n);
-      en.emplace_back(e, n);
-    }
-    const int64_t t0 = odom.front().stamp_ns;
-    size_t j = 0;
-    while (j + 1 < fixes.size() && fixes[j + 1]->stamp_ns <= t0) ++j;
-    if (j + 1 < fixes.size() && fixes[j]->stamp_ns <= t0) {
-      const double a = static_cast<double>(t0 - fixes[j]->stamp_ns) /
-                       static_cast<double>(fixes[j + 1]->stamp_ns - fixes[j]->stamp_ns);
-      east0 = en[j].first + a * (en[j + 1].first - en[j].first);
-      north0 = en[j].second + a * (en[j + 1].second - en[j].second);
-    } else {
-      east0 = en[j].first, north0 = en[j].second;  // the stamp is outside the fixes: the nearest one
-    }
-  }
+  const auto [east0, north0] = gpsOrigin(fixes, t0_ns, en);
   MonotonicStamps truth_mono;
-  double dist = 0, px = 0, py = 0;
+  double dist = 0, px = 0, py = 0, anchor_dist = 0;
   size_t anchor = 0;
-  double anchor_dist = 0;
   for (size_t k = 0; k < fixes.size(); ++k) {
     const double x = en[k].first - east0, y = en[k].second - north0;
     if (k > 0) {
@@ -265,27 +286,37 @@ BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& 
     m.distance_m = dist;
     m.stance = ground_truth_t::STANCE_NONE;
     m.num_markers = 0;
-    out.push_back({us(fixes[k]->recv_ns), fixes[k]->order, channels::kGroundTruth, encode(m)});
+    o.out.push_back({us(fixes[k]->recv_ns), fixes[k]->order, channels::kGroundTruth, encode(m)});
     px = x, py = y;
   }
   st.gps_path_m = dist;  // the last fix's distance_m
   st.gps_gap_m =
       fixes.empty() ? 0.0 : std::hypot(en.back().first - en.front().first, en.back().second - en.front().second);
-  for (int i = 0; i < 3; ++i) st.stamp_lag_median_ms[i] = median(lag[i]);
-  st.stamps_held = enc_mono.held() + gyro_mono.held() + truth_mono.held();
+  o.held += truth_mono.held();
+}
+
+}  // namespace
+
+BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& opt, const std::string& source) {
+  BagStats st;
+  BagRecords recs = parseDump(dump, st, source);
+  dropBeforeFrom(recs, opt, st);
+  if (!st.topics.count(opt.odom_topic) || recs.odom.size() < 2) {
+    throw InputError(source + ": topic " + opt.odom_topic +
+                     " (nav_msgs/Odometry) is missing or has fewer than 2 messages: nothing to carry the distance");
+  }
+  BagOut o;
+  odometryToEncoders(recs.odom, opt, st, o);
+  imuToGyro(recs.imu, opt, st, o);
+  fixesToTruth(recs.fix, recs.odom.front().stamp_ns, opt, st, o);
+  for (int i = 0; i < 3; ++i) st.stamp_lag_median_ms[i] = median(o.lag[i]);
+  st.stamps_held = o.held;
 
   // In the bag's order (its receive times); a stable sort keeps equal times in line order.
-  std::stable_sort(out.begin(), out.end(), [](const Out& a, const Out& b) { return a.order < b.order; });
-  session_info_t info{};
-  const std::string base = source.substr(source.rfind('/') + 1);
-  info.scenario = opt.scenario.empty() ? "rosbag/" + base : opt.scenario;
-  info.seed = -1;
-  info.path_kind = "file";
-  info.closed = false;  // the GPS says where the robot ended, not a protocol's loop
-  info.direction = 0;
-  info.path_length_m = st.gps_path_m;
-  info.speed_factor = 1.0;
-  import_detail::writeSession(writer, info, out, st.written);
+  std::stable_sort(o.out.begin(), o.out.end(), [](const Out& a, const Out& b) { return a.order < b.order; });
+  session_info_t info = import_detail::fileSessionInfo(opt.scenario, "rosbag", source);
+  info.path_length_m = st.gps_path_m;  // open: the GPS says where the robot ended, not a protocol's loop
+  import_detail::writeSession(writer, info, o.out, st.written);
   writer.close();
   return st;
 }

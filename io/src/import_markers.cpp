@@ -2,14 +2,14 @@
 // for the foot method. See import.hpp and docs/real_data.md "Marker files".
 #include "import_write.hpp"
 #include "marker_files.hpp"
+#include "mocart/analysis/real_foot.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/config_table.hpp"
 #include "mocart/convert.hpp"
+#include "mocart/io/import.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
-#include "mocart/tools/import.hpp"
-#include "mocart/tools/real_foot.hpp"
 
 #include <mocart/ground_truth_t.hpp>
 #include <mocart/mocap_frame_t.hpp>
@@ -78,16 +78,11 @@ Eigen::Matrix3d axesToCart(const std::string& up, const std::string& forward) {
   return r;  // file vector -> cart vector
 }
 
-MarkerImportStats importMarkers(const drivers::MarkerFile& f, const std::string& format, LogWriter& writer,
-                                const MarkerImportOptions& opt, const std::string& source) {
-  MarkerImportStats st;
-  st.format = format;
-  st.rate_hz = f.rate_hz;
-  st.units = f.units;
-  st.events = static_cast<int64_t>(f.events.size());
-  if (f.frames_m.empty()) throw InputError(source + ": no frames");
+namespace {
 
-  // Feet.
+/// The foot markers: --left/--right (every label must be in the file), else the first known set the file has.
+void chooseFeet(const drivers::MarkerFile& f, const MarkerImportOptions& opt, const std::string& source,
+                MarkerImportStats& st) {
   if (!opt.left.empty() || !opt.right.empty()) {
     if (opt.left.empty() || opt.right.empty()) {
       throw ConfigError("command line", "--left-markers/--right-markers", "give both feet");
@@ -98,72 +93,87 @@ MarkerImportStats importMarkers(const drivers::MarkerFile& f, const std::string&
       }
     }
     st.left = opt.left, st.right = opt.right, st.feet_source = "--left-markers/--right-markers";
-  } else {
-    for (const FootSet& s : knownFeet()) {
-      if (hasAll(f, s.left) && hasAll(f, s.right)) {
-        st.left = s.left, st.right = s.right, st.feet_source = s.name;
-        break;
-      }
-    }
-    if (st.left.empty()) {
-      throw InputError(source + ": no known foot marker set among its " + std::to_string(f.labels.size()) +
-                       " labels (" + joined(f.labels) + "): name them with --left-markers and --right-markers");
+    return;
+  }
+  for (const FootSet& s : knownFeet()) {
+    if (hasAll(f, s.left) && hasAll(f, s.right)) {
+      st.left = s.left, st.right = s.right, st.feet_source = s.name;
+      return;
     }
   }
+  throw InputError(source + ": no known foot marker set among its " + std::to_string(f.labels.size()) + " labels (" +
+                   joined(f.labels) + "): name them with --left-markers and --right-markers");
+}
+
+/// The file's axes to the cart's (auto: the format's convention; forward = walk: the feet's overall motion), and the
+/// stance height from the file.
+void chooseAxes(const drivers::MarkerFile& f, const std::string& format, const MarkerImportOptions& opt,
+                MarkerImportStats& st) {
   std::vector<std::string> feet = st.left;
   feet.insert(feet.end(), st.right.begin(), st.right.end());
-
-  // Axes.
+  const real_foot::MarkerFrames frames{f.labels, f.times_s, f.frames_m};
   const std::string up = opt.up != "auto" ? opt.up : format == "trc" ? "y" : "z";
   const std::string fwd = opt.forward != "auto" ? opt.forward : format == "trc" ? "x" : "walk";
   if (fwd == "walk") {
     const Eigen::Vector3d u = axis(up, "--up");
     const Eigen::Matrix3d up_to_z = axesToCart(up, std::abs(u.x()) > 0.5 ? "y" : "x");
-    st.to_cart = real_foot::alignWalkWithX(f, up_to_z, feet);
+    st.to_cart = real_foot::alignWalkWithX(frames, up_to_z, feet);
     const Eigen::Matrix3d yaw = st.to_cart * up_to_z.transpose();
     st.walk_yaw_deg = std::atan2(yaw(1, 0), yaw(0, 0)) * 180.0 / kPi;
   } else {
     st.to_cart = axesToCart(up, fwd);
   }
   const double margin = opt.stance_margin_m >= 0 ? opt.stance_margin_m : format == "trc" ? 0.05 : 0.015;
-  st.stance_max_height_m = real_foot::footConfigFor(f, st.to_cart, st.left, st.right, margin).stance_max_height_m;
+  st.stance_max_height_m = real_foot::footConfigFor(frames, st.to_cart, st.left, st.right, margin).stance_max_height_m;
+}
+
+/// Frame k as a MOCAP message at t0 + its time, in the cart frame; its markers counted seen or occluded.
+mocap_frame_t mocapMessage(const drivers::MarkerFile& f, size_t k, int64_t t0, MarkerImportStats& st) {
+  mocap_frame_t m{};
+  m.utime = t0 + static_cast<int64_t>(std::llround(f.times_s[k] * 1e6));
+  m.seq = static_cast<int64_t>(k);
+  m.frame_number = static_cast<int64_t>(k);
+  m.device_utime = 0;  // the file's times are the utime
+  m.recv_utime = m.utime;
+  for (size_t i = 0; i < f.labels.size(); ++i) {
+    marker_t mk{};
+    mk.label = f.labels[i];
+    mk.id = static_cast<int32_t>(i);
+    mk.visible = f.frames_m[k][i].allFinite();
+    const Eigen::Vector3d p = mk.visible ? Eigen::Vector3d(st.to_cart * f.frames_m[k][i]) : f.frames_m[k][i];
+    mk.x_m = p.x(), mk.y_m = p.y(), mk.z_m = p.z();
+    const double res = k < f.residuals_m.size() && i < f.residuals_m[k].size() ? f.residuals_m[k][i] : std::nan("");
+    mk.residual_m = static_cast<float>(res);
+    ++(mk.visible ? st.visible : st.occluded);
+    m.markers.push_back(mk);
+  }
+  m.num_markers = static_cast<int32_t>(m.markers.size());
+  return m;
+}
+
+}  // namespace
+
+MarkerImportStats importMarkers(const drivers::MarkerFile& f, const std::string& format, LogWriter& writer,
+                                const MarkerImportOptions& opt, const std::string& source) {
+  MarkerImportStats st;
+  st.format = format;
+  st.rate_hz = f.rate_hz;
+  st.units = f.units;
+  st.events = static_cast<int64_t>(f.events.size());
+  if (f.frames_m.empty()) throw InputError(source + ": no frames");
+  chooseFeet(f, opt, source, st);
+  chooseAxes(f, format, opt, st);
 
   // Frames: as real_foot::runFoot builds them (its times, rounded to us), at kMarkerFileStartUtime.
   const int64_t t0 = kMarkerFileStartUtime;
-  session_info_t info{};
-  const std::string base = source.substr(source.rfind('/') + 1);
-  info.scenario = opt.scenario.empty() ? "markers/" + base : opt.scenario;
-  info.seed = -1;
-  info.path_kind = "file";
-  info.closed = false;
-  info.direction = 0;
-  info.path_length_m = 0.0;
-  info.speed_factor = 1.0;
+  session_info_t info = import_detail::fileSessionInfo(opt.scenario, "markers", source);
   info.start_utime = t0;
   info.utime = t0;
   const auto info_bytes = encode(info);
   writer.write(t0, channels::kSessionInfo, info_bytes);
   int64_t last = t0;
   for (size_t k = 0; k < f.frames_m.size(); ++k) {
-    mocap_frame_t m{};
-    m.utime = t0 + static_cast<int64_t>(std::llround(f.times_s[k] * 1e6));
-    m.seq = static_cast<int64_t>(k);
-    m.frame_number = static_cast<int64_t>(k);
-    m.device_utime = 0;  // the file's times are the utime
-    m.recv_utime = m.utime;
-    for (size_t i = 0; i < f.labels.size(); ++i) {
-      marker_t mk{};
-      mk.label = f.labels[i];
-      mk.id = static_cast<int32_t>(i);
-      mk.visible = f.frames_m[k][i].allFinite();
-      const Eigen::Vector3d p = mk.visible ? Eigen::Vector3d(st.to_cart * f.frames_m[k][i]) : f.frames_m[k][i];
-      mk.x_m = p.x(), mk.y_m = p.y(), mk.z_m = p.z();
-      const double res = k < f.residuals_m.size() && i < f.residuals_m[k].size() ? f.residuals_m[k][i] : std::nan("");
-      mk.residual_m = static_cast<float>(res);
-      ++(mk.visible ? st.visible : st.occluded);
-      m.markers.push_back(mk);
-    }
-    m.num_markers = static_cast<int32_t>(m.markers.size());
+    const mocap_frame_t m = mocapMessage(f, k, t0, st);
     writer.write(m.utime, channels::kMocap, encode(m));
     ++st.written[channels::kMocap];
     if (opt.still) {

@@ -1,4 +1,4 @@
-#include "mocart/tools/import.hpp"
+#include "mocart/io/import.hpp"
 
 #include "import_write.hpp"
 
@@ -164,140 +164,168 @@ struct DeviceStamps {
 
 }  // namespace
 
-Stats run(LogReader& reader, LogWriter& writer, const Robot& robot, const Options& opt) {
+namespace {
+
+/// One foreign log's conversion: its messages decoded, stamped and encoded as mocart's, in the input's order.
+struct LcmImport {
+  const Robot& robot;
+  const bool mbot;
   Stats st;
-  st.robot = robot.name;
-  st.note = robot.note;
   std::vector<Out> out;
   std::vector<std::pair<int64_t, ForeignPose>> truth;  // receive time, pose
   DeviceStamps enc_clock, imu_clock;
   MonotonicStamps imu_recv;
   int64_t enc_seq = 0, gyro_seq = 0, first_enc_us = -1, last_imu_device = 0, last_imu_stamp = 0;
   std::map<std::string, bool> reason_given;
-  auto bad = [&](const LogEvent& ev, const std::string& why) {
+
+  explicit LcmImport(const Robot& r) : robot(r), mbot(r.name == mbot2017().name) {
+    st.robot = r.name;
+    st.note = r.note;
+  }
+
+  void bad(const LogEvent& ev, const std::string& why) {
     ++st.undecodable[ev.channel];
     if (!reason_given[ev.channel]) st.reasons.push_back(ev.channel + ": " + why), reason_given[ev.channel] = true;
-  };
-  const bool mbot = robot.name == mbot2017().name;
-
-  LogEvent ev;
-  while (reader.next(ev)) {
-    ++st.events;
-    std::string why;
-    if (ev.channel == robot.encoders_channel) {
-      const auto e = mbot ? decodeMbotEncoders(ev.data, &why) : decodeMaebotEncoders(ev.data, &why);
-      if (!e) {
-        bad(ev, why);
-        continue;
-      }
-      encoders_t m{};
-      m.utime = enc_clock.stamp(e->utime, ev.timestamp_us, st);
-      m.seq = enc_seq++;
-      m.device_utime = e->utime;
-      m.recv_utime = ev.timestamp_us;
-      m.left_count = e->left;
-      m.right_count = e->right;
-      if (first_enc_us < 0) first_enc_us = ev.timestamp_us;
-      out.push_back({ev.timestamp_us, channels::kEncoders, encode(m)});
-    } else if (ev.channel == robot.imu_channel) {
-      const auto g = mbot ? decodeMbotImu(ev.data, &why) : decodeMaebotImu(ev.data, &why);
-      if (!g) {
-        bad(ev, why);
-        continue;
-      }
-      gyro_t m{};
-      if (robot.imu_has_clock) {
-        m.utime = imu_clock.stamp(g->utime, ev.timestamp_us, st);
-        m.device_utime = g->utime;
-        // The rate was sampled on the robot: the interval is the robot's.
-        m.dt_s = gyro_seq == 0 ? robot.nominal_imu_period_s : static_cast<double>(g->utime - last_imu_device) * 1e-6;
-        last_imu_device = g->utime;
-      } else {
-        m.utime = imu_recv.next(ev.timestamp_us);
-        m.device_utime = 0;  // its utime is a constant: no clock
-        m.dt_s = gyro_seq == 0 ? robot.nominal_imu_period_s : static_cast<double>(m.utime - last_imu_stamp) * 1e-6;
-      }
-      last_imu_stamp = m.utime;
-      m.seq = gyro_seq++;
-      m.recv_utime = ev.timestamp_us;
-      m.yaw_rate_radps = g->yaw_rate_radps;
-      m.delta_angle_rad = std::nan("");
-      m.valid = true;
-      m.temperature_c = std::nanf("");
-      out.push_back({ev.timestamp_us, channels::kGyro, encode(m)});
-    } else if (!robot.truth_channel.empty() && ev.channel == robot.truth_channel) {
-      const auto p = decodePoseXyt(ev.data, &why);
-      if (!p) {
-        bad(ev, why);
-        continue;
-      }
-      truth.emplace_back(ev.timestamp_us, *p);
-      out.push_back({ev.timestamp_us, channels::kGroundTruth, {}});  // filled below, in the start frame
-    } else {
-      ++st.skipped[ev.channel];
-    }
   }
-  st.damage = reader.damageReport();
-  st.stamps_held = enc_clock.mono.held() + imu_clock.mono.held() + imu_recv.held();
 
-  // Truth in the start frame: the OptiTrack pose when the first encoder message arrived is the origin.
-  size_t origin = 0;
-  while (origin + 1 < truth.size() && truth[origin + 1].first <= first_enc_us) ++origin;
-  std::vector<std::vector<uint8_t>> truth_bytes;
-  double yaw = 0.0, dist = 0.0, prev_theta = 0.0, px = 0.0, py = 0.0;
-  int64_t tseq = 0, prev_t = 0;
-  for (size_t i = 0; i < truth.size(); ++i) {
-    const ForeignPose& o = truth[origin].second;
-    const ForeignPose& p = truth[i].second;
-    const double c = std::cos(o.theta_rad), s = std::sin(o.theta_rad);
-    const double dx = p.x_m - o.x_m, dy = p.y_m - o.y_m;
-    const double x = c * dx + s * dy, y = -s * dx + c * dy;
-    double step = 0.0, dyaw = 0.0;
-    if (i == 0) {
-      yaw = std::remainder(p.theta_rad - o.theta_rad, 2 * kPi);
+  void encoders(const LogEvent& ev) {
+    std::string why;
+    const auto e = mbot ? decodeMbotEncoders(ev.data, &why) : decodeMaebotEncoders(ev.data, &why);
+    if (!e) return bad(ev, why);
+    encoders_t m{};
+    m.utime = enc_clock.stamp(e->utime, ev.timestamp_us, st);
+    m.seq = enc_seq++;
+    m.device_utime = e->utime;
+    m.recv_utime = ev.timestamp_us;
+    m.left_count = e->left;
+    m.right_count = e->right;
+    if (first_enc_us < 0) first_enc_us = ev.timestamp_us;
+    out.push_back({ev.timestamp_us, channels::kEncoders, encode(m)});
+  }
+
+  void imu(const LogEvent& ev) {
+    std::string why;
+    const auto g = mbot ? decodeMbotImu(ev.data, &why) : decodeMaebotImu(ev.data, &why);
+    if (!g) return bad(ev, why);
+    gyro_t m{};
+    if (robot.imu_has_clock) {
+      m.utime = imu_clock.stamp(g->utime, ev.timestamp_us, st);
+      m.device_utime = g->utime;
+      // The rate was sampled on the robot: the interval is the robot's.
+      m.dt_s = gyro_seq == 0 ? robot.nominal_imu_period_s : static_cast<double>(g->utime - last_imu_device) * 1e-6;
+      last_imu_device = g->utime;
     } else {
-      dyaw = std::remainder(p.theta_rad - prev_theta, 2 * kPi);
-      yaw += dyaw;
-      step = std::hypot(x - px, y - py);
-      dist += step;
+      m.utime = imu_recv.next(ev.timestamp_us);
+      m.device_utime = 0;  // its utime is a constant: no clock
+      m.dt_s = gyro_seq == 0 ? robot.nominal_imu_period_s : static_cast<double>(m.utime - last_imu_stamp) * 1e-6;
     }
-    if (i == origin) dist = 0.0;  // distance counts from the start frame's instant
-    const double dt = static_cast<double>(truth[i].first - prev_t) * 1e-6;
+    last_imu_stamp = m.utime;
+    m.seq = gyro_seq++;
+    m.recv_utime = ev.timestamp_us;
+    m.yaw_rate_radps = g->yaw_rate_radps;
+    m.delta_angle_rad = std::nan("");
+    m.valid = true;
+    m.temperature_c = std::nanf("");
+    out.push_back({ev.timestamp_us, channels::kGyro, encode(m)});
+  }
+
+  void truthPose(const LogEvent& ev) {
+    std::string why;
+    const auto p = decodePoseXyt(ev.data, &why);
+    if (!p) return bad(ev, why);
+    truth.emplace_back(ev.timestamp_us, *p);
+    out.push_back({ev.timestamp_us, channels::kGroundTruth, {}});  // filled below, in the start frame
+  }
+
+  void read(LogReader& reader) {
+    LogEvent ev;
+    while (reader.next(ev)) {
+      ++st.events;
+      if (ev.channel == robot.encoders_channel) {
+        encoders(ev);
+      } else if (ev.channel == robot.imu_channel) {
+        imu(ev);
+      } else if (!robot.truth_channel.empty() && ev.channel == robot.truth_channel) {
+        truthPose(ev);
+      } else {
+        ++st.skipped[ev.channel];
+      }
+    }
+    st.damage = reader.damageReport();
+    st.stamps_held = enc_clock.mono.held() + imu_clock.mono.held() + imu_recv.held();
+  }
+
+  /// Truth in the start frame: the OptiTrack pose when the first encoder message arrived is the origin. The
+  /// GROUND_TRUTH messages, and the truth's path, turn and end gap in st.
+  std::vector<std::vector<uint8_t>> truthInStartFrame() {
+    size_t origin = 0;
+    while (origin + 1 < truth.size() && truth[origin + 1].first <= first_enc_us) ++origin;
+    std::vector<std::vector<uint8_t>> truth_bytes;
+    double yaw = 0.0, dist = 0.0, prev_theta = 0.0, px = 0.0, py = 0.0;
+    int64_t tseq = 0, prev_t = 0;
+    for (size_t i = 0; i < truth.size(); ++i) {
+      const ForeignPose& o = truth[origin].second;
+      const ForeignPose& p = truth[i].second;
+      const double c = std::cos(o.theta_rad), s = std::sin(o.theta_rad);
+      const double dx = p.x_m - o.x_m, dy = p.y_m - o.y_m;
+      const double x = c * dx + s * dy, y = -s * dx + c * dy;
+      double step = 0.0, dyaw = 0.0;
+      if (i == 0) {
+        yaw = std::remainder(p.theta_rad - o.theta_rad, 2 * kPi);
+      } else {
+        dyaw = std::remainder(p.theta_rad - prev_theta, 2 * kPi);
+        yaw += dyaw;
+        step = std::hypot(x - px, y - py);
+        dist += step;
+      }
+      if (i == origin) dist = 0.0;  // distance counts from the start frame's instant
+      const double dt = static_cast<double>(truth[i].first - prev_t) * 1e-6;
+      truth_bytes.push_back(encode(truthMessage(truth[i].first, tseq++, x, y, yaw, dist,
+                                                i > 0 && dt > 0 ? step / dt : 0.0, i > 0 && dt > 0 ? dyaw / dt : 0.0)));
+      prev_theta = p.theta_rad, px = x, py = y, prev_t = truth[i].first;
+      if (i + 1 == truth.size()) {
+        st.truth_length_m = dist;
+        st.truth_turn_deg = yaw / kDegToRad;
+        st.truth_gap_m = std::hypot(x, y);
+      }
+    }
+    return truth_bytes;
+  }
+
+  static ground_truth_t truthMessage(int64_t utime, int64_t seq, double x, double y, double yaw, double dist,
+                                     double speed, double yaw_rate) {
     ground_truth_t m{};
-    m.utime = truth[i].first;
-    m.seq = tseq++;
+    m.utime = utime;
+    m.seq = seq;
     m.x_m = x;
     m.y_m = y;
     m.yaw_rad = yaw;
-    m.forward_speed_mps = i > 0 && dt > 0 ? step / dt : 0.0;
-    m.yaw_rate_radps = i > 0 && dt > 0 ? dyaw / dt : 0.0;
+    m.forward_speed_mps = speed;
+    m.yaw_rate_radps = yaw_rate;
     m.distance_m = dist;
     m.stance = ground_truth_t::STANCE_NONE;
     m.num_markers = 0;
-    truth_bytes.push_back(encode(m));
-    prev_theta = p.theta_rad, px = x, py = y, prev_t = truth[i].first;
-    if (i + 1 == truth.size()) {
-      st.truth_length_m = dist;
-      st.truth_turn_deg = yaw / kDegToRad;
-      st.truth_gap_m = std::hypot(x, y);
-    }
+    return m;
   }
+};
+
+}  // namespace
+
+Stats run(LogReader& reader, LogWriter& writer, const Robot& robot, const Options& opt) {
+  LcmImport imp(robot);
+  imp.read(reader);
+  std::vector<std::vector<uint8_t>> truth_bytes = imp.truthInStartFrame();
   // In the input's order (its receive times are not always increasing: the Maebot's are not).
   size_t next_truth = 0;
-  for (auto& o : out) {
+  for (auto& o : imp.out) {
     if (o.channel == channels::kGroundTruth) o.bytes = std::move(truth_bytes[next_truth++]);
   }
-
-  session_info_t info{};
-  info.scenario =
-      opt.scenario.empty() ? robot.name + "/" + reader.path().substr(reader.path().rfind('/') + 1) : opt.scenario;
-  info.seed = -1;
-  info.path_kind = "file";
-  info.closed = !truth.empty() && st.truth_gap_m <= opt.closed_gap_m;
+  Stats& st = imp.st;
+  session_info_t info = import_detail::fileSessionInfo(opt.scenario, robot.name, reader.path());
+  info.closed = !imp.truth.empty() && st.truth_gap_m <= opt.closed_gap_m;
   info.direction = !info.closed ? 0 : st.truth_turn_deg < 0 ? 1 : -1;  // +1 clockwise
   info.path_length_m = st.truth_length_m;
-  info.speed_factor = 1.0;
-  import_detail::writeSession(writer, info, out, st.written);
+  import_detail::writeSession(writer, info, imp.out, st.written);
   writer.close();
   return st;
 }
