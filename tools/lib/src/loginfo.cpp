@@ -269,6 +269,193 @@ std::string statusName(const std::string& key, const StatusSample& s) {
   return s.process;
 }
 
+/// A data channel's arrival times, their median interval and the pause that is a silence.
+struct DataChannel {
+  const std::vector<int64_t>* t;
+  int64_t median, threshold;
+};
+using DataChannels = std::map<std::string, DataChannel>;
+
+/// The data channels of at least 3 events among the session's arrival times.
+DataChannels dataChannels(const std::map<std::string, std::vector<int64_t>>& times) {
+  DataChannels data;
+  for (const auto& [c, t] : times) {
+    if (!isDataChannel(c) || t.size() < 3) continue;
+    const int64_t m = medianInterval(t);
+    data[c] = {&t, m, std::max<int64_t>(kSilenceMinUs, kSilenceFactor * m)};
+  }
+  return data;
+}
+
+/// The channel (other than c) that kept coming the most in (a, b): at least kKeptComingMin messages and half its
+/// own rate over the window. Returns its count (0: none), its name in who.
+int64_t keptComing(const DataChannels& data, const std::string& c, int64_t a, int64_t b, std::string& who) {
+  int64_t best = 0;
+  for (const auto& [x, d] : data) {
+    if (x == c) continue;
+    const int64_t n = countIn(*d.t, a, b);
+    const double expected = d.median > 0 ? static_cast<double>(b - a) / static_cast<double>(d.median) : 0.0;
+    if (n >= kKeptComingMin && static_cast<double>(n) >= 0.5 * expected && n > best) {
+      best = n;
+      who = x;
+    }
+  }
+  return best;
+}
+
+/// Silent to the end: others kept coming for longer than the threshold and the end-of-session tolerance.
+void silenceToEnd(Report& r, const DataChannels& data, const std::string& c, const DataChannel& d, int64_t log_end) {
+  const std::vector<int64_t>& t = *d.t;
+  if (log_end - t.back() <= d.threshold + kEndToleranceUs) return;
+  Silence s;
+  s.channel = c;
+  s.from_us = t.back();
+  s.to_us = log_end;
+  s.to_end = true;
+  int64_t others_end = INT64_MIN;
+  for (const auto& [x, dx] : data) {
+    if (x != c) others_end = std::max(others_end, dx.t->back());
+  }
+  if (others_end > t.back() + d.threshold + kEndToleranceUs) {
+    s.other_count = keptComing(data, c, s.from_us, others_end + 1, s.other);
+    s.missing = expectedBetween(s.from_us, others_end, d.median);
+    if (s.other_count > 0) r.silences.push_back(s);
+  }
+}
+
+/// Silences of the data channels while others kept coming, in time order.
+void findSilences(Report& r, const DataChannels& data, int64_t log_end) {
+  for (const auto& [c, d] : data) {
+    const std::vector<int64_t>& t = *d.t;
+    for (size_t i = 1; i < t.size(); ++i) {
+      if (t[i] - t[i - 1] <= d.threshold) continue;
+      Silence s;
+      s.channel = c;
+      s.from_us = t[i - 1];
+      s.to_us = t[i];
+      s.other_count = keptComing(data, c, s.from_us, s.to_us, s.other);
+      s.missing = expectedBetween(s.from_us, s.to_us, d.median);
+      if (s.other_count > 0) r.silences.push_back(s);
+    }
+    silenceToEnd(r, data, c, d, log_end);
+  }
+  std::sort(r.silences.begin(), r.silences.end(), [](const Silence& a, const Silence& b) {
+    return std::tie(a.from_us, a.channel) < std::tie(b.from_us, b.channel);
+  });
+}
+
+/// The longest pause of the restarted process's own data channels in [a, b].
+void restartGap(const DataChannels& data, Restart& x, const std::string& process, int64_t a, int64_t b) {
+  for (const auto& [c, d] : data) {
+    const channels::Info* info = channels::find(c);
+    if (!info || process.empty() || info->publisher.rfind(process, 0) != 0) continue;
+    const std::vector<int64_t>& t = *d.t;
+    auto i = std::lower_bound(t.begin(), t.end(), a);
+    if (i != t.begin()) --i;  // the pause may start before a
+    for (; i + 1 != t.end() && *i <= b; ++i) {
+      // The most messages missing (a 1 Hz channel's normal second is no pause), then the longest.
+      const int64_t gap = *(i + 1) - *i, missing = expectedBetween(*i, *(i + 1), d.median);
+      if (missing > 0 && std::make_pair(missing, gap) > std::make_pair(x.gap_missing, x.gap_to_us - x.gap_from_us)) {
+        x.gap_channel = c;
+        x.gap_from_us = *i;
+        x.gap_to_us = *(i + 1);
+        x.gap_missing = missing;
+      }
+    }
+  }
+}
+
+/// An instance of a process: its pid and start time (a restarted process in a container may get the same pid).
+struct Instance {
+  int32_t pid;
+  int64_t started;
+  size_t first, last;  // indices into its STATUS samples
+};
+
+std::vector<Instance> instancesOf(const std::vector<StatusSample>& v) {
+  std::vector<Instance> in;
+  for (size_t i = 0; i < v.size(); ++i) {
+    const auto& s = v[i];
+    auto it = std::find_if(in.begin(), in.end(),
+                           [&](const Instance& x) { return x.pid == s.pid && x.started == s.started_utime; });
+    if (it == in.end()) {
+      in.push_back({v[i].pid, v[i].started_utime, i, i});
+    } else {
+      it->last = i;
+    }
+  }
+  return in;
+}
+
+/// Instances one after the other are restarts, instances that overlap are two processes sharing one STATUS channel
+/// (a name clash: MOCART_PROCESS_NAME tells them apart). Returns which instances a restart followed.
+std::vector<bool> findRestarts(Report& r, const DataChannels& data, const std::string& key,
+                               const std::vector<StatusSample>& v, const std::vector<Instance>& in) {
+  std::vector<bool> succeeded(in.size(), false);
+  for (size_t k = 1; k < in.size(); ++k) {
+    const StatusSample& before = v[in[k - 1].last];
+    const StatusSample& after = v[in[k].first];
+    if (before.at_us > after.at_us) {
+      r.clashes.push_back({key, statusName(key, after), before.pid, after.pid});
+      continue;
+    }
+    succeeded[k - 1] = true;
+    Restart x;
+    x.key = key;
+    x.name = statusName(key, after);
+    x.at_us = after.at_us;
+    x.down_us = after.at_us - before.at_us;
+    x.pid_before = before.pid;
+    x.pid_after = after.pid;
+    x.restarts = after.restarts;
+    restartGap(data, x, after.process, before.at_us - kRestartGapBeforeUs, after.at_us + kRestartGapAfterUs);
+    r.restarts.push_back(x);
+  }
+  return succeeded;
+}
+
+/// The clock offset an instance last reported (its STATUS samples, latest first), if it measured or answered one.
+void lastClock(Report& r, const std::string& key, const std::vector<StatusSample>& v, const Instance& in) {
+  std::vector<const StatusSample*> mine;
+  for (size_t i = in.first; i <= in.last; ++i) {
+    if (v[i].pid == in.pid && v[i].started_utime == in.started) mine.push_back(&v[i]);
+  }
+  const bool answered =
+      std::any_of(mine.begin(), mine.end(), [](const StatusSample* x) { return x->clock_samples > 0; });
+  for (auto it = mine.rbegin(); it != mine.rend(); ++it) {
+    const StatusSample& x = **it;
+    if (!x.clock_reference && x.clock_samples <= 0 && (answered || x.clock_pings <= 0)) continue;
+    ClockOffset c;
+    c.key = key;
+    c.name = statusName(key, x);
+    c.process = x.process;
+    c.host = x.host;
+    c.pid = x.pid;
+    c.reference = x.clock_reference;
+    c.offset_us = x.clock_offset_us;
+    c.rtt_us = x.clock_rtt_us;
+    c.samples = x.clock_samples;
+    c.warn = !c.reference && std::llabs(c.offset_us) > r.options.clock_warn_us;
+    r.clocks.push_back(c);
+    break;
+  }
+}
+
+/// Restarts, crashes and clocks of the processes on one STATUS channel.
+void judgeProcess(Report& r, const DataChannels& data, const std::string& key, const std::vector<StatusSample>& v,
+                  int64_t log_end) {
+  const std::vector<Instance> in = instancesOf(v);
+  const std::vector<bool> succeeded = findRestarts(r, data, key, v, in);
+  for (size_t k = 0; k < in.size(); ++k) {
+    if (succeeded[k]) continue;
+    const StatusSample& last = v[in[k].last];
+    if (last.state != "stopping" && last.state != "finished" && log_end - last.at_us > kStatusEndUs) {
+      r.crashes.push_back({key, statusName(key, last), last.state, last.at_us, last.pid});
+    }
+    lastClock(r, key, v, in[k]);
+  }
+}
+
 /// Restarts, silences, crashes and clock offsets over the whole session (the files in recording order).
 void judgeSession(Report& r) {
   std::map<std::string, std::vector<int64_t>> times;
@@ -278,160 +465,9 @@ void judgeSession(Report& r) {
     for (const auto& [k, v] : f.statuses) statuses[k].insert(statuses[k].end(), v.begin(), v.end());
   }
   for (auto& [c, t] : times) std::stable_sort(t.begin(), t.end());  // a split's files may overlap by a few us
-  const int64_t log_end = r.last_us;
-
-  // Silences of the data channels.
-  struct Data {
-    const std::vector<int64_t>* t;
-    int64_t median, threshold;
-  };
-  std::map<std::string, Data> data;
-  for (const auto& [c, t] : times) {
-    if (!isDataChannel(c) || t.size() < 3) continue;
-    const int64_t m = medianInterval(t);
-    data[c] = {&t, m, std::max<int64_t>(kSilenceMinUs, kSilenceFactor * m)};
-  }
-  // The channel (other than c) that kept coming the most in (a, b): at least kKeptComingMin messages and half its
-  // own rate over the window.
-  auto keptComing = [&](const std::string& c, int64_t a, int64_t b, std::string& who) {
-    int64_t best = 0;
-    for (const auto& [x, d] : data) {
-      if (x == c) continue;
-      const int64_t n = countIn(*d.t, a, b);
-      const double expected = d.median > 0 ? static_cast<double>(b - a) / static_cast<double>(d.median) : 0.0;
-      if (n >= kKeptComingMin && static_cast<double>(n) >= 0.5 * expected && n > best) {
-        best = n;
-        who = x;
-      }
-    }
-    return best;
-  };
-  for (const auto& [c, d] : data) {
-    const std::vector<int64_t>& t = *d.t;
-    for (size_t i = 1; i < t.size(); ++i) {
-      if (t[i] - t[i - 1] <= d.threshold) continue;
-      Silence s;
-      s.channel = c;
-      s.from_us = t[i - 1];
-      s.to_us = t[i];
-      s.other_count = keptComing(c, s.from_us, s.to_us, s.other);
-      s.missing = expectedBetween(s.from_us, s.to_us, d.median);
-      if (s.other_count > 0) r.silences.push_back(s);
-    }
-    // Silent to the end: others kept coming for longer than the threshold and the end-of-session tolerance.
-    if (log_end - t.back() > d.threshold + kEndToleranceUs) {
-      Silence s;
-      s.channel = c;
-      s.from_us = t.back();
-      s.to_us = log_end;
-      s.to_end = true;
-      int64_t others_end = INT64_MIN;
-      for (const auto& [x, dx] : data) {
-        if (x != c) others_end = std::max(others_end, dx.t->back());
-      }
-      if (others_end > t.back() + d.threshold + kEndToleranceUs) {
-        s.other_count = keptComing(c, s.from_us, others_end + 1, s.other);
-        s.missing = expectedBetween(s.from_us, others_end, d.median);
-        if (s.other_count > 0) r.silences.push_back(s);
-      }
-    }
-  }
-  std::sort(r.silences.begin(), r.silences.end(), [](const Silence& a, const Silence& b) {
-    return std::tie(a.from_us, a.channel) < std::tie(b.from_us, b.channel);
-  });
-
-  // The longest pause of the restarted process's own data channels in [a, b].
-  auto restartGap = [&](Restart& x, const std::string& process, int64_t a, int64_t b) {
-    for (const auto& [c, d] : data) {
-      const channels::Info* info = channels::find(c);
-      if (!info || process.empty() || info->publisher.rfind(process, 0) != 0) continue;
-      const std::vector<int64_t>& t = *d.t;
-      auto i = std::lower_bound(t.begin(), t.end(), a);
-      if (i != t.begin()) --i;  // the pause may start before a
-      for (; i + 1 != t.end() && *i <= b; ++i) {
-        // The most messages missing (a 1 Hz channel's normal second is no pause), then the longest.
-        const int64_t gap = *(i + 1) - *i, missing = expectedBetween(*i, *(i + 1), d.median);
-        if (missing > 0 && std::make_pair(missing, gap) > std::make_pair(x.gap_missing, x.gap_to_us - x.gap_from_us)) {
-          x.gap_channel = c;
-          x.gap_from_us = *i;
-          x.gap_to_us = *(i + 1);
-          x.gap_missing = missing;
-        }
-      }
-    }
-  };
-
-  // Restarts, crashes and clocks, per process. An instance of a process is its pid and start time (a restarted
-  // process in a container may get the same pid); instances one after the other are restarts, instances that
-  // overlap are two processes sharing one STATUS channel (a name clash: MOCART_PROCESS_NAME tells them apart).
-  for (const auto& [key, v] : statuses) {
-    struct Instance {
-      int32_t pid;
-      int64_t started;
-      size_t first, last;  // indices into v
-    };
-    std::vector<Instance> in;
-    for (size_t i = 0; i < v.size(); ++i) {
-      const auto& s = v[i];  // a lambda may not capture a structured binding before C++20 (clang refuses)
-      auto it = std::find_if(in.begin(), in.end(),
-                             [&](const Instance& x) { return x.pid == s.pid && x.started == s.started_utime; });
-      if (it == in.end()) {
-        in.push_back({v[i].pid, v[i].started_utime, i, i});
-      } else {
-        it->last = i;
-      }
-    }
-    std::vector<bool> succeeded(in.size(), false);  // followed by a restart
-    for (size_t k = 1; k < in.size(); ++k) {
-      const StatusSample& before = v[in[k - 1].last];
-      const StatusSample& after = v[in[k].first];
-      if (before.at_us > after.at_us) {
-        r.clashes.push_back({key, statusName(key, after), before.pid, after.pid});
-        continue;
-      }
-      succeeded[k - 1] = true;
-      Restart x;
-      x.key = key;
-      x.name = statusName(key, after);
-      x.at_us = after.at_us;
-      x.down_us = after.at_us - before.at_us;
-      x.pid_before = before.pid;
-      x.pid_after = after.pid;
-      x.restarts = after.restarts;
-      restartGap(x, after.process, before.at_us - kRestartGapBeforeUs, after.at_us + kRestartGapAfterUs);
-      r.restarts.push_back(x);
-    }
-    for (size_t k = 0; k < in.size(); ++k) {
-      if (succeeded[k]) continue;
-      const StatusSample& last = v[in[k].last];
-      if (last.state != "stopping" && last.state != "finished" && log_end - last.at_us > kStatusEndUs) {
-        r.crashes.push_back({key, statusName(key, last), last.state, last.at_us, last.pid});
-      }
-      std::vector<const StatusSample*> mine;
-      for (size_t i = in[k].first; i <= in[k].last; ++i) {
-        if (v[i].pid == in[k].pid && v[i].started_utime == in[k].started) mine.push_back(&v[i]);
-      }
-      const bool answered =
-          std::any_of(mine.begin(), mine.end(), [](const StatusSample* x) { return x->clock_samples > 0; });
-      for (auto it = mine.rbegin(); it != mine.rend(); ++it) {
-        const StatusSample& x = **it;
-        if (!x.clock_reference && x.clock_samples <= 0 && (answered || x.clock_pings <= 0)) continue;
-        ClockOffset c;
-        c.key = key;
-        c.name = statusName(key, x);
-        c.process = x.process;
-        c.host = x.host;
-        c.pid = x.pid;
-        c.reference = x.clock_reference;
-        c.offset_us = x.clock_offset_us;
-        c.rtt_us = x.clock_rtt_us;
-        c.samples = x.clock_samples;
-        c.warn = !c.reference && std::llabs(c.offset_us) > r.options.clock_warn_us;
-        r.clocks.push_back(c);
-        break;
-      }
-    }
-  }
+  const DataChannels data = dataChannels(times);
+  findSilences(r, data, r.last_us);
+  for (const auto& [key, v] : statuses) judgeProcess(r, data, key, v, r.last_us);
   std::sort(r.restarts.begin(), r.restarts.end(),
             [](const Restart& a, const Restart& b) { return std::tie(a.at_us, a.key) < std::tie(b.at_us, b.key); });
 }

@@ -27,6 +27,55 @@ const MethodInfo* smoothedVariant(Method m) {
   return info ? methodByName(std::string(info->name) + "_smoothed") : nullptr;
 }
 
+namespace {
+
+/// Every mocap frame of the log with the track's pose at its instant (frames outside the track are left out), to
+/// fn(frame, pose); progress as offset + bytes read. Returns the bytes read.
+template <class Fn>
+int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPose>& track, int64_t offset,
+                          const std::function<void(int64_t bytes_read)>& on_read, Fn&& fn) {
+  LogReader reader(log_path);
+  LogEventView ev;
+  MocapFrame f;  // one frame for the whole pass: no allocation per frame
+  const std::string_view mocap_channel = input(Stream::kMocap).channel;
+  int64_t next_report = 0;
+  while (reader.next(ev)) {
+    if (on_read && reader.position() >= next_report) {
+      on_read(offset + reader.position());
+      next_report = reader.position() + kProgressBytes;
+    }
+    if (ev.channel != mocap_channel) continue;
+    if (!decodeMocapInto(ev.data, ev.size, f)) continue;
+    const auto pose = interpolatePose(track, f.time_us);
+    if (!pose) continue;
+    fn(f, *pose);
+  }
+  return reader.position();
+}
+
+/// The two-sided shake estimate of the posed frames that see a vibration reference (docs/vibration_removal.md).
+struct Shake {
+  std::vector<VibrationEstimate> estimates;  // one per posed frame with a reference in view, in log order
+  std::vector<int64_t> ordinal;              // the posed frame's ordinal each belongs to
+  int64_t bytes_read = 0;
+};
+
+Shake estimateShake(const std::string& log_path, const std::vector<CartPose>& track, const EstimatorConfig& cfg,
+                    ReferenceMarkers& refs, const std::function<void(int64_t bytes_read)>& on_read) {
+  Shake out;
+  std::vector<VibrationFrame> frames;
+  int64_t ordinal = 0;
+  out.bytes_read = forEachPosedFrame(log_path, track, 0, on_read, [&](const MocapFrame& f, const CartPose& pose) {
+    VibrationFrame v = sightReferences(f, pose, refs);
+    if (!v.sightings.empty()) frames.push_back(std::move(v)), out.ordinal.push_back(ordinal);
+    ++ordinal;
+  });
+  out.estimates = estimateVibrationTwoSided(frames, cfg.vibration, refs.size());
+  return out;
+}
+
+}  // namespace
+
 int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<CartPose>& finished,
                              const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
                              const std::function<void(int64_t bytes_read)>& on_read, int64_t* vibration_written) {
@@ -47,67 +96,27 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
   }
   // The second pass: every mocap frame again, placed with the smoothed pose at its instant. With vibration
   // references configured, a pass before it collects the references' world positions for the two-sided shake
-  // estimate, which the placing pass removes from each frame (docs/vibration_removal.md).
+  // estimate, which the placing pass removes from each frame.
   ReferenceMarkers refs(cfg.vibration, cfg.fiducials);
-  std::vector<VibrationEstimate> shake;  // one per posed frame with a reference in view, in log order
-  std::vector<int64_t> shake_ordinal;    // the posed frame's ordinal each belongs to
-  const char* mocap = input(Stream::kMocap).channel;
-  int64_t offset = 0;  // bytes read in earlier passes (progress)
-  if (refs.any()) {
-    std::vector<VibrationFrame> frames;
-    LogReader reader(log_path);
-    LogEventView ev;
-    int64_t ordinal = 0;
-    MocapFrame f;
-    const std::string_view mocap_channel = mocap;
-    int64_t next_report = 0;
-    while (reader.next(ev)) {
-      if (on_read && reader.position() >= next_report) {
-        on_read(reader.position());
-        next_report = reader.position() + kProgressBytes;
-      }
-      if (ev.channel != mocap_channel) continue;
-      if (!decodeMocapInto(ev.data, ev.size, f)) continue;
-      const auto pose = interpolatePose(track, f.time_us);
-      if (!pose) continue;
-      VibrationFrame v = sightReferences(f, *pose, refs);
-      if (!v.sightings.empty()) frames.push_back(std::move(v)), shake_ordinal.push_back(ordinal);
-      ++ordinal;
-    }
-    offset = reader.position();
-    shake = estimateVibrationTwoSided(frames, cfg.vibration, refs.size());
-  }
-  LogReader reader(log_path);
-  LogEventView ev;
+  Shake shake;
+  if (refs.any()) shake = estimateShake(log_path, track, cfg, refs, on_read);
   int64_t seq = 0, vib_seq = 0, ordinal = 0;
   size_t next = 0;
-  // One frame, one set of world markers and one buffer for the whole pass: no allocation per frame.
-  MocapFrame f;
-  WorldMarkers wm;
+  WorldMarkers wm;  // one set of world markers and one buffer for the whole pass
   std::vector<uint8_t> bytes;
-  const std::string_view mocap_channel = mocap;
-  int64_t next_report = 0;
-  while (reader.next(ev)) {
-    if (on_read && reader.position() >= next_report) {
-      on_read(offset + reader.position());
-      next_report = reader.position() + kProgressBytes;
-    }
-    if (ev.channel != mocap_channel) continue;
-    if (!decodeMocapInto(ev.data, ev.size, f)) continue;
-    const auto pose = interpolatePose(track, f.time_us);
-    if (!pose) continue;
-    if (next < shake.size() && shake_ordinal[next] == ordinal) {
-      VibrationEstimate& v = shake[next++];
+  forEachPosedFrame(log_path, track, shake.bytes_read, on_read, [&](MocapFrame& f, const CartPose& pose) {
+    if (next < shake.estimates.size() && shake.ordinal[next] == ordinal) {
+      VibrationEstimate& v = shake.estimates[next++];
       v.applied = v.valid && cfg.vibration.enabled;
       if (v.applied) removeVibration(f, v.offset_m);
       encodeInto(toLcm(v, vib_seq++), bytes);
       writer.write(timestamp_us, channels::kVibrationSmoothed, bytes);
     }
     ++ordinal;
-    placeMarkers(f, *pose, cfg.limits.max_marker_range_m, wm);
+    placeMarkers(f, pose, cfg.limits.max_marker_range_m, wm);
     encodeMarkersWorld(wm, seq++, bytes);
     writer.write(timestamp_us, channels::kMarkersWorldSmoothed, bytes);
-  }
+  });
   if (vibration_written) *vibration_written = vib_seq;
   return seq;
 }
