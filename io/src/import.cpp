@@ -280,8 +280,9 @@ struct LcmImport {
       }
       if (i == origin) dist = 0.0;  // distance counts from the start frame's instant
       const double dt = static_cast<double>(truth[i].first - prev_t) * 1e-6;
-      truth_bytes.push_back(encode(truthMessage(truth[i].first, tseq++, x, y, yaw, dist,
-                                                i > 0 && dt > 0 ? step / dt : 0.0, i > 0 && dt > 0 ? dyaw / dt : 0.0)));
+      truth_bytes.push_back(
+          encode(import_detail::truthMessage(truth[i].first, tseq++, x, y, yaw, dist, i > 0 && dt > 0 ? step / dt : 0.0,
+                                             i > 0 && dt > 0 ? dyaw / dt : 0.0)));
       prev_theta = p.theta_rad, px = x, py = y, prev_t = truth[i].first;
       if (i + 1 == truth.size()) {
         st.truth_length_m = dist;
@@ -290,22 +291,6 @@ struct LcmImport {
       }
     }
     return truth_bytes;
-  }
-
-  static ground_truth_t truthMessage(int64_t utime, int64_t seq, double x, double y, double yaw, double dist,
-                                     double speed, double yaw_rate) {
-    ground_truth_t m{};
-    m.utime = utime;
-    m.seq = seq;
-    m.x_m = x;
-    m.y_m = y;
-    m.yaw_rad = yaw;
-    m.forward_speed_mps = speed;
-    m.yaw_rate_radps = yaw_rate;
-    m.distance_m = dist;
-    m.stance = ground_truth_t::STANCE_NONE;
-    m.num_markers = 0;
-    return m;
   }
 };
 

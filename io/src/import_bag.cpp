@@ -275,17 +275,8 @@ void fixesToTruth(const std::vector<Rec>& fix, int64_t t0_ns, const BagOptions& 
       dist = anchor_dist + from_anchor;
       if (dt_anchor >= opt.gps_path_step_s - 1e-3) anchor = k, anchor_dist = dist;
     }
-    ground_truth_t m{};
-    m.utime = truth_mono.next(us(fixes[k]->stamp_ns));
-    m.seq = static_cast<int64_t>(k);
-    m.x_m = x;
-    m.y_m = y;
-    m.yaw_rad = kNaN;
-    m.forward_speed_mps = kNaN;
-    m.yaw_rate_radps = kNaN;
-    m.distance_m = dist;
-    m.stance = ground_truth_t::STANCE_NONE;
-    m.num_markers = 0;
+    const ground_truth_t m = import_detail::truthMessage(truth_mono.next(us(fixes[k]->stamp_ns)),
+                                                         static_cast<int64_t>(k), x, y, kNaN, dist, kNaN, kNaN);
     o.out.push_back({us(fixes[k]->recv_ns), fixes[k]->order, channels::kGroundTruth, encode(m)});
     px = x, py = y;
   }

@@ -177,11 +177,8 @@ MarkerImportStats importMarkers(const drivers::MarkerFile& f, const std::string&
     writer.write(m.utime, channels::kMocap, encode(m));
     ++st.written[channels::kMocap];
     if (opt.still) {
-      ground_truth_t g{};
-      g.utime = m.utime;
-      g.seq = static_cast<int64_t>(k);
-      g.stance = ground_truth_t::STANCE_NONE;
-      g.num_markers = 0;  // x, y, yaw, speeds, distance: 0 (the cart at rest)
+      // The cart at rest at the origin.
+      const ground_truth_t g = import_detail::truthMessage(m.utime, static_cast<int64_t>(k), 0, 0, 0, 0, 0, 0);
       writer.write(m.utime, channels::kGroundTruth, encode(g));
       ++st.written[channels::kGroundTruth];
     }

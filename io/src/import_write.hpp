@@ -10,6 +10,7 @@
 #include "mocart/convert.hpp"
 #include "mocart/logio.hpp"
 
+#include <mocart/ground_truth_t.hpp>
 #include <mocart/session_info_t.hpp>
 
 #include <cstdint>
@@ -48,6 +49,23 @@ inline session_info_t fileSessionInfo(const std::string& scenario, const std::st
   info.path_length_m = 0.0;
   info.speed_factor = 1.0;
   return info;
+}
+
+/// A GROUND_TRUTH message of an imported reference: a pose without stance or markers.
+inline ground_truth_t truthMessage(int64_t utime, int64_t seq, double x, double y, double yaw, double dist,
+                                   double speed, double yaw_rate) {
+  ground_truth_t m{};
+  m.utime = utime;
+  m.seq = seq;
+  m.x_m = x;
+  m.y_m = y;
+  m.yaw_rad = yaw;
+  m.forward_speed_mps = speed;
+  m.yaw_rate_radps = yaw_rate;
+  m.distance_m = dist;
+  m.stance = ground_truth_t::STANCE_NONE;
+  m.num_markers = 0;
+  return m;
 }
 
 /// cfg's estimator.inputs set to these input names (core/registry.hpp).

@@ -239,6 +239,21 @@ NoiseFit fitNoise(const Result& res, const std::vector<Session>& straights, cons
   return nf;
 }
 
+std::string names(const std::vector<std::string>& v) {
+  std::string o;
+  for (const auto& p : v) o += (o.empty() ? "" : " ") + baseName(p);
+  return o;
+}
+
+void writeAllan(const Request& req, const AllanFit& allan) {
+  if (!req.allan_csv.empty()) {
+    std::ofstream o(req.allan_csv);
+    o << allanCsv(allan);
+    if (!o.flush()) throw std::runtime_error("cannot write " + req.allan_csv);
+  }
+  if (!req.allan_png.empty()) allanPlot(allan, req.allan_png);
+}
+
 /// One calibration run: the sessions, each read once, and the progress over its steps (every distinct session
 /// read, every fit, every session of the before/after table).
 struct Calibration {
@@ -284,133 +299,107 @@ struct Calibration {
     }
     return out;
   }
-};
 
-std::string names(const std::vector<std::string>& v) {
-  std::string o;
-  for (const auto& p : v) o += (o.empty() ? "" : " ") + baseName(p);
-  return o;
-}
-
-void calibrateReference(Calibration& c) {
-  const Request& req = c.req;
-  Result& res = c.res;
-  res.reference = fitReference(c.load(req.reference), res.geometry);
-  c.step();
-  res.has_reference = true;
-  res.geometry = res.reference.geometry;
-  res.gyro.scale_factor = res.reference.gyro_scale;
-  const auto& f = res.reference;
-  auto& L = res.lines;
-  L.push_back("reference (GROUND_TRUTH increments, " + std::to_string(f.windows) + " windows of 0.5 s, " +
-              fmt("%.2f", f.distance_m) + " m, " + fmt("%.0f", f.turned_deg) + " deg turned, reference lag " +
-              fmt("%+.2f", f.lag_s) + " s): " + names(req.reference));
-  if (f.totals)
-    L.push_back(
-        "  the 0.5 s increments do not determine the fit (1 sigma > 2 %): whole-run totals used (path length, "
-        "net heading change; nominal wheel ratio kept)");
-  auto sd = [&](double v) { return std::isfinite(v) ? " (+-" + fmt("%.2g", 100 * v) + " %)" : std::string(); };
-  L.push_back("  tick scale left " + fmt("%.5f", res.geometry.left_diameter_m / res.nominal.left_diameter_m) +
-              sd(f.sd_left) + ", right " + fmt("%.5f", res.geometry.right_diameter_m / res.nominal.right_diameter_m) +
-              sd(f.sd_right) + ", separation " + fmt("%.5f", res.geometry.separation_m / res.nominal.separation_m) +
-              sd(f.sd_separation) + ", gyro scale " + fmt("%.5f", f.gyro_scale) + sd(f.sd_gyro_scale) +
-              (f.totals ? "" : "; 1 sigma from the residuals"));
-}
-
-void calibrateLoops(Calibration& c) {
-  const Request& req = c.req;
-  Result& res = c.res;
-  res.loops = fitLoops(c.load(req.loops), res.geometry, req.assume_closed);
-  c.step();
-  res.has_loops = true;
-  res.geometry = applyRatio(res.geometry, res.loops.ratio, res.loops.wheelbase);
-  auto& L = res.lines;
-  L.push_back("loops (least-squares closure of " + std::to_string(res.loops.loops) +
-              " loops, mean diameter kept): " + names(req.loops));
-  L.push_back("  E_d = D_R/D_L = " + fmt("%.6f", res.loops.ratio) + ", E_b = " + fmt("%.6f", res.loops.wheelbase) +
-              "; end residual RMS " + fmt("%.3f", res.loops.rms_before_m) + " m -> " +
-              fmt("%.3f", res.loops.rms_after_m) + " m");
-  if (res.loops.umbmark)
-    L.push_back("  UMBmark closed form (cross-check, not used): E_d = " + fmt("%.6f", res.loops.umb_ratio) +
-                ", E_b = " + fmt("%.6f", res.loops.umb_wheelbase));
-}
-
-void calibrateStraights(Calibration& c, std::vector<double>& scale_per_run) {
-  const Request& req = c.req;
-  Result& res = c.res;
-  res.scale = fitDistanceScale(c.load(req.straights, true), res.geometry, req.straight_length_m, &scale_per_run);
-  c.step();
-  res.has_scale = true;
-  res.geometry = applyScale(res.geometry, res.scale);
-  res.lines.push_back(
-      "distance scale " + fmt("%.6f", res.scale) + " (" +
-      (req.straight_length_m > 0 ? fmt("%.3f m given", req.straight_length_m) : std::string("GROUND_TRUTH")) +
-      "; diameters and separation scaled): " + names(req.straights));
-}
-
-void calibrateTurns(Calibration& c) {
-  const Request& req = c.req;
-  Result& res = c.res;
-  res.turns = fitGyroScale(c.load(req.turns), req.assume_closed);
-  c.step();
-  res.has_turns = true;
-  res.gyro.scale_factor = res.turns.scale_factor;
-  res.lines.push_back("gyro scale " + fmt("%.6f", res.turns.scale_factor) +
-                      " (bias-corrected angle vs 360 deg x n or " + "GROUND_TRUTH, mean of " +
-                      std::to_string(res.turns.per_run.size()) + " runs): " + names(req.turns));
-}
-
-void writeAllan(const Request& req, const AllanFit& allan) {
-  if (!req.allan_csv.empty()) {
-    std::ofstream o(req.allan_csv);
-    o << allanCsv(allan);
-    if (!o.flush()) throw std::runtime_error("cannot write " + req.allan_csv);
+  void reference() {
+    res.reference = fitReference(load(req.reference), res.geometry);
+    step();
+    res.has_reference = true;
+    res.geometry = res.reference.geometry;
+    res.gyro.scale_factor = res.reference.gyro_scale;
+    const auto& f = res.reference;
+    auto& L = res.lines;
+    L.push_back("reference (GROUND_TRUTH increments, " + std::to_string(f.windows) + " windows of 0.5 s, " +
+                fmt("%.2f", f.distance_m) + " m, " + fmt("%.0f", f.turned_deg) + " deg turned, reference lag " +
+                fmt("%+.2f", f.lag_s) + " s): " + names(req.reference));
+    if (f.totals)
+      L.push_back(
+          "  the 0.5 s increments do not determine the fit (1 sigma > 2 %): whole-run totals used (path length, "
+          "net heading change; nominal wheel ratio kept)");
+    auto sd = [&](double v) { return std::isfinite(v) ? " (+-" + fmt("%.2g", 100 * v) + " %)" : std::string(); };
+    L.push_back("  tick scale left " + fmt("%.5f", res.geometry.left_diameter_m / res.nominal.left_diameter_m) +
+                sd(f.sd_left) + ", right " + fmt("%.5f", res.geometry.right_diameter_m / res.nominal.right_diameter_m) +
+                sd(f.sd_right) + ", separation " + fmt("%.5f", res.geometry.separation_m / res.nominal.separation_m) +
+                sd(f.sd_separation) + ", gyro scale " + fmt("%.5f", f.gyro_scale) + sd(f.sd_gyro_scale) +
+                (f.totals ? "" : "; 1 sigma from the residuals"));
   }
-  if (!req.allan_png.empty()) allanPlot(allan, req.allan_png);
-}
 
-void calibrateStill(Calibration& c) {
-  const Request& req = c.req;
-  Result& res = c.res;
-  auto still = c.load(req.still);
-  res.allan = allanFromStandstill(still.front());
-  c.step();
-  res.has_allan = true;
-  res.gyro.arw_rad_per_sqrt_s = res.allan.arw_rad_per_sqrt_s;
-  if (res.allan.rrw_radps_per_sqrt_s > 0) res.gyro.rate_random_walk_radps_per_sqrt_s = res.allan.rrw_radps_per_sqrt_s;
-  res.lines.push_back("standstill " + fmt("%.0f", res.allan.duration_s) + " s (Allan deviation): ARW " +
-                      fmt("%.4g", res.allan.arw_rad_per_sqrt_s) + " rad/sqrt(s), bias instability " +
-                      fmt("%.4g", res.allan.bias_instability_radps) + " rad/s at " + fmt("%.3g", res.allan.tau_min_s) +
-                      " s, RRW " + fmt("%.4g", res.allan.rrw_radps_per_sqrt_s) + " rad/s/sqrt(s), bias " +
-                      fmt("%.4g", res.allan.mean_rate_radps) + " rad/s: " + names(req.still));
-  writeAllan(req, res.allan);
-}
+  void loops() {
+    res.loops = fitLoops(load(req.loops), res.geometry, req.assume_closed);
+    step();
+    res.has_loops = true;
+    res.geometry = applyRatio(res.geometry, res.loops.ratio, res.loops.wheelbase);
+    auto& L = res.lines;
+    L.push_back("loops (least-squares closure of " + std::to_string(res.loops.loops) +
+                " loops, mean diameter kept): " + names(req.loops));
+    L.push_back("  E_d = D_R/D_L = " + fmt("%.6f", res.loops.ratio) + ", E_b = " + fmt("%.6f", res.loops.wheelbase) +
+                "; end residual RMS " + fmt("%.3f", res.loops.rms_before_m) + " m -> " +
+                fmt("%.3f", res.loops.rms_after_m) + " m");
+    if (res.loops.umbmark)
+      L.push_back("  UMBmark closed form (cross-check, not used): E_d = " + fmt("%.6f", res.loops.umb_ratio) +
+                  ", E_b = " + fmt("%.6f", res.loops.umb_wheelbase));
+  }
 
-/// Before/after: every session with motion, nominal vs calibrated.
-std::string beforeAfterTable(Calibration& c) {
-  const Request& req = c.req;
-  const Result& res = c.res;
-  std::ostringstream t;
-  t << "| session | kind | odom nominal | odom calibrated | gyro nominal | gyro calibrated "
-       "|\n|---|---|---|---|---|---|\n";
-  auto cell = [](double pct, double deg) {
-    return std::isfinite(pct) ? fmt("%.3f %%", pct) + " / " + fmt("%+.2f deg", deg) : std::string("n/a");
-  };
-  std::set<std::string> seen;
-  for (const auto* list : {&req.reference, &req.loops, &req.straights, &req.turns}) {
-    for (const auto& p : *list) {
-      if (!seen.insert(p).second) continue;
-      const Session& s = c.cache.at(p);
-      const ErrorRow a = sessionErrors(s, res.nominal, res.nominal_gyro, req.assume_closed);
-      const ErrorRow b = sessionErrors(s, res.geometry, res.gyro, req.assume_closed);
-      t << "| " << a.log << " | " << a.kind << " | " << cell(a.odom_pct, a.odom_heading_deg) << " | "
-        << cell(b.odom_pct, b.odom_heading_deg) << " | " << cell(a.gyro_pct, a.gyro_heading_deg) << " | "
-        << cell(b.gyro_pct, b.gyro_heading_deg) << " |\n";
-      c.step();
+  void straights(std::vector<double>& scale_per_run) {
+    res.scale = fitDistanceScale(load(req.straights, true), res.geometry, req.straight_length_m, &scale_per_run);
+    step();
+    res.has_scale = true;
+    res.geometry = applyScale(res.geometry, res.scale);
+    res.lines.push_back(
+        "distance scale " + fmt("%.6f", res.scale) + " (" +
+        (req.straight_length_m > 0 ? fmt("%.3f m given", req.straight_length_m) : std::string("GROUND_TRUTH")) +
+        "; diameters and separation scaled): " + names(req.straights));
+  }
+
+  void turns() {
+    res.turns = fitGyroScale(load(req.turns), req.assume_closed);
+    step();
+    res.has_turns = true;
+    res.gyro.scale_factor = res.turns.scale_factor;
+    res.lines.push_back("gyro scale " + fmt("%.6f", res.turns.scale_factor) +
+                        " (bias-corrected angle vs 360 deg x n or " + "GROUND_TRUTH, mean of " +
+                        std::to_string(res.turns.per_run.size()) + " runs): " + names(req.turns));
+  }
+
+  void still() {
+    auto sessions = load(req.still);
+    res.allan = allanFromStandstill(sessions.front());
+    step();
+    res.has_allan = true;
+    res.gyro.arw_rad_per_sqrt_s = res.allan.arw_rad_per_sqrt_s;
+    if (res.allan.rrw_radps_per_sqrt_s > 0) res.gyro.rate_random_walk_radps_per_sqrt_s = res.allan.rrw_radps_per_sqrt_s;
+    res.lines.push_back("standstill " + fmt("%.0f", res.allan.duration_s) + " s (Allan deviation): ARW " +
+                        fmt("%.4g", res.allan.arw_rad_per_sqrt_s) + " rad/sqrt(s), bias instability " +
+                        fmt("%.4g", res.allan.bias_instability_radps) + " rad/s at " +
+                        fmt("%.3g", res.allan.tau_min_s) + " s, RRW " + fmt("%.4g", res.allan.rrw_radps_per_sqrt_s) +
+                        " rad/s/sqrt(s), bias " + fmt("%.4g", res.allan.mean_rate_radps) +
+                        " rad/s: " + names(req.still));
+    writeAllan(req, res.allan);
+  }
+
+  /// Before/after: every session with motion, nominal vs calibrated.
+  std::string beforeAfterTable() {
+    std::ostringstream t;
+    t << "| session | kind | odom nominal | odom calibrated | gyro nominal | gyro calibrated "
+         "|\n|---|---|---|---|---|---|\n";
+    auto cell = [](double pct, double deg) {
+      return std::isfinite(pct) ? fmt("%.3f %%", pct) + " / " + fmt("%+.2f deg", deg) : std::string("n/a");
+    };
+    std::set<std::string> seen;
+    for (const auto* list : {&req.reference, &req.loops, &req.straights, &req.turns}) {
+      for (const auto& p : *list) {
+        if (!seen.insert(p).second) continue;
+        const Session& s = cache.at(p);
+        const ErrorRow a = sessionErrors(s, res.nominal, res.nominal_gyro, req.assume_closed);
+        const ErrorRow b = sessionErrors(s, res.geometry, res.gyro, req.assume_closed);
+        t << "| " << a.log << " | " << a.kind << " | " << cell(a.odom_pct, a.odom_heading_deg) << " | "
+          << cell(b.odom_pct, b.odom_heading_deg) << " | " << cell(a.gyro_pct, a.gyro_heading_deg) << " | "
+          << cell(b.gyro_pct, b.gyro_heading_deg) << " |\n";
+        step();
+      }
     }
+    return t.str();
   }
-  return t.str();
-}
+};
 
 }  // namespace
 
@@ -428,12 +417,12 @@ Result run(const Request& req) {
   res.gyro = res.nominal_gyro;
   Calibration c(req, res);
   std::vector<double> scale_per_run;
-  if (!req.reference.empty()) calibrateReference(c);
-  if (!req.loops.empty()) calibrateLoops(c);
-  if (!req.straights.empty()) calibrateStraights(c, scale_per_run);
-  if (!req.turns.empty()) calibrateTurns(c);
+  if (!req.reference.empty()) c.reference();
+  if (!req.loops.empty()) c.loops();
+  if (!req.straights.empty()) c.straights(scale_per_run);
+  if (!req.turns.empty()) c.turns();
   if (req.still.size() > 1) throw ConfigError("command line", "--still", "one standstill session, not several");
-  if (!req.still.empty()) calibrateStill(c);
+  if (!req.still.empty()) c.still();
   auto& L = res.lines;
   if (!L.empty()) {
     // The fused filter's figures from the same sessions, with the calibrated geometry.
@@ -446,7 +435,7 @@ Result run(const Request& req) {
     throw ConfigError("command line", "modes",
                       "nothing to calibrate: give --loop, --straight, --turns, "
                       "--still or --reference sessions");
-  res.table = beforeAfterTable(c);
+  res.table = c.beforeAfterTable();
   return res;
 }
 
