@@ -2,7 +2,7 @@
 """Dump the topics mocart-import needs from a ROS 1 bag as plain text lines (mocart-import parses them).
 
 Run by `mocart-import BAG ...` with the project's .venv python (rosbags 0.11.9, scripts/requirements.txt); the
-conversion into a mocart session is C++ (tools/lib/src/import_bag.cpp, unit-tested). One line per record, numbers
+conversion into a mocart session is C++ (io/src/import_bag.cpp, unit-tested). One line per record, numbers
 with 17 significant digits, times in integer nanoseconds (bag receive time, then header.stamp):
 
   T <topic> <type> <count>                      every connection of the bag (all topics, imported or not)
