@@ -5,8 +5,7 @@ target_include_directories(mocart_driver_common PUBLIC common/include)
 target_link_libraries(mocart_driver_common PUBLIC mocart_common mocart_protocol_support CLI11::CLI11
                       PRIVATE mocart_warnings)
 
-# The pure parsers of each sensor (bytes in, frames out): the standard library only (and Eigen for marker files),
-# checked by the seam check like core/ (no LCM, logging, files, clocks or OS). They are separate from the decoders,
+# The pure parsers of each sensor (bytes in, frames out): the standard library only, checked by the seam check like core/ (no LCM, logging, files, clocks or OS). They are separate from the decoders,
 # which turn frames into stamped samples and (through common's toLcm) into bus messages.
 add_library(mocart_protocol_support INTERFACE)  # byte helpers and checksums
 target_include_directories(mocart_protocol_support INTERFACE parsers/include ${CMAKE_SOURCE_DIR}/core/include)  # core/bytes.hpp (header only)
@@ -17,9 +16,8 @@ set(_gyro_parser_files gyro/kvh_format_a.hpp gyro/kvh_format_a.cpp gyro/dsp3000.
 add_library(mocart_encoder_parsers STATIC encoders/mcu_protocol.cpp encoders/linux_counter.cpp)
 set(_encoder_parser_files encoders/mcu_protocol.hpp encoders/mcu_protocol.cpp encoders/linux_counter.hpp
     encoders/linux_counter.cpp)
-add_library(mocart_mocap_parsers STATIC mocap/qtm_protocol.cpp mocap/marker_files.cpp)
-set(_mocap_parser_files mocap/qtm_protocol.hpp mocap/qtm_protocol.cpp mocap/marker_files.hpp mocap/marker_files.cpp)
-target_link_libraries(mocart_mocap_parsers PUBLIC Eigen3::Eigen)
+add_library(mocart_mocap_parsers STATIC mocap/qtm_protocol.cpp)
+set(_mocap_parser_files mocap/qtm_protocol.hpp mocap/qtm_protocol.cpp)
 foreach(_s gyro encoder mocap)
   set(_t mocart_${_s}_parsers)
   set(_dir ${_s})
@@ -53,10 +51,10 @@ target_link_libraries(mocart_encoder_protocols PUBLIC mocart_encoder_parsers moc
 add_executable(mocart-encoders encoders/main.cpp encoders/backend.cpp)
 target_link_libraries(mocart-encoders PRIVATE mocart_encoder_protocols mocart_warnings)
 
-add_library(mocart_mocap_protocols STATIC mocap/mocap_decoders.cpp mocap/qtm_client.cpp mocap/marker_file_io.cpp
-            mocap/file_source.cpp mocap/c3d_processor.cpp)
+# The marker files (C3D, TRC) a file source replays are file formats: their readers are io's (mocart/io/marker_files.hpp).
+add_library(mocart_mocap_protocols STATIC mocap/mocap_decoders.cpp mocap/qtm_client.cpp mocap/file_source.cpp)
 target_include_directories(mocart_mocap_protocols PUBLIC mocap)
-target_link_libraries(mocart_mocap_protocols PUBLIC mocart_mocap_parsers mocart_driver_common mocart_ezc3d
+target_link_libraries(mocart_mocap_protocols PUBLIC mocart_mocap_parsers mocart_driver_common mocart_io
                       PRIVATE mocart_warnings)
 add_executable(mocart-mocap mocap/main.cpp mocap/backend.cpp)
 target_link_libraries(mocart-mocap PRIVATE mocart_mocap_protocols mocart_warnings)

@@ -1,5 +1,22 @@
-# The I/O layer's formats: a session log read into memory (session_log), the exports (C3D, TRC, TUM, CSV), C3D
-# files of every processor type and the command line's regexes. Log I/O, config and the bus are in common/ for now.
-add_library(mocart_io STATIC src/session_log.cpp src/export.cpp src/c3d.cpp src/regex.cpp)
+# The I/O layer's formats: a session log read into memory (session_log), the exports (C3D, TRC, TUM, CSV), the
+# marker files of mocap systems (TRC, C3D through ezc3d: marker_files, marker_file_io), the C3D processor-type
+# converter (c3d_processor), C3D files of every processor type (c3d) and the command line's regexes. Log I/O, config
+# and the bus are in common/ for now.
+add_library(mocart_io STATIC src/session_log.cpp src/export.cpp src/c3d.cpp src/regex.cpp src/marker_files.cpp
+            src/marker_file_io.cpp src/c3d_processor.cpp)
 target_include_directories(mocart_io PUBLIC include)
-target_link_libraries(mocart_io PUBLIC mocart_common mocart_analysis PRIVATE mocart_mocap_protocols mocart_warnings)
+target_link_libraries(mocart_io PUBLIC mocart_common mocart_analysis PRIVATE mocart_ezc3d mocart_warnings)
+
+# The pure parsers among them (bytes or text in, frames or bytes out: the TRC parser and the C3D converter) use only
+# the standard library and Eigen, checked like core/ (no LCM, logging, files, clocks or OS).
+set(_pure include/mocart/io/marker_files.hpp src/marker_files.cpp include/mocart/io/c3d_processor.hpp
+    src/c3d_processor.cpp)
+set(_files "")
+foreach(_f ${_pure})
+  list(APPEND _files ${CMAKE_CURRENT_SOURCE_DIR}/${_f})
+endforeach()
+string(REPLACE ";" "," _files "${_files}")
+add_custom_target(mocart_io_parsers_seam ALL
+  COMMAND ${CMAKE_COMMAND} -DSEAM_NAME=mocart_io_parsers -DSEAM_FILES=${_files} -P ${CMAKE_SOURCE_DIR}/cmake/CheckCoreSeam.cmake
+  COMMENT "Checking that io's TRC parser and C3D converter use only the standard library")
+add_dependencies(mocart_io mocart_io_parsers_seam)

@@ -1,6 +1,6 @@
 // C3D and TRC files replayed as a live mocap stream at the file's rate times file_speed.
-#include "marker_files.hpp"
 #include "mocap_decoders.hpp"
+#include "mocart/io/marker_files.hpp"
 
 #include "mocart/drivers/backend.hpp"
 #include "mocart/process.hpp"

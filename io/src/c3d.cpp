@@ -1,8 +1,8 @@
 // mocart-c3d's logic (mocart/io/c3d.hpp).
 #include "mocart/io/c3d.hpp"
 
-#include "c3d_processor.hpp"
-#include "marker_files.hpp"
+#include "mocart/io/c3d_processor.hpp"
+#include "mocart/io/marker_files.hpp"
 #include "mocart/process.hpp"
 
 #include <cmath>
@@ -14,7 +14,7 @@
 
 namespace mocart::tools::c3dtool {
 
-namespace c3d = mocart::drivers::c3d;
+namespace c3d = mocart::io::c3d;
 
 namespace {
 std::vector<uint8_t> readBytes(const std::string& path) {

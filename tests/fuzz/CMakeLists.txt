@@ -20,9 +20,9 @@ set(_fuzz_targets
   encoder_decoders:mocart_driver_protocols
   qtm_protocol:mocart_mocap_parsers
   mocap_decoders:mocart_driver_protocols
-  trc:mocart_mocap_protocols
-  c3d:mocart_mocap_protocols
-  c3d_processor:mocart_mocap_protocols
+  trc:mocart_io
+  c3d:mocart_io
+  c3d_processor:mocart_io
   wire_decode:mocart_common
   estimator_node:mocart_estimator_node
   log_reader:mocart_common
@@ -69,7 +69,7 @@ endforeach()
 # The seed corpus generator (run by hand: build/bin/fuzz_make_seeds tests/fuzz/corpus).
 if(MOCART_BUILD_TESTS)
   add_executable(fuzz_make_seeds make_seeds.cpp)
-  target_link_libraries(fuzz_make_seeds PRIVATE mocart_driver_protocols mocart_common mocart_core mocart_warnings)
+  target_link_libraries(fuzz_make_seeds PRIVATE mocart_driver_protocols mocart_common mocart_core mocart_ezc3d mocart_warnings)
   target_compile_definitions(fuzz_make_seeds PRIVATE MOCART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 

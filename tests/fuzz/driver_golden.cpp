@@ -10,7 +10,7 @@
 #include "fake_qtm_server.hpp"
 #include "fake_serial_device.hpp"
 #include "golden.hpp"
-#include "marker_files.hpp"
+#include "mocart/io/marker_files.hpp"
 
 #include "mocart/cli.hpp"
 

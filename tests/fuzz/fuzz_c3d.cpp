@@ -3,7 +3,7 @@
 // ezc3d::c3d::readParam, 4 GiB allocations; tests/fuzz/findings/c3d), which we cannot fix from here. Its seed is
 // replayed by ctest (fuzz_replay.c3d) like every other target's.
 #include "fuzz_input.hpp"
-#include "marker_files.hpp"
+#include "mocart/io/marker_files.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = mocart::fuzz::writeTemp(data, size, ".c3d");

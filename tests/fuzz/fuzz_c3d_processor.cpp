@@ -1,12 +1,12 @@
-// The C3D processor-type converter (drivers/mocap/c3d_processor.hpp: DEC and SGI/MIPS images rewritten as Intel,
+// The C3D processor-type converter (io/include/mocart/io/c3d_processor.hpp: DEC and SGI/MIPS images rewritten as Intel,
 // before ezc3d reads them) on an arbitrary image. Byte 0 picks the target (0 Intel, 1 DEC, 2 SGI/MIPS), the rest is
 // the image. Only C3dFormatError may escape; a converted image has the input's size and the target's processor;
 // between Intel and MIPS (pure byte swaps) converting back gives the input exactly.
-#include "c3d_processor.hpp"
 #include "fuzz_input.hpp"
+#include "mocart/io/c3d_processor.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  namespace c3d = mocart::drivers::c3d;
+  namespace c3d = mocart::io::c3d;
   mocart::fuzz::Input in(data, size);
   const uint8_t pick = in.u8();
   const c3d::Processor target = pick % 3 == 0   ? c3d::Processor::kIntel

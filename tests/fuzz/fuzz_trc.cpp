@@ -1,6 +1,6 @@
 // The TRC marker-file reader (mocart-mocap --source trc) on an arbitrary file: it reads, or throws MarkerFileError.
 #include "fuzz_input.hpp"
-#include "marker_files.hpp"
+#include "mocart/io/marker_files.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;

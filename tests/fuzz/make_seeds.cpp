@@ -4,15 +4,15 @@
 //   build/bin/fuzz_make_seeds tests/fuzz/corpus
 // Each seed is small (a few kB at most) and starts with the bytes its target reads as options (see each target).
 #include "c3d_images.hpp"
-#include "c3d_processor.hpp"
 #include "encoder_decoders.hpp"
 #include "kvh_format_a.hpp"
-#include "marker_files.hpp"
 #include "mcu_protocol.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/bytes.hpp"
 #include "mocart/core/checkpoint.hpp"
 #include "mocart/core/estimator.hpp"
+#include "mocart/io/c3d_processor.hpp"
+#include "mocart/io/marker_files.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/sim_events.hpp"
 #include "qtm_protocol.hpp"
@@ -364,7 +364,7 @@ int main(int argc, char** argv) {
   put("c3d", "seed", c3dFile(tmp));
   // The processor converter: [target byte] + image (hand-made int16 and float images, ezc3d's, in every processor).
   {
-    namespace c3d = mocart::drivers::c3d;
+    namespace c3d = mocart::io::c3d;
     const std::vector<std::pair<std::string, Bytes>> images = {{"int16", mocart::fuzz::c3d_images::makeIntel(false)},
                                                                {"float", mocart::fuzz::c3d_images::makeIntel(true)},
                                                                {"ezc3d", c3dFile(tmp)}};

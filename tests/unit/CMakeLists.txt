@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 # Every test_*.cpp here is part of the suite (a new test file needs no edit here).
 file(GLOB MOCART_UNIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(mocart_unit_tests ${MOCART_UNIT_TEST_SOURCES} alloc_probe.cpp)
-target_link_libraries(mocart_unit_tests PRIVATE mocart_tools mocart_estimator_live mocart_estimator_node mocart_eval mocart_common mocart_recorder mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols mocart_protocol_tools GTest::gtest_main mocart_warnings)
+target_link_libraries(mocart_unit_tests PRIVATE mocart_tools mocart_estimator_live mocart_estimator_node mocart_eval mocart_common mocart_recorder mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols mocart_protocol_tools mocart_ezc3d GTest::gtest_main mocart_warnings)
 target_compile_definitions(mocart_unit_tests PRIVATE MOCART_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
                                                    MOCART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The headers most test files include, parsed once for the whole executable instead of once per file (CI's compile

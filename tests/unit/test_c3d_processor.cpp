@@ -1,10 +1,10 @@
-// The C3D processor-type converter (drivers/mocap/c3d_processor.hpp) on small hand-made images (an int16-format and
-// a float-format file, Intel, re-encoded as SGI/MIPS and DEC), its DEC float arithmetic and its errors; and readC3d
+// The C3D processor-type converter (io/include/mocart/io/c3d_processor.hpp) on small hand-made images (an int16-format
+// and a float-format file, Intel, re-encoded as SGI/MIPS and DEC), its DEC float arithmetic and its errors; and readC3d
 // on the Qualisys file converted to MIPS and DEC (by this converter: the independent writer and reader are in
 // tests/integration/c3d_processors.sh).
 #include "../fuzz/c3d_images.hpp"
-#include "c3d_processor.hpp"
-#include "marker_files.hpp"
+#include "mocart/io/c3d_processor.hpp"
+#include "mocart/io/marker_files.hpp"
 
 #include <ezc3d/ezc3d_all.h>
 #include <gtest/gtest.h>
@@ -20,6 +20,7 @@
 
 namespace {
 using namespace mocart::drivers;
+namespace c3d = mocart::io::c3d;
 using c3d::C3dFormatError;
 using c3d::Processor;
 using Bytes = std::vector<uint8_t>;

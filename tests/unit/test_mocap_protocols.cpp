@@ -1,6 +1,6 @@
 // QTM RT packets and components, and real marker files (C3D, TRC) through the foot-referenced method.
-#include "marker_files.hpp"
 #include "mocap_decoders.hpp"
+#include "mocart/io/marker_files.hpp"
 #include "qtm_protocol.hpp"
 
 #include "mocart/convert.hpp"

@@ -3,10 +3,10 @@
 // rows, the option parsers, and a whole run on a simulated session through mocart-offline.
 #include "test_tools_util.hpp"
 
-#include "marker_files.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/io/export.hpp"
+#include "mocart/io/marker_files.hpp"
 #include "mocart/process.hpp"
 #include "mocart/tools/offline.hpp"
 

@@ -2,12 +2,12 @@
 // tests/data through .venv's rosbags, skipped when it cannot be imported), marker files as MOCAP sessions (the log
 // path against real_foot's in-process run), unknown LCM logs listed, and mocart-eval's open-path scoring against a
 // reference without heading.
-#include "marker_files.hpp"
 #include "mocart/analysis/evaluation.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/bytes.hpp"
+#include "mocart/io/marker_files.hpp"
 #include "mocart/process.hpp"
 #include "mocart/tools/eval_session.hpp"
 #include "mocart/tools/import.hpp"

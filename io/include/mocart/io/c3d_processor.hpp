@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-namespace mocart::drivers::c3d {
+namespace mocart::io::c3d {
 
 enum class Processor : uint8_t { kIntel = 84, kDec = 85, kMips = 86 };
 
@@ -73,4 +73,4 @@ inline std::vector<uint8_t> toIntel(const std::vector<uint8_t>& image, Conversio
 float decToIeee(uint32_t dec_bits);
 uint32_t ieeeToDec(float value, bool* flushed = nullptr);
 
-}  // namespace mocart::drivers::c3d
+}  // namespace mocart::io::c3d

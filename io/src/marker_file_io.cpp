@@ -1,7 +1,7 @@
 // Marker files from disk: TRC text read whole and parsed (marker_files.cpp), C3D through ezc3d (a DEC or SGI/MIPS
 // file rewritten as Intel first: c3d_processor.hpp; ezc3d 1.7.2 refuses MIPS and reads only from a path).
-#include "c3d_processor.hpp"
-#include "marker_files.hpp"
+#include "mocart/io/c3d_processor.hpp"
+#include "mocart/io/marker_files.hpp"
 
 #include "mocart/wire.hpp"
 
@@ -17,6 +17,8 @@
 #include <memory>
 
 namespace mocart::drivers {
+
+namespace c3d = mocart::io::c3d;
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

@@ -1,4 +1,4 @@
-#include "marker_files.hpp"
+#include "mocart/io/marker_files.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 // The C3D processor-type converter (c3d_processor.hpp): one walk over the image in the source's byte order, every
 // field written in the target's.
-#include "c3d_processor.hpp"
+#include "mocart/io/c3d_processor.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -9,7 +9,7 @@
 #include <limits>
 #include <map>
 
-namespace mocart::drivers::c3d {
+namespace mocart::io::c3d {
 
 namespace {
 constexpr size_t kBlock = 512;
@@ -345,4 +345,4 @@ std::vector<uint8_t> convert(const std::vector<uint8_t>& in, Processor target, C
   return out;
 }
 
-}  // namespace mocart::drivers::c3d
+}  // namespace mocart::io::c3d
