@@ -184,17 +184,17 @@ uint32_t ieeeToDec(float value, bool* flushed) {
   return w0 | (frac & 0xFFFFu) << 16;
 }
 
-std::vector<uint8_t> convert(const std::vector<uint8_t>& in, Processor target, ConversionReport* report) {
-  ConversionReport local;
-  ConversionReport& rep = report ? *report : local;
-  rep = ConversionReport{};
-  rep.from = detectProcessor(in);
-  rep.to = target;
-  std::vector<uint8_t> out = in;
-  Codec c(rep.from, target, in, out, rep);
-  const size_t size = in.size();
+namespace {
+/// The header's fields the data section's layout depends on.
+struct Header {
+  size_t points = 0;      ///< points per frame
+  size_t analog = 0;      ///< analog words per frame
+  size_t data_block = 0;  ///< the data section's first block
+  float scale = 0;        ///< the scale factor (negative: float data)
+};
 
-  // The header: bytes 0-1 (parameter block, key) as they are.
+/// The header (block 1). Bytes 0-1 (parameter block, key) stay as they are.
+Header convertHeader(Codec& c) {
   c.words(2, 5);     // points, analog words per frame, first frame, last frame, max interpolation gap
   c.real(12);        // scale factor
   c.words(16, 2);    // data block, analog samples per frame
@@ -203,131 +203,161 @@ std::vector<uint8_t> convert(const std::vector<uint8_t>& in, Processor target, C
   c.reals(304, 18);  // event times
   c.word(394);       // reserved; display flags (376-393) and labels (396-467) are bytes
   c.words(468, 22);  // reserved
-  const size_t points = c.u16(2), analog = c.u16(4), data_block = c.u16(16);
-  const float header_scale = c.f32(12);
+  return Header{c.u16(2), c.u16(4), c.u16(16), c.f32(12)};
+}
 
-  // The parameter section.
-  const size_t s = (size_t{in[0]} - 1) * kBlock;
-  const size_t nblocks = in[s + 2];
-  if (nblocks == 0) throw C3dFormatError(at(s + 2) + ": expected the number of parameter blocks (1 or more), found 0");
-  const size_t e = s + nblocks * kBlock;
-  if (e > size) {
-    throw C3dFormatError(at(s + 2) + ": the parameter section of " + std::to_string(nblocks) + " blocks ends at byte " +
-                         std::to_string(e) + ", past the end of the file (" + std::to_string(size) + " bytes)");
-  }
-  out[s + 3] = static_cast<uint8_t>(target);
-  std::map<int, std::string> groups;
+/// The parameter section: where it is and the records it holds.
+struct Parameters {
+  size_t begin = 0;                   ///< its first byte
+  size_t end = 0;                     ///< one past its last block
+  std::map<int, std::string> groups;  ///< group id -> name
   std::vector<Param> params;
-  size_t pos = s + 4;
-  while (pos + 2 <= e) {
-    const int name_len = static_cast<int8_t>(in[pos]);
-    const int id = static_cast<int8_t>(in[pos + 1]);
-    if (name_len == 0 || id == 0) break;  // the end of the parameters
-    const size_t n = static_cast<size_t>(std::abs(name_len));
-    const size_t off_pos = pos + 2 + n;
-    if (off_pos + 2 > e) {
-      throw C3dFormatError(at(pos) + ": a record's name (" + std::to_string(n) +
-                           " bytes) and next-offset run past the parameter section's end (byte " + std::to_string(e) +
-                           ")");
-    }
-    const std::string nm = upper(name(in, pos + 2, n));
-    const size_t off = c.u16(off_pos);
-    c.word(off_pos);
-    const size_t body = off_pos + 2;
-    const size_t body_end = off == 0 ? e : off_pos + off;
-    if (off != 0 && (off < 2 || body_end > e)) {
-      throw C3dFormatError(at(off_pos) + ": record '" + nm + "': expected a next-offset from 2 to " +
-                           std::to_string(e - off_pos) + " (within the parameter section), found " +
-                           std::to_string(off));
-    }
-    if (id < 0) {
-      ++rep.groups;
-      groups[-id] = nm;
-    } else {
-      ++rep.parameters;
-      if (body + 2 > body_end) {
-        throw C3dFormatError(at(body) + ": parameter '" + nm +
-                             "': expected its type and dimension count, the record "
-                             "ends at byte " +
-                             std::to_string(body_end));
-      }
-      const int type = static_cast<int8_t>(in[body]);
-      const size_t ndims = in[body + 1];
-      if (type != -1 && type != 1 && type != 2 && type != 4) {
-        throw C3dFormatError(at(body) + ": parameter '" + nm +
-                             "': expected the type -1 (char), 1 (byte), 2 (int16) "
-                             "or 4 (float), found " +
-                             std::to_string(type));
-      }
-      if (body + 2 + ndims > body_end) {
-        throw C3dFormatError(at(body + 1) + ": parameter '" + nm + "': its " + std::to_string(ndims) +
-                             " dimensions run past the record's end (byte " + std::to_string(body_end) + ")");
-      }
-      const size_t vals = body + 2 + ndims;
-      const size_t room = body_end - vals;
-      const size_t width = static_cast<size_t>(std::abs(type));
-      // The values must fit the record, a scalar (no dimensions) too; the count stops growing past the room (no
-      // overflow however many dimensions).
-      const bool empty = std::any_of(in.begin() + static_cast<std::ptrdiff_t>(body + 2),
-                                     in.begin() + static_cast<std::ptrdiff_t>(vals), [](uint8_t x) { return x == 0; });
-      size_t count = empty ? 0 : 1;
-      size_t k = 0;
-      for (; k < ndims && !empty && count * width <= room; ++k) count *= in[body + 2 + k];
-      if (count * width > room) {
-        throw C3dFormatError(at(vals) + ": parameter '" + nm + "': its dimensions need " +
-                             std::to_string(count * width) + (k < ndims ? " or more" : "") +
-                             " bytes of values, the record has " + std::to_string(room));
-      }
-      if (type == 2) c.words(vals, count);
-      if (type == 4) c.reals(vals, count);
-      if (type == 2 || type == 4) rep.parameter_values += count;
-      params.push_back(Param{id, nm, type, vals, count});
-    }
-    if (off == 0) break;
-    pos = body_end;
-  }
 
-  // What the data section's layout depends on.
-  auto find = [&](const char* group, const char* parameter) -> const Param* {
+  /// The parameter with values, or null.
+  const Param* find(const char* group, const char* parameter) const {
     for (const auto& p : params) {
       const auto g = groups.find(p.group);
       if (g != groups.end() && g->second == group && p.name == parameter && p.count > 0) return &p;
     }
     return nullptr;
-  };
-  double scale = header_scale;
-  if (const Param* p = find("POINT", "SCALE"); p && p->type == 4) {
+  }
+};
+
+/// A parameter record's body (type, dimensions, values; body to body_end) read, its values converted.
+Param convertParameter(Codec& c, const std::vector<uint8_t>& in, int id, const std::string& nm, size_t body,
+                       size_t body_end, ConversionReport& rep) {
+  if (body + 2 > body_end) {
+    throw C3dFormatError(at(body) + ": parameter '" + nm +
+                         "': expected its type and dimension count, the record "
+                         "ends at byte " +
+                         std::to_string(body_end));
+  }
+  const int type = static_cast<int8_t>(in[body]);
+  const size_t ndims = in[body + 1];
+  if (type != -1 && type != 1 && type != 2 && type != 4) {
+    throw C3dFormatError(at(body) + ": parameter '" + nm +
+                         "': expected the type -1 (char), 1 (byte), 2 (int16) "
+                         "or 4 (float), found " +
+                         std::to_string(type));
+  }
+  if (body + 2 + ndims > body_end) {
+    throw C3dFormatError(at(body + 1) + ": parameter '" + nm + "': its " + std::to_string(ndims) +
+                         " dimensions run past the record's end (byte " + std::to_string(body_end) + ")");
+  }
+  const size_t vals = body + 2 + ndims;
+  const size_t room = body_end - vals;
+  const size_t width = static_cast<size_t>(std::abs(type));
+  // The values must fit the record, a scalar (no dimensions) too; the count stops growing past the room (no
+  // overflow however many dimensions).
+  const bool empty = std::any_of(in.begin() + static_cast<std::ptrdiff_t>(body + 2),
+                                 in.begin() + static_cast<std::ptrdiff_t>(vals), [](uint8_t x) { return x == 0; });
+  size_t count = empty ? 0 : 1;
+  size_t k = 0;
+  for (; k < ndims && !empty && count * width <= room; ++k) count *= in[body + 2 + k];
+  if (count * width > room) {
+    throw C3dFormatError(at(vals) + ": parameter '" + nm + "': its dimensions need " + std::to_string(count * width) +
+                         (k < ndims ? " or more" : "") + " bytes of values, the record has " + std::to_string(room));
+  }
+  if (type == 2) c.words(vals, count);
+  if (type == 4) c.reals(vals, count);
+  if (type == 2 || type == 4) rep.parameter_values += count;
+  return Param{id, nm, type, vals, count};
+}
+
+/// The group or parameter record at pos, converted and added to ps. Returns the next record's offset, or 0 after
+/// the last record.
+size_t convertRecord(Codec& c, const std::vector<uint8_t>& in, size_t pos, Parameters& ps, ConversionReport& rep) {
+  const size_t e = ps.end;
+  const int name_len = static_cast<int8_t>(in[pos]);
+  const int id = static_cast<int8_t>(in[pos + 1]);
+  if (name_len == 0 || id == 0) return 0;  // the end of the parameters
+  const size_t n = static_cast<size_t>(std::abs(name_len));
+  const size_t off_pos = pos + 2 + n;
+  if (off_pos + 2 > e) {
+    throw C3dFormatError(at(pos) + ": a record's name (" + std::to_string(n) +
+                         " bytes) and next-offset run past the parameter section's end (byte " + std::to_string(e) +
+                         ")");
+  }
+  const std::string nm = upper(name(in, pos + 2, n));
+  const size_t off = c.u16(off_pos);
+  c.word(off_pos);
+  const size_t body = off_pos + 2;
+  const size_t body_end = off == 0 ? e : off_pos + off;
+  if (off != 0 && (off < 2 || body_end > e)) {
+    throw C3dFormatError(at(off_pos) + ": record '" + nm + "': expected a next-offset from 2 to " +
+                         std::to_string(e - off_pos) + " (within the parameter section), found " + std::to_string(off));
+  }
+  if (id < 0) {
+    ++rep.groups;
+    ps.groups[-id] = nm;
+  } else {
+    ++rep.parameters;
+    ps.params.push_back(convertParameter(c, in, id, nm, body, body_end, rep));
+  }
+  return off == 0 ? 0 : body_end;
+}
+
+/// The parameter section (the blocks the header points at), every record walked by its next-offset; the processor
+/// byte set to the target's.
+Parameters convertParameters(Codec& c, const std::vector<uint8_t>& in, std::vector<uint8_t>& out, Processor target,
+                             ConversionReport& rep) {
+  Parameters ps;
+  const size_t s = (size_t{in[0]} - 1) * kBlock;
+  const size_t nblocks = in[s + 2];
+  if (nblocks == 0) throw C3dFormatError(at(s + 2) + ": expected the number of parameter blocks (1 or more), found 0");
+  const size_t e = s + nblocks * kBlock;
+  if (e > in.size()) {
+    throw C3dFormatError(at(s + 2) + ": the parameter section of " + std::to_string(nblocks) + " blocks ends at byte " +
+                         std::to_string(e) + ", past the end of the file (" + std::to_string(in.size()) + " bytes)");
+  }
+  out[s + 3] = static_cast<uint8_t>(target);
+  ps.begin = s;
+  ps.end = e;
+  for (size_t pos = s + 4; pos != 0 && pos + 2 <= e;) pos = convertRecord(c, in, pos, ps, rep);
+  return ps;
+}
+
+/// What the data section's layout depends on: the data's format (POINT:SCALE over the header's), the counts per
+/// frame, and where the parameters disagree with the header (the header wins).
+void noteLayout(const Codec& c, const Parameters& ps, const Header& h, ConversionReport& rep) {
+  double scale = h.scale;
+  if (const Param* p = ps.find("POINT", "SCALE"); p && p->type == 4) {
     scale = c.f32(p->values);
   } else if (p && p->type == 2) {
     scale = c.i16(p->values);
   }
   rep.float_data = scale < 0;
-  rep.points_per_frame = points;
-  if (const Param* p = find("POINT", "USED"); p && p->type == 2 && c.u16(p->values) != points) {
+  rep.points_per_frame = h.points;
+  if (const Param* p = ps.find("POINT", "USED"); p && p->type == 2 && c.u16(p->values) != h.points) {
     rep.notes.push_back("POINT:USED is " + std::to_string(c.u16(p->values)) + ", the header's point count " +
-                        std::to_string(points) + ": the data converted by the header's");
+                        std::to_string(h.points) + ": the data converted by the header's");
   }
-  if (const Param* p = find("POINT", "DATA_START"); p && p->type == 2 && c.u16(p->values) != data_block) {
+  if (const Param* p = ps.find("POINT", "DATA_START"); p && p->type == 2 && c.u16(p->values) != h.data_block) {
     rep.notes.push_back("POINT:DATA_START is " + std::to_string(c.u16(p->values)) + ", the header's data block " +
-                        std::to_string(data_block) + ": the data converted from the header's");
+                        std::to_string(h.data_block) + ": the data converted from the header's");
   }
-  rep.analog_per_frame = analog;
+  rep.analog_per_frame = h.analog;
+}
 
-  // The data section: the header's data block to the end of the image.
-  if (data_block < 2) {
-    throw C3dFormatError("byte 16: expected the data section's block (2 or more), found " + std::to_string(data_block));
+/// The data section (the header's data block to the end of the image): whole frames and the partial frame at the
+/// end, word by word. Returns its first byte.
+size_t convertData(Codec& c, const Header& h, size_t params_end, size_t size, ConversionReport& rep) {
+  if (h.data_block < 2) {
+    throw C3dFormatError("byte 16: expected the data section's block (2 or more), found " +
+                         std::to_string(h.data_block));
   }
-  const size_t d = (data_block - 1) * kBlock;
-  if (d < e) {
-    throw C3dFormatError("byte 16: the data section (block " + std::to_string(data_block) +
-                         ") starts before the parameter section's end (block " + std::to_string(e / kBlock + 1) + ")");
+  const size_t d = (h.data_block - 1) * kBlock;
+  if (d < params_end) {
+    throw C3dFormatError("byte 16: the data section (block " + std::to_string(h.data_block) +
+                         ") starts before the parameter section's end (block " +
+                         std::to_string(params_end / kBlock + 1) + ")");
   }
   if (d > size) {
-    throw C3dFormatError("byte 16: the data section (block " + std::to_string(data_block) + ", byte " +
+    throw C3dFormatError("byte 16: the data section (block " + std::to_string(h.data_block) + ", byte " +
                          std::to_string(d) + ") starts past the end of the file (" + std::to_string(size) + " bytes)");
   }
   const size_t wsize = rep.float_data ? 4 : 2;
-  const size_t frame_words = 4 * points + analog;
+  const size_t frame_words = 4 * h.points + h.analog;
   const size_t total_words = (size - d) / wsize;
   rep.frames = frame_words == 0 ? 0 : total_words / frame_words;
   rep.data_words = frame_words == 0 ? 0 : total_words;
@@ -339,9 +369,26 @@ std::vector<uint8_t> convert(const std::vector<uint8_t>& in, Processor target, C
       c.word(o);
     }
   }
+  return d;
+}
+}  // namespace
+
+std::vector<uint8_t> convert(const std::vector<uint8_t>& in, Processor target, ConversionReport* report) {
+  ConversionReport local;
+  ConversionReport& rep = report ? *report : local;
+  rep = ConversionReport{};
+  rep.from = detectProcessor(in);
+  rep.to = target;
+  std::vector<uint8_t> out = in;
+  Codec c(rep.from, target, in, out, rep);
+  const Header h = convertHeader(c);
+  const Parameters ps = convertParameters(c, in, out, target, rep);
+  noteLayout(c, ps, h, rep);
+  const size_t d = convertData(c, h, ps.end, in.size(), rep);
   // Everything else as it is: between the header and the parameters, between the parameters and the data, the odd
   // bytes at the end.
-  rep.bytes_unchanged = (s - kBlock) + (d - e) + (size - d - rep.data_words * wsize);
+  rep.bytes_unchanged =
+      (ps.begin - kBlock) + (d - ps.end) + (in.size() - d - rep.data_words * (rep.float_data ? 4 : 2));
   return out;
 }
 

@@ -197,9 +197,107 @@ std::vector<Marker> rowMarkers(const MarkerTable& t, size_t row) {
   return out;
 }
 
+namespace {
+namespace P = ezc3d::ParametersNS::GroupNS;
+namespace D = ezc3d::DataNS;
+
+/// The table's rows as C3D frames, in millimetres.
+std::vector<D::Frame> c3dFrames(const MarkerTable& t) {
+  std::vector<D::Frame> frames;
+  frames.reserve(t.p.size());
+  for (size_t r = 0; r < t.p.size(); ++r) {
+    D::Points3dNS::Points pts;
+    for (size_t m = 0; m < t.labels.size(); ++m) {
+      D::Points3dNS::Point q;
+      const Eigen::Vector3d& p = t.p[r][m];
+      if (p.allFinite()) {
+        q.set(p.x() * kMmPerM, p.y() * kMmPerM, p.z() * kMmPerM,
+              std::isfinite(t.residual[r][m]) ? t.residual[r][m] * kMmPerM : 0.0);
+      } else {
+        q.set(0.0, 0.0, 0.0, -1.0);  // C3D's missing point: residual -1
+      }
+      pts.point(q);
+    }
+    D::Frame f;
+    f.add(pts);
+    frames.push_back(std::move(f));
+  }
+  return frames;
+}
+
+void setStrings(ezc3d::c3d& c, const std::string& group, const char* name, const std::vector<std::string>& v) {
+  P::Parameter p(name);
+  p.set(v);
+  c.parameter(group, p);
+}
+
+/// Events [first, first + n) as the event group `group` (USED, CONTEXTS, LABELS, ..., TIMES as minutes, seconds).
+void writeEventGroup(ezc3d::c3d& c, const std::string& group, const std::vector<Event>& events, size_t first,
+                     size_t n) {
+  std::vector<std::string> labels, contexts, descriptions, subjects;
+  std::vector<int> icons, flags;
+  std::vector<double> times;
+  for (size_t i = first; i < first + n; ++i) {
+    const Event& e = events[i];
+    labels.push_back(e.label);
+    contexts.push_back(e.context);
+    descriptions.push_back(e.label == "Foot Strike" ? "The instant the heel strikes the ground"
+                                                    : "The instant the toe leaves the ground");
+    subjects.push_back("");
+    icons.push_back(e.label == "Foot Strike" ? 1 : 2);
+    flags.push_back(0);
+    const double minutes = std::floor(e.time_s / 60.0);
+    times.push_back(minutes);
+    times.push_back(e.time_s - 60.0 * minutes);
+  }
+  P::Parameter used("USED");
+  used.set(static_cast<int>(n));
+  c.parameter(group, used);
+  setStrings(c, group, "CONTEXTS", contexts);
+  setStrings(c, group, "LABELS", labels);
+  setStrings(c, group, "DESCRIPTIONS", descriptions);
+  setStrings(c, group, "SUBJECTS", subjects);
+  P::Parameter tp("TIMES");
+  tp.set(times, {2, n});
+  c.parameter(group, tp);
+  P::Parameter ip("ICON_IDS");
+  ip.set(icons);
+  c.parameter(group, ip);
+  P::Parameter gp("GENERIC_FLAGS");
+  gp.set(flags);
+  c.parameter(group, gp);
+}
+
+void writeEvents(ezc3d::c3d& c, const std::vector<Event>& events) {
+  if (events.empty()) {
+    P::Parameter used("USED");
+    used.set(0);
+    c.parameter("EVENT", used);
+    return;
+  }
+  // A C3D parameter's dimension is a byte: at most kC3dMaxEvents events per group. EVENT holds the first ones (every
+  // reader reads it); the rest go to EVENT2, EVENT3, ... (events.csv has them all).
+  for (size_t first = 0, chunk = 0; first < events.size(); first += kC3dMaxEvents, ++chunk) {
+    const std::string group = chunk == 0 ? "EVENT" : "EVENT" + std::to_string(chunk + 1);
+    writeEventGroup(c, group, events, first, std::min(kC3dMaxEvents, events.size() - first));
+  }
+}
+
+/// Who wrote it and what the rows are: the source channel, the method, the first frame's time and number.
+void writeMocartGroup(ezc3d::c3d& c, const MarkerTable& t) {
+  auto text = [&c](const char* name, const std::string& v) {
+    P::Parameter p(name);
+    p.set(v);
+    c.parameter("MOCART", p);
+  };
+  text("SOURCE", t.channel);
+  text("METHOD", methodName(t.method));
+  text("FIRST_UTIME", std::to_string(t.first_utime));
+  text("FIRST_FRAME", std::to_string(t.first_frame_number));
+}
+}  // namespace
+
 void writeC3d(const std::string& path, const MarkerTable& t, const std::vector<Event>& events) {
-  namespace P = ezc3d::ParametersNS::GroupNS;
-  namespace D = ezc3d::DataNS;
   try {
     ezc3d::c3d c;
     c.point(t.labels);
@@ -209,25 +307,7 @@ void writeC3d(const std::string& path, const MarkerTable& t, const std::vector<E
     P::Parameter units("UNITS");
     units.set(std::string("mm"));
     c.parameter("POINT", units);
-    std::vector<D::Frame> frames;
-    frames.reserve(t.p.size());
-    for (size_t r = 0; r < t.p.size(); ++r) {
-      D::Points3dNS::Points pts;
-      for (size_t m = 0; m < t.labels.size(); ++m) {
-        D::Points3dNS::Point q;
-        const Eigen::Vector3d& p = t.p[r][m];
-        if (p.allFinite()) {
-          q.set(p.x() * kMmPerM, p.y() * kMmPerM, p.z() * kMmPerM,
-                std::isfinite(t.residual[r][m]) ? t.residual[r][m] * kMmPerM : 0.0);
-        } else {
-          q.set(0.0, 0.0, 0.0, -1.0);  // C3D's missing point: residual -1
-        }
-        pts.point(q);
-      }
-      D::Frame f;
-      f.add(pts);
-      frames.push_back(std::move(f));
-    }
+    const std::vector<D::Frame> frames = c3dFrames(t);
     c.frames(frames);
     // The header counts frames in 16 bits: a longer session says how many in POINT:LONG_FRAMES (a float, as Vicon
     // writes it), which the c3d reader and ezc3d read.
@@ -236,65 +316,8 @@ void writeC3d(const std::string& path, const MarkerTable& t, const std::vector<E
       long_frames.set(std::vector<double>{static_cast<double>(frames.size())});
       c.parameter("POINT", long_frames);
     }
-    // Who wrote it and what the rows are: the source channel, the method, the first frame's time and number.
-    auto text = [&c](const char* name, const std::string& v) {
-      P::Parameter p(name);
-      p.set(v);
-      c.parameter("MOCART", p);
-    };
-    text("SOURCE", t.channel);
-    text("METHOD", methodName(t.method));
-    text("FIRST_UTIME", std::to_string(t.first_utime));
-    text("FIRST_FRAME", std::to_string(t.first_frame_number));
-    if (events.empty()) {
-      P::Parameter used("USED");
-      used.set(0);
-      c.parameter("EVENT", used);
-    } else {
-      // A C3D parameter's dimension is a byte: at most kC3dMaxEvents events per group. EVENT holds the first
-      // ones (every reader reads it); the rest go to EVENT2, EVENT3, ... (events.csv has them all).
-      for (size_t first = 0, chunk = 0; first < events.size(); first += kC3dMaxEvents, ++chunk) {
-        const std::string group = chunk == 0 ? "EVENT" : "EVENT" + std::to_string(chunk + 1);
-        const size_t n = std::min(kC3dMaxEvents, events.size() - first);
-        std::vector<std::string> labels, contexts, descriptions, subjects;
-        std::vector<int> icons, flags;
-        std::vector<double> times;
-        for (size_t i = first; i < first + n; ++i) {
-          const Event& e = events[i];
-          labels.push_back(e.label);
-          contexts.push_back(e.context);
-          descriptions.push_back(e.label == "Foot Strike" ? "The instant the heel strikes the ground"
-                                                          : "The instant the toe leaves the ground");
-          subjects.push_back("");
-          icons.push_back(e.label == "Foot Strike" ? 1 : 2);
-          flags.push_back(0);
-          const double minutes = std::floor(e.time_s / 60.0);
-          times.push_back(minutes);
-          times.push_back(e.time_s - 60.0 * minutes);
-        }
-        P::Parameter used("USED");
-        used.set(static_cast<int>(n));
-        c.parameter(group, used);
-        auto strings = [&c, &group](const char* name, const std::vector<std::string>& v) {
-          P::Parameter p(name);
-          p.set(v);
-          c.parameter(group, p);
-        };
-        strings("CONTEXTS", contexts);
-        strings("LABELS", labels);
-        strings("DESCRIPTIONS", descriptions);
-        strings("SUBJECTS", subjects);
-        P::Parameter tp("TIMES");
-        tp.set(times, {2, n});
-        c.parameter(group, tp);
-        P::Parameter ip("ICON_IDS");
-        ip.set(icons);
-        c.parameter(group, ip);
-        P::Parameter gp("GENERIC_FLAGS");
-        gp.set(flags);
-        c.parameter(group, gp);
-      }
-    }
+    writeMocartGroup(c, t);
+    writeEvents(c, events);
     c.write(path);
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": cannot write the C3D file: " + e.what());
@@ -403,6 +426,122 @@ namespace {
 std::vector<Event> gaitEvents(const MarkerTable& t, const Options& opt, std::vector<std::string>& notes);
 }  // namespace
 
+namespace {
+/// The progress callback's stages, counted.
+class Stages {
+ public:
+  Stages(const Options& opt, int total) : opt_(opt), total_(total) {}
+  void done() {
+    if (opt_.on_progress) opt_.on_progress(std::min(++done_, total_), total_);
+  }
+
+ private:
+  const Options& opt_;
+  int total_;
+  int done_ = 0;
+};
+
+std::string outPath(const Options& opt, const std::string& name) { return (fs::path(opt.out_dir) / name).string(); }
+
+/// The frames to export and their channel: the smoothed ones if asked for (or, by default, if the log has them),
+/// else the live ones.
+std::pair<const std::vector<WorldMarkers>*, std::string> exportedFrames(const session_log::SessionLog& log,
+                                                                        const std::string& log_path,
+                                                                        MarkerSource source) {
+  if (source == MarkerSource::kSmoothed || source == MarkerSource::kAuto) {
+    if (!log.markers_world_smoothed.empty()) return {&log.markers_world_smoothed, channels::kMarkersWorldSmoothed};
+    if (source == MarkerSource::kSmoothed) {
+      throw ConfigError("command line", "--markers",
+                        "smoothed, but " + log_path +
+                            " has no MARKERS_WORLD_SMOOTHED (run mocart-offline on it first, or --markers live)");
+    }
+  }
+  if (!log.markers_world.empty()) return {&log.markers_world, channels::kMarkersWorld};
+  throw InputError(log_path +
+                   ": no MARKERS_WORLD or MARKERS_WORLD_SMOOTHED frames: no markers to export (a log with MOCAP "
+                   "frames gets them from mocart-offline)");
+}
+
+void summarize(const MarkerTable& t, Summary& s) {
+  s.channel = t.channel;
+  s.method = t.method;
+  s.frames = t.p.size();
+  s.markers = t.labels.size();
+  s.rate_hz = t.rate_hz;
+  s.lost_frames = t.lost_frames;
+  s.missing_samples = t.missing_samples;
+  s.occluded_samples = t.occluded_samples;
+  s.out_of_order = t.out_of_order;
+}
+
+/// markers.c3d (with events.csv) and markers.trc: three stages.
+void exportMarkers(const session_log::SessionLog& log, const std::string& log_path, const Options& opt, Stages& stages,
+                   Summary& s) {
+  const auto [frames, channel] = exportedFrames(log, log_path, opt.markers);
+  const MarkerTable t = buildTable(*frames, channel);
+  summarize(t, s);
+  std::vector<Event> events;
+  if (opt.events) events = gaitEvents(t, opt, s.notes);
+  for (const Event& e : events) (e.label == "Foot Strike" ? s.foot_strikes : s.foot_offs)++;
+  if (events.size() > kC3dMaxEvents && wants(opt, Format::kC3d)) {
+    s.notes.push_back("markers.c3d: " + std::to_string(events.size()) + " events, the first " +
+                      std::to_string(kC3dMaxEvents) +
+                      " in EVENT (a C3D parameter holds at most 255; the readers show those), the rest in EVENT2, "
+                      "EVENT3, ...; events.csv has every one");
+  }
+  stages.done();
+  if (wants(opt, Format::kC3d)) {
+    writeC3d(outPath(opt, "markers.c3d"), t, events);
+    s.files.emplace_back(outPath(opt, "markers.c3d"), static_cast<int64_t>(t.p.size()));
+    if (opt.events) {
+      writeEventsCsv(outPath(opt, "events.csv"), t, events);
+      s.files.emplace_back(outPath(opt, "events.csv"), static_cast<int64_t>(events.size()));
+    }
+  }
+  stages.done();
+  if (wants(opt, Format::kTrc)) {
+    writeTrc(outPath(opt, "markers.trc"), t, opt.trc_up);
+    s.files.emplace_back(outPath(opt, "markers.trc"), static_cast<int64_t>(t.p.size()));
+  }
+  stages.done();
+}
+
+/// <method>.tum/.csv per pose channel and ground_truth.tum/.csv: a stage per method and one for the truth.
+void exportTrajectories(const session_log::SessionLog& log, const std::string& log_path, const Options& opt,
+                        bool marker_formats, Stages& stages, Summary& s) {
+  if (log.poses.empty() && log.truth.empty()) {
+    if (!marker_formats) throw InputError(log_path + ": no CART_POSE_* and no GROUND_TRUTH: no trajectory to export");
+    s.notes.push_back("no CART_POSE_* and no GROUND_TRUTH: no trajectory written");
+  }
+  const int64_t t0 = log.info && log.info->start_utime > 0 ? log.info->start_utime : log.first_timestamp_us;
+  for (const auto& [method, poses] : log.poses) {
+    const std::string name = methodName(method);
+    if (wants(opt, Format::kTum)) {
+      const int64_t n = writeTum(outPath(opt, name + ".tum"), poses);
+      s.files.emplace_back(outPath(opt, name + ".tum"), n);
+      if (n < static_cast<int64_t>(poses.size())) {
+        s.notes.push_back(name + ".tum: " + std::to_string(static_cast<int64_t>(poses.size()) - n) +
+                          " poses not valid yet (method initialising) left out; the CSV keeps them, valid = 0");
+      }
+    }
+    if (wants(opt, Format::kCsv))
+      s.files.emplace_back(outPath(opt, name + ".csv"), writePosesCsv(outPath(opt, name + ".csv"), poses, t0));
+    stages.done();
+  }
+  if (log.truth.empty()) {
+    s.notes.push_back("no GROUND_TRUTH in the log: no ground_truth.tum/.csv");
+    return;
+  }
+  if (wants(opt, Format::kTum))
+    s.files.emplace_back(outPath(opt, "ground_truth.tum"), writeTum(outPath(opt, "ground_truth.tum"), log.truth));
+  if (wants(opt, Format::kCsv)) {
+    s.files.emplace_back(outPath(opt, "ground_truth.csv"),
+                         writeTruthCsv(outPath(opt, "ground_truth.csv"), log.truth, t0));
+  }
+  stages.done();
+}
+}  // namespace
+
 Summary run(const std::string& log_path, const Options& opt) {
   const bool marker_formats = wants(opt, Format::kC3d) || wants(opt, Format::kTrc);
   const bool trajectories = wants(opt, Format::kCsv) || wants(opt, Format::kTum);
@@ -412,107 +551,14 @@ Summary run(const std::string& log_path, const Options& opt) {
   ro.truth_markers = false;
   const session_log::SessionLog log = session_log::read(log_path, ro);
   // Stages: the read, the marker table and events, then each file (approximately: one per format and method).
-  const int total = 1 + (marker_formats ? 3 : 0) +
-                    (trajectories ? static_cast<int>(log.poses.size() + (log.truth.empty() ? 0 : 1)) : 0);
-  int done = 0;
-  auto step = [&] {
-    if (opt.on_progress) opt.on_progress(std::min(++done, total), total);
-  };
-  step();
+  Stages stages(opt, 1 + (marker_formats ? 3 : 0) +
+                         (trajectories ? static_cast<int>(log.poses.size() + (log.truth.empty() ? 0 : 1)) : 0));
+  stages.done();
   Summary s;
   s.skipped = session_log::skippedReport(log);
   fs::create_directories(opt.out_dir);
-  auto out = [&opt](const std::string& name) { return (fs::path(opt.out_dir) / name).string(); };
-
-  if (marker_formats) {
-    const std::vector<WorldMarkers>* frames = nullptr;
-    std::string channel;
-    if (opt.markers == MarkerSource::kSmoothed || opt.markers == MarkerSource::kAuto) {
-      if (!log.markers_world_smoothed.empty()) {
-        frames = &log.markers_world_smoothed;
-        channel = channels::kMarkersWorldSmoothed;
-      } else if (opt.markers == MarkerSource::kSmoothed) {
-        throw ConfigError("command line", "--markers",
-                          "smoothed, but " + log_path +
-                              " has no MARKERS_WORLD_SMOOTHED (run mocart-offline on it first, or --markers live)");
-      }
-    }
-    if (!frames && !log.markers_world.empty()) {
-      frames = &log.markers_world;
-      channel = channels::kMarkersWorld;
-    }
-    if (!frames) {
-      throw InputError(log_path +
-                       ": no MARKERS_WORLD or MARKERS_WORLD_SMOOTHED frames: no markers to export (a log with MOCAP "
-                       "frames gets them from mocart-offline)");
-    }
-    const MarkerTable t = buildTable(*frames, channel);
-    s.channel = t.channel;
-    s.method = t.method;
-    s.frames = t.p.size();
-    s.markers = t.labels.size();
-    s.rate_hz = t.rate_hz;
-    s.lost_frames = t.lost_frames;
-    s.missing_samples = t.missing_samples;
-    s.occluded_samples = t.occluded_samples;
-    s.out_of_order = t.out_of_order;
-    std::vector<Event> events;
-    if (opt.events) events = gaitEvents(t, opt, s.notes);
-    for (const Event& e : events) (e.label == "Foot Strike" ? s.foot_strikes : s.foot_offs)++;
-    if (events.size() > kC3dMaxEvents && wants(opt, Format::kC3d)) {
-      s.notes.push_back("markers.c3d: " + std::to_string(events.size()) + " events, the first " +
-                        std::to_string(kC3dMaxEvents) +
-                        " in EVENT (a C3D parameter holds at most 255; the readers show those), the rest in EVENT2, "
-                        "EVENT3, ...; events.csv has every one");
-    }
-    step();
-    if (wants(opt, Format::kC3d)) {
-      writeC3d(out("markers.c3d"), t, events);
-      s.files.emplace_back(out("markers.c3d"), static_cast<int64_t>(t.p.size()));
-      if (opt.events) {
-        writeEventsCsv(out("events.csv"), t, events);
-        s.files.emplace_back(out("events.csv"), static_cast<int64_t>(events.size()));
-      }
-    }
-    step();
-    if (wants(opt, Format::kTrc)) {
-      writeTrc(out("markers.trc"), t, opt.trc_up);
-      s.files.emplace_back(out("markers.trc"), static_cast<int64_t>(t.p.size()));
-    }
-    step();
-  }
-
-  if (trajectories) {
-    if (log.poses.empty() && log.truth.empty()) {
-      if (!marker_formats) throw InputError(log_path + ": no CART_POSE_* and no GROUND_TRUTH: no trajectory to export");
-      s.notes.push_back("no CART_POSE_* and no GROUND_TRUTH: no trajectory written");
-    }
-    const int64_t t0 = log.info && log.info->start_utime > 0 ? log.info->start_utime : log.first_timestamp_us;
-    for (const auto& [method, poses] : log.poses) {
-      const std::string name = methodName(method);
-      if (wants(opt, Format::kTum)) {
-        const int64_t n = writeTum(out(name + ".tum"), poses);
-        s.files.emplace_back(out(name + ".tum"), n);
-        if (n < static_cast<int64_t>(poses.size())) {
-          s.notes.push_back(name + ".tum: " + std::to_string(static_cast<int64_t>(poses.size()) - n) +
-                            " poses not valid yet (method initialising) left out; the CSV keeps them, valid = 0");
-        }
-      }
-      if (wants(opt, Format::kCsv))
-        s.files.emplace_back(out(name + ".csv"), writePosesCsv(out(name + ".csv"), poses, t0));
-      step();
-    }
-    if (!log.truth.empty()) {
-      if (wants(opt, Format::kTum))
-        s.files.emplace_back(out("ground_truth.tum"), writeTum(out("ground_truth.tum"), log.truth));
-      if (wants(opt, Format::kCsv)) {
-        s.files.emplace_back(out("ground_truth.csv"), writeTruthCsv(out("ground_truth.csv"), log.truth, t0));
-      }
-      step();
-    } else {
-      s.notes.push_back("no GROUND_TRUTH in the log: no ground_truth.tum/.csv");
-    }
-  }
+  if (marker_formats) exportMarkers(log, log_path, opt, stages, s);
+  if (trajectories) exportTrajectories(log, log_path, opt, marker_formats, stages, s);
   return s;
 }
 

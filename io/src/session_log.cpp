@@ -54,6 +54,49 @@ int64_t SessionLog::unknownTotal() const {
   return n;
 }
 
+namespace {
+/// Decodes the event as a T (the wire check first) and hands it to store; false, with why, if it does not decode.
+template <typename T, typename Store>
+bool take(const LogEvent& ev, std::string& why, Store&& store) {
+  const auto m = decode<T>(ev.data.data(), ev.data.size(), &why);
+  if (!m) return false;
+  store(*m);
+  return true;
+}
+
+/// One event of a mocart channel of kind k into s (or skipped, if opt leaves its kind out); false if it does not
+/// decode.
+bool decodeInto(Kind k, const LogEvent& ev, const ReadOptions& opt, SessionLog& s, std::string& why) {
+  switch (k) {
+    case Kind::kPose:
+      return take<cart_pose_t>(ev, why, [&s](const cart_pose_t& m) {
+        const CartPose p = fromLcm(m);
+        s.poses[p.method].push_back(p);
+      });
+    case Kind::kTruth:
+      return take<ground_truth_t>(ev, why, [&s, &opt](const ground_truth_t& m) {
+        s.truth.push_back(fromLcm(m));
+        if (!opt.truth_markers) s.truth.back().markers.clear();
+      });
+    case Kind::kInfo: return take<session_info_t>(ev, why, [&s](const session_info_t& m) { s.info = infoFrom(m); });
+    case Kind::kMarkers:
+    case Kind::kMarkersSmoothed:
+      return !opt.markers || take<markers_world_t>(ev, why, [&s, k](const markers_world_t& m) {
+        (k == Kind::kMarkers ? s.markers_world : s.markers_world_smoothed).push_back(fromLcm(m));
+      });
+    case Kind::kMocap:
+      return !opt.mocap ||
+             take<mocap_frame_t>(ev, why, [&s](const mocap_frame_t& m) { s.mocap.push_back(fromLcm(m)); });
+    case Kind::kEncoders:
+      return !opt.inputs || take<encoders_t>(ev, why, [&s](const encoders_t& m) { s.encoders.push_back(fromLcm(m)); });
+    case Kind::kGyro:
+      return !opt.inputs || take<gyro_t>(ev, why, [&s](const gyro_t& m) { s.gyro.push_back(fromLcm(m)); });
+    case Kind::kOther: break;
+  }
+  return true;
+}
+}  // namespace
+
 SessionLog read(const std::string& path, const ReadOptions& opt) {
   SessionLog s;
   s.path = path;
@@ -73,69 +116,9 @@ SessionLog read(const std::string& path, const ReadOptions& opt) {
       continue;
     }
     std::string why;
-    bool ok = true;
-    const void* d = ev.data.data();
-    const size_t n = ev.data.size();
-    switch (k->second) {
-      case Kind::kPose:
-        if (auto m = decode<cart_pose_t>(d, n, &why)) {
-          const CartPose p = fromLcm(*m);
-          s.poses[p.method].push_back(p);
-        } else {
-          ok = false;
-        }
-        break;
-      case Kind::kTruth:
-        if (auto m = decode<ground_truth_t>(d, n, &why)) {
-          s.truth.push_back(fromLcm(*m));
-          if (!opt.truth_markers) s.truth.back().markers.clear();
-        } else {
-          ok = false;
-        }
-        break;
-      case Kind::kInfo:
-        if (auto m = decode<session_info_t>(d, n, &why)) {
-          s.info = infoFrom(*m);
-        } else {
-          ok = false;
-        }
-        break;
-      case Kind::kMarkers:
-      case Kind::kMarkersSmoothed:
-        if (!opt.markers) break;
-        if (auto m = decode<markers_world_t>(d, n, &why)) {
-          (k->second == Kind::kMarkers ? s.markers_world : s.markers_world_smoothed).push_back(fromLcm(*m));
-        } else {
-          ok = false;
-        }
-        break;
-      case Kind::kMocap:
-        if (!opt.mocap) break;
-        if (auto m = decode<mocap_frame_t>(d, n, &why)) {
-          s.mocap.push_back(fromLcm(*m));
-        } else {
-          ok = false;
-        }
-        break;
-      case Kind::kEncoders:
-        if (!opt.inputs) break;
-        if (auto m = decode<encoders_t>(d, n, &why)) {
-          s.encoders.push_back(fromLcm(*m));
-        } else {
-          ok = false;
-        }
-        break;
-      case Kind::kGyro:
-        if (!opt.inputs) break;
-        if (auto m = decode<gyro_t>(d, n, &why)) {
-          s.gyro.push_back(fromLcm(*m));
-        } else {
-          ok = false;
-        }
-        break;
-      case Kind::kOther: break;
+    if (!decodeInto(k->second, ev, opt, s, why) && ++s.undecodable[ev.channel] == 1) {
+      s.first_undecodable_why[ev.channel] = why;
     }
-    if (!ok && ++s.undecodable[ev.channel] == 1) s.first_undecodable_why[ev.channel] = why;
   }
   s.read_stats = r.stats();
   s.damage = r.damageReport();
