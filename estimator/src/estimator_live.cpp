@@ -30,29 +30,7 @@ LiveEstimator::LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack
             }),
       ack_(ack),
       checkpoint_(std::move(checkpoint)) {
-  if (!checkpoint_.empty()) {
-    bool missing = false;
-    std::string error;
-    const auto bytes = readCheckpointFile(checkpoint_, &missing, &error);
-    if (missing) {
-      spdlog::info("no checkpoint at {}: a new session", checkpoint_);
-    } else if (!bytes) {
-      node_.countCheckpointError();
-      spdlog::warn("checkpoint {} unreadable ({}): starting fresh", checkpoint_, error);
-    } else {
-      DecodedCheckpoint d = decodeCheckpoint(*bytes);
-      if (!d.checkpoint) {
-        node_.countCheckpointError();
-        spdlog::warn("checkpoint {} rejected ({}): starting fresh", checkpoint_, d.error);
-      } else {
-        spdlog::info("checkpoint {} found ({}): resumed if the first input continues its session", checkpoint_,
-                     d.checkpoint->closed ? "closed" : "open");
-        node_.armResume(std::move(*d.checkpoint));
-        const std::string note = node_.takeResumeNote();
-        if (!note.empty()) spdlog::info("{}", note);
-      }
-    }
-  }
+  if (!checkpoint_.empty()) resumeFromCheckpoint();
   for (const auto& c : channels::all()) {
     if (c.role == channels::Role::kSensor) inputs_.push_back(c.name);
   }
@@ -66,36 +44,70 @@ LiveEstimator::LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack
   const char* lcm_rx = std::getenv("MOCART_BUS_LCM_RECEIVE");
   const bool forced = lcm_rx && std::string(lcm_rx) == "1";
   if (const auto addr = !forced && busUrl(&bus_, url) ? udpmAddress(url) : std::nullopt) {
-    std::vector<std::string> triggers;
-    for (const auto& name : inputs_) {
-      if (name != channels::kGyro) triggers.push_back(name);
-    }
-    // The kernel buffer holds what comes while the estimator is busy (LCM's receive thread used to read ahead): at
-    // least 8 MiB asked for, some seconds of a real cart's inputs.
-    UdpmAddress a = *addr;
-    a.recv_buf_size = std::max(a.recv_buf_size, kMinRecvBuf);
-    direct_ = std::make_unique<UdpmReceiver>(a, triggers);
-    lazy_ = std::make_unique<UdpmReceiver>(a, std::vector<std::string>{channels::kGyro});
-    if (direct_->recvBufBytes() < a.recv_buf_size) {
-      spdlog::warn(
-          "the kernel capped the input sockets' receive buffer at {} B ({} asked): raise it with `sysctl -w "
-          "net.core.rmem_max={}`",
-          direct_->recvBufBytes(), a.recv_buf_size, a.recv_buf_size);
-    }
-    // Each socket's handler takes only its own inputs: a large message's fragments pass every kernel filter (their
-    // later fragments name no channel), and without its filter (not attached) a socket gets the whole bus.
-    sink_ = [this](const BusMessage& m) {
-      if (m.channel != channels::kGyro && std::find(inputs_.begin(), inputs_.end(), m.channel) != inputs_.end())
-        onInput(m.channel, m.data, m.size);
-    };
-    lazy_sink_ = [this](const BusMessage& m) {
-      if (m.channel == channels::kGyro) onInput(m.channel, m.data, m.size);
-    };
-    status_.set("bus_filter", direct_->filtered() && lazy_->filtered() ? 2 : 0);
-    spdlog::info("reading its inputs from its own sockets on {} (receive buffers {} B{}; the gyro lazily)", addr->text,
-                 direct_->recvBufBytes(), direct_->filtered() ? ", kernel filters" : "");
+    openInputSockets(*addr);
+  } else {
+    subscribeInputs();
+  }
+}
+
+void LiveEstimator::resumeFromCheckpoint() {
+  bool missing = false;
+  std::string error;
+  const auto bytes = readCheckpointFile(checkpoint_, &missing, &error);
+  if (missing) {
+    spdlog::info("no checkpoint at {}: a new session", checkpoint_);
     return;
   }
+  if (!bytes) {
+    node_.countCheckpointError();
+    spdlog::warn("checkpoint {} unreadable ({}): starting fresh", checkpoint_, error);
+    return;
+  }
+  DecodedCheckpoint d = decodeCheckpoint(*bytes);
+  if (!d.checkpoint) {
+    node_.countCheckpointError();
+    spdlog::warn("checkpoint {} rejected ({}): starting fresh", checkpoint_, d.error);
+    return;
+  }
+  spdlog::info("checkpoint {} found ({}): resumed if the first input continues its session", checkpoint_,
+               d.checkpoint->closed ? "closed" : "open");
+  node_.armResume(std::move(*d.checkpoint));
+  const std::string note = node_.takeResumeNote();
+  if (!note.empty()) spdlog::info("{}", note);
+}
+
+void LiveEstimator::openInputSockets(const UdpmAddress& addr) {
+  std::vector<std::string> triggers;
+  for (const auto& name : inputs_) {
+    if (name != channels::kGyro) triggers.push_back(name);
+  }
+  // The kernel buffer holds what comes while the estimator is busy (LCM's receive thread used to read ahead): at
+  // least 8 MiB asked for, some seconds of a real cart's inputs.
+  UdpmAddress a = addr;
+  a.recv_buf_size = std::max(a.recv_buf_size, kMinRecvBuf);
+  direct_ = std::make_unique<UdpmReceiver>(a, triggers);
+  lazy_ = std::make_unique<UdpmReceiver>(a, std::vector<std::string>{channels::kGyro});
+  if (direct_->recvBufBytes() < a.recv_buf_size) {
+    spdlog::warn(
+        "the kernel capped the input sockets' receive buffer at {} B ({} asked): raise it with `sysctl -w "
+        "net.core.rmem_max={}`",
+        direct_->recvBufBytes(), a.recv_buf_size, a.recv_buf_size);
+  }
+  // Each socket's handler takes only its own inputs: a large message's fragments pass every kernel filter (their
+  // later fragments name no channel), and without its filter (not attached) a socket gets the whole bus.
+  sink_ = [this](const BusMessage& m) {
+    if (m.channel != channels::kGyro && std::find(inputs_.begin(), inputs_.end(), m.channel) != inputs_.end())
+      onInput(m.channel, m.data, m.size);
+  };
+  lazy_sink_ = [this](const BusMessage& m) {
+    if (m.channel == channels::kGyro) onInput(m.channel, m.data, m.size);
+  };
+  status_.set("bus_filter", direct_->filtered() && lazy_->filtered() ? 2 : 0);
+  spdlog::info("reading its inputs from its own sockets on {} (receive buffers {} B{}; the gyro lazily)", addr.text,
+               direct_->recvBufBytes(), direct_->filtered() ? ", kernel filters" : "");
+}
+
+void LiveEstimator::subscribeInputs() {
   const std::set<int> sockets_before = datagramSocketFds();
   for (const auto& name : inputs_) {
     // Unlimited queue: the default (30) silently drops the newest messages when full.

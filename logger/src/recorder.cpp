@@ -528,6 +528,12 @@ struct Recorder::Impl {
     return std::make_unique<LogWriter>(path, wo);
   }
 
+  // The steps of Recorder::startBusAndThreads.
+  void openReceiver();
+  void sizeReceiveBuffer();
+  void startReceiveThreads();
+  void logStart() const;
+
   void startFile(std::unique_ptr<LogWriter> nw, int index) {
     w = std::move(nw);
     file_index = index;
@@ -789,36 +795,96 @@ void Recorder::start() {
   }
 }
 
+/// The recording socket: our own UDP receiver (udpm and a regex std::regex reads), else LCM's subscription.
+void Recorder::Impl::openReceiver() {
+  // The pings are answered even when --channels leaves them out of the log.
+  std::optional<std::regex> wanted_re;
+  try {
+    wanted_re.emplace(opt.channels, std::regex::extended);
+    record_pings = std::regex_match(channels::kClockPing, *wanted_re);
+  } catch (const std::regex_error&) {
+    record_pings = true;  // a POSIX regex std::regex cannot read: LCM's subscription decides
+  }
+  const char* lcm_rx = std::getenv("MOCART_BUS_LCM_RECEIVE");
+  const auto addr = lcm_rx && std::string(lcm_rx) == "1" ? std::nullopt : udpmAddress(url);
+  if (addr && wanted_re) {
+    direct = std::make_unique<UdpmReceiver>(*addr);
+    if (opt.channels != ".*") wanted = std::move(wanted_re);
+    sock = findSocket(direct->fd(), 0);
+  } else {
+    rx = openBus(url);
+    lcm::Subscription* sub = rx->subscribe(opt.channels, &Impl::onMessage, this);
+    if (!sub) throw std::runtime_error("cannot subscribe to '" + opt.channels + "'");
+    sub->setQueueCapacity(0);  // unlimited: the handler returns at once, LCM must never drop for us
+    const int lcm_fd = rx->getFileno();
+    sock = findSocket(lcm_fd, urlPort(url));
+  }
+}
+
+/// The recording socket's receive buffer: raised past net.core.rmem_max if we may, a warning if it stays short.
+void Recorder::Impl::sizeReceiveBuffer() {
+  if (sock.fd < 0) {
+    spdlog::warn("cannot find the recorder's UDP socket: receive buffer and kernel drops unknown");
+    return;
+  }
+  const int64_t want = want_buf;
+  if (want > 0 && sock.recv_buf_bytes < want) {
+    // Capped at net.core.rmem_max. With CAP_NET_ADMIN (root) the buffer can be set past it on our socket only.
+    const int v = static_cast<int>(std::min<int64_t>(want, INT32_MAX / 2));
+    if (setsockopt(sock.fd, SOL_SOCKET, SO_RCVBUFFORCE, &v, sizeof(v)) == 0) {
+      sock = findSocket(sock.fd, 0);
+      spdlog::info("receive buffer set to {} B past net.core.rmem_max = {} (SO_RCVBUFFORCE, CAP_NET_ADMIN)",
+                   sock.recv_buf_bytes, rmemMax());
+    }
+  }
+  const int64_t got = sock.recv_buf_bytes;
+  if (want > 0 && got < want) {
+    spdlog::warn(
+        "the kernel capped the socket receive buffer at {} B ({} asked; net.core.rmem_max = {}): "
+        "raise it with `sysctl -w net.core.rmem_max={}`",
+        got, want, rmemMax(), want);
+  }
+}
+
+/// The receive thread (and the ping thread), real-time at --priority with LCM's own receive threads.
+void Recorder::Impl::startReceiveThreads() {
+  rx_thread = std::thread([this] { receiveLoop(); });
+  if (ping_bus) ping_thread = std::thread([this] { pingLoop(); });
+  if (opt.priority <= 0) {
+    priority_note = "normal (--priority 0)";
+    return;
+  }
+  sched_param sp{};
+  sp.sched_priority = opt.priority;
+  const int rc = pthread_setschedparam(rx_thread.native_handle(), SCHED_RR, &sp);
+  if (ping_thread.joinable()) pthread_setschedparam(ping_thread.native_handle(), SCHED_RR, &sp);
+  int lcm_ok = 0;
+  for (pid_t tid : lcm_threads) lcm_ok += sched_setscheduler(tid, SCHED_RR, &sp) == 0 ? 1 : 0;
+  priority_note = rc == 0 ? "SCHED_RR " + std::to_string(opt.priority) + " (and " + std::to_string(lcm_ok) +
+                                " LCM-internal receive thread(s))"
+                          : std::string("normal (SCHED_RR refused: ") + std::strerror(rc) + ")";
+}
+
+void Recorder::Impl::logStart() const {
+  const Options& o = opt;
+  spdlog::info(
+      "recording {} ({}) from {} ({}) into {}; receive buffer {} B; receive thread {}; queue cap {}; sync every "
+      "{} s{}",
+      o.channels, revision, url, direct ? "its own socket, in batches" : "LCM's receive thread", o.out,
+      sock.recv_buf_bytes, priority_note, mib(queue.capBytes()), o.fsync_s,
+      o.split_mb > 0 || o.split_s > 0
+          ? "; split at " + (o.split_mb > 0 ? std::to_string(o.split_mb) + " MB " : std::string()) +
+                (o.split_s > 0 ? std::to_string(o.split_s) + " s" : std::string())
+          : std::string());
+}
+
 void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
   Impl& I = *impl_;
-  const Options& o = I.opt;
   I.pub = openBus(I.base_url);
-  const int64_t want = I.want_buf;
   I.status = std::make_unique<StatusReporter>(I.pub.get(), "mocart-record");
   I.status->setClockReference();
   const std::set<pid_t> tasks_before = threadIds();
-  // The pings are answered even when --channels leaves them out of the log.
-  std::optional<std::regex> wanted;
-  try {
-    wanted.emplace(o.channels, std::regex::extended);
-    I.record_pings = std::regex_match(channels::kClockPing, *wanted);
-  } catch (const std::regex_error&) {
-    I.record_pings = true;  // a POSIX regex std::regex cannot read: LCM's subscription decides
-  }
-  const char* lcm_rx = std::getenv("MOCART_BUS_LCM_RECEIVE");
-  const auto addr = lcm_rx && std::string(lcm_rx) == "1" ? std::nullopt : udpmAddress(I.url);
-  if (addr && wanted) {
-    I.direct = std::make_unique<UdpmReceiver>(*addr);
-    if (o.channels != ".*") I.wanted = std::move(wanted);
-    I.sock = findSocket(I.direct->fd(), 0);
-  } else {
-    I.rx = openBus(I.url);
-    lcm::Subscription* sub = I.rx->subscribe(o.channels, &Impl::onMessage, &I);
-    if (!sub) throw std::runtime_error("cannot subscribe to '" + o.channels + "'");
-    sub->setQueueCapacity(0);  // unlimited: the handler returns at once, LCM must never drop for us
-    const int lcm_fd = I.rx->getFileno();
-    I.sock = findSocket(lcm_fd, urlPort(I.url));
-  }
+  I.openReceiver();
   // LCM's udpm provider reads the socket in a thread of its own and hands messages over through a pipe (the fd
   // lcm_get_fileno gives): that thread is the one that must keep up with the kernel buffer, so it gets the
   // receive thread's priority too.
@@ -831,50 +897,17 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
     if (tasks_before.count(tid)) continue;
     I.lcm_threads.push_back(tid);
   }
-  if (I.sock.fd < 0) {
-    spdlog::warn("cannot find the recorder's UDP socket: receive buffer and kernel drops unknown");
-  } else {
-    if (want > 0 && I.sock.recv_buf_bytes < want) {
-      // Capped at net.core.rmem_max. With CAP_NET_ADMIN (root) the buffer can be set past it on our socket only.
-      const int v = static_cast<int>(std::min<int64_t>(want, INT32_MAX / 2));
-      if (setsockopt(I.sock.fd, SOL_SOCKET, SO_RCVBUFFORCE, &v, sizeof(v)) == 0) {
-        I.sock = findSocket(I.sock.fd, 0);
-        spdlog::info("receive buffer set to {} B past net.core.rmem_max = {} (SO_RCVBUFFORCE, CAP_NET_ADMIN)",
-                     I.sock.recv_buf_bytes, rmemMax());
-      }
-    }
-    const int64_t got = I.sock.recv_buf_bytes;
-    if (want > 0 && got < want) {
-      spdlog::warn(
-          "the kernel capped the socket receive buffer at {} B ({} asked; net.core.rmem_max = {}): "
-          "raise it with `sysctl -w net.core.rmem_max={}`",
-          got, want, rmemMax(), want);
-    }
-  }
+  I.sizeReceiveBuffer();
   // Signals go to the main thread only.
   sigset_t block, old;
   sigemptyset(&block);
   sigaddset(&block, SIGINT);
   sigaddset(&block, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &block, &old);
-  I.rx_thread = std::thread([&I] { I.receiveLoop(); });
-  if (I.ping_bus) I.ping_thread = std::thread([&I] { I.pingLoop(); });
-  if (o.priority > 0) {
-    sched_param sp{};
-    sp.sched_priority = o.priority;
-    const int rc = pthread_setschedparam(I.rx_thread.native_handle(), SCHED_RR, &sp);
-    if (I.ping_thread.joinable()) pthread_setschedparam(I.ping_thread.native_handle(), SCHED_RR, &sp);
-    int lcm_ok = 0;
-    for (pid_t tid : I.lcm_threads) lcm_ok += sched_setscheduler(tid, SCHED_RR, &sp) == 0 ? 1 : 0;
-    I.priority_note = rc == 0 ? "SCHED_RR " + std::to_string(o.priority) + " (and " + std::to_string(lcm_ok) +
-                                    " LCM-internal receive thread(s))"
-                              : std::string("normal (SCHED_RR refused: ") + std::strerror(rc) + ")";
-  } else {
-    I.priority_note = "normal (--priority 0)";
-  }
+  I.startReceiveThreads();
   I.revision = runCommand(std::string("git -C '") + MOCART_SOURCE_DIR + "' describe --always --dirty 2>/dev/null");
   if (I.revision.empty()) I.revision = MOCART_BUILD_REVISION;
-  I.startFile(std::move(first_file), o.first_index);
+  I.startFile(std::move(first_file), I.opt.first_index);
   if (!I.w->sync()) {
     const std::string err = I.w->lastError();
     I.stop_rx = true;
@@ -886,15 +919,7 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
   I.wr_thread = std::thread([&I] { I.writeLoop(); });
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  spdlog::info(
-      "recording {} ({}) from {} ({}) into {}; receive buffer {} B; receive thread {}; queue cap {}; sync every "
-      "{} s{}",
-      o.channels, I.revision, I.url, I.direct ? "its own socket, in batches" : "LCM's receive thread", o.out,
-      I.sock.recv_buf_bytes, I.priority_note, mib(I.queue.capBytes()), o.fsync_s,
-      o.split_mb > 0 || o.split_s > 0
-          ? "; split at " + (o.split_mb > 0 ? std::to_string(o.split_mb) + " MB " : std::string()) +
-                (o.split_s > 0 ? std::to_string(o.split_s) + " s" : std::string())
-          : std::string());
+  I.logStart();
 }
 
 void Recorder::startPingAnswerer() {

@@ -51,6 +51,11 @@ class LiveEstimator {
   std::vector<lcm::Subscription*> subs_;
   /// One wait on the udpm sockets, then what they hold read.
   void receiveOnce();
+  /// The construction's steps: the checkpoint armed (if one is given and valid), then the inputs read from sockets
+  /// of the estimator's own (udpm) or through LCM's subscriptions.
+  void resumeFromCheckpoint();
+  void openInputSockets(const UdpmAddress& addr);
+  void subscribeInputs();
   std::unique_ptr<UdpmReceiver> direct_;  ///< on udpm: the encoders' and mocap's socket (else the subscriptions)
   std::unique_ptr<UdpmReceiver> lazy_;    ///< on udpm: the gyro's socket, read lazily
   std::vector<std::string> inputs_;
