@@ -261,94 +261,103 @@ std::string consistencyTable(const std::vector<SessionResult>& rs, const std::st
   return os.str();
 }
 
-void writeMarkdown(const ReportInput& in, const std::string& path) {
-  std::ofstream os(path);
-  if (!os) throw std::runtime_error("cannot write " + path);
-  const auto groups = aggregate(in.protocol);
-  os << "# " << in.title << "\n\n";
-  if (!in.protocol.empty()) {
-    os << "## The paper's figures against mocart's\n\n"
-       << "Paper: Ojeda, Rebula, Adamczyk, Kuo, J Biomech 2013. mocart: the same methods on the paper's protocol in "
-          "simulation ("
-       << in.protocol.size() << " sessions), processed by `mocart-offline`.\n\n"
-       << "| metric | method | paper mean (s.d.) | mocart mean (s.d.) | n |\n|---|---|---|---|---|\n";
-    for (const auto& f : paperFigures()) {
-      const Stats* s = ours(groups, f);
-      os << "| " << f.metric << " | " << methodName(f.method) << " | " << fmt(f.mean, 1)
-         << (std::isfinite(f.sd) ? " (" + fmt(f.sd) + ")" : "") << " " << f.unit << " | "
-         << (s ? fmt(s->mean) + " (" + fmt(s->sd) + ") " + f.unit : "-") << " | " << (s ? s->n : 0) << " |\n";
-    }
-    os << "\nForward errors are absolute values (mean of |Eq. 6|); heading errors are absolute.\n\n";
-    if (!in.calibrated.empty()) {
-      const auto cal = aggregate(in.calibrated);
-      os << "## After calibration\n\n"
-         << "The same " << in.calibrated.size() << " sessions through `mocart-offline` with the session file that "
-         << "`mocart-calibrate` wrote from other sessions (other seeds: never the evaluated ones). " << in.calibration
-         << "\n\n"
-         << "| metric | method | paper mean (s.d.) | nominal mean (s.d.) | calibrated mean (s.d.) | n |\n"
-         << "|---|---|---|---|---|---|\n";
-      for (const auto& f : paperFigures()) {
-        const Stats* s = ours(groups, f);
-        const Stats* c = ours(cal, f);
-        os << "| " << f.metric << " | " << methodName(f.method) << " | " << fmt(f.mean, 1)
-           << (std::isfinite(f.sd) ? " (" + fmt(f.sd) + ")" : "") << " " << f.unit << " | "
-           << (s ? fmt(s->mean) + " (" + fmt(s->sd) + ") " + f.unit : "-") << " | "
-           << (c ? fmt(c->mean) + " (" + fmt(c->sd) + ") " + f.unit : "-") << " | " << (c ? c->n : 0) << " |\n";
-      }
-      os << "\n";
-    }
-    os << "## Every method, by group\n\n"
-       << "| group | sessions | method | abs forward err % | signed forward err % | return err % | heading err deg | "
-          "distance err % |\n|---|---|---|---|---|---|---|---|\n";
-    for (const auto& g : groups) {
-      for (const MethodInfo& info : methods()) {
-        const Method m = info.id;
-        auto cell = [&](const std::map<Method, Stats>& mp) {
-          auto it = mp.find(m);
-          return it == mp.end() || it->second.n == 0 ? std::string("-")
-                                                     : fmt(it->second.mean) + " (" + fmt(it->second.sd) + ")";
-        };
-        os << "| " << g.group << " | " << g.sessions << " | " << methodName(m) << " | " << cell(g.abs_forward_pct)
-           << " | " << cell(g.signed_forward_pct) << " | " << cell(g.return_pct) << " | " << cell(g.heading_deg)
-           << " | " << cell(g.distance_pct) << " |\n";
-      }
-    }
-    os << "\n";
+namespace {
+using Groups = std::vector<GroupStats>;
+
+/// "mean (s.d.) unit" of a figure of ours, "-" without one.
+std::string oursCell(const Stats* s, const PaperFigure& f) {
+  return s ? fmt(s->mean) + " (" + fmt(s->sd) + ") " + f.unit : "-";
+}
+
+/// The paper's "mean (s.d.) unit".
+std::string paperCell(const PaperFigure& f) {
+  return fmt(f.mean, 1) + (std::isfinite(f.sd) ? " (" + fmt(f.sd) + ")" : "") + " " + f.unit;
+}
+
+void paperSection(std::ostream& os, const ReportInput& in, const Groups& groups) {
+  os << "## The paper's figures against mocart's\n\n"
+     << "Paper: Ojeda, Rebula, Adamczyk, Kuo, J Biomech 2013. mocart: the same methods on the paper's protocol in "
+        "simulation ("
+     << in.protocol.size() << " sessions), processed by `mocart-offline`.\n\n"
+     << "| metric | method | paper mean (s.d.) | mocart mean (s.d.) | n |\n|---|---|---|---|---|\n";
+  for (const auto& f : paperFigures()) {
+    const Stats* s = ours(groups, f);
+    os << "| " << f.metric << " | " << methodName(f.method) << " | " << paperCell(f) << " | " << oursCell(s, f) << " | "
+       << (s ? s->n : 0) << " |\n";
   }
-  if (!in.live.empty()) {
-    os << "## Live session (drivers, estimator and mocart-record as separate processes on the bus)\n\n"
-       << sessionRows(in.live) << "\n";
+  os << "\nForward errors are absolute values (mean of |Eq. 6|); heading errors are absolute.\n\n";
+}
+
+void calibratedSection(std::ostream& os, const ReportInput& in, const Groups& groups) {
+  const auto cal = aggregate(in.calibrated);
+  os << "## After calibration\n\n"
+     << "The same " << in.calibrated.size() << " sessions through `mocart-offline` with the session file that "
+     << "`mocart-calibrate` wrote from other sessions (other seeds: never the evaluated ones). " << in.calibration
+     << "\n\n"
+     << "| metric | method | paper mean (s.d.) | nominal mean (s.d.) | calibrated mean (s.d.) | n |\n"
+     << "|---|---|---|---|---|---|\n";
+  for (const auto& f : paperFigures()) {
+    const Stats* s = ours(groups, f);
+    const Stats* c = ours(cal, f);
+    os << "| " << f.metric << " | " << methodName(f.method) << " | " << paperCell(f) << " | " << oursCell(s, f) << " | "
+       << oursCell(c, f) << " | " << (c ? c->n : 0) << " |\n";
   }
-  if (!in.protocol.empty()) {
-    os << "## Beyond the paper: mocart's targets\n\nThe same protocol: the live filters and smoothers on the sessions "
-          "as they are, the calibrated figures on the same sessions after `mocart-calibrate` on other seeds.\n\n"
-       << "| metric | method | parameters | target | mocart mean (s.d.) [n] | verdict |\n|---|---|---|---|---|---|\n";
-    for (const TargetRow& r : targetRows(groups, aggregate(in.calibrated))) {
-      os << "| " << r.t->figure.metric << " | " << methodName(r.t->figure.method) << " | " << r.data
-         << " | <= " << fmt(r.t->figure.mean) << " " << r.t->figure.unit << " | " << r.mine << " | " << r.verdict
-         << " |\n";
-    }
-    os << "\n";
-  }
-  if (!in.protocol.empty()) {
-    const std::string rows = consistencyTable(in.protocol, "nominal", true) +
-                             consistencyTable(in.calibrated, "calibrated", true) +
-                             consistencyTable(in.live, "live session", true);
-    if (!rows.empty()) {
-      os << "## Consistency: does each covariance describe its own error?\n\n"
-         << "For every method whose poses carry an (x, y, yaw) covariance, against ground truth along the whole path "
-            "(evo's association): the fraction of poses whose position error lies inside the pose's 2-sigma ellipse "
-            "(86.5 % for a consistent filter; far less is over-confident, 100 % with a small median is inflated past "
-            "use), the median Mahalanobis distance, and the normalised estimation error squared of (x, y, yaw) over "
-            "the state dimension (NEES / 3: 1 when consistent); last, the reference's own timing uncertainty (how far "
-            "its stamps stray from a steady clock: 0 for the simulation's truth) and the 2-sigma test with it added "
-            "along the reference's velocity. Mean over the sessions.\n\n"
-         << "| parameters | method | sessions | inside 2 sigma | median (sigma) | NEES / 3 | reference timing s.d.: "
-            "inside "
-            "2 sigma with it |\n|---|---|---|---|---|---|---|\n"
-         << rows << "\n";
+  os << "\n";
+}
+
+void groupsSection(std::ostream& os, const Groups& groups) {
+  os << "## Every method, by group\n\n"
+     << "| group | sessions | method | abs forward err % | signed forward err % | return err % | heading err deg | "
+        "distance err % |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& g : groups) {
+    for (const MethodInfo& info : methods()) {
+      const Method m = info.id;
+      auto cell = [&](const std::map<Method, Stats>& mp) {
+        auto it = mp.find(m);
+        return it == mp.end() || it->second.n == 0 ? std::string("-")
+                                                   : fmt(it->second.mean) + " (" + fmt(it->second.sd) + ")";
+      };
+      os << "| " << g.group << " | " << g.sessions << " | " << methodName(m) << " | " << cell(g.abs_forward_pct)
+         << " | " << cell(g.signed_forward_pct) << " | " << cell(g.return_pct) << " | " << cell(g.heading_deg) << " | "
+         << cell(g.distance_pct) << " |\n";
     }
   }
+  os << "\n";
+}
+
+void targetsSection(std::ostream& os, const ReportInput& in, const Groups& groups) {
+  os << "## Beyond the paper: mocart's targets\n\nThe same protocol: the live filters and smoothers on the sessions "
+        "as they are, the calibrated figures on the same sessions after `mocart-calibrate` on other seeds.\n\n"
+     << "| metric | method | parameters | target | mocart mean (s.d.) [n] | verdict |\n|---|---|---|---|---|---|\n";
+  for (const TargetRow& r : targetRows(groups, aggregate(in.calibrated))) {
+    os << "| " << r.t->figure.metric << " | " << methodName(r.t->figure.method) << " | " << r.data
+       << " | <= " << fmt(r.t->figure.mean) << " " << r.t->figure.unit << " | " << r.mine << " | " << r.verdict
+       << " |\n";
+  }
+  os << "\n";
+}
+
+void consistencySection(std::ostream& os, const ReportInput& in) {
+  const std::string rows = consistencyTable(in.protocol, "nominal", true) +
+                           consistencyTable(in.calibrated, "calibrated", true) +
+                           consistencyTable(in.live, "live session", true);
+  if (rows.empty()) return;
+  os << "## Consistency: does each covariance describe its own error?\n\n"
+     << "For every method whose poses carry an (x, y, yaw) covariance, against ground truth along the whole path "
+        "(evo's association): the fraction of poses whose position error lies inside the pose's 2-sigma ellipse "
+        "(86.5 % for a consistent filter; far less is over-confident, 100 % with a small median is inflated past "
+        "use), the median Mahalanobis distance, and the normalised estimation error squared of (x, y, yaw) over "
+        "the state dimension (NEES / 3: 1 when consistent); last, the reference's own timing uncertainty (how far "
+        "its stamps stray from a steady clock: 0 for the simulation's truth) and the 2-sigma test with it added "
+        "along the reference's velocity. Mean over the sessions.\n\n"
+     << "| parameters | method | sessions | inside 2 sigma | median (sigma) | NEES / 3 | reference timing s.d.: "
+        "inside "
+        "2 sigma with it |\n|---|---|---|---|---|---|---|\n"
+     << rows << "\n";
+}
+
+/// The sections after the paper's and the targets: closed paths, gait, vibration, real data, plots, sessions, notes.
+void closingSections(std::ostream& os, const ReportInput& in) {
   if (!in.closed_path_markdown.empty()) os << in.closed_path_markdown << "\n";
   if (!in.gait_markdown.empty()) os << in.gait_markdown << "\n";
   os << vibration::markdown(in.vibration);  // "" without stationary markers (vibration_report.hpp)
@@ -366,6 +375,28 @@ void writeMarkdown(const ReportInput& in, const std::string& path) {
     os << "## Notes\n\n";
     for (const auto& n : in.notes) os << "- " << n << "\n";
   }
+}
+}  // namespace
+
+void writeMarkdown(const ReportInput& in, const std::string& path) {
+  std::ofstream os(path);
+  if (!os) throw std::runtime_error("cannot write " + path);
+  const auto groups = aggregate(in.protocol);
+  os << "# " << in.title << "\n\n";
+  if (!in.protocol.empty()) {
+    paperSection(os, in, groups);
+    if (!in.calibrated.empty()) calibratedSection(os, in, groups);
+    groupsSection(os, groups);
+  }
+  if (!in.live.empty()) {
+    os << "## Live session (drivers, estimator and mocart-record as separate processes on the bus)\n\n"
+       << sessionRows(in.live) << "\n";
+  }
+  if (!in.protocol.empty()) {
+    targetsSection(os, in, groups);
+    consistencySection(os, in);
+  }
+  closingSections(os, in);
 }
 
 void writeJson(const ReportInput& in, const std::string& path) {

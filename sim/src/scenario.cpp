@@ -537,13 +537,99 @@ Scenario::MocapStream::MocapStream(const Scenario& sc)
   a_ = std::exp(-dt_ / m.vibration_corr_s);
 }
 
+namespace {
+/// What a frame's markers share: the model, the frame interval, the cart's pose and the cameras' shake.
+struct FrameShared {
+  const MocapModel& m;
+  double dt;
+  double x, y, yaw;            ///< the cart's pose
+  double amp;                  ///< the shake's amplitude (it grows with speed)
+  const Eigen::Vector3d& vib;  ///< the shake's direction and size at unit amplitude
+};
+
+/// A marker's dropout after the draw u: a lost marker comes back after marker_dropout_mean_s on average, a seen one
+/// is lost at marker_dropout_per_s.
+bool dropout(bool lost, double u, const FrameShared& f) {
+  return lost ? u >= f.dt / f.m.marker_dropout_mean_s : u < f.m.marker_dropout_per_s * f.dt;
+}
+
+void hide(Marker& mk) {
+  mk.p_m = Eigen::Vector3d::Constant(kNaN);
+  mk.residual_m = kNaN;
+}
+
+/// A seen marker at p (cart frame): the shake and its own noise added, its residual drawn (from rng, in that order).
+void see(Marker& mk, const Eigen::Vector3d& p, const FrameShared& f, Rng& rng) {
+  const Eigen::Vector3d noise(rng.normal(), rng.normal(), rng.normal());
+  mk.p_m = p + f.amp * f.vib + f.m.still_noise_m * noise;
+  mk.residual_m = f.m.residual_m * (1.0 + 0.3 * std::abs(rng.normal()));
+}
+
+/// The subject's markers (the feet's three each first): every draw made whether the marker is seen or not, so a
+/// dropout leaves the other markers' draws as they were.
+void subjectMarkers(MocapFrame& fr, const std::vector<std::string>& labels, const std::vector<Eigen::Vector3d>& world,
+                    const bool (&foot_hidden)[2], std::vector<bool>& lost, Rng& rng, const FrameShared& f) {
+  for (size_t i = 0; i < labels.size(); ++i) {
+    lost[i] = dropout(lost[i], rng.uniform(), f);
+    Eigen::Vector3d noise(rng.normal(), rng.normal(), rng.normal());
+    const double resid = f.m.residual_m * (1.0 + 0.3 * std::abs(rng.normal()));
+    Marker& mk = fr.markers[i];
+    mk.label = labels[i];
+    mk.id = static_cast<int32_t>(i);
+    const bool hidden = lost[i] || (i < 3 && foot_hidden[0]) || (i >= 3 && i < 6 && foot_hidden[1]);
+    mk.visible = !hidden;
+    if (mk.visible) {
+      mk.p_m = worldToCart(f.x, f.y, f.yaw, world[i]) + f.amp * f.vib + f.m.still_noise_m * noise;
+      mk.residual_m = resid;
+    } else {
+      hide(mk);
+    }
+  }
+}
+
+/// The scene's markers from fr.markers[first]: seen when inside the cameras' view and not in a dropout.
+void sceneMarkers(MocapFrame& fr, size_t first, const SceneConfig& scene, std::vector<bool>& lost, Rng& rng,
+                  const FrameShared& f) {
+  for (size_t j = 0; j < scene.markers.size(); ++j) {
+    lost[j] = dropout(lost[j], rng.uniform(), f);
+    Marker& mk = fr.markers[first + j];
+    mk.label = scene.markers[j].label;
+    mk.id = static_cast<int32_t>(first + j);
+    const Eigen::Vector3d p = worldToCart(f.x, f.y, f.yaw, scene.markers[j].world_m);
+    mk.visible = !lost[j] && scene.view.contains(p);
+    if (mk.visible) {
+      see(mk, p, f, rng);
+    } else {
+      hide(mk);
+    }
+  }
+}
+
+/// The extra body markers (at body, world frame) from fr.markers[first]: single-marker dropouts like the subject's.
+void bodyMarkers(MocapFrame& fr, size_t first, const std::vector<std::string>& labels,
+                 const std::vector<Eigen::Vector3d>& body, std::vector<bool>& lost, Rng& rng, const FrameShared& f) {
+  for (size_t j = 0; j < labels.size(); ++j) {
+    lost[j] = dropout(lost[j], rng.uniform(), f);
+    Marker& mk = fr.markers[first + j];
+    mk.label = labels[j];
+    mk.id = static_cast<int32_t>(first + j);
+    mk.visible = !lost[j];
+    if (mk.visible) {
+      see(mk, worldToCart(f.x, f.y, f.yaw, body[j]), f, rng);
+    } else {
+      hide(mk);
+    }
+  }
+}
+}  // namespace
+
 bool Scenario::MocapStream::next(MocapFrame& fr) {
   const MocapModel& m = sc_.cfg_.mocap;
   const double t = m.phase_s + sc_.tickTime(k_, m.rate_hz);
   if (!(t <= sc_.duration_s() + 1e-9)) return false;
   const auto& labels = markerLabels();
   const size_t n = labels.size();
-  const std::vector<FixedMarker>& scene = sc_.cfg_.scene.markers;
+  const size_t n_scene = sc_.cfg_.scene.markers.size();
   const double dt = dt_, a = a_;
   const State st = sc_.stateAt(t);
   const std::vector<Eigen::Vector3d> world = sc_.markersWorld(t, nullptr);
@@ -557,63 +643,15 @@ bool Scenario::MocapStream::next(MocapFrame& fr) {
   fr.seq = k_;
   fr.frame_number = k_ + 1;
   const size_t nb = sc_.body_labels_.size();
-  fr.markers.resize(n + scene.size() + nb);
-  auto hide = [](Marker& mk) {
-    mk.p_m = Eigen::Vector3d::Constant(kNaN);
-    mk.residual_m = kNaN;
-  };
-  for (size_t i = 0; i < n; ++i) {
-    const double u = rng_.uniform();
-    marker_lost_[i] = marker_lost_[i] ? u >= dt / m.marker_dropout_mean_s : u < m.marker_dropout_per_s * dt;
-    Eigen::Vector3d noise(rng_.normal(), rng_.normal(), rng_.normal());
-    const double resid = m.residual_m * (1.0 + 0.3 * std::abs(rng_.normal()));
-    Marker& mk = fr.markers[i];
-    mk.label = labels[i];
-    mk.id = static_cast<int32_t>(i);
-    const bool hidden = marker_lost_[i] || (i < 3 && foot_hidden_[0]) || (i >= 3 && i < 6 && foot_hidden_[1]);
-    mk.visible = !hidden;
-    if (mk.visible) {
-      mk.p_m = worldToCart(st.x, st.y, st.yaw, world[i]) + amp * vib_ + m.still_noise_m * noise;
-      mk.residual_m = resid;
-    } else {
-      hide(mk);
-    }
-  }
-  // The scene: seen when inside the cameras' view and not in a dropout; the cameras' shake is the same as above.
-  for (size_t j = 0; j < scene.size(); ++j) {
-    const double u = scene_rng_.uniform();
-    scene_lost_[j] = scene_lost_[j] ? u >= dt / m.marker_dropout_mean_s : u < m.marker_dropout_per_s * dt;
-    Marker& mk = fr.markers[n + j];
-    mk.label = scene[j].label;
-    mk.id = static_cast<int32_t>(n + j);
-    const Eigen::Vector3d p = worldToCart(st.x, st.y, st.yaw, scene[j].world_m);
-    mk.visible = !scene_lost_[j] && sc_.cfg_.scene.view.contains(p);
-    if (mk.visible) {
-      const Eigen::Vector3d noise(scene_rng_.normal(), scene_rng_.normal(), scene_rng_.normal());
-      mk.p_m = p + amp * vib_ + m.still_noise_m * noise;
-      mk.residual_m = m.residual_m * (1.0 + 0.3 * std::abs(scene_rng_.normal()));
-    } else {
-      hide(mk);
-    }
-  }
-  // The extra body markers: single-marker dropouts like the subject's, the same shake, their own draws.
+  fr.markers.resize(n + n_scene + nb);
+  const FrameShared shared{m, dt, st.x, st.y, st.yaw, amp, vib_};
+  subjectMarkers(fr, labels, world, foot_hidden_, marker_lost_, rng_, shared);
+  // The scene's own draws; the cameras' shake is the same as the subject's.
+  sceneMarkers(fr, n, sc_.cfg_.scene, scene_lost_, scene_rng_, shared);
+  // The extra body markers: the same shake, their own draws.
   if (nb > 0) {
     sc_.bodyMarkersWorld(world, sc_.pathAt(st.s + sc_.cfg_.gait.lead_m).yaw_rad, body_);
-    for (size_t j = 0; j < nb; ++j) {
-      const double u = body_rng_.uniform();
-      body_lost_[j] = body_lost_[j] ? u >= dt / m.marker_dropout_mean_s : u < m.marker_dropout_per_s * dt;
-      Marker& mk = fr.markers[n + scene.size() + j];
-      mk.label = sc_.body_labels_[j];
-      mk.id = static_cast<int32_t>(n + scene.size() + j);
-      mk.visible = !body_lost_[j];
-      if (mk.visible) {
-        const Eigen::Vector3d noise(body_rng_.normal(), body_rng_.normal(), body_rng_.normal());
-        mk.p_m = worldToCart(st.x, st.y, st.yaw, body_[j]) + amp * vib_ + m.still_noise_m * noise;
-        mk.residual_m = m.residual_m * (1.0 + 0.3 * std::abs(body_rng_.normal()));
-      } else {
-        hide(mk);
-      }
-    }
+    bodyMarkers(fr, n + n_scene, sc_.body_labels_, body_, body_lost_, body_rng_, shared);
   }
   ++k_;
   return true;
