@@ -58,6 +58,14 @@ CartPose smoothedPose(const Light& l, const Vec& xs, const Mat& P, Method method
   p.valid = valid;
   return p;
 }
+
+/// Where a step at t lies between the steps of two knots at t0 and t1: 0 at the first, 1 at the second (0 if they are
+/// at one instant). Between two knots there are only predictions, so the correction is interpolated in time by it.
+double betweenKnots(int64_t t, int64_t t0_us, int64_t t1_us) {
+  const double t0 = static_cast<double>(t0_us);
+  const double t1 = static_cast<double>(t1_us);
+  return t1 > t0 ? (static_cast<double>(t) - t0) / (t1 - t0) : 0.0;
+}
 }  // namespace
 
 FusedFilter::FusedFilter(WheelGeometry wheels, GyroCalibration gyro, FusedConfig cfg, FootConfig foot,
@@ -540,10 +548,7 @@ std::vector<CartPose> FusedFilter::smoothed() const {
     const size_t k = static_cast<size_t>(std::max(l.knot, 0));
     Vec d = delta[k];
     if (k + 1 < knots.size()) {
-      // Between two knots only predictions: the correction varies smoothly; interpolate it in time.
-      const double t0 = static_cast<double>(light_[knot_step[k]].time_us);
-      const double t1 = static_cast<double>(light_[knot_step[k + 1]].time_us);
-      const double a = t1 > t0 ? (static_cast<double>(l.time_us) - t0) / (t1 - t0) : 0.0;
+      const double a = betweenKnots(l.time_us, light_[knot_step[k]].time_us, light_[knot_step[k + 1]].time_us);
       d = (1.0 - a) * delta[k] + a * delta[k + 1];
       // Towards a fix the correction ends at the smoothed state less the prior (the filtered state jumped there).
       if (jump_at[k + 1] >= 0)
@@ -589,10 +594,7 @@ std::vector<CartPose> FusedFilter::closedSmoothed(const EndConstraint& c) const 
     const size_t k = knotOf(j);
     Vec d = delta[k];
     if (k + 1 < knots.size()) {
-      // Between two knots only predictions: the correction varies smoothly; interpolated in time (as smoothed()).
-      const double t0 = static_cast<double>(light_[knot_step[k]].time_us);
-      const double t1 = static_cast<double>(light_[knot_step[k + 1]].time_us);
-      const double a = t1 > t0 ? (static_cast<double>(l.time_us) - t0) / (t1 - t0) : 0.0;
+      const double a = betweenKnots(l.time_us, light_[knot_step[k]].time_us, light_[knot_step[k + 1]].time_us);
       d = (1.0 - a) * delta[k] + a * delta[k + 1];
     }
     out.push_back(smoothedPose(l, l.x + d, knots[k].P, Method::kFusedClosed, bias_known_ && j > 0));
