@@ -1,5 +1,5 @@
 // mocart-import's whole run: the input's kind decides the importer (import.hpp).
-#include "marker_files.hpp"
+#include "mocart/io/marker_files.hpp"
 #include "mocart/io/import.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"

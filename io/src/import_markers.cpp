@@ -1,7 +1,7 @@
 // mocart-import for marker files (C3D, TRC): the file's frames as MOCAP messages in the cart frame, a session file
 // for the foot method. See import.hpp and docs/real_data.md "Marker files".
 #include "import_write.hpp"
-#include "marker_files.hpp"
+#include "mocart/io/marker_files.hpp"
 #include "mocart/analysis/real_foot.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"

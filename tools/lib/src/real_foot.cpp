@@ -1,6 +1,6 @@
 #include "mocart/tools/real_foot.hpp"
 
-#include "marker_files.hpp"
+#include "mocart/io/marker_files.hpp"
 
 #include <cstdlib>
 #include <filesystem>

@@ -3,7 +3,7 @@
 // StreamFrames; pure, bytes in and out) and the TCP server around it (runFakeQtm).
 #pragma once
 
-#include "marker_files.hpp"
+#include "mocart/io/marker_files.hpp"
 #include "qtm_protocol.hpp"
 
 #include <cstdint>

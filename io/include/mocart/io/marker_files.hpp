@@ -1,5 +1,6 @@
 // Marker files recorded by mocap systems, read into frames (metres, the file's own axes): TRC (OpenSim, tab
-// separated text) and C3D (via ezc3d). A mocap driver replays them as a live stream.
+// separated text) and C3D (via ezc3d). The mocap driver replays them as a live stream; the import, export and
+// real-data tools read them. The names stay in mocart::drivers, where the tools' headers declare MarkerFile.
 #pragma once
 
 #include <Eigen/Core>
