@@ -17,4 +17,4 @@ add_library(mocart_common STATIC
   src/progress.cpp)
 target_include_directories(mocart_common PUBLIC include)
 target_link_libraries(mocart_common PUBLIC mocart_core mocart_sim mocart_lcmtypes spdlog::spdlog yaml-cpp Threads::Threads
-                      PRIVATE mocart_warnings)
+                      PRIVATE nlohmann_json::nlohmann_json mocart_warnings)

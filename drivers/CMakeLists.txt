@@ -2,6 +2,9 @@ add_library(mocart_driver_common STATIC
   common/src/source.cpp common/src/driver_main.cpp common/src/device.cpp common/src/serial_port.cpp
   common/src/serial_source.cpp common/src/reconnector.cpp)
 target_include_directories(mocart_driver_common PUBLIC common/include)
+# driverMain calls the driver's own makeBackend (each driver's backend.cpp): kept out of the unity batch, so the tools
+# that link the serial and reconnect code do not pull it in.
+set_source_files_properties(common/src/driver_main.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(mocart_driver_common PUBLIC mocart_common mocart_protocol_support CLI11::CLI11
                       PRIVATE mocart_warnings)
 

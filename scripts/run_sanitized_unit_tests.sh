@@ -2,7 +2,8 @@
 # CI's sanitizer step (called by scripts/run_tests.sh): the unit tests (ctest label `unit`: GoogleTest and the
 # replay of every fuzz seed and regression input) built with clang-14, ASan and UBSan in the fuzz preset's build
 # (build-fuzz/), which also builds the libFuzzer targets for the next step (scripts/run_fuzz_ci.sh): the libraries
-# are compiled once for both. Only the test and fuzz binaries and what they link are built, not the tools.
+# are compiled once for both. Only the libraries' tests and the fuzz binaries and what they link are built, not the
+# tools (the preset's MOCART_UNIT_SCOPE=libraries).
 #   run_sanitized_unit_tests.sh [--build-only | --test-only]   (default both; run_tests.sh runs the build beside ctest)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -28,11 +29,10 @@ build() {
 [[ $phase == --build-only ]] && exit 0
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-# The statistical figure tests (each simulates tens of whole sessions to check a paper-level figure) are left out
+# The statistical figure tests (each simulates several whole sessions to check a paper-level figure) are left out
 # here: they run unsanitized in the main ctest run, and their code paths run under the sanitizers in the shorter
-# tests.
+# tests. The tools' tests are not in this build at all (MOCART_UNIT_SCOPE=libraries, tests/unit/CMakeLists.txt).
 STATISTICAL='PaperProtocol\.|Fused\.EndErrorOfSimulatedRectangles|Fused\.SmootherIsAtLeastAsAccurateAsTheFilterOnSimulatedRectangles'
-STATISTICAL+='|ProtocolStats\.EveryStatisticHasEverySession|Config\.TheEstimatorsCartDoesNotMoveTheSimulatedTruth'
-STATISTICAL+='|ToolsEval\.CalibratedLogsGetTheirOwnColumn'
+STATISTICAL+='|Config\.TheEstimatorsCartDoesNotMoveTheSimulatedTruth|LoopClosure\.ClosedMethodsCutTheErrorAlongSimulatedLoops'
 ctest --preset sanitized -j2 -E "$STATISTICAL"
 echo "[sanitized] done in $(($(date +%s) - start)) s"

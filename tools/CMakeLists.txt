@@ -62,4 +62,14 @@ target_compile_definitions(mocart-import PRIVATE MOCART_IMPORT_PYTHON="${MOCART_
 add_executable(mocart-export src/export.cpp)
 target_link_libraries(mocart-export PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
 
+# mocart-channels: the channel table (mocart/channels.hpp) as lcmtypes/README.md's table and as the JSON the Python
+# tools read (build/lcmtypes/gen/mocart_channels.json, beside the generated Python types), written by the build.
+add_executable(mocart-channels src/channels.cpp)
+target_link_libraries(mocart-channels PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
+add_custom_command(OUTPUT ${MOCART_PYTHONPATH}/mocart_channels.json
+                   COMMAND mocart-channels --json ${MOCART_PYTHONPATH}/mocart_channels.json DEPENDS mocart-channels
+                   COMMENT "The channel table for the Python tools (mocart_channels.json)")
+add_custom_target(mocart_channels_json ALL DEPENDS ${MOCART_PYTHONPATH}/mocart_channels.json)
+
 mocart_thin_mains()  # the mains of this folder (top CMakeLists.txt)
+

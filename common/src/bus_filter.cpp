@@ -1,5 +1,7 @@
 #include "mocart/bus_filter.hpp"
 
+#include "mocart/lcm_datagram.hpp"
+
 #include <dirent.h>
 #include <linux/filter.h>
 #include <netinet/in.h>
@@ -15,10 +17,10 @@ static_assert(sizeof(BpfInstruction) == sizeof(sock_filter), "BpfInstruction is 
 static_assert(offsetof(BpfInstruction, k) == offsetof(sock_filter, k), "BpfInstruction is struct sock_filter");
 
 namespace {
-constexpr uint32_t kUdpHeader = 8;                   // the filter sees the UDP header first
-constexpr uint32_t kChannelOffset = kUdpHeader + 8;  // after LCM's magic and sequence number
-constexpr uint32_t kMagicShort = 0x4c433032;         // "LC02": a message in one datagram
-constexpr uint32_t kMagicFragment = 0x4c433033;      // "LC03": a fragment of a large message
+constexpr uint32_t kUdpHeader = 8;                                            // the filter sees the UDP header first
+constexpr uint32_t kChannelOffset = kUdpHeader + lcm_datagram::kShortHeader;  // after magic and sequence number
+using lcm_datagram::kMagicFragment;
+using lcm_datagram::kMagicShort;
 constexpr uint16_t kLdW = BPF_LD | BPF_W | BPF_ABS, kLdH = BPF_LD | BPF_H | BPF_ABS, kLdB = BPF_LD | BPF_B | BPF_ABS;
 constexpr uint16_t kJeq = BPF_JMP | BPF_JEQ | BPF_K, kRet = BPF_RET | BPF_K;
 

@@ -1,6 +1,8 @@
 #include "mocart/udpm_receiver.hpp"
 
 #include "mocart/bus_filter.hpp"
+#include "mocart/core/bytes.hpp"
+#include "mocart/lcm_datagram.hpp"
 #include "mocart/process.hpp"
 
 #include <arpa/inet.h>
@@ -17,16 +19,11 @@
 namespace mocart {
 
 namespace {
-constexpr uint32_t kMagicShort = 0x4c433032;  // "LC02"
-constexpr uint32_t kMagicLong = 0x4c433033;   // "LC03"
-constexpr size_t kShortHeader = 8;            // magic, sequence number
-constexpr size_t kLongHeader = 20;            // magic, sequence number, size, offset, fragment no, fragments
+using lcm_datagram::kFragmentHeader;
+using lcm_datagram::kMagicFragment;
+using lcm_datagram::kMagicShort;
+using lcm_datagram::kShortHeader;
 constexpr char kDefaultUrl[] = "udpm://239.255.76.67:7667";
-
-uint32_t be32(const uint8_t* p) {
-  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
-}
-uint16_t be16(const uint8_t* p) { return static_cast<uint16_t>((p[0] << 8) | p[1]); }
 
 /// The channel at the start of [p, p + n): its length, or npos without a NUL within LCM's limit.
 size_t channelLength(const uint8_t* p, size_t n) {
@@ -101,7 +98,7 @@ void LcmAssembler::add(uint64_t sender, const uint8_t* d, size_t n, int64_t recv
     return;
   }
   const uint32_t magic = be32(d);
-  if (magic == kMagicLong) {
+  if (magic == kMagicFragment) {
     fragment(sender, d, n, recv_utime, sink);
     return;
   }
@@ -125,7 +122,7 @@ void LcmAssembler::add(uint64_t sender, const uint8_t* d, size_t n, int64_t recv
 }
 
 void LcmAssembler::fragment(uint64_t sender, const uint8_t* d, size_t n, int64_t recv_utime, const BusSink& sink) {
-  if (n < kLongHeader) {
+  if (n < kFragmentHeader) {
     ++malformed_;
     return;
   }
@@ -135,8 +132,8 @@ void LcmAssembler::fragment(uint64_t sender, const uint8_t* d, size_t n, int64_t
     ++malformed_;
     return;
   }
-  const uint8_t* payload = d + kLongHeader;
-  size_t payload_n = n - kLongHeader;
+  const uint8_t* payload = d + kFragmentHeader;
+  size_t payload_n = n - kFragmentHeader;
   std::string_view channel;
   if (no == 0) {  // the first fragment carries the channel before its data
     const size_t len = channelLength(payload, payload_n);

@@ -7,6 +7,7 @@
 #include "mocart/convert.hpp"
 #include "mocart/core/bytes.hpp"
 #include "mocart/core/clock_sync.hpp"
+#include "mocart/core/geometry.hpp"
 #include "mocart/logio.hpp"
 
 #include <mocart/encoders_t.hpp>
@@ -23,7 +24,6 @@
 namespace mocart::tools::import {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 
 /// The wire check for a fixed-size foreign type: the fingerprint, then exactly the type's size (LCM: big-endian,
@@ -135,7 +135,7 @@ const Robot* detectRobot(const std::string& log_path) {
 
 namespace {
 
-struct Out {
+struct LogEventOut {
   int64_t log_us;
   std::string channel;
   std::vector<uint8_t> bytes;
@@ -171,7 +171,7 @@ struct LcmImport {
   const Robot& robot;
   const bool mbot;
   Stats st;
-  std::vector<Out> out;
+  std::vector<LogEventOut> out;
   std::vector<std::pair<int64_t, ForeignPose>> truth;  // receive time, pose
   DeviceStamps enc_clock, imu_clock;
   MonotonicStamps imu_recv;

@@ -6,6 +6,7 @@
 #include "mocart/config_table.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/clock_sync.hpp"
+#include "mocart/core/geometry.hpp"
 #include "mocart/io/import.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
@@ -31,7 +32,6 @@
 namespace mocart::tools::import {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Rec {
@@ -43,7 +43,7 @@ struct Rec {
 
 int64_t us(int64_t ns) { return ns >= 0 ? ns / 1000 : -((-ns + 999) / 1000); }
 
-struct Out {
+struct BagEventOut {
   int64_t log_us, order;
   const char* channel;
   std::vector<uint8_t> bytes;
@@ -159,7 +159,7 @@ void dropBeforeFrom(BagRecords& recs, const BagOptions& opt, BagStats& st) {
 
 /// What the conversion writes, and each topic's receive - stamp lags (imu, odom, fix), ms.
 struct BagOut {
-  std::vector<Out> out;
+  std::vector<BagEventOut> out;
   std::vector<double> lag[3];
   int64_t held = 0;
 };
@@ -304,7 +304,8 @@ BagStats importBagDump(std::istream& dump, LogWriter& writer, const BagOptions& 
   st.stamps_held = o.held;
 
   // In the bag's order (its receive times); a stable sort keeps equal times in line order.
-  std::stable_sort(o.out.begin(), o.out.end(), [](const Out& a, const Out& b) { return a.order < b.order; });
+  std::stable_sort(o.out.begin(), o.out.end(),
+                   [](const BagEventOut& a, const BagEventOut& b) { return a.order < b.order; });
   session_info_t info = import_detail::fileSessionInfo(opt.scenario, "rosbag", source);
   info.path_length_m = st.gps_path_m;  // open: the GPS says where the robot ended, not a protocol's loop
   import_detail::writeSession(writer, info, o.out, st.written);

@@ -1,6 +1,6 @@
 // mocart-import's whole run: the input's kind decides the importer (import.hpp).
-#include "mocart/io/marker_files.hpp"
 #include "mocart/io/import.hpp"
+#include "mocart/io/marker_files.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 

@@ -1,13 +1,14 @@
 // mocart-import for marker files (C3D, TRC): the file's frames as MOCAP messages in the cart frame, a session file
 // for the foot method. See import.hpp and docs/real_data.md "Marker files".
 #include "import_write.hpp"
-#include "mocart/io/marker_files.hpp"
 #include "mocart/analysis/real_foot.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/config_table.hpp"
 #include "mocart/convert.hpp"
+#include "mocart/core/geometry.hpp"
 #include "mocart/io/import.hpp"
+#include "mocart/io/marker_files.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 
@@ -24,8 +25,6 @@
 
 namespace mocart::tools::import {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Vector3d axis(const std::string& name, const char* key) {
   static const std::map<std::string, Eigen::Vector3d> axes{

@@ -21,7 +21,6 @@ namespace mocart::drivers {
 namespace c3d = mocart::io::c3d;
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string trimmed(std::string s) {
   while (!s.empty() && s.back() == ' ') s.pop_back();
@@ -136,8 +135,8 @@ MarkerFile readC3d(const std::string& path, const std::string& units_override) {
     const size_t n = c.data().nbFrames();  // from the data, not the 16-bit header count
     for (size_t i = 0; i < n; ++i) {
       const auto& pts = c.data().frame(i).points();
-      std::vector<Eigen::Vector3d> p(f.labels.size(), Eigen::Vector3d::Constant(kNaN));
-      std::vector<double> r(f.labels.size(), kNaN);
+      std::vector<Eigen::Vector3d> p(f.labels.size(), Eigen::Vector3d::Constant(kNotSeen));
+      std::vector<double> r(f.labels.size(), kNotSeen);
       for (size_t m = 0; m < f.labels.size() && m < pts.nbPoints(); ++m) {
         const auto& q = pts.point(m);
         // A negative residual marks an invalid (not seen) point.

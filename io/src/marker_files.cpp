@@ -8,7 +8,6 @@
 namespace mocart::drivers {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// std::getline over a string: lines split at '\n' (a last line without one counts; no empty line after a final one).
 class Lines {
@@ -94,7 +93,7 @@ MarkerFile parseTrc(const std::string& text, const std::string& path, const std:
     const auto c = splitTabs(line);
     if (c.size() < 2) throw MarkerFileError(path + ": line " + std::to_string(lineno) + ": too few columns");
     f.times_s.push_back(std::atof(c[1].c_str()));
-    std::vector<Eigen::Vector3d> pts(f.labels.size(), Eigen::Vector3d::Constant(kNaN));
+    std::vector<Eigen::Vector3d> pts(f.labels.size(), Eigen::Vector3d::Constant(kNotSeen));
     for (size_t m = 0; m < f.labels.size(); ++m) {
       const size_t k = 2 + 3 * m;
       if (k + 2 < c.size() && !c[k].empty() && !c[k + 1].empty() && !c[k + 2].empty()) {
@@ -103,7 +102,7 @@ MarkerFile parseTrc(const std::string& text, const std::string& path, const std:
       }
     }
     f.frames_m.push_back(std::move(pts));
-    f.residuals_m.emplace_back(f.labels.size(), kNaN);
+    f.residuals_m.emplace_back(f.labels.size(), kNotSeen);
   }
   if (f.frames_m.empty()) throw MarkerFileError(path + ": no data rows");
   if (!f.times_s.empty()) {

@@ -1,6 +1,7 @@
 #include "mocart/reporting/closed_path_report.hpp"
 
 #include "mocart/core/loop_closure.hpp"
+#include "mocart/reporting/format.hpp"
 #include "mocart/reporting/plots.hpp"
 
 #include <nlohmann/json.hpp>
@@ -23,12 +24,7 @@ constexpr std::pair<Method, Method> kPairs[] = {{Method::kGyro, Method::kGyroClo
                                                 {Method::kFusedSmoothed, Method::kFusedClosed},
                                                 {Method::kFused, Method::kFusedClosed}};
 
-std::string fmt(double v, int prec) {
-  if (!std::isfinite(v)) return "-";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", prec, v);
-  return b;
-}
+using reporting::fixed;
 
 Rgb colourOf(Method m) {
   const MethodInfo* i = methodInfo(m);
@@ -88,7 +84,7 @@ void ClosedPathReport::add(const SessionData& d, const SessionResult& r, bool ca
     }
     traj.push_back(ps);
   }
-  const std::string mag = fmt(kTrajectoryMagnification, 0);
+  const std::string mag = fixed(kTrajectoryMagnification, 0);
   const std::string a = "closed_path_trajectory_" + what + ".png";
   plotSeries(traj, dir + "/" + a, t + ": trajectories, errors magnified " + mag + "x", "x (m)", "y (m)", true);
   figures_[a] = t +
@@ -160,17 +156,17 @@ std::string ClosedPathReport::markdown() const {
         "return (Eq. 7-8) are ~0 by construction and are left out of the tables above; their figure is the position "
         "error along the whole path against ground truth (evo's association, as every RMS in this report). Mean over "
         "the sessions of each one's RMS and largest error; the goal: RMS down at least "
-     << fmt(kClosedPathGoalFactor, 0)
+     << fixed(kClosedPathGoalFactor, 0)
      << "x; a correction that makes a session's RMS worse than its method's without it is a failure (last column).\n\n"
      << "| parameters | sessions | before | RMS (m) | largest (m) | at the end (m) | after | RMS (m) | largest (m) | "
         "at "
         "the end (m) | RMS before / after | goal (>= "
-     << fmt(kClosedPathGoalFactor, 0) << "x) | made worse |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << fixed(kClosedPathGoalFactor, 0) << "x) | made worse |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rs) {
     os << "| " << r.parameters << " | " << r.sessions << " | " << methodName(r.before) << " | "
-       << fmt(r.rms_before_m, 3) << " | " << fmt(r.max_before_m, 3) << " | " << fmt(r.end_before_m, 3) << " | "
-       << methodName(r.after) << " | " << fmt(r.rms_after_m, 3) << " | " << fmt(r.max_after_m, 3) << " | "
-       << fmt(r.end_after_m, 3) << " | " << fmt(r.ratio, 2) << "x | " << (r.goal_met ? "met" : "NOT met") << " | "
+       << fixed(r.rms_before_m, 3) << " | " << fixed(r.max_before_m, 3) << " | " << fixed(r.end_before_m, 3) << " | "
+       << methodName(r.after) << " | " << fixed(r.rms_after_m, 3) << " | " << fixed(r.max_after_m, 3) << " | "
+       << fixed(r.end_after_m, 3) << " | " << fixed(r.ratio, 2) << "x | " << (r.goal_met ? "met" : "NOT met") << " | "
        << (r.worse_sessions
                ? "**FAILED: " + std::to_string(r.worse_sessions) + " of " + std::to_string(r.sessions) + " sessions**"
                : std::string("none"))

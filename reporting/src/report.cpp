@@ -1,5 +1,6 @@
 #include "mocart/reporting/report.hpp"
 
+#include "mocart/reporting/format.hpp"
 #include "mocart/reporting/real_data_report.hpp"
 
 #include <nlohmann/json.hpp>
@@ -15,12 +16,7 @@ namespace mocart::eval {
 
 namespace {
 
-std::string fmt(double v, int prec = 2) {
-  if (!std::isfinite(v)) return "-";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", prec, v);
-  return b;
-}
+using reporting::fixed;
 
 const GroupStats* findGroup(const std::vector<GroupStats>& gs, const std::string& name) {
   for (const auto& g : gs) {
@@ -52,9 +48,9 @@ std::string sessionRows(const std::vector<SessionResult>& rs) {
         continue;
       const std::string log = r.log_path.substr(r.log_path.find_last_of('/') + 1);
       os << "| " << log << " | " << r.scenario << " | " << r.seed << " | " << methodName(m.method) << " | "
-         << fmt(m.forward_err_pct) << " | " << fmt(m.return_err_pct) << " | " << fmt(m.heading_err_deg) << " | "
-         << (m.end_err_m.allFinite() ? fmt(m.end_err_m.x(), 3) + ", " + fmt(m.end_err_m.y(), 3) : "-") << " | "
-         << fmt(m.rms_position_err_m, 3) << " | " << fmt(m.end_point_err_m, 3) << " |\n";
+         << fixed(m.forward_err_pct) << " | " << fixed(m.return_err_pct) << " | " << fixed(m.heading_err_deg) << " | "
+         << (m.end_err_m.allFinite() ? fixed(m.end_err_m.x(), 3) + ", " + fixed(m.end_err_m.y(), 3) : "-") << " | "
+         << fixed(m.rms_position_err_m, 3) << " | " << fixed(m.end_point_err_m, 3) << " |\n";
     }
   }
   return os.str();
@@ -144,9 +140,9 @@ std::string paperTable(const std::vector<GroupStats>& groups) {
   os << line;
   for (const auto& f : paperFigures()) {
     const Stats* s = ours(groups, f);
-    const std::string paper = fmt(f.mean, 1) + (std::isfinite(f.sd) ? " (" + fmt(f.sd) + ")" : "") + " " + f.unit;
+    const std::string paper = fixed(f.mean, 1) + (std::isfinite(f.sd) ? " (" + fixed(f.sd) + ")" : "") + " " + f.unit;
     const std::string mine =
-        s ? fmt(s->mean) + " (" + fmt(s->sd) + ") " + f.unit + " [" + std::to_string(s->n) + "]" : "-";
+        s ? fixed(s->mean) + " (" + fixed(s->sd) + ") " + f.unit + " [" + std::to_string(s->n) + "]" : "-";
     std::snprintf(line, sizeof line, "%-58s %-9s %-16s %-22s\n", f.metric.c_str(), methodName(f.method), paper.c_str(),
                   mine.c_str());
     os << line;
@@ -165,7 +161,7 @@ std::string paperTable(const std::vector<GroupStats>& groups) {
       f.method = info.id;
       const Stats* s = ours(groups, f);
       if (!s || s->n == 0) continue;
-      const std::string mine = fmt(s->mean) + " (" + fmt(s->sd) + ") " + f.unit + " [" + std::to_string(s->n) + "]";
+      const std::string mine = fixed(s->mean) + " (" + fixed(s->sd) + ") " + f.unit + " [" + std::to_string(s->n) + "]";
       std::snprintf(line, sizeof line, "%-58s %-9s %-16s %-22s\n", f.metric.c_str(), info.name, "-", mine.c_str());
       os << line;
     }
@@ -181,10 +177,10 @@ std::string calibratedTable(const std::vector<GroupStats>& nominal, const std::v
   os << line;
   for (const auto& f : paperFigures()) {
     auto cell = [&](const Stats* s) {
-      return s ? fmt(s->mean) + " (" + fmt(s->sd) + ") " + f.unit + " [" + std::to_string(s->n) + "]"
+      return s ? fixed(s->mean) + " (" + fixed(s->sd) + ") " + f.unit + " [" + std::to_string(s->n) + "]"
                : std::string("-");
     };
-    const std::string paper = fmt(f.mean, 1) + (std::isfinite(f.sd) ? " (" + fmt(f.sd) + ")" : "") + " " + f.unit;
+    const std::string paper = fixed(f.mean, 1) + (std::isfinite(f.sd) ? " (" + fixed(f.sd) + ")" : "") + " " + f.unit;
     std::snprintf(line, sizeof line, "%-58s %-9s %-16s %-22s %-22s\n", f.metric.c_str(), methodName(f.method),
                   paper.c_str(), cell(ours(nominal, f)).c_str(), cell(ours(calibrated, f)).c_str());
     os << line;
@@ -215,7 +211,7 @@ std::vector<TargetRow> targetRows(const std::vector<GroupStats>& nominal, const 
     TargetRow r{&t, ours(t.calibrated ? calibrated : nominal, t.figure), t.calibrated ? "calibrated" : "nominal", "-",
                 "not measured"};
     if (r.s && r.s->n > 0) {
-      r.mine = fmt(r.s->mean) + " (" + fmt(r.s->sd) + ") " + t.figure.unit + " [" + std::to_string(r.s->n) + "]";
+      r.mine = fixed(r.s->mean) + " (" + fixed(r.s->sd) + ") " + t.figure.unit + " [" + std::to_string(r.s->n) + "]";
       r.verdict = r.s->mean <= t.figure.mean ? "met" : "NOT met";
     }
     rows.push_back(r);
@@ -234,7 +230,7 @@ std::string targetsTable(const std::vector<GroupStats>& nominal, const std::vect
   for (const TargetRow& r : targetRows(nominal, calibrated)) {
     const PaperFigure& f = r.t->figure;
     std::snprintf(line, sizeof line, "%-58s %-14s %-11s <= %-7s %-24s %s\n", f.metric.c_str(), methodName(f.method),
-                  r.data.c_str(), (fmt(f.mean) + " " + f.unit).c_str(), r.mine.c_str(), r.verdict.c_str());
+                  r.data.c_str(), (fixed(f.mean) + " " + f.unit).c_str(), r.mine.c_str(), r.verdict.c_str());
     os << line;
   }
   return os.str();
@@ -245,15 +241,15 @@ std::string consistencyTable(const std::vector<SessionResult>& rs, const std::st
   for (const auto& [m, c] : meanConsistency(rs)) {
     const double inside = 100.0 * c.inside_2sigma;
     if (as_markdown) {
-      os << "| " << parameters << " | " << methodName(m) << " | " << c.pairs << " | " << fmt(inside, 1) << " % | "
-         << fmt(c.median_sigma) << " | " << fmt(c.nees_per_dim) << " | " << fmt(c.reference_timing_sd_s, 3)
-         << " s: " << fmt(100.0 * c.inside_2sigma_ref, 1) << " % |\n";
+      os << "| " << parameters << " | " << methodName(m) << " | " << c.pairs << " | " << fixed(inside, 1) << " % | "
+         << fixed(c.median_sigma) << " | " << fixed(c.nees_per_dim) << " | " << fixed(c.reference_timing_sd_s, 3)
+         << " s: " << fixed(100.0 * c.inside_2sigma_ref, 1) << " % |\n";
     } else {
       char b[260];
       std::snprintf(b, sizeof b,
                     "  %-10s %-14s inside 2 sigma %5.1f %% of the path, median %.2f sigma, NEES/3 %s; with the "
                     "reference's timing (%.3f s) %5.1f %% [%lld]\n",
-                    parameters.c_str(), methodName(m), inside, c.median_sigma, fmt(c.nees_per_dim).c_str(),
+                    parameters.c_str(), methodName(m), inside, c.median_sigma, fixed(c.nees_per_dim).c_str(),
                     c.reference_timing_sd_s, 100.0 * c.inside_2sigma_ref, static_cast<long long>(c.pairs));
       os << b;
     }
@@ -266,12 +262,12 @@ using Groups = std::vector<GroupStats>;
 
 /// "mean (s.d.) unit" of a figure of ours, "-" without one.
 std::string oursCell(const Stats* s, const PaperFigure& f) {
-  return s ? fmt(s->mean) + " (" + fmt(s->sd) + ") " + f.unit : "-";
+  return s ? fixed(s->mean) + " (" + fixed(s->sd) + ") " + f.unit : "-";
 }
 
 /// The paper's "mean (s.d.) unit".
 std::string paperCell(const PaperFigure& f) {
-  return fmt(f.mean, 1) + (std::isfinite(f.sd) ? " (" + fmt(f.sd) + ")" : "") + " " + f.unit;
+  return fixed(f.mean, 1) + (std::isfinite(f.sd) ? " (" + fixed(f.sd) + ")" : "") + " " + f.unit;
 }
 
 void paperSection(std::ostream& os, const ReportInput& in, const Groups& groups) {
@@ -315,7 +311,7 @@ void groupsSection(std::ostream& os, const Groups& groups) {
       auto cell = [&](const std::map<Method, Stats>& mp) {
         auto it = mp.find(m);
         return it == mp.end() || it->second.n == 0 ? std::string("-")
-                                                   : fmt(it->second.mean) + " (" + fmt(it->second.sd) + ")";
+                                                   : fixed(it->second.mean) + " (" + fixed(it->second.sd) + ")";
       };
       os << "| " << g.group << " | " << g.sessions << " | " << methodName(m) << " | " << cell(g.abs_forward_pct)
          << " | " << cell(g.signed_forward_pct) << " | " << cell(g.return_pct) << " | " << cell(g.heading_deg) << " | "
@@ -331,7 +327,7 @@ void targetsSection(std::ostream& os, const ReportInput& in, const Groups& group
      << "| metric | method | parameters | target | mocart mean (s.d.) [n] | verdict |\n|---|---|---|---|---|---|\n";
   for (const TargetRow& r : targetRows(groups, aggregate(in.calibrated))) {
     os << "| " << r.t->figure.metric << " | " << methodName(r.t->figure.method) << " | " << r.data
-       << " | <= " << fmt(r.t->figure.mean) << " " << r.t->figure.unit << " | " << r.mine << " | " << r.verdict
+       << " | <= " << fixed(r.t->figure.mean) << " " << r.t->figure.unit << " | " << r.mine << " | " << r.verdict
        << " |\n";
   }
   os << "\n";

@@ -1,5 +1,7 @@
 #include "mocart/reporting/vibration_report.hpp"
 
+#include "mocart/reporting/format.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -7,12 +9,7 @@
 namespace mocart::eval::vibration {
 namespace {
 
-std::string fmtMm(double m, int prec) {
-  if (!std::isfinite(m)) return "-";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*f", prec, 1e3 * m);
-  return b;
-}
+std::string fmtMm(double m, int prec) { return reporting::fixed(1e3 * m, prec); }
 
 std::string fmtNum(double v) {
   char b[32];

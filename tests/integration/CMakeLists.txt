@@ -8,30 +8,34 @@ foreach(_t pipeline lockstep logplayer bad_input python_decode spy_types gyro_pt
   add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
   set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 300 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 endforeach()
-# The bus tests each take the namespace's whole loopback; run them one at a time.
+# A whole live session (drivers, estimator, recorder on a bus in the test's own namespace) runs one at a time, beside
+# the unit tests (RESOURCE_LOCK mocart_session): they are paced by the clock and leave most of a core idle. Those that
+# time the machine itself (stamp spacing, a recorder's losses at a paced rate) run alone (RUN_SERIAL, end of file).
 set_tests_properties(integration.pipeline integration.lockstep integration.logplayer integration.gyro_pty integration.gyro_burst
                      integration.encoders_devices integration.qtm_rt integration.mocap_files integration.hostile_input
-                     integration.clock_offset integration.estimator_resume PROPERTIES RUN_SERIAL TRUE)
+                     integration.clock_offset integration.estimator_resume PROPERTIES RESOURCE_LOCK mocart_session)
 # The simulated scene through the live pipeline (docs/scene.md).
 add_test(NAME integration.scene COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scene.sh)
-set_tests_properties(integration.scene PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE
+set_tests_properties(integration.scene PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK mocart_session
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # The recorder's tests use the benchmark's paced publisher (bench/bench_publisher.cpp).
 if(MOCART_BUILD_BENCH)
   foreach(_t recorder recorder_restart recorder_split recorder_diskfull)
     add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
-    set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+    set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK mocart_session ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
   endforeach()
   # The recorder's real-time threads: needs SCHED_RR (root or CAP_SYS_NICE), Skipped without it.
   add_test(NAME integration.recorder.realtime COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/recorder.sh realtime)
-  set_tests_properties(integration.recorder.realtime PROPERTIES LABELS integration TIMEOUT 60 RUN_SERIAL TRUE
+  set_tests_properties(integration.recorder.realtime PROPERTIES LABELS integration TIMEOUT 60 RESOURCE_LOCK mocart_session
                        ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
   list(APPEND MOCART_IT_CAN_SKIP integration.recorder_diskfull integration.recorder.realtime)
+  list(APPEND MOCART_IT_ALONE integration.recorder integration.recorder_restart integration.recorder_split
+       integration.recorder_diskfull integration.recorder.realtime)
 endif()
 # A cart of two computers: network namespaces joined by a veth pair, one supervisord each (mocart-cart, docs/cart.md).
 foreach(_t cart_crash cart_loss)
   add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
-  set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE
+  set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 180 RESOURCE_LOCK mocart_session
                        ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 endforeach()
 # The cart file's checks and the supervisord configuration made from it (Python, tools/cart).
@@ -44,10 +48,10 @@ set_tests_properties(unit.cart_file PROPERTIES LABELS tools ENVIRONMENT "PYTHONP
 add_test(NAME integration.c3d_processors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c3d_processors.sh)
 add_test(NAME integration.c3d_processors.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c3d_processors.sh walk)
 set_tests_properties(integration.c3d_processors integration.c3d_processors.walk PROPERTIES LABELS integration
-                     TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+                     TIMEOUT 300 RESOURCE_LOCK mocart_session ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # The OpenSim TRC of ../shared/data replayed live (mocap_files.sh's part that needs that folder).
 add_test(NAME integration.mocap_files.trc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mocap_files.sh trc)
-set_tests_properties(integration.mocap_files.trc PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
+set_tests_properties(integration.mocap_files.trc PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK mocart_session
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # Progress lines (mocart/progress.hpp, scripts/progress.sh) and the report linking every figure.
 foreach(_t progress report_figures)
@@ -61,7 +65,7 @@ add_test(NAME unit.top COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest 
 set_tests_properties(unit.top PROPERTIES LABELS tools
                      ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/top:${CMAKE_SOURCE_DIR}/tools/pylib:${CMAKE_BINARY_DIR}/lcmtypes/gen")
 add_test(NAME integration.top COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/top.sh)
-set_tests_properties(integration.top PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE
+set_tests_properties(integration.top PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK mocart_session
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # Foreign logs in (H-FOREIGN): a ROS 1 bag, C3D walks and an unknown LCM log through mocart-import, -offline, -eval.
 # Three tests: the committed files (always), the Husky bag (needs rosbags in .venv), the files of ../shared/data.
@@ -86,3 +90,10 @@ set_tests_properties(integration.real_loop PROPERTIES LABELS integration TIMEOUT
 list(APPEND MOCART_IT_CAN_SKIP integration.cart_crash integration.cart_loss integration.c3d_processors.walk
      integration.mocap_files.trc integration.foreign_logs.bag integration.foreign_logs.shared integration.real_loop)
 set_tests_properties(${MOCART_IT_CAN_SKIP} PROPERTIES SKIP_RETURN_CODE 77)
+# The tests that time the machine itself: alone, nothing else running (their figures are the machine's, not a share).
+list(APPEND MOCART_IT_ALONE integration.gyro_burst)
+set_tests_properties(${MOCART_IT_ALONE} PROPERTIES RUN_SERIAL TRUE)
+# Scheduling on a fresh build (no timings of an earlier run yet): the sessions first, so that their one-at-a-time
+# chain runs beside the unit tests instead of after them.
+get_property(_it_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${_it_tests} PROPERTIES COST 100)

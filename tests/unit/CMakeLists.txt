@@ -1,8 +1,24 @@
 find_package(GTest REQUIRED)
 # Every test_*.cpp here is part of the suite (a new test file needs no edit here).
 file(GLOB MOCART_UNIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# MOCART_UNIT_SCOPE=libraries (the sanitized build, preset fuzz): only the tests of the libraries, where bytes from
+# outside are parsed and the estimation runs (core, sim, analysis, common, io, drivers' protocols, the estimator and
+# the recorder). The tests of the tools' glue (test_tools_*, test_protocol_tools, test_eval_*, and test_registry,
+# which checks every method against the evaluation's session reader) run in the main build only, so the sanitized
+# build does not compile tools/, reporting/ and mocart-eval a second time (CI's wall time).
+set(MOCART_UNIT_SCOPE all CACHE STRING "Unit tests to build: all, or libraries (no tests of the tools' glue)")
+set_property(CACHE MOCART_UNIT_SCOPE PROPERTY STRINGS all libraries)
+set(_unit_libs mocart_estimator_live mocart_estimator_node mocart_common mocart_io mocart_analysis mocart_recorder
+    mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols mocart_ezc3d)
+if(MOCART_UNIT_SCOPE STREQUAL "libraries")
+  list(FILTER MOCART_UNIT_TEST_SOURCES EXCLUDE REGEX "/test_(tools_[a-z_]*|protocol_tools|eval_[a-z_]*|registry)\\.cpp$")
+elseif(MOCART_UNIT_SCOPE STREQUAL "all")
+  list(APPEND _unit_libs mocart_tools mocart_eval mocart_protocol_tools)
+else()
+  message(FATAL_ERROR "MOCART_UNIT_SCOPE is '${MOCART_UNIT_SCOPE}': expected all or libraries")
+endif()
 add_executable(mocart_unit_tests ${MOCART_UNIT_TEST_SOURCES} alloc_probe.cpp)
-target_link_libraries(mocart_unit_tests PRIVATE mocart_tools mocart_estimator_live mocart_estimator_node mocart_eval mocart_common mocart_recorder mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols mocart_protocol_tools mocart_ezc3d GTest::gtest_main mocart_warnings)
+target_link_libraries(mocart_unit_tests PRIVATE ${_unit_libs} GTest::gtest_main mocart_warnings)
 target_compile_definitions(mocart_unit_tests PRIVATE MOCART_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
                                                    MOCART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The headers most test files include, parsed once for the whole executable instead of once per file (CI's compile
@@ -55,5 +71,5 @@ add_dependencies(mocart_unit mocart_unit_tests)
 add_test(NAME integration.udpm_receiver
          COMMAND ${CMAKE_SOURCE_DIR}/tools/mocart-netns $<TARGET_FILE:mocart_unit_tests> --gtest_filter=UdpmBus.*)
 # One ctest test for several gtest tests: they skip together (outside the namespace) or not at all; a skip shows.
-set_tests_properties(integration.udpm_receiver PROPERTIES LABELS integration TIMEOUT 60 RUN_SERIAL TRUE
+set_tests_properties(integration.udpm_receiver PROPERTIES LABELS integration TIMEOUT 60 RESOURCE_LOCK mocart_session
                      SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -5,7 +5,7 @@
 
 #include "mocart/convert.hpp"
 #include "mocart/core/foot_reference.hpp"
-#include "test_tools_util.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 

@@ -188,18 +188,28 @@ TEST(Registry, AMethodAddedThroughTheRegistryAloneRunsEverywhere) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(Registry, EveryChannelIsDocumentedWithItsType) {
+TEST(Registry, TheReadmesChannelTableIsTheGeneratedOne) {
   std::ifstream in(std::string(MOCART_SOURCE_DIR) + "/lcmtypes/README.md");
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string doc = ss.str();
-  ASSERT_FALSE(doc.empty());
+  const std::string open = "<!-- channels: mocart-channels --markdown -->\n", close = "<!-- /channels -->";
+  const size_t a = doc.find(open), b = doc.find(close);
+  ASSERT_NE(a, std::string::npos) << "lcmtypes/README.md has no generated channel table";
+  ASSERT_NE(b, std::string::npos);
+  EXPECT_EQ(doc.substr(a + open.size(), b - a - open.size()), channels::markdownTable())
+      << "regenerate it: build/bin/mocart-channels --markdown";
+  // Every row names its channel and type as lcmtypes/ defines them.
   for (const channels::Info& c : channels::all()) {
     const std::string type = c.type.substr(c.type.find('.') + 1);
-    // A row of the channel table: | `NAME`... | `type` |
-    const std::regex row("\\|[^|\\n]*`" + c.name + "`[^|\\n]*\\| `" + type + "` \\|");
-    EXPECT_TRUE(std::regex_search(doc, row)) << c.name << " (" << type << ") has no row in lcmtypes/README.md";
+    EXPECT_NE(wire::layoutByName(type), nullptr) << c.name << ": " << type;
   }
+}
+
+TEST(Registry, TheJsonTableHasEveryChannel) {
+  const std::string j = channels::json();
+  for (const channels::Info& c : channels::all())
+    EXPECT_NE(j.find("\"name\": \"" + c.name + "\""), std::string::npos) << c.name;
 }
 
 TEST(Registry, NumberedChannelsCarryTheirSequenceNumberAfterUtime) {

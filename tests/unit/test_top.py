@@ -1,6 +1,7 @@
 """mocart-top's logic (tools/top/mocart_top.py): the channel table it reads, rates, gaps, staleness, silent processes,
 the recorder, poses and the verdict, fed made-up messages with made-up receive times (no bus, no clock)."""
 import math
+import os
 import re
 import unittest
 
@@ -92,7 +93,7 @@ def bad(snap):
 
 
 class ChannelTable(unittest.TestCase):
-    def test_the_readme_table_gives_types_rates_and_what_a_live_bus_carries(self):
+    def test_the_built_table_gives_types_rates_and_what_a_live_bus_carries(self):
         specs = top.load_channel_table()
         for ch in ("ENCODERS", "GYRO", "MOCAP"):
             self.assertEqual(specs[ch].hz, SENSOR_HZ)
@@ -109,6 +110,18 @@ class ChannelTable(unittest.TestCase):
         self.assertIsNone(top.find_spec(specs, "ROS_ODOM"))
         for s in specs.values():  # every row names a type the build generates
             self.assertIn(s.type_name, top.generated_types(), s.name)
+        self.assertTrue(specs["ENCODERS"].numbered and specs["CART_POSE_GYRO"].numbered)
+        self.assertFalse(specs["ESTIMATOR_ACK"].numbered or specs["RECORDER_STATUS"].numbered)
+
+    def test_a_damaged_table_is_an_error_naming_the_file(self):
+        import tempfile
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            f.write('{"channels": [{"name": "X"}]}')
+        try:
+            with self.assertRaisesRegex(ValueError, f.name):
+                top.load_channel_table(f.name)
+        finally:
+            os.unlink(f.name)
 
 
 class Channels(unittest.TestCase):
@@ -181,7 +194,9 @@ class Channels(unittest.TestCase):
 
     def test_seq_is_read_where_every_numbered_type_keeps_it(self):
         types = top.generated_types()
-        for name in top.SEQ_TYPES:  # the fast path reads bytes 16-24 (after the fingerprint and utime)
+        numbered = {s.type_name for s in top.load_channel_table().values() if s.numbered}
+        self.assertIn("encoders_t", numbered)
+        for name in numbered:  # the fast path reads bytes 16-24 (after the fingerprint and utime)
             m = types[name]()
             m.utime, m.seq = 111, 123456789
             if hasattr(m, "covariance"):
@@ -368,7 +383,7 @@ class Rendering(unittest.TestCase):
         self.assertTrue(all(len(ln) <= 80 for ln in small if ln.startswith(("1", "  "))))
         self.assertTrue(any(ln.startswith("MOCAP ") for ln in small))        # not ok: still a row
         self.assertFalse(any(ln.startswith("ENCODERS ") for ln in small))    # ok: on the summary line
-        self.assertRegex(" ".join(small), r"channels ok \(msg/s over 10 s\): ENCODERS 19[0-9.]+, GYRO")
+        self.assertRegex(" ".join(small), r"channels ok \(msg/s over 10 s\): GYRO 19[0-9.]+, ENCODERS")
 
     def test_counters_on_request(self):
         mon = monitor()

@@ -9,6 +9,7 @@ snapshot and exits 0 when nothing needs attention, 1 otherwise.
 """
 import argparse
 import collections
+import json
 import math
 import os
 import re
@@ -24,13 +25,9 @@ import mocart_bus  # noqa: E402
 from mocart_bus import counters, text_table  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-CHANNEL_DOC = os.path.join(ROOT, "lcmtypes", "README.md")
+CHANNEL_TABLE = "mocart_channels.json"  # the channel table, written by the build beside the generated types
 EXIT_OK, EXIT_ATTENTION, EXIT_USAGE, EXIT_INPUT = 0, 1, 2, 3
 OK, WARN, BAD = 0, 1, 2  # severity of a cell or an issue: plain, yellow, red
-# The types of the numbered channels (common/src/channels.cpp, `numbered`): `seq` +1 per message of the channel.
-# (estimator_ack_t's seq is the input's; recorder_status_t's restarts with each recorder run.)
-SEQ_TYPES = {"encoders_t", "gyro_t", "mocap_frame_t", "cart_pose_t", "markers_world_t", "ground_truth_t",
-             "raw_bytes_t"}
 STANCE = {0: "none", 1: "left", 2: "right"}
 BIAS_STATE = {0: "estimating", 1: "known", 2: "missed (moved before a standstill)"}
 RATE_WINDOWS_S = (1.0, 10.0)
@@ -38,57 +35,45 @@ QUEUE_CAPACITY = 100000  # messages LCM may hold for the handler (about 50 MB at
 RECENT_S = 10.0  # a gap, step back, undecodable message or dropped count this recent needs attention
 
 
-# ---- The channel table (lcmtypes/README.md, kept complete by a unit test of the C++ channel table) -------------
+# ---- The channel table (mocart/channels.hpp, as the build writes it: build/lcmtypes/gen/mocart_channels.json) -----
 
 class ChannelSpec:
-    """One row of lcmtypes/README.md's channel table: the type, and the rate it is published at when known."""
+    """One row of the channel table: its type, its publisher, the rate it is published at when known."""
 
-    def __init__(self, name, type_name, publisher, rate_text):
-        self.name, self.type_name, self.publisher, self.rate_text = name, type_name, publisher, rate_text
-        self.pattern = re.compile(re.sub(r"<[A-Z]+>", "[A-Z0-9_]+", name) + r"\Z") if "<" in name else None
-        self.log_only = bool(re.search(r"log only|end of a log|into the log only", publisher + " " + rate_text))
-        self.hz, self.sim_time, self.per = None, False, None  # nominal rate; scaled by the speed; or per CHANNEL
-        m = re.match(r"(\d+(?:\.\d+)?) Hz", rate_text)
-        if m and "while" not in rate_text:
-            self.hz = float(m.group(1))
-            self.sim_time = "sim." in rate_text or "simulated time" in rate_text
-        m = re.match(r"one per ([A-Z_]+) (?:frame|message)", rate_text)
-        # A channel that only some of its source's messages produce ("none without ...": VIBRATION, only for frames
-        # with a reference marker in view) has no expected rate and is not always on the bus.
-        if m and "none without" not in rate_text:
-            self.per = m.group(1)
-        m = re.search(r"every `--status-s` \((\d+(?:\.\d+)?) s\)", rate_text)
-        if m:
-            self.hz = 1.0 / float(m.group(1))
-        # Always expected on a live bus: one live mocart program publishes it at a known rate (the drivers' inputs,
-        # the estimator's live poses and markers, the recorder's status).
-        self.always = (not self.log_only and bool(re.fullmatch(r"`mocart-[a-z]+`(, into the log and on the bus)?",
-                                                               publisher)) and (self.hz is not None or bool(self.per)))
+    def __init__(self, row):
+        self.name, self.publisher = row["name"], row["publisher"]
+        self.type_name = row["type"].split(".")[-1]
+        self.pattern = re.compile(re.sub(r"<[A-Z]+>", "[A-Z0-9_]+", self.name) + r"\Z") if row["pattern"] else None
+        self.log_only = row["where"] == "log"
+        # The nominal rate (scaled by the replay speed when of simulated time), or one message per message of `per`.
+        self.hz, self.sim_time, self.per = row["hz"] or None, row["sim_time"], row["per"] or None
+        # `seq` +1 per message of the channel (bytes 16-24, after utime).
+        self.numbered = row["numbered"]
+        # Always expected on a live bus: one live mocart program publishes it at a known rate.
+        self.always = row["live"]
 
     def matches(self, channel):
         return self.pattern.match(channel) is not None if self.pattern else channel == self.name
 
 
-def load_channel_table(path=CHANNEL_DOC):
-    """The ## Channels table of lcmtypes/README.md: {channel name or pattern: ChannelSpec}. Raises OSError or
-    ValueError (naming the file) if it cannot be read."""
+def channel_table_path():
+    """mocart_channels.json beside the generated Python types (the `mocart` package's folder)."""
+    import mocart  # build/lcmtypes/gen
+    return os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(mocart.__file__))), CHANNEL_TABLE)
+
+
+def load_channel_table(path=None):
+    """The channel table: {channel name or pattern: ChannelSpec}. Raises OSError or ValueError (naming the file) if
+    it cannot be read."""
+    path = path or channel_table_path()
     with open(path, encoding="utf-8") as f:
-        text = f.read()
-    sec = re.search(r"^## Channels\n(.*?)(?=^## )", text, re.S | re.M)
-    if not sec:
-        raise ValueError(f"{path}: no '## Channels' section")
-    specs = {}
-    for line in sec.group(1).splitlines():
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) != 4 or not cells[0].startswith("`"):
-            continue
-        types = re.findall(r"`(\w+_t)`", cells[1])
-        if not types:
-            continue
-        for name in re.findall(r"`([A-Z_<>]+)`", cells[0]):
-            specs[name] = ChannelSpec(name, types[0], cells[2], cells[3])
+        try:
+            rows = json.load(f)["channels"]
+            specs = {r["name"]: ChannelSpec(r) for r in rows}
+        except (ValueError, KeyError, TypeError) as e:
+            raise ValueError(f"{path}: not a channel table ({e})") from e
     if not any(s.always for s in specs.values()):
-        raise ValueError(f"{path}: the channel table has no row this tool understands")
+        raise ValueError(f"{path}: the channel table has no channel always on a live bus")
     return specs
 
 
@@ -169,7 +154,7 @@ class Monitor:
         # with utime, and those that number their messages with seq next): a full decode of every message in Python
         # would cost more than a loaded cart computer has. The last message of each channel is decoded when shown.
         fp = self.fingerprints.get(spec.type_name)
-        seq_type = spec.type_name in SEQ_TYPES
+        seq_type = spec.numbered
         if fp is None or data[:8] != fp or len(data) < (24 if seq_type else 16):
             self._undecodable(st, now)
             return
@@ -354,7 +339,7 @@ class Monitor:
         cells = [ch, spec.type_name, fmt(r1, 1) if st else "0", fmt(r10, 1) if st else "0",
                  f"{exp:.0f}" if exp else "-", str(st.gaps) if st else "0", str(st.back) if st else "0",
                  f"{age:.2f}" if age is not None else "-", str(st.undecodable) if st else "0", state]
-        if spec.type_name not in SEQ_TYPES:
+        if not spec.numbered:
             cells[5] = cells[6] = "-"
         return cells, sev
 
@@ -674,7 +659,7 @@ def main(argv=None):
                     help="also print each process's non-zero named STATUS counters (one line per process)")
     ap.add_argument("--no-color", "--no-colour", dest="no_color", action="store_true", help="no colour")
     ap.add_argument("--expect", action="append", metavar="CHANNEL=HZ",
-                    help="expected rate of a channel, msg/s (repeatable; default: lcmtypes/README.md's rate, the "
+                    help="expected rate of a channel, msg/s (repeatable; default: the channel table's rate, the "
                          "simulated ones times SESSION_INFO's speed factor)")
     ap.add_argument("--stale-periods", type=float, default=3.0,
                     help="a channel is stale when its last message is older than this many periods (default 3) ...")
@@ -702,7 +687,7 @@ def main(argv=None):
         specs = load_channel_table()
         types = generated_types()
     except (OSError, ValueError, ImportError) as e:
-        print(f"mocart-top: {e} (the channel table is lcmtypes/README.md; the types are built into "
+        print(f"mocart-top: {e} (the channel table and the types are built into "
               f"build/lcmtypes/gen)", file=sys.stderr)
         return EXIT_INPUT
     url = with_recv_buf(a.url or os.environ.get("LCM_DEFAULT_URL") or "udpm://239.255.76.67:7667?ttl=0")

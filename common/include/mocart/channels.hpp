@@ -35,6 +35,7 @@ inline constexpr const char* kRawMocap = "RAW_MOCAP";                // mocart.r
 inline constexpr const char* kLogMetadata = "LOG_METADATA";          // mocart.log_metadata_t, mocart-record
 inline constexpr const char* kRecorderStatus = "RECORDER_STATUS";    // mocart.recorder_status_t, mocart-record
 inline constexpr const char* kRecorderSummary = "RECORDER_SUMMARY";  // mocart.recorder_status_t, mocart-record
+inline constexpr double kRecorderStatusDefaultS = 1.0;               // RECORDER_STATUS's interval (--status-s), s
 
 // mocart.markers_world_t, mocart-offline only (placed with the smoothed poses, docs/fused.md)
 inline constexpr const char* kMarkersWorldSmoothed = "MARKERS_WORLD_SMOOTHED";
@@ -61,6 +62,13 @@ struct Info {
   bool numbered = false;  ///< carries a per-channel sequence number (+1 per message) as the field after utime
   /// A family of channels: name is PREFIX<NAME> (the table's row), each channel is PREFIX followed by [A-Z0-9_]+.
   bool pattern = false;
+  // How often it is published (mocart-top's expected rates, lcmtypes/README.md's rate column).
+  double hz = 0;          ///< its steady rate, Hz, by default; 0 if it has none
+  bool sim_time = false;  ///< hz is of simulated time (a replay at --speed 2 doubles it), else of wall time
+  std::string rate_key;   ///< the config key or option that sets hz ("" if none)
+  std::string per;        ///< exactly one message per message of this channel ("" if not)
+  std::string rate_note;  ///< the rest of what the rate depends on, in words
+  bool live = false;      ///< always on a live bus: a live mocart program publishes it at hz or per its source
 };
 
 /// Every mocart channel: the registry's inputs, its methods' pose channels, the other estimator outputs, the rest.
@@ -87,5 +95,12 @@ inline bool isEstimatorChannel(std::string_view c) { return hasRole(c, Role::kEs
 inline bool isRecorderChannel(std::string_view c) { return hasRole(c, Role::kRecorder); }
 /// A regex matching exactly the channels of a role (for LCM subscriptions and tools' channel filters).
 std::string regexOf(Role r);
+
+/// The table as lcmtypes/README.md's "## Channels" table (mocart-channels --markdown; a unit test keeps them equal).
+std::string markdownTable();
+/// The table as JSON, for the Python tools (mocart-top): build/lcmtypes/gen/mocart_channels.json, written by the build
+/// (mocart-channels --json FILE). {"channels": [{name, type, role, publisher, where, numbered, pattern, hz, sim_time,
+/// rate_key, per, rate_note, live}]}.
+std::string json();
 
 }  // namespace mocart::channels

@@ -5,6 +5,8 @@
 // written (disk full) are counted as unwritten; the kernel's drops on the socket are read from /proc/net/udp.
 #pragma once
 
+#include "mocart/channels.hpp"
+
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -35,8 +37,8 @@ struct Options {
   double split_mb = 0;        ///< start a new file beyond this size (0: never)
   double split_s = 0;         ///< start a new file after this long (0: never)
   int priority = 20;          ///< SCHED_RR priority of the receive thread (0: normal scheduling)
-  double status_s = 1.0;      ///< RECORDER_STATUS interval
-  bool force = false;         ///< overwrite existing files
+  double status_s = channels::kRecorderStatusDefaultS;  ///< RECORDER_STATUS interval, s
+  bool force = false;                                   ///< overwrite existing files
   int first_index = 0;        ///< the first file's split index (a restarted recorder continues after its files)
   bool join_session = false;  ///< --session bus: `out` is a folder; record into out/<session_id>/session.lcmlog
   std::string command_line;   ///< for the metadata

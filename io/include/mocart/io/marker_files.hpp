@@ -6,11 +6,15 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace mocart::drivers {
+
+/// A marker's position (each coordinate) or residual in a frame where it was not seen.
+inline constexpr double kNotSeen = std::numeric_limits<double>::quiet_NaN();
 
 /// A gait event stored in a C3D file's EVENT group (heel strike, toe-off, ...), as the file names it.
 struct MarkerEvent {

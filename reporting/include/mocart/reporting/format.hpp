@@ -1,0 +1,18 @@
+// How the report sections write numbers: one rule for every table, so a figure reads the same in each.
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace mocart::reporting {
+
+/// v with prec decimals, "-" when it is not finite (a figure that could not be computed).
+inline std::string fixed(double v, int prec = 2) {
+  if (!std::isfinite(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+}  // namespace mocart::reporting
