@@ -5,7 +5,7 @@ target_include_directories(mocart_driver_common PUBLIC common/include)
 # driverMain calls the driver's own makeBackend (each driver's backend.cpp): kept out of the unity batch, so the tools
 # that link the serial and reconnect code do not pull it in.
 set_source_files_properties(common/src/driver_main.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
-target_link_libraries(mocart_driver_common PUBLIC mocart_common mocart_protocol_support CLI11::CLI11
+target_link_libraries(mocart_driver_common PUBLIC mocart_bus mocart_protocol_support CLI11::CLI11
                       PRIVATE mocart_warnings)
 
 # The pure parsers of each sensor (bytes in, frames out): the standard library only, checked by the seam check like core/ (no LCM, logging, files, clocks or OS). They are separate from the decoders,

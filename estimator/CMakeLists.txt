@@ -1,6 +1,6 @@
 add_library(mocart_estimator_node STATIC src/estimator_node.cpp)
 target_include_directories(mocart_estimator_node PUBLIC include)
-target_link_libraries(mocart_estimator_node PUBLIC mocart_common PRIVATE mocart_warnings)
+target_link_libraries(mocart_estimator_node PUBLIC mocart_bus PRIVATE mocart_warnings)
 
 # mocart-estimator's logic (the node on the bus), unit-tested over memq://; the main only parses the options.
 add_library(mocart_estimator_live STATIC src/estimator_live.cpp src/checkpoint_file.cpp)

@@ -1,13 +1,13 @@
 # The I/O layer's formats: a session log read into memory (session_log), the exports (C3D, TRC, TUM, CSV), the
 # marker files of mocap systems (TRC, C3D through ezc3d: marker_files, marker_file_io), the C3D processor-type
 # converter (c3d_processor), C3D files of every processor type (c3d), the command line's regexes and the importers of
-# logs recorded outside mocart (mocart-import: foreign LCM logs, ROS 1 bags, marker files). Log I/O, config and the
-# bus are in common/ for now.
+# logs recorded outside mocart (mocart-import: foreign LCM logs, ROS 1 bags, marker files). Log I/O and the config
+# are in files/, the bus in bus/.
 add_library(mocart_io STATIC src/session_log.cpp src/export.cpp src/c3d.cpp src/regex.cpp src/marker_files.cpp
             src/marker_file_io.cpp src/c3d_processor.cpp src/import.cpp src/import_bag.cpp src/import_markers.cpp
             src/import_file.cpp)
 target_include_directories(mocart_io PUBLIC include)
-target_link_libraries(mocart_io PUBLIC mocart_common mocart_analysis PRIVATE mocart_ezc3d mocart_warnings)
+target_link_libraries(mocart_io PUBLIC mocart_bus mocart_analysis PRIVATE mocart_ezc3d mocart_warnings)
 
 # The pure parsers among them (bytes or text in, frames or bytes out: the TRC parser and the C3D converter) use only
 # the standard library and Eigen, checked like core/ (no LCM, logging, files, clocks or OS).

@@ -8,7 +8,7 @@ if(NOT _rev)
 endif()
 add_library(mocart_recorder STATIC src/recorder.cpp)
 target_include_directories(mocart_recorder PUBLIC include)
-target_link_libraries(mocart_recorder PUBLIC mocart_common PRIVATE nlohmann_json::nlohmann_json mocart_warnings)
+target_link_libraries(mocart_recorder PUBLIC mocart_bus PRIVATE nlohmann_json::nlohmann_json mocart_warnings)
 target_compile_definitions(mocart_recorder PRIVATE MOCART_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            MOCART_BUILD_REVISION="${_rev}" MOCART_VERSION="${PROJECT_VERSION}")
 add_executable(mocart-record src/main.cpp)

@@ -1,4 +1,4 @@
-# Progress lines for the scripts (sourced), in the spirit of common/include/mocart/progress.hpp: on a terminal one
+# Progress lines for the scripts (sourced), in the spirit of files/include/mocart/progress.hpp: on a terminal one
 # line redrawn in place at most every 0.5 s, otherwise (a pipe, CI's log) a new line every 10 s; nothing when
 # MOCART_PROGRESS=0. They go to stdout, where the scripts' own "[build] ..." lines go.
 #   progress_build WHAT LOG CMD...   runs a build command (cmake --build ...), its whole output into LOG, and shows

@@ -7,7 +7,9 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
+t0=$(date +%s)
 bash scripts/build.sh
+t_build=$(date +%s)
 if [[ "${MOCART_QUICK:-0}" == 1 ]]; then
   ctest --preset default -j2 "$@"
   exit
@@ -20,11 +22,19 @@ setsid nice -n 19 ionice -c 3 bash scripts/run_sanitized_unit_tests.sh --build-o
 san=$!
 trap 'kill -- -"$san" 2>/dev/null || true' EXIT
 ctest --preset default -j2 "$@"
+t_ctest=$(date +%s)
 echo "[sanitized] waiting for the sanitized build (started beside ctest)"
 san_rc=0
 wait "$san" || san_rc=$?
 trap - EXIT
 grep -v '^\[sanitized\] [0-9]*/[0-9]* (' build/sanitized-build.log || true
 [[ $san_rc == 0 ]] || exit "$san_rc"
+t_san_build=$(date +%s)
 bash scripts/run_sanitized_unit_tests.sh --test-only
+t_san=$(date +%s)
 bash scripts/run_fuzz_ci.sh
+t_end=$(date +%s)
+# CI's wall time, step by step (README, "The two commands", is written from this line).
+echo "[tests] wall time: set-up and build $((t_build - t0)) s, ctest $((t_ctest - t_build)) s, the sanitized build" \
+  "after ctest $((t_san_build - t_ctest)) s, sanitized tests $((t_san - t_san_build)) s, fuzzing $((t_end - t_san)) s;" \
+  "total $((t_end - t0)) s"

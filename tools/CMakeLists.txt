@@ -28,7 +28,7 @@ target_link_libraries(mocart-scene PRIVATE mocart_tools CLI11::CLI11 mocart_warn
 add_library(mocart_protocol_tools STATIC src/protocol/fake_serial_device.cpp src/protocol/fake_qtm_server.cpp
             src/protocol/reparse.cpp src/protocol/protocol_stats.cpp)
 target_include_directories(mocart_protocol_tools PUBLIC src/protocol)
-target_link_libraries(mocart_protocol_tools PUBLIC mocart_driver_protocols mocart_common mocart_analysis CLI11::CLI11
+target_link_libraries(mocart_protocol_tools PUBLIC mocart_driver_protocols mocart_bus mocart_analysis CLI11::CLI11
                       PRIVATE mocart_warnings)
 foreach(_t protocol-stats fake-serial fake-qtm reparse)
   string(REPLACE "-" "_" _src ${_t})
@@ -45,7 +45,7 @@ target_link_libraries(mocart-eval PRIVATE mocart_eval CLI11::CLI11 mocart_warnin
 
 add_library(mocart_golden STATIC src/golden/golden.cpp)
 target_include_directories(mocart_golden PUBLIC src/golden)
-target_link_libraries(mocart_golden PUBLIC mocart_common mocart_estimator_node PRIVATE mocart_warnings)
+target_link_libraries(mocart_golden PUBLIC mocart_bus mocart_estimator_node PRIVATE mocart_warnings)
 add_executable(mocart-golden src/golden/main.cpp)
 target_link_libraries(mocart-golden PRIVATE mocart_golden CLI11::CLI11 mocart_warnings)
 
@@ -65,7 +65,7 @@ target_link_libraries(mocart-export PRIVATE mocart_tools CLI11::CLI11 mocart_war
 # mocart-channels: the channel table (mocart/channels.hpp) as lcmtypes/README.md's table and as the JSON the Python
 # tools read (build/lcmtypes/gen/mocart_channels.json, beside the generated Python types), written by the build.
 add_executable(mocart-channels src/channels.cpp)
-target_link_libraries(mocart-channels PRIVATE mocart_common CLI11::CLI11 mocart_warnings)
+target_link_libraries(mocart-channels PRIVATE mocart_bus CLI11::CLI11 mocart_warnings)
 add_custom_command(OUTPUT ${MOCART_PYTHONPATH}/mocart_channels.json
                    COMMAND mocart-channels --json ${MOCART_PYTHONPATH}/mocart_channels.json DEPENDS mocart-channels
                    COMMENT "The channel table for the Python tools (mocart_channels.json)")

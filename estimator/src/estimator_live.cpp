@@ -170,14 +170,10 @@ bool LiveEstimator::writeCheckpoint(bool closed) {
 }
 
 void LiveEstimator::publishCounters() {
-  int64_t drops = 0, gaps = 0, bad = 0;
-  for (const auto& [k, v] : node_.counters()) {
-    status_.set(k, v);
-    if (k.rfind("out_of_order_dropped_", 0) == 0 || k == "duplicates") drops += v;
-    if (k.rfind("seq_gaps_", 0) == 0) gaps += v;
-    if (k == "bad_values") bad += v;
-  }
+  for (const auto& [k, v] : node_.counters()) status_.set(k, v);
   for (const auto& [k, v] : node_.gauges()) status_.set(k, v);
+  const EstimatorNode::Losses losses = node_.losses();
+  int64_t drops = losses.drops;
   if (direct_) {
     // Datagrams the sockets could not use: malformed ones (not LCM's), and large messages that lost a fragment.
     const int64_t incomplete = direct_->assembler().incomplete() + lazy_->assembler().incomplete();
@@ -186,8 +182,7 @@ void LiveEstimator::publishCounters() {
     drops += incomplete;
   }
   status_.drops() = drops;
-  status_.seqGaps() = gaps;
-  status_.set("bad_values", bad);
+  status_.seqGaps() = losses.seq_gaps;
 }
 
 void LiveEstimator::receiveOnce() {

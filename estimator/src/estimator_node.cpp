@@ -158,4 +158,15 @@ std::vector<std::pair<std::string, int64_t>> EstimatorNode::counters() const {
   return v;
 }
 
+EstimatorNode::Losses EstimatorNode::losses() const {
+  const EstimatorCounters c = est_.counters();
+  Losses l;
+  for (int s = 0; s < kNumStreams; ++s) {
+    l.drops += c.out_of_order_dropped[s];
+    l.seq_gaps += c.seq_gaps[s];
+  }
+  l.drops += c.duplicates;
+  return l;
+}
+
 }  // namespace mocart

@@ -269,14 +269,6 @@ std::set<pid_t> threadIds() {
   }
   return ids;
 }
-int urlPort(const std::string& url) {
-  // udpm://ADDR:PORT?...
-  const size_t scheme = url.find("://");
-  if (scheme == std::string::npos) return 7667;
-  const size_t colon = url.find(':', scheme + 3);
-  if (colon == std::string::npos) return 7667;
-  return std::atoi(url.c_str() + colon + 1);
-}
 std::string mib(int64_t b) {
   char s[32];
   std::snprintf(s, sizeof(s), "%.1f MiB", static_cast<double>(b) / (1024.0 * 1024.0));
@@ -756,8 +748,7 @@ void Recorder::start() {
     if (const char* e = std::getenv("LCM_DEFAULT_URL")) I.base_url = e;
   }
   I.url = urlWithRecvBuf(I.base_url, static_cast<int64_t>(o.recv_buf_mb * 1024 * 1024), o.recv_buf_given);
-  if (const size_t p = I.url.find("recv_buf_size="); p != std::string::npos)
-    I.want_buf = std::atoll(I.url.c_str() + p + 14);
+  if (const auto a = udpmAddress(I.url)) I.want_buf = a->recv_buf_size;
   nlohmann::json j = {{"out", o.out},
                       {"lcm_url", I.url},
                       {"channels", o.channels},
@@ -817,7 +808,7 @@ void Recorder::Impl::openReceiver() {
     if (!sub) throw std::runtime_error("cannot subscribe to '" + opt.channels + "'");
     sub->setQueueCapacity(0);  // unlimited: the handler returns at once, LCM must never drop for us
     const int lcm_fd = rx->getFileno();
-    sock = findSocket(lcm_fd, urlPort(url));
+    sock = findSocket(lcm_fd, udpmAddress(url).value_or(UdpmAddress{}).port);  // 0: no udpm socket
   }
 }
 

@@ -1,8 +1,8 @@
 # Fuzz targets (docs/fuzzing.md). One .cpp per target, each defining LLVMFuzzerTestOneInput. Two builds use them:
 #  - MOCART_BUILD_FUZZ (preset fuzz, clang-14): libFuzzer binaries fuzz_<target> with ASan+UBSan, and ctest tests
 #    fuzz.<target> (label fuzz) that fuzz each for MOCART_FUZZ_SECONDS from the seed corpus and the regressions;
-#  - MOCART_BUILD_TESTS (any compiler): replay binaries that run every seed and regression input once, as ctest tests
-#    fuzz_replay.<target> (label unit), so a fixed crash stays fixed in every build, sanitized or not.
+#  - MOCART_BUILD_TESTS without MOCART_BUILD_FUZZ (the default build): replay binaries that run every seed and
+#    regression input once, as ctest tests fuzz_replay.<target> (label unit), so a fixed crash stays fixed there too.
 set(MOCART_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz.<target> ctest test fuzzes")
 set(MOCART_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 # ezc3d (a prebuilt library from its wheel) crashes on hostile C3D files inside its own parameter reader (SEGV in
@@ -23,17 +23,17 @@ set(_fuzz_targets
   trc:mocart_io
   c3d:mocart_io
   c3d_processor:mocart_io
-  wire_decode:mocart_common
+  wire_decode:mocart_bus
   estimator_node:mocart_estimator_node
-  log_reader:mocart_common
-  config:mocart_common
+  log_reader:mocart_files
+  config:mocart_files
   checkpoint:mocart_core
-  lcm_datagram:mocart_common)
+  lcm_datagram:mocart_bus)
 
 if(MOCART_BUILD_FUZZ)
   add_custom_target(mocart_fuzz)
 endif()
-if(MOCART_BUILD_TESTS)
+if(MOCART_BUILD_TESTS AND NOT MOCART_BUILD_FUZZ)
   # The replay main, compiled once for every replay binary.
   add_library(mocart_fuzz_replay_main OBJECT replay_main.cpp)
   target_link_libraries(mocart_fuzz_replay_main PRIVATE mocart_warnings)
@@ -57,7 +57,9 @@ foreach(_entry ${_fuzz_targets})
                      -rss_limit_mb=2048 -timeout=10 -artifact_prefix=${_work}/crashes/ ${_work}/corpus ${_dirs})
     set_tests_properties(fuzz.${_t} PROPERTIES LABELS fuzz TIMEOUT 600)
   endif()
-  if(MOCART_BUILD_TESTS)
+  # Not in the fuzz build: there fuzz.<target> starts by running every seed and regression input under the
+  # sanitizers, which is what the replay does.
+  if(MOCART_BUILD_TESTS AND NOT MOCART_BUILD_FUZZ)
     add_executable(fuzz_replay_${_t} fuzz_${_t}.cpp)
     target_link_libraries(fuzz_replay_${_t} PRIVATE mocart_fuzz_replay_main ${_lib} mocart_warnings)
     add_test(NAME fuzz_replay.${_t} COMMAND fuzz_replay_${_t} ${_dirs})
@@ -69,7 +71,7 @@ endforeach()
 # The seed corpus generator (run by hand: build/bin/fuzz_make_seeds tests/fuzz/corpus).
 if(MOCART_BUILD_TESTS)
   add_executable(fuzz_make_seeds make_seeds.cpp)
-  target_link_libraries(fuzz_make_seeds PRIVATE mocart_driver_protocols mocart_common mocart_core mocart_ezc3d mocart_warnings)
+  target_link_libraries(fuzz_make_seeds PRIVATE mocart_driver_protocols mocart_bus mocart_core mocart_ezc3d mocart_warnings)
   target_compile_definitions(fuzz_make_seeds PRIVATE MOCART_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 

@@ -90,8 +90,9 @@ set_tests_properties(integration.real_loop PROPERTIES LABELS integration TIMEOUT
 list(APPEND MOCART_IT_CAN_SKIP integration.cart_crash integration.cart_loss integration.c3d_processors.walk
      integration.mocap_files.trc integration.foreign_logs.bag integration.foreign_logs.shared integration.real_loop)
 set_tests_properties(${MOCART_IT_CAN_SKIP} PROPERTIES SKIP_RETURN_CODE 77)
-# The tests that time the machine itself: alone, nothing else running (their figures are the machine's, not a share).
-list(APPEND MOCART_IT_ALONE integration.gyro_burst)
+# The tests that time the machine itself: alone, nothing else running (their figures are the machine's, not a share):
+# the gyro's stamps against their receive times (gyro_pty, gyro_burst) and the clock offsets (clock_offset).
+list(APPEND MOCART_IT_ALONE integration.gyro_burst integration.gyro_pty integration.clock_offset)
 set_tests_properties(${MOCART_IT_ALONE} PROPERTIES RUN_SERIAL TRUE)
 # Scheduling on a fresh build (no timings of an earlier run yet): the sessions first, so that their one-at-a-time
 # chain runs beside the unit tests instead of after them.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Progress lines (common/include/mocart/progress.hpp) of mocart-offline on a long log: on stderr only (stdout is the
+# Progress lines (files/include/mocart/progress.hpp) of mocart-offline on a long log: on stderr only (stdout is the
 # same with MOCART_PROGRESS=0), silenced by MOCART_PROGRESS=0, redrawn in place on a terminal (a pty from script(1)),
 # plain lines otherwise; and scripts/progress.sh's build progress from ninja-like [n/N] lines.
 source "$(dirname "$0")/lib.sh"

@@ -1,4 +1,4 @@
-// Joining a cart's session (common/session.hpp), a simulated driver restarted mid-session (SimSource's late join)
+// Joining a cart's session (bus/session.hpp), a simulated driver restarted mid-session (SimSource's late join)
 // and a restarted recorder's next file (recorder::nextFreeIndex).
 #include "mocart/channels.hpp"
 #include "mocart/convert.hpp"

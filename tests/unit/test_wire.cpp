@@ -1,4 +1,4 @@
-// The wire-layout check in front of the generated LCM decoders (common/include/mocart/wire.hpp): every layout agrees
+// The wire-layout check in front of the generated LCM decoders (bus/include/mocart/wire.hpp): every layout agrees
 // with its .lcm file and with lcm-gen's encoder; the hostile messages found by fuzzing are rejected with a reason and
 // without allocating what they claim; valid messages, even large ones, are accepted.
 #include "alloc_probe.hpp"
@@ -222,7 +222,7 @@ TEST(Wire, EveryLayoutMatchesItsLcmFile) {
   for (const auto& [type, fields] : decls) {
     SCOPED_TRACE(type);
     const wire::Layout* l = wire::layoutByName(type);
-    ASSERT_NE(l, nullptr) << "no wire layout for lcmtypes/mocart/" << type << ".lcm: add it to common/src/wire.cpp";
+    ASSERT_NE(l, nullptr) << "no wire layout for lcmtypes/mocart/" << type << ".lcm: add it to bus/src/wire.cpp";
     ASSERT_EQ(l->fields.size(), fields.size());
     for (size_t i = 0; i < fields.size(); ++i) {
       const wire::Field& f = l->fields[i];

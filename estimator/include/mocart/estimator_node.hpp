@@ -38,6 +38,12 @@ class EstimatorNode {
   const Estimator& estimator() const { return est_; }
   /// Every counter by name, for STATUS and end-of-run reports.
   std::vector<std::pair<std::string, int64_t>> counters() const;
+  /// STATUS's totals: inputs dropped (out of order, over every input, and duplicates) and sequence gaps over every
+  /// input.
+  struct Losses {
+    int64_t drops = 0, seq_gaps = 0;
+  };
+  Losses losses() const;
   /// The methods' current state for STATUS (stance foot, gyro bias: EstimationMethod::gauges); not counts.
   std::vector<std::pair<std::string, int64_t>> gauges() const { return est_.methodGauges(); }
 

@@ -1,8 +1,8 @@
 // The one registry of the estimator's inputs and methods: ids, names, channels, plot colours and how each method is
 // made. Everything that needs a name, a bit, a channel or a colour of an input or a method takes it from here: the
-// estimator, EstimatorNode's counters, the config loader, the channel table (common/channels.hpp), playback,
+// estimator, EstimatorNode's counters, the config loader, the channel table (bus/channels.hpp), playback,
 // loginfo, logdiff, eval and its plots. docs/contributing.md shows how to add a method or a sensor.
-// Plain data: the channel names are strings the bus layer (common/) reads; nothing here knows the bus.
+// Plain data: the channel names are strings the bus layer (bus/) reads; nothing here knows the bus.
 #pragma once
 
 #include "mocart/core/samples.hpp"

@@ -23,7 +23,7 @@ struct EncoderSample {
   int64_t left_count = 0;   ///< cumulative signed ticks, forward positive
   int64_t right_count = 0;  ///< cumulative signed ticks, forward positive
   int32_t flags = 0;        ///< device flags (encoders_t.FLAG_*)
-  /// The bits of flags (the same as mocart.encoders_t's FLAG_*; common/src/convert.cpp checks).
+  /// The bits of flags (the same as mocart.encoders_t's FLAG_*; bus/src/convert.cpp checks).
   static constexpr int32_t kFlagLeftFault = 1, kFlagRightFault = 2, kFlagDeviceReset = 4;
   static constexpr int32_t kFlagFaults = kFlagLeftFault | kFlagRightFault;
 };

@@ -1,6 +1,8 @@
 // What every mocart process shares: stop signals, the host clock, the bus URL, 1 Hz STATUS, logging set-up.
 #pragma once
 
+#include "mocart/errors.hpp"
+
 #include <lcm/lcm-cpp.hpp>
 
 #include <cstdint>
@@ -44,26 +46,12 @@ std::unique_ptr<lcm::LCM> openBus(const std::string& url);
 /// bus openBus did not make.
 bool busUrl(const lcm::LCM* bus, std::string& url);
 
-/// Every mocart program's exit codes (docs/tools.md, Exit codes).
-enum ExitCode : int {
-  kExitOk = 0,      ///< done, and the verdict (if the program gives one) is good
-  kExitFailed = 1,  ///< ran, and the verdict is bad (a difference, a lost message, a failed check) or a runtime error
-  kExitUsage = 2,   ///< bad command line or bad configuration: nothing was done
-  kExitInput = 3,   ///< an input is missing, unreadable or not what was expected (InputError)
-};
-
-/// An input (a log, a data file, a device) is missing, unreadable or not what the program needs: exit code 3.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 /// Runs a process's body and maps what it throws to an exit code: ConfigError -> kExitUsage, InputError ->
 /// kExitInput, any other exception -> kExitFailed; each is reported on stderr first.
 int guardedMain(const std::function<int()>& body);
 
 /// This process's CPU time (getrusage RUSAGE_SELF: every thread, LCM's own included) against the wall time since it
-/// started (the first static initialisation of mocart_common, on CLOCK_MONOTONIC).
+/// started (the first static initialisation of mocart_bus, on CLOCK_MONOTONIC).
 struct CpuUsage {
   int64_t user_us = 0, sys_us = 0, wall_us = 0;
   /// (user + sys) / wall in % of one core; 0 for a zero wall time.

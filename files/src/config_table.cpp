@@ -763,7 +763,7 @@ std::string numberText(double x) {
 
 YAML::Node valueOf(const SessionConfig& cfg, const std::string& key) {
   const Param* p = find(key);
-  if (!p) throw std::invalid_argument("'" + key + "' is not a key of the session file (common/src/config_table.cpp)");
+  if (!p) throw std::invalid_argument("'" + key + "' is not a key of the session file (files/src/config_table.cpp)");
   SessionConfig c = cfg;
   return nodeOf(*p, c);
 }
@@ -774,7 +774,7 @@ void setKey(YAML::Node& root, const std::string& key, const SessionConfig& cfg) 
 
 void setNode(YAML::Node& root, const std::string& key, const YAML::Node& value) {
   if (!find(key))
-    throw std::invalid_argument("'" + key + "' is not a key of the session file (common/src/config_table.cpp)");
+    throw std::invalid_argument("'" + key + "' is not a key of the session file (files/src/config_table.cpp)");
   // Descend by handles: operator[] on a non-const node makes the missing mappings.
   std::vector<std::string> parts;
   for (size_t start = 0;;) {

@@ -1,7 +1,7 @@
 #include "mocart/logio.hpp"
 
 #include "mocart/core/bytes.hpp"
-#include "mocart/process.hpp"
+#include "mocart/errors.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
