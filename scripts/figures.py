@@ -12,7 +12,8 @@ A generated block in a markdown file:
 names a file of the main job's report folder (report/ of `bash scripts/run_demo.sh`) and, optionally, which of its
 paragraphs (blocks of lines between blank lines) to take: those whose first line matches the regex. Without
 `paragraphs`, the whole file. The block's content is that text in a code fence; with `markdown` after the spec (a
-source that is Markdown itself: a report section's table), the text as it is.
+source that is Markdown itself: a report section's table), the text as it is. `lines="REGEX"` keeps only the lines
+of what was picked that match it (a few rows of a long section).
 
   figures.py --report DIR [--write] FILE...   check (exit 1 naming each stale block) or rewrite the blocks
 A block whose source is missing from DIR is reported and counts as stale."""
@@ -22,7 +23,8 @@ import re
 import sys
 
 BLOCK = re.compile(r"(<!-- figures: (?P<spec>[^>]*?) -->\n)(?P<body>.*?)(<!-- /figures -->)", re.S)
-SPEC = re.compile(r'^(?P<src>\S+)(?:\s+paragraphs="(?P<par>[^"]*)")?(?P<md>\s+markdown)?\s*$')
+SPEC = re.compile(r'^(?P<src>\S+)(?:\s+paragraphs="(?P<par>[^"]*)")?(?:\s+lines="(?P<lines>[^"]*)")?'
+                  r'(?P<md>\s+markdown)?\s*$')
 
 
 def generated(report: pathlib.Path, spec: str):
@@ -40,6 +42,11 @@ def generated(report: pathlib.Path, spec: str):
         if not picked:
             return None, f"{path}: no paragraph starts with a line matching '{m.group('par')}'"
         text = "\n\n".join(picked)
+    if m.group("lines"):
+        keep = re.compile(m.group("lines"))
+        text = "\n".join(line for line in text.split("\n") if keep.search(line))
+        if not text:
+            return None, f"{path}: no line matches '{m.group('lines')}'"
     text = "\n".join(line.rstrip() for line in text.strip("\n").split("\n"))  # no trailing blanks in markdown
     return (text + "\n", None) if m.group("md") else ("```\n" + text + "\n```\n", None)
 

@@ -1,5 +1,7 @@
 #include "mocart/reporting/calibration_plot.hpp"
 
+#include "mocart/reporting/format.hpp"
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -13,11 +15,7 @@ namespace mocart::tools::calibrate {
 
 namespace {
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+std::string fmt(const char* f, double v) { return reporting::formatted(f, v); }
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include "mocart/io/session_log.hpp"
 #include "mocart/process.hpp"
 #include "mocart/reporting/calibration_plot.hpp"
+#include "mocart/reporting/format.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -18,11 +19,7 @@ namespace mocart::tools::calibrate {
 
 namespace {
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+std::string fmt(const char* f, double v) { return reporting::formatted(f, v); }
 
 [[noreturn]] void bad(const Session& s, const std::string& why) { throw InputError(s.path + ": " + why); }
 

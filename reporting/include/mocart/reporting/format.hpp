@@ -15,4 +15,11 @@ inline std::string fixed(double v, int prec = 2) {
   return b;
 }
 
+/// One number in a printf format of one conversion ("%.3g", "%+.2f").
+inline std::string formatted(const char* format, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, format, v);
+  return b;
+}
+
 }  // namespace mocart::reporting
