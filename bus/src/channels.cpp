@@ -60,11 +60,9 @@ Info inputRow(const InputInfo& in) {
   Info i = row(in.channel, in.type, Role::kSensor, "", "bus", true);
   i.publisher = std::string("mocart-") + in.name;
   const double hz = inputRateHz(in.stream);
-  if (hz > 0) {
-    i = steady(i, hz, true, "", in.stream == Stream::kMocap ? "one message per frame" : "", true);
-    i.rate_key = std::string("sim.") + in.name + ".rate_hz";
-  }
-  return i;
+  if (hz <= 0) return i;
+  const std::string key = std::string("sim.") + in.name + ".rate_hz";
+  return steady(i, hz, true, key.c_str(), in.stream == Stream::kMocap ? "one message per frame" : "", true);
 }
 
 /// A method's poses: one per message of the input that clocks it (the encoders for the odometry and the filters that
