@@ -66,6 +66,7 @@ estimator:
     max_lag_s: 10.0                # s; a message further behind the newest input is held, default 10
     max_seq_jump: 1000             # messages; a larger sequence step is a new numbering (restart), default 1000
     confirm_samples: 3             # consistent messages in a row that (re)establish an input, default 3
+    max_warmup_seq_step: 10        # messages; while establishing, each sequence step is 1 to this many, default 10
   limits:                          # physically plausible values; beyond them a sample is a bad value
     max_speed_mps: 10.0            # m/s, fastest wheel speed, default 10
     max_yaw_rate_radps: 20.0       # rad/s, fastest yaw rate, default 20

@@ -30,11 +30,28 @@ int64_t EstimatorCounters::total_dropped() const {
 
 Estimator::Estimator(EstimatorConfig c) : cfg_(std::move(c)), gate_(cfg_.gate) {
   for (const MethodInfo& m : methods()) {
-    if (m.make) methods_.push_back(m.make(cfg_)), method_names_.push_back(m.name);
+    if (m.make) method_names_.push_back(m.name);
+  }
+  EstimatorOutputs none;
+  startSession(none);
+}
+
+void Estimator::startSession(EstimatorOutputs& out) {
+  // What the lanes still hold is the previous session's: processed into its last outputs first.
+  for (Lane& l : lanes_) release(l, out, true);
+  out.session_start = EstimatorOutputs::SessionStart{out.poses.size(), out.markers.size(), out.vibration.size()};
+  methods_.clear();
+  for (const MethodInfo& m : methods()) {
+    if (m.make) methods_.push_back(m.make(cfg_));
   }
   resume_seq_.fill(kNever);
   last_seq_.fill(kNever);
   newest_us_ = kNever;
+  skip_pending_.clear();
+  markers_skip_pending_ = vibration_skip_pending_ = false;
+  vibration_skip_ = 0;
+  cur_stream_ = 0;
+  cur_seq_ = 0;
   buildLanes();
 }
 
@@ -126,7 +143,10 @@ EstimatorOutputs Estimator::push(EstimatorInput in) {
   const int64_t t = timeOf(in), seq = seqOf(in);
   admitted_.clear();
   gate_.offer(s, t, seq, std::move(in), admitted_);
-  for (auto& a : admitted_) admit(std::move(a.item), a.restart, out);
+  for (auto& a : admitted_) {
+    if (a.new_session) startSession(out);
+    admit(std::move(a.item), a.restart, out);
+  }
   return out;
 }
 
@@ -184,6 +204,7 @@ EstimatorCounters Estimator::counters() const {
   c.quarantined = g.quarantined;
   c.restarts = g.restarts;
   c.time_jumps = g.time_jumps;
+  c.new_sessions = g.new_sessions;
   c.duplicates += g.duplicates;
   return c;
 }
@@ -192,7 +213,10 @@ EstimatorOutputs Estimator::flush() {
   EstimatorOutputs out;
   admitted_.clear();
   gate_.flush(admitted_);
-  for (auto& a : admitted_) admit(std::move(a.item), a.restart, out);
+  for (auto& a : admitted_) {
+    if (a.new_session) startSession(out);
+    admit(std::move(a.item), a.restart, out);
+  }
   for (Lane& l : lanes_) release(l, out, true);
   return out;
 }

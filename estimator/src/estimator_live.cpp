@@ -9,12 +9,21 @@
 
 #include <poll.h>
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
 
 namespace mocart {
+
+namespace {
+int64_t steadyNowUs() {
+  using namespace std::chrono;
+  return duration_cast<microseconds>(steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
 
 namespace {
 constexpr int kMinRecvBuf = 8 << 20;  ///< bytes asked for the estimator's input sockets
@@ -135,7 +144,11 @@ void LiveEstimator::onInput(std::string_view channel, const void* data, size_t s
     ++status_.in();
     if (!node_.handle(channel, data, size)) {
       ++status_.errors();
-      spdlog::warn("undecodable message on {} ({} bytes) skipped", channel, size);
+      auto it = undecodable_warnings_.find(channel);
+      if (it == undecodable_warnings_.end())
+        it = undecodable_warnings_.emplace(std::string(channel), WarnThrottle{}).first;
+      if (it->second.allow(steadyNowUs()))
+        spdlog::warn("undecodable message on {} ({} bytes) skipped (counted: STATUS decode_errors)", channel, size);
     }
     const std::string note = node_.takeResumeNote();
     if (!note.empty()) spdlog::info("{}", note);
@@ -151,8 +164,16 @@ void LiveEstimator::onInput(std::string_view channel, const void* data, size_t s
     bus_.publish(channels::kEstimatorAck, &ack);
   } catch (const std::exception& e) {
     ++status_.errors();
-    spdlog::error("handler error on {}: {}", channel, e.what());
+    if (error_warnings_.allow(steadyNowUs())) spdlog::error("handler error on {}: {}", channel, e.what());
   }
+}
+
+void LiveEstimator::summariseWarnings(int64_t now_us) {
+  for (auto& [channel, w] : undecodable_warnings_) {
+    if (const int64_t n = w.takeSummary(now_us))
+      spdlog::warn("{} more undecodable message(s) on {} skipped (not shown one by one)", n, channel);
+  }
+  if (const int64_t n = error_warnings_.takeSummary(now_us)) spdlog::error("{} more handler error(s) (not shown)", n);
 }
 
 bool LiveEstimator::writeCheckpoint(bool closed) {
@@ -209,6 +230,7 @@ void LiveEstimator::runUntilStopped() {
     if (status_.due()) {
       publishCounters();
       status_.tick();
+      summariseWarnings(steadyNowUs());
     }
   }
   if (direct_) {
@@ -217,6 +239,7 @@ void LiveEstimator::runUntilStopped() {
     direct_->drain(sink_);
   }
   node_.flush();
+  summariseWarnings(std::numeric_limits<int64_t>::max());
   if (!checkpoint_.empty() && writeCheckpoint(true)) spdlog::info("checkpoint {} closed (clean stop)", checkpoint_);
   publishCounters();
   status_.setState("stopping");

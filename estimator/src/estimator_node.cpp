@@ -104,25 +104,37 @@ void EstimatorNode::emit(const EstimatorOutputs& out) {
   for (const auto& [m, n] : out.seq_skips) output(poseChannel(m))->second += n;
   if (out.markers_seq_skip) output(channels::kMarkersWorld)->second += out.markers_seq_skip;
   if (out.vibration_seq_skip) output(channels::kVibration)->second += out.vibration_seq_skip;
-  for (const CartPose& p : out.poses) {
+  if (!out.session_start) return emitRange(out, {}, {out.poses.size(), out.markers.size(), out.vibration.size()});
+  // A new session: the previous one's last outputs, then every channel numbered from 0 again, as a fresh estimator.
+  emitRange(out, {}, *out.session_start);
+  seq_.clear();
+  ++seq_gen_;
+  outputs_.clear(), outputs_gen_ = seq_gen_;
+  emitRange(out, *out.session_start, {out.poses.size(), out.markers.size(), out.vibration.size()});
+}
+
+void EstimatorNode::emitRange(const EstimatorOutputs& out, EstimatorOutputs::SessionStart from,
+                              EstimatorOutputs::SessionStart to) {
+  for (size_t i = from.poses; i < to.poses; ++i) {
+    const CartPose& p = out.poses[i];
     const auto it = output(poseChannel(p.method));
     encodeInto(toLcm(p, it->second++), bytes_);
     publish_(it->first, bytes_, p.time_us);
     ++published_;
   }
-  if (!out.markers.empty()) {
+  if (from.markers < to.markers) {
     const auto it = output(channels::kMarkersWorld);
-    for (const WorldMarkers& w : out.markers) {
-      encodeMarkersWorld(w, it->second++, bytes_);
-      publish_(it->first, bytes_, w.time_us);
+    for (size_t i = from.markers; i < to.markers; ++i) {
+      encodeMarkersWorld(out.markers[i], it->second++, bytes_);
+      publish_(it->first, bytes_, out.markers[i].time_us);
       ++published_;
     }
   }
-  if (!out.vibration.empty()) {
+  if (from.vibration < to.vibration) {
     const auto it = output(channels::kVibration);
-    for (const VibrationEstimate& v : out.vibration) {
-      encodeInto(toLcm(v, it->second++), bytes_);
-      publish_(it->first, bytes_, v.time_us);
+    for (size_t i = from.vibration; i < to.vibration; ++i) {
+      encodeInto(toLcm(out.vibration[i], it->second++), bytes_);
+      publish_(it->first, bytes_, out.vibration[i].time_us);
       ++published_;
     }
   }
@@ -142,6 +154,7 @@ std::vector<std::pair<std::string, int64_t>> EstimatorNode::counters() const {
     v.emplace_back("restarts_" + n, c.restarts[s]);
   }
   v.emplace_back("time_jumps", c.time_jumps);
+  v.emplace_back("new_sessions", c.new_sessions);
   v.emplace_back("encoder_rebases", c.encoder_rebases);
   v.emplace_back("duplicates", c.duplicates);
   v.emplace_back("bad_values", c.bad_values);

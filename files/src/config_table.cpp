@@ -289,6 +289,10 @@ void estimatorFusedGateLimitsVibrationKeys(std::vector<Param>& t) {
                       "messages"));
   t.push_back(integer("estimator.gate.confirm_samples", 1, 1000, MOCART_AT(estimator.gate.confirm_samples),
                       "consistent messages in a row that establish an input, or a new numbering."));
+  t.push_back(integer("estimator.gate.max_warmup_seq_step", 1, 100000000, MOCART_AT(estimator.gate.max_warmup_seq_step),
+                      "while an input is being established, each sequence step is 1 to this many messages (a real "
+                      "stream's first messages are consecutive; a larger step starts another candidate).",
+                      "messages"));
   // estimator.limits
   t.push_back(positive("estimator.limits.max_speed_mps", 1000, "m/s", MOCART_AT(estimator.limits.max_speed_mps),
                        "encoder counts that imply a faster wheel are a bad value."));

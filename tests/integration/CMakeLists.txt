@@ -4,7 +4,7 @@
 # script whose checks are only partly runnable is split into ctest tests that each run or skip whole: a part name as
 # the script's argument (`foreign_logs.sh bag`; docs/contributing.md, Tests that cannot run).
 foreach(_t pipeline lockstep logplayer bad_input python_decode spy_types gyro_pty gyro_burst encoders_devices qtm_rt mocap_files
-           hostile_input clock_offset estimator_resume)
+           hostile_input fuzzed_bus clock_offset estimator_resume)
   add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
   set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 300 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 endforeach()
@@ -13,7 +13,7 @@ endforeach()
 # time the machine itself (stamp spacing, a recorder's losses at a paced rate) run alone (RUN_SERIAL, end of file).
 set_tests_properties(integration.pipeline integration.lockstep integration.logplayer integration.gyro_pty integration.gyro_burst
                      integration.encoders_devices integration.qtm_rt integration.mocap_files integration.hostile_input
-                     integration.clock_offset integration.estimator_resume PROPERTIES RESOURCE_LOCK mocart_session)
+                     integration.fuzzed_bus integration.clock_offset integration.estimator_resume PROPERTIES RESOURCE_LOCK mocart_session)
 # The simulated scene through the live pipeline (docs/scene.md).
 add_test(NAME integration.scene COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scene.sh)
 set_tests_properties(integration.scene PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK mocart_session

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <random>
 
 using namespace mocart;
 
@@ -20,6 +21,7 @@ struct RunResult {
   std::vector<CartPose> all;
   sim::TruthSample truth;
   double length = 0;
+  size_t session_start = 0;  ///< index in all of the first pose of the last session the estimator started
 };
 
 std::vector<EstimatorInput> inputs(const sim::Scenario& sc) { return test::simInputs(sc); }
@@ -27,6 +29,7 @@ std::vector<EstimatorInput> inputs(const sim::Scenario& sc) { return test::simIn
 RunResult runAll(Estimator& est, const std::vector<EstimatorInput>& in) {
   RunResult r;
   auto take = [&](const EstimatorOutputs& o) {
+    if (o.session_start) r.session_start = r.all.size() + o.session_start->poses;
     for (const auto& p : o.poses) {
       r.all.push_back(p);
       if (p.method == Method::kOdom) r.odom = p;
@@ -285,12 +288,62 @@ TEST(HostileInput, EveryInputJumpingInTimeTogetherIsFollowed) {
   const RunResult r = runAll(est, in);
   const EstimatorCounters c = est.counters();
   EXPECT_EQ(c.time_jumps, 1);
+  EXPECT_EQ(c.new_sessions, 0);  // the numbering went on: the same session, its clock moved
   EXPECT_EQ(c.quarantined[0] + c.quarantined[1] + c.quarantined[2], 0);
   EXPECT_EQ(r.all.size(), 5u * 2505u);  // every input used (odom, gyro, fused per encoder sample; 2 foot per frame)
   // The path is the same; only the time stamps of the second half moved.
   Estimator clean(configFor(cfg));
   const RunResult r0 = runAll(clean, inputs(sc));
   EXPECT_NEAR(r.odom.distance_m, r0.odom.distance_m, 1e-9);
+}
+
+namespace {
+/// The poses of the last session r's estimator started.
+std::vector<CartPose> lastSession(const RunResult& r) {
+  return {r.all.begin() + static_cast<std::ptrdiff_t>(r.session_start), r.all.end()};
+}
+}  // namespace
+
+TEST(HostileInput, ACleanSessionAfterAnotherIsANewSessionFromZero) {
+  // A rectangle, then (an hour later, every driver numbering from zero again) a straight 20 m session on the same
+  // estimator: the second session's poses are a fresh estimator's, its gyro method valid after its own standstill.
+  const auto cfg_a = sim::namedScenario("rectangle_cw"), cfg_b = sim::namedScenario("straight_20m");
+  const int64_t t_a = 1700000000000000, t_b = t_a + 3600000000LL;
+  sim::Scenario a(cfg_a, 11, t_a), b(cfg_b, 5, t_b);
+  std::vector<EstimatorInput> both = inputs(a);
+  const auto in_b = inputs(b);
+  both.insert(both.end(), in_b.begin(), in_b.end());
+  Estimator fresh(configFor(cfg_b)), est(configFor(cfg_b));
+  const RunResult r0 = runAll(fresh, in_b);
+  const RunResult r = runAll(est, both);
+  EXPECT_TRUE(samePoses(r0.all, lastSession(r)));
+  EXPECT_TRUE(r.gyro.valid);
+  EXPECT_EQ(est.counters().new_sessions, 1);
+}
+
+TEST(HostileInput, AFloodOfStaleCopiesBeforeACleanSessionIsForgotten) {
+  // Copies of another session's inputs in random order, some changed (the bus fuzzer's replays and bit flips): they
+  // establish the streams and drive the methods anywhere; the clean session after them starts from zero.
+  const auto cfg_a = sim::namedScenario("rectangle_cw"), cfg_b = sim::namedScenario("straight_20m");
+  const int64_t t_a = 1700000000000000, t_b = t_a + 3600000000LL;
+  sim::Scenario a(cfg_a, 11, t_a), b(cfg_b, 5, t_b);
+  const auto in_a = inputs(a), in_b = inputs(b);
+  std::mt19937_64 rng(3);
+  std::vector<EstimatorInput> junk;
+  for (int i = 0; i < 60000; ++i) {
+    EstimatorInput x = in_a[rng() % in_a.size()];
+    if (rng() % 3 == 0) std::visit([&rng](auto& s) { s.seq ^= int64_t{1} << (rng() % 40); }, x);
+    if (rng() % 3 == 0) std::visit([&rng](auto& s) { s.time_us ^= int64_t{1} << (rng() % 40); }, x);
+    junk.push_back(std::move(x));
+  }
+  junk.insert(junk.end(), in_b.begin(), in_b.end());
+  Estimator fresh(configFor(cfg_b)), est(configFor(cfg_b));
+  const RunResult r0 = runAll(fresh, in_b);
+  const RunResult r = runAll(est, junk);
+  EXPECT_TRUE(samePoses(r0.all, lastSession(r)));
+  EXPECT_TRUE(r.gyro.valid);
+  EXPECT_NEAR(r.odom.distance_m, r0.odom.distance_m, 1e-9);
+  EXPECT_GE(est.counters().new_sessions, 1);
 }
 
 TEST(HostileInput, AbsurdValuesAreCountedAndAnUnflaggedCounterResetIsRebased) {

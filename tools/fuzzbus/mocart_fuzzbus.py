@@ -17,6 +17,7 @@ not STATUS, the recorder's own channels or LOG_METADATA), unless --channels says
 
   mocart-fuzzbus LOG --rate 10000 --seconds 150     publish on the bus (LCM_DEFAULT_URL, or --url)
   mocart-fuzzbus LOG --count 100000 -o JUNK.lcmlog  write a log: the input's events with mutated copies between them
+                                                   (--only-mutated: the copies alone)
 
 Prints the number of messages sent per mutation and channel when it ends. Exit 0, 2 on bad usage, 3 if the log cannot
 be read or holds no usable message.
@@ -192,6 +193,8 @@ def main(argv=None):
     p.add_argument("log", help="the session log whose messages are mutated")
     p.add_argument("-o", "--output", help="write a log (the input's events with mutated copies between them) "
                    "instead of publishing")
+    p.add_argument("--only-mutated", action="store_true", help="into a log: only the mutated copies, not the input's "
+                   "own events (each stamped with the time of the event it follows)")
     p.add_argument("--rate", type=float, default=10000.0, help="messages per second on the bus (default 10000)")
     p.add_argument("--seconds", type=float, default=5.0, help="how long to publish, s (default 5)")
     p.add_argument("--count", type=int, default=0, help="how many mutated messages (default: rate x seconds on the "
@@ -243,7 +246,7 @@ def main(argv=None):
     sent = {}
     if a.output:
         n = a.count or 10 * len(messages)
-        write_log(a.log, a.output, wanted, n, one, sent)
+        write_log(a.log, a.output, n, one, sent, a.only_mutated)
     else:
         n = a.count or int(a.rate * a.seconds)
         publish(a.url, n, a.rate, one, sent)
@@ -268,9 +271,9 @@ def publish(url, n, rate, one, sent):
                 time.sleep(ahead)
 
 
-def write_log(src, dst, wanted, n, one, sent):
+def write_log(src, dst, n, one, sent, only_mutated=False):
     """Every event of src (all channels) in order, with n mutated copies spread evenly between them, each stamped
-    with the event time it follows."""
+    with the event time it follows; only the copies with only_mutated."""
     import lcm
     events = []
     log_ = lcm.EventLog(src, "r")
@@ -281,7 +284,8 @@ def write_log(src, dst, wanted, n, one, sent):
     per = n / max(1, len(events))
     owed = 0.0
     for t, ch, data in events:
-        out.write_event(t, ch, data)
+        if not only_mutated:
+            out.write_event(t, ch, data)
         owed += per
         while owed >= 1.0:
             kind, mch, mdata = one()

@@ -7,9 +7,11 @@
 #include "mocart/estimator_node.hpp"
 #include "mocart/process.hpp"
 #include "mocart/udpm_receiver.hpp"
+#include "mocart/warn_throttle.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -49,6 +51,12 @@ class LiveEstimator {
   bool ack_;
   std::string checkpoint_;
   std::vector<lcm::Subscription*> subs_;
+  /// Per input channel: its undecodable messages, and the handler's errors, each warned about at a bounded rate
+  /// (every one is counted in STATUS).
+  std::map<std::string, WarnThrottle, std::less<>> undecodable_warnings_;
+  WarnThrottle error_warnings_;
+  /// The summary lines of the throttled warnings that are due.
+  void summariseWarnings(int64_t now_us);
   /// One wait on the udpm sockets, then what they hold read.
   void receiveOnce();
   /// The construction's steps: the checkpoint armed (if one is given and valid), then the inputs read from sockets

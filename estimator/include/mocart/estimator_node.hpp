@@ -66,6 +66,8 @@ class EstimatorNode {
 
  private:
   void emit(const EstimatorOutputs& out);
+  /// Publishes the outputs from one set of indices (poses, markers, vibration) up to another.
+  void emitRange(const EstimatorOutputs& out, EstimatorOutputs::SessionStart from, EstimatorOutputs::SessionStart to);
   void decideResume(Stream stream, int64_t seq, int64_t time_us);
   /// The channel's entry in seq_ (name, next seq), created at 0 the first time; channel is a registry or channels.hpp
   /// constant, compared by pointer first.

@@ -88,6 +88,13 @@ struct EstimatorOutputs {
   /// many VIBRATION messages were).
   std::vector<VibrationEstimate> vibration;
   int64_t vibration_seq_skip = 0;
+  /// A new session began within these outputs (the input gate's new_session: every input came back at another
+  /// time with another numbering): the outputs before these indices are the last of the previous session, those
+  /// from them on the new session's first, and every output channel's numbering starts again there.
+  struct SessionStart {
+    size_t poses = 0, markers = 0, vibration = 0;
+  };
+  std::optional<SessionStart> session_start;
   bool empty() const { return poses.empty() && markers.empty() && vibration.empty(); }
 };
 
@@ -108,6 +115,7 @@ struct EstimatorCounters {
   /// Mocap frames with a vibration reference marker in view; of them, those with a valid shake estimate, and those
   /// it was removed from (estimator.vibration.enabled).
   int64_t vibration_frames = 0, vibration_estimates = 0, vibration_removed = 0;
+  int64_t new_sessions = 0;  ///< new sessions recognised by the input gate: every method started from zero
   int64_t total_dropped() const;
 };
 
@@ -185,6 +193,7 @@ class Estimator {
     std::map<Method, CartPose> helper_pose;  // each helper's
   };
   void buildLanes();
+  void startSession(EstimatorOutputs& out);
   void admit(EstimatorInput in, bool restart, EstimatorOutputs& out);
   void release(Lane& l, EstimatorOutputs& out, bool all);
   void processEncoders(Lane& l, const EncoderSample& e, bool restart, EstimatorOutputs& out);

@@ -2,14 +2,19 @@
 // Pure: no clock; "now" is what the inputs themselves say.
 //
 // A stream is *established* once it has given `confirm_samples` consecutive, mutually consistent samples
-// (sequence numbers rising by at most max_seq_jump, stamps rising by at most max_lead_s). After that a sample is
+// (sequence numbers rising by 1 to max_warmup_seq_step, stamps rising by at most max_lead_s): a real stream's first
+// messages are consecutive, where junk's numbers (random bytes, stale copies of another time) are not. After that a
+// sample is
 // admitted when its sequence number continues the stream's numbering (within max_seq_jump either way) and its stamp
 // lies within [newest - max_lag_s, newest + max_lead_s] of the newest admitted input of any stream. Anything else
 // is held as a *candidate*: a lone wild stamp or sequence number never confirms and is dropped (counted as
 // quarantined) once its stream has moved on; a genuine new numbering (a sensor restart) confirms and is admitted
 // whole, counted as a restart. A confirmed candidate far from the other inputs is admitted only if nothing else was
 // admitted while it built up (every input went silent and came back at a new time: a time jump); otherwise it is
-// the outlier and stays quarantined. No sample is lost by being held: confirmed candidates are admitted whole.
+// the outlier and stays quarantined; if it also starts a new numbering on every stream it is a new session (the
+// `new_session` flag of its first sample: whatever came before, junk or another session, is not continued). No
+// sample is lost by being held: confirmed candidates are admitted whole. Under a flood of junk the candidates that
+// grow are kept: a full set of candidates loses its shortest one (then the one extended longest ago).
 #pragma once
 
 #include "mocart/core/safe_math.hpp"
@@ -28,6 +33,7 @@ struct InputGateConfig {
   double max_lag_s = 10.0;      ///< a sample further behind the newest admitted input is held, s
   int64_t max_seq_jump = 1000;  ///< a larger sequence step (forward or back) is a new numbering (restart), messages
   int confirm_samples = 3;      ///< consistent samples in a row that (re)establish a stream
+  int64_t max_warmup_seq_step = 10;  ///< while (re)establishing, each sequence step is 1 to this many messages
 };
 
 template <int N>
@@ -35,6 +41,7 @@ struct InputGateCounters {
   std::array<int64_t, N> quarantined{};  ///< samples dropped as implausible (never confirmed)
   std::array<int64_t, N> restarts{};     ///< new numberings confirmed on an established stream
   int64_t time_jumps = 0;                ///< the session's time re-anchored after every input went silent
+  int64_t new_sessions = 0;              ///< time jumps that came with a new numbering: new sessions
   int64_t duplicates = 0;                ///< exact repeats of a held sample
 };
 
@@ -44,7 +51,8 @@ class InputGate {
   struct Admitted {
     int stream;
     T item;
-    bool restart;  ///< first sample of a new numbering on an established stream
+    bool restart;      ///< first sample of a new numbering on an established stream
+    bool new_session;  ///< first sample of a time jump whose stream starts a new numbering: a new session
   };
 
   explicit InputGate(InputGateConfig c)
@@ -58,7 +66,7 @@ class InputGate {
     Track& k = tracks_[s];
     if (k.established && follows(k, seq, t)) {
       if (!k.cands.empty()) absorbFollowers(s, out);
-      admit(s, Sample{t, seq, std::move(item)}, false, out);
+      admit(s, Sample{t, seq, std::move(item)}, false, false, out);
       return;
     }
     for (Candidate& c : k.cands) {
@@ -71,7 +79,7 @@ class InputGate {
     size_t idx = k.cands.size();
     for (size_t i = 0; i < k.cands.size(); ++i) {
       const Sample& l = k.cands[i].samples.back();
-      if (seq > l.seq && absDiff(seq, l.seq) <= static_cast<uint64_t>(cfg_.max_seq_jump) && t > l.t &&
+      if (seq > l.seq && absDiff(seq, l.seq) <= static_cast<uint64_t>(cfg_.max_warmup_seq_step) && t > l.t &&
           absDiff(t, l.t) <= static_cast<uint64_t>(lead_us_)) {
         idx = i;
         break;
@@ -79,9 +87,11 @@ class InputGate {
     }
     if (idx == k.cands.size()) {
       if (k.cands.size() >= kMaxCandidates) {
-        // Evict the candidate extended longest ago.
-        auto oldest = std::min_element(k.cands.begin(), k.cands.end(),
-                                       [](const Candidate& a, const Candidate& b) { return a.last_ext < b.last_ext; });
+        // Evict the shortest candidate, of those the one extended longest ago: a genuine stream's chain grows,
+        // junk's mostly does not.
+        auto oldest = std::min_element(k.cands.begin(), k.cands.end(), [](const Candidate& a, const Candidate& b) {
+          return a.samples.size() != b.samples.size() ? a.samples.size() < b.samples.size() : a.last_ext < b.last_ext;
+        });
         counters_.quarantined[s] += static_cast<int64_t>(oldest->samples.size());
         k.cands.erase(oldest);
         idx = k.cands.size();
@@ -123,7 +133,7 @@ class InputGate {
   const InputGateCounters<N>& counters() const { return counters_; }
 
  private:
-  static constexpr size_t kMaxCandidates = 4;
+  static constexpr size_t kMaxCandidates = 16;
   struct Sample {
     int64_t t, seq;
     T item;
@@ -143,6 +153,12 @@ class InputGate {
 
   bool timeOk(int64_t t) const { return !have_ref_ || (t <= satAdd(ref_, lead_us_) && t >= satSub(ref_, lag_us_)); }
 
+  /// Not a continuation of the stream's numbering: back (a genuine stream never goes back in a jump forward in time)
+  /// or further ahead than max_seq_jump.
+  bool newNumbering(const Track& k, int64_t seq) const {
+    return seq <= k.seq || absDiff(seq, k.seq) > static_cast<uint64_t>(cfg_.max_seq_jump);
+  }
+
   bool follows(const Track& k, int64_t seq, int64_t t) const {
     return absDiff(seq, k.seq) <= static_cast<uint64_t>(cfg_.max_seq_jump) && timeOk(t);
   }
@@ -156,7 +172,7 @@ class InputGate {
       if (follows(k, l.seq, l.t)) {
         Candidate o = std::move(k.cands[i]);
         k.cands.erase(k.cands.begin() + static_cast<long>(i));
-        for (Sample& x : o.samples) admit(s, std::move(x), false, out);
+        for (Sample& x : o.samples) admit(s, std::move(x), false, false, out);
         i = 0;
       } else {
         ++i;
@@ -164,14 +180,14 @@ class InputGate {
     }
   }
 
-  void admit(int s, Sample&& x, bool restart, std::vector<Admitted>& out) {
+  void admit(int s, Sample&& x, bool restart, bool new_session, std::vector<Admitted>& out) {
     Track& k = tracks_[s];
     if (x.seq > k.seq || restart) k.seq = x.seq;
     if (!have_ref_ || x.t > ref_) ref_ = x.t;
     have_ref_ = true;
     ++k.admitted;
     ++admitted_total_;
-    out.push_back(Admitted{s, std::move(x.item), restart});
+    out.push_back(Admitted{s, std::move(x.item), restart, new_session});
     // Candidates the stream has long moved past are junk.
     for (size_t i = 0; i < k.cands.size();) {
       if (k.admitted - k.cands[i].stream_admitted_at_ext > 2 * static_cast<int64_t>(confirm_)) {
@@ -203,14 +219,23 @@ class InputGate {
     k.cands.erase(k.cands.begin() + static_cast<long>(idx));
     const bool restart = k.established;
     if (restart) ++counters_.restarts[s];
+    // Every input went silent and this one came back at another time with another numbering: a new session. The
+    // other streams' numberings are new ones too (their next samples are checked as a restart would be).
+    const bool new_session = time_jump && restart && newNumbering(k, c.samples.front().seq);
     if (time_jump) {
       ++counters_.time_jumps;
       ref_ = c.samples.front().t;
     }
+    if (new_session) {
+      ++counters_.new_sessions;
+      for (int j = 0; j < N; ++j) {
+        if (j != s && tracks_[j].established) tracks_[j].established = false, tracks_[j].admitted = 0;
+      }
+    }
     k.established = true;
     bool first = true;
     for (Sample& x : c.samples) {
-      admit(s, std::move(x), first && (restart || time_jump), out);
+      admit(s, std::move(x), first && (restart || time_jump), first && new_session, out);
       first = false;
     }
     absorbFollowers(s, out);

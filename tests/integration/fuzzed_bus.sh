@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Given a live estimator on a private bus, when the bus fuzzer (tools/mocart-fuzzbus) floods it for a few seconds
+# with mutated copies of another session's messages (bit flips, truncation, extreme values and counts, swapped
+# channels, stale replays: junk that decodes, with plausible numbers) and then a clean simulated session is played,
+# then the estimator stays up, recognises the clean session as a new one, and gives exactly the poses a fresh
+# estimator gives on it alone (the gyro method valid again after its standstill), and its log stays short: the junk
+# is counted in STATUS, not written line by line.
+NETNS=1
+source "$(dirname "$0")/lib.sh"
+T0=1700000000000000
+"$BIN/mocart-simlog" --sim rectangle_cw --seed 7 --start-utime "$T0" -o other.lcmlog 2>/dev/null
+"$BIN/mocart-simlog" --sim straight_20m --seed 2 --start-utime $((T0 + 3600000000)) -o clean.lcmlog 2>/dev/null
+"$BIN/mocart-offline" --no-smooth clean.lcmlog -o expected.lcmlog 2>/dev/null
+# --speed 4: the clean session is replayed at 4x (as hostile_input.sh).
+"$BIN/mocart-estimator" --speed 4 > est.out 2>&1 & est=$!
+started "$est"
+sleep 0.7
+"$ROOT/tools/mocart-fuzzbus" other.lcmlog --rate 5000 --seconds 4 --seed 3 > fuzz.out 2> fuzz.err ||
+  { cat fuzz.err; fail "the bus fuzzer failed"; }
+sent=$(awk '{ n += $3 } END { print n + 0 }' fuzz.out)
+kill -0 "$est" 2>/dev/null || { tail -20 est.out; fail "the estimator died under the fuzzer"; }
+pass "the estimator survived $sent mutated messages"
+sleep 0.5
+"$RECORD" rec.lcmlog & logger=$!
+started "$logger"
+sleep 0.5
+"$BIN/mocart-playback" --speed 4 -c 'ENCODERS|GYRO|MOCAP|SESSION_INFO|GROUND_TRUTH' clean.lcmlog > play.out 2>&1 ||
+  { cat play.out; fail "playback failed"; }
+sleep 1
+kill -TERM "$est"; wait "$est" || fail "estimator exit code $?"
+kill -INT "$logger"; wait "$logger" || true
+# The clean session's poses: those stamped within it (the junk's last outputs, flushed when the new session starts,
+# carry the other session's stamps).
+PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" - rec.lcmlog session.lcmlog $((T0 + 3600000000)) <<'PY'
+import sys, lcm
+from mocart import cart_pose_t, markers_world_t
+src, dst, start = sys.argv[1], sys.argv[2], int(sys.argv[3])
+out = lcm.EventLog(dst, "w", overwrite=True)
+for ev in lcm.EventLog(src, "r"):
+    t = None
+    if ev.channel.startswith("CART_POSE_"):
+        t = cart_pose_t.decode(ev.data).utime
+    elif ev.channel == "MARKERS_WORLD":
+        t = markers_world_t.decode(ev.data).utime
+    if t is not None and start <= t < start + 10**9:
+        out.write_event(ev.timestamp, ev.channel, ev.data)
+out.close()
+PY
+"$BIN/mocart-logdiff" --by-seq expected.lcmlog session.lcmlog -c 'CART_POSE_.*|MARKERS_WORLD' > diff.out 2>&1 ||
+  { cat diff.out; grep -o 'stopped (.*' est.out | tr ' ' '\n' | grep -E 'new_sessions|quarantined|restarts|time_jumps'; fail "the clean session's poses differ after the fuzzing"; }
+pass "clean session after the fuzzing == a fresh estimator on it alone: $(tail -1 diff.out | sed 's/.*\] //')"
+summary=$(grep -o 'stopped (.*' est.out)
+ns=$(grep -o ' new_sessions=[0-9]*' <<< "$summary" | cut -d= -f2)
+[[ -n "$ns" && "$ns" -ge 1 ]] || { echo "$summary"; fail "the clean session was not recognised as a new session"; }
+gyro_valid=$(PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" -c '
+import sys, lcm
+from mocart import cart_pose_t
+last = None
+for ev in lcm.EventLog(sys.argv[1], "r"):
+    if ev.channel == "CART_POSE_GYRO":
+        last = cart_pose_t.decode(ev.data)
+print(1 if last is not None and last.valid else 0)' session.lcmlog)
+[[ "$gyro_valid" == 1 ]] || fail "CART_POSE_GYRO not valid at the end of the clean session"
+pass "new session recognised (new_sessions=$ns); the gyro method valid at its end"
+# The log: the first few undecodable messages per channel, then a summary line a second (under 200 lines here).
+lines=$(wc -l < est.out)
+(( lines < 200 )) || { head -40 est.out; fail "the estimator wrote $lines log lines for the junk"; }
+de=$(grep -o ' decode_errors=[0-9]*' <<< "$summary" | cut -d= -f2)
+(( de > 1000 )) || fail "decode_errors=$de: the junk was not counted"
+pass "estimator log $lines lines for $de undecodable messages (all counted in decode_errors)"
