@@ -8,6 +8,11 @@ cart:                              # the cart as the estimator believes it to be
   right_wheel_diameter_m: 0.2032   # m, default 0.2032
   counts_per_rev: 4096             # encoder ticks per wheel revolution after quadrature, default 4096
   wheel_separation_m: 0.60         # m between the rear wheels' contact lines, default 0.60
+  # What calibration leaves unknown about the cart (mocart-calibrate fits these; every method modelling its errors reads them):
+  roll_noise_m_per_sqrt_m: 0.002   # m/sqrt(m), random rolling error of each wheel, default 0.002 (conservative)
+  distance_scale_sd: 0.02          # fraction, s.d. of the distance scale error left after the diameters, default 0.02 (conservative)
+  diameter_ratio_sd: 0.005         # fraction, s.d. of the wheel diameter ratio error left, default 0.005 (conservative)
+  separation_sd: 0.01              # fraction, s.d. of the wheel separation's error left (the encoder heading's scale), default 0.01 (conservative)
 
 gyro:                              # the yaw gyro as the estimator believes it to be (mocart-calibrate writes this);
                                    # the defaults are the simulated gyro's data sheet, the simulation's is sim.gyro
@@ -15,6 +20,7 @@ gyro:                              # the yaw gyro as the estimator believes it t
   arw_rad_per_sqrt_s: 5.0e-4       # angle random walk, rad/sqrt(s), default 5.0e-4 (conservative; mocart-calibrate --still fits it)
   rate_random_walk_radps_per_sqrt_s: 4.0e-5  # bias random walk, rad/s/sqrt(s), default 4.0e-5 (conservative)
   turn_on_bias_sd_radps: 1.0e-3    # s.d. of the bias before any standstill, rad/s, default 1.0e-3
+  scale_sd: 0.01                   # fraction, s.d. of the gyro scale error left after scale_factor, default 0.01 (conservative)
 
 estimator:
   markers_method: fused            # pose for MARKERS_WORLD (and its _smoothed variant for MARKERS_WORLD_SMOOTHED):
@@ -50,17 +56,12 @@ estimator:
       speed_meas_noise_mps: 0.12   # m/s, s.d. of one foot speed measurement, default 0.12
       gate_sigma: 3.0              # innovation gate in standard deviations, default 3
       initial_speed_sd_mps: 0.05   # m/s, s.d. of the initial speed (cart starts still), default 0.05
-  fused:                           # the fused filter's own noise figures (docs/fused.md); the gyro's are in gyro:
-    roll_noise_m_per_sqrt_m: 0.002 # m/sqrt(m), random rolling error of each wheel, default 0.002 (conservative; mocart-calibrate fits it)
+  fused:                           # the fused filter's own noise figures (docs/fused.md); the gyro's and calibration's are in cart: and gyro:
     scrub_fraction: 0.05           # fraction, s.d. of the encoder heading error in turns (scrubbing), default 0.05 (conservative)
     foot_speed_noise_mps: 0.1      # m/s, s.d. of a 1 s mean of foot-referenced speeds about their bias, default 0.1
     foot_speed_bias: 0.0           # fraction, the foot speed's own scale error (heel slip: < 0), default 0 (mocart-calibrate fits it)
     foot_speed_bias_sd: 0.05       # fraction, prior s.d. of that scale error, default 0.05 (conservative)
     zupt_still_s: 0.5              # s the encoders must stand still before zero-velocity updates, default 0.5
-    wheel_scale_sd: 0.02           # fraction, prior s.d. of the distance scale error left after cart:, default 0.02 (conservative)
-    gyro_scale_sd: 0.01            # fraction, prior s.d. of the gyro scale error left after gyro:, default 0.01 (conservative)
-    diameter_ratio_sd: 0.005       # fraction, prior s.d. of the wheel diameter ratio error left after cart:, default 0.005 (conservative)
-    separation_sd: 0.01            # fraction, prior s.d. of the encoder heading's scale error (the separation's), default 0.01 (conservative)
   gate:                            # which stamps and sequence numbers may enter the time order (docs/processes.md)
     max_lead_s: 2.0                # s; a message further ahead of the newest input is held, default 2
     max_lag_s: 10.0                # s; a message further behind the newest input is held, default 10

@@ -68,17 +68,22 @@ double betweenKnots(int64_t t, int64_t t0_us, int64_t t1_us) {
 }
 }  // namespace
 
-FusedFilter::FusedFilter(WheelGeometry wheels, GyroCalibration gyro, FusedConfig cfg, FootConfig foot,
-                         bool keep_history)
-    : wheels_(wheels), gyro_(gyro), cfg_(cfg), foot_(std::move(foot)), keep_history_(keep_history) {
+FusedFilter::FusedFilter(WheelGeometry wheels, GyroCalibration gyro, OdometryUncertainty uncertainty, FusedConfig cfg,
+                         FootConfig foot, bool keep_history)
+    : wheels_(wheels),
+      gyro_(gyro),
+      uncertainty_(uncertainty),
+      cfg_(cfg),
+      foot_(std::move(foot)),
+      keep_history_(keep_history) {
   P_(kFbias, kFbias) = gyro_.turn_on_bias_sd_radps * gyro_.turn_on_bias_sd_radps;
-  P_(kFgyroScale, kFgyroScale) = cfg_.gyro_scale_sd * cfg_.gyro_scale_sd;
-  P_(kFwheelScale, kFwheelScale) = cfg_.wheel_scale_sd * cfg_.wheel_scale_sd;
-  const double drift_sd = cfg_.diameter_ratio_sd / wheels_.separation_m;
+  P_(kFgyroScale, kFgyroScale) = uncertainty_.gyro_scale_sd * uncertainty_.gyro_scale_sd;
+  P_(kFwheelScale, kFwheelScale) = uncertainty_.distance_scale_sd * uncertainty_.distance_scale_sd;
+  const double drift_sd = uncertainty_.diameter_ratio_sd / wheels_.separation_m;
   P_(kFencDrift, kFencDrift) = drift_sd * drift_sd;
   x_(kFfootBias) = cfg_.foot_speed_bias;
   P_(kFfootBias, kFfootBias) = cfg_.foot_speed_bias_sd * cfg_.foot_speed_bias_sd;
-  P_(kFencScale, kFencScale) = cfg_.separation_sd * cfg_.separation_sd;
+  P_(kFencScale, kFencScale) = uncertainty_.separation_sd * uncertainty_.separation_sd;
 }
 
 bool FusedFilter::addGyro(const GyroSample& s) {
@@ -381,7 +386,7 @@ FusedFilter::StepInputs FusedFilter::beginStep(const EncoderSample& e, bool reba
 
 double FusedFilter::rollHeadingVar(double abs_travel_m) const {
   const double b = wheels_.separation_m;
-  return cfg_.roll_noise_m_per_sqrt_m * cfg_.roll_noise_m_per_sqrt_m * abs_travel_m / (b * b);
+  return uncertainty_.roll_noise_m_per_sqrt_m * uncertainty_.roll_noise_m_per_sqrt_m * abs_travel_m / (b * b);
 }
 
 BodyIncrement FusedFilter::predict(const StepInputs& s) {
@@ -405,7 +410,7 @@ BodyIncrement FusedFilter::predict(const StepInputs& s) {
       var_yaw = sf * sf * arw * arw * T;  // the gyro's angle random walk
     }
     // Each wheel's rolling noise on the distance.
-    const double roll2 = cfg_.roll_noise_m_per_sqrt_m * cfg_.roll_noise_m_per_sqrt_m;
+    const double roll2 = uncertainty_.roll_noise_m_per_sqrt_m * uncertainty_.roll_noise_m_per_sqrt_m;
     const double var_ds = 0.25 * roll2 * (std::abs(s.wheels.left_m) + std::abs(s.wheels.right_m));
     Q += t.G * Eigen::Vector2d(var_ds, var_yaw).asDiagonal() * t.G.transpose();
   }

@@ -173,7 +173,7 @@ EndConstraint endConstraint(const ClosedPathConfig& c, const CartPose& start, do
   return e;
 }
 
-GyroTrackModel gyroTrackModel(const GyroCalibration& g, const FusedConfig& f, double still_start_s) {
+GyroTrackModel gyroTrackModel(const GyroCalibration& g, const OdometryUncertainty& u, double still_start_s) {
   GyroTrackModel m;
   m.scale_factor = g.scale_factor;
   m.arw_rad_per_sqrt_s = g.arw_rad_per_sqrt_s;
@@ -184,9 +184,9 @@ GyroTrackModel gyroTrackModel(const GyroCalibration& g, const FusedConfig& f, do
   m.bias_sd_radps = T > 0.0 ? std::sqrt(m.arw_rad_per_sqrt_s * m.arw_rad_per_sqrt_s / T +
                                         m.rrw_radps_per_sqrt_s * m.rrw_radps_per_sqrt_s * T / 3.0)
                             : g.turn_on_bias_sd_radps;
-  m.gyro_scale_sd = f.gyro_scale_sd;
-  m.wheel_scale_sd = f.wheel_scale_sd;
-  m.roll_noise_m_per_sqrt_m = f.roll_noise_m_per_sqrt_m;
+  m.gyro_scale_sd = u.gyro_scale_sd;
+  m.wheel_scale_sd = u.distance_scale_sd;
+  m.roll_noise_m_per_sqrt_m = u.roll_noise_m_per_sqrt_m;
   return m;
 }
 

@@ -2,14 +2,17 @@
 
 #include "mocart/config_table.hpp"
 
+#include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <set>
 #include <sstream>
+#include <utility>
 
 namespace mocart {
 
@@ -248,15 +251,44 @@ void readParam(const config::Param& p, Section& s, const std::string& k, Session
   }
 }
 
-/// The file's tree read by the table: every key in the table's order, each section checked for unknown keys right
-/// after its last key was read.
+/// A dotted key's section ("" at the top level) and its name in it.
+std::pair<std::string, std::string> splitKey(const std::string& key) {
+  const size_t dot = key.rfind('.');
+  if (dot == std::string::npos) return {"", key};
+  return {key.substr(0, dot), key.substr(dot + 1)};
+}
+
+/// A key under its old name (config::movedKeys), read right after its new name: its value goes to the new key's
+/// place, with a warning. Both names given is an error: which value was meant is not for the loader to guess.
+void readMoved(const config::MovedKey& m, const config::Param& p, Section& now, Section& old, SessionConfig& cfg,
+               const std::string& file) {
+  const std::string old_name = splitKey(m.from).second;
+  if (!old.child(old_name)) return;
+  if (now.child(splitKey(m.to).second))
+    old.fail(m.from, "expected only one of this key and '" + m.to + "' (its new name), got both");
+  readParam(p, old, old_name, cfg);
+  spdlog::warn("{}: key '{}' is now '{}': its value was read there; rename the key in the file", file, m.from, m.to);
+}
+
+/// The file's tree read by the table: every key in the table's order (a moved key's old name right after its new
+/// one), each section checked for unknown keys right after its last key was read.
 void readAll(const std::string& file, const YAML::Node& root, SessionConfig& cfg) {
   const auto& table = config::params();
   std::map<std::string, size_t> last;  // section -> the index of its last key (under it at any depth)
+  auto lastIn = [&](const std::string& key, size_t i) {
+    for (size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', dot + 1)) {
+      size_t& l = last[key.substr(0, dot)];
+      l = std::max(l, i);
+    }
+  };
+  std::map<std::string, std::vector<const config::MovedKey*>> moved;  // new key -> its old names
+  for (const config::MovedKey& m : config::movedKeys()) moved[m.to].push_back(&m);
   for (size_t i = 0; i < table.size(); ++i) {
-    const std::string& key = table[i].key;
-    for (size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', dot + 1))
-      last[key.substr(0, dot)] = i;
+    lastIn(table[i].key, i);
+    auto it = moved.find(table[i].key);
+    if (it != moved.end()) {
+      for (const config::MovedKey* m : it->second) lastIn(m->from, i);
+    }
   }
   Section top(file, root, "");
   std::map<std::string, Section> open;
@@ -269,18 +301,22 @@ void readAll(const std::string& file, const YAML::Node& root, SessionConfig& cfg
     Section& parent = section(dot == std::string::npos ? "" : path.substr(0, dot));
     return open.emplace(path, parent.sub(dot == std::string::npos ? path : path.substr(dot + 1))).first->second;
   };
+  auto finishAt = [&](std::string sec, size_t i) {  // the sections index i was the last key of, innermost first
+    while (!sec.empty() && last.at(sec) == i) {
+      section(sec).finish();
+      sec = splitKey(sec).first;
+    }
+  };
+  const std::vector<const config::MovedKey*> none;
   for (size_t i = 0; i < table.size(); ++i) {
     const config::Param& p = table[i];
-    const size_t dot = p.key.rfind('.');
-    const std::string path = dot == std::string::npos ? "" : p.key.substr(0, dot);
-    readParam(p, section(path), p.key.substr(dot + 1), cfg);
-    // The sections this was the last key of, innermost first.
-    for (std::string sec = path; !sec.empty();) {
-      if (last.at(sec) != i) break;
-      section(sec).finish();
-      const size_t d = sec.rfind('.');
-      sec = d == std::string::npos ? "" : sec.substr(0, d);
-    }
+    const auto [path, name] = splitKey(p.key);
+    readParam(p, section(path), name, cfg);
+    const auto it = moved.find(p.key);
+    const std::vector<const config::MovedKey*>& olds = it == moved.end() ? none : it->second;
+    for (const config::MovedKey* m : olds) readMoved(*m, p, section(path), section(splitKey(m->from).first), cfg, file);
+    finishAt(path, i);
+    for (const config::MovedKey* m : olds) finishAt(splitKey(m->from).first, i);
   }
   top.finish();
 }

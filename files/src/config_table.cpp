@@ -112,6 +112,22 @@ void viewKeys(std::vector<Param>& t, const std::string& s, std::function<MocapVi
 void cartSectionKeys(std::vector<Param>& t) {
   // ---- cart, gyro
   cartKeys(t, "cart", MOCART_AT(estimator.wheels));
+  // What calibration leaves unknown about the cart: the estimator's alone (not in sim.cart, whose truth is exact).
+  t.push_back(nonneg("cart.roll_noise_m_per_sqrt_m", 1, "m/sqrt(m)",
+                     MOCART_AT(estimator.uncertainty.roll_noise_m_per_sqrt_m),
+                     "random rolling error of each wheel (conservative; `mocart-calibrate --straight` fits it). The "
+                     "fused filter's process noise and the gyro track's closed-path model."));
+  t.push_back(nonneg("cart.distance_scale_sd", 0.5, "fraction", MOCART_AT(estimator.uncertainty.distance_scale_sd),
+                     "s.d. of the distance scale error left after the diameters above (conservative): the prior of "
+                     "the fused filter's wheel scale state and of the gyro track's."));
+  t.push_back(nonneg("cart.diameter_ratio_sd", 0.5, "fraction", MOCART_AT(estimator.uncertainty.diameter_ratio_sd),
+                     "s.d. of the wheel diameter ratio error left after the diameters above (conservative): the "
+                     "encoder heading's drift per metre, which the fused filter estimates so that it is not taken "
+                     "for gyro bias."));
+  t.push_back(nonneg("cart.separation_sd", 0.5, "fraction", MOCART_AT(estimator.uncertainty.separation_sd),
+                     "s.d. of the wheel separation's error left after `wheel_separation_m` (conservative): the "
+                     "encoder heading's scale error, which the fused filter estimates so that the encoders' turn "
+                     "does not pull the gyro scale."));
 }
 
 void gyroKeys(std::vector<Param>& t) {
@@ -131,6 +147,9 @@ void gyroKeys(std::vector<Param>& t) {
       "bag, docs/real_data.md: fused RMS 15.7 m against GPS at 1e-4, 10.4 m at 4e-5)."));
   t.push_back(positive("gyro.turn_on_bias_sd_radps", 1.0, "rad/s", MOCART_AT(estimator.gyro.turn_on_bias_sd_radps),
                        "s.d. of the bias before the first standstill has measured it."));
+  t.push_back(nonneg("gyro.scale_sd", 0.5, "fraction", MOCART_AT(estimator.uncertainty.gyro_scale_sd),
+                     "s.d. of the gyro scale error left after `scale_factor` (conservative; `mocart-calibrate` fits "
+                     "it): the prior of the fused filter's gyro scale state and of the gyro track's."));
 }
 
 void estimatorTopKeys(std::vector<Param>& t) {
@@ -250,8 +269,6 @@ void estimatorFootKeys(std::vector<Param>& t) {
 
 void estimatorFusedGateLimitsVibrationKeys(std::vector<Param>& t) {
   // estimator.fused
-  t.push_back(nonneg("estimator.fused.roll_noise_m_per_sqrt_m", 1, "m/sqrt(m)",
-                     MOCART_AT(estimator.fused.roll_noise_m_per_sqrt_m), "random rolling error of each wheel."));
   t.push_back(nonneg("estimator.fused.scrub_fraction", 1, "fraction", MOCART_AT(estimator.fused.scrub_fraction),
                      "s.d. of the encoder heading's fractional error in turns (scrubbing)."));
   t.push_back(positive("estimator.fused.foot_speed_noise_mps", 100, "m/s",
@@ -267,16 +284,6 @@ void estimatorFusedGateLimitsVibrationKeys(std::vector<Param>& t) {
                      "than it allows (conservative: the paper's raw foot method read 3.8 % short)."));
   t.push_back(positive("estimator.fused.zupt_still_s", 3600, "s", MOCART_AT(estimator.fused.zupt_still_s),
                        "encoders still this long start zero-velocity updates (gyro bias), at every stop."));
-  t.push_back(nonneg("estimator.fused.wheel_scale_sd", 0.5, "fraction", MOCART_AT(estimator.fused.wheel_scale_sd),
-                     "prior s.d. of the distance scale error left after `cart:`."));
-  t.push_back(nonneg("estimator.fused.gyro_scale_sd", 0.5, "fraction", MOCART_AT(estimator.fused.gyro_scale_sd),
-                     "prior s.d. of the gyro scale error left after `gyro:`."));
-  t.push_back(nonneg("estimator.fused.diameter_ratio_sd", 0.5, "fraction", MOCART_AT(estimator.fused.diameter_ratio_sd),
-                     "prior s.d. of the wheel diameter ratio error left after `cart:` (the encoder heading's drift "
-                     "per metre, estimated so that it is not taken for gyro bias)."));
-  t.push_back(nonneg("estimator.fused.separation_sd", 0.5, "fraction", MOCART_AT(estimator.fused.separation_sd),
-                     "prior s.d. of the encoder heading's scale error (the wheel separation's error left after "
-                     "`cart:`), estimated so that the encoders' turn does not pull the gyro scale."));
   // estimator.gate
   t.push_back(positive("estimator.gate.max_lead_s", 3600, "s", MOCART_AT(estimator.gate.max_lead_s),
                        "a message whose stamp is further ahead of the newest admitted input (any input) is held by the "
@@ -624,24 +631,42 @@ std::vector<Param> makeParams() {
 
 #undef MOCART_AT
 
+// Keys that moved, old -> new. The fused filter's priors of what calibration leaves unknown became the cart's and
+// the gyro's: the gyro method's closed-path model uses them too.
+std::vector<MovedKey> makeMovedKeys() {
+  return {
+      {"estimator.fused.roll_noise_m_per_sqrt_m", "cart.roll_noise_m_per_sqrt_m"},
+      {"estimator.fused.wheel_scale_sd", "cart.distance_scale_sd"},
+      {"estimator.fused.diameter_ratio_sd", "cart.diameter_ratio_sd"},
+      {"estimator.fused.separation_sd", "cart.separation_sd"},
+      {"estimator.fused.gyro_scale_sd", "gyro.scale_sd"},
+  };
+}
+
 std::vector<SectionDoc> makeSections() {
   return {
       {"cart", "what the estimator believes about the cart",
        "Eq. 3 uses each wheel's own diameter. Only the estimator reads these: the simulated cart is `sim.cart`, so a "
        "calibrated `cart` section can be checked against a simulation whose truth it does not move. "
        "`mocart-calibrate` writes this section (and `gyro`) from recorded sessions: UMBmark-style loops, straight "
-       "runs, turns, a standstill or a reference trajectory (docs/tools.md)."},
+       "runs, turns, a standstill or a reference trajectory (docs/tools.md). With the geometry it writes what is "
+       "still unknown about it (`roll_noise_m_per_sqrt_m` and the `*_sd` keys): every method that models its "
+       "odometry's errors reads these (the fused filter, the gyro track's closed-path correction), so they are the "
+       "cart's, not one filter's. Their defaults are conservative, for a cart nobody has calibrated (the simulated "
+       "cart's truth is 0.0008 m/sqrt(m) rolling)."},
       {"gyro", "what the estimator believes about the yaw gyro",
        "`mocart-calibrate` measures these; the defaults are the simulated gyro's data sheet, not a calibration (the "
-       "simulated gyro itself is `sim.gyro`)."},
+       "simulated gyro itself is `sim.gyro`). `scale_sd` is what is still unknown about `scale_factor`, as the "
+       "`cart` section's `*_sd` keys are for the geometry."},
       {"estimator", "", ""},
       {"estimator.foot", "the foot-referenced method", ""},
       {"estimator.foot.kalman", "the foot method's speed filter", ""},
       {"estimator.fused", "the fused filter's own noise figures",
-       "docs/fused.md; the gyro's come from `gyro:`. The defaults are deliberately conservative, for a cart nobody has "
-       "calibrated: wider than a measured cart's (the simulated cart's truth is 0.0008 m/sqrt(m) rolling and 0.015 "
-       "scrubbing), so that the covariance still contains the error of an uncalibrated cart; `mocart-calibrate` fits "
-       "every one of them from recorded sessions and writes them here (docs/tools.md, mocart-calibrate)."},
+       "docs/fused.md; the gyro's come from `gyro:`, the rolling noise and the priors of what calibration leaves "
+       "unknown from `cart:` and `gyro:`. The defaults are deliberately conservative, for a cart nobody has "
+       "calibrated: wider than a measured cart's (the simulated cart's truth is 0.015 scrubbing), so that the "
+       "covariance still contains the error of an uncalibrated cart; `mocart-calibrate` fits every one of them from "
+       "recorded sessions and writes them here (docs/tools.md, mocart-calibrate)."},
       {"estimator.gate", "which stamps and sequence numbers may enter the time order", "docs/processes.md."},
       {"estimator.limits", "physically plausible values", "Beyond them a sample is a bad value."},
       {"estimator.vibration", "the cameras' common-mode shake",
@@ -738,6 +763,11 @@ const std::vector<SectionDoc>& sections() {
   return s;
 }
 
+const std::vector<MovedKey>& movedKeys() {
+  static const std::vector<MovedKey> m = makeMovedKeys();
+  return m;
+}
+
 const Param* find(const std::string& key) {
   static const std::map<std::string, const Param*> by_key = [] {
     std::map<std::string, const Param*> m;
@@ -797,6 +827,26 @@ void setNode(YAML::Node& root, const std::string& key, const YAML::Node& value) 
 void setSection(YAML::Node& root, const std::string& section, const SessionConfig& cfg) {
   for (const Param& p : params()) {
     if (p.key.rfind(section + ".", 0) == 0) setKey(root, p.key, cfg);
+  }
+}
+
+void eraseKey(YAML::Node& root, const std::string& key) {
+  // Down by copies of handles (a node's operator= would rebind what it refers to), reading through const nodes
+  // (the non-const operator[] makes the mappings it descends into).
+  YAML::Node at = root;
+  for (size_t start = 0;;) {
+    if (!at.IsMap()) return;
+    const size_t dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (dot == std::string::npos) {
+      at.remove(part);
+      return;
+    }
+    const YAML::Node& cat = at;
+    YAML::Node next(cat[part]);
+    if (!next) return;
+    at.reset(next);
+    start = dot + 1;
   }
 }
 

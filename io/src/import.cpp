@@ -320,7 +320,7 @@ std::string sessionYaml(const Robot& robot, const std::string& source_log) {
   cfg.estimator.wheels = robot.geometry;
   import_detail::setInputs(cfg, {"encoders", "gyro"});
   YAML::Node root;
-  config::setSection(root, "cart", cfg);
+  import_detail::setGeometry(root, cfg);
   config::setKey(root, "estimator.inputs", cfg);
   return config::emit(root, {"mocart session for a log imported by mocart-import from " + source_log,
                              "robot: " + robot.name + "; nominal geometry: " + robot.geometry_note,

@@ -319,7 +319,7 @@ std::string bagSessionYaml(const BagOptions& opt, const std::string& source) {
   cfg.estimator.wheels = g;
   import_detail::setInputs(cfg, {"encoders", "gyro"});
   YAML::Node root;
-  config::setSection(root, "cart", cfg);
+  import_detail::setGeometry(root, cfg);
   config::setKey(root, "estimator.inputs", cfg);
   char mm[40];
   std::snprintf(mm, sizeof mm, "%.3g", kPi * g.left_diameter_m / g.counts_per_rev * 1e3);

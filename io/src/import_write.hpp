@@ -1,12 +1,13 @@
 // The one way mocart-import writes a converted session (the LCM-log and ROS-bag importers): SESSION_INFO at the first
 // event, the events in the order given, SESSION_INFO again at the last event (mocart-eval takes the last one), every
 // message counted per channel. Out: any event type with log_us, channel and bytes. And the one way they say which
-// inputs the estimator waits for in the session file they write (estimator.inputs), and what SESSION_INFO says of an
-// imported file.
+// inputs the estimator waits for in the session file they write (estimator.inputs), the robot's geometry in it, and
+// what SESSION_INFO says of an imported file.
 #pragma once
 
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
+#include "mocart/config_table.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/logio.hpp"
 
@@ -72,6 +73,13 @@ inline ground_truth_t truthMessage(int64_t utime, int64_t seq, double x, double 
 inline void setInputs(SessionConfig& cfg, const std::vector<std::string>& names) {
   cfg.estimator.expected.fill(false);
   for (const auto& n : names) cfg.estimator.expected[static_cast<int>(inputByName(n)->stream)] = true;
+}
+
+/// cfg's wheel geometry as the `cart:` keys of root: the geometry alone. What calibration would leave unknown (the
+/// section's rolling noise and s.d. keys) nobody measured for an imported robot: it keeps the conservative defaults.
+inline void setGeometry(YAML::Node& root, const SessionConfig& cfg) {
+  for (const char* k : {"left_wheel_diameter_m", "right_wheel_diameter_m", "counts_per_rev", "wheel_separation_m"})
+    config::setKey(root, std::string("cart.") + k, cfg);
 }
 
 }  // namespace mocart::tools::import_detail

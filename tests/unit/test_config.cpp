@@ -9,6 +9,8 @@
 #include "mocart/sim_events.hpp"
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -16,6 +18,10 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <sstream>
+#include <utility>
+#include <vector>
 
 using namespace mocart;
 
@@ -506,4 +512,107 @@ TEST(ConfigTable, NumbersAreWrittenShortestAndExact) {
   const double third = 1.0 / 3.0;
   EXPECT_EQ(std::stod(config::numberText(third)), third);
   EXPECT_THROW(config::valueOf(SessionConfig{}, "cart.wheel_base_m"), std::invalid_argument);
+}
+
+namespace {
+/// A session file's text that sets dotted keys, names in the table or not (a moved key's old name).
+std::string fileSetting(const std::vector<std::pair<std::string, std::string>>& keys) {
+  YAML::Node root(YAML::NodeType::Map);
+  for (const auto& [key, value] : keys) {
+    std::vector<std::string> parts;
+    for (size_t start = 0, dot = 0; dot != std::string::npos; start = dot + 1) {
+      dot = key.find('.', start);
+      parts.push_back(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    }
+    std::vector<YAML::Node> chain{root};
+    for (size_t i = 0; i + 1 < parts.size(); ++i) {
+      YAML::Node next = chain.back()[parts[i]];
+      if (!next.IsMap()) next = YAML::Node(YAML::NodeType::Map);
+      chain.push_back(next);
+    }
+    chain.back()[parts.back()] = value;
+    for (size_t i = chain.size() - 1; i > 0; --i) chain[i - 1][parts[i - 1]] = chain[i];
+    root = chain.front();
+  }
+  return config::emit(root);
+}
+
+/// What spdlog's default logger is given while it lives ("level message" lines); the logger before it is back after.
+class CapturedLog {
+ public:
+  CapturedLog() : before_(spdlog::default_logger()) {
+    auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(out_);
+    sink->set_pattern("%l %v");
+    spdlog::set_default_logger(std::make_shared<spdlog::logger>("config_test_capture", sink));
+  }
+  ~CapturedLog() { spdlog::set_default_logger(before_); }
+  std::string text() const { return out_.str(); }
+
+ private:
+  std::ostringstream out_;
+  std::shared_ptr<spdlog::logger> before_;
+};
+}  // namespace
+
+TEST(ConfigMovedKeys, EachMovesFromANameNotInTheTableToOneInIt) {
+  ASSERT_FALSE(config::movedKeys().empty());
+  for (const config::MovedKey& m : config::movedKeys()) {
+    EXPECT_EQ(config::find(m.from), nullptr) << m.from;
+    EXPECT_NE(config::find(m.to), nullptr) << m.to;
+  }
+  // What calibration leaves unknown is the estimator's belief: the simulated cart's truth has no such keys.
+  for (const char* k : {"roll_noise_m_per_sqrt_m", "distance_scale_sd", "diameter_ratio_sd", "separation_sd"}) {
+    EXPECT_NE(config::find(std::string("cart.") + k), nullptr) << k;
+    EXPECT_EQ(config::find(std::string("sim.cart.") + k), nullptr) << k;
+  }
+}
+
+TEST(ConfigMovedKeys, AnOldKeyLoadsIntoItsNewPlaceWithOneWarning) {
+  for (const config::MovedKey& m : config::movedKeys()) {
+    const std::string f = writeTemp(fileSetting({{m.from, "0.0123"}, {"estimator.fused.scrub_fraction", "0.03"}}));
+    CapturedLog log;
+    const SessionConfig c = loadSessionConfig(f);
+    std::remove(f.c_str());
+    EXPECT_EQ(config::valueOf(c, m.to).Scalar(), "0.0123") << m.from;
+    EXPECT_DOUBLE_EQ(c.estimator.fused.scrub_fraction, 0.03);  // the old name's section is read as before
+    EXPECT_EQ(log.text(), "warning " + f + ": key '" + m.from + "' is now '" + m.to +
+                              "': its value was read there; rename the key in the file\n");
+  }
+  // Every old name at once: each value in its place, one warning each.
+  std::vector<std::pair<std::string, std::string>> all;
+  for (const config::MovedKey& m : config::movedKeys()) all.emplace_back(m.from, "0.0042");
+  const std::string f = writeTemp(fileSetting(all));
+  CapturedLog log;
+  const SessionConfig c = loadSessionConfig(f);
+  std::remove(f.c_str());
+  for (const config::MovedKey& m : config::movedKeys()) EXPECT_EQ(config::valueOf(c, m.to).Scalar(), "0.0042");
+  const std::string t = log.text();
+  EXPECT_EQ(static_cast<size_t>(std::count(t.begin(), t.end(), '\n')), config::movedKeys().size()) << t;
+  EXPECT_DOUBLE_EQ(c.estimator.uncertainty.distance_scale_sd, 0.0042);
+  EXPECT_DOUBLE_EQ(c.estimator.uncertainty.gyro_scale_sd, 0.0042);
+}
+
+TEST(ConfigMovedKeys, BothTheOldAndTheNewNameIsAnErrorNamingTheFileAndTheKey) {
+  for (const config::MovedKey& m : config::movedKeys()) {
+    const std::string f = writeTemp(fileSetting({{m.to, "0.01"}, {m.from, "0.02"}}));
+    try {
+      loadSessionConfig(f);
+      ADD_FAILURE() << m.from << ": accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.file(), f);
+      EXPECT_EQ(e.key(), m.from);
+      EXPECT_EQ(std::string(e.what()), f + ": key '" + m.from + "': expected only one of this key and '" + m.to +
+                                           "' (its new name), got both");
+    }
+    std::remove(f.c_str());
+  }
+}
+
+TEST(ConfigMovedKeys, AnOldKeyIsCheckedAsTheNewOneAndNamedAsWritten) {
+  const std::string e = errorOf("estimator:\n  fused:\n    gyro_scale_sd: 0.7\n");
+  EXPECT_NE(e.find("key 'estimator.fused.gyro_scale_sd': expected a number in [0, 0.5] (fraction), got 0.7"),
+            std::string::npos)
+      << e;
+  // The old names are gone from the table: a typo of one is still an unknown key.
+  EXPECT_NE(errorOf("estimator:\n  fused:\n    gyro_scale_sdd: 0.01\n").find("unknown key"), std::string::npos);
 }

@@ -26,12 +26,13 @@ constexpr double kDt = 0.01;  // 100 Hz encoders and gyro
 struct Synthetic {
   WheelGeometry g;
   GyroCalibration cal;
+  OdometryUncertainty u;
   FusedConfig fc;
   double arw = 2.0e-4;
   std::mt19937_64 rng{7};
   double t = 0.0, left_m = 0.0, right_m = 0.0;
   int64_t seq = 0;
-  FusedFilter filter{g, cal, fc, FootConfig{}, true};
+  FusedFilter filter{g, cal, u, fc, FootConfig{}, true};
   std::vector<CartPose> poses;
   double true_yaw = 0.0, true_x = 0.0, true_y = 0.0;
 
@@ -152,7 +153,7 @@ TEST(Fused, HeadingVarianceGrowsWithTheAngleTurned) {
     prev = yaw_var;
   }
   const double turned = 4 * kPi;
-  const double predicted = std::pow(turned * circle.fc.gyro_scale_sd, 2);
+  const double predicted = std::pow(turned * circle.u.gyro_scale_sd, 2);
   const double added = cov(circle.poses.back(), 2, 2) - cov(straight.poses.back(), 2, 2);
   EXPECT_GT(added, 0.7 * predicted);  // the encoder heading learns a little about the scale: a bit less
   EXPECT_LT(added, 1.1 * predicted);
@@ -176,7 +177,7 @@ SimRun runScenario(const std::string& name, uint64_t seed, const EstimatorConfig
   for (size_t i = 0; i < enc.size(); ++i) order.emplace_back(enc[i].time_us, 1, i);
   for (size_t i = 0; i < moc.size(); ++i) order.emplace_back(moc[i].time_us, 2, i);
   std::sort(order.begin(), order.end());
-  FusedFilter f(cfg.wheels, cfg.gyro, cfg.fused, cfg.foot);
+  FusedFilter f(cfg.wheels, cfg.gyro, cfg.uncertainty, cfg.fused, cfg.foot);
   SimRun r;
   for (const auto& [t, s, i] : order) {
     if (s == 0) f.addGyro(gyr[i]);

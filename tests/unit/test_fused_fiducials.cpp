@@ -27,6 +27,7 @@ constexpr double kDt = 0.01;  // 100 Hz encoders, gyro and mocap
 struct Cart {
   WheelGeometry g;
   GyroCalibration cal;
+  OdometryUncertainty u;
   FusedConfig fc;
   double arw = 2.0e-4;
   double enc_scale = 1.0;    // encoder distance / true distance (a wheel diameter the filter does not know)
@@ -34,7 +35,7 @@ struct Cart {
   std::mt19937_64 mrng{12};  // the mocap's (its own: frames shown to one filter only do not shift the gyro's)
   double t = 0.0, left_m = 0.0, right_m = 0.0;
   int64_t seq = 0;
-  FusedFilter filter{g, cal, fc, FootConfig{}, true};
+  FusedFilter filter{g, cal, u, fc, FootConfig{}, true};
   double true_yaw = 0.0, true_x = 0.0, true_y = 0.0;
   std::vector<FixedMarker> world;                          // markers the cameras see: their true positions
   double shake_sd_m = 0.0;                                 // common to every marker of a frame
@@ -114,8 +115,8 @@ bool sameState(const FusedFilter& a, const FusedFilter& b) {
 }  // namespace
 
 TEST(FusedFiducials, AFixPullsTheEstimateTowardTheSurveyedTruthAndShrinksTheCovariance) {
-  // The wheels roll 0.4 % further than the filter believes (within its wheel_scale_sd prior): after 20 m the estimate
-  // is ~8 cm short. One cluster 3 m ahead, seen with the paper's moving shake (2.27 mm) and 1 mm per marker.
+  // The wheels roll 0.4 % further than the filter believes (within its distance_scale_sd prior): after 20 m the
+  // estimate is ~8 cm short. One cluster 3 m ahead, seen with the paper's moving shake (2.27 mm) and 1 mm per marker.
   Cart c;
   c.enc_scale = 1.0 - 0.004;
   c.shake_sd_m = 2.27e-3;
@@ -193,10 +194,11 @@ TEST(FusedFiducials, TheMotionBetweenTheFrameAndTheStepIsAccountedFor) {
 namespace {
 /// A cart 8 m along after a standstill with cluster 01 4.5 m ahead; the survey puts FID_01_A 0.3 m too far (a knocked
 /// fiducial), or, if !wrong_marker_seen, neither the survey nor the frames have FID_01_A.
-std::unique_ptr<Cart> knocked(bool wrong_marker_seen, double wheel_scale_sd = FusedConfig{}.wheel_scale_sd) {
+std::unique_ptr<Cart> knocked(bool wrong_marker_seen,
+                              double distance_scale_sd = OdometryUncertainty{}.distance_scale_sd) {
   auto c = std::make_unique<Cart>();
-  c->fc.wheel_scale_sd = wheel_scale_sd;
-  c->filter = FusedFilter{c->g, c->cal, c->fc, FootConfig{}, true};
+  c->u.distance_scale_sd = distance_scale_sd;
+  c->filter = FusedFilter{c->g, c->cal, c->u, c->fc, FootConfig{}, true};
   c->shake_sd_m = 2.27e-3;
   c->marker_sd_m = 1e-3;
   c->run(5.0, 0.0, 0.0, 5e-4);
@@ -258,14 +260,14 @@ TEST(FusedFiducials, AKnockedFiducialTheEstimateCannotTellIsGatedAgainstTheOther
 }
 
 TEST(FusedFiducials, AnEstimateAConsistentClusterDisagreesWithForFiveRoundsIsReset) {
-  // The wheels roll 1.5 % further than the filter believes (five times its wheel_scale_sd, set to a calibrated cart's
-  // 0.3 % here: the shipped default's 2 % would see the error coming): 20 m along, the estimate is 0.3 m short with an
-  // along-track s.d. of ~6 cm, so a correct cluster is beyond the gate. Its three markers agree with each other: for
-  // four rounds they are outliers (a moved cluster?), at the fifth the estimate is taken as lost, its pose covariance
-  // widened and the round used.
+  // The wheels roll 1.5 % further than the filter believes (five times its distance_scale_sd, set to a calibrated
+  // cart's 0.3 % here: the shipped default's 2 % would see the error coming): 20 m along, the estimate is 0.3 m short
+  // with an along-track s.d. of ~6 cm, so a correct cluster is beyond the gate. Its three markers agree with each
+  // other: for four rounds they are outliers (a moved cluster?), at the fifth the estimate is taken as lost, its pose
+  // covariance widened and the round used.
   Cart c;
-  c.fc.wheel_scale_sd = 0.003;
-  c.filter = FusedFilter{c.g, c.cal, c.fc, FootConfig{}, true};
+  c.u.distance_scale_sd = 0.003;
+  c.filter = FusedFilter{c.g, c.cal, c.u, c.fc, FootConfig{}, true};
   c.enc_scale = 1.0 - 0.015;
   c.run(5.0, 0.0, 0.0, 5e-4);
   c.run(20.0 / 1.25, 1.25, 0.0, 5e-4);
@@ -359,7 +361,7 @@ TEST(FusedFiducials, CheckpointKeepsTheCountersAndThePendingObservations) {
   ASSERT_EQ(c.filter.counters().fiducial_fixes, 15);
   StateWriter w;
   c.filter.save(w);
-  FusedFilter r{c.g, c.cal, c.fc, FootConfig{}, true};
+  FusedFilter r{c.g, c.cal, c.u, c.fc, FootConfig{}, true};
   r.setFiducials(surveyOf(c.world));
   StateReader rd(w.data());
   ASSERT_TRUE(r.restore(rd));

@@ -123,7 +123,7 @@ TEST(FusedJacobians, StepNoise) {
 TEST(FusedJacobians, FilterPropagatesWithTheModels) {
   const WheelGeometry wheels;
   const GyroCalibration gyro;
-  FusedFilter f(wheels, gyro, FusedConfig{}, FootConfig{}, false);
+  FusedFilter f(wheels, gyro, OdometryUncertainty{}, FusedConfig{}, FootConfig{}, false);
   EncoderSample e;
   e.time_us = 1'000'000;
   f.update(e, false);
@@ -138,7 +138,7 @@ TEST(FusedJacobians, FilterPropagatesWithTheModels) {
 
   StateWriter w;
   f.save(w);
-  FusedFilter resumed(wheels, gyro, FusedConfig{}, FootConfig{}, false);
+  FusedFilter resumed(wheels, gyro, OdometryUncertainty{}, FusedConfig{}, FootConfig{}, false);
   StateReader r(w.data());
   ASSERT_TRUE(resumed.restore(r));
   const FusedVec x1 = resumed.state();

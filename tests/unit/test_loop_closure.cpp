@@ -347,7 +347,7 @@ TEST(LoopClosure, FusedClosedEndsAtTheStartAndLeavesTheSmootherAlone) {
   // The fused filter's own history with the constraint: its end within the constraint's s.d.; smoothed() unchanged.
   const sim::Scenario sc(sim::namedScenario("rectangle_ccw"), 7051, 1'000'000'000'000);
   EstimatorConfig cfg = calibrated();
-  FusedFilter f(cfg.wheels, cfg.gyro, cfg.fused, cfg.foot);
+  FusedFilter f(cfg.wheels, cfg.gyro, cfg.uncertainty, cfg.fused, cfg.foot);
   for (EstimatorInput& in : test::simInputs(sc)) {
     if (auto* g = std::get_if<GyroSample>(&in)) f.addGyro(*g);
     if (auto* e = std::get_if<EncoderSample>(&in)) f.update(*e, false);

@@ -239,18 +239,20 @@ TEST(Calibrate, SessionFileHasTheFitAndKeepsTheBaseSections) {
   EXPECT_NE(y.find("#   loops: a b"), std::string::npos);
 }
 
-TEST(Calibrate, SessionFileCarriesTheFittedNoiseFiguresInTheEstimatorSection) {
+TEST(Calibrate, SessionFileCarriesTheFittedNoiseFiguresInTheirSections) {
   Result r;
-  r.noise.fused.roll_noise_m_per_sqrt_m = 0.0012;
+  r.noise.uncertainty.roll_noise_m_per_sqrt_m = 0.0012;
   r.noise.fused.scrub_fraction = 0.021;
   r.noise.fused.foot_speed_noise_mps = 0.047;
   r.noise.fused.foot_speed_bias = -0.013;
-  r.noise.fused.wheel_scale_sd = 0.0015;
-  r.noise.fused.gyro_scale_sd = 0.0018;
-  r.noise.fused.diameter_ratio_sd = 0.0007;
+  r.noise.uncertainty.distance_scale_sd = 0.0015;
+  r.noise.uncertainty.gyro_scale_sd = 0.0018;
+  r.noise.uncertainty.diameter_ratio_sd = 0.0007;
+  r.noise.uncertainty.separation_sd = 0.0009;
   test::TempDir dir;
   // The base's own fused: block is replaced, its other estimator keys (before and after it) kept; a base without an
-  // estimator: section gets one.
+  // estimator: section gets one. The base's rolling noise under its old name (estimator.fused) goes: the fit's is
+  // in cart:, and a file with both names would not load.
   for (const std::string& base :
        {std::string("estimator:\n  markers_method: odom\n  fused:\n    roll_noise_m_per_sqrt_m: 0.5\n    # note\n"
                     "    scrub_fraction: 0.4\n  stale_timeout_s: 7\nsim:\n  laps: 2\n"),
@@ -262,13 +264,18 @@ TEST(Calibrate, SessionFileCarriesTheFittedNoiseFiguresInTheEstimatorSection) {
     }
     const SessionConfig c = loadSessionConfig(dir.file("s.yaml"));  // one fused: block, or this throws
     const FusedConfig& f = c.estimator.fused;
-    EXPECT_DOUBLE_EQ(f.roll_noise_m_per_sqrt_m, 0.0012) << y;
+    const OdometryUncertainty& u = c.estimator.uncertainty;
+    EXPECT_DOUBLE_EQ(u.roll_noise_m_per_sqrt_m, 0.0012) << y;
     EXPECT_DOUBLE_EQ(f.scrub_fraction, 0.021);
     EXPECT_DOUBLE_EQ(f.foot_speed_noise_mps, 0.047);
     EXPECT_DOUBLE_EQ(f.foot_speed_bias, -0.013);
-    EXPECT_DOUBLE_EQ(f.wheel_scale_sd, 0.0015);
-    EXPECT_DOUBLE_EQ(f.gyro_scale_sd, 0.0018);
-    EXPECT_DOUBLE_EQ(f.diameter_ratio_sd, 0.0007);
+    EXPECT_DOUBLE_EQ(u.distance_scale_sd, 0.0015);
+    EXPECT_DOUBLE_EQ(u.gyro_scale_sd, 0.0018);
+    EXPECT_DOUBLE_EQ(u.diameter_ratio_sd, 0.0007);
+    EXPECT_DOUBLE_EQ(u.separation_sd, 0.0009);
+    const YAML::Node written = YAML::Load(y);
+    EXPECT_EQ(written["cart"]["roll_noise_m_per_sqrt_m"].as<double>(), 0.0012) << y;
+    EXPECT_EQ(written["gyro"]["scale_sd"].as<double>(), 0.0018) << y;
     EXPECT_EQ(c.sim.laps, 2);
     if (base.rfind("estimator:", 0) == 0) {
       EXPECT_EQ(c.estimator.markers_method, Method::kOdom);
@@ -287,7 +294,7 @@ TEST(Calibrate, EveryWrittenKeyLoadsBackAsFittedOrAsTheBaseHadIt) {
   r.geometry.separation_m = 0.6 / 0.99123456789;
   r.gyro.scale_factor = 1.0 / 1.0037;
   r.gyro.arw_rad_per_sqrt_s = 1.23456789e-4 / 3;
-  r.noise.fused.roll_noise_m_per_sqrt_m = 0.0012 / 7;
+  r.noise.uncertainty.roll_noise_m_per_sqrt_m = 0.0012 / 7;
   r.noise.fused.foot_speed_bias = -0.013 / 3;
   r.lines = {"loops: a b", "straight: c"};
   const std::string base =
@@ -302,11 +309,12 @@ TEST(Calibrate, EveryWrittenKeyLoadsBackAsFittedOrAsTheBaseHadIt) {
   SessionConfig expected = loadSessionConfig(dir.file("base.yaml"));
   expected.estimator.wheels = r.geometry;
   expected.estimator.gyro = r.gyro;
+  expected.estimator.uncertainty = r.noise.uncertainty;
   expected.estimator.fused = r.noise.fused;
   const std::string y = sessionYaml(r, base);
   size_t keys = 0;
   EXPECT_EQ(test::writtenKeysDiffer(y, dir.file("s.yaml"), expected, &keys), "") << y;
-  EXPECT_EQ(keys, 4u + 4u + 10u + 6u) << y;  // cart, gyro, estimator.fused and the base's six others
+  EXPECT_EQ(keys, 8u + 5u + 5u + 6u) << y;  // cart, gyro, estimator.fused and the base's six others
   EXPECT_EQ(loadSessionConfig(dir.file("s.yaml")).estimator.wheels.counts_per_rev, 4096);  // the fit's, not the base's
   EXPECT_EQ(y.rfind("# Calibrated by mocart-calibrate", 0), 0u) << y;
   // Without a base: the fit alone.

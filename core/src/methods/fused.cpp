@@ -14,7 +14,7 @@ namespace {
 class FusedMethod : public EstimationMethod {
  public:
   explicit FusedMethod(const EstimatorConfig& c)
-      : filter_(c.wheels, c.gyro, c.fused, c.foot), closed_cfg_(c.closed_path) {
+      : filter_(c.wheels, c.gyro, c.uncertainty, c.fused, c.foot), closed_cfg_(c.closed_path) {
     filter_.setFiducials(c.fiducials);
   }
   void encoders(const EncoderSample& e, bool rebase, std::vector<CartPose>& poses) override {

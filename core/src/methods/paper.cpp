@@ -36,7 +36,7 @@ constexpr size_t kGyroHistorySteps = 720000;
 class GyroMethod : public EstimationMethod {
  public:
   explicit GyroMethod(const EstimatorConfig& c)
-      : gyro_(c.wheels, c.gyro_bias, c.gyro), cal_(c.gyro), fused_(c.fused), closed_cfg_(c.closed_path) {}
+      : gyro_(c.wheels, c.gyro_bias, c.gyro), cal_(c.gyro), uncertainty_(c.uncertainty), closed_cfg_(c.closed_path) {}
   void encoders(const EncoderSample& e, bool rebase, std::vector<CartPose>& poses) override {
     if (rebase) gyro_.rebase(e);
     poses.push_back(gyro_.update(e));
@@ -58,7 +58,7 @@ class GyroMethod : public EstimationMethod {
     closed_.end = trackEnd(track);
     closed_.decision = decideClosedPath(closed_cfg_, closed_.end);
     if (!closed_.decision.closed) return;
-    const GyroTrackModel model = gyroTrackModel(cal_, fused_, stillAtStartS(track));
+    const GyroTrackModel model = gyroTrackModel(cal_, uncertainty_, stillAtStartS(track));
     const EndConstraint ec =
         endConstraint(closed_cfg_, track.front(), track.back().yaw_rad, gyroTrackEndCovariance(track, model)(2, 2));
     closed_.heading = ec.heading;
@@ -102,7 +102,7 @@ class GyroMethod : public EstimationMethod {
   }
   GyroOdometry gyro_;
   GyroCalibration cal_;
-  FusedConfig fused_;
+  OdometryUncertainty uncertainty_;  // the closed-path model's scale and rolling figures
   ClosedPathConfig closed_cfg_;
   std::vector<Step> history_;
   bool history_overflow_ = false;

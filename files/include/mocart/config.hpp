@@ -32,7 +32,8 @@ struct SessionConfig {
   std::string source_file;  ///< where it was read from ("" = defaults)
 };
 
-/// Reads and validates a session file. Throws ConfigError.
+/// Reads and validates a session file. Throws ConfigError. A key under an old name (config::movedKeys) is read into
+/// its new place with a warning (spdlog); the old and the new name both given is a ConfigError.
 SessionConfig loadSessionConfig(const std::string& path);
 
 /// Applies the session's error models and geometry to a named scenario (sim::namedScenario). Throws ConfigError

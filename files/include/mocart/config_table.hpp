@@ -68,10 +68,19 @@ struct SectionDoc {
   std::string notes;  ///< paragraphs (markdown) before the section's keys
 };
 
+/// A key that has a new name (or section): session files written before the move still load. The loader reads the
+/// old name's value into the new key with a warning, and stops at a file that gives both. Writers know only `to`.
+struct MovedKey {
+  std::string from;  ///< the old dotted name (not in the table)
+  std::string to;    ///< the table's key it became
+};
+
 /// Every key, in the order the loader reads them (sections before their subsections).
 const std::vector<Param>& params();
 /// Every section, in the order of docs/config.md.
 const std::vector<SectionDoc>& sections();
+/// Every moved key, in the order of docs/config.md.
+const std::vector<MovedKey>& movedKeys();
 /// The key named so; nullptr if the table has none.
 const Param* find(const std::string& key);
 
@@ -87,6 +96,8 @@ void setKey(YAML::Node& root, const std::string& key, const SessionConfig& cfg);
 void setNode(YAML::Node& root, const std::string& key, const YAML::Node& value);
 /// Sets every key of a section (and its subsections) to the values cfg holds.
 void setSection(YAML::Node& root, const std::string& section, const SessionConfig& cfg);
+/// Removes a dotted key from a session file's tree, if it is there (any name: an old one of movedKeys too).
+void eraseKey(YAML::Node& root, const std::string& key);
 /// A session file's text: the comment lines (without '#'), then the tree in block style.
 std::string emit(const YAML::Node& root, const std::vector<std::string>& comments = {});
 

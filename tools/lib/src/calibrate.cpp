@@ -142,7 +142,7 @@ namespace {
 
 /// The rolling noise from the straights (NoiseFit), or the base's kept.
 void noiseFromStraights(NoiseFit& nf, const std::vector<Session>& straights, const Result& res, const Request& req) {
-  FusedConfig& f = nf.fused;
+  OdometryUncertainty& f = nf.uncertainty;
   const double roll = fitRollNoise(straights, res.geometry, req.straight_length_m, nf.roll_runs);
   if (std::isfinite(roll)) {
     nf.roll = true;
@@ -159,7 +159,7 @@ void noiseFromStraights(NoiseFit& nf, const std::vector<Session>& straights, con
 void noiseFromLoops(NoiseFit& nf, const std::vector<Session>& loops, const Result& res, const Request& req) {
   if (loops.empty()) return;
   FusedConfig& f = nf.fused;
-  const double scrub = fitScrubFraction(loops, res.geometry, f.roll_noise_m_per_sqrt_m, req.assume_closed);
+  const double scrub = fitScrubFraction(loops, res.geometry, nf.uncertainty.roll_noise_m_per_sqrt_m, req.assume_closed);
   if (std::isfinite(scrub)) {
     nf.scrub = true;
     nf.scrub_loops = static_cast<int>(loops.size());
@@ -200,14 +200,14 @@ void noiseFromWalks(NoiseFit& nf, const std::vector<Session>& straights, const R
 
 /// The prior s.d. of what was fitted: one run's scatter (conservative), or the fit's own 1 sigma; with a floor.
 void noisePriors(NoiseFit& nf, const Result& res, const std::vector<double>& scale_per_run) {
-  FusedConfig& f = nf.fused;
+  OdometryUncertainty& f = nf.uncertainty;
   auto prior = [&](const char* what, double& sd, double v, double floor) {
     if (!std::isfinite(v)) return;
     sd = std::max(v, floor);
     nf.lines.push_back(std::string("noise: ") + what + " prior s.d. " + fmt("%.4f", sd));
   };
   if (res.has_scale)
-    prior("wheel scale (per-run spread of the straights)", f.wheel_scale_sd, sampleSd(scale_per_run), 0.001);
+    prior("wheel scale (per-run spread of the straights)", f.distance_scale_sd, sampleSd(scale_per_run), 0.001);
   if (res.has_turns)
     prior("gyro scale (per-run spread of the turns)", f.gyro_scale_sd, sampleSd(res.turns.per_run), 0.0005);
   if (res.has_loops) {
@@ -219,15 +219,16 @@ void noisePriors(NoiseFit& nf, const Result& res, const std::vector<double>& sca
     // The totals fit: the path length of a noisy reference is good to about 1 %, the net turn to about 0.5 %.
     const double ws = r.totals ? 0.01 : std::max(r.sd_left, r.sd_right);
     const double gs = r.totals ? 0.005 : r.sd_gyro_scale;
-    if (!res.has_scale) prior("wheel scale (the reference fit's 1 sigma)", f.wheel_scale_sd, ws, 0.001);
+    if (!res.has_scale) prior("wheel scale (the reference fit's 1 sigma)", f.distance_scale_sd, ws, 0.001);
     if (!res.has_turns) prior("gyro scale (the reference fit's 1 sigma)", f.gyro_scale_sd, gs, 0.0005);
   }
 }
 
-/// The fused filter's figures from the sessions the geometry was fitted on (NoiseFit).
+/// The noise figures from the sessions the geometry was fitted on (NoiseFit).
 NoiseFit fitNoise(const Result& res, const std::vector<Session>& straights, const std::vector<Session>& loops,
                   const std::vector<double>& scale_per_run, const Request& req, const FootConfig& foot) {
   NoiseFit nf;
+  nf.uncertainty = res.nominal_uncertainty;
   nf.fused = res.nominal_fused;
   noiseFromStraights(nf, straights, res, req);
   noiseFromLoops(nf, loops, res, req);
@@ -407,6 +408,7 @@ Result run(const Request& req) {
     const SessionConfig c = loadSessionConfig(req.base);
     res.nominal = c.estimator.wheels;
     res.nominal_gyro = c.estimator.gyro;
+    res.nominal_uncertainty = c.estimator.uncertainty;
     res.nominal_fused = c.estimator.fused;
     foot = c.estimator.foot;
   }
@@ -422,7 +424,7 @@ Result run(const Request& req) {
   if (!req.still.empty()) c.still();
   auto& L = res.lines;
   if (!L.empty()) {
-    // The fused filter's figures from the same sessions, with the calibrated geometry.
+    // The noise figures from the same sessions, with the calibrated geometry.
     const std::vector<Session> none;
     res.noise = fitNoise(res, req.straights.empty() ? none : c.load(req.straights, true),
                          req.loops.empty() ? none : c.load(req.loops), scale_per_run, req, foot);
@@ -440,9 +442,10 @@ std::string sessionYaml(const Result& r, const std::string& base_text) {
   SessionConfig fit;
   fit.estimator.wheels = r.geometry;
   fit.estimator.gyro = r.gyro;
+  fit.estimator.uncertainty = r.noise.uncertainty;
   fit.estimator.fused = r.noise.fused;
   // The fit's cart: and gyro: first, then the base file's other sections in its order, its estimator's fused: keys
-  // replaced by the fitted ones.
+  // replaced by the fitted ones. A base's key under an old name goes: the fit holds its value, under the new name.
   YAML::Node root(YAML::NodeType::Map);
   config::setSection(root, "cart", fit);
   config::setSection(root, "gyro", fit);
@@ -453,6 +456,7 @@ std::string sessionYaml(const Result& r, const std::string& base_text) {
       if (k != "cart" && k != "gyro") root[k] = kv.second;
     }
   }
+  for (const config::MovedKey& m : config::movedKeys()) config::eraseKey(root, m.from);
   config::setSection(root, "estimator.fused", fit);
   std::vector<std::string> comments{"Calibrated by mocart-calibrate (docs/tools.md) from:"};
   for (const auto& l : r.lines) comments.push_back("  " + l);

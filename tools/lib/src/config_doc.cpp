@@ -40,6 +40,20 @@ const char* const kPreamble =
     "window of a minute): they exist so that no value can overflow the estimator's conversion to microseconds or\n"
     "make a simulation loop run for ever, not to second-guess a calibration.\n";
 
+const char* const kMovedKeys =
+    "\n"
+    "## Moved keys\n"
+    "\n"
+    "A key that moved still loads under its old name, so that session files written before the move keep working:\n"
+    "its value is read into the new key and the program warns (`FILE: key 'OLD' is now 'NEW': its value was read\n"
+    "there; rename the key in the file`). A file that gives both names stops at start (`FILE: key 'OLD': expected\n"
+    "only one of this key and 'NEW' (its new name), got both`). The writers (mocart-calibrate) write the new names.\n"
+    "The rolling noise and the priors of what calibration leaves unknown were the fused filter's; they describe the\n"
+    "cart and the gyro, and the gyro method's closed-path model uses them too, so they are in `cart` and `gyro`.\n"
+    "\n"
+    "| old key | new key |\n"
+    "|---|---|\n";
+
 /// A default as the docs write it: `0.2032`, `[L_HEEL, L_INSTEP, L_TOE]`, `""`.
 std::string defaultText(const config::Param& p) {
   static const SessionConfig def;
@@ -120,6 +134,8 @@ std::string markdown() {
         << " | " << cell(p.doc) << " |\n";
     }
   }
+  o << kMovedKeys;
+  for (const config::MovedKey& m : config::movedKeys()) o << "| `" << m.from << "` | `" << m.to << "` |\n";
   return o.str();
 }
 

@@ -162,14 +162,13 @@ RunWindows referenceWindows(const Session& s, double window_s);
 ReferenceFit fitReferenceWindows(const std::vector<Session>& runs, const std::vector<RunWindows>& per_run,
                                  const WheelGeometry& g);
 
-/// The fused filter's noise figures from the sessions (estimator.fused, docs/fused.md), each from what measures it,
-/// with the calibrated geometry g:
-/// - roll_noise_m_per_sqrt_m from the straights (at least 3): each run's distance residual after the scale fit has
-///   variance roll^2 L / 2 (two wheels averaged), so roll^2 = 2 mean(r^2 / L) n / (n - 1);
-/// - scrub_fraction from the loops (at least 4): each loop's wheel-odometry heading error at its end (against
-///   GROUND_TRUTH or whole turns) has variance scrub^2 W + roll^2 A / b^2, W the sum over 1 m windows of travel of
-///   the encoder turn squared (the filter's own encoder-heading windows), A the wheels' travel; the loop fit's two
-///   parameters are taken out (n / (n - 2));
+/// The noise figures from the sessions (docs/fused.md), each from what measures it, with the calibrated geometry g:
+/// - the rolling noise (cart.roll_noise_m_per_sqrt_m) from the straights (at least 3): each run's distance residual
+///   after the scale fit has variance roll^2 L / 2 (two wheels averaged), so roll^2 = 2 mean(r^2 / L) n / (n - 1);
+/// - the scrubbing (estimator.fused.scrub_fraction) from the loops (at least 4): each loop's wheel-odometry heading
+///   error at its end (against GROUND_TRUTH or whole turns) has variance scrub^2 W + roll^2 A / b^2, W the sum over
+///   1 m windows of travel of the encoder turn squared (the filter's own encoder-heading windows), A the wheels'
+///   travel; the loop fit's two parameters are taken out (n / (n - 2));
 /// - foot speed from the straights with MOCAP: 1 s means of the foot-referenced speeds (the filter's foot windows:
 ///   at least 20 frames, 0.2 m rolled) against the calibrated encoder speed; per walk the scale error (foot /
 ///   encoder - 1: heel slip), and the residuals about it.

@@ -43,6 +43,8 @@ struct EstimatorConfig {
   WheelGeometry wheels;
   GyroBiasConfig gyro_bias;
   GyroCalibration gyro;  ///< the session file's `gyro:` section
+  /// What `cart:` and `gyro:` leave unknown (their rolling noise and s.d. keys): every method's, not one filter's.
+  OdometryUncertainty uncertainty;
   FootConfig foot;
   FusedConfig fused;             ///< the session file's `estimator.fused:` section
   double stale_timeout_s = 0.5;  ///< an input with nothing newer than this behind the newest input is stale, s

@@ -27,14 +27,15 @@ namespace mocart {
 struct EndConstraint;  // loop_closure.hpp
 struct FiducialFrame;  // fused_models.hpp
 
-/// The filter's own noise figures (the session file's `estimator.fused:` section). The gyro's come from `gyro:`.
-/// The defaults are deliberately conservative, for a cart nobody has calibrated (docs/fused.md, "Noise figures"):
-/// larger than what a cart measured by mocart-calibrate shows, so that the covariance contains the error of an
-/// uncalibrated cart; mocart-calibrate writes the fitted figures into the session file.
+/// The filter's own noise figures (the session file's `estimator.fused:` section). The gyro's come from `gyro:`; the
+/// rolling noise and what calibration leaves unknown from OdometryUncertainty (`cart:`, `gyro:`), as they describe
+/// the hardware and the gyro method's closed-path model uses them too. The defaults are deliberately conservative, for
+/// a cart nobody has calibrated (docs/fused.md, "Noise figures"): larger than what a cart measured by mocart-calibrate
+/// shows, so that the covariance contains the error of an uncalibrated cart; mocart-calibrate writes the fitted figures
+/// into the session file.
 struct FusedConfig {
-  double roll_noise_m_per_sqrt_m = 2.0e-3;  ///< random rolling error of each wheel, m per sqrt(m) rolled
-  double scrub_fraction = 0.05;             ///< s.d. of the encoder heading's fractional error in turns (scrubbing)
-  double foot_speed_noise_mps = 0.1;        ///< s.d. of a 1 s mean of foot-referenced speeds about their bias, m/s
+  double scrub_fraction = 0.05;       ///< s.d. of the encoder heading's fractional error in turns (scrubbing)
+  double foot_speed_noise_mps = 0.1;  ///< s.d. of a 1 s mean of foot-referenced speeds about their bias, m/s
   /// The foot-referenced speed's own scale error (heel-strike slip makes the stance foot read the cart slow): the
   /// prior mean (fraction: foot speed / true speed - 1; mocart-calibrate fits it) and s.d. of state kFfootBias. The
   /// foot speed measures (1 + wheel scale)(1 + this) times the encoder speed, so a slip the filter is not told about
@@ -42,16 +43,7 @@ struct FusedConfig {
   /// foot-referenced method read 3.8 % short, a bias of that order.
   double foot_speed_bias = 0.0;
   double foot_speed_bias_sd = 0.05;
-  double zupt_still_s = 0.5;     ///< encoders still this long: zero-velocity updates until they move, s
-  double wheel_scale_sd = 0.02;  ///< prior s.d. of the distance scale error left after `cart:`, fraction
-  double gyro_scale_sd = 0.01;   ///< prior s.d. of the gyro scale error left after `gyro:`, fraction
-  /// Prior s.d. of the wheel diameter ratio error left after `cart:` (right/left - 1): the encoder heading drifts by
-  /// it / separation per metre, which the filter estimates (state kFencDrift) instead of blaming the gyro bias.
-  double diameter_ratio_sd = 0.005;
-  /// Prior s.d. of the encoder heading's scale error (state kFencScale): the wheel separation's error left after
-  /// `cart:` (the contact lines of real tyres are not where the drawing puts them) turns every encoder heading change
-  /// by that fraction, which must not be taken for a gyro scale error.
-  double separation_sd = 0.01;
+  double zupt_still_s = 0.5;  ///< encoders still this long: zero-velocity updates until they move, s
 };
 
 /// State indices.
@@ -88,7 +80,11 @@ class FusedFilter {
   using Vec = Eigen::Matrix<double, kFusedStates, 1>;
   using Mat = Eigen::Matrix<double, kFusedStates, kFusedStates>;
 
-  FusedFilter(WheelGeometry wheels, GyroCalibration gyro, FusedConfig cfg, FootConfig foot, bool keep_history = true);
+  /// The gyro scale, wheel scale, encoder drift and encoder scale states start from what calibration left unknown
+  /// (uncertainty). The drift and the encoder scale are estimated so that the encoders' heading errors are not taken
+  /// for a gyro bias or scale error.
+  FusedFilter(WheelGeometry wheels, GyroCalibration gyro, OdometryUncertainty uncertainty, FusedConfig cfg,
+              FootConfig foot, bool keep_history = true);
 
   /// Gyro samples in time order, before the encoder sample that ends their interval. False if unusable.
   bool addGyro(const GyroSample& g);
@@ -164,6 +160,7 @@ class FusedFilter {
 
   WheelGeometry wheels_;
   GyroCalibration gyro_;
+  OdometryUncertainty uncertainty_;
   FusedConfig cfg_;
   FootReferenced foot_;
   bool keep_history_;

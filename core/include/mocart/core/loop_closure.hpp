@@ -15,7 +15,6 @@
 #pragma once
 
 #include "mocart/core/fixed_markers.hpp"
-#include "mocart/core/fused.hpp"
 #include "mocart/core/method.hpp"
 #include "mocart/core/odometry.hpp"
 #include "mocart/core/registry.hpp"
@@ -155,9 +154,9 @@ struct GyroTrackModel {
   double arw_rad_per_sqrt_s = 5.0e-4;       ///< gyro.arw_rad_per_sqrt_s: white noise on every heading change
   double rrw_radps_per_sqrt_s = 4.0e-5;     ///< gyro.rate_random_walk_radps_per_sqrt_s: the bias's random walk
   double bias_sd_radps = 1.0e-4;            ///< s.d. of the bias estimate's error when the cart starts, rad/s raw
-  double gyro_scale_sd = 0.01;              ///< prior s.d. of the gyro scale error (estimator.fused.gyro_scale_sd)
-  double wheel_scale_sd = 0.02;             ///< prior s.d. of the distance scale error (estimator.fused.wheel_scale_sd)
-  double roll_noise_m_per_sqrt_m = 2.0e-3;  ///< each wheel's rolling noise (estimator.fused.roll_noise_m_per_sqrt_m)
+  double gyro_scale_sd = 0.01;              ///< prior s.d. of the gyro scale error (gyro.scale_sd)
+  double wheel_scale_sd = 0.02;             ///< prior s.d. of the distance scale error (cart.distance_scale_sd)
+  double roll_noise_m_per_sqrt_m = 2.0e-3;  ///< each wheel's rolling noise (cart.roll_noise_m_per_sqrt_m)
 };
 /// States of the gyro track's error model (truth minus track).
 enum GyroTrackState : int { kGx = 0, kGy = 1, kGyaw = 2, kGbias = 3, kGgyroScale = 4, kGwheelScale = 5 };
@@ -180,8 +179,9 @@ GyroTrackVec gyroTrackErrorStep(const CartPose& a, const CartPose& b, const Gyro
 
 /// The model from the session's own figures: the bias's error after a standstill of still_start_s at the start (the
 /// mean of the raw rate over it: ARW / sqrt(T), plus the random walk's RRW^2 T / 3); the turn-on s.d. if there was
-/// none (the gyro method then has no bias and its poses are not valid).
-GyroTrackModel gyroTrackModel(const GyroCalibration& g, const FusedConfig& f, double still_start_s);
+/// none (the gyro method then has no bias and its poses are not valid). The scale and rolling figures are what
+/// calibration left unknown (u), the same the fused filter starts from.
+GyroTrackModel gyroTrackModel(const GyroCalibration& g, const OdometryUncertainty& u, double still_start_s);
 /// How long the track stands still at its start before it first moves, s.
 double stillAtStartS(const std::vector<CartPose>& track);
 

@@ -74,6 +74,22 @@ struct GyroCalibration {
   double turn_on_bias_sd_radps = 1.0e-3;              ///< s.d. of the bias before any standstill, rad/s
 };
 
+/// What is still unknown about the cart and the gyro after calibration (`cart:` and `gyro:`; mocart-calibrate fits
+/// these too): the rolling noise and the s.d. of the errors WheelGeometry and GyroCalibration leave. They describe
+/// the hardware, not one method, so every method that models its odometry errors reads them here (the fused filter's
+/// priors, the gyro track's closed-path model). The defaults are conservative, for a cart nobody has calibrated.
+struct OdometryUncertainty {
+  double roll_noise_m_per_sqrt_m = 2.0e-3;  ///< random rolling error of each wheel, m per sqrt(m) rolled
+  double distance_scale_sd = 0.02;          ///< s.d. of the distance scale error left after `cart:`, fraction
+  /// S.d. of the wheel diameter ratio error left after `cart:` (right/left - 1): the encoder heading drifts by it /
+  /// separation per metre.
+  double diameter_ratio_sd = 0.005;
+  /// S.d. of the wheel separation's error left after `cart:` (the contact lines of real tyres are not where the
+  /// drawing puts them): every encoder heading change is off by that fraction.
+  double separation_sd = 0.01;
+  double gyro_scale_sd = 0.01;  ///< s.d. of the gyro scale error left after `gyro:`, fraction
+};
+
 /// Where the gyro method's bias estimate stands.
 enum class GyroBiasState : int8_t {
   kEstimating = 0,  ///< standing still at the start for less than min_still_s, or after a resume until a standstill

@@ -8,6 +8,9 @@ cart:                              # the cart as the estimator believes it to be
   right_wheel_diameter_m: 0.2032   # m, default 0.2032
   counts_per_rev: 4096             # encoder ticks per wheel revolution after quadrature, default 4096
   wheel_separation_m: 0.60         # m between the rear wheels' contact lines, default 0.60
+  roll_noise_m_per_sqrt_m: 0.0008  # m/sqrt(m), random rolling error of each wheel, default 0.0008
+  distance_scale_sd: 0.003         # fraction, s.d. of the distance scale error left after the diameters, default 0.003
+  diameter_ratio_sd: 0.002         # fraction, s.d. of the wheel diameter ratio error left, default 0.002
 
 gyro:                              # the yaw gyro as the estimator believes it to be (mocart-calibrate writes this);
                                    # the defaults are the simulated gyro's data sheet, the simulation's is sim.gyro
@@ -15,6 +18,7 @@ gyro:                              # the yaw gyro as the estimator believes it t
   arw_rad_per_sqrt_s: 2.0e-4       # angle random walk, rad/sqrt(s), default 2.0e-4
   rate_random_walk_radps_per_sqrt_s: 2.5e-5  # bias random walk, rad/s/sqrt(s), default 2.5e-5
   turn_on_bias_sd_radps: 1.0e-3    # s.d. of the bias before any standstill, rad/s, default 1.0e-3
+  scale_sd: 0.001                  # fraction, s.d. of the gyro scale error left after scale_factor, default 0.001
 
 estimator:
   markers_method: fused            # pose for MARKERS_WORLD (and its _smoothed variant for MARKERS_WORLD_SMOOTHED):
@@ -48,13 +52,9 @@ estimator:
       gate_sigma: 3.0              # innovation gate in standard deviations, default 3
       initial_speed_sd_mps: 0.05   # m/s, s.d. of the initial speed (cart starts still), default 0.05
   fused:                           # the fused filter's own noise figures (docs/fused.md); the gyro's are in gyro:
-    roll_noise_m_per_sqrt_m: 0.0008  # m/sqrt(m), random rolling error of each wheel, default 0.0008
     scrub_fraction: 0.015          # fraction, s.d. of the encoder heading error in turns (scrubbing), default 0.015
     foot_speed_noise_mps: 0.1      # m/s, s.d. of a 1 s mean of foot-referenced speeds, default 0.1
     zupt_still_s: 0.5              # s the encoders must stand still before zero-velocity updates, default 0.5
-    wheel_scale_sd: 0.003          # fraction, prior s.d. of the distance scale error left after cart:, default 0.003
-    gyro_scale_sd: 0.001           # fraction, prior s.d. of the gyro scale error left after gyro:, default 0.001
-    diameter_ratio_sd: 0.002       # fraction, prior s.d. of the wheel diameter ratio error left after cart:, default 0.002
   gate:                            # which stamps and sequence numbers may enter the time order (docs/processes.md)
     max_lead_s: 2.0                # s; a message further ahead of the newest input is held, default 2
     max_lag_s: 10.0                # s; a message further behind the newest input is held, default 10

@@ -13,10 +13,11 @@
 //              bias instability (flat minimum / 0.664), rate random walk (+1/2 line at 3 s)
 //   reference  against a reference trajectory (GROUND_TRUTH, e.g. OptiTrack): per-wheel tick scale, wheelbase and
 //              gyro scale fitted to the truth's increments over the whole run (never to its end point)
-//   noise      the fused filter's own figures (estimator.fused) from the same sessions: each wheel's rolling noise
-//              from the straights' distance residuals, the scrubbing fraction from the loops' heading residuals,
-//              the foot-speed noise from the walks' 1 s foot speeds against the calibrated encoders, and the prior
-//              s.d. of each fitted parameter from the spread of its per-run values (fitNoise)
+//   noise      from the same sessions, what calibration leaves unknown (written in cart: and gyro:): each wheel's
+//              rolling noise from the straights' distance residuals and the s.d. of each fitted parameter from the
+//              spread of its per-run values; and the fused filter's own figures (estimator.fused): the scrubbing
+//              fraction from the loops' heading residuals, the foot-speed noise from the walks' 1 s foot speeds
+//              against the calibrated encoders (fitNoise)
 //
 // A session of the wrong kind for a mode (no motion, no turns, not closed, a straight run given as a loop) is an
 // InputError (exit code 3), never a silent nonsense calibration. The math is mocart/analysis/calibration.hpp; here
@@ -53,13 +54,15 @@ std::string allanCsv(const AllanFit& f);
 /// GROUND_TRUTH, motion (1 m) or turning (90 deg).
 ReferenceFit fitReference(const std::vector<Session>& runs, const WheelGeometry& g, double window_s = 0.5);
 
-/// The fused filter's noise figures (the analysis's fitRollNoise, fitScrubFraction, fitFootSpeed), with floors:
-/// scrubbing 0.002, the foot speed bias's s.d. 0.2 % (one walk's scatter); and the prior s.d. of a fitted parameter
-/// (wheel_scale_sd, gyro_scale_sd, diameter_ratio_sd, separation_sd): the s.d. of its per-run values (one run's
-/// scatter, not the mean's standard error: conservative) or the fit's own 1 sigma, never below a floor (0.1 % scale,
-/// 0.05 % gyro scale and ratio). What cannot be fitted keeps the base's value; `lines` says what was fitted from what.
+/// The noise figures (the analysis's fitRollNoise, fitScrubFraction, fitFootSpeed), with floors: scrubbing 0.002,
+/// the foot speed bias's s.d. 0.2 % (one walk's scatter); and the s.d. of a fitted parameter left after calibration
+/// (cart.distance_scale_sd, gyro.scale_sd, cart.diameter_ratio_sd, cart.separation_sd): the s.d. of its per-run
+/// values (one run's scatter, not the mean's standard error: conservative) or the fit's own 1 sigma, never below a
+/// floor (0.1 % scale, 0.05 % gyro scale, ratio and separation). What cannot be fitted keeps the base's value;
+/// `lines` says what was fitted from what.
 struct NoiseFit {
-  FusedConfig fused;
+  OdometryUncertainty uncertainty;  ///< the rolling noise and the s.d.s (cart:, gyro:)
+  FusedConfig fused;                ///< scrubbing and the foot speed (estimator.fused:)
   bool roll = false, scrub = false, foot = false;
   int roll_runs = 0, scrub_loops = 0, foot_windows = 0;
   std::vector<std::string> lines;
@@ -86,14 +89,16 @@ struct Result {
   TurnFit turns;
   AllanFit allan;
   ReferenceFit reference;
-  FusedConfig nominal_fused;  ///< the base's estimator.fused
-  NoiseFit noise;             ///< noise.fused: the fitted figures (the base's where nothing measured them)
+  OdometryUncertainty nominal_uncertainty;  ///< the base's rolling noise and s.d.s (cart:, gyro:)
+  FusedConfig nominal_fused;                ///< the base's estimator.fused
+  NoiseFit noise;                           ///< the fitted figures (the base's where nothing measured them)
   bool has_loops = false, has_scale = false, has_turns = false, has_allan = false, has_reference = false;
 };
 /// Runs every mode asked for, in the order reference, loops, straight, turns, still.
 Result run(const Request& req);
-/// The session file: comment header, `cart:` and `gyro:`, then the base file's other sections verbatim, with the
-/// fitted figures in `estimator.fused:` (that block of the base replaced, or added).
+/// The session file: comment header, `cart:` and `gyro:` (with the fitted rolling noise and s.d.s), then the base
+/// file's other sections verbatim, with the fitted figures in `estimator.fused:` (that block of the base replaced,
+/// or added) and no key under an old name (config::movedKeys: the fit's value is under the new one).
 std::string sessionYaml(const Result& r, const std::string& base_text);
 
 }  // namespace mocart::tools::calibrate
