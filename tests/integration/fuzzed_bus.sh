@@ -5,8 +5,12 @@
 # then the estimator stays up, recognises the clean session as a new one, and gives exactly the poses a fresh
 # estimator gives on it alone (the gyro method valid again after its standstill), and its log stays short: the junk
 # is counted in STATUS, not written line by line.
+#   fuzzed_bus.sh   (MOCART_FUZZ_RATE, msg/s, default 5000; MOCART_FUZZ_SECONDS, default 4: bench/fuzzed_bus.sh runs it
+#                    with 10,000 msg/s for 100 s)
 NETNS=1
 source "$(dirname "$0")/lib.sh"
+RATE="${MOCART_FUZZ_RATE:-5000}"
+SECONDS_FUZZ="${MOCART_FUZZ_SECONDS:-4}"
 T0=1700000000000000
 "$BIN/mocart-simlog" --sim rectangle_cw --seed 7 --start-utime "$T0" -o other.lcmlog 2>/dev/null
 "$BIN/mocart-simlog" --sim straight_20m --seed 2 --start-utime $((T0 + 3600000000)) -o clean.lcmlog 2>/dev/null
@@ -15,7 +19,7 @@ T0=1700000000000000
 "$BIN/mocart-estimator" --speed 4 > est.out 2>&1 & est=$!
 started "$est"
 sleep 0.7
-"$ROOT/tools/mocart-fuzzbus" other.lcmlog --rate 5000 --seconds 4 --seed 3 > fuzz.out 2> fuzz.err ||
+"$ROOT/tools/mocart-fuzzbus" other.lcmlog --rate "$RATE" --seconds "$SECONDS_FUZZ" --seed 3 > fuzz.out 2> fuzz.err ||
   { cat fuzz.err; fail "the bus fuzzer failed"; }
 sent=$(awk '{ n += $3 } END { print n + 0 }' fuzz.out)
 kill -0 "$est" 2>/dev/null || { tail -20 est.out; fail "the estimator died under the fuzzer"; }
@@ -62,9 +66,11 @@ for ev in lcm.EventLog(sys.argv[1], "r"):
 print(1 if last is not None and last.valid else 0)' session.lcmlog)
 [[ "$gyro_valid" == 1 ]] || fail "CART_POSE_GYRO not valid at the end of the clean session"
 pass "new session recognised (new_sessions=$ns); the gyro method valid at its end"
-# The log: the first few undecodable messages per channel, then a summary line a second (under 200 lines here).
+# The log: the first 5 undecodable messages per input channel, then at most a summary line a second per channel (3
+# inputs), besides the estimator's own few dozen lines.
 lines=$(wc -l < est.out)
-(( lines < 200 )) || { head -40 est.out; fail "the estimator wrote $lines log lines for the junk"; }
+limit=$((60 + 5 * 3 + 3 * ${SECONDS_FUZZ%.*} + 3))
+(( lines <= limit )) || { head -40 est.out; fail "the estimator wrote $lines log lines for the junk (at most $limit)"; }
 de=$(grep -o ' decode_errors=[0-9]*' <<< "$summary" | cut -d= -f2)
 (( de > 1000 )) || fail "decode_errors=$de: the junk was not counted"
-pass "estimator log $lines lines for $de undecodable messages (all counted in decode_errors)"
+pass "estimator log $lines lines, $(wc -c < est.out) bytes for $sent mutated messages, $de of them undecodable (all counted in decode_errors)"
