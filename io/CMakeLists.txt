@@ -3,16 +3,17 @@
 # converter (c3d_processor), C3D files of every processor type (c3d), the command line's regexes and the importers of
 # logs recorded outside mocart (mocart-import: foreign LCM logs, ROS 1 bags, marker files). Log I/O and the config
 # are in files/, the bus in bus/.
-add_library(mocart_io STATIC src/session_log.cpp src/export.cpp src/c3d.cpp src/regex.cpp src/marker_files.cpp
-            src/marker_file_io.cpp src/c3d_processor.cpp src/import.cpp src/import_bag.cpp src/import_markers.cpp
+add_library(mocart_io STATIC src/session_log.cpp src/stream_chain.cpp src/export.cpp src/c3d.cpp src/regex.cpp
+            src/marker_files.cpp src/marker_file_io.cpp src/c3d_processor.cpp src/import.cpp src/import_bag.cpp src/import_markers.cpp
             src/import_file.cpp)
 target_include_directories(mocart_io PUBLIC include)
 target_link_libraries(mocart_io PUBLIC mocart_bus mocart_analysis PRIVATE mocart_ezc3d mocart_warnings)
 
-# The pure parsers among them (bytes or text in, frames or bytes out: the TRC parser and the C3D converter) use only
-# the standard library and Eigen, checked like core/ (no LCM, logging, files, clocks or OS).
+# The pure parts among them (bytes or text in, frames or bytes out: the TRC parser and the C3D converter; numbers
+# in, verdicts out: the consistent chain of a numbered stream, stream_chain) use only the standard library, Eigen
+# and core's header-only helpers, checked like core/ (no LCM, logging, files, clocks or OS).
 set(_pure include/mocart/io/marker_files.hpp src/marker_files.cpp include/mocart/io/c3d_processor.hpp
-    src/c3d_processor.cpp)
+    src/c3d_processor.cpp include/mocart/io/stream_chain.hpp src/stream_chain.cpp)
 set(_files "")
 foreach(_f ${_pure})
   list(APPEND _files ${CMAKE_CURRENT_SOURCE_DIR}/${_f})
@@ -20,5 +21,5 @@ endforeach()
 string(REPLACE ";" "," _files "${_files}")
 add_custom_target(mocart_io_parsers_seam ALL
   COMMAND ${CMAKE_COMMAND} -DSEAM_NAME=mocart_io_parsers -DSEAM_FILES=${_files} -P ${CMAKE_SOURCE_DIR}/cmake/CheckCoreSeam.cmake
-  COMMENT "Checking that io's TRC parser and C3D converter use only the standard library")
+  COMMENT "Checking that io's TRC parser, C3D converter and stream chain use only the standard library")
 add_dependencies(mocart_io mocart_io_parsers_seam)
