@@ -478,6 +478,11 @@ void summarize(const MarkerTable& t, Summary& s) {
 void exportMarkers(const session_log::SessionLog& log, const std::string& log_path, const Options& opt, Stages& stages,
                    Summary& s) {
   const auto [frames, channel] = exportedFrames(log, log_path, opt.markers);
+  if (const auto j = log.skipped.find(channel); j != log.skipped.end()) {
+    for (const auto& [why, n] : j->second) s.junk_frames += n.n;
+    s.warnings.push_back(channel + ": " + session_log::describeJunk(j->second, log.first_timestamp_us, true) +
+                         " left out: the files hold the " + std::to_string(frames->size()) + " good frames");
+  }
   const MarkerTable t = buildTable(*frames, channel);
   summarize(t, s);
   std::vector<Event> events;
@@ -556,6 +561,12 @@ Summary run(const std::string& log_path, const Options& opt) {
   stages.done();
   Summary s;
   s.skipped = session_log::skippedReport(log);
+  for (const auto& [c, by] : log.skipped) {
+    if (marker_formats && (c == channels::kMarkersWorld || c == channels::kMarkersWorldSmoothed)) continue;
+    const bool trajectory = methodByChannel(c) || c == channels::kGroundTruth;
+    if (trajectories && trajectory)
+      s.warnings.push_back(c + ": " + session_log::describeJunk(by, log.first_timestamp_us, true) + " left out");
+  }
   fs::create_directories(opt.out_dir);
   if (marker_formats) exportMarkers(log, log_path, opt, stages, s);
   if (trajectories) exportTrajectories(log, log_path, opt, marker_formats, stages, s);
@@ -574,6 +585,7 @@ std::string render(const Summary& s) {
   }
   for (const auto& [path, rows] : s.files) o << "wrote " << path << " (" << rows << " rows)\n";
   for (const std::string& n : s.notes) o << "note: " << n << "\n";
+  for (const std::string& w : s.warnings) o << "WARNING: junk in the log: " << w << "\n";
   if (!s.skipped.empty()) o << "skipped:\n" << s.skipped;
   return o.str();
 }

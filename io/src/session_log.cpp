@@ -5,6 +5,11 @@
 
 #include <mocart/session_info_t.hpp>
 
+#include "mocart/core/safe_math.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <set>
 #include <string_view>
 
@@ -54,48 +59,198 @@ int64_t SessionLog::unknownTotal() const {
   return n;
 }
 
-namespace {
-/// Decodes the event as a T (the wire check first) and hands it to store; false, with why, if it does not decode.
-template <typename T, typename Store>
-bool take(const LogEvent& ev, std::string& why, Store&& store) {
-  const auto m = decode<T>(ev.data.data(), ev.data.size(), &why);
-  if (!m) return false;
-  store(*m);
-  return true;
+int64_t SessionLog::implausibleTotal() const {
+  int64_t n = 0;
+  for (const auto& [c, by] : skipped) {
+    for (const auto& [why, t] : by) {
+      if (why != kUndecodable) n = satAdd(n, t.n);
+    }
+  }
+  return n;
 }
 
-/// One event of a mocart channel of kind k into s (or skipped, if opt leaves its kind out); false if it does not
-/// decode.
-bool decodeInto(Kind k, const LogEvent& ev, const ReadOptions& opt, SessionLog& s, std::string& why) {
-  switch (k) {
-    case Kind::kPose:
-      return take<cart_pose_t>(ev, why, [&s](const cart_pose_t& m) {
-        const CartPose p = fromLcm(m);
-        s.poses[p.method].push_back(p);
-      });
-    case Kind::kTruth:
-      return take<ground_truth_t>(ev, why, [&s, &opt](const ground_truth_t& m) {
-        s.truth.push_back(fromLcm(m));
-        if (!opt.truth_markers) s.truth.back().markers.clear();
-      });
-    case Kind::kInfo: return take<session_info_t>(ev, why, [&s](const session_info_t& m) { s.info = infoFrom(m); });
+namespace {
+
+constexpr double kMaxSpeedMps = 100.0;  ///< a cart or a subject's foot moves less than this between two messages
+constexpr double kPositionSlackM = 10.0;
+
+bool finiteWithin(double v, double limit) { return std::isfinite(v) && std::abs(v) <= limit; }
+bool plausible(const Marker& m) {
+  return !m.visible || (m.p_m.allFinite() && m.p_m.cwiseAbs().maxCoeff() <= kMaxAbsPosition);
+}
+bool plausible(const std::vector<Marker>& ms) {
+  return std::all_of(ms.begin(), ms.end(), [](const Marker& m) { return plausible(m); });
+}
+
+/// The messages of one numbered channel, decoded, waiting for the chain's verdict.
+struct Stage {
+  Kind kind = Kind::kOther;
+  io::StreamChain chain;
+  std::vector<CartPose> poses;
+  std::vector<sim::TruthSample> truth;
+  std::vector<WorldMarkers> markers;
+  std::vector<MocapFrame> mocap;
+  std::vector<EncoderSample> encoders;
+  std::vector<GyroSample> gyro;
+};
+
+io::ChainItem item(int64_t seq, int64_t utime, int64_t recv, double a = 0, double b = 0) {
+  io::ChainItem it;
+  it.seq = seq;
+  it.stamp_us = utime;
+  it.recv_us = recv;
+  it.v = {a, b, 0.0};
+  return it;
+}
+
+/// Decodes the event as a T (the wire check first); false, with why, if it does not decode.
+template <typename T>
+std::optional<T> take(const LogEvent& ev, std::string& why) {
+  return decode<T>(ev.data.data(), ev.data.size(), &why);
+}
+
+/// One event of a numbered channel into its stage (or nothing, if opt leaves its kind out). Returns "" if taken (or
+/// left out), else the reason it was skipped (kUndecodable, why set; kBadValues).
+const char* stageInto(Stage& st, const std::string& channel, const LogEvent& ev, const ReadOptions& opt,
+                      std::string& why) {
+  const int64_t t = ev.timestamp_us;
+  switch (st.kind) {
+    case Kind::kPose: {
+      const auto m = take<cart_pose_t>(ev, why);
+      if (!m) return kUndecodable;
+      CartPose p = fromLcm(*m);
+      const MethodInfo* own = methodByChannel(channel);
+      // A method still initialising may say NaN; nothing says infinity or 1e300, nor another method's name.
+      auto absurd = [](double v) { return !std::isnan(v) && !finiteWithin(v, kMaxAbsPosition); };
+      if ((own && own->id != p.method) || absurd(p.x_m) || absurd(p.y_m) ||
+          (p.valid && (std::isnan(p.x_m) || std::isnan(p.y_m)))) {
+        return kBadValues;
+      }
+      st.chain.push(item(m->seq, m->utime, t, p.x_m, p.y_m));
+      st.poses.push_back(std::move(p));
+      return "";
+    }
+    case Kind::kTruth: {
+      const auto m = take<ground_truth_t>(ev, why);
+      if (!m) return kUndecodable;
+      sim::TruthSample x = fromLcm(*m);
+      // A reference without heading (GPS) says NaN yaw; nothing says an infinite one.
+      if (!finiteWithin(x.x_m, kMaxAbsPosition) || !finiteWithin(x.y_m, kMaxAbsPosition) || std::isinf(x.yaw_rad) ||
+          x.stance < 0 || x.stance > 3 || !plausible(x.markers)) {
+        return kBadValues;
+      }
+      if (!opt.truth_markers) x.markers.clear();
+      st.chain.push(item(m->seq, m->utime, t, x.x_m, x.y_m));
+      st.truth.push_back(std::move(x));
+      return "";
+    }
     case Kind::kMarkers:
-    case Kind::kMarkersSmoothed:
-      return !opt.markers || take<markers_world_t>(ev, why, [&s, k](const markers_world_t& m) {
-        (k == Kind::kMarkers ? s.markers_world : s.markers_world_smoothed).push_back(fromLcm(m));
-      });
-    case Kind::kMocap:
-      return !opt.mocap ||
-             take<mocap_frame_t>(ev, why, [&s](const mocap_frame_t& m) { s.mocap.push_back(fromLcm(m)); });
-    case Kind::kEncoders:
-      return !opt.inputs || take<encoders_t>(ev, why, [&s](const encoders_t& m) { s.encoders.push_back(fromLcm(m)); });
-    case Kind::kGyro:
-      return !opt.inputs || take<gyro_t>(ev, why, [&s](const gyro_t& m) { s.gyro.push_back(fromLcm(m)); });
+    case Kind::kMarkersSmoothed: {
+      if (!opt.markers) return "";
+      const auto m = take<markers_world_t>(ev, why);
+      if (!m) return kUndecodable;
+      WorldMarkers w = fromLcm(*m);
+      if (!plausible(w.markers)) return kBadValues;
+      st.chain.push(item(m->seq, m->utime, t, static_cast<double>(m->frame_number)));
+      st.markers.push_back(std::move(w));
+      return "";
+    }
+    case Kind::kMocap: {
+      if (!opt.mocap) return "";
+      const auto m = take<mocap_frame_t>(ev, why);
+      if (!m) return kUndecodable;
+      MocapFrame f = fromLcm(*m);
+      if (!plausible(f.markers)) return kBadValues;
+      st.chain.push(item(m->seq, m->utime, t, static_cast<double>(m->frame_number)));
+      st.mocap.push_back(std::move(f));
+      return "";
+    }
+    case Kind::kEncoders: {
+      if (!opt.inputs) return "";
+      const auto m = take<encoders_t>(ev, why);
+      if (!m) return kUndecodable;
+      st.chain.push(item(m->seq, m->utime, t, static_cast<double>(m->left_count), static_cast<double>(m->right_count)));
+      st.encoders.push_back(fromLcm(*m));
+      return "";
+    }
+    case Kind::kGyro: {
+      if (!opt.inputs) return "";
+      const auto m = take<gyro_t>(ev, why);
+      if (!m) return kUndecodable;
+      GyroSample g = fromLcm(*m);
+      if (!finiteWithin(g.yaw_rate_radps, kMaxAbsRate) || !std::isfinite(g.dt_s)) return kBadValues;
+      st.chain.push(item(m->seq, m->utime, t));
+      st.gyro.push_back(g);
+      return "";
+    }
+    case Kind::kInfo:
     case Kind::kOther: break;
   }
-  return true;
+  return "";
 }
+
+/// The chain's members of v, in log order, appended to out.
+template <class T>
+void keepGood(const io::StreamChain& c, std::vector<T>& v, std::vector<T>& out) {
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (c.good(i)) out.push_back(std::move(v[i]));
+  }
+  v.clear();
+}
+
+/// Every stage's chain decided: its members into s, its junk counted.
+void settle(std::map<std::string, Stage, std::less<>>& stages, SessionLog& s) {
+  for (auto& [c, st] : stages) {
+    st.chain.finish();
+    keepGood(st.chain, st.truth, s.truth);
+    keepGood(st.chain, st.markers, st.kind == Kind::kMarkers ? s.markers_world : s.markers_world_smoothed);
+    keepGood(st.chain, st.mocap, s.mocap);
+    keepGood(st.chain, st.encoders, s.encoders);
+    keepGood(st.chain, st.gyro, s.gyro);
+    if (!st.poses.empty()) keepGood(st.chain, st.poses, s.poses[st.poses.front().method]);
+    if (st.chain.size() == 0) continue;
+    s.chains[c] = st.chain.stats();
+    for (int j = 0; j < io::kJunkKinds; ++j) {
+      const io::Tally& t = st.chain.stats().junk[static_cast<size_t>(j)];
+      if (t.n) s.skipped[c][junkReason(c, static_cast<io::Junk>(j))].add(t);
+    }
+  }
+}
+
 }  // namespace
+
+std::string junkReason(const std::string& channel, io::Junk j) {
+  if (j != io::Junk::kCounter) return io::junkName(j);
+  const Kind k = kindOf(channel);
+  if (k == Kind::kMarkers || k == Kind::kMarkersSmoothed || k == Kind::kMocap) return "frame number";
+  if (k == Kind::kEncoders) return "wheel counts";
+  if (k == Kind::kPose || k == Kind::kTruth) return "position";
+  return io::junkName(j);
+}
+
+io::ChainConfig chainConfig(const std::string& channel, bool counters) {
+  io::ChainConfig c;
+  if (!counters) return c;
+  switch (kindOf(channel)) {
+    case Kind::kMarkers:
+    case Kind::kMarkersSmoothed:
+    case Kind::kMocap:
+      c.counters = 1;
+      c.counter[0] = {true, 10000.0, 100.0};  // a frame number rises, at most 10 kHz
+      break;
+    case Kind::kEncoders:
+      c.counters = 2;  // cumulative ticks: at most 10^10 a second (10^8 ticks a revolution at 100 rev/s)
+      c.counter[0] = c.counter[1] = {false, 1e10, 1e6};
+      break;
+    case Kind::kPose:
+    case Kind::kTruth:
+      c.counters = 2;
+      c.counter[0] = c.counter[1] = {false, kMaxSpeedMps, kPositionSlackM};
+      break;
+    default: break;
+  }
+  return c;
+}
 
 SessionLog read(const std::string& path, const ReadOptions& opt) {
   SessionLog s;
@@ -104,6 +259,7 @@ SessionLog read(const std::string& path, const ReadOptions& opt) {
   LogEvent ev;
   // The kind of each channel seen, looked up once per channel (a log has a handful of channels, millions of events).
   std::map<std::string, Kind, std::less<>> kinds;
+  std::map<std::string, Stage, std::less<>> stages;
   while (r.next(ev)) {
     if (s.events == 0) s.first_timestamp_us = ev.timestamp_us;
     s.last_timestamp_us = ev.timestamp_us;
@@ -116,13 +272,49 @@ SessionLog read(const std::string& path, const ReadOptions& opt) {
       continue;
     }
     std::string why;
-    if (!decodeInto(k->second, ev, opt, s, why) && ++s.undecodable[ev.channel] == 1) {
-      s.first_undecodable_why[ev.channel] = why;
+    const char* skip = "";
+    if (k->second == Kind::kInfo) {
+      if (auto m = decode<session_info_t>(ev.data.data(), ev.data.size(), &why)) {
+        s.info = infoFrom(*m);
+      } else {
+        skip = kUndecodable;
+      }
+    } else {
+      auto st = stages.find(ev.channel);
+      if (st == stages.end()) {
+        st = stages.emplace(ev.channel, Stage{}).first;
+        st->second.kind = k->second;
+        st->second.chain = io::StreamChain(chainConfig(ev.channel, true));
+      }
+      skip = stageInto(st->second, ev.channel, ev, opt, why);
     }
+    if (*skip) s.skipped[ev.channel][skip].add(ev.timestamp_us);
+    if (skip == kUndecodable && ++s.undecodable[ev.channel] == 1) s.first_undecodable_why[ev.channel] = why;
   }
+  settle(stages, s);
   s.read_stats = r.stats();
   s.damage = r.damageReport();
   return s;
+}
+
+std::string when(const io::Tally& t, int64_t t0_us) {
+  char b[96];
+  std::snprintf(b, sizeof b, "first at %.2f s, last at %.2f s", usToSeconds(satSub(t.first_us, t0_us)),
+                usToSeconds(satSub(t.last_us, t0_us)));
+  return b;
+}
+
+std::string describeJunk(const std::map<std::string, io::Tally>& by_reason, int64_t t0_us, bool undecodable_too) {
+  io::Tally all;
+  std::string parts;
+  for (const auto& [why, t] : by_reason) {
+    if ((why == kUndecodable && !undecodable_too) || t.n == 0) continue;
+    all.add(t);
+    parts += (parts.empty() ? "" : ", ") + why + " " + std::to_string(t.n);
+  }
+  if (all.n == 0) return "";
+  return std::to_string(all.n) + (undecodable_too ? " messages (" : " implausible messages (") + parts + "; " +
+         when(all, t0_us) + ")";
 }
 
 std::string skippedReport(const SessionLog& s) {
@@ -133,8 +325,17 @@ std::string skippedReport(const SessionLog& s) {
   }
   for (const auto& [c, n] : s.undecodable) {
     const auto w = s.first_undecodable_why.find(c);
-    add("channel " + c + ": " + std::to_string(n) + " messages that do not decode, skipped (first: " +
-        (w == s.first_undecodable_why.end() ? std::string("?") : w->second) + ")");
+    std::string line = "channel " + c + ": " + std::to_string(n) + " messages that do not decode, skipped (first: " +
+                       (w == s.first_undecodable_why.end() ? std::string("?") : w->second);
+    const auto t = s.skipped.find(c);
+    if (t != s.skipped.end() && t->second.count(kUndecodable)) {
+      line += "; " + when(t->second.at(kUndecodable), s.first_timestamp_us);
+    }
+    add(line + ")");
+  }
+  for (const auto& [c, by] : s.skipped) {
+    const std::string j = describeJunk(by, s.first_timestamp_us);
+    if (!j.empty()) add("channel " + c + ": " + j + ", skipped");
   }
   if (!s.damage.empty()) add(s.path + ": " + s.damage);
   return out;

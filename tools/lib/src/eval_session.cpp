@@ -24,6 +24,10 @@ SessionData readSession(const std::string& path) {
   d.channel_counts = std::move(s.channel_counts);
   d.unknown_channels = std::move(s.unknown_channels);
   d.undecodable = s.undecodableTotal();
+  for (const auto& [c, by] : s.skipped) {
+    const std::string j = tools::session_log::describeJunk(by, s.first_timestamp_us);
+    if (!j.empty()) d.junk.push_back(c + ": " + j + ", skipped");
+  }
   d.damage = s.damage;
   return d;
 }

@@ -1,5 +1,6 @@
 #include "eval_run.hpp"
 
+#include "mocart/channels.hpp"
 #include "mocart/core/loop_closure.hpp"
 #include "mocart/io/session_log.hpp"
 #include "mocart/reporting/closed_path_report.hpp"
@@ -31,6 +32,7 @@ void addNotes(const std::string& path, const SessionData& d, const SessionResult
   for (const auto& [ch, n] : d.unknown_channels)
     notes.push_back(path + ": " + std::to_string(n) + " messages on unknown channel " + ch + " skipped");
   if (d.undecodable) notes.push_back(path + ": " + std::to_string(d.undecodable) + " undecodable messages skipped");
+  for (const std::string& j : d.junk) notes.push_back(path + ": " + j);
   if (!d.damage.empty()) notes.push_back(path + ": " + d.damage);
   if (!r.note.empty()) notes.push_back(path + ": " + r.note);
   if (d.poses.empty()) notes.push_back(path + ": no CART_POSE_* messages (run mocart-offline on it first?)");
@@ -78,6 +80,11 @@ std::optional<gait_report::SessionGait> gaitOf(const std::string& path, const Re
   ro.mocap = false;
   const session_log::SessionLog s = session_log::read(path, ro);
   if (s.markers_world.empty() && s.markers_world_smoothed.empty()) return std::nullopt;
+  for (const char* c : {channels::kMarkersWorld, channels::kMarkersWorldSmoothed}) {
+    const auto j = s.skipped.find(c);
+    const std::string line = j == s.skipped.end() ? "" : session_log::describeJunk(j->second, s.first_timestamp_us);
+    if (!line.empty()) notes.push_back(path + ": " + c + ": " + line + ", skipped (gait)");
+  }
   std::string name = std::filesystem::path(path).filename().string();
   if (name.size() > 7 && name.compare(name.size() - 7, 7, ".lcmlog") == 0) name.resize(name.size() - 7);
   gait_report::SessionGait g = gait_report::analyse(name, s.markers_world_smoothed, s.markers_world, s.truth);

@@ -35,6 +35,9 @@ struct SessionData {
   std::map<std::string, int64_t> channel_counts;
   std::map<std::string, int64_t> unknown_channels;  ///< channels that are not mocart's: skipped, counted
   int64_t undecodable = 0;
+  /// Per channel, what the reader left out as implausible (non-finite values, a seq or stamp off the channel's
+  /// consistent chain), with its first and last time: one line each ("GROUND_TRUTH: 12 implausible messages (...)")
+  std::vector<std::string> junk;
   std::string damage;  ///< the log reader's damage report
 };
 

@@ -105,7 +105,11 @@ struct Summary {
   int64_t foot_strikes = 0, foot_offs = 0;
   std::vector<std::pair<std::string, int64_t>> files;  ///< written, with their rows (frames, poses or events)
   std::string skipped;                                 ///< session_log::skippedReport
-  std::vector<std::string> notes;                      ///< what was not written, and why
+  /// The exported channels' junk left out (session_log: undecodable, implausible values, seq, stamps, frame numbers),
+  /// one line per channel with its count per reason and its first and last time; empty if none.
+  std::vector<std::string> warnings;
+  int64_t junk_frames = 0;         ///< messages of the marker channel left out as junk
+  std::vector<std::string> notes;  ///< what was not written, and why
 };
 
 /// Reads the log and writes the asked formats into opt.out_dir (created). InputError for a log without markers when

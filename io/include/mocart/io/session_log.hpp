@@ -1,7 +1,11 @@
 // The one reader of a mocart session log into memory: every tool that needs a whole session (mocart-export,
 // mocart-eval, mocart-calibrate, the gait report) reads it here, once. Every message passes the wire-layout check
 // (convert.hpp decode<T>) before it is decoded; a message that does not decode is counted per channel and skipped;
-// every channel that is not mocart's is counted and skipped; the log reader's damage report is kept.
+// every channel that is not mocart's is counted and skipped; the log reader's damage report is kept. A decoded
+// message of a numbered channel is kept only if its values are plausible (finite, positions within
+// kMaxAbsPosition, a pose of its channel's method) and it is in its channel's consistent chain (io/stream_chain.hpp:
+// seq, stamp and the channel's own counters: frame numbers, wheel counts, positions); the rest is junk, counted per
+// channel and reason with its first and last time (`skipped`), and no figure sees it.
 //
 // What is read (ReadOptions chooses the heavy parts):
 //   SESSION_INFO                    the last one (the simulation repeats it every second)
@@ -16,6 +20,7 @@
 #include "mocart/core/estimator.hpp"
 #include "mocart/core/registry.hpp"
 #include "mocart/core/samples.hpp"
+#include "mocart/io/stream_chain.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/sim/scenario.hpp"
 
@@ -26,6 +31,22 @@
 #include <vector>
 
 namespace mocart::tools::session_log {
+
+/// A position further than this from the world's origin (m) is not a measurement (a field set to 1e300).
+inline constexpr double kMaxAbsPosition = 1e6;
+/// A rate (rad/s) above this is not a yaw gyro's.
+inline constexpr double kMaxAbsRate = 1e3;
+
+/// The reasons a message of a mocart channel is skipped (SessionLog::skipped's keys).
+inline constexpr const char* kUndecodable = "do not decode";
+inline constexpr const char* kBadValues = "values";  ///< non-finite or absurd values, or another method's pose
+/// The chain's reasons (io::Junk) by name: "seq", "stamp", and the channel's counters ("frame number", "wheel
+/// counts", "position").
+std::string junkReason(const std::string& channel, io::Junk j);
+
+/// The chain of a numbered channel as every log tool sees it (loginfo's and offline's too): seq and stamps, plus the
+/// counters of the channel's type when the reader decodes them (counters = true).
+io::ChainConfig chainConfig(const std::string& channel, bool counters);
 
 /// SESSION_INFO (session_info_t).
 struct SessionInfo {
@@ -62,6 +83,9 @@ struct SessionLog {
   std::map<std::string, int64_t> unknown_channels;  ///< channels that are not mocart's: skipped, counted
   std::map<std::string, int64_t> undecodable;       ///< per channel: messages that failed the wire check, skipped
   std::map<std::string, std::string> first_undecodable_why;  ///< per channel: why the first one failed
+  /// per channel and reason (kUndecodable, kBadValues, junkReason): messages skipped, first and last receive time
+  std::map<std::string, std::map<std::string, io::Tally>> skipped;
+  std::map<std::string, io::ChainStats> chains;  ///< per numbered channel read: its chain (gaps, new numberings)
   int64_t events = 0;
   int64_t first_timestamp_us = 0, last_timestamp_us = 0;  ///< the logger's receive stamps, first and last event
   LogReadStats read_stats;
@@ -69,14 +93,22 @@ struct SessionLog {
 
   int64_t undecodableTotal() const;
   int64_t unknownTotal() const;
+  /// Messages of mocart channels skipped as implausible (values, seq, stamps, counters; not the undecodable ones).
+  int64_t implausibleTotal() const;
 };
 
 /// Reads the whole log. Throws mocart::InputError (exit code 3) if it cannot be opened.
 SessionLog read(const std::string& path, const ReadOptions& opt = {});
 
 /// A one-paragraph account of what was skipped: unknown channels, undecodable messages (with the first reason),
-/// damage. "" when nothing was.
+/// implausible messages per channel by reason, each with its first and last time, damage. "" when nothing was.
 std::string skippedReport(const SessionLog& s);
+/// "first at 0.52 s, last at 24.98 s" (receive times, s after t0_us): when a tally's messages came.
+std::string when(const io::Tally& t, int64_t t0_us);
+/// "N implausible messages (seq n, stamp n, ...; first at .., last at ..)" of one channel's reasons (kUndecodable
+/// left out unless undecodable_too: then "N messages (do not decode n, seq n, ...)"); "" if none.
+std::string describeJunk(const std::map<std::string, io::Tally>& by_reason, int64_t t0_us,
+                         bool undecodable_too = false);
 
 /// SESSION_INFO's account of the path into a session of a tool (the calibration's, the evaluation's: any struct with
 /// these fields).
