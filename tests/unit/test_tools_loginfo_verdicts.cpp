@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <mocart/cart_pose_t.hpp>
 #include <mocart/encoders_t.hpp>
+#include <mocart/gyro_t.hpp>
 #include <mocart/status_t.hpp>
 
 #include <algorithm>
@@ -90,7 +91,7 @@ std::vector<Event> session(const Faults& f) {
       gyro_reset = true;
       gyro_seq = 0;
     }
-    encoders_t g{};  // any numbered type will do for the gyro's numbering: loginfo reads the seq after utime
+    gyro_t g{};  // the channel's own type: loginfo counts a message of another type as junk (it does not decode)
     g.utime = kT0 + t;
     g.seq = gyro_seq++;
     ev.push_back({t + 100, channels::kGyro, encode(g)});

@@ -2,9 +2,12 @@
 
 #include "mocart/channels.hpp"
 #include "mocart/convert.hpp"
+#include "mocart/core/safe_math.hpp"
+#include "mocart/io/session_log.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 #include "mocart/seq.hpp"
+#include "mocart/wire.hpp"
 
 #include <mocart/status_t.hpp>
 
@@ -17,6 +20,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <memory>
 #include <tuple>
 #include <utility>
 
@@ -71,23 +75,45 @@ void addFingerprints(Channel& a, const Channel& c) {
   }
 }
 
-/// The next file of one recording continues the channel: a gap in the numbering between the files is a loss too.
+/// The chain's junk, gaps and new numberings of c added to a.
+void addJudged(Channel& a, const Channel& c) {
+  a.good = satAdd(a.good, c.good);
+  if (c.good) {
+    if (a.good == c.good || c.good_first_us < a.good_first_us) a.good_first_us = c.good_first_us;
+    a.good_last_us = std::max(a.good_last_us, c.good_last_us);
+  }
+  a.seq_gaps = satAdd(a.seq_gaps, c.seq_gaps);
+  a.seq_back = satAdd(a.seq_back, c.seq_back);
+  a.seq_jumps = satAdd(a.seq_jumps, c.seq_jumps);
+  a.time_jumps = satAdd(a.time_jumps, c.time_jumps);
+  a.implausible.add(c.implausible);
+  a.undecodable.add(c.undecodable);
+}
+
+/// The next file of one recording continues the channel: a gap in the numbering between the files is a loss too
+/// (if the time between them allows it: io::classify), a numbering lower than the last one a seq going back.
 void appendFile(Channel& a, const Channel& c) {
   a.events += c.events;
   a.bytes += c.bytes;
   a.last_us = c.last_us;
   addFingerprints(a, c);
+  addJudged(a, c);
   if (c.first_seq < 0) return;
-  if (a.last_seq >= 0 && c.first_seq > a.last_seq + 1) a.seq_gaps += c.first_seq - a.last_seq - 1;
-  if (a.last_seq >= 0 && c.first_seq <= a.last_seq) ++a.seq_back;
+  if (a.last_seq >= 0) {
+    const io::Link l = io::classify(io::ChainConfig{}, a.last_item, c.first_item);
+    if (l == io::Link::kGap) a.seq_gaps = satAdd(a.seq_gaps, satSub(c.first_seq, a.last_seq) - 1);
+    if (l == io::Link::kSeqBack) ++a.seq_back;
+    if (l == io::Link::kSeqJump) ++a.seq_jumps;
+    if (l == io::Link::kStamp) ++a.time_jumps;
+  }
   if (a.first_seq < 0) {
     a.first_seq = c.first_seq;
     a.first_seq_us = c.first_seq_us;
+    a.first_item = c.first_item;
   }
-  a.seq_gaps += c.seq_gaps;
-  a.seq_back += c.seq_back;
   a.last_seq = c.last_seq;
   a.last_seq_us = c.last_seq_us;
+  a.last_item = c.last_item;
 }
 
 /// Another recording's channel: its gaps add up, the gap between recordings is not counted here (Between).
@@ -97,8 +123,8 @@ void addRecording(Channel& a, const Channel& c) {
   a.first_us = std::min(a.first_us, c.first_us);
   a.last_us = std::max(a.last_us, c.last_us);
   addFingerprints(a, c);
+  addJudged(a, c);
   if (c.first_seq < 0) return;
-  a.seq_gaps += c.seq_gaps;
   if (a.last_seq < 0) a.last_seq = c.last_seq;
 }
 
@@ -121,16 +147,72 @@ void countEvent(Channel& c, const LogEvent& ev) {
   c.bytes += static_cast<int64_t>(ev.data.size());
   if (const uint64_t fp = messageFingerprint(ev.data.data(), ev.data.size()); fp && c.fingerprints.size() < 4)
     c.fingerprints.insert(fp);
-  const int64_t seq = messageSeq(ev.data.data(), ev.data.size());
-  if (seq < 0) return;
-  if (c.last_seq >= 0 && seq > c.last_seq + 1) c.seq_gaps += seq - c.last_seq - 1;
-  if (c.last_seq >= 0 && seq <= c.last_seq) ++c.seq_back;
-  if (c.first_seq < 0) {
-    c.first_seq = seq;
-    c.first_seq_us = ev.timestamp_us;
+}
+
+/// What readFile keeps of a channel while it reads: its type's wire layout, and for a numbered channel its chain and
+/// the receive times of the messages offered to it.
+struct Track {
+  int kind = 0;  // 0 not mocart's, 1 a mocart channel, 2 a STATUS channel
+  const wire::Layout* layout = nullptr;
+  uint64_t fingerprint = 0;
+  std::unique_ptr<io::StreamChain> chain;  // numbered channels only
+  std::vector<int64_t> recv;
+};
+
+Track trackOf(const std::string& channel) {
+  Track t;
+  const channels::Info* info = channels::find(channel);
+  t.kind = channels::isStatusChannel(channel) ? 2 : info ? 1 : 0;
+  if (!info) return t;
+  const std::string type = info->type.substr(info->type.find('.') + 1);
+  t.layout = wire::layoutByName(type);
+  t.fingerprint = wire::fingerprintOf(type);
+  if (info->numbered) t.chain = std::make_unique<io::StreamChain>(session_log::chainConfig(channel, false));
+  return t;
+}
+
+/// One event of a mocart channel: the wire check, then (numbered) the chain. True if it decodes and its time is
+/// the channel's now (a numbered channel's times wait for its chain's verdicts: settleChain).
+bool judgeEvent(Track& t, Channel& c, const LogEvent& ev) {
+  if (t.layout && wire::check(*t.layout, t.fingerprint, ev.data.data(), ev.data.size())) {
+    c.undecodable.add(ev.timestamp_us);
+    return false;
   }
-  c.last_seq = seq;
-  c.last_seq_us = ev.timestamp_us;
+  if (!t.chain) return true;
+  io::ChainItem m;
+  m.seq = messageSeq(ev.data.data(), ev.data.size());
+  m.stamp_us = messageUtime(ev.data.data(), ev.data.size());
+  m.recv_us = ev.timestamp_us;
+  t.chain->push(m);
+  t.recv.push_back(ev.timestamp_us);
+  return false;  // its time waits for the chain's verdict
+}
+
+/// A numbered channel's chain decided: its sequence numbers, gaps, junk, and the receive times of its messages.
+void settleChain(Track& t, Channel& c, std::vector<int64_t>& times) {
+  t.chain->finish();
+  const io::ChainStats& st = t.chain->stats();
+  times.clear();
+  for (size_t i = 0; i < t.recv.size(); ++i) {
+    if (t.chain->good(i)) times.push_back(t.recv[i]);
+  }
+  c.good = st.good;
+  if (!times.empty()) {
+    c.good_first_us = times.front();
+    c.good_last_us = times.back();
+  }
+  c.implausible = st.junkAll();
+  c.seq_gaps = st.lost;
+  c.seq_back = st.seq_back;
+  c.seq_jumps = st.seq_jumps;
+  c.time_jumps = st.time_jumps;
+  if (!st.started) return;
+  c.first_seq = st.first.seq;
+  c.first_seq_us = st.first.recv_us;
+  c.first_item = st.first;
+  c.last_seq = st.last.seq;
+  c.last_seq_us = st.last.recv_us;
+  c.last_item = st.last;
 }
 
 /// The recorder's own events, through the wire check (mocart::decode): a damaged or hostile event is never trusted.
@@ -226,8 +308,10 @@ Between lossesBetween(const std::vector<Recording>& recs, size_t k) {
     l.to_seq = cb.first_seq - 1;
     l.from_us = ca.last_seq_us;
     l.to_us = cb.first_seq_us;
-    l.restarted = cb.first_seq <= ca.last_seq;
-    l.lost = l.restarted ? 0 : cb.first_seq - ca.last_seq - 1;
+    // A numbering lower than before, or further ahead than the time between allows, started again: losses unknown.
+    const io::Link link = io::classify(io::ChainConfig{}, ca.last_item, cb.first_item);
+    l.restarted = link == io::Link::kSeqBack || link == io::Link::kSeqJump;
+    l.lost = l.restarted ? 0 : satSub(cb.first_seq, ca.last_seq) - 1;
     if (l.restarted || l.lost > 0) b.losses.push_back(l);
   }
   return b;
@@ -479,20 +563,30 @@ File readFile(const std::string& path, const std::function<void(int64_t bytes_re
   f.path = path;
   LogReader r(path);
   LogEvent ev;
-  std::map<std::string, int> kind;  // per channel: 0 not mocart's, 1 a mocart channel, 2 a STATUS channel
+  std::map<std::string, Track> tracks;
   while (r.next(ev)) {
     if (on_read) on_read(r.position());
     readOwn(f, ev);
-    countEvent(f.channels[ev.channel], ev);
-    auto k = kind.find(ev.channel);
-    if (k == kind.end()) {
-      const int v = channels::isStatusChannel(ev.channel) ? 2 : channels::isMocart(ev.channel) ? 1 : 0;
-      k = kind.emplace(ev.channel, v).first;
-    }
-    if (k->second) f.times[ev.channel].push_back(ev.timestamp_us);
-    if (k->second == 2) readStatus(f, ev);
+    Channel& c = f.channels[ev.channel];
+    countEvent(c, ev);
+    auto k = tracks.find(ev.channel);
+    if (k == tracks.end()) k = tracks.emplace(ev.channel, trackOf(ev.channel)).first;
+    Track& t = k->second;
+    const bool now = t.kind != 0 && judgeEvent(t, c, ev);
+    if (now) f.times[ev.channel].push_back(ev.timestamp_us);
+    if (now && t.kind == 2) readStatus(f, ev);
     f.first_us = std::min(f.first_us, ev.timestamp_us);
     f.last_us = std::max(f.last_us, ev.timestamp_us);
+  }
+  for (auto& [name, t] : tracks) {
+    Channel& c = f.channels[name];
+    if (t.chain) {
+      settleChain(t, c, f.times[name]);
+    } else {
+      c.good = c.events - c.undecodable.n;
+      c.good_first_us = c.first_us;
+      c.good_last_us = c.last_us;
+    }
   }
   f.events = r.stats().events;
   f.bytes = r.stats().bytes;
@@ -534,17 +628,23 @@ Report summarize(const std::vector<std::string>& paths, const Options& o) {
   }
   for (const auto& [name, c] : r.channels) {
     if (!channels::isMocart(name)) r.unknown_events += c.events;
-    r.seq_gaps += c.seq_gaps;
+    r.seq_gaps = satAdd(r.seq_gaps, c.seq_gaps);
+    r.implausible = satAdd(r.implausible, c.implausible.n);
+    r.undecodable = satAdd(r.undecodable, c.undecodable.n);
   }
   for (size_t k = 0; k + 1 < r.recordings.size(); ++k) {
     r.between.push_back(lossesBetween(r.recordings, k));
     for (const Loss& l : r.between.back().losses) {
-      r.lost_between += l.lost;
+      r.lost_between = satAdd(r.lost_between, l.lost);
       if (l.restarted) ++r.restarted_between;
     }
   }
   for (const Recording& rec : r.recordings) {
-    for (const auto& [name, c] : rec.channels) r.seq_back += c.seq_back;
+    for (const auto& [name, c] : rec.channels) {
+      r.seq_back = satAdd(r.seq_back, c.seq_back);
+      r.seq_jumps = satAdd(r.seq_jumps, c.seq_jumps);
+      r.time_jumps = satAdd(r.time_jumps, c.time_jumps);
+    }
   }
   judgeSession(r);
   return r;
@@ -621,7 +721,27 @@ void renderBetween(std::string& o, const Report& r, const Between& b) {
 /// Seconds since the session's first event.
 double at(const Report& r, int64_t us) { return static_cast<double>(us - r.first_us) * 1e-6; }
 
+/// The junk and the numbering's jumps, per channel.
+void renderJunk(std::string& o, const Report& r) {
+  for (const auto& [name, c] : r.channels) {
+    if (c.implausible.n > 0)
+      appendf(o, "JUNK: %s: %" PRId64 " messages with implausible seq/stamps (%s): not counted as gaps\n", name.c_str(),
+              c.implausible.n, session_log::when(c.implausible, r.first_us).c_str());
+    if (c.undecodable.n > 0)
+      appendf(o, "JUNK: %s: %" PRId64 " messages that do not decode (%s)\n", name.c_str(), c.undecodable.n,
+              session_log::when(c.undecodable, r.first_us).c_str());
+    if (c.seq_jumps > 0)
+      appendf(o,
+              "SEQ JUMP: %s: the sequence number went on far ahead %" PRId64 " time(s) (renumbered: losses unknown)\n",
+              name.c_str(), c.seq_jumps);
+    if (c.time_jumps > 0)
+      appendf(o, "STAMP JUMP: %s: the stamps went on elsewhere %" PRId64 " time(s) while the numbering continued\n",
+              name.c_str(), c.time_jumps);
+  }
+}
+
 void renderVerdicts(std::string& o, const Report& r) {
+  renderJunk(o, r);
   for (const auto& [name, c] : r.channels) {
     if (c.seq_back > 0)
       appendf(o, "SEQ BACK: %s: the sequence number went back %" PRId64 " time(s) (a restarted publisher?)\n",
@@ -685,9 +805,13 @@ void renderVerdicts(std::string& o, const Report& r) {
     appendf(o,
             "verdict: FAULTY: %" PRId64 " seq gap(s), %" PRId64 " seq back, %" PRId64
             " lost between recordings, %zu "
-            "restart(s), %zu silence(s), %zu crash(es)\n",
-            r.seq_gaps, r.seq_back, r.lost_between + r.restarted_between, r.restarts.size(), r.silences.size(),
+            "restart(s), %zu silence(s), %zu crash(es)",
+            r.seq_gaps, r.seq_back, satAdd(r.lost_between, r.restarted_between), r.restarts.size(), r.silences.size(),
             r.crashes.size());
+    if (r.implausible || r.undecodable || r.seq_jumps || r.time_jumps)
+      appendf(o, ", %" PRId64 " junk message(s), %" PRId64 " seq jump(s), %" PRId64 " stamp jump(s)",
+              satAdd(r.implausible, r.undecodable), r.seq_jumps, r.time_jumps);
+    o += "\n";
   } else {
     o += "verdict: clean (no loss, restart, silence or crash)\n";
   }
@@ -710,15 +834,23 @@ std::string render(const Report& r) {
   appendf(o, "%-22s %9s %9s %10s %9s  %-18s %s\n", "channel", "events", "rate Hz", "bytes", "seq gaps", "fingerprint",
           "");
   for (const auto& [name, c] : r.channels) {
-    const double s = static_cast<double>(c.last_us - c.first_us) * 1e-6;
+    // The rate of the stream itself: its junk left out (all events on a channel loginfo does not judge).
+    const bool judged = channels::isMocart(name);
+    const int64_t n = judged ? c.good : c.events;
+    const double s = static_cast<double>(judged ? c.good_last_us - c.good_first_us : c.last_us - c.first_us) * 1e-6;
     appendf(o, "%-22s %9" PRId64 " %9.1f %10" PRId64 " %9s  %016" PRIx64 "   %s\n", name.c_str(), c.events,
-            s > 0 ? static_cast<double>(c.events - 1) / s : 0.0, c.bytes,
+            s > 0 && n > 1 ? static_cast<double>(n - 1) / s : 0.0, c.bytes,
             c.last_seq >= 0 ? std::to_string(c.seq_gaps).c_str() : "-",
             c.fingerprints.empty() ? 0 : *c.fingerprints.begin(),
             channels::isMocart(name) ? "" : "(not a mocart channel: skipped)");
   }
   appendf(o, "unknown-channel events: %" PRId64 "\n", r.unknown_events);
   appendf(o, "seq gaps (messages lost before the log): %" PRId64 "\n", r.seq_gaps);
+  if (r.implausible || r.undecodable)
+    appendf(o,
+            "junk (messages not of their channel's stream): %" PRId64 " with implausible seq/stamps, %" PRId64
+            " that do not decode\n",
+            r.implausible, r.undecodable);
   if (r.recordings.size() > 1) {
     for (const Between& b : r.between) renderBetween(o, r, b);
     appendf(o, "lost between recordings: %" PRId64 "\n", r.lost_between);

@@ -10,6 +10,8 @@
 // render() writes the text, exitCode() is 1 when any verdict is bad (docs/tools.md, mocart-loginfo).
 #pragma once
 
+#include "mocart/io/stream_chain.hpp"
+
 #include <mocart/log_metadata_t.hpp>
 #include <mocart/recorder_status_t.hpp>
 
@@ -22,15 +24,25 @@
 
 namespace mocart::tools::loginfo {
 
-/// One channel over a file, a recording or everything.
+/// One channel over a file, a recording or everything. The sequence numbers are those of the channel's consistent
+/// chain (io/stream_chain.hpp): a message whose seq or stamp does not fit its neighbours is junk, counted in
+/// `implausible`, not a gap nor a seq going back; a message that fails the wire check of the channel's type is counted
+/// in `undecodable`. Every count saturates.
 struct Channel {
   int64_t events = 0, bytes = 0;
-  int64_t first_us = 0, last_us = 0;      ///< receive times of its first and last event
+  int64_t first_us = 0, last_us = 0;  ///< receive times of its first and last event
+  int64_t good = 0;                   ///< events that are the stream (all of them on a channel without seq)
+  int64_t good_first_us = 0, good_last_us = 0;
   std::set<uint64_t> fingerprints;        ///< LCM type fingerprints seen (at most 4)
   int64_t first_seq = -1, last_seq = -1;  ///< -1: its type carries no sequence number
   int64_t first_seq_us = 0, last_seq_us = 0;
-  int64_t seq_gaps = 0;  ///< messages missing between consecutive sequence numbers
-  int64_t seq_back = 0;  ///< times the sequence number did not rise
+  io::ChainItem first_item, last_item;  ///< the chain's first and last message (seq, stamp, receive time)
+  int64_t seq_gaps = 0;    ///< messages missing in the chain's gaps (each gap plausible for the time it spans)
+  int64_t seq_back = 0;    ///< times the numbering started again lower (a restarted publisher)
+  int64_t seq_jumps = 0;   ///< times it went on far ahead (more than the time allows: losses unknown)
+  int64_t time_jumps = 0;  ///< times the stamps went on elsewhere while the numbering continued
+  io::Tally implausible;   ///< messages with implausible seq/stamps: junk (receive times of the first and last)
+  io::Tally undecodable;   ///< messages that fail the wire check of the channel's type
 };
 
 /// One STATUS message, as loginfo keeps it.
@@ -53,7 +65,8 @@ struct File {
   int64_t own = 0;     ///< the recorder's own events (metadata, status, summary of its session)
   std::string damage;  ///< LogReader::damageReport()
   std::map<std::string, Channel> channels;
-  std::map<std::string, std::vector<int64_t>> times;  ///< receive time of every event of every mocart channel
+  /// receive time of every event of every mocart channel (of a numbered channel: of its chain's messages only)
+  std::map<std::string, std::vector<int64_t>> times;
   /// STATUS messages per process: the channel STATUS_<NAME>, or for the legacy shared STATUS "STATUS process@host"
   std::map<std::string, std::vector<StatusSample>> statuses;
 };
@@ -159,7 +172,10 @@ struct Report {
   int64_t seq_gaps = 0;        ///< messages lost before the logs (inside recordings)
   int64_t lost_between = 0;    ///< messages lost between recordings
   std::vector<Between> between;
-  int64_t seq_back = 0;           ///< times a sequence number did not rise, over every channel (inside recordings)
+  int64_t seq_back = 0;  ///< times a sequence number did not rise, over every channel (inside recordings)
+  int64_t seq_jumps = 0, time_jumps = 0;  ///< new numberings far ahead, stamps that jumped (inside recordings)
+  int64_t implausible = 0;                ///< junk: messages with implausible seq/stamps, every channel
+  int64_t undecodable = 0;                ///< messages of mocart channels that fail their type's wire check
   int64_t restarted_between = 0;  ///< channels whose numbering started again between recordings (losses unknown)
   std::vector<Restart> restarts;
   std::vector<Silence> silences;
@@ -167,10 +183,10 @@ struct Report {
   std::vector<Clash> clashes;
   std::vector<ClockOffset> clocks;
   Options options;
-  /// Any loss, restart, silence or crash.
+  /// Any loss, junk, restart, silence or crash.
   bool faulty() const {
-    return seq_gaps > 0 || seq_back > 0 || lost_between > 0 || restarted_between > 0 || !restarts.empty() ||
-           !silences.empty() || !crashes.empty();
+    return seq_gaps > 0 || seq_back > 0 || seq_jumps > 0 || time_jumps > 0 || implausible > 0 || undecodable > 0 ||
+           lost_between > 0 || restarted_between > 0 || !restarts.empty() || !silences.empty() || !crashes.empty();
   }
 };
 
