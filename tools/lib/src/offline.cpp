@@ -6,12 +6,14 @@
 #include "mocart/core/smoothed_markers.hpp"
 #include "mocart/core/vibration.hpp"
 #include "mocart/estimator_node.hpp"
+#include "mocart/io/session_log.hpp"
 #include "mocart/logio.hpp"
 
 #include <spdlog/spdlog.h>
 #include <mocart/session_info_t.hpp>
 
 #include <algorithm>
+#include <memory>
 #include <stdexcept>
 
 namespace mocart::tools::offline {
@@ -29,11 +31,25 @@ const MethodInfo* smoothedVariant(Method m) {
 
 namespace {
 
-/// Every mocap frame of the log with the track's pose at its instant (frames outside the track are left out), to
-/// fn(frame, pose); progress as offset + bytes read. Returns the bytes read.
+/// Which of the log's MOCAP frames (those that decode, in log order) to place: all, or the chain's.
+struct FrameFilter {
+  const std::vector<bool>* good = nullptr;
+  int64_t skipped = 0;
+  size_t next = 0;
+  bool take() {
+    const size_t k = next++;
+    if (!good || (k < good->size() && (*good)[k])) return true;
+    ++skipped;
+    return false;
+  }
+};
+
+/// Every mocap frame of the log that the filter takes with the track's pose at its instant (frames outside the
+/// track are left out), to fn(frame, pose); progress as offset + bytes read. Returns the bytes read.
 template <class Fn>
 int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPose>& track, int64_t offset,
-                          const std::function<void(int64_t bytes_read)>& on_read, Fn&& fn) {
+                          const std::function<void(int64_t bytes_read)>& on_read, FrameFilter filter, Fn&& fn,
+                          int64_t* skipped = nullptr) {
   LogReader reader(log_path);
   LogEventView ev;
   MocapFrame f;  // one frame for the whole pass: no allocation per frame
@@ -45,11 +61,12 @@ int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPos
       next_report = reader.position() + kProgressBytes;
     }
     if (ev.channel != mocap_channel) continue;
-    if (!decodeMocapInto(ev.data, ev.size, f)) continue;
+    if (!decodeMocapInto(ev.data, ev.size, f) || !filter.take()) continue;
     const auto pose = interpolatePose(track, f.time_us);
     if (!pose) continue;
     fn(f, *pose);
   }
+  if (skipped) *skipped = filter.skipped;
   return reader.position();
 }
 
@@ -61,15 +78,17 @@ struct Shake {
 };
 
 Shake estimateShake(const std::string& log_path, const std::vector<CartPose>& track, const EstimatorConfig& cfg,
-                    ReferenceMarkers& refs, const std::function<void(int64_t bytes_read)>& on_read) {
+                    ReferenceMarkers& refs, const std::function<void(int64_t bytes_read)>& on_read,
+                    const FrameFilter& filter) {
   Shake out;
   std::vector<VibrationFrame> frames;
   int64_t ordinal = 0;
-  out.bytes_read = forEachPosedFrame(log_path, track, 0, on_read, [&](const MocapFrame& f, const CartPose& pose) {
-    VibrationFrame v = sightReferences(f, pose, refs);
-    if (!v.sightings.empty()) frames.push_back(std::move(v)), out.ordinal.push_back(ordinal);
-    ++ordinal;
-  });
+  out.bytes_read =
+      forEachPosedFrame(log_path, track, 0, on_read, filter, [&](const MocapFrame& f, const CartPose& pose) {
+        VibrationFrame v = sightReferences(f, pose, refs);
+        if (!v.sightings.empty()) frames.push_back(std::move(v)), out.ordinal.push_back(ordinal);
+        ++ordinal;
+      });
   out.estimates = estimateVibrationTwoSided(frames, cfg.vibration, refs.size());
   return out;
 }
@@ -78,7 +97,8 @@ Shake estimateShake(const std::string& log_path, const std::vector<CartPose>& tr
 
 int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<CartPose>& finished,
                              const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
-                             const std::function<void(int64_t bytes_read)>& on_read, int64_t* vibration_written) {
+                             const std::function<void(int64_t bytes_read)>& on_read, int64_t* vibration_written,
+                             const std::vector<bool>* mocap_good, int64_t* frames_skipped) {
   const MethodInfo* sm = smoothedVariant(cfg.markers_method);
   if (!sm) {
     note = std::string("the markers method ") + methodName(cfg.markers_method) + " has no smoothed variant";
@@ -98,25 +118,30 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
   // references configured, a pass before it collects the references' world positions for the two-sided shake
   // estimate, which the placing pass removes from each frame.
   ReferenceMarkers refs(cfg.vibration, cfg.fiducials);
+  FrameFilter filter;
+  filter.good = mocap_good;
   Shake shake;
-  if (refs.any()) shake = estimateShake(log_path, track, cfg, refs, on_read);
+  if (refs.any()) shake = estimateShake(log_path, track, cfg, refs, on_read, filter);
   int64_t seq = 0, vib_seq = 0, ordinal = 0;
   size_t next = 0;
   WorldMarkers wm;  // one set of world markers and one buffer for the whole pass
   std::vector<uint8_t> bytes;
-  forEachPosedFrame(log_path, track, shake.bytes_read, on_read, [&](MocapFrame& f, const CartPose& pose) {
-    if (next < shake.estimates.size() && shake.ordinal[next] == ordinal) {
-      VibrationEstimate& v = shake.estimates[next++];
-      v.applied = v.valid && cfg.vibration.enabled;
-      if (v.applied) removeVibration(f, v.offset_m);
-      encodeInto(toLcm(v, vib_seq++), bytes);
-      writer.write(timestamp_us, channels::kVibrationSmoothed, bytes);
-    }
-    ++ordinal;
-    placeMarkers(f, pose, cfg.limits.max_marker_range_m, wm);
-    encodeMarkersWorld(wm, seq++, bytes);
-    writer.write(timestamp_us, channels::kMarkersWorldSmoothed, bytes);
-  });
+  forEachPosedFrame(
+      log_path, track, shake.bytes_read, on_read, filter,
+      [&](MocapFrame& f, const CartPose& pose) {
+        if (next < shake.estimates.size() && shake.ordinal[next] == ordinal) {
+          VibrationEstimate& v = shake.estimates[next++];
+          v.applied = v.valid && cfg.vibration.enabled;
+          if (v.applied) removeVibration(f, v.offset_m);
+          encodeInto(toLcm(v, vib_seq++), bytes);
+          writer.write(timestamp_us, channels::kVibrationSmoothed, bytes);
+        }
+        ++ordinal;
+        placeMarkers(f, pose, cfg.limits.max_marker_range_m, wm);
+        encodeMarkersWorld(wm, seq++, bytes);
+        writer.write(timestamp_us, channels::kMarkersWorldSmoothed, bytes);
+      },
+      frames_skipped);
   if (vibration_written) *vibration_written = vib_seq;
   return seq;
 }
@@ -150,6 +175,65 @@ std::vector<std::string> closedPathLines(const ClosedPathConfig& c, const NamedC
   return out;
 }
 
+namespace {
+
+/// What each channel of the input is, looked up once per channel name (channels::find takes a lock and walks the
+/// whole table), its counter, and for an estimator input its consistent chain (loginfo's: seq and stamps) and its
+/// undecodable messages: a log has a handful of channels and millions of events.
+enum class Kind { kReplaced, kSensor, kOther };
+struct Seen {
+  std::string name;
+  Kind kind = Kind::kOther;
+  int64_t n = 0;
+  std::unique_ptr<io::StreamChain> chain;
+  io::Tally undecodable;
+};
+
+class SeenChannels {
+ public:
+  explicit SeenChannels(bool keep_estimator_channels) : keep_(keep_estimator_channels) {}
+  Seen& of(std::string_view ch) {
+    if (last_ < seen_.size() && seen_[last_].name == ch) return seen_[last_];
+    for (last_ = 0; last_ < seen_.size(); ++last_) {
+      if (seen_[last_].name == ch) return seen_[last_];
+    }
+    Seen x;
+    x.name = std::string(ch);
+    x.kind = !keep_ && channels::isEstimatorChannel(ch) ? Kind::kReplaced
+             : channels::isSensorChannel(ch)            ? Kind::kSensor
+                                                        : Kind::kOther;
+    if (x.kind == Kind::kSensor && inputByChannel(ch)) {
+      x.chain = std::make_unique<io::StreamChain>(session_log::chainConfig(x.name, false));
+    }
+    seen_.push_back(std::move(x));
+    return seen_.back();
+  }
+  /// The counts into s, every chain decided; returns the MOCAP chain's verdicts (of the MOCAP messages that
+  /// decode, in log order).
+  std::vector<bool> settle(Stats& s) {
+    std::vector<bool> mocap_good;
+    for (Seen& c : seen_) {
+      if (c.kind == Kind::kReplaced) s.replaced[c.name] += c.n;
+      if (c.kind == Kind::kOther) s.other[c.name] += c.n;
+      if (c.undecodable.n) s.undecodable[c.name] = c.undecodable;
+      if (!c.chain) continue;
+      c.chain->finish();
+      s.chains[c.name] = c.chain->stats();
+      if (c.name != input(Stream::kMocap).channel) continue;
+      mocap_good.resize(c.chain->size());
+      for (size_t i = 0; i < mocap_good.size(); ++i) mocap_good[i] = c.chain->good(i);
+    }
+    return mocap_good;
+  }
+
+ private:
+  bool keep_;
+  std::vector<Seen> seen_;
+  size_t last_ = 0;
+};
+
+}  // namespace
+
 Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, const Options& opt) {
   int64_t ts = 0;
   // What the session says about its path (closed_path.mode auto), read before the run: the methods decide in finish().
@@ -164,51 +248,37 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
   // With the smoother the input is read again (and once more for the two-sided shake estimate).
   const int64_t passes = opt.smooth ? (ReferenceMarkers(cfg.vibration, cfg.fiducials).any() ? 3 : 2) : 1;
   const int64_t total = passes * size;
-  // What each channel is, looked up once per channel name (channels::find takes a lock and walks the whole table),
-  // and its counter: a log has a handful of channels and millions of events.
-  enum class Kind { kReplaced, kSensor, kOther };
-  struct Seen {
-    std::string name;
-    Kind kind;
-    int64_t n = 0;
-  };
-  std::vector<Seen> seen;
-  size_t last = 0;
-  auto classify = [&](std::string_view ch) -> Seen& {
-    if (last < seen.size() && seen[last].name == ch) return seen[last];
-    for (last = 0; last < seen.size(); ++last) {
-      if (seen[last].name == ch) return seen[last];
-    }
-    const Kind k = !opt.keep_estimator_channels && channels::isEstimatorChannel(ch) ? Kind::kReplaced
-                   : channels::isSensorChannel(ch)                                  ? Kind::kSensor
-                                                                                    : Kind::kOther;
-    seen.push_back({std::string(ch), k});
-    return seen.back();
-  };
+  SeenChannels seen(opt.keep_estimator_channels);
   int64_t next_report = 0;
+  bool first = true;
   while (reader.next(ev)) {
     if (opt.on_progress && reader.position() >= next_report) {
       opt.on_progress(reader.position(), total);
       next_report = reader.position() + kProgressBytes;
     }
+    if (first) s.first_us = ev.timestamp_us, first = false;
     ts = ev.timestamp_us;
-    Seen& c = classify(ev.channel);
+    Seen& c = seen.of(ev.channel);
     ++c.n;
     if (c.kind == Kind::kReplaced) continue;
     writer.write(ev.timestamp_us, ev.channel, ev.data, ev.size);
-    if (c.kind == Kind::kSensor && !node.handle(ev.channel, ev.data, ev.size)) ++s.decode_errors;
+    if (c.kind != Kind::kSensor) continue;
+    if (!node.handle(ev.channel, ev.data, ev.size)) {
+      ++s.decode_errors;
+      c.undecodable.add(ev.timestamp_us);
+    } else if (c.chain) {
+      const auto [t, seq] = node.lastInput();
+      c.chain->push(io::ChainItem{seq, t, ev.timestamp_us, {}});
+    }
   }
-  for (const Seen& c : seen) {
-    if (c.kind == Kind::kReplaced) s.replaced[c.name] += c.n;
-    if (c.kind == Kind::kOther) s.other[c.name] += c.n;
-  }
+  const std::vector<bool> mocap_good = seen.settle(s);
   node.flush();
   if (opt.smooth) {
     const EstimatorOutputs fin = node.finish();
     std::function<void(int64_t)> second;
     if (opt.on_progress) second = [&](int64_t b) { opt.on_progress(size + b, total); };
     s.smoothed_markers = writeSmoothedMarkers(reader.path(), fin.poses, cfg, writer, ts, s.smoothed_markers_skipped,
-                                              second, &s.smoothed_vibration);
+                                              second, &s.smoothed_vibration, &mocap_good, &s.smoothed_frames_skipped);
   }
   if (opt.on_progress) opt.on_progress(total, total);
   if (!writer.close()) throw std::runtime_error(writer.lastError());
@@ -227,6 +297,22 @@ void report(const Stats& s, const std::string& in, const std::string& out, doubl
   for (const auto& [k, v] : s.replaced) spdlog::info("replaced {} earlier messages on {}", v, k);
   for (const auto& [k, v] : s.other) spdlog::info("passed through {} messages on {} (not an estimator input)", v, k);
   if (s.decode_errors) spdlog::warn("{} sensor messages could not be decoded and were skipped", s.decode_errors);
+  for (const auto& [c, t] : s.undecodable) {
+    spdlog::warn("input {}: {} messages that do not decode, skipped ({})", c, t.n, session_log::when(t, s.first_us));
+  }
+  for (const auto& [c, st] : s.chains) {
+    const io::Tally j = st.junkAll();
+    if (j.n == 0) continue;
+    spdlog::warn(
+        "input {}: {} messages with implausible seq/stamps (seq {}, stamp {}; {}): left to the estimator's input "
+        "gate (its quarantined_ counter)",
+        c, j.n, st.junk[static_cast<size_t>(io::Junk::kSeq)].n, st.junk[static_cast<size_t>(io::Junk::kStamp)].n,
+        session_log::when(j, s.first_us));
+  }
+  if (s.smoothed_frames_skipped) {
+    spdlog::warn("{}: {} MOCAP frames with implausible seq/stamps left out", channels::kMarkersWorldSmoothed,
+                 s.smoothed_frames_skipped);
+  }
   std::string counters;
   for (const auto& [k, v] : s.counters) {
     if (v) counters += " " + k + "=" + std::to_string(v);

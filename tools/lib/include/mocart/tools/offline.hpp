@@ -4,6 +4,7 @@
 #pragma once
 
 #include "mocart/core/estimator.hpp"
+#include "mocart/io/stream_chain.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -38,9 +39,17 @@ struct Stats {
   std::map<std::string, int64_t> other;                   ///< channels passed through that are not estimator inputs
   std::vector<std::pair<std::string, int64_t>> counters;  ///< the estimator's counters at the end
   std::string damage;                                     ///< the input's damage report
-  int64_t smoothed_markers = 0;                           ///< MARKERS_WORLD_SMOOTHED messages written
-  int64_t smoothed_vibration = 0;                         ///< VIBRATION_SMOOTHED messages written
-  std::string smoothed_markers_skipped;                   ///< why none were written ("" if they were)
+  int64_t first_us = 0;  ///< the input's first event (the report's times are seconds after it)
+  /// Per estimator input channel: messages that did not decode (skipped), with their first and last receive time.
+  std::map<std::string, io::Tally> undecodable;
+  /// Per estimator input channel: its consistent chain (io/stream_chain.hpp, seq and stamps: loginfo's), i.e. the
+  /// messages with implausible seq/stamps. The estimator's input gate judges them on its own (quarantined_*); the
+  /// second pass places only the chain's MOCAP frames.
+  std::map<std::string, io::ChainStats> chains;
+  int64_t smoothed_frames_skipped = 0;   ///< MOCAP frames the second pass left out as junk
+  int64_t smoothed_markers = 0;          ///< MARKERS_WORLD_SMOOTHED messages written
+  int64_t smoothed_vibration = 0;        ///< VIBRATION_SMOOTHED messages written
+  std::string smoothed_markers_skipped;  ///< why none were written ("" if they were)
   /// Whether and why each closed-path method (gyro_closed, fused_closed) corrected the session, one line each
   /// (docs/closed_path.md); empty without smoothing.
   std::vector<std::string> closed_path;
@@ -61,11 +70,13 @@ const MethodInfo* smoothedVariant(Method m);
 /// With vibration references configured (estimator.vibration, fiducials), a pass before it estimates the cameras'
 /// shake two-sided over the whole session and each frame is placed with it removed (if estimator.vibration.enabled);
 /// every frame with a reference in view also gets a VIBRATION_SMOOTHED message (their number in *vibration_written).
-/// on_read gets the bytes read over all passes.
+/// on_read gets the bytes read over all passes. mocap_good, if given: of the log's MOCAP messages that decode, in log
+/// order, those to place (the MOCAP chain's verdicts); the others are left out and counted in *frames_skipped.
 int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<CartPose>& finished,
                              const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
                              const std::function<void(int64_t bytes_read)>& on_read = {},
-                             int64_t* vibration_written = nullptr);
+                             int64_t* vibration_written = nullptr, const std::vector<bool>* mocap_good = nullptr,
+                             int64_t* frames_skipped = nullptr);
 
 /// Runs the estimator over reader's events into writer (which it closes). With opt.smooth, after the whole-session
 /// poses, a second pass over the log at reader.path() writes MARKERS_WORLD_SMOOTHED (writeSmoothedMarkers).
