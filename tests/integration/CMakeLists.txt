@@ -53,8 +53,9 @@ set_tests_properties(integration.c3d_processors integration.c3d_processors.walk 
 add_test(NAME integration.mocap_files.trc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mocap_files.sh trc)
 set_tests_properties(integration.mocap_files.trc PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK mocart_session
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
-# Progress lines (mocart/progress.hpp, scripts/progress.sh) and the report linking every figure.
-foreach(_t progress report_figures)
+# Progress lines (mocart/progress.hpp, scripts/progress.sh) and the report linking every figure; logs with junk between
+# their messages through every tool that reads logs (docs/tools.md, "Damaged logs").
+foreach(_t progress report_figures junk_logs)
   add_test(NAME integration.${_t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${_t}.sh)
   set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 120 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 endforeach()
