@@ -215,3 +215,48 @@ TEST(ToolsLoginfo, ProgressCoversEveryLogsBytes) {
   EXPECT_EQ(last, total);  // both logs read to their ends
   EXPECT_GT(calls, 1000);  // once per event
 }
+
+// Junk between a session's messages (stale copies, a corrupt seq, truncated copies): counted per channel, never a
+// gap, a seq going back or an overflow; a foreign channel of a numbered type keeps its seq accounting.
+TEST(ToolsLoginfo, JunkBetweenTheMessagesIsCountedPerChannelNeverAGap) {
+  test::TempDir dir;
+  const auto events = test::simulated("straight_20m", 2);
+  constexpr int64_t kStaleBack = 500;  // a copy of the GYRO message 500 before, received now
+  constexpr int64_t kRemoved = 10;     // BENCH_ENC (ENCODERS' messages on a foreign channel): seq 100..109 left out
+  std::vector<const SimEvent*> gyro;
+  int64_t stale = 0, wild = 0, cut = 0;
+  LogWriter w(dir.file("junk.lcmlog"));
+  for (const auto& e : events) {
+    w.write(e.utime, e.channel, e.bytes);
+    if (e.channel == channels::kEncoders && (seqOf(e) < 100 || seqOf(e) >= 100 + kRemoved))
+      w.write(e.utime, "BENCH_ENC", e.bytes);
+    if (e.channel != channels::kGyro) continue;
+    gyro.push_back(&e);
+    if (gyro.size() > kStaleBack) w.write(e.utime, e.channel, gyro[gyro.size() - 1 - kStaleBack]->bytes), ++stale;
+    std::vector<uint8_t> b = e.bytes;
+    for (int i = 0; i < 8; ++i) b[16 + static_cast<size_t>(i)] = i == 0 ? 0x7f : 0xff;  // seq = INT64_MAX
+    w.write(e.utime, e.channel, b), ++wild;
+    w.write(e.utime, e.channel, std::vector<uint8_t>(e.bytes.begin(), e.bytes.begin() + 20)), ++cut;
+  }
+  w.close();
+  const li::Report r = li::summarize({dir.file("junk.lcmlog")});
+  const li::Channel& g = r.channels.at(channels::kGyro);
+  EXPECT_EQ(g.seq_gaps, 0);
+  EXPECT_EQ(g.seq_back, 0);
+  EXPECT_EQ(g.implausible.n, stale + wild);
+  EXPECT_EQ(g.undecodable.n, cut);
+  EXPECT_EQ(g.good, test::countPerChannel(events).at(channels::kGyro));
+  EXPECT_EQ(r.channels.at("BENCH_ENC").seq_gaps, kRemoved);
+  EXPECT_EQ(r.seq_gaps, kRemoved);
+  EXPECT_EQ(r.implausible, stale + wild);
+  EXPECT_EQ(r.undecodable, cut);
+  EXPECT_EQ(li::exitCode(r), kExitFailed);
+  const std::string text = li::render(r);
+  EXPECT_NE(
+      text.find("JUNK: GYRO: " + std::to_string(stale + wild) + " messages with implausible seq/stamps (first at "),
+      std::string::npos)
+      << text;
+  EXPECT_NE(text.find("JUNK: GYRO: " + std::to_string(cut) + " messages that do not decode (first at "),
+            std::string::npos)
+      << text;
+}

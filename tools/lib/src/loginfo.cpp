@@ -171,16 +171,18 @@ Track trackOf(const std::string& channel) {
   return t;
 }
 
-/// One event of a mocart channel: the wire check, then (numbered) the chain. True if it decodes and its time is
-/// the channel's now (a numbered channel's times wait for its chain's verdicts: settleChain).
+/// One event: on a mocart channel the wire check of its type, then (numbered) the chain; on another channel the chain
+/// if its messages are of a numbered mocart type (a benchmark's raw_bytes_t), nothing else. True if it decodes and
+/// its time is the channel's now (a numbered channel's times wait for its chain's verdicts: settleChain).
 bool judgeEvent(Track& t, Channel& c, const LogEvent& ev) {
   if (t.layout && wire::check(*t.layout, t.fingerprint, ev.data.data(), ev.data.size())) {
     c.undecodable.add(ev.timestamp_us);
     return false;
   }
-  if (!t.chain) return true;
   io::ChainItem m;
   m.seq = messageSeq(ev.data.data(), ev.data.size());
+  if (!t.chain && t.kind == 0 && m.seq >= 0) t.chain = std::make_unique<io::StreamChain>();
+  if (!t.chain || m.seq < 0) return t.kind != 0;
   m.stamp_us = messageUtime(ev.data.data(), ev.data.size());
   m.recv_us = ev.timestamp_us;
   t.chain->push(m);
@@ -572,7 +574,7 @@ File readFile(const std::string& path, const std::function<void(int64_t bytes_re
     auto k = tracks.find(ev.channel);
     if (k == tracks.end()) k = tracks.emplace(ev.channel, trackOf(ev.channel)).first;
     Track& t = k->second;
-    const bool now = t.kind != 0 && judgeEvent(t, c, ev);
+    const bool now = judgeEvent(t, c, ev);
     if (now) f.times[ev.channel].push_back(ev.timestamp_us);
     if (now && t.kind == 2) readStatus(f, ev);
     f.first_us = std::min(f.first_us, ev.timestamp_us);
@@ -581,7 +583,9 @@ File readFile(const std::string& path, const std::function<void(int64_t bytes_re
   for (auto& [name, t] : tracks) {
     Channel& c = f.channels[name];
     if (t.chain) {
-      settleChain(t, c, f.times[name]);
+      std::vector<int64_t> times;
+      settleChain(t, c, times);
+      if (t.kind != 0) f.times[name] = std::move(times);  // a foreign channel's times are not judged
     } else {
       c.good = c.events - c.undecodable.n;
       c.good_first_us = c.first_us;
