@@ -234,7 +234,8 @@ TEST(ToolsLoginfo, JunkBetweenTheMessagesIsCountedPerChannelNeverAGap) {
     gyro.push_back(&e);
     if (gyro.size() > kStaleBack) w.write(e.utime, e.channel, gyro[gyro.size() - 1 - kStaleBack]->bytes), ++stale;
     std::vector<uint8_t> b = e.bytes;
-    for (int i = 0; i < 8; ++i) b[16 + static_cast<size_t>(i)] = i == 0 ? 0x7f : 0xff;  // seq = INT64_MAX
+    const bool max = wild % 2 == 0;  // seq = INT64_MAX, or -1 (a negative seq is junk too, not "no seq")
+    for (int i = 0; i < 8; ++i) b[16 + static_cast<size_t>(i)] = i == 0 && max ? 0x7f : 0xff;
     w.write(e.utime, e.channel, b), ++wild;
     w.write(e.utime, e.channel, std::vector<uint8_t>(e.bytes.begin(), e.bytes.begin() + 20)), ++cut;
   }

@@ -179,10 +179,12 @@ bool judgeEvent(Track& t, Channel& c, const LogEvent& ev) {
     c.undecodable.add(ev.timestamp_us);
     return false;
   }
+  // A foreign channel's message of a numbered type (its seq may be anything, negative included: junk, counted).
+  const bool numbered = typeCarriesSeq(messageFingerprint(ev.data.data(), ev.data.size())) && ev.data.size() >= 24;
+  if (!t.chain && t.kind == 0 && numbered) t.chain = std::make_unique<io::StreamChain>();
+  if (!t.chain || !numbered) return t.kind != 0;
   io::ChainItem m;
   m.seq = messageSeq(ev.data.data(), ev.data.size());
-  if (!t.chain && t.kind == 0 && m.seq >= 0) t.chain = std::make_unique<io::StreamChain>();
-  if (!t.chain || m.seq < 0) return t.kind != 0;
   m.stamp_us = messageUtime(ev.data.data(), ev.data.size());
   m.recv_us = ev.timestamp_us;
   t.chain->push(m);
