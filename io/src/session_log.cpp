@@ -94,12 +94,12 @@ struct Stage {
   std::vector<GyroSample> gyro;
 };
 
-io::ChainItem item(int64_t seq, int64_t utime, int64_t recv, double a = 0, double b = 0) {
+io::ChainItem item(int64_t seq, int64_t utime, int64_t recv, double a = 0, double b = 0, double c = 0) {
   io::ChainItem it;
   it.seq = seq;
   it.stamp_us = utime;
   it.recv_us = recv;
-  it.v = {a, b, 0.0};
+  it.v = {a, b, c};
   return it;
 }
 
@@ -126,7 +126,7 @@ const char* stageInto(Stage& st, const std::string& channel, const LogEvent& ev,
           (p.valid && (std::isnan(p.x_m) || std::isnan(p.y_m)))) {
         return kBadValues;
       }
-      st.chain.push(item(m->seq, m->utime, t, p.x_m, p.y_m));
+      st.chain.push(item(m->seq, m->utime, t, p.x_m, p.y_m, p.distance_m));
       st.poses.push_back(std::move(p));
       return "";
     }
@@ -140,7 +140,7 @@ const char* stageInto(Stage& st, const std::string& channel, const LogEvent& ev,
         return kBadValues;
       }
       if (!opt.truth_markers) x.markers.clear();
-      st.chain.push(item(m->seq, m->utime, t, x.x_m, x.y_m));
+      st.chain.push(item(m->seq, m->utime, t, x.x_m, x.y_m, x.distance_m));
       st.truth.push_back(std::move(x));
       return "";
     }
@@ -239,13 +239,13 @@ io::ChainConfig chainConfig(const std::string& channel, bool counters) {
       c.counter[0] = {true, 10000.0, 100.0};  // a frame number rises, at most 10 kHz
       break;
     case Kind::kEncoders:
-      c.counters = 2;  // cumulative ticks: at most 10^10 a second (10^8 ticks a revolution at 100 rev/s)
-      c.counter[0] = c.counter[1] = {false, 1e10, 1e6};
+      c.counters = 2;  // cumulative ticks: at most 10^7 a second (2400 rev/s at 4096 a revolution), + 10^4
+      c.counter[0] = c.counter[1] = {false, 1e7, 1e4};
       break;
     case Kind::kPose:
     case Kind::kTruth:
-      c.counters = 2;
-      c.counter[0] = c.counter[1] = {false, kMaxSpeedMps, kPositionSlackM};
+      c.counters = 3;  // x, y and the distance travelled
+      c.counter[0] = c.counter[1] = c.counter[2] = {false, kMaxSpeedMps, kPositionSlackM};
       break;
     default: break;
   }

@@ -75,19 +75,32 @@ void StreamChain::push(const ChainItem& m) {
   offer(e);
 }
 
+double StreamChain::roughness(const ChainItem& a, const ChainItem& b) const {
+  // In microseconds: how far the stamp's step is from the receive time's, plus each counter's change as the time it
+  // takes at its largest rate.
+  double r = static_cast<double>(satAbsDiff(satSub(b.recv_us, a.recv_us), satSub(b.stamp_us, a.stamp_us)));
+  for (int i = 0; i < std::min(cfg_.counters, kChainCounters); ++i) {
+    const auto u = static_cast<size_t>(i);
+    const double dv = std::abs(b.v[u] - a.v[u]);
+    if (std::isfinite(dv) && cfg_.counter[u].max_rate_per_s > 0) r += dv / cfg_.counter[u].max_rate_per_s * 1e6;
+  }
+  return r;
+}
+
 void StreamChain::offer(Entry e) {
   e.apred = e.rpred = kNone;
+  e.rough = 0;
   e.run = 1;
   e.arun = 0;
-  // Toward the chain: the most plain links since the last gap; of equals, the fewest missing messages, then the one
-  // whose stamp moved most like the receive time (a copy of the next message with a stamp a little off loses to the
-  // message itself).
-  int64_t best_seq = 0, best_off = 0;
+  // Toward the chain: the most plain links since the last gap; of equals, the fewest missing messages, then the
+  // smoothest step (its stamp moved most like the receive time, its counters least): a copy of the next message
+  // with a stamp or a count a little off loses to the message itself.
+  int64_t best_seq = 0;
   auto toward = [&](int64_t k, int pred_arun, const ChainItem& pm, Link l) {
     const int arun = l == Link::kPlain ? pred_arun + 1 : 1;
-    const int64_t off = satAbsDiff(satSub(e.m.recv_us, pm.recv_us), satSub(e.m.stamp_us, pm.stamp_us));
-    if (e.apred == kNone || std::make_tuple(arun, pm.seq, -off) > std::make_tuple(e.arun, best_seq, -best_off)) {
-      e.apred = k, e.arun = arun, best_seq = pm.seq, best_off = off;
+    const double rough = roughness(pm, e.m);
+    if (e.apred == kNone || std::make_tuple(arun, pm.seq, -rough) > std::make_tuple(e.arun, best_seq, -e.rough)) {
+      e.apred = k, e.arun = arun, best_seq = pm.seq, e.rough = rough;
     }
   };
   if (has_head_) {
@@ -207,9 +220,12 @@ void StreamChain::finish() {
   const int need = cfg_.confirm + 1;
   for (;;) {
     // The chain's end: its messages after the last one a plain link followed (when confirmed: not a lone gap).
-    const Entry* best = nullptr;
+    const Entry* best = nullptr;  // the longest run to the end; of equals the smoothest, then the first
     for (const Entry& e : pending_) {
-      if (e.apred != kNone && e.arun >= need && (!best || e.arun >= best->arun)) best = &e;
+      if (e.apred != kNone && e.arun >= need &&
+          (!best || e.arun > best->arun || (e.arun == best->arun && e.rough < best->rough))) {
+        best = &e;
+      }
     }
     if (best) {
       acceptUpTo(best->k, true);

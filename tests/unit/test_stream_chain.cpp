@@ -216,6 +216,27 @@ TEST(StreamChain, ACopyOfTheNextMessageWithAWildStampOrCounterIsJunkAndTheRealOn
   EXPECT_EQ(framed.stats().time_jumps, 0);
 }
 
+TEST(StreamChain, OfTwoCopiesOfOneMessageReceivedTogetherTheOneWhoseCountersMovedLeastIsKept) {
+  ChainConfig f;
+  f.counters = 1;
+  f.counter[0] = {true, 10000.0, 100.0};
+  StreamChain c(f);
+  for (int64_t k = 0; k < 100; ++k) {
+    c.push(msg(k));
+    if (k == 30) {
+      ChainItem w = msg(k);
+      w.v[0] += 50;  // frame number 50 off: within the link's slack, received with the message itself
+      c.push(w);
+    }
+  }
+  c.finish();
+  // Pushed: 0..30 (index = k), the copy (31), 31..99 (32..100).
+  EXPECT_TRUE(c.good(30));
+  EXPECT_FALSE(c.good(31));
+  EXPECT_EQ(c.stats().good, 100);
+  EXPECT_EQ(c.stats().junkTotal(), 1);
+}
+
 TEST(StreamChain, ALoneWildFirstMessageDoesNotStartTheChain) {
   StreamChain c;
   ChainItem w = msg(0);

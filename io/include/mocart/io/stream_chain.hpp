@@ -13,15 +13,14 @@
 //   - every counter follows: changes by at most max_rate_per_s of that time + slack, and rises if it must (a NaN
 //     counter, unknown, is not compared).
 // The chain starts with `confirm` plain links in a row. A message that links to the chain's last message joins it once
-// a plain link follows it (of two that could, the one whose stamp moved most like the receive time: a copy of the
-// next message with its stamp a little off loses to the message), after a gap once `confirm` plain links follow (a
-// seq that jumps and does not continue is junk, not a loss; so is a pair of copies that happen to follow each
-// other). A run of `confirm` plain links that does not link to the chain, with no message of the chain among it, is a
-// new numbering the chain continues from: a restart (seq back), a renumbering (seq far ahead) or a time jump (stamps
-// or counters moved).
-// Everything the chain moves past without taking is junk. A message waits for its verdict until then, at most
-// max_pending messages of the channel; finish() decides the rest (what still waits is junk, except that a channel
-// whose chain never started keeps its longest run).
+// a plain link follows it (of two that could, the one whose stamp moved most like the receive time and whose counters
+// moved least: a copy of the next message with its stamp or a count a little off loses to the message), after a gap
+// once `confirm` plain links follow (a seq that jumps and does not continue is junk, not a loss; so is a pair of copies
+// that happen to follow each other). A run of `confirm` plain links that does not link to the chain, with no message of
+// the chain among it, is a new numbering the chain continues from: a restart (seq back), a renumbering (seq far ahead)
+// or a time jump (stamps or counters moved). Everything the chain moves past without taking is junk. A message waits
+// for its verdict until then, at most max_pending messages of the channel; finish() decides the rest (what still waits
+// is junk, except that a channel whose chain never started keeps its longest run).
 #pragma once
 
 #include <array>
@@ -127,7 +126,9 @@ class StreamChain {
     int64_t rpred = kNone;  // its predecessor in a run of plain links (kNone: it starts one)
     int run = 1;            // messages in that run, itself included
     int arun = 0;           // anchored: messages since the last gap toward the chain, itself included
+    double rough = 0;       // anchored: how far its step from apred is from a smooth one (roughness)
   };
+  double roughness(const ChainItem& a, const ChainItem& b) const;
   void offer(Entry e);
   /// Takes the chain ending at entry `last` (through apred if anchored, else rpred) into the chain; what waited
   /// before it is junk, what came after it is offered again.
