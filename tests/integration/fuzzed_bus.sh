@@ -24,7 +24,21 @@ sleep 0.7
 sent=$(awk '{ n += $3 } END { print n + 0 }' fuzz.out)
 kill -0 "$est" 2>/dev/null || { tail -20 est.out; fail "the estimator died under the fuzzer"; }
 pass "the estimator survived $sent mutated messages"
-sleep 0.5
+# The flood is over once the estimator has read all of it: two STATUS_ESTIMATOR a second apart with the same count of
+# messages received (a busy machine leaves a backlog in its socket, which must not run into the clean session).
+PYTHONPATH="$ROOT/build/lcmtypes/gen" timeout 30 "$ROOT/.venv/bin/python" - <<'PY' || fail "the estimator did not settle after the flood"
+import lcm
+from mocart import status_t
+lc, last = lcm.LCM(), [None, 0]
+def on(ch, data):
+    m = status_t.decode(data)
+    n = sum(v for k, v in zip(m.counter_names, m.counter_values) if k.startswith("received_") or k == "decode_errors")
+    last[1] = last[1] + 1 if n == last[0] else 0
+    last[0] = n
+lc.subscribe("STATUS_ESTIMATOR", on)
+while last[1] < 1:
+    lc.handle()
+PY
 "$RECORD" rec.lcmlog & logger=$!
 started "$logger"
 sleep 0.5
