@@ -55,7 +55,8 @@ void GyroBatchDecoder::appendCounters(Counters& c) const {
                      {"clock_rejected", m.rejected()},
                      {"clock_resyncs", m.resyncs()},
                      {"stamps_held", stamper_.held()},
-                     {"stamps_slewed", stamper_.slewing()}});
+                     {"stamps_slewed", stamper_.slewing()},
+                     {"stamps_stepped", stamper_.stepped()}});
 }
 
 KvhADecoder::KvhADecoder(const GyroDeviceConfig& c)

@@ -34,10 +34,11 @@ rates = [mocart.gyro_t.decode(e.data) for e in lcm.EventLog(sys.argv[1], "r") if
 assert all(abs(m.yaw_rate_radps - 0.1) < 1e-6 and m.valid for m in rates), "rate"
 lat = sorted(m.recv_utime - m.utime for m in rates)
 assert all(b.utime > a.utime for a, b in zip(rates, rates[1:])), "stamps not strictly increasing"
-# The device clock (counter x 5 ms) mapped to host time: the stamp is never after the receive minus the frame's
-# 0.39 ms on the wire (less the map's 100 ppm creep between its best observations: 300 us allowed). How much
-# later the receive is depends on how late the fake device and the driver were scheduled (a loaded machine).
-assert lat[0] >= 300, "a stamp %d us before its receive time" % lat[0]
+# The device clock (counter x 5 ms) mapped to host time. The map's observation is the receive minus the frame's
+# 0.39 ms on the wire; a lower latency found after the first second is slewed in, with stamps at most 1 ms
+# (StamperOptions::max_lag_us) after that bound meanwhile: receive - stamp >= 0.39 - 1 ms (10 us for rounding).
+# How much later the receive is depends on how late the fake device and the driver were scheduled.
+assert lat[0] >= -620, "a stamp %d us after its receive time" % -lat[0]
 assert all((b.device_utime - a.device_utime) % 5000 == 0 for a, b in zip(rates, rates[1:]) if b.device_utime > a.device_utime)
 print("ok: %d GYRO messages at 0.1 rad/s, stamps increasing, receive - stamp: min %d, median %d, max %d us" % (len(rates), lat[0], lat[len(lat) // 2], lat[-1]))
 PY

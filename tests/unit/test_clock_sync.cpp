@@ -225,3 +225,28 @@ TEST(BatchClockStamper, AUsbStallOfTwoSecondsIsRecoveredWithinTheFlush) {
   EXPECT_EQ(s.map().resyncs(), 0);
   EXPECT_GT(s.held(), 900);
 }
+
+TEST(BatchClockStamper, ALowerLatencyFoundLateIsSteppedToWithinTheLagBoundThenSlewed) {
+  // 200 Hz, one frame per read. The first 2 s see only reads 5 ms late (a loaded machine after a reconnection);
+  // then the latency drops to 0.3 ms. A pure slew at 1 us/ms would leave stamps up to 4.7 ms after their own
+  // receive times for 4.7 s; the stamper steps the offset down to max_lag_us (1 ms) behind and slews the rest.
+  const StamperOptions opt;
+  BatchClockStamper s(ClockMapOptions{}, opt);
+  std::vector<int64_t> st;
+  const int64_t off = 1000000000;
+  int64_t worst_lag = 0, prev = 0, worst_gap = 0, k = 0;
+  for (; k < 2000; ++k) {
+    const int64_t dev = 5000 * k;
+    const int64_t upper = dev + off + (k < 400 ? 5000 : 300);
+    s.add(dev, upper);
+    s.finish(st);
+    worst_lag = std::max(worst_lag, st[0] - upper);
+    if (k > 400) worst_gap = std::max(worst_gap, std::abs(st[0] - prev - 5000));
+    prev = st[0];
+  }
+  EXPECT_LE(worst_lag, opt.max_lag_us);  // never more than the bound after its own upper bound
+  EXPECT_EQ(s.stepped(), 1);             // one step: 4.7 ms down to 1 ms behind
+  EXPECT_GT(s.slewing(), 100);           // the last 1 ms slewed in, 5 us per 5 ms sample
+  EXPECT_LE(worst_gap, 5);               // after the step the spacing is the device's within the slew
+  EXPECT_EQ(prev, 5000 * (k - 1) + off + 300);  // converged: 1 ms at 1000 ppm takes 1 s of the 8 s
+}

@@ -198,13 +198,19 @@ struct StamperOptions {
   /// followed at once in steady state; a lower offset (a lower latency seen) is what takes time.
   double slew = 1e-3;
   int64_t converge_us = 1000000;
+  /// While a lower offset is slewed in, stamps trail: a stamp may be at most max_lag_us after its own sample's host
+  /// upper bound. A lowering beyond that (the first second of a stream saw only late reads, e.g. a loaded machine
+  /// after a reconnection) is stepped down to it at once (counted), and only the rest is slewed. The slew is for the
+  /// phase of quantised reads (under 1 ms behind a 16 ms USB latency timer at 1 kHz).
+  int64_t max_lag_us = 1000;
 };
 
 /// Stamps the samples that arrived together (one read) from their device times: every sample of the batch is
 /// observed first, then all are stamped with the offset the whole batch gave (the minimum over it), so the samples
 /// of a burst keep the device's spacing instead of piling up at the read's time. Rejected (wild) samples get their
 /// host upper bound (the receive-time stamp). After the first converge_us of a stream, a change of the offset is
-/// slewed in (StamperOptions::slew); the stamps are kept strictly increasing (MonotonicStamps).
+/// slewed in (StamperOptions::slew), never leaving a stamp more than max_lag_us after its own upper bound; the
+/// stamps are kept strictly increasing (MonotonicStamps).
 class BatchClockStamper {
  public:
   explicit BatchClockStamper(const ClockMapOptions& o, const StamperOptions& s = {}) : map_(o), s_(s) {}
@@ -243,6 +249,11 @@ class BatchClockStamper {
             out_offset_ = lowered > target ? lowered : target;
             if (out_offset_ > target) ++slewing_;
           }
+          const int64_t latest = satAdd(satSub(o.host_upper, o.device), s_.max_lag_us);
+          if (out_offset_ > latest) {
+            out_offset_ = latest;
+            ++stepped_;
+          }
         }
         last_device_ = o.device;
         t = satAdd(o.device, out_offset_);
@@ -257,6 +268,8 @@ class BatchClockStamper {
   int64_t held() const { return mono_.held(); }
   /// Samples stamped while a lower offset was still being slewed in.
   int64_t slewing() const { return slewing_; }
+  /// Samples at which a lowering beyond StamperOptions::max_lag_us was stepped in rather than slewed.
+  int64_t stepped() const { return stepped_; }
 
  private:
   struct Obs {
@@ -269,7 +282,7 @@ class BatchClockStamper {
   MonotonicStamps mono_;
   std::vector<Obs> batch_;
   bool have_out_ = false;
-  int64_t out_epoch_ = 0, out_offset_ = 0, epoch_start_ = 0, last_device_ = 0, slewing_ = 0;
+  int64_t out_epoch_ = 0, out_offset_ = 0, epoch_start_ = 0, last_device_ = 0, slewing_ = 0, stepped_ = 0;
 };
 
 /// The host clock for stamps: a monotonic clock plus an epoch offset taken from the wall clock at the first reading,
