@@ -244,9 +244,9 @@ TEST(BatchClockStamper, ALowerLatencyFoundLateIsSteppedToWithinTheLagBoundThenSl
     if (k > 400) worst_gap = std::max(worst_gap, std::abs(st[0] - prev - 5000));
     prev = st[0];
   }
-  EXPECT_LE(worst_lag, opt.max_lag_us);  // never more than the bound after its own upper bound
-  EXPECT_EQ(s.stepped(), 1);             // one step: 4.7 ms down to 1 ms behind
-  EXPECT_GT(s.slewing(), 100);           // the last 1 ms slewed in, 5 us per 5 ms sample
-  EXPECT_LE(worst_gap, 5);               // after the step the spacing is the device's within the slew
+  EXPECT_LE(worst_lag, opt.max_lag_us);         // never more than the bound after its own upper bound
+  EXPECT_EQ(s.stepped(), 1);                    // one step: 4.7 ms down to 1 ms behind
+  EXPECT_GT(s.slewing(), 100);                  // the last 1 ms slewed in, 5 us per 5 ms sample
+  EXPECT_LE(worst_gap, 5);                      // after the step the spacing is the device's within the slew
   EXPECT_EQ(prev, 5000 * (k - 1) + off + 300);  // converged: 1 ms at 1000 ppm takes 1 s of the 8 s
 }
