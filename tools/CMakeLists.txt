@@ -73,3 +73,6 @@ add_custom_target(mocart_channels_json ALL DEPENDS ${MOCART_PYTHONPATH}/mocart_c
 
 mocart_thin_mains()  # the mains of this folder (top CMakeLists.txt)
 
+# mocart-respawn: each cart process's immediate restart under supervisord (docs/cart.md).
+add_subdirectory(respawn)
+

@@ -9,7 +9,7 @@ file(GLOB MOCART_UNIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 set(MOCART_UNIT_SCOPE all CACHE STRING "Unit tests to build: all, or libraries (no tests of the tools' glue)")
 set_property(CACHE MOCART_UNIT_SCOPE PROPERTY STRINGS all libraries)
 set(_unit_libs mocart_estimator_live mocart_estimator_node mocart_bus mocart_io mocart_analysis mocart_recorder
-    mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols mocart_ezc3d)
+    mocart_gyro_protocols mocart_encoder_protocols mocart_mocap_protocols mocart_ezc3d mocart_respawn_policy)
 if(MOCART_UNIT_SCOPE STREQUAL "libraries")
   list(FILTER MOCART_UNIT_TEST_SOURCES EXCLUDE REGEX "/test_(tools_[a-z_]*|protocol_tools|eval_[a-z_]*|registry)\\.cpp$")
 elseif(MOCART_UNIT_SCOPE STREQUAL "all")
