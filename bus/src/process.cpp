@@ -236,19 +236,6 @@ void StatusReporter::tick(bool force) {
   const int64_t now = nowUtime();
   if (!force && now - last_us_ < kStatusPeriodUs) return;
   last_us_ = now;
-  if (!pinger_tried_ && !clock_reference_ && bus_) {
-    pinger_tried_ = true;
-    std::string url;
-    const char* ping = std::getenv("MOCART_CLOCK_PING");  // diagnostic: "0" turns the pinger off
-    const bool off = ping && std::string(ping) == "0";
-    if (!off && busUrl(bus_, url) && url.rfind("memq", 0) != 0) {
-      try {
-        pinger_ = std::make_unique<ClockPinger>(url, channel_.substr(7), host_);
-      } catch (const std::exception& e) {
-        spdlog::warn("no clock agreement: {}", e.what());
-      }
-    }
-  }
   ClockEstimate clock;
   if (pinger_) clock = pinger_->estimate();
   counters_["restarts"] = restarts_;
@@ -276,6 +263,22 @@ void StatusReporter::tick(bool force) {
   m.num_counters = static_cast<int32_t>(m.counter_names.size());
   if (bus_) bus_->publish(channel_, &m);
   ++published_;
+  // The pinger (its own bus, a thread, LCM's self-test) after the first STATUS, not before it: a restarted process's
+  // first STATUS is how soon it is seen again (docs/cart.md, Restarts), and a new pinger has no estimate to give yet.
+  if (!pinger_tried_ && !clock_reference_ && bus_) startPinger();
+}
+
+void StatusReporter::startPinger() {
+  pinger_tried_ = true;
+  std::string url;
+  const char* ping = std::getenv("MOCART_CLOCK_PING");  // diagnostic: "0" turns the pinger off
+  const bool off = ping && std::string(ping) == "0";
+  if (off || !busUrl(bus_, url) || url.rfind("memq", 0) == 0) return;
+  try {
+    pinger_ = std::make_unique<ClockPinger>(url, channel_.substr(7), host_);
+  } catch (const std::exception& e) {
+    spdlog::warn("no clock agreement: {}", e.what());
+  }
 }
 
 std::string StatusReporter::summary() const {

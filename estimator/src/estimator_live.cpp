@@ -199,6 +199,10 @@ void LiveEstimator::receiveOnce() {
 
 void LiveEstimator::runUntilStopped() {
   status_.setState("running");
+  // The first STATUS before the first wait for input (up to 100 ms): a restarted estimator is seen again by it
+  // (docs/cart.md, Restarts).
+  publishCounters();
+  status_.tick(true);
   while (!stopRequested()) {
     if (direct_) {
       receiveOnce();

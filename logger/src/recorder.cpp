@@ -896,6 +896,10 @@ void Recorder::startBusAndThreads(std::unique_ptr<LogWriter>& first_file) {
   sigaddset(&block, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &block, &old);
   I.startReceiveThreads();
+  // Recording from here: say so on the bus at once (a restarted recorder is seen again by its first STATUS;
+  // docs/cart.md, Restarts), before the slower rest (git, the first file's metadata). The writer thread, which
+  // publishes the STATUS from then on, is not started yet.
+  I.status->tick(true);
   I.revision = runCommand(std::string("git -C '") + MOCART_SOURCE_DIR + "' describe --always --dirty 2>/dev/null");
   if (I.revision.empty()) I.revision = MOCART_BUILD_REVISION;
   I.startFile(std::move(first_file), I.opt.first_index);

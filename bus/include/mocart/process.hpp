@@ -78,10 +78,10 @@ int64_t countStart(const std::string& name);
 
 /// Publishes mocart.status_t on STATUS_<NAME> (channels::statusChannel(processName(program))) at most once per
 /// second, with the counters every process has: restarts (countStart), started_utime, and the clock agreement
-/// (clock_offset_us, clock_rtt_us, clock_samples, clock_pings) from a ClockPinger started at the first tick on a bus
-/// made by openBus (not on memq://, whose instances never meet; not with $MOCART_CLOCK_PING=0, a diagnostic switch).
-/// The first STATUS of a restarted process (restarts > 0) says "restarted", whatever the state set (docs/processes.md,
-/// Health and clocks).
+/// (clock_offset_us, clock_rtt_us, clock_samples, clock_pings) from a ClockPinger started after the first STATUS on a
+/// bus made by openBus (not on memq://, whose instances never meet; not with $MOCART_CLOCK_PING=0, a diagnostic
+/// switch). The first STATUS of a restarted process (restarts > 0) says "restarted", whatever the state set
+/// (docs/processes.md, Health and clocks).
 class StatusReporter {
  public:
   StatusReporter(lcm::LCM* bus, std::string process);
@@ -105,6 +105,7 @@ class StatusReporter {
   std::string summary() const;
 
  private:
+  void startPinger();
   lcm::LCM* bus_;
   std::string process_, host_, state_ = "starting", name_, channel_;
   int64_t start_us_, last_us_ = 0, started_utime_ = 0, restarts_ = 0, published_ = 0;
