@@ -25,5 +25,8 @@ hosts:
   - name: cart-b
     address: 10.77.0.2
     processes:
+      # Each process runs under mocart-respawn, which starts it again the moment it exits (restart: unexpected, the
+      # default: after any exit but 0; always; never). A crash loop is held back, not restarted forever:
+      # crash_loop_exits: 5 and crash_loop_window_s: 10 (the defaults) stop it at its 5th exit within 10 s.
       - {name: recorder, program: mocart-record, restart: always}
       - {name: estimator, program: mocart-estimator, restart: always}

@@ -18,7 +18,13 @@ PROGRAM_ORDER = {
     "mocart-gyro": 30,
     "mocart-mocap": 30,
 }
-RESTART_POLICIES = ("always", "unexpected", "never")  # supervisord's autorestart: true, unexpected, false
+RESTART_POLICIES = ("always", "unexpected", "never")  # mocart-respawn's --restart (docs/cart.md, Restarts)
+# Every process runs under mocart-respawn (tools/respawn), which starts it again the moment it exits; supervisord
+# runs the respawner. The respawner's exit status when it holds a crash loop back (policy.hpp's kExitHeldBack):
+# an expected exit code for supervisord, so that it does not start it again.
+RESPAWN = "mocart-respawn"
+EXIT_HELD_BACK = 125
+CRASH_LOOP_EXITS, CRASH_LOOP_WINDOW_S = 5, 10  # the defaults: 5 exits within 10 s are a crash loop
 NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")  # a process name becomes STATUS_<NAME> and a supervisor program name
 
 
@@ -34,10 +40,12 @@ class CartFileError(ValueError):
 
 
 class Process:
-    def __init__(self, host, name, program, args, restart, order, env, config, finite, start_s, stop_timeout_s):
+    def __init__(self, host, name, program, args, restart, order, env, config, finite, start_s, stop_timeout_s,
+                 crash_loop_exits=CRASH_LOOP_EXITS, crash_loop_window_s=CRASH_LOOP_WINDOW_S):
         self.host, self.name, self.program, self.args = host, name, program, args
         self.restart, self.order, self.env, self.config = restart, order, env, config
         self.finite, self.start_s, self.stop_timeout_s = finite, start_s, stop_timeout_s
+        self.crash_loop_exits, self.crash_loop_window_s = crash_loop_exits, crash_loop_window_s
 
     @property
     def status_channel(self):
@@ -196,7 +204,7 @@ def parse(doc, path, repo_root):
             pk = f"{k}.processes[{j}]"
             _expect(path, pk, p, dict, "a mapping with name and program")
             _keys(path, pk + ".", p, {"name", "program", "args", "restart", "order", "env", "config", "finite",
-                                      "start_s", "stop_timeout_s"})
+                                      "start_s", "stop_timeout_s", "crash_loop_exits", "crash_loop_window_s"})
             pname = _expect(path, pk + ".name", p.get("name"), str, "a process name")
             if not NAME_RE.match(pname):
                 raise CartFileError(path, pk + ".name", "lower-case letters, digits and _, starting with a letter",
@@ -231,12 +239,42 @@ def parse(doc, path, repo_root):
                 raise CartFileError(path, pk + ".start_s", "whole seconds (0..60)", start_s)
             if not 1 <= stop_s <= 600:
                 raise CartFileError(path, pk + ".stop_timeout_s", "whole seconds (1..600)", stop_s)
+            loop_n, loop_s = _crash_loop(path, pk, p)
             procs.append(Process(name, pname, prog, [str(a) for a in args], restart, order,
-                                 {str(a): str(b) for a, b in env.items()}, pcfg, finite, start_s, stop_s))
+                                 {str(a): str(b) for a, b in env.items()}, pcfg, finite, start_s, stop_s,
+                                 loop_n, loop_s))
         cart.hosts.append(Host(name, addr, hport, procs))
     if not any(p.program == "mocart-record" for p in cart.processes()):
         raise CartFileError(path, "hosts[].processes", "a mocart-record process (the cart records every session)")
     return cart
+
+
+def _crash_loop(path, pk, p):
+    """A process's crash loop: crash_loop_exits exits within crash_loop_window_s seconds hold it back."""
+    n = _expect(path, pk + ".crash_loop_exits", p.get("crash_loop_exits", CRASH_LOOP_EXITS), int,
+                "a number of exits (1..1000)")
+    if not 1 <= n <= 1000:
+        raise CartFileError(path, pk + ".crash_loop_exits", "a number of exits (1..1000)", n)
+    w = _expect(path, pk + ".crash_loop_window_s", p.get("crash_loop_window_s", CRASH_LOOP_WINDOW_S), (int, float),
+                "seconds (0.1..3600)")
+    if not 0.1 <= w <= 3600:
+        raise CartFileError(path, pk + ".crash_loop_window_s", "seconds (0.1..3600)", w)
+    return n, w
+
+
+def held_back_text(p):
+    """What the status table and mocart-cart's errors say of a process its respawner held back (the same words as
+    the respawner's own record, tools/respawn's heldBackText)."""
+    return f"held back: crash loop ({p.crash_loop_exits} exits in {p.crash_loop_window_s:g} s)"
+
+
+def supervisor_state(p, info):
+    """A process's state for the status table, from supervisord's getProcessInfo: its state name, or the hold-back
+    (the respawner exited with EXIT_HELD_BACK)."""
+    st = info.get("statename", "?")
+    if st == "EXITED" and info.get("exitstatus") == EXIT_HELD_BACK:
+        return held_back_text(p)
+    return st
 
 
 def command(cart, p):
@@ -254,6 +292,13 @@ def command(cart, p):
     return cmd + p.args
 
 
+def respawn_command(cart, p):
+    """What supervisord runs for a process: mocart-respawn (from cart.bin_dir) with the process's restart policy and
+    crash loop, then the process's command (docs/cart.md, Restarts)."""
+    return [os.path.join(cart.bin_dir, RESPAWN), "--restart", p.restart, "--crash-loop-exits", str(p.crash_loop_exits),
+            "--crash-loop-window-s", f"{p.crash_loop_window_s:g}", "--"] + command(cart, p)
+
+
 def _quote(a):
     # supervisord splits command= with shlex and expands %(...)s: quote and escape % for it.
     a = a.replace("%", "%%")
@@ -262,8 +307,14 @@ def _quote(a):
 
 def supervisor_conf(cart, host, tool):
     """The supervisord configuration of one host: its control port on the address the cart file gives, behind the
-    cart's credentials; one program per process, started only on request (mocart-cart up), restarted as its policy
-    says; a program that clears the host's state folder before a session."""
+    cart's credentials; one program per process, started only on request (mocart-cart up), each under mocart-respawn,
+    which restarts it at once as its policy says; a program that clears the host's state folder before a session.
+
+    supervisord sees only the respawner: it is RUNNING from its spawn (startsecs=0: `start_s` is mocart-cart up's to
+    wait for), its exit 0 or EXIT_HELD_BACK is expected (not started again; restart `never`: nothing is), any other
+    exit (the respawner itself died) is started again. A stop is SIGINT to the respawner alone, which passes it to
+    the process and waits for it (so the process is not signalled twice); after stop_timeout_s supervisord kills
+    the whole process group, the process with its respawner."""
     state = cart.host_state_dir(host)
     logs = cart.host_log_dir(host)
     sha = hashlib.sha1(cart.password.encode()).hexdigest()
@@ -305,16 +356,16 @@ def supervisor_conf(cart, host, tool):
         env_s = ",".join(f'{k}="{v}"'.replace("%", "%%") for k, v in env.items())
         lines += [
             f"[program:{p.name}]",
-            "command=" + " ".join(_quote(a) for a in command(cart, p)),
+            "command=" + " ".join(_quote(a) for a in respawn_command(cart, p)),
             f"directory={cart.workdir}",
             "autostart=false",
-            "autorestart=" + {"always": "true", "unexpected": "unexpected", "never": "false"}[p.restart],
-            "exitcodes=0",
-            f"startsecs={p.start_s}",
-            "startretries=10",
+            "autorestart=" + ("false" if p.restart == "never" else "unexpected"),
+            f"exitcodes=0,{EXIT_HELD_BACK}",
+            "startsecs=0",
+            "startretries=3",
             "stopsignal=INT",
             f"stopwaitsecs={p.stop_timeout_s}",
-            "stopasgroup=true",
+            "stopasgroup=false",
             "killasgroup=true",
             "redirect_stderr=true",
             f"stdout_logfile={logs}/{p.name}.log",

@@ -200,18 +200,24 @@ def up(cart, sups, bus, session_id, start_in_s):
         if k > 0 and p.order != procs[k - 1].order:
             time.sleep(0.3)
         sups[p.host].start(p.name, False)
+    # supervisord reports the respawner RUNNING at once (startsecs=0); a process counts as started when its
+    # respawner has run for its start_s without holding it back (a crash loop at start-up ends the respawner).
     deadline = time.time() + max(p.start_s for p in procs) + 10
     pending = list(procs)
     while pending and time.time() < deadline:
         infos = {h: s.info() for h, s in sups.items()}
         for p in list(pending):
             i = infos[p.host][p.name]
-            if i["statename"] == "RUNNING" or p.finite and i["statename"] == "EXITED" and i["exitstatus"] == 0:
+            st = i["statename"]
+            if st == "RUNNING" and i["now"] - i["start"] >= p.start_s or \
+                    p.finite and st == "EXITED" and i["exitstatus"] == 0:
                 log(f"  {p.host}/{p.name} running (pid {i['pid']})")
                 pending.remove(p)
-            elif i["statename"] == "FATAL" or i["statename"] == "EXITED" and not p.finite:  # BACKOFF: retrying
-                raise RuntimeError(f"{p.host}/{p.name} did not start: {i['statename']} {i['spawnerr']}; see "
-                                   f"{i['stdout_logfile']} on {p.host}")
+            elif st in ("FATAL", "EXITED", "STOPPED", "BACKOFF"):
+                why = cartfile.supervisor_state(p, i) if st != "EXITED" or i["exitstatus"] == cartfile.EXIT_HELD_BACK \
+                    else f"EXITED with {i['exitstatus']}"
+                raise RuntimeError(f"{p.host}/{p.name} did not start: {why} {i['spawnerr']}".rstrip() +
+                                   f"; see {i['stdout_logfile']} on {p.host}")
         time.sleep(0.1)
     if pending:
         raise RuntimeError("not running after bring-up: " + ", ".join(f"{p.host}/{p.name}" for p in pending) +
@@ -238,7 +244,9 @@ def down(cart, sups, bus=None):
 
 
 def table(cart, sups, bus, seen_pids):
-    """One status table: supervisor state, pid, uptime, restarts seen, and each process's own STATUS."""
+    """One status table: supervisor state (or the hold-back), the process's pid and uptime, restarts, and each
+    process's own STATUS. supervisord knows only the respawner: the pid, uptime and restarts are the process's own,
+    from its STATUS (supervisord's pid, the respawner's, until one is heard)."""
     rows = [("host", "process", "supervisor", "pid", "up s", "restarts", "STATUS", "in", "out", "err", "drops",
              "gaps", "clock us", "age s")]
     warn = []
@@ -253,20 +261,25 @@ def table(cart, sups, bus, seen_pids):
             warn.append(f"{h}: its supervisord does not answer ({e})")
     for p in cart.processes():
         i = infos[p.host].get(p.name, {})
-        pid = i.get("pid", 0)
+        st = status.get(p.name)
+        c = counters(st[1]) if st else {}
+        running = i.get("statename") == "RUNNING"
+        pid = st[1].pid if st and running else i.get("pid", 0)
         seen = seen_pids.setdefault(p.name, [])
         if pid and (not seen or seen[-1] != pid):
             seen.append(pid)
-        st = status.get(p.name)
-        c = counters(st[1]) if st else {}
         restarts = c.get("restarts", max(0, len(seen) - 1))
-        up_s = (i.get("now", 0) - i.get("start", 0)) if i.get("statename") == "RUNNING" else 0
+        started = c.get("started_utime", 0) / 1e6 if st else i.get("start", 0)
+        up_s = int(now - started) if running and started else 0
         off = c.get("clock_offset_us")
         if off is not None and c.get("clock_samples", 0) > 0 and abs(off) > cart.clock_warn_us:
             warn.append(f"{p.host}/{p.name}: clock offset {off} us to the recorder's host (> {cart.clock_warn_us} us)")
+        state = cartfile.supervisor_state(p, i)
         if i.get("statename") in ("FATAL", "BACKOFF"):
             warn.append(f"{p.host}/{p.name}: {i.get('statename')} {i.get('spawnerr', '')}")
-        rows.append((p.host, p.name, i.get("statename", "?"), str(pid or "-"), str(up_s), str(restarts),
+        elif state != i.get("statename", "?"):
+            warn.append(f"{p.host}/{p.name}: {state}; not restarted (see {i.get('stdout_logfile', 'its log')})")
+        rows.append((p.host, p.name, state, str(pid or "-"), str(up_s), str(restarts),
                      st[1].state if st else "-",
                      str(st[1].messages_in) if st else "-", str(st[1].messages_out) if st else "-",
                      str(st[1].errors) if st else "-", str(st[1].drops) if st else "-",
@@ -350,12 +363,16 @@ def cmd_run(cart, a):
     with controlled(cart) as (sups, bus):
         sid = session_id(a)
         up(cart, sups, bus, sid, a.start_in)
+        time.sleep(a.quiet_s)  # nothing asks the supervisors anything meanwhile (a drill timing restarts)
         watch(cart, sups, bus, True, a.interval)
         time.sleep(a.settle_s)  # the estimator's last outputs reach the recorder
         bad = down(cart, sups, bus)
         log(f"session {sid}: recorded into {cart.recordings}/{sid} on the recorder's host")
-        failed = [f"{h}/{name} exit {i['exitstatus']}" for h, s in sups.items() for name, i in s.info().items()
-                  if name != "mocart-prepare" and i["statename"] == "EXITED" and i["exitstatus"] != 0]
+        procs = {p.name: p for p in cart.processes()}
+        failed = [f"{h}/{name} " + (cartfile.held_back_text(procs[name]) if i["exitstatus"] == cartfile.EXIT_HELD_BACK
+                                    else f"exit {i['exitstatus']}")
+                  for h, s in sups.items() for name, i in s.info().items()
+                  if name in procs and i["statename"] == "EXITED" and i["exitstatus"] != 0]
         if bad or failed:
             log("failed: " + ", ".join(bad + failed))
             return EXIT_FAILED
@@ -388,6 +405,10 @@ def main(argv=None):
         p.add_argument("--announce-s", type=float, default=1.0, help=argparse.SUPPRESS)
         p.add_argument("--settle-s", type=float, default=1.0,
                        help="wait after the finite processes end, before stopping the rest, s (default 1)")
+        if name == "run":
+            p.add_argument("--quiet-s", type=float, default=0.0,
+                           help="after bring-up, wait this long before the first status table: nothing asks the "
+                                "supervisors anything meanwhile (a drill timing restarts; default 0)")
     with_cart("down", "stop every process in reverse order (recorder last)")
     p = with_cart("status", "the status table, refreshed (Ctrl-C to leave) or --once")
     p.add_argument("--once", action="store_true")
