@@ -4,20 +4,25 @@
 # Two network namespaces joined by a veth pair stand in for the computers (cart-a 10.77.0.1: the three drivers;
 # cart-b 10.77.0.2: recorder and estimator); nothing leaves this machine. Each runs supervisord configured by
 # `mocart-cart supervisord` from one cart file; `mocart-cart run` (in cart-b) brings the cart up and down.
-#   --kill   processes to kill with SIGKILL, at S seconds after the session's 4th second (default: none)
+#   --kill   processes to kill with SIGKILL, at S seconds after the session's 4th second: "NAME@S ...", and
+#            "NAME@S:startup" to kill its successor too, in its start-up (scripts/cart_kill.py; default: none)
 #   --loss   drop PCT % of the bus datagrams from cart-a to cart-b (tc netem, else nftables; default 0)
 #   --skew   run process NAME with its host clock off by US microseconds (MOCART_CLOCK_SKEW_US, docs/processes.md)
-# Writes into DIR: cart.yaml, run.out (mocart-cart's output), kill.out (each kill and its restart time), check.out
-# (scripts/cart_check.py: every numbered channel's recorded / missing / back / duplicates against the scenario),
-# credentials.out, status.out (`mocart-cart status --once` mid-session), loginfo.txt, drill.md (a report section) and
-# drill.txt (the figures, KEY VALUE).
+# While the processes are killed nothing asks the supervisors anything (`mocart-cart run --quiet-s`, and the killer
+# finds its PIDs in /proc): each restart is timed from its respawner's record of the exit to the new process's first
+# message on the bus, as a listener in cart-b (lcm-logger, bus.lcmlog) received it (scripts/cart_restarts.py).
+# Writes into DIR: cart.yaml, run.out (mocart-cart's output), kill.out (each kill), restarts.out (each restart timed),
+# check.out (scripts/cart_check.py: every numbered channel's recorded / missing / back / duplicates against the
+# scenario), credentials.out, status.out (`mocart-cart status --once` mid-session, after the kills), loginfo.txt,
+# drill.md (a report section) and drill.txt (the figures, KEY VALUE).
 # Exit: 0 the drill ran (its verdicts are in drill.txt), 1 it could not run, 77 not root (skipped).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${MOCART_BIN:-$ROOT/build/bin}"
 PY="$ROOT/.venv/bin/python"
+LCM_LOGGER="$(ls -d "$ROOT"/.venv/lib/python3*/site-packages | head -1)/bin/lcm-logger"
 CART="$ROOT/tools/mocart-cart"
-export PYTHONPATH="$ROOT/tools/cart:$ROOT/build/lcmtypes/gen"
+export PYTHONPATH="$ROOT/tools/cart:$ROOT/tools/pylib:$ROOT/build/lcmtypes/gen"
 OUT=""; KILL=""; LOSS=0; SPEED=1; SEED=1; SKEW_NAME=""; SKEW_US=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -36,9 +41,15 @@ done
 command -v supervisord > /dev/null || { echo "[drill] supervisord not installed (scripts/setup.sh)" >&2; exit 1; }
 rm -rf "$OUT"; mkdir -p "$OUT"; cd "$OUT"
 
-NS_A="mocart-drill-$$-a"; NS_B="mocart-drill-$$-b"; SUP_PIDS=(); RUN_PID=""; SUPERVISORD_PIDS=""
+NS_A="mocart-drill-$$-a"; NS_B="mocart-drill-$$-b"; SUP_PIDS=(); RUN_PID=""; SUPERVISORD_PIDS=""; LISTEN_PID=""
+stop_listener() {
+  [[ -n "$LISTEN_PID" ]] || return 0
+  local p; for p in $(pgrep -P "$LISTEN_PID" || true) "$LISTEN_PID"; do kill -INT "$p" 2>/dev/null || true; done
+  wait "$LISTEN_PID" 2>/dev/null || true; LISTEN_PID=""
+}
 cleanup() {
   [[ -n "$RUN_PID" ]] && kill -INT "$RUN_PID" 2>/dev/null && wait "$RUN_PID" 2>/dev/null
+  stop_listener
   # `ip netns exec` runs supervisord as its child: stop supervisord itself, by the PID in its pidfile (it stops its
   # own children), then the `ip` processes we started.
   local pids=($SUPERVISORD_PIDS) f
@@ -131,14 +142,24 @@ PY
 
 skew_note=""; [[ -n "$SKEW_NAME" ]] && skew_note="; the clock of $SKEW_NAME off by $SKEW_US us"
 echo "[drill] cart of 2 computers up; session: straight_20m seed $SEED at speed $SPEED${KILL:+; kills: $KILL}; loss: $loss_how$skew_note"
+# The listener that times the restarts: every message on the bus as cart-b's kernel received it.
+in_b "$LCM_LOGGER" -q -f --lcm-url="udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304" bus.lcmlog \
+  > listener.out 2>&1 & LISTEN_PID=$!
+# The kills start 7 s after `run` (3 s to the session's start, then 4 s into it); the supervisors are not asked
+# anything from the bring-up's end until 2 s after the last kill.
+last_kill=$(tr ' ' '\n' <<< "$KILL" | sed -nE 's/^[a-z_]+@([0-9.]+).*/\1/p' | sort -g | tail -1)
+quiet=$(awk -v l="${last_kill:-0}" 'BEGIN{printf "%.1f", 7 + l + 2}')
 t0=$(date +%s.%N)
-in_b "$CART" run cart.yaml --interval 5 > run.out 2>&1 & RUN_PID=$!
+in_b "$CART" run cart.yaml --interval 5 --quiet-s "$quiet" > run.out 2>&1 & RUN_PID=$!
 : > kill.out
 sleep 7   # 3 s to the session's start, then 4 s into it
 if [[ -n "$KILL" ]]; then
   # shellcheck disable=SC2086
   in_b "$PY" "$ROOT/scripts/cart_kill.py" cart.yaml $KILL > kill.out 2>&1 || true
+  sleep 2   # the last restart's first messages are on the bus (after this, asking the supervisors times nothing)
 fi
+stop_listener
+if [[ -n "$KILL" ]]; then "$PY" "$ROOT/scripts/cart_restarts.py" cart.yaml bus.lcmlog > restarts.out; fi
 in_b "$CART" status cart.yaml --once > status.out 2>&1 || true   # the live status table, as an operator sees it
 run_rc=0; wait "$RUN_PID" || run_rc=$?; RUN_PID=""
 wall=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b - a}')
@@ -165,8 +186,13 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
   echo "status_rows_running $(grep -cE '^cart-[ab] +[a-z]+ +RUNNING' status.out || true)"
   echo "status_restarts $(awk '$1 ~ /^cart-/ {printf "%s=%s ", $2, $6}' status.out)"
   echo "kills $(grep -c '^killed' kill.out || true)"
+  echo "startup_kills $(grep -c '^killed .*(start-up' kill.out || true)"
   echo "kill_failures $(grep -c '^FAIL' kill.out || true)"
-  echo "longest_restart_s $(awk '/^longest restart/ {print $3}' kill.out)"
+  if [[ -s restarts.out ]]; then
+    awk '$1 == "process" && ($4 > 0 || $6 > 0) {print "restart", $2, $4, $8, $10, $6}' restarts.out  # name timed max median silent
+    awk '$1 == "restarts_total" {print "restarts_timed", $2; print "restarts_silent", $4; print "restart_max_ms", $6}' restarts.out
+    echo "restarts_untimed $(grep -c 'no message from pid' restarts.out || true)"
+  fi
   awk '$2 == "recorded" {print "channel", $1, $3, $5, $7, $9, $11}' check.out
   awk '/^final_odom_distance_m/ {print "final_odom_distance_m", $2}' check.out
   echo "loginfo_rc $loginfo_rc"
@@ -182,9 +208,15 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
   echo "seed $SEED, at speed $SPEED; packet loss: $loss_how; $wall s."
   echo
   if [[ -s kill.out ]]; then
-    echo "| killed with SIGKILL | at (s after the session's 4th second) | running again after |"
-    echo "|---|---|---|"
-    sed -nE 's/^killed ([a-z]+) pid [0-9]+ at ([0-9.]+) s; restarted pid [0-9]+ after ([0-9.]+) s/| \1 | \2 | \3 s |/p' kill.out
+    echo "Killed with SIGKILL, by PID, from outside, nothing asking the supervisors anything meanwhile; each restart"
+    echo "timed from its respawner's record of the exit to the new process's first message on the bus:"
+    echo
+    echo "| process | killed (s after the session's 4th second) | restarts timed | max ms | median ms |"
+    echo "|---|---|---|---|---|"
+    while read -r _ name n mx md _; do
+      at=$(awk -v n="$name" '$1 == "killed" && $2 == n {printf "%s%s%s", sep, $6, ($8 == "(start-up:" ? " (start-up)" : ""); sep=", "}' kill.out)
+      echo "| $name | $at | $n | $mx | $md |"
+    done < <(grep '^restart ' drill.txt)
     echo
   fi
   echo "\`mocart-cart status --once\` mid-session:"
@@ -213,4 +245,4 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
   echo "Bring-up: $(sed -n 's/^up_order //p' drill.txt); tear-down: $(sed -n 's/^down_order //p' drill.txt)."
   echo "The control port without the credentials: $( [[ $refused == 1 ]] && echo "refused (HTTP 401), and it listens on 10.77.0.2 only" || echo "NOT refused")."
 } > drill.md
-echo "[drill] done in $wall s:$(awk '/^longest_restart_s [0-9]/ {print " longest restart " $2 " s;"}' drill.txt) final distance $(awk '/^final_odom_distance_m/ {print $2}' drill.txt) m; $OUT/drill.md"
+echo "[drill] done in $wall s:$(awk '/^restart_max_ms [0-9]/ {print " longest restart " $2 " ms;"}' drill.txt) final distance $(awk '/^final_odom_distance_m/ {print $2}' drill.txt) m; $OUT/drill.md"

@@ -38,6 +38,10 @@ foreach(_t cart_crash cart_loss)
   set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 180 RESOURCE_LOCK mocart_session
                        ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 endforeach()
+# A process that cannot start is held back by its respawner, not restarted forever (one supervisord, ~6 s).
+add_test(NAME integration.cart_holdback COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cart_holdback.sh)
+set_tests_properties(integration.cart_holdback PROPERTIES LABELS integration TIMEOUT 60 RESOURCE_LOCK mocart_session
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # The cart file's checks and the supervisord configuration made from it (Python, tools/cart).
 add_test(NAME unit.cart_file COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_cartfile
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
@@ -87,7 +91,8 @@ add_test(NAME integration.real_loop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rea
 set_tests_properties(integration.real_loop PROPERTIES LABELS integration TIMEOUT 120
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # The tests that can skip (each exits 77 only through lib.sh's `skip`, saying why): Skipped in ctest, not Passed.
-list(APPEND MOCART_IT_CAN_SKIP integration.cart_crash integration.cart_loss integration.c3d_processors.walk
+list(APPEND MOCART_IT_CAN_SKIP integration.cart_crash integration.cart_loss integration.cart_holdback
+     integration.c3d_processors.walk
      integration.mocap_files.trc integration.foreign_logs.bag integration.foreign_logs.shared integration.real_loop)
 set_tests_properties(${MOCART_IT_CAN_SKIP} PROPERTIES SKIP_RETURN_CODE 77)
 # The tests that time the machine itself: alone, nothing else running (their figures are the machine's, not a share):

@@ -1,28 +1,38 @@
 #!/usr/bin/env bash
 # Given a cart of two computers (scripts/cart_drill.sh: network namespaces joined by a veth pair, one supervisord
 # each configured by mocart-cart from one cart file; drivers on cart-a, recorder and estimator on cart-b), when
-# `mocart-cart run` records a straight 20 m session and every kind of process is killed with SIGKILL in turn, then:
-# each runs again within 1 s; the recording (every file of the session folder) accounts for every sensor message
+# `mocart-cart run` records a straight 20 m session and every kind of process is killed with SIGKILL, by PID, half a
+# second apart (the recorder and the gyro at once; the estimator's successor again in its start-up, before it sent
+# anything), with nothing polling the supervisors meanwhile, then: each is on the bus again within 50 ms of its
+# respawner's record of the exit (its first message, as a listener received it; mocart-respawn, docs/cart.md
+# Restarts); the recording (every file of the session folder) accounts for every sensor message
 # (recorded + missing = published, none duplicated, no seq going back, each channel missing at most what two
 # outages can lose); the estimator's poses continue where they stopped (seq never goes back, the final distance is
 # within 0.5 m of 20 m); the bring-up order is recorder first, the tear-down order recorder last; the supervisors'
 # control port refuses a client without the cart's credentials; and mocart-loginfo flags the session (exit 1).
 source "$(dirname "$0")/lib.sh"
-MAX_RESTART_S=1.0        # "running again within about 1 s"
-MAX_MISSING_PER_KILL=60  # messages of one 100 Hz channel lost per outage (< 0.6 s down, start-up included)
+MAX_RESTART_MS=50        # the respawner's exit record to the new process's first message on the bus
+MAX_MISSING_PER_KILL=20  # one 100 Hz channel per outage: a killed recorder's unflushed 0.1 s, a restart <= 50 ms
 DIST_TOL_M=0.5
-rc=0; bash "$ROOT/scripts/cart_drill.sh" --out "$WORK/drill" --kill "estimator@0 encoders@3 recorder@6 gyro@9 mocap@12" || rc=$?
+KILLS="estimator@0:startup encoders@0.5 recorder@1 gyro@1 mocap@1.5"
+rc=0; bash "$ROOT/scripts/cart_drill.sh" --out "$WORK/drill" --kill "$KILLS" || rc=$?
 [[ $rc == 77 ]] && skip "the cart drill needs root (named network namespaces, veth pairs)"   # ctest: Skipped
 (( rc == 0 )) || fail "the drill did not run (exit $rc)"
-D="$WORK/drill"; cat "$D/drill.txt"; cat "$D/kill.out"
+D="$WORK/drill"; cat "$D/drill.txt"; cat "$D/kill.out"; cat "$D/restarts.out" 2>/dev/null || true
 val() { awk -v k="$1" '$1 == k { $1 = ""; sub(/^ /, ""); print }' "$D/drill.txt"; }
 [[ $(val run_rc) == 0 ]] || { tail -20 "$D/run.out"; fail "mocart-cart run failed"; }
 [[ $(val credentials_refused) == 1 ]] || { cat "$D/credentials.out"; fail "the control port did not refuse a client without the credentials"; }
 pass "the control port refuses a client without the credentials: $(tr '\n' ';' < "$D/credentials.out")"
-[[ $(val kills) == 5 && $(val kill_failures) == 0 ]] || fail "$(val kills) kills, $(val kill_failures) not restarted"
-worst=$(val longest_restart_s)
-awk -v w="$worst" -v m=$MAX_RESTART_S 'BEGIN{exit !(w <= m)}' || fail "a restart took $worst s (> $MAX_RESTART_S s)"
-pass "every process was running again within $worst s of its kill"
+[[ $(val kills) == 6 && $(val startup_kills) == 1 && $(val kill_failures) == 0 ]] ||
+  fail "$(val kills) kills ($(val startup_kills) in start-up), $(val kill_failures) failed (expected 6, 1, 0)"
+# Every restart timed by its successor's first message; the estimator's successor killed before it sent anything.
+[[ $(val restarts_timed) == 5 && $(val restarts_silent) == 1 && $(val restarts_untimed) == 0 ]] ||
+  fail "$(val restarts_timed) restarts timed, $(val restarts_silent) silent, $(val restarts_untimed) untimed (expected 5, 1, 0)"
+grep -q '^restart estimator .*(killed in start-up)$' "$D/restarts.out" || fail "the estimator's successor was not killed in its start-up"
+while read -r _ name n mx md _; do
+  awk -v w="$mx" -v m=$MAX_RESTART_MS 'BEGIN{exit !(w <= m)}' || fail "$name: a restart took $mx ms (> $MAX_RESTART_MS ms)"
+done < <(grep '^restart ' "$D/drill.txt")
+pass "every process on the bus again within $(val restart_max_ms) ms of its exit record (<= $MAX_RESTART_MS ms): $(awk '$1 == "restart" {printf "%s%s %s ms", sep, $2, $4; sep=", "}' "$D/drill.txt")"
 [[ "$(val up_order)" == "cart-b/recorder cart-b/estimator "* ]] || fail "bring-up order: $(val up_order)"
 [[ "$(val down_order)" == *"cart-b/estimator cart-b/recorder" ]] || fail "tear-down order: $(val down_order)"
 pass "bring-up: $(val up_order); tear-down: $(val down_order)"
@@ -42,9 +52,11 @@ restarts=$(grep -c '^RESTART: ' "$D/loginfo.txt" || true)
 (( restarts == 5 )) || { grep RESTART "$D/loginfo.txt"; fail "mocart-loginfo names $restarts restarts, not 5"; }
 pass "mocart-loginfo flags the session (exit 1) and names each restart: $(grep -o '^RESTART: [a-z]* restarted at t=[0-9.]* s' "$D/loginfo.txt" | cut -d' ' -f2,5 | tr '\n' ',')"
 for p in recorder estimator encoders gyro mocap; do
-  grep -q " $p=1 " <<< " $(val status_restarts) " || { cat "$D/status.out"; fail "the status table does not show $p restarted once"; }
+  # The estimator's successor, killed in its start-up, may or may not have counted its start before it died.
+  want=1; [[ $p == estimator ]] && want="[12]"
+  grep -qE " $p=$want " <<< " $(val status_restarts) " || { cat "$D/status.out"; fail "the status table does not show $p restarted"; }
 done
-pass "the status table shows every process restarted once: $(val status_restarts)"
+pass "the status table shows every process restarted (the estimator once or twice): $(val status_restarts)"
 sup=($(val supervisord_pids))
 (( ${#sup[@]} == 2 )) || fail "the drill did not record its two supervisords' PIDs"
 for p in "${sup[@]}"; do ! kill -0 "$p" 2>/dev/null || fail "supervisord (pid $p) still runs after the drill"; done
