@@ -183,23 +183,33 @@ std::string processName(const std::string& program) {
   return program.rfind("mocart-", 0) == 0 ? program.substr(7) : program;
 }
 
-int64_t countStart(const std::string& name) {
+namespace {
+std::string startsPath(const std::string& name) {
   const char* dir = std::getenv("MOCART_STATE_DIR");
-  if (!dir || !*dir) return 0;
-  const std::string path = std::string(dir) + "/" + name + ".starts";
+  return dir && *dir ? std::string(dir) + "/" + name + ".starts" : std::string();
+}
+}  // namespace
+
+int64_t startsSoFar(const std::string& name) {
+  const std::string path = startsPath(name);
+  if (path.empty()) return 0;
   int64_t starts = 0;
-  {
-    std::ifstream in(path);
-    if (!(in >> starts) || starts < 0) starts = 0;
-  }
+  std::ifstream in(path);
+  if (!(in >> starts) || starts < 0) starts = 0;
+  return starts;
+}
+
+void writeStarts(const std::string& name, int64_t starts) {
+  const std::string path = startsPath(name);
+  if (path.empty()) return;
   const std::string tmp = path + ".tmp." + std::to_string(getpid());
   {
     std::ofstream out(tmp, std::ios::trunc);
-    out << starts + 1 << "\n";
+    out << starts << "\n";
     out.flush();
     if (!out) {
       spdlog::warn("cannot write {}: restarts are not counted", tmp);
-      return starts;
+      return;
     }
   }
   std::error_code ec;
@@ -208,6 +218,11 @@ int64_t countStart(const std::string& name) {
     spdlog::warn("cannot rename {} to {}: {}", tmp, path, ec.message());
     std::filesystem::remove(tmp, ec);
   }
+}
+
+int64_t countStart(const std::string& name) {
+  const int64_t starts = startsSoFar(name);
+  writeStarts(name, starts + 1);
   return starts;
 }
 
@@ -218,7 +233,9 @@ StatusReporter::StatusReporter(lcm::LCM* bus, std::string process)
   host_ = host;
   name_ = processName(process_);
   channel_ = channels::statusChannel(name_);
-  restarts_ = countStart(name_);
+  // Counted (written) after the first STATUS, not here: a rename can wait on the file system's journal for a while
+  // on a busy disk, and a restarted process is seen again by its first STATUS (docs/cart.md, Restarts).
+  restarts_ = startsSoFar(name_);
   if (restarts_ > 0) spdlog::warn("restarted ({} start(s) before this one in this session)", restarts_);
 }
 
@@ -262,7 +279,7 @@ void StatusReporter::tick(bool force) {
   }
   m.num_counters = static_cast<int32_t>(m.counter_names.size());
   if (bus_) bus_->publish(channel_, &m);
-  ++published_;
+  if (published_++ == 0) writeStarts(name_, restarts_ + 1);
   // The pinger (its own bus, a thread, LCM's self-test) after the first STATUS, not before it: a restarted process's
   // first STATUS is how soon it is seen again (docs/cart.md, Restarts), and a new pinger has no estimate to give yet.
   if (!pinger_tried_ && !clock_reference_ && bus_) startPinger();

@@ -146,3 +146,22 @@ TEST(StatusChannels, StartsAreCountedInTheStateDirectory) {
   ::unsetenv("MOCART_STATE_DIR");
   std::filesystem::remove_all(dir);
 }
+
+TEST(StatusChannels, AStartIsCountedOnceItsFirstStatusIsOut) {
+  const std::string dir = std::filesystem::temp_directory_path() / ("mocart_first_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  ::setenv("MOCART_STATE_DIR", dir.c_str(), 1);
+  ::unsetenv("MOCART_PROCESS_NAME");
+  writeStarts("estimator", 2);
+  {
+    StatusReporter status(nullptr, "mocart-estimator");
+    EXPECT_EQ(status.restarts(), 2);
+    EXPECT_EQ(startsSoFar("estimator"), 2);  // not yet: nothing on the file system before the first STATUS
+    status.tick(true);
+    EXPECT_EQ(startsSoFar("estimator"), 3);
+    status.tick(true);
+    EXPECT_EQ(startsSoFar("estimator"), 3);  // once per start
+  }
+  ::unsetenv("MOCART_STATE_DIR");
+  std::filesystem::remove_all(dir);
+}

@@ -75,9 +75,14 @@ std::string processName(const std::string& program);
 /// returns the starts before this one (the restarts); 0, and nothing written, without $MOCART_STATE_DIR. A file that
 /// cannot be read counts as none; one that cannot be written is reported (spdlog) and the count still returned.
 int64_t countStart(const std::string& name);
+/// countStart's halves: the starts counted so far (0 without $MOCART_STATE_DIR or a readable file), and writing a
+/// count (nothing without the variable; a file that cannot be written is reported).
+int64_t startsSoFar(const std::string& name);
+void writeStarts(const std::string& name, int64_t starts);
 
 /// Publishes mocart.status_t on STATUS_<NAME> (channels::statusChannel(processName(program))) at most once per
-/// second, with the counters every process has: restarts (countStart), started_utime, and the clock agreement
+/// second, with the counters every process has: restarts (the starts so far; this one is counted once its first STATUS
+/// is out), started_utime, and the clock agreement
 /// (clock_offset_us, clock_rtt_us, clock_samples, clock_pings) from a ClockPinger started after the first STATUS on a
 /// bus made by openBus (not on memq://, whose instances never meet; not with $MOCART_CLOCK_PING=0, a diagnostic
 /// switch). The first STATUS of a restarted process (restarts > 0) says "restarted", whatever the state set
