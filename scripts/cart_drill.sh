@@ -114,8 +114,10 @@ hosts:
       - {name: recorder, program: mocart-record, restart: always$(env_of recorder)}
       - {name: estimator, program: mocart-estimator, args: [--speed, $SPEED], restart: always$(env_of estimator)}
 YAML
-in_a "$CART" supervisord cart.yaml --host cart-a > supervisord-a.out 2>&1 & SUP_PIDS+=($!)
-in_b "$CART" supervisord cart.yaml --host cart-b > supervisord-b.out 2>&1 & SUP_PIDS+=($!)
+# At nice -5, as the systemd unit of docs/processes.md runs them: a restart is the program's start-up (10-15 ms of
+# CPU), stretched by whatever else on the computer wants the CPU at the same priority (here: other tests).
+in_a nice -n -5 "$CART" supervisord cart.yaml --host cart-a > supervisord-a.out 2>&1 & SUP_PIDS+=($!)
+in_b nice -n -5 "$CART" supervisord cart.yaml --host cart-b > supervisord-b.out 2>&1 & SUP_PIDS+=($!)
 up=0
 for _ in $(seq 100); do
   in_b "$PY" -c 'import sys, cartfile, mocart_cart

@@ -3,39 +3,21 @@ message on the bus (docs/cart.md, Restarts).
 
 Usage: cart_restarts.py CART_FILE BUS_LOG. BUS_LOG: an LCM log a listener (lcm-logger) wrote of the bus while the
 processes were killed: its event times are the kernel's receive times. The records are in each process's log,
-<log_dir>/<host>/<name>.log (supervisord keeps the respawner's stderr there, with the process's). A process's
-messages: STATUS_<NAME> from its pid, and the channels its program publishes on the bus (the channel table,
-mocart_channels.json beside the generated Python types).
+<log_dir>/<host>/<name>.log (supervisord keeps the respawner's stderr there, with the process's). The new process's
+first message is its first STATUS_<NAME> naming its pid: every process publishes one as soon as it is ready, before
+anything else it sends, and the pid tells it from what the killed process still had on its way (a pose of the old
+estimator was once received 0.2 ms after its exit record).
 
 Prints one line per restart, then "process NAME restarts N silent K max_ms X median_ms Y" per process and
 "restarts_total N silent K max_ms X" (silent: a new process that sent nothing before it was killed too, in its
 start-up; its restart is timed by its successor's row); "held_back NAME ..." for a process held back.
 """
-import json
 import os
 import sys
 
 import cartfile
 import mocart_cart
 import restarts
-
-
-def channel_table():
-    for d in sys.path + [os.path.join(mocart_cart.ROOT, "build", "lcmtypes", "gen")]:
-        f = os.path.join(d, "mocart_channels.json")
-        if os.path.isfile(f):
-            with open(f) as fh:
-                return json.load(fh)["channels"]
-    raise SystemExit("cart_restarts: no mocart_channels.json (build first)")
-
-
-def channels_of(p, table):
-    """A process's channels on the bus: its STATUS_<NAME> and what its program publishes."""
-    mine = {p.status_channel}
-    for row in table:
-        if "bus" in row["where"] and not row["pattern"] and row["publisher"].split(" ")[0].rstrip(",") == p.program:
-            mine.add(row["name"])
-    return mine
 
 
 def bus_events(path, wanted):
@@ -69,21 +51,19 @@ def line(name, r):
     if r["first_us"] is not None:
         return f"{head}, first message {r['first_us'] / 1000:.2f} ms ({r['channel']})"
     if r["lived_us"] is not None:
-        return f"{head}; pid {r['new_pid']} sent nothing in its {r['lived_us'] / 1000:.1f} ms (killed in start-up)"
+        return f"{head}; pid {r['new_pid']} sent no STATUS in its {r['lived_us'] / 1000:.1f} ms (killed in start-up)"
     return f"{head}; no message from pid {r['new_pid']} on the bus log"
 
 
 def main():
     cart = cartfile.load(sys.argv[1], mocart_cart.ROOT)
-    table = channel_table()
     procs = cart.processes()
-    chans = {p.name: channels_of(p, table) for p in procs}
-    index = restarts.BusIndex(bus_events(sys.argv[2], set().union(*chans.values())))
+    index = restarts.BusIndex(bus_events(sys.argv[2], {p.status_channel for p in procs}))
     total = []
     fmt = lambda v: "-" if v is None else f"{v:.2f}"  # noqa: E731
     for p in procs:
         recs = records_of(cart, p)
-        rows = restarts.restarts(recs, lambda pid, t0, t1, p=p: index.first(chans[p.name], pid, t0, t1))
+        rows = restarts.restarts(recs, lambda pid, t0, t1, p=p: index.first({p.status_channel}, pid, t0, t1))
         for r in rows:
             print(line(p.name, r))
         s = restarts.summary(rows)

@@ -113,10 +113,11 @@ bash scripts/mismatch.sh --config "$OUT/calibrated.yaml" --out "$OUT/mismatch" >
   { mismatch_ok=0; echo "[mismatch] FAILED ($OUT/mismatch.err)"; tail -5 "$OUT/mismatch.err"; }
 
 echo "== 5/8 a cart of two computers (network namespaces): every kind of process killed mid-session, restarted"
-# scripts/cart_drill.sh: supervisord on each "computer", configured by mocart-cart from one cart file. Its losses are
+# scripts/cart_drill.sh: supervisord on each "computer", configured by mocart-cart from one cart file, each process
+# under its respawner (the estimator's successor killed again in its start-up). Its losses are
 # deliberate (the kills) and must all be accounted for; the drill's figures go into the report (appended below).
 drill_ok=1; drill_rc=0
-bash scripts/cart_drill.sh --out "$OUT/cart" --speed 2 --kill "estimator@0 encoders@1.5 recorder@3 gyro@4.5 mocap@6" || drill_rc=$?
+bash scripts/cart_drill.sh --out "$OUT/cart" --speed 2 --kill "estimator@0:startup encoders@1.5 recorder@3 gyro@4.5 mocap@6" || drill_rc=$?
 if [[ $drill_rc == 77 ]]; then
   echo "[drill] skipped (not root): the report says so"
 elif [[ $drill_rc != 0 ]] || ! grep -q '^run_rc 0$' "$OUT/cart/drill.txt" || ! grep -q '^kill_failures 0$' "$OUT/cart/drill.txt"; then
