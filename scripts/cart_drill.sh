@@ -155,11 +155,14 @@ t0=$(date +%s.%N)
 in_b "$CART" run cart.yaml --interval 5 --quiet-s "$quiet" > run.out 2>&1 & RUN_PID=$!
 : > kill.out
 sleep 7   # 3 s to the session's start, then 4 s into it
+steal() { awk '/^cpu / {print $9}' /proc/stat; }   # the time the host took this virtual machine's CPUs, ticks
+steal0=$(steal)
 if [[ -n "$KILL" ]]; then
   # shellcheck disable=SC2086
   in_b "$PY" "$ROOT/scripts/cart_kill.py" cart.yaml $KILL > kill.out 2>&1 || true
   sleep 2   # the last restart's first messages are on the bus (after this, asking the supervisors times nothing)
 fi
+steal_ms=$(( ($(steal) - steal0) * 1000 / $(getconf CLK_TCK) ))
 stop_listener
 if [[ -n "$KILL" ]]; then "$PY" "$ROOT/scripts/cart_restarts.py" cart.yaml bus.lcmlog > restarts.out; fi
 in_b "$CART" status cart.yaml --once > status.out 2>&1 || true   # the live status table, as an operator sees it
@@ -194,6 +197,7 @@ loginfo_rc=0; "$BIN/mocart-loginfo" "$session"session*.lcmlog > loginfo.txt 2>&1
     awk '$1 == "process" && ($4 > 0 || $6 > 0) {print "restart", $2, $4, $8, $10, $6}' restarts.out  # name timed max median silent
     awk '$1 == "restarts_total" {print "restarts_timed", $2; print "restarts_silent", $4; print "restart_max_ms", $6}' restarts.out
     echo "restarts_untimed $(grep -c 'no message from pid' restarts.out || true)"
+    echo "cpu_steal_ms_during_kills $steal_ms"
   fi
   awk '$2 == "recorded" {print "channel", $1, $3, $5, $7, $9, $11}' check.out
   awk '/^final_odom_distance_m/ {print "final_odom_distance_m", $2}' check.out
