@@ -91,8 +91,7 @@ add_test(NAME integration.real_loop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rea
 set_tests_properties(integration.real_loop PROPERTIES LABELS integration TIMEOUT 120
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # The tests that can skip (each exits 77 only through lib.sh's `skip`, saying why): Skipped in ctest, not Passed.
-list(APPEND MOCART_IT_CAN_SKIP integration.cart_crash integration.cart_loss integration.cart_holdback
-     integration.c3d_processors.walk
+list(APPEND MOCART_IT_CAN_SKIP integration.cart_crash integration.cart_loss integration.c3d_processors.walk
      integration.mocap_files.trc integration.foreign_logs.bag integration.foreign_logs.shared integration.real_loop)
 set_tests_properties(${MOCART_IT_CAN_SKIP} PROPERTIES SKIP_RETURN_CODE 77)
 # The tests that time the machine itself: alone, nothing else running (their figures are the machine's, not a share):

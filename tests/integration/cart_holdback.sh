@@ -9,7 +9,6 @@
 # new one; and `mocart-cart down` stops the recorder cleanly through its respawner (SIGINT passed on, exit 0).
 NETNS=1
 source "$(dirname "$0")/lib.sh"
-[[ $(id -u) == 0 ]] || skip "supervisord's control port in a private namespace needs root here (unshare -n)"
 command -v supervisord > /dev/null || fail "supervisord not installed (scripts/setup.sh)"
 EXITS=3; MAX_HOLD_S=1.0
 CART="$ROOT/tools/mocart-cart"
