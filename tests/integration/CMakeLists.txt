@@ -38,6 +38,10 @@ foreach(_t cart_crash cart_loss)
   set_tests_properties(integration.${_t} PROPERTIES LABELS integration TIMEOUT 180 RESOURCE_LOCK mocart_session
                        ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 endforeach()
+# A process that cannot start is held back by its respawner, not restarted forever (one supervisord, ~6 s).
+add_test(NAME integration.cart_holdback COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cart_holdback.sh)
+set_tests_properties(integration.cart_holdback PROPERTIES LABELS integration TIMEOUT 60 RESOURCE_LOCK mocart_session
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # The cart file's checks and the supervisord configuration made from it (Python, tools/cart).
 add_test(NAME unit.cart_file COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_cartfile
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
