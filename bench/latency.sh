@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # bench/latency.sh: the latency and CPU benchmark (bench/README.md, "Latency and CPU"). Run by hand.
-#   bench/latency.sh [--config FILE] [--seconds N] [--sim SCENARIO] [--seed N] [--warmup S] [--out DIR] [--strict] [--before]
+#   bench/latency.sh [--config FILE] [--seconds N] [--sim SCENARIO] [--seed N] [--warmup S] [--out DIR] [--strict] [--before] [--load]
 # In one private network namespace (tools/mocart-netns): a bare LCM relay (mocart-bench-relay: ENCODERS' bytes
 # republished on ENCODERS_RELAY, no decode) started beside a live simulated session (tools/mocart-session at
 # speed 1). After --warmup s (default 3) of the drivers' stream, the steady part lasts --seconds s (default 60; less
@@ -10,7 +10,8 @@
 # process's CPU share, with the targets. Exit 0 whatever the targets (--strict: 1 when one is missed); 2 bad
 # command line; 3 something missing; otherwise the failing step's code. --before: the receive paths before the
 # estimator's own sockets (MOCART_BUS_LCM_RECEIVE=1: the estimator and recorder through LCM's receive thread; the relay
-# with no kernel filter, taking the whole bus), for the before/after in bench/README.md.
+# with no kernel filter, taking the whole bus), for the before/after in bench/README.md. --load: the benchmarks' load
+# (bench/load.sh: one core kept busy and an fsync'ing writer in DIR) for the whole run, stopped by PID at the end.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${MOCART_BIN:-$ROOT/build/bin}"
@@ -19,7 +20,7 @@ GEN="${MOCART_PYTHONPATH:-$ROOT/build/lcmtypes/gen}"
 
 usage() { sed -n '3p' "$0" | sed 's/^# *//'; }
 orig=("$@")
-config=""; seconds=60; scenario=rectangle_cw; seed=1; warmup=3; out=""; strict=0; speed=1; before=0
+config=""; seconds=60; scenario=rectangle_cw; seed=1; warmup=3; out=""; strict=0; speed=1; before=0; load=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --config) config="$(realpath -e "$2" 2>/dev/null)" || { echo "latency.sh: --config '$2': no such file" >&2; exit 2; }; shift 2;;
@@ -30,6 +31,7 @@ while [[ $# -gt 0 ]]; do
     --out) out="$(realpath -m "$2")"; shift 2;;
     --strict) strict=1; shift;;
     --before) before=1; shift;;
+    --load) load=1; shift;;
     -h|--help) usage; exit 0;;
     *) echo "latency.sh: unknown option '$1'" >&2; usage >&2; exit 2;;
   esac
@@ -99,11 +101,17 @@ sample_cpu() {  # FILE: "ROLE NAME PID TICKS MONOTONIC_S" per process
   done
 }
 
-relay=""; session=""
+relay=""; session=""; pids=()
 cleanup() {
-  for p in "$session" "$relay"; do [[ -n "$p" ]] && kill -TERM "$p" 2>/dev/null || true; done
+  for p in "$session" "$relay" "${pids[@]}"; do [[ -n "$p" ]] && kill -TERM "$p" 2>/dev/null || true; done
+  rm -f "$out/fsync-load.bin"
 }
 trap cleanup EXIT
+if [[ $load == 1 ]]; then
+  # shellcheck source=bench/load.sh
+  source "$ROOT/bench/load.sh"
+  start_load "$out"
+fi
 trap 'echo "[latency] interrupted"; exit 130' INT TERM
 
 relay_args=()
@@ -157,6 +165,7 @@ done
 kill -TERM "$relay" 2>/dev/null || true
 wait "$relay" 2>/dev/null || true
 relay=""
+cleanup
 trap - EXIT
 log="$out/session/session.lcmlog"
 [[ -s "$log" ]] || { echo "[latency] no log at $log ($out/session.out)" >&2; exit 1; }
