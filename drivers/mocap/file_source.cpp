@@ -46,7 +46,7 @@ Backend makeFileBackend(const MocapDeviceConfig& m, const std::string& config_fi
   b.messages = std::make_unique<SimSource>(std::move(events), start, speed,
                                            m.file + ": " + std::to_string(f.frames_m.size()) + " frames of " +
                                                std::to_string(f.labels.size()) + " markers at " +
-                                               std::to_string(f.rate_hz) + " Hz (" + f.units + ")");
+                                               std::to_string(f.rate_hz) + " Hz (" + f.units + labelNotes(f) + ")");
   return b;
 }
 

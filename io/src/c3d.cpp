@@ -79,7 +79,8 @@ std::string info(const std::string& path) {
   o << "frames: " << f.frames_m.size() << " at " << num(f.rate_hz) << " Hz ("
     << num(f.frames_m.empty() ? 0.0 : static_cast<double>(f.frames_m.size()) / f.rate_hz) << " s)\n";
   o << "units: " << f.units << "\n";
-  o << "markers: " << f.labels.size() << " (" << seen << " of " << samples << " samples seen)";
+  o << "markers: " << f.labels.size() << " (" << seen << " of " << samples << " samples seen" << drivers::labelNotes(f)
+    << ")";
   for (size_t i = 0; i < f.labels.size(); ++i) o << (i ? ", " : ": ") << f.labels[i];
   o << "\n";
   o << "events: " << f.events.size() << "\n";

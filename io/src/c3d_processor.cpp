@@ -46,8 +46,9 @@ class Codec {
     return f;
   }
 
-  void word(size_t o) {
-    const uint16_t v = u16(o);
+  void word(size_t o) { put16(o, u16(o)); }
+  /// A 16-bit word written in the target's byte order.
+  void put16(size_t o, uint16_t v) {
     if (bigEndian(dst_)) {
       out_[o] = static_cast<uint8_t>(v >> 8);
       out_[o + 1] = static_cast<uint8_t>(v);
@@ -264,6 +265,27 @@ Param convertParameter(Codec& c, const std::vector<uint8_t>& in, int id, const s
   return Param{id, nm, type, vals, count};
 }
 
+/// The next-offset a record's own fields give (from its offset word at off_pos: the word, then a group's description
+/// or a parameter's type, dimensions, values and description), or 0 if they run past the section's end e.
+size_t ownLength(const std::vector<uint8_t>& in, size_t off_pos, bool group, size_t e) {
+  size_t o = off_pos + 2;
+  if (!group) {
+    if (o + 2 > e) return 0;
+    const size_t width = static_cast<size_t>(std::abs(static_cast<int8_t>(in[o])));
+    const size_t ndims = in[o + 1];
+    o += 2;
+    if (ndims > 7 || o + ndims > e) return 0;  // the standard allows 7 dimensions: 255^7 x 4 fits 64 bits
+    size_t count = 1;
+    for (size_t k = 0; k < ndims; ++k) count *= in[o + k];
+    o += ndims;
+    if (count * width > e - o) return 0;
+    o += count * width;
+  }
+  if (o + 1 > e) return 0;
+  o += 1 + in[o];  // the description's length and text
+  return o > e ? 0 : o - off_pos;
+}
+
 /// The group or parameter record at pos, converted and added to ps. Returns the next record's offset, or 0 after
 /// the last record.
 size_t convertRecord(Codec& c, const std::vector<uint8_t>& in, size_t pos, Parameters& ps, ConversionReport& rep) {
@@ -279,14 +301,25 @@ size_t convertRecord(Codec& c, const std::vector<uint8_t>& in, size_t pos, Param
                          ")");
   }
   const std::string nm = upper(name(in, pos + 2, n));
-  const size_t off = c.u16(off_pos);
+  size_t off = c.u16(off_pos);
   c.word(off_pos);
   const size_t body = off_pos + 2;
-  const size_t body_end = off == 0 ? e : off_pos + off;
-  if (off != 0 && (off < 2 || body_end > e)) {
-    throw C3dFormatError(at(off_pos) + ": record '" + nm + "': expected a next-offset from 2 to " +
-                         std::to_string(e - off_pos) + " (within the parameter section), found " + std::to_string(off));
+  if (off != 0 && (off < 2 || off_pos + off > e)) {
+    // Past the section: some writers stored the last record's next-offset in the other byte order (Sample02's
+    // SGI file: POINT:LABELS). The record's own length, from its fields, is the offset it meant if it fits.
+    const size_t own = ownLength(in, off_pos, id < 0, e);
+    if (own == 0) {
+      throw C3dFormatError(at(off_pos) + ": record '" + nm + "': expected a next-offset from 2 to " +
+                           std::to_string(e - off_pos) + " (within the parameter section), found " +
+                           std::to_string(off));
+    }
+    rep.notes.push_back(at(off_pos) + ": record '" + nm + "': next-offset " + std::to_string(off) +
+                        " runs past the parameter section (byte " + std::to_string(e) + "); its fields take " +
+                        std::to_string(own) + " bytes: read and written as " + std::to_string(own));
+    off = own;
+    c.put16(off_pos, static_cast<uint16_t>(own));
   }
+  const size_t body_end = off == 0 ? e : off_pos + off;
   if (id < 0) {
     ++rep.groups;
     ps.groups[-id] = nm;
@@ -327,6 +360,7 @@ void noteLayout(const Codec& c, const Parameters& ps, const Header& h, Conversio
     scale = c.i16(p->values);
   }
   rep.float_data = scale < 0;
+  rep.point_scale = scale;
   rep.points_per_frame = h.points;
   if (const Param* p = ps.find("POINT", "USED"); p && p->type == 2 && c.u16(p->values) != h.points) {
     rep.notes.push_back("POINT:USED is " + std::to_string(c.u16(p->values)) + ", the header's point count " +
@@ -356,6 +390,7 @@ size_t convertData(Codec& c, const Header& h, size_t params_end, size_t size, Co
     throw C3dFormatError("byte 16: the data section (block " + std::to_string(h.data_block) + ", byte " +
                          std::to_string(d) + ") starts past the end of the file (" + std::to_string(size) + " bytes)");
   }
+  rep.data_offset = d;
   const size_t wsize = rep.float_data ? 4 : 2;
   const size_t frame_words = 4 * h.points + h.analog;
   const size_t total_words = (size - d) / wsize;
@@ -372,6 +407,24 @@ size_t convertData(Codec& c, const Header& h, size_t params_end, size_t size, Co
   return d;
 }
 }  // namespace
+
+int32_t pointMeta(const std::vector<uint8_t>& intel, const ConversionReport& l, size_t frame, size_t point) {
+  if (frame >= l.frames || point >= l.points_per_frame) {
+    throw C3dFormatError("point " + std::to_string(point) + " of frame " + std::to_string(frame) + ": the data has " +
+                         std::to_string(l.frames) + " whole frames of " + std::to_string(l.points_per_frame) +
+                         " points");
+  }
+  const size_t wsize = l.float_data ? 4 : 2;
+  const size_t o = l.data_offset + ((4 * l.points_per_frame + l.analog_per_frame) * frame + 4 * point + 3) * wsize;
+  if (o + wsize > intel.size()) throw C3dFormatError(at(o) + ": the file ends at byte " + std::to_string(intel.size()));
+  if (!l.float_data) return static_cast<int16_t>(intel[o] | intel[o + 1] << 8);
+  float f;
+  const uint32_t b =
+      uint32_t{intel[o]} | uint32_t{intel[o + 1]} << 8 | uint32_t{intel[o + 2]} << 16 | uint32_t{intel[o + 3]} << 24;
+  std::memcpy(&f, &b, 4);
+  if (!(std::fabs(f) < 32768.0f)) return -1;  // NaN or beyond a 16-bit word: not a valid point's
+  return static_cast<int16_t>(std::lround(f));
+}
 
 std::vector<uint8_t> convert(const std::vector<uint8_t>& in, Processor target, ConversionReport* report) {
   ConversionReport local;

@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -201,8 +203,23 @@ namespace {
 namespace P = ezc3d::ParametersNS::GroupNS;
 namespace D = ezc3d::DataNS;
 
-/// The table's rows as C3D frames, in millimetres.
-std::vector<D::Frame> c3dFrames(const MarkerTable& t) {
+/// POINT:SCALE for float data as the format asks (c3d.org, "3D Data - Floating-point Format"): negative, the largest
+/// coordinate (mm) / 32000, so that the file converts to integer data; it is also the residual's step.
+double c3dPointScale(const MarkerTable& t) {
+  double largest = 0;
+  for (const auto& row : t.p) {
+    for (const Eigen::Vector3d& p : row) {
+      if (p.allFinite()) largest = std::max(largest, p.cwiseAbs().maxCoeff() * kMmPerM);
+    }
+  }
+  return largest > 0 ? -largest / 32000.0 : -1.0;
+}
+
+/// The table's rows as C3D frames, in millimetres. The 4th word of a point holds its residual / |scale| in its low
+/// byte and the cameras in its high byte (none: placed markers are computed); ezc3d 1.7.2 writes its residual into
+/// the high byte and its camera mask (7 bits) into the low one, so the residual goes through the mask: at most 127
+/// steps of |scale| (beyond: written as 127).
+std::vector<D::Frame> c3dFrames(const MarkerTable& t, double scale) {
   std::vector<D::Frame> frames;
   frames.reserve(t.p.size());
   for (size_t r = 0; r < t.p.size(); ++r) {
@@ -211,8 +228,9 @@ std::vector<D::Frame> c3dFrames(const MarkerTable& t) {
       D::Points3dNS::Point q;
       const Eigen::Vector3d& p = t.p[r][m];
       if (p.allFinite()) {
-        q.set(p.x() * kMmPerM, p.y() * kMmPerM, p.z() * kMmPerM,
-              std::isfinite(t.residual[r][m]) ? t.residual[r][m] * kMmPerM : 0.0);
+        q.set(p.x() * kMmPerM, p.y() * kMmPerM, p.z() * kMmPerM, 0.0);
+        const double steps = std::isfinite(t.residual[r][m]) ? t.residual[r][m] * kMmPerM / std::fabs(scale) : 0.0;
+        q.cameraMask(static_cast<int>(std::lround(std::clamp(steps, 0.0, 127.0))));
       } else {
         q.set(0.0, 0.0, 0.0, -1.0);  // C3D's missing point: residual -1
       }
@@ -307,7 +325,11 @@ void writeC3d(const std::string& path, const MarkerTable& t, const std::vector<E
     P::Parameter units("UNITS");
     units.set(std::string("mm"));
     c.parameter("POINT", units);
-    const std::vector<D::Frame> frames = c3dFrames(t);
+    const double scale = c3dPointScale(t);
+    P::Parameter scale_p("SCALE");
+    scale_p.set(std::vector<double>{scale});
+    c.parameter("POINT", scale_p);
+    const std::vector<D::Frame> frames = c3dFrames(t, scale);
     c.frames(frames);
     // The header counts frames in 16 bits: a longer session says how many in POINT:LONG_FRAMES (a float, as Vicon
     // writes it), which the c3d reader and ezc3d read.
@@ -319,6 +341,17 @@ void writeC3d(const std::string& path, const MarkerTable& t, const std::vector<E
     writeMocartGroup(c, t);
     writeEvents(c, events);
     c.write(path);
+    // ezc3d 1.7.2 writes -1 as a new file's header scale factor (words 7-8) whatever POINT:SCALE says, and readers
+    // check that the two agree: the header gets POINT:SCALE (an Intel float: ezc3d writes Intel files).
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    const float header_scale = static_cast<float>(scale);
+    uint32_t bits;
+    std::memcpy(&bits, &header_scale, 4);
+    const char bytes[4] = {static_cast<char>(bits & 0xFF), static_cast<char>((bits >> 8) & 0xFF),
+                           static_cast<char>((bits >> 16) & 0xFF), static_cast<char>(bits >> 24)};
+    f.seekp(12);
+    f.write(bytes, 4);
+    if (!f) throw std::runtime_error("cannot write the header's scale factor");
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": cannot write the C3D file: " + e.what());
   }

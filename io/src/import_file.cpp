@@ -49,7 +49,8 @@ std::string importMarkerFile(const FileImport& req, bool c3d) {
   LogWriter writer(req.out);
   const MarkerImportStats stats = importMarkers(f, c3d ? "c3d" : "trc", writer, mk, req.in);
   if (!req.session.empty()) writeFile(req.session, markerSessionYaml(stats, req.in));
-  return markerReport(stats);
+  const std::string notes = drivers::labelNotes(f);
+  return markerReport(stats) + (notes.empty() ? "" : "  labels:" + notes.substr(1) + "\n");
 }
 
 std::string importRobotLog(const FileImport& req) {

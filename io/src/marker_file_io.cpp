@@ -54,21 +54,6 @@ std::vector<uint8_t> readBytes(const std::string& path) {
   return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-/// The header and the parameter section's first 4 bytes (what detectProcessor needs), or less if the file is shorter.
-std::vector<uint8_t> readHead(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw MarkerFileError(path + ": cannot open");
-  std::vector<uint8_t> head(512);
-  in.read(reinterpret_cast<char*>(head.data()), 512);
-  head.resize(static_cast<size_t>(in.gcount()));
-  if (head.size() < 512 || head[0] < 2) return head;  // detectProcessor says what is wrong
-  const size_t need = (size_t{head[0]} - 1) * 512 + 4;
-  head.resize(need);
-  in.read(reinterpret_cast<char*>(head.data() + 512), static_cast<std::streamsize>(need - 512));
-  head.resize(512 + static_cast<size_t>(in.gcount()));
-  return head;
-}
-
 /// A converted image on disk for ezc3d (which reads only from a path), removed when it goes out of scope.
 class TempC3d {
  public:
@@ -110,21 +95,38 @@ MarkerFile readTrc(const std::string& path, const std::string& units_override) {
 
 MarkerFile readC3d(const std::string& path, const std::string& units_override) {
   MarkerFile f;
-  // ezc3d reads Intel files itself; a DEC or SGI/MIPS file is rewritten as Intel (in a temporary file) first. The
-  // processor byte is in the parameter section's first block: only that much is read to find it.
+  // ezc3d reads Intel files itself; a DEC or SGI/MIPS file is rewritten as Intel (in a temporary file) first, and
+  // so is an Intel file whose parameters needed a repair (c3d_processor.hpp). The walk also gives the data's layout:
+  // the points' 4th words are read from it (ezc3d 1.7.2 takes their low byte for the camera mask and the high byte
+  // for the residual; the format has them the other way round).
   std::unique_ptr<TempC3d> converted;
+  std::vector<uint8_t> intel;
+  c3d::ConversionReport layout;
   try {
-    if (c3d::detectProcessor(readHead(path)) != c3d::Processor::kIntel) {
-      converted = std::make_unique<TempC3d>(c3d::toIntel(readBytes(path)));
-    }
+    const std::vector<uint8_t> image = readBytes(path);
+    intel = c3d::toIntel(image, &layout);
+    if (layout.from != c3d::Processor::kIntel || intel != image) converted = std::make_unique<TempC3d>(intel);
   } catch (const c3d::C3dFormatError& e) {
     throw MarkerFileError(path + ": " + e.what());
   }
+  const double residual_step = std::fabs(layout.point_scale);
   try {
     ezc3d::c3d c(converted ? converted->path() : path);
     f.rate_hz = c.header().frameRate();
     const auto& point = c.parameters().group("POINT");
-    f.labels = point.parameter("LABELS").valuesAsString();
+    // The markers are the file's points (POINT:USED, as the header counts them): labels beyond them (LABELS,
+    // LABELS2, ...: often a system's whole label list) are not markers. A point without a label is named *k
+    // (1-based, as Vicon names unlabelled trajectories).
+    const size_t used = c.header().nb3dPoints();
+    f.labels = c.pointNames();
+    if (f.labels.size() > used) {
+      f.labels_beyond_used = f.labels.size() - used;
+      f.labels.resize(used);
+    }
+    while (f.labels.size() < used) {
+      f.labels.push_back("*" + std::to_string(f.labels.size() + 1));
+      ++f.labels_made;
+    }
     if (f.labels.size() > static_cast<size_t>(wire::kMaxMarkers)) {
       throw MarkerFileError(path + ": " + std::to_string(f.labels.size()) + " markers; a MOCAP frame holds at most " +
                             std::to_string(wire::kMaxMarkers));
@@ -142,7 +144,7 @@ MarkerFile readC3d(const std::string& path, const std::string& units_override) {
         // A negative residual marks an invalid (not seen) point.
         if (!q.isEmpty() && q.residual() >= 0) {
           p[m] = Eigen::Vector3d(q.x(), q.y(), q.z()) * scale;
-          r[m] = q.residual() * scale;
+          if (i < layout.frames) r[m] = (c3d::pointMeta(intel, layout, i, m) & 0xFF) * residual_step * scale;
         }
       }
       f.times_s.push_back(static_cast<double>(i) / f.rate_hz);

@@ -112,4 +112,11 @@ MarkerFile parseTrc(const std::string& text, const std::string& path, const std:
   return f;
 }
 
+std::string labelNotes(const MarkerFile& f) {
+  std::string s;
+  if (f.labels_beyond_used) s += "; " + std::to_string(f.labels_beyond_used) + " labels beyond POINT:USED ignored";
+  if (f.labels_made) s += "; " + std::to_string(f.labels_made) + " unlabelled points named *k";
+  return s;
+}
+
 }  // namespace mocart::drivers

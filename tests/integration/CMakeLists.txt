@@ -53,6 +53,11 @@ add_test(NAME integration.c3d_processors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR
 add_test(NAME integration.c3d_processors.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c3d_processors.sh walk)
 set_tests_properties(integration.c3d_processors integration.c3d_processors.walk PROPERTIES LABELS integration
                      TIMEOUT 300 RESOURCE_LOCK mocart_session ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+# The C3D format's own sample files (../shared/data/c3d/c3d_org: Intel and SGI/MIPS, labels beyond POINT:USED) read by
+# mocart-c3d, mocart-import and mocart-mocap as the independent c3d reader reads them; the export read back.
+add_test(NAME integration.c3d_org COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c3d_org.sh)
+set_tests_properties(integration.c3d_org PROPERTIES LABELS integration TIMEOUT 180 RESOURCE_LOCK mocart_session
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # The OpenSim TRC of ../shared/data replayed live (mocap_files.sh's part that needs that folder).
 add_test(NAME integration.mocap_files.trc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mocap_files.sh trc)
 set_tests_properties(integration.mocap_files.trc PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK mocart_session
@@ -92,7 +97,7 @@ add_test(NAME integration.real_loop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rea
 set_tests_properties(integration.real_loop PROPERTIES LABELS integration TIMEOUT 120
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # The tests that can skip (each exits 77 only through lib.sh's `skip`, saying why): Skipped in ctest, not Passed.
-list(APPEND MOCART_IT_CAN_SKIP integration.cart_crash integration.cart_loss integration.c3d_processors.walk
+list(APPEND MOCART_IT_CAN_SKIP integration.cart_crash integration.cart_loss integration.c3d_processors.walk integration.c3d_org
      integration.mocap_files.trc integration.foreign_logs.bag integration.foreign_logs.shared integration.real_loop)
 set_tests_properties(${MOCART_IT_CAN_SKIP} PROPERTIES SKIP_RETURN_CODE 77)
 # The tests that time the machine itself: alone, nothing else running (their figures are the machine's, not a share):

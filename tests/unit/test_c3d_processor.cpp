@@ -177,13 +177,32 @@ TEST(C3dProcessor, HeaderAndParameterDisagreementsAreNoted) {
   EXPECT_NE(rep.notes[0].find("POINT:USED is 2, the header's point count 3"), std::string::npos);
 }
 
+TEST(C3dProcessor, ANextOffsetPastTheSectionIsTheRecordsOwnLengthWhenItFits) {
+  // As in Sample02's SGI file (its POINT:LABELS): a next-offset in the other byte order. The record's own fields give
+  // the offset it meant; the conversion writes that one and says so.
+  const Bytes good = makeIntel(false);
+  for (const Processor p : {Processor::kIntel, Processor::kMips}) {
+    const Bytes image = c3d::convert(good, p);
+    const size_t off = kParams + 4 + 2 + 5;  // the first record's (group POINT) next-offset word
+    Bytes bad = image;
+    std::swap(bad[off], bad[off + 1]);
+    c3d::ConversionReport rep;
+    EXPECT_EQ(c3d::toIntel(bad, &rep), good) << c3d::processorName(p);
+    ASSERT_EQ(rep.notes.size(), 1u);
+    EXPECT_NE(rep.notes[0].find("byte 523: record 'POINT': next-offset"), std::string::npos) << rep.notes[0];
+    EXPECT_NE(rep.notes[0].find("runs past the parameter section (byte 1024); its fields take"), std::string::npos)
+        << rep.notes[0];
+  }
+}
+
 TEST(C3dProcessor, MalformedImagesAreClearErrors) {
   const Bytes good = makeIntel(false);
-  auto with = [&](size_t o, uint8_t v) {
+  auto withs = [&](std::initializer_list<std::pair<size_t, uint8_t>> changes) {
     Bytes b = good;
-    b[o] = v;
+    for (const auto& [o, v] : changes) b.at(o) = v;
     return b;
   };
+  auto with = [&](size_t o, uint8_t v) { return withs({{o, v}}); };
   struct Case {
     const char* what;
     Bytes image;
@@ -197,7 +216,9 @@ TEST(C3dProcessor, MalformedImagesAreClearErrors) {
       {"processor", with(kParams + 3, 99), "byte 515: expected the processor type 84 (Intel), 85 (DEC) or 86"},
       {"no parameter blocks", with(kParams + 2, 0), "expected the number of parameter blocks (1 or more), found 0"},
       {"too many parameter blocks", with(kParams + 2, 7), "the parameter section of 7 blocks ends at byte 4096, past"},
-      {"next-offset", with(kParams + 4 + 2 + 5 + 1, 0x7F), "byte 523: record 'POINT': expected a next-offset from 2"},
+      // A next-offset past the section whose record's own fields do not fit it either (USED: 255 x 255 int16).
+      {"next-offset", withs({{kParams + 21, 0x7F}, {kParams + 23, 2}, {kParams + 24, 255}, {kParams + 25, 255}}),
+       "byte 532: record 'USED': expected a next-offset from 2 to 492 (within the parameter section), found 32519"},
       {"type", with(kParams + 4 + 2 + 5 + 3 + 2 + 4 + 2, 3), "parameter 'USED': expected the type -1 (char), 1 (byte)"},
       {"dimensions", with(kParams + 4 + 2 + 5 + 3 + 2 + 4 + 3, 1),
        "parameter 'USED': its dimensions need 4 bytes of values, the record has 2"},
@@ -264,6 +285,8 @@ TEST(C3dProcessor, ReadC3dReadsTheHandMadeImagesOfEveryProcessorAlike) {
     EXPECT_EQ(ref.rate_hz, kRateHz);
     EXPECT_TRUE(std::isnan(ref.frames_m[1][1].x()));   // the unseen marker
     EXPECT_NEAR(ref.frames_m[0][0].x(), 0.010, 1e-9);  // 100 x 0.1 mm
+    // The 4th word 0x0307: cameras 3 (its high byte), residual 7 x |POINT:SCALE| (its low byte) = 0.7 mm.
+    EXPECT_NEAR(ref.residuals_m[0][0], 0.0007, 1e-9);
     for (const Processor p : {Processor::kMips, Processor::kDec}) {
       const std::string path = writeTemp(c3d::convert(intel, p), "other.c3d");
       SCOPED_TRACE(std::string(c3d::processorName(p)) + (float_data ? " float" : " int16"));
@@ -271,5 +294,31 @@ TEST(C3dProcessor, ReadC3dReadsTheHandMadeImagesOfEveryProcessorAlike) {
       std::filesystem::remove(path);
     }
     std::filesystem::remove(ip);
+  }
+}
+
+TEST(C3dProcessor, TheMarkersAreThePointsUsedNotTheLabels) {
+  // The hand-made image has 2 labels (HEEL, TOE). With 1 point used, TOE is a label beyond the points; with 3, the
+  // third point has no label and is named *3. Header and POINT:USED agree in both (the data is then cut differently:
+  // what is checked here is the markers' names).
+  const size_t used = kParams + 4 + 10 + 2 + 4 + 2 + 2;  // POINT:USED's value (group POINT, then USED's record)
+  for (const int points : {1, 3}) {
+    Image m{makeIntel(false)};
+    m.i16(2, points);
+    m.i16(used, points);
+    const std::string path = writeTemp(m.b, "used.c3d");
+    const MarkerFile f = readC3d(path);
+    std::filesystem::remove(path);
+    if (points == 1) {
+      EXPECT_EQ(f.labels, std::vector<std::string>({"HEEL"}));
+      EXPECT_EQ(f.labels_beyond_used, 1u);
+      EXPECT_EQ(labelNotes(f), "; 1 labels beyond POINT:USED ignored");
+    } else {
+      EXPECT_EQ(f.labels, std::vector<std::string>({"HEEL", "TOE", "*3"}));
+      EXPECT_EQ(f.labels_made, 1u);
+      EXPECT_EQ(labelNotes(f), "; 1 unlabelled points named *k");
+    }
+    ASSERT_FALSE(f.frames_m.empty());
+    EXPECT_EQ(f.frames_m[0].size(), static_cast<size_t>(points));
   }
 }

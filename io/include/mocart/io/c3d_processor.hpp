@@ -53,6 +53,8 @@ struct ConversionReport {
   bool float_data = false;         ///< POINT:SCALE < 0
   size_t points_per_frame = 0;     ///< POINT:USED (the header's word 2 if there is none)
   size_t analog_per_frame = 0;     ///< analog words per frame (the header's word 3)
+  double point_scale = 0;          ///< POINT:SCALE (the header's scale factor if there is none)
+  size_t data_offset = 0;          ///< the data section's first byte
   size_t frames = 0;               ///< whole frames in the data section
   size_t data_words = 0;           ///< data words converted (whole frames and the partial frame at the end)
   size_t bytes_unchanged = 0;      ///< bytes outside the header, parameter and data sections, copied as they are
@@ -66,6 +68,12 @@ std::vector<uint8_t> convert(const std::vector<uint8_t>& image, Processor target
 inline std::vector<uint8_t> toIntel(const std::vector<uint8_t>& image, ConversionReport* report = nullptr) {
   return convert(image, Processor::kIntel, report);
 }
+
+/// The 4th word of point `point` in whole frame `frame` of an Intel image, as convert() reported its layout: the
+/// signed 16-bit integer it holds (a float file's 4th value, rounded). Negative: not a valid point; otherwise its low
+/// byte is the residual / |POINT:SCALE| and its high byte the camera mask (c3d.org, "3D Data - Integer Format": the
+/// camera bits are the high byte, the sign bit the residual's). Throws C3dFormatError past the whole frames.
+int32_t pointMeta(const std::vector<uint8_t>& intel, const ConversionReport& layout, size_t frame, size_t point);
 
 /// DEC F-float (as the 32 bits a little-endian read gives) to IEEE single and back. decToIeee: exponent 0 is 0
 /// (with the sign bit set, DEC's reserved operand: NaN). ieeeToDec: throws C3dFormatError for NaN, infinities

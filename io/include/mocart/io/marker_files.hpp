@@ -31,6 +31,9 @@ struct MarkerFile {
   std::vector<std::vector<Eigen::Vector3d>> frames_m;  ///< per frame, per marker; NaN = not seen
   std::vector<std::vector<double>> residuals_m;        ///< per frame, per marker; NaN unknown (C3D only)
   std::vector<MarkerEvent> events;                     ///< gait events (C3D only), in the file's order
+  /// C3D only: labels beyond the file's points (POINT:LABELS... has more entries than POINT:USED): not markers,
+  /// ignored; and points without a label, named *k (k = the point's 1-based index).
+  size_t labels_beyond_used = 0, labels_made = 0;
 };
 
 class MarkerFileError : public std::runtime_error {
@@ -45,6 +48,8 @@ MarkerFile parseTrc(const std::string& text, const std::string& path, const std:
 /// (marker_file_io.cpp: the file is read, then parseTrc; C3D through ezc3d).
 MarkerFile readTrc(const std::string& path, const std::string& units_override = "auto");
 MarkerFile readC3d(const std::string& path, const std::string& units_override = "auto");
+/// What a C3D's labels and points disagreed on, for reports: "" or e.g. "; 39 labels beyond POINT:USED ignored".
+std::string labelNotes(const MarkerFile& f);
 double unitScale(const std::string& units);  ///< to metres; throws MarkerFileError for unknown units
 
 }  // namespace mocart::drivers

@@ -1,0 +1,142 @@
+"""mocart's reading of a C3D file against the independent pure-Python `c3d` reader (tests/integration/c3d_org.sh).
+
+The `c3d` package shares no code with mocart (mocart reads through ezc3d and its own processor converter). Its
+reading of FILE: POINT:USED points per frame, the first POINT:USED labels, coordinates scaled by POINT:SCALE (integer
+data) in POINT:UNITS, a point valid when its 4th word is not negative, the residual its low byte x |POINT:SCALE|.
+
+    c3d_reference.py dump DUMP FILE   mocart-c3d dump's text (metres) against FILE
+    c3d_reference.py log LOG FILE     the MOCAP frames of an LCM log (mocart-import's output, or mocart-mocap's
+                                      replay of FILE as recorded), the file's frame = the cart frame
+    c3d_reference.py export LOG C3D   mocart-export's C3D against the log's MARKERS_WORLD_SMOOTHED (what it wrote)
+
+Prints what it compared and the largest differences; exit 1 on a difference beyond float precision (a float32 of a
+value in mm: 2^-24 of it, twice for the mm -> m product), a different validity, label or count.
+"""
+import math
+import sys
+import warnings
+
+import numpy as np
+
+REL = 2.0 ** -22  # float32 storage (2^-24 relative), its mm -> m scaling and printing: a few float32 ulps
+
+
+def reference(path):
+    """(labels, rate, unit scale to m, frames: list of (xyz m [n x 3] NaN if invalid, residual m [n])) by c3d."""
+    import c3d
+    with open(path, "rb") as f, warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = c3d.Reader(f)
+        used = r.point_used
+        labels = [s.strip() for s in r.point_labels][:used]
+        units = r.get("POINT:UNITS").string_value.strip() if r.get("POINT:UNITS") else "mm"
+        to_m = {"mm": 1e-3, "m": 1.0, "cm": 1e-2}[units]
+        frames = []
+        for _, pts, _ in r.read_frames(check_nan=False):
+            xyz = pts[:used, :3].astype(float) * to_m
+            res = pts[:used, 3].astype(float) * to_m
+            xyz[pts[:used, 3] < 0] = np.nan
+            res[pts[:used, 3] < 0] = np.nan
+            frames.append((xyz, res))
+        return labels, float(r.point_rate), frames
+
+
+def parse_dump(path):
+    labels, frames, rate = [], [], None
+    for line in open(path):
+        w = line.split()
+        if not w:
+            continue
+        if w[0] == "rate":
+            rate = float(w[1])
+        elif w[0] == "label":
+            labels.append(line.rstrip("\n")[len("label "):].strip())
+        elif w[0] == "frame":
+            frames.append([])
+        elif w[0][0].isdigit() and frames is not None and len(w) == 5:
+            frames[-1].append([float(v) for v in w[1:]])
+    return labels, rate, [(np.array(f)[:, :3], np.array(f)[:, 3]) for f in frames]
+
+
+def parse_log(path, channel):
+    import lcm
+    import mocart
+    t = mocart.mocap_frame_t if channel == "MOCAP" else mocart.markers_world_t
+    labels, frames = None, []
+    for ev in lcm.EventLog(path, "r"):
+        if ev.channel != channel:
+            continue
+        m = t.decode(ev.data)
+        if labels is None:
+            labels = [k.label for k in m.markers]
+        frames.append((np.array([[k.x_m, k.y_m, k.z_m] if k.visible else [np.nan] * 3 for k in m.markers]),
+                       np.array([k.residual_m if k.visible else np.nan for k in m.markers])))
+    return labels or [], frames
+
+
+def compare(name, got_labels, got, ref_labels, ref, tol_rel=REL, tol_abs=0.0, residuals=True):
+    """Marker by marker; returns a list of failures."""
+    bad = []
+    if got_labels != ref_labels:
+        bad.append("%s: labels %s, the c3d reader's %s" % (name, got_labels, ref_labels))
+    if len(got) != len(ref):
+        bad.append("%s: %d frames, the c3d reader's %d" % (name, len(got), len(ref)))
+        return bad
+    worst, worst_res, seen, n = 0.0, 0.0, 0, 0
+    for i, ((gx, gr), (rx, rr)) in enumerate(zip(got, ref)):
+        if gx.shape != rx.shape:
+            bad.append("%s: frame %d has %d markers, the c3d reader's %d" % (name, i, len(gx), len(rx)))
+            break
+        if not np.array_equal(np.isnan(gx[:, 0]), np.isnan(rx[:, 0])):
+            bad.append("%s: frame %d: visibility differs" % (name, i))
+            break
+        ok = ~np.isnan(rx[:, 0])
+        seen += int(ok.sum())
+        n += len(rx)
+        d = np.abs(gx[ok] - rx[ok])
+        lim = tol_rel * np.maximum(np.abs(rx[ok]), 1e-3) + tol_abs
+        if d.size and (d > lim).any():
+            bad.append("%s: frame %d: a coordinate differs by %.3g m" % (name, i, float(d.max())))
+            break
+        worst = max(worst, float(d.max()) if d.size else 0.0)
+        if residuals:
+            dr = np.abs(gr[ok] - rr[ok])
+            if dr.size and (dr > tol_rel * np.maximum(np.abs(rr[ok]), 1e-3) + tol_abs).any():
+                bad.append("%s: frame %d: a residual differs by %.3g m" % (name, i, float(dr.max())))
+                break
+            worst_res = max(worst_res, float(dr.max()) if dr.size else 0.0)
+    if not bad:
+        print("%s: %d frames x %d markers (%d of %d samples seen) as the c3d reader reads them: largest coordinate "
+              "difference %.3g m%s" % (name, len(ref), len(ref_labels), seen, n, worst,
+                                      ", residual %.3g m" % worst_res if residuals else ""))
+    return bad
+
+
+def main():
+    mode, a, b = sys.argv[1:4]
+    if mode == "dump":
+        labels, rate, frames = parse_dump(a)
+        ref_labels, ref_rate, ref = reference(b)
+        bad = compare("mocart-c3d dump " + b.split("/")[-1], labels, frames, ref_labels, ref)
+        if rate != ref_rate:
+            bad.append("rate %s, the c3d reader's %s" % (rate, ref_rate))
+    elif mode == "log":
+        labels, frames = parse_log(a, "MOCAP")
+        ref_labels, _, ref = reference(b)
+        bad = compare("MOCAP of " + a.split("/")[-1], labels, frames, ref_labels, ref)
+    elif mode == "export":
+        labels, frames = parse_log(a, "MARKERS_WORLD_SMOOTHED")
+        ref_labels, _, ref = reference(b)
+        # Written as float32 mm: the world frame's coordinates to 2^-24 of them. The residuals are not compared:
+        # the log's are float32 m, the file's a byte x |POINT:SCALE|.
+        bad = compare("mocart-export " + b.split("/")[-1] + " vs MARKERS_WORLD_SMOOTHED", labels, frames,
+                      ref_labels, ref, residuals=False)
+    else:
+        raise SystemExit("unknown mode %r (dump, log, export)" % mode)
+    for x in bad:
+        print("FAIL:", x)
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
