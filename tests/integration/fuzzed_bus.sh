@@ -15,8 +15,10 @@ T0=1700000000000000
 "$BIN/mocart-simlog" --sim rectangle_cw --seed 7 --start-utime "$T0" -o other.lcmlog 2>/dev/null
 "$BIN/mocart-simlog" --sim straight_20m --seed 2 --start-utime $((T0 + 3600000000)) -o clean.lcmlog 2>/dev/null
 "$BIN/mocart-offline" --no-smooth clean.lcmlog -o expected.lcmlog 2>/dev/null
-# --speed 4: the clean session is replayed at 4x (as hostile_input.sh).
-"$BIN/mocart-estimator" --speed 4 > est.out 2>&1 & est=$!
+# --speed 4: the clean session is replayed at 4x (as hostile_input.sh), in lockstep (--ack: the playback waits for
+# each message's acknowledgement), so that a busy machine cannot make an input late (processed out of its time order:
+# a difference that is the load's, not the junk's).
+"$BIN/mocart-estimator" --speed 4 --ack > est.out 2>&1 & est=$!
 started "$est"
 sleep 0.7
 "$ROOT/tools/mocart-fuzzbus" other.lcmlog --rate "$RATE" --seconds "$SECONDS_FUZZ" --seed 3 > fuzz.out 2> fuzz.err ||
@@ -42,7 +44,7 @@ PY
 "$RECORD" rec.lcmlog & logger=$!
 started "$logger"
 sleep 0.5
-"$BIN/mocart-playback" --speed 4 -c 'ENCODERS|GYRO|MOCAP|SESSION_INFO|GROUND_TRUTH' clean.lcmlog > play.out 2>&1 ||
+"$BIN/mocart-playback" --lockstep --speed 4 -c 'ENCODERS|GYRO|MOCAP|SESSION_INFO|GROUND_TRUTH' clean.lcmlog > play.out 2>&1 ||
   { cat play.out; fail "playback failed"; }
 sleep 1
 kill -TERM "$est"; wait "$est" || fail "estimator exit code $?"
