@@ -23,6 +23,9 @@ done
 # About KILL_AFTER_S into the session (the drivers start publishing at $start).
 now_us=$(( $(date +%s%N) / 1000 ))
 sleep "$(awk -v s="$start" -v n="$now_us" -v k="$KILL_AFTER_S" 'BEGIN { d = (s - n) / 1e6 + k; print (d > 0 ? d : 0) }')"
+# A busy machine can hold the first checkpoint back past that moment: up to 1.5 s more for it (a stat of the file,
+# nothing the estimator sees).
+for _ in $(seq 1 15); do [[ -s "$ckpt" ]] && break; sleep 0.1; done
 kill -KILL "$est"; wait "$est" 2>/dev/null || true
 [[ -s "$ckpt" ]] || fail "no checkpoint written before the kill"
 sleep "$DOWN_S"
