@@ -258,7 +258,17 @@ std::string json() {
                     {"rate_note", i.rate_note},
                     {"live", i.live}});
   }
-  return nlohmann::json{{"channels", rows}}.dump(1) + "\n";
+  // The methods too, for the Python tools that draw them (mocart-view): the registry's name, channel, id and colour.
+  nlohmann::json ms = nlohmann::json::array();
+  for (const MethodInfo& m : methods()) {
+    ms.push_back({{"name", m.name},
+                  {"channel", m.channel},
+                  {"id", static_cast<int>(m.id)},
+                  {"colour", {m.colour.r, m.colour.g, m.colour.b}},
+                  {"offline_only", m.offline_only},
+                  {"straight_paths_only", m.straight_paths_only}});
+  }
+  return nlohmann::json{{"channels", rows}, {"methods", ms}}.dump(1) + "\n";
 }
 
 }  // namespace mocart::channels

@@ -72,6 +72,15 @@ set_tests_properties(unit.top PROPERTIES LABELS tools
 add_test(NAME integration.top COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/top.sh)
 set_tests_properties(integration.top PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK mocart_session
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+# mocart-view (tools/view): its logic with a stand-in for rerun (Python), and the tool against a live simulated session
+# in headless Chromium (Playwright), with a driver killed, and its recording read back with rerun's own reader.
+add_test(NAME unit.view COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_view
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
+set_tests_properties(unit.view PROPERTIES LABELS tools
+                     ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/view:${CMAKE_SOURCE_DIR}/tools/top:${CMAKE_SOURCE_DIR}/tools/pylib:${CMAKE_BINARY_DIR}/lcmtypes/gen")
+add_test(NAME integration.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view.sh)
+set_tests_properties(integration.view PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK mocart_session
+                     SKIP_RETURN_CODE 77 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # Foreign logs in (H-FOREIGN): a ROS 1 bag, C3D walks and an unknown LCM log through mocart-import, -offline, -eval.
 # Three tests: the committed files (always), the Husky bag (needs rosbags in .venv), the files of ../shared/data.
 add_test(NAME integration.foreign_logs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_logs.sh)

@@ -15,6 +15,7 @@
 #include "mocart/wire.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cctype>
 #include <cstdio>
@@ -210,6 +211,20 @@ TEST(Registry, TheJsonTableHasEveryChannel) {
   const std::string j = channels::json();
   for (const channels::Info& c : channels::all())
     EXPECT_NE(j.find("\"name\": \"" + c.name + "\""), std::string::npos) << c.name;
+}
+
+TEST(Registry, TheJsonTableHasEveryMethodWithItsColour) {
+  const auto j = nlohmann::json::parse(channels::json());
+  ASSERT_EQ(j.at("methods").size(), methods().size());
+  size_t k = 0;
+  for (const MethodInfo& m : methods()) {
+    const auto& row = j.at("methods").at(k++);
+    EXPECT_EQ(row.at("name"), m.name);
+    EXPECT_EQ(row.at("channel"), m.channel);
+    EXPECT_EQ(row.at("id"), static_cast<int>(m.id));
+    EXPECT_EQ(row.at("colour"), nlohmann::json::array({m.colour.r, m.colour.g, m.colour.b})) << m.name;
+    EXPECT_EQ(row.at("offline_only"), m.offline_only) << m.name;
+  }
 }
 
 TEST(Registry, NumberedChannelsCarryTheirSequenceNumberAfterUtime) {

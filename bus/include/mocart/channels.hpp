@@ -100,7 +100,8 @@ std::string regexOf(Role r);
 std::string markdownTable();
 /// The table as JSON, for the Python tools (mocart-top): build/lcmtypes/gen/mocart_channels.json, written by the build
 /// (mocart-channels --json FILE). {"channels": [{name, type, role, publisher, where, numbered, pattern, hz, sim_time,
-/// rate_key, per, rate_note, live}]}.
+/// rate_key, per, rate_note, live}], "methods": [{name, channel, id, colour [r, g, b], offline_only,
+/// straight_paths_only}]} (the registry's methods, in report order).
 std::string json();
 
 }  // namespace mocart::channels

@@ -1,0 +1,262 @@
+"""mocart-view's logic (tools/view): decimation, the 2-sigma ellipse, heading differences, the method table with its
+colours, mocart-top's health rows and their changes, and the view fed a made-up session with a stand-in for rerun
+(no bus, no clock, no viewer)."""
+import math
+import unittest
+
+import mocart
+import mocart_top as top
+import mocart_view
+import view_logic as vl
+from test_top import SPEED, SENSOR_HZ, T0, Session, msg
+
+HZ = 30.0
+
+
+class Archetype:
+    """A stand-in for one rerun archetype class: calling it gives (name, args, kwargs); .columns(...) likewise."""
+
+    def __init__(self, name):
+        self.name = name
+
+    def __call__(self, *args, **kw):
+        return (self.name, args, kw)
+
+    def columns(self, **kw):
+        return (self.name + ".columns", (), kw)
+
+
+class FakeRerun:
+    """rerun's calls, recorded: every log a (path, archetype tuple); send_columns a (path, ("columns", times, values))."""
+
+    def __init__(self):
+        self.logged = []
+        self.times = []
+
+    def set_time(self, timeline, **kw):
+        self.times.append((timeline, kw))
+
+    def log(self, path, arch, static=False):
+        self.logged.append((path, arch))
+
+    def send_columns(self, path, indexes, columns):
+        self.logged.append((path, ("columns", indexes[0][2]["timestamp"], columns[2]["scalars"])))
+
+    def TimeColumn(self, name, **kw):
+        return ("TimeColumn", (name,), kw)
+
+    def __getattr__(self, name):
+        return Archetype(name)
+
+    def at(self, path, kind=None):
+        return [a for p, a in self.logged if p == path and (kind is None or a[0] == kind)]
+
+    def samples(self, path):
+        """Every value sent to a time series, in order."""
+        return [v for a in self.at(path, "columns") for v in a[2]]
+
+
+class TheDecimator(unittest.TestCase):
+    def test_a_200_hz_stream_is_shown_at_30_hz_and_every_key_on_its_own(self):
+        d = vl.Decimator(HZ)
+        shown = {"a": 0, "b": 0}
+        for k in range(2000):  # 10 s at 200 Hz
+            t = k / 200.0
+            shown["a"] += d.due("a", t)
+            if k % 2 == 0:
+                shown["b"] += d.due("b", t)
+        self.assertAlmostEqual(shown["a"], 10 * HZ, delta=1)
+        self.assertAlmostEqual(shown["b"], 10 * HZ, delta=1)  # 100 Hz in, 30 Hz out: its own slots
+        self.assertEqual(d.shown["a"], shown["a"])
+
+    def test_a_slower_stream_than_the_rate_is_shown_whole(self):
+        d = vl.Decimator(HZ)
+        self.assertEqual(sum(d.due("x", k / 10.0) for k in range(100)), 100)
+
+    def test_time_going_back_shows_at_once(self):
+        d = vl.Decimator(HZ)
+        self.assertTrue(d.due("x", 100.0))
+        self.assertFalse(d.due("x", 100.01))
+        self.assertTrue(d.due("x", 50.0))  # a new log file, an earlier stamp
+        self.assertFalse(d.due("x", 50.01))
+
+    def test_a_rate_that_is_not_positive_is_refused(self):
+        with self.assertRaises(ValueError):
+            vl.Decimator(0)
+
+
+class TheEllipse(unittest.TestCase):
+    def test_every_point_is_two_sigma_away_by_the_covariance(self):
+        sxx, sxy, syy = 0.04, 0.015, 0.01
+        cov = [sxx, sxy, 0, sxy, syy, 0, 0, 0, 0.001]
+        pts = vl.ellipse_xy(3.0, -1.0, cov, n=64)
+        self.assertEqual(len(pts), 65)
+        self.assertEqual(pts[0], pts[-1])  # closed
+        det = sxx * syy - sxy * sxy
+        for px, py in pts:
+            dx, dy = px - 3.0, py + 1.0
+            d2 = (syy * dx * dx - 2 * sxy * dx * dy + sxx * dy * dy) / det  # d' C^-1 d
+            self.assertAlmostEqual(d2, 4.0, places=9)
+
+    def test_axis_aligned_semi_axes_are_two_sd(self):
+        pts = vl.ellipse_xy(0.0, 0.0, [0.01, 0, 0, 0, 0.0025, 0, 0, 0, 0])
+        self.assertAlmostEqual(max(abs(x) for x, _ in pts), 0.2, places=9)
+        self.assertAlmostEqual(max(abs(y) for _, y in pts), 0.1, delta=1e-3)
+
+    def test_no_model_no_ellipse(self):
+        nan = float("nan")
+        self.assertIsNone(vl.ellipse_xy(0, 0, [0.01, nan, nan, nan, nan, nan, nan, nan, nan]))  # foot: var(x) only
+        self.assertIsNone(vl.ellipse_xy(0, 0, [-1, 0, 0, 0, 1, 0, 0, 0, 0]))
+
+
+class TheHeadingDifference(unittest.TestCase):
+    def test_wrapped_to_half_a_turn_either_side(self):
+        self.assertAlmostEqual(vl.heading_diff_deg(math.radians(359), math.radians(1)), -2.0, places=9)
+        self.assertAlmostEqual(vl.heading_diff_deg(2 * math.pi + 0.1, 0.0), math.degrees(0.1), places=9)
+        self.assertAlmostEqual(vl.heading_diff_deg(0.0, math.radians(90)), -90.0, places=9)
+        self.assertTrue(math.isnan(vl.heading_diff_deg(float("nan"), 0.0)))
+
+    def test_the_reference_is_fused_then_gyro_then_odom(self):
+        self.assertEqual(vl.reference_method(["odom", "gyro", "fused"]), "fused")
+        self.assertEqual(vl.reference_method(["odom", "gyro"]), "gyro")
+        self.assertEqual(vl.reference_method(["foot_raw", "foot"]), "foot")
+        self.assertIsNone(vl.reference_method([]))
+
+
+class TheMethodTable(unittest.TestCase):
+    def test_every_pose_channel_of_the_channel_table_has_its_method_and_a_colour_of_its_own(self):
+        methods = vl.load_methods(top.channel_table_path())
+        specs = top.load_channel_table()
+        poses = {n for n in specs if n.startswith("CART_POSE_")}
+        self.assertEqual({m.channel for m in methods}, poses)
+        self.assertEqual(len({m.colour for m in methods}), len(methods))
+        for m in methods:
+            self.assertTrue(all(0 <= c <= 255 for c in m.colour), m.name)
+            # cart_pose_t.METHOD_<NAME> is the id the registry gives
+            self.assertEqual(getattr(mocart.cart_pose_t, "METHOD_" + m.name.upper()), m.id, m.name)
+        self.assertEqual({m.name for m in methods if not m.offline_only}, {"foot_raw", "foot", "odom", "gyro", "fused"})
+        for c in (mocart_view.MARKER_COLOUR, mocart_view.STANCE_COLOUR, mocart_view.FIDUCIAL_COLOUR):
+            self.assertNotIn(c, {m.colour for m in methods})  # markers are not mistaken for a method
+
+    def test_a_table_without_methods_is_an_error_naming_the_file(self):
+        import tempfile
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            f.write('{"channels": []}')
+        with self.assertRaisesRegex(ValueError, f.name):
+            vl.load_methods(f.name)
+
+
+def monitor():
+    return top.Monitor(top.load_channel_table(), top.generated_types(), start=T0)
+
+
+class TheHealthRows(unittest.TestCase):
+    def test_a_healthy_session_has_no_red_row_and_a_killed_driver_turns_its_rows_red_once(self):
+        mon = monitor()
+        s = Session(mon)
+        s.run(T0, T0 + 4)
+        rows = vl.health_rows(mon.snapshot(T0 + 4))
+        self.assertEqual([r for r in rows if r.severity == vl.BAD], [])
+        self.assertEqual({r.name for r in rows if r.kind == "process"}, set(Session.PROCESSES))
+        ch = vl.Changes()
+        self.assertEqual(ch.update(rows), [r for r in rows if r.severity != vl.OK])  # first look: only what is not ok
+        # The gyro driver dies: no GYRO, no STATUS_GYRO.
+        s.skip = {"GYRO", "STATUS_GYRO"}
+        s.run(T0 + 4, T0 + 9)
+        snap = mon.snapshot(T0 + 9)
+        rows = vl.health_rows(snap)
+        red = {(r.kind, r.name) for r in rows if r.severity == vl.BAD}
+        self.assertIn(("process", "gyro"), red)
+        self.assertIn(("channel", "GYRO"), red)
+        self.assertNotIn(("channel", "ENCODERS"), red)
+        changed = ch.update(rows)
+        self.assertIn(("process", "gyro"), {(r.kind, r.name) for r in changed if r.severity == vl.BAD})
+        self.assertEqual(ch.update(rows), [])  # still red: no new line
+        md = vl.health_markdown(snap, rows)
+        self.assertIn("attention needed", md)
+        self.assertRegex(md, r"\| gyro \| \*\*ATTENTION\*\* \| gyro silent")
+        self.assertEqual(vl.verdict(snap)[0], vl.BAD)
+
+
+class TheView(unittest.TestCase):
+    """The view fed a session at SPEED x 100 Hz for 5 s: every message counted, the scene decimated to HZ."""
+
+    def feed_session(self, seconds=5.0, **kw):
+        rr = FakeRerun()
+        mon = monitor()
+        methods = vl.load_methods(top.channel_table_path())
+        view = mocart_view.View(rr, mon, methods, top.generated_types(), hz=HZ,
+                                feet=({"L_HEEL", "L_TOE"}, {"R_HEEL", "R_TOE"}), live=True)
+        fed = {}
+        dt = 1.0 / (SPEED * SENSOR_HZ)
+        n = int(seconds / dt)
+        for k in range(n):
+            t = T0 + k * dt
+            utime = int(1.7e15) + int(k * dt * SPEED * 1e6)
+            cov = [0.01 * k * dt, 0, 0, 0, 0.0025, 0, 0, 0, 1e-4]
+            for ch, method in (("CART_POSE_ODOM", 3), ("CART_POSE_FUSED", 5)):
+                m = msg(mocart.cart_pose_t, utime=utime, seq=k, method=method, x_m=0.01 * k, y_m=0.0, yaw_rad=0.1,
+                        forward_speed_mps=1.0, covariance=cov, valid=True)
+                self.send(view, fed, ch, m, t)
+            marks = []
+            for label, x, z in (("L_HEEL", 0.0, 0.0), ("L_TOE", 0.2, 0.0), ("R_HEEL", 0.5, 0.1), ("R_TOE", 0.7, 0.1),
+                                ("FID_01_A", 5.0, 0.0), ("HEAD", 0.3, 1.7)):
+                marks.append(msg(mocart.marker_t, label=label, x_m=x + 0.01 * k, y_m=0.0, z_m=z, visible=True))
+            marks.append(msg(mocart.marker_t, label="HIDDEN", x_m=float("nan"), y_m=float("nan"),
+                             z_m=float("nan"), visible=False))
+            self.send(view, fed, "MARKERS_WORLD", msg(mocart.markers_world_t, utime=utime, seq=k,
+                                                      num_markers=len(marks), markers=marks), t)
+            self.send(view, fed, "GROUND_TRUTH", msg(mocart.ground_truth_t, utime=utime, seq=k, x_m=0.01 * k,
+                                                     stance=1, forward_speed_mps=1.0), t)
+            view.tick(t)
+        view.flush(T0 + seconds)
+        return rr, view, fed
+
+    def send(self, view, fed, ch, m, t):
+        view.feed(ch, m.encode(), t)
+        fed[ch] = fed.get(ch, 0) + 1
+
+    def test_every_message_is_counted_and_the_scene_is_drawn_at_the_display_rate(self):
+        rr, view, fed = self.feed_session()
+        self.assertEqual({c: n for c, n in view.counts().items() if c in fed}, fed)
+        frames = len(rr.at("world/markers"))
+        self.assertAlmostEqual(frames, 5 * HZ, delta=2)  # 200 msg/s in, 30 Hz drawn (+ the last one at the end)
+        poses = rr.at("world/poses")
+        self.assertAlmostEqual(len(poses), 5 * HZ, delta=2)
+        self.assertEqual(poses[-1][2]["labels"], ["odom", "fused", "truth"])  # the methods heard, in registry order
+        odom = [m for m in view.methods.values() if m.name == "odom"][0]
+        self.assertEqual(poses[-1][2]["colors"][0], odom.colour)
+        # Paths and plots sampled at 10 Hz, sent in strips and columns of 10 samples (and what is left at the end).
+        path = rr.at("world/methods/fused/path")
+        points = sum(len(a[1][0][0]) for a in path) - (len(path) - 1)  # each strip starts at the last one's end
+        self.assertAlmostEqual(points, 5 * mocart_view.SLOW_HZ, delta=2)
+        self.assertAlmostEqual(len(rr.samples("plots/speed/odom")), 5 * mocart_view.SLOW_HZ, delta=2)
+        self.assertEqual(rr.at("world/methods/gyro/path"), [])  # a method never heard is not drawn
+        counts = mocart_view.parse_counts(rr.at("view/counts")[-1][1][0])
+        self.assertEqual(counts["MARKERS_WORLD"][0], fed["MARKERS_WORLD"])  # the last count: every message
+        self.assertEqual(counts["MARKERS_WORLD"][1], frames)
+
+    def test_markers_are_labelled_the_stance_foot_marked_and_fiducials_apart(self):
+        rr, view, _ = self.feed_session(seconds=1.0)
+        name, args, kw = rr.at("world/markers")[-1]
+        self.assertEqual(kw["labels"], ["L_HEEL", "L_TOE", "R_HEEL", "R_TOE", "FID_01_A", "HEAD"])  # not the hidden
+        self.assertEqual(len(args[0]), 6)
+        c = mocart_view
+        # GROUND_TRUTH says left: the left foot's markers in the stance colour
+        self.assertEqual(kw["colors"], [c.STANCE_COLOUR] * 2 + [c.MARKER_COLOUR] * 2 + [c.FIDUCIAL_COLOUR, c.MARKER_COLOUR])
+
+    def test_the_ellipse_follows_the_pose_covariance_and_heading_differences_are_against_fused(self):
+        rr, view, _ = self.feed_session(seconds=1.0)
+        _, args, kw = rr.at("world/ellipses")[-1]
+        self.assertEqual(len(args[0]), 2)  # odom and fused
+        xs = [p[0] for p in args[0][0]]
+        last = view.poses["odom"]
+        self.assertAlmostEqual((max(xs) - min(xs)) / 2, 2 * math.sqrt(last.covariance[0]), delta=1e-9)
+        diffs = rr.samples("plots/heading_diff/odom")
+        self.assertTrue(diffs)
+        self.assertEqual([d for d in diffs if d != 0.0], [])  # the same yaw as fused: 0 deg
+        self.assertEqual(rr.at("plots/heading_diff/fused"), [])  # the reference has none
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,723 @@
+"""mocart-view: a live 3D web view of a session, or of a recorded one (docs/tools.md, mocart-view).
+
+Joins the LCM bus (or reads a log, a session folder's logs, or a recording it saved) and shows it in rerun's web
+viewer: every method's path in its registry colour with its current pose and 2-sigma ellipse, the ground truth, the
+world-frame markers with labels, the stance foot, fiducials; beside it speed per method, heading difference between
+methods, vibration, the recorder's queue and losses, each process's STATUS counters, and mocart-top's health rows.
+Every message is counted; what is drawn is decimated (--hz). What it showed is saved as a rerun recording (.rrd).
+"""
+import argparse
+import glob
+import math
+import os
+import signal
+import struct
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
+sys.path.insert(0, os.path.join(ROOT, "tools", "top"))
+sys.path.insert(0, os.path.join(ROOT, "tools", "pylib"))
+import mocart_bus  # noqa: E402
+import view_logic as vl  # noqa: E402
+import view_web  # noqa: E402
+
+EXIT_OK, EXIT_RUNTIME, EXIT_USAGE, EXIT_INPUT = 0, 1, 2, 3  # docs/tools.md, Exit codes
+QUEUE_CAPACITY = 100000  # as mocart-top: LCM holds this many for the handler instead of dropping the newest
+MARKER_COLOUR = (0, 190, 200)     # the subject's markers (no method's colour: core/include/mocart/core/registry.hpp)
+STANCE_COLOUR = (255, 210, 0)     # the stance foot's markers
+FIDUCIAL_COLOUR = (255, 0, 255)   # markers fixed in the world (fiducials FID_*, check markers STILL_*)
+SURVEY_COLOUR = (120, 0, 120)     # the survey's positions of them
+TRUTH_COLOUR = (60, 60, 60)       # the simulation's ground truth
+FIXED_PREFIXES = ("FID_", "STILL_")
+STANCE = {1: "left", 2: "right", 3: "both"}
+SLOW_HZ = 10.0  # paths and plots: 10 points a second is a path point every 13 cm at walking speed
+
+
+def utime_of(data):
+    """utime (bytes 8-16, after the fingerprint: every mocart type starts with it), None if too short."""
+    return struct.unpack_from(">q", data, 8)[0] if len(data) >= 16 else None
+
+
+def foot_labels(config_path):
+    """The foot marker labels (estimator.foot.left_markers / right_markers) of a session file, else of
+    config/session.yaml (the defaults' one place)."""
+    import yaml
+    left, right = [], []
+    for path in [config_path] if config_path else [os.path.join(ROOT, "config", "session.yaml")]:
+        try:
+            with open(path, encoding="utf-8") as f:
+                doc = yaml.safe_load(f) or {}
+        except OSError:
+            continue
+        foot = ((doc.get("estimator") or {}).get("foot") or {})
+        left, right = list(foot.get("left_markers") or []), list(foot.get("right_markers") or [])
+    return set(left), set(right)
+
+
+def read_survey(path):
+    """label, x, y, z rows of a survey CSV (fiducials.survey_file): [(label, (x, y, z))]."""
+    out = []
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            p = [s.strip() for s in line.split(",")]
+            if len(p) < 4 or p[0].startswith("#") or p[0] == "label":
+                continue
+            try:
+                out.append((p[0], (float(p[1]), float(p[2]), float(p[3]))))
+            except ValueError:
+                continue
+    return out
+
+
+class Buffer:
+    """Samples of one time series or path, sent as one column (rr.send_columns) or one strip a second: a call per
+    sample would cost more than the budget (a log call is ~0.1-0.2 ms of CPU here)."""
+
+    def __init__(self):
+        self.times, self.values = [], []
+
+    def add(self, t, v):
+        self.times.append(t)
+        self.values.append(v)
+
+    def take(self):
+        out = (self.times, self.values)
+        self.times, self.values = [], []
+        return out
+
+
+class View:
+    """Everything mocart-view draws, fed message by message (`feed`) with a display time (receive time live, each
+    message's own utime offline), then `tick` once a loop. `rr` is the rerun module (or a stand-in: the unit tests).
+
+    The live methods, MARKERS_WORLD and GROUND_TRUTH are one group, drawn together at `hz` (one entity for the poses,
+    one for the ellipses, one for the markers); the offline-only methods and MARKERS_WORLD_SMOOTHED (at the end of a
+    log, each over the whole session) each on their own. Paths and plots are sampled at 10 Hz and sent once a second
+    or every 10 samples; STATUS and RECORDER_STATUS (1 Hz) every one."""
+
+    def __init__(self, rr, monitor, methods, types, hz=30.0, feet=(set(), set()), live=True):
+        self.rr, self.monitor, self.types = rr, monitor, types
+        self.methods = {m.channel: m for m in methods}
+        self.live_methods = [m for m in methods if not m.offline_only]
+        self.group = {m.channel for m in self.live_methods} | {"MARKERS_WORLD", "GROUND_TRUTH"}
+        self.fast = vl.Decimator(hz)
+        self.slow = vl.Decimator(min(SLOW_HZ, hz))
+        self.second = vl.Decimator(1.0)
+        self.live = live
+        self.left, self.right = feet
+        self.pending = {}  # channel of the group -> bytes of its newest undrawn message
+        self.group_t = None
+        self.series = {}  # plot entity -> Buffer
+        self.paths = {}  # path entity -> (Buffer, colour, last point sent)
+        self.poses = {}  # method name -> its last cart_pose_t
+        self.status_prev = {}  # process -> (utime, messages_in, messages_out)
+        self.stance = 0
+        self.gt_stance = None
+        self.changes = vl.Changes()
+        self.decode_errors = {}
+        self.drawn = {}  # channel -> messages drawn
+        self.last_utime = None
+        self.smoothed_markers = False
+        self.static_done = set()
+
+    # ---- input ----
+
+    def feed(self, channel, data, now):
+        """One message at display time `now` (s): counted and judged by mocart-top's Monitor, drawn when due."""
+        self.monitor.feed(channel, data, now)
+        if channel == "RECORDER_STATUS" or channel.startswith(mocart_bus.STATUS_PREFIX):
+            self._draw(channel, data)
+            return
+        drawn = channel in self.group or channel in self.methods or channel.startswith(("MARKERS_WORLD", "VIBRATION"))
+        if not drawn:
+            return
+        t = now
+        if not self.live:  # offline the log's smoothed channels come last: each message at its own instant
+            u = utime_of(data)
+            t = u / 1e6 if u is not None else now
+        if channel in self.group:
+            self.pending[channel] = data
+            self.group_t = t
+            if self.fast.due("group", t):
+                self._draw_group(slow=self.slow.due("group", t))
+        elif channel.startswith("VIBRATION"):
+            if self.slow.due(channel, t):
+                self._draw(channel, data)
+        elif self.fast.due(channel, t):
+            self._draw(channel, data, slow=self.slow.due(channel, t))
+
+    def tick(self, now):
+        """Once a loop: once a second of display time the buffered paths and plots, and the health rows."""
+        if self.second.due("second", now):
+            self.send_buffers()
+            self.draw_health(now)
+
+    def _decode(self, channel, data):
+        spec = find_spec(self.monitor, channel)
+        try:
+            m = self.types[spec.type_name].decode(data)
+        except Exception:  # counted and shown (view counts); mocart-top's Monitor counts it as undecodable too
+            self.decode_errors[channel] = self.decode_errors.get(channel, 0) + 1
+            return None
+        self.drawn[channel] = self.drawn.get(channel, 0) + 1
+        return m
+
+    def _time(self, utime):
+        if utime is not None and utime > 0:
+            self.last_utime = utime if self.last_utime is None else max(self.last_utime, utime)
+            self.rr.set_time("time", timestamp=utime / 1e6)
+
+    # ---- buffers ----
+
+    def _sample(self, path, name, colour, utime, value):
+        b = self.series.get(path)
+        if b is None:
+            b = self.series[path] = Buffer()
+            self.rr.log(path, self.rr.SeriesLines(colors=[colour], names=[name], widths=[1.5]), static=True)
+        b.add(utime / 1e6, value)
+        if len(b.times) >= 10:
+            self._send_series(path, b)
+
+    def _send_series(self, path, b):
+        ts, vs = b.take()
+        if ts:
+            self.rr.send_columns(path, indexes=[self.rr.TimeColumn("time", timestamp=ts)],
+                                 columns=self.rr.Scalars.columns(scalars=vs))
+
+    def _path_point(self, path, colour, utime, point):
+        entry = self.paths.get(path)
+        if entry is None:
+            entry = self.paths[path] = [Buffer(), colour, None]
+        entry[0].add(utime, point)
+        if len(entry[0].times) >= 10:
+            self._send_path(path, entry)
+
+    def _send_path(self, path, entry):
+        """The points since the last strip as one strip (joined to the last one), at the time of its last point: the
+        blueprint shows every strip up to the time cursor, so the path grows and scrubs with the timeline."""
+        ts, pts = entry[0].take()
+        if not ts:
+            return
+        strip = ([entry[2]] if entry[2] is not None else []) + pts
+        entry[2] = pts[-1]
+        if len(strip) >= 2:
+            self._time(ts[-1])
+            self.rr.log(path, self.rr.LineStrips3D([strip], colors=[entry[1]], radii=0.03))
+
+    def send_buffers(self):
+        for path, b in self.series.items():
+            self._send_series(path, b)
+        for path, entry in self.paths.items():
+            self._send_path(path, entry)
+
+    # ---- drawing ----
+
+    def _draw_group(self, slow):
+        """The live methods' poses and ellipses, the ground truth and MARKERS_WORLD, at the newest of each."""
+        rr = self.rr
+        got = {}
+        for ch in list(self.pending):
+            m = self._decode(ch, self.pending.pop(ch))
+            if m is not None:
+                got[ch] = m
+        if not got:
+            return
+        self._time(max(m.utime for m in got.values()))
+        gt = got.get("GROUND_TRUTH")
+        if gt is not None:
+            if gt.stance in (1, 2, 3):
+                self.gt_stance = gt.stance
+            self.truth = gt
+        for meth in self.live_methods:
+            m = got.get(meth.channel)
+            if m is not None and math.isfinite(m.x_m) and math.isfinite(m.y_m):
+                self.poses[meth.name] = m
+                if slow:
+                    self._method_samples(meth, m)
+        if gt is not None and slow:
+            self._path_point("world/ground_truth/path", TRUTH_COLOUR, gt.utime, (gt.x_m, gt.y_m, 0.0))
+            self._sample("plots/speed/ground_truth", "ground truth", TRUTH_COLOUR, gt.utime, gt.forward_speed_mps)
+        if any(meth.channel in got for meth in self.live_methods) or gt is not None:
+            self._draw_poses()
+        if "MARKERS_WORLD" in got:
+            self._markers(got["MARKERS_WORLD"], smoothed=False)
+
+    def _method_samples(self, meth, m):
+        self._path_point(f"world/methods/{meth.name}/path", meth.colour, m.utime, (m.x_m, m.y_m, 0.0))
+        self._sample(f"plots/speed/{meth.name}", meth.name, meth.colour, m.utime, m.forward_speed_mps)
+        ref = vl.reference_method([n for n in self.poses if not self._offline(n)])
+        if ref and ref != meth.name and ref in self.poses:
+            d = vl.heading_diff_deg(m.yaw_rad, self.poses[ref].yaw_rad)
+            if math.isfinite(d):
+                self._sample(f"plots/heading_diff/{meth.name}", f"{meth.name} - {ref}", meth.colour, m.utime, d)
+
+    def _offline(self, name):
+        return any(m.name == name and m.offline_only for m in self.methods.values())
+
+    def _draw_poses(self):
+        """One arrow per live method (0.6 m along its heading) and the ground truth; one ellipse per method with an
+        x-y covariance."""
+        rr = self.rr
+        origins, vectors, colours, labels, strips, scolours = [], [], [], [], [], []
+        for meth in self.live_methods:
+            m = self.poses.get(meth.name)
+            if m is None:
+                continue
+            yaw = m.yaw_rad if math.isfinite(m.yaw_rad) else 0.0
+            origins.append((m.x_m, m.y_m, 0.0))
+            vectors.append((0.6 * math.cos(yaw), 0.6 * math.sin(yaw), 0.0))
+            colours.append(meth.colour)
+            labels.append(meth.name)
+            e = vl.ellipse_xy(m.x_m, m.y_m, list(m.covariance))
+            if e is not None:
+                strips.append([(px, py, 0.0) for px, py in e])
+                scolours.append(meth.colour)
+        gt = getattr(self, "truth", None)
+        if gt is not None:
+            origins.append((gt.x_m, gt.y_m, 0.0))
+            vectors.append((0.6 * math.cos(gt.yaw_rad), 0.6 * math.sin(gt.yaw_rad), 0.0))
+            colours.append(TRUTH_COLOUR)
+            labels.append("truth")
+        rr.log("world/poses", rr.Arrows3D(origins=origins, vectors=vectors, colors=colours, labels=labels,
+                                          radii=0.025))
+        rr.log("world/ellipses", rr.LineStrips3D(strips, colors=scolours, radii=0.012))
+
+    def _draw(self, channel, data, slow=False):
+        m = self._decode(channel, data)
+        if m is None:
+            return
+        self._time(m.utime)
+        if channel in self.methods:  # an offline-only method: its own entities
+            self._offline_pose(self.methods[channel], m, slow)
+        elif channel.startswith("MARKERS_WORLD"):
+            self._markers(m, smoothed=channel.endswith("_SMOOTHED"))
+        elif channel.startswith("VIBRATION"):
+            self._vibration(m, smoothed=channel.endswith("_SMOOTHED"))
+        elif channel == "RECORDER_STATUS":
+            self._recorder(m)
+        else:
+            self._status(mocart_bus.status_name(channel), m)
+
+    def _offline_pose(self, meth, m, slow):
+        rr = self.rr
+        if not (math.isfinite(m.x_m) and math.isfinite(m.y_m)):
+            return
+        base = f"world/methods/{meth.name}"
+        if slow:
+            self._path_point(f"{base}/path", meth.colour, m.utime, (m.x_m, m.y_m, 0.0))
+            self._sample(f"plots/speed/{meth.name}", meth.name, meth.colour, m.utime, m.forward_speed_mps)
+        yaw = m.yaw_rad if math.isfinite(m.yaw_rad) else 0.0
+        rr.log(f"{base}/pose", rr.Arrows3D(origins=[(m.x_m, m.y_m, 0.0)],
+                                          vectors=[(0.6 * math.cos(yaw), 0.6 * math.sin(yaw), 0.0)],
+                                          colors=[meth.colour], labels=[meth.name], radii=0.025))
+        e = vl.ellipse_xy(m.x_m, m.y_m, list(m.covariance))
+        if e is not None:
+            rr.log(f"{base}/ellipse", rr.LineStrips3D([[(px, py, 0.0) for px, py in e]], colors=[meth.colour],
+                                                      radii=0.012))
+
+    def _markers(self, m, smoothed):
+        """Every visible marker, labelled: the subject's, the stance foot's (larger, gold), the world-fixed ones."""
+        pts, labels, colours, radii = [], [], [], []
+        st = self.gt_stance or self.stance
+        feet = (self.left if st in (1, 3) else set()) | (self.right if st in (2, 3) else set())
+        for mk in m.markers:
+            if not mk.visible or not (math.isfinite(mk.x_m) and math.isfinite(mk.y_m) and math.isfinite(mk.z_m)):
+                continue
+            pts.append((mk.x_m, mk.y_m, mk.z_m))
+            labels.append(mk.label)
+            if mk.label.startswith(FIXED_PREFIXES):
+                colours.append(FIDUCIAL_COLOUR)
+                radii.append(0.03)
+            elif mk.label in feet:
+                colours.append(STANCE_COLOUR)
+                radii.append(0.045)
+            else:
+                colours.append(MARKER_COLOUR)
+                radii.append(0.02)
+        if smoothed:
+            self.smoothed_markers = True
+        self.rr.log("world/markers_smoothed" if smoothed else "world/markers",
+                    self.rr.Points3D(pts, labels=labels, colors=colours, radii=radii))
+
+    def _vibration(self, m, smoothed):
+        tag = "smoothed" if smoothed else "live"
+        for k, axis in enumerate("xyz"):
+            self._sample(f"plots/vibration/{tag}_{axis}_mm", f"{tag} {axis} (mm)", AXIS_COLOURS[k], m.utime,
+                         m.offset_m[k] * 1e3 if m.valid else float("nan"))
+
+    def _recorder(self, m):
+        vals = {"queued_messages": m.queued_messages, "queued_MiB": m.queued_bytes / 2**20,
+                "cap_drops": m.cap_drops, "kernel_drops": m.kernel_drops, "unwritten": m.unwritten,
+                "write_errors": m.write_errors, "seq_gaps": sum(g for g in m.channel_seq_gaps if g > 0)}
+        for k, v in vals.items():
+            self.rr.log(f"plots/recorder/{k}", self.rr.Scalars(float(v)))
+
+    def _status(self, name, m):
+        rr = self.rr
+        c = mocart_bus.counters(m)
+        if "stance_foot" in c:
+            self.stance = int(c["stance_foot"])
+        for k in ("errors", "drops", "seq_gaps"):
+            rr.log(f"plots/status/{name}/{k}", rr.Scalars(float(getattr(m, k))))
+        rr.log(f"plots/status/{name}/restarts", rr.Scalars(float(c.get("restarts", 0))))
+        prev = self.status_prev.get(name)
+        self.status_prev[name] = (m.utime, m.messages_in, m.messages_out)
+        if prev and m.utime > prev[0]:
+            dt = (m.utime - prev[0]) / 1e6
+            rr.log(f"plots/status_rates/{name}/in", rr.Scalars(max(m.messages_in - prev[1], 0) / dt))
+            rr.log(f"plots/status_rates/{name}/out", rr.Scalars(max(m.messages_out - prev[2], 0) / dt))
+
+    def draw_health(self, now):
+        """mocart-top's rows at `now`: the document, a line in the health log per row whose state changed, the count
+        of attention lines, and every channel's count of messages (all of them) and of those drawn."""
+        rr = self.rr
+        snap = self.monitor.snapshot(now)
+        rows = vl.health_rows(snap)
+        if self.last_utime is not None:
+            rr.set_time("time", timestamp=self.last_utime / 1e6)
+        rr.log("health/summary", rr.TextDocument(vl.health_markdown(snap, rows), media_type="text/markdown"))
+        for r in self.changes.update(rows):
+            rr.log("health/log", rr.TextLog(f"{vl.MARK[r.severity]}: {r.kind} {r.text}", level=vl.LEVEL[r.severity]))
+        rr.log("health/attention", rr.Scalars(float(vl.verdict(snap)[1])))
+        rr.log("view/counts", rr.TextDocument(counts_markdown(self.counts(), self.drawn, self.decode_errors,
+                                                              self.monitor.own_drops), media_type="text/markdown"))
+
+    def counts(self):
+        """Messages heard per channel, every one (mocart-top's count; the channels not mocart's too)."""
+        out = {ch: st.count for ch, st in self.monitor.channels.items()}
+        out.update(self.monitor.foreign)
+        return out
+
+    def flush(self, now):
+        """At the end: the group's pending messages, the buffers, the health and the counts once more."""
+        if self.pending:
+            self._draw_group(slow=True)
+        self.send_buffers()
+        self.draw_health(now)
+
+
+AXIS_COLOURS = ((220, 40, 40), (40, 160, 40), (20, 90, 200))
+
+
+def counts_markdown(counts, drawn, errors, own_drops):
+    """The view's own accounting: per channel the messages counted (every one heard) and drawn (decimated)."""
+    out = ["| channel | counted | drawn | not decodable |", "|---|---|---|---|"]
+    for ch in sorted(counts):
+        out.append(f"| {ch} | {counts[ch]} | {drawn.get(ch, 0)} | {errors.get(ch, 0)} |")
+    out.append("")
+    out.append(f"datagrams the kernel dropped on this tool's socket: {'unknown' if own_drops is None else own_drops}")
+    return "\n".join(out) + "\n"
+
+
+def parse_counts(markdown):
+    """counts_markdown's table back: {channel: (counted, drawn, not decodable)} (the tests read the recording)."""
+    out = {}
+    for line in markdown.splitlines():
+        p = [s.strip() for s in line.strip().strip("|").split("|")]
+        if len(p) == 4 and p[1].isdigit():
+            out[p[0]] = (int(p[1]), int(p[2]), int(p[3]))
+    return out
+
+
+def find_spec(monitor, channel):
+    st = monitor.channels.get(channel)
+    if st is not None:
+        return st.spec
+    import mocart_top
+    return mocart_top.find_spec(monitor.specs, channel)
+
+
+# ---- the layout -----------------------------------------------------------------------------------------------------
+
+def blueprint(rrb, methods, hide_live_markers=False):
+    """One layout, ready to use: the 3D scene with the paths accumulated (everything else at the time cursor), the
+    health rows and their log, the time series. hide_live_markers: a log with MARKERS_WORLD_SMOOTHED shows those."""
+    forever = rrb.VisibleTimeRanges([rrb.VisibleTimeRange("time", start=rrb.TimeRangeBoundary.infinite(),
+                                                          end=rrb.TimeRangeBoundary.cursor_relative())])
+    overrides = {f"world/methods/{m.name}/path": forever for m in methods}
+    overrides["world/ground_truth/path"] = forever
+    if hide_live_markers:
+        overrides["world/markers"] = rrb.EntityBehavior(visible=False)
+    scene = rrb.Spatial3DView(origin="world", name="cart, methods, markers", overrides=overrides)
+    plots = rrb.Tabs(
+        rrb.TimeSeriesView(origin="plots/speed", name="speed m/s"),
+        rrb.TimeSeriesView(origin="plots/heading_diff", name="heading difference deg"),
+        rrb.TimeSeriesView(origin="plots/vibration", name="vibration mm"),
+        rrb.TimeSeriesView(origin="plots/recorder", name="recorder"),
+        rrb.TimeSeriesView(origin="plots/status_rates", name="STATUS msg/s"),
+        rrb.TimeSeriesView(origin="plots/status", name="STATUS errors, drops, gaps"),
+    )
+    side = rrb.Vertical(
+        rrb.Tabs(rrb.TextDocumentView(origin="health/summary", name="health"),
+                 rrb.TextLogView(origin="health/log", name="health log")),
+        rrb.TextLogView(origin="health/log", name="health changes"),
+        rrb.TimeSeriesView(origin="plots/heading_diff", name="heading difference deg"),
+        row_shares=[3, 2, 2])
+    return rrb.Blueprint(
+        rrb.Horizontal(rrb.Vertical(scene, plots, row_shares=[3, 1]), side, column_shares=[3, 2]),
+        rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(state="collapsed"))
+
+
+# ---- sources --------------------------------------------------------------------------------------------------------
+
+def session_logs(path):
+    """The logs of a session folder (its *.lcmlog, split files in order), or [path] for a file."""
+    if os.path.isdir(path):
+        logs = sorted(glob.glob(os.path.join(path, "*.lcmlog")))
+        if not logs:
+            raise FileNotFoundError(f"{path}: a folder with no *.lcmlog")
+        return logs
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"{path}: no such file or folder")
+    return [path]
+
+
+def default_rrd(logs):
+    """Beside the session's log: LOG.rrd (session.lcmlog -> session.rrd)."""
+    base = logs[0]
+    return (base[:-len(".lcmlog")] if base.endswith(".lcmlog") else base) + ".rrd"
+
+
+STOP = {"now": False}
+
+
+def on_signal(*_):
+    STOP["now"] = True
+
+
+def run_log(view, logs, progress):
+    """Every event of the logs, in order, as fast as it can; the display time is the event's receive time."""
+    import lcm
+    last_t = 0.0
+    n = 0
+    for path in logs:
+        try:
+            log = lcm.EventLog(path, "r")
+        except (IOError, OSError, ValueError) as e:
+            raise FileNotFoundError(f"{path}: cannot be read as an LCM log ({e})")
+        for ev in log:
+            if STOP["now"]:
+                return last_t
+            t = ev.timestamp / 1e6
+            view.feed(ev.channel, ev.data, t)
+            view.tick(t)
+            last_t = max(last_t, t)
+            n += 1
+            if progress and n % 20000 == 0:
+                print(f"[mocart-view] {n} messages from {os.path.basename(path)}", file=sys.stderr, flush=True)
+        log.close()
+    return last_t
+
+
+def run_live(view, url, seconds, own_drops):
+    import mocart_top
+
+    class ViewBus(mocart_bus.Bus):
+        def on_message(self, channel, data, now):
+            view.feed(channel, data, now)
+
+    bus = ViewBus(url, subscribe_all=True, queue_capacity=QUEUE_CAPACITY, thread=False, clock=time.monotonic)
+    end = time.monotonic() + seconds if seconds else None
+    last_drops = 0.0
+    try:
+        while not STOP["now"] and (end is None or time.monotonic() < end):
+            bus.lcm.handle_timeout(20)
+            while bus.lcm.handle_timeout(0) > 0:  # whatever is waiting, before drawing
+                pass
+            now = time.monotonic()
+            if now - last_drops >= 1.0:
+                view.monitor.note_own_drops(now, mocart_top.own_socket_drops())
+                last_drops = now
+            view.tick(now)
+    finally:
+        bus.close()
+    return time.monotonic()
+
+
+def serve_rrd(rr, path):
+    """A saved recording, sent to the viewer's server as it is (its own blueprint included)."""
+    from rerun.chunk import RrdReader
+    reader = RrdReader(path)
+    n = 0
+    for chunk in reader.stream():
+        rr.send_chunks(chunk)
+        n += 1
+    return n
+
+
+# ---- main -----------------------------------------------------------------------------------------------------------
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="mocart-view", description=__doc__.split("\n\n")[0])
+    ap.add_argument("source", nargs="?", help="a log, a session folder (its *.lcmlog), or a .rrd this tool saved; "
+                                              "none: the live bus")
+    ap.add_argument("--lcm-url", "--url", dest="url", help="LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)")
+    ap.add_argument("--bind", default="127.0.0.1",
+                    help="address the web page and its data are served on (default 127.0.0.1: this computer only; "
+                         "the cart's address, or 0.0.0.0, for a laptop on the cart's network)")
+    ap.add_argument("--web-port", type=int, default=9090, help="the web page's port (default 9090)")
+    ap.add_argument("--grpc-port", type=int, default=9876, help="the viewer's data port (default 9876)")
+    ap.add_argument("--no-serve", action="store_true", help="serve nothing: only write the recording (--rrd)")
+    ap.add_argument("--rrd", help="where to save the recording (default: beside the log, LOG.rrd; live: "
+                                  "mocart-view-<time>.rrd in the current folder); 'none' saves nothing")
+    ap.add_argument("--hz", type=float, default=30.0, help="display rate of the 3D scene, Hz (default 30); paths "
+                                                           "and plots at most 10 Hz; every message is counted")
+    ap.add_argument("--seconds", type=float, default=0.0, help="live: stop after this many seconds (default: at "
+                                                                "Ctrl-C or SIGTERM)")
+    ap.add_argument("--exit-after-log", action="store_true",
+                    help="a log: leave once it is read (by default the page is served on until Ctrl-C)")
+    ap.add_argument("--config", help="session file: the foot marker labels (estimator.foot) and the fiducials' "
+                                     "survey (fiducials.survey_file); default config/session.yaml's labels")
+    ap.add_argument("--memory-limit", default="1GiB", help="the data server's buffer for late browsers "
+                                                           "(default 1GiB: the oldest is dropped past it)")
+    a = ap.parse_args(argv)
+    if not a.hz > 0 or a.seconds < 0 or not (0 < a.web_port < 65536) or not (0 < a.grpc_port < 65536):
+        print("mocart-view: --hz must be > 0, --seconds >= 0, ports 1-65535", file=sys.stderr)
+        return EXIT_USAGE
+    if a.web_port == a.grpc_port:
+        print("mocart-view: --web-port and --grpc-port must differ", file=sys.stderr)
+        return EXIT_USAGE
+    if a.config and not os.path.isfile(a.config):
+        print(f"mocart-view: --config {a.config}: no such file", file=sys.stderr)
+        return EXIT_INPUT
+
+    os.environ.update(view_web.private_rerun_env())  # before rerun is imported: its analytics off
+    try:
+        import mocart_top
+        import rerun as rr
+        import rerun.blueprint as rrb
+        specs = mocart_top.load_channel_table()
+        types = mocart_top.generated_types()
+        methods = vl.load_methods(mocart_top.channel_table_path())
+        feet = foot_labels(a.config)
+    except (OSError, ValueError, ImportError) as e:
+        print(f"mocart-view: {e} (the channel table and the types are built into build/lcmtypes/gen; rerun-sdk is "
+              f"in .venv: scripts/setup.sh)", file=sys.stderr)
+        return EXIT_INPUT
+
+    rrd_in = a.source if a.source and a.source.endswith(".rrd") else None
+    logs = []
+    if a.source and not rrd_in:
+        try:
+            logs = session_logs(a.source)
+        except FileNotFoundError as e:
+            print(f"mocart-view: {e}", file=sys.stderr)
+            return EXIT_INPUT
+    if rrd_in and not os.path.isfile(rrd_in):
+        print(f"mocart-view: {rrd_in}: no such file", file=sys.stderr)
+        return EXIT_INPUT
+    if a.rrd == "none" or rrd_in:
+        rrd_out = None
+    elif a.rrd:
+        rrd_out = a.rrd
+    elif logs:
+        rrd_out = default_rrd(logs)
+    else:
+        rrd_out = os.path.abspath(time.strftime("mocart-view-%Y%m%d-%H%M%S.rrd"))
+    if a.no_serve and not rrd_out:
+        print("mocart-view: --no-serve with nothing to save (--rrd none, or a .rrd input)", file=sys.stderr)
+        return EXIT_USAGE
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    rr.init("mocart-view", spawn=False)
+    bp = blueprint(rrb, methods)
+    sinks = []
+    web = None
+    try:
+        if rrd_out:
+            os.makedirs(os.path.dirname(os.path.abspath(rrd_out)), exist_ok=True)
+            sinks.append(rr.FileSink(rrd_out))
+        if not a.no_serve:
+            assets = view_web.cached_assets(os.path.join(os.path.dirname(sys.executable), "rerun"), rr.__version__)
+            grpc = rr.GrpcServerSink(bind_ip=a.bind, port=a.grpc_port, server_memory_limit=a.memory_limit)
+            sinks.append(grpc)
+            web = view_web.serve(a.bind, a.web_port, a.grpc_port, assets)
+        rr.set_sinks(*sinks, default_blueprint=None if rrd_in else bp)
+    except (OSError, RuntimeError, ValueError) as e:
+        print(f"mocart-view: cannot serve or save: {e}", file=sys.stderr)
+        return EXIT_RUNTIME
+    if web is not None:
+        host = a.bind if a.bind not in ("0.0.0.0", "::") else "<this computer's address>"
+        print(f"[mocart-view] open {view_web.viewer_url(host, a.web_port, a.grpc_port)} in a browser "
+              f"(served on {a.bind}:{a.web_port}, data on {a.bind}:{a.grpc_port})", flush=True)
+    if rrd_out:
+        print(f"[mocart-view] saving the recording to {rrd_out}", flush=True)
+
+    if rrd_in:
+        try:
+            n = serve_rrd(rr, rrd_in)
+        except Exception as e:  # not a recording rerun can read
+            print(f"mocart-view: {rrd_in}: cannot be read as a rerun recording ({e})", file=sys.stderr)
+            return EXIT_INPUT
+        print(f"[mocart-view] {rrd_in}: {n} chunks served; Ctrl-C leaves", flush=True)
+        while not STOP["now"] and not a.no_serve:
+            time.sleep(0.2)
+        return EXIT_OK
+
+    live = not logs
+    mon = mocart_top.Monitor(specs, types, start=time.monotonic() if live else 0.0)
+    view = View(rr, mon, methods, types, hz=a.hz, feet=feet, live=live)
+    if a.config:
+        survey = None
+        try:
+            import yaml
+            with open(a.config, encoding="utf-8") as f:
+                doc = yaml.safe_load(f) or {}
+            s = ((doc.get("fiducials") or {}).get("survey_file") or "")
+            survey = os.path.join(os.path.dirname(os.path.abspath(a.config)), s) if s else None
+        except (OSError, ValueError) as e:
+            print(f"mocart-view: --config {a.config}: {e}", file=sys.stderr)
+            return EXIT_USAGE
+        if survey:
+            try:
+                rows = read_survey(survey)
+            except OSError as e:
+                print(f"mocart-view: the survey {survey}: {e}", file=sys.stderr)
+                return EXIT_INPUT
+            rr.log("world/survey", rr.Points3D([p for _, p in rows], labels=[n for n, _ in rows],
+                                               colors=[SURVEY_COLOUR], radii=0.02), static=True)
+    t0 = time.monotonic()
+    try:
+        if live:
+            url = mocart_top.with_recv_buf(a.url or os.environ.get("LCM_DEFAULT_URL")
+                                           or "udpm://239.255.76.67:7667?ttl=0")
+            print(f"[mocart-view] listening on {url}", flush=True)
+            try:
+                end = run_live(view, url, a.seconds, True)
+            except OSError as e:
+                print(f"mocart-view: cannot join the bus {url}: {e}", file=sys.stderr)
+                return EXIT_RUNTIME
+        else:
+            end = run_log(view, logs, progress=True)
+        view.flush(end)
+        if view.smoothed_markers:  # offline, the smoothed markers are the ones to see
+            bp2 = blueprint(rrb, methods, hide_live_markers=True)
+            rr.send_blueprint(bp2, make_active=False, make_default=True)
+    except FileNotFoundError as e:
+        print(f"mocart-view: {e}", file=sys.stderr)
+        return EXIT_INPUT
+    counts = view.counts()
+    total = sum(counts.values())
+    drawn = sum(view.drawn.values())
+    errors = sum(view.decode_errors.values())
+    print(f"[mocart-view] {total} messages counted on {len(counts)} channels, {drawn} drawn, {errors} not decodable, "
+          f"{time.monotonic() - t0:.1f} s", flush=True)
+    for ch in sorted(counts):
+        print(f"[mocart-view] count {ch} {counts[ch]} drawn {view.drawn.get(ch, 0)}"
+              + (f" undecodable {view.decode_errors[ch]}" if ch in view.decode_errors else ""))
+    if logs and not a.no_serve and not a.exit_after_log and not STOP["now"]:
+        print("[mocart-view] the whole log is in the viewer; Ctrl-C leaves", flush=True)
+        while not STOP["now"]:
+            time.sleep(0.2)
+    rr.disconnect()
+    if web is not None:
+        web.shutdown()
+    return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())
