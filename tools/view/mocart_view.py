@@ -445,15 +445,15 @@ def blueprint(rrb, methods, hide_live_markers=False):
         rrb.TimeSeriesView(origin="plots/speed", name="speed m/s"),
         rrb.TimeSeriesView(origin="plots/heading_diff", name="heading difference deg"),
         rrb.TimeSeriesView(origin="plots/vibration", name="vibration mm"),
-        rrb.TimeSeriesView(origin="plots/recorder", name="recorder"),
-        rrb.TimeSeriesView(origin="plots/status_rates", name="STATUS msg/s"),
-        rrb.TimeSeriesView(origin="plots/status", name="STATUS errors, drops, gaps"),
     )
+    health = rrb.Tabs(rrb.TextDocumentView(origin="health/summary", name="health (mocart-top's rows)"),
+                      rrb.TextDocumentView(origin="view/counts", name="messages counted"))
     side = rrb.Vertical(
-        rrb.Tabs(rrb.TextDocumentView(origin="health/summary", name="health"),
-                 rrb.TextLogView(origin="health/log", name="health log")),
+        health,
         rrb.TextLogView(origin="health/log", name="health changes"),
-        rrb.TimeSeriesView(origin="plots/heading_diff", name="heading difference deg"),
+        rrb.Tabs(rrb.TimeSeriesView(origin="plots/recorder", name="recorder queue, losses"),
+                 rrb.TimeSeriesView(origin="plots/status_rates", name="STATUS msg/s"),
+                 rrb.TimeSeriesView(origin="plots/status", name="STATUS errors, drops, gaps")),
         row_shares=[3, 2, 2])
     return rrb.Blueprint(
         rrb.Horizontal(rrb.Vertical(scene, plots, row_shares=[3, 1]), side, column_shares=[3, 2]),
@@ -502,6 +502,8 @@ def run_log(view, logs, progress):
             if STOP["now"]:
                 return last_t
             t = ev.timestamp / 1e6
+            if n == 0:
+                view.monitor.start = t  # rates and staleness from the log's first event, as mocart-top from its start
             view.feed(ev.channel, ev.data, t)
             view.tick(t)
             last_t = max(last_t, t)
@@ -522,11 +524,21 @@ def run_live(view, url, seconds, own_drops):
     bus = ViewBus(url, subscribe_all=True, queue_capacity=QUEUE_CAPACITY, thread=False, clock=time.monotonic)
     end = time.monotonic() + seconds if seconds else None
     last_drops = 0.0
+    failures = 0
     try:
         while not STOP["now"] and (end is None or time.monotonic() < end):
-            bus.lcm.handle_timeout(20)
-            while bus.lcm.handle_timeout(0) > 0:  # whatever is waiting, before drawing
-                pass
+            try:
+                bus.lcm.handle_timeout(20)
+                while bus.lcm.handle_timeout(0) > 0:  # whatever is waiting, before drawing
+                    pass
+                failures = 0
+            except OSError:
+                # A signal interrupts the wait (EINTR: handle_timeout returns -1) before its handler has run: the
+                # loop's condition sees the stop; a bus that keeps failing is an error.
+                failures += 1
+                if failures > 3:
+                    raise
+                continue
             now = time.monotonic()
             if now - last_drops >= 1.0:
                 view.monitor.note_own_drops(now, mocart_top.own_socket_drops())
@@ -632,11 +644,12 @@ def main(argv=None):
             os.makedirs(os.path.dirname(os.path.abspath(rrd_out)), exist_ok=True)
             sinks.append(rr.FileSink(rrd_out))
         if not a.no_serve:
-            assets = view_web.cached_assets(os.path.join(os.path.dirname(sys.executable), "rerun"), rr.__version__)
-            grpc = rr.GrpcServerSink(bind_ip=a.bind, port=a.grpc_port, server_memory_limit=a.memory_limit)
+            assets = view_web.cached_assets(view_web.rerun_binary(), rr.__version__)
+            grpc = rr.GrpcServerSink(bind_ip=a.bind, port=a.grpc_port, server_memory_limit=a.memory_limit,
+                                     newest_first=True)  # a browser that joins late sees now first
             sinks.append(grpc)
             web = view_web.serve(a.bind, a.web_port, a.grpc_port, assets)
-        rr.set_sinks(*sinks, default_blueprint=None if rrd_in else bp)
+        rr.set_sinks(*sinks, default_blueprint=bp)
     except (OSError, RuntimeError, ValueError) as e:
         print(f"mocart-view: cannot serve or save: {e}", file=sys.stderr)
         return EXIT_RUNTIME

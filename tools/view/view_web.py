@@ -46,6 +46,16 @@ def private_rerun_env(env=None):
     return env
 
 
+def rerun_binary():
+    """The rerun CLI binary of the wheel itself (rerun_cli/rerun), not the venv's Python wrapper `bin/rerun`: a
+    terminated wrapper would leave the binary running."""
+    import rerun_cli
+    path = os.path.join(os.path.dirname(os.path.abspath(rerun_cli.__file__)), "rerun")
+    if not os.access(path, os.X_OK):
+        raise RuntimeError(f"{path}: rerun-sdk's viewer binary is missing (scripts/setup.sh installs rerun-sdk)")
+    return path
+
+
 def free_port(host="127.0.0.1"):
     with socket.socket() as s:
         s.bind((host, 0))
@@ -122,6 +132,9 @@ def serve(bind, port, grpc_port, assets):
     """Serves the viewer on bind:port in a thread; returns the server (shutdown() stops it). '/' without ?url= is sent
     to the page with this host's gRPC proxy as its data source."""
 
+    import hashlib
+    etags = {n: '"' + hashlib.sha1(d).hexdigest()[:16] + '"' for n, d in assets.items()}
+
     class Handler(http.server.BaseHTTPRequestHandler):
         def log_message(self, *args):  # no line per request on stderr
             pass
@@ -139,11 +152,20 @@ def serve(bind, port, grpc_port, assets):
             if data is None:
                 self.send_error(404)
                 return
+            tag = etags[name]
+            if self.headers.get("If-None-Match") == tag:
+                self.send_response(304)
+                self.send_header("ETag", tag)
+                self.end_headers()
+                return
             self.send_response(200)
             self.send_header("Content-Type", TYPES.get(os.path.splitext(name)[1], "application/octet-stream"))
             self.send_header("Content-Length", str(len(data)))
             self.send_header("Content-Security-Policy", csp(host, grpc_port))
-            self.send_header("Cache-Control", "no-cache")
+            # The page is asked again each time (its CSP names this host); the script and the wasm are cached by the
+            # browser, with the compiled wasm (they change only with rerun-sdk's version: the ETag)
+            self.send_header("Cache-Control", "no-cache" if name == "index.html" else "public, max-age=86400")
+            self.send_header("ETag", tag)
             self.end_headers()
             self.wfile.write(data)
 

@@ -1,0 +1,127 @@
+#!/usr/bin/env bash
+# Given a live simulated session (recorder, estimator, the three drivers as separate processes on a private bus) and
+# mocart-view on it, serving its page on loopback,
+# when headless Chromium (Debian's, driven by the pinned Playwright) opens the page and a driver is killed by its PID,
+# then the page asks nothing of any other host (the viewer's own calls out are refused by mocart-view's CSP), the
+# screenshot's 3D view is not blank and shows the methods' registry colours and the markers' colour; the viewer's data
+# (its recording, read back with rerun's own reader) has one path per pose channel of the recorder's log, every
+# message counted as the recorder logged it, the scene drawn at the display rate, and the killed driver's health rows
+# (its channel stale, its process silent) turned ATTENTION (red: level ERROR); and the recording opens again.
+NETNS=1
+source "$(dirname "$0")/lib.sh"
+PY="$ROOT/.venv/bin/python"
+CHROMIUM="${MOCART_CHROMIUM:-/usr/bin/chromium}"
+[[ -x "$CHROMIUM" ]] || skip "no Chromium at $CHROMIUM (scripts/setup.sh installs Debian's chromium)"
+"$PY" -c "import playwright, rerun" 2> /dev/null || skip "playwright or rerun-sdk missing from .venv (scripts/setup.sh)"
+SPEED=2                 # simulated seconds per wall-clock second
+SCENARIO=straight_150m  # ~140 s simulated = ~70 s at SPEED: still driving when the test stops it (by PID)
+HZ=30                   # mocart-view's display rate (its default)
+MOCAP_RATE=$(( 100 * SPEED ))  # MARKERS_WORLD, one per MOCAP frame (sim.mocap.rate_hz 100), msg/s
+FRAMES_TOL_PCT=20       # frames drawn within 20 % of duration x HZ (decimated by receive time on a loaded machine)
+WEB=19090; GRPC=19876   # loopback in this namespace only
+VIEW="$ROOT/tools/mocart-view"
+
+"$RECORD" "$WORK/session.lcmlog" --force > recorder.out 2>&1 & started $!
+"$BIN/mocart-estimator" --speed "$SPEED" > estimator.out 2>&1 & started $!
+"$VIEW" --rrd "$WORK/view.rrd" --web-port $WEB --grpc-port $GRPC > view.out 2> view.err & view=$!; started $view
+for _ in $(seq 100); do grep -q "^\[mocart-view\] open http" view.out && break; sleep 0.1; done
+grep -q "^\[mocart-view\] open http://127.0.0.1:$WEB/" view.out || { cat view.out view.err; fail "mocart-view did not say where to open it"; }
+ss -ltn | grep -qE "127\.0\.0\.1:$WEB " || fail "the web page is not on loopback:$WEB: $(ss -ltn)"
+ss -ltn | grep -qE "127\.0\.0\.1:$GRPC " || fail "the data server is not on loopback:$GRPC: $(ss -ltn)"
+ss -ltn | grep -qE "(0\.0\.0\.0|\*|\[::\]):($WEB|$GRPC) " && fail "a port is open on every address: $(ss -ltn)"
+pass "mocart-view serves on loopback only: $(grep -o 'open http[^ ]*' view.out)"
+
+start=$(( ($(date +%s) + 2) * 1000000 ))
+declare -A pid
+for d in encoders gyro mocap; do
+  "$BIN/mocart-$d" --sim "$SCENARIO" --seed 1 --speed "$SPEED" --start-utime "$start" > "$d.out" 2>&1 &
+  pid[$d]=$!; started $!
+done
+# The browser from the start: loading the viewer (a 43 MB wasm, software rendering) overlaps the session. Its profile
+# is kept in the build folder: the compiled wasm and shaders cached, the page shows in half the time on a loaded machine.
+colours=()
+while read -r name rgb; do colours+=(--colour "$name=$rgb"); done < <("$PY" - <<EOF
+import json
+for m in json.load(open("$ROOT/build/lcmtypes/gen/mocart_channels.json"))["methods"]:
+    print(m["name"], ",".join(map(str, m["colour"])))
+EOF
+)
+"$PY" "$ROOT/tests/integration/view_check.py" shot "http://127.0.0.1:$WEB/" shot.png --wait-s 45 --width 900 --height 600 \
+  --profile "$ROOT/build/view-test-chromium" \
+  "${colours[@]}" --colour marker=0,190,200 --need marker --need odom --chromium "$CHROMIUM" > shot.txt 2> shot.err & browser=$!
+started $browser
+# The gyro driver crashes 14 s into the drive (the inputs flowing, STATUS from every process, the view drawing).
+while (( $(date +%s%N) / 1000 < start + 14000000 )); do sleep 0.2; done
+kill -KILL "${pid[gyro]}"
+killed_at=$(date +%s)
+rc=0; wait $browser || rc=$?
+[[ $rc == 0 ]] || { cat shot.txt shot.err; fail "the browser check failed (exit $rc)"; }
+sleep_left=$(( killed_at + 6 - $(date +%s) )); (( sleep_left > 0 )) && sleep $sleep_left   # > --silent-s (3 s) of silence
+stopped_at=$(date +%s)
+for d in encoders mocap; do kill -TERM "${pid[$d]}" 2> /dev/null || true; done
+sleep 1
+estimator=${STARTED[1]}   # stopped before the view: what it publishes as it finishes is counted too
+kill -TERM "$estimator"; wait "$estimator" || true
+sleep 0.5
+kill -TERM $view; rc=0; wait $view || rc=$?
+[[ $rc == 0 ]] || { cat view.out view.err; fail "mocart-view exits $rc after SIGTERM, not 0"; }
+[[ -s view.err ]] && grep -v "RerunWarning\|INFO\|^ *self._internal" view.err | grep -q . && { cat view.err; fail "mocart-view wrote to stderr"; }
+kill -TERM "${STARTED[0]}"; wait "${STARTED[0]}" || true   # the recorder, last
+
+# (a) The page: nothing asked of another host; not blank; the live methods' colours and the markers' in it.
+cat shot.txt
+grep -q '^outside ' shot.txt && fail "the page reached another host: $(grep '^outside ' shot.txt)"
+distinct=$(awk '/^distinct colours/ {print $6}' shot.txt)
+(( distinct >= 50 )) || fail "the 3D view looks blank: $distinct distinct colours in it (expected >= 50)"
+px() { awk -v n="$1" -v w="$2" '$1 == "pixels" && $2 == n { print (w == "scene" ? $6 : $4) }' shot.txt; }
+(( $(px marker scene) >= 20 )) || fail "no marker drawn in the 3D view ($(px marker scene) px of the markers' colour)"
+# On a straight walk the five paths lie on one line, one over the other (odom drawn last): at least 3 of the 5
+# registry colours show in the 3D view; that there are 5 paths is read from the recording, below.
+shown=0; names=""
+for m in foot_raw foot odom gyro fused; do (( $(px $m scene) >= 20 )) && { shown=$((shown + 1)); names+="$m "; }; done
+(( shown >= 3 )) || fail "only $shown of the 5 live methods' registry colours in the 3D view ($names)"
+pass "the page: $distinct distinct colours in the 3D view, markers $(px marker scene) px, $shown methods' colours there ($names); $(grep -c '^blocked ' shot.txt) request(s) out refused by the CSP, none answered"
+
+# (b) The recording, read back with rerun's own reader, against the recorder's log.
+"$PY" "$ROOT/tests/integration/view_check.py" rrd view.rrd > rrd.txt 2> rrd.err || { cat rrd.err; fail "the recording cannot be read back"; }
+for ch in $("$BIN/mocart-loginfo" session.lcmlog | awk '$1 ~ /^CART_POSE_/ {print $1}'); do
+  m=$(echo "${ch#CART_POSE_}" | tr A-Z a-z)
+  grep -qE "^entity /world/methods/$m/path [0-9]+" rrd.txt || fail "no path for $ch in the recording"
+done
+npaths=$(grep -cE '^entity /world/methods/[a-z_]+/path ' rrd.txt)
+nlog=$("$BIN/mocart-loginfo" session.lcmlog | grep -cE '^CART_POSE_' || true)
+(( npaths == nlog )) || fail "$npaths method paths in the recording, $nlog pose channels in the log"
+for ch in ENCODERS MOCAP GYRO CART_POSE_FOOT CART_POSE_FOOT_RAW CART_POSE_ODOM CART_POSE_GYRO CART_POSE_FUSED MARKERS_WORLD GROUND_TRUTH; do
+  want=$(count session.lcmlog "$ch")
+  got=$(awk -v c="$ch" '$1 == "count" && $2 == c {print $3}' rrd.txt)
+  [[ "$got" == "$want" ]] || fail "$ch: mocart-view counted ${got:-none}, the recorder logged $want"
+done
+mw=$(awk '$1 == "count" && $2 == "MARKERS_WORLD" {print $3}' rrd.txt)
+drawn=$(awk '$1 == "count" && $2 == "MARKERS_WORLD" {print $4}' rrd.txt)
+rows=$(awk '$1 == "entity" && $2 == "/world/markers" {print $3}' rrd.txt)
+[[ "$rows" == "$drawn" ]] || fail "/world/markers has $rows rows, mocart-view says it drew $drawn"
+expect=$(( mw * HZ / MOCAP_RATE ))
+(( drawn >= expect * (100 - FRAMES_TOL_PCT) / 100 && drawn <= expect * (100 + FRAMES_TOL_PCT) / 100 + 2 )) ||
+  fail "$drawn marker frames drawn of $mw, expected $expect (+-$FRAMES_TOL_PCT %: ${HZ} Hz of ${MOCAP_RATE} msg/s)"
+pass "the recording: $npaths method paths (= the log's pose channels), every input and output counted as logged (MARKERS_WORLD $mw), $drawn marker frames drawn (expected $expect +-$FRAMES_TOL_PCT %)"
+# The health log's lines between the drive's start (+3 s: every input heard) and the stop, by when they were logged.
+red() { awk -v a="$1" -v b="$2" -v re="$3" '$1 == "health" && $3 == "ERROR" && $2 >= a && $2 < b && $0 ~ re' rrd.txt; }
+[[ -n "$(red "$killed_at" "$((killed_at + 6))" 'ATTENTION: process gyro silent')" ]] || { grep '^health' rrd.txt; fail "no red (ERROR) health row for process gyro within 6 s of its kill"; }
+[[ -n "$(red "$killed_at" "$((killed_at + 6))" 'ATTENTION: channel GYRO STALE')" ]] || { grep '^health' rrd.txt; fail "no red (ERROR) health row for channel GYRO within 6 s of the kill"; }
+# Each row's last change before the stop: the gyro's red, the other drivers' not (a moment of staleness on a loaded
+# machine turns a row red and back; mocart-top judges the same).
+last_state() { awk -v b="$stopped_at" -v re="$1" '$1 == "health" && $2 < b && $0 ~ re { s = $3 } END { print s }' rrd.txt; }
+for r in 'process gyro ' 'channel GYRO '; do
+  [[ $(last_state "$r") == ERROR ]] || { grep '^health' rrd.txt; fail "$r: last state before the stop $(last_state "$r"), not ERROR"; }
+done
+for r in 'process encoders ' 'channel ENCODERS ' 'process mocap ' 'channel MOCAP '; do
+  [[ $(last_state "$r") != ERROR ]] || { grep '^health' rrd.txt; fail "$r: red at the stop, while it was running"; }
+done
+pass "the killed driver's rows turned red (ERROR) within 6 s and stayed so, the other drivers' not: $(red "$killed_at" "$stopped_at" 'process gyro|channel GYRO ' | cut -d' ' -f4-8 | tr '\n' ';')"
+
+# (c) The recording opens again: mocart-view FILE.rrd serves it.
+"$VIEW" view.rrd --web-port $((WEB + 1)) --grpc-port $((GRPC + 1)) > again.out 2> again.err & again=$!; started $again
+for _ in $(seq 100); do grep -q "chunks served" again.out && break; sleep 0.1; done
+grep -qE "view.rrd: [0-9]+ chunks served" again.out || { cat again.out again.err; fail "mocart-view FILE.rrd did not serve it"; }
+kill -TERM $again; wait $again || fail "mocart-view FILE.rrd exits non-zero on SIGTERM"
+pass "mocart-view view.rrd serves the recording again ($(grep -o '[0-9]* chunks' again.out))"

@@ -1,0 +1,174 @@
+"""mocart-view's checks from outside (tests/integration/view.sh, scripts/run_demo.sh):
+
+  rrd FILE                      the recording read back with rerun's own reader (rerun.chunk.RrdReader): one line per
+                                entity path with its rows, the view's last counts table (`count CHANNEL counted drawn
+                                undecodable`) and the health log's lines (`health WALL_S LEVEL TEXT`, WALL_S when
+                                mocart-view logged it: rerun's log_time)
+  shot URL PNG [--wait-s S] [--until-rows N]
+                                the page in headless Chromium (Debian's, driven by Playwright): waits until the viewer
+                                has drawn, takes a screenshot, prints the pixel counts of the colours asked for
+                                (--colour NAME=R,G,B, repeatable) over the whole page and over the 3D view's part,
+                                and every request the page made that was not to this host (there must be none)
+"""
+import argparse
+import os
+import sys
+import time
+import urllib.parse
+
+
+def total(table):
+    return sum(int(c[1]) for c in (r.strip().strip("|").split("|") for r in table.splitlines())
+               if len(c) == 4 and c[1].strip().isdigit())
+
+
+def cmd_rrd(a):
+    from rerun.chunk import RrdReader
+    rows = {}
+    last_counts = None
+    health = []
+    for chunk in RrdReader(a.file).stream():
+        path = chunk.entity_path
+        rows[path] = rows.get(path, 0) + chunk.num_rows
+        if path in ("/view/counts", "/health/log"):
+            batch = chunk.to_record_batch()
+            for name in batch.schema.names:
+                if name.endswith(":text"):
+                    texts = batch.column(name).to_pylist()
+                    if path == "/view/counts":  # the last table is the one with the most messages counted
+                        for t in texts:
+                            t = t[0] if isinstance(t, list) else t
+                            if t and (last_counts is None or total(t) >= total(last_counts)):
+                                last_counts = t
+                    else:
+                        levels = None
+                        for n2 in batch.schema.names:
+                            if n2.endswith(":level"):
+                                levels = batch.column(n2).to_pylist()
+                        wall = batch.column("log_time").to_pylist() if "log_time" in batch.schema.names else None
+                        for k, t in enumerate(texts):
+                            lv = levels[k] if levels else None
+                            at = wall[k].timestamp() if wall else 0.0  # when it was logged, wall clock (s)
+                            health.append((at, (lv[0] if isinstance(lv, list) else lv) or "-",
+                                           t[0] if isinstance(t, list) else t))
+    for p in sorted(rows):
+        print(f"entity {p} {rows[p]}")
+    if last_counts:
+        for line in last_counts.splitlines():
+            c = [s.strip() for s in line.strip().strip("|").split("|")]
+            if len(c) == 4 and c[1].isdigit():
+                print(f"count {c[0]} {c[1]} {c[2]} {c[3]}")
+    for at, lv, t in sorted(health):
+        print(f"health {at:.3f} {lv} {t}")
+
+
+def parse_colour(s):
+    name, _, rgb = s.partition("=")
+    r, g, b = (int(v) for v in rgb.split(","))
+    return name, (r, g, b)
+
+
+def count_colours(png, colours, tol, region=None):
+    """Pixels within `tol` (each channel) of each colour, in region (x0, y0, x1, y1) or the whole image."""
+    from PIL import Image
+    import numpy as np
+    img = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    if region:
+        x0, y0, x1, y1 = region
+        img = img[y0:y1, x0:x1]
+    out = {}
+    for name, (r, g, b) in colours:
+        d = np.abs(img - np.array([r, g, b])).max(axis=2)
+        out[name] = int((d <= tol).sum())
+    distinct = len({tuple(p) for p in img.reshape(-1, 3)[::7]})
+    return out, distinct
+
+
+def cmd_shot(a):
+    from playwright.sync_api import sync_playwright
+    host = urllib.parse.urlparse(a.url).hostname
+    outside, blocked = [], []
+    with sync_playwright() as p:
+        args = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox",
+                "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                "--no-first-run", "--disable-quic", "--disable-dev-shm-usage"]
+        # A profile kept between runs (--profile DIR) keeps the compiled 43 MB wasm and the software renderer's
+        # compiled shaders: on a loaded machine those cost more CPU than the rest of the page.
+        if a.profile:
+            os.makedirs(a.profile, exist_ok=True)
+            ctx = p.chromium.launch_persistent_context(a.profile, executable_path=a.chromium, headless=True,
+                                                       args=args, viewport={"width": a.width, "height": a.height})
+            page = ctx.pages[0] if ctx.pages else ctx.new_page()
+            browser = ctx
+        else:
+            browser = p.chromium.launch(executable_path=a.chromium, headless=True, args=args)
+            page = browser.new_page(viewport={"width": a.width, "height": a.height})
+
+        def on_response(resp):  # a request that was answered: it left the browser
+            h = urllib.parse.urlparse(resp.url).hostname
+            if h and h != host:
+                outside.append(resp.url)
+
+        def on_failed(req):
+            h = urllib.parse.urlparse(req.url).hostname
+            if h and h != host:
+                blocked.append(f"{req.url} ({req.failure})")
+        page.on("response", on_response)
+        page.on("requestfailed", on_failed)
+        t0 = time.monotonic()
+        page.goto(a.url, wait_until="load", timeout=a.wait_s * 1000)
+        loaded = time.monotonic() - t0
+        # The viewer is a canvas: wait until what it draws stops being the loading screen, i.e. until the colours
+        # asked for show (or the time is up), then one more second for the frame to settle.
+        colours = [parse_colour(c) for c in a.colour or []]
+        deadline = t0 + a.wait_s
+        found = {}
+        while True:
+            page.screenshot(path=a.png, timeout=max(1000, (deadline - time.monotonic()) * 1000))
+            found, distinct = count_colours(a.png, colours, a.tol)
+            ready = all(found[n] >= a.min_pixels for n in a.need or [])
+            if a.verbose:
+                print(f"  {time.monotonic() - t0:.1f} s: {found}", file=sys.stderr, flush=True)
+            if ready or time.monotonic() > deadline:
+                break
+            time.sleep(1.0)
+        time.sleep(1.0)
+        page.screenshot(path=a.png)
+        browser.close()
+    found, distinct = count_colours(a.png, colours, a.tol)
+    w, h = a.width, a.height
+    scene, sdistinct = count_colours(a.png, colours, a.tol, region=(0, 40, int(w * 0.6), int(h * 0.7)))
+    print(f"loaded {loaded:.1f} s, shot after {time.monotonic() - t0:.1f} s")
+    print(f"distinct colours: page {distinct} scene {sdistinct}")
+    for name, _ in colours:
+        print(f"pixels {name} page {found[name]} scene {scene[name]}")
+    for u in outside:
+        print(f"outside {u}")
+    for u in blocked:
+        print(f"blocked {u}")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("rrd")
+    r.add_argument("file")
+    s = sub.add_parser("shot")
+    s.add_argument("url")
+    s.add_argument("png")
+    s.add_argument("--wait-s", type=float, default=40.0)
+    s.add_argument("--colour", action="append")
+    s.add_argument("--need", action="append", help="colour names that must show before the shot (else: time up)")
+    s.add_argument("--min-pixels", type=int, default=20)
+    s.add_argument("--tol", type=int, default=12)
+    s.add_argument("--width", type=int, default=1400)
+    s.add_argument("--height", type=int, default=900)
+    s.add_argument("--verbose", action="store_true")
+    s.add_argument("--profile", help="a Chromium profile folder kept between runs (its caches)")
+    s.add_argument("--chromium", default=os.environ.get("MOCART_CHROMIUM", "/usr/bin/chromium"))
+    a = ap.parse_args()
+    return cmd_rrd(a) if a.cmd == "rrd" else cmd_shot(a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
