@@ -14,8 +14,9 @@ in the log is unmatched (counted, never used); an input in the window with no po
 
 CPU, from two samples of /proc/<pid>/stat written by latency.sh, one line per process:
   ROLE NAME PID TICKS MONOTONIC_S   (TICKS = utime + stime, in clock ticks of CLK_TCK)
-ROLE is "pipeline" (estimator, drivers, recorder: the cart's software), "relay" or "other" (fake devices and
-helpers: not the cart's software).
+ROLE is "pipeline" (estimator, drivers, recorder: the cart's software), "relay", "view" (tools/mocart-view, with
+latency.sh --view: its own target, under 15 % of one core) or "other" (fake devices and helpers: not the cart's
+software).
 
 Exit code: 0, or with --strict 1 when a target is missed; 2 bad command line; 3 an unreadable log.
 """
@@ -30,6 +31,7 @@ P50_RATIO_TARGET = 1.25
 P99_RATIO_TARGET = 1.5
 MAX_TARGET_US = 20000
 CPU_TARGET_PCT = 10.0
+VIEW_CPU_TARGET_PCT = 15.0  # mocart-view at the real rates (issue 26)
 
 RELAY_CHANNEL = "ENCODERS_RELAY"
 # output channel -> (the input channel that drives it, the type of the output)
@@ -216,7 +218,7 @@ def cpuTable(start, end, hz, out, result=None):
     fmt = "{:<10} {:<22} {:>8} {:>8}\n"
     out.write(fmt.format("role", "process", "pid", "cpu %"))
     total = 0.0
-    order = {"pipeline": 0, "relay": 1, "other": 2}
+    order = {"pipeline": 0, "relay": 1, "view": 2, "other": 3}
     for role, name, pid, pct in sorted(rows, key=lambda r: (order.get(r[0], 3), r[1])):
         out.write(fmt.format(role, name, pid, "-" if pct != pct else "{:.2f}".format(pct)))
         if role == "pipeline" and pct == pct:
@@ -225,11 +227,18 @@ def cpuTable(start, end, hz, out, result=None):
     ok = total < CPU_TARGET_PCT and n > 0
     out.write("estimator + drivers + recorder ({} processes): {:.2f} % of one core (target < {:.0f} %): {}\n".format(
         n, total, CPU_TARGET_PCT, "PASS" if ok else "MISS"))
+    views = [pct for r, _, _, pct in rows if r == "view" and pct == pct]
+    view_ok = all(v < VIEW_CPU_TARGET_PCT for v in views)
+    for v in views:  # --view (issue 26)
+        out.write("mocart-view: {:.2f} % of one core (target < {:.0f} %): {}\n".format(
+            v, VIEW_CPU_TARGET_PCT, "PASS" if v < VIEW_CPU_TARGET_PCT else "MISS"))
     if result is not None:
         result["processes"] = [{"role": r, "name": nm, "pid": p, "cpu_pct": c} for r, nm, p, c in rows]
         result["pipeline_cpu_pct"] = total
         result["window_s"] = window
-    return 0 if ok else 1
+        if views:
+            result["view_cpu_pct"] = views[0]
+    return (0 if ok else 1) + (0 if view_ok else 1)
 
 
 def selfTest():

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # bench/latency.sh: the latency and CPU benchmark (bench/README.md, "Latency and CPU"). Run by hand.
-#   bench/latency.sh [--config FILE] [--seconds N] [--sim SCENARIO] [--seed N] [--warmup S] [--out DIR] [--strict] [--before] [--load]
+#   bench/latency.sh [--config FILE] [--seconds N] [--sim SCENARIO] [--seed N] [--warmup S] [--out DIR] [--strict] [--before] [--load] [--view]
 # In one private network namespace (tools/mocart-netns): a bare LCM relay (mocart-bench-relay: ENCODERS' bytes
 # republished on ENCODERS_RELAY, no decode) started beside a live simulated session (tools/mocart-session at
 # speed 1). After --warmup s (default 3) of the drivers' stream, the steady part lasts --seconds s (default 60; less
@@ -12,6 +12,9 @@
 # estimator's own sockets (MOCART_BUS_LCM_RECEIVE=1: the estimator and recorder through LCM's receive thread; the relay
 # with no kernel filter, taking the whole bus), for the before/after in bench/README.md. --load: the benchmarks' load
 # (bench/load.sh: one core kept busy and an fsync'ing writer in DIR) for the whole run, stopped by PID at the end.
+# --view: tools/mocart-view on the same bus for the whole run (serving its page on loopback, no browser, saving its
+# recording in DIR/view.rrd), its CPU sampled with the others' (role "view"): what it costs, and whether the other
+# processes' figures change beside it (bench/README.md, "mocart-view").
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${MOCART_BIN:-$ROOT/build/bin}"
@@ -20,7 +23,7 @@ GEN="${MOCART_PYTHONPATH:-$ROOT/build/lcmtypes/gen}"
 
 usage() { sed -n '3p' "$0" | sed 's/^# *//'; }
 orig=("$@")
-config=""; seconds=60; scenario=rectangle_cw; seed=1; warmup=3; out=""; strict=0; speed=1; before=0; load=0
+config=""; seconds=60; scenario=rectangle_cw; seed=1; warmup=3; out=""; strict=0; speed=1; before=0; load=0; with_view=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --config) config="$(realpath -e "$2" 2>/dev/null)" || { echo "latency.sh: --config '$2': no such file" >&2; exit 2; }; shift 2;;
@@ -32,6 +35,7 @@ while [[ $# -gt 0 ]]; do
     --strict) strict=1; shift;;
     --before) before=1; shift;;
     --load) load=1; shift;;
+    --view) with_view=1; shift;;
     -h|--help) usage; exit 0;;
     *) echo "latency.sh: unknown option '$1'" >&2; usage >&2; exit 2;;
   esac
@@ -91,8 +95,9 @@ role_of() {
 sample_cpu() {  # FILE: "ROLE NAME PID TICKS MONOTONIC_S" per process
   local file="$1" pid name role fields mono ticks
   : > "$file"
-  for pid in $(descendants "$session") "$relay"; do
+  for pid in $(descendants "$session") "$relay" ${view:+"$view"}; do
     name=$(prog_name "$pid"); role=$(role_of "$name")
+    [[ "$pid" == "${view:-}" ]] && { name=mocart-view; role=view; }
     [[ -n "$role" ]] || continue
     fields=$(stat_fields "$pid"); [[ -n "$fields" ]] || continue
     read -r mono _ < /proc/uptime
@@ -101,9 +106,9 @@ sample_cpu() {  # FILE: "ROLE NAME PID TICKS MONOTONIC_S" per process
   done
 }
 
-relay=""; session=""; pids=()
+relay=""; session=""; view=""; pids=()
 cleanup() {
-  for p in "$session" "$relay" "${pids[@]}"; do [[ -n "$p" ]] && kill -TERM "$p" 2>/dev/null || true; done
+  for p in "$session" "$relay" "$view" "${pids[@]}"; do [[ -n "$p" ]] && kill -TERM "$p" 2>/dev/null || true; done
   rm -f "$out/fsync-load.bin"
 }
 trap cleanup EXIT
@@ -117,6 +122,12 @@ trap 'echo "[latency] interrupted"; exit 130' INT TERM
 relay_args=()
 if [[ $before == 1 ]]; then export MOCART_BUS_LCM_RECEIVE=1; relay_args=(--no-filter); echo "[latency] --before: LCM's receive paths"; fi
 "$BIN/mocart-bench-relay" "${relay_args[@]}" > "$out/relay.out" 2>&1 & relay=$!
+if [[ $with_view == 1 ]]; then
+  "$ROOT/tools/mocart-view" --rrd "$out/view.rrd" > "$out/view.out" 2>&1 & view=$!
+  for _ in $(seq 1 100); do grep -q "listening on" "$out/view.out" 2>/dev/null && break; sleep 0.1; done
+  grep -q "listening on" "$out/view.out" || { echo "[latency] mocart-view did not start ($out/view.out)" >&2; exit 1; }
+  echo "[latency] --view: mocart-view pid $view ($(grep -o 'open http[^ ]*' "$out/view.out"))"
+fi
 MOCART_PROGRESS=0 "$ROOT/tools/mocart-session" --sim "$scenario" --seed "$seed" --speed "$speed" "${cfg_args[@]}" \
   --out "$out/session" > "$out/session.out" 2>&1 & session=$!
 echo "[latency] relay pid $relay, mocart-session pid $session"
@@ -165,6 +176,12 @@ done
 kill -TERM "$relay" 2>/dev/null || true
 wait "$relay" 2>/dev/null || true
 relay=""
+if [[ -n "$view" ]]; then
+  kill -TERM "$view" 2>/dev/null || true
+  wait "$view" 2>/dev/null || true
+  view=""
+  grep -E "^\[mocart-view\] [0-9]+ messages counted" "$out/view.out" | sed 's/^/[latency] /' || true
+fi
 cleanup
 trap - EXIT
 log="$out/session/session.lcmlog"

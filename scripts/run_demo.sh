@@ -28,10 +28,15 @@ rm -rf "$OUT"; mkdir -p "$OUT/protocol"
 if [[ ${#SESSION_ARGS[@]} == 0 ]]; then
   # In the session's private namespace, mocart-top --once takes one snapshot of the live bus 8 s in (channels,
   # processes, poses; docs/tools.md, mocart-top) into live/top.txt; its verdict is shown, the session's exit code kept.
+  # mocart-view watches the whole session and saves what it showed (live/view.rrd; docs/tools.md, mocart-view).
   # shellcheck disable=SC2016
-  tools/mocart-netns bash -c 'tools/mocart-session --sim rectangle_cw --seed 1 --speed "$2" --out "$1/live" & s=$!
+  tools/mocart-netns bash -c 'tools/mocart-view --no-serve --rrd "$1/view.rrd" > "$1/view.out" 2>&1 & v=$!
+    sleep 1; tools/mocart-session --sim rectangle_cw --seed 1 --speed "$2" --out "$1/live" & s=$!
     sleep 8; tools/mocart-top --once --no-color --listen 2 > "$1/top.txt" 2>&1 || true
-    mkdir -p "$1/live"; mv "$1/top.txt" "$1/live/top.txt"; echo "[top] $(tail -1 "$1/live/top.txt") (live/top.txt)"; wait $s' \
+    mkdir -p "$1/live"; mv "$1/top.txt" "$1/live/top.txt"; echo "[top] $(tail -1 "$1/live/top.txt") (live/top.txt)"
+    rc=0; wait $s || rc=$?; sleep 0.5; kill -TERM $v; wait $v || true
+    mv "$1/view.rrd" "$1/view.out" "$1/live/" 2> /dev/null || true
+    echo "[view] $(grep -E "messages counted" "$1/live/view.out" | sed "s/^\[mocart-view\] //") (live/view.rrd)"; exit $rc' \
     _ "$OUT" "$SPEED"
 else
   tools/mocart-session --sim rectangle_cw --seed 1 --speed "$SPEED" --out "$OUT/live" "${SESSION_ARGS[@]}"
@@ -62,6 +67,11 @@ elif [[ $differ != 0 ]]; then
   echo "[check] no message lost; $differ live pose(s) differ from offline because $late input(s) arrived after the reorder window (late_processed; see estimator.out)"
 else
   echo "[check] live pipeline == offline estimator, no message lost: $verdict"
+fi
+# The screenshot of what mocart-view showed, in a browser, beside steps 3-7 (it needs no bus: the recording served).
+view_shot_pid=""
+if [[ -s "$OUT/live/view.rrd" ]]; then
+  bash scripts/view_shot.sh "$OUT/live/view.rrd" "$OUT/live/view.png" > "$OUT/live/view_shot.out" 2>&1 & view_shot_pid=$!
 fi
 echo "== 3/8 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"
 jobs_file="$OUT/protocol/jobs.txt"
@@ -227,6 +237,22 @@ fi
     cat "$OUT/real_loop.out"; printf '```\n\n'
     sed -n '/^## Consistency/,/^## [^C]/p' "$OUT/real_loop/report/report.md" | sed '$ { /^## /d }' | sed 's/^## /### /'
     sed -n '/^## Closed paths/,/^!\[/p' "$OUT/real_loop/report/report.md" | sed '$ d' | sed 's/^## /### /'
+  fi
+} >> "$OUT/report.md"
+{
+  printf '\n## The live session in mocart-view\n\n'
+  view_rc=1; [[ -n "$view_shot_pid" ]] && { view_rc=0; wait "$view_shot_pid" || view_rc=$?; }
+  if [[ -s "$OUT/live/view.rrd" ]]; then
+    printf 'What `tools/mocart-view` showed of the live session (step 2), as a rerun recording: [live/view.rrd](live/view.rrd) (open it again with `tools/mocart-view report/live/view.rrd`, or rerun'"'"'s own viewer; docs/tools.md, mocart-view). Its count of the messages:\n\n```\n'
+    grep -E '^\[mocart-view\] ' "$OUT/live/view.out" | grep -vE 'open http|saving' | sed 's/^\[mocart-view\] //'
+    printf '```\n\n'
+    if [[ $view_rc == 0 && -s "$OUT/live/view.png" ]]; then
+      printf 'The recording in headless Chromium (scripts/view_shot.sh):\n\n![mocart-view in a browser: every method'"'"'s path in its registry colour, the markers, the health rows and the time series](live/view.png)\n'
+    else
+      printf 'No screenshot (scripts/view_shot.sh exit %s: live/view_shot.out).\n' "$view_rc"
+    fi
+  else
+    printf 'FAILED: mocart-view saved no recording (live/view.out).\n'
   fi
 } >> "$OUT/report.md"
 # Every figure of the folder linked from report.md, the Figures index first (again: the drill's section was added).

@@ -13,6 +13,8 @@ APT_PACKAGES=(build-essential cmake ninja-build pkg-config
 APT_PACKAGES+=(
   clang-14 libclang-rt-14-dev clang-format-14)  # clang-14 + libclang_rt.fuzzer: the fuzz preset (docs/fuzzing.md)
 APT_PACKAGES+=(tmux)  # tmux: mocart-top's test runs it in a pseudo-terminal (tests/integration/top.sh)
+APT_PACKAGES+=(chromium)  # chromium: mocart-view's page in a real browser, headless (tests/integration/view.sh, the
+                          # main job's screenshot), driven by the venv's Playwright (never its own browser download)
 STAMP_APT=".venv/.apt-done"
 STAMP_PIP=".venv/.pip-done"
 

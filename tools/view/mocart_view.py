@@ -645,8 +645,12 @@ def main(argv=None):
             sinks.append(rr.FileSink(rrd_out))
         if not a.no_serve:
             assets = view_web.cached_assets(view_web.rerun_binary(), rr.__version__)
+            # The page (web port) reads the data port: a cross-origin request the server must allow for the page's
+            # origin, which is the address the browser used (any of this computer's when bound to every address).
+            origins = ["*"] if a.bind in ("0.0.0.0", "::") else [f"http://{a.bind}:{a.web_port}"]
             grpc = rr.GrpcServerSink(bind_ip=a.bind, port=a.grpc_port, server_memory_limit=a.memory_limit,
-                                     newest_first=True)  # a browser that joins late sees now first
+                                     newest_first=True,  # a browser that joins late sees now first
+                                     cors_allow_origin=origins)
             sinks.append(grpc)
             web = view_web.serve(a.bind, a.web_port, a.grpc_port, assets)
         rr.set_sinks(*sinks, default_blueprint=bp)
