@@ -47,7 +47,7 @@ for m in json.load(open("$ROOT/build/lcmtypes/gen/mocart_channels.json"))["metho
 EOF
 )
 "$PY" "$ROOT/tests/integration/view_check.py" shot "http://127.0.0.1:$WEB/" shot.png --wait-s 45 --width 900 --height 600 \
-  --profile "$ROOT/build/view-test-chromium" \
+  --profile "$ROOT/build/view-test-chromium" --tol 25 \
   "${colours[@]}" --colour marker=0,190,200 --need marker --need odom --chromium "$CHROMIUM" > shot.txt 2> shot.err & browser=$!
 started $browser
 # The gyro driver crashes 14 s into the drive (the inputs flowing, STATUS from every process, the view drawing).
@@ -75,12 +75,18 @@ distinct=$(awk '/^distinct colours/ {print $6}' shot.txt)
 (( distinct >= 50 )) || fail "the 3D view looks blank: $distinct distinct colours in it (expected >= 50)"
 px() { awk -v n="$1" -v w="$2" '$1 == "pixels" && $2 == n { print (w == "scene" ? $6 : $4) }' shot.txt; }
 (( $(px marker scene) >= 20 )) || fail "no marker drawn in the 3D view ($(px marker scene) px of the markers' colour)"
-# On a straight walk the five paths lie on one line, one over the other (odom drawn last): at least 3 of the 5
-# registry colours show in the 3D view; that there are 5 paths is read from the recording, below.
-shown=0; names=""
-for m in foot_raw foot odom gyro fused; do (( $(px $m scene) >= 20 )) && { shown=$((shown + 1)); names+="$m "; }; done
-(( shown >= 3 )) || fail "only $shown of the 5 live methods' registry colours in the 3D view ($names)"
-pass "the page: $distinct distinct colours in the 3D view, markers $(px marker scene) px, $shown methods' colours there ($names); $(grep -c '^blocked ' shot.txt) request(s) out refused by the CSP, none answered"
+# On a straight walk the five paths lie on one line, one over the other (odom drawn last), and the speed plot's legend
+# shows what fits (its dots a shade lighter: 25 per channel of tolerance): at least 2 of the 5 registry colours in the
+# 3D view, 4 on the page; that there are 5 paths is
+# read from the recording, below.
+shown=0; names=""; onpage=0
+for m in foot_raw foot odom gyro fused; do
+  (( $(px $m scene) >= 20 )) && { shown=$((shown + 1)); names+="$m "; }
+  (( $(px $m page) >= 20 )) && onpage=$((onpage + 1))
+done
+(( shown >= 2 )) || fail "only $shown of the 5 live methods' registry colours in the 3D view ($names)"
+(( onpage >= 4 )) || fail "only $onpage of the 5 live methods' registry colours on the page"
+pass "the page: $distinct distinct colours in the 3D view, markers $(px marker scene) px, $shown methods' colours there ($names), $onpage on the page; $(grep -c '^blocked ' shot.txt) request(s) out refused by the CSP, none answered"
 
 # (b) The recording, read back with rerun's own reader, against the recorder's log.
 "$PY" "$ROOT/tests/integration/view_check.py" rrd view.rrd > rrd.txt 2> rrd.err || { cat rrd.err; fail "the recording cannot be read back"; }

@@ -25,6 +25,9 @@ class Archetype:
     def columns(self, **kw):
         return (self.name + ".columns", (), kw)
 
+    def from_fields(self, **kw):
+        return (self.name + ".from_fields", (), kw)
+
 
 class FakeRerun:
     """rerun's calls, recorded: every log a (path, archetype tuple); send_columns a (path, ("columns", times, values))."""
@@ -238,7 +241,14 @@ class TheView(unittest.TestCase):
 
     def test_markers_are_labelled_the_stance_foot_marked_and_fiducials_apart(self):
         rr, view, _ = self.feed_session(seconds=1.0)
-        name, args, kw = rr.at("world/markers")[-1]
+        frames = rr.at("world/markers")
+        # The labels, colours and sizes when they change (the first frame; the stance known from the first
+        # GROUND_TRUTH decoded), else the positions only.
+        full = [a for a in frames if a[0] == "Points3D"]
+        self.assertEqual(len(full), 2)
+        self.assertEqual(len(frames) - 2, len([a for a in frames if a[0] == "Points3D.from_fields"]))
+        self.assertEqual(len(frames[-1][2]["positions"]), 6)
+        name, args, kw = full[-1]
         self.assertEqual(kw["labels"], ["L_HEEL", "L_TOE", "R_HEEL", "R_TOE", "FID_01_A", "HEAD"])  # not the hidden
         self.assertEqual(len(args[0]), 6)
         c = mocart_view

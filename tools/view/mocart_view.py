@@ -32,6 +32,7 @@ SURVEY_COLOUR = (120, 0, 120)     # the survey's positions of them
 TRUTH_COLOUR = (60, 60, 60)       # the simulation's ground truth
 FIXED_PREFIXES = ("FID_", "STILL_")
 STANCE = {1: "left", 2: "right", 3: "both"}
+DRAIN_HZ = 100.0  # live: the bus read at most this often (everything waiting each time)
 SLOW_HZ = 10.0  # paths and plots: 10 points a second is a path point every 13 cm at walking speed
 
 
@@ -120,7 +121,8 @@ class View:
         self.drawn = {}  # channel -> messages drawn
         self.last_utime = None
         self.smoothed_markers = False
-        self.static_done = set()
+        self.marker_style = {}  # markers entity -> (labels, colours, radii) last logged
+        self.bad_datagrams = 0  # the live reader's: not LCM's, or fragments missing
 
     # ---- input ----
 
@@ -219,6 +221,8 @@ class View:
         rr = self.rr
         got = {}
         for ch in list(self.pending):
+            if ch == "GROUND_TRUTH" and not slow:
+                continue  # the truth's pose at the path's rate: its message carries every marker, costly to decode
             m = self._decode(ch, self.pending.pop(ch))
             if m is not None:
                 got[ch] = m
@@ -240,7 +244,7 @@ class View:
             self._path_point("world/ground_truth/path", TRUTH_COLOUR, gt.utime, (gt.x_m, gt.y_m, 0.0))
             self._sample("plots/speed/ground_truth", "ground truth", TRUTH_COLOUR, gt.utime, gt.forward_speed_mps)
         if any(meth.channel in got for meth in self.live_methods) or gt is not None:
-            self._draw_poses()
+            self._draw_poses(ellipses=slow)
         if "MARKERS_WORLD" in got:
             self._markers(got["MARKERS_WORLD"], smoothed=False)
 
@@ -256,9 +260,9 @@ class View:
     def _offline(self, name):
         return any(m.name == name and m.offline_only for m in self.methods.values())
 
-    def _draw_poses(self):
+    def _draw_poses(self, ellipses=True):
         """One arrow per live method (0.6 m along its heading) and the ground truth; one ellipse per method with an
-        x-y covariance."""
+        x-y covariance (at the paths' rate: it changes slowly)."""
         rr = self.rr
         origins, vectors, colours, labels, strips, scolours = [], [], [], [], [], []
         for meth in self.live_methods:
@@ -282,7 +286,8 @@ class View:
             labels.append("truth")
         rr.log("world/poses", rr.Arrows3D(origins=origins, vectors=vectors, colors=colours, labels=labels,
                                           radii=0.025))
-        rr.log("world/ellipses", rr.LineStrips3D(strips, colors=scolours, radii=0.012))
+        if ellipses:
+            rr.log("world/ellipses", rr.LineStrips3D(strips, colors=scolours, radii=0.012))
 
     def _draw(self, channel, data, slow=False):
         m = self._decode(channel, data)
@@ -338,8 +343,15 @@ class View:
                 radii.append(0.02)
         if smoothed:
             self.smoothed_markers = True
-        self.rr.log("world/markers_smoothed" if smoothed else "world/markers",
-                    self.rr.Points3D(pts, labels=labels, colors=colours, radii=radii))
+        entity = "world/markers_smoothed" if smoothed else "world/markers"
+        style = (labels, colours, radii)
+        if self.marker_style.get(entity) == style:
+            # The same markers as last time, in the same state: their positions only (the viewer joins them with
+            # the labels, colours and sizes logged before): the labels' strings cost the most to send.
+            self.rr.log(entity, self.rr.Points3D.from_fields(positions=pts))
+        else:
+            self.marker_style[entity] = style
+            self.rr.log(entity, self.rr.Points3D(pts, labels=labels, colors=colours, radii=radii))
 
     def _vibration(self, m, smoothed):
         tag = "smoothed" if smoothed else "live"
@@ -382,7 +394,8 @@ class View:
             rr.log("health/log", rr.TextLog(f"{vl.MARK[r.severity]}: {r.kind} {r.text}", level=vl.LEVEL[r.severity]))
         rr.log("health/attention", rr.Scalars(float(vl.verdict(snap)[1])))
         rr.log("view/counts", rr.TextDocument(counts_markdown(self.counts(), self.drawn, self.decode_errors,
-                                                              self.monitor.own_drops), media_type="text/markdown"))
+                                                              self.monitor.own_drops, self.bad_datagrams),
+                                              media_type="text/markdown"))
 
     def counts(self):
         """Messages heard per channel, every one (mocart-top's count; the channels not mocart's too)."""
@@ -401,13 +414,14 @@ class View:
 AXIS_COLOURS = ((220, 40, 40), (40, 160, 40), (20, 90, 200))
 
 
-def counts_markdown(counts, drawn, errors, own_drops):
+def counts_markdown(counts, drawn, errors, own_drops, bad_datagrams=0):
     """The view's own accounting: per channel the messages counted (every one heard) and drawn (decimated)."""
     out = ["| channel | counted | drawn | not decodable |", "|---|---|---|---|"]
     for ch in sorted(counts):
         out.append(f"| {ch} | {counts[ch]} | {drawn.get(ch, 0)} | {errors.get(ch, 0)} |")
     out.append("")
-    out.append(f"datagrams the kernel dropped on this tool's socket: {'unknown' if own_drops is None else own_drops}")
+    out.append(f"datagrams the kernel dropped on this tool's socket: {'unknown' if own_drops is None else own_drops}; "
+               f"datagrams that were not LCM's or messages with fragments missing: {bad_datagrams}")
     return "\n".join(out) + "\n"
 
 
@@ -514,27 +528,51 @@ def run_log(view, logs, progress):
     return last_t
 
 
-def run_live(view, url, seconds, own_drops):
+def run_live(view, url, seconds):
+    """The bus until stopped (or `seconds`): a udpm bus from a socket of our own (mocart_udpm: a tenth of what LCM's
+    Python binding costs a message), any other through LCM. Everything waiting is read before each draw."""
+    import select
     import mocart_top
+    import mocart_udpm
+    try:
+        reader = mocart_udpm.UdpmReader(url)
+    except ValueError:
+        reader = None  # not udpm: LCM's own binding
+    if reader is None:
+        class ViewBus(mocart_bus.Bus):
+            def on_message(self, channel, data, now):
+                view.feed(channel, data, now)
 
-    class ViewBus(mocart_bus.Bus):
-        def on_message(self, channel, data, now):
-            view.feed(channel, data, now)
-
-    bus = ViewBus(url, subscribe_all=True, queue_capacity=QUEUE_CAPACITY, thread=False, clock=time.monotonic)
+        bus = ViewBus(url, subscribe_all=True, queue_capacity=QUEUE_CAPACITY, thread=False, clock=time.monotonic)
     end = time.monotonic() + seconds if seconds else None
     last_drops = 0.0
     failures = 0
+    clock = time.monotonic
+
+    def handler(channel, data):
+        view.feed(channel, data, clock())
     try:
+        last_drain = 0.0
         while not STOP["now"] and (end is None or time.monotonic() < end):
             try:
-                bus.lcm.handle_timeout(20)
-                while bus.lcm.handle_timeout(0) > 0:  # whatever is waiting, before drawing
-                    pass
+                if reader is not None:
+                    # At most DRAIN_HZ wake-ups a second, each reading everything waiting (the socket's buffer holds
+                    # seconds of the bus): one wake-up per datagram would cost more than the messages themselves.
+                    pause = last_drain + 1.0 / DRAIN_HZ - time.monotonic()
+                    if pause > 0:
+                        time.sleep(pause)
+                    select.select([reader], [], [], 0.02)
+                    last_drain = time.monotonic()
+                    while reader.read(handler) > 0:  # whatever is waiting, before drawing
+                        pass
+                else:
+                    bus.lcm.handle_timeout(20)
+                    while bus.lcm.handle_timeout(0) > 0:
+                        pass
                 failures = 0
-            except OSError:
-                # A signal interrupts the wait (EINTR: handle_timeout returns -1) before its handler has run: the
-                # loop's condition sees the stop; a bus that keeps failing is an error.
+            except (OSError, InterruptedError):
+                # A signal interrupts the wait (EINTR: LCM's handle_timeout returns -1) before its handler has run:
+                # the loop's condition sees the stop; a bus that keeps failing is an error.
                 failures += 1
                 if failures > 3:
                     raise
@@ -542,10 +580,15 @@ def run_live(view, url, seconds, own_drops):
             now = time.monotonic()
             if now - last_drops >= 1.0:
                 view.monitor.note_own_drops(now, mocart_top.own_socket_drops())
+                if reader is not None:
+                    view.bad_datagrams = reader.bad + reader.incomplete
                 last_drops = now
             view.tick(now)
     finally:
-        bus.close()
+        if reader is not None:
+            reader.close()
+        else:
+            bus.close()
     return time.monotonic()
 
 
@@ -704,7 +747,7 @@ def main(argv=None):
                                            or "udpm://239.255.76.67:7667?ttl=0")
             print(f"[mocart-view] listening on {url}", flush=True)
             try:
-                end = run_live(view, url, a.seconds, True)
+                end = run_live(view, url, a.seconds)
             except OSError as e:
                 print(f"mocart-view: cannot join the bus {url}: {e}", file=sys.stderr)
                 return EXIT_RUNTIME
