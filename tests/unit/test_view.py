@@ -2,10 +2,12 @@
 colours, mocart-top's health rows and their changes, and the view fed a made-up session with a stand-in for rerun
 (no bus, no clock, no viewer)."""
 import math
+import struct
 import unittest
 
 import mocart
 import mocart_top as top
+import mocart_udpm
 import mocart_view
 import view_logic as vl
 from test_top import SPEED, SENSOR_HZ, T0, Session, msg
@@ -83,6 +85,12 @@ class TheDecimator(unittest.TestCase):
         self.assertTrue(d.due("x", 50.0))  # a new log file, an earlier stamp
         self.assertFalse(d.due("x", 50.01))
 
+    def test_channels_a_little_out_of_order_in_one_key_are_still_shown_at_the_rate(self):
+        d = vl.Decimator(HZ)
+        # two channels at 200 Hz each, one stamped 3 ms behind the other, interleaved: 10 s of them
+        shown = sum(d.due("group", k / 200.0 - (0.003 if j else 0.0)) for k in range(2000) for j in (0, 1))
+        self.assertAlmostEqual(shown, 10 * HZ, delta=1)
+
     def test_a_rate_that_is_not_positive_is_refused(self):
         with self.assertRaises(ValueError):
             vl.Decimator(0)
@@ -147,6 +155,53 @@ class TheMethodTable(unittest.TestCase):
             f.write('{"channels": []}')
         with self.assertRaisesRegex(ValueError, f.name):
             vl.load_methods(f.name)
+
+
+class TheBusReader(unittest.TestCase):
+    """LCM's datagrams (lcm_udpm.c's layout) put back into messages: short ones, fragmented ones, junk counted."""
+
+    @staticmethod
+    def short(seqno, channel, payload):
+        return struct.pack(">II", mocart_udpm.MAGIC_SHORT, seqno) + channel.encode() + b"\0" + payload
+
+    @staticmethod
+    def fragments(seqno, channel, payload, size):
+        chunks = [payload[i:i + size] for i in range(0, len(payload), size)]
+        out = []
+        for k, c in enumerate(chunks):
+            head = struct.pack(">IIIIHH", mocart_udpm.MAGIC_LONG, seqno, len(payload), k * size, k, len(chunks))
+            out.append(head + (channel.encode() + b"\0" if k == 0 else b"") + c)
+        return out
+
+    def feed(self, r, datagrams, sender=("127.0.0.1", 1)):
+        got = []
+        for d in datagrams:
+            buf = bytearray(d)
+            r.datagram(buf, len(buf), sender, lambda c, p: got.append((c, p)))
+        return got
+
+    def test_short_and_fragmented_messages_come_out_whole(self):
+        r = mocart_udpm.Reassembler()
+        big = bytes(range(256)) * 300  # 76800 bytes: more than one datagram
+        got = self.feed(r, [self.short(1, "GYRO", b"abc")] + self.fragments(2, "MARKERS_WORLD", big, 30000)
+                        + [self.short(3, "STATUS_GYRO", b"")])
+        self.assertEqual(got, [("GYRO", b"abc"), ("MARKERS_WORLD", big), ("STATUS_GYRO", b"")])
+        self.assertEqual((r.bad, r.incomplete), (0, 0))
+
+    def test_junk_and_lost_fragments_are_counted_not_delivered(self):
+        r = mocart_udpm.Reassembler()
+        frags = self.fragments(7, "X", b"y" * 100, 40)
+        got = self.feed(r, [b"junk", b"\0" * 12, frags[1], frags[0], frags[2]])  # 1 before 0: that one is lost
+        self.assertEqual(got, [])
+        self.assertEqual(r.bad, 3)
+        got = self.feed(r, self.fragments(8, "X", b"z" * 100, 40))  # a new message: the old one never completes
+        self.assertEqual(got, [("X", b"z" * 100)])
+
+    def test_only_udpm_urls_are_read_by_it(self):
+        self.assertEqual(mocart_udpm.parse_url("udpm://239.255.76.67:7667?ttl=1&recv_buf_size=8388608"),
+                         ("239.255.76.67", 7667, {"ttl": "1", "recv_buf_size": "8388608"}))
+        with self.assertRaises(ValueError):
+            mocart_udpm.parse_url("memq://")
 
 
 def monitor():

@@ -29,6 +29,64 @@ def parse_url(url):
     return m.group(1), int(m.group(2)), opts
 
 
+class Reassembler:
+    """LCM datagrams -> messages: `datagram(buf, size, sender, handler)` calls handler(channel, payload) for a whole
+    message and returns 1, else 0 (a fragment kept, or a bad datagram counted)."""
+
+    def __init__(self):
+        self.partial = {}  # (sender, seqno) -> [channel, payload bytearray, fragments left, size]
+        self.bad = self.incomplete = 0
+
+    def datagram(self, buf, size, sender, handler):
+        if size < 8:
+            self.bad += 1
+            return 0
+        magic = struct.unpack_from(">I", buf, 0)[0]
+        if magic == MAGIC_SHORT:
+            end = buf.find(b"\0", 8, size)
+            if end < 0:
+                self.bad += 1
+                return 0
+            handler(bytes(buf[8:end]).decode("utf-8", "replace"), bytes(buf[end + 1:size]))
+            return 1
+        if magic == MAGIC_LONG:
+            return self._fragment(buf, size, sender, handler)
+        self.bad += 1
+        return 0
+
+    def _fragment(self, buf, size, sender, handler):
+        if size < 20:
+            self.bad += 1
+            return 0
+        seqno, total, offset, number, count = struct.unpack_from(">IIIHH", buf, 4)
+        key = (sender, seqno)
+        data_at = 20
+        if number == 0:
+            end = buf.find(b"\0", 20, size)
+            if end < 0:
+                self.bad += 1
+                return 0
+            if key in self.partial:
+                self.incomplete += 1
+            self.partial[key] = [bytes(buf[20:end]).decode("utf-8", "replace"), bytearray(total), count, total]
+            data_at = end + 1
+            if len(self.partial) > 64:  # senders that stopped mid-message: their leftovers are lost messages
+                for k in list(self.partial)[:-64]:
+                    del self.partial[k]
+                    self.incomplete += 1
+        p = self.partial.get(key)
+        if p is None or offset + size - data_at > p[3]:
+            self.bad += 1  # a fragment of a message whose first fragment never came, or that does not fit it
+            return 0
+        p[1][offset:offset + size - data_at] = buf[data_at:size]
+        p[2] -= 1
+        if p[2] == 0:
+            del self.partial[key]
+            handler(p[0], bytes(p[1]))
+            return 1
+        return 0
+
+
 class UdpmReader:
     """The bus's datagrams from a socket of our own. `read(handler)` calls handler(channel, payload) for every
     message waiting (at most `limit`) and returns how many; `fileno()` for select()."""
@@ -46,71 +104,29 @@ class UdpmReader:
         self.sock.setsockopt(socket.IPPROTO_IP, socket.IP_ADD_MEMBERSHIP, mreq)
         self.sock.setblocking(False)
         self.buf = bytearray(65536)
-        self.view = memoryview(self.buf)
-        self.partial = {}  # (sender, seqno) -> [channel, payload bytearray, fragments left, size]
-        self.bad = self.incomplete = 0
+        self.messages = Reassembler()
+
+    @property
+    def bad(self):
+        return self.messages.bad
+
+    @property
+    def incomplete(self):
+        return self.messages.incomplete
 
     def fileno(self):
         return self.sock.fileno()
 
     def read(self, handler, limit=10000):
         n = 0
-        recv = self.sock.recvfrom_into
-        buf, view = self.buf, self.view
-        while n < limit:
+        recv, buf, put = self.sock.recvfrom_into, self.buf, self.messages.datagram
+        for _ in range(limit):
             try:
                 size, sender = recv(buf)
             except (BlockingIOError, InterruptedError):
                 break
-            if size < 8:
-                self.bad += 1
-                continue
-            magic = struct.unpack_from(">I", buf, 0)[0]
-            if magic == MAGIC_SHORT:
-                end = buf.find(b"\0", 8, size)
-                if end < 0:
-                    self.bad += 1
-                    continue
-                handler(buf[8:end].decode("utf-8", "replace"), bytes(view[end + 1:size]))
-                n += 1
-            elif magic == MAGIC_LONG:
-                n += self._fragment(buf, size, sender, handler)
-            else:
-                self.bad += 1
+            n += put(buf, size, sender, handler)
         return n
-
-    def _fragment(self, buf, size, sender, handler):
-        if size < 20:
-            self.bad += 1
-            return 0
-        seqno, total, offset, number, count = struct.unpack_from(">IIIHH", buf, 4)
-        key = (sender, seqno)
-        data_at = 20
-        if number == 0:
-            end = buf.find(b"\0", 20, size)
-            if end < 0:
-                self.bad += 1
-                return 0
-            if key in self.partial:
-                self.incomplete += 1
-            channel = buf[20:end].decode("utf-8", "replace")
-            self.partial[key] = [channel, bytearray(total), count, total]
-            data_at = end + 1
-            if len(self.partial) > 64:  # senders that stopped mid-message: their leftovers are lost messages
-                for k in list(self.partial)[:-64]:
-                    del self.partial[k]
-                    self.incomplete += 1
-        p = self.partial.get(key)
-        if p is None or offset + size - data_at > p[3]:
-            self.bad += 1
-            return 0
-        p[1][offset:offset + size - data_at] = buf[data_at:size]
-        p[2] -= 1
-        if p[2] == 0:
-            del self.partial[key]
-            handler(p[0], bytes(p[1]))
-            return 1
-        return 0
 
     def close(self):
         self.sock.close()

@@ -38,20 +38,22 @@ def load_methods(path):
 
 
 class Decimator:
-    """At most one update per key every 1/hz s of the time it is given (display time: receive time live, the log's
-    time offline); `due(key, t)` says whether this one is shown. A time going back (a new log file, a restarted
-    publisher) shows at once and starts over."""
+    """At most one update per key every 1/hz s of the time it is given (display time: receive time live, the
+    messages' own stamps offline); `due(key, t)` says whether this one is shown. A stamp a little earlier than the last
+    shown (several channels in one key, each in its own order) waits like any other; one more than `back_s` earlier
+    (a new log file, the smoothed poses at the end of a log) shows at once and starts over."""
 
-    def __init__(self, hz):
+    def __init__(self, hz, back_s=1.0):
         if not hz > 0:
             raise ValueError(f"rate {hz}: must be > 0 Hz")
         self.period = 1.0 / hz
+        self.back_s = back_s
         self.last = {}
         self.shown = {}
 
     def due(self, key, t):
         last = self.last.get(key)
-        if last is not None and last <= t < last + self.period:
+        if last is not None and last - self.back_s <= t < last + self.period:
             return False
         # The next slot is a whole number of periods after the last one, so a steady stream is shown at exactly hz
         # (not at the input's rate rounded down to a multiple of the period).
