@@ -529,8 +529,9 @@ def run_log(view, logs, progress):
 
 
 def run_live(view, url, seconds):
-    """The bus until stopped (or `seconds`): a udpm bus from a socket of our own (mocart_udpm: a tenth of what LCM's
-    Python binding costs a message), any other through LCM. Everything waiting is read before each draw."""
+    """The bus until stopped (or `seconds`): a udpm bus from a socket of our own (mocart_udpm: LCM's Python binding
+    alone costs 6-8 % of a core at a real cart's rates, bench/README.md), any other through LCM. Everything waiting is
+    read before each draw."""
     import select
     import mocart_top
     import mocart_udpm
