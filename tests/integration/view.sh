@@ -17,14 +17,17 @@ SPEED=2                 # simulated seconds per wall-clock second
 SCENARIO=straight_150m  # ~140 s simulated = ~70 s at SPEED: still driving when the test stops it (by PID)
 HZ=30                   # mocart-view's display rate (its default)
 MOCAP_RATE=$(( 100 * SPEED ))  # MARKERS_WORLD, one per MOCAP frame (sim.mocap.rate_hz 100), msg/s
-FRAMES_TOL_PCT=20       # frames drawn within 20 % of duration x HZ (decimated by receive time on a loaded machine)
+FRAMES_MIN_PCT=30       # frames drawn: at least 30 % of duration x HZ (82-98 % seen on this machine idle or beside
+                        # other tests; 36 % beside two CPU hogs: a view short of CPU draws the newest, less often) ...
+FRAMES_MAX_PCT=105      # ... and never more than the rate (+5 %: the last frame, the window's edges)
 WEB=19090; GRPC=19876   # loopback in this namespace only
 VIEW="$ROOT/tools/mocart-view"
 
 "$RECORD" "$WORK/session.lcmlog" --force > recorder.out 2>&1 & started $!
 "$BIN/mocart-estimator" --speed "$SPEED" > estimator.out 2>&1 & started $!
 "$VIEW" --rrd "$WORK/view.rrd" --web-port $WEB --grpc-port $GRPC > view.out 2> view.err & view=$!; started $view
-for _ in $(seq 100); do grep -q "^\[mocart-view\] open http" view.out && break; sleep 0.1; done
+deadline=$(( $(date +%s) + 40 ))   # rerun-sdk and pyarrow take seconds to import on a loaded machine
+until grep -q "^\[mocart-view\] listening on" view.out || (( $(date +%s) > deadline )); do sleep 0.2; done
 grep -q "^\[mocart-view\] open http://127.0.0.1:$WEB/" view.out || { cat view.out view.err; fail "mocart-view did not say where to open it"; }
 ss -ltn | grep -qE "127\.0\.0\.1:$WEB " || fail "the web page is not on loopback:$WEB: $(ss -ltn)"
 ss -ltn | grep -qE "127\.0\.0\.1:$GRPC " || fail "the data server is not on loopback:$GRPC: $(ss -ltn)"
@@ -67,6 +70,8 @@ kill -TERM $view; rc=0; wait $view || rc=$?
 [[ $rc == 0 ]] || { cat view.out view.err; fail "mocart-view exits $rc after SIGTERM, not 0"; }
 [[ -s view.err ]] && grep -v "RerunWarning\|INFO\|^ *self._internal" view.err | grep -q . && { cat view.err; fail "mocart-view wrote to stderr"; }
 kill -TERM "${STARTED[0]}"; wait "${STARTED[0]}" || true   # the recorder, last
+# The recording served again (checked at the end: it imports rerun meanwhile).
+"$VIEW" view.rrd --web-port $((WEB + 1)) --grpc-port $((GRPC + 1)) > again.out 2> again.err & again=$!; started $again
 
 # (a) The page: nothing asked of another host; not blank; the live methods' colours and the markers' in it.
 cat shot.txt
@@ -107,9 +112,9 @@ drawn=$(awk '$1 == "count" && $2 == "MARKERS_WORLD" {print $4}' rrd.txt)
 rows=$(awk '$1 == "entity" && $2 == "/world/markers" {print $3}' rrd.txt)
 [[ "$rows" == "$drawn" ]] || fail "/world/markers has $rows rows, mocart-view says it drew $drawn"
 expect=$(( mw * HZ / MOCAP_RATE ))
-(( drawn >= expect * (100 - FRAMES_TOL_PCT) / 100 && drawn <= expect * (100 + FRAMES_TOL_PCT) / 100 + 2 )) ||
-  fail "$drawn marker frames drawn of $mw, expected $expect (+-$FRAMES_TOL_PCT %: ${HZ} Hz of ${MOCAP_RATE} msg/s)"
-pass "the recording: $npaths method paths (= the log's pose channels), every input and output counted as logged (MARKERS_WORLD $mw), $drawn marker frames drawn (expected $expect +-$FRAMES_TOL_PCT %)"
+(( drawn >= expect * FRAMES_MIN_PCT / 100 && drawn <= expect * FRAMES_MAX_PCT / 100 + 2 )) ||
+  fail "$drawn marker frames drawn of $mw, expected $FRAMES_MIN_PCT-$FRAMES_MAX_PCT % of $expect (${HZ} Hz of ${MOCAP_RATE} msg/s)"
+pass "the recording: $npaths method paths (= the log's pose channels), every input and output counted as logged (MARKERS_WORLD $mw), $drawn marker frames drawn ($(( 100 * drawn / expect )) % of $expect: ${HZ} Hz)"
 # The health log's lines between the drive's start (+3 s: every input heard) and the stop, by when they were logged.
 red() { awk -v a="$1" -v b="$2" -v re="$3" '$1 == "health" && $3 == "ERROR" && $2 >= a && $2 < b && $0 ~ re' rrd.txt; }
 [[ -n "$(red "$killed_at" "$((killed_at + 6))" 'ATTENTION: process gyro silent')" ]] || { grep '^health' rrd.txt; fail "no red (ERROR) health row for process gyro within 6 s of its kill"; }
@@ -126,8 +131,8 @@ done
 pass "the killed driver's rows turned red (ERROR) within 6 s and stayed so, the other drivers' not: $(red "$killed_at" "$stopped_at" 'process gyro|channel GYRO ' | cut -d' ' -f4-8 | tr '\n' ';')"
 
 # (c) The recording opens again: mocart-view FILE.rrd serves it.
-"$VIEW" view.rrd --web-port $((WEB + 1)) --grpc-port $((GRPC + 1)) > again.out 2> again.err & again=$!; started $again
-for _ in $(seq 100); do grep -q "chunks served" again.out && break; sleep 0.1; done
+deadline=$(( $(date +%s) + 40 ))
+until grep -q "chunks served" again.out || (( $(date +%s) > deadline )); do sleep 0.2; done
 grep -qE "view.rrd: [0-9]+ chunks served" again.out || { cat again.out again.err; fail "mocart-view FILE.rrd did not serve it"; }
 kill -TERM $again; wait $again || fail "mocart-view FILE.rrd exits non-zero on SIGTERM"
 pass "mocart-view view.rrd serves the recording again ($(grep -o '[0-9]* chunks' again.out))"
