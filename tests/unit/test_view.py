@@ -323,5 +323,59 @@ class TheView(unittest.TestCase):
         self.assertEqual(rr.at("plots/heading_diff/fused"), [])  # the reference has none
 
 
+class TheExitCodes(unittest.TestCase):
+    """docs/tools.md, Exit codes: 2 a bad command line, 3 an input that is not there or not a log (no recording left
+    behind), 1 a port that is taken (before anything is written)."""
+
+    def run_main(self, *args):
+        import contextlib
+        import io
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            try:
+                rc = mocart_view.main(list(args))
+            except SystemExit as e:  # argparse
+                rc = e.code
+        return rc, err.getvalue()
+
+    def test_bad_command_lines_are_2(self):
+        self.assertEqual(self.run_main("--bogus")[0], 2)
+        self.assertEqual(self.run_main("--hz", "0")[0], 2)
+        self.assertEqual(self.run_main("--web-port", "9000", "--grpc-port", "9000")[0], 2)
+
+    def test_inputs_that_are_not_there_or_not_logs_are_3_and_leave_no_recording(self):
+        import os
+        import tempfile
+        with tempfile.TemporaryDirectory() as d:
+            rc, err = self.run_main(os.path.join(d, "missing.lcmlog"))
+            self.assertEqual(rc, 3)
+            self.assertIn("no such file", err)
+            junk = os.path.join(d, "junk.lcmlog")
+            with open(junk, "w") as f:
+                f.write("not a log\n")
+            rc, err = self.run_main(junk, "--no-serve", "--rrd", os.path.join(d, "junk.rrd"))
+            self.assertEqual(rc, 3)
+            self.assertIn("not an LCM log", err)
+            self.assertFalse(os.path.exists(os.path.join(d, "junk.rrd")))
+            self.assertEqual(self.run_main(d)[0], 3)  # a folder with no *.lcmlog
+
+    def test_a_port_that_is_taken_is_1_before_anything_is_written(self):
+        import os
+        import socket
+        import tempfile
+        with socket.socket() as s, tempfile.TemporaryDirectory() as d:
+            s.bind(("127.0.0.1", 0))
+            s.listen()
+            taken = s.getsockname()[1]
+            log = os.path.join(d, "x.lcmlog")
+            with open(log, "w") as f:
+                f.write("x")
+            rc, err = self.run_main(log, "--grpc-port", str(taken), "--web-port", str(taken + 1 if taken < 65535
+                                                                                       else taken - 1))
+            self.assertEqual(rc, 1)
+            self.assertIn("Address already in use", err)
+            self.assertFalse(os.path.exists(os.path.join(d, "x.rrd")))
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -32,6 +32,7 @@ SURVEY_COLOUR = (120, 0, 120)     # the survey's positions of them
 TRUTH_COLOUR = (60, 60, 60)       # the simulation's ground truth
 FIXED_PREFIXES = ("FID_", "STILL_")
 STANCE = {1: "left", 2: "right", 3: "both"}
+EVENT_HEADER_BYTES = 28  # an lcm-logger event: sync word, event number, timestamp, channel and data lengths
 DRAIN_HZ = 100.0  # live: the bus read at most this often (everything waiting each time)
 SLOW_HZ = 10.0  # paths and plots: 10 points a second is a path point every 13 cm at walking speed
 
@@ -123,6 +124,7 @@ class View:
         self.smoothed_markers = False
         self.marker_style = {}  # markers entity -> (labels, colours, radii) last logged
         self.bad_datagrams = 0  # the live reader's: not LCM's, or fragments missing
+        self.skipped_bytes = 0  # a log's bytes that were not events
 
     # ---- input ----
 
@@ -394,7 +396,8 @@ class View:
             rr.log("health/log", rr.TextLog(f"{vl.MARK[r.severity]}: {r.kind} {r.text}", level=vl.LEVEL[r.severity]))
         rr.log("health/attention", rr.Scalars(float(vl.verdict(snap)[1])))
         rr.log("view/counts", rr.TextDocument(counts_markdown(self.counts(), self.drawn, self.decode_errors,
-                                                              self.monitor.own_drops, self.bad_datagrams),
+                                                              self.monitor.own_drops, self.bad_datagrams,
+                                                              self.skipped_bytes),
                                               media_type="text/markdown"))
 
     def counts(self):
@@ -414,14 +417,15 @@ class View:
 AXIS_COLOURS = ((220, 40, 40), (40, 160, 40), (20, 90, 200))
 
 
-def counts_markdown(counts, drawn, errors, own_drops, bad_datagrams=0):
+def counts_markdown(counts, drawn, errors, own_drops, bad_datagrams=0, skipped_bytes=0):
     """The view's own accounting: per channel the messages counted (every one heard) and drawn (decimated)."""
     out = ["| channel | counted | drawn | not decodable |", "|---|---|---|---|"]
     for ch in sorted(counts):
         out.append(f"| {ch} | {counts[ch]} | {drawn.get(ch, 0)} | {errors.get(ch, 0)} |")
     out.append("")
     out.append(f"datagrams the kernel dropped on this tool's socket: {'unknown' if own_drops is None else own_drops}; "
-               f"datagrams that were not LCM's or messages with fragments missing: {bad_datagrams}")
+               f"datagrams that were not LCM's or messages with fragments missing: {bad_datagrams}; "
+               f"bytes of the log that were not events: {skipped_bytes}")
     return "\n".join(out) + "\n"
 
 
@@ -503,16 +507,22 @@ def on_signal(*_):
 
 
 def run_log(view, logs, progress):
-    """Every event of the logs, in order, as fast as it can; the display time is the event's receive time."""
+    """Every event of the logs, in order, as fast as it can; the display time is the event's receive time. Bytes of a
+    log that were not events (junk that LCM's reader skipped, a truncated tail) are counted (view.skipped_bytes) and
+    said; a log with no event at all is not a log (FileNotFoundError, exit 3)."""
     import lcm
     last_t = 0.0
     n = 0
     for path in logs:
         try:
             log = lcm.EventLog(path, "r")
+            size = log.size()
         except (IOError, OSError, ValueError) as e:
             raise FileNotFoundError(f"{path}: cannot be read as an LCM log ({e})")
+        used, events = 0, 0
         for ev in log:
+            used += EVENT_HEADER_BYTES + len(ev.channel) + len(ev.data)
+            events += 1
             if STOP["now"]:
                 return last_t
             t = ev.timestamp / 1e6
@@ -525,6 +535,12 @@ def run_log(view, logs, progress):
             if progress and n % 20000 == 0:
                 print(f"[mocart-view] {n} messages from {os.path.basename(path)}", file=sys.stderr, flush=True)
         log.close()
+        if events == 0:
+            raise FileNotFoundError(f"{path}: no LCM event in it (not an LCM log)")
+        if used < size:
+            view.skipped_bytes += size - used
+            print(f"[mocart-view] {path}: {size - used} bytes were not events (junk skipped, or a truncated tail)",
+                  file=sys.stderr, flush=True)
     return last_t
 
 
@@ -684,6 +700,9 @@ def main(argv=None):
     sinks = []
     web = None
     try:
+        if not a.no_serve:  # before anything is written: a port that is taken is the end
+            view_web.check_port(a.bind, a.grpc_port)
+            view_web.check_port(a.bind, a.web_port)
         if rrd_out:
             os.makedirs(os.path.dirname(os.path.abspath(rrd_out)), exist_ok=True)
             sinks.append(rr.FileSink(rrd_out))
@@ -760,6 +779,12 @@ def main(argv=None):
             rr.send_blueprint(bp2, make_active=False, make_default=True)
     except FileNotFoundError as e:
         print(f"mocart-view: {e}", file=sys.stderr)
+        if rrd_out and sum(view.counts().values()) == 0:  # nothing was read: no recording of it left behind
+            rr.disconnect()
+            try:
+                os.remove(rrd_out)
+            except OSError:
+                pass
         return EXIT_INPUT
     counts = view.counts()
     total = sum(counts.values())

@@ -56,6 +56,16 @@ def rerun_binary():
     return path
 
 
+def check_port(host, port):
+    """Raises OSError naming host:port when it cannot be listened on (taken, or not this computer's address): rerun's
+    gRPC server would only log it from a thread of its own and serve nothing."""
+    with socket.socket() as s:
+        try:
+            s.bind((host, port))
+        except OSError as e:
+            raise OSError(f"{host}:{port}: {e.strerror or e}") from e
+
+
 def free_port(host="127.0.0.1"):
     with socket.socket() as s:
         s.bind((host, 0))
