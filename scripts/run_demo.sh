@@ -68,11 +68,6 @@ elif [[ $differ != 0 ]]; then
 else
   echo "[check] live pipeline == offline estimator, no message lost: $verdict"
 fi
-# The screenshot of what mocart-view showed, in a browser, beside steps 3-7 (it needs no bus: the recording served).
-view_shot_pid=""
-if [[ -s "$OUT/live/view.rrd" ]]; then
-  bash scripts/view_shot.sh "$OUT/live/view.rrd" "$OUT/live/view.png" > "$OUT/live/view_shot.out" 2>&1 & view_shot_pid=$!
-fi
 echo "== 3/8 the paper's protocol in simulation: 20 straight 20 m walks, 5 CW + 5 CCW rectangles (mocart-offline)"
 jobs_file="$OUT/protocol/jobs.txt"
 : > "$jobs_file"
@@ -171,6 +166,12 @@ bash scripts/vibration.sh "$OUT/vibration" > "$OUT/vibration.out" 2> "$OUT/vibra
 bash scripts/fiducial_spacing.sh --config "$OUT/calibrated.yaml" --out "$OUT/fiducials" > "$OUT/fiducials.out" 2> "$OUT/fiducials.err" ||
   { props_ok=0; echo "[fiducials] FAILED ($OUT/fiducials.err)"; tail -5 "$OUT/fiducials.err"; }
 
+# The screenshot of what mocart-view showed, in a browser, beside step 8's evaluation (one core; it needs no bus: the
+# recording served on a private loopback): beside steps 3-4's two parallel jobs the page took more than 90 s to draw.
+view_shot_pid=""
+if [[ -s "$OUT/live/view.rrd" ]]; then
+  bash scripts/view_shot.sh "$OUT/live/view.rrd" "$OUT/live/view.png" > "$OUT/live/view_shot.out" 2>&1 & view_shot_pid=$!
+fi
 echo "== 8/8 evaluation (the paper's table, closed paths, gait, real data, report)"
 # Real recordings nobody here made ($MOCART_SHARED_DATA, else ../shared/data next to the clone, identified by its
 # MANIFEST.md; the tests use the same variable): the report's real-data section. Absent: the section is skipped, and

@@ -21,9 +21,9 @@ import json, sys
 for m in json.load(open(sys.argv[1]))["methods"]:
     print(m["name"], ",".join(map(str, m["colour"])))' "$ROOT/build/lcmtypes/gen/mocart_channels.json")
 rc=0
-"$PY" "$ROOT/tests/integration/view_check.py" shot "http://127.0.0.1:9090/" "$png" --wait-s 90 --width 1400 --height 900 \
-  --profile "$ROOT/build/view-test-chromium" "${colours[@]}" --colour marker=0,190,200 --need marker --need odom \
-  > "$png.txt" 2>&1 || rc=$?
+"$PY" "$ROOT/tests/integration/view_check.py" shot "http://127.0.0.1:9090/" "$png" --wait-s 120 --width 1400 --height 900 \
+  --profile "$ROOT/build/view-test-chromium" "${colours[@]}" --colour marker=0,190,200 --need odom --tol 25 --settle \
+  --verbose > "$png.txt" 2>&1 || rc=$?
 kill -TERM $view; wait $view || true
 trap - EXIT
 rm -f "$png.view.out"

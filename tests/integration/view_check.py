@@ -4,7 +4,7 @@
                                 entity path with its rows, the view's last counts table (`count CHANNEL counted drawn
                                 undecodable`) and the health log's lines (`health WALL_S LEVEL TEXT`, WALL_S when
                                 mocart-view logged it: rerun's log_time)
-  shot URL PNG [--wait-s S] [--until-rows N]
+  shot URL PNG [--wait-s S] [--need NAME] [--settle] [--profile DIR]
                                 the page in headless Chromium (Debian's, driven by Playwright): waits until the viewer
                                 has drawn, takes a screenshot, prints the pixel counts of the colours asked for
                                 (--colour NAME=R,G,B, repeatable) over the whole page and over the 3D view's part,
@@ -123,17 +123,30 @@ def cmd_shot(a):
         colours = [parse_colour(c) for c in a.colour or []]
         deadline = t0 + a.wait_s
         found = {}
+        previous = None
         while True:
-            page.screenshot(path=a.png, timeout=max(1000, (deadline - time.monotonic()) * 1000))
+            try:
+                page.screenshot(path=a.png, timeout=max(5000, (deadline - time.monotonic()) * 1000))
+            except Exception:  # Playwright's TimeoutError: the page too busy to draw a frame by the deadline
+                if time.monotonic() > deadline:
+                    break
+                continue
             found, distinct = count_colours(a.png, colours, a.tol)
             ready = all(found[n] >= a.min_pixels for n in a.need or [])
             if a.verbose:
                 print(f"  {time.monotonic() - t0:.1f} s: {found}", file=sys.stderr, flush=True)
+            if ready and a.settle:
+                # A recording still streaming in: wait until two screenshots in a row draw the same (every colour's
+                # pixels within 3 %), i.e. the viewer has taken in all of it.
+                same = previous is not None and all(abs(found[n] - previous[n]) <= max(10, 0.03 * previous[n])
+                                                    for n in found)
+                previous = found
+                ready = same
             if ready or time.monotonic() > deadline:
                 break
             time.sleep(1.0)
         time.sleep(1.0)
-        page.screenshot(path=a.png)
+        page.screenshot(path=a.png, timeout=60000)
         browser.close()
     found, distinct = count_colours(a.png, colours, a.tol)
     w, h = a.width, a.height
@@ -164,6 +177,7 @@ def main():
     s.add_argument("--width", type=int, default=1400)
     s.add_argument("--height", type=int, default=900)
     s.add_argument("--verbose", action="store_true")
+    s.add_argument("--settle", action="store_true", help="once ready, wait until the picture stops changing")
     s.add_argument("--profile", help="a Chromium profile folder kept between runs (its caches)")
     s.add_argument("--chromium", default=os.environ.get("MOCART_CHROMIUM", "/usr/bin/chromium"))
     a = ap.parse_args()

@@ -31,6 +31,10 @@ FIDUCIAL_COLOUR = (255, 0, 255)   # markers fixed in the world (fiducials FID_*,
 SURVEY_COLOUR = (120, 0, 120)     # the survey's positions of them
 TRUTH_COLOUR = (60, 60, 60)       # the simulation's ground truth
 FIXED_PREFIXES = ("FID_", "STILL_")
+# Sizes on the screen, not in the world (rerun: a negative radius is in UI points): a 110 m loop seen whole still shows
+# its paths and markers, a close look does not hide the cart under them.
+PATH_RADIUS, ELLIPSE_RADIUS = -1.5, -1.0
+MARKER_RADIUS, STANCE_RADIUS, FIXED_RADIUS = -3.0, -5.0, -4.0
 STANCE = {1: "left", 2: "right", 3: "both"}
 EVENT_HEADER_BYTES = 28  # an lcm-logger event: sync word, event number, timestamp, channel and data lengths
 DRAIN_HZ = 100.0  # live: the bus read at most this often (everything waiting each time)
@@ -208,7 +212,7 @@ class View:
         entry[2] = pts[-1]
         if len(strip) >= 2:
             self._time(ts[-1])
-            self.rr.log(path, self.rr.LineStrips3D([strip], colors=[entry[1]], radii=0.03))
+            self.rr.log(path, self.rr.LineStrips3D([strip], colors=[entry[1]], radii=PATH_RADIUS))
 
     def send_buffers(self):
         for path, b in self.series.items():
@@ -289,7 +293,7 @@ class View:
         rr.log("world/poses", rr.Arrows3D(origins=origins, vectors=vectors, colors=colours, labels=labels,
                                           radii=0.025))
         if ellipses:
-            rr.log("world/ellipses", rr.LineStrips3D(strips, colors=scolours, radii=0.012))
+            rr.log("world/ellipses", rr.LineStrips3D(strips, colors=scolours, radii=ELLIPSE_RADIUS))
 
     def _draw(self, channel, data, slow=False):
         m = self._decode(channel, data)
@@ -322,7 +326,7 @@ class View:
         e = vl.ellipse_xy(m.x_m, m.y_m, list(m.covariance))
         if e is not None:
             rr.log(f"{base}/ellipse", rr.LineStrips3D([[(px, py, 0.0) for px, py in e]], colors=[meth.colour],
-                                                      radii=0.012))
+                                                      radii=ELLIPSE_RADIUS))
 
     def _markers(self, m, smoothed):
         """Every visible marker, labelled: the subject's, the stance foot's (larger, gold), the world-fixed ones."""
@@ -336,13 +340,13 @@ class View:
             labels.append(mk.label)
             if mk.label.startswith(FIXED_PREFIXES):
                 colours.append(FIDUCIAL_COLOUR)
-                radii.append(0.03)
+                radii.append(FIXED_RADIUS)
             elif mk.label in feet:
                 colours.append(STANCE_COLOUR)
-                radii.append(0.045)
+                radii.append(STANCE_RADIUS)
             else:
                 colours.append(MARKER_COLOUR)
-                radii.append(0.02)
+                radii.append(MARKER_RADIUS)
         if smoothed:
             self.smoothed_markers = True
         entity = "world/markers_smoothed" if smoothed else "world/markers"
@@ -657,6 +661,9 @@ def main(argv=None):
         return EXIT_INPUT
 
     os.environ.update(view_web.private_rerun_env())  # before rerun is imported: its analytics off
+    # rerun's batcher sends what was logged every 0.2 s (its default, 8 ms, makes ten times the chunks: a recording
+    # the browser is slower to take in, and more CPU here); the view is that much later, its counts are not.
+    os.environ.setdefault("RERUN_FLUSH_TICK_SECS", "0.2")
     try:
         import mocart_top
         import rerun as rr
