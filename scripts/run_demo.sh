@@ -168,9 +168,11 @@ bash scripts/fiducial_spacing.sh --config "$OUT/calibrated.yaml" --out "$OUT/fid
 
 # The screenshot of what mocart-view showed, in a browser, beside step 8's evaluation (one core; it needs no bus: the
 # recording served on a private loopback): beside steps 3-4's two parallel jobs the page took more than 90 s to draw.
-view_shot_pid=""
+# Taken into a folder of its own, moved into live/ once mocart-eval has written the report (else its figure index would
+# list it as a figure of its own).
+view_shot_pid=""; view_shot_dir=$(mktemp -d /tmp/mocart-viewshot.XXXXXX)
 if [[ -s "$OUT/live/view.rrd" ]]; then
-  bash scripts/view_shot.sh "$OUT/live/view.rrd" "$OUT/live/view.png" > "$OUT/live/view_shot.out" 2>&1 & view_shot_pid=$!
+  bash scripts/view_shot.sh "$OUT/live/view.rrd" "$view_shot_dir/view.png" > "$OUT/live/view_shot.out" 2>&1 & view_shot_pid=$!
 fi
 echo "== 8/8 evaluation (the paper's table, closed paths, gait, real data, report)"
 # Real recordings nobody here made ($MOCART_SHARED_DATA, else ../shared/data next to the clone, identified by its
@@ -243,6 +245,8 @@ fi
 {
   printf '\n## The live session in mocart-view\n\n'
   view_rc=1; [[ -n "$view_shot_pid" ]] && { view_rc=0; wait "$view_shot_pid" || view_rc=$?; }
+  mv "$view_shot_dir"/view.png "$view_shot_dir"/view.png.txt "$OUT/live/" 2> /dev/null || true
+  rm -rf "$view_shot_dir"
   if [[ -s "$OUT/live/view.rrd" ]]; then
     printf 'What `tools/mocart-view` showed of the live session (step 2), as a rerun recording: [live/view.rrd](live/view.rrd) (open it again with `tools/mocart-view report/live/view.rrd`, or rerun'"'"'s own viewer; docs/tools.md, mocart-view). Its count of the messages:\n\n```\n'
     grep -E '^\[mocart-view\] ' "$OUT/live/view.out" | grep -vE 'open http|saving' | sed 's/^\[mocart-view\] //'

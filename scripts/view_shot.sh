@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # scripts/view_shot.sh RRD PNG: a screenshot of a mocart-view recording as the operator's browser shows it. In a
 # private network namespace (tools/mocart-netns): tools/mocart-view RRD serves it on loopback, headless Chromium
-# (Debian's, driven by the venv's Playwright: tests/integration/view_check.py) opens the page, waits until the markers
-# and the paths are drawn, takes the screenshot; mocart-view is stopped by its PID. PNG.txt gets the check's lines.
+# (Debian's, driven by the venv's Playwright: tests/integration/view_check.py) opens the page, waits until the paths
+# are drawn and the picture stops changing (the whole recording taken in), takes the screenshot; mocart-view is stopped by its PID. PNG.txt gets the check's lines.
 # Exit 0 with the screenshot; 3 when Chromium or Playwright is missing (nothing taken); 1 otherwise.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -14,7 +14,8 @@ PY="$ROOT/.venv/bin/python"
 if [[ "${MOCART_IN_NETNS:-}" != 1 ]]; then exec "$ROOT/tools/mocart-netns" bash "$0" "$rrd" "$png"; fi
 "$ROOT/tools/mocart-view" "$rrd" --web-port 9090 --grpc-port 9876 > "$png.view.out" 2>&1 & view=$!
 trap 'kill -TERM $view 2> /dev/null || true' EXIT
-for _ in $(seq 1 200); do grep -q "chunks served" "$png.view.out" && break; sleep 0.1; done
+deadline=$(( $(date +%s) + 60 ))   # rerun-sdk takes seconds to import on a loaded machine
+until grep -q "chunks served" "$png.view.out" || (( $(date +%s) > deadline )); do sleep 0.2; done
 colours=()
 while read -r name rgb; do colours+=(--colour "$name=$rgb"); done < <("$PY" -c '
 import json, sys
