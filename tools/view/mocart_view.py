@@ -661,8 +661,8 @@ def main(argv=None):
         return EXIT_INPUT
 
     os.environ.update(view_web.private_rerun_env())  # before rerun is imported: its analytics off
-    # rerun's batcher sends what was logged every 0.2 s (its default, 8 ms, made three times the chunks of a session:
-    # each one more for the browser to take in); the view is that much later, its counts are not.
+    # rerun's batcher sends what was logged every 0.2 s (its default, 8 ms, made 3.4 times the chunks of a log read
+    # offline: each one more for the browser to take in); the view is that much later, its counts are not.
     os.environ.setdefault("RERUN_FLUSH_TICK_SECS", "0.2")
     try:
         import mocart_top
