@@ -28,10 +28,15 @@ rm -rf "$OUT"; mkdir -p "$OUT/protocol"
 if [[ ${#SESSION_ARGS[@]} == 0 ]]; then
   # In the session's private namespace, mocart-top --once takes one snapshot of the live bus 8 s in (channels,
   # processes, poses; docs/tools.md, mocart-top) into live/top.txt; its verdict is shown, the session's exit code kept.
+  # mocart-view watches the whole session and saves what it showed (live/view.rrd; docs/tools.md, mocart-view).
   # shellcheck disable=SC2016
-  tools/mocart-netns bash -c 'tools/mocart-session --sim rectangle_cw --seed 1 --speed "$2" --out "$1/live" & s=$!
+  tools/mocart-netns bash -c 'tools/mocart-view --no-serve --rrd "$1/view.rrd" > "$1/view.out" 2>&1 & v=$!
+    sleep 1; tools/mocart-session --sim rectangle_cw --seed 1 --speed "$2" --out "$1/live" & s=$!
     sleep 8; tools/mocart-top --once --no-color --listen 2 > "$1/top.txt" 2>&1 || true
-    mkdir -p "$1/live"; mv "$1/top.txt" "$1/live/top.txt"; echo "[top] $(tail -1 "$1/live/top.txt") (live/top.txt)"; wait $s' \
+    mkdir -p "$1/live"; mv "$1/top.txt" "$1/live/top.txt"; echo "[top] $(tail -1 "$1/live/top.txt") (live/top.txt)"
+    rc=0; wait $s || rc=$?; sleep 0.5; kill -TERM $v; wait $v || true
+    mv "$1/view.rrd" "$1/view.out" "$1/live/" 2> /dev/null || true
+    echo "[view] $(grep -E "messages counted" "$1/live/view.out" | sed "s/^\[mocart-view\] //") (live/view.rrd)"; exit $rc' \
     _ "$OUT" "$SPEED"
 else
   tools/mocart-session --sim rectangle_cw --seed 1 --speed "$SPEED" --out "$OUT/live" "${SESSION_ARGS[@]}"
@@ -161,6 +166,14 @@ bash scripts/vibration.sh "$OUT/vibration" > "$OUT/vibration.out" 2> "$OUT/vibra
 bash scripts/fiducial_spacing.sh --config "$OUT/calibrated.yaml" --out "$OUT/fiducials" > "$OUT/fiducials.out" 2> "$OUT/fiducials.err" ||
   { props_ok=0; echo "[fiducials] FAILED ($OUT/fiducials.err)"; tail -5 "$OUT/fiducials.err"; }
 
+# The screenshot of what mocart-view showed, in a browser, beside step 8's evaluation (one core; it needs no bus: the
+# recording served on a private loopback): beside steps 3-4's two parallel jobs the page took more than 90 s to draw.
+# Taken into a folder of its own, moved into live/ once mocart-eval has written the report (else its figure index would
+# list it as a figure of its own).
+view_shot_pid=""; view_shot_dir=$(mktemp -d /tmp/mocart-viewshot.XXXXXX)
+if [[ -s "$OUT/live/view.rrd" ]]; then
+  bash scripts/view_shot.sh "$OUT/live/view.rrd" "$view_shot_dir/view.png" > "$OUT/live/view_shot.out" 2>&1 & view_shot_pid=$!
+fi
 echo "== 8/8 evaluation (the paper's table, closed paths, gait, real data, report)"
 # Real recordings nobody here made ($MOCART_SHARED_DATA, else ../shared/data next to the clone, identified by its
 # MANIFEST.md; the tests use the same variable): the report's real-data section. Absent: the section is skipped, and
@@ -227,6 +240,24 @@ fi
     cat "$OUT/real_loop.out"; printf '```\n\n'
     sed -n '/^## Consistency/,/^## [^C]/p' "$OUT/real_loop/report/report.md" | sed '$ { /^## /d }' | sed 's/^## /### /'
     sed -n '/^## Closed paths/,/^!\[/p' "$OUT/real_loop/report/report.md" | sed '$ d' | sed 's/^## /### /'
+  fi
+} >> "$OUT/report.md"
+{
+  printf '\n## The live session in mocart-view\n\n'
+  view_rc=1; [[ -n "$view_shot_pid" ]] && { view_rc=0; wait "$view_shot_pid" || view_rc=$?; }
+  mv "$view_shot_dir"/view.png "$view_shot_dir"/view.png.txt "$OUT/live/" 2> /dev/null || true
+  rm -rf "$view_shot_dir"
+  if [[ -s "$OUT/live/view.rrd" ]]; then
+    printf 'What `tools/mocart-view` showed of the live session (step 2), as a rerun recording: [live/view.rrd](live/view.rrd) (open it again with `tools/mocart-view report/live/view.rrd`, or rerun'"'"'s own viewer; docs/tools.md, mocart-view). Its count of the messages:\n\n```\n'
+    grep -E '^\[mocart-view\] ' "$OUT/live/view.out" | grep -vE 'open http|saving' | sed 's/^\[mocart-view\] //'
+    printf '```\n\n'
+    if [[ $view_rc == 0 && -s "$OUT/live/view.png" ]]; then
+      printf 'The recording in headless Chromium (scripts/view_shot.sh):\n\n![mocart-view in a browser: every method'"'"'s path in its registry colour, the markers, the health rows and the time series](live/view.png)\n'
+    else
+      printf 'No screenshot (scripts/view_shot.sh exit %s: live/view_shot.out).\n' "$view_rc"
+    fi
+  else
+    printf 'FAILED: mocart-view saved no recording (live/view.out).\n'
   fi
 } >> "$OUT/report.md"
 # Every figure of the folder linked from report.md, the Figures index first (again: the drill's section was added).
