@@ -318,6 +318,7 @@ size_t convertRecord(Codec& c, const std::vector<uint8_t>& in, size_t pos, Param
                         std::to_string(own) + " bytes: read and written as " + std::to_string(own));
     off = own;
     c.put16(off_pos, static_cast<uint16_t>(own));
+    ++rep.offsets_repaired;
   }
   const size_t body_end = off == 0 ? e : off_pos + off;
   if (id < 0) {

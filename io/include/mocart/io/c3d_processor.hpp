@@ -59,6 +59,7 @@ struct ConversionReport {
   size_t data_words = 0;           ///< data words converted (whole frames and the partial frame at the end)
   size_t bytes_unchanged = 0;      ///< bytes outside the header, parameter and data sections, copied as they are
   size_t dec_flushed = 0;          ///< IEEE -> DEC only: denormals too small for DEC, written as 0
+  size_t offsets_repaired = 0;     ///< next-offsets past the parameter section written as the record's own length
   std::vector<std::string> notes;  ///< disagreements the conversion resolved (header vs parameters), for the user
 };
 
