@@ -51,3 +51,15 @@ need_shared_data() {  # skip the test unless the shared data folder is here
 # Count of events on a channel in a log (from mocart-loginfo).
 # (loginfo's exit code is its verdict on the log, not this count's: it is ignored here.)
 count() { { "$BIN/mocart-loginfo" "$1" || true; } | awk -v c="$2" '$1 == c { print $2 }'; }
+# The three simulated drivers (encoders, gyro, mocap) of SCENARIO at SPEED, seed 1, starting on the second 2 s from
+# now (the instant in $start, us): their pids in the associative array `pid` (pid[encoders], ...), each registered
+# with `started`; their output in encoders.out, gyro.out, mocap.out.
+start_sim_drivers() {
+  local scenario="$1" speed="$2" d
+  start=$(( ($(date +%s) + 2) * 1000000 ))
+  declare -gA pid=()
+  for d in encoders gyro mocap; do
+    "$BIN/mocart-$d" --sim "$scenario" --seed 1 --speed "$speed" --start-utime "$start" > "$d.out" 2>&1 &
+    pid[$d]=$!; started $!
+  done
+}

@@ -24,12 +24,7 @@ tm() { tmux -S "$TMUX_SOCK" "$@"; }
 tm new-session -d -s top -x 200 -y 60 "'$TOP' --interval 1 2> '$WORK/top.err'"
 started "$(tm display-message -p -t top '#{pid}')"   # the server, killed by PID at the end
 sleep 0.5
-start=$(( ($(date +%s) + 2) * 1000000 ))
-declare -A pid
-for d in encoders gyro mocap; do
-  "$BIN/mocart-$d" --sim "$SCENARIO" --seed 1 --speed "$SPEED" --start-utime "$start" > "$d.out" 2>&1 &
-  pid[$d]=$!; started $!
-done
+start_sim_drivers "$SCENARIO" "$SPEED"
 # Until the drivers have run 4 s (the inputs flowing, STATUS from each process, RECORDER_STATUS).
 while (( $(date +%s%N) / 1000 < start + 4000000 )); do sleep 0.2; done
 

@@ -34,12 +34,7 @@ ss -ltn | grep -qE "127\.0\.0\.1:$GRPC " || fail "the data server is not on loop
 ss -ltn | grep -qE "(0\.0\.0\.0|\*|\[::\]):($WEB|$GRPC) " && fail "a port is open on every address: $(ss -ltn)"
 pass "mocart-view serves on loopback only: $(grep -o 'open http[^ ]*' view.out)"
 
-start=$(( ($(date +%s) + 2) * 1000000 ))
-declare -A pid
-for d in encoders gyro mocap; do
-  "$BIN/mocart-$d" --sim "$SCENARIO" --seed 1 --speed "$SPEED" --start-utime "$start" > "$d.out" 2>&1 &
-  pid[$d]=$!; started $!
-done
+start_sim_drivers "$SCENARIO" "$SPEED"
 # The browser from the start: loading the viewer (a 43 MB wasm, software rendering) overlaps the session. Its profile
 # is kept in the build folder: the compiled wasm and shaders cached, the page shows in half the time on a loaded machine.
 colours=()
