@@ -113,6 +113,11 @@ set_tests_properties(${MOCART_IT_CAN_SKIP} PROPERTIES SKIP_RETURN_CODE 77)
 # the gyro's stamps against their receive times (gyro_pty, gyro_burst) and the clock offsets (clock_offset).
 list(APPEND MOCART_IT_ALONE integration.gyro_burst integration.gyro_pty integration.clock_offset)
 set_tests_properties(${MOCART_IT_ALONE} PROPERTIES RUN_SERIAL TRUE)
+# Of them, those whose checks are milliseconds of this machine (stamps against receive times, clock offsets, a
+# restart's time to its first message) carry the label `timed`: scripts/run_tests.sh runs them after the sanitized
+# build, with nothing of its own beside them (that build, even at nice 19, put restarts at 110-140 ms).
+set_tests_properties(integration.gyro_burst integration.gyro_pty integration.clock_offset integration.cart_crash
+                     PROPERTIES LABELS "integration;timed" RUN_SERIAL TRUE)
 # Scheduling on a fresh build (no timings of an earlier run yet): the sessions first, so that their one-at-a-time
 # chain runs beside the unit tests instead of after them.
 get_property(_it_tests DIRECTORY PROPERTY TESTS)
