@@ -40,10 +40,7 @@ done
 pass "mocart-import of the SGI file and TESTAPI: every MOCAP marker the c3d reader's"
 
 # mocart-mocap replays the SGI file live (file -> driver -> bus -> recorder): the same frames.
-printf "drivers:\n  mocap:\n    source: c3d\n    file: %s\n    file_speed: 4\n" "$D/sample02_sgi_int.c3d" > c3d.yaml
-"$RECORD" live.lcmlog & logger=$!; started "$logger"; sleep 0.5
-"$BIN/mocart-mocap" --config c3d.yaml > mocap.out 2>&1 || { cat mocap.out; fail "mocart-mocap on the SGI file"; }
-sleep 0.3; kill -INT "$logger"; wait "$logger" || true
+replay_c3d "$D/sample02_sgi_int.c3d" live.lcmlog
 grep -q "39 labels beyond POINT:USED ignored" mocap.out || { cat mocap.out; fail "mocart-mocap: the extra labels not reported"; }
 "$PY" "$REF" log live.lcmlog "$D/sample02_sgi_int.c3d" || fail "mocart-mocap's MOCAP of the SGI file differs from the c3d reader's"
 pass "mocart-mocap replays the SGI file live: $(count live.lcmlog MOCAP) frames, every marker the c3d reader's"

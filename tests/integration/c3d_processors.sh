@@ -83,10 +83,7 @@ done
 pass "mocart-c3d to-intel gives back the Intel bytes from all four ($(grep '^data' intel_mips-conv.txt); $(grep '^data' int16_dec-conv.txt))"
 
 # The driver reads it with no change of its own: mocart-mocap replays the MIPS fixture as a live stream.
-printf "drivers:\n  mocap:\n    source: c3d\n    file: %s\n    file_speed: 4\n" "$WORK/intel_mips.c3d" > c3d.yaml
-"$RECORD" mips.lcmlog & logger=$!; started "$logger"; sleep 0.5
-"$BIN/mocart-mocap" --config c3d.yaml > mocap.out 2>&1 || { cat mocap.out; fail "mocart-mocap --source c3d on intel_mips.c3d"; }
-sleep 0.3; kill -INT "$logger"; wait "$logger" || true
+replay_c3d "$WORK/intel_mips.c3d" mips.lcmlog
 n=$(count mips.lcmlog MOCAP)
 [[ "$n" == 340 ]] || fail "mocart-mocap replayed $n MOCAP frames of mips.c3d, expected 340"
 pass "mocart-mocap --source c3d replays the SGI/MIPS file live: $n frames"

@@ -63,3 +63,12 @@ start_sim_drivers() {
     pid[$d]=$!; started $!
   done
 }
+# mocart-mocap replaying the C3D file FILE live at 4x (source: c3d) into the recorder's log LOG (driver -> bus ->
+# recorder); the driver's output in mocap.out. Fails the test if the driver does.
+replay_c3d() {
+  local file="$1" log="$2" logger
+  printf "drivers:\n  mocap:\n    source: c3d\n    file: %s\n    file_speed: 4\n" "$file" > c3d.yaml
+  "$RECORD" "$log" & logger=$!; started "$logger"; sleep 0.5
+  "$BIN/mocart-mocap" --config c3d.yaml > mocap.out 2>&1 || { cat mocap.out; fail "mocart-mocap --source c3d on $file"; }
+  sleep 0.3; kill -INT "$logger"; wait "$logger" || true
+}
