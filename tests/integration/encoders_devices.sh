@@ -10,12 +10,20 @@ import sys, math, lcm, mocart
 log, v, tol = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 ms = [mocart.encoders_t.decode(e.data) for e in lcm.EventLog(log, "r") if e.channel == "ENCODERS"]
 assert len(ms) > 20, len(ms)
-a, b = ms[5], ms[-1]
+assert all(y.seq == x.seq + 1 for x, y in zip(ms, ms[1:])), "sequence"
+assert all(m.utime <= m.recv_utime for m in ms), "a stamp after its own receive time"
+# The device-to-host map follows the lowest latency seen: a frame delayed before the map has seen a fast one (a
+# loaded machine at start) is stamped late, and the offset steps down once a faster frame arrives. The speed is
+# taken from where the offset has settled (within 1 ms of every later one), which must leave at least 1 s of frames.
+off = [m.utime - m.device_utime for m in ms]
+i = next(k for k in range(5, len(off)) if max(off[k:]) - min(off[k:]) <= 1000)
+a, b = ms[i], ms[-1]
+assert (b.utime - a.utime) >= 1e6, "offset settled only at frame %d of %d" % (i, len(ms))
 m_per_count = math.pi * 0.2032 / 4096
 speed = (b.left_count - a.left_count) * m_per_count / ((b.utime - a.utime) * 1e-6)
 assert abs(speed - v) < tol, speed
-assert all(y.seq == x.seq + 1 for x, y in zip(ms, ms[1:])), "sequence"
-print("ok: %d ENCODERS, %.3f m/s from counts over utime" % (len(ms), speed))
+print("ok: %d ENCODERS, %.3f m/s from counts over utime from frame %d (offset settled; it stepped %.1f ms before)"
+      % (len(ms), speed, i, (off[0] - off[i]) / 1e3))
 PY
 }
 cat > mcu.yaml <<YAML
