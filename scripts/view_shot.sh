@@ -12,7 +12,8 @@ png="$(realpath -m "$2")"
 PY="$ROOT/.venv/bin/python"
 [[ -x /usr/bin/chromium ]] && "$PY" -c "import playwright" 2> /dev/null || { echo "view_shot: no chromium or playwright (scripts/setup.sh)" >&2; exit 3; }
 if [[ "${MOCART_IN_NETNS:-}" != 1 ]]; then exec "$ROOT/tools/mocart-netns" bash "$0" "$rrd" "$png"; fi
-"$ROOT/tools/mocart-view" "$rrd" --web-port 9090 --grpc-port 9876 > "$png.view.out" 2>&1 & view=$!
+# At nice 10, not SCHED_IDLE: a recording, no pipeline beside it to give way to, but step 8 evaluating on the other core.
+MOCART_VIEW_SCHED=nice "$ROOT/tools/mocart-view" "$rrd" --web-port 9090 --grpc-port 9876 > "$png.view.out" 2>&1 & view=$!
 trap 'kill -TERM $view 2> /dev/null || true' EXIT
 deadline=$(( $(date +%s) + 60 ))   # rerun-sdk takes seconds to import on a loaded machine
 until grep -q "chunks served" "$png.view.out" || (( $(date +%s) > deadline )); do sleep 0.2; done

@@ -22,6 +22,9 @@ FRAMES_MIN_PCT=30       # frames drawn: at least 30 % of duration x HZ (82-98 % 
 FRAMES_MAX_PCT=105      # ... and never more than the rate (+5 %: the last frame, the window's edges)
 WEB=19090; GRPC=19876   # loopback in this namespace only
 VIEW="$ROOT/tools/mocart-view"
+# At nice 10, not the launcher's SCHED_IDLE: beside ctest's other tests and the nice-19 sanitized build, an idle-class
+# view would get a sliver of a core (SCHED_IDLE's weight is 3, nice 19's 15) and fall behind the session.
+export MOCART_VIEW_SCHED=nice
 
 "$RECORD" "$WORK/session.lcmlog" --force > recorder.out 2>&1 & started $!
 "$BIN/mocart-estimator" --speed "$SPEED" > estimator.out 2>&1 & started $!
