@@ -6,6 +6,7 @@
 add_library(mocart_bus STATIC
   src/channels.cpp
   src/convert.cpp
+  src/compact_markers.cpp
   src/wire.cpp
   src/seq.cpp
   src/process.cpp

@@ -12,8 +12,11 @@
 #include <mocart/gyro_t.hpp>
 #include <mocart/log_metadata_t.hpp>
 #include <mocart/marker_t.hpp>
+#include <mocart/marker_layout_t.hpp>
+#include <mocart/markers_world_points_t.hpp>
 #include <mocart/markers_world_t.hpp>
 #include <mocart/mocap_frame_t.hpp>
+#include <mocart/mocap_points_t.hpp>
 #include <mocart/raw_bytes_t.hpp>
 #include <mocart/recorder_status_t.hpp>
 #include <mocart/session_info_t.hpp>
@@ -115,6 +118,54 @@ const Layout& layoutOf<::mocart::markers_world_t>() {
                               .f64("cart_yaw_rad")
                               .count("num_markers", kMaxMarkers)
                               .array("markers", "num_markers", markerL());
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::marker_layout_t>() {
+  static const Layout l = Layout("marker_layout_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .i64("layout_id")
+                              .count("num_markers", kMaxMarkers)
+                              .array(Kind::kString, "labels", "num_markers")
+                              .array(Kind::kI32, "ids", "num_markers");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::mocap_points_t>() {
+  static const Layout l = Layout("mocap_points_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .i64("frame_number")
+                              .i64("device_utime")
+                              .i64("recv_utime")
+                              .i64("layout_id")
+                              .count("num_markers", kMaxMarkers)
+                              .array(Kind::kI32, "x_um", "num_markers")
+                              .array(Kind::kI32, "y_um", "num_markers")
+                              .array(Kind::kI32, "z_um", "num_markers")
+                              .array(Kind::kByte, "residual_50um", "num_markers");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::markers_world_points_t>() {
+  static const Layout l = Layout("markers_world_points_t")
+                              .i64("utime")
+                              .i64("seq")
+                              .i64("frame_number")
+                              .i8("method")
+                              .f64("cart_x_m")
+                              .f64("cart_y_m")
+                              .f64("cart_yaw_rad")
+                              .i64("layout_id")
+                              .count("num_markers", kMaxMarkers)
+                              .array(Kind::kI32, "x_um", "num_markers")
+                              .array(Kind::kI32, "y_um", "num_markers")
+                              .array(Kind::kI32, "z_um", "num_markers")
+                              .array(Kind::kByte, "residual_50um", "num_markers");
   return l;
 }
 

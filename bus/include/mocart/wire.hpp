@@ -33,6 +33,9 @@ namespace mocart {
   X(mocap_frame_t)           \
   X(cart_pose_t)             \
   X(markers_world_t)         \
+  X(marker_layout_t)         \
+  X(mocap_points_t)          \
+  X(markers_world_points_t)  \
   X(vibration_t)             \
   X(ground_truth_t)          \
   X(session_info_t)          \

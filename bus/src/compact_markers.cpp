@@ -1,0 +1,245 @@
+#include "mocart/compact_markers.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace mocart::compact {
+
+namespace {
+
+constexpr size_t kMocapLayoutIdAt = 8 + 5 * 8;          // fingerprint, utime .. recv_utime
+constexpr size_t kWorldLayoutIdAt = 8 + 3 * 8 + 1 + 3 * 8;  // fingerprint, utime, seq, frame, method, cart pose
+
+uint64_t be64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+/// Markers of the layout into the frame's markers: labels copied only where they differ (a reused frame keeps its).
+void applyLayout(const std::vector<std::string>& labels, const std::vector<int32_t>& ids, std::vector<Marker>& out) {
+  out.resize(labels.size());
+  for (size_t i = 0; i < labels.size(); ++i) {
+    if (out[i].label != labels[i]) out[i].label = labels[i];
+    out[i].id = ids[i];
+  }
+}
+
+template <class Msg>
+void fillPositions(Msg& m, const std::vector<Marker>& markers, double dx, double dy, int64_t* out_of_range) {
+  const size_t n = markers.size();
+  m.num_markers = static_cast<int32_t>(n);
+  m.x_um.resize(n), m.y_um.resize(n), m.z_um.resize(n), m.residual_50um.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Marker& k = markers[i];
+    int32_t x = kNotSeen, y = 0, z = 0;
+    if (k.visible && k.p_m.allFinite()) {
+      x = toMicrometres(k.p_m.x() - dx);
+      y = toMicrometres(k.p_m.y() - dy);
+      z = toMicrometres(k.p_m.z());
+      if (x == kNotSeen || y == kNotSeen || z == kNotSeen) {
+        if (out_of_range) ++*out_of_range;
+        x = kNotSeen, y = 0, z = 0;
+      }
+    }
+    m.x_um[i] = x, m.y_um[i] = y, m.z_um[i] = z;
+    m.residual_50um[i] = x == kNotSeen ? kResidualUnknown : toResidualCode(k.residual_m);
+  }
+}
+
+template <class Msg>
+void readPositions(const Msg& m, double dx, double dy, std::vector<Marker>& out) {
+  for (size_t i = 0; i < out.size(); ++i) {
+    Marker& k = out[i];
+    k.visible = m.x_um[i] != kNotSeen;
+    if (k.visible) {
+      k.p_m = {m.x_um[i] * kPositionUnitM + dx, m.y_um[i] * kPositionUnitM + dy, m.z_um[i] * kPositionUnitM};
+      k.residual_m = residualFromCode(m.residual_50um[i]);
+    } else {
+      k.p_m = Eigen::Vector3d::Constant(kNaN);
+      k.residual_m = kNaN;
+    }
+  }
+}
+
+}  // namespace
+
+std::string layoutChannel(std::string_view points_channel) {
+  constexpr std::string_view suffix = "_POINTS";
+  if (points_channel.size() <= suffix.size() || points_channel.substr(points_channel.size() - suffix.size()) != suffix)
+    return "";
+  return std::string(points_channel.substr(0, points_channel.size() - suffix.size())) + "_LAYOUT";
+}
+
+namespace {
+uint64_t fnv(uint64_t h, const void* data, size_t n) {
+  const auto* p = static_cast<const uint8_t*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ULL;
+  return h;
+}
+template <class Labels, class Ids>
+int64_t layoutIdOf(size_t n, const Labels& label, const Ids& id) {
+  uint64_t h = 14695981039346656037ULL;
+  const auto count = static_cast<uint32_t>(n);
+  h = fnv(h, &count, sizeof count);
+  for (size_t i = 0; i < n; ++i) {
+    const char* s = label(i).c_str();  // as LCM writes a string: up to its first NUL
+    h = fnv(h, s, std::strlen(s) + 1);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const int32_t v = id(i);
+    h = fnv(h, &v, sizeof v);
+  }
+  return static_cast<int64_t>(h);
+}
+}  // namespace
+
+int64_t layoutId(const std::vector<Marker>& markers) {
+  return layoutIdOf(
+      markers.size(), [&](size_t i) -> const std::string& { return markers[i].label; },
+      [&](size_t i) { return markers[i].id; });
+}
+
+int32_t toMicrometres(double m) {
+  const double um = std::round(m / kPositionUnitM);
+  // kNotSeen itself is int32's minimum: the range that may be written stops one above it.
+  if (!std::isfinite(um) || um <= static_cast<double>(kNotSeen) || um > std::numeric_limits<int32_t>::max())
+    return kNotSeen;
+  return static_cast<int32_t>(um);
+}
+
+uint8_t toResidualCode(double residual_m) {
+  if (!std::isfinite(residual_m) || residual_m < 0) return kResidualUnknown;
+  const double code = std::round(residual_m / kResidualUnitM);
+  return code >= kResidualMax ? kResidualMax : static_cast<uint8_t>(code);
+}
+
+double residualFromCode(uint8_t code) { return code == kResidualUnknown ? kNaN : code * kResidualUnitM; }
+
+bool LayoutSender::due(const std::vector<Marker>& markers, int64_t time_us, int64_t& id) {
+  id = layoutId(markers);
+  return !have_ || id != last_id_ || time_us < last_us_ || time_us - last_us_ >= kLayoutRepeatUs;
+}
+
+void LayoutSender::encode(const std::vector<Marker>& markers, int64_t id, int64_t time_us,
+                          std::vector<uint8_t>& buf) {
+  marker_layout_t m;
+  m.utime = time_us;
+  m.seq = seq_++;
+  m.layout_id = id;
+  m.num_markers = static_cast<int32_t>(markers.size());
+  m.labels.reserve(markers.size());
+  m.ids.reserve(markers.size());
+  for (const Marker& k : markers) m.labels.push_back(k.label), m.ids.push_back(k.id);
+  encodeInto(m, buf);
+  have_ = true;
+  last_id_ = id;
+  last_us_ = time_us;
+}
+
+void encodeMocapPoints(const StampedMocap& f, int64_t layout_id, std::vector<uint8_t>& buf, int64_t* out_of_range) {
+  thread_local mocap_points_t m;
+  m.utime = f.sample.time_us;
+  m.seq = f.sample.seq;
+  m.frame_number = f.sample.frame_number;
+  m.device_utime = f.device_utime;
+  m.recv_utime = f.recv_utime;
+  m.layout_id = layout_id;
+  fillPositions(m, f.sample.markers, 0.0, 0.0, out_of_range);
+  encodeInto(m, buf);
+}
+
+void encodeWorldPoints(const WorldMarkers& w, int64_t seq, int64_t layout_id, std::vector<uint8_t>& buf,
+                       int64_t* out_of_range) {
+  thread_local markers_world_points_t m;
+  m.utime = w.time_us;
+  m.seq = seq;
+  m.frame_number = w.frame_number;
+  m.method = static_cast<int8_t>(w.method);
+  m.cart_x_m = w.cart.x_m;
+  m.cart_y_m = w.cart.y_m;
+  m.cart_yaw_rad = w.cart.yaw_rad;
+  m.layout_id = layout_id;
+  // Offsets from the cart's position as the message carries it: a reader adds the same doubles back.
+  fillPositions(m, w.markers, w.cart.x_m, w.cart.y_m, out_of_range);
+  encodeInto(m, buf);
+}
+
+int64_t pointsLayoutId(const void* data, size_t len) {
+  const auto* p = static_cast<const uint8_t*>(data);
+  if (!p || len < 8) return 0;
+  const uint64_t fp = be64(p);
+  if (fp == static_cast<uint64_t>(mocap_points_t::getHash()) && len >= kMocapLayoutIdAt + 8)
+    return static_cast<int64_t>(be64(p + kMocapLayoutIdAt));
+  if (fp == static_cast<uint64_t>(markers_world_points_t::getHash()) && len >= kWorldLayoutIdAt + 8)
+    return static_cast<int64_t>(be64(p + kWorldLayoutIdAt));
+  return 0;
+}
+
+bool MarkerLayouts::addLayout(const void* data, size_t len) {
+  if (!decodeInto(data, len, layout_msg_)) return ++bad_layouts_, false;
+  const marker_layout_t& m = layout_msg_;
+  const int64_t id = layoutIdOf(
+      m.labels.size(), [&](size_t i) -> const std::string& { return m.labels[i]; }, [&](size_t i) { return m.ids[i]; });
+  if (id != m.layout_id) return ++bad_layouts_, false;  // damaged in a way the wire check cannot see
+  ++added_;
+  auto it = layouts_.find(id);
+  if (it != layouts_.end()) {
+    it->second.added = added_;  // a repeat: nothing to copy
+    return true;
+  }
+  if (layouts_.size() >= kMaxLayouts) {  // the least recently seen goes
+    auto oldest = layouts_.begin();
+    for (auto j = layouts_.begin(); j != layouts_.end(); ++j) {
+      if (j->second.added < oldest->second.added) oldest = j;
+    }
+    layouts_.erase(oldest);
+    ++evicted_;
+  }
+  layouts_.emplace(id, Entry{m.labels, m.ids, added_});
+  return true;
+}
+
+const MarkerLayouts::Entry* MarkerLayouts::find(int64_t id) const {
+  const auto it = layouts_.find(id);
+  return it == layouts_.end() ? nullptr : &it->second;
+}
+
+MarkerLayouts::Result MarkerLayouts::decodeMocap(const void* data, size_t len, MocapFrame& out, int64_t* device_utime,
+                                                 int64_t* recv_utime) {
+  if (!decodeInto(data, len, mocap_msg_)) return Result::kMalformed;
+  const Entry* e = find(mocap_msg_.layout_id);
+  if (!e) return Result::kNoLayout;
+  if (e->labels.size() != static_cast<size_t>(mocap_msg_.num_markers)) return Result::kCountMismatch;
+  out.time_us = mocap_msg_.utime;
+  out.seq = mocap_msg_.seq;
+  out.frame_number = mocap_msg_.frame_number;
+  if (device_utime) *device_utime = mocap_msg_.device_utime;
+  if (recv_utime) *recv_utime = mocap_msg_.recv_utime;
+  applyLayout(e->labels, e->ids, out.markers);
+  readPositions(mocap_msg_, 0.0, 0.0, out.markers);
+  return Result::kOk;
+}
+
+MarkerLayouts::Result MarkerLayouts::decodeWorld(const void* data, size_t len, WorldMarkers& out, int64_t* seq) {
+  if (!decodeInto(data, len, world_msg_)) return Result::kMalformed;
+  const Entry* e = find(world_msg_.layout_id);
+  if (!e) return Result::kNoLayout;
+  if (e->labels.size() != static_cast<size_t>(world_msg_.num_markers)) return Result::kCountMismatch;
+  out.time_us = world_msg_.utime;
+  out.frame_number = world_msg_.frame_number;
+  out.method = static_cast<Method>(world_msg_.method);
+  out.cart = CartPose{};
+  out.cart.time_us = world_msg_.utime;
+  out.cart.method = out.method;
+  out.cart.x_m = world_msg_.cart_x_m;
+  out.cart.y_m = world_msg_.cart_y_m;
+  out.cart.yaw_rad = world_msg_.cart_yaw_rad;
+  if (seq) *seq = world_msg_.seq;
+  applyLayout(e->labels, e->ids, out.markers);
+  readPositions(world_msg_, world_msg_.cart_x_m, world_msg_.cart_y_m, out.markers);
+  return Result::kOk;
+}
+
+}  // namespace mocart::compact
