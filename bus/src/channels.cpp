@@ -11,6 +11,9 @@ namespace mocart::channels {
 
 namespace {
 std::mutex table_mutex;
+constexpr const char* kLayoutNote =
+    "before the first frame, when the markers change, and once a second of frame time (labels and ids of the _POINTS "
+    "frames: lcmtypes/README.md, compact marker channels)";
 
 Info row(const char* name, const char* type, Role role, const char* publisher, const char* where, bool numbered) {
   Info i;
@@ -64,6 +67,22 @@ Info inputRow(const InputInfo& in) {
   const std::string key = std::string("sim.") + in.name + ".rate_hz";
   return steady(i, hz, true, key.c_str(), in.stream == Stream::kMocap ? "one message per frame" : "", true);
 }
+/// A compact input's layouts, and the channel it came on before (read, no longer published).
+std::vector<Info> inputCompanionRows(const InputInfo& in) {
+  std::vector<Info> rows;
+  const std::string publisher = std::string("mocart-") + in.name;
+  if (in.layout_channel) {
+    rows.push_back(when(row(in.layout_channel, "mocart.marker_layout_t", Role::kSensor, publisher.c_str(), "bus", true),
+                        kLayoutNote));
+  }
+  if (in.legacy_channel) {
+    const std::string note = std::string("before issue 27 (labels in every frame); still read, no longer published: ") +
+                             in.channel + " replaced it";
+    rows.push_back(when(row(in.legacy_channel, in.legacy_type, Role::kSensor, publisher.c_str(), "log", true),
+                        note.c_str()));
+  }
+  return rows;
+}
 
 /// A method's poses: one per message of the input that clocks it (the encoders for the odometry and the filters that
 /// use them, else the mocap frames); a smoother's only at the end of a log, by mocart-offline.
@@ -79,18 +98,30 @@ Info methodRow(const MethodInfo& m) {
   return i;
 }
 
+/// The compact world-marker channels of one kind (MARKERS_WORLD or MARKERS_WORLD_SMOOTHED): points, layouts, the old.
+void worldMarkerRows(std::vector<Info>& rows, const char* points, const char* layout, const char* legacy,
+                     const char* publisher, const char* where, const char* note, bool live) {
+  rows.push_back(follows(row(points, "mocart.markers_world_points_t", Role::kEstimate, publisher, where, true),
+                         kMocapPoints, note, live));
+  rows.push_back(when(row(layout, "mocart.marker_layout_t", Role::kEstimate, publisher, where, true), kLayoutNote));
+  const std::string old_note =
+      std::string("before issue 27 (labels in every frame); still read, no longer written: ") + points + " replaced it";
+  rows.push_back(when(row(legacy, "mocart.markers_world_t", Role::kEstimate, publisher, "log", true), old_note.c_str()));
+}
+
 std::vector<Info> otherRows() {
   const std::string status_note =
       "each process on its own channel: NAME is $MOCART_PROCESS_NAME upper-cased, else the program name without "
       "`mocart-` (STATUS_ESTIMATOR, STATUS_GYRO, STATUS_RECORD)";
-  return {
-      follows(row(kMarkersWorld, "mocart.markers_world_t", Role::kEstimate, "mocart-estimator", "bus", true), kMocap,
-              "placed with the poses of `estimator.markers_method`", true),
-      follows(row(kMarkersWorldSmoothed, "mocart.markers_world_t", Role::kEstimate, "mocart-offline", "log", true),
-              kMocap,
-              "at the end of the log, placed with the smoothed variant (`<method>_smoothed`) of "
-              "`estimator.markers_method`; none if it has none or with `--no-smooth`",
-              false),
+  std::vector<Info> rows;
+  worldMarkerRows(rows, kMarkersWorldPoints, kMarkersWorldLayout, kMarkersWorld, "mocart-estimator", "bus",
+                  "placed with the poses of `estimator.markers_method`", true);
+  worldMarkerRows(rows, kMarkersWorldSmoothedPoints, kMarkersWorldSmoothedLayout, kMarkersWorldSmoothed,
+                  "mocart-offline", "log",
+                  "at the end of the log, placed with the smoothed variant (`<method>_smoothed`) of "
+                  "`estimator.markers_method`; none if it has none or with `--no-smooth`",
+                  false);
+  std::vector<Info> rest = {
       when(row(kVibration, "mocart.vibration_t", Role::kEstimate, "mocart-estimator", "bus", true),
            "one per MOCAP frame with a vibration reference marker in view (a fiducial or "
            "`estimator.vibration.stationary_labels`): the cameras' shake, live (causal) estimate, removed from that "
@@ -131,6 +162,8 @@ std::vector<Info> otherRows() {
       when(row(kRecorderSummary, "mocart.recorder_status_t", Role::kRecorder, "mocart-record", "log", false),
            "once, the last event of a cleanly stopped recording"),
   };
+  rows.insert(rows.end(), rest.begin(), rest.end());
+  return rows;
 }
 }  // namespace
 
@@ -142,7 +175,10 @@ const std::vector<Info>& all() {
   std::lock_guard<std::mutex> lock(table_mutex);
   if (generation != registryGeneration()) {
     table.clear();
-    for (const InputInfo& i : kInputs) table.push_back(inputRow(i));
+    for (const InputInfo& i : kInputs) {
+      table.push_back(inputRow(i));
+      for (Info& c : inputCompanionRows(i)) table.push_back(std::move(c));
+    }
     for (const MethodInfo& m : methods()) table.push_back(methodRow(m));
     const std::vector<Info> rest = otherRows();
     table.insert(table.end(), rest.begin(), rest.end());

@@ -122,11 +122,12 @@ bool LayoutSender::due(const std::vector<Marker>& markers, int64_t time_us, int6
   return !have_ || id != last_id_ || time_us < last_us_ || time_us - last_us_ >= kLayoutRepeatUs;
 }
 
-void LayoutSender::encode(const std::vector<Marker>& markers, int64_t id, int64_t time_us,
+void LayoutSender::encode(const std::vector<Marker>& markers, int64_t id, int64_t time_us, int64_t seq,
                           std::vector<uint8_t>& buf) {
   marker_layout_t m;
   m.utime = time_us;
-  m.seq = seq_++;
+  m.seq = seq;
+  ++sent_;
   m.layout_id = id;
   m.num_markers = static_cast<int32_t>(markers.size());
   m.labels.reserve(markers.size());
@@ -138,15 +139,16 @@ void LayoutSender::encode(const std::vector<Marker>& markers, int64_t id, int64_
   last_us_ = time_us;
 }
 
-void encodeMocapPoints(const StampedMocap& f, int64_t layout_id, std::vector<uint8_t>& buf, int64_t* out_of_range) {
+void encodeMocapPoints(const MocapFrame& f, int64_t device_utime, int64_t recv_utime, int64_t layout_id,
+                       std::vector<uint8_t>& buf, int64_t* out_of_range) {
   thread_local mocap_points_t m;
-  m.utime = f.sample.time_us;
-  m.seq = f.sample.seq;
-  m.frame_number = f.sample.frame_number;
-  m.device_utime = f.device_utime;
-  m.recv_utime = f.recv_utime;
+  m.utime = f.time_us;
+  m.seq = f.seq;
+  m.frame_number = f.frame_number;
+  m.device_utime = device_utime;
+  m.recv_utime = recv_utime;
   m.layout_id = layout_id;
-  fillPositions(m, f.sample.markers, 0.0, 0.0, out_of_range);
+  fillPositions(m, f.markers, 0.0, 0.0, out_of_range);
   encodeInto(m, buf);
 }
 

@@ -55,6 +55,11 @@ void SimEventStream::pull(int rank) {
 }
 
 bool SimEventStream::next(SimEvent& ev) {
+  if (have_points_) {
+    have_points_ = false;
+    std::swap(ev, points_);
+    return true;
+  }
   // Each stream is in time order, so always giving the earliest (then lowest-ranked) pending message is the stable
   // sort by (time, rank) of all of them.
   int best = -1;
@@ -81,10 +86,17 @@ bool SimEventStream::next(SimEvent& ev) {
       ev.channel = channels::kEncoders;
       ev.bytes = encode(toLcm(enc_s_));
       break;
-    default:
-      ev.channel = channels::kMocap;
-      ev.bytes = encode(toLcm(mocap_f_));
+    default: {
+      int n = 0;
+      mocap_out_.writeMocap(mocap_f_, mocap_f_.time_us, mocap_f_.time_us, [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t t) {
+        SimEvent& e = n++ == 0 ? ev : points_;
+        e.utime = t;
+        e.channel = ch;
+        e.bytes = b;
+      });
+      have_points_ = n == 2;
       break;
+    }
   }
   pull(best);
   return true;

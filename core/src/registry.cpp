@@ -24,7 +24,9 @@ const MethodInfo* findMethod(Pred p) {
 
 const InputInfo* inputByChannel(std::string_view channel) {
   for (const InputInfo& i : kInputs) {
-    if (channel == i.channel) return &i;
+    if (channel == i.channel || (i.layout_channel && channel == i.layout_channel) ||
+        (i.legacy_channel && channel == i.legacy_channel))
+      return &i;
   }
   return nullptr;
 }

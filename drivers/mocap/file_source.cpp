@@ -9,6 +9,7 @@ namespace mocart::drivers {
 
 std::vector<SimEvent> markerFileEvents(const MarkerFile& f, const MocapTransform& tf, int64_t start) {
   std::vector<SimEvent> events;
+  MocapOutgoing out;
   for (size_t i = 0; i < f.frames_m.size(); ++i) {
     StampedMocap s;
     s.device_utime = static_cast<int64_t>(std::llround(f.times_s[i] * 1e6));
@@ -26,7 +27,7 @@ std::vector<SimEvent> markerFileEvents(const MarkerFile& f, const MocapTransform
       mk.residual_m = f.residuals_m[i][k];
       s.sample.markers.push_back(std::move(mk));
     }
-    events.push_back(outgoing(s));
+    out.add(s, events);
   }
   return events;
 }

@@ -72,7 +72,7 @@ void QtmDecoder::decode(const uint8_t* data, size_t n, int64_t recv, std::vector
       k.residual_m = q.residual_mm >= 0 && k.visible ? q.residual_mm * 1e-3f : kNaN;
       s.sample.markers.push_back(std::move(k));
     }
-    out.push_back(outgoing(s));
+    out_.add(s, out);
   }
 }
 
@@ -85,6 +85,7 @@ Counters QtmDecoder::counters() const {
           {"label_count_mismatch", label_mismatch_},
           {"labels", static_cast<int64_t>(labels_.size())},
           {"too_many_markers", too_many_markers_},
+          {"out_of_range_markers", out_.outOfRange()},
           {"clock_rejected", map_.rejected()},
           {"clock_resyncs", map_.resyncs()}};
 }

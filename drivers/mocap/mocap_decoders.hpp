@@ -49,6 +49,7 @@ class QtmDecoder : public ByteDecoder {
   PassiveClockMap map_;
   std::vector<std::string> labels_;
   std::vector<QtmPacket> packets_;
+  MocapOutgoing out_;
   int64_t seq_ = 0, last_frame_ = -1, frames_ = 0, frame_gaps_ = 0, malformed_ = 0, error_packets_ = 0,
           skipped_components_ = 0, label_mismatch_ = 0, too_many_markers_ = 0;
 };

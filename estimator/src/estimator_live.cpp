@@ -2,6 +2,7 @@
 
 #include "mocart/bus_filter.hpp"
 #include "mocart/channels.hpp"
+#include "mocart/seq.hpp"
 #include "mocart/checkpoint_file.hpp"
 
 #include <spdlog/spdlog.h>
@@ -142,7 +143,8 @@ void LiveEstimator::onMessage(const lcm::ReceiveBuffer* rbuf, const std::string&
 void LiveEstimator::onInput(std::string_view channel, const void* data, size_t size) {
   try {
     ++status_.in();
-    if (!node_.handle(channel, data, size)) {
+    const bool ok = node_.handle(channel, data, size);
+    if (!ok) {
       ++status_.errors();
       auto it = undecodable_warnings_.find(channel);
       if (it == undecodable_warnings_.end())
@@ -155,11 +157,12 @@ void LiveEstimator::onInput(std::string_view channel, const void* data, size_t s
     if (!checkpoint_.empty() && node_.checkpointDue()) writeCheckpoint(false);
     if (!ack_) return;
     // Lockstep playback waits for this before it sends the next sensor message.
+    // The message's own utime and seq (a layout's, or a frame's held for its layout, too); seq -1: not decoded.
     estimator_ack_t ack;
-    const auto [utime, seq] = node_.lastInput();
-    ack.utime = utime;
+    const auto* bytes = static_cast<const uint8_t*>(data);
+    ack.utime = ok ? messageUtime(bytes, size) : 0;
     ack.channel = std::string(channel);
-    ack.seq = seq;
+    ack.seq = ok ? messageSeq(bytes, size) : -1;
     ack.handled = node_.handled();
     bus_.publish(channels::kEstimatorAck, &ack);
   } catch (const std::exception& e) {

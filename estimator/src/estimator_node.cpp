@@ -58,6 +58,7 @@ void EstimatorNode::decideResume(Stream stream, int64_t seq, int64_t time_us) {
   seq_.clear();
   ++seq_gen_;  // the cached iterators into seq_ are gone
   for (const auto& [ch, n] : c.output_seq) seq_[ch] = n;
+  markers_.resendLayout();
   resumed_ = true;
   resumes_ = c.resumes + 1;
   resume_gap_us_ = satSub(time_us, c.estimator.newest_us);
@@ -71,12 +72,25 @@ bool EstimatorNode::handle(std::string_view channel, const void* data, size_t le
   if (!input) return true;
   ++handled_;
   last_input_ = {0, -1};
+  last_inputs_.clear();
+  if (input->stream == Stream::kMocap) {
+    const bool ok = mocap_.feedMocap(channel, data, len, [&](const StampedMocap& f) {
+      push(EstimatorInput(std::in_place_index<static_cast<size_t>(Stream::kMocap)>, f.sample));
+    });
+    if (!ok) ++decode_errors_;
+    return ok;
+  }
   auto sample = decodeInput(input->stream, data, len);
   if (!sample) return ++decode_errors_, false;
-  last_input_ = std::visit([](const auto& x) { return std::pair<int64_t, int64_t>{x.time_us, x.seq}; }, *sample);
-  if (armed_) decideResume(input->stream, last_input_.second, last_input_.first);
-  emit(est_.push(std::move(*sample)));
+  push(std::move(*sample));
   return true;
+}
+
+void EstimatorNode::push(EstimatorInput in) {
+  last_input_ = std::visit([](const auto& x) { return std::pair<int64_t, int64_t>{x.time_us, x.seq}; }, in);
+  last_inputs_.push_back(last_input_);
+  if (armed_) decideResume(streamOf(in), last_input_.second, last_input_.first);
+  emit(est_.push(std::move(in)));
 }
 
 void EstimatorNode::flush() { emit(est_.flush()); }
@@ -102,7 +116,7 @@ void EstimatorNode::emit(const EstimatorOutputs& out) {
   if (outputs_gen_ != seq_gen_) outputs_.clear(), outputs_gen_ = seq_gen_;
   // After a resume: the outputs missed while the estimator was down show as a gap in each channel's numbering.
   for (const auto& [m, n] : out.seq_skips) output(poseChannel(m))->second += n;
-  if (out.markers_seq_skip) output(channels::kMarkersWorld)->second += out.markers_seq_skip;
+  if (out.markers_seq_skip) output(channels::kMarkersWorldPoints)->second += out.markers_seq_skip;
   if (out.vibration_seq_skip) output(channels::kVibration)->second += out.vibration_seq_skip;
   if (!out.session_start) return emitRange(out, {}, {out.poses.size(), out.markers.size(), out.vibration.size()});
   // A new session: the previous one's last outputs, then every channel numbered from 0 again, as a fresh estimator.
@@ -110,6 +124,7 @@ void EstimatorNode::emit(const EstimatorOutputs& out) {
   seq_.clear();
   ++seq_gen_;
   outputs_.clear(), outputs_gen_ = seq_gen_;
+  markers_.resendLayout();
   emitRange(out, *out.session_start, {out.poses.size(), out.markers.size(), out.vibration.size()});
 }
 
@@ -123,11 +138,14 @@ void EstimatorNode::emitRange(const EstimatorOutputs& out, EstimatorOutputs::Ses
     ++published_;
   }
   if (from.markers < to.markers) {
-    const auto it = output(channels::kMarkersWorld);
+    const auto it = output(channels::kMarkersWorldPoints);
+    const auto layout = output(channels::kMarkersWorldLayout);
     for (size_t i = from.markers; i < to.markers; ++i) {
-      encodeMarkersWorld(out.markers[i], it->second++, bytes_);
-      publish_(it->first, bytes_, out.markers[i].time_us);
-      ++published_;
+      markers_.writeWorld(out.markers[i], it->second++, layout->second,
+                          [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t t) {
+                            publish_(ch, b, t);
+                            ++published_;
+                          });
     }
   }
   if (from.vibration < to.vibration) {
@@ -162,6 +180,10 @@ std::vector<std::pair<std::string, int64_t>> EstimatorNode::counters() const {
   v.emplace_back("vibration_estimates", c.vibration_estimates);
   v.emplace_back("vibration_removed", c.vibration_removed);
   v.emplace_back("decode_errors", decode_errors_);
+  v.emplace_back("mocap_layouts", mocap_.stream().layouts().layouts());
+  v.emplace_back("mocap_without_layout", mocap_.stream().withoutLayout() + mocap_.stream().heldDropped());
+  v.emplace_back("mocap_held_for_layout", static_cast<int64_t>(mocap_.stream().held()));
+  v.emplace_back("markers_out_of_range", markers_.outOfRange());
   v.emplace_back("held_for_ordering", static_cast<int64_t>(est_.held()));
   v.emplace_back("resumes", resumes_);
   v.emplace_back("resume_gap_us", resume_gap_us_);
@@ -179,6 +201,7 @@ EstimatorNode::Losses EstimatorNode::losses() const {
     l.seq_gaps += c.seq_gaps[s];
   }
   l.drops += c.duplicates;
+  l.drops += mocap_.stream().withoutLayout() + mocap_.stream().heldDropped();  // frames whose layout never came
   return l;
 }
 

@@ -595,7 +595,9 @@ Summary run(const std::string& log_path, const Options& opt) {
   Summary s;
   s.skipped = session_log::skippedReport(log);
   for (const auto& [c, by] : log.skipped) {
-    if (marker_formats && (c == channels::kMarkersWorld || c == channels::kMarkersWorldSmoothed)) continue;
+    if (marker_formats && (c == channels::kMarkersWorld || c == channels::kMarkersWorldSmoothed ||
+                           c == channels::kMarkersWorldPoints || c == channels::kMarkersWorldSmoothedPoints))
+      continue;
     const bool trajectory = methodByChannel(c) || c == channels::kGroundTruth;
     if (trajectories && trajectory)
       s.warnings.push_back(c + ": " + session_log::describeJunk(by, log.first_timestamp_us, true) + " left out");

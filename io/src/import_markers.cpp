@@ -3,6 +3,7 @@
 #include "import_write.hpp"
 #include "mocart/analysis/real_foot.hpp"
 #include "mocart/channels.hpp"
+#include "mocart/compact_markers.hpp"
 #include "mocart/config.hpp"
 #include "mocart/config_table.hpp"
 #include "mocart/convert.hpp"
@@ -13,7 +14,6 @@
 #include "mocart/process.hpp"
 
 #include <mocart/ground_truth_t.hpp>
-#include <mocart/mocap_frame_t.hpp>
 #include <mocart/session_info_t.hpp>
 
 #include <Eigen/Geometry>
@@ -127,27 +127,26 @@ void chooseAxes(const drivers::MarkerFile& f, const std::string& format, const M
 }
 
 /// Frame k as a MOCAP message at t0 + its time, in the cart frame; its markers counted seen or occluded.
-mocap_frame_t mocapMessage(const drivers::MarkerFile& f, size_t k, int64_t t0, MarkerImportStats& st) {
-  mocap_frame_t m{};
-  m.utime = t0 + static_cast<int64_t>(std::llround(f.times_s[k] * 1e6));
+StampedMocap mocapFrame(const drivers::MarkerFile& f, size_t k, int64_t t0, MarkerImportStats& st) {
+  StampedMocap s;
+  MocapFrame& m = s.sample;
+  m.time_us = t0 + static_cast<int64_t>(std::llround(f.times_s[k] * 1e6));
   m.seq = static_cast<int64_t>(k);
   m.frame_number = static_cast<int64_t>(k);
-  m.device_utime = 0;  // the file's times are the utime
-  m.recv_utime = m.utime;
+  s.device_utime = 0;  // the file's times are the utime
+  s.recv_utime = m.time_us;
+  m.markers.reserve(f.labels.size());
   for (size_t i = 0; i < f.labels.size(); ++i) {
-    marker_t mk{};
+    Marker mk;
     mk.label = f.labels[i];
     mk.id = static_cast<int32_t>(i);
     mk.visible = f.frames_m[k][i].allFinite();
-    const Eigen::Vector3d p = mk.visible ? Eigen::Vector3d(st.to_cart * f.frames_m[k][i]) : f.frames_m[k][i];
-    mk.x_m = p.x(), mk.y_m = p.y(), mk.z_m = p.z();
-    const double res = k < f.residuals_m.size() && i < f.residuals_m[k].size() ? f.residuals_m[k][i] : std::nan("");
-    mk.residual_m = static_cast<float>(res);
+    mk.p_m = mk.visible ? Eigen::Vector3d(st.to_cart * f.frames_m[k][i]) : f.frames_m[k][i];
+    mk.residual_m = k < f.residuals_m.size() && i < f.residuals_m[k].size() ? f.residuals_m[k][i] : kNaN;
     ++(mk.visible ? st.visible : st.occluded);
-    m.markers.push_back(mk);
+    m.markers.push_back(std::move(mk));
   }
-  m.num_markers = static_cast<int32_t>(m.markers.size());
-  return m;
+  return s;
 }
 
 }  // namespace
@@ -171,17 +170,21 @@ MarkerImportStats importMarkers(const drivers::MarkerFile& f, const std::string&
   const auto info_bytes = encode(info);
   writer.write(t0, channels::kSessionInfo, info_bytes);
   int64_t last = t0;
+  compact::MarkerChannelWriter mocap(channels::kMocap);  // MOCAP_LAYOUT when due, then MOCAP_POINTS
   for (size_t k = 0; k < f.frames_m.size(); ++k) {
-    const mocap_frame_t m = mocapMessage(f, k, t0, st);
-    writer.write(m.utime, channels::kMocap, encode(m));
-    ++st.written[channels::kMocap];
+    const StampedMocap m = mocapFrame(f, k, t0, st);
+    const int64_t utime = m.sample.time_us;
+    mocap.writeMocap(m, [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t t) {
+      writer.write(t, ch, b);
+      ++st.written[ch];
+    });
     if (opt.still) {
       // The cart at rest at the origin.
-      const ground_truth_t g = import_detail::truthMessage(m.utime, static_cast<int64_t>(k), 0, 0, 0, 0, 0, 0);
-      writer.write(m.utime, channels::kGroundTruth, encode(g));
+      const ground_truth_t g = import_detail::truthMessage(utime, static_cast<int64_t>(k), 0, 0, 0, 0, 0, 0);
+      writer.write(utime, channels::kGroundTruth, encode(g));
       ++st.written[channels::kGroundTruth];
     }
-    last = m.utime;
+    last = utime;
   }
   writer.write(last, channels::kSessionInfo, info_bytes);
   st.written[channels::kSessionInfo] = 2;

@@ -1,6 +1,7 @@
 #include "mocart/io/session_log.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/compact_markers.hpp"
 #include "mocart/convert.hpp"
 
 #include <mocart/session_info_t.hpp>
@@ -10,6 +11,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <memory>
 #include <set>
 #include <string_view>
 
@@ -23,9 +26,14 @@ Kind kindOf(const std::string& c) {
   if (methodByChannel(c)) return Kind::kPose;
   if (c == channels::kGroundTruth) return Kind::kTruth;
   if (c == channels::kSessionInfo) return Kind::kInfo;
-  if (c == channels::kMarkersWorld) return Kind::kMarkers;
-  if (c == channels::kMarkersWorldSmoothed) return Kind::kMarkersSmoothed;
-  if (c == channels::kMocap) return Kind::kMocap;
+  // Marker channels in either form: the legacy one, or _POINTS with _LAYOUT (compact_markers.hpp).
+  const auto either = [&c](const char* legacy) {
+    return c == legacy || (c.size() > std::strlen(legacy) && c.compare(0, std::strlen(legacy), legacy) == 0 &&
+                           (c.substr(std::strlen(legacy)) == "_POINTS" || c.substr(std::strlen(legacy)) == "_LAYOUT"));
+  };
+  if (either(channels::kMarkersWorld)) return Kind::kMarkers;
+  if (either(channels::kMarkersWorldSmoothed)) return Kind::kMarkersSmoothed;
+  if (either(channels::kMocap)) return Kind::kMocap;
   if (c == channels::kEncoders) return Kind::kEncoders;
   if (c == channels::kGyro) return Kind::kGyro;
   return Kind::kOther;
@@ -92,7 +100,28 @@ struct Stage {
   std::vector<MocapFrame> mocap;
   std::vector<EncoderSample> encoders;
   std::vector<GyroSample> gyro;
+  std::unique_ptr<compact::MarkerChannel> reader;  ///< the marker kinds: either form, frames in order
 };
+
+/// The stage of a channel: its own, but a _LAYOUT channel's frames are its _POINTS channel's.
+std::string stageKey(const std::string& c, Kind k) {
+  const bool marker = k == Kind::kMarkers || k == Kind::kMarkersSmoothed || k == Kind::kMocap;
+  constexpr std::string_view kLayout = "_LAYOUT";
+  if (!marker || c.size() <= kLayout.size() || c.compare(c.size() - kLayout.size(), kLayout.size(), kLayout) != 0)
+    return c;
+  return c.substr(0, c.size() - kLayout.size()) + "_POINTS";
+}
+/// Frames a marker reader has given up on for want of their layout.
+int64_t lostForLayout(const compact::MarkerChannel& r) {
+  return r.stream().withoutLayout() + r.stream().heldDropped();
+}
+/// The legacy name of a marker stage (MOCAP for MOCAP_POINTS).
+std::string legacyOf(const std::string& key) {
+  constexpr std::string_view kPoints = "_POINTS";
+  if (key.size() > kPoints.size() && key.compare(key.size() - kPoints.size(), kPoints.size(), kPoints) == 0)
+    return key.substr(0, key.size() - kPoints.size());
+  return key;
+}
 
 io::ChainItem item(int64_t seq, int64_t utime, int64_t recv, double a = 0, double b = 0, double c = 0) {
   io::ChainItem it;
@@ -147,23 +176,30 @@ const char* stageInto(Stage& st, const std::string& channel, const LogEvent& ev,
     case Kind::kMarkers:
     case Kind::kMarkersSmoothed: {
       if (!opt.markers) return "";
-      const auto m = take<markers_world_t>(ev, why);
-      if (!m) return kUndecodable;
-      WorldMarkers w = fromLcm(*m);
-      if (!plausible(w.markers)) return kBadValues;
-      st.chain.push(item(m->seq, m->utime, t, static_cast<double>(m->frame_number)));
-      st.markers.push_back(std::move(w));
-      return "";
+      const char* result = "";
+      const int64_t lost = lostForLayout(*st.reader);
+      const bool ok = st.reader->feedWorld(channel, ev.data.data(), ev.data.size(),
+                                           [&](const WorldMarkers& w, int64_t seq) {
+                                             if (!plausible(w.markers)) return void(result = kBadValues);
+                                             st.chain.push(item(seq, w.time_us, t, static_cast<double>(w.frame_number)));
+                                             st.markers.push_back(w);
+                                           });
+      if (!ok) why = "not a well-formed marker message, or not of its layout", result = kUndecodable;
+      if (!*result && lostForLayout(*st.reader) > lost) result = kNoLayout;
+      return result;
     }
     case Kind::kMocap: {
       if (!opt.mocap) return "";
-      const auto m = take<mocap_frame_t>(ev, why);
-      if (!m) return kUndecodable;
-      MocapFrame f = fromLcm(*m);
-      if (!plausible(f.markers)) return kBadValues;
-      st.chain.push(item(m->seq, m->utime, t, static_cast<double>(m->frame_number)));
-      st.mocap.push_back(std::move(f));
-      return "";
+      const char* result = "";
+      const int64_t lost = lostForLayout(*st.reader);
+      const bool ok = st.reader->feedMocap(channel, ev.data.data(), ev.data.size(), [&](const StampedMocap& f) {
+        if (!plausible(f.sample.markers)) return void(result = kBadValues);
+        st.chain.push(item(f.sample.seq, f.sample.time_us, t, static_cast<double>(f.sample.frame_number)));
+        st.mocap.push_back(f.sample);
+      });
+      if (!ok) why = "not a well-formed mocap message, or not of its layout", result = kUndecodable;
+      if (!*result && lostForLayout(*st.reader) > lost) result = kNoLayout;
+      return result;
     }
     case Kind::kEncoders: {
       if (!opt.inputs) return "";
@@ -201,6 +237,11 @@ void keepGood(const io::StreamChain& c, std::vector<T>& v, std::vector<T>& out) 
 /// Every stage's chain decided: its members into s, its junk counted.
 void settle(std::map<std::string, Stage, std::less<>>& stages, SessionLog& s) {
   for (auto& [c, st] : stages) {
+    // Frames still held at the end: their layout never came.
+    if (st.reader && st.reader->stream().held()) {
+      io::Tally& t = s.skipped[c][kNoLayout];
+      for (size_t i = 0; i < st.reader->stream().held(); ++i) t.add(s.last_timestamp_us);
+    }
     st.chain.finish();
     keepGood(st.chain, st.truth, s.truth);
     keepGood(st.chain, st.markers, st.kind == Kind::kMarkers ? s.markers_world : s.markers_world_smoothed);
@@ -280,11 +321,14 @@ SessionLog read(const std::string& path, const ReadOptions& opt) {
         skip = kUndecodable;
       }
     } else {
-      auto st = stages.find(ev.channel);
+      const std::string key = stageKey(ev.channel, k->second);
+      auto st = stages.find(key);
       if (st == stages.end()) {
-        st = stages.emplace(ev.channel, Stage{}).first;
+        st = stages.emplace(key, Stage{}).first;
         st->second.kind = k->second;
-        st->second.chain = io::StreamChain(chainConfig(ev.channel, true));
+        st->second.chain = io::StreamChain(chainConfig(key, true));
+        if (k->second == Kind::kMarkers || k->second == Kind::kMarkersSmoothed || k->second == Kind::kMocap)
+          st->second.reader = std::make_unique<compact::MarkerChannel>(legacyOf(key));
       }
       skip = stageInto(st->second, ev.channel, ev, opt, why);
     }

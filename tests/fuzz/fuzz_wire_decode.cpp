@@ -10,6 +10,9 @@
 #include <mocart/clock_pong_t.hpp>
 #include <mocart/estimator_ack_t.hpp>
 #include <mocart/log_metadata_t.hpp>
+#include <mocart/marker_layout_t.hpp>
+#include <mocart/markers_world_points_t.hpp>
+#include <mocart/mocap_points_t.hpp>
 #include <mocart/raw_bytes_t.hpp>
 #include <mocart/recorder_status_t.hpp>
 #include <mocart/session_info_t.hpp>

@@ -281,8 +281,8 @@ struct Published {
 EstimatorNode::Publish recorder(Published& p) {
   return [&p](const std::string& ch, const std::vector<uint8_t>& b, int64_t) {
     if (const auto m = decode<cart_pose_t>(b.data(), b.size()); m && methodByChannel(ch)) p.seq[ch].push_back(m->seq);
-    if (ch == channels::kMarkersWorld) {
-      if (const auto m = decode<markers_world_t>(b.data(), b.size())) p.seq[ch].push_back(m->seq);
+    if (ch == channels::kMarkersWorldPoints) {
+      if (const auto m = decode<markers_world_points_t>(b.data(), b.size())) p.seq[ch].push_back(m->seq);
     }
   };
 }
@@ -329,8 +329,8 @@ void checkSeqContinuity(double crash_s, double gap_s, bool after_encoders = fals
     if (first_enc_seq_after < 0 && ev[i].channel == channels::kEncoders) {
       first_enc_seq_after = decode<encoders_t>(ev[i].bytes.data(), ev[i].bytes.size())->seq;
     }
-    if (first_mocap_seq_after < 0 && ev[i].channel == channels::kMocap) {
-      first_mocap_seq_after = decode<mocap_frame_t>(ev[i].bytes.data(), ev[i].bytes.size())->seq;
+    if (first_mocap_seq_after < 0 && ev[i].channel == channels::kMocapPoints) {
+      first_mocap_seq_after = decode<mocap_points_t>(ev[i].bytes.data(), ev[i].bytes.size())->seq;
     }
     b.handle(ev[i].channel, ev[i].bytes.data(), ev[i].bytes.size());
   }
@@ -349,7 +349,7 @@ void checkSeqContinuity(double crash_s, double gap_s, bool after_encoders = fals
   }
   const int64_t missed_frames = first_mocap_seq_after - last_mocap_seq - 1;
   ASSERT_GT(missed_frames, 50 * gap_s);
-  for (const char* ch : {"CART_POSE_FOOT", "CART_POSE_FOOT_RAW", "MARKERS_WORLD"}) {
+  for (const char* ch : {"CART_POSE_FOOT", "CART_POSE_FOOT_RAW", "MARKERS_WORLD_POINTS"}) {
     ASSERT_FALSE(after.seq[ch].empty()) << ch;
     EXPECT_EQ(after.seq[ch].front(), next[ch] + missed_frames) << ch;
     EXPECT_GT(after.seq[ch].front(), before.seq[ch].back()) << ch;

@@ -53,7 +53,7 @@ TEST(CompactMarkers, AMocapFrameComesBackWithinHalfAMicrometreWithItsLayoutsLabe
   int64_t id = 0;
   ASSERT_TRUE(sender.due(f.sample.markers, f.sample.time_us, id));
   std::vector<uint8_t> layout, points;
-  sender.encode(f.sample.markers, id, f.sample.time_us, layout);
+  sender.encode(f.sample.markers, id, f.sample.time_us, 0, layout);
   encodeMocapPoints(f, id, points);
   EXPECT_EQ(points.size(), 710u);  // 8 + 6 x 8 + 4 + 50 x 13: MOCAP's frame of these markers is 2,297 bytes
 
@@ -115,7 +115,7 @@ TEST(CompactMarkers, WorldMarkersKilometresFromTheStartKeepMicrometreSteps) {
   LayoutSender sender;
   int64_t id = 0;
   sender.due(w.markers, w.time_us, id);
-  sender.encode(w.markers, id, w.time_us, layout);
+  sender.encode(w.markers, id, w.time_us, 0, layout);
   encodeWorldPoints(w, 17, id, points);
   MarkerLayouts layouts;
   ASSERT_TRUE(layouts.addLayout(layout.data(), layout.size()));
@@ -147,7 +147,7 @@ TEST(CompactMarkers, APositionBeyondTheRangeIsNotSeenAndCounted) {
   EXPECT_EQ(out_of_range, 1);
   MarkerLayouts layouts;
   std::vector<uint8_t> layout;
-  LayoutSender().encode(f.sample.markers, layoutId(f.sample.markers), 0, layout);
+  LayoutSender().encode(f.sample.markers, layoutId(f.sample.markers), 0, 0, layout);
   ASSERT_TRUE(layouts.addLayout(layout.data(), layout.size()));
   MocapFrame out;
   ASSERT_EQ(layouts.decodeMocap(points.data(), points.size(), out), MarkerLayouts::Result::kOk);
@@ -161,7 +161,7 @@ TEST(CompactMarkers, TheLayoutGoesFirstOnAChangeAndOnceASecond) {
   std::vector<uint8_t> buf;
   int64_t id = 0, id2 = 0;
   ASSERT_TRUE(s.due(m, 1'000'000, id));
-  s.encode(m, id, 1'000'000, buf);
+  s.encode(m, id, 1'000'000, 0, buf);
   EXPECT_FALSE(s.due(m, 1'005'000, id2));
   EXPECT_EQ(id2, id);
   EXPECT_FALSE(s.due(m, 1'999'999, id2));
@@ -170,7 +170,7 @@ TEST(CompactMarkers, TheLayoutGoesFirstOnAChangeAndOnceASecond) {
   m[2].label = "renamed";
   EXPECT_TRUE(s.due(m, 1'005'000, id2));
   EXPECT_NE(id2, id);
-  s.encode(m, id2, 1'005'000, buf);
+  s.encode(m, id2, 1'005'000, 0, buf);
   EXPECT_EQ(s.sent(), 2);
   // The same markers give the same id in any process (a restarted driver, the estimator's world layout).
   EXPECT_EQ(layoutId(m), id2);
@@ -181,7 +181,7 @@ TEST(CompactMarkers, TheLayoutGoesFirstOnAChangeAndOnceASecond) {
 TEST(CompactMarkers, ALayoutWhoseIdIsNotItsContentsIsRefusedAndCounted) {
   std::vector<Marker> m = someMarkers(3);
   std::vector<uint8_t> layout;
-  LayoutSender().encode(m, layoutId(m) + 1, 0, layout);
+  LayoutSender().encode(m, layoutId(m) + 1, 0, 0, layout);
   MarkerLayouts layouts;
   EXPECT_FALSE(layouts.addLayout(layout.data(), layout.size()));
   EXPECT_FALSE(layouts.addLayout(layout.data(), 7));
@@ -193,7 +193,7 @@ TEST(CompactMarkers, AFrameOfAnotherMarkerCountIsAMismatchNotAnOverread) {
   StampedMocap f = someFrame(6);
   std::vector<uint8_t> layout, points;
   const int64_t id = layoutId(someMarkers(5));
-  LayoutSender().encode(someMarkers(5), id, 0, layout);
+  LayoutSender().encode(someMarkers(5), id, 0, 0, layout);
   encodeMocapPoints(f, id, points);  // six positions under a five-marker layout
   MarkerLayouts layouts;
   ASSERT_TRUE(layouts.addLayout(layout.data(), layout.size()));
@@ -209,10 +209,10 @@ TEST(CompactMarkers, TheNewestLayoutsAreKeptAndTheLeastRecentlySeenGoes) {
   for (size_t n = 1; n <= MarkerLayouts::kMaxLayouts + 1; ++n) {
     const auto m = someMarkers(n);
     ids.push_back(layoutId(m));
-    LayoutSender().encode(m, ids.back(), 0, layout);
+    LayoutSender().encode(m, ids.back(), 0, 0, layout);
     ASSERT_TRUE(layouts.addLayout(layout.data(), layout.size()));
     if (n == 2) {  // the first seen again: now the second goes first
-      LayoutSender().encode(someMarkers(1), ids[0], 0, layout);
+      LayoutSender().encode(someMarkers(1), ids[0], 0, 0, layout);
       ASSERT_TRUE(layouts.addLayout(layout.data(), layout.size()));
     }
   }
@@ -245,7 +245,7 @@ TEST(CompactMarkers, FramesBeforeTheFirstLayoutAreHeldAndHandedOutInOrder) {
   stream.points(points.data(), points.size(), take);
   EXPECT_TRUE(seen.empty());
   EXPECT_EQ(stream.held(), 4u);
-  LayoutSender().encode(f.sample.markers, id, 0, layout);
+  LayoutSender().encode(f.sample.markers, id, 0, 0, layout);
   ASSERT_TRUE(stream.layout(layout.data(), layout.size(), take));
   EXPECT_EQ(seen, (std::vector<int64_t>{0, 1, 2}));
   EXPECT_EQ(stream.held(), 0u);

@@ -5,6 +5,7 @@
 #include "mocap_decoders.hpp"
 #include "qtm_protocol.hpp"
 
+#include "mocap_messages.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/clock_sync.hpp"
 
@@ -44,9 +45,10 @@ TEST(QtmClock, OneWildTimestampIsRejectedAndLaterStampsStayOnTheTruth) {
     const auto b = encodeQtmData(qtmFrame(n, ts), false);
     d.decode(b.data(), b.size(), offset + 10000LL * n + 400 + (n % 5) * 100, out);
   }
-  ASSERT_EQ(out.size(), 400u);
-  for (size_t i = 0; i < out.size(); ++i) {
-    const auto m = decode<mocap_frame_t>(out[i].bytes.data(), out[i].bytes.size());
+  const std::vector<mocap_points_t> points = test::mocapPoints(out);
+  ASSERT_EQ(points.size(), 400u);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const mocap_points_t* m = &points[i];
     const int64_t truth = offset + 10000LL * (static_cast<int64_t>(i) + 1) + 400;
     if (i == 199) {
       EXPECT_EQ(m->utime, m->recv_utime);            // the wild one: stamped with its receive time
@@ -71,8 +73,7 @@ TEST(QtmClock, ATimestampBeyondInt64IsWildNotUndefined) {
     d.decode(b.data(), b.size(), 5000000 + 10000LL * n, out);
   }
   EXPECT_EQ(counterOf(d.counters(), "clock_rejected"), 1);
-  const auto last = decode<mocap_frame_t>(out.back().bytes.data(), out.back().bytes.size());
-  EXPECT_EQ(last->utime, 5000000 + 10000LL * 20);
+  EXPECT_EQ(test::mocapPoints(out).back().utime, 5000000 + 10000LL * 20);
 }
 
 TEST(QtmClock, ANewConnectionStartsTheMapAfreshAndAJumpWithoutOneResyncs) {
@@ -82,7 +83,7 @@ TEST(QtmClock, ANewConnectionStartsTheMapAfreshAndAJumpWithoutOneResyncs) {
   auto feed = [&](uint32_t n, uint64_t ts, int64_t host) {
     const auto b = encodeQtmData(qtmFrame(n, ts), false);
     d.decode(b.data(), b.size(), host, out);
-    return *decode<mocap_frame_t>(out.back().bytes.data(), out.back().bytes.size());
+    return test::mocapPoints(out).back();
   };
   for (uint32_t n = 1; n <= 100; ++n) feed(n, 10000ULL * n, 9000000000 + 10000LL * n + 300);
   // QTM restarted (its clock at 0 again) and the client reconnected: the first frame re-synchronises.

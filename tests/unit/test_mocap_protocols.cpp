@@ -1,4 +1,5 @@
 // QTM RT packets and components, and real marker files (C3D, TRC) through the foot-referenced method.
+#include "mocap_messages.hpp"
 #include "mocap_decoders.hpp"
 #include "mocart/io/marker_files.hpp"
 #include "qtm_protocol.hpp"
@@ -46,7 +47,6 @@ std::vector<uint8_t> session(int frames, bool extra) {
   }
   return s;
 }
-mocap_frame_t msg(const Outgoing& o) { return *decode<mocap_frame_t>(o.bytes.data(), o.bytes.size()); }
 // The lowest height, in the cart frame, that any marker whose label passes isFoot reaches in the file.
 template <class Pred>
 double footFloor(const MarkerFile& f, const MocapTransform& tf, Pred isFoot) {
@@ -116,13 +116,15 @@ TEST(QtmDecoder, ASessionInAnyChunkingGivesTheSameFramesInMetresAndCartFrame) {
     QtmDecoder d(cfg);
     std::vector<Outgoing> out;
     for (size_t i = 0; i < s.size(); i += chunk) d.decode(s.data() + i, std::min(chunk, s.size() - i), 5000000, out);
-    ASSERT_EQ(out.size(), 50u);
-    const auto m = msg(out[49]);
-    EXPECT_EQ(m.frame_number, 50);
-    EXPECT_EQ(m.markers[0].label, "L_HEEL");
-    EXPECT_NEAR(m.markers[0].x_m, 1.0 - 0.1, 1e-9);  // rotated 180 deg about z, then shifted 1 m
-    EXPECT_NEAR(m.markers[0].y_m, 0.005, 1e-9);
-    EXPECT_FALSE(m.markers[1].visible);
+    const auto frames = test::mocapFrames(out);
+    ASSERT_EQ(frames.size(), 50u);
+    const StampedMocap& m = frames[49];
+    EXPECT_EQ(m.sample.frame_number, 50);
+    EXPECT_EQ(m.sample.markers[0].label, "L_HEEL");
+    // rotated 180 deg about z, then shifted 1 m (on the wire in micrometres: within half of one)
+    EXPECT_NEAR(m.sample.markers[0].p_m.x(), 1.0 - 0.1, 0.5e-6 + 1e-12);
+    EXPECT_NEAR(m.sample.markers[0].p_m.y(), 0.005, 0.5e-6 + 1e-12);
+    EXPECT_FALSE(m.sample.markers[1].visible);
     EXPECT_EQ(m.device_utime, 1500000);
     EXPECT_EQ(d.errors(), 0);
   }
@@ -141,7 +143,7 @@ TEST(QtmDecoder, FrameGapsAndGarbageAreCounted) {
   auto bad = encodeQtmData(frame(7, QtmComponent::k3d), false);
   bad[8 + 16] = 0xFF;  // component size
   d.decode(bad.data(), bad.size(), 0, out);
-  EXPECT_EQ(out.size(), 3u);
+  EXPECT_EQ(test::mocapFrames(out).size(), 3u);
   EXPECT_EQ(d.errors(), 1);
   // Flipped bits anywhere (200 in a session of 100 frames, std::mt19937 seed 1: the same bits everywhere): every
   // damaged packet is counted, every frame that still parses is published, and TCP's lack of resynchronisation
@@ -164,7 +166,7 @@ TEST(QtmDecoder, FrameGapsAndGarbageAreCounted) {
   EXPECT_EQ(c["skipped_components"], 1);
   EXPECT_EQ(c["malformed_packets"], 0);
   EXPECT_EQ(c["frame_gaps"], 0);
-  EXPECT_EQ(static_cast<int64_t>(out.size()), c["frames"]);
+  EXPECT_EQ(static_cast<int64_t>(test::mocapFrames(out).size()), c["frames"]);
   EXPECT_EQ(d2.errors(), 0);
 }
 
@@ -227,7 +229,7 @@ TEST(MarkerFiles, TreadmillTrcGivesTheBeltSpeed) {
   EXPECT_NEAR(speed, 1.12, 0.20);    // and within 0.2 m/s of the belt
 }
 
-// A QTM frame beyond mocap_frame_t's 4096 markers would be published and then rejected by every subscriber's wire
+// A QTM frame beyond the wire types' 4096 markers would be published and then rejected by every subscriber's wire
 // check: the decoder counts and skips it instead; 4096 markers still go through.
 TEST(QtmDecoder, AFrameBeyondTheMarkerLimitIsCountedAndSkipped) {
   QtmDecoder d{MocapDeviceConfig{}};
@@ -251,8 +253,9 @@ TEST(QtmDecoder, AFrameBeyondTheMarkerLimitIsCountedAndSkipped) {
   f.frame_number = 2;
   b = encodeQtmData(f, false);
   d.decode(b.data(), b.size(), 6000, out);
-  ASSERT_EQ(out.size(), 1u);
-  EXPECT_EQ(msg(out[0]).num_markers, 4096);
+  const auto frames = test::mocapFrames(out);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].sample.markers.size(), 4096u);
 }
 
 TEST(MarkerFiles, ATrcWithMoreMarkersThanAFrameHoldsIsRefused) {
@@ -290,9 +293,10 @@ TEST(QtmDecoder, AnImplausibleTimestampIsRejectedByTheMapAndItsFrameKept) {
   f.frame_number = 3;
   b = encodeQtmData(f, false);
   d.decode(b.data(), b.size(), 1700000000020000, out);
-  ASSERT_EQ(out.size(), 3u);
-  EXPECT_EQ(out[1].utime, 1700000000010000);  // the wild one: its receive time
-  EXPECT_EQ(out[2].utime, 1700000000020000);  // 20 ms after the first on the device clock
+  const auto frames = test::mocapPoints(out);
+  ASSERT_EQ(frames.size(), 3u);
+  EXPECT_EQ(frames[1].utime, 1700000000010000);  // the wild one: its receive time
+  EXPECT_EQ(frames[2].utime, 1700000000020000);  // 20 ms after the first on the device clock
   int64_t rejected = -1;
   for (const auto& [k, v] : d.counters())
     if (k == "clock_rejected") rejected = v;

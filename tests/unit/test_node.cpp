@@ -57,9 +57,9 @@ TEST(EstimatorNode, RunsBehindAnInProcessLcmBus) {
     void onSensor(const lcm::ReceiveBuffer* rb, const std::string& ch) { node->handle(ch, rb->data, rb->data_size); }
     void onOutput(const lcm::ReceiveBuffer*, const std::string& ch) { ++(*out)[ch]; }
   } sink{&node, &out};
-  for (const char* ch : {channels::kEncoders, channels::kGyro, channels::kMocap})
+  for (const char* ch : {channels::kEncoders, channels::kGyro, channels::kMocapPoints, channels::kMocapLayout})
     bus.subscribe(ch, &Sink::onSensor, &sink)->setQueueCapacity(0);
-  bus.subscribe("CART_POSE_.*|MARKERS_WORLD", &Sink::onOutput, &sink)->setQueueCapacity(0);
+  bus.subscribe("CART_POSE_.*|MARKERS_WORLD_.*", &Sink::onOutput, &sink)->setQueueCapacity(0);
 
   sim::ScenarioConfig cfg = sim::namedScenario("straight_20m");
   cfg.motion.still_start_s = 1.5;
@@ -73,12 +73,14 @@ TEST(EstimatorNode, RunsBehindAnInProcessLcmBus) {
   }
   node.flush();
   while (bus.handleTimeout(0) > 0) {}
-  // 3 s at 100 Hz: 301 encoder samples, 300 gyro samples, 301 mocap frames; one pose per encoder sample for
-  // odometry and gyro, one per frame for the two foot methods and MARKERS_WORLD.
-  EXPECT_EQ(sent, 902);
+  // 3 s at 100 Hz: 301 encoder samples, 300 gyro samples, 301 mocap frames and their layout at 0, 1, 2 and 3 s; one
+  // pose per encoder sample for odometry and gyro, one per frame for the two foot methods and MARKERS_WORLD_POINTS,
+  // whose layout goes out as often as the frames'.
+  EXPECT_EQ(sent, 902 + 4);
   EXPECT_EQ(out[poseChannel(Method::kOdom)], 301);
   EXPECT_EQ(out[poseChannel(Method::kGyro)], 301);
   EXPECT_EQ(out[poseChannel(Method::kFoot)], 301);
   EXPECT_EQ(out[poseChannel(Method::kFootRaw)], 301);
-  EXPECT_EQ(out[channels::kMarkersWorld], 301);
+  EXPECT_EQ(out[channels::kMarkersWorldPoints], 301);
+  EXPECT_EQ(out[channels::kMarkersWorldLayout], 4);
 }

@@ -242,9 +242,10 @@ TEST(Registry, NumberedChannelsCarryTheirSequenceNumberAfterUtime) {
     EXPECT_EQ(l->fields[1].kind, wire::Kind::kI64) << c.name;
     EXPECT_TRUE(typeCarriesSeq(wire::fingerprintOf(type))) << c.name;
   }
-  // Every input and every method's poses, plus MARKERS_WORLD, MARKERS_WORLD_SMOOTHED, GROUND_TRUTH and the three
-  // RAW_* channels, and VIBRATION, VIBRATION_SMOOTHED.
-  EXPECT_EQ(numbered, kNumStreams + static_cast<int>(methods().size()) + 6 + 2);
+  // Every input and every method's poses, plus MOCAP_LAYOUT and the legacy MOCAP, MARKERS_WORLD and
+  // MARKERS_WORLD_SMOOTHED with their _POINTS and _LAYOUT channels, GROUND_TRUTH and the three RAW_* channels, and
+  // VIBRATION, VIBRATION_SMOOTHED.
+  EXPECT_EQ(numbered, kNumStreams + static_cast<int>(methods().size()) + 2 + 6 + 4 + 2);
   EXPECT_FALSE(typeCarriesSeq(wire::fingerprintOf("estimator_ack_t")));  // its seq is the input's, not its own
   EXPECT_FALSE(typeCarriesSeq(wire::fingerprintOf("recorder_status_t")));
 }

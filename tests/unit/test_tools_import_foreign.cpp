@@ -255,7 +255,7 @@ TEST(ImportMarkers, QualisysLogPathEqualsInProcess) {
   }
   EXPECT_EQ(st.frames, 340);
   EXPECT_EQ(st.markers, 55);
-  EXPECT_EQ(st.written.at(channels::kMocap), 340);
+  EXPECT_EQ(st.written.at(channels::kMocapPoints), 340);
   EXPECT_EQ(st.written.at(channels::kGroundTruth), 340);
   EXPECT_EQ(st.left, (std::vector<std::string>{"L_FCC", "L_FM1", "L_FM5"}));
   EXPECT_NEAR(st.walk_yaw_deg, 0.21, 0.01);  // QTM's X is the walking direction, to 0.2 deg
@@ -266,7 +266,8 @@ TEST(ImportMarkers, QualisysLogPathEqualsInProcess) {
   {
     LogReader r(dir.file("q.log"));
     LogWriter est(dir.file("est.log"));
-    EXPECT_EQ(offline::run(r, est, cfg.estimator, {}).handled, 340);
+    EXPECT_EQ(offline::run(r, est, cfg.estimator, {}).handled,
+              st.written.at(channels::kMocapPoints) + st.written.at(channels::kMocapLayout));
   }
   // The same file in-process, as real_foot does it.
   std::vector<std::string> feet = st.left;
@@ -275,9 +276,14 @@ TEST(ImportMarkers, QualisysLogPathEqualsInProcess) {
   EXPECT_TRUE(to_cart.isApprox(st.to_cart, 1e-12));
   const real_foot::FootRun run =
       real_foot::runFoot(f, to_cart, real_foot::footConfigFor(f, to_cart, st.left, st.right, 0.015));
-  EXPECT_NEAR(lastPose(dir.file("est.log"), channels::kCartPoseFootRaw).distance_m, run.raw_m.back(), 1e-9);
-  EXPECT_NEAR(lastPose(dir.file("est.log"), channels::kCartPoseFoot).distance_m, run.filtered_m.back(), 1e-9);
-  EXPECT_NEAR(lastPose(dir.file("est.log"), "CART_POSE_FOOT_SMOOTHED").distance_m, run.smoothed_m.back(), 1e-9);
+  // The log carries the positions in micrometres (MOCAP_POINTS), the in-process run the file's own: each re-anchoring
+  // of the leap-frog takes a position rounded by up to 0.5 um, so the distances differ by micrometres (3.3 um raw,
+  // 11.6 um filtered and smoothed, measured), never by the 0.1 mm docs/real_data.md quotes.
+  constexpr double kQuantisedM = 20e-6;
+  EXPECT_NEAR(lastPose(dir.file("est.log"), channels::kCartPoseFootRaw).distance_m, run.raw_m.back(), kQuantisedM);
+  EXPECT_NEAR(lastPose(dir.file("est.log"), channels::kCartPoseFoot).distance_m, run.filtered_m.back(), kQuantisedM);
+  EXPECT_NEAR(lastPose(dir.file("est.log"), "CART_POSE_FOOT_SMOOTHED").distance_m, run.smoothed_m.back(),
+              kQuantisedM);
   EXPECT_NEAR(run.raw_m.back(), -0.0621, 0.0001);  // docs/real_data.md
   EXPECT_NEAR(run.filtered_m.back(), 0.0051, 0.0001);
 }

@@ -12,7 +12,7 @@ using namespace mocart;
 namespace ld = mocart::tools::logdiff;
 
 namespace {
-constexpr int64_t kRemoved = 7;  // MOCAP messages removed from B: seq 40..46
+constexpr int64_t kRemoved = 7;  // MOCAP_POINTS messages removed from B: seq 40..46
 struct Logs {
   test::TempDir dir;
   std::string a = dir.file("a.lcmlog"), b = dir.file("b.lcmlog");
@@ -22,7 +22,7 @@ struct Logs {
     LogWriter w(b);
     for (auto e : events) {
       const int64_t s = messageSeq(e.bytes.data(), e.bytes.size());
-      if (remove && e.channel == channels::kMocap && s >= 40 && s < 40 + kRemoved) continue;
+      if (remove && e.channel == channels::kMocapPoints && s >= 40 && s < 40 + kRemoved) continue;
       if (e.channel == channels::kGyro && s == flip_gyro_seq) e.bytes.back() ^= 0x01;
       w.write(e.utime, e.channel, e.bytes);
     }
@@ -36,20 +36,20 @@ TEST(ToolsLogdiff, IdenticalLogsAreTheSame) {
   const ld::Verdict v = ld::compareLogs(l.a, l.b, {});
   EXPECT_TRUE(v.same);
   EXPECT_EQ(v.differ, 0);
-  EXPECT_EQ(v.channels.size(), 5u);  // SESSION_INFO, GROUND_TRUTH, GYRO, ENCODERS, MOCAP
+  EXPECT_EQ(v.channels.size(), 6u);  // SESSION_INFO, GROUND_TRUTH, GYRO, ENCODERS, MOCAP_LAYOUT, MOCAP_POINTS
 }
 
 TEST(ToolsLogdiff, RemovedMessagesDifferByPositionAndAreCountedBySequence) {
   Logs l(true);
   ld::Options pos;
-  pos.channels = "MOCAP|GYRO";
+  pos.channels = "MOCAP_POINTS|GYRO";
   const ld::Verdict v = ld::compareLogs(l.a, l.b, pos);
   EXPECT_FALSE(v.same);
   ASSERT_EQ(v.channels.size(), 2u);
   EXPECT_TRUE(v.channels[0].same());  // GYRO
-  EXPECT_EQ(v.channels[1].channel, channels::kMocap);
+  EXPECT_EQ(v.channels[1].channel, channels::kMocapPoints);
   EXPECT_EQ(v.channels[1].in_a - v.channels[1].in_b, kRemoved);
-  EXPECT_EQ(v.channels[1].first_diff, 40);  // MOCAP seq starts at 0: message 40 is the first one removed
+  EXPECT_EQ(v.channels[1].first_diff, 40);  // MOCAP_POINTS seq starts at 0: message 40 is the first one removed
 
   ld::Options seq = pos;
   seq.by_seq = true;

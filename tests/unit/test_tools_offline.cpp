@@ -65,22 +65,22 @@ TEST(ToolsOffline, ReplacesTheEstimatorsChannelsAndPassesTheRestThrough) {
   EXPECT_EQ(r.stats.other.at(channels::kGroundTruth), r.sim_counts.at(channels::kGroundTruth));
   EXPECT_EQ(r.stats.other.count(channels::kGyro), 0u);  // an estimator input
   EXPECT_EQ(r.stats.decode_errors, 0);
-  const int64_t sensors =
-      r.sim_counts.at(channels::kEncoders) + r.sim_counts.at(channels::kGyro) + r.sim_counts.at(channels::kMocap);
+  const int64_t sensors = r.sim_counts.at(channels::kEncoders) + r.sim_counts.at(channels::kGyro) +
+                          r.sim_counts.at(channels::kMocapPoints) + r.sim_counts.at(channels::kMocapLayout);
   EXPECT_EQ(r.stats.handled, sensors);
   const auto out = countLog(r.out);
   // One odometry and one gyro pose per encoder sample, foot poses and markers per mocap frame (docs/processes.md).
   EXPECT_EQ(out.at(channels::kCartPoseOdom), r.sim_counts.at(channels::kEncoders));
   EXPECT_EQ(out.at(channels::kCartPoseGyro), r.sim_counts.at(channels::kEncoders));
-  EXPECT_EQ(out.at(channels::kCartPoseFoot), r.sim_counts.at(channels::kMocap));
-  EXPECT_EQ(out.at(channels::kMarkersWorld), r.sim_counts.at(channels::kMocap));
+  EXPECT_EQ(out.at(channels::kCartPoseFoot), r.sim_counts.at(channels::kMocapPoints));
+  EXPECT_EQ(out.at(channels::kMarkersWorldPoints), r.sim_counts.at(channels::kMocapPoints));
   // The fused method live, and at the end its smoothed poses and the markers placed with them (the default markers
   // method is fused; a frame needs a valid smoothed pose on either side of it: the first encoder instants have none).
   EXPECT_EQ(out.at(methodInfo(Method::kFused)->channel), r.sim_counts.at(channels::kEncoders));
   EXPECT_EQ(out.at(methodInfo(Method::kFusedSmoothed)->channel), r.sim_counts.at(channels::kEncoders));
-  EXPECT_EQ(r.stats.smoothed_markers, out.at(channels::kMarkersWorldSmoothed));
-  EXPECT_LE(out.at(channels::kMarkersWorldSmoothed), r.sim_counts.at(channels::kMocap));
-  EXPECT_GE(out.at(channels::kMarkersWorldSmoothed), r.sim_counts.at(channels::kMocap) - 2);
+  EXPECT_EQ(r.stats.smoothed_markers, out.at(channels::kMarkersWorldSmoothedPoints));
+  EXPECT_LE(out.at(channels::kMarkersWorldSmoothedPoints), r.sim_counts.at(channels::kMocapPoints));
+  EXPECT_GE(out.at(channels::kMarkersWorldSmoothedPoints), r.sim_counts.at(channels::kMocapPoints) - 2);
   EXPECT_EQ(out.at("FOREIGN"), OfflineRun::kForeign);
   int64_t outputs = 0;
   for (const auto& [ch, n] : out) outputs += channels::isEstimatorChannel(ch) ? n : 0;
@@ -104,7 +104,7 @@ TEST(ToolsOffline, PublishesTheSmoothedFootPosesAtTheEnd) {
     else
       last_foot = *p;
   }
-  ASSERT_EQ(static_cast<int64_t>(smoothed.size()), r.sim_counts.at(channels::kMocap));
+  ASSERT_EQ(static_cast<int64_t>(smoothed.size()), r.sim_counts.at(channels::kMocapPoints));
   for (size_t k = 1; k < smoothed.size(); ++k) ASSERT_GT(smoothed[k].utime, smoothed[k - 1].utime) << k;
   EXPECT_EQ(static_cast<int>(smoothed.front().method), static_cast<int>(cart_pose_t::METHOD_FOOT_SMOOTHED));
   EXPECT_EQ(smoothed.back().utime, last_foot.utime);

@@ -14,7 +14,7 @@
 #include "mocart/tools/offline.hpp"
 
 #include <gtest/gtest.h>
-#include <mocart/markers_world_t.hpp>
+#include "mocart/compact_markers.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -75,9 +75,10 @@ TEST(ToolsSessionLog, EveryChannelIsCountedAndEveryReadChannelKeptInOrder) {
   EXPECT_EQ(d.info->path_kind, "straight");
   // Every good message of the channels read is kept: the channel's count less what did not decode.
   EXPECT_EQ(static_cast<int64_t>(d.truth.size()), counts.at(channels::kGroundTruth));
-  EXPECT_EQ(static_cast<int64_t>(d.mocap.size()), counts.at(channels::kMocap));
-  EXPECT_EQ(static_cast<int64_t>(d.markers_world.size()), counts.at(channels::kMarkersWorld) - kBadMarkers);
-  EXPECT_EQ(static_cast<int64_t>(d.markers_world_smoothed.size()), counts.at(channels::kMarkersWorldSmoothed));
+  // (The bad markers went on the legacy MARKERS_WORLD: read as such, and refused.)
+  EXPECT_EQ(static_cast<int64_t>(d.mocap.size()), counts.at(channels::kMocapPoints));
+  EXPECT_EQ(static_cast<int64_t>(d.markers_world.size()), counts.at(channels::kMarkersWorldPoints));
+  EXPECT_EQ(static_cast<int64_t>(d.markers_world_smoothed.size()), counts.at(channels::kMarkersWorldSmoothedPoints));
   for (const auto& [m, poses] : d.poses) {
     const std::string ch = poseChannel(m);
     const int64_t bad = ch == channels::kCartPoseGyro ? kBadPoses : 0;
@@ -99,27 +100,34 @@ TEST(ToolsSessionLog, EveryChannelIsCountedAndEveryReadChannelKeptInOrder) {
 TEST(ToolsSessionLog, MarkersAreTheMessagesValuesWithTheirLabels) {
   const Session& s = session();
   const slog::SessionLog d = slog::read(s.log);
-  // The first MARKERS_WORLD message decoded independently.
-  std::optional<markers_world_t> first;
+  // The first MARKERS_WORLD_POINTS message and the layout before it, decoded independently.
+  std::optional<markers_world_points_t> first;
+  std::optional<marker_layout_t> layout;
   for (const auto& e : test::readLog(s.log)) {
-    if (e.channel == channels::kMarkersWorld) {
-      first = decode<markers_world_t>(e.data.data(), e.data.size());
+    if (e.channel == channels::kMarkersWorldLayout && !layout) {
+      layout = decode<marker_layout_t>(e.data.data(), e.data.size());
+    }
+    if (e.channel == channels::kMarkersWorldPoints) {
+      first = decode<markers_world_points_t>(e.data.data(), e.data.size());
       break;
     }
   }
   ASSERT_TRUE(first.has_value());
+  ASSERT_TRUE(layout.has_value());
+  EXPECT_EQ(layout->layout_id, first->layout_id);
   ASSERT_FALSE(d.markers_world.empty());
   const WorldMarkers& w = d.markers_world.front();
   EXPECT_EQ(w.time_us, first->utime);
   EXPECT_EQ(w.frame_number, first->frame_number);
   EXPECT_EQ(static_cast<int>(w.method), first->method);
   EXPECT_EQ(w.cart.x_m, first->cart_x_m);
-  ASSERT_EQ(w.markers.size(), first->markers.size());
+  ASSERT_EQ(w.markers.size(), static_cast<size_t>(first->num_markers));
   for (size_t i = 0; i < w.markers.size(); ++i) {
-    EXPECT_EQ(w.markers[i].label, first->markers[i].label);
-    EXPECT_EQ(w.markers[i].visible, first->markers[i].visible);
-    if (first->markers[i].visible) {
-      EXPECT_EQ(w.markers[i].p_m.z(), first->markers[i].z_m);
+    EXPECT_EQ(w.markers[i].label, layout->labels[i]);
+    EXPECT_EQ(w.markers[i].id, layout->ids[i]);
+    EXPECT_EQ(w.markers[i].visible, first->x_um[i] != markers_world_points_t::NOT_SEEN);
+    if (w.markers[i].visible) {
+      EXPECT_EQ(w.markers[i].p_m.z(), first->z_um[i] * compact::kPositionUnitM);
     }
   }
   // The labels of the session, in stream order: the simulation's.

@@ -11,7 +11,7 @@
 #include "mocart/tools/offline.hpp"
 
 #include <gtest/gtest.h>
-#include <mocart/markers_world_t.hpp>
+#include "mocart/compact_markers.hpp"
 #include <mocart/vibration_t.hpp>
 
 #include <cmath>
@@ -59,6 +59,7 @@ Outcome runOffline(bool enabled) {
   }
   std::map<std::string, std::map<std::string, double>> last;  // channel -> label -> last x
   std::map<std::string, std::map<std::string, int64_t>> last_t;
+  compact::MarkerChannel live(channels::kMarkersWorld), smoothed(channels::kMarkersWorldSmoothed);
   for (const LogEvent& e : test::readLog(out)) {
     ++o.count[e.channel];
     if (e.channel == channels::kVibration || e.channel == channels::kVibrationSmoothed) {
@@ -67,20 +68,24 @@ Outcome runOffline(bool enabled) {
       if (v && v->applied) ++(e.channel == channels::kVibration ? o.applied_live : o.applied_smoothed);
       continue;
     }
-    if (e.channel != channels::kMarkersWorld && e.channel != channels::kMarkersWorldSmoothed) continue;
-    const auto m = decode<markers_world_t>(e.data.data(), e.data.size());
-    if (!m) continue;
-    for (const marker_t& k : m->markers) {
-      if (k.label.rfind("STILL_", 0) != 0 || !k.visible) continue;
-      auto& lt = last_t[e.channel];
-      const auto it = lt.find(k.label);
-      // Consecutive frames only (10 ms apart), with the cart moving (the shake scales with speed).
-      if (it != lt.end() && m->utime - it->second == 10000) {
-        o.still_steps[e.channel].push_back(k.x_m - last[e.channel][k.label]);
+    compact::MarkerChannel* reader = live.formOf(e.channel) != compact::MarkerChannel::Form::kNone       ? &live
+                                 : smoothed.formOf(e.channel) != compact::MarkerChannel::Form::kNone ? &smoothed
+                                                                                                     : nullptr;
+    if (!reader) continue;
+    const std::string ch = reader->legacy();  // the results by MARKERS_WORLD and MARKERS_WORLD_SMOOTHED
+    EXPECT_TRUE(reader->feedWorld(e.channel, e.data.data(), e.data.size(), [&](const WorldMarkers& m, int64_t) {
+      for (const Marker& k : m.markers) {
+        if (k.label.rfind("STILL_", 0) != 0 || !k.visible) continue;
+        auto& lt = last_t[ch];
+        const auto it = lt.find(k.label);
+        // Consecutive frames only (10 ms apart), with the cart moving (the shake scales with speed).
+        if (it != lt.end() && m.time_us - it->second == 10000) {
+          o.still_steps[ch].push_back(k.p_m.x() - last[ch][k.label]);
+        }
+        lt[k.label] = m.time_us;
+        last[ch][k.label] = k.p_m.x();
       }
-      lt[k.label] = m->utime;
-      last[e.channel][k.label] = k.x_m;
-    }
+    }));
   }
   return o;
 }

@@ -13,12 +13,19 @@ namespace mocart::channels {
 
 inline constexpr const char* kEncoders = "ENCODERS";                   // mocart.encoders_t, encoder driver
 inline constexpr const char* kGyro = "GYRO";                           // mocart.gyro_t, gyro driver
-inline constexpr const char* kMocap = "MOCAP";                         // mocart.mocap_frame_t, mocap driver
+// mocart.mocap_points_t, mocap driver; its layouts (mocart.marker_layout_t) on MOCAP_LAYOUT (compact_markers.hpp)
+inline constexpr const char* kMocapPoints = "MOCAP_POINTS";
+inline constexpr const char* kMocapLayout = "MOCAP_LAYOUT";
+inline constexpr const char* kMocap = "MOCAP";  // mocart.mocap_frame_t: the mocap driver's before issue 27 (read)
 inline constexpr const char* kCartPoseFoot = "CART_POSE_FOOT";         // mocart.cart_pose_t, estimator
 inline constexpr const char* kCartPoseFootRaw = "CART_POSE_FOOT_RAW";  // mocart.cart_pose_t, estimator
 inline constexpr const char* kCartPoseOdom = "CART_POSE_ODOM";         // mocart.cart_pose_t, estimator
 inline constexpr const char* kCartPoseGyro = "CART_POSE_GYRO";         // mocart.cart_pose_t, estimator
-inline constexpr const char* kMarkersWorld = "MARKERS_WORLD";          // mocart.markers_world_t, estimator
+// mocart.markers_world_points_t, estimator; layouts on MARKERS_WORLD_LAYOUT. MARKERS_WORLD (mocart.markers_world_t):
+// the estimator's before issue 27 (read)
+inline constexpr const char* kMarkersWorldPoints = "MARKERS_WORLD_POINTS";
+inline constexpr const char* kMarkersWorldLayout = "MARKERS_WORLD_LAYOUT";
+inline constexpr const char* kMarkersWorld = "MARKERS_WORLD";
 inline constexpr const char* kEstimatorAck = "ESTIMATOR_ACK";          // mocart.estimator_ack_t, estimator
 inline constexpr const char* kGroundTruth = "GROUND_TRUTH";            // mocart.ground_truth_t, simulation
 inline constexpr const char* kSessionInfo = "SESSION_INFO";            // mocart.session_info_t, simulation
@@ -37,7 +44,10 @@ inline constexpr const char* kRecorderStatus = "RECORDER_STATUS";    // mocart.r
 inline constexpr const char* kRecorderSummary = "RECORDER_SUMMARY";  // mocart.recorder_status_t, mocart-record
 inline constexpr double kRecorderStatusDefaultS = 1.0;               // RECORDER_STATUS's interval (--status-s), s
 
-// mocart.markers_world_t, mocart-offline only (placed with the smoothed poses, docs/fused.md)
+// mocart.markers_world_points_t, mocart-offline only (placed with the smoothed poses, docs/fused.md), layouts on
+// MARKERS_WORLD_SMOOTHED_LAYOUT; MARKERS_WORLD_SMOOTHED (mocart.markers_world_t) before issue 27 (read)
+inline constexpr const char* kMarkersWorldSmoothedPoints = "MARKERS_WORLD_SMOOTHED_POINTS";
+inline constexpr const char* kMarkersWorldSmoothedLayout = "MARKERS_WORLD_SMOOTHED_LAYOUT";
 inline constexpr const char* kMarkersWorldSmoothed = "MARKERS_WORLD_SMOOTHED";
 // mocart.vibration_t: the cameras' shake removed from the frames (docs/vibration_removal.md), live (estimator) and
 // two-sided (mocart-offline only)

@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <utility>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -53,19 +54,23 @@ class LayoutSender {
   /// layout, or kLayoutRepeatUs of frame time since the last one sent (time going backwards counts as due). id gets
   /// the frame's layout_id either way.
   bool due(const std::vector<Marker>& markers, int64_t time_us, int64_t& id);
-  /// The layout message (its seq numbered by this sender) into buf, and the sender notes it as sent at time_us.
-  void encode(const std::vector<Marker>& markers, int64_t id, int64_t time_us, std::vector<uint8_t>& buf);
-  int64_t sent() const { return seq_; }
+  /// The layout message into buf (seq: its channel's, kept by the caller), noted as sent at time_us.
+  void encode(const std::vector<Marker>& markers, int64_t id, int64_t time_us, int64_t seq, std::vector<uint8_t>& buf);
+  int64_t sent() const { return sent_; }
 
  private:
-  int64_t last_id_ = 0, last_us_ = 0, seq_ = 0;
+  int64_t last_id_ = 0, last_us_ = 0, sent_ = 0;
   bool have_ = false;
 };
 
 /// mocap_points_t bytes of a frame with the given layout_id; positions beyond int32 micrometres are written as not
 /// seen and counted in *out_of_range.
-void encodeMocapPoints(const StampedMocap& f, int64_t layout_id, std::vector<uint8_t>& buf,
-                       int64_t* out_of_range = nullptr);
+void encodeMocapPoints(const MocapFrame& f, int64_t device_utime, int64_t recv_utime, int64_t layout_id,
+                       std::vector<uint8_t>& buf, int64_t* out_of_range = nullptr);
+inline void encodeMocapPoints(const StampedMocap& f, int64_t layout_id, std::vector<uint8_t>& buf,
+                              int64_t* out_of_range = nullptr) {
+  encodeMocapPoints(f.sample, f.device_utime, f.recv_utime, layout_id, buf, out_of_range);
+}
 /// markers_world_points_t bytes of placed markers (x, y from w.cart's position).
 void encodeWorldPoints(const WorldMarkers& w, int64_t seq, int64_t layout_id, std::vector<uint8_t>& buf,
                        int64_t* out_of_range = nullptr);
@@ -161,5 +166,130 @@ class PointsStream {
   int64_t without_layout_ = 0, held_dropped_ = 0;
 };
 
+
+/// One marker channel in either form, read in arrival order: the legacy channel (every label in every frame: MOCAP,
+/// MARKERS_WORLD, MARKERS_WORLD_SMOOTHED; logs made before issue 27) or its _POINTS successor with the _LAYOUT
+/// channel. Every message of the three goes to feed(); the frames come out, in order, to fn. Frame is StampedMocap
+/// (mocap) or WorldMarkers with its seq (world markers).
+class MarkerChannel {
+ public:
+  enum class Form { kNone, kLegacy, kPoints, kLayout };
+  explicit MarkerChannel(std::string legacy)
+      : legacy_(std::move(legacy)), points_(legacy_ + "_POINTS"), layout_(legacy_ + "_LAYOUT") {}
+  Form formOf(std::string_view channel) const {
+    return channel == points_ ? Form::kPoints
+           : channel == layout_ ? Form::kLayout
+           : channel == legacy_ ? Form::kLegacy
+                                : Form::kNone;
+  }
+  const std::string& legacy() const { return legacy_; }
+  const std::string& points() const { return points_; }
+  const std::string& layout() const { return layout_; }
+  PointsStream& stream() { return stream_; }
+  const PointsStream& stream() const { return stream_; }
+
+  /// A mocap message (any of the three channels): each frame it makes ready to fn(const StampedMocap&). False if the
+  /// message (or a held frame it released) is malformed or does not fit its layout: counted in errors().
+  template <class Fn>
+  bool feedMocap(std::string_view channel, const void* data, size_t len, Fn&& fn) {
+    bool ok = true;
+    const auto one = [&](const void* d, size_t n) {
+      const auto r = stream_.layouts().decodeMocap(d, n, mocap_.sample, &mocap_.device_utime, &mocap_.recv_utime);
+      if (r == MarkerLayouts::Result::kOk) return fn(static_cast<const StampedMocap&>(mocap_));
+      ok = false, ++errors_;
+    };
+    switch (formOf(channel)) {
+      case Form::kPoints: stream_.points(data, len, one); return ok;
+      case Form::kLayout: return stream_.layout(data, len, one) ? ok : (++errors_, false);
+      case Form::kLegacy:
+        if (!decodeMocapInto(data, len, mocap_.sample)) return ++errors_, false;
+        mocap_.device_utime = mocap_.recv_utime = 0;  // decodeMocapInto reads the frame only
+        fn(static_cast<const StampedMocap&>(mocap_));
+        return true;
+      case Form::kNone: break;
+    }
+    return true;
+  }
+  /// A world-markers message: each set it makes ready to fn(const WorldMarkers&, int64_t seq).
+  template <class Fn>
+  bool feedWorld(std::string_view channel, const void* data, size_t len, Fn&& fn) {
+    bool ok = true;
+    const auto one = [&](const void* d, size_t n) {
+      int64_t seq = 0;
+      if (stream_.layouts().decodeWorld(d, n, world_, &seq) == MarkerLayouts::Result::kOk) {
+        return fn(static_cast<const WorldMarkers&>(world_), seq);
+      }
+      ok = false, ++errors_;
+    };
+    switch (formOf(channel)) {
+      case Form::kPoints: stream_.points(data, len, one); return ok;
+      case Form::kLayout: return stream_.layout(data, len, one) ? ok : (++errors_, false);
+      case Form::kLegacy: {
+        const auto m = decode<markers_world_t>(data, len);
+        if (!m) return ++errors_, false;
+        world_ = fromLcm(*m);
+        fn(static_cast<const WorldMarkers&>(world_), m->seq);
+        return true;
+      }
+      case Form::kNone: break;
+    }
+    return true;
+  }
+  /// Messages refused: malformed, a layout that is not its content, a frame that does not fit its layout.
+  int64_t errors() const { return errors_; }
+
+ private:
+  std::string legacy_, points_, layout_;
+  PointsStream stream_;
+  StampedMocap mocap_;
+  WorldMarkers world_;
+  int64_t errors_ = 0;
+};
+
+/// Writes one marker channel in the compact form: the layout message first when due, then the points.
+/// `out(channel, bytes, utime)` is called for each message.
+class MarkerChannelWriter {
+ public:
+  explicit MarkerChannelWriter(const std::string& legacy) : points_(legacy + "_POINTS"), layout_(legacy + "_LAYOUT") {}
+  /// A mocap frame (its seq its own) with its device and receive times; the layouts numbered by the writer.
+  template <class Out>
+  void writeMocap(const MocapFrame& f, int64_t device_utime, int64_t recv_utime, Out&& out) {
+    int64_t id = 0;
+    if (sender_.due(f.markers, f.time_us, id)) {
+      sender_.encode(f.markers, id, f.time_us, layout_seq_++, buf_);
+      out(layout_, buf_, f.time_us);
+    }
+    encodeMocapPoints(f, device_utime, recv_utime, id, buf_, &out_of_range_);
+    out(points_, buf_, f.time_us);
+  }
+  template <class Out>
+  void writeMocap(const StampedMocap& f, Out&& out) {
+    writeMocap(f.sample, f.device_utime, f.recv_utime, std::forward<Out>(out));
+  }
+  /// Placed markers with their channel's seq; layout_seq, the layout channel's next seq, kept by the caller.
+  template <class Out>
+  void writeWorld(const WorldMarkers& w, int64_t seq, int64_t& layout_seq, Out&& out) {
+    int64_t id = 0;
+    if (sender_.due(w.markers, w.time_us, id)) {
+      sender_.encode(w.markers, id, w.time_us, layout_seq++, buf_);
+      out(layout_, buf_, w.time_us);
+    }
+    encodeWorldPoints(w, seq, id, buf_, &out_of_range_);
+    out(points_, buf_, w.time_us);
+  }
+  /// The next layout is sent with the next frame whatever its time (a new session, a resume).
+  void resendLayout() { sender_ = LayoutSender(); }
+  const std::string& points() const { return points_; }
+  const std::string& layout() const { return layout_; }
+  int64_t layoutsSent() const { return sender_.sent(); }
+  /// Positions beyond int32 micrometres (+-2,147 m from the cart) written as not seen.
+  int64_t outOfRange() const { return out_of_range_; }
+
+ private:
+  std::string points_, layout_;
+  LayoutSender sender_;
+  std::vector<uint8_t> buf_;
+  int64_t layout_seq_ = 0, out_of_range_ = 0;
+};
 
 }  // namespace mocart::compact

@@ -2,6 +2,8 @@
 // Both use this one function, so a simulated log and a live simulated session carry identical bytes.
 #pragma once
 
+#include "mocart/channels.hpp"
+#include "mocart/compact_markers.hpp"
 #include "mocart/sim/scenario.hpp"
 
 #include <mocart/session_info_t.hpp>
@@ -27,7 +29,8 @@ struct SimEvent {
 /// scenario must outlive the stream.
 class SimEventStream {
  public:
-  /// kSimTruth adds GROUND_TRUTH and, every simulated second, SESSION_INFO (which carries speed_factor).
+  /// kSimTruth adds GROUND_TRUTH and, every simulated second, SESSION_INFO (which carries speed_factor). A mocap frame
+  /// is MOCAP_POINTS, after MOCAP_LAYOUT when one is due (compact_markers.hpp).
   SimEventStream(const sim::Scenario& sc, unsigned sensors, double speed_factor);
   /// The next message into ev (its buffers reused); false after the last.
   bool next(SimEvent& ev);
@@ -50,6 +53,9 @@ class SimEventStream {
   GyroSample gyro_s_;
   EncoderSample enc_s_;
   MocapFrame mocap_f_;
+  compact::MarkerChannelWriter mocap_out_{channels::kMocap};  // MOCAP_LAYOUT when due, then MOCAP_POINTS
+  bool have_points_ = false;                                   // a frame's points after its layout: the next message
+  SimEvent points_;
   bool have_[kRanks] = {false, false, false, false, false};
   int64_t due_[kRanks] = {0, 0, 0, 0, 0};
   int64_t last_us_ = 0;

@@ -14,7 +14,6 @@ namespace mocart::drivers {
 
 Outgoing outgoing(const StampedEncoders& s) { return {s.sample.time_us, channels::kEncoders, encode(toLcm(s))}; }
 Outgoing outgoing(const StampedGyro& s) { return {s.sample.time_us, channels::kGyro, encode(toLcm(s))}; }
-Outgoing outgoing(const StampedMocap& s) { return {s.sample.time_us, channels::kMocap, encode(toLcm(s))}; }
 
 int runDevice(ByteSource& src, ByteDecoder& dec, lcm::LCM& bus, StatusReporter& status,
               const std::string& raw_channel) {

@@ -3,6 +3,8 @@
 // they produce identical poses from identical input sequences.
 #pragma once
 
+#include "mocart/channels.hpp"
+#include "mocart/compact_markers.hpp"
 #include "mocart/core/estimator.hpp"
 
 #include <cstdint>
@@ -31,8 +33,13 @@ class EstimatorNode {
   EstimatorOutputs finish();
 
   int64_t handled() const { return handled_; }
-  /// (utime, seq) of the last sensor message decoded, (0, -1) if it could not be decoded.
+  /// (utime, seq) of the last sensor message decoded, (0, -1) if it could not be decoded or made no input (a layout).
   std::pair<int64_t, int64_t> lastInput() const { return last_input_; }
+  /// (utime, seq) of every input the last handle() gave the estimator, in order: one for a sensor message, none for
+  /// a layout or a frame held for its layout, the held frames when their layout came (compact_markers.hpp).
+  const std::vector<std::pair<int64_t, int64_t>>& lastInputs() const { return last_inputs_; }
+  /// The mocap input in either form (MOCAP, or MOCAP_POINTS with MOCAP_LAYOUT).
+  const compact::MarkerChannel& mocapChannel() const { return mocap_; }
   int64_t decodeErrors() const { return decode_errors_; }
   int64_t published() const { return published_; }
   const Estimator& estimator() const { return est_; }
@@ -69,6 +76,7 @@ class EstimatorNode {
   /// Publishes the outputs from one set of indices (poses, markers, vibration) up to another.
   void emitRange(const EstimatorOutputs& out, EstimatorOutputs::SessionStart from, EstimatorOutputs::SessionStart to);
   void decideResume(Stream stream, int64_t seq, int64_t time_us);
+  void push(EstimatorInput in);
   /// The channel's entry in seq_ (name, next seq), created at 0 the first time; channel is a registry or channels.hpp
   /// constant, compared by pointer first.
   std::map<std::string, int64_t>::iterator output(const char* channel);
@@ -81,6 +89,9 @@ class EstimatorNode {
   int64_t seq_gen_ = 0, outputs_gen_ = 0;  ///< seq_ rebuilt (a resume): outputs_ is stale
   std::vector<uint8_t> bytes_;             ///< every output message is encoded here (publish_ copies or sends it)
   std::pair<int64_t, int64_t> last_input_{0, -1};
+  std::vector<std::pair<int64_t, int64_t>> last_inputs_;
+  compact::MarkerChannel mocap_{channels::kMocap};
+  compact::MarkerChannelWriter markers_{channels::kMarkersWorld};
   int64_t handled_ = 0, decode_errors_ = 0, published_ = 0;
   std::optional<Checkpoint> armed_;
   std::string resume_note_;

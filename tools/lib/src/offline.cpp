@@ -1,6 +1,7 @@
 #include "mocart/tools/offline.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/compact_markers.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/loop_closure.hpp"
 #include "mocart/core/smoothed_markers.hpp"
@@ -31,7 +32,7 @@ const MethodInfo* smoothedVariant(Method m) {
 
 namespace {
 
-/// Which of the log's MOCAP frames (those that decode, in log order) to place: all, or the chain's.
+/// Which of the log's mocap frames (those that decode, in log order, either form) to place: all, or the chain's.
 struct FrameFilter {
   const std::vector<bool>* good = nullptr;
   int64_t skipped = 0;
@@ -52,19 +53,22 @@ int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPos
                           int64_t* skipped = nullptr) {
   LogReader reader(log_path);
   LogEventView ev;
-  MocapFrame f;  // one frame for the whole pass: no allocation per frame
-  const std::string_view mocap_channel = input(Stream::kMocap).channel;
+  compact::MarkerChannel mocap(channels::kMocap);  // either form, frames in the order the estimator took them
+  MocapFrame f;  // one frame for the whole pass: its markers keep their capacity
   int64_t next_report = 0;
   while (reader.next(ev)) {
     if (on_read && reader.position() >= next_report) {
       on_read(offset + reader.position());
       next_report = reader.position() + kProgressBytes;
     }
-    if (ev.channel != mocap_channel) continue;
-    if (!decodeMocapInto(ev.data, ev.size, f) || !filter.take()) continue;
-    const auto pose = interpolatePose(track, f.time_us);
-    if (!pose) continue;
-    fn(f, *pose);
+    if (mocap.formOf(ev.channel) == compact::MarkerChannel::Form::kNone) continue;
+    mocap.feedMocap(ev.channel, ev.data, ev.size, [&](const StampedMocap& s) {
+      if (!filter.take()) return;
+      const auto pose = interpolatePose(track, s.sample.time_us);
+      if (!pose) return;
+      f = s.sample;
+      fn(f, *pose);
+    });
   }
   if (skipped) *skipped = filter.skipped;
   return reader.position();
@@ -98,7 +102,8 @@ Shake estimateShake(const std::string& log_path, const std::vector<CartPose>& tr
 int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<CartPose>& finished,
                              const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
                              const std::function<void(int64_t bytes_read)>& on_read, int64_t* vibration_written,
-                             const std::vector<bool>* mocap_good, int64_t* frames_skipped) {
+                             const std::vector<bool>* mocap_good, int64_t* frames_skipped,
+                             int64_t* layouts_written) {
   const MethodInfo* sm = smoothedVariant(cfg.markers_method);
   if (!sm) {
     note = std::string("the markers method ") + methodName(cfg.markers_method) + " has no smoothed variant";
@@ -122,10 +127,11 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
   filter.good = mocap_good;
   Shake shake;
   if (refs.any()) shake = estimateShake(log_path, track, cfg, refs, on_read, filter);
-  int64_t seq = 0, vib_seq = 0, ordinal = 0;
+  int64_t seq = 0, vib_seq = 0, ordinal = 0, layout_seq = 0;
   size_t next = 0;
   WorldMarkers wm;  // one set of world markers and one buffer for the whole pass
   std::vector<uint8_t> bytes;
+  compact::MarkerChannelWriter out(channels::kMarkersWorldSmoothed);  // _LAYOUT when due, then _POINTS
   forEachPosedFrame(
       log_path, track, shake.bytes_read, on_read, filter,
       [&](MocapFrame& f, const CartPose& pose) {
@@ -138,11 +144,13 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
         }
         ++ordinal;
         placeMarkers(f, pose, cfg.limits.max_marker_range_m, wm);
-        encodeMarkersWorld(wm, seq++, bytes);
-        writer.write(timestamp_us, channels::kMarkersWorldSmoothed, bytes);
+        out.writeWorld(wm, seq++, layout_seq, [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t) {
+          writer.write(timestamp_us, ch, b);
+        });
       },
       frames_skipped);
   if (vibration_written) *vibration_written = vib_seq;
+  if (layouts_written) *layouts_written = out.layoutsSent();
   return seq;
 }
 
@@ -186,6 +194,7 @@ struct Seen {
   Kind kind = Kind::kOther;
   int64_t n = 0;
   std::unique_ptr<io::StreamChain> chain;
+  size_t chain_of = 0;  ///< the entry whose chain takes this channel's inputs (a mocap channel's: one for all forms)
   io::Tally undecodable;
 };
 
@@ -202,11 +211,29 @@ class SeenChannels {
     x.kind = !keep_ && channels::isEstimatorChannel(ch) ? Kind::kReplaced
              : channels::isSensorChannel(ch)            ? Kind::kSensor
                                                         : Kind::kOther;
-    if (x.kind == Kind::kSensor && inputByChannel(ch)) {
+    x.chain_of = seen_.size();
+    const InputInfo* in = x.kind == Kind::kSensor ? inputByChannel(ch) : nullptr;
+    if (in && in->stream == Stream::kMocap) {
+      // Every mocap frame, whatever its form (MOCAP, or MOCAP_POINTS and its layouts), in one chain: the first
+      // frame channel's (a layout's frames are its points channel's), in the order the estimator took them.
+      if (mocap_chain_ == kNone && ch != in->layout_channel) mocap_chain_ = seen_.size();
+      if (mocap_chain_ != kNone) x.chain_of = mocap_chain_;
+    }
+    if (in && x.chain_of == seen_.size() && ch != (in->layout_channel ? in->layout_channel : "")) {
       x.chain = std::make_unique<io::StreamChain>(session_log::chainConfig(x.name, false));
     }
     seen_.push_back(std::move(x));
+    last_ = seen_.size() - 1;
     return seen_.back();
+  }
+  /// The chain that takes c's inputs, nullptr if none (a layout heard before any mocap frame: its frames, held
+  /// for it, go to the first frame channel's).
+  io::StreamChain* chainOf(const Seen& c) {
+    size_t i = c.chain_of;
+    if (!seen_[i].chain && mocap_chain_ != kNone && inputByChannel(c.name) &&
+        inputByChannel(c.name)->stream == Stream::kMocap)
+      i = mocap_chain_;
+    return seen_[i].chain.get();
   }
   /// The counts into s, every chain decided; returns the MOCAP chain's verdicts (of the MOCAP messages that
   /// decode, in log order).
@@ -219,7 +246,7 @@ class SeenChannels {
       if (!c.chain) continue;
       c.chain->finish();
       s.chains[c.name] = c.chain->stats();
-      if (c.name != input(Stream::kMocap).channel) continue;
+      if (mocap_chain_ == kNone || &c != &seen_[mocap_chain_]) continue;
       mocap_good.resize(c.chain->size());
       for (size_t i = 0; i < mocap_good.size(); ++i) mocap_good[i] = c.chain->good(i);
     }
@@ -227,9 +254,10 @@ class SeenChannels {
   }
 
  private:
+  static constexpr size_t kNone = static_cast<size_t>(-1);
   bool keep_;
   std::vector<Seen> seen_;
-  size_t last_ = 0;
+  size_t last_ = 0, mocap_chain_ = kNone;
 };
 
 }  // namespace
@@ -266,9 +294,8 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
     if (!node.handle(ev.channel, ev.data, ev.size)) {
       ++s.decode_errors;
       c.undecodable.add(ev.timestamp_us);
-    } else if (c.chain) {
-      const auto [t, seq] = node.lastInput();
-      c.chain->push(io::ChainItem{seq, t, ev.timestamp_us, {}});
+    } else if (io::StreamChain* chain = seen.chainOf(c)) {
+      for (const auto& [t, seq] : node.lastInputs()) chain->push(io::ChainItem{seq, t, ev.timestamp_us, {}});
     }
   }
   const std::vector<bool> mocap_good = seen.settle(s);
@@ -278,13 +305,14 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
     std::function<void(int64_t)> second;
     if (opt.on_progress) second = [&](int64_t b) { opt.on_progress(size + b, total); };
     s.smoothed_markers = writeSmoothedMarkers(reader.path(), fin.poses, cfg, writer, ts, s.smoothed_markers_skipped,
-                                              second, &s.smoothed_vibration, &mocap_good, &s.smoothed_frames_skipped);
+                                              second, &s.smoothed_vibration, &mocap_good, &s.smoothed_frames_skipped,
+                                              &s.smoothed_layouts);
   }
   if (opt.on_progress) opt.on_progress(total, total);
   if (!writer.close()) throw std::runtime_error(writer.lastError());
   s.events = reader.stats().events;
   s.handled = node.handled();
-  s.published = node.published() + s.smoothed_markers + s.smoothed_vibration;
+  s.published = node.published() + s.smoothed_markers + s.smoothed_layouts + s.smoothed_vibration;
   s.counters = node.counters();
   if (opt.smooth) s.closed_path = closedPathLines(cfg.closed_path, s.counters);
   s.damage = reader.damageReport();
@@ -310,7 +338,7 @@ void report(const Stats& s, const std::string& in, const std::string& out, doubl
         session_log::when(j, s.first_us));
   }
   if (s.smoothed_frames_skipped) {
-    spdlog::warn("{}: {} MOCAP frames with implausible seq/stamps left out", channels::kMarkersWorldSmoothed,
+    spdlog::warn("{}: {} mocap frames with implausible seq/stamps left out", channels::kMarkersWorldSmoothedPoints,
                  s.smoothed_frames_skipped);
   }
   std::string counters;
@@ -319,9 +347,10 @@ void report(const Stats& s, const std::string& in, const std::string& out, doubl
   }
   spdlog::info("estimator counters:{}", counters);
   if (!s.smoothed_markers_skipped.empty()) {
-    spdlog::info("{} not written: {}", channels::kMarkersWorldSmoothed, s.smoothed_markers_skipped);
+    spdlog::info("{} not written: {}", channels::kMarkersWorldSmoothedPoints, s.smoothed_markers_skipped);
   } else if (s.smoothed_markers) {
-    spdlog::info("{}: {} frames placed with the smoothed poses", channels::kMarkersWorldSmoothed, s.smoothed_markers);
+    spdlog::info("{}: {} frames placed with the smoothed poses", channels::kMarkersWorldSmoothedPoints,
+                 s.smoothed_markers);
   }
   for (const auto& l : s.closed_path) spdlog::info("closed path, {}", l);
   if (s.smoothed_vibration) {

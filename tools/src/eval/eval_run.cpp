@@ -80,7 +80,8 @@ std::optional<gait_report::SessionGait> gaitOf(const std::string& path, const Re
   ro.mocap = false;
   const session_log::SessionLog s = session_log::read(path, ro);
   if (s.markers_world.empty() && s.markers_world_smoothed.empty()) return std::nullopt;
-  for (const char* c : {channels::kMarkersWorld, channels::kMarkersWorldSmoothed}) {
+  for (const char* c : {channels::kMarkersWorld, channels::kMarkersWorldSmoothed, channels::kMarkersWorldPoints,
+                        channels::kMarkersWorldSmoothedPoints}) {
     const auto j = s.skipped.find(c);
     const std::string line = j == s.skipped.end() ? "" : session_log::describeJunk(j->second, s.first_timestamp_us);
     if (!line.empty()) notes.push_back(path + ": " + c + ": " + line + ", skipped (gait)");

@@ -1,12 +1,12 @@
 #include "vibration_log.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/compact_markers.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/io/regex.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/reporting/plots.hpp"
 
-#include <mocart/markers_world_t.hpp>
 #include <mocart/vibration_t.hpp>
 
 #include <filesystem>
@@ -24,15 +24,18 @@ SessionVibration analyseLog(const std::string& path, const Options& opt, const s
   std::map<int64_t, Offset> live, offline;
   LogReader r(path);
   LogEvent ev;
+  // Either form of each (the legacy channel, or _POINTS with _LAYOUT): frames in log order.
+  compact::MarkerChannel live_in(channels::kMarkersWorld), smoothed_in(channels::kMarkersWorldSmoothed);
   while (r.next(ev)) {
-    const bool w = ev.channel == channels::kMarkersWorld, ws = ev.channel == channels::kMarkersWorldSmoothed;
+    const bool w = live_in.formOf(ev.channel) != compact::MarkerChannel::Form::kNone;
+    const bool ws = smoothed_in.formOf(ev.channel) != compact::MarkerChannel::Form::kNone;
     const bool v = ev.channel == channels::kVibration, vs = ev.channel == channels::kVibrationSmoothed;
     if (w || ws) {
-      if (auto m = decode<markers_world_t>(ev.data.data(), ev.data.size())) {
-        (w ? world : smoothed).push_back(fromLcm(*m));
-      } else {
-        ++sv.undecodable;
-      }
+      auto& into = w ? world : smoothed;
+      const bool ok = (w ? live_in : smoothed_in)
+                          .feedWorld(ev.channel, ev.data.data(), ev.data.size(),
+                                     [&](const WorldMarkers& m, int64_t) { into.push_back(m); });
+      if (!ok) ++sv.undecodable;
     } else if (v || vs) {
       if (auto m = decode<vibration_t>(ev.data.data(), ev.data.size())) {
         Offset o;

@@ -36,13 +36,19 @@ struct InputInfo {
   const char* type;          ///< its LCM type
   int32_t stale_bit;         ///< its bit in CartPose::stale_inputs (cart_pose_t.STALE_*)
   bool expected_by_default;  ///< waited for by the time order unless estimator.inputs says otherwise
+  /// A compact input (issue 27): the channel of the layouts its frames refer to (marker_layout_t), nullptr if none.
+  const char* layout_channel = nullptr;
+  /// The channel and type it arrived on before, still read (logs, old drivers), nullptr if none.
+  const char* legacy_channel = nullptr;
+  const char* legacy_type = nullptr;
 };
 
 /// Indexed by Stream.
 inline constexpr InputInfo kInputs[kNumStreams] = {
     {Stream::kGyro, "gyro", "GYRO", "mocart.gyro_t", 2, true},
     {Stream::kEncoders, "encoders", "ENCODERS", "mocart.encoders_t", 1, true},
-    {Stream::kMocap, "mocap", "MOCAP", "mocart.mocap_frame_t", 4, true},
+    {Stream::kMocap, "mocap", "MOCAP_POINTS", "mocart.mocap_points_t", 4, true, "MOCAP_LAYOUT", "MOCAP",
+     "mocart.mocap_frame_t"},
 };
 constexpr const InputInfo& input(Stream s) { return kInputs[static_cast<int>(s)]; }
 inline Stream streamOf(const EstimatorInput& in) { return static_cast<Stream>(in.index()); }
@@ -53,7 +59,7 @@ constexpr InputSet kEncodersIn = inputBit(Stream::kEncoders), kGyroIn = inputBit
                    kMocapIn = inputBit(Stream::kMocap);
 constexpr InputSet kAllInputs = static_cast<InputSet>((1u << kNumStreams) - 1);
 constexpr InputSet operator|(Stream a, Stream b) { return static_cast<InputSet>(inputBit(a) | inputBit(b)); }
-/// The input on this channel, nullptr if none.
+/// The input on this channel (its own, its layout channel or its legacy one), nullptr if none.
 const InputInfo* inputByChannel(std::string_view channel);
 const InputInfo* inputByName(std::string_view name);
 

@@ -40,6 +40,9 @@ inline constexpr double kMaxAbsRate = 1e3;
 /// The reasons a message of a mocart channel is skipped (SessionLog::skipped's keys).
 inline constexpr const char* kUndecodable = "do not decode";
 inline constexpr const char* kBadValues = "values";  ///< non-finite or absurd values, or another method's pose
+/// A compact marker frame whose layout never came (compact_markers.hpp): counted when skipped, and at the end for
+/// those still held.
+inline constexpr const char* kNoLayout = "no layout";
 /// The chain's reasons (io::Junk) by name: "seq", "stamp", and the channel's counters ("frame number", "wheel
 /// counts", "position").
 std::string junkReason(const std::string& channel, io::Junk j);

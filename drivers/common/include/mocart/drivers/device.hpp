@@ -2,6 +2,8 @@
 // to bus messages); the device loop publishes, captures raw bytes on request and reports STATUS.
 #pragma once
 
+#include "mocart/channels.hpp"
+#include "mocart/compact_markers.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/drivers/source.hpp"
 
@@ -22,10 +24,25 @@ namespace mocart::drivers {
 
 using Counters = std::vector<std::pair<std::string, int64_t>>;
 
-/// A decoded sample as its bus message (common's toLcm) on its channel (ENCODERS, GYRO, MOCAP), at its time_us.
+/// A decoded sample as its bus message (common's toLcm) on its channel (ENCODERS, GYRO), at its time_us.
 Outgoing outgoing(const StampedEncoders& s);
 Outgoing outgoing(const StampedGyro& s);
-Outgoing outgoing(const StampedMocap& s);
+
+/// Mocap frames as their bus messages: MOCAP_LAYOUT when one is due (the first frame, new markers, a second of frame
+/// time since the last), then MOCAP_POINTS (compact_markers.hpp).
+class MocapOutgoing {
+ public:
+  void add(const StampedMocap& s, std::vector<Outgoing>& out) {
+    w_.writeMocap(s, [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t t) {
+      out.push_back(Outgoing{t, ch, b});
+    });
+  }
+  /// Marker positions beyond +-2,147 m (int32 micrometres), sent as not seen.
+  int64_t outOfRange() const { return w_.outOfRange(); }
+
+ private:
+  compact::MarkerChannelWriter w_{channels::kMocap};
+};
 
 /// Bytes with their receive time in, bus messages out. Deterministic: the same bytes and receive times give the
 /// same messages (re-parsing a raw capture reproduces the live messages exactly).

@@ -47,7 +47,8 @@ struct Stats {
   /// second pass places only the chain's MOCAP frames.
   std::map<std::string, io::ChainStats> chains;
   int64_t smoothed_frames_skipped = 0;   ///< MOCAP frames the second pass left out as junk
-  int64_t smoothed_markers = 0;          ///< MARKERS_WORLD_SMOOTHED messages written
+  int64_t smoothed_markers = 0;          ///< MARKERS_WORLD_SMOOTHED_POINTS messages written
+  int64_t smoothed_layouts = 0;          ///< MARKERS_WORLD_SMOOTHED_LAYOUT messages written
   int64_t smoothed_vibration = 0;        ///< VIBRATION_SMOOTHED messages written
   std::string smoothed_markers_skipped;  ///< why none were written ("" if they were)
   /// Whether and why each closed-path method (gyro_closed, fused_closed) corrected the session, one line each
@@ -72,11 +73,13 @@ const MethodInfo* smoothedVariant(Method m);
 /// every frame with a reference in view also gets a VIBRATION_SMOOTHED message (their number in *vibration_written).
 /// on_read gets the bytes read over all passes. mocap_good, if given: of the log's MOCAP messages that decode, in log
 /// order, those to place (the MOCAP chain's verdicts); the others are left out and counted in *frames_skipped.
+/// The frames go on MARKERS_WORLD_SMOOTHED_POINTS after their layout on MARKERS_WORLD_SMOOTHED_LAYOUT when one is due
+/// (their number in *layouts_written).
 int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<CartPose>& finished,
                              const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
                              const std::function<void(int64_t bytes_read)>& on_read = {},
                              int64_t* vibration_written = nullptr, const std::vector<bool>* mocap_good = nullptr,
-                             int64_t* frames_skipped = nullptr);
+                             int64_t* frames_skipped = nullptr, int64_t* layouts_written = nullptr);
 
 /// Runs the estimator over reader's events into writer (which it closes). With opt.smooth, after the whole-session
 /// poses, a second pass over the log at reader.path() writes MARKERS_WORLD_SMOOTHED (writeSmoothedMarkers).
