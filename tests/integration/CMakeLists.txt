@@ -83,6 +83,12 @@ add_test(NAME unit.view COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
 set_tests_properties(unit.view PROPERTIES LABELS tools
                      ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/view:${CMAKE_SOURCE_DIR}/tools/top:${CMAKE_SOURCE_DIR}/tools/pylib:${CMAKE_BINARY_DIR}/lcmtypes/gen")
+# The Python marker reader every Python tool reads MOCAP and MARKERS_WORLD* through, of either form
+# (tools/pylib/mocart_markers.py): messages built with the generated types, and a log written with lcm.EventLog.
+add_test(NAME unit.markers_py COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_markers
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
+set_tests_properties(unit.markers_py PROPERTIES LABELS tools
+                     ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/pylib:${CMAKE_BINARY_DIR}/lcmtypes/gen")
 add_test(NAME integration.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view.sh)
 set_tests_properties(integration.view PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK mocart_session
                      SKIP_RETURN_CODE 77 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")

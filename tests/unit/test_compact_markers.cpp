@@ -282,3 +282,14 @@ TEST(CompactMarkers, TheLayoutChannelOfAPointsChannel) {
   EXPECT_EQ(layoutChannel("MOCAP"), "");
   EXPECT_EQ(layoutChannel("_POINTS"), "");
 }
+
+// The Python reader (tools/pylib/mocart_markers.py) computes layout_id itself: tests/unit/test_markers.py holds the
+// same constant, so the two hashes of these bytes (a UTF-8 label, an empty one, negative and extreme ids) agree.
+TEST(CompactMarkers, TheLayoutIdOfAFixedSetIsTheOnePythonComputes) {
+  constexpr int64_t kPythonLayoutId = 5549374677054756389;
+  std::vector<Marker> m(3);
+  m[0].label = "L_HEEL", m[0].id = 7;
+  m[1].label = "", m[1].id = -1;
+  m[2].label = "STILL_\xc3\xa9", m[2].id = 2147483647;  // "STILL_é"
+  EXPECT_EQ(layoutId(m), kPythonLayoutId);
+}
