@@ -8,7 +8,8 @@ thread):
   bare hop:  recv(ENCODERS_RELAY) - recv(ENCODERS) of the same message (the relay republishes the same bytes);
   a method:  recv(pose) - recv(the input that produced it): the message of its driving stream with the pose's
              utime: ENCODERS for CART_POSE_ODOM, _GYRO and _FUSED; MOCAP for CART_POSE_FOOT, _FOOT_RAW and
-             MARKERS_WORLD.
+             MARKERS_WORLD. MOCAP and MARKERS_WORLD are either form: MOCAP_POINTS and MARKERS_WORLD_POINTS count
+             as them (tools/pylib/mocart_markers.py; utime alone, no layout needed).
 Only pairs whose input was received inside [T0, T1] (the steady part) count. A pose with no input of its utime
 in the log is unmatched (counted, never used); an input in the window with no pose is "missing".
 
@@ -44,6 +45,9 @@ ROWS = [
     ("MARKERS_WORLD", "MOCAP", "markers_world_t"),
 ]
 INPUT_TYPES = {"ENCODERS": "encoders_t", "MOCAP": "mocap_frame_t"}
+# The compact successors of the marker channels (issue 27): channel -> (the row or input it counts as, its type).
+COMPACT = {"MOCAP_POINTS": ("MOCAP", "mocap_points_t"), "MARKERS_WORLD_POINTS": ("MARKERS_WORLD",
+                                                                               "markers_world_points_t")}
 
 
 def percentile(sorted_values, p):
@@ -77,25 +81,32 @@ def analyse(events, t0, t1, decoders):
     relay = []
     errors = 0
     row_type = {name: typ for name, _, typ in ROWS}
+    in_type = dict(INPUT_TYPES)
+    for ch, (base, typ) in COMPACT.items():  # a compact message is matched by utime as its old form is
+        (in_type if base in INPUT_TYPES else row_type)[ch] = typ
     for channel, recv, data in events:
-        if channel in inputs:
+        if channel in COMPACT:
+            key = COMPACT[channel][0]
+        else:
+            key = channel
+        if key in inputs:
             try:
-                u = decoders[INPUT_TYPES[channel]](data)
+                u = decoders[in_type[channel]](data)
             except Exception:  # noqa: BLE001 - a damaged message is counted, not fatal
                 errors += 1
                 continue
-            inputs[channel].setdefault(u, recv)
+            inputs[key].setdefault(u, recv)
             if channel == "ENCODERS":
                 enc_bytes.setdefault(bytes(data), recv)
         elif channel == RELAY_CHANNEL:
             relay.append((bytes(data), recv))
-        elif channel in outputs:
+        elif key in outputs:
             try:
                 u = decoders[row_type[channel]](data)
             except Exception:  # noqa: BLE001
                 errors += 1
                 continue
-            outputs[channel].append((u, recv))
+            outputs[key].append((u, recv))
 
     def inside(t):
         return t0 <= t <= t1
@@ -128,18 +139,22 @@ def readLog(path, t0, t1):
     """The log's events through lcm.EventLog, decoded with mocart's generated types (PYTHONPATH: build/lcmtypes/gen)."""
     import lcm
     import mocart
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "pylib"))
+    from mocart_markers import header
 
     decoders = {}
-    for name in set(INPUT_TYPES.values()) | {typ for _, _, typ in ROWS}:
+    for name in set(INPUT_TYPES.values()) | {typ for _, _, typ in ROWS} | {typ for _, typ in COMPACT.values()}:
         t = getattr(mocart, name)
         fp = t._get_packed_fingerprint()
 
         def dec(data, t=t, fp=fp):
             if data[:8] != fp:
                 raise ValueError("fingerprint")
+            if t.__name__ in ("mocap_points_t", "markers_world_points_t"):
+                return header(data)[0]  # the utime, without decoding every marker (a big log's worth)
             return t.decode(data).utime
         decoders[name] = dec
-    wanted = set(INPUT_TYPES) | {n for n, _, _ in ROWS} | {RELAY_CHANNEL}
+    wanted = set(INPUT_TYPES) | {n for n, _, _ in ROWS} | {RELAY_CHANNEL} | set(COMPACT)
     log = lcm.EventLog(path, "r")
     events = ((ev.channel, ev.timestamp, ev.data) for ev in log if ev.channel in wanted)
     return analyse(events, t0, t1, decoders)
@@ -272,11 +287,19 @@ def selfTest():
             ev.append(("MOCAP", t + 5, b"M%d" % i))
             ev.append(("CART_POSE_FOOT", t + 1005, b"F%d" % i))
     ev.append(("CART_POSE_ODOM", base + 5, b"P999"))
+    # The markers row from the compact channels (MOCAP_POINTS in, MARKERS_WORLD_POINTS out): frames 0, 4, ..., 96
+    # (frames 2, 6, ... stay old-form MOCAP, without a markers output), each 2000 us after its input.
+    for i in range(0, 100, 4):
+        t = base + 10000 * i
+        ev.remove(("MOCAP", t + 5, b"M%d" % i))
+        ev.append(("MOCAP_POINTS", t + 5, b"M%d" % i))
+        ev.append(("MARKERS_WORLD_POINTS", t + 2005, b"W%d" % i))
     ev.sort(key=lambda e: e[1])
 
     def utime(data):
         return int(data[1:])
-    decoders = {name: utime for name in ("encoders_t", "mocap_frame_t", "cart_pose_t", "markers_world_t")}
+    decoders = {name: utime for name in ("encoders_t", "mocap_frame_t", "cart_pose_t", "markers_world_t",
+                                         "mocap_points_t", "markers_world_points_t")}
     hop, rows, errors = analyse(ev, base + 1, base + 10**9, decoders)
     check("decode errors", errors, 0)
     h = hop.stats()
@@ -296,6 +319,10 @@ def selfTest():
     check("foot n", foot["n"], 50)          # frames 0, 2, ..., 98 (frame 0 is received at base + 5, inside)
     check("foot p99", foot["p99"], 1000)
     check("foot_raw n (none)", [r for r in rows if r.name == "CART_POSE_FOOT_RAW"][0].stats()["n"], 0)
+    markers = [r for r in rows if r.name == "MARKERS_WORLD"][0]
+    check("markers n (compact)", markers.stats()["n"], 25)
+    check("markers max (compact)", markers.stats()["max"], 2000)
+    check("markers missing (the old-form frames)", markers.missing, 25)
 
     class Sink:
         text = ""
@@ -319,7 +346,8 @@ def selfTest():
         for f in failures:
             print("self-test FAILED:", f)
         return 1
-    print("self-test passed (percentiles, matching, unmatched/missing counts, verdicts, CPU shares)")
+    print("self-test passed (percentiles, matching, unmatched/missing counts, compact channels, verdicts, CPU "
+          "shares)")
     return 0
 
 

@@ -7,6 +7,9 @@ beyond the last recorded for sensor channels), duplicates and seq that went back
 distance, and per process (STATUS) its first and last state and how many pids it had. Output lines:
 "CHANNEL recorded R missing M back B dup D expected E first F last L", "status PROCESS first S last S n N pids P",
 "final_odom_distance_m X valid V".
+MOCAP and MARKERS_WORLD are either form (tools/pylib/mocart_markers.py): MOCAP_POINTS and MARKERS_WORLD_POINTS are
+counted under the old names by their seq (a frame is recorded whether or not its layout was); an expected count
+may name either.
 """
 import glob
 import os
@@ -14,6 +17,9 @@ import sys
 
 import lcm
 import mocart
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "pylib"))
+import mocart_markers  # noqa: E402
 
 NUMBERED = {
     "ENCODERS": mocart.encoders_t, "GYRO": mocart.gyro_t, "MOCAP": mocart.mocap_frame_t,
@@ -27,7 +33,8 @@ def main():
     with open(sys.argv[1]) as f:
         for line in f:
             ch, n = line.split()
-            expected[ch] = int(n)
+            base, kind = mocart_markers.base_channel(ch)
+            expected[base if kind == "points" else ch] = int(n)
     files = sorted(glob.glob(os.path.join(sys.argv[2], "session*.lcmlog")))
     # session.lcmlog first, then session.00001.lcmlog, ...: the order the recorder wrote them in
     files.sort(key=lambda p: (p.count("."), p))
@@ -43,6 +50,10 @@ def main():
                 st[2] += 1
                 if m.pid not in st[3]:
                     st[3].append(m.pid)
+                continue
+            base, kind = mocart_markers.base_channel(ev.channel)
+            if kind == "points" and base in seqs:
+                seqs[base].append(mocart_markers.header(ev.data)[1])
                 continue
             t = NUMBERED.get(ev.channel)
             if t is None:

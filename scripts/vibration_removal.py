@@ -11,8 +11,10 @@ the s.d. per axis, with the cart still (true speed < 0.01 m/s) and moving (> 0.5
 shake alone (the estimated pose's own motion, e.g. a filter update while the cart stands, left out).
 Then the foot method's speed noise: CART_POSE_FOOT_RAW forward speed minus GROUND_TRUTH's, s.d., on frames with a
 reference in view (ON's VIBRATION valid). Output lines: "still_sd_mm STATE SOURCE x y z max n" and
-"foot_speed_sd_mps on|off SD n".
+"foot_speed_sd_mps on|off SD n". The world markers are either form (MARKERS_WORLD or MARKERS_WORLD_POINTS with its
+layouts, and the smoothed ones alike: tools/pylib/mocart_markers.py).
 """
+import os
 import sys
 from collections import defaultdict
 
@@ -20,6 +22,9 @@ import lcm
 import mocart
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "pylib"))
+import mocart_markers  # noqa: E402
 
 RATE_HZ = 100.0
 CUTOFF_HZ = 5.0
@@ -32,9 +37,10 @@ def read(path):
     for k in ("live", "offline", "live_truth", "offline_truth"):
         d[k] = defaultdict(list)
     frames = []
+    world = mocart_markers.MarkerFrames(("MARKERS_WORLD", "MARKERS_WORLD_SMOOTHED"))
     for ev in lcm.EventLog(path, "r"):
-        if ev.channel in ("MARKERS_WORLD", "MARKERS_WORLD_SMOOTHED"):
-            frames.append((ev.channel, mocart.markers_world_t.decode(ev.data)))
+        if ev.channel in world.channels:
+            frames.extend((f.channel, f) for f in world.feed(ev.channel, ev.data))
         elif ev.channel == "GROUND_TRUTH":
             m = mocart.ground_truth_t.decode(ev.data)
             d["speed"][m.utime] = m.forward_speed_mps
@@ -46,22 +52,25 @@ def read(path):
         elif ev.channel in ("VIBRATION", "VIBRATION_SMOOTHED"):
             m = mocart.vibration_t.decode(ev.data)
             d["vib" if ev.channel == "VIBRATION" else "vib_s"][m.utime] = m
+    for line in world.losses():
+        print("note: %s: world marker frames lost or refused: %s" % (path, line), file=sys.stderr)
     for ch, m in frames:
         key = "live" if ch == "MARKERS_WORLD" else "offline"
         truth = d["truth"].get(m.utime)
         c, s = np.cos(m.cart_yaw_rad), np.sin(m.cart_yaw_rad)
-        for k in m.markers:
-            if not (k.label.startswith("STILL_") and k.visible):
+        xs, ys, zs, vis, _ = m.columns()  # positions by column: no object per marker
+        for label, x, y, z, v in zip(m.labels, xs, ys, zs, vis):
+            if not (label.startswith("STILL_") and v):
                 continue
-            d[key][k.label].append((m.utime, k.x_m, k.y_m, k.z_m))
+            d[key][label].append((m.utime, x, y, z))
             if truth is None:
                 continue
             # The same cart-frame position placed with the true pose: the shake (and what removing it left) alone,
             # without the estimated pose's own error.
-            dx, dy = k.x_m - m.cart_x_m, k.y_m - m.cart_y_m
+            dx, dy = x - m.cart_x_m, y - m.cart_y_m
             px, py = c * dx + s * dy, -s * dx + c * dy
             tc, ts = np.cos(truth[2]), np.sin(truth[2])
-            d[key + "_truth"][k.label].append((m.utime, truth[0] + tc * px - ts * py, truth[1] + ts * px + tc * py, k.z_m))
+            d[key + "_truth"][label].append((m.utime, truth[0] + tc * px - ts * py, truth[1] + ts * px + tc * py, z))
     return d
 
 

@@ -9,14 +9,20 @@ data) in POINT:UNITS, a point valid when its 4th word is not negative, the resid
                                       replay of FILE as recorded), the file's frame = the cart frame
     c3d_reference.py export LOG C3D   mocart-export's C3D against the log's MARKERS_WORLD_SMOOTHED (what it wrote)
 
+The log's frames are read in either form (tools/pylib/mocart_markers.py): MOCAP or MOCAP_POINTS, and so on; the
+compact form's integer micrometres and 50 um residual steps widen the log mode's limits by half a step.
+
 Prints what it compared and the largest differences; exit 1 on a difference beyond float precision (a float32 of a
 value in mm: 2^-24 of it, twice for the mm -> m product), a different validity, label or count.
 """
 import math
+import os
 import sys
 import warnings
 
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "pylib"))
 
 REL = 2.0 ** -22  # float32 storage (2^-24 relative), its mm -> m scaling and printing: a few float32 ulps
 
@@ -59,23 +65,31 @@ def parse_dump(path):
 
 
 def parse_log(path, channel):
-    import lcm
-    import mocart
-    t = mocart.mocap_frame_t if channel == "MOCAP" else mocart.markers_world_t
-    labels, frames = None, []
-    for ev in lcm.EventLog(path, "r"):
-        if ev.channel != channel:
-            continue
-        m = t.decode(ev.data)
+    """(labels of the first frame, frames as reference() gives them, whether any frame was of the compact form) of
+    a base channel's frames (MOCAP, MARKERS_WORLD_SMOOTHED), old form or compact."""
+    import mocart_markers
+    r = mocart_markers.MarkerFrames((channel,))
+    labels, frames, compact = None, [], False
+    for f in mocart_markers.log_frames(path, reader=r):
         if labels is None:
-            labels = [k.label for k in m.markers]
-        frames.append((np.array([[k.x_m, k.y_m, k.z_m] if k.visible else [np.nan] * 3 for k in m.markers]),
-                       np.array([k.residual_m if k.visible else np.nan for k in m.markers])))
-    return labels or [], frames
+            labels = list(f.labels)
+        compact |= f.compact
+        x, y, z, vis, res = f.columns()
+        hidden = ~np.array(vis, dtype=bool)
+        xyz = np.array([x, y, z], dtype=float).T.reshape(-1, 3)
+        xyz[hidden] = np.nan
+        res = np.array(res, dtype=float)
+        res[hidden] = np.nan
+        frames.append((xyz, res))
+    for line in r.losses():
+        print("note: %s frames lost or refused: %s" % (channel, line))
+    return labels or [], frames, compact
 
 
-def compare(name, got_labels, got, ref_labels, ref, tol_rel=REL, tol_abs=0.0, residuals=True):
-    """Marker by marker; returns a list of failures."""
+def compare(name, got_labels, got, ref_labels, ref, tol_rel=REL, tol_abs=0.0, residuals=True, res_abs=0.0,
+            res_max=math.inf):
+    """Marker by marker; returns a list of failures. res_abs, res_max: the residuals' step and largest value (the
+    compact form's 50 um and 12.7 mm)."""
     bad = []
     if got_labels != ref_labels:
         bad.append("%s: labels %s, the c3d reader's %s" % (name, got_labels, ref_labels))
@@ -100,8 +114,8 @@ def compare(name, got_labels, got, ref_labels, ref, tol_rel=REL, tol_abs=0.0, re
             break
         worst = max(worst, float(d.max()) if d.size else 0.0)
         if residuals:
-            dr = np.abs(gr[ok] - rr[ok])
-            if dr.size and (dr > tol_rel * np.maximum(np.abs(rr[ok]), 1e-3) + tol_abs).any():
+            dr = np.abs(gr[ok] - np.minimum(rr[ok], res_max))
+            if dr.size and (dr > tol_rel * np.maximum(np.abs(rr[ok]), 1e-3) + tol_abs + res_abs).any():
                 bad.append("%s: frame %d: a residual differs by %.3g m" % (name, i, float(dr.max())))
                 break
             worst_res = max(worst_res, float(dr.max()) if dr.size else 0.0)
@@ -121,14 +135,16 @@ def main():
         if rate != ref_rate:
             bad.append("rate %s, the c3d reader's %s" % (rate, ref_rate))
     elif mode == "log":
-        labels, frames = parse_log(a, "MOCAP")
+        labels, frames, compact = parse_log(a, "MOCAP")
         ref_labels, _, ref = reference(b)
-        bad = compare("MOCAP of " + a.split("/")[-1], labels, frames, ref_labels, ref)
+        # Compact frames: positions rounded to 1 um, residuals to 50 um steps up to 12.7 mm (mocap_points_t).
+        step = dict(tol_abs=0.5e-6 + 1e-12, res_abs=25e-6 + 1e-12, res_max=254 * 50e-6) if compact else {}
+        bad = compare("MOCAP of " + a.split("/")[-1], labels, frames, ref_labels, ref, **step)
     elif mode == "export":
-        labels, frames = parse_log(a, "MARKERS_WORLD_SMOOTHED")
+        labels, frames, _ = parse_log(a, "MARKERS_WORLD_SMOOTHED")
         ref_labels, _, ref = reference(b)
-        # Written as float32 mm: the world frame's coordinates to 2^-24 of them. The residuals are not compared:
-        # the log's are float32 m, the file's a byte x |POINT:SCALE|.
+        # Written as float32 mm: the world frame's coordinates to 2^-24 of them (of the log's values, either form).
+        # The residuals are not compared: the log's are float32 m (or 50 um steps), the file's a byte x |POINT:SCALE|.
         bad = compare("mocart-export " + b.split("/")[-1] + " vs MARKERS_WORLD_SMOOTHED", labels, frames,
                       ref_labels, ref, residuals=False)
     else:

@@ -2,7 +2,8 @@
 ezc3d's Python binding and the independent pure-Python `c3d` reader on markers.c3d (labels, frame count, rate, every
 marker value against MARKERS_WORLD_SMOOTHED decoded from the log, missing samples, the EVENT group against
 events.csv), OpenSim's own TRC reader on markers.trc (Z up) and markers_y.trc (Y up), and evo on the TUM files (the
-end-point and RMS position errors mocart-eval wrote in summary.json, within 1 mm).
+end-point and RMS position errors mocart-eval wrote in summary.json, within 1 mm). The log's smoothed markers are
+either form (MARKERS_WORLD_SMOOTHED or MARKERS_WORLD_SMOOTHED_POINTS with its layouts: tools/pylib/mocart_markers.py).
 
 A reader that cannot be imported prints "SKIP reader X: why" and the others still run; the check then fails, since
 scripts/setup.sh pins all four into the venv (a missing one is a broken set-up, not a pass).
@@ -16,6 +17,9 @@ import sys
 import lcm
 import mocart
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "pylib"))
+import mocart_markers  # noqa: E402
 
 LOG, OUT, TRC_Y, SUMMARY = sys.argv[1:5]
 MM = 1000.0
@@ -41,22 +45,23 @@ TRUE_EVENT = {(2, 3): ("Foot Strike", "Left"), (3, 2): ("Foot Off", "Left"),
               (1, 3): ("Foot Strike", "Right"), (3, 1): ("Foot Off", "Right")}
 true_events = []   # (label, context, utime)
 stance = None
+smoothed = mocart_markers.MarkerFrames(("MARKERS_WORLD_SMOOTHED",))
 for ev in lcm.EventLog(LOG, "r"):
     if ev.channel == "GROUND_TRUTH":
         g = mocart.ground_truth_t.decode(ev.data)
         if stance is not None and (stance, g.stance) in TRUE_EVENT:
             true_events.append(TRUE_EVENT[(stance, g.stance)] + (g.utime,))
         stance = g.stance
-    if ev.channel != "MARKERS_WORLD_SMOOTHED":
-        continue
-    m = mocart.markers_world_t.decode(ev.data)
-    row = {}
-    for k in m.markers:
-        lab = k.label if k.label else "M%d" % k.id
-        if lab not in labels:
-            labels.append(lab)
-        row[lab] = (k.x_m, k.y_m, k.z_m) if k.visible and all(map(math.isfinite, (k.x_m, k.y_m, k.z_m))) else None
-    frames[m.frame_number] = row
+    for m in smoothed.feed(ev.channel, ev.data):
+        row = {}
+        for k in m.markers:
+            lab = k.label if k.label else "M%d" % k.id
+            if lab not in labels:
+                labels.append(lab)
+            row[lab] = (k.x_m, k.y_m, k.z_m) if k.visible and all(map(math.isfinite, (k.x_m, k.y_m, k.z_m))) else None
+        frames[m.frame_number] = row
+for line in smoothed.losses():
+    check(False, "the log's smoothed markers all read (%s)" % line)
 first, last = min(frames), max(frames)
 n_frames = last - first + 1
 expected = np.full((n_frames, len(labels), 3), np.nan)

@@ -1,11 +1,17 @@
 """Checks a live session's log after the estimator was killed and restarted (tests/integration/estimator_resume.sh):
 prints, per estimator output channel, its count, its seq gaps (sum of missing numbers), whether any seq went back or
 repeated, the last CART_POSE_ODOM distance_m, the ENCODERS count, and the estimator's last STATUS counters.
+MARKERS_WORLD is either form (MARKERS_WORLD or MARKERS_WORLD_POINTS, tools/pylib/mocart_markers.py), counted by its
+messages' seq, layout or not.
 Usage: PYTHONPATH=build/lcmtypes/gen python resume_check.py LOG"""
+import os
 import sys
 
 import lcm
 import mocart
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "pylib"))
+import mocart_markers  # noqa: E402
 
 POSES = ("CART_POSE_ODOM", "CART_POSE_GYRO", "CART_POSE_FUSED", "CART_POSE_FOOT", "CART_POSE_FOOT_RAW")
 seqs = {ch: [] for ch in POSES + ("MARKERS_WORLD",)}
@@ -24,8 +30,9 @@ for ev in lcm.EventLog(sys.argv[1], "r"):
             last_odom = m
         if ch == "CART_POSE_GYRO":
             gyro_valid_after_gap.append((m.seq, m.valid))
-    elif ch == "MARKERS_WORLD":
-        seqs[ch].append(mocart.markers_world_t.decode(ev.data).seq)
+    elif mocart_markers.base_channel(ch) in (("MARKERS_WORLD", "frame"), ("MARKERS_WORLD", "points")):
+        # seq alone: a frame whose layout was lost is still a message the estimator numbered
+        seqs["MARKERS_WORLD"].append(mocart_markers.header(ev.data)[1])
     elif ch.startswith("STATUS"):
         m = mocart.status_t.decode(ev.data)
         if "estimator" in m.process:

@@ -1,23 +1,22 @@
-"""Per marker label of a log's MOCAP frames: how many frames carry it and in how many it is visible, and the labels
-visible in the first frame. Usage: PYTHONPATH=build/lcmtypes/gen python scene_labels.py LOG"""
+"""Per marker label of a log's MOCAP frames (MOCAP, or MOCAP_POINTS with its layouts: tools/pylib/mocart_markers.py):
+how many frames carry it and in how many it is visible, and the labels visible in the first frame.
+Usage: PYTHONPATH=build/lcmtypes/gen python scene_labels.py LOG"""
+import os
 import sys
 from collections import Counter
 
-import lcm
-import mocart
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "pylib"))
+import mocart_markers  # noqa: E402
 
 carried, seen, first, frames = Counter(), Counter(), None, 0
-fp = mocart.mocap_frame_t._get_packed_fingerprint()
-for ev in lcm.EventLog(sys.argv[1], "r"):
-    if ev.channel != "MOCAP" or ev.data[:8] != fp:
-        continue
-    msg = mocart.mocap_frame_t.decode(ev.data)
+for f in mocart_markers.log_frames(sys.argv[1], ("MOCAP",)):
     frames += 1
-    for m in msg.markers:
-        carried[m.label] += 1
-        seen[m.label] += bool(m.visible)
+    vis = f.columns()[3]
+    for label, v in zip(f.labels, vis):
+        carried[label] += 1
+        seen[label] += bool(v)
     if first is None:
-        first = sorted(m.label for m in msg.markers if m.visible)
+        first = sorted(label for label, v in zip(f.labels, vis) if v)
 print("frames", frames)
 for label in sorted(carried):
     print("label", label, carried[label], seen[label])

@@ -47,8 +47,9 @@ class Session:
 
     PROCESSES = ("encoders", "gyro", "mocap", "estimator", "record")
 
-    def __init__(self, mon, skip=()):
-        self.mon, self.skip, self.seq = mon, set(skip), {}
+    def __init__(self, mon, skip=(), compact=False):
+        # compact: the markers on MOCAP_POINTS and MARKERS_WORLD_POINTS, their layouts once a second of frame time
+        self.mon, self.skip, self.seq, self.compact = mon, set(skip), {}, compact
 
     def send(self, ch, m, t):
         if ch not in self.skip:
@@ -62,11 +63,18 @@ class Session:
             n = self.seq[k] = k - k0 + self.seq.get("base", 0)
             self.send("ENCODERS", msg(mocart.encoders_t, seq=n), t)
             self.send("GYRO", msg(mocart.gyro_t, seq=n, valid=True, dt_s=0.01), t)
-            self.send("MOCAP", msg(mocart.mocap_frame_t, seq=n), t)
+            if self.compact:
+                if k % int(SENSOR_HZ) == 0:
+                    for ch in ("MOCAP_LAYOUT", "MARKERS_WORLD_LAYOUT"):
+                        self.send(ch, msg(mocart.marker_layout_t, seq=n // int(SENSOR_HZ)), t)
+                self.send("MOCAP_POINTS", msg(mocart.mocap_points_t, seq=n), t)
+            else:
+                self.send("MOCAP", msg(mocart.mocap_frame_t, seq=n), t)
             for ch, method in (("CART_POSE_FOOT", 1), ("CART_POSE_FOOT_RAW", 2), ("CART_POSE_ODOM", 3),
                                ("CART_POSE_GYRO", 4), ("CART_POSE_FUSED", 5)):
                 self.send(ch, pose(method, n), t)
-            self.send("MARKERS_WORLD", msg(mocart.markers_world_t, seq=n), t)
+            self.send("MARKERS_WORLD_POINTS" if self.compact else "MARKERS_WORLD", msg(mocart.markers_world_t if not
+                      self.compact else mocart.markers_world_points_t, seq=n), t)
             if k % int(SPEED * SENSOR_HZ) == 0:
                 for p in self.PROCESSES:
                     self.send("STATUS_" + p.upper(), status(p), t)
@@ -223,6 +231,56 @@ class Channels(unittest.TestCase):
         self.assertEqual(row(snap, "channels", "ENCODERS")[0][9], "ok")
         self.assertTrue(any(i.startswith("GYRO: stale") for i in bad(snap)))
         self.assertTrue(any(i.startswith("MOCAP: no message") for i in bad(snap)))
+
+    def test_the_compact_marker_channels_are_judged_as_the_ones_they_replace(self):
+        mon = monitor()
+        Session(mon, compact=True).run(T0, T0 + 12.0)
+        snap = mon.snapshot(T0 + 12.0)
+        self.assertEqual(bad(snap), [])
+        names = [c[0] for c, _ in snap["channels"]]
+        self.assertNotIn("MOCAP", names)  # its successor is on the bus: not missing
+        self.assertNotIn("MARKERS_WORLD", names)
+        for ch, hz in (("MOCAP_POINTS", SPEED * SENSOR_HZ), ("MARKERS_WORLD_POINTS", SPEED * SENSOR_HZ),
+                       ("MOCAP_LAYOUT", SPEED), ("MARKERS_WORLD_LAYOUT", SPEED)):
+            cells, _ = row(snap, "channels", ch)
+            self.assertEqual((cells[4], cells[9]), (f"{hz:.0f}", "ok"), ch)
+            self.assertAlmostEqual(float(cells[3]), hz, delta=max(RATE_TOL * hz, 0.11), msg=ch)
+        self.assertEqual(row(snap, "channels", "MOCAP_POINTS")[0][1], "mocap_points_t")
+        # seq gaps, and a stopped layout channel is stale while its points go on
+        t = T0 + 12.0
+        mon.feed("MOCAP_POINTS", msg(mocart.mocap_points_t, seq=10 ** 6).encode(), t)
+        s = Session(mon, compact=True, skip={"MOCAP_LAYOUT"})
+        s.seq["base"] = 12 * int(SPEED * SENSOR_HZ)
+        s.run(t, t + 4.0)
+        snap = mon.snapshot(t + 4.0)
+        self.assertGreater(int(row(snap, "channels", "MOCAP_POINTS")[0][5]), 0)
+        self.assertTrue(any(i.startswith("MOCAP_POINTS: ") and "missing" in i for i in bad(snap)))
+        self.assertEqual(row(snap, "channels", "MOCAP_LAYOUT")[0][9], "STALE")
+        self.assertEqual(row(snap, "channels", "MARKERS_WORLD_LAYOUT")[0][9], "ok")
+
+    def test_points_without_any_layout_are_flagged_and_neither_form_is_missing_once(self):
+        mon = monitor()
+        Session(mon, compact=True, skip={"MOCAP_LAYOUT"}).run(T0, T0 + 3.0)
+        snap = mon.snapshot(T0 + 3.0)
+        self.assertTrue(any(i.startswith("MOCAP_LAYOUT: no message") for i in bad(snap)))
+        self.assertFalse(any(i.startswith("MOCAP: ") for i in bad(snap)))
+        # neither form on the bus: the channel the table names is missing, its successors not listed as well
+        mon = monitor()
+        Session(mon, skip={"MOCAP"}).run(T0, T0 + 3.0)
+        names = [c[0] for c, _ in mon.snapshot(T0 + 3.0)["channels"]]
+        self.assertIn("MOCAP", names)
+        self.assertNotIn("MOCAP_POINTS", names)
+        self.assertNotIn("MOCAP_LAYOUT", names)
+
+    def test_a_layout_channel_faster_than_once_a_second_is_no_warning(self):
+        mon = monitor()
+        s = Session(mon, compact=True)
+        s.run(T0, T0 + 5.0)
+        for k in range(40):  # markers changing: a layout with many frames
+            mon.feed("MOCAP_LAYOUT", msg(mocart.marker_layout_t, seq=10 + k).encode(), T0 + 5.0 + k * 0.01)
+        snap = mon.snapshot(T0 + 5.5)
+        self.assertEqual(row(snap, "channels", "MOCAP_LAYOUT")[0][9], "ok")
+        self.assertFalse(any("MOCAP_LAYOUT" in t for _, t in snap["issues"]))
 
     def test_a_channel_just_older_than_its_periods_is_stale(self):
         mon = monitor(stale_periods=3.0, stale_min_s=0.5)

@@ -5,7 +5,9 @@ Joins the LCM bus, subscribes to every channel and shows, refreshed: per channel
 (stale after a few periods), undecodable messages and the channels that are not mocart's; per process its
 STATUS_<NAME> (state, counters, restarts, clock offset; "silent" when it stops); the recorder's RECORDER_STATUS;
 the current pose of each method, the stance foot and the gyro bias (the estimator's STATUS). `--once` prints one
-snapshot and exits 0 when nothing needs attention, 1 otherwise.
+snapshot and exits 0 when nothing needs attention, 1 otherwise. The compact marker channels (MOCAP_POINTS with
+MOCAP_LAYOUT, MARKERS_WORLD_POINTS with MARKERS_WORLD_LAYOUT, ...: issue 27) are judged as the channels they replace
+when the channel table does not list them: either form of a marker channel on the bus is the channel being there.
 """
 import argparse
 import collections
@@ -22,6 +24,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "pylib"))
 import mocart_bus  # noqa: E402
+import mocart_markers  # noqa: E402
 from mocart_bus import counters, text_table  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -51,6 +54,9 @@ class ChannelSpec:
         self.numbered = row["numbered"]
         # Always expected on a live bus: one live mocart program publishes it at a known rate.
         self.always = row["live"]
+        # Not in the table, made here from the marker channel it replaces (compact_rows); a rate that is a floor.
+        self.derived = bool(row.get("derived"))
+        self.rate_at_least = bool(row.get("rate_at_least"))
 
     def matches(self, channel):
         return self.pattern.match(channel) is not None if self.pattern else channel == self.name
@@ -69,12 +75,42 @@ def load_channel_table(path=None):
     with open(path, encoding="utf-8") as f:
         try:
             rows = json.load(f)["channels"]
-            specs = {r["name"]: ChannelSpec(r) for r in rows}
+            specs = {r["name"]: ChannelSpec(r) for r in compact_rows(rows)}
         except (ValueError, KeyError, TypeError) as e:
             raise ValueError(f"{path}: not a channel table ({e})") from e
     if not any(s.always for s in specs.values()):
         raise ValueError(f"{path}: the channel table has no channel always on a live bus")
     return specs
+
+
+def compact_rows(rows):
+    """The table's rows, each marker channel (MOCAP, MARKERS_WORLD, MARKERS_WORLD_SMOOTHED) followed by its compact
+    successors where the table has none: <NAME>_POINTS as the channel itself (rate, publisher, numbering) and
+    <NAME>_LAYOUT, numbered, at least once a second of frame time (more when the markers change)."""
+    names = {r["name"] for r in rows}
+    out = []
+    for r in rows:
+        out.append(r)
+        base, kind = mocart_markers.base_channel(r["name"])
+        if kind != "frame":
+            continue
+        points = "mocart.mocap_points_t" if base == "MOCAP" else "mocart.markers_world_points_t"
+        extra = [dict(r, name=base + mocart_markers.POINTS_SUFFIX, type=points, derived=True),
+                 dict(r, name=base + mocart_markers.LAYOUT_SUFFIX, type="mocart.marker_layout_t", hz=1.0,
+                      sim_time=True, per=None, numbered=True, derived=True, rate_at_least=True)]
+        out += [e for e in extra if e["name"] not in names]
+    return out
+
+
+def other_forms(channel):
+    """The channels of a marker channel's other form: MOCAP -> MOCAP_POINTS, MOCAP_LAYOUT; MOCAP_POINTS or
+    MOCAP_LAYOUT -> MOCAP; () for any other channel."""
+    base, kind = mocart_markers.base_channel(channel)
+    if kind is None:
+        return ()
+    if kind == "frame":
+        return (base + mocart_markers.POINTS_SUFFIX, base + mocart_markers.LAYOUT_SUFFIX)
+    return (base,)
 
 
 def find_spec(specs, channel):
@@ -267,7 +303,7 @@ class Monitor:
                         names.append(ch)
         for s in self.specs.values():
             if s.always and not s.pattern and s.name not in self.channels and s.name not in names \
-                    and self.wanted(s.name):
+                    and self.wanted(s.name) and self._expected_unheard(s):
                 names.append(s.name)
         for ch in sorted(names, key=self._order):
             rows.append(self._channel_row(ch, now, issues))
@@ -283,6 +319,16 @@ class Monitor:
         return {"channels": rows, "processes": procs, "counters": named, "recorder": self._recorder_lines(now, issues),
                 "poses": poses, "estimator": self._estimator_lines(now), "foreign": foreign, "issues": issues,
                 "speed": self.speed, "own_drops": self.own_drops, "listened_s": now - self.start}
+
+    def _expected_unheard(self, spec):
+        """Whether an always-expected channel never heard is missing: a marker channel is not while its other form
+        is heard (a producer publishes one of them); a compact channel made here (not in the table) only is while
+        its partner is heard (points without their layouts, or layouts without points)."""
+        if spec.derived:
+            base, kind = mocart_markers.base_channel(spec.name)
+            partner = base + (mocart_markers.LAYOUT_SUFFIX if kind == "points" else mocart_markers.POINTS_SUFFIX)
+            return partner in self.channels
+        return not any(c in self.channels for c in other_forms(spec.name))
 
     def _order(self, ch):
         s = find_spec(self.specs, ch)
@@ -314,7 +360,8 @@ class Monitor:
             sev[9] = sev[7] = BAD
             issues.append((BAD, f"{ch}: stale, last message {age:.1f} s ago (stale after {stale_after:.2f} s)"))
         elif exp and r10 is not None and now - st.first_rx >= 2.0 and \
-                abs(r10 - exp) > max(self.rate_tolerance * exp, 2.0 / min(10.0, now - st.first_rx)):
+                (exp - r10 if spec.rate_at_least else abs(r10 - exp)) > \
+                max(self.rate_tolerance * exp, 2.0 / min(10.0, now - st.first_rx)):
             # (two messages either way over the window are not a rate: a 1 Hz STATUS ticks on its own timer)
             state = "rate"
             sev[3] = WARN
