@@ -12,8 +12,8 @@ namespace mocart::channels {
 namespace {
 std::mutex table_mutex;
 constexpr const char* kLayoutNote =
-    "before the first frame, when the markers change, and once a second of frame time (labels and ids of the _POINTS "
-    "frames: lcmtypes/README.md, compact marker channels)";
+    "and before the first frame and whenever the markers change: the labels and ids of the _POINTS frames "
+    "(lcmtypes/README.md, compact marker channels)";
 
 Info row(const char* name, const char* type, Role role, const char* publisher, const char* where, bool numbered) {
   Info i;
@@ -72,8 +72,8 @@ std::vector<Info> inputCompanionRows(const InputInfo& in) {
   std::vector<Info> rows;
   const std::string publisher = std::string("mocart-") + in.name;
   if (in.layout_channel) {
-    rows.push_back(when(row(in.layout_channel, "mocart.marker_layout_t", Role::kSensor, publisher.c_str(), "bus", true),
-                        kLayoutNote));
+    rows.push_back(steady(row(in.layout_channel, "mocart.marker_layout_t", Role::kSensor, publisher.c_str(), "bus", true),
+                          1.0, true, "", kLayoutNote, true));
   }
   if (in.legacy_channel) {
     const std::string note = std::string("before issue 27 (labels in every frame); still read, no longer published: ") +
@@ -103,7 +103,9 @@ void worldMarkerRows(std::vector<Info>& rows, const char* points, const char* la
                      const char* publisher, const char* where, const char* note, bool live) {
   rows.push_back(follows(row(points, "mocart.markers_world_points_t", Role::kEstimate, publisher, where, true),
                          kMocapPoints, note, live));
-  rows.push_back(when(row(layout, "mocart.marker_layout_t", Role::kEstimate, publisher, where, true), kLayoutNote));
+  rows.push_back(
+      steady(row(layout, "mocart.marker_layout_t", Role::kEstimate, publisher, where, true), 1.0, true, "", kLayoutNote,
+             live));
   const std::string old_note =
       std::string("before issue 27 (labels in every frame); still read, no longer written: ") + points + " replaced it";
   rows.push_back(when(row(legacy, "mocart.markers_world_t", Role::kEstimate, publisher, "log", true), old_note.c_str()));
