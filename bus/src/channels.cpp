@@ -72,14 +72,15 @@ std::vector<Info> inputCompanionRows(const InputInfo& in) {
   std::vector<Info> rows;
   const std::string publisher = std::string("mocart-") + in.name;
   if (in.layout_channel) {
-    rows.push_back(steady(row(in.layout_channel, "mocart.marker_layout_t", Role::kSensor, publisher.c_str(), "bus", true),
-                          1.0, true, "", kLayoutNote, true));
+    rows.push_back(
+        steady(row(in.layout_channel, "mocart.marker_layout_t", Role::kSensor, publisher.c_str(), "bus", true), 1.0,
+               true, "", kLayoutNote, true));
   }
   if (in.legacy_channel) {
     const std::string note = std::string("before issue 27 (labels in every frame); still read, no longer published: ") +
                              in.channel + " replaced it";
-    rows.push_back(when(row(in.legacy_channel, in.legacy_type, Role::kSensor, publisher.c_str(), "log", true),
-                        note.c_str()));
+    rows.push_back(
+        when(row(in.legacy_channel, in.legacy_type, Role::kSensor, publisher.c_str(), "log", true), note.c_str()));
   }
   return rows;
 }
@@ -103,12 +104,12 @@ void worldMarkerRows(std::vector<Info>& rows, const char* points, const char* la
                      const char* publisher, const char* where, const char* note, bool live) {
   rows.push_back(follows(row(points, "mocart.markers_world_points_t", Role::kEstimate, publisher, where, true),
                          kMocapPoints, note, live));
-  rows.push_back(
-      steady(row(layout, "mocart.marker_layout_t", Role::kEstimate, publisher, where, true), 1.0, true, "", kLayoutNote,
-             live));
+  rows.push_back(steady(row(layout, "mocart.marker_layout_t", Role::kEstimate, publisher, where, true), 1.0, true, "",
+                        kLayoutNote, live));
   const std::string old_note =
       std::string("before issue 27 (labels in every frame); still read, no longer written: ") + points + " replaced it";
-  rows.push_back(when(row(legacy, "mocart.markers_world_t", Role::kEstimate, publisher, "log", true), old_note.c_str()));
+  rows.push_back(
+      when(row(legacy, "mocart.markers_world_t", Role::kEstimate, publisher, "log", true), old_note.c_str()));
 }
 
 std::vector<Info> otherRows() {

@@ -8,7 +8,7 @@ namespace mocart::compact {
 
 namespace {
 
-constexpr size_t kMocapLayoutIdAt = 8 + 5 * 8;          // fingerprint, utime .. recv_utime
+constexpr size_t kMocapLayoutIdAt = 8 + 5 * 8;              // fingerprint, utime .. recv_utime
 constexpr size_t kWorldLayoutIdAt = 8 + 3 * 8 + 1 + 3 * 8;  // fingerprint, utime, seq, frame, method, cart pose
 
 uint64_t be64(const uint8_t* p) {

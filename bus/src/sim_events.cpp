@@ -88,12 +88,13 @@ bool SimEventStream::next(SimEvent& ev) {
       break;
     default: {
       int n = 0;
-      mocap_out_.writeMocap(mocap_f_, mocap_f_.time_us, mocap_f_.time_us, [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t t) {
-        SimEvent& e = n++ == 0 ? ev : points_;
-        e.utime = t;
-        e.channel = ch;
-        e.bytes = b;
-      });
+      mocap_out_.writeMocap(mocap_f_, mocap_f_.time_us, mocap_f_.time_us,
+                            [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t t) {
+                              SimEvent& e = n++ == 0 ? ev : points_;
+                              e.utime = t;
+                              e.channel = ch;
+                              e.bytes = b;
+                            });
       have_points_ = n == 2;
       break;
     }

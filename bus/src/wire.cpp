@@ -11,8 +11,8 @@
 #include <mocart/ground_truth_t.hpp>
 #include <mocart/gyro_t.hpp>
 #include <mocart/log_metadata_t.hpp>
-#include <mocart/marker_t.hpp>
 #include <mocart/marker_layout_t.hpp>
+#include <mocart/marker_t.hpp>
 #include <mocart/markers_world_points_t.hpp>
 #include <mocart/markers_world_t.hpp>
 #include <mocart/mocap_frame_t.hpp>

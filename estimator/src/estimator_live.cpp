@@ -2,8 +2,8 @@
 
 #include "mocart/bus_filter.hpp"
 #include "mocart/channels.hpp"
-#include "mocart/seq.hpp"
 #include "mocart/checkpoint_file.hpp"
+#include "mocart/seq.hpp"
 
 #include <spdlog/spdlog.h>
 #include <mocart/estimator_ack_t.hpp>

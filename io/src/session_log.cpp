@@ -112,9 +112,7 @@ std::string stageKey(const std::string& c, Kind k) {
   return c.substr(0, c.size() - kLayout.size()) + "_POINTS";
 }
 /// Frames a marker reader has given up on for want of their layout.
-int64_t lostForLayout(const compact::MarkerChannel& r) {
-  return r.stream().withoutLayout() + r.stream().heldDropped();
-}
+int64_t lostForLayout(const compact::MarkerChannel& r) { return r.stream().withoutLayout() + r.stream().heldDropped(); }
 /// The legacy name of a marker stage (MOCAP for MOCAP_POINTS).
 std::string legacyOf(const std::string& key) {
   constexpr std::string_view kPoints = "_POINTS";
@@ -136,6 +134,31 @@ io::ChainItem item(int64_t seq, int64_t utime, int64_t recv, double a = 0, doubl
 template <typename T>
 std::optional<T> take(const LogEvent& ev, std::string& why) {
   return decode<T>(ev.data.data(), ev.data.size(), &why);
+}
+
+/// One message of a marker channel (either form) into its stage: each frame it makes ready (the compact form's
+/// reader holds frames that came before their layout). Returns "" if taken, else the reason it was skipped.
+const char* stageMarkers(Stage& st, const std::string& channel, const LogEvent& ev, std::string& why) {
+  const int64_t t = ev.timestamp_us;
+  const char* result = "";
+  const int64_t lost = lostForLayout(*st.reader);
+  bool ok = true;
+  if (st.kind == Kind::kMocap) {
+    ok = st.reader->feedMocap(channel, ev.data.data(), ev.data.size(), [&](const StampedMocap& f) {
+      if (!plausible(f.sample.markers)) return void(result = kBadValues);
+      st.chain.push(item(f.sample.seq, f.sample.time_us, t, static_cast<double>(f.sample.frame_number)));
+      st.mocap.push_back(f.sample);
+    });
+  } else {
+    ok = st.reader->feedWorld(channel, ev.data.data(), ev.data.size(), [&](const WorldMarkers& w, int64_t seq) {
+      if (!plausible(w.markers)) return void(result = kBadValues);
+      st.chain.push(item(seq, w.time_us, t, static_cast<double>(w.frame_number)));
+      st.markers.push_back(w);
+    });
+  }
+  if (!ok) why = "not a well-formed marker message, or not of its layout", result = kUndecodable;
+  if (!*result && lostForLayout(*st.reader) > lost) result = kNoLayout;
+  return result;
 }
 
 /// One event of a numbered channel into its stage (or nothing, if opt leaves its kind out). Returns "" if taken (or
@@ -174,33 +197,8 @@ const char* stageInto(Stage& st, const std::string& channel, const LogEvent& ev,
       return "";
     }
     case Kind::kMarkers:
-    case Kind::kMarkersSmoothed: {
-      if (!opt.markers) return "";
-      const char* result = "";
-      const int64_t lost = lostForLayout(*st.reader);
-      const bool ok = st.reader->feedWorld(channel, ev.data.data(), ev.data.size(),
-                                           [&](const WorldMarkers& w, int64_t seq) {
-                                             if (!plausible(w.markers)) return void(result = kBadValues);
-                                             st.chain.push(item(seq, w.time_us, t, static_cast<double>(w.frame_number)));
-                                             st.markers.push_back(w);
-                                           });
-      if (!ok) why = "not a well-formed marker message, or not of its layout", result = kUndecodable;
-      if (!*result && lostForLayout(*st.reader) > lost) result = kNoLayout;
-      return result;
-    }
-    case Kind::kMocap: {
-      if (!opt.mocap) return "";
-      const char* result = "";
-      const int64_t lost = lostForLayout(*st.reader);
-      const bool ok = st.reader->feedMocap(channel, ev.data.data(), ev.data.size(), [&](const StampedMocap& f) {
-        if (!plausible(f.sample.markers)) return void(result = kBadValues);
-        st.chain.push(item(f.sample.seq, f.sample.time_us, t, static_cast<double>(f.sample.frame_number)));
-        st.mocap.push_back(f.sample);
-      });
-      if (!ok) why = "not a well-formed mocap message, or not of its layout", result = kUndecodable;
-      if (!*result && lostForLayout(*st.reader) > lost) result = kNoLayout;
-      return result;
-    }
+    case Kind::kMarkersSmoothed: return opt.markers ? stageMarkers(st, channel, ev, why) : "";
+    case Kind::kMocap: return opt.mocap ? stageMarkers(st, channel, ev, why) : "";
     case Kind::kEncoders: {
       if (!opt.inputs) return "";
       const auto m = take<encoders_t>(ev, why);

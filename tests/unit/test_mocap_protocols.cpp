@@ -1,6 +1,6 @@
 // QTM RT packets and components, and real marker files (C3D, TRC) through the foot-referenced method.
-#include "mocap_messages.hpp"
 #include "mocap_decoders.hpp"
+#include "mocap_messages.hpp"
 #include "mocart/io/marker_files.hpp"
 #include "qtm_protocol.hpp"
 

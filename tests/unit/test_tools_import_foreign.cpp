@@ -282,8 +282,7 @@ TEST(ImportMarkers, QualisysLogPathEqualsInProcess) {
   constexpr double kQuantisedM = 20e-6;
   EXPECT_NEAR(lastPose(dir.file("est.log"), channels::kCartPoseFootRaw).distance_m, run.raw_m.back(), kQuantisedM);
   EXPECT_NEAR(lastPose(dir.file("est.log"), channels::kCartPoseFoot).distance_m, run.filtered_m.back(), kQuantisedM);
-  EXPECT_NEAR(lastPose(dir.file("est.log"), "CART_POSE_FOOT_SMOOTHED").distance_m, run.smoothed_m.back(),
-              kQuantisedM);
+  EXPECT_NEAR(lastPose(dir.file("est.log"), "CART_POSE_FOOT_SMOOTHED").distance_m, run.smoothed_m.back(), kQuantisedM);
   EXPECT_NEAR(run.raw_m.back(), -0.0621, 0.0001);  // docs/real_data.md
   EXPECT_NEAR(run.filtered_m.back(), 0.0051, 0.0001);
 }

@@ -11,8 +11,8 @@
 #include "mocart/tools/offline.hpp"
 
 #include <gtest/gtest.h>
-#include "mocart/compact_markers.hpp"
 #include <mocart/vibration_t.hpp>
+#include "mocart/compact_markers.hpp"
 
 #include <cmath>
 #include <map>
@@ -69,8 +69,8 @@ Outcome runOffline(bool enabled) {
       continue;
     }
     compact::MarkerChannel* reader = live.formOf(e.channel) != compact::MarkerChannel::Form::kNone       ? &live
-                                 : smoothed.formOf(e.channel) != compact::MarkerChannel::Form::kNone ? &smoothed
-                                                                                                     : nullptr;
+                                     : smoothed.formOf(e.channel) != compact::MarkerChannel::Form::kNone ? &smoothed
+                                                                                                         : nullptr;
     if (!reader) continue;
     const std::string ch = reader->legacy();  // the results by MARKERS_WORLD and MARKERS_WORLD_SMOOTHED
     EXPECT_TRUE(reader->feedWorld(e.channel, e.data.data(), e.data.size(), [&](const WorldMarkers& m, int64_t) {

@@ -11,8 +11,8 @@
 
 namespace mocart::channels {
 
-inline constexpr const char* kEncoders = "ENCODERS";                   // mocart.encoders_t, encoder driver
-inline constexpr const char* kGyro = "GYRO";                           // mocart.gyro_t, gyro driver
+inline constexpr const char* kEncoders = "ENCODERS";  // mocart.encoders_t, encoder driver
+inline constexpr const char* kGyro = "GYRO";          // mocart.gyro_t, gyro driver
 // mocart.mocap_points_t, mocap driver; its layouts (mocart.marker_layout_t) on MOCAP_LAYOUT (compact_markers.hpp)
 inline constexpr const char* kMocapPoints = "MOCAP_POINTS";
 inline constexpr const char* kMocapLayout = "MOCAP_LAYOUT";
@@ -26,10 +26,10 @@ inline constexpr const char* kCartPoseGyro = "CART_POSE_GYRO";         // mocart
 inline constexpr const char* kMarkersWorldPoints = "MARKERS_WORLD_POINTS";
 inline constexpr const char* kMarkersWorldLayout = "MARKERS_WORLD_LAYOUT";
 inline constexpr const char* kMarkersWorld = "MARKERS_WORLD";
-inline constexpr const char* kEstimatorAck = "ESTIMATOR_ACK";          // mocart.estimator_ack_t, estimator
-inline constexpr const char* kGroundTruth = "GROUND_TRUTH";            // mocart.ground_truth_t, simulation
-inline constexpr const char* kSessionInfo = "SESSION_INFO";            // mocart.session_info_t, simulation
-inline constexpr const char* kCartSession = "CART_SESSION";            // mocart.cart_session_t, mocart-cart
+inline constexpr const char* kEstimatorAck = "ESTIMATOR_ACK";  // mocart.estimator_ack_t, estimator
+inline constexpr const char* kGroundTruth = "GROUND_TRUTH";    // mocart.ground_truth_t, simulation
+inline constexpr const char* kSessionInfo = "SESSION_INFO";    // mocart.session_info_t, simulation
+inline constexpr const char* kCartSession = "CART_SESSION";    // mocart.cart_session_t, mocart-cart
 // mocart.status_t, every process on its own channel STATUS_<NAME> (statusChannel); "STATUS" alone in older logs
 inline constexpr const char* kStatusPrefix = "STATUS_";
 inline constexpr const char* kStatusPattern = "STATUS_<NAME>";       // the channel table's row for them

@@ -20,9 +20,9 @@
 #include <cstdint>
 #include <deque>
 #include <map>
-#include <utility>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace mocart::compact {
@@ -166,7 +166,6 @@ class PointsStream {
   int64_t without_layout_ = 0, held_dropped_ = 0;
 };
 
-
 /// One marker channel in either form, read in arrival order: the legacy channel (every label in every frame: MOCAP,
 /// MARKERS_WORLD, MARKERS_WORLD_SMOOTHED; logs made before issue 27) or its _POINTS successor with the _LAYOUT
 /// channel. Every message of the three goes to feed(); the frames come out, in order, to fn. Frame is StampedMocap
@@ -177,7 +176,7 @@ class MarkerChannel {
   explicit MarkerChannel(std::string legacy)
       : legacy_(std::move(legacy)), points_(legacy_ + "_POINTS"), layout_(legacy_ + "_LAYOUT") {}
   Form formOf(std::string_view channel) const {
-    return channel == points_ ? Form::kPoints
+    return channel == points_   ? Form::kPoints
            : channel == layout_ ? Form::kLayout
            : channel == legacy_ ? Form::kLegacy
                                 : Form::kNone;

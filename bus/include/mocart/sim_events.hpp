@@ -54,7 +54,7 @@ class SimEventStream {
   EncoderSample enc_s_;
   MocapFrame mocap_f_;
   compact::MarkerChannelWriter mocap_out_{channels::kMocap};  // MOCAP_LAYOUT when due, then MOCAP_POINTS
-  bool have_points_ = false;                                   // a frame's points after its layout: the next message
+  bool have_points_ = false;                                  // a frame's points after its layout: the next message
   SimEvent points_;
   bool have_[kRanks] = {false, false, false, false, false};
   int64_t due_[kRanks] = {0, 0, 0, 0, 0};

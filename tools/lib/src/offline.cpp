@@ -54,7 +54,7 @@ int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPos
   LogReader reader(log_path);
   LogEventView ev;
   compact::MarkerChannel mocap(channels::kMocap);  // either form, frames in the order the estimator took them
-  MocapFrame f;  // one frame for the whole pass: its markers keep their capacity
+  MocapFrame f;                                    // one frame for the whole pass: its markers keep their capacity
   int64_t next_report = 0;
   while (reader.next(ev)) {
     if (on_read && reader.position() >= next_report) {
@@ -102,8 +102,7 @@ Shake estimateShake(const std::string& log_path, const std::vector<CartPose>& tr
 int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<CartPose>& finished,
                              const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
                              const std::function<void(int64_t bytes_read)>& on_read, int64_t* vibration_written,
-                             const std::vector<bool>* mocap_good, int64_t* frames_skipped,
-                             int64_t* layouts_written) {
+                             const std::vector<bool>* mocap_good, int64_t* frames_skipped, int64_t* layouts_written) {
   const MethodInfo* sm = smoothedVariant(cfg.markers_method);
   if (!sm) {
     note = std::string("the markers method ") + methodName(cfg.markers_method) + " has no smoothed variant";
@@ -304,9 +303,9 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
     const EstimatorOutputs fin = node.finish();
     std::function<void(int64_t)> second;
     if (opt.on_progress) second = [&](int64_t b) { opt.on_progress(size + b, total); };
-    s.smoothed_markers = writeSmoothedMarkers(reader.path(), fin.poses, cfg, writer, ts, s.smoothed_markers_skipped,
-                                              second, &s.smoothed_vibration, &mocap_good, &s.smoothed_frames_skipped,
-                                              &s.smoothed_layouts);
+    s.smoothed_markers =
+        writeSmoothedMarkers(reader.path(), fin.poses, cfg, writer, ts, s.smoothed_markers_skipped, second,
+                             &s.smoothed_vibration, &mocap_good, &s.smoothed_frames_skipped, &s.smoothed_layouts);
   }
   if (opt.on_progress) opt.on_progress(total, total);
   if (!writer.close()) throw std::runtime_error(writer.lastError());
