@@ -35,8 +35,12 @@ rate_ok() {  # FILE CHANNEL: its 10 s rate within TOL_PCT of RATE, and the expec
 why=""
 check_rows() {  # FILE: every channel, process and pose row of a healthy session; else false, and why says what
   local f=$1 ch p
-  for ch in ENCODERS GYRO MOCAP CART_POSE_FOOT CART_POSE_FOOT_RAW CART_POSE_ODOM CART_POSE_GYRO CART_POSE_FUSED MARKERS_WORLD; do
+  for ch in ENCODERS GYRO MOCAP_POINTS CART_POSE_FOOT CART_POSE_FOOT_RAW CART_POSE_ODOM CART_POSE_GYRO CART_POSE_FUSED \
+            MARKERS_WORLD_POINTS; do
     why=$(rate_ok "$f" "$ch") || { why="$ch not at $RATE msg/s (+-$TOL_PCT %): $why"; return 1; }
+  done
+  for ch in MOCAP_LAYOUT MARKERS_WORLD_LAYOUT; do  # once a second of frame time: SPEED msg/s, a floor
+    grep -qE "^$ch +ok " "$f" || { why="$ch not ok: $(grep -E "^$ch " "$f")"; return 1; }
   done
   for p in encoders gyro mocap estimator record; do
     grep -qE "^$p +[^ ]+ +running " "$f" || { why="no running row for process $p"; return 1; }
@@ -53,7 +57,7 @@ until tm capture-pane -p -t top > screen1.txt && check_rows screen1.txt; do
   (( $(date +%s%N) / 1000 < deadline )) || { cat screen1.txt; fail "the screen: $why"; }
   sleep 0.5
 done
-pass "the screen (tmux) shows the 9 input and output channels at $RATE msg/s (+-$TOL_PCT %), 5 processes running, the recorder, the poses: $(awk '$1 == "ENCODERS" || $1 == "MOCAP" {printf "%s %s/s ", $1, $4}' screen1.txt)"
+pass "the screen (tmux) shows the 9 input and output channels at $RATE msg/s (+-$TOL_PCT %), the 2 layouts ok, 5 processes running, the recorder, the poses: $(awk '$1 == "ENCODERS" || $1 == "MOCAP_POINTS" || $1 == "MOCAP_LAYOUT" {printf "%s %s/s ", $1, $4}' screen1.txt)"
 
 # (b) --once: the same rows, no escape codes, exit 0.
 for attempt in 1 2 3; do

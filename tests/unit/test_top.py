@@ -42,14 +42,15 @@ def recorder(seq, channels, received):
 
 
 class Session:
-    """A healthy live session at SPEED: the three inputs and the estimator's outputs at SPEED * 100 Hz, STATUS and
-    RECORDER_STATUS at 1 Hz, SESSION_INFO at SPEED Hz."""
+    """A healthy live session at SPEED: the three inputs (the markers on MOCAP_POINTS) and the estimator's outputs
+    (MARKERS_WORLD_POINTS among them) at SPEED * 100 Hz, MOCAP_LAYOUT and MARKERS_WORLD_LAYOUT once a second of frame
+    time (SPEED Hz), STATUS and RECORDER_STATUS at 1 Hz, SESSION_INFO at SPEED Hz. legacy: an old producer's session,
+    the markers on MOCAP and MARKERS_WORLD (labels in every frame, no layouts)."""
 
     PROCESSES = ("encoders", "gyro", "mocap", "estimator", "record")
 
-    def __init__(self, mon, skip=(), compact=False):
-        # compact: the markers on MOCAP_POINTS and MARKERS_WORLD_POINTS, their layouts once a second of frame time
-        self.mon, self.skip, self.seq, self.compact = mon, set(skip), {}, compact
+    def __init__(self, mon, skip=(), legacy=False):
+        self.mon, self.skip, self.seq, self.legacy = mon, set(skip), {}, legacy
 
     def send(self, ch, m, t):
         if ch not in self.skip:
@@ -63,18 +64,22 @@ class Session:
             n = self.seq[k] = k - k0 + self.seq.get("base", 0)
             self.send("ENCODERS", msg(mocart.encoders_t, seq=n), t)
             self.send("GYRO", msg(mocart.gyro_t, seq=n, valid=True, dt_s=0.01), t)
-            if self.compact:
-                if k % int(SENSOR_HZ) == 0:
-                    for ch in ("MOCAP_LAYOUT", "MARKERS_WORLD_LAYOUT"):
-                        self.send(ch, msg(mocart.marker_layout_t, seq=n // int(SENSOR_HZ)), t)
-                self.send("MOCAP_POINTS", msg(mocart.mocap_points_t, seq=n), t)
-            else:
+            layout = not self.legacy and k % int(SENSOR_HZ) == 0  # once a second of frame time
+            if self.legacy:
                 self.send("MOCAP", msg(mocart.mocap_frame_t, seq=n), t)
+            else:
+                if layout:
+                    self.send("MOCAP_LAYOUT", msg(mocart.marker_layout_t, seq=n // int(SENSOR_HZ)), t)
+                self.send("MOCAP_POINTS", msg(mocart.mocap_points_t, seq=n), t)
             for ch, method in (("CART_POSE_FOOT", 1), ("CART_POSE_FOOT_RAW", 2), ("CART_POSE_ODOM", 3),
                                ("CART_POSE_GYRO", 4), ("CART_POSE_FUSED", 5)):
                 self.send(ch, pose(method, n), t)
-            self.send("MARKERS_WORLD_POINTS" if self.compact else "MARKERS_WORLD", msg(mocart.markers_world_t if not
-                      self.compact else mocart.markers_world_points_t, seq=n), t)
+            if self.legacy:
+                self.send("MARKERS_WORLD", msg(mocart.markers_world_t, seq=n), t)
+            else:
+                if layout:
+                    self.send("MARKERS_WORLD_LAYOUT", msg(mocart.marker_layout_t, seq=n // int(SENSOR_HZ)), t)
+                self.send("MARKERS_WORLD_POINTS", msg(mocart.markers_world_points_t, seq=n), t)
             if k % int(SPEED * SENSOR_HZ) == 0:
                 for p in self.PROCESSES:
                     self.send("STATUS_" + p.upper(), status(p), t)
@@ -103,16 +108,30 @@ def bad(snap):
 class ChannelTable(unittest.TestCase):
     def test_the_built_table_gives_types_rates_and_what_a_live_bus_carries(self):
         specs = top.load_channel_table()
-        for ch in ("ENCODERS", "GYRO", "MOCAP"):
+        for ch in ("ENCODERS", "GYRO", "MOCAP_POINTS"):
             self.assertEqual(specs[ch].hz, SENSOR_HZ)
             self.assertTrue(specs[ch].sim_time and specs[ch].always, ch)
         self.assertEqual(specs["CART_POSE_ODOM"].per, "ENCODERS")
-        self.assertEqual(specs["CART_POSE_FOOT"].per, "MOCAP")
-        self.assertTrue(specs["CART_POSE_FUSED"].always)
-        for ch in ("CART_POSE_FUSED_SMOOTHED", "CART_POSE_FOOT_SMOOTHED", "MARKERS_WORLD_SMOOTHED", "LOG_METADATA"):
+        self.assertEqual(specs["CART_POSE_FOOT"].per, "MOCAP_POINTS")
+        self.assertEqual(specs["MARKERS_WORLD_POINTS"].per, "MOCAP_POINTS")
+        self.assertTrue(specs["CART_POSE_FUSED"].always and specs["MARKERS_WORLD_POINTS"].always)
+        for ch in ("MOCAP_LAYOUT", "MARKERS_WORLD_LAYOUT"):  # once a second of frame time: a floor
+            self.assertEqual(specs[ch].hz, 1.0)
+            self.assertTrue(specs[ch].sim_time and specs[ch].always and specs[ch].numbered, ch)
+            self.assertTrue(specs[ch].rate_at_least, ch)
+        self.assertFalse(any(specs[ch].rate_at_least for ch in ("MOCAP_POINTS", "MOCAP", "ENCODERS")))
+        for ch in ("MOCAP", "MARKERS_WORLD"):  # the legacy forms: still read, no longer published
+            self.assertFalse(specs[ch].always, ch)
+        for ch in ("CART_POSE_FUSED_SMOOTHED", "CART_POSE_FOOT_SMOOTHED", "MARKERS_WORLD_SMOOTHED",
+                   "MARKERS_WORLD_SMOOTHED_POINTS", "MARKERS_WORLD_SMOOTHED_LAYOUT", "LOG_METADATA"):
             self.assertTrue(specs[ch].log_only and not specs[ch].always, ch)
         self.assertFalse(specs["GROUND_TRUTH"].always)  # simulation only
         self.assertEqual(specs["RECORDER_STATUS"].hz, 1.0)
+        self.assertEqual(top.successor(specs, specs["MOCAP"]).name, "MOCAP_POINTS")
+        self.assertEqual(top.successor(specs, specs["MARKERS_WORLD"]).name, "MARKERS_WORLD_POINTS")
+        self.assertIsNone(top.successor(specs, specs["MOCAP_POINTS"]))
+        self.assertEqual([top.legacy_form(c) for c in ("MOCAP_POINTS", "MARKERS_WORLD_LAYOUT", "MOCAP", "GYRO")],
+                         ["MOCAP", "MARKERS_WORLD", None, None])
         self.assertEqual(top.find_spec(specs, "STATUS_ESTIMATOR").type_name, "status_t")
         self.assertIsNone(top.find_spec(specs, "STATUS_lower"))
         self.assertIsNone(top.find_spec(specs, "ROS_ODOM"))
@@ -145,6 +164,8 @@ class Channels(unittest.TestCase):
         self.assertEqual(cells[4], f"{SPEED * SENSOR_HZ:.0f}")
         self.assertEqual(row(snap, "channels", "CART_POSE_FOOT")[0][4], f"{SPEED * SENSOR_HZ:.0f}")
         self.assertEqual(cells[9], "ok")
+        names = [c[0] for c, _ in snap["channels"]]
+        self.assertFalse({"MOCAP", "MARKERS_WORLD"} & set(names))  # the legacy forms: not expected
         self.assertEqual([c[0] for c, _ in snap["processes"]], sorted(Session.PROCESSES))
         self.assertEqual({c[0] for c, _ in snap["poses"]}, {"foot", "foot_raw", "odom", "gyro", "fused"})
         text = "\n".join(top.render(snap, "udpm://x", colour=False))
@@ -221,66 +242,107 @@ class Channels(unittest.TestCase):
 
     def test_a_channel_that_stops_is_stale_and_one_never_heard_is_flagged(self):
         mon = monitor()
-        Session(mon, skip={"MOCAP"}).run(T0, T0 + 3.0)
-        s = Session(mon, skip={"MOCAP", "GYRO"})
+        Session(mon, skip={"MOCAP_POINTS"}).run(T0, T0 + 3.0)
+        s = Session(mon, skip={"MOCAP_POINTS", "GYRO"})
         s.seq["base"] = 3 * int(SPEED * SENSOR_HZ)
         s.run(T0 + 3.0, T0 + 5.0)
         snap = mon.snapshot(T0 + 5.0)
         self.assertEqual(row(snap, "channels", "GYRO")[0][9], "STALE")
-        self.assertEqual(row(snap, "channels", "MOCAP")[0][9], "STALE")   # never heard, but always expected
+        self.assertEqual(row(snap, "channels", "MOCAP_POINTS")[0][9], "STALE")   # never heard, but always expected
         self.assertEqual(row(snap, "channels", "ENCODERS")[0][9], "ok")
+        self.assertEqual(row(snap, "channels", "MOCAP_LAYOUT")[0][9], "ok")
         self.assertTrue(any(i.startswith("GYRO: stale") for i in bad(snap)))
-        self.assertTrue(any(i.startswith("MOCAP: no message") for i in bad(snap)))
+        self.assertTrue(any(i.startswith("MOCAP_POINTS: no message") for i in bad(snap)))
+        self.assertNotIn("MOCAP", [c[0] for c, _ in snap["channels"]])  # the legacy form is not missing
 
-    def test_the_compact_marker_channels_are_judged_as_the_ones_they_replace(self):
+    def test_the_compact_marker_channels_are_judged_at_the_tables_rates(self):
         mon = monitor()
-        Session(mon, compact=True).run(T0, T0 + 12.0)
+        Session(mon).run(T0, T0 + 12.0)
         snap = mon.snapshot(T0 + 12.0)
         self.assertEqual(bad(snap), [])
-        names = [c[0] for c, _ in snap["channels"]]
-        self.assertNotIn("MOCAP", names)  # its successor is on the bus: not missing
-        self.assertNotIn("MARKERS_WORLD", names)
         for ch, hz in (("MOCAP_POINTS", SPEED * SENSOR_HZ), ("MARKERS_WORLD_POINTS", SPEED * SENSOR_HZ),
                        ("MOCAP_LAYOUT", SPEED), ("MARKERS_WORLD_LAYOUT", SPEED)):
             cells, _ = row(snap, "channels", ch)
             self.assertEqual((cells[4], cells[9]), (f"{hz:.0f}", "ok"), ch)
             self.assertAlmostEqual(float(cells[3]), hz, delta=max(RATE_TOL * hz, 0.11), msg=ch)
         self.assertEqual(row(snap, "channels", "MOCAP_POINTS")[0][1], "mocap_points_t")
+        self.assertEqual(row(snap, "channels", "MOCAP_LAYOUT")[0][1], "marker_layout_t")
         # seq gaps, and a stopped layout channel is stale while its points go on
         t = T0 + 12.0
         mon.feed("MOCAP_POINTS", msg(mocart.mocap_points_t, seq=10 ** 6).encode(), t)
-        s = Session(mon, compact=True, skip={"MOCAP_LAYOUT"})
+        s = Session(mon, skip={"MOCAP_LAYOUT"})
         s.seq["base"] = 12 * int(SPEED * SENSOR_HZ)
         s.run(t, t + 4.0)
         snap = mon.snapshot(t + 4.0)
         self.assertGreater(int(row(snap, "channels", "MOCAP_POINTS")[0][5]), 0)
         self.assertTrue(any(i.startswith("MOCAP_POINTS: ") and "missing" in i for i in bad(snap)))
         self.assertEqual(row(snap, "channels", "MOCAP_LAYOUT")[0][9], "STALE")
+        self.assertTrue(any(i.startswith("MOCAP_LAYOUT: stale") for i in bad(snap)))
         self.assertEqual(row(snap, "channels", "MARKERS_WORLD_LAYOUT")[0][9], "ok")
 
     def test_points_without_any_layout_are_flagged_and_neither_form_is_missing_once(self):
         mon = monitor()
-        Session(mon, compact=True, skip={"MOCAP_LAYOUT"}).run(T0, T0 + 3.0)
+        Session(mon, skip={"MOCAP_LAYOUT"}).run(T0, T0 + 3.0)
         snap = mon.snapshot(T0 + 3.0)
         self.assertTrue(any(i.startswith("MOCAP_LAYOUT: no message") for i in bad(snap)))
         self.assertFalse(any(i.startswith("MOCAP: ") for i in bad(snap)))
-        # neither form on the bus: the channel the table names is missing, its successors not listed as well
+        # neither form on the bus: the channels the table names are missing, the legacy form not listed as well
         mon = monitor()
-        Session(mon, skip={"MOCAP"}).run(T0, T0 + 3.0)
-        names = [c[0] for c, _ in mon.snapshot(T0 + 3.0)["channels"]]
-        self.assertIn("MOCAP", names)
-        self.assertNotIn("MOCAP_POINTS", names)
-        self.assertNotIn("MOCAP_LAYOUT", names)
+        Session(mon, skip={"MOCAP_POINTS", "MOCAP_LAYOUT"}).run(T0, T0 + 3.0)
+        snap = mon.snapshot(T0 + 3.0)
+        names = [c[0] for c, _ in snap["channels"]]
+        self.assertIn("MOCAP_POINTS", names)
+        self.assertIn("MOCAP_LAYOUT", names)
+        self.assertNotIn("MOCAP", names)
+        self.assertEqual(sorted(i.split(":")[0] for i in bad(snap)), ["MOCAP_LAYOUT", "MOCAP_POINTS"])
+
+    def test_an_old_producers_legacy_marker_channels_are_the_compact_ones_being_there(self):
+        mon = monitor()
+        Session(mon, legacy=True).run(T0, T0 + 12.0)
+        snap = mon.snapshot(T0 + 12.0)
+        self.assertEqual(bad(snap), [])
+        names = [c[0] for c, _ in snap["channels"]]
+        for ch in ("MOCAP_POINTS", "MOCAP_LAYOUT", "MARKERS_WORLD_POINTS", "MARKERS_WORLD_LAYOUT"):
+            self.assertNotIn(ch, names)  # their legacy form is on the bus: not missing
+        for ch in ("MOCAP", "MARKERS_WORLD", "CART_POSE_FOOT"):  # judged at their successor's rate
+            cells, _ = row(snap, "channels", ch)
+            self.assertEqual((cells[4], cells[9]), (f"{SPEED * SENSOR_HZ:.0f}", "ok"), ch)
+        self.assertEqual(row(snap, "channels", "MOCAP")[0][1], "mocap_frame_t")
+        # the old producer's mocap stops: its channel is stale, as MOCAP_POINTS would be
+        s = Session(mon, legacy=True, skip={"MOCAP"})
+        s.seq["base"] = 12 * int(SPEED * SENSOR_HZ)
+        s.run(T0 + 12.0, T0 + 14.0)
+        snap = mon.snapshot(T0 + 14.0)
+        self.assertEqual(row(snap, "channels", "MOCAP")[0][9], "STALE")
+        self.assertEqual([i.split(":")[0] for i in bad(snap)], ["MOCAP"])
+        # without SESSION_INFO (a real device: no expected rate) it is judged by its measured rate, as MOCAP_POINTS
+        mon = monitor()
+        Session(mon, legacy=True, skip={"SESSION_INFO"}).run(T0, T0 + 3.0)
+        self.assertEqual(row(mon.snapshot(T0 + 3.0), "channels", "MOCAP")[0][4], "-")
+        self.assertEqual(row(mon.snapshot(T0 + 3.6), "channels", "MOCAP")[0][9], "STALE")
 
     def test_a_layout_channel_faster_than_once_a_second_is_no_warning(self):
         mon = monitor()
-        s = Session(mon, compact=True)
+        s = Session(mon)
         s.run(T0, T0 + 5.0)
         for k in range(40):  # markers changing: a layout with many frames
             mon.feed("MOCAP_LAYOUT", msg(mocart.marker_layout_t, seq=10 + k).encode(), T0 + 5.0 + k * 0.01)
         snap = mon.snapshot(T0 + 5.5)
         self.assertEqual(row(snap, "channels", "MOCAP_LAYOUT")[0][9], "ok")
         self.assertFalse(any("MOCAP_LAYOUT" in t for _, t in snap["issues"]))
+        # slower than once a second of frame time is a warning
+        mon = monitor(expect={"MARKERS_WORLD_LAYOUT": 4 * SPEED})
+        Session(mon).run(T0, T0 + 5.0)
+        snap = mon.snapshot(T0 + 5.0)
+        self.assertEqual(row(snap, "channels", "MARKERS_WORLD_LAYOUT")[0][9], "rate")
+        # without an expected rate (no SESSION_INFO: a real device), a burst does not make its period shorter than
+        # once a second: the next layout, a second after the last, is not late
+        mon = monitor()
+        Session(mon, skip={"SESSION_INFO"}).run(T0, T0 + 5.0)
+        for k in range(40):
+            mon.feed("MOCAP_LAYOUT", msg(mocart.marker_layout_t, seq=10 + k).encode(), T0 + 5.0 + k * 0.01)
+        self.assertEqual(row(mon.snapshot(T0 + 5.39 + 0.9), "channels", "MOCAP_LAYOUT")[0][9], "ok")
+        self.assertEqual(row(mon.snapshot(T0 + 5.39 + 3.1), "channels", "MOCAP_LAYOUT")[0][9], "STALE")
 
     def test_a_channel_just_older_than_its_periods_is_stale(self):
         mon = monitor(stale_periods=3.0, stale_min_s=0.5)
@@ -312,11 +374,11 @@ class Channels(unittest.TestCase):
 
     def test_the_channel_filter_limits_rows_and_judgement(self):
         mon = monitor(channel_filter="^(ENCODERS|STATUS_ENCODERS)$")
-        Session(mon, skip={"MOCAP"}).run(T0, T0 + 2.0)
+        Session(mon, skip={"MOCAP_POINTS"}).run(T0, T0 + 2.0)
         snap = mon.snapshot(T0 + 2.0)
         self.assertEqual([c[0] for c, _ in snap["channels"]], ["ENCODERS", "STATUS_ENCODERS"])
         self.assertEqual([c[0] for c, _ in snap["processes"]], ["encoders"])
-        self.assertEqual(bad(snap), [])  # MOCAP's silence is not looked at
+        self.assertEqual(bad(snap), [])  # MOCAP_POINTS's silence is not looked at
 
 
 class Processes(unittest.TestCase):
@@ -402,13 +464,13 @@ class Poses(unittest.TestCase):
 class Rendering(unittest.TestCase):
     def test_colour_marks_the_cells_that_need_attention(self):
         mon = monitor()
-        Session(mon, skip={"MOCAP"}).run(T0, T0 + 2.0)
+        Session(mon, skip={"MOCAP_POINTS"}).run(T0, T0 + 2.0)
         snap = mon.snapshot(T0 + 2.0)
         plain = top.render(snap, "u", False)
         coloured = top.render(snap, "u", True)
         self.assertFalse(any("\x1b" in ln for ln in plain))
         red = [ln for ln in coloured if top.COLOURS[top.BAD] in ln]
-        self.assertTrue(any(ln.startswith("MOCAP") for ln in red))
+        self.assertTrue(any(ln.startswith("MOCAP_POINTS") for ln in red))
         self.assertFalse(any(ln.startswith("ENCODERS") and top.COLOURS[top.BAD] in ln for ln in coloured))
         strip = [re.sub(r"\x1b\[[0-9;]*m", "", ln) for ln in coloured]
         self.assertEqual(strip, plain)  # colour changes nothing else
@@ -417,8 +479,8 @@ class Rendering(unittest.TestCase):
 
     def test_the_live_view_puts_the_verdict_and_a_few_issues_under_the_header(self):
         mon = monitor()
-        Session(mon, skip={"MOCAP", "GYRO", "STATUS_GYRO", "CART_POSE_FOOT", "CART_POSE_FOOT_RAW", "MARKERS_WORLD",
-                           "CART_POSE_ODOM"}).run(T0, T0 + 2.0)  # 7 issues
+        Session(mon, skip={"MOCAP_POINTS", "GYRO", "STATUS_GYRO", "CART_POSE_FOOT", "CART_POSE_FOOT_RAW",
+                           "MARKERS_WORLD_POINTS", "CART_POSE_ODOM"}).run(T0, T0 + 2.0)  # 7 issues
         snap = mon.snapshot(T0 + 2.0)
         self.assertGreater(len(snap["issues"]), 6)
         live = top.render(snap, "u", False, live=True)
@@ -433,13 +495,13 @@ class Rendering(unittest.TestCase):
 
     def test_compact_folds_the_channels_that_are_ok(self):
         mon = monitor()
-        Session(mon, skip={"MOCAP"}).run(T0, T0 + 2.0)
+        Session(mon, skip={"MOCAP_POINTS"}).run(T0, T0 + 2.0)
         snap = mon.snapshot(T0 + 2.0)
         full = top.render(snap, "u", False, live=True)
         small = top.render(snap, "u", False, live=True, compact=True, width=80)
         self.assertLess(len(small), len(full))
         self.assertTrue(all(len(ln) <= 80 for ln in small if ln.startswith(("1", "  "))))
-        self.assertTrue(any(ln.startswith("MOCAP ") for ln in small))        # not ok: still a row
+        self.assertTrue(any(ln.startswith("MOCAP_POINTS ") for ln in small))  # not ok: still a row
         self.assertFalse(any(ln.startswith("ENCODERS ") for ln in small))    # ok: on the summary line
         self.assertRegex(" ".join(small), r"channels ok \(msg/s over 10 s\): GYRO 19[0-9.]+, ENCODERS")
 

@@ -5,9 +5,11 @@ Joins the LCM bus, subscribes to every channel and shows, refreshed: per channel
 (stale after a few periods), undecodable messages and the channels that are not mocart's; per process its
 STATUS_<NAME> (state, counters, restarts, clock offset; "silent" when it stops); the recorder's RECORDER_STATUS;
 the current pose of each method, the stance foot and the gyro bias (the estimator's STATUS). `--once` prints one
-snapshot and exits 0 when nothing needs attention, 1 otherwise. The compact marker channels (MOCAP_POINTS with
-MOCAP_LAYOUT, MARKERS_WORLD_POINTS with MARKERS_WORLD_LAYOUT, ...: issue 27) are judged as the channels they replace
-when the channel table does not list them: either form of a marker channel on the bus is the channel being there.
+snapshot and exits 0 when nothing needs attention, 1 otherwise. The marker channels are the table's compact ones
+(MOCAP_POINTS with MOCAP_LAYOUT, MARKERS_WORLD_POINTS with MARKERS_WORLD_LAYOUT: issue 27); an old producer's or an
+old log's legacy form (MOCAP, MARKERS_WORLD) stands for them: either form heard is the channel being there, and the
+legacy one is judged at its successor's rate. A layout channel's rate (once a second of frame time) is a floor: more
+at the start and when the markers change is no warning; a layout channel that stops while its points go on is stale.
 """
 import argparse
 import collections
@@ -54,9 +56,11 @@ class ChannelSpec:
         self.numbered = row["numbered"]
         # Always expected on a live bus: one live mocart program publishes it at a known rate.
         self.always = row["live"]
-        # Not in the table, made here from the marker channel it replaces (compact_rows); a rate that is a floor.
-        self.derived = bool(row.get("derived"))
-        self.rate_at_least = bool(row.get("rate_at_least"))
+        # The marker channel's form (mocart_markers.base_channel): "frame" (legacy MOCAP, MARKERS_WORLD, with labels in
+        # every message), "points" or "layout" (their compact successors); None for any other channel.
+        self.marker_base, self.marker_kind = mocart_markers.base_channel(self.name)
+        # A layout's rate is a floor: once a second of frame time, and more at the start and when the markers change.
+        self.rate_at_least = self.marker_kind == "layout"
 
     def matches(self, channel):
         return self.pattern.match(channel) is not None if self.pattern else channel == self.name
@@ -75,7 +79,7 @@ def load_channel_table(path=None):
     with open(path, encoding="utf-8") as f:
         try:
             rows = json.load(f)["channels"]
-            specs = {r["name"]: ChannelSpec(r) for r in compact_rows(rows)}
+            specs = {r["name"]: ChannelSpec(r) for r in rows}
         except (ValueError, KeyError, TypeError) as e:
             raise ValueError(f"{path}: not a channel table ({e})") from e
     if not any(s.always for s in specs.values()):
@@ -83,34 +87,18 @@ def load_channel_table(path=None):
     return specs
 
 
-def compact_rows(rows):
-    """The table's rows, each marker channel (MOCAP, MARKERS_WORLD, MARKERS_WORLD_SMOOTHED) followed by its compact
-    successors where the table has none: <NAME>_POINTS as the channel itself (rate, publisher, numbering) and
-    <NAME>_LAYOUT, numbered, at least once a second of frame time (more when the markers change)."""
-    names = {r["name"] for r in rows}
-    out = []
-    for r in rows:
-        out.append(r)
-        base, kind = mocart_markers.base_channel(r["name"])
-        if kind != "frame":
-            continue
-        points = "mocart.mocap_points_t" if base == "MOCAP" else "mocart.markers_world_points_t"
-        extra = [dict(r, name=base + mocart_markers.POINTS_SUFFIX, type=points, derived=True),
-                 dict(r, name=base + mocart_markers.LAYOUT_SUFFIX, type="mocart.marker_layout_t", hz=1.0,
-                      sim_time=True, per=None, numbered=True, derived=True, rate_at_least=True)]
-        out += [e for e in extra if e["name"] not in names]
-    return out
-
-
-def other_forms(channel):
-    """The channels of a marker channel's other form: MOCAP -> MOCAP_POINTS, MOCAP_LAYOUT; MOCAP_POINTS or
-    MOCAP_LAYOUT -> MOCAP; () for any other channel."""
+def legacy_form(channel):
+    """The legacy channel a compact marker channel replaced: MOCAP_POINTS or MOCAP_LAYOUT -> MOCAP (an old producer
+    publishes it instead of both); None for any other channel."""
     base, kind = mocart_markers.base_channel(channel)
-    if kind is None:
-        return ()
-    if kind == "frame":
-        return (base + mocart_markers.POINTS_SUFFIX, base + mocart_markers.LAYOUT_SUFFIX)
-    return (base,)
+    return base if kind in ("points", "layout") else None
+
+
+def successor(specs, spec):
+    """The table's row of a legacy marker channel's successor (MOCAP -> MOCAP_POINTS), None for any other channel."""
+    if spec.marker_kind != "frame":
+        return None
+    return specs.get(spec.marker_base + mocart_markers.POINTS_SUFFIX)
 
 
 def find_spec(specs, channel):
@@ -247,6 +235,9 @@ class Monitor:
     def expected_hz(self, spec, depth=0):
         if spec.name in self.expect:
             return self.expect[spec.name]
+        new = successor(self.specs, spec)
+        if new is not None and depth < 3:  # a legacy marker channel (an old producer, an old log): as its successor
+            return self.expected_hz(new, depth + 1)
         if spec.per and depth < 3:
             src = self.specs.get(spec.per)
             return self.expected_hz(src, depth + 1) if src else None
@@ -321,14 +312,9 @@ class Monitor:
                 "speed": self.speed, "own_drops": self.own_drops, "listened_s": now - self.start}
 
     def _expected_unheard(self, spec):
-        """Whether an always-expected channel never heard is missing: a marker channel is not while its other form
-        is heard (a producer publishes one of them); a compact channel made here (not in the table) only is while
-        its partner is heard (points without their layouts, or layouts without points)."""
-        if spec.derived:
-            base, kind = mocart_markers.base_channel(spec.name)
-            partner = base + (mocart_markers.LAYOUT_SUFFIX if kind == "points" else mocart_markers.POINTS_SUFFIX)
-            return partner in self.channels
-        return not any(c in self.channels for c in other_forms(spec.name))
+        """Whether an always-expected channel never heard is missing: a compact marker channel (MOCAP_POINTS,
+        MOCAP_LAYOUT) is not while its legacy form (MOCAP) is heard: an old producer publishes that instead."""
+        return legacy_form(spec.name) not in self.channels
 
     def _order(self, ch):
         s = find_spec(self.specs, ch)
@@ -343,8 +329,13 @@ class Monitor:
         r10 = self.rate(st, 10.0, now) if st else None
         sev = [OK] * 10
         # Stale after a few periods of the expected rate; a channel always on a live bus with no expected rate (a real
-        # device's) by its measured one; others (bursty, occasional: CLOCK_PING, ESTIMATOR_ACK) are not judged.
-        period_hz = exp or (r10 if r10 and spec.always else None)
+        # device's) by its measured one (a legacy marker channel as its successor), a layout channel's at most its
+        # nominal one (a burst of layouts when the markers change does not shorten the period); others (bursty,
+        # occasional: CLOCK_PING, ESTIMATOR_ACK) are not judged.
+        new = successor(self.specs, spec)
+        period_hz = exp or (r10 if r10 and (spec.always or (new is not None and new.always)) else None)
+        if period_hz and not exp and spec.rate_at_least and spec.hz:
+            period_hz = min(period_hz, spec.hz)
         stale_after = max(self.stale_min_s, self.stale_periods / period_hz) if period_hz else None
         age = (now - st.last_rx) if st else None
         state = "ok"
