@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Given real marker files (the Qualisys C3D copied into tests/data; the OpenSim TRC read from ../shared/data when
 # present), when mocart-mocap replays them as a live stream, or mocart-fake-qtm streams the C3D to mocart-mocap's
-# QTM client, then MOCAP carries every frame with its labels, in metres, in the configured cart frame.
+# QTM client, then MOCAP_POINTS carries every frame (its labels on MOCAP_LAYOUT), in metres, in the configured cart frame.
 # Two ctest tests (the TRC is one marker file of several, not the test's point; it alone needs ../shared/data):
 #   mocap_files.sh        integration.mocap_files      the committed C3D, replayed and through the fake QTM server
 #   mocap_files.sh trc    integration.mocap_files.trc  the OpenSim TRC of ../shared/data (Skipped when it is absent)
@@ -11,9 +11,9 @@ PART="${1:-c3d}"
 [[ "$PART" == c3d || "$PART" == trc ]] || fail "unknown part '$PART' (c3d or trc)"
 C3D="$ROOT/tests/data/c3d/Qualisys.c3d"
 frames() {  # log -> "count first_label first_z_m"
-  PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" - "$1" <<'PY'
-import sys, lcm, mocart
-ms = [mocart.mocap_frame_t.decode(e.data) for e in lcm.EventLog(sys.argv[1], "r") if e.channel == "MOCAP"]
+  PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$ROOT/.venv/bin/python" - "$1" <<'PY'
+import sys, mocart_markers
+ms = list(mocart_markers.log_frames(sys.argv[1], ("MOCAP",)))  # MOCAP_POINTS with its layouts
 vis = [k for m in ms for k in m.markers if k.visible]
 print(len(ms), ms[0].markers[0].label, "%.3f" % (sum(k.z_m for k in vis) / len(vis)))
 PY
@@ -56,5 +56,5 @@ kill "$FAKE_PID" 2>/dev/null; wait "$FAKE_PID" 2>/dev/null || true
 kill -INT "$logger"; wait "$logger" || true
 read -r n label z < <(frames q.lcmlog)
 [[ "$n" == 340 ]] || { cat q.out; fail "C3D through the fake QTM server: $n frames"; }
-"$BIN/mocart-logdiff" c3d.lcmlog q.lcmlog -c MOCAP > /dev/null 2>&1 && fail "file and QTM paths cannot be byte-identical (timestamps differ)" || true
+"$BIN/mocart-logdiff" c3d.lcmlog q.lcmlog -c MOCAP_POINTS > /dev/null 2>&1 && fail "file and QTM paths cannot be byte-identical (timestamps differ)" || true
 pass "C3D streamed by the fake QTM server (3DRes) to mocart-mocap: 340 frames, labels from GetParameters 3D ($label)"

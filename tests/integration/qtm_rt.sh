@@ -2,7 +2,7 @@
 # Two independent decoders agreeing: given mocart's fake QTM server streaming a simulated walk (with an unknown
 # extra component in every frame), Qualisys' own Python client qtm-rt decodes it to frames, and mocart-mocap's
 # QTM client receives identical frames (positions, NaN for not seen, labels from GetParameters 3D). The driver
-# reconnects when the server goes away, and re-parsing its raw capture reproduces its MOCAP messages.
+# reconnects when the server goes away, and re-parsing its raw capture reproduces its MOCAP_POINTS and MOCAP_LAYOUT messages.
 NETNS=1
 source "$(dirname "$0")/lib.sh"
 PY="$ROOT/.venv/bin/python"
@@ -54,14 +54,12 @@ kill "$fake2"; wait "$fake2" 2>/dev/null || true
 kill -INT "$logger"; wait "$logger" || true
 grep -q "reconnects=1" mocap.out || { cat mocap.out; fail "no reconnect counted"; }
 grep -q "skipped_components=[1-9]" mocap.out || { cat mocap.out; fail "unknown components not counted as skipped"; }
-PYTHONPATH="$ROOT/build/lcmtypes/gen" "$PY" - rec.lcmlog qtmrt.json <<'PY' || fail "frames differ"
-import json, math, sys, lcm, mocart
+PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$PY" - rec.lcmlog qtmrt.json <<'PY' || fail "frames differ"
+import json, math, sys, mocart_markers
 ref = json.load(open(sys.argv[2]))
 ours = {}
-for e in lcm.EventLog(sys.argv[1], "r"):
-    if e.channel == "MOCAP":
-        m = mocart.mocap_frame_t.decode(e.data)
-        ours.setdefault(m.frame_number, m)   # the first session's frames 1..300
+for m in mocart_markers.log_frames(sys.argv[1], ("MOCAP",)):  # MOCAP_POINTS with its layouts
+    ours.setdefault(m.frame_number, m)   # the first session's frames 1..300
 n = 0
 for f in ref["frames"]:
     m = ours[f["frame"]]
@@ -71,13 +69,13 @@ for f in ref["frames"]:
             assert not k.visible, (f["frame"], k.label)
         else:
             assert k.visible
-            for a, b in zip((k.x_m, k.y_m, k.z_m), r):
-                assert abs(a * 1000.0 - b) < 1e-4, (f["frame"], k.label, a, b)
+            for a, b in zip((k.x_m, k.y_m, k.z_m), r):  # mm; on the wire in micrometres (within half of one)
+                assert abs(a * 1000.0 - b) < 5e-4 + 1e-4, (f["frame"], k.label, a, b)
     n += 1
 hidden = sum(1 for f in ref["frames"] for r in f["markers"] if r[0] is None)
 print("ok: %d frames identical between qtm-rt and mocart-mocap (%d markers not seen in both)" % (n, hidden))
 PY
 pass "mocart-mocap and qtm-rt agree; the driver reconnected when the server came back"
 "$BIN/mocart-reparse" rec.lcmlog -o reparsed.lcmlog --config qtm.yaml > reparse.out 2>&1
-"$BIN/mocart-logdiff" rec.lcmlog reparsed.lcmlog -c MOCAP > diff.out 2>&1 || { cat diff.out reparse.out; fail "re-parsed RAW_MOCAP differs"; }
-pass "re-parsing RAW_MOCAP reproduces all $(count rec.lcmlog MOCAP) MOCAP messages"
+"$BIN/mocart-logdiff" rec.lcmlog reparsed.lcmlog -c 'MOCAP_POINTS|MOCAP_LAYOUT' > diff.out 2>&1 || { cat diff.out reparse.out; fail "re-parsed RAW_MOCAP differs"; }
+pass "re-parsing RAW_MOCAP reproduces all $(count rec.lcmlog MOCAP_POINTS) MOCAP_POINTS and $(count rec.lcmlog MOCAP_LAYOUT) MOCAP_LAYOUT messages"

@@ -29,10 +29,11 @@ grep -q "its own socket, in batches" rec.err || { cat rec.err; fail "the recorde
 "$BIN/mocart-playback" --fast sim.lcmlog > play.out 2>&1
 sleep 0.5
 kill -INT "$rec"; wait "$rec" || { cat rec.err; fail "the recorder reported losses (exit $?)"; }
-"$BIN/mocart-logdiff" --by-seq sim.lcmlog rec.lcmlog -c 'ENCODERS|GYRO|MOCAP|GROUND_TRUTH' > diff.out 2>&1 ||
+"$BIN/mocart-logdiff" --by-seq sim.lcmlog rec.lcmlog -c 'ENCODERS|GYRO|MOCAP_POINTS|MOCAP_LAYOUT|GROUND_TRUTH' > diff.out 2>&1 ||
   { cat diff.out; fail "recorded messages differ from the simulation or are missing"; }
-n_sim=$(( $(count sim.lcmlog ENCODERS) + $(count sim.lcmlog GYRO) + $(count sim.lcmlog MOCAP) + $(count sim.lcmlog GROUND_TRUTH) ))
-n_rec=$(( $(count rec.lcmlog ENCODERS) + $(count rec.lcmlog GYRO) + $(count rec.lcmlog MOCAP) + $(count rec.lcmlog GROUND_TRUTH) ))
+sensors() { echo $(( $(count "$1" ENCODERS) + $(count "$1" GYRO) + $(count "$1" MOCAP_POINTS) + $(count "$1" MOCAP_LAYOUT) + $(count "$1" GROUND_TRUTH) )); }
+n_sim=$(sensors sim.lcmlog)
+n_rec=$(sensors rec.lcmlog)
 [[ $n_rec == "$n_sim" ]] || fail "expected $n_sim sensor and truth messages, recorded $n_rec"
 pass "a full-speed replay of $n_sim messages recorded with none missing and none changed"
 
@@ -47,7 +48,8 @@ pass "LOG_METADATA first, RECORDER_SUMMARY last, the recorder's counts equal the
 
 PY="$ROOT/.venv/bin/python"
 PYTHONPATH="$ROOT/build/lcmtypes/gen" "$PY" "$ROOT/tests/integration/decode_log.py" rec.lcmlog > py.out || { cat py.out; fail "python decode failed"; }
-grep -q "^MOCAP mocap_frame_t $(count sim.lcmlog MOCAP) " py.out || { cat py.out; fail "python: MOCAP count"; }
+grep -q "^MOCAP_POINTS mocap_points_t $(count sim.lcmlog MOCAP_POINTS) " py.out || { cat py.out; fail "python: MOCAP_POINTS count"; }
+grep -q "^marker_frames MOCAP $(count sim.lcmlog MOCAP_POINTS) " py.out || { cat py.out; fail "python: mocap frames with their layouts"; }
 grep -q "^LOG_METADATA log_metadata_t 1 " py.out || { cat py.out; fail "python: metadata"; }
 grep -q "^RECORDER_SUMMARY recorder_status_t 1 " py.out || { cat py.out; fail "python: summary"; }
 grep -q "^first event LOG_METADATA file_index 0 " py.out || { cat py.out; fail "python: the first event is not the metadata"; }
@@ -65,6 +67,6 @@ pass "Python lcm.EventLog decodes every mocart message, the metadata first (with
 "$LCM_LOGPLAYER" -s 4 rec.lcmlog
 sleep 0.5
 kill -INT "$logger"; wait "$logger" || { cat again.err; fail "second recorder lost messages"; }
-"$BIN/mocart-logdiff" --by-seq --max-missing 0 rec.lcmlog again.lcmlog -c 'ENCODERS|GYRO|MOCAP|GROUND_TRUTH' > diff2.out 2>&1 ||
+"$BIN/mocart-logdiff" --by-seq --max-missing 0 rec.lcmlog again.lcmlog -c 'ENCODERS|GYRO|MOCAP_POINTS|MOCAP_LAYOUT|GROUND_TRUTH' > diff2.out 2>&1 ||
   { cat diff2.out; fail "lcm-logplayer's replay of the recorder's log differs"; }
 pass "lcm-logplayer replays the recorder's log: $(tail -1 diff2.out | sed 's/.*\] //')"
