@@ -170,7 +170,7 @@ run_rc=0; wait "$RUN_PID" || run_rc=$?; RUN_PID=""
 wall=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b - a}')
 
 "$BIN/mocart-simlog" --sim straight_20m --seed "$SEED" -o scenario.lcmlog > /dev/null 2>&1
-"$BIN/mocart-loginfo" scenario.lcmlog | awk '$1 ~ /^(ENCODERS|GYRO|MOCAP|GROUND_TRUTH)$/ {print $1, $2}' > expected.txt
+"$BIN/mocart-loginfo" scenario.lcmlog | awk '$1 ~ /^(ENCODERS|GYRO|MOCAP|MOCAP_POINTS|GROUND_TRUTH)$/ {print $1, $2}' > expected.txt
 rm -f scenario.lcmlog
 session=$(ls -d sessions/*/ | head -1)
 "$PY" "$ROOT/scripts/cart_check.py" expected.txt "$session" > check.out

@@ -179,12 +179,19 @@ int64_t pointsLayoutId(const void* data, size_t len) {
   return 0;
 }
 
-bool MarkerLayouts::addLayout(const void* data, size_t len) {
-  if (!decodeInto(data, len, layout_msg_)) return ++bad_layouts_, false;
-  const marker_layout_t& m = layout_msg_;
+bool soundLayout(const void* data, size_t len, marker_layout_t* out) {
+  marker_layout_t local;
+  marker_layout_t& m = out ? *out : local;
+  if (!decodeInto(data, len, m)) return false;
   const int64_t id = layoutIdOf(
       m.labels.size(), [&](size_t i) -> const std::string& { return m.labels[i]; }, [&](size_t i) { return m.ids[i]; });
-  if (id != m.layout_id) return ++bad_layouts_, false;  // damaged in a way the wire check cannot see
+  return id == m.layout_id;
+}
+
+bool MarkerLayouts::addLayout(const void* data, size_t len) {
+  if (!soundLayout(data, len, &layout_msg_)) return ++bad_layouts_, false;
+  const marker_layout_t& m = layout_msg_;
+  const int64_t id = m.layout_id;
   ++added_;
   auto it = layouts_.find(id);
   if (it != layouts_.end()) {

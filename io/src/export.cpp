@@ -511,9 +511,12 @@ void summarize(const MarkerTable& t, Summary& s) {
 void exportMarkers(const session_log::SessionLog& log, const std::string& log_path, const Options& opt, Stages& stages,
                    Summary& s) {
   const auto [frames, channel] = exportedFrames(log, log_path, opt.markers);
-  if (const auto j = log.skipped.find(channel); j != log.skipped.end()) {
+  // The frames' channel in either form: the legacy one, or its _POINTS and _LAYOUT channels (compact_markers.hpp).
+  for (const std::string& c : {channel, channel + "_POINTS", channel + "_LAYOUT"}) {
+    const auto j = log.skipped.find(c);
+    if (j == log.skipped.end()) continue;
     for (const auto& [why, n] : j->second) s.junk_frames += n.n;
-    s.warnings.push_back(channel + ": " + session_log::describeJunk(j->second, log.first_timestamp_us, true) +
+    s.warnings.push_back(c + ": " + session_log::describeJunk(j->second, log.first_timestamp_us, true) +
                          " left out: the files hold the " + std::to_string(frames->size()) + " good frames");
   }
   const MarkerTable t = buildTable(*frames, channel);

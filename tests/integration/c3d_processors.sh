@@ -84,8 +84,8 @@ pass "mocart-c3d to-intel gives back the Intel bytes from all four ($(grep '^dat
 
 # The driver reads it with no change of its own: mocart-mocap replays the MIPS fixture as a live stream.
 replay_c3d "$WORK/intel_mips.c3d" mips.lcmlog
-n=$(count mips.lcmlog MOCAP)
-[[ "$n" == 340 ]] || fail "mocart-mocap replayed $n MOCAP frames of mips.c3d, expected 340"
+n=$(count mips.lcmlog MOCAP_POINTS)
+[[ "$n" == 340 ]] || fail "mocart-mocap replayed $n MOCAP_POINTS frames of mips.c3d, expected 340"
 pass "mocart-mocap --source c3d replays the SGI/MIPS file live: $n frames"
 
 # A damaged file: the file, the offset and what was expected; exit 3.

@@ -40,7 +40,7 @@ near() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d
 "$FUZZ" clean.lcmlog --count 100000 --seed 11 -o junk.lcmlog > fuzz.out 2>&1 || { cat fuzz.out; fail "mocart-fuzzbus"; }
 "$BIN/mocart-offline" clean.lcmlog -o clean_off.lcmlog > off_clean.out 2>&1 || { cat off_clean.out; fail "offline"; }
 "$FUZZ" clean_off.lcmlog --count 30000 --seed 12 -o junk_off.lcmlog \
-  --channels 'CART_POSE_.*|MARKERS_WORLD.*|MOCAP|GROUND_TRUTH' > fuzz_off.out 2>&1 || { cat fuzz_off.out; fail "fuzzbus"; }
+  --channels 'CART_POSE_.*|MARKERS_WORLD.*|MOCAP_.*|GROUND_TRUTH' > fuzz_off.out 2>&1 || { cat fuzz_off.out; fail "fuzzbus"; }
 
 # mocart-loginfo: the clean session is clean; the junk is a bad verdict (exit 1) and counted, never a gap.
 "$BIN/mocart-loginfo" clean.lcmlog > info_clean.out || { cat info_clean.out; fail "loginfo: the clean session is not clean"; }
@@ -48,7 +48,7 @@ rc=0; "$BIN/mocart-loginfo" junk.lcmlog > info.out || rc=$?
 [[ $rc == 1 ]] || { cat info.out; fail "loginfo exit $rc on the junk log (1: a bad verdict)"; }
 sane info.out
 grep -q "^seq gaps (messages lost before the log): 0$" info.out || { cat info.out; fail "loginfo counts junk as gaps"; }
-for c in ENCODERS GYRO MOCAP GROUND_TRUTH; do
+for c in ENCODERS GYRO MOCAP_POINTS GROUND_TRUTH; do
   grep -qE "^JUNK: $c: [0-9]+ messages with implausible seq/stamps \(first at [0-9.]+ s, last at [0-9.]+ s\)" info.out ||
     { cat info.out; fail "loginfo does not report $c's junk"; }
   # The stream's own messages are all still there: events - junk = the clean session's events.
@@ -65,7 +65,7 @@ pass "loginfo: exit 1, $junk junk messages counted per channel, no gap, no seq b
 # mocart-offline runs on it and reports what it skipped per input channel.
 "$BIN/mocart-offline" junk.lcmlog -o junk_est.lcmlog > off.out 2>&1 || { cat off.out; fail "offline on the junk log"; }
 sane off.out
-for c in ENCODERS GYRO MOCAP; do
+for c in ENCODERS GYRO MOCAP_POINTS; do
   grep -qE "input $c: [0-9]+ messages with implausible seq/stamps .*first at [0-9.]+ s, last at [0-9.]+ s" off.out &&
     grep -qE "input $c: [0-9]+ messages that do not decode, skipped \(first at" off.out ||
     { cat off.out; fail "offline does not report $c's junk"; }
@@ -76,7 +76,7 @@ pass "offline: runs, reports each input's undecodable and implausible messages w
 "$BIN/mocart-export" clean_off.lcmlog -o exp_clean > exp_clean.out 2>&1 || { cat exp_clean.out; fail "export (clean)"; }
 "$BIN/mocart-export" junk_off.lcmlog -o exp > exp.out 2>&1 || { cat exp.out; fail "export on the junk log"; }
 sane exp.out
-grep -q "^WARNING: junk in the log: MARKERS_WORLD_SMOOTHED: [0-9]* messages (.*first at .*) left out: the files hold" \
+grep -q "^WARNING: junk in the log: MARKERS_WORLD_SMOOTHED_POINTS: [0-9]* messages (.*first at .*) left out: the files hold" \
   exp.out || { cat exp.out; fail "export does not say what it left out"; }
 frames() { awk '/^markers:/ { for (i = 1; i <= NF; ++i) if ($(i + 1) == "frames") print $i }' "$1"; }
 f0=$(frames exp_clean.out); f=$(frames exp.out)

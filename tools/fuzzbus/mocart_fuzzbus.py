@@ -281,17 +281,16 @@ def write_log(src, dst, n, one, sent, only_mutated=False):
         events.append((ev.timestamp, ev.channel, bytes(ev.data)))
     log_.close()
     out = lcm.EventLog(dst, "w", overwrite=True)
-    per = n / max(1, len(events))
-    owed = 0.0
-    for t, ch, data in events:
+    total = max(1, len(events))
+    for i, (t, ch, data) in enumerate(events):
         if not only_mutated:
             out.write_event(t, ch, data)
-        owed += per
-        while owed >= 1.0:
+        # (i + 1) * n // total copies after the first i + 1 events: exactly n in all (a float step summed over
+        # 10,071 events came out one short)
+        for _ in range((i + 1) * n // total - i * n // total):
             kind, mch, mdata = one()
             out.write_event(t, mch, mdata)
             sent[(kind, mch)] = sent.get((kind, mch), 0) + 1
-            owed -= 1.0
     out.close()
 
 

@@ -75,6 +75,10 @@ inline void encodeMocapPoints(const StampedMocap& f, int64_t layout_id, std::vec
 void encodeWorldPoints(const WorldMarkers& w, int64_t seq, int64_t layout_id, std::vector<uint8_t>& buf,
                        int64_t* out_of_range = nullptr);
 
+/// True if the bytes are one well-formed marker_layout_t whose layout_id is its content's (layoutId of its labels and
+/// ids): a layout damaged in a way the wire check cannot see (a flipped byte in a label) fails. Into *out if given.
+bool soundLayout(const void* data, size_t len, marker_layout_t* out = nullptr);
+
 /// The layout_id field of a points message of either type (0 if the bytes are too short or of another type).
 int64_t pointsLayoutId(const void* data, size_t len);
 

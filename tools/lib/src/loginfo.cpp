@@ -1,6 +1,7 @@
 #include "mocart/tools/loginfo.hpp"
 
 #include "mocart/channels.hpp"
+#include "mocart/compact_markers.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/core/safe_math.hpp"
 #include "mocart/io/session_log.hpp"
@@ -175,7 +176,9 @@ Track trackOf(const std::string& channel) {
 /// if its messages are of a numbered mocart type (a benchmark's raw_bytes_t), nothing else. True if it decodes and
 /// its time is the channel's now (a numbered channel's times wait for its chain's verdicts: settleChain).
 bool judgeEvent(Track& t, Channel& c, const LogEvent& ev) {
-  if (t.layout && wire::check(*t.layout, t.fingerprint, ev.data.data(), ev.data.size())) {
+  static const uint64_t layout_fp = wire::fingerprintOf("marker_layout_t");
+  if ((t.layout && wire::check(*t.layout, t.fingerprint, ev.data.data(), ev.data.size())) ||
+      (t.fingerprint == layout_fp && !compact::soundLayout(ev.data.data(), ev.data.size()))) {
     c.undecodable.add(ev.timestamp_us);
     return false;
   }
