@@ -43,7 +43,7 @@ pass "mocart-import of the SGI file and TESTAPI: every MOCAP marker the c3d read
 replay_c3d "$D/sample02_sgi_int.c3d" live.lcmlog
 grep -q "39 labels beyond POINT:USED ignored" mocap.out || { cat mocap.out; fail "mocart-mocap: the extra labels not reported"; }
 "$PY" "$REF" log live.lcmlog "$D/sample02_sgi_int.c3d" || fail "mocart-mocap's MOCAP of the SGI file differs from the c3d reader's"
-pass "mocart-mocap replays the SGI file live: $(count live.lcmlog MOCAP) frames, every marker the c3d reader's"
+pass "mocart-mocap replays the SGI file live: $(count live.lcmlog MOCAP_POINTS) frames, every marker the c3d reader's"
 
 # mocart-export of the imported TESTAPI session (through mocart-offline): the c3d reader reads back what it wrote.
 "$BIN/mocart-offline" sample08_TESTAPI.lcmlog -o off.lcmlog --config sample08_TESTAPI.yaml > offline.out 2>&1 ||

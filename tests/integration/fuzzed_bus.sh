@@ -44,7 +44,7 @@ PY
 "$RECORD" rec.lcmlog & logger=$!
 started "$logger"
 sleep 0.5
-"$BIN/mocart-playback" --lockstep --speed 4 -c 'ENCODERS|GYRO|MOCAP|SESSION_INFO|GROUND_TRUTH' clean.lcmlog > play.out 2>&1 ||
+"$BIN/mocart-playback" --lockstep --speed 4 -c 'ENCODERS|GYRO|MOCAP_POINTS|MOCAP_LAYOUT|SESSION_INFO|GROUND_TRUTH' clean.lcmlog > play.out 2>&1 ||
   { cat play.out; fail "playback failed"; }
 sleep 1
 kill -TERM "$est"; wait "$est" || fail "estimator exit code $?"
@@ -53,20 +53,17 @@ kill -INT "$logger"; wait "$logger" || true
 # carry the other session's stamps).
 PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" - rec.lcmlog session.lcmlog $((T0 + 3600000000)) <<'PY'
 import sys, lcm
-from mocart import cart_pose_t, markers_world_t
 src, dst, start = sys.argv[1], sys.argv[2], int(sys.argv[3])
 out = lcm.EventLog(dst, "w", overwrite=True)
 for ev in lcm.EventLog(src, "r"):
     t = None
-    if ev.channel.startswith("CART_POSE_"):
-        t = cart_pose_t.decode(ev.data).utime
-    elif ev.channel == "MARKERS_WORLD":
-        t = markers_world_t.decode(ev.data).utime
+    if ev.channel.startswith(("CART_POSE_", "MARKERS_WORLD_")):
+        t = int.from_bytes(ev.data[8:16], "big", signed=True)  # every mocart type's utime, after its fingerprint
     if t is not None and start <= t < start + 10**9:
         out.write_event(ev.timestamp, ev.channel, ev.data)
 out.close()
 PY
-"$BIN/mocart-logdiff" --by-seq expected.lcmlog session.lcmlog -c 'CART_POSE_.*|MARKERS_WORLD' > diff.out 2>&1 ||
+"$BIN/mocart-logdiff" --by-seq expected.lcmlog session.lcmlog -c 'CART_POSE_.*|MARKERS_WORLD_POINTS|MARKERS_WORLD_LAYOUT' > diff.out 2>&1 ||
   { cat diff.out; grep -o 'stopped (.*' est.out | tr ' ' '\n' | grep -E 'new_sessions|quarantined|restarts|time_jumps'; fail "the clean session's poses differ after the fuzzing"; }
 pass "clean session after the fuzzing == a fresh estimator on it alone: $(tail -1 diff.out | sed 's/.*\] //')"
 summary=$(grep -o 'stopped (.*' est.out)

@@ -20,11 +20,11 @@ PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" "$(dirname "$(rea
 kill -0 "$est" 2>/dev/null || { cat est.out; fail "the estimator died"; }
 sed 's/^/  /' hostile.out
 pass "every malformed message acknowledged within 10 ms; $(tail -2 hostile.out | head -1)"
-"$BIN/mocart-playback" --speed 4 -c 'ENCODERS|GYRO|MOCAP|SESSION_INFO|GROUND_TRUTH' clean.lcmlog > play.out 2>&1 || { cat play.out; fail "playback failed"; }
+"$BIN/mocart-playback" --speed 4 -c 'ENCODERS|GYRO|MOCAP_POINTS|MOCAP_LAYOUT|SESSION_INFO|GROUND_TRUTH' clean.lcmlog > play.out 2>&1 || { cat play.out; fail "playback failed"; }
 sleep 1
 kill -TERM "$est"; wait "$est" || fail "estimator exit code $?"
 kill -INT "$logger"; wait "$logger" || true
-"$BIN/mocart-logdiff" --by-seq expected.lcmlog rec.lcmlog -c 'CART_POSE_.*|MARKERS_WORLD' > diff.out 2>&1 || { cat diff.out; grep -oE "late_processed_[a-z]+=[0-9]+" est.out | sort | uniq -c; fail "the clean session's poses differ after the junk"; }
+"$BIN/mocart-logdiff" --by-seq expected.lcmlog rec.lcmlog -c 'CART_POSE_.*|MARKERS_WORLD_POINTS|MARKERS_WORLD_LAYOUT' > diff.out 2>&1 || { cat diff.out; grep -oE "late_processed_[a-z]+=[0-9]+" est.out | sort | uniq -c; fail "the clean session's poses differ after the junk"; }
 pass "clean session after the junk == offline on the clean log alone: $(tail -1 diff.out | sed 's/.*\] //')"
 summary=$(grep -o 'stopped (.*' est.out)
 for k in decode_errors quarantined_encoders quarantined_gyro quarantined_mocap; do

@@ -13,5 +13,5 @@ sleep 0.5
 kill -TERM "$est"; wait "$est"
 kill -INT "$logger"; wait "$logger" || true
 grep -q "0 acknowledgement timeouts" play.out || { cat play.out; fail "no acknowledgement summary"; }
-"$BIN/mocart-logdiff" expected.lcmlog rec.lcmlog -c 'CART_POSE_.*|MARKERS_WORLD' > diff.out 2>&1 || { cat diff.out; fail "lockstep replay differs from offline"; }
-pass "lockstep replay of $(count sim.lcmlog ENCODERS) encoder / $(count sim.lcmlog MOCAP) mocap messages == offline, pose for pose"
+"$BIN/mocart-logdiff" expected.lcmlog rec.lcmlog -c 'CART_POSE_.*|MARKERS_WORLD_POINTS|MARKERS_WORLD_LAYOUT' > diff.out 2>&1 || { cat diff.out; fail "lockstep replay differs from offline"; }
+pass "lockstep replay of $(count sim.lcmlog ENCODERS) encoder / $(count sim.lcmlog MOCAP_POINTS) mocap messages == offline, pose for pose"

@@ -10,8 +10,8 @@ sleep 0.5
 "$LCM_LOGPLAYER" -s 10 sim.lcmlog
 sleep 0.5
 kill -INT "$logger"; wait "$logger" || true
-"$BIN/mocart-logdiff" -c "ENCODERS|GYRO|MOCAP|GROUND_TRUTH|SESSION_INFO" sim.lcmlog rec.lcmlog > diff.out 2>&1 || { cat diff.out; fail "lcm-logplayer replay differs"; }
-pass "lcm-logplayer replayed $(count sim.lcmlog MOCAP) mocap frames and all other channels unchanged"
+"$BIN/mocart-logdiff" -c "ENCODERS|GYRO|MOCAP_POINTS|MOCAP_LAYOUT|GROUND_TRUTH|SESSION_INFO" sim.lcmlog rec.lcmlog > diff.out 2>&1 || { cat diff.out; fail "lcm-logplayer replay differs"; }
+pass "lcm-logplayer replayed $(count sim.lcmlog MOCAP_POINTS) mocap frames and all other channels unchanged"
 
 "$RECORD" rec2.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
 sleep 0.5

@@ -32,7 +32,7 @@ log="$WORK/live/session.lcmlog"
 "$BIN/mocart-simlog" --like "$log" -o sim.lcmlog 2>/dev/null
 "$BIN/mocart-offline" --no-smooth sim.lcmlog -o reference.lcmlog 2>/dev/null
 "$BIN/mocart-logdiff" --by-seq --max-missing 0 reference.lcmlog "$log" \
-  -c 'ENCODERS|GYRO|MOCAP|GROUND_TRUTH|CART_POSE_.*|MARKERS_WORLD' > diff.out 2>&1 || { cat diff.out; fail "live pipeline differs from offline"; }
+  -c 'ENCODERS|GYRO|MOCAP_POINTS|MOCAP_LAYOUT|GROUND_TRUTH|CART_POSE_.*|MARKERS_WORLD_POINTS|MARKERS_WORLD_LAYOUT' > diff.out 2>&1 || { cat diff.out; fail "live pipeline differs from offline"; }
 pass "bus carried the simulation's messages and the live estimator's poses equal the offline tool's: $(tail -1 diff.out | sed 's/.*\] //')"
 "$BIN/mocart-loginfo" "$log" > info.out || { cat info.out; fail "loginfo finds a fault in a clean session"; }
 grep -q "^verdict: clean" info.out || fail "loginfo's verdict is not clean"

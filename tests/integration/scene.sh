@@ -13,14 +13,14 @@ source "$(dirname "$0")/lib.sh"
   > session.out 2>&1 || { cat session.out; fail "session failed"; }
 log="$WORK/live/session.lcmlog"
 "$BIN/mocart-simlog" --like "$log" --config scene/session.yaml -o sim.lcmlog 2>/dev/null
-"$BIN/mocart-logdiff" --by-seq --max-missing 0 sim.lcmlog "$log" -c 'ENCODERS|GYRO|MOCAP|GROUND_TRUTH' > diff.out 2>&1 ||
+"$BIN/mocart-logdiff" --by-seq --max-missing 0 sim.lcmlog "$log" -c 'ENCODERS|GYRO|MOCAP_POINTS|MOCAP_LAYOUT|GROUND_TRUTH' > diff.out 2>&1 ||
   { cat diff.out; fail "the live sensors differ from mocart-simlog's with the same scene"; }
 pass "the bus carried mocart-simlog's messages with the scene"
 "$BIN/mocart-offline" --no-smooth --config scene/session.yaml sim.lcmlog -o ref.lcmlog > offline.out 2>&1 ||
   { cat offline.out; fail "mocart-offline failed"; }
 vib=$(grep -oE 'vibration_removed=[0-9]+' "$WORK/live/estimator.out" | tail -1 | cut -d= -f2)
 [[ ${vib:-0} -gt 100 ]] || { tail -5 "$WORK/live/estimator.out"; fail "the live estimator removed the shake from ${vib:-0} frames (expected > 100)"; }
-"$BIN/mocart-logdiff" --by-seq --max-missing 0 ref.lcmlog "$log" -c 'CART_POSE_.*|MARKERS_WORLD|VIBRATION' > est.out 2>&1 || {
+"$BIN/mocart-logdiff" --by-seq --max-missing 0 ref.lcmlog "$log" -c 'CART_POSE_.*|MARKERS_WORLD_POINTS|MARKERS_WORLD_LAYOUT|VIBRATION' > est.out 2>&1 || {
   late=$(grep -oE 'late_processed_[a-z]+=[0-9]+' "$WORK/live/estimator.out" | awk -F= '{ n += $2 } END { print n + 0 }')
   grep -q ' 0 missing from B' <<< "$(tail -1 est.out)" && [[ $late -gt 0 ]] ||
     { cat est.out; fail "the live estimator's poses, markers or VIBRATION differ from mocart-offline's (late inputs: $late)"; }
