@@ -4,6 +4,7 @@
 
 #include "fuzz_input.hpp"
 #include "mocart/channels.hpp"
+#include "mocart/compact_markers.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/drivers/device.hpp"
 
@@ -16,8 +17,10 @@ inline void requireValidMessage(const drivers::Outgoing& o) {
     ok = decode<gyro_t>(o.bytes.data(), o.bytes.size(), &why).has_value();
   else if (o.channel == channels::kEncoders)
     ok = decode<encoders_t>(o.bytes.data(), o.bytes.size(), &why).has_value();
-  else if (o.channel == channels::kMocap)
-    ok = decode<mocap_frame_t>(o.bytes.data(), o.bytes.size(), &why).has_value();
+  else if (o.channel == channels::kMocapPoints)
+    ok = decode<mocap_points_t>(o.bytes.data(), o.bytes.size(), &why).has_value();
+  else if (o.channel == channels::kMocapLayout)
+    ok = compact::soundLayout(o.bytes.data(), o.bytes.size()) || (why = "not a sound layout", false);
   else
     why = "unexpected channel " + o.channel;
   if (!ok) std::fprintf(stderr, "decoder produced a bad message on %s: %s\n", o.channel.c_str(), why.c_str());
