@@ -16,7 +16,7 @@ CHROMIUM="${MOCART_CHROMIUM:-/usr/bin/chromium}"
 SPEED=2                 # simulated seconds per wall-clock second
 SCENARIO=straight_150m  # ~140 s simulated = ~70 s at SPEED: still driving when the test stops it (by PID)
 HZ=30                   # mocart-view's display rate (its default)
-MOCAP_RATE=$(( 100 * SPEED ))  # MARKERS_WORLD, one per MOCAP frame (sim.mocap.rate_hz 100), msg/s
+MOCAP_RATE=$(( 100 * SPEED ))  # MARKERS_WORLD_POINTS, one per MOCAP_POINTS frame (sim.mocap.rate_hz 100), msg/s
 FRAMES_MIN_PCT=30       # frames drawn: at least 30 % of duration x HZ (82-98 % seen on this machine idle or beside
                         # other tests; 36 % beside two CPU hogs: a view short of CPU draws the newest, less often) ...
 FRAMES_MAX_PCT=105      # ... and never more than the rate (+5 %: the last frame, the window's edges)
@@ -100,19 +100,19 @@ done
 npaths=$(grep -cE '^entity /world/methods/[a-z_]+/path ' rrd.txt)
 nlog=$("$BIN/mocart-loginfo" session.lcmlog | grep -cE '^CART_POSE_' || true)
 (( npaths == nlog )) || fail "$npaths method paths in the recording, $nlog pose channels in the log"
-for ch in ENCODERS MOCAP GYRO CART_POSE_FOOT CART_POSE_FOOT_RAW CART_POSE_ODOM CART_POSE_GYRO CART_POSE_FUSED MARKERS_WORLD GROUND_TRUTH; do
+for ch in ENCODERS MOCAP_POINTS MOCAP_LAYOUT GYRO CART_POSE_FOOT CART_POSE_FOOT_RAW CART_POSE_ODOM CART_POSE_GYRO CART_POSE_FUSED MARKERS_WORLD_POINTS MARKERS_WORLD_LAYOUT GROUND_TRUTH; do
   want=$(count session.lcmlog "$ch")
   got=$(awk -v c="$ch" '$1 == "count" && $2 == c {print $3}' rrd.txt)
   [[ "$got" == "$want" ]] || fail "$ch: mocart-view counted ${got:-none}, the recorder logged $want"
 done
-mw=$(awk '$1 == "count" && $2 == "MARKERS_WORLD" {print $3}' rrd.txt)
-drawn=$(awk '$1 == "count" && $2 == "MARKERS_WORLD" {print $4}' rrd.txt)
+mw=$(awk '$1 == "count" && $2 == "MARKERS_WORLD_POINTS" {print $3}' rrd.txt)
+drawn=$(awk '$1 == "count" && $2 == "MARKERS_WORLD_POINTS" {print $4}' rrd.txt)
 rows=$(awk '$1 == "entity" && $2 == "/world/markers" {print $3}' rrd.txt)
 [[ "$rows" == "$drawn" ]] || fail "/world/markers has $rows rows, mocart-view says it drew $drawn"
 expect=$(( mw * HZ / MOCAP_RATE ))
 (( drawn >= expect * FRAMES_MIN_PCT / 100 && drawn <= expect * FRAMES_MAX_PCT / 100 + 2 )) ||
   fail "$drawn marker frames drawn of $mw, expected $FRAMES_MIN_PCT-$FRAMES_MAX_PCT % of $expect (${HZ} Hz of ${MOCAP_RATE} msg/s)"
-pass "the recording: $npaths method paths (= the log's pose channels), every input and output counted as logged (MARKERS_WORLD $mw), $drawn marker frames drawn ($(( 100 * drawn / expect )) % of $expect: ${HZ} Hz)"
+pass "the recording: $npaths method paths (= the log's pose channels), every input and output counted as logged (MARKERS_WORLD_POINTS $mw), $drawn marker frames drawn ($(( 100 * drawn / expect )) % of $expect: ${HZ} Hz)"
 # The health log's lines between the drive's start (+3 s: every input heard) and the stop, by when they were logged.
 red() { awk -v a="$1" -v b="$2" -v re="$3" '$1 == "health" && $3 == "ERROR" && $2 >= a && $2 < b && $0 ~ re' rrd.txt; }
 [[ -n "$(red "$killed_at" "$((killed_at + 6))" 'ATTENTION: process gyro silent')" ]] || { grep '^health' rrd.txt; fail "no red (ERROR) health row for process gyro within 6 s of its kill"; }
@@ -123,7 +123,7 @@ last_state() { awk -v b="$stopped_at" -v re="$1" '$1 == "health" && $2 < b && $0
 for r in 'process gyro ' 'channel GYRO '; do
   [[ $(last_state "$r") == ERROR ]] || { grep '^health' rrd.txt; fail "$r: last state before the stop $(last_state "$r"), not ERROR"; }
 done
-for r in 'process encoders ' 'channel ENCODERS ' 'process mocap ' 'channel MOCAP '; do
+for r in 'process encoders ' 'channel ENCODERS ' 'process mocap ' 'channel MOCAP_POINTS '; do
   [[ $(last_state "$r") != ERROR ]] || { grep '^health' rrd.txt; fail "$r: red at the stop, while it was running"; }
 done
 pass "the killed driver's rows turned red (ERROR) within 6 s and stayed so, the other drivers' not: $(red "$killed_at" "$stopped_at" 'process gyro|channel GYRO ' | cut -d' ' -f4-8 | tr '\n' ';')"

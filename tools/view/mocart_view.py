@@ -20,6 +20,7 @@ ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "tools", "top"))
 sys.path.insert(0, os.path.join(ROOT, "tools", "pylib"))
 import mocart_bus  # noqa: E402
+import mocart_markers  # noqa: E402
 import view_logic as vl  # noqa: E402
 import view_web  # noqa: E402
 
@@ -30,6 +31,7 @@ STANCE_COLOUR = (255, 210, 0)     # the stance foot's markers
 FIDUCIAL_COLOUR = (255, 0, 255)   # markers fixed in the world (fiducials FID_*, check markers STILL_*)
 SURVEY_COLOUR = (120, 0, 120)     # the survey's positions of them
 TRUTH_COLOUR = (60, 60, 60)       # the simulation's ground truth
+MARKER_BASES = ("MARKERS_WORLD", "MARKERS_WORLD_SMOOTHED")  # drawn, in either form (tools/pylib/mocart_markers.py)
 FIXED_PREFIXES = ("FID_", "STILL_")
 # Sizes on the screen, not in the world (rerun: a negative radius is in UI points): a 110 m loop seen whole still shows
 # its paths and markers, a close look does not hide the cart under them.
@@ -107,7 +109,9 @@ class View:
         self.rr, self.monitor, self.types = rr, monitor, types
         self.methods = {m.channel: m for m in methods}
         self.live_methods = [m for m in methods if not m.offline_only]
-        self.group = {m.channel for m in self.live_methods} | {"MARKERS_WORLD", "GROUND_TRUTH"}
+        # MARKERS_WORLD in either form: MARKERS_WORLD_POINTS (labels on MARKERS_WORLD_LAYOUT) or the old one
+        self.group = {m.channel for m in self.live_methods} | {"MARKERS_WORLD", "MARKERS_WORLD_POINTS", "GROUND_TRUTH"}
+        self.markers_in = mocart_markers.MarkerFrames(MARKER_BASES)
         self.fast = vl.Decimator(hz)
         self.slow = vl.Decimator(min(SLOW_HZ, hz))
         self.second = vl.Decimator(1.0)
@@ -137,6 +141,10 @@ class View:
         self.monitor.feed(channel, data, now)
         if channel == "RECORDER_STATUS" or channel.startswith(mocart_bus.STATUS_PREFIX):
             self._draw(channel, data)
+            return
+        base, kind = mocart_markers.base_channel(channel)
+        if kind == "layout" and base in MARKER_BASES:
+            self.markers_in.feed(channel, data)  # at once, never decimated: the frames after it need it
             return
         drawn = channel in self.group or channel in self.methods or channel.startswith(("MARKERS_WORLD", "VIBRATION"))
         if not drawn:
@@ -171,6 +179,15 @@ class View:
             return None
         self.drawn[channel] = self.drawn.get(channel, 0) + 1
         return m
+
+    def _decode_markers(self, channel, data):
+        """A world-markers message of either form as a mocart_markers.MarkerFrame (its markers with their labels),
+        None if it does not decode or its layout has not come (counted by the reader: view counts)."""
+        frames = self.markers_in.feed(channel, data)
+        if not frames:
+            return None  # held for its layout, or refused: the reader counts both (markers_in.losses())
+        self.drawn[channel] = self.drawn.get(channel, 0) + 1
+        return frames[-1]
 
     def _time(self, utime):
         if utime is not None and utime > 0:
@@ -229,7 +246,12 @@ class View:
         for ch in list(self.pending):
             if ch == "GROUND_TRUTH" and not slow:
                 continue  # the truth's pose at the path's rate: its message carries every marker, costly to decode
-            m = self._decode(ch, self.pending.pop(ch))
+            data = self.pending.pop(ch)
+            if ch in ("MARKERS_WORLD", "MARKERS_WORLD_POINTS"):
+                m = self._decode_markers(ch, data)
+                ch = "MARKERS_WORLD"
+            else:
+                m = self._decode(ch, data)
             if m is not None:
                 got[ch] = m
         if not got:
@@ -296,14 +318,15 @@ class View:
             rr.log("world/ellipses", rr.LineStrips3D(strips, colors=scolours, radii=ELLIPSE_RADIUS))
 
     def _draw(self, channel, data, slow=False):
-        m = self._decode(channel, data)
+        markers = channel.startswith("MARKERS_WORLD")
+        m = self._decode_markers(channel, data) if markers else self._decode(channel, data)
         if m is None:
             return
         self._time(m.utime)
         if channel in self.methods:  # an offline-only method: its own entities
             self._offline_pose(self.methods[channel], m, slow)
-        elif channel.startswith("MARKERS_WORLD"):
-            self._markers(m, smoothed=channel.endswith("_SMOOTHED"))
+        elif markers:
+            self._markers(m, smoothed=m.channel == "MARKERS_WORLD_SMOOTHED")
         elif channel.startswith("VIBRATION"):
             self._vibration(m, smoothed=channel.endswith("_SMOOTHED"))
         elif channel == "RECORDER_STATUS":
@@ -401,7 +424,7 @@ class View:
         rr.log("health/attention", rr.Scalars(float(vl.verdict(snap)[1])))
         rr.log("view/counts", rr.TextDocument(counts_markdown(self.counts(), self.drawn, self.decode_errors,
                                                               self.monitor.own_drops, self.bad_datagrams,
-                                                              self.skipped_bytes),
+                                                              self.skipped_bytes, self.markers_in.losses()),
                                               media_type="text/markdown"))
 
     def counts(self):
@@ -421,8 +444,9 @@ class View:
 AXIS_COLOURS = ((220, 40, 40), (40, 160, 40), (20, 90, 200))
 
 
-def counts_markdown(counts, drawn, errors, own_drops, bad_datagrams=0, skipped_bytes=0):
-    """The view's own accounting: per channel the messages counted (every one heard) and drawn (decimated)."""
+def counts_markdown(counts, drawn, errors, own_drops, bad_datagrams=0, skipped_bytes=0, marker_losses=()):
+    """The view's own accounting: per channel the messages counted (every one heard) and drawn (decimated); the
+    marker frames its reader could not place with a layout (mocart_markers.MarkerFrames.losses())."""
     out = ["| channel | counted | drawn | not decodable |", "|---|---|---|---|"]
     for ch in sorted(counts):
         out.append(f"| {ch} | {counts[ch]} | {drawn.get(ch, 0)} | {errors.get(ch, 0)} |")
@@ -430,6 +454,8 @@ def counts_markdown(counts, drawn, errors, own_drops, bad_datagrams=0, skipped_b
     out.append(f"datagrams the kernel dropped on this tool's socket: {'unknown' if own_drops is None else own_drops}; "
                f"datagrams that were not LCM's or messages with fragments missing: {bad_datagrams}; "
                f"bytes of the log that were not events: {skipped_bytes}")
+    for line in marker_losses:
+        out.append(f"world markers without their layout: {line}")
     return "\n".join(out) + "\n"
 
 
@@ -799,6 +825,8 @@ def main(argv=None):
     errors = sum(view.decode_errors.values())
     print(f"[mocart-view] {total} messages counted on {len(counts)} channels, {drawn} drawn, {errors} not decodable, "
           f"{time.monotonic() - t0:.1f} s", flush=True)
+    for line in view.markers_in.losses():
+        print(f"[mocart-view] world markers without their layout: {line}", flush=True)
     for ch in sorted(counts):
         print(f"[mocart-view] count {ch} {counts[ch]} drawn {view.drawn.get(ch, 0)}"
               + (f" undecodable {view.decode_errors[ch]}" if ch in view.decode_errors else ""))
