@@ -49,7 +49,7 @@ LIVE="$OUT/live/session.lcmlog"
 rm -f "$OUT/live/simulated.lcmlog"
 live_ok=1
 "$BIN/mocart-logdiff" --by-seq --max-missing 0 "$OUT/live/reference.lcmlog" "$LIVE" \
-  -c 'ENCODERS|GYRO|MOCAP|CART_POSE_.*|MARKERS_WORLD' > "$OUT/live/logdiff.out" 2>&1 || true
+  -c 'ENCODERS|GYRO|MOCAP_POINTS|MOCAP_LAYOUT|CART_POSE_.*|MARKERS_WORLD_POINTS|MARKERS_WORLD_LAYOUT' > "$OUT/live/logdiff.out" 2>&1 || true
 verdict=$(tail -1 "$OUT/live/logdiff.out" | sed 's/.*\] //')
 missing=$(sed -nE 's/.* ([0-9]+) missing from B.*/\1/p' <<< "$verdict"); differ=$(sed -nE 's/.*: ([0-9]+) differ.*/\1/p' <<< "$verdict")
 late=$(grep -oE 'late_processed_[a-z]+=[0-9]+' "$OUT/live/estimator.out" | awk -F= '{ n += $2 } END { print n + 0 }')

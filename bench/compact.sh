@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Issue 27's figures in one run: the mocap frame on the bus, the recorded log and mocart-offline's output per hour,
+# mocart-offline against real time and against `cp` of its own output.
+#   bench/compact.sh [--laps N] [--out DIR]
+# The session: config/real_rates.yaml (50 markers at 200 Hz, KVH 1,000 Hz, encoders 100 Hz) for N laps of the
+# rectangle (default 6: 567.5 s, the issue's), written by mocart-simlog; a 100-marker frame from a 10 s session of the
+# same rates with 93 extra markers. Sizes are read from the logs (mocart-loginfo's bytes per channel, the files'
+# sizes); a frame's datagram is LCM's short message (8 bytes of header, the channel and its NUL, the payload) and
+# fits a 1,500-byte link when it is at most 1,472 bytes (IPv4 and UDP headers). mocart-offline is timed once after one
+# untimed run (page cache warm, as the issue measured), its output then copied with cp (timed): wall, user and sys
+# from /usr/bin/time. "per hour" scales by 3600 / the session's duration. The recorded log is the simulation's
+# (ground truth and SESSION_INFO included, which a real cart does not record); the cart's own channels are also shown.
+# Run by hand (not a test); figures in bench/README.md, "Compact formats (issue 27)".
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BIN="${MOCART_BIN:-$ROOT/build/bin}"
+LAPS=6; OUT=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --laps) LAPS="$2"; shift 2;;
+    --out) OUT="$2"; shift 2;;
+    -h|--help) sed -n 2,13p "$0"; exit 0;;
+    *) echo "compact.sh: unknown option $1" >&2; exit 2;;
+  esac
+done
+[[ "$LAPS" =~ ^[1-9][0-9]*$ ]] || { echo "compact.sh: --laps takes a positive integer" >&2; exit 2; }
+if [[ -z "$OUT" ]]; then mkdir -p /tmp/compactbench; OUT=$(mktemp -d /tmp/compactbench/run.XXXXXX); fi
+mkdir -p "$OUT"
+cd "$OUT"
+# config/real_rates.yaml with sim.laps: N under its sim: block.
+awk -v n="$LAPS" '{ print } /^sim:$/ { print "  laps: " n }' "$ROOT/config/real_rates.yaml" > rr.yaml
+sed 's/extra_markers: 43 /extra_markers: 93 /' "$ROOT/config/real_rates.yaml" > rr100.yaml
+echo "[compact] load at the start: $(uptime | sed 's/.*load/load/')"
+"$BIN/mocart-simlog" --sim rectangle_cw --seed 1 --config rr.yaml -o in.lcmlog > /dev/null 2>&1
+"$BIN/mocart-simlog" --sim straight_20m --seed 1 --config rr100.yaml -o m100.lcmlog > /dev/null 2>&1
+"$BIN/mocart-loginfo" in.lcmlog > in.info || true
+"$BIN/mocart-loginfo" m100.lcmlog > m100.info || true
+dur=$(awk 'NR == 1 { for (i = 1; i <= NF; ++i) if ($(i + 1) == "s") { print $i; exit } }' in.info)
+per_msg() { awk -v c="$2" '$1 == c { printf "%.0f", $4 / $2 }' "$1"; }
+datagram() { echo $(( 8 + ${#2} + 1 + $(per_msg "$1" "$2") )); }
+cat in.lcmlog > /dev/null
+"$BIN/mocart-offline" in.lcmlog --config rr.yaml -o out.lcmlog > /dev/null 2>&1   # untimed: the page cache warm
+rm -f out.lcmlog; sync
+/usr/bin/time -f "%e %U %S" -o off.time "$BIN/mocart-offline" in.lcmlog --config rr.yaml -o out.lcmlog > off.out 2>&1
+sync
+/usr/bin/time -f "%e %U %S" -o cp.time cp out.lcmlog copy.lcmlog
+rm -f copy.lcmlog
+read -r off_wall off_user off_sys < off.time
+read -r cp_wall _ _ < cp.time
+in_b=$(stat -c %s in.lcmlog); out_b=$(stat -c %s out.lcmlog)
+# The cart's own channels: every event but the simulation's GROUND_TRUTH and SESSION_INFO (28 bytes of event header,
+# the channel and the payload each).
+cart_b=$("$ROOT/.venv/bin/python" - in.lcmlog <<'PY'
+import sys, lcm
+n = 0
+for e in lcm.EventLog(sys.argv[1], "r"):
+    if e.channel not in ("GROUND_TRUTH", "SESSION_INFO"):
+        n += 28 + len(e.channel) + len(e.data)
+print(n)
+PY
+)
+verdict() { awk -v v="$1" -v t="$2" -v op="$3" 'BEGIN { ok = op == "<=" ? v <= t : v >= t; print ok ? "PASS" : "MISS" }'; }
+gb_h() { awk -v b="$1" -v d="$dur" 'BEGIN { printf "%.2f", b * 3600 / d / 1e9 }'; }
+rt=$(awk -v d="$dur" -v w="$off_wall" 'BEGIN { printf "%.0f", d / w }')
+vs_cp=$(awk -v a="$off_wall" -v b="$cp_wall" 'BEGIN { printf "%.1f", a / b }')
+d50=$(datagram in.info MOCAP_POINTS); d100=$(datagram m100.info MOCAP_POINTS)
+echo
+echo "session: $LAPS laps of rectangle_cw at config/real_rates.yaml, $dur s; mocart-offline wall $off_wall s, user $off_user s, sys $off_sys s; cp $cp_wall s"
+printf '%-52s %18s %12s  %s\n' "figure" "now" "target" "verdict"
+printf '%-52s %18s %12s  %s\n' "50-marker MOCAP_POINTS datagram, bytes" "$d50" "<= 1472" "$(verdict "$d50" 1472 '<=')"
+printf '%-52s %18s %12s  %s\n' "100-marker MOCAP_POINTS datagram, bytes" "$d100" "<= 1472" "$(verdict "$d100" 1472 '<=')"
+printf '%-52s %18s %12s  %s\n' "recorded log, GB an hour (the simulation's)" "$(gb_h "$in_b")" "<= 0.8" "$(verdict "$(gb_h "$in_b")" 0.8 '<=')"
+printf '%-52s %18s %12s  %s\n' "  the cart's channels alone, GB an hour" "$(gb_h "$cart_b")" "<= 0.8" "$(verdict "$(gb_h "$cart_b")" 0.8 '<=')"
+printf '%-52s %18s %12s  %s\n' "mocart-offline output, GB an hour" "$(gb_h "$out_b")" "<= 1.0" "$(verdict "$(gb_h "$out_b")" 1.0 '<=')"
+printf '%-52s %18s %12s  %s\n' "mocart-offline, real time / wall" "${rt}x" ">= 2000x" "$(verdict "$rt" 2000 '>=')"
+printf '%-52s %18s %12s  %s\n' "mocart-offline / cp of its output" "${vs_cp}x" "<= 1.5x" "$(verdict "$vs_cp" 1.5 '<=')"
+echo
+echo "per channel (in.lcmlog):"
+awk 'NR > 3 && NF >= 6 && $2 ~ /^[0-9]+$/ { printf "  %-28s %9d events %12d bytes %7.0f B/message\n", $1, $2, $4, $4 / $2 }' in.info
+echo "[compact] logs in $OUT; load at the end: $(uptime | sed 's/.*load/load/')"
