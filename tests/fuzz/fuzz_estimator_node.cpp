@@ -1,13 +1,14 @@
 // EstimatorNode (the live estimator and mocart-offline) on hostile bus traffic. The first byte picks a
 // configuration and the mode:
 //   raw:        the rest is a sequence of [channel byte][u16 length][bytes]: arbitrary bytes on ENCODERS, GYRO,
-//               MOCAP or another channel (seeded with real messages);
+//               MOCAP, MOCAP_POINTS, MOCAP_LAYOUT or another channel (seeded with real messages);
 //   structured: the rest is a sequence of operations that each build a well-formed message from fuzz data
 //               (stamps, sequence numbers, counts, rates, markers near a plausible session; with the "extreme"
 //               bit, any int64), so the estimator's ordering, gap and stale logic is exercised.
 // Invariants: handle() never throws; every output it publishes is a well-formed message of its channel's type.
 #include "fuzz_input.hpp"
 #include "mocart/channels.hpp"
+#include "mocart/compact_markers.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/estimator_node.hpp"
 
@@ -24,8 +25,10 @@ const char* const kLabels[] = {"L_HEEL", "L_INSTEP", "L_TOE", "R_HEEL", "R_INSTE
 void checkOutput(const std::string& ch, const std::vector<uint8_t>& b) {
   bool ok = false;
   std::string why;
-  if (ch == channels::kMarkersWorld)
-    ok = decode<markers_world_t>(b.data(), b.size(), &why).has_value();
+  if (ch == channels::kMarkersWorldPoints)
+    ok = decode<markers_world_points_t>(b.data(), b.size(), &why).has_value();
+  else if (ch == channels::kMarkersWorldLayout)
+    ok = compact::soundLayout(b.data(), b.size()) || (why = "not a sound layout", false);
   else if (ch.rfind("CART_POSE_", 0) == 0)
     ok = decode<cart_pose_t>(b.data(), b.size(), &why).has_value();
   else
@@ -70,9 +73,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   EstimatorNode node(cfg, [](const std::string& ch, const std::vector<uint8_t>& b, int64_t) { checkOutput(ch, b); });
   int64_t bad = 0;
   if (mode & 1) {
-    const char* const chans[] = {channels::kEncoders, channels::kGyro, channels::kMocap, "STATUS_GYRO"};
+    const char* const chans[] = {channels::kEncoders,    channels::kGyro,        channels::kMocap,
+                                 channels::kMocapPoints, channels::kMocapLayout, "STATUS_GYRO"};
     while (!in.empty()) {
-      const char* ch = chans[in.u8() % 4];
+      const char* ch = chans[in.u8() % 6];
       const auto b = in.bytes(in.u16() % 2048);
       if (!node.handle(ch, b.data(), b.size())) ++bad;
     }
