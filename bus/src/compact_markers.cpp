@@ -1,5 +1,7 @@
 #include "mocart/compact_markers.hpp"
 
+#include "mocart/channels.hpp"
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -65,11 +67,16 @@ void readPositions(const Msg& m, double dx, double dy, std::vector<Marker>& out)
 
 }  // namespace
 
-std::string layoutChannel(std::string_view points_channel) {
-  constexpr std::string_view suffix = "_POINTS";
-  if (points_channel.size() <= suffix.size() || points_channel.substr(points_channel.size() - suffix.size()) != suffix)
-    return "";
-  return std::string(points_channel.substr(0, points_channel.size() - suffix.size())) + "_LAYOUT";
+MarkerChannelName markerChannel(std::string_view channel) {
+  for (const char* base : {channels::kMocap, channels::kMarkersWorld, channels::kMarkersWorldSmoothed}) {
+    const std::string_view b = base;
+    if (channel == b) return {std::string(b), MarkerForm::kLegacy};
+    if (channel.size() <= b.size() || channel.substr(0, b.size()) != b) continue;
+    const std::string_view rest = channel.substr(b.size());
+    if (rest == "_POINTS") return {std::string(b), MarkerForm::kPoints};
+    if (rest == "_LAYOUT") return {std::string(b), MarkerForm::kLayout};
+  }
+  return {};
 }
 
 namespace {

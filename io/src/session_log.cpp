@@ -11,7 +11,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <set>
 #include <string_view>
@@ -27,13 +26,10 @@ Kind kindOf(const std::string& c) {
   if (c == channels::kGroundTruth) return Kind::kTruth;
   if (c == channels::kSessionInfo) return Kind::kInfo;
   // Marker channels in either form: the legacy one, or _POINTS with _LAYOUT (compact_markers.hpp).
-  const auto either = [&c](const char* legacy) {
-    return c == legacy || (c.size() > std::strlen(legacy) && c.compare(0, std::strlen(legacy), legacy) == 0 &&
-                           (c.substr(std::strlen(legacy)) == "_POINTS" || c.substr(std::strlen(legacy)) == "_LAYOUT"));
-  };
-  if (either(channels::kMarkersWorld)) return Kind::kMarkers;
-  if (either(channels::kMarkersWorldSmoothed)) return Kind::kMarkersSmoothed;
-  if (either(channels::kMocap)) return Kind::kMocap;
+  const std::string base = compact::markerChannel(c).base;
+  if (base == channels::kMarkersWorld) return Kind::kMarkers;
+  if (base == channels::kMarkersWorldSmoothed) return Kind::kMarkersSmoothed;
+  if (base == channels::kMocap) return Kind::kMocap;
   if (c == channels::kEncoders) return Kind::kEncoders;
   if (c == channels::kGyro) return Kind::kGyro;
   return Kind::kOther;
@@ -104,22 +100,12 @@ struct Stage {
 };
 
 /// The stage of a channel: its own, but a _LAYOUT channel's frames are its _POINTS channel's.
-std::string stageKey(const std::string& c, Kind k) {
-  const bool marker = k == Kind::kMarkers || k == Kind::kMarkersSmoothed || k == Kind::kMocap;
-  constexpr std::string_view kLayout = "_LAYOUT";
-  if (!marker || c.size() <= kLayout.size() || c.compare(c.size() - kLayout.size(), kLayout.size(), kLayout) != 0)
-    return c;
-  return c.substr(0, c.size() - kLayout.size()) + "_POINTS";
+std::string stageKey(const std::string& c) {
+  const compact::MarkerChannelName m = compact::markerChannel(c);
+  return m.form == compact::MarkerForm::kLayout ? m.base + "_POINTS" : c;
 }
 /// Frames a marker reader has given up on for want of their layout.
 int64_t lostForLayout(const compact::MarkerChannel& r) { return r.stream().withoutLayout() + r.stream().heldDropped(); }
-/// The legacy name of a marker stage (MOCAP for MOCAP_POINTS).
-std::string legacyOf(const std::string& key) {
-  constexpr std::string_view kPoints = "_POINTS";
-  if (key.size() > kPoints.size() && key.compare(key.size() - kPoints.size(), kPoints.size(), kPoints) == 0)
-    return key.substr(0, key.size() - kPoints.size());
-  return key;
-}
 
 io::ChainItem item(int64_t seq, int64_t utime, int64_t recv, double a = 0, double b = 0, double c = 0) {
   io::ChainItem it;
@@ -319,14 +305,14 @@ SessionLog read(const std::string& path, const ReadOptions& opt) {
         skip = kUndecodable;
       }
     } else {
-      const std::string key = stageKey(ev.channel, k->second);
+      const std::string key = stageKey(ev.channel);
       auto st = stages.find(key);
       if (st == stages.end()) {
         st = stages.emplace(key, Stage{}).first;
         st->second.kind = k->second;
         st->second.chain = io::StreamChain(chainConfig(key, true));
         if (k->second == Kind::kMarkers || k->second == Kind::kMarkersSmoothed || k->second == Kind::kMocap)
-          st->second.reader = std::make_unique<compact::MarkerChannel>(legacyOf(key));
+          st->second.reader = std::make_unique<compact::MarkerChannel>(compact::markerChannel(key).base);
       }
       skip = stageInto(st->second, ev.channel, ev, opt, why);
     }

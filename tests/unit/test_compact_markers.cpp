@@ -276,11 +276,15 @@ TEST(CompactMarkers, AFullHoldDropsTheOldestAndCountsIt) {
   EXPECT_EQ(taken, 0);
 }
 
-TEST(CompactMarkers, TheLayoutChannelOfAPointsChannel) {
-  EXPECT_EQ(layoutChannel("MOCAP_POINTS"), "MOCAP_LAYOUT");
-  EXPECT_EQ(layoutChannel("MARKERS_WORLD_SMOOTHED_POINTS"), "MARKERS_WORLD_SMOOTHED_LAYOUT");
-  EXPECT_EQ(layoutChannel("MOCAP"), "");
-  EXPECT_EQ(layoutChannel("_POINTS"), "");
+TEST(CompactMarkers, EveryFormOfTheMarkerChannelsIsKnownByItsBase) {
+  EXPECT_EQ(markerChannel("MOCAP_LAYOUT").base, "MOCAP");
+  EXPECT_EQ(markerChannel("MOCAP_LAYOUT").form, MarkerForm::kLayout);
+  EXPECT_EQ(markerChannel("MARKERS_WORLD_SMOOTHED_POINTS").base, "MARKERS_WORLD_SMOOTHED");
+  EXPECT_EQ(markerChannel("MARKERS_WORLD_SMOOTHED_POINTS").form, MarkerForm::kPoints);
+  EXPECT_EQ(markerChannel("MARKERS_WORLD").form, MarkerForm::kLegacy);
+  EXPECT_EQ(markerChannel("MARKERS_WORLD_SMOOTHED").base, "MARKERS_WORLD_SMOOTHED");
+  EXPECT_EQ(markerChannel("MOCAP_POINTSX").form, MarkerForm::kNone);
+  EXPECT_EQ(markerChannel("GYRO").base, "");
 }
 
 // The Python reader (tools/pylib/mocart_markers.py) computes layout_id itself: tests/unit/test_markers.py holds the

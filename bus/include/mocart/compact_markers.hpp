@@ -7,8 +7,9 @@
 //
 // Positions are int32 micrometres (world x and y from the message's cart position), residuals a byte of 50 um: a
 // 50-marker frame is 710 bytes (MOCAP: 2,297), 100 markers 1,360, one datagram on a 1,500-byte link.
-// LayoutSender is the publisher's half (when a layout message is due), MarkerLayouts the receiver's (the layouts
-// seen, frames decoded with theirs, frames whose layout has not come yet held until it does). Pure: no bus, no clock.
+// LayoutSender is the publisher's half (when a layout message is due) and MarkerChannelWriter writes a channel with
+// it; MarkerLayouts is the receiver's (the layouts seen, frames decoded with theirs), PointsStream holds the frames
+// that came before any layout, and MarkerChannel reads a channel in either form. Pure: no bus, no clock.
 #pragma once
 
 #include "mocart/convert.hpp"
@@ -35,8 +36,14 @@ constexpr int32_t kNotSeen = mocap_points_t::NOT_SEEN;
 /// How often a layout is repeated while it does not change, us of frame time.
 constexpr int64_t kLayoutRepeatUs = 1000000;
 
-/// The layout channel of a points channel: MOCAP_POINTS -> MOCAP_LAYOUT (any *_POINTS -> *_LAYOUT; "" otherwise).
-std::string layoutChannel(std::string_view points_channel);
+/// The marker channels: MOCAP, MARKERS_WORLD, MARKERS_WORLD_SMOOTHED, each also as _POINTS and _LAYOUT.
+enum class MarkerForm { kNone, kLegacy, kPoints, kLayout };
+struct MarkerChannelName {
+  std::string base;  ///< the legacy channel: MOCAP, MARKERS_WORLD, MARKERS_WORLD_SMOOTHED ("" if not a marker channel)
+  MarkerForm form = MarkerForm::kNone;
+};
+/// MOCAP_LAYOUT -> {MOCAP, kLayout}; MARKERS_WORLD -> {MARKERS_WORLD, kLegacy}; GYRO -> {"", kNone}.
+MarkerChannelName markerChannel(std::string_view channel);
 
 /// FNV-1a 64 over the count, every label (with its NUL) and every id: the layout_id of these markers.
 int64_t layoutId(const std::vector<Marker>& markers);
@@ -176,7 +183,7 @@ class PointsStream {
 /// (mocap) or WorldMarkers with its seq (world markers).
 class MarkerChannel {
  public:
-  enum class Form { kNone, kLegacy, kPoints, kLayout };
+  using Form = MarkerForm;
   explicit MarkerChannel(std::string legacy)
       : legacy_(std::move(legacy)), points_(legacy_ + "_POINTS"), layout_(legacy_ + "_LAYOUT") {}
   Form formOf(std::string_view channel) const {
