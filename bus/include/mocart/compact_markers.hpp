@@ -198,14 +198,15 @@ class MarkerChannel {
   PointsStream& stream() { return stream_; }
   const PointsStream& stream() const { return stream_; }
 
-  /// A mocap message (any of the three channels): each frame it makes ready to fn(const StampedMocap&). False if the
-  /// message (or a held frame it released) is malformed or does not fit its layout: counted in errors().
+  /// A mocap message (any of the three channels): each frame it makes ready to fn(StampedMocap&), the reader's own
+  /// (fn may change it: the next message overwrites it). False if the message (or a held frame it released) is
+  /// malformed or does not fit its layout: counted in errors().
   template <class Fn>
   bool feedMocap(std::string_view channel, const void* data, size_t len, Fn&& fn) {
     bool ok = true;
     const auto one = [&](const void* d, size_t n) {
       const auto r = stream_.layouts().decodeMocap(d, n, mocap_.sample, &mocap_.device_utime, &mocap_.recv_utime);
-      if (r == MarkerLayouts::Result::kOk) return fn(static_cast<const StampedMocap&>(mocap_));
+      if (r == MarkerLayouts::Result::kOk) return fn(mocap_);
       ok = false, ++errors_;
     };
     switch (formOf(channel)) {
@@ -214,7 +215,7 @@ class MarkerChannel {
       case Form::kLegacy:
         if (!decodeMocapInto(data, len, mocap_.sample)) return ++errors_, false;
         mocap_.device_utime = mocap_.recv_utime = 0;  // decodeMocapInto reads the frame only
-        fn(static_cast<const StampedMocap&>(mocap_));
+        fn(mocap_);
         return true;
       case Form::kNone: break;
     }

@@ -54,7 +54,6 @@ int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPos
   LogReader reader(log_path);
   LogEventView ev;
   compact::MarkerChannel mocap(channels::kMocap);  // either form, frames in the order the estimator took them
-  MocapFrame f;                                    // one frame for the whole pass: its markers keep their capacity
   int64_t next_report = 0;
   while (reader.next(ev)) {
     if (on_read && reader.position() >= next_report) {
@@ -62,12 +61,11 @@ int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPos
       next_report = reader.position() + kProgressBytes;
     }
     if (mocap.formOf(ev.channel) == compact::MarkerChannel::Form::kNone) continue;
-    mocap.feedMocap(ev.channel, ev.data, ev.size, [&](const StampedMocap& s) {
+    mocap.feedMocap(ev.channel, ev.data, ev.size, [&](StampedMocap& s) {  // the reader's own frame: no copy
       if (!filter.take()) return;
       const auto pose = interpolatePose(track, s.sample.time_us);
       if (!pose) return;
-      f = s.sample;
-      fn(f, *pose);
+      fn(s.sample, *pose);
     });
   }
   if (skipped) *skipped = filter.skipped;
