@@ -3,7 +3,7 @@
 # converter (c3d_processor), C3D files of every processor type (c3d), the command line's regexes and the importers of
 # logs recorded outside mocart (mocart-import: foreign LCM logs, ROS 1 bags, marker files). Log I/O and the config
 # are in files/, the bus in bus/.
-add_library(mocart_io STATIC src/session_log.cpp src/stream_chain.cpp src/export.cpp src/c3d.cpp src/regex.cpp
+add_library(mocart_io STATIC src/session_log.cpp src/session_reader.cpp src/stream_chain.cpp src/export.cpp src/c3d.cpp src/regex.cpp
             src/marker_files.cpp src/marker_file_io.cpp src/c3d_processor.cpp src/import.cpp src/import_bag.cpp src/import_markers.cpp
             src/import_file.cpp)
 target_include_directories(mocart_io PUBLIC include)

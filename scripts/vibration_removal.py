@@ -18,12 +18,12 @@ import os
 import sys
 from collections import defaultdict
 
-import lcm
 import mocart
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "pylib"))
+import mocart_log  # noqa: E402
 import mocart_markers  # noqa: E402
 
 RATE_HZ = 100.0
@@ -38,7 +38,7 @@ def read(path):
         d[k] = defaultdict(list)
     frames = []
     world = mocart_markers.MarkerFrames(("MARKERS_WORLD", "MARKERS_WORLD_SMOOTHED"))
-    for ev in lcm.EventLog(path, "r"):
+    for ev in mocart_log.session_events(path):
         if ev.channel in world.channels:
             frames.extend((f.channel, f) for f in world.feed(ev.channel, ev.data))
         elif ev.channel == "GROUND_TRUTH":

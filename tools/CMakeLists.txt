@@ -9,6 +9,7 @@ target_link_libraries(mocart_tools PUBLIC mocart_io mocart_analysis mocart_estim
 
 add_executable(mocart-simlog src/simlog.cpp)
 add_executable(mocart-offline src/offline.cpp)
+target_compile_definitions(mocart-offline PRIVATE MOCART_VERSION="${PROJECT_VERSION}")
 add_executable(mocart-playback src/playback.cpp)
 add_executable(mocart-loginfo src/loginfo.cpp)
 add_executable(mocart-logdiff src/logdiff.cpp)

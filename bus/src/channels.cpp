@@ -160,6 +160,9 @@ std::vector<Info> otherRows() {
            "one per read from the device, with raw capture on"),
       when(row(kLogMetadata, "mocart.log_metadata_t", Role::kRecorder, "mocart-record", "log", false),
            "the first event of every log file"),
+      when(row(kLogSource, "mocart.log_source_t", Role::kRecorder, "mocart-offline", "log", false),
+           "the first event of mocart-offline's output without `--with-inputs`: the input log it was computed from, "
+           "which readers of the session read with it"),
       steady(row(kRecorderStatus, "mocart.recorder_status_t", Role::kRecorder, "mocart-record", "bus + log", false),
              1.0 / kRecorderStatusDefaultS, false, "--status-s", "and last in a file closed by a split", true),
       when(row(kRecorderSummary, "mocart.recorder_status_t", Role::kRecorder, "mocart-record", "log", false),

@@ -11,6 +11,7 @@
 #include <mocart/ground_truth_t.hpp>
 #include <mocart/gyro_t.hpp>
 #include <mocart/log_metadata_t.hpp>
+#include <mocart/log_source_t.hpp>
 #include <mocart/marker_layout_t.hpp>
 #include <mocart/marker_t.hpp>
 #include <mocart/markers_world_points_t.hpp>
@@ -297,6 +298,13 @@ const Layout& layoutOf<::mocart::log_metadata_t>() {
                               .str("channels")
                               .str("command_line")
                               .str("options_json");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::log_source_t>() {
+  static const Layout l =
+      Layout("log_source_t").i64("utime").str("path").i64("bytes").boolean("replaced").str("writer");
   return l;
 }
 

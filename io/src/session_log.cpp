@@ -1,4 +1,5 @@
 #include "mocart/io/session_log.hpp"
+#include "mocart/io/session_reader.hpp"
 
 #include "mocart/channels.hpp"
 #include "mocart/compact_markers.hpp"
@@ -280,7 +281,8 @@ io::ChainConfig chainConfig(const std::string& channel, bool counters) {
 SessionLog read(const std::string& path, const ReadOptions& opt) {
   SessionLog s;
   s.path = path;
-  LogReader r(path);
+  io::SessionReader r(path);  // with the input it was computed from, when it names one (LOG_SOURCE)
+  s.source = r.sourcePath();
   LogEvent ev;
   // The kind of each channel seen, looked up once per channel (a log has a handful of channels, millions of events).
   std::map<std::string, Kind, std::less<>> kinds;

@@ -10,6 +10,7 @@
 #include <mocart/clock_pong_t.hpp>
 #include <mocart/estimator_ack_t.hpp>
 #include <mocart/log_metadata_t.hpp>
+#include <mocart/log_source_t.hpp>
 #include <mocart/marker_layout_t.hpp>
 #include <mocart/markers_world_points_t.hpp>
 #include <mocart/mocap_points_t.hpp>

@@ -6,21 +6,21 @@ import os
 import sys
 from collections import Counter
 
-import lcm
 import mocart
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "pylib"))
+import mocart_log  # noqa: E402
 import mocart_markers  # noqa: E402
 
 types = {t._get_packed_fingerprint(): t for t in (
     mocart.encoders_t, mocart.gyro_t, mocart.mocap_frame_t, mocart.cart_pose_t, mocart.markers_world_t,
     mocart.ground_truth_t, mocart.session_info_t, mocart.status_t, mocart.estimator_ack_t, mocart.raw_bytes_t,
     mocart.log_metadata_t, mocart.recorder_status_t, mocart.clock_ping_t, mocart.clock_pong_t,
-    mocart.marker_layout_t, mocart.mocap_points_t, mocart.markers_world_points_t)}
+    mocart.marker_layout_t, mocart.mocap_points_t, mocart.markers_world_points_t, mocart.log_source_t)}
 counts, errors, last, first = Counter(), 0, {}, None
 markers = mocart_markers.MarkerFrames()
 frames = Counter()
-for ev in lcm.EventLog(sys.argv[1], "r"):
+for ev in mocart_log.session_events(sys.argv[1]):
     if first is None:
         first = ev
     for f in markers.feed(ev.channel, ev.data):

@@ -14,11 +14,11 @@ import math
 import os
 import sys
 
-import lcm
 import mocart
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "pylib"))
+import mocart_log  # noqa: E402
 import mocart_markers  # noqa: E402
 
 LOG, OUT, TRC_Y, SUMMARY = sys.argv[1:5]
@@ -46,7 +46,7 @@ TRUE_EVENT = {(2, 3): ("Foot Strike", "Left"), (3, 2): ("Foot Off", "Left"),
 true_events = []   # (label, context, utime)
 stance = None
 smoothed = mocart_markers.MarkerFrames(("MARKERS_WORLD_SMOOTHED",))
-for ev in lcm.EventLog(LOG, "r"):
+for ev in mocart_log.session_events(LOG):
     if ev.channel == "GROUND_TRUTH":
         g = mocart.ground_truth_t.decode(ev.data)
         if stance is not None and (stance, g.stance) in TRUE_EVENT:

@@ -7,10 +7,10 @@ Usage: PYTHONPATH=build/lcmtypes/gen python resume_check.py LOG"""
 import os
 import sys
 
-import lcm
 import mocart
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "pylib"))
+import mocart_log  # noqa: E402
 import mocart_markers  # noqa: E402
 
 POSES = ("CART_POSE_ODOM", "CART_POSE_GYRO", "CART_POSE_FUSED", "CART_POSE_FOOT", "CART_POSE_FOOT_RAW")
@@ -19,7 +19,7 @@ encoders = 0
 last_odom = None
 gyro_valid_after_gap = []
 status = {}
-for ev in lcm.EventLog(sys.argv[1], "r"):
+for ev in mocart_log.session_events(sys.argv[1]):
     ch = ev.channel
     if ch == "ENCODERS":
         encoders += 1

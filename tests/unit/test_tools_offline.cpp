@@ -1,19 +1,23 @@
-// mocart-offline's, mocart-simlog's and mocart-eval's libraries on a real simulated session: the estimator's
-// channels of the input are replaced, others pass through and are counted; simlog regenerates a session from its
-// SESSION_INFO, byte for byte; eval measures the run and writes its report.
+// mocart-offline's, mocart-simlog's and mocart-eval's libraries on a real simulated session: by default the output
+// holds what was computed after a LOG_SOURCE naming the input, and the session reader merges the two into exactly
+// what --with-inputs writes (the estimator's channels of the input replaced, others passed through and counted); simlog
+// regenerates a session from its SESSION_INFO, byte for byte; eval measures the run and writes its report.
 #include "test_tools_util.hpp"
 
 #include "eval_run.hpp"
 #include "mocart/channels.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
+#include "mocart/io/session_reader.hpp"
 #include "mocart/process.hpp"
 #include "mocart/tools/offline.hpp"
 
 #include <gtest/gtest.h>
 #include <mocart/cart_pose_t.hpp>
+#include <mocart/log_source_t.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -37,10 +41,11 @@ std::map<std::string, int64_t> countLog(const std::string& p) {
 struct OfflineRun {
   static constexpr int64_t kStalePoses = 4, kForeign = 6;
   test::TempDir dir;
-  std::string in = dir.file("in.lcmlog"), out = dir.file("out.lcmlog");
+  std::string in = dir.file("in.lcmlog"), out;
   std::map<std::string, int64_t> sim_counts;
   off::Stats stats;
-  explicit OfflineRun(bool keep) {
+  explicit OfflineRun(bool keep, bool with_inputs = true, const std::string& out_name = "out.lcmlog")
+      : out(dir.file(out_name)) {
     const auto events = test::simulated("straight_20m", 2);
     sim_counts = test::countPerChannel(events);
     LogWriter w(in);
@@ -50,9 +55,11 @@ struct OfflineRun {
     for (int i = 0; i < kForeign; ++i) w.write(events.back().utime, "FOREIGN", std::vector<uint8_t>(3));
     w.close();
     LogReader reader(in);
+    std::filesystem::create_directories(std::filesystem::path(out).parent_path());
     LogWriter writer(out);
     off::Options opt;
     opt.keep_estimator_channels = keep;
+    opt.with_inputs = with_inputs;
     stats = off::run(reader, writer, loadSessionConfig("").estimator, opt);
   }
 };
@@ -85,6 +92,89 @@ TEST(ToolsOffline, ReplacesTheEstimatorsChannelsAndPassesTheRestThrough) {
   int64_t outputs = 0;
   for (const auto& [ch, n] : out) outputs += channels::isEstimatorChannel(ch) ? n : 0;
   EXPECT_EQ(outputs, r.stats.published);
+}
+
+// Without --with-inputs the output is LOG_SOURCE (the input's path from the output's folder, its size) and then
+// only what the estimator computed; read as a session (io::SessionReader) it is, channel by channel, event for event,
+// the output that copies the input.
+TEST(ToolsOffline, WritesWhatItComputedAfterItsSourceAndTheSessionReaderGivesBackTheCopy) {
+  OfflineRun copied(false);
+  OfflineRun r(false, false);
+  const auto out = test::readLog(r.out);
+  ASSERT_FALSE(out.empty());
+  EXPECT_EQ(out.front().channel, channels::kLogSource);
+  const auto src = decode<log_source_t>(out.front().data.data(), out.front().data.size());
+  ASSERT_TRUE(src.has_value());
+  EXPECT_EQ(src->path, "in.lcmlog");
+  EXPECT_EQ(src->bytes, static_cast<int64_t>(std::filesystem::file_size(r.in)));
+  EXPECT_TRUE(src->replaced);
+  int64_t outputs = 0;
+  for (size_t i = 1; i < out.size(); ++i) {
+    EXPECT_TRUE(channels::isEstimatorChannel(out[i].channel)) << out[i].channel;
+    ++outputs;
+  }
+  EXPECT_EQ(outputs, r.stats.published);
+  EXPECT_EQ(r.stats.other.at("FOREIGN"), OfflineRun::kForeign);  // counted, left in the input
+  // Per channel the same events in the same order at the same times as the copy; between channels, time order (at
+  // one instant the copy puts an input's outputs right after it, the merge all the inputs of that instant first).
+  std::map<std::string, std::vector<LogEvent>> want, got;
+  for (auto& e : test::readLog(copied.out)) want[e.channel].push_back(std::move(e));
+  io::SessionReader merged(r.out);
+  EXPECT_EQ(merged.sourcePath(), r.in);
+  LogEvent ev;
+  ASSERT_TRUE(merged.next(ev));
+  EXPECT_EQ(ev.channel, channels::kLogSource);
+  int64_t last = INT64_MIN;
+  while (merged.next(ev)) {
+    EXPECT_GE(ev.timestamp_us, last);
+    last = ev.timestamp_us;
+    got[ev.channel].push_back(ev);
+  }
+  ASSERT_EQ(got.size(), want.size());
+  for (const auto& [ch, w] : want) {
+    const auto& g = got[ch];
+    ASSERT_EQ(g.size(), w.size()) << ch;
+    for (size_t k = 0; k < w.size(); ++k) {
+      ASSERT_EQ(g[k].timestamp_us, w[k].timestamp_us) << ch << " " << k;
+      ASSERT_EQ(g[k].data, w[k].data) << ch << " " << k;
+    }
+  }
+  EXPECT_EQ(merged.stats().events, static_cast<int64_t>(out.size() + test::readLog(r.in).size()));
+}
+
+// An output whose input is gone, or is not the log it was computed from (another size), is refused with both named.
+TEST(ToolsOffline, AnOutputWhoseInputIsMissingOrChangedIsAnInputError) {
+  OfflineRun r(false, false);
+  EXPECT_TRUE(io::logSource(r.in).path.empty());  // a log that names no input
+  { std::ofstream(r.in, std::ios::app) << "x"; }
+  try {
+    io::SessionReader s(r.out);
+    ADD_FAILURE() << "an input of another size was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not the log it was computed from"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(r.in);
+  try {
+    io::SessionReader s(r.out);
+    ADD_FAILURE() << "a missing input was not noticed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("in.lcmlog"), std::string::npos) << e.what();
+  }
+}
+
+// The input's path is kept relative to the output's folder, so the two can move together.
+TEST(ToolsOffline, TheSourceIsFoundFromTheOutputsFolderWhenBothMove) {
+  OfflineRun r(false, false, "sub/out.lcmlog");
+  const auto out = test::readLog(r.out);
+  const auto src = decode<log_source_t>(out.front().data.data(), out.front().data.size());
+  ASSERT_TRUE(src.has_value());
+  EXPECT_EQ(src->path, "../in.lcmlog");
+  const std::string moved = r.dir.file("moved");
+  std::filesystem::create_directories(moved + "/sub");
+  std::filesystem::rename(r.in, moved + "/in.lcmlog");
+  std::filesystem::rename(r.out, moved + "/sub/out.lcmlog");
+  io::SessionReader s(moved + "/sub/out.lcmlog");
+  EXPECT_EQ(s.sourcePath(), moved + "/in.lcmlog");
 }
 
 // At the end of the log the foot method's speed filter, smoothed over the whole session, is published on its own

@@ -27,7 +27,8 @@ constexpr int64_t kForeign = 5;     // FOREIGN events written into the input
 constexpr int64_t kBadPoses = 3;    // CART_POSE_GYRO events of 9 junk bytes
 constexpr int64_t kBadMarkers = 2;  // MARKERS_WORLD events of 7 junk bytes
 
-/// straight_20m through mocart-offline (smoothed), then junk appended: a foreign channel, bad poses, bad markers.
+/// straight_20m through mocart-offline (smoothed, with its inputs), then junk appended: a foreign channel, bad poses,
+/// bad markers.
 struct Session {
   test::TempDir dir;
   std::string sim = dir.file("sim.lcmlog"), off = dir.file("off.lcmlog"), log = dir.file("log.lcmlog");
@@ -36,7 +37,9 @@ struct Session {
     {
       LogReader reader(sim);
       LogWriter writer(off);
-      tools::offline::run(reader, writer, loadSessionConfig("").estimator, {});
+      tools::offline::Options opt;
+      opt.with_inputs = true;  // one log of the whole session, into which the junk goes
+      tools::offline::run(reader, writer, loadSessionConfig("").estimator, opt);
     }
     const auto events = test::readLog(off);
     LogWriter w(log);

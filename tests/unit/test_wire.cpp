@@ -10,6 +10,7 @@
 #include <mocart/cart_session_t.hpp>
 #include <mocart/estimator_ack_t.hpp>
 #include <mocart/log_metadata_t.hpp>
+#include <mocart/log_source_t.hpp>
 #include <mocart/raw_bytes_t.hpp>
 #include <mocart/recorder_status_t.hpp>
 #include <mocart/session_info_t.hpp>

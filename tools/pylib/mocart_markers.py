@@ -15,7 +15,7 @@ recently seen); a layout whose layout_id is not its content's refused and counte
 held (up to 1024, the oldest dropped and counted) while no layout has been seen on its channel pair, and handed out
 in order when the first one comes; once one has, counted (without_layout) and skipped.
 
-`log_frames(path)` iterates a whole LCM log's frames; `frames_by_channel(path)` collects them per base channel.
+`log_frames(path)` iterates a whole LCM log's frames (with the input it names: mocart_log.session_events); `frames_by_channel(path)` collects them per base channel.
 `base_channel`, `header` and `is_marker_channel` serve readers that only count or match messages (seq, utime), which
 need no layouts. No numpy: a frame's positions are plain lists (`columns()`), its `markers` built only when asked.
 Needs mocart's generated Python types (build/lcmtypes/gen) on PYTHONPATH, and the pinned `lcm` wheel for the log
@@ -366,10 +366,10 @@ class MarkerFrames:
 def log_frames(path, bases=BASES, reader=None):
     """Every marker frame of an LCM log, in the order a reader gets them (MarkerFrame, .channel the base channel).
     reader: a MarkerFrames to feed (its counters stay with the caller), else a new one of `bases`."""
-    import lcm  # the pinned wheel in .venv
+    import mocart_log
     r = reader if reader is not None else MarkerFrames(bases)
     wanted = r.channels
-    for ev in lcm.EventLog(path, "r"):
+    for ev in mocart_log.session_events(path):  # with the input it names (mocart-offline's LOG_SOURCE)
         if ev.channel in wanted:
             yield from r.feed(ev.channel, ev.data)
 

@@ -1,5 +1,6 @@
-// mocart-offline: runs the estimator in-process over a log, as fast as it can, and writes a log with the
-// estimator's channels added (any estimator channels already in the input are replaced).
+// mocart-offline: runs the estimator in-process over a log, as fast as it can, and writes a log of what it computed,
+// naming its input (LOG_SOURCE; the readers of a session read both); --with-inputs copies the input in as well (any
+// estimator channels already in it replaced).
 // Logic: mocart/tools/offline.hpp.
 #include "mocart/tools/offline.hpp"
 #include "mocart/cli.hpp"
@@ -14,7 +15,10 @@ int main(int argc, char** argv) {
   std::string in, out, config_path;
   mocart::tools::offline::Options opt;
   app.add_option("input", in, "input LCM log")->required();
-  app.add_option("-o,--out", out, "output LCM log (input + estimator channels)")->required();
+  app.add_option("-o,--out", out, "output LCM log (the estimator's channels; readers take the input with it)")
+      ->required();
+  app.add_flag("--with-inputs", opt.with_inputs,
+               "copy the input into the output too (a log that stands alone; about 1.5x the bytes)");
   app.add_option("--config", config_path, "session config (YAML)")->check(CLI::ExistingFile);
   app.add_flag("--keep-estimator-channels", opt.keep_estimator_channels,
                "keep CART_POSE_*/MARKERS_WORLD/ESTIMATOR_ACK already in the input");
@@ -23,6 +27,7 @@ int main(int argc, char** argv) {
                "no whole-session (smoothed) poses at the end: only what the live estimator makes");
   MOCART_PARSE(app, argc, argv);
   opt.smooth = !no_smooth;
+  opt.writer = "mocart-offline " MOCART_VERSION;
   mocart::setupLogging("mocart-offline");
   return mocart::guardedMain([&] {
     const auto cfg = mocart::loadSessionConfig(config_path);

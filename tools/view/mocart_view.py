@@ -38,7 +38,6 @@ FIXED_PREFIXES = ("FID_", "STILL_")
 PATH_RADIUS, ELLIPSE_RADIUS = -1.5, -1.0
 MARKER_RADIUS, STANCE_RADIUS, FIXED_RADIUS = -3.0, -5.0, -4.0
 STANCE = {1: "left", 2: "right", 3: "both"}
-EVENT_HEADER_BYTES = 28  # an lcm-logger event: sync word, event number, timestamp, channel and data lengths
 DRAIN_HZ = 100.0  # live: the bus read at most this often (everything waiting each time)
 SLOW_HZ = 10.0  # paths and plots: 10 points a second is a path point every 13 cm at walking speed
 
@@ -540,18 +539,19 @@ def run_log(view, logs, progress):
     """Every event of the logs, in order, as fast as it can; the display time is the event's receive time. Bytes of a
     log that were not events (junk that LCM's reader skipped, a truncated tail) are counted (view.skipped_bytes) and
     said; a log with no event at all is not a log (FileNotFoundError, exit 3)."""
-    import lcm
+    import mocart_log
     last_t = 0.0
     n = 0
     for path in logs:
         try:
-            log = lcm.EventLog(path, "r")
-            size = log.size()
-        except (IOError, OSError, ValueError) as e:
+            src, _ = mocart_log.log_source(path)  # mocart-offline's output: read with the input it names
+            size = os.path.getsize(path) + (os.path.getsize(src) if src else 0)
+        except (IOError, OSError, ValueError, mocart_log.SourceError) as e:
             raise FileNotFoundError(f"{path}: cannot be read as an LCM log ({e})")
+        left_out = {}
         used, events = 0, 0
-        for ev in log:
-            used += EVENT_HEADER_BYTES + len(ev.channel) + len(ev.data)
+        for ev in mocart_log.session_events(path, left_out=left_out):
+            used += mocart_log.EVENT_HEADER_BYTES + len(ev.channel) + len(ev.data)
             events += 1
             if STOP["now"]:
                 return last_t
@@ -564,7 +564,7 @@ def run_log(view, logs, progress):
             n += 1
             if progress and n % 20000 == 0:
                 print(f"[mocart-view] {n} messages from {os.path.basename(path)}", file=sys.stderr, flush=True)
-        log.close()
+        used += left_out.get("bytes", 0)  # the input's replaced estimator channels: events, left out
         if events == 0:
             raise FileNotFoundError(f"{path}: no LCM event in it (not an LCM log)")
         if used < size:

@@ -41,6 +41,7 @@ namespace mocart {
   X(session_info_t)          \
   X(cart_session_t)          \
   X(log_metadata_t)          \
+  X(log_source_t)            \
   X(recorder_status_t)       \
   X(status_t)                \
   X(estimator_ack_t)         \

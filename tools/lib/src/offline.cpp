@@ -11,9 +11,11 @@
 #include "mocart/logio.hpp"
 
 #include <spdlog/spdlog.h>
+#include <mocart/log_source_t.hpp>
 #include <mocart/session_info_t.hpp>
 
 #include <algorithm>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 
@@ -257,6 +259,22 @@ class SeenChannels {
   size_t last_ = 0, mocap_chain_ = kNone;
 };
 
+/// LOG_SOURCE, the output's first event: the input's path from the output's folder, its size, its first event's time.
+void writeSource(const LogReader& reader, LogWriter& writer, const Options& opt) {
+  namespace fs = std::filesystem;
+  log_source_t m{};
+  const fs::path in = fs::absolute(reader.path()).lexically_normal();
+  const fs::path rel = in.lexically_relative(fs::absolute(writer.path()).parent_path().lexically_normal());
+  m.path = rel.empty() ? in.string() : rel.string();
+  m.bytes = std::max<int64_t>(reader.fileSize(), 0);
+  m.replaced = !opt.keep_estimator_channels;
+  m.writer = opt.writer;
+  LogReader first(reader.path());
+  LogEventView ev;
+  m.utime = first.next(ev) ? ev.timestamp_us : 0;
+  writer.write(m.utime, channels::kLogSource, encode(m));
+}
+
 }  // namespace
 
 Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, const Options& opt) {
@@ -276,6 +294,7 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
   SeenChannels seen(opt.keep_estimator_channels);
   int64_t next_report = 0;
   bool first = true;
+  if (!opt.with_inputs) writeSource(reader, writer, opt);
   while (reader.next(ev)) {
     if (opt.on_progress && reader.position() >= next_report) {
       opt.on_progress(reader.position(), total);
@@ -286,7 +305,7 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
     Seen& c = seen.of(ev.channel);
     ++c.n;
     if (c.kind == Kind::kReplaced) continue;
-    writer.write(ev.timestamp_us, ev.channel, ev.data, ev.size);
+    if (opt.with_inputs) writer.write(ev.timestamp_us, ev.channel, ev.data, ev.size);
     if (c.kind != Kind::kSensor) continue;
     if (!node.handle(ev.channel, ev.data, ev.size)) {
       ++s.decode_errors;
@@ -308,6 +327,7 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
   if (opt.on_progress) opt.on_progress(total, total);
   if (!writer.close()) throw std::runtime_error(writer.lastError());
   s.events = reader.stats().events;
+  s.inputs_copied = opt.with_inputs;
   s.handled = node.handled();
   s.published = node.published() + s.smoothed_markers + s.smoothed_layouts + s.smoothed_vibration;
   s.counters = node.counters();
@@ -319,8 +339,13 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
 void report(const Stats& s, const std::string& in, const std::string& out, double seconds) {
   spdlog::info("{} -> {}: {} events in {:.2f} s ({:.0f} events/s), {} sensor messages, {} outputs", in, out, s.events,
                seconds, static_cast<double>(s.events) / std::max(seconds, 1e-9), s.handled, s.published);
+  if (!s.inputs_copied)
+    spdlog::info("{}: the input is not copied ({} names it; --with-inputs copies it)", out, channels::kLogSource);
   for (const auto& [k, v] : s.replaced) spdlog::info("replaced {} earlier messages on {}", v, k);
-  for (const auto& [k, v] : s.other) spdlog::info("passed through {} messages on {} (not an estimator input)", v, k);
+  for (const auto& [k, v] : s.other) {
+    spdlog::info("{} {} messages on {} (not an estimator input)",
+                 s.inputs_copied ? "passed through" : "left in the input", v, k);
+  }
   if (s.decode_errors) spdlog::warn("{} sensor messages could not be decoded and were skipped", s.decode_errors);
   for (const auto& [c, t] : s.undecodable) {
     spdlog::warn("input {}: {} messages that do not decode, skipped ({})", c, t.n, session_log::when(t, s.first_us));

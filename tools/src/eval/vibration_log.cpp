@@ -4,6 +4,7 @@
 #include "mocart/compact_markers.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/io/regex.hpp"
+#include "mocart/io/session_reader.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/reporting/plots.hpp"
 
@@ -22,7 +23,7 @@ SessionVibration analyseLog(const std::string& path, const Options& opt, const s
     sv.session.resize(sv.session.size() - 7);
   std::vector<WorldMarkers> world, smoothed;
   std::map<int64_t, Offset> live, offline;
-  LogReader r(path);
+  io::SessionReader r(path);  // with its input, when it names one
   LogEvent ev;
   // Either form of each (the legacy channel, or _POINTS with _LAYOUT): frames in log order.
   compact::MarkerChannel live_in(channels::kMarkersWorld), smoothed_in(channels::kMarkersWorldSmoothed);

@@ -73,7 +73,8 @@ struct ReadOptions {
 
 struct SessionLog {
   std::string path;
-  std::optional<SessionInfo> info;                   ///< the last SESSION_INFO; nullopt if the log has none
+  std::string source;               ///< the input log read with it (mocart-offline's LOG_SOURCE), "" if none
+  std::optional<SessionInfo> info;  ///< the last SESSION_INFO; nullopt if the log has none
   std::map<Method, std::vector<CartPose>> poses;     ///< CART_POSE_* by method (from the message's method field)
   std::vector<sim::TruthSample> truth;               ///< GROUND_TRUTH (stance: ground_truth_t.STANCE_*)
   std::vector<WorldMarkers> markers_world;           ///< MARKERS_WORLD
@@ -100,7 +101,8 @@ struct SessionLog {
   int64_t implausibleTotal() const;
 };
 
-/// Reads the whole log. Throws mocart::InputError (exit code 3) if it cannot be opened.
+/// Reads the whole log, with the input it was computed from when it names one (io/session_reader.hpp). Throws
+/// mocart::InputError (exit code 3) if it cannot be opened, or names an input that is missing or changed.
 SessionLog read(const std::string& path, const ReadOptions& opt = {});
 
 /// A one-paragraph account of what was skipped: unknown channels, undecodable messages (with the first reason),

@@ -1,6 +1,8 @@
-// mocart-offline's logic: the estimator (EstimatorNode) over a log, no bus, no clock: every event is copied to the
-// output, sensor messages also go through the estimator, whose outputs are written with the receive time of the
-// input that produced them; the estimator's channels already in the input are replaced (unless kept).
+// mocart-offline's logic: the estimator (EstimatorNode) over a log, no bus, no clock: sensor messages go through the
+// estimator, whose outputs are written with the receive time of the input that produced them. The output holds what
+// was computed, after a LOG_SOURCE event naming the input (readers of the session merge the two:
+// io/session_reader.hpp); with_inputs copies every input event into it instead, the estimator's channels already in
+// the input replaced (unless kept).
 #pragma once
 
 #include "mocart/core/estimator.hpp"
@@ -22,7 +24,11 @@ class LogWriter;
 namespace mocart::tools::offline {
 
 struct Options {
-  bool keep_estimator_channels = false;  ///< keep CART_POSE_*/MARKERS_WORLD/ESTIMATOR_ACK found in the input
+  /// Copy the input into the output (the output is then the whole session on its own); without it the output
+  /// starts with LOG_SOURCE, the input's path relative to the output's folder.
+  bool with_inputs = false;
+  bool keep_estimator_channels = false;   ///< keep CART_POSE_*/MARKERS_WORLD/ESTIMATOR_ACK found in the input
+  std::string writer = "mocart-offline";  ///< LOG_SOURCE's writer (the program and its version)
   bool smooth = true;  ///< at the end, add every method's whole-session (smoothed) poses (EstimatorNode::finish)
   /// Called after the first event and then about every MiB read, with the bytes read so far and the bytes to read in
   /// all (the input once, twice with smooth: the second pass places the mocap frames again), and once at the end
@@ -31,12 +37,13 @@ struct Options {
 };
 
 struct Stats {
-  int64_t events = 0;                                     ///< events read
-  int64_t handled = 0;                                    ///< sensor messages the estimator took
-  int64_t published = 0;                                  ///< estimator outputs written
-  int64_t decode_errors = 0;                              ///< sensor messages that could not be decoded (skipped)
-  std::map<std::string, int64_t> replaced;                ///< estimator channels of the input dropped, per channel
-  std::map<std::string, int64_t> other;                   ///< channels passed through that are not estimator inputs
+  int64_t events = 0;                       ///< events read
+  int64_t handled = 0;                      ///< sensor messages the estimator took
+  int64_t published = 0;                    ///< estimator outputs written
+  int64_t decode_errors = 0;                ///< sensor messages that could not be decoded (skipped)
+  std::map<std::string, int64_t> replaced;  ///< estimator channels of the input dropped, per channel
+  std::map<std::string, int64_t> other;     ///< channels that are not estimator inputs (copied with_inputs)
+  bool inputs_copied = false;               ///< with_inputs: the input's events are in the output
   std::vector<std::pair<std::string, int64_t>> counters;  ///< the estimator's counters at the end
   std::string damage;                                     ///< the input's damage report
   int64_t first_us = 0;  ///< the input's first event (the report's times are seconds after it)
