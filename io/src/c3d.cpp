@@ -42,6 +42,8 @@ std::string reportText(const c3d::ConversionReport& r) {
     << " int16/float values\n";
   o << "data: " << (r.float_data ? "float" : "int16") << ", " << r.points_per_frame << " points and "
     << r.analog_per_frame << " analog words per frame, " << r.frames << " whole frames, " << r.data_words << " words\n";
+  o << "frames declared: " << r.declared_frames << " (" << r.frames_from << "), the first numbered " << r.first_frame
+    << "; read: " << c3d::framesToRead(r) << "\n";
   o << "bytes outside the sections (copied unchanged): " << r.bytes_unchanged << "\n";
   for (const auto& n : r.notes) o << "note: " << n << "\n";
   return o.str();

@@ -192,6 +192,8 @@ struct Header {
   size_t analog = 0;      ///< analog words per frame
   size_t data_block = 0;  ///< the data section's first block
   float scale = 0;        ///< the scale factor (negative: float data)
+  size_t first = 0;       ///< the first and last frame (16-bit words)
+  size_t last = 0;
 };
 
 /// The header (block 1). Bytes 0-1 (parameter block, key) stay as they are.
@@ -204,7 +206,7 @@ Header convertHeader(Codec& c) {
   c.reals(304, 18);  // event times
   c.word(394);       // reserved; display flags (376-393) and labels (396-467) are bytes
   c.words(468, 22);  // reserved
-  return Header{c.u16(2), c.u16(4), c.u16(16), c.f32(12)};
+  return Header{c.u16(2), c.u16(4), c.u16(16), c.f32(12), c.u16(6), c.u16(8)};
 }
 
 /// The parameter section: where it is and the records it holds.
@@ -363,15 +365,65 @@ void noteLayout(const Codec& c, const Parameters& ps, const Header& h, Conversio
   rep.float_data = scale < 0;
   rep.point_scale = scale;
   rep.points_per_frame = h.points;
+  // POINT:USED over the header's count, as ezc3d and the c3d package read the data.
   if (const Param* p = ps.find("POINT", "USED"); p && p->type == 2 && c.u16(p->values) != h.points) {
     rep.notes.push_back("POINT:USED is " + std::to_string(c.u16(p->values)) + ", the header's point count " +
-                        std::to_string(h.points) + ": the data converted by the header's");
+                        std::to_string(h.points) + ": the data read by POINT:USED");
+    rep.points_per_frame = c.u16(p->values);
   }
   if (const Param* p = ps.find("POINT", "DATA_START"); p && p->type == 2 && c.u16(p->values) != h.data_block) {
     rep.notes.push_back("POINT:DATA_START is " + std::to_string(c.u16(p->values)) + ", the header's data block " +
                         std::to_string(h.data_block) + ": the data converted from the header's");
   }
   rep.analog_per_frame = h.analog;
+}
+
+/// A frame number or count in a parameter: a float's value, a 16-bit word unsigned, two words as low + 65536 x high
+/// (two: true); -1 if absent or not a count.
+long long frameParam(const Codec& c, const Param* p, bool two) {
+  if (!p) return -1;
+  if (p->type == 4) {
+    const float v = c.f32(p->values);
+    return v >= 0 && v < 4.0e12f ? static_cast<long long>(v) : -1;
+  }
+  if (p->type != 2) return -1;
+  if (!two) return c.u16(p->values);
+  return p->count < 2 ? -1 : c.u16(p->values) + 65536LL * c.u16(p->values + 2);
+}
+
+/// The frames the file declares (framesToRead in c3d_processor.hpp): the header's count, or the first parameter
+/// that declares at least as many (the header's 16-bit last frame saturates at 65535).
+void declareFrames(const Codec& c, const Parameters& ps, const Header& h, ConversionReport& rep) {
+  const size_t header_count = h.last >= h.first && h.last > 0 ? h.last - h.first + 1 : 0;
+  rep.first_frame = h.first;
+  rep.declared_frames = header_count;
+  rep.frames_from = "the header";
+  const long long start = frameParam(c, ps.find("TRIAL", "ACTUAL_START_FIELD"), true);
+  const long long end = frameParam(c, ps.find("TRIAL", "ACTUAL_END_FIELD"), true);
+  const long long actual = start >= 0 && end >= start ? end - start + 1 : -1;
+  const std::pair<const char*, long long> counts[] = {
+      {"TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD", actual},
+      {"POINT:LONG_FRAMES", frameParam(c, ps.find("POINT", "LONG_FRAMES"), false)},
+      {"POINT:FRAMES", frameParam(c, ps.find("POINT", "FRAMES"), false)}};
+  for (const auto& [from, n] : counts) {
+    if (n <= 0 || static_cast<size_t>(n) < header_count) continue;
+    rep.declared_frames = static_cast<size_t>(n);
+    rep.frames_from = from;
+    if (n == actual) rep.first_frame = static_cast<size_t>(start);
+    break;
+  }
+}
+
+/// Where the data section's whole frames and the declared ones disagree (beyond the last block's padding).
+void noteFrames(ConversionReport& rep, size_t frame_bytes) {
+  const std::string declared = std::to_string(rep.declared_frames) + " frames declared (" + rep.frames_from + ")";
+  if (rep.frames < rep.declared_frames) {
+    rep.notes.push_back(declared + ", the data section holds " + std::to_string(rep.frames) +
+                        " whole frames: those read");
+  } else if ((rep.frames - rep.declared_frames) * frame_bytes >= kBlock) {
+    rep.notes.push_back(declared + ", the data section holds " + std::to_string(rep.frames) +
+                        " whole frames: the frames past the declared ones ignored");
+  }
 }
 
 /// The data section (the header's data block to the end of the image): whole frames and the partial frame at the
@@ -393,10 +445,11 @@ size_t convertData(Codec& c, const Header& h, size_t params_end, size_t size, Co
   }
   rep.data_offset = d;
   const size_t wsize = rep.float_data ? 4 : 2;
-  const size_t frame_words = 4 * h.points + h.analog;
+  const size_t frame_words = 4 * rep.points_per_frame + h.analog;
   const size_t total_words = (size - d) / wsize;
   rep.frames = frame_words == 0 ? 0 : total_words / frame_words;
   rep.data_words = frame_words == 0 ? 0 : total_words;
+  noteFrames(rep, frame_words * wsize);
   for (size_t w = 0; w < rep.data_words; ++w) {
     const size_t o = d + w * wsize;
     if (rep.float_data) {
@@ -409,22 +462,132 @@ size_t convertData(Codec& c, const Header& h, size_t params_end, size_t size, Co
 }
 }  // namespace
 
-int32_t pointMeta(const std::vector<uint8_t>& intel, const ConversionReport& l, size_t frame, size_t point) {
+namespace {
+int16_t le16(const std::vector<uint8_t>& b, size_t o) { return static_cast<int16_t>(b[o] | b[o + 1] << 8); }
+float le32f(const std::vector<uint8_t>& b, size_t o) {
+  const uint32_t u = uint32_t{b[o]} | uint32_t{b[o + 1]} << 8 | uint32_t{b[o + 2]} << 16 | uint32_t{b[o + 3]} << 24;
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
+}  // namespace
+
+PointSample pointAt(const std::vector<uint8_t>& intel, const ConversionReport& l, size_t frame, size_t point) {
   if (frame >= l.frames || point >= l.points_per_frame) {
     throw C3dFormatError("point " + std::to_string(point) + " of frame " + std::to_string(frame) + ": the data has " +
                          std::to_string(l.frames) + " whole frames of " + std::to_string(l.points_per_frame) +
                          " points");
   }
   const size_t wsize = l.float_data ? 4 : 2;
-  const size_t o = l.data_offset + ((4 * l.points_per_frame + l.analog_per_frame) * frame + 4 * point + 3) * wsize;
-  if (o + wsize > intel.size()) throw C3dFormatError(at(o) + ": the file ends at byte " + std::to_string(intel.size()));
-  if (!l.float_data) return static_cast<int16_t>(intel[o] | intel[o + 1] << 8);
-  float f;
-  const uint32_t b =
-      uint32_t{intel[o]} | uint32_t{intel[o + 1]} << 8 | uint32_t{intel[o + 2]} << 16 | uint32_t{intel[o + 3]} << 24;
-  std::memcpy(&f, &b, 4);
-  if (!(std::fabs(f) < 32768.0f)) return -1;  // NaN or beyond a 16-bit word: not a valid point's
-  return static_cast<int16_t>(std::lround(f));
+  const size_t o = l.data_offset + ((4 * l.points_per_frame + l.analog_per_frame) * frame + 4 * point) * wsize;
+  if (o + 4 * wsize > intel.size()) {
+    throw C3dFormatError(at(o) + ": the file ends at byte " + std::to_string(intel.size()));
+  }
+  PointSample s;
+  if (!l.float_data) {
+    s.x = le16(intel, o) * l.point_scale;
+    s.y = le16(intel, o + 2) * l.point_scale;
+    s.z = le16(intel, o + 4) * l.point_scale;
+    s.meta = le16(intel, o + 6);
+    return s;
+  }
+  s.x = le32f(intel, o);
+  s.y = le32f(intel, o + 4);
+  s.z = le32f(intel, o + 8);
+  const float f = le32f(intel, o + 12);
+  // Negative (or NaN): not a valid point. A float file's 4th value is the integer the int16 word would hold.
+  s.meta = !(f >= 0.0f) ? -1 : f < 32768.0f ? static_cast<int32_t>(std::lround(f)) : 32767;
+  return s;
+}
+
+int32_t pointMeta(const std::vector<uint8_t>& intel, const ConversionReport& l, size_t frame, size_t point) {
+  return pointAt(intel, l, frame, point).meta;
+}
+
+namespace {
+/// A record of an Intel image's parameter section: where it starts, its name's length, its id, its name (upper
+/// case), where its next-offset word is and the length it takes (from that word: its own fields).
+struct RecordAt {
+  size_t pos = 0, name_len = 0, off_pos = 0, length = 0;
+  int id = 0;
+  std::string name;
+};
+
+/// The records of the Intel image's parameter section s..e, walked by their next-offsets.
+std::vector<RecordAt> records(const std::vector<uint8_t>& in, size_t s, size_t e) {
+  std::vector<RecordAt> rs;
+  for (size_t pos = s + 4; pos + 2 <= e;) {
+    RecordAt r;
+    r.pos = pos;
+    r.name_len = static_cast<size_t>(std::abs(static_cast<int8_t>(in[pos])));
+    r.id = static_cast<int8_t>(in[pos + 1]);
+    if (r.name_len == 0 || r.id == 0) break;
+    r.off_pos = pos + 2 + r.name_len;
+    if (r.off_pos + 2 > e) throw C3dFormatError(at(pos) + ": a record runs past the parameter section");
+    r.name = upper(name(in, pos + 2, r.name_len));
+    const size_t off = static_cast<size_t>(in[r.off_pos] | in[r.off_pos + 1] << 8);
+    const size_t own = ownLength(in, r.off_pos, r.id < 0, e);
+    if (own == 0 && (off == 0 || r.off_pos + off > e)) {
+      throw C3dFormatError(at(r.off_pos) + ": record '" + r.name + "': its fields run past the parameter section");
+    }
+    // Its own fields, or up to the next record if they would overlap it.
+    r.length = own == 0 ? off : off == 0 ? own : std::min(own, off);
+    rs.push_back(r);
+    if (off == 0) break;
+    pos = r.off_pos + off;
+  }
+  return rs;
+}
+
+/// The record's bytes from its offset word on, with the next-offset of its length. POINT:FRAMES as a float is
+/// made an int16 (no dimensions) of its value, at most 32767.
+std::vector<uint8_t> recordBody(const std::vector<uint8_t>& in, const RecordAt& r, bool frames) {
+  std::vector<uint8_t> b(in.begin() + static_cast<std::ptrdiff_t>(r.off_pos),
+                         in.begin() + static_cast<std::ptrdiff_t>(r.off_pos + r.length));
+  if (frames && b.size() >= 4 && static_cast<int8_t>(b[2]) == 4 && b[3] == 0 && b.size() >= 9) {
+    const float v = le32f(b, 4);
+    const int16_t n = static_cast<int16_t>(v >= 0 && v < 32767 ? static_cast<int>(v) : 32767);
+    std::vector<uint8_t> nb = {0, 0, 2, 0, static_cast<uint8_t>(n), static_cast<uint8_t>(n >> 8)};
+    nb.insert(nb.end(), b.begin() + 8, b.end());  // the description
+    b = std::move(nb);
+  }
+  b[0] = static_cast<uint8_t>(b.size());
+  b[1] = static_cast<uint8_t>(b.size() >> 8);
+  return b;
+}
+}  // namespace
+
+std::vector<uint8_t> forEzc3d(const std::vector<uint8_t>& in) {
+  if (detectProcessor(in) != Processor::kIntel) throw C3dFormatError("byte 0: forEzc3d takes an Intel image");
+  const size_t s = (size_t{in[0]} - 1) * kBlock;
+  const size_t nblocks = in[s + 2];
+  const size_t e = s + nblocks * kBlock;
+  if (nblocks == 0 || e > in.size()) {
+    throw C3dFormatError(at(s + 2) + ": the parameter section of " + std::to_string(nblocks) + " blocks");
+  }
+  const std::vector<RecordAt> rs = records(in, s, e);
+  std::map<int, std::string> groups;
+  for (const auto& r : rs)
+    if (r.id < 0) groups[-r.id] = r.name;
+  std::vector<uint8_t> out(in.begin(), in.begin() + kBlock);
+  out[0] = 2;
+  out.insert(out.end(), in.begin() + static_cast<std::ptrdiff_t>(s), in.begin() + static_cast<std::ptrdiff_t>(s + 4));
+  for (const auto& r : rs) {
+    const auto g = groups.find(r.id);
+    const bool frames = r.id > 0 && g != groups.end() && g->second == "POINT" && r.name == "FRAMES";
+    out.insert(out.end(), in.begin() + static_cast<std::ptrdiff_t>(r.pos),
+               in.begin() + static_cast<std::ptrdiff_t>(r.off_pos));
+    const auto body = recordBody(in, r, frames);
+    out.insert(out.end(), body.begin(), body.end());
+  }
+  // Zeros to the section's end: a zero name length ends the records (a block more if they fill the section).
+  const size_t blocks = out.size() + 2 > kBlock + nblocks * kBlock && nblocks < 255 ? nblocks + 1 : nblocks;
+  out.resize(kBlock + blocks * kBlock, 0);
+  out[kBlock + 2] = static_cast<uint8_t>(blocks);
+  const size_t data_block = 2 + blocks;  // the end of the image: no data
+  out[16] = static_cast<uint8_t>(data_block);
+  out[17] = static_cast<uint8_t>(data_block >> 8);
+  return out;
 }
 
 std::vector<uint8_t> convert(const std::vector<uint8_t>& in, Processor target, ConversionReport* report) {
@@ -438,6 +601,7 @@ std::vector<uint8_t> convert(const std::vector<uint8_t>& in, Processor target, C
   const Header h = convertHeader(c);
   const Parameters ps = convertParameters(c, in, out, target, rep);
   noteLayout(c, ps, h, rep);
+  declareFrames(c, ps, h, rep);
   const size_t d = convertData(c, h, ps.end, in.size(), rep);
   // Everything else as it is: between the header and the parameters, between the parameters and the data, the odd
   // bytes at the end.

@@ -1,5 +1,6 @@
-// Marker files from disk: TRC text read whole and parsed (marker_files.cpp), C3D through ezc3d (a DEC or SGI/MIPS
-// file rewritten as Intel first: c3d_processor.hpp; ezc3d 1.7.2 refuses MIPS and reads only from a path).
+// Marker files from disk: TRC text read whole and parsed (marker_files.cpp), C3D rewritten as Intel (c3d_processor.hpp:
+// ezc3d 1.7.2 refuses MIPS), its points read from that image, its parameters through ezc3d (which reads only from a
+// path).
 #include "mocart/io/c3d_processor.hpp"
 #include "mocart/io/marker_files.hpp"
 
@@ -93,64 +94,74 @@ MarkerFile readTrc(const std::string& path, const std::string& units_override) {
   return parseTrc(text, path, units_override, static_cast<size_t>(wire::kMaxMarkers));
 }
 
+namespace {
+/// The points of the Intel image's frames (framesToRead: the frames the file declares, as the data holds them),
+/// in metres (scale: the file's unit in m); a point is seen when its 4th word is not negative and its coordinates
+/// are numbers, its residual that word's low byte x |POINT:SCALE|.
+void readC3dPoints(const std::vector<uint8_t>& intel, const c3d::ConversionReport& layout, double scale,
+                   MarkerFile& f) {
+  const double residual_step = std::fabs(layout.point_scale);
+  const size_t n = c3d::framesToRead(layout);
+  for (size_t i = 0; i < n; ++i) {
+    std::vector<Eigen::Vector3d> p(f.labels.size(), Eigen::Vector3d::Constant(kNotSeen));
+    std::vector<double> r(f.labels.size(), kNotSeen);
+    for (size_t m = 0; m < f.labels.size(); ++m) {
+      const c3d::PointSample s = c3d::pointAt(intel, layout, i, m);
+      const Eigen::Vector3d q(s.x, s.y, s.z);
+      if (s.meta >= 0 && q.allFinite()) {
+        p[m] = q * scale;
+        r[m] = (s.meta & 0xFF) * residual_step * scale;
+      }
+    }
+    f.times_s.push_back(static_cast<double>(i) / f.rate_hz);
+    f.frames_m.push_back(std::move(p));
+    f.residuals_m.push_back(std::move(r));
+  }
+}
+
+/// The labels of the file's points (POINT:USED of them: labels beyond are not markers; a point without a label
+/// is named *k, 1-based, as Vicon names unlabelled trajectories).
+void readC3dLabels(const ezc3d::c3d& c, size_t used, const std::string& path, MarkerFile& f) {
+  f.labels = c.pointNames();
+  if (f.labels.size() > used) {
+    f.labels_beyond_used = f.labels.size() - used;
+    f.labels.resize(used);
+  }
+  while (f.labels.size() < used) {
+    f.labels.push_back("*" + std::to_string(f.labels.size() + 1));
+    ++f.labels_made;
+  }
+  if (f.labels.size() > static_cast<size_t>(wire::kMaxMarkers)) {
+    throw MarkerFileError(path + ": " + std::to_string(f.labels.size()) + " markers; a MOCAP frame holds at most " +
+                          std::to_string(wire::kMaxMarkers));
+  }
+}
+}  // namespace
+
 MarkerFile readC3d(const std::string& path, const std::string& units_override) {
   MarkerFile f;
-  // ezc3d reads Intel files itself; a DEC or SGI/MIPS file is rewritten as Intel (in a temporary file) first, and
-  // so is an Intel file whose parameters needed a repair (c3d_processor.hpp). The walk also gives the data's layout:
-  // the points' 4th words are read from it (ezc3d 1.7.2 takes their low byte for the camera mask and the high byte
-  // for the residual; the format has them the other way round).
-  std::unique_ptr<TempC3d> converted;
+  // Every processor's image is rewritten as Intel (c3d_processor.hpp); the walk gives the data's layout and the
+  // frames the file declares, and mocart reads the points from it itself. ezc3d reads the rest (rate, labels,
+  // units, events) from forEzc3d's image: the parameters as ezc3d 1.7.2 can read them, no data (it would take the
+  // header's or POINT:FRAMES' count, refuse a float POINT:FRAMES, read padding as frames, and swap the residual
+  // and camera bytes).
+  std::unique_ptr<TempC3d> params;
   std::vector<uint8_t> intel;
   c3d::ConversionReport layout;
   try {
-    const std::vector<uint8_t> image = readBytes(path);
-    intel = c3d::toIntel(image, &layout);
-    if (layout.from != c3d::Processor::kIntel || intel != image) converted = std::make_unique<TempC3d>(intel);
+    intel = c3d::toIntel(readBytes(path), &layout);
+    params = std::make_unique<TempC3d>(c3d::forEzc3d(intel));
   } catch (const c3d::C3dFormatError& e) {
     throw MarkerFileError(path + ": " + e.what());
   }
-  const double residual_step = std::fabs(layout.point_scale);
   try {
-    ezc3d::c3d c(converted ? converted->path() : path);
+    ezc3d::c3d c(params->path());
     f.rate_hz = c.header().frameRate();
     const auto& point = c.parameters().group("POINT");
-    // The markers are the file's points (POINT:USED, as the header counts them): labels beyond them (LABELS,
-    // LABELS2, ...: often a system's whole label list) are not markers. A point without a label is named *k
-    // (1-based, as Vicon names unlabelled trajectories).
-    const size_t used = c.header().nb3dPoints();
-    f.labels = c.pointNames();
-    if (f.labels.size() > used) {
-      f.labels_beyond_used = f.labels.size() - used;
-      f.labels.resize(used);
-    }
-    while (f.labels.size() < used) {
-      f.labels.push_back("*" + std::to_string(f.labels.size() + 1));
-      ++f.labels_made;
-    }
-    if (f.labels.size() > static_cast<size_t>(wire::kMaxMarkers)) {
-      throw MarkerFileError(path + ": " + std::to_string(f.labels.size()) + " markers; a MOCAP frame holds at most " +
-                            std::to_string(wire::kMaxMarkers));
-    }
+    readC3dLabels(c, layout.points_per_frame, path, f);
     f.units = point.isParameter("UNITS") ? point.parameter("UNITS").valuesAsString().at(0) : "mm";
     while (!f.units.empty() && f.units.back() == ' ') f.units.pop_back();
-    const double scale = unitScale(units_override == "auto" ? f.units : units_override);
-    const size_t n = c.data().nbFrames();  // from the data, not the 16-bit header count
-    for (size_t i = 0; i < n; ++i) {
-      const auto& pts = c.data().frame(i).points();
-      std::vector<Eigen::Vector3d> p(f.labels.size(), Eigen::Vector3d::Constant(kNotSeen));
-      std::vector<double> r(f.labels.size(), kNotSeen);
-      for (size_t m = 0; m < f.labels.size() && m < pts.nbPoints(); ++m) {
-        const auto& q = pts.point(m);
-        // A negative residual marks an invalid (not seen) point.
-        if (!q.isEmpty() && q.residual() >= 0) {
-          p[m] = Eigen::Vector3d(q.x(), q.y(), q.z()) * scale;
-          if (i < layout.frames) r[m] = (c3d::pointMeta(intel, layout, i, m) & 0xFF) * residual_step * scale;
-        }
-      }
-      f.times_s.push_back(static_cast<double>(i) / f.rate_hz);
-      f.frames_m.push_back(std::move(p));
-      f.residuals_m.push_back(std::move(r));
-    }
+    if (f.rate_hz > 0) readC3dPoints(intel, layout, unitScale(units_override == "auto" ? f.units : units_override), f);
     readC3dEvents(c, f);
   } catch (const MarkerFileError&) {
     throw;

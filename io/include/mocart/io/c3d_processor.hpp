@@ -56,6 +56,9 @@ struct ConversionReport {
   double point_scale = 0;          ///< POINT:SCALE (the header's scale factor if there is none)
   size_t data_offset = 0;          ///< the data section's first byte
   size_t frames = 0;               ///< whole frames in the data section
+  size_t first_frame = 0;          ///< the first frame's number (TRIAL:ACTUAL_START_FIELD, else the header's)
+  size_t declared_frames = 0;      ///< the frames the file says it holds (the header, TRIAL, POINT: see below)
+  std::string frames_from;         ///< where declared_frames is from ("the header", "POINT:FRAMES", ...)
   size_t data_words = 0;           ///< data words converted (whole frames and the partial frame at the end)
   size_t bytes_unchanged = 0;      ///< bytes outside the header, parameter and data sections, copied as they are
   size_t dec_flushed = 0;          ///< IEEE -> DEC only: denormals too small for DEC, written as 0
@@ -70,10 +73,36 @@ inline std::vector<uint8_t> toIntel(const std::vector<uint8_t>& image, Conversio
   return convert(image, Processor::kIntel, report);
 }
 
+/// The frames to read: those declared that the data section holds whole. The declared count (C3D.org, "The C3D
+/// file format"): the header's first and last frame (16-bit: at most 65535 frames), overridden by the first of
+/// TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD (each two 16-bit words, low first), POINT:LONG_FRAMES and POINT:FRAMES
+/// (a float or a 16-bit unsigned integer) that declares at least the header's count.
+inline size_t framesToRead(const ConversionReport& r) {
+  return r.frames < r.declared_frames ? r.frames : r.declared_frames;
+}
+
+/// Point `point` of whole frame `frame` of an Intel image, as convert() reported its layout: x, y, z in the file's
+/// units (an int16 file's words times POINT:SCALE) and the 4th word as pointMeta gives it.
+struct PointSample {
+  double x = 0, y = 0, z = 0;
+  int32_t meta = -1;
+};
+PointSample pointAt(const std::vector<uint8_t>& intel, const ConversionReport& layout, size_t frame, size_t point);
+
+/// The Intel image as ezc3d 1.7.2 can read its parameters: its parameter records one after another from block 2
+/// (ezc3d refuses a record that does not start where the one before it ends: "The format is not standard", yet
+/// the format places a record where its next-offset points), POINT:FRAMES a float made an int16 (ezc3d refuses
+/// a float there: "FRAMES parameter is not an INT"; its value then no more than 32767), and no data section (the
+/// points are read from the Intel image: pointAt, framesToRead; ezc3d would read the header's or POINT:FRAMES'
+/// count, or to the end of the file, padding included, when that is 65535). Header, records and values otherwise
+/// as they are. Throws C3dFormatError if the image is not an Intel one.
+std::vector<uint8_t> forEzc3d(const std::vector<uint8_t>& intel);
+
 /// The 4th word of point `point` in whole frame `frame` of an Intel image, as convert() reported its layout: the
-/// signed 16-bit integer it holds (a float file's 4th value, rounded). Negative: not a valid point; otherwise its low
-/// byte is the residual / |POINT:SCALE| and its high byte the camera mask (c3d.org, "3D Data - Integer Format": the
-/// camera bits are the high byte, the sign bit the residual's). Throws C3dFormatError past the whole frames.
+/// signed 16-bit integer it holds (a float file's 4th value, rounded; -1 if negative). Negative: not a valid point;
+/// otherwise its low byte is the residual / |POINT:SCALE| and its high byte the camera mask (c3d.org, "3D Data -
+/// Integer Format": the camera bits are the high byte, the sign bit the residual's). Throws C3dFormatError past the
+/// whole frames.
 int32_t pointMeta(const std::vector<uint8_t>& intel, const ConversionReport& layout, size_t frame, size_t point);
 
 /// DEC F-float (as the 32 bits a little-endian read gives) to IEEE single and back. decToIeee: exponent 0 is 0
