@@ -62,6 +62,15 @@ set_tests_properties(integration.c3d_org PROPERTIES LABELS integration TIMEOUT 1
 add_test(NAME integration.mocap_files.trc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mocap_files.sh trc)
 set_tests_properties(integration.mocap_files.trc PROPERTIES LABELS integration TIMEOUT 120 RESOURCE_LOCK mocart_session
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
+# C3D files of every layout the format allows (locked and shuffled records, sections moved, gaps, POINT:USED below the
+# labels, 66,001 frames), made from real Intel files by an independent writer (c3d_variants.py) in three byte orders,
+# read by mocart-c3d and mocart-import as the independent c3d reader reads them; .shared: ../shared/data's samples.
+add_test(NAME integration.c3d_variants COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c3d_variants.sh)
+add_test(NAME integration.c3d_variants.long COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c3d_variants.sh long)
+add_test(NAME integration.c3d_variants.shared COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c3d_variants.sh shared)
+set_tests_properties(integration.c3d_variants integration.c3d_variants.long integration.c3d_variants.shared PROPERTIES
+                     LABELS integration TIMEOUT 300 RESOURCE_LOCK mocart_session
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # Progress lines (mocart/progress.hpp, scripts/progress.sh) and the report linking every figure; logs with junk between
 # their messages through every tool that reads logs (docs/tools.md, "Damaged logs").
 foreach(_t progress report_figures junk_logs)
@@ -113,6 +122,7 @@ set_tests_properties(integration.real_loop PROPERTIES LABELS integration TIMEOUT
                      ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # The tests that can skip (each exits 77 only through lib.sh's `skip`, saying why): Skipped in ctest, not Passed.
 list(APPEND MOCART_IT_CAN_SKIP integration.cart_crash integration.cart_loss integration.c3d_processors.walk integration.c3d_org
+     integration.c3d_variants.shared
      integration.mocap_files.trc integration.foreign_logs.bag integration.foreign_logs.shared integration.real_loop)
 set_tests_properties(${MOCART_IT_CAN_SKIP} PROPERTIES SKIP_RETURN_CODE 77)
 # The tests that time the machine itself: alone, nothing else running (their figures are the machine's, not a share):
