@@ -527,7 +527,7 @@ std::vector<RecordAt> records(const std::vector<uint8_t>& in, size_t s, size_t e
     r.name = upper(name(in, pos + 2, r.name_len));
     const size_t off = static_cast<size_t>(in[r.off_pos] | in[r.off_pos + 1] << 8);
     const size_t own = ownLength(in, r.off_pos, r.id < 0, e);
-    if (own == 0 && (off == 0 || r.off_pos + off > e)) {
+    if (off == 1 || (own == 0 && (off == 0 || r.off_pos + off > e))) {
       throw C3dFormatError(at(r.off_pos) + ": record '" + r.name + "': its fields run past the parameter section");
     }
     // Its own fields, or up to the next record if they would overlap it.

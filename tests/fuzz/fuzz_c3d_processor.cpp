@@ -1,7 +1,8 @@
 // The C3D processor-type converter (io/include/mocart/io/c3d_processor.hpp: DEC and SGI/MIPS images rewritten as Intel,
 // before ezc3d reads them) on an arbitrary image. Byte 0 picks the target (0 Intel, 1 DEC, 2 SGI/MIPS), the rest is
 // the image. Only C3dFormatError may escape; a converted image has the input's size and the target's processor;
-// between Intel and MIPS (pure byte swaps) converting back gives the input exactly (with its repaired next-offsets).
+// between Intel and MIPS (pure byte swaps) converting back gives the input exactly (with its repaired next-offsets);
+// an Intel result packed for ezc3d (forEzc3d) is whole blocks.
 #include "fuzz_input.hpp"
 #include "mocart/io/c3d_processor.hpp"
 
@@ -28,6 +29,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       FUZZ_CHECK(back.offsets_repaired == 0);
     }
     if (target == rep.from && target != c3d::Processor::kDec) FUZZ_CHECK(out == repaired);
+    // What ezc3d is given (the parameters packed, no data): whole blocks, header and parameter section.
+    if (target == c3d::Processor::kIntel) {
+      const std::vector<uint8_t> packed = c3d::forEzc3d(out);
+      FUZZ_CHECK(packed.size() % 512 == 0 && packed.size() >= 1024 && packed[0] == 2);
+    }
   } catch (const c3d::C3dFormatError&) {}
   return 0;
 }

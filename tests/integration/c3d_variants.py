@@ -11,7 +11,7 @@ SGI/MIPS or DEC. The variants (each also as MIPS and DEC, and from the int16 for
     data        two blocks of junk between the parameters and the data (header word 9 and POINT:DATA_START
                 agree)
     gaps        spare bytes after every record (each next-offset points past them)
-    used        POINT:USED (and the header's point count) 5 below the labels: the data holds that many points
+    used        POINT:USED (and the header's point count) 5 below the labels (1 if 5 or fewer): the data that many points
     all         all of the above at once
     long_frames, long_actual, long_long (MIPS float, DEC int16, Intel float, with --long): 66,001 frames of
                 two markers (the source's first two, its frames repeated with x shifted by 1 mm per repetition:
@@ -151,7 +151,7 @@ def layout(src, name):
         # POINT:USED 5 below the labels: the data keeps the first points of every frame (and the analog words).
         points, analog = struct.unpack_from("<HH", im.header, 2)
         width = im.frame_bytes // (4 * points + analog)
-        keep = points - 5
+        keep = points - 5 if points > 5 else points - 1
         frames = [im.data[i:i + im.frame_bytes] for i in range(0, len(im.data), im.frame_bytes)]
         im.data = b"".join(f[:4 * keep * width] + f[4 * points * width:] for f in frames)
         im.frame_bytes = (4 * keep + analog) * width
