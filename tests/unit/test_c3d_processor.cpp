@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -321,4 +322,114 @@ TEST(C3dProcessor, TheMarkersAreThePointsUsedNotTheLabels) {
     ASSERT_FALSE(f.frames_m.empty());
     EXPECT_EQ(f.frames_m[0].size(), static_cast<size_t>(points));
   }
+}
+
+namespace {
+// The hand-made image's last record (BYTES: a name of 5, type, 1 dimension of 2, 2 values, an empty description)
+// given its own length as next-offset, so that records can be added after it (Image::record from m.pos).
+void openAfterLast(Image& m) {
+  size_t pos = kParams + 4, off_pos = 0;
+  for (;;) {
+    off_pos = pos + 2 + static_cast<size_t>(std::abs(static_cast<int8_t>(m.b[pos])));
+    const size_t off = static_cast<size_t>(m.b[off_pos] | m.b[off_pos + 1] << 8);
+    if (off == 0) break;
+    pos = off_pos + off;
+  }
+  m.i16(off_pos, 8);
+  m.pos = off_pos + 8;
+}
+
+// The image with `pad` junk bytes after its first record (POINT), its next-offset pointing past them.
+Bytes withGapAfterFirstRecord(const Bytes& intel, size_t pad) {
+  Bytes b = intel;
+  const size_t off_pos = kParams + 4 + 2 + 5, end = off_pos + 3;  // the POINT group: offset word, description length
+  b.insert(b.begin() + static_cast<std::ptrdiff_t>(end), pad, 0xA5);
+  b.erase(b.begin() + static_cast<std::ptrdiff_t>(kData), b.begin() + static_cast<std::ptrdiff_t>(kData + pad));
+  b[off_pos] = static_cast<uint8_t>(3 + pad);
+  return b;
+}
+}  // namespace
+
+TEST(C3dProcessor, TheFramesAreWhatTheFileDeclaresBeyondTheHeadersCount) {
+  // The header's 16-bit last frame at 65535; the count in TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD (two words,
+  // low first: 70000 = 4464 + 65536) or POINT:LONG_FRAMES (a float). The data holds 21 whole frames (3 and the
+  // zeros of the block, 512 bytes of 24-byte frames): those are read, and the shortfall noted.
+  for (const bool trial : {true, false}) {
+    Image m{makeIntel(false)};
+    m.i16(8, 65535);
+    openAfterLast(m);
+    if (trial) {
+      m.record("TRIAL", -3, 0, {}, 0);
+      const size_t s = m.record("ACTUAL_START_FIELD", 3, 2, {2}, 4);
+      m.i16(s, 1);
+      const size_t e = m.record("ACTUAL_END_FIELD", 3, 2, {2}, 4, true);
+      m.i16(e, 70000 & 0xFFFF);
+      m.i16(e + 2, 70000 >> 16);
+    } else {
+      m.f32(m.record("LONG_FRAMES", 1, 4, {}, 4, true), 70000.0f);
+    }
+    c3d::ConversionReport rep;
+    c3d::convert(m.b, Processor::kMips, &rep);
+    EXPECT_EQ(rep.declared_frames, 70000u);
+    EXPECT_EQ(rep.frames_from, trial ? "TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD" : "POINT:LONG_FRAMES");
+    EXPECT_EQ(rep.first_frame, 1u);
+    const size_t whole = 512 / 2 / (4 * kPoints + kAnalogWords);
+    EXPECT_EQ(c3d::framesToRead(rep), whole);
+    ASSERT_EQ(rep.notes.size(), 1u);
+    EXPECT_NE(rep.notes[0].find("70000 frames declared (" + rep.frames_from + "), the data section holds " +
+                                std::to_string(whole) + " whole"),
+              std::string::npos)
+        << rep.notes[0];
+    const std::string path = writeTemp(c3d::convert(m.b, Processor::kMips), "long.c3d");
+    EXPECT_EQ(readC3d(path).frames_m.size(), whole);
+    std::filesystem::remove(path);
+  }
+  // The header alone: 3 frames (POINT:FRAMES agrees); the block's padding is not taken for frames.
+  c3d::ConversionReport rep;
+  c3d::convert(makeIntel(true), Processor::kIntel, &rep);
+  EXPECT_EQ(rep.declared_frames, 3u);
+  EXPECT_EQ(c3d::framesToRead(rep), 3u);
+  EXPECT_TRUE(rep.notes.empty());
+}
+
+TEST(C3dProcessor, AFloatPointFramesIsGivenToEzc3dAsAnInteger) {
+  // ezc3d 1.7.2 refuses a float POINT:FRAMES ("not an INT"), as writers store counts beyond 32767; forEzc3d makes
+  // it an int16 and mocart reads the frames itself.
+  Image m{makeIntel(false)};
+  const std::string key = "FRAMES";
+  const size_t frames_name =
+      static_cast<size_t>(std::search(m.b.begin() + kParams, m.b.end(), key.begin(), key.end()) - m.b.begin());
+  ASSERT_LT(frames_name, kData);
+  m.b[frames_name + 5] = 'X';  // the int16 FRAMES renamed FRAMEX
+  openAfterLast(m);
+  m.f32(m.record("FRAMES", 1, 4, {}, 4, true), 3.0f);
+  const std::string path = writeTemp(m.b, "float-frames.c3d");
+  EXPECT_THROW(ezc3d::c3d{path}, std::exception);  // ezc3d itself
+  const MarkerFile f = readC3d(path);
+  EXPECT_EQ(f.frames_m.size(), 3u);
+  const std::string packed = writeTemp(c3d::forEzc3d(m.b), "float-frames-ezc3d.c3d");
+  const ezc3d::c3d e(packed);
+  // An integer now (ezc3d then sets it to the frames it read: none, the image has no data).
+  EXPECT_NO_THROW(e.parameters().group("POINT").parameter("FRAMES").valuesAsInt());
+  EXPECT_EQ(e.parameters().group("POINT").parameter("FRAMEX").valuesAsInt().at(0), kFrames);
+  std::filesystem::remove(path);
+  std::filesystem::remove(packed);
+}
+
+TEST(C3dProcessor, RecordsWithGapsBetweenThemArePackedForEzc3d) {
+  // A next-offset past the record's own end (spare bytes after it) is the format's; ezc3d 1.7.2 refuses it ("The
+  // format is not standard"). forEzc3d gives the records one after another: the same image as without the gap.
+  const Bytes intel = makeIntel(true);
+  const Bytes gapped = withGapAfterFirstRecord(intel, 5);
+  const std::string path = writeTemp(gapped, "gapped.c3d"), plain = writeTemp(intel, "plain.c3d");
+  EXPECT_THROW(ezc3d::c3d{path}, std::exception);  // ezc3d itself
+  EXPECT_EQ(c3d::forEzc3d(gapped), c3d::forEzc3d(intel));
+  EXPECT_EQ(c3d::forEzc3d(intel).size(), 2 * 512u);  // header and parameters, no data
+  expectSameReading(readC3d(plain), readC3d(path));
+  // Locked records (negative name lengths) and the gap, as MIPS: the same reading.
+  Bytes locked = gapped;
+  locked[kParams + 4] = static_cast<uint8_t>(-5);
+  const std::string lp = writeTemp(c3d::convert(locked, Processor::kMips), "locked.c3d");
+  expectSameReading(readC3d(plain), readC3d(lp));
+  for (const auto& p : {path, plain, lp}) std::filesystem::remove(p);
 }
