@@ -111,13 +111,10 @@ LogReadStats SessionReader::stats() const {
   return s;
 }
 
-int64_t SessionReader::position() const {
-  return log_->reader.position() + (input_ ? input_->reader.position() : 0);
-}
+int64_t SessionReader::position() const { return log_->reader.position() + (input_ ? input_->reader.position() : 0); }
 
 int64_t SessionReader::fileSize() const {
-  return std::max<int64_t>(log_->reader.fileSize(), 0) +
-         (input_ ? std::max<int64_t>(input_->reader.fileSize(), 0) : 0);
+  return std::max<int64_t>(log_->reader.fileSize(), 0) + (input_ ? std::max<int64_t>(input_->reader.fileSize(), 0) : 0);
 }
 
 std::string SessionReader::damageReport() const {

@@ -34,8 +34,10 @@ maebot="$ROOT/tests/data/maebot2016/convex_tsnowak.log"
 "$BIN/mocart-loginfo" "$maebot" > info.out
 grep -q "unknown-channel events: 5714" info.out || { cat info.out; fail "maebot channels not counted"; }
 "$BIN/mocart-offline" "$maebot" -o mae_out.lcmlog > mae_off.out 2>&1 || { cat mae_off.out; fail "offline crashed on the maebot log"; }
-grep -q "passed through 3422 messages on MAEBOT_ENCODERS" mae_off.out || { cat mae_off.out; fail "maebot passthrough not counted"; }
-"$BIN/mocart-logdiff" "$maebot" mae_out.lcmlog > mae_diff.out 2>&1 || fail "offline changed the maebot messages"
+grep -q "3422 messages on MAEBOT_ENCODERS (not an estimator input): left in the input" mae_off.out || { cat mae_off.out; fail "maebot passthrough not counted"; }
+"$BIN/mocart-offline" "$maebot" -o mae_all.lcmlog --with-inputs > mae_all.out 2>&1 || { cat mae_all.out; fail "offline --with-inputs on the maebot log"; }
+grep -q "3422 messages on MAEBOT_ENCODERS (not an estimator input): passed through" mae_all.out || { cat mae_all.out; fail "maebot passthrough not counted"; }
+"$BIN/mocart-logdiff" "$maebot" mae_all.lcmlog > mae_diff.out 2>&1 || fail "offline --with-inputs changed the maebot messages"
 "$BIN/mocart-eval" "$maebot" > mae_eval.out 2>&1 || { cat mae_eval.out; fail "eval crashed on the maebot log"; }
 grep -q "3422 messages on unknown channel MAEBOT_ENCODERS skipped" mae_eval.out || { cat mae_eval.out; fail "eval did not count skipped channels"; }
 pass "maebot2016 log: 4 unknown channels, 5714 events skipped and counted by loginfo, offline and eval"

@@ -45,6 +45,27 @@ class Encoder:
             self.out[o:o + 4] = dec_bytes(x)
 
 
+def encode_data(src, out, start, count, proc, is_float):
+    """The count data words (float or int16) of src at byte start re-encoded for proc into out: the same conversion
+    as Encoder.real and Encoder.word, a whole section at once (numpy)."""
+    import numpy as np
+    if not is_float:
+        a = np.frombuffer(src, dtype="<u2", count=count, offset=start)
+        b = a.astype(">u2") if proc == MIPS else a
+    elif proc == MIPS:
+        b = np.frombuffer(src, dtype="<f4", count=count, offset=start).astype(">f4")
+    else:
+        a = np.frombuffer(src, dtype="<f4", count=count, offset=start)
+        x = np.abs(a[a != 0])
+        if np.isnan(x).any() or (x >= 2.0 ** 127).any() or (x < 2.0 ** -126).any():
+            raise ValueError("a data word has no exact DEC F-float encoding")
+        bits = (a * np.float32(4.0)).view("<u4")
+        b = ((bits >> np.uint32(16)) | (bits << np.uint32(16))).astype("<u4")
+        b[a == 0] = 0  # DEC has one zero
+    data = b.tobytes()
+    out[start:start + len(data)] = data
+
+
 def encode(src, proc):
     """The Intel image src re-encoded for proc (MIPS or DEC)."""
     e = Encoder(src, proc)
@@ -94,10 +115,7 @@ def encode(src, proc):
 
     points, analog, first, last, block = struct.unpack_from("<HHHH", src, 2) + struct.unpack_from("<H", src, 16)
     is_float = value("POINT", "SCALE", "<f") < 0
-    width = 4 if is_float else 2
-    data = (block - 1) * 512
-    for w in range((last - first + 1) * (4 * points + analog)):
-        (e.real if is_float else e.word)(data + width * w)
+    encode_data(src, e.out, (block - 1) * 512, (last - first + 1) * (4 * points + analog), proc, is_float)
     return bytes(e.out), (last - first + 1), points, analog
 
 

@@ -4,7 +4,7 @@ The `c3d` package shares no code with mocart (mocart reads through ezc3d and its
 reading of FILE: POINT:USED points per frame, the first POINT:USED labels, coordinates scaled by POINT:SCALE (integer
 data) in POINT:UNITS, a point valid when its 4th word is not negative, the residual its low byte x |POINT:SCALE|.
 
-    c3d_reference.py dump DUMP FILE   mocart-c3d dump's text (metres) against FILE
+    c3d_reference.py dump DUMP FILE [DUMP FILE ...]   mocart-c3d dump's text (metres) against FILE, each pair
     c3d_reference.py log LOG FILE     the MOCAP frames of an LCM log (mocart-import's output, or mocart-mocap's
                                       replay of FILE as recorded), the file's frame = the cart frame
     c3d_reference.py export LOG C3D   mocart-export's C3D against the log's MARKERS_WORLD_SMOOTHED (what it wrote)
@@ -126,14 +126,22 @@ def compare(name, got_labels, got, ref_labels, ref, tol_rel=REL, tol_abs=0.0, re
     return bad
 
 
+def compare_dump(a, b):
+    labels, rate, frames = parse_dump(a)
+    ref_labels, ref_rate, ref = reference(b)
+    bad = compare("mocart-c3d dump " + b.split("/")[-1], labels, frames, ref_labels, ref)
+    if rate != ref_rate:
+        bad.append("rate %s, the c3d reader's %s" % (rate, ref_rate))
+    return bad
+
+
 def main():
     mode, a, b = sys.argv[1:4]
     if mode == "dump":
-        labels, rate, frames = parse_dump(a)
-        ref_labels, ref_rate, ref = reference(b)
-        bad = compare("mocart-c3d dump " + b.split("/")[-1], labels, frames, ref_labels, ref)
-        if rate != ref_rate:
-            bad.append("rate %s, the c3d reader's %s" % (rate, ref_rate))
+        pairs = sys.argv[2:]
+        if len(pairs) % 2:
+            raise SystemExit("dump takes DUMP FILE pairs")
+        bad = [x for i in range(0, len(pairs), 2) for x in compare_dump(pairs[i], pairs[i + 1])]
     elif mode == "log":
         labels, frames, compact = parse_log(a, "MOCAP")
         ref_labels, _, ref = reference(b)

@@ -216,13 +216,10 @@ def encoded(intel, proc, frames, frame_words, is_float):
     """The Intel image re-encoded for proc by c3d_fixtures.encode, the data's every frame converted (encode
     converts the frames the header's 16-bit first and last frame declare)."""
     img, _, _, _ = c3d_fixtures.encode(intel, proc)
-    e = c3d_fixtures.Encoder(intel, proc)
-    e.out = bytearray(img)
+    out = bytearray(img)
     data = (struct.unpack_from("<H", intel, 16)[0] - 1) * 512
-    width = 4 if is_float else 2
-    for w in range(frames * frame_words):
-        (e.real if is_float else e.word)(data + width * w)
-    return bytes(e.out)
+    c3d_fixtures.encode_data(intel, out, data, frames * frame_words, proc, is_float)
+    return bytes(out)
 
 
 def reading(path):
@@ -246,14 +243,21 @@ def differs(want, got, tol=0.0):
         return "labels or rate differ: %r %s vs %r %s" % (gl[:3], gr, wl[:3], wr)
     if len(wf) != len(gf):
         return "%d frames, expected %d" % (len(gf), len(wf))
-    for i, ((wp, wa), (gp, ga)) in enumerate(zip(wf, gf)):
+    for i, ((wp, _), (gp, _)) in enumerate(zip(wf, gf)):
         if wp.shape != gp.shape:
             return "frame %d: %d points, expected %d" % (i, len(gp), len(wp))
-        same_x = np.allclose(wp[:, 0], gp[:, 0], rtol=tol, atol=1e-4 if tol else 0.0, equal_nan=True)
-        if not same_x or not np.array_equal(wp[:, 1:], gp[:, 1:], equal_nan=True) or \
-                (wa.size and not np.array_equal(wa, ga, equal_nan=True)):
-            return "frame %d differs" % i
-    return None
+    if not wf:
+        return None
+    # All frames at once (the same shapes): a frame-by-frame comparison took most of the long files' time.
+    wp, gp = np.stack([p for p, _ in wf]), np.stack([p for p, _ in gf])
+    x_ok = np.isclose(wp[:, :, 0], gp[:, :, 0], rtol=tol, atol=1e-4 if tol else 0.0, equal_nan=True).all(axis=1)
+    rest_ok = ((wp[:, :, 1:] == gp[:, :, 1:]) | (np.isnan(wp[:, :, 1:]) & np.isnan(gp[:, :, 1:]))).all(axis=(1, 2))
+    ok = x_ok & rest_ok
+    for i, ((_, wa), (_, ga)) in enumerate(zip(wf, gf)):
+        if ok[i] and wa.size and not np.array_equal(wa, ga, equal_nan=True):
+            ok[i] = False
+    bad = np.flatnonzero(~ok)
+    return "frame %d differs" % bad[0] if bad.size else None
 
 
 def expected_long(ref, is_float, scale):

@@ -20,11 +20,15 @@ GEN="$ROOT/tests/integration/c3d_variants.py"
 PART="${1:-layouts}"
 export PYTHONPATH="$ROOT/build/lcmtypes/gen${PYTHONPATH:+:$PYTHONPATH}" MOCART_PROGRESS=0
 
-# mocart-c3d dump of FIXTURE against the c3d reader; the largest differences kept for the summary.
+# mocart-c3d dump of every FIXTURE against the c3d reader (one Python for all); the largest differences printed.
 check_dump() {
-  "$BIN/mocart-c3d" dump "$1.c3d" > "$1.txt" 2> "$1.err" || { cat "$1.err"; fail "mocart-c3d dump $1.c3d"; }
-  "$PY" "$REF" dump "$1.txt" "$1.c3d" > "$1.cmp" || { cat "$1.cmp"; fail "$1.c3d: mocart's reading differs from the c3d reader's"; }
-  cat "$1.cmp"
+  local pairs=() f
+  for f in "$@"; do
+    "$BIN/mocart-c3d" dump "$f.c3d" > "$f.txt" 2> "$f.err" || { cat "$f.err"; fail "mocart-c3d dump $f.c3d"; }
+    pairs+=("$f.txt" "$f.c3d")
+  done
+  "$PY" "$REF" dump "${pairs[@]}" > dump.cmp || { cat dump.cmp; fail "mocart's reading differs from the c3d reader's"; }
+  cat dump.cmp
 }
 # mocart-import of FIXTURE (LEFT, RIGHT markers) against the c3d reader.
 check_import() {
@@ -40,7 +44,7 @@ case "$PART" in
     n=$(grep -c '^ok ' gen.txt)
     [[ $n == 42 ]] || { cat gen.txt; fail "expected 42 fixtures the c3d reader reads as their source, got $n"; }
     pass "$n fixtures (7 layouts x Intel, MIPS, DEC x float, int16), each read by the c3d reader as its source"
-    for f in $(awk '/^ok / { sub(/^\.\//, "", $2); sub(/\.c3d:$/, "", $2); print $2 }' gen.txt); do check_dump "$f"; done
+    check_dump $(awk '/^ok / { sub(/^\.\//, "", $2); sub(/\.c3d:$/, "", $2); print $2 }' gen.txt)
     pass "mocart-c3d dump of every fixture: every marker the c3d reader's"
     "$BIN/mocart-c3d" info all_int16_mips.c3d > info.txt || fail "mocart-c3d info all_int16_mips.c3d"
     grep -q "^markers: 50 (.*; 5 labels beyond POINT:USED ignored)" info.txt || { cat info.txt; fail "POINT:USED 50 of 55 labels not reported"; }
@@ -58,8 +62,8 @@ case "$PART" in
       "$BIN/mocart-c3d" info "$f.c3d" > "$f.info" || fail "mocart-c3d info $f.c3d"
       grep -q "^frames declared: 66001 (${FROM[$f]}), the first numbered 1; read: 66001" "$f.info" ||
         { cat "$f.info"; fail "$f.c3d: expected 66001 frames declared by ${FROM[$f]}"; }
-      check_dump "$f"
     done
+    check_dump long_frames_mips long_actual_int16_dec long_long
     check_import long_actual_int16_dec --left-markers L_IAS --right-markers L_IPS
     pass "66001 frames declared in POINT:FRAMES (float), TRIAL:ACTUAL_*_FIELD and POINT:LONG_FRAMES: read as the c3d reader reads them, the padding not taken for frames"
     ;;
@@ -72,7 +76,7 @@ case "$PART" in
       "$PY" "$GEN" "$D/$src.c3d" . > gen.txt || { cat gen.txt; fail "the fixtures of $src.c3d"; }
       n=$(grep -c '^ok ' gen.txt)
       [[ $n == 21 ]] || { cat gen.txt; fail "$src: expected 21 fixtures the c3d reader reads as their source, got $n"; }
-      for f in $(awk '/^ok / { sub(/^\.\//, "", $2); sub(/\.c3d:$/, "", $2); print $2 }' gen.txt); do check_dump "$f"; done
+      check_dump $(awk '/^ok / { sub(/^\.\//, "", $2); sub(/\.c3d:$/, "", $2); print $2 }' gen.txt)
       cd ..
     done
     pass "Sample02 pc_int and Sample08 TESTAPI in 7 layouts x Intel, MIPS, DEC: every marker the c3d reader's"

@@ -38,7 +38,8 @@ near() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d
 
 "$BIN/mocart-simlog" --sim straight_20m --seed 2 -o clean.lcmlog 2>/dev/null
 "$FUZZ" clean.lcmlog --count 100000 --seed 11 -o junk.lcmlog > fuzz.out 2>&1 || { cat fuzz.out; fail "mocart-fuzzbus"; }
-"$BIN/mocart-offline" clean.lcmlog -o clean_off.lcmlog > off_clean.out 2>&1 || { cat off_clean.out; fail "offline"; }
+# --with-inputs: one log of the whole session, into which the junk on the truth and the mocap goes.
+"$BIN/mocart-offline" clean.lcmlog -o clean_off.lcmlog --with-inputs > off_clean.out 2>&1 || { cat off_clean.out; fail "offline"; }
 "$FUZZ" clean_off.lcmlog --count 30000 --seed 12 -o junk_off.lcmlog \
   --channels 'CART_POSE_.*|MARKERS_WORLD.*|MOCAP_.*|GROUND_TRUTH' > fuzz_off.out 2>&1 || { cat fuzz_off.out; fail "fuzzbus"; }
 

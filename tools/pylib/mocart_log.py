@@ -58,6 +58,16 @@ def log_source(path):
     return src, m
 
 
+def _events(log):
+    """The log's events from where it is (iterating an lcm.EventLog seeks back to its start each time)."""
+    while True:
+        ev = log.read_next_event()
+        if ev is None:
+            log.close()
+            return
+        yield ev
+
+
 def session_events(path, table=None, left_out=None):
     """The events of the log at path and of the input it names (if any), merged in time order. left_out, a dict if
     given, gets the input's events left out (replaced estimator channels): "events" and "bytes" (as in the file)."""
@@ -69,7 +79,7 @@ def session_events(path, table=None, left_out=None):
     exact, prefixes = estimator_channels(table) if m.replaced else (set(), ())
 
     def inputs():
-        for ev in lcm.EventLog(src, "r"):
+        for ev in _events(lcm.EventLog(src, "r")):
             if ev.channel in exact or (prefixes and ev.channel.startswith(prefixes)):
                 if left_out is not None:
                     left_out["events"] = left_out.get("events", 0) + 1
@@ -77,7 +87,7 @@ def session_events(path, table=None, left_out=None):
                 continue
             yield ev
 
-    log = iter(lcm.EventLog(path, "r"))
+    log = _events(lcm.EventLog(path, "r"))
     yield next(log)  # LOG_SOURCE first
     # heapq.merge is stable: on equal keys the first iterable's (the input's) event comes first.
     yield from heapq.merge(inputs(), log, key=lambda ev: ev.timestamp)

@@ -343,8 +343,8 @@ void report(const Stats& s, const std::string& in, const std::string& out, doubl
     spdlog::info("{}: the input is not copied ({} names it; --with-inputs copies it)", out, channels::kLogSource);
   for (const auto& [k, v] : s.replaced) spdlog::info("replaced {} earlier messages on {}", v, k);
   for (const auto& [k, v] : s.other) {
-    spdlog::info("{} {} messages on {} (not an estimator input)",
-                 s.inputs_copied ? "passed through" : "left in the input", v, k);
+    spdlog::info("{} messages on {} (not an estimator input): {}", v, k,
+                 s.inputs_copied ? "passed through" : "left in the input");
   }
   if (s.decode_errors) spdlog::warn("{} sensor messages could not be decoded and were skipped", s.decode_errors);
   for (const auto& [c, t] : s.undecodable) {

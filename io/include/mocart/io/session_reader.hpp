@@ -2,8 +2,9 @@
 // event first: lcmtypes/mocart/log_source_t.lcm), the input log it names, merged into one stream in time order:
 // LOG_SOURCE first, then on equal times the input's events before the log's: every channel's events as mocart-offline
 // --with-inputs writes them (at one instant the copy puts an input's outputs right after it, the merge every input
-// of the instant first). The input's estimator channels are left out when the output replaced them. Every reader that needs a session's
-// inputs and outputs (session_log: mocart-eval, -export, -calibrate; the vibration report) reads through it.
+// of the instant first). The input's estimator channels are left out when the output replaced them. Every reader that
+// needs a session's inputs and outputs (session_log: mocart-eval, -export, -calibrate; the vibration report) reads
+// through it.
 #pragma once
 
 #include "mocart/logio.hpp"
@@ -54,7 +55,7 @@ class SessionReader {
   bool fill(Side& s);
   LogSource source_;
   std::unique_ptr<Side> log_, input_;
-  Side* emitted_ = nullptr;  ///< the side whose pending event the caller holds (advanced at the next call)
+  Side* emitted_ = nullptr;   ///< the side whose pending event the caller holds (advanced at the next call)
   bool source_next_ = false;  ///< the log's LOG_SOURCE is still to come (it goes first)
 };
 
