@@ -77,4 +77,7 @@ printf '%-52s %18s %12s  %s\n' "mocart-offline / cp of its output" "${vs_cp}x" "
 echo
 echo "per channel (in.lcmlog):"
 awk 'NR > 3 && NF >= 6 && $2 ~ /^[0-9]+$/ { printf "  %-28s %9d events %12d bytes %7.0f B/message\n", $1, $2, $4, $4 / $2 }' in.info
+"$BIN/mocart-loginfo" out.lcmlog > out.info 2>&1 || true
+echo "per channel (out.lcmlog, mocart-offline's output: what it computed, LOG_SOURCE naming in.lcmlog):"
+awk 'NR > 3 && NF >= 6 && $2 ~ /^[0-9]+$/ { printf "  %-28s %9d events %12d bytes %7.0f B/message\n", $1, $2, $4, $4 / $2 }' out.info
 echo "[compact] logs in $OUT; load at the end: $(uptime | sed 's/.*load/load/')"

@@ -27,7 +27,6 @@ source "$ROOT/scripts/progress.sh"
   if [[ -n "$CFG" ]]; then
     "$BIN/mocart-offline" "$TMP/$0-$1.raw" -o "$TMP/$0-$1-cal.lcmlog" --config "$CFG" > /dev/null 2>&1
   fi
-  rm -f "$TMP/$0-$1.raw"
   echo "$0 seed $1"' | progress_count closed_path 10 >&2  # progress on stderr: stdout is the table
 grep -h "closed path" "$TMP"/rectangle_cw-2001.offline.out | sed 's/^.*\] //' >&2 || true
 ARGS=("$TMP"/*-est.lcmlog)

@@ -17,6 +17,5 @@ source "$ROOT/scripts/progress.sh"
   "$BIN/mocart-simlog" --sim "$0" --seed "$1" -o "$TMP/$0-$1.raw" 2>/dev/null
   # shellcheck disable=SC2086
   "$BIN/mocart-offline" $CFGS "$TMP/$0-$1.raw" -o "$TMP/$0-$1-est.lcmlog" >/dev/null 2>&1
-  rm -f "$TMP/$0-$1.raw"
   echo "$0 seed $1"' | progress_count fused_protocol 10 >&2  # progress on stderr: stdout is the table
 "$BIN/mocart-eval" "$TMP"/*-est.lcmlog 2>/dev/null | grep -E "metric|Return|heading"

@@ -27,7 +27,6 @@ seq "$first" "$last" | xargs -P 2 -I{} bash -c '
   raw="$OUT/$SIM-{}.lcmlog"
   "$BIN/mocart-simlog" --sim "$SIM" --seed {} -o "$raw" 2>/dev/null
   "$BIN/mocart-offline" "$raw" -o "${raw%.lcmlog}-est.lcmlog" '"${CONFIG[*]}"' > "${raw%.lcmlog}.offline.out" 2>&1
-  rm -f "$raw"
   echo "$SIM seed {}"
 ' | progress_count measure_foot $((last - first + 1)) >&2  # progress on stderr: stdout is the table
 "$BIN/mocart-eval" "$OUT"/*-est.lcmlog --report "$OUT/report" 2> "$OUT/eval.out"

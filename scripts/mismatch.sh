@@ -63,11 +63,10 @@ done | xargs -P 2 -L 1 bash -c '
   "$BIN/mocart-simlog" --sim "$1" --seed "$2" --config "$d/sim.yaml" -o "$raw" 2>/dev/null
   "$BIN/mocart-offline" "$raw" -o "$d/$1-$2-est.lcmlog" > "$d/$1-$2.offline.out" 2>&1
   "$BIN/mocart-offline" "$raw" -o "$d/$1-$2-cal.lcmlog" --config "$CFG" > "$d/$1-$2.cal.out" 2>&1
-  rm -f "$raw"
   echo "$0 $1 seed $2"' | progress_count mismatch $((10 * ${#VARIANTS[@]})) >&2
 for v in "${VARIANTS[@]}"; do
   "$BIN/mocart-eval" --no-gait --no-vibration --title "mocart: the protocol's loops, simulated models $v" \
     "$OUT/$v"/*-est.lcmlog --calibrated "$OUT/$v"/*-cal.lcmlog --report "$OUT/$v" > "$OUT/$v/eval.txt" 2> "$OUT/$v/eval.err"
-  rm -f "$OUT/$v"/*.lcmlog
+  rm -f "$OUT/$v"/*.lcmlog "$OUT/$v"/*.raw  # the outputs and the inputs they name (LOG_SOURCE)
 done
 "$ROOT/.venv/bin/python" "$ROOT/scripts/mismatch_table.py" "$OUT" "${VARIANTS[@]}" | tee "$OUT/mismatch.md"

@@ -46,7 +46,7 @@ LIVE="$OUT/live/session.lcmlog"
 # the recorded log and equal it: one lost message fails the main job (after the report is written).
 "$BIN/mocart-simlog" --like "$LIVE" -o "$OUT/live/simulated.lcmlog" 2> /dev/null
 "$BIN/mocart-offline" --no-smooth "$OUT/live/simulated.lcmlog" -o "$OUT/live/reference.lcmlog" > "$OUT/live/offline.out" 2>&1
-rm -f "$OUT/live/simulated.lcmlog"
+rm -f "$OUT/live/simulated.lcmlog"  # reference.lcmlog is only compared with the live log's estimator channels
 live_ok=1
 "$BIN/mocart-logdiff" --by-seq --max-missing 0 "$OUT/live/reference.lcmlog" "$LIVE" \
   -c 'ENCODERS|GYRO|MOCAP_POINTS|MOCAP_LAYOUT|CART_POSE_.*|MARKERS_WORLD_POINTS|MARKERS_WORLD_LAYOUT' > "$OUT/live/logdiff.out" 2>&1 || true
@@ -81,7 +81,6 @@ xargs -P 2 -L 1 bash -c '
   raw="$OUT/protocol/$0-$1.lcmlog"
   "$BIN/mocart-simlog" --sim "$0" --seed "$1" -o "$raw" 2>/dev/null
   "$BIN/mocart-offline" "$raw" -o "${raw%.lcmlog}-est.lcmlog" > "${raw%.lcmlog}.offline.out" 2>&1
-  [[ $0 == rectangle_* ]] || rm -f "$raw"  # the loops are processed again after calibration (step 4)
   echo "$0 seed $1"
 ' < "$jobs_file" | progress_count protocol "$total"
 
@@ -110,7 +109,7 @@ ls "$OUT"/protocol/rectangle_*-[0-9]*.lcmlog | grep -v -- '-est\.lcmlog$' | xarg
   raw="{}"; name=$(basename "${raw%.lcmlog}")
   "$BIN/mocart-offline" "$raw" -o "$OUT/calibrated/$name-cal.lcmlog" --config "$OUT/calibrated.yaml" \
     > "$OUT/calibrated/$name.offline.out" 2>&1
-  rm -f "$raw"; echo "$name"' | progress_count calibrated 10
+  echo "$name"' | progress_count calibrated 10
 # The same 10 loops simulated with error models the estimator was not told about (each noise x0.5 and x2, scale errors
 # the calibration did not see), processed with the defaults and with calibrated.yaml (scripts/mismatch.sh).
 mismatch_ok=1

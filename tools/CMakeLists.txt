@@ -15,7 +15,9 @@ add_executable(mocart-loginfo src/loginfo.cpp)
 add_executable(mocart-logdiff src/logdiff.cpp)
 add_executable(mocart-import src/import.cpp)
 add_executable(mocart-calibrate src/calibrate.cpp)
-foreach(_t mocart-simlog mocart-offline mocart-playback mocart-loginfo mocart-logdiff mocart-import mocart-calibrate)
+add_executable(mocart-upgrade src/upgrade.cpp)
+foreach(_t mocart-simlog mocart-offline mocart-playback mocart-loginfo mocart-logdiff mocart-import mocart-calibrate
+        mocart-upgrade)
   target_link_libraries(${_t} PRIVATE mocart_tools CLI11::CLI11 mocart_warnings)
 endforeach()
 # mocart-config: docs/config.md from the table of parameters (mocart/config_table.hpp).

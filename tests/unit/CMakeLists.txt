@@ -54,7 +54,7 @@ if(MOCART_UNITY_TESTS)
     test_tools_real_foot.cpp test_tools_report_figures.cpp test_tools_session_log.cpp test_tools_vibration.cpp)
   set(_unity_group_6
     test_tools_import_foreign.cpp test_tools_loginfo.cpp test_tools_offline.cpp test_vibration.cpp test_wire.cpp
-    test_fused_jacobians.cpp)
+    test_fused_jacobians.cpp test_tools_upgrade.cpp)
   set_target_properties(mocart_unit_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
   foreach(_g RANGE 6)
     foreach(_f ${_unity_group_${_g}})
