@@ -10,6 +10,7 @@
 #include "mocart/convert.hpp"
 #include "mocart/io/session_reader.hpp"
 #include "mocart/process.hpp"
+#include "mocart/tools/loginfo.hpp"
 #include "mocart/tools/offline.hpp"
 
 #include <gtest/gtest.h>
@@ -108,6 +109,7 @@ TEST(ToolsOffline, WritesWhatItComputedAfterItsSourceAndTheSessionReaderGivesBac
   EXPECT_EQ(src->path, "in.lcmlog");
   EXPECT_EQ(src->bytes, static_cast<int64_t>(std::filesystem::file_size(r.in)));
   EXPECT_TRUE(src->replaced);
+  EXPECT_EQ(tools::loginfo::readFile(r.out).source, "in.lcmlog (mocart-offline)");  // what loginfo says it came from
   int64_t outputs = 0;
   for (size_t i = 1; i < out.size(); ++i) {
     EXPECT_TRUE(channels::isEstimatorChannel(out[i].channel)) << out[i].channel;

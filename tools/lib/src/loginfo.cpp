@@ -224,6 +224,10 @@ void settleChain(Track& t, Channel& c, std::vector<int64_t>& times) {
 
 /// The recorder's own events, through the wire check (mocart::decode): a damaged or hostile event is never trusted.
 void readOwn(File& f, const LogEvent& ev) {
+  if (ev.channel == channels::kLogSource) {
+    if (auto m = decode<log_source_t>(ev.data.data(), ev.data.size())) f.source = m->path + " (" + m->writer + ")";
+    return;
+  }
   if (ev.channel == channels::kLogMetadata) {
     if (f.has_meta) return;
     if (auto m = decode<log_metadata_t>(ev.data.data(), ev.data.size())) {
@@ -669,7 +673,12 @@ void renderRecording(std::string& o, const Report& r, size_t k) {
   const File& fl = r.files[rec.files.back()];
   std::string names;
   for (size_t i : rec.files) names += (names.empty() ? "" : ", ") + r.files[i].path;
-  if (!f0.has_meta) {
+  if (!f0.has_meta && !f0.source.empty()) {
+    appendf(o,
+            "recording %zu: %s: mocart-offline's output, computed from %s (LOG_SOURCE: readers of the session read "
+            "both)\n",
+            k + 1, names.c_str(), f0.source.c_str());
+  } else if (!f0.has_meta) {
     appendf(o, "recording %zu: %s: no LOG_METADATA (not written by mocart-record)\n", k + 1, names.c_str());
   } else {
     const auto& m = f0.meta;

@@ -24,10 +24,10 @@ struct Lane {
 }  // namespace
 
 Stats run(LogReader& in, LogWriter& out) {
-  std::array<Lane, 3> lanes{{{channels::kMocap, true, compact::MarkerChannelWriter(channels::kMocap)},
-                             {channels::kMarkersWorld, false, compact::MarkerChannelWriter(channels::kMarkersWorld)},
-                             {channels::kMarkersWorldSmoothed, false,
-                              compact::MarkerChannelWriter(channels::kMarkersWorldSmoothed)}}};
+  std::array<Lane, 3> lanes{
+      {{channels::kMocap, true, compact::MarkerChannelWriter(channels::kMocap)},
+       {channels::kMarkersWorld, false, compact::MarkerChannelWriter(channels::kMarkersWorld)},
+       {channels::kMarkersWorldSmoothed, false, compact::MarkerChannelWriter(channels::kMarkersWorldSmoothed)}}};
   Stats s;
   LogEventView ev;
   mocap_frame_t mocap{};

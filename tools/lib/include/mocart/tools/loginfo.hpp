@@ -13,6 +13,7 @@
 #include "mocart/io/stream_chain.hpp"
 
 #include <mocart/log_metadata_t.hpp>
+#include <mocart/log_source_t.hpp>
 #include <mocart/recorder_status_t.hpp>
 
 #include <cstdint>
@@ -64,6 +65,7 @@ struct File {
   int64_t events = 0, bytes = 0, first_us = INT64_MAX, last_us = INT64_MIN;
   int64_t own = 0;     ///< the recorder's own events (metadata, status, summary of its session)
   std::string damage;  ///< LogReader::damageReport()
+  std::string source;  ///< mocart-offline's output: the input its LOG_SOURCE names (as recorded), "" if none
   std::map<std::string, Channel> channels;
   /// receive time of every event of every mocart channel (of a numbered channel: of its chain's messages only)
   std::map<std::string, std::vector<int64_t>> times;

@@ -17,13 +17,13 @@ class LogWriter;
 namespace mocart::tools::upgrade {
 
 struct Stats {
-  int64_t events = 0;                       ///< events read
-  int64_t copied = 0;                       ///< events copied as they were
-  std::map<std::string, int64_t> upgraded;  ///< per old channel: frames rewritten
-  std::map<std::string, int64_t> layouts;   ///< per new layout channel: layouts written
+  int64_t events = 0;                          ///< events read
+  int64_t copied = 0;                          ///< events copied as they were
+  std::map<std::string, int64_t> upgraded;     ///< per old channel: frames rewritten
+  std::map<std::string, int64_t> layouts;      ///< per new layout channel: layouts written
   std::map<std::string, int64_t> undecodable;  ///< per old channel: messages that did not decode, copied as they were
-  int64_t out_of_range = 0;  ///< positions beyond int32 micrometres of the cart, written as not seen
-  std::string damage;        ///< the input's damage report ("" if none)
+  int64_t out_of_range = 0;                    ///< positions beyond int32 micrometres of the cart, written as not seen
+  std::string damage;                          ///< the input's damage report ("" if none)
 };
 
 /// Reads every event of in and writes out (which it closes).
