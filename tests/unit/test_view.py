@@ -236,6 +236,63 @@ class TheHealthRows(unittest.TestCase):
         self.assertEqual(vl.verdict(snap)[0], vl.BAD)
 
 
+class TheHealthBoard(unittest.TestCase):
+    def test_processes_go_down_the_first_column_channels_row_by_row_and_no_box_moves(self):
+        b = vl.Board(columns=3)
+        rows = [vl.Row("channel", "GYRO", "", vl.OK), vl.Row("process", "gyro", "", vl.OK),
+                vl.Row("channel", "MOCAP", "", vl.WARN), vl.Row("pose", "fused", "", vl.BAD),
+                vl.Row("channel", "ENCODERS", "", vl.BAD), vl.Row("recorder", "recorder", "", vl.BAD),
+                vl.Row("process", "mocap", "", vl.BAD)]
+        W, H = vl.Board.CELL_W, vl.Board.CELL_H
+        first = {name: (xy, colour) for name, xy, colour, _ in b.boxes(rows)}
+        self.assertEqual(first, {"GYRO": ((W, 0.0), vl.BOARD_OK), "gyro": ((0.0, 0.0), vl.BOARD_OK),
+                                 "MOCAP": ((2 * W, 0.0), vl.BOARD_WARN), "ENCODERS": ((W, H), vl.BOARD_BAD),
+                                 "mocap": ((0.0, H), vl.BOARD_BAD)})  # the pose and the recorder are not on it
+        # A channel seen first now goes after the others; one that went comes back to its place; states recoloured.
+        later = [vl.Row("channel", "STATUS_GYRO", "", vl.BAD), vl.Row("channel", "ENCODERS", "", vl.OK),
+                 vl.Row("process", "gyro", "", vl.BAD), vl.Row("channel", "GYRO", "", vl.BAD)]
+        b.boxes(later)
+        again = {name: (xy, colour) for name, xy, colour, _ in b.boxes(later + rows[2:3])}
+        self.assertEqual(again["STATUS_GYRO"], ((2 * W, H), vl.BOARD_BAD))
+        self.assertEqual(again["ENCODERS"], ((W, H), vl.BOARD_OK))
+        self.assertEqual(again["GYRO"], ((W, 0.0), vl.BOARD_BAD))
+        self.assertEqual(again["gyro"], ((0.0, 0.0), vl.BOARD_BAD))
+        self.assertEqual(again["MOCAP"], ((2 * W, 0.0), vl.BOARD_WARN))
+        self.assertNotIn("mocap", again)  # a row that is not there: no box, its place kept
+        self.assertEqual(b.place("process", "mocap"), (0, 1))
+        (x0, x1), (y0, y1) = b.bounds()
+        self.assertEqual((x0, x1), (-W / 2, 2.5 * W))  # three columns whole
+        self.assertEqual((y0, y1), (-H / 2, vl.Board.LINES * H))  # LINES lines and the last one's label
+        with self.assertRaises(ValueError):
+            vl.Board(columns=1)
+
+    def test_a_killed_driver_turns_its_boxes_red_in_place_and_the_others_stay_green(self):
+        mon = monitor()
+        s = Session(mon)
+        s.run(T0, T0 + 4)
+        b = vl.Board()
+        before = {n: (xy, c) for n, xy, c, _ in b.boxes(vl.health_rows(mon.snapshot(T0 + 4)))}
+        self.assertEqual({c for _, c in before.values()}, {vl.BOARD_OK})
+        self.assertTrue(set(Session.PROCESSES) <= set(before))
+        s.skip = {"GYRO", "STATUS_GYRO"}
+        s.run(T0 + 4, T0 + 9)
+        after = {n: (xy, c) for n, xy, c, _ in b.boxes(vl.health_rows(mon.snapshot(T0 + 9)))}
+        red = {n for n, (_, c) in after.items() if c == vl.BOARD_BAD}
+        self.assertEqual(red, {"gyro", "GYRO", "STATUS_GYRO"})
+        for n, (xy, _) in before.items():
+            self.assertEqual(after[n][0], xy)  # nothing moved
+        self.assertEqual(len({xy for xy, _ in after.values()}), len(after))  # one place each
+
+    def test_its_colours_are_apart_from_every_method_the_markers_and_each_other(self):
+        others = {m.name: m.colour for m in vl.load_methods(top.channel_table_path())}
+        others["marker"] = mocart_view.MARKER_COLOUR
+        board = {"ok": vl.BOARD_OK, "warn": vl.BOARD_WARN, "bad": vl.BOARD_BAD}
+        for name, c in board.items():
+            for other, o in list(others.items()) + [(k, v) for k, v in board.items() if k != name]:
+                apart = max(abs(a - b) for a, b in zip(c, o))
+                self.assertGreaterEqual(apart, vl.BOARD_APART, f"board {name} {c} and {other} {o}")
+
+
 class TheView(unittest.TestCase):
     """The view fed a session at SPEED x 100 Hz for 5 s: every message counted, the scene decimated to HZ."""
 
@@ -290,6 +347,12 @@ class TheView(unittest.TestCase):
         self.assertAlmostEqual(points, 5 * mocart_view.SLOW_HZ, delta=2)
         self.assertAlmostEqual(len(rr.samples("plots/speed/odom")), 5 * mocart_view.SLOW_HZ, delta=2)
         self.assertEqual(rr.at("world/methods/gyro/path"), [])  # a method never heard is not drawn
+        board = rr.at("health/board", "Boxes2D")
+        self.assertEqual(len(board), len(rr.at("health/summary")))  # with every health draw
+        kw = board[-1][2]
+        self.assertIn("CART_POSE_ODOM", kw["labels"])
+        self.assertEqual(len(kw["centers"]), len(kw["labels"]))
+        self.assertEqual(len(kw["colors"]), len(kw["labels"]))
         counts = mocart_view.parse_counts(rr.at("view/counts")[-1][1][0])
         self.assertEqual(counts["MARKERS_WORLD"][0], fed["MARKERS_WORLD"])  # the last count: every message
         self.assertEqual(counts["MARKERS_WORLD"][1], frames)

@@ -3,7 +3,8 @@
 Joins the LCM bus (or reads a log, a session folder's logs, or a recording it saved) and shows it in rerun's web
 viewer: every method's path in its registry colour with its current pose and 2-sigma ellipse, the ground truth, the
 world-frame markers with labels, the stance foot, fiducials; beside it speed per method, heading difference between
-methods, vibration, the recorder's queue and losses, each process's STATUS counters, and mocart-top's health rows.
+methods, vibration, the recorder's queue and losses, each process's STATUS counters, and mocart-top's health rows (a
+board of coloured boxes, a document, a log of their changes).
 Every message is counted; what is drawn is decimated (--hz). What it showed is saved as a rerun recording (.rrd).
 """
 import argparse
@@ -40,7 +41,17 @@ MARKER_RADIUS, STANCE_RADIUS, FIXED_RADIUS = -3.0, -5.0, -4.0
 STANCE = {1: "left", 2: "right", 3: "both"}
 EVENT_HEADER_BYTES = 28  # an lcm-logger event: sync word, event number, timestamp, channel and data lengths
 DRAIN_HZ = 100.0  # live: the bus read at most this often (everything waiting each time)
+# Live, the layout is sent again this often (as the default: a layout the operator changed stays): the data server
+# sends a browser that joins late the newest first, the layout logged at the start last of all, and until it comes
+# the viewer shows a layout of its own making (a page opened again 35 s into a session, two compilers beside: for the
+# 54 s the test waited).
+BLUEPRINT_EVERY_S = 5.0
 SLOW_HZ = 10.0  # paths and plots: 10 points a second is a path point every 13 cm at walking speed
+# The health board's boxes: 92 % of a cell's width, 40 % of its height (rerun writes the label under the box), filled:
+# rerun's 2D boxes are outlines, and an outline as thick as half the box's height, around a box half as high, covers
+# it whole.
+BOARD_HALF = (0.46 * vl.Board.CELL_W, 0.2 * vl.Board.CELL_H)
+BOARD_LINE = BOARD_HALF[1] / 2
 
 
 def utime_of(data):
@@ -126,6 +137,7 @@ class View:
         self.stance = 0
         self.gt_stance = None
         self.changes = vl.Changes()
+        self.board = vl.Board()
         self.decode_errors = {}
         self.drawn = {}  # channel -> messages drawn
         self.last_utime = None
@@ -421,11 +433,23 @@ class View:
         rr.log("health/summary", rr.TextDocument(vl.health_markdown(snap, rows), media_type="text/markdown"))
         for r in self.changes.update(rows):
             rr.log("health/log", rr.TextLog(f"{vl.MARK[r.severity]}: {r.kind} {r.text}", level=vl.LEVEL[r.severity]))
+        self.draw_board(rows)
         rr.log("health/attention", rr.Scalars(float(vl.verdict(snap)[1])))
         rr.log("view/counts", rr.TextDocument(counts_markdown(self.counts(), self.drawn, self.decode_errors,
                                                               self.monitor.own_drops, self.bad_datagrams,
                                                               self.skipped_bytes, self.markers_in.losses()),
                                               media_type="text/markdown"))
+
+    def draw_board(self, rows):
+        """The health board: a filled box per process and channel row, at its place (view_logic.Board), in its
+        severity's colour, labelled with its name."""
+        boxes = self.board.boxes(rows)
+        if not boxes:
+            return
+        half = (BOARD_HALF[0] - BOARD_LINE, BOARD_HALF[1] - BOARD_LINE)
+        self.rr.log("health/board", self.rr.Boxes2D(centers=[b[1] for b in boxes], half_sizes=[half] * len(boxes),
+                                                    radii=BOARD_LINE, colors=[b[2] for b in boxes],
+                                                    labels=[b[0] for b in boxes], show_labels=True))
 
     def counts(self):
         """Messages heard per channel, every one (mocart-top's count; the channels not mocart's too)."""
@@ -481,7 +505,8 @@ def find_spec(monitor, channel):
 
 def blueprint(rrb, methods, hide_live_markers=False):
     """One layout, ready to use: the 3D scene with the paths accumulated (everything else at the time cursor), the
-    health rows and their log, the time series. hide_live_markers: a log with MARKERS_WORLD_SMOOTHED shows those."""
+    health board (its bounds fixed: view_logic.Board.bounds), the health rows and their log, the time series.
+    hide_live_markers: a log with MARKERS_WORLD_SMOOTHED shows those."""
     forever = rrb.VisibleTimeRanges([rrb.VisibleTimeRange("time", start=rrb.TimeRangeBoundary.infinite(),
                                                           end=rrb.TimeRangeBoundary.cursor_relative())])
     overrides = {f"world/methods/{m.name}/path": forever for m in methods}
@@ -496,13 +521,17 @@ def blueprint(rrb, methods, hide_live_markers=False):
     )
     health = rrb.Tabs(rrb.TextDocumentView(origin="health/summary", name="health (mocart-top's rows)"),
                       rrb.TextDocumentView(origin="view/counts", name="messages counted"))
+    xr, yr = vl.Board().bounds()
+    board = rrb.Spatial2DView(origin="health/board", name="health board (processes | channels)",
+                              visual_bounds=rrb.VisualBounds2D(x_range=xr, y_range=yr))
     side = rrb.Vertical(
+        board,
         health,
         rrb.TextLogView(origin="health/log", name="health changes"),
         rrb.Tabs(rrb.TimeSeriesView(origin="plots/recorder", name="recorder queue, losses"),
                  rrb.TimeSeriesView(origin="plots/status_rates", name="STATUS msg/s"),
                  rrb.TimeSeriesView(origin="plots/status", name="STATUS errors, drops, gaps")),
-        row_shares=[3, 2, 2])
+        row_shares=[5, 3, 2, 2])
     return rrb.Blueprint(
         rrb.Horizontal(rrb.Vertical(scene, plots, row_shares=[3, 1]), side, column_shares=[3, 2]),
         rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
@@ -574,10 +603,10 @@ def run_log(view, logs, progress):
     return last_t
 
 
-def run_live(view, url, seconds):
+def run_live(view, url, seconds, layout=None):
     """The bus until stopped (or `seconds`): a udpm bus from a socket of our own (mocart_udpm: LCM's Python binding
     alone costs 6-8 % of a core at a real cart's rates, bench/README.md), any other through LCM. Everything waiting is
-    read before each draw."""
+    read before each draw; `layout()` every BLUEPRINT_EVERY_S."""
     import select
     import mocart_top
     import mocart_udpm
@@ -593,6 +622,7 @@ def run_live(view, url, seconds):
         bus = ViewBus(url, subscribe_all=True, queue_capacity=QUEUE_CAPACITY, thread=False, clock=time.monotonic)
     end = time.monotonic() + seconds if seconds else None
     last_drops = 0.0
+    last_layout = time.monotonic()  # sent with the sinks at the start
     failures = 0
     clock = time.monotonic
 
@@ -630,6 +660,9 @@ def run_live(view, url, seconds):
                 if reader is not None:
                     view.bad_datagrams = reader.bad + reader.incomplete
                 last_drops = now
+            if layout is not None and now - last_layout >= BLUEPRINT_EVERY_S:
+                layout()
+                last_layout = now
             view.tick(now)
     finally:
         if reader is not None:
@@ -800,7 +833,8 @@ def main(argv=None):
                                            or "udpm://239.255.76.67:7667?ttl=0")
             print(f"[mocart-view] listening on {url}", flush=True)
             try:
-                end = run_live(view, url, a.seconds)
+                end = run_live(view, url, a.seconds,
+                               layout=lambda: rr.send_blueprint(bp, make_active=False, make_default=True))
             except OSError as e:
                 print(f"mocart-view: cannot join the bus {url}: {e}", file=sys.stderr)
                 return EXIT_RUNTIME

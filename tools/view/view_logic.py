@@ -3,7 +3,8 @@
 `Decimator`: at most one update per key per period of display time, while every message is counted elsewhere;
 `ellipse_xy`: the 2-sigma ellipse of a pose's x-y covariance; `heading_diff_deg`: one method's heading minus another's,
 wrapped; `load_methods`: the registry's methods with their colours, from the channel table the build writes;
-`health_rows` / `health_markdown`: mocart-top's judgement (its `Monitor.snapshot`) as rows with a severity each.
+`health_rows` / `health_markdown`: mocart-top's judgement (its `Monitor.snapshot`) as rows with a severity each;
+`Board`: the process and channel rows as boxes at places that do not move, coloured by severity.
 """
 import json
 import math
@@ -11,6 +12,17 @@ import math
 OK, WARN, BAD = 0, 1, 2  # as mocart-top's severities (tools/top/mocart_top.py)
 LEVEL = {OK: "INFO", WARN: "WARN", BAD: "ERROR"}  # rerun's TextLog levels: ERROR shows red, WARN yellow
 MARK = {OK: "ok", WARN: "WARNING", BAD: "ATTENTION"}
+# The health board's colours by severity. Each is at least BOARD_APART in some channel from every method's registry
+# colour (build/lcmtypes/gen/mocart_channels.json), from the markers' (0, 190, 200) and from one another, so a pixel
+# within 25 of one (tests/integration/view.sh's tolerance) is not within 25 of another: the red darker than odom's
+# (220, 40, 40), the green brighter than foot's (40, 160, 40), the yellow darker than the stance foot's (255, 210, 0)
+# and fused_closed's (240, 160, 30): rerun writes a box's label in its colour, legible on the light theme too
+# (tests/unit/test_view.py checks them apart).
+BOARD_OK = (60, 220, 110)
+BOARD_WARN = (190, 190, 0)
+BOARD_BAD = (170, 0, 0)
+BOARD_COLOUR = {OK: BOARD_OK, WARN: BOARD_WARN, BAD: BOARD_BAD}
+BOARD_APART = 50
 
 
 class Method:
@@ -186,4 +198,50 @@ class Changes:
             self.last[key] = r.severity
         for key in [k for k in self.last if k not in seen]:
             del self.last[key]
+        return out
+
+
+class Board:
+    """The health board: one box per process row and channel row, at a place of its own from the first time the row is
+    seen on, so no row moves when another appears or goes: the processes down the first column, the channels row by row
+    in the other `columns - 1`. A row that goes (a STATUS channel healthy again) leaves its place empty and gets it back
+    when it returns. Places are cell centres, `CELL_W` x `CELL_H` apart, y down (a 2D view's axes)."""
+
+    CELL_W, CELL_H = 6.0, 1.0  # a box over its label (rerun writes it under the box, as wide as the box)
+    KINDS = ("process", "channel")
+    LINES = 8  # the lines the view shows whole (the blueprint's bounds): 8 processes, 16 channels
+
+    def __init__(self, columns=3):
+        if columns < 2:
+            raise ValueError(f"{columns} columns: the board needs one for the processes and one for the channels")
+        self.columns = columns
+        self.slots = {}  # (kind, name) -> (column, line)
+        self.taken = {kind: 0 for kind in self.KINDS}
+
+    def place(self, kind, name):
+        key = (kind, name)
+        slot = self.slots.get(key)
+        if slot is None:
+            k = self.taken[kind]
+            self.taken[kind] = k + 1
+            per_line = self.columns - 1
+            slot = self.slots[key] = (0, k) if kind == "process" else (1 + k % per_line, k // per_line)
+        return slot
+
+    def bounds(self, lines=None):
+        """The board's part of the plane, (x_min, x_max), (y_min, y_max): every cell of `lines` lines (LINES) whole,
+        with the last line's label."""
+        lines = self.LINES if lines is None else lines
+        return ((-0.5 * self.CELL_W, (self.columns - 0.5) * self.CELL_W),
+                (-0.5 * self.CELL_H, (lines - 0.5) * self.CELL_H + 0.5 * self.CELL_H))
+
+    def boxes(self, rows):
+        """The process and channel rows as (name, (x, y) centre, colour, severity), in the order given; every other
+        kind left out."""
+        out = []
+        for r in rows:
+            if r.kind not in self.KINDS:
+                continue
+            col, line = self.place(r.kind, r.name)
+            out.append((r.name, (col * self.CELL_W, line * self.CELL_H), BOARD_COLOUR[r.severity], r.severity))
         return out
