@@ -6,7 +6,9 @@
 # screenshot's 3D view is not blank and shows the methods' registry colours and the markers' colour; the viewer's data
 # (its recording, read back with rerun's own reader) has one path per pose channel of the recorder's log, every
 # message counted as the recorder logged it, the scene drawn at the display rate, and the killed driver's health rows
-# (its channel stale, its process silent) turned ATTENTION (red: level ERROR); and the recording opens again.
+# (its channel stale, its process silent) turned ATTENTION (red: level ERROR); the page's health board, green and not
+# red before the kill, shows the killed driver's boxes red after it (pixels of the board's red in a second screenshot);
+# and the recording opens again.
 NETNS=1
 source "$(dirname "$0")/lib.sh"
 PY="$ROOT/.venv/bin/python"
@@ -14,13 +16,19 @@ CHROMIUM="${MOCART_CHROMIUM:-/usr/bin/chromium}"
 [[ -x "$CHROMIUM" ]] || skip "no Chromium at $CHROMIUM (scripts/setup.sh installs Debian's chromium)"
 "$PY" -c "import playwright, rerun" 2> /dev/null || skip "playwright or rerun-sdk missing from .venv (scripts/setup.sh)"
 SPEED=2                 # simulated seconds per wall-clock second
-SCENARIO=straight_150m  # ~140 s simulated = ~70 s at SPEED: still driving when the test stops it (by PID)
+SCENARIO=straight_400m  # ~375 s simulated = ~187 s at SPEED: still driving when the test stops it (by PID)
 HZ=30                   # mocart-view's display rate (its default)
 MOCAP_RATE=$(( 100 * SPEED ))  # MARKERS_WORLD_POINTS, one per MOCAP_POINTS frame (sim.mocap.rate_hz 100), msg/s
 FRAMES_MIN_PCT=30       # frames drawn: at least 30 % of duration x HZ (82-98 % seen on this machine idle or beside
                         # other tests; 36 % beside two CPU hogs: a view short of CPU draws the newest, less often) ...
 FRAMES_MAX_PCT=105      # ... and never more than the rate (+5 %: the last frame, the window's edges)
 WEB=19090; GRPC=19876   # loopback in this namespace only
+BOARD_REGION=0.6,0.1,1.0,0.42  # the health board's part of the page: the side column's top (mocart_view.blueprint)
+AFTER_KILL_S=6          # the second screenshot once the killed driver has been silent past --silent-s (3 s), its last
+                        # STATUS up to 1 s before the kill, and the 1 Hz health draw
+BOARD_RED_MIN=600       # the board's red pixels the second screenshot has more than the first (1,184-1,289 seen: the
+                        # boxes of process gyro, GYRO and STATUS_GYRO with their labels, ~430 px each): two of them
+BOARD_RED_FIRST_MAX=50  # ... and the first, before the kill, at most (0 seen; a box is ~430)
 VIEW="$ROOT/tools/mocart-view"
 # At nice 10, not the launcher's SCHED_IDLE: beside ctest's other tests and the nice-19 sanitized build, an idle-class
 # view would get a sliver of a core (SCHED_IDLE's weight is 3, nice 19's 15) and fall behind the session.
@@ -47,14 +55,36 @@ for m in json.load(open("$ROOT/build/lcmtypes/gen/mocart_channels.json"))["metho
     print(m["name"], ",".join(map(str, m["colour"])))
 EOF
 )
+board=()  # the board's green and red (tools/view/view_logic.py)
+while read -r name rgb; do board+=(--board-colour "$name=$rgb"); done < <("$PY" - <<EOF
+import sys
+sys.path.insert(0, "$ROOT/tools/view")
+import view_logic as vl
+print("board_ok", ",".join(map(str, vl.BOARD_OK)))
+print("board_bad", ",".join(map(str, vl.BOARD_BAD)))
+EOF
+)
+# The first screenshot once the board is green too (every row heard); the second once the test has killed the driver
+# (the file killed) and the board shows red, the page opened again if it has not 4 s after: the viewer short of CPU
+# takes the live stream in behind the bus (its own figure, "latency", 15-80 s on this machine with two compilers
+# beside; it takes in messages for a bounded time each frame), and a page opened anew is sent the newest first.
 "$PY" "$ROOT/tests/integration/view_check.py" shot "http://127.0.0.1:$WEB/" shot.png --wait-s 45 --width 900 --height 600 \
   --profile "$ROOT/build/view-test-chromium" --tol 25 \
-  "${colours[@]}" --colour marker=0,190,200 --need marker --need odom --chromium "$CHROMIUM" > shot.txt 2> shot.err & browser=$!
+  "${colours[@]}" --colour marker=0,190,200 --need marker --need odom --chromium "$CHROMIUM" \
+  "${board[@]}" --board-region "$BOARD_REGION" --need board_ok \
+  --then-after "$WORK/killed" --then-png shot2.png --then-wait-s 60 --then-need board_bad --then-draw-s 75 --then-reload-s 4 \
+  > shot.txt 2> shot.err & browser=$!
 started $browser
-# The gyro driver crashes 14 s into the drive (the inputs flowing, STATUS from every process, the view drawing).
+# The gyro driver crashes 14 s into the drive (the inputs flowing, STATUS from every process, the view drawing), and
+# not before the browser's first screenshot (the board before the kill).
+deadline=$(( $(date +%s) + 75 ))
+until grep -q '^first shot' shot.txt || ! kill -0 $browser 2> /dev/null || (( $(date +%s) > deadline )); do sleep 0.2; done
+grep -q '^first shot' shot.txt || { cat shot.txt shot.err; fail "the browser took no first screenshot"; }
 while (( $(date +%s%N) / 1000 < start + 14000000 )); do sleep 0.2; done
 kill -KILL "${pid[gyro]}"
 killed_at=$(date +%s)
+sleep $AFTER_KILL_S
+touch "$WORK/killed"
 rc=0; wait $browser || rc=$?
 [[ $rc == 0 ]] || { cat shot.txt shot.err; fail "the browser check failed (exit $rc)"; }
 sleep_left=$(( killed_at + 6 - $(date +%s) )); (( sleep_left > 0 )) && sleep $sleep_left   # > --silent-s (3 s) of silence
@@ -90,6 +120,16 @@ done
 (( shown >= 2 )) || fail "only $shown of the 5 live methods' registry colours in the 3D view ($names)"
 (( onpage >= 4 )) || fail "only $onpage of the 5 live methods' registry colours on the page"
 pass "the page: $distinct distinct colours in the 3D view, markers $(px marker scene) px, $shown methods' colours there ($names), $onpage on the page; $(grep -c '^blocked ' shot.txt) request(s) out refused by the CSP, none answered"
+# The health board: green and (almost) no red before the kill; the killed driver's boxes (process gyro, channels GYRO
+# and STATUS_GYRO) red after it.
+bpx() { awk -v s="$1" -v n="$2" '$1 == "board" && $2 == s && $3 == n { print $4 }' shot.txt; }
+[[ -n "$(bpx second board_bad)" ]] || { cat shot.txt shot.err; fail "no second screenshot"; }
+(( $(bpx first board_ok) >= 20 )) || fail "the health board is not green before the kill ($(bpx first board_ok) px)"
+(( $(bpx first board_bad) <= BOARD_RED_FIRST_MAX )) ||
+  fail "the health board shows red before the kill: $(bpx first board_bad) px (at most $BOARD_RED_FIRST_MAX)"
+(( $(bpx second board_bad) - $(bpx first board_bad) >= BOARD_RED_MIN )) ||
+  fail "the health board's red after the kill: $(bpx second board_bad) px, before $(bpx first board_bad) (expected $BOARD_RED_MIN more)"
+pass "the health board: red $(bpx first board_bad) px before the kill, $(bpx second board_bad) after (green $(bpx first board_ok), then $(bpx second board_ok)); second shot $(grep '^second shot' shot.txt | cut -d' ' -f3-)"
 
 # (b) The recording, read back with rerun's own reader, against the recorder's log.
 "$PY" "$ROOT/tests/integration/view_check.py" rrd view.rrd > rrd.txt 2> rrd.err || { cat rrd.err; fail "the recording cannot be read back"; }

@@ -9,6 +9,14 @@
                                 has drawn, takes a screenshot, prints the pixel counts of the colours asked for
                                 (--colour NAME=R,G,B, repeatable) over the whole page and over the 3D view's part,
                                 and every request the page made that was not to this host (there must be none)
+        [--then-after FILE --then-png PNG2 [--then-wait-s S] [--then-need NAME] [--then-draw-s D]]
+        [--board-region X0,Y0,X1,Y1 --board-colour NAME=R,G,B ...]
+                                after the first screenshot (`first shot` said at once), wait up to S s for FILE to
+                                appear, then until the viewer draws the --then-need colours in the board's region (at
+                                most D s; the page opened again if they have not shown R s after the file,
+                                --then-reload-s R) and one more second, and take a second screenshot; the pixels of each
+                                --board-colour in the board's region (fractions of the page) of each screenshot
+                                (`board first|second NAME PIXELS`)
 """
 import argparse
 import os
@@ -84,6 +92,55 @@ def count_colours(png, colours, tol, region=None):
     return out, distinct
 
 
+def parse_region(s, w, h):
+    x0, y0, x1, y1 = (float(v) for v in s.split(","))
+    return int(x0 * w), int(y0 * h), int(x1 * w), int(y1 * h)
+
+
+def board_pixels(png, a):
+    if not a.board_colour:
+        return {}
+    return count_colours(png, [parse_colour(c) for c in a.board_colour], a.tol,
+                         region=parse_region(a.board_region, a.width, a.height) if a.board_region else None)[0]
+
+
+def second_shot(a, page, t0):
+    """Once the file --then-after is there: the screenshot when the board shows the --then-need colours (or D s
+    later), one second after."""
+    deadline = time.monotonic() + a.then_wait_s
+    while not os.path.exists(a.then_after):
+        if time.monotonic() > deadline:
+            print(f"then: no {a.then_after} after {a.then_wait_s:.0f} s", flush=True)
+            return None
+        time.sleep(0.2)
+    seen = time.monotonic()
+    deadline = seen + a.then_draw_s
+    reloaded = None
+    while a.then_need:
+        if reloaded is None and a.then_reload_s is not None and time.monotonic() > seen + a.then_reload_s:
+            # A viewer short of CPU takes the live stream in behind the bus; opened again, it is sent the newest first.
+            page.reload(wait_until="load", timeout=max(5000, (deadline - time.monotonic()) * 1000))
+            reloaded = time.monotonic() - seen
+        try:
+            page.screenshot(path=a.then_png, timeout=max(5000, (deadline - time.monotonic()) * 1000))
+        except Exception:  # too busy to draw a frame: try again until the time is up
+            if time.monotonic() > deadline:
+                break
+            continue
+        found = board_pixels(a.then_png, a)
+        if a.verbose:
+            print(f"  then {time.monotonic() - seen:.1f} s: {found}", file=sys.stderr, flush=True)
+        if all(found[n] >= a.min_pixels for n in a.then_need) or time.monotonic() > deadline:
+            break
+        time.sleep(0.5)
+    time.sleep(1.0)
+    page.screenshot(path=a.then_png, timeout=60000)
+    print(f"second shot {time.monotonic() - seen:.1f} s after {os.path.basename(a.then_after)}"
+          + (f" (the page opened again {reloaded:.1f} s after it)" if reloaded is not None else " (the page as it was)")
+          + f", {time.monotonic() - t0:.1f} s after the page was first asked for", flush=True)
+    return board_pixels(a.then_png, a)
+
+
 def cmd_shot(a):
     from playwright.sync_api import sync_playwright
     host = urllib.parse.urlparse(a.url).hostname
@@ -132,6 +189,7 @@ def cmd_shot(a):
                     break
                 continue
             found, distinct = count_colours(a.png, colours, a.tol)
+            found.update(board_pixels(a.png, a))  # a --need may be a board colour, counted in the board's region
             ready = all(found[n] >= a.min_pixels for n in a.need or [])
             if a.verbose:
                 print(f"  {time.monotonic() - t0:.1f} s: {found}", file=sys.stderr, flush=True)
@@ -147,14 +205,20 @@ def cmd_shot(a):
             time.sleep(1.0)
         time.sleep(1.0)
         page.screenshot(path=a.png, timeout=60000)
+        found, distinct = count_colours(a.png, colours, a.tol)
+        w, h = a.width, a.height
+        scene, sdistinct = count_colours(a.png, colours, a.tol, region=(0, 40, int(w * 0.6), int(h * 0.7)))
+        print(f"loaded {loaded:.1f} s, shot after {time.monotonic() - t0:.1f} s")
+        print(f"distinct colours: page {distinct} scene {sdistinct}")
+        for name, _ in colours:
+            print(f"pixels {name} page {found[name]} scene {scene[name]}")
+        for name, n in board_pixels(a.png, a).items():
+            print(f"board first {name} {n}")
+        print("first shot", flush=True)  # the test waits for this line to go on (--then-after)
+        second = second_shot(a, page, t0) if a.then_after else None
         browser.close()
-    found, distinct = count_colours(a.png, colours, a.tol)
-    w, h = a.width, a.height
-    scene, sdistinct = count_colours(a.png, colours, a.tol, region=(0, 40, int(w * 0.6), int(h * 0.7)))
-    print(f"loaded {loaded:.1f} s, shot after {time.monotonic() - t0:.1f} s")
-    print(f"distinct colours: page {distinct} scene {sdistinct}")
-    for name, _ in colours:
-        print(f"pixels {name} page {found[name]} scene {scene[name]}")
+    for name, n in (second or {}).items():
+        print(f"board second {name} {n}")
     for u in outside:
         print(f"outside {u}")
     for u in blocked:
@@ -180,7 +244,18 @@ def main():
     s.add_argument("--settle", action="store_true", help="once ready, wait until the picture stops changing")
     s.add_argument("--profile", help="a Chromium profile folder kept between runs (its caches)")
     s.add_argument("--chromium", default=os.environ.get("MOCART_CHROMIUM", "/usr/bin/chromium"))
+    s.add_argument("--then-after", help="after the first screenshot, wait for this file, then take a second one")
+    s.add_argument("--then-png", help="the second screenshot")
+    s.add_argument("--then-wait-s", type=float, default=60.0, help="how long to wait for --then-after")
+    s.add_argument("--then-need", action="append", help="board colours that must show before the second shot")
+    s.add_argument("--then-draw-s", type=float, default=10.0, help="how long to wait for --then-need")
+    s.add_argument("--then-reload-s", type=float, help="open the page again if --then-need has not shown this long "
+                                                       "after --then-after")
+    s.add_argument("--board-colour", action="append", help="NAME=R,G,B counted in the board's region of both shots")
+    s.add_argument("--board-region", help="X0,Y0,X1,Y1: the board's part of the page, fractions of its size")
     a = ap.parse_args()
+    if a.cmd == "shot" and a.then_after and not a.then_png:
+        ap.error("--then-after needs --then-png")
     return cmd_rrd(a) if a.cmd == "rrd" else cmd_shot(a)
 
 
