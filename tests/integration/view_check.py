@@ -4,19 +4,23 @@
                                 entity path with its rows, the view's last counts table (`count CHANNEL counted drawn
                                 undecodable`) and the health log's lines (`health WALL_S LEVEL TEXT`, WALL_S when
                                 mocart-view logged it: rerun's log_time)
-  shot URL PNG [--wait-s S] [--need NAME] [--settle] [--profile DIR]
+  shot URL PNG [--wait-s S] [--need NAME] [--first-lag-s L] [--settle] [--profile DIR] [--console FILE]
                                 the page in headless Chromium (Debian's, driven by Playwright): waits until the viewer
                                 has drawn, takes a screenshot, prints the pixel counts of the colours asked for
                                 (--colour NAME=R,G,B, repeatable) over the whole page and over the 3D view's part,
                                 and every request the page made that was not to this host (there must be none)
-        [--then-after FILE --then-png PNG2 [--then-wait-s S] [--then-need NAME] [--then-draw-s D]]
+        [--then-after FILE --then-png PNG2 [--then-wait-s S] [--then-need NAME] [--then-draw-s D] [--then-min-pixels N]]
         [--board-region X0,Y0,X1,Y1 --board-colour NAME=R,G,B ...]
                                 after the first screenshot (`first shot` said at once), wait up to S s for FILE to
-                                appear, then until the viewer draws the --then-need colours in the board's region (at
-                                most D s; the page opened again if they have not shown R s after the file,
-                                --then-reload-s R) and one more second, and take a second screenshot; the pixels of each
+                                appear, then until the viewer draws the --then-need colours in the board's region (N
+                                pixels of each; at most D s; the page opened again if they have not shown R s after the
+                                file, --then-reload-s R) and one more second, and take a second screenshot (`then shown
+                                WALL live|after opening again`: when they first showed); the pixels of each
                                 --board-colour in the board's region (fractions of the page) of each screenshot
-                                (`board first|second NAME PIXELS`)
+                                (`board first|second NAME PIXELS`). At each screenshot, and twice a second while it
+                                waits for FILE, the page's lag behind mocart-view: now minus the newest log_time the
+                                viewer has taken in, read from its own state (`lag T S`; `lag after the first shot:
+                                N samples, median M s, max X s`; none once the page was opened again)
 """
 import argparse
 import os
@@ -32,12 +36,21 @@ def total(table):
 
 def cmd_rrd(a):
     from rerun.chunk import RrdReader
-    rows = {}
+    rows, chunks = {}, {}
     last_counts = None
     health = []
+    first = last = None  # the recording's log_time span, wall clock (s)
     for chunk in RrdReader(a.file).stream():
         path = chunk.entity_path
         rows[path] = rows.get(path, 0) + chunk.num_rows
+        chunks[path] = chunks.get(path, 0) + 1
+        if not path.startswith("/__"):  # not the recording's properties
+            batch = chunk.to_record_batch()
+            if "log_time" in batch.schema.names:
+                ts = [t.timestamp() for t in batch.column("log_time").to_pylist() if t is not None]
+                if ts:
+                    first = min(ts) if first is None else min(first, min(ts))
+                    last = max(ts) if last is None else max(last, max(ts))
         if path in ("/view/counts", "/health/log"):
             batch = chunk.to_record_batch()
             for name in batch.schema.names:
@@ -60,7 +73,11 @@ def cmd_rrd(a):
                             health.append((at, (lv[0] if isinstance(lv, list) else lv) or "-",
                                            t[0] if isinstance(t, list) else t))
     for p in sorted(rows):
-        print(f"entity {p} {rows[p]}")
+        print(f"entity {p} {rows[p]} {chunks[p]}")
+    if first is not None:
+        span = max(last - first, 1e-6)
+        n = sum(chunks.values())
+        print(f"chunks {n} rows {sum(rows.values())} over {span:.1f} s: {n / span:.1f} chunks/s")
     if last_counts:
         for line in last_counts.splitlines():
             c = [s.strip() for s in line.strip().strip("|").split("|")]
@@ -68,6 +85,59 @@ def cmd_rrd(a):
                 print(f"count {c[0]} {c[1]} {c[2]} {c[3]}")
     for at, lv, t in sorted(health):
         print(f"health {at:.3f} {lv} {t}")
+
+
+def varint(b, i):
+    """A protobuf varint of b at i: (value, next index)."""
+    v = shift = 0
+    while True:
+        c = b[i]
+        v |= (c & 0x7F) << shift
+        i += 1
+        shift += 7
+        if not c & 0x80:
+            return v, i
+
+
+def timeline_range(state, name):
+    """(min, max) of a timeline in the viewer's own state (its WebHandle.viewer_state(), the Viewer Control API's
+    GetStateResponse, protobuf): the timeline's name, then a message of two varints, field 1 the first and field 2 the
+    last time it has data for (nanoseconds; log_time: wall clock since the epoch). None if it has none yet."""
+    key = bytes([0x0A, len(name)]) + name.encode()
+    at = state.find(key + b"\x10\x03\x1a")
+    if at < 0:
+        return None
+    i = at + len(key) + 3
+    n, i = varint(state, i)
+    end, lo, hi = i + n, None, None
+    while i < end:
+        tag, i = varint(state, i)
+        v, i = varint(state, i)
+        if tag == 0x08:
+            lo = v
+        elif tag == 0x10:
+            hi = v
+    return (lo, hi) if hi is not None else None
+
+
+LAGS = {"samples": [], "first": 0}  # (s after the page was asked for, s behind), each screenshot's or wait's
+
+
+def note_lag(page, t0):
+    lag = page_lag(page)
+    if lag is not None:
+        LAGS["samples"].append((time.monotonic() - t0, lag))
+
+
+def page_lag(page):
+    """Seconds the page is behind now: now minus the newest log_time the viewer has taken in (wall clock when
+    mocart-view logged it); None before it has any."""
+    try:
+        b = page.evaluate("window._handle ? Array.from(window._handle.viewer_state()) : null")
+    except Exception:
+        return None
+    r = timeline_range(bytes(b), "log_time") if b else None
+    return time.time() - r[1] / 1e9 if r else None
 
 
 def parse_colour(s):
@@ -112,12 +182,15 @@ def second_shot(a, page, t0):
         if time.monotonic() > deadline:
             print(f"then: no {a.then_after} after {a.then_wait_s:.0f} s", flush=True)
             return None
-        time.sleep(0.2)
+        note_lag(page, t0)
+        time.sleep(0.5)
     seen = time.monotonic()
     deadline = seen + a.then_draw_s
     reloaded = None
+    shown = None
     while a.then_need:
-        if reloaded is None and a.then_reload_s is not None and time.monotonic() > seen + a.then_reload_s:
+        if reloaded is None and shown is None and a.then_reload_s is not None and \
+                time.monotonic() > seen + a.then_reload_s:
             # A viewer short of CPU takes the live stream in behind the bus; opened again, it is sent the newest first.
             page.reload(wait_until="load", timeout=max(5000, (deadline - time.monotonic()) * 1000))
             reloaded = time.monotonic() - seen
@@ -128,9 +201,18 @@ def second_shot(a, page, t0):
                 break
             continue
         found = board_pixels(a.then_png, a)
+        if reloaded is None:
+            note_lag(page, t0)
         if a.verbose:
             print(f"  then {time.monotonic() - seen:.1f} s: {found}", file=sys.stderr, flush=True)
-        if all(found[n] >= a.min_pixels for n in a.then_need) or time.monotonic() > deadline:
+        if shown is None and all(found[n] >= a.min_pixels for n in a.then_need):
+            # Wall clock once the screenshot that shows them is back: the test takes from it when mocart-view logged
+            # the change (the recording's log_time), the page's lag behind the bus (an upper bound: the frame is older)
+            shown = time.time()
+            print(f"then shown {shown:.3f} {'after opening again' if reloaded is not None else 'live'}", flush=True)
+        if all(found[n] >= a.then_min_pixels for n in a.then_need):
+            break
+        if time.monotonic() > deadline:
             break
         time.sleep(0.5)
     time.sleep(1.0)
@@ -172,6 +254,10 @@ def cmd_shot(a):
                 blocked.append(f"{req.url} ({req.failure})")
         page.on("response", on_response)
         page.on("requestfailed", on_failed)
+        if a.console:  # the page's console (the viewer's own warnings), for a look
+            con = open(a.console, "w", encoding="utf-8")
+            page.on("console", lambda m: (con.write(f"{time.monotonic() - t0:.1f} {m.type} {m.text[:500]}\n"),
+                                          con.flush()))
         t0 = time.monotonic()
         page.goto(a.url, wait_until="load", timeout=a.wait_s * 1000)
         loaded = time.monotonic() - t0
@@ -190,7 +276,12 @@ def cmd_shot(a):
                 continue
             found, distinct = count_colours(a.png, colours, a.tol)
             found.update(board_pixels(a.png, a))  # a --need may be a board colour, counted in the board's region
+            lag = page_lag(page)
+            if lag is not None:
+                LAGS["samples"].append((time.monotonic() - t0, lag))
             ready = all(found[n] >= a.min_pixels for n in a.need or [])
+            if a.first_lag_s is not None:  # and the page caught up with the stream (loading the viewer, it fell behind)
+                ready = ready and lag is not None and lag <= a.first_lag_s
             if a.verbose:
                 print(f"  {time.monotonic() - t0:.1f} s: {found}", file=sys.stderr, flush=True)
             if ready and a.settle:
@@ -208,17 +299,27 @@ def cmd_shot(a):
         found, distinct = count_colours(a.png, colours, a.tol)
         w, h = a.width, a.height
         scene, sdistinct = count_colours(a.png, colours, a.tol, region=(0, 40, int(w * 0.6), int(h * 0.7)))
-        print(f"loaded {loaded:.1f} s, shot after {time.monotonic() - t0:.1f} s")
+        print(f"loaded {loaded:.1f} s, shot after {time.monotonic() - t0:.1f} s, "
+              f"the page {LAGS['samples'][-1][1] if LAGS['samples'] else float('nan'):.2f} s behind")
         print(f"distinct colours: page {distinct} scene {sdistinct}")
         for name, _ in colours:
             print(f"pixels {name} page {found[name]} scene {scene[name]}")
         for name, n in board_pixels(a.png, a).items():
             print(f"board first {name} {n}")
+        note_lag(page, t0)
+        LAGS["first"] = len(LAGS["samples"])
         print("first shot", flush=True)  # the test waits for this line to go on (--then-after)
         second = second_shot(a, page, t0) if a.then_after else None
         browser.close()
     for name, n in (second or {}).items():
         print(f"board second {name} {n}")
+    for k, (t, lag) in enumerate(LAGS["samples"]):
+        print(f"lag {t:.1f} {lag:.2f}")  # s after the page was asked for, s behind
+    after = [lag for _, lag in LAGS["samples"][LAGS["first"]:]]
+    if after:
+        after.sort()
+        print(f"lag after the first shot: {len(after)} samples, median {after[len(after) // 2]:.2f} s, "
+              f"max {after[-1]:.2f} s")
     for u in outside:
         print(f"outside {u}")
     for u in blocked:
@@ -243,12 +344,17 @@ def main():
     s.add_argument("--verbose", action="store_true")
     s.add_argument("--settle", action="store_true", help="once ready, wait until the picture stops changing")
     s.add_argument("--profile", help="a Chromium profile folder kept between runs (its caches)")
+    s.add_argument("--console", help="write the page's console messages to this file")
+    s.add_argument("--first-lag-s", type=float, help="the first shot also waits until the page is at most this far "
+                                                     "behind mocart-view (its lag, below)")
     s.add_argument("--chromium", default=os.environ.get("MOCART_CHROMIUM", "/usr/bin/chromium"))
     s.add_argument("--then-after", help="after the first screenshot, wait for this file, then take a second one")
     s.add_argument("--then-png", help="the second screenshot")
     s.add_argument("--then-wait-s", type=float, default=60.0, help="how long to wait for --then-after")
     s.add_argument("--then-need", action="append", help="board colours that must show before the second shot")
     s.add_argument("--then-draw-s", type=float, default=10.0, help="how long to wait for --then-need")
+    s.add_argument("--then-min-pixels", type=int, default=20, help="the --then-need colours' pixels for the second "
+                                                                   "shot (`then shown` is said at --min-pixels)")
     s.add_argument("--then-reload-s", type=float, help="open the page again if --then-need has not shown this long "
                                                        "after --then-after")
     s.add_argument("--board-colour", action="append", help="NAME=R,G,B counted in the board's region of both shots")
