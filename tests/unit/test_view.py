@@ -10,7 +10,7 @@ import mocart_top as top
 import mocart_udpm
 import mocart_view
 import view_logic as vl
-from test_top import SPEED, SENSOR_HZ, T0, Session, msg
+from test_top import SPEED, SENSOR_HZ, T0, Session, msg, recorder, status
 
 HZ = 30.0
 
@@ -293,6 +293,69 @@ class TheHealthBoard(unittest.TestCase):
                 self.assertGreaterEqual(apart, vl.BOARD_APART, f"board {name} {c} and {other} {o}")
 
 
+class ThePlotRows(unittest.TestCase):
+    """STATUS and RECORDER_STATUS as rows of several series per entity (view_logic.Rows), sent once per BATCH_S."""
+
+    def test_rows_are_kept_per_entity_until_taken_and_their_width_never_changes(self):
+        r = vl.Rows()
+        self.assertTrue(r.add("plots/status/gyro", 1.0, [0, 0, 0, 0]))  # first seen: its series' names to log
+        self.assertFalse(r.add("plots/status/gyro", 2.0, [1, 0, 0, 0]))
+        self.assertTrue(r.add("plots/recorder", 1.5, [0.0] * 7))
+        self.assertEqual(r.take(), [("plots/status/gyro", [1.0, 2.0], [[0, 0, 0, 0], [1, 0, 0, 0]]),
+                                    ("plots/recorder", [1.5], [[0.0] * 7])])
+        self.assertEqual(r.take(), [])  # nothing new: nothing to send
+        with self.assertRaises(ValueError):
+            r.add("plots/status/gyro", 3.0, [1, 2])
+
+    def test_status_counters_and_rates(self):
+        m = status("gyro", restarts=2)
+        m.errors, m.drops, m.seq_gaps = 1, 2, 3
+        self.assertEqual(vl.status_values(m, {"restarts": 2}), [1.0, 2.0, 3.0, 2.0])
+        self.assertEqual(len(vl.status_values(m, {})), len(vl.STATUS_SERIES))
+        self.assertIsNone(vl.status_rates(None, 1_000_000, 10, 5))  # the first: no rate yet
+        self.assertEqual(vl.status_rates((1_000_000, 10, 5), 3_000_000, 2010, 5), [1000.0, 0.0])  # over 2 s
+        self.assertEqual(vl.status_rates((1_000_000, 10, 5), 2_000_000, 0, 0), [0.0, 0.0])  # restarted: not < 0
+        self.assertIsNone(vl.status_rates((2_000_000, 10, 5), 2_000_000, 20, 5))  # not later: no rate
+
+    def test_recorder_values(self):
+        m = recorder(1, ["GYRO", "ENCODERS"], [10, 20])
+        m.queued_messages, m.queued_bytes, m.cap_drops, m.unwritten = 7, 3 * 2**20, 1, 2
+        m.channel_seq_gaps = [4, -1]  # -1: unknown, not counted
+        v = vl.recorder_values(m)
+        self.assertEqual(len(v), len(vl.RECORDER_SERIES))
+        self.assertEqual(v, [7.0, 3.0, 1.0, 0.0, 2.0, 0.0, 4.0])
+
+    def test_the_view_sends_each_process_status_as_one_entity_with_every_message_a_row(self):
+        rr = FakeRerun()
+        view = mocart_view.View(rr, monitor(), vl.load_methods(top.channel_table_path()), top.generated_types(),
+                                live=True)
+        n = 12
+        for k in range(n):  # 12 s of two processes' STATUS at 1 Hz, the recorder's too
+            t = T0 + k
+            for name in ("gyro", "estimator"):
+                m = status(name)
+                m.utime, m.messages_in, m.errors = int(1.7e15) + k * 1_000_000, 100 * k, k
+                view.feed(f"STATUS_{name.upper()}", m.encode(), t)
+            r = recorder(k, ["GYRO"], [k])
+            r.utime = int(1.7e15) + k * 1_000_000
+            view.feed("RECORDER_STATUS", r.encode(), t)
+            view.tick(t)
+        view.flush(T0 + n)
+        sent = [p for p, a in rr.logged if a[0] == "columns"]
+        self.assertEqual(set(sent), {"plots/status/gyro", "plots/status/estimator", "plots/status_rates/gyro",
+                                     "plots/status_rates/estimator", "plots/recorder", "health/attention"})
+        # Sent once per BATCH_S (and at the end), not once per message: n messages in a few sends.
+        self.assertLessEqual(sent.count("plots/status/gyro"), n / mocart_view.BATCH_S + 2)
+        rows = [row for a in rr.at("plots/status/gyro", "columns") for row in a[2]]
+        self.assertEqual(len(rows), n)  # every message a row
+        self.assertEqual([row[0] for row in rows], [float(k) for k in range(n)])  # errors, in order
+        rates = [row for a in rr.at("plots/status_rates/gyro", "columns") for row in a[2]]
+        self.assertEqual(rates, [[100.0, 0.0]] * (n - 1))  # from the second message on
+        names = rr.at("plots/status/gyro", "SeriesLines")
+        self.assertEqual(names[0][2]["names"], [f"gyro {k}" for k in vl.STATUS_SERIES])
+        self.assertEqual(sum(len(a[2]) for a in rr.at("plots/recorder", "columns")), n)
+
+
 class TheView(unittest.TestCase):
     """The view fed a session at SPEED x 100 Hz for 5 s: every message counted, the scene decimated to HZ."""
 
@@ -348,7 +411,12 @@ class TheView(unittest.TestCase):
         self.assertAlmostEqual(len(rr.samples("plots/speed/odom")), 5 * mocart_view.SLOW_HZ, delta=2)
         self.assertEqual(rr.at("world/methods/gyro/path"), [])  # a method never heard is not drawn
         board = rr.at("health/board", "Boxes2D")
-        self.assertEqual(len(board), len(rr.at("health/summary")))  # with every health draw
+        # The board when a box changed (a channel first heard), never the same boxes twice in a row; the summary with
+        # it, and every BATCH_S besides.
+        self.assertGreaterEqual(len(board), 1)
+        self.assertLessEqual(len(board), len(rr.at("health/summary")))
+        for a, b in zip(board, board[1:]):
+            self.assertNotEqual((a[2]["labels"], a[2]["colors"]), (b[2]["labels"], b[2]["colors"]))
         kw = board[-1][2]
         self.assertIn("CART_POSE_ODOM", kw["labels"])
         self.assertEqual(len(kw["centers"]), len(kw["labels"]))

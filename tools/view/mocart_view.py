@@ -47,6 +47,10 @@ DRAIN_HZ = 100.0  # live: the bus read at most this often (everything waiting ea
 # 54 s the test waited).
 BLUEPRINT_EVERY_S = 5.0
 SLOW_HZ = 10.0  # paths and plots: 10 points a second is a path point every 13 cm at walking speed
+# Paths, plots and the counts table are sent this often (every sample kept, as columns): the web viewer takes in a
+# bounded time of data each frame, a chunk per entity per send, and a page with software rendering on a loaded 2-core
+# machine took in 8-12 chunks a second (docs/tools.md, mocart-view: "A page that keeps up").
+BATCH_S = 10.0
 # The health board's boxes: 92 % of a cell's width, 40 % of its height (rerun writes the label under the box), filled:
 # rerun's 2D boxes are outlines, and an outline as thick as half the box's height, around a box half as high, covers
 # it whole.
@@ -116,7 +120,7 @@ class View:
     log, each over the whole session) each on their own. Paths and plots are sampled at 10 Hz and sent once a second
     or every 10 samples; STATUS and RECORDER_STATUS (1 Hz) every one."""
 
-    def __init__(self, rr, monitor, methods, types, hz=30.0, feet=(set(), set()), live=True):
+    def __init__(self, rr, monitor, methods, types, hz=30.0, feet=(set(), set()), live=True, batch_s=BATCH_S):
         self.rr, self.monitor, self.types = rr, monitor, types
         self.methods = {m.channel: m for m in methods}
         self.live_methods = [m for m in methods if not m.offline_only]
@@ -126,11 +130,13 @@ class View:
         self.fast = vl.Decimator(hz)
         self.slow = vl.Decimator(min(SLOW_HZ, hz))
         self.second = vl.Decimator(1.0)
+        self.batch = vl.Decimator(1.0 / batch_s)
         self.live = live
         self.left, self.right = feet
         self.pending = {}  # channel of the group -> bytes of its newest undrawn message
         self.group_t = None
         self.series = {}  # plot entity -> Buffer
+        self.rows = vl.Rows()  # STATUS and RECORDER_STATUS plots: several series an entity, sent once a second
         self.paths = {}  # path entity -> (Buffer, colour, last point sent)
         self.poses = {}  # method name -> its last cart_pose_t
         self.status_prev = {}  # process -> (utime, messages_in, messages_out)
@@ -138,6 +144,7 @@ class View:
         self.gt_stance = None
         self.changes = vl.Changes()
         self.board = vl.Board()
+        self.board_sent = None  # the boxes last logged
         self.decode_errors = {}
         self.drawn = {}  # channel -> messages drawn
         self.last_utime = None
@@ -179,8 +186,10 @@ class View:
     def tick(self, now):
         """Once a loop: once a second of display time the buffered paths and plots, and the health rows."""
         if self.second.due("second", now):
-            self.send_buffers()
-            self.draw_health(now)
+            batch = self.batch.due("batch", now)
+            self.draw_health(now, summary=batch)
+            if batch:
+                self.send_buffers()
 
     def _decode(self, channel, data):
         spec = find_spec(self.monitor, channel)
@@ -214,8 +223,6 @@ class View:
             b = self.series[path] = Buffer()
             self.rr.log(path, self.rr.SeriesLines(colors=[colour], names=[name], widths=[1.5]), static=True)
         b.add(utime / 1e6, value)
-        if len(b.times) >= 10:
-            self._send_series(path, b)
 
     def _send_series(self, path, b):
         ts, vs = b.take()
@@ -228,8 +235,6 @@ class View:
         if entry is None:
             entry = self.paths[path] = [Buffer(), colour, None]
         entry[0].add(utime, point)
-        if len(entry[0].times) >= 10:
-            self._send_path(path, entry)
 
     def _send_path(self, path, entry):
         """The points since the last strip as one strip (joined to the last one), at the time of its last point: the
@@ -244,8 +249,18 @@ class View:
             self.rr.log(path, self.rr.LineStrips3D([strip], colors=[entry[1]], radii=PATH_RADIUS))
 
     def send_buffers(self):
+        """Every path's and plot's samples since the last send, and the counts table (the last one sent is every
+        message's count: flush sends it once more at the end)."""
         for path, b in self.series.items():
             self._send_series(path, b)
+        for entity, ts, rows in self.rows.take():
+            self.rr.send_columns(entity, indexes=[self.rr.TimeColumn("time", timestamp=ts)],
+                                 columns=self.rr.Scalars.columns(scalars=rows))
+        if self.last_utime is not None:
+            self.rr.set_time("time", timestamp=self.last_utime / 1e6)
+        self.rr.log("view/counts", self.rr.TextDocument(
+            counts_markdown(self.counts(), self.drawn, self.decode_errors, self.monitor.own_drops, self.bad_datagrams,
+                            self.skipped_bytes, self.markers_in.losses()), media_type="text/markdown"))
         for path, entry in self.paths.items():
             self._send_path(path, entry)
 
@@ -401,55 +416,55 @@ class View:
                          m.offset_m[k] * 1e3 if m.valid else float("nan"))
 
     def _recorder(self, m):
-        vals = {"queued_messages": m.queued_messages, "queued_MiB": m.queued_bytes / 2**20,
-                "cap_drops": m.cap_drops, "kernel_drops": m.kernel_drops, "unwritten": m.unwritten,
-                "write_errors": m.write_errors, "seq_gaps": sum(g for g in m.channel_seq_gaps if g > 0)}
-        for k, v in vals.items():
-            self.rr.log(f"plots/recorder/{k}", self.rr.Scalars(float(v)))
+        self._row("plots/recorder", "recorder", vl.RECORDER_SERIES, m.utime, vl.recorder_values(m))
 
     def _status(self, name, m):
-        rr = self.rr
         c = mocart_bus.counters(m)
         if "stance_foot" in c:
             self.stance = int(c["stance_foot"])
-        for k in ("errors", "drops", "seq_gaps"):
-            rr.log(f"plots/status/{name}/{k}", rr.Scalars(float(getattr(m, k))))
-        rr.log(f"plots/status/{name}/restarts", rr.Scalars(float(c.get("restarts", 0))))
+        self._row(f"plots/status/{name}", name, vl.STATUS_SERIES, m.utime, vl.status_values(m, c))
         prev = self.status_prev.get(name)
         self.status_prev[name] = (m.utime, m.messages_in, m.messages_out)
-        if prev and m.utime > prev[0]:
-            dt = (m.utime - prev[0]) / 1e6
-            rr.log(f"plots/status_rates/{name}/in", rr.Scalars(max(m.messages_in - prev[1], 0) / dt))
-            rr.log(f"plots/status_rates/{name}/out", rr.Scalars(max(m.messages_out - prev[2], 0) / dt))
+        rates = vl.status_rates(prev, m.utime, m.messages_in, m.messages_out)
+        if rates is not None:
+            self._row(f"plots/status_rates/{name}", name, vl.RATE_SERIES, m.utime, rates)
 
-    def draw_health(self, now):
-        """mocart-top's rows at `now`: the document, a line in the health log per row whose state changed, the count
-        of attention lines, and every channel's count of messages (all of them) and of those drawn."""
+    def _row(self, entity, who, series, utime, values):
+        """One row of an entity's series (sent with the others once a second: send_buffers); their names logged the
+        first time (static: "gyro drops", ...)."""
+        if self.rows.add(entity, utime / 1e6, values):
+            self.rr.log(entity, self.rr.SeriesLines(names=[f"{who} {k}" for k in series]), static=True)
+
+    def draw_health(self, now, summary=True):
+        """mocart-top's rows at `now`: a line in the health log per row whose state changed, the board when a box
+        changed, the document then too or when `summary` (every BATCH_S: its rates and ages), and a row of the count
+        of attention lines (sent with the plots). Each log is a chunk for the page to take in: what did not change is
+        not sent again (the viewer shows the last one)."""
         rr = self.rr
         snap = self.monitor.snapshot(now)
         rows = vl.health_rows(snap)
         if self.last_utime is not None:
             rr.set_time("time", timestamp=self.last_utime / 1e6)
-        rr.log("health/summary", rr.TextDocument(vl.health_markdown(snap, rows), media_type="text/markdown"))
-        for r in self.changes.update(rows):
+        changed = self.changes.update(rows)
+        for r in changed:
             rr.log("health/log", rr.TextLog(f"{vl.MARK[r.severity]}: {r.kind} {r.text}", level=vl.LEVEL[r.severity]))
-        self.draw_board(rows)
-        rr.log("health/attention", rr.Scalars(float(vl.verdict(snap)[1])))
-        rr.log("view/counts", rr.TextDocument(counts_markdown(self.counts(), self.drawn, self.decode_errors,
-                                                              self.monitor.own_drops, self.bad_datagrams,
-                                                              self.skipped_bytes, self.markers_in.losses()),
-                                              media_type="text/markdown"))
+        if self.draw_board(rows) or changed or summary:
+            rr.log("health/summary", rr.TextDocument(vl.health_markdown(snap, rows), media_type="text/markdown"))
+        t = self.last_utime if self.last_utime is not None else now * 1e6
+        self._row("health/attention", "attention", ("lines",), t, [float(vl.verdict(snap)[1])])
 
     def draw_board(self, rows):
         """The health board: a filled box per process and channel row, at its place (view_logic.Board), in its
-        severity's colour, labelled with its name."""
+        severity's colour, labelled with its name; logged when a box changed (True then)."""
         boxes = self.board.boxes(rows)
-        if not boxes:
-            return
+        if not boxes or boxes == self.board_sent:
+            return False
+        self.board_sent = boxes
         half = (BOARD_HALF[0] - BOARD_LINE, BOARD_HALF[1] - BOARD_LINE)
         self.rr.log("health/board", self.rr.Boxes2D(centers=[b[1] for b in boxes], half_sizes=[half] * len(boxes),
                                                     radii=BOARD_LINE, colors=[b[2] for b in boxes],
                                                     labels=[b[0] for b in boxes], show_labels=True))
+        return True
 
     def counts(self):
         """Messages heard per channel, every one (mocart-top's count; the channels not mocart's too)."""
@@ -458,11 +473,11 @@ class View:
         return out
 
     def flush(self, now):
-        """At the end: the group's pending messages, the buffers, the health and the counts once more."""
+        """At the end: the group's pending messages, the health, the buffers and the counts once more."""
         if self.pending:
             self._draw_group(slow=True)
+        self.draw_health(now, summary=True)
         self.send_buffers()
-        self.draw_health(now)
 
 
 AXIS_COLOURS = ((220, 40, 40), (40, 160, 40), (20, 90, 200))
@@ -722,7 +737,7 @@ def main(argv=None):
     os.environ.update(view_web.private_rerun_env())  # before rerun is imported: its analytics off
     # rerun's batcher sends what was logged every 0.2 s (its default, 8 ms, made 3.4 times the chunks of a log read
     # offline: each one more for the browser to take in); the view is that much later, its counts are not.
-    os.environ.setdefault("RERUN_FLUSH_TICK_SECS", "0.2")
+    os.environ.setdefault("RERUN_FLUSH_TICK_SECS", "1.0")
     try:
         import mocart_top
         import rerun as rr

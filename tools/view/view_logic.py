@@ -245,3 +245,59 @@ class Board:
             col, line = self.place(r.kind, r.name)
             out.append((r.name, (col * self.CELL_W, line * self.CELL_H), BOARD_COLOUR[r.severity], r.severity))
         return out
+
+
+# The series of the plots that come once a second per process (STATUS_*) and from the recorder (RECORDER_STATUS): each
+# process's counters are one entity with these series (rerun's multi-series Scalars, named by SeriesLines), its rates
+# another: a chunk each per send instead of one per counter per message (tests/integration/view.sh: the page kept up).
+STATUS_SERIES = ("errors", "drops", "seq_gaps", "restarts")
+RATE_SERIES = ("in", "out")
+RECORDER_SERIES = ("queued_messages", "queued_MiB", "cap_drops", "kernel_drops", "unwritten", "write_errors",
+                   "seq_gaps")
+
+
+def status_values(m, counters):
+    """A STATUS message's plotted counters, in STATUS_SERIES order (`counters`: mocart_bus.counters(m))."""
+    return [float(m.errors), float(m.drops), float(m.seq_gaps), float(counters.get("restarts", 0))]
+
+
+def status_rates(prev, utime, messages_in, messages_out):
+    """Messages in and out per second since the process's previous STATUS (prev: (utime, in, out)), RATE_SERIES order;
+    None for the first, or one not later than the previous (a restart's counters start again: 0, not negative)."""
+    if not prev or utime <= prev[0]:
+        return None
+    dt = (utime - prev[0]) / 1e6
+    return [max(messages_in - prev[1], 0) / dt, max(messages_out - prev[2], 0) / dt]
+
+
+def recorder_values(m):
+    """RECORDER_STATUS's plotted values, in RECORDER_SERIES order."""
+    return [float(m.queued_messages), m.queued_bytes / 2**20, float(m.cap_drops), float(m.kernel_drops),
+            float(m.unwritten), float(m.write_errors), float(sum(g for g in m.channel_seq_gaps if g > 0))]
+
+
+class Rows:
+    """Rows of several series per entity (a fixed number per entity: rerun takes an entity's scalars to have the same
+    dimension at every time), kept until `take`: one send (rr.send_columns) per entity per take, whatever the rows."""
+
+    def __init__(self):
+        self.width = {}  # entity -> its number of series
+        self.pending = {}  # entity -> (times, rows)
+
+    def add(self, entity, t, values):
+        """One row at time t (s). True the first time the entity is seen (its series' names are to be logged). A row
+        of another width than the entity's first is refused (ValueError): a plot's series never change."""
+        first = entity not in self.width
+        n = self.width.setdefault(entity, len(values))
+        if len(values) != n:
+            raise ValueError(f"{entity}: {len(values)} values, its series are {n}")
+        times, rows = self.pending.setdefault(entity, ([], []))
+        times.append(t)
+        rows.append(list(values))
+        return first
+
+    def take(self):
+        """[(entity, times, rows)] of every entity with rows since the last take, in the order first seen; emptied."""
+        out = [(e, ts, rs) for e, (ts, rs) in self.pending.items() if ts]
+        self.pending = {}
+        return out
