@@ -90,7 +90,7 @@ add_test(NAME unit.markers_py COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m un
 set_tests_properties(unit.markers_py PROPERTIES LABELS tools
                      ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/pylib:${CMAKE_BINARY_DIR}/lcmtypes/gen")
 add_test(NAME integration.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view.sh)
-set_tests_properties(integration.view PROPERTIES LABELS integration TIMEOUT 180 RESOURCE_LOCK mocart_session
+set_tests_properties(integration.view PROPERTIES LABELS integration TIMEOUT 240 RESOURCE_LOCK mocart_session
                      SKIP_RETURN_CODE 77 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")
 # Foreign logs in (H-FOREIGN): a ROS 1 bag, C3D walks and an unknown LCM log through mocart-import, -offline, -eval.
 # Three tests: the committed files (always), the Husky bag (needs rosbags in .venv), the files of ../shared/data.

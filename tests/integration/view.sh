@@ -24,8 +24,10 @@ FRAMES_MIN_PCT=30       # frames drawn: at least 30 % of duration x HZ (82-98 % 
 FRAMES_MAX_PCT=105      # ... and never more than the rate (+5 %: the last frame, the window's edges)
 WEB=19090; GRPC=19876   # loopback in this namespace only
 BOARD_REGION=0.6,0.1,1.0,0.42  # the health board's part of the page: the side column's top (mocart_view.blueprint)
-AFTER_KILL_S=6          # the second screenshot once the killed driver has been silent past --silent-s (3 s), its last
-                        # STATUS up to 1 s before the kill, and the 1 Hz health draw
+RED_WAIT_S=90           # the board's red awaited this long after the kill, on the page as it is: loading the viewer it
+                        # falls 20-45 s behind mocart-view (view_check.py's `lag`) and catches up at 0.4-0.8 s a second
+                        # beside other sessions' builds; the killed driver's rows are red 1-4 s after the kill
+                        # (--silent-s 3, the 1 Hz health draw). Opened again instead, a page took 52 s to draw again.
 BOARD_RED_MIN=600       # the board's red pixels the second screenshot has more than the first (1,184-1,289 seen: the
                         # boxes of process gyro, GYRO and STATUS_GYRO with their labels, ~430 px each): two of them
 BOARD_RED_FIRST_MAX=50  # ... and the first, before the kill, at most (0 seen; a box is ~430)
@@ -65,25 +67,23 @@ print("board_bad", ",".join(map(str, vl.BOARD_BAD)))
 EOF
 )
 # The first screenshot once the board is green too (every row heard); the second once the test has killed the driver
-# (the file killed) and the board shows red, the page opened again if it has not 4 s after: the viewer short of CPU
-# takes the live stream in behind the bus (its own figure, "latency", 15-80 s on this machine with two compilers
-# beside; it takes in messages for a bounded time each frame), and a page opened anew is sent the newest first.
-"$PY" "$ROOT/tests/integration/view_check.py" shot "http://127.0.0.1:$WEB/" shot.png --wait-s 45 --width 900 --height 600 \
-  --profile "$ROOT/build/view-test-chromium" --tol 25 \
+# (the file killed) and the board shows the red of two boxes, on the page as it is (the viewer takes in data for a
+# bounded time each frame: mocart-view sends few chunks so that it keeps up).
+"$PY" "$ROOT/tests/integration/view_check.py" shot "http://127.0.0.1:$WEB/" shot.png --wait-s 75 --width 900 --height 600 \
+  --profile "$ROOT/build/view-test-chromium" --tol 25 --console console.txt \
   "${colours[@]}" --colour marker=0,190,200 --need marker --need odom --chromium "$CHROMIUM" \
   "${board[@]}" --board-region "$BOARD_REGION" --need board_ok \
-  --then-after "$WORK/killed" --then-png shot2.png --then-wait-s 60 --then-need board_bad --then-draw-s 75 --then-reload-s 4 \
+  --then-after "$WORK/killed" --then-png shot2.png --then-wait-s 60 --then-need board_bad --then-min-pixels $BOARD_RED_MIN --then-draw-s $RED_WAIT_S \
   > shot.txt 2> shot.err & browser=$!
 started $browser
 # The gyro driver crashes 14 s into the drive (the inputs flowing, STATUS from every process, the view drawing), and
 # not before the browser's first screenshot (the board before the kill).
-deadline=$(( $(date +%s) + 75 ))
+deadline=$(( $(date +%s) + 105 ))
 until grep -q '^first shot' shot.txt || ! kill -0 $browser 2> /dev/null || (( $(date +%s) > deadline )); do sleep 0.2; done
 grep -q '^first shot' shot.txt || { cat shot.txt shot.err; fail "the browser took no first screenshot"; }
 while (( $(date +%s%N) / 1000 < start + 14000000 )); do sleep 0.2; done
 kill -KILL "${pid[gyro]}"
 killed_at=$(date +%s)
-sleep $AFTER_KILL_S
 touch "$WORK/killed"
 rc=0; wait $browser || rc=$?
 [[ $rc == 0 ]] || { cat shot.txt shot.err; fail "the browser check failed (exit $rc)"; }
@@ -102,7 +102,7 @@ kill -TERM "${STARTED[0]}"; wait "${STARTED[0]}" || true   # the recorder, last
 "$VIEW" view.rrd --web-port $((WEB + 1)) --grpc-port $((GRPC + 1)) > again.out 2> again.err & again=$!; started $again
 
 # (a) The page: nothing asked of another host; not blank; the live methods' colours and the markers' in it.
-cat shot.txt
+grep -v '^lag [0-9]' shot.txt
 grep -q '^outside ' shot.txt && fail "the page reached another host: $(grep '^outside ' shot.txt)"
 distinct=$(awk '/^distinct colours/ {print $6}' shot.txt)
 (( distinct >= 50 )) || fail "the 3D view looks blank: $distinct distinct colours in it (expected >= 50)"
@@ -167,6 +167,15 @@ for r in 'process encoders ' 'channel ENCODERS ' 'process mocap ' 'channel MOCAP
   [[ $(last_state "$r") != ERROR ]] || { grep '^health' rrd.txt; fail "$r: red at the stop, while it was running"; }
 done
 pass "the killed driver's rows turned red (ERROR) within 6 s and stayed so, the other drivers' not: $(red "$killed_at" "$stopped_at" 'process gyro|channel GYRO ' | cut -d' ' -f4-8 | tr '\n' ';')"
+# The page's lag behind the bus: from when mocart-view logged the first red row after the kill (the board drawn with
+# it) to the screenshot that showed the board's red.
+first_red=$(awk -v a="$killed_at" '$1 == "health" && $3 == "ERROR" && $2 >= a { print $2; exit }' rrd.txt)
+shown=$(awk '$1 == "then" && $2 == "shown" { print $3, $4 }' shot.txt)
+lag=$(awk -v s="${shown% *}" -v r="$first_red" 'BEGIN { printf "%.1f", s - r }')
+[[ -n "$shown" && -n "$first_red" ]] || fail "no time for the board's red on the page (shown '$shown', logged '$first_red')"
+pass "the page's lag: the board's red shown ${shown#* } $lag s after mocart-view logged it ($(grep '^lag after' shot.txt)); $(grep '^chunks ' rrd.txt)"
+# MOCART_VIEW_TEST_SAVE=DIR keeps the screenshots and the readings there (a look at the page, passed or not).
+[[ -n "${MOCART_VIEW_TEST_SAVE:-}" ]] && cp shot.png shot2.png shot.txt rrd.txt console.txt "$MOCART_VIEW_TEST_SAVE/"
 
 # (c) The recording opens again: mocart-view FILE.rrd serves it.
 deadline=$(( $(date +%s) + 40 ))
