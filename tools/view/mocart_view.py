@@ -50,7 +50,7 @@ SLOW_HZ = 10.0  # paths and plots: 10 points a second is a path point every 13 c
 # Paths, plots and the counts table are sent this often (every sample kept, as columns): the web viewer takes in a
 # bounded time of data each frame, a chunk per entity per send, and a page with software rendering on a loaded 2-core
 # machine took in 8-12 chunks a second (docs/tools.md, mocart-view: "A page that keeps up").
-BATCH_S = 10.0
+BATCH_S = 20.0
 # The health board's boxes: 92 % of a cell's width, 40 % of its height (rerun writes the label under the box), filled:
 # rerun's 2D boxes are outlines, and an outline as thick as half the box's height, around a box half as high, covers
 # it whole.
