@@ -32,9 +32,12 @@ BOARD_RED_MIN=600       # the board's red pixels the second screenshot has more 
                         # boxes of process gyro, GYRO and STATUS_GYRO with their labels, ~430 px each): two of them
 BOARD_RED_FIRST_MAX=50  # ... and the first, before the kill, at most (0 seen; a box is ~430)
 VIEW="$ROOT/tools/mocart-view"
-# At nice 10, not the launcher's SCHED_IDLE: beside ctest's other tests and the nice-19 sanitized build, an idle-class
-# view would get a sliver of a core (SCHED_IDLE's weight is 3, nice 19's 15) and fall behind the session.
-export MOCART_VIEW_SCHED=nice
+# At nice 0 (MOCART_VIEW_SCHED=normal), not the launcher's SCHED_IDLE: beside ctest's other tests and the nice-19
+# sanitized build, an idle-class view would get a sliver of a core (SCHED_IDLE's weight is 3, nice 19's 15) and fall
+# behind the session; at nice 10 beside two nice-0 busy loops and Chromium's renderer (it runs at nice -8) it got too
+# little to read the bus and lost 2,020 and 4,460 of ~20,000 ENCODERS messages in 2 of 2 runs (its socket overflowed).
+# The pipeline's processes run at nice -5 (their own setting): the view still goes after them.
+export MOCART_VIEW_SCHED=normal
 
 "$RECORD" "$WORK/session.lcmlog" --force > recorder.out 2>&1 & started $!
 "$BIN/mocart-estimator" --speed "$SPEED" > estimator.out 2>&1 & started $!
