@@ -3,7 +3,8 @@
 `Decimator`: at most one update per key per period of display time, while every message is counted elsewhere;
 `ellipse_xy`: the 2-sigma ellipse of a pose's x-y covariance; `heading_diff_deg`: one method's heading minus another's,
 wrapped; `load_methods`: the registry's methods with their colours, from the channel table the build writes;
-`health_rows` / `health_markdown`: mocart-top's judgement (its `Monitor.snapshot`) as rows with a severity each.
+`health_rows` / `health_markdown`: mocart-top's judgement (its `Monitor.snapshot`) as rows with a severity each;
+`Board`: the process and channel rows as boxes at places that do not move, coloured by severity.
 """
 import json
 import math
@@ -11,6 +12,17 @@ import math
 OK, WARN, BAD = 0, 1, 2  # as mocart-top's severities (tools/top/mocart_top.py)
 LEVEL = {OK: "INFO", WARN: "WARN", BAD: "ERROR"}  # rerun's TextLog levels: ERROR shows red, WARN yellow
 MARK = {OK: "ok", WARN: "WARNING", BAD: "ATTENTION"}
+# The health board's colours by severity. Each is at least BOARD_APART in some channel from every method's registry
+# colour (build/lcmtypes/gen/mocart_channels.json), from the markers' (0, 190, 200) and from one another, so a pixel
+# within 25 of one (tests/integration/view.sh's tolerance) is not within 25 of another: the red darker than odom's
+# (220, 40, 40), the green brighter than foot's (40, 160, 40), the yellow darker than the stance foot's (255, 210, 0)
+# and fused_closed's (240, 160, 30): rerun writes a box's label in its colour, legible on the light theme too
+# (tests/unit/test_view.py checks them apart).
+BOARD_OK = (60, 220, 110)
+BOARD_WARN = (190, 190, 0)
+BOARD_BAD = (170, 0, 0)
+BOARD_COLOUR = {OK: BOARD_OK, WARN: BOARD_WARN, BAD: BOARD_BAD}
+BOARD_APART = 50
 
 
 class Method:
@@ -186,4 +198,106 @@ class Changes:
             self.last[key] = r.severity
         for key in [k for k in self.last if k not in seen]:
             del self.last[key]
+        return out
+
+
+class Board:
+    """The health board: one box per process row and channel row, at a place of its own from the first time the row is
+    seen on, so no row moves when another appears or goes: the processes down the first column, the channels row by row
+    in the other `columns - 1`. A row that goes (a STATUS channel healthy again) leaves its place empty and gets it back
+    when it returns. Places are cell centres, `CELL_W` x `CELL_H` apart, y down (a 2D view's axes)."""
+
+    CELL_W, CELL_H = 6.0, 1.0  # a box over its label (rerun writes it under the box, as wide as the box)
+    KINDS = ("process", "channel")
+    LINES = 8  # the lines the view shows whole (the blueprint's bounds): 8 processes, 16 channels
+
+    def __init__(self, columns=3):
+        if columns < 2:
+            raise ValueError(f"{columns} columns: the board needs one for the processes and one for the channels")
+        self.columns = columns
+        self.slots = {}  # (kind, name) -> (column, line)
+        self.taken = {kind: 0 for kind in self.KINDS}
+
+    def place(self, kind, name):
+        key = (kind, name)
+        slot = self.slots.get(key)
+        if slot is None:
+            k = self.taken[kind]
+            self.taken[kind] = k + 1
+            per_line = self.columns - 1
+            slot = self.slots[key] = (0, k) if kind == "process" else (1 + k % per_line, k // per_line)
+        return slot
+
+    def bounds(self, lines=None):
+        """The board's part of the plane, (x_min, x_max), (y_min, y_max): every cell of `lines` lines (LINES) whole,
+        with the last line's label."""
+        lines = self.LINES if lines is None else lines
+        return ((-0.5 * self.CELL_W, (self.columns - 0.5) * self.CELL_W),
+                (-0.5 * self.CELL_H, (lines - 0.5) * self.CELL_H + 0.5 * self.CELL_H))
+
+    def boxes(self, rows):
+        """The process and channel rows as (name, (x, y) centre, colour, severity), in the order given; every other
+        kind left out."""
+        out = []
+        for r in rows:
+            if r.kind not in self.KINDS:
+                continue
+            col, line = self.place(r.kind, r.name)
+            out.append((r.name, (col * self.CELL_W, line * self.CELL_H), BOARD_COLOUR[r.severity], r.severity))
+        return out
+
+
+# The series of the plots that come once a second per process (STATUS_*) and from the recorder (RECORDER_STATUS): each
+# process's counters are one entity with these series (rerun's multi-series Scalars, named by SeriesLines), its rates
+# another: a chunk each per send instead of one per counter per message (tests/integration/view.sh: the page kept up).
+STATUS_SERIES = ("errors", "drops", "seq_gaps", "restarts")
+RATE_SERIES = ("in", "out")
+RECORDER_SERIES = ("queued_messages", "queued_MiB", "cap_drops", "kernel_drops", "unwritten", "write_errors",
+                   "seq_gaps")
+
+
+def status_values(m, counters):
+    """A STATUS message's plotted counters, in STATUS_SERIES order (`counters`: mocart_bus.counters(m))."""
+    return [float(m.errors), float(m.drops), float(m.seq_gaps), float(counters.get("restarts", 0))]
+
+
+def status_rates(prev, utime, messages_in, messages_out):
+    """Messages in and out per second since the process's previous STATUS (prev: (utime, in, out)), RATE_SERIES order;
+    None for the first, or one not later than the previous (a restart's counters start again: 0, not negative)."""
+    if not prev or utime <= prev[0]:
+        return None
+    dt = (utime - prev[0]) / 1e6
+    return [max(messages_in - prev[1], 0) / dt, max(messages_out - prev[2], 0) / dt]
+
+
+def recorder_values(m):
+    """RECORDER_STATUS's plotted values, in RECORDER_SERIES order."""
+    return [float(m.queued_messages), m.queued_bytes / 2**20, float(m.cap_drops), float(m.kernel_drops),
+            float(m.unwritten), float(m.write_errors), float(sum(g for g in m.channel_seq_gaps if g > 0))]
+
+
+class Rows:
+    """Rows of several series per entity (a fixed number per entity: rerun takes an entity's scalars to have the same
+    dimension at every time), kept until `take`: one send (rr.send_columns) per entity per take, whatever the rows."""
+
+    def __init__(self):
+        self.width = {}  # entity -> its number of series
+        self.pending = {}  # entity -> (times, rows)
+
+    def add(self, entity, t, values):
+        """One row at time t (s). True the first time the entity is seen (its series' names are to be logged). A row
+        of another width than the entity's first is refused (ValueError): a plot's series never change."""
+        first = entity not in self.width
+        n = self.width.setdefault(entity, len(values))
+        if len(values) != n:
+            raise ValueError(f"{entity}: {len(values)} values, its series are {n}")
+        times, rows = self.pending.setdefault(entity, ([], []))
+        times.append(t)
+        rows.append(list(values))
+        return first
+
+    def take(self):
+        """[(entity, times, rows)] of every entity with rows since the last take, in the order first seen; emptied."""
+        out = [(e, ts, rs) for e, (ts, rs) in self.pending.items() if ts]
+        self.pending = {}
         return out
