@@ -16,7 +16,6 @@ import os
 
 LOG_SOURCE = "LOG_SOURCE"
 EVENT_HEADER_BYTES = 28  # an LCM log event's header: sync, event number, timestamp, channel and data lengths
-_GEN = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "build", "lcmtypes", "gen")
 
 
 class SourceError(Exception):
@@ -24,8 +23,11 @@ class SourceError(Exception):
 
 
 def estimator_channels(table=None):
-    """The channel table's estimator outputs (role estimate): exact names, and the prefixes of patterns."""
-    path = table or os.path.join(_GEN, "mocart_channels.json")
+    """The channel table's estimator outputs (role estimate): exact names, and the prefixes of patterns. The table is
+    the build's mocart_channels.json beside the generated `mocart` package (as mocart-top reads it), or `table`."""
+    import mocart
+    path = table or os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(mocart.__file__))),
+                                 "mocart_channels.json")
     with open(path) as f:
         rows = json.load(f)["channels"]
     exact = {r["name"] for r in rows if r["role"] == "estimate" and not r["pattern"]}
