@@ -11,7 +11,6 @@ size=$(stat -c %s long.lcmlog)
 # Off a terminal, with the final line asked for (MOCART_PROGRESS=1: even if it took under a second).
 t0=$(date +%s%N)
 MOCART_PROGRESS=1 "$BIN/mocart-offline" long.lcmlog -o a.lcmlog > a.out 2> a.err || fail "offline failed: $(cat a.err)"
-t1=$(date +%s%N)
 MOCART_PROGRESS=0 "$BIN/mocart-offline" long.lcmlog -o b.lcmlog > b.out 2> b.err || fail "offline failed: $(cat b.err)"
 cmp -s a.out b.out || fail "stdout differs with and without progress"
 grep -q '\[offline\]' a.out && fail "a progress line on stdout: $(cat a.out)"
@@ -26,14 +25,15 @@ grep -q $'\r' a.err && fail "carriage returns off a terminal"
 pass "off a terminal: '$done_line'; stdout and the output log unchanged; MOCART_PROGRESS=0 silent"
 
 # On a terminal: stderr is the pty, stdout a file. The final line is redrawn in place (\r); the redraws every 0.5 s
-# are checked when the run took long enough to have one (over 1.5 s; on an idle machine it takes about 1 s).
+# are checked when the run took long enough to have one: over 1.5 s by its own final line (the time it read for, not
+# the process's start-up; on an idle machine it takes about 0.3 s).
 script -qec "MOCART_PROGRESS=1 '$BIN/mocart-offline' long.lcmlog -o c.lcmlog > c.out" /dev/null > pty.txt 2>&1 < /dev/null ||
   fail "offline under a pty failed: $(cat pty.txt)"
-ms=$(( ($(date +%s%N) - t1) / 1000000 ))
 grep -q '\[offline\]' c.out && fail "a progress line on stdout under a pty: $(cat c.out)"
 cmp -s c.out b.out || fail "stdout under a pty differs"
 grep -qE $'\r\[offline\] done: [0-9.]+ MB read in ' pty.txt || fail "no redrawn final line on the terminal: $(cat -A pty.txt | head -5)"
 redraws=$(tr '\r' '\n' < pty.txt | grep -cE '^\[offline\] [0-9]+ % \([0-9.]+ of [0-9.]+ MB read, ' || true)
+ms=$(tr '\r' '\n' < pty.txt | sed -nE 's/^\[offline\] done: [0-9.]+ MB read in ([0-9.]+) s.*/\1/p' | awk '{ printf "%d", $1 * 1000 }')
 if (( ms > 1500 )); then
   (( redraws >= 1 )) || fail "a ${ms} ms run on a terminal showed no progress: $(cat -A pty.txt | head -5)"
   pass "on a terminal: $redraws redrawn line(s) in $ms ms, the final line redrawn; nothing on stdout"
