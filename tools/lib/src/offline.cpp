@@ -259,8 +259,9 @@ class SeenChannels {
   size_t last_ = 0, mocap_chain_ = kNone;
 };
 
-/// LOG_SOURCE, the output's first event: the input's path from the output's folder, its size, its first event's time.
-void writeSource(const LogReader& reader, LogWriter& writer, const Options& opt) {
+/// LOG_SOURCE, the output's first event: the input's path from the output's folder, its size, its first event's time
+/// (first_us; 0 for an empty input).
+void writeSource(const LogReader& reader, LogWriter& writer, const Options& opt, int64_t first_us) {
   namespace fs = std::filesystem;
   log_source_t m{};
   const fs::path in = fs::absolute(reader.path()).lexically_normal();
@@ -269,9 +270,7 @@ void writeSource(const LogReader& reader, LogWriter& writer, const Options& opt)
   m.bytes = std::max<int64_t>(reader.fileSize(), 0);
   m.replaced = !opt.keep_estimator_channels;
   m.writer = opt.writer;
-  LogReader first(reader.path());
-  LogEventView ev;
-  m.utime = first.next(ev) ? ev.timestamp_us : 0;
+  m.utime = first_us;
   writer.write(m.utime, channels::kLogSource, encode(m));
 }
 
@@ -294,13 +293,15 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
   SeenChannels seen(opt.keep_estimator_channels);
   int64_t next_report = 0;
   bool first = true;
-  if (!opt.with_inputs) writeSource(reader, writer, opt);
   while (reader.next(ev)) {
     if (opt.on_progress && reader.position() >= next_report) {
       opt.on_progress(reader.position(), total);
       next_report = reader.position() + kProgressBytes;
     }
-    if (first) s.first_us = ev.timestamp_us, first = false;
+    if (first) {
+      s.first_us = ev.timestamp_us, first = false;
+      if (!opt.with_inputs) writeSource(reader, writer, opt, s.first_us);  // before any output of this event
+    }
     ts = ev.timestamp_us;
     Seen& c = seen.of(ev.channel);
     ++c.n;
@@ -314,6 +315,7 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
       for (const auto& [t, seq] : node.lastInputs()) chain->push(io::ChainItem{seq, t, ev.timestamp_us, {}});
     }
   }
+  if (first && !opt.with_inputs) writeSource(reader, writer, opt, 0);  // an empty input
   const std::vector<bool> mocap_good = seen.settle(s);
   node.flush();
   if (opt.smooth) {
