@@ -14,11 +14,11 @@ namespace mocart::io {
 
 namespace fs = std::filesystem;
 
-LogSource logSource(const std::string& path) {
+namespace {
+/// The source the log at path names in its first event ev (none if ev is not LOG_SOURCE), resolved and checked.
+LogSource sourceOf(const std::string& path, const LogEventView& ev) {
   LogSource src;
-  LogReader r(path);
-  LogEventView ev;
-  if (!r.next(ev) || ev.channel != channels::kLogSource) return src;
+  if (ev.channel != channels::kLogSource) return src;
   std::string why;
   const auto m = decode<log_source_t>(ev.data, ev.size, &why);
   if (!m) throw InputError(path + ": its first event, " + channels::kLogSource + ", does not decode: " + why);
@@ -41,6 +41,13 @@ LogSource logSource(const std::string& path) {
   }
   return src;
 }
+}  // namespace
+
+LogSource logSource(const std::string& path) {
+  LogReader r(path);
+  LogEventView ev;
+  return r.next(ev) ? sourceOf(path, ev) : LogSource{};
+}
 
 /// One log of the merge and its next event, if it has one.
 struct SessionReader::Side {
@@ -51,10 +58,11 @@ struct SessionReader::Side {
   bool has = false;
 };
 
-SessionReader::SessionReader(const std::string& path) : source_(logSource(path)) {
+SessionReader::SessionReader(const std::string& path) {
   log_ = std::make_unique<Side>(path, false);
-  if (!source_.path.empty()) input_ = std::make_unique<Side>(source_.path, source_.replaced);
   fill(*log_);
+  if (log_->has) source_ = sourceOf(path, log_->ev);  // its first event, read once
+  if (!source_.path.empty()) input_ = std::make_unique<Side>(source_.path, source_.replaced);
   if (input_) fill(*input_);
   source_next_ = input_ != nullptr;
 }
