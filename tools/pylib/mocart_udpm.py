@@ -16,6 +16,7 @@ import struct
 
 MAGIC_SHORT = 0x4C433032  # "LC02"
 MAGIC_LONG = 0x4C433033  # "LC03"
+SHORT, LONG = struct.pack(">I", MAGIC_SHORT), struct.pack(">I", MAGIC_LONG)
 DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0"
 
 
@@ -36,20 +37,26 @@ class Reassembler:
     def __init__(self):
         self.partial = {}  # (sender, seqno) -> [channel, payload bytearray, fragments left, size]
         self.bad = self.incomplete = 0
+        self.names = {}  # a channel's bytes -> its name (decoded once)
 
     def datagram(self, buf, size, sender, handler):
         if size < 8:
             self.bad += 1
             return 0
-        magic = struct.unpack_from(">I", buf, 0)[0]
-        if magic == MAGIC_SHORT:
-            end = buf.find(b"\0", 8, size)
+        if buf.startswith(SHORT):
+            end = buf.find(0, 8, size)
             if end < 0:
                 self.bad += 1
                 return 0
-            handler(bytes(buf[8:end]).decode("utf-8", "replace"), bytes(buf[end + 1:size]))
+            raw = bytes(buf[8:end])
+            channel = self.names.get(raw)
+            if channel is None:
+                channel = raw.decode("utf-8", "replace")
+                if len(self.names) < 4096:  # a fuzzed bus's made-up channels are decoded each time
+                    self.names[raw] = channel
+            handler(channel, bytes(memoryview(buf)[end + 1:size]))
             return 1
-        if magic == MAGIC_LONG:
+        if buf.startswith(LONG):
             return self._fragment(buf, size, sender, handler)
         self.bad += 1
         return 0

@@ -16,6 +16,8 @@ import struct
 import sys
 import time
 
+import numpy as np
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "tools", "top"))
@@ -132,6 +134,7 @@ class View:
         self.batch = vl.Decimator(1.0 / batch_s)
         self.live = live
         self.left, self.right = feet
+        self.routes = {}  # channel -> how feed treats it (_route)
         self.pending = {}  # channel of the group -> bytes of its newest undrawn message
         self.group_t = None
         self.series = {}  # plot entity -> Buffer
@@ -148,7 +151,9 @@ class View:
         self.drawn = {}  # channel -> messages drawn
         self.last_utime = None
         self.smoothed_markers = False
-        self.marker_style = {}  # markers entity -> (labels, colours, radii) last logged
+        self.pose_style = None  # the labels and colours of the arrows last logged in full
+        self.label_class = {}  # marker label -> its class id in the annotation context on `world` (_marker_classes)
+        self.marker_classes = {}  # layout (its id, or an old frame's labels) -> its markers' classes and sizes
         self.bad_datagrams = 0  # the live reader's: not LCM's, or fragments missing
         self.skipped_bytes = 0  # a log's bytes that were not events
 
@@ -157,30 +162,46 @@ class View:
     def feed(self, channel, data, now):
         """One message at display time `now` (s): counted and judged by mocart-top's Monitor, drawn when due."""
         self.monitor.feed(channel, data, now)
-        if channel == "RECORDER_STATUS" or channel.startswith(mocart_bus.STATUS_PREFIX):
+        route = self.routes.get(channel)
+        if route is None:
+            route = self.routes[channel] = self._route(channel)
+        if route == "skip":
+            return
+        if route == "now":
             self._draw(channel, data)
             return
-        base, kind = mocart_markers.base_channel(channel)
-        if kind == "layout" and base in MARKER_BASES:
+        if route == "layout":
             self.markers_in.feed(channel, data)  # at once, never decimated: the frames after it need it
-            return
-        drawn = channel in self.group or channel in self.methods or channel.startswith(("MARKERS_WORLD", "VIBRATION"))
-        if not drawn:
             return
         t = now
         if not self.live:  # offline the log's smoothed channels come last: each message at its own instant
             u = utime_of(data)
             t = u / 1e6 if u is not None else now
-        if channel in self.group:
+        if route == "group":
             self.pending[channel] = data
             self.group_t = t
             if self.fast.due("group", t):
                 self._draw_group(slow=self.slow.due("group", t))
-        elif channel.startswith("VIBRATION"):
+        elif route == "slow":
             if self.slow.due(channel, t):
                 self._draw(channel, data)
         elif self.fast.due(channel, t):
             self._draw(channel, data, slow=self.slow.due(channel, t))
+
+    def _route(self, channel):
+        """How feed treats a channel's messages (worked out once a channel: feed sees thousands a second)."""
+        if channel == "RECORDER_STATUS" or channel.startswith(mocart_bus.STATUS_PREFIX):
+            return "now"  # 1 Hz: every one
+        base, kind = mocart_markers.base_channel(channel)
+        if kind == "layout" and base in MARKER_BASES:
+            return "layout"
+        if channel in self.group:
+            return "group"
+        if channel.startswith("VIBRATION"):
+            return "slow"
+        if channel in self.methods or channel.startswith("MARKERS_WORLD"):
+            return "fast"
+        return "skip"
 
     def tick(self, now):
         """Once a loop: once a second of display time the buffered paths and plots, and the health rows."""
@@ -328,18 +349,25 @@ class View:
             vectors.append((0.6 * math.cos(yaw), 0.6 * math.sin(yaw), 0.0))
             colours.append(meth.colour)
             labels.append(meth.name)
-            e = vl.ellipse_xy(m.x_m, m.y_m, list(m.covariance))
-            if e is not None:
-                strips.append([(px, py, 0.0) for px, py in e])
-                scolours.append(meth.colour)
+            if ellipses:
+                e = vl.ellipse_xy(m.x_m, m.y_m, list(m.covariance))
+                if e is not None:
+                    strips.append([(px, py, 0.0) for px, py in e])
+                    scolours.append(meth.colour)
         gt = getattr(self, "truth", None)
         if gt is not None:
             origins.append((gt.x_m, gt.y_m, 0.0))
             vectors.append((0.6 * math.cos(gt.yaw_rad), 0.6 * math.sin(gt.yaw_rad), 0.0))
             colours.append(TRUTH_COLOUR)
             labels.append("truth")
-        rr.log("world/poses", rr.Arrows3D(origins=origins, vectors=vectors, colors=colours, labels=labels,
-                                          radii=0.025))
+        origins = np.array(origins, dtype=np.float32).reshape(-1, 3)  # one conversion each: rerun's of tuples is slow
+        vectors = np.array(vectors, dtype=np.float32).reshape(-1, 3)
+        if self.pose_style == (labels, colours):  # the arrows only: the viewer joins them to the labels logged before
+            rr.log("world/poses", rr.Arrows3D.from_fields(origins=origins, vectors=vectors))
+        else:
+            self.pose_style = (labels, colours)
+            rr.log("world/poses", rr.Arrows3D(origins=origins, vectors=vectors, colors=colours, labels=labels,
+                                              radii=0.025))
         if ellipses:
             rr.log("world/ellipses", rr.LineStrips3D(strips, colors=scolours, radii=ELLIPSE_RADIUS))
 
@@ -378,35 +406,59 @@ class View:
                                                       radii=ELLIPSE_RADIUS))
 
     def _markers(self, m, smoothed):
-        """Every visible marker, labelled: the subject's, the stance foot's (larger, gold), the world-fixed ones."""
-        pts, labels, colours, radii = [], [], [], []
+        """Every visible marker, labelled: the subject's, the stance foot's (larger, gold), the world-fixed ones.
+
+        The labels and colours are an annotation context on `world` (_marker_classes): each frame is positions, class
+        ids and sizes only, numbers that cost little to send, whichever markers a frame shows (at the simulation's 15
+        dropouts a second the shown set changes at almost every frame)."""
         st = self.gt_stance or self.stance
-        feet = (self.left if st in (1, 3) else set()) | (self.right if st in (2, 3) else set())
-        for mk in m.markers:
-            if not mk.visible or not (math.isfinite(mk.x_m) and math.isfinite(mk.y_m) and math.isfinite(mk.z_m)):
-                continue
-            pts.append((mk.x_m, mk.y_m, mk.z_m))
-            labels.append(mk.label)
-            if mk.label.startswith(FIXED_PREFIXES):
-                colours.append(FIDUCIAL_COLOUR)
-                radii.append(FIXED_RADIUS)
-            elif mk.label in feet:
-                colours.append(STANCE_COLOUR)
-                radii.append(STANCE_RADIUS)
-            else:
-                colours.append(MARKER_COLOUR)
-                radii.append(MARKER_RADIUS)
+        x, y, z, vis, _ = m.columns()
+        xyz = np.array((x, y, z), dtype=np.float64).T.reshape(-1, 3)
+        shown = np.flatnonzero(np.asarray(vis, dtype=bool) & np.isfinite(xyz).all(axis=1))
+        ids, stance_ids, radii, stance_radii, feet_of = self._marker_classes(m)
+        if st in (1, 2, 3):  # the stance foot's markers in its class (its colour) and size
+            foot = feet_of[shown] & (1 if st == 1 else 2 if st == 2 else 3)
+            cls = np.where(foot != 0, stance_ids[shown], ids[shown])
+            rad = np.where(foot != 0, stance_radii[shown], radii[shown])
+        else:
+            cls, rad = ids[shown], radii[shown]
         if smoothed:
             self.smoothed_markers = True
         entity = "world/markers_smoothed" if smoothed else "world/markers"
-        style = (labels, colours, radii)
-        if self.marker_style.get(entity) == style:
-            # The same markers as last time, in the same state: their positions only (the viewer joins them with
-            # the labels, colours and sizes logged before): the labels' strings cost the most to send.
-            self.rr.log(entity, self.rr.Points3D.from_fields(positions=pts))
-        else:
-            self.marker_style[entity] = style
-            self.rr.log(entity, self.rr.Points3D(pts, labels=labels, colors=colours, radii=radii))
+        self.rr.log(entity, self.rr.Points3D.from_fields(positions=xyz[shown].astype(np.float32), class_ids=cls,
+                                                         radii=rad))
+
+    def _marker_classes(self, m):
+        """Per marker of the frame's layout: its class id, its class id when its foot is in stance, its size, its size
+        then, and its foot (1 left, 2 right, 0 none). Each label has two classes (even: as it is, odd: in stance),
+        described in one annotation context on `world`, logged again when a label is first seen."""
+        key = m.layout_id if m.layout_id is not None else tuple(m.labels)
+        got = self.marker_classes.get(key)
+        if got is not None:
+            return got
+        new = [label for label in m.labels if label not in self.label_class]
+        for label in new:
+            self.label_class[label] = 2 * len(self.label_class)
+        if new:
+            infos = []
+            for label, c in self.label_class.items():
+                fixed = label.startswith(FIXED_PREFIXES)
+                infos.append(self.rr.AnnotationInfo(id=c, label=label,
+                                                    color=FIDUCIAL_COLOUR if fixed else MARKER_COLOUR))
+                infos.append(self.rr.AnnotationInfo(id=c + 1, label=label,
+                                                    color=FIDUCIAL_COLOUR if fixed else STANCE_COLOUR))
+            self.rr.log("world", self.rr.AnnotationContext(infos), static=True)
+        ids = np.array([self.label_class[label] for label in m.labels], dtype=np.uint16)
+        fixed = np.array([label.startswith(FIXED_PREFIXES) for label in m.labels], dtype=bool)
+        feet_of = np.array([(1 if label in self.left else 0) | (2 if label in self.right else 0)
+                            for label in m.labels], dtype=np.uint8)
+        feet_of[fixed] = 0
+        radii = np.where(fixed, FIXED_RADIUS, MARKER_RADIUS).astype(np.float32)
+        got = (ids, ids + 1, radii, np.full(len(ids), STANCE_RADIUS, np.float32), feet_of)
+        if len(self.marker_classes) > 64:  # a session's layouts are few; a fuzzed one's are not kept
+            self.marker_classes.clear()
+        self.marker_classes[key] = got
+        return got
 
     def _vibration(self, m, smoothed):
         tag = "smoothed" if smoothed else "live"
@@ -527,7 +579,12 @@ def blueprint(rrb, methods, hide_live_markers=False):
     overrides["world/ground_truth/path"] = forever
     if hide_live_markers:
         overrides["world/markers"] = rrb.EntityBehavior(visible=False)
-    scene = rrb.Spatial3DView(origin="world", name="cart, methods, markers", overrides=overrides)
+    # The eye follows the subject's markers (their box): a session's path grows to hundreds of metres, and the scene
+    # fitted whole would show the markers as one dot under the methods' labels.
+    follow = "world/markers_smoothed" if hide_live_markers else "world/markers"
+    scene = rrb.Spatial3DView(origin="world", name="cart, methods, markers", overrides=overrides,
+                              eye_controls=rrb.EyeControls3D(position=(-5.0, -7.0, 4.0), look_target=(0.0, 0.0, 1.0),
+                                                             tracking_entity=follow))
     plots = rrb.Tabs(
         rrb.TimeSeriesView(origin="plots/speed", name="speed m/s"),
         rrb.TimeSeriesView(origin="plots/heading_diff", name="heading difference deg"),
