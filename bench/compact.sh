@@ -76,8 +76,15 @@ printf '%-52s %18s %12s  %s\n' "mocart-offline, real time / wall" "${rt}x" ">= 2
 printf '%-52s %18s %12s  %s\n' "mocart-offline / cp of its output" "${vs_cp}x" "<= 1.5x" "$(verdict "$vs_cp" 1.5 '<=')"
 echo
 echo "per channel (in.lcmlog):"
-awk 'NR > 3 && NF >= 6 && $2 ~ /^[0-9]+$/ { printf "  %-28s %9d events %12d bytes %7.0f B/message\n", $1, $2, $4, $4 / $2 }' in.info
+# Per channel: events, payload bytes, per message, and an hour of it: the payload, and the log's framing of each event
+# (28 bytes of LCM's event header and the channel's name: lcm-logger's format).
+per_channel() {
+  awk -v d="$dur" 'NR > 3 && NF >= 6 && $2 ~ /^[0-9]+$/ {
+    printf "  %-30s %9d events %12d bytes %5.0f B/message; GB an hour: %.3f payload + %.3f framing\n",
+           $1, $2, $4, $4 / $2, $4 * 3600 / d / 1e9, $2 * (28 + length($1)) * 3600 / d / 1e9 }' "$1"
+}
+per_channel in.info
 "$BIN/mocart-loginfo" out.lcmlog > out.info 2>&1 || true
 echo "per channel (out.lcmlog, mocart-offline's output: what it computed, LOG_SOURCE naming in.lcmlog):"
-awk 'NR > 3 && NF >= 6 && $2 ~ /^[0-9]+$/ { printf "  %-28s %9d events %12d bytes %7.0f B/message\n", $1, $2, $4, $4 / $2 }' out.info
+per_channel out.info
 echo "[compact] logs in $OUT; load at the end: $(uptime | sed 's/.*load/load/')"

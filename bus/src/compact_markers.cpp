@@ -124,8 +124,20 @@ uint8_t toResidualCode(double residual_m) {
 
 double residualFromCode(uint8_t code) { return code == kResidualUnknown ? kNaN : code * kResidualUnitM; }
 
+int64_t LayoutSender::idOf(const std::vector<Marker>& markers) {
+  bool same = hashed_ && markers.size() == labels_.size();
+  for (size_t i = 0; same && i < markers.size(); ++i) same = markers[i].id == ids_[i] && markers[i].label == labels_[i];
+  if (same) return hashed_id_;
+  labels_.resize(markers.size());
+  ids_.resize(markers.size());
+  for (size_t i = 0; i < markers.size(); ++i) labels_[i] = markers[i].label, ids_[i] = markers[i].id;
+  hashed_id_ = layoutId(markers);
+  hashed_ = true;
+  return hashed_id_;
+}
+
 bool LayoutSender::due(const std::vector<Marker>& markers, int64_t time_us, int64_t& id) {
-  id = layoutId(markers);
+  id = idOf(markers);
   return !have_ || id != last_id_ || time_us < last_us_ || time_us - last_us_ >= kLayoutRepeatUs;
 }
 

@@ -66,8 +66,15 @@ class LayoutSender {
   int64_t sent() const { return sent_; }
 
  private:
+  /// The id of these markers' labels and ids: the last one's if they are the last frame's (a frame's markers are
+  /// its layout's, the same for thousands of frames; the hash walks every byte of every label).
+  int64_t idOf(const std::vector<Marker>& markers);
   int64_t last_id_ = 0, last_us_ = 0, sent_ = 0;
   bool have_ = false;
+  std::vector<std::string> labels_;  ///< of the markers idOf last hashed, with their ids
+  std::vector<int32_t> ids_;
+  int64_t hashed_id_ = 0;
+  bool hashed_ = false;
 };
 
 /// mocap_points_t bytes of a frame with the given layout_id; positions beyond int32 micrometres are written as not
