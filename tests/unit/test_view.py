@@ -430,6 +430,14 @@ class TheView(unittest.TestCase):
         self.assertEqual(counts["MARKERS_WORLD"][0], fed["MARKERS_WORLD"])  # the last count: every message
         self.assertEqual(counts["MARKERS_WORLD"][1], frames)
 
+    def test_a_log_the_recorder_did_not_write_does_not_expect_its_status(self):
+        rr, view, _ = self.feed_session(seconds=12.0)
+        now = T0 + 12.0
+        stale = [t for _, t in view.monitor.snapshot(now)["issues"] if "RECORDER_STATUS" in t]
+        self.assertTrue(stale)  # on a live bus: nothing records, ATTENTION
+        view.recorder_absent()
+        self.assertEqual([t for _, t in view.monitor.snapshot(now)["issues"] if "RECORDER_STATUS" in t], [])
+
     def test_markers_are_labelled_the_stance_foot_marked_and_fiducials_apart(self):
         rr, view, _ = self.feed_session(seconds=1.0)
         frames = rr.at("world/markers")

@@ -203,6 +203,13 @@ class View:
             return "fast"
         return "skip"
 
+    def recorder_absent(self):
+        """A log that mocart-record did not write (mocart-simlog's, an import): the recorder's RECORDER_STATUS is not
+        expected in it, so its absence is no ATTENTION (on a live bus it is: nothing records)."""
+        for spec in self.monitor.specs.values():
+            if spec.publisher == "mocart-record":
+                spec.always = False
+
     def tick(self, now):
         """Once a loop: once a second of display time the buffered paths and plots, and the health rows."""
         if self.second.due("second", now):
@@ -643,6 +650,7 @@ def run_log(view, logs, progress):
     import mocart_log
     last_t = 0.0
     n = 0
+    recorded = None  # whether the session's first event (after LOG_SOURCE) is mocart-record's LOG_METADATA
     for path in logs:
         try:
             src, _ = mocart_log.log_source(path)  # mocart-offline's output: read with the input it names
@@ -659,6 +667,10 @@ def run_log(view, logs, progress):
             t = ev.timestamp / 1e6
             if n == 0:
                 view.monitor.start = t  # rates and staleness from the log's first event, as mocart-top from its start
+            if recorded is None and ev.channel != "LOG_SOURCE":
+                recorded = ev.channel == "LOG_METADATA"
+                if not recorded:
+                    view.recorder_absent()
             view.feed(ev.channel, ev.data, t)
             view.tick(t)
             last_t = max(last_t, t)
