@@ -41,6 +41,7 @@ FIXED_PREFIXES = ("FID_", "STILL_")
 PATH_RADIUS, ELLIPSE_RADIUS = -1.5, -1.0
 MARKER_RADIUS, STANCE_RADIUS, FIXED_RADIUS = -3.0, -5.0, -4.0
 STANCE = {1: "left", 2: "right", 3: "both"}
+MAX_LABEL_CLASSES = 30000  # marker labels in the annotation context (two class ids each, uint16)
 DRAIN_HZ = 100.0  # live: the bus read at most this often (everything waiting each time)
 # Live, the layout is sent again this often (as the default: a layout the operator changed stays): the data server
 # sends a browser that joins late the newest first, the layout logged at the start last of all, and until it comes
@@ -443,7 +444,11 @@ class View:
         got = self.marker_classes.get(key)
         if got is not None:
             return got
-        new = [label for label in m.labels if label not in self.label_class]
+        new = [label for label in dict.fromkeys(m.labels) if label not in self.label_class]
+        if len(self.label_class) + len(new) > MAX_LABEL_CLASSES:  # a fuzzed bus's made-up labels: begin again
+            self.label_class.clear()
+            self.marker_classes.clear()
+            new = list(dict.fromkeys(m.labels))[:MAX_LABEL_CLASSES]
         for label in new:
             self.label_class[label] = 2 * len(self.label_class)
         if new:
@@ -455,7 +460,7 @@ class View:
                 infos.append(self.rr.AnnotationInfo(id=c + 1, label=label,
                                                     color=FIDUCIAL_COLOUR if fixed else STANCE_COLOUR))
             self.rr.log("world", self.rr.AnnotationContext(infos), static=True)
-        ids = np.array([self.label_class[label] for label in m.labels], dtype=np.uint16)
+        ids = np.array([self.label_class.get(label, 0) for label in m.labels], dtype=np.uint16)
         fixed = np.array([label.startswith(FIXED_PREFIXES) for label in m.labels], dtype=bool)
         feet_of = np.array([(1 if label in self.left else 0) | (2 if label in self.right else 0)
                             for label in m.labels], dtype=np.uint8)
