@@ -441,8 +441,8 @@ class TheView(unittest.TestCase):
     def test_markers_are_labelled_the_stance_foot_marked_and_fiducials_apart(self):
         rr, view, _ = self.feed_session(seconds=1.0)
         frames = rr.at("world/markers")
-        # Every frame is positions, class ids and sizes; the labels and colours are one annotation context on
-        # `world`, logged once here (one layout), with two classes a label: as it is, and in stance.
+        # Every frame is positions, class ids, colours and sizes; the labels (and the colours again) are one
+        # annotation context on `world`, logged once here (one layout), with two classes a label: as it is, in stance.
         self.assertEqual(len(frames), len([a for a in frames if a[0] == "Points3D.from_fields"]))
         contexts = rr.at("world", "AnnotationContext")
         self.assertEqual(len(contexts), 1)
@@ -458,6 +458,8 @@ class TheView(unittest.TestCase):
                          [c.STANCE_COLOUR] * 2 + [c.MARKER_COLOUR] * 2 + [c.FIDUCIAL_COLOUR, c.MARKER_COLOUR])
         self.assertEqual([float(r) for r in kw["radii"]],
                          [c.STANCE_RADIUS] * 2 + [c.MARKER_RADIUS] * 2 + [c.FIXED_RADIUS, c.MARKER_RADIUS])
+        # The same colours in the frame itself (a page may get frames before the context)
+        self.assertEqual([int(k) for k in kw["colors"]], [c.packed(colour) for _, colour in shown])
         first = frames[0][2]  # before the stance was known: no foot marked
         self.assertEqual([classes[int(k)][1] for k in first["class_ids"]][:4], [c.MARKER_COLOUR] * 4)
 

@@ -154,6 +154,7 @@ class View:
         self.smoothed_markers = False
         self.pose_style = None  # the labels and colours of the arrows last logged in full
         self.label_class = {}  # marker label -> its class id in the annotation context on `world` (_marker_classes)
+        self.context = None  # that annotation context, as last logged
         self.marker_classes = {}  # layout (its id, or an old frame's labels) -> its markers' classes and sizes
         self.bad_datagrams = 0  # the live reader's: not LCM's, or fragments missing
         self.skipped_bytes = 0  # a log's bytes that were not events
@@ -203,6 +204,12 @@ class View:
         if channel in self.methods or channel.startswith("MARKERS_WORLD"):
             return "fast"
         return "skip"
+
+    def resend_context(self):
+        """The markers' annotation context again (live, with the layout): the data server sends a page that joins
+        late the newest data first and what was logged at the start last, so its labels would wait for it."""
+        if self.context is not None:
+            self.rr.log("world", self.context, static=True)
 
     def recorder_absent(self):
         """A log that mocart-record did not write (mocart-simlog's, an import): the recorder's RECORDER_STATUS is not
@@ -423,23 +430,25 @@ class View:
         x, y, z, vis, _ = m.columns()
         xyz = np.array((x, y, z), dtype=np.float64).T.reshape(-1, 3)
         shown = np.flatnonzero(np.asarray(vis, dtype=bool) & np.isfinite(xyz).all(axis=1))
-        ids, stance_ids, radii, stance_radii, feet_of = self._marker_classes(m)
-        if st in (1, 2, 3):  # the stance foot's markers in its class (its colour) and size
-            foot = feet_of[shown] & (1 if st == 1 else 2 if st == 2 else 3)
-            cls = np.where(foot != 0, stance_ids[shown], ids[shown])
-            rad = np.where(foot != 0, stance_radii[shown], radii[shown])
-        else:
-            cls, rad = ids[shown], radii[shown]
+        c = self._marker_classes(m)
+        cls, col, rad = c["ids"][shown], c["colours"][shown], c["radii"][shown]
+        if st in (1, 2, 3):  # the stance foot's markers in its class, colour and size
+            foot = c["feet"][shown] & (1 if st == 1 else 2 if st == 2 else 3)
+            cls = np.where(foot != 0, cls + 1, cls)
+            col = np.where(foot != 0, c["stance_colours"][shown], col)
+            rad = np.where(foot != 0, np.float32(STANCE_RADIUS), rad)
         if smoothed:
             self.smoothed_markers = True
         entity = "world/markers_smoothed" if smoothed else "world/markers"
         self.rr.log(entity, self.rr.Points3D.from_fields(positions=xyz[shown].astype(np.float32), class_ids=cls,
-                                                         radii=rad))
+                                                         colors=col, radii=rad))
 
     def _marker_classes(self, m):
-        """Per marker of the frame's layout: its class id, its class id when its foot is in stance, its size, its size
-        then, and its foot (1 left, 2 right, 0 none). Each label has two classes (even: as it is, odd: in stance),
-        described in one annotation context on `world`, logged again when a label is first seen."""
+        """Per marker of the frame's layout (numpy arrays): "ids", its class id (+1 when its foot is in stance),
+        "colours" and "stance_colours" (packed RGBA), "radii", "feet" (1 left, 2 right, 0 none). Each label has two
+        classes (even: as it is, odd: in stance), described in one annotation context on `world`, logged again when a
+        label is first seen. The colours go with every frame as well: a page that joins late may get the frames
+        before the context (then it shows no labels for a while, but the right colours)."""
         key = m.layout_id if m.layout_id is not None else tuple(m.labels)
         got = self.marker_classes.get(key)
         if got is not None:
@@ -459,14 +468,16 @@ class View:
                                                     color=FIDUCIAL_COLOUR if fixed else MARKER_COLOUR))
                 infos.append(self.rr.AnnotationInfo(id=c + 1, label=label,
                                                     color=FIDUCIAL_COLOUR if fixed else STANCE_COLOUR))
-            self.rr.log("world", self.rr.AnnotationContext(infos), static=True)
+            self.context = self.rr.AnnotationContext(infos)
+            self.rr.log("world", self.context, static=True)
         ids = np.array([self.label_class.get(label, 0) for label in m.labels], dtype=np.uint16)
         fixed = np.array([label.startswith(FIXED_PREFIXES) for label in m.labels], dtype=bool)
         feet_of = np.array([(1 if label in self.left else 0) | (2 if label in self.right else 0)
                             for label in m.labels], dtype=np.uint8)
         feet_of[fixed] = 0
-        radii = np.where(fixed, FIXED_RADIUS, MARKER_RADIUS).astype(np.float32)
-        got = (ids, ids + 1, radii, np.full(len(ids), STANCE_RADIUS, np.float32), feet_of)
+        got = {"ids": ids, "feet": feet_of, "radii": np.where(fixed, FIXED_RADIUS, MARKER_RADIUS).astype(np.float32),
+               "colours": np.where(fixed, packed(FIDUCIAL_COLOUR), packed(MARKER_COLOUR)).astype(np.uint32),
+               "stance_colours": np.where(fixed, packed(FIDUCIAL_COLOUR), packed(STANCE_COLOUR)).astype(np.uint32)}
         if len(self.marker_classes) > 64:  # a session's layouts are few; a fuzzed one's are not kept
             self.marker_classes.clear()
         self.marker_classes[key] = got
@@ -544,6 +555,12 @@ class View:
 
 
 AXIS_COLOURS = ((220, 40, 40), (40, 160, 40), (20, 90, 200))
+
+
+def packed(rgb):
+    """(r, g, b) as rerun's packed 0xRRGGBBAA, opaque."""
+    r, g, b = rgb
+    return (r << 24) | (g << 16) | (b << 8) | 0xFF
 
 
 def counts_markdown(counts, drawn, errors, own_drops, bad_datagrams=0, skipped_bytes=0, marker_losses=()):
@@ -923,7 +940,8 @@ def main(argv=None):
             print(f"[mocart-view] listening on {url}", flush=True)
             try:
                 end = run_live(view, url, a.seconds,
-                               layout=lambda: rr.send_blueprint(bp, make_active=False, make_default=True))
+                               layout=lambda: (rr.send_blueprint(bp, make_active=False, make_default=True),
+                                               view.resend_context()))
             except OSError as e:
                 print(f"mocart-view: cannot join the bus {url}: {e}", file=sys.stderr)
                 return EXIT_RUNTIME
