@@ -401,14 +401,9 @@ class TheView(unittest.TestCase):
         self.assertAlmostEqual(frames, 5 * HZ, delta=2)  # 200 msg/s in, 30 Hz drawn (+ the last one at the end)
         poses = rr.at("world/poses")
         self.assertAlmostEqual(len(poses), 5 * HZ, delta=2)
-        # The labels and colours when the methods heard change, else the arrows only.
-        full = [a for a in poses if a[0] == "Arrows3D"]
-        self.assertLessEqual(len(full), 3)
-        self.assertEqual(len(poses) - len(full), len([a for a in poses if a[0] == "Arrows3D.from_fields"]))
-        self.assertEqual(full[-1][2]["labels"], ["odom", "fused", "truth"])  # the methods heard, in registry order
-        self.assertEqual(len(poses[-1][2]["origins"]), 3)
+        self.assertEqual(poses[-1][2]["labels"], ["odom", "fused", "truth"])  # the methods heard, in registry order
         odom = [m for m in view.methods.values() if m.name == "odom"][0]
-        self.assertEqual(full[-1][2]["colors"][0], odom.colour)
+        self.assertEqual(poses[-1][2]["colors"][0], odom.colour)
         # Paths and plots sampled at 10 Hz, sent in strips and columns of 10 samples (and what is left at the end).
         path = rr.at("world/methods/fused/path")
         points = sum(len(a[1][0][0]) for a in path) - (len(path) - 1)  # each strip starts at the last one's end
@@ -441,27 +436,18 @@ class TheView(unittest.TestCase):
     def test_markers_are_labelled_the_stance_foot_marked_and_fiducials_apart(self):
         rr, view, _ = self.feed_session(seconds=1.0)
         frames = rr.at("world/markers")
-        # Every frame is positions, class ids, colours and sizes; the labels (and the colours again) are one
-        # annotation context on `world`, logged once here (one layout), with two classes a label: as it is, in stance.
-        self.assertEqual(len(frames), len([a for a in frames if a[0] == "Points3D.from_fields"]))
-        contexts = rr.at("world", "AnnotationContext")
-        self.assertEqual(len(contexts), 1)
-        classes = {a[2]["id"]: (a[2]["label"], a[2]["color"]) for a in contexts[0][1][0]}
-        kw = frames[-1][2]
-        self.assertEqual(len(kw["positions"]), 6)
-        shown = [classes[int(c)] for c in kw["class_ids"]]
-        self.assertEqual([label for label, _ in shown],
-                         ["L_HEEL", "L_TOE", "R_HEEL", "R_TOE", "FID_01_A", "HEAD"])  # not the hidden one
+        # The labels, colours and sizes when they change (the first frame; the stance known from the first
+        # GROUND_TRUTH decoded), else the positions only.
+        full = [a for a in frames if a[0] == "Points3D"]
+        self.assertEqual(len(full), 2)
+        self.assertEqual(len(frames) - 2, len([a for a in frames if a[0] == "Points3D.from_fields"]))
+        self.assertEqual(len(frames[-1][2]["positions"]), 6)
+        name, args, kw = full[-1]
+        self.assertEqual(kw["labels"], ["L_HEEL", "L_TOE", "R_HEEL", "R_TOE", "FID_01_A", "HEAD"])  # not the hidden
+        self.assertEqual(len(args[0]), 6)
         c = mocart_view
-        # GROUND_TRUTH says left: the left foot's markers in the stance colour and size
-        self.assertEqual([colour for _, colour in shown],
-                         [c.STANCE_COLOUR] * 2 + [c.MARKER_COLOUR] * 2 + [c.FIDUCIAL_COLOUR, c.MARKER_COLOUR])
-        self.assertEqual([float(r) for r in kw["radii"]],
-                         [c.STANCE_RADIUS] * 2 + [c.MARKER_RADIUS] * 2 + [c.FIXED_RADIUS, c.MARKER_RADIUS])
-        # The same colours in the frame itself (a page may get frames before the context)
-        self.assertEqual([int(k) for k in kw["colors"]], [c.packed(colour) for _, colour in shown])
-        first = frames[0][2]  # before the stance was known: no foot marked
-        self.assertEqual([classes[int(k)][1] for k in first["class_ids"]][:4], [c.MARKER_COLOUR] * 4)
+        # GROUND_TRUTH says left: the left foot's markers in the stance colour
+        self.assertEqual(kw["colors"], [c.STANCE_COLOUR] * 2 + [c.MARKER_COLOUR] * 2 + [c.FIDUCIAL_COLOUR, c.MARKER_COLOUR])
 
     def test_the_ellipse_follows_the_pose_covariance_and_heading_differences_are_against_fused(self):
         rr, view, _ = self.feed_session(seconds=1.0)

@@ -41,7 +41,6 @@ FIXED_PREFIXES = ("FID_", "STILL_")
 PATH_RADIUS, ELLIPSE_RADIUS = -1.5, -1.0
 MARKER_RADIUS, STANCE_RADIUS, FIXED_RADIUS = -3.0, -5.0, -4.0
 STANCE = {1: "left", 2: "right", 3: "both"}
-MAX_LABEL_CLASSES = 30000  # marker labels in the annotation context (two class ids each, uint16)
 DRAIN_HZ = 100.0  # live: the bus read at most this often (everything waiting each time)
 # Live, the layout is sent again this often (as the default: a layout the operator changed stays): the data server
 # sends a browser that joins late the newest first, the layout logged at the start last of all, and until it comes
@@ -152,10 +151,7 @@ class View:
         self.drawn = {}  # channel -> messages drawn
         self.last_utime = None
         self.smoothed_markers = False
-        self.pose_style = None  # the labels and colours of the arrows last logged in full
-        self.label_class = {}  # marker label -> its class id in the annotation context on `world` (_marker_classes)
-        self.context = None  # that annotation context, as last logged
-        self.marker_classes = {}  # layout (its id, or an old frame's labels) -> its markers' classes and sizes
+        self.marker_style = {}  # markers entity -> (labels, colours, radii) last logged
         self.bad_datagrams = 0  # the live reader's: not LCM's, or fragments missing
         self.skipped_bytes = 0  # a log's bytes that were not events
 
@@ -204,12 +200,6 @@ class View:
         if channel in self.methods or channel.startswith("MARKERS_WORLD"):
             return "fast"
         return "skip"
-
-    def resend_context(self):
-        """The markers' annotation context again (live, with the layout): the data server sends a page that joins
-        late the newest data first and what was logged at the start last, so its labels would wait for it."""
-        if self.context is not None:
-            self.rr.log("world", self.context, static=True)
 
     def recorder_absent(self):
         """A log that mocart-record did not write (mocart-simlog's, an import): the recorder's RECORDER_STATUS is not
@@ -377,12 +367,9 @@ class View:
             labels.append("truth")
         origins = np.array(origins, dtype=np.float32).reshape(-1, 3)  # one conversion each: rerun's of tuples is slow
         vectors = np.array(vectors, dtype=np.float32).reshape(-1, 3)
-        if self.pose_style == (labels, colours):  # the arrows only: the viewer joins them to the labels logged before
-            rr.log("world/poses", rr.Arrows3D.from_fields(origins=origins, vectors=vectors))
-        else:
-            self.pose_style = (labels, colours)
-            rr.log("world/poses", rr.Arrows3D(origins=origins, vectors=vectors, colors=colours, labels=labels,
-                                              radii=0.025))
+        # In full every time: a page that joins late gets the newest first, and arrows without their labels and
+        # colours (logged once, at the start) would be drawn in the viewer's own.
+        rr.log("world/poses", rr.Arrows3D(origins=origins, vectors=vectors, colors=colours, labels=labels, radii=0.025))
         if ellipses:
             rr.log("world/ellipses", rr.LineStrips3D(strips, colors=scolours, radii=ELLIPSE_RADIUS))
 
@@ -421,67 +408,35 @@ class View:
                                                       radii=ELLIPSE_RADIUS))
 
     def _markers(self, m, smoothed):
-        """Every visible marker, labelled: the subject's, the stance foot's (larger, gold), the world-fixed ones.
-
-        The labels and colours are an annotation context on `world` (_marker_classes): each frame is positions, class
-        ids and sizes only, numbers that cost little to send, whichever markers a frame shows (at the simulation's 15
-        dropouts a second the shown set changes at almost every frame)."""
+        """Every visible marker, labelled: the subject's, the stance foot's (larger, gold), the world-fixed ones."""
+        pts, labels, colours, radii = [], [], [], []
         st = self.gt_stance or self.stance
-        x, y, z, vis, _ = m.columns()
-        xyz = np.array((x, y, z), dtype=np.float64).T.reshape(-1, 3)
-        shown = np.flatnonzero(np.asarray(vis, dtype=bool) & np.isfinite(xyz).all(axis=1))
-        c = self._marker_classes(m)
-        cls, col, rad = c["ids"][shown], c["colours"][shown], c["radii"][shown]
-        if st in (1, 2, 3):  # the stance foot's markers in its class, colour and size
-            foot = c["feet"][shown] & (1 if st == 1 else 2 if st == 2 else 3)
-            cls = np.where(foot != 0, cls + 1, cls)
-            col = np.where(foot != 0, c["stance_colours"][shown], col)
-            rad = np.where(foot != 0, np.float32(STANCE_RADIUS), rad)
+        feet = (self.left if st in (1, 3) else set()) | (self.right if st in (2, 3) else set())
+        for mk in m.markers:
+            if not mk.visible or not (math.isfinite(mk.x_m) and math.isfinite(mk.y_m) and math.isfinite(mk.z_m)):
+                continue
+            pts.append((mk.x_m, mk.y_m, mk.z_m))
+            labels.append(mk.label)
+            if mk.label.startswith(FIXED_PREFIXES):
+                colours.append(FIDUCIAL_COLOUR)
+                radii.append(FIXED_RADIUS)
+            elif mk.label in feet:
+                colours.append(STANCE_COLOUR)
+                radii.append(STANCE_RADIUS)
+            else:
+                colours.append(MARKER_COLOUR)
+                radii.append(MARKER_RADIUS)
         if smoothed:
             self.smoothed_markers = True
         entity = "world/markers_smoothed" if smoothed else "world/markers"
-        self.rr.log(entity, self.rr.Points3D.from_fields(positions=xyz[shown].astype(np.float32), class_ids=cls,
-                                                         colors=col, radii=rad))
-
-    def _marker_classes(self, m):
-        """Per marker of the frame's layout (numpy arrays): "ids", its class id (+1 when its foot is in stance),
-        "colours" and "stance_colours" (packed RGBA), "radii", "feet" (1 left, 2 right, 0 none). Each label has two
-        classes (even: as it is, odd: in stance), described in one annotation context on `world`, logged again when a
-        label is first seen. The colours go with every frame as well: a page that joins late may get the frames
-        before the context (then it shows no labels for a while, but the right colours)."""
-        key = m.layout_id if m.layout_id is not None else tuple(m.labels)
-        got = self.marker_classes.get(key)
-        if got is not None:
-            return got
-        new = [label for label in dict.fromkeys(m.labels) if label not in self.label_class]
-        if len(self.label_class) + len(new) > MAX_LABEL_CLASSES:  # a fuzzed bus's made-up labels: begin again
-            self.label_class.clear()
-            self.marker_classes.clear()
-            new = list(dict.fromkeys(m.labels))[:MAX_LABEL_CLASSES]
-        for label in new:
-            self.label_class[label] = 2 * len(self.label_class)
-        if new:
-            infos = []
-            for label, c in self.label_class.items():
-                fixed = label.startswith(FIXED_PREFIXES)
-                infos.append(self.rr.AnnotationInfo(id=c, label=label,
-                                                    color=FIDUCIAL_COLOUR if fixed else MARKER_COLOUR))
-                infos.append(self.rr.AnnotationInfo(id=c + 1, label=label,
-                                                    color=FIDUCIAL_COLOUR if fixed else STANCE_COLOUR))
-            self.context = self.rr.AnnotationContext(infos)
-            self.rr.log("world", self.context, static=True)
-        ids = np.array([self.label_class.get(label, 0) for label in m.labels], dtype=np.uint16)
-        fixed = np.array([label.startswith(FIXED_PREFIXES) for label in m.labels], dtype=bool)
-        feet_of = np.array([(1 if label in self.left else 0) | (2 if label in self.right else 0)
-                            for label in m.labels], dtype=np.uint8)
-        feet_of[fixed] = 0
-        got = {"ids": ids, "feet": feet_of, "radii": np.where(fixed, FIXED_RADIUS, MARKER_RADIUS).astype(np.float32),
-               "colours": np.where(fixed, packed(FIDUCIAL_COLOUR), packed(MARKER_COLOUR)).astype(np.uint32),
-               "stance_colours": np.where(fixed, packed(FIDUCIAL_COLOUR), packed(STANCE_COLOUR)).astype(np.uint32)}
-        if len(self.marker_classes) > 64:  # a session's layouts are few; a fuzzed one's are not kept
-            self.marker_classes.clear()
-        self.marker_classes[key] = got
-        return got
+        style = (labels, colours, radii)
+        if self.marker_style.get(entity) == style:
+            # The same markers as last time, in the same state: their positions only (the viewer joins them with
+            # the labels, colours and sizes logged before): the labels' strings cost the most to send.
+            self.rr.log(entity, self.rr.Points3D.from_fields(positions=pts))
+        else:
+            self.marker_style[entity] = style
+            self.rr.log(entity, self.rr.Points3D(pts, labels=labels, colors=colours, radii=radii))
 
     def _vibration(self, m, smoothed):
         tag = "smoothed" if smoothed else "live"
@@ -557,12 +512,6 @@ class View:
 AXIS_COLOURS = ((220, 40, 40), (40, 160, 40), (20, 90, 200))
 
 
-def packed(rgb):
-    """(r, g, b) as rerun's packed 0xRRGGBBAA, opaque."""
-    r, g, b = rgb
-    return (r << 24) | (g << 16) | (b << 8) | 0xFF
-
-
 def counts_markdown(counts, drawn, errors, own_drops, bad_datagrams=0, skipped_bytes=0, marker_losses=()):
     """The view's own accounting: per channel the messages counted (every one heard) and drawn (decimated); the
     marker frames its reader could not place with a layout (mocart_markers.MarkerFrames.losses())."""
@@ -608,12 +557,7 @@ def blueprint(rrb, methods, hide_live_markers=False):
     overrides["world/ground_truth/path"] = forever
     if hide_live_markers:
         overrides["world/markers"] = rrb.EntityBehavior(visible=False)
-    # The eye follows the subject's markers (their box): a session's path grows to hundreds of metres, and the scene
-    # fitted whole would show the markers as one dot under the methods' labels.
-    follow = "world/markers_smoothed" if hide_live_markers else "world/markers"
-    scene = rrb.Spatial3DView(origin="world", name="cart, methods, markers", overrides=overrides,
-                              eye_controls=rrb.EyeControls3D(position=(-5.0, -7.0, 4.0), look_target=(0.0, 0.0, 1.0),
-                                                             tracking_entity=follow))
+    scene = rrb.Spatial3DView(origin="world", name="cart, methods, markers", overrides=overrides)
     plots = rrb.Tabs(
         rrb.TimeSeriesView(origin="plots/speed", name="speed m/s"),
         rrb.TimeSeriesView(origin="plots/heading_diff", name="heading difference deg"),
@@ -940,8 +884,7 @@ def main(argv=None):
             print(f"[mocart-view] listening on {url}", flush=True)
             try:
                 end = run_live(view, url, a.seconds,
-                               layout=lambda: (rr.send_blueprint(bp, make_active=False, make_default=True),
-                                               view.resend_context()))
+                               layout=lambda: rr.send_blueprint(bp, make_active=False, make_default=True))
             except OSError as e:
                 print(f"mocart-view: cannot join the bus {url}: {e}", file=sys.stderr)
                 return EXIT_RUNTIME
