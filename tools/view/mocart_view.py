@@ -118,8 +118,8 @@ class View:
 
     The live methods, MARKERS_WORLD and GROUND_TRUTH are one group, drawn together at `hz` (one entity for the poses,
     one for the ellipses, one for the markers); the offline-only methods and MARKERS_WORLD_SMOOTHED (at the end of a
-    log, each over the whole session) each on their own. Paths and plots are sampled at 10 Hz and sent once a second
-    or every 10 samples; STATUS and RECORDER_STATUS (1 Hz) every one."""
+    log, each over the whole session) each on their own. Paths and plots are sampled at 10 Hz, STATUS and
+    RECORDER_STATUS (1 Hz) every one, and all of them sent as columns every `batch_s` (BATCH_S)."""
 
     def __init__(self, rr, monitor, methods, types, hz=30.0, feet=(set(), set()), live=True, batch_s=BATCH_S):
         self.rr, self.monitor, self.types = rr, monitor, types
