@@ -16,11 +16,12 @@ SKIP_CODE=77   # a test that cannot run here (skip, below); also scripts/cart_dr
 # Processes a test started (register with `started PID`) are killed, by PID, if the test ends early.
 STARTED=()
 started() { STARTED+=("$@"); }
-# MOCART_KEEP_WORK=1 keeps the folder of a failed test (its path is printed) for a look at every process's output.
+# MOCART_KEEP_WORK=1 keeps the folder of a failed test (its path is printed) for a look at every process's output;
+# MOCART_KEEP_WORK=2 keeps it whatever the outcome (a passing run's screenshots, say).
 on_exit() {
-  local rc=$?
+  local rc=$? keep=${MOCART_KEEP_WORK:-0}
   for p in "${STARTED[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-  if [[ $rc != 0 && $rc != "$SKIP_CODE" && "${MOCART_KEEP_WORK:-0}" == 1 ]]; then echo "kept: $WORK" >&2; else rm -rf "$WORK"; fi
+  if [[ $keep == 2 || ( $keep == 1 && $rc != 0 && $rc != "$SKIP_CODE" ) ]]; then echo "kept: $WORK" >&2; else rm -rf "$WORK"; fi
 }
 trap on_exit EXIT
 cd "$WORK"

@@ -30,19 +30,46 @@ class Archetype:
     def from_fields(self, **kw):
         return (self.name + ".from_fields", (), kw)
 
+    def __getattr__(self, name):
+        if name.startswith("descriptor_"):  # a component's descriptor: (archetype, field)
+            return lambda: (self.name, name[len("descriptor_"):])
+        raise AttributeError(name)
+
+
+class Batch:
+    """A stand-in for a rerun component batch: its values as plain lists, .described(descriptor) them with it."""
+
+    def __init__(self, values):
+        self.values = values.to_pylist() if hasattr(values, "to_pylist") else [
+            v.tolist() if hasattr(v, "tolist") else v for v in values]
+
+    def described(self, descriptor):
+        return (descriptor, self.values)
+
 
 class FakeRerun:
-    """rerun's calls, recorded: every log a (path, archetype tuple); send_columns a (path, ("columns", times, values))."""
+    """rerun's calls, recorded: every log a (path, archetype tuple); send_columns a (path, ("columns", times, values));
+    a log of component batches (mocart_view.Batches) a (path, (archetype + ".batches", (), {field: values}))."""
 
     def __init__(self):
         self.logged = []
         self.times = []
+        self.components = type("components", (), {"__getattr__": lambda _, name: Batch})()
 
     def set_time(self, timeline, **kw):
         self.times.append((timeline, kw))
 
     def log(self, path, arch, static=False):
+        if isinstance(arch, list):
+            names = {d[0] for d, _ in arch}
+            self.assertOne(names)
+            arch = (names.pop() + ".batches", (), {d[1]: v for d, v in arch})
         self.logged.append((path, arch))
+
+    @staticmethod
+    def assertOne(names):
+        if len(names) != 1:
+            raise AssertionError(f"one log of batches of several archetypes: {names}")
 
     def send_columns(self, path, indexes, columns):
         self.logged.append((path, ("columns", indexes[0][2]["timestamp"], columns[2]["scalars"])))
@@ -401,9 +428,15 @@ class TheView(unittest.TestCase):
         self.assertAlmostEqual(frames, 5 * HZ, delta=2)  # 200 msg/s in, 30 Hz drawn (+ the last one at the end)
         poses = rr.at("world/poses")
         self.assertAlmostEqual(len(poses), 5 * HZ, delta=2)
-        self.assertEqual(poses[-1][2]["labels"], ["odom", "fused", "truth"])  # the methods heard, in registry order
+        # Every frame in full: the methods heard so far, in registry order, with their colours
+        for _, _, kw in poses:
+            self.assertEqual(len(kw["labels"]), len(kw["origins"]))
+            self.assertEqual(len(kw["colors"]), len(kw["origins"]))
+        self.assertEqual(poses[-1][2]["labels"], ["odom", "fused", "truth"])
         odom = [m for m in view.methods.values() if m.name == "odom"][0]
-        self.assertEqual(poses[-1][2]["colors"][0], odom.colour)
+        self.assertEqual(poses[-1][2]["colors"][0], mocart_view.packed([odom.colour])[0])
+        self.assertEqual(len(poses[-1][2]["origins"]), 3)
+        self.assertAlmostEqual(poses[-1][2]["vectors"][0][0], 0.6 * math.cos(0.1), delta=1e-6)
         # Paths and plots sampled at 10 Hz, sent in strips and columns of 10 samples (and what is left at the end).
         path = rr.at("world/methods/fused/path")
         points = sum(len(a[1][0][0]) for a in path) - (len(path) - 1)  # each strip starts at the last one's end
@@ -436,26 +469,32 @@ class TheView(unittest.TestCase):
     def test_markers_are_labelled_the_stance_foot_marked_and_fiducials_apart(self):
         rr, view, _ = self.feed_session(seconds=1.0)
         frames = rr.at("world/markers")
-        # The labels, colours and sizes when they change (the first frame; the stance known from the first
-        # GROUND_TRUTH decoded), else the positions only.
-        full = [a for a in frames if a[0] == "Points3D"]
-        self.assertEqual(len(full), 2)
-        self.assertEqual(len(frames) - 2, len([a for a in frames if a[0] == "Points3D.from_fields"]))
-        self.assertEqual(len(frames[-1][2]["positions"]), 6)
-        name, args, kw = full[-1]
-        self.assertEqual(kw["labels"], ["L_HEEL", "L_TOE", "R_HEEL", "R_TOE", "FID_01_A", "HEAD"])  # not the hidden
-        self.assertEqual(len(args[0]), 6)
+        self.assertGreater(len(frames), 20)
+        # Every frame with its labels, colours and sizes (the first before GROUND_TRUTH was decoded: no stance yet)
+        self.assertEqual({a[0] for a in frames}, {"Points3D.batches"})
         c = mocart_view
-        # GROUND_TRUTH says left: the left foot's markers in the stance colour
-        self.assertEqual(kw["colors"], [c.STANCE_COLOUR] * 2 + [c.MARKER_COLOUR] * 2 + [c.FIDUCIAL_COLOUR, c.MARKER_COLOUR])
+        for _, _, kw in frames:
+            self.assertEqual(kw["labels"], ["L_HEEL", "L_TOE", "R_HEEL", "R_TOE", "FID_01_A", "HEAD"])  # not the hidden
+            self.assertEqual(len(kw["positions"]), 6)
+            self.assertEqual(len(kw["colors"]), 6)
+            self.assertEqual(len(kw["radii"]), 6)
+        kw = frames[-1][2]
+        self.assertAlmostEqual(kw["positions"][5][2], 1.7, delta=1e-6)  # HEAD's z
+        # GROUND_TRUTH says left: the left foot's markers in the stance colour, larger
+        self.assertEqual(kw["colors"], c.packed([c.STANCE_COLOUR] * 2 + [c.MARKER_COLOUR] * 2
+                                                + [c.FIDUCIAL_COLOUR, c.MARKER_COLOUR]).tolist())
+        self.assertEqual(kw["radii"], [c.STANCE_RADIUS] * 2 + [c.MARKER_RADIUS] * 2 + [c.FIXED_RADIUS, c.MARKER_RADIUS])
+        self.assertEqual(frames[0][2]["colors"][0], c.packed([c.MARKER_COLOUR])[0])  # no stance known yet
 
     def test_the_ellipse_follows_the_pose_covariance_and_heading_differences_are_against_fused(self):
         rr, view, _ = self.feed_session(seconds=1.0)
-        _, args, kw = rr.at("world/ellipses")[-1]
-        self.assertEqual(len(args[0]), 2)  # odom and fused
-        xs = [p[0] for p in args[0][0]]
+        _, _, kw = rr.at("world/ellipses")[-1]
+        self.assertEqual(len(kw["strips"]), 2)  # odom and fused
+        self.assertEqual(len(kw["colors"]), 2)
+        xs = [p[0] for p in kw["strips"][0]]
         last = view.poses["odom"]
-        self.assertAlmostEqual((max(xs) - min(xs)) / 2, 2 * math.sqrt(last.covariance[0]), delta=1e-9)
+        # rerun's positions are float32: 1e-7 m at half a metre
+        self.assertAlmostEqual((max(xs) - min(xs)) / 2, 2 * math.sqrt(last.covariance[0]), delta=1e-6)
         diffs = rr.samples("plots/heading_diff/odom")
         self.assertTrue(diffs)
         self.assertEqual([d for d in diffs if d != 0.0], [])  # the same yaw as fused: 0 deg

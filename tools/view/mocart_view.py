@@ -41,7 +41,7 @@ FIXED_PREFIXES = ("FID_", "STILL_")
 PATH_RADIUS, ELLIPSE_RADIUS = -1.5, -1.0
 MARKER_RADIUS, STANCE_RADIUS, FIXED_RADIUS = -3.0, -5.0, -4.0
 STANCE = {1: "left", 2: "right", 3: "both"}
-DRAIN_HZ = 100.0  # live: the bus read at most this often (everything waiting each time)
+DRAIN_HZ = 30.0  # live: the bus read at most this often (everything waiting each time), the display rate
 # Live, the layout is sent again this often (as the default: a layout the operator changed stays): the data server
 # sends a browser that joins late the newest first, the layout logged at the start last of all, and until it comes
 # the viewer shows a layout of its own making (a page opened again 35 s into a session, two compilers beside: for the
@@ -57,6 +57,54 @@ BATCH_S = 20.0
 # it whole.
 BOARD_HALF = (0.46 * vl.Board.CELL_W, 0.2 * vl.Board.CELL_H)
 BOARD_LINE = BOARD_HALF[1] / 2
+
+
+def packed(colours):
+    """(r, g, b) colours as rerun's packed 0xRRGGBBAA, opaque."""
+    return np.array([(r << 24) | (g << 16) | (b << 8) | 0xFF for r, g, b in colours], dtype=np.uint32)
+
+
+def uniform(colours, radius):
+    """A style's colours (packed) and one radius for each (Batches.style)."""
+    return {"colors": packed(colours), "radii": np.full(len(colours), radius, np.float32)}
+
+
+# _markers' kinds of marker: world-fixed, the stance foot's, the subject's others
+MARKER_KIND_COLOURS = packed([FIDUCIAL_COLOUR, STANCE_COLOUR, MARKER_COLOUR])
+MARKER_KIND_RADII = np.array([FIXED_RADIUS, STANCE_RADIUS, MARKER_RADIUS], dtype=np.float32)
+
+
+class Batches:
+    """What the scene logs at 30 Hz, as rerun's component batches made straight from arrays: an archetype built from
+    Python lists each frame (rr.Points3D(...)) cost 2.5-4 times as much (bench/README.md, mocart-view). `fresh` makes
+    a frame's own fields (positions); `style(key, make, archetype)` the fields that seldom change (labels, colours,
+    sizes), made by make() once per key and kept (the last MAX_STYLES)."""
+
+    MAX_STYLES = 1024
+    KINDS = {"positions": "Position3DBatch", "origins": "Position3DBatch", "vectors": "Vector3DBatch",
+             "strips": "LineStrip3DBatch", "labels": "TextBatch", "colors": "ColorBatch", "radii": "RadiusBatch"}
+
+    def __init__(self, rr):
+        self.rr = rr
+        self.styles = {}
+        self.descriptors = {}
+
+    def _batch(self, archetype, field, values):
+        d = self.descriptors.get((archetype, field))
+        if d is None:
+            d = self.descriptors[(archetype, field)] = getattr(getattr(self.rr, archetype), "descriptor_" + field)()
+        return getattr(self.rr.components, self.KINDS[field])(values).described(d)
+
+    def fresh(self, archetype, **fields):
+        return [self._batch(archetype, f, v) for f, v in fields.items()]
+
+    def style(self, key, make, archetype):
+        got = self.styles.get(key)
+        if got is None:
+            if len(self.styles) >= self.MAX_STYLES:
+                del self.styles[next(iter(self.styles))]
+            got = self.styles[key] = self.fresh(archetype, **make())
+        return got
 
 
 def utime_of(data):
@@ -151,7 +199,7 @@ class View:
         self.drawn = {}  # channel -> messages drawn
         self.last_utime = None
         self.smoothed_markers = False
-        self.marker_style = {}  # markers entity -> (labels, colours, radii) last logged
+        self.batches = Batches(rr)  # rerun's component batches for what seldom changes (labels, colours)
         self.bad_datagrams = 0  # the live reader's: not LCM's, or fragments missing
         self.skipped_bytes = 0  # a log's bytes that were not events
 
@@ -344,34 +392,41 @@ class View:
         """One arrow per live method (0.6 m along its heading) and the ground truth; one ellipse per method with an
         x-y covariance (at the paths' rate: it changes slowly)."""
         rr = self.rr
-        origins, vectors, colours, labels, strips, scolours = [], [], [], [], [], []
+        names, colours, x, y, yaw, strips, scolours = [], [], [], [], [], [], []
         for meth in self.live_methods:
             m = self.poses.get(meth.name)
             if m is None:
                 continue
-            yaw = m.yaw_rad if math.isfinite(m.yaw_rad) else 0.0
-            origins.append((m.x_m, m.y_m, 0.0))
-            vectors.append((0.6 * math.cos(yaw), 0.6 * math.sin(yaw), 0.0))
+            names.append(meth.name)
             colours.append(meth.colour)
-            labels.append(meth.name)
+            x.append(m.x_m)
+            y.append(m.y_m)
+            yaw.append(m.yaw_rad if math.isfinite(m.yaw_rad) else 0.0)
             if ellipses:
                 e = vl.ellipse_xy(m.x_m, m.y_m, list(m.covariance))
                 if e is not None:
-                    strips.append([(px, py, 0.0) for px, py in e])
+                    strips.append(np.array([(px, py, 0.0) for px, py in e], dtype=np.float32))
                     scolours.append(meth.colour)
         gt = getattr(self, "truth", None)
         if gt is not None:
-            origins.append((gt.x_m, gt.y_m, 0.0))
-            vectors.append((0.6 * math.cos(gt.yaw_rad), 0.6 * math.sin(gt.yaw_rad), 0.0))
+            names.append("truth")
             colours.append(TRUTH_COLOUR)
-            labels.append("truth")
-        origins = np.array(origins, dtype=np.float32).reshape(-1, 3)  # one conversion each: rerun's of tuples is slow
-        vectors = np.array(vectors, dtype=np.float32).reshape(-1, 3)
-        # In full every time: a page that joins late gets the newest first, and arrows without their labels and
-        # colours (logged once, at the start) would be drawn in the viewer's own.
-        rr.log("world/poses", rr.Arrows3D(origins=origins, vectors=vectors, colors=colours, labels=labels, radii=0.025))
+            x.append(gt.x_m)
+            y.append(gt.y_m)
+            yaw.append(gt.yaw_rad)
+        zero = np.zeros(len(x))
+        origins = np.column_stack((x, y, zero)).astype(np.float32)
+        yaw = np.asarray(yaw)
+        vectors = np.column_stack((0.6 * np.cos(yaw), 0.6 * np.sin(yaw), zero)).astype(np.float32)
+        # Labels and colours in full every time (a page that joins late gets the newest first: arrows without them
+        # would be drawn in the viewer's own), from batches built once for these methods.
+        style = self.batches.style(("poses",) + tuple(names), lambda: dict(uniform(colours, 0.025), labels=names),
+                                   "Arrows3D")
+        rr.log("world/poses", self.batches.fresh("Arrows3D", origins=origins, vectors=vectors) + style)
         if ellipses:
-            rr.log("world/ellipses", rr.LineStrips3D(strips, colors=scolours, radii=ELLIPSE_RADIUS))
+            style = self.batches.style(("ellipses",) + tuple(scolours), lambda: uniform(scolours, ELLIPSE_RADIUS),
+                                       "LineStrips3D")
+            rr.log("world/ellipses", self.batches.fresh("LineStrips3D", strips=strips) + style)
 
     def _draw(self, channel, data, slow=False):
         markers = channel.startswith("MARKERS_WORLD")
@@ -409,34 +464,30 @@ class View:
 
     def _markers(self, m, smoothed):
         """Every visible marker, labelled: the subject's, the stance foot's (larger, gold), the world-fixed ones."""
-        pts, labels, colours, radii = [], [], [], []
+        x, y, z, vis, _ = m.columns()
+        pts = np.column_stack((x, y, z))
+        shown = np.isfinite(pts).all(axis=1) & np.asarray(vis, dtype=bool)
         st = self.gt_stance or self.stance
-        feet = (self.left if st in (1, 3) else set()) | (self.right if st in (2, 3) else set())
-        for mk in m.markers:
-            if not mk.visible or not (math.isfinite(mk.x_m) and math.isfinite(mk.y_m) and math.isfinite(mk.z_m)):
-                continue
-            pts.append((mk.x_m, mk.y_m, mk.z_m))
-            labels.append(mk.label)
-            if mk.label.startswith(FIXED_PREFIXES):
-                colours.append(FIDUCIAL_COLOUR)
-                radii.append(FIXED_RADIUS)
-            elif mk.label in feet:
-                colours.append(STANCE_COLOUR)
-                radii.append(STANCE_RADIUS)
-            else:
-                colours.append(MARKER_COLOUR)
-                radii.append(MARKER_RADIUS)
+        feet = (st in (1, 3), st in (2, 3))
+        layout = m.layout_id if m.compact else tuple(m.labels)
         if smoothed:
             self.smoothed_markers = True
         entity = "world/markers_smoothed" if smoothed else "world/markers"
-        style = (labels, colours, radii)
-        if self.marker_style.get(entity) == style:
-            # The same markers as last time, in the same state: their positions only (the viewer joins them with
-            # the labels, colours and sizes logged before): the labels' strings cost the most to send.
-            self.rr.log(entity, self.rr.Points3D.from_fields(positions=pts))
-        else:
-            self.marker_style[entity] = style
-            self.rr.log(entity, self.rr.Points3D(pts, labels=labels, colors=colours, radii=radii))
+        # Labels, colours and sizes with every frame (a page that joins late draws whichever frame it gets first),
+        # from batches kept per layout, stance and markers shown: building them costs more than the positions.
+        style = self.batches.style((entity, layout, feet, shown.tobytes()),
+                                   lambda: self._marker_style(m.labels, feet, shown), "Points3D")
+        self.rr.log(entity, self.batches.fresh("Points3D", positions=pts[shown].astype(np.float32)) + style)
+
+    def _marker_style(self, labels, feet, shown):
+        """The shown markers' labels, colours and radii: the world-fixed ones (FID_, STILL_) apart, the stance foot's
+        (feet: left, right in stance) larger and gold, the others the markers' colour."""
+        left, right = feet
+        kinds = [0 if k.startswith(FIXED_PREFIXES) else 1 if (left and k in self.left) or (right and k in self.right)
+                 else 2 for k in labels]
+        kinds = np.asarray(kinds, dtype=np.intp)[shown]
+        return {"labels": [k for k, s in zip(labels, shown) if s],
+                "colors": MARKER_KIND_COLOURS[kinds], "radii": MARKER_KIND_RADII[kinds]}
 
     def _vibration(self, m, smoothed):
         tag = "smoothed" if smoothed else "live"
