@@ -37,42 +37,56 @@ class Archetype:
 
 
 class Batch:
-    """A stand-in for a rerun component batch: its values as plain lists, .described(descriptor) them with it."""
+    """A stand-in for a rerun component batch: its values as plain lists; .described(descriptor).partition(lengths)
+    a column of them, one row per length."""
 
     def __init__(self, values):
         self.values = values.to_pylist() if hasattr(values, "to_pylist") else [
             v.tolist() if hasattr(v, "tolist") else v for v in values]
 
     def described(self, descriptor):
-        return (descriptor, self.values)
+        self.descriptor = descriptor
+        return self
+
+    def partition(self, lengths):
+        rows, at = [], 0
+        for n in lengths:
+            rows.append(self.values[at:at + n])
+            at += n
+        return ("column", self.descriptor, rows)
 
 
 class FakeRerun:
-    """rerun's calls, recorded: every log a (path, archetype tuple); send_columns a (path, ("columns", times, values));
-    a log of component batches (mocart_view.Batches) a (path, (archetype + ".batches", (), {field: values}))."""
+    """rerun's calls, recorded: every log a (path, archetype tuple); send_columns of scalars a (path, ("columns",
+    times, values)); send_columns of component columns (mocart_view.Scene) a (path, (archetype + ".batches", (),
+    {field: values})) for each row, at its time (`row_times`)."""
 
     def __init__(self):
         self.logged = []
         self.times = []
+        self.row_times = {}  # path -> the times of its rows sent as component columns
+        self.sends = {}  # path -> its sends of component columns
         self.components = type("components", (), {"__getattr__": lambda _, name: Batch})()
 
     def set_time(self, timeline, **kw):
         self.times.append((timeline, kw))
 
     def log(self, path, arch, static=False):
-        if isinstance(arch, list):
-            names = {d[0] for d, _ in arch}
-            self.assertOne(names)
-            arch = (names.pop() + ".batches", (), {d[1]: v for d, v in arch})
         self.logged.append((path, arch))
 
-    @staticmethod
-    def assertOne(names):
-        if len(names) != 1:
-            raise AssertionError(f"one log of batches of several archetypes: {names}")
-
     def send_columns(self, path, indexes, columns):
-        self.logged.append((path, ("columns", indexes[0][2]["timestamp"], columns[2]["scalars"])))
+        times = indexes[0][2]["timestamp"]
+        if isinstance(columns, list):
+            names = {d[0] for _, d, _ in columns}
+            if len(names) != 1:
+                raise AssertionError(f"one send of columns of several archetypes: {names}")
+            name = names.pop()
+            for k, t in enumerate(times):
+                self.logged.append((path, (name + ".batches", (), {d[1]: rows[k] for _, d, rows in columns})))
+            self.row_times.setdefault(path, []).extend(times)
+            self.sends[path] = self.sends.get(path, 0) + 1
+            return
+        self.logged.append((path, ("columns", times, columns[2]["scalars"])))
 
     def TimeColumn(self, name, **kw):
         return ("TimeColumn", (name,), kw)
@@ -356,6 +370,7 @@ class ThePlotRows(unittest.TestCase):
         rr = FakeRerun()
         view = mocart_view.View(rr, monitor(), vl.load_methods(top.channel_table_path()), top.generated_types(),
                                 live=True)
+        view.tick(T0 - 1.0)  # live, before any message: its health has no session time to be plotted at
         n = 12
         for k in range(n):  # 12 s of two processes' STATUS at 1 Hz, the recorder's too
             t = T0 + k
@@ -375,6 +390,8 @@ class ThePlotRows(unittest.TestCase):
         self.assertLessEqual(sent.count("plots/status/gyro"), n / mocart_view.BATCH_S + 2)
         rows = [row for a in rr.at("plots/status/gyro", "columns") for row in a[2]]
         self.assertEqual(len(rows), n)  # every message a row
+        attention = [t for a in rr.at("health/attention", "columns") for t in a[1]]
+        self.assertGreaterEqual(min(attention), 1.7e9)  # every row at the session's time, none at the clock's
         self.assertEqual([row[0] for row in rows], [float(k) for k in range(n)])  # errors, in order
         rates = [row for a in rr.at("plots/status_rates/gyro", "columns") for row in a[2]]
         self.assertEqual(rates, [[100.0, 0.0]] * (n - 1))  # from the second message on
@@ -426,6 +443,11 @@ class TheView(unittest.TestCase):
         self.assertEqual({c: n for c, n in view.counts().items() if c in fed}, fed)
         frames = len(rr.at("world/markers"))
         self.assertAlmostEqual(frames, 5 * HZ, delta=2)  # 200 msg/s in, 30 Hz drawn (+ the last one at the end)
+        # Sent once a second of display time (and what is left at the end), each frame at its own time
+        self.assertAlmostEqual(rr.sends["world/markers"], 5 / mocart_view.SCENE_SEND_S, delta=1.01)
+        ts = rr.row_times["world/markers"]
+        self.assertEqual(ts, sorted(ts))
+        self.assertAlmostEqual(ts[-1] - ts[0], 5 * SPEED, delta=0.1)
         poses = rr.at("world/poses")
         self.assertAlmostEqual(len(poses), 5 * HZ, delta=2)
         # Every frame in full: the methods heard so far, in registry order, with their colours

@@ -52,6 +52,9 @@ SLOW_HZ = 10.0  # paths and plots: 10 points a second is a path point every 13 c
 # bounded time of data each frame, a chunk per entity per send, and a page with software rendering on a loaded 2-core
 # machine took in 8-12 chunks a second (docs/tools.md, mocart-view: "A page that keeps up").
 BATCH_S = 20.0
+# Live, the scene's frames are sent this often (offline every BATCH_S): rerun's batcher sends what is logged once a
+# second (RERUN_FLUSH_TICK_SECS, main), so the page sees them as soon as before, a chunk an entity a send as before.
+SCENE_SEND_S = 1.0
 # The health board's boxes: 92 % of a cell's width, 40 % of its height (rerun writes the label under the box), filled:
 # rerun's 2D boxes are outlines, and an outline as thick as half the box's height, around a box half as high, covers
 # it whole.
@@ -74,37 +77,67 @@ MARKER_KIND_COLOURS = packed([FIDUCIAL_COLOUR, STANCE_COLOUR, MARKER_COLOUR])
 MARKER_KIND_RADII = np.array([FIXED_RADIUS, STANCE_RADIUS, MARKER_RADIUS], dtype=np.float32)
 
 
-class Batches:
-    """What the scene logs at 30 Hz, as rerun's component batches made straight from arrays: an archetype built from
-    Python lists each frame (rr.Points3D(...)) cost 2.5-4 times as much (bench/README.md, mocart-view). `fresh` makes
-    a frame's own fields (positions); `style(key, make, archetype)` the fields that seldom change (labels, colours,
-    sizes), made by make() once per key and kept (the last MAX_STYLES)."""
+class Scene:
+    """The 3D scene's entities drawn at `hz` (the poses, the markers, the ellipses): each frame kept (`add`) and an
+    entity's frames sent together (`send`: one rr.send_columns, one chunk) every `every_s` of display time, as rerun
+    component batches made straight from arrays. A log call per frame, of an archetype built from Python lists, took
+    most of the view's CPU (bench/README.md, mocart-view). Every frame carries its labels, colours and sizes (a page
+    that joins late draws whichever it gets first); `style(key, make)` builds them once per key (make(): a dict of
+    fields) and keeps the last MAX_STYLES."""
 
     MAX_STYLES = 1024
     KINDS = {"positions": "Position3DBatch", "origins": "Position3DBatch", "vectors": "Vector3DBatch",
              "strips": "LineStrip3DBatch", "labels": "TextBatch", "colors": "ColorBatch", "radii": "RadiusBatch"}
 
-    def __init__(self, rr):
-        self.rr = rr
+    def __init__(self, rr, every_s, clock=time.time):
+        self.rr, self.clock = rr, clock
+        self.sending = vl.Decimator(1.0 / every_s)
         self.styles = {}
         self.descriptors = {}
+        self.frames = {}  # entity -> [archetype, [times, s], [log_time: wall clock, s], [rows: (own, style)]]
 
-    def _batch(self, archetype, field, values):
-        d = self.descriptors.get((archetype, field))
-        if d is None:
-            d = self.descriptors[(archetype, field)] = getattr(getattr(self.rr, archetype), "descriptor_" + field)()
-        return getattr(self.rr.components, self.KINDS[field])(values).described(d)
-
-    def fresh(self, archetype, **fields):
-        return [self._batch(archetype, f, v) for f, v in fields.items()]
-
-    def style(self, key, make, archetype):
+    def style(self, key, make):
         got = self.styles.get(key)
         if got is None:
             if len(self.styles) >= self.MAX_STYLES:
                 del self.styles[next(iter(self.styles))]
-            got = self.styles[key] = self.fresh(archetype, **make())
+            got = self.styles[key] = make()
         return got
+
+    def add(self, entity, archetype, utime, fields, style):
+        """One frame of `entity` at utime (us): its own fields (arrays: the first one's length is the frame's count
+        of instances) and its style's."""
+        f = self.frames.get(entity)
+        if f is None:
+            f = self.frames[entity] = [archetype, [], [], []]
+        f[1].append(utime / 1e6)
+        f[2].append(self.clock())  # log_time, as rr.log gives each row: when the view made it
+        f[3].append((fields, style))
+
+    def tick(self, now):
+        if self.sending.due("send", now):
+            self.send()
+
+    def send(self):
+        """Every entity's frames since the last send, one rr.send_columns an entity."""
+        for entity, (archetype, times, log_times, rows) in self.frames.items():
+            if not times:
+                continue
+            lengths = [len(next(iter(own.values()))) for own, _ in rows]
+            columns = [self._column(archetype, field, [own[field] for own, _ in rows], lengths) for field in rows[0][0]]
+            columns += [self._column(archetype, field, [st[field] for _, st in rows], lengths) for field in rows[0][1]]
+            self.rr.send_columns(entity, indexes=[self.rr.TimeColumn("time", timestamp=times),
+                                                  self.rr.TimeColumn("log_time", timestamp=log_times)],
+                                 columns=columns)
+            for c in (times, log_times, rows):
+                c.clear()
+
+    def _column(self, archetype, field, values, lengths):
+        d = self.descriptors.get((archetype, field))
+        if d is None:
+            d = self.descriptors[(archetype, field)] = getattr(getattr(self.rr, archetype), "descriptor_" + field)()
+        flat = np.concatenate(values) if isinstance(values[0], np.ndarray) else [v for vs in values for v in vs]
+        return getattr(self.rr.components, self.KINDS[field])(flat).described(d).partition(lengths)
 
 
 def utime_of(data):
@@ -198,8 +231,9 @@ class View:
         self.decode_errors = {}
         self.drawn = {}  # channel -> messages drawn
         self.last_utime = None
+        self.frame_utime = 0  # the time of the frame being drawn (_time)
         self.smoothed_markers = False
-        self.batches = Batches(rr)  # rerun's component batches for what seldom changes (labels, colours)
+        self.scene = Scene(rr, every_s=SCENE_SEND_S if live else batch_s)
         self.bad_datagrams = 0  # the live reader's: not LCM's, or fragments missing
         self.skipped_bytes = 0  # a log's bytes that were not events
 
@@ -257,7 +291,9 @@ class View:
                 spec.always = False
 
     def tick(self, now):
-        """Once a loop: once a second of display time the buffered paths and plots, and the health rows."""
+        """Once a loop: the scene's frames when due; once a second of display time the buffered paths and plots,
+        and the health rows."""
+        self.scene.tick(now)
         if self.second.due("second", now):
             batch = self.batch.due("batch", now)
             self.draw_health(now, summary=batch)
@@ -286,6 +322,7 @@ class View:
     def _time(self, utime):
         if utime is not None and utime > 0:
             self.last_utime = utime if self.last_utime is None else max(self.last_utime, utime)
+            self.frame_utime = utime
             self.rr.set_time("time", timestamp=utime / 1e6)
 
     # ---- buffers ----
@@ -341,7 +378,6 @@ class View:
 
     def _draw_group(self, slow):
         """The live methods' poses and ellipses, the ground truth and MARKERS_WORLD, at the newest of each."""
-        rr = self.rr
         got = {}
         for ch in list(self.pending):
             if ch == "GROUND_TRUTH" and not slow:
@@ -391,7 +427,6 @@ class View:
     def _draw_poses(self, ellipses=True):
         """One arrow per live method (0.6 m along its heading) and the ground truth; one ellipse per method with an
         x-y covariance (at the paths' rate: it changes slowly)."""
-        rr = self.rr
         names, colours, x, y, yaw, strips, scolours = [], [], [], [], [], [], []
         for meth in self.live_methods:
             m = self.poses.get(meth.name)
@@ -418,15 +453,13 @@ class View:
         origins = np.column_stack((x, y, zero)).astype(np.float32)
         yaw = np.asarray(yaw)
         vectors = np.column_stack((0.6 * np.cos(yaw), 0.6 * np.sin(yaw), zero)).astype(np.float32)
-        # Labels and colours in full every time (a page that joins late gets the newest first: arrows without them
-        # would be drawn in the viewer's own), from batches built once for these methods.
-        style = self.batches.style(("poses",) + tuple(names), lambda: dict(uniform(colours, 0.025), labels=names),
-                                   "Arrows3D")
-        rr.log("world/poses", self.batches.fresh("Arrows3D", origins=origins, vectors=vectors) + style)
+        # Labels and colours with every frame (a page that joins late gets the newest first: arrows without them
+        # would be drawn in the viewer's own), built once for these methods.
+        style = self.scene.style(("poses",) + tuple(names), lambda: dict(uniform(colours, 0.025), labels=names))
+        self.scene.add("world/poses", "Arrows3D", self.frame_utime, {"origins": origins, "vectors": vectors}, style)
         if ellipses:
-            style = self.batches.style(("ellipses",) + tuple(scolours), lambda: uniform(scolours, ELLIPSE_RADIUS),
-                                       "LineStrips3D")
-            rr.log("world/ellipses", self.batches.fresh("LineStrips3D", strips=strips) + style)
+            style = self.scene.style(("ellipses",) + tuple(scolours), lambda: uniform(scolours, ELLIPSE_RADIUS))
+            self.scene.add("world/ellipses", "LineStrips3D", self.frame_utime, {"strips": strips}, style)
 
     def _draw(self, channel, data, slow=False):
         markers = channel.startswith("MARKERS_WORLD")
@@ -446,7 +479,6 @@ class View:
             self._status(mocart_bus.status_name(channel), m)
 
     def _offline_pose(self, meth, m, slow):
-        rr = self.rr
         if not (math.isfinite(m.x_m) and math.isfinite(m.y_m)):
             return
         base = f"world/methods/{meth.name}"
@@ -454,13 +486,15 @@ class View:
             self._path_point(f"{base}/path", meth.colour, m.utime, (m.x_m, m.y_m, 0.0))
             self._sample(f"plots/speed/{meth.name}", meth.name, meth.colour, m.utime, m.forward_speed_mps)
         yaw = m.yaw_rad if math.isfinite(m.yaw_rad) else 0.0
-        rr.log(f"{base}/pose", rr.Arrows3D(origins=[(m.x_m, m.y_m, 0.0)],
-                                          vectors=[(0.6 * math.cos(yaw), 0.6 * math.sin(yaw), 0.0)],
-                                          colors=[meth.colour], labels=[meth.name], radii=0.025))
+        style = self.scene.style(("pose", meth.name), lambda: dict(uniform([meth.colour], 0.025), labels=[meth.name]))
+        self.scene.add(f"{base}/pose", "Arrows3D", m.utime, {
+            "origins": np.array([(m.x_m, m.y_m, 0.0)], dtype=np.float32),
+            "vectors": np.array([(0.6 * math.cos(yaw), 0.6 * math.sin(yaw), 0.0)], dtype=np.float32)}, style)
         e = vl.ellipse_xy(m.x_m, m.y_m, list(m.covariance))
         if e is not None:
-            rr.log(f"{base}/ellipse", rr.LineStrips3D([[(px, py, 0.0) for px, py in e]], colors=[meth.colour],
-                                                      radii=ELLIPSE_RADIUS))
+            style = self.scene.style(("ellipse", meth.name), lambda: uniform([meth.colour], ELLIPSE_RADIUS))
+            self.scene.add(f"{base}/ellipse", "LineStrips3D", m.utime,
+                           {"strips": [np.array([(px, py, 0.0) for px, py in e], dtype=np.float32)]}, style)
 
     def _markers(self, m, smoothed):
         """Every visible marker, labelled: the subject's, the stance foot's (larger, gold), the world-fixed ones."""
@@ -474,10 +508,10 @@ class View:
             self.smoothed_markers = True
         entity = "world/markers_smoothed" if smoothed else "world/markers"
         # Labels, colours and sizes with every frame (a page that joins late draws whichever frame it gets first),
-        # from batches kept per layout, stance and markers shown: building them costs more than the positions.
-        style = self.batches.style((entity, layout, feet, shown.tobytes()),
-                                   lambda: self._marker_style(m.labels, feet, shown), "Points3D")
-        self.rr.log(entity, self.batches.fresh("Points3D", positions=pts[shown].astype(np.float32)) + style)
+        # kept per layout, stance and markers shown: building them costs more than the positions.
+        style = self.scene.style((entity, layout, feet, shown.tobytes()),
+                                 lambda: self._marker_style(m.labels, feet, shown))
+        self.scene.add(entity, "Points3D", m.utime, {"positions": pts[shown].astype(np.float32)}, style)
 
     def _marker_style(self, labels, feet, shown):
         """The shown markers' labels, colours and radii: the world-fixed ones (FID_, STILL_) apart, the stance foot's
@@ -530,8 +564,8 @@ class View:
             rr.log("health/log", rr.TextLog(f"{vl.MARK[r.severity]}: {r.kind} {r.text}", level=vl.LEVEL[r.severity]))
         if self.draw_board(rows) or changed or summary:
             rr.log("health/summary", rr.TextDocument(vl.health_markdown(snap, rows), media_type="text/markdown"))
-        t = self.last_utime if self.last_utime is not None else now * 1e6
-        self._row("health/attention", "attention", ("lines",), t, [float(vl.verdict(snap)[1])])
+        if self.last_utime is not None:  # live, `now` is the monotonic clock: no row before the session's time is known
+            self._row("health/attention", "attention", ("lines",), self.last_utime, [float(vl.verdict(snap)[1])])
 
     def draw_board(self, rows):
         """The health board: a filled box per process and channel row, at its place (view_logic.Board), in its
@@ -556,6 +590,7 @@ class View:
         """At the end: the group's pending messages, the health, the buffers and the counts once more."""
         if self.pending:
             self._draw_group(slow=True)
+        self.scene.send()
         self.draw_health(now, summary=True)
         self.send_buffers()
 
