@@ -68,7 +68,7 @@ def packed(colours):
 
 
 def uniform(colours, radius):
-    """A style's colours (packed) and one radius for each (Batches.style)."""
+    """A style's colours (packed) and one radius for each (Scene.style)."""
     return {"colors": packed(colours), "radii": np.full(len(colours), radius, np.float32)}
 
 
