@@ -231,7 +231,7 @@ class View:
         self.decode_errors = {}
         self.drawn = {}  # channel -> messages drawn
         self.last_utime = None
-        self.frame_utime = 0  # the time of the frame being drawn (_time)
+        self.frame_utime = 0  # the scene frame's time: the last valid one _time set, as rr.set_time was for a log call
         self.smoothed_markers = False
         self.scene = Scene(rr, every_s=SCENE_SEND_S if live else batch_s)
         self.bad_datagrams = 0  # the live reader's: not LCM's, or fragments missing
@@ -487,13 +487,13 @@ class View:
             self._sample(f"plots/speed/{meth.name}", meth.name, meth.colour, m.utime, m.forward_speed_mps)
         yaw = m.yaw_rad if math.isfinite(m.yaw_rad) else 0.0
         style = self.scene.style(("pose", meth.name), lambda: dict(uniform([meth.colour], 0.025), labels=[meth.name]))
-        self.scene.add(f"{base}/pose", "Arrows3D", m.utime, {
+        self.scene.add(f"{base}/pose", "Arrows3D", self.frame_utime, {
             "origins": np.array([(m.x_m, m.y_m, 0.0)], dtype=np.float32),
             "vectors": np.array([(0.6 * math.cos(yaw), 0.6 * math.sin(yaw), 0.0)], dtype=np.float32)}, style)
         e = vl.ellipse_xy(m.x_m, m.y_m, list(m.covariance))
         if e is not None:
             style = self.scene.style(("ellipse", meth.name), lambda: uniform([meth.colour], ELLIPSE_RADIUS))
-            self.scene.add(f"{base}/ellipse", "LineStrips3D", m.utime,
+            self.scene.add(f"{base}/ellipse", "LineStrips3D", self.frame_utime,
                            {"strips": [np.array([(px, py, 0.0) for px, py in e], dtype=np.float32)]}, style)
 
     def _markers(self, m, smoothed):
@@ -511,7 +511,7 @@ class View:
         # kept per layout, stance and markers shown: building them costs more than the positions.
         style = self.scene.style((entity, layout, feet, shown.tobytes()),
                                  lambda: self._marker_style(m.labels, feet, shown))
-        self.scene.add(entity, "Points3D", m.utime, {"positions": pts[shown].astype(np.float32)}, style)
+        self.scene.add(entity, "Points3D", self.frame_utime, {"positions": pts[shown].astype(np.float32)}, style)
 
     def _marker_style(self, labels, feet, shown):
         """The shown markers' labels, colours and radii: the world-fixed ones (FID_, STILL_) apart, the stance foot's
