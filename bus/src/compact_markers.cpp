@@ -20,7 +20,12 @@ uint64_t be64(const uint8_t* p) {
 }
 
 /// Markers of the layout into the frame's markers: labels copied only where they differ (a reused frame keeps its).
-void applyLayout(const std::vector<std::string>& labels, const std::vector<int32_t>& ids, std::vector<Marker>& out) {
+/// The layout's labels and ids into out, which has them already if it was last decoded with the same layout (the
+/// reader's own frame, reused: 50 label compares a frame otherwise).
+void applyLayout(const std::vector<std::string>& labels, const std::vector<int32_t>& ids, int64_t id,
+                 std::vector<Marker>& out, int64_t& out_id) {
+  if (out_id == id && id != 0 && out.size() == labels.size()) return;
+  out_id = id;
   out.resize(labels.size());
   for (size_t i = 0; i < labels.size(); ++i) {
     if (out[i].label != labels[i]) out[i].label = labels[i];
@@ -108,23 +113,37 @@ int64_t layoutId(const std::vector<Marker>& markers) {
       [&](size_t i) { return markers[i].id; });
 }
 
+namespace {
+/// std::round (half away from zero) of |v| < 2^62, exactly, without the library call (std::round is not inlined
+/// without -ffast-math; it was a third of encoding a frame): the truncation and the remainder are both exact.
+int64_t roundHalfAway(double v) {
+  int64_t t = static_cast<int64_t>(v);
+  const double frac = v - static_cast<double>(t);
+  if (frac >= 0.5) ++t;
+  if (frac <= -0.5) --t;
+  return t;
+}
+}  // namespace
+
 int32_t toMicrometres(double m) {
-  const double um = std::round(m / kPositionUnitM);
+  const double v = m / kPositionUnitM;
+  if (!(std::abs(v) < 4294967296.0)) return kNotSeen;  // beyond int32 whatever the rounding; NaN too
+  const int64_t um = roundHalfAway(v);
   // kNotSeen itself is int32's minimum: the range that may be written stops one above it.
-  if (!std::isfinite(um) || um <= static_cast<double>(kNotSeen) || um > std::numeric_limits<int32_t>::max())
-    return kNotSeen;
+  if (um <= kNotSeen || um > std::numeric_limits<int32_t>::max()) return kNotSeen;
   return static_cast<int32_t>(um);
 }
 
 uint8_t toResidualCode(double residual_m) {
   if (!std::isfinite(residual_m) || residual_m < 0) return kResidualUnknown;
-  const double code = std::round(residual_m / kResidualUnitM);
-  return code >= kResidualMax ? kResidualMax : static_cast<uint8_t>(code);
+  const double code = residual_m / kResidualUnitM;
+  return code >= kResidualMax ? kResidualMax : static_cast<uint8_t>(roundHalfAway(code));  // < 254.0: at most 254
 }
 
 double residualFromCode(uint8_t code) { return code == kResidualUnknown ? kNaN : code * kResidualUnitM; }
 
-int64_t LayoutSender::idOf(const std::vector<Marker>& markers) {
+int64_t LayoutSender::idOf(const std::vector<Marker>& markers, int64_t known_id) {
+  if (known_id != 0) return known_id;
   bool same = hashed_ && markers.size() == labels_.size();
   for (size_t i = 0; same && i < markers.size(); ++i) same = markers[i].id == ids_[i] && markers[i].label == labels_[i];
   if (same) return hashed_id_;
@@ -136,8 +155,8 @@ int64_t LayoutSender::idOf(const std::vector<Marker>& markers) {
   return hashed_id_;
 }
 
-bool LayoutSender::due(const std::vector<Marker>& markers, int64_t time_us, int64_t& id) {
-  id = idOf(markers);
+bool LayoutSender::due(const std::vector<Marker>& markers, int64_t time_us, int64_t& id, int64_t known_id) {
+  id = idOf(markers, known_id);
   return !have_ || id != last_id_ || time_us < last_us_ || time_us - last_us_ >= kLayoutRepeatUs;
 }
 
@@ -245,7 +264,7 @@ MarkerLayouts::Result MarkerLayouts::decodeMocap(const void* data, size_t len, M
   out.frame_number = mocap_msg_.frame_number;
   if (device_utime) *device_utime = mocap_msg_.device_utime;
   if (recv_utime) *recv_utime = mocap_msg_.recv_utime;
-  applyLayout(e->labels, e->ids, out.markers);
+  applyLayout(e->labels, e->ids, mocap_msg_.layout_id, out.markers, out.layout_id);
   readPositions(mocap_msg_, 0.0, 0.0, out.markers);
   return Result::kOk;
 }
@@ -265,7 +284,7 @@ MarkerLayouts::Result MarkerLayouts::decodeWorld(const void* data, size_t len, W
   out.cart.y_m = world_msg_.cart_y_m;
   out.cart.yaw_rad = world_msg_.cart_yaw_rad;
   if (seq) *seq = world_msg_.seq;
-  applyLayout(e->labels, e->ids, out.markers);
+  applyLayout(e->labels, e->ids, world_msg_.layout_id, out.markers, out.layout_id);
   readPositions(world_msg_, world_msg_.cart_x_m, world_msg_.cart_y_m, out.markers);
   return Result::kOk;
 }

@@ -306,6 +306,7 @@ bool decodeMocapInto(const void* data, size_t len, MocapFrame& f) {
   f.time_us = static_cast<int64_t>(be64(p + 8));
   f.seq = static_cast<int64_t>(be64(p + 16));
   f.frame_number = static_cast<int64_t>(be64(p + 24));
+  f.layout_id = 0;  // labels in the frame itself
   const int32_t n = static_cast<int32_t>(be32(p + 48));
   // A marker is at least 38 bytes (an empty label): a count the bytes cannot hold allocates nothing.
   if (n < 0 || n > wire::kMaxMarkers || static_cast<size_t>(n) * (4 + 1 + kMarkerFixed) > len - kMocapHeader)

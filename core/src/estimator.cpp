@@ -221,9 +221,20 @@ EstimatorOutputs Estimator::flush() {
   return out;
 }
 
-EstimatorOutputs Estimator::finish() {
+EstimatorOutputs Estimator::finish(const ForEach& forEach) {
+  // Each method's smoother works on its own history only: they may run side by side, their poses joined in order.
+  std::vector<std::vector<CartPose>> each(methods_.size());
+  const std::function<void(size_t)> piece = [&](size_t i) { methods_[i]->finish(each[i]); };
+  if (forEach) {
+    forEach(methods_.size(), piece);
+  } else {
+    for (size_t i = 0; i < methods_.size(); ++i) piece(i);
+  }
   EstimatorOutputs out;
-  for (auto& m : methods_) m->finish(out.poses);
+  size_t n = 0;
+  for (const auto& e : each) n += e.size();
+  out.poses.reserve(n);
+  for (const auto& e : each) out.poses.insert(out.poses.end(), e.begin(), e.end());
   return out;
 }
 
@@ -567,6 +578,7 @@ void Estimator::processMocap(Lane& l, const MocapFrame& frame, EstimatorOutputs&
   WorldMarkers wm;
   wm.time_us = t;
   wm.frame_number = f->frame_number;
+  wm.layout_id = f->layout_id;
   wm.method = cfg_.markers_method;
   wm.cart = poseAt(l, cfg_.markers_method, t);
   wm.cart.stale_inputs = stale;

@@ -10,10 +10,14 @@ void MarkerLabels::add(const std::string& label) {
   if (number_.emplace(label, static_cast<int>(labels_.size())).second) labels_.push_back(label);
   seen_.clear();  // resolve again with the new label
   slot_.clear();
+  seen_layout_ = 0;
 }
 
 const std::vector<int>& MarkerLabels::resolve(const MocapFrame& f) {
   const size_t n = f.markers.size();
+  // The layout resolved last: the same labels at the same indices, nothing to compare.
+  if (f.layout_id != 0 && f.layout_id == seen_layout_ && seen_.size() == n) return slot_;
+  seen_layout_ = f.layout_id;
   if (seen_.size() != n) seen_.resize(n), slot_.resize(n, -1);
   bool changed = false;
   for (size_t i = 0; i < n; ++i) {

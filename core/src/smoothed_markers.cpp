@@ -34,6 +34,7 @@ WorldMarkers placeMarkers(const MocapFrame& f, const CartPose& cart, double max_
 void placeMarkers(const MocapFrame& f, const CartPose& cart, double max_marker_range_m, WorldMarkers& wm) {
   wm.time_us = f.time_us;
   wm.frame_number = f.frame_number;
+  wm.layout_id = f.layout_id;
   wm.method = cart.method;
   wm.cart = cart;
   wm.markers.resize(f.markers.size());

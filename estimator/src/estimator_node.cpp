@@ -95,8 +95,8 @@ void EstimatorNode::push(EstimatorInput in) {
 
 void EstimatorNode::flush() { emit(est_.flush()); }
 
-EstimatorOutputs EstimatorNode::finish() {
-  EstimatorOutputs out = est_.finish();
+EstimatorOutputs EstimatorNode::finish(const Estimator::ForEach& forEach) {
+  EstimatorOutputs out = est_.finish(forEach);
   emit(out);
   return out;
 }

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -153,6 +154,80 @@ TEST(CompactMarkers, APositionBeyondTheRangeIsNotSeenAndCounted) {
   ASSERT_EQ(layouts.decodeMocap(points.data(), points.size(), out), MarkerLayouts::Result::kOk);
   EXPECT_FALSE(out.markers[1].visible);
   EXPECT_TRUE(out.markers[0].visible);
+}
+
+/// What toMicrometres wrote before its rounding was done without std::round: the reference it must equal.
+int32_t micrometresByStdRound(double m) {
+  const double um = std::round(m / 1e-6);
+  if (!std::isfinite(um) || um <= static_cast<double>(kNotSeen) || um > 2147483647.0) return kNotSeen;
+  return static_cast<int32_t>(um);
+}
+
+TEST(CompactMarkers, RoundingIsStdRoundsHalfAwayFromZeroExactly) {
+  std::vector<double> v = {0.0,
+                           -0.0,
+                           0.5e-6,
+                           -0.5e-6,
+                           1.5e-6,
+                           -2.5e-6,
+                           0.49999999999999994e-6,
+                           2147.4836475,
+                           2147.4836474999,
+                           2147.4836485,
+                           -2147.4836475,
+                           -2147.4836485,
+                           -2147.483648,
+                           2147.483648,
+                           4294.967296,
+                           -4294.967296,
+                           1e300,
+                           -1e300,
+                           std::nextafter(0.5e-6, 0.0),
+                           kNaN,
+                           INFINITY};
+  // Every half step of the first and last few thousand micrometres of the range, and a sweep between.
+  for (int64_t k = -4000; k <= 4000; ++k) v.push_back((static_cast<double>(k) + 0.5) * 1e-6);
+  for (int64_t k = 2147479000; k <= 2147484000; ++k) v.push_back(static_cast<double>(k) * 1e-6 + 0.5e-6);
+  for (int64_t k = 2147479000; k <= 2147484000; ++k) v.push_back(-(static_cast<double>(k) * 1e-6 + 0.5e-6));
+  for (double x = -3000.0; x <= 3000.0; x += 0.0123456789) v.push_back(x);
+  for (const double x : v) EXPECT_EQ(toMicrometres(x), micrometresByStdRound(x)) << x;
+  for (int k = 0; k <= 600; ++k) {
+    const double r = k * 25e-6;  // every half step of the 50 um code, and past its end
+    EXPECT_EQ(toResidualCode(r), static_cast<uint8_t>(std::min(254.0, std::round(r / 50e-6)))) << r;
+  }
+}
+
+TEST(CompactMarkers, AFrameKeepsItsLayoutIdAndTheWriterTakesIt) {
+  StampedMocap f = someFrame(6);
+  const int64_t id = layoutId(f.sample.markers);
+  std::vector<uint8_t> layout, points;
+  LayoutSender().encode(f.sample.markers, id, 0, 0, layout);
+  encodeMocapPoints(f, id, points);
+  MarkerLayouts layouts;
+  ASSERT_TRUE(layouts.addLayout(layout.data(), layout.size()));
+  MocapFrame out;
+  ASSERT_EQ(layouts.decodeMocap(points.data(), points.size(), out), MarkerLayouts::Result::kOk);
+  EXPECT_EQ(out.layout_id, id);
+  // Decoded again into the same frame: the labels are the layout's without being copied again.
+  ASSERT_EQ(layouts.decodeMocap(points.data(), points.size(), out), MarkerLayouts::Result::kOk);
+  for (size_t i = 0; i < out.markers.size(); ++i) EXPECT_EQ(out.markers[i].label, f.sample.markers[i].label);
+  // A frame of another layout into the same frame: its own labels.
+  StampedMocap g = someFrame(6);
+  g.sample.markers[2].label = "OTHER";
+  const int64_t gid = layoutId(g.sample.markers);
+  LayoutSender().encode(g.sample.markers, gid, 0, 0, layout);
+  ASSERT_TRUE(layouts.addLayout(layout.data(), layout.size()));
+  encodeMocapPoints(g, gid, points);
+  ASSERT_EQ(layouts.decodeMocap(points.data(), points.size(), out), MarkerLayouts::Result::kOk);
+  EXPECT_EQ(out.layout_id, gid);
+  EXPECT_EQ(out.markers[2].label, "OTHER");
+  // The sender takes a known id as it is, and hashes the markers when none is known.
+  LayoutSender s;
+  int64_t got = 0;
+  EXPECT_TRUE(s.due(out.markers, 0, got, gid));
+  EXPECT_EQ(got, gid);
+  EXPECT_TRUE(s.due(f.sample.markers, 0, got));
+  EXPECT_EQ(got, id);
 }
 
 TEST(CompactMarkers, TheLayoutGoesFirstOnAChangeAndOnceASecond) {

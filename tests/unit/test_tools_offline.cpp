@@ -6,17 +6,21 @@
 
 #include "eval_run.hpp"
 #include "mocart/channels.hpp"
+#include "mocart/compact_markers.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
 #include "mocart/io/session_reader.hpp"
 #include "mocart/process.hpp"
 #include "mocart/tools/loginfo.hpp"
 #include "mocart/tools/offline.hpp"
+#include "mocart/tools/parallel.hpp"
 
 #include <gtest/gtest.h>
 #include <mocart/cart_pose_t.hpp>
 #include <mocart/log_source_t.hpp>
+#include <mocart/marker_layout_t.hpp>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -382,6 +386,73 @@ TEST(ToolsOffline, TheOutputWrittenInTheBackgroundIsTheSameAndAFullDiskStopsTheR
       ADD_FAILURE() << "no error for /dev/full with a " << buffer << "-byte buffer";
     } catch (const std::runtime_error& e) {
       EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(ToolsOffline, TheSameBytesOnOneThreadOrSeveral) {
+  // The smoothers side by side and the second passes read on a thread of their own (Options::threads): the output
+  // must not change by a byte. Once with the default config, once with a stationary reference in view, so that the
+  // shake pass (the third) runs too.
+  test::TempDir dir;
+  const std::string in = dir.file("in.lcmlog");
+  std::string label;
+  {
+    LogWriter w(in);
+    for (const auto& e : test::simulated("straight_20m", 3)) {
+      marker_layout_t m;
+      if (label.empty() && e.channel == channels::kMocapLayout &&
+          compact::soundLayout(e.bytes.data(), e.bytes.size(), &m))
+        label = m.labels.at(0);
+      w.write(e.utime, e.channel, e.bytes);
+    }
+  }
+  ASSERT_FALSE(label.empty());
+  auto with_ref = loadSessionConfig("").estimator;
+  with_ref.vibration.stationary_labels = {label};
+  int k = 0;
+  for (const auto& cfg : {loadSessionConfig("").estimator, with_ref}) {
+    std::string one;
+    for (const int threads : {1, 2, 3}) {
+      const std::string out = dir.file("out" + std::to_string(k++) + ".lcmlog");
+      LogReader r(in);
+      LogWriter w(out);
+      off::Options opt;
+      opt.threads = threads;
+      const off::Stats s = off::run(r, w, cfg, opt);
+      EXPECT_GT(s.smoothed_markers, 1000);
+      if (!cfg.vibration.stationary_labels.empty()) {
+        EXPECT_GT(s.smoothed_vibration, 1000) << threads;
+      }
+      if (threads == 1) {
+        one = slurp(out);
+        EXPECT_GT(one.size(), 1'000'000u);
+      } else {
+        EXPECT_TRUE(slurp(out) == one) << threads << " threads: not the bytes of one";
+      }
+    }
+  }
+}
+
+TEST(ToolsParallel, EveryPieceRunsOnceAndTheFirstErrorIsThrownAfterAllStop) {
+  for (const int threads : {0, 1, 2, 5}) {
+    std::vector<int> ran(37, 0);
+    tools::forEachIndex(ran.size(), threads, [&](size_t i) { ++ran[i]; });
+    EXPECT_EQ(ran, std::vector<int>(37, 1)) << threads;
+  }
+  for (const int threads : {1, 2}) {
+    std::atomic<int> started{0};
+    try {
+      tools::forEachIndex(100, threads, [&](size_t i) {
+        ++started;
+        if (i == 3) throw std::runtime_error("piece 3");
+      });
+      ADD_FAILURE() << "no error with " << threads;
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "piece 3");
+    }
+    if (threads == 1) {
+      EXPECT_EQ(started.load(), 4) << "one thread: nothing after the piece that threw";
     }
   }
 }

@@ -151,6 +151,15 @@ TEST(Vibration, ReferenceLabelsAreResolvedOncePerLayout) {
   fr.markers[4].label = "X";
   EXPECT_EQ(r.resolve(fr), (std::vector<int>{2, 1, 0, -1, -1}));
   EXPECT_EQ(r.resolutions(), n + 2);
+  // A frame that names its layout (MocapFrame::layout_id) is taken by it: the same id again is not compared label by
+  // label (so a label changed under the same id, which no decoder makes, is not seen), a new id is.
+  fr.layout_id = 7;
+  EXPECT_EQ(r.resolve(fr), (std::vector<int>{2, 1, 0, -1, -1}));
+  fr.markers[1].label = "X";
+  EXPECT_EQ(r.resolve(fr), (std::vector<int>{2, 1, 0, -1, -1}));
+  fr.layout_id = 8;
+  EXPECT_EQ(r.resolve(fr), (std::vector<int>{2, -1, 0, -1, -1}));
+  EXPECT_EQ(r.resolutions(), n + 3);
 }
 
 TEST(Vibration, ACommonShakeIsRemovedFromEveryMarker) {

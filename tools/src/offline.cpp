@@ -8,7 +8,9 @@
 #include "mocart/logio.hpp"
 #include "mocart/progress.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <thread>
 
 int main(int argc, char** argv) {
   CLI::App app{"mocart-offline: the estimator over a log, no bus"};
@@ -22,6 +24,11 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_path, "session config (YAML)")->check(CLI::ExistingFile);
   app.add_flag("--keep-estimator-channels", opt.keep_estimator_channels,
                "keep CART_POSE_*/MARKERS_WORLD/ESTIMATOR_ACK already in the input");
+  opt.threads = static_cast<int>(std::max(1u, std::min(2u, std::thread::hardware_concurrency())));
+  app.add_option("-j,--threads", opt.threads,
+                 "threads for the smoothers and the second pass (the output is the same bytes with any; default: 2, "
+                 "or 1 on a single core)")
+      ->check(CLI::Range(1, 64));
   bool no_smooth = false;
   app.add_flag("--no-smooth", no_smooth,
                "no whole-session (smoothed) poses at the end: only what the live estimator makes");

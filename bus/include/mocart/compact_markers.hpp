@@ -59,8 +59,9 @@ class LayoutSender {
  public:
   /// True if a layout message must go before a frame of these markers at time_us: the first frame, a different
   /// layout, or kLayoutRepeatUs of frame time since the last one sent (time going backwards counts as due). id gets
-  /// the frame's layout_id either way.
-  bool due(const std::vector<Marker>& markers, int64_t time_us, int64_t& id);
+  /// the frame's layout_id either way: known_id if it is not 0 (the frame's own MocapFrame::layout_id, the hash of
+  /// these labels and ids), else their hash.
+  bool due(const std::vector<Marker>& markers, int64_t time_us, int64_t& id, int64_t known_id = 0);
   /// The layout message into buf (seq: its channel's, kept by the caller), noted as sent at time_us.
   void encode(const std::vector<Marker>& markers, int64_t id, int64_t time_us, int64_t seq, std::vector<uint8_t>& buf);
   int64_t sent() const { return sent_; }
@@ -68,7 +69,7 @@ class LayoutSender {
  private:
   /// The id of these markers' labels and ids: the last one's if they are the last frame's (a frame's markers are
   /// its layout's, the same for thousands of frames; the hash walks every byte of every label).
-  int64_t idOf(const std::vector<Marker>& markers);
+  int64_t idOf(const std::vector<Marker>& markers, int64_t known_id);
   int64_t last_id_ = 0, last_us_ = 0, sent_ = 0;
   bool have_ = false;
   std::vector<std::string> labels_;  ///< of the markers idOf last hashed, with their ids
@@ -273,7 +274,7 @@ class MarkerChannelWriter {
   template <class Out>
   void writeMocap(const MocapFrame& f, int64_t device_utime, int64_t recv_utime, Out&& out) {
     int64_t id = 0;
-    if (sender_.due(f.markers, f.time_us, id)) {
+    if (sender_.due(f.markers, f.time_us, id, f.layout_id)) {
       sender_.encode(f.markers, id, f.time_us, layout_seq_++, buf_);
       out(layout_, buf_, f.time_us);
     }
@@ -288,7 +289,7 @@ class MarkerChannelWriter {
   template <class Out>
   void writeWorld(const WorldMarkers& w, int64_t seq, int64_t& layout_seq, Out&& out) {
     int64_t id = 0;
-    if (sender_.due(w.markers, w.time_us, id)) {
+    if (sender_.due(w.markers, w.time_us, id, w.layout_id)) {
       sender_.encode(w.markers, id, w.time_us, layout_seq++, buf_);
       out(layout_, buf_, w.time_us);
     }

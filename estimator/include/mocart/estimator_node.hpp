@@ -29,8 +29,8 @@ class EstimatorNode {
   /// Process everything still held for time ordering.
   void flush();
   /// After flush() at the end of a recorded session: publish every method's whole-session (smoothed) poses, and
-  /// return them (mocart-offline places MARKERS_WORLD_SMOOTHED with them).
-  EstimatorOutputs finish();
+  /// return them (mocart-offline places MARKERS_WORLD_SMOOTHED with them). forEach: Estimator::finish's.
+  EstimatorOutputs finish(const Estimator::ForEach& forEach = {});
 
   int64_t handled() const { return handled_; }
   /// (utime, seq) of the last sensor message decoded, (0, -1) if it could not be decoded or made no input (a layout).

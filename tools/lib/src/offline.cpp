@@ -1,4 +1,5 @@
 #include "mocart/tools/offline.hpp"
+#include "mocart/tools/parallel.hpp"
 
 #include "mocart/channels.hpp"
 #include "mocart/compact_markers.hpp"
@@ -15,9 +16,14 @@
 #include <mocart/session_info_t.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
+#include <thread>
 
 namespace mocart::tools::offline {
 
@@ -48,30 +54,157 @@ struct FrameFilter {
 };
 
 /// Every mocap frame of the log that the filter takes with the track's pose at its instant (frames outside the
-/// track are left out), to fn(frame, pose); progress as offset + bytes read. Returns the bytes read.
+/// track are left out), to fn(frame, pose), in log order; progress as offset + bytes read. Returns the bytes read.
+/// With threads > 1 the log is read and decoded on a thread of its own (PosedFrames), fn called on the caller's.
 template <class Fn>
 int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPose>& track, int64_t offset,
-                          const std::function<void(int64_t bytes_read)>& on_read, FrameFilter filter, Fn&& fn,
-                          int64_t* skipped = nullptr) {
+                          const std::function<void(int64_t bytes_read)>& on_read, FrameFilter filter, int threads,
+                          Fn&& fn, int64_t* skipped = nullptr);
+
+/// The reading half of forEachPosedFrame: each posed frame, the pose found, to put(frame, pose) (which may take the
+/// frame's contents: the reader's own frame is decoded into afresh each time); after each event, read(bytes read).
+template <class Put, class Read>
+int64_t readPosedFrames(const std::string& log_path, const std::vector<CartPose>& track, FrameFilter& filter, Put&& put,
+                        Read&& read) {
   LogReader reader(log_path);
   LogEventView ev;
   compact::MarkerChannel mocap(channels::kMocap);  // either form, frames in the order the estimator took them
-  int64_t next_report = 0;
   while (reader.next(ev)) {
-    if (on_read && reader.position() >= next_report) {
-      on_read(offset + reader.position());
-      next_report = reader.position() + kProgressBytes;
+    if (mocap.formOf(ev.channel) != compact::MarkerChannel::Form::kNone) {
+      mocap.feedMocap(ev.channel, ev.data, ev.size, [&](StampedMocap& s) {
+        if (!filter.take()) return;
+        const auto pose = interpolatePose(track, s.sample.time_us);
+        if (pose) put(s.sample, *pose);
+      });
     }
-    if (mocap.formOf(ev.channel) == compact::MarkerChannel::Form::kNone) continue;
-    mocap.feedMocap(ev.channel, ev.data, ev.size, [&](StampedMocap& s) {  // the reader's own frame: no copy
-      if (!filter.take()) return;
-      const auto pose = interpolatePose(track, s.sample.time_us);
-      if (!pose) return;
-      fn(s.sample, *pose);
-    });
+    read(reader.position());
   }
-  if (skipped) *skipped = filter.skipped;
   return reader.position();
+}
+
+/// Posed frames handed from a reading thread to the caller's in batches (a handover per frame would cost more than the
+/// thread saves), at most kBatches read ahead. The frames move, not copy: a batch's frames go back to the reader to be
+/// decoded into again.
+class PosedFrames {
+ public:
+  struct Posed {
+    MocapFrame frame;
+    CartPose pose;
+  };
+  struct Batch {
+    std::vector<Posed> frames;
+    size_t n = 0;            ///< frames in use
+    int64_t bytes_read = 0;  ///< of the log, after the batch's last event
+    bool last = false;       ///< the log's end (or the reader's error)
+    std::exception_ptr error;
+  };
+  static constexpr size_t kBatchFrames = 256, kBatches = 4;
+
+  PosedFrames() {
+    for (size_t i = 0; i < kBatches; ++i) empty_.push_back(std::make_unique<Batch>());
+  }
+  /// The reader's side: the next batch to fill (waits for one back from the caller), and a full one handed over.
+  std::unique_ptr<Batch> toFill() { return take(empty_); }
+  void filled(std::unique_ptr<Batch> b) { give(full_, std::move(b)); }
+  /// The caller's side: the next full batch (waits for it), and one given back when done with.
+  std::unique_ptr<Batch> next() { return take(full_); }
+  void done(std::unique_ptr<Batch> b) {
+    b->n = 0;
+    give(empty_, std::move(b));
+  }
+
+ private:
+  using Queue = std::deque<std::unique_ptr<Batch>>;
+  std::unique_ptr<Batch> take(Queue& q) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    ready_.wait(lock, [&] { return !q.empty(); });
+    std::unique_ptr<Batch> b = std::move(q.front());
+    q.pop_front();
+    return b;
+  }
+  void give(Queue& q, std::unique_ptr<Batch> b) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      q.push_back(std::move(b));
+    }
+    ready_.notify_all();
+  }
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  Queue empty_, full_;
+};
+
+template <class Fn>
+int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPose>& track, int64_t offset,
+                          const std::function<void(int64_t bytes_read)>& on_read, FrameFilter filter, int threads,
+                          Fn&& fn, int64_t* skipped) {
+  int64_t next_report = 0;
+  const auto report = [&](int64_t pos) {
+    if (!on_read || pos < next_report) return;
+    on_read(offset + pos);
+    next_report = pos + kProgressBytes;
+  };
+  if (threads <= 1) {
+    const int64_t read = readPosedFrames(
+        log_path, track, filter, [&](MocapFrame& f, const CartPose& p) { fn(f, p); }, report);
+    if (skipped) *skipped = filter.skipped;
+    return read;
+  }
+  PosedFrames q;
+  int64_t read = 0;
+  std::atomic<bool> abandon{false};  // fn threw: the reader stops at its next event
+  struct Abandoned {};
+  std::thread reader([&] {
+    std::unique_ptr<PosedFrames::Batch> b = q.toFill();
+    try {
+      read = readPosedFrames(
+          log_path, track, filter,
+          [&](MocapFrame& f, const CartPose& p) {
+            if (b->frames.size() <= b->n) b->frames.emplace_back();
+            PosedFrames::Posed& slot = b->frames[b->n++];
+            std::swap(slot.frame, f);
+            slot.pose = p;
+          },
+          [&](int64_t pos) {
+            if (abandon.load(std::memory_order_relaxed)) throw Abandoned{};
+            if (b->n < PosedFrames::kBatchFrames) return;
+            b->bytes_read = pos;
+            q.filled(std::move(b));
+            b = q.toFill();
+          });
+      b->bytes_read = read;
+    } catch (...) {
+      b->error = std::current_exception();
+    }
+    b->last = true;
+    q.filled(std::move(b));
+  });
+  std::exception_ptr error;
+  for (bool last = false; !last;) {
+    std::unique_ptr<PosedFrames::Batch> b = q.next();
+    last = b->last;
+    error = b->error;
+    try {
+      for (size_t i = 0; i < b->n && !error; ++i) fn(b->frames[i].frame, b->frames[i].pose);
+      if (!error) report(b->bytes_read);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    q.done(std::move(b));
+    if (error) abandon = true;
+    if (error) {
+      // The reader stops at its next event; its batches until then are dropped.
+      while (!last) {
+        b = q.next();
+        last = b->last;
+        q.done(std::move(b));
+      }
+    }
+  }
+  reader.join();
+  if (error) std::rethrow_exception(error);
+  if (skipped) *skipped = filter.skipped;
+  return read;
 }
 
 /// The two-sided shake estimate of the posed frames that see a vibration reference (docs/vibration_removal.md).
@@ -83,12 +216,12 @@ struct Shake {
 
 Shake estimateShake(const std::string& log_path, const std::vector<CartPose>& track, const EstimatorConfig& cfg,
                     ReferenceMarkers& refs, const std::function<void(int64_t bytes_read)>& on_read,
-                    const FrameFilter& filter) {
+                    const FrameFilter& filter, int threads) {
   Shake out;
   std::vector<VibrationFrame> frames;
   int64_t ordinal = 0;
   out.bytes_read =
-      forEachPosedFrame(log_path, track, 0, on_read, filter, [&](const MocapFrame& f, const CartPose& pose) {
+      forEachPosedFrame(log_path, track, 0, on_read, filter, threads, [&](const MocapFrame& f, const CartPose& pose) {
         VibrationFrame v = sightReferences(f, pose, refs);
         if (!v.sightings.empty()) frames.push_back(std::move(v)), out.ordinal.push_back(ordinal);
         ++ordinal;
@@ -102,7 +235,8 @@ Shake estimateShake(const std::string& log_path, const std::vector<CartPose>& tr
 int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<CartPose>& finished,
                              const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
                              const std::function<void(int64_t bytes_read)>& on_read, int64_t* vibration_written,
-                             const std::vector<bool>* mocap_good, int64_t* frames_skipped, int64_t* layouts_written) {
+                             const std::vector<bool>* mocap_good, int64_t* frames_skipped, int64_t* layouts_written,
+                             int threads) {
   const MethodInfo* sm = smoothedVariant(cfg.markers_method);
   if (!sm) {
     note = std::string("the markers method ") + methodName(cfg.markers_method) + " has no smoothed variant";
@@ -125,14 +259,14 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
   FrameFilter filter;
   filter.good = mocap_good;
   Shake shake;
-  if (refs.any()) shake = estimateShake(log_path, track, cfg, refs, on_read, filter);
+  if (refs.any()) shake = estimateShake(log_path, track, cfg, refs, on_read, filter, threads);
   int64_t seq = 0, vib_seq = 0, ordinal = 0, layout_seq = 0;
   size_t next = 0;
   WorldMarkers wm;  // one set of world markers and one buffer for the whole pass
   std::vector<uint8_t> bytes;
   compact::MarkerChannelWriter out(channels::kMarkersWorldSmoothed);  // _LAYOUT when due, then _POINTS
   forEachPosedFrame(
-      log_path, track, shake.bytes_read, on_read, filter,
+      log_path, track, shake.bytes_read, on_read, filter, threads,
       [&](MocapFrame& f, const CartPose& pose) {
         if (next < shake.estimates.size() && shake.ordinal[next] == ordinal) {
           VibrationEstimate& v = shake.estimates[next++];
@@ -319,12 +453,13 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
   const std::vector<bool> mocap_good = seen.settle(s);
   node.flush();
   if (opt.smooth) {
-    const EstimatorOutputs fin = node.finish();
+    const EstimatorOutputs fin =
+        node.finish([&](size_t n, const std::function<void(size_t)>& piece) { forEachIndex(n, opt.threads, piece); });
     std::function<void(int64_t)> second;
     if (opt.on_progress) second = [&](int64_t b) { opt.on_progress(size + b, total); };
-    s.smoothed_markers =
-        writeSmoothedMarkers(reader.path(), fin.poses, cfg, writer, ts, s.smoothed_markers_skipped, second,
-                             &s.smoothed_vibration, &mocap_good, &s.smoothed_frames_skipped, &s.smoothed_layouts);
+    s.smoothed_markers = writeSmoothedMarkers(reader.path(), fin.poses, cfg, writer, ts, s.smoothed_markers_skipped,
+                                              second, &s.smoothed_vibration, &mocap_good, &s.smoothed_frames_skipped,
+                                              &s.smoothed_layouts, opt.threads);
   }
   if (opt.on_progress) opt.on_progress(total, total);
   if (!writer.close()) throw std::runtime_error(writer.lastError());

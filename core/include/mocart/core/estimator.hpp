@@ -14,6 +14,7 @@
 #include "mocart/core/vibration.hpp"
 
 #include <array>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -74,6 +75,7 @@ struct WorldMarkers {
   Method method = Method::kGyro;
   CartPose cart;                ///< pose used, at the frame's instant
   std::vector<Marker> markers;  ///< world frame
+  int64_t layout_id = 0;        ///< as MocapFrame::layout_id (the source frame's)
 };
 
 /// What one input (or a flush) produced, in processing order.
@@ -129,8 +131,11 @@ class Estimator {
   /// Process everything still held for time ordering (end of a log or shutdown).
   EstimatorOutputs flush();
   /// After flush() at the end of a recorded session: every method's whole-session poses (EstimationMethod::finish),
-  /// in registry order. Offline only; call it once.
-  EstimatorOutputs finish();
+  /// in registry order. Offline only; call it once. forEach(n, piece) runs piece(0..n-1), one per method, in any
+  /// order or side by side (each writes only its own method's poses; the result is the same either way); by default
+  /// in order on the caller's thread.
+  using ForEach = std::function<void(size_t n, const std::function<void(size_t)>& piece)>;
+  EstimatorOutputs finish(const ForEach& forEach = {});
   /// Every counter, the gate's included.
   EstimatorCounters counters() const;
   /// Every method's own counters, in registry order.

@@ -34,6 +34,7 @@ class MarkerLabels {
   std::unordered_map<std::string, int> number_;
   std::vector<std::string> seen_;  // the label at each index when it was last resolved
   std::vector<int> slot_;          // and its number
+  int64_t seen_layout_ = 0;        // the MocapFrame::layout_id of the frame last resolved (0: none known)
   int64_t resolutions_ = 0;
 };
 

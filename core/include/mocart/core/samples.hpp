@@ -57,6 +57,10 @@ struct MocapFrame {
   int64_t seq = 0;
   int64_t frame_number = 0;
   std::vector<Marker> markers;
+  /// The compact layout (marker_layout_t.layout_id: a hash of the count, labels and ids) these markers' labels and ids
+  /// are of, as the frame was decoded; 0 if not known. Code that changes a label or an id, or the markers' count,
+  /// sets it to 0. Readers use it to skip comparing labels frame by frame.
+  int64_t layout_id = 0;
 };
 
 /// The cart's planar pose in the world frame (the cart's pose at the session start).

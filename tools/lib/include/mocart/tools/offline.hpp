@@ -30,6 +30,9 @@ struct Options {
   bool keep_estimator_channels = false;   ///< keep CART_POSE_*/MARKERS_WORLD/ESTIMATOR_ACK found in the input
   std::string writer = "mocart-offline";  ///< LOG_SOURCE's writer (the program and its version)
   bool smooth = true;  ///< at the end, add every method's whole-session (smoothed) poses (EstimatorNode::finish)
+  /// Threads for the work that can be split without changing a byte of the output: the methods' smoothers side by
+  /// side, and the second pass's reading and decoding beside its placing and encoding. 1: all on the caller's.
+  int threads = 1;
   /// Called after the first event and then about every MiB read, with the bytes read so far and the bytes to read in
   /// all (the input once, twice with smooth: the second pass places the mocap frames again), and once at the end
   /// with both equal; for a progress line (mocart/progress.hpp).
@@ -86,7 +89,7 @@ int64_t writeSmoothedMarkers(const std::string& log_path, const std::vector<Cart
                              const EstimatorConfig& cfg, LogWriter& writer, int64_t timestamp_us, std::string& note,
                              const std::function<void(int64_t bytes_read)>& on_read = {},
                              int64_t* vibration_written = nullptr, const std::vector<bool>* mocap_good = nullptr,
-                             int64_t* frames_skipped = nullptr, int64_t* layouts_written = nullptr);
+                             int64_t* frames_skipped = nullptr, int64_t* layouts_written = nullptr, int threads = 1);
 
 /// Runs the estimator over reader's events into writer (which it closes). With opt.smooth, after the whole-session
 /// poses, a second pass over the log at reader.path() writes MARKERS_WORLD_SMOOTHED (writeSmoothedMarkers).
