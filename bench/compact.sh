@@ -1,29 +1,32 @@
 #!/usr/bin/env bash
 # Issue 27's figures in one run: the mocap frame on the bus, the recorded log and mocart-offline's output per hour,
 # mocart-offline against real time and against `cp` of its own output.
-#   bench/compact.sh [--laps N] [--out DIR]
+#   bench/compact.sh [--laps N] [--runs N] [--out DIR]
 # The session: config/real_rates.yaml (50 markers at 200 Hz, KVH 1,000 Hz, encoders 100 Hz) for N laps of the
 # rectangle (default 6: 567.5 s, the issue's), written by mocart-simlog; a 100-marker frame from a 10 s session of the
 # same rates with 93 extra markers. Sizes are read from the logs (mocart-loginfo's bytes per channel, the files'
 # sizes); a frame's datagram is LCM's short message (8 bytes of header, the channel and its NUL, the payload) and
 # fits a 1,500-byte link when it is at most 1,472 bytes (IPv4 and UDP headers). mocart-offline is timed once after one
 # untimed run (page cache warm, as the issue measured), its output then copied with cp (timed): wall, user and sys
-# from /usr/bin/time. "per hour" scales by 3600 / the session's duration. The recorded log is the simulation's
+# from /usr/bin/time; with --runs N (default 3) each of the two N times, alternated, and the median of each shown
+# (this machine's single runs spread by 1.5x). "per hour" scales by 3600 / the session's duration. The recorded log is the simulation's
 # (ground truth and SESSION_INFO included, which a real cart does not record); the cart's own channels are also shown.
 # Run by hand (not a test); figures in bench/README.md, "Compact formats (issue 27)".
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BIN="${MOCART_BIN:-$ROOT/build/bin}"
-LAPS=6; OUT=""
+LAPS=6; OUT=""; RUNS=3
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --laps) LAPS="$2"; shift 2;;
+    --runs) RUNS="$2"; shift 2;;
     --out) OUT="$2"; shift 2;;
-    -h|--help) sed -n 2,13p "$0"; exit 0;;
+    -h|--help) sed -n 2,14p "$0"; exit 0;;
     *) echo "compact.sh: unknown option $1" >&2; exit 2;;
   esac
 done
 [[ "$LAPS" =~ ^[1-9][0-9]*$ ]] || { echo "compact.sh: --laps takes a positive integer" >&2; exit 2; }
+[[ "$RUNS" =~ ^[1-9][0-9]*$ ]] || { echo "compact.sh: --runs takes a positive integer" >&2; exit 2; }
 if [[ -z "$OUT" ]]; then mkdir -p /tmp/compactbench; OUT=$(mktemp -d /tmp/compactbench/run.XXXXXX); fi
 mkdir -p "$OUT"
 cd "$OUT"
@@ -40,13 +43,20 @@ per_msg() { awk -v c="$2" '$1 == c { printf "%.0f", $4 / $2 }' "$1"; }
 datagram() { echo $(( 8 + ${#2} + 1 + $(per_msg "$1" "$2") )); }
 cat in.lcmlog > /dev/null
 "$BIN/mocart-offline" in.lcmlog --config rr.yaml -o out.lcmlog > /dev/null 2>&1   # untimed: the page cache warm
-rm -f out.lcmlog; sync
-/usr/bin/time -f "%e %U %S" -o off.time "$BIN/mocart-offline" in.lcmlog --config rr.yaml -o out.lcmlog > off.out 2>&1
-sync
-/usr/bin/time -f "%e %U %S" -o cp.time cp out.lcmlog copy.lcmlog
-rm -f copy.lcmlog
-read -r off_wall off_user off_sys < off.time
-read -r cp_wall _ _ < cp.time
+: > off.times; : > cp.times
+for ((r = 1; r <= RUNS; ++r)); do
+  rm -f out.lcmlog; sync
+  /usr/bin/time -f "%e %U %S" -o off.time "$BIN/mocart-offline" in.lcmlog --config rr.yaml -o out.lcmlog > off.out 2>&1
+  cat off.time >> off.times
+  sync
+  /usr/bin/time -f "%e %U %S" -o cp.time cp out.lcmlog copy.lcmlog
+  cat cp.time >> cp.times
+  rm -f copy.lcmlog
+done
+median_row() { sort -n -k1,1 "$1" | awk -v n="$RUNS" 'NR == int((n + 1) / 2)'; }   # the run of the median wall
+read -r off_wall off_user off_sys <<< "$(median_row off.times)"
+read -r cp_wall _ _ <<< "$(median_row cp.times)"
+off_all=$(awk '{ printf "%s%s", sep, $1; sep = ", " }' off.times)
 in_b=$(stat -c %s in.lcmlog); out_b=$(stat -c %s out.lcmlog)
 # The cart's own channels: every event but the simulation's GROUND_TRUTH and SESSION_INFO (28 bytes of event header,
 # the channel and the payload each).
@@ -65,7 +75,7 @@ rt=$(awk -v d="$dur" -v w="$off_wall" 'BEGIN { printf "%.0f", d / w }')
 vs_cp=$(awk -v a="$off_wall" -v b="$cp_wall" 'BEGIN { printf "%.1f", a / b }')
 d50=$(datagram in.info MOCAP_POINTS); d100=$(datagram m100.info MOCAP_POINTS)
 echo
-echo "session: $LAPS laps of rectangle_cw at config/real_rates.yaml, $dur s; mocart-offline wall $off_wall s, user $off_user s, sys $off_sys s; cp $cp_wall s"
+echo "session: $LAPS laps of rectangle_cw at config/real_rates.yaml, $dur s; mocart-offline wall $off_wall s, user $off_user s, sys $off_sys s (the median of $RUNS: $off_all s); cp $cp_wall s"
 printf '%-52s %18s %12s  %s\n' "figure" "now" "target" "verdict"
 printf '%-52s %18s %12s  %s\n' "50-marker MOCAP_POINTS datagram, bytes" "$d50" "<= 1472" "$(verdict "$d50" 1472 '<=')"
 printf '%-52s %18s %12s  %s\n' "100-marker MOCAP_POINTS datagram, bytes" "$d100" "<= 1472" "$(verdict "$d100" 1472 '<=')"

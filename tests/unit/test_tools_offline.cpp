@@ -377,15 +377,19 @@ TEST(ToolsOffline, TheOutputWrittenInTheBackgroundIsTheSameAndAFullDiskStopsTheR
   }
   EXPECT_GT(slurp(dir.file("bg.lcmlog")).size(), 1'000'000u);
   EXPECT_EQ(slurp(dir.file("bg.lcmlog")), slurp(dir.file("fg.lcmlog")));
-  for (const size_t buffer : {size_t{1} << 20, size_t{64} << 20}) {  // fails mid-run; fails only at close()
-    LogReader r(in);
-    bg.buffer_bytes = buffer;
-    LogWriter w("/dev/full", bg);
-    try {
-      off::run(r, w, cfg, off::Options{});
-      ADD_FAILURE() << "no error for /dev/full with a " << buffer << "-byte buffer";
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
+  for (const int threads : {1, 2}) {  // on two, the error can come while a second pass reads ahead on its own thread
+    for (const size_t buffer : {size_t{1} << 20, size_t{64} << 20}) {  // fails mid-run; fails only at close()
+      LogReader r(in);
+      bg.buffer_bytes = buffer;
+      LogWriter w("/dev/full", bg);
+      off::Options opt;
+      opt.threads = threads;
+      try {
+        off::run(r, w, cfg, opt);
+        ADD_FAILURE() << "no error for /dev/full with a " << buffer << "-byte buffer, " << threads << " threads";
+      } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
+      }
     }
   }
 }

@@ -191,9 +191,8 @@ int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPos
       error = std::current_exception();
     }
     q.done(std::move(b));
-    if (error) abandon = true;
     if (error) {
-      // The reader stops at its next event; its batches until then are dropped.
+      abandon = true;  // the reader stops at its next event; its batches until then are dropped
       while (!last) {
         b = q.next();
         last = b->last;
