@@ -70,20 +70,37 @@ void EstimatorNode::decideResume(Stream stream, int64_t seq, int64_t time_us) {
 bool EstimatorNode::handle(std::string_view channel, const void* data, size_t len) {
   const InputInfo* input = inputByChannel(channel);
   if (!input) return true;
+  decoded_.clear();
+  const bool ok = decode(*input, channel, data, len, decoded_);
+  pushDecoded(decoded_);
+  return ok;
+}
+
+bool EstimatorNode::decode(std::string_view channel, const void* data, size_t len, std::vector<EstimatorInput>& out) {
+  const InputInfo* input = inputByChannel(channel);
+  return input ? decode(*input, channel, data, len, out) : true;
+}
+
+bool EstimatorNode::decode(const InputInfo& input, std::string_view channel, const void* data, size_t len,
+                           std::vector<EstimatorInput>& out) {
   ++handled_;
-  last_input_ = {0, -1};
-  last_inputs_.clear();
-  if (input->stream == Stream::kMocap) {
+  if (input.stream == Stream::kMocap) {
     const bool ok = mocap_.feedMocap(channel, data, len, [&](const StampedMocap& f) {
-      push(EstimatorInput(std::in_place_index<static_cast<size_t>(Stream::kMocap)>, f.sample));
+      out.emplace_back(std::in_place_index<static_cast<size_t>(Stream::kMocap)>, f.sample);
     });
     if (!ok) ++decode_errors_;
     return ok;
   }
-  auto sample = decodeInput(input->stream, data, len);
+  auto sample = decodeInput(input.stream, data, len);
   if (!sample) return ++decode_errors_, false;
-  push(std::move(*sample));
+  out.push_back(std::move(*sample));
   return true;
+}
+
+void EstimatorNode::pushDecoded(std::vector<EstimatorInput>& inputs) {
+  last_input_ = {0, -1};
+  last_inputs_.clear();
+  for (EstimatorInput& in : inputs) push(std::move(in));
 }
 
 void EstimatorNode::push(EstimatorInput in) {

@@ -395,9 +395,10 @@ TEST(ToolsOffline, TheOutputWrittenInTheBackgroundIsTheSameAndAFullDiskStopsTheR
 }
 
 TEST(ToolsOffline, TheSameBytesOnOneThreadOrSeveral) {
-  // The smoothers side by side and the second passes read on a thread of their own (Options::threads): the output
-  // must not change by a byte. Once with the default config, once with a stationary reference in view, so that the
-  // shake pass (the third) runs too.
+  // The input read and decoded ahead of the estimator, the smoothers side by side and the second passes read on a
+  // thread of their own (Options::threads): the output must not change by a byte, with or without the input copied.
+  // Once with the default config, once with a stationary reference in view, so that the shake pass (the third) runs
+  // too.
   test::TempDir dir;
   const std::string in = dir.file("in.lcmlog");
   std::string label;
@@ -415,24 +416,27 @@ TEST(ToolsOffline, TheSameBytesOnOneThreadOrSeveral) {
   auto with_ref = loadSessionConfig("").estimator;
   with_ref.vibration.stationary_labels = {label};
   int k = 0;
-  for (const auto& cfg : {loadSessionConfig("").estimator, with_ref}) {
-    std::string one;
-    for (const int threads : {1, 2, 3}) {
-      const std::string out = dir.file("out" + std::to_string(k++) + ".lcmlog");
-      LogReader r(in);
-      LogWriter w(out);
-      off::Options opt;
-      opt.threads = threads;
-      const off::Stats s = off::run(r, w, cfg, opt);
-      EXPECT_GT(s.smoothed_markers, 1000);
-      if (!cfg.vibration.stationary_labels.empty()) {
-        EXPECT_GT(s.smoothed_vibration, 1000) << threads;
-      }
-      if (threads == 1) {
-        one = slurp(out);
-        EXPECT_GT(one.size(), 1'000'000u);
-      } else {
-        EXPECT_TRUE(slurp(out) == one) << threads << " threads: not the bytes of one";
+  for (const bool with_inputs : {false, true}) {
+    for (const auto& cfg : {loadSessionConfig("").estimator, with_ref}) {
+      std::string one;
+      for (const int threads : {1, 2, 3}) {
+        const std::string out = dir.file("out" + std::to_string(k++) + ".lcmlog");
+        LogReader r(in);
+        LogWriter w(out);
+        off::Options opt;
+        opt.threads = threads;
+        opt.with_inputs = with_inputs;
+        const off::Stats s = off::run(r, w, cfg, opt);
+        EXPECT_GT(s.smoothed_markers, 1000);
+        if (!cfg.vibration.stationary_labels.empty()) {
+          EXPECT_GT(s.smoothed_vibration, 1000) << threads;
+        }
+        if (threads == 1) {
+          one = slurp(out);
+          EXPECT_GT(one.size(), 1'000'000u);
+        } else {
+          EXPECT_TRUE(slurp(out) == one) << threads << " threads: not the bytes of one; with_inputs " << with_inputs;
+        }
       }
     }
   }

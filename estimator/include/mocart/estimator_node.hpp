@@ -26,6 +26,13 @@ class EstimatorNode {
   EstimatorNode(EstimatorConfig cfg, Publish publish);
   /// One bus message. Non-sensor channels are ignored (returns true). Returns false if it could not be decoded.
   bool handle(std::string_view channel, const void* data, size_t len);
+  /// handle() in two halves, which may run on two threads (mocart-offline decodes ahead), each half's calls in the
+  /// messages' order. decode: the inputs one message makes, appended to out (none for a non-sensor channel, a layout
+  /// or a frame held for its layout; the held frames when their layout comes); false if it does not decode. It
+  /// touches only the mocap channel's state and the handled and decode-error counts (read those after both halves
+  /// are done). pushDecoded: one message's inputs to the estimator, in order (lastInputs() then lists them).
+  bool decode(std::string_view channel, const void* data, size_t len, std::vector<EstimatorInput>& out);
+  void pushDecoded(std::vector<EstimatorInput>& inputs);
   /// Process everything still held for time ordering.
   void flush();
   /// After flush() at the end of a recorded session: publish every method's whole-session (smoothed) poses, and
@@ -77,6 +84,8 @@ class EstimatorNode {
   void emitRange(const EstimatorOutputs& out, EstimatorOutputs::SessionStart from, EstimatorOutputs::SessionStart to);
   void decideResume(Stream stream, int64_t seq, int64_t time_us);
   void push(EstimatorInput in);
+  bool decode(const InputInfo& input, std::string_view channel, const void* data, size_t len,
+              std::vector<EstimatorInput>& out);
   /// The channel's entry in seq_ (name, next seq), created at 0 the first time; channel is a registry or channels.hpp
   /// constant, compared by pointer first.
   std::map<std::string, int64_t>::iterator output(const char* channel);
@@ -90,6 +99,7 @@ class EstimatorNode {
   std::vector<uint8_t> bytes_;             ///< every output message is encoded here (publish_ copies or sends it)
   std::pair<int64_t, int64_t> last_input_{0, -1};
   std::vector<std::pair<int64_t, int64_t>> last_inputs_;
+  std::vector<EstimatorInput> decoded_;  ///< handle()'s, reused
   compact::MarkerChannel mocap_{channels::kMocap};
   compact::MarkerChannelWriter markers_{channels::kMarkersWorld};
   int64_t handled_ = 0, decode_errors_ = 0, published_ = 0;

@@ -82,28 +82,24 @@ int64_t readPosedFrames(const std::string& log_path, const std::vector<CartPose>
   return reader.position();
 }
 
-/// Posed frames handed from a reading thread to the caller's in batches (a handover per frame would cost more than the
-/// thread saves), at most kBatches read ahead. The frames move, not copy: a batch's frames go back to the reader to be
-/// decoded into again.
-class PosedFrames {
+/// Items made on a thread of their own and taken on the caller's, in order, in batches (a handover per item would
+/// cost more than the thread saves), at most kBatches ahead. Items are reused: a batch's go back to the maker to be
+/// filled again, so the maker overwrites every field.
+template <class Item>
+class Batches {
  public:
-  struct Posed {
-    MocapFrame frame;
-    CartPose pose;
-  };
   struct Batch {
-    std::vector<Posed> frames;
-    size_t n = 0;            ///< frames in use
-    int64_t bytes_read = 0;  ///< of the log, after the batch's last event
-    bool last = false;       ///< the log's end (or the reader's error)
+    std::vector<Item> items;
+    size_t n = 0;       ///< items in use
+    bool last = false;  ///< the maker's end (or its error, after the items made before it)
     std::exception_ptr error;
   };
-  static constexpr size_t kBatchFrames = 256, kBatches = 4;
+  static constexpr size_t kBatchItems = 256, kBatches = 4;
 
-  PosedFrames() {
+  Batches() {
     for (size_t i = 0; i < kBatches; ++i) empty_.push_back(std::make_unique<Batch>());
   }
-  /// The reader's side: the next batch to fill (waits for one back from the caller), and a full one handed over.
+  /// The maker's side: the next batch to fill (waits for one back from the caller), and a full one handed over.
   std::unique_ptr<Batch> toFill() { return take(empty_); }
   void filled(std::unique_ptr<Batch> b) { give(full_, std::move(b)); }
   /// The caller's side: the next full batch (waits for it), and one given back when done with.
@@ -134,6 +130,59 @@ class PosedFrames {
   Queue empty_, full_;
 };
 
+/// make(slot, between) on a thread of its own, take(item) on the caller's for every item in the order made. make
+/// fills each item in place in the Item& that slot() returns, and calls between() when the items so far may be handed
+/// over. An exception from make is thrown here after the items made before it are taken; one from take stops make
+/// at its next between() and is thrown here once make has stopped.
+template <class Item, class Make, class Take>
+void makeAhead(Make&& make, Take&& take) {
+  Batches<Item> q;
+  std::atomic<bool> abandon{false};
+  struct Abandoned {};
+  std::thread maker([&] {
+    std::unique_ptr<typename Batches<Item>::Batch> b = q.toFill();
+    try {
+      make(
+          [&]() -> Item& {
+            if (b->items.size() <= b->n) b->items.emplace_back();
+            return b->items[b->n++];
+          },
+          [&] {
+            if (abandon.load(std::memory_order_relaxed)) throw Abandoned{};
+            if (b->n < Batches<Item>::kBatchItems) return;
+            q.filled(std::move(b));
+            b = q.toFill();
+          });
+    } catch (...) {
+      b->error = std::current_exception();
+    }
+    b->last = true;
+    q.filled(std::move(b));
+  });
+  std::exception_ptr error;
+  for (bool last = false; !last;) {
+    std::unique_ptr<typename Batches<Item>::Batch> b = q.next();
+    last = b->last;
+    try {
+      for (size_t i = 0; i < b->n; ++i) take(b->items[i]);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    if (!error) error = b->error;
+    q.done(std::move(b));
+    if (error) {
+      abandon = true;  // the maker stops at its next between(); its batches until then are dropped
+      while (!last) {
+        b = q.next();
+        last = b->last;
+        q.done(std::move(b));
+      }
+    }
+  }
+  maker.join();
+  if (error) std::rethrow_exception(error);
+}
+
 template <class Fn>
 int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPose>& track, int64_t offset,
                           const std::function<void(int64_t bytes_read)>& on_read, FrameFilter filter, int threads,
@@ -144,64 +193,35 @@ int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPos
     on_read(offset + pos);
     next_report = pos + kProgressBytes;
   };
-  if (threads <= 1) {
-    const int64_t read = readPosedFrames(
-        log_path, track, filter, [&](MocapFrame& f, const CartPose& p) { fn(f, p); }, report);
-    if (skipped) *skipped = filter.skipped;
-    return read;
-  }
-  PosedFrames q;
   int64_t read = 0;
-  std::atomic<bool> abandon{false};  // fn threw: the reader stops at its next event
-  struct Abandoned {};
-  std::thread reader([&] {
-    std::unique_ptr<PosedFrames::Batch> b = q.toFill();
-    try {
-      read = readPosedFrames(
-          log_path, track, filter,
-          [&](MocapFrame& f, const CartPose& p) {
-            if (b->frames.size() <= b->n) b->frames.emplace_back();
-            PosedFrames::Posed& slot = b->frames[b->n++];
-            std::swap(slot.frame, f);
-            slot.pose = p;
-          },
-          [&](int64_t pos) {
-            if (abandon.load(std::memory_order_relaxed)) throw Abandoned{};
-            if (b->n < PosedFrames::kBatchFrames) return;
-            b->bytes_read = pos;
-            q.filled(std::move(b));
-            b = q.toFill();
-          });
-      b->bytes_read = read;
-    } catch (...) {
-      b->error = std::current_exception();
-    }
-    b->last = true;
-    q.filled(std::move(b));
-  });
-  std::exception_ptr error;
-  for (bool last = false; !last;) {
-    std::unique_ptr<PosedFrames::Batch> b = q.next();
-    last = b->last;
-    error = b->error;
-    try {
-      for (size_t i = 0; i < b->n && !error; ++i) fn(b->frames[i].frame, b->frames[i].pose);
-      if (!error) report(b->bytes_read);
-    } catch (...) {
-      error = std::current_exception();
-    }
-    q.done(std::move(b));
-    if (error) {
-      abandon = true;  // the reader stops at its next event; its batches until then are dropped
-      while (!last) {
-        b = q.next();
-        last = b->last;
-        q.done(std::move(b));
-      }
-    }
+  if (threads <= 1) {
+    read = readPosedFrames(
+        log_path, track, filter, [&](MocapFrame& f, const CartPose& p) { fn(f, p); }, report);
+  } else {
+    // The frames move to the caller's thread and back, not copied: the reader's own frame is decoded into afresh.
+    struct Posed {
+      MocapFrame frame;
+      CartPose pose;
+      int64_t bytes_read = 0;
+    };
+    makeAhead<Posed>(
+        [&](auto&& slot, auto&& between) {
+          int64_t pos = 0;
+          read = readPosedFrames(
+              log_path, track, filter,
+              [&](MocapFrame& f, const CartPose& p) {
+                Posed& x = slot();
+                std::swap(x.frame, f);
+                x.pose = p;
+                x.bytes_read = pos;
+              },
+              [&](int64_t at) { pos = at, between(); });
+        },
+        [&](Posed& x) {
+          fn(x.frame, x.pose);
+          report(x.bytes_read);
+        });
   }
-  reader.join();
-  if (error) std::rethrow_exception(error);
   if (skipped) *skipped = filter.skipped;
   return read;
 }
@@ -317,6 +337,16 @@ std::vector<std::string> closedPathLines(const ClosedPathConfig& c, const NamedC
 
 namespace {
 
+/// One input event in the first pass: what the estimator's decoding half made of it (EstimatorNode::decode).
+struct DecodedEvent {
+  int64_t timestamp_us = 0;
+  int64_t position = 0;  ///< the reader's, after the event (progress)
+  std::string channel;
+  bool ok = true;  ///< decoded, or not a sensor's
+  std::vector<EstimatorInput> inputs;
+  std::vector<uint8_t> bytes;  ///< the event's, when the reader runs ahead and the output copies its input
+};
+
 /// What each channel of the input is, looked up once per channel name (channels::find takes a lock and walks the
 /// whole table), its counter, and for an estimator input its consistent chain (loginfo's: seq and stamps) and its
 /// undecodable messages: a log has a handful of channels and millions of events.
@@ -407,6 +437,65 @@ void writeSource(const LogReader& reader, LogWriter& writer, const Options& opt,
   writer.write(m.utime, channels::kLogSource, encode(m));
 }
 
+/// The first pass: every input event counted (seen), copied when asked, its sensor messages to the estimator (node,
+/// whose outputs go with the time ts of the event that made them). total: the bytes all passes read (progress).
+void firstPass(LogReader& reader, LogWriter& writer, EstimatorNode& node, const Options& opt, SeenChannels& seen,
+               Stats& s, int64_t total, int64_t& ts) {
+  LogEventView ev;  // every input event is passed on from the reader's buffer, not copied out first
+  int64_t next_report = 0;
+  bool first = true;
+  // One event of the input, its sensor message already decoded (node.decode: ok, inputs): counted, copied when asked,
+  // its inputs to the estimator.
+  const auto take = [&](DecodedEvent& e, const void* data, size_t len) {
+    if (opt.on_progress && e.position >= next_report) {
+      opt.on_progress(e.position, total);
+      next_report = e.position + kProgressBytes;
+    }
+    if (first) {
+      s.first_us = e.timestamp_us, first = false;
+      if (!opt.with_inputs) writeSource(reader, writer, opt, s.first_us);  // before any output of this event
+    }
+    ts = e.timestamp_us;
+    Seen& c = seen.of(e.channel);
+    ++c.n;
+    if (c.kind == Kind::kReplaced) return;
+    if (opt.with_inputs) writer.write(e.timestamp_us, e.channel, data, len);
+    if (c.kind != Kind::kSensor) return;
+    node.pushDecoded(e.inputs);
+    if (!e.ok) {
+      ++s.decode_errors;
+      c.undecodable.add(e.timestamp_us);
+    } else if (io::StreamChain* chain = seen.chainOf(c)) {
+      for (const auto& [t, seq] : node.lastInputs()) chain->push(io::ChainItem{seq, t, e.timestamp_us, {}});
+    }
+  };
+  // Decoding a sensor message touches only the node's decoding half: with threads, the input is read and decoded on
+  // a thread of its own, ahead of the estimator (the events then carry their bytes only when they are copied).
+  const auto decodeInto = [&](const LogEventView& v, DecodedEvent& e) {
+    e.timestamp_us = v.timestamp_us;
+    e.position = reader.position();
+    e.channel.assign(v.channel);
+    e.inputs.clear();
+    e.ok = node.decode(e.channel, v.data, v.size, e.inputs);  // true, with no inputs, for any other channel
+  };
+  if (opt.threads <= 1) {
+    DecodedEvent e;
+    while (reader.next(ev)) decodeInto(ev, e), take(e, ev.data, ev.size);
+  } else {
+    makeAhead<DecodedEvent>(
+        [&](auto&& slot, auto&& between) {
+          while (reader.next(ev)) {
+            DecodedEvent& e = slot();
+            decodeInto(ev, e);
+            if (opt.with_inputs) e.bytes.assign(ev.data, ev.data + ev.size);
+            between();
+          }
+        },
+        [&](DecodedEvent& e) { take(e, e.bytes.data(), e.bytes.size()); });
+  }
+  if (first && !opt.with_inputs) writeSource(reader, writer, opt, 0);  // an empty input
+}
+
 }  // namespace
 
 Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, const Options& opt) {
@@ -418,37 +507,12 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
   EstimatorNode node(cfg,
                      [&](const std::string& ch, const std::vector<uint8_t>& b, int64_t) { writer.write(ts, ch, b); });
   Stats s;
-  LogEventView ev;  // every input event is passed on from the reader's buffer, not copied out first
   const int64_t size = std::max<int64_t>(reader.fileSize(), 0);
   // With the smoother the input is read again (and once more for the two-sided shake estimate).
   const int64_t passes = opt.smooth ? (ReferenceMarkers(cfg.vibration, cfg.fiducials).any() ? 3 : 2) : 1;
   const int64_t total = passes * size;
   SeenChannels seen(opt.keep_estimator_channels);
-  int64_t next_report = 0;
-  bool first = true;
-  while (reader.next(ev)) {
-    if (opt.on_progress && reader.position() >= next_report) {
-      opt.on_progress(reader.position(), total);
-      next_report = reader.position() + kProgressBytes;
-    }
-    if (first) {
-      s.first_us = ev.timestamp_us, first = false;
-      if (!opt.with_inputs) writeSource(reader, writer, opt, s.first_us);  // before any output of this event
-    }
-    ts = ev.timestamp_us;
-    Seen& c = seen.of(ev.channel);
-    ++c.n;
-    if (c.kind == Kind::kReplaced) continue;
-    if (opt.with_inputs) writer.write(ev.timestamp_us, ev.channel, ev.data, ev.size);
-    if (c.kind != Kind::kSensor) continue;
-    if (!node.handle(ev.channel, ev.data, ev.size)) {
-      ++s.decode_errors;
-      c.undecodable.add(ev.timestamp_us);
-    } else if (io::StreamChain* chain = seen.chainOf(c)) {
-      for (const auto& [t, seq] : node.lastInputs()) chain->push(io::ChainItem{seq, t, ev.timestamp_us, {}});
-    }
-  }
-  if (first && !opt.with_inputs) writeSource(reader, writer, opt, 0);  // an empty input
+  firstPass(reader, writer, node, opt, seen, s, total, ts);
   const std::vector<bool> mocap_good = seen.settle(s);
   node.flush();
   if (opt.smooth) {
