@@ -53,14 +53,6 @@ struct FrameFilter {
   }
 };
 
-/// Every mocap frame of the log that the filter takes with the track's pose at its instant (frames outside the
-/// track are left out), to fn(frame, pose), in log order; progress as offset + bytes read. Returns the bytes read.
-/// With threads > 1 the log is read and decoded on a thread of its own (PosedFrames), fn called on the caller's.
-template <class Fn>
-int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPose>& track, int64_t offset,
-                          const std::function<void(int64_t bytes_read)>& on_read, FrameFilter filter, int threads,
-                          Fn&& fn, int64_t* skipped = nullptr);
-
 /// The reading half of forEachPosedFrame: each posed frame, the pose found, to put(frame, pose) (which may take the
 /// frame's contents: the reader's own frame is decoded into afresh each time); after each event, read(bytes read).
 template <class Put, class Read>
@@ -183,10 +175,13 @@ void makeAhead(Make&& make, Take&& take) {
   if (error) std::rethrow_exception(error);
 }
 
+/// Every mocap frame of the log that the filter takes with the track's pose at its instant (frames outside the
+/// track are left out), to fn(frame, pose), in log order; progress as offset + bytes read. Returns the bytes read.
+/// With threads > 1 the log is read and decoded on a thread of its own (makeAhead), fn called on the caller's.
 template <class Fn>
 int64_t forEachPosedFrame(const std::string& log_path, const std::vector<CartPose>& track, int64_t offset,
                           const std::function<void(int64_t bytes_read)>& on_read, FrameFilter filter, int threads,
-                          Fn&& fn, int64_t* skipped) {
+                          Fn&& fn, int64_t* skipped = nullptr) {
   int64_t next_report = 0;
   const auto report = [&](int64_t pos) {
     if (!on_read || pos < next_report) return;

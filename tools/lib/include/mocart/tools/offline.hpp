@@ -30,8 +30,9 @@ struct Options {
   bool keep_estimator_channels = false;   ///< keep CART_POSE_*/MARKERS_WORLD/ESTIMATOR_ACK found in the input
   std::string writer = "mocart-offline";  ///< LOG_SOURCE's writer (the program and its version)
   bool smooth = true;  ///< at the end, add every method's whole-session (smoothed) poses (EstimatorNode::finish)
-  /// Threads for the work that can be split without changing a byte of the output: the methods' smoothers side by
-  /// side, and the second pass's reading and decoding beside its placing and encoding. 1: all on the caller's.
+  /// Threads for the work that can be split without changing a byte of the output: each pass's reading and decoding
+  /// beside the estimating (placing, encoding) and writing, and the methods' smoothers side by side. 1: all on the
+  /// caller's.
   int threads = 1;
   /// Called after the first event and then about every MiB read, with the bytes read so far and the bytes to read in
   /// all (the input once, twice with smooth: the second pass places the mocap frames again), and once at the end
