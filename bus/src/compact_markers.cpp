@@ -19,9 +19,9 @@ uint64_t be64(const uint8_t* p) {
   return v;
 }
 
-/// Markers of the layout into the frame's markers: labels copied only where they differ (a reused frame keeps its).
-/// The layout's labels and ids into out, which has them already if it was last decoded with the same layout (the
-/// reader's own frame, reused: 50 label compares a frame otherwise).
+/// Markers of the layout into the frame's markers (out_id: the frame's layout_id): nothing to do if the frame was
+/// last decoded with the same layout (the reader's own frame, reused: 50 label compares a frame otherwise), else the
+/// labels copied only where they differ.
 void applyLayout(const std::vector<std::string>& labels, const std::vector<int32_t>& ids, int64_t id,
                  std::vector<Marker>& out, int64_t& out_id) {
   if (out_id == id && id != 0 && out.size() == labels.size()) return;
