@@ -464,3 +464,43 @@ TEST(ToolsParallel, EveryPieceRunsOnceAndTheFirstErrorIsThrownAfterAllStop) {
     }
   }
 }
+
+TEST(ToolsParallel, MakeAheadTakesEveryItemInOrderAndStopsTheMakerOnAnError) {
+  std::vector<int> got;
+  tools::makeAhead<int>(
+      [](auto&& slot, auto&& between) {
+        for (int i = 0; i < 2000; ++i) slot() = i, between();
+      },
+      [&](int& x) { got.push_back(x); });
+  ASSERT_EQ(got.size(), 2000u);
+  for (int i = 0; i < 2000; ++i) ASSERT_EQ(got[static_cast<size_t>(i)], i);
+  // The maker's error comes after the items it made before it.
+  got.clear();
+  try {
+    tools::makeAhead<int>(
+        [](auto&& slot, auto&& between) {
+          for (int i = 0; i < 300; ++i) slot() = i, between();
+          throw std::runtime_error("maker");
+        },
+        [&](int& x) { got.push_back(x); });
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "maker");
+  }
+  EXPECT_EQ(got.size(), 300u);
+  // The taker's error stops the maker (at its next between()) long before its million items.
+  std::atomic<int> made{0};
+  try {
+    tools::makeAhead<int>(
+        [&](auto&& slot, auto&& between) {
+          for (int i = 0; i < 1'000'000; ++i) slot() = i, ++made, between();
+        },
+        [](int& x) {
+          if (x == 10) throw std::runtime_error("taker");
+        });
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "taker");
+  }
+  EXPECT_LT(made.load(), 100'000);
+}
