@@ -46,6 +46,13 @@ endforeach()
 target_include_directories(mocart_opencv SYSTEM INTERFACE ${MOCART_OPENCV_INCLUDE})
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Log chunks (files/log_chunk.hpp): LZ4 packs them, zlib's CRC-32 checks them (Debian's liblz4-dev, zlib1g-dev).
+find_package(ZLIB REQUIRED)
+find_path(MOCART_LZ4_INCLUDE lz4.h REQUIRED)
+find_library(MOCART_LZ4_LIB lz4 REQUIRED)
+add_library(mocart_lz4 INTERFACE)
+target_link_libraries(mocart_lz4 INTERFACE ${MOCART_LZ4_LIB})
+target_include_directories(mocart_lz4 SYSTEM INTERFACE ${MOCART_LZ4_INCLUDE})
 
 # ezc3d (C3D files) from the venv's wheel. Its own CMake config points at the wrong include folder, so import
 # the library directly: headers in <venv>/include/ezc3d, the library in site-packages/ezc3d/.

@@ -8,6 +8,7 @@ cd "$ROOT"
 APT_PACKAGES=(build-essential cmake ninja-build pkg-config
   libeigen3-dev libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
+  liblz4-dev zlib1g-dev  # the logs' chunks (files/log_chunk.hpp)
   default-jdk-headless iproute2 util-linux python3 python3-venv unzip
   supervisor nftables)  # supervisor: mocart-cart (docs/cart.md); nftables: the cart test's packet loss where tc netem is absent
 APT_PACKAGES+=(

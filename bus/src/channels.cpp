@@ -160,6 +160,9 @@ std::vector<Info> otherRows() {
            "one per read from the device, with raw capture on"),
       when(row(kLogMetadata, "mocart.log_metadata_t", Role::kRecorder, "mocart-record", "log", false),
            "the first event of every log file"),
+      when(row(kLogChunk, "mocart.log_chunk_t", Role::kRecorder, "every mocart log writer", "log", false),
+           "consecutive events of the log packed into one (lcmtypes/README.md, log chunks): mocart's readers give back "
+           "the events; stock lcm-logplayer replays the chunk, which mocart-estimator unpacks"),
       when(row(kLogSource, "mocart.log_source_t", Role::kRecorder, "mocart-offline", "log", false),
            "the first event of mocart-offline's output without `--with-inputs`: the input log it was computed from, "
            "which readers of the session read with it"),

@@ -10,6 +10,7 @@
 #include <mocart/estimator_ack_t.hpp>
 #include <mocart/ground_truth_t.hpp>
 #include <mocart/gyro_t.hpp>
+#include <mocart/log_chunk_t.hpp>
 #include <mocart/log_metadata_t.hpp>
 #include <mocart/log_source_t.hpp>
 #include <mocart/marker_layout_t.hpp>
@@ -305,6 +306,20 @@ template <>
 const Layout& layoutOf<::mocart::log_source_t>() {
   static const Layout l =
       Layout("log_source_t").i64("utime").str("path").i64("bytes").boolean("replaced").str("writer");
+  return l;
+}
+
+template <>
+const Layout& layoutOf<::mocart::log_chunk_t>() {
+  static const Layout l = Layout("log_chunk_t")
+                              .i64("utime")
+                              .i64("first_event")
+                              .i32("num_events")
+                              .i8("codec")
+                              .i32("body_bytes")
+                              .i32("body_crc32")
+                              .count("num_bytes", kMaxChunkBytes)
+                              .array(Kind::kByte, "data", "num_bytes");
   return l;
 }
 

@@ -44,6 +44,7 @@ LiveEstimator::LiveEstimator(lcm::LCM& bus, const EstimatorConfig& cfg, bool ack
   for (const auto& c : channels::all()) {
     if (c.role == channels::Role::kSensor) inputs_.push_back(c.name);
   }
+  inputs_.push_back(channels::kLogChunk);
   // On udpm the inputs are read from sockets of the estimator's own by this thread: one wake-up per input, where
   // LCM's receive thread and its pipe take two. Only the inputs reach them (kernel filters: not the estimator's own
   // outputs, the world markers, STATUS). The gyro has a socket of its own, read lazily: at 1000 Hz it would wake the
@@ -140,7 +141,24 @@ void LiveEstimator::onMessage(const lcm::ReceiveBuffer* rbuf, const std::string&
   onInput(channel, rbuf->data, rbuf->data_size);
 }
 
+void LiveEstimator::onChunk(const void* data, size_t size) {
+  std::string why;
+  if (!chunk_.unpack(static_cast<const uint8_t*>(data), size, why)) {
+    ++bad_chunks_;
+    ++status_.errors();
+    if (error_warnings_.allow(steadyNowUs())) spdlog::error("a log chunk on {} skipped: {}", channels::kLogChunk, why);
+    return;
+  }
+  ++chunks_;
+  for (size_t i = 0; i < chunk_.size(); ++i) {
+    const chunk::Event& e = chunk_[i];
+    if (e.channel != channels::kLogChunk && std::find(inputs_.begin(), inputs_.end(), e.channel) != inputs_.end())
+      onInput(e.channel, e.data, e.size);
+  }
+}
+
 void LiveEstimator::onInput(std::string_view channel, const void* data, size_t size) {
+  if (channel == channels::kLogChunk) return onChunk(data, size);
   try {
     ++status_.in();
     const bool ok = node_.handle(channel, data, size);
@@ -196,6 +214,8 @@ bool LiveEstimator::writeCheckpoint(bool closed) {
 void LiveEstimator::publishCounters() {
   for (const auto& [k, v] : node_.counters()) status_.set(k, v);
   for (const auto& [k, v] : node_.gauges()) status_.set(k, v);
+  status_.set("log_chunks", chunks_);
+  status_.set("log_chunks_bad", bad_chunks_);
   const EstimatorNode::Losses losses = node_.losses();
   int64_t drops = losses.drops;
   if (direct_) {

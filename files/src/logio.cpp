@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -29,7 +30,7 @@ constexpr size_t kReadBuffer = 1 << 20;  // one pread per MiB: a few syscalls pe
 constexpr size_t kMinReadBuffer = 4096;
 }  // namespace
 
-LogReader::LogReader(const std::string& path) : path_(path) {
+LogReader::LogReader(const std::string& path, const Options& opt) : path_(path), unpack_chunks_(opt.unpack_chunks) {
   fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd_ < 0) throw InputError("cannot open log '" + path + "': " + std::strerror(errno));
 }
@@ -86,6 +87,44 @@ bool LogReader::next(LogEvent& ev) {
 
 bool LogReader::next(LogEventView& ev) {
   for (;;) {
+    if (chunk_next_ < chunk_.size()) {
+      const chunk::Event& e = chunk_[chunk_next_++];
+      ev.channel = e.channel;
+      ev.data = e.data;
+      ev.size = e.size;
+      ev.event_number = e.event_number;
+      ev.timestamp_us = e.timestamp_us;
+      ev.offset = chunk_offset_;
+      ++stats_.events;
+      return true;
+    }
+    if (!nextInFile(ev)) return false;
+    if (!unpack_chunks_ || ev.channel != kLogChunkChannel) {
+      ++stats_.events;
+      return true;
+    }
+    std::string why;
+    chunk_next_ = 0;
+    chunk_offset_ = ev.offset;
+    if (!chunk_.unpack(ev.data, ev.size, why)) {
+      if (!stats_.bad_chunks++) {
+        stats_.first_bad_chunk_at = ev.offset;
+        stats_.first_bad_chunk_why = why;
+      }
+      stats_.bad_chunk_events += chunk_.declaredEvents();
+      continue;
+    }
+    ++stats_.chunks;
+    stats_.chunked_events += static_cast<int64_t>(chunk_.size());
+    stats_.chunk_file_bytes += kHeader + static_cast<int64_t>(ev.channel.size() + ev.size);
+    for (size_t i = 0; i < chunk_.size(); ++i) {
+      stats_.chunk_plain_bytes += kHeader + static_cast<int64_t>(chunk_[i].channel.size() + chunk_[i].size);
+    }
+  }
+}
+
+bool LogReader::nextInFile(LogEventView& ev) {
+  for (;;) {
     const size_t got = fill(kHeader);
     if (got == 0) return false;  // clean end
     if (got < kHeader) {
@@ -120,7 +159,6 @@ bool LogReader::next(LogEventView& ev) {
     ev.timestamp_us = be64s(h + 12);
     ev.offset = pos_;
     pos_ += static_cast<int64_t>(n);
-    ++stats_.events;
     stats_.bytes = pos_;
     return true;
   }
@@ -167,17 +205,29 @@ std::string LogReader::damageReport() const {
     s += "truncated: the event at byte " + std::to_string(stats_.truncated_at) + " is incomplete (read " +
          std::to_string(stats_.events) + " events up to there)";
   }
+  if (stats_.bad_chunks) {
+    if (!s.empty()) s += "; ";
+    s += std::to_string(stats_.bad_chunks) + " damaged log chunk(s) skipped, " +
+         std::to_string(stats_.bad_chunk_events) + " events lost (the first at byte " +
+         std::to_string(stats_.first_bad_chunk_at) + ": " + stats_.first_bad_chunk_why + ")";
+  }
   return s;
 }
 
 LogWriter::LogWriter(const std::string& path, const Options& opt)
-    : path_(path), cap_(std::max<size_t>(opt.buffer_bytes, 4096)) {
+    : path_(path),
+      cap_(std::max<size_t>(opt.buffer_bytes, 4096)),
+      chunks_(opt.chunks),
+      chunk_bytes_(opt.chunk_bytes),
+      chunk_span_us_(opt.chunk_span_us) {
   int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (opt.exclusive ? O_EXCL : O_TRUNC);
   fd_ = ::open(path.c_str(), flags, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot create log '" + path + "': " + std::strerror(errno));
   buf_.reserve(cap_);
+  ends_.reserve(cap_ / 64);  // a buffer of chunks holds few events, of plain events many: grown (rarely) beyond
   if (opt.background) {
     out_.reserve(cap_);
+    out_ends_.reserve(cap_ / 64);
     thread_ = std::thread([this] { backgroundLoop(); });
   }
 }
@@ -219,12 +269,35 @@ void LogWriter::fail(const std::string& what, int err) {
 }
 
 bool LogWriter::append(int64_t timestamp_us, std::string_view channel, const void* data, size_t len, bool tagged) {
+  const bool plain = !chunks_ || channel == kLogChunkChannel || channel == "LOG_METADATA" || channel == "LOG_SOURCE";
+  if (plain) {
+    bool ok = closeChunk();
+    const int64_t number = next_event_++;
+    return buffer(number, timestamp_us, channel, data, len, End{0, 1, tagged ? 1u : 0u}) && ok;
+  }
+  bool ok = true;
+  const bool far = packer_.events() && std::abs(timestamp_us - packer_.firstTimestamp()) >= chunk_span_us_;
+  if (far || packer_.plainBytes() + kHeader + channel.size() + len > chunk_bytes_) ok = closeChunk();
+  packer_.add(next_event_++, timestamp_us, channel, data, len, tagged);
+  return ok;
+}
+
+bool LogWriter::closeChunk() {
+  if (!packer_.events()) return true;
+  const End e{0, static_cast<uint32_t>(packer_.events()), static_cast<uint32_t>(packer_.tagged())};
+  const int64_t number = packer_.firstEvent(), t = packer_.firstTimestamp();
+  packer_.pack(packed_);
+  return buffer(number, t, kLogChunkChannel, packed_.data(), packed_.size(), e);
+}
+
+bool LogWriter::buffer(int64_t number, int64_t timestamp_us, std::string_view channel, const void* data, size_t len,
+                       End e) {
   const size_t n = kHeader + channel.size() + len;
   bool ok = true;
-  if (!buf_.empty() && buf_.size() + n > cap_) ok = flush();
+  if (!buf_.empty() && buf_.size() + n > cap_) ok = flushBuffer();
   uint8_t h[kHeader];
   putBe32(h, kSync);
-  putBe64(h + 4, next_event_++);
+  putBe64(h + 4, number);
   putBe64(h + 12, timestamp_us);
   putBe32(h + 20, static_cast<uint32_t>(channel.size()));
   putBe32(h + 24, static_cast<uint32_t>(len));
@@ -232,12 +305,18 @@ bool LogWriter::append(int64_t timestamp_us, std::string_view channel, const voi
   buf_.insert(buf_.end(), channel.begin(), channel.end());
   const auto* d = static_cast<const uint8_t*>(data);
   buf_.insert(buf_.end(), d, d + len);
-  ends_.emplace_back(buf_.size(), tagged);
-  if (buf_.size() >= cap_) ok = flush() && ok;
+  e.end = buf_.size();
+  ends_.push_back(e);
+  if (buf_.size() >= cap_) ok = flushBuffer() && ok;
   return ok;
 }
 
 bool LogWriter::flush() {
+  const bool ok = closeChunk();
+  return flushBuffer() && ok;
+}
+
+bool LogWriter::flushBuffer() {
   if (!thread_.joinable()) return fd_ >= 0 && (buf_.empty() || writeOut(buf_, ends_));
   // Background: the previous buffer's result, then this one handed over (the emptied one comes back to fill).
   const bool ok = collect();
@@ -253,7 +332,7 @@ bool LogWriter::flush() {
   return ok;
 }
 
-bool LogWriter::writeOut(std::vector<uint8_t>& b, std::vector<std::pair<size_t, bool>>& ends) {
+bool LogWriter::writeOut(std::vector<uint8_t>& b, std::vector<End>& ends) {
   size_t done = 0;
   int err = 0;
   while (done < b.size()) {
@@ -281,10 +360,10 @@ bool LogWriter::writeOut(std::vector<uint8_t>& b, std::vector<std::pair<size_t, 
   }
   // Keep the complete events that made it; cut the partial one off; count the rest as lost.
   size_t keep = 0, kept_events = 0;
-  while (kept_events < ends.size() && ends[kept_events].first <= done) keep = ends[kept_events++].first;
+  while (kept_events < ends.size() && ends[kept_events].end <= done) keep = ends[kept_events++].end;
   for (size_t i = kept_events; i < ends.size(); ++i) {
-    ++lost_events_;
-    if (ends[i].second) ++lost_tagged_;
+    lost_events_ += ends[i].events;
+    lost_tagged_ += ends[i].tagged;
   }
   file_bytes_ += static_cast<int64_t>(keep);
   if (done > keep) {

@@ -9,6 +9,7 @@
 #include <mocart/clock_ping_t.hpp>
 #include <mocart/clock_pong_t.hpp>
 #include <mocart/estimator_ack_t.hpp>
+#include <mocart/log_chunk_t.hpp>
 #include <mocart/log_metadata_t.hpp>
 #include <mocart/log_source_t.hpp>
 #include <mocart/marker_layout_t.hpp>

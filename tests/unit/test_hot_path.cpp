@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "plain_log.hpp"
+
 #include <unistd.h>
 #include <algorithm>
 #include <cstdio>
@@ -18,6 +20,7 @@
 
 using namespace mocart;
 using mocart::test::allocationCount;
+using mocart::test::plain;
 
 namespace {
 
@@ -65,7 +68,7 @@ TEST(HotPath, TheReaderReadsEventsAcrossItsBufferAndOneLargerThanIt) {
   constexpr int kEvents = 3000;
   constexpr size_t kBig = 3u << 20;
   {
-    LogWriter w(p);
+    LogWriter w(p, plain());
     for (int i = 0; i < kEvents; ++i) {
       w.write(i, i % 2 ? "GYRO" : "MOCAP", std::vector<uint8_t>(1000 + static_cast<size_t>(i % 7), uint8_t(i)));
       if (i == 1234) w.write(-1, "BIG", std::vector<uint8_t>(kBig, 0xAB));
@@ -101,11 +104,11 @@ TEST(HotPath, TheReaderReadsEventsAcrossItsBufferAndOneLargerThanIt) {
 TEST(HotPath, AGrowingLogIsReadOnPastItsEarlierEnd) {
   const std::string p = tempPath(), q = tempPath();
   {
-    LogWriter w(p);
+    LogWriter w(p, plain());
     w.write(1, "A", std::vector<uint8_t>{1});
   }
   {
-    LogWriter w(q);
+    LogWriter w(q, plain());
     w.write(2, "B", std::vector<uint8_t>(2000, 2));
   }
   std::ifstream src(q, std::ios::binary);
@@ -243,7 +246,7 @@ TEST(HotPath, MarkersPlacedAndEncodedIntoKeptBuffersAreTheSameBytesAndAllocateNo
 TEST(HotPath, TheViewOfAnEventIsTheCopiedEvent) {
   const std::string p = tempPath();
   {
-    LogWriter w(p);
+    LogWriter w(p, plain());
     for (int i = 0; i < 500; ++i) w.write(7 * i, "CH" + std::to_string(i % 3), std::vector<uint8_t>(3000, uint8_t(i)));
   }
   LogReader a(p), b(p);

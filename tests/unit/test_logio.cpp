@@ -4,11 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include "plain_log.hpp"
+
 #include <cstdio>
 #include <fstream>
 #include <map>
 
 using namespace mocart;
+using mocart::test::plain;
 
 namespace {
 std::string tempPath() {
@@ -25,7 +28,7 @@ void spit(const std::string& p, const std::vector<char>& b) {
 }
 std::string writeThree() {
   const std::string p = tempPath();
-  LogWriter w(p);
+  LogWriter w(p, plain());
   w.write(100, "A", std::vector<uint8_t>{1, 2, 3});
   w.write(200, "BB", std::vector<uint8_t>(10, 7));
   w.write(300, "A", std::vector<uint8_t>{9});
@@ -106,7 +109,7 @@ TEST(LogIo, AClaimedEventBeyondTheEndIsATruncatedTailAndAllocatesNothing) {
   // The same header after a good event: the good event is read, the tail reported at its offset.
   const std::string q = tempPath();
   {
-    LogWriter w(q);
+    LogWriter w(q, plain());
     w.write(5, "GYRO", std::vector<uint8_t>{1, 2});
   }
   auto c = slurp(q);
@@ -126,14 +129,14 @@ TEST(LogIo, ResyncFindsTheNextEventAcrossBlockBoundaries) {
   for (size_t garbage : {size_t(65535), size_t(65536), size_t(65537), size_t(3 * 65536 + 17)}) {
     const std::string p = tempPath();
     {
-      LogWriter w(p);
+      LogWriter w(p, plain());
       w.write(1, "A", std::vector<uint8_t>{1});
     }
     auto b = slurp(p);
     b.insert(b.end(), garbage, '\x55');
     {
       const std::string q = tempPath();
-      LogWriter w(q);
+      LogWriter w(q, plain());
       w.write(2, "B", std::vector<uint8_t>{2, 3});
       w.close();
       const auto c = slurp(q);
@@ -156,7 +159,7 @@ TEST(LogIo, ResyncFindsTheNextEventAcrossBlockBoundaries) {
 TEST(LogIo, GarbageToTheEndIsSkippedUpToTheLastThreeBytes) {
   const std::string p = tempPath();
   {
-    LogWriter w(p);
+    LogWriter w(p, plain());
     w.write(1, "A", std::vector<uint8_t>{1});
   }
   auto b = slurp(p);
@@ -206,9 +209,9 @@ TEST(LogIo, ReadsARealLcmLoggerLogFromAnotherProject) {
 // and larger than the buffer, with flushes and syncs in between; the counters wait for the write in flight.
 TEST(LogIo, BackgroundWritesGiveTheSameFileAsTheCallersOwn) {
   const std::string a = tempPath(), b = tempPath();
-  LogWriter::Options bg{4096, false, true};
+  LogWriter::Options bg = plain(4096, true);
   {
-    LogWriter w(a, LogWriter::Options{4096, false});
+    LogWriter w(a, plain(4096));
     LogWriter v(b, bg);
     uint32_t x = 1;
     for (int i = 0; i < 3000; ++i) {
@@ -244,7 +247,7 @@ TEST(LogIo, BackgroundWritesGiveTheSameFileAsTheCallersOwn) {
 // caller's write() throws there, as it does without the thread.
 TEST(LogIo, AFailedBackgroundWriteIsReturnedOnceAndItsEventsCountedAsLost) {
   {
-    LogWriter w("/dev/full", LogWriter::Options{4096, false, true});
+    LogWriter w("/dev/full", plain(4096, true));
     const std::vector<uint8_t> d(1000, 1);
     EXPECT_TRUE(w.append(1, "A", d.data(), d.size(), true));
     EXPECT_TRUE(w.append(2, "A", d.data(), d.size(), false));
@@ -263,7 +266,7 @@ TEST(LogIo, AFailedBackgroundWriteIsReturnedOnceAndItsEventsCountedAsLost) {
     EXPECT_EQ(w.lostEvents(), 4);
     EXPECT_EQ(w.fileBytes(), 0);
   }
-  LogWriter w("/dev/full", LogWriter::Options{4096, false, true});
+  LogWriter w("/dev/full", plain(4096, true));
   w.write(1, "A", std::vector<uint8_t>(5000, 1));  // larger than the buffer: handed over at once
   EXPECT_THROW(w.write(2, "A", std::vector<uint8_t>(5000, 1)), std::runtime_error);
 }

@@ -8,10 +8,13 @@
 
 #include <gtest/gtest.h>
 
+#include "plain_log.hpp"
+
 #include <unistd.h>
 #include <cstdio>
 
 using namespace mocart;
+using mocart::test::plain;
 using namespace mocart::recorder;
 
 namespace {
@@ -105,7 +108,7 @@ TEST(RecorderUrl, AsksForTheReceiveBuffer) {
 }
 
 TEST(RecorderWriter, AWriteErrorIsCountedAndTheWriterCarriesOn) {
-  LogWriter w("/dev/full", LogWriter::Options{4096, false});
+  LogWriter w("/dev/full", plain(4096));
   const std::vector<uint8_t> d(1000, 1);
   EXPECT_TRUE(w.append(1, "A", d.data(), d.size(), true));   // buffered
   EXPECT_TRUE(w.append(2, "A", d.data(), d.size(), false));  // buffered
@@ -127,7 +130,7 @@ TEST(RecorderWriter, FlushedEventsAreOnDiskAndReadBack) {
   char name[] = "/tmp/mocart_rec_XXXXXX";
   close(mkstemp(name));
   {
-    LogWriter w(name, LogWriter::Options{4096, false});
+    LogWriter w(name, plain(4096));
     const std::vector<uint8_t> d(3000, 7);
     for (int i = 0; i < 5; ++i) EXPECT_TRUE(w.append(i, "C", d.data(), d.size(), true));
     // 3029-byte events in a 4096-byte buffer: each append beyond the first flushed the one before.

@@ -375,7 +375,7 @@ TEST(ToolsOffline, TheOutputWrittenInTheBackgroundIsTheSameAndAFullDiskStopsTheR
     off::run(r1, w1, cfg, off::Options{});
     off::run(r2, w2, cfg, off::Options{});
   }
-  EXPECT_GT(slurp(dir.file("bg.lcmlog")).size(), 1'000'000u);
+  EXPECT_GT(slurp(dir.file("bg.lcmlog")).size(), 400'000u);
   EXPECT_EQ(slurp(dir.file("bg.lcmlog")), slurp(dir.file("fg.lcmlog")));
   for (const int threads : {1, 2}) {  // on two, the error can come while a second pass reads ahead on its own thread
     for (const size_t buffer : {size_t{1} << 20, size_t{64} << 20}) {  // fails mid-run; fails only at close()
@@ -433,7 +433,7 @@ TEST(ToolsOffline, TheSameBytesOnOneThreadOrSeveral) {
         }
         if (threads == 1) {
           one = slurp(out);
-          EXPECT_GT(one.size(), 1'000'000u);
+          EXPECT_GT(one.size(), 400'000u);
         } else {
           EXPECT_TRUE(slurp(out) == one) << threads << " threads: not the bytes of one; with_inputs " << with_inputs;
         }

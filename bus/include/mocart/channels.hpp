@@ -40,6 +40,7 @@ inline constexpr const char* kRawGyro = "RAW_GYRO";                  // mocart.r
 inline constexpr const char* kRawEncoders = "RAW_ENCODERS";          // mocart.raw_bytes_t, encoder driver
 inline constexpr const char* kRawMocap = "RAW_MOCAP";                // mocart.raw_bytes_t, mocap driver
 inline constexpr const char* kLogMetadata = "LOG_METADATA";          // mocart.log_metadata_t, mocart-record
+inline constexpr const char* kLogChunk = "LOG_CHUNK";                // mocart.log_chunk_t, every log writer
 inline constexpr const char* kLogSource = "LOG_SOURCE";              // mocart.log_source_t, mocart-offline
 inline constexpr const char* kRecorderStatus = "RECORDER_STATUS";    // mocart.recorder_status_t, mocart-record
 inline constexpr const char* kRecorderSummary = "RECORDER_SUMMARY";  // mocart.recorder_status_t, mocart-record

@@ -42,6 +42,7 @@ namespace mocart {
   X(cart_session_t)          \
   X(log_metadata_t)          \
   X(log_source_t)            \
+  X(log_chunk_t)             \
   X(recorder_status_t)       \
   X(status_t)                \
   X(estimator_ack_t)         \
@@ -59,6 +60,8 @@ namespace wire {
 /// markers (156 kB) is far beyond the 65 kB single-datagram budget; anything larger is corrupt, not a big frame.
 constexpr int32_t kMaxMarkers = 4096;
 constexpr int32_t kMaxRawBytes = 64 * 1024;
+/// A log chunk's packed body (log_chunk_t.num_bytes): mocart's writers close a chunk at 256 KiB of events.
+constexpr int32_t kMaxChunkBytes = 16 * 1024 * 1024;
 constexpr int32_t kMaxCounters = 1024;
 /// Longest string (without its NUL) in any field: a 64 KiB message cannot hold more.
 constexpr int32_t kMaxString = 64 * 1024;

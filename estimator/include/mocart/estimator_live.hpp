@@ -5,6 +5,7 @@
 #pragma once
 
 #include "mocart/estimator_node.hpp"
+#include "mocart/log_chunk.hpp"
 #include "mocart/process.hpp"
 #include "mocart/udpm_receiver.hpp"
 #include "mocart/warn_throttle.hpp"
@@ -33,7 +34,8 @@ class LiveEstimator {
   void runUntilStopped();
   /// One bus message, as the subscription delivers it.
   void onMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
-  /// One input message, from whichever receive path.
+  /// One input message, from whichever receive path. A log chunk (LOG_CHUNK: stock lcm-logplayer replaying a
+  /// mocart log) is each of the inputs it holds, in its order.
   void onInput(std::string_view channel, const void* data, size_t size);
   /// True if the inputs are read from the estimator's own udpm socket (not LCM's receive thread).
   bool directReceive() const { return direct_ != nullptr; }
@@ -66,8 +68,11 @@ class LiveEstimator {
   void subscribeInputs();
   std::unique_ptr<UdpmReceiver> direct_;  ///< on udpm: the encoders' and mocap's socket (else the subscriptions)
   std::unique_ptr<UdpmReceiver> lazy_;    ///< on udpm: the gyro's socket, read lazily
-  std::vector<std::string> inputs_;
+  std::vector<std::string> inputs_;       ///< the sensors' channels, and LOG_CHUNK
   BusSink sink_, lazy_sink_;
+  void onChunk(const void* data, size_t size);
+  chunk::Unpacker chunk_;
+  int64_t chunks_ = 0, bad_chunks_ = 0;
 };
 
 }  // namespace mocart

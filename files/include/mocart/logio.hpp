@@ -2,6 +2,8 @@
 // a bad sync word is skipped to the next good event and counted; a truncated tail stops the read and says where.
 #pragma once
 
+#include "mocart/log_chunk.hpp"
+
 #include <condition_variable>
 #include <cstdint>
 #include <cstdio>
@@ -33,21 +35,34 @@ struct LogEventView {
 };
 
 struct LogReadStats {
-  int64_t events = 0;
-  int64_t bytes = 0;
-  int64_t resyncs = 0;        ///< times a bad header was skipped
-  int64_t skipped_bytes = 0;  ///< bytes skipped while resynchronising
-  bool truncated = false;     ///< the file ended inside an event
-  int64_t truncated_at = -1;  ///< offset of the damaged event
+  int64_t events = 0;               ///< events given (a chunk's each)
+  int64_t bytes = 0;                ///< bytes of the file read
+  int64_t resyncs = 0;              ///< times a bad header was skipped
+  int64_t skipped_bytes = 0;        ///< bytes skipped while resynchronising
+  bool truncated = false;           ///< the file ended inside an event
+  int64_t truncated_at = -1;        ///< offset of the damaged event
+  int64_t chunks = 0;               ///< log chunks unpacked (LOG_CHUNK events)
+  int64_t chunked_events = 0;       ///< the events they held
+  int64_t chunk_file_bytes = 0;     ///< their bytes in the file, event headers included
+  int64_t chunk_plain_bytes = 0;    ///< their events' bytes as a plain log would hold them
+  int64_t bad_chunks = 0;           ///< chunks that did not unpack: skipped, their events lost
+  int64_t bad_chunk_events = 0;     ///< the events those said they held
+  int64_t first_bad_chunk_at = -1;  ///< byte offset of the first
+  std::string first_bad_chunk_why;  ///< and what was wrong with it
 };
 
 /// Reads through its own buffer (pread of up to 1 MiB at a time, no per-event system call or allocation: ev's
 /// channel and data keep their capacity from one event to the next). A file that grows while it is read (a live
-/// log) is read on: the end is looked for again at every next().
+/// log) is read on: the end is looked for again at every next(). A log chunk (LOG_CHUNK, log_chunk.hpp) is given as
+/// the events it holds, each with the chunk's offset; one that does not unpack is counted and skipped.
 class LogReader {
  public:
+  struct Options {
+    bool unpack_chunks = true;  ///< false: a chunk is given as the LOG_CHUNK event it is in the file
+  };
   /// Throws mocart::InputError (process.hpp: exit code 3) if the file cannot be opened.
-  explicit LogReader(const std::string& path);
+  explicit LogReader(const std::string& path) : LogReader(path, Options{}) {}
+  LogReader(const std::string& path, const Options& opt);
   ~LogReader();
   LogReader(const LogReader&) = delete;
   LogReader& operator=(const LogReader&) = delete;
@@ -65,6 +80,8 @@ class LogReader {
   std::string damageReport() const;
 
  private:
+  /// The next event in the file, a chunk as it is.
+  bool nextInFile(LogEventView& ev);
   /// After a bad header at pos_: moves pos_ to the next sync word (true) or the end (false), counting skipped bytes.
   bool resync();
   /// Makes the file's bytes [pos_, pos_ + n) available at buf_[pos_ - buf_start_]; returns how many are there (< n
@@ -78,6 +95,10 @@ class LogReader {
   int64_t buf_start_ = 0;
   size_t buf_len_ = 0;
   LogReadStats stats_;
+  bool unpack_chunks_ = true;
+  chunk::Unpacker chunk_;  ///< the chunk being given, its next event chunk_next_, its offset in the file
+  size_t chunk_next_ = 0;
+  int64_t chunk_offset_ = 0;
 };
 
 /// Writes the LCM log format through its own buffer, in whole events. write() throws on a failed write (tools
@@ -95,6 +116,12 @@ class LogWriter {
     /// write is returned by the next flush(), sync() or close(); the counters and lastError() wait for the write in
     /// flight. Off: every flush is written by the caller (the recorder, which times its writes).
     bool background = false;
+    /// Events are packed into log chunks (log_chunk.hpp), closed at chunk_bytes of plain events, at chunk_span_us
+    /// of log time from their first, by flush(), sync() and close(), and before an event of a channel that is
+    /// never packed (LOG_METADATA and LOG_SOURCE, which readers look for first in a file, and LOG_CHUNK).
+    bool chunks = true;
+    size_t chunk_bytes = 256 * 1024;
+    int64_t chunk_span_us = 1000000;
   };
   /// Throws std::runtime_error if the file cannot be created.
   explicit LogWriter(const std::string& path) : LogWriter(path, Options{}) {}
@@ -117,8 +144,8 @@ class LogWriter {
   /// flush(), then closes the file. False if its write failed, or a background write that no flush() returned yet.
   bool close();
   int64_t events() const { return next_event_; }
-  /// Bytes in the file (complete events written out) plus bytes buffered.
-  int64_t bytes() const { return settled().file_bytes_ + static_cast<int64_t>(buf_.size()); }
+  /// Bytes in the file (complete events written out) plus bytes buffered (an open chunk's as plain events).
+  int64_t bytes() const { return settled().file_bytes_ + static_cast<int64_t>(buf_.size() + packer_.plainBytes()); }
   int64_t fileBytes() const { return settled().file_bytes_; }
   int64_t lostEvents() const { return settled().lost_events_; }
   int64_t lostTagged() const { return settled().lost_tagged_; }
@@ -129,10 +156,21 @@ class LogWriter {
   const std::string& path() const { return path_; }
 
  private:
+  /// Where a buffered event (a chunk, or one plain event) ends in the buffer, and the events and tagged ones it holds.
+  struct End {
+    size_t end;
+    uint32_t events, tagged;
+  };
   void fail(const std::string& what, int err);
+  /// One event into the buffer, numbered number (flushing first if it does not fit).
+  bool buffer(int64_t number, int64_t timestamp_us, std::string_view channel, const void* data, size_t len, End e);
+  /// The open chunk packed and buffered (true at once without one).
+  bool closeChunk();
+  /// The buffer written out (or handed to the background thread), the open chunk left open.
+  bool flushBuffer();
   /// Writes out b (whose events end at ends); cuts a partial event off and counts the rest as lost on a failure.
   /// Clears both. The caller's thread, or the background thread while a write is in flight.
-  bool writeOut(std::vector<uint8_t>& b, std::vector<std::pair<size_t, bool>>& ends);
+  bool writeOut(std::vector<uint8_t>& b, std::vector<End>& ends);
   /// Background: waits for the write in flight (at once without one).
   void settle() const;
   /// settle(), then the result of the background writes since the last collect() (true in the caller's mode).
@@ -146,13 +184,18 @@ class LogWriter {
   int fd_ = -1;
   size_t cap_;
   std::vector<uint8_t> buf_;
-  std::vector<std::pair<size_t, bool>> ends_;  ///< end offset in buf_ of each buffered event, and its tag
+  std::vector<End> ends_;  ///< each buffered event's
+  bool chunks_;
+  size_t chunk_bytes_;
+  int64_t chunk_span_us_;
+  chunk::Packer packer_;  ///< the open chunk
+  std::vector<uint8_t> packed_;
   int64_t next_event_ = 0, file_bytes_ = 0, lost_events_ = 0, lost_tagged_ = 0, write_errors_ = 0, max_call_us_ = 0;
   std::string last_error_;
   // Background writing (Options::background): the buffer in flight, and the thread that writes it. While in_flight_
   // the thread owns out_, out_ends_, fd_'s file position and the counters above; the caller owns buf_ and ends_.
   std::vector<uint8_t> out_;
-  std::vector<std::pair<size_t, bool>> out_ends_;
+  std::vector<End> out_ends_;
   mutable std::mutex mu_;
   mutable std::condition_variable cv_;
   bool in_flight_ = false, stopping_ = false;

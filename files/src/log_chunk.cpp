@@ -1,0 +1,263 @@
+#include "mocart/log_chunk.hpp"
+
+#include <lz4.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cstring>
+#include <mocart/log_chunk_t.hpp>
+
+namespace mocart::chunk {
+namespace {
+
+constexpr size_t kEventHeader = 28;  // an LCM log event's header: sync, event number, timestamp, two lengths
+
+void putVarint(std::vector<uint8_t>& b, uint64_t v) {
+  while (v >= 0x80) {
+    b.push_back(static_cast<uint8_t>(v | 0x80));
+    v >>= 7;
+  }
+  b.push_back(static_cast<uint8_t>(v));
+}
+uint64_t zigzag(int64_t v) { return (static_cast<uint64_t>(v) << 1) ^ static_cast<uint64_t>(v >> 63); }
+int64_t unzigzag(uint64_t v) { return static_cast<int64_t>(v >> 1) ^ -static_cast<int64_t>(v & 1); }
+
+/// Reads the body front to back; every read checks the bounds (ok() false after any that did not fit).
+class Cursor {
+ public:
+  Cursor(const std::vector<uint8_t>& b) : p_(b.data()), end_(b.data() + b.size()) {}
+  uint64_t varint() {
+    uint64_t v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+      if (p_ == end_) return fail();
+      const uint8_t c = *p_++;
+      v |= static_cast<uint64_t>(c & 0x7f) << shift;
+      if (!(c & 0x80)) return v;
+    }
+    return fail();
+  }
+  const uint8_t* take(size_t n) {
+    if (!ok_ || static_cast<size_t>(end_ - p_) < n) return fail(), nullptr;
+    const uint8_t* at = p_;
+    p_ += n;
+    return at;
+  }
+  size_t left() const { return static_cast<size_t>(end_ - p_); }
+  bool ok() const { return ok_; }
+
+ private:
+  uint64_t fail() {
+    ok_ = false;
+    p_ = end_;
+    return 0;
+  }
+  const uint8_t* p_;
+  const uint8_t* end_;
+  bool ok_ = true;
+};
+
+uint32_t crcOf(const std::vector<uint8_t>& b) {
+  return static_cast<uint32_t>(::crc32(0L, b.data(), static_cast<uInt>(b.size())));
+}
+
+}  // namespace
+
+uint32_t Packer::channelIndex(std::string_view channel) {
+  // A chunk has a handful of channels, and an event is most often of the channel of one of the last few.
+  for (size_t i = nchannels_; i-- > 0;) {
+    if (channels_[i] == channel) return static_cast<uint32_t>(i);
+  }
+  if (nchannels_ == channels_.size()) channels_.emplace_back();
+  channels_[nchannels_].assign(channel);
+  return static_cast<uint32_t>(nchannels_++);
+}
+
+void Packer::add(int64_t event_number, int64_t timestamp_us, std::string_view channel, const void* data, size_t len,
+                 bool tagged) {
+  const auto* d = static_cast<const uint8_t*>(data);
+  items_.push_back({event_number, timestamp_us, channelIndex(channel), data_.size(), len});
+  data_.insert(data_.end(), d, d + len);
+  tagged_ += tagged ? 1 : 0;
+  plain_bytes_ += kEventHeader + channel.size() + len;
+}
+
+void Packer::pack(std::vector<uint8_t>& out) {
+  body_.clear();
+  putVarint(body_, nchannels_);
+  for (size_t i = 0; i < nchannels_; ++i) {
+    putVarint(body_, channels_[i].size());
+    body_.insert(body_.end(), channels_[i].begin(), channels_[i].end());
+  }
+  int64_t prev_ts = items_.front().timestamp_us, prev_num = items_.front().event_number - 1;
+  for (const Item& it : items_) {
+    putVarint(body_, it.channel);
+    putVarint(body_, zigzag(it.timestamp_us - prev_ts));
+    putVarint(body_, zigzag(it.event_number - prev_num - 1));
+    putVarint(body_, it.size);
+    prev_ts = it.timestamp_us;
+    prev_num = it.event_number;
+  }
+  // Each channel's payloads, in the channels' order: XORed byte columns when they are all of one size.
+  std::vector<const Item*>& of = of_;
+  for (uint32_t c = 0; c < nchannels_; ++c) {
+    of.clear();
+    for (const Item& it : items_) {
+      if (it.channel == c) of.push_back(&it);
+    }
+    const size_t n = of.size(), len = of.front()->size;
+    const bool columns = n >= 2 && std::all_of(of.begin(), of.end(), [&](const Item* i) { return i->size == len; });
+    body_.push_back(columns ? 1 : 0);
+    const size_t base = body_.size();
+    if (!columns) {
+      for (const Item* i : of) body_.insert(body_.end(), data_.begin() + i->offset, data_.begin() + i->offset + i->size);
+      continue;
+    }
+    body_.resize(base + n * len);
+    uint8_t* col = body_.data() + base;
+    const uint8_t* first = data_.data() + of[0]->offset;
+    for (size_t j = 0; j < len; ++j) col[j * n] = first[j];
+    for (size_t k = 1; k < n; ++k) {
+      const uint8_t* cur = data_.data() + of[k]->offset;
+      const uint8_t* prev = data_.data() + of[k - 1]->offset;
+      for (size_t j = 0; j < len; ++j) col[j * n + k] = cur[j] ^ prev[j];
+    }
+  }
+
+  ::mocart::log_chunk_t m;
+  m.data.swap(msg_data_);  // its capacity kept from one chunk to the next
+  m.utime = items_.front().timestamp_us;
+  m.first_event = items_.front().event_number;
+  m.num_events = static_cast<int32_t>(items_.size());
+  m.body_bytes = static_cast<int32_t>(body_.size());
+  m.body_crc32 = static_cast<int32_t>(crcOf(body_));
+  packed_.resize(static_cast<size_t>(LZ4_compressBound(m.body_bytes)));
+  const int z = LZ4_compress_default(reinterpret_cast<const char*>(body_.data()), reinterpret_cast<char*>(packed_.data()),
+                                     m.body_bytes, static_cast<int>(packed_.size()));
+  if (z > 0 && static_cast<size_t>(z) < body_.size()) {
+    m.codec = ::mocart::log_chunk_t::CODEC_LZ4;
+    m.data.clear();  // clear and insert, not assign: the capacity grows geometrically, not to each new size
+    m.data.insert(m.data.end(), packed_.begin(), packed_.begin() + z);
+  } else {
+    m.codec = ::mocart::log_chunk_t::CODEC_NONE;
+    m.data.clear();
+    m.data.insert(m.data.end(), body_.begin(), body_.end());
+  }
+  m.num_bytes = static_cast<int32_t>(m.data.size());
+  out.resize(static_cast<size_t>(m.getEncodedSize()));
+  m.encode(out.data(), 0, static_cast<int>(out.size()));
+  msg_data_.swap(m.data);
+  nchannels_ = 0;
+  items_.clear();
+  data_.clear();
+  tagged_ = plain_bytes_ = 0;
+}
+
+bool isChunk(const uint8_t* msg, size_t len) {
+  if (len < 8) return false;
+  uint64_t h = 0;
+  for (int i = 0; i < 8; ++i) h = (h << 8) | msg[i];
+  return h == static_cast<uint64_t>(::mocart::log_chunk_t::getHash());
+}
+
+bool Unpacker::unpack(const uint8_t* msg, size_t len, std::string& why) {
+  events_.clear();
+  declared_ = 0;
+  if (!isChunk(msg, len)) return why = "not a log_chunk_t (another fingerprint)", false;
+  ::mocart::log_chunk_t m;
+  m.data.swap(msg_data_);  // its capacity kept from one chunk to the next
+  const int used = m.decode(msg, 0, static_cast<int>(len));
+  msg_data_.swap(m.data);
+  if (used != static_cast<int>(len)) return why = "a log_chunk_t truncated, or with bytes after it", false;
+  declared_ = std::max<int64_t>(0, m.num_events);
+  // Every event takes at least 4 bytes of the body's table.
+  if (m.num_events < 1 || m.body_bytes < 0 || static_cast<size_t>(m.body_bytes) > kMaxBodyBytes ||
+      m.num_events > m.body_bytes / 4) {
+    return why = "a log_chunk_t with " + std::to_string(m.num_events) + " events in a body of " +
+                 std::to_string(m.body_bytes) + " bytes",
+           false;
+  }
+  body_.resize(static_cast<size_t>(m.body_bytes));
+  if (m.codec == ::mocart::log_chunk_t::CODEC_LZ4) {
+    const int got = LZ4_decompress_safe(reinterpret_cast<const char*>(msg_data_.data()),
+                                        reinterpret_cast<char*>(body_.data()), m.num_bytes, m.body_bytes);
+    if (got != m.body_bytes) return why = "a log_chunk_t whose LZ4 block does not unpack to its body", false;
+  } else if (m.codec == ::mocart::log_chunk_t::CODEC_NONE && m.num_bytes == m.body_bytes) {
+    std::copy(msg_data_.begin(), msg_data_.end(), body_.begin());
+  } else {
+    return why = "a log_chunk_t of unknown codec " + std::to_string(m.codec) + " or size", false;
+  }
+  if (crcOf(body_) != static_cast<uint32_t>(m.body_crc32)) return why = "a log_chunk_t whose body fails its CRC", false;
+  events_.resize(static_cast<size_t>(m.num_events));
+  events_.front().timestamp_us = m.utime;
+  events_.front().event_number = m.first_event;
+  if (!parse(why)) return events_.clear(), false;
+  return true;
+}
+
+bool Unpacker::parse(std::string& why) {
+  Cursor c(body_);
+  const uint64_t nch = c.varint();
+  if (!c.ok() || nch < 1 || nch > events_.size()) return why = "a log_chunk_t body with a bad channel table", false;
+  if (channels_.size() < nch) channels_.resize(nch);  // the first nch are this chunk's; no string freed
+  for (size_t i = 0; i < nch; ++i) {
+    const uint64_t n = c.varint();
+    const uint8_t* s = c.take(n);
+    if (!s) return why = "a log_chunk_t body with a bad channel table", false;
+    channels_[i].assign(reinterpret_cast<const char*>(s), n);
+  }
+  // The event table; payload offsets in out_ in event order.
+  std::vector<uint32_t>& chan = chan_;
+  chan.resize(events_.size());
+  size_t total = 0;
+  int64_t ts = events_.front().timestamp_us, num = events_.front().event_number - 1;
+  for (size_t i = 0; i < events_.size(); ++i) {
+    const uint64_t ci = c.varint();
+    ts += unzigzag(c.varint());
+    num += unzigzag(c.varint()) + 1;
+    const uint64_t size = c.varint();
+    if (!c.ok() || ci >= nch || size > c.left() - std::min(c.left(), total)) {
+      return why = "a log_chunk_t body with a bad event table", false;
+    }
+    chan[i] = static_cast<uint32_t>(ci);
+    events_[i] = Event{num, ts, channels_[ci], nullptr, static_cast<size_t>(size)};
+    total += size;
+  }
+  out_.resize(total);
+  std::vector<size_t>& off = off_;
+  off.resize(events_.size());
+  for (size_t i = 0, o = 0; i < events_.size(); o += events_[i].size, ++i) off[i] = o;
+  std::vector<size_t>& of = of_;
+  for (uint32_t ch = 0; ch < nch; ++ch) {
+    of.clear();
+    for (size_t i = 0; i < events_.size(); ++i) {
+      if (chan[i] == ch) of.push_back(i);
+    }
+    const uint8_t* form = c.take(1);
+    if (!form || of.empty() || *form > 1) return why = "a log_chunk_t body with a bad payload section", false;
+    const size_t n = of.size(), len = events_[of[0]].size;
+    if (*form == 0) {
+      for (size_t i : of) {
+        const uint8_t* p = c.take(events_[i].size);
+        if (!p) return why = "a log_chunk_t body shorter than its payloads", false;
+        std::memcpy(out_.data() + off[i], p, events_[i].size);
+      }
+      continue;
+    }
+    if (!std::all_of(of.begin(), of.end(), [&](size_t i) { return events_[i].size == len; })) {
+      return why = "a log_chunk_t body with columns of payloads of several sizes", false;
+    }
+    const uint8_t* col = c.take(n * len);
+    if (!col) return why = "a log_chunk_t body shorter than its payloads", false;
+    for (size_t j = 0; j < len; ++j) out_[off[of[0]] + j] = col[j * n];
+    for (size_t k = 1; k < n; ++k) {
+      uint8_t* cur = out_.data() + off[of[k]];
+      const uint8_t* prev = out_.data() + off[of[k - 1]];
+      for (size_t j = 0; j < len; ++j) cur[j] = col[j * n + k] ^ prev[j];
+    }
+  }
+  if (c.left()) return why = "a log_chunk_t body with bytes after its last payload", false;
+  for (size_t i = 0; i < events_.size(); ++i) events_[i].data = out_.data() + off[i];
+  return true;
+}
+
+}  // namespace mocart::chunk
