@@ -58,17 +58,22 @@ read -r off_wall off_user off_sys <<< "$(median_row off.times)"
 read -r cp_wall _ _ <<< "$(median_row cp.times)"
 off_all=$(awk '{ printf "%s%s", sep, $1; sep = ", " }' off.times)
 in_b=$(stat -c %s in.lcmlog); out_b=$(stat -c %s out.lcmlog)
-# The cart's own channels: every event but the simulation's GROUND_TRUTH and SESSION_INFO (28 bytes of event header,
-# the channel and the payload each).
-cart_b=$("$ROOT/.venv/bin/python" - in.lcmlog <<'PY'
-import sys, lcm
-n = 0
-for e in lcm.EventLog(sys.argv[1], "r"):
+# The cart's own channels: every event but the simulation's GROUND_TRUTH and SESSION_INFO, written as a plain log
+# (lcm.EventLog) and then in chunks as mocart's writers write (mocart-upgrade); and the recorded log plain, for the
+# size the chunks save.
+PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$ROOT/.venv/bin/python" - in.lcmlog cart.plain.lcmlog <<'PY'
+import sys, lcm, mocart_log
+out = lcm.EventLog(sys.argv[2], "w", overwrite=True)
+for e in mocart_log.events(sys.argv[1]):
     if e.channel not in ("GROUND_TRUTH", "SESSION_INFO"):
-        n += 28 + len(e.channel) + len(e.data)
-print(n)
+        out.write_event(e.timestamp, e.channel, e.data)
+out.close()
 PY
-)
+"$BIN/mocart-upgrade" cart.plain.lcmlog -o cart.lcmlog > /dev/null 2>&1
+"$BIN/mocart-upgrade" --no-chunks in.lcmlog -o in.plain.lcmlog > /dev/null 2>&1
+"$BIN/mocart-upgrade" --no-chunks out.lcmlog -o out.plain.lcmlog > /dev/null 2>&1
+cart_b=$(stat -c %s cart.lcmlog); in_plain_b=$(stat -c %s in.plain.lcmlog); out_plain_b=$(stat -c %s out.plain.lcmlog)
+rm -f cart.plain.lcmlog in.plain.lcmlog out.plain.lcmlog
 verdict() { awk -v v="$1" -v t="$2" -v op="$3" 'BEGIN { ok = op == "<=" ? v <= t : v >= t; print ok ? "PASS" : "MISS" }'; }
 gb_h() { awk -v b="$1" -v d="$dur" 'BEGIN { printf "%.2f", b * 3600 / d / 1e9 }'; }
 rt=$(awk -v d="$dur" -v w="$off_wall" 'BEGIN { printf "%.0f", d / w }')
@@ -80,8 +85,10 @@ printf '%-52s %18s %12s  %s\n' "figure" "now" "target" "verdict"
 printf '%-52s %18s %12s  %s\n' "50-marker MOCAP_POINTS datagram, bytes" "$d50" "<= 1472" "$(verdict "$d50" 1472 '<=')"
 printf '%-52s %18s %12s  %s\n' "100-marker MOCAP_POINTS datagram, bytes" "$d100" "<= 1472" "$(verdict "$d100" 1472 '<=')"
 printf '%-52s %18s %12s  %s\n' "recorded log, GB an hour (the simulation's)" "$(gb_h "$in_b")" "<= 0.8" "$(verdict "$(gb_h "$in_b")" 0.8 '<=')"
+printf '%-52s %18s %12s  %s\n' "  the same as a plain LCM log (no chunks), GB an hour" "$(gb_h "$in_plain_b")" "" ""
 printf '%-52s %18s %12s  %s\n' "  the cart's channels alone, GB an hour" "$(gb_h "$cart_b")" "<= 0.8" "$(verdict "$(gb_h "$cart_b")" 0.8 '<=')"
 printf '%-52s %18s %12s  %s\n' "mocart-offline output, GB an hour" "$(gb_h "$out_b")" "<= 1.0" "$(verdict "$(gb_h "$out_b")" 1.0 '<=')"
+printf '%-52s %18s %12s  %s\n' "  the same as a plain LCM log (no chunks), GB an hour" "$(gb_h "$out_plain_b")" "" ""
 printf '%-52s %18s %12s  %s\n' "mocart-offline, real time / wall" "${rt}x" ">= 2000x" "$(verdict "$rt" 2000 '>=')"
 printf '%-52s %18s %12s  %s\n' "mocart-offline / cp of its output" "${vs_cp}x" "<= 1.5x" "$(verdict "$vs_cp" 1.5 '<=')"
 echo

@@ -136,10 +136,11 @@ def analyse(events, t0, t1, decoders):
 
 
 def readLog(path, t0, t1):
-    """The log's events through lcm.EventLog, decoded with mocart's generated types (PYTHONPATH: build/lcmtypes/gen)."""
-    import lcm
+    """The log's events (tools/pylib/mocart_log.py: its chunks unpacked), decoded with mocart's generated types
+    (PYTHONPATH: build/lcmtypes/gen)."""
     import mocart
     sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "pylib"))
+    from mocart_log import events as log_events
     from mocart_markers import header
 
     decoders = {}
@@ -155,8 +156,7 @@ def readLog(path, t0, t1):
             return t.decode(data).utime
         decoders[name] = dec
     wanted = set(INPUT_TYPES) | {n for n, _, _ in ROWS} | {RELAY_CHANNEL} | set(COMPACT)
-    log = lcm.EventLog(path, "r")
-    events = ((ev.channel, ev.timestamp, ev.data) for ev in log if ev.channel in wanted)
+    events = ((ev.channel, ev.timestamp, ev.data) for ev in log_events(path) if ev.channel in wanted)
     return analyse(events, t0, t1, decoders)
 
 

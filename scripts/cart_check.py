@@ -15,10 +15,10 @@ import glob
 import os
 import sys
 
-import lcm
 import mocart
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "pylib"))
+import mocart_log  # noqa: E402
 import mocart_markers  # noqa: E402
 
 NUMBERED = {
@@ -42,7 +42,7 @@ def main():
     last_odom = None
     status = {}  # process -> [first state, last state, count, pids]
     for path in files:
-        for ev in lcm.EventLog(path, "r"):
+        for ev in mocart_log.events(path):
             if ev.channel.startswith("STATUS"):
                 m = mocart.status_t.decode(ev.data)
                 st = status.setdefault(m.process, [m.state, m.state, 0, []])

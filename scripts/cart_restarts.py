@@ -21,10 +21,10 @@ import restarts
 
 
 def bus_events(path, wanted):
-    import lcm
+    import mocart_log
     from mocart import status_t
     events = []
-    for ev in lcm.EventLog(path, "r"):
+    for ev in mocart_log.events(path):
         if ev.channel not in wanted:
             continue
         pid = None

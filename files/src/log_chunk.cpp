@@ -109,7 +109,8 @@ void Packer::pack(std::vector<uint8_t>& out) {
     body_.push_back(columns ? 1 : 0);
     const size_t base = body_.size();
     if (!columns) {
-      for (const Item* i : of) body_.insert(body_.end(), data_.begin() + i->offset, data_.begin() + i->offset + i->size);
+      for (const Item* i : of)
+        body_.insert(body_.end(), data_.begin() + i->offset, data_.begin() + i->offset + i->size);
       continue;
     }
     body_.resize(base + n * len);
@@ -131,8 +132,9 @@ void Packer::pack(std::vector<uint8_t>& out) {
   m.body_bytes = static_cast<int32_t>(body_.size());
   m.body_crc32 = static_cast<int32_t>(crcOf(body_));
   packed_.resize(static_cast<size_t>(LZ4_compressBound(m.body_bytes)));
-  const int z = LZ4_compress_default(reinterpret_cast<const char*>(body_.data()), reinterpret_cast<char*>(packed_.data()),
-                                     m.body_bytes, static_cast<int>(packed_.size()));
+  const int z =
+      LZ4_compress_default(reinterpret_cast<const char*>(body_.data()), reinterpret_cast<char*>(packed_.data()),
+                           m.body_bytes, static_cast<int>(packed_.size()));
   if (z > 0 && static_cast<size_t>(z) < body_.size()) {
     m.codec = ::mocart::log_chunk_t::CODEC_LZ4;
     m.data.clear();  // clear and insert, not assign: the capacity grows geometrically, not to each new size

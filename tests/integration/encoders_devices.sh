@@ -5,10 +5,10 @@
 NETNS=1
 source "$(dirname "$0")/lib.sh"
 check() {  # log, expected speed m/s, tolerance
-  PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" - "$@" <<'PY'
-import sys, math, lcm, mocart
+  PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$ROOT/.venv/bin/python" - "$@" <<'PY'
+import sys, math, lcm, mocart, mocart_log
 log, v, tol = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
-ms = [mocart.encoders_t.decode(e.data) for e in lcm.EventLog(log, "r") if e.channel == "ENCODERS"]
+ms = [mocart.encoders_t.decode(e.data) for e in mocart_log.events(log) if e.channel == "ENCODERS"]
 assert len(ms) > 20, len(ms)
 assert all(y.seq == x.seq + 1 for x, y in zip(ms, ms[1:])), "sequence"
 assert all(m.utime <= m.recv_utime for m in ms), "a stamp after its own receive time"
@@ -66,9 +66,9 @@ sleep 2
 kill -TERM "$drv"; wait "$drv" || true
 kill "$writer"; wait "$writer" 2>/dev/null || true
 kill -INT "$logger"; wait "$logger" || true
-PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" - sysfs.lcmlog <<'PY' || { cat sysfs.out; fail "sysfs counts"; }
-import sys, lcm, mocart
-ms = [mocart.encoders_t.decode(e.data) for e in lcm.EventLog(sys.argv[1], "r") if e.channel == "ENCODERS"]
+PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$ROOT/.venv/bin/python" - sysfs.lcmlog <<'PY' || { cat sysfs.out; fail "sysfs counts"; }
+import sys, lcm, mocart, mocart_log
+ms = [mocart.encoders_t.decode(e.data) for e in mocart_log.events(sys.argv[1]) if e.channel == "ENCODERS"]
 # What the files held: multiples of 64, never decreasing, both wheels equal; polled at 50 Hz for ~2 s.
 assert 70 <= len(ms) <= 110, len(ms)
 assert all(m.left_count % 64 == 0 and m.right_count % 64 == 0 for m in ms)

@@ -91,9 +91,9 @@ if [[ "$PART" == shared ]]; then
   [[ -f "$TRC" ]] || fail "$SHARED_DATA is present but has no $TRC"
   "$BIN/mocart-import" "$TRC" -o trc.lcmlog --session trc.yaml 2> trc.import || { cat trc.import; fail "import TRC"; }
   "$BIN/mocart-offline" trc.lcmlog -o trc_est.lcmlog --config trc.yaml 2> /dev/null || fail "offline TRC"
-  PYTHONPATH="$ROOT/build/lcmtypes/gen" "$PY" - > trc.speed <<'PY'
-import lcm, mocart
-ps = [mocart.cart_pose_t.decode(e.data) for e in lcm.EventLog("trc_est.lcmlog", "r") if e.channel == "CART_POSE_FOOT_RAW"]
+  PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$PY" - > trc.speed <<'PY'
+import lcm, mocart, mocart_log
+ps = [mocart.cart_pose_t.decode(e.data) for e in mocart_log.events("trc_est.lcmlog") if e.channel == "CART_POSE_FOOT_RAW"]
 print("%.6f" % ((ps[-1].distance_m - ps[0].distance_m) / ((ps[-1].utime - ps[0].utime) * 1e-6)))
 PY
   ref="$(json real/summary.json "[f['value'] for sec in s['real_data'] for f in sec['figures'] if f['dataset'].startswith('trc/') and f['method'] == 'foot_raw'][0]")"

@@ -51,11 +51,11 @@ kill -TERM "$est"; wait "$est" || fail "estimator exit code $?"
 kill -INT "$logger"; wait "$logger" || true
 # The clean session's poses: those stamped within it (the junk's last outputs, flushed when the new session starts,
 # carry the other session's stamps).
-PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" - rec.lcmlog session.lcmlog $((T0 + 3600000000)) <<'PY'
-import sys, lcm
+PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$ROOT/.venv/bin/python" - rec.lcmlog session.lcmlog $((T0 + 3600000000)) <<'PY'
+import sys, lcm, mocart_log
 src, dst, start = sys.argv[1], sys.argv[2], int(sys.argv[3])
 out = lcm.EventLog(dst, "w", overwrite=True)
-for ev in lcm.EventLog(src, "r"):
+for ev in mocart_log.events(src):
     t = None
     if ev.channel.startswith(("CART_POSE_", "MARKERS_WORLD_")):
         t = int.from_bytes(ev.data[8:16], "big", signed=True)  # every mocart type's utime, after its fingerprint
@@ -69,11 +69,11 @@ pass "clean session after the fuzzing == a fresh estimator on it alone: $(tail -
 summary=$(grep -o 'stopped (.*' est.out)
 ns=$(grep -o ' new_sessions=[0-9]*' <<< "$summary" | cut -d= -f2)
 [[ -n "$ns" && "$ns" -ge 1 ]] || { echo "$summary"; fail "the clean session was not recognised as a new session"; }
-gyro_valid=$(PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" -c '
-import sys, lcm
+gyro_valid=$(PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$ROOT/.venv/bin/python" -c '
+import sys, lcm, mocart_log
 from mocart import cart_pose_t
 last = None
-for ev in lcm.EventLog(sys.argv[1], "r"):
+for ev in mocart_log.events(sys.argv[1]):
     if ev.channel == "CART_POSE_GYRO":
         last = cart_pose_t.decode(ev.data)
 print(1 if last is not None and last.valid else 0)' session.lcmlog)

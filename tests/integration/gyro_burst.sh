@@ -30,9 +30,9 @@ crc=$(grep -o "crc_errors=[0-9]*" gyro.out | tail -1 | cut -d= -f2)
 gaps=$(grep -o "device_seq_gaps=[0-9]*" gyro.out | tail -1 | cut -d= -f2)
 skipped=$(grep -o "skipped_bytes=[0-9]*" gyro.out | tail -1 | cut -d= -f2)
 [[ "$crc" -gt 0 && "$skipped" -gt 0 ]] || { cat gyro.out; fail "no bad frames or garbage counted (crc_errors=$crc skipped_bytes=$skipped)"; }
-PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" - rec.lcmlog "$gaps" <<'PY' || fail "GYRO stamps"
-import sys, lcm, mocart
-ms = [mocart.gyro_t.decode(e.data) for e in lcm.EventLog(sys.argv[1], "r") if e.channel == "GYRO"]
+PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$ROOT/.venv/bin/python" - rec.lcmlog "$gaps" <<'PY' || fail "GYRO stamps"
+import sys, lcm, mocart, mocart_log
+ms = [mocart.gyro_t.decode(e.data) for e in mocart_log.events(sys.argv[1]) if e.channel == "GYRO"]
 assert len(ms) > 2500, len(ms)
 assert all(abs(m.yaw_rate_radps - 0.1) < 1e-6 and m.valid for m in ms), "rate"
 back = [k for k in range(1, len(ms)) if ms[k].utime <= ms[k - 1].utime]

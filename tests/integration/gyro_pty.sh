@@ -28,9 +28,9 @@ n=$(count rec.lcmlog GYRO)
 [[ "$n" -ge 400 ]] || { cat gyro.out; fail "only $n GYRO messages"; }
 grep -q "reconnects=1" gyro.out || { cat gyro.out; fail "the reconnect was not counted"; }
 grep -q "crc_errors=0" gyro.out || { cat gyro.out; fail "unexpected CRC errors"; }
-PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" - rec.lcmlog <<'PY' || fail "GYRO content"
-import sys, lcm, mocart
-rates = [mocart.gyro_t.decode(e.data) for e in lcm.EventLog(sys.argv[1], "r") if e.channel == "GYRO"]
+PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$ROOT/.venv/bin/python" - rec.lcmlog <<'PY' || fail "GYRO content"
+import sys, lcm, mocart, mocart_log
+rates = [mocart.gyro_t.decode(e.data) for e in mocart_log.events(sys.argv[1]) if e.channel == "GYRO"]
 assert all(abs(m.yaw_rate_radps - 0.1) < 1e-6 and m.valid for m in rates), "rate"
 lat = sorted(m.recv_utime - m.utime for m in rates)
 assert all(b.utime > a.utime for a, b in zip(rates, rates[1:])), "stamps not strictly increasing"
@@ -64,9 +64,9 @@ kill -TERM "$drv"; wait "$drv" || true
 kill -TERM "$fake"; wait "$fake" || true
 kill -INT "$logger"; wait "$logger" || true
 [[ "$(cat cmds.bin)" == "AZ" ]] || fail "the device got '$(cat cmds.bin)', expected the incremental-angle command A and zero Z"
-PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" - rec2.lcmlog <<'PY' || fail "DSP-3000 content"
-import sys, lcm, mocart
-ms = [mocart.gyro_t.decode(e.data) for e in lcm.EventLog(sys.argv[1], "r") if e.channel == "GYRO"]
+PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$ROOT/.venv/bin/python" - rec2.lcmlog <<'PY' || fail "DSP-3000 content"
+import sys, lcm, mocart, mocart_log
+ms = [mocart.gyro_t.decode(e.data) for e in mocart_log.events(sys.argv[1]) if e.channel == "GYRO"]
 late = ms[20:]  # after the device switched to incremental mode
 assert len(late) > 100
 assert all(abs(m.delta_angle_rad - 0.002) < 1e-6 for m in late), [m.delta_angle_rad for m in late[:5]]

@@ -2,7 +2,8 @@
 # Given mocart-record on a private bus, when a whole simulated session is replayed at full speed (no pacing:
 # stock lcm-logger's 30-message queue drops such bursts), then the log holds every message unchanged, starts with
 # LOG_METADATA and ends with RECORDER_SUMMARY, the recorder's counts agree with the log; the stock lcm-logplayer
-# replays it and Python's lcm.EventLog decodes every mocart message in it.
+# replays it and Python decodes every mocart message in it (tools/pylib/mocart_log.py: lcm.EventLog, the log's
+# chunks unpacked).
 # Two ctest tests (real-time priority is one property of the recorder, not this test's point, and only a process
 # allowed SCHED_RR can check it):
 #   recorder.sh           integration.recorder           the recording: every check but the priority
@@ -47,21 +48,21 @@ grep -q "stopped: received" rec.err || fail "no summary on stderr"
 pass "LOG_METADATA first, RECORDER_SUMMARY last, the recorder's counts equal the log's"
 
 PY="$ROOT/.venv/bin/python"
-PYTHONPATH="$ROOT/build/lcmtypes/gen" "$PY" "$ROOT/tests/integration/decode_log.py" rec.lcmlog > py.out || { cat py.out; fail "python decode failed"; }
+PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$PY" "$ROOT/tests/integration/decode_log.py" rec.lcmlog > py.out || { cat py.out; fail "python decode failed"; }
 grep -q "^MOCAP_POINTS mocap_points_t $(count sim.lcmlog MOCAP_POINTS) " py.out || { cat py.out; fail "python: MOCAP_POINTS count"; }
 grep -q "^marker_frames MOCAP $(count sim.lcmlog MOCAP_POINTS) " py.out || { cat py.out; fail "python: mocap frames with their layouts"; }
 grep -q "^LOG_METADATA log_metadata_t 1 " py.out || { cat py.out; fail "python: metadata"; }
 grep -q "^RECORDER_SUMMARY recorder_status_t 1 " py.out || { cat py.out; fail "python: summary"; }
 grep -q "^first event LOG_METADATA file_index 0 " py.out || { cat py.out; fail "python: the first event is not the metadata"; }
 grep -q "^decode errors 0" py.out || { cat py.out; fail "python decode errors"; }
-PYTHONPATH="$ROOT/build/lcmtypes/gen" "$PY" - rec.lcmlog "$ROOT/config/session.yaml" <<'PY' || fail "the metadata does not carry the config file"
-import json, sys, lcm, mocart
-m = mocart.log_metadata_t.decode(next(iter(lcm.EventLog(sys.argv[1], "r"))).data)
+PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$PY" - rec.lcmlog "$ROOT/config/session.yaml" <<'PY' || fail "the metadata does not carry the config file"
+import json, sys, lcm, mocart, mocart_log
+m = mocart.log_metadata_t.decode(next(iter(mocart_log.events(sys.argv[1]))).data)
 o = json.loads(m.options_json)
 assert o["config_yaml"] == open(sys.argv[2]).read() and "--config" in m.command_line, o.keys()
 assert m.session_id > 0 and m.file_index == 0 and m.lcm_version == "1.5.3" and m.host and m.user, m
 PY
-pass "Python lcm.EventLog decodes every mocart message, the metadata first (with the config file's text)"
+pass "Python (lcm.EventLog, chunks unpacked) decodes every mocart message, the metadata first (with the config file's text)"
 
 "$RECORD" again.lcmlog 2> again.err & logger=$!; started "$logger"; sleep 0.5
 "$LCM_LOGPLAYER" -s 4 rec.lcmlog

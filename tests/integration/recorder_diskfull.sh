@@ -43,10 +43,10 @@ in_log=$(field c.out recorded)
 bus=$(sed -nE 's/^  events: ([0-9]+) bus messages.*/\1/p' info.out)
 [[ $in_log -gt 0 && $bus == "$written" ]] || { cat info.out; fail "log holds $bus bus messages, the recorder says it wrote $written"; }
 pass "disk full: received $received = written $written + unwritten $unwritten; the log reads cleanly with $in_log BENCH messages"
-PYTHONPATH="$ROOT/build/lcmtypes/gen" "$ROOT/.venv/bin/python" - watch.lcmlog > st.out <<'PY' || { cat st.out; fail "no write error in RECORDER_STATUS"; }
-import sys, lcm, mocart
+PYTHONPATH="$ROOT/build/lcmtypes/gen:$ROOT/tools/pylib" "$ROOT/.venv/bin/python" - watch.lcmlog > st.out <<'PY' || { cat st.out; fail "no write error in RECORDER_STATUS"; }
+import sys, lcm, mocart, mocart_log
 seen = 0
-for ev in lcm.EventLog(sys.argv[1], "r"):
+for ev in mocart_log.events(sys.argv[1]):
     if ev.channel != "RECORDER_STATUS":
         continue
     s = mocart.recorder_status_t.decode(ev.data)

@@ -8,11 +8,16 @@ estimator channels when `replaced` is set (the output has its own). An input tha
 
     for ev in session_events(path): ev.channel, ev.timestamp, ev.data   (lcm.EventLog's events)
 
-Needs the pinned `lcm` wheel and mocart's generated Python types (build/lcmtypes/gen) on PYTHONPATH.
+`events(path)` reads one log as mocart's C++ LogReader does: a log chunk (LOG_CHUNK, mocart.log_chunk_t: the
+consecutive events mocart's writers pack into one, lcmtypes/README.md) is given as the events it holds, with their
+own channels, timestamps, event numbers and bytes; one that does not unpack is counted in `stats` and skipped.
+
+Needs the pinned `lcm` and `lz4` wheels and mocart's generated Python types (build/lcmtypes/gen) on PYTHONPATH.
 """
 import heapq
 import json
 import os
+import zlib
 
 LOG_SOURCE = "LOG_SOURCE"
 EVENT_HEADER_BYTES = 28  # an LCM log event's header: sync, event number, timestamp, channel and data lengths
@@ -60,28 +65,135 @@ def log_source(path):
     return src, m
 
 
-def _events(log):
-    """The log's events from where it is (iterating an lcm.EventLog seeks back to its start each time)."""
+LOG_CHUNK = "LOG_CHUNK"
+
+
+class Event:
+    """One event of a log, as lcm.EventLog gives it (a chunk's too)."""
+    __slots__ = ("eventnum", "timestamp", "channel", "data")
+
+    def __init__(self, eventnum, timestamp, channel, data):
+        self.eventnum, self.timestamp, self.channel, self.data = eventnum, timestamp, channel, data
+
+
+class ChunkError(ValueError):
+    """A log chunk that does not unpack."""
+
+
+def _varints(b, i):
+    """The unsigned LEB128 varint at b[i:], and where the next one starts."""
+    v = shift = 0
     while True:
-        ev = log.read_next_event()
-        if ev is None:
-            log.close()
-            return
-        yield ev
+        if i >= len(b) or shift > 63:
+            raise ChunkError("a log_chunk_t body that ends inside a number")
+        c = b[i]
+        i += 1
+        v |= (c & 0x7F) << shift
+        shift += 7
+        if not c & 0x80:
+            return v, i
+
+
+def _signed(v):
+    return (v >> 1) ^ -(v & 1)
+
+
+def unpack_chunk(data):
+    """The events a log_chunk_t message holds (lcmtypes/README.md, log chunks); ChunkError if it does not unpack."""
+    import mocart
+    try:
+        m = mocart.log_chunk_t.decode(data)
+    except Exception as e:
+        raise ChunkError("not a log_chunk_t (%s)" % e)
+    if m.codec == mocart.log_chunk_t.CODEC_LZ4:
+        import lz4.block
+        try:
+            body = lz4.block.decompress(bytes(m.data), uncompressed_size=m.body_bytes)
+        except Exception as e:
+            raise ChunkError("a log_chunk_t whose LZ4 block does not unpack to its body (%s)" % e)
+    elif m.codec == mocart.log_chunk_t.CODEC_NONE:
+        body = bytes(m.data)
+    else:
+        raise ChunkError("a log_chunk_t of unknown codec %d" % m.codec)
+    if len(body) != m.body_bytes or zlib.crc32(body) != (m.body_crc32 & 0xFFFFFFFF):
+        raise ChunkError("a log_chunk_t whose body fails its CRC")
+    nch, i = _varints(body, 0)
+    names = []
+    for _ in range(nch):
+        n, i = _varints(body, i)
+        names.append(body[i:i + n].decode("utf-8", "replace"))
+        i += n
+    table, ts, num = [], m.utime, m.first_event - 1
+    for _ in range(m.num_events):
+        c, i = _varints(body, i)
+        d, i = _varints(body, i)
+        e, i = _varints(body, i)
+        size, i = _varints(body, i)
+        if c >= nch:
+            raise ChunkError("a log_chunk_t body with a bad event table")
+        ts += _signed(d)
+        num += _signed(e) + 1
+        table.append((c, ts, num, size))
+    payload = [None] * len(table)
+    for c in range(nch):
+        mine = [k for k, t in enumerate(table) if t[0] == c]
+        form = body[i]
+        i += 1
+        if form == 0:
+            for k in mine:
+                payload[k] = body[i:i + table[k][3]]
+                i += table[k][3]
+            continue
+        n, size = len(mine), table[mine[0]][3]
+        cols = body[i:i + n * size]
+        i += n * size
+        prev = 0
+        for r, k in enumerate(mine):  # row r is column bytes r, r + n, ...: XORed with the row before it
+            prev ^= int.from_bytes(cols[r::n], "big")
+            payload[k] = prev.to_bytes(size, "big")
+    if i != len(body):
+        raise ChunkError("a log_chunk_t body with bytes after its last payload")
+    return [Event(num, ts, names[c], payload[k]) for k, (c, ts, num, _) in enumerate(table)]
+
+
+def events(path, stats=None):
+    """The events of the log at path, each log chunk's as the events it holds. stats, a dict if given, counts
+    "chunks", "bad_chunks" (skipped: their events are lost) and "bad_chunk_events" (as their headers say)."""
+    import lcm
+    log = lcm.EventLog(path, "r")
+    try:
+        while True:
+            ev = log.read_next_event()
+            if ev is None:
+                return
+            if ev.channel != LOG_CHUNK:
+                yield ev
+                continue
+            try:
+                inner = unpack_chunk(ev.data)
+            except ChunkError as e:
+                if stats is not None:
+                    stats["bad_chunks"] = stats.get("bad_chunks", 0) + 1
+                    stats.setdefault("first_bad_chunk", "%s (event %d)" % (e, ev.eventnum))
+                continue
+            if stats is not None:
+                stats["chunks"] = stats.get("chunks", 0) + 1
+            yield from inner
+    finally:
+        log.close()
 
 
 def session_events(path, table=None, left_out=None):
     """The events of the log at path and of the input it names (if any), merged in time order. left_out, a dict if
     given, gets the input's events left out (replaced estimator channels): "events" and "bytes" (as in the file)."""
-    import lcm
     src, m = log_source(path)
     if src is None:
-        yield from lcm.EventLog(path, "r")
+        yield from events(path)
         return
     exact, prefixes = estimator_channels(table) if m.replaced else (set(), ())
 
     def inputs():
-        for ev in _events(lcm.EventLog(src, "r")):
+        for ev in events(src):
             if ev.channel in exact or (prefixes and ev.channel.startswith(prefixes)):
                 if left_out is not None:
                     left_out["events"] = left_out.get("events", 0) + 1
@@ -89,7 +201,7 @@ def session_events(path, table=None, left_out=None):
                 continue
             yield ev
 
-    log = _events(lcm.EventLog(path, "r"))
+    log = events(path)
     yield next(log)  # LOG_SOURCE first
     # heapq.merge is stable: on equal keys the first iterable's (the input's) event comes first.
     yield from heapq.merge(inputs(), log, key=lambda ev: ev.timestamp)

@@ -604,6 +604,10 @@ File readFile(const std::string& path, const std::function<void(int64_t bytes_re
   f.events = r.stats().events;
   f.bytes = r.stats().bytes;
   f.damage = r.damageReport();
+  f.chunks = r.stats().chunks;
+  f.chunked_events = r.stats().chunked_events;
+  f.chunk_file_bytes = r.stats().chunk_file_bytes;
+  f.chunk_plain_bytes = r.stats().chunk_plain_bytes;
   return f;
 }
 
@@ -842,6 +846,13 @@ std::string render(const Report& r) {
   for (const File& f : r.files) {
     const double span = f.events ? static_cast<double>(f.last_us - f.first_us) * 1e-6 : 0.0;
     appendf(o, "%s: %" PRId64 " events, %" PRId64 " bytes, %.1f s\n", f.path.c_str(), f.events, f.bytes, span);
+    if (f.chunks) {
+      appendf(o,
+              "  log chunks: %" PRId64 " holding %" PRId64 " events in %" PRId64 " bytes (%" PRId64
+              " as a plain log: %.2fx); the channels' bytes below are their payloads\n",
+              f.chunks, f.chunked_events, f.chunk_file_bytes, f.chunk_plain_bytes,
+              static_cast<double>(f.chunk_plain_bytes) / static_cast<double>(std::max<int64_t>(1, f.chunk_file_bytes)));
+    }
   }
   if (r.files.size() > 1) {
     appendf(o, "together: %zu files, %zu recording(s), %" PRId64 " events, %" PRId64 " bytes, %.1f s\n", r.files.size(),

@@ -65,6 +65,7 @@ struct File {
   int64_t events = 0, bytes = 0, first_us = INT64_MAX, last_us = INT64_MIN;
   int64_t own = 0;     ///< the recorder's own events (metadata, status, summary of its session)
   std::string damage;  ///< LogReader::damageReport()
+  int64_t chunks = 0, chunked_events = 0, chunk_file_bytes = 0, chunk_plain_bytes = 0;  ///< LogReadStats' chunks
   std::string source;  ///< mocart-offline's output: the input its LOG_SOURCE names (as recorded), "" if none
   std::map<std::string, Channel> channels;
   /// receive time of every event of every mocart channel (of a numbered channel: of its chain's messages only)
