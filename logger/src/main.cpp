@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   app.add_option("--priority", o.priority, "SCHED_RR priority of the receive thread if permitted (default 20; 0: off)");
   app.add_option("--status-s", o.status_s, "RECORDER_STATUS interval, s (default 1)");
   app.add_flag("-f,--force", o.force, "overwrite existing files (default: refuse)");
+  bool no_chunks = false;
+  app.add_flag("--no-chunks", no_chunks,
+               "write every message as an event of its own (a plain LCM log), not packed in LOG_CHUNK events");
   std::string session;
   app.add_option("--session", session,
                  "`bus`: OUT is a folder; record into OUT/<session_id>/session.lcmlog of the cart's session "
@@ -30,6 +33,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"bus"}));
   MOCART_PARSE(app, argc, argv);
   o.recv_buf_given = rb->count() > 0;
+  o.chunks = !no_chunks;
   o.join_session = !session.empty();
   o.command_line = mocart::recorder::quoteCommandLine(argc, argv);
   mocart::setupLogging("mocart-record");

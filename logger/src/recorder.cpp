@@ -513,6 +513,7 @@ struct Recorder::Impl {
   std::unique_ptr<LogWriter> openFile(int index) {
     LogWriter::Options wo;
     wo.exclusive = !opt.force;
+    wo.chunks = opt.chunks;
     const std::string path = splitFileName(opt.out, index);
     if (!opt.force && ::access(path.c_str(), F_OK) == 0) {
       throw std::runtime_error("'" + path + "' exists: give a new name (or --force to overwrite it)");
@@ -760,6 +761,7 @@ void Recorder::start() {
                       {"priority", o.priority},
                       {"status_s", o.status_s},
                       {"force", o.force},
+                      {"chunks", o.chunks},
                       {"first_index", o.first_index}};
   if (!o.config_path.empty()) {
     std::ifstream in(o.config_path);

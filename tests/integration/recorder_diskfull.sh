@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Given mocart-record writing to a 2 MB tmpfs (mounted by this test in its own mount namespace), when 2000 msg/s
-# of 40 B-4 kB messages (~1.8 MB/s) run for 3 s, then the recorder reports "No space left on device" on stderr
+# Given mocart-record writing to a 64 kB tmpfs (mounted by this test in its own mount namespace), when 2000 msg/s
+# of 40 B-4 kB messages (~1.8 MB/s; packed in log chunks ~60 kB/s) run for 3 s, then the recorder reports "No space left on device" on stderr
 # and in RECORDER_STATUS on the bus, keeps running and counting, the log on the full disk reads cleanly (no
 # damage: the failed write is cut back to the last complete event) and holds exactly the messages the recorder
 # says it wrote, and received = written + unwritten. Then a recorder that cannot write its first event
@@ -14,8 +14,10 @@ source "$(dirname "$0")/lib.sh"
 [[ $(id -u) == 0 ]] || skip "needs root to mount a tmpfs"
 PUB="$BIN/mocart-bench-publisher"
 mkdir full
-mount -t tmpfs -o size=2m mocart-it-full full 2> mount.err || skip "cannot mount a tmpfs here: $(cat mount.err)"
-trap 'umount "$WORK/full" 2>/dev/null || true; rm -rf "$WORK"' EXIT
+mount -t tmpfs -o size=64k mocart-it-full full 2> mount.err || skip "cannot mount a tmpfs here: $(cat mount.err)"
+rd="" rw=""
+# The recorders too, by PID, if a check fails while they run.
+trap 'kill $rd $rw 2>/dev/null; wait $rd $rw 2>/dev/null; umount "$WORK/full" 2>/dev/null || true; rm -rf "$WORK"' EXIT
 RATE=2000; SECONDS_=3; N=$(( RATE * SECONDS_ ))
 "$RECORD" full/d.lcmlog --status-s 0.5 2> d.err & rd=$!
 "$RECORD" watch.lcmlog --channels RECORDER_STATUS 2> watch.err & rw=$!

@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
-# Given two mocart-record processes on one bus, one splitting by size (--split-mb 1) and one by time
-# (--split-s 1), when a paced stream of 3000 msg/s (40 B-4 kB, with sequence numbers) runs 3 s, then each
+# Given two mocart-record processes on one bus, one splitting by size (--split-mb 0.05: the stream packs to about
+# 0.25 MB in log chunks) and one by time (--split-s 1), when a paced stream of 3000 msg/s (40 B-4 kB, with sequence numbers) runs 3 s, then each
 # recorder's files (OUT.lcmlog, OUT.00001.lcmlog, ...) together hold every message exactly once, every file
-# starts with LOG_METADATA carrying its index, size-split files stay under 1 MB, and mocart-loginfo given the
+# starts with LOG_METADATA carrying its index, size-split files stay under 50 kB, and mocart-loginfo given the
 # files in any order accounts for them as one recording.
 NETNS=1
 source "$(dirname "$0")/lib.sh"
 PUB="$BIN/mocart-bench-publisher"
 RATE=3000; SECONDS_=3; N=$(( RATE * SECONDS_ ))
-"$RECORD" size.lcmlog --split-mb 1 2> size.err & rs=$!
+"$RECORD" size.lcmlog --split-mb 0.05 2> size.err & rs=$!
 "$RECORD" time.lcmlog --split-s 1 2> time.err & rt=$!
 sleep 0.7
 "$PUB" --rate $RATE --seconds $SECONDS_ --channel BENCH > pub.out
@@ -26,7 +26,7 @@ for kind in size time; do
     grep -q "^first event LOG_METADATA file_index $i " py.out || { cat py.out; fail "${files[$i]} does not start with metadata index $i"; }
     if [[ $kind == size ]]; then
       sz=$(stat -c %s "${files[$i]}")
-      [[ $sz -le 1000000 ]] || fail "${files[$i]} is $sz bytes (limit 1 MB)"
+      [[ $sz -le 50000 ]] || fail "${files[$i]} is $sz bytes (limit 50 kB)"
     fi
   done
   [[ -f $kind.$(printf %05d ${#files[@]}).lcmlog ]] && fail "$kind: stray file"

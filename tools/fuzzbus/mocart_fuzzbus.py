@@ -60,20 +60,20 @@ def type_class(type_name):
     return getattr(importlib.import_module(f"{pkg}.{name}"), name)
 
 
+def _log_events(path):
+    """The log's events as mocart's readers give them: tools/pylib/mocart_log.py, beside this tool's folder."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "pylib"))
+    import mocart_log
+    return mocart_log.events(path)
+
+
 def default_channels(table):
     return sorted(n for n, r in table.items() if r.get("numbered") and not r.get("pattern"))
 
 
 def read_messages(path, wanted):
-    """(utime, channel, bytes) of every event of the log on a wanted channel."""
-    import lcm
-    out = []
-    log_ = lcm.EventLog(path, "r")
-    for ev in log_:
-        if wanted(ev.channel):
-            out.append((ev.timestamp, ev.channel, bytes(ev.data)))
-    log_.close()
-    return out
+    """(utime, channel, bytes) of every event of the log on a wanted channel (its log chunks unpacked)."""
+    return [(ev.timestamp, ev.channel, bytes(ev.data)) for ev in _log_events(path) if wanted(ev.channel)]
 
 
 class Mutator:
@@ -275,11 +275,7 @@ def write_log(src, dst, n, one, sent, only_mutated=False):
     """Every event of src (all channels) in order, with n mutated copies spread evenly between them, each stamped
     with the event time it follows; only the copies with only_mutated."""
     import lcm
-    events = []
-    log_ = lcm.EventLog(src, "r")
-    for ev in log_:
-        events.append((ev.timestamp, ev.channel, bytes(ev.data)))
-    log_.close()
+    events = [(ev.timestamp, ev.channel, bytes(ev.data)) for ev in _log_events(src)]
     out = lcm.EventLog(dst, "w", overwrite=True)
     total = max(1, len(events))
     for i, (t, ch, data) in enumerate(events):

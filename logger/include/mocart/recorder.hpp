@@ -39,6 +39,7 @@ struct Options {
   int priority = 20;          ///< SCHED_RR priority of the receive thread (0: normal scheduling)
   double status_s = channels::kRecorderStatusDefaultS;  ///< RECORDER_STATUS interval, s
   bool force = false;                                   ///< overwrite existing files
+  bool chunks = true;         ///< events packed in log chunks (LOG_CHUNK, lcmtypes/README.md); false: a plain LCM log
   int first_index = 0;        ///< the first file's split index (a restarted recorder continues after its files)
   bool join_session = false;  ///< --session bus: `out` is a folder; record into out/<session_id>/session.lcmlog
   std::string command_line;   ///< for the metadata
