@@ -337,13 +337,19 @@ int main(int argc, char** argv) {
   }
   put("estimator_node", "structured", ops);
 
-  // Logs: a small log written by LogWriter, the start of a real lcm-logger log, the truncated 29-byte one.
+  // Logs: a small log written by LogWriter in log chunks and plain, the start of a real lcm-logger log, the truncated
+  // 29-byte one.
   const fs::path tmp = fs::temp_directory_path() / "mocart_fuzz_seed.tmp";
-  {
-    LogWriter w(tmp.string());
-    for (size_t i = 0; i < ev.size() && i < 12; ++i) w.write(ev[i].utime, ev[i].channel, ev[i].bytes);
+  for (const bool chunks : {true, false}) {
+    {
+      LogWriter::Options o;
+      o.chunks = chunks;
+      o.chunk_bytes = 2048;  // several chunks
+      LogWriter w(tmp.string(), o);
+      for (size_t i = 0; i < ev.size() && i < 40; ++i) w.write(ev[i].utime, ev[i].channel, ev[i].bytes);
+    }
+    put("log_reader", chunks ? "sim_chunks" : "sim", slurp(tmp));
   }
-  put("log_reader", "sim", slurp(tmp));
   put("log_reader", "maebot_head", slurp(src / "tests/data/maebot2016/convex_tsnowak.log", 3000));
   put("log_reader", "truncated29",
       {0xED, 0xA1, 0xDA, 0x01, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0x10, 0, 0, 0, 'A'});
