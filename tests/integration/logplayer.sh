@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Given a mocart log, when the stock lcm-logplayer replays it and mocart-record records it again, then every
-# message arrives unchanged (mocart logs are ordinary LCM logs), and mocart-playback with a channel filter and a
-# time window publishes only what was asked.
+# Given a mocart log (its events in log chunks, lcmtypes/README.md), when the stock lcm-logplayer replays it and
+# mocart-record records it again, then every message arrives unchanged (mocart logs are ordinary LCM logs: the chunks
+# go as LOG_CHUNK messages, mocart's readers unpack them); when lcm-logplayer replays it to a live mocart-estimator,
+# the estimator unpacks the chunks and its poses are mocart-offline's; and mocart-playback with a channel filter and
+# a time window publishes only what was asked.
 NETNS=1
 source "$(dirname "$0")/lib.sh"
 "$BIN/mocart-simlog" --sim straight_20m --seed 9 -o sim.lcmlog 2>/dev/null
@@ -12,6 +14,20 @@ sleep 0.5
 kill -INT "$logger"; wait "$logger" || true
 "$BIN/mocart-logdiff" -c "ENCODERS|GYRO|MOCAP_POINTS|MOCAP_LAYOUT|GROUND_TRUTH|SESSION_INFO" sim.lcmlog rec.lcmlog > diff.out 2>&1 || { cat diff.out; fail "lcm-logplayer replay differs"; }
 pass "lcm-logplayer replayed $(count sim.lcmlog MOCAP_POINTS) mocap frames and all other channels unchanged"
+
+"$BIN/mocart-offline" --no-smooth sim.lcmlog -o expected.lcmlog 2>/dev/null
+"$RECORD" rec1.lcmlog & logger=$!
+"$BIN/mocart-estimator" > est.out 2>&1 & est=$!
+sleep 1   # both subscribed before anything is published
+"$LCM_LOGPLAYER" -s 4 sim.lcmlog
+sleep 1
+kill -TERM "$est"; wait "$est"
+kill -INT "$logger"; wait "$logger" || true
+# Its closing line has its STATUS counters.
+taken=$(grep -o ' log_chunks=[0-9]*' est.out | cut -d= -f2); bad=$(grep -o ' log_chunks_bad=[0-9]*' est.out | cut -d= -f2)
+[[ ${taken:-0} -gt 0 && $bad == 0 ]] || fail "the estimator's STATUS: $taken log chunks taken, $bad bad"
+"$BIN/mocart-logdiff" expected.lcmlog rec1.lcmlog -c 'CART_POSE_.*|MARKERS_WORLD_POINTS' > diff1.out 2>&1 || { cat diff1.out; fail "the estimator's poses from lcm-logplayer's chunks differ from mocart-offline's"; }
+pass "lcm-logplayer's $taken log chunks to a live estimator: its poses and markers == mocart-offline's"
 
 "$RECORD" rec2.lcmlog & logger=$!; sleep 0.5   # subscribed before anything is published
 sleep 0.5

@@ -158,7 +158,8 @@ def unpack_chunk(data):
 
 def events(path, stats=None):
     """The events of the log at path, each log chunk's as the events it holds. stats, a dict if given, counts
-    "chunks", "bad_chunks" (skipped: their events are lost) and "bad_chunk_events" (as their headers say)."""
+    "file_bytes" (the file's own events, a chunk as it is in the file: what was not junk), "chunks" and "bad_chunks"
+    (skipped: their events are lost; "first_bad_chunk" says why and where)."""
     import lcm
     log = lcm.EventLog(path, "r")
     try:
@@ -166,6 +167,8 @@ def events(path, stats=None):
             ev = log.read_next_event()
             if ev is None:
                 return
+            if stats is not None:
+                stats["file_bytes"] = stats.get("file_bytes", 0) + EVENT_HEADER_BYTES + len(ev.channel) + len(ev.data)
             if ev.channel != LOG_CHUNK:
                 yield ev
                 continue
@@ -183,17 +186,18 @@ def events(path, stats=None):
         log.close()
 
 
-def session_events(path, table=None, left_out=None):
+def session_events(path, table=None, left_out=None, stats=None):
     """The events of the log at path and of the input it names (if any), merged in time order. left_out, a dict if
-    given, gets the input's events left out (replaced estimator channels): "events" and "bytes" (as in the file)."""
+    given, gets the input's events left out (replaced estimator channels): "events" and "bytes" (as a plain log
+    holds them). stats, a dict if given, is events()'s over both files."""
     src, m = log_source(path)
     if src is None:
-        yield from events(path)
+        yield from events(path, stats)
         return
     exact, prefixes = estimator_channels(table) if m.replaced else (set(), ())
 
     def inputs():
-        for ev in events(src):
+        for ev in events(src, stats):
             if ev.channel in exact or (prefixes and ev.channel.startswith(prefixes)):
                 if left_out is not None:
                     left_out["events"] = left_out.get("events", 0) + 1
@@ -201,7 +205,7 @@ def session_events(path, table=None, left_out=None):
                 continue
             yield ev
 
-    log = events(path)
+    log = events(path, stats)
     yield next(log)  # LOG_SOURCE first
     # heapq.merge is stable: on equal keys the first iterable's (the input's) event comes first.
     yield from heapq.merge(inputs(), log, key=lambda ev: ev.timestamp)

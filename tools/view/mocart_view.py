@@ -709,10 +709,9 @@ def run_log(view, logs, progress):
             size = os.path.getsize(path) + (os.path.getsize(src) if src else 0)
         except (IOError, OSError, ValueError, mocart_log.SourceError) as e:
             raise FileNotFoundError(f"{path}: cannot be read as an LCM log ({e})")
-        left_out = {}
-        used, events = 0, 0
-        for ev in mocart_log.session_events(path, left_out=left_out):
-            used += mocart_log.EVENT_HEADER_BYTES + len(ev.channel) + len(ev.data)
+        stats = {}
+        events = 0
+        for ev in mocart_log.session_events(path, stats=stats):
             events += 1
             if STOP["now"]:
                 return last_t
@@ -729,7 +728,10 @@ def run_log(view, logs, progress):
             n += 1
             if progress and n % 20000 == 0:
                 print(f"[mocart-view] {n} messages from {os.path.basename(path)}", file=sys.stderr, flush=True)
-        used += left_out.get("bytes", 0)  # the input's replaced estimator channels: events, left out
+        used = stats.get("file_bytes", 0)  # the files' own events (a log chunk as it is in the file)
+        if stats.get("bad_chunks"):
+            print(f"[mocart-view] {path}: {stats['bad_chunks']} damaged log chunk(s) skipped, the first "
+                  f"{stats['first_bad_chunk']}", file=sys.stderr, flush=True)
         if events == 0:
             raise FileNotFoundError(f"{path}: no LCM event in it (not an LCM log)")
         if used < size:
