@@ -98,6 +98,11 @@ add_test(NAME unit.markers_py COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m un
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
 set_tests_properties(unit.markers_py PROPERTIES LABELS tools
                      ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/pylib:${CMAKE_BINARY_DIR}/lcmtypes/gen")
+# The Python reader of the logs' chunks (tools/pylib/mocart_log.py, mocart_bus.py) against the C++ writer.
+add_test(NAME unit.log_chunk_py COMMAND ${CMAKE_SOURCE_DIR}/.venv/bin/python -m unittest -v test_log_chunk
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/unit)
+set_tests_properties(unit.log_chunk_py PROPERTIES LABELS tools
+                     ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin;PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/pylib:${CMAKE_BINARY_DIR}/lcmtypes/gen")
 add_test(NAME integration.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/view.sh)
 set_tests_properties(integration.view PROPERTIES LABELS integration TIMEOUT 240 RESOURCE_LOCK mocart_session
                      SKIP_RETURN_CODE 77 ENVIRONMENT "MOCART_BIN=${CMAKE_BINARY_DIR}/bin")

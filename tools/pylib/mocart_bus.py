@@ -32,7 +32,9 @@ def text_table(rows, sep="  "):
 class Bus:
     """LCM in a thread. STATUS_<NAME> messages on `status_channels` (a regex, or a list of channels) are decoded into
     `latest()`: process name -> (receive time, status_t); a malformed one is counted (`bad_status`) and skipped.
-    Subclasses override `on_message(channel, data, now)` (subscribed with `subscribe_all`) and `on_tick(now)`."""
+    Subclasses override `on_message(channel, data, now)` (subscribed with `subscribe_all`) and `on_tick(now)`. A log
+    chunk (LOG_CHUNK: stock lcm-logplayer replaying a mocart log) is given as the messages it holds (one that does not
+    unpack is counted in `bad_chunks` and skipped)."""
 
     def __init__(self, url, status_channels="STATUS_[A-Z0-9_]+", subscribe_all=False, queue_capacity=None,
                  thread=True, clock=time.time):
@@ -43,6 +45,7 @@ class Bus:
         self.clock = clock  # receive times: time.time (mocart-cart), or time.monotonic (never steps: mocart-top)
         self.status = {}  # process name -> (receive time, status_t)
         self.bad_status = 0
+        self.chunks = self.bad_chunks = 0
         self.lock = threading.Lock()
         self.stop = threading.Event()
         subs = []
@@ -73,7 +76,19 @@ class Bus:
         self._decode_status(channel, data, self.clock())
 
     def _on_any(self, channel, data):
-        self.on_message(channel, data, self.clock())
+        now = self.clock()
+        if channel != "LOG_CHUNK":
+            self.on_message(channel, data, now)
+            return
+        import mocart_log
+        try:
+            inner = mocart_log.unpack_chunk(data)
+        except mocart_log.ChunkError:
+            self.bad_chunks += 1
+            return
+        self.chunks += 1
+        for ev in inner:
+            self.on_message(ev.channel, ev.data, now)
 
     def on_message(self, channel, data, now):
         """Every message, when subscribed with subscribe_all (the subclass decodes STATUS with _decode_status)."""
