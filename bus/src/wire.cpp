@@ -317,8 +317,8 @@ const Layout& layoutOf<::mocart::log_chunk_t>() {
                               .i32("num_events")
                               .i8("codec")
                               .i32("body_bytes")
-                              .i32("body_crc32")
                               .count("num_bytes", kMaxChunkBytes)
+                              .i32("data_crc32")
                               .array(Kind::kByte, "data", "num_bytes");
   return l;
 }

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <mocart/log_chunk_t.hpp>
 
+#include "mocart/core/bytes.hpp"
+
 namespace mocart::chunk {
 namespace {
 
@@ -130,7 +132,6 @@ void Packer::pack(std::vector<uint8_t>& out) {
   m.first_event = items_.front().event_number;
   m.num_events = static_cast<int32_t>(items_.size());
   m.body_bytes = static_cast<int32_t>(body_.size());
-  m.body_crc32 = static_cast<int32_t>(crcOf(body_));
   packed_.resize(static_cast<size_t>(LZ4_compressBound(m.body_bytes)));
   const int z =
       LZ4_compress_default(reinterpret_cast<const char*>(body_.data()), reinterpret_cast<char*>(packed_.data()),
@@ -145,6 +146,7 @@ void Packer::pack(std::vector<uint8_t>& out) {
     m.data.insert(m.data.end(), body_.begin(), body_.end());
   }
   m.num_bytes = static_cast<int32_t>(m.data.size());
+  m.data_crc32 = static_cast<int32_t>(crcOf(m.data));
   out.resize(static_cast<size_t>(m.getEncodedSize()));
   m.encode(out.data(), 0, static_cast<int>(out.size()));
   msg_data_.swap(m.data);
@@ -165,33 +167,43 @@ bool Unpacker::unpack(const uint8_t* msg, size_t len, std::string& why) {
   events_.clear();
   declared_ = 0;
   if (!isChunk(msg, len)) return why = "not a log_chunk_t (another fingerprint)", false;
-  ::mocart::log_chunk_t m;
-  m.data.swap(msg_data_);  // its capacity kept from one chunk to the next
-  const int used = m.decode(msg, 0, static_cast<int>(len));
-  msg_data_.swap(m.data);
-  if (used != static_cast<int>(len)) return why = "a log_chunk_t truncated, or with bytes after it", false;
-  declared_ = std::max<int64_t>(0, m.num_events);
+  // Read by hand, not by lcm-gen's decoder (which sizes data from num_bytes before any check): the fingerprint,
+  // utime, first_event, num_events, codec, body_bytes, num_bytes, data_crc32, data[num_bytes].
+  constexpr size_t kFixed = 8 + 8 + 8 + 4 + 1 + 4 + 4 + 4;
+  if (len < kFixed) return why = "a log_chunk_t truncated", false;
+  const uint8_t* p = msg + 8;
+  const auto utime = static_cast<int64_t>(be64(p)), first_event = static_cast<int64_t>(be64(p + 8));
+  const auto num_events = static_cast<int32_t>(be32(p + 16));
+  const auto codec = static_cast<int8_t>(p[20]);
+  const auto body_bytes = static_cast<int32_t>(be32(p + 21)), num_bytes = static_cast<int32_t>(be32(p + 25));
+  if (num_bytes < 0 || len - kFixed != static_cast<size_t>(num_bytes)) {
+    return why = "a log_chunk_t truncated, or with bytes after it", false;
+  }
+  const uint8_t* data = msg + kFixed;
+  declared_ = std::max<int64_t>(0, num_events);
+  if (static_cast<uint32_t>(::crc32(0L, data, static_cast<uInt>(num_bytes))) != be32(p + 29)) {
+    return why = "a log_chunk_t that fails its CRC", false;
+  }
   // Every event takes at least 4 bytes of the body's table.
-  if (m.num_events < 1 || m.body_bytes < 0 || static_cast<size_t>(m.body_bytes) > kMaxBodyBytes ||
-      m.num_events > m.body_bytes / 4) {
-    return why = "a log_chunk_t with " + std::to_string(m.num_events) + " events in a body of " +
-                 std::to_string(m.body_bytes) + " bytes",
+  if (num_events < 1 || body_bytes < 0 || static_cast<size_t>(body_bytes) > kMaxBodyBytes ||
+      num_events > body_bytes / 4) {
+    return why = "a log_chunk_t with " + std::to_string(num_events) + " events in a body of " +
+                 std::to_string(body_bytes) + " bytes",
            false;
   }
-  body_.resize(static_cast<size_t>(m.body_bytes));
-  if (m.codec == ::mocart::log_chunk_t::CODEC_LZ4) {
-    const int got = LZ4_decompress_safe(reinterpret_cast<const char*>(msg_data_.data()),
-                                        reinterpret_cast<char*>(body_.data()), m.num_bytes, m.body_bytes);
-    if (got != m.body_bytes) return why = "a log_chunk_t whose LZ4 block does not unpack to its body", false;
-  } else if (m.codec == ::mocart::log_chunk_t::CODEC_NONE && m.num_bytes == m.body_bytes) {
-    std::copy(msg_data_.begin(), msg_data_.end(), body_.begin());
+  body_.resize(static_cast<size_t>(body_bytes));
+  if (codec == ::mocart::log_chunk_t::CODEC_LZ4) {
+    const int got = LZ4_decompress_safe(reinterpret_cast<const char*>(data), reinterpret_cast<char*>(body_.data()),
+                                        num_bytes, body_bytes);
+    if (got != body_bytes) return why = "a log_chunk_t whose LZ4 block does not unpack to its body", false;
+  } else if (codec == ::mocart::log_chunk_t::CODEC_NONE && num_bytes == body_bytes) {
+    std::copy(data, data + num_bytes, body_.begin());
   } else {
-    return why = "a log_chunk_t of unknown codec " + std::to_string(m.codec) + " or size", false;
+    return why = "a log_chunk_t of unknown codec " + std::to_string(codec) + " or size", false;
   }
-  if (crcOf(body_) != static_cast<uint32_t>(m.body_crc32)) return why = "a log_chunk_t whose body fails its CRC", false;
-  events_.resize(static_cast<size_t>(m.num_events));
-  events_.front().timestamp_us = m.utime;
-  events_.front().event_number = m.first_event;
+  events_.resize(static_cast<size_t>(num_events));
+  events_.front().timestamp_us = utime;
+  events_.front().event_number = first_event;
   if (!parse(why)) return events_.clear(), false;
   return true;
 }

@@ -240,7 +240,13 @@ void LogWriter::backgroundLoop() {
     cv_.wait(lock, [&] { return in_flight_ || stopping_; });
     if (!in_flight_) return;  // stopping, nothing in flight
     lock.unlock();
-    const bool ok = writeOut(out_, out_ends_);
+    bool ok;
+    if (out_nheld_) {
+      assemble();
+      ok = writeOut(assembled_, assembled_ends_);
+    } else {
+      ok = writeOut(out_, out_ends_);
+    }
     lock.lock();
     out_ok_ = out_ok_ && ok;
     in_flight_ = false;
@@ -282,32 +288,73 @@ bool LogWriter::append(int64_t timestamp_us, std::string_view channel, const voi
   return ok;
 }
 
-bool LogWriter::closeChunk() {
-  if (!packer_.events()) return true;
-  const End e{0, static_cast<uint32_t>(packer_.events()), static_cast<uint32_t>(packer_.tagged())};
-  const int64_t number = packer_.firstEvent(), t = packer_.firstTimestamp();
-  packer_.pack(packed_);
-  return buffer(number, t, kLogChunkChannel, packed_.data(), packed_.size(), e);
-}
-
-bool LogWriter::buffer(int64_t number, int64_t timestamp_us, std::string_view channel, const void* data, size_t len,
-                       End e) {
-  const size_t n = kHeader + channel.size() + len;
-  bool ok = true;
-  if (!buf_.empty() && buf_.size() + n > cap_) ok = flushBuffer();
+namespace {
+void appendEvent(std::vector<uint8_t>& b, int64_t number, int64_t timestamp_us, std::string_view channel,
+                 const void* data, size_t len) {
   uint8_t h[kHeader];
   putBe32(h, kSync);
   putBe64(h + 4, number);
   putBe64(h + 12, timestamp_us);
   putBe32(h + 20, static_cast<uint32_t>(channel.size()));
   putBe32(h + 24, static_cast<uint32_t>(len));
-  buf_.insert(buf_.end(), h, h + kHeader);
-  buf_.insert(buf_.end(), channel.begin(), channel.end());
+  b.insert(b.end(), h, h + kHeader);
+  b.insert(b.end(), channel.begin(), channel.end());
   const auto* d = static_cast<const uint8_t*>(data);
-  buf_.insert(buf_.end(), d, d + len);
+  b.insert(b.end(), d, d + len);
+}
+}  // namespace
+
+bool LogWriter::closeChunk() {
+  if (!packer_.events()) return true;
+  End e{0, static_cast<uint32_t>(packer_.events()), static_cast<uint32_t>(packer_.tagged())};
+  if (!thread_.joinable()) {
+    const int64_t number = packer_.firstEvent(), t = packer_.firstTimestamp();
+    packer_.pack(packed_);
+    return buffer(number, t, kLogChunkChannel, packed_.data(), packed_.size(), e);
+  }
+  // Background: held in its place, packed by the writer's thread; packer_ takes an emptied one back.
+  if (nheld_ == held_.size()) held_.emplace_back();
+  std::swap(packer_, held_[nheld_]);
+  held_bytes_ += held_[nheld_].plainBytes();
+  e.end = buf_.size();
+  e.held = static_cast<int32_t>(nheld_++);
+  ends_.push_back(e);
+  return buf_.size() + held_bytes_ >= cap_ ? flushBuffer() : true;
+}
+
+void LogWriter::assemble() {
+  assembled_.clear();
+  assembled_ends_.clear();
+  size_t from = 0;
+  for (End e : out_ends_) {
+    if (e.held < 0) {
+      assembled_.insert(assembled_.end(), out_.begin() + static_cast<std::ptrdiff_t>(from),
+                        out_.begin() + static_cast<std::ptrdiff_t>(e.end));
+      from = e.end;
+    } else {
+      chunk::Packer& p = out_held_[static_cast<size_t>(e.held)];
+      const int64_t number = p.firstEvent(), t = p.firstTimestamp();
+      p.pack(bg_packed_);
+      appendEvent(assembled_, number, t, kLogChunkChannel, bg_packed_.data(), bg_packed_.size());
+      e.held = -1;
+    }
+    e.end = assembled_.size();
+    assembled_ends_.push_back(e);
+  }
+  out_.clear();
+  out_ends_.clear();
+  out_nheld_ = 0;
+}
+
+bool LogWriter::buffer(int64_t number, int64_t timestamp_us, std::string_view channel, const void* data, size_t len,
+                       End e) {
+  const size_t n = kHeader + channel.size() + len;
+  bool ok = true;
+  if ((!buf_.empty() || nheld_) && buf_.size() + held_bytes_ + n > cap_) ok = flushBuffer();
+  appendEvent(buf_, number, timestamp_us, channel, data, len);
   e.end = buf_.size();
   ends_.push_back(e);
-  if (buf_.size() >= cap_) ok = flushBuffer() && ok;
+  if (buf_.size() + held_bytes_ >= cap_) ok = flushBuffer() && ok;
   return ok;
 }
 
@@ -321,11 +368,14 @@ bool LogWriter::flushBuffer() {
   // Background: the previous buffer's result, then this one handed over (the emptied one comes back to fill).
   const bool ok = collect();
   if (fd_ < 0) return false;
-  if (buf_.empty()) return ok;
+  if (buf_.empty() && !nheld_) return ok;
   {
     std::lock_guard<std::mutex> lock(mu_);
     std::swap(buf_, out_);
     std::swap(ends_, out_ends_);
+    std::swap(held_, out_held_);  // the packers the thread emptied come back
+    out_nheld_ = nheld_;
+    nheld_ = held_bytes_ = 0;
     in_flight_ = true;
   }
   cv_.notify_all();

@@ -225,3 +225,41 @@ TEST(LogChunk, AChunkClosesAtItsSpanAndItsSizeAndBeforeAPlainChannel) {
                                             kLogChunkChannel}));
   std::remove(p.c_str());
 }
+
+TEST(LogChunk, ChunksPackedOnTheBackgroundThreadAreTheCallersBytesAndAFailureCountsTheirEvents) {
+  const auto evs = session(30000, 4);
+  const std::string a = tempPath(), b = tempPath();
+  {
+    LogWriter::Options fg, bg;
+    fg.buffer_bytes = bg.buffer_bytes = 64 * 1024;  // several buffers in flight, several chunks in each
+    fg.chunk_bytes = bg.chunk_bytes = 16 * 1024;
+    bg.background = true;
+    LogWriter w(a, fg), v(b, bg);
+    for (size_t i = 0; i < evs.size(); ++i) {
+      const Ev& e = evs[i];
+      if (i == 100) {  // a plain event between chunks, in its place
+        w.write(e.t, "LOG_SOURCE", e.data);
+        v.write(e.t, "LOG_SOURCE", e.data);
+      }
+      w.write(e.t, e.channel, e.data);
+      v.write(e.t, e.channel, e.data);
+      if (i % 7000 == 0) {  // a flush closes the open chunk on both
+        EXPECT_TRUE(v.flush());
+        EXPECT_TRUE(w.flush());
+      }
+    }
+  }
+  EXPECT_EQ(slurp(a), slurp(b));
+  EXPECT_EQ(read(b).size(), evs.size() + 1);
+  std::remove(a.c_str());
+  std::remove(b.c_str());
+  LogWriter::Options bg;
+  bg.background = true;
+  LogWriter w("/dev/full", bg);
+  const std::vector<uint8_t> d(100, 1);
+  for (int i = 0; i < 10; ++i) EXPECT_TRUE(w.append(i, "A", d.data(), d.size(), i % 2 == 0));
+  EXPECT_TRUE(w.flush());   // handed to the thread
+  EXPECT_FALSE(w.close());  // its failure
+  EXPECT_EQ(w.lostEvents(), 10);
+  EXPECT_EQ(w.lostTagged(), 5);
+}

@@ -105,6 +105,8 @@ def unpack_chunk(data):
         m = mocart.log_chunk_t.decode(data)
     except Exception as e:
         raise ChunkError("not a log_chunk_t (%s)" % e)
+    if zlib.crc32(bytes(m.data)) != (m.data_crc32 & 0xFFFFFFFF):
+        raise ChunkError("a log_chunk_t that fails its CRC")
     if m.codec == mocart.log_chunk_t.CODEC_LZ4:
         import lz4.block
         try:
@@ -115,8 +117,8 @@ def unpack_chunk(data):
         body = bytes(m.data)
     else:
         raise ChunkError("a log_chunk_t of unknown codec %d" % m.codec)
-    if len(body) != m.body_bytes or zlib.crc32(body) != (m.body_crc32 & 0xFFFFFFFF):
-        raise ChunkError("a log_chunk_t whose body fails its CRC")
+    if len(body) != m.body_bytes:
+        raise ChunkError("a log_chunk_t whose body is not of its size")
     nch, i = _varints(body, 0)
     names = []
     for _ in range(nch):

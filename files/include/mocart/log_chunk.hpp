@@ -74,7 +74,7 @@ class Unpacker {
 
  private:
   bool parse(std::string& why);
-  std::vector<uint8_t> msg_data_, body_, out_;
+  std::vector<uint8_t> body_, out_;
   std::vector<std::string> channels_;
   std::vector<Event> events_;
   std::vector<uint32_t> chan_;

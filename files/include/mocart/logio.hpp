@@ -145,7 +145,9 @@ class LogWriter {
   bool close();
   int64_t events() const { return next_event_; }
   /// Bytes in the file (complete events written out) plus bytes buffered (an open chunk's as plain events).
-  int64_t bytes() const { return settled().file_bytes_ + static_cast<int64_t>(buf_.size() + packer_.plainBytes()); }
+  int64_t bytes() const {
+    return settled().file_bytes_ + static_cast<int64_t>(buf_.size() + held_bytes_ + packer_.plainBytes());
+  }
   int64_t fileBytes() const { return settled().file_bytes_; }
   int64_t lostEvents() const { return settled().lost_events_; }
   int64_t lostTagged() const { return settled().lost_tagged_; }
@@ -156,10 +158,12 @@ class LogWriter {
   const std::string& path() const { return path_; }
 
  private:
-  /// Where a buffered event (a chunk, or one plain event) ends in the buffer, and the events and tagged ones it holds.
+  /// Where a buffered event (a chunk, or one plain event) ends in the buffer, and the events and tagged ones it holds;
+  /// held >= 0: a chunk closed but not packed yet (background writing), held_[held], at that place in the buffer.
   struct End {
     size_t end;
     uint32_t events, tagged;
+    int32_t held = -1;
   };
   void fail(const std::string& what, int err);
   /// One event into the buffer, numbered number (flushing first if it does not fit).
@@ -168,6 +172,8 @@ class LogWriter {
   bool closeChunk();
   /// The buffer written out (or handed to the background thread), the open chunk left open.
   bool flushBuffer();
+  /// Background: the buffer in flight with its held chunks packed in their places, into assembled_.
+  void assemble();
   /// Writes out b (whose events end at ends); cuts a partial event off and counts the rest as lost on a failure.
   /// Clears both. The caller's thread, or the background thread while a write is in flight.
   bool writeOut(std::vector<uint8_t>& b, std::vector<End>& ends);
@@ -190,6 +196,12 @@ class LogWriter {
   int64_t chunk_span_us_;
   chunk::Packer packer_;  ///< the open chunk
   std::vector<uint8_t> packed_;
+  // Background writing packs the chunks on the writer's thread too: a closed chunk is held (held_[0, nheld_), its
+  // events' plain bytes held_bytes_) in its place in the buffer, and packed when the buffer is written out.
+  std::vector<chunk::Packer> held_, out_held_;
+  size_t nheld_ = 0, out_nheld_ = 0, held_bytes_ = 0;
+  std::vector<uint8_t> assembled_, bg_packed_;
+  std::vector<End> assembled_ends_;
   int64_t next_event_ = 0, file_bytes_ = 0, lost_events_ = 0, lost_tagged_ = 0, write_errors_ = 0, max_call_us_ = 0;
   std::string last_error_;
   // Background writing (Options::background): the buffer in flight, and the thread that writes it. While in_flight_
