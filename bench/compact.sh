@@ -10,7 +10,8 @@
 # untimed run (page cache warm, as the issue measured), its output then copied with cp (timed): wall, user and sys
 # from /usr/bin/time; with --runs N (default 3) each of the two N times, alternated, and the median of each shown
 # (this machine's single runs spread by 1.5x). "per hour" scales by 3600 / the session's duration. The recorded log is the simulation's
-# (ground truth and SESSION_INFO included, which a real cart does not record); the cart's own channels are also shown.
+# (ground truth and SESSION_INFO included, which a real cart does not record); the cart's own channels are also shown
+# (written in log chunks, as mocart-record writes them), and each log's plain form (no chunks) beside it.
 # Run by hand (not a test); figures in bench/README.md, "Compact formats (issue 27)".
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -69,9 +70,10 @@ for e in mocart_log.events(sys.argv[1]):
         out.write_event(e.timestamp, e.channel, e.data)
 out.close()
 PY
-"$BIN/mocart-upgrade" cart.plain.lcmlog -o cart.lcmlog > /dev/null 2>&1
-"$BIN/mocart-upgrade" --no-chunks in.lcmlog -o in.plain.lcmlog > /dev/null 2>&1
-"$BIN/mocart-upgrade" --no-chunks out.lcmlog -o out.plain.lcmlog > /dev/null 2>&1
+# (This checkout's mocart-upgrade, whatever MOCART_BIN is: a measurement, not what is measured.)
+"$ROOT/build/bin/mocart-upgrade" cart.plain.lcmlog -o cart.lcmlog > /dev/null 2>&1
+"$ROOT/build/bin/mocart-upgrade" --no-chunks in.lcmlog -o in.plain.lcmlog > /dev/null 2>&1
+"$ROOT/build/bin/mocart-upgrade" --no-chunks out.lcmlog -o out.plain.lcmlog > /dev/null 2>&1
 cart_b=$(stat -c %s cart.lcmlog); in_plain_b=$(stat -c %s in.plain.lcmlog); out_plain_b=$(stat -c %s out.plain.lcmlog)
 rm -f cart.plain.lcmlog in.plain.lcmlog out.plain.lcmlog
 verdict() { awk -v v="$1" -v t="$2" -v op="$3" 'BEGIN { ok = op == "<=" ? v <= t : v >= t; print ok ? "PASS" : "MISS" }'; }
