@@ -176,11 +176,11 @@ bool Unpacker::unpack(const uint8_t* msg, size_t len, std::string& why) {
   const auto num_events = static_cast<int32_t>(be32(p + 16));
   const auto codec = static_cast<int8_t>(p[20]);
   const auto body_bytes = static_cast<int32_t>(be32(p + 21)), num_bytes = static_cast<int32_t>(be32(p + 25));
+  declared_ = std::max<int64_t>(0, num_events);  // what is lost if it goes no further, as far as its header says
   if (num_bytes < 0 || len - kFixed != static_cast<size_t>(num_bytes)) {
     return why = "a log_chunk_t truncated, or with bytes after it", false;
   }
   const uint8_t* data = msg + kFixed;
-  declared_ = std::max<int64_t>(0, num_events);
   if (static_cast<uint32_t>(::crc32(0L, data, static_cast<uInt>(num_bytes))) != be32(p + 29)) {
     return why = "a log_chunk_t that fails its CRC", false;
   }

@@ -208,7 +208,7 @@ std::string LogReader::damageReport() const {
   if (stats_.bad_chunks) {
     if (!s.empty()) s += "; ";
     s += std::to_string(stats_.bad_chunks) + " damaged log chunk(s) skipped, " +
-         std::to_string(stats_.bad_chunk_events) + " events lost (the first at byte " +
+         std::to_string(stats_.bad_chunk_events) + " events lost, as their headers say (the first at byte " +
          std::to_string(stats_.first_bad_chunk_at) + ": " + stats_.first_bad_chunk_why + ")";
   }
   return s;
