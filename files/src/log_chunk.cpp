@@ -58,6 +58,76 @@ class Cursor {
   bool ok_ = true;
 };
 
+// The payloads' XORed byte columns, 8 rows by 8 columns at a time: 8 rows' bytes loaded as 64-bit words, XORed,
+// transposed as an 8 x 8 byte matrix in registers, stored as 8 columns' bytes (a loop over single bytes was a tenth
+// of mocart-offline's run). rows[0] is the row before the first (zeros), rows[1 + k] row k. The edges that do not
+// fill an 8 x 8 block go byte by byte.
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the 8 x 8 transpose takes byte i of a word as column i");
+
+uint64_t load64(const uint8_t* p) {
+  uint64_t v;
+  std::memcpy(&v, p, 8);
+  return v;
+}
+void store64(uint8_t* p, uint64_t v) { std::memcpy(p, &v, 8); }
+
+/// Swaps the bytes of a and b under mask m (of a, shifted by sh) with b's: one stage of the 8 x 8 transpose.
+inline void swapBlocks(uint64_t& a, uint64_t& b, int sh, uint64_t m) {
+  const uint64_t t = ((a >> sh) ^ b) & m;
+  a ^= t << sh;
+  b ^= t;
+}
+
+/// a[i] byte j -> a[j] byte i: 4 x 4 blocks swapped, then 2 x 2 within them, then single bytes.
+inline __attribute__((always_inline)) void transpose8(uint64_t a[8]) {
+  constexpr uint64_t k4 = 0x00000000FFFFFFFFull, k2 = 0x0000FFFF0000FFFFull, k1 = 0x00FF00FF00FF00FFull;
+  swapBlocks(a[0], a[4], 32, k4);
+  swapBlocks(a[1], a[5], 32, k4);
+  swapBlocks(a[2], a[6], 32, k4);
+  swapBlocks(a[3], a[7], 32, k4);
+  swapBlocks(a[0], a[2], 16, k2);
+  swapBlocks(a[1], a[3], 16, k2);
+  swapBlocks(a[4], a[6], 16, k2);
+  swapBlocks(a[5], a[7], 16, k2);
+  swapBlocks(a[0], a[1], 8, k1);
+  swapBlocks(a[2], a[3], 8, k1);
+  swapBlocks(a[4], a[5], 8, k1);
+  swapBlocks(a[6], a[7], 8, k1);
+}
+
+void toColumns(const uint8_t* const* rows, size_t n, size_t len, uint8_t* col) {
+  const size_t n8 = n / 8 * 8, len8 = len / 8 * 8;
+  uint64_t a[8];
+  for (size_t k0 = 0; k0 < n8; k0 += 8) {
+    for (size_t j0 = 0; j0 < len8; j0 += 8) {
+      for (size_t i = 0; i < 8; ++i) a[i] = load64(rows[k0 + i + 1] + j0) ^ load64(rows[k0 + i] + j0);
+      transpose8(a);
+      for (size_t i = 0; i < 8; ++i) store64(col + (j0 + i) * n + k0, a[i]);
+    }
+  }
+  for (size_t j = 0; j < len; ++j) {  // the edges
+    for (size_t k = j < len8 ? n8 : 0; k < n; ++k) col[j * n + k] = rows[k + 1][j] ^ rows[k][j];
+  }
+}
+
+void fromColumns(const uint8_t* col, size_t n, size_t len, uint8_t* const* rows) {
+  const size_t n8 = n / 8 * 8, len8 = len / 8 * 8;
+  uint64_t a[8];
+  // Row k needs row k - 1 whole: the blocks of rows in order, and the edge columns of each row with it.
+  for (size_t k0 = 0; k0 < n; k0 += 8) {
+    if (k0 < n8) {
+      for (size_t j0 = 0; j0 < len8; j0 += 8) {
+        for (size_t i = 0; i < 8; ++i) a[i] = load64(col + (j0 + i) * n + k0);
+        transpose8(a);
+        for (size_t i = 0; i < 8; ++i) store64(rows[k0 + i + 1] + j0, a[i] ^ load64(rows[k0 + i] + j0));
+      }
+    }
+    for (size_t k = k0; k < std::min(n, k0 + 8); ++k) {
+      for (size_t j = k < n8 ? len8 : 0; j < len; ++j) rows[k + 1][j] = col[j * n + k] ^ rows[k][j];
+    }
+  }
+}
+
 uint32_t crcOf(const std::vector<uint8_t>& b) {
   return static_cast<uint32_t>(::crc32(0L, b.data(), static_cast<uInt>(b.size())));
 }
@@ -116,14 +186,11 @@ void Packer::pack(std::vector<uint8_t>& out) {
       continue;
     }
     body_.resize(base + n * len);
-    uint8_t* col = body_.data() + base;
-    const uint8_t* first = data_.data() + of[0]->offset;
-    for (size_t j = 0; j < len; ++j) col[j * n] = first[j];
-    for (size_t k = 1; k < n; ++k) {
-      const uint8_t* cur = data_.data() + of[k]->offset;
-      const uint8_t* prev = data_.data() + of[k - 1]->offset;
-      for (size_t j = 0; j < len; ++j) col[j * n + k] = cur[j] ^ prev[j];
-    }
+    rows_.resize(n + 1);
+    zeros_.assign(len, 0);
+    rows_[0] = zeros_.data();  // the row before the first: XOR with zeros leaves it as it is
+    for (size_t k = 0; k < n; ++k) rows_[k + 1] = data_.data() + of[k]->offset;
+    toColumns(rows_.data(), n, len, body_.data() + base);
   }
 
   ::mocart::log_chunk_t m;
@@ -262,12 +329,11 @@ bool Unpacker::parse(std::string& why) {
     }
     const uint8_t* col = c.take(n * len);
     if (!col) return why = "a log_chunk_t body shorter than its payloads", false;
-    for (size_t j = 0; j < len; ++j) out_[off[of[0]] + j] = col[j * n];
-    for (size_t k = 1; k < n; ++k) {
-      uint8_t* cur = out_.data() + off[of[k]];
-      const uint8_t* prev = out_.data() + off[of[k - 1]];
-      for (size_t j = 0; j < len; ++j) cur[j] = col[j * n + k] ^ prev[j];
-    }
+    zeros_.assign(len, 0);
+    rows_.resize(n + 1);
+    rows_[0] = zeros_.data();
+    for (size_t k = 0; k < n; ++k) rows_[k + 1] = out_.data() + off[of[k]];
+    fromColumns(col, n, len, rows_.data());
   }
   if (c.left()) return why = "a log_chunk_t body with bytes after its last payload", false;
   for (size_t i = 0; i < events_.size(); ++i) events_[i].data = out_.data() + off[i];

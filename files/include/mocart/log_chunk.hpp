@@ -56,7 +56,8 @@ class Packer {
   size_t nchannels_ = 0;
   std::vector<Item> items_;
   std::vector<const Item*> of_;
-  std::vector<uint8_t> data_, body_, packed_, msg_data_;
+  std::vector<const uint8_t*> rows_;
+  std::vector<uint8_t> data_, body_, packed_, msg_data_, zeros_;
   size_t tagged_ = 0, plain_bytes_ = 0;
 };
 
@@ -79,6 +80,8 @@ class Unpacker {
   std::vector<Event> events_;
   std::vector<uint32_t> chan_;
   std::vector<size_t> off_, of_;
+  std::vector<uint8_t*> rows_;
+  std::vector<uint8_t> zeros_;
   int64_t declared_ = 0;
 };
 
