@@ -17,7 +17,7 @@ mkdir full
 mount -t tmpfs -o size=64k mocart-it-full full 2> mount.err || skip "cannot mount a tmpfs here: $(cat mount.err)"
 rd="" rw=""
 # The recorders too, by PID, if a check fails while they run.
-trap 'kill $rd $rw 2>/dev/null; wait $rd $rw 2>/dev/null; umount "$WORK/full" 2>/dev/null || true; rm -rf "$WORK"' EXIT
+trap 'kill $rd $rw 2>/dev/null || true; wait $rd $rw 2>/dev/null || true; umount "$WORK/full" 2>/dev/null || true; rm -rf "$WORK"' EXIT
 RATE=2000; SECONDS_=3; N=$(( RATE * SECONDS_ ))
 "$RECORD" full/d.lcmlog --status-s 0.5 2> d.err & rd=$!
 "$RECORD" watch.lcmlog --channels RECORDER_STATUS 2> watch.err & rw=$!
