@@ -218,7 +218,7 @@ LogWriter::LogWriter(const std::string& path, const Options& opt)
     : path_(path),
       cap_(std::max<size_t>(opt.buffer_bytes, 4096)),
       chunks_(opt.chunks),
-      chunk_bytes_(opt.chunk_bytes),
+      chunk_bytes_(std::min(opt.chunk_bytes, chunk::kMaxBodyBytes / 2)),
       chunk_span_us_(opt.chunk_span_us) {
   int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (opt.exclusive ? O_EXCL : O_TRUNC);
   fd_ = ::open(path.c_str(), flags, 0644);
@@ -275,7 +275,9 @@ void LogWriter::fail(const std::string& what, int err) {
 }
 
 bool LogWriter::append(int64_t timestamp_us, std::string_view channel, const void* data, size_t len, bool tagged) {
-  const bool plain = !chunks_ || channel == kLogChunkChannel || channel == "LOG_METADATA" || channel == "LOG_SOURCE";
+  // An event larger than a chunk goes as it is (a chunk's body is bounded: chunk::kMaxBodyBytes).
+  const bool plain = !chunks_ || channel == kLogChunkChannel || channel == "LOG_METADATA" ||
+                     channel == "LOG_SOURCE" || kHeader + channel.size() + len > chunk_bytes_;
   if (plain) {
     bool ok = closeChunk();
     const int64_t number = next_event_++;

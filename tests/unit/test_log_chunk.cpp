@@ -214,6 +214,8 @@ TEST(LogChunk, AChunkClosesAtItsSpanAndItsSizeAndBeforeAPlainChannel) {
     w.write(1200, "A", d);                                 // 1200 us from the first: a new chunk
     w.write(1300, "LOG_SOURCE", d);                        // plain, after that chunk closed
     for (int i = 0; i < 60; ++i) w.write(1400, "A", d);    // 128 B a plain event: 32 to a chunk of 4096 B
+    w.write(1500, "BIG", std::vector<uint8_t>(5000, 3));   // larger than a chunk: as it is, after the open one
+    w.write(1600, "A", d);
   }
   LogReader::Options raw;
   raw.unpack_chunks = false;
@@ -222,7 +224,7 @@ TEST(LogChunk, AChunkClosesAtItsSpanAndItsSizeAndBeforeAPlainChannel) {
   std::vector<std::string> seen;
   while (r.next(ev)) seen.push_back(ev.channel);
   EXPECT_EQ(seen, (std::vector<std::string>{kLogChunkChannel, kLogChunkChannel, "LOG_SOURCE", kLogChunkChannel,
-                                            kLogChunkChannel}));
+                                            kLogChunkChannel, "BIG", kLogChunkChannel}));
   std::remove(p.c_str());
 }
 

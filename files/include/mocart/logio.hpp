@@ -117,8 +117,9 @@ class LogWriter {
     /// flight. Off: every flush is written by the caller (the recorder, which times its writes).
     bool background = false;
     /// Events are packed into log chunks (log_chunk.hpp), closed at chunk_bytes of plain events, at chunk_span_us
-    /// of log time from their first, by flush(), sync() and close(), and before an event of a channel that is
-    /// never packed (LOG_METADATA and LOG_SOURCE, which readers look for first in a file, and LOG_CHUNK).
+    /// of log time from their first, by flush(), sync() and close(), and before an event that is never packed:
+    /// of LOG_METADATA or LOG_SOURCE (which readers look for first in a file) or LOG_CHUNK, or larger than
+    /// chunk_bytes (at most 8 MiB).
     bool chunks = true;
     size_t chunk_bytes = 256 * 1024;
     int64_t chunk_span_us = 1000000;
