@@ -276,8 +276,8 @@ void LogWriter::fail(const std::string& what, int err) {
 
 bool LogWriter::append(int64_t timestamp_us, std::string_view channel, const void* data, size_t len, bool tagged) {
   // An event larger than a chunk goes as it is (a chunk's body is bounded: chunk::kMaxBodyBytes).
-  const bool plain = !chunks_ || channel == kLogChunkChannel || channel == "LOG_METADATA" ||
-                     channel == "LOG_SOURCE" || kHeader + channel.size() + len > chunk_bytes_;
+  const bool plain = !chunks_ || channel == kLogChunkChannel || channel == "LOG_METADATA" || channel == "LOG_SOURCE" ||
+                     kHeader + channel.size() + len > chunk_bytes_;
   if (plain) {
     bool ok = closeChunk();
     const int64_t number = next_event_++;
