@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "plain_log.hpp"
+#include "log_files.hpp"
 
 #include <unistd.h>
 #include <algorithm>
@@ -24,11 +24,7 @@ using mocart::test::plain;
 
 namespace {
 
-std::string tempPath() {
-  char name[] = "/tmp/mocart_hot_XXXXXX";
-  close(mkstemp(name));
-  return name;
-}
+std::string tempPath() { return mocart::test::tempLogPath("hot"); }
 
 /// A frame of n markers; every third label longer than std::string's in-place buffer (a heap string when copied).
 MocapFrame frame(int n, int64_t t_us) {

@@ -5,26 +5,19 @@
 
 #include <gtest/gtest.h>
 
+#include "log_files.hpp"
+
 #include <cstdio>
 #include <fstream>
 #include <random>
 
 using namespace mocart;
+using mocart::test::slurp;
+using mocart::test::spit;
 
 namespace {
 
-std::string tempPath() {
-  char name[] = "/tmp/mocart_chunk_XXXXXX";
-  close(mkstemp(name));
-  return name;
-}
-std::vector<char> slurp(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-void spit(const std::string& p, const std::vector<char>& b) {
-  std::ofstream(p, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size()));
-}
+std::string tempPath() { return mocart::test::tempLogPath("chunk"); }
 
 struct Ev {
   int64_t number, t;

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "plain_log.hpp"
+#include "log_files.hpp"
 
 #include <cstdio>
 #include <fstream>
@@ -12,20 +12,11 @@
 
 using namespace mocart;
 using mocart::test::plain;
+using mocart::test::slurp;
+using mocart::test::spit;
 
 namespace {
-std::string tempPath() {
-  char name[] = "/tmp/mocart_log_XXXXXX";
-  close(mkstemp(name));
-  return name;
-}
-std::vector<char> slurp(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-void spit(const std::string& p, const std::vector<char>& b) {
-  std::ofstream(p, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size()));
-}
+std::string tempPath() { return mocart::test::tempLogPath("log"); }
 std::string writeThree() {
   const std::string p = tempPath();
   LogWriter w(p, plain());

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "plain_log.hpp"
+#include "log_files.hpp"
 
 #include <unistd.h>
 #include <cstdio>
