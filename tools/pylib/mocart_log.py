@@ -66,6 +66,7 @@ def log_source(path):
 
 
 LOG_CHUNK = "LOG_CHUNK"
+MAX_BODY_BYTES = 16 << 20  # chunk::kMaxBodyBytes: a larger body is damage
 
 
 class Event:
@@ -107,6 +108,8 @@ def unpack_chunk(data):
         raise ChunkError("not a log_chunk_t (%s)" % e)
     if zlib.crc32(bytes(m.data)) != (m.data_crc32 & 0xFFFFFFFF):
         raise ChunkError("a log_chunk_t that fails its CRC")
+    if not (1 <= m.num_events <= m.body_bytes // 4 and m.body_bytes <= MAX_BODY_BYTES):  # as files/log_chunk.hpp
+        raise ChunkError("a log_chunk_t with %d events in a body of %d bytes" % (m.num_events, m.body_bytes))
     if m.codec == mocart.log_chunk_t.CODEC_LZ4:
         import lz4.block
         try:
