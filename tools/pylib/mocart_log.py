@@ -191,10 +191,9 @@ def events(path, stats=None):
         log.close()
 
 
-def session_events(path, table=None, left_out=None, stats=None):
-    """The events of the log at path and of the input it names (if any), merged in time order. left_out, a dict if
-    given, gets the input's events left out (replaced estimator channels): "events" and "bytes" (as a plain log
-    holds them). stats, a dict if given, is events()'s over both files."""
+def session_events(path, table=None, stats=None):
+    """The events of the log at path and of the input it names (if any), merged in time order. stats, a dict if
+    given, is events()'s over both files (the input's replaced estimator channels, left out, are in its file_bytes)."""
     src, m = log_source(path)
     if src is None:
         yield from events(path, stats)
@@ -204,9 +203,6 @@ def session_events(path, table=None, left_out=None, stats=None):
     def inputs():
         for ev in events(src, stats):
             if ev.channel in exact or (prefixes and ev.channel.startswith(prefixes)):
-                if left_out is not None:
-                    left_out["events"] = left_out.get("events", 0) + 1
-                    left_out["bytes"] = left_out.get("bytes", 0) + EVENT_HEADER_BYTES + len(ev.channel) + len(ev.data)
                 continue
             yield ev
 

@@ -70,8 +70,6 @@ class Unpacker {
   size_t size() const { return events_.size(); }
   const Event& operator[](size_t i) const { return events_[i]; }
   int64_t declaredEvents() const { return declared_; }
-  /// The chunk's body and packed sizes, bytes (after a successful unpack).
-  size_t bodyBytes() const { return body_.size(); }
 
  private:
   bool parse(std::string& why);
