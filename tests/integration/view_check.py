@@ -6,8 +6,10 @@
                                 mocart-view logged it: rerun's log_time)
   shot URL PNG [--wait-s S] [--need NAME] [--first-lag-s L] [--settle] [--profile DIR] [--console FILE]
                                 the page in headless Chromium (Debian's, driven by Playwright): waits until the viewer
-                                has drawn, takes a screenshot, prints the pixel counts of the colours asked for
-                                (--colour NAME=R,G,B, repeatable) over the whole page and over the 3D view's part,
+                                has drawn (each --need colour in the 3D view's part, or a board colour in the board's
+                                region; the screenshot that shows them is kept), prints the pixel counts of the
+                                colours asked for (--colour NAME=R,G,B, repeatable) over the whole page and over the
+                                3D view's part,
                                 and every request the page made that was not to this host (there must be none)
         [--then-after FILE --then-png PNG2 [--then-wait-s S] [--then-need NAME] [--then-draw-s D] [--then-min-pixels N]]
         [--board-region X0,Y0,X1,Y1 --board-colour NAME=R,G,B ...]
@@ -262,43 +264,44 @@ def cmd_shot(a):
         page.goto(a.url, wait_until="load", timeout=a.wait_s * 1000)
         loaded = time.monotonic() - t0
         # The viewer is a canvas: wait until what it draws stops being the loading screen, i.e. until the colours
-        # asked for show (or the time is up), then one more second for the frame to settle.
+        # asked for show where the test looks for them (a method's or the markers' colour in the 3D view, a board
+        # colour in the board's region), or the time is up. The counts printed are that screenshot's: a later one may
+        # draw the moving markers over fewer pixels (labels over them, the walk further off).
         colours = [parse_colour(c) for c in a.colour or []]
+        w, h = a.width, a.height
+        scene_region = (0, 40, int(w * 0.6), int(h * 0.7))
         deadline = t0 + a.wait_s
-        found = {}
         previous = None
         while True:
             try:
                 page.screenshot(path=a.png, timeout=max(5000, (deadline - time.monotonic()) * 1000))
             except Exception:  # Playwright's TimeoutError: the page too busy to draw a frame by the deadline
                 if time.monotonic() > deadline:
+                    page.screenshot(path=a.png, timeout=60000)  # the page as it is, for the counts
                     break
                 continue
-            found, distinct = count_colours(a.png, colours, a.tol)
-            found.update(board_pixels(a.png, a))  # a --need may be a board colour, counted in the board's region
+            scene = count_colours(a.png, colours, a.tol, region=scene_region)[0]
+            where = {**scene, **board_pixels(a.png, a)}
             lag = page_lag(page)
             if lag is not None:
                 LAGS["samples"].append((time.monotonic() - t0, lag))
-            ready = all(found[n] >= a.min_pixels for n in a.need or [])
+            ready = all(where[n] >= a.min_pixels for n in a.need or [])
             if a.first_lag_s is not None:  # and the page caught up with the stream (loading the viewer, it fell behind)
                 ready = ready and lag is not None and lag <= a.first_lag_s
             if a.verbose:
-                print(f"  {time.monotonic() - t0:.1f} s: {found}", file=sys.stderr, flush=True)
+                print(f"  {time.monotonic() - t0:.1f} s: {where}", file=sys.stderr, flush=True)
             if ready and a.settle:
                 # A recording still streaming in: wait until two screenshots in a row draw the same (every colour's
                 # pixels within 3 %), i.e. the viewer has taken in all of it.
-                same = previous is not None and all(abs(found[n] - previous[n]) <= max(10, 0.03 * previous[n])
-                                                    for n in found)
-                previous = found
+                same = previous is not None and all(abs(where[n] - previous[n]) <= max(10, 0.03 * previous[n])
+                                                    for n in where)
+                previous = where
                 ready = same
             if ready or time.monotonic() > deadline:
                 break
             time.sleep(1.0)
-        time.sleep(1.0)
-        page.screenshot(path=a.png, timeout=60000)
         found, distinct = count_colours(a.png, colours, a.tol)
-        w, h = a.width, a.height
-        scene, sdistinct = count_colours(a.png, colours, a.tol, region=(0, 40, int(w * 0.6), int(h * 0.7)))
+        scene, sdistinct = count_colours(a.png, colours, a.tol, region=scene_region)
         print(f"loaded {loaded:.1f} s, shot after {time.monotonic() - t0:.1f} s, "
               f"the page {LAGS['samples'][-1][1] if LAGS['samples'] else float('nan'):.2f} s behind")
         print(f"distinct colours: page {distinct} scene {sdistinct}")
