@@ -7,6 +7,7 @@
 #include "mocart/clock_ping.hpp"
 #include "mocart/config.hpp"
 #include "mocart/convert.hpp"
+#include "mocart/log_chunk.hpp"
 #include "mocart/logio.hpp"
 #include "mocart/process.hpp"
 #include "mocart/seq.hpp"
@@ -337,11 +338,41 @@ struct Recorder::Impl {
       if (!ping_bus) answerPing(d, n);  // no answerer of its own (see startPingAnswerer): answered here
       if (!record_pings) return;        // answered only: not among --channels
     }
+    if (channel == channels::kLogChunk && takeChunk(d, n, recv_utime)) return;
+    enqueue(channel, d, n, recv_utime);
+  }
+  void enqueue(std::string_view channel, const uint8_t* d, size_t n, int64_t recv_utime) {
     QueuedMessage m;
     m.recv_utime = recv_utime;
     m.channel = std::string(channel);
     m.data.assign(d, d + n);
     queue.push(std::move(m), messageSeq(d, n));
+  }
+
+  // A log chunk on the bus (stock lcm-logplayer replaying a chunked log): its messages, recorded one by one at the
+  // chunk's receive time (they were received then), counted and sequence-checked as messages of their channels.
+  // A chunk that does not unpack is recorded as it came (its bytes kept; readers report it damaged) and counted.
+  chunk::Unpacker chunk_unpacker;
+  std::optional<std::regex> inner_wanted;  ///< --channels, for a chunk's messages (unset: all)
+  std::atomic<int64_t> bus_chunks{0}, bus_chunk_messages{0}, bus_chunk_left_out{0}, bus_chunks_bad{0};
+  bool takeChunk(const uint8_t* d, size_t n, int64_t recv_utime) {
+    std::string why;
+    if (!chunk_unpacker.unpack(d, n, why)) {
+      if (bus_chunks_bad.fetch_add(1, std::memory_order_relaxed) == 0)
+        spdlog::error("a log chunk on {} does not unpack ({}): recorded as it came", channels::kLogChunk, why);
+      return false;
+    }
+    int64_t taken = 0;
+    for (size_t i = 0; i < chunk_unpacker.size(); ++i) {
+      const chunk::Event& e = chunk_unpacker[i];
+      if (inner_wanted && !std::regex_match(e.channel.begin(), e.channel.end(), *inner_wanted)) continue;
+      enqueue(e.channel, e.data, e.size, recv_utime);
+      ++taken;
+    }
+    bus_chunks.fetch_add(1, std::memory_order_relaxed);
+    bus_chunk_messages.fetch_add(taken, std::memory_order_relaxed);
+    bus_chunk_left_out.fetch_add(static_cast<int64_t>(chunk_unpacker.size()) - taken, std::memory_order_relaxed);
+    return true;
   }
 
   // The clock reference (docs/processes.md, Health and clocks): every CLOCK_PING is answered at once, from the
@@ -380,7 +411,8 @@ struct Recorder::Impl {
         it = wanted_cache.emplace(std::string(m.channel), std::regex_match(m.channel.begin(), m.channel.end(), *wanted))
                  .first;
       }
-      if (!it->second && m.channel != channels::kClockPing) return;
+      // A log chunk is taken whatever --channels says: its messages are filtered one by one (takeChunk).
+      if (!it->second && m.channel != channels::kClockPing && m.channel != channels::kLogChunk) return;
     }
     onBytes(m.channel, m.data, m.size, m.recv_utime);
   }
@@ -710,6 +742,14 @@ struct Recorder::Impl {
       spdlog::error("{} large messages lost a fragment on the bus and were not recorded", bus_incomplete.load());
     if (bus_malformed.load() > 0)
       spdlog::warn("{} datagrams on the bus's port were not LCM's and were skipped", bus_malformed.load());
+    if (bus_chunks.load() > 0) {
+      spdlog::info("{} log chunks from the bus ({}) recorded as their {} messages at their receive times{}",
+                   bus_chunks.load(), channels::kLogChunk, bus_chunk_messages.load(),
+                   bus_chunk_left_out.load() ? fmt::format(" ({} not among --channels left out)", bus_chunk_left_out.load())
+                                             : std::string());
+    }
+    if (bus_chunks_bad.load() > 0)
+      spdlog::error("{} log chunks from the bus did not unpack: recorded as they came", bus_chunks_bad.load());
     if (s.received != s.written + s.cap_drops + s.unwritten) {
       spdlog::error("accounting mismatch: received {} != written {} + cap drops {} + unwritten {}", s.received,
                     s.written, s.cap_drops, s.unwritten);
@@ -798,6 +838,7 @@ void Recorder::Impl::openReceiver() {
   } catch (const std::regex_error&) {
     record_pings = true;  // a POSIX regex std::regex cannot read: LCM's subscription decides
   }
+  if (wanted_re && opt.channels != ".*") inner_wanted = wanted_re;
   const char* lcm_rx = std::getenv("MOCART_BUS_LCM_RECEIVE");
   const auto addr = lcm_rx && std::string(lcm_rx) == "1" ? std::nullopt : udpmAddress(url);
   if (addr && wanted_re) {
@@ -809,6 +850,8 @@ void Recorder::Impl::openReceiver() {
     lcm::Subscription* sub = rx->subscribe(opt.channels, &Impl::onMessage, this);
     if (!sub) throw std::runtime_error("cannot subscribe to '" + opt.channels + "'");
     sub->setQueueCapacity(0);  // unlimited: the handler returns at once, LCM must never drop for us
+    if (inner_wanted && !std::regex_match(channels::kLogChunk, *inner_wanted))
+      rx->subscribe(channels::kLogChunk, &Impl::onMessage, this)->setQueueCapacity(0);
     const int lcm_fd = rx->getFileno();
     sock = findSocket(lcm_fd, udpmAddress(url).value_or(UdpmAddress{}).port);  // 0: no udpm socket
   }
