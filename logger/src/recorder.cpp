@@ -745,8 +745,9 @@ struct Recorder::Impl {
     if (bus_chunks.load() > 0) {
       spdlog::info("{} log chunks from the bus ({}) recorded as their {} messages at their receive times{}",
                    bus_chunks.load(), channels::kLogChunk, bus_chunk_messages.load(),
-                   bus_chunk_left_out.load() ? fmt::format(" ({} not among --channels left out)", bus_chunk_left_out.load())
-                                             : std::string());
+                   bus_chunk_left_out.load()
+                       ? fmt::format(" ({} not among --channels left out)", bus_chunk_left_out.load())
+                       : std::string());
     }
     if (bus_chunks_bad.load() > 0)
       spdlog::error("{} log chunks from the bus did not unpack: recorded as they came", bus_chunks_bad.load());
