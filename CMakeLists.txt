@@ -6,6 +6,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# A program loads only the shared libraries it uses: the tools share one static library (mocart_tools) whose plots
+# need OpenCV's image codecs (and with them ~130 more libraries: GDCM, codecs, ...), which a tool that draws no plot
+# would otherwise load and relocate at every start (0.1 s of mocart-offline's 1.7 s on a 6-lap session).
+add_link_options(LINKER:--as-needed)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()

@@ -12,6 +12,8 @@
 # (this machine's single runs spread by 1.5x). "per hour" scales by 3600 / the session's duration. The recorded log is the simulation's
 # (ground truth and SESSION_INFO included, which a real cart does not record); the cart's own channels are also shown
 # (written in log chunks, as mocart-record writes them), and each log's plain form (no chunks) beside it.
+# Then the floor under mocart-offline's speed: its log code alone (mocart-bench-logcopy: the input read, the output
+# written), no estimation, and what that allows on two cores.
 # Run by hand (not a test); figures in bench/README.md, "Compact formats (issue 27)".
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -22,7 +24,7 @@ while [[ $# -gt 0 ]]; do
     --laps) LAPS="$2"; shift 2;;
     --runs) RUNS="$2"; shift 2;;
     --out) OUT="$2"; shift 2;;
-    -h|--help) sed -n 2,14p "$0"; exit 0;;
+    -h|--help) sed -n 2,16p "$0"; exit 0;;
     *) echo "compact.sh: unknown option $1" >&2; exit 2;;
   esac
 done
@@ -54,6 +56,20 @@ for ((r = 1; r <= RUNS; ++r)); do
   cat cp.time >> cp.times
   rm -f copy.lcmlog
 done
+# The floor under mocart-offline: its log code alone, no decoding or estimation (mocart-bench-logcopy, through
+# LogReader and LogWriter, one thread): the input read (mocart-offline reads it twice: the estimation's pass and the
+# smoothed markers'), its output read, and its output copied (read and written). The output's writing is the copy
+# less its read; the floor's CPU is two reads of the input and one writing of the output, and on two cores its wall
+# is at best half that.
+: > rin.times; : > rout.times; : > cout.times
+for ((r = 1; r <= RUNS; ++r)); do
+  "$BIN/mocart-bench-logcopy" --read in.lcmlog | awk '{ print $6 }' >> rin.times
+  "$BIN/mocart-bench-logcopy" --read out.lcmlog | awk '{ print $6 }' >> rout.times
+  "$BIN/mocart-bench-logcopy" out.lcmlog copy.lcmlog | awk '{ print $6 }' >> cout.times
+  rm -f copy.lcmlog
+done
+median() { sort -n "$1" | awk -v n="$RUNS" 'NR == int((n + 1) / 2)'; }
+read_in=$(median rin.times); read_out=$(median rout.times); copy_out=$(median cout.times)
 median_row() { sort -n -k1,1 "$1" | awk -v n="$RUNS" 'NR == int((n + 1) / 2)'; }   # the run of the median wall
 read -r off_wall off_user off_sys <<< "$(median_row off.times)"
 read -r cp_wall _ _ <<< "$(median_row cp.times)"
@@ -93,6 +109,11 @@ printf '%-52s %18s %12s  %s\n' "mocart-offline output, GB an hour" "$(gb_h "$out
 printf '%-52s %18s %12s  %s\n' "  the same as a plain LCM log (no chunks), GB an hour" "$(gb_h "$out_plain_b")" "" ""
 printf '%-52s %18s %12s  %s\n' "mocart-offline, real time / wall" "${rt}x" ">= 2000x" "$(verdict "$rt" 2000 '>=')"
 printf '%-52s %18s %12s  %s\n' "mocart-offline / cp of its output" "${vs_cp}x" "<= 1.5x" "$(verdict "$vs_cp" 1.5 '<=')"
+floor=$(awk -v a="$read_in" -v b="$read_out" -v c="$copy_out" 'BEGIN { printf "%.2f", 2 * a + c - b }')
+floor_rt=$(awk -v d="$dur" -v f="$floor" 'BEGIN { printf "%.0f", d / (f / 2) }')
+floor_cp=$(awk -v f="$floor" -v b="$cp_wall" 'BEGIN { printf "%.1f", f / 2 / b }')
+echo "the floor, mocart-offline's log code alone (no estimation): the input read ${read_in} s (twice), the output written"
+echo "  $(awk -v c="$copy_out" -v b="$read_out" 'BEGIN { printf "%.2f", c - b }') s (copied ${copy_out} s, read ${read_out} s): ${floor} s of CPU, at best ${floor_rt}x real time and ${floor_cp}x cp on two cores"
 echo
 echo "per channel (in.lcmlog):"
 # Per channel: events, payload bytes, per message, and an hour of it: the payload, and the log's framing of each event

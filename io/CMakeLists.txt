@@ -7,6 +7,7 @@ add_library(mocart_io STATIC src/session_log.cpp src/session_reader.cpp src/stre
             src/marker_files.cpp src/marker_file_io.cpp src/c3d_processor.cpp src/import.cpp src/import_bag.cpp src/import_markers.cpp
             src/import_file.cpp)
 target_include_directories(mocart_io PUBLIC include)
+set_target_properties(mocart_io PROPERTIES UNITY_BUILD OFF)  # one object per source: tools/CMakeLists.txt
 target_link_libraries(mocart_io PUBLIC mocart_bus mocart_analysis PRIVATE mocart_ezc3d mocart_warnings)
 
 # The pure parts among them (bytes or text in, frames or bytes out: the TRC parser and the C3D converter; numbers

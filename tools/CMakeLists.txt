@@ -3,6 +3,9 @@
 # A new tools/lib/src/*.cpp needs no edit here.
 file(GLOB MOCART_TOOLS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/src/*.cpp)
 add_library(mocart_tools STATIC ${MOCART_TOOLS_SOURCES})
+# One object per source (not the preset's unity build): a tool links only the objects it uses, so mocart-offline does
+# not load the plots' OpenCV codecs or ezc3d (the tools' start-up time; CMakeLists.txt, --as-needed).
+set_target_properties(mocart_tools PROPERTIES UNITY_BUILD OFF)
 target_include_directories(mocart_tools PUBLIC lib/include)
 target_link_libraries(mocart_tools PUBLIC mocart_io mocart_analysis mocart_estimator_node PRIVATE mocart_reporting
                       mocart_mocap_protocols mocart_warnings)

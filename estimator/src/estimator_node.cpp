@@ -103,11 +103,24 @@ void EstimatorNode::pushDecoded(std::vector<EstimatorInput>& inputs) {
   for (EstimatorInput& in : inputs) push(std::move(in));
 }
 
-void EstimatorNode::push(EstimatorInput in) {
+void EstimatorNode::estimateDecoded(std::vector<EstimatorInput>& inputs,
+                                    const std::function<void(EstimatorOutputs&&)>& keep) {
+  last_input_ = {0, -1};
+  last_inputs_.clear();
+  for (EstimatorInput& in : inputs) {
+    EstimatorOutputs out = estimate(std::move(in));
+    if (!out.empty() || !out.seq_skips.empty() || out.markers_seq_skip || out.vibration_seq_skip || out.session_start)
+      keep(std::move(out));
+  }
+}
+
+void EstimatorNode::push(EstimatorInput in) { emit(estimate(std::move(in))); }
+
+EstimatorOutputs EstimatorNode::estimate(EstimatorInput in) {
   last_input_ = std::visit([](const auto& x) { return std::pair<int64_t, int64_t>{x.time_us, x.seq}; }, in);
   last_inputs_.push_back(last_input_);
   if (armed_) decideResume(streamOf(in), last_input_.second, last_input_.first);
-  emit(est_.push(std::move(in)));
+  return est_.push(std::move(in));
 }
 
 void EstimatorNode::flush() { emit(est_.flush()); }

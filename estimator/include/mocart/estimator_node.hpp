@@ -33,6 +33,13 @@ class EstimatorNode {
   /// are done). pushDecoded: one message's inputs to the estimator, in order (lastInputs() then lists them).
   bool decode(std::string_view channel, const void* data, size_t len, std::vector<EstimatorInput>& out);
   void pushDecoded(std::vector<EstimatorInput>& inputs);
+  /// pushDecoded in two halves too, for a caller that publishes on another thread (mocart-offline): estimateDecoded
+  /// gives each input's outputs to keep(outputs) instead of publishing them (outputs that publish nothing are not
+  /// given), and emit publishes them later, in the order kept. estimateDecoded touches only the estimator (and
+  /// lastInputs()), emit only the publishing half (the channels' numbering, the layouts sent, published()). Not with a
+  /// checkpoint armed (resuming renumbers the channels).
+  void estimateDecoded(std::vector<EstimatorInput>& inputs, const std::function<void(EstimatorOutputs&&)>& keep);
+  void emit(const EstimatorOutputs& out);
   /// Process everything still held for time ordering.
   void flush();
   /// After flush() at the end of a recorded session: publish every method's whole-session (smoothed) poses, and
@@ -79,11 +86,11 @@ class EstimatorNode {
   int64_t resumeGapUs() const { return resume_gap_us_; }
 
  private:
-  void emit(const EstimatorOutputs& out);
   /// Publishes the outputs from one set of indices (poses, markers, vibration) up to another.
   void emitRange(const EstimatorOutputs& out, EstimatorOutputs::SessionStart from, EstimatorOutputs::SessionStart to);
   void decideResume(Stream stream, int64_t seq, int64_t time_us);
   void push(EstimatorInput in);
+  EstimatorOutputs estimate(EstimatorInput in);
   bool decode(const InputInfo& input, std::string_view channel, const void* data, size_t len,
               std::vector<EstimatorInput>& out);
   /// The channel's entry in seq_ (name, next seq), created at 0 the first time; channel is a registry or channels.hpp

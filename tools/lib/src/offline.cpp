@@ -19,6 +19,8 @@
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
+#include <utility>
+#include <variant>
 
 namespace mocart::tools::offline {
 
@@ -226,16 +228,6 @@ std::vector<std::string> closedPathLines(const ClosedPathConfig& c, const NamedC
 
 namespace {
 
-/// One input event in the first pass: what the estimator's decoding half made of it (EstimatorNode::decode).
-struct DecodedEvent {
-  int64_t timestamp_us = 0;
-  int64_t position = 0;  ///< the reader's, after the event (progress)
-  std::string channel;
-  bool ok = true;  ///< decoded, or not a sensor's
-  std::vector<EstimatorInput> inputs;
-  std::vector<uint8_t> bytes;  ///< the event's, when the reader runs ahead and the output copies its input
-};
-
 /// What each channel of the input is, looked up once per channel name (channels::find takes a lock and walks the
 /// whole table), its counter, and for an estimator input its consistent chain (loginfo's: seq and stamps) and its
 /// undecodable messages: a log has a handful of channels and millions of events.
@@ -247,6 +239,17 @@ struct Seen {
   std::unique_ptr<io::StreamChain> chain;
   size_t chain_of = 0;  ///< the entry whose chain takes this channel's inputs (a mocap channel's: one for all forms)
   io::Tally undecodable;
+};
+
+/// One input event in the first pass: what the estimator's decoding half made of it (EstimatorNode::decode).
+struct DecodedEvent {
+  int64_t timestamp_us = 0;
+  int64_t position = 0;  ///< the reader's, after the event (progress)
+  std::string channel;
+  bool ok = true;            ///< decoded, or not a sensor's
+  Kind kind = Kind::kOther;  ///< its channel's (SeenChannels, counted when it was decoded)
+  std::vector<EstimatorInput> inputs;
+  std::vector<uint8_t> bytes;  ///< the event's, when the reader runs ahead and the output copies its input
 };
 
 class SeenChannels {
@@ -311,9 +314,9 @@ class SeenChannels {
   size_t last_ = 0, mocap_chain_ = kNone;
 };
 
-/// LOG_SOURCE, the output's first event: the input's path from the output's folder, its size, its first event's time
-/// (first_us; 0 for an empty input).
-void writeSource(const LogReader& reader, LogWriter& writer, const Options& opt, int64_t first_us) {
+/// LOG_SOURCE, the output's first event: the input's path from the output's folder, its size; its first event's time
+/// (utime) is set when that is read.
+log_source_t sourceOf(const LogReader& reader, const LogWriter& writer, const Options& opt) {
   namespace fs = std::filesystem;
   log_source_t m{};
   const fs::path in = fs::absolute(reader.path()).lexically_normal();
@@ -322,68 +325,177 @@ void writeSource(const LogReader& reader, LogWriter& writer, const Options& opt,
   m.bytes = std::max<int64_t>(reader.fileSize(), 0);
   m.replaced = !opt.keep_estimator_channels;
   m.writer = opt.writer;
-  m.utime = first_us;
-  writer.write(m.utime, channels::kLogSource, encode(m));
+  return m;
 }
+
+/// A piece of the first pass's output, handed in order to the thread that writes it (threads > 1): LOG_SOURCE with
+/// the input's first time, an input event copied (--with-inputs), or one input event's estimator outputs.
+struct OutputPiece {
+  enum class What { kSource, kCopy, kOutputs } what = What::kOutputs;
+  int64_t ts = 0;  ///< the input event's timestamp: the output events' (LOG_SOURCE's utime)
+  std::string channel;
+  std::vector<uint8_t> bytes;
+  std::vector<EstimatorOutputs> outputs;
+};
 
 /// The first pass: every input event counted (seen), copied when asked, its sensor messages to the estimator (node,
 /// whose outputs go with the time ts of the event that made them). total: the bytes all passes read (progress).
-void firstPass(LogReader& reader, LogWriter& writer, EstimatorNode& node, const Options& opt, SeenChannels& seen,
-               Stats& s, int64_t total, int64_t& ts) {
-  LogEventView ev;  // every input event is passed on from the reader's buffer, not copied out first
-  int64_t next_report = 0;
-  bool first = true;
-  // One event of the input, its sensor message already decoded (node.decode: ok, inputs): counted, copied when asked,
-  // its inputs to the estimator.
-  const auto take = [&](DecodedEvent& e, const void* data, size_t len) {
-    if (opt.on_progress && e.position >= next_report) {
-      opt.on_progress(e.position, total);
-      next_report = e.position + kProgressBytes;
+/// With threads, three stages in turn over the input, each on a thread of its own: reading and decoding, the
+/// estimation, and the output's encoding and writing (the caller's); the output is the same bytes as on one thread.
+class FirstPass {
+ public:
+  FirstPass(LogReader& reader, LogWriter& writer, EstimatorNode& node, const Options& opt, SeenChannels& seen, Stats& s,
+            int64_t total)
+      : reader_(reader),
+        writer_(writer),
+        node_(node),
+        opt_(opt),
+        seen_(seen),
+        s_(s),
+        total_(total),
+        source_(sourceOf(reader, writer, opt)) {}
+
+  void run(int64_t& ts) {
+    if (opt_.threads <= 1) {
+      oneThread(ts);
+    } else {
+      staged(ts);
     }
-    if (first) {
-      s.first_us = e.timestamp_us, first = false;
-      if (!opt.with_inputs) writeSource(reader, writer, opt, s.first_us);  // before any output of this event
-    }
-    ts = e.timestamp_us;
-    Seen& c = seen.of(e.channel);
-    ++c.n;
-    if (c.kind == Kind::kReplaced) return;
-    if (opt.with_inputs) writer.write(e.timestamp_us, e.channel, data, len);
-    if (c.kind != Kind::kSensor) return;
-    node.pushDecoded(e.inputs);
-    if (!e.ok) {
-      ++s.decode_errors;
-      c.undecodable.add(e.timestamp_us);
-    } else if (io::StreamChain* chain = seen.chainOf(c)) {
-      for (const auto& [t, seq] : node.lastInputs()) chain->push(io::ChainItem{seq, t, e.timestamp_us, {}});
-    }
-  };
-  // Decoding a sensor message touches only the node's decoding half: with threads, the input is read and decoded on
-  // a thread of its own, ahead of the estimator (the events then carry their bytes only when they are copied).
-  const auto decodeInto = [&](const LogEventView& v, DecodedEvent& e) {
-    e.timestamp_us = v.timestamp_us;
-    e.position = reader.position();
-    e.channel.assign(v.channel);
-    e.inputs.clear();
-    e.ok = node.decode(e.channel, v.data, v.size, e.inputs);  // true, with no inputs, for any other channel
-  };
-  if (opt.threads <= 1) {
-    DecodedEvent e;
-    while (reader.next(ev)) decodeInto(ev, e), take(e, ev.data, ev.size);
-  } else {
-    makeAhead<DecodedEvent>(
-        [&](auto&& slot, auto&& between) {
-          while (reader.next(ev)) {
-            DecodedEvent& e = slot();
-            decodeInto(ev, e);
-            if (opt.with_inputs) e.bytes.assign(ev.data, ev.data + ev.size);
-            between();
-          }
-        },
-        [&](DecodedEvent& e) { take(e, e.bytes.data(), e.bytes.size()); });
+    if (first_ && !opt_.with_inputs) writeSource(0);  // an empty input
   }
-  if (first && !opt.with_inputs) writeSource(reader, writer, opt, 0);  // an empty input
-}
+
+ private:
+  void oneThread(int64_t& ts) {
+    DecodedEvent e;
+    while (reader_.next(ev_)) {
+      decodeInto(e);
+      ts = e.timestamp_us;
+      take(
+          e, [&](int64_t first_us) { writeSource(first_us); },
+          [&](DecodedEvent& x) { writer_.write(x.timestamp_us, x.channel, ev_.data, ev_.size); },
+          [&](DecodedEvent& x) { node_.pushDecoded(x.inputs); });
+    }
+  }
+
+  // Decoding a sensor message touches only the node's decoding half, the estimation only its estimator, the
+  // output's encoding only its publishing half (EstimatorNode::estimateDecoded): the three run side by side.
+  void staged(int64_t& ts) {
+    using What = OutputPiece::What;
+    int64_t last_ts = ts;
+    makeAhead<OutputPiece>(
+        [&](auto&& piece, auto&& between) {
+          makeAhead<DecodedEvent>(
+              [&](auto&& slot, auto&& handed) {
+                while (reader_.next(ev_)) {
+                  DecodedEvent& e = slot();
+                  decodeInto(e);
+                  if (opt_.with_inputs) e.bytes.assign(ev_.data, ev_.data + ev_.size);
+                  handed();
+                }
+              },
+              [&](DecodedEvent& e) {
+                last_ts = e.timestamp_us;
+                take(
+                    e,
+                    [&](int64_t first_us) {
+                      OutputPiece& p = piece();
+                      p.what = What::kSource, p.ts = first_us;
+                    },
+                    [&](DecodedEvent& x) {
+                      OutputPiece& p = piece();
+                      p.what = What::kCopy, p.ts = x.timestamp_us;
+                      p.channel.assign(x.channel);
+                      p.bytes.swap(x.bytes);  // the reader assigns the next event's bytes afresh
+                    },
+                    [&](DecodedEvent& x) {
+                      OutputPiece* p = nullptr;
+                      node_.estimateDecoded(x.inputs, [&](EstimatorOutputs&& out) {
+                        if (!p) p = &piece(), p->what = What::kOutputs, p->ts = x.timestamp_us, p->outputs.clear();
+                        p->outputs.push_back(std::move(out));
+                      });
+                    });
+                between();
+              });
+        },
+        [&](OutputPiece& p) {
+          switch (p.what) {
+            case What::kSource: writeSource(p.ts); break;
+            case What::kCopy: writer_.write(p.ts, p.channel, p.bytes.data(), p.bytes.size()); break;
+            case What::kOutputs:
+              ts = p.ts;  // the publishing callback's time
+              for (const EstimatorOutputs& out : p.outputs) node_.emit(out);
+              p.outputs.clear();  // freed here, not on the estimation's thread when the piece is reused
+              break;
+          }
+        });
+    ts = last_ts;
+  }
+
+  /// One event of the input, its sensor message already decoded and counted (decodeInto): copied when asked (copy),
+  /// its inputs to the estimator (estimate); LOG_SOURCE before the first event's outputs (source_at).
+  template <class Source, class Copy, class Estimate>
+  void take(DecodedEvent& e, Source&& source_at, Copy&& copy, Estimate&& estimate) {
+    if (opt_.on_progress && e.position >= next_report_) {
+      opt_.on_progress(e.position, total_);
+      next_report_ = e.position + kProgressBytes;
+    }
+    if (first_) {
+      s_.first_us = e.timestamp_us, first_ = false;
+      if (!opt_.with_inputs) source_at(s_.first_us);  // before any output of this event
+    }
+    if (e.kind == Kind::kReplaced) return;
+    if (opt_.with_inputs) copy(e);
+    if (e.kind == Kind::kSensor) estimate(e);
+  }
+
+  /// The event counted by its channel, and its sensor message's inputs (or its failure to decode) in the channel's
+  /// chain: on the decoding thread, in the events' order.
+  void count(DecodedEvent& e) {
+    Seen& c = seen_.of(e.channel);
+    ++c.n;
+    e.kind = c.kind;
+    if (c.kind != Kind::kSensor) return;
+    if (!e.ok) {
+      ++s_.decode_errors;
+      c.undecodable.add(e.timestamp_us);
+    } else if (io::StreamChain* chain = seen_.chainOf(c)) {
+      for (const EstimatorInput& in : e.inputs) {
+        const auto [t, seq] = std::visit(
+            [](const auto& x) {
+              return std::pair<int64_t, int64_t>{x.time_us, x.seq};
+            },
+            in);
+        chain->push(io::ChainItem{seq, t, e.timestamp_us, {}});
+      }
+    }
+  }
+
+  void decodeInto(DecodedEvent& e) {
+    e.timestamp_us = ev_.timestamp_us;
+    e.position = reader_.position();
+    e.channel.assign(ev_.channel);
+    e.inputs.clear();
+    e.ok = node_.decode(e.channel, ev_.data, ev_.size, e.inputs);  // true, with no inputs, for any other channel
+    count(e);
+  }
+
+  void writeSource(int64_t first_us) {
+    source_.utime = first_us;
+    writer_.write(first_us, channels::kLogSource, encode(source_));
+  }
+
+  LogReader& reader_;
+  LogWriter& writer_;
+  EstimatorNode& node_;
+  const Options& opt_;
+  SeenChannels& seen_;
+  Stats& s_;
+  const int64_t total_;
+  log_source_t source_;
+  LogEventView ev_;  // every input event is passed on from the reader's buffer, not copied out first
+  int64_t next_report_ = 0;
+  bool first_ = true;
+};
 
 }  // namespace
 
@@ -401,7 +513,7 @@ Stats run(LogReader& reader, LogWriter& writer, const EstimatorConfig& cfg_in, c
   const int64_t passes = opt.smooth ? (ReferenceMarkers(cfg.vibration, cfg.fiducials).any() ? 3 : 2) : 1;
   const int64_t total = passes * size;
   SeenChannels seen(opt.keep_estimator_channels);
-  firstPass(reader, writer, node, opt, seen, s, total, ts);
+  FirstPass(reader, writer, node, opt, seen, s, total).run(ts);
   const std::vector<bool> mocap_good = seen.settle(s);
   node.flush();
   if (opt.smooth) {

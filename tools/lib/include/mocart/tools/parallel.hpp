@@ -61,7 +61,7 @@ class Batches {
     bool last = false;  ///< the maker's end (or its error, after the items made before it)
     std::exception_ptr error;
   };
-  static constexpr size_t kBatchItems = 256, kBatches = 4;
+  static constexpr size_t kBatchItems = 256, kBatches = 16;
 
   Batches() {
     for (size_t i = 0; i < kBatches; ++i) empty_.push_back(std::make_unique<Batch>());
