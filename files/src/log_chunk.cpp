@@ -233,6 +233,7 @@ bool isChunk(const uint8_t* msg, size_t len) {
 bool Unpacker::unpack(const uint8_t* msg, size_t len, std::string& why) {
   events_.clear();
   declared_ = 0;
+  chunk_events_ = chunk_plain_bytes_ = 0;
   if (!isChunk(msg, len)) return why = "not a log_chunk_t (another fingerprint)", false;
   // Read by hand, not by lcm-gen's decoder (which sizes data from num_bytes before any check): the fingerprint,
   // utime, first_event, num_events, codec, body_bytes, num_bytes, data_crc32, data[num_bytes].
@@ -286,6 +287,10 @@ bool Unpacker::parse(std::string& why) {
     if (!s) return why = "a log_chunk_t body with a bad channel table", false;
     channels_[i].assign(reinterpret_cast<const char*>(s), n);
   }
+  wanted_.assign(nch, true);
+  if (want_) {
+    for (size_t i = 0; i < nch; ++i) wanted_[i] = want_(channels_[i]);
+  }
   // The event table; payload offsets in out_ in event order.
   std::vector<uint32_t>& chan = chan_;
   chan.resize(events_.size());
@@ -320,7 +325,7 @@ bool Unpacker::parse(std::string& why) {
       for (size_t i : of) {
         const uint8_t* p = c.take(events_[i].size);
         if (!p) return why = "a log_chunk_t body shorter than its payloads", false;
-        std::memcpy(out_.data() + off[i], p, events_[i].size);
+        if (wanted_[ch]) std::memcpy(out_.data() + off[i], p, events_[i].size);
       }
       continue;
     }
@@ -329,6 +334,7 @@ bool Unpacker::parse(std::string& why) {
     }
     const uint8_t* col = c.take(n * len);
     if (!col) return why = "a log_chunk_t body shorter than its payloads", false;
+    if (!wanted_[ch]) continue;
     zeros_.assign(len, 0);
     rows_.resize(n + 1);
     rows_[0] = zeros_.data();
@@ -336,7 +342,15 @@ bool Unpacker::parse(std::string& why) {
     fromColumns(col, n, len, rows_.data());
   }
   if (c.left()) return why = "a log_chunk_t body with bytes after its last payload", false;
-  for (size_t i = 0; i < events_.size(); ++i) events_[i].data = out_.data() + off[i];
+  chunk_events_ = events_.size();
+  size_t kept = 0;
+  for (size_t i = 0; i < events_.size(); ++i) {
+    chunk_plain_bytes_ += kEventHeader + events_[i].channel.size() + events_[i].size;
+    if (!wanted_[chan[i]]) continue;
+    events_[kept] = events_[i];
+    events_[kept++].data = out_.data() + off[i];
+  }
+  events_.resize(kept);
   return true;
 }
 

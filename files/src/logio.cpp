@@ -30,7 +30,9 @@ constexpr size_t kReadBuffer = 1 << 20;  // one pread per MiB: a few syscalls pe
 constexpr size_t kMinReadBuffer = 4096;
 }  // namespace
 
-LogReader::LogReader(const std::string& path, const Options& opt) : path_(path), unpack_chunks_(opt.unpack_chunks) {
+LogReader::LogReader(const std::string& path, const Options& opt)
+    : path_(path), unpack_chunks_(opt.unpack_chunks), channels_(opt.channels) {
+  chunk_.setWanted(channels_);
   fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd_ < 0) throw InputError("cannot open log '" + path + "': " + std::strerror(errno));
 }
@@ -100,6 +102,7 @@ bool LogReader::next(LogEventView& ev) {
     }
     if (!nextInFile(ev)) return false;
     if (!unpack_chunks_ || ev.channel != kLogChunkChannel) {
+      if (channels_ && !channels_(ev.channel)) continue;
       ++stats_.events;
       return true;
     }
@@ -115,11 +118,9 @@ bool LogReader::next(LogEventView& ev) {
       continue;
     }
     ++stats_.chunks;
-    stats_.chunked_events += static_cast<int64_t>(chunk_.size());
+    stats_.chunked_events += static_cast<int64_t>(chunk_.chunkEvents());
     stats_.chunk_file_bytes += kHeader + static_cast<int64_t>(ev.channel.size() + ev.size);
-    for (size_t i = 0; i < chunk_.size(); ++i) {
-      stats_.chunk_plain_bytes += kHeader + static_cast<int64_t>(chunk_[i].channel.size() + chunk_[i].size);
-    }
+    stats_.chunk_plain_bytes += static_cast<int64_t>(chunk_.chunkPlainBytes());
   }
 }
 

@@ -107,6 +107,29 @@ TEST(LogChunk, AChunkedLogReadsBackAsThePlainOnesExactEvents) {
   std::remove(chunked.c_str());
 }
 
+TEST(LogChunk, AChannelFilterGivesExactlyTheWantedEventsOfEitherForm) {
+  const auto evs = session(20000, 3);
+  const std::string plain = write(evs, false), chunked = write(evs, true);
+  LogReader::Options only;
+  only.channels = [](std::string_view ch) { return ch == "MOCAP_POINTS" || ch == "EMPTY"; };
+  std::vector<Ev> want;
+  for (const Ev& e : read(plain)) {
+    if (only.channels(e.channel)) want.push_back(e);
+  }
+  ASSERT_EQ(want.size(), 4000u + 48u);  // every 5th event a frame, and the 48 empty messages
+  LogReadStats s, sp;
+  EXPECT_TRUE(read(chunked, &s, only) == want);
+  EXPECT_TRUE(read(plain, &sp, only) == want);
+  // The events given are counted; the chunks' own counts are of every event they hold.
+  EXPECT_EQ(s.events, static_cast<int64_t>(want.size()));
+  EXPECT_EQ(sp.events, static_cast<int64_t>(want.size()));
+  EXPECT_EQ(s.chunked_events, 20000);
+  EXPECT_EQ(s.chunk_plain_bytes + 28 + 12 + 2, static_cast<int64_t>(slurp(plain).size()));
+  EXPECT_EQ(s.bad_chunks, 0);
+  std::remove(plain.c_str());
+  std::remove(chunked.c_str());
+}
+
 TEST(LogChunk, PackAndUnpackKeepEveryFieldOfEveryEvent) {
   // Events of one channel in a chunk of their own, of one size and several; numbers that skip; a single event.
   chunk::Packer pk;

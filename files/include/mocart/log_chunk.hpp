@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -67,7 +68,14 @@ class Unpacker {
   /// False, with why, if msg is not a log_chunk_t or its body is damaged (then none of its events is given:
   /// declaredEvents() says how many its header claims, 0 if even that is unreadable).
   bool unpack(const uint8_t* msg, size_t len, std::string& why);
+  /// Only the events of the channels `want` takes are given (the others' payloads are checked for size, not
+  /// unpacked); unset: all. Kept from one unpack() to the next.
+  void setWanted(std::function<bool(std::string_view channel)> want) { want_ = std::move(want); }
   size_t size() const { return events_.size(); }
+  /// Every event of the last chunk unpacked, wanted or not, and their bytes as a plain log holds them (28-byte
+  /// headers, channels, payloads).
+  size_t chunkEvents() const { return chunk_events_; }
+  size_t chunkPlainBytes() const { return chunk_plain_bytes_; }
   const Event& operator[](size_t i) const { return events_[i]; }
   int64_t declaredEvents() const { return declared_; }
 
@@ -80,7 +88,10 @@ class Unpacker {
   std::vector<size_t> off_, of_;
   std::vector<uint8_t*> rows_;
   std::vector<uint8_t> zeros_;
+  std::vector<bool> wanted_;  ///< per channel of the chunk
+  std::function<bool(std::string_view)> want_;
   int64_t declared_ = 0;
+  size_t chunk_events_ = 0, chunk_plain_bytes_ = 0;
 };
 
 /// True if the message starts with log_chunk_t's fingerprint (what a reader checks before unpacking).

@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <string_view>
@@ -59,6 +60,9 @@ class LogReader {
  public:
   struct Options {
     bool unpack_chunks = true;  ///< false: a chunk is given as the LOG_CHUNK event it is in the file
+    /// When set, only the events of the channels it takes are given (stats().events counts those): a chunk's other
+    /// payloads are not unpacked (a pass that wants the mocap frames only: mocart-offline's smoothed markers).
+    std::function<bool(std::string_view channel)> channels;
   };
   /// Throws mocart::InputError (process.hpp: exit code 3) if the file cannot be opened.
   explicit LogReader(const std::string& path) : LogReader(path, Options{}) {}
@@ -96,6 +100,7 @@ class LogReader {
   size_t buf_len_ = 0;
   LogReadStats stats_;
   bool unpack_chunks_ = true;
+  std::function<bool(std::string_view)> channels_;  ///< Options::channels
   chunk::Unpacker chunk_;  ///< the chunk being given, its next event chunk_next_, its offset in the file
   size_t chunk_next_ = 0;
   int64_t chunk_offset_ = 0;

@@ -55,17 +55,17 @@ struct FrameFilter {
 template <class Put, class Read>
 int64_t readPosedFrames(const std::string& log_path, const std::vector<CartPose>& track, FrameFilter& filter, Put&& put,
                         Read&& read) {
-  LogReader reader(log_path);
-  LogEventView ev;
   compact::MarkerChannel mocap(channels::kMocap);  // either form, frames in the order the estimator took them
+  LogReader::Options only_mocap;                   // the other channels' payloads not even unpacked
+  only_mocap.channels = [&](std::string_view ch) { return mocap.formOf(ch) != compact::MarkerChannel::Form::kNone; };
+  LogReader reader(log_path, only_mocap);
+  LogEventView ev;
   while (reader.next(ev)) {
-    if (mocap.formOf(ev.channel) != compact::MarkerChannel::Form::kNone) {
-      mocap.feedMocap(ev.channel, ev.data, ev.size, [&](StampedMocap& s) {
-        if (!filter.take()) return;
-        const auto pose = interpolatePose(track, s.sample.time_us);
-        if (pose) put(s.sample, *pose);
-      });
-    }
+    mocap.feedMocap(ev.channel, ev.data, ev.size, [&](StampedMocap& s) {
+      if (!filter.take()) return;
+      const auto pose = interpolatePose(track, s.sample.time_us);
+      if (pose) put(s.sample, *pose);
+    });
     read(reader.position());
   }
   return reader.position();
