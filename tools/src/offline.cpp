@@ -26,8 +26,8 @@ int main(int argc, char** argv) {
                "keep CART_POSE_*/MARKERS_WORLD/ESTIMATOR_ACK already in the input");
   opt.threads = static_cast<int>(std::max(1u, std::min(2u, std::thread::hardware_concurrency())));
   app.add_option("-j,--threads", opt.threads,
-                 "threads: the input read and decoded beside the estimation, the smoothers side by side (the output is "
-                 "the same bytes with any; default: 2, or 1 on a single core)")
+                 "threads: with 2 or more, reading and decoding, the estimation and the output's writing side by "
+                 "side, and the smoothers (the output is the same bytes with any; default: 2, or 1 on a single core)")
       ->check(CLI::Range(1, 64));
   bool no_smooth = false;
   app.add_flag("--no-smooth", no_smooth,
