@@ -61,6 +61,8 @@ class Batches {
     bool last = false;  ///< the maker's end (or its error, after the items made before it)
     std::exception_ptr error;
   };
+  /// 16 batches ahead: a log chunk (1,000-2,000 events) is unpacked at once, and the next stage runs on meanwhile
+  /// (with 4, mocart-offline's estimation waited on its reader).
   static constexpr size_t kBatchItems = 256, kBatches = 16;
 
   Batches() {
