@@ -313,6 +313,7 @@ bool Unpacker::parse(std::string& why) {
   off.resize(events_.size());
   for (size_t i = 0, o = 0; i < events_.size(); o += events_[i].size, ++i) off[i] = o;
   std::vector<size_t>& of = of_;
+  size_t plain = 0;  // the events' headers and channels, as a plain log holds them
   for (uint32_t ch = 0; ch < nch; ++ch) {
     of.clear();
     for (size_t i = 0; i < events_.size(); ++i) {
@@ -320,6 +321,7 @@ bool Unpacker::parse(std::string& why) {
     }
     const uint8_t* form = c.take(1);
     if (!form || of.empty() || *form > 1) return why = "a log_chunk_t body with a bad payload section", false;
+    plain += of.size() * (kEventHeader + channels_[ch].size());
     const size_t n = of.size(), len = events_[of[0]].size;
     if (*form == 0) {
       for (size_t i : of) {
@@ -343,9 +345,13 @@ bool Unpacker::parse(std::string& why) {
   }
   if (c.left()) return why = "a log_chunk_t body with bytes after its last payload", false;
   chunk_events_ = events_.size();
+  chunk_plain_bytes_ = plain + total;
+  if (!want_) {
+    for (size_t i = 0; i < events_.size(); ++i) events_[i].data = out_.data() + off[i];
+    return true;
+  }
   size_t kept = 0;
   for (size_t i = 0; i < events_.size(); ++i) {
-    chunk_plain_bytes_ += kEventHeader + events_[i].channel.size() + events_[i].size;
     if (!wanted_[chan[i]]) continue;
     events_[kept] = events_[i];
     events_[kept++].data = out_.data() + off[i];
