@@ -128,6 +128,21 @@ void fromColumns(const uint8_t* col, size_t n, size_t len, uint8_t* const* rows)
   }
 }
 
+/// A chunk body's channel table into the first entries of channels (no string freed from one chunk to the next):
+/// how many, 0 if it is damaged (a chunk has 1 to `events` channels).
+size_t readChannels(Cursor& c, size_t events, std::vector<std::string>& channels) {
+  const uint64_t nch = c.varint();
+  if (!c.ok() || nch < 1 || nch > events) return 0;
+  if (channels.size() < nch) channels.resize(nch);
+  for (size_t i = 0; i < nch; ++i) {
+    const uint64_t n = c.varint();
+    const uint8_t* s = c.take(n);
+    if (!s) return 0;
+    channels[i].assign(reinterpret_cast<const char*>(s), n);
+  }
+  return nch;
+}
+
 uint32_t crcOf(const std::vector<uint8_t>& b) {
   return static_cast<uint32_t>(::crc32(0L, b.data(), static_cast<uInt>(b.size())));
 }
@@ -278,15 +293,8 @@ bool Unpacker::unpack(const uint8_t* msg, size_t len, std::string& why) {
 
 bool Unpacker::parse(std::string& why) {
   Cursor c(body_);
-  const uint64_t nch = c.varint();
-  if (!c.ok() || nch < 1 || nch > events_.size()) return why = "a log_chunk_t body with a bad channel table", false;
-  if (channels_.size() < nch) channels_.resize(nch);  // the first nch are this chunk's; no string freed
-  for (size_t i = 0; i < nch; ++i) {
-    const uint64_t n = c.varint();
-    const uint8_t* s = c.take(n);
-    if (!s) return why = "a log_chunk_t body with a bad channel table", false;
-    channels_[i].assign(reinterpret_cast<const char*>(s), n);
-  }
+  const size_t nch = readChannels(c, events_.size(), channels_);
+  if (!nch) return why = "a log_chunk_t body with a bad channel table", false;
   wanted_.assign(nch, true);
   if (want_) {
     for (size_t i = 0; i < nch; ++i) wanted_[i] = want_(channels_[i]);
