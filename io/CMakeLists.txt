@@ -7,7 +7,17 @@ add_library(mocart_io STATIC src/session_log.cpp src/session_reader.cpp src/stre
             src/marker_files.cpp src/marker_file_io.cpp src/c3d_processor.cpp src/import.cpp src/import_bag.cpp src/import_markers.cpp
             src/import_file.cpp)
 target_include_directories(mocart_io PUBLIC include)
-set_target_properties(mocart_io PROPERTIES UNITY_BUILD OFF)  # one object per source: tools/CMakeLists.txt
+# Two unity objects: the session log's reading apart from the file formats (ezc3d's C3D, the importers), so that a
+# tool that reads no C3D file does not load ezc3d (tools/CMakeLists.txt).
+set_target_properties(mocart_io PROPERTIES UNITY_BUILD_MODE GROUP)
+get_target_property(_io_sources mocart_io SOURCES)
+foreach(_f ${_io_sources})
+  if(NOT _f MATCHES "(session_log|session_reader|stream_chain|regex)\\.cpp$")
+    set_source_files_properties(${_f} PROPERTIES UNITY_GROUP io_ezc3d)
+  else()
+    set_source_files_properties(${_f} PROPERTIES UNITY_GROUP io)
+  endif()
+endforeach()
 target_link_libraries(mocart_io PUBLIC mocart_bus mocart_analysis PRIVATE mocart_ezc3d mocart_warnings)
 
 # The pure parts among them (bytes or text in, frames or bytes out: the TRC parser and the C3D converter; numbers

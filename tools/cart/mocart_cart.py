@@ -202,14 +202,20 @@ def up(cart, sups, bus, session_id, start_in_s):
         sups[p.host].start(p.name, False)
     # supervisord reports the respawner RUNNING at once (startsecs=0); a process counts as started when its
     # respawner has run for its start_s without holding it back (a crash loop at start-up ends the respawner).
+    # Its time up is counted from when this loop first saw it RUNNING: supervisord's own start and now are whole
+    # seconds, and a respawner spawned just before a second's turn had "1 s" up 10 ms later (a crash loop held back
+    # 0.1 s after its start was taken for running: integration.cart_holdback).
     deadline = time.time() + max(p.start_s for p in procs) + 10
     pending = list(procs)
+    running_since = {}
     while pending and time.time() < deadline:
         infos = {h: s.info() for h, s in sups.items()}
         for p in list(pending):
             i = infos[p.host][p.name]
             st = i["statename"]
-            if st == "RUNNING" and i["now"] - i["start"] >= p.start_s or \
+            if st == "RUNNING":
+                running_since.setdefault((p.host, p.name), time.time())
+            if st == "RUNNING" and time.time() - running_since[(p.host, p.name)] >= p.start_s or \
                     p.finite and st == "EXITED" and i["exitstatus"] == 0:
                 log(f"  {p.host}/{p.name} running (pid {i['pid']})")
                 pending.remove(p)
