@@ -353,7 +353,6 @@ struct Recorder::Impl {
   // chunk's receive time (they were received then), counted and sequence-checked as messages of their channels.
   // A chunk that does not unpack is recorded as it came (its bytes kept; readers report it damaged) and counted.
   chunk::Unpacker chunk_unpacker;
-  std::optional<std::regex> inner_wanted;  ///< --channels, for a chunk's messages (unset: all)
   std::atomic<int64_t> bus_chunks{0}, bus_chunk_messages{0}, bus_chunk_left_out{0}, bus_chunks_bad{0};
   bool takeChunk(const uint8_t* d, size_t n, int64_t recv_utime) {
     std::string why;
@@ -365,7 +364,7 @@ struct Recorder::Impl {
     int64_t taken = 0;
     for (size_t i = 0; i < chunk_unpacker.size(); ++i) {
       const chunk::Event& e = chunk_unpacker[i];
-      if (inner_wanted && !std::regex_match(e.channel.begin(), e.channel.end(), *inner_wanted)) continue;
+      if (!isWanted(e.channel)) continue;
       enqueue(e.channel, e.data, e.size, recv_utime);
       ++taken;
     }
@@ -402,18 +401,18 @@ struct Recorder::Impl {
   // it sleeps between batches nothing wakes it, and a publisher's send wakes nobody here. Elsewhere (another
   // provider; $MOCART_BUS_LCM_RECEIVE=1) through LCM's subscription and receive thread.
   std::unique_ptr<UdpmReceiver> direct;
-  std::optional<std::regex> wanted;                    ///< --channels (LCM's subscription anchors it: regex_match)
-  std::unordered_map<std::string, bool> wanted_cache;  ///< per channel name: recorded
+  std::optional<std::regex> wanted;  ///< --channels when not all (LCM's subscription anchors it: regex_match)
+  std::unordered_map<std::string, bool> wanted_cache;  ///< per channel name: recorded (the receive thread's)
+  bool isWanted(std::string_view channel) {
+    if (!wanted) return true;
+    auto it = wanted_cache.find(std::string(channel));
+    if (it == wanted_cache.end())
+      it = wanted_cache.emplace(std::string(channel), std::regex_match(channel.begin(), channel.end(), *wanted)).first;
+    return it->second;
+  }
   void onDirect(const BusMessage& m) {
-    if (wanted) {
-      auto it = wanted_cache.find(std::string(m.channel));
-      if (it == wanted_cache.end()) {
-        it = wanted_cache.emplace(std::string(m.channel), std::regex_match(m.channel.begin(), m.channel.end(), *wanted))
-                 .first;
-      }
-      // A log chunk is taken whatever --channels says: its messages are filtered one by one (takeChunk).
-      if (!it->second && m.channel != channels::kClockPing && m.channel != channels::kLogChunk) return;
-    }
+    // A log chunk is taken whatever --channels says: its messages are filtered one by one (takeChunk).
+    if (!isWanted(m.channel) && m.channel != channels::kClockPing && m.channel != channels::kLogChunk) return;
     onBytes(m.channel, m.data, m.size, m.recv_utime);
   }
   /// The socket's datagrams not recorded (read by the writer thread): malformed (not LCM's), and large messages
@@ -839,20 +838,18 @@ void Recorder::Impl::openReceiver() {
   } catch (const std::regex_error&) {
     record_pings = true;  // a POSIX regex std::regex cannot read: LCM's subscription decides
   }
-  if (wanted_re && opt.channels != ".*") inner_wanted = wanted_re;
+  if (wanted_re && opt.channels != ".*") wanted = wanted_re;  // also for a chunk's messages, on either path
   const char* lcm_rx = std::getenv("MOCART_BUS_LCM_RECEIVE");
   const auto addr = lcm_rx && std::string(lcm_rx) == "1" ? std::nullopt : udpmAddress(url);
   if (addr && wanted_re) {
     direct = std::make_unique<UdpmReceiver>(*addr);
-    if (opt.channels != ".*") wanted = std::move(wanted_re);
     sock = findSocket(direct->fd(), 0);
   } else {
     rx = openBus(url);
     lcm::Subscription* sub = rx->subscribe(opt.channels, &Impl::onMessage, this);
     if (!sub) throw std::runtime_error("cannot subscribe to '" + opt.channels + "'");
     sub->setQueueCapacity(0);  // unlimited: the handler returns at once, LCM must never drop for us
-    if (inner_wanted && !std::regex_match(channels::kLogChunk, *inner_wanted))
-      rx->subscribe(channels::kLogChunk, &Impl::onMessage, this)->setQueueCapacity(0);
+    if (!isWanted(channels::kLogChunk)) rx->subscribe(channels::kLogChunk, &Impl::onMessage, this)->setQueueCapacity(0);
     const int lcm_fd = rx->getFileno();
     sock = findSocket(lcm_fd, udpmAddress(url).value_or(UdpmAddress{}).port);  // 0: no udpm socket
   }
